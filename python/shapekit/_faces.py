@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["as_csr", "as_vertices"]
+__all__ = ["as_csr", "as_vertices", "fan_triangles"]
 
 _INT64_MAX = np.iinfo(np.int64).max
 
@@ -176,3 +176,19 @@ def as_vertices(v):
         i = int(np.flatnonzero(~finite.all(axis=1))[0])
         raise ValueError(f"vertex {i} has a non-finite coordinate: {out[i].tolist()}")
     return out
+
+
+def fan_triangles(offsets, indices):
+    """Fan triangulation of CSR faces: ``(t, 3)`` int64 corners ``(c0, ci, ci+1)`` for
+    i = 1 .. k-2 of each k-gon, faces in order, and the ``(t,)`` face of each triangle. A
+    triangle mesh's faces come back as a reshaped view."""
+    offsets = np.asarray(offsets, dtype=np.int64)
+    indices = np.asarray(indices, dtype=np.int64)
+    sizes = np.diff(offsets)
+    if len(sizes) and (sizes == 3).all():
+        return indices.reshape(-1, 3), np.arange(len(sizes))
+    counts = np.maximum(sizes - 2, 0)
+    face = np.repeat(np.arange(len(sizes)), counts)
+    fan = np.arange(len(face)) - np.repeat(np.cumsum(counts) - counts, counts)
+    first = offsets[:-1][face]
+    return np.stack([indices[first], indices[first + fan + 1], indices[first + fan + 2]], axis=1), face

@@ -304,33 +304,13 @@ def load(path: PathLike) -> PointCloud:
 
 
 # ---------------------------------------------------------------------- sampling
-def _triangles(mesh: Mesh) -> Tuple[np.ndarray, np.ndarray]:
-    """Fan triangles (t, 3) of the mesh's faces and the face each comes from."""
-    offsets = np.asarray(mesh.face_offsets, dtype=np.int64)
-    indices = np.asarray(mesh.face_indices, dtype=np.int64)
-    sizes = np.diff(offsets)
-    face = np.repeat(np.arange(len(sizes)), sizes - 2)
-    corner = np.arange(len(face)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
-    first = offsets[face]
-    tri = np.stack([indices[first], indices[first + corner + 1], indices[first + corner + 2]], axis=1)
-    return tri, face
+def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    from .processing import _sample_triangles
 
-
-def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    tri, face = _triangles(mesh)
-    v = np.asarray(mesh.vertices)
-    a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
-    cross = np.cross(b - a, c - a)
-    area2 = np.linalg.norm(cross, axis=1)
-    total = area2.sum()
-    if not total > 0:
+    points, normals, faces, area = _sample_triangles(mesh, n, rng)
+    if not area > 0:
         raise ValueError("sample_mesh: the mesh has zero surface area")
-    pick = np.minimum(np.searchsorted(np.cumsum(area2) / total, rng.random(n), side="right"), len(tri) - 1)
-    # Uniform in a triangle: sqrt(r1) folds the unit square onto it (Osada et al. 2002).
-    r1, r2 = np.sqrt(rng.random(n))[:, None], rng.random(n)[:, None]
-    points = (1 - r1) * a[pick] + r1 * (1 - r2) * b[pick] + r1 * r2 * c[pick]
-    normals = cross[pick] / np.where(area2[pick] > 0, area2[pick], 1)[:, None]
-    return points, normals, face[pick], 0.5 * total
+    return points, normals, faces, area
 
 
 def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int] = None,
@@ -443,19 +423,10 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
 
 
 def hausdorff_distance(a: Mesh, b: Mesh, samples: int = 20000, seed: int = 0) -> Tuple[float, float]:
-    """Symmetric Hausdorff distance between two meshes, estimated from ``samples`` uniform
-    points on each surface plus their vertices, each measured to the other surface exactly
-    (Embree closest-point queries, :meth:`shapekit.RayScene.closest_point`). Returns
-    (hausdorff, mean distance) in world units."""
-    from .checked import checked
-    from .rays import RayScene
+    """Symmetric Hausdorff distance between two meshes and their mean distance, in world units:
+    ``(h.max, h.mean)`` of :func:`shapekit.processing.hausdorff` (``samples`` area-uniform points
+    on each surface plus its vertices, each measured to the other surface exactly)."""
+    from .processing import hausdorff
 
-    distances = []
-    for source, target in ((a, b), (b, a)):
-        pts = np.concatenate([sample_mesh(source, samples, seed=seed).points, np.asarray(source.vertices)])
-        # A measurement, not a result to check: checked mode's brute-force closest points
-        # (tested with RayScene) would cost minutes here.
-        with checked(False):
-            distances.append(RayScene(target).closest_point(pts).distance)
-    d = np.concatenate(distances)
-    return float(d.max()), float(d.mean())
+    h = hausdorff(a, b, samples, seed)
+    return h.max, h.mean

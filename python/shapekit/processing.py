@@ -23,6 +23,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, checked, is_checked, verify
+from ._faces import fan_triangles
 from .mesh import Mesh
 from .reference import processing as _reference
 
@@ -67,14 +68,7 @@ class HausdorffDistance:
 
 def _triangles(mesh: Mesh) -> np.ndarray:
     """(t, 3) fan triangles of the mesh's faces (the faces themselves for a triangle mesh)."""
-    offsets, indices = mesh.face_offsets, mesh.face_indices
-    if mesh.is_triangle_mesh:
-        return indices.reshape(-1, 3)
-    sizes = np.diff(offsets)
-    face = np.repeat(np.arange(len(sizes)), sizes - 2)
-    k = np.arange(len(face)) - np.repeat(np.cumsum(sizes - 2) - (sizes - 2), sizes - 2)
-    first = offsets[:-1][face]
-    return np.stack([indices[first], indices[first + k + 1], indices[first + k + 2]], axis=1)
+    return fan_triangles(mesh.face_offsets, mesh.face_indices)[0]
 
 
 def sample_surface(mesh: Mesh, n: int, seed: int = 0) -> np.ndarray:
@@ -83,21 +77,29 @@ def sample_surface(mesh: Mesh, n: int, seed: int = 0) -> np.ndarray:
     Reproducible for a given ``seed``."""
     if n < 0:
         raise ValueError(f"the number of samples must be >= 0, got {n}")
-    tris = _triangles(mesh)
-    V = mesh.vertices
-    if n == 0 or len(tris) == 0:
+    if n == 0 or mesh.n_faces == 0:
         return np.empty((0, 3))
-    a, b, c = V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]]
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    total = area.sum()
+    return _sample_triangles(mesh, n, np.random.default_rng(seed))[0]
+
+
+def _sample_triangles(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """``n`` points uniform by area on the mesh's fan triangles: (n, 3) points, (n, 3) unit normals
+    of their triangles, (n,) faces they lie on, and the total area. A mesh of zero area gives
+    its first vertex n times (and area 0)."""
+    tri, face = fan_triangles(mesh.face_offsets, mesh.face_indices)
+    v = mesh.vertices
+    a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
+    cross = np.cross(b - a, c - a)
+    area2 = np.linalg.norm(cross, axis=1)
+    total = float(area2.sum())
     if not total > 0:
-        return np.repeat(a[:1], n, axis=0)
-    rng = np.random.default_rng(seed)
-    pick = np.searchsorted(np.cumsum(area), rng.random(n) * total, side="right").clip(0, len(tris) - 1)
-    r1, r2 = rng.random(n), rng.random(n)
-    s = np.sqrt(r1)
-    u, v = 1.0 - s, s * (1.0 - r2)
-    return u[:, None] * a[pick] + v[:, None] * b[pick] + (1.0 - u - v)[:, None] * c[pick]
+        return np.repeat(a[:1], n, axis=0), np.repeat(cross[:1], n, axis=0), np.zeros(n, np.int64), 0.0
+    pick = np.searchsorted(np.cumsum(area2), rng.random(n) * total, side="right").clip(0, len(tri) - 1)
+    # Uniform in a triangle: sqrt(r1) folds the unit square onto it (Osada et al. 2002).
+    r1, r2 = np.sqrt(rng.random(n))[:, None], rng.random(n)[:, None]
+    points = (1 - r1) * a[pick] + r1 * (1 - r2) * b[pick] + r1 * r2 * c[pick]
+    normals = cross[pick] / np.where(area2[pick] > 0, area2[pick], 1)[:, None]
+    return points, normals, face[pick], 0.5 * total
 
 
 def _distances_to(points: np.ndarray, target: Mesh) -> np.ndarray:

@@ -15,6 +15,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
+from . import rays as _rays
 from .mesh import _corner_arrays
 
 Faces = Tuple[np.ndarray, np.ndarray]  # (offsets (m+1,), indices)
@@ -60,13 +61,7 @@ def triangle_soup(vertices: np.ndarray, faces: Faces) -> Tuple[np.ndarray, np.nd
 def fan_triangles(faces: Faces) -> np.ndarray:
     """(t, 3) vertex indices of the faces' fan triangulation: face f with corners c0 .. c(k-1)
     gives (c0, ci, ci+1) for i = 1 .. k-2, faces in order."""
-    offsets, indices = _faces(faces)
-    sizes = np.diff(offsets)
-    counts = np.maximum(sizes - 2, 0)
-    face_of_triangle = np.repeat(np.arange(len(sizes)), counts)
-    first = offsets[:-1][face_of_triangle]
-    i = np.arange(len(face_of_triangle)) - np.repeat(np.cumsum(counts) - counts, counts) + 1
-    return np.stack([indices[first], indices[first + i], indices[first + i + 1]], axis=1)
+    return _rays.fan_triangles(*_faces(faces))[0]
 
 
 def face_neighbors(n_vertices: int, faces: Faces) -> np.ndarray:
