@@ -37,6 +37,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core, transform
+from ._faces import fan_triangles
 from .checked import array_differences, verify
 
 __all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree",
@@ -304,20 +305,8 @@ def fan_triangulate(offsets: np.ndarray, indices: np.ndarray) -> Tuple[np.ndarra
     """Triangles ``(corner 0, i, i + 1)`` of every polygon of a CSR face list.
 
     Returns (m, 3) int32 vertex indices and (m,) int32 face ids (the polygon each came from)."""
-    offsets = np.asarray(offsets, dtype=np.int64)
-    indices = np.asarray(indices, dtype=np.int32)
-    n_faces = len(offsets) - 1
-    if len(indices) == 3 * n_faces and (n_faces == 0 or offsets[-1] - offsets[0] == 3 * n_faces) and \
-            np.array_equal(offsets, np.arange(0, 3 * n_faces + 1, 3)):
-        return indices.reshape(-1, 3).copy(), np.arange(n_faces, dtype=np.int32)  # a triangle mesh
-    sizes = np.diff(offsets)
-    n_tri = np.maximum(sizes - 2, 0)
-    face = np.repeat(np.arange(len(sizes), dtype=np.int32), n_tri)
-    start = np.repeat(offsets[:-1], n_tri)
-    first = np.repeat(np.cumsum(n_tri) - n_tri, n_tri)
-    k = np.arange(len(face)) - first  # triangle number within its polygon
-    tris = np.stack([indices[start], indices[start + k + 1], indices[start + k + 2]], axis=1)
-    return tris.astype(np.int32), face
+    tris, face = fan_triangles(offsets, indices)
+    return tris.astype(np.int32), face.astype(np.int32)
 
 
 def _as_mesh(mesh: Any) -> Any:
