@@ -3,8 +3,8 @@
 Points are sampled uniformly from armadillo (bunny in quick mode, an icosphere without
 ../shared), so the true normals (the faces') and surface are known. k-NN: shapekit's nanoflann
 tree against scipy's cKDTree (all workers) and Open3D's tensor NearestNeighborSearch, tree build
-included. Normals: PCA over 16 neighbours against Open3D's estimate_normals (quality: median
-angle to the face normals, as lines). Poisson: CGAL's Poisson reconstruction (default
+included. Normals: PCA over 16 neighbours against Open3D's estimate_normals and PyMeshLab's
+compute_normal_for_point_clouds (quality: median angle to the face normals, as lines). Poisson: CGAL's Poisson reconstruction (default
 smoothness, marching cubes on voxels of the point spacing; its phases printed below) against
 Open3D's screened Poisson at depth 8 (its default) and 9 (8 only in quick mode), quality:
 Hausdorff and mean distance to the source mesh as a fraction of its bounding-box diagonal.
@@ -77,10 +77,20 @@ def _normals_case(suite, o3d, points, true_normals, k, label):
             return pcd
         o3d_normals = o3d_estimate
         quality.append(f"open3d {_angle_median(np.asarray(o3d_estimate().normals), true_normals):.2f} deg")
+    pymeshlab_normals = None
+    pymeshlab = optional("pymeshlab")
+    if pymeshlab is not None:
+        def pymeshlab_normals():
+            meshes = pymeshlab.MeshSet()
+            meshes.add_mesh(pymeshlab.Mesh(vertex_matrix=points))
+            meshes.compute_normal_for_point_clouds(k=k, smoothiter=0)
+            return meshes.current_mesh().vertex_normal_matrix()
+        quality.append(f"pymeshlab {_angle_median(pymeshlab_normals(), true_normals):.2f} deg")
     jet = shapekit.PointCloud(points).estimate_normals(k, "jet").normals
     quality.append(f"shapekit jet {_angle_median(jet, true_normals):.2f} deg")
     suite.case(f"PCA normals k={k}, {label} {n // 1000}k points",
-               lambda: shapekit.PointCloud(points).estimate_normals(k), {"open3d estimate_normals": o3d_normals})
+               lambda: shapekit.PointCloud(points).estimate_normals(k),
+               {"open3d estimate_normals": o3d_normals, "pymeshlab compute_normal_for_point_clouds": pymeshlab_normals})
     print("   median angle to the true normals: " + ", ".join(quality))
 
 
