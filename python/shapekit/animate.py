@@ -437,22 +437,16 @@ def morph_sequence(source: Mesh, target: Mesh, n_frames: int, easing: str = "eas
     return [morph(source, target, float(u)) for u in ease(np.linspace(0.0, 1.0, n_frames), easing)]
 
 
-def _signed_distance_grid(mesh: Mesh, points: np.ndarray) -> np.ndarray:
-    from .rays import RayScene
-
-    return RayScene([mesh]).signed_distance(points)
-
-
 def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]], *,
                     resolution: int = 64) -> Union[Mesh, List[Mesh]]:
     """Morph between any two closed meshes through their signed distance fields: both fields are
-    sampled exactly (Embree closest points, sign by containment) on one grid of ``resolution``
+    sampled exactly (:func:`shapekit.volume.mesh_to_dense_sdf`) on one grid of ``resolution``
     voxels along the longest side of their joint bounding box, blended as
     (1 - t) d_source + t d_target, and the zero level set of the blend is meshed (OpenVDB
     volume-to-mesh), outward wound. ``t`` may be a scalar (one Mesh) or a sequence (a list).
     Cost: O(resolution^3 log faces) for the fields, once for all t. Topology may change on the
     way, as level sets allow (two blobs merge, a hole opens)."""
-    from .volume import Volume
+    from .volume import Volume, mesh_to_dense_sdf
 
     for name, mesh in (("source", source), ("target", target)):
         topo = mesh.topology()
@@ -464,12 +458,10 @@ def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]]
     both = np.vstack([source.vertices, target.vertices])
     low, high = both.min(axis=0), both.max(axis=0)
     voxel = float((high - low).max()) / resolution
-    low, high = low - 2 * voxel, high + 2 * voxel   # room for the surface inside the grid
-    dims = np.ceil((high - low) / voxel).astype(int) + 1
-    axes = [low[k] + voxel * np.arange(dims[k]) for k in range(3)]
-    points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    d_source = _signed_distance_grid(source, points).reshape(tuple(dims))
-    d_target = _signed_distance_grid(target, points).reshape(tuple(dims))
+    # One lattice for both fields, two voxels of room around the surfaces.
+    box = np.stack([np.floor(low / voxel) - 2, np.ceil(high / voxel) + 2]).astype(np.int64)
+    d_source, low = mesh_to_dense_sdf(source, voxel, index_bbox=box)
+    d_target, _ = mesh_to_dense_sdf(target, voxel, index_bbox=box)
     scalar = np.ndim(t) == 0
     frames = []
     for u in np.atleast_1d(np.asarray(t, dtype=float)):
