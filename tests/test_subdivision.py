@@ -162,6 +162,28 @@ def test_loop_of_an_icosahedron_converges_toward_a_sphere():
     assert spreads[-1] < 0.02 < 0.2 < spreads[0]
 
 
+def test_unwelded_soups_are_compared_over_coincident_positions():
+    # A soup (STL without welding) subdivides each triangle on its own: vertices of neighbouring
+    # triangles coincide, so the comparison cannot pair vertices by position one to one.
+    welded = icosahedron()
+    corners = welded.face_indices.reshape(-1, 3)
+    soup = shapekit.Mesh(welded.vertices[corners.reshape(-1)], np.arange(corners.size).reshape(-1, 3))
+    for scheme in ("loop", "catmull-clark", "bilinear"):
+        with shapekit.checked():
+            ours = shapekit.subdivide(soup, scheme, 2)
+        expected = ref.subdivide_arrays(**_reference_args(_resolve(soup, scheme, 2, None, None, None, None, None, None, "auto")))
+        assert ref.mesh_differences(ours.vertices, ours.stored_faces(), *expected) == [], scheme
+    offsets, indices = ours.stored_faces()
+    welded_corner = np.array(indices)
+    twins = np.flatnonzero(np.all(ours.vertices == ours.vertices[welded_corner[0]], axis=1))
+    assert len(twins) > 1
+    welded_corner[welded_corner == twins[1]] = twins[0]    # one vertex replaced by its twin: welds two parts
+    assert ref.mesh_differences(ours.vertices, (offsets, welded_corner), *expected) != []
+    moved = np.array(ours.vertices)
+    moved[twins[0]] += 0.1
+    assert ref.mesh_differences(moved, (offsets, indices), *expected) != []
+
+
 def test_loop_matches_trimesh_on_closed_meshes():
     trimesh = pytest.importorskip("trimesh")
     from trimesh.remesh import subdivide_loop

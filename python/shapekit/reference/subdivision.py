@@ -403,10 +403,44 @@ def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-
                    f"(relative {dist[v] / scale:.3g})")
     if len(bad):
         return out + [f"{len(bad)} of {len(V)} vertices have no reference partner"]
-    if len(np.unique(match)) != len(match):
-        return ["two vertices match the same reference vertex"]
     o, i = _csr(faces)
     ro, ri = _csr(ref_faces)
+    if len(np.unique(match)) != len(match):
+        return _coincident_differences(match, (o, i), R, (ro, ri), rtol * scale)
     if _canonical_faces(o, match[i]) != _canonical_faces(ro, ri):
         out.append("the faces differ from the reference's")
     return out
+
+
+def _coincident_differences(match, faces, R, ref_faces, tolerance) -> List[str]:
+    """Where vertices coincide (an unwelded soup, parts that touch), a vertex cannot be told from
+    its twins by position: compare the meshes on classes of coincident positions instead (as
+    many vertices per class on both sides, the same faces over classes, the same corner counts
+    per twin, as many edges)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(R).query_pairs(tolerance, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(R), len(R)))
+    _, ref_class = connected_components(graph, directed=False)
+    our_class = ref_class[match]
+    if not np.array_equal(np.bincount(our_class, minlength=len(R)), np.bincount(ref_class, minlength=len(R))):
+        return ["the vertices differ from the reference's: a position has a different number of coincident vertices"]
+    (o, i), (ro, ri) = faces, ref_faces
+    if _canonical_faces(o, our_class[i]) != _canonical_faces(ro, ref_class[ri]):
+        return ["the faces differ from the reference's (over coincident positions)"]
+    # Twins used by the same numbers of corners: a face moved onto its twin welds two parts.
+    def uses(classes, indices):
+        return sorted(zip(classes.tolist(), np.bincount(indices, minlength=len(classes)).tolist()))
+    if uses(our_class, i) != uses(ref_class, ri):
+        return ["coincident vertices carry different numbers of corners than the reference's (parts welded or split)"]
+    if _edge_count(o, i) != _edge_count(ro, ri):
+        return [f"{_edge_count(o, i)} edges, the reference has {_edge_count(ro, ri)}"]
+    return []
+
+
+def _edge_count(offsets, indices) -> int:
+    nxt = np.arange(1, len(indices) + 1)
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    return len(np.unique(np.sort(np.stack([indices, indices[nxt]], axis=1), axis=1), axis=0))
