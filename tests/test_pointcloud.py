@@ -118,6 +118,21 @@ def test_jet_beats_pca_on_a_curved_surface():
     assert errors["jet"] < 0.5 * errors["pca"] and errors["pca"] < 0.5
 
 
+@pytest.mark.parametrize("name", ["bunny.off", "fertility.off"])
+def test_mst_orientation_equals_the_scipy_reference(name):
+    # The same minimum spanning forest (Kruskal in C++, scipy's MST here), roots and flips:
+    # every normal points the same way, on a closed scan and on two separate clouds at once.
+    mesh = shapekit.load(shared_path("meshes", name))
+    cloud = pointcloud.sample_mesh(mesh, 3000, seed=8).estimate_normals(12)
+    far = shapekit.PointCloud(np.vstack([cloud.points, cloud.points + [0, 0, 10 * np.ptp(cloud.points)]]),
+                              np.vstack([cloud.normals, -cloud.normals]))
+    for scan in (cloud, far):
+        got = scan.orient_normals(12).normals
+        assert reference.orientation_differences(got, reference.orient_normals_mst(scan.points, scan.normals, 12)) == []
+    oriented = far.orient_normals(12).normals
+    assert np.array_equal(oriented[:3000], oriented[3000:])   # each part rooted at its own top
+
+
 def test_orientation_towards_a_viewpoint():
     cloud = pointcloud.sample_mesh(icosphere(3), 2000, seed=5).estimate_normals(12)
     inward = cloud.orient_normals(viewpoint=[0, 0, 0]).normals

@@ -2,6 +2,7 @@
 #include "shapekit/pointcloud.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -263,38 +264,6 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
         n, [&](std::size_t i) { tree.knn_one(xyz + 3 * i, k, graph.data() + i * k, unused.data() + i * k); },
         tree.leaf_order());
   }
-  // The k-NN relation is not symmetric; Prim's algorithm needs both directions of each edge.
-  Csr adjacency;
-  {
-    std::vector<Index> degree(n, 0);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < k; ++j)
-        if (static_cast<std::size_t>(graph[i * k + j]) != i) {
-          ++degree[i];
-          ++degree[static_cast<std::size_t>(graph[i * k + j])];
-        }
-    adjacency.offsets.assign(n + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) adjacency.offsets[i + 1] = adjacency.offsets[i] + degree[i];
-    adjacency.indices.resize(static_cast<std::size_t>(adjacency.offsets[n]));
-    std::vector<Index> fill(adjacency.offsets.begin(), adjacency.offsets.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < k; ++j) {
-        const auto other = static_cast<std::size_t>(graph[i * k + j]);
-        if (other == i) continue;
-        adjacency.indices[static_cast<std::size_t>(fill[i]++)] = static_cast<Index>(other);
-        adjacency.indices[static_cast<std::size_t>(fill[other]++)] = static_cast<Index>(i);
-      }
-  }
-  // Seeds: points in descending z, so each component starts at its highest point.
-  std::vector<Index> by_height(n);
-  std::iota(by_height.begin(), by_height.end(), 0);
-  std::sort(by_height.begin(), by_height.end(), [&](Index a, Index b) { return xyz[3 * a + 2] > xyz[3 * b + 2]; });
-  std::vector<char> done(n, 0);
-  std::size_t flipped = 0;
-  auto flip = [&](std::size_t i) {
-    for (int d = 0; d < 3; ++d) normals[3 * i + d] = -normals[3 * i + d];
-    ++flipped;
-  };
   auto dot = [&](std::size_t a, std::size_t b) {
     return normals[3 * a] * normals[3 * b] + normals[3 * a + 1] * normals[3 * b + 1] + normals[3 * a + 2] * normals[3 * b + 2];
   };
@@ -302,6 +271,7 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
   // holds for the two sides of a thin part (an ear, a sheet) joined by a k-NN edge, where the
   // propagation would flip a whole side. Such edges run along the normals rather than across
   // the tangent plane, so their |n . e| (e the unit edge direction) is added as a penalty.
+  // Neither term changes when v or w flips, so the tree is fixed before any flip.
   auto edge_weight = [&](std::size_t v, std::size_t w) {
     double e[3], length = 0;
     for (int d = 0; d < 3; ++d) {
@@ -314,30 +284,93 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
       for (int d = 0; d < 3; ++d) across += 0.5 * (normals[3 * v + d] + normals[3 * w + d] * (dot(v, w) < 0 ? -1 : 1)) * e[d];
     return 1.0 - std::fabs(dot(v, w)) + (length > 0 ? std::fabs(across) / length : 0.0);
   };
-  // Prim with a lazy binary heap of (weight, vertex, parent): O(E log E).
-  struct Entry {
+  // Each unordered k-NN pair once (i < j, or j's list lacks i), weighed in parallel.
+  struct Edge {
     double weight;
-    Index vertex, parent;
-    bool operator<(const Entry& o) const { return weight > o.weight; }
+    Index a, b;
+    bool operator<(const Edge& o) const {
+      return weight != o.weight ? weight < o.weight : a != o.a ? a < o.a : b < o.b;
+    }
   };
-  std::priority_queue<Entry> heap;
+  auto listed = [&](std::size_t i, std::size_t j) {  // whether i is among j's neighbours
+    const Index* row = graph.data() + j * k;
+    return std::find(row, row + k, static_cast<Index>(i)) != row + k;
+  };
+  std::vector<char> kept(n * k);
+  std::vector<std::size_t> first(n + 1, 0);
+  parallel_rows(n, [&](std::size_t i) {
+    for (std::size_t c = 0; c < k; ++c) {
+      const auto j = static_cast<std::size_t>(graph[i * k + c]);
+      kept[i * k + c] = j != i && (i < j || !listed(i, j));
+      first[i + 1] += kept[i * k + c];
+    }
+  });
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  std::vector<Edge> edges(first[n]);
+  parallel_rows(n, [&](std::size_t i) {
+    std::size_t at = first[i];
+    for (std::size_t c = 0; c < k; ++c) {
+      const auto j = static_cast<std::size_t>(graph[i * k + c]);
+      if (kept[i * k + c]) edges[at++] = {edge_weight(i, j), static_cast<Index>(std::min(i, j)), static_cast<Index>(std::max(i, j))};
+    }
+  });
+  // Kruskal on the sorted edges with a union-find: the minimum spanning forest, O(E log E)
+  // (the sort, on all cores). Ties are broken by vertex numbers, so the forest is deterministic.
+  tbb::parallel_sort(edges.begin(), edges.end());
+  std::vector<Index> root(n);
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](Index v) {
+    while (root[v] != v) v = root[v] = root[root[v]];  // path halving
+    return v;
+  };
+  Csr tree_edges;
+  tree_edges.offsets.assign(n + 1, 0);
+  std::vector<std::pair<Index, Index>> forest;
+  forest.reserve(n);
+  for (const Edge& e : edges) {
+    const Index ra = find(e.a), rb = find(e.b);
+    if (ra == rb) continue;
+    root[ra] = rb;
+    forest.emplace_back(e.a, e.b);
+    ++tree_edges.offsets[e.a + 1];
+    ++tree_edges.offsets[e.b + 1];
+  }
+  edges = {};
+  std::partial_sum(tree_edges.offsets.begin(), tree_edges.offsets.end(), tree_edges.offsets.begin());
+  tree_edges.indices.resize(2 * forest.size());
+  {
+    std::vector<Index> fill(tree_edges.offsets.begin(), tree_edges.offsets.end() - 1);
+    for (const auto& [a, b] : forest) {
+      tree_edges.indices[static_cast<std::size_t>(fill[a]++)] = b;
+      tree_edges.indices[static_cast<std::size_t>(fill[b]++)] = a;
+    }
+  }
+  // Each tree is rooted at its highest point, whose normal is turned up (+z); every other
+  // normal is turned to agree with its parent's, walking outward from the root.
+  std::vector<Index> by_height(n);
+  std::iota(by_height.begin(), by_height.end(), 0);
+  std::sort(by_height.begin(), by_height.end(), [&](Index a, Index b) { return xyz[3 * a + 2] > xyz[3 * b + 2]; });
+  std::vector<char> done(n, 0);
+  std::size_t flipped = 0;
+  auto flip = [&](std::size_t i) {
+    for (int d = 0; d < 3; ++d) normals[3 * i + d] = -normals[3 * i + d];
+    ++flipped;
+  };
+  std::vector<Index> stack;
   for (Index seed : by_height) {
     if (done[static_cast<std::size_t>(seed)]) continue;
-    heap.push({0.0, seed, -1});
-    while (!heap.empty()) {
-      const Entry e = heap.top();
-      heap.pop();
-      const auto v = static_cast<std::size_t>(e.vertex);
-      if (done[v]) continue;
-      done[v] = 1;
-      if (e.parent < 0) {
-        if (normals[3 * v + 2] < 0) flip(v);
-      } else if (dot(v, static_cast<std::size_t>(e.parent)) < 0) {
-        flip(v);
-      }
-      for (Index a = adjacency.offsets[v]; a < adjacency.offsets[v + 1]; ++a) {
-        const auto w = static_cast<std::size_t>(adjacency.indices[static_cast<std::size_t>(a)]);
-        if (!done[w]) heap.push({edge_weight(v, w), static_cast<Index>(w), static_cast<Index>(v)});
+    done[static_cast<std::size_t>(seed)] = 1;
+    if (normals[3 * static_cast<std::size_t>(seed) + 2] < 0) flip(static_cast<std::size_t>(seed));
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const auto v = static_cast<std::size_t>(stack.back());
+      stack.pop_back();
+      for (Index a = tree_edges.offsets[v]; a < tree_edges.offsets[v + 1]; ++a) {
+        const auto w = static_cast<std::size_t>(tree_edges.indices[static_cast<std::size_t>(a)]);
+        if (done[w]) continue;
+        done[w] = 1;
+        if (dot(v, w) < 0) flip(w);
+        stack.push_back(static_cast<Index>(w));
       }
     }
   }

@@ -191,10 +191,11 @@ class PointCloud:
 
     def orient_normals(self, k: int = 16, viewpoint: Any = None) -> "PointCloud":
         """A copy with normals flipped consistently. Without ``viewpoint``: along a minimum
-        spanning tree of the k-NN graph weighted by 1 - |n_i . n_j| (Hoppe et al.), each
+        spanning tree of the k-NN graph weighted by 1 - |n_i . n_j| (Hoppe et al.; plus a
+        penalty for edges along the normals, which join the two sides of thin parts), each
         connected part seeded at its highest point with its normal turned up (+z), so that scans
-        of closed objects end up pointing outward. With ``viewpoint`` (3,): every normal turned
-        to face it (a scanner's position)."""
+        of closed objects end up pointing outward; O(n k log n), threaded but for the final walk.
+        With ``viewpoint`` (3,): every normal turned to face it (a scanner's position)."""
         if self._normals is None:
             raise ValueError("orient_normals: the cloud has no normals; call estimate_normals first")
         self._require_points("orient_normals")
@@ -204,7 +205,12 @@ class PointCloud:
                 raise ValueError(f"viewpoint must be 3 finite numbers, got {viewpoint!r}")
             normals, _ = _core.orient_normals_towards(self._points, self._normals, vp.tolist())
         else:
-            normals, _ = self._kdtree().orient_normals_mst(self._normals, _positive_int(k, "k"))
+            k = _positive_int(k, "k")
+            normals, _ = self._kdtree().orient_normals_mst(self._normals, k)
+            if len(self) <= _CHECK_POINTS and is_checked():
+                verify("PointCloud.orient_normals", normals,
+                       lambda: _reference.orient_normals_mst(self._points, self._normals, k),
+                       _reference.orientation_differences)
         out = self.with_normals(normals)
         out._tree = self._tree
         return out

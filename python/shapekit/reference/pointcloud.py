@@ -79,3 +79,44 @@ def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float =
     bad = np.flatnonzero(cosine < 1 - tolerance)
     return [f"normal {i}: {got[i].tolist()} is not parallel to reference {expected[i].tolist()} (|cos| {cosine[i]:.9f})"
             for i in bad[:10]] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
+
+
+def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.ndarray:
+    """Normals flipped along the minimum spanning forest of the symmetric k-NN graph (scipy's
+    MST), each tree rooted at its highest point turned up (+z), each other normal turned to
+    agree with its parent's. Edge weight 1 - |n_v . n_w| + |n . e| / |e| (n the two normals
+    made to agree and averaged, e the edge), as the C++ code; both flips leave it unchanged."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
+
+    points, normals = np.asarray(points, dtype=float), np.array(normals, dtype=float)
+    n = len(points)
+    idx, _ = knn(points, points, min(k + 1, n))
+    rows, cols = np.repeat(np.arange(n), idx.shape[1]), idx.reshape(-1)
+    pairs = np.unique(np.sort(np.stack([rows, cols], axis=1)[rows != cols], axis=1), axis=0)
+    a, b = pairs[:, 0], pairs[:, 1]
+    cosine = (normals[a] * normals[b]).sum(axis=1)
+    edge = points[b] - points[a]
+    length = np.linalg.norm(edge, axis=1)
+    agreeing = normals[b] * np.where(cosine < 0, -1.0, 1.0)[:, None]
+    across = np.abs((0.5 * (normals[a] + agreeing) * edge).sum(axis=1)) / np.where(length > 0, length, 1.0)
+    # +1 on every edge: the same forest (all trees have n - 1 edges), and no zero weights,
+    # which scipy would read as missing edges.
+    weight = 2.0 - np.abs(cosine) + np.where(length > 0, across, 0.0)
+    forest = minimum_spanning_tree(coo_matrix((weight, (a, b)), shape=(n, n)).tocsr())
+    _, part = connected_components(forest, directed=False)
+    by_height = np.argsort(-points[:, 2], kind="stable")
+    for root in by_height[np.unique(part[by_height], return_index=True)[1]]:
+        if normals[root, 2] < 0:
+            normals[root] = -normals[root]
+        order, parent = breadth_first_order(forest, root, directed=False, return_predecessors=True)
+        for v in order[1:]:
+            if normals[v] @ normals[parent[v]] < 0:
+                normals[v] = -normals[v]
+    return normals
+
+
+def orientation_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
+    """Rows whose normals point opposite ways (the fields are the same lines, flipped or not)."""
+    flipped = np.flatnonzero((np.asarray(got) * np.asarray(expected)).sum(axis=1) < 0)
+    return [f"{len(flipped)} normals point the other way than the reference's, first {flipped[:8].tolist()}"] if len(flipped) else []
