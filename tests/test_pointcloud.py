@@ -234,14 +234,15 @@ def _check_reconstruction(source, mesh, bound):
 def sphere_scan():
     sphere = icosphere(5)
     cloud = pointcloud.sample_mesh(sphere, 20000, "poisson", seed=11).estimate_normals(16).orient_normals()
-    return sphere, cloud, {mesher: cloud.reconstruct("poisson", mesher=mesher)
+    return sphere, cloud, {mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
                            for mesher in ("marching_cubes", "surface_mesher")}
 
 
 @pytest.fixture(scope="module")
 def bunny_scan(bunny):
     cloud = pointcloud.sample_mesh(bunny, 30000, "poisson", seed=12).estimate_normals(16, "jet").orient_normals()
-    return cloud, {mesher: cloud.reconstruct("poisson", mesher=mesher) for mesher in ("marching_cubes", "surface_mesher")}
+    return cloud, {mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
+                   for mesher in ("marching_cubes", "surface_mesher")}
 
 
 def _check_outward(source, mesh, tolerance):
@@ -250,7 +251,7 @@ def _check_outward(source, mesh, tolerance):
     assert volume > 0 and abs(volume - expected) < tolerance * expected, (volume, expected)
 
 
-def test_poisson_reconstruction_of_a_sphere(sphere_scan):
+def test_cgal_poisson_reconstruction_of_a_sphere(sphere_scan):
     sphere, _, meshes = sphere_scan
     # Marching cubes on voxels of the point spacing (~0.025): bound 1 % of the radius, mean
     # 0.15 % (measured 0.53 % and 0.064 %, 67k triangles); volume within 0.5 % (measured 0.002 %).
@@ -265,7 +266,7 @@ def test_poisson_reconstruction_of_a_sphere(sphere_scan):
     _check_outward(sphere, meshes["surface_mesher"], 0.02)
 
 
-def test_poisson_reconstruction_of_the_bunny(bunny, bunny_scan):
+def test_cgal_poisson_reconstruction_of_the_bunny(bunny, bunny_scan):
     _, meshes = bunny_scan
     diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
     # Bound: 1.5 % of the bounding-box diagonal for both meshers (the ears' thin tips are where it
@@ -275,7 +276,7 @@ def test_poisson_reconstruction_of_the_bunny(bunny, bunny_scan):
         _check_outward(bunny, mesh, 0.02)
 
 
-def test_poisson_meshers_agree(sphere_scan, bunny, bunny_scan):
+def test_cgal_poisson_meshers_agree(sphere_scan, bunny, bunny_scan):
     # Both contour the same implicit function: they differ by the surface mesher's chords, which
     # may lie 0.375 x the spacing from the zero set (measured: sphere Hausdorff 0.011, mean 0.0042,
     # radius 1; bunny 0.67 % and 0.07 % of the diagonal).
@@ -287,12 +288,12 @@ def test_poisson_meshers_agree(sphere_scan, bunny, bunny_scan):
     assert hausdorff < 0.01 * diagonal and mean < 0.001 * diagonal
 
 
-def test_poisson_voxel_size_and_solver_tolerance(sphere_scan):
+def test_cgal_poisson_voxel_size_and_solver_tolerance(sphere_scan):
     sphere, cloud, meshes = sphere_scan
     timings = {}
     # Coarser voxels: fewer triangles, still closed and close (bound 2 % of the radius, twice
     # the error at the default voxel).
-    coarse = cloud.reconstruct("poisson", voxel_size=0.05, solver_tolerance=1e-10, timings=timings)
+    coarse = cloud.reconstruct("poisson", solver="cgal", voxel_size=0.05, solver_tolerance=1e-10, timings=timings)
     assert coarse.n_faces < meshes["marching_cubes"].n_faces / 3
     _check_reconstruction(sphere, coarse, 0.02)
     assert set(timings) >= {"spacing", "refinement", "assembly", "solve", "contouring", "solver_iterations"}
@@ -300,13 +301,125 @@ def test_poisson_voxel_size_and_solver_tolerance(sphere_scan):
     # A tighter tolerance than the default 1e-6 needs more iterations for the same surface
     # (measured: within 3e-9 of the radius).
     default = {}
-    loose = cloud.reconstruct("poisson", voxel_size=0.05, timings=default)
+    loose = cloud.reconstruct("poisson", solver="cgal", voxel_size=0.05, timings=default)
     assert timings["solver_iterations"] > default["solver_iterations"]
     assert pointcloud.hausdorff_distance(coarse, loose, samples=5000)[0] < 1e-6
     with pytest.raises(ValueError, match="mesher must be"):
-        cloud.reconstruct("poisson", mesher="dual_contouring")
+        cloud.reconstruct("poisson", solver="cgal", mesher="dual_contouring")
     with pytest.raises(ValueError, match="voxel_size 1e-07 is too small"):
-        cloud.reconstruct("poisson", voxel_size=1e-7)
+        cloud.reconstruct("poisson", solver="cgal", voxel_size=1e-7)
+
+
+# ------------------------------------------------------------------ screened Poisson (shapekit's solver)
+def test_screened_poisson_of_a_sphere(sphere_scan):
+    sphere, cloud, _ = sphere_scan
+    timings = {}
+    mesh = cloud.reconstruct("poisson", timings=timings)   # solver="screened", depth 8
+    topo = mesh.topology()
+    assert topo.is_closed and topo.genus == 0 and topo.n_components == 1
+    # Radius within 1 % everywhere (measured 0.9988 to 1.0012), Hausdorff 0.5 % of the radius
+    # (measured 0.13 %; CGAL 0.53 %), volume within 0.1 % (measured 0.001 %), wound outward.
+    radius = np.linalg.norm(mesh.vertices, axis=1)
+    assert 0.99 < radius.min() and radius.max() < 1.01, (radius.min(), radius.max())
+    _check_reconstruction(sphere, mesh, 0.005)
+    _check_outward(sphere, mesh, 0.001)
+    assert set(timings) >= {"density", "system", "solve", "contouring", "isovalue", "unknowns", "iterations"}
+    assert len(timings["unknowns"]) == len(timings["iterations"]) and all(timings[p] >= 0 for p in ("system", "solve"))
+
+
+def test_screened_poisson_implicit_equals_the_numpy_reference():
+    # Depth 5 is solved on the whole grid: the C++ conjugate gradients and the numpy ones reach
+    # the same function of the same discretisation (measured within 1e-8 of its range).
+    cloud = pointcloud.sample_mesh(icosphere(3), 1500, seed=21).estimate_normals(12).orient_normals()
+    for depth, options in ((5, {}), (3, {"screening": 0.0, "density_weights": False, "scale": 1.5})):
+        got = shapekit._core.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
+        expected = reference.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
+        assert reference.implicit_differences(got, expected, tolerance=1e-6) == []
+        # f increases outward: negative inside, positive at the cube's corners.
+        values, _, _, isovalue = got
+        centre = (values.shape[0] - 1) // 2
+        assert values[centre, centre, centre] < isovalue < values[0, 0, 0]
+
+
+def test_screened_poisson_in_checked_mode():
+    cloud = pointcloud.sample_mesh(icosphere(3), 2000, seed=22)
+    with shapekit.checked():
+        mesh = cloud.reconstruct("poisson", depth=6)
+    assert mesh.topology().is_closed
+
+
+def test_screened_poisson_of_the_bunny(bunny, bunny_scan):
+    cloud, cgal_meshes = bunny_scan
+    diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
+    mesh = cloud.reconstruct("poisson")
+    # Bound: 0.6 % of the bounding-box diagonal (measured 0.32 %, mean 0.011 %; CGAL 0.79 % and
+    # 0.024 %); closed over the holes in the base, genus 0, wound outward, volume within 0.5 %
+    # (measured 0.01 %).
+    hausdorff, mean = _check_reconstruction(bunny, mesh, 0.006 * diagonal)
+    assert mean < 0.0003 * diagonal
+    _check_outward(bunny, mesh, 0.005)
+    cgal_hausdorff, _ = pointcloud.hausdorff_distance(bunny, cgal_meshes["marching_cubes"], samples=20000)
+    assert hausdorff < cgal_hausdorff
+
+
+def test_screened_poisson_against_open3d(bunny, bunny_scan):
+    o3d = pytest.importorskip("open3d")
+    cloud, _ = bunny_scan
+    diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
+    pcd.normals = o3d.utility.Vector3dVector(np.array(cloud.normals))
+    surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=8)
+    theirs = shapekit.Mesh(np.asarray(surface.vertices), np.asarray(surface.triangles))
+    ours = cloud.reconstruct("poisson", depth=8)
+    ours_h, ours_mean = pointcloud.hausdorff_distance(bunny, ours, samples=20000)
+    theirs_h, theirs_mean = pointcloud.hausdorff_distance(bunny, theirs, samples=20000)
+    # Same depth, better quality (measured: ours 0.32 % / mean 0.011 % of the diagonal, Open3D's
+    # 0.41 % / 0.019 %).
+    assert ours_h <= theirs_h and ours_mean <= theirs_mean, (ours_h, theirs_h, ours_mean, theirs_mean)
+    assert ours.topology().is_closed
+
+
+def test_screened_poisson_options_and_bad_input(sphere_scan):
+    _, cloud, _ = sphere_scan
+    for bad, message in (({"depth": 0}, "depth must be an integer from 1 to 10"), ({"depth": 11}, "depth must be"),
+                         ({"depth": 6.5}, "depth must be"), ({"screening": -1}, "screening must be a finite"),
+                         ({"screening": float("nan")}, "screening"), ({"scale": 0.5}, "scale must be"),
+                         ({"samples_per_node": float("inf")}, "samples_per_node"),
+                         ({"solver": "pcg"}, "solver must be 'screened' or 'cgal'")):
+        with pytest.raises(ValueError, match=message):
+            cloud.reconstruct("poisson", **bad)
+    with pytest.raises(TypeError, match="unknown options"):
+        cloud.reconstruct("poisson", mesher="surface_mesher")   # a CGAL option
+    normals = np.array(cloud.normals[:100])
+    normals[5] = 0
+    with pytest.raises(ValueError, match="normal 5 is zero"):
+        shapekit.PointCloud(cloud.points[:100], normals).reconstruct("poisson")
+    normals[5] = [np.nan, 0, 1]
+    with pytest.raises(ValueError, match="normals: point 5 has a non-finite"):
+        shapekit.PointCloud(cloud.points[:100], normals)
+    with pytest.raises(ValueError, match="at least 4 points"):
+        shapekit.PointCloud(cloud.points[:3], cloud.normals[:3]).reconstruct("poisson")
+    with pytest.raises(ValueError, match="all points are equal"):
+        shapekit.PointCloud(np.ones((10, 3)), cloud.normals[:10]).reconstruct("poisson")
+    # A coarser grid and plain Poisson (no screening) still give a closed sphere (measured radius
+    # 0.9975 to 1.0028).
+    coarse = cloud.reconstruct("poisson", depth=5, screening=0.0)
+    assert coarse.topology().is_closed and coarse.topology().genus == 0
+    radius = np.linalg.norm(coarse.vertices, axis=1)
+    assert 0.99 < radius.min() and radius.max() < 1.01
+
+
+def test_screened_poisson_of_an_open_patch_is_closed():
+    # A square patch (an open scan): the surface is capped where it reaches the cube.
+    rng = np.random.default_rng(23)
+    points = np.column_stack([rng.random((4000, 2)), 0.01 * rng.random(4000)])
+    normals = np.tile([0.0, 0.0, 1.0], (4000, 1))
+    mesh = shapekit.PointCloud(points, normals).reconstruct("poisson", depth=6)
+    topo = mesh.topology()
+    assert topo.is_closed and topo.n_components >= 1 and topo.signed_volume > 0
+    # The patch itself is on the surface: every sample within a cell of it (measured 0.4 cells).
+    distances = shapekit.RayScene(mesh).closest_point(points).distance
+    assert distances.max() < 1.1 / 64
 
 
 def test_level_set_reconstruction_of_a_sphere():

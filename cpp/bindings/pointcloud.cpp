@@ -1,5 +1,6 @@
 // Bindings of shapekit::pointcloud. Every call takes whole arrays and releases the GIL.
 #include "shapekit/pointcloud.hpp"
+#include "shapekit/poisson_reconstruction.hpp"
 
 #include <pybind11/stl.h>
 
@@ -27,12 +28,30 @@ struct PyKdTree {
   }
 };
 
-std::vector<double> copy_normals(const PointArray& normals, std::size_t n) {
+const double* normals_data(const PointArray& normals, std::size_t n) {
   const double* data = point_data(normals, "normals");
   if (static_cast<std::size_t>(normals.shape(0)) != n)
     throw InvalidInput("normals has " + std::to_string(normals.shape(0)) + " rows but the cloud has " + std::to_string(n) +
                        " points");
+  return data;
+}
+
+std::vector<double> copy_normals(const PointArray& normals, std::size_t n) {
+  const double* data = normals_data(normals, n);
   return std::vector<double>(data, data + 3 * n);
+}
+
+poisson::ScreenedPoissonOptions screened_options(int depth, double screening, double scale, double samples_per_node,
+                                                  bool density_weights, int band_cells, int band_iterations) {
+  poisson::ScreenedPoissonOptions o;
+  o.depth = depth;
+  o.screening = screening;
+  o.scale = scale;
+  o.samples_per_node = samples_per_node;
+  o.density_weights = density_weights;
+  o.band_cells = band_cells;
+  o.band_iterations = band_iterations;
+  return o;
 }
 
 }  // namespace
@@ -124,6 +143,43 @@ void bind_pointcloud(py::module_& m) {
         return to_numpy(without_gil([&] { return pointcloud::sample_elimination(xyz, n, target, area); }));
       },
       py::arg("points"), py::arg("target"), py::arg("area"));
+  // Returns (points (v, 3), triangles (t, 3) int32, {phase: seconds, "isovalue", "unknowns", "iterations"}).
+  m.def(
+      "screened_poisson_reconstruction",
+      [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
+         double samples_per_node, bool density_weights, int band_cells, int band_iterations) {
+        const double* xyz = point_data(points, "points");
+        const auto n = static_cast<std::size_t>(points.shape(0));
+        const double* nrm = normals_data(normals, n);
+        const auto options =
+            screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells, band_iterations);
+        auto result = without_gil([&] { return poisson::screened_poisson(xyz, nrm, n, options); });
+        py::dict report;
+        for (const auto& [phase, seconds] : result.seconds) report[py::str(phase)] = seconds;
+        report["isovalue"] = result.isovalue;
+        report["unknowns"] = result.unknowns;
+        report["iterations"] = result.iterations;
+        return py::make_tuple(to_numpy_rows(std::move(result.surface.points), 3),
+                              to_numpy_rows(std::move(result.surface.triangles), 3), report);
+      },
+      py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 8.0,
+      py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
+      py::arg("band_cells") = 3, py::arg("band_iterations") = 20);
+  // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
+  m.def(
+      "screened_poisson_implicit",
+      [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
+         double samples_per_node, bool density_weights) {
+        const double* xyz = point_data(points, "points");
+        const auto n = static_cast<std::size_t>(points.shape(0));
+        const double* nrm = normals_data(normals, n);
+        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 20);
+        auto d = without_gil([&] { return poisson::screened_poisson_dense(xyz, nrm, n, options); });
+        const py::ssize_t m = d.nodes;
+        return py::make_tuple(to_numpy(std::move(d.values), {m, m, m}), d.origin, d.cell, d.isovalue);
+      },
+      py::arg("points"), py::arg("normals"), py::arg("depth"), py::arg("screening") = 8.0, py::arg("scale") = 1.1,
+      py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true);
   m.def(
       "read_xyz",
       [](const std::string& path) {

@@ -166,7 +166,7 @@ std::string shortest(double x) {
 }
 
 struct BlockGrid {
-  static constexpr int kBlock = 8;
+  static constexpr int kBlock = kContourBlock;
   double h;
   std::array<double, 3> origin;
   std::array<std::int64_t, 3> n_blocks;
@@ -203,108 +203,38 @@ BlockGrid block_grid(const std::vector<PointWithNormal>& points, double h) {
   return grid;
 }
 
-// Marching cubes of the function's zero set on the grid origin + h (i, j, k), block by block
-// (kBlock^3 cells): first the blocks holding input points, then, wave after wave, every unvisited
-// block across a face of a meshed block on which the samples change sign. A crossed grid edge
-// lies on the faces between all the blocks around it, so every cell around it is meshed and the
-// surface is closed (unless it leaves the grid, kept a quarter diagonal larger than the points).
+// Marching cubes of the function's zero set on the grid origin + h (i, j, k), only in the blocks
+// the surface passes (shapekit::contour_blocks, seeded by the blocks holding input points; the
+// grid is kept a quarter diagonal larger than the points so the surface closes inside it).
 // O(B (kBlock + 1)^3 walk steps) for B blocks visited, ~ the surface area / (kBlock h)^2.
 IsoSurface contour_on_grid(const Triangulation& tr, const std::vector<PointWithNormal>& points,
                            const BlockGrid& grid) {
-  using namespace marching_cubes_detail;
   constexpr int kBlock = BlockGrid::kBlock, kCorners = kBlock + 1;
   const double h = grid.h;
   const auto& origin = grid.origin;
-  const auto& n_blocks = grid.n_blocks;
-  const std::array<std::uint64_t, 3> key_dims{std::uint64_t(n_blocks[0] * kBlock + 1),
-                                              std::uint64_t(n_blocks[1] * kBlock + 1),
-                                              std::uint64_t(n_blocks[2] * kBlock + 1)};
-  auto block_id = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return std::uint64_t((x * n_blocks[1] + y) * n_blocks[2] + z);
-  };
-  auto block_coordinates = [&](std::uint64_t id) {
-    const auto z = std::int64_t(id % std::uint64_t(n_blocks[2])), yz = std::int64_t(id / std::uint64_t(n_blocks[2]));
-    return std::array<std::int64_t, 3>{yz / n_blocks[1], yz % n_blocks[1], z};
-  };
-  std::vector<std::uint8_t> visited(std::size_t(n_blocks[0] * n_blocks[1] * n_blocks[2]), 0);
-  std::vector<std::uint64_t> wave;
+  std::vector<std::array<std::int64_t, 3>> seeds;
   for (const auto& p : points) {
-    std::int64_t b[3];
+    std::array<std::int64_t, 3> b;
     for (int a = 0; a < 3; ++a) b[a] = std::int64_t((p.first[a] - origin[a]) / (kBlock * h));
-    const std::uint64_t id = block_id(b[0], b[1], b[2]);
-    if (!visited[id]) {
-      visited[id] = 1;
-      wave.push_back(id);
-    }
+    seeds.push_back(b);
   }
   const FunctionSampler sample(tr);
   tbb::enumerable_thread_specific<Cell_handle> hints;
-  std::vector<Block> meshed;
-  struct Result {
-    Block block;
-    std::uint8_t crossed_faces = 0;  // bit 2a: the face at the low end of axis a, 2a + 1: high end
-  };
-  while (!wave.empty()) {
-    std::sort(wave.begin(), wave.end());  // neighbours in z follow each other: short walks
-    std::vector<Result> results(wave.size());
-    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t w) {
-      Cell_handle& hint = hints.local();
-      const std::uint64_t id = wave[w];
-      const auto b = block_coordinates(id);
-      std::array<float, kCorners * kCorners * kCorners> values;
-      // Serpentine order: each sample is one voxel from the previous one.
-      for (int i = 0; i < kCorners; ++i)
-        for (int jj = 0; jj < kCorners; ++jj) {
-          const int j = i % 2 ? kBlock - jj : jj;
-          for (int kk = 0; kk < kCorners; ++kk) {
-            const int k = (i * kCorners + jj) % 2 ? kBlock - kk : kk;
-            const Point p(origin[0] + h * double(b[0] * kBlock + i), origin[1] + h * double(b[1] * kBlock + j),
-                          origin[2] + h * double(b[2] * kBlock + k));
-            values[(i * kCorners + j) * kCorners + k] = float(sample(p, hint));
-          }
-        }
-      auto value = [&](int i, int j, int k) { return values[(i * kCorners + j) * kCorners + k]; };
-      Result& result = results[w];
-      for (int axis = 0; axis < 3; ++axis)
-        for (int side = 0; side < 2; ++side) {
-          bool inside = false, outside = false;
-          for (int u = 0; u < kCorners; ++u)
-            for (int v = 0; v < kCorners; ++v) {
-              int c[3];
-              c[axis] = side * kBlock;
-              c[(axis + 1) % 3] = u;
-              c[(axis + 2) % 3] = v;
-              (value(c[0], c[1], c[2]) < 0 ? inside : outside) = true;
-            }
-          if (inside && outside) result.crossed_faces |= std::uint8_t(1 << (2 * axis + side));
-        }
-      const std::array<std::int64_t, 3> first{b[0] * kBlock, b[1] * kBlock, b[2] * kBlock};
-      mesh_block([&](std::int64_t i, std::int64_t j, std::int64_t k) {
-                   return value(int(i - first[0]), int(j - first[1]), int(k - first[2]));
-                 },
-                 [](std::int64_t, std::int64_t, std::int64_t) { return true; }, first, {kBlock, kBlock, kBlock},
-                 0.0f, {0, 0, 0}, key_dims, result.block);
-    });
-    std::vector<std::uint64_t> next;
-    for (std::size_t w = 0; w < wave.size(); ++w) {
-      const std::uint64_t id = wave[w];
-      const auto b = block_coordinates(id);
-      for (int face = 0; face < 6; ++face) {
-        if (!(results[w].crossed_faces >> face & 1)) continue;
-        auto c = b;
-        c[face / 2] += face % 2 ? 1 : -1;
-        if (c[face / 2] < 0 || c[face / 2] >= n_blocks[face / 2]) continue;
-        const std::uint64_t neighbour = block_id(c[0], c[1], c[2]);
-        if (!visited[neighbour]) {
-          visited[neighbour] = 1;
-          next.push_back(neighbour);
+  auto sample_block = [&](const std::array<std::int64_t, 3>& b, float* values) {
+    Cell_handle& hint = hints.local();
+    // Serpentine order: each sample is one voxel from the previous one.
+    for (int i = 0; i < kCorners; ++i)
+      for (int jj = 0; jj < kCorners; ++jj) {
+        const int j = i % 2 ? kBlock - jj : jj;
+        for (int kk = 0; kk < kCorners; ++kk) {
+          const int k = (i * kCorners + jj) % 2 ? kBlock - kk : kk;
+          const Point p(origin[0] + h * double(b[0] * kBlock + i), origin[1] + h * double(b[1] * kBlock + j),
+                        origin[2] + h * double(b[2] * kBlock + k));
+          values[(i * kCorners + j) * kCorners + k] = float(sample(p, hint));
         }
       }
-      if (!results[w].block.triangles.empty()) meshed.push_back(std::move(results[w].block));
-    }
-    wave = std::move(next);
-  }
-  return merge_blocks(meshed, h, origin);
+  };
+  return contour_blocks(sample_block, std::move(seeds), grid.n_blocks, {0, 0, 0}, 0.0f, h, origin);
 }
 
 csg::MeshArrays surface_mesher(const PoissonFunction& function, double spacing) {

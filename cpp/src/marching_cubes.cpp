@@ -178,6 +178,81 @@ IsoSurface merge_blocks(std::vector<Block>& blocks, double voxel_size, const std
 
 }  // namespace marching_cubes_detail
 
+IsoSurface contour_blocks(const BlockSampler& sample, std::vector<std::array<std::int64_t, 3>> seeds,
+                          const std::array<std::int64_t, 3>& n_blocks, const std::array<std::int64_t, 3>& first_cell,
+                          float isovalue, double voxel_size, const std::array<double, 3>& origin) {
+  using namespace marching_cubes_detail;
+  constexpr int kBlock = kContourBlock, kCorners = kBlock + 1;
+  const std::array<std::uint64_t, 3> key_dims{std::uint64_t(n_blocks[0] * kBlock + 1),
+                                              std::uint64_t(n_blocks[1] * kBlock + 1),
+                                              std::uint64_t(n_blocks[2] * kBlock + 1)};
+  auto block_id = [&](const std::array<std::int64_t, 3>& b) {
+    return std::uint64_t((b[0] * n_blocks[1] + b[1]) * n_blocks[2] + b[2]);
+  };
+  std::vector<std::uint8_t> visited(std::size_t(n_blocks[0] * n_blocks[1] * n_blocks[2]), 0);
+  std::vector<std::array<std::int64_t, 3>> wave;
+  for (const auto& b : seeds) {
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && b[a] >= 0 && b[a] < n_blocks[a];
+    if (inside && !visited[block_id(b)]) {
+      visited[block_id(b)] = 1;
+      wave.push_back(b);
+    }
+  }
+  std::vector<Block> meshed;
+  struct Result {
+    Block block;
+    std::uint8_t crossed_faces = 0;  // bit 2a: the face at the low end of axis a, 2a + 1: high end
+  };
+  while (!wave.empty()) {
+    std::sort(wave.begin(), wave.end());  // neighbours in z follow each other
+    std::vector<Result> results(wave.size());
+    tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t w) {
+      const auto& b = wave[w];
+      std::array<float, kCorners * kCorners * kCorners> values;
+      sample(b, values.data());
+      auto value = [&](int i, int j, int k) { return values[(i * kCorners + j) * kCorners + k]; };
+      Result& result = results[w];
+      for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+          bool below = false, above = false;
+          for (int u = 0; u < kCorners; ++u)
+            for (int v = 0; v < kCorners; ++v) {
+              int c[3];
+              c[axis] = side * kBlock;
+              c[(axis + 1) % 3] = u;
+              c[(axis + 2) % 3] = v;
+              (value(c[0], c[1], c[2]) < isovalue ? below : above) = true;
+            }
+          if (below && above) result.crossed_faces |= std::uint8_t(1 << (2 * axis + side));
+        }
+      const std::array<std::int64_t, 3> first{first_cell[0] + b[0] * kBlock, first_cell[1] + b[1] * kBlock,
+                                              first_cell[2] + b[2] * kBlock};
+      mesh_block([&](std::int64_t i, std::int64_t j, std::int64_t k) {
+                   return value(int(i - first[0]), int(j - first[1]), int(k - first[2]));
+                 },
+                 [](std::int64_t, std::int64_t, std::int64_t) { return true; }, first, {kBlock, kBlock, kBlock},
+                 isovalue, first_cell, key_dims, result.block);
+    });
+    std::vector<std::array<std::int64_t, 3>> next;
+    for (std::size_t w = 0; w < wave.size(); ++w) {
+      for (int face = 0; face < 6; ++face) {
+        if (!(results[w].crossed_faces >> face & 1)) continue;
+        auto c = wave[w];
+        c[face / 2] += face % 2 ? 1 : -1;
+        if (c[face / 2] < 0 || c[face / 2] >= n_blocks[face / 2]) continue;
+        if (!visited[block_id(c)]) {
+          visited[block_id(c)] = 1;
+          next.push_back(c);
+        }
+      }
+      if (!results[w].block.triangles.empty()) meshed.push_back(std::move(results[w].block));
+    }
+    wave = std::move(next);
+  }
+  return merge_blocks(meshed, voxel_size, origin);
+}
+
 IsoSurface marching_cubes(const float* values, const std::array<std::int64_t, 3>& dims, double isovalue,
                           double voxel_size, const std::array<double, 3>& origin) {
   using namespace marching_cubes_detail;

@@ -7,13 +7,14 @@ fitting and oriented by a minimum spanning tree (Hoppe et al. 1992) or towards a
 outliers are removed statistically or by radius; clouds are simplified on a voxel grid or at
 random. :func:`sample_mesh` draws points from a mesh uniformly by area or as a Poisson-disk set
 (Yuksel's sample elimination), :func:`reconstruct` turns oriented points back into a
-:class:`shapekit.Mesh` (CGAL Poisson or advancing front, or OpenVDB's particles to level set),
+:class:`shapekit.Mesh` (shapekit's screened Poisson solver, CGAL Poisson or advancing front, or
+OpenVDB's particles to level set),
 and :func:`hausdorff_distance` measures how far two meshes are apart. Files: PLY (ascii and
 binary, through shapekit's mesh PLY reader and writer) and XYZ (``x y z [nx ny nz]`` lines).
 
 Checked mode compares k-NN and radius neighbours with numpy brute force, and PCA and jet
-normals with numpy PCA and least squares (up to sign), for clouds up to 4000 points
-(:mod:`shapekit.reference.pointcloud`).
+normals with numpy PCA and least squares (up to sign), and the screened Poisson implicit function
+with a dense numpy solve, for clouds up to 4000 points (:mod:`shapekit.reference.pointcloud`).
 """
 from __future__ import annotations
 
@@ -362,17 +363,27 @@ def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int]
 def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
     """A triangle :class:`shapekit.Mesh` through the points of ``cloud``:
 
-    * ``"poisson"``: CGAL's Poisson surface reconstruction (needs oriented normals, see
-      :meth:`PointCloud.orient_normals`), closed and wound outward for a closed scan. Options:
-      ``spacing`` (world units, default CGAL's average spacing over 6 neighbours);
-      ``mesher="marching_cubes"`` (default: the implicit function sampled on cubes of
-      ``voxel_size``, default the spacing, only where the surface passes, contoured on all cores)
-      or ``"surface_mesher"`` (CGAL's sequential mesher, default criteria: far fewer, coarser
-      triangles, whose chords may lie up to 0.375 x the spacing from the zero set the marching
-      cubes follow); ``solver_tolerance`` (relative residual of the conjugate gradients, default
-      1e-6); ``timings``, a dict filled with the seconds of each phase (``spacing``,
-      ``refinement``, ``assembly``, ``solve``, ``contouring``), ``solver_iterations``,
-      ``triangulation_vertices``, ``average_spacing`` and ``voxel_size``;
+    * ``"poisson"``: Poisson surface reconstruction from oriented normals (see
+      :meth:`PointCloud.orient_normals`), closed and wound outward. ``solver="screened"``
+      (default): shapekit's screened Poisson solver (Kazhdan & Hoppe 2013, on all cores, no GPL
+      code): a grid of 2^``depth`` cubes (default 8, 1 to 10) over the points' bounding cube
+      enlarged ``scale`` times (default 1.1), samples weighted by their area (1 / local density,
+      ``density_weights=True``), the implicit function pulled to 0 at the samples with weight
+      ``screening`` (alpha, default 8; 0 is plain Poisson), solved coarse to fine (whole grids up
+      to depth 5, then only in a band around the samples whose neighbourhood holds at least
+      ``samples_per_node`` samples per cube, default 0.15) and contoured by marching cubes on the
+      finest grid where the surface passes (capped at the cube if the surface reaches it);
+      ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
+      ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``.
+      ``solver="cgal"``: CGAL's Poisson reconstruction, options ``spacing`` (world units,
+      default CGAL's average spacing over 6 neighbours); ``mesher="marching_cubes"`` (default:
+      the implicit function sampled on cubes of ``voxel_size``, default the spacing, only where
+      the surface passes, contoured on all cores) or ``"surface_mesher"`` (CGAL's sequential
+      mesher, default criteria: far fewer, coarser triangles, whose chords may lie up to 0.375 x
+      the spacing from the zero set the marching cubes follow); ``solver_tolerance`` (relative
+      residual of the conjugate gradients, default 1e-6); ``timings`` (``spacing``,
+      ``refinement``, ``assembly``, ``solve``, ``contouring``, ``solver_iterations``,
+      ``triangulation_vertices``, ``average_spacing``, ``voxel_size``);
     * ``"advancing_front"``: CGAL's advancing-front reconstruction, interpolating the points
       themselves (no normals; options ``radius_ratio_bound=5``, ``beta=0.52``); unused points are
       dropped from the mesh;
@@ -380,20 +391,29 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
       (default 2 x the mean nearest-neighbour spacing) on voxels of ``voxel_size`` (default
       radius / 2), eroded back by the radius and meshed (closed, slightly smoothed corners).
 
-    Check the result with ``mesh.topology()`` and :func:`hausdorff_distance`."""
+    Checked mode compares the screened solver's implicit function (at depth at most 4, clouds up
+    to 4000 points) with the dense numpy solve of :mod:`shapekit.reference.pointcloud`. Check the
+    result with ``mesh.topology()`` and :func:`hausdorff_distance`."""
     if not isinstance(cloud, PointCloud):
         raise TypeError(f"reconstruct needs a PointCloud, got {type(cloud).__name__}")
     cloud._require_points("reconstruct")
     if method == "poisson":
-        from . import _cgal
-
         if cloud.normals is None:
             raise ValueError("Poisson reconstruction needs oriented normals: call estimate_normals and orient_normals")
         timings = options.pop("timings", None)
-        points, (offsets, indices), report = _cgal.poisson_reconstruction(
-            cloud.points, cloud.normals, float(options.pop("spacing", 0.0)),
-            str(options.pop("mesher", "marching_cubes")), float(options.pop("voxel_size", 0.0)),
-            float(options.pop("solver_tolerance", 1e-6)))
+        solver = options.pop("solver", "screened")
+        if solver == "screened":
+            points, triangles, report = _screened_poisson(cloud, options)
+            offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
+        elif solver == "cgal":
+            from . import _cgal
+
+            points, (offsets, indices), report = _cgal.poisson_reconstruction(
+                cloud.points, cloud.normals, float(options.pop("spacing", 0.0)),
+                str(options.pop("mesher", "marching_cubes")), float(options.pop("voxel_size", 0.0)),
+                float(options.pop("solver_tolerance", 1e-6)))
+        else:
+            raise ValueError(f"solver must be 'screened' or 'cgal', got {solver!r}")
         if timings is not None:
             timings.update(report)
     elif method == "advancing_front":
@@ -421,6 +441,37 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
     if options:
         raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
     return Mesh(points, (offsets, indices))
+
+
+def _finite_number(value: Any, name: str, low: float) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value) or value < low:
+        raise ValueError(f"{name} must be a finite number >= {low:g}, got {value!r}")
+    return float(value)
+
+
+def _screened_poisson(cloud: PointCloud, options: dict):
+    """Validated options, the C++ solve and, in checked mode, the comparison of its implicit
+    function with the numpy reference (at depth at most 4)."""
+    depth = options.pop("depth", 8)
+    if isinstance(depth, (bool, np.bool_)) or not isinstance(depth, (int, np.integer)) or not 1 <= depth <= 10:
+        raise ValueError(f"depth must be an integer from 1 to 10, got {depth!r}")
+    settings = dict(depth=int(depth),
+                    screening=_finite_number(options.pop("screening", 8.0), "screening", 0.0),
+                    scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
+                    samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
+                    density_weights=bool(options.pop("density_weights", True)))
+    if len(cloud) < 4:
+        raise ValueError(f"screened Poisson reconstruction needs at least 4 points, got {len(cloud)}")
+    result = _core.screened_poisson_reconstruction(cloud.points, cloud.normals, **settings)
+    if len(cloud) <= _CHECK_POINTS and is_checked():
+        coarse = dict(settings, depth=min(settings["depth"], 4))
+        verify("reconstruct(poisson, screened)", _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
+               lambda: _reference.screened_poisson_implicit(
+                   cloud.points, cloud.normals, coarse["depth"], coarse["screening"], coarse["scale"],
+                   coarse["density_weights"]),
+               _reference.implicit_differences)
+    return result
 
 
 def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> Mesh:

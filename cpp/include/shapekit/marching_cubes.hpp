@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "shapekit/types.hpp"
@@ -104,5 +105,20 @@ void mesh_block(Corner&& corner, Keep&& keep, const std::array<std::int64_t, 3>&
 IsoSurface merge_blocks(std::vector<Block>& blocks, double voxel_size, const std::array<double, 3>& origin);
 
 }  // namespace marching_cubes_detail
+
+// Marching cubes of a function sampled on demand, only where its surface passes. The grid's
+// cells are grouped in blocks of kContourBlock^3; block b covers the cells whose lowest corner
+// is first_cell + kContourBlock * b (global index space, world point origin + voxel_size * index).
+// sample(b, values) fills the (kContourBlock + 1)^3 corner samples of block b, x-major; it is
+// called from many threads. The seed blocks are meshed first, then, wave after wave, every
+// unvisited block across a face of a meshed block on which the samples straddle the isovalue.
+// A crossed grid edge lies on the faces of all the blocks around it, so every cell around it is
+// meshed and the surface is closed unless it leaves the n_blocks grid.
+// O(B (kContourBlock + 1)^3 samples) for B blocks visited, plus the welding of merge_blocks.
+constexpr int kContourBlock = 8;
+using BlockSampler = std::function<void(const std::array<std::int64_t, 3>& block, float* values)>;
+IsoSurface contour_blocks(const BlockSampler& sample, std::vector<std::array<std::int64_t, 3>> seeds,
+                          const std::array<std::int64_t, 3>& n_blocks, const std::array<std::int64_t, 3>& first_cell,
+                          float isovalue, double voxel_size, const std::array<double, 3>& origin);
 
 }  // namespace shapekit

@@ -1,7 +1,11 @@
-"""Plain-numpy references for point clouds: brute-force k nearest neighbours and PCA normals.
+"""Plain-numpy references for point clouds: brute-force k nearest neighbours, PCA and jet normals,
+and the screened Poisson implicit function solved densely.
 
-O(n m) memory-chunked distance matrices, meant for checked mode and tests on small clouds."""
+O(n m) memory-chunked distance matrices and dense grids, meant for checked mode and tests on
+small clouds."""
 from __future__ import annotations
+
+import itertools
 
 from typing import List, Tuple
 
@@ -79,3 +83,130 @@ def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float =
     bad = np.flatnonzero(cosine < 1 - tolerance)
     return [f"normal {i}: {got[i].tolist()} is not parallel to reference {expected[i].tolist()} (|cos| {cosine[i]:.9f})"
             for i in bad[:10]] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
+
+
+def _trilinear(g: np.ndarray, cells: int):
+    """Cells (n, 3) holding the grid positions g (clamped), the 8 corner weights (n, 8) and the
+    corners' flat node indices (n, 8); corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)."""
+    cell = np.clip(np.floor(g).astype(np.int64), 0, cells - 1)
+    t = g - cell
+    m = cells + 1
+    weights, nodes = [], []
+    for c in range(8):
+        high = np.array([c & 1, c >> 1 & 1, c >> 2 & 1], bool)
+        weights.append(np.where(high, t, 1 - t).prod(axis=1))
+        corner = cell + high
+        nodes.append((corner[:, 0] * m + corner[:, 1]) * m + corner[:, 2])
+    return cell, np.stack(weights, 1), np.stack(nodes, 1)
+
+
+def _neumann_laplacian(x: np.ndarray) -> np.ndarray:
+    """The 7-point graph Laplacian of a (m, m, m) grid: sum over neighbours inside of x_i - x_j."""
+    y = np.zeros_like(x)
+    for axis in range(3):
+        step = np.diff(x, axis=axis)
+        low = [slice(None)] * 3
+        high = [slice(None)] * 3
+        low[axis], high[axis] = slice(0, -1), slice(1, None)
+        y[tuple(low)] -= step
+        y[tuple(high)] += step
+    return y
+
+
+def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: int, screening: float = 8.0,
+                              scale: float = 1.1, density_weights: bool = True, tolerance: float = 1e-10):
+    """The screened Poisson function of shapekit's discretisation (see
+    shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
+    scale x the points' largest extent around their bounding box's centre; area weights
+    a_s = (2/3) H^2 / (tent-splatted count around s on the grid of 2^(depth - 2) cubes, side H);
+    (L + screening / h^2 S) f = b / h with the Neumann 7-point Laplacian L,
+    S = sum_s a_s phi phi^T and b_i = integral grad phi_i . V, V the trilinear field of the normals
+    splatted to the nodes (sum_s a_s n_s phi_j(p_s) / h^3 at node j), solved by Jacobi-
+    preconditioned conjugate gradients. Returns the (m, m, m) node values (m = 2^depth + 1), the
+    origin, the cell size and the isovalue (the a-weighted mean of f over the samples)."""
+    points = np.asarray(points, dtype=float)
+    normals = np.asarray(normals, dtype=float)
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    side = scale * float((hi - lo).max())
+    origin = 0.5 * (lo + hi) - 0.5 * side
+    cells = 2 ** depth
+    h = side / cells
+    g = (points - origin) / h
+    density_depth = max(0, depth - 2)
+    dcells = 2 ** density_depth
+    _, w, nodes = _trilinear(g * 2.0 ** (density_depth - depth), dcells)
+    splat = np.bincount(nodes.ravel(), w.ravel(), (dcells + 1) ** 3)
+    area = (2.0 / 3.0) * (side / dcells) ** 2 / (w * splat[nodes]).sum(axis=1)
+    if not density_weights:
+        area = np.full_like(area, area.mean())
+
+    m = cells + 1
+    _, w, nodes = _trilinear(g, cells)
+    # The normals splatted to the nodes, V_j = sum_s a_s n_s phi_j(p_s); b_i = sum_j V_j . G(j - i)
+    # with G_x(d) = D(d_x) m(d_y) m(d_z), D = (1/2, 0, -1/2), m = (1/6, 2/3, 1/6).
+    splat = np.stack([np.bincount(nodes.ravel(), (area[:, None] * w * normals[:, None, d]).ravel(), m ** 3)
+                      for d in range(3)], axis=-1).reshape(m, m, m, 3)
+    padded = np.pad(splat, ((1, 1), (1, 1), (1, 1), (0, 0)))
+    derivative, mass = (0.5, 0.0, -0.5), (1 / 6, 2 / 3, 1 / 6)
+    b = np.zeros((m, m, m))
+    for dx, dy, dz in itertools.product((-1, 0, 1), repeat=3):
+        v = padded[1 + dx:1 + dx + m, 1 + dy:1 + dy + m, 1 + dz:1 + dz + m]
+        b += (v[..., 0] * derivative[dx + 1] * mass[dy + 1] * mass[dz + 1] +
+              v[..., 1] * mass[dx + 1] * derivative[dy + 1] * mass[dz + 1] +
+              v[..., 2] * mass[dx + 1] * mass[dy + 1] * derivative[dz + 1])
+    b = b.ravel() / h ** 2
+    if screening == 0:
+        b -= b.mean()   # in the range of the singular Neumann Laplacian, as the C++ code
+    sigma = screening / h ** 2
+
+    def apply(x):
+        at_samples = (w * x[nodes]).sum(axis=1)
+        screened = np.bincount(nodes.ravel(), (area[:, None] * w * at_samples[:, None]).ravel(), m ** 3)
+        return _neumann_laplacian(x.reshape(m, m, m)).ravel() + sigma * screened
+
+    index = np.arange(m)
+    per_axis = np.where((index == 0) | (index == m - 1), 1.0, 2.0)  # neighbours inside, per axis
+    degree = (per_axis[:, None, None] + per_axis[None, :, None] + per_axis[None, None, :]).ravel()
+    diagonal = degree + sigma * np.bincount(nodes.ravel(), (area[:, None] * w * w).ravel(), m ** 3)
+
+    x = np.zeros(m ** 3)
+    r = b.copy()
+    z = r / diagonal
+    p = z.copy()
+    rz = r @ z
+    stop = tolerance * np.linalg.norm(b)
+    for _ in range(20 * m ** 3):
+        if np.linalg.norm(r) <= stop:
+            break
+        q = apply(p)
+        if not p @ q > 0:
+            break
+        alpha = rz / (p @ q)
+        x += alpha * p
+        r -= alpha * q
+        z = r / diagonal
+        rz, rz_old = r @ z, rz
+        p = z + (rz / rz_old) * p
+    isovalue = float((area * (w * x[nodes]).sum(axis=1)).sum() / area.sum())
+    return x.reshape(m, m, m), origin, h, isovalue
+
+
+def implicit_differences(got, expected, tolerance: float = 1e-6) -> List[str]:
+    """Nodes where two (values, origin, cell, isovalue) implicit functions differ by more than
+    ``tolerance`` x the reference's range, after subtracting each one's isovalue."""
+    values, origin, cell, isovalue = got
+    ref_values, ref_origin, ref_cell, ref_isovalue = expected
+    if np.shape(values) != np.shape(ref_values):
+        return [f"implicit function: grid {np.shape(values)} != reference {np.shape(ref_values)}"]
+    out = []
+    if not np.allclose(origin, ref_origin, rtol=1e-12, atol=1e-12 * abs(ref_cell)) or not np.isclose(cell, ref_cell, rtol=1e-12):
+        out.append(f"grid: origin {list(origin)}, cell {cell} != reference {list(ref_origin)}, {ref_cell}")
+    scale = float(np.ptp(ref_values)) or 1.0
+    diff = np.abs((np.asarray(values) - isovalue) - (ref_values - ref_isovalue))
+    bad = np.argwhere(diff > tolerance * scale)
+    out += [f"node {tuple(int(i) for i in idx)}: {values[tuple(idx)] - isovalue:.9g} != reference "
+            f"{ref_values[tuple(idx)] - ref_isovalue:.9g}" for idx in bad[:10]]
+    if len(bad) > 10:
+        out.append(f"{len(bad)} nodes differ (largest {diff.max() / scale:.3g} of the range)")
+    return out

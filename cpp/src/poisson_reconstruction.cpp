@@ -1,0 +1,711 @@
+// Screened Poisson surface reconstruction: sample weights, nested band grids, cascadic
+// conjugate gradients, marching cubes of the finest level.
+#include "shapekit/poisson_reconstruction.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "shapekit/error.hpp"
+
+namespace shapekit::poisson {
+namespace {
+
+using Site = std::array<std::int64_t, 3>;
+
+std::string shortest(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+// Sites (i, j, k) of [0, n)^3 stored in bricks of 8^3 allocated on demand: a site's slot is
+// brick * 512 + its offset in the brick, so neighbouring sites share cache lines. The brick
+// table is dense ((n / 8)^3 entries), the storage grows with the allocated bricks only.
+class BrickMap {
+ public:
+  static constexpr std::int64_t kSide = 8, kSize = 512;
+  explicit BrickMap(std::int64_t n) : n_(n), nb_((n + kSide - 1) / kSide), table_(std::size_t(nb_ * nb_ * nb_), -1) {}
+
+  std::int64_t sites() const { return n_; }
+  std::int64_t bricks_per_axis() const { return nb_; }
+  std::int64_t slots() const { return std::int64_t(coords_.size()) * kSize; }
+  bool in_range(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < n_ && j < n_ && k < n_;
+  }
+  // Not thread safe.
+  void allocate_brick(std::int64_t bi, std::int64_t bj, std::int64_t bk) {
+    if (bi < 0 || bj < 0 || bk < 0 || bi >= nb_ || bj >= nb_ || bk >= nb_) return;
+    std::int32_t& b = table_[std::size_t((bi * nb_ + bj) * nb_ + bk)];
+    if (b < 0) {
+      b = std::int32_t(coords_.size());
+      coords_.push_back({bi, bj, bk});
+    }
+  }
+  std::int64_t slot(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    if (!in_range(i, j, k)) return -1;
+    const std::int32_t b = table_[std::size_t(((i >> 3) * nb_ + (j >> 3)) * nb_ + (k >> 3))];
+    if (b < 0) return -1;
+    return std::int64_t(b) * kSize + ((i & 7) << 6 | (j & 7) << 3 | (k & 7));
+  }
+  // The site of a slot (possibly outside [0, n)^3 in a brick straddling the end).
+  Site site(std::int64_t slot) const {
+    const Site& c = coords_[std::size_t(slot >> 9)];
+    const std::int64_t l = slot & 511;
+    return {c[0] * kSide + (l >> 6), c[1] * kSide + (l >> 3 & 7), c[2] * kSide + (l & 7)};
+  }
+  const std::vector<Site>& brick_coords() const { return coords_; }
+
+ private:
+  std::int64_t n_, nb_;
+  std::vector<std::int32_t> table_;
+  std::vector<Site> coords_;
+};
+
+enum NodeKind : std::uint8_t { kAbsent = 0, kFixed = 1, kUnknown = 2 };
+
+// One level of the cascade: 2^depth cells per axis, the band of cells it is solved on, the nodes
+// of those cells (unknown when all their cells are in the band, else fixed at the coarser
+// level's values) and the function's value at each node.
+struct Level {
+  int depth;
+  std::int64_t cells;
+  double h;
+  BrickMap cell_map, node_map;
+  std::vector<std::uint8_t> band;  // per cell slot
+  std::vector<std::uint8_t> kind;  // per node slot
+  std::vector<double> value;       // per node slot
+  Level(int d, double side)
+      : depth(d), cells(std::int64_t(1) << d), h(side / double(std::int64_t(1) << d)), cell_map(cells),
+        node_map(cells + 1) {}
+};
+
+struct Samples {
+  std::vector<double> g;       // positions in finest-level cell units, 3 per sample
+  std::vector<double> normal;  // unit, 3 per sample
+  std::vector<double> area;    // a_s, world units^2
+  std::vector<double> count;   // samples per cube of the density level, around the sample
+  int density_depth = 0;
+  std::size_t size() const { return area.size(); }
+};
+
+// Trilinear weights of the 8 corners (corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)) of the
+// cell holding g (clamped into [0, cells)).
+struct Stencil {
+  std::int64_t cell[3];
+  double weight[8];
+};
+
+Stencil stencil_at(const double g[3], std::int64_t cells) {
+  Stencil s;
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    s.cell[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(g[a])), 0, cells - 1);
+    t[a] = g[a] - double(s.cell[a]);
+  }
+  for (int c = 0; c < 8; ++c) {
+    double f[3];
+    for (int a = 0; a < 3; ++a) f[a] = (c >> a & 1) ? t[a] : 1 - t[a];
+    s.weight[c] = f[0] * f[1] * f[2];
+  }
+  return s;
+}
+
+// The function at g (level-l cell units): trilinear on the finest level whose cell holding g
+// has all its corners; the coarsest level has every node. O(levels) lookups at worst.
+double evaluate(const std::vector<Level>& levels, std::size_t l, double gx, double gy, double gz) {
+  for (;; --l) {
+    const Level& level = levels[l];
+    const double g[3] = {gx, gy, gz};
+    const Stencil s = stencil_at(g, level.cells);
+    double sum = 0;
+    bool complete = true;
+    for (int c = 0; c < 8 && complete; ++c) {
+      const std::int64_t slot =
+          level.node_map.slot(s.cell[0] + (c & 1), s.cell[1] + (c >> 1 & 1), s.cell[2] + (c >> 2 & 1));
+      complete = slot >= 0 && level.kind[std::size_t(slot)] != kAbsent;
+      if (complete) sum += s.weight[c] * level.value[std::size_t(slot)];
+    }
+    if (complete || l == 0) return sum;
+    gx *= 0.5, gy *= 0.5, gz *= 0.5;
+  }
+}
+
+// A cell holding samples: its corners and the samples' screening matrix sum_s a_s phi phi^T
+// (packed upper triangle) and the normals splatted to its corners, sum_s a_s n_s phi_c(p_s).
+struct SampleCell {
+  std::int64_t slot[8];
+  std::int32_t unknown[8];
+  float screening[36];
+  double splat[8][3];
+};
+
+constexpr int packed(int k, int l) { return k <= l ? k * 8 - k * (k - 1) / 2 + (l - k) : packed(l, k); }
+
+// The sparse system of one level on its unknowns: A = L + sigma S, 7-point Laplacian with the
+// Neumann condition (a node's degree counts its neighbours inside the cube), rows over the
+// unknowns, the fixed nodes' values moved to the right-hand side.
+struct System {
+  std::vector<std::int64_t> unknown_slot;
+  std::vector<std::int32_t> neighbour;  // 6 per unknown, -1 for fixed or outside the cube
+  std::vector<std::uint8_t> degree;
+  std::vector<double> diagonal;
+  std::vector<double> residual;  // of the prolonged values
+  std::vector<SampleCell> cells;
+  std::vector<std::int32_t> incidence_offsets, incidence;  // per unknown: its (cell * 8 + corner)
+  double sigma = 0;
+  double rhs_norm = 0;
+};
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  return tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::size_t>(0, a.size(), 4096), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double sum) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) sum += a[i] * b[i];
+        return sum;
+      },
+      std::plus<double>());
+}
+
+// y = A x on the unknowns (x = 0 on the fixed nodes). O(unknowns + 64 sample cells).
+void apply(const System& sys, const std::vector<double>& x, std::vector<double>& y, std::vector<double>& cell_terms) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.cells.size(), 1024), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const SampleCell& cell = sys.cells[c];
+      double xs[8];
+      for (int k = 0; k < 8; ++k) xs[k] = cell.unknown[k] >= 0 ? x[std::size_t(cell.unknown[k])] : 0.0;
+      for (int k = 0; k < 8; ++k) {
+        double sum = 0;
+        for (int l = 0; l < 8; ++l) sum += double(cell.screening[packed(k, l)]) * xs[l];
+        cell_terms[c * 8 + std::size_t(k)] = sum;
+      }
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, x.size(), 2048), [&](const auto& r) {
+    for (std::size_t u = r.begin(); u != r.end(); ++u) {
+      double sum = double(sys.degree[u]) * x[u];
+      for (int d = 0; d < 6; ++d) {
+        const std::int32_t v = sys.neighbour[6 * u + std::size_t(d)];
+        if (v >= 0) sum -= x[std::size_t(v)];
+      }
+      double screen = 0;
+      for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i)
+        screen += cell_terms[std::size_t(sys.incidence[std::size_t(i)])];
+      y[u] = sum + sys.sigma * screen;
+    }
+  });
+}
+
+// Jacobi-preconditioned conjugate gradients on A delta = residual from delta = 0, stopping at
+// |r| <= tolerance |rhs| or after max_iterations. O(iterations x apply).
+std::vector<double> conjugate_gradients(const System& sys, std::size_t max_iterations, double tolerance,
+                                        std::size_t& iterations) {
+  const std::size_t n = sys.unknown_slot.size();
+  std::vector<double> x(n, 0.0), r = sys.residual, z(n), p(n), q(n), cell_terms(sys.cells.size() * 8);
+  auto precondition = [&] {
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { z[i] = r[i] / sys.diagonal[i]; });
+  };
+  precondition();
+  p = z;
+  double rz = dot(r, z);
+  const double stop = tolerance * sys.rhs_norm;
+  iterations = 0;
+  while (iterations < max_iterations && std::sqrt(dot(r, r)) > stop) {
+    apply(sys, p, q, cell_terms);
+    const double pq = dot(p, q);
+    if (!(pq > 0)) break;
+    const double alpha = rz / pq;
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+    });
+    precondition();
+    const double rz_next = dot(r, z);
+    const double beta = rz_next / rz;
+    rz = rz_next;
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { p[i] = z[i] + beta * p[i]; });
+    ++iterations;
+  }
+  return x;
+}
+
+// Which cells of level d are solved: all of them up to full_depth, else the cells holding a sample
+// dense enough at this level, dilated by band_cells. O(active cells x (2 band_cells + 1)^3).
+void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOptions& options, int finest) {
+  const std::int64_t cells = level.cells;
+  BrickMap& map = level.cell_map;
+  if (level.depth <= options.full_depth) {
+    for (std::int64_t bi = 0; bi < map.bricks_per_axis(); ++bi)
+      for (std::int64_t bj = 0; bj < map.bricks_per_axis(); ++bj)
+        for (std::int64_t bk = 0; bk < map.bricks_per_axis(); ++bk) map.allocate_brick(bi, bj, bk);
+    level.band.assign(std::size_t(map.slots()), 0);
+    tbb::parallel_for(std::int64_t(0), map.slots(), [&](std::int64_t s) {
+      const Site c = map.site(s);
+      level.band[std::size_t(s)] = map.in_range(c[0], c[1], c[2]);
+    });
+    return;
+  }
+  const double to_level = std::ldexp(1.0, level.depth - finest);
+  const double density_scale = std::ldexp(1.0, 2 * (samples.density_depth - level.depth));
+  std::vector<std::int64_t> active(samples.size(), -1);
+  tbb::parallel_for(std::size_t(0), samples.size(), [&](std::size_t s) {
+    if (samples.count[s] * density_scale < options.samples_per_node) return;
+    std::int64_t c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(samples.g[3 * s + a] * to_level)), 0, cells - 1);
+    active[s] = (c[0] * cells + c[1]) * cells + c[2];
+  });
+  tbb::parallel_sort(active.begin(), active.end());
+  active.erase(std::unique(active.begin(), active.end()), active.end());
+  if (!active.empty() && active.front() < 0) active.erase(active.begin());
+  const std::int64_t r = options.band_cells;
+  auto unpack = [&](std::int64_t key) { return Site{key / (cells * cells), key / cells % cells, key % cells}; };
+  for (std::int64_t key : active) {
+    const Site c = unpack(key);
+    for (int corner = 0; corner < 8; ++corner)
+      map.allocate_brick((c[0] + ((corner & 1) ? r : -r)) >> 3, (c[1] + ((corner & 2) ? r : -r)) >> 3,
+                         (c[2] + ((corner & 4) ? r : -r)) >> 3);
+  }
+  level.band.assign(std::size_t(map.slots()), 0);
+  tbb::parallel_for(std::size_t(0), active.size(), [&](std::size_t a) {
+    const Site c = unpack(active[a]);
+    for (std::int64_t i = c[0] - r; i <= c[0] + r; ++i)
+      for (std::int64_t j = c[1] - r; j <= c[1] + r; ++j)
+        for (std::int64_t k = c[2] - r; k <= c[2] + r; ++k) {
+          const std::int64_t s = map.slot(i, j, k);
+          if (s >= 0) __atomic_store_n(&level.band[std::size_t(s)], std::uint8_t(1), __ATOMIC_RELAXED);
+        }
+  });
+}
+
+bool is_band(const Level& level, std::int64_t i, std::int64_t j, std::int64_t k) {
+  const std::int64_t s = level.cell_map.slot(i, j, k);
+  return s >= 0 && level.band[std::size_t(s)];
+}
+
+// Nodes of the band cells, their kinds and their values prolonged from the coarser level.
+void classify_nodes(std::vector<Level>& levels) {
+  Level& level = levels.back();
+  BrickMap& nodes = level.node_map;
+  // Node brick b holds the corners of cell bricks b - (0/1, 0/1, 0/1).
+  for (const Site& b : level.cell_map.brick_coords())
+    for (int corner = 0; corner < 8; ++corner)
+      nodes.allocate_brick(b[0] + (corner & 1), b[1] + (corner >> 1 & 1), b[2] + (corner >> 2 & 1));
+  level.kind.assign(std::size_t(nodes.slots()), kAbsent);
+  level.value.assign(std::size_t(nodes.slots()), 0.0);
+  const bool coarsest = levels.size() == 1;
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nodes.slots(), 512), [&](const auto& range) {
+    for (std::int64_t s = range.begin(); s != range.end(); ++s) {
+      const Site n = nodes.site(s);
+      if (!nodes.in_range(n[0], n[1], n[2])) continue;
+      int in_cube = 0, in_band = 0;
+      for (int c = 0; c < 8; ++c) {
+        const std::int64_t i = n[0] - (c & 1), j = n[1] - (c >> 1 & 1), k = n[2] - (c >> 2 & 1);
+        if (!level.cell_map.in_range(i, j, k)) continue;
+        ++in_cube;
+        in_band += is_band(level, i, j, k);
+      }
+      if (in_band == 0) continue;
+      level.kind[std::size_t(s)] = in_band == in_cube ? kUnknown : kFixed;
+      if (!coarsest)
+        level.value[std::size_t(s)] =
+            evaluate(levels, levels.size() - 2, 0.5 * double(n[0]), 0.5 * double(n[1]), 0.5 * double(n[2]));
+    }
+  });
+}
+
+// The unknowns, their neighbours, the sample cells and the residual of the current values.
+// O(node slots + samples log samples).
+System assemble(const Level& level, const Samples& samples, const ScreenedPoissonOptions& options, int finest) {
+  System sys;
+  const BrickMap& nodes = level.node_map;
+  const std::size_t n_slots = std::size_t(nodes.slots());
+  std::vector<std::int32_t> unknown_of(n_slots, -1);
+  for (std::size_t s = 0; s < n_slots; ++s)
+    if (level.kind[s] == kUnknown) {
+      unknown_of[s] = std::int32_t(sys.unknown_slot.size());
+      sys.unknown_slot.push_back(std::int64_t(s));
+    }
+  const std::size_t n = sys.unknown_slot.size();
+  sys.sigma = options.screening / (level.h * level.h);
+
+  // Samples grouped by their cell of this level, kept when that cell is in the band.
+  const double to_level = std::ldexp(1.0, level.depth - finest);
+  std::vector<std::pair<std::int64_t, std::int32_t>> keyed(samples.size());
+  tbb::parallel_for(std::size_t(0), samples.size(), [&](std::size_t s) {
+    const double g[3] = {samples.g[3 * s] * to_level, samples.g[3 * s + 1] * to_level, samples.g[3 * s + 2] * to_level};
+    const Stencil st = stencil_at(g, level.cells);
+    const std::int64_t slot = level.cell_map.slot(st.cell[0], st.cell[1], st.cell[2]);
+    keyed[s] = {slot >= 0 && level.band[std::size_t(slot)] ? slot : std::numeric_limits<std::int64_t>::max(),
+                std::int32_t(s)};
+  });
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  std::vector<std::size_t> starts;
+  for (std::size_t i = 0; i < keyed.size() && keyed[i].first != std::numeric_limits<std::int64_t>::max(); ++i)
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) starts.push_back(i);
+  std::size_t end = starts.empty() ? 0 : starts.back();
+  while (end < keyed.size() && keyed[end].first != std::numeric_limits<std::int64_t>::max()) ++end;
+  starts.push_back(end);
+  sys.cells.resize(starts.size() - 1);
+  tbb::parallel_for(std::size_t(0), sys.cells.size(), [&](std::size_t c) {
+    SampleCell& cell = sys.cells[c];
+    double screening[36] = {};
+    std::fill(&cell.splat[0][0], &cell.splat[0][0] + 24, 0.0);
+    Stencil st{};
+    for (std::size_t i = starts[c]; i < starts[c + 1]; ++i) {
+      const std::size_t s = std::size_t(keyed[i].second);
+      const double g[3] = {samples.g[3 * s] * to_level, samples.g[3 * s + 1] * to_level,
+                           samples.g[3 * s + 2] * to_level};
+      st = stencil_at(g, level.cells);
+      const double a = samples.area[s];
+      const double* nrm = &samples.normal[3 * s];
+      for (int k = 0; k < 8; ++k) {
+        for (int d = 0; d < 3; ++d) cell.splat[k][d] += a * st.weight[k] * nrm[d];
+        for (int l = k; l < 8; ++l) screening[packed(k, l)] += a * st.weight[k] * st.weight[l];
+      }
+    }
+    for (int p = 0; p < 36; ++p) cell.screening[p] = float(screening[p]);
+    for (int k = 0; k < 8; ++k) {
+      const std::int64_t slot = nodes.slot(st.cell[0] + (k & 1), st.cell[1] + (k >> 1 & 1), st.cell[2] + (k >> 2 & 1));
+      cell.slot[k] = slot;
+      cell.unknown[k] = unknown_of[std::size_t(slot)];
+    }
+  });
+
+  // Per unknown: the (cell, corner) pairs it is a corner of.
+  sys.incidence_offsets.assign(n + 1, 0);
+  for (const SampleCell& cell : sys.cells)
+    for (int k = 0; k < 8; ++k)
+      if (cell.unknown[k] >= 0) ++sys.incidence_offsets[std::size_t(cell.unknown[k]) + 1];
+  for (std::size_t u = 0; u < n; ++u) sys.incidence_offsets[u + 1] += sys.incidence_offsets[u];
+  sys.incidence.resize(std::size_t(sys.incidence_offsets[n]));
+  {
+    std::vector<std::int32_t> fill(sys.incidence_offsets.begin(), sys.incidence_offsets.end() - 1);
+    for (std::size_t c = 0; c < sys.cells.size(); ++c)
+      for (int k = 0; k < 8; ++k)
+        if (sys.cells[c].unknown[k] >= 0)
+          sys.incidence[std::size_t(fill[std::size_t(sys.cells[c].unknown[k])]++)] = std::int32_t(c * 8 + std::size_t(k));
+  }
+
+  // Screening of the current values, per (cell, corner).
+  std::vector<double> screened(sys.cells.size() * 8);
+  tbb::parallel_for(std::size_t(0), sys.cells.size(), [&](std::size_t c) {
+    const SampleCell& cell = sys.cells[c];
+    for (int k = 0; k < 8; ++k) {
+      double sum = 0;
+      for (int l = 0; l < 8; ++l) sum += double(cell.screening[packed(k, l)]) * level.value[std::size_t(cell.slot[l])];
+      screened[c * 8 + std::size_t(k)] = sum;
+    }
+  });
+
+  // V = sum_j V_j phi_j with V_j the splatted normals / h^3; b_i = integral grad phi_i . V is then
+  // sum_j V_j . G(j - i) over the 27 nodes around i, G_x(d) = D(d_x) m(d_y) m(d_z) h^2 with the
+  // 1-d integrals D(-1, 0, 1) = (1/2, 0, -1/2) of phi_i' phi_j and m = (1/6, 2/3, 1/6) h of phi_i
+  // phi_j: a trilinear V, one cell wider than the samples' own gradients.
+  std::vector<std::array<double, 3>> field(n_slots, {0.0, 0.0, 0.0});
+  for (const SampleCell& cell : sys.cells)  // O(cells), sequential: scattered adds
+    for (int k = 0; k < 8; ++k)
+      for (int d = 0; d < 3; ++d) field[std::size_t(cell.slot[k])][d] += cell.splat[k][d];
+  constexpr double kDerivative[3] = {0.5, 0.0, -0.5}, kMass[3] = {1.0 / 6, 2.0 / 3, 1.0 / 6};
+
+  sys.neighbour.assign(6 * n, -1);
+  sys.degree.assign(n, 0);
+  sys.diagonal.assign(n, 0.0);
+  sys.residual.assign(n, 0.0);
+  const double inv_h2 = 1.0 / (level.h * level.h);  // b / h, G in units of h^2
+  const double rhs_norm2 = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 1024), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& range, double norm2) {
+        for (std::size_t u = range.begin(); u != range.end(); ++u) {
+          const Site p = nodes.site(sys.unknown_slot[u]);
+          const double f = level.value[std::size_t(sys.unknown_slot[u])];
+          double laplacian = 0;
+          int degree = 0;
+          for (int d = 0; d < 6; ++d) {
+            Site q = p;
+            q[d / 2] += d % 2 ? 1 : -1;
+            if (!nodes.in_range(q[0], q[1], q[2])) continue;
+            const std::int64_t slot = nodes.slot(q[0], q[1], q[2]);
+            ++degree;
+            laplacian += f - level.value[std::size_t(slot)];
+            sys.neighbour[6 * u + std::size_t(d)] = unknown_of[std::size_t(slot)];
+          }
+          sys.degree[u] = std::uint8_t(degree);
+          double rhs = 0, screen = 0, diagonal = degree;
+          for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i) {
+            const std::size_t c = std::size_t(sys.incidence[std::size_t(i)]) / 8;
+            const int k = int(sys.incidence[std::size_t(i)] % 8);
+            screen += screened[std::size_t(sys.incidence[std::size_t(i)])];
+            diagonal += sys.sigma * double(sys.cells[c].screening[packed(k, k)]);
+          }
+          for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dz = -1; dz <= 1; ++dz) {
+                const std::int64_t slot = nodes.slot(p[0] + dx, p[1] + dy, p[2] + dz);
+                if (slot < 0) continue;
+                const auto& v = field[std::size_t(slot)];
+                rhs += v[0] * kDerivative[dx + 1] * kMass[dy + 1] * kMass[dz + 1] +
+                       v[1] * kMass[dx + 1] * kDerivative[dy + 1] * kMass[dz + 1] +
+                       v[2] * kMass[dx + 1] * kMass[dy + 1] * kDerivative[dz + 1];
+              }
+          rhs *= inv_h2;
+          sys.diagonal[u] = diagonal;
+          sys.residual[u] = rhs - laplacian - sys.sigma * screen;
+          norm2 += rhs * rhs;
+        }
+        return norm2;
+      },
+      std::plus<double>());
+  sys.rhs_norm = std::sqrt(rhs_norm2);
+  if (sys.sigma == 0 && level.depth <= options.full_depth) {
+    // Plain Poisson with the Neumann condition: A is singular (constants), and only a residual
+    // summing to 0 (as the exact divergence does) is in its range; remove the rounding.
+    double mean = 0;
+    for (double r : sys.residual) mean += r;
+    mean /= double(std::max<std::size_t>(n, 1));
+    for (double& r : sys.residual) r -= mean;
+  }
+  return sys;
+}
+
+void check_options(const ScreenedPoissonOptions& o) {
+  if (o.depth < 1 || o.depth > 10)
+    throw InvalidInput("screened Poisson: depth must be 1 to 10, got " + std::to_string(o.depth));
+  if (!std::isfinite(o.screening) || o.screening < 0)
+    throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " + shortest(o.screening));
+  if (!std::isfinite(o.scale) || o.scale < 1)
+    throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + shortest(o.scale));
+  if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
+    throw InvalidInput("screened Poisson: samples_per_node must be finite and >= 0, got " +
+                       shortest(o.samples_per_node));
+  if (o.full_depth < 0 || o.band_cells < 1 || o.band_cells > 16 || o.band_iterations < 0 || !(o.tolerance > 0))
+    throw InvalidInput("screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
+                       "tolerance > 0 are required");
+}
+
+// Positions in finest cell units, unit normals, the density of each sample (tent-splatted counts
+// on the grid two levels coarser, the kernel depth of Kazhdan's code) and area weights
+// a_s = (2/3) H^2 / count (2/3 H^2: the expected tent-weighted area of a plane per node).
+Samples prepare_samples(const double* xyz, const double* normals, std::size_t n, const ScreenedPoissonOptions& o,
+                        std::array<double, 3>& origin, double& side) {
+  if (n < 4) throw InvalidInput("screened Poisson needs at least 4 points, got " + std::to_string(n));
+  std::array<double, 3> lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  Samples samples;
+  samples.normal.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double length2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double x = xyz[3 * i + a], v = normals[3 * i + a];
+      if (!std::isfinite(x))
+        throw InvalidInput("screened Poisson: point " + std::to_string(i) + " has a non-finite coordinate " +
+                           shortest(x));
+      if (!std::isfinite(v))
+        throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is not finite");
+      lo[a] = std::min(lo[a], x);
+      hi[a] = std::max(hi[a], x);
+      length2 += v * v;
+    }
+    if (!(length2 > 0)) throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is zero");
+    const double inv = 1 / std::sqrt(length2);
+    for (int a = 0; a < 3; ++a) samples.normal[3 * i + a] = normals[3 * i + a] * inv;
+  }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  if (!(extent > 0)) throw InvalidInput("screened Poisson: all points are equal");
+  side = o.scale * extent;
+  for (int a = 0; a < 3; ++a) origin[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * side;
+  const std::int64_t cells = std::int64_t(1) << o.depth;
+  const double h = side / double(cells);
+  samples.g.resize(3 * n);
+  for (std::size_t i = 0; i < 3 * n; ++i) samples.g[i] = (xyz[i] - origin[i % 3]) / h;
+
+  samples.density_depth = std::max(0, o.depth - 2);
+  const std::int64_t dcells = std::int64_t(1) << samples.density_depth, dnodes = dcells + 1;
+  const double to_density = std::ldexp(1.0, samples.density_depth - o.depth);
+  std::vector<double> splat(std::size_t(dnodes * dnodes * dnodes), 0.0);
+  auto node = [&](const Stencil& st, int c) {
+    return std::size_t(((st.cell[0] + (c & 1)) * dnodes + st.cell[1] + (c >> 1 & 1)) * dnodes + st.cell[2] +
+                       (c >> 2 & 1));
+  };
+  auto density_stencil = [&](std::size_t s) {
+    const double g[3] = {samples.g[3 * s] * to_density, samples.g[3 * s + 1] * to_density,
+                         samples.g[3 * s + 2] * to_density};
+    return stencil_at(g, dcells);
+  };
+  for (std::size_t s = 0; s < n; ++s) {  // O(n), sequential: scattered adds
+    const Stencil st = density_stencil(s);
+    for (int c = 0; c < 8; ++c) splat[node(st, c)] += st.weight[c];
+  }
+  samples.count.resize(n);
+  samples.area.resize(n);
+  const double big_h = side / double(dcells);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t s) {
+    const Stencil st = density_stencil(s);
+    double count = 0;
+    for (int c = 0; c < 8; ++c) count += st.weight[c] * splat[node(st, c)];
+    samples.count[s] = count;
+    samples.area[s] = (2.0 / 3.0) * big_h * big_h / count;
+  });
+  if (!o.density_weights) {
+    double total = 0;
+    for (double a : samples.area) total += a;
+    std::fill(samples.area.begin(), samples.area.end(), total / double(n));
+  }
+  return samples;
+}
+
+class PhaseClock {
+ public:
+  void start() { last_ = std::chrono::steady_clock::now(); }
+  void add(double& phase) {
+    const auto t = std::chrono::steady_clock::now();
+    phase += std::chrono::duration<double>(t - last_).count();
+    last_ = t;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+struct Solution {
+  Samples samples;
+  std::vector<Level> levels;
+  std::array<double, 3> origin{};
+  double side = 0;
+  double isovalue = 0;
+  std::vector<std::size_t> unknowns, iterations;
+  double density_seconds = 0, system_seconds = 0, solve_seconds = 0;
+};
+
+Solution solve(const double* xyz, const double* normals, std::size_t n, const ScreenedPoissonOptions& options) {
+  check_options(options);
+  Solution sol;
+  PhaseClock clock;
+  sol.samples = prepare_samples(xyz, normals, n, options, sol.origin, sol.side);
+  clock.add(sol.density_seconds);
+  const int finest = options.depth;
+  const int full = std::min(finest, options.full_depth);
+  for (int d = std::max(0, full - 2); d <= finest; ++d) {
+    sol.levels.emplace_back(d, sol.side);
+    Level& level = sol.levels.back();
+    mark_band(level, sol.samples, options, finest);
+    classify_nodes(sol.levels);
+    const System sys = assemble(level, sol.samples, options, finest);
+    clock.add(sol.system_seconds);
+    std::size_t iterations = 0;
+    const std::vector<double> delta = conjugate_gradients(
+        sys, d <= full ? std::size_t(20000) : std::size_t(options.band_iterations),
+        d <= full ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
+    tbb::parallel_for(std::size_t(0), delta.size(),
+                      [&](std::size_t u) { level.value[std::size_t(sys.unknown_slot[u])] += delta[u]; });
+    sol.unknowns.push_back(sys.unknown_slot.size());
+    sol.iterations.push_back(iterations);
+    clock.add(sol.solve_seconds);
+  }
+  // The isovalue: the a-weighted mean of f over the samples.
+  const Samples& s = sol.samples;
+  const auto sums = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::size_t>(0, s.size(), 2048), std::pair<double, double>(0, 0),
+      [&](const tbb::blocked_range<std::size_t>& r, std::pair<double, double> acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          acc.first += s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i], s.g[3 * i + 1], s.g[3 * i + 2]);
+          acc.second += s.area[i];
+        }
+        return acc;
+      },
+      [](std::pair<double, double> a, std::pair<double, double> b) {
+        return std::pair<double, double>(a.first + b.first, a.second + b.second);
+      });
+  sol.isovalue = sums.first / sums.second;
+  clock.add(sol.solve_seconds);
+  return sol;
+}
+
+}  // namespace
+
+ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals, std::size_t n,
+                                       const ScreenedPoissonOptions& options) {
+  Solution sol = solve(xyz, normals, n, options);
+  PhaseClock clock;
+  // Marching cubes over the finest cells and one layer outside the cube, where the function is
+  // taken as far above the isovalue: every surface is closed, capped at the cube if it reaches it.
+  const std::int64_t cells = std::int64_t(1) << options.depth;
+  const std::int64_t blocks = (cells + 2 + kContourBlock - 1) / kContourBlock;
+  const std::vector<Level>& levels = sol.levels;
+  const Level& finest = levels.back();
+  const double iso = sol.isovalue;
+  auto sample = [&](const std::array<std::int64_t, 3>& b, float* values) {
+    constexpr int kCorners = kContourBlock + 1;
+    for (int i = 0; i < kCorners; ++i)
+      for (int j = 0; j < kCorners; ++j)
+        for (int k = 0; k < kCorners; ++k) {
+          const std::int64_t g[3] = {b[0] * kContourBlock - 1 + i, b[1] * kContourBlock - 1 + j,
+                                     b[2] * kContourBlock - 1 + k};
+          float v = 1e30f;
+          if (finest.node_map.in_range(g[0], g[1], g[2])) {
+            const std::int64_t slot = finest.node_map.slot(g[0], g[1], g[2]);
+            const double f = slot >= 0 && finest.kind[std::size_t(slot)] != kAbsent
+                                 ? finest.value[std::size_t(slot)]
+                                 : evaluate(levels, levels.size() - 1, double(g[0]), double(g[1]), double(g[2]));
+            v = float(f - iso);
+          }
+          values[(i * kCorners + j) * kCorners + k] = v;
+        }
+  };
+  std::vector<std::array<std::int64_t, 3>> seeds(sol.samples.size());
+  for (std::size_t s = 0; s < seeds.size(); ++s)
+    for (int a = 0; a < 3; ++a)
+      seeds[s][a] =
+          (std::clamp<std::int64_t>(std::int64_t(std::floor(sol.samples.g[3 * s + a])), 0, cells - 1) + 1) /
+          kContourBlock;
+  ScreenedPoissonResult result;
+  const double h = sol.side / double(cells);
+  result.surface = contour_blocks(sample, std::move(seeds), {blocks, blocks, blocks}, {-1, -1, -1}, 0.0f, h, sol.origin);
+  double contouring = 0;
+  clock.add(contouring);
+  if (result.surface.triangles.empty())
+    throw InvalidInput("screened Poisson: the implicit function has no level set near the points "
+                       "(check that the normals are oriented consistently)");
+  result.seconds = {{"density", sol.density_seconds},
+                    {"system", sol.system_seconds},
+                    {"solve", sol.solve_seconds},
+                    {"contouring", contouring}};
+  result.isovalue = iso;
+  result.unknowns = std::move(sol.unknowns);
+  result.iterations = std::move(sol.iterations);
+  return result;
+}
+
+DenseImplicit screened_poisson_dense(const double* xyz, const double* normals, std::size_t n,
+                                     const ScreenedPoissonOptions& options) {
+  if (options.depth > options.full_depth || options.depth > 7)
+    throw InvalidInput("screened_poisson_dense: depth " + std::to_string(options.depth) +
+                       " must be at most full_depth and 7");
+  Solution sol = solve(xyz, normals, n, options);
+  const Level& level = sol.levels.back();
+  DenseImplicit out;
+  out.nodes = level.cells + 1;
+  out.origin = sol.origin;
+  out.cell = level.h;
+  out.isovalue = sol.isovalue;
+  out.iterations = sol.iterations.back();
+  out.values.resize(std::size_t(out.nodes * out.nodes * out.nodes));
+  for (std::int64_t i = 0; i < out.nodes; ++i)
+    for (std::int64_t j = 0; j < out.nodes; ++j)
+      for (std::int64_t k = 0; k < out.nodes; ++k)
+        out.values[std::size_t((i * out.nodes + j) * out.nodes + k)] =
+            level.value[std::size_t(level.node_map.slot(i, j, k))];
+  return out;
+}
+
+}  // namespace shapekit::poisson
