@@ -164,7 +164,7 @@ void bind_pointcloud(py::module_& m) {
       },
       py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 8.0,
       py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
-      py::arg("band_cells") = 3, py::arg("band_iterations") = 20);
+      py::arg("band_cells") = 3, py::arg("band_iterations") = 10);
   // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
   m.def(
       "screened_poisson_implicit",
@@ -173,7 +173,7 @@ void bind_pointcloud(py::module_& m) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
-        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 20);
+        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 10);
         auto d = without_gil([&] { return poisson::screened_poisson_dense(xyz, nrm, n, options); });
         const py::ssize_t m = d.nodes;
         return py::make_tuple(to_numpy(std::move(d.values), {m, m, m}), d.origin, d.cell, d.isovalue);

@@ -57,6 +57,15 @@ class BrickMap {
     if (b < 0) return -1;
     return std::int64_t(b) * kSize + ((i & 7) << 6 | (j & 7) << 3 | (k & 7));
   }
+  // The slot of site + (di, dj, dk) (each -1, 0 or 1) given the site's slot: an offset within the
+  // brick, a table lookup across its faces; -1 if absent or outside.
+  std::int64_t neighbour(std::int64_t slot, const Site& site, int di, int dj, int dk) const {
+    const std::int64_t l = slot & 511;
+    const std::int64_t li = (l >> 6) + di, lj = (l >> 3 & 7) + dj, lk = (l & 7) + dk;
+    if ((li | lj | lk) >= 0 && (li | lj | lk) < 8)
+      return in_range(site[0] + di, site[1] + dj, site[2] + dk) ? slot + di * 64 + dj * 8 + dk : -1;
+    return this->slot(site[0] + di, site[1] + dj, site[2] + dk);
+  }
   // The site of a slot (possibly outside [0, n)^3 in a brick straddling the end).
   Site site(std::int64_t slot) const {
     const Site& c = coords_[std::size_t(slot >> 9)];
@@ -94,6 +103,9 @@ struct Samples {
   std::vector<double> normal;  // unit, 3 per sample
   std::vector<double> area;    // a_s, world units^2
   std::vector<double> count;   // samples per cube of the density level, around the sample
+  // Morton code of each sample's finest cell, ascending (the samples are sorted by it), so the
+  // samples of any coarser cell are a contiguous run: code >> 3 (finest - depth).
+  std::vector<std::uint64_t> morton;
   int density_depth = 0;
   std::size_t size() const { return area.size(); }
 };
@@ -256,33 +268,37 @@ void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
   }
   const double to_level = std::ldexp(1.0, level.depth - finest);
   const double density_scale = std::ldexp(1.0, 2 * (samples.density_depth - level.depth));
-  std::vector<std::int64_t> active(samples.size(), -1);
-  tbb::parallel_for(std::size_t(0), samples.size(), [&](std::size_t s) {
-    if (samples.count[s] * density_scale < options.samples_per_node) return;
-    std::int64_t c[3];
+  // The distinct cells of the dense samples: runs of equal Morton prefixes. O(samples).
+  const int shift = 3 * (finest - level.depth);
+  std::vector<Site> active;
+  std::uint64_t last = std::numeric_limits<std::uint64_t>::max();
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    if (samples.count[s] * density_scale < options.samples_per_node || samples.morton[s] >> shift == last) continue;
+    last = samples.morton[s] >> shift;
+    Site c;
     for (int a = 0; a < 3; ++a)
       c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(samples.g[3 * s + a] * to_level)), 0, cells - 1);
-    active[s] = (c[0] * cells + c[1]) * cells + c[2];
-  });
-  tbb::parallel_sort(active.begin(), active.end());
-  active.erase(std::unique(active.begin(), active.end()), active.end());
-  if (!active.empty() && active.front() < 0) active.erase(active.begin());
+    active.push_back(c);
+  }
   const std::int64_t r = options.band_cells;
-  auto unpack = [&](std::int64_t key) { return Site{key / (cells * cells), key / cells % cells, key % cells}; };
-  for (std::int64_t key : active) {
-    const Site c = unpack(key);
+  for (const Site& c : active) {
     for (int corner = 0; corner < 8; ++corner)
       map.allocate_brick((c[0] + ((corner & 1) ? r : -r)) >> 3, (c[1] + ((corner & 2) ? r : -r)) >> 3,
                          (c[2] + ((corner & 4) ? r : -r)) >> 3);
   }
   level.band.assign(std::size_t(map.slots()), 0);
   tbb::parallel_for(std::size_t(0), active.size(), [&](std::size_t a) {
-    const Site c = unpack(active[a]);
+    const Site& c = active[a];
+    const std::int64_t k0 = std::max<std::int64_t>(c[2] - r, 0), k1 = std::min(c[2] + r, cells - 1);
     for (std::int64_t i = c[0] - r; i <= c[0] + r; ++i)
       for (std::int64_t j = c[1] - r; j <= c[1] + r; ++j)
-        for (std::int64_t k = c[2] - r; k <= c[2] + r; ++k) {
+        for (std::int64_t k = k0; k <= k1;) {  // runs of k within one brick: one lookup each
           const std::int64_t s = map.slot(i, j, k);
-          if (s >= 0) __atomic_store_n(&level.band[std::size_t(s)], std::uint8_t(1), __ATOMIC_RELAXED);
+          const std::int64_t run = std::min(k1 + 1, (k | 7) + 1) - k;
+          if (s >= 0)
+            for (std::int64_t t = 0; t < run; ++t)
+              __atomic_store_n(&level.band[std::size_t(s + t)], std::uint8_t(1), __ATOMIC_RELAXED);
+          k += run;
         }
   });
 }
@@ -308,11 +324,18 @@ void classify_nodes(std::vector<Level>& levels) {
       const Site n = nodes.site(s);
       if (!nodes.in_range(n[0], n[1], n[2])) continue;
       int in_cube = 0, in_band = 0;
-      for (int c = 0; c < 8; ++c) {
-        const std::int64_t i = n[0] - (c & 1), j = n[1] - (c >> 1 & 1), k = n[2] - (c >> 2 & 1);
-        if (!level.cell_map.in_range(i, j, k)) continue;
-        ++in_cube;
-        in_band += is_band(level, i, j, k);
+      const std::int64_t cell = level.cell_map.slot(n[0], n[1], n[2]);
+      if (cell >= 0 && (n[0] & 7) && (n[1] & 7) && (n[2] & 7)) {
+        // The 8 cells around an inner node of a brick lie in the cell brick of the same index.
+        in_cube = 8;
+        for (int c = 0; c < 8; ++c) in_band += level.band[std::size_t(cell - (c & 1) * 64 - (c >> 1 & 1) * 8 - (c >> 2 & 1))];
+      } else {
+        for (int c = 0; c < 8; ++c) {
+          const std::int64_t i = n[0] - (c & 1), j = n[1] - (c >> 1 & 1), k = n[2] - (c >> 2 & 1);
+          if (!level.cell_map.in_range(i, j, k)) continue;
+          ++in_cube;
+          in_band += is_band(level, i, j, k);
+        }
       }
       if (in_band == 0) continue;
       level.kind[std::size_t(s)] = in_band == in_cube ? kUnknown : kFixed;
@@ -338,31 +361,31 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   const std::size_t n = sys.unknown_slot.size();
   sys.sigma = options.screening / (level.h * level.h);
 
-  // Samples grouped by their cell of this level, kept when that cell is in the band.
+  // Samples grouped by their cell of this level (runs of equal Morton prefixes), kept when that
+  // cell is in the band. O(samples).
   const double to_level = std::ldexp(1.0, level.depth - finest);
-  std::vector<std::pair<std::int64_t, std::int32_t>> keyed(samples.size());
-  tbb::parallel_for(std::size_t(0), samples.size(), [&](std::size_t s) {
-    const double g[3] = {samples.g[3 * s] * to_level, samples.g[3 * s + 1] * to_level, samples.g[3 * s + 2] * to_level};
-    const Stencil st = stencil_at(g, level.cells);
-    const std::int64_t slot = level.cell_map.slot(st.cell[0], st.cell[1], st.cell[2]);
-    keyed[s] = {slot >= 0 && level.band[std::size_t(slot)] ? slot : std::numeric_limits<std::int64_t>::max(),
-                std::int32_t(s)};
-  });
-  tbb::parallel_sort(keyed.begin(), keyed.end());
-  std::vector<std::size_t> starts;
-  for (std::size_t i = 0; i < keyed.size() && keyed[i].first != std::numeric_limits<std::int64_t>::max(); ++i)
-    if (i == 0 || keyed[i].first != keyed[i - 1].first) starts.push_back(i);
-  std::size_t end = starts.empty() ? 0 : starts.back();
-  while (end < keyed.size() && keyed[end].first != std::numeric_limits<std::int64_t>::max()) ++end;
-  starts.push_back(end);
-  sys.cells.resize(starts.size() - 1);
+  const int shift = 3 * (finest - level.depth);
+  std::vector<std::size_t> starts, ends;
+  for (std::size_t s = 0; s < samples.size();) {
+    std::size_t e = s + 1;
+    while (e < samples.size() && samples.morton[e] >> shift == samples.morton[s] >> shift) ++e;
+    std::int64_t c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(samples.g[3 * s + a] * to_level)), 0, level.cells - 1);
+    const std::int64_t slot = level.cell_map.slot(c[0], c[1], c[2]);
+    if (slot >= 0 && level.band[std::size_t(slot)]) {
+      starts.push_back(s);
+      ends.push_back(e);
+    }
+    s = e;
+  }
+  sys.cells.resize(starts.size());
   tbb::parallel_for(std::size_t(0), sys.cells.size(), [&](std::size_t c) {
     SampleCell& cell = sys.cells[c];
     double screening[36] = {};
     std::fill(&cell.splat[0][0], &cell.splat[0][0] + 24, 0.0);
     Stencil st{};
-    for (std::size_t i = starts[c]; i < starts[c + 1]; ++i) {
-      const std::size_t s = std::size_t(keyed[i].second);
+    for (std::size_t s = starts[c]; s < ends[c]; ++s) {
       const double g[3] = {samples.g[3 * s] * to_level, samples.g[3 * s + 1] * to_level,
                            samples.g[3 * s + 2] * to_level};
       st = stencil_at(g, level.cells);
@@ -426,15 +449,16 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
       tbb::blocked_range<std::size_t>(0, n, 1024), 0.0,
       [&](const tbb::blocked_range<std::size_t>& range, double norm2) {
         for (std::size_t u = range.begin(); u != range.end(); ++u) {
-          const Site p = nodes.site(sys.unknown_slot[u]);
-          const double f = level.value[std::size_t(sys.unknown_slot[u])];
+          const std::int64_t self = sys.unknown_slot[u];
+          const Site p = nodes.site(self);
+          const double f = level.value[std::size_t(self)];
           double laplacian = 0;
           int degree = 0;
           for (int d = 0; d < 6; ++d) {
-            Site q = p;
-            q[d / 2] += d % 2 ? 1 : -1;
-            if (!nodes.in_range(q[0], q[1], q[2])) continue;
-            const std::int64_t slot = nodes.slot(q[0], q[1], q[2]);
+            int step[3] = {0, 0, 0};
+            step[d / 2] = d % 2 ? 1 : -1;
+            if (!nodes.in_range(p[0] + step[0], p[1] + step[1], p[2] + step[2])) continue;
+            const std::int64_t slot = nodes.neighbour(self, p, step[0], step[1], step[2]);
             ++degree;
             laplacian += f - level.value[std::size_t(slot)];
             sys.neighbour[6 * u + std::size_t(d)] = unknown_of[std::size_t(slot)];
@@ -450,7 +474,7 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
           for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy)
               for (int dz = -1; dz <= 1; ++dz) {
-                const std::int64_t slot = nodes.slot(p[0] + dx, p[1] + dy, p[2] + dz);
+                const std::int64_t slot = nodes.neighbour(self, p, dx, dy, dz);
                 if (slot < 0) continue;
                 const auto& v = field[std::size_t(slot)];
                 rhs += v[0] * kDerivative[dx + 1] * kMass[dy + 1] * kMass[dz + 1] +
@@ -526,8 +550,29 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
   for (int a = 0; a < 3; ++a) origin[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * side;
   const std::int64_t cells = std::int64_t(1) << o.depth;
   const double h = side / double(cells);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    std::uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const auto c = std::uint64_t(std::clamp<std::int64_t>(std::int64_t(std::floor((xyz[3 * i + a] - origin[a]) / h)), 0,
+                                                           cells - 1));
+      for (int bit = 0; bit < o.depth; ++bit) code |= (c >> bit & 1) << (3 * bit + (2 - a));
+    }
+    order[i] = {code, std::uint32_t(i)};
+  });
+  tbb::parallel_sort(order.begin(), order.end());  // O(n log n)
   samples.g.resize(3 * n);
-  for (std::size_t i = 0; i < 3 * n; ++i) samples.g[i] = (xyz[i] - origin[i % 3]) / h;
+  samples.morton.resize(n);
+  std::vector<double> unsorted_normals = std::move(samples.normal);
+  samples.normal.resize(3 * n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t s) {
+    const std::size_t i = order[s].second;
+    samples.morton[s] = order[s].first;
+    for (int a = 0; a < 3; ++a) {
+      samples.g[3 * s + a] = (xyz[3 * i + a] - origin[a]) / h;
+      samples.normal[3 * s + a] = unsorted_normals[3 * i + a];
+    }
+  });
 
   samples.density_depth = std::max(0, o.depth - 2);
   const std::int64_t dcells = std::int64_t(1) << samples.density_depth, dnodes = dcells + 1;
@@ -605,7 +650,7 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
     std::size_t iterations = 0;
     const std::vector<double> delta = conjugate_gradients(
         sys, d <= full ? std::size_t(20000) : std::size_t(options.band_iterations),
-        d <= full ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
+        d == finest ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
     tbb::parallel_for(std::size_t(0), delta.size(),
                       [&](std::size_t u) { level.value[std::size_t(sys.unknown_slot[u])] += delta[u]; });
     sol.unknowns.push_back(sys.unknown_slot.size());

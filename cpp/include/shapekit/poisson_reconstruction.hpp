@@ -35,8 +35,8 @@ struct ScreenedPoissonOptions {
   bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)
   int full_depth = 5;             // levels solved on the whole grid
   int band_cells = 3;             // dilation of the refined cells around the dense samples
-  int band_iterations = 20;       // conjugate-gradient iterations per refined level (at most)
-  double tolerance = 1e-7;        // relative residual at which a refined level stops (full levels: 1e-10)
+  int band_iterations = 10;       // conjugate-gradient iterations per refined level (at most)
+  double tolerance = 1e-7;        // relative residual at which a level stops (the finest, if full: 1e-10)
 };
 
 struct ScreenedPoissonResult {
