@@ -4,12 +4,15 @@ Points are sampled uniformly from armadillo (bunny in quick mode, an icosphere w
 ../shared), so the true normals (the faces') and surface are known. k-NN: shapekit's nanoflann
 tree against scipy's cKDTree (all workers) and Open3D's tensor NearestNeighborSearch, tree build
 included. Normals: PCA over 16 neighbours against Open3D's estimate_normals (quality: median
-angle to the face normals, as lines). Poisson: CGAL's Poisson reconstruction (default
-smoothness, marching cubes on voxels of the point spacing; its phases printed below) against
-Open3D's screened Poisson at depth 8 (its default) and 9 (8 only in quick mode), quality:
-Hausdorff and mean distance to the source mesh as a fraction of its bounding-box diagonal.
+angle to the face normals, as lines). Poisson: shapekit's screened Poisson solver (depth 8, its
+phases printed below) against Open3D's screened Poisson at depth 8 (its default) and 9 (8 only in
+quick mode), and in full mode CGAL's Poisson reconstruction (solver="cgal", marching cubes on
+voxels of the point spacing) as a second row; quality: Hausdorff and mean distance to the source
+mesh as a fraction of its bounding-box diagonal.
 """
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -43,7 +46,8 @@ def run(suite, quick: bool, parts=("knn", "normals", "poisson")) -> None:
     if "normals" in parts:
         _normals_case(suite, o3d, points, true_normals, k, label)
     if "poisson" in parts:
-        _poisson_case(suite, o3d, mesh, label, 2_000 if quick else 200_000, (8,) if quick else (8, 9), k)
+        _poisson_case(suite, o3d, mesh, label, 2_000 if quick else 200_000, (8,) if quick else (8, 9), k,
+                      with_cgal=not quick)
 
 
 def _knn_case(suite, o3d, scipy_spatial, points, k, label):
@@ -85,14 +89,18 @@ def _normals_case(suite, o3d, points, true_normals, k, label):
 
 
 
-def _poisson_case(suite, o3d, mesh, label, m, depths, k):
+def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
     oriented = pointcloud.sample_mesh(mesh, m, seed=1).estimate_normals(k).orient_normals(k)
     diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
-    results, phases = {}, {}
+    results, phases, cgal_phases = {}, {}, {}
 
     def ours_poisson():
-        results["shapekit"] = oriented.reconstruct("poisson", timings=phases)
-        return results["shapekit"]
+        results["shapekit screened depth 8"] = oriented.reconstruct("poisson", timings=phases)
+        return results["shapekit screened depth 8"]
+
+    def cgal_poisson():
+        results["shapekit cgal"] = oriented.reconstruct("poisson", solver="cgal", timings=cgal_phases)
+        return results["shapekit cgal"]
 
     def o3d_poisson(depth):
         def reconstruct():
@@ -107,11 +115,17 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k):
     repeats, suite.repeats = suite.repeats, 1   # seconds per run at full size
     try:
         suite.case(f"Poisson reconstruction, {label} {m // 1000}k points", ours_poisson, peers)
+        if with_cgal:   # one timed run (no warm-up: it takes a minute)
+            start = time.perf_counter()
+            cgal_poisson()
+            print(f"   shapekit solver='cgal': {time.perf_counter() - start:.1f} s (" +
+                  ", ".join(f"{phase} {cgal_phases[phase]:.1f} s" for phase in
+                            ("spacing", "refinement", "assembly", "solve", "contouring")) + ")")
     finally:
         suite.repeats = repeats
     print("   shapekit phases: " + ", ".join(f"{phase} {phases[phase]:.2f} s" for phase in
-                                             ("spacing", "refinement", "assembly", "solve", "contouring")) +
-          f" ({phases['triangulation_vertices']} vertices, {phases['solver_iterations']} CG iterations)")
+                                             ("density", "system", "solve", "contouring")) +
+          f" (unknowns per level {phases['unknowns']}, CG iterations {phases['iterations']})")
     for name, surface in results.items():
         topo = surface.topology()
         hausdorff, mean = pointcloud.hausdorff_distance(mesh, surface, samples=50_000)

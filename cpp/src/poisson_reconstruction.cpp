@@ -272,14 +272,21 @@ void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
   const int shift = 3 * (finest - level.depth);
   std::vector<Site> active;
   std::uint64_t last = std::numeric_limits<std::uint64_t>::max();
+  std::size_t dense = 0;
   for (std::size_t s = 0; s < samples.size(); ++s) {
-    if (samples.count[s] * density_scale < options.samples_per_node || samples.morton[s] >> shift == last) continue;
+    if (samples.count[s] * density_scale < options.samples_per_node) continue;
+    ++dense;
+    if (samples.morton[s] >> shift == last) continue;
     last = samples.morton[s] >> shift;
     Site c;
     for (int a = 0; a < 3; ++a)
       c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(samples.g[3 * s + a] * to_level)), 0, cells - 1);
     active.push_back(c);
   }
+  // Refined patches among unrefined ones leave seams where the finer solution meets the coarser
+  // one; a level is refined only if most samples are dense enough (so the even sampling of a
+  // mesh stops at one depth, the sparse parts of an uneven scan stay coarser).
+  if (2 * dense < samples.size()) active.clear();
   const std::int64_t r = options.band_cells;
   for (const Site& c : active) {
     for (int corner = 0; corner < 8; ++corner)
@@ -682,12 +689,16 @@ ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals,
                                        const ScreenedPoissonOptions& options) {
   Solution sol = solve(xyz, normals, n, options);
   PhaseClock clock;
-  // Marching cubes over the finest cells and one layer outside the cube, where the function is
-  // taken as far above the isovalue: every surface is closed, capped at the cube if it reaches it.
-  const std::int64_t cells = std::int64_t(1) << options.depth;
-  const std::int64_t blocks = (cells + 2 + kContourBlock - 1) / kContourBlock;
+  // Marching cubes over the cells of the finest level solved anywhere (sparse samples refine
+  // less deep) and one layer outside the cube, where the function is taken as far above the
+  // isovalue: every surface is closed, capped at the cube if it reaches it.
   const std::vector<Level>& levels = sol.levels;
-  const Level& finest = levels.back();
+  std::size_t top = levels.size() - 1;
+  while (top > 0 && sol.unknowns[top] == 0) --top;
+  const Level& finest = levels[top];
+  const std::int64_t cells = finest.cells;
+  const std::int64_t blocks = (cells + 2 + kContourBlock - 1) / kContourBlock;
+  const double to_top = std::ldexp(1.0, finest.depth - options.depth);
   const double iso = sol.isovalue;
   auto sample = [&](const std::array<std::int64_t, 3>& b, float* values) {
     constexpr int kCorners = kContourBlock + 1;
@@ -701,7 +712,7 @@ ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals,
             const std::int64_t slot = finest.node_map.slot(g[0], g[1], g[2]);
             const double f = slot >= 0 && finest.kind[std::size_t(slot)] != kAbsent
                                  ? finest.value[std::size_t(slot)]
-                                 : evaluate(levels, levels.size() - 1, double(g[0]), double(g[1]), double(g[2]));
+                                 : evaluate(levels, top, double(g[0]), double(g[1]), double(g[2]));
             v = float(f - iso);
           }
           values[(i * kCorners + j) * kCorners + k] = v;
@@ -711,7 +722,7 @@ ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals,
   for (std::size_t s = 0; s < seeds.size(); ++s)
     for (int a = 0; a < 3; ++a)
       seeds[s][a] =
-          (std::clamp<std::int64_t>(std::int64_t(std::floor(sol.samples.g[3 * s + a])), 0, cells - 1) + 1) /
+          (std::clamp<std::int64_t>(std::int64_t(std::floor(sol.samples.g[3 * s + a] * to_top)), 0, cells - 1) + 1) /
           kContourBlock;
   ScreenedPoissonResult result;
   const double h = sol.side / double(cells);

@@ -370,9 +370,10 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
       enlarged ``scale`` times (default 1.1), samples weighted by their area (1 / local density,
       ``density_weights=True``), the implicit function pulled to 0 at the samples with weight
       ``screening`` (alpha, default 8; 0 is plain Poisson), solved coarse to fine (whole grids up
-      to depth 5, then only in a band around the samples whose neighbourhood holds at least
-      ``samples_per_node`` samples per cube, default 0.15) and contoured by marching cubes on the
-      finest grid where the surface passes (capped at the cube if the surface reaches it);
+      to depth 5, then each finer level, while most samples' neighbourhoods hold at least
+      ``samples_per_node`` samples per cube, default 0.15, only in a band around those samples)
+      and contoured by marching cubes on the finest level's grid where the surface passes
+      (capped at the cube if the surface reaches it); O(n log n + surface cells x levels);
       ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
       ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``.
       ``solver="cgal"``: CGAL's Poisson reconstruction, options ``spacing`` (world units,

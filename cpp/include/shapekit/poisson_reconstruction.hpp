@@ -1,22 +1,22 @@
 #pragma once
 // Screened Poisson surface reconstruction (Kazhdan & Hoppe 2013) on nested regular grids.
 //
-// Oriented samples p_s (normals n_s pointing out, area weights a_s from the local sample density)
-// define a vector field V = sum_s a_s n_s delta(x - p_s), the gradient of an indicator. The
-// implicit function f, trilinear on a grid of 2^depth cubes over the points' bounding cube
+// Oriented samples p_s (normals n_s pointing out, area weights a_s = 1 / local density, scaled
+// to the surface area) define the gradient of an indicator: their normals splatted trilinearly to
+// the grid nodes, V = sum_j V_j phi_j with V_j = sum_s a_s n_s phi_j(p_s) / h^3. The implicit
+// function f, trilinear on a grid of 2^depth cubes of side h over the points' bounding cube
 // (enlarged by `scale`), minimises
 //     integral |grad f - V|^2  +  (alpha / h) sum_s a_s f(p_s)^2
-// (the screening term pulls f to 0 at the samples, h the cell size). Discretised with the 7-point
-// finite-difference Laplacian (zero Neumann condition on the cube's faces) and trilinear test
-// functions for V and the screening, each level solves
-//     L f + alpha / h^2 S f = b / h,   b_i = sum_s a_s n_s . grad phi_i(p_s),
-//     S_ij = sum_s a_s phi_i(p_s) phi_j(p_s),
+// (the screening term pulls f to 0 at the samples). With the 7-point finite-difference Laplacian
+// L (zero Neumann condition on the cube's faces) each level solves
+//     L f + alpha / h^2 S f = b / h,   b_i = integral grad phi_i . V,   S_ij = sum_s a_s phi_i(p_s) phi_j(p_s),
 // f increasing outward (negative inside after subtracting the isovalue, the a-weighted mean of
 // f over the samples). Cascadic multigrid: the levels up to `full_depth` are solved on the whole
-// grid by Jacobi-preconditioned conjugate gradients; each finer level only where its samples are
-// dense enough (cells holding a sample whose density reaches `samples_per_node`, dilated by a few
-// cells), from the coarser level's values prolonged trilinearly, those outside kept fixed.
-// The zero set is contoured by marching cubes on the finest grid, only in the blocks it passes.
+// grid by Jacobi-preconditioned conjugate gradients; each finer level, if most samples are dense
+// enough there (`samples_per_node`), only in a band of cells around those samples, starting
+// from the coarser level's values prolonged trilinearly, the nodes outside kept fixed.
+// The zero set is contoured by marching cubes on the grid of the finest level solved, only in
+// the blocks it passes, capped at the cube: the surface is closed.
 #include <array>
 #include <cstddef>
 #include <string>
@@ -31,7 +31,7 @@ struct ScreenedPoissonOptions {
   int depth = 8;                  // finest grid: 2^depth cubes per axis (1 to 10)
   double screening = 8;           // alpha >= 0 (0: plain Poisson)
   double scale = 1.1;             // cube side / the points' largest extent (>= 1)
-  double samples_per_node = 0.15; // finer levels only where a sample's neighbourhood holds that many per cube
+  double samples_per_node = 0.15; // a finer level is refined around the samples with that many per cube nearby, if most have
   bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)
   int full_depth = 5;             // levels solved on the whole grid
   int band_cells = 3;             // dilation of the refined cells around the dense samples
