@@ -4,11 +4,11 @@ Points are sampled uniformly from armadillo (bunny in quick mode, an icosphere w
 ../shared), so the true normals (the faces') and surface are known. k-NN: shapekit's nanoflann
 tree against scipy's cKDTree (all workers) and Open3D's tensor NearestNeighborSearch, tree build
 included. Normals: PCA over 16 neighbours against Open3D's estimate_normals (quality: median
-angle to the face normals, as lines). Poisson: shapekit's screened Poisson solver (depth 8, its
-phases printed below) against Open3D's screened Poisson at depth 8 (its default) and 9 (8 only in
-quick mode), and in full mode CGAL's Poisson reconstruction (solver="cgal", marching cubes on
-voxels of the point spacing) as a second row; quality: Hausdorff and mean distance to the source
-mesh as a fraction of its bounding-box diagonal.
+angle to the face normals, as lines). Poisson: shapekit's screened Poisson solver against
+Open3D's screened Poisson at the same depth, 8 (Open3D's default; its phases printed below) and 9
+(full mode only), and in full mode CGAL's Poisson reconstruction (solver="cgal", marching cubes
+on voxels of the point spacing) as a second line; quality: Hausdorff and mean distance to the
+source mesh as a fraction of its bounding-box diagonal.
 """
 from __future__ import annotations
 
@@ -94,9 +94,12 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
     diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     results, phases, cgal_phases = {}, {}, {}
 
-    def ours_poisson():
-        results["shapekit screened depth 8"] = oriented.reconstruct("poisson", timings=phases)
-        return results["shapekit screened depth 8"]
+    def ours_poisson(depth):
+        def reconstruct():
+            results[f"shapekit depth {depth}"] = oriented.reconstruct("poisson", depth=depth, timings=phases[depth])
+            return results[f"shapekit depth {depth}"]
+        phases[depth] = {}
+        return reconstruct
 
     def cgal_poisson():
         results["shapekit cgal"] = oriented.reconstruct("poisson", solver="cgal", timings=cgal_phases)
@@ -111,10 +114,11 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
             return surface
         return reconstruct if o3d is not None else None
 
-    peers = {f"open3d poisson depth {depth}": o3d_poisson(depth) for depth in depths}
     repeats, suite.repeats = suite.repeats, 1   # seconds per run at full size
     try:
-        suite.case(f"Poisson reconstruction, {label} {m // 1000}k points", ours_poisson, peers)
+        for depth in depths:
+            suite.case(f"Poisson depth {depth}, {label} {m // 1000}k points", ours_poisson(depth),
+                       {f"open3d poisson depth {depth}": o3d_poisson(depth)})
         if with_cgal:   # one timed run (no warm-up: it takes a minute)
             start = time.perf_counter()
             cgal_poisson()
@@ -123,9 +127,10 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
                             ("spacing", "refinement", "assembly", "solve", "contouring")) + ")")
     finally:
         suite.repeats = repeats
-    print("   shapekit phases: " + ", ".join(f"{phase} {phases[phase]:.2f} s" for phase in
-                                             ("density", "system", "solve", "contouring")) +
-          f" (unknowns per level {phases['unknowns']}, CG iterations {phases['iterations']})")
+    for depth in depths:
+        print(f"   shapekit depth {depth} phases: " +
+              ", ".join(f"{phase} {phases[depth][phase]:.2f} s" for phase in ("density", "system", "solve", "contouring")) +
+              f" (unknowns per level {phases[depth]['unknowns']}, CG iterations {phases[depth]['iterations']})")
     for name, surface in results.items():
         topo = surface.topology()
         hausdorff, mean = pointcloud.hausdorff_distance(mesh, surface, samples=50_000)

@@ -409,6 +409,19 @@ def test_screened_poisson_options_and_bad_input(sphere_scan):
     assert 0.99 < radius.min() and radius.max() < 1.01
 
 
+def test_screened_poisson_of_uneven_sampling():
+    # The upper hemisphere sampled 10x more densely than the lower one: the area weights keep
+    # the sparse half's normals as strong as the dense half's (measured Hausdorff 0.67 % of the
+    # radius, 1.7 % with equal weights), the sparse half is solved on coarser levels.
+    sphere = icosphere(5)
+    dense = pointcloud.sample_mesh(sphere, 40000, seed=31)
+    cloud = dense.select((dense.points[:, 2] > 0) | (np.random.default_rng(32).random(len(dense)) < 0.1))
+    weighted = cloud.reconstruct("poisson")
+    hausdorff, _ = _check_reconstruction(sphere, weighted, 0.01)
+    equal, _ = pointcloud.hausdorff_distance(sphere, cloud.reconstruct("poisson", density_weights=False), samples=20000)
+    assert hausdorff < 0.6 * equal
+
+
 def test_screened_poisson_of_an_open_patch_is_closed():
     # A square patch (an open scan): the surface is capped where it reaches the cube.
     rng = np.random.default_rng(23)

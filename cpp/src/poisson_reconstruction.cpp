@@ -178,18 +178,24 @@ struct System {
   double rhs_norm = 0;
 };
 
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
+// Sums of f(i) over [0, n) in a fixed partition (the same result on any number of threads).
+using Sums = std::array<double, 2>;
+template <class F>
+Sums sums(std::size_t n, F&& f) {
   return tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<std::size_t>(0, a.size(), 4096), 0.0,
-      [&](const tbb::blocked_range<std::size_t>& r, double sum) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) sum += a[i] * b[i];
-        return sum;
+      tbb::blocked_range<std::size_t>(0, n, 4096), Sums{0, 0},
+      [&](const tbb::blocked_range<std::size_t>& r, Sums acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Sums v = f(i);
+          acc[0] += v[0], acc[1] += v[1];
+        }
+        return acc;
       },
-      std::plus<double>());
+      [](Sums a, const Sums& b) { return Sums{a[0] + b[0], a[1] + b[1]}; });
 }
 
-// y = A x on the unknowns (x = 0 on the fixed nodes). O(unknowns + 64 sample cells).
-void apply(const System& sys, const std::vector<double>& x, std::vector<double>& y, std::vector<double>& cell_terms) {
+// y = A x on the unknowns (x = 0 on the fixed nodes); returns x . y. O(unknowns + 64 sample cells).
+double apply(const System& sys, const std::vector<double>& x, std::vector<double>& y, std::vector<double>& cell_terms) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.cells.size(), 1024), [&](const auto& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       const SampleCell& cell = sys.cells[c];
@@ -202,49 +208,48 @@ void apply(const System& sys, const std::vector<double>& x, std::vector<double>&
       }
     }
   });
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, x.size(), 2048), [&](const auto& r) {
-    for (std::size_t u = r.begin(); u != r.end(); ++u) {
-      double sum = double(sys.degree[u]) * x[u];
-      for (int d = 0; d < 6; ++d) {
-        const std::int32_t v = sys.neighbour[6 * u + std::size_t(d)];
-        if (v >= 0) sum -= x[std::size_t(v)];
-      }
-      double screen = 0;
-      for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i)
-        screen += cell_terms[std::size_t(sys.incidence[std::size_t(i)])];
-      y[u] = sum + sys.sigma * screen;
+  return sums(x.size(), [&](std::size_t u) {
+    double sum = double(sys.degree[u]) * x[u];
+    for (int d = 0; d < 6; ++d) {
+      const std::int32_t v = sys.neighbour[6 * u + std::size_t(d)];
+      if (v >= 0) sum -= x[std::size_t(v)];
     }
-  });
+    double screen = 0;
+    for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i)
+      screen += cell_terms[std::size_t(sys.incidence[std::size_t(i)])];
+    y[u] = sum + sys.sigma * screen;
+    return Sums{x[u] * y[u], 0};
+  })[0];
 }
 
 // Jacobi-preconditioned conjugate gradients on A delta = residual from delta = 0, stopping at
-// |r| <= tolerance |rhs| or after max_iterations. O(iterations x apply).
+// |r| <= tolerance |rhs| or after max_iterations. Three passes over the unknowns per iteration
+// (A p with p . A p; x, r with r . z and r . r; p), z = r / diagonal never stored.
+// O(iterations x apply).
 std::vector<double> conjugate_gradients(const System& sys, std::size_t max_iterations, double tolerance,
                                         std::size_t& iterations) {
   const std::size_t n = sys.unknown_slot.size();
-  std::vector<double> x(n, 0.0), r = sys.residual, z(n), p(n), q(n), cell_terms(sys.cells.size() * 8);
-  auto precondition = [&] {
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { z[i] = r[i] / sys.diagonal[i]; });
-  };
-  precondition();
-  p = z;
-  double rz = dot(r, z);
+  std::vector<double> x(n, 0.0), r = sys.residual, p(n), q(n), cell_terms(sys.cells.size() * 8);
+  Sums rz_rr = sums(n, [&](std::size_t i) {
+    p[i] = r[i] / sys.diagonal[i];
+    return Sums{r[i] * p[i], r[i] * r[i]};
+  });
   const double stop = tolerance * sys.rhs_norm;
   iterations = 0;
-  while (iterations < max_iterations && std::sqrt(dot(r, r)) > stop) {
-    apply(sys, p, q, cell_terms);
-    const double pq = dot(p, q);
+  while (iterations < max_iterations && std::sqrt(rz_rr[1]) > stop) {
+    const double pq = apply(sys, p, q, cell_terms);
     if (!(pq > 0)) break;
-    const double alpha = rz / pq;
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    const double alpha = rz_rr[0] / pq;
+    const Sums next = sums(n, [&](std::size_t i) {
       x[i] += alpha * p[i];
       r[i] -= alpha * q[i];
+      return Sums{r[i] * r[i] / sys.diagonal[i], r[i] * r[i]};
     });
-    precondition();
-    const double rz_next = dot(r, z);
-    const double beta = rz_next / rz;
-    rz = rz_next;
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { p[i] = z[i] + beta * p[i]; });
+    const double beta = next[0] / rz_rr[0];
+    rz_rr = next;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) p[i] = r[i] / sys.diagonal[i] + beta * p[i];
+    });
     ++iterations;
   }
   return x;
@@ -315,6 +320,24 @@ bool is_band(const Level& level, std::int64_t i, std::int64_t j, std::int64_t k)
   return s >= 0 && level.band[std::size_t(s)];
 }
 
+// The coarser level's function at node n of the finest level: the mean of the 1, 2, 4 or 8
+// coarser nodes around n / 2 (by its coordinates' parities), else through evaluate.
+double prolong(const std::vector<Level>& levels, const Site& n) {
+  const Level& coarse = levels[levels.size() - 2];
+  double sum = 0;
+  int count = 0;
+  for (int c = 0; c < 8; ++c) {
+    if (((c & 1) && !(n[0] & 1)) || ((c & 2) && !(n[1] & 1)) || ((c & 4) && !(n[2] & 1))) continue;
+    const std::int64_t slot =
+        coarse.node_map.slot((n[0] >> 1) + (c & 1), (n[1] >> 1) + (c >> 1 & 1), (n[2] >> 1) + (c >> 2 & 1));
+    if (slot < 0 || coarse.kind[std::size_t(slot)] == kAbsent)
+      return evaluate(levels, levels.size() - 2, 0.5 * double(n[0]), 0.5 * double(n[1]), 0.5 * double(n[2]));
+    sum += coarse.value[std::size_t(slot)];
+    ++count;
+  }
+  return sum / count;
+}
+
 // Nodes of the band cells, their kinds and their values prolonged from the coarser level.
 void classify_nodes(std::vector<Level>& levels) {
   Level& level = levels.back();
@@ -346,9 +369,7 @@ void classify_nodes(std::vector<Level>& levels) {
       }
       if (in_band == 0) continue;
       level.kind[std::size_t(s)] = in_band == in_cube ? kUnknown : kFixed;
-      if (!coarsest)
-        level.value[std::size_t(s)] =
-            evaluate(levels, levels.size() - 2, 0.5 * double(n[0]), 0.5 * double(n[1]), 0.5 * double(n[2]));
+      if (!coarsest) level.value[std::size_t(s)] = prolong(levels, n);
     }
   });
 }
@@ -452,50 +473,44 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   sys.diagonal.assign(n, 0.0);
   sys.residual.assign(n, 0.0);
   const double inv_h2 = 1.0 / (level.h * level.h);  // b / h, G in units of h^2
-  const double rhs_norm2 = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 1024), 0.0,
-      [&](const tbb::blocked_range<std::size_t>& range, double norm2) {
-        for (std::size_t u = range.begin(); u != range.end(); ++u) {
-          const std::int64_t self = sys.unknown_slot[u];
-          const Site p = nodes.site(self);
-          const double f = level.value[std::size_t(self)];
-          double laplacian = 0;
-          int degree = 0;
-          for (int d = 0; d < 6; ++d) {
-            int step[3] = {0, 0, 0};
-            step[d / 2] = d % 2 ? 1 : -1;
-            if (!nodes.in_range(p[0] + step[0], p[1] + step[1], p[2] + step[2])) continue;
-            const std::int64_t slot = nodes.neighbour(self, p, step[0], step[1], step[2]);
-            ++degree;
-            laplacian += f - level.value[std::size_t(slot)];
-            sys.neighbour[6 * u + std::size_t(d)] = unknown_of[std::size_t(slot)];
-          }
-          sys.degree[u] = std::uint8_t(degree);
-          double rhs = 0, screen = 0, diagonal = degree;
-          for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i) {
-            const std::size_t c = std::size_t(sys.incidence[std::size_t(i)]) / 8;
-            const int k = int(sys.incidence[std::size_t(i)] % 8);
-            screen += screened[std::size_t(sys.incidence[std::size_t(i)])];
-            diagonal += sys.sigma * double(sys.cells[c].screening[packed(k, k)]);
-          }
-          for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dz = -1; dz <= 1; ++dz) {
-                const std::int64_t slot = nodes.neighbour(self, p, dx, dy, dz);
-                if (slot < 0) continue;
-                const auto& v = field[std::size_t(slot)];
-                rhs += v[0] * kDerivative[dx + 1] * kMass[dy + 1] * kMass[dz + 1] +
-                       v[1] * kMass[dx + 1] * kDerivative[dy + 1] * kMass[dz + 1] +
-                       v[2] * kMass[dx + 1] * kMass[dy + 1] * kDerivative[dz + 1];
-              }
-          rhs *= inv_h2;
-          sys.diagonal[u] = diagonal;
-          sys.residual[u] = rhs - laplacian - sys.sigma * screen;
-          norm2 += rhs * rhs;
+  const double rhs_norm2 = sums(n, [&](std::size_t u) {
+    const std::int64_t self = sys.unknown_slot[u];
+    const Site p = nodes.site(self);
+    const double f = level.value[std::size_t(self)];
+    double laplacian = 0;
+    int degree = 0;
+    for (int d = 0; d < 6; ++d) {
+      int step[3] = {0, 0, 0};
+      step[d / 2] = d % 2 ? 1 : -1;
+      if (!nodes.in_range(p[0] + step[0], p[1] + step[1], p[2] + step[2])) continue;
+      const std::int64_t slot = nodes.neighbour(self, p, step[0], step[1], step[2]);
+      ++degree;
+      laplacian += f - level.value[std::size_t(slot)];
+      sys.neighbour[6 * u + std::size_t(d)] = unknown_of[std::size_t(slot)];
+    }
+    sys.degree[u] = std::uint8_t(degree);
+    double rhs = 0, screen = 0, diagonal = degree;
+    for (std::int32_t i = sys.incidence_offsets[u]; i < sys.incidence_offsets[u + 1]; ++i) {
+      const std::size_t c = std::size_t(sys.incidence[std::size_t(i)]) / 8;
+      const int k = int(sys.incidence[std::size_t(i)] % 8);
+      screen += screened[std::size_t(sys.incidence[std::size_t(i)])];
+      diagonal += sys.sigma * double(sys.cells[c].screening[packed(k, k)]);
+    }
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::int64_t slot = nodes.neighbour(self, p, dx, dy, dz);
+          if (slot < 0) continue;
+          const auto& v = field[std::size_t(slot)];
+          rhs += v[0] * kDerivative[dx + 1] * kMass[dy + 1] * kMass[dz + 1] +
+                 v[1] * kMass[dx + 1] * kDerivative[dy + 1] * kMass[dz + 1] +
+                 v[2] * kMass[dx + 1] * kMass[dy + 1] * kDerivative[dz + 1];
         }
-        return norm2;
-      },
-      std::plus<double>());
+    rhs *= inv_h2;
+    sys.diagonal[u] = diagonal;
+    sys.residual[u] = rhs - laplacian - sys.sigma * screen;
+    return Sums{rhs * rhs, 0};
+  })[0];
   sys.rhs_norm = std::sqrt(rhs_norm2);
   if (sys.sigma == 0 && level.depth <= options.full_depth) {
     // Plain Poisson with the Neumann condition: A is singular (constants), and only a residual
@@ -666,19 +681,11 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
   }
   // The isovalue: the a-weighted mean of f over the samples.
   const Samples& s = sol.samples;
-  const auto sums = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<std::size_t>(0, s.size(), 2048), std::pair<double, double>(0, 0),
-      [&](const tbb::blocked_range<std::size_t>& r, std::pair<double, double> acc) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          acc.first += s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i], s.g[3 * i + 1], s.g[3 * i + 2]);
-          acc.second += s.area[i];
-        }
-        return acc;
-      },
-      [](std::pair<double, double> a, std::pair<double, double> b) {
-        return std::pair<double, double>(a.first + b.first, a.second + b.second);
-      });
-  sol.isovalue = sums.first / sums.second;
+  const Sums weighted = sums(s.size(), [&](std::size_t i) {
+    return Sums{s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i], s.g[3 * i + 1], s.g[3 * i + 2]),
+                s.area[i]};
+  });
+  sol.isovalue = weighted[0] / weighted[1];
   clock.add(sol.solve_seconds);
   return sol;
 }
