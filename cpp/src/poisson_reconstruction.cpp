@@ -462,10 +462,11 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   // sum_j V_j . G(j - i) over the 27 nodes around i, G_x(d) = D(d_x) m(d_y) m(d_z) h^2 with the
   // 1-d integrals D(-1, 0, 1) = (1/2, 0, -1/2) of phi_i' phi_j and m = (1/6, 2/3, 1/6) h of phi_i
   // phi_j: a trilinear V, one cell wider than the samples' own gradients.
-  std::vector<std::array<double, 3>> field(n_slots, {0.0, 0.0, 0.0});
+  // Stored in float (sums of at most 8 cells' splats): the largest array per node slot.
+  std::vector<std::array<float, 3>> field(n_slots, {0.0f, 0.0f, 0.0f});
   for (const SampleCell& cell : sys.cells)  // O(cells), sequential: scattered adds
     for (int k = 0; k < 8; ++k)
-      for (int d = 0; d < 3; ++d) field[std::size_t(cell.slot[k])][d] += cell.splat[k][d];
+      for (int d = 0; d < 3; ++d) field[std::size_t(cell.slot[k])][d] += float(cell.splat[k][d]);
   constexpr double kDerivative[3] = {0.5, 0.0, -0.5}, kMass[3] = {1.0 / 6, 2.0 / 3, 1.0 / 6};
 
   sys.neighbour.assign(6 * n, -1);
