@@ -317,7 +317,7 @@ def test_screened_poisson_of_a_sphere(sphere_scan):
     mesh = cloud.reconstruct("poisson", timings=timings)   # solver="screened", depth 8
     topo = mesh.topology()
     assert topo.is_closed and topo.genus == 0 and topo.n_components == 1
-    # Radius within 1 % everywhere (measured 0.9988 to 1.0012), Hausdorff 0.5 % of the radius
+    # Radius within 1 % everywhere (measured 0.9988 to 1.0010), Hausdorff 0.5 % of the radius
     # (measured 0.13 %; CGAL 0.53 %), volume within 0.1 % (measured 0.001 %), wound outward.
     radius = np.linalg.norm(mesh.vertices, axis=1)
     assert 0.99 < radius.min() and radius.max() < 1.01, (radius.min(), radius.max())
@@ -407,6 +407,21 @@ def test_screened_poisson_options_and_bad_input(sphere_scan):
     assert coarse.topology().is_closed and coarse.topology().genus == 0
     radius = np.linalg.norm(coarse.vertices, axis=1)
     assert 0.99 < radius.min() and radius.max() < 1.01
+
+
+def test_screened_poisson_stops_refining_where_samples_are_sparse():
+    # 3000 points on a sphere fill a depth-6 grid (about one sample per 3 cell faces); deeper
+    # grids would leave cells without samples (holes, handles), so depths 7 to 10 stop there.
+    sphere = icosphere(3)
+    cloud = pointcloud.sample_mesh(sphere, 3000, seed=5)
+    meshes = {}
+    for depth in (6, 8, 10):
+        timings = {}
+        meshes[depth] = cloud.reconstruct("poisson", depth=depth, timings=timings)
+        assert len(timings["unknowns"]) == 4   # depths 3 to 6
+        assert meshes[depth].topology().genus == 0 and meshes[depth].topology().is_closed
+    assert np.array_equal(meshes[6].vertices, meshes[10].vertices)
+    _check_reconstruction(sphere, meshes[8], 0.01)   # measured 0.61 % of the radius
 
 
 def test_screened_poisson_of_uneven_sampling():

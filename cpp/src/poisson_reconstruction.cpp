@@ -36,7 +36,6 @@ class BrickMap {
   static constexpr std::int64_t kSide = 8, kSize = 512;
   explicit BrickMap(std::int64_t n) : n_(n), nb_((n + kSide - 1) / kSide), table_(std::size_t(nb_ * nb_ * nb_), -1) {}
 
-  std::int64_t sites() const { return n_; }
   std::int64_t bricks_per_axis() const { return nb_; }
   std::int64_t slots() const { return std::int64_t(coords_.size()) * kSize; }
   bool in_range(std::int64_t i, std::int64_t j, std::int64_t k) const {
@@ -256,8 +255,9 @@ std::vector<double> conjugate_gradients(const System& sys, std::size_t max_itera
 }
 
 // Which cells of level d are solved: all of them up to full_depth, else the cells holding a sample
-// dense enough at this level, dilated by band_cells. O(active cells x (2 band_cells + 1)^3).
-void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOptions& options, int finest) {
+// dense enough at this level, dilated by band_cells; false if none. O(active cells x (2 band_cells
+// + 1)^3).
+bool mark_band(Level& level, const Samples& samples, const ScreenedPoissonOptions& options, int finest) {
   const std::int64_t cells = level.cells;
   BrickMap& map = level.cell_map;
   if (level.depth <= options.full_depth) {
@@ -269,7 +269,7 @@ void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
       const Site c = map.site(s);
       level.band[std::size_t(s)] = map.in_range(c[0], c[1], c[2]);
     });
-    return;
+    return true;
   }
   const double to_level = std::ldexp(1.0, level.depth - finest);
   const double density_scale = std::ldexp(1.0, 2 * (samples.density_depth - level.depth));
@@ -293,11 +293,10 @@ void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
   // mesh stops at one depth, the sparse parts of an uneven scan stay coarser).
   if (2 * dense < samples.size()) active.clear();
   const std::int64_t r = options.band_cells;
-  for (const Site& c : active) {
-    for (int corner = 0; corner < 8; ++corner)
-      map.allocate_brick((c[0] + ((corner & 1) ? r : -r)) >> 3, (c[1] + ((corner & 2) ? r : -r)) >> 3,
-                         (c[2] + ((corner & 4) ? r : -r)) >> 3);
-  }
+  for (const Site& c : active)  // every brick the dilated cell overlaps (2^3 for r < 4)
+    for (std::int64_t bi = (c[0] - r) >> 3; bi <= (c[0] + r) >> 3; ++bi)
+      for (std::int64_t bj = (c[1] - r) >> 3; bj <= (c[1] + r) >> 3; ++bj)
+        for (std::int64_t bk = (c[2] - r) >> 3; bk <= (c[2] + r) >> 3; ++bk) map.allocate_brick(bi, bj, bk);
   level.band.assign(std::size_t(map.slots()), 0);
   tbb::parallel_for(std::size_t(0), active.size(), [&](std::size_t a) {
     const Site& c = active[a];
@@ -313,6 +312,7 @@ void mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
           k += run;
         }
   });
+  return !active.empty();
 }
 
 bool is_band(const Level& level, std::int64_t i, std::int64_t j, std::int64_t k) {
@@ -375,7 +375,7 @@ void classify_nodes(std::vector<Level>& levels) {
 }
 
 // The unknowns, their neighbours, the sample cells and the residual of the current values.
-// O(node slots + samples log samples).
+// O(node slots + samples + 27 unknowns).
 System assemble(const Level& level, const Samples& samples, const ScreenedPoissonOptions& options, int finest) {
   System sys;
   const BrickMap& nodes = level.node_map;
@@ -540,8 +540,8 @@ void check_options(const ScreenedPoissonOptions& o) {
 }
 
 // Positions in finest cell units, unit normals, the density of each sample (tent-splatted counts
-// on the grid two levels coarser, the kernel depth of Kazhdan's code) and area weights
-// a_s = (2/3) H^2 / count (2/3 H^2: the expected tent-weighted area of a plane per node).
+// on a coarser grid of cubes of side H) and area weights a_s = (2/3) H^2 / count (2/3 H^2: the
+// expected tent-weighted area of a plane per node).
 Samples prepare_samples(const double* xyz, const double* normals, std::size_t n, const ScreenedPoissonOptions& o,
                         std::array<double, 3>& origin, double& side) {
   if (n < 4) throw InvalidInput("screened Poisson needs at least 4 points, got " + std::to_string(n));
@@ -597,33 +597,43 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
     }
   });
 
-  samples.density_depth = std::max(0, o.depth - 2);
-  const std::int64_t dcells = std::int64_t(1) << samples.density_depth, dnodes = dcells + 1;
-  const double to_density = std::ldexp(1.0, samples.density_depth - o.depth);
-  std::vector<double> splat(std::size_t(dnodes * dnodes * dnodes), 0.0);
-  auto node = [&](const Stencil& st, int c) {
-    return std::size_t(((st.cell[0] + (c & 1)) * dnodes + st.cell[1] + (c >> 1 & 1)) * dnodes + st.cell[2] +
-                       (c >> 2 & 1));
+  // Tent-splatted counts at one depth, read back at the samples. O(n + (2^depth + 1)^3).
+  auto density = [&](int depth) {
+    const std::int64_t dcells = std::int64_t(1) << depth, dnodes = dcells + 1;
+    const double to_density = std::ldexp(1.0, depth - o.depth);
+    std::vector<double> splat(std::size_t(dnodes * dnodes * dnodes), 0.0);
+    auto node = [&](const Stencil& st, int c) {
+      return std::size_t(((st.cell[0] + (c & 1)) * dnodes + st.cell[1] + (c >> 1 & 1)) * dnodes + st.cell[2] +
+                         (c >> 2 & 1));
+    };
+    auto density_stencil = [&](std::size_t s) {
+      const double g[3] = {samples.g[3 * s] * to_density, samples.g[3 * s + 1] * to_density,
+                           samples.g[3 * s + 2] * to_density};
+      return stencil_at(g, dcells);
+    };
+    for (std::size_t s = 0; s < n; ++s) {  // O(n), sequential: scattered adds
+      const Stencil st = density_stencil(s);
+      for (int c = 0; c < 8; ++c) splat[node(st, c)] += st.weight[c];
+    }
+    std::vector<double> count(n);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t s) {
+      const Stencil st = density_stencil(s);
+      for (int c = 0; c < 8; ++c) count[s] += st.weight[c] * splat[node(st, c)];
+    });
+    return count;
   };
-  auto density_stencil = [&](std::size_t s) {
-    const double g[3] = {samples.g[3 * s] * to_density, samples.g[3 * s + 1] * to_density,
-                         samples.g[3 * s + 2] * to_density};
-    return stencil_at(g, dcells);
-  };
-  for (std::size_t s = 0; s < n; ++s) {  // O(n), sequential: scattered adds
-    const Stencil st = density_stencil(s);
-    for (int c = 0; c < 8; ++c) splat[node(st, c)] += st.weight[c];
+  // Two levels coarser than the finest (the kernel depth of Kazhdan's code), coarser still until
+  // the median sample sees kDensityCount others: weights from fewer are mostly noise.
+  constexpr double kDensityCount = 8;
+  for (samples.density_depth = std::max(0, o.depth - 2);; --samples.density_depth) {
+    samples.count = density(samples.density_depth);
+    std::vector<double> sorted = samples.count;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(n / 2), sorted.end());
+    if (samples.density_depth == 0 || sorted[n / 2] >= kDensityCount) break;
   }
-  samples.count.resize(n);
   samples.area.resize(n);
-  const double big_h = side / double(dcells);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t s) {
-    const Stencil st = density_stencil(s);
-    double count = 0;
-    for (int c = 0; c < 8; ++c) count += st.weight[c] * splat[node(st, c)];
-    samples.count[s] = count;
-    samples.area[s] = (2.0 / 3.0) * big_h * big_h / count;
-  });
+  const double big_h = side / double(std::int64_t(1) << samples.density_depth);
+  for (std::size_t s = 0; s < n; ++s) samples.area[s] = (2.0 / 3.0) * big_h * big_h / samples.count[s];
   if (!o.density_weights) {
     double total = 0;
     for (double a : samples.area) total += a;
@@ -666,7 +676,10 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
   for (int d = std::max(0, full - 2); d <= finest; ++d) {
     sol.levels.emplace_back(d, sol.side);
     Level& level = sol.levels.back();
-    mark_band(level, sol.samples, options, finest);
+    if (!mark_band(level, sol.samples, options, finest)) {  // the finer levels would be empty too
+      sol.levels.pop_back();
+      break;
+    }
     classify_nodes(sol.levels);
     const System sys = assemble(level, sol.samples, options, finest);
     clock.add(sol.system_seconds);
@@ -682,8 +695,10 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
   }
   // The isovalue: the a-weighted mean of f over the samples.
   const Samples& s = sol.samples;
+  const double to_top = std::ldexp(1.0, sol.levels.back().depth - finest);  // the cascade may stop early
   const Sums weighted = sums(s.size(), [&](std::size_t i) {
-    return Sums{s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i], s.g[3 * i + 1], s.g[3 * i + 2]),
+    return Sums{s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i] * to_top, s.g[3 * i + 1] * to_top,
+                                     s.g[3 * i + 2] * to_top),
                 s.area[i]};
   });
   sol.isovalue = weighted[0] / weighted[1];
@@ -701,8 +716,7 @@ ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals,
   // less deep) and one layer outside the cube, where the function is taken as far above the
   // isovalue: every surface is closed, capped at the cube if it reaches it.
   const std::vector<Level>& levels = sol.levels;
-  std::size_t top = levels.size() - 1;
-  while (top > 0 && sol.unknowns[top] == 0) --top;
+  const std::size_t top = levels.size() - 1;
   const Level& finest = levels[top];
   const std::int64_t cells = finest.cells;
   const std::int64_t blocks = (cells + 2 + kContourBlock - 1) / kContourBlock;

@@ -118,7 +118,8 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
     """The screened Poisson function of shapekit's discretisation (see
     shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
     scale x the points' largest extent around their bounding box's centre; area weights
-    a_s = (2/3) H^2 / (tent-splatted count around s on the grid of 2^(depth - 2) cubes, side H);
+    a_s = (2/3) H^2 / (tent-splatted count around s on the grid of 2^(depth - 2) cubes of side H,
+    coarser while the median count is below 8);
     (L + screening / h^2 S) f = b / h with the Neumann 7-point Laplacian L,
     S = sum_s a_s phi phi^T and b_i = integral grad phi_i . V, V the trilinear field of the normals
     splatted to the nodes (sum_s a_s n_s phi_j(p_s) / h^3 at node j), solved by Jacobi-
@@ -134,10 +135,14 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
     h = side / cells
     g = (points - origin) / h
     density_depth = max(0, depth - 2)
-    dcells = 2 ** density_depth
-    _, w, nodes = _trilinear(g * 2.0 ** (density_depth - depth), dcells)
-    splat = np.bincount(nodes.ravel(), w.ravel(), (dcells + 1) ** 3)
-    area = (2.0 / 3.0) * (side / dcells) ** 2 / (w * splat[nodes]).sum(axis=1)
+    while True:   # coarser until the median sample's count reaches 8
+        dcells = 2 ** density_depth
+        _, w, nodes = _trilinear(g * 2.0 ** (density_depth - depth), dcells)
+        count = (w * np.bincount(nodes.ravel(), w.ravel(), (dcells + 1) ** 3)[nodes]).sum(axis=1)
+        if density_depth == 0 or np.partition(count, len(count) // 2)[len(count) // 2] >= 8:
+            break
+        density_depth -= 1
+    area = (2.0 / 3.0) * (side / dcells) ** 2 / count
     if not density_weights:
         area = np.full_like(area, area.mean())
 
