@@ -317,7 +317,7 @@ def test_screened_poisson_of_a_sphere(sphere_scan):
     mesh = cloud.reconstruct("poisson", timings=timings)   # solver="screened", depth 8
     topo = mesh.topology()
     assert topo.is_closed and topo.genus == 0 and topo.n_components == 1
-    # Radius within 1 % everywhere (measured 0.9988 to 1.0010), Hausdorff 0.5 % of the radius
+    # Radius within 1 % everywhere (measured 0.9987 to 1.0010), Hausdorff 0.5 % of the radius
     # (measured 0.13 %; CGAL 0.53 %), volume within 0.1 % (measured 0.001 %), wound outward.
     radius = np.linalg.norm(mesh.vertices, axis=1)
     assert 0.99 < radius.min() and radius.max() < 1.01, (radius.min(), radius.max())
@@ -352,7 +352,7 @@ def test_screened_poisson_of_the_bunny(bunny, bunny_scan):
     cloud, cgal_meshes = bunny_scan
     diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
     mesh = cloud.reconstruct("poisson")
-    # Bound: 0.6 % of the bounding-box diagonal (measured 0.32 %, mean 0.011 %; CGAL 0.79 % and
+    # Bound: 0.6 % of the bounding-box diagonal (measured 0.34 %, mean 0.012 %; CGAL 0.79 % and
     # 0.024 %); closed over the holes in the base, genus 0, wound outward, volume within 0.5 %
     # (measured 0.01 %).
     hausdorff, mean = _check_reconstruction(bunny, mesh, 0.006 * diagonal)
@@ -373,7 +373,7 @@ def test_screened_poisson_against_open3d(bunny, bunny_scan):
     ours = cloud.reconstruct("poisson", depth=8)
     ours_h, ours_mean = pointcloud.hausdorff_distance(bunny, ours, samples=20000)
     theirs_h, theirs_mean = pointcloud.hausdorff_distance(bunny, theirs, samples=20000)
-    # Same depth, better quality (measured: ours 0.32 % / mean 0.011 % of the diagonal, Open3D's
+    # Same depth, better quality (measured: ours 0.34 % / mean 0.012 % of the diagonal, Open3D's
     # 0.41 % / 0.019 %).
     assert ours_h <= theirs_h and ours_mean <= theirs_mean, (ours_h, theirs_h, ours_mean, theirs_mean)
     assert ours.topology().is_closed
@@ -421,13 +421,13 @@ def test_screened_poisson_stops_refining_where_samples_are_sparse():
         assert len(timings["unknowns"]) == 4   # depths 3 to 6
         assert meshes[depth].topology().genus == 0 and meshes[depth].topology().is_closed
     assert np.array_equal(meshes[6].vertices, meshes[10].vertices)
-    _check_reconstruction(sphere, meshes[8], 0.01)   # measured 0.61 % of the radius
+    _check_reconstruction(sphere, meshes[8], 0.01)   # measured 0.60 % of the radius
 
 
 def test_screened_poisson_of_uneven_sampling():
     # The upper hemisphere sampled 10x more densely than the lower one: the area weights keep
-    # the sparse half's normals as strong as the dense half's (measured Hausdorff 0.67 % of the
-    # radius, 1.7 % with equal weights), the sparse half is solved on coarser levels.
+    # the sparse half's normals as strong as the dense half's (measured Hausdorff 0.55 % of the
+    # radius, 2.4 % with equal weights), the sparse half is solved on coarser levels.
     sphere = icosphere(5)
     dense = pointcloud.sample_mesh(sphere, 40000, seed=31)
     cloud = dense.select((dense.points[:, 2] > 0) | (np.random.default_rng(32).random(len(dense)) < 0.1))

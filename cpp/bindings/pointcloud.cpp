@@ -162,7 +162,7 @@ void bind_pointcloud(py::module_& m) {
         return py::make_tuple(to_numpy_rows(std::move(result.surface.points), 3),
                               to_numpy_rows(std::move(result.surface.triangles), 3), report);
       },
-      py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 8.0,
+      py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0,
       py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
       py::arg("band_cells") = 3, py::arg("band_iterations") = 10);
   // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
@@ -178,7 +178,7 @@ void bind_pointcloud(py::module_& m) {
         const py::ssize_t m = d.nodes;
         return py::make_tuple(to_numpy(std::move(d.values), {m, m, m}), d.origin, d.cell, d.isovalue);
       },
-      py::arg("points"), py::arg("normals"), py::arg("depth"), py::arg("screening") = 8.0, py::arg("scale") = 1.1,
+      py::arg("points"), py::arg("normals"), py::arg("depth"), py::arg("screening") = 4.0, py::arg("scale") = 1.1,
       py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true);
   m.def(
       "read_xyz",

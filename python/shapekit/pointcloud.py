@@ -369,7 +369,7 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
       code): a grid of 2^``depth`` cubes (default 8, 1 to 10) over the points' bounding cube
       enlarged ``scale`` times (default 1.1), samples weighted by their area (1 / local density,
       ``density_weights=True``), the implicit function pulled to 0 at the samples with weight
-      ``screening`` (alpha, default 8; 0 is plain Poisson), solved coarse to fine (whole grids up
+      ``screening`` (alpha, default 4; 0 is plain Poisson), solved coarse to fine (whole grids up
       to depth 5, then each finer level, while most samples' neighbourhoods hold at least
       ``samples_per_node`` samples per cube, default 0.15, only in a band around those samples)
       and contoured by marching cubes on the finest level's grid where the surface passes
@@ -458,7 +458,7 @@ def _screened_poisson(cloud: PointCloud, options: dict):
     if isinstance(depth, (bool, np.bool_)) or not isinstance(depth, (int, np.integer)) or not 1 <= depth <= 10:
         raise ValueError(f"depth must be an integer from 1 to 10, got {depth!r}")
     settings = dict(depth=int(depth),
-                    screening=_finite_number(options.pop("screening", 8.0), "screening", 0.0),
+                    screening=_finite_number(options.pop("screening", 4.0), "screening", 0.0),
                     scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
                     samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
                     density_weights=bool(options.pop("density_weights", True)))

@@ -29,7 +29,7 @@ namespace shapekit::poisson {
 
 struct ScreenedPoissonOptions {
   int depth = 8;                  // finest grid: 2^depth cubes per axis (1 to 10)
-  double screening = 8;           // alpha >= 0 (0: plain Poisson)
+  double screening = 4;           // alpha >= 0 (0: plain Poisson; 8 fits clean samples closer, noise too)
   double scale = 1.1;             // cube side / the points' largest extent (>= 1)
   double samples_per_node = 0.15; // a finer level is refined around the samples with that many per cube nearby, if most have
   bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)

@@ -113,7 +113,7 @@ def _neumann_laplacian(x: np.ndarray) -> np.ndarray:
     return y
 
 
-def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: int, screening: float = 8.0,
+def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: int, screening: float = 4.0,
                               scale: float = 1.1, density_weights: bool = True, tolerance: float = 1e-10):
     """The screened Poisson function of shapekit's discretisation (see
     shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
