@@ -33,7 +33,7 @@ void bind_processing(py::module_& parent) {
       "decimate_levels",
       [](const HalfEdgeMesh& mesh, const std::vector<std::size_t>& targets, double max_error, bool lock_boundary,
          double feature_angle, double max_normal_deviation, double min_aspect_ratio, const std::string& method,
-         std::size_t random_samples) {
+         std::size_t random_samples, bool parallel) {
         DecimateOptions o;
         o.max_error = max_error;
         o.lock_boundary = lock_boundary;
@@ -42,6 +42,7 @@ void bind_processing(py::module_& parent) {
         o.min_aspect_ratio = min_aspect_ratio;
         o.kind = decimater_kind(method);
         o.random_samples = random_samples;
+        o.parallel = parallel;
         std::size_t minimum = 0;
         std::vector<DecimatedLevel> levels = without_gil([&] { return decimate_levels(mesh, targets, o, &minimum); });
         py::list out;
@@ -51,7 +52,8 @@ void bind_processing(py::module_& parent) {
         return py::make_tuple(minimum, out);  // the minimum face count, then the levels
       },
       py::arg("mesh"), py::arg("targets"), py::arg("max_error"), py::arg("lock_boundary"), py::arg("feature_angle"),
-      py::arg("max_normal_deviation"), py::arg("min_aspect_ratio"), py::arg("method"), py::arg("random_samples"));
+      py::arg("max_normal_deviation"), py::arg("min_aspect_ratio"), py::arg("method"), py::arg("random_samples"),
+      py::arg("parallel") = true);
 
   // The first `count` collapses of the quadric decimator: (kept, removed) pairs, costs and positions.
   m.def(

@@ -8,12 +8,14 @@
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "shapekit/edges.hpp"
@@ -270,7 +272,20 @@ class CandidateHeap {
     buckets_[bucket(c.key)].push_back(c);
     ++size_;
   }
+  // The smallest key queued (not empty).
+  std::uint32_t min_key() {
+    settle();
+    return last_;
+  }
   Candidate pop() {
+    settle();
+    const Candidate c = buckets_[0].back();
+    buckets_[0].pop_back();
+    --size_;
+    return c;
+  }
+  // Fills bucket 0 with the smallest keys, when it is empty (not empty).
+  void settle() {
     if (buckets_[0].empty()) {
       int b = 1;
       while (buckets_[b].empty()) ++b;
@@ -281,10 +296,6 @@ class CandidateHeap {
       for (const Candidate& c : from) buckets_[bucket(c.key)].push_back(c);  // all land below b
       from.clear();
     }
-    const Candidate c = buckets_[0].back();
-    buckets_[0].pop_back();
-    --size_;
-    return c;
   }
   // Every queued candidate, for compaction (then refill with push).
   std::vector<Candidate> drain() {
@@ -308,30 +319,90 @@ class CandidateHeap {
 
 enum VertexFlag : std::uint8_t { kAlive = 1, kBoundary = 2, kFixed = 4, kBlocked = 8 };
 
+// The per-vertex data the collapse loop reads, in one 128-byte record (two cache lines).
+struct alignas(64) VertexData {
+  Quadric q;
+  double pos[3] = {0, 0, 0};
+  Index parent = 0;
+  std::uint32_t changed = 0;  // tick of its last collapse
+  std::uint8_t flags = kAlive;
+};
+
+// The mesh being decimated, shared by the decimator and (while regions run concurrently) its
+// region workers, each of which writes only the records of its own vertices and faces.
+struct DecimationState {
+  std::vector<VertexData> vertex;
+  std::vector<Index> tri;
+  std::vector<std::uint8_t> face_alive, slot_boundary, feature;
+  std::vector<Index> vf_start, vf_count;
+  std::vector<std::uint32_t> mark;
+  std::vector<Index> original, internal;  // internal vertex -> input vertex, and back
+  std::vector<std::uint8_t> interior;     // region phase: the vertex and all its neighbours share a region
+};
+
+// Regions of at least this many faces, at most kMaxRegions of them: fixed by the mesh alone, so
+// the result does not depend on the thread count. Below two regions the order is exact greedy.
+constexpr std::size_t kRegionFaces = 65536, kMaxRegions = 16;
+// The region phase stops at this many times the first face target; the greedy phase does the rest.
+constexpr std::size_t kRegionPhaseFactor = 4;
+// A round of the region phase raises the cost limit by this much in the keys' float bits: one
+// exponent step, a factor of 2 (finer steps synchronise the workers more often, for the same result).
+constexpr std::uint32_t kNoKeyLimit = std::numeric_limits<std::uint32_t>::max(), kRoundStep = 1u << 23;
+
 class QuadricDecimator {
  public:
-  QuadricDecimator(const HalfEdgeMesh& mesh, const DecimateOptions& options) : options_(options) {
+  QuadricDecimator(const HalfEdgeMesh& mesh, const DecimateOptions& options)
+      : owned_(std::make_shared<DecimationState>()), state_(*owned_), options_(options) {
     const std::size_t n = mesh.n_vertices(), m = mesh.n_faces();
-    number_by_first_use(mesh);
+    number_spatially(mesh);
     face_alive_.assign(m, 1);
     live_faces_ = m;
     for (std::size_t v = 0; v < n; ++v) vertex_[v].parent = static_cast<Index>(v);
     mark_.assign(n, 0);
+    hi_ = static_cast<Index>(n);
     cos_limit_ = options.max_normal_deviation > 0 ? std::cos(options.max_normal_deviation * M_PI / 180.0) : -2.0;
     build_vertex_faces();
     mark_boundaries();
     if (options.feature_angle >= 0) mark_features(options.feature_angle);
     lines_ = !feature_.empty() || (!options.lock_boundary && any_boundary_);
     init_quadrics();
-    init_heap();
+    regions_pending_ = options.parallel && m / kRegionFaces >= 2;
+    if (!regions_pending_) init_heap(0, m);
+  }
+
+  // A worker on the vertices [lo, hi) and faces [face_lo, face_hi) of the main decimator's
+  // state (its faces are those whose smallest vertex is in range): its own face-list pool, heap
+  // and counters; it collapses only edges between interior vertices of its region, so that
+  // everything it writes (and everything it reads that another worker could write) is its own.
+  QuadricDecimator(const QuadricDecimator& main, Index lo, Index hi, std::size_t face_lo, std::size_t face_hi)
+      : state_(main.state_), options_(main.options_), worker_(true), lo_(lo), hi_(hi),
+        cos_limit_(main.cos_limit_), any_boundary_(main.any_boundary_), lines_(main.lines_) {
+    std::size_t size = 0;
+    for (Index v = lo; v < hi; ++v) size += static_cast<std::size_t>(vf_count_[v]);
+    pool_.reserve(size + size / 2 + 1024);
+    for (Index v = lo; v < hi; ++v) {
+      const Index start = static_cast<Index>(pool_.size());
+      pool_.insert(pool_.end(), main.faces_of(v), main.faces_of(v) + vf_count_[v]);
+      vf_start_[v] = start;
+    }
+    live_faces_ = face_hi - face_lo;
+    init_heap(face_lo, face_hi);
   }
 
   // Collapses the cheapest legal edges until `target` faces are left, no legal collapse remains
   // or (with a trace) `trace_limit` collapses are recorded. Returns whether the target was met.
-  bool run(std::size_t target, std::vector<CollapseRecord>* trace = nullptr, std::size_t trace_limit = 0) {
+  // `key_limit`: stop before the first candidate keyed above it (the region phase's rounds).
+  bool run(std::size_t target, std::vector<CollapseRecord>* trace = nullptr, std::size_t trace_limit = 0,
+           std::uint32_t key_limit = kNoKeyLimit) {
+    if (regions_pending_) {
+      regions_pending_ = false;
+      if (!trace && target * kRegionPhaseFactor <= live_faces_ / 2) run_regions(target);
+      init_heap(0, face_alive_.size());
+    }
     std::size_t collapses_since_retry = 1;
     while (live_faces_ > target) {
       if (trace && trace->size() >= trace_limit) return false;
+      if (key_limit != kNoKeyLimit && next_key_above(key_limit)) break;
       if (ahead_empty() && heap_.empty()) {
         if (collapses_since_retry == 0 || !retry_blocked()) break;
         collapses_since_retry = 0;
@@ -355,7 +426,7 @@ class QuadricDecimator {
       if (options_.max_error >= 0 && p.cost > options_.max_error * options_.max_error * std::max(p.area, 1e-300))
         continue;
       const Index keep = p.keep, gone = keep == u ? v : u;
-      if (!legal(keep, gone, p.x, live_faces_ == target + 1)) {
+      if (!legal(keep, gone, p.x, !worker_ && live_faces_ == target + 1)) {
         block(u, v);
         continue;
       }
@@ -366,7 +437,7 @@ class QuadricDecimator {
     return live_faces_ <= target;
   }
 
-  // The live mesh with compact numbering, its vertices in input order: points, triangles and
+  // The live mesh with compact numbering, its vertices and faces in input order: points, triangles and
   // each vertex's representative. O(V + F); the gathers are parallel.
   DecimatedLevel snapshot() const {
     const std::size_t n = vertex_.size(), m = face_alive_.size();
@@ -385,10 +456,10 @@ class QuadricDecimator {
       const Index v = internal_[level.source_vertex[i]];
       for (int d = 0; d < 3; ++d) level.points[3 * i + d] = vertex_[v].pos[d];
     });
-    std::vector<Index> live;
+    std::vector<Index> live;  // in input order
     live.reserve(live_faces_);
     for (std::size_t f = 0; f < m; ++f)
-      if (face_alive_[f]) live.push_back(static_cast<Index>(f));
+      if (face_alive_[face_internal_[f]]) live.push_back(face_internal_[f]);
     level.triangles.resize(3 * live.size());
     tbb::parallel_for(std::size_t{0}, live.size(), [&](std::size_t i) {
       for (int k = 0; k < 3; ++k) level.triangles[3 * i + k] = new_index[tri_[3 * live[i] + k]];
@@ -405,32 +476,67 @@ class QuadricDecimator {
   };
 
   // ---- set-up, O(V + F), the per-vertex passes parallel
-  // Vertices renumbered in the order the faces first use them (isolated ones last), so that
-  // neighbours sit close in memory: subdivided and scanned meshes often number them far apart,
-  // and the collapse loop is bound by memory latency. original_ maps back.
-  void number_by_first_use(const HalfEdgeMesh& mesh) {
-    const std::size_t n = mesh.n_vertices();
-    const Csr& faces = mesh.faces();
-    std::vector<Index>& internal = internal_;
-    internal.assign(n, -1);
-    original_.clear();
-    original_.reserve(n);
-    tri_.resize(faces.indices.size());
-    for (std::size_t c = 0; c < tri_.size(); ++c) {
-      Index& id = internal[faces.indices[c]];
-      if (id < 0) {
-        id = static_cast<Index>(original_.size());
-        original_.push_back(faces.indices[c]);
-      }
-      tri_[c] = id;
-    }
-    for (std::size_t v = 0; v < n; ++v)
-      if (internal[v] < 0) {
-        internal[v] = static_cast<Index>(original_.size());
-        original_.push_back(static_cast<Index>(v));
-      }
-    vertex_.assign(n, VertexData{});
+  // Vertices renumbered along a Morton curve through their bounding box and faces ordered by
+  // their smallest vertex, so that neighbours sit close in memory (the collapse loop is bound by
+  // memory latency; subdivided and scanned meshes often number neighbours far apart) and a range
+  // of vertex numbers is a compact region of space. original_ maps back. O(V log V + F).
+  void number_spatially(const HalfEdgeMesh& mesh) {
+    const std::size_t n = mesh.n_vertices(), m = mesh.n_faces();
     const double* p = mesh.points();
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (std::size_t v = 0; v < n; ++v)
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = v == 0 ? p[3 * v + d] : std::min(lo[d], p[3 * v + d]);
+        hi[d] = v == 0 ? p[3 * v + d] : std::max(hi[d], p[3 * v + d]);
+      }
+    double scale[3];
+    for (int d = 0; d < 3; ++d) scale[d] = hi[d] > lo[d] ? 2097151.0 / (hi[d] - lo[d]) : 0.0;
+    // 21 bits per axis, interleaved; the low bits hold the input index (a total order).
+    auto spread = [](std::uint64_t x) {
+      x &= 0x1fffff;
+      x = (x | x << 32) & 0x1f00000000ffffULL;
+      x = (x | x << 16) & 0x1f0000ff0000ffULL;
+      x = (x | x << 8) & 0x100f00f00f00f00fULL;
+      x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+      x = (x | x << 2) & 0x1249249249249249ULL;
+      return x;
+    };
+    std::vector<std::pair<std::uint64_t, Index>> order(n);
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
+      std::uint64_t code = 0;
+      for (int d = 0; d < 3; ++d) {
+        const double t = (p[3 * v + d] - lo[d]) * scale[d];
+        const auto cell = static_cast<std::uint64_t>(std::isfinite(t) ? std::clamp(t, 0.0, 2097151.0) : 0.0);
+        code |= spread(cell) << d;
+      }
+      order[v] = {code, static_cast<Index>(v)};
+    });
+    tbb::parallel_sort(order.begin(), order.end());
+    original_.resize(n);
+    internal_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      original_[i] = order[i].second;
+      internal_[order[i].second] = static_cast<Index>(i);
+    }
+    // Faces by smallest vertex (a counting sort), corners in their input order.
+    const Csr& faces = mesh.faces();
+    face_start_.assign(n + 1, 0);
+    std::vector<Index> smallest(m);
+    for (std::size_t f = 0; f < m; ++f) {
+      const Index* c = faces.indices.data() + 3 * f;
+      smallest[f] = std::min({internal_[c[0]], internal_[c[1]], internal_[c[2]]});
+      ++face_start_[smallest[f] + 1];
+    }
+    for (std::size_t v = 0; v < n; ++v) face_start_[v + 1] += face_start_[v];
+    std::vector<std::size_t> fill(face_start_.begin(), face_start_.end() - 1);
+    tri_.resize(3 * m);
+    face_internal_.resize(m);
+    for (std::size_t f = 0; f < m; ++f) {
+      const std::size_t g = fill[smallest[f]]++;
+      face_internal_[f] = static_cast<Index>(g);
+      for (int k = 0; k < 3; ++k) tri_[3 * g + k] = internal_[faces.indices[3 * f + k]];
+    }
+    vertex_.assign(n, VertexData{});
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
       for (int d = 0; d < 3; ++d) vertex_[i].pos[d] = p[3 * original_[i] + d];
     });
@@ -557,25 +663,113 @@ class QuadricDecimator {
     });
   }
 
-  // One candidate per edge (its slot a -> b with a < b, or its only slot on the boundary), costs
+  // One candidate per live edge of the faces [face_lo, face_hi) (its slot a -> b with a < b, or
+  // its only slot on the boundary; in a worker only edges between interior vertices), costs
   // computed in parallel, then one O(E) heap build.
-  void init_heap() {
-    std::vector<Candidate> all(tri_.size());
-    blocked_at_start_.assign(tri_.size(), 0);
-    tbb::parallel_for(std::size_t{0}, tri_.size(), [&](std::size_t s) {
+  void init_heap(std::size_t face_lo, std::size_t face_hi) {
+    const std::size_t s0 = 3 * face_lo, slots = 3 * (face_hi - face_lo);
+    std::vector<Candidate> all(slots);
+    blocked_at_start_.assign(slots, 0);
+    auto each = [&](std::size_t i) {
+      const std::size_t s = s0 + i;
+      all[i].u = -1;
+      if (!face_alive_[s / 3]) return;
       const Index a = tri_[s], b = tri_[s - s % 3 + (s % 3 + 1) % 3];
-      all[s].u = -1;
-      if (a < b || slot_boundary_[s]) {
+      if ((a < b || slot_boundary_[s]) && eligible(a, b)) {
         const Placement p = place(a, b);
-        if (p.status == Placement::kValid) all[s] = {key(p.cost), a, b, 0};
-        else if (p.status == Placement::kNotNow) blocked_at_start_[s] = 1;
+        if (p.status == Placement::kValid) all[i] = {key(p.cost), a, b, tick_};
+        else if (p.status == Placement::kNotNow) blocked_at_start_[i] = 1;
       }
-    });
+    };
+    if (worker_) {
+      for (std::size_t i = 0; i < slots; ++i) each(i);  // workers already run in parallel
+    } else {
+      tbb::parallel_for(std::size_t{0}, slots, each);
+    }
     for (const Candidate& c : all)
       if (c.u >= 0) heap_.push(c);
-    for (std::size_t s = 0; s < tri_.size(); ++s)
-      if (blocked_at_start_[s]) block(tri_[s], tri_[s - s % 3 + (s % 3 + 1) % 3]);
+    for (std::size_t i = 0; i < slots; ++i)
+      if (blocked_at_start_[i]) block(tri_[s0 + i], tri_[s0 + i - (s0 + i) % 3 + ((s0 + i) % 3 + 1) % 3]);
     blocked_at_start_ = {};
+  }
+
+  // In a worker, only edges joining two interior vertices of its region collapse (both ends'
+  // neighbours are then in the region: nothing another worker touches).
+  bool eligible(Index a, Index b) const { return !worker_ || (interior_[a] && interior_[b]); }
+
+  // The region phase: the vertex numbering cut into equal ranges (compact regions along the
+  // Morton curve), each decimated greedily by its own worker towards its share of `goal` faces,
+  // concurrently, with the vertices on region borders frozen; then the pools and counters merged
+  // back for the exact greedy phase, which starts afresh from every live edge. Deterministic: the
+  // regions depend on the mesh alone. O(F log F / threads) plus O(V + F) to merge.
+  void run_regions(std::size_t target) {
+    std::size_t goal = kRegionPhaseFactor * target;
+    const std::size_t n = vertex_.size(), m = face_alive_.size();
+    const std::size_t regions = std::min(kMaxRegions, m / kRegionFaces);
+    std::vector<Index> region_lo(regions + 1);
+    for (std::size_t r = 0; r <= regions; ++r) region_lo[r] = static_cast<Index>(n * r / regions);
+    std::vector<std::uint32_t> region_of(n);
+    for (std::size_t r = 0; r < regions; ++r)
+      std::fill(region_of.begin() + region_lo[r], region_of.begin() + region_lo[r + 1], static_cast<std::uint32_t>(r));
+    interior_.assign(n, 1);
+    for (std::size_t f = 0; f < m; ++f) {
+      const Index* c = tri_.data() + 3 * f;
+      if (region_of[c[0]] != region_of[c[1]] || region_of[c[0]] != region_of[c[2]])
+        interior_[c[0]] = interior_[c[1]] = interior_[c[2]] = 0;
+    }
+    // The faces around frozen vertices mostly stay: the goal counts them on top.
+    std::size_t band = 0;
+    for (std::size_t f = 0; f < m; ++f) {
+      const Index* c = tri_.data() + 3 * f;
+      band += !(interior_[c[0]] && interior_[c[1]] && interior_[c[2]]);
+    }
+    goal += band;
+    std::vector<std::unique_ptr<QuadricDecimator>> workers(regions);
+    std::vector<std::size_t> floor(regions);
+    tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) {
+      const std::size_t face_lo = face_start_[region_lo[r]], face_hi = face_start_[region_lo[r + 1]];
+      workers[r] = std::make_unique<QuadricDecimator>(*this, region_lo[r], region_lo[r + 1], face_lo, face_hi);
+      floor[r] = (face_hi - face_lo) * target / std::max<std::size_t>(m, 1);
+    });
+    // Rounds of a rising cost limit shared by all regions (about x1.2 a round, in the keys' float
+    // bits), so that every region stops near the same error, until the faces left reach the goal.
+    std::uint32_t limit = kNoKeyLimit;
+    for (auto& w : workers)
+      if (!w->heap_.empty()) limit = std::min(limit, w->heap_.min_key());  // nothing is ahead yet
+    std::size_t live = m;
+    while (live > goal && limit != kNoKeyLimit) {
+      limit = limit > kNoKeyLimit - kRoundStep ? kNoKeyLimit - 1 : limit + kRoundStep;
+      tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) { workers[r]->run(floor[r], nullptr, 0, limit); });
+      live = 0;
+      bool more = false;
+      for (std::size_t r = 0; r < regions; ++r) {
+        live += workers[r]->live_faces_;
+        more = more || (workers[r]->live_faces_ > floor[r] && !(workers[r]->ahead_empty() && workers[r]->heap_.empty()));
+      }
+      if (!more || limit == kNoKeyLimit - 1) break;
+    }
+    std::vector<Index> merged;
+    merged.reserve(3 * m);
+    live_faces_ = 0;
+    for (std::size_t r = 0; r < regions; ++r) {
+      const QuadricDecimator& w = *workers[r];
+      for (Index v = region_lo[r]; v < region_lo[r + 1]; ++v) {
+        const Index start = static_cast<Index>(merged.size());
+        merged.insert(merged.end(), w.faces_of(v), w.faces_of(v) + vf_count_[v]);
+        vf_start_[v] = start;
+      }
+      live_faces_ += w.live_faces_;
+    }
+    pool_ = std::move(merged);
+    workers.clear();
+    interior_ = {};
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
+      vertex_[v].changed = 0;
+      vertex_[v].flags &= static_cast<std::uint8_t>(~kBlocked);
+    });
+    tick_ = 0;
+    std::fill(mark_.begin(), mark_.end(), 0);
+    tag_ = 0;
   }
 
   // ---- the one-ring view of a vertex: its faces with the neighbours before and after it
@@ -727,6 +921,9 @@ class QuadricDecimator {
   }
 
   bool ahead_empty() const { return head_ == ahead_.size(); }
+  bool next_key_above(std::uint32_t limit) {
+    return !ahead_empty() ? ahead_[head_].key > limit : !heap_.empty() && heap_.min_key() > limit;
+  }
   std::uint32_t next_key() const { return ahead_empty() ? heap_.last() : ahead_[head_].key; }
 
   void prefetch_faces(const Candidate& c, int stage) const {
@@ -790,7 +987,7 @@ class QuadricDecimator {
 
   std::uint32_t next_tag() {
     if (++tag_ == 0) {
-      std::fill(mark_.begin(), mark_.end(), 0);
+      std::fill(mark_.begin() + lo_, mark_.begin() + hi_, 0);  // a worker marks its own vertices only
       tag_ = 1;
     }
     return tag_;
@@ -942,6 +1139,7 @@ class QuadricDecimator {
   }
 
   void requeue_edges(Index v) {
+    if (worker_ && !interior_[v]) return;
     ring(v, ring_scratch2_);
     const std::uint32_t tag = next_tag();
     mark_[v] = tag;
@@ -949,6 +1147,7 @@ class QuadricDecimator {
       for (const Index w : {c.next, c.prev}) {
         if (mark_[w] == tag) continue;
         mark_[w] = tag;
+        if (!eligible(v, w)) continue;
         const Placement p = place(v, w);
         if (p.status != Placement::kValid) continue;
         queue({key(p.cost), v, w, tick_});
@@ -958,10 +1157,10 @@ class QuadricDecimator {
   // The heap ran dry with faces above the target: every refused edge gets another chance. O(V).
   bool retry_blocked() {
     bool any = false;
-    for (std::size_t v = 0; v < vertex_.size(); ++v)
+    for (Index v = lo_; v < hi_; ++v)
       if ((vertex_[v].flags & kAlive) && (vertex_[v].flags & kBlocked)) {
         vertex_[v].flags &= ~kBlocked;
-        requeue_edges(static_cast<Index>(v));
+        requeue_edges(v);
         any = true;
       }
     return any;
@@ -970,7 +1169,7 @@ class QuadricDecimator {
   void compact_pool() {
     std::vector<Index> fresh;
     fresh.reserve(3 * live_faces_ + 1024);
-    for (std::size_t v = 0; v < vertex_.size(); ++v) {
+    for (Index v = lo_; v < hi_; ++v) {
       const Index start = static_cast<Index>(fresh.size());
       fresh.insert(fresh.end(), pool_.begin() + vf_start_[v], pool_.begin() + vf_start_[v] + vf_count_[v]);
       vf_start_[v] = start;
@@ -998,21 +1197,22 @@ class QuadricDecimator {
     for (const Candidate& c : items) heap_.push(c);
   }
 
+  std::shared_ptr<DecimationState> owned_;  // the main decimator's; workers borrow it
+  DecimationState& state_;
+  std::vector<VertexData>& vertex_ = state_.vertex;
+  std::vector<Index>& tri_ = state_.tri;
+  std::vector<std::uint8_t>&face_alive_ = state_.face_alive, &slot_boundary_ = state_.slot_boundary,
+      &feature_ = state_.feature;
+  std::vector<Index>&vf_start_ = state_.vf_start, &vf_count_ = state_.vf_count;
+  std::vector<std::uint32_t>& mark_ = state_.mark;
+  std::vector<Index>&original_ = state_.original, &internal_ = state_.internal;
+  std::vector<std::uint8_t>& interior_ = state_.interior;
   const DecimateOptions& options_;
-  // The per-vertex data the collapse loop reads, in one 128-byte record (two cache lines).
-  struct alignas(64) VertexData {
-    Quadric q;
-    double pos[3] = {0, 0, 0};
-    Index parent = 0;
-    std::uint32_t changed = 0;  // tick of its last collapse
-    std::uint8_t flags = kAlive;
-  };
-  std::vector<VertexData> vertex_;
-  std::vector<Index> tri_;
-  std::vector<std::uint8_t> face_alive_, slot_boundary_, feature_;
-  std::vector<Index> vf_start_, vf_count_, pool_;
-  std::vector<std::uint32_t> mark_;
-  std::vector<Index> original_, internal_;  // internal vertex -> input vertex, and back
+  bool worker_ = false, regions_pending_ = false;
+  Index lo_ = 0, hi_ = 0;  // the vertices this decimator owns
+  std::vector<Index> pool_;
+  std::vector<std::size_t> face_start_;  // main: the first face whose smallest vertex is v, per v
+  std::vector<Index> face_internal_;     // main: input face -> internal face
   std::vector<std::uint8_t> blocked_at_start_;
   std::uint32_t tag_ = 0, tick_ = 0;
   CandidateHeap heap_;

@@ -230,7 +230,7 @@ def _topology_counts(mesh: Mesh) -> Tuple[Optional[int], int]:
 def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float] = None, boundary: str = "lock",
              feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
              min_aspect_ratio: Optional[float] = None, method: str = "quadric", random_samples: int = 8,
-             measure: Any = True) -> Tuple[Mesh, DecimateReport]:
+             parallel: bool = True, measure: Any = True) -> Tuple[Mesh, DecimateReport]:
     """Quadric-error decimation (Garland-Heckbert) by edge collapses, cheapest first.
 
     ``target_faces``: a face count (met exactly when reachable) or a ratio in (0, 1] of the
@@ -255,12 +255,13 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     removes two faces, a count of the wrong parity. ``measure``: True, a sample count, or False
     (no Hausdorff distance). O(F log F)."""
     _, levels, report = _decimate_levels(mesh, [target_faces], max_error, boundary, feature_angle,
-                                         max_normal_deviation, min_aspect_ratio, method, random_samples, measure)
+                                         max_normal_deviation, min_aspect_ratio, method, random_samples, measure,
+                                         parallel)
     return levels[0], report[0]
 
 
 def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio,
-                     method, random_samples, measure) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
+                     method, random_samples, measure, parallel=True) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
     """The triangulated input and its decimated levels with their reports."""
     options = _decimation_options(max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method,
                                   random_samples)
@@ -273,7 +274,7 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             counts.append(0)
         else:
             counts.append(_face_target(source, target, options["lock_boundary"]))
-    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options)
+    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
     genus_before, loops_before = _topology_counts(source)
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
@@ -409,7 +410,7 @@ class LodChain:
 
 def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *, boundary: str = "lock",
               feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-              method: str = "quadric", measure: Any = True) -> LodChain:
+              method: str = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
     """A chain of levels of detail from one decimation pass (each level continues from the one
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
@@ -418,7 +419,7 @@ def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *,
     if len(levels) == 0:
         raise ValueError("lod_chain needs at least one level")
     source, meshes, reports = _decimate_levels(mesh, list(levels), None, boundary, feature_angle,
-                                               max_normal_deviation, None, method, 8, measure)
+                                               max_normal_deviation, None, method, 8, measure, parallel)
     out = [LodLevel(source, source.n_faces, 0.0, None)]
     for m, r in zip(meshes, reports):
         out.append(LodLevel(m, m.n_faces, r.hausdorff.max if r.hausdorff else math.nan, r.hausdorff))
