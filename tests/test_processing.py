@@ -1,6 +1,10 @@
 """Mesh processing: decimation, levels of detail, smoothing, remeshing, hole filling, Hausdorff."""
 import functools
+import hashlib
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -255,6 +259,78 @@ def test_decimation_with_features_keeps_sharp_edges(method):
         openmesh = processing.decimate(mesh, 400, feature_angle=40, method="openmesh")[1]
         assert sharp_d.mean() < 0.6 * plain_d.mean()
         assert sharp_report.hausdorff.max < 0.8 * openmesh.hausdorff.max
+
+
+# ---------------------------------------------------------------------- the region phase
+# Meshes of 131072 faces and more, decimated to at most 1/8 of them, go through the concurrent
+# region phase first (parallel=True, the default); parallel=False is one exact greedy order.
+@pytest.fixture(scope="module")
+def fine_fertility():
+    return shapekit.subdivide(_load("fertility.off"), "loop", 2)  # 144k faces, genus 4
+
+
+def test_region_phase_keeps_topology_and_the_target_at_the_exact_greedy_quality(fine_fertility):
+    mesh = fine_fertility
+    fast, report = processing.decimate(mesh, 2000, measure=20000)
+    exact, exact_report = processing.decimate(mesh, 2000, parallel=False, measure=20000)
+    assert not np.array_equal(fast.vertices, exact.vertices)  # the regions ran: another order
+    topo = fast.topology()
+    assert fast.n_faces == 2000 and report.reached_target and topo.genus == 4 and topo.is_closed and _is_manifold(fast)
+    # Measured 0.86, 1.00 and 0.99x the exact greedy Hausdorff max at 1k, 2k, 4k faces, means within
+    # 3 % (armadillo x16 to 10k: 1.00x).
+    assert report.hausdorff.max <= 1.2 * exact_report.hausdorff.max
+    assert report.hausdorff.mean <= 1.1 * exact_report.hausdorff.mean
+    again, _ = processing.decimate(mesh, 2000, measure=False)  # deterministic
+    assert np.array_equal(again.vertices, fast.vertices) and np.array_equal(again.faces, fast.faces)
+
+
+def test_region_phase_result_does_not_depend_on_the_thread_count(fine_fertility):
+    if not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("needs Linux CPU affinity and two CPUs")
+    script = ("import os, sys, hashlib, numpy as np; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+              "sys.path.insert(0, 'tests'); import shapekit; from shapekit import processing; "
+              "from conftest import shared_path; "
+              "mesh = shapekit.subdivide(shapekit.load(shared_path('meshes', 'fertility.off')), 'loop', 2); "
+              "out, _ = processing.decimate(mesh, 2000, measure=False); "
+              "print(hashlib.sha256(out.vertices.tobytes() + out.faces.tobytes()).hexdigest())")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    one_thread = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True, check=True)
+    out, _ = processing.decimate(fine_fertility, 2000, measure=False)
+    assert one_thread.stdout.strip() == hashlib.sha256(out.vertices.tobytes() + out.faces.tobytes()).hexdigest()
+
+
+def test_region_phase_keeps_locked_and_free_boundaries():
+    mesh = shapekit.subdivide(_load("camelhead.off"), "midpoint", 2)  # 363k faces, one boundary loop
+    out, report = processing.decimate(mesh, 0.02, measure=False)
+    exact, _ = processing.decimate(mesh, 0.02, measure=False, parallel=False)
+    assert out.n_faces == exact.n_faces == report.target_faces and not np.array_equal(out.vertices, exact.vertices)
+    assert out.topology().n_boundary_loops == 1 and out.topology().genus == 0 and _is_manifold(out)
+    boundary = reference.boundary_vertices(mesh.n_vertices, (mesh.face_offsets, mesh.face_indices))
+    kept = reference.boundary_vertices(out.n_vertices, (out.face_offsets, out.face_indices))
+    assert set(np.flatnonzero(boundary)) == set(report.source_vertex[kept])
+    assert np.array_equal(out.vertices[kept], mesh.vertices[report.source_vertex[kept]])
+    free, free_report = processing.decimate(mesh, 3001, boundary="free", measure=5000)
+    exact_free, exact_report = processing.decimate(mesh, 3001, boundary="free", measure=5000, parallel=False)
+    assert free.n_faces == 3001 and free.topology().n_boundary_loops == 1 and _is_manifold(free)
+    # The maximum is one point's distance, and moves with the order: measured 0.8 to 1.5x the exact
+    # greedy's with free boundaries (1.5k, 3k, 6k faces), 0.7 to 1.05x locked; the means within 3 %.
+    assert free_report.hausdorff.max <= 1.6 * exact_report.hausdorff.max
+    assert free_report.hausdorff.mean <= 1.1 * exact_report.hausdorff.mean
+
+
+def test_region_phase_keeps_feature_lines():
+    mesh = shapekit.subdivide(_load("fandisk.obj"), "midpoint", 2)  # 207k faces, flat pieces and creases
+    normals, edge_faces = mesh.face_normals(), mesh.edge_faces()
+    cosine = np.einsum("ij,ij->i", normals[edge_faces[:, 0]], normals[edge_faces[:, 1]])
+    sharp_edges = mesh.edges[cosine < math.cos(math.radians(40))]
+    along = 0.5 * (mesh.vertices[sharp_edges[:, 0]] + mesh.vertices[sharp_edges[:, 1]])
+    fast, report = processing.decimate(mesh, 2000, feature_angle=40, measure=False)
+    exact, _ = processing.decimate(mesh, 2000, feature_angle=40, measure=False, parallel=False)
+    assert fast.n_faces == exact.n_faces == 2000 and not np.array_equal(fast.vertices, exact.vertices)
+    assert fast.topology().genus == 0 and fast.topology().is_closed and _is_manifold(fast)
+    fast_d = shapekit.RayScene(fast).closest_point(along).distance
+    exact_d = shapekit.RayScene(exact).closest_point(along).distance
+    assert fast_d.max() <= 1.2 * exact_d.max() + 1e-12 and fast_d.mean() <= 1.2 * exact_d.mean() + 1e-12
 
 
 def test_multiple_choice_decimation():
