@@ -62,16 +62,23 @@ def _peers(v, f, target):
     return peers
 
 
-def run(suite, quick: bool) -> None:
-    mesh, label = _input_mesh(quick)
+# Our variants: the quadric default (regions decimated concurrently first on large meshes), the
+# same in one exact greedy order, and OpenMesh's two decimaters.
+OURS = {"quadric": dict(method="quadric"), "quadric exact greedy": dict(method="quadric", parallel=False),
+        "openmesh": dict(method="openmesh"), "multiple-choice": dict(method="multiple-choice")}
+
+
+def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OURS), peer_names=None) -> None:
+    """The decimation rows: each of our `variants` and each peer (`peer_names`, default all) run
+    once on the same input, with time and Hausdorff distance to the input."""
+    if mesh is None:
+        mesh, label = _input_mesh(quick)
     target = 500 if quick else 10000
     v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
     # Decimation runs once per library (seconds at full size) and the same result gives the
     # quality: the symmetric Hausdorff distance to the input, same sampling for everyone.
-    peers = _peers(v, f, target)
-    # Our own quadric collapses (the default) and OpenMesh's two decimaters.
-    ours = {method: (lambda m=method: processing.decimate(mesh, target, method=m, measure=False)[0])
-            for method in ("quadric", "openmesh", "multiple-choice")}
+    peers = {name: fn for name, fn in _peers(v, f, target).items() if peer_names is None or name in peer_names}
+    ours = {name: (lambda o=OURS[name]: processing.decimate(mesh, target, measure=False, **o)[0]) for name in variants}
     diagonal = float(np.linalg.norm(np.ptp(v, axis=0)))
     timed = {}
     for name, fn in {**{f"shapekit {k}": f_ for k, f_ in ours.items()}, **peers}.items():
@@ -100,8 +107,14 @@ def run(suite, quick: bool) -> None:
         suite.print_row(row)
     for name, q in timed.items():
         if q and "error" not in q:
-            print(f"    quality {name:<24} {q['faces']:>7} faces  Hausdorff max {q['hausdorff_max']:.2e}, "
-                  f"mean {q['hausdorff_mean']:.2e} (of the bbox diagonal)")
+            print(f"    quality {name:<33} {q['faces']:>7} faces {q['seconds']:6.2f} s  Hausdorff max "
+                  f"{q['hausdorff_max']:.2e}, mean {q['hausdorff_mean']:.2e} (of the bbox diagonal)")
+
+
+def run(suite, quick: bool) -> None:
+    mesh, label = _input_mesh(quick)
+    v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
+    decimation(suite, quick, mesh, label)
 
     # Smoothing 1M vertices (quick: 10k), 10 iterations.
     smooth_mesh = mesh

@@ -198,11 +198,12 @@ std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, c
 // ---------------------------------------------------------------------- quadric edge collapses
 // Garland-Heckbert decimation on flat arrays: triangles as 3F indices, per-vertex face lists in
 // one pool (a merged list is appended and the pool compacted when half of it is dead), and a
-// 4-ary heap of edge candidates re-evaluated lazily: merging quadrics only adds to them, so a
+// radix heap of edge candidates re-evaluated lazily: merging quadrics only adds to them, so a
 // key that is stale (an endpoint changed since) is a lower bound of the true cost, and the
 // candidate is re-keyed when it reaches the top (Dijkstra-style) instead of re-queueing every
 // edge around each collapse. Dead endpoints map to their survivor by union-find. Each collapse
-// costs O(d + log E) for vertex degree d (plus re-keys), so a decimation is O(F log F).
+// costs O(d + log E) for vertex degree d (plus re-keys), so a decimation is O(F log F). On large
+// meshes a region phase first decimates compact pieces of the mesh concurrently (run_regions).
 
 // Symmetric 4x4 quadric sum of w (n.x + d)^2 over planes, stored as its 10 upper entries, and the
 // area of the faces whose planes it holds (for the RMS distance of max_error).

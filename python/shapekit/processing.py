@@ -252,8 +252,15 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     ``min_aspect_ratio`` (OpenMesh methods only) refuses collapses making triangles thinner.
     Polygons are triangulated first. Raises ValueError for a target below the minimum the
     topology allows (naming it) or, on closed meshes and locked boundaries where each collapse
-    removes two faces, a count of the wrong parity. ``measure``: True, a sample count, or False
-    (no Hausdorff distance). O(F log F)."""
+    removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 131072 faces
+    and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
+    to 16) are decimated concurrently first, region borders frozen and a shared cost limit
+    rising by rounds, down to 4x the target plus the borders, then the rest goes cheapest first
+    as usual; every guarantee above holds, the order is greedy only within each region (measured
+    at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on
+    the thread count. ``parallel=False``: one exact greedy order throughout, the order checked
+    mode replays against the reference (:func:`quadric_collapse_trace`). ``measure``: True, a
+    sample count, or False (no Hausdorff distance). O(F log F), the region phase on all cores."""
     _, levels, report = _decimate_levels(mesh, [target_faces], max_error, boundary, feature_angle,
                                          max_normal_deviation, min_aspect_ratio, method, random_samples, measure,
                                          parallel)
@@ -316,7 +323,8 @@ def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves:
 
 
 # Checked mode replays the quadric decimator's first collapses through the brute-force reference
-# on meshes up to this size (it evaluates every edge at every step).
+# on meshes up to this size (it evaluates every edge at every step): far below the region phase's
+# 131072 faces, so what it replays is the exact greedy order decimate follows there.
 _CHECK_COLLAPSES, _CHECK_COLLAPSE_FACES = 6, 4000
 
 
@@ -415,7 +423,8 @@ def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *,
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
     of the result is the input itself (triangulated if it has polygons). Every level reports its Hausdorff distance to the input
-    (``measure=False``: errors are NaN and selection is impossible). Options as :func:`decimate`."""
+    (``measure=False``: errors are NaN and selection is impossible). Options as :func:`decimate`
+    (``parallel`` applies when the first level is at most 1/8 of the input's faces)."""
     if len(levels) == 0:
         raise ValueError("lod_chain needs at least one level")
     source, meshes, reports = _decimate_levels(mesh, list(levels), None, boundary, feature_angle,

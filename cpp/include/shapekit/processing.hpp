@@ -66,7 +66,8 @@ std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary);
 // feature corners never move; a vertex on a feature line or free boundary only merges along it.
 // Throws InvalidInput for non-triangles, increasing targets, targets above the input's face
 // count or below minimum_face_count (naming it), and face counts of the wrong parity where every
-// collapse removes two faces (closed meshes, locked boundaries). O(F log F) for Heap and Quadric.
+// collapse removes two faces (closed meshes, locked boundaries). O(F log F) for Heap and Quadric
+// (Quadric with `parallel`: the region phase spread over the cores).
 // `minimum_faces`, when given, receives minimum_face_count (computed here anyway).
 std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std::vector<std::size_t>& face_targets,
                                             const DecimateOptions& options, std::size_t* minimum_faces = nullptr);
@@ -80,7 +81,8 @@ struct CollapseRecord {
 };
 
 // The first `count` collapses the quadric decimator makes on the mesh (fewer when it runs out of
-// legal ones), to check its errors and choices against a brute-force reference.
+// legal ones) in its exact greedy order (never the region phase), to check its errors and choices
+// against a brute-force reference.
 std::vector<CollapseRecord> quadric_collapse_trace(const HalfEdgeMesh& mesh, std::size_t count,
                                                    const DecimateOptions& options);
 
