@@ -567,13 +567,16 @@ class QuadricDecimator {
   void mark_boundaries() {
     slot_boundary_.assign(tri_.size(), 0);
     const std::size_t n = vertex_.size();
+    // The face holding b -> v, the reverse of slot v -> b, is one of v's own faces (where b comes
+    // just before v): v's ring alone decides, no other vertex's faces are read. O(d^2) per vertex.
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t vi) {
       const Index v = static_cast<Index>(vi);
-      const Index* fs = faces_of(v);
-      for (Index i = 0; i < vf_count_[v]; ++i) {
-        const Index f = fs[i];
-        const int k = corner_of(f, v);
-        if (reverse_face(f, v, tri_[3 * f + (k + 1) % 3]) < 0) slot_boundary_[3 * f + k] = 1;
+      thread_local std::vector<Corner> corners;
+      ring(v, corners);
+      for (const Corner& c : corners) {
+        bool reversed = false;
+        for (const Corner& d : corners) reversed = reversed || (d.face != c.face && d.prev == c.next);
+        if (!reversed) slot_boundary_[3 * c.face + c.slot] = 1;
       }
     });
     for (std::size_t s = 0; s < tri_.size(); ++s)
@@ -668,13 +671,17 @@ class QuadricDecimator {
   // its only slot on the boundary; in a worker only edges between interior vertices), costs
   // computed in parallel, then one O(E) heap build.
   void init_heap(std::size_t face_lo, std::size_t face_hi) {
-    const std::size_t s0 = 3 * face_lo, slots = 3 * (face_hi - face_lo);
+    std::vector<Index> faces;  // the live ones (after the region phase, a small fraction)
+    faces.reserve(face_hi - face_lo);
+    for (std::size_t f = face_lo; f < face_hi; ++f)
+      if (face_alive_[f]) faces.push_back(static_cast<Index>(f));
+    const std::size_t slots = 3 * faces.size();
     std::vector<Candidate> all(slots);
     blocked_at_start_.assign(slots, 0);
+    auto slot = [&](std::size_t i) { return 3 * static_cast<std::size_t>(faces[i / 3]) + i % 3; };
     auto each = [&](std::size_t i) {
-      const std::size_t s = s0 + i;
+      const std::size_t s = slot(i);
       all[i].u = -1;
-      if (!face_alive_[s / 3]) return;
       const Index a = tri_[s], b = tri_[s - s % 3 + (s % 3 + 1) % 3];
       if ((a < b || slot_boundary_[s]) && eligible(a, b)) {
         const Placement p = place(a, b);
@@ -690,7 +697,10 @@ class QuadricDecimator {
     for (const Candidate& c : all)
       if (c.u >= 0) heap_.push(c);
     for (std::size_t i = 0; i < slots; ++i)
-      if (blocked_at_start_[i]) block(tri_[s0 + i], tri_[s0 + i - (s0 + i) % 3 + ((s0 + i) % 3 + 1) % 3]);
+      if (blocked_at_start_[i]) {
+        const std::size_t s = slot(i);
+        block(tri_[s], tri_[s - s % 3 + (s % 3 + 1) % 3]);
+      }
     blocked_at_start_ = {};
   }
 
