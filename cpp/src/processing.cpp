@@ -1116,15 +1116,17 @@ class QuadricDecimator {
       vertex_[keep].flags &= ~kBlocked;
       requeue_edges(keep);
     }
-    // Neighbours with refused edges: their legality may have changed with keep's move.
-    ring(keep, ring_keep_);
+    // Neighbours with refused edges: their legality may have changed with keep's move. They are
+    // the neighbours of keep and gone before the collapse (the rings legal() gathered; keep's and
+    // gone's own flags are clear by now).
     neighbour_scratch_.clear();
-    for (const Corner& c : ring_keep_)
-      for (const Index w : {c.next, c.prev})
-        if (vertex_[w].flags & kBlocked) {
-          vertex_[w].flags &= ~kBlocked;
-          neighbour_scratch_.push_back(w);
-        }
+    for (const auto* r : {&ring_keep_, &ring_gone_})
+      for (const Corner& c : *r)
+        for (const Index w : {c.next, c.prev})
+          if (vertex_[w].flags & kBlocked) {
+            vertex_[w].flags &= ~kBlocked;
+            neighbour_scratch_.push_back(w);
+          }
     for (const Index w : neighbour_scratch_) requeue_edges(w);
     if (pool_.size() > 2 * 3 * live_faces_ + 4096) compact_pool();
     if (heap_.size() > 6 * live_faces_ + 4096) compact_heap();
