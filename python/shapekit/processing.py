@@ -15,7 +15,9 @@ brute-force quadric reference.
 """
 from __future__ import annotations
 
+import contextvars
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, List, Optional, Sequence, Tuple
 
@@ -281,8 +283,12 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             counts.append(0)
         else:
             counts.append(_face_target(source, target, options["lock_boundary"]))
-    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
-    genus_before, loops_before = _topology_counts(source)
+    # The input's topology report is counted on another thread meanwhile (both release the GIL),
+    # in this thread's context (checked mode is a context variable).
+    with ThreadPoolExecutor(1) as pool:
+        before = pool.submit(contextvars.copy_context().run, _topology_counts, source)
+        minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
+        genus_before, loops_before = before.result()
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
         out = Mesh(points, triangles)
