@@ -8,6 +8,7 @@
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -1262,9 +1263,20 @@ std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std:
                                             const DecimateOptions& options, std::size_t* minimum_faces) {
   require_triangles(mesh, "decimation");
   const std::size_t n_faces = mesh.n_faces();
-  const std::size_t minimum = minimum_face_count(mesh, options.lock_boundary);
+  std::size_t minimum = 0;
+  bool same_parity = true;
+  auto count_limits = [&] {
+    minimum = minimum_face_count(mesh, options.lock_boundary);
+    same_parity = parity_fixed(mesh.polymesh(), options.lock_boundary);
+  };
+  // The quadric decimator's set-up runs beside the (sequential) counts; the targets are checked
+  // once both are done.
+  std::unique_ptr<QuadricDecimator> decimator;
+  if (options.kind == DecimaterKind::Quadric && options.min_aspect_ratio <= 0)
+    tbb::parallel_invoke(count_limits, [&] { decimator = std::make_unique<QuadricDecimator>(mesh, options); });
+  else
+    count_limits();
   if (minimum_faces) *minimum_faces = minimum;
-  const bool same_parity = parity_fixed(mesh.polymesh(), options.lock_boundary);
   for (std::size_t i = 0; i < face_targets.size(); ++i) {
     const std::size_t t = face_targets[i];
     const bool bound_only = t == 0 && options.max_error >= 0;
@@ -1288,11 +1300,10 @@ std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std:
   if (options.kind == DecimaterKind::Quadric) {
     if (options.min_aspect_ratio > 0)
       throw InvalidInput("min_aspect_ratio is an option of the OpenMesh decimaters only, not of the quadric one");
-    QuadricDecimator decimator(mesh, options);
     std::vector<DecimatedLevel> levels;
     for (const std::size_t target : face_targets) {
-      const bool reached = decimator.run(target);
-      levels.push_back(decimator.snapshot());
+      const bool reached = decimator->run(target);
+      levels.push_back(decimator->snapshot());
       levels.back().reached_target = target == 0 || reached;
     }
     return levels;
