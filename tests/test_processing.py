@@ -276,9 +276,10 @@ def test_region_phase_keeps_topology_and_the_target_at_the_exact_greedy_quality(
     assert not np.array_equal(fast.vertices, exact.vertices)  # the regions ran: another order
     topo = fast.topology()
     assert fast.n_faces == 2000 and report.reached_target and topo.genus == 4 and topo.is_closed and _is_manifold(fast)
-    # Measured 0.86, 1.00 and 0.99x the exact greedy Hausdorff max at 1k, 2k, 4k faces, means within
-    # 3 % (armadillo x16 to 10k: 1.00x).
-    assert report.hausdorff.max <= 1.2 * exact_report.hausdorff.max
+    # The maximum is one point's distance and moves with any change of order (reordering ties in the
+    # exact greedy order alone moved camelhead's by 1.6x): measured 0.69, 1.19 and 1.06x the exact
+    # greedy's at 1k, 2k, 4k faces, the means within 4 % (armadillo x16 to 10k: 1.00x both).
+    assert report.hausdorff.max <= 1.5 * exact_report.hausdorff.max
     assert report.hausdorff.mean <= 1.1 * exact_report.hausdorff.mean
     again, _ = processing.decimate(mesh, 2000, measure=False)  # deterministic
     assert np.array_equal(again.vertices, fast.vertices) and np.array_equal(again.faces, fast.faces)
@@ -312,8 +313,8 @@ def test_region_phase_keeps_locked_and_free_boundaries():
     free, free_report = processing.decimate(mesh, 3001, boundary="free", measure=5000)
     exact_free, exact_report = processing.decimate(mesh, 3001, boundary="free", measure=5000, parallel=False)
     assert free.n_faces == 3001 and free.topology().n_boundary_loops == 1 and _is_manifold(free)
-    # The maximum is one point's distance, and moves with the order: measured 0.8 to 1.5x the exact
-    # greedy's with free boundaries (1.5k, 3k, 6k faces), 0.7 to 1.05x locked; the means within 3 %.
+    # Measured 0.8 to 1.5x the exact greedy's maximum with free boundaries (1.5k, 3k, 6k faces), 0.7
+    # to 1.6x locked; the means within 4 %.
     assert free_report.hausdorff.max <= 1.6 * exact_report.hausdorff.max
     assert free_report.hausdorff.mean <= 1.1 * exact_report.hausdorff.mean
 

@@ -342,9 +342,12 @@ struct DecimationState {
   std::vector<std::uint8_t> interior;     // region phase: the vertex and all its neighbours share a region
 };
 
-// Regions of at least this many faces, at most kMaxRegions of them: fixed by the mesh alone, so
-// the result does not depend on the thread count. Below two regions the order is exact greedy.
-constexpr std::size_t kRegionFaces = 65536, kMaxRegions = 16;
+// Meshes of kRegionPhaseFaces and more go through the region phase, in regions of at least
+// kRegionFaces faces, at most kMaxRegions of them: fixed by the mesh alone, so that the result
+// does not depend on the thread count. Smaller regions fit the caches better but freeze more
+// border (armadillo x16 to 10k: 16 regions 2.8 s of CPU, 32 regions 2.5 s, both at the exact
+// greedy's Hausdorff distance; 64 regions 2.3 s but 1.12x farther).
+constexpr std::size_t kRegionPhaseFaces = 131072, kRegionFaces = 32768, kMaxRegions = 32;
 // The region phase stops at this many times the first face target; the greedy phase does the rest.
 constexpr std::size_t kRegionPhaseFactor = 4;
 // A round of the region phase raises the cost limit by this much in the keys' float bits: one
@@ -368,7 +371,7 @@ class QuadricDecimator {
     if (options.feature_angle >= 0) mark_features(options.feature_angle);
     lines_ = !feature_.empty() || (!options.lock_boundary && any_boundary_);
     init_quadrics();
-    regions_pending_ = options.parallel && m / kRegionFaces >= 2;
+    regions_pending_ = options.parallel && m >= kRegionPhaseFaces;
     if (!regions_pending_) init_heap(0, m);
   }
 

@@ -256,7 +256,7 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     topology allows (naming it) or, on closed meshes and locked boundaries where each collapse
     removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 131072 faces
     and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
-    to 16) are decimated concurrently first, region borders frozen and a shared cost limit
+    to 32) are decimated concurrently first, region borders frozen and a shared cost limit
     rising by rounds, down to 4x the target plus the borders, then the rest goes cheapest first
     as usual; every guarantee above holds, the order is greedy only within each region (measured
     at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on

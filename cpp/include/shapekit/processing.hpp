@@ -30,7 +30,7 @@ struct DecimateOptions {
   double min_aspect_ratio = 0.0;      // ModAspectRatioT: refuse collapses making triangles thinner than 1:ratio; 0: off
   DecimaterKind kind = DecimaterKind::Quadric;
   // Quadric kind, meshes of 131072 faces and more, a first target at most 1/8 of the faces:
-  // decimate compact regions concurrently first (up to 16, by Morton order; region borders frozen)
+  // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
   // down to 4x the first target, then greedily as usual. The order is greedy within each region,
   // not globally; the result depends on the mesh alone (not the thread count). false: one exact
   // greedy order throughout (what quadric_collapse_trace always follows).
