@@ -390,7 +390,9 @@ class QuadricDecimator {
       pool_.insert(pool_.end(), main.faces_of(v), main.faces_of(v) + vf_count_[v]);
       vf_start_[v] = start;
     }
-    live_faces_ = face_hi - face_lo;
+    live_faces_ = static_cast<std::size_t>(
+        std::count(face_alive_.begin() + static_cast<std::ptrdiff_t>(face_lo),
+                   face_alive_.begin() + static_cast<std::ptrdiff_t>(face_hi), std::uint8_t{1}));
     init_heap(face_lo, face_hi);
   }
 
@@ -712,15 +714,24 @@ class QuadricDecimator {
   // neighbours are then in the region: nothing another worker touches).
   bool eligible(Index a, Index b) const { return !worker_ || (interior_[a] && interior_[b]); }
 
-  // The region phase: the vertex numbering cut into equal ranges (compact regions along the
-  // Morton curve), each decimated greedily by its own worker towards its share of `goal` faces,
-  // concurrently, with the vertices on region borders frozen; then the pools and counters merged
-  // back for the exact greedy phase, which starts afresh from every live edge. Deterministic: the
-  // regions depend on the mesh alone. O(F log F / threads) plus O(V + F) to merge.
+  // The region phase: the vertex numbering cut into a power of two of equal ranges (compact
+  // regions along the Morton curve), each decimated greedily by its own worker, concurrently,
+  // with the vertices on region borders frozen; then again with pairs of neighbouring ranges
+  // merged (what was a border between them is free now), down to two regions; then the exact
+  // greedy phase starts afresh from every live edge. Ranges nest from level to level, so a live
+  // face's vertices stay in the region of its first smallest vertex, whose worker owns it.
+  // Deterministic: the regions depend on the mesh alone. O(F log F / threads) plus O(V + F) per level.
   void run_regions(std::size_t target) {
+    std::size_t regions = 1;
+    while (2 * regions <= std::min(kMaxRegions, face_alive_.size() / kRegionFaces)) regions *= 2;
+    for (; regions >= 2; regions /= 2) decimate_regions(target, regions);
+  }
+
+  // One level of the region phase: each region towards its share of 4x the target faces plus
+  // the faces around the frozen borders (which mostly stay).
+  void decimate_regions(std::size_t target, std::size_t regions) {
     std::size_t goal = kRegionPhaseFactor * target;
     const std::size_t n = vertex_.size(), m = face_alive_.size();
-    const std::size_t regions = std::min(kMaxRegions, m / kRegionFaces);
     std::vector<Index> region_lo(regions + 1);
     for (std::size_t r = 0; r <= regions; ++r) region_lo[r] = static_cast<Index>(n * r / regions);
     std::vector<std::uint32_t> region_of(n);
@@ -729,14 +740,13 @@ class QuadricDecimator {
     interior_.assign(n, 1);
     for (std::size_t f = 0; f < m; ++f) {
       const Index* c = tri_.data() + 3 * f;
-      if (region_of[c[0]] != region_of[c[1]] || region_of[c[0]] != region_of[c[2]])
+      if (face_alive_[f] && (region_of[c[0]] != region_of[c[1]] || region_of[c[0]] != region_of[c[2]]))
         interior_[c[0]] = interior_[c[1]] = interior_[c[2]] = 0;
     }
-    // The faces around frozen vertices mostly stay: the goal counts them on top.
     std::size_t band = 0;
     for (std::size_t f = 0; f < m; ++f) {
       const Index* c = tri_.data() + 3 * f;
-      band += !(interior_[c[0]] && interior_[c[1]] && interior_[c[2]]);
+      band += face_alive_[f] && !(interior_[c[0]] && interior_[c[1]] && interior_[c[2]]);
     }
     goal += band;
     std::vector<std::unique_ptr<QuadricDecimator>> workers(regions);
@@ -751,7 +761,7 @@ class QuadricDecimator {
     std::uint32_t limit = kNoKeyLimit;
     for (auto& w : workers)
       if (!w->heap_.empty()) limit = std::min(limit, w->heap_.min_key());  // nothing is ahead yet
-    std::size_t live = m;
+    std::size_t live = live_faces_;
     while (live > goal && limit != kNoKeyLimit) {
       limit = limit > kNoKeyLimit - kRoundStep ? kNoKeyLimit - 1 : limit + kRoundStep;
       tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) { workers[r]->run(floor[r], nullptr, 0, limit); });

@@ -257,7 +257,8 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 131072 faces
     and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
     to 32) are decimated concurrently first, region borders frozen and a shared cost limit
-    rising by rounds, down to 4x the target plus the borders, then the rest goes cheapest first
+    rising by rounds, down to 4x the target plus the borders, then again with neighbouring
+    regions merged in pairs (down to two), then the rest goes cheapest first
     as usual; every guarantee above holds, the order is greedy only within each region (measured
     at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on
     the thread count. ``parallel=False``: one exact greedy order throughout, the order checked

@@ -31,9 +31,10 @@ struct DecimateOptions {
   DecimaterKind kind = DecimaterKind::Quadric;
   // Quadric kind, meshes of 131072 faces and more, a first target at most 1/8 of the faces:
   // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
-  // down to 4x the first target, then greedily as usual. The order is greedy within each region,
-  // not globally; the result depends on the mesh alone (not the thread count). false: one exact
-  // greedy order throughout (what quadric_collapse_trace always follows).
+  // down to 4x the first target, merging neighbouring regions in pairs level by level, then
+  // greedily as usual. The order is greedy within each region, not globally; the result depends
+  // on the mesh alone (not the thread count). false: one exact greedy order throughout (what
+  // quadric_collapse_trace always follows).
   bool parallel = true;
   std::size_t random_samples = 8;     // candidates per step for MultipleChoice
 };
