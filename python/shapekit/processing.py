@@ -15,7 +15,9 @@ brute-force quadric reference.
 """
 from __future__ import annotations
 
+import contextvars
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, List, Optional, Sequence, Tuple
 
@@ -232,7 +234,7 @@ def _topology_counts(mesh: Mesh) -> Tuple[Optional[int], int]:
 def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float] = None, boundary: str = "lock",
              feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
              min_aspect_ratio: Optional[float] = None, method: str = "quadric", random_samples: int = 8,
-             measure: Any = True) -> Tuple[Mesh, DecimateReport]:
+             parallel: bool = True, measure: Any = True) -> Tuple[Mesh, DecimateReport]:
     """Quadric-error decimation (Garland-Heckbert) by edge collapses, cheapest first.
 
     ``target_faces``: a face count (met exactly when reachable) or a ratio in (0, 1] of the
@@ -254,15 +256,24 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     ``min_aspect_ratio`` (OpenMesh methods only) refuses collapses making triangles thinner.
     Polygons are triangulated first. Raises ValueError for a target below the minimum the
     topology allows (naming it) or, on closed meshes and locked boundaries where each collapse
-    removes two faces, a count of the wrong parity. ``measure``: True, a sample count, or False
-    (no Hausdorff distance). O(F log F)."""
+    removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 131072 faces
+    and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
+    to 32) are decimated concurrently first, region borders frozen and a shared cost limit
+    rising by rounds, down to 4x the target plus the borders, then again with neighbouring
+    regions merged in pairs (down to two), then the rest goes cheapest first
+    as usual; every guarantee above holds, the order is greedy only within each region (measured
+    at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on
+    the thread count. ``parallel=False``: one exact greedy order throughout, the order checked
+    mode replays against the reference (:func:`quadric_collapse_trace`). ``measure``: True, a
+    sample count, or False (no Hausdorff distance). O(F log F), the region phase on all cores."""
     _, levels, report = _decimate_levels(mesh, [target_faces], max_error, boundary, feature_angle,
-                                         max_normal_deviation, min_aspect_ratio, method, random_samples, measure)
+                                         max_normal_deviation, min_aspect_ratio, method, random_samples, measure,
+                                         parallel)
     return levels[0], report[0]
 
 
 def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio,
-                     method, random_samples, measure) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
+                     method, random_samples, measure, parallel=True) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
     """The triangulated input and its decimated levels with their reports."""
     options = _decimation_options(max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method,
                                   random_samples)
@@ -275,8 +286,12 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             counts.append(0)
         else:
             counts.append(_face_target(source, target, options["lock_boundary"]))
-    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options)
-    genus_before, loops_before = _topology_counts(source)
+    # The input's topology report is counted on another thread meanwhile (both release the GIL),
+    # in this thread's context (checked mode is a context variable).
+    with ThreadPoolExecutor(1) as pool:
+        before = pool.submit(contextvars.copy_context().run, _topology_counts, source)
+        minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
+        genus_before, loops_before = before.result()
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
         out = Mesh(points, triangles)
@@ -317,7 +332,8 @@ def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves:
 
 
 # Checked mode replays the quadric decimator's first collapses through the brute-force reference
-# on meshes up to this size (it evaluates every edge at every step).
+# on meshes up to this size (it evaluates every edge at every step): far below the region phase's
+# 131072 faces, so what it replays is the exact greedy order decimate follows there.
 _CHECK_COLLAPSES, _CHECK_COLLAPSE_FACES = 6, 4000
 
 
@@ -411,16 +427,17 @@ class LodChain:
 
 def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *, boundary: str = "lock",
               feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-              method: str = "quadric", measure: Any = True) -> LodChain:
+              method: str = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
     """A chain of levels of detail from one decimation pass (each level continues from the one
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
     of the result is the input itself (triangulated if it has polygons). Every level reports its Hausdorff distance to the input
-    (``measure=False``: errors are NaN and selection is impossible). Options as :func:`decimate`."""
+    (``measure=False``: errors are NaN and selection is impossible). Options as :func:`decimate`
+    (``parallel`` applies when the first level is at most 1/8 of the input's faces)."""
     if len(levels) == 0:
         raise ValueError("lod_chain needs at least one level")
     source, meshes, reports = _decimate_levels(mesh, list(levels), None, boundary, feature_angle,
-                                               max_normal_deviation, None, method, 8, measure)
+                                               max_normal_deviation, None, method, 8, measure, parallel)
     out = [LodLevel(source, source.n_faces, 0.0, None)]
     for m, r in zip(meshes, reports):
         out.append(LodLevel(m, m.n_faces, r.hausdorff.max if r.hausdorff else math.nan, r.hausdorff))

@@ -29,6 +29,13 @@ struct DecimateOptions {
   double max_normal_deviation = 90.0; // degrees a face normal may turn in one collapse (ModNormalFlippingT); <= 0: off
   double min_aspect_ratio = 0.0;      // ModAspectRatioT: refuse collapses making triangles thinner than 1:ratio; 0: off
   DecimaterKind kind = DecimaterKind::Quadric;
+  // Quadric kind, meshes of 131072 faces and more, a first target at most 1/8 of the faces:
+  // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
+  // down to 4x the first target, merging neighbouring regions in pairs level by level, then
+  // greedily as usual. The order is greedy within each region, not globally; the result depends
+  // on the mesh alone (not the thread count). false: one exact greedy order throughout (what
+  // quadric_collapse_trace always follows).
+  bool parallel = true;
   std::size_t random_samples = 8;     // candidates per step for MultipleChoice
 };
 
@@ -60,7 +67,8 @@ std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary);
 // feature corners never move; a vertex on a feature line or free boundary only merges along it.
 // Throws InvalidInput for non-triangles, increasing targets, targets above the input's face
 // count or below minimum_face_count (naming it), and face counts of the wrong parity where every
-// collapse removes two faces (closed meshes, locked boundaries). O(F log F) for Heap and Quadric.
+// collapse removes two faces (closed meshes, locked boundaries). O(F log F) for Heap and Quadric
+// (Quadric with `parallel`: the region phase spread over the cores).
 // `minimum_faces`, when given, receives minimum_face_count (computed here anyway).
 std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std::vector<std::size_t>& face_targets,
                                             const DecimateOptions& options, std::size_t* minimum_faces = nullptr);
@@ -74,7 +82,8 @@ struct CollapseRecord {
 };
 
 // The first `count` collapses the quadric decimator makes on the mesh (fewer when it runs out of
-// legal ones), to check its errors and choices against a brute-force reference.
+// legal ones) in its exact greedy order (never the region phase), to check its errors and choices
+// against a brute-force reference.
 std::vector<CollapseRecord> quadric_collapse_trace(const HalfEdgeMesh& mesh, std::size_t count,
                                                    const DecimateOptions& options);
 
