@@ -1,6 +1,7 @@
 """Point clouds: neighbours against brute force and scipy, normals against true face normals,
 orientation, outliers, simplification, sampling, files and surface reconstruction."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -394,12 +395,47 @@ def test_screened_poisson_against_open3d(bunny, bunny_scan):
     assert ours.topology().is_closed
 
 
+@pytest.fixture(scope="module")
+def noisy_bunny_scan(bunny):
+    """50k points of bunny moved by Gaussian noise of 0.2 % of the diagonal per coordinate, PCA
+    normals over 16 neighbours, oriented."""
+    diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
+    points = pointcloud.sample_mesh(bunny, 50000, seed=3).points
+    noisy = points + np.random.default_rng(4).normal(scale=0.002 * diagonal, size=points.shape)
+    return shapekit.PointCloud(noisy).estimate_normals(16).orient_normals(16), diagonal
+
+
+def test_screened_poisson_of_a_noisy_bunny(bunny, noisy_bunny_scan):
+    cloud, diagonal = noisy_bunny_scan
+    timings = {}
+    mesh = cloud.reconstruct("poisson", timings=timings)   # depth 8
+    # The samples scatter 0.4 depth-8 cells around the depth-7 surface (noise_cells 0.35): the
+    # cascade stops at depth 7 (levels 3 to 7), no spurious handles or bubbles. Bound 0.6 % of
+    # the diagonal, mean 0.07 % (measured 0.47 % and 0.057 %; Open3D's depth 8 0.52 % and
+    # 0.062 %, 72 components; solved to depth 8, noise_cells=math.inf: 0.62 % and 0.080 %, 7
+    # components).
+    assert len(timings["unknowns"]) == 5
+    hausdorff, mean = _check_reconstruction(bunny, mesh, 0.006 * diagonal)
+    assert mean < 0.0007 * diagonal
+    _check_outward(bunny, mesh, 0.01)
+    o3d = pytest.importorskip("open3d")
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
+    pcd.normals = o3d.utility.Vector3dVector(np.array(cloud.normals))
+    surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=8)
+    with warnings.catch_warnings():   # Open3D's surface has non-manifold vertices here: split
+        warnings.simplefilter("ignore")
+        theirs = shapekit.Mesh(np.asarray(surface.vertices), np.asarray(surface.triangles))
+    theirs_h, theirs_mean = pointcloud.hausdorff_distance(bunny, theirs, samples=20000)
+    assert hausdorff <= theirs_h and mean <= theirs_mean, (hausdorff, theirs_h, mean, theirs_mean)
+
+
 def test_screened_poisson_options_and_bad_input(sphere_scan):
     _, cloud, _ = sphere_scan
     for bad, message in (({"depth": 0}, "depth must be an integer from 1 to 10"), ({"depth": 11}, "depth must be"),
                          ({"depth": 6.5}, "depth must be"), ({"screening": -1}, "screening must be a finite"),
                          ({"screening": float("nan")}, "screening"), ({"scale": 0.5}, "scale must be"),
                          ({"samples_per_node": float("inf")}, "samples_per_node"),
+                         ({"noise_cells": -1}, "noise_cells"), ({"noise_cells": float("nan")}, "noise_cells"),
                          ({"solver": "pcg"}, "solver must be 'screened' or 'cgal'")):
         with pytest.raises(ValueError, match=message):
             cloud.reconstruct("poisson", **bad)

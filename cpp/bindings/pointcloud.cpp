@@ -147,12 +147,13 @@ void bind_pointcloud(py::module_& m) {
   m.def(
       "screened_poisson_reconstruction",
       [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
-         double samples_per_node, bool density_weights, int band_cells, int band_iterations) {
+         double samples_per_node, bool density_weights, int band_cells, int band_iterations, double noise_cells) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
-        const auto options =
+        auto options =
             screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells, band_iterations);
+        options.noise_cells = noise_cells;
         auto result = without_gil([&] { return poisson::screened_poisson(xyz, nrm, n, options); });
         py::dict report;
         for (const auto& [phase, seconds] : result.seconds) report[py::str(phase)] = seconds;
@@ -164,7 +165,7 @@ void bind_pointcloud(py::module_& m) {
       },
       py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0,
       py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
-      py::arg("band_cells") = 3, py::arg("band_iterations") = 10);
+      py::arg("band_cells") = 3, py::arg("band_iterations") = 10, py::arg("noise_cells") = 0.35);
   // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
   m.def(
       "screened_poisson_implicit",

@@ -534,6 +534,9 @@ void check_options(const ScreenedPoissonOptions& o) {
   if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
     throw InvalidInput("screened Poisson: samples_per_node must be finite and >= 0, got " +
                        shortest(o.samples_per_node));
+  if (std::isnan(o.noise_cells) || o.noise_cells < 0)
+    throw InvalidInput("screened Poisson: noise_cells must be >= 0 (inf: never stop for noise), got " +
+                       shortest(o.noise_cells));
   if (o.full_depth < 0 || o.band_cells < 1 || o.band_cells > 16 || o.band_iterations < 0 || !(o.tolerance > 0))
     throw InvalidInput("screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
                        "tolerance > 0 are required");
@@ -642,6 +645,53 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
   return samples;
 }
 
+// The a-weighted mean of the last level's function over the samples (the isovalue).
+// O(samples x levels) lookups at worst.
+double mean_at_samples(const std::vector<Level>& levels, const Samples& s, int finest) {
+  const double to_top = std::ldexp(1.0, levels.back().depth - finest);
+  const Sums weighted = sums(s.size(), [&](std::size_t i) {
+    return Sums{s.area[i] * evaluate(levels, levels.size() - 1, s.g[3 * i] * to_top, s.g[3 * i + 1] * to_top,
+                                     s.g[3 * i + 2] * to_top),
+                s.area[i]};
+  });
+  return weighted[0] / weighted[1];
+}
+
+// The median distance of the samples to the last level's surface f = isovalue, to first order
+// |f(p_s) - isovalue| / |grad f(p_s)|, in that level's cells; over the samples whose cell has all
+// 8 corners on that level (+inf if none). O(samples).
+double median_sample_distance(const Level& level, const Samples& s, int finest, double isovalue) {
+  const double to_level = std::ldexp(1.0, level.depth - finest);
+  std::vector<double> distance(s.size());
+  tbb::parallel_for(std::size_t(0), s.size(), [&](std::size_t i) {
+    const double g[3] = {s.g[3 * i] * to_level, s.g[3 * i + 1] * to_level, s.g[3 * i + 2] * to_level};
+    const Stencil st = stencil_at(g, level.cells);
+    double t[3], corner[8];
+    for (int a = 0; a < 3; ++a) t[a] = g[a] - double(st.cell[a]);
+    distance[i] = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 8; ++c) {
+      const std::int64_t slot =
+          level.node_map.slot(st.cell[0] + (c & 1), st.cell[1] + (c >> 1 & 1), st.cell[2] + (c >> 2 & 1));
+      if (slot < 0 || level.kind[std::size_t(slot)] == kAbsent) return;
+      corner[c] = level.value[std::size_t(slot)];
+    }
+    double f = 0, gradient[3] = {0, 0, 0};
+    for (int c = 0; c < 8; ++c) {
+      f += st.weight[c] * corner[c];
+      for (int a = 0; a < 3; ++a) {
+        double w = (c >> a & 1) ? 1.0 : -1.0;  // d/dt_a of the corner's weight
+        for (int b = 0; b < 3; ++b)
+          if (b != a) w *= (c >> b & 1) ? t[b] : 1 - t[b];
+        gradient[a] += w * corner[c];
+      }
+    }
+    const double norm = std::sqrt(gradient[0] * gradient[0] + gradient[1] * gradient[1] + gradient[2] * gradient[2]);
+    if (norm > 0) distance[i] = std::abs(f - isovalue) / norm;
+  });
+  std::nth_element(distance.begin(), distance.begin() + std::ptrdiff_t(s.size() / 2), distance.end());
+  return distance[s.size() / 2];
+}
+
 class PhaseClock {
  public:
   void start() { last_ = std::chrono::steady_clock::now(); }
@@ -692,16 +742,14 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
     sol.unknowns.push_back(sys.unknown_slot.size());
     sol.iterations.push_back(iterations);
     clock.add(sol.solve_seconds);
+    // Noise the finer grid would fit: the samples lie farther from this level's surface than
+    // noise_cells of the finer cells (their scatter, not detail the finer level could resolve).
+    if (d >= full && d < finest && std::isfinite(options.noise_cells) &&
+        2 * median_sample_distance(level, sol.samples, finest, mean_at_samples(sol.levels, sol.samples, finest)) >
+            options.noise_cells)
+      break;
   }
-  // The isovalue: the a-weighted mean of f over the samples.
-  const Samples& s = sol.samples;
-  const double to_top = std::ldexp(1.0, sol.levels.back().depth - finest);  // the cascade may stop early
-  const Sums weighted = sums(s.size(), [&](std::size_t i) {
-    return Sums{s.area[i] * evaluate(sol.levels, sol.levels.size() - 1, s.g[3 * i] * to_top, s.g[3 * i + 1] * to_top,
-                                     s.g[3 * i + 2] * to_top),
-                s.area[i]};
-  });
-  sol.isovalue = weighted[0] / weighted[1];
+  sol.isovalue = mean_at_samples(sol.levels, sol.samples, finest);  // the cascade may stop early
   clock.add(sol.solve_seconds);
   return sol;
 }

@@ -357,7 +357,10 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
       ``density_weights=True``), the implicit function pulled to 0 at the samples with weight
       ``screening`` (alpha, default 4; 0 is plain Poisson), solved coarse to fine (whole grids up
       to depth 5, then each finer level, while most samples' neighbourhoods hold at least
-      ``samples_per_node`` samples per cube, default 0.15, only in a band around those samples)
+      ``samples_per_node`` samples per cube, default 0.15, only in a band around those samples,
+      and while the median sample lies within ``noise_cells`` finer cells of the current
+      level's surface, default 0.35, ``math.inf`` never stops: noisier samples would be fitted,
+      bumps and spurious handles, so noisy scans stop a level or two coarser)
       and contoured by marching cubes on the finest level's grid where the surface passes
       (capped at the cube if the surface reaches it); O(n log n + surface cells x levels);
       ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
@@ -448,9 +451,12 @@ def _screened_poisson(cloud: PointCloud, options: dict):
                     scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
                     samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
                     density_weights=bool(options.pop("density_weights", True)))
+    noise_cells = options.pop("noise_cells", 0.35)
+    if noise_cells != math.inf:
+        noise_cells = _finite_number(noise_cells, "noise_cells (or math.inf)", 0.0)
     if len(cloud) < 4:
         raise ValueError(f"screened Poisson reconstruction needs at least 4 points, got {len(cloud)}")
-    result = _core.screened_poisson_reconstruction(cloud.points, cloud.normals, **settings)
+    result = _core.screened_poisson_reconstruction(cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings)
     if len(cloud) <= _CHECK_POINTS and is_checked():
         coarse = dict(settings, depth=min(settings["depth"], 4))
         verify("reconstruct(poisson, screened)", _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),

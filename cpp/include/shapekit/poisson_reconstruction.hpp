@@ -14,7 +14,10 @@
 // f over the samples). Cascadic multigrid: the levels up to `full_depth` are solved on the whole
 // grid by Jacobi-preconditioned conjugate gradients; each finer level, if most samples are dense
 // enough there (`samples_per_node`), only in a band of cells around those samples, starting
-// from the coarser level's values prolonged trilinearly, the nodes outside kept fixed.
+// from the coarser level's values prolonged trilinearly, the nodes outside kept fixed. The
+// cascade also stops at a level (from full_depth on) whose surface the samples scatter around by
+// more than noise (median distance |f(p_s) - isovalue| / |grad f(p_s)| above `noise_cells` finer
+// cells): a finer level would fit that scatter (bumps, spurious handles), not resolve detail.
 // The zero set is contoured by marching cubes on the grid of the finest level solved, only in
 // the blocks it passes, capped at the cube: the surface is closed.
 #include <array>
@@ -32,6 +35,7 @@ struct ScreenedPoissonOptions {
   double screening = 4;           // alpha >= 0 (0: plain Poisson; 8 fits clean samples closer, noise too)
   double scale = 1.1;             // cube side / the points' largest extent (>= 1)
   double samples_per_node = 0.15; // a finer level is refined around the samples with that many per cube nearby, if most have
+  double noise_cells = 0.35;       // no finer level once the median sample lies farther than that many finer cells from the surface (inf: never)
   bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)
   int full_depth = 5;             // levels solved on the whole grid
   int band_cells = 3;             // dilation of the refined cells around the dense samples
