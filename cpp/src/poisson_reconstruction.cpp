@@ -741,13 +741,14 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
                       [&](std::size_t u) { level.value[std::size_t(sys.unknown_slot[u])] += delta[u]; });
     sol.unknowns.push_back(sys.unknown_slot.size());
     sol.iterations.push_back(iterations);
-    clock.add(sol.solve_seconds);
     // Noise the finer grid would fit: the samples lie farther from this level's surface than
     // noise_cells of the finer cells (their scatter, not detail the finer level could resolve).
-    if (d >= full && d < finest && std::isfinite(options.noise_cells) &&
+    const bool noisy =
+        d >= full && d < finest && std::isfinite(options.noise_cells) &&
         2 * median_sample_distance(level, sol.samples, finest, mean_at_samples(sol.levels, sol.samples, finest)) >
-            options.noise_cells)
-      break;
+            options.noise_cells;
+    clock.add(sol.solve_seconds);
+    if (noisy) break;
   }
   sol.isovalue = mean_at_samples(sol.levels, sol.samples, finest);  // the cascade may stop early
   clock.add(sol.solve_seconds);
