@@ -42,8 +42,10 @@ std::vector<double> copy_normals(const PointArray& normals, std::size_t n) {
 }
 
 poisson::ScreenedPoissonOptions screened_options(int depth, double screening, double scale, double samples_per_node,
-                                                  bool density_weights, int band_cells, int band_iterations) {
+                                                  bool density_weights, int band_cells, int band_iterations,
+                                                  int smoothing) {
   poisson::ScreenedPoissonOptions o;
+  o.smoothing = smoothing;
   o.depth = depth;
   o.screening = screening;
   o.scale = scale;
@@ -147,12 +149,14 @@ void bind_pointcloud(py::module_& m) {
   m.def(
       "screened_poisson_reconstruction",
       [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
-         double samples_per_node, bool density_weights, int band_cells, int band_iterations, double noise_cells) {
+         double samples_per_node, bool density_weights, int band_cells, int band_iterations, double noise_cells,
+         int smoothing) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
         auto options =
-            screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells, band_iterations);
+            screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells, band_iterations,
+                             smoothing);
         options.noise_cells = noise_cells;
         auto result = without_gil([&] { return poisson::screened_poisson(xyz, nrm, n, options); });
         py::dict report;
@@ -165,22 +169,23 @@ void bind_pointcloud(py::module_& m) {
       },
       py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0,
       py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
-      py::arg("band_cells") = 3, py::arg("band_iterations") = 10, py::arg("noise_cells") = 0.35);
+      py::arg("band_cells") = 3, py::arg("band_iterations") = 10, py::arg("noise_cells") = 0.35,
+      py::arg("smoothing") = 0);
   // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
   m.def(
       "screened_poisson_implicit",
       [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
-         double samples_per_node, bool density_weights) {
+         double samples_per_node, bool density_weights, int smoothing) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
-        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 10);
+        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 10, smoothing);
         auto d = without_gil([&] { return poisson::screened_poisson_dense(xyz, nrm, n, options); });
         const py::ssize_t m = d.nodes;
         return py::make_tuple(to_numpy(std::move(d.values), {m, m, m}), d.origin, d.cell, d.isovalue);
       },
       py::arg("points"), py::arg("normals"), py::arg("depth"), py::arg("screening") = 4.0, py::arg("scale") = 1.1,
-      py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true);
+      py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true, py::arg("smoothing") = 0);
   m.def(
       "read_xyz",
       [](const std::string& path) {

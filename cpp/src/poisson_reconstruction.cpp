@@ -534,6 +534,8 @@ void check_options(const ScreenedPoissonOptions& o) {
   if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
     throw InvalidInput("screened Poisson: samples_per_node must be finite and >= 0, got " +
                        shortest(o.samples_per_node));
+  if (o.smoothing < 0 || o.smoothing > 16)
+    throw InvalidInput("screened Poisson: smoothing must be 0 to 16 passes, got " + std::to_string(o.smoothing));
   if (std::isnan(o.noise_cells) || o.noise_cells < 0)
     throw InvalidInput("screened Poisson: noise_cells must be >= 0 (inf: never stop for noise), got " +
                        shortest(o.noise_cells));
@@ -692,6 +694,33 @@ double median_sample_distance(const Level& level, const Samples& s, int finest, 
   return distance[s.size() / 2];
 }
 
+// `passes` times per axis, f_i <- f_i / 2 + (f_(i-1) + f_(i+1)) / 4 at the level's unknown nodes
+// whose two neighbours along that axis are on the level (the fixed nodes and the cube's faces
+// keep their values): a low-pass filter against the noise the solve fitted. O(passes x slots).
+void smooth(Level& level, int passes) {
+  const BrickMap& nodes = level.node_map;
+  std::vector<double> next;
+  for (int pass = 0; pass < 3 * passes; ++pass) {
+    const int axis = pass % 3;
+    next = level.value;
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nodes.slots(), 4096), [&](const auto& range) {
+      for (std::int64_t slot = range.begin(); slot != range.end(); ++slot) {
+        if (level.kind[std::size_t(slot)] != kUnknown) continue;
+        const Site p = nodes.site(slot);
+        int step[3] = {0, 0, 0};
+        step[axis] = 1;
+        const std::int64_t up = nodes.neighbour(slot, p, step[0], step[1], step[2]);
+        const std::int64_t down = nodes.neighbour(slot, p, -step[0], -step[1], -step[2]);
+        if (up < 0 || down < 0 || level.kind[std::size_t(up)] == kAbsent || level.kind[std::size_t(down)] == kAbsent)
+          continue;
+        next[std::size_t(slot)] = 0.5 * level.value[std::size_t(slot)] +
+                                  0.25 * (level.value[std::size_t(up)] + level.value[std::size_t(down)]);
+      }
+    });
+    level.value.swap(next);
+  }
+}
+
 class PhaseClock {
  public:
   void start() { last_ = std::chrono::steady_clock::now(); }
@@ -750,6 +779,7 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
     clock.add(sol.solve_seconds);
     if (noisy) break;
   }
+  smooth(sol.levels.back(), options.smoothing);
   sol.isovalue = mean_at_samples(sol.levels, sol.samples, finest);  // the cascade may stop early
   clock.add(sol.solve_seconds);
   return sol;

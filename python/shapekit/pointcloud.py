@@ -360,8 +360,10 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
       ``samples_per_node`` samples per cube, default 0.15, only in a band around those samples,
       and while the median sample lies within ``noise_cells`` finer cells of the current
       level's surface, default 0.35, ``math.inf`` never stops: noisier samples would be fitted,
-      bumps and spurious handles, so noisy scans stop a level or two coarser)
-      and contoured by marching cubes on the finest level's grid where the surface passes
+      bumps and spurious handles, so noisy scans stop a level or two coarser), optionally
+      low-pass filtered (``smoothing`` passes of [1/4, 1/2, 1/4] per axis over the finest
+      level's function, default 0: smoother surfaces from noisy scans, rounded detail on clean
+      ones) and contoured by marching cubes on the finest level's grid where the surface passes
       (capped at the cube if the surface reaches it); O(n log n + surface cells x levels);
       ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
       ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``.
@@ -451,6 +453,10 @@ def _screened_poisson(cloud: PointCloud, options: dict):
                     scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
                     samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
                     density_weights=bool(options.pop("density_weights", True)))
+    smoothing = options.pop("smoothing", 0)
+    if isinstance(smoothing, (bool, np.bool_)) or not isinstance(smoothing, (int, np.integer)) or not 0 <= smoothing <= 16:
+        raise ValueError(f"smoothing must be an integer from 0 to 16 (passes), got {smoothing!r}")
+    settings["smoothing"] = int(smoothing)
     noise_cells = options.pop("noise_cells", 0.35)
     if noise_cells != math.inf:
         noise_cells = _finite_number(noise_cells, "noise_cells (or math.inf)", 0.0)
@@ -462,7 +468,7 @@ def _screened_poisson(cloud: PointCloud, options: dict):
         verify("reconstruct(poisson, screened)", _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
                lambda: _reference.screened_poisson_implicit(
                    cloud.points, cloud.normals, coarse["depth"], coarse["screening"], coarse["scale"],
-                   coarse["density_weights"]),
+                   coarse["density_weights"], smoothing=coarse["smoothing"]),
                _reference.implicit_differences)
     return result
 

@@ -18,6 +18,9 @@
 // cascade also stops at a level (from full_depth on) whose surface the samples scatter around by
 // more than noise (median distance |f(p_s) - isovalue| / |grad f(p_s)| above `noise_cells` finer
 // cells): a finer level would fit that scatter (bumps, spurious handles), not resolve detail.
+// Optionally (`smoothing` passes) the finest level's function is then filtered along each axis,
+// f_i <- f_i / 2 + (f_(i-1) + f_(i+1)) / 4 at its unknown nodes with both neighbours on the level:
+// smoother surfaces from noisy samples, rounded detail on clean ones.
 // The zero set is contoured by marching cubes on the grid of the finest level solved, only in
 // the blocks it passes, capped at the cube: the surface is closed.
 #include <array>
@@ -36,6 +39,7 @@ struct ScreenedPoissonOptions {
   double scale = 1.1;             // cube side / the points' largest extent (>= 1)
   double samples_per_node = 0.15; // a finer level is refined around the samples with that many per cube nearby, if most have
   double noise_cells = 0.35;       // no finer level once the median sample lies farther than that many finer cells from the surface (inf: never)
+  int smoothing = 0;               // passes of a [1/4, 1/2, 1/4] filter per axis over the finest level's function (0 to 16)
   bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)
   int full_depth = 5;             // levels solved on the whole grid
   int band_cells = 3;             // dilation of the refined cells around the dense samples

@@ -155,7 +155,8 @@ def _neumann_laplacian(x: np.ndarray) -> np.ndarray:
 
 
 def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: int, screening: float = 4.0,
-                              scale: float = 1.1, density_weights: bool = True, tolerance: float = 1e-10):
+                              scale: float = 1.1, density_weights: bool = True, tolerance: float = 1e-10,
+                              smoothing: int = 0):
     """The screened Poisson function of shapekit's discretisation (see
     shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
     scale x the points' largest extent around their bounding box's centre; area weights
@@ -164,7 +165,8 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
     (L + screening / h^2 S) f = b / h with the Neumann 7-point Laplacian L,
     S = sum_s a_s phi phi^T and b_i = integral grad phi_i . V, V the trilinear field of the normals
     splatted to the nodes (sum_s a_s n_s phi_j(p_s) / h^3 at node j), solved by Jacobi-
-    preconditioned conjugate gradients. Returns the (m, m, m) node values (m = 2^depth + 1), the
+    preconditioned conjugate gradients, then ``smoothing`` times per axis f_i <- f_i / 2 +
+    (f_(i-1) + f_(i+1)) / 4 at the nodes off the cube's faces across that axis. Returns the (m, m, m) node values (m = 2^depth + 1), the
     origin, the cell size and the isovalue (the a-weighted mean of f over the samples)."""
     points = np.asarray(points, dtype=float)
     normals = np.asarray(normals, dtype=float)
@@ -234,8 +236,17 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
         z = r / diagonal
         rz, rz_old = r @ z, rz
         p = z + (rz / rz_old) * p
-    isovalue = float((area * (w * x[nodes]).sum(axis=1)).sum() / area.sum())
-    return x.reshape(m, m, m), origin, h, isovalue
+    x = x.reshape(m, m, m)
+    for _ in range(smoothing):
+        for axis in range(3):
+            inner = [slice(None)] * 3
+            below, above = list(inner), list(inner)
+            inner[axis], below[axis], above[axis] = slice(1, -1), slice(0, -2), slice(2, None)
+            smoothed = x.copy()
+            smoothed[tuple(inner)] = 0.5 * x[tuple(inner)] + 0.25 * (x[tuple(below)] + x[tuple(above)])
+            x = smoothed
+    isovalue = float((area * (w * x.ravel()[nodes]).sum(axis=1)).sum() / area.sum())
+    return x, origin, h, isovalue
 
 
 def implicit_differences(got, expected, tolerance: float = 1e-6) -> List[str]:
