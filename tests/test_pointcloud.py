@@ -1,6 +1,7 @@
 """Point clouds: neighbours against brute force and scipy, normals against true face normals,
 orientation, outliers, simplification, sampling, files and surface reconstruction."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -346,7 +347,8 @@ def test_screened_poisson_implicit_equals_the_numpy_reference():
     # Depth 5 is solved on the whole grid: the C++ conjugate gradients and the numpy ones reach
     # the same function of the same discretisation (measured within 1e-8 of its range).
     cloud = pointcloud.sample_mesh(icosphere(3), 1500, seed=21).estimate_normals(12).orient_normals()
-    for depth, options in ((5, {}), (3, {"screening": 0.0, "density_weights": False, "scale": 1.5})):
+    for depth, options in ((5, {}), (3, {"screening": 0.0, "density_weights": False, "scale": 1.5}),
+                           (4, {"smoothing": 2})):
         got = shapekit._core.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         expected = reference.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         assert reference.implicit_differences(got, expected, tolerance=1e-6) == []
@@ -394,12 +396,53 @@ def test_screened_poisson_against_open3d(bunny, bunny_scan):
     assert ours.topology().is_closed
 
 
+@pytest.fixture(scope="module")
+def noisy_bunny_scan(bunny):
+    """50k points of bunny moved by Gaussian noise of 0.2 % of the diagonal per coordinate, PCA
+    normals over 16 neighbours, oriented."""
+    diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
+    points = pointcloud.sample_mesh(bunny, 50000, seed=3).points
+    noisy = points + np.random.default_rng(4).normal(scale=0.002 * diagonal, size=points.shape)
+    return shapekit.PointCloud(noisy).estimate_normals(16).orient_normals(16), diagonal
+
+
+def test_screened_poisson_of_a_noisy_bunny(bunny, noisy_bunny_scan):
+    cloud, diagonal = noisy_bunny_scan
+    timings = {}
+    mesh = cloud.reconstruct("poisson", timings=timings)   # depth 8
+    # The samples scatter 0.4 depth-8 cells around the depth-7 surface (noise_cells 0.35): the
+    # cascade stops at depth 7 (levels 3 to 7), no spurious handles or bubbles. Bound 0.6 % of
+    # the diagonal, mean 0.07 % (measured 0.47 % and 0.057 %; Open3D's depth 8 0.52 % and
+    # 0.062 %, 72 components; solved to depth 8, noise_cells=math.inf: 0.62 % and 0.080 %, 7
+    # components).
+    assert len(timings["unknowns"]) == 5
+    hausdorff, mean = _check_reconstruction(bunny, mesh, 0.006 * diagonal)
+    assert mean < 0.0007 * diagonal
+    _check_outward(bunny, mesh, 0.01)
+    # Solved to depth 8 anyway, one pass of the low-pass filter smooth the fitted noise out: one
+    # component, mean within 0.07 % (measured 0.51 % and 0.066 %; unfiltered 0.62 % and 0.080 %).
+    smoothed = cloud.reconstruct("poisson", noise_cells=math.inf, smoothing=1)
+    _, smoothed_mean = _check_reconstruction(bunny, smoothed, 0.006 * diagonal)
+    assert smoothed_mean < 0.0007 * diagonal
+    o3d = pytest.importorskip("open3d")
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
+    pcd.normals = o3d.utility.Vector3dVector(np.array(cloud.normals))
+    surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=8)
+    with warnings.catch_warnings():   # Open3D's surface has non-manifold vertices here: split
+        warnings.simplefilter("ignore")
+        theirs = shapekit.Mesh(np.asarray(surface.vertices), np.asarray(surface.triangles))
+    theirs_h, theirs_mean = pointcloud.hausdorff_distance(bunny, theirs, samples=20000)
+    assert hausdorff <= theirs_h and mean <= theirs_mean, (hausdorff, theirs_h, mean, theirs_mean)
+
+
 def test_screened_poisson_options_and_bad_input(sphere_scan):
     _, cloud, _ = sphere_scan
     for bad, message in (({"depth": 0}, "depth must be an integer from 1 to 10"), ({"depth": 11}, "depth must be"),
                          ({"depth": 6.5}, "depth must be"), ({"screening": -1}, "screening must be a finite"),
                          ({"screening": float("nan")}, "screening"), ({"scale": 0.5}, "scale must be"),
                          ({"samples_per_node": float("inf")}, "samples_per_node"),
+                         ({"noise_cells": -1}, "noise_cells"), ({"smoothing": 17}, "smoothing must be"),
+                         ({"smoothing": 1.5}, "smoothing must be"), ({"noise_cells": float("nan")}, "noise_cells"),
                          ({"solver": "pcg"}, "solver must be 'screened' or 'cgal'")):
         with pytest.raises(ValueError, match=message):
             cloud.reconstruct("poisson", **bad)
