@@ -12,21 +12,16 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <sstream>
 #include <string>
 
+#include "io_detail.hpp"
+#include "morton.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::poisson {
 namespace {
 
 using Site = std::array<std::int64_t, 3>;
-
-std::string shortest(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
-}
 
 // Sites (i, j, k) of [0, n)^3 stored in bricks of 8^3 allocated on demand: a site's slot is
 // brick * 512 + its offset in the brick, so neighbouring sites share cache lines. The brick
@@ -528,17 +523,17 @@ void check_options(const ScreenedPoissonOptions& o) {
   if (o.depth < 1 || o.depth > 10)
     throw InvalidInput("screened Poisson: depth must be 1 to 10, got " + std::to_string(o.depth));
   if (!std::isfinite(o.screening) || o.screening < 0)
-    throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " + shortest(o.screening));
+    throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " + io_detail::format_double(o.screening));
   if (!std::isfinite(o.scale) || o.scale < 1)
-    throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + shortest(o.scale));
+    throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + io_detail::format_double(o.scale));
   if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
     throw InvalidInput("screened Poisson: samples_per_node must be finite and >= 0, got " +
-                       shortest(o.samples_per_node));
+                       io_detail::format_double(o.samples_per_node));
   if (o.smoothing < 0 || o.smoothing > 16)
     throw InvalidInput("screened Poisson: smoothing must be 0 to 16 passes, got " + std::to_string(o.smoothing));
   if (std::isnan(o.noise_cells) || o.noise_cells < 0)
     throw InvalidInput("screened Poisson: noise_cells must be >= 0 (inf: never stop for noise), got " +
-                       shortest(o.noise_cells));
+                       io_detail::format_double(o.noise_cells));
   if (o.full_depth < 0 || o.band_cells < 1 || o.band_cells > 16 || o.band_iterations < 0 || !(o.tolerance > 0))
     throw InvalidInput("screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
                        "tolerance > 0 are required");
@@ -561,7 +556,7 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
       const double x = xyz[3 * i + a], v = normals[3 * i + a];
       if (!std::isfinite(x))
         throw InvalidInput("screened Poisson: point " + std::to_string(i) + " has a non-finite coordinate " +
-                           shortest(x));
+                           io_detail::format_double(x));
       if (!std::isfinite(v))
         throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is not finite");
       lo[a] = std::min(lo[a], x);
@@ -584,7 +579,7 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
     for (int a = 0; a < 3; ++a) {
       const auto c = std::uint64_t(std::clamp<std::int64_t>(std::int64_t(std::floor((xyz[3 * i + a] - origin[a]) / h)), 0,
                                                            cells - 1));
-      for (int bit = 0; bit < o.depth; ++bit) code |= (c >> bit & 1) << (3 * bit + (2 - a));
+      code |= detail::spread_bits_by_3(c) << (2 - a);
     }
     order[i] = {code, std::uint32_t(i)};
   });

@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 
+#include "morton.hpp"
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
 
@@ -499,22 +500,13 @@ class QuadricDecimator {
     double scale[3];
     for (int d = 0; d < 3; ++d) scale[d] = hi[d] > lo[d] ? 2097151.0 / (hi[d] - lo[d]) : 0.0;
     // 21 bits per axis, interleaved; the low bits hold the input index (a total order).
-    auto spread = [](std::uint64_t x) {
-      x &= 0x1fffff;
-      x = (x | x << 32) & 0x1f00000000ffffULL;
-      x = (x | x << 16) & 0x1f0000ff0000ffULL;
-      x = (x | x << 8) & 0x100f00f00f00f00fULL;
-      x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-      x = (x | x << 2) & 0x1249249249249249ULL;
-      return x;
-    };
     std::vector<std::pair<std::uint64_t, Index>> order(n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
       std::uint64_t code = 0;
       for (int d = 0; d < 3; ++d) {
         const double t = (p[3 * v + d] - lo[d]) * scale[d];
         const auto cell = static_cast<std::uint64_t>(std::isfinite(t) ? std::clamp(t, 0.0, 2097151.0) : 0.0);
-        code |= spread(cell) << d;
+        code |= detail::spread_bits_by_3(cell) << d;
       }
       order[v] = {code, static_cast<Index>(v)};
     });

@@ -1,0 +1,20 @@
+#pragma once
+// Private helper shared by processing.cpp (vertex renumbering) and poisson_reconstruction.cpp
+// (sample order): 3D Morton codes, whose prefixes are the cells of coarser grids.
+#include <cstdint>
+
+namespace shapekit::detail {
+
+// The low 21 bits of x moved to every third bit (bit b to bit 3b): one axis of a 63-bit Morton
+// code, e.g. spread_bits_by_3(x) << 2 | spread_bits_by_3(y) << 1 | spread_bits_by_3(z).
+inline std::uint64_t spread_bits_by_3(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+}  // namespace shapekit::detail
