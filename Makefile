@@ -8,6 +8,12 @@ VPY := $(VENV)/bin/python
 APT_PACKAGES := libopenmesh-dev libosd-dev libopenvdb-dev libcgal-dev libembree-dev libboost-iostreams-dev libtbb-dev libnanoflann-dev libeigen3-dev
 # One CGAL translation unit needs ~2 GiB; two jobs keep the peak within a 2-core machine.
 export CMAKE_BUILD_PARALLEL_LEVEL ?= 2
+# ccache, where installed, lets parallel work trees under one parent share compiled objects.
+ifneq ($(shell command -v ccache 2>/dev/null),)
+export CMAKE_CXX_COMPILER_LAUNCHER ?= ccache
+export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
+export CCACHE_NOHASHDIR ?= 1
+endif
 
 .PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize
 
