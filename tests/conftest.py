@@ -53,3 +53,24 @@ def icosphere(level: int = 2, radius: float = 1.0):
 
     mesh = make(level, radius)
     return mesh.vertices.copy(), mesh.faces.astype(np.int64)
+
+
+def run_isolated(script: str, timeout: float = 120.0):
+    """Run a Python script in a fresh interpreter and fail (not crash pytest) if it dies.
+
+    For regression tests of inputs that once crashed or hung the interpreter: the script does
+    its own assertions; a signal, a non-zero exit or a timeout fails the calling test with the
+    script's stderr. Returns the script's stdout."""
+    import subprocess
+    import sys
+    import textwrap
+
+    try:
+        done = subprocess.run([sys.executable, "-c", textwrap.dedent(script)], capture_output=True, text=True,
+                              timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the script did not finish within {timeout} s")
+    if done.returncode != 0:
+        how = f"signal {-done.returncode}" if done.returncode < 0 else f"exit code {done.returncode}"
+        pytest.fail(f"the script ended with {how}:\n{done.stderr[-4000:]}")
+    return done.stdout

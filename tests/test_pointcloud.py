@@ -12,7 +12,7 @@ from shapekit import pointcloud
 from shapekit.primitives import icosphere
 from shapekit.reference import pointcloud as reference
 
-from conftest import shared_path
+from conftest import run_isolated, shared_path
 
 
 @pytest.fixture(scope="module")
@@ -523,3 +523,27 @@ def test_advancing_front_interpolates_the_points():
     assert topo.is_closed and topo.genus == 0 and mesh.n_vertices == 3000
     hausdorff, _ = pointcloud.hausdorff_distance(sphere, mesh, samples=5000)
     assert hausdorff < 0.05
+
+
+@pytest.mark.parametrize("method, options", [("poisson", {"solver": "cgal"}), ("advancing_front", {})])
+def test_cgal_reconstructions_refuse_flat_and_collinear_scans(method, options):
+    # A flat scan once segfaulted CGAL's Poisson; the advancing front printed "not 3D" to stdout
+    # and returned an empty mesh.
+    out = run_isolated(f"""
+        import numpy as np
+        from shapekit import pointcloud
+        rng = np.random.default_rng(0)
+        flat = np.column_stack([rng.random((200, 2)), np.zeros(200)])
+        line = np.column_stack([rng.random(200), np.full(200, 2.0), np.zeros(200)])
+        for points in (flat, line):
+            cloud = pointcloud.PointCloud(points, np.tile([0.0, 0.0, 1.0], (200, 1)))
+            try:
+                pointcloud.reconstruct(cloud, {method!r}, **{options!r})
+            except ValueError as error:
+                print(error)
+    """)
+    lines = out.strip().splitlines()
+    assert len(lines) == 2, out
+    assert "lie on one plane" in lines[0] and "lie on one line" in lines[1], out
+    assert "not 3D" not in out
+

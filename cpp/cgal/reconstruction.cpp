@@ -42,6 +42,26 @@ using PoissonFunction = CGAL::Poisson_reconstruction_function<Kernel>;
 using Triangulation = PoissonFunction::Triangulation;
 using Cell_handle = Triangulation::Cell_handle;
 
+// Both reconstructions start from a 3D Delaunay triangulation of the points, which has no cell
+// when they all lie on a plane (CGAL's Poisson then dereferences a missing cell, the advancing
+// front gives up with a message on stdout). Exact predicates: the test is that of CGAL. O(n).
+void require_3d(const double* xyz, std::size_t n, const char* what) {
+  auto point = [&](std::size_t i) { return Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]); };
+  std::size_t second = 1, third = 0;
+  while (second < n && point(second) == point(0)) ++second;
+  if (second == n) throw InvalidInput(std::string(what) + " needs points spanning 3D, but all points coincide");
+  for (std::size_t i = second + 1; i < n && !third; ++i)
+    if (!CGAL::collinear(point(0), point(second), point(i))) third = i;
+  if (!third)
+    throw InvalidInput(std::string(what) + " needs points spanning 3D, but all " + std::to_string(n) +
+                       " points lie on one line (through points 0 and " + std::to_string(second) + ")");
+  for (std::size_t i = 1; i < n; ++i)
+    if (!CGAL::coplanar(point(0), point(second), point(third), point(i))) return;
+  throw InvalidInput(std::string(what) + " needs points spanning 3D, but all " + std::to_string(n) +
+                     " points lie on one plane (through points 0, " + std::to_string(second) + " and " +
+                     std::to_string(third) + ")");
+}
+
 void check_points(const double* xyz, std::size_t n, std::size_t at_least, const char* what) {
   if (n < at_least)
     throw InvalidInput(std::string(what) + " needs at least " + std::to_string(at_least) + " points, got " +
@@ -50,6 +70,7 @@ void check_points(const double* xyz, std::size_t n, std::size_t at_least, const 
     if (!std::isfinite(xyz[i]))
       throw InvalidInput(std::string(what) + ": point " + std::to_string(i / 3) + " has a non-finite coordinate " +
                          std::to_string(xyz[i]));
+  require_3d(xyz, n, what);
 }
 
 csg::MeshArrays to_arrays(const Mesh& mesh) {
