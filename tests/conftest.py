@@ -55,19 +55,24 @@ def icosphere(level: int = 2, radius: float = 1.0):
     return mesh.vertices.copy(), mesh.faces.astype(np.int64)
 
 
-def run_isolated(script: str, timeout: float = 120.0):
+def run_isolated(script: str, timeout: float = 120.0, checked: bool = True):
     """Run a Python script in a fresh interpreter and fail (not crash pytest) if it dies.
 
     For regression tests of inputs that once crashed or hung the interpreter: the script does
     its own assertions; a signal, a non-zero exit or a timeout fails the calling test with the
-    script's stderr. Returns the script's stdout."""
+    script's stderr. ``checked=False`` runs it outside checked mode (for inputs the numpy
+    references cannot compute accurately). Returns the script's stdout."""
+    import os
     import subprocess
     import sys
     import textwrap
 
+    env = dict(os.environ)
+    if not checked:
+        env.pop("SHAPEKIT_CHECK", None)
     try:
         done = subprocess.run([sys.executable, "-c", textwrap.dedent(script)], capture_output=True, text=True,
-                              timeout=timeout, check=False)
+                              timeout=timeout, check=False, env=env)
     except subprocess.TimeoutExpired:
         pytest.fail(f"the script did not finish within {timeout} s")
     if done.returncode != 0:

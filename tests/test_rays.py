@@ -6,7 +6,7 @@ import shapekit
 from shapekit.reference import rays as ref
 from shapekit.rays import RayScene
 
-from conftest import icosphere, shared_path
+from conftest import icosphere, run_isolated, shared_path
 
 MESHES = ["bunny.off", "fertility.off", "cube1.off"]
 # Rays per mesh against the brute-force reference (rays x faces ~ 1e8 keeps each under ~3 s).
@@ -648,3 +648,109 @@ def test_closest_point_mixed_scene_in_checked_mode():
     scene._scene_real, scene._scene = scene._scene, Tampered()
     with shapekit.checked(), pytest.raises(Exception, match="closest_point"):
         scene.closest_point(pts[:20])
+
+
+def test_huge_ray_origins_are_traced_not_aborted():
+    # Embree asserts on origins beyond 1.844e18: these once killed the interpreter through every
+    # entry point. A far ray is clipped to the scene's box; its t is still the caller's t.
+    out = run_isolated("""
+        import numpy as np
+        from shapekit import primitives, rendering
+        from shapekit.rays import RayScene
+        sphere = primitives.icosphere(2)
+        scene = RayScene(sphere)
+        hits = scene.intersect([[0, 0, 1e19]], [[0, 0, -1]])
+        assert abs(hits.t[0] - (1e19 - 1)) <= 1e19 * 1e-15, hits.t
+        assert hits.hit.tolist() == [True] and hits.normal[0, 2] > 0.9, hits.normal
+        assert scene.occluded([[0, 0, -3e20]], [[0, 0, 1]]).tolist() == [True]
+        assert scene.occluded([[5, 0, -3e20]], [[0, 0, 1]]).tolist() == [False]
+        counts = scene.all_hits([[0, 0, 1e30], [1e25, 0, 0]], [[0, 0, -1], [-1, 0, 0]]).counts
+        assert counts.tolist() == [2, 2], counts
+        assert scene.contains([[0, 0, 1e19], [0, 0, 0]]).tolist() == [False, True]
+        d = scene.signed_distance([[0, 0, 1e19]])
+        assert abs(d[0] - 1e19) <= 1e4, d
+        print("ok")
+    """)
+    assert out.strip() == "ok"
+
+
+def test_huge_ray_origins_through_csg_surfaces_and_renderer():
+    out = run_isolated("""
+        import numpy as np
+        from shapekit import csg, primitives, rendering, surfaces
+        tree = csg.Tree(csg.Union(csg.Primitive("icosphere"), csg.Primitive("box")))
+        t, leaf = tree.ray_cast([[0, 0, 1e19]], [[0, 0, -1]])
+        assert np.isfinite(t[0]) and leaf[0] >= 0, (t, leaf)
+        hits = surfaces.sphere(1.0).intersect_rays([[0, 0, 1e19]], [[0, 0, -1]])
+        assert np.isfinite(hits.t[0]), hits
+        camera = rendering.Camera(position=(0, 0, 1e19), near=1e18, far=2e19, fov_y=1e-18, width=8, height=8)
+        rendering.render_mesh(primitives.icosphere(2), camera, algorithm="raytrace")
+        print("ok")
+    """, checked=False)  # the references trace in double from 1e19: thousands of units off
+    assert out.strip() == "ok"
+
+
+def test_scene_coordinates_beyond_the_embree_limit_are_refused():
+    v, f = icosphere(1)
+    with pytest.raises(ValueError, match=r"2e\+?18.*1e\+?18|beyond \+-1e18"):
+        RayScene((v * 2e18, f))
+    with pytest.raises(ValueError, match="beyond"):
+        RayScene().add_sphere([3e18, 0, 0], 1.0)
+
+
+def test_tiny_and_huge_ray_directions_hit_what_they_point_at():
+    scene = RayScene(icosphere(3))
+    o = np.array([[0.0, 0.0, 5.0]] * 3)
+    d = np.array([[0, 0, -1e-20], [0, 0, -1e20], [0, 0, -1]])
+    hits = scene.intersect(o, d)
+    # t is in units of the given direction: the same hit point for every scale.
+    assert np.allclose(hits.point, [[0, 0, 1]] * 3, atol=1e-3)
+    assert np.allclose(hits.t * np.abs(d[:, 2]), hits.t[2], rtol=1e-6)
+    assert scene.all_hits(o, d).counts.tolist() == [2, 2, 2]
+
+
+def test_updates_and_additions_wait_for_concurrent_queries():
+    # RayScene.update() / add_mesh() while other threads queried the scene once aborted (Embree
+    # buffers changed under a traversal). Each query must see one whole state of the scene.
+    out = run_isolated("""
+        import threading
+        import numpy as np
+        from shapekit import primitives
+        from shapekit.rays import RayScene
+        sphere = primitives.icosphere(3)
+        small, large = sphere.vertices.copy(), sphere.vertices * 2.0
+        scene = RayScene(sphere)
+        n = 4096
+        origins = np.tile([0.0, 0.0, 3.0], (n, 1))
+        directions = np.tile([0.0, 0.0, -1.0], (n, 1))
+        stop = threading.Event()
+        seen, errors = set(), []
+
+        def query():
+            while not stop.is_set():
+                try:
+                    t = scene.intersect(origins, directions).t
+                    scene.contains([[0.0, 0.0, 0.0]])
+                except Exception as error:  # recorded: the test fails on any
+                    errors.append(repr(error))
+                    return
+                values = np.unique(np.round(t, 4))
+                if len(values) != 1:  # a torn state: some rays saw the old mesh, some the new
+                    errors.append(f"mixed hit distances {values}")
+                seen.add(float(values[0]))
+
+        threads = [threading.Thread(target=query) for _ in range(3)]
+        for thread in threads:
+            thread.start()
+        for k in range(60):
+            scene.update(0, large if k % 2 == 0 else small)
+            if k % 20 == 0:
+                scene.add_mesh(primitives.icosphere(1, center=(10.0, 0.0, 0.0)))
+        stop.set()
+        for thread in threads:
+            thread.join()
+        assert not errors, errors[:3]
+        assert 1 <= len(seen) <= 2, seen
+        print("ok")
+    """, timeout=300)
+    assert out.strip() == "ok"

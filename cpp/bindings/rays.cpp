@@ -117,19 +117,29 @@ void bind_rays(py::module_& m) {
              return s.add_mesh(xyz, n, faces, xf);
            },
            py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("transform") = py::none())
-      .def("add_sphere", [](RayScene& s, const PointArray& c, double r) { return s.add_sphere(vec3(c, "center"), r); })
+      // Every modification releases the GIL: it waits for queries running in other threads.
+      .def("add_sphere",
+           [](RayScene& s, const PointArray& c, double r) {
+             const double* center = vec3(c, "center");
+             py::gil_scoped_release release;
+             return s.add_sphere(center, r);
+           })
       .def("add_quadric",
            [](RayScene& s, const PointArray& q, const PointArray& lo, const PointArray& hi, const py::object& transform) {
              if (q.size() != 10) throw InvalidInput("a quadric needs 10 coefficients A..J, got " + std::to_string(q.size()));
              F64Array holder;
              const double* xf = optional_matrix4(transform, holder);
-             return s.add_quadric(q.data(), vec3(lo, "lower bound"), vec3(hi, "upper bound"), xf);
+             const double *lower = vec3(lo, "lower bound"), *upper = vec3(hi, "upper bound");
+             py::gil_scoped_release release;
+             return s.add_quadric(q.data(), lower, upper, xf);
            },
            py::arg("coefficients"), py::arg("lower"), py::arg("upper"), py::arg("transform") = py::none())
       .def("update_mesh",
            [](RayScene& s, Index shape, const PointArray& points) {
              const double* xyz = point_data(points);
-             s.update_mesh(shape, xyz, static_cast<std::size_t>(points.shape(0)));
+             const auto n = static_cast<std::size_t>(points.shape(0));
+             py::gil_scoped_release release;
+             s.update_mesh(shape, xyz, n);
            })
       .def("commit", [](RayScene& s) {
         py::gil_scoped_release release;

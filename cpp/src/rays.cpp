@@ -20,9 +20,11 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <shared_mutex>
 #include <stdexcept>
 #include <string>
 
+#include "io_detail.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit {
@@ -410,6 +412,22 @@ namespace {
 
 // ------------------------------------------------------------------ the scene
 
+// Embree traces in float and asserts that ray origins lie within FLT_LARGE (1.844e18); scene
+// coordinates are held within kCoordinateLimit so that a far ray clipped to the scene's box
+// starts within that range.
+namespace {
+constexpr double kCoordinateLimit = 1e18;
+
+// Throws naming `what` (and the vertex, for meshes) when a coordinate exceeds kCoordinateLimit.
+void check_coordinate_limit(const double* xyz, std::size_t n_values, const char* what, bool vertices = false) {
+  for (std::size_t k = 0; k < n_values; ++k)
+    if (std::abs(xyz[k]) > kCoordinateLimit)
+      throw InvalidInput(std::string(what) + " has coordinate " + io_detail::format_double(xyz[k]) +
+                         (vertices ? " at vertex " + std::to_string(k / 3) : std::string()) +
+                         ", beyond +-1e18, the largest a RayScene traces (Embree works in float); scale the scene down");
+}
+}  // namespace
+
 struct RayScene::Impl {
   RTCScene scene = nullptr;
   BuildQuality quality;
@@ -418,17 +436,53 @@ struct RayScene::Impl {
   std::vector<std::unique_ptr<Shape>> shapes;
   bool has_user = false;
   bool has_instances = false;
-  std::mutex commit_mutex;
+  // Queries share `access`; adding or updating shapes and committing take it alone, so a scene
+  // modified while other threads query it waits for them instead of changing Embree's buffers
+  // under their traversal.
+  std::shared_mutex access;
   // The same geometries in a scene with the context-filter flag, committed on first use.
   RTCScene collect = nullptr;
   std::atomic<bool> collect_dirty{true};
 
-  void ensure_collect() {
-    std::lock_guard<std::mutex> lock(commit_mutex);
-    if (!collect_dirty) return;
-    rtcCommitScene(collect);
+  // Shared access to a committed scene (and collect scene, if `collect`): commits first, alone,
+  // when a modification came in since the last commit.
+  std::shared_lock<std::shared_mutex> reading(bool with_collect) {
+    for (;;) {
+      std::shared_lock<std::shared_mutex> shared(access);
+      if (!dirty && !(with_collect && collect_dirty)) return shared;
+      shared.unlock();
+      std::unique_lock<std::shared_mutex> alone(access);
+      commit_alone();
+      if (with_collect && collect_dirty) {
+        rtcCommitScene(collect);
+        check_device("building the BVH");
+        collect_dirty = false;
+      }
+    }
+  }
+
+  void commit_alone() {
+    if (!dirty) return;
+    for (auto& s : shapes) {
+      if (s->kind != Kind::Mesh || !s->dirty) continue;
+      rtcCommitGeometry(s->triangles);
+      if (s->child) {
+        rtcCommitScene(s->child);
+        rtcCommitGeometry(s->geometry);
+      }
+      s->dirty = false;
+    }
+    rtcCommitScene(scene);
     check_device("building the BVH");
-    collect_dirty = false;
+    compute_box();
+    dirty = false;
+    collect_dirty = true;
+    flat_dirty = true;
+    if (has_instances) build_flat();
+  }
+
+  bool is_mesh(Index shape) const {
+    return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() && shapes[shape]->kind == Kind::Mesh;
   }
   // Point queries through instances that are not similarities would need an ellipsoid in
   // instance space, which Embree does not cull with: with any transformed mesh, closest points
@@ -493,17 +547,48 @@ struct RayScene::Impl {
     return s;
   }
 
-  void write_vertices(Shape& s, const double* points) {
-    auto* buffer = static_cast<float*>(rtcGetGeometryBufferData(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0));
-    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) buffer[k] = static_cast<float>(points[k]);
-    s.world.assign(points, points + 3 * s.n_vertices);
+  // The world-space positions of mesh s with vertices `points`, within kCoordinateLimit.
+  static std::vector<double> world_positions(const Shape& s, const double* points) {
+    std::vector<double> world(points, points + 3 * s.n_vertices);
     if (s.transformed) {
       for (std::size_t v = 0; v < s.n_vertices; ++v) {
         const double* p = points + 3 * v;
         for (int r = 0; r < 3; ++r)
-          s.world[3 * v + r] = s.xf[4 * r] * p[0] + s.xf[4 * r + 1] * p[1] + s.xf[4 * r + 2] * p[2] + s.xf[4 * r + 3];
+          world[3 * v + r] = s.xf[4 * r] * p[0] + s.xf[4 * r + 1] * p[1] + s.xf[4 * r + 2] * p[2] + s.xf[4 * r + 3];
       }
     }
+    check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh", true);
+    return world;
+  }
+
+  void write_vertices(Shape& s, const double* points, std::vector<double> world) {
+    auto* buffer = static_cast<float*>(rtcGetGeometryBufferData(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0));
+    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) buffer[k] = static_cast<float>(points[k]);
+    s.world = std::move(world);
+  }
+
+  // The box of every shape's world-space geometry (far rays are clipped to it), set at commit.
+  double box_lo[3] = {kInf, kInf, kInf}, box_hi[3] = {-kInf, -kInf, -kInf};
+  bool box_empty = true;
+
+  void compute_box() {
+    for (int k = 0; k < 3; ++k) box_lo[k] = kInf, box_hi[k] = -kInf;
+    auto grow = [&](const double* p) {
+      for (int k = 0; k < 3; ++k) box_lo[k] = std::min(box_lo[k], p[k]), box_hi[k] = std::max(box_hi[k], p[k]);
+    };
+    for (const auto& s : shapes) {
+      if (s->kind == Kind::Mesh) {
+        for (std::size_t v = 0; v < s->n_vertices; ++v) grow(&s->world[3 * v]);
+      } else {
+        grow(s->bounds_lo);
+        grow(s->bounds_hi);
+      }
+    }
+    box_empty = !(box_lo[0] <= box_hi[0]);
+  }
+  bool in_box(const double* p) const {
+    return !box_empty && p[0] >= box_lo[0] && p[0] <= box_hi[0] && p[1] >= box_lo[1] && p[1] <= box_hi[1] &&
+           p[2] >= box_lo[2] && p[2] <= box_hi[2];
   }
 
   const Shape& shape_of_hit(unsigned inst, unsigned geom) const {
@@ -530,15 +615,19 @@ RayScene::~RayScene() {
   if (impl_->collect) rtcReleaseScene(impl_->collect);
 }
 
-std::size_t RayScene::n_shapes() const { return impl_->shapes.size(); }
+std::size_t RayScene::n_shapes() const {
+  std::shared_lock<std::shared_mutex> shared(impl_->access);
+  return impl_->shapes.size();
+}
 bool RayScene::is_mesh(Index shape) const {
-  return shape >= 0 && static_cast<std::size_t>(shape) < impl_->shapes.size() &&
-         impl_->shapes[shape]->kind == Kind::Mesh;
+  std::shared_lock<std::shared_mutex> shared(impl_->access);
+  return impl_->is_mesh(shape);
 }
 
 Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListView faces, const double* transform) {
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
+  std::unique_lock<std::shared_mutex> alone(impl_->access);
   auto s = std::make_unique<Shape>();
   s->kind = Kind::Mesh;
   s->n_vertices = n_vertices;
@@ -550,6 +639,7 @@ Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListV
     static const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
     s->transformed = !std::equal(s->xf, s->xf + 16, identity);
   }
+  std::vector<double> world = Impl::world_positions(*s, points);
   bool all_triangles = true;
   std::size_t n_tris = 0;
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
@@ -579,7 +669,7 @@ Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListV
   std::copy(s->corners.begin(), s->corners.end(), idx);
   rtcSetGeometryBuildQuality(g, impl_->build_quality());
   s->triangles = g;
-  impl_->write_vertices(*s, points);
+  impl_->write_vertices(*s, points, std::move(world));
   rtcCommitGeometry(g);
   const unsigned id = static_cast<unsigned>(impl_->shapes.size());
   if (s->transformed) {
@@ -624,6 +714,7 @@ Index RayScene::add_sphere(const double* center, double radius) {
   if (!(radius > 0) || !std::isfinite(radius)) throw InvalidInput("the sphere radius must be positive and finite, got " + std::to_string(radius));
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(center[k])) throw InvalidInput("the sphere centre has a non-finite coordinate");
+  std::unique_lock<std::shared_mutex> alone(impl_->access);
   auto s = std::make_unique<Shape>();
   s->kind = Kind::Sphere;
   const double c[3] = {center[0], center[1], center[2]};
@@ -636,6 +727,8 @@ Index RayScene::add_sphere(const double* center, double radius) {
     s->hi[k] = s->bounds_hi[k] = c[k] + radius;
   }
   s->radius = radius;
+  check_coordinate_limit(s->bounds_lo, 3, "the sphere");
+  check_coordinate_limit(s->bounds_hi, 3, "the sphere");
   s->geometry = new_quadric_geometry(s.get());
   const unsigned id = static_cast<unsigned>(impl_->shapes.size());
   rtcAttachGeometryByID(impl_->scene, s->geometry, id);
@@ -682,6 +775,7 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]) || !(lo[k] <= hi[k]))
       throw InvalidInput("the quadric's bounding box must be finite with lo <= hi (axis " + std::to_string(k) + ")");
+  std::unique_lock<std::shared_mutex> alone(impl_->access);
   auto s = std::make_unique<Shape>();
   s->kind = Kind::Quadric;
   std::copy(lo, lo + 3, s->lo);
@@ -723,6 +817,8 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
       }
     }
   }
+  check_coordinate_limit(s->bounds_lo, 3, "the quadric's box");
+  check_coordinate_limit(s->bounds_hi, 3, "the quadric's box");
   s->geometry = new_quadric_geometry(s.get());
   const unsigned id = static_cast<unsigned>(impl_->shapes.size());
   rtcAttachGeometryByID(impl_->scene, s->geometry, id);
@@ -735,13 +831,14 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
 }
 
 void RayScene::update_mesh(Index shape, const double* points, std::size_t n_vertices) {
-  if (!is_mesh(shape)) throw InvalidInput("shape " + std::to_string(shape) + " is not a mesh of this scene");
+  std::unique_lock<std::shared_mutex> alone(impl_->access);
+  if (!impl_->is_mesh(shape)) throw InvalidInput("shape " + std::to_string(shape) + " is not a mesh of this scene");
   Shape& s = *impl_->shapes[shape];
   if (n_vertices != s.n_vertices)
     throw InvalidInput("mesh " + std::to_string(shape) + " has " + std::to_string(s.n_vertices) + " vertices, got " +
                        std::to_string(n_vertices));
   validate_points(points, n_vertices);
-  impl_->write_vertices(s, points);
+  impl_->write_vertices(s, points, Impl::world_positions(s, points));
   // From now on this geometry is refit in place instead of rebuilt.
   rtcSetGeometryBuildQuality(s.triangles, RTC_BUILD_QUALITY_REFIT);
   rtcUpdateGeometryBuffer(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0);
@@ -750,24 +847,8 @@ void RayScene::update_mesh(Index shape, const double* points, std::size_t n_vert
 }
 
 void RayScene::commit() {
-  // Queries commit on demand with the GIL released: two threads may get here at once.
-  std::lock_guard<std::mutex> lock(impl_->commit_mutex);
-  if (!impl_->dirty) return;
-  for (auto& s : impl_->shapes) {
-    if (s->kind != Kind::Mesh || !s->dirty) continue;
-    rtcCommitGeometry(s->triangles);
-    if (s->child) {
-      rtcCommitScene(s->child);
-      rtcCommitGeometry(s->geometry);
-    }
-    s->dirty = false;
-  }
-  rtcCommitScene(impl_->scene);
-  check_device("building the BVH");
-  impl_->dirty = false;
-  impl_->collect_dirty = true;
-  impl_->flat_dirty = true;
-  if (impl_->has_instances) impl_->build_flat();
+  std::unique_lock<std::shared_mutex> alone(impl_->access);
+  impl_->commit_alone();
 }
 
 // ------------------------------------------------------------------ first hit
@@ -776,41 +857,109 @@ namespace {
 
 constexpr std::size_t kBlock = 256;
 
-// Loads ray i as floats. A ray validate_rays would reject is replaced by an inactive one
-// (tfar < tnear: Embree skips it) and reported by returning false; the caller then throws.
-bool to_float_ray(const RayBatch& rays, std::size_t i, float* o, float* d, float& tn, float& tf) {
-  double od[3], dd[3];
-  rays.origin(i, od);
-  rays.direction(i, dd);
-  const double near = rays.near(i), far = rays.far(i);
-  const bool ok = std::isfinite(od[0]) && std::isfinite(od[1]) && std::isfinite(od[2]) && std::isfinite(dd[0]) &&
-                  std::isfinite(dd[1]) && std::isfinite(dd[2]) && (dd[0] != 0 || dd[1] != 0 || dd[2] != 0) &&
+// Embree asserts (ray.valid()) that every origin and direction coordinate lies within
+// FLT_LARGE (1.844e18), and its float arithmetic flushes the squares of direction components
+// below about 1e-19 to zero. Each ray is therefore handed to Embree as an equivalent ray: its
+// direction scaled by a power of two (exact) when its largest component is outside
+// [2^-20, 2^20], and an origin beyond kFarOrigin moved along the ray to where it enters the
+// scene's bounding box (scene coordinates are bounded by kCoordinateLimit, so that point is
+// within Embree's range). EmbreeRay maps Embree's hit distance back to the caller's ray.
+constexpr double kFarOrigin = kCoordinateLimit;
+
+struct EmbreeRay {
+  enum Status { Ok, Miss, Invalid };
+  Status status = Ok;
+  float o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
+  float tn = 1, tf = 0;   // inactive (tfar < tnear: Embree skips it) unless Ok
+  double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};  // the ray Embree traces, in double
+  double shift = 0;       // Embree's t = 0 is the caller's t = shift * scale
+  double scale = 1;
+
+  double caller_t(double t) const { return (t + shift) * scale; }
+  void point_at(double t, double* out) const {
+    for (int k = 0; k < 3; ++k) out[k] = origin[k] + t * direction[k];
+  }
+};
+
+// Ray i of the batch as Embree should trace it. A ray validate_rays would reject comes back
+// Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
+// back as Miss; both inactive.
+EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid) {
+  EmbreeRay e;
+  double o[3], d[3];
+  rays.origin(i, o);
+  rays.direction(i, d);
+  double near = rays.near(i), far = rays.far(i);
+  const bool ok = std::isfinite(o[0]) && std::isfinite(o[1]) && std::isfinite(o[2]) && std::isfinite(d[0]) &&
+                  std::isfinite(d[1]) && std::isfinite(d[2]) && (d[0] != 0 || d[1] != 0 || d[2] != 0) &&
                   near >= 0 && !std::isinf(near) && far >= near;
   if (!ok) {
-    o[0] = o[1] = o[2] = 0;
-    d[0] = d[1] = 0;
-    d[2] = 1;
-    tn = 1;
-    tf = 0;
-    return false;
+    e.status = EmbreeRay::Invalid;
+    invalid = true;
+    return e;
+  }
+  const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+  int exponent;
+  std::frexp(largest, &exponent);
+  if (exponent < -20 || exponent > 20) {
+    e.scale = std::ldexp(1.0, -exponent);
+    for (double& x : d) x *= e.scale;
+    near /= e.scale;
+    far /= e.scale;
+  }
+  if (std::max({std::abs(o[0]), std::abs(o[1]), std::abs(o[2])}) > kFarOrigin) {
+    // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
+    double enter = near, leave = far, face = 0;
+    int axis = -1;  // the box face the ray enters through (-1: it starts at tnear)
+    for (int k = 0; k < 3 && !im.box_empty && enter <= leave; ++k) {
+      const double pad = 1e-6 * (im.box_hi[k] - im.box_lo[k]) + 1e-6;
+      const double lo = im.box_lo[k] - pad, hi = im.box_hi[k] + pad;
+      if (d[k] == 0) {
+        if (o[k] < lo || o[k] > hi) enter = kInf;
+        continue;
+      }
+      const double t_lo = (lo - o[k]) / d[k], t_hi = (hi - o[k]) / d[k];
+      const double t0 = std::min(t_lo, t_hi), t1 = std::max(t_lo, t_hi);
+      if (t0 > enter) enter = t0, axis = k, face = d[k] > 0 ? lo : hi;
+      leave = std::min(leave, t1);
+    }
+    if (im.box_empty || !(enter <= leave)) {
+      e.status = EmbreeRay::Miss;
+      return e;
+    }
+    // The moved origin on the entry face exactly, the other coordinates from the slopes: o + t d
+    // would cancel (1e19 - t with t rounded to 2048 lands anywhere within the box).
+    if (axis >= 0) {
+      const double run = face - o[axis];
+      for (int k = 0; k < 3; ++k) o[k] = k == axis ? face : o[k] + run * (d[k] / d[axis]);
+    } else {
+      for (int k = 0; k < 3; ++k) o[k] = std::fma(enter, d[k], o[k]);
+    }
+    e.shift = enter;
+    near = 0;
+    far -= enter;
+  }
+  if (!(near <= static_cast<double>(std::numeric_limits<float>::max()))) {
+    e.status = EmbreeRay::Miss;  // starts beyond every scene coordinate
+    return e;
   }
   for (int k = 0; k < 3; ++k) {
-    o[k] = static_cast<float>(od[k]);
-    d[k] = static_cast<float>(dd[k]);
+    e.origin[k] = o[k];
+    e.direction[k] = d[k];
+    e.o[k] = static_cast<float>(o[k]);
+    e.d[k] = static_cast<float>(d[k]);
   }
-  tn = static_cast<float>(near);
-  tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
-                                                                    : static_cast<float>(far);
-  return true;
+  e.tn = static_cast<float>(near);
+  e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                      : static_cast<float>(far);
+  return e;
 }
 
-// Loads ray i of the batch into a single Embree ray; an invalid ray flags the batch.
-void load_ray(const RayBatch& rays, std::size_t i, unsigned id, RTCRay& ray, std::atomic<bool>& invalid) {
-  float o[3], d[3], tn, tf;
-  if (!to_float_ray(rays, i, o, d, tn, tf)) invalid = true;
-  ray.org_x = o[0], ray.org_y = o[1], ray.org_z = o[2];
-  ray.dir_x = d[0], ray.dir_y = d[1], ray.dir_z = d[2];
-  ray.tnear = tn, ray.tfar = tf, ray.time = 0;
+// Loads a mapped ray into a single Embree ray.
+void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) {
+  ray.org_x = e.o[0], ray.org_y = e.o[1], ray.org_z = e.o[2];
+  ray.dir_x = e.d[0], ray.dir_y = e.d[1], ray.dir_z = e.d[2];
+  ray.tnear = e.tn, ray.tfar = e.tf, ray.time = 0;
   ray.mask = 0xFFFFFFFFu, ray.id = id, ray.flags = 0;
 }
 
@@ -837,12 +986,13 @@ int pick_packet(const RayBatch& rays, std::size_t begin, std::size_t end) {
 }  // namespace
 
 void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   const int requested = packet;
   std::atomic<bool> invalid{false};
-  auto write = [&](std::size_t i, float tfar, unsigned geom, unsigned inst, unsigned prim, float u, float v, float nx,
-                   float ny, float nz) {
-    if (geom == RTC_INVALID_GEOMETRY_ID) {
+  auto write = [&](std::size_t i, const EmbreeRay& e, float tfar, unsigned geom, unsigned inst, unsigned prim, float u,
+                   float v, float nx, float ny, float nz) {
+    if (geom == RTC_INVALID_GEOMETRY_ID || e.status != EmbreeRay::Ok) {
       out.t[i] = kInf;
       if (out.shape) out.shape[i] = -1;
       if (out.face) out.face[i] = -1;
@@ -855,7 +1005,7 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     }
     const unsigned shape_id = inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
     const Shape& s = *im.shapes[shape_id];
-    out.t[i] = tfar;
+    out.t[i] = e.caller_t(tfar);
     if (out.shape) out.shape[i] = static_cast<Index>(shape_id);
     const bool mesh = s.kind == Kind::Mesh;
     if (out.face) out.face[i] = mesh ? s.face_of(prim) : 0;
@@ -874,12 +1024,7 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
       const double inv = len > 0 ? 1.0 / len : 0.0;
       for (int k = 0; k < 3; ++k) out.normal[3 * i + k] = static_cast<float>(n[k] * inv);
     }
-    if (out.point) {
-      double o[3], d[3];
-      rays.origin(i, o);
-      rays.direction(i, d);
-      for (int k = 0; k < 3; ++k) out.point[3 * i + k] = o[k] + static_cast<double>(tfar) * d[k];
-    }
+    if (out.point) e.point_at(static_cast<double>(tfar), out.point + 3 * i);
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.n, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
     RTCIntersectContext context;
@@ -889,16 +1034,18 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
       if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       RTCRayHit stream[kBlock];
       const std::size_t m = r.end() - r.begin();
+      std::vector<EmbreeRay> loaded(m);
       for (std::size_t k = 0; k < m; ++k) {
         RTCRayHit& rh = stream[k];
-        load_ray(rays, r.begin() + k, static_cast<unsigned>(k), rh.ray, invalid);
+        loaded[k] = embree_ray(im, rays, r.begin() + k, invalid);
+        load_ray(loaded[k], static_cast<unsigned>(k), rh.ray);
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect1M(im.scene, &context, stream, static_cast<unsigned>(m), sizeof(RTCRayHit));
       for (std::size_t k = 0; k < m; ++k) {
         const RTCRayHit& rh = stream[k];
-        write(r.begin() + k, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.hit.Ng_x,
+        write(r.begin() + k, loaded[k], rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.hit.Ng_x,
               rh.hit.Ng_y, rh.hit.Ng_z);
       }
     } else if (packet == 16) {
@@ -906,31 +1053,33 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
       for (std::size_t b = r.begin(); b < r.end(); b += 16) {
         alignas(64) RTCRayHit16 rh;
         alignas(64) int valid[16];
+        EmbreeRay loaded[16];
         const std::size_t m = std::min<std::size_t>(16, r.end() - b);
         for (std::size_t k = 0; k < 16; ++k) {
-          float o[3] = {0, 0, 0}, d[3] = {0, 0, 1}, tn = 0, tf = 0;
           valid[k] = k < m ? -1 : 0;
-          if (k < m && !to_float_ray(rays, b + k, o, d, tn, tf)) invalid = true;
-          rh.ray.org_x[k] = o[0], rh.ray.org_y[k] = o[1], rh.ray.org_z[k] = o[2];
-          rh.ray.dir_x[k] = d[0], rh.ray.dir_y[k] = d[1], rh.ray.dir_z[k] = d[2];
-          rh.ray.tnear[k] = tn, rh.ray.tfar[k] = tf, rh.ray.time[k] = 0;
+          if (k < m) loaded[k] = embree_ray(im, rays, b + k, invalid);
+          const EmbreeRay& e = loaded[k];
+          rh.ray.org_x[k] = e.o[0], rh.ray.org_y[k] = e.o[1], rh.ray.org_z[k] = e.o[2];
+          rh.ray.dir_x[k] = e.d[0], rh.ray.dir_y[k] = e.d[1], rh.ray.dir_z[k] = e.d[2];
+          rh.ray.tnear[k] = e.tn, rh.ray.tfar[k] = e.tf, rh.ray.time[k] = 0;
           rh.ray.mask[k] = 0xFFFFFFFFu, rh.ray.id[k] = static_cast<unsigned>(k), rh.ray.flags[k] = 0;
           rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
           rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
         }
         rtcIntersect16(valid, im.scene, &context, &rh);
         for (std::size_t k = 0; k < m; ++k)
-          write(b + k, rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k],
+          write(b + k, loaded[k], rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k],
                 rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
       }
     } else {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
         RTCRayHit rh;
-        load_ray(rays, i, 0, rh.ray, invalid);
+        const EmbreeRay e = embree_ray(im, rays, i, invalid);
+        load_ray(e, 0, rh.ray);
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(im.scene, &context, &rh);
-        write(i, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.hit.Ng_x, rh.hit.Ng_y,
+        write(i, e, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.hit.Ng_x, rh.hit.Ng_y,
               rh.hit.Ng_z);
       }
     }
@@ -939,6 +1088,7 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
 }
 
 void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   const int requested = packet;
   std::atomic<bool> invalid{false};
@@ -950,10 +1100,8 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
       if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       RTCRay stream[kBlock];
       const std::size_t m = r.end() - r.begin();
-      for (std::size_t k = 0; k < m; ++k) {
-        RTCRay& ray = stream[k];
-        load_ray(rays, r.begin() + k, static_cast<unsigned>(k), ray, invalid);
-      }
+      for (std::size_t k = 0; k < m; ++k)
+        load_ray(embree_ray(im, rays, r.begin() + k, invalid), static_cast<unsigned>(k), stream[k]);
       rtcOccluded1M(im.scene, &context, stream, static_cast<unsigned>(m), sizeof(RTCRay));
       for (std::size_t k = 0; k < m; ++k) out[r.begin() + k] = stream[k].tfar == -std::numeric_limits<float>::infinity();
     } else if (packet == 16) {
@@ -963,12 +1111,11 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
         alignas(64) int valid[16];
         const std::size_t m = std::min<std::size_t>(16, r.end() - b);
         for (std::size_t k = 0; k < 16; ++k) {
-          float o[3] = {0, 0, 0}, d[3] = {0, 0, 1}, tn = 0, tf = 0;
           valid[k] = k < m ? -1 : 0;
-          if (k < m && !to_float_ray(rays, b + k, o, d, tn, tf)) invalid = true;
-          ray.org_x[k] = o[0], ray.org_y[k] = o[1], ray.org_z[k] = o[2];
-          ray.dir_x[k] = d[0], ray.dir_y[k] = d[1], ray.dir_z[k] = d[2];
-          ray.tnear[k] = tn, ray.tfar[k] = tf, ray.time[k] = 0;
+          const EmbreeRay e = k < m ? embree_ray(im, rays, b + k, invalid) : EmbreeRay();
+          ray.org_x[k] = e.o[0], ray.org_y[k] = e.o[1], ray.org_z[k] = e.o[2];
+          ray.dir_x[k] = e.d[0], ray.dir_y[k] = e.d[1], ray.dir_z[k] = e.d[2];
+          ray.tnear[k] = e.tn, ray.tfar[k] = e.tf, ray.time[k] = 0;
           ray.mask[k] = 0xFFFFFFFFu, ray.id[k] = static_cast<unsigned>(k), ray.flags[k] = 0;
         }
         rtcOccluded16(valid, im.scene, &context, &ray);
@@ -977,7 +1124,7 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
     } else {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
         RTCRay ray;
-        load_ray(rays, i, 0, ray, invalid);
+        load_ray(embree_ray(im, rays, i, invalid), 0, ray);
         rtcOccluded1(im.scene, &context, &ray);
         out[i] = ray.tfar == -std::numeric_limits<float>::infinity();
       }
@@ -1030,7 +1177,7 @@ void cast_collect(RTCScene scene, CollectContext& c, const float* o, const float
 }  // namespace
 
 AllHits RayScene::all_hits(const RayBatch& rays) const {
-  impl_->ensure_collect();
+  const auto shared = impl_->reading(true);
   const Impl& im = *impl_;
   std::atomic<bool> invalid{false};
   const std::size_t n_blocks = (rays.n + kBlock - 1) / kBlock;
@@ -1047,10 +1194,10 @@ AllHits RayScene::all_hits(const RayBatch& rays) const {
       c.shapes = &im.shapes;
       const std::size_t end = std::min(rays.n, (b + 1) * kBlock);
       for (std::size_t i = b * kBlock; i < end; ++i) {
-        float o[3], d[3], tn, tf;
-        if (!to_float_ray(rays, i, o, d, tn, tf)) invalid = true;
+        const EmbreeRay e = embree_ray(im, rays, i, invalid);
         const std::size_t before = hits.size();
-        cast_collect(im.collect, c, o, d, tn, tf);
+        if (e.status == EmbreeRay::Ok) cast_collect(im.collect, c, e.o, e.d, e.tn, e.tf);
+        for (std::size_t k = before; k < hits.size(); ++k) hits[k].t = e.caller_t(hits[k].t);
         sort_and_merge(hits, before, kMergeEps);
         result.offsets[i + 1] = static_cast<std::int64_t>(hits.size() - before);
       }
@@ -1118,6 +1265,7 @@ bool inside_by_winding(const std::vector<std::unique_ptr<Shape>>& shapes, Index 
 }  // namespace
 
 void RayScene::winding_number(const double* points, std::size_t n, Index shape, double* out) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   if (shape >= 0 && static_cast<std::size_t>(shape) >= im.shapes.size())
     throw InvalidInput("shape " + std::to_string(shape) + " is not in the scene");
@@ -1136,7 +1284,7 @@ void RayScene::winding_number(const double* points, std::size_t n, Index shape, 
 
 void RayScene::contains(const double* points, std::size_t n, int n_directions, Index shape, std::uint8_t* out,
                         ContainsMethod method) const {
-  impl_->ensure_collect();
+  const auto shared = impl_->reading(true);
   const Impl& im = *impl_;
   if (n_directions < 1) throw InvalidInput("contains needs at least one ray direction");
   if (shape >= 0 && static_cast<std::size_t>(shape) >= im.shapes.size())
@@ -1178,7 +1326,8 @@ void RayScene::contains(const double* points, std::size_t n, int n_directions, I
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const double* p = points + 3 * i;
       bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-      if (!finite || im.shapes.empty()) {
+      // Outside the scene's box is outside every shape (and a far point is no ray origin Embree takes).
+      if (!finite || im.shapes.empty() || !im.in_box(p)) {
         out[i] = 0;
         continue;
       }
@@ -1856,6 +2005,7 @@ const Shape& mesh_shape(const RayScene::Impl& im, Index shape, const char* opera
 }  // namespace
 
 void RayScene::closest_point(const double* points, std::size_t n, const ClosestPoints& out) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
@@ -1870,6 +2020,7 @@ void RayScene::closest_point(const double* points, std::size_t n, const ClosestP
 
 void RayScene::signed_distance(const double* points, std::size_t n, Index shape, double max_distance,
                                double* out) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   const Shape& s = mesh_shape(im, shape, "signed_distance");
   const Pseudonormals pn = pseudonormals(s);
@@ -1886,6 +2037,7 @@ void RayScene::signed_distance(const double* points, std::size_t n, Index shape,
 
 void RayScene::signed_distance_lattice(const double* origin, double spacing, const std::int64_t* dims, Index shape,
                                        float* out) const {
+  const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   const Shape& s = mesh_shape(im, shape, "signed_distance_lattice");
   if (!(spacing > 0) || !std::isfinite(spacing))

@@ -144,8 +144,11 @@ class RayScene:
     ``"high"`` (fastest queries); ``robust``: Embree's robust (watertight) traversal mode,
     on by default so rays through shared edges and vertices do not slip through.
     Mesh ids are the order of addition; :meth:`add_sphere` and :meth:`add_quadric` continue
-    the same numbering. Queries are thread-safe with each other, but not with
-    :meth:`update` or ``add_*``.
+    the same numbering. Every method is thread-safe: queries run concurrently, while
+    :meth:`update`, ``add_*`` and :meth:`commit` wait for the queries in flight and hold new
+    ones back until they are done (a reader-writer lock). Scene coordinates are limited to
+    ±1e18 (Embree traces in float); rays may start anywhere finite and have any non-zero
+    direction length: each is mapped to an equivalent ray Embree can trace.
     """
 
     def __init__(self, meshes: Any = (), transforms: Optional[Sequence[Any]] = None, quality: str = "medium",
