@@ -9,7 +9,7 @@ from shapekit import subdivision as sd
 from shapekit.reference import subdivision as ref
 from shapekit.subdivision import _reference_args, _resolve
 
-from conftest import shared_files, shared_path
+from conftest import run_isolated, shared_files, shared_path
 
 OSD_SHAPES = shared_files("osd-shapes", (".obj",))
 
@@ -594,3 +594,43 @@ def test_where_opensubdiv_approximates_the_limit():
                                 isolation_level=10).positions
     fine = sd.subdivide_arrays(mesh, "catmull-clark", 6)["vertices"][corners]  # vertex children keep their index
     assert np.abs(masks - fine).max() > 3 * np.abs(patches - fine).max()
+
+
+PILLOW = "shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 1]])"
+
+
+@pytest.mark.parametrize("scheme", ["butterfly", "sqrt3"])
+def test_openmesh_schemes_refuse_a_closed_zero_volume_pillow(scheme):
+    # Two triangles glued along all three edges once segfaulted butterfly and aborted sqrt3.
+    out = run_isolated(f"""
+        import shapekit
+        from shapekit.subdivision import subdivide
+        try:
+            subdivide({PILLOW}, {scheme!r}, 1)
+        except ValueError as error:
+            print(error)
+    """)
+    assert "vertex 0 is an interior vertex with only 2 neighbours" in out
+    assert "faces 0 and 1" in out or "faces 1 and 0" in out
+
+
+def test_openmesh_schemes_still_refine_valence_three_meshes(tetrahedron):
+    # The tetrahedron's vertices have 3 neighbours: the smallest closed mesh both schemes take.
+    mesh = shapekit.Mesh(*tetrahedron)
+    assert sd.subdivide(mesh, "butterfly", 1).n_faces == 16
+    assert sd.subdivide(mesh, "sqrt3", 1).n_faces == 12
+
+
+def test_cli_subdivide_reports_the_pillow_instead_of_dying(tmp_path):
+    path = tmp_path / "pillow.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n")
+    out = run_isolated(f"""
+        import subprocess, sys
+        done = subprocess.run([sys.executable, "-m", "shapekit", "subdivide", {str(path)!r}, "-s", "butterfly",
+                               "-o", {str(tmp_path / "out.obj")!r}], capture_output=True, text=True)
+        print(done.returncode)
+        print(done.stderr + done.stdout)
+    """)
+    code, message = out.split("\n", 1)
+    assert int(code) > 0, out  # a reported failure, not a signal
+    assert "2 neighbours" in message

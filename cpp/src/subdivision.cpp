@@ -461,9 +461,26 @@ TriMesh build_trimesh(const double* points, std::size_t n, FaceListView faces) {
   return m;
 }
 
+// OpenMesh's butterfly stencil needs at least 3 neighbours at both ends of an interior edge, and
+// sqrt3's edge flips fail where two triangles share all three edges: in a manifold mesh both
+// happen exactly at an interior vertex with 2 neighbours, whose two faces are glued along all
+// their edges (a closed, zero-volume "pillow"). Refused here, before the subdivider asserts.
+void refuse_valence_two(const TriMesh& m, const char* scheme) {
+  for (auto vh : m.vertices()) {
+    if (m.is_boundary(vh) || m.is_isolated(vh) || m.valence(vh) >= 3) continue;
+    std::string around;
+    for (auto fh : m.vf_range(vh)) around += (around.empty() ? "" : " and ") + std::to_string(fh.idx());
+    throw InvalidInput(std::string(scheme) + " subdivision cannot refine this mesh: vertex " + std::to_string(vh.idx()) +
+                       " is an interior vertex with only " + std::to_string(m.valence(vh)) + " neighbours (faces " +
+                       around + " are glued along all their edges and enclose no volume); remove such faces first");
+  }
+}
+
 template <class Subdivider>
-SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceListView faces, int levels) {
+SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceListView faces, int levels,
+                                     const char* scheme) {
   TriMesh m = build_trimesh(points, n, faces);
+  if (levels > 0) refuse_valence_two(m, scheme);
   m.request_vertex_status();
   m.request_edge_status();
   m.request_face_status();
@@ -550,11 +567,12 @@ SubdivisionResult subdivide_extra(const double* points, std::size_t n_vertices, 
   switch (scheme) {
     case ExtraScheme::Sqrt3:
       require_triangles(faces, "sqrt3");
-      return openmesh_subdivide<OpenMesh::Subdivider::Uniform::Sqrt3T<TriMesh>>(points, n_vertices, faces, levels);
+      return openmesh_subdivide<OpenMesh::Subdivider::Uniform::Sqrt3T<TriMesh>>(points, n_vertices, faces, levels,
+                                                                                "sqrt3");
     case ExtraScheme::Butterfly:
       require_triangles(faces, "butterfly");
       return openmesh_subdivide<OpenMesh::Subdivider::Uniform::ModifiedButterflyT<TriMesh>>(points, n_vertices, faces,
-                                                                                           levels);
+                                                                                           levels, "butterfly");
     default: break;
   }
   SubdivisionResult cur;
