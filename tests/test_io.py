@@ -636,8 +636,9 @@ def test_split_uv_seams_matches_a_uv_splitting_loader():
     trimesh = pytest.importorskip("trimesh")
     path = Path(__file__).parent / "data" / "spot_control_mesh.obj"
     stored = shapekit.load(path)
+    split = shapekit.load(path, split_uv_seams=True)
     with pytest.warns(UserWarning, match="split"):  # seams leave a few pinch vertices
-        split = shapekit.load(path, split_uv_seams=True)
+        split.halfedges
     peer = trimesh.load(path, process=False)
     assert stored.n_vertices == 188 and split.n_stored_vertices == len(peer.vertices) == 267
     n = split.n_stored_vertices

@@ -11,9 +11,12 @@ from shapekit.reference.io import read_mesh
 
 
 def quiet_mesh(*args, **kwargs):
+    """A Mesh with its half-edge structure built, without the warning of a split."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return shapekit.Mesh(*args, **kwargs)
+        mesh = shapekit.Mesh(*args, **kwargs)
+        mesh.split
+        return mesh
 
 
 # ---------------------------------------------------------------- construction and arrays
@@ -43,7 +46,8 @@ def test_vertices_are_a_writable_view(tetrahedron):
     vertices, faces = tetrahedron
     mesh = shapekit.Mesh(vertices, faces)
     view = mesh.vertices
-    assert view.base is not None and view.dtype == np.float64 and view.shape == (4, 3)
+    assert view.flags.writeable and view.dtype == np.float64 and view.shape == (4, 3)
+    assert not np.shares_memory(view, vertices)  # the constructor copies the caller's array
     view[3, 2] = 2.0  # stretch the apex: the normals must see it
     assert mesh.vertices[3, 2] == 2.0
     np.testing.assert_allclose(mesh.face_normals(), reference.face_normals(mesh.vertices, (mesh.face_offsets, mesh.face_indices)))
@@ -218,8 +222,9 @@ def test_planes_and_side_test(cube_quads):
 def test_three_faces_on_one_edge_are_split_not_dropped():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
     faces = [[0, 1, 2], [1, 0, 3], [0, 1, 4]]
+    mesh = shapekit.Mesh(vertices, faces)
     with pytest.warns(UserWarning, match="split"):
-        mesh = shapekit.Mesh(vertices, faces)
+        mesh.halfedges  # the first use of the half-edge structure splits
     assert mesh.n_faces == 3
     assert mesh.split.cut_edges.tolist() == [[0, 1]]
     np.testing.assert_array_equal(mesh.stored_faces().indices, np.ravel(faces))
@@ -402,7 +407,7 @@ def test_nonmanifold_input_takes_the_general_builder(faces, reason):
     with pytest.raises(shapekit.NonManifoldError, match="not a manifold the half-edge structure can hold"):
         shapekit.Mesh(vertices, faces, on_nonmanifold="raise")
     with pytest.warns(UserWarning, match="split to fit the half-edge structure"):
-        shapekit.Mesh(vertices, faces)
+        shapekit.Mesh(vertices, faces).split
 
 
 @settings(max_examples=300, deadline=None)
@@ -420,3 +425,246 @@ def test_copy_keeps_the_structure_and_edits():
     assert_same_structure(twin._he, mesh._he)
     twin.vertices[1] = [7, 7, 7]
     assert mesh.vertices[1].tolist() != [7, 7, 7] and twin.vertices[0].tolist() == [9, 9, 9]
+
+
+# ---------------------------------------------------------------- arrays first: the half-edge structure on demand
+def test_array_queries_never_build_the_halfedge_structure(tmp_path):
+    from shapekit import primitives, volume
+    from shapekit.rays import RayScene
+
+    mesh = primitives.icosphere(2)
+    path = tmp_path / "sphere.ply"
+    mesh.save(path)
+    loaded = shapekit.load(path)
+    for query in (lambda m: m.topology(), lambda m: m.face_normals(), lambda m: m.vertex_normals("angle"),
+                  lambda m: m.face_planes(), lambda m: m.bounds, lambda m: m.area, lambda m: m.volume,
+                  lambda m: m.centroid, lambda m: m.is_watertight, lambda m: m.euler_characteristic,
+                  lambda m: m.split_components(), lambda m: m + m, lambda m: m.copy(), lambda m: repr(m),
+                  lambda m: m.save(tmp_path / "again.off"), lambda m: RayScene(m),
+                  lambda m: volume.mesh_to_level_set(m, 0.1), lambda m: m.faces, lambda m: m.stored_faces(),
+                  lambda m: m.subdivide("loop", 1), lambda m: m.subdivide("midpoint", 1),
+                  lambda m: m.transformed(np.diag([2.0, 2.0, 2.0, 1.0]))):
+        query(loaded)
+    assert not loaded.has_halfedge_structure
+    assert loaded.face_indices.dtype == np.int32 and loaded.face_offsets.dtype == np.int32
+
+
+@pytest.mark.parametrize("query", [lambda m: m.halfedges, lambda m: m.edges, lambda m: m.vertex_neighbors(),
+                                   lambda m: m.n_edges, lambda m: m.split, lambda m: m.next_halfedge(0),
+                                   lambda m: m.smooth(2, measure=False)])
+def test_halfedge_queries_build_it_once(query):
+    from shapekit import primitives
+
+    mesh = primitives.icosphere(1)
+    assert not mesh.has_halfedge_structure
+    query(mesh)
+    assert mesh.has_halfedge_structure
+    built = mesh._halfedge_structure()
+    query(mesh)
+    assert mesh._halfedge_structure() is built  # cached
+
+
+def test_editing_connectivity_drops_the_structure_and_positions_follow(tetrahedron):
+    vertices, faces = tetrahedron
+    mesh = shapekit.Mesh(vertices, faces)
+    assert mesh.n_edges == 6
+    mesh.faces = faces[:, ::-1]  # every face reversed
+    assert not mesh.has_halfedge_structure
+    np.testing.assert_array_equal(mesh.faces, faces[:, ::-1])
+    assert mesh.topology().signed_volume == pytest.approx(-1 / 6)
+    mesh.faces = faces
+    # Positions edited in place after the build are what the half-edge operations see.
+    held = mesh.vertices
+    mesh.halfedges
+    held[3] = [0.0, 0.0, 3.0]
+    np.testing.assert_array_equal(mesh._he.points[3], [0.0, 0.0, 3.0])
+    with pytest.raises(ValueError, match="face 1 refers to vertex 3 but there are only 3 vertices"):
+        mesh.vertices = vertices[:3]
+    with pytest.raises(ValueError, match="vertex 1"):
+        mesh.vertices = np.array([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0], [0, 0, 1]])
+    mesh.vertices = vertices * 2
+    assert mesh.volume == pytest.approx(8 / 6)
+
+
+def test_split_happens_at_the_build_and_keeps_the_stored_arrays():
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    mesh = shapekit.Mesh(vertices, faces)
+    # Before the build: the arrays as given, and the topology report of them.
+    assert mesh.n_vertices == 5 and not mesh.has_halfedge_structure
+    np.testing.assert_array_equal(mesh.faces, faces)
+    assert not mesh.topology().is_edge_manifold and not mesh.is_watertight
+    with pytest.warns(UserWarning, match="split to fit the half-edge structure"):
+        mesh.vertex_neighbors()
+    # After it: copies appended, the faces refer to them, the stored form is unchanged.
+    assert mesh.n_vertices > 5 and mesh.n_stored_vertices == 5
+    np.testing.assert_array_equal(mesh.stored_faces().indices, faces.ravel())
+    np.testing.assert_array_equal(mesh.vertices[5:], vertices[mesh.split.source_vertex])
+    assert not mesh.topology().is_edge_manifold  # still describes the faces as stored
+    with pytest.raises(shapekit.NonManifoldError):
+        shapekit.Mesh(vertices, faces, on_nonmanifold="raise")  # "raise" builds at once
+
+
+def test_one_polygon_of_many_corners_builds_in_linear_time():
+    n = 300_000
+    angle = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    vertices = np.stack([np.cos(angle), np.sin(angle), np.zeros(n)], axis=1)
+    mesh = shapekit.Mesh(vertices, (np.array([0, n]), np.arange(n)))
+    assert mesh.n_edges == n and mesh.topology().n_boundary_loops == 1
+    repeated = shapekit.Mesh(vertices, (np.array([0, n + 1]), np.append(np.arange(n), 7)))
+    with pytest.warns(UserWarning, match="faces detached: 1"):
+        repeated.split
+
+
+# ---------------------------------------------------------------- the everyday API, against trimesh
+def _peer_meshes():
+    from shapekit import primitives
+
+    yield "icosphere", primitives.icosphere(3, 2.0)
+    yield "torus", shapekit.Mesh(*_torus(24, 12))
+    path = shared_path("meshes", "bunny.off")
+    yield "bunny", shapekit.load(path)
+
+
+def _torus(n_major, n_minor):
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n_major, endpoint=False),
+                       np.linspace(0, 2 * np.pi, n_minor, endpoint=False), indexing="ij")
+    vertices = np.stack([(2 + np.cos(v)) * np.cos(u), (2 + np.cos(v)) * np.sin(u), np.sin(v)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
+    a, b = i * n_minor + j, ((i + 1) % n_major) * n_minor + j
+    c, d = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor, i * n_minor + (j + 1) % n_minor
+    return vertices, np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+
+
+def test_conveniences_match_trimesh():
+    trimesh = pytest.importorskip("trimesh")
+    for name, mesh in _peer_meshes():
+        peer = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+        np.testing.assert_allclose(mesh.bounds, peer.bounds, err_msg=name)
+        np.testing.assert_allclose(mesh.extents, peer.extents, err_msg=name)
+        assert mesh.area == pytest.approx(peer.area, rel=1e-12), name
+        np.testing.assert_allclose(mesh.centroid, peer.centroid, atol=1e-12, err_msg=name)
+        assert mesh.is_watertight == peer.is_watertight, name
+        assert mesh.euler_characteristic == peer.euler_number, name
+        if peer.is_watertight:
+            assert mesh.volume == pytest.approx(peer.volume, rel=1e-12), name
+
+
+def test_volume_of_an_open_mesh_is_refused():
+    mesh = shapekit.Mesh(*grid(2, 2))
+    with pytest.raises(ValueError, match="not closed .8 boundary edges"):
+        mesh.volume
+    assert not mesh.is_watertight and mesh.euler_characteristic == 1
+
+
+def test_transforms_match_trimesh_and_keep_outward_faces():
+    trimesh = pytest.importorskip("trimesh")
+    from shapekit import transform
+
+    mesh = shapekit.Mesh(*_torus(16, 8))
+    matrix = transform.compose(transform.translation([1, 2, 3]), transform.rotation([1, 1, 0], 0.7),
+                               transform.scaling([2, 1, 0.5]))
+    peer = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).apply_transform(matrix)
+    moved = mesh.transformed(matrix)
+    np.testing.assert_allclose(moved.vertices, peer.vertices, atol=1e-12)
+    assert moved.volume == pytest.approx(peer.volume) and moved.volume == pytest.approx(mesh.volume)
+    assert mesh.volume == pytest.approx(_torus_volume(16, 8))  # the original is unchanged
+    mirrored = mesh.transformed(np.diag([-1.0, 1.0, 1.0, 1.0]))
+    assert mirrored.volume == pytest.approx(mesh.volume)  # faces reversed: still outward
+    assert mirrored.topology().is_consistently_oriented
+    same = mesh.copy()
+    assert same.apply_transform(np.eye(3) * 3) is same and same.volume == pytest.approx(27 * mesh.volume)
+
+
+def _torus_volume(n_major, n_minor):
+    trimesh = pytest.importorskip("trimesh")
+    return trimesh.Trimesh(*_torus(n_major, n_minor), process=False).volume
+
+
+def test_components_and_concatenation_match_trimesh():
+    trimesh = pytest.importorskip("trimesh")
+    from shapekit import primitives
+
+    a, b = primitives.icosphere(1), shapekit.Mesh(*_torus(12, 6)).transformed(np.diag([1, 1, 1, 1.0]))
+    b.apply_transform(np.array([[1, 0, 0, 5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    both = a + b
+    peer = trimesh.util.concatenate([trimesh.Trimesh(m.vertices, m.faces, process=False) for m in (a, b)])
+    np.testing.assert_array_equal(both.faces, peer.faces)
+    np.testing.assert_allclose(both.vertices, peer.vertices)
+    assert sum([a, b]).n_faces == both.n_faces == shapekit.concatenate([a, b]).n_faces
+    parts = both.split_components()
+    peer_parts = peer.split(only_watertight=False)
+    assert len(parts) == len(peer_parts) == both.topology().n_components == 2
+    for part, expected in zip(parts, (a, b)):
+        np.testing.assert_array_equal(part.faces, expected.faces)
+        np.testing.assert_allclose(part.vertices, expected.vertices)
+    # Two triangles meeting at one vertex: one part by vertex, two by edge (as trimesh splits).
+    bow = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]], [[0, 1, 2], [0, 3, 4]])
+    assert len(bow.split_components()) == 1
+    by_edge = bow.split_components("edge")
+    assert [p.n_vertices for p in by_edge] == [3, 3]
+    assert len(trimesh.Trimesh(bow.vertices, bow.faces, process=False).split(only_watertight=False)) == 2
+    with pytest.raises(ValueError, match="connectivity must be 'vertex' or 'edge'"):
+        bow.split_components("face")
+
+
+def test_normals_survive_extreme_scales():
+    from shapekit import primitives
+
+    sphere = primitives.icosphere(2)
+    expected_faces, expected_vertices = sphere.face_normals(), sphere.vertex_normals("area")
+    for scale in (1e300, 1e-300):
+        scaled = shapekit.Mesh(sphere.vertices * scale, sphere.faces)
+        np.testing.assert_allclose(scaled.face_normals(), expected_faces, atol=1e-12)
+        np.testing.assert_allclose(scaled.vertex_normals("area"), expected_vertices, atol=1e-12)
+        np.testing.assert_allclose(scaled.vertex_normals("angle"), sphere.vertex_normals("angle"), atol=1e-12)
+
+
+# ---------------------------------------------------------------- chaining and mesh-likes
+def test_chained_operations_carry_their_reports():
+    from shapekit import primitives, processing, repair
+
+    sphere = primitives.icosphere(3)
+    chained = sphere.subdivide("loop", 1).decimate(0.25, measure=False).smooth(3, measure=False)
+    refined = shapekit.subdivide(sphere, "loop", 1)
+    decimated, report = processing.decimate(refined, 0.25, measure=False)
+    smoothed, smooth_report = processing.smooth_taubin(decimated, 3, measure=False)
+    np.testing.assert_array_equal(chained.faces, smoothed.faces)
+    np.testing.assert_allclose(chained.vertices, smoothed.vertices)
+    assert str(chained.report) == str(smooth_report)
+    assert sphere.decimate(0.5, measure=False).report.n_faces_after == sphere.n_faces // 2
+    soup = shapekit.Mesh(sphere.vertices[sphere.faces.ravel()], np.arange(3 * sphere.n_faces).reshape(-1, 3))
+    cleaned = soup.repair()
+    assert cleaned.n_vertices == sphere.n_vertices and cleaned.is_watertight
+    assert cleaned.report.weld.n_merged == 3 * sphere.n_faces - sphere.n_vertices
+    assert isinstance(cleaned.report, repair.CleanReport)
+
+
+def test_every_mesh_like_is_accepted():
+    trimesh = pytest.importorskip("trimesh")
+    meshio = pytest.importorskip("meshio")
+    from shapekit import primitives, processing, volume
+
+    sphere = primitives.icosphere(2)
+    likes = {"pair": (sphere.vertices, sphere.faces), "list": [sphere.vertices, sphere.faces.tolist()],
+             "trimesh": trimesh.Trimesh(sphere.vertices, sphere.faces, process=False),
+             "meshio": meshio.Mesh(sphere.vertices, [("triangle", sphere.faces)])}
+    for module, cls in (("open3d", "TriangleMesh"), ("pyvista", "PolyData")):
+        try:
+            peer = __import__(module)
+        except Exception:
+            continue
+        likes[module] = sphere.to_open3d() if module == "open3d" else sphere.to_pyvista()
+    expected = sphere.topology()
+    for name, like in likes.items():
+        mesh = shapekit.as_mesh(like)
+        assert mesh.topology() == expected, name
+        assert shapekit.subdivide(like, "loop", 1).n_faces == 4 * sphere.n_faces, name
+        assert processing.decimate(like, 0.5, measure=False)[0].n_faces == sphere.n_faces // 2, name
+        assert volume.mesh_to_level_set(like, 0.2).active_voxel_count > 0, name
+        assert shapekit.concatenate([like, sphere]).n_faces == 2 * sphere.n_faces, name
+    assert shapekit.as_mesh(sphere) is sphere
+    with pytest.raises(TypeError, match="mesh must be a shapekit.Mesh, a .vertices, faces. pair"):
+        shapekit.as_mesh("sphere.obj")
+    with pytest.raises(TypeError, match="^mesh must be"):
+        shapekit.subdivide(42, "loop")

@@ -1,5 +1,8 @@
-// Bindings of shapekit::HalfEdgeMesh. Heavy calls release the GIL; results move into numpy.
+// Bindings of the mesh area: the array queries of shapekit/mesh_arrays.hpp (_core.mesh) and
+// shapekit::HalfEdgeMesh. Heavy calls release the GIL; results move into numpy.
 #include "shapekit/mesh.hpp"
+
+#include "shapekit/mesh_arrays.hpp"
 
 #include <pybind11/stl.h>
 
@@ -23,6 +26,40 @@ void check_halfedge(const HalfEdgeMesh& mesh, Index h) {
                           " half-edges)");
 }
 
+FaceAdjacency parse_adjacency(const std::string& name) {
+  if (name == "vertex") return FaceAdjacency::SharedVertex;
+  if (name == "edge") return FaceAdjacency::SharedEdge;
+  throw InvalidInput("connectivity must be 'vertex' or 'edge', got '" + name + "'");
+}
+
+void bind_mesh_arrays(py::module_& m) {
+  py::module_ a = m.def_submodule("mesh", "Queries of a mesh given as arrays (no half-edge structure).");
+  a.def("validate", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    without_gil([&] { validate_mesh(mesh); return 0; });
+  });
+  a.def("face_normals", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    return to_numpy_rows(without_gil([&] { return face_normals(mesh); }), 3);
+  });
+  a.def("vertex_normals", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
+                             const std::string& weighting) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    const NormalWeighting w = parse_weighting(weighting);
+    return to_numpy_rows(without_gil([&] { return vertex_normals(mesh, w); }), 3);
+  });
+  a.def("face_planes", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    return to_numpy_rows(without_gil([&] { return face_planes(mesh); }), 4);
+  });
+  a.def("face_components", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
+                              const std::string& connectivity) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    const FaceAdjacency c = parse_adjacency(connectivity);
+    return to_numpy(without_gil([&] { return face_components(mesh, c); }));
+  });
+}
+
 void check_element(Index i, std::size_t n, const char* what) {
   if (i < 0 || static_cast<std::size_t>(i) >= n)
     throw py::index_error(std::string(what) + " " + std::to_string(i) + " out of range (" + std::to_string(n) + ")");
@@ -31,19 +68,28 @@ void check_element(Index i, std::size_t n, const char* what) {
 }  // namespace
 
 void bind_mesh(py::module_& m) {
+  bind_mesh_arrays(m);
   using PH = PolyMesh::HalfedgeHandle;
   py::class_<HalfEdgeMesh>(m, "HalfEdgeMesh")
       .def(py::init([](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool raise,
-                       bool general_builder) {
-             const double* xyz = point_data(points);
-             const FaceListView faces = face_view(offsets, indices);
-             const auto n = static_cast<std::size_t>(points.shape(0));
+                       bool general_builder, bool validated) {
+             const MeshArrays mesh = borrow_mesh(points, offsets, indices);
              py::gil_scoped_release release;
-             return new HalfEdgeMesh(xyz, n, faces, raise ? NonManifoldPolicy::Raise : NonManifoldPolicy::Split,
-                                     general_builder ? BuildPath::General : BuildPath::Auto);
+             return new HalfEdgeMesh(mesh.points, mesh.n_vertices, mesh.faces,
+                                     raise ? NonManifoldPolicy::Raise : NonManifoldPolicy::Split,
+                                     general_builder ? BuildPath::General : BuildPath::Auto,
+                                     validated ? InputCheck::Trusted : InputCheck::Validate);
            }),
            py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("raise_on_nonmanifold") = false,
-           py::arg("general_builder") = false)
+           py::arg("general_builder") = false, py::arg("validated") = false)
+      .def("set_points",
+           [](HalfEdgeMesh& mesh, const PointArray& points) {
+             if (points.ndim() != 2 || points.shape(1) != 3 ||
+                 static_cast<std::size_t>(points.shape(0)) != mesh.n_vertices())
+               throw InvalidInput("set_points needs (" + std::to_string(mesh.n_vertices()) + ", 3) points");
+             const double* xyz = points.data();
+             without_gil([&] { mesh.set_points(xyz); return 0; });
+           })
       .def("copy", [](const HalfEdgeMesh& mesh) { return without_gil([&] { return new HalfEdgeMesh(mesh); }); })
       .def_property_readonly("built_directly", &HalfEdgeMesh::built_directly)
       .def_property_readonly("n_vertices", &HalfEdgeMesh::n_vertices)
@@ -89,13 +135,6 @@ void bind_mesh(py::module_& m) {
       .def("vertex_ring",
            [](const HalfEdgeMesh& mesh, int rings) { return csr_to_numpy(without_gil([&] { return mesh.vertex_ring(rings); })); })
       .def("valence", [](const HalfEdgeMesh& mesh) { return to_numpy(without_gil([&] { return mesh.valence(); })); })
-      .def("face_normals", [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.face_normals(); }), 3); })
-      .def("vertex_normals",
-           [](const HalfEdgeMesh& mesh, const std::string& weighting) {
-             const NormalWeighting w = parse_weighting(weighting);
-             return to_numpy_rows(without_gil([&] { return mesh.vertex_normals(w); }), 3);
-           })
-      .def("face_planes", [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.face_planes(); }), 4); })
       // Per-element navigation, bounds-checked, for users writing their own algorithms.
       .def("next_halfedge", [](const HalfEdgeMesh& mesh, Index h) {
         check_halfedge(mesh, h);

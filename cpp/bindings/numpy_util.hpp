@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "shapekit/error.hpp"
+#include "shapekit/mesh_arrays.hpp"
 #include "shapekit/types.hpp"
 
 namespace shapekit::bindings {
@@ -68,13 +69,8 @@ auto without_gil(Fn&& fn) {
 }
 
 // A mesh handed over as numpy (points, CSR faces), borrowed for the duration of a call.
-struct BorrowedMesh {
-  const double* points;
-  std::size_t n_vertices;
-  FaceListView faces;
-};
-
-inline BorrowedMesh borrow_mesh(const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+using BorrowedMesh = MeshArrays;
+inline MeshArrays borrow_mesh(const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
   return {point_data(points), static_cast<std::size_t>(points.shape(0)), face_view(offsets, indices)};
 }
 

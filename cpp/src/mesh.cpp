@@ -27,9 +27,16 @@ using VH = PolyMesh::VertexHandle;
 using HH = PolyMesh::HalfedgeHandle;
 using FH = PolyMesh::FaceHandle;
 
+// O(k^2) for small polygons, where it beats sorting; O(k log k) for large ones, so that a
+// single polygon of a million corners is tested in milliseconds.
 bool repeats_a_vertex(FaceListView faces, std::size_t f) {
   const Index* first = faces.indices + faces.offsets[f];
   const Index* last = faces.indices + faces.offsets[f + 1];
+  if (last - first > 32) {
+    std::vector<Index> sorted(first, last);
+    std::sort(sorted.begin(), sorted.end());
+    return std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+  }
   for (const Index* a = first; a != last; ++a)
     for (const Index* b = a + 1; b != last; ++b)
       if (*a == *b) return true;
@@ -55,18 +62,6 @@ Csr build_csr(std::size_t n_rows, RowFn&& row) {
   }
   return out;
 }
-
-OpenMesh::Vec3d newell_vector(const PolyMesh& mesh, const Csr& faces, std::size_t f) {
-  OpenMesh::Vec3d n(0, 0, 0);
-  const Index first = faces.offsets[f], last = faces.offsets[f + 1];
-  for (Index c = first; c < last; ++c) {
-    const auto& p = mesh.point(VH(faces.indices[c]));
-    const auto& q = mesh.point(VH(faces.indices[c + 1 == last ? first : c + 1]));
-    n += OpenMesh::cross(p, q);
-  }
-  return n;  // twice the vector area of the polygon
-}
-
 
 // One vertex per fan: corners at a stored vertex join one fan when their faces share an edge the
 // half-edge structure can hold (exactly two faces, wound opposite ways along it). A vertex's
@@ -175,10 +170,9 @@ using Scratch = std::vector<T, ScratchAllocator<T>>;
 }  // namespace
 
 HalfEdgeMesh::HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceListView faces,
-                           NonManifoldPolicy policy, BuildPath path)
+                           NonManifoldPolicy policy, BuildPath path, InputCheck check)
     : n_stored_vertices_(n_vertices) {
-  validate_points(points, n_vertices);
-  validate_faces(faces, n_vertices);
+  if (check == InputCheck::Validate) validate_mesh({points, n_vertices, faces});
   faces_.offsets.assign(faces.offsets, faces.offsets + faces.n_faces + 1);
   if (faces.n_faces == 0) faces_.offsets.assign(1, 0);
   if (path == BuildPath::Auto && build_manifold(points, faces)) {
@@ -603,66 +597,9 @@ std::vector<Index> HalfEdgeMesh::valence() const {
   return out;
 }
 
-std::vector<double> HalfEdgeMesh::face_normals() const {
-  std::vector<double> out(3 * mesh_.n_faces());
-  tbb::parallel_for(std::size_t{0}, mesh_.n_faces(), [&](std::size_t f) {
-    OpenMesh::Vec3d n = newell_vector(mesh_, faces_, f);
-    const double length = n.norm();
-    if (length > 0) n /= length;
-    std::copy(n.data(), n.data() + 3, out.begin() + 3 * f);
-  });
-  return out;
-}
-
-std::vector<double> HalfEdgeMesh::vertex_normals(NormalWeighting weighting) const {
-  const std::size_t n_faces = mesh_.n_faces();
-  std::vector<OpenMesh::Vec3d> area_vectors(n_faces);
-  tbb::parallel_for(std::size_t{0}, n_faces, [&](std::size_t f) { area_vectors[f] = newell_vector(mesh_, faces_, f); });
-
-  std::vector<OpenMesh::Vec3d> sums(mesh_.n_vertices(), OpenMesh::Vec3d(0, 0, 0));
-  for (std::size_t f = 0; f < n_faces; ++f) {
-    const double length = area_vectors[f].norm();
-    if (length == 0) continue;
-    const OpenMesh::Vec3d unit = area_vectors[f] / length;
-    const Index first = faces_.offsets[f], last = faces_.offsets[f + 1];
-    for (Index c = first; c < last; ++c) {
-      const Index v = faces_.indices[c];
-      switch (weighting) {
-        case NormalWeighting::Unweighted: sums[v] += unit; break;
-        case NormalWeighting::Area: sums[v] += area_vectors[f]; break;
-        case NormalWeighting::Angle: {
-          const auto& p = mesh_.point(VH(v));
-          const OpenMesh::Vec3d a = mesh_.point(VH(faces_.indices[c + 1 == last ? first : c + 1])) - p;
-          const OpenMesh::Vec3d b = mesh_.point(VH(faces_.indices[c == first ? last - 1 : c - 1])) - p;
-          sums[v] += unit * std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
-          break;
-        }
-      }
-    }
-  }
-  std::vector<double> out(3 * sums.size());
-  tbb::parallel_for(std::size_t{0}, sums.size(), [&](std::size_t v) {
-    const double length = sums[v].norm();
-    const OpenMesh::Vec3d n = length > 0 ? sums[v] / length : sums[v];
-    std::copy(n.data(), n.data() + 3, out.begin() + 3 * v);
-  });
-  return out;
-}
-
-std::vector<double> HalfEdgeMesh::face_planes() const {
-  const std::vector<double> normals = face_normals();
-  std::vector<double> out(4 * mesh_.n_faces());
-  tbb::parallel_for(std::size_t{0}, mesh_.n_faces(), [&](std::size_t f) {
-    OpenMesh::Vec3d centroid(0, 0, 0);
-    for (Index c = faces_.offsets[f]; c < faces_.offsets[f + 1]; ++c) centroid += mesh_.point(VH(faces_.indices[c]));
-    centroid /= static_cast<double>(faces_.offsets[f + 1] - faces_.offsets[f]);
-    const OpenMesh::Vec3d n(normals[3 * f], normals[3 * f + 1], normals[3 * f + 2]);
-    out[4 * f] = n[0];
-    out[4 * f + 1] = n[1];
-    out[4 * f + 2] = n[2];
-    out[4 * f + 3] = -OpenMesh::dot(n, centroid);
-  });
-  return out;
+void HalfEdgeMesh::set_points(const double* points) {
+  if (mesh_.n_vertices() && points != this->points())
+    std::copy(points, points + 3 * mesh_.n_vertices(), this->points());
 }
 
 }  // namespace shapekit

@@ -13,7 +13,7 @@ from .checked import checked, is_checked
 from .csg import difference, intersection, symmetric_difference, union
 from .errors import CheckError, MeshFormatError, NonManifoldError
 from .io import load, read_arrays, save
-from .mesh import Csr, Halfedges, Mesh, SplitReport
+from .mesh import Csr, Halfedges, Mesh, MeshLike, SplitReport, as_mesh, concatenate
 from .pointcloud import PointCloud
 from .rays import RayScene
 from .rendering import BSPTree, Camera, DirectionalLight, PointLight, render, render_mesh, save_png, show
@@ -25,10 +25,10 @@ __version__ = "0.1.0"
 
 __all__ = [
     # classes and functions
-    "BSPTree", "Camera", "CheckError", "Csr", "DirectionalLight", "Halfedges", "Mesh", "MeshFormatError",
+    "BSPTree", "Camera", "CheckError", "Csr", "DirectionalLight", "Halfedges", "Mesh", "MeshFormatError", "MeshLike",
     "NonManifoldError", "PointCloud", "PointLight", "RayScene", "SplitReport", "Topology", "Volume", "checked",
     "is_checked", "library_versions", "load", "read_arrays", "render", "render_mesh", "save", "save_png", "show",
-    "subdivide", "union", "difference", "intersection", "symmetric_difference",
+    "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate",
     # modules, one per area
     "animate", "csg", "curves", "fractals", "implicit", "pointcloud", "primitives", "processing", "raster", "rays",
     "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["as_csr", "as_vertices", "fan_triangles"]
+__all__ = ["as_csr", "as_vertices", "face_arrays", "fan_triangles", "vertex_array"]
 
 _INT64_MAX = np.iinfo(np.int64).max
+_INT32_MAX = np.iinfo(np.int32).max
 
 
 def _check_int_dtype(arr, what):
@@ -61,6 +62,78 @@ def _validate(offsets, indices, n_vertices):
             )
 
 
+def _csr_parts(faces):
+    """``faces`` in any accepted form as CSR ``(offsets, indices)`` 1-D integer arrays (dtype as
+    given where possible), with the structure checked: dtypes, shapes, offsets starting at 0,
+    non-decreasing and ending at ``len(indices)``. Index values are not checked."""
+    if isinstance(faces, tuple) and len(faces) == 2:
+        offsets = np.asarray(faces[0])
+        indices = np.asarray(faces[1])
+        if offsets.ndim != 1:
+            raise ValueError(f"offsets must be 1-D, got shape {offsets.shape}")
+        if indices.ndim != 1:
+            raise ValueError(f"indices must be 1-D, got shape {indices.shape}")
+        if offsets.size == 0:
+            raise ValueError("offsets must have at least one entry (offsets[0] == 0)")
+        if indices.size or indices.dtype != np.float64:  # np.asarray([]) is float64: allow empty
+            _check_int_dtype(indices, "indices")
+        else:
+            indices = indices.astype(np.int32)
+        _check_int_dtype(offsets, "offsets")
+        if offsets[0] != 0:
+            raise ValueError(f"offsets must start at 0, got offsets[0] = {int(offsets[0])}")
+        steps = np.diff(offsets.astype(np.int64, copy=False))
+        if steps.size and steps.min() < 0:
+            i = int(np.flatnonzero(steps < 0)[0])
+            raise ValueError(
+                f"offsets must be non-decreasing, but offsets[{i + 1}] = {int(offsets[i + 1])} "
+                f"< offsets[{i}] = {int(offsets[i])}"
+            )
+        if offsets[-1] != indices.size:
+            raise ValueError(
+                f"offsets[-1] = {int(offsets[-1])} must equal len(indices) = {indices.size}"
+            )
+        return offsets, indices
+    arr = None
+    if isinstance(faces, np.ndarray):
+        arr = faces
+        if arr.ndim != 2:
+            raise ValueError(
+                f"faces must be a 2-D (m, k) array, a list of polygons or an "
+                f"(offsets, indices) tuple, got an array of shape {arr.shape}"
+            )
+    else:
+        faces = list(faces)
+        if faces:
+            try:
+                arr = np.asarray(faces)
+            except ValueError:  # ragged nested sequence
+                arr = None
+            if arr is not None and (
+                arr.dtype == object or arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer)
+            ):
+                arr = None  # let the per-polygon path name the offending face
+    if arr is not None:
+        _check_int_dtype(arr, "faces")
+        m, k = arr.shape
+        if m and k < 3:
+            raise ValueError(f"face 0 has {k} corners (at least 3 are needed)")
+        offset_type = np.int32 if m * k <= _INT32_MAX else np.int64
+        return np.arange(m + 1, dtype=offset_type) * offset_type(k), np.ascontiguousarray(arr).reshape(-1)
+    polys = []
+    for f, p in enumerate(faces):
+        a = np.asarray(p)
+        if a.ndim != 1:
+            raise ValueError(f"face {f} must be a 1-D sequence of vertex indices, got shape {a.shape}")
+        if a.size:
+            _check_int_dtype(a, f"face {f}")
+        polys.append(a.astype(np.int64))
+    offsets = np.zeros(len(polys) + 1, dtype=np.int64)
+    np.cumsum([p.size for p in polys], out=offsets[1:])
+    indices = np.concatenate(polys) if polys else np.zeros(0, dtype=np.int64)
+    return offsets, indices
+
+
 def as_csr(faces, n_vertices=None):
     """Normalise ``faces`` to ``(offsets, indices)`` int64 CSR arrays.
 
@@ -85,74 +158,39 @@ def as_csr(faces, n_vertices=None):
         offsets not starting at 0, decreasing, or not ending at
         ``len(indices)``.
     """
-    if isinstance(faces, tuple) and len(faces) == 2:
-        offsets = np.asarray(faces[0])
-        indices = np.asarray(faces[1])
-        if offsets.ndim != 1:
-            raise ValueError(f"offsets must be 1-D, got shape {offsets.shape}")
-        if indices.ndim != 1:
-            raise ValueError(f"indices must be 1-D, got shape {indices.shape}")
-        if offsets.size == 0:
-            raise ValueError("offsets must have at least one entry (offsets[0] == 0)")
-        if indices.size or indices.dtype != np.float64:  # np.asarray([]) is float64: allow empty
-            _check_int_dtype(indices, "indices")
-        _check_int_dtype(offsets, "offsets")
-        offsets = offsets.astype(np.int64)
-        indices = indices.astype(np.int64).reshape(-1)
-        if offsets[0] != 0:
-            raise ValueError(f"offsets must start at 0, got offsets[0] = {int(offsets[0])}")
-        dec = np.flatnonzero(np.diff(offsets) < 0)
-        if dec.size:
-            i = int(dec[0])
-            raise ValueError(
-                f"offsets must be non-decreasing, but offsets[{i + 1}] = {int(offsets[i + 1])} "
-                f"< offsets[{i}] = {int(offsets[i])}"
-            )
-        if offsets[-1] != indices.size:
-            raise ValueError(
-                f"offsets[-1] = {int(offsets[-1])} must equal len(indices) = {indices.size}"
-            )
-    else:
-        arr = None
-        if isinstance(faces, np.ndarray):
-            arr = faces
-            if arr.ndim != 2:
-                raise ValueError(
-                    f"faces must be a 2-D (m, k) array, a list of polygons or an "
-                    f"(offsets, indices) tuple, got an array of shape {arr.shape}"
-                )
-        else:
-            faces = list(faces)
-            if faces:
-                try:
-                    arr = np.asarray(faces)
-                except ValueError:  # ragged nested sequence
-                    arr = None
-                if arr is not None and (
-                    arr.dtype == object or arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer)
-                ):
-                    arr = None  # let the per-polygon path name the offending face
-        if arr is not None:
-            _check_int_dtype(arr, "faces")
-            m, k = arr.shape
-            if m and k < 3:
-                raise ValueError(f"face 0 has {k} corners (at least 3 are needed)")
-            indices = np.ascontiguousarray(arr, dtype=np.int64).reshape(-1)
-            offsets = np.arange(m + 1, dtype=np.int64) * k
-        else:
-            polys = []
-            for f, p in enumerate(faces):
-                a = np.asarray(p)
-                if a.ndim != 1:
-                    raise ValueError(f"face {f} must be a 1-D sequence of vertex indices, got shape {a.shape}")
-                if a.size:
-                    _check_int_dtype(a, f"face {f}")
-                polys.append(a.astype(np.int64))
-            offsets = np.zeros(len(polys) + 1, dtype=np.int64)
-            np.cumsum([p.size for p in polys], out=offsets[1:])
-            indices = np.concatenate(polys) if polys else np.zeros(0, dtype=np.int64)
+    offsets, indices = _csr_parts(faces)
+    offsets = offsets.astype(np.int64)
+    indices = indices.astype(np.int64)
     _validate(offsets, indices, n_vertices)
     return offsets, indices
+
+
+def face_arrays(faces, n_vertices):
+    """``faces`` in any accepted form as int32 CSR ``(offsets, indices)``, the layout the C++
+    core reads without a copy. Only the structure is checked here (see :func:`_csr_parts`);
+    index values are checked by the core (``_core.mesh.validate``), except those that int32
+    cannot hold, which are named here. The arrays may be views on ``faces``."""
+    offsets, indices = _csr_parts(faces)
+    for name, a in (("offsets", offsets), ("indices", indices)):
+        if a.dtype != np.int32 and a.size and (a.max() > _INT32_MAX or a.min() < -_INT32_MAX - 1):
+            if name == "indices":
+                _validate(offsets.astype(np.int64), indices.astype(np.int64), n_vertices)
+            raise ValueError(f"meshes are limited to {_INT32_MAX} vertices and face corners")
+    return offsets.astype(np.int32, copy=False), indices.astype(np.int32, copy=False)
+
+
+def vertex_array(v):
+    """``v`` as a C-contiguous float64 ``(n, 3)`` array (a view where it already is one), with
+    its shape and dtype checked; an empty sequence is ``(0, 3)``. Finiteness is not checked here
+    (:func:`as_vertices` does, and so does the core's mesh validation)."""
+    arr = np.asarray(v)
+    if arr.ndim == 1 and arr.size == 0:
+        arr = arr.reshape(0, 3)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (n, 3), got {arr.shape}")
+    if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_):
+        raise ValueError(f"vertices must have a real numeric dtype, got {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
 
 
 def as_vertices(v):
@@ -163,14 +201,7 @@ def as_vertices(v):
     non-numeric or complex dtype, or a NaN/Inf coordinate (naming the first
     bad vertex and its value).
     """
-    arr = np.asarray(v)
-    if arr.ndim == 1 and arr.size == 0:
-        arr = arr.reshape(0, 3)
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"vertices must have shape (n, 3), got {arr.shape}")
-    if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_):
-        raise ValueError(f"vertices must have a real numeric dtype, got {arr.dtype}")
-    out = np.ascontiguousarray(arr, dtype=np.float64)
+    out = vertex_array(v)
     finite = np.isfinite(out)
     if not finite.all():
         i = int(np.flatnonzero(~finite.all(axis=1))[0])
@@ -179,11 +210,11 @@ def as_vertices(v):
 
 
 def fan_triangles(offsets, indices):
-    """Fan triangulation of CSR faces: ``(t, 3)`` int64 corners ``(c0, ci, ci+1)`` for
-    i = 1 .. k-2 of each k-gon, faces in order, and the ``(t,)`` face of each triangle. A
-    triangle mesh's faces come back as a reshaped view."""
+    """Fan triangulation of CSR faces: ``(t, 3)`` corners ``(c0, ci, ci+1)`` for i = 1 .. k-2
+    of each k-gon (in the dtype of ``indices``), faces in order, and the ``(t,)`` face of each
+    triangle. A triangle mesh's faces come back as a reshaped view."""
     offsets = np.asarray(offsets, dtype=np.int64)
-    indices = np.asarray(indices, dtype=np.int64)
+    indices = np.asarray(indices)
     sizes = np.diff(offsets)
     if len(sizes) and (sizes == 3).all():
         return indices.reshape(-1, 3), np.arange(len(sizes))

@@ -19,12 +19,13 @@ import numpy as np
 
 from . import _cgal
 from .checked import is_checked, verify
-from .mesh import Mesh
+from .mesh import Mesh, as_mesh, mesh_arguments
 
 ENGINES = ("auto", "corefine", "nef")
 _CHECK_FACE_LIMIT = 20_000  # checked mode's brute-force membership test costs samples x faces
 
 
+@mesh_arguments("mesh")
 def self_intersections(mesh: Mesh) -> np.ndarray:
     """Pairs of triangles that intersect other than along a shared edge or vertex.
 
@@ -43,8 +44,7 @@ def _engine(engine: str) -> str:
 
 
 def _triangle_mesh(mesh: Any, name: str) -> Mesh:
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"{name} must be a shapekit.Mesh, got {type(mesh).__name__}")
+    mesh = as_mesh(mesh, name=name)
     if not mesh.is_triangle_mesh:
         raise ValueError(f"{name} is not a triangle mesh; triangulate it first (shapekit.repair.triangulate)")
     return mesh
@@ -99,7 +99,7 @@ class ExactSolid:
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the split of a touching result is expected
-            return Mesh(points, (offsets, indices))
+            return Mesh._from_arrays(points, offsets, indices)
 
     @property
     def volume(self) -> float:
@@ -155,7 +155,7 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
-            return _verify_boolean(op, a, b, Mesh(points, (offsets, indices)))
+            return _verify_boolean(op, a, b, Mesh._from_arrays(points, offsets, indices))
     # Many operands: fold left, exact between steps (no rounding, no re-checking results).
     solid = ExactSolid(meshes[0], check=check, name=names[0])
     for mesh, name in zip(meshes[1:], names[1:]):
@@ -195,12 +195,14 @@ def symmetric_difference(*meshes: Mesh, engine: str = "auto", check: bool = True
     return _boolean("symmetric_difference", meshes, engine, check)
 
 
+@mesh_arguments("mesh")
 def check(mesh: Mesh, name: str = "mesh") -> None:
     """Run the Boolean operations' input checks on ``mesh``; ValueError names the first that
     fails and its faces (see :func:`union`)."""
     ExactSolid(mesh, name=name)
 
 
+@mesh_arguments("mesh")
 def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_intersections: bool = True) -> Mesh:
     """The opt-in repair before a Boolean, through CGAL PMP: ``stitch`` merges boundary edges
     that coincide (a mesh whose faces do not share vertices), ``remove_self_intersections``
@@ -210,7 +212,7 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
     mesh = _triangle_mesh(mesh, "mesh")
     points, (offsets, indices) = _cgal.repair_for_boolean(mesh.vertices, mesh.face_offsets, mesh.face_indices,
                                                          stitch, orient, remove_self_intersections)
-    return Mesh(points, (offsets, indices))
+    return Mesh._from_arrays(points, offsets, indices)
 
 
 def cgal_version() -> str:

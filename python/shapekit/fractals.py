@@ -20,7 +20,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, is_checked, verify
-from .mesh import Mesh
+from .mesh import Mesh, as_mesh
 from .reference import fractals as _ref
 
 __all__ = [
@@ -108,7 +108,7 @@ def sierpinski_triangle(depth: int, corners: Any = None, *, max_bytes: float = D
     c = _corners(corners, 3, np.array([[0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]]), "corners")
     points, triangles = _core.fractals_sierpinski_triangle(c, d, float(max_bytes))
     points = _check("sierpinski_triangle", points, lambda: _ref.sierpinski_triangle(c, d)[0], points.size)
-    return Mesh(points, triangles)
+    return Mesh._from_triangles(points, triangles)
 
 
 def regular_tetrahedron(edge: float = 1.0) -> np.ndarray:
@@ -130,7 +130,7 @@ def sierpinski_tetrahedron(depth: int, corners: Any = None, *, max_bytes: float 
         raise ValueError("corners must be positively oriented: (b - a) x (c - a) . (d - a) > 0")
     points, triangles = _core.fractals_sierpinski_tetrahedron(c, d, float(max_bytes))
     points = _check("sierpinski_tetrahedron", points, lambda: _ref.sierpinski_tetrahedron(c, d)[0], points.size)
-    return Mesh(points, triangles)
+    return Mesh._from_triangles(points, triangles)
 
 
 def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: float = 1.0,
@@ -145,8 +145,7 @@ def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: floa
         points = regular_tetrahedron()
         triangles = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]], dtype=np.int32)
     else:
-        if not isinstance(mesh, Mesh):
-            raise ValueError(f"mesh must be a shapekit.Mesh, got {type(mesh).__name__}")
+        mesh = as_mesh(mesh)
         sizes = np.diff(mesh.face_offsets)
         if len(sizes) and (sizes != 3).any():
             raise ValueError(f"pyramid subdivision needs triangles; face {int(np.argmax(sizes != 3))} has {int(sizes[sizes != 3][0])} corners")
@@ -158,7 +157,7 @@ def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: floa
         expected = _ref.pyramid_subdivision(points, triangles, d, float(height))
         verify("fractals.pyramid_subdivision", (out_points, out_triangles), lambda: expected,
                lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
-    return Mesh(out_points, out_triangles)
+    return Mesh._from_triangles(out_points, out_triangles)
 
 
 def _seed(seed: Any) -> int:

@@ -5,11 +5,10 @@ Every converter works on the mesh *as stored* (``mesh.vertices[:mesh.n_stored_ve
 that shapekit split internally goes out exactly as it came in. The peer libraries are optional:
 each converter imports its library on first use and raises ImportError naming the package.
 
-What is copied. Building a :class:`shapekit.Mesh` always copies once, into the half-edge
-structure's own storage (OpenMesh owns its points). Going out, the vertex array handed to
-trimesh, meshio and PyVista is a zero-copy view on that storage when its layout allows (float64,
-C-contiguous: always for a Mesh), so editing the peer's vertices edits the shapekit mesh; pass
-``copy=True`` for an independent array. Faces are always new arrays: trimesh and Open3D want an
+What is copied. Building a :class:`shapekit.Mesh` from a peer's mesh copies its arrays once.
+Going out, the vertex array handed to trimesh, meshio and PyVista is a zero-copy view on the
+Mesh's own vertex array (float64, C-contiguous), so editing the peer's vertices edits the
+shapekit mesh; pass ``copy=True`` for an independent array. Faces are always new arrays: trimesh and Open3D want an
 (m, 3) triangle table (polygons are ear-clipped first, :func:`shapekit.repair.triangulate`),
 meshio one block per face size, PyVista its own ``[n, i0, ..., n, ...]`` cell array. Open3D's
 ``Vector3dVector`` always copies (its C++ vector owns the memory).
@@ -21,7 +20,7 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
-from .mesh import Mesh
+from .mesh import Mesh, mesh_arguments
 
 __all__ = ["from_trimesh", "to_trimesh", "from_meshio", "to_meshio", "from_open3d", "to_open3d",
            "from_pyvista", "to_pyvista", "MESHIO_FACE_ID"]
@@ -56,8 +55,7 @@ def _triangles(mesh: Mesh, copy: bool) -> Tuple[np.ndarray, np.ndarray]:
         return vertices, indices.reshape(-1, 3)
     from .repair import triangulate
 
-    stored = Mesh(vertices, (offsets, indices)) if mesh.split else mesh
-    triangulated, _ = triangulate(stored)
+    triangulated, _ = triangulate(mesh)  # works on the mesh as stored
     return vertices, np.asarray(triangulated.stored_faces()[1]).reshape(-1, 3)
 
 
@@ -69,6 +67,7 @@ def _point_attributes(mesh: Mesh) -> Dict[str, np.ndarray]:
 
 # ------------------------------------------------------------------------------ trimesh
 
+@mesh_arguments("mesh")
 def to_trimesh(mesh: Mesh, *, copy: bool = False):
     """A ``trimesh.Trimesh`` with the stored vertices ((n, 3) float64, a view unless ``copy``)
     and (m, 3) triangles; polygons are ear-clipped (face numbers then change). trimesh's
@@ -85,8 +84,8 @@ def to_trimesh(mesh: Mesh, *, copy: bool = False):
 
 
 def from_trimesh(tm: Any, **mesh_options: Any) -> Mesh:
-    """A Mesh from a ``trimesh.Trimesh`` (its vertices and faces, copied once into the half-edge
-    structure). ``mesh_options`` go to :class:`shapekit.Mesh` (e.g. ``on_nonmanifold``)."""
+    """A Mesh from a ``trimesh.Trimesh`` (its vertices and faces, copied once).
+    ``mesh_options`` go to :class:`shapekit.Mesh` (e.g. ``on_nonmanifold``)."""
     if not hasattr(tm, "vertices") or not hasattr(tm, "faces"):
         raise TypeError(f"expected a trimesh.Trimesh, got {type(tm).__name__}")
     return Mesh(np.asarray(tm.vertices, dtype=np.float64), np.asarray(tm.faces), **mesh_options)
@@ -94,6 +93,7 @@ def from_trimesh(tm: Any, **mesh_options: Any) -> Mesh:
 
 # ------------------------------------------------------------------------------ meshio
 
+@mesh_arguments("mesh")
 def to_meshio(mesh: Mesh, *, copy: bool = False):
     """A ``meshio.Mesh``: points are the stored vertices (a view unless ``copy``), faces go to one
     cell block per size (``triangle``, ``quad``, ``polygon`` for larger ones, in order of first
@@ -155,6 +155,7 @@ def from_meshio(m: Any, **mesh_options: Any) -> Mesh:
 
 # ------------------------------------------------------------------------------ Open3D
 
+@mesh_arguments("mesh")
 def to_open3d(mesh: Mesh):
     """An ``open3d.geometry.TriangleMesh`` (copies: Open3D's vectors own their memory);
     polygons are ear-clipped. Vertex normals and colours (scaled to [0, 1]) are carried."""
@@ -173,7 +174,7 @@ def to_open3d(mesh: Mesh):
 
 def from_open3d(m: Any, **mesh_options: Any) -> Mesh:
     """A Mesh from an ``open3d.geometry.TriangleMesh`` (read through zero-copy numpy views of
-    Open3D's vectors, then copied once into the half-edge structure)."""
+    Open3D's vectors, then copied once)."""
     if not hasattr(m, "vertices") or not hasattr(m, "triangles"):
         raise TypeError(f"expected an open3d.geometry.TriangleMesh, got {type(m).__name__}")
     attributes = {}
@@ -186,6 +187,7 @@ def from_open3d(m: Any, **mesh_options: Any) -> Mesh:
 
 # ------------------------------------------------------------------------------ PyVista
 
+@mesh_arguments("mesh")
 def to_pyvista(mesh: Mesh, *, copy: bool = False):
     """A ``pyvista.PolyData`` with polygons kept: points are the stored vertices (shared with
     VTK unless ``copy``), faces VTK's ``[n, i0, ..., n, ...]`` array (a new array). Vertex
@@ -207,8 +209,8 @@ def to_pyvista(mesh: Mesh, *, copy: bool = False):
 
 def from_pyvista(poly: Any, **mesh_options: Any) -> Mesh:
     """A Mesh from a ``pyvista.PolyData`` (its polygons; lines, vertices and strips ignored).
-    VTK's offsets and connectivity arrays are read as zero-copy views (VTK 9), then copied once
-    into the half-edge structure. Point arrays ``vertex_normals`` / ``vertex_colors`` are kept."""
+    VTK's offsets and connectivity arrays are read as zero-copy views (VTK 9), then copied
+    once. Point arrays ``vertex_normals`` / ``vertex_colors`` are kept."""
     if not hasattr(poly, "points") or not hasattr(poly, "GetPolys"):
         raise TypeError(f"expected a pyvista.PolyData, got {type(poly).__name__}")
     from vtkmodules.util.numpy_support import vtk_to_numpy

@@ -25,6 +25,7 @@ import numpy as np
 
 from . import _core
 from .errors import MeshFormatError
+from .mesh import Mesh, _caller_stacklevel, mesh_arguments
 
 __all__ = ["load", "save", "read_arrays", "write_arrays", "MeshFormatError", "MeshFormatWarning", "FORMATS",
            "ATTRIBUTE_KEYS"]
@@ -65,11 +66,11 @@ def _format(format: Optional[str]) -> str:
     return format
 
 
-def _read(path: PathLike, format: Optional[str], weld: bool, stacklevel: int) -> Dict[str, Any]:
+def _read(path: PathLike, format: Optional[str], weld: bool) -> Dict[str, Any]:
     p = _path(path)
     data = _core.read_mesh(p, _format(format), bool(weld))
     for w in data["warnings"]:
-        warnings.warn(f"{p}: {w}", MeshFormatWarning, stacklevel=stacklevel + 1)
+        warnings.warn(f"{p}: {w}", MeshFormatWarning, stacklevel=_caller_stacklevel())
     return data
 
 
@@ -88,7 +89,7 @@ def read_arrays(path: PathLike, format: Optional[str] = None, *, weld: bool = Fa
 
     Raises MeshFormatError for any problem with the file.
     """
-    return _read(path, format, weld, 2)
+    return _read(path, format, weld)
 
 
 def load(path: PathLike, format: Optional[str] = None, *, weld: bool = False, on_nonmanifold: str = "split",
@@ -104,14 +105,15 @@ def load(path: PathLike, format: Optional[str] = None, *, weld: bool = False, on
     ``attributes['vertex_texcoords']`` its texture coordinate. Raises MeshFormatError for any
     problem with the file.
     """
-    from .mesh import Mesh
-
-    data = _read(path, format, weld, 2)
+    data = _read(path, format, weld)
     if split_uv_seams and "corner_texcoords" in data:
         _split_at_uv_seams(data)
     attributes = {k: data[k] for k in (*ATTRIBUTE_KEYS, "source_vertex", "vertex_texcoords") if k in data}
-    return Mesh(data["vertices"], (data["face_offsets"], data["face_indices"]),
-                on_nonmanifold=on_nonmanifold, attributes=attributes)
+    if on_nonmanifold not in ("split", "raise"):
+        raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
+    # The readers check every value as they parse (file and line in each message): no second pass.
+    return Mesh._from_arrays(data["vertices"], data["face_offsets"], data["face_indices"], attributes,
+                             on_nonmanifold=on_nonmanifold)
 
 
 def _split_at_uv_seams(data: Dict[str, Any]) -> None:
@@ -221,9 +223,10 @@ def _format_for(path: str, format: Optional[str]) -> str:
 def write_arrays(data: Dict[str, Any], path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
     """Write a dict in :func:`read_arrays`' layout (``'faces'`` may replace the two face keys,
     as an (m, k) array or an (offsets, indices) tuple)."""
-    _write(data, path, format, binary, 2)
+    _write(data, path, format, binary)
 
 
+@mesh_arguments("mesh")
 def save(mesh, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
     """Write a :class:`shapekit.Mesh` (or a dict as returned by :func:`read_arrays`).
 
@@ -235,10 +238,10 @@ def save(mesh, path: PathLike, format: Optional[str] = None, *, binary: bool = T
     trips are exact too; binary STL stores 32-bit floats. STL needs triangles (ValueError names the
     first other face).
     """
-    _write(mesh, path, format, binary, 2)
+    _write(mesh, path, format, binary)
 
 
-def _write(mesh, path: PathLike, format: Optional[str], binary: bool, stacklevel: int) -> None:
+def _write(mesh, path: PathLike, format: Optional[str], binary: bool) -> None:
     p = _path(path)
     data = _arrays(mesh)
     fmt = _format_for(p, _format(format))
@@ -249,6 +252,6 @@ def _write(mesh, path: PathLike, format: Optional[str], binary: bool, stacklevel
         lost.append("vertex_normals (the vn table is written instead)")
     if lost:
         warnings.warn(f"{p}: {fmt.upper()} cannot store {', '.join(lost)}; not written",
-                      MeshFormatWarning, stacklevel=stacklevel + 1)
+                      MeshFormatWarning, stacklevel=_caller_stacklevel())
     _core.write_mesh(p, data, _format(format), bool(binary))
 

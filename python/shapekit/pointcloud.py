@@ -27,7 +27,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, is_checked, verify
-from .mesh import Csr, Mesh
+from .mesh import Csr, Mesh, as_mesh, mesh_arguments
 from .reference import pointcloud as _reference
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh"]
@@ -325,6 +325,7 @@ def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.nd
     return points, normals, faces, area
 
 
+@mesh_arguments("mesh")
 def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int] = None,
                 return_faces: bool = False, oversampling: int = 5):
     """``n`` points on the surface of ``mesh`` with the normals of the faces they lie on:
@@ -333,8 +334,6 @@ def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int]
     ``oversampling * n`` uniform candidates (even spacing, no clumps). With ``return_faces`` also
     the (n,) index of the face each point lies on. Polygons are fan-triangulated."""
     n = _positive_int(n, "n")
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"sample_mesh needs a shapekit.Mesh, got {type(mesh).__name__}")
     if mesh.n_faces == 0:
         raise ValueError("sample_mesh: the mesh has no faces")
     rng = np.random.default_rng(seed)
@@ -437,7 +436,7 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
         raise ValueError(f"method must be 'poisson', 'advancing_front' or 'level_set', got {method!r}")
     if options:
         raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
-    return Mesh(points, (offsets, indices))
+    return Mesh._from_arrays(points, offsets, indices)
 
 
 def _finite_number(value: Any, name: str, low: float) -> float:
@@ -497,6 +496,7 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
     return volume.mesh_to_level_set(solid, voxel_size).offset(-radius).to_mesh()
 
 
+@mesh_arguments("a", "b")
 def hausdorff_distance(a: Mesh, b: Mesh, samples: int = 20000, seed: int = 0) -> Tuple[float, float]:
     """Symmetric Hausdorff distance between two meshes and their mean distance, in world units:
     ``(h.max, h.mean)`` of :func:`shapekit.processing.hausdorff` (``samples`` area-uniform points

@@ -26,7 +26,7 @@ import numpy as np
 from . import _core
 from .checked import array_differences, checked, is_checked, verify
 from ._faces import fan_triangles
-from .mesh import Mesh
+from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
 
 __all__ = [
@@ -73,6 +73,7 @@ def _triangles(mesh: Mesh) -> np.ndarray:
     return fan_triangles(mesh.face_offsets, mesh.face_indices)[0]
 
 
+@mesh_arguments("mesh")
 def sample_surface(mesh: Mesh, n: int, seed: int = 0) -> np.ndarray:
     """(n, 3) float64 points spread uniformly by area over the mesh's faces (fan-triangulated):
     a triangle chosen with probability proportional to its area, then uniform barycentrics.
@@ -126,6 +127,7 @@ def _one_sided(a: Mesh, b: Mesh, samples: int, seed: int) -> Tuple[float, float]
     return float(d.max()), mean
 
 
+@mesh_arguments("a", "b")
 def hausdorff(a: Mesh, b: Mesh, samples: int = _DEFAULT_SAMPLES, seed: int = 0) -> HausdorffDistance:
     """Symmetric and one-sided Hausdorff and mean distances between two meshes (see
     :class:`HausdorffDistance`): every vertex of each mesh plus ``samples`` area-uniform points
@@ -231,6 +233,7 @@ def _topology_counts(mesh: Mesh) -> Tuple[Optional[int], int]:
     return t.genus, t.n_boundary_loops
 
 
+@mesh_arguments("mesh")
 def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float] = None, boundary: str = "lock",
              feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
              min_aspect_ratio: Optional[float] = None, method: str = "quadric", random_samples: int = 8,
@@ -294,7 +297,7 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
         genus_before, loops_before = before.result()
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
-        out = Mesh(points, triangles)
+        out = Mesh._from_triangles(points, triangles)
         genus_after, loops_after = _topology_counts(out)
         if is_checked():
             _check_decimation(source, out, source_vertex, moves=method == "quadric")
@@ -337,6 +340,7 @@ def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves:
 _CHECK_COLLAPSES, _CHECK_COLLAPSE_FACES = 6, 4000
 
 
+@mesh_arguments("mesh")
 def quadric_collapse_trace(mesh: Mesh, count: int, *, boundary: str = "lock", max_normal_deviation: Optional[float] = 90.0,
                            feature_angle: Optional[float] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The first ``count`` collapses :func:`decimate` (``method="quadric"``) makes on a triangle
@@ -425,6 +429,7 @@ class LodChain:
         return select_lod(self, camera, distance=distance, screen_size=screen_size, pixel_error=pixel_error)
 
 
+@mesh_arguments("mesh")
 def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *, boundary: str = "lock",
               feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
               method: str = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
@@ -515,23 +520,25 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
     verify(f"{method} smoothing", points,
            lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
            lambda got, ref: array_differences("positions", got, ref, rtol=1e-9, atol=1e-9))
-    out = mesh.copy()
-    out.vertices[...] = points
-    before, after = _closed_volume(mesh), _closed_volume(out)
+    out = Mesh._from_arrays(points, mesh.face_offsets.copy(), mesh.face_indices.copy(),
+                            {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()})
+    # Smoothing moves vertices only: both meshes are closed or neither (counted on the input's
+    # half-edge structure, which smoothing built).
+    closed = len(mesh.face_indices) == 2 * mesh.n_edges
+    before, after = (_signed_volume(mesh), _signed_volume(out)) if closed else (None, None)
     return out, SmoothReport(method, int(iterations), float(lam), float(mu), weights, before, after,
                              _measured(mesh, out, measure))
 
 
-def _closed_volume(mesh: Mesh) -> Optional[float]:
-    """The signed volume of a closed mesh (every edge has two face corners), None otherwise:
-    the divergence theorem over fan triangles, O(F), without a full topology report."""
-    if len(mesh.face_indices) != 2 * mesh.n_edges:
-        return None
+def _signed_volume(mesh: Mesh) -> float:
+    """The signed volume of a closed mesh: the divergence theorem over fan triangles, O(F),
+    without a full topology report."""
     t = _triangles(mesh)
     V = mesh.vertices
     return float(np.einsum("ij,ij->i", V[t[:, 0]], np.cross(V[t[:, 1]], V[t[:, 2]])).sum() / 6.0)
 
 
+@mesh_arguments("mesh")
 def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weights: str = "uniform",
                      fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
     """Laplacian smoothing: ``iterations`` Jacobi steps moving each vertex ``lam`` of the way to
@@ -542,6 +549,7 @@ def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weig
     return _smooth(mesh, "laplacian", iterations, lam, 0.0, weights, fix_boundary, measure)
 
 
+@mesh_arguments("mesh")
 def smooth_taubin(mesh: Mesh, iterations: int = 10, lam: float = 0.5, mu: float = -0.53, *,
                   weights: str = "uniform", fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
     """Taubin's lambda/mu smoothing: each iteration a shrinking Laplacian step (``lam`` > 0) then
@@ -583,6 +591,7 @@ def _edge_lengths(mesh: Mesh) -> np.ndarray:
     return np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
 
 
+@mesh_arguments("mesh")
 def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3, *, protect_boundary: bool = True,
                      measure: Any = True) -> Tuple[Mesh, RemeshReport]:
     """Isotropic remeshing towards edges of ``target_edge_length`` (units of length) by CGAL
@@ -596,7 +605,7 @@ def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3,
     points, (offsets, indices) = _cgal().isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
                                                           float(target_edge_length), int(iterations),
                                                           bool(protect_boundary))
-    out = Mesh(points, (offsets, indices))
+    out = Mesh._from_arrays(points, offsets, indices)
     lengths = _edge_lengths(out)
     return out, RemeshReport(float(target_edge_length), float(lengths.mean()), float(lengths.min()),
                              float(lengths.max()), mesh.n_faces, out.n_faces, _measured(source, out, measure))
@@ -623,6 +632,7 @@ class HoleFillReport:
                 f"{self.n_vertices_added} vertices added), {self.boundary_loops_after} boundary loops left")
 
 
+@mesh_arguments("mesh")
 def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool = True, fair: bool = True,
                measure: Any = True) -> Tuple[Mesh, HoleFillReport]:
     """Close the boundary loops with at most ``max_hole_edges`` edges (None: all) by CGAL PMP:
@@ -636,7 +646,7 @@ def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool
     source, _ = _as_triangles(mesh)
     points, (offsets, indices), hole_edges, filled = _cgal().fill_holes(
         source.vertices, source.face_offsets, source.face_indices, int(max_hole_edges or 0), bool(refine), bool(fair))
-    out = Mesh(points, (offsets, indices))
+    out = Mesh._from_arrays(points, offsets, indices)
     filled = filled.astype(bool)
     return out, HoleFillReport(hole_edges, filled, len(hole_edges), int(filled.sum()), out.topology().n_boundary_loops,
                                out.n_vertices - source.n_vertices, out.n_faces - source.n_faces,

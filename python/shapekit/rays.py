@@ -166,21 +166,14 @@ class RayScene:
     def add_mesh(self, mesh: Any, transform: Any = None) -> int:
         """Add a mesh (a Mesh or a ``(vertices, faces)`` pair), optionally placed by a 4x4
         transform. Returns its id."""
-        from .mesh import Mesh
+        from .mesh import Mesh, as_mesh
 
-        if isinstance(mesh, Mesh):
-            vertices = np.array(mesh.vertices, dtype=float)
-            offsets = np.asarray(mesh.face_offsets, np.int32)
-            indices = np.asarray(mesh.face_indices, np.int32)
-        else:
-            try:
-                v, f = mesh
-            except (TypeError, ValueError):
-                raise ValueError("a mesh must be a shapekit.Mesh or a (vertices, faces) pair") from None
-            vertices = as_vertices(v)
-            o, i = as_csr(f, len(vertices))
-            offsets, indices = o.astype(np.int32), i.astype(np.int32)
-            mesh = None
+        given = mesh if isinstance(mesh, Mesh) else None
+        converted = as_mesh(mesh)
+        # The scene keeps its own copy of the positions: update() replaces them explicitly.
+        vertices = converted.vertices.copy() if given is not None else converted.vertices
+        offsets, indices = converted.face_offsets, converted.face_indices
+        mesh = given
         xf = _affine(transform)
         shape_id = self._scene.add_mesh(vertices, offsets, indices, xf)
         self._shapes.append(_MeshEntry(mesh, vertices, offsets, indices, xf))

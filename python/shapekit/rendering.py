@@ -39,6 +39,7 @@ import numpy as np
 from . import _core, transform
 from ._faces import fan_triangles
 from .checked import array_differences, verify
+from .mesh import as_mesh
 
 __all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree",
            "ALGORITHMS", "visibility_differences", "primary_rays", "show", "png_bytes", "back_faces", "fan_triangulate", "save_png", "CHECK_MAX_PIXELS", "CHECK_MAX_TRIANGLES"]
@@ -310,18 +311,12 @@ def fan_triangulate(offsets: np.ndarray, indices: np.ndarray) -> Tuple[np.ndarra
 
 
 def _as_mesh(mesh: Any) -> Any:
-    """A shapekit.Mesh as is; a (vertices, faces) pair is built into one."""
-    if hasattr(mesh, "face_offsets") and hasattr(mesh, "face_normals"):
-        return mesh
-    from .mesh import Mesh
-    try:
-        vertices, faces = mesh
-    except (TypeError, ValueError):
-        raise TypeError("mesh must be a shapekit.Mesh or a (vertices, faces) pair") from None
-    v = np.asarray(vertices, dtype=np.float64)
-    if v.ndim == 2 and v.shape[1] == 3:
-        _check_vertices(v)
-    return Mesh(v, faces)
+    """A shapekit.Mesh as is; any other mesh-like value converted (:func:`shapekit.mesh.as_mesh`)."""
+    if isinstance(mesh, (tuple, list)) and len(mesh) == 2:
+        v = np.asarray(mesh[0], dtype=np.float64)
+        if v.ndim == 2 and v.shape[1] == 3:
+            _check_vertices(v)
+    return as_mesh(mesh)
 
 
 def back_faces(mesh: Any, camera: Camera) -> np.ndarray:

@@ -28,13 +28,13 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, verify
-from .mesh import _PER_VERTEX_ATTRIBUTES, Mesh
+from .mesh import _PER_VERTEX_ATTRIBUTES, Mesh, MeshLike, as_mesh, mesh_arguments
 from .reference import repair as _reference
 
 __all__ = [
-    "DegenerateFacesReport", "OrientReport", "OutwardReport", "TriangulateReport", "UnreferencedReport",
+    "CleanReport", "DegenerateFacesReport", "OrientReport", "OutwardReport", "TriangulateReport", "UnreferencedReport",
     "WeldReport", "orient_consistently", "orient_outward", "remove_degenerate_faces",
-    "remove_unreferenced_vertices", "triangulate", "weld_vertices",
+    "remove_unreferenced_vertices", "triangulate", "weld_vertices", "clean",
 ]
 
 _PER_FACE_ATTRIBUTES = ("facet_normals",)
@@ -212,10 +212,8 @@ class TriangulateReport:
 # ------------------------------------------------------------------------------ helpers
 
 
-def _stored(mesh: Mesh):
-    points = np.ascontiguousarray(mesh.vertices[: mesh.n_stored_vertices], dtype=np.float64)
-    offsets, indices = mesh.stored_faces()
-    return points, offsets, indices
+def _stored(mesh: MeshLike):
+    return as_mesh(mesh)._stored_arrays()
 
 
 def _carry_attributes(mesh: Mesh, *, vertex_source: Optional[np.ndarray] = None, faces_changed: bool = False,
@@ -261,7 +259,9 @@ def _index_differences(result: Dict[str, Any], expected: Dict[str, Any], keys: I
 
 
 def _new_mesh(vertices, offsets, indices, on_nonmanifold: str, attributes: Dict[str, Any]) -> Mesh:
-    return Mesh(vertices, (offsets, indices), on_nonmanifold=on_nonmanifold, attributes=attributes)
+    if on_nonmanifold not in ("split", "raise"):
+        raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
+    return Mesh._from_arrays(vertices, offsets, indices, attributes, on_nonmanifold=on_nonmanifold)
 
 
 # ------------------------------------------------------------------------------ orientation
@@ -295,6 +295,7 @@ def _orient_report_fields(r: Dict[str, Any], m: int, dropped: Tuple[str, ...]) -
                 n_nonorientable=len(r["nonorientable_components"]), dropped_attributes=dropped)
 
 
+@mesh_arguments("mesh")
 def orient_consistently(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, OrientReport]:
     """Flip faces so that every edge shared by exactly two faces is traversed in opposite
     directions.
@@ -314,6 +315,7 @@ def orient_consistently(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[M
     return new, OrientReport(**_orient_report_fields(r, len(offsets) - 1, dropped))
 
 
+@mesh_arguments("mesh")
 def orient_outward(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, OutwardReport]:
     """:func:`orient_consistently`, then every closed, orientable component with negative
     signed volume is flipped as a whole, so that closed surfaces face outward (positive
@@ -342,6 +344,7 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, 
 # ------------------------------------------------------------------------------ vertices
 
 
+@mesh_arguments("mesh")
 def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool = False,
                   on_nonmanifold: str = "split") -> Tuple[Mesh, WeldReport]:
     """Merge vertices at distance ``<= tolerance`` (0: exactly equal positions).
@@ -385,6 +388,7 @@ def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool
     return new, report
 
 
+@mesh_arguments("mesh")
 def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, UnreferencedReport]:
     """Drop the stored vertices no face refers to; the others keep their relative order."""
     points, offsets, indices = _stored(mesh)
@@ -402,6 +406,7 @@ def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: str = "split") -
 # ------------------------------------------------------------------------------ faces
 
 
+@mesh_arguments("mesh")
 def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
                             on_nonmanifold: str = "split") -> Tuple[Mesh, DegenerateFacesReport]:
     """Remove degenerate faces and repair faces with repeated consecutive corners.
@@ -428,6 +433,7 @@ def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
                                       n_repaired=len(repaired), dropped_attributes=dropped)
 
 
+@mesh_arguments("mesh")
 def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: str = "split") -> Tuple[Mesh, TriangulateReport]:
     """Split polygons into triangles; triangles pass through unchanged.
 
@@ -451,3 +457,35 @@ def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: str = "split
     return new, TriangulateReport(face_map=r["face_source"], fallback_faces=r["fallback_faces"], method=method,
                                   n_triangles=len(r["face_source"]), n_triangulated=int(r["n_triangulated"]),
                                   dropped_attributes=dropped)
+
+
+# ------------------------------------------------------------------------------ all steps
+
+
+@dataclass(frozen=True)
+class CleanReport:
+    """What :func:`clean` changed, step by step: the reports of :func:`weld_vertices`,
+    :func:`remove_degenerate_faces`, :func:`remove_unreferenced_vertices` and
+    :func:`orient_outward`, in that order."""
+
+    weld: WeldReport
+    degenerate: DegenerateFacesReport
+    unreferenced: UnreferencedReport
+    orient: OutwardReport
+
+    def __str__(self) -> str:
+        return "; ".join(str(r) for r in (self.weld, self.degenerate, self.unreferenced, self.orient))
+
+
+@mesh_arguments("mesh")
+def clean(mesh: MeshLike, weld_tolerance: float = 0.0, *, area_tolerance: float = 0.0,
+          on_nonmanifold: str = "split") -> Tuple[Mesh, CleanReport]:
+    """The everyday repair in one call: vertices within ``weld_tolerance`` (length units; 0
+    merges equal positions) welded, faces of area ``<= area_tolerance`` or fewer than 3 distinct
+    corners removed, vertices no face uses dropped, every component oriented consistently and
+    closed ones outward. Returns the new mesh and a :class:`CleanReport`."""
+    welded, weld = weld_vertices(mesh, weld_tolerance)
+    kept, degenerate = remove_degenerate_faces(welded, area_tolerance)
+    used, unreferenced = remove_unreferenced_vertices(kept)
+    oriented, orient = orient_outward(used, on_nonmanifold=on_nonmanifold)
+    return oriented, CleanReport(weld, degenerate, unreferenced, orient)

@@ -69,7 +69,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, verify
-from .mesh import Csr, Mesh
+from .mesh import Csr, Mesh, mesh_arguments
 from .reference import structures as _reference
 
 __all__ = [
@@ -350,6 +350,7 @@ def _count_differences(name: str, got: np.ndarray, expected: np.ndarray) -> List
 
 
 # ------------------------------------------------------------------------------ conversions
+@mesh_arguments("mesh")
 def triangle_soup(mesh: Mesh) -> TriangleSoup:
     """The face set (STL-style): see :class:`TriangleSoup`."""
     corners, face_of_triangle = _S.triangle_soup(mesh._he)
@@ -365,9 +366,10 @@ def triangle_soup(mesh: Mesh) -> TriangleSoup:
                   lambda: _reference.triangle_soup(mesh.vertices, _faces(mesh)), differences)
 
 
+@mesh_arguments("mesh")
 def indexed_face_set(mesh: Mesh) -> IndexedFaceSet:
     """The shared-vertex representation: see :class:`IndexedFaceSet`."""
-    csr = mesh._csr_faces()
+    csr = Csr(mesh.face_offsets, mesh.face_indices)
     if mesh.is_triangle_mesh:
         faces = mesh.face_indices.reshape(-1, 3).copy()
     else:
@@ -375,6 +377,7 @@ def indexed_face_set(mesh: Mesh) -> IndexedFaceSet:
     return IndexedFaceSet(_vertices(mesh), faces, mesh.n_vertices)
 
 
+@mesh_arguments("mesh")
 def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
     """Indexed face set plus per-face neighbours: see :class:`ExtendedSharedVertex`."""
     ifs = indexed_face_set(mesh)
@@ -387,6 +390,7 @@ def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
                                                      _as_csr(got.neighbors).indices, ref))
 
 
+@mesh_arguments("mesh")
 def winged_edge(mesh: Mesh) -> WingedEdge:
     """Baumgart's winged-edge table: see :class:`WingedEdge`."""
     edges, vertex_edge, face_edge = _S.winged_edge(mesh._he)
@@ -422,6 +426,7 @@ def winged_edge_differences(got: WingedEdge, ref: Dict[str, np.ndarray]) -> List
     return out
 
 
+@mesh_arguments("mesh")
 def corner_table(mesh: Mesh) -> CornerTable:
     """Rossignac's corner table: see :class:`CornerTable`. ValueError naming the first
     non-triangle face for polygon meshes."""
@@ -435,6 +440,7 @@ def corner_table(mesh: Mesh) -> CornerTable:
                   lambda: _reference.corner_table(mesh.n_vertices, _faces(mesh)), differences)
 
 
+@mesh_arguments("mesh")
 def triangle_strips(mesh: Mesh) -> TriangleStrips:
     """Triangle strips by OpenMesh's stripifier: see :class:`TriangleStrips`."""
     result = TriangleStrips(_vertices(mesh), Csr(*_S.triangle_strips(mesh._he)), mesh.n_vertices)
@@ -442,6 +448,7 @@ def triangle_strips(mesh: Mesh) -> TriangleStrips:
                   lambda got, ref: _count_differences("triangle_strips", got.triangles(), ref))
 
 
+@mesh_arguments("mesh")
 def triangle_fans(mesh: Mesh) -> TriangleFans:
     """A greedy triangle-fan cover: see :class:`TriangleFans`."""
     result = TriangleFans(_vertices(mesh), Csr(*_S.triangle_fans(mesh._he)), mesh.n_vertices)
@@ -450,22 +457,26 @@ def triangle_fans(mesh: Mesh) -> TriangleFans:
 
 
 # ---------------------------------------------------------------------------- polygon tables
+@mesh_arguments("mesh")
 def vertex_table(mesh: Mesh) -> np.ndarray:
     """The vertex table: (n, 3) float64 positions (a copy)."""
     return _vertices(mesh)
 
 
+@mesh_arguments("mesh")
 def edge_table(mesh: Mesh) -> np.ndarray:
     """The edge table: (e, 2) int32, edge e's two vertices (``Mesh.edges``)."""
     return mesh.edges
 
 
+@mesh_arguments("mesh")
 def face_table(mesh: Mesh) -> Csr:
     """The face table: face f's edges as CSR, entry k joining corner k and k + 1 (``Mesh.face_edges``)."""
     return mesh.face_edges()
 
 
 # ------------------------------------------------------------------------------------ memory
+@mesh_arguments("mesh")
 def halfedge_storage(mesh: Mesh) -> Dict[str, Any]:
     """What OpenMesh's ArrayKernel stores for the mesh (an estimate from the element counts):
     ``item_sizes`` (bytes of one Vertex, Halfedge, Edge and Face item), ``connectivity_bytes``
@@ -475,6 +486,7 @@ def halfedge_storage(mesh: Mesh) -> Dict[str, Any]:
     return _S.kernel_storage(mesh._he)
 
 
+@mesh_arguments("mesh")
 def memory_report(mesh: Mesh) -> Dict[str, float]:
     """Bytes per vertex of every structure for this mesh, by name (the functions' names, plus
     ``polygon_tables`` = vertex + edge + face table, and ``halfedge`` = OpenMesh's own storage,

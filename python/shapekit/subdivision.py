@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core
 from .checked import is_checked, verify
-from .mesh import Mesh
+from .mesh import Mesh, mesh_arguments
 
 __all__ = ["subdivide", "subdivide_arrays", "limit_positions", "evaluate_limit", "tessellate_limit", "chaikin", "bspline_curve", "parse_tags",
            "SubdivisionTags", "LimitResult", "LimitSample", "SCHEMES", "INFINITELY_SHARP"]
@@ -147,8 +147,6 @@ def _as_pairs(value: Any, what: str, width: int) -> Tuple[np.ndarray, np.ndarray
 
 def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, holes, triangle_rule, crease_method,
              tags) -> Dict[str, Any]:
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a shapekit.Mesh, not {type(mesh).__name__}")
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(map(repr, SCHEMES))}, got {scheme!r}")
     if scheme not in OSD_SCHEMES:
@@ -253,7 +251,7 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
         empty = np.zeros((0, 3))
         result = {"vertices": empty, "face_offsets": np.zeros(1, np.int32), "face_indices": np.zeros(0, np.int32),
                   "limit_points": empty, "limit_du": empty, "limit_dv": empty, "attributes": {}}
-        return Mesh(empty, (result["face_offsets"], result["face_indices"])), result
+        return Mesh._from_arrays(empty, result["face_offsets"], result["face_indices"]), result
     vertex_attrs = _vertex_attributes(mesh, attributes)
     data = np.concatenate([v for v, _ in vertex_attrs.values()], axis=1) if vertex_attrs else None
     uv = mesh.attributes.get("texcoords")
@@ -280,7 +278,7 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
     result["attributes"] = out_attrs
     if not build_mesh:
         return None, result
-    refined = Mesh(result["vertices"], (result["face_offsets"], result["face_indices"]), attributes=out_attrs)
+    refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
     if is_checked() and not limit and not mesh.split:
         from .reference import subdivision as reference
 
@@ -302,6 +300,7 @@ def _reference_args(args: Dict[str, Any]) -> Dict[str, Any]:
                 corners=args["corner_vertices"], corner_sharpness=args["corner_sharpness"], holes=args["holes"])
 
 
+@mesh_arguments("mesh")
 def subdivide(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, *, boundary: Optional[str] = None,
               creases: Any = None, corners: Any = None, holes: Any = None, triangle_rule: Optional[str] = None,
               crease_method: Optional[str] = None, face_varying: str = "corners-plus1",
@@ -340,6 +339,7 @@ def subdivide(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, *, bou
     return refined
 
 
+@mesh_arguments("mesh")
 def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, **options: Any) -> Dict[str, Any]:
     """:func:`subdivide` (OpenSubdiv schemes, same keyword options) returning arrays instead of a
     Mesh: ``'vertices'`` (n, 3), ``'face_offsets'`` and ``'face_indices'`` (CSR, int32) and
@@ -355,8 +355,6 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
 
 
 def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes) -> Mesh:
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a shapekit.Mesh, not {type(mesh).__name__}")
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)):
         raise TypeError(f"levels must be an int, not {type(levels).__name__}")
     if levels < 0:
@@ -365,7 +363,8 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
     if given:
         raise ValueError(f"{scheme!r} subdivision takes no {', '.join(given)} (only the OpenSubdiv schemes "
                          f"{', '.join(OSD_SCHEMES)} do)")
-    if mesh.split:
+    # Midpoint subdivision works on the faces as stored; the others run on a half-edge structure.
+    if scheme != "midpoint" and mesh.split:
         raise ValueError(f"{scheme!r} subdivision needs a manifold mesh, but this one was split to fit the half-edge "
                          f"structure ({mesh.split.summary()}); repair it first")
     offsets, indices = mesh.stored_faces()
@@ -392,7 +391,7 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
         block = np.concatenate([_core.subdivide_extra(np.ascontiguousarray(padded[:, j:j + 3]), offsets, indices, scheme,
                                                       int(levels))["vertices"] for j in range(0, k, 3)], axis=1)
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
-    refined = Mesh(r["vertices"], (r["face_offsets"], r["face_indices"]), attributes=out_attrs)
+    refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
     if is_checked() and scheme in ("midpoint", "doo-sabin"):
         from .reference import subdivision as reference
 
@@ -428,6 +427,7 @@ def _normals(du: np.ndarray, dv: np.ndarray) -> np.ndarray:
     return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
 
+@mesh_arguments("mesh")
 def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, **options: Any) -> LimitResult:
     """Subdivide like :func:`subdivide` (same keyword options) and project every refined vertex
     to the limit surface exactly (OpenSubdiv's limit masks). Bilinear limit positions are the
@@ -445,6 +445,7 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
     return LimitResult(refined, result["limit_points"], du, dv, _normals(du, dv))
 
 
+@mesh_arguments("mesh")
 def evaluate_limit(mesh: Mesh, scheme: str, faces: Any, uv: Any, *, subfaces: Any = None, isolation_level: int = 6,
                    **options: Any) -> LimitSample:
     """The limit surface of ``mesh`` at base faces ``faces`` (q,) and parameters ``uv`` (q, 2).
@@ -507,6 +508,7 @@ def _grid_samples(resolution: int, triangles: bool) -> Tuple[np.ndarray, np.ndar
     return uv, tris
 
 
+@mesh_arguments("mesh")
 def tessellate_limit(mesh: Mesh, scheme: str = "catmull-clark", resolution: int = 8, *, isolation_level: int = 6,
                      **options: Any) -> Mesh:
     """A mesh of points on the exact limit surface, ``resolution`` steps along every base edge:

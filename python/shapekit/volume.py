@@ -42,9 +42,9 @@ from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tupl
 import numpy as np
 
 from . import _core
-from ._faces import as_csr, as_vertices
+from ._faces import as_vertices
 from .checked import array_differences, is_checked, verify
-from .mesh import Mesh
+from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
 
 __all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "marching_cubes", "mesh_to_coverage",
@@ -457,7 +457,7 @@ class Volume:
         if not 0 <= adapt <= 1:
             raise ValueError(f"adaptivity must be in [0, 1], got {adaptivity!r}")
         points, offsets, indices = self._grid.to_mesh(iso, adapt)
-        return Mesh(points, (offsets, indices))
+        return Mesh._from_arrays(points, offsets, indices)
 
     def marching_cubes(self, isovalue: float = 0.0) -> Mesh:
         """Classic marching cubes (Lorensen-Cline, in C++) of the sparse tree at ``isovalue``:
@@ -478,7 +478,7 @@ class Volume:
                 dense, origin = (self if self.dtype == "float" else self.astype("float")).to_dense(padding=8)
                 return _reference.marching_cubes(dense, iso, self.voxel_size, origin)
             verify("Volume.marching_cubes", (points, triangles), reference, _same_triangles)
-        return Mesh(points, triangles)
+        return Mesh._from_triangles(points, triangles)
 
     def __repr__(self) -> str:
         return (f"Volume({self.dtype} {self.grid_class}, voxel_size={self.voxel_size:g}, background={self.background:g}, "
@@ -500,21 +500,15 @@ def grid_names(path) -> list:
 
 
 # ---------------------------------------------------------------------- mesh -> volume
-MeshLike = Union[Mesh, Tuple[Any, Any]]
 
 
 def _mesh_arrays(mesh: MeshLike):
-    if isinstance(mesh, Mesh):
-        return np.ascontiguousarray(mesh.vertices, dtype=float), mesh.face_offsets.astype(np.int32), \
-            mesh.face_indices.astype(np.int32)
-    vertices, faces = mesh
-    points = as_vertices(vertices)
-    offsets, indices = as_csr(faces, len(points))
-    return points, offsets.astype(np.int32), indices.astype(np.int32)
+    m = as_mesh(mesh)
+    return m.vertices, m.face_offsets, m.face_indices
 
 
 def _closed_mesh_arrays(mesh: MeshLike, operation: str):
-    m = mesh if isinstance(mesh, Mesh) else Mesh(*mesh)
+    m = as_mesh(mesh)
     topo = m.topology()
     if not topo.is_closed:
         raise ValueError(f"{operation} needs a closed mesh (this one has {topo.n_boundary_edges} boundary "

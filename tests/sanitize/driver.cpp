@@ -84,10 +84,13 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
   expect_ok_or_invalid("topology", name, counts, [&] { shapekit::compute_topology(points, n, faces); });
   expect_ok_or_invalid("half-edge", name, counts, [&] {
     const shapekit::HalfEdgeMesh mesh(points, n, faces);
-    mesh.face_normals();
+    const shapekit::MeshArrays arrays{mesh.points(), mesh.n_vertices(), FaceListView(mesh.faces())};
+    shapekit::face_normals(arrays);
+    shapekit::face_planes(arrays);
+    shapekit::face_components(arrays, shapekit::FaceAdjacency::SharedEdge);
     for (auto w : {shapekit::NormalWeighting::Unweighted, shapekit::NormalWeighting::Area,
                    shapekit::NormalWeighting::Angle})
-      mesh.vertex_normals(w);
+      shapekit::vertex_normals(arrays, w);
     mesh.valence();
     mesh.vertex_faces();
     mesh.face_faces();

@@ -7,6 +7,7 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <vector>
 
+#include "shapekit/mesh_arrays.hpp"
 #include "shapekit/types.hpp"
 
 namespace shapekit {
@@ -35,11 +36,12 @@ struct SplitReport {
   bool empty() const { return source_vertex.empty(); }
 };
 
-enum class NormalWeighting { Unweighted, Area, Angle };
-
 // Which builder may run. Auto tries the direct manifold builder first and falls back to the
 // general (splitting) one; General always runs the latter (to check that both agree).
 enum class BuildPath { Auto, General };
+
+// Whether the constructor validates its input (validate_mesh) or trusts a caller that already did.
+enum class InputCheck { Validate, Trusted };
 
 class HalfEdgeMesh {
  public:
@@ -48,7 +50,8 @@ class HalfEdgeMesh {
   // Input that needs no split is built directly, O(V + C) in parallel; anything else (or
   // BuildPath::General) by the splitting builder, which gives the same mesh where both apply.
   HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceListView faces,
-               NonManifoldPolicy policy = NonManifoldPolicy::Split, BuildPath path = BuildPath::Auto);
+               NonManifoldPolicy policy = NonManifoldPolicy::Split, BuildPath path = BuildPath::Auto,
+               InputCheck check = InputCheck::Validate);
 
   const PolyMesh& polymesh() const { return mesh_; }
   PolyMesh& polymesh() { return mesh_; }
@@ -65,6 +68,8 @@ class HalfEdgeMesh {
   // OpenMesh's points() is then a null Point*, which must not be dereferenced).
   double* points() { return mesh_.n_vertices() ? const_cast<double*>(mesh_.points()->data()) : nullptr; }
   const double* points() const { return mesh_.n_vertices() ? mesh_.points()->data() : nullptr; }
+  // Overwrites every point from n_vertices x 3 doubles (the arrays a Mesh edits in place).
+  void set_points(const double* points);
 
   // The faces of the half-edge mesh, and the same faces in the caller's (stored) numbering.
   const Csr& faces() const { return faces_; }
@@ -89,15 +94,6 @@ class HalfEdgeMesh {
   Csr face_faces() const;                    // faces across each edge, in winding order
   Csr vertex_ring(int rings) const;          // every vertex within `rings` edges, by BFS layer
   std::vector<Index> valence() const;
-
-  // Unit face normals (Newell's method, exact for planar polygons); zero for degenerate faces.
-  std::vector<double> face_normals() const;
-  // Unit vertex normals: average of unit face normals, sum of area vectors, or sum weighted by
-  // the corner angle. Zero for isolated vertices.
-  std::vector<double> vertex_normals(NormalWeighting weighting) const;
-  // Plane equations a x + b y + c z + d = 0 with (a, b, c) the unit face normal and the plane
-  // through the face centroid; 4 doubles per face.
-  std::vector<double> face_planes() const;
 
  private:
   bool build_manifold(const double* points, FaceListView faces);

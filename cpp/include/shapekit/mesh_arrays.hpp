@@ -1,0 +1,47 @@
+#pragma once
+// What a polygon mesh computes from its arrays alone (points and CSR faces), without the
+// half-edge structure: validation, normals, plane equations, connected components. A mesh is
+// held as arrays first; these are the queries that never need OpenMesh.
+#include <cstddef>
+#include <vector>
+
+#include "shapekit/types.hpp"
+
+namespace shapekit {
+
+// A mesh borrowed as arrays: n_vertices x 3 row-major doubles and CSR faces.
+struct MeshArrays {
+  const double* points = nullptr;
+  std::size_t n_vertices = 0;
+  FaceListView faces;
+};
+
+// The one validation of a mesh given as arrays: every coordinate finite, offsets starting at 0
+// with at least 3 corners per face, every index in [0, n_vertices). Throws InvalidInput naming
+// the first offending vertex or face. O(V + C), parallel.
+void validate_mesh(const MeshArrays& mesh);
+
+enum class NormalWeighting { Unweighted, Area, Angle };
+
+// Unit face normals (Newell's method, exact for planar polygons); zero for degenerate faces.
+// Each face is measured relative to its first corner and scaled by its own extent, so that
+// coordinates near the limits of double (1e300, 1e-300) give the same unit normals as at 1.
+// 3 doubles per face; O(C), parallel.
+std::vector<double> face_normals(const MeshArrays& mesh);
+
+// Unit vertex normals: the average of the unit normals of the faces around each vertex
+// (Unweighted), their area vectors (Area) or unit normals weighted by the corner angle (Angle).
+// Zero for isolated vertices. 3 doubles per vertex; O(V + C).
+std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weighting);
+
+// Plane equations a x + b y + c z + d = 0 with (a, b, c) the unit face normal and the plane
+// through the face's corner centroid; 4 doubles per face.
+std::vector<double> face_planes(const MeshArrays& mesh);
+
+// Which faces belong together: faces sharing a vertex (SharedVertex, as the topology report counts
+// components) or sharing an edge (SharedEdge). Labels are 0, 1, ... in order of each component's
+// first face. O(V + C) for C corners.
+enum class FaceAdjacency { SharedVertex, SharedEdge };
+std::vector<Index> face_components(const MeshArrays& mesh, FaceAdjacency adjacency);
+
+}  // namespace shapekit

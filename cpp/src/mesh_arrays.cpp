@@ -1,0 +1,198 @@
+#include "shapekit/mesh_arrays.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "shapekit/edges.hpp"
+#include "shapekit/error.hpp"
+
+namespace shapekit {
+namespace {
+
+using Vec = std::array<double, 3>;
+
+Vec point(const MeshArrays& mesh, Index v) {
+  const double* p = mesh.points + 3 * static_cast<std::size_t>(v);
+  return {p[0], p[1], p[2]};
+}
+Vec sub(const Vec& a, const Vec& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec cross(const Vec& a, const Vec& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm(const Vec& a) { return std::sqrt(dot(a, a)); }
+
+// A face's Newell vector computed on its corners relative to the first and divided by the
+// face's extent `scale` (the largest coordinate difference), so that neither 1e300 nor 1e-300
+// coordinates overflow or underflow. The true vector area is vector * scale^2 / 2.
+struct ScaledArea {
+  Vec vector{0, 0, 0};
+  double scale = 0;
+};
+
+ScaledArea scaled_area(const MeshArrays& mesh, std::size_t f) {
+  const Index first = mesh.faces.offsets[f], last = mesh.faces.offsets[f + 1];
+  const Vec origin = point(mesh, mesh.faces.indices[first]);
+  if (last - first == 3) {
+    // A triangle at ordinary scales needs no scaling: one cross product.
+    const Vec n = cross(sub(point(mesh, mesh.faces.indices[first + 1]), origin),
+                        sub(point(mesh, mesh.faces.indices[first + 2]), origin));
+    const double squared = dot(n, n);
+    if (squared > 1e-280 && squared < 1e280) return {n, 1.0};
+  }
+  ScaledArea out;
+  for (Index c = first + 1; c < last; ++c) {
+    const Vec d = sub(point(mesh, mesh.faces.indices[c]), origin);
+    out.scale = std::max({out.scale, std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+  }
+  if (!(out.scale > 0) || !std::isfinite(out.scale)) return {};
+  const double inverse = 1.0 / out.scale;
+  Vec previous{0, 0, 0};
+  for (Index c = first + 1; c < last; ++c) {
+    Vec q = sub(point(mesh, mesh.faces.indices[c]), origin);
+    for (double& x : q) x *= inverse;
+    const Vec term = cross(previous, q);
+    for (int k = 0; k < 3; ++k) out.vector[k] += term[k];
+    previous = q;
+  }
+  return out;
+}
+
+Vec unit(Vec v) {
+  const double length = norm(v);
+  if (length > 0)
+    for (double& x : v) x /= length;
+  return v;
+}
+
+// Adds the weighted normals of faces [begin, end) to the sums of their corners' vertices.
+void accumulate_vertex_normals(const MeshArrays& mesh, const std::vector<ScaledArea>& areas, double largest,
+                               NormalWeighting weighting, std::size_t begin, std::size_t end, std::vector<Vec>& sums) {
+  const FaceListView& faces = mesh.faces;
+  for (std::size_t f = begin; f < end; ++f) {
+    const double length = norm(areas[f].vector);
+    if (!(length > 0)) continue;
+    const double relative = areas[f].scale / largest;
+    Vec weighted = areas[f].vector, direction = areas[f].vector;
+    for (int k = 0; k < 3; ++k) weighted[k] *= relative * relative, direction[k] /= length;
+    const Index first = faces.offsets[f], last = faces.offsets[f + 1];
+    for (Index c = first; c < last; ++c) {
+      const Index v = faces.indices[c];
+      Vec add = weighting == NormalWeighting::Area ? weighted : direction;
+      if (weighting == NormalWeighting::Angle) {
+        const Vec p = point(mesh, v);
+        Vec a = sub(point(mesh, faces.indices[c + 1 == last ? first : c + 1]), p);
+        Vec b = sub(point(mesh, faces.indices[c == first ? last - 1 : c - 1]), p);
+        for (int k = 0; k < 3; ++k) a[k] /= areas[f].scale, b[k] /= areas[f].scale;
+        const double angle = std::atan2(norm(cross(a, b)), dot(a, b));
+        for (double& x : add) x *= angle;
+      }
+      for (int k = 0; k < 3; ++k) sums[v][k] += add[k];
+    }
+  }
+}
+
+}  // namespace
+
+void validate_mesh(const MeshArrays& mesh) {
+  const std::size_t n_values = 3 * mesh.n_vertices;
+  const bool finite = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n_values, 1 << 16), true,
+      [&](const tbb::blocked_range<std::size_t>& range, bool ok) {
+        for (std::size_t i = range.begin(); ok && i != range.end(); ++i) ok = std::isfinite(mesh.points[i]);
+        return ok;
+      },
+      [](bool a, bool b) { return a && b; });
+  if (!finite) validate_points(mesh.points, mesh.n_vertices);  // names the first bad vertex
+  validate_faces(mesh.faces, mesh.n_vertices);
+}
+
+std::vector<double> face_normals(const MeshArrays& mesh) {
+  std::vector<double> out(3 * mesh.faces.n_faces);
+  tbb::parallel_for(std::size_t{0}, mesh.faces.n_faces, [&](std::size_t f) {
+    const Vec n = unit(scaled_area(mesh, f).vector);
+    std::copy(n.begin(), n.end(), out.begin() + 3 * f);
+  });
+  return out;
+}
+
+std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weighting) {
+  const FaceListView& faces = mesh.faces;
+  std::vector<ScaledArea> areas(faces.n_faces);
+  tbb::parallel_for(std::size_t{0}, faces.n_faces, [&](std::size_t f) { areas[f] = scaled_area(mesh, f); });
+  // Area weights relative to the largest face's scale: the ratios are what matter, and they
+  // stay representable where the areas themselves would overflow.
+  double largest = 0;
+  for (const ScaledArea& a : areas) largest = std::max(largest, a.scale);
+
+  // A few fixed chunks of faces scatter into sums of their own, added in chunk order at the
+  // end: parallel without atomics, and the same bits whatever the thread count.
+  const std::size_t n_chunks = std::clamp<std::size_t>(faces.n_faces / 32768, 1, 4);
+  std::vector<std::vector<Vec>> partial(n_chunks);
+  tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+    partial[chunk].assign(mesh.n_vertices, Vec{0, 0, 0});
+    accumulate_vertex_normals(mesh, areas, largest, weighting, chunk * faces.n_faces / n_chunks,
+                              (chunk + 1) * faces.n_faces / n_chunks, partial[chunk]);
+  });
+  std::vector<double> out(3 * mesh.n_vertices);
+  tbb::parallel_for(std::size_t{0}, mesh.n_vertices, [&](std::size_t v) {
+    Vec sum{0, 0, 0};
+    for (const std::vector<Vec>& sums : partial)
+      for (int k = 0; k < 3; ++k) sum[k] += sums[v][k];
+    const Vec n = unit(sum);
+    std::copy(n.begin(), n.end(), out.begin() + 3 * v);
+  });
+  return out;
+}
+
+std::vector<double> face_planes(const MeshArrays& mesh) {
+  const FaceListView& faces = mesh.faces;
+  std::vector<double> out(4 * faces.n_faces);
+  tbb::parallel_for(std::size_t{0}, faces.n_faces, [&](std::size_t f) {
+    const Vec n = unit(scaled_area(mesh, f).vector);
+    Vec centroid{0, 0, 0};
+    for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c) {
+      const Vec p = point(mesh, faces.indices[c]);
+      for (int k = 0; k < 3; ++k) centroid[k] += p[k];
+    }
+    for (double& x : centroid) x /= static_cast<double>(faces.size(f));
+    std::copy(n.begin(), n.end(), out.begin() + 4 * f);
+    out[4 * f + 3] = -dot(n, centroid);
+  });
+  return out;
+}
+
+std::vector<Index> face_components(const MeshArrays& mesh, FaceAdjacency adjacency) {
+  const FaceListView& faces = mesh.faces;
+  std::vector<Index> root(faces.n_faces);
+  if (adjacency == FaceAdjacency::SharedVertex) {
+    UnionFind sets(mesh.n_vertices);
+    for (std::size_t f = 0; f < faces.n_faces; ++f)
+      for (Index c = faces.offsets[f] + 1; c < faces.offsets[f + 1]; ++c)
+        sets.unite(faces.indices[faces.offsets[f]], faces.indices[c]);
+    for (std::size_t f = 0; f < faces.n_faces; ++f) root[f] = sets.find(faces.indices[faces.offsets[f]]);
+  } else {
+    const EdgeIncidence incidence = edge_incidence(faces, mesh.n_vertices);
+    UnionFind sets(faces.n_faces);
+    for (std::size_t e = 0; e < incidence.n_edges(); ++e)
+      for (Index c = incidence.corners.offsets[e] + 1; c < incidence.corners.offsets[e + 1]; ++c)
+        sets.unite(incidence.corner_face[incidence.corners.indices[incidence.corners.offsets[e]]],
+                   incidence.corner_face[incidence.corners.indices[c]]);
+    for (std::size_t f = 0; f < faces.n_faces; ++f) root[f] = sets.find(static_cast<Index>(f));
+  }
+  // Relabel roots 0, 1, ... in order of each component's first face.
+  std::vector<Index> label_of_root(adjacency == FaceAdjacency::SharedVertex ? mesh.n_vertices : faces.n_faces, -1);
+  Index next = 0;
+  for (Index& r : root) {
+    Index& label = label_of_root[r];
+    if (label < 0) label = next++;
+    r = label;
+  }
+  return root;
+}
+
+}  // namespace shapekit
