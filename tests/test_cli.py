@@ -84,12 +84,14 @@ def test_info_on_a_folder_prints_one_line_per_file_and_reports_the_bad_one(capsy
     by_name = {Path(line.split()[0]).name: line.split() for line in lines[1:]}
     assert set(by_name) == {"ball.stl", "cube.off"}
     assert by_name["cube.off"][1:4] == ["8", "12", "6"]
-    assert by_name["ball.stl"][1] == "960"                # STL soup: 3 vertices per facet, unwelded
+    assert by_name["ball.stl"][1:4] == ["162", "480", "320"]  # STL welded on loading: the closed icosphere
 
 
 def test_info_weld_welds_stl_soups(capsys, files):
     code, out, _ = run(capsys, "info", "--json", "--weld", files["ball"])
     assert code == 0 and json.loads(out)["n_vertices"] == 162 and json.loads(out)["genus"] == 0
+    code, out, _ = run(capsys, "info", "--json", files["ball"])  # the default for STL
+    assert code == 0 and json.loads(out)["n_vertices"] == 162 and json.loads(out)["is_closed"]
 
 
 def test_missing_file_is_a_clear_error(capsys, tmp_path):
@@ -280,3 +282,81 @@ def test_batch_writes_one_parquet_row_per_file_and_resumes(capsys, tmp_path, fil
     code, text, _ = run(capsys, "batch", files["cube"].parent, "-o", out)
     assert code == 0 and "0 processed (0 errors), 3 skipped" in text
     assert "needs --output-dir" in run(capsys, "batch", files["cube"], "-o", out, "--operation", "thumbnail")[2]
+
+
+# ------------------------------------------------------------------ convert refuses to lose files
+
+
+def _snapshot(folder: Path) -> dict:
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_convert_refuses_to_overwrite_an_input(capsys, tmp_path, files):
+    before = _snapshot(tmp_path)
+    # cube.off -> cube.stl would be new, but ball.stl -> ball.stl is the input itself
+    code, _, err = run(capsys, "convert", tmp_path, "-d", tmp_path, "--to", "stl")
+    assert code == cli.EXIT_REFUSED == 4
+    assert err.strip() == f"shapekit convert: refusing to write {files['ball']} to {files['ball']}: that is an " \
+                          "input file; nothing was written"
+    assert _snapshot(tmp_path) == before
+    code, _, err = run(capsys, "convert", files["cube"], "-o", files["cube"])
+    assert code == 4 and len(err.strip().splitlines()) == 1 and "that is an input file" in err
+    link = tmp_path / "alias.off"  # another name of the same file is the same input
+    link.symlink_to(files["cube"])
+    code, _, err = run(capsys, "convert", files["cube"], "-o", link)
+    assert code == 4 and "that is an input file" in err
+    link.unlink()
+    assert _snapshot(tmp_path) == before
+
+
+def test_convert_refuses_two_inputs_for_one_output(capsys, tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    icosphere(1).save(folder / "part.obj")
+    icosphere(2).save(folder / "part.ply")
+    code, _, err = run(capsys, "convert", folder, "-d", tmp_path / "out", "--to", "off")
+    assert code == 4
+    assert err.strip() == (f"shapekit convert: refusing to write both {folder / 'part.obj'} and {folder / 'part.ply'} "
+                           f"to {tmp_path / 'out' / 'part.off'}; nothing was written (convert them into different "
+                           "folders)")
+    assert not (tmp_path / "out").exists()
+    # a file named twice is converted once, not refused
+    code, _, err = run(capsys, "convert", folder / "part.obj", folder / "part.obj", "-d", tmp_path / "out", "--to",
+                       "off")
+    assert code == 0, err
+    assert shapekit.load(tmp_path / "out" / "part.off").n_faces == icosphere(1).n_faces
+    assert "4 refused" in cli.build_parser().format_help()
+
+
+def test_render_refuses_formats_it_cannot_write(capsys, tmp_path, files):
+    for name in ("x.jpg", "x.JPEG", "x.tiff", "x"):
+        code, _, err = run(capsys, "render", files["cube"], "-o", tmp_path / name, "--size", "16x16")
+        assert code == cli.EXIT_USAGE == 2
+        assert err.strip() == f"shapekit render: --output {tmp_path / name}: render writes PNG images only; name " \
+                              "the file *.png"
+    assert run(capsys, "render", files["cube"], "-o", tmp_path / "x.PNG", "--size", "16x16")[0] == 0
+    assert sorted(p.name for p in tmp_path.glob("x*")) == ["x.PNG"]
+
+
+def test_info_on_a_fifo_fails_at_once(tmp_path):
+    fifo = tmp_path / "pipe.obj"
+    os.mkfifo(fifo)
+    done = subprocess.run([sys.executable, "-m", "shapekit", "info", str(fifo)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 1
+    assert done.stderr.strip() == f"shapekit info: {fifo}: cannot read: it is a FIFO, not a regular file"
+
+
+def test_boolean_of_stl_operands_as_in_the_readme(capsys, tmp_path):
+    block = shapekit.primitives.box((2, 2, 1))
+    drill = shapekit.primitives.cylinder(0.4, 3, 24)
+    block.save(tmp_path / "block.stl")
+    drill.save(tmp_path / "drill.stl")
+    code, text, err = run(capsys, "boolean", "difference", tmp_path / "block.stl", tmp_path / "drill.stl", "-o",
+                          tmp_path / "part.stl")
+    assert code == 0, err
+    part = shapekit.load(tmp_path / "part.stl")
+    t = part.topology()
+    assert t.is_closed and t.genus == 1 and "genus 1" in text
+    welded = [shapekit.load(tmp_path / n) for n in ("block.stl", "drill.stl")]
+    assert t.signed_volume == pytest.approx(csg.difference(*welded).topology().signed_volume, rel=1e-6)

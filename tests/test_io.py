@@ -1,7 +1,12 @@
 """Mesh file I/O (shapekit.io): the C++ readers against the reference readers, the README's counts
 and trimesh; round trips through every writer; precise errors for bad files."""
+import errno
+import os
 import re
 import struct
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
 from pathlib import Path
@@ -648,3 +653,392 @@ def test_split_uv_seams_matches_a_uv_splitting_loader():
     corner_uv = stored.attributes["texcoords"][stored.attributes["corner_texcoords"]]
     np.testing.assert_array_equal(split.attributes["vertex_texcoords"][split.stored_faces().indices], corner_uv)
     assert split.topology().n_faces == stored.topology().n_faces
+
+
+# ------------------------------------------------------------------ STL welding on load
+
+
+@pytest.mark.parametrize("binary", [True, False], ids=["binary", "ascii"])
+def test_closed_stl_loads_closed(tmp_path, binary):
+    from shapekit.primitives import icosphere, torus
+
+    for original in (icosphere(3), torus(1.0, 0.3, 24)):
+        path = tmp_path / "part.stl"
+        io.save(original, path, binary=binary)
+        loaded = io.load(path)
+        want, got = original.topology(), loaded.topology()
+        assert got.is_closed and got.is_edge_manifold and got.is_vertex_manifold
+        for field in ("n_vertices", "n_edges", "n_faces", "n_components", "genus", "n_boundary_loops"):
+            assert getattr(got, field) == getattr(want, field), field
+        # the same positions (to float32 for binary STL) and the same triangles, by position
+        expected = original.vertices.astype(np.float32).astype(np.float64) if binary else original.vertices
+        assert_array_equal(np.sort(loaded.vertices, axis=0), np.sort(expected, axis=0))
+        soup = io.load(path, weld=False)
+        assert soup.n_vertices == 3 * original.n_faces and not soup.topology().is_closed
+        assert read(path)["vertices"].shape == (3 * original.n_faces, 3)  # read_arrays: as stored
+        assert_array_equal(loaded.vertices[loaded.stored_faces().indices], soup.vertices)
+
+
+def test_weld_default_only_welds_stl(tmp_path):
+    # two bit-identical vertices in an OBJ stay two: only STL is welded unless weld=True
+    path = tmp_path / "twice.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 0\nf 1 2 3\nf 4 3 2\n")
+    assert io.load(path).n_vertices == 4
+    assert io.load(path, weld=True).n_vertices == 3
+
+
+# ------------------------------------------------------------------ error types
+
+
+def test_missing_file_and_directory_error_types(tmp_path):
+    for reader in (io.read_arrays, io.load):
+        with pytest.raises(FileNotFoundError, match=r"nope\.obj: cannot open file: No such file or directory") as info:
+            reader(tmp_path / "nope.obj")
+        e = info.value
+        assert isinstance(e, MeshFormatError) and e.errno == errno.ENOENT and e.filename == str(tmp_path / "nope.obj")
+        assert e.path == str(tmp_path / "nope.obj") and e.line is None and e.byte_offset is None
+        folder = tmp_path / "folder.obj"
+        folder.mkdir(exist_ok=True)
+        with pytest.raises(IsADirectoryError, match=r"folder\.obj: cannot read: it is a directory") as info:
+            reader(folder)
+        assert isinstance(info.value, MeshFormatError)
+    bad = tmp_path / "bad.off"
+    bad.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+    with pytest.raises(MeshFormatError) as info:
+        io.load(bad)
+    assert not isinstance(info.value, OSError)  # a bad file is not an operating-system error
+    # the errors survive pickling (batch workers send them between processes)
+    import pickle
+
+    with pytest.raises(FileNotFoundError) as info:
+        io.load(tmp_path / "nope.obj")
+    again = pickle.loads(pickle.dumps(info.value))
+    assert type(again) is type(info.value) and str(again) == str(info.value) and again.errno == errno.ENOENT
+
+
+def test_volume_and_point_cloud_readers_share_the_file_checks(tmp_path):
+    from shapekit import pointcloud, volume
+
+    with pytest.raises(FileNotFoundError, match="cannot open file"):
+        volume.load(tmp_path / "nope.vdb")
+    with pytest.raises(FileNotFoundError, match="cannot open file"):
+        pointcloud.load(tmp_path / "nope.xyz")
+    with pytest.raises(IsADirectoryError):
+        volume.load(tmp_path)
+    (tmp_path / "d.xyz").mkdir()
+    with pytest.raises(IsADirectoryError):
+        pointcloud.load(tmp_path / "d.xyz")
+
+
+# ------------------------------------------------------------------ formats through meshio
+
+# A square pyramid (a quad and four triangles) and a separate triangle.
+MIXED_VERTICES = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1], [3, 0, 0], [4, 0, 0],
+                           [3, 1, 0.25]], float)
+MIXED_FACES = [[0, 3, 2, 1], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [5, 6, 7]]
+
+
+@pytest.mark.parametrize("ext,file_format,reader", [(".vtk", "vtk", "vtk"), (".vtu", "vtu", "vtu"),
+                                                    (".msh", "gmsh22", "gmsh")])
+def test_meshio_formats_load_to_the_same_arrays(tmp_path, ext, file_format, reader):
+    meshio = pytest.importorskip("meshio")
+    path = tmp_path / f"mixed{ext}"
+    triangles = np.array([f for f in MIXED_FACES if len(f) == 3])
+    quads = np.array([f for f in MIXED_FACES if len(f) == 4])
+    kwargs = {"binary": False} if file_format == "gmsh22" else {}
+    meshio.write(path, meshio.Mesh(MIXED_VERTICES, [("quad", quads), ("triangle", triangles)]),
+                 file_format=file_format, **kwargs)
+    peer = meshio.read(path)
+    expected = np.concatenate([np.asarray(b.data).reshape(-1) for b in peer.cells])
+    data = read(path)
+    assert_array_equal(data["vertices"], np.asarray(peer.points, float))
+    assert_array_equal(data["face_indices"], expected)
+    assert_array_equal(np.diff(data["face_offsets"]), [4] + [3] * 5)
+    mesh = io.load(path)
+    assert_array_equal(mesh.vertices, MIXED_VERTICES)
+    assert_array_equal(mesh.stored_faces().indices, expected)
+    assert mesh.topology().n_faces == 6 and mesh.topology().n_components == 2 and not mesh.split
+    assert_array_equal(read(path, format=reader)["face_indices"], expected)  # format= names a meshio format
+
+
+def test_meshio_errors(tmp_path, monkeypatch):
+    pytest.importorskip("meshio")
+    broken = tmp_path / "broken.vtk"
+    broken.write_text("# vtk DataFile Version 4.2\nnot really\n")
+    with pytest.raises(MeshFormatError, match=r"broken\.vtk: meshio could not read it as vtk: ") as info:
+        io.load(broken)
+    assert info.value.path == str(broken)
+    with pytest.raises(MeshFormatError, match=r"x\.foo: cannot tell the mesh format from the file name \('\.foo'\): "
+                                              r"shapekit reads \.obj, \.off, \.stl, \.ply itself and through meshio .*\.vtk"):
+        io.load(tmp_path / "x.foo")
+    with pytest.raises(FileNotFoundError):
+        io.load(tmp_path / "missing.vtu")
+    monkeypatch.setitem(sys.modules, "meshio", None)  # as if meshio were not installed
+    with pytest.raises(MeshFormatError, match=r"broken\.vtk: cannot read '\.vtk' files: shapekit reads \.obj, \.off, "
+                                              r"\.stl, \.ply itself and other formats through meshio, which is not "
+                                              r"installed \(pip install meshio\)"):
+        io.load(broken)
+
+
+# ------------------------------------------------------------------ OFF records over several lines
+
+
+def test_off_faces_may_span_lines():
+    text = ("OFF\n7 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 1.5 0\n2 0 0\n2 1 0\n"
+            "5 0 1\n  2 4\n 3\n"          # a pentagon over three lines
+            "3 1 5 # a comment inside the record\n6\n"
+            "4 1 5 6 2 255 0 0\n")         # colour after the indices, on their line
+    d = read_bytes(text.encode(), "off")
+    assert_array_equal(d["face_offsets"], [0, 5, 8, 12])
+    assert_array_equal(d["face_indices"], [0, 1, 2, 4, 3, 1, 5, 6, 1, 5, 6, 2])
+    assert d["warnings"] == ["ignored the colours of 1 face"]
+    with tempfile.TemporaryDirectory() as tmp:  # the reference reader reads it the same way
+        path = Path(tmp) / "wrapped.off"
+        path.write_text(text)
+        ref = reference.read_off(path)
+        assert_array_equal(ref["indices"], d["face_indices"])
+        assert_array_equal(ref["offsets"], d["face_offsets"])
+
+
+def test_off_wrapped_faces_read_as_written(tmp_path):
+    rng = np.random.default_rng(1)
+    v = rng.random((30, 3))
+    sizes = rng.integers(3, 9, 40)
+    faces = [rng.choice(30, k, replace=False) for k in sizes]
+    lines = ["OFF", f"30 {len(faces)} 0"] + [" ".join(repr(float(x)) for x in p) for p in v]
+    for i, face in enumerate(faces):  # break each record somewhere, never where the next one starts
+        tokens = [str(len(face))] + [str(x) for x in face]
+        cut = 1 + i % len(tokens)
+        lines += [" ".join(tokens[:cut]), " ".join(tokens[cut:])] if cut < len(tokens) else [" ".join(tokens)]
+    path = tmp_path / "wrapped.off"
+    path.write_text("\n".join(lines) + "\n")
+    d = read(path)
+    assert_array_equal(d["vertices"], v)
+    assert_array_equal(d["face_indices"], np.concatenate(faces))
+    assert_array_equal(np.diff(d["face_offsets"]), sizes)
+    ref = reference.read_off(path)
+    assert_array_equal(ref["indices"], d["face_indices"])
+    assert_array_equal(ref["offsets"], d["face_offsets"])
+
+
+def test_off_spanning_face_errors_keep_file_and_line(tmp_path):
+    off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\n2 9\n"
+    expect_error(tmp_path, "far.off", off, re.escape("face 0 refers to vertex 9 but there are only 4 vertices"),
+                 line=8, byte=off.index("9\n"))
+    off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\n2\n"
+    expect_error(tmp_path, "short.off", off, re.escape("face 0 declares 4 corners but lists only 3 vertex indices "
+                                                       "before the end of the file"), line=7, byte=off.index("4 0 1"))
+    off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\nx 2\n"
+    expect_error(tmp_path, "token.off", off, re.escape("non-integer vertex index 'x' in face 0"), line=8,
+                 byte=off.index("x"))
+
+
+# ------------------------------------------------------------------ regular files only
+
+_SPECIAL_FILES_SCRIPT = r"""
+import os, sys, warnings
+import shapekit
+from shapekit import io, pointcloud, volume
+from shapekit.errors import MeshFormatError
+folder = sys.argv[1]
+fifo_obj, fifo_vtk, fifo_xyz, fifo_vdb = (os.path.join(folder, n) for n in ("f.obj", "f.vtk", "f.xyz", "f.vdb"))
+for p in (fifo_obj, fifo_vtk, fifo_xyz, fifo_vdb):
+    os.mkfifo(p)
+calls = [lambda: io.load(fifo_obj), lambda: io.read_arrays(fifo_obj), lambda: io.load(fifo_vtk),
+         lambda: pointcloud.load(fifo_xyz), lambda: volume.load(fifo_vdb), lambda: volume.grid_names(fifo_vdb),
+         lambda: io.load("/dev/zero", format="obj"), lambda: io.read_arrays("/dev/null", format="stl")]
+for call in calls:
+    try:
+        call()
+    except MeshFormatError as error:
+        print(type(error).__name__, error)
+"""
+
+
+def test_fifos_and_devices_are_refused_at_once(tmp_path):
+    done = subprocess.run([sys.executable, "-c", _SPECIAL_FILES_SCRIPT, str(tmp_path)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert len(lines) == 8, done.stdout
+    for line, name in zip(lines[:6], ["f.obj", "f.obj", "f.vtk", "f.xyz", "f.vdb", "f.vdb"]):
+        assert line.startswith("MeshFormatError ") and f"{name}: cannot read: it is a FIFO, not a regular file" in line
+    assert "/dev/zero: cannot read: it is a character device, not a regular file" in lines[6]
+    assert "/dev/null: cannot read: it is a character device, not a regular file" in lines[7]
+
+
+# ------------------------------------------------------------------ path arguments
+
+
+def test_paths_with_nul_are_refused(tmp_path):
+    from shapekit import pointcloud, volume
+
+    victim = tmp_path / "victim"
+    victim.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    before = victim.read_bytes()
+    mesh = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    nul = str(victim) + "\0.obj"
+    for call in (lambda: io.load(nul), lambda: io.read_arrays(nul), lambda: io.load(os.fsencode(nul)),
+                 lambda: io.save(mesh, nul), lambda: pointcloud.load(str(victim) + "\0.xyz"),
+                 lambda: volume.load(str(victim) + "\0.vdb"),
+                 lambda: volume.sphere(1.0, voxel_size=0.25).save(str(victim) + "\0.vdb"),
+                 lambda: shapekit.save_png(str(victim) + "\0.png", np.zeros((2, 2)))):
+        with pytest.raises(ValueError, match="contains a NUL byte"):
+            call()
+    # the core refuses them too, for callers that reach it directly
+    with pytest.raises(ValueError, match="contains a NUL byte"):
+        _core.read_mesh(nul, "", False)
+    assert victim.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["victim"]
+
+
+def test_non_utf8_file_names(tmp_path):
+    from shapekit import pointcloud, volume
+
+    folder = os.fsencode(tmp_path)
+    raw = os.path.join(folder, b"caf\xe9-\xff.obj")
+    shown = os.fsdecode(raw)  # a str with surrogate escapes
+    mesh = shapekit.Mesh(CUBE_V, CUBE_F)
+    io.save(mesh, raw)
+    assert os.path.exists(raw)
+    for path in (raw, shown, Path(shown)):
+        got = io.load(path)
+        assert_array_equal(got.vertices, mesh.vertices)
+        assert_array_equal(read(path)["face_indices"], mesh.stored_faces().indices)
+    io.save(mesh, shown, "ply")  # the str form writes the same file
+    assert read(raw, format="ply")["vertices"].shape == (8, 3)
+    missing = os.path.join(folder, b"\xfe\xfd.stl")
+    with pytest.raises(FileNotFoundError) as info:
+        io.load(missing)
+    assert info.value.path == os.fsdecode(missing) and os.fsdecode(missing) in str(info.value)
+    bad = os.path.join(folder, b"\xfc.off")
+    with open(bad, "wb") as f:
+        f.write(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+    with pytest.raises(MeshFormatError, match="face 0 refers to vertex 7") as info:
+        io.load(os.fsdecode(bad))
+    assert info.value.path == os.fsdecode(bad)
+    cloud = pointcloud.PointCloud(CUBE_V)
+    cloud.save(os.path.join(folder, b"\xe9.xyz"))
+    assert_array_equal(pointcloud.load(os.fsdecode(os.path.join(folder, b"\xe9.xyz"))).points, CUBE_V)
+    grid = volume.sphere(1.0, voxel_size=0.25)
+    grid.save(os.path.join(folder, b"\xe9.vdb"))
+    again = volume.load(os.fsdecode(os.path.join(folder, b"\xe9.vdb")))
+    assert again.active_voxel_count == grid.active_voxel_count
+
+
+# ------------------------------------------------------------------ writes replace the file atomically
+
+CUBE_V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
+CUBE_F = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+
+# Fills the file-size limit during each save; prints one line per save: the exception or "saved".
+_FULL_DISK_SCRIPT = r"""
+import os, resource, signal, sys
+import numpy as np
+import shapekit
+from shapekit import csg, pointcloud, primitives, volume
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # a failed write returns EFBIG instead of killing us
+folder, limit = sys.argv[1], int(sys.argv[2])
+mesh = primitives.icosphere(5)
+triangles = mesh.stored_faces().indices.reshape(-1, 3)
+noise = np.random.default_rng(0).integers(0, 256, (400, 400, 3), dtype=np.uint8)
+saves = {
+    "mesh.obj": lambda p: shapekit.save(mesh, p),
+    "mesh.off": lambda p: shapekit.save(mesh, p),
+    "mesh.ply": lambda p: shapekit.save(mesh, p, binary=True),
+    "ascii.ply": lambda p: shapekit.save(mesh, p, binary=False),
+    "mesh.stl": lambda p: shapekit.save(mesh, p, binary=True),
+    "ascii.stl": lambda p: shapekit.save(mesh, p, binary=False),
+    "cloud.xyz": lambda p: pointcloud.PointCloud(mesh.vertices).save(p),
+    "cloud.ply": lambda p: pointcloud.PointCloud(mesh.vertices).save(p),
+    "grid.vdb": lambda p: volume.sphere(1.0, voxel_size=0.01).save(p),
+    "image.png": lambda p: shapekit.save_png(p, noise),
+    "tree.json": lambda p: csg.Tree(csg.Primitive(mesh=mesh)).save(p),
+}
+resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+for name, save in saves.items():
+    path = os.path.join(folder, name)
+    try:
+        save(path)
+        print(name, "saved")
+    except OSError as error:
+        print(name, type(error).__name__, error.errno, error)
+"""
+
+
+def test_a_failed_save_leaves_the_old_file_intact(tmp_path):
+    names = ["mesh.obj", "mesh.off", "mesh.ply", "ascii.ply", "mesh.stl", "ascii.stl", "cloud.xyz", "cloud.ply",
+             "grid.vdb", "image.png", "tree.json"]
+    old = {}
+    for name in names:
+        (tmp_path / name).write_bytes(f"the previous {name}\n".encode() * 100)
+        old[name] = (tmp_path / name).read_bytes()
+    limit = 64 * 1024
+    done = subprocess.run([sys.executable, "-c", _FULL_DISK_SCRIPT, str(tmp_path), str(limit)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    results = dict(line.split(" ", 1) for line in done.stdout.splitlines())
+    assert sorted(results) == sorted(names)
+    for name in names:
+        # every save failed with an OSError naming the path (EFBIG: the file-size limit) ...
+        assert results[name].split()[1] == str(errno.EFBIG), (name, results[name])
+        assert str(tmp_path / name) in results[name] and "File too large" in results[name], results[name]
+        # ... and left the previous file byte for byte, with no temporary file beside it
+        assert (tmp_path / name).read_bytes() == old[name], name
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
+
+
+def test_save_replaces_through_links_and_keeps_permissions(tmp_path):
+    mesh = shapekit.Mesh(CUBE_V, CUBE_F)
+    real = tmp_path / "real.obj"
+    real.write_text("old\n")
+    os.chmod(real, 0o640)
+    link = tmp_path / "link.obj"
+    link.symlink_to(real)
+    io.save(mesh, link)
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert (os.stat(real).st_mode & 0o777) == 0o640
+    assert_array_equal(io.load(real).vertices, CUBE_V)
+    fresh = tmp_path / "fresh.off"
+    io.save(mesh, fresh)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (os.stat(fresh).st_mode & 0o777) == 0o666 & ~umask
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh.off", "link.obj", "real.obj"]
+
+
+def test_save_refuses_directories_and_special_files(tmp_path):
+    from shapekit import volume
+
+    mesh = shapekit.Mesh(CUBE_V, CUBE_F)
+    (tmp_path / "d.obj").mkdir()
+    with pytest.raises(IsADirectoryError, match=r"d\.obj: cannot write: it is a directory"):
+        io.save(mesh, tmp_path / "d.obj")
+    (tmp_path / "d.vdb").mkdir()
+    with pytest.raises(IsADirectoryError):
+        volume.sphere(1.0, voxel_size=0.25).save(tmp_path / "d.vdb")
+    (tmp_path / "d.png").mkdir()
+    with pytest.raises(IsADirectoryError):
+        shapekit.save_png(tmp_path / "d.png", np.zeros((2, 2)))
+    os.mkfifo(tmp_path / "f.ply")
+    with pytest.raises(MeshFormatError, match=r"f\.ply: cannot write: it is a FIFO, not a regular file"):
+        io.save(mesh, tmp_path / "f.ply")
+    with pytest.raises(MeshFormatError, match=r"cannot open for writing: No such file or directory") as info:
+        io.save(mesh, tmp_path / "no" / "such.obj")
+    assert isinstance(info.value, FileNotFoundError)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.obj", "d.png", "d.vdb", "f.ply"]
+
+
+def test_volume_save_round_trip(tmp_path):
+    from shapekit import volume
+
+    grid = volume.sphere(1.0, voxel_size=0.05)
+    path = tmp_path / "ball.vdb"
+    path.write_bytes(b"old")
+    grid.save(path, name="ball")
+    back = volume.load(path)
+    assert volume.grid_names(path) == ["ball"]
+    assert back.active_voxel_count == grid.active_voxel_count and back.voxel_size == grid.voxel_size
+    dense, origin = grid.to_dense()
+    dense_back, origin_back = back.to_dense()
+    assert_array_equal(dense, dense_back)
+    assert_array_equal(origin, origin_back)

@@ -2,6 +2,8 @@
 // write_mesh takes one. Parsing and formatting run without the GIL.
 #include "shapekit/io.hpp"
 
+#include "shapekit/files.hpp"
+
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
@@ -134,6 +136,28 @@ void bind_io(py::module_& m) {
       },
       py::arg("data"), py::arg("format"), py::arg("weld") = false, py::arg("name") = "<bytes>",
       "read_mesh on bytes in memory; `name` stands for the path in error messages.");
+  m.def(
+      "checked_mesh_dict",
+      [](const py::dict& mesh, bool weld) {
+        MeshData data = from_dict(mesh);
+        {
+          py::gil_scoped_release release;
+          validate_mesh_data(data);
+          if (weld) weld_vertices(data);
+        }
+        return to_dict(std::move(data));
+      },
+      py::arg("mesh"), py::arg("weld") = false,
+      "A dict in read_mesh's layout, validated (ValueError naming the problem) and with weld, welded as read_mesh "
+      "welds; for meshes read by other libraries.");
+  m.def(
+      "require_regular_file",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        require_regular_file(path);
+      },
+      py::arg("path"),
+      "Raises MeshFormatError (FileNotFoundError, IsADirectoryError, ...) unless path is an existing regular file.");
   m.def(
       "write_mesh",
       [](const std::string& path, const py::dict& mesh, const std::string& format, bool binary) {

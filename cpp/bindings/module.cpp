@@ -4,6 +4,7 @@
 #include "bindings.hpp"
 #include "shapekit/build_info.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/files.hpp"
 
 namespace py = pybind11;
 using namespace shapekit;
@@ -17,8 +18,19 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (thrown) std::rethrow_exception(thrown);
     } catch (const FormatError& e) {
-      py::object cls = py::module_::import("shapekit.errors").attr("MeshFormatError");
-      py::object error = cls(e.what(), e.path, e.line, e.byte_offset, e.reason);
+      // Paths are bytes from the file system: decoded as os.fsdecode does, so that a file name
+      // that is not UTF-8 comes back as the same str the caller gave.
+      auto fs_str = [](const std::string& s) {
+        PyObject* o = PyUnicode_DecodeFSDefaultAndSize(s.data(), static_cast<Py_ssize_t>(s.size()));
+        if (!o) throw py::error_already_set();
+        return py::reinterpret_steal<py::str>(o);
+      };
+      py::object errors = py::module_::import("shapekit.errors");
+      const auto* file = dynamic_cast<const FileError*>(&e);
+      py::object cls = file ? errors.attr("file_error_class")(file->os_error) : errors.attr("MeshFormatError");
+      py::object error = file ? cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason),
+                                    file->os_error)
+                              : cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason));
       PyErr_SetObject(cls.ptr(), error.ptr());
     } catch (const NonManifoldError& e) {
       py::object cls = py::module_::import("shapekit.errors").attr("NonManifoldError");

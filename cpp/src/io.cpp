@@ -2,17 +2,13 @@
 // io_read.cpp, the writers in io_write.cpp; io_detail.hpp is their private shared header.
 #include "io_detail.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
 
 #include "shapekit/error.hpp"
+#include "shapekit/files.hpp"
 
 namespace shapekit {
 namespace io_detail {
@@ -209,13 +205,6 @@ using namespace io_detail;
 
 namespace {
 
-struct Fd {
-  int fd = -1;
-  ~Fd() {
-    if (fd >= 0) ::close(fd);
-  }
-};
-
 std::string checked_format(const std::string& format, const std::string& path) {
   if (format.empty()) {
     std::string f = mesh_format_from_path(path);
@@ -246,44 +235,6 @@ void check_result(const MeshData& m, const std::string& path) {
 
 }  // namespace
 
-namespace io_detail {
-
-std::string read_file(const std::string& path) {
-  Fd f;
-  f.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (f.fd < 0) throw FormatError(path, -1, -1, std::string("cannot open file: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(f.fd, &st) != 0) throw FormatError(path, -1, -1, std::string("cannot stat file: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw FormatError(path, -1, -1, "cannot read: it is a directory");
-  std::string buf;
-  if (S_ISREG(st.st_mode) && st.st_size > 0) buf.resize(static_cast<std::size_t>(st.st_size));
-  std::size_t used = 0;
-  for (;;) {
-    if (used == buf.size()) buf.resize(std::max<std::size_t>(4096, buf.size() * 2));
-    const ssize_t got = ::read(f.fd, buf.data() + used, buf.size() - used);
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      throw FormatError(path, -1, static_cast<std::int64_t>(used), std::string("read failed: ") + std::strerror(errno));
-    }
-    if (got == 0) break;
-    used += static_cast<std::size_t>(got);
-  }
-  buf.resize(used);
-  return buf;
-}
-
-void write_file(const std::string& path, const std::string& bytes) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw FormatError(path, -1, -1, std::string("cannot open for writing: ") + std::strerror(errno));
-  const std::size_t put = std::fwrite(bytes.data(), 1, bytes.size(), f);
-  const int err = put == bytes.size() ? 0 : errno;
-  if (std::fclose(f) != 0 || put != bytes.size()) {
-    throw FormatError(path, -1, static_cast<std::int64_t>(put),
-                      std::string("write failed: ") + std::strerror(err ? err : errno));
-  }
-}
-
-}  // namespace io_detail
 
 std::string mesh_format_from_path(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');
@@ -319,7 +270,7 @@ MeshData read_mesh(const std::string& path, const std::string& format, bool weld
 
 void write_mesh(const std::string& path, const MeshData& mesh, const std::string& format, bool binary) {
   const std::string fmt = checked_format(format, path);
-  io_detail::write_file(path, format_mesh(mesh, fmt, binary));
+  replace_file(path, format_mesh(mesh, fmt, binary));
 }
 
 std::size_t weld_vertices(MeshData& m) {

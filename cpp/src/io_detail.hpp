@@ -124,10 +124,6 @@ inline void store_le(std::string& out, T value) {
   out.append(reinterpret_cast<const char*>(b), sizeof(T));
 }
 
-// The whole file / write bytes to it; FormatError names the path on failure.
-std::string read_file(const std::string& path);
-void write_file(const std::string& path, const std::string& bytes);
-
 MeshData read_obj(const std::string& path, const char* data, std::size_t size);
 MeshData read_off(const std::string& path, const char* data, std::size_t size);
 MeshData read_stl(const std::string& path, const char* data, std::size_t size);

@@ -1,4 +1,5 @@
-// OFF reader (ascii OFF, COFF, NOFF, CNOFF).
+// OFF reader (ascii OFF, COFF, NOFF, CNOFF): one vertex per line, face records as tokens that
+// may span lines (see faces()).
 #include <cmath>
 
 #include "io_detail.hpp"
@@ -162,6 +163,9 @@ class OffReader {
     }
   }
 
+  // A face record is its corner count k and k vertex indices, read as tokens: a long polygon
+  // may continue on the following lines. Whatever follows on the line where the indices end is
+  // the face's colour (ignored); the next face starts on a new line.
   void faces(LineReader& lines) {
     auto& idx = m_.faces.indices;
     m_.faces.offsets.reserve(std::min<std::size_t>(static_cast<std::size_t>(nf_), size_ / 8 + 1) + 1);
@@ -169,17 +173,23 @@ class OffReader {
     Line ln;
     for (i64 f = 0; f < nf_; ++f) {
       if (!lines.next(ln)) ran_out("face", "faces", nf_, f);
+      const Line first = ln;
       Tokens tk(ln);
       std::string_view t;
       tk.next(t);
+      const char* count_at = t.data();
       i64 k;
       if (!to_int(t, k)) fail(ln, t.data(), "bad corner count " + quoted(t) + " at the start of face " + std::to_string(f));
       if (k < 3)
         fail(ln, t.data(), "face " + std::to_string(f) + " has " + count_of(k, "corner", "corners") + " (at least 3 needed)");
       for (i64 c = 0; c < k; ++c) {
-        if (!tk.next(t))
-          fail(ln, ln.e, "face " + std::to_string(f) + " declares " + std::to_string(k) + " corners but lists only " +
-                             count_of(c, "vertex index", "vertex indices"));
+        while (!tk.next(t)) {
+          if (!lines.next(ln))
+            fail(first, count_at, "face " + std::to_string(f) + " declares " + std::to_string(k) +
+                                      " corners but lists only " + count_of(c, "vertex index", "vertex indices") +
+                                      " before the end of the file");
+          tk = Tokens(ln);
+        }
         i64 v;
         if (!to_int(t, v))
           fail(ln, t.data(), "non-integer vertex index " + quoted(t) + " in face " + std::to_string(f));

@@ -14,6 +14,7 @@
 
 #include "io_detail.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/files.hpp"
 
 namespace shapekit::pointcloud {
 
@@ -588,7 +589,7 @@ void write_xyz(const std::string& path, const double* xyz, const double* normals
       for (int d = 0; d < 3; ++d) (text += " ") += format_double(normals[3 * i + d]);
     text += '\n';
   }
-  io_detail::write_file(path, text);
+  replace_file(path, text);
 }
 
 }  // namespace shapekit::pointcloud

@@ -29,8 +29,10 @@
 #include <limits>
 #include <type_traits>
 #include <mutex>
+#include <sstream>
 
 #include "shapekit/error.hpp"
+#include "shapekit/files.hpp"
 #include "shapekit/rays.hpp"
 
 namespace shapekit {
@@ -616,20 +618,36 @@ void Volume::renormalize() {
   tracker.normalize();
 }
 
+namespace {
+// The bytes io::File::write would put in a .vdb file. io::File writes straight into the target
+// without checking its stream, so a failed write went unnoticed; the archive's seekable writer
+// (protected in io::Archive) fills a string instead, which replace_file then writes checked.
+class VdbBytes : public openvdb::io::Archive {
+ public:
+  std::string operator()(const openvdb::GridCPtrVec& grids) const {
+    std::ostringstream out(std::ios_base::out | std::ios_base::binary);
+    write(out, grids, /*seekable=*/true);
+    if (!out) throw std::runtime_error("could not serialise the grid");
+    return std::move(out).str();
+  }
+};
+}  // namespace
+
 void Volume::write(const std::string& path, const std::string& name) const {
   openvdb::GridBase::Ptr grid = impl_->base().deepCopyGrid();  // setName must not touch a shared grid
   grid->setName(name.empty() ? "volume" : name);
+  std::string bytes;
   try {
-    openvdb::io::File file(path);
-    file.write(openvdb::GridCPtrVec{grid});
-    file.close();
+    bytes = VdbBytes()(openvdb::GridCPtrVec{grid});
   } catch (const openvdb::Exception& e) {
     throw FormatError(path, -1, -1, std::string("cannot write the .vdb file: ") + e.what());
   }
+  replace_file(path, bytes);
 }
 
 Volume Volume::read(const std::string& path, const std::string& name) {
   init_openvdb();
+  require_regular_file(path);  // OpenVDB would wait forever on a FIFO
   openvdb::GridBase::Ptr base;
   try {
     openvdb::io::File file(path);
@@ -664,6 +682,7 @@ Volume Volume::read(const std::string& path, const std::string& name) {
 std::vector<std::string> Volume::grid_names(const std::string& path) {
   init_openvdb();
   std::vector<std::string> names;
+  require_regular_file(path);
   try {
     openvdb::io::File file(path);
     file.open();

@@ -110,6 +110,9 @@ _OUTPUT_OPTIONS = ("output_dir",)
 # ------------------------------------------------------------------------------ rows
 
 def _sha256(path: Path) -> tuple:
+    from ._files import require_regular_file
+
+    require_regular_file(path)  # a FIFO would block the open below forever
     digest, size = hashlib.sha256(), 0
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
@@ -122,10 +125,11 @@ def _load(path: Path):
     """Loads like shapekit.load, returning the reader's notes (skipped file content, a split to
     fit the half-edge structure) for the row instead of emitting them as warnings."""
     from . import _core
+    from ._files import os_path
     from .io import ATTRIBUTE_KEYS
     from .mesh import Mesh
 
-    data = _core.read_mesh(os.fspath(path), "", False)
+    data = _core.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
     mesh = Mesh(data["vertices"], (data["face_offsets"], data["face_indices"]),
                 attributes={k: data[k] for k in ATTRIBUTE_KEYS if k in data})
     notes = list(data["warnings"])

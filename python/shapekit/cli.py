@@ -3,7 +3,9 @@
 Each subcommand is one function registered with :func:`command`, which takes the parser set-up
 and the action together, so a new capability adds one decorated function. Exit codes: 0 success,
 1 a file could not be processed (every file is still tried, each failure is reported on stderr),
-2 a bad command line (argparse), 3 a checked-mode disagreement (``shapekit check``).
+2 a bad command line (argparse, or an output name the command cannot write), 3 a checked-mode
+disagreement (``shapekit check``), 4 refused before anything was written (``convert`` would
+overwrite one of its inputs, or write two inputs to the same file).
 """
 from __future__ import annotations
 
@@ -22,11 +24,16 @@ import numpy as np
 
 from .batch import MESH_SUFFIXES, mesh_files, voxel_size_for
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DISAGREEMENT = 0, 1, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DISAGREEMENT, EXIT_REFUSED = 0, 1, 2, 3, 4
 
 
 class CommandError(Exception):
-    """A problem with the user's input: printed as ``shapekit <command>: <message>``, exit code 1."""
+    """A problem with the user's input: printed as ``shapekit <command>: <message>``, exit code
+    ``code`` (1 unless given)."""
+
+    def __init__(self, message: str, code: int = EXIT_FAILED) -> None:
+        super().__init__(message)
+        self.code = code
 
 
 @dataclass(frozen=True)
@@ -57,23 +64,34 @@ def expand_paths(items: Iterable[str], recursive: bool = False) -> List[Path]:
 
 
 def _load(path: Path, args: argparse.Namespace):
-    """Loads a mesh file; meshio reads the formats shapekit's own readers do not."""
+    """Loads a mesh file as shapekit.load does (STL welded; meshio reads the formats shapekit's
+    own readers do not); ``--weld`` welds every format."""
     import shapekit
 
     if not path.exists():
         raise CommandError(f"{path}: no such file")
-    if path.suffix.lower() in MESH_SUFFIXES or not path.suffix:
-        return shapekit.load(path, weld=getattr(args, "weld", False))
-    return shapekit.Mesh.from_meshio(_meshio().read(path))
+    return shapekit.load(path, weld=True if getattr(args, "weld", False) else None)
 
 
 def _save(mesh, path: Path, binary: bool) -> None:
+    """Writes a mesh file; meshio writes the formats shapekit's own writers do not. Either way
+    the file is replaced only once the new one is complete."""
     import shapekit
 
     if path.suffix.lower() in MESH_SUFFIXES:
         shapekit.save(mesh, path, binary=binary)
-    else:
-        _meshio().write(path, mesh.to_meshio())
+        return
+    from ._files import replacing
+    from .io import _meshio_format
+
+    meshio = _meshio()
+    file_format = _meshio_format("".join(path.suffixes).lower().lstrip(".")) or \
+        _meshio_format(path.suffix.lower().lstrip("."))
+    if file_format is None:
+        raise CommandError(f"{path}: cannot write {path.suffix or 'files without an extension'!r}: "
+                           "not a format of shapekit or meshio")
+    with replacing(path) as temp:
+        meshio.write(temp, mesh.to_meshio(), file_format=file_format)
 
 
 def _meshio():
@@ -113,14 +131,16 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
     return EXIT_FAILED if failed else EXIT_OK
 
 
-def _output_for(path: Path, args: argparse.Namespace, suffix: Optional[str] = None) -> Path:
+def _output_for(path: Path, args: argparse.Namespace, suffix: Optional[str] = None, create: bool = True) -> Path:
     """The output path of one input: ``--output`` itself for a single input, else a file in the
-    ``--output-dir`` folder (created), named after the input with ``suffix`` if given."""
+    ``--output-dir`` folder (created unless ``create`` is false), named after the input with
+    ``suffix`` if given."""
     name = path.with_suffix(suffix).name if suffix else path.name
     if getattr(args, "output", None):
         return Path(args.output)
     folder = Path(args.output_dir)
-    folder.mkdir(parents=True, exist_ok=True)
+    if create:
+        folder.mkdir(parents=True, exist_ok=True)
     return folder / name
 
 
@@ -172,7 +192,8 @@ def summary_table(rows: Sequence[tuple]) -> str:
 def _info_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="mesh files or folders of them (OBJ, OFF, STL, PLY; others via meshio)")
     p.add_argument("--json", action="store_true", help="print JSON: one object per file with its path and report")
-    p.add_argument("--weld", action="store_true", help="merge bit-identical vertex positions first (STL soups)")
+    p.add_argument("--weld", action="store_true",
+                   help="merge bit-identical vertex positions first (STL files are always welded)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
 
@@ -200,20 +221,56 @@ def _convert_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-t", "--to", help="output format for --output-dir (obj, off, stl, ply, or a meshio format "
                    "extension such as vtk, vtu, msh); default: the input's")
     p.add_argument("--ascii", action="store_true", help="write ASCII STL / PLY instead of binary")
-    p.add_argument("--weld", action="store_true", help="merge bit-identical vertex positions first (STL soups)")
+    p.add_argument("--weld", action="store_true",
+                   help="merge bit-identical vertex positions first (STL files are always welded)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
+
+
+def _file_key(path: Path) -> Tuple[str, Optional[Tuple[int, int]]]:
+    """(resolved path, (device, inode) if the file exists): two names of one file share one."""
+    try:
+        st = path.stat()
+        return os.path.realpath(path), (st.st_dev, st.st_ino)
+    except OSError:
+        return os.path.realpath(path), None
+
+
+def _convert_plan(paths: Sequence[Path], args: argparse.Namespace, suffix: Optional[str]) -> List[Tuple[Path, Path]]:
+    """(input, output) pairs; refuses (exit 4), before anything is written, an output that is
+    one of the inputs and two inputs that would be written to the same file."""
+    unique: Dict[str, Path] = {}
+    for path in paths:  # a file named twice is converted once
+        unique.setdefault(_file_key(path)[0], path)
+    plan = [(path, _output_for(path, args, suffix, create=False)) for path in unique.values()]
+    inputs = {key for path in unique.values() for key in _file_key(path) if key is not None}
+    writers: Dict[str, Path] = {}
+    for source, out in plan:
+        name, inode = _file_key(out)
+        if name in inputs or (inode is not None and inode in inputs):
+            raise CommandError(f"refusing to write {source} to {out}: that is an input file; nothing was written",
+                               EXIT_REFUSED)
+        if name in writers:
+            raise CommandError(f"refusing to write both {writers[name]} and {source} to {out}; nothing was written "
+                               "(convert them into different folders)", EXIT_REFUSED)
+        writers[name] = source
+    return plan
 
 
 @command("convert", "convert mesh files between formats", _convert_arguments)
 def convert(args: argparse.Namespace) -> int:
     """Convert between OBJ, OFF, STL (ascii/binary), PLY (ascii/binary) and, with meshio
-    installed, every format meshio reads and writes. The format comes from the extension."""
+    installed, every format meshio reads and writes. The format comes from the extension.
+    Nothing is written (exit code 4) if an output would replace one of the inputs or two inputs
+    would be written to the same file (part.obj and part.ply with --to off)."""
     paths = _inputs(args)
     suffix = "." + args.to.lower().lstrip(".") if args.to else None
+    outputs = dict(_convert_plan(paths, args, suffix))
+    if args.output_dir:
+        Path(args.output_dir).mkdir(parents=True, exist_ok=True)
 
     def work(path: Path) -> None:
-        _save(_load(path, args), _output_for(path, args, suffix), binary=not args.ascii)
-    return _for_each(paths, args, work, "convert")
+        _save(_load(path, args), outputs[path], binary=not args.ascii)
+    return _for_each(list(outputs), args, work, "convert")
 
 
 # ------------------------------------------------------------------------------ check
@@ -292,7 +349,8 @@ def _check_arguments(p: argparse.ArgumentParser) -> None:
                        help=f"run only these areas (repeatable): {', '.join(CHECKS)}; default: "
                        f"{', '.join(DEFAULT_CHECKS)}")
     areas.add_argument("--all", action="store_true", help="every area, the slow ones too")
-    p.add_argument("--weld", action="store_true", help="merge bit-identical vertex positions first (STL soups)")
+    p.add_argument("--weld", action="store_true",
+                   help="merge bit-identical vertex positions first (STL files are always welded)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
 
@@ -563,6 +621,9 @@ def render(args: argparse.Namespace) -> int:
     if width < 1 or height < 1:
         raise CommandError(f"--size must be positive, got {args.size!r}")
     view, color = _floats(args.view, 3, "--view"), _floats(args.color, 3, "--color")
+    if args.output and Path(args.output).suffix.lower() != ".png":
+        raise CommandError(f"--output {args.output}: render writes PNG images only; name the file *.png",
+                           EXIT_USAGE)
     paths = _inputs(args)
 
     def work(path: Path) -> None:
@@ -624,7 +685,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shapekit", description="Geometric modeling from the shell: topology reports, conversion, checked "
         "mode, repair, subdivision, exact Booleans, voxelization and rendering of mesh files.",
-        epilog="exit codes: 0 success, 1 a file failed, 2 bad command line, 3 checked-mode disagreement")
+        epilog="exit codes: 0 success, 1 a file failed, 2 bad command line, 3 checked-mode disagreement, "
+        "4 refused before writing (convert would overwrite an input or merge two inputs into one file)")
     parser.add_argument("--version", action="version", version=f"shapekit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -643,7 +705,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return COMMANDS[args.command].run(args)
     except CommandError as error:
         print(f"shapekit {args.command}: {error}", file=sys.stderr)
-        return EXIT_FAILED
+        return error.code
     except (ValueError, OSError) as error:  # single-file commands (boolean): a clear line, no traceback
         print(f"shapekit {args.command}: {_error_text(error)}", file=sys.stderr)
         return EXIT_FAILED

@@ -591,9 +591,10 @@ class Tree:
         return cls(decode(json.loads(text)))
 
     def save(self, path) -> None:
-        """Write :meth:`to_json` to the file ``path``."""
-        with open(path, "w") as f:
-            f.write(self.to_json())
+        """Write :meth:`to_json` to the file ``path`` (replaced only once complete)."""
+        from ._files import write_bytes
+
+        write_bytes(path, self.to_json().encode())
 
     @classmethod
     def load(cls, path) -> "Tree":

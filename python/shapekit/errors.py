@@ -1,7 +1,9 @@
 """Exceptions raised by shapekit. The C++ core's errors are translated into these at the binding boundary."""
 from __future__ import annotations
 
-from typing import Optional, Sequence
+import errno as _errno
+import os
+from typing import Optional, Sequence, Type
 
 
 class MeshFormatError(ValueError):
@@ -18,6 +20,47 @@ class MeshFormatError(ValueError):
         self.line = None if line is None or line < 0 else int(line)
         self.byte_offset = None if byte_offset is None or byte_offset < 0 else int(byte_offset)
         self.reason = reason or message
+
+
+class MeshFileError(MeshFormatError, OSError):
+    """A mesh (or volume, point cloud, image) file could not be opened, read or written because
+    the operating system refused: both a :class:`MeshFormatError` and an :class:`OSError`, with
+    ``errno``, ``strerror`` and ``filename`` (the path) set. The subclasses below are also the
+    matching built-in kind, so ``except FileNotFoundError`` works as it does for ``open()``."""
+
+    def __init__(self, message: str, path: str = "", line: Optional[int] = None,
+                 byte_offset: Optional[int] = None, reason: str = "", errno: int = 0) -> None:
+        super().__init__(message, path, line, byte_offset, reason)
+        self.errno = errno or None
+        self.strerror = os.strerror(errno) if errno else None
+        self.filename = path
+
+    def __str__(self) -> str:  # the message as given, not OSError's "[Errno n] ..." form
+        return str(self.args[0]) if self.args else ""
+
+    def __reduce__(self):
+        return type(self), (str(self), self.path, self.line, self.byte_offset, self.reason, self.errno or 0)
+
+
+class MeshFileNotFoundError(MeshFileError, FileNotFoundError):
+    """The file does not exist (errno ENOENT)."""
+
+
+class MeshIsADirectoryError(MeshFileError, IsADirectoryError):
+    """The path names a directory (errno EISDIR)."""
+
+
+class MeshPermissionError(MeshFileError, PermissionError):
+    """Permission denied (errno EACCES or EPERM)."""
+
+
+_FILE_ERRORS = {_errno.ENOENT: MeshFileNotFoundError, _errno.EISDIR: MeshIsADirectoryError,
+                _errno.EACCES: MeshPermissionError, _errno.EPERM: MeshPermissionError}
+
+
+def file_error_class(errno: int) -> Type[MeshFileError]:
+    """The MeshFileError subclass for an errno value (the C++ core's file errors become these)."""
+    return _FILE_ERRORS.get(errno, MeshFileError)
 
 
 class NonManifoldError(ValueError):

@@ -23,7 +23,7 @@ import numpy as np
 
 from .mesh import Mesh
 
-__all__ = ["from_trimesh", "to_trimesh", "from_meshio", "to_meshio", "from_open3d", "to_open3d",
+__all__ = ["from_trimesh", "to_trimesh", "from_meshio", "meshio_arrays", "to_meshio", "from_open3d", "to_open3d",
            "from_pyvista", "to_pyvista", "MESHIO_FACE_ID"]
 
 #: meshio cell-data key holding each cell's face number, so a mixed-polygon mesh keeps its face order.
@@ -120,6 +120,13 @@ def from_meshio(m: Any, **mesh_options: Any) -> Mesh:
     or in the order of the ``shapekit:face_id`` cell data when present. Point and line cells are
     ignored; volume cells (tetra, hexahedron, ...) raise ValueError naming the cell type.
     Point data ``vertex_normals`` / ``vertex_colors`` go to ``mesh.attributes``."""
+    points, offsets, flat, attributes = meshio_arrays(m)
+    return Mesh(points, (offsets, flat), attributes=attributes, **mesh_options)
+
+
+def meshio_arrays(m: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, np.ndarray]]:
+    """``(points, face_offsets, face_indices, point attributes)`` of a ``meshio.Mesh``, as
+    :func:`from_meshio` reads it."""
     if not hasattr(m, "points") or not hasattr(m, "cells"):
         raise TypeError(f"expected a meshio.Mesh, got {type(m).__name__}")
     points = np.asarray(m.points, dtype=np.float64)
@@ -150,7 +157,7 @@ def from_meshio(m: Any, **mesh_options: Any) -> Mesh:
             flat, offsets = flat[corners], np.concatenate([[0], np.cumsum(sizes[inverse])])
     attributes = {key: np.asarray(m.point_data[key]) for key in _POINT_ATTRIBUTES
                   if key in getattr(m, "point_data", {})}
-    return Mesh(points, (offsets, flat), attributes=attributes, **mesh_options)
+    return points, offsets, flat, attributes
 
 
 # ------------------------------------------------------------------------------ Open3D

@@ -1,29 +1,41 @@
-"""Reading and writing mesh files: OBJ, OFF, STL (ascii and binary) and PLY (ascii and binary).
+"""Reading and writing mesh files: OBJ, OFF, STL (ascii and binary) and PLY (ascii and binary),
+and through meshio (when installed) every other surface format meshio reads.
 
-The parsers are shapekit's own C++ code. Every problem with a file raises
+The parsers are shapekit's own C++ code. Every problem with a file's contents raises
 :class:`shapekit.errors.MeshFormatError` carrying the path, the 1-based line (text formats) and
 the byte offset; anything a reader skips (OBJ groups and materials, PLY properties it has no use
-for, OFF face colours, ...) is reported once per kind as a :class:`MeshFormatWarning`.
+for, OFF face colours, ...) is reported once per kind as a :class:`MeshFormatWarning`. A missing
+file raises ``FileNotFoundError``, a directory ``IsADirectoryError`` (both also MeshFormatErrors);
+a FIFO, device or socket is refused at once with a MeshFormatError, never opened for reading.
+Paths may be str, bytes or os.PathLike, and file names need not be UTF-8.
 
 Vertices keep the file's numbering. OBJ texture coordinates and normals never split vertices:
 they are separate tables (``texcoords``, ``normals``) indexed per face corner
-(``corner_texcoords``, ``corner_normals``, ``-1`` where a corner has none). STL files are read as
-the triangle soup they store (3 vertices per facet) unless ``weld=True``.
+(``corner_texcoords``, ``corner_normals``, ``-1`` where a corner has none). :func:`read_arrays`
+gives an STL file as the triangle soup it stores (3 vertices per facet) unless ``weld=True``;
+:func:`load` welds STL by default, so a closed STL loads closed.
+
+Writing never truncates the old file: the new one is written beside it and renamed over it once
+complete, so a failed save (disk full, a file-size limit) raises OSError naming the path and
+leaves the previous file as it was.
 
 >>> from shapekit import io
 >>> data = io.read_arrays("bunny.off")            # doctest: +SKIP
->>> mesh = io.load("part.stl", weld=True)         # doctest: +SKIP
+>>> mesh = io.load("part.stl")                    # doctest: +SKIP
 >>> io.save(mesh, "part.ply", binary=True)        # doctest: +SKIP
 """
 from __future__ import annotations
 
+import contextlib
+import io as _io
 import os
 import warnings
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
 from . import _core
+from ._files import os_path, require_regular_file
 from .errors import MeshFormatError
 
 __all__ = ["load", "save", "read_arrays", "write_arrays", "MeshFormatError", "MeshFormatWarning", "FORMATS",
@@ -35,7 +47,7 @@ FORMATS = ("obj", "off", "stl", "ply")
 ATTRIBUTE_KEYS = ("vertex_normals", "vertex_colors", "texcoords", "corner_texcoords", "normals",
                   "corner_normals", "tags")
 
-PathLike = Union[str, "os.PathLike[str]"]
+PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 # What each format cannot hold (save warns when these would be lost).
 _NOT_STORED = {
@@ -52,11 +64,6 @@ class MeshFormatWarning(UserWarning):
     """Part of a mesh file was skipped while reading, or cannot be stored in the format written."""
 
 
-def _path(path: PathLike) -> str:
-    p = os.fspath(path)
-    return os.fsdecode(p) if isinstance(p, bytes) else p
-
-
 def _format(format: Optional[str]) -> str:
     if format is None:
         return ""
@@ -65,18 +72,98 @@ def _format(format: Optional[str]) -> str:
     return format
 
 
-def _read(path: PathLike, format: Optional[str], weld: bool, stacklevel: int) -> Dict[str, Any]:
-    p = _path(path)
-    data = _core.read_mesh(p, _format(format), bool(weld))
+def _read(path: PathLike, format: Optional[str], weld: Optional[bool], stacklevel: int) -> Dict[str, Any]:
+    raw, shown = os_path(path)
+    fmt = _format_for(shown, _format(format))
+    if fmt in FORMATS or not fmt or (format and not _meshio_formats(fmt)):
+        # shapekit's own readers; the core names a missing or unknown format
+        data = _core.read_mesh(raw, _format(format), bool(fmt == "stl" if weld is None else weld))
+    else:
+        data = _read_with_meshio(raw, shown, fmt, bool(weld))
     for w in data["warnings"]:
-        warnings.warn(f"{p}: {w}", MeshFormatWarning, stacklevel=stacklevel + 1)
+        warnings.warn(f"{shown}: {w}", MeshFormatWarning, stacklevel=stacklevel + 1)
     return data
+
+
+def _meshio_module():
+    try:
+        import meshio
+    except ImportError:
+        return None
+    return meshio
+
+
+def _meshio_formats(fmt: str) -> List[str]:
+    """The meshio file formats an extension (without its dot) or a format name may mean, most
+    likely first; empty without meshio or for an unknown name."""
+    meshio = _meshio_module()
+    if meshio is None:
+        return []
+    types = meshio.extension_to_filetypes.get("." + fmt)
+    if types:
+        return list(types)
+    known = {t for ts in meshio.extension_to_filetypes.values() for t in ts}
+    return [fmt] if fmt in known else []
+
+
+def _meshio_format(fmt: str) -> Optional[str]:
+    """The meshio file format written for an extension or format name, or None."""
+    formats = _meshio_formats(fmt)
+    return formats[0] if formats else None
+
+
+def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str, Any]:
+    """read_arrays' dict for a format shapekit does not parse itself (``fmt``: the extension
+    without its dot, or a meshio format name), read by meshio."""
+    own = ", ".join("." + f for f in FORMATS)
+    meshio = _meshio_module()
+    if meshio is None:
+        raise MeshFormatError(f"{shown}: cannot read '.{fmt}' files: shapekit reads {own} itself and other formats "
+                              "through meshio, which is not installed (pip install meshio)", shown)
+    candidates = _meshio_formats(fmt)
+    if not candidates:
+        others = ", ".join(sorted(set(meshio.extension_to_filetypes) - {"." + f for f in FORMATS}))
+        raise MeshFormatError(f"{shown}: cannot tell the mesh format from the file name ('.{fmt}'): shapekit reads "
+                              f"{own} itself and through meshio {others}; pass format='obj', 'off', 'stl', 'ply' "
+                              "or a meshio format name", shown)
+    require_regular_file(raw)  # meshio would wait forever on a FIFO
+    from .interop import meshio_arrays
+
+    failures = []
+    for file_format in candidates:  # e.g. .msh is ANSYS or Gmsh
+        # meshio prints what went wrong and exits the interpreter (SystemExit) on files it cannot
+        # read: both are caught here and become the message of one MeshFormatError.
+        printed = _io.StringIO()
+        try:
+            with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(printed), \
+                    contextlib.redirect_stderr(printed):
+                warnings.simplefilter("always")
+                m = meshio.read(shown, file_format=file_format)
+                vertices, offsets, indices, attributes = meshio_arrays(m)
+                data = _core.checked_mesh_dict({"vertices": vertices,
+                                                "face_offsets": _as_index(offsets, "face offsets"),
+                                                "face_indices": _as_index(indices, "face indices"), **attributes},
+                                               weld)
+        except OSError:
+            raise
+        except SystemExit:  # meshio's verdict, after printing its reader's error first
+            reason = next((line.strip() for line in printed.getvalue().splitlines() if line.strip()), "unreadable")
+            failures.append(f"as {file_format}: {reason}")
+            continue
+        except Exception as error:  # whatever meshio's parsers hit
+            failures.append(f"as {file_format}: {type(error).__name__}: {error}")
+            continue
+        data["warnings"] = [str(w.message) for w in caught]
+        return data
+    reason = "meshio could not read it " + "; ".join(failures)
+    raise MeshFormatError(f"{shown}: {reason}", shown, reason=reason)
 
 
 def read_arrays(path: PathLike, format: Optional[str] = None, *, weld: bool = False) -> Dict[str, Any]:
     """Read a mesh file into a dict of numpy arrays, exactly as stored.
 
-    ``format`` is ``'obj'``, ``'off'``, ``'stl'`` or ``'ply'``; ``None`` takes it from the
+    ``format`` is ``'obj'``, ``'off'``, ``'stl'`` or ``'ply'`` (or, with meshio installed, any
+    format meshio reads, e.g. ``'vtk'``, ``'vtu'``, ``'gmsh'``); ``None`` takes it from the
     extension. ``weld=True`` merges vertices with bit-identical positions (meant for STL soups;
     the first vertex's normal and colour are kept).
 
@@ -86,23 +173,27 @@ def read_arrays(path: PathLike, format: Optional[str] = None, *, weld: bool = Fa
     ``'texcoords'`` (t, 2 or 3) with ``'corner_texcoords'`` int32 per corner, ``'normals'`` (k, 3)
     with ``'corner_normals'``, and ``'tags'`` (OpenSubdiv ``t`` lines, list of str).
 
-    Raises MeshFormatError for any problem with the file.
+    Raises MeshFormatError for any problem with the file: FileNotFoundError and
+    IsADirectoryError (both also MeshFormatErrors) for a missing path and a directory; ValueError
+    for a path with a NUL byte.
     """
     return _read(path, format, weld, 2)
 
 
-def load(path: PathLike, format: Optional[str] = None, *, weld: bool = False, on_nonmanifold: str = "split",
+def load(path: PathLike, format: Optional[str] = None, *, weld: Optional[bool] = None, on_nonmanifold: str = "split",
          split_uv_seams: bool = False):
     """Read a mesh file into a :class:`shapekit.Mesh`.
 
     The file's vertex numbering is kept (``mesh.stored_faces()`` gives the faces as stored); the
-    optional arrays of :func:`read_arrays` go to ``mesh.attributes``. ``on_nonmanifold`` is passed
-    to the Mesh constructor. OBJ texture coordinates stay per corner unless
-    ``split_uv_seams=True``: then every distinct (vertex, vt) pair becomes a vertex of its own,
-    in order of first use (as renderers and UV-splitting loaders see the mesh), with
+    optional arrays of :func:`read_arrays` go to ``mesh.attributes``. STL files are welded by
+    exact position (``weld=None``, the default, welds STL and nothing else), so a closed STL
+    surface loads closed; ``weld=False`` gives the triangle soup, ``weld=True`` welds any format.
+    Formats other than OBJ, OFF, STL and PLY are read through meshio when it is installed.
+    ``on_nonmanifold`` is passed to the Mesh constructor. OBJ texture coordinates stay per
+    corner unless ``split_uv_seams=True``: then every distinct (vertex, vt) pair becomes a vertex
+    of its own, in order of first use (as renderers and UV-splitting loaders see the mesh), with
     ``attributes['source_vertex']`` naming the file's vertex each one copies and
-    ``attributes['vertex_texcoords']`` its texture coordinate. Raises MeshFormatError for any
-    problem with the file.
+    ``attributes['vertex_texcoords']`` its texture coordinate. Raises as :func:`read_arrays` does.
     """
     from .mesh import Mesh
 
@@ -233,13 +324,14 @@ def save(mesh, path: PathLike, format: Optional[str] = None, *, binary: bool = T
     cannot. ``binary`` selects binary STL / binary little-endian PLY (OBJ and OFF are text). Text
     formats print the shortest decimal form that reads back to the same double, so text round
     trips are exact too; binary STL stores 32-bit floats. STL needs triangles (ValueError names the
-    first other face).
+    first other face). The file is replaced only once the new one is complete: a failed write
+    (disk full, a file-size limit) raises OSError naming the path and leaves the old file intact.
     """
     _write(mesh, path, format, binary, 2)
 
 
 def _write(mesh, path: PathLike, format: Optional[str], binary: bool, stacklevel: int) -> None:
-    p = _path(path)
+    raw, p = os_path(path)
     data = _arrays(mesh)
     fmt = _format_for(p, _format(format))
     lost = [k for k in _NOT_STORED.get(fmt, ()) if k in data and len(data[k])]
@@ -250,5 +342,5 @@ def _write(mesh, path: PathLike, format: Optional[str], binary: bool, stacklevel
     if lost:
         warnings.warn(f"{p}: {fmt.upper()} cannot store {', '.join(lost)}; not written",
                       MeshFormatWarning, stacklevel=stacklevel + 1)
-    _core.write_mesh(p, data, _format(format), bool(binary))
+    _core.write_mesh(raw, data, _format(format), bool(binary))
 

@@ -26,6 +26,7 @@ from typing import Any, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._files import os_path
 from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh
 from .reference import pointcloud as _reference
@@ -268,15 +269,16 @@ class PointCloud:
     # ------------------------------------------------------------------ files
     def save(self, path: PathLike, *, binary: bool = True) -> None:
         """Write the cloud as PLY (``.ply``; binary little-endian or ascii, with normals and
-        colours) or XYZ (``.xyz``: ``x y z [nx ny nz]``, shortest round-trip decimals)."""
-        p = os.fspath(path)
+        colours) or XYZ (``.xyz``: ``x y z [nx ny nz]``, shortest round-trip decimals). The file
+        is replaced only once complete (a failed write raises OSError and leaves it as it was)."""
+        raw, p = os_path(path)
         ext = os.path.splitext(p)[1].lower()
         if ext == ".xyz":
             if self._colors is not None:
                 from .io import MeshFormatWarning
 
                 warnings.warn(f"{p}: XYZ cannot store colours; not written", MeshFormatWarning, stacklevel=2)
-            _core.write_xyz(p, self._points, self._normals)
+            _core.write_xyz(raw, self._points, self._normals)
         elif ext == ".ply":
             from .io import write_arrays
 
@@ -285,7 +287,7 @@ class PointCloud:
                 data["vertex_normals"] = self._normals
             if self._colors is not None:
                 data["vertex_colors"] = self._colors
-            write_arrays(data, p, "ply", binary=binary)
+            write_arrays(data, raw, "ply", binary=binary)
         else:
             raise ValueError(f"{p}: point clouds are saved as .ply or .xyz, not {ext or 'no extension'!r}")
 
@@ -299,15 +301,15 @@ def load(path: PathLike) -> PointCloud:
     """Read a point cloud from PLY (vertex x y z, optional nx ny nz and red green blue [alpha];
     faces are ignored with a warning) or XYZ. Errors raise :class:`shapekit.MeshFormatError`
     with the line and byte."""
-    p = os.fspath(path)
+    raw, p = os_path(path)
     ext = os.path.splitext(p)[1].lower()
     if ext == ".xyz":
-        points, normals = _core.read_xyz(p)
+        points, normals = _core.read_xyz(raw)
         return PointCloud(points, normals)
     if ext == ".ply":
         from .io import MeshFormatWarning, read_arrays
 
-        data = read_arrays(p, "ply")
+        data = read_arrays(raw, "ply")
         if len(data["face_offsets"]) > 1:
             warnings.warn(f"{p}: ignored {len(data['face_offsets']) - 1} faces (read as a point cloud)",
                           MeshFormatWarning, stacklevel=2)

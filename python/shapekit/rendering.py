@@ -945,8 +945,12 @@ def _png_bytes_zlib(img: np.ndarray) -> bytes:
 def save_png(path: Union[str, Path], image: Any) -> None:
     """Write an (H, W), (H, W, 3) or (H, W, 4) image as PNG (see :func:`png_bytes`).
 
-    uint8 images are written as they are; float images are read as [0, 1] and rounded."""
-    Path(path).write_bytes(png_bytes(image))
+    uint8 images are written as they are; float images are read as [0, 1] and rounded. An
+    existing file is replaced only once the new one is complete (a failed write raises OSError
+    and leaves it as it was)."""
+    from ._files import write_bytes
+
+    write_bytes(path, png_bytes(image))
 
 
 def show(image: Any) -> Any:

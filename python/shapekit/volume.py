@@ -419,9 +419,11 @@ class Volume:
 
     # ------------------------------------------------------------------ files
     def save(self, path, name: str = "volume") -> None:
-        """Write a .vdb file (OpenVDB's format, read by Houdini, Blender and other VDB tools)."""
-        import os
-        self._grid.write(os.fspath(path), str(name))
+        """Write a .vdb file (OpenVDB's format, read by Houdini, Blender and other VDB tools).
+        An existing file is replaced only once the new one is complete: a failed write raises
+        OSError naming the path and leaves the old file as it was."""
+        from ._files import os_path
+        self._grid.write(os_path(path)[0], str(name))
 
     # ------------------------------------------------------------------ level-set CSG
     def _csg(self, other: "Volume", op: str) -> "Volume":
@@ -488,15 +490,15 @@ class Volume:
 def load(path, name: Optional[str] = None) -> Volume:
     """Read a grid from a .vdb file: the one called ``name``, or the first float, bool or uint8
     grid. Unreadable files, missing grids and grids of other types raise
-    shapekit.MeshFormatError naming the file."""
-    import os
-    return Volume(_grid=_core.Volume.read(os.fspath(path), "" if name is None else str(name)))
+    shapekit.MeshFormatError naming the file (FileNotFoundError, IsADirectoryError for those)."""
+    from ._files import os_path
+    return Volume(_grid=_core.Volume.read(os_path(path)[0], "" if name is None else str(name)))
 
 
 def grid_names(path) -> list:
     """Names of every grid in a .vdb file."""
-    import os
-    return list(_core.Volume.grid_names(os.fspath(path)))
+    from ._files import os_path
+    return list(_core.Volume.grid_names(os_path(path)[0]))
 
 
 # ---------------------------------------------------------------------- mesh -> volume

@@ -217,8 +217,8 @@ def read_off(path):
     """Read an ASCII OFF file (``OFF``, ``COFF``, ``NOFF``, ``CNOFF`` headers).
 
     The counts may be on the header line or the next non-comment line.
-    Vertex lines are ``x y z [nx ny nz] [r g b [a]]``; face lines are
-    ``k i0 ... ik-1`` optionally followed by a colour, which is ignored.
+    Vertex lines are ``x y z [nx ny nz] [r g b [a]]``; faces are ``k i0 ... ik-1``, possibly
+    continued on the following lines, optionally followed by a colour, which is ignored.
     Binary OFF is not supported (ValueError).
     """
     path = os.fspath(path)
@@ -286,6 +286,8 @@ def read_off(path):
                 fail(lineno, f"vertex {i} needs 3 or 4 colour values, got {len(c)}")
             vcolors.append(c)
 
+    # A face is k and k indices, which may continue on the following lines; the rest of the
+    # line where they end is the face's colour. The next face starts on a new line.
     lengths, flat = [], []
     for f in range(nf):
         try:
@@ -295,13 +297,21 @@ def read_off(path):
         t = line.split()
         try:
             k = int(t[0])
-            idx = [int(x) for x in t[1 : 1 + k]]
         except ValueError:
             fail(lineno, f"bad integer in face {f}: {line!r}")
         if k < 3:
             fail(lineno, f"face {f} has {k} corners (at least 3 needed)")
-        if len(idx) < k:
-            fail(lineno, f"face {f} announces {k} corners but has {len(t) - 1} numbers")
+        tokens = t[1:]
+        while len(tokens) < k:
+            try:
+                _, more = next(it)
+            except StopIteration:
+                fail(lineno, f"face {f} announces {k} corners but the file ends after {len(tokens)} numbers")
+            tokens += more.split()
+        try:
+            idx = [int(x) for x in tokens[:k]]
+        except ValueError:
+            fail(lineno, f"bad integer in face {f}: {tokens[:k]!r}")
         for j in idx:
             if not 0 <= j < nv:
                 fail(lineno, f"face {f} refers to vertex {j} but there are only {nv} vertices")
