@@ -360,3 +360,17 @@ def test_boolean_of_stl_operands_as_in_the_readme(capsys, tmp_path):
     assert t.is_closed and t.genus == 1 and "genus 1" in text
     welded = [shapekit.load(tmp_path / n) for n in ("block.stl", "drill.stl")]
     assert t.signed_volume == pytest.approx(csg.difference(*welded).topology().signed_volume, rel=1e-6)
+
+
+def test_batch_on_a_fifo_records_an_error_row_at_once(tmp_path):
+    pytest.importorskip("dask")
+    pytest.importorskip("pyarrow")
+    from shapekit import batch
+
+    fifo = tmp_path / "pipe.obj"
+    os.mkfifo(fifo)
+    done = subprocess.run([sys.executable, "-m", "shapekit", "batch", str(fifo), "-o", str(tmp_path / "rows.parquet"),
+                           "--no-progress"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 1, done.stderr
+    (row,) = batch.read(tmp_path / "rows.parquet").to_pylist()
+    assert row["error"] == f"MeshFormatError: {fifo}: cannot read: it is a FIFO, not a regular file"

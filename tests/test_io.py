@@ -962,14 +962,22 @@ for name, save in saves.items():
         print(name, "saved")
     except OSError as error:
         print(name, type(error).__name__, error.errno, error)
+# the command line's writers: its exit code and its one-line message
+from shapekit import cli
+source = os.path.join(folder, "source.obj")
+for name, argv in (("cli.vtk", ["convert", source, "-o"]), ("cli.vdb", ["voxelize", source, "--voxel-size", "0.01", "-o"])):
+    print(name, "exit", cli.main(argv + [os.path.join(folder, name), "--no-progress"]))
 """
 
 
 def test_a_failed_save_leaves_the_old_file_intact(tmp_path):
+    pytest.importorskip("meshio")
     names = ["mesh.obj", "mesh.off", "mesh.ply", "ascii.ply", "mesh.stl", "ascii.stl", "cloud.xyz", "cloud.ply",
              "grid.vdb", "image.png", "tree.json"]
-    old = {}
-    for name in names:
+    cli_names = ["cli.vtk", "cli.vdb"]
+    shapekit.primitives.icosphere(5).save(tmp_path / "source.obj")
+    old = {"source.obj": (tmp_path / "source.obj").read_bytes()}
+    for name in names + cli_names:
         (tmp_path / name).write_bytes(f"the previous {name}\n".encode() * 100)
         old[name] = (tmp_path / name).read_bytes()
     limit = 64 * 1024
@@ -977,14 +985,18 @@ def test_a_failed_save_leaves_the_old_file_intact(tmp_path):
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     results = dict(line.split(" ", 1) for line in done.stdout.splitlines())
-    assert sorted(results) == sorted(names)
+    assert sorted(results) == sorted(names + cli_names)
+    for name in cli_names:  # the command fails (exit 1) and says why, naming the file
+        assert results[name] == "exit 1", (name, results[name])
+        assert f"{tmp_path / name}" in done.stderr and "File too large" in done.stderr
     for name in names:
         # every save failed with an OSError naming the path (EFBIG: the file-size limit) ...
         assert results[name].split()[1] == str(errno.EFBIG), (name, results[name])
         assert str(tmp_path / name) in results[name] and "File too large" in results[name], results[name]
-        # ... and left the previous file byte for byte, with no temporary file beside it
+    # ... and left the previous file byte for byte, with no temporary file beside it
+    for name in old:
         assert (tmp_path / name).read_bytes() == old[name], name
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(old)
 
 
 def test_save_replaces_through_links_and_keeps_permissions(tmp_path):
