@@ -1028,16 +1028,21 @@ def test_save_refuses_directories_and_special_files(tmp_path):
     (tmp_path / "d.vdb").mkdir()
     with pytest.raises(IsADirectoryError):
         volume.sphere(1.0, voxel_size=0.25).save(tmp_path / "d.vdb")
-    (tmp_path / "d.png").mkdir()
-    with pytest.raises(IsADirectoryError):
+    (tmp_path / "d.png").mkdir()  # the Python writers refuse as the C++ ones do
+    with pytest.raises(IsADirectoryError, match=r"d\.png: cannot write: it is a directory"):
         shapekit.save_png(tmp_path / "d.png", np.zeros((2, 2)))
     os.mkfifo(tmp_path / "f.ply")
     with pytest.raises(MeshFormatError, match=r"f\.ply: cannot write: it is a FIFO, not a regular file"):
         io.save(mesh, tmp_path / "f.ply")
+    os.mkfifo(tmp_path / "f.png")
+    with pytest.raises(MeshFormatError, match=r"f\.png: cannot write: it is a FIFO, not a regular file"):
+        shapekit.save_png(tmp_path / "f.png", np.zeros((2, 2)))
+    with pytest.raises(FileNotFoundError, match=r"such\.png: cannot open for writing: No such file or directory"):
+        shapekit.save_png(tmp_path / "no" / "such.png", np.zeros((2, 2)))
     with pytest.raises(MeshFormatError, match=r"cannot open for writing: No such file or directory") as info:
         io.save(mesh, tmp_path / "no" / "such.obj")
     assert isinstance(info.value, FileNotFoundError)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.obj", "d.png", "d.vdb", "f.ply"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.obj", "d.png", "d.vdb", "f.ply", "f.png"]
 
 
 def test_volume_save_round_trip(tmp_path):

@@ -18,6 +18,8 @@ import secrets
 import stat
 from typing import Iterator, Tuple, Union
 
+from .errors import MeshFileError, MeshFormatError, file_error_class
+
 PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 
@@ -46,7 +48,9 @@ def require_regular_file(path: PathLike) -> None:
 def replacing(path: PathLike) -> Iterator[str]:
     """Yield a temporary path in the target's folder for a writer to fill; on normal exit it is
     flushed to disk and renamed over ``path`` (a symbolic link is followed, an existing file's
-    permission bits kept), on an exception removed. Raises OSError naming ``path``."""
+    permission bits kept), on an exception removed. Failures raise as the C++ writers do: a
+    :class:`~shapekit.errors.MeshFileError` (an OSError of the errno's kind) naming ``path``,
+    or a MeshFormatError for a target that is a FIFO, device or socket."""
     raw, shown = os_path(path)
     target = raw
     if os.path.islink(raw) and os.path.exists(raw):
@@ -56,9 +60,10 @@ def replacing(path: PathLike) -> Iterator[str]:
     except FileNotFoundError:
         st = None
     if st is not None and not stat.S_ISREG(st.st_mode):
-        what = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file"
-        error = IsADirectoryError if stat.S_ISDIR(st.st_mode) else OSError
-        raise error(errno.EISDIR if error is IsADirectoryError else errno.EINVAL, f"cannot write: it is {what}", shown)
+        if stat.S_ISDIR(st.st_mode):
+            raise _file_error(shown, "cannot write: it is a directory", errno.EISDIR)
+        kind = next((k for test, k in _KINDS if test(st.st_mode)), "a special file")
+        raise MeshFormatError(f"{shown}: cannot write: it is {kind}, not a regular file", shown)
     folder, base = os.path.split(target)
     while True:
         temp = os.path.join(folder, b"." + base[:200] + b"." + secrets.token_hex(6).encode() + b".tmp")
@@ -68,7 +73,7 @@ def replacing(path: PathLike) -> Iterator[str]:
         except FileExistsError:
             continue
         except OSError as error:
-            raise type(error)(error.errno, f"cannot open for writing: {error.strerror}", shown) from None
+            raise _file_error(shown, "cannot open for writing", error.errno) from None
     try:
         if st is not None:
             os.fchmod(fd, stat.S_IMODE(st.st_mode))
@@ -82,10 +87,24 @@ def replacing(path: PathLike) -> Iterator[str]:
         os.replace(temp, target)
     except OSError as error:
         _remove(temp)
-        raise type(error)(error.errno, f"write failed: {error.strerror or error}", shown) from None
+        if error.errno is None:  # raised by a third-party writer without a system error
+            raise OSError(f"{shown}: write failed: {error}") from error
+        raise _file_error(shown, "write failed", error.errno) from None
     except BaseException:
         _remove(temp)
         raise
+
+
+# What a non-regular file is, for messages (as the C++ core names them).
+_KINDS = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+          (stat.S_ISSOCK, "a socket"))
+
+
+def _file_error(shown: str, what: str, code: int) -> MeshFileError:
+    """The error the C++ core raises for a failed system call: ``'<path>: <what>: <reason>'``,
+    a MeshFileError of the errno's kind (FileNotFoundError, ...)."""
+    reason = f"{what}: {os.strerror(code)}"
+    return file_error_class(code)(f"{shown}: {reason}", shown, reason=reason, errno=code)
 
 
 def write_bytes(path: PathLike, data: bytes) -> None:
