@@ -800,6 +800,17 @@ def test_off_faces_may_span_lines():
         assert_array_equal(ref["offsets"], d["face_offsets"])
 
 
+def test_off_vertices_may_span_lines():
+    text = ("COFF\n3 1 0\n0 0\n0 255 0 0\n1\n0\n0 0 255 0\n0 1 0 0 0 255 128\n3 0 1 2\n")
+    d = read_bytes(text.encode(), "off")
+    assert_array_equal(d["vertices"], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert_array_equal(d["vertex_colors"], [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 128]])
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "wrapped.off"
+        path.write_text(text)
+        assert_array_equal(reference.read_off(path)["vertices"], d["vertices"])
+
+
 def test_off_wrapped_faces_read_as_written(tmp_path):
     rng = np.random.default_rng(1)
     v = rng.random((30, 3))
@@ -831,6 +842,15 @@ def test_off_spanning_face_errors_keep_file_and_line(tmp_path):
     off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\nx 2\n"
     expect_error(tmp_path, "token.off", off, re.escape("non-integer vertex index 'x' in face 0"), line=8,
                  byte=off.index("x"))
+    off = "OFF\n2 0 0\n0 0 0\n1\n-inf 0\n"
+    expect_error(tmp_path, "inf.off", off, re.escape("vertex 1 has a non-finite coordinate '-inf'"), line=5,
+                 byte=off.index("-inf"))
+    off = "OFF\n2 0 0\n0 0 0\n1 0\n"
+    expect_error(tmp_path, "end.off", off, re.escape("vertex 1 needs at least 3 numbers (x y z), got 2"), line=4,
+                 byte=off.index("1 0"))
+    off = "COFF\n1 0 0\n0 0 0\n"
+    expect_error(tmp_path, "colour.off", off, re.escape("vertex 0 needs 3 or 4 colour values (r g b [a]) after its 3 "
+                                                        "coordinates, got 0"), line=3, byte=off.index("0 0 0"))
 
 
 # ------------------------------------------------------------------ regular files only

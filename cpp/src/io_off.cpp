@@ -1,5 +1,7 @@
-// OFF reader (ascii OFF, COFF, NOFF, CNOFF): one vertex per line, face records as tokens that
-// may span lines (see faces()).
+// OFF reader (ascii OFF, COFF, NOFF, CNOFF). The format is whitespace-separated tokens counted
+// by the header: a vertex's coordinates and a face's indices may continue on the following lines;
+// what follows them on the line where they end (colours) belongs to that record, and the next
+// record starts on a new line.
 #include <cmath>
 
 #include "io_detail.hpp"
@@ -99,26 +101,30 @@ class OffReader {
     Line ln;
     for (i64 i = 0; i < nv_; ++i) {
       if (!lines.next(ln)) ran_out("vertex", "vertices", nv_, i);
+      const Line first = ln;
       Tokens tk(ln);
       double v[10];
-      std::string_view toks[10];
       int n = 0;
       std::string_view t;
-      while (tk.next(t)) {
+      // Values are checked as they are read, while their line is at hand.
+      auto take = [&](std::string_view tok) {
         double x;
-        if (!to_double(t, x)) fail(ln, t.data(), "non-numeric token " + quoted(t) + " in vertex " + std::to_string(i));
-        if (n < 10) {
-          v[n] = x;
-          toks[n] = t;
-        }
+        if (!to_double(tok, x)) fail(ln, tok.data(), "non-numeric token " + quoted(tok) + " in vertex " + std::to_string(i));
+        if (n < 3 && !std::isfinite(x))
+          fail(ln, tok.data(), "vertex " + std::to_string(i) + " has a non-finite coordinate " + quoted(tok));
+        if (has_c_ && n >= ncols && !std::isfinite(x))
+          fail(ln, tok.data(), "vertex " + std::to_string(i) + " has a non-finite colour value " + quoted(tok));
+        if (n < 10) v[n] = x;
         ++n;
+      };
+      while (tk.next(t)) take(t);
+      while (n < ncols) {  // the coordinates continue on the next line
+        if (!lines.next(ln))
+          fail(first, first.b, "vertex " + std::to_string(i) + " needs at least " + std::to_string(ncols) +
+                                   " numbers (" + (has_n_ ? "x y z nx ny nz" : "x y z") + "), got " + std::to_string(n));
+        tk = Tokens(ln);
+        while (tk.next(t)) take(t);
       }
-      if (n < ncols)
-        fail(ln, ln.b, "vertex " + std::to_string(i) + " needs at least " + std::to_string(ncols) + " numbers (" +
-                           (has_n_ ? "x y z nx ny nz" : "x y z") + "), got " + std::to_string(n));
-      for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(v[k]))
-          fail(ln, toks[k].data(), "vertex " + std::to_string(i) + " has a non-finite coordinate " + quoted(toks[k]));
       m_.points.insert(m_.points.end(), v, v + 3);
       if (has_n_) {
         if (!std::isfinite(v[3]) || !std::isfinite(v[4]) || !std::isfinite(v[5])) ++n_nonfinite_normals_;
@@ -129,9 +135,6 @@ class OffReader {
         if (extra != 3 && extra != 4)
           fail(ln, ln.b, "vertex " + std::to_string(i) + " needs 3 or 4 colour values (r g b [a]) after its " +
                              std::to_string(ncols) + " coordinates, got " + std::to_string(extra));
-        for (int k = ncols; k < n; ++k)
-          if (!std::isfinite(v[k]))
-            fail(ln, toks[k].data(), "vertex " + std::to_string(i) + " has a non-finite colour value " + quoted(toks[k]));
         colors.insert(colors.end(), v + ncols, v + ncols + 3);
         colors.push_back(extra == 4 ? v[ncols + 3] : 0.0);
         has_alpha.push_back(extra == 4);

@@ -217,8 +217,9 @@ def read_off(path):
     """Read an ASCII OFF file (``OFF``, ``COFF``, ``NOFF``, ``CNOFF`` headers).
 
     The counts may be on the header line or the next non-comment line.
-    Vertex lines are ``x y z [nx ny nz] [r g b [a]]``; faces are ``k i0 ... ik-1``, possibly
-    continued on the following lines, optionally followed by a colour, which is ignored.
+    Vertices are ``x y z [nx ny nz] [r g b [a]]``, faces ``k i0 ... ik-1`` optionally followed
+    by a colour, which is ignored; a record's coordinates or indices may continue on the
+    following lines, its colour is the rest of the line where they end.
     Binary OFF is not supported (ValueError).
     """
     path = os.fspath(path)
@@ -271,8 +272,13 @@ def read_off(path):
         except StopIteration:
             raise ValueError(f"{path}: expected {nv} vertices, file ends after {i}") from None
         t = line.split()
-        if len(t) < ncols:
-            fail(lineno, f"vertex {i} needs at least {ncols} numbers, got {len(t)}")
+        first = lineno
+        while len(t) < ncols:  # the coordinates continue on the next line
+            try:
+                lineno, more = next(it)
+            except StopIteration:
+                fail(first, f"vertex {i} needs at least {ncols} numbers, got {len(t)}")
+            t += more.split()
         try:
             vals = [float(x) for x in t]
         except ValueError:
