@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <climits>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <random>
