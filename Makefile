@@ -25,10 +25,11 @@ test: build
 	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -m "not slow" tests
 	$(VPY) benchmarks/run.py --quick
 
-# Open3D's wheel needs libusb at import time.
+# Open3D's wheel needs libusb at import time. MeshLib (non-commercial licence) is a benchmark peer
+# only, never a dependency of shapekit.
 bench: build
 	@./.ci/install-system-packages libusb-1.0-0 || echo "libusb missing: Open3D is skipped"
-	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification || echo "some benchmark peers could not be installed; they are skipped"
+	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification meshlib || echo "some benchmark peers could not be installed; they are skipped"
 	$(VPY) benchmarks/run.py
 
 # The libraries called directly from C++, no Python: the limits the Python calls are measured against.

@@ -1,9 +1,10 @@
 """Benchmark cases of exact Boolean operations (CGAL corefinement, auto and Nef engines) beside
-manifold3d and trimesh.boolean, and CSG-tree re-evaluation after an edit beside a fresh one."""
+manifold3d, MeshLib and trimesh.boolean, and CSG-tree re-evaluation after an edit beside a fresh one."""
 from __future__ import annotations
 
 import numpy as np
 
+import meshlib_peer
 from run import SHARED, optional
 import shapekit
 from shapekit import csg
@@ -30,6 +31,8 @@ def _peers(a, b, op, manifold3d, trimesh, nef: bool):
 
     peers = {"shapekit nef": lambda: getattr(csg, op)(a, b, engine="nef")} if nef else {}
     peers.update({"manifold3d (float, not exact)": manifold3d and peer_manifold,
+                  "meshlib (float, not exact)": meshlib_peer.peer(
+                      lambda: meshlib_peer.boolean(a.vertices, a.faces, b.vertices, b.faces, op)),
                   "trimesh.boolean (manifold)": trimesh and peer_trimesh})
     return peers
 

@@ -1,15 +1,15 @@
-"""Benchmark cases of the mesh core: building, normals, adjacency, topology, file loading."""
+"""Benchmark cases of the half-edge mesh: building it, adjacency, the topology report on a built
+mesh, copying. File loading, normals from arrays and the topology report from a file are in
+cases_core.py."""
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
-
+import meshlib_peer
 import shapekit
 from run import SHARED, optional, torus
 
 
 def run(suite, quick: bool) -> None:
-    trimesh, o3d, igl, pymeshlab = optional("trimesh"), optional("open3d"), optional("igl"), optional("pymeshlab")
+    trimesh, igl = optional("trimesh"), optional("igl")
     n_major, n_minor = (100, 50) if quick else (1000, 500)  # 10k or 1M triangles
     vertices, faces = torus(n_major, n_minor)
     label = f"{len(faces) // 1000}k-face torus"
@@ -19,37 +19,15 @@ def run(suite, quick: bool) -> None:
         "trimesh (face adjacency)": trimesh and (lambda: trimesh.Trimesh(vertices, faces, process=False).face_adjacency),
     })
     _direct_builder_cases(suite, quick, trimesh, mesh)
-    suite.case(f"vertex normals (area), {label}", lambda: mesh.vertex_normals("area"), {
-        "trimesh": trimesh and (lambda: trimesh.Trimesh(vertices, faces, process=False).vertex_normals),
-        "open3d": o3d and (lambda: o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices),
-                                                             o3d.utility.Vector3iVector(faces)).compute_vertex_normals()),
-        "libigl": igl and (lambda: igl.per_vertex_normals(vertices, faces)),
-    })
     suite.case(f"one-ring adjacency, {label}", lambda: mesh.vertex_neighbors(), {
         "trimesh": trimesh and (lambda: trimesh.Trimesh(vertices, faces, process=False).vertex_neighbors),
         "libigl": igl and (lambda: igl.adjacency_list(faces)),
     })
     suite.case(f"topology report (all fields), {label}", lambda: mesh.topology(), {
+        "meshlib (from arrays: V-E+F, holes, components, closed)":
+            meshlib_peer.peer(lambda: meshlib_peer.topology(meshlib_peer.mesh(vertices, faces))),
         "trimesh (euler, watertight, winding, bodies)": trimesh and (lambda: _trimesh_topology(trimesh, vertices, faces)),
     })
-
-    # File loading on armadillo where ../shared has it (the torus otherwise), written by shapekit.
-    source = SHARED / "armadillo.obj"
-    files_mesh = shapekit.load(source) if source.is_file() and not quick else mesh
-    with tempfile.TemporaryDirectory() as tmp:
-        for ext in ("obj", "ply", "stl"):
-            path = Path(tmp) / f"mesh.{ext}"
-            files_mesh.save(path)
-            # Peers parse into arrays; so does read_arrays. load() also builds the half-edge mesh.
-            suite.case(f"read {ext.upper()} to arrays ({files_mesh.n_faces // 1000}k faces)", lambda p=path: shapekit.read_arrays(p), {
-                "trimesh": trimesh and (lambda p=path: trimesh.load(p, process=False)),
-                "open3d": o3d and (lambda p=path: o3d.io.read_triangle_mesh(str(p))),
-                "libigl": igl and (lambda p=path: igl.read_triangle_mesh(str(p))),
-                "pymeshlab": pymeshlab and (lambda p=path: pymeshlab.MeshSet().load_new_mesh(str(p))),
-            })
-            suite.case(f"load {ext.upper()} into a half-edge Mesh", lambda p=path: shapekit.load(p), {
-                "trimesh (process=False)": trimesh and (lambda p=path: trimesh.load(p, process=False)),
-            })
 
 
 def _trimesh_topology(trimesh, vertices, faces):

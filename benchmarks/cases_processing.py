@@ -1,8 +1,8 @@
 """Benchmark cases of mesh processing: quadric decimation of a 1M-face mesh to 10k faces, ours
 (method="quadric") and OpenMesh's two decimaters, against Open3D, fast-simplification,
-PyMeshLab and trimesh (with each result's Hausdorff distance to the input beside the time),
-Laplacian and Taubin smoothing of 1M vertices, and an LOD chain. Quick mode: a 5k-face sphere
-to 500 faces."""
+PyMeshLab, MeshLib and trimesh (with each result's Hausdorff distance to the input beside the
+time), Laplacian and Taubin smoothing of 1M vertices (MeshLib's relaxation beside the Laplacian),
+and an LOD chain. Quick mode: a 5k-face sphere to 500 faces."""
 from __future__ import annotations
 
 import time
@@ -13,6 +13,7 @@ import numpy as np
 import shapekit
 from shapekit import processing
 from shapekit.primitives import icosphere
+import meshlib_peer
 from run import SHARED, optional, torus
 
 
@@ -45,6 +46,7 @@ def _peers(v, f, target):
     else:
         peers["open3d"] = None
     peers["fast-simplification"] = fast and (lambda: fast.simplify(v, f, target_count=target))
+    peers["meshlib"] = meshlib_peer.peer(lambda: meshlib_peer.decimate(v, f, target))
     if ml:
         def meshlab_run():
             ms = ml.MeshSet()
@@ -124,6 +126,7 @@ def run(suite, quick: bool) -> None:
     suite.case(f"Laplacian smoothing x10, {n_k}k vertices",
                lambda: processing.smooth_laplacian(smooth_mesh, 10, 0.5, measure=False), {
         "open3d": o3d and (lambda: o3d_mesh.filter_smooth_laplacian(number_of_iterations=10, lambda_filter=0.5)),
+        "meshlib relax (from arrays)": meshlib_peer.peer(lambda: meshlib_peer.smooth_relax(v, f, 10, 0.5)),
         "trimesh": optional("trimesh") and (lambda: optional("trimesh").smoothing.filter_laplacian(
             optional("trimesh").Trimesh(v, f, process=False), lamb=0.5, iterations=10, implicit_time_integration=False,
             volume_constraint=False)),

@@ -1,12 +1,13 @@
 """Benchmark cases of the ray queries: first hit and occlusion for 1M random and 1M coherent
 camera rays (10k with --quick), containment of 100k points (10k), against Open3D's
-RaycastingScene and trimesh's ray intersector (embreex when installed, else its numpy
+RaycastingScene, MeshLib's multiRayMeshIntersect (first hit) and trimesh's ray intersector (embreex when installed, else its numpy
 ray_triangle, which only runs on the quick sizes). Mrays/s are printed beside the ratios.
 Closest points on analytic quadrics beside a tessellation of the same ellipsoid."""
 from __future__ import annotations
 
 import numpy as np
 
+import meshlib_peer
 import shapekit
 from run import SHARED, optional, torus
 
@@ -74,10 +75,13 @@ def run(suite, quick: bool) -> None:
                 "open3d": o3d and (lambda: o3d_scene.cast_rays(o3d_rays)),
                 tm_name: tm is not None and not slow_peer and (lambda: tm.intersects_first(o, d)) or None,
             }
+            peers["meshlib"] = meshlib_peer.first_hit_caster(vertices, faces, o32, d32) \
+                if meshlib_peer.available() else None
             suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
             _mrays(suite, len(o))
             # Embree's robust (watertight) mode is shapekit's default; Open3D runs without it.
-            suite.case(f"first hit, robust=False, {tag}", lambda: fast.intersect(o32, d32), {"open3d": peers["open3d"]})
+            suite.case(f"first hit, robust=False, {tag}", lambda: fast.intersect(o32, d32),
+                       {"open3d": peers["open3d"], "meshlib": peers["meshlib"]})
             _mrays(suite, len(o))
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.test_occlusions(o3d_rays)),

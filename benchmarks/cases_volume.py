@@ -2,13 +2,15 @@
 marching cubes, solid voxelization.
 
 Mesh -> SDF: shapekit (exact narrow band, 3 voxels each side) against Open3D's
-RaycastingScene.compute_signed_distance and libigl's signed_distance evaluated at the same
-points (the band's active voxel centres), so every tool computes the same distances; and the
+RaycastingScene.compute_signed_distance, libigl's signed_distance and MeshLib's
+findSignedDistances evaluated at the same points (the band's active voxel centres), so every
+tool computes the same distances; and the
 exact dense SDF on every voxel of the padded bounding box (mesh_to_dense_sdf, the issue's
 measured case at 128 voxels) against the same peers on the same lattice.
 Volume -> mesh: OpenVDB's mesher on the sparse narrow band of an analytic sphere against
 scikit-image's marching cubes on the dense array of the same grid. Marching cubes: shapekit's
-C++ Lorensen-Cline on the same dense array and on the sparse band, against scikit-image.
+C++ Lorensen-Cline on the same dense array and on the sparse band, against scikit-image (and
+MeshLib's marching cubes on the dense array).
 Solid voxelization: occupancy (and 0-255 coverage) at 128 and 512 voxels along the longest
 side against trimesh's voxelized(pitch).fill() and Open3D's VoxelGrid (surface voxels only);
 the tree's memory beside the dense array's is printed.
@@ -18,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 import shapekit
+import meshlib_peer
 from run import SHARED, optional
 from shapekit import implicit
 from shapekit.reference import volume as reference_volume
@@ -52,7 +55,9 @@ def run(suite, quick: bool) -> None:
         scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(tris.astype(np.uint32)))
         return scene.compute_signed_distance(o3d.core.Tensor(points.astype(np.float32))).numpy()
     peers = {"open3d RaycastingScene": o3d and (lambda: o3d_signed_distance(vertices, tris, points)),
-             "libigl signed_distance": igl and (lambda: igl.signed_distance(points, vertices, tris))}
+             "libigl signed_distance": igl and (lambda: igl.signed_distance(points, vertices, tris)),
+             "meshlib findSignedDistances": meshlib_peer.peer(
+                 lambda: meshlib_peer.signed_distances(vertices, tris, points))}
     suite.case(f"mesh -> SDF band, {label} {n} vox ({len(points) // 1000}k pts)",
                lambda: mesh_to_level_set(mesh, vs, half_width=3), peers)
 
@@ -62,7 +67,9 @@ def run(suite, quick: bool) -> None:
     dense, origin = mesh_to_dense_sdf(mesh, vs, padding=3)
     lattice = origin + vs * np.indices(dense.shape).reshape(3, -1).T
     peers = {"open3d RaycastingScene": o3d and (lambda: o3d_signed_distance(vertices, tris, lattice)),
-             "libigl signed_distance": igl and (lambda: igl.signed_distance(lattice, vertices, tris))}
+             "libigl signed_distance": igl and (lambda: igl.signed_distance(lattice, vertices, tris)),
+             "meshlib findSignedDistances": meshlib_peer.peer(
+                 lambda: meshlib_peer.signed_distances(vertices, tris, lattice))}
     suite.case(f"mesh -> dense SDF, {label} {n} vox ({dense.size // 1000}k pts)",
                lambda: mesh_to_dense_sdf(mesh, vs, padding=3), peers)
 
@@ -83,6 +90,7 @@ def run(suite, quick: bool) -> None:
         implicit.sphere((0, 0, 0), 1.0), [[-1.2] * 3, [1.2 - vs] * 3], vs), {})
     suite.case(f"marching cubes (C++), dense sphere {m}^3", lambda: marching_cubes(dense, 0.0, vs, (x[0],) * 3), {
         "skimage marching_cubes": skimage_measure and (lambda: skimage_measure.marching_cubes(dense, 0.0)),
+        "meshlib marchingCubes": meshlib_peer.peer(lambda: meshlib_peer.marching_cubes(dense, 0.0)),
     })
     suite.case(f"marching cubes (C++), sparse band {m}^3", lambda: sphere.marching_cubes(), {
         "skimage marching_cubes (dense)": skimage_measure and (lambda: skimage_measure.marching_cubes(dense, 0.0)),

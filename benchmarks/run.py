@@ -66,7 +66,9 @@ class Suite:
         self.repeats = repeats
         self.rows: List[Dict[str, object]] = []
 
-    def case(self, name: str, ours: Callable[[], object], peers: Dict[str, Optional[Callable[[], object]]]) -> None:
+    def case(self, name: str, ours: Callable[[], object],
+             peers: Dict[str, Optional[Callable[[], object]]]) -> Dict[str, object]:
+        """Times `ours` and each peer on the same input; prints, records and returns the row."""
         ours_s = best_time(ours, self.repeats)
         row: Dict[str, object] = {"case": name, "shapekit_s": ours_s, "peers": {}}
         for peer, fn in peers.items():
@@ -81,6 +83,19 @@ class Suite:
             row["peers"][peer] = {"seconds": peer_s, "ratio": peer_s / ours_s}
         self.rows.append(row)
         self.print_row(row)
+        return row
+
+    def beside(self, name: str, ours: Callable[[], object], row: Dict[str, object]) -> Dict[str, object]:
+        """Times another shapekit path to the same result (an arrays-only variant, say) against
+        the peer times already measured for `row`, so that both lines share one set of peer runs."""
+        ours_s = best_time(ours, self.repeats)
+        peers = {peer: result if result is None or "error" in result
+                 else {"seconds": result["seconds"], "ratio": result["seconds"] / ours_s}
+                 for peer, result in row["peers"].items()}
+        new = {"case": name, "shapekit_s": ours_s, "peers": peers, "beside": row["case"]}
+        self.rows.append(new)
+        self.print_row(new)
+        return new
 
     @staticmethod
     def print_row(row: Dict[str, object]) -> None:
@@ -92,13 +107,17 @@ class Suite:
                 parts.append(f"{peer}: failed ({result['error']})")
             else:
                 parts.append(f"{peer} {result['seconds'] * 1e3:.1f} ms = x{result['ratio']:.2f}")
-        print(f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | " + "; ".join(parts), flush=True)
+        timed = {peer: result for peer, result in row["peers"].items() if result and "seconds" in result}
+        fastest = f"fastest {min(timed, key=lambda p: timed[p]['seconds'])} x{min(r['ratio'] for r in timed.values()):.2f} | " \
+            if timed else ""
+        print(f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | {fastest}" + "; ".join(parts), flush=True)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small inputs (CI)")
     parser.add_argument("--json", default=str(Path(__file__).with_name("results.json")))
+    parser.add_argument("--cases", default="", help="comma-separated areas to run (e.g. core,csg; default all)")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
 
@@ -107,7 +126,10 @@ def main(argv: Optional[List[str]] = None) -> int:
           + ("" if SHARED.is_dir() else "; ../shared absent, file cases use synthetic meshes"))
     print("ratio = peer time / shapekit time (above 1: shapekit is faster)\n")
     # Each area keeps its cases in benchmarks/cases_<area>.py with a run(suite, quick) function.
+    wanted = {name.strip() for name in args.cases.split(",") if name.strip()}
     for module_path in sorted(Path(__file__).parent.glob("cases_*.py")):
+        if wanted and module_path.stem[len("cases_"):] not in wanted:
+            continue
         module = importlib.import_module(module_path.stem)
         print(f"-- {module_path.stem[len('cases_'):]}")
         module.run(suite, args.quick)
