@@ -54,17 +54,19 @@ def _quiet_load(path, **options):
 
 
 def _load_options(ext: str):
-    # STL stores a soup; welding by exact position gives every library the same indexed mesh.
+    # STL stores a soup; welded by exact position it is the indexed mesh MeshLib and trimesh give.
     return {"weld": True} if ext == "stl" else {}
 
 
 def _load_peers(path: Path, igl, o3d, trimesh):
-    """Each peer's ordinary call from a file to its mesh object."""
+    """Each peer's ordinary call from a file to its mesh object. libigl and Open3D return an STL
+    as the soup it stores; MeshLib and trimesh weld it."""
     p = str(path)
+    soup = " (soup)" if path.suffix == ".stl" else ""
     return {
-        "libigl": igl and (lambda: igl.read_triangle_mesh(p)),
+        f"libigl{soup}": igl and (lambda: igl.read_triangle_mesh(p)),
         "meshlib": meshlib_peer.peer(lambda: meshlib_peer.load(p)),
-        "open3d": o3d and (lambda: o3d.io.read_triangle_mesh(p)),
+        f"open3d{soup}": o3d and (lambda: o3d.io.read_triangle_mesh(p)),
         "trimesh": trimesh and (lambda: trimesh.load(p)),
     }
 
@@ -75,9 +77,13 @@ def _loading(suite, meshes, igl, o3d, trimesh, folder: Path) -> None:
             path = folder / f"{label.split()[0]}.{ext}"
             mesh.save(path)
             options = _load_options(ext)
-            row = suite.case(f"load {ext.upper()} -> mesh, {label}", lambda: _quiet_load(path, **options),
+            welded = " (welded)" if options else ""
+            row = suite.case(f"load {ext.upper()}{welded} -> mesh, {label}", lambda: _quiet_load(path, **options),
                              _load_peers(path, igl, o3d, trimesh))
-            suite.beside("  same, arrays (io.read_arrays)", lambda: shapekit.io.read_arrays(path, **options), row)
+            if options:
+                suite.beside("  same, soup (weld=False)", lambda: _quiet_load(path), row)
+            suite.beside(f"  same, arrays (io.read_arrays{', weld=True' if options else ''})",
+                         lambda: shapekit.io.read_arrays(path, **options), row)
 
 
 def _trimesh_topology(trimesh, path):
@@ -196,7 +202,9 @@ def _resident_bytes() -> int:
 
 def _probe_holders(library: str):
     """(load, navigate) for `library`: load returns the mesh object; navigate asks it for what
-    needs half-edge connectivity (None where the object has none to build)."""
+    needs connectivity (shapekit: a half-edge step; Open3D: its adjacency list; trimesh: face
+    adjacency), None where the object has nothing more to build (MeshLib loads into a half-edge
+    structure; libigl returns plain arrays)."""
     if library == "shapekit":
         return (lambda p: _quiet_load(p)), (lambda m: m.next_halfedge(0))
     if library == "libigl":
@@ -267,7 +275,7 @@ def _memory(suite, quick: bool, folder: Path) -> None:
             continue
         text = f"loaded {result['loaded_bytes'] / 1e6:7.1f} MB = x{result['loaded_ratio']:.2f}"
         if "navigated_bytes" in result:
-            text += f"; after adjacency {result['navigated_bytes'] / 1e6:7.1f} MB = x{result['navigated_ratio']:.2f}"
+            text += f"; after navigation {result['navigated_bytes'] / 1e6:7.1f} MB = x{result['navigated_ratio']:.2f}"
         print(f"    {library:<10} {text}", flush=True)
 
 

@@ -3,7 +3,8 @@
     python benchmarks/run.py            # full sizes (make bench)
     python benchmarks/run.py --quick    # small sizes, to keep the code working (make test)
 
-Each case times shapekit and every installed peer on the same input (best of several runs)
+Each case times shapekit and every installed peer on the same input (best of several runs,
+fewer for calls of many seconds)
 and prints peer_time / shapekit_time: above 1 means shapekit is faster. Results also go to a
 JSON file (default benchmarks/results.json). Peers are optional: a missing one is reported
 as not installed, never an error. Timings never fail the run.
@@ -29,14 +30,23 @@ SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
 sys.path.insert(0, str(Path(__file__).parent))
 
 
+# Timed calls of one function stop early once they add up to this many seconds (at least one
+# is made after the warm-up): a 30-second peer gets best of 1, a millisecond one best of `repeats`.
+TIME_BUDGET_S = 20.0
+
+
 def best_time(fn: Callable[[], object], repeats: int) -> float:
-    """Best wall time in seconds over `repeats` calls (after one warm-up call)."""
+    """Best wall time in seconds over up to `repeats` calls (after one warm-up call), fewer when
+    they exceed TIME_BUDGET_S together."""
     fn()
-    best = float("inf")
+    best, spent = float("inf"), 0.0
     for _ in range(repeats):
         start = time.perf_counter()
         fn()
-        best = min(best, time.perf_counter() - start)
+        seconds = time.perf_counter() - start
+        best, spent = min(best, seconds), spent + seconds
+        if spent > TIME_BUDGET_S:
+            break
     return best
 
 
