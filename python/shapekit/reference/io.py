@@ -217,8 +217,9 @@ def read_off(path):
     """Read an ASCII OFF file (``OFF``, ``COFF``, ``NOFF``, ``CNOFF`` headers).
 
     The counts may be on the header line or the next non-comment line.
-    Vertex lines are ``x y z [nx ny nz] [r g b [a]]``; face lines are
-    ``k i0 ... ik-1`` optionally followed by a colour, which is ignored.
+    Vertices are ``x y z [nx ny nz] [r g b [a]]``, faces ``k i0 ... ik-1`` optionally followed
+    by a colour, which is ignored; a record's coordinates or indices may continue on the
+    following lines, its colour is the rest of the line where they end.
     Binary OFF is not supported (ValueError).
     """
     path = os.fspath(path)
@@ -271,8 +272,13 @@ def read_off(path):
         except StopIteration:
             raise ValueError(f"{path}: expected {nv} vertices, file ends after {i}") from None
         t = line.split()
-        if len(t) < ncols:
-            fail(lineno, f"vertex {i} needs at least {ncols} numbers, got {len(t)}")
+        first = lineno
+        while len(t) < ncols:  # the coordinates continue on the next line
+            try:
+                lineno, more = next(it)
+            except StopIteration:
+                fail(first, f"vertex {i} needs at least {ncols} numbers, got {len(t)}")
+            t += more.split()
         try:
             vals = [float(x) for x in t]
         except ValueError:
@@ -286,6 +292,8 @@ def read_off(path):
                 fail(lineno, f"vertex {i} needs 3 or 4 colour values, got {len(c)}")
             vcolors.append(c)
 
+    # A face is k and k indices, which may continue on the following lines; the rest of the
+    # line where they end is the face's colour. The next face starts on a new line.
     lengths, flat = [], []
     for f in range(nf):
         try:
@@ -295,13 +303,21 @@ def read_off(path):
         t = line.split()
         try:
             k = int(t[0])
-            idx = [int(x) for x in t[1 : 1 + k]]
         except ValueError:
             fail(lineno, f"bad integer in face {f}: {line!r}")
         if k < 3:
             fail(lineno, f"face {f} has {k} corners (at least 3 needed)")
-        if len(idx) < k:
-            fail(lineno, f"face {f} announces {k} corners but has {len(t) - 1} numbers")
+        tokens = t[1:]
+        while len(tokens) < k:
+            try:
+                _, more = next(it)
+            except StopIteration:
+                fail(lineno, f"face {f} announces {k} corners but the file ends after {len(tokens)} numbers")
+            tokens += more.split()
+        try:
+            idx = [int(x) for x in tokens[:k]]
+        except ValueError:
+            fail(lineno, f"bad integer in face {f}: {tokens[:k]!r}")
         for j in idx:
             if not 0 <= j < nv:
                 fail(lineno, f"face {f} refers to vertex {j} but there are only {nv} vertices")
