@@ -486,3 +486,14 @@ def test_hole_filling_of_a_sphere_with_holes():
     assert report.n_holes == 3 and out.topology().n_boundary_loops == 0
     skipped, partial = processing.fill_holes(mesh, max_hole_edges=3, refine=False, fair=False)
     assert partial.n_filled == 0 and skipped.topology().n_boundary_loops == 3
+
+
+def test_out_of_range_integers_are_named_not_dumped():
+    # pybind11 once answered with "incompatible function arguments" and every overload.
+    sphere = icosphere(1)
+    with pytest.raises(ValueError, match=r"iterations must be <= 2147483647, got 1099511627776"):
+        processing.smooth_laplacian(sphere, iterations=2**40)
+    with pytest.raises(ValueError, match="iterations must be <= 2147483647"):
+        processing.remesh_isotropic(sphere, 0.1, iterations=2**40)
+    with pytest.raises(ValueError, match="levels must be <= 2147483647"):
+        shapekit.subdivision.subdivide(sphere, "loop", 2**40)

@@ -26,6 +26,7 @@ from typing import Any, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._args import is_integer
 from ._files import os_path
 from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, as_mesh, mesh_arguments
@@ -56,13 +57,8 @@ def _frozen_copy(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _is_integer(value: Any) -> bool:
-    """An int or numpy integer, not a bool."""
-    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-
-
 def _positive_int(value: Any, name: str) -> int:
-    if not _is_integer(value) or value < 1:
+    if not is_integer(value) or value < 1:
         raise ValueError(f"{name} must be a positive integer, got {value!r}")
     return int(value)
 
@@ -452,7 +448,7 @@ def _screened_poisson(cloud: PointCloud, options: dict):
     """Validated options, the C++ solve and, in checked mode, the comparison of its implicit
     function with the numpy reference (at depth at most 4)."""
     depth = options.pop("depth", 8)
-    if not _is_integer(depth) or not 1 <= depth <= 10:
+    if not is_integer(depth) or not 1 <= depth <= 10:
         raise ValueError(f"depth must be an integer from 1 to 10, got {depth!r}")
     settings = dict(depth=int(depth),
                     screening=_finite_number(options.pop("screening", 4.0), "screening", 0.0),
@@ -460,7 +456,7 @@ def _screened_poisson(cloud: PointCloud, options: dict):
                     samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
                     density_weights=bool(options.pop("density_weights", True)))
     smoothing = options.pop("smoothing", 0)
-    if not _is_integer(smoothing) or not 0 <= smoothing <= 16:
+    if not is_integer(smoothing) or not 0 <= smoothing <= 16:
         raise ValueError(f"smoothing must be an integer from 0 to 16 (passes), got {smoothing!r}")
     settings["smoothing"] = int(smoothing)
     noise_cells = options.pop("noise_cells", 0.35)

@@ -24,6 +24,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from ._args import whole_number
 from .checked import array_differences, checked, is_checked, verify
 from ._faces import fan_triangles
 from .mesh import Mesh, mesh_arguments
@@ -515,7 +516,8 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
         raise ValueError(f"weights must be 'uniform' or 'cotangent', got {weights!r}")
     if weights == "cotangent" and not mesh.is_triangle_mesh:
         raise ValueError("cotangent weights need a triangle mesh (shapekit.repair.triangulate first)")
-    points = _core.processing.smooth(mesh._he, int(iterations), float(lam), float(mu), weights, bool(fix_boundary))
+    iterations = whole_number(iterations, "iterations")
+    points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
     faces = (mesh.face_offsets, mesh.face_indices)
     verify(f"{method} smoothing", points,
            lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
@@ -603,7 +605,8 @@ def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3,
         raise ValueError(f"target_edge_length must be a positive length, got {target_edge_length}")
     source, _ = _as_triangles(mesh)
     points, (offsets, indices) = _cgal().isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
-                                                          float(target_edge_length), int(iterations),
+                                                          float(target_edge_length),
+                                                          whole_number(iterations, "iterations", 1),
                                                           bool(protect_boundary))
     out = Mesh._from_arrays(points, offsets, indices)
     lengths = _edge_lengths(out)

@@ -22,13 +22,13 @@ vertices; :func:`evaluate_limit` evaluates the limit surface at arbitrary (face,
 """
 from __future__ import annotations
 
-import os
 import warnings
 from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
+from ._args import memory_limit, whole_number
 from .checked import is_checked, verify
 from .mesh import Mesh, mesh_arguments
 
@@ -47,13 +47,6 @@ INFINITELY_SHARP = 10.0
 # Rough peak bytes per output face (OpenSubdiv's topology tables of the last level and the
 # buffers of the result); used to refuse outputs that cannot fit in memory.
 _BYTES_PER_FACE = 400
-
-
-def _memory_budget() -> int:
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") * 0.5)
-    except (ValueError, OSError, AttributeError):
-        return 8 << 30
 
 
 class SubdivisionTags(NamedTuple):
@@ -151,10 +144,7 @@ def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, h
         raise ValueError(f"scheme must be one of {', '.join(map(repr, SCHEMES))}, got {scheme!r}")
     if scheme not in OSD_SCHEMES:
         raise ValueError(f"the limit surface is available for {', '.join(map(repr, OSD_SCHEMES))}, not {scheme!r}")
-    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)):
-        raise TypeError(f"levels must be an int, not {type(levels).__name__}")
-    if levels < 0:
-        raise ValueError(f"levels must be >= 0, got {levels}")
+    levels = whole_number(levels, "levels")
     n = mesh.n_stored_vertices
     vertices = np.ascontiguousarray(mesh.vertices[:n])
     offsets, indices = mesh.stored_faces()
@@ -186,8 +176,8 @@ def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, h
     triangle_rule = triangle_rule if triangle_rule is not None else (parsed.triangle_rule or "catmark")
     crease_method = crease_method if crease_method is not None else (parsed.crease_method or "uniform")
 
-    estimate = int(_core.estimate_subdivided_faces(offsets, indices, scheme, int(levels)))
-    budget = _memory_budget()
+    estimate = int(_core.estimate_subdivided_faces(offsets, indices, scheme, levels))
+    budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
         raise MemoryError(f"{levels} levels of {scheme} would make about {estimate:,} faces "
                           f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
@@ -355,10 +345,7 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
 
 
 def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes) -> Mesh:
-    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)):
-        raise TypeError(f"levels must be an int, not {type(levels).__name__}")
-    if levels < 0:
-        raise ValueError(f"levels must be >= 0, got {levels}")
+    levels = whole_number(levels, "levels")
     given = [k for k, v in unsupported.items() if v is not None]
     if given:
         raise ValueError(f"{scheme!r} subdivision takes no {', '.join(given)} (only the OpenSubdiv schemes "
@@ -375,7 +362,7 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
                          "shapekit.repair.triangulate(mesh)")
     base = len(indices) if scheme == "doo-sabin" else mesh.n_faces
     estimate = base * float(_GROWTH[scheme]) ** levels
-    budget = _memory_budget()
+    budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
         raise MemoryError(f"{levels} levels of {scheme} would make about {int(estimate):,} faces "
                           f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
@@ -565,8 +552,7 @@ def _polyline(points: Any) -> np.ndarray:
 
 
 def _check_levels(levels: int) -> int:
-    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
-        raise ValueError(f"levels must be an int >= 0, got {levels!r}")
+    levels = whole_number(levels, "levels")
     if levels > 24:
         raise MemoryError(f"{levels} levels would make about 2^{levels} times as many points; use fewer")
     return int(levels)
