@@ -1,7 +1,7 @@
 """The CGAL module: exact self-intersection tests against constructions with known answers."""
 import numpy as np
 import pytest
-from conftest import grid, shared_path
+from conftest import grid, run_isolated, shared_path
 
 import shapekit
 from shapekit import csg, primitives
@@ -496,3 +496,25 @@ def test_booleans_are_deterministic_and_canonically_ordered():
         np.testing.assert_array_equal(r.face_indices, results[0].face_indices)
     v = results[0].vertices
     assert np.all(np.lexsort(v.T[::-1]) == np.arange(len(v)))  # vertices in (x, y, z) order
+
+
+@pytest.mark.parametrize("engine", ["corefine", "nef"])
+def test_unchecked_booleans_refuse_zero_volume_operands(engine):
+    # check=False once let a flattened sphere or a flat tetrahedron segfault both engines.
+    out = run_isolated(f"""
+        import numpy as np
+        import shapekit
+        from shapekit import csg, primitives
+        sphere = primitives.icosphere(2)
+        flat_sphere = shapekit.Mesh(sphere.vertices * [1.0, 1.0, 0.0], sphere.faces)
+        flat_tetrahedron = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]],
+                                         [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+        for operand in (flat_sphere, flat_tetrahedron):
+            try:
+                csg.union(operand, primitives.box(), engine={engine!r}, check=False)
+            except ValueError as error:
+                print(error)
+    """)
+    lines = out.strip().splitlines()
+    assert len(lines) == 2, out
+    assert all("encloses no volume" in line or "degenerate faces" in line for line in lines), out

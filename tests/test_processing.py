@@ -15,7 +15,7 @@ from shapekit.primitives import icosphere
 from shapekit.reference import processing as reference
 from shapekit.reference.topology import topology as reference_topology
 
-from conftest import grid, shared_path
+from conftest import grid, run_isolated, shared_path
 
 # Closed shared meshes and the genus their README lists.
 CLOSED = [("bunny.off", 0), ("fertility.off", 4), ("rocker-arm.obj", 1), ("decimated-knight.off", 0),
@@ -486,6 +486,49 @@ def test_hole_filling_of_a_sphere_with_holes():
     assert report.n_holes == 3 and out.topology().n_boundary_loops == 0
     skipped, partial = processing.fill_holes(mesh, max_hole_edges=3, refine=False, fair=False)
     assert partial.n_filled == 0 and skipped.topology().n_boundary_loops == 3
+
+
+def test_remesh_refuses_closed_surfaces_enclosing_no_volume():
+    # Each once segfaulted CGAL's isotropic remeshing (and the CLI's remesh with exit 139).
+    out = run_isolated("""
+        import numpy as np
+        import shapekit
+        from shapekit import processing
+        pillow = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 1]])
+        # A tetrahedron whose apex coincides with a base corner: every vertex on one plane.
+        flat_tetrahedron = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0.0]],
+                                         [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+        # Both sides of a grid, glued along its border; the cells' diagonals alternate so that
+        # none joins two border vertices (which would make an edge of four faces).
+        xs, ys = np.meshgrid(np.arange(5.0), np.arange(5.0), indexing="ij")
+        v = np.stack([xs.ravel(), ys.ravel(), np.zeros(25)], axis=1)
+        idx = np.arange(25).reshape(5, 5)
+        a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+        odd = (np.add.outer(np.arange(4), np.arange(4)) % 2 == 1).ravel()
+        f = np.concatenate([np.where(odd[:, None], np.stack([a, b, d], 1), np.stack([a, b, c], 1)),
+                            np.where(odd[:, None], np.stack([b, c, d], 1), np.stack([a, c, d], 1))])
+        n = len(v)
+        border = np.flatnonzero((v[:, 0] % 4 == 0) | (v[:, 1] % 4 == 0))
+        back = np.arange(n) + n
+        back[border] = border
+        double_sided = shapekit.Mesh(np.vstack([v, v]), np.vstack([f, back[f][:, ::-1]]))
+        assert double_sided.topology().is_edge_manifold and double_sided.topology().is_closed
+        for mesh in (pillow, flat_tetrahedron, double_sided):
+            try:
+                processing.remesh_isotropic(mesh, 0.1)
+            except ValueError as error:
+                print(error)
+    """)
+    lines = out.strip().splitlines()
+    assert len(lines) == 3, out
+    assert all("encloses no volume" in line for line in lines), out
+
+
+def test_remesh_still_takes_an_open_flat_grid():
+    v, f = grid(4, 4)
+    remeshed, _ = processing.remesh_isotropic(shapekit.Mesh(v, f), 0.5)
+    assert remeshed.n_faces > len(f)
+    assert np.allclose(remeshed.vertices[:, 2], 0)
 
 
 def test_out_of_range_integers_are_named_not_dumped():

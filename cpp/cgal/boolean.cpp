@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "degenerate.hpp"
 #include "exact.hpp"
 #include "shapekit/error.hpp"
 
@@ -27,18 +28,7 @@ namespace {
 namespace PMP = CGAL::Polygon_mesh_processing;
 using Impl = ExactSolid::Impl;
 
-// "faces 3, 8, 12 and 40 more": errors name the faces without flooding the message.
-template <class Range>
-std::string face_list(const Range& faces, std::size_t total) {
-  std::string out;
-  std::size_t shown = 0;
-  for (auto f : faces) {
-    if (shown == 8) break;
-    out += (shown++ ? ", " : "") + std::to_string(static_cast<std::size_t>(f));
-  }
-  if (total > shown) out += " and " + std::to_string(total - shown) + " more";
-  return out;
-}
+using cgal_detail::face_list;
 
 // The checks run on a copy with double coordinates: the inputs are doubles, so exact
 // predicates on them (Epick) decide exactly as on the lazy exact kernel, at a fraction of the
@@ -70,12 +60,7 @@ void check_solid(const std::string& operand, const CheckMesh& mesh) {
     throw InvalidInput(operand + " is not closed: " + std::to_string(boundary) + " boundary edges (faces " +
                        face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
   }
-  std::vector<CheckMesh::Face_index> degenerate;
-  for (auto f : mesh.faces())
-    if (PMP::is_degenerate_triangle_face(f, mesh)) degenerate.push_back(f);
-  if (!degenerate.empty())
-    throw InvalidInput(operand + " has " + std::to_string(degenerate.size()) + " degenerate faces (zero area: faces " +
-                       face_list(degenerate, degenerate.size()) + "); shapekit.repair.remove_degenerate_faces drops them");
+  cgal_detail::refuse_degenerate_faces(operand, mesh);
   if (self_intersects(mesh)) {
     std::vector<std::pair<CheckMesh::Face_index, CheckMesh::Face_index>> pairs;
     PMP::self_intersections(mesh, std::back_inserter(pairs));
@@ -126,7 +111,14 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
                    bool check) {
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
-  if (check) check_solid(operand, to_surface_mesh<CheckMesh>(operand, points, n_vertices, faces));
+  const CheckMesh checked = to_surface_mesh<CheckMesh>(operand, points, n_vertices, faces);
+  if (check) {
+    check_solid(operand, checked);
+  } else {
+    // Unchecked operands still must not crash corefinement: the O(faces) degenerate cases.
+    cgal_detail::refuse_degenerate_faces(operand, checked);
+    cgal_detail::refuse_flat_closed_components(operand, checked);
+  }
   return to_surface_mesh<ExactMesh>(operand, points, n_vertices, faces);
 }
 

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <string>
 
+#include "degenerate.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::remeshing {
@@ -66,6 +67,7 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
     throw InvalidInput("target_edge_length must be positive, got " + std::to_string(target_edge_length));
   if (iterations < 1) throw InvalidInput("iterations must be at least 1, got " + std::to_string(iterations));
   SurfaceMesh mesh = to_surface_mesh("isotropic remeshing", points, n_vertices, faces);
+  cgal_detail::refuse_flat_closed_components("isotropic remeshing: the mesh", mesh);
   if (protect_boundary) {
     // Protected edges longer than 4/3 of the target would stop the remesher; split them first.
     std::vector<SurfaceMesh::Edge_index> border;
