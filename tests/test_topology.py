@@ -294,3 +294,22 @@ def test_overflowing_area_is_infinite_like_the_reference():
     got = core_topology(vertices, faces)
     assert got.area == np.inf and got.area == reference_topology(vertices, faces).area
     assert not topology_differences(got, reference_topology(vertices, faces))
+
+
+@pytest.mark.parametrize("face", [[0, 0, 0], [0, 0, 1], [0, 1, 0, 1]])
+def test_faces_collapsed_to_a_point_or_segment_are_not_a_closed_surface(face):
+    # A single face [0, 0, 0] was once reported as a closed genus-0 surface: its degenerate edges
+    # leave no boundary edge, but it bounds nothing.
+    vertices = np.eye(3)
+    t = core_topology(vertices, [face])
+    assert t.is_closed is False and t.genus is None and t.signed_volume is None
+    r = reference_topology(vertices, [face])
+    assert r.is_closed is False and r.genus is None
+
+
+def test_a_closed_mesh_with_one_collapsed_face_is_not_closed(tetrahedron):
+    vertices, faces = tetrahedron
+    t = core_topology(vertices, [*faces.tolist(), [0, 0, 1]])
+    assert not t.is_closed and t.genus is None
+    assert core_topology(vertices, faces).is_closed
+    assert_matches_reference(vertices, [*faces.tolist(), [0, 0, 1]])

@@ -101,26 +101,39 @@ struct Stars {
   std::unique_ptr<StarCorner[]> star;
 };
 
-bool repeats_a_vertex(const Index* first, Index k, std::vector<Index>& scratch) {
+// The number of distinct vertices among a face's k corners.
+Index distinct_vertices(const Index* first, Index k, std::vector<Index>& scratch) {
   if (k <= 16) {
-    for (Index a = 0; a < k; ++a)
-      for (Index b = a + 1; b < k; ++b)
-        if (first[a] == first[b]) return true;
-    return false;
+    Index distinct = 0;
+    for (Index a = 0; a < k; ++a) distinct += std::find(first, first + a, first[a]) == first + a;
+    return distinct;
   }
   scratch.assign(first, first + k);
   std::sort(scratch.begin(), scratch.end());
-  return std::adjacent_find(scratch.begin(), scratch.end()) != scratch.end();
+  return static_cast<Index>(std::unique(scratch.begin(), scratch.end()) - scratch.begin());
 }
 
-bool any_face_repeats_a_vertex(FaceListView faces) {
+// Whether some face has fewer than `at_least(k)` distinct vertices among its k corners.
+template <class Bound>
+bool any_face_with_fewer_vertices(FaceListView faces, Bound at_least) {
   std::atomic<bool> found{false};
   parallel_chunks(faces.n_faces, kGrain, [&](std::size_t f0, std::size_t f1) {
     std::vector<Index> scratch;
     for (std::size_t f = f0; f < f1 && !found.load(std::memory_order_relaxed); ++f)
-      if (repeats_a_vertex(faces.indices + faces.offsets[f], faces.size(f), scratch)) found = true;
+      if (distinct_vertices(faces.indices + faces.offsets[f], faces.size(f), scratch) < at_least(faces.size(f)))
+        found = true;
   });
   return found;
+}
+
+bool any_face_repeats_a_vertex(FaceListView faces) {
+  return any_face_with_fewer_vertices(faces, [](Index k) { return k; });
+}
+
+// A face collapsed to a point or a segment (fewer than 3 distinct vertices) bounds nothing,
+// though its degenerate edges leave no boundary edge behind.
+bool any_face_collapsed(FaceListView faces) {
+  return any_face_with_fewer_vertices(faces, [](Index) { return Index{3}; });
 }
 
 void check_input(const double* points, std::size_t n_vertices, FaceListView faces) {
@@ -827,7 +840,8 @@ TopologyReport compute_topology(const double* points, std::size_t n_vertices, Fa
   r.is_consistently_oriented = r.n_inconsistent_edges == 0;
   r.euler_characteristic = static_cast<std::int64_t>(n_referenced) - static_cast<std::int64_t>(r.n_edges) +
                            static_cast<std::int64_t>(n_faces);
-  r.is_closed = r.n_boundary_edges == 0 && n_faces > 0;
+  const bool collapsed = any_face_collapsed(faces);
+  r.is_closed = r.n_boundary_edges == 0 && n_faces > 0 && !collapsed;
   if (r.is_closed) r.signed_volume = volume;
 
   // Components: the referenced roots (a root is a component's smallest vertex).
@@ -847,7 +861,7 @@ TopologyReport compute_topology(const double* points, std::size_t n_vertices, Fa
   for (const VertexTotals& t : totals_tls) cycles_only = cycles_only && t.boundary_degrees_two;
   const std::vector<Index> loop_root = boundary_loops(stars, boundary_degree, cycles_only, n_vertices, r);
 
-  if (r.is_edge_manifold && r.is_vertex_manifold && r.is_orientable) {
+  if (r.is_edge_manifold && r.is_vertex_manifold && r.is_orientable && !collapsed) {
     // genus = sum_c (2 - chi_c - b_c) / 2 = (2 C - chi - b) / 2. Without a face repeating a
     // vertex, every component is a surface and each term a non-negative integer; otherwise the
     // terms are checked one by one.

@@ -59,9 +59,11 @@ class Topology:
     """``V_referenced - E + F`` (unreferenced vertices excluded)."""
     genus: Optional[int]
     """Sum over components of ``(2 - chi_c - b_c) / 2``; ``None`` unless the
-    mesh is edge-manifold, vertex-manifold and orientable."""
+    mesh is edge-manifold, vertex-manifold and orientable and every face has at
+    least 3 distinct vertices."""
     is_closed: bool
-    """``n_boundary_edges == 0 and n_faces > 0``."""
+    """``n_boundary_edges == 0 and n_faces > 0``, and every face has at least 3
+    distinct vertices (a face collapsed to a point or a segment bounds nothing)."""
     is_edge_manifold: bool
     """No edge has more than two incident half-edges."""
     is_vertex_manifold: bool

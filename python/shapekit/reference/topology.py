@@ -60,8 +60,8 @@ vertices.  ``genus`` is ``None`` unless the mesh is edge-manifold,
 vertex-manifold and orientable; then it is ``sum_c (2 - chi_c - b_c) / 2``
 over components ``c``, with ``chi_c`` the component's ``V_ref - E + F`` and
 ``b_c`` its number of boundary loops.  If some term is negative or not an
-integer (possible only with degenerate faces) ``genus`` is ``None``.  A mesh
-without faces has genus 0.
+integer (possible only with degenerate faces), or a face has fewer than 3
+distinct vertices, ``genus`` is ``None``.  A mesh without faces has genus 0.
 
 Boundary loops
 --------------
@@ -110,7 +110,9 @@ Other fields
 * ``is_orientable``: faces can be flipped (per component) so that every edge
   of face-count 2 is used in opposite directions; edges of face-count > 2
   are ignored.  An orientable mesh may still be inconsistently oriented.
-* ``is_closed`` = ``n_boundary_edges == 0 and n_faces > 0``.
+* ``is_closed`` = ``n_boundary_edges == 0 and n_faces > 0`` and no face is
+  collapsed (fewer than 3 distinct vertices: a point or a segment, which
+  bounds nothing, though its degenerate edges leave no boundary).
 * ``signed_volume``: ``None`` unless closed; otherwise the sum over faces of
   the fan triangles ``(p_0, p_j, p_{j+1})``, ``j = 1 .. k-2``, of
   ``det[p_0, p_j, p_{j+1}] / 6`` (positive for outward, counter-clockwise
@@ -411,8 +413,12 @@ def topology(vertices, faces) -> Topology:
     chi = n_ref - mesh.n_edges + m
     is_edge_manifold = not np.any(nonmanifold)
     is_vertex_manifold = pinch.size == 0
+    # faces collapsed to a point or a segment (fewer than 3 distinct vertices) bound nothing
+    face_of = np.repeat(np.arange(m, dtype=np.int64), np.diff(offsets))
+    distinct = np.bincount(np.unique(face_of * (n + 1) + indices) // (n + 1), minlength=m)
+    collapsed = bool(np.any(distinct < 3))
     genus = None
-    if is_edge_manifold and is_vertex_manifold and is_orientable:
+    if is_edge_manifold and is_vertex_manifold and is_orientable and not collapsed:
         nc = n_components
         chi_c = (
             np.bincount(comp[referenced], minlength=nc)
@@ -429,7 +435,7 @@ def topology(vertices, faces) -> Topology:
         if np.all(twice >= 0) and np.all(twice % 2 == 0):
             genus = int(twice.sum() // 2)
 
-    is_closed = n_boundary_edges == 0 and m > 0
+    is_closed = n_boundary_edges == 0 and m > 0 and not collapsed
     p0, p1, p2 = _fan_triangles(mesh, V)
     area = float(0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1).sum())
     signed_volume = None
