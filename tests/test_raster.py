@@ -410,3 +410,16 @@ def test_wu_and_dda_equal_their_references():
         assert all(abs(got[p] - expected[p]) < 1e-9 for p in got)
         a, b, c, d = (int(v) for v in np.round([x0, y0, x1, y1]))
         np.testing.assert_array_equal(raster.line_pixels((a, b), (c, d), algorithm="dda"), ref.dda(a, b, c, d))
+
+
+def test_aa_line_with_far_endpoints_matches_the_clipped_segment():
+    # Endpoints beyond ~1e19 once painted a single column: clipping x0 + t dx cancelled to within
+    # thousands of pixels of the image. The far line and its visible part paint the same pixels.
+    far = raster.aa_line(np.zeros((20, 40), np.float64), (-1e20, 5.0), (1e20, 15.0), 1.0)
+    # Along the visible part the line rises 10 / 2e20 per pixel: y = 10 everywhere in the image.
+    near = raster.aa_line(np.zeros((20, 40), np.float64), (-3.0, 10.0), (43.0, 10.0), 1.0)
+    got = {tuple(p): w for p, w in zip(far[0].tolist(), far[1].tolist())}
+    expected = {tuple(p): w for p, w in zip(near[0].tolist(), near[1].tolist())}
+    assert len({x for x, _ in got}) == 40
+    assert got.keys() == expected.keys()
+    assert all(abs(got[p] - expected[p]) < 1e-9 for p in got)

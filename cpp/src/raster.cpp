@@ -131,21 +131,35 @@ WeightedPixels wu_line(double x0, double y0, double x1, double y1, const Bounds&
   {
     const double dx = x1 - x0, dy = y1 - y0;
     double t0 = 0, t1 = 1;
+    int edge0 = -1, edge1 = -1;
+    const double edge[4] = {-2, static_cast<double>(bounds.width) + 1, -2, static_cast<double>(bounds.height) + 1};
     const double p[4] = {-dx, dx, -dy, dy};
-    const double q[4] = {x0 + 2, static_cast<double>(bounds.width) + 1 - x0, y0 + 2,
-                         static_cast<double>(bounds.height) + 1 - y0};
+    const double q[4] = {x0 - edge[0], edge[1] - x0, y0 - edge[2], edge[3] - y0};
     for (int k = 0; k < 4; ++k) {
       if (p[k] == 0) {
         if (q[k] < 0) return out;
       } else {
         const double t = q[k] / p[k];
-        if (p[k] < 0) t0 = std::max(t0, t); else t1 = std::min(t1, t);
+        if (p[k] < 0 && t > t0) t0 = t, edge0 = k;
+        if (p[k] > 0 && t < t1) t1 = t, edge1 = k;
       }
     }
     if (t0 > t1) return out;
-    const double cx0 = x0 + t0 * dx, cy0 = y0 + t0 * dy, cx1 = x0 + t1 * dx, cy1 = y0 + t1 * dy;
-    if (t0 > 0) x0 = cx0, y0 = cy0;
-    if (t1 < 1) x1 = cx1, y1 = cy1;
+    // The clipped end on its edge exactly, the other coordinate from the slope: x0 + t dx would
+    // cancel catastrophically for far endpoints (1e20 + t * -2e20 is off by ~1e4 pixels).
+    auto on_edge = [&](int k, double& x, double& y) {
+      if (k < 2) {
+        x = edge[k];
+        y = y0 + (x - x0) * (dy / dx);
+      } else {
+        y = edge[k];
+        x = x0 + (y - y0) * (dx / dy);
+      }
+    };
+    double cx0 = x0, cy0 = y0, cx1 = x1, cy1 = y1;
+    if (edge0 >= 0) on_edge(edge0, cx0, cy0);
+    if (edge1 >= 0) on_edge(edge1, cx1, cy1);
+    x0 = cx0, y0 = cy0, x1 = cx1, y1 = cy1;
   }
   const bool steep = std::abs(y1 - y0) > std::abs(x1 - x0);
   if (steep) std::swap(x0, y0), std::swap(x1, y1);
