@@ -733,3 +733,17 @@ def test_csg_tree_ray_casting_matches_the_rasterized_exact_result():
     assert np.abs(cast.image.astype(int) - exact.image.astype(int)).mean() < 12
     with pytest.raises(ValueError, match="raytrace"):
         shapekit.render(tree, camera)
+
+
+@pytest.mark.parametrize("name, value", [("specular", math.nan), ("ambient", -5.0), ("diffuse", math.inf),
+                                         ("shininess", -1.0)])
+def test_shading_coefficients_must_be_finite_and_non_negative(name, value):
+    from shapekit.primitives import icosphere
+    with pytest.raises(ValueError, match=name):
+        render_mesh(icosphere(1), Camera(width=8, height=8), **{name: value})
+
+
+def test_camera_refuses_a_depth_range_without_resolution():
+    with pytest.raises(ValueError, match="far / near"):
+        Camera(near=1e-300)
+    Camera(near=1e-9, far=100.0)  # a ratio of 1e11 is still accepted

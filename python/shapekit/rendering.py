@@ -69,6 +69,9 @@ def _size(value: Any, name: str) -> int:
 
 
 # ---------------------------------------------------------------------------------- camera
+_MAX_DEPTH_RATIO = 1e12
+
+
 @dataclass
 class Camera:
     """A pinhole (perspective) or orthographic camera and its image.
@@ -80,7 +83,7 @@ class Camera:
     ``near`` and ``far`` are distances along the view direction with ``0 < near < far``.
     ``width`` x ``height`` is the image size in pixels (1 .. 16384 each).
 
-    Invalid cameras raise ValueError: near <= 0 or far <= near, a zero-size image, eye ==
+    Invalid cameras raise ValueError: near <= 0 or far <= near, far / near above 1e12, a zero-size image, eye ==
     target, ``up`` parallel to the view direction, non-finite values.
     """
 
@@ -103,6 +106,11 @@ class Camera:
         self.near, self.far = float(self.near), float(self.far)
         if not (math.isfinite(self.near) and math.isfinite(self.far)) or not 0.0 < self.near < self.far:
             raise ValueError(f"Camera: need 0 < near < far, got near={self.near}, far={self.far}")
+        if self.far / self.near > _MAX_DEPTH_RATIO:
+            # The projection's depth terms scale with near / far: beyond this every depth rounds
+            # to one value (or underflows) and the image is silently wrong.
+            raise ValueError(f"Camera: far / near = {self.far / self.near:.3g} exceeds {_MAX_DEPTH_RATIO:.0e}, "
+                             f"which leaves no depth resolution; raise near (got near={self.near}, far={self.far})")
         if self.ortho_height is not None:
             self.ortho_height = float(self.ortho_height)
             if not (math.isfinite(self.ortho_height) and self.ortho_height > 0):
@@ -480,6 +488,9 @@ def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.nda
 def _shading_args(eye: Optional[np.ndarray], forward: np.ndarray, lights: Sequence[Any], ambient: float,
                   diffuse: float, specular: float, shininess: float) -> Dict[str, Any]:
     kind, vec, rgb = _light_arrays(lights)
+    for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular), ("shininess", shininess)):
+        if not (math.isfinite(float(value)) and float(value) >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
     return dict(ambient=float(ambient), diffuse=float(diffuse), specular=float(specular), shininess=float(shininess),
                 eye=None if eye is None else np.asarray(eye, float), forward=np.asarray(forward, float),
                 light_kind=kind, light_vector=vec, light_rgb=rgb)
