@@ -547,3 +547,12 @@ def test_cgal_reconstructions_refuse_flat_and_collinear_scans(method, options):
     assert "lie on one plane" in lines[0] and "lie on one line" in lines[1], out
     assert "not 3D" not in out
 
+
+def test_points_to_level_set_with_spheres_above_100_voxels():
+    # OpenVDB's particle rasterizer skips spheres wider than 100 voxels unless told otherwise.
+    from shapekit import volume
+    vol = volume.points_to_level_set([[0.0, 0.0, 0.0]], 150.0, 1.0)
+    assert vol.active_voxel_count > 0
+    assert vol.enclosed_volume() == pytest.approx(4 / 3 * math.pi * 150.0**3, rel=0.01)
+    with pytest.raises(MemoryError, match=r"GiB.*limit"):
+        volume.points_to_level_set([[0.0, 0.0, 0.0]], 1e6, 0.1)

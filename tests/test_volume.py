@@ -1,5 +1,6 @@
 """shapekit.Volume: OpenVDB level sets, mesh <-> volume, implicit surfaces, dense interchange."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ from shapekit import implicit
 from shapekit.reference import volume as ref
 from shapekit.volume import Volume, from_function, mesh_to_level_set, mesh_to_unsigned_distance
 
-from conftest import icosphere, shared_path
+from conftest import icosphere, run_isolated, shared_path
 
 
 def sphere_volume(radius=1.0, voxel_size=0.05, half_width=3):
@@ -739,3 +740,139 @@ def test_exact_band_is_exact_with_the_winding_numbers_sign(name, resolution):
 def test_level_set_method_is_checked(cube_quads):
     with pytest.raises(ValueError, match="method"):
         mesh_to_level_set(cube_quads, 0.1, method="fast")
+
+
+def test_intersect_rays_from_a_far_origin_returns():
+    # Once an endless loop, deaf to Ctrl-C: OpenVDB's DDA stepping int32 indices from 1e15.
+    out = run_isolated("""
+        import numpy as np
+        from shapekit import volume
+        vol = volume.sphere(1.0, voxel_size=0.1)
+        hits = vol.intersect_rays([[0, 0, 1e15], [0, 0, 3], [5, 5, 1e15]], [[0, 0, -1], [0, 0, -1], [0, 0, -1]])
+        assert abs(hits.t[0] - (1e15 - 1)) < 1.0, hits.t
+        assert abs(hits.t[1] - 2) < 0.01, hits.t
+        assert np.isinf(hits.t[2]), hits.t
+        assert np.allclose(hits.point[0], [0, 0, 1], atol=0.01), hits.point
+        print("ok")
+    """, timeout=60)
+    assert out.strip() == "ok"
+
+
+def test_intersect_rays_normals_match_volume_normals():
+    vol = volume_module().sphere(1.0, voxel_size=0.1)
+    o = np.array([[0, 0, 3.0], [0.3, 0.2, 3.0], [3.0, 0.1, 0.05]])
+    d = np.array([[0, 0, -1.0], [0, 0, -1.0], [-1.0, 0, 0]])
+    hits = vol.intersect_rays(o, d)
+    expected = vol.normals(hits.point)
+    assert np.allclose(hits.normal, expected, atol=1e-9)
+    # At the pole the exact normal is +z: within half a degree (OpenVDB's own was ~4 degrees off).
+    assert np.degrees(np.arccos(hits.normal[0] @ [0, 0, 1])) < 0.5
+
+
+def volume_module():
+    from shapekit import volume
+    return volume
+
+
+def test_level_sets_far_from_the_origin():
+    from shapekit import primitives, transform
+    cube = primitives.box((1.0, 1.0, 1.0), center=(5e6, 0, 0))
+    # OpenVDB's mesh-to-volume takes float index coordinates: 5e8 voxels out, the cube collapsed
+    # to 0.0018 of its volume before the mesh was voxelized relative to its own centre.
+    vol = mesh_to_level_set(cube, 0.01, method="openvdb")
+    assert vol.enclosed_volume() == pytest.approx(1.0, rel=0.02)
+    # 2.5e9 voxels out is beyond OpenVDB's int32 coordinates: refused, not wrapped to 0 voxels.
+    for method in ("exact", "openvdb"):
+        with pytest.raises(ValueError, match="32-bit coordinates"):
+            mesh_to_level_set(cube, 0.002, method=method)
+
+
+def test_values_at_refuses_fractional_and_out_of_range_indices():
+    vol = volume_module().sphere(1.0, voxel_size=0.1)
+    assert vol.values_at([[0, 0, 0]])[0] < 0
+    assert vol.values_at(np.array([[0.0, 0.0, 0.0]]))[0] < 0
+    with pytest.raises(ValueError, match="whole numbers"):
+        vol.values_at([[0.5, 0, 0]])
+    with pytest.raises(ValueError, match="32-bit"):
+        vol.values_at([[2**32, 0, 0]])
+
+
+def test_memory_estimate_refuses_before_building():
+    from shapekit import primitives
+    sphere = primitives.icosphere(3)
+    with pytest.raises(MemoryError, match=r"about .* GiB .* limit of 0.001 GiB"):
+        mesh_to_level_set(sphere, 0.001, max_memory=2**30 * 0.001)
+    with pytest.raises(MemoryError, match="limit"):
+        volume_module().sphere(1.0, voxel_size=1e-4, max_memory=1e8)
+    # Within the limit the same call goes through.
+    assert mesh_to_level_set(sphere, 0.1, max_memory=1e8).active_voxel_count > 0
+
+
+def test_cli_voxelize_with_a_tiny_voxel_size_fails_cleanly(tmp_path):
+    from shapekit import primitives
+    path = tmp_path / "sphere.obj"
+    shapekit.save(primitives.icosphere(2), path)
+    out = run_isolated(f"""
+        import subprocess, sys
+        done = subprocess.run([sys.executable, "-m", "shapekit", "voxelize", {str(path)!r}, "--voxel-size", "1e-12"],
+                              capture_output=True, text=True, timeout=60)
+        print(done.returncode)
+        print(done.stderr + done.stdout)
+    """, timeout=90)
+    code, message = out.split("\n", 1)
+    assert int(code) > 0, out
+    assert "32-bit coordinates" in message or "MemoryError" in message or "memory" in message, message
+
+
+def test_marching_cubes_default_isovalue_for_occupancy():
+    from shapekit import primitives
+    occupancy = volume_module().mesh_to_occupancy(primitives.icosphere(3), 0.1)
+    mesh = occupancy.marching_cubes()
+    assert mesh.n_faces > 0
+    dense = np.zeros((8, 8, 8), np.uint8)
+    dense[2:6, 2:6, 2:6] = 255
+    vertices, triangles = volume_module().marching_cubes(dense)
+    assert len(triangles) > 0 and np.allclose(vertices.min(0), 1.5)
+
+
+def test_voxel_sizes_below_openvdbs_smallest_scale_are_explained():
+    with pytest.raises(ValueError, match=r"voxel_size 1e-05 is below 1\.44.*e-05.*scale the input up"):
+        Volume(1e-5)
+    assert Volume(2e-5).voxel_size == pytest.approx(2e-5)
+
+
+def test_memory_estimate_follows_an_address_space_limit():
+    # Past the estimate (max_memory=inf) OpenVDB's own allocation failures abort the process (a
+    # bad_alloc escapes one of its destructors), so the default limit must see `ulimit -v`.
+    out = run_isolated("""
+        import resource
+        from shapekit import primitives, volume
+        sphere = primitives.icosphere(3)
+        with open("/proc/self/status") as status:
+            used = next(int(line.split()[1]) * 1024 for line in status if line.startswith("VmSize"))
+        resource.setrlimit(resource.RLIMIT_AS, (used + 2**30, resource.RLIM_INFINITY))
+        try:
+            volume.mesh_to_level_set(sphere, 0.0005)
+        except MemoryError as error:
+            print(error)
+        print(volume.mesh_to_level_set(sphere, 0.05).active_voxel_count > 0)
+    """, timeout=300)
+    message, small = out.strip().splitlines()
+    assert "mesh_to_level_set" in message and re.search(r"limit of 0\.[45]\d* GiB", message), out
+    assert small == "True"
+
+
+def test_allocation_failure_in_the_core_is_a_memory_error_naming_the_operation():
+    # A std::bad_alloc in shapekit's own C++ code becomes a MemoryError naming the Python call.
+    out = run_isolated("""
+        import resource
+        from shapekit import raster
+        with open("/proc/self/status") as status:
+            used = next(int(line.split()[1]) * 1024 for line in status if line.startswith("VmSize"))
+        resource.setrlimit(resource.RLIMIT_AS, (used + 2**29, resource.RLIM_INFINITY))
+        try:
+            raster.line_pixels((0, 0), (2**27 - 2, 0))  # 1 GiB of pixel pairs
+        except MemoryError as error:
+            print(error)
+    """, timeout=120)
+    assert "out of memory in shapekit.raster.line_pixels" in out, out

@@ -1,6 +1,10 @@
 // The _core extension module: every area except the GPL CGAL code (see csg.cpp).
 #include <pybind11/stl.h>
 
+#include <new>
+#include <stdexcept>
+#include <string>
+
 #include "bindings.hpp"
 #include "shapekit/build_info.hpp"
 #include "shapekit/error.hpp"
@@ -8,6 +12,26 @@
 
 namespace py = pybind11;
 using namespace shapekit;
+
+namespace {
+
+// A C++ allocation failure as a MemoryError naming the operation: the Python function that called
+// into the core (the innermost Python frame, the C++ call having none of its own). Registered in
+// pybind11's shared translators, so it serves the _cgal module too.
+void memory_error(const std::string& what) {
+  std::string operation = "shapekit's C++ core";
+  try {
+    py::object frame = py::module_::import("sys").attr("_getframe")(0);
+    py::object code = frame.attr("f_code");
+    const py::object name = py::hasattr(code, "co_qualname") ? code.attr("co_qualname") : code.attr("co_name");
+    operation = py::str(frame.attr("f_globals").attr("get")("__name__", "shapekit")).cast<std::string>() + "." +
+                name.cast<std::string>();
+  } catch (const py::error_already_set&) {
+  }
+  PyErr_SetString(PyExc_MemoryError, ("out of memory in " + operation + ": " + what).c_str());
+}
+
+}  // namespace
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "shapekit's C++ core (OpenMesh, OpenSubdiv, OpenVDB, Embree, TBB). Use the shapekit package, not this.";
@@ -36,6 +60,10 @@ PYBIND11_MODULE(_core, m) {
       py::object cls = py::module_::import("shapekit.errors").attr("NonManifoldError");
       py::object error = cls(e.what(), e.faces);
       PyErr_SetObject(cls.ptr(), error.ptr());
+    } catch (const std::bad_alloc&) {
+      memory_error("an allocation failed (std::bad_alloc)");
+    } catch (const std::length_error& e) {
+      memory_error(std::string("an array would exceed the largest size (") + e.what() + ")");
     }
   });
 

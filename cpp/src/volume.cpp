@@ -31,6 +31,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "io_detail.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
 #include "shapekit/rays.hpp"
@@ -63,6 +64,13 @@ void init_openvdb() {
 void check_voxel_size(double voxel_size) {
   if (!std::isfinite(voxel_size) || voxel_size <= 0)
     throw InvalidInput("voxel_size must be finite and > 0, got " + std::to_string(voxel_size));
+  // OpenVDB's scale maps refuse a scale whose cube is below 3e-15 ("Non-zero scale values
+  // required"): the same test, with a message that says what to do.
+  const double smallest = 3.0 * openvdb::math::Tolerance<double>::value();
+  if (voxel_size * voxel_size * voxel_size < smallest)
+    throw InvalidInput("voxel_size " + io_detail::format_double(voxel_size) + " is below " +
+                       io_detail::format_double(std::cbrt(smallest)) +
+                       ", the smallest OpenVDB's transforms take; scale the input up instead");
 }
 
 openvdb::math::Transform::Ptr make_transform(double voxel_size, const std::array<double, 3>& origin) {
@@ -226,8 +234,42 @@ Volume Volume::converted(VoxelType type) const {
 
 namespace {
 
-void check_level_set_input(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
-                           double half_width) {
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// OpenVDB's voxel coordinates are int32; leave room for the band and the top nodes' alignment.
+constexpr double kIndexLimit = 2147483647.0 - 65536.0;
+
+// Throws naming the operation when the index box lo..hi (index units), grown by `band` voxels,
+// leaves OpenVDB's int32 coordinates (which would wrap around silently).
+void check_index_range(const double* lo, const double* hi, double band, const char* what) {
+  for (int a = 0; a < 3; ++a) {
+    const double worst = std::max(std::abs(lo[a] - band), std::abs(hi[a] + band));
+    if (worst > kIndexLimit)
+      throw InvalidInput(std::string(what) + ": voxel index " + io_detail::format_double(worst) + " along " +
+                         "xyz"[a] + " is beyond +-" + io_detail::format_double(kIndexLimit) +
+                         ", the range of OpenVDB's 32-bit coordinates; use a larger voxel size or move the input "
+                         "nearer the origin");
+  }
+}
+
+// The mesh's box in index units (points / voxel_size).
+struct IndexBox {
+  double lo[3] = {kInfinity, kInfinity, kInfinity}, hi[3] = {-kInfinity, -kInfinity, -kInfinity};
+};
+
+// The index box of the points, checked to fit OpenVDB's coordinates with `band` voxels around.
+IndexBox index_box(const double* points, std::size_t n, double voxel_size, double band, const char* what) {
+  IndexBox box;
+  for (std::size_t v = 0; v < n; ++v)
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = std::min(box.lo[a], points[3 * v + a] / voxel_size);
+      box.hi[a] = std::max(box.hi[a], points[3 * v + a] / voxel_size);
+    }
+  check_index_range(box.lo, box.hi, band + 2, what);
+  return box;
+}
+
+IndexBox check_level_set_input(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
+                               double half_width, const char* what) {
   init_openvdb();
   check_voxel_size(voxel_size);
   if (!std::isfinite(half_width) || half_width < 1)
@@ -235,6 +277,7 @@ void check_level_set_input(const double* points, std::size_t n_vertices, FaceLis
   validate_points(points, n_vertices);
   validate_faces(faces, n_vertices);
   if (faces.n_faces == 0) throw InvalidInput("the mesh has no faces: there is no surface to convert");
+  return index_box(points, n_vertices, voxel_size, half_width, what);
 }
 
 // Signed distance band of a closed mesh on the lattice voxel_size * (i, j, k): the polygons go
@@ -242,13 +285,19 @@ void check_level_set_input(const double* points, std::size_t n_vertices, FaceLis
 // fanned), the points in index space, each converted once. O(band voxels + faces), threaded.
 FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
                               double half_width, int flags) {
-  check_level_set_input(points, n_vertices, faces, voxel_size, half_width);
+  const IndexBox box = check_level_set_input(points, n_vertices, faces, voxel_size, half_width, "mesh to level set");
   std::vector<openvdb::Vec3s> index_points(n_vertices);
   const double scale = 1.0 / voxel_size;
+  // OpenVDB takes the points as floats in index space: far from the origin (a part at x = 5e6
+  // on a 1 cm lattice) their rounding would crush the mesh. They are voxelized relative to a
+  // shift (whole leaves, near the mesh's centre) that the leaves then move back by, exactly.
+  constexpr int kLeafDim = FloatGrid::TreeType::LeafNodeType::DIM;
+  Coord shift;
+  for (int a = 0; a < 3; ++a) shift[a] = int(std::floor(0.5 * (box.lo[a] + box.hi[a]) / kLeafDim)) * kLeafDim;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_vertices, 1 << 14), [&](const auto& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v)
-      index_points[v] = openvdb::Vec3s(float(points[3 * v] * scale), float(points[3 * v + 1] * scale),
-                                       float(points[3 * v + 2] * scale));
+      index_points[v] = openvdb::Vec3s(float(points[3 * v] * scale - shift[0]), float(points[3 * v + 1] * scale - shift[1]),
+                                       float(points[3 * v + 2] * scale - shift[2]));
   });
   std::vector<openvdb::Vec4I> polygons;
   polygons.reserve(faces.n_faces);
@@ -276,7 +325,10 @@ FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, Face
   auto grid = FloatGrid::create(compact->background());
   grid->setTransform(compact->transform().copy());
   grid->setGridClass(compact->getGridClass());
-  for (auto* leaf : leaves) grid->tree().addLeaf(leaf);
+  for (auto* leaf : leaves) {
+    leaf->setOrigin(leaf->origin() + shift);
+    grid->tree().addLeaf(leaf);
+  }
   openvdb::tools::signedFloodFill(grid->tree());
   return grid;
 }
@@ -327,7 +379,7 @@ void mark_triangle(const openvdb::Vec3d& a, const openvdb::Vec3d& b, const openv
 // O(band voxels * log F), threaded.
 FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces,
                                     double voxel_size, double half_width) {
-  check_level_set_input(points, n_vertices, faces, voxel_size, half_width);
+  check_level_set_input(points, n_vertices, faces, voxel_size, half_width, "exact mesh to level set");
   RayScene scene(BuildQuality::High, true);
   scene.add_mesh(points, n_vertices, faces, nullptr);
   scene.commit();
@@ -494,6 +546,7 @@ Volume Volume::mesh_to_unsigned_distance(const double* points, std::size_t n_ver
   if (!std::isfinite(band_width) || band_width < 1)
     throw InvalidInput("band_width must be >= 1 voxel, got " + std::to_string(band_width));
   const VdbMesh m = to_vdb_mesh(points, n_vertices, faces);
+  index_box(points, n_vertices, voxel_size, band_width, "mesh to unsigned distance");
   auto xform = make_transform(voxel_size, {0, 0, 0});
   auto impl = std::make_unique<Impl>();
   impl->grid =
@@ -726,9 +779,15 @@ Volume Volume::points_to_level_set(const double* points, const double* radii, st
   } else if (!std::isfinite(radius) || radius <= 0) {
     throw InvalidInput("radius must be finite and > 0, got " + std::to_string(radius));
   }
+  double largest = radius;
+  if (radii) largest = n ? *std::max_element(radii, radii + n) : 0.0;
+  index_box(points, n, voxel_size, largest / voxel_size + half_width, "points to level set");
   auto impl = std::make_unique<Impl>();
   impl->grid = openvdb::createLevelSet<FloatGrid>(voxel_size, half_width);
   openvdb::tools::ParticlesToLevelSet<FloatGrid> raster(*impl->grid);
+  // OpenVDB skips spheres above 100 voxels in radius by default (an empty result, silently);
+  // the caller bounded the output size, so every sphere is rasterized.
+  raster.setRmax(std::max(100.0, largest / voxel_size + 1));
   const ParticleList list{points, radii, n, radius, 1.5 * voxel_size};
   raster.rasterizeSpheres(list);
   raster.finalize(/*prune=*/true);
@@ -749,6 +808,28 @@ Volume Volume::sphere(double radius, const std::array<double, 3>& center, double
   return Volume(std::move(impl));
 }
 
+namespace {
+
+// Trilinear interpolation of the grid at a world point, in double for every voxel type. Outside
+// OpenVDB's int32 coordinates the value is the background (the grid holds nothing there).
+template <class Grid, class Accessor>
+double trilinear(const Grid& grid, Accessor& acc, const openvdb::Vec3d& world) {
+  const openvdb::Vec3d g = grid.worldToIndex(world);
+  for (int a = 0; a < 3; ++a)
+    if (!(std::abs(g[a]) < kIndexLimit)) return double(grid.background());
+  const openvdb::Vec3d f(g[0] - std::floor(g[0]), g[1] - std::floor(g[1]), g[2] - std::floor(g[2]));
+  const Coord c0(int(std::floor(g[0])), int(std::floor(g[1])), int(std::floor(g[2])));
+  double value = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const int dx = corner & 1, dy = corner >> 1 & 1, dz = corner >> 2 & 1;
+    const double w = (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]);
+    if (w != 0) value += w * double(acc.getValue(c0.offsetBy(dx, dy, dz)));
+  }
+  return value;
+}
+
+}  // namespace
+
 void Volume::intersect_rays(const double* origins, const double* directions, std::size_t n, double* t, double* points,
                             double* normals) const {
   require_level_set(impl_->floats("ray intersection"), "ray intersection");
@@ -761,28 +842,75 @@ void Volume::intersect_rays(const double* origins, const double* directions, std
   }
   using Intersector = openvdb::tools::LevelSetRayIntersector<FloatGrid>;
   using RayT = Intersector::RayType;
-  const Intersector prototype(*impl_->grid);
+  const FloatGrid& grid = *impl_->grid;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto miss = [&](std::size_t i) {
+    t[i] = inf;
+    for (int a = 0; a < 3; ++a) points[3 * i + a] = normals[3 * i + a] = nan;
+  };
+  CoordBBox active;
+  if (!grid.tree().evalLeafBoundingBox(active)) {
+    for (std::size_t i = 0; i < n; ++i) miss(i);
+    return;
+  }
+  // The world box of the stored voxels, a voxel wider each side. A ray is clipped to it before
+  // OpenVDB's DDA sees it: from a far origin (1e15 at voxel size 0.1) that DDA would step in
+  // int32 index coordinates that overflow, never reaching the grid.
+  const double h = voxel_size();
+  openvdb::Vec3d box_lo = grid.indexToWorld(active.min().asVec3d() - openvdb::Vec3d(1.0));
+  openvdb::Vec3d box_hi = grid.indexToWorld(active.max().asVec3d() + openvdb::Vec3d(1.0));
+  const Intersector prototype(grid);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     Intersector intersector(prototype);  // each thread its own accessors
+    auto acc = grid.getConstAccessor();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const openvdb::Vec3d o(origins[3 * i], origins[3 * i + 1], origins[3 * i + 2]);
+      openvdb::Vec3d o(origins[3 * i], origins[3 * i + 1], origins[3 * i + 2]);
       openvdb::Vec3d d(directions[3 * i], directions[3 * i + 1], directions[3 * i + 2]);
-      const double len = d.length();
-      d /= len;
-      RayT ray(o, d);
+      // Unit direction without overflow or underflow: scale by the largest component first.
+      const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+      const openvdb::Vec3d scaled = d / largest;
+      const double len = largest * scaled.length();
+      d = scaled / scaled.length();
+      double enter = 0, leave = inf;
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0) {
+          if (o[a] < box_lo[a] || o[a] > box_hi[a]) enter = inf;
+          continue;
+        }
+        double t0 = (box_lo[a] - o[a]) / d[a], t1 = (box_hi[a] - o[a]) / d[a];
+        if (t0 > t1) std::swap(t0, t1);
+        enter = std::max(enter, t0);
+        leave = std::min(leave, t1);
+      }
+      if (!(enter <= leave)) {
+        miss(i);
+        continue;
+      }
+      // fma: the clipped origin is the exact ray point, rounded once.
+      const openvdb::Vec3d start(std::fma(enter, d[0], o[0]), std::fma(enter, d[1], o[1]), std::fma(enter, d[2], o[2]));
+      RayT ray(start, d, openvdb::math::Delta<double>::value(), leave - enter);
       openvdb::Vec3d hit, normal;
       double wt = 0;
-      if (intersector.intersectsWS(ray, hit, normal, wt)) {
-        t[i] = wt / len;
-        normal.normalize();
-        for (int a = 0; a < 3; ++a) {
-          points[3 * i + a] = hit[a];
-          normals[3 * i + a] = normal[a];
-        }
-      } else {
-        t[i] = std::numeric_limits<double>::infinity();
-        for (int a = 0; a < 3; ++a) points[3 * i + a] = normals[3 * i + a] = nan;
+      if (!intersector.intersectsWS(ray, hit, normal, wt)) {
+        miss(i);
+        continue;
+      }
+      t[i] = (enter + wt) / len;
+      // The normal as Volume.normals gives it: the central-difference gradient of the trilinear
+      // field with a one-voxel step (OpenVDB's is the gradient at the nearest voxel, a few
+      // degrees off between voxel centres).
+      openvdb::Vec3d g;
+      for (int a = 0; a < 3; ++a) {
+        openvdb::Vec3d step(0.0);
+        step[a] = h;
+        g[a] = trilinear(grid, acc, hit + step) - trilinear(grid, acc, hit - step);
+      }
+      const double g_len = g.length();
+      if (g_len > 0) g /= g_len;
+      for (int a = 0; a < 3; ++a) {
+        points[3 * i + a] = hit[a];
+        normals[3 * i + a] = g_len > 0 ? g[a] : nan;
       }
     }
   });
@@ -871,18 +999,8 @@ void Volume::sample(const double* points, std::size_t n, double* out) const {
   impl_->visit([&](const auto& grid) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
       auto acc = grid.getConstAccessor();
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const openvdb::Vec3d g = grid.worldToIndex(openvdb::Vec3d(points[3 * i], points[3 * i + 1], points[3 * i + 2]));
-        const openvdb::Vec3d f(g[0] - std::floor(g[0]), g[1] - std::floor(g[1]), g[2] - std::floor(g[2]));
-        const Coord c0(int(std::floor(g[0])), int(std::floor(g[1])), int(std::floor(g[2])));
-        double value = 0;
-        for (int corner = 0; corner < 8; ++corner) {
-          const int dx = corner & 1, dy = corner >> 1 & 1, dz = corner >> 2 & 1;
-          const double w = (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]);
-          if (w != 0) value += w * double(acc.getValue(c0.offsetBy(dx, dy, dz)));
-        }
-        out[i] = value;
-      }
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        out[i] = trilinear(grid, acc, openvdb::Vec3d(points[3 * i], points[3 * i + 1], points[3 * i + 2]));
     });
     return 0;
   });

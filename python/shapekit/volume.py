@@ -42,7 +42,8 @@ from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tupl
 import numpy as np
 
 from . import _core
-from ._faces import as_vertices
+from ._args import memory_limit, whole_number
+from ._faces import as_vertices, fan_triangles
 from .checked import array_differences, is_checked, verify
 from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
@@ -65,6 +66,55 @@ def _voxel_size(voxel_size) -> float:
     if not math.isfinite(v) or v <= 0:
         raise ValueError(f"voxel_size must be finite and > 0, got {voxel_size!r}")
     return v
+
+
+# OpenVDB indexes voxels with int32 coordinates (the C++ side leaves this much of the range).
+_INDEX_LIMIT = 2.0**31 - 2.0**16
+# Bytes a narrow-band voxel costs in an OpenVDB tree at the default 3-voxel half width, peak
+# during construction included: measured ~16-28 on spheres and the bunny (leaves of 8^3
+# voxels, partly filled by a thin band), rounded up.
+_BYTES_PER_BAND_VOXEL = 32
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.3g} GiB"
+
+
+def _check_output_size(operation: str, voxels: float, bytes_per_voxel: float, max_memory) -> None:
+    """MemoryError before building a grid of about ``voxels`` voxels that would not fit in
+    ``max_memory`` bytes (None: half the physical memory), stating the estimate and the limit."""
+    limit = memory_limit(max_memory)
+    estimate = float(voxels) * bytes_per_voxel
+    if estimate > limit:
+        raise MemoryError(f"{operation}: the result would take about {_gib(estimate)} ({voxels:.3g} voxels), "
+                          f"beyond the limit of {_gib(limit)}; use a larger voxel_size or pass a larger max_memory")
+
+
+def _check_index_range(operation: str, lo, hi, voxel_size: float, band_voxels: float) -> None:
+    """ValueError when the world box lo..hi, grown by ``band_voxels``, has voxel indices beyond
+    OpenVDB's int32 coordinates (which would wrap around silently)."""
+    worst = float(np.max(np.abs(np.concatenate([np.asarray(lo, float), np.asarray(hi, float)])))) / voxel_size
+    worst += band_voxels + 2
+    if not worst <= _INDEX_LIMIT:
+        raise ValueError(f"{operation}: voxel index {worst:.6g} is beyond +-{_INDEX_LIMIT:.10g}, the range of "
+                         f"OpenVDB's 32-bit coordinates, at voxel_size {voxel_size:g}; use a larger voxel size or "
+                         "move the input nearer the origin")
+
+
+def _check_band(operation: str, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, voxel_size: float,
+                band_voxels: float, max_memory, bytes_per_voxel: float = _BYTES_PER_BAND_VOXEL) -> None:
+    """The index range and the memory of a narrow band of ``band_voxels`` each side of a mesh:
+    about area / voxel_size^2 x (2 band + 1) voxels, capped by the voxels of the grown box."""
+    if len(points) == 0:
+        return
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    _check_index_range(operation, lo, hi, voxel_size, band_voxels)
+    triangles, _ = fan_triangles(offsets, indices)
+    a, b, c = (points[triangles[:, k]] for k in range(3))
+    area = 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+    band = area / voxel_size**2 * (2 * band_voxels + 1)
+    box = float(np.prod((hi - lo) / voxel_size + 2 * band_voxels + 2))
+    _check_output_size(operation, min(band, box), bytes_per_voxel, max_memory)
 
 
 def _origin(origin) -> Tuple[float, float, float]:
@@ -250,9 +300,27 @@ class Volume:
         return self.origin + self.voxel_size * np.asarray(ijk, dtype=float)
 
     def values_at(self, ijk: Any) -> np.ndarray:
-        """float32 (n,) values at integer voxel indices (n, 3), background where inactive."""
-        ijk = np.ascontiguousarray(np.asarray(ijk).reshape(-1, 3), dtype=np.int32)
-        return self._grid.values_at(ijk)
+        """float32 (n,) values at integer voxel indices (n, 3), background where inactive.
+        Indices must be whole numbers (integers, or floats with no fractional part) within
+        OpenVDB's 32-bit range; others raise ValueError naming the first."""
+        a = np.asarray(ijk)
+        if a.size % 3 or (a.ndim and a.shape[-1] != 3):
+            raise ValueError(f"ijk must have shape (n, 3), got {a.shape}")
+        a = a.reshape(-1, 3)
+        if a.dtype.kind not in "iuf" and a.dtype != np.bool_:
+            raise ValueError(f"ijk must hold integer voxel indices, got dtype {a.dtype}")
+        if a.dtype.kind == "f":
+            bad = ~np.isfinite(a) | (a != np.round(a))
+            if bad.any():
+                i = int(np.flatnonzero(bad.any(axis=1))[0])
+                raise ValueError(f"voxel index {i} is {a[i].tolist()}: indices must be whole numbers")
+        limit = np.iinfo(np.int32)
+        out_of_range = (a < limit.min) | (a > limit.max)
+        if out_of_range.any():
+            i = int(np.flatnonzero(out_of_range.any(axis=1))[0])
+            raise ValueError(f"voxel index {i} is {a[i].tolist()}, beyond OpenVDB's 32-bit coordinates "
+                             f"[{limit.min}, {limit.max}]")
+        return self._grid.values_at(np.ascontiguousarray(a, dtype=np.int32))
 
     def sample(self, points: Any) -> np.ndarray:
         """float64 (n,) trilinear interpolation at world points (n, 3); threaded, GIL released.
@@ -293,7 +361,10 @@ class Volume:
         covered)."""
         if self.dtype == "bool":
             ijk = np.floor((np.asarray(points, float).reshape(-1, 3) - self.origin) / self.voxel_size + 0.5)
-            return self.values_at(ijk.astype(np.int32)) != 0
+            stored = np.all(np.abs(ijk) < _INDEX_LIMIT, axis=1)  # beyond OpenVDB's range: nothing stored
+            inside = np.full(len(ijk), self.background != 0)
+            inside[stored] = self.values_at(ijk[stored]) != 0
+            return inside
         if self.dtype == "uint8":
             return self.sample(points) >= (127.5 if isovalue is None else isovalue)
         return self.sample(points) < (0.0 if isovalue is None else isovalue)
@@ -333,7 +404,7 @@ class Volume:
         ``"median"`` (kernel ``width`` in voxels), ``"mean_curvature"`` or ``"laplacian"``
         flow, ``iterations`` times; the band is re-tracked after each."""
         out = self.copy()
-        out._grid.smooth(str(filter), int(width), int(iterations))
+        out._grid.smooth(str(filter), whole_number(width, "width", 1), whole_number(iterations, "iterations"))
         return out
 
     def renormalized(self) -> "Volume":
@@ -461,14 +532,15 @@ class Volume:
         points, offsets, indices = self._grid.to_mesh(iso, adapt)
         return Mesh._from_arrays(points, offsets, indices)
 
-    def marching_cubes(self, isovalue: float = 0.0) -> Mesh:
+    def marching_cubes(self, isovalue: Optional[float] = None) -> Mesh:
         """Classic marching cubes (Lorensen-Cline, in C++) of the sparse tree at ``isovalue``:
         every cell touching one of the tree's 8³ leaf blocks, leaves meshed in parallel and
         welded. Triangles wound counter-clockwise seen from above the isovalue (outward, for a
         level set; for bool and uint8 volumes from below it, out of the occupied voxels); watertight and manifold where the surface stays inside the leaves (ambiguous
         faces keep their corners below the isovalue apart, the same way from both sides). Bool
-        and uint8 volumes are meshed as float 0/1 or 0..255 (isovalue e.g. 0.5 or 127.5)."""
-        iso = float(isovalue)
+        and uint8 volumes are meshed as float 0/1 or 0..255; the default ``isovalue`` is the
+        halfway value of the voxel type (0 for float, 0.5 for bool, 127.5 for uint8)."""
+        iso = _default_isovalue(self.dtype) if isovalue is None else float(isovalue)
         if not math.isfinite(iso):
             raise ValueError(f"isovalue must be finite, got {isovalue!r}")
         grid = self._grid if self.dtype == "float" else self._grid.converted("float")
@@ -478,7 +550,8 @@ class Volume:
         if is_checked() and self._grid.dense_bytes <= 4 * _CHECK_MC_SAMPLES:
             def reference():
                 dense, origin = (self if self.dtype == "float" else self.astype("float")).to_dense(padding=8)
-                return _reference.marching_cubes(dense, iso, self.voxel_size, origin)
+                p, t = _reference.marching_cubes(dense, iso, self.voxel_size, origin)
+                return p, (t if self.dtype == "float" else t[:, ::-1])
             verify("Volume.marching_cubes", (points, triangles), reference, _same_triangles)
         return Mesh._from_triangles(points, triangles)
 
@@ -528,7 +601,13 @@ def _same_triangles(result, expected) -> list:
     return [f"triangle {a[i].reshape(3, 3).tolist()} vs reference {b[i].reshape(3, 3).tolist()}" for i in bad[:10]]
 
 
-def marching_cubes(values: Any, isovalue: float = 0.0, voxel_size: float = 1.0,
+def _default_isovalue(kind: str) -> float:
+    """The isovalue halfway between outside and inside: 0 for float data (a signed distance),
+    0.5 for bool and 127.5 for uint8 occupancy (where 0 would find no surface at all)."""
+    return {"bool": 0.5, "uint8": 127.5}.get(kind, 0.0)
+
+
+def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: float = 1.0,
                    origin: Sequence[float] = (0, 0, 0)) -> Tuple[np.ndarray, np.ndarray]:
     """Classic marching cubes (Lorensen-Cline, in C++, threaded over blocks) of an x-major dense
     array ``values`` (nx, ny, nz), sample ``[i, j, k]`` at world ``origin + voxel_size * (i,
@@ -536,15 +615,17 @@ def marching_cubes(values: Any, isovalue: float = 0.0, voxel_size: float = 1.0,
     edge (linear interpolation), triangles counter-clockwise seen from above the isovalue
     (outward, for a signed distance). Watertight and manifold for a surface that does not reach
     the array's border (ambiguous faces separate the corners below the isovalue, the same way in
-    both cubes). Non-finite samples raise ValueError naming the index. Checked mode compares
-    with the numpy reference (arrays up to 2M samples)."""
+    both cubes). Non-finite samples raise ValueError naming the index. The default
+    ``isovalue`` is 0, or the halfway value for bool (0.5) and uint8 (127.5) arrays. Checked
+    mode compares with the numpy reference (arrays up to 2M samples)."""
     a = np.asarray(values)
     if a.ndim != 3:
         raise ValueError(f"marching cubes needs a 3-D array, got shape {a.shape}")
     if a.dtype.kind not in "fiub":
         raise ValueError(f"marching cubes needs numbers, got dtype {a.dtype}")
+    kind = "bool" if a.dtype == np.bool_ else "uint8" if a.dtype == np.uint8 else "float"
     a = np.ascontiguousarray(a, dtype=np.float32)
-    iso = float(isovalue)
+    iso = _default_isovalue(kind) if isovalue is None else float(isovalue)
     if not math.isfinite(iso):
         raise ValueError(f"isovalue must be finite, got {isovalue!r}")
     o, vs = _origin(origin), _voxel_size(voxel_size)
@@ -554,16 +635,17 @@ def marching_cubes(values: Any, isovalue: float = 0.0, voxel_size: float = 1.0,
     return verify("marching_cubes", result, lambda: _reference.marching_cubes(a, iso, vs, o), _same_triangles)
 
 
-def mesh_to_occupancy(mesh: MeshLike, voxel_size: float) -> Volume:
+def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
     """Solid voxelization of a closed, outward mesh to a bool occupancy :class:`Volume`: voxel
     ``(i, j, k)`` (centre ``voxel_size * (i, j, k)``, the lattice of :func:`mesh_to_level_set`)
     is active and true where its centre is inside. Built from the exact signed distance band
     (:func:`mesh_to_level_set`, then OpenVDB's sdfInteriorMask: the deep inside is stored as tiles, so memory
     grows with the surface, not the volume); threaded. Open meshes raise ValueError. Checked
     mode compares up to 500 voxels with the brute-force winding number (meshes up to 20k
-    triangles)."""
+    triangles). ``max_memory`` as for :func:`mesh_to_level_set`."""
     vs = _voxel_size(voxel_size)
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_occupancy")
+    _check_band("mesh_to_occupancy", points, offsets, indices, vs, 2.0, max_memory)
     vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
     n_tri = int(np.sum(np.diff(offsets) - 2))
     if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT or vol.index_bbox is None:
@@ -586,7 +668,8 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float) -> Volume:
                            _reference.point_triangle_distance(centres, points, triangles)), differences)
 
 
-def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4) -> Volume:
+def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
+                     max_memory: Optional[float] = None) -> Volume:
     """Solid voxelization of a closed, outward mesh to a uint8 :class:`Volume` of coverage: 255
     times the fraction of each voxel's cube (centre ``voxel_size * (i, j, k)``, side
     ``voxel_size``) inside the mesh, 0 (inactive) outside, 255 inside (tiles deep inside).
@@ -598,6 +681,7 @@ def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4) ->
     at most 10 % of them off by more than 0.25)."""
     vs = _voxel_size(voxel_size)
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_coverage")
+    _check_band("mesh_to_coverage", points, offsets, indices, vs, 3.0, max_memory)
     s = int(supersample)
     vol = Volume(_grid=_core.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
     n_tri = int(np.sum(np.diff(offsets) - 2))
@@ -626,18 +710,28 @@ def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4) ->
         (_reference.winding_number(samples, points, triangles) > 0.5).reshape(len(pick), -1), axis=1), differences)
 
 
-def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0, method: str = "exact") -> Volume:
+def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0, method: str = "exact", *,
+                      max_memory: Optional[float] = None) -> Volume:
     """Signed distance level set of a closed, outward-wound mesh (:class:`shapekit.Mesh` or
     (vertices, faces)) in a narrow band of ``half_width`` voxels each side of the surface.
     ``method="exact"``: every band voxel is an exact closest-point distance (Embree), signed by
     the pseudonormal test, which is exact for closed meshes without self-intersections at any
     resolution (thin parts included); ``"openvdb"``: OpenVDB's mesh-to-volume (quads kept), exact next to the surface
     and swept beyond (within 0.34 voxel measured). Both then flood-fill the inside tiles. Open
-    meshes raise ValueError: use :func:`mesh_to_unsigned_distance` for them."""
+    meshes raise ValueError: use :func:`mesh_to_unsigned_distance` for them. Voxel indices are
+    OpenVDB's 32-bit integers: a mesh beyond about 2.1e9 voxels from the origin raises
+    ValueError.
+    ``max_memory``: the most bytes the result may take (default: half the machine's physical
+    memory); a larger estimate (narrow band: surface area / voxel_size² x band width) raises
+    MemoryError before any work."""
     vs = _voxel_size(voxel_size)
     if method not in ("exact", "openvdb"):
         raise ValueError(f"method must be 'exact' or 'openvdb', got {method!r}")
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_level_set")
+    hw = float(half_width)
+    if not hw >= 1:
+        raise ValueError(f"half_width must be >= 1 voxel, got {half_width!r}")
+    _check_band("mesh_to_level_set", points, offsets, indices, vs, hw, max_memory)
     build = _core.Volume.mesh_to_exact_level_set if method == "exact" else _core.Volume.mesh_to_level_set
     vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
     n_tri = int(np.sum(np.diff(offsets) - 2))
@@ -659,15 +753,21 @@ def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0
                   lambda: _reference.signed_distance(vol.index_to_world(ijk[pick]), points, triangles), differences)
 
 
-def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: float = 3.0) -> Volume:
-    """Unsigned distance to any mesh (open or closed) up to ``band_width`` voxels away."""
+def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: float = 3.0, *,
+                              max_memory: Optional[float] = None) -> Volume:
+    """Unsigned distance to any mesh (open or closed) up to ``band_width`` voxels away.
+    ``max_memory`` as for :func:`mesh_to_level_set`."""
     vs = _voxel_size(voxel_size)
     points, offsets, indices = _mesh_arrays(mesh)
+    bw = float(band_width)
+    if not bw >= 1:
+        raise ValueError(f"band_width must be >= 1 voxel, got {band_width!r}")
+    _check_band("mesh_to_unsigned_distance", points, offsets, indices, vs, bw, max_memory)
     return Volume(_grid=_core.Volume.mesh_to_unsigned_distance(points, offsets, indices, vs, float(band_width)))
 
 
 def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
-                      index_bbox: Any = None) -> Tuple[np.ndarray, np.ndarray]:
+                      index_bbox: Any = None, *, max_memory: Optional[float] = None) -> Tuple[np.ndarray, np.ndarray]:
     """(array, origin): the exact signed distance of a closed, outward-wound mesh at every voxel
     centre of a dense box, negative inside: float32 x-major array (nx, ny, nz) in world units
     and the world position of ``array[0, 0, 0]``, on the same lattice as
@@ -677,7 +777,8 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     neighbour's distance plus one voxel), signs the angle-weighted pseudonormal test at the
     closest feature, threaded in C++; unlike the narrow band, every voxel is exact. For a
     sparse grid use ``Volume.from_dense(array, voxel_size, origin, background,
-    grid_class="level_set")``. Open meshes raise ValueError."""
+    grid_class="level_set")``. Open meshes raise ValueError. An array larger than ``max_memory``
+    bytes (default: half the machine's physical memory) raises MemoryError before any work."""
     vs = _voxel_size(voxel_size)
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_dense_sdf")
     if index_bbox is None:
@@ -694,6 +795,7 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     dims = hi - lo + 1
     if np.any(dims <= 0):
         raise ValueError(f"index_bbox {[lo.tolist(), hi.tolist()]} is empty")
+    _check_output_size("mesh_to_dense_sdf", float(np.prod(dims.astype(float))), 4, max_memory)
     origin = vs * lo.astype(float)
     scene = _core.RayScene("high", True)
     scene.add_mesh(points, offsets, indices, None)
@@ -714,13 +816,23 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
                   lambda: _reference.signed_distance(origin + vs * pick, points, triangles), differences)
 
 
-def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width: float = 3.0) -> Volume:
+def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width: float = 3.0, *,
+                        max_memory: Optional[float] = None) -> Volume:
     """Level set of the union of spheres around points (OpenVDB particles to level set), a
     surface for a point cloud. ``radius``: one number or (n,) per point, world units; radii
-    under 1.5 voxels are raised to 1.5 voxels (OpenVDB cannot resolve smaller spheres)."""
+    under 1.5 voxels are raised to 1.5 voxels (OpenVDB cannot resolve smaller spheres).
+    ``max_memory`` as for :func:`mesh_to_level_set` (the estimate: every sphere's band)."""
     vs = _voxel_size(voxel_size)
     pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
     r = np.asarray(radius, dtype=float)
+    hw = float(half_width)
+    if not hw >= 1:
+        raise ValueError(f"half_width must be >= 1 voxel, got {half_width!r}")
+    if len(pts) and np.all(np.isfinite(pts)) and np.all(np.isfinite(r)) and np.all(r > 0):
+        rv = np.maximum(np.broadcast_to(r, (len(pts),)) / vs, 1.5)
+        _check_index_range("points_to_level_set", pts.min(axis=0), pts.max(axis=0), vs, float(rv.max()) + hw)
+        band = np.minimum(4 * np.pi * rv**2 * (2 * hw + 1), (2 * (rv + hw) + 1) ** 3).sum()
+        _check_output_size("points_to_level_set", float(band), _BYTES_PER_BAND_VOXEL, max_memory)
     if r.ndim == 0:
         return Volume(_grid=_core.Volume.points_to_level_set(pts, None, float(r), vs, float(half_width)))
     return Volume(_grid=_core.Volume.points_to_level_set(pts, np.ascontiguousarray(r.reshape(-1)), 0.0, vs,
@@ -728,11 +840,15 @@ def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width:
 
 
 def sphere(radius: float, center: Sequence[float] = (0, 0, 0), voxel_size: float = 0.05,
-           half_width: float = 3.0) -> Volume:
+           half_width: float = 3.0, *, max_memory: Optional[float] = None) -> Volume:
     """Narrow-band level set of an analytic sphere, built in C++ visiting only the band (OpenVDB
-    createLevelSetSphere): a 512³ sphere in well under a second."""
-    return Volume(_grid=_core.Volume.sphere(float(radius), _origin(center), _voxel_size(voxel_size),
-                                            float(half_width)))
+    createLevelSetSphere): a 512³ sphere in well under a second. ``max_memory`` as for
+    :func:`mesh_to_level_set`."""
+    vs, c, r, hw = _voxel_size(voxel_size), _origin(center), float(radius), float(half_width)
+    if math.isfinite(r) and r > 0 and hw >= 1:
+        _check_index_range("sphere", np.subtract(c, r), np.add(c, r), vs, hw)
+        _check_output_size("sphere", 4 * math.pi * (r / vs) ** 2 * (2 * hw + 1), _BYTES_PER_BAND_VOXEL, max_memory)
+    return Volume(_grid=_core.Volume.sphere(r, c, vs, hw))
 
 
 # ---------------------------------------------------------------------- implicit -> volume
@@ -756,6 +872,7 @@ def from_function(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
     block = int(block)
     if block < 1:
         raise ValueError("block must be >= 1")
+    _check_index_range("from_function", b[0], b[1], vs, float(half_width) if level_set else 0.0)
     lo = np.ceil(b[0] / vs - 1e-9).astype(np.int64)
     hi = np.floor(b[1] / vs + 1e-9).astype(np.int64)
     dims = hi - lo + 1
