@@ -2,7 +2,7 @@
 // Input CGAL's corefinement and isotropic remeshing crash on (a segfault, not an exception):
 // closed surfaces that enclose no volume, whose faces lie back to back in one plane (two
 // triangles glued along all their edges, a flattened sphere, a tetrahedron with coincident
-// corners, both sides of a grid), and, for corefinement, zero-area faces. Refused here, with
+// corners, both sides of a grid), and zero-area faces. Refused here, with
 // the face that shows it, before CGAL sees them. Exact predicates: O(faces).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>

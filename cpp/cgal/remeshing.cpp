@@ -68,6 +68,9 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
   if (iterations < 1) throw InvalidInput("iterations must be at least 1, got " + std::to_string(iterations));
   SurfaceMesh mesh = to_surface_mesh("isotropic remeshing", points, n_vertices, faces);
   cgal_detail::refuse_flat_closed_components("isotropic remeshing: the mesh", mesh);
+  // Tangential relaxation divides by the area of the faces around a vertex: zero-area faces
+  // crash it (a segfault, on an open flat mesh with repeated vertices).
+  cgal_detail::refuse_degenerate_faces("isotropic remeshing: the mesh", mesh);
   if (protect_boundary) {
     // Protected edges longer than 4/3 of the target would stop the remesher; split them first.
     std::vector<SurfaceMesh::Edge_index> border;
