@@ -2,10 +2,13 @@
 // io_read.cpp, the writers in io_write.cpp; io_detail.hpp is their private shared header.
 #include "io_detail.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <tbb/parallel_for.h>
 
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
@@ -273,65 +276,84 @@ void write_mesh(const std::string& path, const MeshData& mesh, const std::string
   replace_file(path, format_mesh(mesh, fmt, binary));
 }
 
+namespace {
+
+std::uint64_t position_bits(double v) {
+  if (v == 0.0) v = 0.0;  // -0.0 welds to 0.0
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+std::uint64_t position_hash(const double* p) {
+  std::uint64_t h = position_bits(p[0]) * 0x9E3779B97F4A7C15ull;
+  h ^= (position_bits(p[1]) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2)) * 0xBF58476D1CE4E5B9ull;
+  h ^= (position_bits(p[2]) + 0x94D049BB133111EBull + (h << 6) + (h >> 2)) * 0x94D049BB133111EBull;
+  return h ^ (h >> 31);
+}
+
+bool same_position(const double* p, const double* q) {
+  return position_bits(p[0]) == position_bits(q[0]) && position_bits(p[1]) == position_bits(q[1]) &&
+         position_bits(p[2]) == position_bits(q[2]);
+}
+
+// Keeps the rows of `values` (width per vertex) of the vertices in `kept`, in parallel.
+template <class T>
+void keep_rows(std::vector<T>& values, const std::vector<Index>& kept, std::size_t width) {
+  if (values.empty()) return;
+  std::vector<T> out(width * kept.size());
+  tbb::parallel_for(std::size_t{0}, kept.size(), [&](std::size_t j) {
+    std::copy_n(values.begin() + width * static_cast<std::size_t>(kept[j]), width, out.begin() + width * j);
+  });
+  values = std::move(out);
+}
+
+}  // namespace
+
+// One open-addressing table keyed by the position's hash. The hashes are computed in parallel
+// first, so the sequential insertion loop can prefetch the slot a few vertices ahead and reads
+// each slot's tag (the hash's high bits) before it touches a stored position: STL soups weld at
+// memory speed. New vertices keep the order of their first occurrence.
 std::size_t weld_vertices(MeshData& m) {
   const std::size_t n = m.n_vertices();
   if (n == 0) return 0;
   std::size_t cap = 16;
-  while (cap < 2 * n) cap <<= 1;
-  std::vector<Index> table(cap, -1);
+  while (cap < 4 * n) cap <<= 1;
+  const std::size_t mask = cap - 1;
+  std::vector<std::uint64_t> hash(n);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { hash[i] = position_hash(&m.points[3 * i]); });
+  // A slot holds (tag << 32) | (new vertex + 1); 0 is empty.
+  std::vector<std::uint64_t> table(cap, 0);
   std::vector<Index> remap(n);
-  std::vector<double> points;
-  points.reserve(m.points.size());
-  std::vector<Index> kept;  // old index of each new vertex
+  std::vector<Index> kept;  // the first occurrence of each new vertex
   kept.reserve(n);
-  auto bits = [](double v) {
-    std::uint64_t b;
-    if (v == 0.0) v = 0.0;  // -0.0 == 0.0
-    std::memcpy(&b, &v, sizeof b);
-    return b;
-  };
+  constexpr std::size_t kAhead = 8;
   for (std::size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) __builtin_prefetch(&table[hash[i + kAhead] & mask]);
+    const std::uint64_t tag = hash[i] >> 32;
     const double* p = &m.points[3 * i];
-    const std::uint64_t bx = bits(p[0]), by = bits(p[1]), bz = bits(p[2]);
-    std::uint64_t h = bx * 0x9E3779B97F4A7C15ull;
-    h ^= (by + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2)) * 0xBF58476D1CE4E5B9ull;
-    h ^= (bz + 0x94D049BB133111EBull + (h << 6) + (h >> 2)) * 0x94D049BB133111EBull;
-    h ^= h >> 31;
-    std::size_t slot = static_cast<std::size_t>(h) & (cap - 1);
-    for (;;) {
-      const Index t = table[slot];
-      if (t < 0) {
-        table[slot] = static_cast<Index>(kept.size());
+    for (std::size_t slot = hash[i] & mask;; slot = (slot + 1) & mask) {
+      const std::uint64_t entry = table[slot];
+      if (entry == 0) {
+        table[slot] = (tag << 32) | (kept.size() + 1);
         remap[i] = static_cast<Index>(kept.size());
         kept.push_back(static_cast<Index>(i));
-        points.insert(points.end(), p, p + 3);
         break;
       }
-      const double* q = &points[3 * static_cast<std::size_t>(t)];
-      if (bits(q[0]) == bx && bits(q[1]) == by && bits(q[2]) == bz) {
-        remap[i] = t;
+      const auto candidate = static_cast<Index>((entry & 0xffffffffu) - 1);
+      if ((entry >> 32) == tag && same_position(p, &m.points[3 * static_cast<std::size_t>(kept[candidate])])) {
+        remap[i] = candidate;
         break;
       }
-      slot = (slot + 1) & (cap - 1);
     }
   }
   const std::size_t removed = n - kept.size();
   if (removed == 0) return 0;
-  m.points = std::move(points);
-  for (Index& v : m.faces.indices) v = remap[static_cast<std::size_t>(v)];
-  if (!m.vertex_normals.empty()) {
-    std::vector<double> vn(3 * kept.size());
-    for (std::size_t j = 0; j < kept.size(); ++j)
-      for (int k = 0; k < 3; ++k) vn[3 * j + k] = m.vertex_normals[3 * static_cast<std::size_t>(kept[j]) + k];
-    m.vertex_normals = std::move(vn);
-  }
-  if (m.color_channels > 0 && !m.vertex_colors.empty()) {
-    const auto c = static_cast<std::size_t>(m.color_channels);
-    std::vector<std::uint8_t> vc(c * kept.size());
-    for (std::size_t j = 0; j < kept.size(); ++j)
-      for (std::size_t k = 0; k < c; ++k) vc[c * j + k] = m.vertex_colors[c * static_cast<std::size_t>(kept[j]) + k];
-    m.vertex_colors = std::move(vc);
-  }
+  keep_rows(m.points, kept, 3);
+  tbb::parallel_for(std::size_t{0}, m.faces.indices.size(),
+                    [&](std::size_t c) { m.faces.indices[c] = remap[static_cast<std::size_t>(m.faces.indices[c])]; });
+  keep_rows(m.vertex_normals, kept, 3);
+  if (m.color_channels > 0) keep_rows(m.vertex_colors, kept, static_cast<std::size_t>(m.color_channels));
   return removed;
 }
 
