@@ -69,7 +69,6 @@ auto without_gil(Fn&& fn) {
 }
 
 // A mesh handed over as numpy (points, CSR faces), borrowed for the duration of a call.
-using BorrowedMesh = MeshArrays;
 inline MeshArrays borrow_mesh(const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
   return {point_data(points), static_cast<std::size_t>(points.shape(0)), face_view(offsets, indices)};
 }

@@ -85,7 +85,7 @@ void bind_repair(py::module_& m) {
 
   r.def("orient_outward",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-          const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
           return orient_dict(without_gil([&] { return orient_outward(mesh.points, mesh.n_vertices, mesh.faces); }), true);
         },
         py::arg("points"), py::arg("offsets"), py::arg("indices"));
@@ -93,7 +93,7 @@ void bind_repair(py::module_& m) {
   r.def("weld_vertices",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance,
            bool remove_degenerate) {
-          const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
           return remap_dict(without_gil([&] { return weld_vertices(mesh.points, mesh.n_vertices, mesh.faces, tolerance, remove_degenerate); }), true);
         },
         py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance") = 0.0,
@@ -101,14 +101,14 @@ void bind_repair(py::module_& m) {
 
   r.def("remove_unreferenced_vertices",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-          const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
           return remap_dict(without_gil([&] { return remove_unreferenced_vertices(mesh.points, mesh.n_vertices, mesh.faces); }), false);
         },
         py::arg("points"), py::arg("offsets"), py::arg("indices"));
 
   r.def("remove_degenerate_faces",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double area_tolerance) {
-          const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
           return repair_dict(without_gil([&] { return remove_degenerate_faces(mesh.points, mesh.n_vertices, mesh.faces, area_tolerance); }));
         },
         py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("area_tolerance") = 0.0);
@@ -116,7 +116,7 @@ void bind_repair(py::module_& m) {
   r.def("triangulate",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& method) {
           const TriangulationMethod how = parse_method(method);
-          const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
           return repair_dict(without_gil([&] { return triangulate(mesh.points, mesh.n_vertices, mesh.faces, how); }));
         },
         py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("method") = "ear");

@@ -61,7 +61,7 @@ py::tuple mesh_to_numpy(VolumeMesh&& m) {
 template <class... Args>
 auto from_mesh(Volume (*build)(const double*, std::size_t, FaceListView, Args...)) {
   return [build](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, Args... args) {
-    const BorrowedMesh b = borrow_mesh(points, offsets, indices);
+    const MeshArrays b = borrow_mesh(points, offsets, indices);
     return without_gil([&] { return build(b.points, b.n_vertices, b.faces, args...); });
   };
 }

@@ -45,7 +45,7 @@ void shapekit::bindings::bind_csg(py::module_& m) {
   m.def(
       "self_intersecting_face_pairs",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-        const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
         return to_numpy_rows(
             without_gil([&] { return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces); }), 2);
       },
@@ -57,8 +57,8 @@ void shapekit::bindings::bind_csg(py::module_& m) {
          bool check) {
         const csg::BooleanOp which = parse_op(op);
         const csg::Engine how = parse_engine(engine);
-        const BorrowedMesh a = borrow_mesh(points_a, offsets_a, indices_a);
-        const BorrowedMesh b = borrow_mesh(points_b, offsets_b, indices_b);
+        const MeshArrays a = borrow_mesh(points_a, offsets_a, indices_a);
+        const MeshArrays b = borrow_mesh(points_b, offsets_b, indices_b);
         return arrays_to_numpy(without_gil([&] {
           return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, check);
         }));
@@ -69,7 +69,7 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       "repair_for_boolean",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool stitch, bool orient,
          bool remove_self_intersections) {
-        const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
         const csg::RepairSteps steps{stitch, orient, remove_self_intersections};
         return arrays_to_numpy(
             without_gil([&] { return csg::repair_for_boolean(mesh.points, mesh.n_vertices, mesh.faces, steps); }));
@@ -83,7 +83,7 @@ void shapekit::bindings::bind_csg(py::module_& m) {
           "from_mesh",
           [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& name,
              bool check) {
-            const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+            const MeshArrays mesh = borrow_mesh(points, offsets, indices);
             return without_gil(
                 [&] { return csg::ExactSolid::from_mesh(name, mesh.points, mesh.n_vertices, mesh.faces, check); });
           },

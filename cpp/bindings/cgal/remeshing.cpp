@@ -13,7 +13,7 @@ void shapekit::bindings::bind_remeshing(py::module_& m) {
       "isotropic_remesh",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double target_edge_length,
          int iterations, bool protect_boundary) {
-        const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
         csg::MeshArrays out = without_gil([&] {
           return remeshing::isotropic_remesh(mesh.points, mesh.n_vertices, mesh.faces, target_edge_length, iterations,
                                              protect_boundary);
@@ -26,7 +26,7 @@ void shapekit::bindings::bind_remeshing(py::module_& m) {
       "fill_holes",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, std::size_t max_hole_edges,
          bool refine, bool fair) {
-        const BorrowedMesh mesh = borrow_mesh(points, offsets, indices);
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
         remeshing::HoleFilling out = without_gil(
             [&] { return remeshing::fill_holes(mesh.points, mesh.n_vertices, mesh.faces, max_hole_edges, refine, fair); });
         std::vector<Index> filled(out.filled.begin(), out.filled.end());
