@@ -420,31 +420,42 @@ void require_triangles(FaceListView faces, const char* scheme) {
                          std::to_string(faces.size(f)) + " corners (triangulate it first)");
 }
 
+// O(V + C) for the edge table (edges.hpp), then two independent parallel passes.
 SubdivisionResult midpoint_step(const std::vector<double>& points, const Csr& faces) {
   const std::size_t n = points.size() / 3;
   const FaceListView view(faces);
-  EdgeIncidence inc = edge_incidence(view, n);
+  const EdgeIncidence inc = edge_incidence(view, n);
+  for (std::size_t c = 0; c < inc.corner_edge.size(); ++c)
+    if (inc.corner_edge[c] < 0)
+      throw InvalidInput("face " + std::to_string(inc.corner_face[c]) +
+                         " repeats a vertex; remove degenerate faces first");
   SubdivisionResult out;
-  out.points = points;
   out.points.resize(3 * (n + inc.n_edges()));
-  for (std::size_t e = 0; e < inc.n_edges(); ++e)
-    for (int k = 0; k < 3; ++k)
-      out.points[3 * (n + e) + k] = 0.5 * (points[3 * inc.vertices[2 * e] + k] + points[3 * inc.vertices[2 * e + 1] + k]);
+  std::copy(points.begin(), points.end(), out.points.begin());
+  const double* p = points.data();
+  const Index* ends = inc.vertices.data();
+  double* mid = out.points.data() + 3 * n;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, inc.n_edges(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t e = r.begin(); e < r.end(); ++e)
+      for (int k = 0; k < 3; ++k) mid[3 * e + k] = 0.5 * (p[3 * ends[2 * e] + k] + p[3 * ends[2 * e + 1] + k]);
+  });
   out.faces.offsets.resize(4 * view.n_faces + 1);
-  for (std::size_t i = 0; i < out.faces.offsets.size(); ++i) out.faces.offsets[i] = static_cast<Index>(3 * i);
   out.faces.indices.resize(12 * view.n_faces);
-  for (std::size_t f = 0; f < view.n_faces; ++f) {
-    const Index c = view.offsets[f];
-    Index v[3], e[3];
-    for (int k = 0; k < 3; ++k) {
-      v[k] = view.indices[c + k];
-      if (inc.corner_edge[c + k] < 0)
-        throw InvalidInput("face " + std::to_string(f) + " repeats a vertex; remove degenerate faces first");
-      e[k] = static_cast<Index>(n) + inc.corner_edge[c + k];
+  Index* offsets = out.faces.offsets.data();
+  Index* tri = out.faces.indices.data();
+  const Index* edge_of = inc.corner_edge.data();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, view.n_faces, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f < r.end(); ++f) {
+      const Index c = view.offsets[f];
+      const Index* v = view.indices + c;
+      const Index e0 = static_cast<Index>(n) + edge_of[c], e1 = static_cast<Index>(n) + edge_of[c + 1],
+                  e2 = static_cast<Index>(n) + edge_of[c + 2];
+      const Index four[12] = {v[0], e0, e2, v[1], e1, e0, v[2], e2, e1, e0, e1, e2};
+      std::copy(four, four + 12, tri + 12 * f);
+      for (int k = 0; k < 4; ++k) offsets[4 * f + k] = static_cast<Index>(12 * f + 3 * k);
     }
-    const Index tri[12] = {v[0], e[0], e[2], v[1], e[1], e[0], v[2], e[2], e[1], e[0], e[1], e[2]};
-    std::copy(tri, tri + 12, out.faces.indices.begin() + 12 * f);
-  }
+  });
+  offsets[4 * view.n_faces] = static_cast<Index>(12 * view.n_faces);
   return out;
 }
 
