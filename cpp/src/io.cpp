@@ -311,38 +311,51 @@ void keep_rows(std::vector<T>& values, const std::vector<Index>& kept, std::size
 }  // namespace
 
 // One open-addressing table keyed by the position's hash. The hashes are computed in parallel
-// first, so the sequential insertion loop can prefetch the slot a few vertices ahead and reads
-// each slot's tag (the hash's high bits) before it touches a stored position: STL soups weld at
-// memory speed. New vertices keep the order of their first occurrence.
+// first, so the sequential insertion loop can run a two-stage prefetch: the slot of the vertex
+// kFarAhead rows on, then (once that slot is likely cached) the row its entry points to, which a
+// repeated position has to be compared with. Slots carry the hash's high bits as a tag, so
+// other positions are rejected without touching their rows. STL soups, whose repeats lie
+// anywhere in the file, weld at close to memory speed. New vertices keep the order of their
+// first occurrence.
 std::size_t weld_vertices(MeshData& m) {
   const std::size_t n = m.n_vertices();
   if (n == 0) return 0;
+  if (n > static_cast<std::size_t>(kMaxIndex)) throw InvalidInput("too many vertices to weld: " + std::to_string(n));
   std::size_t cap = 16;
   while (cap < 4 * n) cap <<= 1;
   const std::size_t mask = cap - 1;
   std::vector<std::uint64_t> hash(n);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { hash[i] = position_hash(&m.points[3 * i]); });
-  // A slot holds (tag << 32) | (new vertex + 1); 0 is empty.
+  // A slot holds (tag << 32) | (row of the position's first occurrence + 1); 0 is empty.
   std::vector<std::uint64_t> table(cap, 0);
   std::vector<Index> remap(n);
   std::vector<Index> kept;  // the first occurrence of each new vertex
   kept.reserve(n);
-  constexpr std::size_t kAhead = 8;
+  constexpr std::size_t kFarAhead = 16, kNearAhead = 6;
+  const double* points = m.points.data();
   for (std::size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) __builtin_prefetch(&table[hash[i + kAhead] & mask]);
+    if (i + kFarAhead < n) __builtin_prefetch(&table[hash[i + kFarAhead] & mask]);
+    if (i + kNearAhead < n) {
+      const std::uint64_t ahead = table[hash[i + kNearAhead] & mask];
+      if (ahead != 0) {
+        const std::size_t row = (ahead & 0xffffffffu) - 1;
+        __builtin_prefetch(points + 3 * row);
+        __builtin_prefetch(&remap[row]);
+      }
+    }
     const std::uint64_t tag = hash[i] >> 32;
-    const double* p = &m.points[3 * i];
+    const double* p = points + 3 * i;
     for (std::size_t slot = hash[i] & mask;; slot = (slot + 1) & mask) {
       const std::uint64_t entry = table[slot];
       if (entry == 0) {
-        table[slot] = (tag << 32) | (kept.size() + 1);
+        table[slot] = (tag << 32) | (i + 1);
         remap[i] = static_cast<Index>(kept.size());
         kept.push_back(static_cast<Index>(i));
         break;
       }
-      const auto candidate = static_cast<Index>((entry & 0xffffffffu) - 1);
-      if ((entry >> 32) == tag && same_position(p, &m.points[3 * static_cast<std::size_t>(kept[candidate])])) {
-        remap[i] = candidate;
+      const std::size_t row = (entry & 0xffffffffu) - 1;
+      if ((entry >> 32) == tag && same_position(p, points + 3 * row)) {
+        remap[i] = remap[row];
         break;
       }
     }
