@@ -96,6 +96,26 @@ void accumulate_vertex_normals(const MeshArrays& mesh, const std::vector<ScaledA
   }
 }
 
+// The common case in one pass: triangles at ordinary scales under area weighting, where each
+// face's cross product is added to its corners' sums as soon as it is computed (the same sums,
+// bit for bit, as the general path, whose weights are all 1 here). Returns false, leaving the
+// sums partial, at the first face that needs the general path.
+bool accumulate_triangle_areas(const MeshArrays& mesh, std::size_t begin, std::size_t end, std::vector<Vec>& sums) {
+  const FaceListView& faces = mesh.faces;
+  for (std::size_t f = begin; f < end; ++f) {
+    const Index first = faces.offsets[f];
+    if (faces.offsets[f + 1] - first != 3) return false;
+    const Index* v = faces.indices + first;
+    const Vec origin = point(mesh, v[0]);
+    const Vec n = cross(sub(point(mesh, v[1]), origin), sub(point(mesh, v[2]), origin));
+    const double squared = dot(n, n);
+    if (!(squared > 1e-280 && squared < 1e280)) return false;
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 3; ++k) sums[v[c]][k] += n[k];
+  }
+  return true;
+}
+
 }  // namespace
 
 void validate_mesh(const MeshArrays& mesh) {
@@ -122,22 +142,30 @@ std::vector<double> face_normals(const MeshArrays& mesh) {
 
 std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weighting) {
   const FaceListView& faces = mesh.faces;
-  std::vector<ScaledArea> areas(faces.n_faces);
-  tbb::parallel_for(std::size_t{0}, faces.n_faces, [&](std::size_t f) { areas[f] = scaled_area(mesh, f); });
-  // Area weights relative to the largest face's scale: the ratios are what matter, and they
-  // stay representable where the areas themselves would overflow.
-  double largest = 0;
-  for (const ScaledArea& a : areas) largest = std::max(largest, a.scale);
-
   // A few fixed chunks of faces scatter into sums of their own, added in chunk order at the
   // end: parallel without atomics, and the same bits whatever the thread count.
   const std::size_t n_chunks = std::clamp<std::size_t>(faces.n_faces / 32768, 1, 4);
+  const auto chunk_begin = [&](std::size_t chunk) { return chunk * faces.n_faces / n_chunks; };
   std::vector<std::vector<Vec>> partial(n_chunks);
-  tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
-    partial[chunk].assign(mesh.n_vertices, Vec{0, 0, 0});
-    accumulate_vertex_normals(mesh, areas, largest, weighting, chunk * faces.n_faces / n_chunks,
-                              (chunk + 1) * faces.n_faces / n_chunks, partial[chunk]);
-  });
+  std::vector<char> fast(n_chunks, 0);
+  if (weighting == NormalWeighting::Area)
+    tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+      partial[chunk].assign(mesh.n_vertices, Vec{0, 0, 0});
+      fast[chunk] = accumulate_triangle_areas(mesh, chunk_begin(chunk), chunk_begin(chunk + 1), partial[chunk]);
+    });
+  if (std::count(fast.begin(), fast.end(), 1) != static_cast<std::ptrdiff_t>(n_chunks)) {
+    std::vector<ScaledArea> areas(faces.n_faces);
+    tbb::parallel_for(std::size_t{0}, faces.n_faces, [&](std::size_t f) { areas[f] = scaled_area(mesh, f); });
+    // Area weights relative to the largest face's scale: the ratios are what matter, and they
+    // stay representable where the areas themselves would overflow.
+    double largest = 0;
+    for (const ScaledArea& a : areas) largest = std::max(largest, a.scale);
+    tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+      partial[chunk].assign(mesh.n_vertices, Vec{0, 0, 0});
+      accumulate_vertex_normals(mesh, areas, largest, weighting, chunk_begin(chunk), chunk_begin(chunk + 1),
+                                partial[chunk]);
+    });
+  }
   std::vector<double> out(3 * mesh.n_vertices);
   tbb::parallel_for(std::size_t{0}, mesh.n_vertices, [&](std::size_t v) {
     Vec sum{0, 0, 0};

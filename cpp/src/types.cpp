@@ -1,7 +1,10 @@
 #include "shapekit/types.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <type_traits>
 
 #include "shapekit/error.hpp"
 
@@ -10,6 +13,14 @@ namespace shapekit {
 void validate_faces(FaceListView faces, std::size_t n_vertices) {
   if (faces.n_faces == 0) return;
   if (faces.offsets[0] != 0) throw InvalidInput("face offsets must start at 0, got " + std::to_string(faces.offsets[0]));
+  // Branch-free passes the compiler vectorises; the face-by-face loop below only runs to name
+  // the first face that is wrong.
+  bool ok = true;
+  for (std::size_t f = 0; f < faces.n_faces; ++f) ok &= faces.offsets[f + 1] - faces.offsets[f] >= 3;
+  using Unsigned = std::make_unsigned_t<Index>;
+  const Unsigned n = static_cast<Unsigned>(std::min<std::size_t>(n_vertices, std::numeric_limits<Unsigned>::max()));
+  for (Index c = 0; c < faces.offsets[faces.n_faces]; ++c) ok &= static_cast<Unsigned>(faces.indices[c]) < n;
+  if (ok) return;
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
     const Index k = faces.size(f);
     if (k < 3)
