@@ -113,7 +113,8 @@ def test_known_properties_of_the_shared_meshes(cluster, tmp_path):
     assert rows["fertility.off"]["genus"] == 4 and rows["rocker-arm.obj"]["genus"] == 1
     assert rows["camelhead.off"]["n_boundary_loops"] == 1
     assert rows["truck.obj"]["n_components"] == 50 and len(rows["truck.obj"]["nonmanifold_edges"]) == 54
-    assert rows["truck.obj"]["warnings"] and "split" in rows["truck.obj"]["warnings"][-1]
+    # The topology operation reads the arrays as stored: nothing is split, so nothing is noted.
+    assert not any("split" in w for w in rows["truck.obj"]["warnings"])
     assert rows["stanford-bunny.obj"]["n_unreferenced_vertices"] == 1113
     assert rows["fertility.off"]["signed_volume"] > 0
 

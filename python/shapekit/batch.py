@@ -122,20 +122,17 @@ def _sha256(path: Path) -> tuple:
 
 
 def _load(path: Path):
-    """Loads like shapekit.load, returning the reader's notes (skipped file content, a split to
-    fit the half-edge structure) for the row instead of emitting them as warnings."""
+    """Loads like shapekit.load, returning the reader's notes (skipped file content) for the row
+    instead of emitting them as warnings."""
     from . import _core
     from ._files import os_path
     from .io import ATTRIBUTE_KEYS
     from .mesh import Mesh
 
     data = _core.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
-    mesh = Mesh(data["vertices"], (data["face_offsets"], data["face_indices"]),
-                attributes={k: data[k] for k in ATTRIBUTE_KEYS if k in data})
-    notes = list(data["warnings"])
-    if mesh.split:
-        notes.append(f"split to fit the half-edge structure: {mesh.split.summary()}")
-    return mesh, notes
+    mesh = Mesh._from_arrays(data["vertices"], data["face_offsets"], data["face_indices"],
+                             {k: data[k] for k in ATTRIBUTE_KEYS if k in data})
+    return mesh, list(data["warnings"])
 
 
 def process_file(path: Union[str, os.PathLike], operation: Operation = "topology",
@@ -163,6 +160,10 @@ def process_file(path: Union[str, os.PathLike], operation: Operation = "topology
         t = time.perf_counter()
         extra = function(mesh, path, **(options or {})) or {}
         row["operation_s"] = time.perf_counter() - t
+        # The topology columns describe the mesh as stored; an operation that needed the
+        # half-edge structure worked on the split form, which the row says.
+        if mesh.has_halfedge_structure and mesh.split:
+            row["warnings"].append(f"split to fit the half-edge structure: {mesh.split.summary()}")
         clash = set(extra) & set(row)
         if clash:
             raise ValueError(f"the operation returned columns that are already in every row: {sorted(clash)}")
