@@ -279,6 +279,38 @@ def _memory(suite, quick: bool, folder: Path) -> None:
         print(f"    {library:<10} {text}", flush=True)
 
 
+def _mesh_results(suite, quick: bool) -> None:
+    """Operations that return a ``Mesh`` beside the same work as a core call on arrays. The only
+    "peer" of these rows is that core call, so the ratio is core time / Mesh time: 1 means the
+    wrapper costs nothing, 0.91 is the 1.1x bound. Decimation and smoothing run on the mesh's
+    half-edge structure in both paths (built by the warm-up call)."""
+    from shapekit import _cgal, _core, processing
+    from shapekit.primitives import icosphere as sphere
+
+    mesh = sphere(4 if quick else 7)
+    other = sphere(4 if quick else 6).transformed(np.diag([1.0, 1.0, 1.0, 1.0]) + np.eye(4, k=3) * 0.5)
+    target = mesh.n_faces // 10
+    options = processing._decimation_options(None, "lock", None, 90.0, None, "quadric", 8)
+    suite.case(f"decimate -> Mesh, {mesh.n_faces} -> {target} faces (no report distance)",
+               lambda: processing.decimate(mesh, target, measure=False),
+               {"core call": lambda: _core.processing.decimate_levels(mesh._he, [target], **options, parallel=True)})
+    suite.case(f"Laplacian smoothing x10 -> Mesh, {mesh.n_vertices} vertices",
+               lambda: processing.smooth_laplacian(mesh, 10, measure=False),
+               {"core call": lambda: _core.processing.smooth(mesh._he, 10, 0.5, 0.0, "uniform", True)})
+    suite.case(f"union -> Mesh, {mesh.n_faces} + {other.n_faces} faces",
+               lambda: shapekit.csg.union(mesh, other),
+               {"core call": lambda: _cgal.boolean(mesh.vertices, mesh.face_offsets, mesh.face_indices,
+                                                  other.vertices, other.face_offsets, other.face_indices,
+                                                  "union", "auto", True)})
+    n = 48 if quick else 192
+    x = np.linspace(-1.2, 1.2, n, dtype=np.float32)
+    field = np.sqrt(x[:, None, None] ** 2 + x[None, :, None] ** 2 + x[None, None, :] ** 2) - 1.0
+    step = float(x[1] - x[0])
+    suite.case(f"marching cubes -> Mesh, {n}^3 samples",
+               lambda: shapekit.volume.marching_cubes(field, 0.0, step),
+               {"core call": lambda: _core.marching_cubes(field, 0.0, step, (0.0, 0.0, 0.0))})
+
+
 def run(suite, quick: bool) -> None:
     igl, o3d, trimesh = optional("igl"), optional("open3d"), optional("trimesh")
     meshes = _inputs(quick)
@@ -288,6 +320,7 @@ def run(suite, quick: bool) -> None:
         _topology(suite, meshes, igl, trimesh, folder)
         _subdivision(suite, quick, igl, o3d, trimesh)
         _normals(suite, meshes, igl, o3d, trimesh)
+        _mesh_results(suite, quick)
         _memory(suite, quick, folder)
 
 

@@ -52,6 +52,11 @@ void bind_mesh_arrays(py::module_& m) {
     const MeshArrays mesh = borrow_mesh(points, offsets, indices);
     return to_numpy_rows(without_gil([&] { return face_planes(mesh); }), 4);
   });
+  a.def("surface_measures", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+    const SurfaceMeasures m = without_gil([&] { return surface_measures(mesh); });
+    return py::make_tuple(m.area, m.signed_volume, py::make_tuple(m.centroid[0], m.centroid[1], m.centroid[2]));
+  });
   a.def("face_components", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
                               const std::string& connectivity) {
     const MeshArrays mesh = borrow_mesh(points, offsets, indices);

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include "compensated_sum.hpp"
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
 
@@ -191,6 +192,45 @@ std::vector<double> face_planes(const MeshArrays& mesh) {
     std::copy(n.begin(), n.end(), out.begin() + 4 * f);
     out[4 * f + 3] = -dot(n, centroid);
   });
+  return out;
+}
+
+SurfaceMeasures surface_measures(const MeshArrays& mesh, SurfaceCentroid centroid) {
+  const FaceListView& faces = mesh.faces;
+  constexpr std::size_t kFacesPerChunk = 4096;  // fixed: the sums do not depend on the thread count
+  const std::size_t n_chunks = (faces.n_faces + kFacesPerChunk - 1) / kFacesPerChunk;
+  struct Sums {
+    CompensatedSum area, volume, moment[3];
+  };
+  std::vector<Sums> chunks(n_chunks);
+  const bool with_centroid = centroid == SurfaceCentroid::Compute;
+  tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+    Sums& sums = chunks[chunk];
+    const std::size_t last = std::min(faces.n_faces, (chunk + 1) * kFacesPerChunk);
+    for (std::size_t f = chunk * kFacesPerChunk; f < last; ++f) {
+      const Index first = faces.offsets[f], end = faces.offsets[f + 1];
+      const Vec p0 = point(mesh, faces.indices[first]);
+      for (Index c = first + 1; c + 1 < end; ++c) {
+        const Vec p1 = point(mesh, faces.indices[c]), p2 = point(mesh, faces.indices[c + 1]);
+        sums.volume.add(dot(p0, cross(p1, p2)));  // as the reference computes it
+        const double twice_area = norm(cross(sub(p1, p0), sub(p2, p0)));
+        sums.area.add(twice_area);
+        if (with_centroid)
+          for (int k = 0; k < 3; ++k) sums.moment[k].add(twice_area * (p0[k] + p1[k] + p2[k]));
+      }
+    }
+  });
+  Sums total;
+  for (const Sums& sums : chunks) {
+    total.area.add(sums.area.value());
+    total.volume.add(sums.volume.value());
+    for (int k = 0; k < 3; ++k) total.moment[k].add(sums.moment[k].value());
+  }
+  SurfaceMeasures out;
+  out.area = 0.5 * total.area.value();
+  out.signed_volume = total.volume.value() / 6.0;
+  if (with_centroid && total.area.value() > 0)
+    for (int k = 0; k < 3; ++k) out.centroid[k] = total.moment[k].value() / (3.0 * total.area.value());
   return out;
 }
 

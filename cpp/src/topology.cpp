@@ -20,6 +20,7 @@
 
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/mesh_arrays.hpp"
 
 namespace shapekit {
 namespace {
@@ -40,17 +41,6 @@ void parallel_chunks(std::size_t n, std::size_t grain, Fn&& fn) {
   tbb::parallel_for(Range(0, n, grain), [&](const Range& r) { fn(r.begin(), r.end()); });
 }
 
-// Neumaier's compensated sum.
-struct Sum {
-  double s = 0.0, c = 0.0;
-  void add(double x) {
-    const double t = s + x;
-    c += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
-    s = t;
-  }
-  // Once the sum overflows, the compensation is inf - inf = NaN: the sum itself is the answer.
-  double value() const { return std::isfinite(s) ? s + c : s; }
-};
 
 // Lock-free union-find: links a root only to a smaller index (so the root of a set is its smallest
 // element and the partition is independent of the schedule), path halving by compare-and-swap.
@@ -334,40 +324,9 @@ struct VertexTotals {
 
 // Area and signed volume of the fan triangles, and the bounding box.
 void geometry(const double* points, std::size_t n_vertices, FaceListView faces, TopologyReport& r, double& volume) {
-  const std::size_t n_chunks = (faces.n_faces + kFacesPerChunk - 1) / kFacesPerChunk;
-  std::vector<double> chunk_area(n_chunks), chunk_volume(n_chunks);
-  parallel_chunks(n_chunks, 1, [&](std::size_t c0, std::size_t c1) {
-    for (std::size_t chunk = c0; chunk != c1; ++chunk) {
-      Sum area, vol;
-      const std::size_t last = std::min(faces.n_faces, (chunk + 1) * kFacesPerChunk);
-      for (std::size_t f = chunk * kFacesPerChunk; f < last; ++f) {
-        const Index first = faces.offsets[f], end = faces.offsets[f + 1];
-        const double* p0 = points + 3 * static_cast<std::size_t>(faces.indices[first]);
-        for (Index c = first + 1; c + 1 < end; ++c) {
-          const double* p1 = points + 3 * static_cast<std::size_t>(faces.indices[c]);
-          const double* p2 = points + 3 * static_cast<std::size_t>(faces.indices[c + 1]);
-          // p0 . (p1 x p2), as the reference computes it
-          const double cx = p1[1] * p2[2] - p1[2] * p2[1];
-          const double cy = p1[2] * p2[0] - p1[0] * p2[2];
-          const double cz = p1[0] * p2[1] - p1[1] * p2[0];
-          vol.add(p0[0] * cx + p0[1] * cy + p0[2] * cz);
-          const double ux = p1[0] - p0[0], uy = p1[1] - p0[1], uz = p1[2] - p0[2];
-          const double wx = p2[0] - p0[0], wy = p2[1] - p0[1], wz = p2[2] - p0[2];
-          const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
-          area.add(std::sqrt(nx * nx + ny * ny + nz * nz));
-        }
-      }
-      chunk_area[chunk] = area.value();
-      chunk_volume[chunk] = vol.value();
-    }
-  });
-  Sum area, vol;
-  for (std::size_t i = 0; i < n_chunks; ++i) {
-    area.add(chunk_area[i]);
-    vol.add(chunk_volume[i]);
-  }
-  r.area = 0.5 * area.value();
-  volume = vol.value() / 6.0;
+  const SurfaceMeasures measures = surface_measures({points, n_vertices, faces}, SurfaceCentroid::Skip);
+  r.area = measures.area;
+  volume = measures.signed_volume;
 
   if (n_vertices == 0) return;
   const std::size_t n_vchunks = (n_vertices + kGrain - 1) / kGrain;

@@ -371,13 +371,10 @@ class Mesh:
     def centroid(self) -> np.ndarray:
         """(3,) float64 area-weighted centroid of the surface (of its fan triangles); the mean of
         the vertices for a mesh without area."""
-        triangles = fan_triangles(self._offsets, self._indices)[0]
-        a, b, c = (self._points[triangles[:, i]] for i in range(3))
-        weights = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-        total = weights.sum()
-        if not total > 0:
+        area, _, centroid = _core.mesh.surface_measures(self._points, self._offsets, self._indices)
+        if not area > 0:
             return self._points.mean(axis=0) if len(self._points) else np.zeros(3)
-        return ((a + b + c) / 3.0 * weights[:, None]).sum(axis=0) / total
+        return np.array(centroid)
 
     @property
     def is_watertight(self) -> bool:

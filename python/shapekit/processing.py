@@ -533,9 +533,7 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
 def _signed_volume(mesh: Mesh) -> float:
     """The signed volume of a closed mesh: the divergence theorem over fan triangles, O(F),
     without a full topology report."""
-    t = _triangles(mesh)
-    V = mesh.vertices
-    return float(np.einsum("ij,ij->i", V[t[:, 0]], np.cross(V[t[:, 1]], V[t[:, 2]])).sum() / 6.0)
+    return _core.mesh.surface_measures(mesh.vertices, mesh.face_offsets, mesh.face_indices)[1]
 
 
 @mesh_arguments("mesh")

@@ -2,6 +2,7 @@
 // What a polygon mesh computes from its arrays alone (points and CSR faces), without the
 // half-edge structure: validation, normals, plane equations, connected components. A mesh is
 // held as arrays first; these are the queries that never need OpenMesh.
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -41,6 +42,17 @@ std::vector<double> face_planes(const MeshArrays& mesh);
 // Which faces belong together: faces sharing a vertex (SharedVertex, as the topology report counts
 // components) or sharing an edge (SharedEdge). Labels are 0, 1, ... in order of each component's
 // first face. O(V + C) for C corners.
+// Area, signed volume (the divergence theorem: the sum of p0 . (p1 x p2) / 6 over the fan
+// triangles (p0, p1, p2) of every face, the enclosed volume of a closed mesh) and, unless skipped,
+// the area-weighted centroid of the fan triangles (zero for a mesh without area). Compensated sums
+// over fixed chunks of faces, so the bits do not depend on the thread count. O(C), parallel.
+enum class SurfaceCentroid { Compute, Skip };
+struct SurfaceMeasures {
+  double area = 0, signed_volume = 0;
+  std::array<double, 3> centroid{0, 0, 0};
+};
+SurfaceMeasures surface_measures(const MeshArrays& mesh, SurfaceCentroid centroid = SurfaceCentroid::Compute);
+
 enum class FaceAdjacency { SharedVertex, SharedEdge };
 std::vector<Index> face_components(const MeshArrays& mesh, FaceAdjacency adjacency);
 
