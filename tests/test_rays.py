@@ -252,6 +252,28 @@ def test_sphere_hits_are_analytic():
     assert scene.closest_point([[1, 2, 10]]).distance[0] == pytest.approx(5)
 
 
+def test_quadric_coefficients_follow_the_text_order():
+    """A..J is A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J: E multiplies xz and
+    F multiplies yz. The saddle x z = 1 (E = 1) is met by a vertical ray at x = 2 where z = 1/2,
+    with the gradient (z, 0, x) as its normal; y z = 1 (F = 1) is met at y = 4, z = 1/4."""
+    scene = RayScene()
+    xz = scene.add_quadric([0, 0, 0, 0, 1, 0, 0, 0, 0, -1], [0.1, -1, 0.1], [5, 1, 5])
+    yz = scene.add_quadric([0, 0, 0, 0, 0, 1, 0, 0, 0, -1], [-1, 0.1, 0.1], [1, 5, 5], transform=np.array(
+        [[1, 0, 0, 20], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    h = scene.intersect([[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
+    assert h.mesh_id.tolist() == [xz, yz]
+    np.testing.assert_allclose(h.point, [[2, 0, 0.5], [20, 4, 0.25]], atol=1e-9)
+    g = np.array([0.5, 0, 2.0])
+    np.testing.assert_allclose(np.abs(h.normal[0]), g / np.linalg.norm(g), atol=1e-9)
+    g = np.array([0, 0.25, 4.0])
+    np.testing.assert_allclose(np.abs(h.normal[1]), g / np.linalg.norm(g), atol=1e-9)
+    # The numpy reference reads the coefficients in the same order.
+    expected = ref.intersect(scene._reference_shapes(), [[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
+    np.testing.assert_allclose(expected["t"], h.t, atol=1e-9)
+    assert shapekit.implicit.quadric([0, 0, 0, 0, 1, 0, 0, 0, 0, -1])(2.0, 0.0, 0.5) == pytest.approx(0)
+    assert shapekit.implicit.quadric([0, 0, 0, 0, 0, 1, 0, 0, 0, -1])(0.0, 4.0, 0.25) == pytest.approx(0)
+
+
 def test_general_quadric_cylinder_and_hyperboloid():
     scene = RayScene()
     # x^2 + y^2 - 1 = 0 for |z| <= 1: an open cylinder.

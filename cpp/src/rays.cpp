@@ -129,21 +129,21 @@ bool in_box(const Shape& s, const double* world) {
 
 void quadric_gradient(const Shape& s, const double* p, double* g) {
   const double* q = s.q;
-  g[0] = 2 * q[0] * p[0] + q[3] * p[1] + q[5] * p[2] + q[6];
-  g[1] = 2 * q[1] * p[1] + q[3] * p[0] + q[4] * p[2] + q[7];
-  g[2] = 2 * q[2] * p[2] + q[4] * p[1] + q[5] * p[0] + q[8];
+  g[0] = 2 * q[0] * p[0] + q[3] * p[1] + q[4] * p[2] + q[6];
+  g[1] = 2 * q[1] * p[1] + q[3] * p[0] + q[5] * p[2] + q[7];
+  g[2] = 2 * q[2] * p[2] + q[4] * p[0] + q[5] * p[1] + q[8];
 }
 
 // Roots of the quadric along o + t d, ascending; returns how many (0..2).
 int quadric_roots(const Shape& s, const double* o, const double* d, double* roots) {
   const double* q = s.q;
   const double a = q[0] * d[0] * d[0] + q[1] * d[1] * d[1] + q[2] * d[2] * d[2] + q[3] * d[0] * d[1] +
-                   q[4] * d[1] * d[2] + q[5] * d[0] * d[2];
+                   q[4] * d[0] * d[2] + q[5] * d[1] * d[2];
   const double b = 2 * (q[0] * o[0] * d[0] + q[1] * o[1] * d[1] + q[2] * o[2] * d[2]) +
-                   q[3] * (o[0] * d[1] + o[1] * d[0]) + q[4] * (o[1] * d[2] + o[2] * d[1]) +
-                   q[5] * (o[0] * d[2] + o[2] * d[0]) + q[6] * d[0] + q[7] * d[1] + q[8] * d[2];
+                   q[3] * (o[0] * d[1] + o[1] * d[0]) + q[4] * (o[0] * d[2] + o[2] * d[0]) +
+                   q[5] * (o[1] * d[2] + o[2] * d[1]) + q[6] * d[0] + q[7] * d[1] + q[8] * d[2];
   const double c = q[0] * o[0] * o[0] + q[1] * o[1] * o[1] + q[2] * o[2] * o[2] + q[3] * o[0] * o[1] +
-                   q[4] * o[1] * o[2] + q[5] * o[0] * o[2] + q[6] * o[0] + q[7] * o[1] + q[8] * o[2] + q[9];
+                   q[4] * o[0] * o[2] + q[5] * o[1] * o[2] + q[6] * o[0] + q[7] * o[1] + q[8] * o[2] + q[9];
   const double scale = std::abs(b) + std::abs(c) + 1e-300;
   if (std::abs(a) <= 1e-14 * scale) {  // linear along this ray
     if (b == 0) return 0;
@@ -650,12 +650,12 @@ Index RayScene::add_sphere(const double* center, double radius) {
 namespace {
 // The quadric f(x) = [x 1] Q [x 1]^T as the symmetric 4x4 Q (row-major) and back to A..J.
 void quadric_matrix(const double* c, double* Q) {
-  const double m[16] = {c[0], c[3] / 2, c[5] / 2, c[6] / 2, c[3] / 2, c[1], c[4] / 2, c[7] / 2,
-                        c[5] / 2, c[4] / 2, c[2], c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
+  const double m[16] = {c[0], c[3] / 2, c[4] / 2, c[6] / 2, c[3] / 2, c[1], c[5] / 2, c[7] / 2,
+                        c[4] / 2, c[5] / 2, c[2], c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
   std::copy(m, m + 16, Q);
 }
 void quadric_coefficients(const double* Q, double* c) {
-  const double out[10] = {Q[0], Q[5], Q[10], 2 * Q[1], 2 * Q[6], 2 * Q[2], 2 * Q[3], 2 * Q[7], 2 * Q[11], Q[15]};
+  const double out[10] = {Q[0], Q[5], Q[10], 2 * Q[1], 2 * Q[2], 2 * Q[6], 2 * Q[3], 2 * Q[7], 2 * Q[11], Q[15]};
   std::copy(out, out + 10, c);
 }
 // Inverse of an affine 4x4 (row-major, last row 0 0 0 1) as 3 rows of 4; false if singular.
@@ -1581,8 +1581,8 @@ void quadric_critical_points(int n, const double A[3][3], const double* b, doubl
 
 double quadric_value(const Shape& s, const double* p) {
   const double* q = s.q;
-  return q[0] * p[0] * p[0] + q[1] * p[1] * p[1] + q[2] * p[2] * p[2] + q[3] * p[0] * p[1] + q[4] * p[1] * p[2] +
-         q[5] * p[0] * p[2] + q[6] * p[0] + q[7] * p[1] + q[8] * p[2] + q[9];
+  return q[0] * p[0] * p[0] + q[1] * p[1] * p[1] + q[2] * p[2] * p[2] + q[3] * p[0] * p[1] + q[4] * p[0] * p[2] +
+         q[5] * p[1] * p[2] + q[6] * p[0] + q[7] * p[1] + q[8] * p[2] + q[9];
 }
 
 // The closest point of the quadric clipped to its box, in world space (the world coefficients
@@ -1601,7 +1601,7 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
     }
   };
   const double* q = s.q;
-  const double A[3][3] = {{q[0], q[3] / 2, q[5] / 2}, {q[3] / 2, q[1], q[4] / 2}, {q[5] / 2, q[4] / 2, q[2]}};
+  const double A[3][3] = {{q[0], q[3] / 2, q[4] / 2}, {q[3] / 2, q[1], q[5] / 2}, {q[4] / 2, q[5] / 2, q[2]}};
   double g[3];
   quadric_gradient(s, p, g);
   quadric_critical_points(3, A, g, quadric_value(s, p), [&](const double* z) {

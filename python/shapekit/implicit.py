@@ -3,7 +3,7 @@
 Convention: f < 0 inside, f = 0 on the surface, f > 0 outside; the outward normal is the
 normalised gradient. :func:`sphere`, :func:`box`, :func:`torus` and :func:`cylinder` return exact
 signed distances (so :func:`shapekit.volume.from_function` gives a true narrow-band level set);
-:func:`quadric` is the algebraic A x² + B y² + C z² + D xy + E yz + F xz + G x + H y + I z + J
+:func:`quadric` is the algebraic A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J
 (the same coefficient order as :meth:`shapekit.RayScene.add_quadric`), not a distance: divide by
 its gradient's length for an approximate one (``normalized=True``). Beyond the quadrics, the
 two classic implicit examples of graphics courses: :func:`superquadric` (Barr's
@@ -85,7 +85,8 @@ def _normalized(f: Implicit, grad: Callable) -> Implicit:
 
 
 def quadric(coefficients: Sequence[float], normalized: bool = False) -> Implicit:
-    """A x² + B y² + C z² + D xy + E yz + F xz + G x + H y + I z + J from ten coefficients.
+    """A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J from ten coefficients (E on
+    xz and F on yz, the coefficient order of the course texts).
 
     ``normalized=True`` divides by the gradient's length (a first-order distance estimate)."""
     q = np.asarray(coefficients, dtype=float).reshape(-1)
@@ -94,10 +95,10 @@ def quadric(coefficients: Sequence[float], normalized: bool = False) -> Implicit
     A, B, C, D, E, F, G, H, I, J = q
 
     def f(x, y, z):
-        return A * x * x + B * y * y + C * z * z + D * x * y + E * y * z + F * x * z + G * x + H * y + I * z + J
+        return A * x * x + B * y * y + C * z * z + D * x * y + E * x * z + F * y * z + G * x + H * y + I * z + J
 
     def grad(x, y, z):
-        return 2 * A * x + D * y + F * z + G, 2 * B * y + D * x + E * z + H, 2 * C * z + E * y + F * x + I
+        return 2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I
     return _normalized(f, grad) if normalized else f
 
 

@@ -189,7 +189,7 @@ class RayScene:
         return shape_id
 
     def add_quadric(self, coefficients: Any, lower: Any, upper: Any, transform: Any = None) -> int:
-        """Add the quadric A x² + B y² + C z² + D xy + E yz + F xz + G x + H y + I z + J = 0
+        """Add the quadric A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J = 0
         (``coefficients`` = A..J) clipped to the box ``lower``..``upper``, both in the
         quadric's own frame, placed in the world by an affine 4x4 ``transform`` (column vectors;
         the world quadric is f(M⁻¹ x), still a quadric, so an ellipsoid is a scaled sphere);

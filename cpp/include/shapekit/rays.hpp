@@ -77,7 +77,7 @@ class RayScene {
   Index add_mesh(const double* points, std::size_t n_vertices, FaceListView faces, const double* transform);
   // The sphere |p - center| = radius.
   Index add_sphere(const double* center, double radius);
-  // A x^2 + B y^2 + C z^2 + D xy + E yz + F xz + G x + H y + I z + J = 0 inside the box lo..hi,
+  // A x^2 + B y^2 + C z^2 + D xy + E xz + F yz + G x + H y + I z + J = 0 inside the box lo..hi,
   // both in the quadric's own frame, placed in the world by the affine `transform` (16 doubles,
   // row-major, column vectors; null: identity).
   Index add_quadric(const double* coefficients, const double* lo, const double* hi, const double* transform = nullptr);

@@ -109,10 +109,10 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
     o, d = np.asarray(origins, float), np.asarray(directions, float)
     ox, oy, oz = o.T
     dx, dy, dz = d.T
-    a = A * dx * dx + B * dy * dy + C * dz * dz + D * dx * dy + E * dy * dz + F * dx * dz
-    b = (2 * (A * ox * dx + B * oy * dy + C * oz * dz) + D * (ox * dy + oy * dx) + E * (oy * dz + oz * dy)
-         + F * (ox * dz + oz * dx) + G * dx + H * dy + I * dz)
-    c = A * ox * ox + B * oy * oy + C * oz * oz + D * ox * oy + E * oy * oz + F * ox * oz + G * ox + H * oy + I * oz + J
+    a = A * dx * dx + B * dy * dy + C * dz * dz + D * dx * dy + E * dx * dz + F * dy * dz
+    b = (2 * (A * ox * dx + B * oy * dy + C * oz * dz) + D * (ox * dy + oy * dx) + E * (ox * dz + oz * dx)
+         + F * (oy * dz + oz * dy) + G * dx + H * dy + I * dz)
+    c = A * ox * ox + B * oy * oy + C * oz * oz + D * ox * oy + E * ox * oz + F * oy * oz + G * ox + H * oy + I * oz + J
     with np.errstate(divide="ignore", invalid="ignore"):
         linear = np.abs(a) <= 1e-14 * (np.abs(b) + np.abs(c) + 1e-300)
         disc = b * b - 4 * a * c
@@ -139,7 +139,7 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
 def quadric_gradient(q, p):
     A, B, C, D, E, F, G, H, I, J = [float(x) for x in q]
     x, y, z = np.asarray(p, float).T
-    return np.stack([2 * A * x + D * y + F * z + G, 2 * B * y + D * x + E * z + H, 2 * C * z + E * y + F * x + I], axis=-1)
+    return np.stack([2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I], axis=-1)
 
 
 def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
@@ -388,7 +388,7 @@ def world_quadric(s: Dict):
     """World-space (A (3, 3) symmetric, b (3,), c) of a quadric shape, f(x) = xᵀAx + bᵀx + c, and
     the world -> local affine map as a (3, 4) array."""
     A_, B, C, D, E, F, G, H, I, J = [float(x) for x in s["q"]]
-    Q = np.array([[A_, D / 2, F / 2, G / 2], [D / 2, B, E / 2, H / 2], [F / 2, E / 2, C, I / 2], [G / 2, H / 2, I / 2, J]])
+    Q = np.array([[A_, D / 2, E / 2, G / 2], [D / 2, B, F / 2, H / 2], [E / 2, F / 2, C, I / 2], [G / 2, H / 2, I / 2, J]])
     xf = s.get("transform")
     N = np.eye(4) if xf is None else np.linalg.inv(xf)
     W = N.T @ Q @ N
