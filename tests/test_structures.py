@@ -276,7 +276,23 @@ def test_corner_table_hand_worked_and_errors():
     with pytest.raises(ValueError, match="face 1 has 4 corners"):
         ref.corner_table(mixed.n_vertices, faces_of(mixed))
     esv = st.extended_shared_vertex(square())
-    np.testing.assert_array_equal(esv.neighbors, [[-1, -1, 1], [0, -1, -1]])
+    np.testing.assert_array_equal(esv.neighbors, [[-1, 1, -1], [-1, -1, 0]])
+    np.testing.assert_array_equal(esv.vertex_face, [0, 0, 0, 1])
+
+
+def test_extended_shared_vertex_matches_the_texts_table():
+    """The worked table of the course text "Geometric Models" (extended shared vertex): a
+    tetrahedron, per vertex one adjacent triangle (column l), per triangle its corners (i j k)
+    and neighbours n0 n1 n2, neighbour k across the side opposite corner k."""
+    v = np.array([[1, 1, 1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1]], dtype=float)
+    faces = [[0, 1, 2], [0, 2, 3], [0, 3, 1], [3, 2, 1]]
+    esv = st.extended_shared_vertex(Mesh(v, faces))
+    np.testing.assert_array_equal(esv.faces, faces)
+    np.testing.assert_array_equal(esv.neighbors, [[3, 1, 2], [3, 2, 0], [3, 0, 1], [0, 2, 1]])
+    np.testing.assert_array_equal(esv.vertex_face, [0, 0, 0, 1])
+    np.testing.assert_array_equal(ref.face_neighbors(4, (np.arange(0, 13, 3), np.ravel(faces))).reshape(4, 3),
+                                  esv.neighbors)
+    np.testing.assert_array_equal(ref.vertex_first_faces(4, (np.arange(0, 13, 3), np.ravel(faces))), [0, 0, 0, 1])
 
 
 # ----------------------------------------------------------------------------- strips, fans
@@ -366,7 +382,7 @@ def expected_bytes(V: int, E: int, F: int, position_bytes: int = 24, index_bytes
     return {
         "triangle_soup": 9 * (P // 3) * F,
         "indexed_face_set": P * V + 3 * I * F,
-        "extended_shared_vertex": P * V + 6 * I * F,
+        "extended_shared_vertex": P * V + I * V + 6 * I * F,
         "winged_edge": P * V + I * V + I * F + 8 * I * E,
         "corner_table": P * V + 6 * I * F,
         "vertex_table": P * V,
@@ -398,7 +414,7 @@ def test_memory_per_vertex_is_exactly_the_formula(make):
     assert st.corner_table(mesh).nbytes == expected["corner_table"]
     # Closed forms for genus 0 (float64 coordinates, int32 indices).
     closed = {"triangle_soup": 144 - 288 / V, "indexed_face_set": 48 - 48 / V,
-              "extended_shared_vertex": 72 - 96 / V, "corner_table": 72 - 96 / V,
+              "extended_shared_vertex": 76 - 96 / V, "corner_table": 72 - 96 / V,
               "winged_edge": 132 - 208 / V, "halfedge": 144 - 230 / V, "polygon_tables": 80 - 108 / V}
     for name, value in closed.items():
         assert report[name] == pytest.approx(value, rel=1e-12), name
@@ -437,7 +453,7 @@ def test_polygon_memory_report():
     V, E, F = 8, 12, 6
     assert report["indexed_face_set"] == (24 * V + 4 * (F + 1) + 16 * F) / V
     # Polygon neighbours share the faces' offsets: counted once.
-    assert report["extended_shared_vertex"] == (24 * V + 4 * (F + 1) + 2 * 16 * F) / V
+    assert report["extended_shared_vertex"] == (28 * V + 4 * (F + 1) + 2 * 16 * F) / V
     assert report["triangle_soup"] == (72 * 12 + 4 * 12) / V  # 12 triangles + face_of_triangle
     assert report["winged_edge"] == (28 * V + 4 * F + 32 * E) / V
 

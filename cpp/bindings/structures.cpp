@@ -32,7 +32,12 @@ void bind_structures(py::module_& m) {
 
   s.def("face_neighbors", [](const HalfEdgeMesh& mesh) {
     return to_numpy(without_gil([&] { return face_neighbors(mesh); }));
-  }, "Per corner (faces' CSR layout): the face across the side from that corner to the next, -1 on the boundary.");
+  }, "Per corner (faces' CSR layout): the face across the side from the next corner to the one after (a "
+     "triangle's side opposite the corner), -1 on the boundary.");
+
+  s.def("vertex_first_faces", [](const HalfEdgeMesh& mesh) {
+    return to_numpy(without_gil([&] { return vertex_first_faces(mesh); }));
+  }, "Per vertex: the smallest-numbered face using it, -1 if isolated.");
 
   s.def("winged_edge", [](const HalfEdgeMesh& mesh) {
     WingedEdge w = without_gil([&] { return winged_edge(mesh); });

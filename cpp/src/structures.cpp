@@ -114,10 +114,26 @@ TriangleSoup triangle_soup(const HalfEdgeMesh& mesh) {
 
 std::vector<Index> face_neighbors(const HalfEdgeMesh& mesh) {
   const PolyMesh& pm = mesh.polymesh();
-  std::vector<Index> out = corner_halfedges(mesh);
-  tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t c) {
-    out[c] = pm.face_handle(pm.opposite_halfedge_handle(HH(out[c]))).idx();
+  const Csr& faces = mesh.faces();
+  const std::vector<Index> corner_halfedge = corner_halfedges(mesh);
+  std::vector<Index> out(corner_halfedge.size());
+  tbb::parallel_for(std::size_t{0}, faces.n_rows(), [&](std::size_t f) {
+    const Index first = faces.offsets[f], last = faces.offsets[f + 1];
+    for (Index c = first; c < last; ++c) {
+      // The side opposite corner c (of a triangle) is the one leaving the next corner.
+      const Index side = c + 1 < last ? c + 1 : first;
+      out[c] = pm.face_handle(pm.opposite_halfedge_handle(HH(corner_halfedge[side]))).idx();
+    }
   });
+  return out;
+}
+
+std::vector<Index> vertex_first_faces(const HalfEdgeMesh& mesh) {
+  const Csr& faces = mesh.faces();
+  std::vector<Index> out(mesh.n_vertices(), -1);
+  // Faces in decreasing order, so that the smallest face at each vertex is written last.
+  for (std::size_t f = faces.n_rows(); f-- > 0;)
+    for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c) out[faces.indices[c]] = static_cast<Index>(f);
   return out;
 }
 

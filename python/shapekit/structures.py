@@ -12,7 +12,7 @@ function                    structure
 ==========================  ===============================================================
 triangle_soup               face set (STL): 3 corner positions per triangle
 indexed_face_set            shared vertex: vertex positions + faces as vertex indices
-extended_shared_vertex      indexed face set + the neighbour face across each side
+extended_shared_vertex      indexed face set + the neighbour face across each side + one face per vertex
 winged_edge                 Baumgart's winged edge: 8 indices per edge, + vertex/face edge
 corner_table                Rossignac's corner table: V and O per corner (triangles only)
 triangle_strips             OpenMesh's stripifier (OpenMesh/Tools/Utils/StripifierT.hh)
@@ -33,20 +33,21 @@ structure               textbook    ours: bytes                            bunny
 ======================  ==========  =====================================  ==============
 triangle_soup           72          72 F (9 float64 per triangle)          143.92
 indexed_face_set        36          24 V + 12 F                            47.99
-extended_shared_vertex  (60)        24 V + 24 F                            71.97
+extended_shared_vertex  64          24 V + 4 V + 24 F                      75.97
 winged_edge             120         24 V + 4 V + 4 F + 32 E                131.94
 corner_table            (60)        24 V + 24 F (V and O: 3 F int32 each)  71.97
 halfedge (OpenMesh)     96 – 144    24 V + 4 V + 4 F + 32 E + (V+H+E+F)    143.93
 polygon tables          —           24 V + 8 E + 4 (F + 1) + 12 F          79.97
 ======================  ==========  =====================================  ==============
 
-(per vertex for genus 0: 144 - 288/V, 48 - 48/V, 72 - 96/V, 132 - 208/V, 72 - 96/V,
+(per vertex for genus 0: 144 - 288/V, 48 - 48/V, 76 - 96/V, 132 - 208/V, 72 - 96/V,
 144 - 230/V, 80 - 108/V.) With 12-byte positions and F = 2V, E = 3V the same formulas give the
-textbook figures: 72, 36, 120, and 120 for OpenMesh's half-edge connectivity, inside the book's
-96 – 144 range. The figures in parentheses are counted the same way, not quoted: the extended
-shared vertex is 12 + 24 + 24, and so is the corner table, 12 (positions) + 24 (V: 3F = 6V
-ints) + 24 (O, as many) = 60 -- a figure of 36 (12 + 24) would count only one of V and O; V
-alone is exactly the shared-vertex face array.
+textbook figures: 72, 36, 64 for the extended shared vertex (12 + 4 bytes a vertex, 24 a face,
+as the course text "Geometric Models" counts it), 120, and 120 for OpenMesh's half-edge
+connectivity, inside the book's 96 – 144 range. The corner table's figure in parentheses is
+counted the same way, not quoted: 12 (positions) + 24 (V: 3F = 6V ints) + 24 (O, as many) = 60
+-- a figure of 36 (12 + 24) would count only one of V and O; V alone is exactly the
+shared-vertex face array.
 
 The ``halfedge`` figure is an estimate of what OpenMesh's ArrayKernel stores, made from the
 element counts: sizeof of its Vertex (an outgoing half-edge handle, 4 bytes), Edge (two
@@ -88,6 +89,8 @@ TEXTBOOK_BYTES_PER_VERTEX: Dict[str, Any] = {
     "indexed_face_set": 36,
     "halfedge": (96, 144),
     "winged_edge": 120,
+    # The course text "Geometric Models": 16 bytes a vertex (position, one face) + 24 a face.
+    "extended_shared_vertex": 64,
     # Not in the book's table: counted the same way, 12 + 24 (V) + 24 (O).
     "corner_table": 60,
 }
@@ -157,14 +160,19 @@ class IndexedFaceSet(_Measured):
 
 @dataclass(frozen=True, eq=False)
 class ExtendedSharedVertex(_Measured):
-    """The indexed face set plus, for each face, the face across each of its sides:
-    ``neighbors`` has the layout of ``faces`` ((m, 3) for triangles, CSR sharing the faces'
-    offsets for polygons); entry k is the face across the side from corner k to corner k + 1,
-    -1 on the boundary."""
+    """The indexed face set plus, for each face, the face across each of its sides, and for
+    each vertex one face using it (the course texts' face-based connectivity). ``neighbors``
+    has the layout of ``faces`` ((m, 3) int32 for triangles, CSR sharing the faces' offsets for
+    polygons); entry k is the face across the side opposite corner k, the side from corner
+    k + 1 to corner k + 2 (cyclically, which for polygons is the side leaving the next corner),
+    -1 on the boundary. ``vertex_face`` (n,) int32: the smallest-numbered face using each
+    vertex, -1 for an isolated vertex. For the text's tetrahedron (faces 0 1 2, 0 2 3, 0 3 1,
+    3 2 1) the neighbours are 3 1 2, 3 2 0, 3 0 1, 0 2 1 and the vertex faces 0 0 0 1."""
 
     vertices: np.ndarray
     faces: Union[np.ndarray, Csr]
     neighbors: Union[np.ndarray, Csr]
+    vertex_face: np.ndarray
     n_vertices: int
 
 
@@ -382,12 +390,16 @@ def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
     """Indexed face set plus per-face neighbours: see :class:`ExtendedSharedVertex`."""
     ifs = indexed_face_set(mesh)
     neighbors = _S.face_neighbors(mesh._he)
+    vertex_face = _S.vertex_first_faces(mesh._he)
     shared = None if mesh.is_triangle_mesh else ifs.faces.offsets
-    result = ExtendedSharedVertex(ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), mesh.n_vertices)
+    result = ExtendedSharedVertex(ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), vertex_face,
+                                  mesh.n_vertices)
     return verify("structures.extended_shared_vertex", result,
-                  lambda: _reference.face_neighbors(mesh.n_vertices, _faces(mesh)),
+                  lambda: (_reference.face_neighbors(mesh.n_vertices, _faces(mesh)),
+                           _reference.vertex_first_faces(mesh.n_vertices, _faces(mesh))),
                   lambda got, ref: array_differences("extended_shared_vertex.neighbors",
-                                                     _as_csr(got.neighbors).indices, ref))
+                                                     _as_csr(got.neighbors).indices, ref[0])
+                  + array_differences("extended_shared_vertex.vertex_face", got.vertex_face, ref[1]))
 
 
 @mesh_arguments("mesh")

@@ -32,8 +32,12 @@ struct TriangleSoup {
 TriangleSoup triangle_soup(const HalfEdgeMesh& mesh);
 
 // Extended shared vertex: for every corner c of face f (in the faces' CSR layout) the face on
-// the other side of side c, the edge from corner c to the next corner; -1 on the boundary.
+// the other side of the side from corner c + 1 to corner c + 2 (cyclically): in a triangle,
+// the side opposite corner c. -1 on the boundary.
 std::vector<Index> face_neighbors(const HalfEdgeMesh& mesh);
+// Per vertex, the smallest-numbered face using it (-1 for an isolated vertex): the one
+// adjacent face the extended shared vertex keeps for each vertex.
+std::vector<Index> vertex_first_faces(const HalfEdgeMesh& mesh);
 
 // Baumgart's winged edge with counter-clockwise face traversal. Edge e runs from
 // vertex_start = from(2e) to vertex_end = to(2e) (as Mesh.edges); face_left is the face that

@@ -65,11 +65,23 @@ def fan_triangles(faces: Faces) -> np.ndarray:
 
 
 def face_neighbors(n_vertices: int, faces: Faces) -> np.ndarray:
-    """Extended shared vertex: per corner c, the face across the side from c to the next
-    corner (-1 on the boundary), in the faces' CSR layout."""
+    """Extended shared vertex: per corner c, the face across the side from the next corner to
+    the one after it (in a triangle, the side opposite c; -1 on the boundary), in the faces'
+    CSR layout."""
     offsets, indices = _faces(faces)
-    face, _, _, twin = _sides(n_vertices, offsets, indices)
-    return np.where(twin >= 0, face[np.maximum(twin, 0)], -1)
+    face, nxt, _, twin = _sides(n_vertices, offsets, indices)
+    # Side s runs from corner s to the next corner, so the side opposite c is side next(c).
+    across = twin[nxt]
+    return np.where(across >= 0, face[np.maximum(across, 0)], -1)
+
+
+def vertex_first_faces(n_vertices: int, faces: Faces) -> np.ndarray:
+    """Extended shared vertex: per vertex the smallest-numbered face using it (-1 if none)."""
+    offsets, indices = _faces(faces)
+    face_of_corner = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    out = np.full(n_vertices, np.iinfo(np.int64).max, dtype=np.int64)
+    np.minimum.at(out, indices.astype(np.int64), face_of_corner)
+    return np.where(out == np.iinfo(np.int64).max, -1, out)
 
 
 def corner_table(n_vertices: int, faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
