@@ -57,8 +57,44 @@ def test_huge_line_is_clipped_without_walking_it():
     x0, y0, x1, y1 = -100_000_000, -100_000_003, 100_000_000, 99_999_990
     dx, dy = x1 - x0, y1 - y0
     i = drawn[:, 0].astype(np.int64) - x0
-    np.testing.assert_array_equal(drawn[:, 1], y0 + (2 * i * dy + dx - 1) // (2 * dx))
+    np.testing.assert_array_equal(drawn[:, 1], y0 + (2 * i * dy + dx) // (2 * dx))
     assert len(drawn) > 50
+
+
+def test_lines_break_exact_halves_as_the_text_does():
+    """The course text's BresenhamLine listing by hand for (0, 0) -> (4, 1): p = -2, 0, -6,
+    -4, so y steps at x = 2 where the line is exactly halfway (p = 0 steps). Its incremental
+    line keeps the lower pixel there ("if D1 < D2 the upper, otherwise the lower")."""
+    assert raster.line_pixels((0, 0), (4, 1)).tolist() == [[0, 0], [1, 0], [2, 1], [3, 1], [4, 1]]
+    assert raster.line_pixels((0, 0), (4, 1), algorithm="dda").tolist() == [[0, 0], [1, 0], [2, 0], [3, 1], [4, 1]]
+    # The same by symmetry in the other octants: a step halfway goes away from the endpoint
+    # with the smaller major coordinate (Bresenham) or stays on its side (incremental).
+    assert raster.line_pixels((0, 0), (1, 2))[1].tolist() == [1, 1]
+    assert raster.line_pixels((0, 0), (1, 2), algorithm="dda")[1].tolist() == [0, 1]
+    # Drawn from (-4, 1), the left end: Bresenham steps down to y = 0 at x = -2, DDA stays at 1.
+    assert raster.line_pixels((0, 0), (-4, 1))[2].tolist() == [-2, 0]
+    assert raster.line_pixels((0, 0), (-4, 1), algorithm="dda")[2].tolist() == [-2, 1]
+
+
+@pytest.mark.parametrize("algorithm", ["bresenham", "dda"])
+def test_line_pixels_do_not_depend_on_the_endpoint_order(algorithm):
+    rng = np.random.default_rng(17)
+    halves = 0
+    for _ in range(1500):
+        x0, y0, x1, y1 = (int(v) for v in rng.integers(-25, 25, 4))
+        forward = raster.line_pixels((x0, y0), (x1, y1), algorithm=algorithm)
+        backward = raster.line_pixels((x1, y1), (x0, y0), algorithm=algorithm)
+        np.testing.assert_array_equal(forward, backward[::-1])
+        assert tuple(forward[0]) == (x0, y0) and tuple(forward[-1]) == (x1, y1)
+        reference = ref.bresenham if algorithm == "bresenham" else ref.dda
+        np.testing.assert_array_equal(forward, reference(x0, y0, x1, y1))
+        major, minor = max(abs(x1 - x0), abs(y1 - y0)), min(abs(x1 - x0), abs(y1 - y0))
+        halves += bool(major and ((2 * np.arange(major + 1) * minor) % (2 * major) == major).any())
+        # Drawn into an image (clipped, and through the batch loop) the same pixels.
+        image = np.zeros((20, 20), np.uint8)
+        drawn = raster.line(image, (x1, y1), (x0, y0), 1, algorithm=algorithm)
+        assert as_set(drawn) == as_set(ref.clip(forward, image.shape))
+    assert halves > 200  # exact halves were exercised
 
 
 def test_dda_differs_from_bresenham_only_at_exact_halves():

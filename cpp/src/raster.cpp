@@ -1,6 +1,7 @@
 // 2D raster algorithms: lines, circles, ellipses, polygon scan-line fill (see raster.hpp).
 #include "shapekit/raster.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -63,37 +64,42 @@ int sign(std::int64_t v) { return v < 0 ? -1 : 1; }
 
 }  // namespace
 
-Pixels bresenham_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds) {
-  Pixels out;
-  bresenham_line_into(x0, y0, x1, y1, bounds, out);
-  return out;
-}
+namespace {
 
-void bresenham_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
-                         Pixels& out) {
+// Both lines as the course text draws them: from the endpoint with the smaller major
+// coordinate (x for |dx| >= |dy|, else y) one pixel per major step, the minor coordinate the
+// nearest to the exact line, exact halves going away from that start (Bresenham's listing:
+// p = 0 steps) or towards it (the incremental line: "if D1 < D2 the upper pixel, otherwise
+// the lower"). Starting from the same end whichever comes first makes the pixels independent
+// of the endpoints' order; they are listed from (x0, y0). The exact minor offset of step i is
+// floor((2 i |d_minor| + |d_major| - t) / (2 |d_major|)), t = 0 (away) or 1 (towards): integer
+// arithmetic, so halves are exact on the longest lines (2 i |d_minor| < 2^59).
+void text_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
+                    bool halves_towards_start, Pixels& out) {
   for (auto [v, name] : {std::pair{x0, "x0"}, {y0, "y0"}, {x1, "x1"}, {y1, "y1"}}) check_coordinate(v, name);
-  const std::int64_t ax = std::abs(x1 - x0), ay = std::abs(y1 - y0);
-  const bool x_major = ax >= ay;
-  const std::int64_t major_len = x_major ? ax : ay, minor_len = x_major ? ay : ax;
-  const int s_major = sign(x_major ? x1 - x0 : y1 - y0), s_minor = sign(x_major ? y1 - y0 : x1 - x0);
+  const bool x_major = std::abs(x1 - x0) >= std::abs(y1 - y0);
+  const bool reversed = x_major ? x1 < x0 : y1 < y0;
+  if (reversed) std::swap(x0, x1), std::swap(y0, y1);
+  const std::int64_t major_len = x_major ? x1 - x0 : y1 - y0;  // >= 0 after the swap
+  const std::int64_t minor_len = std::abs(x_major ? y1 - y0 : x1 - x0);
+  const int s_minor = sign(x_major ? y1 - y0 : x1 - x0);
   const std::int64_t major0 = x_major ? x0 : y0, minor0 = x_major ? y0 : x0;
   const std::int64_t twice_major = 2 * std::max<std::int64_t>(major_len, 1);
-  // Exact minor offset at step i: floor((2 i |d_minor| + |d_major| - 1) / (2 |d_major|)).
-  auto minor_offset = [&](std::int64_t i) {
-    return major_len == 0 ? std::int64_t(0) : (2 * i * minor_len + major_len - 1) / twice_major;
-  };
-  auto major_at = [&](std::int64_t i) { return major0 + s_major * i; };
+  const std::int64_t bias = halves_towards_start ? major_len - 1 : major_len;
+  auto minor_offset = [&](std::int64_t i) { return major_len == 0 ? std::int64_t(0) : (2 * i * minor_len + bias) / twice_major; };
+  auto major_at = [&](std::int64_t i) { return major0 + i; };
   auto minor_at = [&](std::int64_t i) { return minor0 + s_minor * minor_offset(i); };
   const StepRange r = x_major ? visible_steps(major_len, major_at, minor_at, bounds)
                               : visible_steps(major_len, minor_at, major_at, bounds);
   if (r.empty()) return;
-  out.reserve(out.size() + static_cast<std::size_t>(2 * (r.hi - r.lo + 1)));
+  const std::size_t first = out.size();
+  out.reserve(first + static_cast<std::size_t>(2 * (r.hi - r.lo + 1)));
   // The incremental integer loop (Bresenham's error term), started at step r.lo.
-  std::int64_t numerator = 2 * r.lo * minor_len + major_len - 1;
+  const std::int64_t numerator = 2 * r.lo * minor_len + bias;
   std::int64_t minor = major_len == 0 ? 0 : numerator / twice_major;
   std::int64_t error = major_len == 0 ? 0 : numerator % twice_major;
   for (std::int64_t i = r.lo; i <= r.hi; ++i) {
-    const std::int64_t a = major0 + s_major * i, b = minor0 + s_minor * minor;
+    const std::int64_t a = major0 + i, b = minor0 + s_minor * minor;
     out.push_back(static_cast<std::int32_t>(x_major ? a : b));
     out.push_back(static_cast<std::int32_t>(x_major ? b : a));
     error += 2 * minor_len;
@@ -102,6 +108,23 @@ void bresenham_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std:
       ++minor;
     }
   }
+  if (reversed) {  // list from the caller's (x0, y0): reverse the (x, y) pairs
+    std::reverse(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+    for (std::size_t k = first; k + 1 < out.size(); k += 2) std::swap(out[k], out[k + 1]);
+  }
+}
+
+}  // namespace
+
+Pixels bresenham_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds) {
+  Pixels out;
+  bresenham_line_into(x0, y0, x1, y1, bounds, out);
+  return out;
+}
+
+void bresenham_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
+                         Pixels& out) {
+  text_line_into(x0, y0, x1, y1, bounds, false, out);
 }
 
 Pixels dda_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds) {
@@ -111,17 +134,7 @@ Pixels dda_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t 
 }
 
 void dda_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds, Pixels& out) {
-  for (auto [v, name] : {std::pair{x0, "x0"}, {y0, "y0"}, {x1, "x1"}, {y1, "y1"}}) check_coordinate(v, name);
-  const std::int64_t steps = std::max(std::abs(x1 - x0), std::abs(y1 - y0));
-  const double x_inc = steps ? static_cast<double>(x1 - x0) / static_cast<double>(steps) : 0.0;
-  const double y_inc = steps ? static_cast<double>(y1 - y0) / static_cast<double>(steps) : 0.0;
-  auto x_at = [&](std::int64_t k) { return static_cast<std::int64_t>(std::floor(x0 + static_cast<double>(k) * x_inc + 0.5)); };
-  auto y_at = [&](std::int64_t k) { return static_cast<std::int64_t>(std::floor(y0 + static_cast<double>(k) * y_inc + 0.5)); };
-  const StepRange r = visible_steps(steps, x_at, y_at, bounds);
-  for (std::int64_t k = r.lo; k <= r.hi; ++k) {
-    out.push_back(static_cast<std::int32_t>(x_at(k)));
-    out.push_back(static_cast<std::int32_t>(y_at(k)));
-  }
+  text_line_into(x0, y0, x1, y1, bounds, true, out);
 }
 
 WeightedPixels wu_line(double x0, double y0, double x1, double y1, const Bounds& bounds) {

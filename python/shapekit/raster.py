@@ -108,9 +108,13 @@ def _pixel_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
 
 def line_pixels(p0: Any, p1: Any, *, algorithm: str = "bresenham") -> np.ndarray:
     """Every pixel of the line from integer point p0 to p1 (both included), unclipped, as
-    (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. ``algorithm`` is ``"bresenham"``
-    (integer decision variable; exact halves round towards p0) or ``"dda"`` (floating-point
-    steps of (dx, dy) / steps rounded half up)."""
+    (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. Both algorithms follow the course
+    text: drawn from the endpoint with the smaller major coordinate (x when |dx| >= |dy|, else
+    y), so the pixels are the same whichever endpoint comes first; each step takes the pixel
+    nearest to the line. ``algorithm`` is ``"bresenham"`` (the text's integer listing: a step
+    landing exactly halfway between two pixels takes the one away from that start, as its
+    decision variable p = 0 does) or ``"dda"`` (the text's incremental line, y advanced by the
+    slope: halfway goes to the start's side, "otherwise the lower pixel"; evaluated exactly)."""
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
     result = _core.raster_line_pixels(x0, y0, x1, y1, algorithm)
     if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:

@@ -39,15 +39,20 @@ struct Span {
 };
 
 // Bresenham's integer line from (x0, y0) to (x1, y1), both ends included, every octant:
-// max(|dx|, |dy|) + 1 pixels before clipping. Along the major axis step i lands on
-// minor = minor0 + s * floor((2 i |d_minor| + |d_major| - 1) / (2 |d_major|)) (exact halves
-// round towards the start), which lets the loop start at the first visible step.
-// bounds == nullptr lists every pixel (refused beyond kMaxListedPixels). O(visible pixels).
+// max(|dx|, |dy|) + 1 pixels before clipping, listed from (x0, y0). As the course text's
+// listing: drawn from the endpoint with the smaller major coordinate (so the pixels do not
+// depend on which endpoint comes first), step i of it on
+// minor = minor0 + s * floor((2 i |d_minor| + |d_major|) / (2 |d_major|)): exact halves round
+// away from that start (the listing steps when its decision variable is 0), which lets the
+// loop start at the first visible step. bounds == nullptr lists every pixel (refused beyond
+// kMaxListedPixels). O(visible pixels).
 Pixels bresenham_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds);
 
-// The digital differential analyser: max(|dx|, |dy|) + 1 steps of (dx, dy) / steps in
-// floating point, each point rounded half up (floor(v + 0.5)). Differs from Bresenham only at
-// exact halves. O(visible pixels).
+// The incremental line (digital differential analyser) as the course text states it: from the
+// same start, the minor coordinate advanced by the slope each step and the nearest pixel
+// shaded, an exact half going to the start's side ("if D1 < D2 the upper pixel, otherwise the
+// lower"): floor((2 i |d_minor| + |d_major| - 1) / (2 |d_major|)), evaluated exactly. Differs
+// from Bresenham only at exact halves. O(visible pixels).
 Pixels dda_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds);
 
 // The same two, appending to `out` (reused across many lines, no allocation per line).

@@ -4,44 +4,68 @@ centres, breadth-first flood fill. Pixel (x, y) is column x, row y; its centre i
 point (x, y). Slow on purpose: small inputs only."""
 from __future__ import annotations
 
+import math
 from collections import deque
+from fractions import Fraction
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
 
+def _text_frame(x0: int, y0: int, x1: int, y1: int):
+    """The course text's frame for a line: slope in [0, 1] after swapping x and y (steep lines)
+    and mirroring the minor axis (falling lines), drawn from the endpoint with the smaller
+    major coordinate. Returns (dx, dy, start, to_pixel, reversed): to_pixel maps frame
+    (u, v) back to (x, y)."""
+    steep = abs(y1 - y0) > abs(x1 - x0)
+    a0, b0, a1, b1 = (y0, x0, y1, x1) if steep else (x0, y0, x1, y1)
+    reversed_ = a1 < a0
+    if reversed_:
+        a0, b0, a1, b1 = a1, b1, a0, b0
+    mirror = -1 if b1 < b0 else 1
+
+    def to_pixel(u: int, v: int) -> Tuple[int, int]:
+        b = b0 + mirror * (v - b0)
+        return (b, u) if steep else (u, b)
+    return a1 - a0, mirror * (b1 - b0), (a0, b0), to_pixel, reversed_
+
+
+def _listed(pixels: List[Tuple[int, int]], reversed_: bool) -> np.ndarray:
+    return np.array(pixels[::-1] if reversed_ else pixels, dtype=np.int32).reshape(-1, 2)
+
+
 def bresenham(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    """(n, 2) pixels of the classic decision-variable loop along the major axis (step the minor
-    axis when D > 0, so exact halves stay on the start's side)."""
-    dx, dy = abs(x1 - x0), abs(y1 - y0)
-    sx, sy = (1 if x1 >= x0 else -1), (1 if y1 >= y0 else -1)
-    out = []
-    if dx >= dy:
-        d, y = 2 * dy - dx, y0
-        for i in range(dx + 1):
-            out.append((x0 + sx * i, y))
-            if d > 0:
-                y += sy
-                d -= 2 * dx
-            d += 2 * dy
-    else:
-        d, x = 2 * dx - dy, x0
-        for i in range(dy + 1):
-            out.append((x, y0 + sy * i))
-            if d > 0:
-                x += sx
-                d -= 2 * dy
-            d += 2 * dx
-    return np.array(out, dtype=np.int32).reshape(-1, 2)
+    """(n, 2) pixels of the course text's BresenhamLine listing (p = 2 dy - dx; p < 0 keeps y,
+    else y + 1 and p += 2 (dy - dx)), taken to every octant by its symmetries, listed from
+    (x0, y0)."""
+    dx, dy, (x, y), to_pixel, reversed_ = _text_frame(x0, y0, x1, y1)
+    p, xend = 2 * dy - dx, x + dx
+    out = [to_pixel(x, y)]
+    while x < xend:
+        x += 1
+        if p < 0:
+            p += 2 * dy
+        else:
+            y += 1
+            p += 2 * (dy - dx)
+        out.append(to_pixel(x, y))
+    return _listed(out, reversed_)
 
 
 def dda(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    """(n, 2) pixels of the digital differential analyser: steps of (dx, dy) / steps rounded half up."""
-    steps = max(abs(x1 - x0), abs(y1 - y0))
-    k = np.arange(steps + 1, dtype=float)
-    xi = (x1 - x0) / steps if steps else 0.0
-    yi = (y1 - y0) / steps if steps else 0.0
-    return np.stack([np.floor(x0 + k * xi + 0.5), np.floor(y0 + k * yi + 0.5)], 1).astype(np.int32)
+    """(n, 2) pixels of the course text's incremental line: x + 1 and y + m each step (exact
+    rational m), the upper pixel when it is strictly nearer (D1 < D2), otherwise the lower;
+    every octant by symmetry, listed from (x0, y0)."""
+    dx, dy, (x, y), to_pixel, reversed_ = _text_frame(x0, y0, x1, y1)
+    m = Fraction(dy, dx) if dx else Fraction(0)
+    exact = Fraction(y)
+    out = [to_pixel(x, y)]
+    for _ in range(dx):
+        x, exact = x + 1, exact + m
+        lower = math.floor(exact)
+        d1, d2 = (lower + 1) - exact, exact - lower
+        out.append(to_pixel(x, lower + 1 if d1 < d2 else lower))
+    return _listed(out, reversed_)
 
 
 def wu(x0: float, y0: float, x1: float, y1: float) -> dict:
