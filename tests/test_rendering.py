@@ -733,3 +733,64 @@ def test_csg_tree_ray_casting_matches_the_rasterized_exact_result():
     assert np.abs(cast.image.astype(int) - exact.image.astype(int)).mean() < 12
     with pytest.raises(ValueError, match="raytrace"):
         shapekit.render(tree, camera)
+
+
+# ------------------------------------------------------------------------- the course texts' conventions
+def test_phong_reflection_vector_and_blinn_half_vector_by_hand():
+    """A square facing +z seen straight down by an orthographic camera, lit from L = (0.6, 0, 0.8):
+    R = 2 (N.L) N - L = (-0.6, 0, 0.8), so Phong's (R.V)^2 = 0.8² = 0.64; Blinn's half vector
+    H = (0.6, 0, 1.8) / |.|, (N.H)^2 = 1.8² / 3.6 = 0.9."""
+    square = (np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float), [[0, 1, 2, 3]])
+    cam = Camera(position=(0, 0, 5), target=(0, 0, 0), ortho_height=1.0, width=8, height=8)
+    light = DirectionalLight(direction=(-0.6, 0, -0.8))
+    for model, expected in (("phong", 0.64), ("blinn", 0.9)):
+        for shading in ("flat", "gouraud", "phong"):
+            img = render_mesh(square, cam, shading=shading, lights=[light], ambient=0.0, diffuse=0.0, specular=1.0,
+                              shininess=2.0, specular_model=model, dtype=float)
+            np.testing.assert_allclose(img, expected, rtol=1e-6)
+    # Beside the mirror direction Phong's highlight falls off faster than Blinn's for the same n.
+    n, points = np.array([[0, 0, 1.0]]), np.zeros((1, 3))
+    # With V at angle delta from R: (R.V)^8 = cos(delta)^8, (N.H)^8 = cos(delta / 2)^8.
+    mirror = math.atan2(0.6, 0.8)
+    for delta in (0.3, 0.6):
+        v = np.array([-np.sin(mirror + delta), 0, np.cos(mirror + delta)])
+        p = ref.shade(np.ones((1, 3)), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0, specular_model="phong")
+        b = ref.shade(np.ones((1, 3)), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0, specular_model="blinn")
+        assert p[0, 0] == pytest.approx(np.cos(delta) ** 8) and b[0, 0] == pytest.approx(np.cos(delta / 2) ** 8)
+        got = shapekit.rendering._shade(np.ones(3), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0,
+                                        specular_model="phong")
+        np.testing.assert_allclose(got, p, rtol=1e-12)
+    with pytest.raises(ValueError, match="specular_model"):
+        render_mesh(square, cam, specular_model="cook-torrance")
+
+
+def test_phong_model_matches_its_reference_on_a_sphere():
+    v, f = icosphere(3)
+    cam = Camera(position=(1.5, 1.0, 3.0), target=(0, 0, 0), width=64, height=64)
+    lights = [DirectionalLight(direction=(-1, -1, -2)), PointLight(position=(2, 3, 4), intensity=0.5)]
+    with shapekit.checked():   # every shading call is compared with reference.rendering.shade
+        for shading in ("flat", "gouraud", "phong"):
+            phong = render_mesh((v, f), cam, shading=shading, lights=lights, specular=0.6, shininess=16,
+                                specular_model="phong", dtype=float)
+            blinn = render_mesh((v, f), cam, shading=shading, lights=lights, specular=0.6, shininess=16, dtype=float)
+            assert np.abs(phong - blinn).max() > 0.05  # the two highlights differ
+
+
+def test_unit_depth_is_the_texts_zbuffer():
+    """The text's depth buffer: cleared to 0 (back), 1 at the front plane, larger wins. Ours in
+    NDC (smaller wins) gives the same surfaces, and unit_depth its depths."""
+    v, f = sphere_pair()
+    cam = Camera(position=(1.5, 1.2, 3.5), target=(0.3, 0.1, 0), width=64, height=48, near=1.0, far=8.0)
+    ours = rasterize(cam, v, f)
+    text = ref.text_zbuffer(cam.to_clip(v), f, cam.width, cam.height)
+    drawn = ours.face >= 0
+    np.testing.assert_array_equal(drawn, text["face"] >= 0)
+    np.testing.assert_allclose(ours.unit_depth, text["depth"], atol=1e-6)
+    assert (ours.face != text["face"]).mean() < 0.002  # only depth ties along the intersection curve
+    assert ours.unit_depth[~drawn].max() == 0 and 0 < ours.unit_depth[drawn].min() <= ours.unit_depth.max() < 1
+    # The near plane maps to 1 and the far plane to 0.
+    on_planes = np.array([[0.3, 0.1, 3.5 - 1.0], [0.3, 0.1, 3.5 - 8.0]])
+    flat = Camera(position=(0.3, 0.1, 3.5), target=(0.3, 0.1, 0), width=8, height=8, near=1.0, far=8.0)
+    np.testing.assert_allclose(shapekit.rendering.unit_depth(flat.project(on_planes)[:, 2]), [1, 0], atol=1e-6)
+    res = render_mesh((v, f), cam, return_buffers=True)
+    np.testing.assert_array_equal(res.unit_depth, shapekit.rendering.unit_depth(res.depth))

@@ -130,9 +130,13 @@ std::array<double, 4> as_eye(const py::object& eye) {
 // (towards the light, or its position) and (L, 3) colours times intensity.
 render::Shading make_shading(double ambient, double diffuse, double specular, double shininess, py::object eye,
                              const PointArray& forward, const IndexArray& kind, const PointArray& vec,
-                             const PointArray& rgb) {
+                             const PointArray& rgb, const std::string& specular_model) {
   render::Shading s;
   s.ambient = ambient, s.diffuse = diffuse, s.specular = specular, s.shininess = shininess;
+  if (specular_model != "blinn" && specular_model != "phong")
+    throw InvalidInput("specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), got '" +
+                       specular_model + "'");
+  s.reflection = specular_model == "phong";
   if (forward.size() != 3) throw InvalidInput("forward must have 3 components");
   std::copy_n(forward.data(), 3, s.forward);
   s.orthographic = eye.is_none();
@@ -182,8 +186,9 @@ void bind_render(py::module_& m) {
       "render_shade_points",
       [](const PointArray& normals, const PointArray& points, const PointArray& base, py::object visibility,
          double ambient, double diffuse, double specular, double shininess, py::object eye, const PointArray& forward,
-         const IndexArray& kind, const PointArray& vec, const PointArray& rgb) {
-        const render::Shading s = make_shading(ambient, diffuse, specular, shininess, eye, forward, kind, vec, rgb);
+         const IndexArray& kind, const PointArray& vec, const PointArray& rgb, const std::string& specular_model) {
+        const render::Shading s =
+            make_shading(ambient, diffuse, specular, shininess, eye, forward, kind, vec, rgb, specular_model);
         const auto n = std::size_t(normals.size() / 3);
         if (normals.ndim() != 2 || normals.shape(1) != 3 || std::size_t(points.size()) != 3 * n)
           throw InvalidInput("normals and points must both have shape (n, 3)");
@@ -204,7 +209,7 @@ void bind_render(py::module_& m) {
       },
       py::arg("normals"), py::arg("points"), py::arg("base"), py::arg("visibility"), py::arg("ambient"),
       py::arg("diffuse"), py::arg("specular"), py::arg("shininess"), py::arg("eye"), py::arg("forward"),
-      py::arg("light_kind"), py::arg("light_vector"), py::arg("light_rgb"),
+      py::arg("light_kind"), py::arg("light_vector"), py::arg("light_rgb"), py::arg("specular_model") = "blinn",
       "Phong/Blinn colours (n, 3) float64 of points with unit normals.");
 
   m.def(
@@ -213,8 +218,9 @@ void bind_render(py::module_& m) {
          const PointArray& vertices, const IndexArray& offsets, const IndexArray& indices, const PointArray& vertex_base,
          const PointArray& background, bool as_float, double ambient, double diffuse, double specular,
          double shininess, py::object eye, const PointArray& forward, const IndexArray& kind, const PointArray& vec,
-         const PointArray& rgb) {
-        const render::Shading s = make_shading(ambient, diffuse, specular, shininess, eye, forward, kind, vec, rgb);
+         const PointArray& rgb, const std::string& specular_model) {
+        const render::Shading s =
+            make_shading(ambient, diffuse, specular, shininess, eye, forward, kind, vec, rgb, specular_model);
         if (face.ndim() != 2) throw InvalidInput("face buffer must have shape (H, W)");
         const py::ssize_t H = face.shape(0), W = face.shape(1);
         const auto n_pixels = std::size_t(H * W);
@@ -255,6 +261,7 @@ void bind_render(py::module_& m) {
       py::arg("offsets"), py::arg("indices"), py::arg("vertex_base"), py::arg("background"), py::arg("as_float"),
       py::arg("ambient"), py::arg("diffuse"), py::arg("specular"), py::arg("shininess"), py::arg("eye"),
       py::arg("forward"), py::arg("light_kind"), py::arg("light_vector"), py::arg("light_rgb"),
+      py::arg("specular_model") = "blinn",
       "An (H, W, 3) image shaded from the face-id and attribute buffers (uint8, or float32 with as_float).");
 
   m.def(

@@ -47,9 +47,16 @@ void Shading::shade(const double n[3], const double p[3], const double base[3], 
     const double lit = std::max(ndl, 0.0);
     double spec = 0.0;
     if (specular != 0.0 && ndl > 0) {
-      double H[3] = {L[0] + V[0], L[1] + V[1], L[2] + V[2]};
-      normalize(H);
-      spec = specular * std::pow(std::max(dot(n, H), 0.0), shininess);
+      double s_dot;
+      if (reflection) {
+        const double R[3] = {2 * ndl * n[0] - L[0], 2 * ndl * n[1] - L[1], 2 * ndl * n[2] - L[2]};
+        s_dot = dot(R, V);
+      } else {
+        double H[3] = {L[0] + V[0], L[1] + V[1], L[2] + V[2]};
+        normalize(H);
+        s_dot = dot(n, H);
+      }
+      spec = specular * std::pow(std::max(s_dot, 0.0), shininess);
     }
     for (int c = 0; c < 3; ++c) out[c] += (diffuse * base[c] * lit + spec) * light.rgb[c];
   }

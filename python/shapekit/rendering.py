@@ -8,8 +8,12 @@ Conventions
   top. Pixel ``(i, j)`` (column ``i``, row ``j``) covers ``[i, i+1) x [j, j+1)``; it is
   sampled at its centre.
 * The depth buffer holds NDC depth ``z/w`` in ``[-1, 1]`` (near plane -1, far plane +1; the
-  z-buffer compares it), ``inf`` where nothing was drawn. :meth:`Camera.linear_depth` turns it
-  into distances along the view axis.
+  z-buffer compares it, smaller wins), ``inf`` where nothing was drawn. :meth:`Camera.linear_depth`
+  turns it into distances along the view axis. The course text's z-buffer runs the other way:
+  depth in ``[0, 1]``, 0 on the back (far) clipping plane and 1 on the front (near) one, the
+  buffer cleared to 0 and a larger depth winning; :func:`unit_depth` (also
+  ``RasterBuffers.unit_depth`` and ``RenderResult.unit_depth``) gives the buffer in that
+  convention, ``(1 - z_ndc) / 2`` and 0 where nothing was drawn. Both pick the same surfaces.
 * Front faces are counter-clockwise seen from the camera (the mesh convention: outward
   faces counter-clockwise seen from outside).
 
@@ -41,7 +45,7 @@ from ._faces import fan_triangles
 from .checked import array_differences, verify
 from .mesh import as_mesh
 
-__all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree",
+__all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree", "unit_depth",
            "ALGORITHMS", "visibility_differences", "primary_rays", "show", "png_bytes", "back_faces", "fan_triangulate", "save_png", "CHECK_MAX_PIXELS", "CHECK_MAX_TRIANGLES"]
 
 MAX_IMAGE_SIZE = 16384
@@ -357,6 +361,17 @@ def _check_vertices(v: np.ndarray) -> None:
 
 
 # ---------------------------------------------------------------------------------- rasterizer
+def unit_depth(depth: Any) -> np.ndarray:
+    """A depth buffer in the course text's convention: (H, W) float32 in [0, 1], 1 on the near
+    (front) clipping plane, 0 on the far (back) one and where nothing was drawn, so that a
+    larger depth is nearer (the text's "if z > depthbuffer(x, y)"). ``depth`` is shapekit's NDC
+    depth buffer (-1 near, +1 far, ``inf`` empty), as in :class:`RenderResult` and
+    :class:`RasterBuffers`; the map is ``(1 - z) / 2``, so it keeps the NDC's spacing (not linear
+    in distance for a perspective camera: see :meth:`Camera.linear_depth`)."""
+    z = np.asarray(depth, dtype=np.float64)
+    return np.where(np.isfinite(z), (1.0 - z) * 0.5, 0.0).astype(np.float32)
+
+
 @dataclass
 class RasterBuffers:
     """Raw z-buffer output: ``depth`` (H, W) float32 NDC (inf empty), ``face`` (H, W) int32
@@ -369,6 +384,12 @@ class RasterBuffers:
     coverage: Optional[np.ndarray]
     stats: Dict[str, int]
     rgba: Optional[np.ndarray] = None
+
+    @property
+    def unit_depth(self) -> np.ndarray:
+        """The depth buffer in the course text's convention (0 back .. 1 front, larger wins, 0
+        empty): see :func:`unit_depth`."""
+        return unit_depth(self.depth)
 
 
 def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None, attributes: Any = None, *,
@@ -469,6 +490,12 @@ class RenderResult:
     normal: np.ndarray
     stats: Dict[str, int]
 
+    @property
+    def unit_depth(self) -> np.ndarray:
+        """The depth buffer in the course text's convention (0 back .. 1 front, larger wins, 0
+        empty): see :func:`unit_depth`."""
+        return unit_depth(self.depth)
+
 
 def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     kind = np.array([1 if isinstance(l, PointLight) else 0 for l in lights], dtype=np.int32)
@@ -478,33 +505,36 @@ def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.nda
 
 
 def _shading_args(eye: Optional[np.ndarray], forward: np.ndarray, lights: Sequence[Any], ambient: float,
-                  diffuse: float, specular: float, shininess: float) -> Dict[str, Any]:
+                  diffuse: float, specular: float, shininess: float, specular_model: str = "blinn") -> Dict[str, Any]:
     kind, vec, rgb = _light_arrays(lights)
     return dict(ambient=float(ambient), diffuse=float(diffuse), specular=float(specular), shininess=float(shininess),
                 eye=None if eye is None else np.asarray(eye, float), forward=np.asarray(forward, float),
-                light_kind=kind, light_vector=vec, light_rgb=rgb)
+                light_kind=kind, light_vector=vec, light_rgb=rgb, specular_model=str(specular_model))
 
 
 def _shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optional[np.ndarray],
            forward: np.ndarray, lights: Sequence[Any], ambient: float, diffuse: float, specular: float,
-           shininess: float, visibility: Optional[Sequence[np.ndarray]] = None) -> np.ndarray:
-    """Phong reflection with Blinn's half vector in C++ (shading.hpp): (n, 3) float64 colours
-    of (n, 3) points with unit normals and (n, 3) or (3,) base colours; each light's term is
-    scaled by ``visibility[i]`` (shadow rays: 0 or 1 per point) if given. Checked mode compares
-    with ``shapekit.reference.rendering.shade``."""
+           shininess: float, visibility: Optional[Sequence[np.ndarray]] = None,
+           specular_model: str = "blinn") -> np.ndarray:
+    """Phong reflection in C++ (shading.hpp), the highlight from Blinn's half vector or Phong's
+    reflection vector (``specular_model``): (n, 3) float64 colours of (n, 3) points with unit
+    normals and (n, 3) or (3,) base colours; each light's term is scaled by ``visibility[i]``
+    (shadow rays: 0 or 1 per point) if given. Checked mode compares with
+    ``shapekit.reference.rendering.shade``."""
     points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
     normal = np.ascontiguousarray(normal, dtype=np.float64).reshape(-1, 3)
     base_arr = np.asarray(base, dtype=np.float64)
     base_arr = np.ascontiguousarray(base_arr.reshape(-1) if base_arr.size == 3 else base_arr.reshape(-1, 3))
     vis = None if visibility is None else np.ascontiguousarray(np.asarray(visibility, dtype=np.uint8).reshape(
         len(lights), len(points)))
-    args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess)
+    args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess, specular_model)
     out = _core.render_shade_points(normal, points, base_arr, vis, **args)
     if len(points) <= CHECK_MAX_PIXELS:
         from .reference import rendering as _reference
         verify("render shading", out,
                lambda: _reference.shade(base_arr if base_arr.ndim == 2 else base_arr[None, :], normal, points, eye,
-                                        forward, lights, ambient, diffuse, specular, shininess, visibility),
+                                        forward, lights, ambient, diffuse, specular, shininess, visibility,
+                                        specular_model),
                lambda got, exp: array_differences("rgb", got, exp, rtol=1e-9, atol=1e-12))
     return out
 
@@ -617,7 +647,7 @@ def _corner_opacity(opacity: Any, n_faces: int, n_vertices: int, tris: np.ndarra
 def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: str = "zbuffer",
                 lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8), ambient: float = 0.15,
                 diffuse: float = 0.85, specular: float = 0.0, shininess: float = 32.0,
-                background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True, dtype: Any = np.uint8,
+                specular_model: str = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True, dtype: Any = np.uint8,
                 return_buffers: bool = False, opacity: Any = 1.0, bsp: Optional[BSPTree] = None,
                 shadows: bool = True) -> Union[np.ndarray, RenderResult]:
     """Render a :class:`shapekit.Mesh` (a ``(vertices, faces)`` pair, or for ray tracing a
@@ -641,7 +671,10 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
     directional light shining along the view direction, a headlight). ``color`` is the base
     colour, replaced per vertex by ``mesh.attributes['vertex_colors']`` when present (values
     above 1 are read as 0..255). ``ambient``, ``diffuse``, ``specular``, ``shininess`` are the
-    Phong/Blinn coefficients. Polygons are fan-triangulated, keeping their face id.
+    Phong coefficients; ``specular_model`` picks the highlight: ``"blinn"`` (default,
+    (N·H)^shininess with the half vector H = normalize(L + V)) or ``"phong"`` (the course
+    text's Phong model, (R·V)^shininess with R = 2 (N·L) N - L, the light mirrored about the
+    normal; for the same shininess its highlight is narrower, about Blinn's at 4x the exponent). Polygons are fan-triangulated, keeping their face id.
 
     Returns the (H, W, 3) uint8 image (float32 with ``dtype=float``; (H, W, 4) for the
     A-buffer), or a :class:`RenderResult` with the depth, face-id and normal buffers when
@@ -658,8 +691,11 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
         if not isinstance(light, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight objects, got {type(light).__name__}")
     eye = None if camera.orthographic else camera.position
+    if specular_model not in ("blinn", "phong"):
+        raise ValueError(f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), "
+                         f"got {specular_model!r}")
     shade = dict(lights=lights, ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess,
-                 eye=eye, forward=camera.forward)
+                 eye=eye, forward=camera.forward, specular_model=specular_model)
     from .csg import Tree
     from .rays import RayScene
     if isinstance(mesh, RayScene):

@@ -1,9 +1,11 @@
 #pragma once
-// Phong reflection with Blinn's half vector, for the renderer's pixels, vertices and ray hits:
+// Phong reflection, for the renderer's pixels, vertices and ray hits:
 //   c = ambient * base + sum over lights of rgb_l * visible_l *
-//       (diffuse * base * max(0, N.L) + specular * [N.L > 0] max(0, N.H)^shininess),
-// L the unit vector to the light, H = normalize(L + V), V the unit vector to the eye (or -forward
-// for a parallel projection). The same arithmetic as shapekit.reference.rendering.shade.
+//       (diffuse * base * max(0, N.L) + specular * [N.L > 0] max(0, S)^shininess),
+// L the unit vector to the light, V the unit vector to the eye (or -forward for a parallel
+// projection), and S = N.H with Blinn's half vector H = normalize(L + V) (the default), or
+// Phong's own S = R.V with R = 2 (N.L) N - L, L mirrored about N (reflection = true). The same
+// arithmetic as shapekit.reference.rendering.shade.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -20,6 +22,7 @@ struct Light {
 
 struct Shading {
   double ambient = 0.15, diffuse = 0.85, specular = 0.0, shininess = 32.0;
+  bool reflection = false;  // true: Phong's (R.V)^n; false: Blinn's (N.H)^n
   bool orthographic = false;
   double eye[3] = {0, 0, 0};
   double forward[3] = {0, 0, -1};

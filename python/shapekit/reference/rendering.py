@@ -184,13 +184,32 @@ def rasterize(clip, triangles, face_id, attributes, width: int, height: int, *, 
                             cull_backfaces=cull_backfaces, depth_test=depth_test)
 
 
+def text_zbuffer(clip, triangles, width: int, height: int, *, cull_backfaces: bool = True) -> Dict[str, np.ndarray]:
+    """The course text's depth-buffer algorithm as it states it: the buffer cleared to 0 (the
+    back clipping plane), depth normalised to [0, 1] with 1 at the front plane, and each
+    polygon, one at a time, writing the pixels where its depth z > depthbuffer(x, y). The
+    pixels and their depths come from :func:`rasterize_screen`, one triangle at a time.
+    Returns ``depth`` (H, W) in the text's convention and ``face`` (H, W) (-1 empty)."""
+    corners, _, faces = clip_to_screen(clip, triangles, None, None, width, height)
+    depth = np.zeros((height, width))
+    face = np.full((height, width), -1, dtype=np.int32)
+    for t in range(len(corners)):
+        alone = rasterize_screen(corners[t:t + 1], None, faces[t:t + 1], width, height, cull_backfaces=cull_backfaces)
+        drawn = alone["face"] >= 0
+        z = np.where(drawn, (1.0 - alone["depth"].astype(np.float64)) / 2.0, -np.inf)
+        write = z > depth
+        depth[write], face[write] = z[write], faces[t]
+    return {"depth": depth, "face": face}
+
+
 # ---------------------------------------------------------------------------------- shading
 def shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optional[np.ndarray],
           forward: np.ndarray, lights, ambient: float, diffuse: float, specular: float, shininess: float,
-          visibility=None) -> np.ndarray:
-    """Phong reflection with Blinn's half vector (the C++ shading's reference):
-    ambient * base + sum over lights of color * intensity * visible *
-    (diffuse * base * max(0, N.L) + specular * [N.L > 0] max(0, N.H)^shininess)."""
+          visibility=None, specular_model: str = "blinn") -> np.ndarray:
+    """Phong reflection (the C++ shading's reference): ambient * base + sum over lights of
+    color * intensity * visible * (diffuse * base * max(0, N.L) + specular * [N.L > 0]
+    max(0, S)^shininess), S = N.H with Blinn's half vector (``"blinn"``) or S = R.V with the
+    reflection R = 2 (N.L) N - L (``"phong"``)."""
     base = np.broadcast_to(np.asarray(base, float), points.shape)
     out = ambient * base
     to_eye = -np.broadcast_to(forward, points.shape) if eye is None else eye - points
@@ -205,10 +224,14 @@ def shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optiona
         ndl = np.einsum("...i,...i->...", normal, L)
         term = diffuse * base * np.maximum(ndl, 0.0)[..., None]
         if specular:
-            h = L + to_eye
-            h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
-            ndh = np.maximum(np.einsum("...i,...i->...", normal, h), 0.0)
-            term = term + specular * np.where(ndl > 0, ndh ** shininess, 0.0)[..., None]
+            if specular_model == "phong":
+                r = 2 * ndl[..., None] * normal - L
+                s = np.maximum(np.einsum("...i,...i->...", r, to_eye), 0.0)
+            else:
+                h = L + to_eye
+                h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
+                s = np.maximum(np.einsum("...i,...i->...", normal, h), 0.0)
+            term = term + specular * np.where(ndl > 0, s ** shininess, 0.0)[..., None]
         if visibility is not None:
             term = term * np.asarray(visibility[i], dtype=np.float64)[..., None]
         out = out + term * (np.asarray(light.color) * light.intensity)
