@@ -195,6 +195,48 @@ def test_blobby_lone_blob_is_a_sphere_and_two_blobs_merge():
     assert mid == pytest.approx(t - 2 * b * math.exp(-a * (0.8 * radius) ** 2), abs=1e-12)
 
 
+def _monte_carlo_volume(f, bounds, n=400_000, seed=0):
+    """Volume of {f < 0} in the box by uniform samples, and its standard error."""
+    lo, hi = np.asarray(bounds[0], float), np.asarray(bounds[1], float)
+    p = np.random.default_rng(seed).uniform(lo, hi, (n, 3))
+    inside = f(p[:, 0], p[:, 1], p[:, 2]) < 0
+    box = float(np.prod(hi - lo))
+    frac = inside.mean()
+    return box * frac, box * math.sqrt(frac * (1 - frac) / n)
+
+
+@pytest.mark.parametrize("name, points, genus", [
+    ("heart", [(1, 0, 0), (-1, 0, 0), (0, 2 / 3, 0), (0, -2 / 3, 0), (0, 0, 1), (0, 0, -1), (1, 0, 1), (-1, 0, 1)], 0),
+    ("genus_two", [(0, 0, 1), (0, 0, -1), (0, 0, 1 / 3), (0, 0, -1 / 3), (0, -1, 0)], 2),
+])
+def test_the_texts_example_surfaces(name, points, genus):
+    """The two implicit surfaces of the course text "Object Modeling": zero at points worked out
+    by hand from their formulas, negative inside, meshed closed with the expected genus and the
+    volume of their inside by Monte Carlo sampling of the sign."""
+    raw = getattr(implicit, name)()
+    bounds = getattr(implicit, f"{name.upper()}_BOUNDS")
+    p = np.array(points, float)
+    np.testing.assert_allclose(raw(p[:, 0], p[:, 1], p[:, 2]), 0, atol=1e-12)
+    # The normalised form has the same sign, and its gradient matches finite differences
+    # (so it is a first-order distance: |f / grad f| is the distance near regular points).
+    rng = np.random.default_rng(1)
+    q = rng.uniform(bounds[0], bounds[1], (200, 3))
+    normalized = getattr(implicit, name)(normalized=True)
+    h = 1e-6
+    fd = np.stack([(raw(*(q + h * e).T) - raw(*(q - h * e).T)) / (2 * h) for e in np.eye(3)], 1)
+    np.testing.assert_allclose(normalized(*q.T), raw(*q.T) / np.linalg.norm(fd, axis=1), rtol=1e-5, atol=1e-9)
+    mesh = from_function(normalized, bounds, 0.025, half_width=6).to_mesh()
+    topo = mesh.topology()
+    assert topo.is_closed and topo.n_components == 1 and topo.genus == genus
+    v = np.asarray(mesh.vertices)
+    assert (v.min(axis=0) > np.asarray(bounds[0]) + 0.1).all() and (v.max(axis=0) < np.asarray(bounds[1]) - 0.1).all()
+    expected, error = _monte_carlo_volume(raw, bounds)
+    assert topo.signed_volume == pytest.approx(expected, abs=4 * error + 0.01 * expected)
+    # The mesh's vertices lie on the surface: the normalised function (a distance estimate) is
+    # small there, within the mesher's chord error (a fraction of a voxel).
+    assert np.median(np.abs(normalized(*v.T))) < 0.1 * 0.025
+
+
 def test_superquadric_and_blobby_refuse_bad_parameters():
     with pytest.raises(ValueError, match="e1"):
         implicit.superquadric(e1=0)

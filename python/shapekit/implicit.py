@@ -9,8 +9,11 @@ its gradient's length for an approximate one (``normalized=True``). Beyond the q
 two classic implicit examples of graphics courses: :func:`superquadric` (Barr's
 superellipsoid, from a rounded box to an octahedron by two exponents) and :func:`blobby`
 (Blinn's blobby molecules, a sum of Gaussian bumps thresholded; blobs merge smoothly). Neither
-is a distance; ``normalized=True`` gives the same first-order estimate. Every function takes
-broadcastable arrays and returns float64 arrays of the broadcast shape.
+is a distance; ``normalized=True`` gives the same first-order estimate. The two example
+surfaces of the course text "Object Modeling" are :func:`heart` (its heart-shaped sextic) and
+:func:`genus_two` (its quintic, a closed surface of genus 2 with three-fold symmetry about z), algebraic as the text writes
+them. Every function takes broadcastable arrays and returns float64 arrays of the broadcast
+shape.
 """
 from __future__ import annotations
 
@@ -18,7 +21,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["sphere", "box", "torus", "cylinder", "quadric", "superquadric", "blobby", "union", "intersection", "difference", "smooth_union",
+__all__ = ["sphere", "box", "torus", "cylinder", "quadric", "superquadric", "blobby", "heart", "genus_two",
+           "HEART_BOUNDS", "GENUS_TWO_BOUNDS", "union", "intersection", "difference", "smooth_union",
            "smooth_intersection", "smooth_difference"]
 
 Implicit = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -172,6 +176,57 @@ def blobby(centers: Sequence[Sequence[float]], a: Sequence[float] | float = 1.0,
             for i, d in enumerate((dx, dy, dz)):
                 g[i] = g[i] + 2 * av[k] * d * term
         return g
+    return _normalized(f, grad) if normalized else f
+
+
+# Boxes ((lo), (hi)) holding each example surface's bounded part with a margin, for meshing.
+HEART_BOUNDS = ((-1.5, -1.0, -1.3), (1.5, 1.0, 1.5))
+GENUS_TWO_BOUNDS = ((-2.0, -2.2, -1.2), (2.0, 1.4, 1.2))
+
+
+def heart(normalized: bool = False) -> Implicit:
+    """The course text's heart-shaped sextic ``(x² + 9/4 y² + z² - 1)³ - x² z³ - 9/200 y² z³``,
+    negative inside: 2.28 wide (x), 1.35 deep (y) and 2.24 tall (z from -1 at the tip to 1.24
+    at the top of the lobes), inside :data:`HEART_BOUNDS`, enclosing a volume of about 3.33. It
+    passes through (±1, 0, 0), (0, ±2/3, 0), (0, 0, ±1) and (±1, 0, 1); the tip (0, 0, -1) and
+    the dimple (0, 0, 1) are singular points (zero gradient). ``normalized=True`` divides by the
+    gradient's length (a first-order distance estimate); mesh it with a band of a few voxels
+    more than the default, since the estimate is poor at the singular points::
+
+        volume.from_function(heart(normalized=True), HEART_BOUNDS, 0.025, half_width=6).to_mesh()
+    """
+    def f(x, y, z):
+        a = x * x + 2.25 * y * y + z * z - 1
+        z3 = z * z * z
+        return a * a * a - x * x * z3 - (9 / 200) * y * y * z3
+
+    def grad(x, y, z):
+        a = x * x + 2.25 * y * y + z * z - 1
+        z2 = z * z
+        return (6 * a * a * x - 2 * x * z2 * z, 13.5 * a * a * y - (9 / 100) * y * z2 * z,
+                6 * a * a * z - 3 * x * x * z2 - (27 / 200) * y * y * z2)
+    return _normalized(f, grad) if normalized else f
+
+
+def genus_two(normalized: bool = False) -> Implicit:
+    """The course text's second example, ``2 y (y² - 3 x²)(1 - z²) + (x² + y²)² - (9 z² - 1)(1 - z²)``,
+    negative inside: a quintic whose bounded part is a closed surface of genus 2, symmetric under
+    rotations by 120° about z and the mirror x -> -x, within |x| <= 1.61, -1.84 <= y <= 1,
+    |z| <= 1 (inside :data:`GENUS_TWO_BOUNDS`; it closes at (0, 0, ±1)), enclosing a volume of
+    about 5.99. Beyond |z| > 1 the zero set also has unbounded sheets far out (|(x, y)| of
+    about z² and more), so mesh it in that box. It passes through (0, 0, ±1), (0, 0, ±1/3) and
+    (0, -1, 0). ``normalized=True`` divides by the gradient's length::
+
+        volume.from_function(genus_two(normalized=True), GENUS_TWO_BOUNDS, 0.025, half_width=6).to_mesh()
+    """
+    def f(x, y, z):
+        w, r2 = 1 - z * z, x * x + y * y
+        return 2 * y * (y * y - 3 * x * x) * w + r2 * r2 - (9 * z * z - 1) * w
+
+    def grad(x, y, z):
+        w, r2 = 1 - z * z, x * x + y * y
+        return (-12 * x * y * w + 4 * x * r2, 6 * (y * y - x * x) * w + 4 * y * r2,
+                -4 * z * y * (y * y - 3 * x * x) + 36 * z * z * z - 20 * z)
     return _normalized(f, grad) if normalized else f
 
 
