@@ -295,6 +295,86 @@ def test_extended_shared_vertex_matches_the_texts_table():
     np.testing.assert_array_equal(ref.vertex_first_faces(4, (np.arange(0, 13, 3), np.ravel(faces))), [0, 0, 0, 1])
 
 
+def test_quad_edge_against_reference(mesh):
+    qe = st.quad_edge(mesh)
+    E = mesh.n_edges
+    assert qe.onext_table.shape == qe.data.shape == (4 * E,) and qe.onext_table.dtype == np.int32
+    expected = ref.quad_edge(mesh.n_vertices, faces_of(mesh), mesh.edges)
+    np.testing.assert_array_equal(qe.onext_table, expected["onext"])
+    np.testing.assert_array_equal(qe.data, expected["data"])
+    np.testing.assert_array_equal(qe.face_edge, expected["face_edge"])
+    q = np.arange(4 * E)
+    # Guibas and Stolfi's axioms: rot^4 = id, rot^2 = sym, e.rot.onext.rot.onext = e, and onext
+    # keeps the origin (vertex or face).
+    np.testing.assert_array_equal(qe.rot(qe.rot(qe.rot(qe.rot(q)))), q)
+    np.testing.assert_array_equal(qe.rot(qe.rot(q)), qe.sym(q))
+    np.testing.assert_array_equal(qe.onext(qe.rot(qe.onext(qe.rot(q)))), q)
+    np.testing.assert_array_equal(qe.origin(qe.onext(q)), qe.origin(q))
+    # Primal quarter-edges run as Mesh.edges; lnext keeps the left face.
+    np.testing.assert_array_equal(qe.origin(4 * np.arange(E)), mesh.edges[:, 0])
+    np.testing.assert_array_equal(qe.destination(4 * np.arange(E)), mesh.edges[:, 1])
+    primal = q[q % 2 == 0]
+    np.testing.assert_array_equal(qe.left(qe.lnext(primal)), qe.left(primal))
+    # The conversion back: the faces walked by lnext are the mesh's faces, corner for corner.
+    faces = qe.faces()
+    np.testing.assert_array_equal(faces.offsets, mesh.face_offsets)
+    np.testing.assert_array_equal(faces.indices, mesh.face_indices)
+    np.testing.assert_array_equal(qe.left(qe.face_edge), np.arange(mesh.n_faces))
+    has = qe.vertex_edge >= 0
+    np.testing.assert_array_equal(qe.origin(qe.vertex_edge[has]), np.flatnonzero(has))
+    back = qe.to_mesh()
+    np.testing.assert_array_equal(back.vertices, mesh.vertices)
+    np.testing.assert_array_equal(back.face_indices, mesh.face_indices)
+
+
+def test_quad_edge_of_a_square_by_hand():
+    """Two counter-clockwise triangles (0 1 2), (0 2 3) of the unit square: face 1 traverses the
+    diagonal 0 -> 2, so it lies on that quarter-edge's left and face 0 on its right; around
+    vertex 0 the edges go to 1 (0°), 2 (45°) and 3 (90°)."""
+    mesh = square()
+    qe = st.quad_edge(mesh)
+    e = int(np.flatnonzero((np.sort(mesh.edges, axis=1) == [0, 2]).all(axis=1))[0])
+    q = 4 * e if mesh.edges[e, 0] == 0 else 4 * e + 2   # the quarter-edge 0 -> 2
+    assert (qe.origin(q), qe.destination(q)) == (0, 2)
+    assert qe.left(q) == 1 and qe.right(q) == 0         # face 1 = (0 2 3) runs 0 -> 2
+    # Around vertex 0 counter-clockwise from 0 -> 2: 0 -> 3 (through face 1), then the boundary
+    # side 0 -> 1 (through the hole), then back to 0 -> 2 (through face 0).
+    ring = [q]
+    while len(ring) < 4 and qe.onext(ring[-1]) != q:
+        ring.append(int(qe.onext(ring[-1])))
+    assert [int(qe.destination(r)) for r in ring] == [2, 3, 1]
+    assert qe.left(ring[1]) == -1 and qe.left(ring[2]) == 0
+
+
+@pytest.mark.parametrize("n", [1, 3, 6])
+def test_quad_strips_of_a_grid(n):
+    mesh = grid(n, quads=True)
+    with shapekit.checked():
+        strips = st.quad_strips(mesh)
+    # A grid row is one strip: n strips of n quads, 2 + 2/n indices per quad.
+    assert strips.count == n and strips.n_quads == n * n and strips.mean_length == n
+    assert strips.vertices_per_quad == pytest.approx(2 + 2 / n)
+    np.testing.assert_array_equal(ref.canonical_polygons(strips.quads()),
+                                  ref.canonical_polygons(mesh.face_indices.reshape(-1, 4)))
+    # Neighbouring quads of a strip share a rung: the decoded quads are edge-connected.
+    q = strips.quads()
+    for a, b in zip(q[:n - 1], q[1:n]):
+        assert {int(a[2]), int(a[3])} == {int(b[0]), int(b[1])}
+    assert strips.nbytes == 24 * mesh.n_vertices + 4 * (strips.count + 1) + 4 * 2 * n * (n + 1)
+
+
+def test_quad_strips_cover_closed_and_subdivided_quad_meshes():
+    from shapekit import subdivision
+    for mesh in (quad_cube(), subdivision.subdivide(quad_cube(), "catmull-clark", 2)):
+        strips = st.quad_strips(mesh)
+        np.testing.assert_array_equal(ref.canonical_polygons(strips.quads()),
+                                      ref.canonical_polygons(mesh.face_indices.reshape(-1, 4)))
+        assert strips.vertices_per_quad < 4 and st.memory_report(mesh)["quad_strips"] == strips.bytes_per_vertex
+        assert len(strips.triangles()) == 2 * mesh.n_faces
+    with pytest.raises(ValueError, match="face 0 has 3 corners"):
+        st.quad_strips(square())
+
+
 # ----------------------------------------------------------------------------- strips, fans
 def assert_covers(triangles: np.ndarray, mesh: Mesh):
     """Decoded triangles are the mesh's (fan-triangulated) triangles, each exactly once, wound
@@ -384,6 +464,7 @@ def expected_bytes(V: int, E: int, F: int, position_bytes: int = 24, index_bytes
         "indexed_face_set": P * V + 3 * I * F,
         "extended_shared_vertex": P * V + I * V + 6 * I * F,
         "winged_edge": P * V + I * V + I * F + 8 * I * E,
+        "quad_edge": P * V + I * V + I * F + 8 * I * E,
         "corner_table": P * V + 6 * I * F,
         "vertex_table": P * V,
         "edge_table": 2 * I * E,
@@ -411,11 +492,12 @@ def test_memory_per_vertex_is_exactly_the_formula(make):
     assert st.indexed_face_set(mesh).nbytes == expected["indexed_face_set"]
     assert st.extended_shared_vertex(mesh).nbytes == expected["extended_shared_vertex"]
     assert st.winged_edge(mesh).nbytes == expected["winged_edge"]
+    assert st.quad_edge(mesh).nbytes == expected["quad_edge"]
     assert st.corner_table(mesh).nbytes == expected["corner_table"]
     # Closed forms for genus 0 (float64 coordinates, int32 indices).
     closed = {"triangle_soup": 144 - 288 / V, "indexed_face_set": 48 - 48 / V,
               "extended_shared_vertex": 76 - 96 / V, "corner_table": 72 - 96 / V,
-              "winged_edge": 132 - 208 / V, "halfedge": 144 - 230 / V, "polygon_tables": 80 - 108 / V}
+              "winged_edge": 132 - 208 / V, "quad_edge": 132 - 208 / V, "halfedge": 144 - 230 / V, "polygon_tables": 80 - 108 / V}
     for name, value in closed.items():
         assert report[name] == pytest.approx(value, rel=1e-12), name
     # Strips and fans: positions plus their CSR.
@@ -517,6 +599,13 @@ def _spoil_neighbor(result):
     return result
 
 
+def _spoil_onext(result):
+    onext, data, vertex_edge, face_edge = result
+    onext = onext.copy()
+    onext[[0, 4]] = onext[[4, 0]]
+    return onext, data, vertex_edge, face_edge
+
+
 def _drop_strip(result):
     offsets, indices = result
     return offsets[:-1].copy(), indices[: offsets[-2]].copy()
@@ -528,6 +617,7 @@ def _drop_strip(result):
     ("face_neighbors", _spoil_neighbor, st.extended_shared_vertex),
     ("triangle_strips", _drop_strip, st.triangle_strips),
     ("triangle_fans", _drop_strip, st.triangle_fans),
+    ("quad_edge", _spoil_onext, st.quad_edge),
 ])
 def test_checked_mode_catches_a_wrong_result(monkeypatch, name, spoil, fn):
     mesh = icosphere(1)
@@ -559,7 +649,8 @@ def test_conversions_run_concurrently():
             tuple(getattr(result, f.name) for f in dataclasses.fields(result)))])
 
     mesh = icosphere(3)
-    fns = [st.triangle_strips, st.triangle_fans, st.winged_edge, st.corner_table, st.extended_shared_vertex]
+    fns = [st.triangle_strips, st.triangle_fans, st.winged_edge, st.corner_table, st.extended_shared_vertex,
+           st.quad_edge]
     expected = [flat(fn(mesh)) for fn in fns]
     with ThreadPoolExecutor(4) as pool:
         results = list(pool.map(lambda i: flat(fns[i % len(fns)](mesh)), range(20)))

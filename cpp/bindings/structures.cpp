@@ -45,6 +45,16 @@ void bind_structures(py::module_& m) {
                           to_numpy(std::move(w.face_edge)));
   }, "(e, 8) int32 winged-edge rows, (n,) vertex_edge, (m,) face_edge.");
 
+  s.def("quad_edge", [](const HalfEdgeMesh& mesh) {
+    QuadEdge q = without_gil([&] { return quad_edge(mesh); });
+    return py::make_tuple(to_numpy(std::move(q.onext)), to_numpy(std::move(q.data)), to_numpy(std::move(q.vertex_edge)),
+                          to_numpy(std::move(q.face_edge)));
+  }, "Quad-edge: (4e,) onext, (4e,) data (origin vertex or face), (n,) vertex_edge, (m,) face_edge.");
+
+  s.def("quad_strips", [](const HalfEdgeMesh& mesh) {
+    return csr_to_numpy(without_gil([&] { return quad_strips(mesh); }));
+  }, "Greedy quad strips of a quad mesh as CSR (offsets, rung vertex pairs).");
+
   s.def("corner_table", [](const HalfEdgeMesh& mesh) {
     CornerTable c = without_gil([&] { return corner_table(mesh); });
     return py::make_tuple(to_numpy(std::move(c.V)), to_numpy(std::move(c.O)));

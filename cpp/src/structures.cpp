@@ -167,14 +167,100 @@ WingedEdge winged_edge(const HalfEdgeMesh& mesh) {
   return out;
 }
 
-CornerTable corner_table(const HalfEdgeMesh& mesh) {
-  const Csr& faces = mesh.faces();
+namespace {
+// InvalidInput naming the first face without `corners` corners.
+void require_face_size(const Csr& faces, Index corners, const std::string& needs, const std::string& hint) {
   for (std::size_t f = 0; f < faces.n_rows(); ++f) {
     const Index size = faces.offsets[f + 1] - faces.offsets[f];
-    if (size != 3)
-      throw InvalidInput("the corner table needs a triangle mesh, but face " + std::to_string(f) + " has " +
-                         std::to_string(size) + " corners (triangulate the mesh first)");
+    if (size != corners)
+      throw InvalidInput(needs + ", but face " + std::to_string(f) + " has " + std::to_string(size) + " corners" + hint);
   }
+}
+
+// The primal quarter-edge of half-edge h: edge h / 2, r = 0 for 2e and 2 for 2e + 1.
+Index quarter(HH h) { return 4 * (h.idx() / 2) + 2 * (h.idx() % 2); }
+Index rot3(Index q) { return 4 * (q / 4) + (q % 4 + 3) % 4; }
+}  // namespace
+
+QuadEdge quad_edge(const HalfEdgeMesh& mesh) {
+  const PolyMesh& pm = mesh.polymesh();
+  const std::size_t n_edges = mesh.n_edges();
+  QuadEdge out;
+  out.onext.resize(4 * n_edges);
+  out.data.resize(4 * n_edges);
+  tbb::parallel_for(std::size_t{0}, n_edges, [&](std::size_t e) {
+    for (int side = 0; side < 2; ++side) {
+      const HH h(static_cast<int>(2 * e + side)), twin = pm.opposite_halfedge_handle(h);
+      const Index q = static_cast<Index>(4 * e + 2 * side);
+      // Counter-clockwise around the origin: OpenMesh's ccw rotation, opposite(prev(h)); the
+      // boundary loops are linked like faces, so this holds at boundary vertices too.
+      out.onext[q] = quarter(pm.opposite_halfedge_handle(pm.prev_halfedge_handle(h)));
+      out.data[q] = pm.from_vertex_handle(h).idx();
+      // rot(q) leaves the face on q's right (twin's face). Guibas-Stolfi: rot(q).onext =
+      // rot^3(q.oprev), and q.oprev (clockwise around the origin) is next(opposite(h)).
+      out.onext[q + 1] = rot3(quarter(pm.next_halfedge_handle(twin)));
+      out.data[q + 1] = pm.face_handle(twin).idx();
+    }
+  });
+  out.vertex_edge.resize(mesh.n_vertices());
+  for (std::size_t v = 0; v < out.vertex_edge.size(); ++v) {
+    const HH h = pm.halfedge_handle(VH(static_cast<int>(v)));
+    out.vertex_edge[v] = h.is_valid() ? quarter(h) : -1;
+  }
+  const std::vector<Index> corner_halfedge = corner_halfedges(mesh);
+  const Csr& faces = mesh.faces();
+  out.face_edge.resize(faces.n_rows());
+  for (std::size_t f = 0; f < faces.n_rows(); ++f) out.face_edge[f] = quarter(HH(corner_halfedge[faces.offsets[f]]));
+  return out;
+}
+
+Csr quad_strips(const HalfEdgeMesh& mesh) {
+  const Csr& faces = mesh.faces();
+  require_face_size(faces, 4, "quad strips need a quad mesh", "");
+  const PolyMesh& pm = mesh.polymesh();
+  const std::vector<Index> corner_halfedge = corner_halfedges(mesh);
+  std::vector<char> used(faces.n_rows(), 0);
+  const auto open = [&](HH h) {
+    const FH f = pm.face_handle(h);
+    return f.is_valid() && !used[f.idx()];
+  };
+  Csr out;
+  std::vector<HH> strip;  // per quad of the strip, its entry side (shared with the previous quad)
+  for (std::size_t seed = 0; seed < faces.n_rows(); ++seed) {
+    if (used[seed]) continue;
+    used[seed] = 1;
+    // Backwards: across the seed's entry side, the previous quad leaves through the twin, so
+    // its own entry side is two steps further round it.
+    std::vector<HH> before;
+    HH entry(corner_halfedge[faces.offsets[seed]]);
+    for (HH h = pm.opposite_halfedge_handle(entry); open(h); h = pm.opposite_halfedge_handle(entry)) {
+      used[pm.face_handle(h).idx()] = 1;
+      entry = pm.next_halfedge_handle(pm.next_halfedge_handle(h));
+      before.push_back(entry);
+    }
+    strip.assign(before.rbegin(), before.rend());
+    strip.push_back(HH(corner_halfedge[faces.offsets[seed]]));
+    // Forwards: out through the side opposite the entry, into the next quad by the twin.
+    for (HH h = pm.opposite_halfedge_handle(pm.next_halfedge_handle(pm.next_halfedge_handle(strip.back()))); open(h);
+         h = pm.opposite_halfedge_handle(pm.next_halfedge_handle(pm.next_halfedge_handle(strip.back())))) {
+      used[pm.face_handle(h).idx()] = 1;
+      strip.push_back(h);
+    }
+    out.indices.push_back(pm.from_vertex_handle(strip.front()).idx());
+    out.indices.push_back(pm.to_vertex_handle(strip.front()).idx());
+    for (const HH h : strip) {  // each quad's exit rung, from its fourth corner to its third
+      const HH exit = pm.next_halfedge_handle(pm.next_halfedge_handle(h));
+      out.indices.push_back(pm.to_vertex_handle(exit).idx());
+      out.indices.push_back(pm.from_vertex_handle(exit).idx());
+    }
+    out.offsets.push_back(static_cast<Index>(out.indices.size()));
+  }
+  return out;
+}
+
+CornerTable corner_table(const HalfEdgeMesh& mesh) {
+  const Csr& faces = mesh.faces();
+  require_face_size(faces, 3, "the corner table needs a triangle mesh", " (triangulate the mesh first)");
   const PolyMesh& pm = mesh.polymesh();
   CornerTable out;
   out.V = faces.indices;

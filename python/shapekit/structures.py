@@ -14,9 +14,11 @@ triangle_soup               face set (STL): 3 corner positions per triangle
 indexed_face_set            shared vertex: vertex positions + faces as vertex indices
 extended_shared_vertex      indexed face set + the neighbour face across each side + one face per vertex
 winged_edge                 Baumgart's winged edge: 8 indices per edge, + vertex/face edge
+quad_edge                   Guibas and Stolfi's quad-edge: 4 quarter-edges (onext + origin) per edge
 corner_table                Rossignac's corner table: V and O per corner (triangles only)
 triangle_strips             OpenMesh's stripifier (OpenMesh/Tools/Utils/StripifierT.hh)
 triangle_fans               a greedy cover by triangle fans
+quad_strips                 a greedy cover of a quad mesh by quad strips
 vertex_table / edge_table / face_table   the polygon tables (thin wrappers over Mesh)
 ==========================  ===============================================================
 
@@ -35,6 +37,7 @@ triangle_soup           72          72 F (9 float64 per triangle)          143.9
 indexed_face_set        36          24 V + 12 F                            47.99
 extended_shared_vertex  64          24 V + 4 V + 24 F                      75.97
 winged_edge             120         24 V + 4 V + 4 F + 32 E                131.94
+quad_edge               (120)       24 V + 4 V + 4 F + 32 E                131.94
 corner_table            (60)        24 V + 24 F (V and O: 3 F int32 each)  71.97
 halfedge (OpenMesh)     96 – 144    24 V + 4 V + 4 F + 32 E + (V+H+E+F)    143.93
 polygon tables          —           24 V + 8 E + 4 (F + 1) + 12 F          79.97
@@ -47,7 +50,8 @@ as the course text "Geometric Models" counts it), 120, and 120 for OpenMesh's ha
 connectivity, inside the book's 96 – 144 range. The corner table's figure in parentheses is
 counted the same way, not quoted: 12 (positions) + 24 (V: 3F = 6V ints) + 24 (O, as many) = 60
 -- a figure of 36 (12 + 24) would count only one of V and O; V alone is exactly the
-shared-vertex face array.
+shared-vertex face array. The quad-edge's is too: 12 + 4 + 8 (a quarter-edge per vertex and per
+face) + 96 (four onext and four origin indices per edge), the winged edge's size.
 
 The ``halfedge`` figure is an estimate of what OpenMesh's ArrayKernel stores, made from the
 element counts: sizeof of its Vertex (an outgoing half-edge handle, 4 bytes), Edge (two
@@ -58,7 +62,8 @@ term). It leaves out std::vector over-allocation and shapekit's own CSR copy of 
 
 Triangle strips and fans are measured the same way (positions + CSR strips/fans); what they
 save is index traffic: see ``vertices_per_triangle`` (3 for separate triangles, about
-1 + 2/L for strips of L triangles).
+1 + 2/L for strips of L triangles); quad strips ``vertices_per_quad`` (4 for separate quads,
+2 + 2/L for strips of L quads).
 """
 from __future__ import annotations
 
@@ -74,7 +79,8 @@ from .mesh import Csr, Mesh, mesh_arguments
 from .reference import structures as _reference
 
 __all__ = [
-    "CornerTable", "ExtendedSharedVertex", "IndexedFaceSet", "TEXTBOOK_BYTES_PER_VERTEX", "TriangleFans",
+    "CornerTable", "ExtendedSharedVertex", "IndexedFaceSet", "QuadEdge", "QuadStrips", "TEXTBOOK_BYTES_PER_VERTEX",
+    "TriangleFans", "quad_edge", "quad_strips",
     "TriangleSoup", "TriangleStrips", "WingedEdge", "corner_table", "edge_table", "extended_shared_vertex",
     "face_table", "halfedge_storage", "indexed_face_set", "memory_report", "triangle_fans", "triangle_soup",
     "triangle_strips", "vertex_table", "winged_edge",
@@ -93,6 +99,8 @@ TEXTBOOK_BYTES_PER_VERTEX: Dict[str, Any] = {
     "extended_shared_vertex": 64,
     # Not in the book's table: counted the same way, 12 + 24 (V) + 24 (O).
     "corner_table": 60,
+    # Nor the quad-edge: 12 + 4 (vertex edge) + 8 (face edge) + 96 (8 indices per edge).
+    "quad_edge": 120,
 }
 
 
@@ -174,6 +182,87 @@ class ExtendedSharedVertex(_Measured):
     neighbors: Union[np.ndarray, Csr]
     vertex_face: np.ndarray
     n_vertices: int
+
+
+@dataclass(frozen=True, eq=False)
+class QuadEdge(_Measured):
+    """Guibas and Stolfi's quad-edge (1985). Edge e has four quarter-edges q = 4e + r, each the
+    previous turned by 90°: r = 0 is the edge ``Mesh.edges[e]`` (start -> end), r = 2 its
+    reverse, r = 1 the dual edge from the face on the right of r = 0 to the face on its left, r = 3
+    back. ``onext`` (4e,) int32: the next quarter-edge counter-clockwise around q's origin (seen
+    from outside); ``data`` (4e,) int32: that origin, a vertex for even r, a face for odd r (-1
+    for a hole: its boundary loop is the dual vertex). ``vertex_edge`` (n,): a quarter-edge
+    leaving each vertex (a boundary one for boundary vertices, -1 if isolated); ``face_edge``
+    (m,): the quarter-edge from the face's corner 0 to its corner 1, with the face on its left.
+    The operators are :meth:`rot`, :meth:`sym`, :meth:`onext`, :meth:`lnext` and the origin /
+    destination / left / right lookups; :meth:`faces` walks ``lnext`` and gives the mesh's faces
+    back, :meth:`to_mesh` the mesh. ``vertices`` (n, 3) float64."""
+
+    vertices: np.ndarray
+    onext_table: np.ndarray
+    data: np.ndarray
+    vertex_edge: np.ndarray
+    face_edge: np.ndarray
+    n_vertices: int
+
+    @staticmethod
+    def rot(q):
+        q = np.asarray(q)
+        return 4 * (q // 4) + (q + 1) % 4
+
+    @staticmethod
+    def sym(q):
+        q = np.asarray(q)
+        return 4 * (q // 4) + (q + 2) % 4
+
+    @staticmethod
+    def rot_inverse(q):
+        q = np.asarray(q)
+        return 4 * (q // 4) + (q + 3) % 4
+
+    def onext(self, q):
+        return self.onext_table[np.asarray(q)]
+
+    def lnext(self, q):
+        """The next quarter-edge counter-clockwise around the face on q's left: rot(onext(rot⁻¹ q))."""
+        return self.rot(self.onext(self.rot_inverse(q)))
+
+    def origin(self, q):
+        return self.data[np.asarray(q)]
+
+    def destination(self, q):
+        return self.data[self.sym(q)]
+
+    def left(self, q):
+        return self.data[self.rot_inverse(q)]
+
+    def right(self, q):
+        return self.data[self.rot(q)]
+
+    def faces(self) -> Csr:
+        """The faces as CSR of vertex indices, each walked by ``lnext`` from ``face_edge``."""
+        sizes = np.zeros(len(self.face_edge), dtype=np.int64)
+        q = self.face_edge.astype(np.int64)
+        rings = []
+        active = np.ones(len(q), dtype=bool)
+        current = q.copy()
+        while active.any():
+            rings.append(np.where(active, self.origin(current), -1))
+            sizes += active
+            current = np.where(active, self.lnext(current), current)
+            active &= current != q
+            if len(rings) > len(self.onext_table) + 1:
+                raise ValueError("quad-edge: a face's lnext walk does not close")
+        if not rings:
+            return Csr(np.zeros(len(q) + 1, dtype=np.int32), np.zeros(0, dtype=np.int32))
+        table = np.stack(rings, axis=1)
+        offsets = np.r_[0, np.cumsum(sizes)].astype(np.int32)
+        return Csr(offsets, table[table >= 0].astype(np.int32) if table.size else table.reshape(-1))
+
+    def to_mesh(self) -> Mesh:
+        """The mesh back from the quad-edge: its vertices and :meth:`faces`."""
+        faces = self.faces()
+        return Mesh(self.vertices.copy(), faces)
 
 
 @dataclass(frozen=True, eq=False)
@@ -325,6 +414,45 @@ class TriangleFans(_Cover):
         return _reference.fan_decoded_triangles(*self.fans).astype(np.int32)
 
 
+@dataclass(frozen=True, eq=False)
+class QuadStrips(_Cover):
+    """Quad strips of a quad mesh: ``strips`` CSR of rungs, strip r0 r1 r2 r3 ... drawing the
+    quads (r(2i), r(2i+1), r(2i+3), r(2i+2)) counter-clockwise (OpenGL's GL_QUAD_STRIP
+    order), each quad sharing its rung (r(2i+2), r(2i+3)) with the next. A greedy cover: the
+    lowest-numbered uncovered quad seeds a strip grown backwards, then forwards, across
+    opposite sides. ``triangles`` splits each quad (a, b, c, d) into (a, b, c), (a, c, d).
+    ``vertices`` (n, 3) float64."""
+
+    vertices: np.ndarray
+    strips: Csr
+    n_vertices: int
+
+    def _cover(self) -> Csr:
+        return self.strips
+
+    def quads(self) -> np.ndarray:
+        """(q, 4) int32 decoded quads, in strip order."""
+        return _reference.quad_strip_quads(*self.strips).astype(np.int32)
+
+    def triangles(self) -> np.ndarray:
+        q = self.quads()
+        return np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]]).astype(np.int32)
+
+    @property
+    def n_quads(self) -> int:
+        return len(self.quads())
+
+    @property
+    def mean_length(self) -> float:
+        """Average quads per strip."""
+        return self.n_quads / self.count if self.count else 0.0
+
+    @property
+    def vertices_per_quad(self) -> float:
+        """Vertex indices sent per quad: 4 for separate quads, 2 + 2 / L for strips of L."""
+        return len(self.strips.indices) / self.n_quads if self.n_quads else float("nan")
+
+
 # ---------------------------------------------------------------------------------- helpers
 def _as_csr(faces: Union[np.ndarray, Csr]) -> Csr:
     if isinstance(faces, Csr):
@@ -439,6 +567,42 @@ def winged_edge_differences(got: WingedEdge, ref: Dict[str, np.ndarray]) -> List
 
 
 @mesh_arguments("mesh")
+def quad_edge(mesh: Mesh) -> QuadEdge:
+    """Guibas and Stolfi's quad-edge of any polygon mesh: see :class:`QuadEdge`."""
+    onext, data, vertex_edge, face_edge = _S.quad_edge(mesh._he)
+    result = QuadEdge(_vertices(mesh), onext, data, vertex_edge, face_edge, mesh.n_vertices)
+
+    def differences(got: QuadEdge, ref) -> List[str]:
+        out = array_differences("quad_edge.onext", got.onext_table, ref["onext"])
+        out += array_differences("quad_edge.data", got.data, ref["data"])
+        out += array_differences("quad_edge.face_edge", got.face_edge, ref["face_edge"])
+        has = got.vertex_edge >= 0
+        wrong = has & (got.data[np.maximum(got.vertex_edge, 0)] != np.arange(len(has)))
+        out += [f"quad_edge.vertex_edge[{v}] = {got.vertex_edge[v]} does not leave vertex {v}"
+                for v in np.flatnonzero(wrong)[:10]]
+        return out
+
+    return verify("structures.quad_edge", result,
+                  lambda: _reference.quad_edge(mesh.n_vertices, _faces(mesh), mesh.edges), differences)
+
+
+@mesh_arguments("mesh")
+def quad_strips(mesh: Mesh) -> QuadStrips:
+    """A greedy quad-strip cover of a quad mesh: see :class:`QuadStrips`. ValueError naming
+    the first face that is not a quad."""
+    result = QuadStrips(_vertices(mesh), Csr(*_S.quad_strips(mesh._he)), mesh.n_vertices)
+
+    def differences(got: QuadStrips, ref: np.ndarray) -> List[str]:
+        got_q, ref_q = _reference.canonical_polygons(got.quads()), _reference.canonical_polygons(ref)
+        if got_q.shape != ref_q.shape:
+            return [f"quad_strips: decodes to {len(got_q)} quads, the mesh has {len(ref_q)}"]
+        bad = np.flatnonzero(np.any(got_q != ref_q, axis=1))
+        return [f"quad_strips: decoded quad {got_q[i].tolist()} != mesh quad {ref_q[i].tolist()}" for i in bad[:10]]
+
+    return verify("structures.quad_strips", result, lambda: mesh.face_indices.reshape(-1, 4), differences)
+
+
+@mesh_arguments("mesh")
 def corner_table(mesh: Mesh) -> CornerTable:
     """Rossignac's corner table: see :class:`CornerTable`. ValueError naming the first
     non-triangle face for polygon meshes."""
@@ -514,11 +678,14 @@ def memory_report(mesh: Mesh) -> Dict[str, float]:
         "indexed_face_set": indexed_face_set(mesh).bytes_per_vertex,
         "extended_shared_vertex": extended_shared_vertex(mesh).bytes_per_vertex,
         "winged_edge": winged_edge(mesh).bytes_per_vertex,
+        "quad_edge": quad_edge(mesh).bytes_per_vertex,
     }
     if mesh.is_triangle_mesh:
         report["corner_table"] = corner_table(mesh).bytes_per_vertex
     report["triangle_strips"] = triangle_strips(mesh).bytes_per_vertex
     report["triangle_fans"] = triangle_fans(mesh).bytes_per_vertex
+    if mesh.n_faces and np.all(np.diff(mesh.face_offsets) == 4):
+        report["quad_strips"] = quad_strips(mesh).bytes_per_vertex
     tables = {"vertex_table": vertex_table(mesh).nbytes, "edge_table": edge_table(mesh).nbytes,
               "face_table": sum(a.nbytes for a in face_table(mesh))}
     for name, nbytes in tables.items():

@@ -53,6 +53,21 @@ struct WingedEdge {
 };
 WingedEdge winged_edge(const HalfEdgeMesh& mesh);
 
+// Guibas and Stolfi's quad-edge: edge e has four quarter-edges q = 4e + r, r = 0..3, each a
+// rotation by 90 degrees of the previous (rot(q) = 4e + (r + 1) % 4, sym = rot^2). r = 0 is the
+// primal edge from(2e) -> to(2e) (as Mesh.edges), r = 2 its reverse; r = 1 and r = 3 are the
+// dual edges, from the face on the right of the primal r = 0 to the one on its left, and back.
+// onext[q]: the next quarter-edge counter-clockwise around q's origin (a vertex for even r, a
+// face for odd r); data[q]: that origin (vertex index, or face index, -1 for a hole, whose
+// boundary loop acts as one face). Then lnext(q) = rot(onext(rot^3(q))) walks a face.
+struct QuadEdge {
+  std::vector<Index> onext;        // 4 per edge
+  std::vector<Index> data;         // 4 per edge
+  std::vector<Index> vertex_edge;  // per vertex: a primal quarter-edge leaving it (a boundary one if any), -1 isolated
+  std::vector<Index> face_edge;    // per face: the primal quarter-edge from its corner 0 to its corner 1
+};
+QuadEdge quad_edge(const HalfEdgeMesh& mesh);
+
 // Rossignac's corner table of a triangle mesh: corner c = 3f + k is corner k of face f,
 // V[c] its vertex, O[c] the opposite corner (the corner facing c across the edge
 // next(c)-prev(c) in the neighbouring triangle), -1 on the boundary.
@@ -74,6 +89,13 @@ Csr triangle_strips(const HalfEdgeMesh& mesh);
 // A full ring around an interior vertex closes with rk = r0. Polygon meshes: their fan
 // triangulation.
 Csr triangle_fans(const HalfEdgeMesh& mesh);
+
+// Quad strips of a quad mesh: a strip r0 r1 r2 r3 ... is a ladder of rungs (r0, r1), (r2, r3),
+// ..., quad i being (r(2i), r(2i+1), r(2i+3), r(2i+2)) counter-clockwise (OpenGL's
+// GL_QUAD_STRIP order). Greedy: the lowest-numbered quad not yet covered seeds a strip, which
+// grows backwards and then forwards across opposite sides while the next face is an uncovered
+// quad. Throws InvalidInput naming the first face that is not a quad.
+Csr quad_strips(const HalfEdgeMesh& mesh);
 
 // What OpenMesh's ArrayKernel actually stores for this mesh, in bytes: the connectivity
 // arrays (sizeof of its Vertex, Edge (= two Halfedges) and Face items times their counts) and

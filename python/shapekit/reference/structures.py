@@ -84,6 +84,62 @@ def vertex_first_faces(n_vertices: int, faces: Faces) -> np.ndarray:
     return np.where(out == np.iinfo(np.int64).max, -1, out)
 
 
+def quad_edge(n_vertices: int, faces: Faces, edges: np.ndarray) -> Dict[str, np.ndarray]:
+    """Guibas and Stolfi's quad-edge in the numbering of ``edges`` (e, 2) (quarter-edge 4e runs
+    edges[e, 0] -> edges[e, 1], 4e + 2 back, 4e + 1 and 4e + 3 the dual edges from the right
+    face to the left and back). Returns ``onext`` (4e,), ``data`` (4e,) (origin vertex, or face,
+    -1 for a hole) and ``face_edge`` (m,). Around a vertex, onext follows the faces
+    counter-clockwise (the edge leaving it after corner c's side is the reverse of the side
+    ending at c); a boundary vertex's last side, which has no face, turns to its first."""
+    offsets, indices = _faces(faces)
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    face, nxt, prv, _ = _sides(n_vertices, offsets, indices)
+    n = max(int(n_vertices), 1)
+    n_q = 4 * len(edges)
+    keys = np.minimum(edges[:, 0], edges[:, 1]) * n + np.maximum(edges[:, 0], edges[:, 1])
+    order = np.argsort(keys)
+    u, v = indices, indices[nxt]
+    e = order[np.searchsorted(keys[order], np.minimum(u, v) * n + np.maximum(u, v))] if len(u) else u
+    q_of_corner = 4 * e + np.where(edges[e, 0] == u, 0, 2) if len(u) else u
+    onext = np.full(n_q, -1, dtype=np.int64)
+    sym = lambda q: 4 * (q // 4) + (q % 4 + 2) % 4  # noqa: E731
+    onext[q_of_corner] = sym(q_of_corner[prv])
+    primal = np.r_[4 * np.arange(len(edges)), 4 * np.arange(len(edges)) + 2].astype(np.int64)
+    origin = np.where(primal % 4 == 0, edges[primal // 4, 0], edges[primal // 4, 1])
+    origin_of = np.full(n_q, -1, dtype=np.int64)
+    origin_of[primal] = origin
+    # Pair each vertex's side without a face with the one side leaving it that no face's
+    # corner reaches (one of each per boundary vertex: the half-edge mesh has one fan there).
+    free = primal[onext[primal] < 0]
+    unreached = np.setdiff1d(primal, onext[q_of_corner])
+    free = free[np.argsort(origin_of[free], kind="stable")]
+    unreached = unreached[np.argsort(origin_of[unreached], kind="stable")]
+    if len(free) != len(unreached) or np.any(origin_of[free] != origin_of[unreached]):
+        raise ValueError("boundary sides do not pair up: a vertex with more than one boundary fan")
+    onext[free] = unreached
+    oprev = np.empty(n_q, dtype=np.int64)
+    oprev[onext[primal]] = primal
+    rot, rot3 = (lambda q: 4 * (q // 4) + (q % 4 + 1) % 4), (lambda q: 4 * (q // 4) + (q % 4 + 3) % 4)
+    onext[rot(primal)] = rot3(oprev[primal])
+    face_of_q = np.full(n_q, -1, dtype=np.int64)
+    face_of_q[q_of_corner] = face
+    data = np.empty(n_q, dtype=np.int64)
+    data[primal] = origin
+    data[rot(primal)] = face_of_q[sym(primal)]                          # the face on q's right
+    face_edge = q_of_corner[offsets[:-1]] if len(offsets) > 1 else np.zeros(0, dtype=np.int64)
+    return {"onext": onext.astype(np.int32), "data": data.astype(np.int32), "face_edge": face_edge.astype(np.int32)}
+
+
+def quad_strip_quads(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """(q, 4) quads of quad strips (CSR of rungs): (s[2i], s[2i+1], s[2i+3], s[2i+2])."""
+    offsets, indices = np.asarray(offsets, dtype=np.int64), np.asarray(indices, dtype=np.int64)
+    counts = np.maximum(np.diff(offsets) // 2 - 1, 0)
+    start = np.repeat(offsets[:-1], counts)
+    i = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    at = start + 2 * i
+    return np.stack([indices[at], indices[at + 1], indices[at + 3], indices[at + 2]], axis=1)
+
+
 def corner_table(n_vertices: int, faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
     """Rossignac's corner table (V, O) of a triangle mesh; ValueError naming the first
     non-triangle face."""
@@ -193,12 +249,19 @@ def fan_decoded_triangles(offsets: np.ndarray, indices: np.ndarray) -> np.ndarra
     return np.stack([indices[start], indices[start + 1 + i], indices[start + 2 + i]], axis=1)
 
 
+def canonical_polygons(polygons: np.ndarray) -> np.ndarray:
+    """(m, k) polygons rotated (orientation kept) to start at their smallest vertex, then sorted
+    lexicographically: equal exactly when two lists hold the same oriented polygons."""
+    t = np.asarray(polygons, dtype=np.int64)
+    t = t.reshape(-1, t.shape[-1] if t.ndim == 2 else 1)
+    shift = np.argmin(t, axis=1)
+    rows = np.arange(len(t))[:, None]
+    rotated = t[rows, (shift[:, None] + np.arange(t.shape[1])) % t.shape[1]]
+    return rotated[np.lexsort(rotated.T[::-1])] if len(rotated) else rotated
+
+
 def canonical_triangles(triangles: np.ndarray) -> np.ndarray:
     """Triangles rotated (orientation kept) so that the smallest vertex comes first, then sorted
     lexicographically: two lists cover the same oriented triangles, each as often, exactly when
     their canonical forms are equal."""
-    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    shift = np.argmin(t, axis=1)
-    rows = np.arange(len(t))[:, None]
-    rotated = t[rows, (shift[:, None] + np.arange(3)) % 3]
-    return rotated[np.lexsort(rotated.T[::-1])] if len(rotated) else rotated
+    return canonical_polygons(np.asarray(triangles, dtype=np.int64).reshape(-1, 3))
