@@ -236,3 +236,189 @@ def test_checked_mode_runs_the_reference():
         fractals.pyramid_subdivision(2)
         fractals.terrain(5, seed=2)
         fractals.box_counting(fractals.koch_curve(5), polyline=True)
+
+
+# ------------------------------------------------------------------- the text's pyramid fractal
+@pytest.mark.parametrize("depth", [0, 1, 2, 5])
+def test_pyramid_fractal_inserts_one_point_per_triangle_per_step(depth):
+    mesh = fractals.pyramid_fractal(depth)
+    faces, vertices = 1, 3
+    for _ in range(depth):                      # V' = V + F (one point per triangle), F' = 3F
+        vertices, faces = vertices + faces, 3 * faces
+    assert (mesh.n_vertices, mesh.n_faces) == (vertices, faces)
+    points, triangles = ref.pyramid_fractal(fractals._FLAT_TRIANGLE, np.array([[0, 1, 2]]), depth, 1.0, 0.0, 0.0, 0)
+    np.testing.assert_allclose(mesh.vertices, points, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(mesh.face_indices.reshape(-1, 3), triangles)
+    # the area vectors of a surface sum to those of its boundary: the base triangle's, (0, 0, sqrt(3)/4)
+    p = mesh.vertices[mesh.face_indices.reshape(-1, 3)]
+    area_vector = 0.5 * np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]).sum(axis=0)
+    np.testing.assert_allclose(area_vector, [0, 0, math.sqrt(3) / 4], atol=1e-12)
+
+
+def test_pyramid_fractal_first_step_raises_a_regular_tetrahedron():
+    mesh = fractals.pyramid_fractal(1)
+    apex = mesh.vertices[3]
+    np.testing.assert_allclose(apex[:2], [0.5, math.sqrt(3) / 6], atol=1e-15)       # over the centroid
+    np.testing.assert_allclose(np.linalg.norm(mesh.vertices[:3] - apex, axis=1), 1.0, rtol=1e-12)
+    flat = fractals.pyramid_fractal(3, height=0.0)
+    assert np.abs(flat.vertices[:, 2]).max() == 0 and flat.topology().area == pytest.approx(math.sqrt(3) / 4, rel=1e-12)
+
+
+def test_pyramid_fractal_on_a_closed_mesh_stays_closed():
+    tetra = shapekit.Mesh(fractals.regular_tetrahedron(), [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+    mesh = fractals.pyramid_fractal(3, tetra, height=0.3)
+    report = mesh.topology()
+    assert report.is_closed and report.euler_characteristic == 2 and report.is_consistently_oriented
+    assert mesh.n_faces == 4 * 27 and mesh.n_vertices == 4 + 4 * (1 + 3 + 9)
+    assert report.signed_volume > tetra.topology().signed_volume              # the points go outwards
+
+
+def test_random_mountain_reproduces_for_a_seed_and_stays_inside_its_triangles():
+    a, b = fractals.mountain(4, seed=3), fractals.mountain(4, seed=3)
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    assert not np.array_equal(a.vertices, fractals.mountain(4, seed=4).vertices)
+    args = (fractals._FLAT_TRIANGLE, np.array([[0, 1, 2]]), 4, 0.6, 0.35, 0.4, 3)
+    np.testing.assert_allclose(a.vertices, ref.pyramid_fractal(*args)[0], rtol=1e-11, atol=1e-13)
+    # first step: the point projects strictly inside the base triangle, not at its centroid
+    one = fractals.pyramid_fractal(1, roughness=0.0, position=1.0, seed=5)
+    p = one.vertices[3, :2]
+    corners = fractals._FLAT_TRIANGLE[:, :2]
+    weights = np.linalg.solve(np.vstack([corners.T, np.ones(3)]), np.append(p, 1.0))
+    assert (weights > 0).all() and not np.allclose(weights, 1 / 3)
+    rough = fractals.pyramid_fractal(1, roughness=0.5, seed=9).vertices[3]
+    np.testing.assert_allclose(rough[:2], [0.5, math.sqrt(3) / 6], atol=1e-15)   # position = 0: over the centroid
+    assert rough[2] != pytest.approx(math.sqrt(2 / 3))                            # ...at a random height
+
+
+# ----------------------------------------------------------------------- initiator, generator
+@pytest.mark.parametrize("depth", [0, 1, 2, 6])
+def test_koch_generator_gives_the_koch_curve_and_the_texts_lengths(depth):
+    curve = fractals.generator_curve([[0, 0], [1, 0]], fractals.KOCH_GENERATOR, depth)
+    np.testing.assert_allclose(curve, fractals.koch_curve(depth), atol=1e-14)
+    assert perimeter(curve, False) == pytest.approx((4 / 3) ** depth, rel=1e-12)   # 1, 4/3, 16/9, ...
+    segments = np.linalg.norm(np.diff(curve, axis=0), axis=1)
+    np.testing.assert_allclose(segments, 3.0 ** -depth, rtol=1e-12)                  # 1, 1/3, 1/9, ...
+
+
+def test_generator_dimension_and_any_generator():
+    assert fractals.generator_dimension(fractals.KOCH_GENERATOR) == pytest.approx(1.2619, abs=1e-4)
+    # the quadratic Koch (Minkowski) generator: 8 segments of a quarter, dimension 3/2
+    minkowski = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 0], [2, -1], [3, -1], [3, 0], [4, 0]]) / 4
+    assert fractals.generator_dimension(minkowski) == pytest.approx(1.5, rel=1e-12)
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    out = fractals.generator_curve(square, minkowski, 2, closed=True)
+    assert out.shape == (4 * 8 ** 2, 2)
+    assert abs(shoelace(out)) == pytest.approx(1.0, rel=1e-12)              # area-preserving generator
+    np.testing.assert_allclose(out, ref.generator_curve(square, True, minkowski, 2), atol=1e-14)
+    assert fractals.self_similar_dimension([0.5, 0.25, 0.25]) == pytest.approx(1.0, rel=1e-9)   # 1/2 + 1/4 + 1/4 = 1
+    with pytest.raises(ValueError, match=r"from \(0, 0\) to \(1, 0\)"):
+        fractals.generator_curve([[0, 0], [1, 0]], [[0, 0], [0.5, 0.5]], 1)
+
+
+# ----------------------------------------------------------------- iterated function systems
+def test_ifs_sierpinski_points_counts_reference_and_dimension():
+    corners = np.array([[0, 0], [1, 0], [0.5, math.sqrt(3) / 2]])
+    points = fractals.ifs(fractals.SIERPINSKI_IFS, 6, corners)
+    assert points.shape == (3 ** 6 * 3, 2)
+    np.testing.assert_allclose(points, ref.ifs_points(corners, fractals.SIERPINSKI_IFS, 6), atol=1e-15)
+    # the corners of the depth-6 Sierpinski triangle, which the triangle construction also makes
+    tri = fractals.sierpinski_triangle(6).vertices[:, :2]
+    assert len(np.unique(np.round(points, 12), axis=0)) == len(np.unique(np.round(tri, 12), axis=0))
+    assert fractals.ifs_dimension(fractals.SIERPINSKI_IFS) == pytest.approx(math.log(3) / math.log(2))
+    with pytest.raises(ValueError, match="map 0 is not a similarity"):
+        fractals.ifs_dimension(fractals.BARNSLEY_FERN)
+
+
+def test_ifs_recursion_of_a_user_transformation_in_3d():
+    rotate = shapekit.transform.rotation_z(math.pi / 2)[:3] * np.array([0.5, 0.5, 0.5, 1])[None, :]   # scale the linear part
+    maps = np.stack([rotate, fractals.affine_map(0.5 * np.eye(3), [0, 0, 1])])
+    start = np.array([[1.0, 0, 0]])
+    points = fractals.ifs(maps, 3, start)
+    assert points.shape == (8, 3)
+    np.testing.assert_allclose(points[0], [0, -0.125, 0], atol=1e-15)     # three quarter turns at 1/2 scale
+    np.testing.assert_allclose(points, ref.ifs_points(start, maps, 3), atol=1e-15)
+
+
+def test_chaos_game_reference_and_the_attractors_shape():
+    points = fractals.chaos_game(fractals.SIERPINSKI_IFS, 20_000, seed=1)
+    np.testing.assert_array_equal(points, ref.chaos_game(fractals.SIERPINSKI_IFS, np.full(3, 1 / 3), np.zeros(2),
+                                                          20_000, 20, fractals._seed(1)))
+    corners = np.array([[0, 0], [1, 0], [0.5, math.sqrt(3) / 2]])
+    bary = np.linalg.solve(np.vstack([corners.T, np.ones(3)]), np.vstack([points.T, np.ones(len(points))])).T
+    assert (bary > -1e-9).all()                             # inside the triangle
+    assert (bary.max(axis=1) >= 0.5 - 1e-9).all()           # never in the middle hole
+    assert (bary.max(axis=1) < 0.75 - 1e-9).sum() > 0       # ...but everywhere else
+    fern = fractals.chaos_game(fractals.BARNSLEY_FERN, 50_000, probabilities=[0.01, 0.85, 0.07, 0.07], seed=2)
+    assert fern[:, 0].min() > -2.2 and fern[:, 0].max() < 2.7 and fern[:, 1].min() >= 0 and fern[:, 1].max() < 10
+    assert fern[:, 1].max() > 9.5
+
+
+# ------------------------------------------------------------------------- Mandelbrot, Julia
+def at(c, max_iter=200, julia_c=None):
+    """The escape count at the single point c (a 1x1 grid centred on it)."""
+    b = (c.real - 0.5, c.real + 0.5, c.imag - 0.5, c.imag + 0.5)
+    grid = fractals.mandelbrot(1, b, max_iter=max_iter) if julia_c is None else fractals.julia(julia_c, 1, b, max_iter=max_iter)
+    return int(grid[0, 0])
+
+
+def test_known_points_inside_and_outside_the_mandelbrot_set():
+    for inside in (0, -1, -2, 1j, -1j, 0.25, -0.75, -0.1 + 0.1j, -1.75):
+        assert at(complex(inside)) == 200, inside
+    assert at(1 + 0j) == 3            # 0, 1, 2, 5: |z_3| > 2
+    assert at(0.5 + 0j) == 5          # 0, .5, .75, 1.0625, 1.6289, 3.153
+    assert at(2 + 2j) == 1 and at(-2.1 + 0j) == 1
+    assert at(0.26 + 0j, max_iter=1000) < 1000   # just right of the cusp
+
+
+def test_mandelbrot_grid_reference_symmetry_and_area():
+    counts = fractals.mandelbrot((64, 96), max_iter=50)
+    assert counts.shape == (64, 96) and counts.dtype == np.int32
+    np.testing.assert_array_equal(counts, ref.escape_time(-2.0, 1.0, -1.5, 1.5, 64, 96, 50, 2.0))
+    np.testing.assert_array_equal(counts, counts[::-1])                # conjugate symmetry
+    grid = fractals.mandelbrot(600, (-2.0, 0.5, -1.25, 1.25), max_iter=400)
+    area = (grid == 400).mean() * 2.5 * 2.5
+    assert area == pytest.approx(1.5066, abs=0.02)                     # the set's area, ~1.50659
+
+
+def test_julia_sets():
+    disk = fractals.julia(0, 400, (-1.5, 1.5, -1.5, 1.5), max_iter=300)  # z -> z^2: the unit disk
+    assert (disk == 300).mean() * 9 == pytest.approx(math.pi, rel=0.02)
+    assert at(0j, julia_c=-1) == 200                                     # 0 -> -1 -> 0 ...
+    # the real axis of z^2 - 1 stays bounded on [-phi, phi], phi the golden ratio 1.618...
+    assert at(1.6 + 0j, julia_c=-1) == 200 and at(1.7 + 0j, julia_c=-1) == 2   # 1.7 -> 1.89 -> 2.57
+    counts = fractals.julia(-0.8 + 0.156j, (60, 80), max_iter=80)
+    np.testing.assert_array_equal(counts, counts[::-1, ::-1])           # z and -z have the same orbit
+    np.testing.assert_array_equal(counts, ref.escape_time(-1.6, 1.6, -1.6, 1.6, 60, 80, 80, 2.0, -0.8 + 0.156j))
+
+
+def test_new_systems_refuse_bad_input():
+    with pytest.raises(ValueError, match="maps must have shape"):
+        fractals.ifs(np.zeros((2, 2, 2)), 1)
+    with pytest.raises(ValueError, match="map 1 has a value that is not finite"):
+        fractals.ifs(np.stack([fractals.affine_map(), fractals.affine_map(offset=[np.nan, 0])]), 1)
+    with pytest.raises(ValueError, match="probability"):
+        fractals.chaos_game(fractals.SIERPINSKI_IFS, 10, probabilities=[1, -1, 1])
+    with pytest.raises(ValueError, match="one probability per map"):
+        fractals.chaos_game(fractals.SIERPINSKI_IFS, 10, probabilities=[1, 1])
+    with pytest.raises(ValueError, match="IFS point set would need"):
+        fractals.ifs(fractals.SIERPINSKI_IFS, 40)
+    with pytest.raises(ValueError, match="x0 < x1"):
+        fractals.mandelbrot(10, (1, -1, -1, 1))
+    with pytest.raises(ValueError, match="max_iter"):
+        fractals.mandelbrot(10, max_iter=0)
+    with pytest.raises(ValueError, match="corners"):
+        fractals.pyramid_fractal(1, shapekit.Mesh(np.eye(4, 3), [[0, 1, 2, 3]]))
+    with pytest.raises(ValueError, match="height must be finite"):
+        fractals.pyramid_fractal(1, height=np.inf)
+    with pytest.raises(ValueError, match="pyramid fractal would need"):
+        fractals.pyramid_fractal(25)
+
+
+def test_checked_mode_runs_the_new_references():
+    with shapekit.checked():
+        fractals.mountain(3, seed=1)
+        fractals.generator_curve([[0, 0], [1, 0]], fractals.KOCH_GENERATOR, 3)
+        fractals.ifs(fractals.SIERPINSKI_IFS, 4)
+        fractals.chaos_game(fractals.BARNSLEY_FERN, 1000)
+        fractals.mandelbrot(32, max_iter=30)
+        fractals.julia(0.3j, 32)

@@ -22,6 +22,12 @@ const double* fixed_points(const PointArray& a, py::ssize_t rows, py::ssize_t co
   return a.data();
 }
 
+int affine_dim(const PointArray& maps) {
+  if (maps.ndim() != 3 || (maps.shape(1) != 2 && maps.shape(1) != 3) || maps.shape(2) != maps.shape(1) + 1)
+    throw InvalidInput("affine maps must have shape (k, 2, 3) or (k, 3, 4): rows [A | b]");
+  return static_cast<int>(maps.shape(1));
+}
+
 struct BoxInput {
   const double* points;
   std::size_t n;
@@ -108,6 +114,62 @@ void bind_fractals(py::module_& m) {
         }));
       },
       "Occupied box counts, one per size.");
+  m.def(
+      "fractals_pyramid_fractal",
+      [](const PointArray& points, const IndexArray& triangles, int depth, double height, double roughness,
+         double position, std::uint64_t seed, double max_bytes) {
+        const double* p = point_data(points, "points");
+        if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw InvalidInput("triangles must have shape (m, 3)");
+        return mesh_to_numpy(without_gil([&] {
+          return pyramid_fractal(p, points.shape(0), triangles.data(), triangles.shape(0), depth, height, roughness,
+                                 position, seed, max_bytes);
+        }));
+      },
+      "The pyramid fractal: one point inserted per triangle per step.");
+  m.def(
+      "fractals_ifs_points",
+      [](const PointArray& points, const PointArray& maps, int depth, double max_bytes) {
+        const int dim = affine_dim(maps);
+        if (points.ndim() != 2 || points.shape(1) != dim)
+          throw InvalidInput("the start points must have shape (n, " + std::to_string(dim) + ")");
+        return to_numpy_rows(without_gil([&] {
+          return ifs_points(points.data(), points.shape(0), dim, maps.data(), maps.shape(0), depth, max_bytes);
+        }), dim);
+      },
+      "Deterministic IFS: k^depth * n points.");
+  m.def(
+      "fractals_chaos_game",
+      [](const PointArray& maps, const PointArray& probabilities, const PointArray& start, std::size_t n_points,
+         std::size_t skip, std::uint64_t seed, double max_bytes) {
+        const int dim = affine_dim(maps);
+        if (probabilities.ndim() != 1 || probabilities.shape(0) != maps.shape(0))
+          throw InvalidInput("there must be one probability per map");
+        if (start.ndim() != 1 || start.shape(0) != dim) throw InvalidInput("the start point must have one value per axis");
+        return to_numpy_rows(without_gil([&] {
+          return chaos_game(maps.data(), maps.shape(0), dim, probabilities.data(), start.data(), n_points, skip, seed,
+                            max_bytes);
+        }), dim);
+      },
+      "Chaos game: (n_points, dim).");
+  m.def(
+      "fractals_generator_curve",
+      [](const PointArray& initiator, bool closed, const PointArray& generator, int depth, double max_bytes) {
+        if (initiator.ndim() != 2 || initiator.shape(1) != 2) throw InvalidInput("the initiator must have shape (n, 2)");
+        if (generator.ndim() != 2 || generator.shape(1) != 2) throw InvalidInput("the generator must have shape (n, 2)");
+        return to_numpy_rows(without_gil([&] {
+          return generator_curve(initiator.data(), initiator.shape(0), closed, generator.data(), generator.shape(0), depth,
+                                 max_bytes);
+        }), 2);
+      },
+      "Initiator with every segment replaced by the generator, depth times.");
+  m.def(
+      "fractals_escape_time",
+      [](double x0, double x1, double y0, double y1, std::size_t rows, std::size_t cols, int max_iter, double radius,
+         bool julia, double cr, double ci) {
+        return to_numpy(without_gil([&] { return escape_time(x0, x1, y0, y1, rows, cols, max_iter, radius, julia, cr, ci); }),
+                        {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)});
+      },
+      "Escape-time counts (rows, cols) of z -> z^2 + c.");
 }
 
 }  // namespace shapekit::bindings

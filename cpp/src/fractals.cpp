@@ -401,4 +401,200 @@ std::vector<std::int64_t> box_count_polyline(const double* points, std::size_t n
   });
 }
 
+namespace {
+
+void check_triangles(const Index* triangles, std::size_t n_triangles, std::size_t n_points) {
+  for (std::size_t i = 0; i < 3 * n_triangles; ++i)
+    if (triangles[i] < 0 || static_cast<std::size_t>(triangles[i]) >= n_points)
+      throw InvalidInput("triangle " + std::to_string(i / 3) + " refers to vertex " + std::to_string(triangles[i]) +
+                         " but there are " + std::to_string(n_points) + " vertices");
+}
+
+void check_affine_maps(const double* maps, std::size_t k, int dim) {
+  if (dim != 2 && dim != 3) throw InvalidInput("affine maps must act on 2 or 3 dimensions, got " + std::to_string(dim));
+  if (k == 0) throw InvalidInput("an iterated function system needs at least one map");
+  const std::size_t per = static_cast<std::size_t>(dim) * (dim + 1);
+  for (std::size_t i = 0; i < k * per; ++i)
+    if (!std::isfinite(maps[i]))
+      throw InvalidInput("map " + std::to_string(i / per) + " has a value that is not finite");
+}
+
+inline void apply_affine(const double* map, int dim, const double* x, double* out) {
+  for (int r = 0; r < dim; ++r) {
+    const double* row = map + r * (dim + 1);
+    double v = row[dim];
+    for (int c = 0; c < dim; ++c) v += row[c] * x[c];
+    out[r] = v;
+  }
+}
+
+inline double keyed_uniform(std::uint64_t key, std::uint64_t index) {
+  return static_cast<double>(splitmix64(key + index) >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
+TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles, std::size_t n_triangles,
+                             int depth, double height, double roughness, double position, std::uint64_t seed,
+                             double max_bytes) {
+  check_depth(depth);
+  check_finite(points, 3 * n_points, "pyramid input point");
+  if (!std::isfinite(height) || !std::isfinite(roughness) || !std::isfinite(position))
+    throw InvalidInput("pyramid height, roughness and position must be finite");
+  check_triangles(triangles, n_triangles, n_points);
+  const double final_faces = static_cast<double>(n_triangles) * std::pow(3.0, depth);
+  check_size(final_faces * (3 * sizeof(Index) + 0.5 * 24) * 1.5 + 24.0 * n_points, max_bytes, "the pyramid fractal");
+  if (static_cast<double>(n_points) + final_faces > 2147483647.0) throw InvalidInput("the pyramid fractal exceeds 2^31 vertices");
+  TriangleMesh mesh{std::vector<double>(points, points + 3 * n_points), std::vector<Index>(triangles, triangles + 3 * n_triangles)};
+  const double size_scale = std::sqrt(2.0 / 3.0);
+  std::uint64_t counter_base = 0;
+  for (int level = 0; level < depth; ++level) {
+    const std::size_t nv = mesh.points.size() / 3, nf = mesh.triangles.size() / 3;
+    const std::uint64_t key = splitmix64(seed + static_cast<std::uint64_t>(level));
+    mesh.points.resize(3 * (nv + nf));
+    std::vector<Index> tris(9 * nf);
+    tbb::parallel_for(std::size_t(0), nf, [&](std::size_t f) {
+      const Index* t = &mesh.triangles[3 * f];
+      const double* p[3] = {&mesh.points[3 * t[0]], &mesh.points[3 * t[1]], &mesh.points[3 * t[2]]};
+      const std::uint64_t counter = 4 * (counter_base + f);
+      double w[3], w_sum = 0;
+      for (int k = 0; k < 3; ++k) w_sum += (w[k] = position == 0 ? 1.0 : std::exp(position * keyed_gaussian(key, counter + k)));
+      const double u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+      const double v[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+      const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      double edge_mean = 0;
+      for (int e = 0; e < 3; ++e) {
+        const double* a = p[e];
+        const double* b = p[(e + 1) % 3];
+        edge_mean += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+      }
+      const double g = roughness == 0 ? 0.0 : keyed_gaussian(key, counter + 3);
+      const double rise = size_scale * edge_mean / 3 * (height + roughness * g);
+      const double lift = len > 0 ? rise / len : 0.0;  // a degenerate face gets its point in its own line
+      double* apex = &mesh.points[3 * (nv + f)];
+      for (int k = 0; k < 3; ++k) apex[k] = (w[0] * p[0][k] + w[1] * p[1][k] + w[2] * p[2][k]) / w_sum + lift * n[k];
+      const Index a = static_cast<Index>(nv + f);
+      const Index out[9] = {t[0], t[1], a, t[1], t[2], a, t[2], t[0], a};
+      std::copy(out, out + 9, tris.begin() + 9 * f);
+    });
+    counter_base += nf;
+    mesh.triangles.swap(tris);
+  }
+  return mesh;
+}
+
+std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k, int depth,
+                               double max_bytes) {
+  check_depth(depth);
+  check_affine_maps(maps, k, dim);
+  check_finite(points, n * dim, "IFS start point");
+  check_size(8.0 * dim * n * std::pow(static_cast<double>(k), depth) * 1.5, max_bytes, "the IFS point set");
+  const std::size_t per = static_cast<std::size_t>(dim) * (dim + 1);
+  std::vector<double> current(points, points + n * dim);
+  for (int level = 0; level < depth; ++level) {
+    const std::size_t m = current.size() / dim;
+    std::vector<double> next(k * m * dim);
+    tbb::parallel_for(std::size_t(0), k * m, [&](std::size_t i) {
+      apply_affine(maps + (i / m) * per, dim, &current[(i % m) * dim], &next[i * dim]);
+    });
+    current.swap(next);
+  }
+  return current;
+}
+
+std::vector<double> chaos_game(const double* maps, std::size_t k, int dim, const double* probabilities,
+                               const double* start, std::size_t n_points, std::size_t skip, std::uint64_t seed,
+                               double max_bytes) {
+  check_affine_maps(maps, k, dim);
+  check_finite(start, dim, "chaos game start point");
+  check_size(8.0 * dim * n_points, max_bytes, "the chaos game");
+  std::vector<double> cumulative(k);
+  double total = 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (!(probabilities[j] >= 0) || !std::isfinite(probabilities[j]))
+      throw InvalidInput("probability " + std::to_string(j) + " must be finite and >= 0, got " + std::to_string(probabilities[j]));
+    cumulative[j] = (total += probabilities[j]);
+  }
+  if (!(total > 0)) throw InvalidInput("the map probabilities sum to zero");
+  const std::size_t per = static_cast<std::size_t>(dim) * (dim + 1);
+  const std::uint64_t key = splitmix64(seed);
+  std::vector<double> out(n_points * dim);
+  double x[3] = {0, 0, 0}, y[3];
+  std::copy(start, start + dim, x);
+  for (std::size_t i = 0; i < skip + n_points; ++i) {
+    const double u = keyed_uniform(key, i) * total;
+    const std::size_t j = std::min<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(), k - 1);
+    apply_affine(maps + j * per, dim, x, y);
+    std::copy(y, y + dim, x);
+    if (i >= skip) std::copy(x, x + dim, out.begin() + (i - skip) * dim);
+  }
+  return out;
+}
+
+std::vector<double> generator_curve(const double* initiator, std::size_t n_init, bool closed, const double* generator,
+                                    std::size_t n_gen, int depth, double max_bytes) {
+  check_depth(depth);
+  check_finite(initiator, 2 * n_init, "initiator point");
+  check_finite(generator, 2 * n_gen, "generator point");
+  if (n_init < 2) throw InvalidInput("an initiator needs at least 2 points, got " + std::to_string(n_init));
+  if (n_gen < 2) throw InvalidInput("a generator needs at least 2 points, got " + std::to_string(n_gen));
+  const auto off = [](double a, double b) { return std::abs(a - b) > 1e-12; };
+  if (off(generator[0], 0) || off(generator[1], 0) || off(generator[2 * n_gen - 2], 1) || off(generator[2 * n_gen - 1], 0))
+    throw InvalidInput("a generator must run from (0, 0) to (1, 0)");
+  const std::size_t segments = closed ? n_init : n_init - 1, pieces = n_gen - 1;
+  check_size(16.0 * (static_cast<double>(segments) * std::pow(static_cast<double>(pieces), depth) + 1) * 1.5, max_bytes,
+             "the generator curve");
+  std::vector<double> current(initiator, initiator + 2 * n_init);
+  if (closed) current.insert(current.end(), initiator, initiator + 2);
+  for (int level = 0; level < depth; ++level) {
+    const std::size_t n_seg = current.size() / 2 - 1;
+    std::vector<double> next(2 * (pieces * n_seg + 1));
+    tbb::parallel_for(std::size_t(0), n_seg, [&](std::size_t i) {
+      const double px = current[2 * i], py = current[2 * i + 1];
+      const double dx = current[2 * i + 2] - px, dy = current[2 * i + 3] - py;
+      double* out = next.data() + 2 * pieces * i;
+      for (std::size_t g = 0; g < pieces; ++g) {  // the generator's last point is the next segment's first
+        const double gx = generator[2 * g], gy = generator[2 * g + 1];
+        out[2 * g] = px + gx * dx - gy * dy;
+        out[2 * g + 1] = py + gx * dy + gy * dx;
+      }
+    });
+    next[next.size() - 2] = current[current.size() - 2];
+    next[next.size() - 1] = current[current.size() - 1];
+    current.swap(next);
+  }
+  if (closed) current.resize(current.size() - 2);
+  return current;
+}
+
+std::vector<std::int32_t> escape_time(double x0, double x1, double y0, double y1, std::size_t rows, std::size_t cols,
+                                      int max_iter, double radius, bool julia, double cr, double ci) {
+  if (!std::isfinite(x0) || !std::isfinite(x1) || !std::isfinite(y0) || !std::isfinite(y1) || !(x1 > x0) || !(y1 > y0))
+    throw InvalidInput("the escape-time window needs finite bounds with x0 < x1 and y0 < y1");
+  if (max_iter < 1) throw InvalidInput("max_iter must be >= 1, got " + std::to_string(max_iter));
+  if (!(radius > 0) || !std::isfinite(radius)) throw InvalidInput("the escape radius must be finite and > 0");
+  if (julia && (!std::isfinite(cr) || !std::isfinite(ci))) throw InvalidInput("the Julia constant c must be finite");
+  check_size(4.0 * rows * cols, 16.0 * (1 << 30), "the escape-time grid");
+  std::vector<std::int32_t> counts(rows * cols);
+  const double r2 = radius * radius, sx = (x1 - x0) / cols, sy = (y1 - y0) / rows;
+  tbb::parallel_for(std::size_t(0), rows, [&](std::size_t r) {
+    const double y = y1 - (r + 0.5) * sy;
+    for (std::size_t c = 0; c < cols; ++c) {
+      const double x = x0 + (c + 0.5) * sx;
+      double zr = julia ? x : 0.0, zi = julia ? y : 0.0;
+      const double ar = julia ? cr : x, ai = julia ? ci : y;
+      int n = 0;
+      while (n < max_iter && zr * zr + zi * zi <= r2) {
+        const double t = zr * zr - zi * zi + ar;
+        zi = 2 * zr * zi + ai;
+        zr = t;
+        ++n;
+      }
+      counts[r * cols + c] = n;
+    }
+  });
+  return counts;
+}
+
 }  // namespace shapekit::fractals

@@ -1,6 +1,9 @@
-"""Fractal geometry in C++: Koch curves and snowflakes, the Sierpinski triangle and
-tetrahedron, triangle-to-pyramid subdivision, random midpoint displacement and diamond-square
-terrain, the similarity dimension and box-counting estimates of fractal dimension.
+"""Fractal geometry in C++: Koch curves and snowflakes, any initiator with any generator, the
+Sierpinski triangle and tetrahedron, the pyramid fractal (one point inserted per triangle per
+step, regular or random for natural mountains), triangle-to-pyramid subdivision, iterated
+function systems (deterministic and the chaos game), Mandelbrot and Julia escape-time sets,
+random midpoint displacement and diamond-square terrain, the similarity dimension and
+box-counting estimates of fractal dimension.
 
 Lengths are in the units of the points given (defaults: unit sizes). Polylines are (n, 2)
 float64 arrays; meshes are :class:`shapekit.Mesh`; heightfields are (2^depth + 1, 2^depth + 1)
@@ -26,7 +29,9 @@ from .reference import fractals as _ref
 __all__ = [
     "similarity_dimension", "koch", "koch_curve", "koch_snowflake", "sierpinski_triangle", "sierpinski_tetrahedron",
     "pyramid_subdivision", "regular_tetrahedron", "midpoint_displacement", "terrain", "heightfield_mesh",
-    "BoxCounting", "box_counting",
+    "BoxCounting", "box_counting", "pyramid_fractal", "mountain", "generator_curve", "KOCH_GENERATOR",
+    "self_similar_dimension", "generator_dimension", "affine_map", "SIERPINSKI_IFS", "BARNSLEY_FERN", "ifs",
+    "chaos_game", "ifs_dimension", "mandelbrot", "julia",
 ]
 
 DEFAULT_MAX_BYTES = 2.0 * 2 ** 30
@@ -258,3 +263,215 @@ def box_counting(points: Any, sizes: Any = None, *, polyline: bool = False, clos
     else:
         slope = float("nan")
     return BoxCounting(slope, s, counts)
+
+
+def _triangle_arrays(mesh: Optional[Mesh], default_points: np.ndarray, default_triangles: np.ndarray, what: str):
+    if mesh is None:
+        return default_points, default_triangles
+    mesh = as_mesh(mesh)
+    sizes = np.diff(mesh.face_offsets)
+    if len(sizes) and (sizes != 3).any():
+        bad = int(np.argmax(sizes != 3))
+        raise ValueError(f"{what} needs triangles; face {bad} has {int(sizes[bad])} corners")
+    return (np.ascontiguousarray(mesh.vertices, dtype=float),
+            np.ascontiguousarray(np.asarray(mesh.face_indices, dtype=np.int32).reshape(-1, 3)))
+
+
+_FLAT_TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]], dtype=float)
+
+
+def pyramid_fractal(depth: int, mesh: Optional[Mesh] = None, *, height: float = 1.0, roughness: float = 0.0,
+                    position: float = 0.0, seed: int = 0, max_bytes: float = DEFAULT_MAX_BYTES) -> Mesh:
+    """The 3D pyramid fractal: ``depth`` times, every triangle gets one new point and is replaced
+    by the three triangles joining its sides to that point (V + F vertices, 3F faces per step).
+    The point stands over the triangle's centroid (``position`` > 0: over a random interior
+    point, barycentric weights ~ exp(position * N(0, 1))) at ``height + roughness * N(0, 1)``
+    times sqrt(2/3) * the mean edge along the unit normal (1: the apex of a regular
+    tetrahedron on an equilateral face). ``roughness = position = 0`` gives the regular
+    mountain; otherwise a natural one, reproducible for ``seed``. ``mesh``: a triangle Mesh,
+    default the unit equilateral triangle in the z = 0 plane, facing +z."""
+    d = _depth(depth)
+    points, triangles = _triangle_arrays(mesh, _FLAT_TRIANGLE, np.array([[0, 1, 2]], dtype=np.int32), "the pyramid fractal")
+    for name, value in (("height", height), ("roughness", roughness), ("position", position)):
+        if not np.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+    args = (d, float(height), float(roughness), float(position), _seed(seed))
+    out_points, out_triangles = _core.fractals_pyramid_fractal(points, triangles, *args, float(max_bytes))
+    if is_checked() and out_points.size <= _CHECK_LIMIT:
+        verify("fractals.pyramid_fractal", (out_points, out_triangles), lambda: _ref.pyramid_fractal(points, triangles, *args),
+               lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
+    return Mesh._from_triangles(out_points, out_triangles)
+
+
+def mountain(depth: int, mesh: Optional[Mesh] = None, *, height: float = 0.6, roughness: float = 0.35,
+             position: float = 0.4, seed: int = 0, **kwargs: Any) -> Mesh:
+    """A natural fractal mountain: :func:`pyramid_fractal` with every inserted point at a random
+    height and a random position inside its triangle (defaults chosen for a rugged but
+    mostly upward relief)."""
+    return pyramid_fractal(depth, mesh, height=height, roughness=roughness, position=position, seed=seed, **kwargs)
+
+
+KOCH_GENERATOR = np.array([[0, 0], [1 / 3, 0], [0.5, np.sqrt(3) / 6], [2 / 3, 0], [1, 0]])
+"""The Koch generator: four segments of a third, the middle two forming a bump to the left."""
+
+
+def _polyline2(points: Any, name: str) -> np.ndarray:
+    pts = np.ascontiguousarray(np.asarray(points, dtype=float))
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2), got {pts.shape}")
+    return pts
+
+
+def generator_curve(initiator: Any, generator: Any, depth: int, *, closed: bool = False,
+                    max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+    """A geometric fractal from an initiator and a generator: ``depth`` times, every segment
+    p -> q of the (n, 2) ``initiator`` (``closed`` adds the segment back to the first point) is
+    replaced by the (m, 2) ``generator`` polyline, drawn from (0, 0) to (1, 0), carried onto the
+    segment by the similarity taking (0, 0) to p and (1, 0) to q (positive y: left of travel).
+    :data:`KOCH_GENERATOR` gives the Koch curve. Returns (segments * (m - 1)^depth [+ 1], 2)
+    points; a closed result does not repeat its first point."""
+    d = _depth(depth)
+    init, gen = _polyline2(initiator, "initiator"), _polyline2(generator, "generator")
+    result = _core.fractals_generator_curve(init, bool(closed), gen, d, float(max_bytes))
+    return _check("generator_curve", result, lambda: _ref.generator_curve(init, bool(closed), gen, d), result.size)
+
+
+def self_similar_dimension(ratios: Any) -> float:
+    """The similarity dimension D of a set made of copies of itself scaled by ``ratios`` (each in
+    (0, 1)): the root of sum r_i^D = 1 (Moran's equation; N equal ratios s give ln N / ln(1/s))."""
+    r = np.asarray(ratios, dtype=float).reshape(-1)
+    if len(r) == 0 or not ((r > 0) & (r < 1)).all():
+        raise ValueError(f"ratios must be a non-empty list of values in (0, 1), got {r.tolist()}")
+    if np.allclose(r, r[0], rtol=1e-14, atol=0):
+        return similarity_dimension(len(r), float(r[0]))
+    lo, hi = 0.0, 1.0
+    while (r ** hi).sum() > 1:
+        hi *= 2
+    for _ in range(200):                                     # sum r^D decreases in D: bisect
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if (r ** mid).sum() > 1 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def generator_dimension(generator: Any) -> float:
+    """The similarity dimension of the curve a generator makes: the generator's segments are
+    copies scaled by their length over the base (0, 0) -> (1, 0); the Koch generator gives
+    ln 4 / ln 3 ~ 1.2619."""
+    gen = _polyline2(generator, "generator")
+    return self_similar_dimension(np.linalg.norm(np.diff(gen, axis=0), axis=1))
+
+
+def affine_map(matrix: Any = None, offset: Any = None, *, scale: float = 1.0, angle: float = 0.0) -> np.ndarray:
+    """One affine map as the (dim, dim + 1) array [A | b] used by :func:`ifs` and
+    :func:`chaos_game`: ``matrix`` A (default: ``scale`` times the rotation by ``angle``
+    radians in 2D) and ``offset`` b (default 0)."""
+    if matrix is None:
+        c, s = np.cos(angle), np.sin(angle)
+        matrix = scale * np.array([[c, -s], [s, c]])
+    a = np.asarray(matrix, dtype=float)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] not in (2, 3):
+        raise ValueError(f"matrix must be 2x2 or 3x3, got shape {a.shape}")
+    b = np.zeros(len(a)) if offset is None else np.asarray(offset, dtype=float).reshape(-1)
+    if b.shape != (len(a),):
+        raise ValueError(f"offset must have {len(a)} values, got {b.tolist()}")
+    return np.hstack([a, b[:, None]])
+
+
+SIERPINSKI_IFS = np.stack([affine_map(scale=0.5, offset=o) for o in ([0, 0], [0.5, 0], [0.25, np.sqrt(3) / 4])])
+"""The three half-size maps whose attractor is the Sierpinski triangle on the unit triangle."""
+
+BARNSLEY_FERN = np.array([[[0, 0, 0], [0, 0.16, 0]], [[0.85, 0.04, 0], [-0.04, 0.85, 1.6]],
+                          [[0.2, -0.26, 0], [0.23, 0.22, 1.6]], [[-0.15, 0.28, 0], [0.26, 0.24, 0.44]]])
+"""Barnsley's fern: four affine maps, best drawn by :func:`chaos_game` with probabilities
+(0.01, 0.85, 0.07, 0.07)."""
+
+
+def _maps(maps: Any) -> np.ndarray:
+    m = np.ascontiguousarray(np.asarray(maps, dtype=float))
+    if m.ndim == 2:
+        m = m[None]
+    if m.ndim != 3 or m.shape[1] not in (2, 3) or m.shape[2] != m.shape[1] + 1 or len(m) == 0:
+        raise ValueError(f"maps must have shape (k, 2, 3) or (k, 3, 4) (rows [A | b]), got {m.shape}")
+    bad = np.argwhere(~np.isfinite(m))
+    if len(bad):
+        raise ValueError(f"map {bad[0, 0]} has a value that is not finite")
+    return m
+
+
+def ifs(maps: Any, depth: int, start: Any = None, *, max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+    """Recursion of a user transformation, deterministically: the (n, dim) point set ``start``
+    (default: the origin) replaced ``depth`` times by the union of its images under every map of
+    the iterated function system ``maps`` ((k, dim, dim + 1) rows [A | b], x -> A x + b).
+    Returns (k^depth * n, dim) points, those from map 0 first at every level."""
+    m = _maps(maps)
+    d, dim = _depth(depth), m.shape[1]
+    pts = np.zeros((1, dim)) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1, dim))
+    result = _core.fractals_ifs_points(pts, m, d, float(max_bytes))
+    return _check("ifs", result, lambda: _ref.ifs_points(pts, m, d), result.size)
+
+
+def chaos_game(maps: Any, n_points: int, *, probabilities: Any = None, start: Any = None, skip: int = 20,
+               seed: int = 0, max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+    """The attractor of an iterated function system by the chaos game: from ``start`` (default
+    the origin), ``skip + n_points`` steps each apply one map chosen at random with the given
+    ``probabilities`` (default proportional to |det A|, with a floor so that no map is never
+    chosen); the first ``skip`` points are dropped. Returns (n_points, dim), reproducible for
+    ``seed``."""
+    m = _maps(maps)
+    dim = m.shape[1]
+    if isinstance(n_points, bool) or int(n_points) != n_points or n_points < 0:
+        raise ValueError(f"n_points must be a non-negative integer, got {n_points!r}")
+    if isinstance(skip, bool) or int(skip) != skip or skip < 0:
+        raise ValueError(f"skip must be a non-negative integer, got {skip!r}")
+    if probabilities is None:
+        det = np.abs(np.linalg.det(m[:, :, :dim]))
+        p = np.maximum(det, 0.01 * max(det.max(), 1e-12))
+    else:
+        p = np.asarray(probabilities, dtype=float).reshape(-1)
+    p = np.ascontiguousarray(p / p.sum() if p.sum() > 0 else p)
+    x0 = np.zeros(dim) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1))
+    args = (int(n_points), int(skip), _seed(seed))
+    result = _core.fractals_chaos_game(m, p, x0, *args, float(max_bytes))
+    return _check("chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), result.size if n_points <= 20_000 else _CHECK_LIMIT + 1)
+
+
+def ifs_dimension(maps: Any) -> float:
+    """The similarity dimension of the attractor of an IFS of similarities (each A a scaled
+    rotation or reflection), from the ratios |det A|^(1/dim) by Moran's equation; the
+    :data:`SIERPINSKI_IFS` gives ln 3 / ln 2. Refuses maps that are not similarities."""
+    m = _maps(maps)
+    dim = m.shape[1]
+    a = m[:, :, :dim]
+    ratios = np.abs(np.linalg.det(a)) ** (1.0 / dim)
+    gram = np.einsum("kji,kjl->kil", a, a)
+    for j, (g, r) in enumerate(zip(gram, ratios)):
+        if not np.allclose(g, r * r * np.eye(dim), atol=1e-9 * max(r * r, 1e-300)):
+            raise ValueError(f"map {j} is not a similarity (A^T A is not a multiple of the identity)")
+    return self_similar_dimension(ratios)
+
+
+def _escape(resolution: Any, bounds: Any, max_iter: int, radius: float, c: Optional[complex]) -> np.ndarray:
+    rows, cols = (int(resolution), int(resolution)) if np.isscalar(resolution) else (int(resolution[0]), int(resolution[1]))
+    if rows < 1 or cols < 1:
+        raise ValueError(f"resolution must be positive, got {resolution!r}")
+    x0, x1, y0, y1 = (float(v) for v in bounds)
+    args = (x0, x1, y0, y1, rows, cols, int(max_iter), float(radius))
+    counts = _core.fractals_escape_time(*args, c is not None, 0.0 if c is None else c.real, 0.0 if c is None else c.imag)
+    return _check("escape_time", counts, lambda: _ref.escape_time(*args, c), counts.size // 4)
+
+
+def mandelbrot(resolution: Any = 512, bounds: Sequence[float] = (-2.0, 1.0, -1.5, 1.5), *, max_iter: int = 100,
+               radius: float = 2.0) -> np.ndarray:
+    """Escape-time counts of the Mandelbrot set, z -> z^2 + c from z = 0 for every grid point c,
+    in C++ over threads: an int32 array (rows, cols) (``resolution``: one number for a square
+    grid, or (rows, cols)) over ``bounds`` = (x0, x1, y0, y1), row 0 at the top (y1), samples at
+    cell centres. A count is the first n with |z_n| > ``radius``; ``max_iter`` marks points
+    taken to be in the set."""
+    return _escape(resolution, bounds, max_iter, radius, None)
+
+
+def julia(c: complex, resolution: Any = 512, bounds: Sequence[float] = (-1.6, 1.6, -1.6, 1.6), *, max_iter: int = 100,
+          radius: float = 2.0) -> np.ndarray:
+    """Escape-time counts of the filled Julia set of z -> z^2 + ``c``, iterated from every grid
+    point z; array layout and counts as :func:`mandelbrot`."""
+    return _escape(resolution, bounds, max_iter, radius, complex(c))

@@ -49,6 +49,46 @@ TriangleMesh sierpinski_tetrahedron(const double corners[12], int depth, double 
 TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, const Index* triangles,
                                  std::size_t n_triangles, int depth, double height, double max_bytes);
 
+// The text's 3D pyramid fractal: every step inserts a single point per triangle and replaces the
+// triangle (a, b, c) by (a, b, p), (b, c, p), (c, a, p). The point stands over a position inside
+// the triangle, at a height along the unit normal of size * (height + roughness * g_h), size
+// being sqrt(2/3) * the triangle's mean edge (height = 1 raises a regular tetrahedron on an
+// equilateral face). The position has barycentric weights proportional to exp(position * g_k),
+// k = 0..2 (position = 0: the centroid). g are counter-based Gaussians: for step s and face f
+// the counters are 4 * (sum of the faces of earlier steps + f) + 0..3 under seed + s, so with
+// roughness = position = 0 the result is the regular (deterministic) mountain and otherwise a
+// natural one that reproduces for a seed. V' = V + F, F' = 3 F per step.
+TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles, std::size_t n_triangles,
+                             int depth, double height, double roughness, double position, std::uint64_t seed,
+                             double max_bytes);
+
+// Iterated function system, deterministic: the point set (n, dim) replaced `depth` times by its
+// images under all k affine maps (each dim x (dim + 1), row-major [A | b], x -> A x + b).
+// Returns k^depth * n points, map-major: the images of the previous level under map 0 first.
+std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k, int depth,
+                               double max_bytes);
+
+// Chaos game: from `start`, `n_points` steps each applying map j with probability
+// probabilities[j] (the choice at step i from the counter-based uniform for (seed, i)); the
+// first `skip` steps are discarded. Returns n_points points (n_points, dim).
+std::vector<double> chaos_game(const double* maps, std::size_t k, int dim, const double* probabilities,
+                               const double* start, std::size_t n_points, std::size_t skip, std::uint64_t seed,
+                               double max_bytes);
+
+// Initiator and generator: every segment p -> q of the initiator polyline (closed adds the
+// segment back to its first point) replaced `depth` times by the generator polyline
+// (n_gen (x, y) points from (0, 0) to (1, 0)) carried by the similarity that takes (0, 0) to p
+// and (1, 0) to q ((0, 1) goes to the left of the direction of travel). Output as koch().
+std::vector<double> generator_curve(const double* initiator, std::size_t n_init, bool closed, const double* generator,
+                                    std::size_t n_gen, int depth, double max_bytes);
+
+// Escape-time counts of z -> z^2 + c on a (rows, cols) grid over [x0, x1] x [y0, y1] (row 0 at
+// y1, the top of an image; column 0 at x0; samples at cell centres). Mandelbrot (julia =
+// false): z0 = 0, c = the grid point; Julia: z0 = the grid point, c = (cr, ci). The count is
+// the first n with |z_n| > radius, or max_iter when that does not happen. Threaded over rows.
+std::vector<std::int32_t> escape_time(double x0, double x1, double y0, double y1, std::size_t rows, std::size_t cols,
+                                      int max_iter, double radius, bool julia, double cr, double ci);
+
 // The standard Gaussian number for counter `index` under `seed`.
 double gaussian(std::uint64_t seed, std::uint64_t index);
 

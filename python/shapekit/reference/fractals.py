@@ -178,3 +178,99 @@ def box_count_polyline(points: np.ndarray, closed: bool, origin: np.ndarray, siz
         cells = np.vstack([cells, np.floor(ua[still]).astype(np.int64)])
         counts.append(len(np.unique(cells, axis=0)))
     return np.array(counts, dtype=np.int64)
+
+
+def pyramid_fractal(points: np.ndarray, triangles: np.ndarray, depth: int, height: float, roughness: float,
+                    position: float, seed: int):
+    """One point per triangle per step over a weighted position, lifted along the normal."""
+    pts, tri = np.asarray(points, dtype=float), np.asarray(triangles, dtype=np.int64)
+    base = 0
+    for level in range(depth):
+        nv, nf = len(pts), len(tri)
+        counters = 4 * (base + np.arange(nf, dtype=np.uint64))
+        p = pts[tri]                                               # (nf, 3 corners, 3)
+        if position == 0:
+            w = np.ones((nf, 3))
+        else:
+            w = np.exp(position * np.stack([gaussian(seed + level, counters + _U(k)) for k in range(3)], 1))
+        g = gaussian(seed + level, counters + _U(3)) if roughness != 0 else np.zeros(nf)
+        n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        length = np.linalg.norm(n, axis=1)
+        edges = np.linalg.norm(p - np.roll(p, -1, axis=1), axis=2).sum(axis=1)
+        rise = np.sqrt(2 / 3) * edges / 3 * (height + roughness * g)
+        lift = np.where(length > 0, rise / np.where(length > 0, length, 1), 0.0)
+        apex = (w[:, :, None] * p).sum(axis=1) / w.sum(axis=1, keepdims=True) + lift[:, None] * n
+        a = nv + np.arange(nf)
+        tri = np.stack([tri[:, 0], tri[:, 1], a, tri[:, 1], tri[:, 2], a, tri[:, 2], tri[:, 0], a], 1).reshape(-1, 3)
+        pts = np.vstack([pts, apex])
+        base += nf
+    return pts, tri.astype(np.int32)
+
+
+def ifs_points(points: np.ndarray, maps: np.ndarray, depth: int) -> np.ndarray:
+    """Every point replaced by its images under all maps, depth times (map-major order)."""
+    pts, m = np.asarray(points, dtype=float), np.asarray(maps, dtype=float)
+    dim = m.shape[1]
+    for _ in range(depth):
+        pts = (np.einsum("kij,nj->kni", m[:, :, :dim], pts) + m[:, None, :, dim]).reshape(-1, dim)
+    return pts
+
+
+def uniform(seed: int, index: np.ndarray) -> np.ndarray:
+    """The counter-based uniforms in [0, 1) of the C++ chaos game."""
+    key = _splitmix64(np.array([seed], dtype=_U))[0]
+    with np.errstate(over="ignore"):
+        h = _splitmix64(key + np.asarray(index, dtype=_U))
+    return (h >> _U(11)).astype(float) * 2.0 ** -53
+
+
+def chaos_game(maps: np.ndarray, probabilities: np.ndarray, start: np.ndarray, n_points: int, skip: int,
+               seed: int) -> np.ndarray:
+    m, p = np.asarray(maps, dtype=float), np.asarray(probabilities, dtype=float)
+    dim = m.shape[1]
+    cumulative = np.cumsum(p)
+    choice = np.minimum(np.searchsorted(cumulative, uniform(seed, np.arange(skip + n_points)) * cumulative[-1],
+                                        side="right"), len(m) - 1)
+    x = np.array(start, dtype=float)
+    out = np.empty((n_points, dim))
+    for i, j in enumerate(choice):
+        x = m[j, :, :dim] @ x + m[j, :, dim]
+        if i >= skip:
+            out[i - skip] = x
+    return out
+
+
+def generator_curve(initiator: np.ndarray, closed: bool, generator: np.ndarray, depth: int) -> np.ndarray:
+    pts, g = np.asarray(initiator, dtype=float), np.asarray(generator, dtype=float)[:-1]
+    if closed:
+        pts = np.vstack([pts, pts[:1]])
+    for _ in range(depth):
+        p, d = pts[:-1], pts[1:] - pts[:-1]
+        x = p[:, None, 0] + g[None, :, 0] * d[:, None, 0] - g[None, :, 1] * d[:, None, 1]
+        y = p[:, None, 1] + g[None, :, 0] * d[:, None, 1] + g[None, :, 1] * d[:, None, 0]
+        pts = np.vstack([np.stack([x, y], axis=2).reshape(-1, 2), pts[-1:]])
+    return pts[:-1] if closed else pts
+
+
+def escape_time(x0, x1, y0, y1, rows, cols, max_iter, radius, c=None) -> np.ndarray:
+    """Escape counts of z -> z^2 + c in real arithmetic, operation for operation as the C++ (numpy's
+    complex product may use fused multiply-adds, whose roundings chaotic orbits amplify)."""
+    x = x0 + (np.arange(cols) + 0.5) * ((x1 - x0) / cols)
+    y = y1 - (np.arange(rows) + 0.5) * ((y1 - y0) / rows)
+    gx, gy = np.broadcast_to(x[None, :], (rows, cols)).copy(), np.broadcast_to(y[:, None], (rows, cols)).copy()
+    if c is None:
+        zr, zi, ar, ai = np.zeros_like(gx), np.zeros_like(gy), gx, gy
+    else:
+        c = complex(c)
+        zr, zi, ar, ai = gx, gy, np.full_like(gx, c.real), np.full_like(gy, c.imag)
+    counts = np.zeros((rows, cols), dtype=np.int32)
+    r2 = radius * radius
+    alive = zr * zr + zi * zi <= r2
+    for _ in range(max_iter):
+        if not alive.any():
+            break
+        a, b = zr[alive], zi[alive]
+        zr[alive], zi[alive] = a * a - b * b + ar[alive], 2 * a * b + ai[alive]
+        counts[alive] += 1
+        alive &= zr * zr + zi * zi <= r2
+    return counts
