@@ -18,4 +18,5 @@ void bind_fractals(pybind11::module_& m);
 void bind_raster(pybind11::module_& m);
 void bind_pointcloud(pybind11::module_& m);
 void bind_processing(pybind11::module_& m);
+void bind_graph(pybind11::module_& m);
 }  // namespace shapekit::bindings

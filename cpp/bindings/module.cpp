@@ -55,4 +55,5 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_raster(m);
   bindings::bind_pointcloud(m);
   bindings::bind_processing(m);
+  bindings::bind_graph(m);
 }
