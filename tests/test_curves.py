@@ -259,3 +259,107 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
         monkeypatch.setattr(ref, "bspline_curve_derivatives", lambda *a: np.zeros((len(T), 3, 3)))
         with pytest.raises(shapekit.CheckError, match="BSplineCurve.derivatives"):
             c.derivatives(T, 2)
+
+
+# ------------------------------------------------------------ explicit, parametric, adaptive
+def test_explicit_curve_y_equals_f_of_x():
+    sine = curves.explicit_curve(np.sin, (0, math.pi))
+    x = np.linspace(0, math.pi, 7)
+    np.testing.assert_array_equal(sine(x), np.stack([x, np.sin(x)], 1))
+    # the arc length of sin on [0, pi] is sqrt(2) * 2 E(1/2) = 3.820197789027712
+    assert sine.arc_length() == pytest.approx(3.820197789027712, rel=1e-8)
+    assert sine.curvature([math.pi / 2])[0] == pytest.approx(1.0, rel=1e-6)          # |f''| / (1 + f'^2)^1.5
+    exact = curves.explicit_curve(np.sin, (0, math.pi), derivative=np.cos, second_derivative=lambda x: -np.sin(x))
+    np.testing.assert_allclose(exact.derivatives(x, 2)[:, 1], np.stack([np.ones(7), np.cos(x)], 1), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(sine.derivatives(x, 2), exact.derivatives(x, 2), atol=2e-7)  # differences, ends included
+
+
+def test_parametric_curve_from_any_function():
+    helix = curves.parametric_curve(lambda t: (np.cos(t), np.sin(t), 0.5 * t), (0, 4 * math.pi))
+    assert helix.dim == 3
+    assert helix.arc_length() == pytest.approx(4 * math.pi * math.sqrt(1.25), rel=1e-8)
+    assert helix.curvature([1.0, 5.0]) == pytest.approx([1 / 1.25] * 2, rel=1e-6)      # r / (r^2 + c^2)
+    flat = curves.parametric_curve(lambda t: np.stack([t, t ** 2], 1), (-1, 1))
+    hit = flat.closest_point([[0.0, 1.0]])
+    assert hit.distance[0] == pytest.approx(math.sqrt(3) / 2, rel=1e-9)              # t^2 = 1/2
+    with pytest.raises(ValueError, match="outside the domain"):
+        helix([13.0])
+    with pytest.raises(ValueError, match="not finite at parameter index 0"):
+        curves.parametric_curve(lambda t: (np.where(t > 0, t, np.inf), t), (0, 1))
+
+
+@pytest.mark.parametrize("tolerance", [1e-2, 1e-3, 1e-4])
+def test_adaptive_polyline_is_within_the_tolerance(tolerance):
+    circle = curves.nurbs_circle(1.0)
+    line = curves.adaptive_polyline(circle, tolerance)
+    assert line.max_error <= tolerance
+    # the chord sagitta of a unit circle is 1 - cos(half angle): measured on the polyline itself
+    radius_gap = 1 - np.linalg.norm(0.5 * (line.points[1:] + line.points[:-1]), axis=1)
+    assert radius_gap.max() <= tolerance
+    assert radius_gap.max() > tolerance / 8               # not wastefully fine: halving cuts the error by 4
+    assert len(line.t) < 1.5 * 2 * math.pi / math.sqrt(2 * tolerance) * 2 + 9
+
+
+def test_adaptive_polyline_puts_its_vertices_where_the_curve_bends():
+    bend = curves.explicit_curve(lambda x: np.sqrt(x * x + 1e-3), (-1, 1))   # curvature ~ 30 at 0, ~0 at the ends
+    line = curves.adaptive_polyline(bend, 1e-4)
+    steps = np.diff(line.t)
+    assert steps[np.abs(line.t[:-1]) < 0.05].max() < steps[np.abs(line.t[:-1]) > 0.5].min() / 8
+    # a uniform polyline needs many more vertices for the same error
+    x = np.linspace(-1, 1, len(line.t))
+    y = np.sqrt(x * x + 1e-3)
+    mid = np.sqrt((0.5 * (x[1:] + x[:-1])) ** 2 + 1e-3)
+    assert (0.5 * (y[1:] + y[:-1]) - mid).max() > 4e-4
+
+
+# ------------------------------------------------------------------- implicit plane curves
+def test_implicit_circle_by_marching_squares():
+    result = curves.implicit_curve(lambda x, y: x ** 2 + y ** 2 - 0.7 ** 2, (-1, 1, -1, 1), 100)
+    assert len(result.lines) == 1 and result.closed == [True]
+    radius = np.linalg.norm(result.lines[0], axis=1)
+    assert np.abs(radius - 0.7).max() < 2e-4                                     # O(h^2), h = 2/99
+    x, y = result.lines[0].T                                                       # counter-clockwise or not:
+    area = 0.5 * abs(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    assert area == pytest.approx(math.pi * 0.49, rel=2e-3)
+
+
+def test_marching_squares_matches_scikit_image_and_the_reference():
+    measure = pytest.importorskip("skimage.measure")
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=(40, 50))
+    ours = curves.contour_grid(values, (0, 49, 0, 39), 0.1)                      # x = column, y = row
+    mine = np.unique(np.round(np.vstack(ours.lines), 9), axis=0)
+    theirs = np.unique(np.round(np.vstack(measure.find_contours(values, 0.1))[:, ::-1], 9), axis=0)
+    np.testing.assert_array_equal(mine, theirs)                                 # the same edge crossings
+    points, offsets, closed = ref.marching_squares(values, 0.0, 0.0, 1.0, 1.0, 0.1)
+    np.testing.assert_array_equal(np.vstack(ours.lines), points)
+    np.testing.assert_array_equal([len(line) for line in ours.lines], np.diff(offsets))
+    assert ours.closed == closed.astype(bool).tolist()
+    for line, is_closed in zip(ours.lines, ours.closed):                      # open lines end on the border
+        if not is_closed:
+            for end in line[[0, -1]]:
+                assert end[0] in (0, 49) or end[1] in (0, 39)
+
+
+def test_marching_squares_saddles_follow_the_cell_mean():
+    saddle = np.array([[1.0, -1.0], [-1.0, 1.0]])                          # inside corners on a diagonal
+    joined = curves.contour_grid(saddle + 0.5, level=0.0)                  # mean 0.5 >= 0: one band
+    apart = curves.contour_grid(saddle - 0.5, level=0.0)                   # mean -0.5 < 0: two corners cut off
+    for result in (joined, apart):
+        assert len(result.lines) == 2 and result.closed == [False, False]
+    # joined: the lines cut off the outside corners (1, 0) and (0, 1)
+    assert sorted(tuple(np.round(line.mean(axis=0), 6)) for line in joined.lines) == [(0.125, 0.875), (0.875, 0.125)]
+    assert sorted(tuple(np.round(line.mean(axis=0), 6)) for line in apart.lines) == [(0.125, 0.125), (0.875, 0.875)]
+
+
+def test_implicit_curve_bad_input():
+    with pytest.raises(ValueError, match=r"f is not finite at \(x, y\)"):
+        curves.implicit_curve(lambda x, y: np.where(x < 0, np.nan, x), (-1, 1, -1, 1), 5)
+    with pytest.raises(ValueError, match="bounds"):
+        curves.implicit_curve(lambda x, y: x, (1, -1, -1, 1))
+    with pytest.raises(ValueError, match="at least 2"):
+        curves.contour_grid(np.zeros((1, 5)))
+    with pytest.raises(ValueError, match="row 1, column 2"):
+        curves.contour_grid(np.array([[0, 0, 0], [0, 0, np.nan]]))
+    with shapekit.checked():
+        curves.implicit_curve(lambda x, y: np.sin(3 * x) * np.cos(2 * y) - 0.2, resolution=60)

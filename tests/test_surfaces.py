@@ -288,3 +288,34 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
         monkeypatch.setattr(ref, "basis_patches", lambda *a: np.zeros((1, 3)))
         with pytest.raises(shapekit.CheckError, match="BicubicPatches.derivatives"):
             pot.evaluate([0.2], [0.3], [5])
+
+
+# --------------------------------------------------------------------------- coordinate curves
+def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
+    sphere = surfaces.sphere(2.0)
+    u0, u1, v0, v1 = sphere.domain
+    meridian = sphere.u_curve(1.0)                        # u fixed: a half great circle over v
+    assert meridian.arc_length() == pytest.approx(2 * math.pi, rel=1e-12)
+    assert meridian.curvature([0.7])[0] == pytest.approx(0.5, rel=1e-9)
+    v = 0.4
+    parallel = sphere.v_curve(v)                          # v fixed: a circle of radius 2 sin v (polar angle)
+    ring = np.linalg.norm(parallel.sample(32)[:, :2], axis=1)
+    assert parallel.arc_length() == pytest.approx(2 * math.pi * ring[0], rel=1e-12)
+    np.testing.assert_allclose(ring, ring[0], rtol=1e-12)
+    np.testing.assert_allclose(parallel.derivatives([0.3], 1)[0, 1], sphere.derivatives([0.3], [v], 1)[0, 1])
+    u_lines, v_lines = sphere.coordinate_curves(5, 4, samples=20)
+    assert u_lines.shape == (5, 20, 3) and v_lines.shape == (4, 20, 3)
+    np.testing.assert_allclose(np.linalg.norm(u_lines, axis=2), 2.0, rtol=1e-12)
+    np.testing.assert_allclose(u_lines[1], sphere.u_curve(np.linspace(u0, u1, 5)[1]).sample(20), rtol=1e-12)
+
+
+def test_coordinate_curves_of_a_bezier_patch_are_its_boundary_curves():
+    control = rng.normal(size=(4, 4, 3))
+    patch = surfaces.bezier_surface(control)
+    edge = patch.u_curve(0.0)                             # u = 0: the Bezier curve of the first control row
+    t = np.linspace(0, 1, 9)
+    np.testing.assert_allclose(edge(t), curves.BezierCurve(control[0])(t), rtol=1e-12, atol=1e-12)
+    polyline = curves.adaptive_polyline(patch.v_curve(0.5), 1e-4)
+    assert polyline.max_error <= 1e-4
+    with pytest.raises(ValueError, match="outside the domain"):
+        patch.u_curve(1.5)

@@ -91,6 +91,14 @@ void bind_curves(py::module_& m) {
     return py::make_tuple(to_numpy(std::move(r.knots)), to_numpy_rows(std::move(r.control), static_cast<py::ssize_t>(dim)),
                           out_w);
   }, py::arg("degree"), py::arg("knots"), py::arg("control"), py::arg("weights"), py::arg("t"), py::arg("times") = 1);
+
+  c.def("marching_squares", [](const F64& values, double x0, double y0, double dx, double dy, double level) {
+    if (values.ndim() != 2) throw InvalidInput("values must be a 2-D grid");
+    const std::size_t r = values.shape(0), k = values.shape(1);
+    auto out = without_gil([&] { return marching_squares(values.data(), r, k, x0, y0, dx, dy, level); });
+    return py::make_tuple(to_numpy_rows(std::move(out.points), 2), to_numpy(std::move(out.offsets)),
+                          to_numpy(std::move(out.closed)));
+  }, py::arg("values"), py::arg("x0"), py::arg("y0"), py::arg("dx"), py::arg("dy"), py::arg("level"));
 }
 
 }  // namespace shapekit::bindings

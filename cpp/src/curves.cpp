@@ -450,4 +450,90 @@ KnotInsertion bspline_insert_knot(const KnotVector& kv, const double* control, c
   return out;
 }
 
+Contours marching_squares(const double* values, std::size_t rows, std::size_t cols, double x0, double y0, double dx,
+                          double dy, double level) {
+  if (rows < 2 || cols < 2) throw InvalidInput("marching squares needs a grid of at least 2 x 2 values");
+  if (!std::isfinite(level) || !std::isfinite(x0) || !std::isfinite(y0) || !(dx > 0) || !(dy > 0) || !std::isfinite(dx) ||
+      !std::isfinite(dy))
+    throw InvalidInput("the level, origin and (positive) spacing must be finite");
+  for (std::size_t i = 0; i < rows * cols; ++i)
+    if (!std::isfinite(values[i]))
+      throw InvalidInput("value at grid point (row " + std::to_string(i / cols) + ", column " + std::to_string(i % cols) +
+                         ") is not finite");
+  // Edge ids: horizontal edge (r, c)-(r, c+1) is r * (cols - 1) + c; vertical edge (r, c)-(r+1, c)
+  // is n_horizontal + r * cols + c. Every crossing lies on one edge and joins at most two segments.
+  const std::size_t n_horizontal = rows * (cols - 1), n_edges = n_horizontal + (rows - 1) * cols;
+  auto inside = [&](std::size_t r, std::size_t c) { return values[r * cols + c] >= level; };
+  std::vector<std::int64_t> link(2 * n_edges, -1);  // the (up to two) edges each crossing is joined to
+  auto join = [&](std::int64_t a, std::int64_t b) {
+    link[2 * a + (link[2 * a] >= 0)] = b;
+    link[2 * b + (link[2 * b] >= 0)] = a;
+  };
+  for (std::size_t r = 0; r + 1 < rows; ++r)
+    for (std::size_t c = 0; c + 1 < cols; ++c) {
+      // Corners counter-clockwise from (r, c): 0 (r, c), 1 (r, c+1), 2 (r+1, c+1), 3 (r+1, c);
+      // side k runs from corner k to corner k + 1.
+      const std::int64_t side[4] = {static_cast<std::int64_t>(r * (cols - 1) + c),
+                                    static_cast<std::int64_t>(n_horizontal + r * cols + c + 1),
+                                    static_cast<std::int64_t>((r + 1) * (cols - 1) + c),
+                                    static_cast<std::int64_t>(n_horizontal + r * cols + c)};
+      const bool in[4] = {inside(r, c), inside(r, c + 1), inside(r + 1, c + 1), inside(r + 1, c)};
+      const int code = in[0] | in[1] << 1 | in[2] << 2 | in[3] << 3;
+      if (code == 0 || code == 15) continue;
+      if (code == 5 || code == 10) {  // saddle: the centre decides which corners are joined
+        const double centre = 0.25 * (values[r * cols + c] + values[r * cols + c + 1] + values[(r + 1) * cols + c + 1] +
+                                      values[(r + 1) * cols + c]);
+        const bool joined = centre >= level;  // the inside corners connect through the centre
+        // code 5: corners 0 and 2 inside. Joined: cut off corners 1 and 3 (sides 0-1, 2-3);
+        // separated: cut off corners 0 and 2 (sides 3-0, 1-2). Code 10 mirrors this.
+        if ((code == 5) == joined) {
+          join(side[0], side[1]);
+          join(side[2], side[3]);
+        } else {
+          join(side[3], side[0]);
+          join(side[1], side[2]);
+        }
+        continue;
+      }
+      std::int64_t crossing[2];
+      int k = 0;
+      for (int s = 0; s < 4; ++s)
+        if (in[s] != in[(s + 1) % 4]) crossing[k++] = side[s];
+      join(crossing[0], crossing[1]);
+    }
+  auto point = [&](std::int64_t e, std::vector<double>& out) {
+    std::size_t r, c, r2, c2;
+    if (static_cast<std::size_t>(e) < n_horizontal) {
+      r = r2 = e / (cols - 1), c = e % (cols - 1), c2 = c + 1;
+    } else {
+      const std::size_t v = e - n_horizontal;
+      r = v / cols, c = c2 = v % cols, r2 = r + 1;
+    }
+    const double a = values[r * cols + c], b = values[r2 * cols + c2];
+    const double t = (level - a) / (b - a);
+    out.push_back(x0 + dx * (c + t * (static_cast<double>(c2) - c)));
+    out.push_back(y0 + dy * (r + t * (static_cast<double>(r2) - r)));
+  };
+  Contours out;
+  std::vector<char> used(n_edges, 0);
+  auto walk = [&](std::int64_t start, bool closed) {
+    std::int64_t previous = -1, current = start;
+    while (current >= 0 && !used[current]) {
+      used[current] = 1;
+      point(current, out.points);
+      const std::int64_t a = link[2 * current], b = link[2 * current + 1];
+      const std::int64_t next = a != previous && a >= 0 && !used[a] ? a : (b >= 0 && !used[b] ? b : -1);
+      previous = current;
+      current = next;
+    }
+    out.offsets.push_back(static_cast<std::int64_t>(out.points.size() / 2));
+    out.closed.push_back(closed);
+  };
+  for (std::size_t e = 0; e < n_edges; ++e)  // open lines: crossings with a single neighbour
+    if (!used[e] && link[2 * e] >= 0 && link[2 * e + 1] < 0) walk(static_cast<std::int64_t>(e), false);
+  for (std::size_t e = 0; e < n_edges; ++e)
+    if (!used[e] && link[2 * e] >= 0) walk(static_cast<std::int64_t>(e), true);
+  return out;
+}
+
 }  // namespace shapekit

@@ -15,8 +15,13 @@ Every curve evaluates whole numpy arrays of parameters in C++ (TBB threads, GIL 
 * :class:`BSplineCurve`: Cox-de Boor, uniform / open-uniform / any non-decreasing knots
   (:func:`knot_vector`), rational with weights (NURBS), :meth:`~BSplineCurve.insert_knot`.
 
+* :class:`FunctionCurve`: any function P(t) (:func:`parametric_curve`) and explicit curves
+  y = f(x) (:func:`explicit_curve`).
+
 All curves share :meth:`~Curve.arc_length` (Gauss-Legendre), :meth:`~Curve.closest_point`
-(sampling, then Newton) and :meth:`~Curve.curvature`. Checked mode compares each evaluation with
+(sampling, then Newton), :meth:`~Curve.curvature` and :func:`adaptive_polyline` (split until
+flat within a tolerance). Implicit plane curves f(x, y) = 0 are contoured by marching squares in
+C++ (:func:`implicit_curve`, :func:`contour_grid`). Checked mode compares each evaluation with
 :mod:`shapekit.reference.parametric`.
 """
 from __future__ import annotations
@@ -31,7 +36,8 @@ from .checked import array_differences, is_checked, verify
 from .reference import parametric as _reference
 
 __all__ = ["BASIS", "cardinal_matrix", "basis_matrix", "knot_vector", "Curve", "CubicCurve", "BezierCurve",
-           "BSplineCurve", "ClosestPoints", "nurbs_circle"]
+           "BSplineCurve", "ClosestPoints", "nurbs_circle", "FunctionCurve", "parametric_curve", "explicit_curve",
+           "Polyline", "adaptive_polyline", "Contours", "contour_grid", "implicit_curve"]
 
 _CHECK_LIMIT = 200_000  # parameters; larger calls are not checked (the reference is slow)
 
@@ -399,3 +405,213 @@ def nurbs_circle(radius: float = 1.0, center: Sequence[float] = (0.0, 0.0)) -> B
     weights = np.array([1, s, 1, s, 1, s, 1, s, 1], float)
     knots = np.array([0, 0, 0, .25, .25, .5, .5, .75, .75, 1, 1, 1], float)
     return BSplineCurve(c + float(radius) * square, 2, knots, weights)
+
+
+# ------------------------------------------------------------------ curves from any function
+def _as_points(values: Any, n: int, what: str) -> np.ndarray:
+    """A function's output as (n, dim): an (n, dim) array, or one array (or number) per coordinate."""
+    if isinstance(values, (tuple, list)):
+        values = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values], axis=1)
+    out = np.asarray(values, dtype=float)
+    if out.ndim == 1 and n != 1 and out.shape == (n,):
+        raise ValueError(f"{what} returned ({n},) values: return (n, dim) points or one array per coordinate")
+    if out.ndim != 2 or out.shape[0] != n:
+        raise ValueError(f"{what} must return ({n}, dim) points or one array per coordinate, got shape {out.shape}")
+    bad = np.flatnonzero(~np.isfinite(out).all(axis=1))
+    if len(bad):
+        raise ValueError(f"{what} is not finite at parameter index {bad[0]}")
+    return out
+
+
+class FunctionCurve(Curve):
+    """A curve P(t) given by any function on ``domain`` = (t0, t1): ``function(t)`` takes a
+    (n,) float64 array and returns (n, dim) points or one array per coordinate (x(t), y(t), ...).
+    ``derivative`` and ``second_derivative``, when given, return P'(t) and P''(t) the same way;
+    otherwise they are five-point differences of step h = 1e-3 * (t1 - t0) (central; one-sided
+    near the ends, so the function is never called outside the domain), accurate to ~1e-10
+    relative for smooth functions."""
+
+    def __init__(self, function: Any, domain: Sequence[float] = (0.0, 1.0), *, derivative: Any = None,
+                 second_derivative: Any = None) -> None:
+        if not callable(function):
+            raise ValueError("function must be callable")
+        lo, hi = (float(x) for x in domain)
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise ValueError(f"domain must be finite (t0, t1) with t1 > t0, got {tuple(domain)}")
+        self.function, self.domain = function, (lo, hi)
+        self._d1, self._d2 = derivative, second_derivative
+        self.dim = self._call(self.function, np.array([lo]), "function").shape[1]
+
+    def _call(self, fn: Any, t: np.ndarray, what: str) -> np.ndarray:
+        return _as_points(fn(t), len(t), what)
+
+    def derivatives(self, t: Any, order: int = 1) -> np.ndarray:
+        t = _params(t)
+        if order not in (0, 1, 2):
+            raise ValueError(f"curve derivative order must be 0, 1 or 2, got {order}")
+        lo, hi = self.domain
+        bad = np.flatnonzero((t < lo) | (t > hi))
+        if len(bad):
+            raise ValueError(f"t[{bad[0]}] = {t[bad[0]]} lies outside the domain {self.domain}")
+        check_output_size(len(t) * (order + 1) * self.dim, "function curve")
+        p = self._call(self.function, t, "function")
+        terms = [p]
+        if order >= 1:
+            h = 1e-3 * (hi - lo)
+            need = (self._d1 is None) or (order == 2 and self._d2 is None)
+            if need:
+                d1, d2 = self._differences(t, h)
+            terms.append(self._call(self._d1, t, "derivative") if self._d1 is not None else d1)
+            if order == 2:
+                terms.append(self._call(self._d2, t, "second_derivative") if self._d2 is not None else d2)
+        return np.stack(terms, axis=1)
+
+    def _differences(self, t: np.ndarray, h: float):
+        """P' and P'' by five-point differences: central (error ~h^4) where t +- 2h lies in the
+        domain, one-sided (~h^4 and ~h^3) near its ends."""
+        lo, hi = self.domain
+        f = lambda x: self._call(self.function, np.clip(x, lo, hi), "function")  # noqa: E731
+        d1, d2 = np.empty((len(t), self.dim)), np.empty((len(t), self.dim))
+        left = t - 2 * h < lo
+        right = (t + 2 * h > hi) & ~left
+        inner = ~(left | right)
+        if inner.any():
+            m2, m1, p1, p2 = (f(t[inner] + k * h) for k in (-2, -1, 1, 2))
+            f0 = f(t[inner])
+            d1[inner] = (m2 - 8 * m1 + 8 * p1 - p2) / (12 * h)
+            d2[inner] = (-m2 + 16 * m1 - 30 * f0 + 16 * p1 - p2) / (12 * h * h)
+        for mask, sign in ((left, 1.0), (right, -1.0)):
+            if mask.any():
+                g = [f(t[mask] + sign * k * h) for k in range(5)]
+                d1[mask] = sign * (-25 * g[0] + 48 * g[1] - 36 * g[2] + 16 * g[3] - 3 * g[4]) / (12 * h)
+                d2[mask] = (35 * g[0] - 104 * g[1] + 114 * g[2] - 56 * g[3] + 11 * g[4]) / (12 * h * h)
+        return d1, d2
+
+
+def parametric_curve(function: Any, domain: Sequence[float] = (0.0, 1.0), **kwargs: Any) -> FunctionCurve:
+    """The parametric curve P(t) = (x(t), y(t)[, z(t)]) of any vectorized ``function`` for t in
+    ``domain`` (see :class:`FunctionCurve`; ``derivative=`` and ``second_derivative=`` give exact
+    derivatives). It has every :class:`Curve` method: ``sample``, ``arc_length``, ``curvature``,
+    ``closest_point`` and :func:`adaptive_polyline`."""
+    return FunctionCurve(function, domain, **kwargs)
+
+
+def explicit_curve(f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative: Any = None,
+                   second_derivative: Any = None) -> FunctionCurve:
+    """The explicit curve y = f(x) for x in ``x_range``, as the plane curve P(x) = (x, f(x)):
+    ``f`` takes and returns (n,) arrays (single-valued, so no vertical tangents). ``derivative``
+    and ``second_derivative`` give f' and f'' (default: differences)."""
+
+    def function(x):
+        return x, np.broadcast_to(np.asarray(f(x), dtype=float), x.shape)
+
+    lift = (lambda g, k: None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float))))
+    return FunctionCurve(function, x_range, derivative=lift(derivative, 1.0), second_derivative=lift(second_derivative, 0.0))
+
+
+class Polyline(NamedTuple):
+    """A polygonal approximation of a curve: parameters ``t`` (n,), ``points`` (n, dim) and the
+    largest measured distance ``max_error`` of the probed curve points from their chords."""
+
+    t: np.ndarray
+    points: np.ndarray
+    max_error: float
+
+
+def adaptive_polyline(curve: Curve, tolerance: float, *, initial: int = 8, max_depth: int = 30) -> Polyline:
+    """A polyline through points of ``curve`` with few vertices where it is flat and many where
+    it bends: every parameter interval (``initial`` per smooth span to start) is probed at 1/4,
+    1/2 and 3/4, and split at its middle while a probe lies farther than ``tolerance`` (length
+    units) from the chord; all intervals of a round are evaluated in one call. The result's
+    ``max_error`` is the largest probe distance of its final chords (<= tolerance unless
+    ``max_depth`` halvings were not enough)."""
+    tolerance = float(tolerance)
+    if not tolerance > 0:
+        raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+    if int(initial) < 1:
+        raise ValueError(f"initial must be >= 1, got {initial!r}")
+    breaks = curve._breaks()
+    t = np.unique(np.concatenate([np.linspace(a, b, int(initial) + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
+    done = np.zeros(len(t) - 1, dtype=bool)
+    fractions = np.array([0.25, 0.5, 0.75])
+    worst = 0.0
+    for depth in range(int(max_depth) + 1):
+        a, b = t[:-1], t[1:]
+        todo = np.flatnonzero(~done)
+        if len(todo) == 0:
+            break
+        ta, tb = a[todo], b[todo]
+        probes = (ta[:, None] + (tb - ta)[:, None] * fractions[None, :]).ravel()
+        ends = curve.evaluate(np.concatenate([ta, tb]))
+        pa, pb = ends[:len(todo)], ends[len(todo):]
+        q = curve.evaluate(probes).reshape(len(todo), 3, -1)
+        d = (pb - pa)[:, None, :]
+        length2 = np.einsum("kij,kij->ki", d, d)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.clip(np.where(length2 > 0, np.einsum("kij,kij->ki", q - pa[:, None], d) / length2, 0.0), 0, 1)
+        error = np.linalg.norm(q - (pa[:, None] + s[..., None] * d), axis=2).max(axis=1)
+        split = error > tolerance
+        if depth == max_depth:
+            split[:] = False
+        finished = todo[~split]
+        worst = max(worst, float(error[~split].max())) if len(finished) else worst
+        done[finished] = True
+        mids = 0.5 * (ta[split] + tb[split])
+        keep_done = np.insert(done, todo[split] + 1, False)  # both halves of a split interval stay open
+        t = np.insert(t, todo[split] + 1, mids)
+        done = keep_done
+    return Polyline(t, curve.evaluate(t), worst)
+
+
+# ------------------------------------------------------------------ implicit plane curves
+class Contours(NamedTuple):
+    """The level set of an implicit plane curve: ``lines`` is a list of (k, 2) polylines (x, y),
+    ``closed`` says for each whether it closes on itself (its first point is not repeated);
+    open lines end on the sampling window's border."""
+
+    lines: list
+    closed: list
+
+
+def contour_grid(values: Any, bounds: Sequence[float] = (0.0, 1.0, 0.0, 1.0), level: float = 0.0) -> Contours:
+    """Marching squares (C++) on a sampled (rows, cols) grid of values over ``bounds`` = (x0, x1,
+    y0, y1): row r at y = y0 + r (y1 - y0) / (rows - 1), column c at x likewise. Grid points with
+    value >= ``level`` count as inside; crossings are linearly interpolated on the grid edges and
+    a saddle cell joins its inside corners when its mean value is >= level."""
+    v = np.ascontiguousarray(np.asarray(values, dtype=float))
+    if v.ndim != 2 or v.shape[0] < 2 or v.shape[1] < 2:
+        raise ValueError(f"values must be a 2-D grid of at least 2 x 2, got shape {v.shape}")
+    x0, x1, y0, y1 = (float(b) for b in bounds)
+    dx, dy = (x1 - x0) / (v.shape[1] - 1), (y1 - y0) / (v.shape[0] - 1)
+    points, offsets, closed = _core.curves.marching_squares(v, x0, y0, dx, dy, float(level))
+    if is_checked() and v.size <= _CHECK_LIMIT:
+        def differences(got, exp):
+            found = array_differences("offsets", got[1], exp[1]) + array_differences("closed", got[2], exp[2])
+            return found or array_differences("points", got[0], exp[0])
+        verify("curves.contour_grid", (points, offsets, closed),
+               lambda: _reference.marching_squares(v, x0, y0, dx, dy, float(level)), differences)
+    lines = [points[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
+    return Contours(lines, [bool(c) for c in closed])
+
+
+def implicit_curve(f: Any, bounds: Sequence[float] = (-1.0, 1.0, -1.0, 1.0), resolution: Any = 200, *,
+                   level: float = 0.0) -> Contours:
+    """The implicit curve f(x, y) = ``level`` inside ``bounds`` = (x0, x1, y0, y1): ``f`` is
+    evaluated once on a grid of ``resolution`` (one number, or (nx, ny)) points per axis with
+    numpy arrays (x and y of shape (ny, nx)), then contoured by :func:`contour_grid`. The points
+    lie on the grid's edges, where linear interpolation puts the zero; the error is O(h²) in the
+    spacing h for a smooth f."""
+    nx, ny = (int(resolution), int(resolution)) if np.isscalar(resolution) else (int(resolution[0]), int(resolution[1]))
+    if nx < 2 or ny < 2:
+        raise ValueError(f"resolution must be at least 2 per axis, got {resolution!r}")
+    x0, x1, y0, y1 = (float(b) for b in bounds)
+    if not (x1 > x0 and y1 > y0):
+        raise ValueError(f"bounds must be (x0, x1, y0, y1) with x1 > x0 and y1 > y0, got {tuple(bounds)}")
+    check_output_size(nx * ny, "implicit curve grid")
+    y, x = np.meshgrid(np.linspace(y0, y1, ny), np.linspace(x0, x1, nx), indexing="ij")
+    values = np.broadcast_to(np.asarray(f(x, y), dtype=float), x.shape)
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        r, c = bad[0]
+        raise ValueError(f"f is not finite at (x, y) = ({x[r, c]}, {y[r, c]})")
+    return contour_grid(values, (x0, x1, y0, y1), level)

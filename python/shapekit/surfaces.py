@@ -33,7 +33,7 @@ import numpy as np
 from . import _core
 from ._teapot import control_points as _teapot_control_points
 from .checked import array_differences, is_checked, verify
-from .curves import BASIS, BSplineCurve, Curve, basis_matrix, check_output_size, knot_vector
+from .curves import BASIS, BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size, knot_vector
 from .mesh import Mesh
 from .reference import parametric as _reference
 
@@ -155,6 +155,49 @@ class Surface:
         u0, u1, v0, v1 = self.domain
         uu, vv = np.meshgrid(np.linspace(u0, u1, int(nu)), np.linspace(v0, v1, int(nv)), indexing="ij")
         return self.evaluate(uu.ravel(), vv.ravel(), np.full(uu.size, patch)).reshape(int(nu), int(nv), 3)
+
+    def u_curve(self, u: float, patch: int = 0) -> FunctionCurve:
+        """The coordinate curve u = ``u`` of ``patch``: C(v) = S(u, v) over the patch's v range, a
+        :class:`shapekit.curves.FunctionCurve` with the surface's exact derivatives (C' = Sv,
+        C'' = Svv), so its length, curvature and adaptive polylines are those of the surface."""
+        return self._coordinate_curve(float(u), patch, along_v=True)
+
+    def v_curve(self, v: float, patch: int = 0) -> FunctionCurve:
+        """The coordinate curve v = ``v`` of ``patch``: C(u) = S(u, v) over the u range, with
+        C' = Su and C'' = Suu (see :meth:`u_curve`)."""
+        return self._coordinate_curve(float(v), patch, along_v=False)
+
+    def _coordinate_curve(self, fixed: float, patch: int, along_v: bool) -> FunctionCurve:
+        u0, u1, v0, v1 = self.domain
+        lo, hi = (u0, u1) if along_v else (v0, v1)
+        if not lo <= fixed <= hi:
+            raise ValueError(f"{'u' if along_v else 'v'} = {fixed} lies outside the domain {self.domain}")
+        self._patch_ids(patch, 1)
+        terms = (0, 2, 5) if along_v else (0, 1, 3)          # S, Sv, Svv or S, Su, Suu
+
+        def at(t, order):
+            k, ids = np.full_like(t, fixed), np.full(len(t), patch)
+            return self.derivatives(k, t, order, ids) if along_v else self.derivatives(t, k, order, ids)
+
+        return FunctionCurve(lambda t: at(t, 0)[:, 0], (v0, v1) if along_v else (u0, u1),
+                             derivative=lambda t: at(t, 1)[:, terms[1]], second_derivative=lambda t: at(t, 2)[:, terms[2]])
+
+    def coordinate_curves(self, nu: int = 9, nv: int = 9, samples: int = 64, patch: int = 0):
+        """Polylines of the u- and v-curves of ``patch`` for drawing: ``nu`` curves u = const at
+        equally spaced u (each sampled at ``samples`` v values) as (nu, samples, 3), and ``nv``
+        curves v = const as (nv, samples, 3)."""
+        nu, nv, samples = int(nu), int(nv), int(samples)
+        if nu < 1 or nv < 1 or samples < 2:
+            raise ValueError(f"need nu, nv >= 1 and samples >= 2, got {nu}, {nv}, {samples}")
+        u0, u1, v0, v1 = self.domain
+        check_output_size((nu + nv) * samples * 3, "coordinate curves")
+        us, vs = np.linspace(u0, u1, nu), np.linspace(v0, v1, nv)
+        ts_v, ts_u = np.linspace(v0, v1, samples), np.linspace(u0, u1, samples)
+        ids = np.full((nu * samples,), patch)
+        u_lines = self.evaluate(np.repeat(us, samples), np.tile(ts_v, nu), ids).reshape(nu, samples, 3)
+        ids = np.full((nv * samples,), patch)
+        v_lines = self.evaluate(np.tile(ts_u, nv), np.repeat(vs, samples), ids).reshape(nv, samples, 3)
+        return u_lines, v_lines
 
     # ------------------------------------------------------------------ tessellation
     def tessellate(self, resolution: Any = 16, *, tolerance: Optional[float] = None,

@@ -5,6 +5,7 @@
 // (n_params, n_derivs + 1, dim). Every function validates its input (InvalidInput names the
 // offending index) and runs over the parameters with TBB.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace shapekit {
@@ -66,5 +67,22 @@ struct KnotInsertion {
 };
 KnotInsertion bspline_insert_knot(const KnotVector& kv, const double* control, const double* weights, std::size_t dim,
                                   double t, int times);
+
+// The level set f = level of values sampled on a grid (rows x cols, row-major; row r at
+// y0 + r * dy, column c at x0 + c * dx), by marching squares. A grid point counts as inside
+// when its value is >= level; each edge between an inside and an outside point holds one
+// crossing, linearly interpolated; a saddle cell (inside corners diagonal) joins its inside
+// corners when the mean of its four values is >= level, and separates them otherwise. The
+// crossings are chained into polylines: first the open ones (ending on the grid's border), each
+// started from its crossing of smallest edge id, then the closed ones (not repeating their first
+// point). Points (n, 2) as (x, y); offsets (n_lines + 1); closed flags per line. Non-finite
+// values are refused (InvalidInput names the grid point).
+struct Contours {
+  std::vector<double> points;
+  std::vector<std::int64_t> offsets{0};
+  std::vector<std::uint8_t> closed;
+};
+Contours marching_squares(const double* values, std::size_t rows, std::size_t cols, double x0, double y0, double dx,
+                          double dy, double level);
 
 }  // namespace shapekit

@@ -176,3 +176,63 @@ def insert_knot(degree, knots, control, weights, t, times):
         h = new
         knots = np.insert(knots, k + 1, t)
     return knots, h[:, :-1] / h[:, -1:], (None if weights is None else h[:, -1])
+
+
+def marching_squares(values, x0, y0, dx, dy, level):
+    """Marching squares with the C++ conventions (inside: value >= level; saddles joined when the
+    cell mean is >= level; open lines first, each from its smallest edge id; then closed loops).
+    Returns (points (n, 2), offsets, closed)."""
+    v = np.asarray(values, dtype=float)
+    rows, cols = v.shape
+    n_h = rows * (cols - 1)
+    inside = v >= level
+    links = {}
+
+    def join(a, b):
+        links.setdefault(a, []).append(b)
+        links.setdefault(b, []).append(a)
+
+    for r in range(rows - 1):
+        for c in range(cols - 1):
+            side = [r * (cols - 1) + c, n_h + r * cols + c + 1, (r + 1) * (cols - 1) + c, n_h + r * cols + c]
+            corner = [inside[r, c], inside[r, c + 1], inside[r + 1, c + 1], inside[r + 1, c]]
+            crossings = [side[k] for k in range(4) if corner[k] != corner[(k + 1) % 4]]
+            if len(crossings) == 2:
+                join(*crossings)
+            elif len(crossings) == 4:
+                joined = v[r:r + 2, c:c + 2].sum() * 0.25 >= level
+                if corner[0] == joined:          # the corners cut off are 1 and 3
+                    join(side[0], side[1]), join(side[2], side[3])
+                else:                            # the corners cut off are 0 and 2
+                    join(side[3], side[0]), join(side[1], side[2])
+
+    def point(e):
+        if e < n_h:
+            r, c, r2, c2 = e // (cols - 1), e % (cols - 1), e // (cols - 1), e % (cols - 1) + 1
+        else:
+            r, c = divmod(e - n_h, cols)
+            r2, c2 = r + 1, c
+        a, b = v[r, c], v[r2, c2]
+        t = (level - a) / (b - a)
+        return [x0 + dx * (c + t * (c2 - c)), y0 + dy * (r + t * (r2 - r))]
+
+    used, points, offsets, closed = set(), [], [0], []
+
+    def walk(start, is_closed):
+        previous, current = None, start
+        while current is not None and current not in used:
+            used.add(current)
+            points.append(point(current))
+            options = [e for e in links[current] if e != previous and e not in used]
+            previous, current = current, (options[0] if options else None)
+        offsets.append(len(points))
+        closed.append(is_closed)
+
+    for e in sorted(links):
+        if e not in used and len(links[e]) == 1:
+            walk(e, False)
+    for e in sorted(links):
+        if e not in used:
+            walk(e, True)
+    return (np.array(points, dtype=float).reshape(-1, 2), np.array(offsets, dtype=np.int64),
+            np.array(closed, dtype=np.uint8))
