@@ -6,8 +6,25 @@ rendering and 2D rasterization, parametric curves and surfaces, fractals, point 
 processing and levels of detail, and animation, on one core. numpy arrays in and out:
 coordinates float64, indices int32.
 """
-from . import (animate, csg, curves, fractals, implicit, pointcloud, primitives, processing, raster, rays, rendering,
-               repair, structures, subdivision, surfaces, transform, volume)
+from . import (
+    animate,
+    csg,
+    curves,
+    fractals,
+    implicit,
+    pointcloud,
+    primitives,
+    processing,
+    raster,
+    rays,
+    rendering,
+    repair,
+    structures,
+    subdivision,
+    surfaces,
+    transform,
+    volume,
+)
 from ._core import library_versions
 from .checked import checked, is_checked
 from .csg import difference, intersection, symmetric_difference, union

@@ -174,6 +174,7 @@ def process_file(path: Union[str, os.PathLike], operation: Operation = "topology
 def topology_schema():
     """The pyarrow fields of the Topology columns, derived from the dataclass's annotations."""
     import pyarrow as pa
+
     from .topology import Topology
 
     by_annotation = {"int": pa.int64(), "bool": pa.bool_(), "float": pa.float64(), "Optional[int]": pa.int64(),
@@ -240,7 +241,6 @@ def read(dataset: Union[str, os.PathLike]):
     """The dataset as one pyarrow Table, one row per path (the most recent one where a file was
     processed again). Part files with different operation columns are merged (missing = null)."""
     import pyarrow as pa
-    import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
     parts = sorted(Path(dataset).glob("part-*.parquet"))

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
 import warnings
@@ -165,7 +164,10 @@ def summary_table(rows: Sequence[tuple]) -> str:
     header = ["file"] + [c for c, _ in _SUMMARY_COLUMNS]
     body = [[str(p)] + [_cell(t, f) for _, f in _SUMMARY_COLUMNS] for p, t in rows]
     widths = [max(len(r[i]) for r in [header] + body) for i in range(len(header))]
-    line = lambda r: "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
+
+    def line(r):
+        return "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))
+
     return "\n".join([line(header)] + [line(r) for r in body])
 
 

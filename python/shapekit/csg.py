@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import OrderedDict
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -262,7 +262,7 @@ class Primitive(Node):
     "cylinder", "cone", "torus", "extrude", "revolve") and its keyword parameters (including
     ``resolution`` and ``transform``), or any closed triangle ``mesh``."""
 
-    __slots__ = ("kind", "params", "_mesh")
+    __slots__ = ("_mesh", "kind", "params")
 
     def __init__(self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params):
         from . import primitives
@@ -299,7 +299,7 @@ class Primitive(Node):
 class Transform(Node):
     """An inner node placing its child by an affine 4x4 matrix (column-vector convention)."""
 
-    __slots__ = ("matrix", "child")
+    __slots__ = ("child", "matrix")
 
     def __init__(self, matrix: Any, child: Node, name: Optional[str] = None):
         self.matrix = np.array(matrix, dtype=float)

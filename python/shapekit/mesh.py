@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, NamedTuple, Optional, Tuple
+from typing import Any, Dict, NamedTuple, Optional
 
 import numpy as np
 
@@ -332,8 +332,8 @@ class Mesh:
     def topology(self):
         """The topology report (:class:`shapekit.Topology`) of the mesh as stored: counted on the
         constructor's own vertices and faces, before any split, unreferenced vertices included."""
-        from .topology import Topology, topology_differences
         from .reference.topology import topology as reference_topology
+        from .topology import Topology, topology_differences
 
         points = self.vertices[: self.n_stored_vertices]
         offsets, indices = self.stored_faces()

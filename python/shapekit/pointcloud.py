@@ -124,7 +124,10 @@ class PointCloud:
     def select(self, indices: Any) -> "PointCloud":
         """The points at ``indices`` (int array or boolean mask), with their normals and colours."""
         idx = np.asarray(indices)
-        pick = (lambda a: None if a is None else a[idx])
+
+        def pick(a):
+            return None if a is None else a[idx]
+
         return PointCloud(self._points[idx], pick(self._normals), pick(self._colors))
 
     def bbox(self) -> np.ndarray:
@@ -423,8 +426,6 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
         renumber = np.cumsum(used) - 1
         points, indices = points[used], renumber[indices].astype(np.int32)
     elif method == "level_set":
-        from . import volume
-
         radius = options.pop("radius", None)
         if radius is None:
             k = min(2, len(cloud))

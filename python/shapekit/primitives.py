@@ -118,12 +118,11 @@ def box(size: Any = (1.0, 1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0), 
         for side in (0, n):
             a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
             a, b = a.ravel(), b.ravel()
-
-            def corner(du, dv):
+            q = []
+            for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):  # counter-clockwise about +axis
                 p = np.zeros((len(a), 3), dtype=int)
                 p[:, axis], p[:, u], p[:, v] = side, a + du, b + dv
-                return number[(p[:, 0] * (n + 1) + p[:, 1]) * (n + 1) + p[:, 2]]
-            q = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)]  # counter-clockwise about +axis
+                q.append(number[(p[:, 0] * (n + 1) + p[:, 1]) * (n + 1) + p[:, 2]])
             if side == 0:
                 q = q[::-1]
             faces += [np.stack([q[0], q[1], q[2]], 1), np.stack([q[0], q[2], q[3]], 1)]

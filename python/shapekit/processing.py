@@ -24,8 +24,8 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from .checked import array_differences, checked, is_checked, verify
 from ._faces import fan_triangles
+from .checked import array_differences, checked, is_checked, verify
 from .mesh import Mesh
 from .reference import processing as _reference
 
@@ -207,7 +207,7 @@ def _decimation_options(max_error, boundary, feature_angle, max_normal_deviation
 def _reachable(mesh: Mesh, wanted: float, lock_boundary: bool) -> int:
     """The face count nearest ``wanted`` that collapses can reach (parity where each removes two)."""
     n = mesh.n_faces
-    t = max(1, min(n, int(round(wanted))))
+    t = max(1, min(n, round(wanted)))
     two_per_collapse = lock_boundary or not (mesh.halfedges.face < 0).any()
     if two_per_collapse and (n - t) % 2:
         t = t + 1 if t < n else t - 1
@@ -373,7 +373,7 @@ def quadric_trace_differences(trace, ref) -> List[str]:
     """What differs between a :func:`quadric_collapse_trace` and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
     float keys)."""
-    pairs, costs, positions = trace
+    _pairs, costs, positions = trace
     found = array_differences("collapse costs", costs, ref["costs"], rtol=1e-9, atol=1e-300)
     found += array_differences("collapse positions", positions, ref["positions"], rtol=1e-9, atol=1e-12)
     late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + 1e-300)

@@ -18,7 +18,7 @@ In checked mode, results on images up to 256x256 are compared with ``shapekit.re
 from __future__ import annotations
 
 import functools
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, List, Tuple
 
 import numpy as np
 
@@ -81,9 +81,9 @@ def _convert_color(dtype: np.dtype, channels: int, color: Any, name: str) -> np.
 
 
 def _point(p: Any, name: str, integer: bool = True) -> Tuple:
-    if isinstance(p, (tuple, list)) and len(p) == 2:
-        if all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p):
-            return (int(p[0]), int(p[1])) if integer else (float(p[0]), float(p[1]))
+    if isinstance(p, (tuple, list)) and len(p) == 2 and all(
+            isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p):
+        return (int(p[0]), int(p[1])) if integer else (float(p[0]), float(p[1]))
     a = np.asarray(p, dtype=float).reshape(-1)
     if a.size != 2 or not np.isfinite(a).all():
         raise ValueError(f"{name} must be two finite numbers (x, y), got {p!r}")
@@ -140,10 +140,9 @@ def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: str = "bre
     seg = np.asarray(segments)
     if seg.ndim != 2 or seg.shape[1] != 4:
         raise ValueError(f"segments must have shape (n, 4): x0, y0, x1, y1; got shape {seg.shape}")
-    if seg.dtype.kind not in "iu":
-        if not np.isfinite(seg).all() or not np.array_equal(seg, np.round(seg)):
-            bad = int(np.argwhere(~np.isfinite(seg) | (seg != np.round(seg)))[0, 0])
-            raise ValueError(f"segment {bad} has non-integer coordinates {seg[bad].tolist()}")
+    if seg.dtype.kind not in "iu" and (not np.isfinite(seg).all() or not np.array_equal(seg, np.round(seg))):
+        bad = int(np.argwhere(~np.isfinite(seg) | (seg != np.round(seg)))[0, 0])
+        raise ValueError(f"segment {bad} has non-integer coordinates {seg[bad].tolist()}")
     seg = np.ascontiguousarray(seg, dtype=np.int64)
     c = _color(image, color)
     if algorithm == "bresenham" and _small(image) and len(seg) <= 2000 and np.abs(seg).max(initial=0) <= 4096:

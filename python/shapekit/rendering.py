@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import struct
 import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
@@ -110,7 +110,7 @@ class Camera:
             self.fov_y = float(self.fov_y)
             if not 0.0 < self.fov_y < math.pi:
                 raise ValueError(f"Camera: fov_y must be in (0, pi) radians, got {self.fov_y}")
-        self.view_matrix  # validates eye != target and up not parallel to the view direction
+        _ = self.view_matrix  # validates eye != target and up not parallel to the view direction
 
     # ------------------------------------------------------------------ matrices
     @property
@@ -450,7 +450,7 @@ def _raster_differences(got: RasterBuffers, expected: Dict[str, np.ndarray], alg
         if got.attributes.size:
             found += array_differences("attributes", got.attributes, expected["attributes"], rtol=1e-4, atol=1e-5)
         return found
-    ties, others = visibility_differences(got.face, got.depth, expected["face"], expected["depth"])
+    _ties, others = visibility_differences(got.face, got.depth, expected["face"], expected["depth"])
     allowed = int(SPLIT_PIXEL_FRACTION * (expected["face"] >= 0).sum()) + 2 if algorithm == "painter" else 0
     found = [f"face: {others} pixels differ from the z-buffer without a depth tie (allowed {allowed})"] \
         if others > allowed else []

@@ -26,14 +26,14 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
 from ._teapot import control_points as _teapot_control_points
 from .checked import array_differences, is_checked, verify
-from .curves import BASIS, BSplineCurve, Curve, basis_matrix, check_output_size, knot_vector
+from .curves import BSplineCurve, Curve, basis_matrix, check_output_size
 from .mesh import Mesh
 from .reference import parametric as _reference
 

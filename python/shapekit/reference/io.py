@@ -551,7 +551,7 @@ def _stl_is_binary(path, data):
     n = struct.unpack_from("<I", data, 80)[0]
     if 84 + 50 * n == len(data):
         return True
-    return not data.lstrip()[:5].lower() == b"solid"
+    return data.lstrip()[:5].lower() != b"solid"
 
 
 def read_stl(path):

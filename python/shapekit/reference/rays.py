@@ -13,7 +13,7 @@ the inverse transform; an affine map keeps the ray parameter t).
 """
 from __future__ import annotations
 
-from typing import Dict, List, Sequence
+from typing import Dict, Sequence
 
 import numpy as np
 
@@ -137,7 +137,7 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
 
 
 def quadric_gradient(q, p):
-    A, B, C, D, E, F, G, H, I, J = [float(x) for x in q]
+    A, B, C, D, E, F, G, H, I, _J = [float(x) for x in q]
     x, y, z = np.asarray(p, float).T
     return np.stack([2 * A * x + D * y + F * z + G, 2 * B * y + D * x + E * z + H, 2 * C * z + E * y + F * x + I], axis=-1)
 

@@ -276,7 +276,7 @@ def abuffer(clip, triangles, face_id, attributes, width: int, height: int, *,
             ex, ey = x[b] - x[a], y[b] - y[a]
             edges.append((ex, ey, x[a], y[a], 0 if (ey < 0 or (ey == 0 and ex > 0)) else -1))
 
-        def covered(px, py):
+        def covered(px, py, edges=edges):
             return all(ex * (py - ya) - ey * (px - xa) + bias >= 0 for ex, ey, xa, ya, bias in edges)
 
         for py in range(max(0, iy0 - 1), min(height - 1, iy1 + 1) + 1):

@@ -146,7 +146,7 @@ def two_face_edges(faces: Faces, n_vertices: int):
     """For every two-face edge: its two corners (c1 < c2), their faces, whether the two
     half-edges run the same way, and the edge (lo, hi). Also the face count of every corner's
     edge (0 for degenerate half-edges u -> u)."""
-    offsets, indices, face, nxt = _corner_tables(faces)
+    _offsets, indices, face, nxt = _corner_tables(faces)
     n = max(int(n_vertices), 1)
     tail, head = indices, indices[nxt]
     proper = np.flatnonzero(tail != head)

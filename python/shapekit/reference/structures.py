@@ -100,7 +100,7 @@ def winged_edge(n_vertices: int, faces: Faces) -> Dict[str, np.ndarray]:
     else its smallest edge; -1 if isolated), ``face_edge`` (m,) (the edge from corner 0 to
     corner 1), and ``boundary_vertex`` (n,) bool."""
     offsets, indices = _faces(faces)
-    face, nxt, prv, twin = _sides(n_vertices, offsets, indices)
+    face, nxt, prv, _twin = _sides(n_vertices, offsets, indices)
     u, v = indices, indices[nxt]
     n = max(int(n_vertices), 1)
     pair_key, corner_edge = np.unique(np.minimum(u, v) * n + np.maximum(u, v), return_inverse=True)

@@ -29,7 +29,6 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
-
 INFINITELY_SHARP = 10.0  # OpenSubdiv's Sdc::Crease::SHARPNESS_INFINITE
 
 
@@ -202,7 +201,7 @@ def _loop_beta(n):
 def loop_step(V, offsets, indices, sharpness, boundary="edge-and-corner"):
     """One Loop level on triangles. Returns (V', offsets', indices', sharpness', parent face)."""
     n = len(V)
-    face, nxt, edge, edges = _corner_tables(offsets, indices, n)
+    _face, nxt, edge, edges = _corner_tables(offsets, indices, n)
     n_edges = len(edges)
     edge_faces = np.bincount(edge, minlength=n_edges)
     boundary_edge = edge_faces == 1
@@ -237,7 +236,7 @@ def loop_step(V, offsets, indices, sharpness, boundary="edge-and-corner"):
 def midpoint_step(V, offsets, indices, sharpness=None, boundary=None):
     """Linear 1-to-4 split of triangles at the edge midpoints (Loop's topology)."""
     n = len(V)
-    face, nxt, edge, edges = _corner_tables(offsets, indices, n)
+    _face, _nxt, edge, edges = _corner_tables(offsets, indices, n)
     V2 = np.concatenate([V, (V[edges[:, 0]] + V[edges[:, 1]]) / 2.0])
     tri = indices.reshape(-1, 3)
     e = edge.reshape(-1, 3) + n
@@ -370,9 +369,8 @@ def covers(args: Dict[str, Any]) -> bool:
         return False
     if args["crease_method"] != "uniform":
         return False
-    if args["scheme"] == "catmull-clark" and args["triangle_rule"] == "smooth" and np.any(np.diff(args["offsets"]) == 3):
-        return False
-    return True
+    smooth_triangles = args["scheme"] == "catmull-clark" and args["triangle_rule"] == "smooth"
+    return not (smooth_triangles and np.any(np.diff(args["offsets"]) == 3))
 
 
 def _canonical_faces(offsets, indices) -> List[tuple]:
