@@ -10,9 +10,8 @@ import tempfile
 import warnings
 from pathlib import Path
 
-from run import SHARED, optional
-
 import shapekit
+from run import SHARED, optional
 from shapekit.primitives import icosphere
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from run import SHARED, optional
 import shapekit
+from run import SHARED, optional
 from shapekit import csg
 from shapekit.primitives import uv_sphere
 

@@ -62,6 +62,7 @@ def _direct_builder_cases(suite, quick: bool, trimesh, torus_mesh) -> None:
     mode or where ../shared lacks it): the direct manifold builder against the general (splitting) one it
     falls back to, and trimesh building its edge and adjacency tables."""
     import numpy as np
+
     from shapekit import _core
 
     source = SHARED / "armadillo.obj"

@@ -7,11 +7,12 @@ basis matrices and BLAS products)."""
 from __future__ import annotations
 
 import time
+from functools import partial
 
 import numpy as np
 
 import shapekit
-from run import Suite, best_time, optional
+from run import Suite, optional
 from shapekit.curves import BSplineCurve
 from shapekit.surfaces import BSplineSurface
 
@@ -95,7 +96,7 @@ def run(suite, quick: bool) -> None:
             g.ctrlptsw = np.hstack([control * weights[:, None], weights[:, None]]).tolist()
             g.knotvector = knots.tolist()
             params = subset.tolist()
-            peer = lambda: g.evaluate_list(params)
+            peer = partial(g.evaluate_list, params)
         _scaled_peer(suite, "curve", ours_s, peer, n / len(subset), f"geomdl ({len(subset) // 1000}k, scaled)")
 
         m = 100 if quick else 1000
@@ -119,7 +120,7 @@ def run(suite, quick: bool) -> None:
             gs.knotvector_u, gs.knotvector_v = ku.tolist(), kv.tolist()
             small = np.linspace(0, 1, 30 if quick else 100)
             pairs = [(a, b) for a in small for b in small]
-            peer = lambda: gs.evaluate_list(pairs)
+            peer = partial(gs.evaluate_list, pairs)
         _scaled_peer(suite, "surface", ours_s, peer, (m * m) / (30 if quick else 100) ** 2,
                      "geomdl (30x30, scaled)" if quick else "geomdl (100x100, scaled)")
         # The point-wise path and tessellation of the teapot, for scale.

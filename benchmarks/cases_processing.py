@@ -11,9 +11,9 @@ import warnings
 import numpy as np
 
 import shapekit
+from run import SHARED, optional, torus
 from shapekit import processing
 from shapekit.primitives import icosphere
-from run import SHARED, optional, torus
 
 
 def _input_mesh(quick: bool):

@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 
 import shapekit
-from shapekit import raster
 from run import best_time, optional
+from shapekit import raster
 
 
 def run(suite, quick: bool) -> None:

@@ -72,7 +72,7 @@ def run(suite, quick: bool) -> None:
             tag = f"{len(o) // 1000}k {kind} rays, {label}"
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.cast_rays(o3d_rays)),
-                tm_name: tm is not None and not slow_peer and (lambda: tm.intersects_first(o, d)) or None,
+                tm_name: (tm is not None and not slow_peer and (lambda: tm.intersects_first(o, d))) or None,
             }
             suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
             _mrays(suite, len(o))
@@ -81,7 +81,7 @@ def run(suite, quick: bool) -> None:
             _mrays(suite, len(o))
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.test_occlusions(o3d_rays)),
-                tm_name: tm is not None and not slow_peer and (lambda: tm.intersects_any(o, d)) or None,
+                tm_name: (tm is not None and not slow_peer and (lambda: tm.intersects_any(o, d))) or None,
             }
             suite.case(f"occlusion, {tag}", lambda: scene.occluded(o32, d32), peers)
             _mrays(suite, len(o))
@@ -91,7 +91,7 @@ def run(suite, quick: bool) -> None:
         pts32 = o3d and o3d.core.Tensor(pts.astype(np.float32))
         suite.case(f"contains (3 rays voted), {len(pts) // 1000}k points, {label}", lambda: scene.contains(pts), {
             "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),
-            f"{tm_name} contains": tm is not None and not slow_peer and (lambda: tm.contains_points(pts)) or None,
+            f"{tm_name} contains": (tm is not None and not slow_peer and (lambda: tm.contains_points(pts))) or None,
         })
         suite.case(f"contains (1 ray), {len(pts) // 1000}k points, {label}", lambda: scene.contains(pts, directions=1), {
             "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 import shapekit
-from shapekit.primitives import icosphere
 from run import SHARED, optional
+from shapekit.primitives import icosphere
 
 CONTROL_MESH = Path(__file__).resolve().parents[1] / "tests" / "data" / "spot_control_mesh.obj"
 

@@ -20,10 +20,17 @@ import numpy as np
 import shapekit
 from run import SHARED, optional
 from shapekit import implicit
-from shapekit.reference import volume as reference_volume
 from shapekit.primitives import icosphere
-from shapekit.volume import Volume, from_function, marching_cubes, mesh_to_coverage, mesh_to_dense_sdf, \
-    mesh_to_level_set, mesh_to_occupancy
+from shapekit.reference import volume as reference_volume
+from shapekit.volume import (
+    Volume,
+    from_function,
+    marching_cubes,
+    mesh_to_coverage,
+    mesh_to_dense_sdf,
+    mesh_to_level_set,
+    mesh_to_occupancy,
+)
 
 
 def run(suite, quick: bool) -> None:

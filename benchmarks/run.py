@@ -15,7 +15,6 @@ import importlib
 import json
 import platform
 import sys
-import tempfile
 import time
 import warnings
 from pathlib import Path

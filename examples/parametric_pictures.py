@@ -62,7 +62,10 @@ def curves_picture(path: Path) -> None:
     four = np.array([[4.6, -2.2], [5.4, -0.8], [6.2, -2.0], [7.2, -0.9]])
     interpolating = curves.CubicCurve(four, "interpolating")
     circle = curves.nurbs_circle(0.9, (1.7, -1.5))
-    with_z = lambda p: np.c_[p, np.zeros(len(p))]
+
+    def with_z(p):
+        return np.c_[p, np.zeros(len(p))]
+
     s = np.linspace(0, 1, 200)
     polygon = np.concatenate([np.linspace(a, b, 12)[:-1] for a, b in zip(control[:-1], control[1:])] + [control[-1:]])
     parts = [

@@ -13,9 +13,8 @@ pytest.importorskip("pyarrow")
 distributed = pytest.importorskip("distributed")
 
 import shapekit  # noqa: E402
-from shapekit import batch  # noqa: E402
-
 from conftest import SHARED, shared_files  # noqa: E402
+from shapekit import batch  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 TOPOLOGY_FIELDS = [f.name for f in __import__("dataclasses").fields(shapekit.Topology)]

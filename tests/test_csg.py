@@ -1,9 +1,9 @@
 """The CGAL module: exact self-intersection tests against constructions with known answers."""
 import numpy as np
 import pytest
-from conftest import grid, shared_path
 
 import shapekit
+from conftest import grid, shared_path
 from shapekit import csg, primitives
 from shapekit.reference.io import read_mesh
 
@@ -149,7 +149,7 @@ def test_self_intersecting_operand_is_refused():
 
 
 def test_polygon_operand_is_refused(cube_quads):
-    with pytest.raises(ValueError, match="operand a is not a triangle mesh.*triangulate"):
+    with pytest.raises(ValueError, match=r"operand a is not a triangle mesh.*triangulate"):
         csg.union(shapekit.Mesh(*cube_quads), _cube())
 
 
@@ -213,7 +213,7 @@ def test_nef_engine_agrees_with_corefinement(op):
 
 def test_shared_edge_needs_nef_and_auto_falls_back():
     a, b = _cube(), _cube((1, 1, 0))  # the cubes share the edge x = y = 1
-    with pytest.raises(ValueError, match="corefinement refused the union.*not be a 2-manifold.*engine='nef'"):
+    with pytest.raises(ValueError, match=r"corefinement refused the union.*not be a 2-manifold.*engine='nef'"):
         csg.union(a, b, engine="corefine")
     for engine in ("nef", "auto"):
         result = csg.union(a, b, engine=engine)

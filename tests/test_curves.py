@@ -3,13 +3,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import shapekit
 from shapekit import curves
 from shapekit.curves import BASIS, BezierCurve, BSplineCurve, CubicCurve
 from shapekit.reference import parametric as ref
-
 
 rng = np.random.default_rng(7)
 T = np.linspace(0, 1, 33)
@@ -102,8 +102,10 @@ def test_variation_diminishing_in_the_plane():
     pts = BezierCurve(control)(np.linspace(0, 1, 4001))
     for angle in np.linspace(0, np.pi, 7):
         n = np.array([np.cos(angle), np.sin(angle)])
-        side = lambda p: np.sign(p @ n - 0.1)
-        crossings = lambda p: int(np.count_nonzero(np.diff(side(p)) != 0))
+
+        def crossings(p, n=n):
+            return int(np.count_nonzero(np.diff(np.sign(p @ n - 0.1)) != 0))
+
         assert crossings(pts) <= crossings(control)
 
 
@@ -183,8 +185,8 @@ def test_knot_insertion_keeps_the_curve():
 
 
 def test_against_geomdl():
-    geomdl = pytest.importorskip("geomdl")
-    from geomdl import BSpline, NURBS
+    pytest.importorskip("geomdl")
+    from geomdl import NURBS, BSpline
     control = rng.normal(size=(8, 3))
     weights = rng.uniform(0.3, 3, 8)
     knots = np.r_[0, 0, 0, 0, 0.15, 0.4, 0.4, 0.75, 1, 1, 1, 1]
@@ -232,9 +234,9 @@ def test_bad_input_is_a_clear_value_error():
         BSplineCurve(np.zeros((6, 2)), 3, [0, 0, 0, 0, 1, 1, 1, 1])
     with pytest.raises(ValueError, match="repeats more than degree"):
         BSplineCurve(np.zeros((8, 2)), 3, [0, 0, 0, 0, .5, .5, .5, .5, 1, 1, 1, 1])
-    with pytest.raises(ValueError, match="weight 2 is 0.0"):
+    with pytest.raises(ValueError, match=r"weight 2 is 0.0"):
         BSplineCurve(np.zeros((4, 2)), 3, "open-uniform", [1, 1, 0, 1])
-    with pytest.raises(ValueError, match="weight 1 is -1.0"):
+    with pytest.raises(ValueError, match=r"weight 1 is -1.0"):
         BSplineCurve(np.zeros((4, 2)), 3, "open-uniform", [1, -1, 1, 1])
     with pytest.raises(ValueError, match="at least 4 control points"):
         BSplineCurve(np.zeros((3, 2)), 3)
@@ -257,5 +259,5 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
     with shapekit.checked():
         c.derivatives(T, 2)                                           # agrees with the reference
         monkeypatch.setattr(ref, "bspline_curve_derivatives", lambda *a: np.zeros((len(T), 3, 3)))
-        with pytest.raises(shapekit.CheckError, match="BSplineCurve.derivatives"):
+        with pytest.raises(shapekit.CheckError, match=r"BSplineCurve.derivatives"):
             c.derivatives(T, 2)

@@ -5,10 +5,9 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import shared_path
 from shapekit import interop
 from shapekit.primitives import icosphere
-
-from conftest import shared_path
 
 CUBE_VERTICES = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
 CUBE_FACES = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
@@ -109,7 +108,7 @@ def test_meshio_file_formats(tmp_path, suffix):
 def test_meshio_volume_cells_are_refused():
     meshio = pytest.importorskip("meshio")
     tet = meshio.Mesh(CUBE_VERTICES[:4], [("tetra", np.array([[0, 1, 2, 3]]))])
-    with pytest.raises(ValueError, match="block 0 .*'tetra'"):
+    with pytest.raises(ValueError, match=r"block 0 .*'tetra'"):
         shapekit.Mesh.from_meshio(tet)
 
 
@@ -171,9 +170,9 @@ def test_missing_peer_raises_import_error_naming_the_package(monkeypatch):
 
 
 def test_wrong_types_are_refused():
-    with pytest.raises(TypeError, match="trimesh.Trimesh"):
+    with pytest.raises(TypeError, match=r"trimesh.Trimesh"):
         interop.from_trimesh(object())
-    with pytest.raises(TypeError, match="meshio.Mesh"):
+    with pytest.raises(TypeError, match=r"meshio.Mesh"):
         interop.from_meshio(object())
-    with pytest.raises(TypeError, match="shapekit.Mesh"):
+    with pytest.raises(TypeError, match=r"shapekit.Mesh"):
         interop.to_meshio("cube.obj")

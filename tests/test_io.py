@@ -8,12 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SHARED, shared_files, shared_path
 from numpy.testing import assert_array_equal
 
 import shapekit
-from shapekit import _core
-from shapekit import io
+from conftest import SHARED, shared_files, shared_path
+from shapekit import _core, io
 from shapekit.errors import MeshFormatError
 from shapekit.io import MeshFormatWarning
 from shapekit.reference import io as reference

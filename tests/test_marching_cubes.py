@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import shared_path
 from shapekit import implicit
 from shapekit.reference import volume as ref
 from shapekit.volume import Volume, from_function, marching_cubes
-
-from conftest import shared_path
 
 
 def sampled(f, n=40, lo=-1.3, hi=1.3):
@@ -161,7 +160,7 @@ def test_bad_input_is_refused():
 def test_checked_mode_runs_the_reference():
     d, vs, origin = sampled(implicit.sphere((0, 0, 0), 1.0), 24)
     with shapekit.checked():
-        v, t = marching_cubes(d, 0.0, vs, origin)
+        _v, t = marching_cubes(d, 0.0, vs, origin)
         mesh = Volume.from_dense(np.clip(d, -3 * vs, 3 * vs), vs, origin, 3 * vs,
                                  grid_class="level_set").marching_cubes()
     assert len(t) == mesh.n_faces

@@ -2,6 +2,7 @@
 
 Every call makes an output of a few megabytes, so a leak of its result (or of its input copy)
 would add tens of megabytes over the repetitions; allocator noise stays far below that."""
+import contextlib
 import ctypes
 import gc
 import os
@@ -31,10 +32,8 @@ def resident_bytes() -> int:
 def _trim() -> None:
     """Return freed heap pages to the system so RSS follows live memory (glibc)."""
     gc.collect()
-    try:
+    with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL("libc.so.6").malloc_trim(0)
-    except (OSError, AttributeError):
-        pass
 
 
 @pytest.fixture(scope="module")

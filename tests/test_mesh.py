@@ -3,9 +3,9 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import grid, shared_path
 
 import shapekit
+from conftest import grid, shared_path
 from shapekit.reference import mesh as reference
 from shapekit.reference.io import read_mesh
 
@@ -20,8 +20,8 @@ def quiet_mesh(*args, **kwargs):
 def test_face_inputs_agree(tetrahedron):
     vertices, faces = tetrahedron
     offsets = np.arange(0, 13, 3)
-    for given in (faces, faces.tolist(), (offsets, faces.ravel()), faces.astype(np.uint16)):
-        mesh = shapekit.Mesh(vertices, given)
+    for face_input in (faces, faces.tolist(), (offsets, faces.ravel()), faces.astype(np.uint16)):
+        mesh = shapekit.Mesh(vertices, face_input)
         np.testing.assert_array_equal(mesh.faces, faces)
         np.testing.assert_array_equal(mesh.face_offsets, offsets)
     assert (mesh.n_vertices, mesh.n_edges, mesh.n_faces, mesh.n_halfedges) == (4, 6, 4, 12)
@@ -36,7 +36,7 @@ def test_mixed_polygons_keep_their_corners():
     assert mesh.face_sizes.tolist() == [4, 3, 3, 4]
     assert mesh.face_indices.tolist() == [0, 1, 4, 5, 1, 2, 3, 1, 3, 4, 5, 4, 3, 6]
     with pytest.raises(ValueError, match="mixes faces of 3, 4 corners"):
-        mesh.faces
+        _ = mesh.faces
 
 
 def test_vertices_are_a_writable_view(tetrahedron):
@@ -287,7 +287,8 @@ def test_library_versions_are_debian_12s():
 
 
 # ---------------------------------------------------------------- any face soup builds
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 
 
 @st.composite

@@ -8,11 +8,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 import shapekit
+from conftest import shared_path
 from shapekit import pointcloud
 from shapekit.primitives import icosphere
 from shapekit.reference import pointcloud as reference
-
-from conftest import shared_path
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +108,7 @@ def test_normals_match_faces_and_point_outward(name, method):
 
 
 def test_jet_beats_pca_on_a_curved_surface():
-    cloud, faces = pointcloud.sample_mesh(icosphere(6), 20000, "poisson", seed=4, return_faces=True)
+    cloud, _faces = pointcloud.sample_mesh(icosphere(6), 20000, "poisson", seed=4, return_faces=True)
     exact = cloud.points / np.linalg.norm(cloud.points, axis=1, keepdims=True)
     errors = {}
     for method in ("pca", "jet"):
@@ -271,13 +270,13 @@ def test_cgal_poisson_reconstruction_of_a_sphere(sphere_scan):
     sphere, _, meshes = sphere_scan
     # Marching cubes on voxels of the point spacing (~0.025): bound 1 % of the radius, mean
     # 0.15 % (measured 0.53 % and 0.064 %, 67k triangles); volume within 0.5 % (measured 0.002 %).
-    hausdorff, mean = _check_reconstruction(sphere, meshes["marching_cubes"], 0.01)
+    _, mean = _check_reconstruction(sphere, meshes["marching_cubes"], 0.01)
     assert mean < 0.0015
     _check_outward(sphere, meshes["marching_cubes"], 0.005)
     # CGAL's surface mesher, default criteria (distance 0.375 x the spacing, ~1000 triangles): bound
     # 1.5 % of the radius, mean 0.6 % (measured 1.0 % and 0.42 %); volume within 2 % (measured
     # 1.3 % low: ~500 vertices cut the sphere with chords).
-    hausdorff, mean = _check_reconstruction(sphere, meshes["surface_mesher"], 0.015)
+    _hausdorff, mean = _check_reconstruction(sphere, meshes["surface_mesher"], 0.015)
     assert mean < 0.006
     _check_outward(sphere, meshes["surface_mesher"], 0.02)
 
@@ -336,7 +335,7 @@ def test_screened_poisson_of_a_sphere(sphere_scan):
     # Radius within 1 % everywhere (measured 0.9987 to 1.0010), Hausdorff 0.5 % of the radius
     # (measured 0.13 %; CGAL 0.53 %), volume within 0.1 % (measured 0.001 %), wound outward.
     radius = np.linalg.norm(mesh.vertices, axis=1)
-    assert 0.99 < radius.min() and radius.max() < 1.01, (radius.min(), radius.max())
+    assert radius.min() > 0.99 and radius.max() < 1.01, (radius.min(), radius.max())
     _check_reconstruction(sphere, mesh, 0.005)
     _check_outward(sphere, mesh, 0.001)
     assert set(timings) >= {"density", "system", "solve", "contouring", "isovalue", "unknowns", "iterations"}
@@ -382,7 +381,6 @@ def test_screened_poisson_of_the_bunny(bunny, bunny_scan):
 def test_screened_poisson_against_open3d(bunny, bunny_scan):
     o3d = pytest.importorskip("open3d")
     cloud, _ = bunny_scan
-    diagonal = float(np.linalg.norm(np.ptp(bunny.vertices, axis=0)))
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
     pcd.normals = o3d.utility.Vector3dVector(np.array(cloud.normals))
     surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=8)
@@ -464,7 +462,7 @@ def test_screened_poisson_options_and_bad_input(sphere_scan):
     coarse = cloud.reconstruct("poisson", depth=5, screening=0.0)
     assert coarse.topology().is_closed and coarse.topology().genus == 0
     radius = np.linalg.norm(coarse.vertices, axis=1)
-    assert 0.99 < radius.min() and radius.max() < 1.01
+    assert radius.min() > 0.99 and radius.max() < 1.01
 
 
 def test_screened_poisson_stops_refining_where_samples_are_sparse():

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import grid, shared_path
 from shapekit import processing
 from shapekit.primitives import icosphere
 from shapekit.reference import processing as reference
 from shapekit.reference.topology import topology as reference_topology
-
-from conftest import grid, shared_path
 
 # Closed shared meshes and the genus their README lists.
 CLOSED = [("bunny.off", 0), ("fertility.off", 4), ("rocker-arm.obj", 1), ("decimated-knight.off", 0),
@@ -169,7 +168,7 @@ def test_decimation_with_open_boundary_keeps_the_boundary(method):
 def test_decimation_to_an_error_bound():
     mesh = _load("bunny.off")
     bound = 0.002
-    out, report = processing.decimate(mesh, max_error=bound, method="openmesh")
+    out, _report = processing.decimate(mesh, max_error=bound, method="openmesh")
     assert out.n_faces < mesh.n_faces / 3
     # The bound holds for every input vertex (OpenMesh's ModHausdorffT tracks the removed ones).
     assert shapekit.RayScene(out).closest_point(mesh.vertices).distance.max() <= bound * (1 + 1e-6)
@@ -311,7 +310,7 @@ def test_region_phase_keeps_locked_and_free_boundaries():
     assert set(np.flatnonzero(boundary)) == set(report.source_vertex[kept])
     assert np.array_equal(out.vertices[kept], mesh.vertices[report.source_vertex[kept]])
     free, free_report = processing.decimate(mesh, 3001, boundary="free", measure=5000)
-    exact_free, exact_report = processing.decimate(mesh, 3001, boundary="free", measure=5000, parallel=False)
+    _exact_free, exact_report = processing.decimate(mesh, 3001, boundary="free", measure=5000, parallel=False)
     assert free.n_faces == 3001 and free.topology().n_boundary_loops == 1 and _is_manifold(free)
     # Measured 0.8 to 1.5x the exact greedy's maximum with free boundaries (1.5k, 3k, 6k faces), 0.7
     # to 1.6x locked; the means within 4 %.
@@ -325,7 +324,7 @@ def test_region_phase_keeps_feature_lines():
     cosine = np.einsum("ij,ij->i", normals[edge_faces[:, 0]], normals[edge_faces[:, 1]])
     sharp_edges = mesh.edges[cosine < math.cos(math.radians(40))]
     along = 0.5 * (mesh.vertices[sharp_edges[:, 0]] + mesh.vertices[sharp_edges[:, 1]])
-    fast, report = processing.decimate(mesh, 2000, feature_angle=40, measure=False)
+    fast, _report = processing.decimate(mesh, 2000, feature_angle=40, measure=False)
     exact, _ = processing.decimate(mesh, 2000, feature_angle=40, measure=False, parallel=False)
     assert fast.n_faces == exact.n_faces == 2000 and not np.array_equal(fast.vertices, exact.vertices)
     assert fast.topology().genus == 0 and fast.topology().is_closed and _is_manifold(fast)
@@ -336,7 +335,7 @@ def test_region_phase_keeps_feature_lines():
 
 def test_multiple_choice_decimation():
     mesh = _load("bunny.off")
-    out, report = processing.decimate(mesh, 700, method="multiple-choice")
+    out, _report = processing.decimate(mesh, 700, method="multiple-choice")
     assert out.n_faces == 700 and out.topology().genus == 0 and out.topology().is_closed
 
 
@@ -372,10 +371,10 @@ def test_smoothing_equals_the_reference(weights, method):
     mesh = _noisy_sphere(2)
     faces = (mesh.face_offsets, mesh.face_indices)
     if method == "laplacian":
-        out, report = processing.smooth_laplacian(mesh, 7, 0.4, weights=weights)
+        out, _ = processing.smooth_laplacian(mesh, 7, 0.4, weights=weights)
         expected = reference.smooth(mesh.vertices, faces, 7, 0.4, 0.0, weights)
     else:
-        out, report = processing.smooth_taubin(mesh, 7, 0.4, -0.45, weights=weights)
+        out, _ = processing.smooth_taubin(mesh, 7, 0.4, -0.45, weights=weights)
         expected = reference.smooth(mesh.vertices, faces, 7, 0.4, -0.45, weights)
     np.testing.assert_allclose(out.vertices, expected, rtol=1e-10, atol=1e-12)
     assert np.array_equal(out.faces, mesh.faces)

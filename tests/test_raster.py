@@ -114,7 +114,7 @@ def test_midpoint_circle_is_symmetric_and_equals_reference(radius):
 
 def test_circle_matches_skimage_circle_perimeter():
     draw = pytest.importorskip("skimage.draw")
-    for r in range(0, 60):
+    for r in range(60):
         rr, cc = draw.circle_perimeter(70, 65, r)
         assert as_set(raster.circle_pixels((65, 70), r)) == as_set(np.stack([cc, rr], 1))
 

@@ -3,10 +3,9 @@ import numpy as np
 import pytest
 
 import shapekit
-from shapekit.reference import rays as ref
-from shapekit.rays import RayScene
-
 from conftest import icosphere, shared_path
+from shapekit.rays import RayScene
+from shapekit.reference import rays as ref
 
 MESHES = ["bunny.off", "fertility.off", "cube1.off"]
 # Rays per mesh against the brute-force reference (rays x faces ~ 1e8 keeps each under ~3 s).
@@ -95,7 +94,7 @@ def test_all_hits_sorted_and_even_through_closed_meshes(shared_mesh):
     assert (counts % 2 == 1).sum() <= 1e-3 * len(o) + 1
     assert counts.max() >= 4
     for i in np.flatnonzero(counts > 1)[:200]:
-        t, mesh_id, face = allh.ray(i)
+        t, mesh_id, _face = allh.ray(i)
         assert np.all(np.diff(t) >= 0) and np.all(mesh_id == 0)
     first = scene.intersect(o, d * 10)
     hit = counts > 0
@@ -175,9 +174,9 @@ def test_quads_report_polygon_faces_and_interpolate(cube_quads):
 
 
 def test_ray_through_shared_edge_counts_once(tetrahedron):
-    v, f = cube = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
-                            float), np.array([[0, 3, 2], [0, 2, 1], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-                                              [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]]))
+    cube = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
+                     float), np.array([[0, 3, 2], [0, 2, 1], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
+                                       [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]]))
     scene = RayScene(cube)
     # Along the bottom diagonal's vertical plane: enters through edge (0, 2) of faces 0 and 1.
     allh = scene.all_hits([[0.3, 0.3, -1]], [[0, 0, 1.0]])
@@ -308,7 +307,7 @@ def test_placed_quadrics_are_intersected_in_their_own_frame():
 
 
 def test_winding_number_is_one_inside_zero_outside_and_fractional_at_holes(shared_mesh):
-    name, mesh = shared_mesh
+    _name, mesh = shared_mesh
     scene = RayScene(mesh)
     rng = np.random.default_rng(2)
     lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
@@ -333,7 +332,7 @@ def _sphere_with_holes_on_rays(directions):
 def test_split_votes_fall_back_to_the_winding_number():
     # The centre's first and third vote directions leave through holes: votes go outside,
     # inside, outside. The vote alone says outside; the winding number (nearly 1) says inside.
-    v, f, removed = _sphere_with_holes_on_rays(ref.CONTAINS_DIRECTIONS[[0, 2]])
+    v, f, _removed = _sphere_with_holes_on_rays(ref.CONTAINS_DIRECTIONS[[0, 2]])
     scene = RayScene((v, f))
     centre = np.zeros((1, 3))
     assert not scene.contains(centre, method="vote")[0]

@@ -155,7 +155,7 @@ def _check_loops(t, offsets, indices):
             steps[(min(u, v), max(u, v))] += 1
     assert bnd <= set(steps)
     if all(d % 2 == 0 for d in degree.values()):
-        assert steps == collections.Counter({e: 1 for e in bnd})
+        assert steps == collections.Counter(dict.fromkeys(bnd, 1))
 
 
 def _mesh_files():
@@ -615,7 +615,7 @@ def test_read_ply(tmp_path, fmt, list_name, ct, it):
     assert d["vertex_normals"].tolist() == [[0, 0, 1]] * 5
     assert d["vertex_colors"].dtype == np.uint8 and d["vertex_colors"].tolist() == colors.tolist()
     assert d["offsets"].tolist() == [0, 4, 7, 10, 13, 16]
-    assert d["indices"].tolist() == sum(_PLY_F, [])
+    assert d["indices"].tolist() == [i for face in _PLY_F for i in face]
     t = topology(d["vertices"], _faces(d))
     assert t.is_closed and t.genus == 0 and t.signed_volume == pytest.approx(1 / 3)
 
@@ -626,7 +626,7 @@ def test_read_ply_fixed_size_faces_and_errors(tmp_path, fmt):
     tris = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 2, 1], [0, 3, 2]]
     _write_ply(p, fmt, faces=tris)
     d = read_ply(p)
-    assert d["offsets"].tolist() == list(range(0, 19, 3)) and d["indices"].tolist() == sum(tris, [])
+    assert d["offsets"].tolist() == list(range(0, 19, 3)) and d["indices"].tolist() == [i for face in tris for i in face]
     _write_ply(p, fmt, faces=[[0, 1, 9]])
     with pytest.raises(ValueError, match="face 0 refers to vertex 9 but there are only 5 vertices"):
         read_ply(p)
@@ -661,7 +661,7 @@ def test_read_stl_ascii_and_binary(tmp_path):
 def test_read_mesh_dispatch(tmp_path):
     (tmp_path / "x.OBJ").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     assert read_mesh(tmp_path / "x.OBJ")["indices"].tolist() == [0, 1, 2]
-    with pytest.raises(ValueError, match="unsupported mesh file extension '.3ds'"):
+    with pytest.raises(ValueError, match=r"unsupported mesh file extension '.3ds'"):
         read_mesh(tmp_path / "x.3ds")
 
 

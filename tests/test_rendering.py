@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import icosphere, shared_path
 from shapekit import _core
 from shapekit.reference import rendering as ref
 from shapekit.rendering import Camera, DirectionalLight, PointLight, back_faces, fan_triangulate, rasterize, render_mesh
-
-from conftest import icosphere, shared_path
 
 
 def compare_with_reference(vertices, faces, camera, cull=True, attributes=True):
@@ -582,7 +581,7 @@ def test_raytraced_shadows_and_analytic_sphere():
     res = render_mesh(scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, return_buffers=True,
                       dtype=float)
     # The disc of radius 1 seen from above: 10 px per unit, area pi * 100 pixels.
-    ids = np.asarray(scene.intersect(*[a for a in shapekit.rendering.primary_rays(cam)]).mesh_id).reshape(80, 80)
+    ids = np.asarray(scene.intersect(*shapekit.rendering.primary_rays(cam)).mesh_id).reshape(80, 80)
     assert abs((ids == sphere).sum() - np.pi * 100) < 12
     # Ground pixels right around the sphere's footprint are in its shadow: ambient only.
     ground_px = (ids == 0)

@@ -12,9 +12,8 @@ import warnings
 import numpy as np
 import pytest
 
-from conftest import grid, shared_files, shared_path
-
 import shapekit
+from conftest import grid, shared_files, shared_path
 from shapekit import Mesh, repair
 from shapekit.reference import repair as ref
 from shapekit.reference.io import read_mesh
@@ -145,7 +144,7 @@ def test_orientation_components_and_nonmanifold_edges():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [5, 5, 5], [6, 5, 5], [5, 6, 5]], float)
     faces = [[0, 1, 2], [0, 1, 3], [0, 1, 4], [5, 6, 7]]
     mesh = make_mesh(vertices, faces)
-    new, report = quiet(repair.orient_consistently, mesh)
+    _new, report = quiet(repair.orient_consistently, mesh)
     # the three-face edge joins nothing: four singleton components, nothing to flip
     assert report.face_component.tolist() == [0, 1, 2, 3]
     assert report.n_flipped == 0
@@ -187,7 +186,7 @@ def test_cube_minimal_ply_is_turned_outward():
 def test_orient_against_trimesh_fix_winding(name):
     trimesh = pytest.importorskip("trimesh")
     mesh = load("meshes", name)
-    points, (offsets, indices) = stored(mesh)
+    points, (_offsets, indices) = stored(mesh)
     tris = indices.reshape(-1, 3)
     scrambled, _ = random_soup_of_flips(points, tris, seed=7)
     broken = make_mesh(points, scrambled)
@@ -327,7 +326,7 @@ def test_cube1_binary_stl_soup_welds_to_the_off_mesh():
     t = topo(new)
     assert t.is_closed and t.genus == 0 and t.n_faces == len(off["offsets"]) - 1
     trimesh = pytest.importorskip("trimesh")
-    points, (offsets, indices) = stored(mesh)
+    points, (_offsets, indices) = stored(mesh)
     tm = trimesh.Trimesh(points, indices.reshape(-1, 3), process=False)
     tm.merge_vertices(merge_tex=True, merge_norm=True)
     assert len(tm.vertices) == 7526
@@ -386,7 +385,7 @@ def test_remove_degenerate_faces_synthetic():
 
 def test_catmark_nonman_edges_degenerate_quads():
     mesh = load("osd-shapes", "catmark_nonman_edges.obj")
-    points, (offsets, indices) = stored(mesh)
+    _points, (offsets, indices) = stored(mesh)
     repeats = np.flatnonzero(ref.distinct_vertex_counts((offsets, indices)) < np.diff(offsets))
     assert len(repeats) == 14  # the README's faces with repeated vertex indices
     with shapekit.checked():
@@ -510,7 +509,7 @@ def test_ear_avoids_nonmanifold_diagonals(name, fan_nonmanifold):
     mesh = load("meshes", name)
     with shapekit.checked():
         fan, _ = quiet(repair.triangulate, mesh, "fan")
-        ear, report = quiet(repair.triangulate, mesh, "ear")
+        ear, _report = quiet(repair.triangulate, mesh, "ear")
     assert nonmanifold_edge_count(fan) == fan_nonmanifold
     assert nonmanifold_edge_count(ear) == 0
     assert ear.is_triangle_mesh
@@ -566,7 +565,7 @@ def test_armadillo_timings(capsys):
                      ("remove_degenerate_faces", repair.remove_degenerate_faces),
                      ("triangulate", repair.triangulate)]:
         start = time.perf_counter()
-        _, report = fn(mesh)
+        _, _report = fn(mesh)
         timings[name] = time.perf_counter() - start
         assert timings[name] < 2.0, (name, timings[name])
     with capsys.disabled():

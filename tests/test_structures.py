@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import shapekit
-from shapekit.primitives import icosphere
 from shapekit import CheckError, Mesh
 from shapekit import structures as st
+from shapekit.primitives import icosphere
 from shapekit.reference import structures as ref
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
@@ -202,8 +202,8 @@ def test_winged_edge_face_walks(mesh):
         e = we.edges[loop]
         assert np.all((e[:, we.FACE_LEFT] == f) | (e[:, we.FACE_RIGHT] == f))
     # Every edge's four wings are edges of the face on that side and share a vertex with it.
-    for side, (face_col, wings) in enumerate(((we.FACE_LEFT, (we.LEFT_PREV, we.LEFT_NEXT)),
-                                              (we.FACE_RIGHT, (we.RIGHT_PREV, we.RIGHT_NEXT)))):
+    for face_col, wings in ((we.FACE_LEFT, (we.LEFT_PREV, we.LEFT_NEXT)),
+                            (we.FACE_RIGHT, (we.RIGHT_PREV, we.RIGHT_NEXT))):
         present = we.edges[:, face_col] >= 0
         for col in wings:
             assert np.all((we.edges[:, col] >= 0) == present)
@@ -446,7 +446,7 @@ def test_polygon_memory_report():
 def test_results_are_frozen_and_not_copied():
     mesh = icosphere(1)
     ct = st.corner_table(mesh)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         ct.O = None
     # Arrays come from C++ buffers handed to numpy, not copies.
     for a in (ct.O, st.winged_edge(mesh).edges, st.triangle_soup(mesh).corners, st.triangle_strips(mesh).strips.indices):

@@ -5,11 +5,10 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import shared_files, shared_path
 from shapekit import subdivision as sd
 from shapekit.reference import subdivision as ref
 from shapekit.subdivision import _reference_args, _resolve
-
-from conftest import shared_files, shared_path
 
 OSD_SHAPES = shared_files("osd-shapes", (".obj",))
 
@@ -153,7 +152,7 @@ def test_loop_of_an_icosahedron_converges_toward_a_sphere():
     # spread of the piecewise-linear surface (vertices and face centroids) is what falls.
     mesh = icosahedron()
     spreads = []
-    for levels in range(0, 5):
+    for levels in range(5):
         out = shapekit.subdivide(mesh, "loop", levels)
         points = np.concatenate([out.vertices, out.vertices[out.faces].mean(1)])
         r = np.linalg.norm(points, axis=1)
@@ -185,7 +184,7 @@ def test_unwelded_soups_are_compared_over_coincident_positions():
 
 
 def test_loop_matches_trimesh_on_closed_meshes():
-    trimesh = pytest.importorskip("trimesh")
+    pytest.importorskip("trimesh")
     from trimesh.remesh import subdivide_loop
 
     # trimesh uses Loop's original weights, as OpenSubdiv does: positions agree exactly (as sets;

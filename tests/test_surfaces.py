@@ -16,7 +16,10 @@ TERMS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
 
 def finite_difference_check(surface, u, v, patch=None, h=1e-6, tol=1e-6):
     d = surface.derivatives(u, v, 2, patch)
-    s = lambda a, b: surface.derivatives(a, b, 1, patch)
+
+    def s(a, b):
+        return surface.derivatives(a, b, 1, patch)
+
     du_plus, du_minus, dv_plus, dv_minus = s(u + h, v), s(u - h, v), s(u, v + h), s(u, v - h)
     scale = max(1.0, np.abs(d).max())
     np.testing.assert_allclose((du_plus[:, 0] - du_minus[:, 0]) / (2 * h), d[:, 1], atol=tol * scale)
@@ -261,7 +264,7 @@ def test_bad_input_is_a_clear_value_error(monkeypatch):
         BicubicPatches(np.zeros((2, 3, 4, 3)))
     with pytest.raises(ValueError, match=r"\(n_u, n_v, 3\)"):
         BSplineSurface(np.zeros((4, 4)))
-    with pytest.raises(ValueError, match="weight \\(1, 2\\) is 0.0"):
+    with pytest.raises(ValueError, match=r"weight \(1, 2\) is 0.0"):
         w = np.ones((4, 4))
         w[1, 2] = 0
         BSplineSurface(np.zeros((4, 4, 3)), 3, weights=w)
@@ -286,5 +289,5 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
     with shapekit.checked():
         pot.evaluate([0.2], [0.3], [5])
         monkeypatch.setattr(ref, "basis_patches", lambda *a: np.zeros((1, 3)))
-        with pytest.raises(shapekit.CheckError, match="BicubicPatches.derivatives"):
+        with pytest.raises(shapekit.CheckError, match=r"BicubicPatches.derivatives"):
             pot.evaluate([0.2], [0.3], [5])

@@ -8,10 +8,10 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import grid, shared_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import grid, shared_files
 from shapekit import _core
 from shapekit._faces import as_csr, as_vertices
 from shapekit.reference.io import read_mesh

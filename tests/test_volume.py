@@ -5,11 +5,10 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import icosphere, shared_path
 from shapekit import implicit
 from shapekit.reference import volume as ref
 from shapekit.volume import Volume, from_function, mesh_to_level_set, mesh_to_unsigned_distance
-
-from conftest import icosphere, shared_path
 
 
 def sphere_volume(radius=1.0, voxel_size=0.05, half_width=3):
@@ -301,7 +300,7 @@ def test_a_512_cubed_narrow_band_sphere_is_a_small_fraction_of_dense(capsys):
 # ---------------------------------------------------------------------- bad input
 def test_open_mesh_is_refused_for_a_signed_level_set():
     from conftest import grid
-    with pytest.raises(ValueError, match="closed mesh.*mesh_to_unsigned_distance"):
+    with pytest.raises(ValueError, match=r"closed mesh.*mesh_to_unsigned_distance"):
         mesh_to_level_set(grid(3, 3), 0.1)
 
 
@@ -436,7 +435,7 @@ def test_vdb_round_trip(tmp_path):
 def test_bad_vdb_files_raise_format_errors(tmp_path):
     bad = tmp_path / "bad.vdb"
     bad.write_bytes(b"not a vdb file at all")
-    with pytest.raises(shapekit.MeshFormatError, match="bad.vdb"):
+    with pytest.raises(shapekit.MeshFormatError, match=r"bad.vdb"):
         shapekit.volume.load(bad)
     with pytest.raises(shapekit.MeshFormatError):
         shapekit.volume.load(tmp_path / "missing.vdb")
@@ -512,7 +511,7 @@ def test_bool_and_uint8_grids_refuse_bad_values():
     with pytest.raises(ValueError, match="0 or 1"):
         Volume(1.0, background=2, dtype="bool")
     occupancy = Volume.from_dense(np.ones((3, 3, 3), bool), dtype="bool")
-    with pytest.raises(ValueError, match="needs a float volume.*bool"):
+    with pytest.raises(ValueError, match=r"needs a float volume.*bool"):
         occupancy.to_mesh()
     with pytest.raises(ValueError, match="needs a float volume"):
         occupancy | occupancy
@@ -680,7 +679,7 @@ def test_dense_sdf_of_shared_meshes_matches_brute_force_and_winding(name):
 def test_dense_sdf_agrees_with_the_narrow_band():
     mesh = shapekit.primitives.icosphere(3)
     vs = 0.05
-    array, origin = shapekit.volume.mesh_to_dense_sdf(mesh, vs, index_bbox=[[-30, -30, -30], [30, 30, 30]])
+    array, _origin = shapekit.volume.mesh_to_dense_sdf(mesh, vs, index_bbox=[[-30, -30, -30], [30, 30, 30]])
     band = mesh_to_level_set(mesh, vs, half_width=3)
     ijk, values = band.active_voxels()
     dense_at_band = array[tuple((ijk + 30).T)]
@@ -691,7 +690,7 @@ def test_dense_sdf_agrees_with_the_narrow_band():
 
 def test_dense_sdf_refuses_open_meshes_and_bad_boxes(cube_quads):
     vertices, faces = cube_quads
-    with pytest.raises(ValueError, match="closed|boundary|open"):
+    with pytest.raises(ValueError, match=r"closed|boundary|open"):
         shapekit.volume.mesh_to_dense_sdf((vertices, faces[:5]), 0.1)
     with pytest.raises(ValueError, match="empty"):
         shapekit.volume.mesh_to_dense_sdf((vertices, faces), 0.1, index_bbox=[[0, 0, 0], [-1, 0, 0]])
