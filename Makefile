@@ -15,7 +15,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint
 
 demo: build
 	$(VPY) examples/demo.py
@@ -71,6 +71,26 @@ $(VENV)/.stamp: pyproject.toml | system-packages
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.
 build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' .
+
+# Linters: ruff (lint), codespell; with LINT_FORMAT=1 also the formatters' checks (ruff format,
+# clang-format against .clang-format), which stay off until the tree has been formatted once.
+# The versions are pinned because new releases add rules.
+LINT_FORMAT ?= 0
+LINT_TOOLS := ruff==0.17.8 codespell==2.4.3
+CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
+$(VENV)/.lint-stamp: Makefile
+	test -x $(VPY) || $(PYTHON) -m venv --system-site-packages $(VENV)
+	$(VPY) -m pip install -q $(LINT_TOOLS)
+	touch $@
+
+lint: $(VENV)/.lint-stamp
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/codespell
+ifeq ($(LINT_FORMAT),1)
+	@./.ci/install-system-packages clang-format
+	$(VENV)/bin/ruff format --check .
+	clang-format --dry-run --Werror $(CPP_SOURCES)
+endif
 
 clean:
 	rm -rf build $(VENV)
