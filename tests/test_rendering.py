@@ -631,8 +631,14 @@ def test_golden_images(name, make):
     expected = np.asarray(Image.open(GOLDEN / f"{name}.png")).astype(int)
     assert got.shape == expected.shape
     diff = np.abs(got - expected)
-    # Tolerance: rounding of the shading (1 level) anywhere, a few pixels on depth ties.
-    assert (diff > 1).mean() < 0.002 and diff.max() <= 255
+    # Tolerance: rounding of the shading (1 level) anywhere; more only on a few pixels where two
+    # surfaces tie in depth. Ties lie along curves one pixel wide (silhouettes, intersections),
+    # so the pixels off by more than a level are at most 0.2 % of the image and never fill a
+    # 2 x 2 block, which a wrongly shaded or missing region would.
+    off = (diff > 1).any(axis=-1)
+    assert off.sum() <= 0.002 * off.size, f"{off.sum()} pixels differ by more than one level"
+    blocks = off[:-1, :-1] & off[1:, :-1] & off[:-1, 1:] & off[1:, 1:]
+    assert not blocks.any(), f"a 2 x 2 block of differing pixels at {np.argwhere(blocks)[0].tolist()}"
 
 
 # ------------------------------------------------------------------------- bad input, show
