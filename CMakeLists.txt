@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-project(shapekit VERSION 0.1.0 LANGUAGES CXX)
+include("${CMAKE_CURRENT_SOURCE_DIR}/cmake/shapekit_version.cmake")
+project(shapekit VERSION ${SHAPEKIT_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -13,6 +13,7 @@ file(GLOB SHAPEKIT_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR
 file(GLOB SHAPEKIT_CGAL_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/cgal/*.cpp")
 
 add_library(shapekit_core SHARED ${SHAPEKIT_CORE_SOURCES})
+shapekit_stamp_version("${CMAKE_CURRENT_SOURCE_DIR}/src/build_info.cpp")
 add_library(shapekit::core ALIAS shapekit_core)
 set_target_properties(shapekit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME shapekit_core)
 target_include_directories(shapekit_core PUBLIC

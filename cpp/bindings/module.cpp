@@ -27,6 +27,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  m.def("version", &version, "shapekit's version, as the core was built.");
   m.def("library_versions", &library_versions, "{name: version} of the libraries the core was built with.");
   bindings::bind_mesh(m);
   bindings::bind_io(m);

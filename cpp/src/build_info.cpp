@@ -8,6 +8,8 @@
 
 namespace shapekit {
 
+std::string version() { return SHAPEKIT_VERSION; }
+
 std::vector<std::pair<std::string, std::string>> library_versions() {
   const auto dotted = [](int major, int minor, int patch) {
     return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(patch);

@@ -26,6 +26,7 @@ from . import (
     volume,
 )
 from ._core import library_versions
+from ._core import version as _core_version
 from .checked import checked, is_checked
 from .csg import difference, intersection, symmetric_difference, union
 from .errors import CheckError, MeshFormatError, NonManifoldError
@@ -38,7 +39,8 @@ from .subdivision import subdivide
 from .topology import Topology
 from .volume import Volume
 
-__version__ = "0.1.0"
+# Written once, in cmake/shapekit_version.cmake; the core reports the version it was built as.
+__version__: str = _core_version()
 
 __all__ = [
     # classes and functions

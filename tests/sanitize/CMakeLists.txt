@@ -17,9 +17,11 @@ set(SHAPEKIT_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=u
 get_filename_component(SHAPEKIT_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 list(APPEND CMAKE_MODULE_PATH "${SHAPEKIT_ROOT}/cmake")
 include(shapekit_dependencies)
+include(shapekit_version)
 
 file(GLOB SHAPEKIT_CORE_SOURCES CONFIGURE_DEPENDS "${SHAPEKIT_ROOT}/cpp/src/*.cpp")
 add_library(shapekit_core_sanitized STATIC ${SHAPEKIT_CORE_SOURCES})
+shapekit_stamp_version("${SHAPEKIT_ROOT}/cpp/src/build_info.cpp")
 target_include_directories(shapekit_core_sanitized PUBLIC "${SHAPEKIT_ROOT}/cpp/include")
 target_compile_definitions(shapekit_core_sanitized PUBLIC _USE_MATH_DEFINES)
 target_compile_options(shapekit_core_sanitized PUBLIC ${SHAPEKIT_SANITIZE_FLAGS})

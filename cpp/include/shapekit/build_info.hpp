@@ -8,6 +8,9 @@
 
 namespace shapekit {
 
+// shapekit's own version, "major.minor.patch" (cmake/shapekit_version.cmake).
+std::string version();
+
 // {name, version} pairs for OpenMesh, OpenSubdiv, OpenVDB, Embree and TBB.
 std::vector<std::pair<std::string, std::string>> library_versions();
 
