@@ -6,6 +6,8 @@ VENV ?= .venv
 BUILD_DIR ?= build/{wheel_tag}
 VPY := $(VENV)/bin/python
 APT_PACKAGES := libopenmesh-dev libosd-dev libopenvdb-dev libcgal-dev libembree-dev libboost-iostreams-dev libtbb-dev libnanoflann-dev libeigen3-dev
+# GoogleTest, for the C++ API tests in tests/cpp (built against the installed package by make test).
+TEST_APT_PACKAGES := libgtest-dev
 # One CGAL translation unit needs ~2 GiB; two jobs keep the peak within a 2-core machine.
 export CMAKE_BUILD_PARALLEL_LEVEL ?= 2
 # ccache, where installed, lets parallel work trees under one parent share compiled objects.
@@ -21,6 +23,7 @@ demo: build
 	$(VPY) examples/demo.py
 
 test: build
+	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
 	$(VPY) -m pytest -q tests
 	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -m "not slow" tests
 	$(VPY) benchmarks/run.py --quick
