@@ -119,6 +119,7 @@ def test_meshio_2d_points_and_split_meshes_go_out_as_stored():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         book = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+        book.halfedges  # the split happens where the half-edge structure is built
     assert book.n_vertices > 5
     m = book.to_meshio()
     assert len(m.points) == 5 and m.cells[0].data.tolist() == [[0, 1, 2], [1, 0, 3], [0, 1, 4]]

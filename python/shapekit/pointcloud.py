@@ -26,8 +26,9 @@ from typing import Any, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._files import os_path
 from .checked import array_differences, is_checked, verify
-from .mesh import Csr, Mesh
+from .mesh import Csr, Mesh, as_mesh, mesh_arguments
 from .reference import pointcloud as _reference
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh"]
@@ -271,15 +272,16 @@ class PointCloud:
     # ------------------------------------------------------------------ files
     def save(self, path: PathLike, *, binary: bool = True) -> None:
         """Write the cloud as PLY (``.ply``; binary little-endian or ascii, with normals and
-        colours) or XYZ (``.xyz``: ``x y z [nx ny nz]``, shortest round-trip decimals)."""
-        p = os.fspath(path)
+        colours) or XYZ (``.xyz``: ``x y z [nx ny nz]``, shortest round-trip decimals). The file
+        is replaced only once complete (a failed write raises OSError and leaves it as it was)."""
+        raw, p = os_path(path)
         ext = os.path.splitext(p)[1].lower()
         if ext == ".xyz":
             if self._colors is not None:
                 from .io import MeshFormatWarning
 
                 warnings.warn(f"{p}: XYZ cannot store colours; not written", MeshFormatWarning, stacklevel=2)
-            _core.write_xyz(p, self._points, self._normals)
+            _core.write_xyz(raw, self._points, self._normals)
         elif ext == ".ply":
             from .io import write_arrays
 
@@ -288,7 +290,7 @@ class PointCloud:
                 data["vertex_normals"] = self._normals
             if self._colors is not None:
                 data["vertex_colors"] = self._colors
-            write_arrays(data, p, "ply", binary=binary)
+            write_arrays(data, raw, "ply", binary=binary)
         else:
             raise ValueError(f"{p}: point clouds are saved as .ply or .xyz, not {ext or 'no extension'!r}")
 
@@ -302,15 +304,15 @@ def load(path: PathLike) -> PointCloud:
     """Read a point cloud from PLY (vertex x y z, optional nx ny nz and red green blue [alpha];
     faces are ignored with a warning) or XYZ. Errors raise :class:`shapekit.MeshFormatError`
     with the line and byte."""
-    p = os.fspath(path)
+    raw, p = os_path(path)
     ext = os.path.splitext(p)[1].lower()
     if ext == ".xyz":
-        points, normals = _core.read_xyz(p)
+        points, normals = _core.read_xyz(raw)
         return PointCloud(points, normals)
     if ext == ".ply":
         from .io import MeshFormatWarning, read_arrays
 
-        data = read_arrays(p, "ply")
+        data = read_arrays(raw, "ply")
         if len(data["face_offsets"]) > 1:
             warnings.warn(f"{p}: ignored {len(data['face_offsets']) - 1} faces (read as a point cloud)",
                           MeshFormatWarning, stacklevel=2)
@@ -328,6 +330,7 @@ def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.nd
     return points, normals, faces, area
 
 
+@mesh_arguments("mesh")
 def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int] = None,
                 return_faces: bool = False, oversampling: int = 5):
     """``n`` points on the surface of ``mesh`` with the normals of the faces they lie on:
@@ -336,8 +339,6 @@ def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int]
     ``oversampling * n`` uniform candidates (even spacing, no clumps). With ``return_faces`` also
     the (n,) index of the face each point lies on. Polygons are fan-triangulated."""
     n = _positive_int(n, "n")
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"sample_mesh needs a shapekit.Mesh, got {type(mesh).__name__}")
     if mesh.n_faces == 0:
         raise ValueError("sample_mesh: the mesh has no faces")
     rng = np.random.default_rng(seed)
@@ -438,7 +439,7 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
         raise ValueError(f"method must be 'poisson', 'advancing_front' or 'level_set', got {method!r}")
     if options:
         raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
-    return Mesh(points, (offsets, indices))
+    return Mesh._from_arrays(points, offsets, indices)
 
 
 def _finite_number(value: Any, name: str, low: float) -> float:
@@ -498,6 +499,7 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
     return volume.mesh_to_level_set(solid, voxel_size).offset(-radius).to_mesh()
 
 
+@mesh_arguments("a", "b")
 def hausdorff_distance(a: Mesh, b: Mesh, samples: int = 20000, seed: int = 0) -> Tuple[float, float]:
     """Symmetric Hausdorff distance between two meshes and their mean distance, in world units:
     ``(h.max, h.mean)`` of :func:`shapekit.processing.hausdorff` (``samples`` area-uniform points
