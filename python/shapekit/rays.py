@@ -32,7 +32,6 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from ._faces import as_csr, as_vertices
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 

@@ -37,12 +37,11 @@ distance at up to 500 active voxels (meshes up to 20k triangles).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
-from ._faces import as_vertices
 from .checked import array_differences, is_checked, verify
 from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
