@@ -15,6 +15,7 @@ Quick mode: a 1280-face icosphere and a 400-face torus, one round each.
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import gc
 import json
@@ -193,10 +194,8 @@ def _resident_bytes() -> int:
     import psutil
 
     gc.collect()
-    try:
+    with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL("libc.so.6").malloc_trim(0)
-    except (OSError, AttributeError):
-        pass
     return psutil.Process().memory_info().rss
 
 

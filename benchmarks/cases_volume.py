@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-import shapekit
 import meshlib_peer
+import shapekit
 from run import SHARED, optional
 from shapekit import implicit
 from shapekit.primitives import icosphere

@@ -553,7 +553,7 @@ def test_conveniences_match_trimesh():
 
 def test_volume_of_an_open_mesh_is_refused():
     mesh = shapekit.Mesh(*grid(2, 2))
-    with pytest.raises(ValueError, match="not closed .8 boundary edges"):
+    with pytest.raises(ValueError, match=r"not closed .8 boundary edges"):
         mesh.volume
     assert not mesh.is_watertight and mesh.euler_characteristic == 1
 
@@ -628,7 +628,7 @@ def test_chained_operations_carry_their_reports():
     sphere = primitives.icosphere(3)
     chained = sphere.subdivide("loop", 1).decimate(0.25, measure=False).smooth(3, measure=False)
     refined = shapekit.subdivide(sphere, "loop", 1)
-    decimated, report = processing.decimate(refined, 0.25, measure=False)
+    decimated, _ = processing.decimate(refined, 0.25, measure=False)
     smoothed, smooth_report = processing.smooth_taubin(decimated, 3, measure=False)
     np.testing.assert_array_equal(chained.faces, smoothed.faces)
     np.testing.assert_allclose(chained.vertices, smoothed.vertices)
@@ -650,9 +650,9 @@ def test_every_mesh_like_is_accepted():
     likes = {"pair": (sphere.vertices, sphere.faces), "list": [sphere.vertices, sphere.faces.tolist()],
              "trimesh": trimesh.Trimesh(sphere.vertices, sphere.faces, process=False),
              "meshio": meshio.Mesh(sphere.vertices, [("triangle", sphere.faces)])}
-    for module, cls in (("open3d", "TriangleMesh"), ("pyvista", "PolyData")):
+    for module in ("open3d", "pyvista"):
         try:
-            peer = __import__(module)
+            __import__(module)
         except Exception:
             continue
         likes[module] = sphere.to_open3d() if module == "open3d" else sphere.to_pyvista()
@@ -665,7 +665,7 @@ def test_every_mesh_like_is_accepted():
         assert volume.mesh_to_level_set(like, 0.2).active_voxel_count > 0, name
         assert shapekit.concatenate([like, sphere]).n_faces == 2 * sphere.n_faces, name
     assert shapekit.as_mesh(sphere) is sphere
-    with pytest.raises(TypeError, match="mesh must be a shapekit.Mesh, a .vertices, faces. pair"):
+    with pytest.raises(TypeError, match=r"mesh must be a shapekit\.Mesh, a .vertices, faces. pair"):
         shapekit.as_mesh("sphere.obj")
-    with pytest.raises(TypeError, match="^mesh must be"):
+    with pytest.raises(TypeError, match=r"^mesh must be"):
         shapekit.subdivide(42, "loop")

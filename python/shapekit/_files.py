@@ -109,9 +109,8 @@ def _file_error(shown: str, what: str, code: int) -> MeshFileError:
 
 def write_bytes(path: PathLike, data: bytes) -> None:
     """Replace (or create) the file ``path`` with ``data`` through :func:`replacing`."""
-    with replacing(path) as temp:
-        with open(temp, "wb") as f:
-            f.write(data)
+    with replacing(path) as temp, open(temp, "wb") as f:
+        f.write(data)
 
 
 def _remove(path: bytes) -> None:

@@ -15,7 +15,7 @@ import os
 import sys
 import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -797,7 +797,7 @@ def mesh_arguments(*names: str):
                 for i, name in positions:
                     if i < len(args):
                         args[i] = as_mesh(args[i], name=name)
-            for i, name in positions:
+            for _, name in positions:
                 if name in kwargs:
                     kwargs[name] = as_mesh(kwargs[name], name=name)
             return function(*args, **kwargs)

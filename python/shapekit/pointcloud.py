@@ -28,7 +28,7 @@ import numpy as np
 from . import _core
 from ._files import os_path
 from .checked import array_differences, is_checked, verify
-from .mesh import Csr, Mesh, as_mesh, mesh_arguments
+from .mesh import Csr, Mesh, mesh_arguments
 from .reference import pointcloud as _reference
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh"]
