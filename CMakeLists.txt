@@ -9,6 +9,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# OFF: no shapekit::cgal target and no shapekit._cgal module, so nothing links CGAL's
+# GPL-3.0-or-later packages and the wheel is Apache-2.0 only; what needs CGAL then raises
+# shapekit.errors.CGALUnavailableError.
+option(SHAPEKIT_WITH_CGAL "Build the CGAL code (shapekit::cgal, shapekit._cgal; GPL-3.0-or-later)" ON)
+option(SHAPEKIT_WERROR "Treat compiler warnings in shapekit's own code as errors (CI turns this on)" OFF)
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(shapekit_dependencies)
 

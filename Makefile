@@ -73,8 +73,11 @@ $(VENV)/.stamp: pyproject.toml | system-packages
 	touch $@
 
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.
+# SHAPEKIT_WERROR=ON makes compiler warnings errors (CI); further CMake options go in CMAKE_ARGS.
+SHAPEKIT_WERROR ?= OFF
 build: $(VENV)/.stamp system-packages
-	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' .
+	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
+	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
 
 # Linters: ruff (lint), codespell; with LINT_FORMAT=1 also the formatters' checks (ruff format,
 # clang-format against .clang-format), which stay off until the tree has been formatted once.

@@ -4,7 +4,7 @@ import pytest
 
 import shapekit
 from conftest import grid, shared_path
-from shapekit import csg, primitives
+from shapekit import _cgal, csg, primitives
 from shapekit.reference.io import read_mesh
 
 
@@ -174,7 +174,7 @@ def test_apart_operands_skip_the_engines_and_stay_usable():
 def test_unknown_op_is_refused():
     a = _cube()
     with pytest.raises(ValueError, match="op must be"):
-        csg._cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
+        _cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
 
 
 def test_mesh_operators_are_the_boolean_operations():

@@ -7,6 +7,9 @@ closed triangle meshes on the exact kernel, by corefinement (fast) or Nef polyhe
 :class:`ExactSolid` keeps exact coordinates between chained operations; :func:`repair`;
 the exact self-intersection test; and :class:`Tree`, a CSG tree that caches every subtree's
 result under a hash of its content and re-evaluates only what an edit changed.
+
+In a build without CGAL (``-DSHAPEKIT_WITH_CGAL=OFF``) the module imports, and every function
+here that computes raises :class:`shapekit.errors.CGALUnavailableError`.
 """
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _cgal
+from ._optional import cgal
 from .checked import is_checked, verify
 from .mesh import Mesh, as_mesh, mesh_arguments
 
@@ -34,7 +37,7 @@ def self_intersections(mesh: Mesh) -> np.ndarray:
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
-    return _cgal.self_intersecting_face_pairs(mesh.vertices, mesh.face_offsets, mesh.face_indices)
+    return cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(mesh.vertices, mesh.face_offsets, mesh.face_indices)
 
 
 def _engine(engine: str) -> str:
@@ -63,10 +66,10 @@ class ExactSolid:
 
     def __init__(self, mesh: Optional[Mesh] = None, *, check: bool = True, name: str = "operand"):
         if mesh is None:
-            self._solid = _cgal.ExactSolid()
+            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
-            self._solid = _cgal.ExactSolid.from_mesh(mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check)
+            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid.from_mesh(mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check)
 
     @classmethod
     def _wrap(cls, solid) -> "ExactSolid":
@@ -149,8 +152,8 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
     engine = _engine(engine)
     if len(meshes) == 2:
         a, b = meshes
-        points, (offsets, indices) = _cgal.boolean(a.vertices, a.face_offsets, a.face_indices, b.vertices,
-                                                  b.face_offsets, b.face_indices, op, engine, check)
+        points, (offsets, indices) = cgal(f"shapekit.csg.{op}").boolean(
+            a.vertices, a.face_offsets, a.face_indices, b.vertices, b.face_offsets, b.face_indices, op, engine, check)
         import warnings
 
         with warnings.catch_warnings():
@@ -210,14 +213,14 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
     ``orient`` winds every shell so the mesh bounds a volume (outward, nested shells
     alternating). Returns a new triangle Mesh; ValueError names a step that fails."""
     mesh = _triangle_mesh(mesh, "mesh")
-    points, (offsets, indices) = _cgal.repair_for_boolean(mesh.vertices, mesh.face_offsets, mesh.face_indices,
-                                                         stitch, orient, remove_self_intersections)
+    points, (offsets, indices) = cgal("shapekit.csg.repair").repair_for_boolean(
+        mesh.vertices, mesh.face_offsets, mesh.face_indices, stitch, orient, remove_self_intersections)
     return Mesh._from_arrays(points, offsets, indices)
 
 
 def cgal_version() -> str:
     """The CGAL version the extension was built with."""
-    return _cgal.cgal_version()
+    return cgal("shapekit.csg.cgal_version").cgal_version()
 
 
 # ---------------------------------------------------------------------------------- CSG tree

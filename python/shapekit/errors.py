@@ -75,3 +75,18 @@ class NonManifoldError(ValueError):
 
 class CheckError(AssertionError):
     """In checked mode, the C++ result differed from the numpy reference; the message shows how."""
+
+
+class CGALUnavailableError(ImportError):
+    """The operation needs CGAL, and this shapekit was built without it.
+
+    A build with ``-DSHAPEKIT_WITH_CGAL=OFF`` (the Apache-2.0-only build) leaves out the
+    GPL-3.0-or-later extension module ``shapekit._cgal``: exact Booleans and CSG
+    (``shapekit.csg``), CGAL's Poisson and advancing-front reconstruction, isotropic remeshing
+    and hole filling. ``operation`` names what was called."""
+
+    def __init__(self, operation: str) -> None:
+        super().__init__(f"{operation} needs CGAL, but this shapekit was built without it (SHAPEKIT_WITH_CGAL=OFF, "
+                         "the Apache-2.0-only build); build with -DSHAPEKIT_WITH_CGAL=ON to use it",
+                         name="shapekit._cgal")
+        self.operation = operation

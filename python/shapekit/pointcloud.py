@@ -407,9 +407,9 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
             points, triangles, report = _screened_poisson(cloud, options)
             offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
         elif solver == "cgal":
-            from . import _cgal
+            from ._optional import cgal
 
-            points, (offsets, indices), report = _cgal.poisson_reconstruction(
+            points, (offsets, indices), report = cgal("shapekit.pointcloud.reconstruct(solver='cgal')").poisson_reconstruction(
                 cloud.points, cloud.normals, float(options.pop("spacing", 0.0)),
                 str(options.pop("mesher", "marching_cubes")), float(options.pop("voxel_size", 0.0)),
                 float(options.pop("solver_tolerance", 1e-6)))
@@ -418,9 +418,9 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
         if timings is not None:
             timings.update(report)
     elif method == "advancing_front":
-        from . import _cgal
+        from ._optional import cgal
 
-        points, (offsets, indices) = _cgal.advancing_front_reconstruction(
+        points, (offsets, indices) = cgal("shapekit.pointcloud.reconstruct(method='advancing_front')").advancing_front_reconstruction(
             cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52)))
         used = np.zeros(len(points), bool)
         used[indices] = True

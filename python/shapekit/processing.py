@@ -561,10 +561,10 @@ def smooth_taubin(mesh: Mesh, iterations: int = 10, lam: float = 0.5, mu: float 
 
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
-def _cgal():
-    from . import _cgal  # GPL-3.0-or-later, imported only when used
+def _cgal(operation: str):
+    from ._optional import cgal  # GPL-3.0-or-later, imported only when used
 
-    return _cgal
+    return cgal(f"shapekit.processing.{operation}")
 
 
 @dataclass(frozen=True)
@@ -602,7 +602,7 @@ def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3,
     if not (math.isfinite(target_edge_length) and target_edge_length > 0):
         raise ValueError(f"target_edge_length must be a positive length, got {target_edge_length}")
     source, _ = _as_triangles(mesh)
-    points, (offsets, indices) = _cgal().isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
+    points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
                                                           float(target_edge_length), int(iterations),
                                                           bool(protect_boundary))
     out = Mesh._from_arrays(points, offsets, indices)
@@ -644,7 +644,7 @@ def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool
     if max_hole_edges is not None and max_hole_edges < 3:
         raise ValueError(f"max_hole_edges must be at least 3 (or None for every hole), got {max_hole_edges}")
     source, _ = _as_triangles(mesh)
-    points, (offsets, indices), hole_edges, filled = _cgal().fill_holes(
+    points, (offsets, indices), hole_edges, filled = _cgal("fill_holes").fill_holes(
         source.vertices, source.face_offsets, source.face_indices, int(max_hole_edges or 0), bool(refine), bool(fair))
     out = Mesh._from_arrays(points, offsets, indices)
     filled = filled.astype(bool)

@@ -1,5 +1,5 @@
 # GoogleTest tests of the public shapekit::core C++ API, built against the installed CMake
-# package the way a consumer builds (tests/test_cpp_api.py configures, builds and runs them):
+# package the way a consumer builds (tests/test_cpp_consumer.py configures, builds and runs them):
 #   cmake -S tests/cpp -B build/cpp_tests -DCMAKE_PREFIX_PATH=<site-packages>/shapekit
 #   cmake --build build/cpp_tests && ctest --test-dir build/cpp_tests
 cmake_minimum_required(VERSION 3.20)
