@@ -16,7 +16,6 @@ import importlib
 import json
 import platform
 import sys
-import tempfile
 import time
 import warnings
 from pathlib import Path

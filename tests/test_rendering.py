@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 import shapekit
+from conftest import icosphere, shared_path
 from shapekit import _core
 from shapekit.reference import rendering as ref
 from shapekit.rendering import Camera, DirectionalLight, PointLight, back_faces, fan_triangulate, rasterize, render_mesh
-
-from conftest import icosphere, shared_path
 
 
 def compare_with_reference(vertices, faces, camera, cull=True, attributes=True):
@@ -582,7 +581,7 @@ def test_raytraced_shadows_and_analytic_sphere():
     res = render_mesh(scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, return_buffers=True,
                       dtype=float)
     # The disc of radius 1 seen from above: 10 px per unit, area pi * 100 pixels.
-    ids = np.asarray(scene.intersect(*[a for a in shapekit.rendering.primary_rays(cam)]).mesh_id).reshape(80, 80)
+    ids = np.asarray(scene.intersect(*shapekit.rendering.primary_rays(cam)).mesh_id).reshape(80, 80)
     assert abs((ids == sphere).sum() - np.pi * 100) < 12
     # Ground pixels right around the sphere's footprint are in its shadow: ambient only.
     ground_px = (ids == 0)
@@ -632,8 +631,14 @@ def test_golden_images(name, make):
     expected = np.asarray(Image.open(GOLDEN / f"{name}.png")).astype(int)
     assert got.shape == expected.shape
     diff = np.abs(got - expected)
-    # Tolerance: rounding of the shading (1 level) anywhere, a few pixels on depth ties.
-    assert (diff > 1).mean() < 0.002 and diff.max() <= 255
+    # Tolerance: rounding of the shading (1 level) anywhere; more only on a few pixels where two
+    # surfaces tie in depth. Ties lie along curves one pixel wide (silhouettes, intersections),
+    # so the pixels off by more than a level are at most 0.2 % of the image and never fill a
+    # 2 x 2 block, which a wrongly shaded or missing region would.
+    off = (diff > 1).any(axis=-1)
+    assert off.sum() <= 0.002 * off.size, f"{off.sum()} pixels differ by more than one level"
+    blocks = off[:-1, :-1] & off[1:, :-1] & off[:-1, 1:] & off[1:, 1:]
+    assert not blocks.any(), f"a 2 x 2 block of differing pixels at {np.argwhere(blocks)[0].tolist()}"
 
 
 # ------------------------------------------------------------------------- bad input, show

@@ -15,7 +15,7 @@ import os
 import sys
 import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -604,8 +604,8 @@ class Mesh:
         """The topology report (:class:`shapekit.Topology`) of the mesh as stored: counted on the
         constructor's own vertices and faces, before any split, unreferenced vertices included.
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
-        from .topology import Topology, topology_differences
         from .reference.topology import topology as reference_topology
+        from .topology import Topology, topology_differences
 
         points, offsets, indices = self._stored_arrays()
         report = Topology(**_core.topology(points, offsets, indices))
@@ -794,7 +794,7 @@ def mesh_arguments(*names: str):
                 for i, name in positions:
                     if i < len(args):
                         args[i] = as_mesh(args[i], name=name)
-            for i, name in positions:
+            for _, name in positions:
                 if name in kwargs:
                     kwargs[name] = as_mesh(kwargs[name], name=name)
             return function(*args, **kwargs)

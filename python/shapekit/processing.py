@@ -24,8 +24,8 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from .checked import array_differences, checked, is_checked, verify
 from ._faces import fan_triangles
+from .checked import array_differences, checked, is_checked, verify
 from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
 
@@ -209,7 +209,7 @@ def _decimation_options(max_error, boundary, feature_angle, max_normal_deviation
 def _reachable(mesh: Mesh, wanted: float, lock_boundary: bool) -> int:
     """The face count nearest ``wanted`` that collapses can reach (parity where each removes two)."""
     n = mesh.n_faces
-    t = max(1, min(n, int(round(wanted))))
+    t = max(1, min(n, round(wanted)))
     two_per_collapse = lock_boundary or not (mesh.halfedges.face < 0).any()
     if two_per_collapse and (n - t) % 2:
         t = t + 1 if t < n else t - 1
@@ -377,7 +377,7 @@ def quadric_trace_differences(trace, ref) -> List[str]:
     """What differs between a :func:`quadric_collapse_trace` and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
     float keys)."""
-    pairs, costs, positions = trace
+    _pairs, costs, positions = trace
     found = array_differences("collapse costs", costs, ref["costs"], rtol=1e-9, atol=1e-300)
     found += array_differences("collapse positions", positions, ref["positions"], rtol=1e-9, atol=1e-12)
     late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + 1e-300)
@@ -559,10 +559,10 @@ def smooth_taubin(mesh: Mesh, iterations: int = 10, lam: float = 0.5, mu: float 
 
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
-def _cgal():
-    from . import _cgal  # GPL-3.0-or-later, imported only when used
+def _cgal(operation: str):
+    from ._optional import cgal  # GPL-3.0-or-later, imported only when used
 
-    return _cgal
+    return cgal(f"shapekit.processing.{operation}")
 
 
 @dataclass(frozen=True)
@@ -600,7 +600,7 @@ def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3,
     if not (math.isfinite(target_edge_length) and target_edge_length > 0):
         raise ValueError(f"target_edge_length must be a positive length, got {target_edge_length}")
     source, _ = _as_triangles(mesh)
-    points, (offsets, indices) = _cgal().isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
+    points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
                                                           float(target_edge_length), int(iterations),
                                                           bool(protect_boundary))
     out = Mesh._from_arrays(points, offsets, indices)
@@ -642,7 +642,7 @@ def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool
     if max_hole_edges is not None and max_hole_edges < 3:
         raise ValueError(f"max_hole_edges must be at least 3 (or None for every hole), got {max_hole_edges}")
     source, _ = _as_triangles(mesh)
-    points, (offsets, indices), hole_edges, filled = _cgal().fill_holes(
+    points, (offsets, indices), hole_edges, filled = _cgal("fill_holes").fill_holes(
         source.vertices, source.face_offsets, source.face_indices, int(max_hole_edges or 0), bool(refine), bool(fair))
     out = Mesh._from_arrays(points, offsets, indices)
     filled = filled.astype(bool)
