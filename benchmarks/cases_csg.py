@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 import meshlib_peer
-from run import SHARED, optional
 import shapekit
+from run import SHARED, optional
 from shapekit import csg
 from shapekit.primitives import uv_sphere
 

@@ -10,11 +10,11 @@ import warnings
 
 import numpy as np
 
+import meshlib_peer
 import shapekit
+from run import SHARED, optional, torus
 from shapekit import processing
 from shapekit.primitives import icosphere
-import meshlib_peer
-from run import SHARED, optional, torus
 
 
 def _input_mesh(quick: bool):

@@ -13,9 +13,8 @@ pytest.importorskip("pyarrow")
 distributed = pytest.importorskip("distributed")
 
 import shapekit  # noqa: E402
-from shapekit import batch  # noqa: E402
-
 from conftest import SHARED, shared_files  # noqa: E402
+from shapekit import batch  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 TOPOLOGY_FIELDS = [f.name for f in __import__("dataclasses").fields(shapekit.Topology)]
@@ -113,7 +112,8 @@ def test_known_properties_of_the_shared_meshes(cluster, tmp_path):
     assert rows["fertility.off"]["genus"] == 4 and rows["rocker-arm.obj"]["genus"] == 1
     assert rows["camelhead.off"]["n_boundary_loops"] == 1
     assert rows["truck.obj"]["n_components"] == 50 and len(rows["truck.obj"]["nonmanifold_edges"]) == 54
-    assert rows["truck.obj"]["warnings"] and "split" in rows["truck.obj"]["warnings"][-1]
+    # The topology operation reads the arrays as stored: nothing is split, so nothing is noted.
+    assert not any("split" in w for w in rows["truck.obj"]["warnings"])
     assert rows["stanford-bunny.obj"]["n_unreferenced_vertices"] == 1113
     assert rows["fertility.off"]["signed_volume"] > 0
 

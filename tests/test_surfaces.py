@@ -16,7 +16,10 @@ TERMS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
 
 def finite_difference_check(surface, u, v, patch=None, h=1e-6, tol=1e-6):
     d = surface.derivatives(u, v, 2, patch)
-    s = lambda a, b: surface.derivatives(a, b, 1, patch)
+
+    def s(a, b):
+        return surface.derivatives(a, b, 1, patch)
+
     du_plus, du_minus, dv_plus, dv_minus = s(u + h, v), s(u - h, v), s(u, v + h), s(u, v - h)
     scale = max(1.0, np.abs(d).max())
     np.testing.assert_allclose((du_plus[:, 0] - du_minus[:, 0]) / (2 * h), d[:, 1], atol=tol * scale)
@@ -261,7 +264,7 @@ def test_bad_input_is_a_clear_value_error(monkeypatch):
         BicubicPatches(np.zeros((2, 3, 4, 3)))
     with pytest.raises(ValueError, match=r"\(n_u, n_v, 3\)"):
         BSplineSurface(np.zeros((4, 4)))
-    with pytest.raises(ValueError, match="weight \\(1, 2\\) is 0.0"):
+    with pytest.raises(ValueError, match=r"weight \(1, 2\) is 0.0"):
         w = np.ones((4, 4))
         w[1, 2] = 0
         BSplineSurface(np.zeros((4, 4, 3)), 3, weights=w)
@@ -286,5 +289,36 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
     with shapekit.checked():
         pot.evaluate([0.2], [0.3], [5])
         monkeypatch.setattr(ref, "basis_patches", lambda *a: np.zeros((1, 3)))
-        with pytest.raises(shapekit.CheckError, match="BicubicPatches.derivatives"):
+        with pytest.raises(shapekit.CheckError, match=r"BicubicPatches.derivatives"):
             pot.evaluate([0.2], [0.3], [5])
+
+
+# --------------------------------------------------------------------------- coordinate curves
+def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
+    sphere = surfaces.sphere(2.0)
+    u0, u1, v0, v1 = sphere.domain
+    meridian = sphere.u_curve(1.0)                        # u fixed: a half great circle over v
+    assert meridian.arc_length() == pytest.approx(2 * math.pi, rel=1e-12)
+    assert meridian.curvature([0.7])[0] == pytest.approx(0.5, rel=1e-9)
+    v = 0.4
+    parallel = sphere.v_curve(v)                          # v fixed: a circle of radius 2 sin v (polar angle)
+    ring = np.linalg.norm(parallel.sample(32)[:, :2], axis=1)
+    assert parallel.arc_length() == pytest.approx(2 * math.pi * ring[0], rel=1e-12)
+    np.testing.assert_allclose(ring, ring[0], rtol=1e-12)
+    np.testing.assert_allclose(parallel.derivatives([0.3], 1)[0, 1], sphere.derivatives([0.3], [v], 1)[0, 1])
+    u_lines, v_lines = sphere.coordinate_curves(5, 4, samples=20)
+    assert u_lines.shape == (5, 20, 3) and v_lines.shape == (4, 20, 3)
+    np.testing.assert_allclose(np.linalg.norm(u_lines, axis=2), 2.0, rtol=1e-12)
+    np.testing.assert_allclose(u_lines[1], sphere.u_curve(np.linspace(u0, u1, 5)[1]).sample(20), rtol=1e-12)
+
+
+def test_coordinate_curves_of_a_bezier_patch_are_its_boundary_curves():
+    control = rng.normal(size=(4, 4, 3))
+    patch = surfaces.bezier_surface(control)
+    edge = patch.u_curve(0.0)                             # u = 0: the Bezier curve of the first control row
+    t = np.linspace(0, 1, 9)
+    np.testing.assert_allclose(edge(t), curves.BezierCurve(control[0])(t), rtol=1e-12, atol=1e-12)
+    polyline = curves.adaptive_polyline(patch.v_curve(0.5), 1e-4)
+    assert polyline.max_error <= 1e-4
+    with pytest.raises(ValueError, match="outside the domain"):
+        patch.u_curve(1.5)

@@ -15,7 +15,7 @@ import os
 import sys
 import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -371,13 +371,10 @@ class Mesh:
     def centroid(self) -> np.ndarray:
         """(3,) float64 area-weighted centroid of the surface (of its fan triangles); the mean of
         the vertices for a mesh without area."""
-        triangles = fan_triangles(self._offsets, self._indices)[0]
-        a, b, c = (self._points[triangles[:, i]] for i in range(3))
-        weights = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-        total = weights.sum()
-        if not total > 0:
+        area, _, centroid = _core.mesh.surface_measures(self._points, self._offsets, self._indices)
+        if not area > 0:
             return self._points.mean(axis=0) if len(self._points) else np.zeros(3)
-        return ((a + b + c) / 3.0 * weights[:, None]).sum(axis=0) / total
+        return np.array(centroid)
 
     @property
     def is_watertight(self) -> bool:
@@ -607,8 +604,8 @@ class Mesh:
         """The topology report (:class:`shapekit.Topology`) of the mesh as stored: counted on the
         constructor's own vertices and faces, before any split, unreferenced vertices included.
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
-        from .topology import Topology, topology_differences
         from .reference.topology import topology as reference_topology
+        from .topology import Topology, topology_differences
 
         points, offsets, indices = self._stored_arrays()
         report = Topology(**_core.topology(points, offsets, indices))
@@ -797,7 +794,7 @@ def mesh_arguments(*names: str):
                 for i, name in positions:
                     if i < len(args):
                         args[i] = as_mesh(args[i], name=name)
-            for i, name in positions:
+            for _, name in positions:
                 if name in kwargs:
                     kwargs[name] = as_mesh(kwargs[name], name=name)
             return function(*args, **kwargs)

@@ -29,7 +29,7 @@ from . import _core
 from ._args import is_integer
 from ._files import os_path
 from .checked import array_differences, is_checked, verify
-from .mesh import Csr, Mesh, as_mesh, mesh_arguments
+from .mesh import Csr, Mesh, mesh_arguments
 from .reference import pointcloud as _reference
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh"]
@@ -121,7 +121,10 @@ class PointCloud:
     def select(self, indices: Any) -> "PointCloud":
         """The points at ``indices`` (int array or boolean mask), with their normals and colours."""
         idx = np.asarray(indices)
-        pick = (lambda a: None if a is None else a[idx])
+
+        def pick(a):
+            return None if a is None else a[idx]
+
         return PointCloud(self._points[idx], pick(self._normals), pick(self._colors))
 
     def bbox(self) -> np.ndarray:
@@ -400,9 +403,9 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
             points, triangles, report = _screened_poisson(cloud, options)
             offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
         elif solver == "cgal":
-            from . import _cgal
+            from ._optional import cgal
 
-            points, (offsets, indices), report = _cgal.poisson_reconstruction(
+            points, (offsets, indices), report = cgal("shapekit.pointcloud.reconstruct(solver='cgal')").poisson_reconstruction(
                 cloud.points, cloud.normals, float(options.pop("spacing", 0.0)),
                 str(options.pop("mesher", "marching_cubes")), float(options.pop("voxel_size", 0.0)),
                 float(options.pop("solver_tolerance", 1e-6)))
@@ -411,17 +414,15 @@ def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
         if timings is not None:
             timings.update(report)
     elif method == "advancing_front":
-        from . import _cgal
+        from ._optional import cgal
 
-        points, (offsets, indices) = _cgal.advancing_front_reconstruction(
+        points, (offsets, indices) = cgal("shapekit.pointcloud.reconstruct(method='advancing_front')").advancing_front_reconstruction(
             cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52)))
         used = np.zeros(len(points), bool)
         used[indices] = True
         renumber = np.cumsum(used) - 1
         points, indices = points[used], renumber[indices].astype(np.int32)
     elif method == "level_set":
-        from . import volume
-
         radius = options.pop("radius", None)
         if radius is None:
             k = min(2, len(cloud))

@@ -32,7 +32,6 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from ._faces import as_csr, as_vertices
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 
@@ -192,7 +191,7 @@ class RayScene:
         return shape_id
 
     def add_quadric(self, coefficients: Any, lower: Any, upper: Any, transform: Any = None) -> int:
-        """Add the quadric A x² + B y² + C z² + D xy + E yz + F xz + G x + H y + I z + J = 0
+        """Add the quadric A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J = 0
         (``coefficients`` = A..J) clipped to the box ``lower``..``upper``, both in the
         quadric's own frame, placed in the world by an affine 4x4 ``transform`` (column vectors;
         the world quadric is f(M⁻¹ x), still a quadric, so an ellipsoid is a scaled sphere);

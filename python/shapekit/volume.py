@@ -37,7 +37,7 @@ distance at up to 500 active voxels (meshes up to 20k triangles).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
