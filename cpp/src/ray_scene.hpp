@@ -1,0 +1,282 @@
+// The internals shared by the ray-query sources: the process-wide Embree device, the shapes
+// of a scene, RayScene::Impl, and the pieces more than one query uses (hit collection for
+// all_hits and contains, the quadrics' Embree callbacks, the batch checks). Not installed.
+//   rays.cpp               the device, ray batches, building and committing the scene
+//   ray_traversal.cpp      first hits, occlusion and all hits (stream, packets or single rays)
+//   ray_containment.cpp    inside/outside by ray parity votes and by winding numbers
+//   ray_quadrics.cpp       analytic quadrics: ray roots, Embree callbacks, closest points
+//   ray_closest_point.cpp  closest points and signed distances (BVH point queries)
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <shared_mutex>
+#include <vector>
+
+#include "shapekit/rays.hpp"
+
+namespace shapekit {
+namespace ray_detail {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Embree traces in float and asserts that ray origins lie within FLT_LARGE (1.844e18); scene
+// coordinates are held within kCoordinateLimit so that a far ray clipped to the scene's box
+// starts within that range.
+inline constexpr double kCoordinateLimit = 1e18;
+
+// The process-wide Embree device, created on first use and kept for the life of the process.
+RTCDevice device();
+// Throws std::runtime_error naming `what` and Embree's message when the device holds an error.
+void check_device(const char* what);
+// Throws naming `what` (and the vertex, for meshes) when a coordinate exceeds kCoordinateLimit.
+void check_coordinate_limit(const double* xyz, std::size_t n_values, const char* what, bool vertices = false);
+// A query met a ray validate_rays rejects: raises its error naming the first such ray.
+[[noreturn]] void throw_invalid_rays(const RayBatch& rays);
+
+enum class Kind { Mesh, Sphere, Quadric };
+
+struct Shape {
+  Kind kind = Kind::Mesh;
+  RTCGeometry geometry = nullptr;  // the geometry attached to the top scene
+  // Meshes.
+  RTCGeometry triangles = nullptr;  // == geometry unless instanced
+  RTCScene child = nullptr;
+  bool transformed = false;
+  double xf[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  double normal_matrix[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::size_t n_vertices = 0;
+  std::vector<std::uint32_t> corners;  // 3 per triangle
+  std::vector<Index> tri_face;         // empty when every face is a triangle (identity)
+  std::vector<Index> face_first_tri;
+  std::vector<double> world;           // world-space vertices (double) for closest points
+  bool dirty = true;
+  // Quadrics: coefficients A..J, box; the sphere keeps its centre and radius too.
+  double q[10] = {0};
+  double lo[3] = {0}, hi[3] = {0};
+  // A placed quadric clips to its box in its own frame: world -> local, 3 rows of 4.
+  bool box_in_local_frame = false;
+  double world_to_local[12] = {0};
+  double bounds_lo[3] = {0}, bounds_hi[3] = {0};  // world-space box of the clipped surface
+  double center[3] = {0};
+  double radius = 0;
+
+  Index face_of(unsigned tri) const { return tri_face.empty() ? static_cast<Index>(tri) : tri_face[tri]; }
+  Index fan_of(unsigned tri) const { return tri_face.empty() ? 0 : static_cast<Index>(tri) - face_first_tri[tri_face[tri]]; }
+};
+
+// Embree callbacks of an analytic quadric's user geometry (ray_quadrics.cpp).
+void quadric_bounds(const RTCBoundsFunctionArguments* args);
+void quadric_intersect(const RTCIntersectFunctionNArguments* args);
+void quadric_occluded(const RTCOccludedFunctionNArguments* args);
+// Squared distance from p to the clipped quadric s (closest point in out), or a value >=
+// bound_d2 when nothing on it is closer than sqrt(bound_d2).
+double closest_on_quadric(const Shape& s, const double* p, double bound_d2, double* out);
+
+// One hit that the context filter collected (all_hits, contains).
+struct RawHit {
+  double t;
+  Index shape;
+  Index face;
+  float facing;  // sign of dot(direction, normal) in object space of the hit's shape
+};
+
+// An intersect context whose filter collects every hit of a ray into `hits`.
+struct CollectContext {
+  RTCIntersectContext context;  // first member: Embree hands this pointer back
+  std::vector<RawHit>* hits;
+  const std::vector<std::unique_ptr<Shape>>* shapes;
+
+  explicit CollectContext(std::vector<RawHit>& into, const std::vector<std::unique_ptr<Shape>>& scene_shapes);
+};
+
+// Hits closer than this relative distance along one ray are candidates for merging.
+inline constexpr double kMergeEps = 1e-6;
+
+// Traces one ray through the collect scene, appending its hits (Embree's t) to c.hits.
+void cast_collect(RTCScene scene, CollectContext& c, const float* o, const float* d, float tn, float tf);
+// Sorts the hits of one ray (from `begin`) by t and merges duplicates (ray_traversal.cpp).
+void sort_and_merge(std::vector<RawHit>& hits, std::size_t begin, double t_eps);
+
+}  // namespace ray_detail
+
+struct RayScene::Impl {
+  using Shape = ray_detail::Shape;
+
+  RTCScene scene = nullptr;
+  BuildQuality quality;
+  bool robust;
+  std::atomic<bool> dirty{true};
+  std::vector<std::unique_ptr<Shape>> shapes;
+  bool has_user = false;
+  bool has_instances = false;
+  // Queries share `access`; adding or updating shapes and committing take it alone, so a scene
+  // modified while other threads query it waits for them instead of changing Embree's buffers
+  // under their traversal.
+  std::shared_mutex access;
+  // The same geometries in a scene with the context-filter flag, committed on first use.
+  RTCScene collect = nullptr;
+  std::atomic<bool> collect_dirty{true};
+
+  // Shared access to a committed scene (and collect scene, if `collect`): commits first, alone,
+  // when a modification came in since the last commit.
+  std::shared_lock<std::shared_mutex> reading(bool with_collect) {
+    for (;;) {
+      std::shared_lock<std::shared_mutex> shared(access);
+      if (!dirty && !(with_collect && collect_dirty)) return shared;
+      shared.unlock();
+      std::unique_lock<std::shared_mutex> alone(access);
+      commit_alone();
+      if (with_collect && collect_dirty) {
+        rtcCommitScene(collect);
+        ray_detail::check_device("building the BVH");
+        collect_dirty = false;
+      }
+    }
+  }
+
+  void commit_alone() {
+    if (!dirty) return;
+    for (auto& s : shapes) {
+      if (s->kind != ray_detail::Kind::Mesh || !s->dirty) continue;
+      rtcCommitGeometry(s->triangles);
+      if (s->child) {
+        rtcCommitScene(s->child);
+        rtcCommitGeometry(s->geometry);
+      }
+      s->dirty = false;
+    }
+    rtcCommitScene(scene);
+    ray_detail::check_device("building the BVH");
+    compute_box();
+    dirty = false;
+    collect_dirty = true;
+    flat_dirty = true;
+    if (has_instances) build_flat();
+  }
+
+  bool is_mesh(Index shape) const {
+    return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() && shapes[shape]->kind == ray_detail::Kind::Mesh;
+  }
+  // Point queries through instances that are not similarities would need an ellipsoid in
+  // instance space, which Embree does not cull with: with any transformed mesh, closest points
+  // use this flat scene of world-space copies instead (built on demand).
+  RTCScene flat = nullptr;
+  std::vector<RTCGeometry> flat_geometries;
+  bool flat_dirty = true;
+
+  void release_flat() {
+    for (RTCGeometry g : flat_geometries) rtcReleaseGeometry(g);
+    flat_geometries.clear();
+    if (flat) rtcReleaseScene(flat);
+    flat = nullptr;
+  }
+
+  void build_flat() {
+    release_flat();
+    flat = new_scene(false);
+    for (std::size_t id = 0; id < shapes.size(); ++id) {
+      Shape& s = *shapes[id];
+      RTCGeometry g;
+      if (s.kind == ray_detail::Kind::Mesh) {
+        g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), std::max<std::size_t>(s.n_vertices, 1)));
+        for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) v[k] = static_cast<float>(s.world[k]);
+        auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), s.corners.size() / 3));
+        std::copy(s.corners.begin(), s.corners.end(), idx);
+        rtcCommitGeometry(g);
+      } else {
+        g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryUserPrimitiveCount(g, 1);
+        rtcSetGeometryUserData(g, &s);
+        rtcSetGeometryBoundsFunction(g, ray_detail::quadric_bounds, nullptr);
+        rtcCommitGeometry(g);
+      }
+      rtcAttachGeometryByID(flat, g, static_cast<unsigned>(id));
+      flat_geometries.push_back(g);
+    }
+    rtcCommitScene(flat);
+    ray_detail::check_device("building the point-query scene");
+    flat_dirty = false;
+  }
+
+  RTCBuildQuality build_quality() const {
+    switch (quality) {
+      case BuildQuality::Low: return RTC_BUILD_QUALITY_LOW;
+      case BuildQuality::High: return RTC_BUILD_QUALITY_HIGH;
+      default: return RTC_BUILD_QUALITY_MEDIUM;
+    }
+  }
+
+  // The context-filter flag (needed by all_hits / contains, which collect hits in a filter) slows
+  // plain traversal by up to a third, so first hits and occlusion use a scene without it.
+  RTCScene new_scene(bool filter) const {
+    RTCScene s = rtcNewScene(ray_detail::device());
+    int flags = filter ? RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION : 0;
+    if (robust) flags |= RTC_SCENE_FLAG_ROBUST;
+    rtcSetSceneFlags(s, static_cast<RTCSceneFlags>(flags));
+    rtcSetSceneBuildQuality(s, build_quality());
+    return s;
+  }
+
+  // The world-space positions of mesh s with vertices `points`, within kCoordinateLimit.
+  static std::vector<double> world_positions(const Shape& s, const double* points) {
+    std::vector<double> world(points, points + 3 * s.n_vertices);
+    if (s.transformed) {
+      for (std::size_t v = 0; v < s.n_vertices; ++v) {
+        const double* p = points + 3 * v;
+        for (int r = 0; r < 3; ++r)
+          world[3 * v + r] = s.xf[4 * r] * p[0] + s.xf[4 * r + 1] * p[1] + s.xf[4 * r + 2] * p[2] + s.xf[4 * r + 3];
+      }
+    }
+    ray_detail::check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh", true);
+    return world;
+  }
+
+  void write_vertices(Shape& s, const double* points, std::vector<double> world) {
+    auto* buffer = static_cast<float*>(rtcGetGeometryBufferData(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0));
+    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) buffer[k] = static_cast<float>(points[k]);
+    s.world = std::move(world);
+  }
+
+  // The box of every shape's world-space geometry (far rays are clipped to it), set at commit.
+  double box_lo[3] = {ray_detail::kInf, ray_detail::kInf, ray_detail::kInf}, box_hi[3] = {-ray_detail::kInf, -ray_detail::kInf, -ray_detail::kInf};
+  bool box_empty = true;
+
+  void compute_box() {
+    for (int k = 0; k < 3; ++k) box_lo[k] = ray_detail::kInf, box_hi[k] = -ray_detail::kInf;
+    auto grow = [&](const double* p) {
+      for (int k = 0; k < 3; ++k) box_lo[k] = std::min(box_lo[k], p[k]), box_hi[k] = std::max(box_hi[k], p[k]);
+    };
+    for (const auto& s : shapes) {
+      if (s->kind == ray_detail::Kind::Mesh) {
+        for (std::size_t v = 0; v < s->n_vertices; ++v) grow(&s->world[3 * v]);
+      } else {
+        grow(s->bounds_lo);
+        grow(s->bounds_hi);
+      }
+    }
+    box_empty = !(box_lo[0] <= box_hi[0]);
+  }
+  bool in_box(const double* p) const {
+    return !box_empty && p[0] >= box_lo[0] && p[0] <= box_hi[0] && p[1] >= box_lo[1] && p[1] <= box_hi[1] &&
+           p[2] >= box_lo[2] && p[2] <= box_hi[2];
+  }
+
+  const Shape& shape_of_hit(unsigned inst, unsigned geom) const {
+    return *shapes[inst != RTC_INVALID_GEOMETRY_ID ? inst : geom];
+  }
+};
+
+}  // namespace shapekit

@@ -1,0 +1,427 @@
+// First hits, occlusion and all hits of ray batches on a RayScene (see rays.hpp). Batches are
+// split into blocks of 256 rays across TBB's workers; each ray is first mapped to one Embree
+// can trace (embree_ray), and hits are mapped back to the caller's ray.
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "ray_scene.hpp"
+
+namespace shapekit {
+
+using namespace ray_detail;
+
+namespace {
+
+// A callable with the overloads of all the lambdas it is made of.
+template <class... F>
+struct overload : F... {
+  using F::operator()...;
+};
+template <class... F>
+overload(F...) -> overload<F...>;
+
+constexpr std::size_t kBlock = 256;
+
+// Embree asserts (ray.valid()) that every origin and direction coordinate lies within
+// FLT_LARGE (1.844e18), and its float arithmetic flushes the squares of direction components
+// below about 1e-19 to zero. Each ray is therefore handed to Embree as an equivalent ray: its
+// direction scaled by a power of two (exact) when its largest component is outside
+// [2^-20, 2^20], and an origin beyond kFarOrigin moved along the ray to where it enters the
+// scene's bounding box (scene coordinates are bounded by kCoordinateLimit, so that point is
+// within Embree's range). EmbreeRay maps Embree's hit distance back to the caller's ray.
+constexpr double kFarOrigin = kCoordinateLimit;
+
+struct EmbreeRay {
+  enum Status { Ok, Miss, Invalid };
+  Status status = Ok;
+  float o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
+  float tn = 1, tf = 0;   // inactive (tfar < tnear: Embree skips it) unless Ok
+  double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};  // the ray Embree traces, in double
+  double shift = 0;       // Embree's t = 0 is the caller's t = shift * scale
+  double scale = 1;
+
+  double caller_t(double t) const { return (t + shift) * scale; }
+  void point_at(double t, double* out) const {
+    for (int k = 0; k < 3; ++k) out[k] = origin[k] + t * direction[k];
+  }
+};
+
+// Ray i of the batch as Embree should trace it. A ray validate_rays would reject comes back
+// Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
+// back as Miss; both inactive.
+EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid) {
+  EmbreeRay e;
+  double o[3], d[3];
+  rays.origin(i, o);
+  rays.direction(i, d);
+  double near = rays.near(i), far = rays.far(i);
+  const bool ok = std::isfinite(o[0]) && std::isfinite(o[1]) && std::isfinite(o[2]) && std::isfinite(d[0]) &&
+                  std::isfinite(d[1]) && std::isfinite(d[2]) && (d[0] != 0 || d[1] != 0 || d[2] != 0) &&
+                  near >= 0 && !std::isinf(near) && far >= near;
+  if (!ok) {
+    e.status = EmbreeRay::Invalid;
+    invalid = true;
+    return e;
+  }
+  const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+  int exponent;
+  std::frexp(largest, &exponent);
+  if (exponent < -20 || exponent > 20) {
+    e.scale = std::ldexp(1.0, -exponent);
+    for (double& x : d) x *= e.scale;
+    near /= e.scale;
+    far /= e.scale;
+  }
+  if (std::max({std::abs(o[0]), std::abs(o[1]), std::abs(o[2])}) > kFarOrigin) {
+    // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
+    double enter = near, leave = far, face = 0;
+    int axis = -1;  // the box face the ray enters through (-1: it starts at tnear)
+    for (int k = 0; k < 3 && !im.box_empty && enter <= leave; ++k) {
+      const double pad = 1e-6 * (im.box_hi[k] - im.box_lo[k]) + 1e-6;
+      const double lo = im.box_lo[k] - pad, hi = im.box_hi[k] + pad;
+      if (d[k] == 0) {
+        if (o[k] < lo || o[k] > hi) enter = kInf;
+        continue;
+      }
+      const double t_lo = (lo - o[k]) / d[k], t_hi = (hi - o[k]) / d[k];
+      const double t0 = std::min(t_lo, t_hi), t1 = std::max(t_lo, t_hi);
+      if (t0 > enter) enter = t0, axis = k, face = d[k] > 0 ? lo : hi;
+      leave = std::min(leave, t1);
+    }
+    if (im.box_empty || !(enter <= leave)) {
+      e.status = EmbreeRay::Miss;
+      return e;
+    }
+    // The moved origin on the entry face exactly, the other coordinates from the slopes: o + t d
+    // would cancel (1e19 - t with t rounded to 2048 lands anywhere within the box).
+    if (axis >= 0) {
+      const double run = face - o[axis];
+      for (int k = 0; k < 3; ++k) o[k] = k == axis ? face : o[k] + run * (d[k] / d[axis]);
+    } else {
+      for (int k = 0; k < 3; ++k) o[k] = std::fma(enter, d[k], o[k]);
+    }
+    e.shift = enter;
+    near = 0;
+    far -= enter;
+  }
+  if (!(near <= static_cast<double>(std::numeric_limits<float>::max()))) {
+    e.status = EmbreeRay::Miss;  // starts beyond every scene coordinate
+    return e;
+  }
+  for (int k = 0; k < 3; ++k) {
+    e.origin[k] = o[k];
+    e.direction[k] = d[k];
+    e.o[k] = static_cast<float>(o[k]);
+    e.d[k] = static_cast<float>(d[k]);
+  }
+  e.tn = static_cast<float>(near);
+  e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                      : static_cast<float>(far);
+  return e;
+}
+
+// Loads a mapped ray into a single Embree ray.
+void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) {
+  ray.org_x = e.o[0], ray.org_y = e.o[1], ray.org_z = e.o[2];
+  ray.dir_x = e.d[0], ray.dir_y = e.d[1], ray.dir_z = e.d[2];
+  ray.tnear = e.tn, ray.tfar = e.tf, ray.time = 0;
+  ray.mask = 0xFFFFFFFFu, ray.id = id, ray.flags = 0;
+}
+
+// Packets pay off when a block's rays run nearly parallel (camera rays); scattered rays go
+// through the stream interface. Measured on armadillo with 1M rays, 2 cores.
+int pick_packet(const RayBatch& rays, std::size_t begin, std::size_t end) {
+  // Neighbouring samples (every 4th ray) within ~11 degrees of each other, for all but a few
+  // pairs (a camera block may wrap from the end of one image row to the start of the next).
+  double prev[3], d[3];
+  rays.direction(begin, prev);
+  double n_prev = std::sqrt(prev[0] * prev[0] + prev[1] * prev[1] + prev[2] * prev[2]);
+  int pairs = 0, coherent = 0;
+  for (std::size_t i = begin + 4; i < end; i += 4) {
+    rays.direction(i, d);
+    const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    ++pairs;
+    coherent += d[0] * prev[0] + d[1] * prev[1] + d[2] * prev[2] >= 0.98 * n * n_prev;
+    std::copy(d, d + 3, prev);
+    n_prev = n;
+  }
+  return pairs > 0 && coherent * 8 >= pairs * 7 ? 16 : -1;
+}
+
+// Loads a mapped ray into lane k of a 16-wide Embree packet.
+void load_lane(const EmbreeRay& e, std::size_t k, RTCRay16& ray) {
+  ray.org_x[k] = e.o[0], ray.org_y[k] = e.o[1], ray.org_z[k] = e.o[2];
+  ray.dir_x[k] = e.d[0], ray.dir_y[k] = e.d[1], ray.dir_z[k] = e.d[2];
+  ray.tnear[k] = e.tn, ray.tfar[k] = e.tf, ray.time[k] = 0;
+  ray.mask[k] = 0xFFFFFFFFu, ray.id[k] = static_cast<unsigned>(k), ray.flags[k] = 0;
+}
+
+// The Embree calls and types of a first-hit query (Query = FirstHit) and of an occlusion query
+// (Query = Occlusion), for trace_batch.
+struct FirstHit {
+  using Single = RTCRayHit;
+  using Packet = RTCRayHit16;
+  static RTCRay& ray(Single& r) { return r.ray; }
+  static RTCRay16& ray(Packet& r) { return r.ray; }
+  static void clear(Single& r) { r.hit.geomID = r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID; }
+  static void clear(Packet& r, std::size_t k) { r.hit.geomID[k] = r.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID; }
+  static void trace(RTCScene s, RTCIntersectContext* c, Single* r) { rtcIntersect1(s, c, r); }
+  static void trace(RTCScene s, RTCIntersectContext* c, Single* r, std::size_t m) {
+    rtcIntersect1M(s, c, r, static_cast<unsigned>(m), sizeof(Single));
+  }
+  static void trace(const int* valid, RTCScene s, RTCIntersectContext* c, Packet* r) { rtcIntersect16(valid, s, c, r); }
+};
+
+struct Occlusion {
+  using Single = RTCRay;
+  using Packet = RTCRay16;
+  static RTCRay& ray(Single& r) { return r; }
+  static RTCRay16& ray(Packet& r) { return r; }
+  static void clear(Single&) {}
+  static void clear(Packet&, std::size_t) {}
+  static void trace(RTCScene s, RTCIntersectContext* c, Single* r) { rtcOccluded1(s, c, r); }
+  static void trace(RTCScene s, RTCIntersectContext* c, Single* r, std::size_t m) {
+    rtcOccluded1M(s, c, r, static_cast<unsigned>(m), sizeof(Single));
+  }
+  static void trace(const int* valid, RTCScene s, RTCIntersectContext* c, Packet* r) { rtcOccluded16(valid, s, c, r); }
+};
+
+// Traces every ray of the batch through the scene in blocks of kBlock across TBB's workers:
+// scattered rays as an Embree stream, coherent ones (pick_packet) as 16-wide packets, and one
+// by one where user geometry (quadrics) is present; `requested` != 0 forces one of those (-1
+// stream, -2 coherent stream, 16 packets, 1 single). Each result goes to
+// emit(i, mapped ray, Embree's Single) or emit(i, mapped ray, Embree's Packet, lane). Throws
+// naming the first invalid ray after the batch.
+template <class Query, class Emit>
+void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, Emit&& emit) {
+  using Single = typename Query::Single;
+  using Packet = typename Query::Packet;
+  std::atomic<bool> invalid{false};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.n, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    const int packet = requested != 0 ? requested : (im.has_user ? 1 : pick_packet(rays, r.begin(), r.end()));
+    if (packet < 0) {
+      if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      Single stream[kBlock];
+      EmbreeRay loaded[kBlock];
+      const std::size_t m = r.end() - r.begin();
+      for (std::size_t k = 0; k < m; ++k) {
+        loaded[k] = embree_ray(im, rays, r.begin() + k, invalid);
+        load_ray(loaded[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+        Query::clear(stream[k]);
+      }
+      Query::trace(im.scene, &context, stream, m);
+      for (std::size_t k = 0; k < m; ++k) emit(r.begin() + k, loaded[k], stream[k]);
+    } else if (packet == 16) {
+      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      for (std::size_t b = r.begin(); b < r.end(); b += 16) {
+        alignas(64) Packet p;
+        alignas(64) int valid[16];
+        EmbreeRay loaded[16];
+        const std::size_t m = std::min<std::size_t>(16, r.end() - b);
+        for (std::size_t k = 0; k < 16; ++k) {
+          valid[k] = k < m ? -1 : 0;
+          if (k < m) loaded[k] = embree_ray(im, rays, b + k, invalid);
+          load_lane(loaded[k], k, Query::ray(p));
+          Query::clear(p, k);
+        }
+        Query::trace(valid, im.scene, &context, &p);
+        for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded[k], p, k);
+      }
+    } else {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        Single one;
+        const EmbreeRay e = embree_ray(im, rays, i, invalid);
+        load_ray(e, 0, Query::ray(one));
+        Query::clear(one);
+        Query::trace(im.scene, &context, &one);
+        emit(i, e, one);
+      }
+    }
+  }, tbb::simple_partitioner());
+  if (invalid) throw_invalid_rays(rays);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ first hit, occlusion
+
+void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet) const {
+  const auto shared = impl_->reading(false);
+  const Impl& im = *impl_;
+  auto write = [&](std::size_t i, const EmbreeRay& e, float tfar, unsigned geom, unsigned inst, unsigned prim, float u,
+                   float v, float nx, float ny, float nz) {
+    if (geom == RTC_INVALID_GEOMETRY_ID || e.status != EmbreeRay::Ok) {
+      out.t[i] = kInf;
+      if (out.shape) out.shape[i] = -1;
+      if (out.face) out.face[i] = -1;
+      if (out.triangle) out.triangle[i] = -1;
+      if (out.u) out.u[i] = kNaNf;
+      if (out.v) out.v[i] = kNaNf;
+      if (out.normal) out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = kNaNf;
+      if (out.point) out.point[3 * i] = out.point[3 * i + 1] = out.point[3 * i + 2] = kNaN;
+      return;
+    }
+    const unsigned shape_id = inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
+    const Shape& s = *im.shapes[shape_id];
+    out.t[i] = e.caller_t(tfar);
+    if (out.shape) out.shape[i] = static_cast<Index>(shape_id);
+    const bool mesh = s.kind == Kind::Mesh;
+    if (out.face) out.face[i] = mesh ? s.face_of(prim) : 0;
+    if (out.triangle) out.triangle[i] = mesh ? s.fan_of(prim) : 0;
+    if (out.u) out.u[i] = u;
+    if (out.v) out.v[i] = v;
+    if (out.normal) {
+      double n[3] = {nx, ny, nz};
+      if (s.transformed) {
+        const double* m = s.normal_matrix;
+        const double w[3] = {m[0] * n[0] + m[1] * n[1] + m[2] * n[2], m[3] * n[0] + m[4] * n[1] + m[5] * n[2],
+                             m[6] * n[0] + m[7] * n[1] + m[8] * n[2]};
+        n[0] = w[0], n[1] = w[1], n[2] = w[2];
+      }
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      const double inv = len > 0 ? 1.0 / len : 0.0;
+      for (int k = 0; k < 3; ++k) out.normal[3 * i + k] = static_cast<float>(n[k] * inv);
+    }
+    if (out.point) e.point_at(static_cast<double>(tfar), out.point + 3 * i);
+  };
+  trace_batch<FirstHit>(
+      im, rays, packet,
+      overload{[&](std::size_t i, const EmbreeRay& e, const RTCRayHit& rh) {
+                 write(i, e, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v,
+                       rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+               },
+               [&](std::size_t i, const EmbreeRay& e, const RTCRayHit16& rh, std::size_t k) {
+                 write(i, e, rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.hit.u[k],
+                       rh.hit.v[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+               }});
+}
+
+void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) const {
+  const auto shared = impl_->reading(false);
+  // Embree marks an occluded ray by setting its tfar to -inf.
+  constexpr float kOccluded = -std::numeric_limits<float>::infinity();
+  trace_batch<Occlusion>(*impl_, rays, packet,
+                         overload{[&](std::size_t i, const EmbreeRay&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
+                                  [&](std::size_t i, const EmbreeRay&, const RTCRay16& ray, std::size_t k) {
+                                    out[i] = ray.tfar[k] == kOccluded;
+                                  }});
+}
+
+// ------------------------------------------------------------------ all hits
+
+namespace ray_detail {
+
+void collect_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* c = reinterpret_cast<const CollectContext*>(args->context);
+  const unsigned N = args->N;
+  for (unsigned i = 0; i < N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned inst = RTCHitN_instID(args->hit, N, i, 0);
+    const unsigned geom = RTCHitN_geomID(args->hit, N, i);
+    const unsigned shape = inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
+    const Shape& s = *(*c->shapes)[shape];
+    const unsigned prim = RTCHitN_primID(args->hit, N, i);
+    const float facing = RTCRayN_dir_x(args->ray, N, i) * RTCHitN_Ng_x(args->hit, N, i) +
+                         RTCRayN_dir_y(args->ray, N, i) * RTCHitN_Ng_y(args->hit, N, i) +
+                         RTCRayN_dir_z(args->ray, N, i) * RTCHitN_Ng_z(args->hit, N, i);
+    c->hits->push_back({static_cast<double>(RTCRayN_tfar(args->ray, N, i)), static_cast<Index>(shape),
+                        s.kind == Kind::Mesh ? s.face_of(prim) : 0, facing});
+    args->valid[i] = 0;  // reject: traversal goes on and finds every hit
+  }
+}
+
+CollectContext::CollectContext(std::vector<RawHit>& into, const std::vector<std::unique_ptr<Shape>>& scene_shapes)
+    : hits(&into), shapes(&scene_shapes) {
+  rtcInitIntersectContext(&context);
+  context.filter = collect_filter;
+}
+
+// Sorts the hits of one ray by t and merges duplicates: the same face twice (the diagonal of a
+// fan-triangulated polygon), and two faces of the same shape at the same t facing the same way
+// (a ray through a shared edge: one crossing). Two faces at the same t facing opposite ways
+// (grazing a silhouette edge) stay two hits, so parity is unchanged.
+void sort_and_merge(std::vector<RawHit>& hits, std::size_t begin, double t_eps) {
+  std::sort(hits.begin() + begin, hits.end(), [](const RawHit& a, const RawHit& b) {
+    return a.t < b.t || (a.t == b.t && (a.shape < b.shape || (a.shape == b.shape && a.face < b.face)));
+  });
+  std::size_t w = begin;
+  for (std::size_t k = begin; k < hits.size(); ++k) {
+    bool duplicate = false;
+    for (std::size_t j = w; j-- > begin;) {
+      if (hits[k].t - hits[j].t > t_eps * (1.0 + std::abs(hits[k].t))) break;
+      if (hits[j].shape != hits[k].shape) continue;
+      if (hits[j].face == hits[k].face || (hits[j].facing > 0) == (hits[k].facing > 0)) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (!duplicate) hits[w++] = hits[k];
+  }
+  hits.resize(w);
+}
+
+void cast_collect(RTCScene scene, CollectContext& c, const float* o, const float* d, float tn, float tf) {
+  RTCRayHit rh;
+  rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
+  rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
+  rh.ray.tnear = tn, rh.ray.tfar = tf, rh.ray.time = 0;
+  rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene, &c.context, &rh);
+}
+
+}  // namespace ray_detail
+
+AllHits RayScene::all_hits(const RayBatch& rays) const {
+  const auto shared = impl_->reading(true);
+  const Impl& im = *impl_;
+  std::atomic<bool> invalid{false};
+  const std::size_t n_blocks = (rays.n + kBlock - 1) / kBlock;
+  std::vector<std::vector<RawHit>> block_hits(n_blocks);
+  AllHits result;
+  result.offsets.assign(rays.n + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::vector<RawHit>& hits = block_hits[b];
+      CollectContext c(hits, im.shapes);
+      const std::size_t end = std::min(rays.n, (b + 1) * kBlock);
+      for (std::size_t i = b * kBlock; i < end; ++i) {
+        const EmbreeRay e = embree_ray(im, rays, i, invalid);
+        const std::size_t before = hits.size();
+        if (e.status == EmbreeRay::Ok) cast_collect(im.collect, c, e.o, e.d, e.tn, e.tf);
+        for (std::size_t k = before; k < hits.size(); ++k) hits[k].t = e.caller_t(hits[k].t);
+        sort_and_merge(hits, before, kMergeEps);
+        result.offsets[i + 1] = static_cast<std::int64_t>(hits.size() - before);
+      }
+    }
+  });
+  if (invalid) throw_invalid_rays(rays);
+  for (std::size_t i = 0; i < rays.n; ++i) result.offsets[i + 1] += result.offsets[i];
+  const auto total = static_cast<std::size_t>(result.offsets[rays.n]);
+  result.t.resize(total);
+  result.shape.resize(total);
+  result.face.resize(total);
+  tbb::parallel_for(std::size_t{0}, n_blocks, [&](std::size_t b) {
+    std::size_t at = static_cast<std::size_t>(result.offsets[b * kBlock]);
+    for (const RawHit& h : block_hits[b]) {
+      result.t[at] = h.t;
+      result.shape[at] = h.shape;
+      result.face[at] = h.face;
+      ++at;
+    }
+  });
+  return result;
+}
+
+}  // namespace shapekit
