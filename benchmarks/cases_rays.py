@@ -10,15 +10,7 @@ import numpy as np
 import meshlib_peer
 import shapekit
 from run import SHARED, optional, torus
-
-
-def _random_rays(vertices, n, seed=0):
-    rng = np.random.default_rng(seed)
-    lo, hi = vertices.min(0), vertices.max(0)
-    c, r = (lo + hi) / 2, np.linalg.norm(hi - lo)
-    o = rng.normal(size=(n, 3))
-    o = c + o / np.linalg.norm(o, axis=1, keepdims=True) * r
-    return o, lo + rng.random((n, 3)) * (hi - lo) - o
+from shapekit.rays import random_rays
 
 
 def _camera_rays(vertices, n):
@@ -67,7 +59,7 @@ def run(suite, quick: bool) -> None:
         slow_peer = tm_name.endswith("(ray_triangle)")  # minutes per case: reported, not run
         if slow_peer:
             tm_name += ", not run: too slow"
-        for kind, (o, d) in (("random", _random_rays(vertices, n)), ("camera", _camera_rays(vertices, n))):
+        for kind, (o, d) in (("random", random_rays(vertices, n)), ("camera", _camera_rays(vertices, n))):
             o32, d32 = o.astype(np.float32), d.astype(np.float32)
             o3d_rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
             tag = f"{len(o) // 1000}k {kind} rays, {label}"

@@ -4,23 +4,12 @@ import pytest
 
 import shapekit
 from conftest import icosphere, run_isolated, shared_path
-from shapekit.rays import RayScene
+from shapekit.rays import RayScene, random_rays
 from shapekit.reference import rays as ref
 
 MESHES = ["bunny.off", "fertility.off", "cube1.off"]
 # Rays per mesh against the brute-force reference (rays x faces ~ 1e8 keeps each under ~3 s).
 N_RAYS = {"bunny.off": 20000, "fertility.off": 10000, "cube1.off": 6000}
-
-
-def random_rays(vertices, n, seed=0):
-    """Origins on a sphere around the mesh, aimed at random points of its bounding box."""
-    rng = np.random.default_rng(seed)
-    lo, hi = vertices.min(0), vertices.max(0)
-    c, r = (lo + hi) / 2, np.linalg.norm(hi - lo)
-    o = rng.normal(size=(n, 3))
-    o = c + o / np.linalg.norm(o, axis=1, keepdims=True) * r
-    d = lo + rng.random((n, 3)) * (hi - lo) - o
-    return o, d
 
 
 def ref_scene(mesh):
@@ -775,3 +764,19 @@ def test_updates_and_additions_wait_for_concurrent_queries():
         print("ok")
     """, timeout=300)
     assert out.strip() == "ok"
+
+
+def test_random_rays_start_on_the_sphere_and_aim_into_the_box():
+    mesh = shapekit.primitives.icosphere(2, radius=2.0, center=(1, -1, 3))
+    origins, directions = random_rays(mesh, 5000, seed=3)
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    radius = np.linalg.norm(hi - lo)
+    np.testing.assert_allclose(np.linalg.norm(origins - (lo + hi) / 2, axis=1), radius)
+    targets = origins + directions
+    assert np.all((targets >= lo) & (targets <= hi))
+    # Uniform on the sphere: the mean direction from the centre is near zero.
+    assert np.linalg.norm((origins - (lo + hi) / 2).mean(0)) < 0.05 * radius
+    again, _ = random_rays(mesh.vertices, 5000, seed=3)
+    np.testing.assert_array_equal(origins, again)
+    with pytest.raises(ValueError, match="at least one point"):
+        random_rays(np.zeros((0, 3)), 4)

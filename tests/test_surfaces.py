@@ -296,7 +296,7 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
 # --------------------------------------------------------------------------- coordinate curves
 def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
     sphere = surfaces.sphere(2.0)
-    u0, u1, v0, v1 = sphere.domain
+    u0, u1, _, _ = sphere.domain
     meridian = sphere.u_curve(1.0)                        # u fixed: a half great circle over v
     assert meridian.arc_length() == pytest.approx(2 * math.pi, rel=1e-12)
     assert meridian.curvature([0.7])[0] == pytest.approx(0.5, rel=1e-9)
@@ -322,3 +322,18 @@ def test_coordinate_curves_of_a_bezier_patch_are_its_boundary_curves():
     assert polyline.max_error <= 1e-4
     with pytest.raises(ValueError, match="outside the domain"):
         patch.u_curve(1.5)
+
+
+def test_non_finite_control_points_are_named_by_their_index():
+    grid = np.zeros((4, 4, 3))
+    grid[..., 0], grid[..., 1] = np.meshgrid(np.arange(4.0), np.arange(4.0), indexing="ij")
+    bad = np.stack([grid, grid])
+    bad[1, 2, 3, 1] = np.nan
+    with pytest.raises(ValueError, match=r"bicubic patches \(patch, row, column\): point \(1, 2, 3\) has a non-finite coordinate nan"):
+        shapekit.surfaces.BicubicPatches(bad)
+    control = grid.copy()
+    control[0, 2, 2] = np.inf
+    with pytest.raises(ValueError, match=r"surface control points: point \(0, 2\) has a non-finite coordinate inf"):
+        shapekit.surfaces.BSplineSurface(control, 3)
+    with pytest.raises(ValueError, match=r"control points: point 1 has a non-finite coordinate nan"):
+        shapekit.curves.BSplineCurve([[0, 0], [1, np.nan], [2, 0], [3, 1]], 3)

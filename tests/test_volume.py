@@ -816,7 +816,7 @@ def volume_module():
 
 
 def test_level_sets_far_from_the_origin():
-    from shapekit import primitives, transform
+    from shapekit import primitives
     cube = primitives.box((1.0, 1.0, 1.0), center=(5e6, 0, 0))
     # OpenVDB's mesh-to-volume takes float index coordinates: 5e8 voxels out, the cube collapsed
     # to 0.0018 of its volume before the mesh was voxelized relative to its own centre.

@@ -26,6 +26,17 @@ def whole_number(value: Any, name: str, low: int = 0, high: int = INT32_MAX) -> 
     return int(value)
 
 
+def require_finite(array: np.ndarray, what: str, point_axes: int = 1) -> None:
+    """ValueError naming the first point of ``array`` with a non-finite coordinate: points are
+    indexed by the first ``point_axes`` axes (1: an (n, dim) array of points, 2: an (n_u, n_v,
+    dim) grid of control points, ...), and the message gives ``what``, that index and the value."""
+    if np.isfinite(array).all():
+        return
+    bad = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+    point = bad[0] if point_axes == 1 else bad[:point_axes]
+    raise ValueError(f"{what}: point {point} has a non-finite coordinate {array[bad]}")
+
+
 def memory_limit(max_memory: Any = None) -> float:
     """``max_memory`` as bytes (a number > 0, ValueError otherwise); None: half the machine's
     physical memory (8 GiB where the system does not say), or less under an address-space

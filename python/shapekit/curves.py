@@ -32,6 +32,7 @@ from typing import Any, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from ._args import require_finite
 from .checked import array_differences, is_checked, verify
 from .reference import parametric as _reference
 
@@ -125,9 +126,7 @@ def _control(points: Any, what: str = "control points", min_rows: int = 1) -> np
     arr = np.ascontiguousarray(np.asarray(points, dtype=float))
     if arr.ndim != 2 or arr.shape[1] < 1 or arr.shape[0] < min_rows:
         raise ValueError(f"{what} must have shape (n, dim) with n >= {min_rows}, got {arr.shape}")
-    bad = np.argwhere(~np.isfinite(arr))
-    if len(bad):
-        raise ValueError(f"{what}: point {bad[0][0]} has a non-finite coordinate {arr[tuple(bad[0])]}")
+    require_finite(arr, what)
     return arr
 
 
@@ -505,7 +504,10 @@ def explicit_curve(f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative:
     def function(x):
         return x, np.broadcast_to(np.asarray(f(x), dtype=float), x.shape)
 
-    lift = (lambda g, k: None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float))))
+    def lift(g, k):
+        # (x, g(x))' has the constant first component k: 1 for f', 0 for f''.
+        return None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float)))
+
     return FunctionCurve(function, x_range, derivative=lift(derivative, 1.0), second_derivative=lift(second_derivative, 0.0))
 
 

@@ -35,7 +35,7 @@ from . import _core
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 
-__all__ = ["AllHits", "ClosestPoints", "RayHits", "RayScene"]
+__all__ = ["AllHits", "ClosestPoints", "RayHits", "RayScene", "random_rays"]
 
 _CHECK_LIMIT = 5e7
 _QUADRIC_CHECK_LIMIT = 2000  # points per checked closest_point call with general quadrics (sampled reference)
@@ -416,6 +416,25 @@ class RayScene:
     def _reference_intersect(self, origins, directions, tnear, tfar):
         o, d, tn, tf = self._reference_rays(origins, directions, tnear, tfar)
         return _reference.intersect(self._reference_shapes(), o, d, tn, tf)
+
+
+def random_rays(points: Any, n: int, seed: Optional[int] = 0) -> "tuple[np.ndarray, np.ndarray]":
+    """Rays from a sphere around ``points`` aimed at random points of their bounding box.
+
+    The sphere is centred on the box (of the (m, 3) array ``points``, or of a Mesh's vertices)
+    with the box's diagonal as radius; origins are uniform on it and each direction (not
+    normalised) runs from its origin to a point drawn uniformly in the box, so ``t`` in [0, 1]
+    spans origin to target. Returns ``(origins, directions)``, both (n, 3) float64 arrays; the
+    same ``seed`` gives the same rays. A workload of scattered rays for tests and timing."""
+    pts = _as_points(points.vertices if hasattr(points, "vertices") else points)
+    if len(pts) == 0:
+        raise ValueError("random_rays needs at least one point to bound")
+    rng = np.random.default_rng(seed)
+    lo, hi = pts.min(0), pts.max(0)
+    centre, radius = (lo + hi) / 2, np.linalg.norm(hi - lo)
+    on_sphere = rng.normal(size=(int(n), 3))
+    origins = centre + on_sphere / np.linalg.norm(on_sphere, axis=1, keepdims=True) * radius
+    return origins, lo + rng.random((int(n), 3)) * (hi - lo) - origins
 
 
 def _affine(transform: Any) -> Optional[np.ndarray]:

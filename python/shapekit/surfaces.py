@@ -31,9 +31,10 @@ from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from ._args import require_finite
 from ._teapot import control_points as _teapot_control_points
 from .checked import array_differences, is_checked, verify
-from .curves import BASIS, BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size, knot_vector
+from .curves import BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size
 from .mesh import Mesh
 from .reference import parametric as _reference
 
@@ -458,9 +459,7 @@ def _patch_array(patches: Any) -> np.ndarray:
         p = p[None]
     if p.ndim != 4 or p.shape[1:] != (4, 4, 3):
         raise ValueError(f"bicubic patches must have shape (4, 4, 3) or (n_patches, 4, 4, 3), got {np.shape(patches)}")
-    bad = np.argwhere(~np.isfinite(p))
-    if len(bad):
-        raise ValueError(f"patch {bad[0][0]} control point ({bad[0][1]}, {bad[0][2]}) is not finite")
+    require_finite(p, "bicubic patches (patch, row, column)", point_axes=3)
     return p
 
 
@@ -506,9 +505,7 @@ class BSplineSurface(Surface):
         c = np.ascontiguousarray(np.asarray(control, dtype=float))
         if c.ndim != 3 or c.shape[2] != 3:
             raise ValueError(f"surface control points must have shape (n_u, n_v, 3), got {c.shape}")
-        bad = np.argwhere(~np.isfinite(c))
-        if len(bad):
-            raise ValueError(f"control point ({bad[0][0]}, {bad[0][1]}) has a non-finite coordinate")
+        require_finite(c, "surface control points", point_axes=2)
         p, q = (int(degree), int(degree)) if np.ndim(degree) == 0 else (int(degree[0]), int(degree[1]))
         # The curve class validates each knot vector with its message (shape, order, multiplicity).
         cu = BSplineCurve(c[:, 0], p, knots_u)

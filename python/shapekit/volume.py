@@ -43,7 +43,7 @@ import numpy as np
 
 from . import _core
 from ._args import memory_limit, whole_number
-from ._faces import as_vertices, fan_triangles
+from ._faces import fan_triangles
 from .checked import array_differences, is_checked, verify
 from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
