@@ -1,6 +1,8 @@
 """shapekit.rendering: Camera, the C++ z-buffer (fill rule, clipping, interpolation) vs the numpy reference."""
 import math
 import struct
+import sys
+import warnings
 import zlib
 from pathlib import Path
 
@@ -9,9 +11,19 @@ import pytest
 
 import shapekit
 from conftest import icosphere, shared_path
-from shapekit import _core
+from shapekit import _core, primitives
 from shapekit.reference import rendering as ref
-from shapekit.rendering import Camera, DirectionalLight, PointLight, back_faces, fan_triangulate, rasterize, render_mesh
+from shapekit.rendering import (
+    Camera,
+    DirectionalLight,
+    PointLight,
+    back_faces,
+    corner_normals,
+    fan_triangulate,
+    rasterize,
+    render_mesh,
+    three_point_lights,
+)
 
 
 def compare_with_reference(vertices, faces, camera, cull=True, attributes=True):
@@ -616,12 +628,27 @@ def golden_scenes():
     cube_cam = Camera(position=(2.2, 1.8, 2.6), target=(0.5, 0.5, 0.5), width=48, height=48)
     sphere_cam = Camera(position=(1.5, 1.2, 3.5), target=(0.3, 0.1, 0), width=64, height=48)
     lights = [DirectionalLight(direction=(-1, -1.5, -2)), PointLight(position=(3, 4, 5), intensity=0.3)]
-    yield "cube_flat", lambda: render_mesh(cube, cube_cam, lights=lights)
+    yield "cube_flat", lambda: render_mesh(cube, cube_cam, shading="flat", lights=lights)
     for shading in ("flat", "gouraud", "phong"):
         yield f"spheres_{shading}", lambda s=shading: render_mesh(sphere_pair(), sphere_cam, shading=s, lights=lights,
                                                                   specular=0.4)
     yield "spheres_abuffer", lambda: render_mesh(sphere_pair(), sphere_cam, algorithm="abuffer", shading="gouraud",
                                                  lights=lights, opacity=0.6)
+    # The defaults: framed by the camera, three-point lights, Phong with normals split at 30
+    # degrees (hard box edges, smooth cylinder side), anti-aliased by 3 x 3 supersampling.
+    part = primitives.cylinder(0.5, 1.2, resolution=24)
+    yield "box_default", lambda: render_mesh(primitives.box((1.0, 0.6, 0.4)), samples=3)
+    yield "cylinder_default", lambda: render_mesh(part, samples=3)
+
+
+def regenerate_golden_images():
+    """Write every golden scene's picture into tests/data/golden (make golden): after a change
+    to rendering that is meant to change pictures, look at the new ones before committing."""
+    from PIL import Image
+
+    for name, make in golden_scenes():
+        Image.fromarray(make()).save(GOLDEN / f"{name}.png")
+        print(f"wrote {GOLDEN / name}.png")
 
 
 @pytest.mark.parametrize("name,make", list(golden_scenes()), ids=[n for n, _ in golden_scenes()])
@@ -813,3 +840,153 @@ def test_unit_depth_is_the_texts_zbuffer():
     np.testing.assert_allclose(shapekit.rendering.unit_depth(flat.project(on_planes)[:, 2]), [1, 0], atol=1e-6)
     res = render_mesh((v, f), cam, return_buffers=True)
     np.testing.assert_array_equal(res.unit_depth, shapekit.rendering.unit_depth(res.depth))
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--regenerate-golden"]:
+    regenerate_golden_images()
+
+
+# ------------------------------------------------------------------------- defaults
+def _corner_normals_by_loops(mesh, feature_angle):
+    """Reference: for every corner, the area-weighted mean over the faces at its vertex within
+    the angle of its own face, by plain loops."""
+    v, off, idx = mesh.vertices, mesh.face_offsets, mesh.face_indices
+    faces = [idx[off[f]:off[f + 1]] for f in range(len(off) - 1)]
+    newell = []
+    for face in faces:
+        p = v[face] - v[face[0]]
+        newell.append(0.5 * sum(np.cross(p[i], p[(i + 1) % len(p)]) for i in range(len(p))))
+    unit = [n / np.linalg.norm(n) for n in newell]
+    at_vertex = {}
+    for f, face in enumerate(faces):
+        for c in face:
+            at_vertex.setdefault(int(c), []).append(f)
+    out = []
+    for f, face in enumerate(faces):
+        for c in face:
+            total = sum(newell[g] for g in at_vertex[int(c)]
+                        if np.dot(unit[f], unit[g]) >= math.cos(math.radians(feature_angle)) - 1e-12)
+            out.append(total / np.linalg.norm(total))
+    return np.array(out)
+
+
+def test_corner_normals_split_at_the_feature_angle():
+    box = primitives.box((1.0, 2.0, 0.5))
+    np.testing.assert_allclose(corner_normals(box, 30.0), box.face_normals()[np.repeat(np.arange(box.n_faces), np.diff(box.face_offsets))],
+                               atol=1e-12)
+    part = primitives.cylinder(0.5, 1.0, resolution=12)
+    for angle in (0.0, 20.0, 45.0, 120.0, 180.0):
+        np.testing.assert_allclose(corner_normals(part, angle), _corner_normals_by_loops(part, angle), atol=1e-12)
+    sphere = primitives.icosphere(3)
+    np.testing.assert_allclose(corner_normals(sphere, 180.0), sphere.vertex_normals("area")[sphere.face_indices],
+                               atol=1e-12)
+    with pytest.raises(ValueError, match="feature_angle"):
+        corner_normals(box, 200)
+
+
+def test_phong_keeps_the_edges_of_a_box_hard():
+    box = primitives.box()
+    cam = Camera(position=(2.0, 1.6, 2.4), width=64, height=64)
+    lights = [DirectionalLight(direction=(-0.3, -1.0, -0.5))]
+    split = render_mesh(box, cam, shading="phong", lights=lights, return_buffers=True)
+    flat = render_mesh(box, cam, shading="flat", lights=lights, return_buffers=True)
+    np.testing.assert_array_equal(split.face_id, flat.face_id)
+    # Each face of a box is planar and lit by a directional light: one colour per face, as flat.
+    for face in np.unique(split.face_id[split.face_id >= 0]):
+        colours = split.image[split.face_id == face].astype(int)
+        assert np.ptp(colours, axis=0).max() <= 1, face
+        np.testing.assert_allclose(split.normal[split.face_id == face], flat.normal[flat.face_id == face], atol=1e-6)
+    smooth = render_mesh(box, cam, shading="phong", lights=lights, feature_angle=None, return_buffers=True)
+    largest = np.bincount(smooth.face_id[smooth.face_id >= 0]).argmax()
+    assert np.ptp(smooth.image[smooth.face_id == largest].astype(int), axis=0).max() > 10  # blurred across edges
+
+
+def test_default_camera_frames_the_whole_object():
+    for mesh in (primitives.box((1.0, 0.6, 0.4), center=(40.0, -7.0, 3.0)), primitives.icosphere(2, radius=1e-3)):
+        result = render_mesh(mesh, return_buffers=True)
+        covered = result.face_id >= 0
+        assert result.image.shape == (256, 256, 3)
+        assert covered.mean() > 0.1
+        border = np.concatenate([covered[0], covered[-1], covered[:, 0], covered[:, -1]])
+        assert not border.any()
+    cam = Camera.framing(primitives.box().vertices)
+    rig = three_point_lights(cam)
+    assert [light.intensity for light in rig] == [0.8, 0.35, 0.45]
+    # The key light shines away from the camera, the back light towards it.
+    assert np.dot(rig[0].direction, cam.forward) > 0 and np.dot(rig[2].direction, cam.forward) < 0
+
+
+def test_supersampling_is_the_mean_of_the_fine_render():
+    tri = (np.array([[-0.8, -0.7, 0.0], [0.9, -0.5, 0.0], [0.1, 0.8, 0.0]]), [[0, 1, 2]])
+    cam = Camera(position=(0, 0, 3), width=40, height=30)
+    kwargs = dict(shading="flat", lights=[DirectionalLight(direction=(0, 0, -1))], dtype=float)
+    smooth = render_mesh(tri, cam, samples=4, **kwargs)
+    fine = render_mesh(tri, Camera(position=(0, 0, 3), width=160, height=120), **kwargs)
+    np.testing.assert_allclose(smooth, fine.reshape(30, 4, 40, 4, 3).mean(axis=(1, 3)), atol=1e-6)
+    values = np.unique(np.round(smooth[..., 0], 6))
+    assert len(values) > 4  # edge pixels between the triangle's colour and the background
+    result = render_mesh(tri, cam, samples=3, return_buffers=True, **kwargs)
+    centres = render_mesh(tri, cam, return_buffers=True, **kwargs)
+    np.testing.assert_array_equal(result.face_id, centres.face_id)  # odd samples: the centre sample
+    with pytest.raises(ValueError, match="samples"):
+        render_mesh(tri, cam, samples=0)
+
+
+def test_warnings_name_what_went_wrong():
+    box = primitives.box()
+    away = Camera(position=(0, 0, 5), target=(0, 0, 10))
+    with pytest.warns(RuntimeWarning, match=r"nothing is in view of the camera .*camera=None frames the object"):
+        render_mesh(box, away)
+    cam = Camera(position=(2, 2, 3))
+    with pytest.warns(RuntimeWarning, match="only the ambient term"):
+        image = render_mesh(box, cam, lights=[], shading="flat")
+    assert len(np.unique(image[render_mesh(box, cam, return_buffers=True).face_id >= 0], axis=0)) == 1
+    with pytest.warns(RuntimeWarning, match="renders black"):
+        render_mesh(box, cam, lights=[], ambient=0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        render_mesh(box, cam)  # nothing to say
+    with pytest.raises(TypeError, match="needs a camera"):
+        render_mesh(shapekit.RayScene(box))
+
+
+# ------------------------------------------------------------------------- notebook pictures
+def _decoded(png):
+    Image = pytest.importorskip("PIL.Image")
+    import io
+
+    return np.asarray(Image.open(io.BytesIO(png)))
+
+
+def test_notebook_pictures_of_each_type():
+    from shapekit.rendering import picture, render_points
+
+    box = primitives.box()
+    assert box._repr_png_().startswith(b"\x89PNG")
+    np.testing.assert_array_equal(_decoded(box._repr_png_()), render_mesh(box, samples=2))
+    result = render_mesh(box, return_buffers=True)
+    np.testing.assert_array_equal(_decoded(result._repr_png_()), result.image)
+    np.testing.assert_array_equal(_decoded(picture((box.vertices, box.faces))), _decoded(box._repr_png_()))
+    assert shapekit.Mesh(np.zeros((3, 3)), np.zeros((0, 3), int))._repr_png_() is None
+    cloud = shapekit.pointcloud.sample_mesh(primitives.icosphere(3), 3000, seed=1)
+    np.testing.assert_array_equal(_decoded(cloud._repr_png_()), render_points(cloud.points, normals=cloud.normals))
+    sphere = shapekit.volume.sphere(1.0, voxel_size=0.1)
+    np.testing.assert_array_equal(_decoded(sphere._repr_png_()), _decoded(sphere.to_mesh()._repr_png_()))
+    with pytest.raises(TypeError, match="cannot picture a object"):
+        picture(object())
+
+
+def test_point_splats_keep_the_nearest_point():
+    from shapekit.rendering import render_points
+
+    cam = Camera(position=(0, 0, 5), width=32, height=32, fov_y=math.radians(30))
+    near, far = [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]
+    image = render_points([far, near], cam, colors=[[0, 0, 255], [255, 0, 0]], point_size=3)
+    x, y, _ = cam.project([near])[0]
+    block = image[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2]
+    assert block.shape == (3, 3, 3)
+    # Nearer is brighter by depth shading; the red point wins every pixel of its splat.
+    assert (block[..., 0] > 0).all() and (block[..., 2] == 0).all()
+    assert (image.reshape(-1, 3) != 255).any(axis=1).sum() == 9
+    with pytest.raises(ValueError, match="points must have shape"):
+        render_points(np.zeros((0, 3)))

@@ -743,6 +743,16 @@ class Mesh:
 
         return intersection(self, *others, **options)
 
+    def _repr_png_(self) -> Optional[bytes]:
+        """A notebook's picture of the mesh: :func:`shapekit.render` with its defaults (framed,
+        three-point lights, Phong with hard edges kept), 2 x 2 anti-aliased, as PNG bytes;
+        None for a mesh without faces."""
+        if self.n_faces == 0:
+            return None
+        from .rendering import png_bytes, render_mesh
+
+        return png_bytes(render_mesh(self, samples=2))
+
     def __repr__(self) -> str:
         sizes = self.face_sizes
         if not len(sizes):

@@ -110,6 +110,13 @@ class PointCloud:
     def __len__(self) -> int:
         return len(self._points)
 
+    def _repr_png_(self) -> bytes:
+        """A notebook's picture of the cloud: :func:`shapekit.rendering.render_points` (lit by
+        its normals where it has them, its colours where it has them), as PNG bytes."""
+        from .rendering import png_bytes, render_points
+
+        return png_bytes(render_points(self._points, normals=self._normals, colors=self._colors))
+
     def __repr__(self) -> str:
         extra = "".join(f", {name}" for name, a in (("normals", self._normals), ("colors", self._colors)) if a is not None)
         return f"PointCloud({len(self)} points{extra})"

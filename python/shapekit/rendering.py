@@ -31,8 +31,10 @@ with TBB, each tile owning its pixels.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import struct
+import warnings
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,11 +43,13 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core, transform
+from ._args import whole_number
 from ._faces import fan_triangles
 from .checked import array_differences, verify
 from .mesh import as_mesh
 
 __all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree", "unit_depth",
+           "corner_normals", "three_point_lights", "render_points", "picture",
            "ALGORITHMS", "visibility_differences", "primary_rays", "show", "png_bytes", "back_faces", "fan_triangulate", "save_png", "CHECK_MAX_PIXELS", "CHECK_MAX_TRIANGLES"]
 
 MAX_IMAGE_SIZE = 16384
@@ -504,6 +508,10 @@ class RenderResult:
         empty): see :func:`unit_depth`."""
         return unit_depth(self.depth)
 
+    def _repr_png_(self) -> bytes:
+        """The image as PNG bytes (how a notebook shows a RenderResult)."""
+        return png_bytes(self.image)
+
 
 def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     kind = np.array([1 if isinstance(l, PointLight) else 0 for l in lights], dtype=np.int32)
@@ -655,18 +663,98 @@ def _corner_opacity(opacity: Any, n_faces: int, n_vertices: int, tris: np.ndarra
     return np.repeat(a[tri_face], 3) if len(a) == n_faces else a[tris].reshape(-1)
 
 
-def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: str = "zbuffer",
-                lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8), ambient: float = 0.15,
-                diffuse: float = 0.85, specular: float = 0.0, shininess: float = 32.0,
-                specular_model: str = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True, dtype: Any = np.uint8,
-                return_buffers: bool = False, opacity: Any = 1.0, bsp: Optional[BSPTree] = None,
-                shadows: bool = True) -> Union[np.ndarray, RenderResult]:
+def three_point_lights(camera: Camera) -> List[DirectionalLight]:
+    """The photographer's three-point rig for ``camera``: a key light from above the camera's
+    left shoulder (intensity 0.8), a fill light from its lower right (0.35) and a back light
+    from behind the subject (0.45), all directional and white. The default of
+    :func:`render_mesh` when it frames the object itself (``camera=None``)."""
+    forward = camera.forward
+    right = np.cross(forward, camera.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+
+    def shining(towards_light, intensity):  # a light placed along towards_light, shining back
+        return DirectionalLight(direction=-np.asarray(towards_light, float), intensity=intensity)
+
+    return [shining(-forward - 0.8 * right + 0.9 * up, 0.8),
+            shining(-forward + 0.9 * right - 0.3 * up, 0.35),
+            shining(forward + 0.6 * up, 0.45)]
+
+
+def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
+    """Normals split at sharp edges: one unit normal per face corner, (len(mesh.face_indices), 3).
+
+    A corner of face f at vertex v gets the area-weighted mean of the normals of the faces
+    around v whose normal lies within ``feature_angle`` degrees of f's (Newell) normal, so
+    faces meeting at a crease sharper than that keep their own normals and a smooth surface
+    gets its vertex normals. ``feature_angle=180`` gives the vertex normals at every corner,
+    ``0`` the face normals. Corners are in the order of ``mesh.face_indices`` (CSR)."""
+    mesh = _as_mesh(mesh)
+    angle = float(feature_angle)
+    if not 0.0 <= angle <= 180.0:
+        raise ValueError(f"feature_angle must be in [0, 180] degrees, got {feature_angle}")
+    idx = np.asarray(mesh.face_indices, dtype=np.int64)
+    sizes = np.diff(np.asarray(mesh.face_offsets, dtype=np.int64))
+    face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
+    unit = mesh.face_normals()
+    # Area-weighted normals: half the Newell vector, from corners taken relative to each face's
+    # first corner (no cancellation far from the origin).
+    offsets = np.asarray(mesh.face_offsets, dtype=np.int64)
+    points = np.asarray(mesh.vertices, dtype=np.float64)
+    local = points[idx] - points[idx[offsets[:-1]]][face_of_corner]
+    following = np.arange(1, len(idx) + 1)
+    following[offsets[1:] - 1] = offsets[:-1]
+    edge_cross = np.cross(local, local[following])
+    weighted = 0.5 * np.stack([np.bincount(face_of_corner, weights=edge_cross[:, k], minlength=len(sizes))
+                               for k in range(3)], axis=1)
+    cos_limit = math.cos(math.radians(angle)) - 1e-12
+    # Pairs (corner, other corner at the same vertex), built block by block of corners grouped
+    # by vertex: sum over vertices of valence^2 pairs in all, at most ~8M at a time.
+    order = np.argsort(idx, kind="stable")
+    counts = np.bincount(idx, minlength=len(mesh.vertices))
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    group = counts[idx[order]]
+    total = np.zeros((len(idx), 3))
+    bounds = np.searchsorted(np.cumsum(group), np.arange(0, int(group.sum()), 8_000_000), side="right")
+    for lo, hi in zip(bounds, [*bounds[1:], len(order)]):
+        a = np.repeat(order[lo:hi], group[lo:hi])
+        first = np.repeat(starts[idx[order[lo:hi]]], group[lo:hi])
+        within = np.arange(len(a)) - np.repeat(np.cumsum(group[lo:hi]) - group[lo:hi], group[lo:hi])
+        b = order[first + within]
+        fa, fb = face_of_corner[a], face_of_corner[b]
+        keep = np.einsum("ij,ij->i", unit[fa], unit[fb]) >= cos_limit
+        for k in range(3):
+            total[:, k] += np.bincount(a[keep], weights=weighted[fb[keep], k], minlength=len(idx))
+    length = np.linalg.norm(total, axis=1, keepdims=True)
+    fallback = unit[face_of_corner]  # zero-area neighbourhoods keep their face's normal
+    return np.where(length > 0, total / np.where(length > 0, length, 1.0), fallback)
+
+
+def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional[str] = None,
+                algorithm: str = "zbuffer", lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8),
+                ambient: float = 0.15, diffuse: float = 0.85, specular: float = 0.0, shininess: float = 32.0,
+                specular_model: str = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True,
+                dtype: Any = np.uint8, return_buffers: bool = False, opacity: Any = 1.0,
+                bsp: Optional[BSPTree] = None, shadows: bool = True, samples: int = 1,
+                feature_angle: Optional[float] = 30.0) -> Union[np.ndarray, RenderResult]:
     """Render a :class:`shapekit.Mesh` (a ``(vertices, faces)`` pair, or for ray tracing a
     :class:`shapekit.RayScene`) through ``camera``.
 
+    ``camera=None`` frames a mesh (:meth:`Camera.framing`: its bounding sphere seen from the
+    upper front right, 256 x 256 pixels) and, unless ``lights`` are given, lights it with
+    :func:`three_point_lights`; a RayScene or CSG tree needs an explicit camera.
     ``shading``: ``"flat"`` (one colour per face from its Newell normal, lit at the face
-    centroid), ``"gouraud"`` (lighting at the vertices with area-weighted vertex normals,
-    colours interpolated) or ``"phong"`` (normals and positions interpolated, lit per pixel).
+    centroid), ``"gouraud"`` (lighting at the vertices, colours interpolated) or ``"phong"``
+    (normals and positions interpolated, lit per pixel); the default ``None`` is ``"phong"``,
+    or the smoothest the algorithm takes (``"gouraud"`` for the A-buffer, ``"flat"`` for a CSG
+    tree). The rasterizers split Gouraud and Phong normals at edges sharper than
+    ``feature_angle`` degrees (:func:`corner_normals`), so boxes and machined parts keep hard
+    edges while curved surfaces shade smoothly; ``feature_angle=None``, the BSP painter (whose
+    tree holds the mesh's own vertices) and the ray tracer use area-weighted vertex normals.
+    ``samples`` (1 .. 8) anti-aliases by supersampling: the image is rendered at ``samples``
+    times the camera's width and height and each pixel is the mean of its samples x samples
+    block (the depth, face-id and normal buffers of a RenderResult are those of the sample
+    nearest the pixel's centre).
     A :class:`shapekit.csg.Tree` renders without meshing it (``algorithm="raytrace"``, flat
     shading): the rays' intervals are combined by the tree's Booleans (``Tree.ray_cast``), the
     face-id buffer then holds the index of the leaf hit.
@@ -678,8 +766,8 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
     (Embree primary rays through the pixel centres and, with ``shadows``, shadow rays to
     every light; spheres and quadrics of a RayScene render directly). All of them show the
     z-buffer's surfaces (see :func:`visibility_differences`).
-    ``lights``: :class:`DirectionalLight` / :class:`PointLight` objects (default: one
-    directional light shining along the view direction, a headlight). ``color`` is the base
+    ``lights``: :class:`DirectionalLight` / :class:`PointLight` objects (default: with an
+    explicit camera one directional light shining along the view direction, a headlight). ``color`` is the base
     colour, replaced per vertex by ``mesh.attributes['vertex_colors']`` when present (values
     above 1 are read as 0..255). ``ambient``, ``diffuse``, ``specular``, ``shininess`` are the
     Phong coefficients; ``specular_model`` picks the highlight: ``"blinn"`` (default,
@@ -689,15 +777,83 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
 
     Returns the (H, W, 3) uint8 image (float32 with ``dtype=float``; (H, W, 4) for the
     A-buffer), or a :class:`RenderResult` with the depth, face-id and normal buffers when
-    ``return_buffers``.
+    ``return_buffers``. A RuntimeWarning says when nothing of the object lands in the image
+    (it lies outside the camera's view) and when an explicitly empty ``lights`` leaves the
+    surfaces lit by the ambient term alone (or black, with ``ambient=0``).
     """
+    from .csg import Tree
+    from .rays import RayScene
+
+    samples = whole_number(samples, "samples", 1, 8)
+    if shading is None:
+        shading = "flat" if isinstance(mesh, Tree) else "gouraud" if algorithm == "abuffer" else "phong"
+    if camera is None:
+        if isinstance(mesh, (RayScene, Tree)):
+            raise TypeError(f"render of a {type(mesh).__name__} needs a camera: camera=None frames meshes only")
+        mesh = _as_mesh(mesh)
+        if mesh.n_vertices == 0:
+            raise ValueError("camera=None frames the mesh, but the mesh has no vertices")
+        camera = Camera.framing(mesh.vertices)
+        if lights is None:
+            lights = three_point_lights(camera)
+    if lights is not None:
+        lights = list(lights)
+        if not lights:
+            warnings.warn("render: lights=[] leaves only the ambient term" + (
+                " and ambient=0, so every surface renders black" if ambient == 0 else
+                ", so surfaces render as a flat silhouette") + "; omit lights for the default", RuntimeWarning,
+                stacklevel=2)
+    if not isinstance(camera, Camera):
+        raise TypeError(f"camera must be a shapekit.Camera, got {type(camera).__name__}")
+    fine = camera if samples == 1 else dataclasses.replace(camera, width=camera.width * samples,
+                                                           height=camera.height * samples)
+    result = _render(mesh, fine, shading, algorithm, lights, color, ambient, diffuse, specular, shininess,
+                     specular_model, background, cull_backfaces, dtype if samples == 1 else np.float32, opacity, bsp,
+                     shadows, feature_angle)
+    if samples > 1:
+        result = _downsample(result, samples, dtype)
+    if not (result.face_id >= 0).any():
+        lo, hi = _extent(mesh)
+        warnings.warn(f"render: nothing is in view of the camera (at {np.round(camera.position, 6).tolist()}, looking "
+                      f"at {np.round(camera.target, 6).tolist()}; the object spans {lo} .. {hi}); "
+                      "camera=None frames the object", RuntimeWarning, stacklevel=2)
+    return result if return_buffers else result.image
+
+
+def _extent(mesh: Any) -> Tuple[Any, Any]:
+    """The world-space box of what is rendered, for messages ('?' where it has none to give)."""
+    v = getattr(mesh, "vertices", None)
+    if v is None and isinstance(mesh, (tuple, list)) and len(mesh) == 2:
+        v = mesh[0]
+    v = np.asarray(v, dtype=float) if v is not None else np.zeros((0, 3))
+    if v.ndim != 2 or len(v) == 0:
+        return "?", "?"
+    return np.round(v.min(0), 6).tolist(), np.round(v.max(0), 6).tolist()
+
+
+def _downsample(result: RenderResult, samples: int, dtype: Any) -> RenderResult:
+    """A render at samples x the resolution, box-filtered to the camera's (see render_mesh)."""
+    h, w = result.face_id.shape[0] // samples, result.face_id.shape[1] // samples
+    image = result.image.reshape(h, samples, w, samples, -1).mean(axis=(1, 3), dtype=np.float64)
+    centre = samples // 2
+    pick = (slice(centre, None, samples), slice(centre, None, samples))
+    return RenderResult(_to_image(image, dtype), result.depth[pick].copy(), result.face_id[pick].copy(),
+                        result.normal[pick].copy(), result.stats)
+
+
+def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Optional[List[Any]], color: Any,
+            ambient: float, diffuse: float, specular: float, shininess: float, specular_model: str, background: Any,
+            cull_backfaces: bool, dtype: Any, opacity: Any, bsp: Optional[BSPTree], shadows: bool,
+            feature_angle: Optional[float]) -> RenderResult:
+    """render_mesh for a camera and shading already settled, always with its buffers."""
+    return_buffers = True
     if shading not in ("flat", "gouraud", "phong"):
         raise ValueError(f"shading must be 'flat', 'gouraud' or 'phong', got {shading!r}")
     if algorithm not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
     if not isinstance(camera, Camera):
         raise TypeError(f"camera must be a shapekit.Camera, got {type(camera).__name__}")
-    lights = [DirectionalLight(direction=camera.forward)] if lights is None else list(lights)
+    lights = [DirectionalLight(direction=camera.forward)] if lights is None else lights
     for light in lights:
         if not isinstance(light, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight objects, got {type(light).__name__}")
@@ -709,6 +865,7 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
                  eye=eye, forward=camera.forward, specular_model=specular_model)
     from .csg import Tree
     from .rays import RayScene
+
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
             raise ValueError("a RayScene renders only with algorithm='raytrace'")
@@ -727,10 +884,19 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
     v, off, idx = np.asarray(mesh.vertices, dtype=np.float64), mesh.face_offsets, mesh.face_indices
     _check_vertices(v)
     tris, tri_face = fan_triangulate(off, idx)
+    mesh_tris, n_mesh_vertices = tris, len(v)
     n_faces = len(off) - 1
     face_normals = mesh.face_normals()
     colors, base_v = _base_colors(mesh, v, color)
     vertex_normals = mesh.vertex_normals("area") if shading != "flat" else None
+    if vertex_normals is not None and feature_angle is not None and algorithm != "bsp":
+        # Where normals split at creases, each triangle corner becomes its own vertex.
+        normals = corner_normals(mesh, feature_angle)
+        corner = _fan_corners(off, tris, tri_face)
+        if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
+            v, base_v, vertex_normals = v[idx][corner].reshape(-1, 3), base_v[idx][corner].reshape(-1, 3), \
+                normals[corner].reshape(-1, 3)
+            tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
 
     if shading == "gouraud":
         attrs = _shade(base_v, vertex_normals, v, **shade)
@@ -746,7 +912,7 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
 
     if algorithm == "abuffer":
         # Fragments carry r, g, b, opacity: flat colours per face need their own corners.
-        alpha = _corner_opacity(opacity, n_faces, len(v), tris, tri_face)
+        alpha = _corner_opacity(opacity, n_faces, n_mesh_vertices, mesh_tris, tri_face)
         corner_v = v[tris].reshape(-1, 3)
         corner_tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
         rgb = np.repeat(face_rgb[tri_face], 3, axis=0) if shading == "flat" else attrs[tris].reshape(-1, 3)
@@ -785,6 +951,70 @@ def render_mesh(mesh: Any, camera: Camera, *, shading: str = "flat", algorithm: 
     else:
         normal[drawn] = face_normals[face[drawn]]
     return RenderResult(image, buffers.depth, face, normal, buffers.stats)
+
+
+def render_points(points: Any, camera: Optional[Camera] = None, *, normals: Any = None, colors: Any = None,
+                  point_size: int = 2, color: Any = (0.8, 0.8, 0.8), background: Any = (1.0, 1.0, 1.0),
+                  lights: Optional[Iterable[Any]] = None, ambient: float = 0.15, diffuse: float = 0.85) -> np.ndarray:
+    """A point cloud as square splats: the (H, W, 3) uint8 image of (n, 3) ``points`` seen
+    through ``camera`` (default: framed as :func:`render_mesh` frames a mesh).
+
+    Each point covers ``point_size`` x ``point_size`` pixels around its projection and the
+    nearest point wins each pixel (a depth test). With ``normals`` (n, 3) the splats are lit
+    two-sided (Lambert, ``lights`` default :func:`three_point_lights` of the camera), otherwise
+    shaded by depth (nearer is brighter); ``colors`` (n, 3) in [0, 1] or 0..255 replace
+    ``color``. Points behind the eye or outside the depth range are not drawn."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
+        raise ValueError(f"points must have shape (n, 3) with n >= 1, got {pts.shape}")
+    _check_vertices(pts)
+    size = whole_number(point_size, "point_size", 1, 64)
+    camera = Camera.framing(pts) if camera is None else camera
+    lights = three_point_lights(camera) if lights is None else list(lights)
+    if colors is not None:
+        base = np.asarray(colors, dtype=np.float64)[:, :3]
+        base = base / 255.0 if base.max(initial=0.0) > 1.0 else base
+    else:
+        base = np.broadcast_to(_vec3(color, "color"), pts.shape)
+    projected = camera.project(pts)
+    depth = projected[:, 2]
+    keep = np.isfinite(projected).all(axis=1) & (depth >= 0) & (depth <= 1)
+    if normals is not None:
+        n = np.asarray(normals, dtype=np.float64)
+        n = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        lit = np.full(len(pts), float(ambient))
+        for light in lights:
+            towards = light.to_light(pts)
+            lit += diffuse * light.intensity * np.abs(np.einsum("ij,ij->i", n, towards))
+        rgb = base * np.minimum(lit, 1.0)[:, None]
+    else:
+        near, far = depth[keep].min(initial=0.0), depth[keep].max(initial=1.0)
+        rgb = base * (1.0 - 0.6 * ((depth - near) / max(far - near, 1e-300)))[:, None]
+    image = np.empty((camera.height, camera.width, 3))
+    image[:] = _vec3(background, "background")
+    offsets = np.arange(size) - (size - 1) // 2
+    dy, dx = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
+    which = np.repeat(np.flatnonzero(keep), size * size)
+    col = (np.floor(projected[which, 0]).astype(np.int64) + np.tile(dx, keep.sum()))
+    row = (np.floor(projected[which, 1]).astype(np.int64) + np.tile(dy, keep.sum()))
+    inside = (col >= 0) & (col < camera.width) & (row >= 0) & (row < camera.height)
+    which, pixel = which[inside], (row * camera.width + col)[inside]
+    order = np.lexsort((depth[which], pixel))  # by pixel, nearest first
+    first = np.ones(len(order), bool)
+    first[1:] = pixel[order][1:] != pixel[order][:-1]
+    winners = order[first]
+    image.reshape(-1, 3)[pixel[winners]] = rgb[which[winners]]
+    return _to_image(image, np.uint8)
+
+
+def _fan_corners(offsets: np.ndarray, tris: np.ndarray, tri_face: np.ndarray) -> np.ndarray:
+    """(m, 3) CSR corner indices of the fan triangles: triangle k of face f joins its corners 0,
+    k + 1 and k + 2."""
+    offsets = np.asarray(offsets, dtype=np.int64)
+    first_tri = np.concatenate([[0], np.cumsum(np.diff(offsets) - 2)])[:-1]
+    k = np.arange(len(tris)) - first_tri[tri_face]
+    start = offsets[tri_face]
+    return np.stack([start, start + k + 1, start + k + 2], axis=1)
 
 
 def _base_colors(mesh: Any, v: np.ndarray, color: Any) -> Tuple[Optional[np.ndarray], np.ndarray]:
@@ -995,13 +1225,31 @@ def save_png(path: Union[str, Path], image: Any) -> None:
     write_bytes(path, png_bytes(image))
 
 
-def show(image: Any) -> Any:
-    """Display an image (an array as :func:`png_bytes` takes, or a :class:`RenderResult`)
-    inline in a Jupyter notebook through ``IPython.display``; returns the display object.
-    Outside IPython (or without it) raises RuntimeError saying to use :func:`save_png`."""
-    if isinstance(image, RenderResult):
-        image = image.image
-    data = png_bytes(image)
+def picture(item: Any) -> bytes:
+    """PNG bytes of anything shapekit can picture: an image array (as :func:`png_bytes`
+    takes), a :class:`RenderResult`, a Mesh or ``(vertices, faces)`` pair, a PointCloud or a
+    Volume (their notebook pictures: a mesh rendered with the defaults of
+    :func:`render_mesh`, a point cloud as shaded splats, a volume as its surface), or any
+    object with a ``_repr_png_`` method. TypeError names what it cannot picture."""
+    if isinstance(item, np.ndarray):
+        return png_bytes(item)
+    if isinstance(item, (tuple, list)):
+        if len(item) == 2 and np.ndim(item[0]) == 2:
+            return png_bytes(render_mesh(_as_mesh(item), samples=2))
+        return png_bytes(item)
+    make = getattr(item, "_repr_png_", None)
+    data = make() if callable(make) else None
+    if data is None:
+        raise TypeError(f"shapekit cannot picture a {type(item).__name__}" + (" (it is empty)" if callable(make) else ""))
+    return data
+
+
+def show(item: Any) -> Any:
+    """Display ``item`` inline in a Jupyter notebook through ``IPython.display``: anything
+    :func:`picture` takes (an image, a RenderResult, a Mesh, a PointCloud, a Volume, ...);
+    returns the display object. Outside IPython (or without it) raises RuntimeError saying to
+    use :func:`save_png`."""
+    data = picture(item)
     try:
         from IPython import get_ipython
         from IPython.display import Image, display

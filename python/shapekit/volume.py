@@ -555,6 +555,16 @@ class Volume:
             verify("Volume.marching_cubes", (points, triangles), reference, _same_triangles)
         return Mesh._from_triangles(points, triangles)
 
+    def _repr_png_(self) -> Optional[bytes]:
+        """A notebook's picture of the volume: its surface (the zero level set of a level set,
+        else :meth:`marching_cubes` at its default isovalue) rendered as a Mesh is; None where
+        that surface is empty."""
+        try:
+            surface = self.to_mesh() if self.grid_class == "level_set" else self.marching_cubes()
+        except ValueError:
+            return None
+        return surface._repr_png_()
+
     def __repr__(self) -> str:
         return (f"Volume({self.dtype} {self.grid_class}, voxel_size={self.voxel_size:g}, background={self.background:g}, "
                 f"{self.active_voxel_count} active voxels)")
