@@ -17,10 +17,14 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden
 
 demo: build
 	$(VPY) examples/demo.py
+
+# Rewrites tests/data/golden from the current renderer: look at the pictures before committing.
+golden: build
+	$(VPY) tests/test_rendering.py --regenerate-golden
 
 test: build
 	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
