@@ -133,6 +133,61 @@ def test_mst_orientation_equals_the_scipy_reference(name):
     assert np.array_equal(oriented[:3000], oriented[3000:])   # each part rooted at its own top
 
 
+def _rotation(rotvec):
+    """The rotation matrix of an axis-angle vector (Rodrigues' formula)."""
+    angle = np.linalg.norm(rotvec)
+    x, y, z = np.asarray(rotvec, float) / angle
+    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def _oriented_scan(mesh, seed, n=30000):
+    """The package's defaults on n uniform samples of mesh: the oriented cloud and the fraction
+    of its normals pointing the way of the true outward face normals."""
+    cloud, faces = pointcloud.sample_mesh(mesh, n, seed=seed, return_faces=True)
+    oriented = cloud.estimate_normals().orient_normals()
+    return oriented, ((oriented.normals * mesh.face_normals()[faces]).sum(axis=1) > 0).mean()
+
+
+# Closed genus-0 scans with thin parts: armadillo's ears, fingers and claws, the horse's legs
+# and ears, where k-NN neighbourhoods reach across the part and PCA normals turn sideways.
+@pytest.mark.parametrize("name", ["armadillo.obj", "horse_quad.obj"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_default_orientation_of_thin_parts_reconstructs_the_source(name, seed):
+    mesh = shapekit.load(shared_path("meshes", name))
+    oriented, outward = _oriented_scan(mesh, seed)
+    # Measured 0.9987 to 1.0; the rest are single points or clusters of a few where the part is
+    # thinner than the sample spacing, whose PCA normals lie nearly in the tangent plane.
+    assert outward > 0.998
+    topo = oriented.reconstruct("poisson").topology()
+    assert (topo.genus, topo.n_components) == (0, 1) and topo.is_closed
+    assert topo.signed_volume > 0
+
+
+def test_orientation_is_outward_where_the_highest_normal_is_sideways():
+    # Armadillo turned so that its highest sample lies on a thin claw whose PCA normal is
+    # nearly horizontal: turning that one normal up (the former rule) wound 99.9 % of the
+    # cloud inward. The extreme points along 26 directions vote outward.
+    mesh = shapekit.load(shared_path("meshes", "armadillo.obj"))
+    turned = shapekit.Mesh(mesh.vertices @ _rotation([0.8, -0.9, -2.9]).T, mesh.faces)
+    oriented, outward = _oriented_scan(turned, seed=0)
+    top = np.argmax(oriented.points[:, 2])
+    assert abs(oriented.normals[top, 2]) < 0.3
+    assert outward > 0.998
+    assert oriented.reconstruct("poisson").topology().signed_volume > 0
+
+
+def test_orientation_of_open_sheets_points_up():
+    # No outward side to vote for: a flat patch and a saddle keep their mean normal up (+z),
+    # whichever way the estimates started.
+    xy = np.random.default_rng(6).random((3000, 2)) * 2 - 1
+    for z in (np.zeros(len(xy)), 0.3 * (xy[:, 0] ** 2 - xy[:, 1] ** 2)):
+        cloud = shapekit.PointCloud(np.column_stack([xy, z])).estimate_normals(12)
+        for start in (cloud, cloud.with_normals(-cloud.normals)):
+            normals = start.orient_normals(12).normals
+            assert (normals[:, 2] > 0).all()
+
+
 def test_orientation_towards_a_viewpoint():
     cloud = pointcloud.sample_mesh(icosphere(3), 2000, seed=5).estimate_normals(12)
     inward = cloud.orient_normals(viewpoint=[0, 0, 0]).normals

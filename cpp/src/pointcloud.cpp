@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <nanoflann.hpp>
@@ -246,6 +247,93 @@ std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree) {
   return normals;
 }
 
+namespace {
+
+// How well the normals of v and w agree as samples of one smooth surface: the normal at v
+// mirrored in the plane that bisects the edge v-w (what a circular arc through both points
+// would have at w) dotted with the normal at w, n_v . n_w - 2 (n_v . e)(n_w . e) for the unit
+// edge direction e. Near +1: consistent as they are; near -1: consistent once one is flipped;
+// near 0: no evidence. Across a thin part the edge runs along both normals and the mirror
+// turns n_v round, so the two sides come out opposite as they are; along the tangent plane it
+// is n_v . n_w. Flipping either normal flips its sign.
+double edge_agreement(const double* xyz, const double* normals, std::size_t v, std::size_t w, double& along) {
+  const double* p = xyz + 3 * v;
+  const double* q = xyz + 3 * w;
+  const double* nv = normals + 3 * v;
+  const double* nw = normals + 3 * w;
+  const double e[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+  const double length2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+  const double dot = nv[0] * nw[0] + nv[1] * nw[1] + nv[2] * nw[2];
+  if (!(length2 > 0)) {
+    along = 0;
+    return dot;
+  }
+  const double inv = 1.0 / std::sqrt(length2);
+  const double ev = (nv[0] * e[0] + nv[1] * e[1] + nv[2] * e[2]) * inv;
+  const double ew = (nw[0] * e[0] + nw[1] * e[1] + nw[2] * e[2]) * inv;
+  along = 0.5 * (std::fabs(ev) + std::fabs(ew));
+  return dot - 2.0 * ev * ew;
+}
+
+// The 26 directions towards the faces, edges and corners of a cube, unit length.
+std::vector<std::array<double, 3>> cube_directions() {
+  std::vector<std::array<double, 3>> out;
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z) {
+        if (x == 0 && y == 0 && z == 0) continue;
+        const double inv = 1.0 / std::sqrt(static_cast<double>(x * x + y * y + z * z));
+        out.push_back({x * inv, y * inv, z * inv});
+      }
+  return out;
+}
+
+// The outward vote of one connected part (members, with normals already consistent): for each
+// of the 26 cube directions u, the 1 + m / 1000 points farthest along u (ties by index) lie on
+// the part's convex hull, where an outward normal has n . u > 0; the sum of their n . u over
+// all directions. Returns the vote and the sum of |n . u|.
+std::pair<double, double> outward_vote(const double* xyz, const double* normals, const std::vector<Index>& members) {
+  static const std::vector<std::array<double, 3>> directions = cube_directions();
+  const std::size_t top = std::min(members.size(), 1 + members.size() / 1000);
+  auto vote_along = [&](const std::array<double, 3>& u, std::vector<std::pair<double, Index>>& scratch) {
+    scratch.clear();
+    for (Index i : members) {
+      const double* p = xyz + 3 * static_cast<std::size_t>(i);
+      scratch.emplace_back(-(u[0] * p[0] + u[1] * p[1] + u[2] * p[2]), i);
+    }
+    std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(top - 1), scratch.end());
+    std::pair<double, double> sum{0.0, 0.0};
+    for (std::size_t t = 0; t < top; ++t) {
+      const double* nv = normals + 3 * static_cast<std::size_t>(scratch[t].second);
+      const double along = u[0] * nv[0] + u[1] * nv[1] + u[2] * nv[2];
+      sum.first += along;
+      sum.second += std::fabs(along);
+    }
+    return sum;
+  };
+  auto add = [](std::pair<double, double> a, std::pair<double, double> b) {
+    return std::pair<double, double>{a.first + b.first, a.second + b.second};
+  };
+  // nth_element picks the same set whatever the order when values tie only by index: pairs
+  // compare by (value, index).
+  if (members.size() < 4096) {
+    std::vector<std::pair<double, Index>> scratch;
+    std::pair<double, double> sum{0.0, 0.0};
+    for (const auto& u : directions) sum = add(sum, vote_along(u, scratch));
+    return sum;
+  }
+  std::vector<std::pair<double, double>> per_direction(directions.size());
+  tbb::parallel_for(std::size_t{0}, directions.size(), [&](std::size_t d) {
+    std::vector<std::pair<double, Index>> scratch;
+    per_direction[d] = vote_along(directions[d], scratch);
+  });
+  std::pair<double, double> sum{0.0, 0.0};
+  for (const auto& s : per_direction) sum = add(sum, s);  // in direction order: deterministic
+  return sum;
+}
+
+}  // namespace
+
 std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t k) {
   const std::size_t n = tree.size();
   for (std::size_t i = 0; i < 3 * n; ++i)
@@ -259,31 +347,31 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
   k = std::min(k + 1, n);  // +1: each point finds itself first
   const double* xyz = tree.points();
   std::vector<Index> graph(n * k);
+  std::vector<double> spacing(n);
   {
-    std::vector<double> unused(n * k);
+    std::vector<double> d2(n * k);
     parallel_rows(
-        n, [&](std::size_t i) { tree.knn_one(xyz + 3 * i, k, graph.data() + i * k, unused.data() + i * k); },
+        n,
+        [&](std::size_t i) {
+          tree.knn_one(xyz + 3 * i, k, graph.data() + i * k, d2.data() + i * k);
+          spacing[i] = std::sqrt(d2[i * k + k / 2]);  // the median neighbour's distance
+        },
         tree.leaf_order());
   }
-  auto dot = [&](std::size_t a, std::size_t b) {
-    return normals[3 * a] * normals[3 * b] + normals[3 * a + 1] * normals[3 * b + 1] + normals[3 * a + 2] * normals[3 * b + 2];
-  };
-  // Hoppe's weight 1 - |n_v . n_w| favours edges between near-parallel normals, which also
-  // holds for the two sides of a thin part (an ear, a sheet) joined by a k-NN edge, where the
-  // propagation would flip a whole side. Such edges run along the normals rather than across
-  // the tangent plane, so their |n . e| (e the unit edge direction) is added as a penalty.
-  // Neither term changes when v or w flips, so the tree is fixed before any flip.
+  // Edge weights (Hoppe et al.'s 1 - |n_v . n_w|, with the mirrored agreement above in place
+  // of n_v . n_w): strong evidence first. Edges along the normals (|n . e| large) are penalised
+  // by that amount: on noisy samples of a flat part they join points stacked along the normal,
+  // where the mirror would flip. Edges longer than 1.5 x the shorter of the two points' median
+  // neighbour distances (from a dense side across a gap or a thin part to a sparse one) come
+  // after all others, joining only what the short ones leave apart. Nothing here changes when
+  // v or w flips, so the tree is fixed before any flip.
   auto edge_weight = [&](std::size_t v, std::size_t w) {
-    double e[3], length = 0;
-    for (int d = 0; d < 3; ++d) {
-      e[d] = xyz[3 * w + d] - xyz[3 * v + d];
-      length += e[d] * e[d];
-    }
-    length = std::sqrt(length);
-    double across = 0;
-    if (length > 0)
-      for (int d = 0; d < 3; ++d) across += 0.5 * (normals[3 * v + d] + normals[3 * w + d] * (dot(v, w) < 0 ? -1 : 1)) * e[d];
-    return 1.0 - std::fabs(dot(v, w)) + (length > 0 ? std::fabs(across) / length : 0.0);
+    double along = 0;
+    const double agreement = edge_agreement(xyz, normals, v, w, along);
+    double length2 = 0;
+    for (int d = 0; d < 3; ++d) length2 += (xyz[3 * w + d] - xyz[3 * v + d]) * (xyz[3 * w + d] - xyz[3 * v + d]);
+    const double cap = 1.5 * std::min(spacing[v], spacing[w]);
+    return 1.0 - std::fabs(agreement) + along + (length2 > cap * cap ? 3.0 : 0.0);
   };
   // Each unordered k-NN pair once (i < j, or j's list lacks i), weighed in parallel.
   struct Edge {
@@ -315,6 +403,8 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
       if (kept[i * k + c]) edges[at++] = {edge_weight(i, j), static_cast<Index>(std::min(i, j)), static_cast<Index>(std::max(i, j))};
     }
   });
+  graph = {};
+  kept = {};
   // Kruskal on the sorted edges with a union-find: the minimum spanning forest, O(E log E)
   // (the sort, on all cores). Ties are broken by vertex numbers, so the forest is deterministic.
   tbb::parallel_sort(edges.begin(), edges.end());
@@ -346,36 +436,45 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
       tree_edges.indices[static_cast<std::size_t>(fill[b]++)] = a;
     }
   }
-  // Each tree is rooted at its highest point, whose normal is turned up (+z); every other
-  // normal is turned to agree with its parent's, walking outward from the root.
-  std::vector<Index> by_height(n);
-  std::iota(by_height.begin(), by_height.end(), 0);
-  std::sort(by_height.begin(), by_height.end(), [&](Index a, Index b) { return xyz[3 * a + 2] > xyz[3 * b + 2]; });
+  forest = {};
+  // Walk each tree from its lowest-numbered point, turning every normal to agree with its
+  // parent's (the sign of the mirrored agreement), and list the tree's points.
   std::vector<char> done(n, 0);
-  std::size_t flipped = 0;
+  std::vector<char> negated(n, 0);
   auto flip = [&](std::size_t i) {
     for (int d = 0; d < 3; ++d) normals[3 * i + d] = -normals[3 * i + d];
-    ++flipped;
+    negated[i] ^= 1;
   };
-  std::vector<Index> stack;
-  for (Index seed : by_height) {
-    if (done[static_cast<std::size_t>(seed)]) continue;
-    done[static_cast<std::size_t>(seed)] = 1;
-    if (normals[3 * static_cast<std::size_t>(seed) + 2] < 0) flip(static_cast<std::size_t>(seed));
-    stack.assign(1, seed);
+  std::vector<Index> stack, members;
+  double unused = 0;
+  for (std::size_t seed = 0; seed < n; ++seed) {
+    if (done[seed]) continue;
+    done[seed] = 1;
+    stack.assign(1, static_cast<Index>(seed));
+    members.clear();
     while (!stack.empty()) {
       const auto v = static_cast<std::size_t>(stack.back());
       stack.pop_back();
+      members.push_back(static_cast<Index>(v));
       for (Index a = tree_edges.offsets[v]; a < tree_edges.offsets[v + 1]; ++a) {
         const auto w = static_cast<std::size_t>(tree_edges.indices[static_cast<std::size_t>(a)]);
         if (done[w]) continue;
         done[w] = 1;
-        if (dot(v, w) < 0) flip(w);
+        if (edge_agreement(xyz, normals, v, w, unused) < 0) flip(w);
         stack.push_back(static_cast<Index>(w));
       }
     }
+    // The global sign of the tree: outward by the vote of its extreme points; where that is
+    // undecided (an open, flat or saddle-like sheet: less than a fifth of the votes' weight in
+    // the lead), so that the mean normal points up (+z), then outward by any margin.
+    const auto [vote, weight] = outward_vote(xyz, normals, members);
+    double up = 0;
+    for (Index i : members) up += normals[3 * static_cast<std::size_t>(i) + 2];
+    const bool inward = std::fabs(vote) > 0.2 * weight || up == 0 ? vote < 0 : up < 0;
+    if (inward)
+      for (Index i : members) flip(static_cast<std::size_t>(i));
   }
-  return flipped;
+  return static_cast<std::size_t>(std::count(negated.begin(), negated.end(), 1));
 }
 
 std::size_t orient_normals_towards(const double* xyz, std::size_t n, double* normals, const double viewpoint[3]) {

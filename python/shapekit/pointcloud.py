@@ -201,11 +201,17 @@ class PointCloud:
 
     def orient_normals(self, k: int = 16, viewpoint: Any = None) -> "PointCloud":
         """A copy with normals flipped consistently. Without ``viewpoint``: along a minimum
-        spanning tree of the k-NN graph weighted by 1 - |n_i . n_j| (Hoppe et al.; plus a
-        penalty for edges along the normals, which join the two sides of thin parts), each
-        connected part seeded at its highest point with its normal turned up (+z), so that scans
-        of closed objects end up pointing outward; O(n k log n), threaded but for the final walk.
-        With ``viewpoint`` (3,): every normal turned to face it (a scanner's position)."""
+        spanning tree of the k-NN graph (Hoppe et al.) weighted by 1 - |a| plus the mean
+        |n . e| of the edge's ends, where a = n_i . n_j - 2 (n_i . e)(n_j . e) (e the unit edge
+        direction) compares n_j with n_i mirrored as on a circular arc through both points, so
+        that the two sides of a thin part come out opposite; edges longer than 1.5 times the
+        points' median neighbour distance join only what shorter ones leave apart. Each
+        connected part is then turned outward by a vote of the points farthest along 26
+        directions (the cube's faces, edges and corners; an outward normal points away from the
+        part there), or, where that vote is undecided (open sheets), so that its mean normal
+        points up (+z); scans of closed objects so end up pointing outward. O(n k log n),
+        threaded but for the walk. With ``viewpoint`` (3,): every normal turned to face it (a
+        scanner's position)."""
         if self._normals is None:
             raise ValueError("orient_normals: the cloud has no normals; call estimate_normals first")
         self._require_points("orient_normals")

@@ -68,10 +68,13 @@ std::vector<double> normals_pca(const KdTree& tree, std::size_t k);
 // the number of coefficients, (degree + 1)(degree + 2) / 2.
 std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree);
 
-// Flips normals so that they agree along a minimum spanning tree of the k-NN graph weighted by
-// 1 - |n_i . n_j| (Hoppe et al.): each connected component is seeded at its highest point (max
-// z), whose normal is made to point up (+z), so closed scans come out pointing outward.
-// Returns how many normals were flipped. O(n k log n).
+// Flips normals so that they agree along a minimum spanning tree of the k-NN graph (Hoppe et
+// al.) weighted by 1 - |n_i . n_j - 2 (n_i . e)(n_j . e)| (n_i mirrored as on an arc through
+// both points, e the unit edge) plus the edge's mean |n . e|, edges longer than 1.5 x the
+// points' median neighbour distance last; then turns each connected component outward by the
+// vote of its points farthest along the 26 cube directions (or, where that is undecided, its
+// mean normal up, +z), so closed scans come out pointing outward. Returns how many normals
+// were flipped. O(n k log n).
 std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t k);
 
 // Flips normals to face the viewpoint: n . (viewpoint - p) >= 0. Returns how many flipped.

@@ -85,38 +85,71 @@ def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float =
             for i in bad[:10]] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
 
 
+def _edge_agreement(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """The mirrored agreement n_a . n_b - 2 (n_a . e)(n_b . e) of each edge (e the unit edge
+    direction) and the mean |n . e| of its two ends, as the C++ code."""
+    e = points[b] - points[a]
+    length2 = (e ** 2).sum(axis=1)
+    dot = (normals[a] * normals[b]).sum(axis=1)
+    inv = np.where(length2 > 0, 1.0 / np.sqrt(np.where(length2 > 0, length2, 1.0)), 0.0)
+    ev = (normals[a] * e).sum(axis=1) * inv
+    ew = (normals[b] * e).sum(axis=1) * inv
+    return dot - 2.0 * ev * ew, 0.5 * (np.abs(ev) + np.abs(ew)), length2
+
+
+def _cube_directions() -> np.ndarray:
+    d = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float)
+    return d / np.sqrt((d ** 2).sum(axis=1))[:, None]
+
+
 def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.ndarray:
     """Normals flipped along the minimum spanning forest of the symmetric k-NN graph (scipy's
-    MST), each tree rooted at its highest point turned up (+z), each other normal turned to
-    agree with its parent's. Edge weight 1 - |n_v . n_w| + |n . e| / |e| (n the two normals
-    made to agree and averaged, e the edge), as the C++ code; both flips leave it unchanged."""
+    MST), as the C++ code: edge weight 1 - |a| + mean |n . e| (a the mirrored agreement, e the
+    unit edge), plus 3 for edges longer than 1.5 x the shorter median-neighbour distance of
+    their ends; each tree walked from its lowest-numbered point, each normal turned to agree
+    with its parent's (a >= 0); then each tree turned outward by the vote of its points farthest
+    along the 26 cube directions, or, where that vote is undecided (its lead below a fifth of
+    its weight), so that its mean normal points up."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
 
     points, normals = np.asarray(points, dtype=float), np.array(normals, dtype=float)
     n = len(points)
-    idx, _ = knn(points, points, min(k + 1, n))
+    if n == 1:
+        return normals * (-1.0 if normals[0, 2] < 0 else 1.0)
+    columns = min(k + 1, n)
+    idx, dist = knn(points, points, columns)
+    spacing = dist[:, columns // 2]
     rows, cols = np.repeat(np.arange(n), idx.shape[1]), idx.reshape(-1)
     pairs = np.unique(np.sort(np.stack([rows, cols], axis=1)[rows != cols], axis=1), axis=0)
     a, b = pairs[:, 0], pairs[:, 1]
-    cosine = (normals[a] * normals[b]).sum(axis=1)
-    edge = points[b] - points[a]
-    length = np.linalg.norm(edge, axis=1)
-    agreeing = normals[b] * np.where(cosine < 0, -1.0, 1.0)[:, None]
-    across = np.abs((0.5 * (normals[a] + agreeing) * edge).sum(axis=1)) / np.where(length > 0, length, 1.0)
+    agreement, along, length2 = _edge_agreement(points, normals, a, b)
+    cap = 1.5 * np.minimum(spacing[a], spacing[b])
     # +1 on every edge: the same forest (all trees have n - 1 edges), and no zero weights,
     # which scipy would read as missing edges.
-    weight = 2.0 - np.abs(cosine) + np.where(length > 0, across, 0.0)
+    weight = 2.0 - np.abs(agreement) + along + np.where(length2 > cap * cap, 3.0, 0.0)
     forest = minimum_spanning_tree(coo_matrix((weight, (a, b)), shape=(n, n)).tocsr())
     _, part = connected_components(forest, directed=False)
-    by_height = np.argsort(-points[:, 2], kind="stable")
-    for root in by_height[np.unique(part[by_height], return_index=True)[1]]:
-        if normals[root, 2] < 0:
-            normals[root] = -normals[root]
+    directions = _cube_directions()
+    for root in np.unique(part, return_index=True)[1]:
         order, parent = breadth_first_order(forest, root, directed=False, return_predecessors=True)
         for v in order[1:]:
-            if normals[v] @ normals[parent[v]] < 0:
+            if _edge_agreement(points, normals, np.array([parent[v]]), np.array([v]))[0][0] < 0:
                 normals[v] = -normals[v]
+        members = np.sort(order)
+        top = min(len(members), 1 + len(members) // 1000)
+        vote = weight_sum = 0.0
+        p, m = points[members], normals[members]
+        for u in directions:
+            value = -(u[0] * p[:, 0] + u[1] * p[:, 1] + u[2] * p[:, 2])
+            pick = np.lexsort((members, value))[:top]
+            outward = u[0] * m[pick, 0] + u[1] * m[pick, 1] + u[2] * m[pick, 2]
+            vote += outward.sum()
+            weight_sum += np.abs(outward).sum()
+        up = m[:, 2].sum()
+        inward = vote < 0 if abs(vote) > 0.2 * weight_sum or up == 0 else up < 0
+        if inward:
+            normals[members] = -normals[members]
     return normals
 
 
