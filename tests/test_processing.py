@@ -120,6 +120,20 @@ def test_quadric_first_collapses_equal_the_reference():
             assert np.array_equal(x, open_mesh.vertices[kept])
 
 
+def test_decimation_distance_is_measured_when_read_and_survives_pickling():
+    import pickle
+
+    mesh = icosphere(4)
+    out, report = processing.decimate(mesh, 0.1, measure=3000)
+    # Pickled before the first read: the copy carries the measured distance.
+    copy = pickle.loads(pickle.dumps(report))
+    expected = processing.hausdorff(mesh, out, 3000)
+    assert report.hausdorff == expected and copy.hausdorff == expected
+    assert report.hausdorff is report.hausdorff  # measured once, then kept
+    assert processing.decimate(mesh, 0.1, measure=False)[1].hausdorff is None
+    assert f"{expected}" in str(report)
+
+
 def test_decimation_hausdorff_matches_an_independent_measure():
     mesh = _load("decimated-knight.off")
     out, report = processing.decimate(mesh, 0.25, measure=2000)

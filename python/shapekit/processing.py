@@ -18,7 +18,7 @@ from __future__ import annotations
 import contextvars
 import math
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -146,6 +146,29 @@ def _measured(a: Mesh, b: Mesh, measure: Any) -> Optional[HausdorffDistance]:
     return hausdorff(a, b, _DEFAULT_SAMPLES if measure is True else int(measure))
 
 
+class _Deferred:
+    """The Hausdorff distance between two meshes, measured on the first get() in the context
+    (checked mode) of its creation and then kept; pickled as the measured value."""
+
+    __slots__ = ("_args", "_context", "_value")
+
+    def __init__(self, a: Mesh, b: Mesh, measure: Any):
+        self._args, self._context, self._value = (a, b, measure), contextvars.copy_context(), None
+
+    def get(self) -> Optional[HausdorffDistance]:
+        if self._args is not None:
+            self._value = self._context.run(_measured, *self._args)
+            self._args = self._context = None
+        return self._value
+
+    def __reduce__(self):
+        return (_identity, (self.get(),))
+
+
+def _identity(value: Any) -> Any:
+    return value
+
+
 # ---------------------------------------------------------------------- decimation
 @dataclass(frozen=True)
 class DecimateReport:
@@ -155,7 +178,8 @@ class DecimateReport:
     error bound), the input vertex of every output vertex (``source_vertex``: with the OpenMesh
     methods the vertex itself, unmoved; with ``"quadric"`` the surviving representative of the
     input vertices merged into it, whose index outlived every collapse, at a new position),
-    the genus and boundary-loop counts before and after, and the Hausdorff distance to the input."""
+    the genus and boundary-loop counts before and after, and the Hausdorff distance to the input
+    (:attr:`hausdorff`, measured when first read)."""
 
     n_faces_before: int
     n_faces_after: int
@@ -167,8 +191,16 @@ class DecimateReport:
     genus_after: Optional[int]
     boundary_loops_before: int
     boundary_loops_after: int
-    hausdorff: Optional[HausdorffDistance]
+    distance: Any = field(default=None, repr=False, compare=False)  # a _Deferred, a HausdorffDistance or None
     triangulated: bool = False
+
+    @property
+    def hausdorff(self) -> Optional[HausdorffDistance]:
+        """The :class:`HausdorffDistance` between the input and the result (None with
+        ``measure=False``): measured on first read, in the checked mode that was current when
+        :func:`decimate` ran, then kept. Measuring takes about as long as the decimation itself,
+        so results whose distance is never read do not pay for it."""
+        return self.distance.get() if isinstance(self.distance, _Deferred) else self.distance
 
     def __str__(self) -> str:
         target = f" (target {self.target_faces})" if self.target_faces is not None else ""
@@ -268,7 +300,8 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on
     the thread count. ``parallel=False``: one exact greedy order throughout, the order checked
     mode replays against the reference (:func:`quadric_collapse_trace`). ``measure``: True, a
-    sample count, or False (no Hausdorff distance). O(F log F), the region phase on all cores."""
+    sample count, or False (no Hausdorff distance), measured when ``report.hausdorff`` is first
+    read. O(F log F), the region phase on all cores."""
     _, levels, report = _decimate_levels(mesh, [target_faces], max_error, boundary, feature_angle,
                                          max_normal_deviation, min_aspect_ratio, method, random_samples, measure,
                                          parallel)
@@ -305,7 +338,7 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             n_faces_before=source.n_faces, n_faces_after=out.n_faces, target_faces=count or None,
             minimum_faces=int(minimum), reached_target=bool(reached), source_vertex=source_vertex,
             genus_before=genus_before, genus_after=genus_after, boundary_loops_before=loops_before,
-            boundary_loops_after=loops_after, hausdorff=_measured(source, out, measure), triangulated=triangulated))
+            boundary_loops_after=loops_after, distance=_Deferred(source, out, measure), triangulated=triangulated))
         meshes.append(out)
     if is_checked() and method == "quadric":
         _check_quadric_collapses(source, options)
