@@ -553,3 +553,23 @@ def test_out_of_range_integers_are_named_not_dumped():
         processing.remesh_isotropic(sphere, 0.1, iterations=2**40)
     with pytest.raises(ValueError, match="levels must be <= 2147483647"):
         shapekit.subdivision.subdivide(sphere, "loop", 2**40)
+
+
+def test_smoothing_report_measures_when_read_and_pickles_its_values():
+    import pickle
+
+    from shapekit import primitives
+
+    sphere = primitives.icosphere(3)
+    out, report = processing.smooth_laplacian(sphere, 5)
+    # Read later, the values are those of the meshes as they were smoothed.
+    expected = (sphere.volume, out.volume)
+    assert report.volume_before == pytest.approx(expected[0], rel=1e-12)
+    assert report.volume_after == pytest.approx(expected[1], rel=1e-12)
+    assert report.volume_after < report.volume_before  # Laplacian smoothing shrinks
+    again = pickle.loads(pickle.dumps(report))
+    assert (again.volume_before, again.volume_after) == (report.volume_before, report.volume_after)
+    assert again.hausdorff.max == report.hausdorff.max
+    grid = shapekit.Mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]), [[0, 1, 2], [1, 3, 2]])
+    _, open_report = processing.smooth_taubin(grid, 2, measure=False)
+    assert open_report.volume_before is None and open_report.hausdorff is None

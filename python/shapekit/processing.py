@@ -148,18 +148,18 @@ def _measured(a: Mesh, b: Mesh, measure: Any) -> Optional[HausdorffDistance]:
 
 
 class _Deferred:
-    """The Hausdorff distance between two meshes, measured on the first get() in the context
-    (checked mode) of its creation and then kept; pickled as the measured value."""
+    """A report value, ``function(*args)``, computed on the first get() in the context (checked
+    mode) of its creation and then kept; pickled as the computed value."""
 
-    __slots__ = ("_args", "_context", "_value")
+    __slots__ = ("_function", "_args", "_context", "_value")
 
-    def __init__(self, a: Mesh, b: Mesh, measure: Any):
-        self._args, self._context, self._value = (a, b, measure), contextvars.copy_context(), None
+    def __init__(self, function: Any, *args: Any):
+        self._function, self._args, self._context, self._value = function, args, contextvars.copy_context(), None
 
-    def get(self) -> Optional[HausdorffDistance]:
+    def get(self) -> Any:
         if self._args is not None:
-            self._value = self._context.run(_measured, *self._args)
-            self._args = self._context = None
+            self._value = self._context.run(self._function, *self._args)
+            self._function = self._args = self._context = None
         return self._value
 
     def __reduce__(self):
@@ -168,6 +168,11 @@ class _Deferred:
 
 def _identity(value: Any) -> Any:
     return value
+
+
+def _value(item: Any) -> Any:
+    """A report field's value: a _Deferred computed now, anything else (a pickled value) as is."""
+    return item.get() if isinstance(item, _Deferred) else item
 
 
 # ---------------------------------------------------------------------- decimation
@@ -339,7 +344,7 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             n_faces_before=source.n_faces, n_faces_after=out.n_faces, target_faces=count or None,
             minimum_faces=int(minimum), reached_target=bool(reached), source_vertex=source_vertex,
             genus_before=genus_before, genus_after=genus_after, boundary_loops_before=loops_before,
-            boundary_loops_after=loops_after, distance=_Deferred(source, out, measure), triangulated=triangulated))
+            boundary_loops_after=loops_after, distance=_Deferred(_measured, source, out, measure), triangulated=triangulated))
         meshes.append(out)
     if is_checked() and method == "quadric":
         _check_quadric_collapses(source, options)
@@ -525,16 +530,31 @@ def select_lod(chain: LodChain, camera: Any = None, *, distance: Optional[float]
 class SmoothReport:
     """What smoothing did: ``iterations``, ``lam`` and ``mu`` (0 for Laplacian), the weights,
     the signed volume before and after (None unless closed) and the Hausdorff distance to the
-    input."""
+    input; the volumes and the distance are measured when first read."""
 
     method: str
     iterations: int
     lam: float
     mu: float
     weights: str
-    volume_before: Optional[float]
-    volume_after: Optional[float]
-    hausdorff: Optional[HausdorffDistance]
+    volumes: Any = field(default=None, repr=False, compare=False)  # a _Deferred of (before, after)
+    distance: Any = field(default=None, repr=False, compare=False)  # a _Deferred or a HausdorffDistance
+
+    @property
+    def volume_before(self) -> Optional[float]:
+        """The input's signed volume (None unless it is closed), measured on first read."""
+        return _value(self.volumes)[0]
+
+    @property
+    def volume_after(self) -> Optional[float]:
+        """The result's signed volume (None unless it is closed), measured on first read."""
+        return _value(self.volumes)[1]
+
+    @property
+    def hausdorff(self) -> Optional[HausdorffDistance]:
+        """The :class:`HausdorffDistance` between input and result (None with ``measure=False``),
+        measured on first read in the checked mode current when smoothing ran."""
+        return _value(self.distance)
 
     def __str__(self) -> str:
         vol = (f", volume {self.volume_before:.6g} -> {self.volume_after:.6g}"
@@ -557,12 +577,17 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
            lambda got, ref: array_differences("positions", got, ref, rtol=1e-9, atol=1e-9))
     out = Mesh._from_arrays(points, mesh.face_offsets.copy(), mesh.face_indices.copy(),
                             {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()})
-    # Smoothing moves vertices only: both meshes are closed or neither (counted on the input's
-    # half-edge structure, which smoothing built).
-    closed = len(mesh.face_indices) == 2 * mesh.n_edges
-    before, after = (_signed_volume(mesh), _signed_volume(out)) if closed else (None, None)
-    return out, SmoothReport(method, int(iterations), float(lam), float(mu), weights, before, after,
-                             _measured(mesh, out, measure))
+    return out, SmoothReport(method, int(iterations), float(lam), float(mu), weights, _Deferred(_volumes, mesh, out),
+                             _Deferred(_measured, mesh, out, measure))
+
+
+def _volumes(before: Mesh, after: Mesh) -> Tuple[Optional[float], Optional[float]]:
+    """The signed volumes of a mesh and its smoothed copy, (None, None) unless closed: smoothing
+    moves vertices only, so both are closed or neither (counted on the input's half-edge
+    structure, which smoothing built)."""
+    if len(before.face_indices) != 2 * before.n_edges:
+        return None, None
+    return _signed_volume(before), _signed_volume(after)
 
 
 def _signed_volume(mesh: Mesh) -> float:
