@@ -6,8 +6,8 @@ rendering and 2D rasterization, parametric curves and surfaces, fractals, point 
 processing and levels of detail, and animation, on one core. numpy arrays in and out:
 coordinates float64, indices int32.
 """
-from . import (animate, csg, curves, fractals, graph, implicit, pointcloud, primitives, processing, raster, rays,
-               rendering, repair, structures, subdivision, surfaces, transform, volume)
+from . import (animate, csg, curves, fractals, graph, implicit, pointcloud, polygons, primitives, processing, raster,
+               rays, rendering, repair, structures, subdivision, surfaces, transform, volume)
 from ._core import library_versions
 from .checked import checked, is_checked
 from .csg import difference, intersection, symmetric_difference, union
@@ -30,6 +30,6 @@ __all__ = [
     "is_checked", "library_versions", "load", "read_arrays", "render", "render_mesh", "save", "save_png", "show",
     "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate",
     # modules, one per area
-    "animate", "csg", "curves", "fractals", "graph", "implicit", "pointcloud", "primitives", "processing", "raster", "rays",
-    "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
+    "animate", "csg", "curves", "fractals", "graph", "implicit", "pointcloud", "polygons", "primitives", "processing",
+    "raster", "rays", "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
 ]

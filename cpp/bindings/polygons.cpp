@@ -1,0 +1,37 @@
+// Bindings of the polygon predicates and geometric manifold checks (shapekit::polygons). GIL released.
+#include "shapekit/polygons.hpp"
+
+#include "bindings.hpp"
+#include "numpy_util.hpp"
+
+namespace shapekit::bindings {
+
+void bind_polygons(py::module_& m) {
+  m.def(
+      "polygons_self_intersections",
+      [](const PointArray& xy, std::size_t max_pairs) {
+        if (xy.ndim() != 2 || xy.shape(1) != 2) throw InvalidInput("the polygon must have shape (n, 2)");
+        return to_numpy_rows(without_gil([&] { return polygons::self_intersections(xy.data(), xy.shape(0), max_pairs); }), 2);
+      },
+      "Edge pairs (i, j) of a closed plane polygon that meet where they should not.");
+  m.def(
+      "polygons_t_vertices",
+      [](const PointArray& points, const IndexArray& edges, double tolerance) {
+        const double* p = point_data(points, "vertices");
+        if (edges.ndim() != 2 || edges.shape(1) != 2) throw InvalidInput("edges must have shape (m, 2)");
+        return to_numpy_rows(without_gil([&] {
+          return polygons::t_vertices(p, points.shape(0), edges.data(), edges.shape(0), tolerance);
+        }), 3);
+      },
+      "Rows (vertex, u, v): vertices inside edge {u, v}.");
+  m.def(
+      "polygons_overlapping_faces",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance) {
+        const double* p = point_data(points, "vertices");
+        const FaceListView faces = face_view(offsets, indices);
+        return to_numpy_rows(without_gil([&] { return polygons::overlapping_faces(p, points.shape(0), faces, tolerance); }), 2);
+      },
+      "Face pairs (f, g) that are coplanar and share area.");
+}
+
+}  // namespace shapekit::bindings
