@@ -164,3 +164,11 @@ def test_manifold_check_report():
     with shapekit.checked():
         polygons.manifold_check(t_junction())
         polygons.overlapping_faces(shapekit.concatenate([primitives.icosphere(1)] * 2))
+
+
+def test_one_huge_face_among_tiny_ones_is_still_checked():
+    tiny = primitives.icosphere(3, radius=1e-3)
+    big = shapekit.Mesh(np.array([[-1e3, -1e3, 0], [1e3, -1e3, 0], [0, 1e3, 0]]), [[0, 1, 2]])
+    cover = shapekit.Mesh(np.array([[-1, -1, 0], [1, -1, 0], [0, 1, 0]]) * 1e-4, [[0, 1, 2]])   # inside the big one
+    mesh = shapekit.concatenate([tiny, big, cover])
+    np.testing.assert_array_equal(polygons.overlapping_faces(mesh, 1e-9), [[tiny.n_faces, tiny.n_faces + 1]])

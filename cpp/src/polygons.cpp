@@ -270,30 +270,42 @@ std::vector<Index> overlapping_faces(const double* points, std::size_t n_points,
     mean += std::max({t.hi[0] - t.lo[0], t.hi[1] - t.lo[1], t.hi[2] - t.lo[2]});
   }
   Grid grid{{lo[0], lo[1], lo[2]}, cell_size(lo, hi, mean / tris.size()), {}};
+  // A triangle much larger than the cells (over kMaxCells of them) is not hashed but tested
+  // against every triangle, which bounds the grid's size whatever the mix of sizes.
+  constexpr double kMaxCells = 4096;
+  std::vector<Index> large;
   for (std::size_t i = 0; i < tris.size(); ++i) {
     const Triangle& t = tris[i];
-    for (long long a = grid.coord(t.lo[0], 0); a <= grid.coord(t.hi[0], 0); ++a)
-      for (long long b = grid.coord(t.lo[1], 1); b <= grid.coord(t.hi[1], 1); ++b)
-        for (long long c = grid.coord(t.lo[2], 2); c <= grid.coord(t.hi[2], 2); ++c)
-          grid.cells[grid.key(a, b, c)].push_back(static_cast<Index>(i));
+    long long c0[3], c1[3];
+    for (int k = 0; k < 3; ++k) c0[k] = grid.coord(t.lo[k], k), c1[k] = grid.coord(t.hi[k], k);
+    if (double(c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1) > kMaxCells) {
+      large.push_back(static_cast<Index>(i));
+      continue;
+    }
+    for (long long a = c0[0]; a <= c1[0]; ++a)
+      for (long long b = c0[1]; b <= c1[1]; ++b)
+        for (long long c = c0[2]; c <= c1[2]; ++c) grid.cells[grid.key(a, b, c)].push_back(static_cast<Index>(i));
   }
   std::vector<const std::vector<Index>*> buckets;
   buckets.reserve(grid.cells.size());
   for (const auto& kv : grid.cells)
     if (kv.second.size() > 1) buckets.push_back(&kv.second);
   tbb::enumerable_thread_specific<std::vector<std::array<Index, 2>>> found;
+  auto test = [&](const Triangle& s, const Triangle& t) {
+    if (s.face == t.face) return;
+    for (int a = 0; a < 3; ++a)
+      if (s.hi[a] < t.lo[a] || t.hi[a] < s.lo[a]) return;
+    if (coplanar(s, t, tolerance) && coplanar_overlap(s, t, tolerance))
+      found.local().push_back({std::min(s.face, t.face), std::max(s.face, t.face)});
+  };
   tbb::parallel_for(std::size_t(0), buckets.size(), [&](std::size_t k) {
     const auto& bucket = *buckets[k];
     for (std::size_t x = 0; x < bucket.size(); ++x)
-      for (std::size_t y = x + 1; y < bucket.size(); ++y) {
-        const Triangle& s = tris[bucket[x]];
-        const Triangle& t = tris[bucket[y]];
-        if (s.face == t.face) continue;
-        bool apart = false;
-        for (int a = 0; a < 3; ++a) apart |= s.hi[a] < t.lo[a] || t.hi[a] < s.lo[a];
-        if (apart || !coplanar(s, t, tolerance) || !coplanar_overlap(s, t, tolerance)) continue;
-        found.local().push_back({std::min(s.face, t.face), std::max(s.face, t.face)});
-      }
+      for (std::size_t y = x + 1; y < bucket.size(); ++y) test(tris[bucket[x]], tris[bucket[y]]);
+  });
+  tbb::parallel_for(std::size_t(0), large.size(), [&](std::size_t k) {
+    for (std::size_t i = 0; i < tris.size(); ++i)
+      if (static_cast<Index>(i) != large[k]) test(tris[large[k]], tris[i]);
   });
   std::vector<std::array<Index, 2>> rows;
   for (const auto& local : found) rows.insert(rows.end(), local.begin(), local.end());
