@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-project(shapekit VERSION 0.1.0 LANGUAGES CXX)
+include("${CMAKE_CURRENT_SOURCE_DIR}/cmake/shapekit_version.cmake")
+project(shapekit VERSION ${SHAPEKIT_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -7,6 +8,12 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+
+# OFF: no shapekit::cgal target and no shapekit._cgal module, so nothing links CGAL's
+# GPL-3.0-or-later packages and the wheel is Apache-2.0 only; what needs CGAL then raises
+# shapekit.errors.CGALUnavailableError.
+option(SHAPEKIT_WITH_CGAL "Build the CGAL code (shapekit::cgal, shapekit._cgal; GPL-3.0-or-later)" ON)
+option(SHAPEKIT_WERROR "Treat compiler warnings in shapekit's own code as errors (CI turns this on)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(shapekit_dependencies)

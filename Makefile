@@ -6,6 +6,8 @@ VENV ?= .venv
 BUILD_DIR ?= build/{wheel_tag}
 VPY := $(VENV)/bin/python
 APT_PACKAGES := libopenmesh-dev libosd-dev libopenvdb-dev libcgal-dev libembree-dev libboost-iostreams-dev libtbb-dev libnanoflann-dev libeigen3-dev
+# GoogleTest, for the C++ API tests in tests/cpp (built against the installed package by make test).
+TEST_APT_PACKAGES := libgtest-dev
 # One CGAL translation unit needs ~2 GiB; two jobs keep the peak within a 2-core machine.
 export CMAKE_BUILD_PARALLEL_LEVEL ?= 2
 # ccache, where installed, lets parallel work trees under one parent share compiled objects.
@@ -15,20 +17,22 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint
 
 demo: build
 	$(VPY) examples/demo.py
 
 test: build
+	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
 	$(VPY) -m pytest -q tests
 	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -m "not slow" tests
 	$(VPY) benchmarks/run.py --quick
 
-# Open3D's wheel needs libusb at import time.
+# Open3D's wheel needs libusb at import time. MeshLib (non-commercial licence) is a benchmark peer
+# only, never a dependency of shapekit.
 bench: build
 	@./.ci/install-system-packages libusb-1.0-0 || echo "libusb missing: Open3D is skipped"
-	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification || echo "some benchmark peers could not be installed; they are skipped"
+	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification meshlib || echo "some benchmark peers could not be installed; they are skipped"
 	$(VPY) benchmarks/run.py
 
 # The libraries called directly from C++, no Python: the limits the Python calls are measured against.
@@ -69,8 +73,31 @@ $(VENV)/.stamp: pyproject.toml | system-packages
 	touch $@
 
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.
+# SHAPEKIT_WERROR=ON makes compiler warnings errors (CI); further CMake options go in CMAKE_ARGS.
+SHAPEKIT_WERROR ?= OFF
 build: $(VENV)/.stamp system-packages
-	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' .
+	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
+	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
+
+# Linters: ruff (lint), codespell; with LINT_FORMAT=1 also the formatters' checks (ruff format,
+# clang-format against .clang-format), which stay off until the tree has been formatted once.
+# The versions are pinned because new releases add rules.
+LINT_FORMAT ?= 0
+LINT_TOOLS := ruff==0.17.8 codespell==2.4.3
+CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
+$(VENV)/.lint-stamp: Makefile
+	test -x $(VPY) || $(PYTHON) -m venv --system-site-packages $(VENV)
+	$(VPY) -m pip install -q $(LINT_TOOLS)
+	touch $@
+
+lint: $(VENV)/.lint-stamp
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/codespell
+ifeq ($(LINT_FORMAT),1)
+	@./.ci/install-system-packages clang-format
+	$(VENV)/bin/ruff format --check .
+	clang-format --dry-run --Werror $(CPP_SOURCES)
+endif
 
 clean:
 	rm -rf build $(VENV)

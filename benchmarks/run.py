@@ -3,7 +3,8 @@
     python benchmarks/run.py            # full sizes (make bench)
     python benchmarks/run.py --quick    # small sizes, to keep the code working (make test)
 
-Each case times shapekit and every installed peer on the same input (best of several runs)
+Each case times shapekit and every installed peer on the same input (best of several runs,
+fewer for calls of many seconds)
 and prints peer_time / shapekit_time: above 1 means shapekit is faster. Results also go to a
 JSON file (default benchmarks/results.json). Peers are optional: a missing one is reported
 as not installed, never an error. Timings never fail the run.
@@ -15,7 +16,6 @@ import importlib
 import json
 import platform
 import sys
-import tempfile
 import time
 import warnings
 from pathlib import Path
@@ -29,14 +29,23 @@ SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
 sys.path.insert(0, str(Path(__file__).parent))
 
 
+# Timed calls of one function stop early once they add up to this many seconds (at least one
+# is made after the warm-up): a 30-second peer gets best of 1, a millisecond one best of `repeats`.
+TIME_BUDGET_S = 20.0
+
+
 def best_time(fn: Callable[[], object], repeats: int) -> float:
-    """Best wall time in seconds over `repeats` calls (after one warm-up call)."""
+    """Best wall time in seconds over up to `repeats` calls (after one warm-up call), fewer when
+    they exceed TIME_BUDGET_S together."""
     fn()
-    best = float("inf")
+    best, spent = float("inf"), 0.0
     for _ in range(repeats):
         start = time.perf_counter()
         fn()
-        best = min(best, time.perf_counter() - start)
+        seconds = time.perf_counter() - start
+        best, spent = min(best, seconds), spent + seconds
+        if spent > TIME_BUDGET_S:
+            break
     return best
 
 
@@ -66,7 +75,9 @@ class Suite:
         self.repeats = repeats
         self.rows: List[Dict[str, object]] = []
 
-    def case(self, name: str, ours: Callable[[], object], peers: Dict[str, Optional[Callable[[], object]]]) -> None:
+    def case(self, name: str, ours: Callable[[], object],
+             peers: Dict[str, Optional[Callable[[], object]]]) -> Dict[str, object]:
+        """Times `ours` and each peer on the same input; prints, records and returns the row."""
         ours_s = best_time(ours, self.repeats)
         row: Dict[str, object] = {"case": name, "shapekit_s": ours_s, "peers": {}}
         for peer, fn in peers.items():
@@ -81,6 +92,19 @@ class Suite:
             row["peers"][peer] = {"seconds": peer_s, "ratio": peer_s / ours_s}
         self.rows.append(row)
         self.print_row(row)
+        return row
+
+    def beside(self, name: str, ours: Callable[[], object], row: Dict[str, object]) -> Dict[str, object]:
+        """Times another shapekit path to the same result (an arrays-only variant, say) against
+        the peer times already measured for `row`, so that both lines share one set of peer runs."""
+        ours_s = best_time(ours, self.repeats)
+        peers = {peer: result if result is None or "error" in result
+                 else {"seconds": result["seconds"], "ratio": result["seconds"] / ours_s}
+                 for peer, result in row["peers"].items()}
+        new = {"case": name, "shapekit_s": ours_s, "peers": peers, "beside": row["case"]}
+        self.rows.append(new)
+        self.print_row(new)
+        return new
 
     @staticmethod
     def print_row(row: Dict[str, object]) -> None:
@@ -92,13 +116,17 @@ class Suite:
                 parts.append(f"{peer}: failed ({result['error']})")
             else:
                 parts.append(f"{peer} {result['seconds'] * 1e3:.1f} ms = x{result['ratio']:.2f}")
-        print(f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | " + "; ".join(parts), flush=True)
+        timed = {peer: result for peer, result in row["peers"].items() if result and "seconds" in result}
+        fastest = f"fastest {min(timed, key=lambda p: timed[p]['seconds'])} x{min(r['ratio'] for r in timed.values()):.2f} | " \
+            if timed else ""
+        print(f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | {fastest}" + "; ".join(parts), flush=True)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small inputs (CI)")
     parser.add_argument("--json", default=str(Path(__file__).with_name("results.json")))
+    parser.add_argument("--cases", default="", help="comma-separated areas to run (e.g. core,csg; default all)")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
 
@@ -107,7 +135,10 @@ def main(argv: Optional[List[str]] = None) -> int:
           + ("" if SHARED.is_dir() else "; ../shared absent, file cases use synthetic meshes"))
     print("ratio = peer time / shapekit time (above 1: shapekit is faster)\n")
     # Each area keeps its cases in benchmarks/cases_<area>.py with a run(suite, quick) function.
+    wanted = {name.strip() for name in args.cases.split(",") if name.strip()}
     for module_path in sorted(Path(__file__).parent.glob("cases_*.py")):
+        if wanted and module_path.stem[len("cases_"):] not in wanted:
+            continue
         module = importlib.import_module(module_path.stem)
         print(f"-- {module_path.stem[len('cases_'):]}")
         module.run(suite, args.quick)

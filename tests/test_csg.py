@@ -1,10 +1,10 @@
 """The CGAL module: exact self-intersection tests against constructions with known answers."""
 import numpy as np
 import pytest
-from conftest import grid, shared_path
 
 import shapekit
-from shapekit import csg, primitives
+from conftest import grid, shared_path
+from shapekit import _cgal, csg, primitives
 from shapekit.reference.io import read_mesh
 
 
@@ -149,7 +149,7 @@ def test_self_intersecting_operand_is_refused():
 
 
 def test_polygon_operand_is_refused(cube_quads):
-    with pytest.raises(ValueError, match="operand a is not a triangle mesh.*triangulate"):
+    with pytest.raises(ValueError, match=r"operand a is not a triangle mesh.*triangulate"):
         csg.union(shapekit.Mesh(*cube_quads), _cube())
 
 
@@ -174,7 +174,7 @@ def test_apart_operands_skip_the_engines_and_stay_usable():
 def test_unknown_op_is_refused():
     a = _cube()
     with pytest.raises(ValueError, match="op must be"):
-        csg._cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
+        _cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
 
 
 def test_mesh_operators_are_the_boolean_operations():
@@ -213,7 +213,7 @@ def test_nef_engine_agrees_with_corefinement(op):
 
 def test_shared_edge_needs_nef_and_auto_falls_back():
     a, b = _cube(), _cube((1, 1, 0))  # the cubes share the edge x = y = 1
-    with pytest.raises(ValueError, match="corefinement refused the union.*not be a 2-manifold.*engine='nef'"):
+    with pytest.raises(ValueError, match=r"corefinement refused the union.*not be a 2-manifold.*engine='nef'"):
         csg.union(a, b, engine="corefine")
     for engine in ("nef", "auto"):
         result = csg.union(a, b, engine=engine)

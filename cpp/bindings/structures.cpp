@@ -32,13 +32,28 @@ void bind_structures(py::module_& m) {
 
   s.def("face_neighbors", [](const HalfEdgeMesh& mesh) {
     return to_numpy(without_gil([&] { return face_neighbors(mesh); }));
-  }, "Per corner (faces' CSR layout): the face across the side from that corner to the next, -1 on the boundary.");
+  }, "Per corner (faces' CSR layout): the face across the side from the next corner to the one after (a "
+     "triangle's side opposite the corner), -1 on the boundary.");
+
+  s.def("vertex_first_faces", [](const HalfEdgeMesh& mesh) {
+    return to_numpy(without_gil([&] { return vertex_first_faces(mesh); }));
+  }, "Per vertex: the smallest-numbered face using it, -1 if isolated.");
 
   s.def("winged_edge", [](const HalfEdgeMesh& mesh) {
     WingedEdge w = without_gil([&] { return winged_edge(mesh); });
     return py::make_tuple(to_numpy_rows(std::move(w.edges), WingedEdge::Width), to_numpy(std::move(w.vertex_edge)),
                           to_numpy(std::move(w.face_edge)));
   }, "(e, 8) int32 winged-edge rows, (n,) vertex_edge, (m,) face_edge.");
+
+  s.def("quad_edge", [](const HalfEdgeMesh& mesh) {
+    QuadEdge q = without_gil([&] { return quad_edge(mesh); });
+    return py::make_tuple(to_numpy(std::move(q.onext)), to_numpy(std::move(q.data)), to_numpy(std::move(q.vertex_edge)),
+                          to_numpy(std::move(q.face_edge)));
+  }, "Quad-edge: (4e,) onext, (4e,) data (origin vertex or face), (n,) vertex_edge, (m,) face_edge.");
+
+  s.def("quad_strips", [](const HalfEdgeMesh& mesh) {
+    return csr_to_numpy(without_gil([&] { return quad_strips(mesh); }));
+  }, "Greedy quad strips of a quad mesh as CSR (offsets, rung vertex pairs).");
 
   s.def("corner_table", [](const HalfEdgeMesh& mesh) {
     CornerTable c = without_gil([&] { return corner_table(mesh); });

@@ -6,9 +6,29 @@ rendering and 2D rasterization, parametric curves and surfaces, fractals, point 
 processing and levels of detail, and animation, on one core. numpy arrays in and out:
 coordinates float64, indices int32.
 """
-from . import (animate, csg, curves, fractals, graph, implicit, pointcloud, polygons, primitives, processing, raster,
-               rays, rendering, repair, structures, subdivision, surfaces, transform, volume)
+from . import (
+    animate,
+    csg,
+    curves,
+    fractals,
+    graph,
+    implicit,
+    pointcloud,
+    polygons,
+    primitives,
+    processing,
+    raster,
+    rays,
+    rendering,
+    repair,
+    structures,
+    subdivision,
+    surfaces,
+    transform,
+    volume,
+)
 from ._core import library_versions
+from ._core import version as _core_version
 from .checked import checked, is_checked
 from .csg import difference, intersection, symmetric_difference, union
 from .errors import CheckError, MeshFormatError, NonManifoldError
@@ -21,7 +41,8 @@ from .subdivision import subdivide
 from .topology import Topology
 from .volume import Volume
 
-__version__ = "0.1.0"
+# Written once, in cmake/shapekit_version.cmake; the core reports the version it was built as.
+__version__: str = _core_version()
 
 __all__ = [
     # classes and functions

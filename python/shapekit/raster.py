@@ -18,7 +18,7 @@ In checked mode, results on images up to 256x256 are compared with ``shapekit.re
 from __future__ import annotations
 
 import functools
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, List, Tuple
 
 import numpy as np
 
@@ -81,9 +81,9 @@ def _convert_color(dtype: np.dtype, channels: int, color: Any, name: str) -> np.
 
 
 def _point(p: Any, name: str, integer: bool = True) -> Tuple:
-    if isinstance(p, (tuple, list)) and len(p) == 2:
-        if all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p):
-            return (int(p[0]), int(p[1])) if integer else (float(p[0]), float(p[1]))
+    if isinstance(p, (tuple, list)) and len(p) == 2 and all(
+            isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p):
+        return (int(p[0]), int(p[1])) if integer else (float(p[0]), float(p[1]))
     a = np.asarray(p, dtype=float).reshape(-1)
     if a.size != 2 or not np.isfinite(a).all():
         raise ValueError(f"{name} must be two finite numbers (x, y), got {p!r}")
@@ -108,9 +108,13 @@ def _pixel_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
 
 def line_pixels(p0: Any, p1: Any, *, algorithm: str = "bresenham") -> np.ndarray:
     """Every pixel of the line from integer point p0 to p1 (both included), unclipped, as
-    (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. ``algorithm`` is ``"bresenham"``
-    (integer decision variable; exact halves round towards p0) or ``"dda"`` (floating-point
-    steps of (dx, dy) / steps rounded half up)."""
+    (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. Both algorithms follow the course
+    text: drawn from the endpoint with the smaller major coordinate (x when |dx| >= |dy|, else
+    y), so the pixels are the same whichever endpoint comes first; each step takes the pixel
+    nearest to the line. ``algorithm`` is ``"bresenham"`` (the text's integer listing: a step
+    landing exactly halfway between two pixels takes the one away from that start, as its
+    decision variable p = 0 does) or ``"dda"`` (the text's incremental line, y advanced by the
+    slope: halfway goes to the start's side, "otherwise the lower pixel"; evaluated exactly)."""
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
     result = _core.raster_line_pixels(x0, y0, x1, y1, algorithm)
     if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
@@ -140,10 +144,9 @@ def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: str = "bre
     seg = np.asarray(segments)
     if seg.ndim != 2 or seg.shape[1] != 4:
         raise ValueError(f"segments must have shape (n, 4): x0, y0, x1, y1; got shape {seg.shape}")
-    if seg.dtype.kind not in "iu":
-        if not np.isfinite(seg).all() or not np.array_equal(seg, np.round(seg)):
-            bad = int(np.argwhere(~np.isfinite(seg) | (seg != np.round(seg)))[0, 0])
-            raise ValueError(f"segment {bad} has non-integer coordinates {seg[bad].tolist()}")
+    if seg.dtype.kind not in "iu" and (not np.isfinite(seg).all() or not np.array_equal(seg, np.round(seg))):
+        bad = int(np.argwhere(~np.isfinite(seg) | (seg != np.round(seg)))[0, 0])
+        raise ValueError(f"segment {bad} has non-integer coordinates {seg[bad].tolist()}")
     seg = np.ascontiguousarray(seg, dtype=np.int64)
     c = _color(image, color)
     if algorithm == "bresenham" and _small(image) and len(seg) <= 2000 and np.abs(seg).max(initial=0) <= 4096:
