@@ -296,7 +296,7 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
 # --------------------------------------------------------------------------- coordinate curves
 def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
     sphere = surfaces.sphere(2.0)
-    u0, u1, v0, v1 = sphere.domain
+    u0, u1, _, _ = sphere.domain
     meridian = sphere.u_curve(1.0)                        # u fixed: a half great circle over v
     assert meridian.arc_length() == pytest.approx(2 * math.pi, rel=1e-12)
     assert meridian.curvature([0.7])[0] == pytest.approx(0.5, rel=1e-9)

@@ -505,7 +505,9 @@ def explicit_curve(f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative:
     def function(x):
         return x, np.broadcast_to(np.asarray(f(x), dtype=float), x.shape)
 
-    lift = (lambda g, k: None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float))))
+    def lift(g, k):
+        return None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float)))
+
     return FunctionCurve(function, x_range, derivative=lift(derivative, 1.0), second_derivative=lift(second_derivative, 0.0))
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, verify
-from .mesh import Mesh, as_mesh
+from .mesh import as_mesh
 from .reference import graph as _ref
 
 __all__ = ["edges", "ShortestPath", "shortest_path", "distances", "components", "Planarity", "planarity",
@@ -219,8 +219,8 @@ def count_report(mesh: Any) -> CountReport:
     mesh = as_mesh(mesh)
     points, offsets, indices = mesh.vertices, mesh.face_offsets, mesh.face_indices
     e = _core.graph_mesh_edges(len(points), offsets, indices)
-    v = int(len(np.unique(indices)))
-    ne, nf, corners = len(e), mesh.n_faces, int(len(indices))
+    v = len(np.unique(indices))
+    ne, nf, corners = len(e), mesh.n_faces, len(indices)
     chi = v - ne + nf
     sizes = np.unique(np.diff(offsets))
     size = int(sizes[0]) if len(sizes) == 1 else None

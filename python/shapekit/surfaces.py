@@ -33,7 +33,7 @@ import numpy as np
 from . import _core
 from ._teapot import control_points as _teapot_control_points
 from .checked import array_differences, is_checked, verify
-from .curves import BASIS, BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size, knot_vector
+from .curves import BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size
 from .mesh import Mesh
 from .reference import parametric as _reference
 
