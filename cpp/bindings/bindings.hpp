@@ -20,4 +20,5 @@ void bind_pointcloud(pybind11::module_& m);
 void bind_processing(pybind11::module_& m);
 void bind_graph(pybind11::module_& m);
 void bind_polygons(pybind11::module_& m);
+void bind_animation(pybind11::module_& m);
 }  // namespace shapekit::bindings

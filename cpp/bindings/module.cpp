@@ -58,4 +58,5 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_processing(m);
   bindings::bind_graph(m);
   bindings::bind_polygons(m);
+  bindings::bind_animation(m);
 }

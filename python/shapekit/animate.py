@@ -1,4 +1,5 @@
-"""Animation: keyframes and in-betweens, quaternion rotations, morphing, frame output.
+"""Animation: keyframes and in-betweens, quaternion rotations, morphing, physically based,
+behavioural, procedural and performance-based motion, and frame-by-frame output.
 
 The seeds' last chapter: an animation is a set of keyframes, and the frames between them (the
 in-betweens) are interpolated -- linearly, or along a spline through the keys (Catmull-Rom, or
@@ -8,6 +9,15 @@ quaternions by spherical linear interpolation (slerp) or its smooth spline form 
 turn at constant angular speed and never leave the rotation group, unlike interpolated matrices.
 Morphing turns one shape into another: per vertex for meshes of the same connectivity, and
 through signed distance fields for any two closed meshes.
+
+Beyond keys: physically based motion integrates particles under forces (gravity, drag,
+attractors, springs; explicit or semi-implicit Euler, velocity Verlet, Runge-Kutta 4) with
+collisions against a :class:`shapekit.RayScene`, and mass-spring cloth on a mesh
+(:class:`ParticleSystem`, :func:`cloth`); behavioural motion lets flocking agents steer
+themselves (:class:`Flock`); procedural motion runs rules from initial conditions
+(:class:`Procedure`, :func:`ripple`); performance-based motion plays recorded BVH motion capture
+on a skeleton by forward kinematics and skins a mesh to it (:func:`read_bvh`, :class:`Skeleton`,
+:func:`skin`). A :class:`Timeline` at a frame rate renders frames, written as PNGs or a GIF.
 
 Everything evaluates whole arrays of times at once; the costs are O(times x value size).
 Quaternions are ``(w, x, y, z)`` with ``w`` the scalar part; matrices follow
@@ -27,6 +37,7 @@ __all__ = [
     "EASINGS", "ease", "Keyframes", "RotationKeyframes", "TransformKeyframes",
     "quaternion_from_matrix", "quaternion_to_matrix", "quaternion_from_axis_angle", "quaternion_multiply",
     "slerp", "squad", "morph", "morph_sequence", "morph_level_set", "render_frames", "save_mesh_sequence",
+    "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -508,3 +519,7 @@ def save_mesh_sequence(frames: Iterable[Mesh], directory: Union[str, Path], *, p
         mesh.save(str(path))
         paths.append(path)
     return paths
+
+
+# The other techniques live in their own modules and are part of this namespace.
+from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
