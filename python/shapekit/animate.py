@@ -38,7 +38,8 @@ __all__ = [
     "quaternion_from_matrix", "quaternion_to_matrix", "quaternion_from_axis_angle", "quaternion_multiply",
     "slerp", "squad", "morph", "morph_sequence", "morph_level_set", "render_frames", "save_mesh_sequence",
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
-    "Procedure", "ripple", "ripple_mode_angle",
+    "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
+    "skinning_weights", "skin",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -524,5 +525,6 @@ def save_mesh_sequence(frames: Iterable[Mesh], directory: Union[str, Path], *, p
 
 # The other techniques live in their own modules and are part of this namespace.
 from ._flocking import Flock  # noqa: E402
+from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
