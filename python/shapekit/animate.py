@@ -39,7 +39,7 @@ __all__ = [
     "slerp", "squad", "morph", "morph_sequence", "morph_level_set", "render_frames", "save_mesh_sequence",
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
     "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
-    "skinning_weights", "skin",
+    "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -528,3 +528,4 @@ from ._flocking import Flock  # noqa: E402
 from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
+from ._timeline import Timeline, has_gif_writer, save_frames, save_gif  # noqa: E402
