@@ -71,6 +71,17 @@ def test_agents_avoid_an_obstacle_in_their_way():
     np.testing.assert_allclose(np.linalg.norm(seeing.velocities, axis=1), 1.0)
 
 
+def test_agents_on_the_lowest_cell_boundary_see_their_neighbours():
+    # The lowest agent's cell comes out of (z - (z - radius)) / radius, which rounds below 1 for
+    # z = -5, radius = 0.3; its neighbours lie in the cells above it.
+    x = np.array([[0.0, 0.0, -5.0], [0.1, 0.1, -4.75], [0.2, -0.1, -4.72], [5.0, 5.0, 5.0]])
+    f = animate.Flock(x, np.ones((4, 3)), radius=0.3, separation_radius=0.3)
+    np.testing.assert_allclose(f.steering(), _reference_steering(f), rtol=1e-12, atol=1e-12)
+    rng = np.random.default_rng(7)
+    big = animate.Flock(rng.uniform(-5, 5, (4000, 3)), rng.normal(size=(4000, 3)), radius=0.3, separation_radius=0.15)
+    np.testing.assert_allclose(big.steering(), _reference_steering(big), rtol=1e-10, atol=1e-10)
+
+
 def test_large_flock_runs_on_the_grid():
     # 20 000 agents: a brute-force step would compare 4e8 pairs; the grid sees only neighbours.
     f = random_flock(20000, seed=7, radius=0.3, separation_radius=0.15, max_speed=2.0)

@@ -293,7 +293,6 @@ class NeighbourGrid {
     for (int k = 0; k < 3; ++k) low_[k] = n ? x[k] : 0.0;
     for (std::size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) low_[k] = std::min(low_[k], x[3 * i + k]);
-    for (int k = 0; k < 3; ++k) low_[k] -= cell;  // the query's -1 cell stays non-negative
     entries_.resize(n);
     for_each_index(n, [&](std::size_t i) {
       std::int64_t c[3];
@@ -322,7 +321,8 @@ class NeighbourGrid {
 
   void coordinates(const double* p, std::int64_t* c) const {
     for (int k = 0; k < 3; ++k) {
-      c[k] = static_cast<std::int64_t>(std::floor((p[k] - low_[k]) / cell_));
+      // Cells count from 1, so the query's -1 neighbour of the lowest agent is cell 0, not negative.
+      c[k] = static_cast<std::int64_t>(std::floor((p[k] - low_[k]) / cell_)) + 1;
       if (c[k] + 1 >= kSpan)
         throw InvalidInput("the flock spans more than 2^21 neighbour cells along an axis: radius is too small "
                            "for its extent");

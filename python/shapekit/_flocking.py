@@ -10,6 +10,9 @@ from .checked import array_differences, verify
 
 __all__ = ["Flock"]
 
+# Checked mode compares flocks up to this size with the O(n^2)-memory brute-force reference.
+_CHECKED_AGENTS = 2000
+
 
 class Flock:
     """Autonomous agents that steer themselves from what they see around them.
@@ -64,7 +67,7 @@ class Flock:
     def steering(self) -> np.ndarray:
         """The steering accelerations (n, 3) in m/s² of the current state."""
         result = self._call(1.0, 0, 1, True)[0]
-        if self.obstacles is None:
+        if self.obstacles is None and len(result) <= _CHECKED_AGENTS:
             verify("Flock.steering", result, lambda: _reference_steering(self),
                    lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9))
         return result
