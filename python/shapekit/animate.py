@@ -12,8 +12,9 @@ through signed distance fields for any two closed meshes.
 
 Beyond keys: physically based motion integrates particles under forces (gravity, drag,
 attractors, springs; explicit or semi-implicit Euler, velocity Verlet, Runge-Kutta 4) with
-collisions against a :class:`shapekit.RayScene`, and mass-spring cloth on a mesh
-(:class:`ParticleSystem`, :func:`cloth`); behavioural motion lets flocking agents steer
+collisions against a :class:`shapekit.RayScene`, mass-spring cloth on a mesh
+(:class:`ParticleSystem`, :func:`cloth`) and rigid bodies bounded by closed meshes
+(:class:`RigidBody`); behavioural motion lets flocking agents steer
 themselves (:class:`Flock`); procedural motion runs rules from initial conditions
 (:class:`Procedure`, :func:`ripple`); performance-based motion plays recorded BVH motion capture
 on a skeleton by forward kinematics and skins a mesh to it (:func:`read_bvh`, :class:`Skeleton`,
@@ -40,6 +41,7 @@ __all__ = [
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
     "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
     "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
+    "MassProperties", "mass_properties", "RigidBody",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -528,4 +530,5 @@ from ._flocking import Flock  # noqa: E402
 from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
+from ._rigid import MassProperties, RigidBody, mass_properties  # noqa: E402
 from ._timeline import Timeline, has_gif_writer, save_frames, save_gif  # noqa: E402
