@@ -216,6 +216,26 @@ void bind_animation(py::module_& m) {
         return points_out(std::move(out));
       },
       "Linear blend skinning: (n, 3) deformed vertices.");
+  m.def(
+      "warp_image",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& image, const PointArray& destination,
+         const PointArray& source, double a, double b, double p) {
+        if (image.ndim() != 3) throw InvalidInput("the image must have shape (height, width, channels)");
+        if (destination.ndim() != 2 || destination.shape(1) != 4 || source.ndim() != 2 || source.shape(1) != 4 ||
+            source.shape(0) != destination.shape(0))
+          throw InvalidInput("lines must be two arrays of shape (n, 4) alike: x0, y0, x1, y1 per line");
+        animation::WarpLines lines;
+        lines.destination = destination.data();
+        lines.source = source.data();
+        lines.n = static_cast<std::size_t>(destination.shape(0));
+        lines.a = a, lines.b = b, lines.p = p;
+        const auto h = static_cast<std::size_t>(image.shape(0)), w = static_cast<std::size_t>(image.shape(1)),
+                   c = static_cast<std::size_t>(image.shape(2));
+        std::vector<float> out(h * w * c);
+        without_gil([&] { animation::warp_image(image.data(), h, w, c, lines, out.data()); });
+        return to_numpy(std::move(out), {image.shape(0), image.shape(1), image.shape(2)});
+      },
+      "Beier-Neely warp of an image by line pairs: (height, width, channels) float32.");
 }
 
 }  // namespace shapekit::bindings

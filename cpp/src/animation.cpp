@@ -469,4 +469,64 @@ void skin(const double* rest, std::size_t n_vertices, const Index* joints, const
   });
 }
 
+// ------------------------------------------------------------------ image warping
+
+void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels,
+                const WarpLines& lines, float* out) {
+  if (height == 0 || width == 0 || channels == 0) return;
+  for (std::size_t i = 0; i < 4 * lines.n; ++i)
+    if (!std::isfinite(lines.destination[i]) || !std::isfinite(lines.source[i]))
+      throw InvalidInput("line " + std::to_string(i / 4) + " is not finite");
+  for (std::size_t l = 0; l < lines.n; ++l) {
+    const double* d = lines.destination + 4 * l;
+    const double* s = lines.source + 4 * l;
+    if ((d[0] == d[2] && d[1] == d[3]) || (s[0] == s[2] && s[1] == s[3]))
+      throw InvalidInput("line " + std::to_string(l) + " has zero length");
+  }
+  auto sample = [&](double x, double y, float* o) {
+    x = std::clamp(x, 0.0, static_cast<double>(width - 1));
+    y = std::clamp(y, 0.0, static_cast<double>(height - 1));
+    const std::size_t c0 = static_cast<std::size_t>(x), r0 = static_cast<std::size_t>(y);
+    const std::size_t c1 = std::min(c0 + 1, width - 1), r1 = std::min(r0 + 1, height - 1);
+    const double fx = x - static_cast<double>(c0), fy = y - static_cast<double>(r0);
+    for (std::size_t k = 0; k < channels; ++k) {
+      const double top = (1 - fx) * image[(r0 * width + c0) * channels + k] + fx * image[(r0 * width + c1) * channels + k];
+      const double bottom = (1 - fx) * image[(r1 * width + c0) * channels + k] + fx * image[(r1 * width + c1) * channels + k];
+      o[k] = static_cast<float>((1 - fy) * top + fy * bottom);
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, height), [&](const tbb::blocked_range<std::size_t>& rows) {
+    for (std::size_t r = rows.begin(); r < rows.end(); ++r)
+      for (std::size_t c = 0; c < width; ++c) {
+        const double x = static_cast<double>(c), y = static_cast<double>(r);
+        double sum_x = 0, sum_y = 0, total = 0;
+        for (std::size_t l = 0; l < lines.n; ++l) {
+          const double* d = lines.destination + 4 * l;
+          const double* s = lines.source + 4 * l;
+          const double ex = d[2] - d[0], ey = d[3] - d[1];
+          const double length2 = ex * ex + ey * ey, length = std::sqrt(length2);
+          const double px = x - d[0], py = y - d[1];
+          const double u = (px * ex + py * ey) / length2;
+          const double v = (px * -ey + py * ex) / length;  // across: the perpendicular (-ey, ex)
+          const double fx = s[2] - s[0], fy = s[3] - s[1];
+          const double source_length = std::sqrt(fx * fx + fy * fy);
+          const double sx = s[0] + u * fx + v * -fy / source_length, sy = s[1] + u * fy + v * fx / source_length;
+          double distance;
+          if (u < 0)
+            distance = std::sqrt(px * px + py * py);
+          else if (u > 1)
+            distance = std::hypot(x - d[2], y - d[3]);
+          else
+            distance = std::abs(v);
+          const double weight = std::pow(std::pow(length, lines.p) / (lines.a + distance), lines.b);
+          sum_x += weight * (sx - x);
+          sum_y += weight * (sy - y);
+          total += weight;
+        }
+        const double tx = total > 0 ? x + sum_x / total : x, ty = total > 0 ? y + sum_y / total : y;
+        sample(tx, ty, out + (r * width + c) * channels);
+      }
+  });
+}
+
 }  // namespace shapekit::animation

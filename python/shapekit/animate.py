@@ -8,7 +8,8 @@ inside each segment so motion starts and stops gently. Rotations are interpolate
 quaternions by spherical linear interpolation (slerp) or its smooth spline form (squad), which
 turn at constant angular speed and never leave the rotation group, unlike interpolated matrices.
 Morphing turns one shape into another: per vertex for meshes of the same connectivity, and
-through signed distance fields for any two closed meshes.
+through signed distance fields for any two closed meshes; two images morph by warping both onto
+interpolated feature lines and cross-dissolving them.
 
 Beyond keys: physically based motion integrates particles under forces (gravity, drag,
 attractors, springs; explicit or semi-implicit Euler, velocity Verlet, Runge-Kutta 4) with
@@ -41,7 +42,7 @@ __all__ = [
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
     "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
     "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
-    "MassProperties", "mass_properties", "RigidBody",
+    "MassProperties", "mass_properties", "RigidBody", "warp_image", "morph_images",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -527,6 +528,7 @@ def save_mesh_sequence(frames: Iterable[Mesh], directory: Union[str, Path], *, p
 
 # The other techniques live in their own modules and are part of this namespace.
 from ._flocking import Flock  # noqa: E402
+from ._image_morph import morph_images, warp_image  # noqa: E402
 from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402

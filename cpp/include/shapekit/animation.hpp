@@ -123,4 +123,19 @@ void flock(double* positions, double* velocities, std::size_t n, const FlockRule
 void skin(const double* rest, std::size_t n_vertices, const Index* joints, const double* weights, std::size_t width,
           const double* matrices, std::size_t n_joints, double* out);
 
+// Beier-Neely field warping of an image by line correspondences: out is the height x width x
+// channels image (row-major floats) whose pixel X samples `image` (same size) at X + the
+// weighted sum of the displacements that carry X from each destination line to its source line
+// (u along the line, v across it, in pixels), weights (length^p / (a + distance))^b.
+// Pixel (row r, column c) is the point (x = c, y = r); lines are x0, y0, x1, y1 per line.
+// Sampling is bilinear, clamped at the image's edges.
+struct WarpLines {
+  const double* destination = nullptr;  // n x 4
+  const double* source = nullptr;       // n x 4
+  std::size_t n = 0;
+  double a = 1.0, b = 2.0, p = 0.5;
+};
+void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels,
+                const WarpLines& lines, float* out);
+
 }  // namespace shapekit::animation

@@ -1,0 +1,112 @@
+"""Image morphing: both images warped by feature-line correspondences, then cross-dissolved.
+
+Exported through :mod:`shapekit.animate`.
+"""
+from __future__ import annotations
+
+from typing import Any, List, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from .checked import array_differences, verify
+
+__all__ = ["warp_image", "morph_images"]
+
+
+def _image(image: Any, name: str):
+    a = np.asarray(image)
+    if a.ndim not in (2, 3):
+        raise ValueError(f"{name} must be (H, W) or (H, W, channels), got shape {a.shape}")
+    is_uint8 = a.dtype == np.uint8
+    f = a.astype(np.float32) / (255.0 if is_uint8 else 1.0)
+    return (f[..., None] if a.ndim == 2 else f), a.ndim == 2, is_uint8
+
+
+def _lines(lines: Any, name: str) -> np.ndarray:
+    a = np.asarray(lines, dtype=float)
+    if a.ndim == 3 and a.shape[1:] == (2, 2):
+        a = a.reshape(-1, 4)
+    if a.ndim != 2 or a.shape[1] != 4:
+        raise ValueError(f"{name} must have shape (n, 2, 2) or (n, 4): two (x, y) ends per line, got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def _restore(out: np.ndarray, gray: bool, is_uint8: bool) -> np.ndarray:
+    if gray:
+        out = out[..., 0]
+    return np.clip(np.rint(out * 255.0), 0, 255).astype(np.uint8) if is_uint8 else out
+
+
+def warp_image(image: Any, source_lines: Any, destination_lines: Any, *, a: float = 1.0, b: float = 2.0,
+               p: float = 0.5) -> np.ndarray:
+    """Warp ``image`` (H, W) or (H, W, C), uint8 or float, so that the features on
+    ``source_lines`` move onto ``destination_lines`` ((n, 2, 2) or (n, 4) line ends as (x, y)
+    pixel coordinates: x the column, y the row), by Beier and Neely's field warping: each output
+    pixel is sampled (bilinearly, clamped at the edges) where the lines, weighted by
+    (length^p / (a + distance))^b, carry it back to. Runs in C++ over all pixels, O(H W n)."""
+    f, gray, is_uint8 = _image(image, "image")
+    src, dst = _lines(source_lines, "source_lines"), _lines(destination_lines, "destination_lines")
+    if len(src) != len(dst):
+        raise ValueError(f"{len(src)} source lines but {len(dst)} destination lines")
+    if len(src) == 0:
+        raise ValueError("warp_image needs at least one line pair")
+    f = np.ascontiguousarray(f)
+    out = _core.warp_image(f, dst, src, float(a), float(b), float(p))
+    out = verify("warp_image", out, lambda: _reference_warp(f, dst, src, a, b, p),
+                 lambda got, ref: array_differences("warped image", got, ref, rtol=1e-4, atol=1e-4))
+    return _restore(out, gray, is_uint8)
+
+
+def morph_images(first: Any, second: Any, first_lines: Any, second_lines: Any, t: Union[float, Sequence[float]],
+                 **weights: Any) -> Union[np.ndarray, List[np.ndarray]]:
+    """The morph between two images of the same size at ``t`` in [0, 1] (a scalar, or a
+    sequence for one image each): the feature lines are interpolated, L_t = (1 - t) L_first +
+    t L_second, both images are warped so their features lie on L_t (:func:`warp_image`, with
+    ``weights`` a, b, p), and the two warps are cross-dissolved, (1 - t) first' + t second'."""
+    f1, gray, is_uint8 = _image(first, "first")
+    f2, _, _ = _image(second, "second")
+    if f1.shape != f2.shape:
+        raise ValueError(f"the images differ in shape: {f1.shape} and {f2.shape}")
+    l1, l2 = _lines(first_lines, "first_lines"), _lines(second_lines, "second_lines")
+    if l1.shape != l2.shape:
+        raise ValueError(f"{len(l1)} lines on the first image but {len(l2)} on the second")
+    scalar = np.ndim(t) == 0
+    frames = []
+    for u in np.atleast_1d(np.asarray(t, dtype=float)):
+        if not 0.0 <= u <= 1.0:
+            raise ValueError(f"t must lie in [0, 1], got {u!r}")
+        lines = (1 - u) * l1 + u * l2
+        w1 = warp_image(f1, l1, lines, **weights)
+        w2 = warp_image(f2, l2, lines, **weights)
+        frames.append(_restore((1 - u) * w1 + u * w2, gray, is_uint8))
+    return frames[0] if scalar else frames
+
+
+def _reference_warp(image: np.ndarray, destination: np.ndarray, source: np.ndarray, a: float, b: float,
+                    p: float) -> np.ndarray:
+    """Beier-Neely in numpy, vectorised over pixels and lines."""
+    h, w, _ = image.shape
+    y, x = np.mgrid[0:h, 0:w].astype(float)
+    X = np.stack([x.ravel(), y.ravel()], axis=1)[:, None, :]          # (pixels, 1, 2)
+    P, Q = destination[None, :, :2], destination[None, :, 2:]
+    Ps, Qs = source[None, :, :2], source[None, :, 2:]
+    e = Q - P
+    length = np.linalg.norm(e, axis=2)
+    perp = np.stack([-e[..., 1], e[..., 0]], axis=2)
+    u = np.einsum("plk,plk->pl", X - P, e) / length ** 2
+    v = np.einsum("plk,plk->pl", X - P, perp) / length
+    es = Qs - Ps
+    perp_s = np.stack([-es[..., 1], es[..., 0]], axis=2) / np.linalg.norm(es, axis=2)[..., None]
+    target = Ps + u[..., None] * es + v[..., None] * perp_s
+    distance = np.where(u < 0, np.linalg.norm(X - P, axis=2), np.where(u > 1, np.linalg.norm(X - Q, axis=2), np.abs(v)))
+    weight = (length ** p / (a + distance)) ** b
+    moved = X[:, 0] + np.einsum("pl,plk->pk", weight, target - X) / weight.sum(axis=1, keepdims=True)
+    sx = np.clip(moved[:, 0], 0, w - 1)
+    sy = np.clip(moved[:, 1], 0, h - 1)
+    c0, r0 = np.floor(sx).astype(int), np.floor(sy).astype(int)
+    c1, r1 = np.minimum(c0 + 1, w - 1), np.minimum(r0 + 1, h - 1)
+    fx, fy = (sx - c0)[:, None], (sy - r0)[:, None]
+    top = (1 - fx) * image[r0, c0] + fx * image[r0, c1]
+    bottom = (1 - fx) * image[r1, c0] + fx * image[r1, c1]
+    return ((1 - fy) * top + fy * bottom).reshape(image.shape).astype(np.float32)
