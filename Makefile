@@ -69,7 +69,8 @@ $(VENV)/.stamp: pyproject.toml | system-packages
 	$(PYTHON) -m venv --system-site-packages $(VENV)
 	$(VPY) -m pip install -q --upgrade "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.23" \
 	    "pytest>=7" "hypothesis>=6" "scipy>=1.9" "trimesh>=4" "rtree>=1" "scikit-image>=0.19" "manifold3d>=2" "geomdl>=5.3" \
-	    "meshio>=5" "psutil>=5" "dask>=2023.1" "distributed>=2023.1" "pyarrow>=14" "tqdm>=4"
+	    "meshio>=5" "psutil>=5" "dask>=2023.1" "distributed>=2023.1" "pyarrow>=14" "tqdm>=4" \
+	    "pillow>=9" "imageio-ffmpeg>=0.4"
 	touch $@
 
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.

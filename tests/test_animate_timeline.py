@@ -41,3 +41,18 @@ def test_timeline_renders_a_falling_ball_to_pngs_and_a_gif(tmp_path):
         gif = animate.save_gif(images, tmp_path / "drop.gif", fps=10)
         with Image.open(gif) as im:
             assert im.n_frames == 5 and im.info["duration"] == 100
+
+
+def test_video_has_the_frames_and_the_rate(tmp_path):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    frames = [np.full((31, 40, 3), 20 * k, np.uint8) for k in range(12)]      # odd height: padded
+    path = animate.save_video(frames, tmp_path / "grey.mp4", fps=12)
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = reader.__next__()
+    assert meta["fps"] == pytest.approx(12) and tuple(meta["size"]) == (40, 32)
+    got = [np.frombuffer(f, np.uint8).reshape(32, 40, 3) for f in reader]
+    assert len(got) == 12
+    np.testing.assert_allclose([g[:31].mean() for g in got], [20 * k for k in range(12)], atol=3)
+    assert not list(tmp_path.glob(".*partial*"))
+    with pytest.raises(ValueError, match="share one size"):
+        animate.save_video([frames[0], frames[1][:10]], tmp_path / "bad.mp4")

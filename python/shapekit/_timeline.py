@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import io
 import math
+import os
 from pathlib import Path
 from typing import Any, Callable, Iterable, List, Sequence, Union
 
 import numpy as np
 
-__all__ = ["Timeline", "save_frames", "save_gif", "has_gif_writer"]
+__all__ = ["Timeline", "save_frames", "save_gif", "has_gif_writer", "save_video", "has_video_writer"]
 
 
 class Timeline:
@@ -85,13 +86,15 @@ def save_frames(images: Iterable[Any], directory: Union[str, Path], *, prefix: s
     return paths
 
 
+def _importable(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
 def has_gif_writer() -> bool:
     """Whether :func:`save_gif` can write (Pillow is installed)."""
-    try:
-        import PIL.Image  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return _importable("PIL")
 
 
 def save_gif(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0, *, loop: int = 0) -> Path:
@@ -114,3 +117,47 @@ def save_gif(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0, *
     frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=delay, loop=int(loop))
     write_bytes(path, buffer.getvalue())
     return Path(path)
+
+
+def has_video_writer() -> bool:
+    """Whether :func:`save_video` can write (imageio-ffmpeg is installed)."""
+    return _importable("imageio_ffmpeg")
+
+
+def save_video(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0, *, quality: int = 8) -> Path:
+    """Write the images as an H.264 MP4 video at ``fps`` frames per second (``quality`` 0..10,
+    imageio-ffmpeg's scale). The video needs even sizes, so odd images get one white row or
+    column. Needs imageio-ffmpeg (``pip install imageio-ffmpeg``, which brings its own ffmpeg);
+    without it raises ImportError saying so. The file is replaced only once it is complete."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise ImportError("save_video needs imageio-ffmpeg (pip install imageio-ffmpeg); save_frames writes PNGs "
+                          "and save_gif a GIF without it") from None
+    frames = [_uint8(im) for im in images]
+    if not frames:
+        raise ValueError("save_video needs at least one image")
+    if not float(fps) > 0:
+        raise ValueError(f"fps must be positive, got {fps!r}")
+    frames = [np.repeat(f[..., None], 3, axis=2) if f.ndim == 2 else f[..., :3] for f in frames]
+    h, w = frames[0].shape[:2]
+    for i, f in enumerate(frames):
+        if f.shape[:2] != (h, w):
+            raise ValueError(f"frame {i} is {f.shape[1]}x{f.shape[0]}, frame 0 {w}x{h}: a video's frames share one size")
+    even_h, even_w = h + h % 2, w + w % 2
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.partial{os.getpid()}{path.suffix or '.mp4'}")
+    writer = imageio_ffmpeg.write_frames(str(partial), (even_w, even_h), fps=float(fps), quality=int(quality),
+                                         codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1)
+    try:
+        writer.send(None)
+        for f in frames:
+            padded = np.full((even_h, even_w, 3), 255, np.uint8)
+            padded[:h, :w] = f
+            writer.send(np.ascontiguousarray(padded))
+        writer.close()
+        os.replace(partial, path)
+    finally:
+        if partial.exists():
+            partial.unlink()
+    return path

@@ -19,7 +19,7 @@ collisions against a :class:`shapekit.RayScene`, mass-spring cloth on a mesh
 themselves (:class:`Flock`); procedural motion runs rules from initial conditions
 (:class:`Procedure`, :func:`ripple`); performance-based motion plays recorded BVH motion capture
 on a skeleton by forward kinematics and skins a mesh to it (:func:`read_bvh`, :class:`Skeleton`,
-:func:`skin`). A :class:`Timeline` at a frame rate renders frames, written as PNGs or a GIF.
+:func:`skin`). A :class:`Timeline` at a frame rate renders frames, written as PNGs, a GIF or an MP4 video.
 
 Everything evaluates whole arrays of times at once; the costs are O(times x value size).
 Quaternions are ``(w, x, y, z)`` with ``w`` the scalar part; matrices follow
@@ -42,7 +42,8 @@ __all__ = [
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
     "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
     "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
-    "MassProperties", "mass_properties", "RigidBody", "warp_image", "morph_images",
+    "MassProperties", "mass_properties", "RigidBody", "warp_image", "morph_images", "save_video",
+    "has_video_writer",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -533,4 +534,4 @@ from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, w
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
 from ._rigid import MassProperties, RigidBody, mass_properties  # noqa: E402
-from ._timeline import Timeline, has_gif_writer, save_frames, save_gif  # noqa: E402
+from ._timeline import Timeline, has_gif_writer, has_video_writer, save_frames, save_gif, save_video  # noqa: E402
