@@ -1,7 +1,8 @@
-"""Writes the README's animation picture, docs/images/animation_systems.png: a cloth dropped on
+"""Writes the README's animation pictures: docs/images/animation_systems.png, a cloth dropped on
 a sphere (physically based), flock paths around a pillar seen from above (behavioural), a
 rippling pond (procedural) and a leg skinned to three poses of a captured kick (performance
-based), each frame rendered with shapekit.render or drawn with shapekit.raster.
+based), each frame rendered with shapekit.render or drawn with shapekit.raster; and
+docs/images/image_morph.png, a rendered cube morphing into a rendered ball by feature lines.
 
     python examples/animation_pictures.py
 """
@@ -77,6 +78,27 @@ def kick_picture() -> np.ndarray:
                                 shading="flat", color=(0.55, 0.75, 0.45))
 
 
+def morph_picture() -> np.ndarray:
+    size = 200
+    view = shapekit.Camera(position=(0, -4, 0), target=(0, 0, 0), up=(0, 0, 1), width=size, height=size,
+                           fov_y=np.radians(40))
+    cube = shapekit.render_mesh(primitives.box(1.2), view,
+                                color=(0.9, 0.5, 0.3))
+    ball = shapekit.render_mesh(primitives.icosphere(4, 1.0), view, shading="phong", color=(0.3, 0.6, 0.9))
+    # The cube's four silhouette edges, and the four tangents of the ball's outline they become.
+    half = 0.6 / (4 - 0.6) / np.tan(np.radians(20)) * size / 2   # half the cube's front face, in pixels
+    ball_r = 1.0 / np.sqrt(16 - 1) / np.tan(np.radians(20)) * size / 2
+    c = (size - 1) / 2
+    square = [[[c - half, c - half], [c + half, c - half]], [[c + half, c - half], [c + half, c + half]],
+              [[c + half, c + half], [c - half, c + half]], [[c - half, c + half], [c - half, c - half]]]
+    k = ball_r * 0.7
+    round_ = [[[c - k, c - ball_r], [c + k, c - ball_r]], [[c + ball_r, c - k], [c + ball_r, c + k]],
+              [[c + k, c + ball_r], [c - k, c + ball_r]], [[c - ball_r, c + k], [c - ball_r, c - k]]]
+    frames = animate.morph_images(cube, ball, square, round_, np.linspace(0, 1, 5))
+    gap = np.full((size, 6, 3), 255, np.uint8)
+    return np.concatenate([f if i == 0 else np.concatenate([gap, f], axis=1) for i, f in enumerate(frames)], axis=1)
+
+
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     panels = [cloth_picture(), flock_picture(), ripple_picture(), kick_picture()]
@@ -84,6 +106,8 @@ def main() -> None:
     strip = np.concatenate([p if i == 0 else np.concatenate([gap, p], axis=1) for i, p in enumerate(panels)], axis=1)
     shapekit.save_png(OUT / "animation_systems.png", strip)
     print("wrote", OUT / "animation_systems.png", strip.shape)
+    shapekit.save_png(OUT / "image_morph.png", morph_picture())
+    print("wrote", OUT / "image_morph.png")
 
 
 if __name__ == "__main__":
