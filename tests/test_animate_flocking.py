@@ -4,7 +4,7 @@ import pytest
 
 import shapekit
 from shapekit import animate, primitives
-from shapekit._flocking import _reference_steering
+from shapekit.reference.animation import flock_steering
 
 
 def random_flock(n=300, seed=0, **rules):
@@ -19,7 +19,7 @@ def random_flock(n=300, seed=0, **rules):
 ])
 def test_steering_matches_brute_force(rules):
     f = random_flock(**rules)
-    np.testing.assert_allclose(f.steering(), _reference_steering(f), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(f.steering(), flock_steering(f), rtol=1e-10, atol=1e-10)
 
 
 def test_alignment_keeps_momentum_and_aligns():
@@ -76,10 +76,10 @@ def test_agents_on_the_lowest_cell_boundary_see_their_neighbours():
     # z = -5, radius = 0.3; its neighbours lie in the cells above it.
     x = np.array([[0.0, 0.0, -5.0], [0.1, 0.1, -4.75], [0.2, -0.1, -4.72], [5.0, 5.0, 5.0]])
     f = animate.Flock(x, np.ones((4, 3)), radius=0.3, separation_radius=0.3)
-    np.testing.assert_allclose(f.steering(), _reference_steering(f), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(f.steering(), flock_steering(f), rtol=1e-12, atol=1e-12)
     rng = np.random.default_rng(7)
     big = animate.Flock(rng.uniform(-5, 5, (4000, 3)), rng.normal(size=(4000, 3)), radius=0.3, separation_radius=0.15)
-    np.testing.assert_allclose(big.steering(), _reference_steering(big), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(big.steering(), flock_steering(big), rtol=1e-10, atol=1e-10)
 
 
 def test_large_flock_runs_on_the_grid():
@@ -88,7 +88,7 @@ def test_large_flock_runs_on_the_grid():
     f.step(0.05, 3)
     assert np.isfinite(f.positions).all()
     sub = animate.Flock(f.positions[:500], f.velocities[:500], radius=0.3, separation_radius=0.15)
-    np.testing.assert_allclose(sub.steering(), _reference_steering(sub), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(sub.steering(), flock_steering(sub), rtol=1e-10, atol=1e-10)
 
 
 def test_bad_rules_are_named():

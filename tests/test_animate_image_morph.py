@@ -4,7 +4,7 @@ import pytest
 
 import shapekit
 from shapekit import animate
-from shapekit._image_morph import _reference_warp
+from shapekit.reference.animation import warp_image
 
 
 def noise(h=40, w=50, c=3, seed=0):
@@ -16,7 +16,7 @@ def test_warp_matches_the_numpy_reference():
     src = np.array([[[5, 5], [30, 8]], [[10, 30], [40, 35]], [[45, 2], [44, 38]]], float)
     dst = src + np.random.default_rng(1).normal(scale=3, size=src.shape)
     got = animate.warp_image(image, src, dst, a=0.5, b=1.5, p=0.3)
-    ref = _reference_warp(image, dst.reshape(-1, 4), src.reshape(-1, 4), 0.5, 1.5, 0.3)
+    ref = warp_image(image, dst.reshape(-1, 4), src.reshape(-1, 4), 0.5, 1.5, 0.3)
     np.testing.assert_allclose(got, ref, atol=2e-5)
     with shapekit.checked():
         animate.warp_image(image, src, dst)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from shapekit import animate, primitives
-from shapekit._mocap import _reference_skin
+from shapekit.reference.animation import forward_kinematics, skin
 
 ARM = Path(__file__).parent / "data" / "mocap_arm.bvh"
 
@@ -38,34 +38,11 @@ def test_rotation_channels_apply_in_their_listed_order():
         np.testing.assert_allclose(s.joint_positions([90.0, 90.0])[0, 1], expected, atol=1e-12)
 
 
-def reference_forward_kinematics(skeleton, motion):
-    """Per frame, per joint, from 4x4 matrices built one at a time."""
-    out = np.zeros((len(motion), skeleton.n_joints, 4, 4))
-    for f, row in enumerate(motion):
-        for k in range(skeleton.n_joints):
-            m = np.eye(4)
-            m[:3, 3] = skeleton.offsets[k]
-            for c, name in enumerate(skeleton.channels[k]):
-                value = row[skeleton.channel_starts[k] + c]
-                axis = "XYZ".index(name[0])
-                if name.endswith("position"):
-                    m[axis, 3] += value
-                else:
-                    a = np.radians(value)
-                    r = np.eye(4)
-                    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-                    r[i, i] = r[j, j] = np.cos(a)
-                    r[i, j], r[j, i] = -np.sin(a), np.sin(a)
-                    m = m @ r
-            out[f, k] = m if skeleton.parents[k] < 0 else out[f, skeleton.parents[k]] @ m
-    return out
-
-
 def test_forward_kinematics_match_reference_on_random_motion(tmp_path):
     cap = animate.read_bvh(ARM)
     motion = np.random.default_rng(0).uniform(-180, 180, (30, cap.skeleton.n_channels))
     cap = animate.MotionCapture(cap.skeleton, motion, 1 / 30)
-    np.testing.assert_allclose(cap.global_transforms(), reference_forward_kinematics(cap.skeleton, motion), atol=1e-12)
+    np.testing.assert_allclose(cap.global_transforms(), forward_kinematics(cap.skeleton, motion), atol=1e-12)
     animate.write_bvh(tmp_path / "again.bvh", cap)
     again = animate.read_bvh(tmp_path / "again.bvh")
     assert again.skeleton.names == cap.skeleton.names and again.frame_time == cap.frame_time
@@ -100,7 +77,7 @@ def test_skinning_is_rigid_for_one_joint_and_matches_reference():
     j = rng.integers(0, 2, (mesh.n_vertices, 2)).astype(np.int32)
     w = rng.uniform(size=(mesh.n_vertices, 2))
     got = animate.skin(mesh, j, w, bind, pose).vertices
-    np.testing.assert_allclose(got, _reference_skin(mesh.vertices, j, w, pose), atol=1e-12)
+    np.testing.assert_allclose(got, skin(mesh.vertices, j, w, pose), atol=1e-12)
 
 
 def test_skinned_arm_follows_the_captured_bones():

@@ -6,7 +6,7 @@ import pytest
 
 import shapekit
 from shapekit import animate
-from shapekit._particles import _reference_accelerations, _reference_step
+from shapekit.reference.animation import particle_accelerations, particle_steps
 
 
 def random_system(integrator="semi-implicit-euler", seed=0):
@@ -26,7 +26,7 @@ def random_system(integrator="semi-implicit-euler", seed=0):
 def test_accelerations_match_numpy_reference():
     s = random_system()
     external = np.random.default_rng(1).normal(size=(s.n_particles, 3))
-    np.testing.assert_allclose(s.accelerations(external), _reference_accelerations(s, s.positions, s.velocities, external),
+    np.testing.assert_allclose(s.accelerations(external), particle_accelerations(s, s.positions, s.velocities, external),
                                rtol=1e-11, atol=1e-11)
     assert np.all(s.accelerations()[s.fixed] == 0)
 
@@ -34,7 +34,7 @@ def test_accelerations_match_numpy_reference():
 @pytest.mark.parametrize("integrator", animate.INTEGRATORS)
 def test_integrators_match_numpy_reference(integrator):
     s = random_system(integrator)
-    x, v = _reference_step(s, 1e-3, 25)
+    x, v = particle_steps(s, 1e-3, 25)
     s.step(1e-3, 25)
     np.testing.assert_allclose(s.positions, x, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(s.velocities, v, rtol=1e-10, atol=1e-10)

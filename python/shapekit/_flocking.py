@@ -7,6 +7,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, verify
+from .reference import animation as _ref
 
 __all__ = ["Flock"]
 
@@ -68,7 +69,7 @@ class Flock:
         """The steering accelerations (n, 3) in m/s² of the current state."""
         result = self._call(1.0, 0, 1, True)[0]
         if self.obstacles is None and len(result) <= _CHECKED_AGENTS:
-            verify("Flock.steering", result, lambda: _reference_steering(self),
+            verify("Flock.steering", result, lambda: _ref.flock_steering(self),
                    lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9))
         return result
 
@@ -91,25 +92,3 @@ class Flock:
         headings are random."""
         speed = np.linalg.norm(self.velocities, axis=1, keepdims=True)
         return float(np.linalg.norm(np.mean(self.velocities / np.where(speed > 0, speed, 1.0), axis=0)))
-
-
-def _reference_steering(flock: Flock) -> np.ndarray:
-    """The separation, alignment, cohesion and bounds rules by brute force in numpy, O(n²)."""
-    r = flock.rules
-    x, v = flock.positions, flock.velocities
-    d = x[:, None, :] - x[None, :, :]
-    d2 = np.einsum("ijk,ijk->ij", d, d)
-    np.fill_diagonal(d2, np.inf)
-    near = d2 < r["radius"] ** 2
-    close = (d2 < r["separation_radius"] ** 2) & (d2 > 0)
-    sep = np.einsum("ij,ijk->ik", close / np.where(close, d2, 1.0), d)
-    count = near.sum(axis=1)[:, None]
-    has = count > 0
-    mean_v = np.where(has, (near @ v) / np.maximum(count, 1), v)
-    mean_x = np.where(has, (near @ x) / np.maximum(count, 1), x)
-    out = r["separation"] * sep + r["alignment"] * (mean_v - v) + r["cohesion"] * (mean_x - x)
-    if flock.bounds is not None:
-        lo, hi = flock.bounds
-        out += r["bounds_weight"] * (np.maximum(lo - x, 0) - np.maximum(x - hi, 0))
-    magnitude = np.linalg.norm(out, axis=1, keepdims=True)
-    return np.where(magnitude > r["max_force"], out * r["max_force"] / np.where(magnitude > 0, magnitude, 1), out)

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import _core
 from .checked import array_differences, verify
+from .reference import animation as _ref
 
 __all__ = ["warp_image", "morph_images"]
 
@@ -53,7 +54,7 @@ def warp_image(image: Any, source_lines: Any, destination_lines: Any, *, a: floa
         raise ValueError("warp_image needs at least one line pair")
     f = np.ascontiguousarray(f)
     out = _core.warp_image(f, dst, src, float(a), float(b), float(p))
-    out = verify("warp_image", out, lambda: _reference_warp(f, dst, src, a, b, p),
+    out = verify("warp_image", out, lambda: _ref.warp_image(f, dst, src, a, b, p),
                  lambda got, ref: array_differences("warped image", got, ref, rtol=1e-4, atol=1e-4))
     return _restore(out, gray, is_uint8)
 
@@ -81,32 +82,3 @@ def morph_images(first: Any, second: Any, first_lines: Any, second_lines: Any, t
         w2 = warp_image(f2, l2, lines, **weights)
         frames.append(_restore((1 - u) * w1 + u * w2, gray, is_uint8))
     return frames[0] if scalar else frames
-
-
-def _reference_warp(image: np.ndarray, destination: np.ndarray, source: np.ndarray, a: float, b: float,
-                    p: float) -> np.ndarray:
-    """Beier-Neely in numpy, vectorised over pixels and lines."""
-    h, w, _ = image.shape
-    y, x = np.mgrid[0:h, 0:w].astype(float)
-    X = np.stack([x.ravel(), y.ravel()], axis=1)[:, None, :]          # (pixels, 1, 2)
-    P, Q = destination[None, :, :2], destination[None, :, 2:]
-    Ps, Qs = source[None, :, :2], source[None, :, 2:]
-    e = Q - P
-    length = np.linalg.norm(e, axis=2)
-    perp = np.stack([-e[..., 1], e[..., 0]], axis=2)
-    u = np.einsum("plk,plk->pl", X - P, e) / length ** 2
-    v = np.einsum("plk,plk->pl", X - P, perp) / length
-    es = Qs - Ps
-    perp_s = np.stack([-es[..., 1], es[..., 0]], axis=2) / np.linalg.norm(es, axis=2)[..., None]
-    target = Ps + u[..., None] * es + v[..., None] * perp_s
-    distance = np.where(u < 0, np.linalg.norm(X - P, axis=2), np.where(u > 1, np.linalg.norm(X - Q, axis=2), np.abs(v)))
-    weight = (length ** p / (a + distance)) ** b
-    moved = X[:, 0] + np.einsum("pl,plk->pk", weight, target - X) / weight.sum(axis=1, keepdims=True)
-    sx = np.clip(moved[:, 0], 0, w - 1)
-    sy = np.clip(moved[:, 1], 0, h - 1)
-    c0, r0 = np.floor(sx).astype(int), np.floor(sy).astype(int)
-    c1, r1 = np.minimum(c0 + 1, w - 1), np.minimum(r0 + 1, h - 1)
-    fx, fy = (sx - c0)[:, None], (sy - r0)[:, None]
-    top = (1 - fx) * image[r0, c0] + fx * image[r0, c1]
-    bottom = (1 - fx) * image[r1, c0] + fx * image[r1, c1]
-    return ((1 - fy) * top + fy * bottom).reshape(image.shape).astype(np.float32)

@@ -13,6 +13,7 @@ import numpy as np
 from . import _core
 from .checked import array_differences, verify
 from .mesh import Mesh, as_mesh
+from .reference import animation as _ref
 
 __all__ = ["Skeleton", "MotionCapture", "read_bvh", "write_bvh", "skinning_weights", "skin"]
 
@@ -349,13 +350,7 @@ def skin(mesh: Any, joints: Any, weights: Any, bind: Any, pose: Any) -> Union[Me
     for p in poses:   # per frame; each frame is one C++ call over all vertices
         matrices = np.ascontiguousarray(p @ inverse_bind)
         out = _core.linear_blend_skin(mesh.vertices, j, w, matrices)
-        out = verify("skin", out, lambda m=matrices: _reference_skin(mesh.vertices, j, w, m),
+        out = verify("skin", out, lambda m=matrices: _ref.skin(mesh.vertices, j, w, m),
                      lambda got, ref: array_differences("skinned vertices", got, ref, rtol=1e-9, atol=1e-9))
         frames.append(Mesh(out, (mesh.face_offsets, mesh.face_indices)))
     return frames[0] if single else frames
-
-
-def _reference_skin(vertices: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices: np.ndarray) -> np.ndarray:
-    h = np.column_stack([vertices, np.ones(len(vertices))])
-    moved = np.einsum("vkrc,vc->vkr", matrices[joints][..., :3, :], h)
-    return np.einsum("vk,vkr->vr", weights, moved)

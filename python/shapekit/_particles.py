@@ -11,6 +11,7 @@ import numpy as np
 from . import _core
 from .checked import array_differences, verify
 from .mesh import Mesh, as_mesh
+from .reference import animation as _ref
 
 __all__ = ["INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh"]
 
@@ -123,7 +124,7 @@ class ParticleSystem:
         ``external`` is an optional (n, 3) array of extra forces in N."""
         result = _core.particle_accelerations(*self._force_args(external))
         return verify("ParticleSystem.accelerations", result,
-                      lambda: _reference_accelerations(self, self.positions, self.velocities, external),
+                      lambda: _ref.particle_accelerations(self, self.positions, self.velocities, external),
                       lambda got, ref: array_differences("accelerations", got, ref, rtol=1e-9, atol=1e-9))
 
     def step(self, dt: float, n_steps: int = 1, *, external: Any = None, record_every: int = 0) -> Optional[np.ndarray]:
@@ -261,62 +262,3 @@ def cloth(mesh: Any, *, mass: float = 1.0, stiffness: float = 500.0, shear_stiff
         fixed = f
     return ParticleSystem(mesh.vertices, masses=float(mass) / n, fixed=fixed, springs=springs, stiffness=k,
                           damping=float(damping), **options)
-
-
-# ---------------------------------------------------------------------------- numpy reference
-def _reference_accelerations(system: ParticleSystem, x: np.ndarray, v: np.ndarray, external: Any = None) -> np.ndarray:
-    """The forces of :class:`ParticleSystem` in plain numpy, divided by the masses."""
-    m = system.masses[:, None]
-    force = m * system.gravity - system.drag * v
-    if external is not None:
-        force = force + np.asarray(external, dtype=float)
-    if system.attractors is not None:
-        for c, s in zip(system.attractors, system.attractor_strengths):
-            d = x - c
-            r = np.linalg.norm(d, axis=1, keepdims=True)
-            force = force - m * s * d / np.where(r > 0, r ** 3, np.inf)
-    if system.springs is not None:
-        a, b = system.springs[:, 0], system.springs[:, 1]
-        d = x[b] - x[a]
-        length = np.linalg.norm(d, axis=1)
-        u = d / np.where(length > 0, length, np.inf)[:, None]
-        along = np.einsum("ij,ij->i", v[b] - v[a], u)
-        f = (np.asarray(system.stiffness) * (length - system.rest_lengths) + np.asarray(system.damping) * along)[:, None] * u
-        np.add.at(force, a, f)
-        np.add.at(force, b, -f)
-    acc = force / m
-    if system.fixed is not None:
-        acc[system.fixed] = 0.0
-    return acc
-
-
-def _reference_step(system: ParticleSystem, dt: float, n_steps: int) -> tuple:
-    """The integrators in plain numpy, without collisions: (positions, velocities)."""
-    x, v = system.positions.copy(), system.velocities.copy()
-
-    def acc(x_, v_):
-        return _reference_accelerations(system, x_, v_)
-
-    for _ in range(n_steps):
-        if system.integrator == "euler":
-            a = acc(x, v)
-            x, v = x + dt * v, v + dt * a
-        elif system.integrator == "semi-implicit-euler":
-            v = v + dt * acc(x, v)
-            x = x + dt * v
-        elif system.integrator == "verlet":
-            a = acc(x, v)
-            x1 = x + dt * v + 0.5 * dt * dt * a
-            v = v + 0.5 * dt * (a + acc(x1, v + dt * a))
-            x = x1
-        else:
-            k1x, k1v = v, acc(x, v)
-            k2x, k2v = v + 0.5 * dt * k1v, acc(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v)
-            k3x, k3v = v + 0.5 * dt * k2v, acc(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v)
-            k4x, k4v = v + dt * k3v, acc(x + dt * k3x, v + dt * k3v)
-            x = x + dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x)
-            v = v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        if system.fixed is not None:
-            x[system.fixed] = system.positions[system.fixed]
-            v[system.fixed] = 0.0
-    return x, v
