@@ -495,30 +495,41 @@ void warp_image(const float* image, std::size_t height, std::size_t width, std::
       o[k] = static_cast<float>((1 - fy) * top + fy * bottom);
     }
   };
+  // Per line: its direction and length, the source line's, and length^p.
+  struct Line {
+    double x0, y0, x1, y1, ex, ey, length2, length, strength, sx, sy, fx, fy, source_length;
+  };
+  std::vector<Line> pre(lines.n);
+  for (std::size_t l = 0; l < lines.n; ++l) {
+    const double* d = lines.destination + 4 * l;
+    const double* s = lines.source + 4 * l;
+    Line& L = pre[l];
+    L.x0 = d[0], L.y0 = d[1], L.x1 = d[2], L.y1 = d[3], L.ex = d[2] - d[0], L.ey = d[3] - d[1];
+    L.length2 = L.ex * L.ex + L.ey * L.ey, L.length = std::sqrt(L.length2), L.strength = std::pow(L.length, lines.p);
+    L.sx = s[0], L.sy = s[1], L.fx = s[2] - s[0], L.fy = s[3] - s[1];
+    L.source_length = std::sqrt(L.fx * L.fx + L.fy * L.fy);
+  }
+  const double b = lines.b;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, height), [&](const tbb::blocked_range<std::size_t>& rows) {
     for (std::size_t r = rows.begin(); r < rows.end(); ++r)
       for (std::size_t c = 0; c < width; ++c) {
         const double x = static_cast<double>(c), y = static_cast<double>(r);
         double sum_x = 0, sum_y = 0, total = 0;
-        for (std::size_t l = 0; l < lines.n; ++l) {
-          const double* d = lines.destination + 4 * l;
-          const double* s = lines.source + 4 * l;
-          const double ex = d[2] - d[0], ey = d[3] - d[1];
-          const double length2 = ex * ex + ey * ey, length = std::sqrt(length2);
-          const double px = x - d[0], py = y - d[1];
-          const double u = (px * ex + py * ey) / length2;
-          const double v = (px * -ey + py * ex) / length;  // across: the perpendicular (-ey, ex)
-          const double fx = s[2] - s[0], fy = s[3] - s[1];
-          const double source_length = std::sqrt(fx * fx + fy * fy);
-          const double sx = s[0] + u * fx + v * -fy / source_length, sy = s[1] + u * fy + v * fx / source_length;
+        for (const Line& L : pre) {
+          const double px = x - L.x0, py = y - L.y0;
+          const double u = (px * L.ex + py * L.ey) / L.length2;
+          const double v = (px * -L.ey + py * L.ex) / L.length;  // across: the perpendicular (-ey, ex)
+          const double sx = L.sx + u * L.fx - v * L.fy / L.source_length;
+          const double sy = L.sy + u * L.fy + v * L.fx / L.source_length;
           double distance;
           if (u < 0)
             distance = std::sqrt(px * px + py * py);
           else if (u > 1)
-            distance = std::hypot(x - d[2], y - d[3]);
+            distance = std::hypot(x - L.x1, y - L.y1);
           else
             distance = std::abs(v);
-          const double weight = std::pow(std::pow(length, lines.p) / (lines.a + distance), lines.b);
+          const double base = L.strength / (lines.a + distance);
+          const double weight = b == 2.0 ? base * base : b == 1.0 ? base : std::pow(base, b);
           sum_x += weight * (sx - x);
           sum_y += weight * (sy - y);
           total += weight;
