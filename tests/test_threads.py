@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import shapekit
-from shapekit import csg, volume
+from shapekit import animate, csg, volume
 from shapekit.primitives import icosphere
 
 N_THREADS = 8
@@ -62,7 +62,28 @@ def heavy_operations(inputs):
         order = np.lexsort(ijk.T)
         return ijk[order], values[order]
 
+    def cloth():
+        sheet = animate.cloth(animate.grid_mesh(60, 60), stiffness=100.0, damping=0.1, fixed=[0, 59],
+                              gravity=animate.STANDARD_GRAVITY, colliders=shapekit.RayScene(ball))
+        sheet.step(1e-3, 40)
+        return sheet.positions, sheet.velocities
+
+    def flock():
+        rng = np.random.default_rng(2)
+        birds = animate.Flock(rng.uniform(-3, 3, (6000, 3)), rng.normal(size=(6000, 3)), radius=0.4,
+                              separation_radius=0.2)
+        birds.step(0.05, 10)
+        return birds.positions, birds.velocities
+
+    picture = np.random.default_rng(3).uniform(size=(256, 256, 3)).astype(np.float32)
+
+    def warp():
+        return animate.warp_image(picture, [[10, 10, 200, 40], [30, 220, 240, 200]], [[20, 5, 210, 50], [25, 230, 235, 190]])
+
     return {
+        "cloth steps": cloth,
+        "flock steps": flock,
+        "image warp": warp,
         "load ply": lambda: _arrays(shapekit.load(inputs["folder"] / "ball.ply")),
         "load obj": lambda: _arrays(shapekit.load(inputs["folder"] / "ball.obj")),
         "topology": lambda: ball.topology(),
@@ -139,7 +160,8 @@ def test_checked_mode_is_per_thread(inputs):
     assert seen["plain"] is (os.environ.get("SHAPEKIT_CHECK", "") not in ("", "0"))
 
 
-@pytest.mark.parametrize("name", ["subdivide catmull-clark", "mesh_to_level_set", "boolean", "ray intersect"])
+@pytest.mark.parametrize("name", ["subdivide catmull-clark", "mesh_to_level_set", "boolean", "ray intersect",
+                                  "cloth steps", "flock steps", "image warp"])
 def test_the_gil_is_released_during_heavy_calls(inputs, name):
     """While the call runs in a thread, the main thread keeps running Python: the longest pause
     between its ticks stays well below the call's duration (a held GIL would stop it for all of it)."""
