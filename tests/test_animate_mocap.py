@@ -104,3 +104,20 @@ def test_skin_rejects_bad_joints():
     with pytest.raises(ValueError, match="weighted to joint 5"):
         animate.skin(mesh, np.full((mesh.n_vertices, 1), 5), np.ones((mesh.n_vertices, 1)),
                      np.tile(np.eye(4), (2, 1, 1)), np.tile(np.eye(4), (2, 1, 1)))
+
+
+def test_sampling_between_frames_slerps_the_joints():
+    cap = animate.read_bvh(ARM)
+    at_frames = cap.sample(np.arange(4) * cap.frame_time)
+    np.testing.assert_allclose(at_frames, cap.global_transforms(), atol=1e-12)
+    # Between frames 1 and 2 the shoulder turns from 0 to 90 degrees about z: halfway it is at 45,
+    # and the root's translation is halfway from (1, 2, 3) to the origin.
+    middle = cap.sample(1.5 * cap.frame_time)[0]
+    np.testing.assert_allclose(middle[0, :3, 3], [0.5, 1.0, 1.5], atol=1e-12)
+    shoulder_local = np.linalg.inv(middle[0]) @ middle[1]
+    angle = np.degrees(np.arctan2(shoulder_local[1, 0], shoulder_local[0, 0]))
+    assert angle == pytest.approx(45.0, abs=1e-9)
+    # A 30 fps timeline over the 25 fps capture: one pose per frame, clamped at the end.
+    timeline = animate.Timeline(cap.duration, fps=30)
+    assert cap.sample(timeline.times).shape == (len(timeline), 4, 4, 4)
+    np.testing.assert_allclose(cap.sample(10.0)[0], cap.global_transforms([3])[0], atol=1e-12)

@@ -100,7 +100,9 @@ class Skeleton:
     def global_transforms(self, motion: Any = None, root: Any = None) -> np.ndarray:
         """(F, J, 4, 4) joint-to-world transforms by forward kinematics: each joint's global
         transform is its parent's times its local one; ``root`` (4x4) places the whole figure."""
-        local = self.local_transforms(motion)
+        return self._compose(self.local_transforms(motion), root)
+
+    def _compose(self, local: np.ndarray, root: Any = None) -> np.ndarray:
         world = np.empty_like(local)
         for k, p in enumerate(self.parents):
             world[:, k] = local[:, k] if p < 0 else world[:, p] @ local[:, k]
@@ -153,6 +155,25 @@ class MotionCapture:
     def joint_positions(self, frames: Any = None) -> np.ndarray:
         """(F, J, 3) joint positions of ``frames``."""
         return self.global_transforms(frames)[..., :3, 3]
+
+    def sample(self, t: Any) -> np.ndarray:
+        """(T, J, 4, 4) joint transforms at any times ``t`` (seconds, clamped to the recording),
+        between the recorded frames: each joint's local rotation by slerp and its local
+        translation linearly, then forward kinematics. This replays a capture on a timeline of
+        another frame rate; at the frame times it gives the recorded poses."""
+        from .animate import quaternion_from_matrix, quaternion_to_matrix, slerp
+
+        f = np.clip(np.atleast_1d(np.asarray(t, dtype=float)) / self.frame_time, 0, self.n_frames - 1)
+        i0 = np.minimum(np.floor(f).astype(np.intp), max(self.n_frames - 2, 0))
+        i1 = np.minimum(i0 + 1, self.n_frames - 1)
+        u = f - i0
+        local = self.skeleton.local_transforms(self.motion)            # (F, J, 4, 4)
+        q = quaternion_from_matrix(local[..., :3, :3])                   # (F, J, 4)
+        blended = np.zeros((len(f), self.skeleton.n_joints, 4, 4))
+        blended[..., 3, 3] = 1.0
+        blended[..., :3, :3] = quaternion_to_matrix(slerp(q[i0], q[i1], np.broadcast_to(u[:, None], q[i0].shape[:2])))
+        blended[..., :3, 3] = (1 - u)[:, None, None] * local[i0, :, :3, 3] + u[:, None, None] * local[i1, :, :3, 3]
+        return self.skeleton._compose(blended)
 
 
 # ---------------------------------------------------------------------------- BVH files
