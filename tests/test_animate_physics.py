@@ -229,3 +229,22 @@ def test_checked_mode_compares_with_the_reference():
     s = random_system()
     with shapekit.checked():
         s.accelerations()
+
+
+def test_particles_with_a_radius_rest_that_far_from_the_surface():
+    scene = shapekit.RayScene(ground())
+    rng = np.random.default_rng(8)
+    x = np.column_stack([rng.uniform(-1, 1, 30), rng.uniform(-1, 1, 30), rng.uniform(0.3, 1.0, 30)])
+    s = animate.ParticleSystem(x, gravity=animate.STANDARD_GRAVITY, colliders=scene, restitution=0.0, radius=0.1)
+    path = s.run(1e-3, 1500)
+    assert path[..., 2].min() > 0.1 - 1e-9
+    np.testing.assert_allclose(s.positions[:, 2], 0.1, atol=1e-4)
+    sphere = shapekit.RayScene()
+    sphere.add_sphere([0, 0, 0], 0.5)
+    grid = animate.grid_mesh(10, 10, (1.4, 1.4), center=(0, 0, 0.7))
+    sheet = animate.cloth(grid, mass=1.0, stiffness=20.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
+                          colliders=sphere, restitution=0.0, friction=0.3, radius=0.05)
+    path = sheet.run(1e-3, 800, record_every=20)
+    assert np.linalg.norm(path, axis=2).min() > 0.55 - 1e-6
+    with pytest.raises(ValueError, match="radius"):
+        animate.ParticleSystem(x, radius=-1.0)

@@ -137,7 +137,7 @@ void bind_animation(py::module_& m) {
          const py::object& rest, const py::object& stiffness, const py::object& damping, const py::object& centers,
          const py::object& strengths, const std::string& integrator, double dt, std::size_t n_steps,
          const py::object& scene, double restitution, double friction, double offset, int max_bounces,
-         std::size_t record_every, bool record) {
+         double radius, std::size_t record_every, bool record) {
         ParticleCall call(positions, velocities, masses, fixed, gravity, drag, external, edges, rest, stiffness, damping,
                           centers, strengths);
         const Integrator method = parse_integrator(integrator);
@@ -147,6 +147,8 @@ void bind_animation(py::module_& m) {
         collider.friction = friction;
         collider.offset = offset;
         collider.max_bounces = max_bounces;
+        if (!(radius >= 0) || !std::isfinite(radius)) throw InvalidInput("radius must be finite and >= 0");
+        collider.radius = radius;
         if (record_every == 0) throw InvalidInput("record_every must be at least 1");
         const std::size_t n = call.particles.n, n_records = record ? n_steps / record_every : 0;
         std::vector<double> trajectory(n_records * 3 * n);

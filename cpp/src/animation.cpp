@@ -124,6 +124,29 @@ void reflect(double* w, const double* n, double restitution, double friction) {
   }
 }
 
+// Balls of the collider's radius: those nearer the scene than that move out along the line from
+// their closest point, and their velocity is reflected off that direction.
+std::int64_t keep_apart(const Particles& p, const Collider& c, double* x, double* v) {
+  std::vector<double> point(3 * p.n), distance(p.n);
+  std::vector<Index> shape(p.n), face(p.n);
+  ClosestPoints out;
+  out.point = point.data();
+  out.shape = shape.data();
+  out.face = face.data();
+  out.distance = distance.data();
+  c.scene->closest_point(x, p.n, out);
+  std::int64_t pushed = 0;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    if (is_fixed(p, i) || !(distance[i] < c.radius) || !(distance[i] > 0)) continue;
+    double n[3];
+    for (int k = 0; k < 3; ++k) n[k] = (x[3 * i + k] - point[3 * i + k]) / distance[i];
+    for (int k = 0; k < 3; ++k) x[3 * i + k] = point[3 * i + k] + c.radius * n[k];
+    reflect(v + 3 * i, n, c.restitution, c.friction);
+    ++pushed;
+  }
+  return pushed;
+}
+
 // Moves every particle from `from` towards `to` through the scene, answering collisions; `to`
 // and the velocities are rewritten. Returns the number of collisions.
 std::int64_t collide(const Particles& p, const Collider& c, const double* from, double* to, double* v) {
@@ -184,6 +207,7 @@ std::int64_t collide(const Particles& p, const Collider& c, const double* from, 
     origin = std::move(next_origin);
     step = std::move(next_step);
   }
+  if (c.radius > 0) collisions += keep_apart(p, c, to, v);
   return collisions;
 }
 

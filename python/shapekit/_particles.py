@@ -58,13 +58,14 @@ class ParticleSystem:
     centre (``attractor_strengths`` G M in m³/s²). ``colliders``: a :class:`shapekit.RayScene`
     whose shapes the particles bounce off (each step is cast as a ray, so fast particles do not
     pass through thin or open surfaces) with ``restitution`` (normal speed kept, 0..1) and
-    ``friction`` (tangential speed lost, 0..1). ``integrator``: one of :data:`INTEGRATORS`
+    ``friction`` (tangential speed lost, 0..1); with ``radius`` (m) > 0 the particles are balls
+    kept that far from the shapes' closest points. ``integrator``: one of :data:`INTEGRATORS`
     (explicit Euler, semi-implicit Euler, velocity Verlet, classical Runge-Kutta 4)."""
 
     def __init__(self, positions: Any, velocities: Any = None, masses: Any = 1.0, *, fixed: Any = None,
                  gravity: Any = None, drag: float = 0.0, springs: Any = None, rest_lengths: Any = None,
                  stiffness: Any = 0.0, damping: Any = 0.0, attractors: Any = None, attractor_strengths: Any = None,
-                 colliders: Any = None, restitution: float = 1.0, friction: float = 0.0,
+                 colliders: Any = None, restitution: float = 1.0, friction: float = 0.0, radius: float = 0.0,
                  integrator: str = "semi-implicit-euler") -> None:
         self.positions = _points(positions, "positions")
         n = len(self.positions)
@@ -102,6 +103,9 @@ class ParticleSystem:
         if not 0.0 <= float(restitution) <= 1.0 or not 0.0 <= float(friction) <= 1.0:
             raise ValueError(f"restitution and friction must lie in [0, 1], got {restitution!r} and {friction!r}")
         self.restitution, self.friction = float(restitution), float(friction)
+        if not float(radius) >= 0:
+            raise ValueError(f"radius must be >= 0, got {radius!r}")
+        self.radius = float(radius)
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
         self.integrator = integrator
@@ -138,7 +142,7 @@ class ParticleSystem:
         scene = None if self.colliders is None else self.colliders._scene
         x, v, trajectory, hits = _core.particle_simulate(
             *self._force_args(external), self.integrator, dt, n_steps, scene, self.restitution, self.friction,
-            1e-6, 4, max(1, int(record_every)), record_every > 0)
+            1e-6, 4, self.radius, max(1, int(record_every)), record_every > 0)
         self.positions, self.velocities = x, v
         self.time += dt * n_steps
         self.collisions += int(hits)

@@ -57,13 +57,16 @@ struct Particles {
 // Collisions with the scene's shapes: a particle whose step crosses a surface stops at the hit
 // point (offset by `offset` to the side it came from), its velocity split into the normal part,
 // reversed and scaled by `restitution`, and the tangential part scaled by 1 - `friction`; the rest
-// of the step continues reflected the same way, up to max_bounces times.
+// of the step continues reflected the same way, up to max_bounces times. With radius > 0 the
+// particles are balls: afterwards each one closer than radius to the scene's closest point is
+// moved out to that distance along the line from the point, its velocity reflected off it.
 struct Collider {
   const RayScene* scene = nullptr;
   double restitution = 1.0;
   double friction = 0.0;
   double offset = 1e-6;
   int max_bounces = 4;
+  double radius = 0.0;
 };
 
 // Throws InvalidInput naming the first bad entry: non-finite positions or velocities, masses
