@@ -740,6 +740,20 @@ def test_csg_tree_ray_casting_matches_the_rasterized_exact_result():
         shapekit.render(tree, camera)
 
 
+@pytest.mark.parametrize("name, value", [("specular", math.nan), ("ambient", -5.0), ("diffuse", math.inf),
+                                         ("shininess", -1.0)])
+def test_shading_coefficients_must_be_finite_and_non_negative(name, value):
+    from shapekit.primitives import icosphere
+    with pytest.raises(ValueError, match=name):
+        render_mesh(icosphere(1), Camera(width=8, height=8), **{name: value})
+
+
+def test_camera_refuses_a_depth_range_without_resolution():
+    with pytest.raises(ValueError, match="far / near"):
+        Camera(near=1e-300)
+    Camera(near=1e-9, far=100.0)  # a ratio of 1e11 is still accepted
+
+
 # ------------------------------------------------------------------------- the course texts' conventions
 def test_phong_reflection_vector_and_blinn_half_vector_by_hand():
     """A square facing +z seen straight down by an orthographic camera, lit from L = (0.6, 0, 0.8):
