@@ -14,6 +14,7 @@ from . import (
     graph,
     implicit,
     pointcloud,
+    polygons,
     primitives,
     processing,
     raster,
@@ -50,6 +51,6 @@ __all__ = [
     "is_checked", "library_versions", "load", "read_arrays", "render", "render_mesh", "save", "save_png", "show",
     "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate",
     # modules, one per area
-    "animate", "csg", "curves", "fractals", "graph", "implicit", "pointcloud", "primitives", "processing", "raster", "rays",
-    "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
+    "animate", "csg", "curves", "fractals", "graph", "implicit", "pointcloud", "polygons", "primitives", "processing",
+    "raster", "rays", "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
 ]

@@ -1,4 +1,5 @@
-"""Animation: keyframes and in-betweens, quaternion rotations, morphing, frame output.
+"""Animation: keyframes and in-betweens, quaternion rotations, morphing, physically based,
+behavioural, procedural and performance-based motion, and frame-by-frame output.
 
 The seeds' last chapter: an animation is a set of keyframes, and the frames between them (the
 in-betweens) are interpolated -- linearly, or along a spline through the keys (Catmull-Rom, or
@@ -7,7 +8,18 @@ inside each segment so motion starts and stops gently. Rotations are interpolate
 quaternions by spherical linear interpolation (slerp) or its smooth spline form (squad), which
 turn at constant angular speed and never leave the rotation group, unlike interpolated matrices.
 Morphing turns one shape into another: per vertex for meshes of the same connectivity, and
-through signed distance fields for any two closed meshes.
+through signed distance fields for any two closed meshes; two images morph by warping both onto
+interpolated feature lines and cross-dissolving them.
+
+Beyond keys: physically based motion integrates particles under forces (gravity, drag,
+attractors, springs; explicit or semi-implicit Euler, velocity Verlet, Runge-Kutta 4) with
+collisions against a :class:`shapekit.RayScene`, mass-spring cloth on a mesh
+(:class:`ParticleSystem`, :func:`cloth`) and rigid bodies bounded by closed meshes
+(:class:`RigidBody`); behavioural motion lets flocking agents steer
+themselves (:class:`Flock`); procedural motion runs rules from initial conditions
+(:class:`Procedure`, :func:`ripple`); performance-based motion plays recorded BVH motion capture
+on a skeleton by forward kinematics and skins a mesh to it (:func:`read_bvh`, :class:`Skeleton`,
+:func:`skin`). A :class:`Timeline` at a frame rate renders frames, written as PNGs, a GIF or an MP4 video.
 
 Everything evaluates whole arrays of times at once; the costs are O(times x value size).
 Quaternions are ``(w, x, y, z)`` with ``w`` the scalar part; matrices follow
@@ -27,6 +39,11 @@ __all__ = [
     "EASINGS", "ease", "Keyframes", "RotationKeyframes", "TransformKeyframes",
     "quaternion_from_matrix", "quaternion_to_matrix", "quaternion_from_axis_angle", "quaternion_multiply",
     "slerp", "squad", "morph", "morph_sequence", "morph_level_set", "render_frames", "save_mesh_sequence",
+    "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
+    "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
+    "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
+    "MassProperties", "mass_properties", "RigidBody", "warp_image", "morph_images", "save_video",
+    "has_video_writer",
 ]
 
 # Each maps u in [0, 1] onto [0, 1] with f(0) = 0, f(1) = 1; the ease-in ones start with zero
@@ -508,3 +525,13 @@ def save_mesh_sequence(frames: Iterable[Mesh], directory: Union[str, Path], *, p
         mesh.save(str(path))
         paths.append(path)
     return paths
+
+
+# The other techniques live in their own modules and are part of this namespace.
+from ._flocking import Flock  # noqa: E402
+from ._image_morph import morph_images, warp_image  # noqa: E402
+from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
+from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
+from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
+from ._rigid import MassProperties, RigidBody, mass_properties  # noqa: E402
+from ._timeline import Timeline, has_gif_writer, has_video_writer, save_frames, save_gif, save_video  # noqa: E402
