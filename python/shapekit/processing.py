@@ -151,7 +151,7 @@ class _Deferred:
     """A report value, ``function(*args)``, computed on the first get() in the context (checked
     mode) of its creation and then kept; pickled as the computed value."""
 
-    __slots__ = ("_function", "_args", "_context", "_value")
+    __slots__ = ("_args", "_context", "_function", "_value")
 
     def __init__(self, function: Any, *args: Any):
         self._function, self._args, self._context, self._value = function, args, contextvars.copy_context(), None
