@@ -609,3 +609,60 @@ def test_points_to_level_set_with_spheres_above_100_voxels():
     assert vol.enclosed_volume() == pytest.approx(4 / 3 * math.pi * 150.0**3, rel=0.01)
     with pytest.raises(MemoryError, match=r"GiB.*limit"):
         volume.points_to_level_set([[0.0, 0.0, 0.0]], 1e6, 0.1)
+
+
+# ------------------------------------------------------------------ simulated scans
+def test_lidar_scan_of_a_sphere_sees_its_near_cap():
+    scene = shapekit.RayScene()
+    scene.add_sphere((0.0, 0.0, 0.0), 1.0)
+    eye = np.array([0.0, 0.0, 4.0])
+    cloud = pointcloud.scan(scene, eye, resolution=(64, 48), fov=(40, 30))
+    radius = np.linalg.norm(cloud.points, axis=1)
+    np.testing.assert_allclose(radius, 1.0, atol=1e-5)
+    # Only the side facing the scanner, and every normal the outward one (it faces the scanner).
+    assert (cloud.points @ eye > 0).all()
+    np.testing.assert_allclose(cloud.normals, cloud.points / radius[:, None], atol=1e-5)
+    # Beams that reach the sphere: those within asin(1/4) of the axis.
+    az = np.radians(((np.arange(64) + 0.5) / 64 - 0.5) * 40)
+    el = np.radians((0.5 - (np.arange(48) + 0.5) / 48) * 30)
+    a, e = np.meshgrid(az, el)
+    off_axis = np.arccos(np.cos(e) * np.cos(a))
+    assert len(cloud) == int((off_axis < np.arcsin(0.25)).sum())
+
+
+def test_scan_noise_is_along_the_beam_with_the_given_spread():
+    mesh = icosphere(4)
+    eye = np.array([0.0, 3.0, 0.5])
+    clean = pointcloud.scan(mesh, eye, resolution=(80, 80), fov=(50, 50))
+    noisy = pointcloud.scan(mesh, eye, resolution=(80, 80), fov=(50, 50), noise=0.01, seed=3)
+    assert len(clean) == len(noisy) > 1000
+    offset = noisy.points - clean.points
+    beams = clean.points - eye
+    beams /= np.linalg.norm(beams, axis=1, keepdims=True)
+    np.testing.assert_allclose(np.cross(offset, beams), 0.0, atol=1e-9)  # along each beam
+    assert np.std(np.einsum("ij,ij->i", offset, beams)) == pytest.approx(0.01, rel=0.1)
+    again = pointcloud.scan(mesh, eye, resolution=(80, 80), fov=(50, 50), noise=0.01, seed=3)
+    np.testing.assert_array_equal(again.points, noisy.points)
+
+
+def test_structured_light_keeps_what_both_see():
+    ground = shapekit.Mesh(np.array([[-3, 0, -3], [3, 0, -3], [3, 0, 3], [-3, 0, 3.0]]), [[0, 3, 2, 1]])
+    block = shapekit.primitives.box((0.6, 1.0, 0.6), center=(0.0, 0.5, 0.0))
+    scene = shapekit.RayScene([ground, block])
+    eye = np.array([0.0, 4.0, 0.01])
+    lidar = pointcloud.scan(scene, eye, up=(0, 0, -1), resolution=(96, 96), fov=(70, 70))
+    light = pointcloud.scan(scene, eye, up=(0, 0, -1), kind="structured_light", baseline=1.5, resolution=(96, 96),
+                            fov=(70, 70))
+    assert 0 < len(light) < len(lidar)
+    # Every structured-light point is unoccluded from the camera, and the ones dropped are not.
+    camera = eye + 1.5 * np.cross((-eye) / np.linalg.norm(eye), (0, 0, -1.0)) / np.linalg.norm(
+        np.cross((-eye) / np.linalg.norm(eye), (0, 0, -1.0)))
+    def blocked(points):
+        return scene.occluded(np.broadcast_to(camera, points.shape), points - camera, np.zeros(len(points)),
+                              np.full(len(points), 1.0 - 1e-4))
+    assert not blocked(light.points).any()
+    kept = {tuple(p) for p in np.round(light.points, 9)}
+    dropped = np.array([p for p in lidar.points if tuple(np.round(p, 9)) not in kept])
+    assert len(dropped) > 0 and blocked(dropped).mean() > 0.95
+    with pytest.raises(ValueError, match="kind must be"):
+        pointcloud.scan(scene, eye, kind="sonar")

@@ -32,7 +32,7 @@ from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, mesh_arguments
 from .reference import pointcloud as _reference
 
-__all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh"]
+__all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh", "scan"]
 
 _CHECK_POINTS = 4000
 PathLike = Union[str, "os.PathLike[str]"]
@@ -364,6 +364,75 @@ def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int]
 
 
 # ---------------------------------------------------------------------- reconstruction
+def scan(surface: Any, position: Any, target: Any = (0.0, 0.0, 0.0), *, kind: str = "lidar",
+         resolution: Any = (256, 192), fov: Any = (60.0, 45.0), noise: float = 0.0, max_range: float = math.inf,
+         baseline: float = 0.2, up: Any = (0.0, 1.0, 0.0), seed: Optional[int] = None) -> PointCloud:
+    """A simulated range scan of ``surface`` (a Mesh or a :class:`shapekit.RayScene`) from a
+    scanner at ``position`` looking at ``target``: a :class:`PointCloud` of what it sees, with
+    normals (the surface's, turned towards the scanner).
+
+    ``kind="lidar"``: a time-of-flight scanner sweeping ``resolution`` = (columns, rows) beams
+    evenly in azimuth and elevation over ``fov`` = (horizontal, vertical) degrees; each return
+    is the first hit within ``max_range``, its measured range off by Gaussian ``noise`` (a
+    standard deviation in world units) along the beam. ``kind="structured_light"``: a
+    projector at ``position`` and a camera ``baseline`` world units to its right (perpendicular
+    to the view direction and ``up``) triangulate the points that both see, so surface in the
+    camera's shadow gives no points; the depth noise of triangulation grows with the square of
+    the range, ``noise`` being its standard deviation at range 1. Beams that hit nothing give no
+    point. Ray casting runs in Embree on all cores; the same ``seed`` gives the same noise."""
+    from .rays import RayScene
+
+    if kind not in ("lidar", "structured_light"):
+        raise ValueError(f"kind must be 'lidar' or 'structured_light', got {kind!r}")
+    scene = surface if isinstance(surface, RayScene) else RayScene(surface)
+    eye, look_at, up_vector = (np.asarray(x, dtype=np.float64).reshape(3) for x in (position, target, up))
+    forward = look_at - eye
+    if not (np.isfinite(forward).all() and np.linalg.norm(forward) > 0):
+        raise ValueError(f"scan: position {eye.tolist()} and target {look_at.tolist()} must be distinct finite points")
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up_vector)
+    if not np.linalg.norm(right) > 1e-12:
+        raise ValueError(f"scan: up {up_vector.tolist()} is parallel to the view direction")
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    if np.ndim(resolution) != 1 or len(resolution) != 2:
+        raise ValueError(f"resolution must be (columns, rows), got {resolution!r}")
+    columns, rows = (_positive_int(x, "resolution") for x in resolution)
+    h_fov, v_fov = (float(x) for x in np.broadcast_to(np.asarray(fov, dtype=float), 2))
+    if not (0 < h_fov < 360 and 0 < v_fov < 180):
+        raise ValueError(f"fov must be (horizontal, vertical) degrees in (0, 360) x (0, 180), got {fov}")
+    if not (noise >= 0 and math.isfinite(noise)) or not max_range > 0:
+        raise ValueError(f"noise must be finite and >= 0 and max_range > 0, got noise={noise}, max_range={max_range}")
+    # Beams at the centres of an even azimuth x elevation grid.
+    azimuth = np.radians(((np.arange(columns) + 0.5) / columns - 0.5) * h_fov)
+    elevation = np.radians((0.5 - (np.arange(rows) + 0.5) / rows) * v_fov)
+    az, el = np.meshgrid(azimuth, elevation)
+    directions = (np.cos(el)[..., None] * (np.cos(az)[..., None] * forward + np.sin(az)[..., None] * right)
+                  + np.sin(el)[..., None] * true_up).reshape(-1, 3)
+    origins = np.broadcast_to(eye, directions.shape)
+    hits = scene.intersect(origins, directions, np.zeros(len(directions)), np.full(len(directions), float(max_range)))
+    seen = hits.hit
+    points, directions, ranges = hits.point[seen], directions[seen], hits.t[seen]
+    normals = hits.normal[seen].astype(np.float64)
+    if kind == "structured_light":
+        if not (baseline > 0 and math.isfinite(baseline)):
+            raise ValueError(f"baseline must be a positive distance, got {baseline}")
+        camera = eye + baseline * right
+        to_point = points - camera
+        # Seen by the camera: nothing between it and the point (a small margin short of the point).
+        blocked = scene.occluded(np.broadcast_to(camera, to_point.shape), to_point, np.zeros(len(points)),
+                                 np.full(len(points), 1.0 - 1e-6))
+        keep = ~blocked
+        points, directions, ranges, normals = points[keep], directions[keep], ranges[keep], normals[keep]
+    if noise > 0:
+        rng = np.random.default_rng(seed)
+        sigma = noise * (ranges ** 2 if kind == "structured_light" else 1.0)
+        points = points + (rng.normal(size=len(points)) * sigma)[:, None] * directions
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    normals *= np.where(np.einsum("ij,ij->i", normals, directions) > 0, -1.0, 1.0)[:, None]
+    return PointCloud(points, normals)
+
+
 def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
     """A triangle :class:`shapekit.Mesh` through the points of ``cloud``:
 
