@@ -1,5 +1,6 @@
-"""The README's rendering pictures: a shared mesh under each shading mode, and the seed
-visible-surface algorithms side by side (with a map of where each differs from the z-buffer).
+"""The README's rendering pictures: a shared mesh under each shading mode, the seed
+visible-surface algorithms side by side (with a map of where each differs from the z-buffer),
+and the defaults (no camera, no lights) beside wireframes with hidden lines removed or dashed.
 
     python examples/rendering_pictures.py [path/to/mesh]   # writes docs/images/rendering_*.png
 
@@ -68,6 +69,15 @@ def main() -> None:
     panels.append(label(diff, f"differs: {int(differs.sum())} px"))
     grid = np.concatenate([np.concatenate(panels[:4], axis=1), np.concatenate(panels[4:], axis=1)], axis=0)
     shapekit.save_png(ROOT / "docs" / "images" / "rendering_algorithms.png", grid)
+
+    part = shapekit.primitives.cylinder(0.5, 1.2, resolution=24)
+    block = shapekit.primitives.box((1.0, 0.6, 0.4))
+    wire = shapekit.rendering.wireframe
+    panels = [label(shapekit.render(block, samples=3), "defaults"),
+              label(shapekit.render(part, samples=3), "defaults: hard caps"),
+              label(wire(mesh), "hidden lines removed"),
+              label(wire(part, hidden="dashed"), "hidden lines dashed")]
+    shapekit.save_png(ROOT / "docs" / "images" / "rendering_defaults.png", np.concatenate(panels, axis=1))
 
 
 if __name__ == "__main__":

@@ -990,3 +990,42 @@ def test_point_splats_keep_the_nearest_point():
     assert (image.reshape(-1, 3) != 255).any(axis=1).sum() == 9
     with pytest.raises(ValueError, match="points must have shape"):
         render_points(np.zeros((0, 3)))
+
+
+# ------------------------------------------------------------------------- wireframes
+def test_wireframe_hides_exactly_the_edges_between_back_faces():
+    from shapekit.rendering import wireframe
+
+    cube = shapekit.Mesh(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1],
+                                   [0, 1, 1]], float),
+                         [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 4, 7, 3]])
+    cam = Camera(position=(2.6, 2.1, 3.0), target=(0.5, 0.5, 0.5), width=160, height=160)
+    image, seen = wireframe(cube, cam, return_visibility=True)
+    edges = shapekit.graph.edges(cube)
+    # A convex solid: an edge is hidden exactly when both faces along it face away.
+    back = back_faces(cube, cam)
+    faces = [set(f) for f in cube.faces.tolist()]
+    hidden = np.array([all(back[i] for i, f in enumerate(faces) if {int(u), int(w)} <= f) for u, w in edges])
+    assert hidden.sum() == 3
+    assert (seen[hidden] < 0.2).all() and (seen[~hidden] > 0.97).all()
+    midpoints = cam.project(cube.vertices[edges].mean(axis=1))
+    ink = (image == 0).all(axis=2)
+    drawn = np.array([ink[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2].any() for x, y, _ in midpoints])
+    np.testing.assert_array_equal(drawn, ~hidden)
+    everything, seen_all = wireframe(cube, cam, hidden="show", return_visibility=True)
+    np.testing.assert_array_equal(seen_all, 1.0)
+    assert (everything == 0).all(axis=2).sum() > (image == 0).all(axis=2).sum()
+    dashed = wireframe(cube, cam, hidden="dashed", hidden_color=(1.0, 0.0, 0.0))
+    assert ((dashed[..., 0] == 255) & (dashed[..., 1] == 0)).any()  # hidden parts in red dashes
+    with pytest.raises(ValueError, match="hidden must be"):
+        wireframe(cube, cam, hidden="maybe")
+
+
+def test_wireframe_clips_edges_at_the_near_plane():
+    from shapekit.rendering import wireframe
+
+    room = primitives.box((10.0, 10.0, 10.0))
+    inside = Camera(position=(0.5, 0.2, 0.3), target=(3.0, 0.0, 0.0), width=64, height=64)
+    image, seen = wireframe(room, inside, return_visibility=True)
+    assert (image == 0).all(axis=2).sum() > 50
+    assert np.isfinite(seen).all()
