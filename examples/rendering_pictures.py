@@ -79,6 +79,16 @@ def main() -> None:
               label(wire(part, hidden="dashed"), "hidden lines dashed")]
     shapekit.save_png(ROOT / "docs" / "images" / "rendering_defaults.png", np.concatenate(panels, axis=1))
 
+    # Volumes ray-marched without meshing: a level set's surface and a density cloud.
+    torus = shapekit.volume.mesh_to_level_set(shapekit.primitives.torus(1.0, 0.35, resolution=48), 0.03)
+    x = np.linspace(-1.0, 1.0, 48)
+    r2 = sum(c ** 2 for c in np.meshgrid(x, x, x, indexing="ij"))
+    cloud = shapekit.volume.Volume.from_dense(3.0 * np.exp(-4.0 * r2) * (1 + 0.5 * np.cos(9 * x)[:, None, None]),
+                                              voxel_size=2.0 / 47, origin=(-1, -1, -1), tolerance=1e-3)
+    panels = [label(shapekit.rendering.render_volume(torus), "level set, ray marched"),
+              label(shapekit.rendering.render_volume(cloud, color=(0.9, 0.45, 0.15)), "density, emission-absorption")]
+    shapekit.save_png(ROOT / "docs" / "images" / "volume_rendering.png", np.concatenate(panels, axis=1))
+
 
 if __name__ == "__main__":
     main()

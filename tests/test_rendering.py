@@ -1029,3 +1029,38 @@ def test_wireframe_clips_edges_at_the_near_plane():
     image, seen = wireframe(room, inside, return_visibility=True)
     assert (image == 0).all(axis=2).sum() > 50
     assert np.isfinite(seen).all()
+
+
+# ------------------------------------------------------------------------- volumes
+def test_volume_surface_rendering_matches_the_analytic_sphere():
+    from shapekit.rendering import render_volume
+
+    level_set = shapekit.volume.sphere(1.0, voxel_size=0.04)
+    cam = Camera(position=(0.4, 0.9, 3.5), width=96, height=96, fov_y=math.radians(40))
+    marched = render_volume(level_set, cam, return_buffers=True)
+    scene = shapekit.RayScene()
+    scene.add_sphere((0.0, 0.0, 0.0), 1.0)
+    exact = render_mesh(scene, cam, algorithm="raytrace", return_buffers=True, shadows=False)
+    differ = (marched.face_id >= 0) != (exact.face_id >= 0)
+    assert differ.sum() <= 0.01 * differ.size
+    both = (marched.face_id >= 0) & (exact.face_id >= 0)
+    cosine = np.einsum("ij,ij->i", marched.normal[both], exact.normal[both])
+    assert np.median(np.degrees(np.arccos(np.clip(cosine, -1, 1)))) < 1.0
+    np.testing.assert_allclose(cam.linear_depth(marched.depth[both]), cam.linear_depth(exact.depth[both]), atol=0.04)  # a voxel
+
+
+def test_volume_emission_absorption_of_a_uniform_block():
+    from shapekit.rendering import render_volume
+
+    n, h, rho = 10, 0.1, 2.0
+    fog = shapekit.volume.Volume.from_dense(np.full((n, n, n), rho), voxel_size=h)
+    cam = Camera(position=(0.45, 0.45, 5.0), target=(0.45, 0.45, 0.0), ortho_height=0.5, width=9, height=9,
+                 near=1.0, far=10.0)
+    for absorption in (0.5, 1.0, 3.0):
+        image = render_volume(fog, cam, color=(0.0, 0.0, 0.0), background=(1.0, 1.0, 1.0), absorption=absorption)
+        # Trilinear densities: the n voxel centres span (n - 1) h, and past the outermost ones
+        # the density falls linearly to the box's faces, which adds 3/8 h on each side.
+        transmitted = math.exp(-absorption * rho * (n - 0.25) * h)
+        assert abs(int(image[4, 4, 0]) - 255 * transmitted) <= 1.0
+    with pytest.raises(ValueError, match="needs a level set"):
+        render_volume(fog, cam, mode="surface")
