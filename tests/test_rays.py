@@ -780,3 +780,21 @@ def test_random_rays_start_on_the_sphere_and_aim_into_the_box():
     np.testing.assert_array_equal(origins, again)
     with pytest.raises(ValueError, match="at least one point"):
         random_rays(np.zeros((0, 3)), 4)
+
+
+def test_interpolation_on_quads_is_bilinear():
+    from shapekit import polygons
+
+    v = np.array([[-1, -1, 0], [1, -1, 0.2], [1.2, 1, 0], [-1, 0.9, -0.1]])
+    values = np.array([0.0, 1.0, 5.0, 2.0])
+    scene = RayScene(shapekit.Mesh(v, [[0, 1, 2, 3]]))
+    rng = np.random.default_rng(2)
+    targets = polygons.bilinear_point(np.broadcast_to(v, (400, 4, 3)), rng.uniform(0.05, 0.95, (400, 2)))
+    origins = targets + [0.0, 0.0, 3.0]
+    hits = scene.intersect(origins, targets - origins)
+    assert hits.hit.all()
+    uv = polygons.bilinear_coordinates(np.broadcast_to(v, (400, 4, 3)), hits.point)
+    expected = polygons.bilinear_interpolate(np.broadcast_to(values, (400, 4)), uv)
+    np.testing.assert_allclose(scene.interpolate(hits, values, quads="bilinear"), expected, atol=1e-9)
+    # The triangle fan gives other values off the diagonal's triangles.
+    assert np.abs(scene.interpolate(hits, values) - expected).max() > 0.1

@@ -1064,3 +1064,53 @@ def test_volume_emission_absorption_of_a_uniform_block():
         assert abs(int(image[4, 4, 0]) - 255 * transmitted) <= 1.0
     with pytest.raises(ValueError, match="needs a level set"):
         render_volume(fog, cam, mode="surface")
+
+
+# ------------------------------------------------------------------------- bilinear quads
+def test_bilinear_coordinates_invert_the_patch():
+    from shapekit import polygons
+
+    rng = np.random.default_rng(4)
+    square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
+    quads = square[None] + rng.uniform(-0.25, 0.25, size=(500, 4, 3))  # convex-ish, twisted out of plane
+    uv = rng.random((500, 2))
+    points = polygons.bilinear_point(quads, uv)
+    np.testing.assert_allclose(polygons.bilinear_coordinates(quads, points), uv, atol=1e-12)
+    # The text's formula, corners p0 = a, p1 = b, p3 = c, p2 = d.
+    a, b, c, d = (quads[:, k] for k in range(4))
+    u, v = uv[:, :1], uv[:, 1:]
+    np.testing.assert_allclose(points, (1 - v) * ((1 - u) * a + u * b) + v * ((1 - u) * d + u * c), atol=1e-15)
+    np.testing.assert_allclose(polygons.bilinear_coordinates(square, [[0.25, 0.75, 0.0]]), [[0.25, 0.75]])
+
+
+def test_bilinear_quads_shade_independently_of_the_starting_corner():
+    v = np.array([[-1, -1, 0], [1, -1, 0], [1.3, 1.1, 0], [-0.8, 0.9, 0.0]])
+    colours = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]])
+    cam = Camera(position=(0, 0, 4), width=48, height=48)
+    kwargs = dict(shading="gouraud", lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0,
+                  dtype=float, return_buffers=True)
+    images = {}
+    for start in range(4):
+        order = [(start + k) % 4 for k in range(4)]
+        mesh = shapekit.Mesh(v, [order])
+        mesh.attributes["vertex_colors"] = colours
+        images[start, "bilinear"] = render_mesh(mesh, cam, quads="bilinear", **kwargs)
+        images[start, "triangles"] = render_mesh(mesh, cam, **kwargs)
+    covered = images[0, "bilinear"].face_id >= 0
+    for start in range(1, 4):
+        np.testing.assert_allclose(images[start, "bilinear"].image[covered], images[0, "bilinear"].image[covered],
+                                   atol=1e-5)
+    # Split into triangles, the diagonal shows: the two fans disagree.
+    assert np.abs(images[1, "triangles"].image[covered] - images[0, "triangles"].image[covered]).max() > 0.1
+    # Each pixel: the bilinear weights of its centre's (u, v) on the quad.
+    from shapekit import polygons
+
+    rows, cols = np.nonzero(covered)
+    ndc = np.stack([(cols + 0.5) / 48 * 2 - 1, 1 - (rows + 0.5) / 48 * 2], axis=1)
+    plane = cam.position[2] * np.tan(cam.fov_y / 2)
+    centres = np.column_stack([ndc * plane, np.zeros(len(ndc))])
+    uv = polygons.bilinear_coordinates(np.broadcast_to(v, (len(centres), 4, 3)), centres)
+    expected = polygons.bilinear_interpolate(np.broadcast_to(colours, (len(uv), 4, 3)), uv)
+    np.testing.assert_allclose(images[0, "bilinear"].image[covered], expected, atol=2e-3)
+    with pytest.raises(ValueError, match="quads='bilinear'"):
+        render_mesh(shapekit.Mesh(v, [[0, 1, 2, 3]]), cam, quads="bilinear", algorithm="abuffer")

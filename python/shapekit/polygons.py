@@ -7,6 +7,12 @@ be planar), *planar* when every corner lies in one plane, *convex* when it is si
 the same way at every corner (collinear corners allowed unless ``strict``), *concave* when it is
 simple and not convex. :func:`regular_polygon` makes the regular n-gon.
 
+Quadrilaterals are shaded by bilinear interpolation: a quad face (a, b, c, d) in winding
+order is the patch p(u, v) = (1 - v)((1 - u) p0 + u p1) + v((1 - u) p2 + u p3) with p0 = a,
+p1 = b, p3 = c, p2 = d (so (u, v) = (0, 0), (1, 0), (1, 1), (0, 1) at a, b, c, d), and an
+attribute f takes the same weights. :func:`bilinear_coordinates` solves the nonlinear 2 x 2
+system for (u, v) of a point, :func:`bilinear_interpolate` applies the weights.
+
 On polygon meshes, two faces of a manifold mesh meet in nothing, a common vertex or a common
 edge. :func:`t_vertices` finds vertices lying inside another face's edge (a T-junction) and
 :func:`overlapping_faces` coplanar faces that share area, both in C++ over a uniform grid;
@@ -27,7 +33,8 @@ from .mesh import as_mesh
 from .reference import polygons as _ref
 
 __all__ = ["regular_polygon", "signed_area", "normal", "is_planar", "self_intersections", "is_simple", "is_convex",
-           "is_concave", "t_vertices", "overlapping_faces", "ManifoldCheck", "manifold_check"]
+           "is_concave", "t_vertices", "overlapping_faces", "ManifoldCheck", "manifold_check", "bilinear_point",
+           "bilinear_coordinates", "bilinear_interpolate"]
 
 _CHECK_LIMIT = 3_000  # checked mode runs the quadratic reference up to this many elements
 
@@ -234,3 +241,62 @@ def manifold_check(mesh: Any, tolerance: Optional[float] = None) -> ManifoldChec
     report = mesh.topology()
     return ManifoldCheck(t_vertices(mesh, tolerance), overlapping_faces(mesh, tolerance), report.nonmanifold_edges,
                          report.nonmanifold_vertices)
+
+
+# ---------------------------------------------------------------------------- bilinear quads
+def _quads(quads: Any) -> np.ndarray:
+    q = np.asarray(quads, dtype=np.float64)
+    if q.ndim == 2:
+        q = q[None]
+    if q.ndim != 3 or q.shape[1] != 4 or q.shape[2] not in (2, 3):
+        raise ValueError(f"quads must have shape (4, dim) or (n, 4, dim) with dim 2 or 3, got {np.shape(quads)}")
+    bad = np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))
+    if len(bad):
+        raise ValueError(f"quad {bad[0]} has a non-finite corner")
+    return q
+
+
+def bilinear_point(quads: Any, uv: Any) -> np.ndarray:
+    """The points p(u, v) of quads (n, 4, dim), corners in winding order, at parameters uv
+    (n, 2): (n, dim). See the module docstring for the corner convention."""
+    q = _quads(quads)
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    return bilinear_interpolate(q, uv)
+
+
+def bilinear_interpolate(values: Any, uv: Any) -> np.ndarray:
+    """Per-corner values (n, 4, ...) of quads (corners in winding order a, b, c, d) interpolated
+    at parameters uv (n, 2): (1 - u)(1 - v) f(a) + u (1 - v) f(b) + u v f(c) + (1 - u) v f(d)."""
+    f = np.asarray(values, dtype=np.float64)
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    if f.ndim < 2 or f.shape[1] != 4 or len(f) != len(uv):
+        raise ValueError(f"values must have shape (n, 4, ...) with n = {len(uv)} parameters, got {f.shape}")
+    u, v = (c.reshape((-1,) + (1,) * (f.ndim - 2)) for c in (uv[:, 0], uv[:, 1]))
+    return (1 - u) * (1 - v) * f[:, 0] + u * (1 - v) * f[:, 1] + u * v * f[:, 2] + (1 - u) * v * f[:, 3]
+
+
+def bilinear_coordinates(quads: Any, points: Any, iterations: int = 8) -> np.ndarray:
+    """(n, 2) parameters (u, v) of points (n, dim) on quads (n, 4, dim), corners in winding
+    order: the solution of p = p(u, v), by Newton's method on the 2 x 2 system (least squares
+    in 3D, where a point off a nonplanar quad gets the parameters of its nearest patch point),
+    started from the solution of the planar problem. Points outside the quad get parameters
+    outside [0, 1]. Degenerate quads (zero area) give NaN."""
+    q = _quads(quads)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, q.shape[2])
+    if len(p) != len(q):
+        raise ValueError(f"need one point per quad, got {len(p)} points for {len(q)} quads")
+    a, b, c, d = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    e, f, g = b - a, d - a, a - b + c - d  # p(u, v) = a + u e + v f + u v g
+    uv = np.full((len(q), 2), 0.5)
+    for _ in range(int(iterations)):
+        u, v = uv[:, :1], uv[:, 1:]
+        residual = a + u * e + v * f + u * v * g - p
+        du, dv = e + v * g, f + u * g  # the Jacobian's columns
+        # Normal equations of the 2 x 2 (or 3 x 2) system.
+        j11, j12, j22 = (du * du).sum(1), (du * dv).sum(1), (dv * dv).sum(1)
+        r1, r2 = (du * residual).sum(1), (dv * residual).sum(1)
+        det = j11 * j22 - j12 * j12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.stack([(j22 * r1 - j12 * r2) / det, (j11 * r2 - j12 * r1) / det], axis=1)
+        uv = uv - step
+    return uv

@@ -343,11 +343,15 @@ class RayScene:
         inside = self.contains(pts, mesh_id)
         return np.where(inside, -distance, distance)
 
-    def interpolate(self, hits: RayHits, attribute: Any) -> np.ndarray:
+    def interpolate(self, hits: RayHits, attribute: Any, quads: str = "triangles") -> np.ndarray:
         """Per-vertex attributes (normals, colours, UVs, ...) interpolated at the hits with
         their barycentrics. ``attribute``: an (n_vertices, k) or (n_vertices,) array for a
-        one-mesh scene, or a dict / sequence giving one array per mesh id. Rows of misses (and
-        of shapes without an attribute) are NaN. Returns (N, k) (or (N,)) float64."""
+        one-mesh scene, or a dict / sequence giving one array per mesh id. ``quads="bilinear"``
+        interpolates hits on quad faces bilinearly over the quad instead of over its fan
+        triangle (:func:`shapekit.polygons.bilinear_coordinates` of the hit point). Rows of
+        misses (and of shapes without an attribute) are NaN. Returns (N, k) (or (N,)) float64."""
+        if quads not in ("triangles", "bilinear"):
+            raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
         per_mesh = attribute if isinstance(attribute, (dict, list, tuple)) else {
             i: attribute for i, s in enumerate(self._shapes) if isinstance(s, _MeshEntry)}
         if isinstance(per_mesh, (list, tuple)):
@@ -378,6 +382,15 @@ class RayScene:
             w = np.stack([1 - u - v, u, v], axis=1)
             w = w.reshape(w.shape + (1,) * len(tail))
             out[rows] = w[:, 0] * values[c0] + w[:, 1] * values[c1] + w[:, 2] * values[c2]
+            if quads == "bilinear":
+                faces = hits.face_id[rows]
+                on_quad = np.flatnonzero(np.diff(entry.offsets)[faces] == 4)
+                if len(on_quad):
+                    from .polygons import bilinear_coordinates, bilinear_interpolate
+
+                    corners = entry.indices[entry.offsets[faces[on_quad]][:, None] + np.arange(4)]
+                    uv = bilinear_coordinates(entry.world_vertices()[corners], hits.point[rows[on_quad]])
+                    out[rows[on_quad]] = bilinear_interpolate(values[corners], uv)
         return out
 
     # ------------------------------------------------------------------ checked mode

@@ -736,7 +736,7 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
                 specular_model: str = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True,
                 dtype: Any = np.uint8, return_buffers: bool = False, opacity: Any = 1.0,
                 bsp: Optional[BSPTree] = None, shadows: bool = True, samples: int = 1,
-                feature_angle: Optional[float] = 30.0) -> Union[np.ndarray, RenderResult]:
+                feature_angle: Optional[float] = 30.0, quads: str = "triangles") -> Union[np.ndarray, RenderResult]:
     """Render a :class:`shapekit.Mesh` (a ``(vertices, faces)`` pair, or for ray tracing a
     :class:`shapekit.RayScene`) through ``camera``.
 
@@ -751,6 +751,11 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     ``feature_angle`` degrees (:func:`corner_normals`), so boxes and machined parts keep hard
     edges while curved surfaces shade smoothly; ``feature_angle=None``, the BSP painter (whose
     tree holds the mesh's own vertices) and the ray tracer use area-weighted vertex normals.
+    ``quads``: ``"triangles"`` (default) interpolates Gouraud colours and Phong normals over a
+    quad face's fan triangles; ``"bilinear"`` interpolates them bilinearly over the quad, as the
+    course text shades quadrilaterals (:func:`shapekit.polygons.bilinear_coordinates`; the
+    z-buffer, scan-line, Warnock and painter's algorithms; the picture then does not depend on
+    which corner a quad starts at).
     ``samples`` (1 .. 8) anti-aliases by supersampling: the image is rendered at ``samples``
     times the camera's width and height and each pixel is the mean of its samples x samples
     block (the depth, face-id and normal buffers of a RenderResult are those of the sample
@@ -785,6 +790,11 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     from .rays import RayScene
 
     samples = whole_number(samples, "samples", 1, 8)
+    if quads not in ("triangles", "bilinear"):
+        raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
+    if quads == "bilinear" and algorithm in ("abuffer", "bsp", "raytrace"):
+        raise ValueError(f"quads='bilinear' shades in the z-buffer, scan-line, Warnock and painter's algorithms, "
+                         f"not algorithm={algorithm!r}")
     if shading is None:
         shading = "flat" if isinstance(mesh, Tree) else "gouraud" if algorithm == "abuffer" else "phong"
     if camera is None:
@@ -809,7 +819,7 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
                                                            height=camera.height * samples)
     result = _render(mesh, fine, shading, algorithm, lights, color, ambient, diffuse, specular, shininess,
                      specular_model, background, cull_backfaces, dtype if samples == 1 else np.float32, opacity, bsp,
-                     shadows, feature_angle)
+                     shadows, feature_angle, quads)
     if samples > 1:
         result = _downsample(result, samples, dtype)
     if not (result.face_id >= 0).any():
@@ -844,7 +854,7 @@ def _downsample(result: RenderResult, samples: int, dtype: Any) -> RenderResult:
 def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Optional[List[Any]], color: Any,
             ambient: float, diffuse: float, specular: float, shininess: float, specular_model: str, background: Any,
             cull_backfaces: bool, dtype: Any, opacity: Any, bsp: Optional[BSPTree], shadows: bool,
-            feature_angle: Optional[float]) -> RenderResult:
+            feature_angle: Optional[float], quads: str) -> RenderResult:
     """render_mesh for a camera and shading already settled, always with its buffers."""
     return_buffers = True
     if shading not in ("flat", "gouraud", "phong"):
@@ -889,10 +899,13 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     face_normals = mesh.face_normals()
     colors, base_v = _base_colors(mesh, v, color)
     vertex_normals = mesh.vertex_normals("area") if shading != "flat" else None
+    # The attributes at each face corner (CSR order), for bilinear quads.
+    corner_frame = None if vertex_normals is None else (vertex_normals[idx], v[idx], base_v[idx])
     if vertex_normals is not None and feature_angle is not None and algorithm != "bsp":
         # Where normals split at creases, each triangle corner becomes its own vertex.
         normals = corner_normals(mesh, feature_angle)
         corner = _fan_corners(off, tris, tri_face)
+        corner_frame = (normals, v[idx], base_v[idx])
         if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
             v, base_v, vertex_normals = v[idx][corner].reshape(-1, 3), base_v[idx][corner].reshape(-1, 3), \
                 normals[corner].reshape(-1, 3)
@@ -934,6 +947,10 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
         buffers = tree.rasterize(camera, attrs, cull_backfaces=cull_backfaces)
     else:
         buffers = rasterize(camera, v, tris, tri_face, attrs, cull_backfaces=cull_backfaces, algorithm=algorithm)
+    if quads == "bilinear" and shading != "flat":
+        corner_attrs = (_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade) if shading == "gouraud"
+                        else np.concatenate(corner_frame, axis=1))
+        _bilinear_quad_pixels(buffers, camera, mesh.vertices, off, idx, corner_attrs)
 
     face = buffers.face
     if shading == "flat":
@@ -1183,6 +1200,29 @@ def render_points(points: Any, camera: Optional[Camera] = None, *, normals: Any 
     winners = order[first]
     image.reshape(-1, 3)[pixel[winners]] = rgb[which[winners]]
     return _to_image(image, np.uint8)
+
+
+def _bilinear_quad_pixels(buffers: RasterBuffers, camera: Camera, vertices: np.ndarray, offsets: np.ndarray,
+                          indices: np.ndarray, corner_attrs: np.ndarray) -> None:
+    """Replaces the attributes of pixels showing a quad face by the bilinear interpolation of
+    its corner attributes (the triangles' barycentric ones differ across the diagonal)."""
+    sizes = np.diff(offsets)
+    shown = buffers.face >= 0
+    rows, cols = np.nonzero(shown)
+    faces = buffers.face[rows, cols]
+    quad = sizes[faces] == 4
+    rows, cols, faces = rows[quad], cols[quad], faces[quad]
+    if not len(faces):
+        return
+    ndc = np.stack([(cols + 0.5) / camera.width * 2 - 1, 1 - (rows + 0.5) / camera.height * 2,
+                    buffers.depth[rows, cols].astype(np.float64), np.ones(len(rows))], axis=1)
+    world = ndc @ np.linalg.inv(camera.clip_matrix).T
+    points = world[:, :3] / world[:, 3:]
+    corners = offsets[faces][:, None] + np.arange(4)
+    from .polygons import bilinear_coordinates, bilinear_interpolate
+
+    uv = bilinear_coordinates(vertices[indices[corners]], points)
+    buffers.attributes[rows, cols] = bilinear_interpolate(corner_attrs[corners], uv)
 
 
 def _fan_corners(offsets: np.ndarray, tris: np.ndarray, tri_face: np.ndarray) -> np.ndarray:
