@@ -323,6 +323,100 @@ def test_repair_orients_and_stitches():
     assert stitched.topology().is_closed and stitched.n_vertices == a.n_vertices
 
 
+# ---------------------------------------------------------------- clean output
+
+def _drilled_block(resolution):
+    """The README's drilled block: a cube minus a cylinder along y."""
+    from shapekit import transform
+
+    return primitives.box(2.0) - primitives.cylinder(0.5, 3.0, resolution=resolution,
+                                                     transform=transform.rotation_x(np.pi / 2))
+
+
+def _assert_manifold_solid(mesh, genus):
+    t = mesh.topology()
+    assert t.is_closed and t.is_edge_manifold and t.is_vertex_manifold and t.genus == genus
+    assert not mesh.split  # the half-edge build needed no split or detached face
+
+
+@pytest.mark.parametrize("resolution", [32, 64])
+@pytest.mark.parametrize("suffix", [".stl", ".ply", ".obj"])
+def test_drilled_block_survives_file_round_trips(resolution, suffix, tmp_path):
+    # Rounding the exact result to double used to leave triangles with 5.5e-17 edges; binary
+    # STL's float32 merged their corners, and the welded mesh was no longer manifold.
+    drilled = _drilled_block(resolution)
+    report = csg.check(drilled)
+    assert report.is_clean, report
+    edges = drilled.vertices[drilled.faces] - drilled.vertices[np.roll(drilled.faces, 1, axis=1)]
+    diagonal = np.linalg.norm(np.ptp(drilled.vertices, axis=0))
+    assert np.linalg.norm(edges, axis=2).min() > csg.SLIVER_TOLERANCE * diagonal
+    _assert_manifold_solid(drilled, 1)
+    drilled.save(tmp_path / f"drilled{suffix}")
+    loaded = shapekit.load(tmp_path / f"drilled{suffix}", weld=True)
+    assert loaded.n_faces == drilled.n_faces and loaded.n_vertices == drilled.n_vertices
+    _assert_manifold_solid(loaded, 1)
+    assert csg.check(loaded).is_clean
+    rel = 1e-6 if suffix == ".stl" else 1e-15  # float32 against float64 coordinates
+    assert _volume(loaded) == pytest.approx(_volume(drilled), rel=rel)
+    if suffix != ".stl":
+        np.testing.assert_array_equal(loaded.vertices, drilled.vertices)
+
+
+@pytest.mark.parametrize("resolution", [32, 64])
+def test_drilled_block_against_peers(resolution, tmp_path):
+    manifold3d = pytest.importorskip("manifold3d")
+    trimesh = pytest.importorskip("trimesh")
+    from shapekit import transform
+
+    box = primitives.box(2.0)
+    drill = primitives.cylinder(0.5, 3.0, resolution=resolution, transform=transform.rotation_x(np.pi / 2))
+    ours = _drilled_block(resolution)
+    peer = _manifold_result(manifold3d, box, drill, "difference")
+    assert _volume(ours) == pytest.approx(peer.volume(), rel=1e-9)
+    # Both load back from binary STL as watertight, volume-bounding solids in trimesh too.
+    ours.save(tmp_path / "ours.stl")
+    loaded = trimesh.load(tmp_path / "ours.stl")
+    assert loaded.is_watertight and loaded.is_winding_consistent and len(loaded.faces) == ours.n_faces
+    assert loaded.euler_number == 0  # genus 1
+
+
+def test_sliver_and_seam_results_are_clean():
+    # Coincident faces and near-tangent spheres: intersection points fall close to vertices.
+    a, b = _sphere_pair(3)
+    centre = a.vertices.mean(axis=0)
+    scaled = shapekit.Mesh(centre + 1.001 * (a.vertices - centre), a.faces)
+    for result in (csg.union(a, scaled), csg.intersection(a, scaled), csg.difference(scaled, a),
+                   csg.union(_cube(), _cube((0.5, 1e-9, 0.25))), csg.difference(a, b)):
+        assert csg.check(result).is_clean
+        _assert_manifold_solid(result, 0)
+
+
+def test_check_reports_degenerate_sliver_and_intersecting_faces():
+    # The cube's edge 1-5 (x = 1, y = 0) split at vertex 8 on the y = 0 side only, the gap closed
+    # by the triangle (1, 5, 8), face 13.
+    cube = _cube()
+    faces = [f for f in cube.faces.tolist() if f != [0, 1, 5]] + [[0, 1, 8], [0, 8, 5], [1, 5, 8]]
+
+    def split_at(point):
+        return shapekit.Mesh(np.vstack([cube.vertices, [point]]), faces)
+    sliver = csg.check(split_at([1 + 1e-13, 0.0, 0.5]), strict=False)
+    assert sliver.degenerate_faces.tolist() == [] and sliver.sliver_faces.tolist() == [13]
+    assert sliver.float32_degenerate_faces.tolist() == [13]  # float32(1 + 1e-13) == 1: on the edge
+    assert sliver.tolerance == pytest.approx(csg.SLIVER_TOLERANCE * np.sqrt(3))
+    assert not sliver.is_clean
+    flat = csg.check(split_at([1.0, 0.0, 0.5]), strict=False)
+    assert flat.degenerate_faces.tolist() == [13] and flat.sliver_faces.tolist() == []
+    with pytest.raises(ValueError, match=r"mesh has 1 degenerate faces \(zero area: faces 13\)"):
+        csg.check(split_at([1.0, 0.0, 0.5]))
+    assert csg.check(primitives.icosphere(3)).is_clean
+    two = shapekit.Mesh(np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]),
+                        np.vstack([_cube().faces, _cube().faces + 8]))
+    crossing = csg.check(two, strict=False)
+    np.testing.assert_array_equal(crossing.self_intersections, csg.self_intersections(two))
+    assert len(crossing.float32_self_intersections) == len(crossing.self_intersections) > 0
+    assert _cgal.SLIVER_TOLERANCE == csg.SLIVER_TOLERANCE
+
+
 # ---------------------------------------------------------------- primitives
 
 @pytest.mark.parametrize("make, volume, genus", [
