@@ -399,9 +399,9 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
 
     def split_at(point):
         return shapekit.Mesh(np.vstack([cube.vertices, [point]]), faces)
-    sliver = csg.check(split_at([1 + 1e-13, 0.0, 0.5]), strict=False)
+    sliver = csg.check(split_at([1 - 1e-13, 0.0, 0.5]), strict=False)
     assert sliver.degenerate_faces.tolist() == [] and sliver.sliver_faces.tolist() == [13]
-    assert sliver.float32_degenerate_faces.tolist() == [13]  # float32(1 + 1e-13) == 1: on the edge
+    assert sliver.float32_degenerate_faces.tolist() == [13]  # float32(1 - 1e-13) == 1: on the edge
     assert sliver.tolerance == pytest.approx(csg.SLIVER_TOLERANCE * np.sqrt(3))
     assert not sliver.is_clean
     flat = csg.check(split_at([1.0, 0.0, 0.5]), strict=False)

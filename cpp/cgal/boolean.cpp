@@ -11,6 +11,7 @@
 #include <boost/optional.hpp>
 #include <tbb/parallel_invoke.h>
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 #include <numeric>
 #include <tuple>
@@ -288,7 +289,7 @@ ExactSolid ExactSolid::transformed(const double* m) const {
   return ExactSolid(out);
 }
 
-MeshArrays ExactSolid::to_arrays() const {
+MeshArrays ExactSolid::to_arrays(bool verify) const {
   MeshArrays result;
   // Rounds each coordinate from its exact value: CGAL's to_double takes a lazy number's interval
   // midpoint when the interval is narrow, and how narrow depends on which predicates happened to
@@ -297,27 +298,42 @@ MeshArrays ExactSolid::to_arrays() const {
     double r;
     return CGAL::fit_in_double(c.approx(), r) ? r : CGAL::to_double(c.exact());
   };
-  auto push = [&](const ExactPoint& p) {
-    result.points.push_back(rounded(p.x()));
-    result.points.push_back(rounded(p.y()));
-    result.points.push_back(rounded(p.z()));
+  auto push = [&](std::vector<double>& points, const ExactPoint& p) {
+    points.insert(points.end(), {rounded(p.x()), rounded(p.y()), rounded(p.z())});
   };
-  for (const ExactMesh& shell : impl_->shells) {
-    const Index base = static_cast<Index>(result.points.size() / 3);
+  // Each shell rounded on its own (vertex v of the shell is point v), then cleaned with one
+  // tolerance from the bounding box of everything.
+  std::vector<std::vector<double>> points(impl_->shells.size());
+  std::vector<std::vector<Index>> triangles(impl_->shells.size());
+  CGAL::Bbox_3 box;
+  for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
+    const ExactMesh& shell = impl_->shells[s];
     std::vector<Index> index(shell.num_vertices(), -1);  // num_vertices counts removed ones too
-    Index next = base;
+    Index next = 0;
     for (auto v : shell.vertices()) {
-      push(shell.point(v));
+      push(points[s], shell.point(v));
       index[static_cast<std::size_t>(v)] = next++;
     }
-    for (auto f : shell.faces()) {
-      for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell))
-        result.faces.indices.push_back(index[static_cast<std::size_t>(v)]);
+    for (auto f : shell.faces())
+      for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell)) triangles[s].push_back(index[static_cast<std::size_t>(v)]);
+    for (std::size_t i = 0; i + 2 < points[s].size(); i += 3)
+      box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1], points[s][i + 2]);
+  }
+  std::vector<double> soup;
+  for (const ExactPoint& p : impl_->soup_points) push(soup, p);
+  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+  for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
+    if (diagonal > 0) clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify);
+    const Index base = static_cast<Index>(result.points.size() / 3);
+    result.points.insert(result.points.end(), points[s].begin(), points[s].end());
+    for (std::size_t t = 0; t < triangles[s].size(); t += 3) {
+      for (std::size_t c = 0; c < 3; ++c) result.faces.indices.push_back(base + triangles[s][t + c]);
       result.faces.offsets.push_back(static_cast<Index>(result.faces.indices.size()));
     }
   }
   const Index base = static_cast<Index>(result.points.size() / 3);
-  for (const ExactPoint& p : impl_->soup_points) push(p);
+  result.points.insert(result.points.end(), soup.begin(), soup.end());
   for (const auto& t : impl_->soup_triangles) {
     for (std::size_t c : t) result.faces.indices.push_back(base + static_cast<Index>(c));
     result.faces.offsets.push_back(static_cast<Index>(result.faces.indices.size()));
@@ -352,7 +368,7 @@ MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const doub
   ExactSolid a, b;
   tbb::parallel_invoke([&] { a = ExactSolid::from_mesh("operand a", pa, na, fa, check); },
                        [&] { b = ExactSolid::from_mesh("operand b", pb, nb, fb, check); });
-  return a.boolean(b, op, engine, /*for_chaining=*/false).to_arrays();
+  return a.boolean(b, op, engine, /*for_chaining=*/false).to_arrays(/*verify=*/check);
 }
 
 }  // namespace shapekit::csg

@@ -5,10 +5,15 @@
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/stitch_borders.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/version.h>
+#include <tbb/parallel_invoke.h>
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
 #include <iterator>
 #include <utility>
 
@@ -18,7 +23,276 @@ namespace shapekit::csg {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Point = Kernel::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point>;
+using V = SurfaceMesh::Vertex_index;
+using F = SurfaceMesh::Face_index;
+using H = SurfaceMesh::Halfedge_index;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+// The mesh of triangles `faces` over `points`; face f here is face f there. `what` names the
+// operation in errors ("self-intersection test needs triangles, but face 3 has 4 corners").
+SurfaceMesh surface_mesh(const std::string& what, const double* points, std::size_t n_vertices, FaceListView faces) {
+  SurfaceMesh mesh;
+  mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
+  for (std::size_t v = 0; v < n_vertices; ++v) mesh.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
+  for (std::size_t f = 0; f < faces.n_faces; ++f) {
+    if (faces.size(f) != 3)
+      throw InvalidInput(what + " needs triangles, but face " + std::to_string(f) + " has " + std::to_string(faces.size(f)) +
+                         " corners (shapekit.repair.triangulate)");
+    const Index* c = faces.indices + faces.offsets[f];
+    if (mesh.add_face(V(c[0]), V(c[1]), V(c[2])) == SurfaceMesh::null_face())
+      throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
+  }
+  return mesh;
+}
+
+// Intersecting face pairs (2 indices per pair, each pair ascending, pairs sorted) with the
+// vertices at `positions` (the mesh's points, or those rounded to float32).
+template <class PositionMap>
+std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions) {
+  std::vector<std::pair<F, F>> found;
+  PMP::self_intersections(mesh, std::back_inserter(found), CGAL::parameters::vertex_point_map(positions));
+  std::vector<std::pair<Index, Index>> pairs;
+  for (const auto& [a, b] : found) pairs.push_back(std::minmax({static_cast<Index>(a), static_cast<Index>(b)}));
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<Index> out;
+  out.reserve(2 * pairs.size());
+  for (const auto& [a, b] : pairs) out.insert(out.end(), {a, b});
+  return out;
+}
+
+// x rounded to the nearest float32, as binary STL stores it. Through a volatile: GCC 12 at -O3
+// folded the double -> float -> double round trip inside CGAL's point constructor away.
+double rounded_to_float(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+Point rounded_to_float(const Point& p) {
+  return Point(rounded_to_float(p.x()), rounded_to_float(p.y()), rounded_to_float(p.z()));
+}
+
+bool fits_float(const double* points, std::size_t n_values) {
+  return std::all_of(points, points + n_values, [](double x) {
+    return std::fabs(x) <= static_cast<double>(std::numeric_limits<float>::max());
+  });
+}
+
+double diagonal(const double* points, std::size_t n_vertices) {
+  if (n_vertices == 0) return 0;
+  double lo[3], hi[3];
+  for (int i = 0; i < 3; ++i) lo[i] = hi[i] = points[i];
+  for (std::size_t v = 1; v < n_vertices; ++v)
+    for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], points[3 * v + i]), hi[i] = std::max(hi[i], points[3 * v + i]);
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+enum class Shape { Good, Sliver, Degenerate };
+
+// Degenerate: collinear corners (exact). Sliver: an edge or the height over the longest edge
+// below `tolerance`; the double cross product's error (~1e-16 of the squared edge) is far
+// below tolerance times the edge.
+Shape triangle_shape(const Point& a, const Point& b, const Point& c, double tolerance) {
+  if (CGAL::collinear(a, b, c)) return Shape::Degenerate;
+  const double ab = CGAL::squared_distance(a, b), bc = CGAL::squared_distance(b, c), ca = CGAL::squared_distance(c, a);
+  if (std::min({ab, bc, ca}) < tolerance * tolerance) return Shape::Sliver;
+  const double twice_area = std::sqrt(CGAL::cross_product(b - a, c - a).squared_length());
+  return twice_area < tolerance * std::sqrt(std::max({ab, bc, ca})) ? Shape::Sliver : Shape::Good;
+}
+
+Kernel::Vector_3 normal(const Point& a, const Point& b, const Point& c) { return CGAL::cross_product(b - a, c - a); }
+
+// One shell being cleaned: the rounded mesh, each vertex's float32 position and input index,
+// the input vertices that must not be touched, and the faces an operation changed.
+class Cleaner {
+ public:
+  Cleaner(const std::vector<double>& points, const std::vector<Index>& triangles, double tolerance, bool use_float,
+          const std::vector<char>& frozen)
+      : tolerance_(tolerance), use_float_(use_float), frozen_(frozen) {
+    const std::size_t n = points.size() / 3;
+    mesh_.reserve(n, triangles.size() / 2, triangles.size() / 3);
+    for (std::size_t v = 0; v < n; ++v) mesh_.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
+    for (std::size_t t = 0; t + 2 < triangles.size(); t += 3)
+      if (mesh_.add_face(V(triangles[t]), V(triangles[t + 1]), V(triangles[t + 2])) == SurfaceMesh::null_face())
+        built_ = false;
+    as_float_ = mesh_.add_property_map<V, Point>("v:float").first;
+    origin_ = mesh_.add_property_map<V, Index>("v:origin").first;
+    changed_ = mesh_.add_property_map<F, char>("f:changed", 0).first;
+    for (V v : mesh_.vertices()) {
+      as_float_[v] = rounded_to_float(mesh_.point(v));
+      origin_[v] = static_cast<Index>(v);
+    }
+  }
+
+  // False if the triangles are not one oriented 2-manifold (then nothing is changed).
+  bool built() const { return built_; }
+
+  // Fixes bad faces until none is left or none can be fixed; returns how many are left.
+  std::size_t run(CleanReport& report) {
+    for (int pass = 0; pass < 32; ++pass) {
+      std::vector<F> bad;
+      for (F f : mesh_.faces())
+        if (is_bad(f)) bad.push_back(f);
+      bool progress = false;
+      for (F f : bad)
+        if (!mesh_.is_removed(f) && is_bad(f) && fix(f, report)) progress = true;
+      if (!progress) return bad.size();
+    }
+    std::size_t left = 0;
+    for (F f : mesh_.faces()) left += is_bad(f);
+    return left;
+  }
+
+  // Self-intersecting face pairs on either coordinate set (empty if none); the two tests run
+  // as two tasks (each is a full box-intersection pass: most of the cleaning's time).
+  std::vector<Index> intersections() const {
+    std::vector<Index> pairs, more;
+    tbb::parallel_invoke(
+        [&] {
+          if (PMP::does_self_intersect(mesh_)) pairs = intersecting_pairs(mesh_, mesh_.points());
+        },
+        [&] {
+          if (use_float_ && PMP::does_self_intersect(mesh_, CGAL::parameters::vertex_point_map(as_float_)))
+            more = intersecting_pairs(mesh_, as_float_);
+        });
+    pairs.insert(pairs.end(), more.begin(), more.end());
+    return pairs;
+  }
+
+  // Freezes the input vertices of every changed face among `faces`; false if none was changed.
+  bool freeze_changed(const std::vector<Index>& faces, std::vector<char>& frozen) const {
+    bool any = false;
+    for (Index f : faces) {
+      const F face(static_cast<SurfaceMesh::size_type>(f));
+      if (!changed_[face]) continue;
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(face), mesh_)) frozen[static_cast<std::size_t>(origin_[v])] = 1;
+      any = true;
+    }
+    return any;
+  }
+
+  void write(std::vector<double>& points, std::vector<Index>& triangles) {
+    mesh_.collect_garbage();
+    points.clear();
+    triangles.clear();
+    for (V v : mesh_.vertices()) points.insert(points.end(), {mesh_.point(v).x(), mesh_.point(v).y(), mesh_.point(v).z()});
+    for (F f : mesh_.faces())
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) triangles.push_back(static_cast<Index>(v));
+  }
+
+ private:
+  // The position of v in coordinate set s: 0 the doubles, 1 those rounded to float32.
+  const Point& at(V v, int s) const { return s == 0 ? mesh_.point(v) : as_float_[v]; }
+  int n_sets() const { return use_float_ ? 2 : 1; }
+
+  bool is_bad(F f) const {
+    const H h = mesh_.halfedge(f);
+    const V a = mesh_.source(h), b = mesh_.target(h), c = mesh_.target(mesh_.next(h));
+    for (int s = 0; s < n_sets(); ++s)
+      if (triangle_shape(at(a, s), at(b, s), at(c, s), tolerance_) != Shape::Good) return true;
+    return false;
+  }
+
+  bool is_short(H h) const {
+    for (int s = 0; s < n_sets(); ++s)
+      if (CGAL::squared_distance(at(mesh_.source(h), s), at(mesh_.target(h), s)) < tolerance_ * tolerance_) return true;
+    return false;
+  }
+
+  bool is_frozen(V v) const { return frozen_[static_cast<std::size_t>(origin_[v])] != 0; }
+
+  // Triangle (a, b, c) replacing (a0, b, c): in every coordinate set where the old one was
+  // good, good and not turned over. (So every collapse lowers the number of bad faces.)
+  bool acceptable(V a0, V a, V b, V c) const {
+    for (int s = 0; s < n_sets(); ++s)
+      if (triangle_shape(at(a0, s), at(b, s), at(c, s), tolerance_) == Shape::Good &&
+          (triangle_shape(at(a, s), at(b, s), at(c, s), tolerance_) != Shape::Good ||
+           normal(at(a0, s), at(b, s), at(c, s)) * normal(at(a, s), at(b, s), at(c, s)) <= 0))
+        return false;
+    return true;
+  }
+
+  // Collapses h's source u into its target v (v keeps its position) if that is valid.
+  bool collapse(H h, CleanReport& report) {
+    const V u = mesh_.source(h), v = mesh_.target(h);
+    if (is_frozen(u) || is_frozen(v) || mesh_.number_of_faces() <= 4) return false;
+    if (!CGAL::Euler::does_satisfy_link_condition(mesh_.edge(h), mesh_)) return false;
+    const F gone[2] = {mesh_.face(h), mesh_.face(mesh_.opposite(h))};
+    for (H g : CGAL::halfedges_around_target(u, mesh_)) {
+      const F f = mesh_.face(g);
+      if (f == gone[0] || f == gone[1]) continue;
+      const V b = mesh_.target(mesh_.next(g)), c = mesh_.source(g);  // f is (u, b, c)
+      if (!acceptable(u, v, b, c)) return false;
+    }
+    const Point p = mesh_.point(v), q = as_float_[v];
+    const Index origin = origin_[v];
+    const V kept = CGAL::Euler::collapse_edge(mesh_.edge(h), mesh_);
+    mesh_.point(kept) = p, as_float_[kept] = q, origin_[kept] = origin;
+    for (H g : CGAL::halfedges_around_target(kept, mesh_)) changed_[mesh_.face(g)] = 1;
+    ++report.collapses;
+    return true;
+  }
+
+  // Flips h (the longest edge of a cap: its apex c within the tolerance of it) to the edge
+  // between c and the far vertex d of the neighbour, if the two new triangles are good and
+  // face the neighbour's way. The apex projects inside the longest edge, so the surface moves
+  // by less than the cap's height.
+  bool flip(H h, CleanReport& report) {
+    const H o = mesh_.opposite(h);
+    const V s = mesh_.source(h), t = mesh_.target(h), c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
+    if (c == d || CGAL::halfedge(c, d, mesh_).second) return false;
+    if (is_frozen(s) || is_frozen(t) || is_frozen(c) || is_frozen(d)) return false;
+    for (int k = 0; k < n_sets(); ++k) {
+      const Point &ps = at(s, k), &pt = at(t, k), &pc = at(c, k), &pd = at(d, k);
+      if (triangle_shape(pc, ps, pd, tolerance_) != Shape::Good || triangle_shape(pd, pt, pc, tolerance_) != Shape::Good)
+        return false;
+      const auto n1 = normal(pc, ps, pd), n2 = normal(pd, pt, pc);
+      if (n1 * n2 <= 0) return false;
+      if (triangle_shape(pt, ps, pd, tolerance_) == Shape::Good) {
+        const auto n0 = normal(pt, ps, pd);
+        if (n0 * n1 <= 0 || n0 * n2 <= 0) return false;
+      }
+    }
+    CGAL::Euler::flip_edge(h, mesh_);
+    changed_[mesh_.face(h)] = changed_[mesh_.face(o)] = 1;
+    ++report.flips;
+    return true;
+  }
+
+  // A bad face: collapse its shortest short edge (either way), else flip its longest edge.
+  bool fix(F f, CleanReport& report) {
+    std::array<H, 3> edges;
+    H h = mesh_.halfedge(f);
+    for (H& e : edges) e = h, h = mesh_.next(h);
+    auto length = [&](H e) { return CGAL::squared_distance(mesh_.point(mesh_.source(e)), mesh_.point(mesh_.target(e))); };
+    std::sort(edges.begin(), edges.end(), [&](H x, H y) { return length(x) < length(y); });
+    for (H e : edges)
+      if (is_short(e) && (collapse(e, report) || collapse(mesh_.opposite(e), report))) return true;
+    return flip(edges[2], report);
+  }
+
+  SurfaceMesh mesh_;
+  double tolerance_;
+  bool use_float_;
+  const std::vector<char>& frozen_;
+  bool built_ = true;
+  SurfaceMesh::Property_map<V, Point> as_float_;
+  SurfaceMesh::Property_map<V, Index> origin_;
+  SurfaceMesh::Property_map<F, char> changed_;
+};
+
+SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_map<V, Point>& positions, double tolerance) {
+  SurfaceFindings out;
+  for (F f : mesh.faces()) {
+    const H h = mesh.halfedge(f);
+    const Shape shape = triangle_shape(positions[mesh.source(h)], positions[mesh.target(h)],
+                                       positions[mesh.target(mesh.next(h))], tolerance);
+    if (shape == Shape::Degenerate) out.degenerate.push_back(static_cast<Index>(f));
+    if (shape == Shape::Sliver) out.slivers.push_back(static_cast<Index>(f));
+  }
+  out.intersecting = intersecting_pairs(mesh, positions);
+  return out;
+}
 
 }  // namespace
 
@@ -26,49 +300,50 @@ std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_
   validate_faces(faces, n_vertices);
   // The faces come from a half-edge mesh (shapekit's split numbering), which Surface_mesh
   // can always hold, so face f here is face f there.
-  SurfaceMesh mesh;
-  mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
-  for (std::size_t v = 0; v < n_vertices; ++v) mesh.add_vertex(Kernel::Point_3(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
-  for (std::size_t f = 0; f < faces.n_faces; ++f) {
-    if (faces.size(f) != 3)
-      throw InvalidInput("self-intersection test needs triangles, but face " + std::to_string(f) + " has " +
-                         std::to_string(faces.size(f)) + " corners");
-    const Index* c = faces.indices + faces.offsets[f];
-    if (mesh.add_face(SurfaceMesh::Vertex_index(c[0]), SurfaceMesh::Vertex_index(c[1]), SurfaceMesh::Vertex_index(c[2])) ==
-        SurfaceMesh::null_face())
-      throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
+  const SurfaceMesh mesh = surface_mesh("self-intersection test", points, n_vertices, faces);
+  return intersecting_pairs(mesh, mesh.points());
+}
+
+SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces, double relative_tolerance) {
+  validate_faces(faces, n_vertices);
+  validate_points(points, n_vertices);
+  SurfaceMesh mesh = surface_mesh("the surface report", points, n_vertices, faces);
+  SurfaceReport report;
+  report.tolerance = relative_tolerance * diagonal(points, n_vertices);
+  report.as_double = findings(mesh, mesh.points(), report.tolerance);
+  if (fits_float(points, 3 * n_vertices)) {
+    auto as_float = mesh.add_property_map<V, Point>("v:float").first;
+    for (V v : mesh.vertices()) as_float[v] = rounded_to_float(mesh.point(v));
+    report.as_float = findings(mesh, as_float, report.tolerance);
   }
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> found;
-  CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(found));
-  std::vector<std::pair<Index, Index>> pairs;
-  for (const auto& [a, b] : found) pairs.emplace_back(static_cast<Index>(a), static_cast<Index>(b));
-  for (auto& p : pairs)
-    if (p.first > p.second) std::swap(p.first, p.second);
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<Index> out;
-  out.reserve(2 * pairs.size());
-  for (const auto& p : pairs) {
-    out.push_back(static_cast<Index>(p.first));
-    out.push_back(static_cast<Index>(p.second));
+  return report;
+}
+
+CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify) {
+  CleanReport report;
+  const bool use_float = fits_float(points.data(), points.size());
+  std::vector<char> frozen(points.size() / 3, 0);
+  // A fold an operation made is found only by the self-intersection test; the operations are
+  // then redone from the start without touching that fold's vertices (at most twice).
+  for (int attempt = 0;; ++attempt) {
+    Cleaner cleaner(points, triangles, tolerance, use_float, frozen);
+    if (!cleaner.built()) return report;
+    report = CleanReport();
+    report.remaining = cleaner.run(report);
+    if (verify) {
+      const std::vector<Index> pairs = cleaner.intersections();
+      if (!pairs.empty() && attempt < 2 && cleaner.freeze_changed(pairs, frozen)) continue;
+      report.intersecting = !pairs.empty();
+    }
+    cleaner.write(points, triangles);
+    return report;
   }
-  return out;
 }
 
 MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, FaceListView faces, RepairSteps steps) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
-  SurfaceMesh mesh;
-  for (std::size_t v = 0; v < n_vertices; ++v) mesh.add_vertex(Kernel::Point_3(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
-  for (std::size_t f = 0; f < faces.n_faces; ++f) {
-    if (faces.size(f) != 3)
-      throw InvalidInput("repair needs triangles, but face " + std::to_string(f) + " has " + std::to_string(faces.size(f)) +
-                         " corners (shapekit.repair.triangulate)");
-    const Index* c = faces.indices + faces.offsets[f];
-    if (mesh.add_face(SurfaceMesh::Vertex_index(c[0]), SurfaceMesh::Vertex_index(c[1]), SurfaceMesh::Vertex_index(c[2])) ==
-        SurfaceMesh::null_face())
-      throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
-  }
+  SurfaceMesh mesh = surface_mesh("repair", points, n_vertices, faces);
   if (steps.stitch) PMP::stitch_borders(mesh);  // O(b log b) for b boundary edges
   if (steps.remove_self_intersections && PMP::does_self_intersect(mesh) &&
       !PMP::experimental::remove_self_intersections(mesh))

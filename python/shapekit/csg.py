@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import OrderedDict
+from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -94,7 +95,8 @@ class ExactSolid:
     def __xor__(self, other): return self.boolean(other, "symmetric_difference")
 
     def to_mesh(self) -> Mesh:
-        """The boundary as a triangle Mesh, coordinates rounded to float64. Where the solid touches
+        """The boundary as a triangle Mesh, coordinates rounded to float64 and cleaned as :func:`union`
+        describes. Where the solid touches
         itself (a non-manifold Nef result, or the two halves of a symmetric difference by
         corefinement, which keep separate vertices) the Mesh splits the shared vertices."""
         points, (offsets, indices) = self._solid.to_arrays()
@@ -176,7 +178,19 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True) -> Mesh:
     consistently oriented, no degenerate faces, no self-intersections, bounds a volume,
     outward; ValueError names the operand, the check and its faces ("operand b is not closed:
     3 boundary edges (faces 0, 4, 7)"). More than two operands fold left keeping exact
-    coordinates between steps. The GIL is released during the computation."""
+    coordinates between steps. The output is clean: once rounded to float64, each closed
+    2-manifold shell loses its degenerate and sliver triangles (an edge or a height below
+    :data:`SLIVER_TOLERANCE` = 1e-10 times the bounding-box diagonal), judged on the float64
+    coordinates and again rounded to float32, by collapsing short edges and flipping the long
+    edge of caps where the link condition holds and no triangle turns over; vertices keep their
+    rounded exact positions, so the surface moves by less than the tolerance (less than float32's
+    spacing where only float32 rounding needed it); then it is tested free of self-intersections
+    on both coordinate sets with exact predicates (not with ``check=False``). So a result saved
+    as PLY or OBJ (float64) or binary STL (float32) loads back, welded, closed and manifold
+    (float32 excepted where two sheets of the surface are closer than its spacing, which no
+    cleaning can keep apart; non-manifold Nef results are not cleaned); :func:`check` with
+    ``strict=False`` reports what a mesh has. The GIL is released during the
+    computation."""
     return _boolean("union", meshes, engine, check)
 
 
@@ -198,11 +212,51 @@ def symmetric_difference(*meshes: Mesh, engine: str = "auto", check: bool = True
     return _boolean("symmetric_difference", meshes, engine, check)
 
 
+#: The sliver tolerance relative to the bounding-box diagonal (see :func:`check`).
+SLIVER_TOLERANCE = 1e-10
+
+
+@dataclass(frozen=True)
+class SurfaceReport:
+    """What :func:`check` found, by face index: ``degenerate_faces`` (three collinear corners,
+    an exact predicate), ``sliver_faces`` (not degenerate, but an edge or the height over the
+    longest edge shorter than ``tolerance``, in length units), ``self_intersections`` ((k, 2)
+    face pairs as :func:`self_intersections`), and the same three for the coordinates rounded
+    to float32 as binary STL stores them (``float32_...``; there two corners may coincide,
+    which welding on load would merge). Face arrays are int32, ascending."""
+
+    tolerance: float
+    degenerate_faces: np.ndarray
+    sliver_faces: np.ndarray
+    self_intersections: np.ndarray
+    float32_degenerate_faces: np.ndarray
+    float32_sliver_faces: np.ndarray
+    float32_self_intersections: np.ndarray
+
+    @property
+    def is_clean(self) -> bool:
+        """No degenerate or sliver faces and no self-intersections, as float64 and as float32."""
+        return all(len(a) == 0 for a in (self.degenerate_faces, self.sliver_faces, self.self_intersections,
+                                         self.float32_degenerate_faces, self.float32_sliver_faces,
+                                         self.float32_self_intersections))
+
+
 @mesh_arguments("mesh")
-def check(mesh: Mesh, name: str = "mesh") -> None:
-    """Run the Boolean operations' input checks on ``mesh``; ValueError names the first that
-    fails and its faces (see :func:`union`)."""
-    ExactSolid(mesh, name=name)
+def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True,
+          tolerance: float = SLIVER_TOLERANCE) -> SurfaceReport:
+    """Check ``mesh`` and report its degenerate and sliver faces and self-intersections.
+
+    With ``strict`` (the default) the Boolean operations' input checks run first and the first
+    that fails raises ValueError naming it and its faces (see :func:`union`); ``strict=False``
+    only reports. Returns a :class:`SurfaceReport`; the sliver tolerance is ``tolerance`` times
+    the bounding-box diagonal. Triangle meshes only (ValueError naming the first polygon).
+    Exact predicates on float64 and on the float32-rounded coordinates, O(n log n)."""
+    mesh = _triangle_mesh(mesh, name)
+    if strict:
+        ExactSolid(mesh, name=name)
+    size, as_double, as_float = cgal("shapekit.csg.check").inspect_surface(
+        mesh.vertices, mesh.face_offsets, mesh.face_indices, float(tolerance))
+    return SurfaceReport(size, *as_double, *as_float)
 
 
 @mesh_arguments("mesh")

@@ -50,6 +50,20 @@ void shapekit::bindings::bind_csg(py::module_& m) {
             without_gil([&] { return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces); }), 2);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  m.attr("SLIVER_TOLERANCE") = csg::kSliverTolerance;
+  m.def(
+      "inspect_surface",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double relative_tolerance) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        csg::SurfaceReport report = without_gil(
+            [&] { return csg::inspect_surface(mesh.points, mesh.n_vertices, mesh.faces, relative_tolerance); });
+        auto findings = [](csg::SurfaceFindings& f) {
+          return py::make_tuple(to_numpy(std::move(f.degenerate)), to_numpy(std::move(f.slivers)),
+                                to_numpy_rows(std::move(f.intersecting), 2));
+        };
+        return py::make_tuple(report.tolerance, findings(report.as_double), findings(report.as_float));
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("relative_tolerance") = csg::kSliverTolerance);
   m.def(
       "boolean",
       [](const PointArray& points_a, const IndexArray& offsets_a, const IndexArray& indices_a, const PointArray& points_b,
@@ -107,7 +121,12 @@ void shapekit::bindings::bind_csg(py::module_& m) {
             return without_gil([&] { return self.transformed(m); });
           },
           py::arg("matrix"))
-      .def("to_arrays", [](const csg::ExactSolid& self) { return arrays_to_numpy(without_gil([&] { return self.to_arrays(); })); })
+      .def(
+          "to_arrays",
+          [](const csg::ExactSolid& self, bool verify) {
+            return arrays_to_numpy(without_gil([&] { return self.to_arrays(verify); }));
+          },
+          py::arg("verify") = true)
       .def("volume", [](const csg::ExactSolid& self) { return without_gil([&] { return self.volume(); }); })
       .def_property_readonly("n_faces", &csg::ExactSolid::n_faces)
       .def_property_readonly("is_empty", &csg::ExactSolid::is_empty)

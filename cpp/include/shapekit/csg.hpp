@@ -56,9 +56,11 @@ class ExactSolid {
   // the exact points; a mirroring matrix reverses the faces so the solid stays outward.
   ExactSolid transformed(const double* matrix) const;
 
-  // The boundary rounded to double: triangles wound outward. A non-manifold boundary (a Nef
-  // result touching itself along an edge or at a vertex) shares the points where it touches.
-  MeshArrays to_arrays() const;
+  // The boundary rounded to double: triangles wound outward. Each closed 2-manifold shell is
+  // cleaned (clean_rounded, tolerance kSliverTolerance times the bounding-box diagonal; with
+  // verify, tested for self-intersections too). A non-manifold boundary (a Nef result touching
+  // itself along an edge or at a vertex) shares the points where it touches and is not cleaned.
+  MeshArrays to_arrays(bool verify = true) const;
 
   double volume() const;  // computed exactly, rounded once
   std::size_t n_faces() const;
@@ -89,6 +91,46 @@ struct RepairSteps {
   bool remove_self_intersections = true;
 };
 MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, FaceListView faces, RepairSteps steps);
+
+// Clean output. A sliver is a triangle with an edge or a height (twice its area over its
+// longest edge) below the tolerance, kSliverTolerance times the bounding-box diagonal; a
+// degenerate triangle has three collinear corners (an exact predicate). Both are judged on the
+// float64 coordinates and again on the coordinates rounded to float32 (as binary STL stores
+// them), where a triangle may also collapse to fewer than three distinct points.
+constexpr double kSliverTolerance = 1e-10;
+
+// What inspect_surface found on one set of coordinates; face indices ascending, intersecting
+// face pairs as in self_intersecting_face_pairs (2 indices per pair).
+struct SurfaceFindings {
+  std::vector<Index> degenerate;
+  std::vector<Index> slivers;  // not degenerate
+  std::vector<Index> intersecting;
+};
+struct SurfaceReport {
+  double tolerance = 0;  // absolute (length units)
+  SurfaceFindings as_double, as_float;
+};
+// Degenerate and sliver triangles and self-intersections (exact predicates), on the points as
+// given and rounded to float32 (the float32 part is empty if a coordinate exceeds float32's
+// range). relative_tolerance times the bounding-box diagonal is the sliver tolerance.
+// Triangles only, numbered as a half-edge mesh; throws InvalidInput naming the first polygon.
+SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces,
+                              double relative_tolerance = kSliverTolerance);
+
+// Removes the degenerate and sliver triangles that rounding an exact result to double (and to
+// float32) leaves, in one closed 2-manifold triangle mesh of 3 indices per triangle: collapses
+// edges shorter than `tolerance` (absolute) and flips the longest edge of a triangle whose
+// height is below it, each only where the link condition holds and no remaining triangle
+// becomes a sliver or turns over; vertices keep their positions (a collapsed edge's endpoint
+// is merged into the other). With verify, the result is then tested for self-intersections on
+// both coordinate sets (exact predicates) and cleaned again, from the start, with the vertices
+// of any intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
+struct CleanReport {
+  std::size_t collapses = 0, flips = 0;
+  std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
+  bool intersecting = false;    // verify found self-intersections it could not undo
+};
+CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify);
 
 // CGAL's version, e.g. "5.5.1".
 std::string cgal_version();
