@@ -9,7 +9,6 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/version.h>
-#include <tbb/parallel_invoke.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -49,10 +48,11 @@ SurfaceMesh surface_mesh(const std::string& what, const double* points, std::siz
 
 // Intersecting face pairs (2 indices per pair, each pair ascending, pairs sorted) with the
 // vertices at `positions` (the mesh's points, or those rounded to float32).
-template <class PositionMap>
-std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions) {
+// Only pairs within `faces` are tested.
+template <class FaceRange, class PositionMap>
+std::vector<Index> intersecting_pairs(const FaceRange& faces, const SurfaceMesh& mesh, PositionMap positions) {
   std::vector<std::pair<F, F>> found;
-  PMP::self_intersections(mesh, std::back_inserter(found), CGAL::parameters::vertex_point_map(positions));
+  PMP::self_intersections(faces, mesh, std::back_inserter(found), CGAL::parameters::vertex_point_map(positions));
   std::vector<std::pair<Index, Index>> pairs;
   for (const auto& [a, b] : found) pairs.push_back(std::minmax({static_cast<Index>(a), static_cast<Index>(b)}));
   std::sort(pairs.begin(), pairs.end());
@@ -60,6 +60,11 @@ std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap posit
   out.reserve(2 * pairs.size());
   for (const auto& [a, b] : pairs) out.insert(out.end(), {a, b});
   return out;
+}
+
+template <class PositionMap>
+std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions) {
+  return intersecting_pairs(mesh.faces(), mesh, positions);
 }
 
 // x rounded to the nearest float32, as binary STL stores it. Through a volatile: GCC 12 at -O3
@@ -143,20 +148,43 @@ class Cleaner {
     return left;
   }
 
-  // Self-intersecting face pairs on either coordinate set (empty if none); the two tests run
-  // as two tasks (each is a full box-intersection pass: most of the cleaning's time).
+  // Self-intersecting face pairs on either coordinate set (empty if none). A full exact test
+  // costs about as much as the rest of the cleaning, so one runs in full: on the float32
+  // coordinates, which any near-coincidence of the doubles (closer than float32's spacing)
+  // also disturbs. The doubles are tested in full only if that finds something (or without a
+  // float32 set), else among the changed faces and those whose boxes meet theirs: the faces
+  // an operation could have made intersect.
   std::vector<Index> intersections() const {
-    std::vector<Index> pairs, more;
-    tbb::parallel_invoke(
-        [&] {
-          if (PMP::does_self_intersect(mesh_)) pairs = intersecting_pairs(mesh_, mesh_.points());
-        },
-        [&] {
-          if (use_float_ && PMP::does_self_intersect(mesh_, CGAL::parameters::vertex_point_map(as_float_)))
-            more = intersecting_pairs(mesh_, as_float_);
-        });
-    pairs.insert(pairs.end(), more.begin(), more.end());
-    return pairs;
+    if (!use_float_) return intersecting_pairs(mesh_, mesh_.points());
+    if (PMP::does_self_intersect(mesh_, CGAL::parameters::vertex_point_map(as_float_))) {
+      std::vector<Index> pairs = intersecting_pairs(mesh_, mesh_.points());
+      const std::vector<Index> more = intersecting_pairs(mesh_, as_float_);
+      pairs.insert(pairs.end(), more.begin(), more.end());
+      return pairs;
+    }
+    return intersecting_pairs(near_changed(), mesh_, mesh_.points());
+  }
+
+  // The changed faces and every face whose bounding box meets one of theirs. O(n c) for c
+  // changed faces (all faces beyond 256 of them).
+  std::vector<F> near_changed() const {
+    auto box = [&](F f) {
+      CGAL::Bbox_3 b;
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) b += mesh_.point(v).bbox();
+      return b;
+    };
+    std::vector<CGAL::Bbox_3> changed;
+    for (F f : mesh_.faces())
+      if (changed_[f]) changed.push_back(box(f));
+    std::vector<F> out;
+    if (changed.empty()) return out;
+    for (F f : mesh_.faces()) {
+      const CGAL::Bbox_3 b = box(f);
+      if (changed.size() > 256 ||
+          std::any_of(changed.begin(), changed.end(), [&](const CGAL::Bbox_3& c) { return CGAL::do_overlap(b, c); }))
+        out.push_back(f);
+    }
+    return out;
   }
 
   // Freezes the input vertices of every changed face among `faces`; false if none was changed.

@@ -185,7 +185,8 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True) -> Mesh:
     edge of caps where the link condition holds and no triangle turns over; vertices keep their
     rounded exact positions, so the surface moves by less than the tolerance (less than float32's
     spacing where only float32 rounding needed it); then it is tested free of self-intersections
-    on both coordinate sets with exact predicates (not with ``check=False``). So a result saved
+    with exact predicates, in full as float32 and around the changed faces as float64 (in full
+    where float32 found any; not with ``check=False``). So a result saved
     as PLY or OBJ (float64) or binary STL (float32) loads back, welded, closed and manifold
     (float32 excepted where two sheets of the surface are closer than its spacing, which no
     cleaning can keep apart; non-manifold Nef results are not cleaned); :func:`check` with

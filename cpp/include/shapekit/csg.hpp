@@ -122,9 +122,10 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // edges shorter than `tolerance` (absolute) and flips the longest edge of a triangle whose
 // height is below it, each only where the link condition holds and no remaining triangle
 // becomes a sliver or turns over; vertices keep their positions (a collapsed edge's endpoint
-// is merged into the other). With verify, the result is then tested for self-intersections on
-// both coordinate sets (exact predicates) and cleaned again, from the start, with the vertices
-// of any intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
+// is merged into the other). With verify, the result is then tested for self-intersections
+// (exact predicates: in full as float32; as float64 around the changed triangles, in full if
+// float32 found any) and cleaned again, from the start, with the vertices of any intersecting
+// changed triangle left alone. O(n) plus the tests' O(n log n).
 struct CleanReport {
   std::size_t collapses = 0, flips = 0;
   std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
