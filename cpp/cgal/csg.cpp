@@ -215,10 +215,15 @@ class Cleaner {
 
   bool is_bad(F f) const {
     const H h = mesh_.halfedge(f);
-    const V a = mesh_.source(h), b = mesh_.target(h), c = mesh_.target(mesh_.next(h));
+    return !is_good(mesh_.source(h), mesh_.target(h), mesh_.target(mesh_.next(h)));
+  }
+
+  // Triangle (a, b, c) is good in every coordinate set and, rounded to float32, faces the way
+  // it does as float64 (a thin triangle can turn over in float32 yet be no sliver there).
+  bool is_good(V a, V b, V c) const {
     for (int s = 0; s < n_sets(); ++s)
-      if (triangle_shape(at(a, s), at(b, s), at(c, s), tolerance_) != Shape::Good) return true;
-    return false;
+      if (triangle_shape(at(a, s), at(b, s), at(c, s), tolerance_) != Shape::Good) return false;
+    return !use_float_ || normal(at(a, 0), at(b, 0), at(c, 0)) * normal(at(a, 1), at(b, 1), at(c, 1)) > 0;
   }
 
   bool is_short(H h) const {
@@ -229,14 +234,13 @@ class Cleaner {
 
   bool is_frozen(V v) const { return frozen_[static_cast<std::size_t>(origin_[v])] != 0; }
 
-  // Triangle (a, b, c) replacing (a0, b, c): in every coordinate set where the old one was
-  // good, good and not turned over. (So every collapse lowers the number of bad faces.)
+  // Triangle (a, b, c) replacing (a0, b, c): where the old one was good, good too and turned
+  // over in no coordinate set. (So every collapse lowers the number of bad faces.)
   bool acceptable(V a0, V a, V b, V c) const {
+    if (!is_good(a0, b, c)) return true;
+    if (!is_good(a, b, c)) return false;
     for (int s = 0; s < n_sets(); ++s)
-      if (triangle_shape(at(a0, s), at(b, s), at(c, s), tolerance_) == Shape::Good &&
-          (triangle_shape(at(a, s), at(b, s), at(c, s), tolerance_) != Shape::Good ||
-           normal(at(a0, s), at(b, s), at(c, s)) * normal(at(a, s), at(b, s), at(c, s)) <= 0))
-        return false;
+      if (normal(at(a0, s), at(b, s), at(c, s)) * normal(at(a, s), at(b, s), at(c, s)) <= 0) return false;
     return true;
   }
 
@@ -270,10 +274,9 @@ class Cleaner {
     const V s = mesh_.source(h), t = mesh_.target(h), c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
     if (c == d || CGAL::halfedge(c, d, mesh_).second) return false;
     if (is_frozen(s) || is_frozen(t) || is_frozen(c) || is_frozen(d)) return false;
+    if (!is_good(c, s, d) || !is_good(d, t, c)) return false;
     for (int k = 0; k < n_sets(); ++k) {
       const Point &ps = at(s, k), &pt = at(t, k), &pc = at(c, k), &pd = at(d, k);
-      if (triangle_shape(pc, ps, pd, tolerance_) != Shape::Good || triangle_shape(pd, pt, pc, tolerance_) != Shape::Good)
-        return false;
       const auto n1 = normal(pc, ps, pd), n2 = normal(pd, pt, pc);
       if (n1 * n2 <= 0) return false;
       if (triangle_shape(pt, ps, pd, tolerance_) == Shape::Good) {
