@@ -13,6 +13,7 @@ from . import (
     fractals,
     graph,
     implicit,
+    octree,
     pointcloud,
     polygons,
     primitives,
@@ -51,6 +52,6 @@ __all__ = [
     "is_checked", "library_versions", "load", "read_arrays", "render", "render_mesh", "save", "save_png", "show",
     "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate",
     # modules, one per area
-    "animate", "csg", "curves", "fractals", "graph", "implicit", "pointcloud", "polygons", "primitives", "processing",
+    "animate", "csg", "curves", "fractals", "graph", "implicit", "octree", "pointcloud", "polygons", "primitives", "processing",
     "raster", "rays", "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
 ]

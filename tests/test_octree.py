@@ -1,0 +1,80 @@
+"""Octrees against the solids they describe: volumes converging to the exact one, point
+membership against the function away from the surface, CSG against inclusion-exclusion and
+pointwise Booleans, conversions round-tripping, and the memory the text promises to save."""
+import math
+
+import numpy as np
+import pytest
+
+from shapekit import implicit, octree, primitives
+
+CUBE = ((-1.1, -1.1, -1.1), 2.2)
+
+
+def _sphere(depth, center=(0, 0, 0), radius=1.0):
+    return octree.from_function(implicit.sphere(center, radius), *CUBE, depth, lipschitz=1.0)
+
+
+def test_morton_codes_interleave_and_invert():
+    ijk = np.random.default_rng(0).integers(0, 2 ** 20, size=(1000, 3))
+    np.testing.assert_array_equal(octree.demorton(octree.morton(ijk)), ijk)
+    assert octree.morton(np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 0, 0]])).tolist() == [1, 2, 4, 9]
+
+
+def test_sphere_volume_converges_and_the_cells_stay_on_the_surface():
+    exact = 4 / 3 * math.pi
+    errors, cells = [], []
+    for depth in (4, 5, 6, 7):
+        tree = _sphere(depth)
+        errors.append(abs(tree.volume - exact))
+        cells.append(len(tree))
+        # Merged: no eight siblings all present at any level.
+        for level in np.unique(tree.levels):
+            codes = tree.codes[tree.levels == level]
+            assert np.bincount((codes >> np.uint64(3)).astype(np.int64)).max(initial=0) < 8 or level == 0
+    assert errors[-1] < 0.01 and errors[-1] < errors[0] / 4
+    # Cells grow as 4^depth (a surface), voxels as 8^depth.
+    ratio = cells[-1] / cells[-2]
+    assert 3.2 < ratio < 4.8
+    # So the saving doubles with each level: at depth 8 a tenth of a byte grid, under a bit grid.
+    memory = _sphere(8).memory()
+    assert memory["octree"] < memory["dense_bytes"] / 10 and memory["octree"] < memory["dense_bits"]
+
+
+def test_contains_agrees_with_the_function_away_from_the_surface():
+    depth = 7
+    tree = _sphere(depth)
+    points = np.random.default_rng(1).uniform(-1.1, 1.1, (20000, 3))
+    r = np.linalg.norm(points, axis=1)
+    finest_diagonal = 2.2 / 2 ** depth * math.sqrt(3)
+    clear = np.abs(r - 1) > finest_diagonal
+    np.testing.assert_array_equal(tree.contains(points)[clear], r[clear] < 1)
+    assert not tree.contains([[5.0, 0, 0], [np.nan, 0, 0]]).any()
+
+
+def test_csg_is_exact_cell_by_cell():
+    a, b = _sphere(6), _sphere(6, center=(0.5, 0.1, 0.0), radius=0.7)
+    union, both, minus = a | b, a & b, a - b
+    assert union.volume == pytest.approx(a.volume + b.volume - both.volume, rel=1e-12)
+    assert minus.volume == pytest.approx(a.volume - both.volume, rel=1e-12)
+    points = np.random.default_rng(2).uniform(-1.1, 1.1, (30000, 3))
+    in_a, in_b = a.contains(points), b.contains(points)
+    np.testing.assert_array_equal(union.contains(points), in_a | in_b)
+    np.testing.assert_array_equal(both.contains(points), in_a & in_b)
+    np.testing.assert_array_equal(minus.contains(points), in_a & ~in_b)
+    with pytest.raises(ValueError, match="same cube"):
+        a | octree.from_function(implicit.sphere(), (-2, -2, -2), 4.0, 6)
+
+
+def test_meshes_points_and_volumes_convert():
+    mesh = primitives.icosphere(4)
+    tree = octree.from_mesh(mesh, 6)
+    assert tree.volume == pytest.approx(mesh.volume, rel=0.03)
+    cloud = np.random.default_rng(3).normal(size=(2000, 3))
+    cells = octree.from_points(cloud, 5)
+    assert cells.contains(cloud).all()
+    sphere = _sphere(6)
+    back = octree.from_volume(sphere.to_volume(), 6, origin=sphere.origin)
+    np.testing.assert_array_equal(back.levels, sphere.levels)
+    np.testing.assert_array_equal(back.codes, sphere.codes)
+    assert sphere.to_dense().sum() * (2.2 / 64) ** 3 == pytest.approx(sphere.volume, rel=1e-12)
