@@ -89,9 +89,9 @@ def test_info_on_a_folder_prints_one_line_per_file_and_reports_the_bad_one(capsy
 
 def test_info_weld_welds_stl_soups(capsys, files):
     code, out, _ = run(capsys, "info", "--json", "--weld", files["ball"])
-    assert code == 0 and json.loads(out)["n_vertices"] == 162 and json.loads(out)["genus"] == 0
+    assert code == 0 and json.loads(out)[0]["n_vertices"] == 162 and json.loads(out)[0]["genus"] == 0
     code, out, _ = run(capsys, "info", "--json", files["ball"])  # the default for STL
-    assert code == 0 and json.loads(out)["n_vertices"] == 162 and json.loads(out)["is_closed"]
+    assert code == 0 and json.loads(out)[0]["n_vertices"] == 162 and json.loads(out)[0]["is_closed"]
 
 
 def test_missing_file_is_a_clear_error(capsys, tmp_path):
@@ -247,7 +247,8 @@ def test_render_writes_the_png_the_library_renders(capsys, tmp_path, files):
     code, _, err = run(capsys, "render", files["cube"], "-o", out, "--size", "80x60", "--shading", "flat")
     assert code == 0, err
     camera = shapekit.Camera.framing(CUBE_VERTICES, direction=(1, 0.8, 1.6), width=80, height=60)
-    expected = shapekit.render(shapekit.load(files["cube"]), camera, shading="flat", color=(0.8, 0.8, 0.8))
+    expected = shapekit.render(shapekit.load(files["cube"]), camera, shading="flat", color=(0.8, 0.8, 0.8),
+                               lights=shapekit.rendering.three_point_lights(camera), samples=2)
     np.testing.assert_array_equal(imageio.imread(out)[..., :3], expected)
 
 
@@ -263,7 +264,7 @@ def test_python_dash_m_and_the_console_script(files):
     done = subprocess.run([sys.executable, "-m", "shapekit", "info", "--json", str(files["cube"])],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["n_faces"] == 6
+    assert json.loads(done.stdout)[0]["n_faces"] == 6
     script = shutil.which("shapekit", path=os.path.dirname(sys.executable))
     if script is None:
         pytest.skip("the console script is not installed beside this interpreter")
@@ -317,7 +318,7 @@ def test_convert_refuses_two_inputs_for_one_output(capsys, tmp_path):
     code, _, err = run(capsys, "convert", folder, "-d", tmp_path / "out", "--to", "off")
     assert code == 4
     assert err.strip() == (f"shapekit convert: refusing to write both {folder / 'part.obj'} and {folder / 'part.ply'} "
-                           f"to {tmp_path / 'out' / 'part.off'}; nothing was written (convert them into different "
+                           f"to {tmp_path / 'out' / 'part.off'}; nothing was written (write them into different "
                            "folders)")
     assert not (tmp_path / "out").exists()
     # a file named twice is converted once, not refused
@@ -328,14 +329,42 @@ def test_convert_refuses_two_inputs_for_one_output(capsys, tmp_path):
     assert "4 refused" in cli.build_parser().format_help()
 
 
-def test_render_refuses_formats_it_cannot_write(capsys, tmp_path, files):
-    for name in ("x.jpg", "x.JPEG", "x.tiff", "x"):
+def test_render_writes_the_format_its_file_name_gives(capsys, tmp_path, files):
+    Image = pytest.importorskip("PIL.Image")
+    for name, format in (("x.jpg", "JPEG"), ("x.JPEG", "JPEG"), ("x.webp", "WEBP"), ("x.PNG", "PNG")):
+        code, _, err = run(capsys, "render", files["cube"], "-o", tmp_path / name, "--size", "16x16")
+        assert code == 0, err
+        with Image.open(tmp_path / name) as written:
+            assert written.format == format and written.size == (16, 16)
+    for name in ("x.tiff", "x"):
         code, _, err = run(capsys, "render", files["cube"], "-o", tmp_path / name, "--size", "16x16")
         assert code == cli.EXIT_USAGE == 2
-        assert err.strip() == f"shapekit render: --output {tmp_path / name}: render writes PNG images only; name " \
-                              "the file *.png"
-    assert run(capsys, "render", files["cube"], "-o", tmp_path / "x.PNG", "--size", "16x16")[0] == 0
-    assert sorted(p.name for p in tmp_path.glob("x*")) == ["x.PNG"]
+        assert "render writes .jpeg, .jpg, .png, .webp images" in err
+    code, _, _ = run(capsys, "render", files["cube"], "-d", tmp_path / "thumbs", "--size", "24", "--format", "jpg")
+    assert code == 0
+    with Image.open(tmp_path / "thumbs" / "cube.jpg") as written:
+        assert written.size == (24, 24)  # --size N is N x N
+
+
+def test_outputs_with_one_stem_are_refused_before_anything_is_written(capsys, tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    shapekit.save(icosphere(1), folder / "part.obj")
+    shapekit.save(icosphere(1), folder / "part.ply")
+    for command in (["render", "--size", "8"], ["voxelize", "--resolution", "8"]):
+        code, _, err = run(capsys, command[0], folder, "-d", tmp_path / "out", *command[1:])
+        assert code == cli.EXIT_REFUSED, (command, err)
+        assert "refusing to write both" in err and "nothing was written" in err
+        assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_warnings_are_one_line_naming_the_file(capsys, tmp_path):
+    curve = tmp_path / "curve.obj"
+    curve.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\ncurv 0 1 1 2\nf 1 2 3\n")
+    code, _, err = run(capsys, "info", curve)
+    assert code == 0
+    assert err.strip() == f"shapekit info: {curve}: warning: ignored 1 'curv' line"
+    assert "warning" not in run(capsys, "info", "--quiet", curve)[2]
 
 
 def test_info_on_a_fifo_fails_at_once(tmp_path):

@@ -107,8 +107,21 @@ def _error_text(error: BaseException) -> str:
     return text if isinstance(error, (CommandError, ValueError, OSError)) else f"{type(error).__name__}: {text}"
 
 
+def _say(args: argparse.Namespace, text: str, error: bool = False) -> None:
+    """Print one result or message line above the progress bar (tqdm.write), not through it."""
+    stream = sys.stderr if error else sys.stdout
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        print(text, file=stream)
+    else:
+        tqdm.write(text, file=stream)
+
+
 def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[Path], None], desc: str) -> int:
-    """Runs ``work`` on every path with a progress bar; failures are reported, never stop the run."""
+    """Runs ``work`` on every path with a progress bar; failures are reported, never stop the
+    run. Warnings become one line each, ``shapekit <command>: <file>: warning: <message>``
+    (none with --quiet)."""
     from ._progress import progress
 
     if not paths:
@@ -116,32 +129,31 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
     failed = 0
     bar = progress(paths, total=len(paths), desc=desc, enabled=len(paths) > 1 and not args.no_progress)
     for path in bar:
-        try:
-            with warnings.catch_warnings():
-                if args.quiet:
-                    warnings.simplefilter("ignore")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("ignore" if args.quiet else "always")
+            try:
                 work(path)
-        except (KeyboardInterrupt, SystemExit):
-            raise
-        except BaseException as error:  # one bad file is reported, the rest still run
-            failed += 1
-            print(f"shapekit {args.command}: {path}: {_error_text(error)}" if str(path) not in str(error)
-                  else f"shapekit {args.command}: {_error_text(error)}", file=sys.stderr)
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except BaseException as error:  # one bad file is reported, the rest still run
+                failed += 1
+                _say(args, f"shapekit {args.command}: {path}: {_error_text(error)}" if str(path) not in str(error)
+                     else f"shapekit {args.command}: {_error_text(error)}", error=True)
+        for warning in caught:
+            text = str(warning.message)
+            text = text[len(f"{path}: "):] if text.startswith(f"{path}: ") else text
+            _say(args, f"shapekit {args.command}: {path}: warning: {text}", error=True)
     bar.close()
     return EXIT_FAILED if failed else EXIT_OK
 
 
-def _output_for(path: Path, args: argparse.Namespace, suffix: Optional[str] = None, create: bool = True) -> Path:
+def _output_for(path: Path, args: argparse.Namespace, suffix: Optional[str] = None) -> Path:
     """The output path of one input: ``--output`` itself for a single input, else a file in the
-    ``--output-dir`` folder (created unless ``create`` is false), named after the input with
-    ``suffix`` if given."""
+    ``--output-dir`` folder named after the input, with ``suffix`` if given."""
     name = path.with_suffix(suffix).name if suffix else path.name
     if getattr(args, "output", None):
         return Path(args.output)
-    folder = Path(args.output_dir)
-    if create:
-        folder.mkdir(parents=True, exist_ok=True)
-    return folder / name
+    return Path(args.output_dir) / name
 
 
 def _outputs_arguments(parser: argparse.ArgumentParser, what: str) -> None:
@@ -194,7 +206,8 @@ def summary_table(rows: Sequence[tuple]) -> str:
 
 def _info_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="mesh files or folders of them (OBJ, OFF, STL, PLY; others via meshio)")
-    p.add_argument("--json", action="store_true", help="print JSON: one object per file with its path and report")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON: a list with one object per file (its path and report), for one file too")
     p.add_argument("--weld", action="store_true",
                    help="merge bit-identical vertex positions first (STL files are always welded)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
@@ -209,7 +222,7 @@ def info(args: argparse.Namespace) -> int:
     code = _for_each(paths, args, lambda p: reports.append((p, _load(p, args).topology())), "info")
     if args.json:
         items = [{"path": str(p), **t.to_dict()} for p, t in reports]
-        print(json.dumps(items[0] if len(paths) == 1 and items else items, indent=2, default=float))
+        print(json.dumps(items, indent=2, default=float))
     elif len(paths) == 1 and reports:
         print(reports[0][1].table())
     elif reports:
@@ -238,13 +251,15 @@ def _file_key(path: Path) -> Tuple[str, Optional[Tuple[int, int]]]:
         return os.path.realpath(path), None
 
 
-def _convert_plan(paths: Sequence[Path], args: argparse.Namespace, suffix: Optional[str]) -> List[Tuple[Path, Path]]:
-    """(input, output) pairs; refuses (exit 4), before anything is written, an output that is
-    one of the inputs and two inputs that would be written to the same file."""
+def _output_plan(paths: Sequence[Path], args: argparse.Namespace, suffix: Optional[str] = None) -> Dict[Path, Path]:
+    """{input: output} of a command writing one file per input; refuses (exit 4), before
+    anything is written, an output that is one of the inputs and two inputs that would be
+    written to the same file (part.obj and part.ply into one folder), and creates the output
+    folder."""
     unique: Dict[str, Path] = {}
     for path in paths:  # a file named twice is converted once
         unique.setdefault(_file_key(path)[0], path)
-    plan = [(path, _output_for(path, args, suffix, create=False)) for path in unique.values()]
+    plan = [(path, _output_for(path, args, suffix)) for path in unique.values()]
     inputs = {key for path in unique.values() for key in _file_key(path) if key is not None}
     writers: Dict[str, Path] = {}
     for source, out in plan:
@@ -254,9 +269,11 @@ def _convert_plan(paths: Sequence[Path], args: argparse.Namespace, suffix: Optio
                                EXIT_REFUSED)
         if name in writers:
             raise CommandError(f"refusing to write both {writers[name]} and {source} to {out}; nothing was written "
-                               "(convert them into different folders)", EXIT_REFUSED)
+                               "(write them into different folders)", EXIT_REFUSED)
         writers[name] = source
-    return plan
+    if getattr(args, "output_dir", None):
+        Path(args.output_dir).mkdir(parents=True, exist_ok=True)
+    return dict(plan)
 
 
 @command("convert", "convert mesh files between formats", _convert_arguments)
@@ -267,9 +284,7 @@ def convert(args: argparse.Namespace) -> int:
     would be written to the same file (part.obj and part.ply with --to off)."""
     paths = _inputs(args)
     suffix = "." + args.to.lower().lstrip(".") if args.to else None
-    outputs = dict(_convert_plan(paths, args, suffix))
-    if args.output_dir:
-        Path(args.output_dir).mkdir(parents=True, exist_ok=True)
+    outputs = _output_plan(paths, args, suffix)
 
     def work(path: Path) -> None:
         _save(_load(path, args), outputs[path], binary=not args.ascii)
@@ -424,16 +439,17 @@ def repair_command(args: argparse.Namespace) -> int:
         "triangulate": repair.triangulate,
     }
 
+    outputs = _output_plan(paths, args)
+
     def work(path: Path) -> None:
         mesh = _load(path, args)
         lines = []
         for step in steps:
             mesh, report = operations[step](mesh)
             lines.append(f"  {step}: {str(report).splitlines()[0] if str(report) else 'done'}")
-        out = _output_for(path, args)
-        _save(mesh, out, binary=True)
-        print(f"{path} -> {out}\n" + "\n".join(lines))
-    return _for_each(paths, args, work, "repair")
+        _save(mesh, outputs[path], binary=True)
+        _say(args, f"{path} -> {outputs[path]}\n" + "\n".join(lines))
+    return _for_each(list(outputs), args, work, "repair")
 
 
 # ------------------------------------------------------------------------------ subdivide
@@ -462,15 +478,14 @@ def subdivide_command(args: argparse.Namespace) -> int:
 def _map_meshes(args: argparse.Namespace, desc: str, operation: Callable[[Any], Tuple[Any, str]]) -> int:
     """Load each input, apply ``operation(mesh) -> (result, note)``, save the result to its
     output path and print the face counts and the note."""
-    paths = _inputs(args)
+    outputs = _output_plan(_inputs(args), args)
 
     def work(path: Path) -> None:
         mesh = _load(path, args)
         result, note = operation(mesh)
-        out = _output_for(path, args)
-        _save(result, out, binary=True)
-        print(f"{path} -> {out}: {mesh.n_faces} -> {result.n_faces} faces{note}")
-    return _for_each(paths, args, work, desc)
+        _save(result, outputs[path], binary=True)
+        _say(args, f"{path} -> {outputs[path]}: {mesh.n_faces} -> {result.n_faces} faces{note}")
+    return _for_each(list(outputs), args, work, desc)
 
 
 # ------------------------------------------------------------------------------ decimate, remesh
@@ -573,6 +588,7 @@ def voxelize(args: argparse.Namespace) -> int:
     if args.resolution < 1:
         raise CommandError(f"--resolution must be >= 1, got {args.resolution}")
     paths = _inputs(args)
+    outputs = _output_plan(paths, args, ".vdb") if args.output or args.output_dir else {p: None for p in paths}
 
     def work(path: Path) -> None:
         mesh = _load(path, args)
@@ -580,21 +596,24 @@ def voxelize(args: argparse.Namespace) -> int:
         grid = volume.mesh_to_level_set(mesh, size, args.half_width)
         text = (f"{path}: voxel size {size:.6g}, {grid.active_voxel_count} active voxels, enclosed volume "
                 f"{grid.enclosed_volume():.6g} (mesh {_cell(mesh.topology(), 'signed_volume')})")
-        if args.output or args.output_dir:
-            out = _output_for(path, args, ".vdb")
+        out = outputs[path]
+        if out is not None:
             grid.save(out)
             text += f" -> {out}"
             if args.mesh:
                 _save(grid.to_mesh(), out.with_suffix(".obj"), binary=True)
-        print(text)
-    return _for_each(paths, args, work, "voxelize")
+        _say(args, text)
+    return _for_each(list(outputs), args, work, "voxelize")
 
 
 # ------------------------------------------------------------------------------ render
 
 def _render_arguments(p: argparse.ArgumentParser) -> None:
-    _outputs_arguments(p, "PNG image")
-    p.add_argument("--size", default="512x512", help="WIDTHxHEIGHT in pixels (default 512x512)")
+    _outputs_arguments(p, "image")
+    p.add_argument("--size", default="512x512", help="WIDTHxHEIGHT in pixels, or N for N x N (default 512x512)")
+    p.add_argument("--format", default="png", help="the image format with --output-dir: png (default), jpg or webp; "
+                   "with --output the file's extension decides")
+    p.add_argument("--samples", type=int, default=2, help="anti-aliasing: samples x samples per pixel (default 2)")
     p.add_argument("--shading", default="phong", choices=("flat", "gouraud", "phong"), help="default: phong")
     p.add_argument("--view", default="1,0.8,1.6", help="direction from the mesh towards the eye, x,y,z")
     p.add_argument("--color", default="0.8,0.8,0.8", help="base colour r,g,b in [0, 1]")
@@ -612,31 +631,36 @@ def _floats(text: str, n: int, name: str) -> List[float]:
     return values
 
 
-@command("render", "render meshes to PNG images (z-buffer)", _render_arguments)
-def render(args: argparse.Namespace) -> int:
-    """Render each mesh with a camera framing it from --view, shaded with a headlight, to PNG."""
-    from .rendering import Camera, render_mesh, save_png
+_IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP"}
 
+
+@command("render", "render meshes to images (z-buffer; PNG, JPEG or WebP)", _render_arguments)
+def render(args: argparse.Namespace) -> int:
+    """Render each mesh with a camera framing it from --view, three-point lights, Phong shading
+    with hard edges kept and --samples anti-aliasing, to the image format of the file name."""
+    from .rendering import Camera, render_mesh, save_image, three_point_lights
+
+    parts = args.size.lower().split("x")
     try:
-        width, height = (int(x) for x in args.size.lower().split("x"))
+        width, height = (int(parts[0]), int(parts[0])) if len(parts) == 1 else (int(x) for x in parts)
     except ValueError:
-        raise CommandError(f"--size must be WIDTHxHEIGHT, e.g. 512x512, got {args.size!r}") from None
+        raise CommandError(f"--size must be WIDTHxHEIGHT or N, e.g. 512x512 or 512, got {args.size!r}") from None
     if width < 1 or height < 1:
         raise CommandError(f"--size must be positive, got {args.size!r}")
     view, color = _floats(args.view, 3, "--view"), _floats(args.color, 3, "--color")
-    if args.output and Path(args.output).suffix.lower() != ".png":
-        raise CommandError(f"--output {args.output}: render writes PNG images only; name the file *.png",
-                           EXIT_USAGE)
-    paths = _inputs(args)
+    suffix = Path(args.output).suffix.lower() if args.output else "." + args.format.lower().lstrip(".")
+    if suffix not in _IMAGE_FORMATS:
+        raise CommandError(f"render writes {', '.join(sorted(_IMAGE_FORMATS))} images, not {suffix!r}", EXIT_USAGE)
+    outputs = _output_plan(_inputs(args), args, suffix)
 
     def work(path: Path) -> None:
         mesh = _load(path, args)
         camera = Camera.framing(mesh.vertices, direction=view, width=width, height=height)
-        image = render_mesh(mesh, camera, shading=args.shading, color=color, cull_backfaces=not args.no_cull)
-        out = _output_for(path, args, ".png")
-        save_png(out, image)
-        print(f"{path} -> {out}")
-    return _for_each(paths, args, work, "render")
+        image = render_mesh(mesh, camera, shading=args.shading, color=color, cull_backfaces=not args.no_cull,
+                            lights=three_point_lights(camera), samples=args.samples)
+        save_image(outputs[path], image)
+        _say(args, f"{path} -> {outputs[path]}")
+    return _for_each(list(outputs), args, work, "render")
 
 
 # ------------------------------------------------------------------------------ batch

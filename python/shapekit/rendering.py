@@ -49,7 +49,7 @@ from .checked import array_differences, verify
 from .mesh import as_mesh
 
 __all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree", "unit_depth",
-           "corner_normals", "three_point_lights", "render_points", "picture", "wireframe", "render_volume",
+           "corner_normals", "three_point_lights", "render_points", "picture", "wireframe", "render_volume", "save_image",
            "ALGORITHMS", "visibility_differences", "primary_rays", "show", "png_bytes", "back_faces", "fan_triangulate", "save_png", "CHECK_MAX_PIXELS", "CHECK_MAX_TRIANGLES"]
 
 MAX_IMAGE_SIZE = 16384
@@ -1460,6 +1460,34 @@ def picture(item: Any) -> bytes:
     if data is None:
         raise TypeError(f"shapekit cannot picture a {type(item).__name__}" + (" (it is empty)" if callable(make) else ""))
     return data
+
+
+def save_image(path: Union[str, Path], image: Any, quality: int = 92) -> None:
+    """Write an image in the format its file name gives: ``.png`` (as :func:`save_png`),
+    ``.jpg`` / ``.jpeg`` (JPEG at ``quality``) or ``.webp``, through Pillow (PNG needs none).
+    The file is replaced only once the new one is complete; an unknown extension raises
+    ValueError, a format that needs Pillow without it ImportError."""
+    formats = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP"}
+    suffix = Path(path).suffix.lower()
+    if suffix not in formats:
+        raise ValueError(f"save_image: {path}: unknown image format {suffix!r}; use one of {', '.join(formats)}")
+    if suffix == ".png":
+        save_png(path, image)
+        return
+    try:
+        from PIL import Image
+    except ImportError:
+        raise ImportError(f"save_image: writing {formats[suffix]} needs Pillow (pip install pillow); "
+                          "PNG works without it") from None
+    import io
+
+    from ._files import write_bytes
+
+    img = _as_uint8_image(image, "save_image")
+    img = img[:, :, 0] if img.shape[2] == 1 else img[:, :, :3] if formats[suffix] == "JPEG" else img
+    buffer = io.BytesIO()
+    Image.fromarray(img).save(buffer, format=formats[suffix], quality=int(quality))
+    write_bytes(path, buffer.getvalue())
 
 
 def show(item: Any) -> Any:
