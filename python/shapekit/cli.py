@@ -588,7 +588,7 @@ def voxelize(args: argparse.Namespace) -> int:
     if args.resolution < 1:
         raise CommandError(f"--resolution must be >= 1, got {args.resolution}")
     paths = _inputs(args)
-    outputs = _output_plan(paths, args, ".vdb") if args.output or args.output_dir else {p: None for p in paths}
+    outputs = _output_plan(paths, args, ".vdb") if args.output or args.output_dir else dict.fromkeys(paths)
 
     def work(path: Path) -> None:
         mesh = _load(path, args)
