@@ -148,16 +148,16 @@ def test_an_interrupted_run_resumes_where_it_stopped(tmp_path):
         shapekit.primitives.icosphere(k % 3).save(folder / f"ball{k}.ply")
     seen = []
 
-    def stop_at_the_fifth(mesh, path):
+    def faces(mesh, path):                   # stops the first run at its fifth file
         seen.append(path.name)
         if len(seen) == 5:
             raise KeyboardInterrupt          # not an error row: the run itself is stopped
         return {"n": mesh.n_faces}
     out = tmp_path / "ds"
     with pytest.raises(KeyboardInterrupt):
-        batch.run(folder, out, stop_at_the_fifth, scheduler="synchronous", flush_every=2, progress=False)
+        batch.run(folder, out, faces, scheduler="synchronous", flush_every=2, progress=False)
     assert len(rows_by_path(out)) == 4       # two flushed parts survive
-    rest = batch.run(folder, out, lambda mesh, path: {"n": mesh.n_faces}, scheduler="synchronous", progress=False)
+    rest = batch.run(folder, out, faces, scheduler="synchronous", progress=False)
     assert (rest.processed, rest.skipped) == (2, 4)
     rows = rows_by_path(out)
     assert sorted(r["n"] for r in rows.values()) == sorted(20 * 4 ** (k % 3) for k in range(6))
@@ -218,3 +218,60 @@ def test_parquet_schema_has_every_topology_field(tmp_path):
     assert str(schema.field("genus").type) == "int64" and str(schema.field("bbox").type) == "list<element: list<element: double>>"
     row = summary.table().to_pylist()[0]
     np.testing.assert_array_equal(row["bbox"], shapekit.load(DATA / "spot_control_mesh.obj").topology().bbox)
+
+
+def crash_on_doomed(mesh, path):
+    """A user operation that kills its interpreter on files named doomed*, as a C++ crash does."""
+    import os
+    import signal
+
+    if path.name.startswith("doomed"):
+        os.kill(os.getpid(), signal.SIGSEGV)
+    return {"n": mesh.n_faces}
+
+
+def test_a_crashing_file_costs_only_its_own_row_and_resumes_past_it(tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for k in range(5):
+        shapekit.primitives.icosphere(k % 2).save(folder / f"ball{k}.ply")
+    shapekit.primitives.box().save(folder / "doomed.obj")
+    out = tmp_path / "ds"
+    first = batch.run(folder, out, crash_on_doomed, workers=2, flush_every=2, progress=False)
+    assert (first.processed, first.errors) == (6, 1)
+    rows = {Path(p).name: r for p, r in rows_by_path(out).items()}
+    assert "died of signal 11 (SIGSEGV)" in rows["doomed.obj"]["error"]
+    assert sorted(r["n"] for name, r in rows.items() if name != "doomed.obj") == [20, 20, 20, 80, 80]
+    again = batch.run(folder, out, crash_on_doomed, workers=2, progress=False)
+    assert (again.processed, again.skipped) == (0, 6)  # the crash is recorded, not retried forever
+
+
+def test_the_resume_key_includes_the_operation_and_its_options(tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for k in range(3):
+        shapekit.primitives.icosphere(k).save(folder / f"ball{k}.ply")
+    out = tmp_path / "ds"
+    assert batch.run(folder, out, scheduler="synchronous", progress=False).processed == 3
+    vox = batch.run(folder, out, "voxelize", options={"resolution": 8}, scheduler="synchronous", progress=False)
+    assert (vox.processed, vox.skipped) == (3, 0)  # another operation: nothing is reused
+    same = batch.run(folder, out, "voxelize", options={"resolution": 8}, scheduler="synchronous", progress=False)
+    assert (same.processed, same.skipped) == (0, 3)
+    finer = batch.run(folder, out, "voxelize", options={"resolution": 12}, scheduler="synchronous", progress=False)
+    assert (finer.processed, finer.skipped) == (3, 0)  # other options: nothing is reused
+    rows = rows_by_path(out)
+    assert {r["options"] for r in rows.values()} == {'{"resolution": 12}'}
+    assert batch.run(folder, out, scheduler="synchronous", progress=False).skipped == 3  # topology rows kept
+
+
+def test_a_half_written_part_is_never_read(tmp_path):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    shapekit.primitives.icosphere(1).save(folder / "ball.ply")
+    out = tmp_path / "ds"
+    batch.run(folder, out, scheduler="synchronous", progress=False)
+    part = next(out.glob("part-*.parquet"))
+    # What a run killed inside pyarrow's write leaves: a truncated file under the temporary name.
+    (out / (part.name.replace("part-", "part-9") + ".tmp")).write_bytes(part.read_bytes()[:100])
+    assert batch.read(out).num_rows == 1
+    assert batch.run(folder, out, scheduler="synchronous", progress=False).skipped == 1

@@ -9,16 +9,20 @@ corrupt, the operation raising) becomes a row with ``error`` set and never stops
 are written every ``flush_every`` files, so an interrupted run keeps its work, and a rerun skips
 the files already in the dataset (same path, size and modification time): runs are resumable.
 
-Scheduling: without ``scheduler`` the work runs on Dask's local threaded scheduler (nothing to
-set up; shapekit releases the GIL in its C++ calls, so threads scale); ``scheduler`` may be a
-``dask.distributed`` address (``"tcp://host:8786"``), a ``Client`` or a ``LocalCluster``.
+Scheduling: without ``scheduler`` every file runs in one of ``workers`` worker processes, so a
+file that crashes the interpreter (a signal in a C++ library) costs only its own row, whose error
+names the signal; ``"threads"``, ``"processes"`` and ``"synchronous"`` are Dask's local
+schedulers; ``scheduler`` may also be a ``dask.distributed`` address (``"tcp://host:8786"``), a
+``Client`` or a ``LocalCluster``.
 Needs the ``batch`` extra: dask, distributed (for clusters), pyarrow, tqdm (progress bar).
 """
 from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
+import signal
 import socket
 import time
 import traceback
@@ -135,6 +139,15 @@ def _load(path: Path):
     return mesh, list(data["warnings"])
 
 
+def _operation_name(operation: Operation) -> str:
+    return operation if isinstance(operation, str) else getattr(operation, "__name__", "function")
+
+
+def _options_key(options: Optional[Dict[str, Any]]) -> str:
+    """The options as canonical JSON: with the operation, what decides whether a row is reusable."""
+    return json.dumps(dict(options or {}), sort_keys=True, default=str)
+
+
 def process_file(path: Union[str, os.PathLike], operation: Operation = "topology",
                  options: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """The row of one file (runs on a worker): never raises; a failure fills ``error`` (the
@@ -142,8 +155,8 @@ def process_file(path: Union[str, os.PathLike], operation: Operation = "topology
     start = time.perf_counter()
     path = Path(path)
     row: Dict[str, Any] = {"path": str(path.resolve()), "size": None, "mtime_ns": None, "sha256": None,
-                           "operation": operation if isinstance(operation, str) else
-                           getattr(operation, "__name__", "function"),
+                           "operation": _operation_name(operation),
+                           "options": _options_key(options),
                            "error": None, "warnings": [], "worker": f"{socket.gethostname()}:{os.getpid()}",
                            "load_s": None, "topology_s": None, "operation_s": None, "total_s": None}
     try:
@@ -199,7 +212,8 @@ def _base_schema():
     import pyarrow as pa
 
     return [pa.field("path", pa.string()), pa.field("size", pa.int64()), pa.field("mtime_ns", pa.int64()),
-            pa.field("sha256", pa.string()), pa.field("operation", pa.string()), pa.field("error", pa.string()),
+            pa.field("sha256", pa.string()), pa.field("operation", pa.string()), pa.field("options", pa.string()),
+            pa.field("error", pa.string()),
             pa.field("warnings", pa.list_(pa.string())), pa.field("worker", pa.string()),
             pa.field("load_s", pa.float64()), pa.field("topology_s", pa.float64()),
             pa.field("operation_s", pa.float64()), pa.field("total_s", pa.float64())] + topology_schema()
@@ -242,16 +256,23 @@ class _Writer:
         self.rows = []
 
 
-def read(dataset: Union[str, os.PathLike]):
-    """The dataset as one pyarrow Table, one row per path (the most recent one where a file was
-    processed again). Part files with different operation columns are merged (missing = null)."""
+def _all_rows(dataset: Union[str, os.PathLike]):
+    """Every row of every part file, in the order written."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     parts = sorted(Path(dataset).glob("part-*.parquet"))
     if not parts:
         return pa.Table.from_pylist([], schema=pa.schema(_base_schema()))
-    table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
+    return pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
+
+
+def read(dataset: Union[str, os.PathLike]):
+    """The dataset as one pyarrow Table, one row per path (the most recent one where a file was
+    processed again). Part files with different operation columns are merged (missing = null)."""
+    import pyarrow as pa
+
+    table = _all_rows(dataset)
     paths = table.column("path").to_pylist()
     last = {p: i for i, p in enumerate(paths)}
     keep = sorted(last.values())
@@ -283,14 +304,21 @@ class BatchSummary:
         return read(self.dataset)
 
 
-def _done(dataset: Path, retry_errors: bool) -> Dict[str, tuple]:
+def _done(dataset: Path, retry_errors: bool, operation: Operation, options: Dict[str, Any]) -> Dict[str, tuple]:
+    """path -> (size, mtime) of the latest row per path made by this operation with these options."""
     if not dataset.is_dir():
         return {}
-    table = read(dataset)
+    table = _all_rows(dataset)
     if not table.num_rows:
         return {}
-    columns = [table.column(c).to_pylist() for c in ("path", "size", "mtime_ns", "error")]
-    return {p: (s, m) for p, s, m, e in zip(*columns) if not (retry_errors and e is not None)}
+    names = ("path", "size", "mtime_ns", "error", "operation", "options")
+    columns = [table.column(c).to_pylist() if c in table.column_names else [None] * table.num_rows for c in names]
+    name, key = _operation_name(operation), _options_key(options)
+    done = {}
+    for p, s, m, e, o, k in zip(*columns):
+        if o == name and k == key:
+            done[p] = None if retry_errors and e is not None else (s, m)
+    return {p: v for p, v in done.items() if v is not None}
 
 
 def _cluster_client(scheduler: Any):
@@ -313,11 +341,13 @@ def run(inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], outp
     ``operation``: a name from :data:`OPERATIONS` (``convert`` and ``thumbnail`` need
     ``options={"output_dir": ...}``; ``voxelize`` takes ``resolution`` or ``voxel_size``) or a
     function ``f(mesh, path, **options)`` returning a dict of scalar columns (for a cluster it
-    must be importable or picklable by cloudpickle). ``scheduler``: None for Dask's local
-    threaded scheduler (``workers`` threads, default the CPU count), ``"processes"`` or
-    ``"synchronous"`` for the other local schedulers, or a ``dask.distributed`` address,
+    must be importable or picklable by cloudpickle). ``scheduler``: None for ``workers`` worker
+    processes (default the CPU count; a file whose process dies gets an error row naming the
+    signal, and a new process takes over), ``"threads"``, ``"processes"`` or ``"synchronous"``
+    for Dask's local schedulers, or a ``dask.distributed`` address,
     ``Client`` or cluster. ``resume``: skip files already in the dataset with the same path, size
-    and modification time (error rows too, unless ``retry_errors``). Rows are flushed every
+    and modification time, made by the same operation with the same options (error rows too,
+    unless ``retry_errors``). Rows are flushed every
     ``flush_every`` files. ``progress``: a tqdm bar on stderr."""
     from ._progress import progress as progress_bar
 
@@ -332,7 +362,7 @@ def run(inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], outp
     dataset = Path(output)
     start = time.perf_counter()
     files = list(dict.fromkeys(str(p.resolve()) for p in mesh_files(inputs, recursive)))
-    done = _done(dataset, retry_errors) if resume else {}
+    done = _done(dataset, retry_errors, operation, options) if resume else {}
     todo = []
     for f in files:
         previous = done.get(f)
@@ -362,8 +392,11 @@ def _rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], sc
           workers: Optional[int], flush_every: int) -> Iterable[Dict[str, Any]]:
     if not todo:
         return
-    if scheduler is None or scheduler in ("threads", "processes", "synchronous", "sync"):
-        yield from _local_rows(todo, operation, options, scheduler or "threads", workers, flush_every)
+    if scheduler is None or scheduler == "isolated":
+        yield from _isolated_rows(todo, operation, options, workers)
+        return
+    if scheduler in ("threads", "processes", "synchronous", "sync"):
+        yield from _local_rows(todo, operation, options, scheduler, workers, flush_every)
         return
     from distributed import as_completed
 
@@ -375,16 +408,114 @@ def _rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], sc
             try:
                 yield future.result()
             except Exception as error:  # a worker died on this file (e.g. killed): still one row
-                yield _failed_row(where[future.key], operation, error)
+                yield _failed_row(where[future.key], operation, error, options)
             future.release()
     finally:
         if opened:
             client.close()
 
 
-def _failed_row(path: str, operation: Operation, error: BaseException) -> Dict[str, Any]:
-    return {"path": path, "operation": operation if isinstance(operation, str) else getattr(operation, "__name__",
-            "function"), "error": f"{type(error).__name__}: {error}", "warnings": []}
+def _failed_row(path: str, operation: Operation, error: Union[BaseException, str],
+                options: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+    message = error if isinstance(error, str) else f"{type(error).__name__}: {error}"
+    row = {"path": path, "operation": _operation_name(operation), "options": _options_key(options),
+           "error": message, "warnings": []}
+    try:  # the resume key: a rerun skips the file until it changes
+        stat = os.stat(path)
+        row["size"], row["mtime_ns"] = stat.st_size, stat.st_mtime_ns
+    except OSError:
+        pass
+    return row
+
+
+class _WorkerProcess:
+    """One ``python -m shapekit._batch_worker`` and the path it is working on."""
+
+    def __init__(self, payload: bytes) -> None:
+        import subprocess
+        import sys
+
+        from ._batch_worker import write_frame
+
+        self.process = subprocess.Popen([sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE,
+                                        stdout=subprocess.PIPE)
+        write_frame(self.process.stdin, (list(sys.path), payload))
+        self.path: Optional[str] = None
+
+    def send(self, path: Optional[str]) -> None:
+        from ._batch_worker import write_frame
+
+        write_frame(self.process.stdin, path)
+        self.path = path
+
+    def stop(self) -> None:
+        try:
+            self.send(None)
+            self.process.stdin.close()
+        except OSError:
+            pass
+        try:
+            self.process.wait(timeout=5)
+        except Exception:
+            self.process.kill()
+            self.process.wait()
+        self.process.stdout.close()
+
+
+def _died(exitcode: Optional[int]) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = "an unknown signal"
+        return f"WorkerCrashed: the worker process died of signal {-exitcode} ({name}) on this file"
+    return f"WorkerCrashed: the worker process exited with code {exitcode} on this file"
+
+
+def _isolated_rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any],
+                   workers: Optional[int]) -> Iterable[Dict[str, Any]]:
+    """Each file in one of ``workers`` worker processes, rows as they finish. A worker that
+    dies costs only the file it was on (an error row naming the signal); a new one replaces it."""
+    from multiprocessing.connection import wait
+
+    import cloudpickle
+
+    from ._batch_worker import read_frame
+
+    payload = cloudpickle.dumps((operation, options))
+    pending = list(reversed(todo))
+    pool = [_WorkerProcess(payload) for _ in range(max(1, min(workers or os.cpu_count() or 1, len(todo))))]
+    try:
+        while True:
+            for worker in pool:
+                if worker.path is None and pending:
+                    worker.send(pending.pop())
+            busy = [w for w in pool if w.path is not None]
+            if not busy:
+                return
+            ready = wait([w.process.stdout for w in busy])
+            for i, worker in enumerate(pool):
+                if worker.path is None or worker.process.stdout not in ready:
+                    continue
+                row = read_frame(worker.process.stdout)  # None: the process died on this file
+                if row is None:
+                    exitcode = worker.process.wait()
+                    row = _failed_row(worker.path, operation, _died(exitcode), options)
+                    worker.path = None
+                    worker.stop()
+                    pool[i] = _WorkerProcess(payload)
+                elif "raise" in row:
+                    if row["kind"] == "KeyboardInterrupt":
+                        raise KeyboardInterrupt(row["raise"])
+                    raise RuntimeError(f"the operation stopped the run on {worker.path}: {row['raise']}")
+                else:
+                    worker.path = None
+                yield row
+    finally:
+        for worker in pool:
+            if worker.path is not None:
+                worker.process.kill()
+            worker.stop()
 
 
 def _local_rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], scheduler: str,

@@ -648,8 +648,9 @@ def _batch_arguments(p: argparse.ArgumentParser) -> None:
                    help="what to do per file besides the topology report (default: topology only)")
     p.add_argument("-d", "--output-dir", help="where convert and thumbnail write their files")
     p.add_argument("--to", default="ply", help="convert: the output format (default ply)")
-    p.add_argument("--scheduler", help="a dask.distributed scheduler address (default: local threads)")
-    p.add_argument("-j", "--workers", type=int, help="local worker threads (default: the CPU count)")
+    p.add_argument("--scheduler", help="a dask.distributed scheduler address, or threads / processes / synchronous "
+                   "for Dask's local schedulers (default: local worker processes, a crash costs one file)")
+    p.add_argument("-j", "--workers", type=int, help="local worker processes (default: the CPU count)")
     p.add_argument("--retry-errors", action="store_true", help="process files whose earlier row has an error again")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
