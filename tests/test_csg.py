@@ -424,6 +424,23 @@ def test_tree_reevaluates_only_the_edited_path():
     assert _volume(tree.evaluate()) == _volume(full) and tree.last_evaluations == 0
 
 
+def test_tree_sees_a_leaf_mesh_edited_in_place():
+    """Results cached for a leaf are not reused once its mesh is edited in place (the cache is
+    keyed on the content as it is at evaluation)."""
+    cube = primitives.box(size=1.0)
+    leaf = csg.Primitive(mesh=cube, name="cube")
+    tree = csg.Tree(leaf | csg.Primitive("box", size=1.0, center=(5.0, 0.0, 0.0)))
+    assert _volume(tree.evaluate()) == pytest.approx(2.0, rel=1e-12)
+    cube.vertices *= 2.0                                       # in place: the same Mesh, twice the size
+    assert _volume(tree.evaluate()) == pytest.approx(9.0, rel=1e-12)
+    assert tree.last_evaluations == 2                          # the edited leaf and the union
+    built = tree.root.operands[1].mesh()                       # a primitive's own mesh, edited too
+    built.vertices[:, 0] += 1.0
+    assert _volume(tree.evaluate()) == pytest.approx(9.0, rel=1e-12) and tree.last_evaluations == 2
+    cube.vertices /= 2.0                                       # back: the first results are still cached
+    assert _volume(tree.evaluate()) == pytest.approx(2.0, rel=1e-12)
+
+
 def test_tree_transforms_operations_and_json(tmp_path):
     from shapekit import transform
 

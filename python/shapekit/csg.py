@@ -229,12 +229,21 @@ _OPERATORS = ("union", "difference", "intersection", "symmetric_difference")
 
 
 class Node:
-    """A node of a CSG tree; immutable, identified by the hash of its content (``key``), so
-    equal subtrees share cached results. Combine nodes with ``| - & ^`` and place them with
-    :meth:`transformed`. An optional ``name`` (not part of the content) lets :meth:`Tree.replace`
-    find the node."""
+    """A node of a CSG tree, identified by the hash of its content (``key``), so equal subtrees
+    share cached results. The key is taken from the content as it is now: a leaf mesh edited in
+    place gets a new key, and the results cached for the old one are not used for it. Combine
+    nodes with ``| - & ^`` and place them with :meth:`transformed`. An optional ``name`` (not
+    part of the content) lets :meth:`Tree.replace` find the node."""
 
-    __slots__ = ("key", "name")
+    __slots__ = ("name",)
+
+    @property
+    def key(self) -> str:
+        """The content hash (SHA-1 hex) of this node and everything below it."""
+        return self._combine([c.key for c in self.children()])
+
+    def _combine(self, child_keys: Sequence[str]) -> str:
+        raise NotImplementedError
 
     def __or__(self, other): return Operation("union", self, other)
     def __sub__(self, other): return Operation("difference", self, other)
@@ -262,12 +271,17 @@ def _digest(*parts: bytes) -> str:
     return h.hexdigest()
 
 
+def _mesh_digest(mesh: Mesh) -> str:
+    return _digest(b"mesh", np.ascontiguousarray(mesh.vertices).tobytes(),
+                   np.ascontiguousarray(mesh.face_indices).tobytes(), np.ascontiguousarray(mesh.face_offsets).tobytes())
+
+
 class Primitive(Node):
     """A leaf: a shapekit.primitives solid by ``kind`` ("box", "icosphere", "uv_sphere",
     "cylinder", "cone", "torus", "extrude", "revolve") and its keyword parameters (including
     ``resolution`` and ``transform``), or any closed triangle ``mesh``."""
 
-    __slots__ = ("_mesh", "kind", "params")
+    __slots__ = ("_mesh", "kind", "params", "_params_key", "_built_key")
 
     def __init__(self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params):
         from . import primitives
@@ -280,14 +294,24 @@ class Primitive(Node):
             if mesh is None:
                 raise ValueError("Primitive('mesh') needs mesh=")
             self._mesh = mesh
-            self.key = _digest(b"mesh", np.ascontiguousarray(mesh.vertices).tobytes(),
-                               np.ascontiguousarray(mesh.face_indices).tobytes(),
-                               np.ascontiguousarray(mesh.face_offsets).tobytes())
+            self._params_key = self._built_key = None
         else:
             if not hasattr(primitives, kind) or kind.startswith("_"):
                 raise ValueError(f"unknown primitive kind {kind!r}")
-            self._mesh = None
-            self.key = _digest(b"primitive", kind.encode(), json.dumps(self.params, sort_keys=True).encode())
+            self._mesh = self._built_key = None
+            self._params_key = _digest(b"primitive", kind.encode(), json.dumps(self.params, sort_keys=True).encode())
+
+    def _combine(self, child_keys: Sequence[str]) -> str:
+        # A built primitive's mesh may have been edited in place: then its arrays are the content.
+        # O(vertices + corners) hashing, once per evaluation (Tree keeps the keys of one pass).
+        if self._mesh is None:
+            return self._params_key
+        arrays = _mesh_digest(self._mesh)
+        if self._params_key is None:
+            return arrays
+        if arrays == self._built_key:
+            return self._params_key
+        return _digest(self._params_key.encode(), arrays.encode())
 
     def mesh(self) -> Mesh:
         """The leaf's solid as a triangle Mesh."""
@@ -295,6 +319,7 @@ class Primitive(Node):
             from . import primitives
 
             self._mesh = getattr(primitives, self.kind)(**self.params)
+            self._built_key = _mesh_digest(self._mesh)
         return self._mesh
 
     def __repr__(self) -> str:
@@ -312,7 +337,9 @@ class Transform(Node):
             raise ValueError(f"Transform needs an affine 4x4 matrix (last row 0 0 0 1), got shape {self.matrix.shape}")
         self.matrix.setflags(write=False)
         self.child, self.name = child, name
-        self.key = _digest(b"transform", self.matrix.tobytes(), child.key.encode())
+
+    def _combine(self, child_keys: Sequence[str]) -> str:
+        return _digest(b"transform", self.matrix.tobytes(), child_keys[0].encode())
 
     def children(self):
         return (self.child,)
@@ -333,7 +360,9 @@ class Operation(Node):
         if len(operands) < 2 or not all(isinstance(c, Node) for c in operands):
             raise ValueError(f"{op} needs at least two child nodes")
         self.op, self.operands, self.name = op, tuple(operands), name
-        self.key = _digest(b"operation", op.encode(), *(c.key.encode() for c in operands))
+
+    def _combine(self, child_keys: Sequence[str]) -> str:
+        return _digest(b"operation", self.op.encode(), *(k.encode() for k in child_keys))
 
     def children(self):
         return self.operands
@@ -390,6 +419,7 @@ class Tree:
         self._cache: "OrderedDict[tuple, Any]" = OrderedDict()
         self._cache_size = int(cache_size)
         self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
 
     # ---------------------------------------------------------------- edits
     def find(self, name: str) -> Tuple[int, ...]:
@@ -437,6 +467,13 @@ class Tree:
         self.root = self.history.pop()
 
     # ---------------------------------------------------------------- evaluation
+    def _key(self, node: Node) -> str:
+        """node.key, each node's computed once per evaluation (a leaf's hash reads its arrays)."""
+        k = self._keys.get(id(node))
+        if k is None:
+            k = self._keys[id(node)] = node._combine([self._key(c) for c in node.children()])
+        return k
+
     def _cached(self, key: tuple, compute):
         if key in self._cache:
             self._cache.move_to_end(key)
@@ -459,7 +496,7 @@ class Tree:
             for s in solids[1:]:
                 result = result.boolean(s, node.op, engine)
             return result
-        return self._cached((engine, node.key), compute)
+        return self._cached((engine, self._key(node)), compute)
 
     def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray):
         # Level sets cannot be moved exactly, so transforms are pushed down to the leaves and
@@ -480,13 +517,14 @@ class Tree:
                 else:
                     result = getattr(result, node.op)(g)
             return result
-        return self._cached(("levelset", voxel_size, matrix.tobytes(), node.key), compute)
+        return self._cached(("levelset", voxel_size, matrix.tobytes(), self._key(node)), compute)
 
     def evaluate(self, engine: str = "exact", voxel_size: float = 0.05) -> Mesh:
         """The root's solid as a Mesh. "exact" (= CGAL auto), "corefine", "nef": exact Booleans,
         results kept exact between nodes; "levelset": OpenVDB level sets of ``voxel_size``
         (length units), meshed with quads at the end. Cached as the class describes."""
         self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
         if engine == "levelset":
             return self._levelset(self.root, float(voxel_size), np.eye(4)).to_mesh()
         cgal_engine = {"exact": "auto"}.get(engine, engine)
@@ -496,6 +534,7 @@ class Tree:
     def exact_solid(self, engine: str = "exact") -> ExactSolid:
         """The root's solid with exact coordinates (cached as :meth:`evaluate`)."""
         self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
         return self._exact(self.root, {"exact": "auto"}.get(engine, engine))
 
     def ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
