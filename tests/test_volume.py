@@ -673,6 +673,30 @@ def test_morph_t_is_the_fraction_of_the_way():
         box.morph(box.astype("uint8"), 0.5)
 
 
+def test_unbounded_offsets_and_morph_durations_finish_at_once():
+    """offset(1e6) once took minutes (2e7 filter passes), morph(duration=1e9) 2e9 advection
+    steps: a dilation that cannot fit raises MemoryError before any work, an erosion past the
+    shape's half extent stops there (nothing is left either way), and advection stops 40 time
+    units after the surfaces meet, where the result no longer changes."""
+    import time
+
+    vol = sphere_volume(1.0, 0.05)
+    start = time.perf_counter()
+    with pytest.raises(MemoryError, match=r"Volume\.offset"):
+        vol.offset(1e6)
+    gone = vol.offset(-1e6)
+    assert gone.to_mesh().n_faces == 0 and vol.offset(-0.5).to_mesh().n_faces > 0
+    small = shapekit.volume.sphere(0.5, voxel_size=0.05)
+    settled = small.morph(vol, duration=1e9)
+    assert time.perf_counter() - start < 30
+    assert np.max(np.abs(vol.sample(settled.marching_cubes().vertices))) < 0.05
+    assert np.array_equal(settled.active_voxels()[1], small.morph(vol, duration=80.0).active_voxels()[1])
+    frames = list(small.morphs(vol, steps=3, duration=1e12))
+    assert np.max(np.abs(vol.sample(frames[-1].marching_cubes().vertices))) < 0.05
+    with pytest.raises(ValueError, match="duration"):
+        small.morph(vol, duration=math.inf)
+
+
 def test_to_mesh_is_wound_outward_for_every_grid_class():
     # OpenVDB inverts its winding for grids that are not level sets; the mesh must not.
     x = np.linspace(-1.5, 1.5, 40)
@@ -816,7 +840,7 @@ def volume_module():
 
 
 def test_level_sets_far_from_the_origin():
-    from shapekit import primitives, transform
+    from shapekit import primitives
     cube = primitives.box((1.0, 1.0, 1.0), center=(5e6, 0, 0))
     # OpenVDB's mesh-to-volume takes float index coordinates: 5e8 voxels out, the cube collapsed
     # to 0.0018 of its volume before the mesh was voxelized relative to its own centre.

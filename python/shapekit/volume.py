@@ -43,7 +43,7 @@ import numpy as np
 
 from . import _core
 from ._args import memory_limit, whole_number
-from ._faces import as_vertices, fan_triangles
+from ._faces import fan_triangles
 from .checked import array_differences, is_checked, verify
 from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
@@ -52,6 +52,7 @@ __all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "mar
            "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
 
 _CHECK_DENSE_LIMIT = 16_000_000
+_MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
 _CHECK_TRIANGLE_LIMIT = 20_000
 _CHECK_VOXELS = 500
 _CHECK_MC_SAMPLES = 2_000_000
@@ -388,13 +389,27 @@ class Volume:
         return LevelSetHits(*self._grid.intersect_rays(o, d))
 
     # ------------------------------------------------------------------ level-set filters
-    def offset(self, distance: float) -> "Volume":
+    def offset(self, distance: float, *, max_memory: Optional[float] = None) -> "Volume":
         """A copy with the surface moved outward by ``distance`` world units (dilation; < 0
         erodes). OpenVDB's LevelSetFilter, in half-voxel steps re-tracked each time, so it costs
-        ~2 * |distance| / voxel_size passes over the band."""
+        ~2 * |distance| / voxel_size passes over the band. An erosion deeper than half the
+        shape's smallest extent leaves nothing and stops there; a dilation whose band (the grown
+        bounding box's area / voxel_size² x band width) would not fit in ``max_memory`` (default
+        half the physical memory) raises MemoryError before any work."""
         d = float(distance)
         if not math.isfinite(d):
             raise ValueError(f"distance must be finite, got {distance!r}")
+        box = self.world_bbox
+        if box is not None:
+            extent = box[1] - box[0]
+            if d < 0:
+                d = max(d, -(0.5 * float(extent.min()) + 2 * self.voxel_size))
+            else:
+                grown = extent + 2 * d
+                area = 2 * (grown[0] * grown[1] + grown[1] * grown[2] + grown[0] * grown[2])
+                band = 2 * abs(self.background) / self.voxel_size + 1
+                _check_output_size("Volume.offset", area / self.voxel_size ** 2 * band, _BYTES_PER_BAND_VOXEL,
+                                   max_memory)
         out = self.copy()
         out._grid.offset(-d)  # OpenVDB adds the value to phi: + erodes
         return out
@@ -459,9 +474,19 @@ class Volume:
         if not 0 <= t <= 1:
             raise ValueError(f"t must be in [0, 1], got {t!r}")
         total = self._morph_duration(target) if duration is None else float(duration)
+        if not (math.isfinite(total) and total >= 0):
+            raise ValueError(f"duration must be a finite time >= 0, got {duration!r}")
         out = self.copy()
-        out._grid.morph(target._grid, t * total)
+        out._grid.morph(target._grid, self._converged_time(target, t * total))
         return out
+
+    def _converged_time(self, target: "Volume", time: float) -> float:
+        """``time``, or less when the morph has reached the target before: the gap decays as
+        exp(-time) once within the band, so 40 units after the estimated duration it is below
+        float precision and further advection changes nothing."""
+        if time <= _MORPH_SETTLED:
+            return time
+        return min(time, self._morph_duration(target) + _MORPH_SETTLED)
 
     def morphs(self, target: "Volume", steps: int = 10, *,
                duration: Optional[float] = None) -> Iterator["Volume"]:
@@ -473,10 +498,15 @@ class Volume:
         if steps < 1:
             raise ValueError(f"steps must be >= 1, got {steps}")
         total = self._morph_duration(target) if duration is None else float(duration)
+        if not (math.isfinite(total) and total >= 0):
+            raise ValueError(f"duration must be a finite time >= 0, got {duration!r}")
+        left = self._converged_time(target, total)  # advection beyond it changes nothing
         work = self.copy()
         yield work.copy()
         for _ in range(steps):
-            work._grid.morph(target._grid, total / steps)
+            step = min(total / steps, left)
+            work._grid.morph(target._grid, step)
+            left -= step
             yield work.copy()
 
     def enclosed_volume(self) -> float:
