@@ -9,6 +9,7 @@
 #include "shapekit/build_info.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace py = pybind11;
 using namespace shapekit;
@@ -29,6 +30,48 @@ void memory_error(const std::string& what) {
   } catch (const py::error_already_set&) {
   }
   PyErr_SetString(PyExc_MemoryError, ("out of memory in " + operation + ": " + what).c_str());
+}
+
+// The exception a signal handler raised during a C++ call (KeyboardInterrupt from Ctrl-C, or
+// whatever the program's own handler raises), held from the poll until the call unwinds to the
+// binding boundary on the same thread.
+thread_local PyObject* pending_type = nullptr;
+thread_local PyObject* pending_value = nullptr;
+thread_local PyObject* pending_traceback = nullptr;
+
+// shapekit::interruption_point's poll: on a thread that runs Python code, take the GIL for a
+// moment and run the pending signal handlers. Python runs them on the main thread only; on other
+// threads (TBB's workers have no Python thread state) this is a no-op, and those threads stop
+// when the main thread's poll has seen a signal.
+bool poll_python_signals() {
+#if PY_VERSION_HEX >= 0x030D0000
+  if (Py_IsFinalizing()) return false;
+#else
+  if (_Py_IsFinalizing()) return false;
+#endif
+  if (PyGILState_GetThisThreadState() == nullptr) return false;
+  const PyGILState_STATE state = PyGILState_Ensure();
+  const bool raised = PyErr_CheckSignals() != 0;
+  if (raised) {
+    Py_XDECREF(pending_type);
+    Py_XDECREF(pending_value);
+    Py_XDECREF(pending_traceback);
+    PyErr_Fetch(&pending_type, &pending_value, &pending_traceback);
+  }
+  PyGILState_Release(state);
+  return raised;
+}
+
+// shapekit::Interrupted at the boundary: the exception the signal handler raised, or
+// KeyboardInterrupt when another thread of the call saw the stop first.
+void interrupted() {
+  clear_interrupt();
+  if (pending_type) {
+    PyErr_Restore(pending_type, pending_value, pending_traceback);
+    pending_type = pending_value = pending_traceback = nullptr;
+  } else {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+  }
 }
 
 }  // namespace
@@ -60,12 +103,16 @@ PYBIND11_MODULE(_core, m) {
       py::object cls = py::module_::import("shapekit.errors").attr("NonManifoldError");
       py::object error = cls(e.what(), e.faces);
       PyErr_SetObject(cls.ptr(), error.ptr());
+    } catch (const Interrupted&) {
+      interrupted();
     } catch (const std::bad_alloc&) {
       memory_error("an allocation failed (std::bad_alloc)");
     } catch (const std::length_error& e) {
       memory_error(std::string("an array would exceed the largest size (") + e.what() + ")");
     }
   });
+
+  set_interrupt_poll(&poll_python_signals);
 
   m.def("version", &version, "shapekit's version, as the core was built.");
   m.def("library_versions", &library_versions, "{name: version} of the libraries the core was built with.");

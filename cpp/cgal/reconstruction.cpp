@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 #include "shapekit/marching_cubes.hpp"
 
 namespace shapekit::reconstruction {
@@ -126,11 +127,27 @@ struct PhaseMarkingMatrix : CGAL::Eigen_sparse_symmetric_matrix<double> {
 // 1e-6 for 630k unknowns, with the same triangles out). An incomplete Cholesky preconditioner
 // needs 34 iterations but its factorization costs more than it saves. Copies share the solver
 // (CGAL takes it by value).
+// Eigen's Jacobi preconditioner, applied once per conjugate-gradient iteration: there a
+// cancellation point (Eigen's solver has no callback).
+struct InterruptibleJacobi : Eigen::DiagonalPreconditioner<double> {
+  using Base = Eigen::DiagonalPreconditioner<double>;
+  template <typename Rhs>
+  const Eigen::Solve<Base, Rhs> solve(const Eigen::MatrixBase<Rhs>& b) const {
+    interruption_point();
+    return Base::solve(b);
+  }
+};
+
+// Refinement of the Delaunay triangulation calls this before each point it inserts.
+struct InterruptibleVisitor {
+  void before_insertion() const { interruption_point(); }
+};
+
 struct PoissonSolver {
   using Matrix = PhaseMarkingMatrix;
   using Vector = CGAL::Eigen_vector<double>;
   using NT = double;
-  using EigenSolver = Eigen::ConjugateGradient<Matrix::EigenType, Eigen::Lower>;
+  using EigenSolver = Eigen::ConjugateGradient<Matrix::EigenType, Eigen::Lower, InterruptibleJacobi>;
 
   std::shared_ptr<EigenSolver> solver = std::make_shared<EigenSolver>();
   std::size_t* iterations;
@@ -312,7 +329,8 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
     result.voxel_size = options.voxel_size > 0 ? options.voxel_size : spacing;
     grid = block_grid(points, result.voxel_size);
   }
-  PoissonFunction function(points.begin(), points.end(), point_map, normal_map);  // also an average spacing
+  // also an average spacing; the visitor is asked before each point goes into the triangulation
+  PoissonFunction function(points.begin(), points.end(), point_map, normal_map, InterruptibleVisitor());
   clock.lap("spacing");
   PoissonSolver solver;
   solver.iterations = &result.solver_iterations;
@@ -320,7 +338,7 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
   bool solved;
   {
     const CurrentClock marks(clock);
-    solved = function.compute_implicit_function(solver, CGAL::Poisson_visitor());
+    solved = function.compute_implicit_function(solver, InterruptibleVisitor());
   }
   if (!solved)
     throw InvalidInput("Poisson reconstruction failed (the solver did not converge); "

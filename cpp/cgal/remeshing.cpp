@@ -6,12 +6,16 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "degenerate.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit::remeshing {
 
@@ -43,6 +47,24 @@ SurfaceMesh to_surface_mesh(const char* what, const double* points, std::size_t 
   return mesh;
 }
 
+// The mesh's points as CGAL's remesher reads and moves them, with a cancellation point every
+// 4096 reads: the remesher has no callback, and it reads points in every one of its loops.
+struct InterruptiblePoints {
+  using key_type = SurfaceMesh::Vertex_index;
+  using value_type = Kernel::Point_3;
+  using reference = const Kernel::Point_3&;
+  using category = boost::read_write_property_map_tag;
+
+  SurfaceMesh* mesh;
+  std::size_t* reads;
+
+  friend reference get(const InterruptiblePoints& map, key_type v) {
+    if (++*map.reads % 4096 == 0) interruption_point();
+    return map.mesh->point(v);
+  }
+  friend void put(const InterruptiblePoints& map, key_type v, const value_type& p) { map.mesh->point(v) = p; }
+};
+
 csg::MeshArrays to_arrays(SurfaceMesh& mesh) {
   mesh.collect_garbage();
   csg::MeshArrays out;
@@ -59,6 +81,34 @@ csg::MeshArrays to_arrays(SurfaceMesh& mesh) {
   return out;
 }
 
+// The power of two that brings the points' bounding box to a diagonal near 1. Remeshing does
+// not depend on the scale, but CGAL's squared lengths and areas underflow to 0 for a mesh of
+// size 1e-190 and overflow for 1e200 (a segfault either way); scaled by a power of two, every
+// coordinate keeps its bits.
+int scale_exponent(const double* points, std::size_t n_vertices) {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (std::size_t v = 0; v < n_vertices; ++v)
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], points[3 * v + d]), hi[d] = std::max(hi[d], points[3 * v + d]);
+  double half_extent = 0;  // halved first: hi - lo may overflow
+  for (int d = 0; d < 3; ++d) half_extent = std::max(half_extent, hi[d] / 2 - lo[d] / 2);
+  return half_extent > 0 ? std::ilogb(half_extent) + 1 : 0;
+}
+
+// Faces whose squared edge lengths or doubled area underflow in doubles (after scaling): not
+// degenerate for the exact predicates, but zero for CGAL's inexact constructions.
+void refuse_tiny_faces(const char* what, const SurfaceMesh& mesh) {
+  for (const auto f : mesh.faces()) {
+    std::array<Kernel::Point_3, 3> p;
+    int k = 0;
+    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) p[k++] = mesh.point(v);
+    const Kernel::Vector_3 a = p[1] - p[0], b = p[2] - p[0];
+    const double area2 = CGAL::cross_product(a, b).squared_length();
+    if (!(a.squared_length() > 0 && b.squared_length() > 0 && (p[2] - p[1]).squared_length() > 0 && area2 > 0))
+      throw InvalidInput(std::string(what) + ": face " + std::to_string(static_cast<std::size_t>(f)) +
+                         " is too small against the mesh's size for double precision (its area rounds to 0)");
+  }
+}
+
 }  // namespace
 
 csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, FaceListView faces,
@@ -66,11 +116,19 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
   if (!(std::isfinite(target_edge_length) && target_edge_length > 0))
     throw InvalidInput("target_edge_length must be positive, got " + std::to_string(target_edge_length));
   if (iterations < 1) throw InvalidInput("iterations must be at least 1, got " + std::to_string(iterations));
-  SurfaceMesh mesh = to_surface_mesh("isotropic remeshing", points, n_vertices, faces);
+  validate_points(points, n_vertices);
+  const int exponent = scale_exponent(points, n_vertices);
+  std::vector<double> scaled(points, points + 3 * n_vertices);
+  for (double& x : scaled) x = std::ldexp(x, -exponent);
+  target_edge_length = std::ldexp(target_edge_length, -exponent);
+  if (!(target_edge_length * target_edge_length > 0) || !std::isfinite(target_edge_length * target_edge_length))
+    throw InvalidInput("target_edge_length is too small or too large against the mesh's size for double precision");
+  SurfaceMesh mesh = to_surface_mesh("isotropic remeshing", scaled.data(), n_vertices, faces);
   cgal_detail::refuse_flat_closed_components("isotropic remeshing: the mesh", mesh);
   // Tangential relaxation divides by the area of the faces around a vertex: zero-area faces
   // crash it (a segfault, on an open flat mesh with repeated vertices).
   cgal_detail::refuse_degenerate_faces("isotropic remeshing: the mesh", mesh);
+  refuse_tiny_faces("isotropic remeshing: the mesh", mesh);
   if (protect_boundary) {
     // Protected edges longer than 4/3 of the target would stop the remesher; split them first.
     std::vector<SurfaceMesh::Edge_index> border;
@@ -78,10 +136,14 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
       if (mesh.is_border(e)) border.push_back(e);
     PMP::split_long_edges(border, target_edge_length, mesh);
   }
+  std::size_t reads = 0;
   PMP::isotropic_remeshing(mesh.faces(), target_edge_length, mesh,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned int>(iterations))
-                               .protect_constraints(protect_boundary));
-  return to_arrays(mesh);
+                               .protect_constraints(protect_boundary)
+                               .vertex_point_map(InterruptiblePoints{&mesh, &reads}));
+  csg::MeshArrays out = to_arrays(mesh);
+  for (double& x : out.points) x = std::ldexp(x, exponent);
+  return out;
 }
 
 HoleFilling fill_holes(const double* points, std::size_t n_vertices, FaceListView faces, std::size_t max_hole_edges,

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit {
 
@@ -208,6 +209,7 @@ IsoSurface contour_blocks(const BlockSampler& sample, std::vector<std::array<std
     std::sort(wave.begin(), wave.end());  // neighbours in z follow each other
     std::vector<Result> results(wave.size());
     tbb::parallel_for(std::size_t(0), wave.size(), [&](std::size_t w) {
+      interruption_point();
       const auto& b = wave[w];
       std::array<float, kCorners * kCorners * kCorners> values;
       sample(b, values.data());

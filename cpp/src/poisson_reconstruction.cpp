@@ -17,6 +17,7 @@
 #include "io_detail.hpp"
 #include "morton.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit::poisson {
 namespace {
@@ -231,6 +232,7 @@ std::vector<double> conjugate_gradients(const System& sys, std::size_t max_itera
   const double stop = tolerance * sys.rhs_norm;
   iterations = 0;
   while (iterations < max_iterations && std::sqrt(rz_rr[1]) > stop) {
+    interruption_point();
     const double pq = apply(sys, p, q, cell_terms);
     if (!(pq > 0)) break;
     const double alpha = rz_rr[0] / pq;

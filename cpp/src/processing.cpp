@@ -22,6 +22,7 @@
 #include "morton.hpp"
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit::processing {
 
@@ -150,9 +151,26 @@ DecimatedLevel snapshot(const TriMesh& mesh, OpenMesh::VPropHandleT<Index> sourc
 // deleted ones included, and gives up after 20 fruitless rounds, so it runs in halving steps
 // with a garbage collection after each; the heap decimater needs one call. Either way the mesh
 // is collected on return, so that n_faces() counts live faces again.
+// A binary decimating module that allows every collapse and is asked about each candidate: the
+// OpenMesh decimaters' only hook inside decimate_to_faces, so Ctrl-C can stop them.
+template <class MeshT>
+class ModInterruptT : public OpenMesh::Decimater::ModBaseT<MeshT> {
+ public:
+  DECIMATING_MODULE(ModInterruptT, MeshT, Interrupt);
+  explicit ModInterruptT(MeshT& mesh) : Base(mesh, true) {}
+  float collapse_priority(const CollapseInfo&) override {
+    if (++calls_ % 1024 == 0) interruption_point();
+    return Base::LEGAL_COLLAPSE;
+  }
+
+ private:
+  std::size_t calls_ = 0;
+};
+
 template <class Decimater>
 void decimate_to(TriMesh& mesh, Decimater& decimater, std::size_t target, bool multiple_choice) {
   while (mesh.n_faces() > target) {
+    interruption_point();
     const std::size_t before = mesh.n_faces();
     const std::size_t step = multiple_choice ? std::max(target, before / 2) : target;
     decimater.decimate_to_faces(0, step);
@@ -167,6 +185,8 @@ std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, c
   typename OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
   decimater.add(quadric);
   decimater.module(quadric).unset_max_err();
+  typename ModInterruptT<TriMesh>::Handle interrupt;
+  decimater.add(interrupt);
   typename OpenMesh::Decimater::ModNormalFlippingT<TriMesh>::Handle normal_flipping;
   if (options.max_normal_deviation > 0) {
     decimater.add(normal_flipping);
@@ -408,7 +428,8 @@ class QuadricDecimator {
       init_heap(0, face_alive_.size());
     }
     std::size_t collapses_since_retry = 1;
-    while (live_faces_ > target) {
+    for (std::size_t round = 0; live_faces_ > target; ++round) {
+      if (round % 1024 == 0) interruption_point();
       if (trace && trace->size() >= trace_limit) return false;
       if (key_limit != kNoKeyLimit && next_key_above(key_limit)) break;
       if (ahead_empty() && heap_.empty()) {
@@ -678,6 +699,7 @@ class QuadricDecimator {
     blocked_at_start_.assign(slots, 0);
     auto slot = [&](std::size_t i) { return 3 * static_cast<std::size_t>(faces[i / 3]) + i % 3; };
     auto each = [&](std::size_t i) {
+      if (i % 4096 == 0) interruption_point();
       const std::size_t s = slot(i);
       all[i].u = -1;
       const Index a = tri_[s], b = tri_[s - s % 3 + (s % 3 + 1) % 3];
@@ -755,6 +777,7 @@ class QuadricDecimator {
       if (!w->heap_.empty()) limit = std::min(limit, w->heap_.min_key());  // nothing is ahead yet
     std::size_t live = live_faces_;
     while (live > goal && limit != kNoKeyLimit) {
+      interruption_point();
       limit = limit > kNoKeyLimit - kRoundStep ? kNoKeyLimit - 1 : limit + kRoundStep;
       tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) { workers[r]->run(floor[r], nullptr, 0, limit); });
       live = 0;
@@ -1418,6 +1441,7 @@ std::vector<double> smooth(const HalfEdgeMesh& mesh, const SmoothOptions& option
   auto step = [&](double amount) {
     if (cotangent) halfedge_cotangents(pm, current, cot);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
+      if (v % 1024 == 0) interruption_point();
       if (fixed[v]) return;
       double sum[3] = {0, 0, 0}, total = 0;
       for (int pass = 0; pass < 2 && total <= 0; ++pass) {  // pass 1: uniform where every weight is 0
@@ -1438,6 +1462,7 @@ std::vector<double> smooth(const HalfEdgeMesh& mesh, const SmoothOptions& option
     current.swap(next);
   };
   for (int i = 0; i < options.iterations; ++i) {
+    interruption_point();
     step(options.lambda);
     if (options.mu != 0.0) step(options.mu);
   }

@@ -24,6 +24,7 @@
 
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 #include "shapekit/mesh.hpp"
 
 namespace shapekit {
@@ -200,6 +201,7 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   std::unique_ptr<Refiner> refiner = make_refiner(in, o, fvar);
   Refiner::UniformOptions uniform(o.levels);
   uniform.fullTopologyInLastLevel = limit;
+  interruption_point();
   if (o.levels > 0) refiner->RefineUniform(uniform);
   const int levels = refiner->GetMaxLevel();
 
@@ -207,6 +209,7 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   std::vector<double> src = base_rows(in, width), dst;
   PrimvarRefiner primvar(*refiner);
   for (int level = 1; level <= levels; ++level) {
+    interruption_point();
     dst.assign(static_cast<std::size_t>(refiner->GetLevel(level).GetNumVertices()) * width, 0.0);
     if (width == 3) {  // positions only: the fixed-size primvar lets the compiler unroll
       Point3* s = reinterpret_cast<Point3*>(src.data());
@@ -499,7 +502,10 @@ SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceLi
   if (levels > 0) {
     Subdivider sub;
     sub.attach(m);
-    sub(static_cast<std::size_t>(levels));
+    for (int level = 0; level < levels; ++level) {  // one at a time: a cancellation point between levels
+      interruption_point();
+      sub(1);
+    }
     sub.detach();
   }
   m.garbage_collection();
@@ -594,6 +600,7 @@ SubdivisionResult subdivide_extra(const double* points, std::size_t n_vertices, 
   cur.faces.indices.assign(faces.indices + base, faces.indices + base + faces.n_corners() - base);
   if (scheme == ExtraScheme::Midpoint) require_triangles(faces, "midpoint");
   for (int level = 0; level < levels; ++level) {
+    interruption_point();
     if (scheme == ExtraScheme::Midpoint)
       cur = midpoint_step(cur.points, cur.faces);
     else

@@ -34,6 +34,7 @@
 #include "io_detail.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
+#include "shapekit/interrupt.hpp"
 #include "shapekit/rays.hpp"
 
 namespace shapekit {
@@ -283,6 +284,12 @@ IndexBox check_level_set_input(const double* points, std::size_t n_vertices, Fac
 // Signed distance band of a closed mesh on the lattice voxel_size * (i, j, k): the polygons go
 // to meshToVolume as one quad list (triangles with an invalid fourth index, larger polygons
 // fanned), the points in index space, each converted once. O(band voxels + faces), threaded.
+// OpenVDB's tools ask their interrupter now and then and return early when it says so; the
+// caller then throws Interrupted (interruption_point) rather than keep the partial grid.
+struct VdbInterrupter : openvdb::util::NullInterrupter {
+  bool wasInterrupted(int = -1) override { return stop_requested(); }
+};
+
 FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
                               double half_width, int flags) {
   const IndexBox box = check_level_set_input(points, n_vertices, faces, voxel_size, half_width, "mesh to level set");
@@ -318,8 +325,10 @@ FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, Face
   // nodes removes it; the leaves (the same 8^3 type) then move into the standard layout and the
   // inside tiles are flood-filled again. O(band voxels + faces).
   using CompactGrid = openvdb::Grid<openvdb::tree::Tree4<float, 4, 3, 3>::Type>;
-  const CompactGrid::Ptr compact =
-      openvdb::tools::meshToVolume<CompactGrid>(mesh, *xform, float(half_width), float(half_width), flags);
+  VdbInterrupter interrupter;
+  const CompactGrid::Ptr compact = openvdb::tools::meshToVolume<CompactGrid>(interrupter, mesh, *xform, float(half_width),
+                                                                              float(half_width), flags);
+  interruption_point();
   std::vector<FloatGrid::TreeType::LeafNodeType*> leaves;
   compact->tree().stealNodes(leaves);
   auto grid = FloatGrid::create(compact->background());
@@ -391,6 +400,7 @@ FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices
       const double* p = points + 3 * static_cast<std::size_t>(v);
       return openvdb::Vec3d(p[0] * scale, p[1] * scale, p[2] * scale);
     };
+    interruption_point();
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       const Index* c = faces.indices + faces.offsets[f];
       for (Index i = 1; i + 1 < faces.size(f); ++i) mark_triangle(at(c[0]), at(c[i]), at(c[i + 1]), mask);
@@ -417,7 +427,13 @@ FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices
       for (int k = 0; k < 3; ++k) centres[3 * i + k] = voxel_size * ijk[k];
     }
   });
-  scene.signed_distance(centres.data(), distance.size(), 0, background, distance.data());
+  // In chunks, with a cancellation point between (the distance queries are most of the time).
+  constexpr std::size_t kChunk = std::size_t(1) << 16;
+  for (std::size_t i = 0; i < distance.size(); i += kChunk) {
+    interruption_point();
+    scene.signed_distance(centres.data() + 3 * i, std::min(kChunk, distance.size() - i), 0, background,
+                          distance.data() + i);
+  }
   // Centres on the surface (within a millionth of a voxel) are stored a millionth of a voxel
   // inside: the solid is closed, so "value < 0" tests (marching cubes, interior masks, volumes)
   // keep them, and no marching-cubes vertex lands exactly on a sample (a lattice-aligned cube's
@@ -623,8 +639,10 @@ Volume Volume::csg(const Volume& a, const Volume& b, CsgOp op) {
 void Volume::offset(double distance) {
   require_level_set(impl_->floats("offset"), "offset");
   if (!std::isfinite(distance)) throw InvalidInput("the offset distance must be finite");
-  openvdb::tools::LevelSetFilter<FloatGrid> filter(*impl_->grid);
+  VdbInterrupter interrupter;
+  openvdb::tools::LevelSetFilter<FloatGrid> filter(*impl_->grid, &interrupter);
   filter.offset(float(distance));
+  interruption_point();
 }
 
 std::size_t Volume::morph(const Volume& target, double time) {
@@ -634,7 +652,8 @@ std::size_t Volume::morph(const Volume& target, double time) {
   require_level_set(goal, "the morph target");
   if (!std::isfinite(time) || time < 0) throw InvalidInput("the morph time must be finite and >= 0");
   if (time == 0) return 0;
-  openvdb::tools::LevelSetMorphing<FloatGrid> morphing(source, goal);
+  VdbInterrupter interrupter;
+  openvdb::tools::LevelSetMorphing<FloatGrid> morphing(source, goal, &interrupter);
   // Near the target the speed phi - phi_target makes phi' = -(phi - phi_target): OpenVDB's CFL
   // step only bounds advection, and a step over 1 time unit overshoots that decay (the surface
   // then oscillates about the target). Steps of at most half a unit keep the approach monotone.
@@ -642,6 +661,7 @@ std::size_t Volume::morph(const Volume& target, double time) {
   for (double t0 = 0; t0 < time;) {
     const double t1 = std::min(time, t0 + 0.5);
     steps += morphing.advect(float(t0), float(t1));
+    interruption_point();
     t0 = t1;
   }
   return steps;
@@ -661,8 +681,12 @@ void Volume::smooth(const std::string& name, int width, int iterations) {
   else
     throw InvalidInput("filter must be 'gaussian', 'mean', 'median', 'mean_curvature' or 'laplacian', got '" + name +
                        "'");
-  Filter filter(*impl_->grid);
-  for (int i = 0; i < iterations; ++i) step(filter, width);
+  VdbInterrupter interrupter;
+  Filter filter(*impl_->grid, &interrupter);
+  for (int i = 0; i < iterations; ++i) {
+    step(filter, width);
+    interruption_point();
+  }
 }
 
 void Volume::renormalize() {
@@ -784,12 +808,14 @@ Volume Volume::points_to_level_set(const double* points, const double* radii, st
   index_box(points, n, voxel_size, largest / voxel_size + half_width, "points to level set");
   auto impl = std::make_unique<Impl>();
   impl->grid = openvdb::createLevelSet<FloatGrid>(voxel_size, half_width);
-  openvdb::tools::ParticlesToLevelSet<FloatGrid> raster(*impl->grid);
+  VdbInterrupter interrupter;
+  openvdb::tools::ParticlesToLevelSet<FloatGrid> raster(*impl->grid, &interrupter);
   // OpenVDB skips spheres above 100 voxels in radius by default (an empty result, silently);
   // the caller bounded the output size, so every sphere is rasterized.
   raster.setRmax(std::max(100.0, largest / voxel_size + 1));
   const ParticleList list{points, radii, n, radius, 1.5 * voxel_size};
   raster.rasterizeSpheres(list);
+  interruption_point();
   raster.finalize(/*prune=*/true);
   return Volume(std::move(impl));
 }

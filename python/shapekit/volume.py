@@ -618,6 +618,16 @@ def _closed_mesh_arrays(mesh: MeshLike, operation: str):
     if not topo.is_closed:
         raise ValueError(f"{operation} needs a closed mesh (this one has {topo.n_boundary_edges} boundary "
                          "edges); use shapekit.volume.mesh_to_unsigned_distance for open meshes")
+    if not topo.is_consistently_oriented:
+        raise ValueError(f"{operation} needs a consistently oriented mesh (neighbouring faces wound alike); "
+                         "shapekit.repair.orient_outward fixes the winding")
+    # A closed surface with no inside (flattened, faces back to back) or wound inward would be
+    # signed all negative by the flood fill: a silently wrong distance.
+    volume, extent = topo.signed_volume, float(np.max(np.ptp(m.vertices, axis=0))) if m.n_vertices else 0.0
+    if volume is not None and extent > 0 and not volume / extent / extent / extent > 1e-9:
+        raise ValueError(f"{operation} needs a closed mesh wound outward around a volume, but its signed volume is "
+                         f"{volume:.6g} (flat, faces back to back, or wound inward: "
+                         "shapekit.repair.orient_outward)")
     return m, _mesh_arrays(m)
 
 
