@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint fuzz
 
 demo: build
 	$(VPY) examples/demo.py
@@ -61,6 +61,12 @@ sanitize: system-packages
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	    $(SANITIZE_DIR)/sanitize_driver --mutations $(SANITIZE_MUTATIONS) $(SANITIZE_DATA)
+
+# The property suite (tests/test_hostile.py) at length: FUZZ_EXAMPLES adversarial meshes instead
+# of make test's 60, and every array layout; prints the inputs tried and each operation's outcomes.
+FUZZ_EXAMPLES ?= 3000
+fuzz: build
+	SHAPEKIT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest -q -s tests/test_hostile.py
 
 system-packages:
 	@./.ci/install-system-packages $(APT_PACKAGES)

@@ -526,12 +526,16 @@ def test_unchecked_booleans_refuse_zero_volume_operands(engine):
         flat_sphere = shapekit.Mesh(sphere.vertices * [1.0, 1.0, 0.0], sphere.faces)
         flat_tetrahedron = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]],
                                          [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
-        for operand in (flat_sphere, flat_tetrahedron):
+        # and an open box (three faces dropped; found by tests/test_hostile.py)
+        box = primitives.box()
+        open_box = shapekit.Mesh(box.vertices, box.faces[3:])
+        for operand in (flat_sphere, flat_tetrahedron, open_box):
             try:
                 csg.union(operand, primitives.box(), engine={engine!r}, check=False)
             except ValueError as error:
                 print(error)
     """)
     lines = out.strip().splitlines()
-    assert len(lines) == 2, out
-    assert all("encloses no volume" in line or "degenerate faces" in line for line in lines), out
+    assert len(lines) == 3, out
+    assert all("encloses no volume" in line or "degenerate faces" in line for line in lines[:2]), out
+    assert "operand a is not closed" in lines[2], out

@@ -48,18 +48,22 @@ bool self_intersects(const CheckMesh& mesh) {
 
 // The checks of ExactSolid::from_mesh, cheapest first. Face f of `mesh` is face f of the input:
 // faces were added in order and none was removed.
+// O(faces). Corefinement of an open operand segfaults, so this runs with check=False too.
+void refuse_open(const std::string& operand, const CheckMesh& mesh) {
+  if (CGAL::is_closed(mesh)) return;
+  std::set<std::size_t> faces;
+  std::size_t boundary = 0;
+  for (auto h : mesh.halfedges())
+    if (mesh.is_border(h)) {
+      ++boundary;
+      faces.insert(static_cast<std::size_t>(mesh.face(mesh.opposite(h))));
+    }
+  throw InvalidInput(operand + " is not closed: " + std::to_string(boundary) + " boundary edges (faces " +
+                     face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
+}
+
 void check_solid(const std::string& operand, const CheckMesh& mesh) {
-  if (!CGAL::is_closed(mesh)) {
-    std::set<std::size_t> faces;
-    std::size_t boundary = 0;
-    for (auto h : mesh.halfedges())
-      if (mesh.is_border(h)) {
-        ++boundary;
-        faces.insert(static_cast<std::size_t>(mesh.face(mesh.opposite(h))));
-      }
-    throw InvalidInput(operand + " is not closed: " + std::to_string(boundary) + " boundary edges (faces " +
-                       face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
-  }
+  refuse_open(operand, mesh);
   cgal_detail::refuse_degenerate_faces(operand, mesh);
   if (self_intersects(mesh)) {
     std::vector<std::pair<CheckMesh::Face_index, CheckMesh::Face_index>> pairs;
@@ -116,6 +120,7 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
     check_solid(operand, checked);
   } else {
     // Unchecked operands still must not crash corefinement: the O(faces) degenerate cases.
+    refuse_open(operand, checked);
     cgal_detail::refuse_degenerate_faces(operand, checked);
     cgal_detail::refuse_flat_closed_components(operand, checked);
   }

@@ -401,7 +401,7 @@ class QuadricDecimator {
   // and counters; it collapses only edges between interior vertices of its region, so that
   // everything it writes (and everything it reads that another worker could write) is its own.
   QuadricDecimator(const QuadricDecimator& main, Index lo, Index hi, std::size_t face_lo, std::size_t face_hi)
-      : state_(main.state_), options_(main.options_), worker_(true), lo_(lo), hi_(hi),
+      : state_(main.state_), options_(main.options_), cost_exponent_(main.cost_exponent_), worker_(true), lo_(lo), hi_(hi),
         cos_limit_(main.cos_limit_), any_boundary_(main.any_boundary_), lines_(main.lines_) {
     std::size_t size = 0;
     for (Index v = lo; v < hi; ++v) size += static_cast<std::size_t>(vf_count_[v]);
@@ -518,8 +518,12 @@ class QuadricDecimator {
         lo[d] = v == 0 ? p[3 * v + d] : std::min(lo[d], p[3 * v + d]);
         hi[d] = v == 0 ? p[3 * v + d] : std::max(hi[d], p[3 * v + d]);
       }
-    double scale[3];
-    for (int d = 0; d < 3; ++d) scale[d] = hi[d] > lo[d] ? 2097151.0 / (hi[d] - lo[d]) : 0.0;
+    double scale[3], half_extent = 0;
+    for (int d = 0; d < 3; ++d) {
+      scale[d] = hi[d] > lo[d] ? 2097151.0 / (hi[d] - lo[d]) : 0.0;
+      if (std::isfinite(hi[d] / 2 - lo[d] / 2)) half_extent = std::max(half_extent, hi[d] / 2 - lo[d] / 2);
+    }
+    cost_exponent_ = half_extent > 0 ? -4 * (std::ilogb(half_extent) + 1) : 0;
     // 21 bits per axis, interleaved; the low bits hold the input index (a total order).
     std::vector<std::pair<std::uint64_t, Index>> order(n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
@@ -1016,8 +1020,11 @@ class QuadricDecimator {
   }
 
   // The heap key: the cost as a float rounded up (no key underrates its cost), whose bit pattern
-  // orders like the value for non-negative floats.
-  static std::uint32_t key(double cost) {
+  // orders like the value for non-negative floats. Costs grow as the mesh's size to the fourth:
+  // they are taken relative to it (times a power of two), or a mesh of size 1e-21 would have
+  // every cost below float's range, all keys 0 and collapses in no order.
+  std::uint32_t key(double cost) const {
+    cost = std::ldexp(cost, cost_exponent_);
     float k = static_cast<float>(std::min(cost, 3e38));
     if (static_cast<double>(k) < cost) k = std::nextafter(k, std::numeric_limits<float>::infinity());
     std::uint32_t bits;
@@ -1250,6 +1257,7 @@ class QuadricDecimator {
   std::vector<Index>&original_ = state_.original, &internal_ = state_.internal;
   std::vector<std::uint8_t>& interior_ = state_.interior;
   const DecimateOptions& options_;
+  int cost_exponent_ = 0;  // key() scales costs by 2^cost_exponent_: -4 x the size's exponent
   bool worker_ = false, regions_pending_ = false;
   Index lo_ = 0, hi_ = 0;  // the vertices this decimator owns
   std::vector<Index> pool_;

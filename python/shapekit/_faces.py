@@ -179,7 +179,17 @@ def face_arrays(faces, n_vertices):
     return offsets.astype(np.int32, copy=False), indices.astype(np.int32, copy=False)
 
 
-def vertex_array(v):
+def real_array(v, name: str) -> np.ndarray:
+    """``v`` as a float64 array of any shape, refusing what numpy would otherwise convert
+    silently: complex numbers (the imaginary part dropped), strings ("0.5" parsed), dates and
+    objects (ValueError naming ``name`` and the dtype)."""
+    arr = np.asarray(v)
+    if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_):
+        raise ValueError(f"{name} must have a real numeric dtype, got {arr.dtype}")
+    return arr.astype(np.float64, copy=False)
+
+
+def vertex_array(v, name: str = "vertices"):
     """``v`` as a C-contiguous float64 ``(n, 3)`` array (a view where it already is one), with
     its shape and dtype checked; an empty sequence is ``(0, 3)``. Finiteness is not checked here
     (:func:`as_vertices` does, and so does the core's mesh validation)."""
@@ -187,10 +197,8 @@ def vertex_array(v):
     if arr.ndim == 1 and arr.size == 0:
         arr = arr.reshape(0, 3)
     if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"vertices must have shape (n, 3), got {arr.shape}")
-    if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_):
-        raise ValueError(f"vertices must have a real numeric dtype, got {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+        raise ValueError(f"{name} must have shape (n, 3), got {arr.shape}")
+    return np.ascontiguousarray(real_array(arr, name))
 
 
 def as_vertices(v):

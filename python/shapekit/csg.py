@@ -172,7 +172,8 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True) -> Mesh:
     Exact (CGAL's exact kernel), rounded to float64 at the end. ``engine``: "corefine" (PMP
     corefinement; refuses results that are not 2-manifold), "nef" (Nef polyhedra, regularised;
     any closed operands, non-manifold results split by the Mesh) or "auto" (corefinement,
-    falling back to Nef). Each operand is checked first (``check=False`` skips it): closed,
+    falling back to Nef). Each operand is checked first (``check=False`` skips the costly
+    checks but still refuses open, degenerate and flat operands, which crash CGAL): closed,
     consistently oriented, no degenerate faces, no self-intersections, bounds a volume,
     outward; ValueError names the operand, the check and its faces ("operand b is not closed:
     3 boundary edges (faces 0, 4, 7)"). More than two operands fold left keeping exact
@@ -281,7 +282,7 @@ class Primitive(Node):
     "cylinder", "cone", "torus", "extrude", "revolve") and its keyword parameters (including
     ``resolution`` and ``transform``), or any closed triangle ``mesh``."""
 
-    __slots__ = ("_mesh", "kind", "params", "_params_key", "_built_key")
+    __slots__ = ("_built_key", "_mesh", "_params_key", "kind", "params")
 
     def __init__(self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params):
         from . import primitives

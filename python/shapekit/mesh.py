@@ -20,7 +20,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from ._faces import as_vertices, face_arrays, fan_triangles, vertex_array
+from ._faces import as_vertices, face_arrays, vertex_array
 from .checked import array_differences, verify
 from .reference import mesh as _reference
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import _core
 from ._args import is_integer
+from ._faces import vertex_array
 from ._files import os_path
 from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, mesh_arguments
@@ -39,11 +40,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 
 def _as_cloud_points(points: Any, name: str = "points") -> np.ndarray:
-    arr = np.asarray(points, dtype=np.float64)
-    if arr.ndim == 1 and arr.size == 0:
-        arr = arr.reshape(0, 3)
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (n, 3), got {arr.shape}")
+    arr = vertex_array(points, name)
     bad = ~np.isfinite(arr).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

@@ -24,7 +24,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from ._args import whole_number
+from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
 from .checked import array_differences, checked, is_checked, verify
 from .mesh import Mesh, mesh_arguments
@@ -519,9 +519,11 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
     iterations = whole_number(iterations, "iterations")
     points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
     faces = (mesh.face_offsets, mesh.face_indices)
+    with np.errstate(over="ignore", invalid="ignore"):  # the tolerance scales with the mesh (1e150 or 1e-20 wide)
+        extent = float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
     verify(f"{method} smoothing", points,
            lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
-           lambda got, ref: array_differences("positions", got, ref, rtol=1e-9, atol=1e-9))
+           lambda got, ref: array_differences("positions", got, ref, rtol=1e-9, atol=1e-9 * extent))
     out = Mesh._from_arrays(points, mesh.face_offsets.copy(), mesh.face_indices.copy(),
                             {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()})
     # Smoothing moves vertices only: both meshes are closed or neither (counted on the input's
@@ -586,6 +588,10 @@ class RemeshReport:
                 f"{self.mean_edge_length:.4g} on average (target {self.target_edge_length:.4g}){error}")
 
 
+# CGAL's Surface_mesh with the remesher's properties, per face (~half a vertex, 3 half-edges).
+_BYTES_PER_REMESHED_FACE = 400
+
+
 def _edge_lengths(mesh: Mesh) -> np.ndarray:
     e = mesh.edges
     return np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
@@ -593,15 +599,27 @@ def _edge_lengths(mesh: Mesh) -> np.ndarray:
 
 @mesh_arguments("mesh")
 def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3, *, protect_boundary: bool = True,
-                     measure: Any = True) -> Tuple[Mesh, RemeshReport]:
+                     measure: Any = True, max_memory: Optional[float] = None) -> Tuple[Mesh, RemeshReport]:
     """Isotropic remeshing towards edges of ``target_edge_length`` (units of length) by CGAL
     PMP's ``isotropic_remeshing`` (Botsch-Kobbelt: split, collapse, flip to valence 6,
     tangential relaxation, projection onto the input), ``iterations`` rounds. Boundary edges are
     split to the target and then kept unless ``protect_boundary=False``. Polygons are
-    triangulated first. GPL-3.0-or-later (runs in ``shapekit._cgal``)."""
+    triangulated first. A result estimated (area / equilateral triangles of the target) beyond
+    ``max_memory`` bytes (default half the physical memory) raises MemoryError before any work.
+    GPL-3.0-or-later (runs in ``shapekit._cgal``)."""
     if not (math.isfinite(target_edge_length) and target_edge_length > 0):
         raise ValueError(f"target_edge_length must be a positive length, got {target_edge_length}")
     source, _ = _as_triangles(mesh)
+    with np.errstate(over="ignore", invalid="ignore"):  # in units of the target: no overflow at 1e300
+        corners = source.vertices[source.face_indices.reshape(-1, 3)] / float(target_edge_length)
+        area = 0.5 * float(np.sum(np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
+                                                 axis=1)))
+        faces = area / (0.25 * math.sqrt(3))
+    limit = memory_limit(max_memory)
+    if faces * _BYTES_PER_REMESHED_FACE > limit:
+        raise MemoryError(f"remesh_isotropic: about {faces:.3g} faces of edge {target_edge_length:g} would take "
+                          f"{faces * _BYTES_PER_REMESHED_FACE / 2**30:.3g} GiB, beyond the limit of {limit / 2**30:.3g} "
+                          "GiB; use a longer target_edge_length or pass a larger max_memory")
     points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
                                                           float(target_edge_length), whole_number(iterations, "iterations", 1),
                                                           bool(protect_boundary))

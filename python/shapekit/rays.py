@@ -32,6 +32,7 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from ._faces import real_array, vertex_array
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 
@@ -235,6 +236,7 @@ class RayScene:
     # ------------------------------------------------------------------ queries
     def intersect(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> RayHits:
         """First hit of each ray (see :class:`RayHits`)."""
+        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
         raw = self._scene.intersect(origins, directions, tnear, tfar)
         hits = RayHits(**raw, origins=origins, directions=directions)
         if self._checkable(len(hits)):
@@ -244,6 +246,7 @@ class RayScene:
 
     def occluded(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> np.ndarray:
         """(N,) bool: anything in [tnear, tfar] along the ray (shadow rays; stops at the first hit)."""
+        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
         result = self._scene.occluded(origins, directions, tnear, tfar)
         if self._checkable(len(result)):
             verify("RayScene.occluded", result, lambda: self._reference_intersect(origins, directions, tnear, tfar),
@@ -260,6 +263,7 @@ class RayScene:
         through a shared edge crosses once). Two faces at the same t facing opposite ways (a ray
         grazing a silhouette edge) stay two hits, so the parity is kept. A ray hitting a closed
         mesh thus has an even number of hits when it starts outside."""
+        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
         result = AllHits(*self._scene.all_hits(origins, directions, tnear, tfar))
         if self._checkable(len(result.counts)):
             def reference():
@@ -441,10 +445,7 @@ def _as_mesh_list(meshes) -> list:
 
 
 def _as_points(points) -> np.ndarray:
-    pts = np.ascontiguousarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise ValueError(f"points must have shape (n, 3), got {pts.shape}")
-    return pts
+    return vertex_array(points, "points")
 
 
 def _hit_differences(got: RayHits, ref: dict) -> List[str]:

@@ -328,7 +328,7 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, 
         out += _index_differences(got, ref, ["reversed_components", "closed_components"])
         scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
         out += array_differences("component_volumes", got["component_volumes"], ref["component_volumes"],
-                                 rtol=1e-9, atol=1e-12 * scale ** 3)
+                                 rtol=1e-9, atol=1e-12 * scale * scale * scale)  # inf, not OverflowError, at 1e150
         return out
 
     r = verify("repair.orient_outward", r, lambda: _reference.orient_outward(points, (offsets, indices)), differences)

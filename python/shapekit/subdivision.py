@@ -360,6 +360,8 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
         raise ValueError(f"{scheme!r} subdivision needs a triangle mesh, but face {bad} has "
                          f"{int(offsets[bad + 1] - offsets[bad])} corners; triangulate first: "
                          "shapekit.repair.triangulate(mesh)")
+    if scheme == "doo-sabin":
+        _refuse_two_face_vertices(offsets, indices)
     base = len(indices) if scheme == "doo-sabin" else mesh.n_faces
     estimate = base * float(_GROWTH[scheme]) ** levels
     budget = memory_limit()
@@ -386,6 +388,26 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
                lambda: reference.subdivide_arrays(points, (offsets, indices), scheme, int(levels)),
                lambda got, ref: reference.mesh_differences(got.vertices, got.stored_faces(), *ref))
     return refined
+
+
+def _refuse_two_face_vertices(offsets: np.ndarray, indices: np.ndarray) -> None:
+    """Doo-Sabin makes a face around each interior vertex with a corner per face there: an
+    interior vertex in only 2 faces would get a 2-gon. ValueError naming it, as sqrt3 and
+    butterfly do. O(corners)."""
+    offsets, indices = np.asarray(offsets, np.int64), np.asarray(indices, np.int64)
+    if not len(indices):
+        return
+    nxt = np.arange(1, len(indices) + 1)
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    a, b = np.minimum(indices, indices[nxt]), np.maximum(indices, indices[nxt])
+    edges, count = np.unique(np.stack([a, b], axis=1), axis=0, return_counts=True)
+    boundary = np.zeros(int(indices.max()) + 1, bool)
+    boundary[edges[count == 1].reshape(-1)] = True
+    faces_at = np.bincount(indices, minlength=len(boundary))
+    bad = np.flatnonzero((faces_at == 2) & ~boundary)
+    if len(bad):
+        raise ValueError(f"'doo-sabin' subdivision cannot refine this mesh: vertex {int(bad[0])} is an interior vertex "
+                         "in only 2 faces (its new face would have 2 corners); repair the mesh first")
 
 
 class LimitResult(NamedTuple):

@@ -618,6 +618,9 @@ def _closed_mesh_arrays(mesh: MeshLike, operation: str):
     if not topo.is_closed:
         raise ValueError(f"{operation} needs a closed mesh (this one has {topo.n_boundary_edges} boundary "
                          "edges); use shapekit.volume.mesh_to_unsigned_distance for open meshes")
+    if not topo.is_edge_manifold:
+        raise ValueError(f"{operation} needs a manifold mesh, but {len(topo.nonmanifold_edges)} edges have more than two "
+                         "faces (a repeated face, faces glued along an edge); shapekit.repair.clean first")
     if not topo.is_consistently_oriented:
         raise ValueError(f"{operation} needs a consistently oriented mesh (neighbouring faces wound alike); "
                          "shapekit.repair.orient_outward fixes the winding")
@@ -839,7 +842,13 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     origin = vs * lo.astype(float)
     scene = _core.RayScene("high", True)
     scene.add_mesh(points, offsets, indices, None)
-    array = scene.signed_distance_lattice(tuple(origin), vs, tuple(int(d) for d in dims), 0)
+    # Slabs of about 2^18 voxels (a fraction of a second): Ctrl-C is seen between them (KeyboardInterrupt, no array).
+    array = np.empty(tuple(int(d) for d in dims), dtype=np.float32)
+    slab = max(1, int(2**18 // max(1, int(dims[1]) * int(dims[2]))))
+    for i in range(0, int(dims[0]), slab):
+        n = min(slab, int(dims[0]) - i)
+        corner = (origin[0] + vs * i, origin[1], origin[2])
+        array[i:i + n] = scene.signed_distance_lattice(corner, vs, (n, int(dims[1]), int(dims[2])), 0)
     n_tri = int(np.sum(np.diff(offsets) - 2))
     if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT:
         return array, origin

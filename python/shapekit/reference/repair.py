@@ -293,7 +293,7 @@ def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.
     np.add.at(summed, face_map, tri)
     points = np.asarray(vertices, dtype=np.float64)
     scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
-    atol = 1e-9 * max(scale, 1e-300) ** 2
+    atol = 1e-9 * max(scale, 1e-300) * max(scale, 1e-300)  # inf at 1e170, where ** raises OverflowError
     for f in np.flatnonzero(~np.all(np.isclose(summed, polygon, rtol=1e-9, atol=atol), axis=1))[:10]:
         out.append(f"triangulate: face {f}: triangles' vector area {summed[f].tolist()} != polygon's {polygon[f].tolist()}")
     if method == "ear":

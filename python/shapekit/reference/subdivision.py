@@ -374,11 +374,13 @@ def covers(args: Dict[str, Any]) -> bool:
 
 
 def _canonical_faces(offsets, indices) -> List[tuple]:
+    """Each face as its smallest rotation (faces over classes of coincident vertices may repeat
+    their smallest label, so starting at its first occurrence would not be canonical), sorted."""
     out = []
     for f in range(len(offsets) - 1):
         row = [int(x) for x in indices[offsets[f]:offsets[f + 1]]]
-        k = row.index(min(row))
-        out.append(tuple(row[k:] + row[:k]))
+        low = min(row, default=0)
+        out.append(min(tuple(row[k:] + row[:k]) for k in range(len(row)) if row[k] == low) if row else ())
     return sorted(out)
 
 
@@ -393,9 +395,11 @@ def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-
     if not len(V):
         return []
     scale = max(float(np.linalg.norm(R.max(0) - R.min(0))), 1e-300)
+    # Plus the rounding of the coordinates themselves: a part at x = 5e6 carries 1e-9 per operation.
+    tolerance = rtol * scale + 16 * np.finfo(float).eps * float(np.abs(R).max())
     dist, match = cKDTree(R).query(V)
     out = []
-    bad = np.flatnonzero(dist > rtol * scale)
+    bad = np.flatnonzero(dist > tolerance)
     for v in bad[:10]:
         out.append(f"vertex {v} at {V[v].tolist()}: nearest reference vertex {match[v]} is {dist[v]:.3g} away "
                    f"(relative {dist[v] / scale:.3g})")
@@ -404,7 +408,7 @@ def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-
     o, i = _csr(faces)
     ro, ri = _csr(ref_faces)
     if len(np.unique(match)) != len(match):
-        return _coincident_differences(match, (o, i), R, (ro, ri), rtol * scale)
+        return _coincident_differences(match, (o, i), R, (ro, ri), tolerance)
     if _canonical_faces(o, match[i]) != _canonical_faces(ro, ri):
         out.append("the faces differ from the reference's")
     return out
