@@ -161,8 +161,10 @@ def property_suite(case):
     for check in (True, False):
         run(f"csg.union check={check}", lambda: csg.union(mesh, other, check=check), record)
     scene = run("RayScene", lambda: shapekit.RayScene(mesh), record)
-    if scene is not None and h < 1e-15:
-        # Known and open (reported in issue 18): Embree's containment misjudges meshes this small.
+    if scene is not None and (h < 1e-15 or far):
+        # Known and open (reported in issue 18): Embree traces in float32 without moving the
+        # scene to a local origin, so meshes this small, or this far out (a unit box at 1e15
+        # collapses to a plane in float32), are misjudged.
         outcomes["RayScene queries"]["skipped (known, open)"] += 1
     elif scene is not None:
         centre = np.nan_to_num(np.nanmean(np.where(np.isfinite(v), v, np.nan), axis=0))
@@ -310,6 +312,10 @@ def test_property_suite_over_degenerate_meshes():
     for operation, counts in report["outcomes"].items():
         print(f"  {operation}: {counts}")
     assert report["inputs"] == EXAMPLES + report["array kinds"]
-    # Every operation ran at least once to a result: the suite exercises the code, not only its checks.
-    assert all(counts.get("result", 0) > 0 for name, counts in report["outcomes"].items()
-               if "skipped (known, open)" not in counts and not name.startswith("RayScene queries")), report
+    for name, counts in report["outcomes"].items():
+        if name.endswith("(wrong)"):  # wrong shapes and dtypes: refused every time, never a result
+            assert "result" not in counts and sum(counts.values()) > 0, (name, counts)
+        elif "skipped (known, open)" not in counts:
+            # Every operation ran at least once to a result: the suite exercises the code, not
+            # only its checks.
+            assert counts.get("result", 0) > 0, (name, counts)

@@ -368,20 +368,25 @@ def _check_quadric_collapses(source: Mesh, options: dict) -> None:
         return _reference.quadric_collapses(source.vertices, source.faces, len(pairs), follow=pairs,
                                             lock_boundary=options["lock_boundary"], max_normal_deviation=deviation)
 
+    # Costs are areas times squared lengths: a cost that rounds to 0 on one side and to 1e-17
+    # on the other agrees to the rounding of the mesh's size to the fourth power.
+    size = float(np.linalg.norm(np.ptp(source.vertices, axis=0))) if source.n_vertices else 0.0
+    cost_atol = min(1e-12 * size ** 4, 1e300) if np.isfinite(size) else 1e300
+
     def differences(got, ref):
-        return quadric_trace_differences((pairs, costs, positions), ref)
+        return quadric_trace_differences((pairs, costs, positions), ref, cost_atol)
 
     verify("quadric collapses", costs, expected, differences)
 
 
-def quadric_trace_differences(trace, ref) -> List[str]:
+def quadric_trace_differences(trace, ref, cost_atol: float = 1e-300) -> List[str]:
     """What differs between a :func:`quadric_collapse_trace` and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
-    float keys)."""
+    float keys; costs below ``cost_atol`` count as equal)."""
     _pairs, costs, positions = trace
-    found = array_differences("collapse costs", costs, ref["costs"], rtol=1e-9, atol=1e-300)
+    found = array_differences("collapse costs", costs, ref["costs"], rtol=1e-9, atol=max(cost_atol, 1e-300))
     found += array_differences("collapse positions", positions, ref["positions"], rtol=1e-9, atol=1e-12)
-    late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + 1e-300)
+    late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + max(cost_atol, 1e-300))
     if len(late):
         found.append(f"collapse {late[0]} cost {costs[late[0]]:.9g} but a legal one cost {ref['cheapest'][late[0]]:.9g}")
     return found

@@ -204,6 +204,10 @@ def component_volumes(vertices: np.ndarray, faces: Faces, face_component: np.nda
     det / 6 (positive for outward winding on closed surfaces)."""
     offsets, indices, face, _ = _corner_tables(faces)
     points = np.asarray(vertices, dtype=np.float64)
+    if len(points):
+        # Relative to the bounding box's centre: a closed surface's volume does not depend on
+        # the origin, and far from it the determinants would cancel (a unit box at 1e15).
+        points = points - (points.min(axis=0) + points.max(axis=0)) / 2
     first = offsets[:-1][face]
     pos = np.arange(len(indices)) - first  # corner position within its face
     fan = np.flatnonzero((pos >= 1) & (pos < np.diff(offsets)[face] - 1))
