@@ -204,6 +204,10 @@ def component_volumes(vertices: np.ndarray, faces: Faces, face_component: np.nda
     det / 6 (positive for outward winding on closed surfaces)."""
     offsets, indices, face, _ = _corner_tables(faces)
     points = np.asarray(vertices, dtype=np.float64)
+    if len(points):
+        # Relative to the bounding box's centre: a closed surface's volume does not depend on
+        # the origin, and far from it the determinants would cancel (a unit box at 1e15).
+        points = points - (points.min(axis=0) + points.max(axis=0)) / 2
     first = offsets[:-1][face]
     pos = np.arange(len(indices)) - first  # corner position within its face
     fan = np.flatnonzero((pos >= 1) & (pos < np.diff(offsets)[face] - 1))
@@ -293,7 +297,7 @@ def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.
     np.add.at(summed, face_map, tri)
     points = np.asarray(vertices, dtype=np.float64)
     scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
-    atol = 1e-9 * max(scale, 1e-300) ** 2
+    atol = 1e-9 * max(scale, 1e-300) * max(scale, 1e-300)  # inf at 1e170, where ** raises OverflowError
     for f in np.flatnonzero(~np.all(np.isclose(summed, polygon, rtol=1e-9, atol=atol), axis=1))[:10]:
         out.append(f"triangulate: face {f}: triangles' vector area {summed[f].tolist()} != polygon's {polygon[f].tolist()}")
     if method == "ear":
