@@ -409,7 +409,7 @@ def _check_quadric_collapses(source: Mesh, options: dict) -> None:
     # Costs are areas times squared lengths: a cost that rounds to 0 on one side and to 1e-17
     # on the other agrees to the rounding of the mesh's size to the fourth power.
     size = float(np.linalg.norm(np.ptp(source.vertices, axis=0))) if source.n_vertices else 0.0
-    cost_atol = min(1e-12 * size ** 4, 1e300) if np.isfinite(size) else 1e300
+    cost_atol = 1e-12 * size ** 4 if size < 1e75 else 1e300  # size^4 overflows past 1e77
 
     def differences(got, ref):
         return quadric_trace_differences((pairs, costs, positions), ref, cost_atol)
