@@ -269,7 +269,8 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
     if not build_mesh:
         return None, result
     refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
-    if is_checked() and not limit and not mesh.split:
+    # Only a mesh whose half-edge structure was built can have been split (asking would build it).
+    if is_checked() and not limit and not (mesh.has_halfedge_structure and mesh.split):
         from .reference import subdivision as reference
 
         if reference.covers(args):

@@ -40,15 +40,24 @@ def _normalized(v: np.ndarray) -> np.ndarray:
     return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
 
 
+def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
+    """The vertices scaled exactly (by a power of two) to magnitude about 1: directions do not
+    change, and products of coordinates at 1e300 or 1e-300 neither overflow nor underflow."""
+    v = np.asarray(vertices, dtype=np.float64)
+    largest = float(np.abs(v[np.isfinite(v)]).max(initial=0.0))
+    return v if largest == 0 else np.ldexp(v, -np.frexp(largest)[1])
+
+
 def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
     """(m, 3) unit face normals by Newell's method (zero for degenerate faces)."""
-    return _normalized(face_area_vectors(vertices, faces))
+    return _normalized(face_area_vectors(_power_of_two_scaled(vertices), faces))
 
 
 def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> np.ndarray:
     """(n, 3) unit vertex normals: 'unweighted' average of unit face normals, 'area' sum of
     area vectors, 'angle' sum of unit face normals weighted by the corner angle."""
     offsets, indices = faces
+    vertices = _power_of_two_scaled(vertices)  # normals do not depend on the scale
     face, nxt, prv = _corner_arrays(offsets, indices)
     area = face_area_vectors(vertices, faces)
     unit = _normalized(area)
