@@ -269,8 +269,7 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
     if not build_mesh:
         return None, result
     refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
-    # Only a mesh whose half-edge structure was built can have been split (asking would build it).
-    if is_checked() and not limit and not (mesh.has_halfedge_structure and mesh.split):
+    if is_checked() and not limit and _nothing_to_split(mesh):
         from .reference import subdivision as reference
 
         if reference.covers(args):
@@ -281,6 +280,16 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
                    lambda got, ref: reference.mesh_differences(got.vertices[:got.n_stored_vertices],
                                                                    got.stored_faces(), *ref, rtol=rtol))
     return refined, result
+
+
+def _nothing_to_split(mesh: Mesh) -> bool:
+    """Whether the mesh is manifold and consistently wound, so that its half-edge form (which
+    the references do not model) is its arrays: asked of the half-edge structure where it exists, else of the topology
+    report, which does not build it."""
+    if mesh.has_halfedge_structure:
+        return not mesh.split
+    report = mesh.topology()
+    return bool(report.is_edge_manifold and report.is_vertex_manifold and report.is_consistently_oriented)
 
 
 def _reference_args(args: Dict[str, Any]) -> Dict[str, Any]:
