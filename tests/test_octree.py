@@ -39,6 +39,9 @@ def test_sphere_volume_converges_and_the_cells_stay_on_the_surface():
     # So the saving doubles with each level: at depth 8 a tenth of a byte grid, under a bit grid.
     memory = _sphere(8).memory()
     assert memory["octree"] < memory["dense_bytes"] / 10 and memory["octree"] < memory["dense_bits"]
+    # Beside OpenVDB's bool grid of the same cells (its 8^3 leaves hold the band's bits).
+    beside = _sphere(6).memory(openvdb=True)
+    assert beside["openvdb"] > 0 and beside["octree"] == 9 * beside["cells"]
 
 
 def test_contains_agrees_with_the_function_away_from_the_surface():

@@ -93,11 +93,16 @@ class Octree:
         """The volume of the full cells (exact: a sum of powers of two times size^3)."""
         return float(np.sum(self.cell_size ** 3))
 
-    def memory(self) -> dict:
+    def memory(self, openvdb: bool = False) -> dict:
         """Bytes held by the cells (``octree``: 9 per cell) beside a dense grid of the finest
-        cells at one bit each (``dense_bits``) and one byte each (``dense_bytes``)."""
+        cells at one bit each (``dense_bits``) and one byte each (``dense_bytes``); with
+        ``openvdb`` also the bytes of the same occupancy as an OpenVDB bool grid
+        (``openvdb``, from :meth:`to_volume`, which needs the dense grid once)."""
         cells = 8 ** self.depth
-        return {"octree": 9 * len(self), "dense_bits": cells / 8, "dense_bytes": cells, "cells": len(self)}
+        out = {"octree": 9 * len(self), "dense_bits": cells / 8, "dense_bytes": cells, "cells": len(self)}
+        if openvdb:
+            out["openvdb"] = self.to_volume().memory()["tree_bytes"]
+        return out
 
     def boxes(self) -> Tuple[np.ndarray, np.ndarray]:
         """The full cells as boxes: (n, 3) low corners and (n,) edge lengths."""
