@@ -288,6 +288,12 @@ def _nothing_to_split(mesh: Mesh) -> bool:
     report, which does not build it."""
     if mesh.has_halfedge_structure:
         return not mesh.split
+    # A face that repeats a vertex (collapsed to a segment or a point) would be detached.
+    offsets, indices = np.asarray(mesh.face_offsets), np.asarray(mesh.face_indices)
+    face = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    order = np.lexsort((indices, face))
+    if np.any((face[order][1:] == face[order][:-1]) & (indices[order][1:] == indices[order][:-1])):
+        return False
     report = mesh.topology()
     return bool(report.is_edge_manifold and report.is_vertex_manifold and report.is_consistently_oriented)
 
