@@ -112,6 +112,13 @@ def _arrays(value: Any) -> Iterator[np.ndarray]:
             yield from _arrays(item)
 
 
+def _step_in_group(index, size, step):
+    """The element ``step`` places further round the group of ``size`` consecutive indices that
+    ``index`` belongs to (a quad-edge's four quarter-edges, a triangle's three corners)."""
+    index = np.asarray(index)
+    return size * (index // size) + (index + step) % size
+
+
 class _Measured:
     """Size accounting shared by the structures: every array field counted once."""
 
@@ -207,18 +214,15 @@ class QuadEdge(_Measured):
 
     @staticmethod
     def rot(q):
-        q = np.asarray(q)
-        return 4 * (q // 4) + (q + 1) % 4
+        return _step_in_group(q, 4, 1)
 
     @staticmethod
     def sym(q):
-        q = np.asarray(q)
-        return 4 * (q // 4) + (q + 2) % 4
+        return _step_in_group(q, 4, 2)
 
     @staticmethod
     def rot_inverse(q):
-        q = np.asarray(q)
-        return 4 * (q // 4) + (q + 3) % 4
+        return _step_in_group(q, 4, 3)
 
     def onext(self, q):
         return self.onext_table[np.asarray(q)]
@@ -325,13 +329,11 @@ class CornerTable(_Measured):
 
     @staticmethod
     def next(c):
-        c = np.asarray(c)
-        return 3 * (c // 3) + (c + 1) % 3
+        return _step_in_group(c, 3, 1)
 
     @staticmethod
     def prev(c):
-        c = np.asarray(c)
-        return 3 * (c // 3) + (c + 2) % 3
+        return _step_in_group(c, 3, 2)
 
     @staticmethod
     def triangle(c):
