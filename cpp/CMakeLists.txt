@@ -6,9 +6,12 @@
 #   _core, _cgal                     the Python extension modules
 
 # Warnings for shapekit's own code. The libraries' headers come in through imported targets,
-# so they are -isystem and do not warn.
+# so they are -isystem and do not warn. -Wmaybe-uninitialized stays a warning under -Werror: at
+# -O3 GCC reports it from inlined library templates (OpenMesh's VectorT default constructor),
+# which no change to shapekit's code can silence.
 function(shapekit_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${SHAPEKIT_WERROR}>:-Werror>)
+  target_compile_options(${target} PRIVATE -Wall -Wextra
+                         "$<$<BOOL:${SHAPEKIT_WERROR}>:-Werror;-Wno-error=maybe-uninitialized>")
 endfunction()
 
 # New areas add a header/source pair and a binding file; the globs pick them up.

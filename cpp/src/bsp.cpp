@@ -62,7 +62,7 @@ BspTree::BspTree(const double* vertices, std::size_t n_vertices, const Index* tr
 
   std::vector<std::uint32_t> all;
   for (std::size_t t = 0; t < n_triangles; ++t) {
-    double pl[4];
+    double pl[4] = {0, 0, 0, 0};
     if (!plane_of(std::uint32_t(t), pl)) continue;  // zero area: never visible
     pieces_.push_back({std::uint32_t(t), {1, 0, 0, 0, 1, 0, 0, 0, 1}});
     all.push_back(std::uint32_t(pieces_.size() - 1));
@@ -89,7 +89,7 @@ BspTree::BspTree(const double* vertices, std::size_t n_vertices, const Index* tr
     const std::size_t n_cand = std::min<std::size_t>(kCandidates, m);
     for (std::size_t ci = 0; ci < n_cand && m > 1; ++ci) {
       const std::size_t cand = ci * m / n_cand;
-      double pl[4];
+      double pl[4] = {0, 0, 0, 0};  // every piece's source has a plane (zero-area ones were dropped)
       plane_of(pieces_[task.pieces[cand]].source, pl);
       std::int64_t cuts = 0, n_front = 0, n_back = 0;
       for (std::uint32_t id : task.pieces) {

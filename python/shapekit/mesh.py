@@ -116,6 +116,13 @@ def _owned(array: np.ndarray, given: Any) -> np.ndarray:
     return array
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array`` marked read-only: a mesh's connectivity changes only by assignment, which drops
+    the half-edge structure built on it, so meshes made from one another share these arrays."""
+    array.flags.writeable = False
+    return array
+
+
 class Mesh:
     """A polygon mesh (triangles, quads, n-gons): numpy arrays, with a half-edge structure on demand.
 
@@ -139,9 +146,9 @@ class Mesh:
     mesh. ``on_nonmanifold="raise"`` builds the structure at once and raises
     :class:`shapekit.NonManifoldError` instead of splitting.
 
-    Vertex positions may be edited in place (``mesh.vertices[i] = ...``); assigning ``faces``
-    (or ``vertices`` of another length) replaces the connectivity and drops the half-edge
-    structure.
+    Vertex positions may be edited in place (``mesh.vertices[i] = ...``); the face arrays are
+    read-only: assigning ``faces`` (or ``vertices`` of another length) replaces the connectivity
+    and drops the half-edge structure.
     """
 
     def __init__(self, vertices: Any, faces: Any, *, on_nonmanifold: str = "split",
@@ -177,8 +184,7 @@ class Mesh:
 
     def _adopt(self, points, offsets, indices, attributes, on_nonmanifold) -> None:
         self._points = points
-        self._offsets = offsets
-        self._indices = indices
+        self._offsets, self._indices = _read_only(offsets), _read_only(indices)
         self._policy = on_nonmanifold
         self.attributes: Dict[str, Any] = dict(attributes or {})
         # What the operation that made this mesh reported (decimation, repair, ...), or None.
@@ -202,7 +208,7 @@ class Mesh:
             if split:
                 n = len(self._points)
                 self._points = np.concatenate([self._points, self._points[split.source_vertex]])
-                self._offsets, self._indices = he.faces()
+                self._offsets, self._indices = map(_read_only, he.faces())
                 for key in _PER_VERTEX_ATTRIBUTES:
                     value = self.attributes.get(key)
                     if value is not None and len(value) == n:
@@ -309,7 +315,7 @@ class Mesh:
         offsets, indices = face_arrays(value, len(self._points))
         offsets, indices = _owned(offsets, value), _owned(indices, value)
         _core.mesh.validate(self._points, offsets, indices)
-        self._offsets, self._indices = offsets, indices
+        self._offsets, self._indices = _read_only(offsets), _read_only(indices)
         self._forget_connectivity()
 
     @property
@@ -328,8 +334,9 @@ class Mesh:
         return self._points[: self._n_stored], offsets, indices
 
     def copy(self) -> "Mesh":
-        """An independent mesh with the same vertices, faces, attributes and (if built) half-edge structure."""
-        new = Mesh._from_arrays(self._points.copy(), self._offsets.copy(), self._indices.copy(),
+        """An independent mesh with the same vertices, faces, attributes and (if built) half-edge
+        structure (the read-only face arrays are shared)."""
+        new = Mesh._from_arrays(self._points.copy(), self._offsets, self._indices,
                                 {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in self.attributes.items()},
                                 on_nonmanifold=self._policy)
         new._n_stored, new._face_size, new.report = self._n_stored, self._face_size, self.report
@@ -418,7 +425,7 @@ class Mesh:
         position = np.arange(len(indices)) - offsets[:-1][face]
         # Corner 0 stays first; the others run backwards: (c0, c1, ..., ck-1) -> (c0, ck-1, ..., c1).
         source = np.where(position == 0, offsets[:-1][face], offsets[1:][face] - position)
-        self._indices = np.ascontiguousarray(indices[source], dtype=np.int32)
+        self._indices = _read_only(np.ascontiguousarray(indices[source], dtype=np.int32))
         corner = self.attributes.get("corner_texcoords"), self.attributes.get("corner_normals")
         for key, value in zip(("corner_texcoords", "corner_normals"), corner):
             if value is not None and len(value) == len(indices):

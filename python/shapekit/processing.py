@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import contextvars
 import math
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Sequence, Tuple
 
@@ -184,8 +183,8 @@ class DecimateReport:
     error bound), the input vertex of every output vertex (``source_vertex``: with the OpenMesh
     methods the vertex itself, unmoved; with ``"quadric"`` the surviving representative of the
     input vertices merged into it, whose index outlived every collapse, at a new position),
-    the genus and boundary-loop counts before and after, and the Hausdorff distance to the input
-    (:attr:`hausdorff`, measured when first read)."""
+    the genus and boundary-loop counts before and after (counted when first read), and the
+    Hausdorff distance to the input (:attr:`hausdorff`, measured when first read)."""
 
     n_faces_before: int
     n_faces_after: int
@@ -193,12 +192,30 @@ class DecimateReport:
     minimum_faces: int
     reached_target: bool
     source_vertex: np.ndarray
-    genus_before: Optional[int]
-    genus_after: Optional[int]
-    boundary_loops_before: int
-    boundary_loops_after: int
     distance: Any = field(default=None, repr=False, compare=False)  # a _Deferred, a HausdorffDistance or None
     triangulated: bool = False
+    # (genus before, boundary loops before, genus after, boundary loops after): a _Deferred or a tuple
+    counts: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def genus_before(self) -> Optional[int]:
+        """The input's genus (None where it is not a closed orientable manifold's)."""
+        return _value(self.counts)[0]
+
+    @property
+    def boundary_loops_before(self) -> int:
+        """The input's number of boundary loops."""
+        return _value(self.counts)[1]
+
+    @property
+    def genus_after(self) -> Optional[int]:
+        """The result's genus: equal to :attr:`genus_before` (collapses keep the topology)."""
+        return _value(self.counts)[2]
+
+    @property
+    def boundary_loops_after(self) -> int:
+        """The result's number of boundary loops: equal to :attr:`boundary_loops_before`."""
+        return _value(self.counts)[3]
 
     @property
     def hausdorff(self) -> Optional[HausdorffDistance]:
@@ -266,9 +283,10 @@ def _face_target(mesh: Mesh, target: Any, lock_boundary: bool) -> int:
     return _reachable(mesh, ratio * mesh.n_faces, lock_boundary)
 
 
-def _topology_counts(mesh: Mesh) -> Tuple[Optional[int], int]:
-    t = mesh.topology()
-    return t.genus, t.n_boundary_loops
+def _topology_counts(before: Mesh, after: Mesh) -> Tuple[Optional[int], int, Optional[int], int]:
+    """Genus and boundary loops of a mesh and of its decimated copy, for the report."""
+    t, u = before.topology(), after.topology()
+    return t.genus, t.n_boundary_loops, u.genus, u.n_boundary_loops
 
 
 @mesh_arguments("mesh")
@@ -328,23 +346,17 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
             counts.append(0)
         else:
             counts.append(_face_target(source, target, options["lock_boundary"]))
-    # The input's topology report is counted on another thread meanwhile (both release the GIL),
-    # in this thread's context (checked mode is a context variable).
-    with ThreadPoolExecutor(1) as pool:
-        before = pool.submit(contextvars.copy_context().run, _topology_counts, source)
-        minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
-        genus_before, loops_before = before.result()
+    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
         out = Mesh._from_triangles(points, triangles)
-        genus_after, loops_after = _topology_counts(out)
         if is_checked():
             _check_decimation(source, out, source_vertex, moves=method == "quadric")
         reports.append(DecimateReport(
             n_faces_before=source.n_faces, n_faces_after=out.n_faces, target_faces=count or None,
             minimum_faces=int(minimum), reached_target=bool(reached), source_vertex=source_vertex,
-            genus_before=genus_before, genus_after=genus_after, boundary_loops_before=loops_before,
-            boundary_loops_after=loops_after, distance=_Deferred(_measured, source, out, measure), triangulated=triangulated))
+            distance=_Deferred(_measured, source, out, measure), triangulated=triangulated,
+            counts=_Deferred(_topology_counts, source, out)))
         meshes.append(out)
     if is_checked() and method == "quadric":
         _check_quadric_collapses(source, options)
@@ -577,12 +589,16 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
     iterations = whole_number(iterations, "iterations")
     points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
     faces = (mesh.face_offsets, mesh.face_indices)
-    with np.errstate(over="ignore", invalid="ignore"):  # the tolerance scales with the mesh (1e150 or 1e-20 wide)
-        extent = float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
+
+    def differences(got, ref):
+        with np.errstate(over="ignore", invalid="ignore"):  # the tolerance scales with the mesh (1e150 or 1e-20 wide)
+            extent = float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
+        return array_differences("positions", got, ref, rtol=1e-9, atol=1e-9 * extent)
+
     verify(f"{method} smoothing", points,
-           lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
-           lambda got, ref: array_differences("positions", got, ref, rtol=1e-9, atol=1e-9 * extent))
-    out = Mesh._from_arrays(points, mesh.face_offsets.copy(), mesh.face_indices.copy(),
+           lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary), differences)
+    # The connectivity arrays are read-only, so the smoothed copy shares them.
+    out = Mesh._from_arrays(points, mesh.face_offsets, mesh.face_indices,
                             {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()})
     return out, SmoothReport(method, int(iterations), float(lam), float(mu), weights, _Deferred(_volumes, mesh, out),
                              _Deferred(_measured, mesh, out, measure))
