@@ -61,6 +61,22 @@ def test_copy_is_independent(tetrahedron):
     np.testing.assert_array_equal(twin.faces, mesh.faces)
 
 
+def test_face_arrays_change_only_by_assignment(tetrahedron):
+    mesh = shapekit.Mesh(*tetrahedron)
+    mesh.halfedges  # build the structure the faces describe
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.faces[0, 0] = 3
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.face_indices[0] = 3
+    twin = mesh.copy()  # shares the read-only faces, so an edit of one cannot reach the other
+    assert np.shares_memory(twin.face_indices, mesh.face_indices)
+    reversed_faces = mesh.faces[:, ::-1]
+    twin.faces = reversed_faces
+    assert not twin.has_halfedge_structure and mesh.has_halfedge_structure
+    np.testing.assert_array_equal(twin.faces, reversed_faces)
+    np.testing.assert_array_equal(mesh.faces, np.asarray(tetrahedron[1]))
+
+
 @pytest.mark.parametrize("vertices, faces, message", [
     (np.zeros((4, 2)), [[0, 1, 2]], r"shape \(n, 3\)"),
     ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], "vertex 2"),
