@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs
 
 demo: build
 	$(VPY) examples/demo.py
@@ -109,6 +109,21 @@ ifeq ($(LINT_FORMAT),1)
 	$(VENV)/bin/ruff format --check .
 	clang-format --dry-run --Werror $(CPP_SOURCES)
 endif
+
+# The documentation site (mkdocs.yml, pages in docs/) into DOCS_SITE: the gallery's pictures made by
+# its examples, the API pages from the installed package's docstrings, warnings as errors, then a
+# check that no page loads anything from the network. The tools are pinned like the linters.
+DOCS_SITE ?= build/site
+DOCS_TOOLS := mkdocs==1.6.1 mkdocs-material==9.8.3 mkdocstrings==1.0.8 mkdocstrings-python==2.0.11 \
+    griffelib==2.4.1 pymdown-extensions==14.0
+$(VENV)/.docs-stamp: Makefile $(VENV)/.stamp
+	$(VPY) -m pip install -q $(DOCS_TOOLS)
+	touch $@
+
+docs: build $(VENV)/.docs-stamp
+	$(VPY) docs/gallery.py
+	NO_MKDOCS_2_WARNING=1 $(VPY) -m mkdocs build --strict --site-dir $(DOCS_SITE)
+	$(VPY) docs/check_offline.py $(DOCS_SITE)
 
 clean:
 	rm -rf build $(VENV)

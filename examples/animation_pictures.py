@@ -1,4 +1,4 @@
-"""Writes the README's animation pictures: docs/images/animation_systems.png, a cloth dropped on
+"""Writes the documentation's animation pictures: docs/images/animation_systems.png, a cloth dropped on
 a sphere (physically based), flock paths around a pillar seen from above (behavioural), a
 rippling pond (procedural) and a leg skinned to three poses of a captured kick (performance
 based), each frame rendered with shapekit.render or drawn with shapekit.raster; and

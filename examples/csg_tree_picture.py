@@ -1,4 +1,4 @@
-"""Writes docs/csg_tree.png: a CSG tree evaluated exactly (flat shading) beside the same tree ray cast
+"""Writes docs/images/csg_tree.png: a CSG tree evaluated exactly (flat shading) beside the same tree ray cast
 without meshing (depth shading). Run from the repository root."""
 import math
 
@@ -29,5 +29,5 @@ shade = 1 - (depth - np.nanmin(depth)) / (np.nanmax(depth) - np.nanmin(depth))
 colours = np.array([[0.85, 0.55, 0.25], [0.3, 0.6, 0.9], [0.3, 0.6, 0.9], [0.3, 0.6, 0.9], [0.5, 0.8, 0.4]])
 right = np.where(np.isfinite(depth)[..., None], colours[leaf.reshape(depth.shape)] * (0.35 + 0.65 * shade[..., None]), 1.0)
 image = np.concatenate([np.asarray(left, float) / 255, right], axis=1)
-shapekit.save_png("docs/csg_tree.png", np.clip(image, 0, 1))
+shapekit.save_png("docs/images/csg_tree.png", np.clip(image, 0, 1))
 print(mesh.topology().genus, "genus;", mesh.n_faces, "triangles")

@@ -1,4 +1,4 @@
-"""Writes the README's pictures: docs/images/koch_snowflake.png (a depth-4 Koch snowflake drawn
+"""Writes the documentation's pictures: docs/images/koch_snowflake.png (a depth-4 Koch snowflake drawn
 with shapekit.raster's Bresenham and Wu lines, its inside scan-line filled) and
 docs/images/terrain.png (a diamond-square terrain rendered with shapekit.render) and
 docs/images/fractal_systems.png (the Mandelbrot set, a Julia set, Barnsley's fern by the chaos

@@ -1,4 +1,4 @@
-"""Writes the README's picture of the course text's two example implicit surfaces to
+"""Writes the documentation's picture of the course text's two example implicit surfaces to
 docs/images/implicit_examples.png: the heart-shaped sextic (implicit.heart) and the three-fold
 quintic of genus 2 (implicit.genus_two), each sampled into a level set, meshed and rendered with Phong
 shading. Run from the checkout's root: python examples/implicit_pictures.py"""

@@ -1,4 +1,4 @@
-"""Writes the README's pictures of shapekit.curves and shapekit.surfaces to docs/images/:
+"""Writes the documentation's pictures of shapekit.curves and shapekit.surfaces to docs/images/:
 curves.png (a degree-5 Bezier curve and the cubic B-spline on the same control polygon, a
 Catmull-Rom spline through its points, the interpolating cubic and an exact NURBS circle, drawn
 as tubes) and teapot.png (the Utah teapot's 32 Bezier patches tessellated to a 2e-3 chordal

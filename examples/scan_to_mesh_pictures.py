@@ -1,4 +1,4 @@
-"""The README's scan-to-mesh picture: a simulated scan of a shared mesh (positions only, with
+"""The documentation's scan-to-mesh picture: a simulated scan of a shared mesh (positions only, with
 noise), its estimated and oriented normals, the Poisson reconstruction, and a chain of levels of
 detail decimated from it, each labelled with its size and its Hausdorff distance to the source.
 

@@ -1,17 +1,132 @@
-"""Every Python example in README.md runs as written (their asserts are the checks)."""
+"""Every code block of README.md and of the documentation site (docs/*.md) runs as written.
+
+Python blocks are executed (their asserts are the checks); `sh` blocks that call the `shapekit`
+command are run through `shapekit.cli.main` in a scratch folder holding a copy of tests/data;
+the other languages (the set-up commands, CMake and C++ snippets) are checked to be declared, so
+that a block in an undeclared language cannot slip past these tests."""
+import importlib.util
+import os
 import re
+import shlex
+import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+FENCE = re.compile(r"^```([\w+-]*)\n(.*?)^```", flags=re.S | re.M)
+# Languages a page may show without this file running them: make targets (CI runs them),
+# CMake and C++ (tests/test_cpp_consumer.py builds the same consumer code) and plain text.
+SHOWN_ONLY = {"cmake", "cpp", "text"}
 
 
-def test_readme_has_examples():
-    assert len(BLOCKS) >= 4
+def _blocks(language):
+    found = []
+    for page in PAGES:
+        for number, match in enumerate(FENCE.finditer(page.read_text()), 1):
+            if match[1] == language:
+                found.append(pytest.param(match[2], id=f"{page.relative_to(ROOT)}:{number}"))
+    return found
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_example_runs(index):
-    exec(compile(BLOCKS[index], f"README.md example {index + 1}", "exec"), {})
+PYTHON = _blocks("python")
+SHELL = _blocks("sh")
+
+
+def _load_script(name):
+    spec = importlib.util.spec_from_file_location(f"docs_{name}", ROOT / "docs" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_pages_have_examples():
+    assert len(PYTHON) >= 40
+    for page in PAGES[1:]:
+        # A title of its own, or the included file's (benchmarks/README.md).
+        assert page.read_text().startswith(("# ", '--8<-- "')), f"{page.name} has no title"
+
+
+def test_every_block_declares_a_known_language():
+    for page in PAGES:
+        for match in FENCE.finditer(page.read_text()):
+            assert match[1] in {"python", "sh"} | SHOWN_ONLY, f"{page.name}: a ``` block in {match[1]!r}"
+
+
+@pytest.mark.parametrize("source", PYTHON)
+def test_python_example_runs(source, request):
+    namespace = {}
+    exec(compile(source, request.node.callspec.id, "exec"), namespace)
+    if request.node.callspec.id.startswith("docs/gallery.md"):
+        # docs/gallery.py saves what each gallery block leaves in `picture`.
+        picture = namespace["picture"]
+        assert picture.dtype == np.uint8 and picture.ndim == 3 and picture.shape[2] == 3, picture.shape
+        assert picture.min() < picture.max(), "a blank picture"
+
+
+def test_gallery_pairs_every_block_with_a_picture():
+    gallery = _load_script("gallery")
+    text = (ROOT / "docs" / "gallery.md").read_text()
+    pairs = gallery.blocks(text)
+    assert len(pairs) == text.count("```python") >= 6
+    assert len({name for _, name in pairs}) == len(pairs)
+
+
+def test_offline_check_finds_what_a_page_would_fetch(tmp_path):
+    check = _load_script("check_offline")
+    (tmp_path / "index.html").write_text(
+        '<link rel="stylesheet" href="https://fonts.example.org/css?family=Roboto">'
+        '<script src="//cdn.example.org/x.js"></script><a href="https://example.org/paper.pdf">a paper</a>'
+        '<img src="images/local.png">')
+    (tmp_path / "style.css").write_text("@font-face { src: url(https://fonts.example.org/r.woff2) }")
+    assert sorted(check.external_loads(tmp_path)) == [
+        "index.html: //cdn.example.org/x.js", "index.html: https://fonts.example.org/css?family=Roboto",
+        "style.css: https://fonts.example.org/r.woff2"]
+    assert check.main(["check", str(tmp_path)]) == 1
+
+
+def test_every_public_module_has_an_api_page():
+    import shapekit
+
+    modules = {name for name in shapekit.__all__ if isinstance(getattr(shapekit, name), type(shapekit))}
+    modules |= {p.stem for p in (ROOT / "python" / "shapekit").glob("*.py") if not p.stem.startswith("_")}
+    pages = {p.stem for p in (ROOT / "docs" / "api").glob("*.md")}
+    assert modules - {"__main__"} <= pages, sorted(modules - pages)
+    nav = (ROOT / "mkdocs.yml").read_text()
+    for page in pages:
+        assert f"api/{page}.md" in nav, f"docs/api/{page}.md is not in mkdocs.yml's nav"
+    for page in (ROOT / "docs").glob("*.md"):
+        assert f" {page.name}" in nav, f"docs/{page.name} is not in mkdocs.yml's nav"
+
+
+def _shapekit_commands(source):
+    """The `shapekit ...` lines of a shell block, comments and continuation lines joined."""
+    commands = []
+    for line in source.replace("\\\n", " ").splitlines():
+        words = shlex.split(line, comments=True)
+        if ">" in words:   # output redirected to a file: the command is what is tested
+            words = words[:words.index(">")]
+        if words and words[0] == "shapekit":
+            commands.append(words[1:])
+    return commands
+
+
+@pytest.mark.parametrize("source", SHELL)
+def test_shell_example_runs(source, tmp_path, monkeypatch):
+    from shapekit.cli import main
+
+    commands = _shapekit_commands(source)
+    if not commands:
+        # Set-up blocks: the make targets CI itself runs.
+        assert all(line.startswith(("make ", "#")) or not line.strip() for line in source.splitlines()), source
+        return
+    shutil.copytree(ROOT / "tests" / "data", tmp_path / "tests" / "data")
+    monkeypatch.chdir(tmp_path)
+    for words in commands:
+        if "--scheduler" in words:   # a cluster address the example names: run it on local processes
+            at = words.index("--scheduler")
+            words = words[:at] + words[at + 2:]
+        assert main(words) == 0, shlex.join(["shapekit", *words])
+    assert os.getcwd() == str(tmp_path)

@@ -465,7 +465,7 @@ def _patch_array(patches: Any) -> np.ndarray:
 
 class BicubicPatches(Surface):
     """Bicubic patches S(u, v) = U·Mu·P·Mvᵀ·Vᵀ on [0, 1]²: control nets (n_patches, 4, 4, 3) (or
-    one (4, 4, 3)), with P[i][j] weighting the u-basis i and the v-basis j; ``basis`` (and
+    one (4, 4, 3)), with ``P[i][j]`` weighting the u-basis i and the v-basis j; ``basis`` (and
     optionally a different ``basis_v``) a 4x4 matrix or a :data:`shapekit.curves.BASIS` name."""
 
     def __init__(self, patches: Any, basis: Any = "bezier", basis_v: Any = None) -> None:
