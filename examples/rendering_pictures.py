@@ -1,4 +1,4 @@
-"""The documentation's rendering pictures: a shared mesh under each shading mode, the seed
+"""The documentation's rendering pictures: a shared mesh under each shading mode, the classic
 visible-surface algorithms side by side (with a map of where each differs from the z-buffer),
 and the defaults (no camera, no lights) beside wireframes with hidden lines removed or dashed.
 
