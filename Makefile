@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck
 
 demo: build
 	$(VPY) examples/demo.py
@@ -90,11 +90,11 @@ build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
 	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
 
-# Linters: ruff (lint), codespell; with LINT_FORMAT=1 also the formatters' checks (ruff format,
+# Linters: ruff (lint), codespell, mypy (types); with LINT_FORMAT=1 also the formatters' checks (ruff format,
 # clang-format against .clang-format), which stay off until the tree has been formatted once.
 # The versions are pinned because new releases add rules.
 LINT_FORMAT ?= 0
-LINT_TOOLS := ruff==0.17.8 codespell==2.4.3
+LINT_TOOLS := ruff==0.17.8 codespell==2.4.3 mypy==2.5.0
 CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
 $(VENV)/.lint-stamp: Makefile
 	test -x $(VPY) || $(PYTHON) -m venv --system-site-packages $(VENV)
@@ -104,6 +104,11 @@ $(VENV)/.lint-stamp: Makefile
 lint: $(VENV)/.lint-stamp
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/codespell
+	$(VPY) -m mypy
+
+# Type checking alone ([tool.mypy] in pyproject.toml: the package's annotations, python/shapekit).
+typecheck: $(VENV)/.lint-stamp
+	$(VPY) -m mypy
 ifeq ($(LINT_FORMAT),1)
 	@./.ci/install-system-packages clang-format
 	$(VENV)/bin/ruff format --check .

@@ -123,3 +123,4 @@ nav:
       - shapekit.transform: api/transform.md
       - shapekit.volume: api/volume.md
       - shapekit.reference: api/reference.md
+      - Type aliases: api/types.md

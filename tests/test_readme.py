@@ -1,4 +1,4 @@
-"""Every code block of README.md and of the documentation site (docs/*.md) runs as written.
+"""Every code block of README.md and of the documentation site (docs/**/*.md) runs as written.
 
 Python blocks are executed (their asserts are the checks); `sh` blocks that call the `shapekit`
 command are run through `shapekit.cli.main` in a scratch folder holding a copy of tests/data;
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 FENCE = re.compile(r"^```([\w+-]*)\n(.*?)^```", flags=re.S | re.M)
 # Languages a page may show without this file running them: make targets (CI runs them),
 # CMake and C++ (tests/test_cpp_consumer.py builds the same consumer code) and plain text.

@@ -65,6 +65,7 @@ def replacing(path: PathLike) -> Iterator[str]:
         kind = next((k for test, k in _KINDS if test(st.st_mode)), "a special file")
         raise MeshFormatError(f"{shown}: cannot write: it is {kind}, not a regular file", shown)
     folder, base = os.path.split(target)
+    fd = -1
     while True:
         temp = os.path.join(folder, b"." + base[:200] + b"." + secrets.token_hex(6).encode() + b".tmp")
         try:
@@ -73,7 +74,7 @@ def replacing(path: PathLike) -> Iterator[str]:
         except FileExistsError:
             continue
         except OSError as error:
-            raise _file_error(shown, "cannot open for writing", error.errno) from None
+            raise _file_error(shown, "cannot open for writing", error.errno or errno.EIO) from None
     try:
         if st is not None:
             os.fchmod(fd, stat.S_IMODE(st.st_mode))

@@ -15,6 +15,7 @@ from typing import Callable, Iterator, List, Optional, TypeVar
 from .errors import CheckError
 
 T = TypeVar("T")
+R = TypeVar("R")
 _override: contextvars.ContextVar[Optional[bool]] = contextvars.ContextVar("shapekit_checked", default=None)
 
 
@@ -38,8 +39,8 @@ def is_checked() -> bool:
     return os.environ.get("SHAPEKIT_CHECK", "") not in ("", "0")
 
 
-def verify(operation: str, result: T, reference: Callable[[], object],
-           differences: Callable[[T, object], List[str]]) -> T:
+def verify(operation: str, result: T, reference: Callable[[], R],
+           differences: Callable[[T, R], List[str]]) -> T:
     """Return ``result``; in checked mode first compare it with ``reference()``.
 
     ``differences(result, expected)`` returns human-readable lines, empty when they agree.

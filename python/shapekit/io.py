@@ -30,12 +30,13 @@ import contextlib
 import io as _io
 import os
 import warnings
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 
 from . import _core
 from ._files import os_path, require_regular_file
+from ._types import OnNonManifold, PathLike
 from .errors import MeshFormatError
 from .mesh import Mesh, _caller_stacklevel, mesh_arguments
 
@@ -48,7 +49,6 @@ FORMATS = ("obj", "off", "stl", "ply")
 ATTRIBUTE_KEYS = ("vertex_normals", "vertex_colors", "texcoords", "corner_texcoords", "normals",
                   "corner_normals", "tags")
 
-PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 # What each format cannot hold (save warns when these would be lost).
 _NOT_STORED = {
@@ -181,8 +181,8 @@ def read_arrays(path: PathLike, format: Optional[str] = None, *, weld: bool = Fa
     return _read(path, format, weld)
 
 
-def load(path: PathLike, format: Optional[str] = None, *, weld: Optional[bool] = None, on_nonmanifold: str = "split",
-         split_uv_seams: bool = False):
+def load(path: PathLike, format: Optional[str] = None, *, weld: Optional[bool] = None,
+         on_nonmanifold: OnNonManifold = "split", split_uv_seams: bool = False) -> Mesh:
     """Read a mesh file into a :class:`shapekit.Mesh`.
 
     The file's vertex numbering is kept (``mesh.stored_faces()`` gives the faces as stored); the
@@ -318,7 +318,7 @@ def write_arrays(data: Dict[str, Any], path: PathLike, format: Optional[str] = N
 
 
 @mesh_arguments("mesh")
-def save(mesh, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
+def save(mesh: Any, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
     """Write a :class:`shapekit.Mesh` (or a dict as returned by :func:`read_arrays`).
 
     The stored vertices and faces are written (``mesh.vertices[:mesh.n_stored_vertices]`` and

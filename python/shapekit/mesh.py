@@ -13,16 +13,19 @@ import functools
 import inspect
 import os
 import sys
+import types
 import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
 from ._faces import as_vertices, face_arrays, vertex_array
+from ._types import NormalWeighting, OnNonManifold, PathLike, SubdivisionScheme
 from .checked import array_differences, verify
 from .reference import mesh as _reference
+from .topology import Topology
 
 # Attributes with one row per stored vertex; vertex copies made by a split inherit their row.
 _PER_VERTEX_ATTRIBUTES = ("vertex_normals", "vertex_colors", "vertex_texcoords", "source_vertex")
@@ -102,7 +105,8 @@ _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
 
 def _caller_stacklevel() -> int:
     """The warnings stacklevel of the first frame outside the shapekit package."""
-    frame, level = sys._getframe(1), 1
+    frame: Optional[types.FrameType] = sys._getframe(1)
+    level = 1
     while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR):
         frame, level = frame.f_back, level + 1
     return level
@@ -144,7 +148,7 @@ class Mesh:
     structure.
     """
 
-    def __init__(self, vertices: Any, faces: Any, *, on_nonmanifold: str = "split",
+    def __init__(self, vertices: Any, faces: Any, *, on_nonmanifold: OnNonManifold = "split",
                  attributes: Optional[Dict[str, Any]] = None) -> None:
         if on_nonmanifold not in ("split", "raise"):
             raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
@@ -158,7 +162,7 @@ class Mesh:
 
     @classmethod
     def _from_arrays(cls, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray,
-                     attributes: Optional[Dict[str, Any]] = None, *, on_nonmanifold: str = "split") -> "Mesh":
+                     attributes: Optional[Dict[str, Any]] = None, *, on_nonmanifold: OnNonManifold = "split") -> "Mesh":
         """Wrap arrays that shapekit's own C++ produced (valid by construction: float64 (n, 3)
         points, int32 CSR faces): no check, no copy."""
         mesh = cls.__new__(cls)
@@ -229,6 +233,7 @@ class Mesh:
     def split(self) -> SplitReport:
         """What building the half-edge structure changed (builds it); empty for manifold input."""
         self._halfedge_structure()
+        assert self._split is not None   # set with the structure
         return self._split
 
     # ------------------------------------------------------------------ sizes and arrays
@@ -318,7 +323,7 @@ class Mesh:
 
     def stored_faces(self) -> Csr:
         """The faces in the constructor's vertex numbering (undoing any split)."""
-        if self._split:
+        if self._split and self._he_cache is not None:
             return Csr(*self._he_cache.stored_faces())
         return Csr(self._offsets, self._indices)
 
@@ -561,7 +566,7 @@ class Mesh:
                       lambda: _reference.face_normals(self.vertices, Csr(self._offsets, self._indices)),
                       lambda got, ref: array_differences("face_normals", got, ref, atol=1e-9))
 
-    def vertex_normals(self, weighting: str = "area") -> np.ndarray:
+    def vertex_normals(self, weighting: NormalWeighting = "area") -> np.ndarray:
         """(n_vertices, 3) float64 unit vertex normals.
 
         ``weighting``: ``"unweighted"`` (the plain average of the unit face normals),
@@ -600,19 +605,19 @@ class Mesh:
             distance = np.einsum("ij,ij->i", pts, planes[f, :3]) + planes[f, 3]
         return np.where(distance > tolerance, 1, np.where(distance < -tolerance, -1, 0)).astype(np.int8)
 
-    def topology(self):
+    def topology(self) -> Topology:
         """The topology report (:class:`shapekit.Topology`) of the mesh as stored: counted on the
         constructor's own vertices and faces, before any split, unreferenced vertices included.
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
         from .reference.topology import topology as reference_topology
-        from .topology import Topology, topology_differences
+        from .topology import topology_differences
 
         points, offsets, indices = self._stored_arrays()
         report = Topology(**_core.topology(points, offsets, indices))
         return verify("Mesh.topology", report, lambda: reference_topology(points, (offsets, indices)),
                       topology_differences)
 
-    def save(self, path: str, format: Optional[str] = None, *, binary: bool = True) -> None:
+    def save(self, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
         """Write the mesh to ``path`` (OBJ, OFF, STL or PLY, from the extension unless ``format``);
         see :func:`shapekit.save`."""
         from .io import save
@@ -688,7 +693,7 @@ class Mesh:
     # ------------------------------------------------------------------ operations, chained
     # Each returns a new Mesh whose ``report`` says what the operation did; the free functions
     # they call (named in each docstring) take the same options.
-    def subdivide(self, scheme: str = "catmull-clark", levels: int = 1, **options: Any) -> "Mesh":
+    def subdivide(self, scheme: SubdivisionScheme = "catmull-clark", levels: int = 1, **options: Any) -> "Mesh":
         """The mesh subdivided ``levels`` times (:func:`shapekit.subdivide`)."""
         from .subdivision import subdivide
 
@@ -782,7 +787,7 @@ def as_mesh(value: MeshLike, *, name: str = "mesh") -> Mesh:
     from . import interop
 
     module = type(value).__module__.split(".")[0]
-    converters = {"trimesh": interop.from_trimesh, "meshio": interop.from_meshio, "open3d": interop.from_open3d,
+    converters: Dict[str, Callable[[Any], Mesh]] = {"trimesh": interop.from_trimesh, "meshio": interop.from_meshio, "open3d": interop.from_open3d,
                   "pyvista": interop.from_pyvista}
     if module in converters:
         return converters[module](value)

@@ -29,6 +29,7 @@ from . import _core
 from ._args import is_integer
 from ._faces import vertex_array
 from ._files import os_path
+from ._types import NormalEstimation, Reconstruction
 from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, mesh_arguments
 from .reference import pointcloud as _reference
@@ -174,7 +175,7 @@ class PointCloud:
         return csr, distances
 
     # ---------------------------------------------------------------- normals
-    def estimate_normals(self, k: int = 16, method: str = "pca", degree: int = 2) -> "PointCloud":
+    def estimate_normals(self, k: int = 16, method: NormalEstimation = "pca", degree: int = 2) -> "PointCloud":
         """A copy with unit normals estimated from each point's ``k`` nearest neighbours (itself
         included): ``"pca"``, the direction of least variance, or ``"jet"``, the normal of a
         least-squares height polynomial of ``degree`` (1 to 4) in the PCA frame (more accurate on
@@ -301,7 +302,7 @@ class PointCloud:
             raise ValueError(f"{p}: point clouds are saved as .ply or .xyz, not {ext or 'no extension'!r}")
 
     # -------------------------------------------------------- reconstruction
-    def reconstruct(self, method: str = "poisson", **options) -> Mesh:
+    def reconstruct(self, method: Reconstruction = "poisson", **options: Any) -> Mesh:
         """Shortcut for :func:`reconstruct` (``reconstruct(self, method, **options)``)."""
         return reconstruct(self, method, **options)
 
@@ -430,7 +431,7 @@ def scan(surface: Any, position: Any, target: Any = (0.0, 0.0, 0.0), *, kind: st
     return PointCloud(points, normals)
 
 
-def reconstruct(cloud: PointCloud, method: str = "poisson", **options) -> Mesh:
+def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options: Any) -> Mesh:
     """A triangle :class:`shapekit.Mesh` through the points of ``cloud``:
 
     * ``"poisson"``: Poisson surface reconstruction from oriented normals (see

@@ -6,7 +6,7 @@ convention, as shapekit.transform) placing it; a mirroring transform keeps the f
 """
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence
+from typing import Any, List, Optional, Sequence
 
 import numpy as np
 
@@ -81,8 +81,8 @@ def _solid(vertices: np.ndarray, faces: np.ndarray, transform: Optional[Any]) ->
 def _grid_faces(rows: int, columns: int, start: int = 0, wrap: bool = True) -> np.ndarray:
     """Two triangles per cell of a rows x columns grid of vertices ``start + r * columns + c``;
     ``wrap`` joins the last column to the first (a band around an axis)."""
-    r, c = np.meshgrid(np.arange(rows - 1), np.arange(columns if wrap else columns - 1), indexing="ij")
-    r, c = r.ravel(), c.ravel()
+    rows_grid, columns_grid = np.meshgrid(np.arange(rows - 1), np.arange(columns if wrap else columns - 1), indexing="ij")
+    r, c = rows_grid.ravel(), columns_grid.ravel()
     a = start + r * columns + c
     b = start + r * columns + (c + 1) % columns
     d, e = a + columns, b + columns
@@ -116,8 +116,8 @@ def box(size: Any = (1.0, 1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0), 
     for axis in range(3):
         u, v = (axis + 1) % 3, (axis + 2) % 3
         for side in (0, n):
-            a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-            a, b = a.ravel(), b.ravel()
+            a_grid, b_grid = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+            a, b = a_grid.ravel(), b_grid.ravel()
             q = []
             for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):  # counter-clockwise about +axis
                 p = np.zeros((len(a), 3), dtype=int)
@@ -154,7 +154,8 @@ def _revolved_rings(profile: np.ndarray, n: int) -> tuple:
     steps. Profile points on the axis become one vertex each; edges along the axis sweep no
     surface. Returns (vertices, triangles), wound by the profile's direction."""
     phi = 2 * np.pi * np.arange(n) / n
-    index, vertices = [], []
+    index: List[Any] = []
+    vertices: List[Any] = []
     for r, z in profile:
         if r == 0:
             index.append(np.full(n, len(vertices)))

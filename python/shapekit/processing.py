@@ -26,6 +26,7 @@ import numpy as np
 from . import _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
+from ._types import DecimationMethod, SmoothingWeights
 from .checked import array_differences, checked, is_checked, verify
 from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
@@ -159,7 +160,7 @@ class _Deferred:
     def get(self) -> Any:
         if self._args is not None:
             self._value = self._context.run(self._function, *self._args)
-            self._function = self._args = self._context = None
+            self._function = self._args = self._context = None  # type: ignore[assignment]
         return self._value
 
     def __reduce__(self):
@@ -274,7 +275,7 @@ def _topology_counts(mesh: Mesh) -> Tuple[Optional[int], int]:
 @mesh_arguments("mesh")
 def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float] = None, boundary: str = "lock",
              feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-             min_aspect_ratio: Optional[float] = None, method: str = "quadric", random_samples: int = 8,
+             min_aspect_ratio: Optional[float] = None, method: DecimationMethod = "quadric", random_samples: int = 8,
              parallel: bool = True, measure: Any = True) -> Tuple[Mesh, DecimateReport]:
     """Quadric-error decimation (Garland-Heckbert) by edge collapses, cheapest first.
 
@@ -476,7 +477,7 @@ class LodChain:
 @mesh_arguments("mesh")
 def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *, boundary: str = "lock",
               feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-              method: str = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
+              method: DecimationMethod = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
     """A chain of levels of detail from one decimation pass (each level continues from the one
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
@@ -604,7 +605,7 @@ def _signed_volume(mesh: Mesh) -> float:
 
 
 @mesh_arguments("mesh")
-def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weights: str = "uniform",
+def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weights: SmoothingWeights = "uniform",
                      fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
     """Laplacian smoothing: ``iterations`` Jacobi steps moving each vertex ``lam`` of the way to
     the weighted average of its neighbours (``weights="uniform"`` or ``"cotangent"``, the latter
@@ -616,7 +617,7 @@ def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weig
 
 @mesh_arguments("mesh")
 def smooth_taubin(mesh: Mesh, iterations: int = 10, lam: float = 0.5, mu: float = -0.53, *,
-                  weights: str = "uniform", fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
+                  weights: SmoothingWeights = "uniform", fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
     """Taubin's lambda/mu smoothing: each iteration a shrinking Laplacian step (``lam`` > 0) then
     an inflating one (``mu`` < -``lam``), a low-pass filter that keeps the volume far better than
     Laplacian smoothing. Weights, boundary and cost as :func:`smooth_laplacian`."""

@@ -23,6 +23,7 @@ from typing import Any, List, Tuple
 import numpy as np
 
 from . import _core
+from ._types import FillMethod, LineAlgorithm
 from .checked import array_differences, is_checked, verify
 from .reference import raster as _ref
 
@@ -106,7 +107,7 @@ def _pixel_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
     return [f"pixels only in C++: {sorted(a - b)[:10]}", f"pixels only in the reference: {sorted(b - a)[:10]}"]
 
 
-def line_pixels(p0: Any, p1: Any, *, algorithm: str = "bresenham") -> np.ndarray:
+def line_pixels(p0: Any, p1: Any, *, algorithm: LineAlgorithm = "bresenham") -> np.ndarray:
     """Every pixel of the line from integer point p0 to p1 (both included), unclipped, as
     (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. Both algorithms follow the course
     text: drawn from the endpoint with the smaller major coordinate (x when |dx| >= |dy|, else
@@ -124,7 +125,7 @@ def line_pixels(p0: Any, p1: Any, *, algorithm: str = "bresenham") -> np.ndarray
     return result
 
 
-def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: str = "bresenham") -> np.ndarray:
+def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgorithm = "bresenham") -> np.ndarray:
     """Paints the line from integer point p0 to p1 (x, y) into ``image`` in place and returns
     the (n, 2) int32 (x, y) pixels painted (the visible part of ``line_pixels``, in order)."""
     image = _image(image)
@@ -137,7 +138,7 @@ def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: str = "b
     return result
 
 
-def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: str = "bresenham") -> int:
+def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: LineAlgorithm = "bresenham") -> int:
     """Paints n lines given as an (n, 4) integer array of x0, y0, x1, y1 in one C++ loop (no
     Python per line) and returns the number of pixels painted, counting repeats."""
     image = _image(image)
@@ -348,7 +349,7 @@ def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[in
     return int(count), mask
 
 
-def flood_fill(image: np.ndarray, seed: Any, color: Any, *, connectivity: int = 4, method: str = "span") -> int:
+def flood_fill(image: np.ndarray, seed: Any, color: Any, *, connectivity: int = 4, method: FillMethod = "span") -> int:
     """Flood fill: repaints with ``color`` every pixel 4- or 8-``connected`` to the integer
     ``seed`` (x, y) that has exactly the seed's colour; returns the number of pixels painted.
     ``method="span"`` grows whole runs per row from a heap stack of seeds (Smith), ``"queue"``
@@ -357,7 +358,7 @@ def flood_fill(image: np.ndarray, seed: Any, color: Any, *, connectivity: int = 
 
 
 def boundary_fill(image: np.ndarray, seed: Any, color: Any, boundary: Any, *, connectivity: int = 4,
-                  method: str = "span") -> int:
+                  method: FillMethod = "span") -> int:
     """Boundary fill: paints ``color`` over the pixels connected to ``seed`` up to pixels of
     the ``boundary`` colour (and, as the classic test has it, pixels already of ``color``
     stop it too); returns the number painted. Connectivity and methods as :func:`flood_fill`."""
@@ -365,7 +366,7 @@ def boundary_fill(image: np.ndarray, seed: Any, color: Any, boundary: Any, *, co
 
 
 def fill_region(image: np.ndarray, seed: Any, *, connectivity: int = 4, boundary: Any = None,
-                color: Any = 0, method: str = "span") -> np.ndarray:
+                color: Any = 0, method: FillMethod = "span") -> np.ndarray:
     """The (H, W) bool region that :func:`flood_fill` (``boundary=None``) or
     :func:`boundary_fill` (stopping at ``boundary`` and ``color``) would paint, without painting."""
     return _fill(image, seed, color, connectivity, method, boundary, False)[1]

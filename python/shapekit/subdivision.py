@@ -29,6 +29,7 @@ import numpy as np
 
 from . import _core
 from ._args import memory_limit, whole_number
+from ._types import SubdivisionScheme
 from .checked import is_checked, verify
 from .mesh import Mesh, mesh_arguments
 
@@ -307,7 +308,7 @@ def _reference_args(args: Dict[str, Any]) -> Dict[str, Any]:
 
 
 @mesh_arguments("mesh")
-def subdivide(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, *, boundary: Optional[str] = None,
+def subdivide(mesh: Mesh, scheme: SubdivisionScheme = "catmull-clark", levels: int = 1, *, boundary: Optional[str] = None,
               creases: Any = None, corners: Any = None, holes: Any = None, triangle_rule: Optional[str] = None,
               crease_method: Optional[str] = None, face_varying: str = "corners-plus1",
               tags: Union[str, Sequence[str], None] = "auto", attributes: Optional[Dict[str, Any]] = None) -> Mesh:

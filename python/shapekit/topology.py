@@ -138,7 +138,7 @@ class Topology:
             return NotImplemented
         return not topology_differences(self, other, rtol=0.0, atol=0.0)
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # equal reports compare by value: unhashable
 
 
 def _fmt_float(x):

@@ -369,7 +369,7 @@ def _inv_or_raise(A: NDArray[np.float64]) -> NDArray[np.float64]:
         raise ValueError("matrix is singular and cannot be inverted") from None
     if not np.all(np.isfinite(inv)):
         raise ValueError("matrix is singular and cannot be inverted")
-    return inv
+    return np.asarray(inv, dtype=np.float64)
 
 
 def to_row_form(M: ArrayLike) -> Matrix:

@@ -122,7 +122,7 @@ def _origin(origin) -> Tuple[float, float, float]:
     o = np.asarray(origin, dtype=float).reshape(-1)
     if o.shape != (3,) or not np.all(np.isfinite(o)):
         raise ValueError(f"origin must be 3 finite numbers, got {origin!r}")
-    return tuple(float(x) for x in o)
+    return float(o[0]), float(o[1]), float(o[2])
 
 
 class LevelSetHits(NamedTuple):
