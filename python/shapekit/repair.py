@@ -27,6 +27,7 @@ from typing import Any, Dict, Iterable, List, Optional, Tuple
 import numpy as np
 
 from . import _core
+from ._types import OnNonManifold
 from .checked import array_differences, verify
 from .mesh import _PER_VERTEX_ATTRIBUTES, Mesh, MeshLike, as_mesh, mesh_arguments
 from .reference import repair as _reference
@@ -258,7 +259,7 @@ def _index_differences(result: Dict[str, Any], expected: Dict[str, Any], keys: I
     return out
 
 
-def _new_mesh(vertices, offsets, indices, on_nonmanifold: str, attributes: Dict[str, Any]) -> Mesh:
+def _new_mesh(vertices, offsets, indices, on_nonmanifold: OnNonManifold, attributes: Dict[str, Any]) -> Mesh:
     if on_nonmanifold not in ("split", "raise"):
         raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
     return Mesh._from_arrays(vertices, offsets, indices, attributes, on_nonmanifold=on_nonmanifold)
@@ -296,7 +297,7 @@ def _orient_report_fields(r: Dict[str, Any], m: int, dropped: Tuple[str, ...]) -
 
 
 @mesh_arguments("mesh")
-def orient_consistently(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, OrientReport]:
+def orient_consistently(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, OrientReport]:
     """Flip faces so that every edge shared by exactly two faces is traversed in opposite
     directions.
 
@@ -316,7 +317,7 @@ def orient_consistently(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[M
 
 
 @mesh_arguments("mesh")
-def orient_outward(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, OutwardReport]:
+def orient_outward(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, OutwardReport]:
     """:func:`orient_consistently`, then every closed, orientable component with negative
     signed volume is flipped as a whole, so that closed surfaces face outward (positive
     volume). Open and non-orientable components are only made consistent."""
@@ -346,7 +347,7 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, 
 
 @mesh_arguments("mesh")
 def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool = False,
-                  on_nonmanifold: str = "split") -> Tuple[Mesh, WeldReport]:
+                  on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, WeldReport]:
     """Merge vertices at distance ``<= tolerance`` (0: exactly equal positions).
 
     Clusters are formed by *single linkage*: vertices joined by a chain of vertices each within
@@ -389,7 +390,7 @@ def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool
 
 
 @mesh_arguments("mesh")
-def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: str = "split") -> Tuple[Mesh, UnreferencedReport]:
+def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, UnreferencedReport]:
     """Drop the stored vertices no face refers to; the others keep their relative order."""
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_unreferenced_vertices(points, offsets, indices)
@@ -408,7 +409,7 @@ def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: str = "split") -
 
 @mesh_arguments("mesh")
 def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
-                            on_nonmanifold: str = "split") -> Tuple[Mesh, DegenerateFacesReport]:
+                            on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, DegenerateFacesReport]:
     """Remove degenerate faces and repair faces with repeated consecutive corners.
 
     Consecutive repeats of a vertex index (cyclically) are collapsed first. A face then left
@@ -434,7 +435,7 @@ def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
 
 
 @mesh_arguments("mesh")
-def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: str = "split") -> Tuple[Mesh, TriangulateReport]:
+def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, TriangulateReport]:
     """Split polygons into triangles; triangles pass through unchanged.
 
     ``method="fan"``: ``[v0, vj, vj+1]`` from each polygon's first corner. ``method="ear"``
@@ -479,7 +480,7 @@ class CleanReport:
 
 @mesh_arguments("mesh")
 def clean(mesh: MeshLike, weld_tolerance: float = 0.0, *, area_tolerance: float = 0.0,
-          on_nonmanifold: str = "split") -> Tuple[Mesh, CleanReport]:
+          on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, CleanReport]:
     """The everyday repair in one call: vertices within ``weld_tolerance`` (length units; 0
     merges equal positions) welded, faces of area ``<= area_tolerance`` or fewer than 3 distinct
     corners removed, vertices no face uses dropped, every component oriented consistently and

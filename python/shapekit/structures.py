@@ -69,7 +69,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, Dict, Iterator, List, Optional, Union
+from typing import Any, Dict, Iterator, List, Optional, Union, cast
 
 import numpy as np
 
@@ -305,7 +305,7 @@ class WingedEdge(_Measured):
         """The edges of face ``f`` in counter-clockwise order, walked through the wings from
         ``face_edge[f]``."""
         start = int(self.face_edge[f])
-        e, out = start, []
+        e, out = start, cast(List[int], [])
         while len(out) <= len(self.edges):
             out.append(e)
             row = self.edges[e]
@@ -509,7 +509,7 @@ def indexed_face_set(mesh: Mesh) -> IndexedFaceSet:
     """The shared-vertex representation: see :class:`IndexedFaceSet`."""
     csr = Csr(mesh.face_offsets, mesh.face_indices)
     if mesh.is_triangle_mesh:
-        faces = mesh.face_indices.reshape(-1, 3).copy()
+        faces: Union[np.ndarray, Csr] = mesh.face_indices.reshape(-1, 3).copy()
     else:
         faces = Csr(csr.offsets.copy(), csr.indices.copy())
     return IndexedFaceSet(_vertices(mesh), faces, mesh.n_vertices)

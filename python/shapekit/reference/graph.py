@@ -1,6 +1,7 @@
 """Plain-numpy (and heapq) reference of shapekit.graph: the edge set, Dijkstra with the same
 tie rule (smaller vertex first), connected components."""
 import heapq
+from typing import List, Tuple
 
 import numpy as np
 
@@ -27,12 +28,12 @@ def dijkstra(points, n: int, edges: np.ndarray, sources, target: int = -1):
     else:
         p = np.asarray(points, dtype=float)
         weights = np.sqrt(((p[edges[:, 0]] - p[edges[:, 1]]) ** 2).sum(axis=1))
-    adjacent = [[] for _ in range(n)]
+    adjacent: List[List[Tuple[int, float]]] = [[] for _ in range(n)]
     for (u, v), w in zip(edges.tolist(), weights.tolist()):
         adjacent[u].append((v, w))
         adjacent[v].append((u, w))
     distance, previous, settled = np.full(n, np.inf), np.full(n, -1, dtype=np.int32), np.zeros(n, dtype=bool)
-    heap = []
+    heap: List[Tuple[float, int]] = []
     for s in np.atleast_1d(sources).tolist():
         distance[s] = 0.0
         heapq.heappush(heap, (0.0, s))

@@ -31,7 +31,7 @@ error of a vertex. Used by the tests and by checked mode. Definitions:
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -258,7 +258,7 @@ def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boun
                     return False
         return True
 
-    out = {"pairs": [], "costs": [], "positions": [], "cheapest": []}
+    out: Dict[str, List[Any]] = {"pairs": [], "costs": [], "positions": [], "cheapest": []}
     for step in range(count):
         live = T[alive]
         edges = np.unique(np.sort(np.concatenate([live[:, [0, 1]], live[:, [1, 2]], live[:, [2, 0]]]), axis=1), axis=0)
