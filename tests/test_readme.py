@@ -1,14 +1,19 @@
 """Every code block of README.md and of the documentation site (docs/**/*.md) runs as written.
 
-Python blocks are executed (their asserts are the checks); `sh` blocks that call the `shapekit`
+Python blocks are executed (their asserts are the checks, and a comment after a print that
+starts with values must agree with what it prints); `sh` blocks that call the `shapekit`
 command are run through `shapekit.cli.main` in a scratch folder holding a copy of tests/data;
 the other languages (the set-up commands, CMake and C++ snippets) are checked to be declared, so
 that a block in an undeclared language cannot slip past these tests."""
+import ast
 import importlib.util
+import io
+import math
 import os
 import re
 import shlex
 import shutil
+import tokenize
 from pathlib import Path
 
 import numpy as np
@@ -55,10 +60,86 @@ def test_every_block_declares_a_known_language():
             assert match[1] in {"python", "sh"} | SHOWN_ONLY, f"{page.name}: a ``` block in {match[1]!r}"
 
 
+# A comment after a print(...) that starts with numbers (or True/False) states what it prints:
+# "# 2 4: the coarsest level" claims the output's first numbers are 2 and 4.
+_TOKEN = re.compile(r"-?(?:\d+\.?\d*(?:e[-+]?\d+)?|\.\d+)|inf|nan|True|False", flags=re.I)
+_SKIP = re.compile(r"[\s\[\](),]*")
+
+
+def _leading_values(text):
+    """The numbers and booleans `text` starts with (brackets, commas and spaces between them)."""
+    values, at = [], 0
+    while True:
+        at = _SKIP.match(text, at).end()
+        match = _TOKEN.match(text, at)
+        if not match or (match.end() < len(text) and (text[match.end()].isalnum() or text[match.end()] == "_")):
+            return values
+        values.append(match[0])
+        at = match.end()
+
+
+def _agrees(claimed, printed):
+    """A claimed value matches a printed one to the claimed value's last digit."""
+    if claimed in ("True", "False") or printed in ("True", "False"):
+        return claimed == printed
+    a, b = float(claimed), float(printed)
+    if math.isinf(a) or math.isnan(a):
+        return a == b or (math.isnan(a) and math.isnan(b))
+    mantissa = claimed.lower().split("e")[0]
+    digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    scale = 10.0 ** int(claimed.lower().split("e")[1]) if "e" in claimed.lower() else 1.0
+    return abs(a - b) <= 0.5 * 10.0 ** -digits * scale * (1 + 1e-9)
+
+
+class _RecordPrints(ast.NodeTransformer):
+    """print(...) statements become calls that print and note the text under their end line."""
+
+    def visit_Expr(self, node):
+        call = node.value
+        if isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "print":
+            call.args.insert(0, ast.Constant(node.end_lineno))
+            call.func = ast.Name("__print_at__", ast.Load())
+        return node
+
+
+def _run_checking_comments(source, name):
+    printed = {}
+
+    def print_at(line, *args, **kwargs):
+        text = " ".join(str(a) for a in args)
+        printed.setdefault(line, []).append(text)
+        print(text, **{k: v for k, v in kwargs.items() if k != "sep"})
+
+    tree = ast.fix_missing_locations(_RecordPrints().visit(ast.parse(source)))
+    namespace = {"__print_at__": print_at}
+    exec(compile(tree, name, "exec"), namespace)
+    comments = {token.start[0]: token.string.lstrip("#").strip()
+                for token in tokenize.generate_tokens(io.StringIO(source).readline) if token.type == tokenize.COMMENT}
+    for line, texts in printed.items():
+        claimed = _leading_values(comments.get(line, ""))
+        if not claimed or len(texts) != 1:
+            continue
+        values = _TOKEN.findall(texts[0])
+        assert len(values) >= len(claimed) and all(map(_agrees, claimed, values)), (
+            f"{name}, line {line}: the comment says {comments[line]!r} but it prints {texts[0]!r}")
+    return namespace
+
+
+def test_comment_check_reads_claims():
+    assert _leading_values("2 4: the coarsest level") == ["2", "4"]
+    assert _leading_values("[3.1 inf] [ 2 -1]: the cap") == ["3.1", "inf", "2", "-1"]
+    assert _leading_values("(256, 256, 3) uint8") == ["256", "256", "3"]
+    assert _leading_values("3F = 2E") == [] and _leading_values("Mesh(8 vertices)") == []
+    assert _agrees("3.1", "3.0999999") and _agrees("1.1547", "1.15470054") and _agrees("0.", "1.1e-18")
+    assert not _agrees("3", "2") and not _agrees("0.14", "0.16") and not _agrees("True", "False")
+    with pytest.raises(AssertionError, match="the comment says '3 4"):
+        _run_checking_comments("print(2, 4)   # 3 4: wrong\n", "example")
+    _run_checking_comments("for i in range(2):\n    print(i)   # 0, then 1\nprint([1.5, 2])   # [1.5, 2]\n", "example")
+
+
 @pytest.mark.parametrize("source", PYTHON)
 def test_python_example_runs(source, request):
-    namespace = {}
-    exec(compile(source, request.node.callspec.id, "exec"), namespace)
+    namespace = _run_checking_comments(source, request.node.callspec.id)
     if request.node.callspec.id.startswith("docs/gallery.md"):
         # docs/gallery.py saves what each gallery block leaves in `picture`.
         picture = namespace["picture"]
