@@ -85,7 +85,9 @@ class Flock:
 
     def run(self, dt: float, n_steps: int, *, record_every: int = 1) -> np.ndarray:
         """:meth:`step`, returning the recorded positions."""
-        return self.step(dt, n_steps, record_every=max(1, int(record_every)))
+        trajectory = self.step(dt, n_steps, record_every=max(1, int(record_every)))
+        assert trajectory is not None   # recorded: record_every >= 1
+        return trajectory
 
     def polarization(self) -> float:
         """|mean of the unit velocities|: 1 when all agents head the same way, near 0 when

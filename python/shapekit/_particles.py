@@ -94,7 +94,7 @@ class ParticleSystem:
         else:
             self.stiffness, self.damping = 0.0, 0.0
         self.attractors = None if attractors is None else _points(attractors, "attractors")
-        self.attractor_strengths = None
+        self.attractor_strengths: Optional[np.ndarray] = None
         if self.attractors is not None:
             self.attractor_strengths = _rows(attractor_strengths, len(self.attractors), "attractor_strengths", 1.0)
         if colliders is not None and not hasattr(colliders, "_scene"):
@@ -150,7 +150,9 @@ class ParticleSystem:
 
     def run(self, dt: float, n_steps: int, *, record_every: int = 1, external: Any = None) -> np.ndarray:
         """:meth:`step`, returning the recorded positions (n_steps // record_every, n, 3)."""
-        return self.step(dt, n_steps, external=external, record_every=max(1, int(record_every)))
+        trajectory = self.step(dt, n_steps, external=external, record_every=max(1, int(record_every)))
+        assert trajectory is not None   # recorded: record_every >= 1
+        return trajectory
 
     # ------------------------------------------------------------------ measures
     def kinetic_energy(self) -> float:
@@ -164,7 +166,7 @@ class ParticleSystem:
             d = self.positions[self.springs[:, 1]] - self.positions[self.springs[:, 0]]
             stretch = np.linalg.norm(d, axis=1) - self.rest_lengths
             energy += float(np.sum(0.5 * np.asarray(self.stiffness) * stretch ** 2))
-        if self.attractors is not None:
+        if self.attractors is not None and self.attractor_strengths is not None:
             r = np.linalg.norm(self.positions[:, None, :] - self.attractors[None], axis=2)
             energy -= float(np.sum(self.masses[:, None] * self.attractor_strengths[None] / r))
         return energy

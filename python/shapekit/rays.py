@@ -229,9 +229,11 @@ class RayScene:
         return len(self._shapes)
 
     def _mesh_entry(self, mesh_id: int) -> _MeshEntry:
-        if not 0 <= int(mesh_id) < len(self._shapes) or not isinstance(self._shapes[int(mesh_id)], _MeshEntry):
+        index = int(mesh_id)
+        entry = self._shapes[index] if 0 <= index < len(self._shapes) else None
+        if not isinstance(entry, _MeshEntry):
             raise ValueError(f"{mesh_id} is not the id of a mesh in this scene ({len(self._shapes)} shapes)")
-        return self._shapes[int(mesh_id)]
+        return entry
 
     # ------------------------------------------------------------------ queries
     def intersect(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> RayHits:

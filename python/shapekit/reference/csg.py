@@ -9,13 +9,13 @@ rounding the exact result to double moves its surface by about one ulp.
 """
 from __future__ import annotations
 
-from typing import List
+from typing import Callable, Dict, List
 
 import numpy as np
 
 from .volume import point_triangle_distance, winding_number
 
-OPERATIONS = {
+OPERATIONS: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
     "union": np.logical_or,
     "intersection": np.logical_and,
     "difference": lambda a, b: a & ~b,
