@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck
 
 demo: build
 	$(VPY) examples/demo.py
@@ -90,11 +90,11 @@ build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
 	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
 
-# Linters: ruff (lint), codespell; with LINT_FORMAT=1 also the formatters' checks (ruff format,
+# Linters: ruff (lint), codespell, mypy (types); with LINT_FORMAT=1 also the formatters' checks (ruff format,
 # clang-format against .clang-format), which stay off until the tree has been formatted once.
 # The versions are pinned because new releases add rules.
 LINT_FORMAT ?= 0
-LINT_TOOLS := ruff==0.17.8 codespell==2.4.3
+LINT_TOOLS := ruff==0.17.8 codespell==2.4.3 mypy==2.5.0
 CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
 $(VENV)/.lint-stamp: Makefile
 	test -x $(VPY) || $(PYTHON) -m venv --system-site-packages $(VENV)
@@ -104,11 +104,31 @@ $(VENV)/.lint-stamp: Makefile
 lint: $(VENV)/.lint-stamp
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/codespell
+	$(VPY) -m mypy
+
+# Type checking alone ([tool.mypy] in pyproject.toml: the package's annotations, python/shapekit).
+typecheck: $(VENV)/.lint-stamp
+	$(VPY) -m mypy
 ifeq ($(LINT_FORMAT),1)
 	@./.ci/install-system-packages clang-format
 	$(VENV)/bin/ruff format --check .
 	clang-format --dry-run --Werror $(CPP_SOURCES)
 endif
+
+# The documentation site (mkdocs.yml, pages in docs/) into DOCS_SITE: the gallery's pictures made by
+# its examples, the API pages from the installed package's docstrings, warnings as errors, then a
+# check that no page loads anything from the network. The tools are pinned like the linters.
+DOCS_SITE ?= build/site
+DOCS_TOOLS := mkdocs==1.6.1 mkdocs-material==9.8.3 mkdocstrings==1.0.8 mkdocstrings-python==2.0.11 \
+    griffelib==2.4.1 pymdown-extensions==14.0
+$(VENV)/.docs-stamp: Makefile $(VENV)/.stamp
+	$(VPY) -m pip install -q $(DOCS_TOOLS)
+	touch $@
+
+docs: build $(VENV)/.docs-stamp
+	$(VPY) docs/gallery.py
+	NO_MKDOCS_2_WARNING=1 $(VPY) -m mkdocs build --strict --site-dir $(DOCS_SITE)
+	$(VPY) docs/check_offline.py $(DOCS_SITE)
 
 clean:
 	rm -rf build $(VENV)
