@@ -26,10 +26,15 @@ demo: build
 golden: build
 	$(VPY) tests/test_rendering.py --regenerate-golden
 
+# The suite runs on TEST_JOBS processes (pytest-xdist), then the timing-sensitive tests alone; the
+# checked-mode pass leaves out the larger inputs and the tests checked mode cannot reach (see the
+# markers in pyproject.toml).
+TEST_JOBS ?= 2
 test: build
 	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
-	$(VPY) -m pytest -q tests
-	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -m "not slow" tests
+	$(VPY) -m pytest -q -n $(TEST_JOBS) -m "not serial" tests
+	$(VPY) -m pytest -q -m serial tests
+	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -n $(TEST_JOBS) -m "not slow and not serial and not unchecked" tests
 	$(VPY) benchmarks/run.py --quick
 
 # Open3D's wheel needs libusb at import time. MeshLib (non-commercial licence) is a benchmark peer
@@ -78,7 +83,7 @@ system-packages:
 $(VENV)/.stamp: pyproject.toml | system-packages
 	$(PYTHON) -m venv --system-site-packages $(VENV)
 	$(VPY) -m pip install -q --upgrade "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.23" \
-	    "pytest>=7" "hypothesis>=6" "scipy>=1.9" "trimesh>=4" "rtree>=1" "scikit-image>=0.19" "manifold3d>=2" "geomdl>=5.3" \
+	    "pytest>=7" "pytest-xdist>=3" "hypothesis>=6" "scipy>=1.9" "trimesh>=4" "rtree>=1" "scikit-image>=0.19" "manifold3d>=2" "geomdl>=5.3" \
 	    "meshio>=5" "psutil>=5" "dask>=2023.1" "distributed>=2023.1" "pyarrow>=14" "tqdm>=4" \
 	    "pillow>=9" "imageio-ffmpeg>=0.4"
 	touch $@

@@ -14,7 +14,12 @@ dtypes, lists: the result must equal that of the contiguous copy) and of wrong s
 (default 40)."""
 import os
 
+import pytest
+
 from conftest import run_isolated
+
+# The worker runs every operation in checked mode itself, so the checked-mode pass leaves it out.
+pytestmark = pytest.mark.unchecked
 
 EXAMPLES = int(os.environ.get("SHAPEKIT_FUZZ_EXAMPLES", "40"))
 

@@ -9,6 +9,9 @@ import time
 
 import pytest
 
+# Each test times how soon Ctrl-C takes effect: make test runs them alone (see pyproject.toml).
+pytestmark = pytest.mark.serial
+
 # name -> (setup, the long call, a short call afterwards). Each long call is one call into the
 # core that runs for several seconds or more uninterrupted on this machine (the test checks it
 # was still running when the signal came); the short one checks that the core is usable again.

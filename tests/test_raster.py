@@ -48,6 +48,7 @@ def test_bresenham_matches_skimage_except_at_exact_halves():
     assert compared > 300
 
 
+@pytest.mark.serial  # timed: run alone
 def test_huge_line_is_clipped_without_walking_it():
     image = np.zeros((64, 64), np.uint8)
     start = time.perf_counter()
@@ -410,6 +411,7 @@ def test_checked_mode_runs_the_reference():
         raster.flood_fill(image, (0, 29), 4, connectivity=8)
 
 
+@pytest.mark.serial  # timed: run alone
 def test_wu_line_far_outside_is_clipped_without_changing_visible_weights():
     near = np.zeros((30, 40), np.float64)
     far = np.zeros((30, 40), np.float64)

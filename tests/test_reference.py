@@ -243,6 +243,7 @@ def test_camelhead_loop_follows_face_winding():
     assert all((loop[i], loop[(i + 1) % len(loop)]) in half for i in range(len(loop)))
 
 
+@pytest.mark.serial  # timed: run alone
 def test_armadillo_speed():
     d = _load("meshes/armadillo.obj")
     topology(d["vertices"], _faces(d))  # warm up

@@ -673,6 +673,7 @@ def test_morph_t_is_the_fraction_of_the_way():
         box.morph(box.astype("uint8"), 0.5)
 
 
+@pytest.mark.serial  # timed: run alone
 def test_unbounded_offsets_and_morph_durations_finish_at_once():
     """offset(1e6) once took minutes (2e7 filter passes), morph(duration=1e9) 2e9 advection
     steps: a dilation that cannot fit raises MemoryError before any work, an erosion past the

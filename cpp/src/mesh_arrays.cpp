@@ -63,10 +63,16 @@ ScaledArea scaled_area(const MeshArrays& mesh, std::size_t f) {
   return out;
 }
 
+// Scaled by a power of two (exact) before the length is taken, so that a vector of 1e-300 or
+// 1e300 does not underflow or overflow to a zero or infinite length.
 Vec unit(Vec v) {
+  const double largest = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+  int exponent = 0;
+  if (largest > 0 && std::isfinite(largest)) std::frexp(largest, &exponent);
+  for (double& x : v) x = std::ldexp(x, -exponent);
   const double length = norm(v);
-  if (length > 0)
-    for (double& x : v) x /= length;
+  if (!(length > 0)) return v;
+  for (double& x : v) x /= length;
   return v;
 }
 

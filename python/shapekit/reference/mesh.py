@@ -36,8 +36,13 @@ def face_area_vectors(vertices: np.ndarray, faces: Faces) -> np.ndarray:
 
 
 def _normalized(v: np.ndarray) -> np.ndarray:
+    """Unit rows (zero rows stay zero), each scaled by a power of two first so that its length
+    neither underflows nor overflows."""
+    largest = np.abs(v).max(axis=1, keepdims=True) if len(v) else np.zeros((0, 1))
+    usable = (largest > 0) & np.isfinite(largest)
+    v = np.ldexp(v, -np.frexp(np.where(usable, largest, 1.0))[1])
     length = np.linalg.norm(v, axis=1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+    return np.divide(v, length, out=np.zeros_like(v), where=usable & (length > 0))
 
 
 def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
@@ -49,8 +54,19 @@ def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
 
 
 def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
-    """(m, 3) unit face normals by Newell's method (zero for degenerate faces)."""
-    return _normalized(face_area_vectors(_power_of_two_scaled(vertices), faces))
+    """(m, 3) unit face normals by Newell's method (zero for degenerate faces). Each face is
+    scaled by its own power of two first, so a face near 1 keeps its normal beside one at 1e300."""
+    offsets, indices = faces
+    face, nxt, _ = _corner_arrays(offsets, indices)
+    v = np.asarray(vertices, dtype=np.float64)
+    finite = np.where(np.isfinite(v), np.abs(v), 0.0).max(axis=1)[indices]
+    largest = np.zeros(len(offsets) - 1)
+    np.maximum.at(largest, face, finite)
+    exponent = -np.frexp(largest)[1][face]
+    cross = np.cross(np.ldexp(v[indices], exponent[:, None]), np.ldexp(v[indices[nxt]], exponent[:, None]))
+    out = np.zeros((len(offsets) - 1, 3))
+    np.add.at(out, face, cross)
+    return _normalized(out)
 
 
 def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> np.ndarray:
