@@ -161,12 +161,7 @@ def property_suite(case):
     for check in (True, False):
         run(f"csg.union check={check}", lambda: csg.union(mesh, other, check=check), record)
     scene = run("RayScene", lambda: shapekit.RayScene(mesh), record)
-    if scene is not None and (h < 1e-15 or far):
-        # Known and open (reported in issue 18): Embree traces in float32 without moving the
-        # scene to a local origin, so meshes this small, or this far out (a unit box at 1e15
-        # collapses to a plane in float32), are misjudged.
-        outcomes["RayScene queries"]["skipped (known, open)"] += 1
-    elif scene is not None:
+    if scene is not None:
         centre = np.nan_to_num(np.nanmean(np.where(np.isfinite(v), v, np.nan), axis=0))
         origins = centre + np.array([[0, 0, 3 * h], [3 * h, 0, 0], [0, 0, 0]])
         directions = np.array([[0, 0, -1.0], [-1.0, 0, 0], [0, 1.0, 0]])

@@ -41,8 +41,16 @@ def test_first_hit_matches_reference(mesh_and_reference):
     assert differ.sum() <= max(1, 1e-4 * n), f"{differ.sum()} of {n} rays disagree (all near edges)"
     assert 0.2 < hits.hit.mean() < 0.999
     same = both & ~differ
-    np.testing.assert_allclose(hits.t[same], expected["t"][same], rtol=1e-5, atol=1e-5)
-    np.testing.assert_allclose(hits.point[same], o[same] + expected["t"][same, None] * d[same], rtol=1e-5, atol=1e-4)
+    # Float32 geometry: the hit is off the exact one by a few roundings of the vertices (6e-8 of
+    # the mesh's size) along the normal, which a grazing ray stretches by 1 / cos along itself.
+    size = np.linalg.norm(np.ptp(mesh.vertices, axis=0))
+    length = np.linalg.norm(d, axis=1)
+    cos = np.abs(np.einsum("ij,ij->i", expected["normal"], d)) / length
+    assert np.all(np.abs(hits.t[same] - expected["t"][same]) * (length * cos)[same] <= 1e-6 * size)
+    square = same & (cos > 0.1)
+    np.testing.assert_allclose(hits.t[square], expected["t"][square], rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(hits.point[square], o[square] + expected["t"][square, None] * d[square], rtol=1e-5,
+                               atol=1e-4)
     assert np.all(np.einsum("ij,ij->i", hits.normal[same], expected["normal"][same]) > 0.999)
     assert np.allclose(np.linalg.norm(hits.normal[hits.hit], axis=1), 1, atol=1e-5)
     # Misses.
@@ -252,9 +260,9 @@ def test_quadric_coefficients_follow_the_text_order():
     assert h.mesh_id.tolist() == [xz, yz]
     np.testing.assert_allclose(h.point, [[2, 0, 0.5], [20, 4, 0.25]], atol=1e-9)
     g = np.array([0.5, 0, 2.0])
-    np.testing.assert_allclose(np.abs(h.normal[0]), g / np.linalg.norm(g), atol=1e-9)
+    np.testing.assert_allclose(np.abs(h.normal[0]), g / np.linalg.norm(g), atol=1e-6)  # float32 normals
     g = np.array([0, 0.25, 4.0])
-    np.testing.assert_allclose(np.abs(h.normal[1]), g / np.linalg.norm(g), atol=1e-9)
+    np.testing.assert_allclose(np.abs(h.normal[1]), g / np.linalg.norm(g), atol=1e-6)
     # The numpy reference reads the coefficients in the same order.
     expected = ref.intersect(scene._reference_shapes(), [[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
     np.testing.assert_allclose(expected["t"], h.t, atol=1e-9)
@@ -798,3 +806,130 @@ def test_interpolation_on_quads_is_bilinear():
     np.testing.assert_allclose(scene.interpolate(hits, values, quads="bilinear"), expected, atol=1e-9)
     # The triangle fan gives other values off the diagonal's triangles.
     assert np.abs(scene.interpolate(hits, values) - expected).max() > 0.1
+
+
+# ---------------------------------------------------------------------- far from the origin, tiny
+def _far_case(offset, size=10.0, n=3000, seed=0):
+    """An icosphere of radius `size` moved by `offset` along a skew axis, rays from around it
+    into its box, points in its box, and its centre C."""
+    v, f = icosphere(2, size)
+    v = v + offset * np.array([1.0, -0.5, 0.25])
+    rng = np.random.default_rng(seed)
+    lo, hi = v.min(0), v.max(0)
+    c = (lo + hi) / 2
+    g = rng.normal(size=(n, 3))
+    o = c + 3 * size * g / np.linalg.norm(g, axis=1, keepdims=True)
+    d = lo + rng.random((n, 3)) * (hi - lo) - o
+    pts = lo + rng.random((n, 3)) * (hi - lo)
+    return (v, f), o, d, pts, c
+
+
+def _ref_shapes(v, f):
+    return [{"kind": "mesh", "vertices": v, "offsets": np.arange(0, 3 * len(f) + 1, 3), "indices": f.ravel()}]
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e6, 1e12, 1e15])
+def test_far_from_the_origin_matches_reference(offset):
+    """Embree traces in float32 in a frame at the scene's centre: a mesh 1e15 away answers as
+    precisely, relative to its size, as one at the origin (float32 world coordinates there are
+    1.3e8 apart). The reference runs on the same problem moved by -C (exact in double: every
+    coordinate is within a factor 2 of C's), where its own double arithmetic does not cancel."""
+    (v, f), o, d, pts, C = _far_case(offset)
+    size = np.linalg.norm(np.ptp(v, axis=0))
+    ulp = 4e-16 * offset  # the rounding of a double coordinate out there
+    shapes = _ref_shapes(v - C, f)
+    scene = RayScene(shapekit.Mesh(v, f))
+    expected = ref.intersect(shapes, o - C, d)
+    hits = scene.intersect(o, d)
+    hit_ref = np.isfinite(expected["t"])
+    differ = (hits.hit != hit_ref) | (hits.hit & hit_ref & (hits.face_id != expected["face_id"]))
+    assert not np.any(differ & ~expected["near_edge"])
+    assert differ.sum() <= 3 and 0.3 < hits.hit.mean() < 0.9
+    same = hits.hit & ~differ
+    length = np.linalg.norm(d, axis=1)
+    np.testing.assert_allclose(hits.t[same] * length[same], expected["t"][same] * length[same], atol=2e-6 * size)
+    assert np.all(np.einsum("ij,ij->i", hits.normal[same], expected["normal"][same]) > 0.9999)
+    # Hit points: origin + t * direction in double, in the caller's frame.
+    np.testing.assert_allclose(hits.point[same] - C, (o - C)[same] + expected["t"][same, None] * d[same],
+                               atol=2e-6 * size + ulp)
+    assert np.array_equal(scene.occluded(o, d), hits.hit)
+    counts = scene.all_hits(o, d).counts
+    want = ref.all_hit_counts(shapes, o - C, d)
+    ok = ~want["near_edge"]
+    assert np.array_equal(counts[ok], want["counts"][ok]) and np.all(counts[hits.hit & ok] == 2)
+    # Containment and distances (closest points in double, relative to the query point).
+    inside = scene.contains(pts)
+    np.testing.assert_array_equal(inside, ref.contains(shapes, pts - C))
+    assert 0.2 < inside.mean() < 0.8
+    cp = scene.closest_point(pts[:500])
+    want = ref.closest_point(shapes, pts[:500] - C)
+    np.testing.assert_allclose(cp.distance, want["distance"], rtol=1e-9, atol=1e-12 * size)
+    np.testing.assert_allclose(cp.point - C, want["point"], atol=1e-9 * size + ulp)
+    sd = scene.signed_distance(pts[:500])
+    np.testing.assert_allclose(sd, np.where(inside[:500], -1, 1) * want["distance"], rtol=1e-9, atol=1e-12 * size)
+
+
+@pytest.mark.parametrize("offset", [1e6, 1e12, 1e15])
+def test_far_from_the_origin_rays_from_the_world_origin(offset):
+    """Rays from (0, 0, 0) to a sphere far away: the origin is moved along the ray, in double,
+    to where it enters the scene's box; the hit lies on the sphere (up to its facets and to the
+    rounding of a double ray that long, 1e-16 of the distance) and t is in the caller's units."""
+    (v, f), _, _, _, C = _far_case(offset)
+    scene = RayScene(shapekit.Mesh(v, f))
+    rng = np.random.default_rng(1)
+    targets = C + rng.uniform(-3, 3, (200, 3))
+    o = np.zeros_like(targets)
+    hits = scene.intersect(o, targets)
+    assert hits.hit.all()
+    r = np.linalg.norm(hits.point - C, axis=1)
+    slack = 2e-5 + 4e-16 * offset
+    assert np.all((r > 10 * np.cos(0.32) - slack) & (r < 10 + slack))  # level-2 facets: within 0.32 rad
+    # The same lines from nearby: the same faces, the same points.
+    unit = targets / np.linalg.norm(targets, axis=1, keepdims=True)
+    near = scene.intersect(targets - 30 * unit, unit)
+    assert (near.face_id == hits.face_id).mean() > 0.95
+    assert np.all(np.linalg.norm(near.point - hits.point, axis=1) < 1e-4 + 1e-15 * offset)
+
+
+@pytest.mark.parametrize("scale", [1e-12, 1e-20, 1e-30])
+def test_tiny_scenes_match_reference(scale):
+    """A sphere of radius 1e-29 at 1e-24 from the origin: the Embree frame is scaled to the
+    scene's size too (float32 products of its coordinates would underflow)."""
+    (v, f), o, d, pts, C = _far_case(1e5)
+    v, o, d, pts, C = (x * scale for x in (v, o, d, pts, C))
+    size = np.linalg.norm(np.ptp(v, axis=0))
+    shapes = _ref_shapes(v - C, f)
+    scene = RayScene(shapekit.Mesh(v, f))
+    expected = ref.intersect(shapes, o - C, d)
+    hits = scene.intersect(o, d)
+    differ = (hits.hit != np.isfinite(expected["t"])) | (hits.hit & (hits.face_id != expected["face_id"]))
+    assert not np.any(differ & ~expected["near_edge"]) and 0.3 < hits.hit.mean() < 0.9
+    same = hits.hit & ~differ
+    np.testing.assert_allclose(hits.t[same], expected["t"][same], rtol=1e-4)
+    np.testing.assert_array_equal(scene.contains(pts), ref.contains(shapes, pts - C))
+    want = ref.closest_point(shapes, pts[:300] - C)
+    np.testing.assert_allclose(scene.closest_point(pts[:300]).distance, want["distance"], rtol=1e-9,
+                               atol=1e-12 * size)
+
+
+def test_far_placed_meshes_and_spheres():
+    """Instances and analytic spheres far out: an instance moved 1e12 by its transform, a sphere
+    of radius 2 centred at 1e15 (its coefficients are rebuilt in the scene's frame)."""
+    v, f = icosphere(2, 1.0)
+    xf = np.eye(4)
+    xf[:3, 3] = [1e12, 2e12, -1e12]
+    xf[:3, :3] *= 3
+    scene = RayScene()
+    mid = scene.add_mesh((v, f), transform=xf)
+    hits = scene.intersect([[1e12, 2e12, -1e12 + 10]], [[0, 0, -1.0]])
+    assert hits.mesh_id[0] == mid and hits.t[0] == pytest.approx(7, abs=1e-4)  # the pole at z = +3
+    assert scene.contains([[1e12, 2e12, -1e12 + 2.9], [1e12, 2e12, -1e12 + 3.1]]).tolist() == [True, False]
+    c = np.array([1e15, 0, 0])
+    sphere = RayScene()
+    sid = sphere.add_sphere(c, 2.0)
+    h = sphere.intersect(c + [[0, 0, 10], [0.5, 0, 10]], [[0, 0, -1.0], [0, 0, -1]])
+    assert h.mesh_id.tolist() == [sid, sid]
+    np.testing.assert_allclose(h.t, [8, 10 - np.sqrt(4 - 0.25)], atol=1e-5)
+    np.testing.assert_allclose(h.normal[1], [0.25, 0, np.sqrt(4 - 0.25) / 2], atol=1e-6)
+    assert sphere.contains(c + [[0, 0, 1.9], [0, 0, 2.1]]).tolist() == [True, False]
+    assert sphere.closest_point(c + [[0, 0, 5.0]]).distance[0] == pytest.approx(3, abs=1e-9)

@@ -22,12 +22,19 @@ using namespace ray_detail;
 
 namespace {
 
-// Ericson, Real-Time Collision Detection 5.1.5. Writes the closest point (and, if asked, its
-// barycentric weights: exact zeros off the closest feature), returns distance^2.
-double closest_on_triangle(const double* p, const double* a, const double* b, const double* c, double* out,
-                           double* weights = nullptr) {
+// Ericson, Real-Time Collision Detection 5.1.5, in a frame at p (the corners' differences from a
+// point near them are exact, wherever they lie). Writes the closest point minus p (and, if
+// asked, its barycentric weights: exact zeros off the closest feature), returns distance^2.
+double closest_on_triangle(const double* p, const double* world_a, const double* world_b, const double* world_c,
+                           double* out, double* weights = nullptr) {
   auto sub = [](const double* x, const double* y, double* r) { r[0] = x[0] - y[0]; r[1] = x[1] - y[1]; r[2] = x[2] - y[2]; };
   auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  double a[3], b[3], c[3];
+  sub(world_a, p, a);
+  sub(world_b, p, b);
+  sub(world_c, p, c);
+  const double origin[3] = {0, 0, 0};
+  p = origin;
   double ab[3], ac[3], ap[3], bp[3], cp[3];
   sub(b, a, ab);
   sub(c, a, ac);
@@ -72,92 +79,7 @@ double closest_on_triangle(const double* p, const double* a, const double* b, co
       }
     }
   }
-  double r[3];
-  sub(p, out, r);
-  return dot(r, r);
-}
-
-struct ClosestQuery {
-  const std::vector<std::unique_ptr<Shape>>* shapes;
-  Index only_shape;  // < 0: any shape
-  double p[3];
-  double best_d2;
-  double best[3];
-  Index shape;
-  Index face;
-  unsigned prim;       // the closest triangle (meshes)
-  double weights[3];   // barycentric weights of `best` on it: zeros off the closest feature
-};
-
-bool closest_callback(RTCPointQueryFunctionArguments* args) {
-  auto* q = static_cast<ClosestQuery*>(args->userPtr);
-  const unsigned inst = args->context->instStackSize > 0 ? args->context->instID[0] : RTC_INVALID_GEOMETRY_ID;
-  const unsigned shape_id = inst != RTC_INVALID_GEOMETRY_ID ? inst : args->geomID;
-  if (q->only_shape >= 0 && static_cast<Index>(shape_id) != q->only_shape) return false;
-  const Shape& s = *(*q->shapes)[shape_id];
-  double c[3], d2, w[3] = {0, 0, 0};
-  if (s.kind == Kind::Mesh) {
-    const std::uint32_t* t = s.corners.data() + 3 * static_cast<std::size_t>(args->primID);
-    d2 = closest_on_triangle(q->p, &s.world[3 * t[0]], &s.world[3 * t[1]], &s.world[3 * t[2]], c, w);
-  } else if (s.kind == Kind::Sphere) {
-    const double v[3] = {q->p[0] - s.center[0], q->p[1] - s.center[1], q->p[2] - s.center[2]};
-    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int k = 0; k < 3; ++k) c[k] = len > 0 ? s.center[k] + v[k] * (s.radius / len) : s.center[k] + (k == 0 ? s.radius : 0);
-    const double e = len - s.radius;
-    d2 = e * e;
-  } else {
-    d2 = closest_on_quadric(s, q->p, q->best_d2, c);
-    if (!(d2 < q->best_d2)) return false;
-  }
-  if (d2 < q->best_d2) {
-    q->best_d2 = d2;
-    std::copy(c, c + 3, q->best);
-    std::copy(w, w + 3, q->weights);
-    q->shape = static_cast<Index>(shape_id);
-    q->face = s.kind == Kind::Mesh ? s.face_of(args->primID) : 0;
-    q->prim = args->primID;
-    const double d = std::sqrt(d2);
-    // The query (and its radius) is in instance space when the instance is a similarity.
-    const float radius = static_cast<float>(args->context->instStackSize > 0 && args->similarityScale > 0
-                                                ? d * args->similarityScale
-                                                : d);
-    // Shrink conservatively: float rounding must never cut off the true closest point.
-    const float shrunk = radius * (1.0f + 1e-5f) + 1e-30f;
-    if (shrunk < args->query->radius) {
-      args->query->radius = shrunk;
-      return true;
-    }
-  }
-  return false;
-}
-
-// The closest point to p on shape `only_shape` (< 0: any), searching within `radius` (an upper
-// bound on the distance prunes the BVH walk), then everywhere if nothing lies within it and
-// `widen` (else shape = -1).
-ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radius, Index only_shape,
-                          bool widen = true) {
-  ClosestQuery q;
-  q.shapes = &im.shapes;
-  q.only_shape = only_shape;
-  std::copy(p, p + 3, q.p);
-  q.best_d2 = kInf;
-  q.best[0] = q.best[1] = q.best[2] = kNaN;
-  q.shape = q.face = -1;
-  q.prim = 0;
-  if (im.shapes.empty() || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return q;
-  for (double r : {radius, kInf}) {
-    alignas(16) RTCPointQuery query;
-    query.x = static_cast<float>(p[0]);
-    query.y = static_cast<float>(p[1]);
-    query.z = static_cast<float>(p[2]);
-    query.time = 0;
-    query.radius = std::isfinite(r) ? static_cast<float>(r) * (1.0f + 1e-5f) + 1e-30f : std::numeric_limits<float>::infinity();
-    alignas(16) RTCPointQueryContext context;
-    rtcInitPointQueryContext(&context);
-    rtcPointQuery(im.flat ? im.flat : im.scene, &query, &context, closest_callback, &q);
-    if (q.shape >= 0 || !std::isfinite(r) || !widen) break;
-  }
-  return q;
+  return dot(out, out);
 }
 
 // Angle-weighted pseudonormals (Baerentzen & Aanaes 2005) of one mesh's triangles: the sign of
@@ -222,13 +144,130 @@ const double* feature_normal(const Pseudonormals& pn, const Shape& s, unsigned t
   return &pn.face[3 * std::size_t(tri)];
 }
 
-// The signed distance at p of its closest point q on mesh s: negative where p lies behind the
-// pseudonormal of q's feature.
-double signed_from_closest(const Pseudonormals& pn, const Shape& s, const ClosestQuery& q) {
+struct ClosestQuery {
+  const std::vector<std::unique_ptr<Shape>>* shapes;
+  Index only_shape;  // < 0: any shape
+  double p[3];
+  double unit;         // the scene's Embree frame: query radii are distances times unit
+  double best_d2;
+  double best[3];      // the closest point minus p
+  Index shape;
+  Index face;
+  unsigned prim;       // the closest triangle (meshes)
+  double weights[3];   // barycentric weights of `best` on it: zeros off the closest feature
+  // Signed distances: the pseudonormals of mesh only_shape, and the sum over the triangles at the
+  // closest distance (ties within kTie) of dot(p - closest point, pseudonormal of its feature),
+  // negative inside. Summing over ties gives the whole feature's normal where the mesh's
+  // connectivity splits it (a zero-area face along an edge leaves each side half of it).
+  const Pseudonormals* pn = nullptr;
+  double side = 0;
+  // The ties disagree (one side says inside, another outside: overlapping faces wound against
+  // each other) or a zero-area triangle is among them (its corners' and edges' pseudonormals
+  // miss the faces it separates, a vertex lying on a neighbour's edge): the sign is then the
+  // winding number's.
+  bool ambiguous = false;
+  bool inside_seen = false, outside_seen = false;
+};
+
+constexpr double kTie = 1e-10;
+
+bool closest_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<ClosestQuery*>(args->userPtr);
+  const unsigned inst = args->context->instStackSize > 0 ? args->context->instID[0] : RTC_INVALID_GEOMETRY_ID;
+  const unsigned shape_id = inst != RTC_INVALID_GEOMETRY_ID ? inst : args->geomID;
+  if (q->only_shape >= 0 && static_cast<Index>(shape_id) != q->only_shape) return false;
+  const Shape& s = *(*q->shapes)[shape_id];
+  double c[3], d2, w[3] = {0, 0, 0};
+  if (s.kind == Kind::Mesh) {
+    const std::uint32_t* t = s.corners.data() + 3 * static_cast<std::size_t>(args->primID);
+    d2 = closest_on_triangle(q->p, &s.world[3 * t[0]], &s.world[3 * t[1]], &s.world[3 * t[2]], c, w);
+  } else if (s.kind == Kind::Sphere) {
+    const double v[3] = {q->p[0] - s.center[0], q->p[1] - s.center[1], q->p[2] - s.center[2]};
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int k = 0; k < 3; ++k) c[k] = len > 0 ? v[k] * (s.radius / len - 1) : (k == 0 ? s.radius : 0) - v[k];
+    const double e = len - s.radius;
+    d2 = e * e;
+  } else {
+    d2 = closest_on_quadric(s, q->p, q->best_d2, c);
+    if (!(d2 < q->best_d2)) return false;
+    for (int k = 0; k < 3; ++k) c[k] -= q->p[k];
+  }
+  if (q->pn && s.kind == Kind::Mesh) {
+    const double* n = feature_normal(*q->pn, s, args->primID, w);
+    const double side = -(c[0] * n[0] + c[1] * n[1] + c[2] * n[2]);
+    const double* f = &q->pn->face[3 * std::size_t(args->primID)];
+    const bool flat = f[0] == 0 && f[1] == 0 && f[2] == 0;
+    const bool tie = !(d2 < q->best_d2 * (1 - kTie));
+    if (!tie || d2 <= q->best_d2 * (1 + kTie)) {
+      if (!tie) q->side = 0, q->ambiguous = q->inside_seen = q->outside_seen = false;
+      q->side += side;
+      q->inside_seen |= side < 0;
+      q->outside_seen |= side > 0;
+      q->ambiguous |= flat || (q->inside_seen && q->outside_seen);
+    }
+  }
+  if (d2 < q->best_d2) {
+    q->best_d2 = d2;
+    std::copy(c, c + 3, q->best);
+    std::copy(w, w + 3, q->weights);
+    q->shape = static_cast<Index>(shape_id);
+    q->face = s.kind == Kind::Mesh ? s.face_of(args->primID) : 0;
+    q->prim = args->primID;
+    const double d = std::sqrt(d2) * q->unit;
+    // The query (and its radius) is in instance space when the instance is a similarity.
+    const float radius = static_cast<float>(args->context->instStackSize > 0 && args->similarityScale > 0
+                                                ? d * args->similarityScale
+                                                : d);
+    // Shrink conservatively: float rounding (of the query point and of the BVH's float boxes,
+    // about 6e-8 of the scene's size, 1 in the Embree frame) must never cut off the true
+    // closest point.
+    const float shrunk = radius * (1.0f + 1e-5f) + 1e-6f;
+    if (shrunk < args->query->radius) {
+      args->query->radius = shrunk;
+      return true;
+    }
+  }
+  return false;
+}
+
+// The closest point to p on shape `only_shape` (< 0: any), searching within `radius` (an upper
+// bound on the distance prunes the BVH walk), then everywhere if nothing lies within it and
+// `widen` (else shape = -1).
+ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radius, Index only_shape,
+                          bool widen = true, const Pseudonormals* pn = nullptr) {
+  ClosestQuery q;
+  q.pn = pn;
+  q.shapes = &im.shapes;
+  q.only_shape = only_shape;
+  std::copy(p, p + 3, q.p);
+  q.unit = im.unit;
+  q.best_d2 = kInf;
+  q.best[0] = q.best[1] = q.best[2] = kNaN;
+  q.shape = q.face = -1;
+  q.prim = 0;
+  if (im.shapes.empty() || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return q;
+  for (double r : {radius, kInf}) {
+    alignas(16) RTCPointQuery query;
+    query.x = im.to_embree(p[0], 0);
+    query.y = im.to_embree(p[1], 1);
+    query.z = im.to_embree(p[2], 2);
+    query.time = 0;
+    query.radius = std::isfinite(r) && r * im.unit < 1e30 ? static_cast<float>(r * im.unit) * (1.0f + 1e-5f) + 1e-6f
+                                                          : std::numeric_limits<float>::infinity();
+    alignas(16) RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    rtcPointQuery(im.flat ? im.flat : im.scene, &query, &context, closest_callback, &q);
+    if (q.shape >= 0 || !std::isfinite(r) || !widen) break;
+  }
+  return q;
+}
+
+// The signed distance of a query with pseudonormals on mesh s: negative where p lies behind
+// them (where they are ambiguous: where the winding number is 1/2 or more).
+double signed_distance_of(const ClosestQuery& q, const Shape& s) {
   const double d = std::sqrt(q.best_d2);
-  const double* n = feature_normal(pn, s, q.prim, q.weights);
-  const double side = (q.p[0] - q.best[0]) * n[0] + (q.p[1] - q.best[1]) * n[1] + (q.p[2] - q.best[2]) * n[2];
-  return side < 0 ? -d : d;
+  const bool inside = q.ambiguous ? mesh_winding_number(s, q.p) >= 0.5 : q.side < 0;
+  return inside ? -d : d;
 }
 
 constexpr unsigned kNoTriangle = std::numeric_limits<unsigned>::max();
@@ -258,7 +297,8 @@ void RayScene::closest_point(const double* points, std::size_t n, const ClosestP
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const ClosestQuery q = find_closest(im, points + 3 * i, kInf, -1);
-      if (out.point) std::copy(q.best, q.best + 3, out.point + 3 * i);
+      if (out.point)
+        for (int k = 0; k < 3; ++k) out.point[3 * i + k] = points[3 * i + k] + q.best[k];
       if (out.shape) out.shape[i] = q.shape;
       if (out.face) out.face[i] = q.face;
       if (out.distance) out.distance[i] = std::sqrt(q.best_d2);
@@ -276,9 +316,9 @@ void RayScene::signed_distance(const double* points, std::size_t n, Index shape,
     unsigned previous = kNoTriangle;
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const double bound = std::min(max_distance, distance_to_triangle(s, previous, points + 3 * i));
-      const ClosestQuery q = find_closest(im, points + 3 * i, bound, shape, false);
+      const ClosestQuery q = find_closest(im, points + 3 * i, bound, shape, false, &pn);
       previous = q.shape >= 0 ? q.prim : previous;
-      out[i] = q.shape >= 0 && std::sqrt(q.best_d2) <= max_distance ? signed_from_closest(pn, s, q) : kNaN;
+      out[i] = q.shape >= 0 && std::sqrt(q.best_d2) <= max_distance ? signed_distance_of(q, s) : kNaN;
     }
   });
 }
@@ -302,9 +342,9 @@ void RayScene::signed_distance_lattice(const double* origin, double spacing, con
       for (std::int64_t k = 0; k < dims[2]; ++k) {
         const double p[3] = {origin[0] + spacing * double(i), origin[1] + spacing * double(j),
                              origin[2] + spacing * double(k)};
-        const ClosestQuery q = find_closest(im, p, distance_to_triangle(s, previous, p), shape);
+        const ClosestQuery q = find_closest(im, p, distance_to_triangle(s, previous, p), shape, true, &pn);
         previous = q.shape >= 0 ? q.prim : previous;
-        line[k] = static_cast<float>(signed_from_closest(pn, s, q));
+        line[k] = static_cast<float>(signed_distance_of(q, s));
       }
     }
   });

@@ -18,7 +18,7 @@ namespace shapekit {
 
 using namespace ray_detail;
 
-namespace {
+namespace ray_detail {
 
 // Generalized winding number of one mesh's triangles around p (Jacobson, Kavan and
 // Sorkine-Hornung 2013): the signed solid angles (Van Oosterom-Strackee) summed over 4 pi. 1
@@ -45,6 +45,10 @@ double mesh_winding_number(const Shape& s, const double* p) {
   }
   return total / (4 * M_PI);
 }
+
+}  // namespace ray_detail
+
+namespace {
 
 // Inside by winding number (>= 1/2) for the mesh `shape`, or any mesh when shape < 0.
 bool inside_by_winding(const std::vector<std::unique_ptr<Shape>>& shapes, Index shape, const double* p) {
@@ -120,7 +124,7 @@ void RayScene::contains(const double* points, std::size_t n, int n_directions, I
         out[i] = 0;
         continue;
       }
-      const float o[3] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
+      const float o[3] = {im.to_embree(p[0], 0), im.to_embree(p[1], 1), im.to_embree(p[2], 2)};
       int inside_votes = 0, outside_votes = 0;
       for (int k = 0; k < k_dirs; ++k) {
         const float d[3] = {static_cast<float>(dirs[k][0]), static_cast<float>(dirs[k][1]), static_cast<float>(dirs[k][2])};

@@ -23,32 +23,36 @@ namespace {
 
 // ------------------------------------------------------------------ analytic quadrics
 
-bool in_box(const Shape& s, const double* world) {
+// Whether p lies in the quadric's box: p in world space, or in the scene's Embree frame
+// (`embree`, where the ray callbacks work).
+bool in_box(const Shape& s, const double* p, bool embree = false) {
   if (s.kind == Kind::Sphere) return true;
   double local[3];
-  const double* p = world;
+  const double *lo = s.lo, *hi = s.hi;
   if (s.box_in_local_frame) {
-    const double* m = s.world_to_local;
-    for (int r = 0; r < 3; ++r) local[r] = m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3];
+    const double* m = embree ? s.embree_to_local : s.world_to_local;
+    for (int r = 0; r < 3; ++r) local[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
     p = local;
+  } else if (embree) {
+    lo = s.elo;
+    hi = s.ehi;
   }
   for (int k = 0; k < 3; ++k) {
-    const double tol = 1e-9 * (1.0 + std::abs(s.hi[k] - s.lo[k]));
-    if (p[k] < s.lo[k] - tol || p[k] > s.hi[k] + tol) return false;
+    const double tol = 1e-9 * (1.0 + std::abs(hi[k] - lo[k]));
+    if (p[k] < lo[k] - tol || p[k] > hi[k] + tol) return false;
   }
   return true;
 }
 
-void quadric_gradient(const Shape& s, const double* p, double* g) {
-  const double* q = s.q;
+// The gradient of the quadric with coefficients q (world: Shape::q, Embree frame: Shape::eq) at p.
+void quadric_gradient(const double* q, const double* p, double* g) {
   g[0] = 2 * q[0] * p[0] + q[3] * p[1] + q[4] * p[2] + q[6];
   g[1] = 2 * q[1] * p[1] + q[3] * p[0] + q[5] * p[2] + q[7];
   g[2] = 2 * q[2] * p[2] + q[4] * p[0] + q[5] * p[1] + q[8];
 }
 
 // Roots of the quadric along o + t d, ascending; returns how many (0..2).
-int quadric_roots(const Shape& s, const double* o, const double* d, double* roots) {
-  const double* q = s.q;
+int quadric_roots(const double* q, const double* o, const double* d, double* roots) {
   const double a = q[0] * d[0] * d[0] + q[1] * d[1] * d[1] + q[2] * d[2] * d[2] + q[3] * d[0] * d[1] +
                    q[4] * d[0] * d[2] + q[5] * d[1] * d[2];
   const double b = 2 * (q[0] * o[0] * d[0] + q[1] * o[1] * d[1] + q[2] * o[2] * d[2]) +
@@ -73,19 +77,20 @@ int quadric_roots(const Shape& s, const double* o, const double* d, double* root
   return 2;
 }
 
-// The accepted roots of ray i of a packet of N, in [tnear, tfar], inside the box.
+// The accepted roots of ray i of a packet of N (in the Embree frame), in [tnear, tfar], inside
+// the box.
 int quadric_candidates(const Shape& s, RTCRayN* ray, unsigned N, unsigned i, double* out) {
   const double o[3] = {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
   const double d[3] = {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
   const double tnear = RTCRayN_tnear(ray, N, i), tfar = RTCRayN_tfar(ray, N, i);
   double roots[2];
-  const int n = quadric_roots(s, o, d, roots);
+  const int n = quadric_roots(s.eq, o, d, roots);
   int m = 0;
   for (int k = 0; k < n; ++k) {
     const double t = roots[k];
     if (!(t >= tnear && t <= tfar)) continue;  // t < tnear (behind the origin) is no hit
     const double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
-    if (in_box(s, p)) out[m++] = t;
+    if (in_box(s, p, true)) out[m++] = t;
   }
   return m;
 }
@@ -373,12 +378,12 @@ void quadric_bounds(const RTCBoundsFunctionArguments* args) {
   // Padded outward so that float rounding never culls a hit on the box's faces.
   auto down = [](double x) { return static_cast<float>(x) - 1e-5f * (1 + std::abs(static_cast<float>(x))); };
   auto up = [](double x) { return static_cast<float>(x) + 1e-5f * (1 + std::abs(static_cast<float>(x))); };
-  b->lower_x = down(s->bounds_lo[0]);
-  b->lower_y = down(s->bounds_lo[1]);
-  b->lower_z = down(s->bounds_lo[2]);
-  b->upper_x = up(s->bounds_hi[0]);
-  b->upper_y = up(s->bounds_hi[1]);
-  b->upper_z = up(s->bounds_hi[2]);
+  b->lower_x = down(s->ebounds_lo[0]);
+  b->lower_y = down(s->ebounds_lo[1]);
+  b->lower_z = down(s->ebounds_lo[2]);
+  b->upper_x = up(s->ebounds_hi[0]);
+  b->upper_y = up(s->ebounds_hi[1]);
+  b->upper_z = up(s->ebounds_hi[2]);
 }
 
 void quadric_intersect(const RTCIntersectFunctionNArguments* args) {
@@ -395,7 +400,7 @@ void quadric_intersect(const RTCIntersectFunctionNArguments* args) {
     for (int k = 0; k < m; ++k) {
       const double p[3] = {o[0] + ts[k] * d[0], o[1] + ts[k] * d[1], o[2] + ts[k] * d[2]};
       double g[3];
-      quadric_gradient(*s, p, g);
+      quadric_gradient(s->eq, p, g);
       RTCHit h;
       h.Ng_x = static_cast<float>(g[0]);
       h.Ng_y = static_cast<float>(g[1]);
@@ -467,7 +472,7 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
   const double* q = s.q;
   const double A[3][3] = {{q[0], q[3] / 2, q[4] / 2}, {q[3] / 2, q[1], q[5] / 2}, {q[4] / 2, q[5] / 2, q[2]}};
   double g[3];
-  quadric_gradient(s, p, g);
+  quadric_gradient(s.q, p, g);
   quadric_critical_points(3, A, g, quadric_value(s, p), [&](const double* z) {
     const double x[3] = {p[0] + z[0], p[1] + z[1], p[2] + z[2]};
     consider(x);
@@ -496,7 +501,7 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
         double eo[3];
         for (int k = 0; k < 3; ++k) eo[k] = o[k] + (e ? edge[v][k] : 0);
         double roots[2];
-        const int m = quadric_roots(s, eo, edge[u], roots);
+        const int m = quadric_roots(s.q, eo, edge[u], roots);
         for (int r = 0; r < m; ++r)
           if (roots[r] >= -1e-9 && roots[r] <= 1 + 1e-9) {
             const double x[3] = {eo[0] + roots[r] * edge[u][0], eo[1] + roots[r] * edge[u][1], eo[2] + roots[r] * edge[u][2]};
@@ -521,7 +526,7 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
       const double x0[3] = {p[0] - h * nrm[0], p[1] - h * nrm[1], p[2] - h * nrm[2]};
       const double* E[2] = {e1, e2};
       double A2[3][3] = {{0}}, b2[3] = {0, 0, 0}, gx[3];
-      quadric_gradient(s, x0, gx);
+      quadric_gradient(s.q, x0, gx);
       for (int i = 0; i < 2; ++i) {
         for (int j = 0; j < 2; ++j)
           for (int r = 0; r < 3; ++r)

@@ -29,9 +29,8 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Embree traces in float and asserts that ray origins lie within FLT_LARGE (1.844e18); scene
-// coordinates are held within kCoordinateLimit so that a far ray clipped to the scene's box
-// starts within that range.
+// Scene coordinates are held within kCoordinateLimit (Embree itself sees them in the scene's
+// own frame, see Impl::centre).
 inline constexpr double kCoordinateLimit = 1e18;
 
 // The process-wide Embree device, created on first use and kept for the life of the process.
@@ -59,9 +58,14 @@ struct Shape {
   std::vector<Index> tri_face;         // empty when every face is a triangle (identity)
   std::vector<Index> face_first_tri;
   std::vector<double> world;           // world-space vertices (double) for closest points
+  std::vector<double> object;          // the caller's (object-space) vertices, transformed meshes only
+  double object_centre[3] = {0, 0, 0};  // the child scene holds (object - object_centre) * object_unit
+  double object_unit = 1;
   bool dirty = true;
-  // Quadrics: coefficients A..J, box; the sphere keeps its centre and radius too.
+  // Quadrics: coefficients A..J in world space (own_q: in the quadric's own frame, where its
+  // box is), box; the sphere keeps its centre and radius too.
   double q[10] = {0};
+  double own_q[10] = {0};
   double lo[3] = {0}, hi[3] = {0};
   // A placed quadric clips to its box in its own frame: world -> local, 3 rows of 4.
   bool box_in_local_frame = false;
@@ -69,6 +73,13 @@ struct Shape {
   double bounds_lo[3] = {0}, bounds_hi[3] = {0};  // world-space box of the clipped surface
   double center[3] = {0};
   double radius = 0;
+  // The same quadric in the scene's Embree frame (Impl::centre, Impl::unit), where the ray
+  // callbacks work: coefficients (scaled to a largest magnitude of 1), the box there (untransformed
+  // quadrics) or the map from that frame to the quadric's own (transformed ones), world box there.
+  double eq[10] = {0};
+  double elo[3] = {0}, ehi[3] = {0};
+  double embree_to_local[12] = {0};
+  double ebounds_lo[3] = {0}, ebounds_hi[3] = {0};
 
   Index face_of(unsigned tri) const { return tri_face.empty() ? static_cast<Index>(tri) : tri_face[tri]; }
   Index fan_of(unsigned tri) const { return tri_face.empty() ? 0 : static_cast<Index>(tri) - face_first_tri[tri_face[tri]]; }
@@ -81,6 +92,9 @@ void quadric_occluded(const RTCOccludedFunctionNArguments* args);
 // Squared distance from p to the clipped quadric s (closest point in out), or a value >=
 // bound_d2 when nothing on it is closer than sqrt(bound_d2).
 double closest_on_quadric(const Shape& s, const double* p, double bound_d2, double* out);
+
+// Generalized winding number of mesh s around p, O(triangles) (ray_containment.cpp).
+double mesh_winding_number(const Shape& s, const double* p);
 
 // One hit that the context filter collected (all_hits, contains).
 struct RawHit {
@@ -144,25 +158,26 @@ struct RayScene::Impl {
     }
   }
 
-  void commit_alone() {
-    if (!dirty) return;
-    for (auto& s : shapes) {
-      if (s->kind != ray_detail::Kind::Mesh || !s->dirty) continue;
-      rtcCommitGeometry(s->triangles);
-      if (s->child) {
-        rtcCommitScene(s->child);
-        rtcCommitGeometry(s->geometry);
-      }
-      s->dirty = false;
-    }
-    rtcCommitScene(scene);
-    ray_detail::check_device("building the BVH");
-    compute_box();
-    dirty = false;
-    collect_dirty = true;
-    flat_dirty = true;
-    if (has_instances) build_flat();
-  }
+  // Writes what changed into Embree's buffers (all of it when the frame moved) and commits.
+  void commit_alone();
+
+  // The frame Embree works in: a scene point x is handed to it as (x - centre) * unit, centre
+  // the middle of the scene's box and unit a power of two bringing the box's largest half-extent
+  // into [0.5, 1), so float32 resolves about 6e-8 of the scene's size wherever the scene lies
+  // and however small it is. Rays and query points are moved into it in double.
+  double centre[3] = {0, 0, 0};
+  double unit = 1;
+  int unit_exponent = 0;  // unit = 2^-unit_exponent
+  bool frame_set = false;
+  float to_embree(double x, int axis) const { return static_cast<float>((x - centre[axis]) * unit); }
+  // Picks the frame for the current box; true when it changed (every shape is then rewritten).
+  bool place_frame();
+  // Mesh s's vertex buffer (in its object frame when instanced, else in the scene's frame).
+  void write_buffer(Shape& s);
+  // The instance transform of a transformed mesh: object frame -> Embree frame.
+  void place_instance(Shape& s) const;
+  // A quadric's Embree-frame coefficients, box and bounds.
+  void place_quadric(Shape& s) const;
 
   bool is_mesh(Index shape) const {
     return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() && shapes[shape]->kind == ray_detail::Kind::Mesh;
@@ -191,7 +206,7 @@ struct RayScene::Impl {
         g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_TRIANGLE);
         auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                               3 * sizeof(float), std::max<std::size_t>(s.n_vertices, 1)));
-        for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) v[k] = static_cast<float>(s.world[k]);
+        for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) v[k] = to_embree(s.world[k], static_cast<int>(k % 3));
         auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
             g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), s.corners.size() / 3));
         std::copy(s.corners.begin(), s.corners.end(), idx);
@@ -244,10 +259,11 @@ struct RayScene::Impl {
     return world;
   }
 
-  void write_vertices(Shape& s, const double* points, std::vector<double> world) {
-    auto* buffer = static_cast<float*>(rtcGetGeometryBufferData(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0));
-    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) buffer[k] = static_cast<float>(points[k]);
+  // New vertices for mesh s: kept in double, written to Embree at the next commit.
+  static void set_vertices(Shape& s, const double* points, std::vector<double> world) {
+    if (s.transformed) s.object.assign(points, points + 3 * s.n_vertices);
     s.world = std::move(world);
+    s.dirty = true;
   }
 
   // The box of every shape's world-space geometry (far rays are clipped to it), set at commit.

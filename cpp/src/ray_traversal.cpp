@@ -30,27 +30,28 @@ overload(F...) -> overload<F...>;
 
 constexpr std::size_t kBlock = 256;
 
-// Embree asserts (ray.valid()) that every origin and direction coordinate lies within
-// FLT_LARGE (1.844e18), and its float arithmetic flushes the squares of direction components
-// below about 1e-19 to zero. Each ray is therefore handed to Embree as an equivalent ray: its
-// direction scaled by a power of two (exact) when its largest component is outside
-// [2^-20, 2^20], and an origin beyond kFarOrigin moved along the ray to where it enters the
-// scene's bounding box (scene coordinates are bounded by kCoordinateLimit, so that point is
-// within Embree's range). EmbreeRay maps Embree's hit distance back to the caller's ray.
-constexpr double kFarOrigin = kCoordinateLimit;
+// Each ray is handed to Embree as an equivalent ray in the scene's Embree frame (Impl::centre,
+// Impl::unit: the scene's box within [-1, 1]^3): its direction scaled by a power of two (exact)
+// when its largest component is outside [2^-20, 2^20] (Embree's float arithmetic flushes the
+// squares of components below about 1e-19 and asserts they stay within FLT_LARGE), and an origin
+// farther than kFarOrigin frame units from the centre moved along the ray, in double, to where
+// it enters the scene's (padded) box, so that its float32 rounding is relative to the scene's
+// size and not to its distance. EmbreeRay maps Embree's hit distance back to the caller's ray.
+constexpr double kFarOrigin = 4;
 
 struct EmbreeRay {
   enum Status { Ok, Miss, Invalid };
   Status status = Ok;
   float o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
   float tn = 1, tf = 0;   // inactive (tfar < tnear: Embree skips it) unless Ok
-  double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};  // the ray Embree traces, in double
+  double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};  // the (moved, scaled) ray in world space, double
   double shift = 0;       // Embree's t = 0 is the caller's t = shift * scale
   double scale = 1;
+  double per_unit = 1;    // world t along `direction` per Embree t (1 / Impl::unit)
 
-  double caller_t(double t) const { return (t + shift) * scale; }
+  double caller_t(double t) const { return (t * per_unit + shift) * scale; }
   void point_at(double t, double* out) const {
-    for (int k = 0; k < 3; ++k) out[k] = origin[k] + t * direction[k];
+    for (int k = 0; k < 3; ++k) out[k] = origin[k] + (t * per_unit) * direction[k];
   }
 };
 
@@ -71,6 +72,10 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     invalid = true;
     return e;
   }
+  if (im.box_empty) {
+    e.status = EmbreeRay::Miss;
+    return e;
+  }
   const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
   int exponent;
   std::frexp(largest, &exponent);
@@ -80,12 +85,14 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     near /= e.scale;
     far /= e.scale;
   }
-  if (std::max({std::abs(o[0]), std::abs(o[1]), std::abs(o[2])}) > kFarOrigin) {
+  const double u = im.unit;
+  const double offset = std::max({std::abs(o[0] - im.centre[0]), std::abs(o[1] - im.centre[1]), std::abs(o[2] - im.centre[2])});
+  if (!(offset * u <= kFarOrigin)) {
     // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
+    const double pad = 1e-6 / u;
     double enter = near, leave = far, face = 0;
     int axis = -1;  // the box face the ray enters through (-1: it starts at tnear)
-    for (int k = 0; k < 3 && !im.box_empty && enter <= leave; ++k) {
-      const double pad = 1e-6 * (im.box_hi[k] - im.box_lo[k]) + 1e-6;
+    for (int k = 0; k < 3 && enter <= leave; ++k) {
       const double lo = im.box_lo[k] - pad, hi = im.box_hi[k] + pad;
       if (d[k] == 0) {
         if (o[k] < lo || o[k] > hi) enter = kInf;
@@ -96,7 +103,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
       if (t0 > enter) enter = t0, axis = k, face = d[k] > 0 ? lo : hi;
       leave = std::min(leave, t1);
     }
-    if (im.box_empty || !(enter <= leave)) {
+    if (!(enter <= leave)) {
       e.status = EmbreeRay::Miss;
       return e;
     }
@@ -112,6 +119,9 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     near = 0;
     far -= enter;
   }
+  e.per_unit = 1 / u;
+  near *= u;
+  far *= u;
   if (!(near <= static_cast<double>(std::numeric_limits<float>::max()))) {
     e.status = EmbreeRay::Miss;  // starts beyond every scene coordinate
     return e;
@@ -119,7 +129,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   for (int k = 0; k < 3; ++k) {
     e.origin[k] = o[k];
     e.direction[k] = d[k];
-    e.o[k] = static_cast<float>(o[k]);
+    e.o[k] = im.to_embree(o[k], k);
     e.d[k] = static_cast<float>(d[k]);
   }
   e.tn = static_cast<float>(near);
@@ -400,8 +410,8 @@ AllHits RayScene::all_hits(const RayBatch& rays) const {
         const EmbreeRay e = embree_ray(im, rays, i, invalid);
         const std::size_t before = hits.size();
         if (e.status == EmbreeRay::Ok) cast_collect(im.collect, c, e.o, e.d, e.tn, e.tf);
+        sort_and_merge(hits, before, kMergeEps);  // in Embree's t: the scene's size is about 1
         for (std::size_t k = before; k < hits.size(); ++k) hits[k].t = e.caller_t(hits[k].t);
-        sort_and_merge(hits, before, kMergeEps);
         result.offsets[i + 1] = static_cast<std::int64_t>(hits.size() - before);
       }
     }

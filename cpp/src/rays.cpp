@@ -141,6 +141,173 @@ void validate_rays(const RayBatch& rays) {
   throw InvalidInput("ray " + std::to_string(i) + " " + why);
 }
 
+// ------------------------------------------------------------------ the Embree frame
+
+namespace {
+
+// The middle of lo..hi and the exponent e with the largest half-extent in [2^(e-1), 2^e) (0 for
+// an empty or single-point box).
+void box_frame(const double* lo, const double* hi, double* mid, int& exponent) {
+  double half = 0;
+  for (int k = 0; k < 3; ++k) {
+    mid[k] = lo[k] + 0.5 * (hi[k] - lo[k]);
+    half = std::max(half, 0.5 * (hi[k] - lo[k]));
+  }
+  exponent = 0;
+  if (half > 0) std::frexp(half, &exponent);
+}
+
+}  // namespace
+
+bool RayScene::Impl::place_frame() {
+  double mid[3] = {0, 0, 0};
+  int exponent = 0;
+  if (!box_empty) box_frame(box_lo, box_hi, mid, exponent);
+  const double u = std::ldexp(1.0, -exponent);
+  if (frame_set && std::abs(exponent - unit_exponent) <= 2) {
+    // Keep the frame while the box stays well inside it: no rewrite when a mesh moves a little.
+    bool inside = true;
+    for (int k = 0; k < 3; ++k) inside &= std::abs(mid[k] - centre[k]) * u <= 0.5;
+    if (inside) return false;
+  }
+  std::copy(mid, mid + 3, centre);
+  unit_exponent = exponent;
+  unit = u;
+  frame_set = true;
+  return true;
+}
+
+void RayScene::Impl::write_buffer(Shape& s) {
+  auto* buffer = static_cast<float*>(rtcGetGeometryBufferData(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0));
+  if (s.transformed) {
+    double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (std::size_t v = 0; v < s.n_vertices; ++v)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], s.object[3 * v + k]), hi[k] = std::max(hi[k], s.object[3 * v + k]);
+    int exponent = 0;
+    if (s.n_vertices > 0) box_frame(lo, hi, s.object_centre, exponent);
+    s.object_unit = std::ldexp(1.0, -exponent);
+    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k)
+      buffer[k] = static_cast<float>((s.object[k] - s.object_centre[k % 3]) * s.object_unit);
+  } else {
+    for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) buffer[k] = to_embree(s.world[k], static_cast<int>(k % 3));
+  }
+  rtcUpdateGeometryBuffer(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0);
+}
+
+void RayScene::Impl::place_instance(Shape& s) const {
+  // world x = A x_o + b with x_o = object_centre + z / object_unit, handed to Embree as
+  // (x - centre) * unit: z -> (unit / object_unit) A z + unit (A object_centre + b - centre).
+  float m[12];  // RTC_FORMAT_FLOAT3X4_ROW_MAJOR
+  for (int r = 0; r < 3; ++r) {
+    double shift = s.xf[4 * r + 3] - centre[r];
+    for (int c = 0; c < 3; ++c) {
+      shift += s.xf[4 * r + c] * s.object_centre[c];
+      m[4 * r + c] = static_cast<float>(s.xf[4 * r + c] * (unit / s.object_unit));
+    }
+    m[4 * r + 3] = static_cast<float>(shift * unit);
+  }
+  rtcSetGeometryTransform(s.geometry, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, m);
+}
+
+namespace {
+// The quadric f(x) = [x 1] Q [x 1]^T as the symmetric 4x4 Q (row-major) and back to A..J.
+void quadric_matrix(const double* c, double* Q) {
+  const double m[16] = {c[0], c[3] / 2, c[4] / 2, c[6] / 2, c[3] / 2, c[1], c[5] / 2, c[7] / 2,
+                        c[4] / 2, c[5] / 2, c[2], c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
+  std::copy(m, m + 16, Q);
+}
+void quadric_coefficients(const double* Q, double* c) {
+  const double out[10] = {Q[0], Q[5], Q[10], 2 * Q[1], 2 * Q[2], 2 * Q[6], 2 * Q[3], 2 * Q[7], 2 * Q[11], Q[15]};
+  std::copy(out, out + 10, c);
+}
+// The coefficients of the quadric c after the affine change of variables x -> M x (M: 4x4
+// row-major, last row 0 0 0 1): M^T Q M, exact algebra.
+void substitute_quadric(const double* c, const double* M, double* out) {
+  double Q[16], MQ[16] = {0}, W[16] = {0};
+  quadric_matrix(c, Q);
+  for (int r = 0; r < 4; ++r)
+    for (int col = 0; col < 4; ++col)
+      for (int k = 0; k < 4; ++k) MQ[4 * r + col] += M[4 * k + r] * Q[4 * k + col];
+  for (int r = 0; r < 4; ++r)
+    for (int col = 0; col < 4; ++col)
+      for (int k = 0; k < 4; ++k) W[4 * r + col] += MQ[4 * r + k] * M[4 * k + col];
+  quadric_coefficients(W, out);
+}
+}  // namespace
+
+void RayScene::Impl::place_quadric(Shape& s) const {
+  for (int k = 0; k < 3; ++k) {
+    s.ebounds_lo[k] = (s.bounds_lo[k] - centre[k]) * unit;
+    s.ebounds_hi[k] = (s.bounds_hi[k] - centre[k]) * unit;
+  }
+  if (s.kind == Kind::Sphere) {
+    double c[3], c2 = 0;
+    for (int k = 0; k < 3; ++k) c[k] = (s.center[k] - centre[k]) * unit, c2 += c[k] * c[k];
+    const double r = s.radius * unit;
+    const double q[10] = {1, 1, 1, 0, 0, 0, -2 * c[0], -2 * c[1], -2 * c[2], c2 - r * r};
+    std::copy(q, q + 10, s.eq);
+    return;
+  }
+  // An Embree-frame point y is the quadric-frame point M y: M = [N / unit | N (centre - b)] for
+  // the placement x = A u + b, N = A^-1 (N = I, b = 0 unplaced); its coefficients M^T Q M.
+  double M[16] = {0};
+  M[15] = 1;
+  for (int r = 0; r < 3; ++r) {
+    double shift = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double n = s.box_in_local_frame ? s.world_to_local[4 * r + c] : (r == c ? 1.0 : 0.0);
+      const double b = s.box_in_local_frame ? s.xf[4 * c + 3] : 0.0;
+      M[4 * r + c] = n / unit;
+      shift += n * (centre[c] - b);
+    }
+    M[4 * r + 3] = shift;
+  }
+  std::copy(M, M + 12, s.embree_to_local);
+  substitute_quadric(s.own_q, M, s.eq);
+  double largest = 0;
+  for (double x : s.eq) largest = std::max(largest, std::abs(x));
+  if (largest > 0)
+    for (double& x : s.eq) x /= largest;
+  for (int k = 0; k < 3; ++k) {
+    s.elo[k] = (s.lo[k] - centre[k]) * unit;
+    s.ehi[k] = (s.hi[k] - centre[k]) * unit;
+  }
+}
+
+void RayScene::Impl::commit_alone() {
+  if (!dirty) return;
+  compute_box();
+  const bool moved = place_frame();
+  for (auto& s : shapes) {
+    if (s->kind != Kind::Mesh) {
+      if (moved || s->dirty) {
+        place_quadric(*s);
+        rtcCommitGeometry(s->geometry);
+      }
+      s->dirty = false;
+      continue;
+    }
+    // An instanced mesh's buffer is in its own frame: a moved scene frame only moves the instance.
+    const bool rewrite = s->dirty || (moved && !s->transformed);
+    if (rewrite) {
+      write_buffer(*s);
+      rtcCommitGeometry(s->triangles);
+      if (s->child) rtcCommitScene(s->child);
+    }
+    if (s->transformed && (rewrite || moved)) {
+      place_instance(*s);
+      rtcCommitGeometry(s->geometry);
+    }
+    s->dirty = false;
+  }
+  rtcCommitScene(scene);
+  check_device("building the BVH");
+  dirty = false;
+  collect_dirty = true;
+  flat_dirty = true;
+  if (has_instances) build_flat();
+}
+
 // ------------------------------------------------------------------ the scene
 
 RayScene::RayScene(BuildQuality quality, bool robust) : impl_(new Impl) {
@@ -216,20 +383,13 @@ Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListV
   std::copy(s->corners.begin(), s->corners.end(), idx);
   rtcSetGeometryBuildQuality(g, impl_->build_quality());
   s->triangles = g;
-  impl_->write_vertices(*s, points, std::move(world));
-  rtcCommitGeometry(g);
+  Impl::set_vertices(*s, points, std::move(world));  // written to Embree at the commit
   const unsigned id = static_cast<unsigned>(impl_->shapes.size());
   if (s->transformed) {
     s->child = impl_->new_scene(true);
     rtcAttachGeometryByID(s->child, g, 0);
-    rtcCommitScene(s->child);
     RTCGeometry inst = rtcNewGeometry(device(), RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(inst, s->child);
-    float m[12];  // RTC_FORMAT_FLOAT3X4_ROW_MAJOR
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) m[4 * r + c] = static_cast<float>(s->xf[4 * r + c]);
-    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, m);
-    rtcCommitGeometry(inst);
     s->geometry = inst;
     impl_->has_instances = true;
   } else {
@@ -238,7 +398,6 @@ Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListV
   rtcAttachGeometryByID(impl_->scene, s->geometry, id);
   rtcAttachGeometryByID(impl_->collect, s->geometry, id);
   check_device("adding a mesh");
-  s->dirty = false;
   impl_->shapes.push_back(std::move(s));
   impl_->dirty = true;
   return static_cast<Index>(id);
@@ -268,6 +427,7 @@ Index RayScene::add_sphere(const double* center, double radius) {
   // x^2 + y^2 + z^2 - 2 c.p + |c|^2 - r^2
   const double q[10] = {1, 1, 1, 0, 0, 0, -2 * c[0], -2 * c[1], -2 * c[2], c[0] * c[0] + c[1] * c[1] + c[2] * c[2] - radius * radius};
   std::copy(q, q + 10, s->q);
+  std::copy(q, q + 10, s->own_q);
   for (int k = 0; k < 3; ++k) {
     s->center[k] = c[k];
     s->lo[k] = s->bounds_lo[k] = c[k] - radius;
@@ -288,16 +448,6 @@ Index RayScene::add_sphere(const double* center, double radius) {
 }
 
 namespace {
-// The quadric f(x) = [x 1] Q [x 1]^T as the symmetric 4x4 Q (row-major) and back to A..J.
-void quadric_matrix(const double* c, double* Q) {
-  const double m[16] = {c[0], c[3] / 2, c[4] / 2, c[6] / 2, c[3] / 2, c[1], c[5] / 2, c[7] / 2,
-                        c[4] / 2, c[5] / 2, c[2], c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
-  std::copy(m, m + 16, Q);
-}
-void quadric_coefficients(const double* Q, double* c) {
-  const double out[10] = {Q[0], Q[5], Q[10], 2 * Q[1], 2 * Q[2], 2 * Q[6], 2 * Q[3], 2 * Q[7], 2 * Q[11], Q[15]};
-  std::copy(out, out + 10, c);
-}
 // Inverse of an affine 4x4 (row-major, last row 0 0 0 1) as 3 rows of 4; false if singular.
 bool affine_inverse(const double* m, double* out) {
   const double a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], f = m[6], g = m[8], h = m[9], i = m[10];
@@ -327,6 +477,7 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
   s->kind = Kind::Quadric;
   std::copy(lo, lo + 3, s->lo);
   std::copy(hi, hi + 3, s->hi);
+  std::copy(coefficients, coefficients + 10, s->own_q);
   if (!transform) {
     std::copy(coefficients, coefficients + 10, s->q);
     std::copy(lo, lo + 3, s->bounds_lo);
@@ -340,17 +491,10 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
     std::copy(transform, transform + 16, s->xf);  // local -> world, for the box's faces and edges
     s->box_in_local_frame = true;
     // World quadric f(N x) for N = world -> local: Q_world = N^T Q N (exact algebra, O(1)).
-    double Q[16], N[16] = {0}, NQ[16] = {0}, W[16] = {0};
-    quadric_matrix(coefficients, Q);
+    double N[16] = {0};
     std::copy(s->world_to_local, s->world_to_local + 12, N);
     N[15] = 1;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c)
-        for (int k = 0; k < 4; ++k) NQ[4 * r + c] += N[4 * k + r] * Q[4 * k + c];
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c)
-        for (int k = 0; k < 4; ++k) W[4 * r + c] += NQ[4 * r + k] * N[4 * k + c];
-    quadric_coefficients(W, s->q);
+    substitute_quadric(coefficients, N, s->q);
     for (int k = 0; k < 3; ++k) {
       s->bounds_lo[k] = kInf;
       s->bounds_hi[k] = -kInf;
@@ -385,11 +529,9 @@ void RayScene::update_mesh(Index shape, const double* points, std::size_t n_vert
     throw InvalidInput("mesh " + std::to_string(shape) + " has " + std::to_string(s.n_vertices) + " vertices, got " +
                        std::to_string(n_vertices));
   validate_points(points, n_vertices);
-  impl_->write_vertices(s, points, Impl::world_positions(s, points));
+  Impl::set_vertices(s, points, Impl::world_positions(s, points));
   // From now on this geometry is refit in place instead of rebuilt.
   rtcSetGeometryBuildQuality(s.triangles, RTC_BUILD_QUALITY_REFIT);
-  rtcUpdateGeometryBuffer(s.triangles, RTC_BUFFER_TYPE_VERTEX, 0);
-  s.dirty = true;
   impl_->dirty = true;
 }
 

@@ -14,7 +14,15 @@ scenes with quadrics, whose user-geometry callbacks are written for single rays)
 
 Conventions: ``t`` is measured in units of the direction's length (hit point = origin +
 t * direction); a ray hits in [tnear, tfar] (defaults 0 and inf). Geometry is intersected in
-float32 (Embree), so t is good to about 1e-7 relative to the scene's size. A miss is
+float32 (Embree) in the scene's own frame: coordinates relative to the centre of the scene's
+bounding box, scaled by a power of two to its size, with each ray moved into that frame in
+float64 (an origin far outside the box first moved along the ray to where it enters it). So
+hits, containment and the hit distance along the normal are good to a few 1e-7 of the scene's
+size wherever the scene lies (a unit box at 1e15, where float32 world coordinates are 1.3e8
+apart) and however small it is (1e-30); a grazing ray stretches that error along itself by
+1 / cos, and a ray from far away adds the float64 rounding of its own origin and direction
+(about 1e-16 of the distance). Closest points and signed distances are computed in float64
+relative to each query point. A miss is
 ``t = inf``, ``mesh_id = face_id = -1`` and NaN for the rest. An empty scene misses every ray,
 contains no point, and has no closest point (NaN, -1, distance inf). Rays with NaN or Inf
 components, zero-length directions, tnear < 0 or tfar < tnear raise ValueError naming the first

@@ -1,8 +1,10 @@
 #pragma once
 // Ray queries on Embree 3: a scene of polygon meshes (fan-triangulated, hits reported on the
 // mesh's own faces), instances with 4x4 transforms and analytic quadrics (Embree user
-// geometry), built once and queried in parallel batches. Embree stays an implementation
-// detail of the core: this header does not include it.
+// geometry), built once and queried in parallel batches. Embree traces in float32 in the
+// scene's own frame (centred on its bounding box, scaled to its size), rays being moved into it
+// in double: results are good to a few 1e-7 of the scene's size wherever it lies. Embree stays
+// an implementation detail of the core: this header does not include it.
 #include <cstddef>
 #include <cstdint>
 #include <memory>

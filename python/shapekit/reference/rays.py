@@ -3,7 +3,9 @@
 Brute force over every triangle (Möller–Trumbore vectorized over rays x triangles, in chunks),
 the quadratic formula for quadrics, closest points by projecting onto every triangle's plane
 and its three edges, containment by parity along fixed directions. For small scenes only:
-the cost is rays x triangles.
+the cost is rays x triangles. Each mesh is worked on in its own frame (:func:`_frame`: the
+middle of its box, scaled by a power of two to its size), so a mesh far from the origin or a
+tiny one keeps its digits.
 
 A scene here is a list of shapes, each a dict: ``{"kind": "mesh", "vertices": (V, 3) world
 coordinates, "offsets", "indices"}`` (polygons fan-triangulated as the C++ core does) or
@@ -43,6 +45,47 @@ def fan_triangles(offsets: np.ndarray, indices: np.ndarray):
     start = offsets[:-1][face]
     tris = np.stack([indices[start], indices[start + fan + 1], indices[start + fan + 2]], axis=1)
     return tris, face, fan
+
+
+def _frame(vertices):
+    """(centre, scale) of a mesh: the middle of its box and the power of two bringing its largest
+    half-extent to [0.5, 1). Computing in (x - centre) * scale (with the directions as they are,
+    so t there is t * scale) loses no digits far from the origin and underflows nowhere for tiny
+    meshes."""
+    V = np.asarray(vertices, float)
+    finite = V[np.all(np.isfinite(V), axis=1)]
+    if not len(finite):
+        return np.zeros(3), 1.0
+    lo, hi = finite.min(0), finite.max(0)
+    half = float(np.max(0.5 * (hi - lo)))
+    exponent = int(np.frexp(half)[1]) if half > 0 and np.isfinite(half) else 0
+    return lo + 0.5 * (hi - lo), float(np.ldexp(1.0, -exponent))
+
+
+def _enter_box(origins, directions, tnear, tfar, pad=1.01):
+    """Rays in a mesh's frame (its box within [-1, 1]^3) restarted where they enter the box
+    padded to [-pad, pad]^3, when that is past tnear: a ray meets the same faces from any point
+    of its line before them, and a far origin's squares would overflow. Returns the origins,
+    tnear, tfar and the shift to add to t."""
+    o = np.asarray(origins, float)
+    d = np.asarray(directions, float)
+    n = len(o)
+    tn = np.broadcast_to(np.asarray(tnear, float), (n,)).copy()
+    tf = np.broadcast_to(np.asarray(tfar, float), (n,)).copy()
+    rows = np.arange(n)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        t_lo, t_hi = (-pad - o) / d, (pad - o) / d
+        entry = np.where(d != 0, np.minimum(t_lo, t_hi), -np.inf)
+        axis = np.argmax(np.nan_to_num(entry, nan=-np.inf), axis=1) if n else np.zeros(0, np.int64)
+        enter = entry[rows, axis]
+        # On the entry face exactly, the other coordinates along the slopes (o + t d would cancel).
+        face = np.where(d[rows, axis] > 0, -pad, pad)
+        moved = o + ((face - o[rows, axis]) / d[rows, axis])[:, None] * d
+        moved[rows, axis] = face
+    move = np.isfinite(enter) & (enter > tn) & (enter <= tf) & np.all(np.isfinite(moved), axis=1)
+    shift = np.where(move, enter, 0.0)
+    o = np.where(move[:, None], moved, o)
+    return o, np.where(move, 0.0, tn), np.where(move, tf - shift, tf), shift
 
 
 def _cross(a, b):
@@ -180,10 +223,14 @@ def intersect(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.in
     for sid, s in enumerate(shapes):
         if s["kind"] == "mesh":
             tris, tri_face, tri_fan = fan_triangles(s["offsets"], s["indices"])
-            V = np.asarray(s["vertices"], float)
+            centre, scale = _frame(s["vertices"])
+            V = (np.asarray(s["vertices"], float) - centre) * scale
             v0, v1, v2 = V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]]
             ng = _cross(v1 - v0, v2 - v0)
-            for rows, tt, uu, vv, ne in triangle_hits(origins, directions, v0, v1, v2, tnear, tfar):
+            o, tn, tf, shift = _enter_box((origins - centre) * scale, directions, np.multiply(tnear, scale),
+                                          np.multiply(tfar, scale))
+            for rows, tt, uu, vv, ne in triangle_hits(o, directions, v0, v1, v2, tn, tf):
+                tt = (tt + shift[rows, None]) / scale  # t along the unscaled directions in the scaled frame
                 near_edge[rows] |= ne.any(axis=1)
                 if tt.shape[1] == 0:
                     continue
@@ -224,9 +271,12 @@ def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=
     for s in shapes:
         if s["kind"] == "mesh":
             tris, tri_face, _ = fan_triangles(s["offsets"], s["indices"])
-            V = np.asarray(s["vertices"], float)
-            for rows, tt, _, _, ne in triangle_hits(origins, directions, V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]],
-                                                    tnear, tfar):
+            centre, scale = _frame(s["vertices"])
+            V = (np.asarray(s["vertices"], float) - centre) * scale
+            o, tn, tf, _ = _enter_box((origins - centre) * scale, directions, np.multiply(tnear, scale),
+                                      np.multiply(tfar, scale))
+            for rows, tt, _, _, ne in triangle_hits(o, directions, V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]], tn,
+                                                    tf):
                 near_edge[rows] |= ne.any(axis=1)
                 if tt.shape[1] == 0:
                     continue
@@ -247,10 +297,11 @@ def winding_number(shapes: Sequence[Dict], points) -> np.ndarray:
         if s["kind"] != "mesh":
             continue
         tris, _, _ = fan_triangles(s["offsets"], s["indices"])
-        V = np.asarray(s["vertices"], float)
+        centre, scale = _frame(s["vertices"])
+        V = (np.asarray(s["vertices"], float) - centre) * scale
         step = max(1, _CHUNK // max(len(tris), 1))
         for start in range(0, len(points), step):
-            p = points[start:start + step, None, :]
+            p = (points[start:start + step, None, :] - centre) * scale
             a, b, c = V[tris[:, 0]] - p, V[tris[:, 1]] - p, V[tris[:, 2]] - p
             la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
             det = np.einsum("...i,...i->...", a, _cross(b, c))
@@ -310,18 +361,20 @@ def closest_point(shapes: Sequence[Dict], points) -> Dict[str, np.ndarray]:
             tris, tri_face, _ = fan_triangles(s["offsets"], s["indices"])
             if not len(tris):
                 continue
-            V = np.asarray(s["vertices"], float)
+            # Moved to the mesh's centre only: scaled, squared distances of far points would overflow.
+            centre, _ = _frame(s["vertices"])
+            V = np.asarray(s["vertices"], float) - centre
             a, b, c = V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]]
             step = max(1, _CHUNK // len(tris))
             for start in range(0, n, step):
                 rows = slice(start, min(start + step, n))
-                cp, d2 = _closest_on_triangles(points[rows], a, b, c)
+                cp, d2 = _closest_on_triangles(points[rows] - centre, a, b, c)
                 k = np.argmin(d2, axis=1)
                 dk = d2[np.arange(len(k)), k]
                 better = dk < best_d2[rows]
                 idx = np.flatnonzero(better) + start
                 best_d2[idx] = dk[better]
-                best_p[idx] = cp[np.flatnonzero(better), k[better]]
+                best_p[idx] = cp[np.flatnonzero(better), k[better]] + centre
                 shape[idx] = sid
                 face[idx] = tri_face[k[better]]
         elif s.get("sphere") is not None:
