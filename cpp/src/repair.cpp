@@ -163,6 +163,21 @@ OrientResult orient_outward(const double* points, std::size_t n_vertices, FaceLi
   // and mean nothing: those are NaN.
   // Each component's volume is taken about a point of its own (its lowest face's first corner):
   // the same value for a closed surface, with less cancellation far from the origin.
+  // In units of a power of two near the mesh's size (exact): the triple products neither
+  // overflow (1e300) nor underflow (1e-300); each volume is scaled back once summed.
+  double half = 0;
+  if (n_vertices > 0) {
+    V3 lo = point(points, 0), hi = lo;
+    for (std::size_t v = 1; v < n_vertices; ++v) {
+      const V3 p = point(points, static_cast<Index>(v));
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    half = std::max({0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y), 0.5 * (hi.z - lo.z)});
+  }
+  int exponent = 0;
+  if (half > 0 && std::isfinite(half)) std::frexp(half, &exponent);
+  auto scaled = [&](const V3& a) { return V3{std::ldexp(a.x, -exponent), std::ldexp(a.y, -exponent), std::ldexp(a.z, -exponent)}; };
   std::vector<V3> origin(k);
   std::vector<char> has_origin(k, 0);
   std::vector<Index> corners;
@@ -179,14 +194,15 @@ OrientResult orient_outward(const double* points, std::size_t n_vertices, FaceLi
     }
     corners.clear();
     append_flipped(faces.indices + first, last - first, flip[f] != 0, corners);
-    const V3 p0 = point(points, corners[0]) - origin[comp];
+    const V3 p0 = scaled(point(points, corners[0]) - origin[comp]);
     double six_volume = 0;
     for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
-      const V3 p1 = point(points, corners[i]) - origin[comp], p2 = point(points, corners[i + 1]) - origin[comp];
+      const V3 p1 = scaled(point(points, corners[i]) - origin[comp]), p2 = scaled(point(points, corners[i + 1]) - origin[comp]);
       six_volume += p0.dot(p1.cross(p2));
     }
     out.component_volume[comp] += six_volume / 6.0;
   }
+  for (double& v : out.component_volume) v = std::ldexp(v, 3 * exponent);
 
   std::vector<char> reverse(k, 0);
   for (std::size_t c = 0; c < k; ++c) {

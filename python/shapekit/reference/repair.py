@@ -204,10 +204,17 @@ def component_volumes(vertices: np.ndarray, faces: Faces, face_component: np.nda
     det / 6 (positive for outward winding on closed surfaces)."""
     offsets, indices, face, _ = _corner_tables(faces)
     points = np.asarray(vertices, dtype=np.float64)
+    exponent = 0
     if len(points):
         # Relative to the bounding box's centre: a closed surface's volume does not depend on
-        # the origin, and far from it the determinants would cancel (a unit box at 1e15).
-        points = points - (points.min(axis=0) + points.max(axis=0)) / 2
+        # the origin, and far from it the determinants would cancel (a unit box at 1e15). Scaled
+        # by a power of two to a size near 1 (exact), the products neither overflow (1e300) nor
+        # underflow (1e-300); the volumes are scaled back once summed.
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        half = float(np.max(0.5 * (hi - lo)))
+        if half > 0 and np.isfinite(half):
+            exponent = int(np.frexp(half)[1])
+        points = np.ldexp(points - (lo + 0.5 * (hi - lo)), -exponent)
     first = offsets[:-1][face]
     pos = np.arange(len(indices)) - first  # corner position within its face
     fan = np.flatnonzero((pos >= 1) & (pos < np.diff(offsets)[face] - 1))
@@ -215,7 +222,8 @@ def component_volumes(vertices: np.ndarray, faces: Faces, face_component: np.nda
     six = np.einsum("ij,ij->i", p0, np.cross(p1, p2))
     out = np.zeros(n_components)
     np.add.at(out, face_component[face[fan]], six / 6.0)
-    return out
+    with np.errstate(over="ignore"):
+        return np.ldexp(out, 3 * exponent)
 
 
 def orient_outward(vertices: np.ndarray, faces: Faces) -> Dict[str, np.ndarray]:
@@ -291,13 +299,17 @@ def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.
     own = np.isin(face_map[:, None] * n + triangles, np.repeat(np.arange(len(sizes)), sizes) * n + indices)
     for t in np.flatnonzero(~own.all(axis=1))[:10]:
         out.append(f"triangulate: triangle {t} {triangles[t].tolist()} uses a vertex not in face {face_map[t]}")
-    polygon = area_vectors(vertices, faces)
-    tri = area_vectors(vertices, tri_faces)
+    # Areas in units of a power of two near the mesh's size (exact): at 1e300 (or 1e-300) the
+    # products would overflow (underflow) and compare nothing.
+    points = np.asarray(vertices, dtype=np.float64)
+    half = float(np.ptp(points, axis=0).max()) / 2 if len(points) else 0.0
+    exponent = int(np.frexp(half)[1]) if half > 0 and np.isfinite(half) else 0
+    units = np.ldexp(points, -exponent)
+    polygon = area_vectors(units, faces)
+    tri = area_vectors(units, tri_faces)
     summed = np.zeros_like(polygon)
     np.add.at(summed, face_map, tri)
-    points = np.asarray(vertices, dtype=np.float64)
-    scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
-    atol = 1e-9 * max(scale, 1e-300) * max(scale, 1e-300)  # inf at 1e170, where ** raises OverflowError
+    atol = 1e-9
     for f in np.flatnonzero(~np.all(np.isclose(summed, polygon, rtol=1e-9, atol=atol), axis=1))[:10]:
         out.append(f"triangulate: face {f}: triangles' vector area {summed[f].tolist()} != polygon's {polygon[f].tolist()}")
     if method == "ear":
