@@ -69,11 +69,17 @@ def run(suite, quick: bool) -> None:
             }
             peers["meshlib"] = meshlib_peer.first_hit_caster(vertices, faces, o32, d32) \
                 if meshlib_peer.available() else None
-            suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
+            row = suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
+            _mrays(suite, len(o))
+            # t and the face only, as benchmarks/embree_direct writes (t and the primitive).
+            suite.beside(f"same, t and face_id only, {tag}", lambda: scene.intersect(o32, d32, fields=("face_id",)), row)
             _mrays(suite, len(o))
             # Embree's robust (watertight) mode is shapekit's default; Open3D runs without it.
-            suite.case(f"first hit, robust=False, {tag}", lambda: fast.intersect(o32, d32),
-                       {"open3d": peers["open3d"], "meshlib": peers["meshlib"]})
+            row = suite.case(f"first hit, robust=False, {tag}", lambda: fast.intersect(o32, d32),
+                             {"open3d": peers["open3d"], "meshlib": peers["meshlib"]})
+            _mrays(suite, len(o))
+            suite.beside(f"same, robust=False, t and face_id only, {tag}",
+                         lambda: fast.intersect(o32, d32, fields=("face_id",)), row)
             _mrays(suite, len(o))
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.test_occlusions(o3d_rays)),

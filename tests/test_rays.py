@@ -933,3 +933,27 @@ def test_far_placed_meshes_and_spheres():
     np.testing.assert_allclose(h.normal[1], [0.25, 0, np.sqrt(4 - 0.25) / 2], atol=1e-6)
     assert sphere.contains(c + [[0, 0, 1.9], [0, 0, 2.1]]).tolist() == [True, False]
     assert sphere.closest_point(c + [[0, 0, 5.0]]).distance[0] == pytest.approx(3, abs=1e-9)
+
+
+def test_intersect_fields_and_float32_as_is(mesh_and_reference):
+    """Only the asked-for outputs are computed (the rest None) and they equal the full call's;
+    float32 rays reach the core unconverted and give the float64 copy's results exactly."""
+    mesh, o, d, _ = mesh_and_reference
+    scene = RayScene(mesh)
+    full = scene.intersect(o, d)
+    few = scene.intersect(o, d, fields=("face_id",))
+    assert few.mesh_id is None and few.normal is None and few.u is None
+    np.testing.assert_array_equal(few.t, full.t)
+    np.testing.assert_array_equal(few.face_id, full.face_id)
+    np.testing.assert_array_equal(few.hit, full.hit)
+    np.testing.assert_array_equal(scene.intersect(o, d, fields=()).t, full.t)
+    o32, d32 = o.astype(np.float32), d.astype(np.float32)
+    a, b = scene.intersect(o32, d32), scene.intersect(o32.astype(float), d32.astype(float))
+    assert a.t.dtype == np.float64 and a.t is not None
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_array_equal(a.face_id, b.face_id)
+    assert scene.intersect(o32, d32).point.dtype == np.float64
+    with pytest.raises(ValueError, match="unknown hit fields"):
+        scene.intersect(o, d, fields=("colour",))
+    with pytest.raises(ValueError, match="interpolate needs hits with"):
+        scene.interpolate(few, mesh.vertices)

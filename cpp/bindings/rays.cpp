@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "bindings.hpp"
 #include "numpy_util.hpp"
@@ -148,38 +149,45 @@ void bind_rays(py::module_& m) {
       .def_property_readonly("n_shapes", &RayScene::n_shapes)
       .def("intersect",
            [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
-              const py::object& tfar, int packet) {
+              const py::object& tfar, int packet, const std::vector<std::string>& fields) {
              BatchHolder h = make_batch(origins, directions, tnear, tfar);
              const auto n = static_cast<py::ssize_t>(h.batch.n);
-             py::array_t<double> t(n);
-             py::array_t<Index> shape(n), face(n), tri(n);
-             py::array_t<float> u(n), v(n), normal({n, py::ssize_t{3}});
+             // Only the outputs asked for are allocated and written (t always): each costs a
+             // pass over fresh memory.
+             py::dict d;
              HitArrays out;
+             py::array_t<double> t(n);
              out.t = t.mutable_data();
-             out.shape = shape.mutable_data();
-             out.face = face.mutable_data();
-             out.triangle = tri.mutable_data();
-             out.u = u.mutable_data();
-             out.v = v.mutable_data();
-             out.normal = normal.mutable_data();
+             d["t"] = t;
+             for (const std::string& f : fields) {
+               if (f == "t") continue;
+               if (f == "mesh_id" || f == "face_id" || f == "triangle") {
+                 py::array_t<Index> a(n);
+                 (f == "mesh_id" ? out.shape : f == "face_id" ? out.face : out.triangle) = a.mutable_data();
+                 d[f.c_str()] = a;
+               } else if (f == "u" || f == "v") {
+                 py::array_t<float> a(n);
+                 (f == "u" ? out.u : out.v) = a.mutable_data();
+                 d[f.c_str()] = a;
+               } else if (f == "normal") {
+                 py::array_t<float> a({n, py::ssize_t{3}});
+                 out.normal = a.mutable_data();
+                 d["normal"] = a;
+               } else {
+                 throw InvalidInput("unknown hit field '" + f + "' (t, mesh_id, face_id, triangle, u, v, normal)");
+               }
+             }
              // The hit point (origin + t * direction) is left to the facade, computed on access.
              {
                py::gil_scoped_release release;
                s.commit();
                s.intersect(h.batch, out, packet);
              }
-             py::dict d;
-             d["t"] = t;
-             d["mesh_id"] = shape;
-             d["face_id"] = face;
-             d["triangle"] = tri;
-             d["u"] = u;
-             d["v"] = v;
-             d["normal"] = normal;
              return d;
            },
            py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none(),
-           py::arg("packet") = 0)
+           py::arg("packet") = 0,
+           py::arg("fields") = std::vector<std::string>{"mesh_id", "face_id", "triangle", "u", "v", "normal"})
       .def("occluded",
            [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
               const py::object& tfar, int packet) {

@@ -77,9 +77,9 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     return e;
   }
   const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-  int exponent;
-  std::frexp(largest, &exponent);
-  if (exponent < -20 || exponent > 20) {
+  if (!(largest >= 0x1p-21 && largest < 0x1p20)) {  // frexp's exponent outside [-20, 20]
+    int exponent;
+    std::frexp(largest, &exponent);
     e.scale = std::ldexp(1.0, -exponent);
     for (double& x : d) x *= e.scale;
     near /= e.scale;

@@ -95,13 +95,6 @@ void throw_invalid_rays(const RayBatch& rays) {
 
 // ------------------------------------------------------------------ batches
 
-void RayBatch::origin(std::size_t i, double* o) const {
-  for (int k = 0; k < 3; ++k) o[k] = origins_d ? origins_d[3 * i + k] : origins_f[3 * i + k];
-}
-void RayBatch::direction(std::size_t i, double* d) const {
-  for (int k = 0; k < 3; ++k) d[k] = directions_d ? directions_d[3 * i + k] : directions_f[3 * i + k];
-}
-
 void validate_rays(const RayBatch& rays) {
   std::atomic<std::size_t> first_bad{rays.n};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {

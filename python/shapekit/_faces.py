@@ -179,13 +179,16 @@ def face_arrays(faces, n_vertices):
     return offsets.astype(np.int32, copy=False), indices.astype(np.int32, copy=False)
 
 
-def real_array(v, name: str) -> np.ndarray:
-    """``v`` as a float64 array of any shape, refusing what numpy would otherwise convert
+def real_array(v, name: str, keep_float32: bool = False) -> np.ndarray:
+    """``v`` as a float64 array of any shape (float32 kept as it is with ``keep_float32``, for
+    the cores that take it without conversion), refusing what numpy would otherwise convert
     silently: complex numbers (the imaginary part dropped), strings ("0.5" parsed), dates and
     objects (ValueError naming ``name`` and the dtype)."""
     arr = np.asarray(v)
     if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_):
         raise ValueError(f"{name} must have a real numeric dtype, got {arr.dtype}")
+    if keep_float32 and arr.dtype == np.float32:
+        return arr
     return arr.astype(np.float64, copy=False)
 
 

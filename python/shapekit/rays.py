@@ -44,8 +44,9 @@ from ._faces import real_array, vertex_array
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 
-__all__ = ["AllHits", "ClosestPoints", "RayHits", "RayScene", "random_rays"]
+__all__ = ["AllHits", "ClosestPoints", "HIT_FIELDS", "RayHits", "RayScene", "random_rays"]
 
+HIT_FIELDS = ("mesh_id", "face_id", "triangle", "u", "v", "normal")
 _CHECK_LIMIT = 5e7
 _QUADRIC_CHECK_LIMIT = 2000  # points per checked closest_point call with general quadrics (sampled reference)
 
@@ -58,17 +59,18 @@ class RayHits:
     polygon (corners 0, k + 1, k + 2); ``u``, ``v`` (N,) float32 barycentrics on that triangle
     (point = (1-u-v) c0 + u c[k+1] + v c[k+2]); ``normal`` (N, 3) float32 unit geometric normal
     in world space on the side the winding makes outward (the gradient for quadrics);
-    ``point`` (N, 3) float64 = origin + t * direction (NaN on a miss), computed on first access."""
+    ``point`` (N, 3) float64 = origin + t * direction (NaN on a miss), computed on first access.
+    Fields left out of :meth:`RayScene.intersect`'s ``fields`` are None."""
 
     t: np.ndarray
-    mesh_id: np.ndarray
-    face_id: np.ndarray
-    triangle: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
-    normal: np.ndarray
-    origins: np.ndarray = field(repr=False)
-    directions: np.ndarray = field(repr=False)
+    mesh_id: Optional[np.ndarray] = None
+    face_id: Optional[np.ndarray] = None
+    triangle: Optional[np.ndarray] = None
+    u: Optional[np.ndarray] = None
+    v: Optional[np.ndarray] = None
+    normal: Optional[np.ndarray] = None
+    origins: np.ndarray = field(default=None, repr=False)
+    directions: np.ndarray = field(default=None, repr=False)
 
     @property
     def point(self) -> np.ndarray:
@@ -83,7 +85,7 @@ class RayHits:
     @property
     def hit(self) -> np.ndarray:
         """(N,) bool: the ray hit something."""
-        return self.mesh_id >= 0
+        return self.mesh_id >= 0 if self.mesh_id is not None else np.isfinite(self.t)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -242,10 +244,19 @@ class RayScene:
         return self._shapes[int(mesh_id)]
 
     # ------------------------------------------------------------------ queries
-    def intersect(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> RayHits:
-        """First hit of each ray (see :class:`RayHits`)."""
-        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
-        raw = self._scene.intersect(origins, directions, tnear, tfar)
+    def intersect(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None,
+                  fields: Sequence[str] = HIT_FIELDS) -> RayHits:
+        """First hit of each ray (see :class:`RayHits`). ``fields``: which of ``HIT_FIELDS``
+        ("mesh_id", "face_id", "triangle", "u", "v", "normal") to compute besides ``t``, the
+        others None: each costs a write of N values into new memory (all of them are 32 bytes
+        a ray, ``t`` alone 8), so a caller that needs only distances and ids runs up to a third
+        faster on cheap rays. Float32 origins and directions are traced as they are."""
+        origins, directions = _rays_arrays(origins, directions)
+        fields = [str(f) for f in ([fields] if isinstance(fields, str) else fields)]
+        unknown = sorted(set(fields) - set(HIT_FIELDS) - {"t"})
+        if unknown:
+            raise ValueError(f"unknown hit fields {unknown}; choose from t, {', '.join(HIT_FIELDS)}")
+        raw = self._scene.intersect(origins, directions, tnear, tfar, 0, fields)
         hits = RayHits(**raw, origins=origins, directions=directions)
         if self._checkable(len(hits)):
             verify("RayScene.intersect", hits, lambda: self._reference_intersect(origins, directions, tnear, tfar),
@@ -254,7 +265,7 @@ class RayScene:
 
     def occluded(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> np.ndarray:
         """(N,) bool: anything in [tnear, tfar] along the ray (shadow rays; stops at the first hit)."""
-        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
+        origins, directions = _rays_arrays(origins, directions)
         result = self._scene.occluded(origins, directions, tnear, tfar)
         if self._checkable(len(result)):
             verify("RayScene.occluded", result, lambda: self._reference_intersect(origins, directions, tnear, tfar),
@@ -271,7 +282,7 @@ class RayScene:
         through a shared edge crosses once). Two faces at the same t facing opposite ways (a ray
         grazing a silhouette edge) stay two hits, so the parity is kept. A ray hitting a closed
         mesh thus has an even number of hits when it starts outside."""
-        origins, directions = real_array(origins, "origins"), real_array(directions, "directions")
+        origins, directions = _rays_arrays(origins, directions)
         result = AllHits(*self._scene.all_hits(origins, directions, tnear, tfar))
         if self._checkable(len(result.counts)):
             def reference():
@@ -364,6 +375,9 @@ class RayScene:
         misses (and of shapes without an attribute) are NaN. Returns (N, k) (or (N,)) float64."""
         if quads not in ("triangles", "bilinear"):
             raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
+        missing = [f for f in ("mesh_id", "face_id", "triangle", "u", "v") if getattr(hits, f) is None]
+        if missing:
+            raise ValueError(f"interpolate needs hits with {', '.join(missing)} (intersect's fields)")
         per_mesh = attribute if isinstance(attribute, (dict, list, tuple)) else {
             i: attribute for i, s in enumerate(self._shapes) if isinstance(s, _MeshEntry)}
         if isinstance(per_mesh, (list, tuple)):
@@ -443,6 +457,15 @@ class RayScene:
         return _reference.intersect(self._reference_shapes(), o, d, tn, tf)
 
 
+def _rays_arrays(origins: Any, directions: Any):
+    """Origins and directions as arrays of a real dtype: both float32 if both are (traced as they
+    are), else float64."""
+    o, d = real_array(origins, "origins", True), real_array(directions, "directions", True)
+    if o.dtype != d.dtype:
+        o, d = o.astype(np.float64), d.astype(np.float64)
+    return o, d
+
+
 def random_rays(points: Any, n: int, seed: Optional[int] = 0) -> "tuple[np.ndarray, np.ndarray]":
     """Rays from a sphere around ``points`` aimed at random points of their bounding box.
 
@@ -495,9 +518,12 @@ def _hit_differences(got: RayHits, ref: dict) -> List[str]:
     bad = np.flatnonzero(ok & (got.hit != hit_ref))
     out += [f"ray {i}: hit {bool(got.hit[i])} != reference {bool(hit_ref[i])}" for i in bad[:10]]
     both = ok & got.hit & hit_ref
-    bad = np.flatnonzero(both & ((got.mesh_id != ref["mesh_id"]) | (got.face_id != ref["face_id"])))
-    out += [f"ray {i}: mesh/face {got.mesh_id[i]}/{got.face_id[i]} != reference {ref['mesh_id'][i]}/{ref['face_id'][i]}"
-            for i in bad[:10]]
+    if got.mesh_id is not None:
+        bad = np.flatnonzero(both & (got.mesh_id != ref["mesh_id"]))
+        out += [f"ray {i}: mesh {got.mesh_id[i]} != reference {ref['mesh_id'][i]}" for i in bad[:10]]
+    if got.face_id is not None:
+        bad = np.flatnonzero(both & (got.face_id != ref["face_id"]))
+        out += [f"ray {i}: face {got.face_id[i]} != reference {ref['face_id'][i]}" for i in bad[:10]]
     tol = 1e-4 * np.maximum(1.0, np.abs(ref["t"]))
     with np.errstate(invalid="ignore"):
         bad = np.flatnonzero(both & ~(np.abs(got.t - ref["t"]) <= tol))

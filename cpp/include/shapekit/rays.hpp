@@ -29,8 +29,20 @@ struct RayBatch {
   double tfar_value = 1.0 / 0.0;
   std::size_t n = 0;
 
-  void origin(std::size_t i, double* o) const;
-  void direction(std::size_t i, double* d) const;
+  void origin(std::size_t i, double* o) const {
+    if (origins_d) {
+      for (int k = 0; k < 3; ++k) o[k] = origins_d[3 * i + k];
+    } else {
+      for (int k = 0; k < 3; ++k) o[k] = origins_f[3 * i + k];
+    }
+  }
+  void direction(std::size_t i, double* d) const {
+    if (directions_d) {
+      for (int k = 0; k < 3; ++k) d[k] = directions_d[3 * i + k];
+    } else {
+      for (int k = 0; k < 3; ++k) d[k] = directions_f[3 * i + k];
+    }
+  }
   double near(std::size_t i) const { return tnear ? tnear[i] : tnear_value; }
   double far(std::size_t i) const { return tfar ? tfar[i] : tfar_value; }
 };
