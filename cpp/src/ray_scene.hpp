@@ -167,6 +167,7 @@ struct RayScene::Impl {
   // and however small it is. Rays and query points are moved into it in double.
   double centre[3] = {0, 0, 0};
   double unit = 1;
+  double per_unit = 1;    // 1 / unit
   int unit_exponent = 0;  // unit = 2^-unit_exponent
   bool frame_set = false;
   float to_embree(double x, int axis) const { return static_cast<float>((x - centre[axis]) * unit); }

@@ -55,6 +55,10 @@ struct EmbreeRay {
   }
 };
 
+// By value (one maxsd): std::max's references went through memory, a store-forwarding stall
+// on every ray, and std::fmax is a libm call.
+inline double larger(double a, double b) { return a > b ? a : b; }
+
 // Ray i of the batch as Embree should trace it. A ray validate_rays would reject comes back
 // Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
 // back as Miss; both inactive.
@@ -76,7 +80,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     e.status = EmbreeRay::Miss;
     return e;
   }
-  const double largest = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+  const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
   if (!(largest >= 0x1p-21 && largest < 0x1p20)) {  // frexp's exponent outside [-20, 20]
     int exponent;
     std::frexp(largest, &exponent);
@@ -86,7 +90,8 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     far /= e.scale;
   }
   const double u = im.unit;
-  const double offset = std::max({std::abs(o[0] - im.centre[0]), std::abs(o[1] - im.centre[1]), std::abs(o[2] - im.centre[2])});
+  const double offset = larger(std::fabs(o[0] - im.centre[0]),
+                               larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
   if (!(offset * u <= kFarOrigin)) {
     // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
     const double pad = 1e-6 / u;
@@ -119,7 +124,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     near = 0;
     far -= enter;
   }
-  e.per_unit = 1 / u;
+  e.per_unit = im.per_unit;
   near *= u;
   far *= u;
   if (!(near <= static_cast<double>(std::numeric_limits<float>::max()))) {

@@ -166,6 +166,7 @@ bool RayScene::Impl::place_frame() {
   std::copy(mid, mid + 3, centre);
   unit_exponent = exponent;
   unit = u;
+  per_unit = std::ldexp(1.0, exponent);
   frame_set = true;
   return true;
 }
