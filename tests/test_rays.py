@@ -870,6 +870,7 @@ def test_far_from_the_origin_matches_reference(offset):
 
 
 @pytest.mark.parametrize("offset", [1e6, 1e12, 1e15])
+@shapekit.checked(False)  # rays 1e15 long are only defined to 0.1 in double: no face-exact reference
 def test_far_from_the_origin_rays_from_the_world_origin(offset):
     """Rays from (0, 0, 0) to a sphere far away: the origin is moved along the ray, in double,
     to where it enters the scene's box; the hit lies on the sphere (up to its facets and to the
@@ -912,6 +913,7 @@ def test_tiny_scenes_match_reference(scale):
                                atol=1e-12 * size)
 
 
+@shapekit.checked(False)  # the reference intersects quadrics with world coefficients, which cancel at 1e15
 def test_far_placed_meshes_and_spheres():
     """Instances and analytic spheres far out: an instance moved 1e12 by its transform, a sphere
     of radius 2 centred at 1e15 (its coefficients are rebuilt in the scene's frame)."""
