@@ -1,8 +1,10 @@
 #pragma once
 // Ray queries on Embree 3: a scene of polygon meshes (fan-triangulated, hits reported on the
 // mesh's own faces), instances with 4x4 transforms and analytic quadrics (Embree user
-// geometry), built once and queried in parallel batches. Embree stays an implementation
-// detail of the core: this header does not include it.
+// geometry), built once and queried in parallel batches. Embree traces in float32 in the
+// scene's own frame (centred on its bounding box, scaled to its size), rays being moved into it
+// in double: results are good to a few 1e-7 of the scene's size wherever it lies. Embree stays
+// an implementation detail of the core: this header does not include it.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -27,8 +29,20 @@ struct RayBatch {
   double tfar_value = 1.0 / 0.0;
   std::size_t n = 0;
 
-  void origin(std::size_t i, double* o) const;
-  void direction(std::size_t i, double* d) const;
+  void origin(std::size_t i, double* o) const {
+    if (origins_d) {
+      for (int k = 0; k < 3; ++k) o[k] = origins_d[3 * i + k];
+    } else {
+      for (int k = 0; k < 3; ++k) o[k] = origins_f[3 * i + k];
+    }
+  }
+  void direction(std::size_t i, double* d) const {
+    if (directions_d) {
+      for (int k = 0; k < 3; ++k) d[k] = directions_d[3 * i + k];
+    } else {
+      for (int k = 0; k < 3; ++k) d[k] = directions_f[3 * i + k];
+    }
+  }
   double near(std::size_t i) const { return tnear ? tnear[i] : tnear_value; }
   double far(std::size_t i) const { return tfar ? tfar[i] : tfar_value; }
 };
