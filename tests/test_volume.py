@@ -6,10 +6,15 @@ import numpy as np
 import pytest
 
 import shapekit
-from conftest import icosphere, run_isolated, shared_path
+from conftest import grid, icosphere, run_isolated, shared_path
 from shapekit import implicit
 from shapekit.reference import volume as ref
 from shapekit.volume import Volume, from_function, mesh_to_level_set, mesh_to_unsigned_distance
+
+
+def _csr(faces):
+    f = np.asarray(faces)
+    return np.arange(0, f.size + 1, f.shape[1]), f.reshape(-1)
 
 
 def sphere_volume(radius=1.0, voxel_size=0.05, half_width=3):
@@ -571,6 +576,86 @@ def test_astype_and_vdb_files_of_each_type(tmp_path):
         vol.save(path)
         back = shapekit.volume.load(path)
         assert back.dtype == vol.dtype and np.array_equal(back.to_dense()[0], vol.to_dense()[0])
+
+
+# ---------------------------------------------------------------------- surface voxelization
+def test_surface_voxels_of_a_triangle_are_the_cubes_it_meets():
+    # Index space: the triangle x, y >= 0, x + y <= 2 at z = 0.25 meets cube (i, j, 0) (side 1
+    # around (i, j, 0)) exactly when 0 <= i, j <= 2 and (i - 1/2) + (j - 1/2) <= 2 (a corner
+    # touching counts).
+    vs = 0.5
+    tri = (np.array([[0, 0, 0.25], [2, 0, 0.25], [0, 2, 0.25]]) * vs, np.array([[0, 1, 2]]))
+    got = shapekit.volume.mesh_to_surface_voxels(tri, vs)
+    expected = [(i, j, 0) for i in range(3) for j in range(3) if i + j <= 3]
+    assert got.dtype == np.int32 and got.tolist() == [list(e) for e in expected]
+
+
+def test_surface_voxels_match_the_clipping_reference():
+    vertices, faces = icosphere(2)
+    for vs, origin in ((0.13, (0.011, -0.023, 0.037)), (0.31, (0.1, 0.2, -0.05))):
+        got = shapekit.volume.mesh_to_surface_voxels((vertices, faces), vs, origin)
+        expected = ref.surface_voxels(vertices, faces, vs, origin)
+        assert len(got) > 50 and np.array_equal(got, expected)
+    # An open surface, and a large quad (fan-triangulated): only its plane's voxels are visited.
+    v, f = grid(5, 4)
+    v = v * 3.7 + np.array([0.02, 0.03, 0.0])
+    v[:, 2] = 0.3 * np.sin(v[:, 0]) + 0.11
+    got = shapekit.volume.mesh_to_surface_voxels((v, f), 0.4)
+    assert np.array_equal(got, ref.surface_voxels(v, ref.triangulate(*_csr(f)), 0.4))
+    square = (np.array([[0.1, 0.1, 0.3], [40.1, 0.1, 0.3], [40.1, 40.1, 0.3], [0.1, 40.1, 0.3]]), [[0, 1, 2, 3]])
+    got = shapekit.volume.mesh_to_surface_voxels(square, 0.1)
+    assert len(got) == 401 ** 2 and set(got[:, 2].tolist()) == {3}
+
+
+def test_surface_voxels_far_apart_are_collected_without_a_box_bitmap():
+    # Two small triangles 2000 voxels apart: their box (8e9 voxels) is past the bitmap.
+    t = np.array([[0.1, 0.2, 0.3], [2.4, 0.6, 0.9], [0.5, 2.2, 1.7]])
+    vertices = np.concatenate([t, t + 2000.0])
+    faces = np.array([[0, 1, 2], [3, 4, 5]])
+    got = shapekit.volume.mesh_to_surface_voxels((vertices, faces), 1.0)
+    assert np.array_equal(got, ref.surface_voxels(vertices, faces, 1.0))
+    assert np.array_equal(got[len(got) // 2:], got[:len(got) // 2] + 2000)
+
+
+def test_surface_voxels_equal_open3d_voxel_grid():
+    o3d = pytest.importorskip("open3d")
+    mesh = shapekit.load(shared_path("meshes", "bunny.off"))
+    v = np.asarray(mesh.vertices, float)
+    tris = ref.triangulate(mesh.face_offsets, mesh.face_indices)
+    vs = float(np.ptp(v, axis=0).max()) / 64
+    legacy = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(tris))
+    grid_o3d = o3d.geometry.VoxelGrid.create_from_triangle_mesh(legacy, vs)
+    theirs = {tuple(x.grid_index) for x in grid_o3d.get_voxels()}
+    ours = shapekit.volume.mesh_to_surface_voxels(mesh, vs, np.asarray(grid_o3d.origin) + vs / 2)
+    assert len(ours) == len({tuple(x) for x in ours.tolist()}) > 5000
+    assert {tuple(x) for x in ours.tolist()} == theirs
+
+
+def test_surface_voxels_contain_trimesh_subdivision_voxels():
+    trimesh = pytest.importorskip("trimesh")
+    vertices, faces = icosphere(3)
+    vs = 0.071
+    grid_tm = trimesh.voxel.creation.voxelize_subdivide(trimesh.Trimesh(vertices, faces, process=False), vs)
+    # trimesh rounds the vertices of a finely subdivided copy to the lattice voxel_size * (i, j, k):
+    # each of its voxels holds a surface point, so it is among ours, which also have the cubes
+    # an edge only grazes between subdivision vertices.
+    theirs = {tuple(x) for x in np.round(grid_tm.points / vs).astype(int).tolist()}
+    ours = {tuple(x) for x in shapekit.volume.mesh_to_surface_voxels((vertices, faces), vs).tolist()}
+    assert len(theirs) > 1000 and theirs <= ours and len(ours) <= 1.5 * len(theirs)
+
+
+def test_surface_voxels_bad_input_names_it():
+    vertices, faces = icosphere(1)
+    bad = vertices.copy()
+    bad[7, 1] = np.nan
+    with pytest.raises(ValueError, match="7"):
+        shapekit.volume.mesh_to_surface_voxels((bad, faces), 0.1)
+    with pytest.raises(ValueError, match="voxel_size"):
+        shapekit.volume.mesh_to_surface_voxels((vertices, faces), 0.0)
+    with pytest.raises(ValueError, match="origin"):
+        shapekit.volume.mesh_to_surface_voxels((vertices, faces), 0.1, (0, np.inf, 0))
+    with pytest.raises(ValueError, match="voxel index"):
+        shapekit.volume.mesh_to_surface_voxels((vertices, faces), 1e-12)
 
 
 # ---------------------------------------------------------------------- solid voxelization

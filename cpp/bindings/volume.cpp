@@ -221,6 +221,14 @@ void bind_volume(py::module_& m) {
       .def("to_mesh", [](const Volume& v, double isovalue, double adaptivity) {
         return mesh_to_numpy(without_gil([&] { return v.to_mesh(isovalue, adaptivity); }));
       });
+  m.def("surface_voxels",
+        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double voxel_size,
+           std::array<double, 3> origin) {
+          const MeshArrays b = borrow_mesh(points, offsets, indices);
+          return to_numpy_rows(
+              without_gil([&] { return surface_voxels(b.points, b.n_vertices, b.faces, voxel_size, origin); }), 3);
+        },
+        py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("voxel_size"), py::arg("origin"));
   m.def("marching_cubes",
         [](const FloatArray& values, double isovalue, double voxel_size, std::array<double, 3> origin) {
           const auto dims = block_dims(values);

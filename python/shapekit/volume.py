@@ -15,7 +15,8 @@ inside, inside a narrow band of ``half_width`` voxels; the background is
 ``half_width * voxel_size`` outside and its negative inside.
 
 Conversions: :func:`mesh_to_level_set` (closed meshes; :func:`mesh_to_dense_sdf` exact on every voxel of a box), :func:`mesh_to_unsigned_distance`
-(any mesh), :func:`mesh_to_occupancy` and :func:`mesh_to_coverage` (solid voxelization),
+(any mesh), :func:`mesh_to_surface_voxels` (the voxels the surface passes through, as an index
+array), :func:`mesh_to_occupancy` and :func:`mesh_to_coverage` (solid voxelization),
 :func:`points_to_level_set` (spheres around points), :func:`from_function` (a
 vectorized numpy ``f(x, y, z)``, evaluated in blocks in Python, see :mod:`shapekit.implicit`),
 :meth:`Volume.from_dense`, :func:`load` (.vdb), and back with :meth:`Volume.to_mesh`,
@@ -49,13 +50,15 @@ from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
 
 __all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "marching_cubes", "mesh_to_coverage",
-           "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
+           "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_surface_voxels",
+           "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
 
 _CHECK_DENSE_LIMIT = 16_000_000
 _MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
 _CHECK_TRIANGLE_LIMIT = 20_000
 _CHECK_VOXELS = 500
 _CHECK_MC_SAMPLES = 2_000_000
+_CHECK_SURFACE_TRIANGLES = 2_000
 _DTYPES = ("float", "bool", "uint8")
 
 
@@ -719,6 +722,35 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional
     return verify("mesh_to_occupancy", vol,
                   lambda: (_reference.winding_number(centres, points, triangles) > 0.5,
                            _reference.point_triangle_distance(centres, points, triangles)), differences)
+
+
+def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *,
+                           max_memory: Optional[float] = None) -> np.ndarray:
+    """Surface voxelization of any mesh (:class:`shapekit.Mesh` or (vertices, faces), open or
+    closed): int32 (n, 3) indices ``(i, j, k)`` of every voxel whose closed cube (centre
+    ``origin + voxel_size * (i, j, k)`` in world units, side ``voxel_size``) the surface
+    meets, each once, sorted by i, then j, then k. Every triangle (polygons fan-triangulated) is
+    tested exactly against the cubes its plane can reach with the separating-axis theorem (box
+    axes, normal, the nine edge cross products), threaded in C++; this is the voxel set of
+    Open3D's ``VoxelGrid.create_from_triangle_mesh`` (whose voxel ``(i, j, k)`` is this one with
+    ``origin`` its grid origin plus half a voxel) and a superset of trimesh's subdivision
+    voxels. World centres: ``origin + voxel_size * ijk``. A result estimated (surface area /
+    voxel_size² x 2 voxels) beyond ``max_memory`` bytes (default half the physical memory) raises
+    MemoryError before any work; indices beyond +-2^30 raise ValueError."""
+    vs, o = _voxel_size(voxel_size), _origin(origin)
+    points, offsets, indices = _mesh_arrays(mesh)
+    if len(points):
+        _check_band("mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory,
+                    bytes_per_voxel=20)
+    ijk = _core.surface_voxels(points, offsets, indices, vs, o)
+    n_tri = int(np.sum(np.diff(offsets) - 2))
+    if not is_checked() or n_tri > _CHECK_SURFACE_TRIANGLES:
+        return ijk
+    triangles = _reference.triangulate(offsets, indices)
+    return verify("mesh_to_surface_voxels", ijk, lambda: _reference.surface_voxels(points, triangles, vs, o),
+                  lambda a, b: [] if a.shape == b.shape and np.array_equal(a, b) else
+                  [f"{len(a)} voxels, the clipping reference {len(b)}; "
+                   f"{len(set(map(tuple, a.tolist())) ^ set(map(tuple, b.tolist())))} differ"])
 
 
 def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,

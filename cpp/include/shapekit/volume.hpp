@@ -27,6 +27,17 @@ struct VolumeMesh {
   Csr faces;
 };
 
+// Surface voxelization: the voxels whose closed cube (centre origin + voxel_size * (i, j, k),
+// side voxel_size) meets a triangle of the mesh (any mesh, open or closed; polygons with more
+// than four corners fan-triangulated), by the separating-axis triangle/box test (Akenine-Moller:
+// box axes, triangle normal, the nine edge cross products), threaded over triangles. Returns
+// (i, j, k) triples, each voxel once, sorted lexicographically (i, then j, then k). Throws
+// InvalidInput for bad faces, non-finite points, a bad voxel size or origin, and indices
+// beyond +-2^30 or a mesh spanning more than 2^21 voxels along an axis.
+// O(F + V_out log V_out), the candidate voxels bounded per triangle by its plane.
+std::vector<std::int32_t> surface_voxels(const double* points, std::size_t n_vertices, FaceListView faces,
+                                         double voxel_size, const std::array<double, 3>& origin);
+
 class Volume {
  public:
   // An empty volume (every voxel inactive at `background`). Throws InvalidInput for a

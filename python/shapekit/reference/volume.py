@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["point_triangle_distance", "winding_number", "signed_distance", "trilinear", "marching_cubes",
-           "marching_cubes_table", "canonical_triangles", "skimage_marching_cubes", "triangulate"]
+           "marching_cubes_table", "canonical_triangles", "skimage_marching_cubes", "surface_voxels", "triangulate"]
 
 
 def triangulate(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -269,3 +269,46 @@ def skimage_marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0
                                                                spacing=(voxel_size,) * 3)
     # skimage's default winding (gradient_direction="descent") already faces the high side.
     return verts + np.asarray(origin, float), faces.astype(np.int64)
+
+
+def _clip_polygon(polygon: np.ndarray, axis: int, bound: float, keep_below: bool) -> np.ndarray:
+    """Sutherland-Hodgman: the part of a convex polygon (k, 3) with coordinate ``axis`` <= bound
+    (or >= bound), the boundary included."""
+    out = []
+    k = len(polygon)
+    for n in range(k):
+        p, q = polygon[n], polygon[(n + 1) % k]
+        sp, sq = (bound - p[axis], bound - q[axis]) if keep_below else (p[axis] - bound, q[axis] - bound)
+        if sp >= 0:
+            out.append(p)
+        if (sp >= 0) != (sq >= 0) and sp != sq:
+            out.append(p + (q - p) * (sp / (sp - sq)))
+    return np.array(out).reshape(-1, 3)
+
+
+def surface_voxels(points, triangles, voxel_size: float = 1.0, origin=(0, 0, 0)) -> np.ndarray:
+    """int64 (n, 3) sorted unique indices of the voxels whose closed cube (centre ``origin +
+    voxel_size * (i, j, k)``, side ``voxel_size``) meets a triangle: each triangle of the box's
+    candidates is clipped against the cube's six faces, and the voxel counts where anything is
+    left. One Python loop per triangle and candidate voxel: small meshes only."""
+    q = (np.asarray(points, float) - np.asarray(origin, float)) / float(voxel_size)
+    found = set()
+    for tri in np.asarray(triangles).reshape(-1, 3):
+        corners = q[tri]
+        lo = np.ceil(corners.min(axis=0) - 0.5).astype(int)
+        hi = np.floor(corners.max(axis=0) + 0.5).astype(int)
+        for i in range(lo[0], hi[0] + 1):
+            for j in range(lo[1], hi[1] + 1):
+                for k in range(lo[2], hi[2] + 1):
+                    if (i, j, k) in found:
+                        continue
+                    polygon = corners - np.array([i, j, k], float)
+                    for axis in range(3):
+                        polygon = _clip_polygon(polygon, axis, 0.5, True)
+                        if len(polygon):
+                            polygon = _clip_polygon(polygon, axis, -0.5, False)
+                        if not len(polygon):
+                            break
+                    if len(polygon):
+                        found.add((i, j, k))
+    return np.array(sorted(found), dtype=np.int64).reshape(-1, 3)
