@@ -5,9 +5,11 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <string>
 
@@ -255,6 +257,95 @@ IsoSurface contour_blocks(const BlockSampler& sample, std::vector<std::array<std
   return merge_blocks(meshed, voxel_size, origin);
 }
 
+namespace {
+
+// The dense field as bits: row (i, j) holds bit k set when sample (i, j, k) is below the
+// isovalue, in words of 64 along z. Cells and crossed edges are then found a word at a time
+// (most of a dense field is far from the surface), and only those are visited.
+struct BitField {
+  std::int64_t nx, ny, nz, words;
+  std::vector<std::uint64_t> bits;
+  const std::uint64_t* row(std::int64_t i, std::int64_t j) const {
+    return bits.data() + (std::size_t(i) * std::size_t(ny) + std::size_t(j)) * std::size_t(words);
+  }
+  // Word w of the row shifted down by one sample (bit k holds sample k + 1).
+  static std::uint64_t next(const std::uint64_t* r, std::int64_t w, std::int64_t words) {
+    return r[w] >> 1 | (w + 1 < words ? r[w + 1] << 63 : 0);
+  }
+  // The bits of word w that stand for samples k < limit.
+  std::uint64_t valid(std::int64_t w, std::int64_t limit) const {
+    const std::int64_t left = limit - 64 * w;
+    return left >= 64 ? ~std::uint64_t(0) : left <= 0 ? 0 : (std::uint64_t(1) << left) - 1;
+  }
+};
+
+inline int bit(const std::uint64_t* r, std::int64_t k) { return int(r[k >> 6] >> (k & 63) & 1); }
+
+// Crossed edges of corner layer i, word w of row j: along x (to layer i + 1), y and z.
+struct EdgeWords {
+  std::uint64_t x, y, z;
+};
+inline EdgeWords edge_words(const BitField& f, std::int64_t i, std::int64_t j, std::int64_t w) {
+  const std::uint64_t* r = f.row(i, j);
+  EdgeWords e{0, 0, 0};
+  if (i + 1 < f.nx) e.x = (r[w] ^ f.row(i + 1, j)[w]) & f.valid(w, f.nz);
+  if (j + 1 < f.ny) e.y = (r[w] ^ f.row(i, j + 1)[w]) & f.valid(w, f.nz);
+  e.z = (r[w] ^ BitField::next(r, w, f.words)) & f.valid(w, f.nz - 1);
+  return e;
+}
+
+// Cells of cell row (i, j) with corners on both sides, word w.
+inline std::uint64_t active_cells(const std::uint64_t* r00, const std::uint64_t* r10, const std::uint64_t* r01,
+                                  const std::uint64_t* r11, std::int64_t w, const BitField& f) {
+  const std::uint64_t any = r00[w] | r10[w] | r01[w] | r11[w];
+  const std::uint64_t all = r00[w] & r10[w] & r01[w] & r11[w];
+  const std::uint64_t any1 = BitField::next(r00, w, f.words) | BitField::next(r10, w, f.words) |
+                             BitField::next(r01, w, f.words) | BitField::next(r11, w, f.words);
+  const std::uint64_t all1 = BitField::next(r00, w, f.words) & BitField::next(r10, w, f.words) &
+                             BitField::next(r01, w, f.words) & BitField::next(r11, w, f.words);
+  return (any | any1) & ~(all & all1) & f.valid(w, f.nz - 1);
+}
+
+inline int cell_config(const std::uint64_t* r00, const std::uint64_t* r10, const std::uint64_t* r01,
+                       const std::uint64_t* r11, std::int64_t k) {
+  return bit(r00, k) | bit(r10, k) << 1 | bit(r01, k) << 2 | bit(r11, k) << 3 | bit(r00, k + 1) << 4 |
+         bit(r10, k + 1) << 5 | bit(r01, k + 1) << 6 | bit(r11, k + 1) << 7;
+}
+
+// Numbers the crossed edges of corner layer i from `next` on, in the order (j, k, axis), writing
+// each id into map (3 per corner) and, when `points` is given, the vertex (world units).
+void number_layer(const BitField& f, const float* values, std::int64_t i, Index next, std::int32_t* map,
+                  double* points, float iso, double voxel_size, const std::array<double, 3>& origin) {
+  const std::size_t ny = std::size_t(f.ny), nz = std::size_t(f.nz);
+  const float* a = values + std::size_t(i) * ny * nz;
+  for (std::int64_t j = 0; j < f.ny; ++j)
+    for (std::int64_t w = 0; w < f.words; ++w) {
+      const EdgeWords e = edge_words(f, i, j, w);
+      for (std::uint64_t any = e.x | e.y | e.z; any; any &= any - 1) {
+        const int b = __builtin_ctzll(any);
+        const std::int64_t k = 64 * w + b;
+        const std::size_t at = std::size_t(j) * nz + std::size_t(k);
+        const std::size_t step[3] = {ny * nz, nz, 1};
+        const std::uint64_t crossed[3] = {e.x, e.y, e.z};
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!(crossed[axis] >> b & 1)) continue;
+          map[3 * at + std::size_t(axis)] = next;
+          if (points) {
+            const float v0 = a[at], v1 = a[at + step[axis]];
+            const double t = (double(iso) - v0) / (double(v1) - v0);
+            double p[3] = {double(i), double(j), double(k)};
+            p[axis] += t;
+            double* out = points + 3 * std::size_t(next);
+            for (int c = 0; c < 3; ++c) out[c] = origin[c] + voxel_size * p[c];
+          }
+          ++next;
+        }
+      }
+    }
+}
+
+}  // namespace
+
 IsoSurface marching_cubes(const float* values, const std::array<std::int64_t, 3>& dims, double isovalue,
                           double voxel_size, const std::array<double, 3>& origin) {
   using namespace marching_cubes_detail;
@@ -263,25 +354,104 @@ IsoSurface marching_cubes(const float* values, const std::array<std::int64_t, 3>
   if (!std::isfinite(isovalue)) throw InvalidInput("isovalue must be finite");
   for (double o : origin)
     if (!std::isfinite(o)) throw InvalidInput("the origin must be finite");
-  validate_dense(values, dims);
-  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2) return {};
-  // Blocks of 16 x 16 x (all of z) cells: z runs contiguously in memory.
-  constexpr int kBlock = 16;
-  const std::int64_t cells[3] = {dims[0] - 1, dims[1] - 1, dims[2] - 1};
-  const std::int64_t bx = (cells[0] + kBlock - 1) / kBlock, by = (cells[1] + kBlock - 1) / kBlock;
-  std::vector<Block> blocks(std::size_t(bx * by));
-  const std::array<std::uint64_t, 3> key_dims{std::uint64_t(dims[0]), std::uint64_t(dims[1]), std::uint64_t(dims[2])};
+  for (std::int64_t d : dims)
+    if (d < 0) throw InvalidInput("dense dimensions must be >= 0");
+  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2) {
+    validate_dense(values, dims);
+    return {};
+  }
+  const CaseTable& table = case_table();
+  std::array<std::uint8_t, 256> n_corners{};  // 3 x the triangles of each configuration
+  for (int c = 0; c < 256; ++c)
+    while (table.triangles[std::size_t(c)][n_corners[std::size_t(c)]] >= 0) ++n_corners[std::size_t(c)];
   const float iso = float(isovalue);
-  tbb::parallel_for(std::int64_t(0), bx * by, [&](std::int64_t b) {
-    const std::array<std::int64_t, 3> lo{(b / by) * kBlock, (b % by) * kBlock, 0};
-    const std::array<int, 3> size{int(std::min<std::int64_t>(kBlock, cells[0] - lo[0])),
-                                  int(std::min<std::int64_t>(kBlock, cells[1] - lo[1])), int(cells[2])};
-    auto corner = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
-      return values[(std::size_t(i) * std::size_t(dims[1]) + std::size_t(j)) * std::size_t(dims[2]) + std::size_t(k)];
-    };
-    mesh_block(corner, [](std::int64_t, std::int64_t, std::int64_t) { return true; }, lo, size, iso, {0, 0, 0}, key_dims, blocks[std::size_t(b)]);
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  BitField f{nx, ny, nz, (nz + 63) / 64, {}};
+  f.bits.assign(std::size_t(nx) * std::size_t(ny) * std::size_t(f.words), 0);
+  // The bits, with the finiteness check.
+  std::atomic<bool> finite{true};
+  tbb::parallel_for(std::int64_t(0), nx, [&](std::int64_t i) {
+    interruption_point();
+    bool ok = true;
+    for (std::int64_t j = 0; j < ny; ++j) {
+      const float* v = values + (std::size_t(i) * std::size_t(ny) + std::size_t(j)) * std::size_t(nz);
+      std::uint64_t* r = f.bits.data() + (std::size_t(i) * std::size_t(ny) + std::size_t(j)) * std::size_t(f.words);
+      for (std::int64_t w = 0; w < f.words; ++w) {
+        const std::int64_t k0 = 64 * w, n = std::min<std::int64_t>(64, nz - k0);
+        std::uint64_t word = 0;
+        for (std::int64_t b = 0; b < n; ++b) {
+          ok &= std::isfinite(v[k0 + b]);
+          word |= std::uint64_t(v[k0 + b] < iso) << b;
+        }
+        r[w] = word;
+      }
+    }
+    if (!ok) finite = false;
   });
-  return merge_blocks(blocks, voxel_size, origin);
+  if (!finite) validate_dense(values, dims);  // throws, naming the first non-finite sample
+  // Pass 1, per x layer: the crossed edges owned by corner layer i, the triangle corners of cell layer i.
+  std::vector<Index> edges(std::size_t(nx) + 1, 0);
+  std::vector<std::size_t> corners(std::size_t(nx), 0);
+  tbb::parallel_for(std::int64_t(0), nx, [&](std::int64_t i) {
+    Index n_edges = 0;
+    std::size_t n = 0;
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t w = 0; w < f.words; ++w) {
+        const EdgeWords e = edge_words(f, i, j, w);
+        n_edges += Index(__builtin_popcountll(e.x) + __builtin_popcountll(e.y) + __builtin_popcountll(e.z));
+        if (i + 1 >= nx || j + 1 >= ny) continue;
+        const std::uint64_t *r00 = f.row(i, j), *r10 = f.row(i + 1, j), *r01 = f.row(i, j + 1),
+                            *r11 = f.row(i + 1, j + 1);
+        for (std::uint64_t cells = active_cells(r00, r10, r01, r11, w, f); cells; cells &= cells - 1)
+          n += n_corners[std::size_t(cell_config(r00, r10, r01, r11, 64 * w + __builtin_ctzll(cells)))];
+      }
+    edges[std::size_t(i) + 1] = n_edges;
+    corners[std::size_t(i)] = n;
+  });
+  for (std::size_t i = 0; i < std::size_t(nx); ++i) edges[i + 1] += edges[i];
+  std::vector<std::size_t> corner_start(std::size_t(nx) + 1, 0);
+  for (std::size_t i = 0; i < std::size_t(nx); ++i) corner_start[i + 1] = corner_start[i] + corners[i];
+  IsoSurface out;
+  out.points.resize(3 * std::size_t(edges.back()));
+  out.triangles.resize(corner_start.back());
+  // Pass 2, chunks of cell layers: each numbers its corner layers (writing the vertices of
+  // those it owns) and emits its cells' triangles from the maps of the two layers around.
+  constexpr std::int64_t kChunk = 8;
+  const std::int64_t cell_layers = nx - 1;
+  const std::size_t layer_size = std::size_t(ny) * std::size_t(nz);
+  tbb::parallel_for(std::int64_t(0), (cell_layers + kChunk - 1) / kChunk, [&](std::int64_t c) {
+    interruption_point();
+    const std::int64_t first = c * kChunk, last = std::min(cell_layers, first + kChunk);
+    // Only the entries of crossed edges are written and read: no initialisation needed.
+    std::unique_ptr<std::int32_t[]> lower(new std::int32_t[3 * layer_size]), upper(new std::int32_t[3 * layer_size]);
+    number_layer(f, values, first, edges[std::size_t(first)], lower.get(), out.points.data(), iso, voxel_size, origin);
+    for (std::int64_t i = first; i < last; ++i) {
+      // Corner layer i + 1 is written by this chunk unless it starts the next one.
+      const bool owns = i + 1 < last || i + 1 == cell_layers;
+      number_layer(f, values, i + 1, edges[std::size_t(i) + 1], upper.get(), owns ? out.points.data() : nullptr, iso,
+                   voxel_size, origin);
+      Index* tri = out.triangles.data() + corner_start[std::size_t(i)];
+      const std::int32_t* maps[2] = {lower.get(), upper.get()};
+      for (std::int64_t j = 0; j + 1 < ny; ++j) {
+        const std::uint64_t *r00 = f.row(i, j), *r10 = f.row(i + 1, j), *r01 = f.row(i, j + 1),
+                            *r11 = f.row(i + 1, j + 1);
+        for (std::int64_t w = 0; w < f.words; ++w)
+          for (std::uint64_t cells = active_cells(r00, r10, r01, r11, w, f); cells; cells &= cells - 1) {
+            const std::int64_t k = 64 * w + __builtin_ctzll(cells);
+            const int config = cell_config(r00, r10, r01, r11, k);
+            const std::size_t at = std::size_t(j) * std::size_t(nz) + std::size_t(k);
+            for (const std::int8_t* e = table.triangles[std::size_t(config)].data(); *e >= 0; ++e) {
+              const int corner = table.edge_corner[std::size_t(*e)], axis = table.edge_axis[std::size_t(*e)];
+              const std::size_t where =
+                  at + std::size_t(corner >> 1 & 1) * std::size_t(nz) + std::size_t(corner >> 2 & 1);
+              *tri++ = maps[corner & 1][3 * where + std::size_t(axis)];
+            }
+          }
+      }
+      std::swap(lower, upper);
+    }
+  });
+  return out;
 }
 
 }  // namespace shapekit
