@@ -681,6 +681,32 @@ def test_occupancy_of_a_shared_mesh_matches_the_winding_number():
     assert dense.sum() * vs ** 3 == pytest.approx(volume, rel=0.03)
 
 
+def test_occupancy_of_a_lattice_aligned_cube_keeps_its_surface_centres(cube_quads):
+    # Every corner, edge and face of the cube lies on voxel centres: the centres on the surface
+    # count inside, each exactly once although the column lines run along shared edges.
+    vertices, faces = cube_quads
+    for vs, shift in ((0.25, (0, 0, 0)), (0.125, (0.5, -0.25, 1.0))):
+        occ = shapekit.volume.mesh_to_occupancy((vertices + shift, faces), vs)
+        dense, origin = occ.to_dense()
+        n = round(1 / vs) + 1
+        assert dense.shape == (n, n, n) and dense.all()
+        assert np.allclose(origin, shift)
+        assert occ.active_voxel_count == n ** 3
+
+
+def test_occupancy_of_a_torus_is_the_winding_number_at_every_centre():
+    torus = shapekit.primitives.torus(1.0, 0.35, 40)
+    vs = 0.061
+    occ = shapekit.volume.mesh_to_occupancy(torus, vs)
+    lo = np.floor(torus.vertices.min(axis=0) / vs).astype(int) - 1
+    hi = np.ceil(torus.vertices.max(axis=0) / vs).astype(int) + 1
+    dense, origin = occ.to_dense(np.array([lo, hi]))
+    centres = origin + vs * np.indices(dense.shape).reshape(3, -1).T
+    tris = ref.triangulate(torus.face_offsets, torus.face_indices)
+    inside = ref.winding_number(centres, torus.vertices, tris) > 0.5
+    assert inside.sum() > 5000 and np.array_equal(dense.reshape(-1), inside)
+
+
 def test_occupancy_stores_the_inside_as_tiles(capsys):
     big = shapekit.primitives.icosphere(5)
     occ = shapekit.volume.mesh_to_occupancy(big, 2 / 256)

@@ -113,11 +113,13 @@ def _check_band(operation: str, points: np.ndarray, offsets: np.ndarray, indices
         return
     lo, hi = points.min(axis=0), points.max(axis=0)
     _check_index_range(operation, lo, hi, voxel_size, band_voxels)
+    box = float(np.prod((hi - lo) / voxel_size + 2 * band_voxels + 2))
+    if box * bytes_per_voxel <= memory_limit(max_memory):
+        return  # the box bounds the band: the (slower) area estimate is not needed
     triangles, _ = fan_triangles(offsets, indices)
     a, b, c = (points[triangles[:, k]] for k in range(3))
     area = 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
     band = area / voxel_size**2 * (2 * band_voxels + 1)
-    box = float(np.prod((hi - lo) / voxel_size + 2 * band_voxels + 2))
     _check_output_size(operation, min(band, box), bytes_per_voxel, max_memory)
 
 
@@ -694,9 +696,11 @@ def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: fl
 def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
     """Solid voxelization of a closed, outward mesh to a bool occupancy :class:`Volume`: voxel
     ``(i, j, k)`` (centre ``voxel_size * (i, j, k)``, the lattice of :func:`mesh_to_level_set`)
-    is active and true where its centre is inside. Built from the exact signed distance band
-    (:func:`mesh_to_level_set`, then OpenVDB's sdfInteriorMask: the deep inside is stored as tiles, so memory
-    grows with the surface, not the volume); threaded. Open meshes raise ValueError. Checked
+    is active and true where its centre is inside (winding number > 0; a centre on the surface
+    counts inside). Each triangle adds its crossing to the voxel columns (x = i, y = j) through
+    its projection (points on shared edges go to one triangle only), and each column's sorted
+    crossings give its inside runs; threaded in C++, 8³ leaves built per leaf column, full ones
+    stored as tiles, so memory grows with the surface, not the volume. Open meshes raise ValueError. Checked
     mode compares up to 500 voxels with the brute-force winding number (meshes up to 20k
     triangles). ``max_memory`` as for :func:`mesh_to_level_set`."""
     vs = _voxel_size(voxel_size)
