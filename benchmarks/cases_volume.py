@@ -11,6 +11,9 @@ Volume -> mesh: OpenVDB's mesher on the sparse narrow band of an analytic sphere
 scikit-image's marching cubes on the dense array of the same grid. Marching cubes: shapekit's
 C++ Lorensen-Cline on the same dense array and on the sparse band, against scikit-image (and
 MeshLib's marching cubes on the dense array).
+Surface voxelization: the voxels the surface passes through (exact triangle/box test) at 128
+and 512 voxels along the longest side against Open3D's VoxelGrid.create_from_triangle_mesh
+(the same voxel set on its grid) and trimesh's voxelized(pitch) (subdivision, a subset).
 Solid voxelization: occupancy (and 0-255 coverage) at 128 and 512 voxels along the longest
 side against trimesh's voxelized(pitch).fill() and Open3D's VoxelGrid (surface voxels only);
 the tree's memory beside the dense array's is printed.
@@ -33,6 +36,7 @@ from shapekit.volume import (
     mesh_to_dense_sdf,
     mesh_to_level_set,
     mesh_to_occupancy,
+    mesh_to_surface_voxels,
 )
 
 
@@ -95,13 +99,54 @@ def run(suite, quick: bool) -> None:
     })
     suite.case(f"implicit -> level set, sphere {m}^3", lambda: from_function(
         implicit.sphere((0, 0, 0), 1.0), [[-1.2] * 3, [1.2 - vs] * 3], vs), {})
+
+    def o3d_uniform_tsdf(values):
+        """Open3D's marching cubes on a dense grid: a UniformTSDFVolume holding the field (as a
+        truncated SDF, weight 1), meshed by extract_triangle_mesh (the injection is set-up)."""
+        if o3d is None:
+            return None
+        integration = o3d.pipelines.integration
+        grid = integration.UniformTSDFVolume(length=m * vs, resolution=m, sdf_trunc=3 * vs,
+                                             color_type=integration.TSDFVolumeColorType.NoColor)
+        tsdf = np.clip(values.reshape(-1).astype(float) / (3 * vs), -1, 1)
+        grid.inject_volume_tsdf(o3d.utility.Vector2dVector(np.stack([tsdf, np.ones_like(tsdf)], 1)))
+        return grid.extract_triangle_mesh
+
     suite.case(f"marching cubes (C++), dense sphere {m}^3", lambda: marching_cubes(dense, 0.0, vs, (x[0],) * 3), {
+        "open3d UniformTSDFVolume": o3d_uniform_tsdf(dense),
         "skimage marching_cubes": skimage_measure and (lambda: skimage_measure.marching_cubes(dense, 0.0)),
         "meshlib marchingCubes": meshlib_peer.peer(lambda: meshlib_peer.marching_cubes(dense, 0.0)),
     })
+    torus = (np.sqrt((np.sqrt(x[:, None, None] ** 2 + x[None, :, None] ** 2) - 0.7) ** 2 + x[None, None, :] ** 2)
+             - 0.3).astype(np.float32)
+    suite.case(f"marching cubes (C++), dense torus {m}^3", lambda: marching_cubes(torus, 0.0, vs, (x[0],) * 3), {
+        "open3d UniformTSDFVolume": o3d_uniform_tsdf(torus),
+        "skimage marching_cubes": skimage_measure and (lambda: skimage_measure.marching_cubes(torus, 0.0)),
+        "meshlib marchingCubes": meshlib_peer.peer(lambda: meshlib_peer.marching_cubes(torus, 0.0)),
+    })
     suite.case(f"marching cubes (C++), sparse band {m}^3", lambda: sphere.marching_cubes(), {
+        "open3d UniformTSDFVolume (dense)": o3d_uniform_tsdf(dense),
         "skimage marching_cubes (dense)": skimage_measure and (lambda: skimage_measure.marching_cubes(dense, 0.0)),
     })
+
+    # ------------------------------------------------------------------ surface voxelization
+    for n in ((32,) if quick else (128, 512)):
+        pitch = float(np.ptp(mesh.vertices, axis=0).max()) / n
+        peers = {"open3d VoxelGrid": None, "trimesh voxelized()": None}
+        origin = (0.0, 0.0, 0.0)
+        if o3d is not None:
+            legacy = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices), o3d.utility.Vector3iVector(tris))
+            grid = o3d.geometry.VoxelGrid.create_from_triangle_mesh(legacy, pitch)
+            origin = tuple(np.asarray(grid.origin) + pitch / 2)  # the same voxels, index for index
+            peers["open3d VoxelGrid"] = \
+                lambda legacy=legacy, pitch=pitch: o3d.geometry.VoxelGrid.create_from_triangle_mesh(legacy, pitch)
+        if trimesh is not None:
+            tm = trimesh.Trimesh(vertices, tris, process=False)
+            peers["trimesh voxelized()"] = lambda tm=tm, pitch=pitch: tm.voxelized(pitch)
+        count = len(mesh_to_surface_voxels(mesh, pitch, origin))
+        print(f"   surface voxels of {label} at {n}: {count}")
+        suite.case(f"surface voxels, {label} at {n}",
+                   lambda pitch=pitch, origin=origin: mesh_to_surface_voxels(mesh, pitch, origin), peers)
 
     # ------------------------------------------------------------------ solid voxelization
     for n in ((32,) if quick else (128, 512)):
