@@ -15,7 +15,8 @@ inside, inside a narrow band of ``half_width`` voxels; the background is
 ``half_width * voxel_size`` outside and its negative inside.
 
 Conversions: :func:`mesh_to_level_set` (closed meshes; :func:`mesh_to_dense_sdf` exact on every voxel of a box), :func:`mesh_to_unsigned_distance`
-(any mesh), :func:`mesh_to_occupancy` and :func:`mesh_to_coverage` (solid voxelization),
+(any mesh), :func:`mesh_to_surface_voxels` (the voxels the surface passes through, as an index
+array), :func:`mesh_to_occupancy` and :func:`mesh_to_coverage` (solid voxelization),
 :func:`points_to_level_set` (spheres around points), :func:`from_function` (a
 vectorized numpy ``f(x, y, z)``, evaluated in blocks in Python, see :mod:`shapekit.implicit`),
 :meth:`Volume.from_dense`, :func:`load` (.vdb), and back with :meth:`Volume.to_mesh`,
@@ -49,13 +50,15 @@ from .mesh import Mesh, MeshLike, as_mesh
 from .reference import volume as _reference
 
 __all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "marching_cubes", "mesh_to_coverage",
-           "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
+           "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_surface_voxels",
+           "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
 
 _CHECK_DENSE_LIMIT = 16_000_000
 _MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
 _CHECK_TRIANGLE_LIMIT = 20_000
 _CHECK_VOXELS = 500
 _CHECK_MC_SAMPLES = 2_000_000
+_CHECK_SURFACE_TRIANGLES = 2_000
 _DTYPES = ("float", "bool", "uint8")
 
 
@@ -110,11 +113,13 @@ def _check_band(operation: str, points: np.ndarray, offsets: np.ndarray, indices
         return
     lo, hi = points.min(axis=0), points.max(axis=0)
     _check_index_range(operation, lo, hi, voxel_size, band_voxels)
+    box = float(np.prod((hi - lo) / voxel_size + 2 * band_voxels + 2))
+    if box * bytes_per_voxel <= memory_limit(max_memory):
+        return  # the box bounds the band: the (slower) area estimate is not needed
     triangles, _ = fan_triangles(offsets, indices)
     a, b, c = (points[triangles[:, k]] for k in range(3))
     area = 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
     band = area / voxel_size**2 * (2 * band_voxels + 1)
-    box = float(np.prod((hi - lo) / voxel_size + 2 * band_voxels + 2))
     _check_output_size(operation, min(band, box), bytes_per_voxel, max_memory)
 
 
@@ -691,9 +696,11 @@ def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: fl
 def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
     """Solid voxelization of a closed, outward mesh to a bool occupancy :class:`Volume`: voxel
     ``(i, j, k)`` (centre ``voxel_size * (i, j, k)``, the lattice of :func:`mesh_to_level_set`)
-    is active and true where its centre is inside. Built from the exact signed distance band
-    (:func:`mesh_to_level_set`, then OpenVDB's sdfInteriorMask: the deep inside is stored as tiles, so memory
-    grows with the surface, not the volume); threaded. Open meshes raise ValueError. Checked
+    is active and true where its centre is inside (winding number > 0; a centre on the surface
+    counts inside). Each triangle adds its crossing to the voxel columns (x = i, y = j) through
+    its projection (points on shared edges go to one triangle only), and each column's sorted
+    crossings give its inside runs; threaded in C++, 8³ leaves built per leaf column, full ones
+    stored as tiles, so memory grows with the surface, not the volume. Open meshes raise ValueError. Checked
     mode compares up to 500 voxels with the brute-force winding number (meshes up to 20k
     triangles). ``max_memory`` as for :func:`mesh_to_level_set`."""
     vs = _voxel_size(voxel_size)
@@ -719,6 +726,35 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional
     return verify("mesh_to_occupancy", vol,
                   lambda: (_reference.winding_number(centres, points, triangles) > 0.5,
                            _reference.point_triangle_distance(centres, points, triangles)), differences)
+
+
+def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *,
+                           max_memory: Optional[float] = None) -> np.ndarray:
+    """Surface voxelization of any mesh (:class:`shapekit.Mesh` or (vertices, faces), open or
+    closed): int32 (n, 3) indices ``(i, j, k)`` of every voxel whose closed cube (centre
+    ``origin + voxel_size * (i, j, k)`` in world units, side ``voxel_size``) the surface
+    meets, each once, sorted by i, then j, then k. Every triangle (polygons fan-triangulated) is
+    tested exactly against the cubes its plane can reach with the separating-axis theorem (box
+    axes, normal, the nine edge cross products), threaded in C++; this is the voxel set of
+    Open3D's ``VoxelGrid.create_from_triangle_mesh`` (whose voxel ``(i, j, k)`` is this one with
+    ``origin`` its grid origin plus half a voxel) and a superset of trimesh's subdivision
+    voxels. World centres: ``origin + voxel_size * ijk``. A result estimated (surface area /
+    voxel_size² x 2 voxels) beyond ``max_memory`` bytes (default half the physical memory) raises
+    MemoryError before any work; indices beyond +-2^30 raise ValueError."""
+    vs, o = _voxel_size(voxel_size), _origin(origin)
+    points, offsets, indices = _mesh_arrays(mesh)
+    if len(points):
+        _check_band("mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory,
+                    bytes_per_voxel=20)
+    ijk = _core.surface_voxels(points, offsets, indices, vs, o)
+    n_tri = int(np.sum(np.diff(offsets) - 2))
+    if not is_checked() or n_tri > _CHECK_SURFACE_TRIANGLES:
+        return ijk
+    triangles = _reference.triangulate(offsets, indices)
+    return verify("mesh_to_surface_voxels", ijk, lambda: _reference.surface_voxels(points, triangles, vs, o),
+                  lambda a, b: [] if a.shape == b.shape and np.array_equal(a, b) else
+                  [f"{len(a)} voxels, the clipping reference {len(b)}; "
+                   f"{len(set(map(tuple, a.tolist())) ^ set(map(tuple, b.tolist())))} differ"])
 
 
 def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
