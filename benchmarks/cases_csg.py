@@ -68,11 +68,13 @@ def run(suite, quick: bool) -> None:
     for resolution in sizes:
         a = uv_sphere(1.0, resolution=resolution)
         b = uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=resolution)
-        ops = ["union", "difference", "intersection"] if resolution < 400 else ["union"]
-        for op in ops:
-            suite.case(f"{op} of two spheres ({a.n_faces} + {b.n_faces} triangles), exact auto",
-                       lambda a=a, b=b, op=op: getattr(csg, op)(a, b),
-                       _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46))
+        for op in ["union", "difference", "intersection"]:
+            row = suite.case(f"{op} of two spheres ({a.n_faces} + {b.n_faces} triangles), exact auto",
+                             lambda a=a, b=b, op=op: getattr(csg, op)(a, b),
+                             _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46))
+            # The same without the operands' checks (closed, oriented, self-intersection free...)
+            # and the result's self-intersection test: what the exact operation itself costs.
+            suite.beside(f"{op}, check=False", lambda a=a, b=b, op=op: getattr(csg, op)(a, b, check=False), row)
     if not quick and (SHARED / "armadillo.obj").is_file():
         armadillo = shapekit.load(str(SHARED / "armadillo.obj"))
         extent = armadillo.vertices.max(axis=0) - armadillo.vertices.min(axis=0)

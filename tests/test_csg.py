@@ -33,6 +33,45 @@ def test_folded_grid_intersects_where_folded():
     assert len(pairs) > 0 and (pairs[:, 0] < pairs[:, 1]).all()
 
 
+@pytest.mark.parametrize("fourth, meet", [
+    ([0.5, 1.0, 0.0], True),     # shared edge (0, 1), the second triangle folded onto the first
+    ([0.5, -1.0, 0.0], False),   # shared edge, flat: the two lie side by side in one plane
+    ([0.5, 1.0, 1e-9], False),   # shared edge, folded but off the plane: they meet along the edge only
+])
+def test_triangles_sharing_an_edge(fourth, meet):
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [1, 0, 3]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+
+
+@pytest.mark.parametrize("c, d, meet", [
+    ([1, 0.2, 0], [1, 0.6, 0], True),        # shared corner, the second inside the first's plane and angle
+    ([1, 0.2, -1], [1, 0.6, 1], True),       # shared corner, the second's far edge pierces the first
+    ([1, 0.2, 0.5], [1, 0.6, 1], False),     # shared corner, the second above the first's plane
+    ([-1, -0.2, 0], [-1, -0.6, 0], False),   # shared corner, coplanar, pointing away
+])
+def test_triangles_sharing_a_corner(c, d, meet):
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+
+
+def test_large_triangle_through_a_fine_grid():
+    # One triangle far larger than the others (tested against all, outside the grid of boxes)
+    # crosses a 40 x 40 grid of spacing 0.5 along the line x = 10.25: it meets the faces that
+    # line cuts.
+    vertices, faces = grid(40, 40)
+    vertices = vertices * 0.5
+    n = len(vertices)
+    big = np.array([[10.25, -5, -1], [10.25, 50, -1], [10.25, 5, 30]], float)
+    mesh = shapekit.Mesh(np.vstack([vertices, big]), np.vstack([faces, [[n, n + 1, n + 2]]]))
+    pairs = csg.self_intersections(mesh)
+    xs = vertices[faces][:, :, 0]
+    expected = np.flatnonzero((xs.min(axis=1) < 10.25) & (xs.max(axis=1) > 10.25))
+    assert len(expected) == 80  # the quad column x in [10, 10.5], two triangles per quad
+    assert pairs.tolist() == [[f, len(faces)] for f in expected]
+
+
 def test_polygons_are_refused(cube_quads):
     with pytest.raises(ValueError, match="face 0 has 4 corners"):
         csg.self_intersections(shapekit.Mesh(*cube_quads))

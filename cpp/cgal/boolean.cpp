@@ -21,6 +21,7 @@
 
 #include "degenerate.hpp"
 #include "exact.hpp"
+#include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::csg {
@@ -36,16 +37,6 @@ using cgal_detail::face_list;
 // cost (no reference-counted lazy numbers): measured 100 ms -> 23 ms per 5k-face operand.
 using CheckKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CheckMesh = CGAL::Surface_mesh<CheckKernel::Point_3>;
-
-// Self-intersection test on all cores for large meshes (TBB); below this size the threads'
-// start-up and the split box sets cost more than they save.
-constexpr std::size_t kParallelFaces = 200000;  // measured: at 5k faces parallel took 3x longer
-bool self_intersects(const CheckMesh& mesh) {
-#ifdef CGAL_LINKED_WITH_TBB
-  if (mesh.number_of_faces() >= kParallelFaces) return PMP::does_self_intersect<CGAL::Parallel_tag>(mesh);
-#endif
-  return PMP::does_self_intersect(mesh);
-}
 
 // The checks of ExactSolid::from_mesh, cheapest first. Face f of `mesh` is face f of the input:
 // faces were added in order and none was removed.
@@ -66,9 +57,8 @@ void refuse_open(const std::string& operand, const CheckMesh& mesh) {
 void check_solid(const std::string& operand, const CheckMesh& mesh) {
   refuse_open(operand, mesh);
   cgal_detail::refuse_degenerate_faces(operand, mesh);
-  if (self_intersects(mesh)) {
-    std::vector<std::pair<CheckMesh::Face_index, CheckMesh::Face_index>> pairs;
-    PMP::self_intersections(mesh, std::back_inserter(pairs));
+  if (!cgal_detail::mesh_self_intersections(mesh, mesh.points(), {}, /*first_only=*/true).empty()) {
+    const auto pairs = cgal_detail::mesh_self_intersections(mesh, mesh.points());
     std::string shown;
     for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
       shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
@@ -143,19 +133,22 @@ std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
 std::shared_ptr<Impl> corefine(const Impl& a, const Impl& b, BooleanOp op, bool for_chaining) {
   if (a.shells.size() != 1 || b.shells.size() != 1) return nullptr;
   ExactMesh ma = a.shells[0], mb = b.shells[0];
-  std::array<ExactMesh, 2> out;
+  // The result is written into the copy of a (CGAL reuses its faces outside b in place
+  // instead of building a third mesh); a symmetric difference's second half into b's copy.
   std::array<boost::optional<ExactMesh*>, 4> wanted;  // union, intersection, a − b, b − a
   switch (op) {
-    case BooleanOp::Union: wanted[0] = &out[0]; break;
-    case BooleanOp::Intersection: wanted[1] = &out[0]; break;
-    case BooleanOp::Difference: wanted[2] = &out[0]; break;
-    case BooleanOp::SymmetricDifference: wanted[2] = &out[0], wanted[3] = &out[1]; break;
+    case BooleanOp::Union: wanted[0] = &ma; break;
+    case BooleanOp::Intersection: wanted[1] = &ma; break;
+    case BooleanOp::Difference: wanted[2] = &ma; break;
+    case BooleanOp::SymmetricDifference: wanted[2] = &ma, wanted[3] = &mb; break;
   }
   const std::array<bool, 4> built = PMP::corefine_and_compute_boolean_operations(ma, mb, wanted);
   for (std::size_t i = 0; i < 4; ++i)
     if (wanted[i] && !built[i]) return nullptr;
-  std::vector<ExactMesh> shells{std::move(out[0])};
-  if (op == BooleanOp::SymmetricDifference) shells.push_back(std::move(out[1]));
+  std::vector<ExactMesh> shells{std::move(ma)};
+  if (op == BooleanOp::SymmetricDifference) shells.push_back(std::move(mb));
+  for (ExactMesh& shell : shells)
+    if (shell.has_garbage()) shell.collect_garbage();
   // New intersection points are lazy: a DAG of the constructions that made them, with wide
   // intervals. Chained operations would re-evaluate ever deeper DAGs exactly wherever a
   // filter fails; computing each point exactly once here prunes the DAG and tightens its
@@ -207,7 +200,7 @@ const char* op_name(BooleanOp op) {
   return "?";
 }
 
-// Puts vertices in lexicographic (x, y, z) order and faces, each rotated to start at its
+// Puts vertices in lexicographic (x, y, z) order and triangles, each rotated to start at its
 // smallest vertex (orientation kept), in lexicographic order: corefinement's output order
 // depends on its threads' schedule, this order only on the geometry. O(n log n).
 void canonical_order(MeshArrays& m) {
@@ -222,19 +215,20 @@ void canonical_order(MeshArrays& m) {
     rank[by_position[r]] = Index(r);
     std::copy_n(&m.points[3 * std::size_t(by_position[r])], 3, &points[3 * r]);
   }
-  std::vector<std::vector<Index>> faces(n_faces);
+  // Faces are triangles here (shells and soup alike): one flat array of 3 per face.
+  std::vector<std::array<Index, 3>> faces(n_faces);
   for (std::size_t f = 0; f < n_faces; ++f) {
     auto& face = faces[f];
-    for (Index c = m.faces.offsets[f]; c < m.faces.offsets[f + 1]; ++c) face.push_back(rank[m.faces.indices[c]]);
+    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[m.faces.indices[m.faces.offsets[f] + c]];
     std::rotate(face.begin(), std::min_element(face.begin(), face.end()), face.end());
   }
-  std::stable_sort(faces.begin(), faces.end());
+  std::sort(faces.begin(), faces.end());  // equal faces are equal: sort need not be stable
   m.points = std::move(points);
-  m.faces.indices.clear();
-  m.faces.offsets.assign(1, 0);
-  for (const auto& face : faces) {
-    m.faces.indices.insert(m.faces.indices.end(), face.begin(), face.end());
-    m.faces.offsets.push_back(Index(m.faces.indices.size()));
+  m.faces.indices.resize(3 * n_faces);
+  m.faces.offsets.resize(n_faces + 1);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    std::copy_n(faces[f].begin(), 3, &m.faces.indices[3 * f]);
+    m.faces.offsets[f + 1] = Index(3 * (f + 1));
   }
 }
 
@@ -291,16 +285,27 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
   // Rounds each coordinate from its exact value: CGAL's to_double takes a lazy number's interval
   // midpoint when the interval is narrow, and how narrow depends on which predicates happened to
   // refine it (on the threads' schedule), so the same Boolean could round differently.
-  auto rounded = [](const ExactKernel::FT& c) {
-    double r;
-    return CGAL::fit_in_double(c.approx(), r) ? r : CGAL::to_double(c.exact());
-  };
-  auto push = [&](std::vector<double>& points, const ExactPoint& p) {
-    points.insert(points.end(), {rounded(p.x()), rounded(p.y()), rounded(p.z())});
+  // (On the point's interval and exact forms: p.x() would build a lazy number per call.)
+  // Returns whether rounding moved the point: an input vertex keeps its point interval [x, x];
+  // only triangles with a moved vertex need float64's self-intersection test.
+  auto push = [](std::vector<double>& points, const ExactPoint& p) {
+    const auto& approx = p.approx();
+    double r[3];
+    bool moved = false;
+    for (int i = 0; i < 3; ++i)
+      if (!CGAL::fit_in_double(approx[i], r[i])) moved = true;
+    if (moved) {
+      const auto& exact = p.exact();
+      for (int i = 0; i < 3; ++i)
+        if (!CGAL::fit_in_double(approx[i], r[i])) r[i] = CGAL::to_double(exact[i]);
+    }
+    points.insert(points.end(), {r[0], r[1], r[2]});
+    return moved;
   };
   // Each shell rounded on its own (vertex v of the shell is point v), then cleaned with one
   // tolerance from the bounding box of everything.
   std::vector<std::vector<double>> points(impl_->shells.size());
+  std::vector<std::vector<char>> was_moved(impl_->shells.size());
   std::vector<std::vector<Index>> triangles(impl_->shells.size());
   CGAL::Bbox_3 box;
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
@@ -308,7 +313,7 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
     std::vector<Index> index(shell.num_vertices(), -1);  // num_vertices counts removed ones too
     Index next = 0;
     for (auto v : shell.vertices()) {
-      push(points[s], shell.point(v));
+      was_moved[s].push_back(push(points[s], shell.point(v)));
       index[static_cast<std::size_t>(v)] = next++;
     }
     for (auto f : shell.faces())
@@ -321,7 +326,7 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
   const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                     CGAL::square(box.zmax() - box.zmin()));
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
-    if (diagonal > 0) clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify);
+    if (diagonal > 0) clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
     const Index base = static_cast<Index>(result.points.size() / 3);
     result.points.insert(result.points.end(), points[s].begin(), points[s].end());
     for (std::size_t t = 0; t < triangles[s].size(); t += 3) {

@@ -9,6 +9,7 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/version.h>
+#include <tbb/parallel_invoke.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <iterator>
 #include <utility>
 
+#include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::csg {
@@ -47,24 +49,14 @@ SurfaceMesh surface_mesh(const std::string& what, const double* points, std::siz
 }
 
 // Intersecting face pairs (2 indices per pair, each pair ascending, pairs sorted) with the
-// vertices at `positions` (the mesh's points, or those rounded to float32).
-// Only pairs within `faces` are tested.
-template <class FaceRange, class PositionMap>
-std::vector<Index> intersecting_pairs(const FaceRange& faces, const SurfaceMesh& mesh, PositionMap positions) {
-  std::vector<std::pair<F, F>> found;
-  PMP::self_intersections(faces, mesh, std::back_inserter(found), CGAL::parameters::vertex_point_map(positions));
-  std::vector<std::pair<Index, Index>> pairs;
-  for (const auto& [a, b] : found) pairs.push_back(std::minmax({static_cast<Index>(a), static_cast<Index>(b)}));
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<Index> out;
-  out.reserve(2 * pairs.size());
-  for (const auto& [a, b] : pairs) out.insert(out.end(), {a, b});
-  return out;
-}
-
+// vertices at `positions` (the mesh's points, or those rounded to float32); with
+// `active_faces` (a flag per face index) only pairs with an active face are tested.
 template <class PositionMap>
-std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions) {
-  return intersecting_pairs(mesh.faces(), mesh, positions);
+std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions,
+                                      const std::vector<char>& active_faces = {}) {
+  std::vector<Index> out;
+  for (const auto& [a, b] : cgal_detail::mesh_self_intersections(mesh, positions, active_faces)) out.insert(out.end(), {a, b});
+  return out;
 }
 
 // x rounded to the nearest float32, as binary STL stores it. Through a volatile: GCC 12 at -O3
@@ -148,43 +140,30 @@ class Cleaner {
     return left;
   }
 
-  // Self-intersecting face pairs on either coordinate set (empty if none). A full exact test
-  // costs about as much as the rest of the cleaning, so one runs in full: on the float32
-  // coordinates, which any near-coincidence of the doubles (closer than float32's spacing)
-  // also disturbs. The doubles are tested in full only if that finds something (or without a
-  // float32 set), else among the changed faces and those whose boxes meet theirs: the faces
-  // an operation could have made intersect.
-  std::vector<Index> intersections() const {
-    if (!use_float_) return intersecting_pairs(mesh_, mesh_.points());
-    if (PMP::does_self_intersect(mesh_, CGAL::parameters::vertex_point_map(as_float_))) {
-      std::vector<Index> pairs = intersecting_pairs(mesh_, mesh_.points());
-      const std::vector<Index> more = intersecting_pairs(mesh_, as_float_);
-      pairs.insert(pairs.end(), more.begin(), more.end());
-      return pairs;
+  // Self-intersecting face pairs on either coordinate set (empty if none). The float32
+  // coordinates are tested in full (every vertex moved). As float64, only a triangle that
+  // rounding or cleaning moved can meet another (those that stayed are the exact surface's,
+  // which is embedded): with `moved` (a flag per input vertex, empty: all moved) the pairs of
+  // such a triangle are tested, in full if float32 found anything. The two tests run in
+  // parallel.
+  std::vector<Index> intersections(const std::vector<char>& moved) const {
+    std::vector<char> active;
+    if (!moved.empty()) {
+      active.assign(mesh_.num_faces(), 0);
+      for (F f : mesh_.faces()) {
+        bool a = changed_[f] != 0;
+        for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) a = a || moved[static_cast<std::size_t>(origin_[v])];
+        active[static_cast<std::size_t>(f)] = a;
+      }
     }
-    return intersecting_pairs(near_changed(), mesh_, mesh_.points());
-  }
-
-  // The changed faces and every face whose bounding box meets one of theirs. O(n c) for c
-  // changed faces (all faces beyond 256 of them).
-  std::vector<F> near_changed() const {
-    auto box = [&](F f) {
-      CGAL::Bbox_3 b;
-      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) b += mesh_.point(v).bbox();
-      return b;
-    };
-    std::vector<CGAL::Bbox_3> changed;
-    for (F f : mesh_.faces())
-      if (changed_[f]) changed.push_back(box(f));
-    std::vector<F> out;
-    if (changed.empty()) return out;
-    for (F f : mesh_.faces()) {
-      const CGAL::Bbox_3 b = box(f);
-      if (changed.size() > 256 ||
-          std::any_of(changed.begin(), changed.end(), [&](const CGAL::Bbox_3& c) { return CGAL::do_overlap(b, c); }))
-        out.push_back(f);
-    }
-    return out;
+    if (!use_float_) return intersecting_pairs(mesh_, mesh_.points(), active);
+    std::vector<Index> as_double, as_float;
+    tbb::parallel_invoke([&] { as_double = intersecting_pairs(mesh_, mesh_.points(), active); },
+                         [&] { as_float = intersecting_pairs(mesh_, as_float_); });
+    if (as_float.empty()) return as_double;
+    if (!active.empty()) as_double = intersecting_pairs(mesh_, mesh_.points());
+    as_double.insert(as_double.end(), as_float.begin(), as_float.end());
+    return as_double;
   }
 
   // Freezes the input vertices of every changed face among `faces`; false if none was changed.
@@ -341,16 +320,19 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
   SurfaceMesh mesh = surface_mesh("the surface report", points, n_vertices, faces);
   SurfaceReport report;
   report.tolerance = relative_tolerance * diagonal(points, n_vertices);
-  report.as_double = findings(mesh, mesh.points(), report.tolerance);
   if (fits_float(points, 3 * n_vertices)) {
     auto as_float = mesh.add_property_map<V, Point>("v:float").first;
     for (V v : mesh.vertices()) as_float[v] = rounded_to_float(mesh.point(v));
-    report.as_float = findings(mesh, as_float, report.tolerance);
+    tbb::parallel_invoke([&] { report.as_double = findings(mesh, mesh.points(), report.tolerance); },
+                         [&] { report.as_float = findings(mesh, as_float, report.tolerance); });
+  } else {
+    report.as_double = findings(mesh, mesh.points(), report.tolerance);
   }
   return report;
 }
 
-CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify) {
+CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
+                          const std::vector<char>& moved) {
   CleanReport report;
   const bool use_float = fits_float(points.data(), points.size());
   std::vector<char> frozen(points.size() / 3, 0);
@@ -362,7 +344,7 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
     report = CleanReport();
     report.remaining = cleaner.run(report);
     if (verify) {
-      const std::vector<Index> pairs = cleaner.intersections();
+      const std::vector<Index> pairs = cleaner.intersections(moved);
       if (!pairs.empty() && attempt < 2 && cleaner.freeze_changed(pairs, frozen)) continue;
       report.intersecting = !pairs.empty();
     }

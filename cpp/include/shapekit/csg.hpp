@@ -123,15 +123,17 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // height is below it, each only where the link condition holds and no remaining triangle
 // becomes a sliver or turns over; vertices keep their positions (a collapsed edge's endpoint
 // is merged into the other). With verify, the result is then tested for self-intersections
-// (exact predicates: in full as float32; as float64 around the changed triangles, in full if
-// float32 found any) and cleaned again, from the start, with the vertices of any intersecting
-// changed triangle left alone. O(n) plus the tests' O(n log n).
+// (exact predicates: in full as float32; as float64 among the triangles with a `moved` vertex
+// (one flag per vertex: rounding changed it; empty: every vertex) or changed by the cleaning,
+// in full if float32 found any) and cleaned again, from the start, with the vertices of any
+// intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
 struct CleanReport {
   std::size_t collapses = 0, flips = 0;
   std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
   bool intersecting = false;    // verify found self-intersections it could not undo
 };
-CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify);
+CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
+                          const std::vector<char>& moved = {});
 
 // CGAL's version, e.g. "5.5.1".
 std::string cgal_version();

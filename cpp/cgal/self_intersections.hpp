@@ -1,0 +1,236 @@
+#pragma once
+// The exact self-intersection test of this area's checks: the pairs of triangles of one mesh
+// that meet other than in the vertices or the edge they share, as CGAL PMP's
+// self_intersections decides them, in about half its time: candidates come from a grid of
+// the triangles' boxes instead of CGAL's box intersection, and most candidates are neighbours
+// (every triangle's box meets those of the triangles around its corners), which one or two
+// orientation tests (exact, filtered predicates) clear before any segment or triangle test. Optionally only the
+// pairs with at least one `active` triangle are tested (faces a rounding or a cleaning moved:
+// two triangles that stayed where they were in an embedded surface cannot meet).
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "shapekit/types.hpp"
+
+namespace shapekit::cgal_detail {
+
+using SiKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using SiPoint = SiKernel::Point_3;
+
+// Whether triangles t = (t[0], t[1], t[2]) and u over `points` meet other than in the corners
+// or the edge they share (indices compared: a shared corner is the same vertex). Neither is
+// degenerate (the caller reports those itself).
+inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t, const std::array<Index, 3>& u) {
+  int shared = 0, ti[3] = {0, 0, 0}, ui[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (t[i] == u[j]) ti[shared] = i, ui[shared] = j, ++shared;
+  auto P = [&](Index v) -> const SiPoint& { return points[static_cast<std::size_t>(v)]; };
+  if (shared >= 3) return true;  // the same triangle twice: they overlap
+  if (shared == 2) {
+    // Edge (a, b) shared, p and q the other corners: they meet beyond the edge only folded
+    // onto each other (coplanar, p and q on one side of the edge).
+    const SiPoint &a = P(t[ti[0]]), &b = P(t[ti[1]]), &p = P(t[3 - ti[0] - ti[1]]), &q = P(u[3 - ui[0] - ui[1]]);
+    return CGAL::orientation(a, b, p, q) == CGAL::COPLANAR && CGAL::coplanar_orientation(a, b, p, q) == CGAL::POSITIVE;
+  }
+  if (shared == 1) {
+    // Corner w shared: if the other two corners of one triangle lie strictly on one side of
+    // the other's plane, the triangle touches that plane (and so the other) only at w.
+    const int i = ti[0], j = ui[0];
+    const SiPoint &w = P(t[i]), &a = P(t[(i + 1) % 3]), &b = P(t[(i + 2) % 3]);
+    const SiPoint &c = P(u[(j + 1) % 3]), &d = P(u[(j + 2) % 3]);
+    const CGAL::Orientation oa = CGAL::orientation(w, c, d, a), ob = CGAL::orientation(w, c, d, b);
+    if (oa != CGAL::COPLANAR && oa == ob) return false;
+    const CGAL::Orientation oc = CGAL::orientation(w, a, b, c), od = CGAL::orientation(w, a, b, d);
+    if (oc != CGAL::COPLANAR && oc == od) return false;
+    // As CGAL PMP decides it: the edge opposite w of either triangle meets the other.
+    const SiKernel::Triangle_3 tt(w, a, b), tu(w, c, d);
+    return CGAL::do_intersect(tt, SiKernel::Segment_3(c, d)) || CGAL::do_intersect(tu, SiKernel::Segment_3(a, b));
+  }
+  const SiPoint &p0 = P(t[0]), &p1 = P(t[1]), &p2 = P(t[2]), &q0 = P(u[0]), &q1 = P(u[1]), &q2 = P(u[2]);
+  const CGAL::Orientation o0 = CGAL::orientation(p0, p1, p2, q0);
+  if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(p0, p1, p2, q1) && o0 == CGAL::orientation(p0, p1, p2, q2))
+    return false;
+  return CGAL::do_intersect(SiKernel::Triangle_3(p0, p1, p2), SiKernel::Triangle_3(q0, q1, q2));
+}
+
+// Calls report(i, j) once for every pair i < j of boxes (lo, hi: 3 doubles each) that overlap
+// or touch, from a uniform grid of cells about twice the median box's size: each box is
+// listed in every cell it meets, and a pair is reported in the one cell that holds the lower
+// corner of the two boxes' overlap (cell indices are monotone in the coordinates, so that
+// cell is one both boxes meet). O(n log n) for n boxes of similar sizes.
+// With `active` (a flag per box, or empty for all), only the pairs with an active box are
+// reported, and the other boxes are listed only in the cells an active box meets.
+template <class Report>
+void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&& report,
+                       const std::vector<char>& active = {}) {
+  const std::size_t n = boxes.size();
+  if (n < 2) return;
+  std::array<double, 3> lo, hi;
+  for (int a = 0; a < 3; ++a) lo[a] = boxes[0][a], hi[a] = boxes[0][3 + a];
+  std::vector<double> sizes(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& b = boxes[i];
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], b[a]), hi[a] = std::max(hi[a], b[3 + a]);
+    sizes[i] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + n / 2, sizes.end());
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  // At most 2^20 cells along an axis (the cell keys pack three indices in 63 bits).
+  double cell = std::max(2 * sizes[n / 2], extent / double(1 << 20));
+  if (!(cell > 0)) cell = 1;  // all boxes one point (or no extent): one cell
+  auto index = [&](double x, int a) {
+    const double c = std::floor((x - lo[a]) / cell);
+    return static_cast<std::uint64_t>(std::min(std::max(c, 0.0), double((1 << 21) - 1)));
+  };
+  auto key = [](std::uint64_t i, std::uint64_t j, std::uint64_t k) { return (i << 42) | (j << 21) | k; };
+  // Boxes that meet many cells (much larger than the median) go to a list tested against all.
+  constexpr std::uint64_t kMaxCells = 64;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
+  entries.reserve(4 * n);
+  std::vector<std::uint32_t> large;
+  std::vector<std::array<std::uint64_t, 6>> range(n);
+  const bool all = active.empty();
+  std::vector<std::uint64_t> active_cells;  // sorted: the cells an active box meets
+  for (int pass = all ? 1 : 0; pass < 2; ++pass) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!all && (pass == 0) != (active[i] != 0)) continue;
+      auto& r = range[i];
+      for (int a = 0; a < 3; ++a) r[a] = index(boxes[i][a], a), r[3 + a] = index(boxes[i][3 + a], a);
+      if ((r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1) > kMaxCells) {
+        large.push_back(std::uint32_t(i));
+        continue;
+      }
+      for (std::uint64_t x = r[0]; x <= r[3]; ++x)
+        for (std::uint64_t y = r[1]; y <= r[4]; ++y)
+          for (std::uint64_t z = r[2]; z <= r[5]; ++z) {
+            const std::uint64_t k = key(x, y, z);
+            if (pass == 1 && !all && !std::binary_search(active_cells.begin(), active_cells.end(), k)) continue;
+            entries.emplace_back(k, std::uint32_t(i));
+          }
+    }
+    if (pass == 0) {
+      for (const auto& e : entries) active_cells.push_back(e.first);
+      std::sort(active_cells.begin(), active_cells.end());
+      active_cells.erase(std::unique(active_cells.begin(), active_cells.end()), active_cells.end());
+    }
+  }
+  std::sort(entries.begin(), entries.end());
+  auto overlap = [&](std::size_t i, std::size_t j) {
+    const auto &a = boxes[i], &b = boxes[j];
+    return a[0] <= b[3] && b[0] <= a[3] && a[1] <= b[4] && b[1] <= a[4] && a[2] <= b[5] && b[2] <= a[5];
+  };
+  for (std::size_t s = 0; s < entries.size();) {
+    std::size_t e = s;
+    while (e < entries.size() && entries[e].first == entries[s].first) ++e;
+    const std::uint64_t cx = entries[s].first >> 42, cy = (entries[s].first >> 21) & ((1u << 21) - 1),
+                        cz = entries[s].first & ((1u << 21) - 1);
+    for (std::size_t p = s; p < e; ++p)
+      for (std::size_t q = p + 1; q < e; ++q) {
+        const std::size_t i = entries[p].second, j = entries[q].second;
+        if (!all && !active[i] && !active[j]) continue;
+        const auto &ri = range[i], &rj = range[j];
+        if (std::max(ri[0], rj[0]) != cx || std::max(ri[1], rj[1]) != cy || std::max(ri[2], rj[2]) != cz) continue;
+        if (overlap(i, j)) report(std::min(i, j), std::max(i, j));
+      }
+    s = e;
+  }
+  std::vector<char> is_large(large.empty() ? 0 : n, 0);
+  for (std::uint32_t i : large) is_large[i] = 1;
+  for (std::uint32_t i : large)
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i && !(is_large[j] && j < i) && (all || active[i] || active[j]) && overlap(i, j))
+        report(std::min<std::size_t>(i, j), std::max<std::size_t>(i, j));
+}
+
+// Pairs (f, g), f < g, of triangles that meet other than in shared corners or a shared edge,
+// sorted; a degenerate triangle (collinear corners) is reported as the pair (f, f), as CGAL
+// PMP reports it. With `active` (one flag per triangle, or empty for all), only pairs with an
+// active triangle are tested. With first_only, stops at the first pair found. O(n log n) for
+// n triangles plus the candidates' tests.
+inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint* points,
+                                                                   const std::vector<std::array<Index, 3>>& triangles,
+                                                                   const std::vector<char>& active = {},
+                                                                   bool first_only = false) {
+  std::vector<std::pair<Index, Index>> found;
+  std::vector<std::array<double, 6>> boxes;
+  std::vector<Index> face_of;
+  std::vector<char> box_active;
+  boxes.reserve(triangles.size());
+  face_of.reserve(triangles.size());
+  auto P = [&](Index v) -> const SiPoint& { return points[static_cast<std::size_t>(v)]; };
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const auto& t = triangles[f];
+    const SiPoint &a = P(t[0]), &b = P(t[1]), &c = P(t[2]);
+    if (CGAL::collinear(a, b, c)) {
+      if (active.empty() || active[f]) found.emplace_back(Index(f), Index(f));
+      if (first_only && !found.empty()) return found;
+      continue;
+    }
+    boxes.push_back({std::min({a.x(), b.x(), c.x()}), std::min({a.y(), b.y(), c.y()}), std::min({a.z(), b.z(), c.z()}),
+                     std::max({a.x(), b.x(), c.x()}), std::max({a.y(), b.y(), c.y()}), std::max({a.z(), b.z(), c.z()})});
+    face_of.push_back(Index(f));
+    if (!active.empty()) box_active.push_back(active[f]);
+  }
+  struct Found {};
+  try {
+    overlapping_boxes(
+        boxes,
+        [&](std::size_t i, std::size_t j) {
+          const Index f = face_of[i], g = face_of[j];
+          if (triangles_meet(points, triangles[static_cast<std::size_t>(f)], triangles[static_cast<std::size_t>(g)])) {
+            found.emplace_back(f, g);
+            if (first_only) throw Found{};
+          }
+        },
+        box_active);
+  } catch (const Found&) {
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+// intersecting_triangles on the faces of a Surface_mesh (removed ones skipped) with the
+// vertices at `positions`; pairs of face indices. `active_faces`, if not empty, holds one flag
+// per face index.
+template <class Point, class PositionMap>
+std::vector<std::pair<Index, Index>> mesh_self_intersections(const CGAL::Surface_mesh<Point>& mesh,
+                                                             const PositionMap& positions,
+                                                             const std::vector<char>& active_faces = {},
+                                                             bool first_only = false) {
+  using V = typename CGAL::Surface_mesh<Point>::Vertex_index;
+  std::vector<SiPoint> points(mesh.num_vertices());
+  for (V v : mesh.vertices()) {
+    const auto& p = get(positions, v);
+    points[static_cast<std::size_t>(v)] = SiPoint(p.x(), p.y(), p.z());
+  }
+  std::vector<std::array<Index, 3>> triangles;
+  std::vector<Index> face_index;
+  std::vector<char> active;
+  triangles.reserve(mesh.number_of_faces());
+  face_index.reserve(mesh.number_of_faces());
+  for (auto f : mesh.faces()) {
+    std::array<Index, 3> t{};
+    int k = 0;
+    for (V v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      if (k < 3) t[k++] = static_cast<Index>(v);
+    triangles.push_back(t);
+    face_index.push_back(static_cast<Index>(f));
+    if (!active_faces.empty()) active.push_back(active_faces[static_cast<std::size_t>(f)]);
+  }
+  if (!active_faces.empty() && std::find(active.begin(), active.end(), 1) == active.end()) return {};
+  std::vector<std::pair<Index, Index>> pairs = intersecting_triangles(points.data(), triangles, active, first_only);
+  for (auto& [f, g] : pairs) f = face_index[static_cast<std::size_t>(f)], g = face_index[static_cast<std::size_t>(g)];
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+}  // namespace shapekit::cgal_detail
