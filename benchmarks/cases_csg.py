@@ -74,7 +74,7 @@ def run(suite, quick: bool) -> None:
                              _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46))
             # The same without the operands' checks (closed, oriented, self-intersection free...)
             # and the result's self-intersection test: what the exact operation itself costs.
-            suite.beside(f"{op}, check=False", lambda a=a, b=b, op=op: getattr(csg, op)(a, b, check=False), row)
+            suite.beside("  same, check=False", lambda a=a, b=b, op=op: getattr(csg, op)(a, b, check=False), row)
     if not quick and (SHARED / "armadillo.obj").is_file():
         armadillo = shapekit.load(str(SHARED / "armadillo.obj"))
         extent = armadillo.vertices.max(axis=0) - armadillo.vertices.min(axis=0)

@@ -72,6 +72,26 @@ def test_large_triangle_through_a_fine_grid():
     assert pairs.tolist() == [[f, len(faces)] for f in expected]
 
 
+def test_tiny_and_large_triangles_together():
+    # 3000 triangles of size 1e-7 beside a 30 x 30 grid of unit quads (the grid of boxes takes
+    # cells of the tiny ones' size, then grows them so the grid's triangles are not all tested
+    # against all): only the one tiny triangle that pierces the grid meets anything.
+    vertices, faces = grid(30, 30)
+    tiny = np.array([[0, 0, 0], [1e-7, 0, 0], [0, 1e-7, 0]], float)
+    offsets = np.stack([np.linspace(0.3, 29.7, 3000), np.full(3000, 15.3), np.full(3000, 2.0)], axis=1)
+    offsets[1234] = [12.3, 15.3, -0.5e-7]  # this one stands across z = 0, over the grid
+    tiny_vertices = (offsets[:, None, :] + tiny[None] @ np.array([[1, 0, 0], [0, 0, 1], [0, 1, 0]])
+                     ).reshape(-1, 3)
+    n = len(vertices)
+    mesh = shapekit.Mesh(np.vstack([vertices, tiny_vertices]),
+                         np.vstack([faces, n + np.arange(9000).reshape(-1, 3)]))
+    pairs = csg.self_intersections(mesh)
+    assert pairs[:, 1].tolist() == [len(faces) + 1234] * len(pairs) and len(pairs) >= 1
+    xs, ys = vertices[faces][:, :, 0], vertices[faces][:, :, 1]
+    for f in pairs[:, 0]:
+        assert xs[f].min() <= 12.3 <= xs[f].max() and ys[f].min() <= 15.3 <= ys[f].max()
+
+
 def test_polygons_are_refused(cube_quads):
     with pytest.raises(ValueError, match="face 0 has 4 corners"):
         csg.self_intersections(shapekit.Mesh(*cube_quads))

@@ -95,33 +95,40 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
   // Boxes that meet many cells (much larger than the median) go to a list tested against all.
   constexpr std::uint64_t kMaxCells = 64;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
-  entries.reserve(4 * n);
   std::vector<std::uint32_t> large;
   std::vector<std::array<std::uint64_t, 6>> range(n);
   const bool all = active.empty();
-  std::vector<std::uint64_t> active_cells;  // sorted: the cells an active box meets
-  for (int pass = all ? 1 : 0; pass < 2; ++pass) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!all && (pass == 0) != (active[i] != 0)) continue;
-      auto& r = range[i];
-      for (int a = 0; a < 3; ++a) r[a] = index(boxes[i][a], a), r[3 + a] = index(boxes[i][3 + a], a);
-      if ((r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1) > kMaxCells) {
-        large.push_back(std::uint32_t(i));
-        continue;
+  // Too many large boxes (sizes spread widely: half the triangles tiny) would make the test
+  // against all quadratic: then the cells grow fourfold and the boxes are listed again.
+  for (;;) {
+    entries.clear(), entries.reserve(4 * n);
+    large.clear();
+    std::vector<std::uint64_t> active_cells;  // sorted: the cells an active box meets
+    for (int pass = all ? 1 : 0; pass < 2; ++pass) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!all && (pass == 0) != (active[i] != 0)) continue;
+        auto& r = range[i];
+        for (int a = 0; a < 3; ++a) r[a] = index(boxes[i][a], a), r[3 + a] = index(boxes[i][3 + a], a);
+        if ((r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1) > kMaxCells) {
+          large.push_back(std::uint32_t(i));
+          continue;
+        }
+        for (std::uint64_t x = r[0]; x <= r[3]; ++x)
+          for (std::uint64_t y = r[1]; y <= r[4]; ++y)
+            for (std::uint64_t z = r[2]; z <= r[5]; ++z) {
+              const std::uint64_t k = key(x, y, z);
+              if (pass == 1 && !all && !std::binary_search(active_cells.begin(), active_cells.end(), k)) continue;
+              entries.emplace_back(k, std::uint32_t(i));
+            }
       }
-      for (std::uint64_t x = r[0]; x <= r[3]; ++x)
-        for (std::uint64_t y = r[1]; y <= r[4]; ++y)
-          for (std::uint64_t z = r[2]; z <= r[5]; ++z) {
-            const std::uint64_t k = key(x, y, z);
-            if (pass == 1 && !all && !std::binary_search(active_cells.begin(), active_cells.end(), k)) continue;
-            entries.emplace_back(k, std::uint32_t(i));
-          }
+      if (pass == 0) {
+        for (const auto& e : entries) active_cells.push_back(e.first);
+        std::sort(active_cells.begin(), active_cells.end());
+        active_cells.erase(std::unique(active_cells.begin(), active_cells.end()), active_cells.end());
+      }
     }
-    if (pass == 0) {
-      for (const auto& e : entries) active_cells.push_back(e.first);
-      std::sort(active_cells.begin(), active_cells.end());
-      active_cells.erase(std::unique(active_cells.begin(), active_cells.end()), active_cells.end());
-    }
+    if (large.size() <= std::max<std::size_t>(64, n / 64) || cell >= extent) break;
+    cell *= 4;
   }
   std::sort(entries.begin(), entries.end());
   auto overlap = [&](std::size_t i, std::size_t j) {
