@@ -692,3 +692,30 @@ def test_unchecked_booleans_refuse_zero_volume_operands(engine):
     assert len(lines) == 3, out
     assert all("encloses no volume" in line or "degenerate faces" in line for line in lines[:2]), out
     assert "operand a is not closed" in lines[2], out
+
+
+def test_clean_report_counts_the_cleaning_of_the_drilled_block():
+    # The drilled block's rounding leaves slivers (see the round-trip tests): cleaning removes
+    # them by collapses or flips and reports that, with nothing left and no warning.
+    import warnings
+
+    from shapekit import transform
+
+    block = primitives.box(2.0)
+    drill = primitives.cylinder(0.5, 3.0, resolution=32, transform=transform.rotation_x(np.pi / 2))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", csg.CleanOutputWarning)
+        result = csg.difference(block, drill)
+        solid = (csg.ExactSolid(block) - csg.ExactSolid(drill)).to_mesh()
+    for mesh in (result, solid):
+        report = mesh.report
+        assert isinstance(report, csg.CleanReport) and report.is_clean
+        assert report.collapses + report.flips > 0
+        assert csg.check(mesh, strict=False).is_clean
+
+
+def test_clean_report_warns_when_something_is_left(recwarn):
+    mesh = _cube()
+    with pytest.warns(csg.CleanOutputWarning, match="2 degenerate or sliver triangles and self-intersections"):
+        csg._cleaned(mesh, (0, 0, 2, True))
+    assert mesh.report == csg.CleanReport(0, 0, 2, True) and not mesh.report.is_clean

@@ -326,7 +326,12 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
   const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                     CGAL::square(box.zmax() - box.zmin()));
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
-    if (diagonal > 0) clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
+    if (diagonal > 0) {
+      const CleanReport clean = clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
+      result.clean.collapses += clean.collapses, result.clean.flips += clean.flips;
+      result.clean.remaining += clean.remaining;
+      result.clean.intersecting = result.clean.intersecting || clean.intersecting;
+    }
     const Index base = static_cast<Index>(result.points.size() / 3);
     result.points.insert(result.points.end(), points[s].begin(), points[s].end());
     for (std::size_t t = 0; t < triangles[s].size(); t += 3) {

@@ -98,13 +98,15 @@ class ExactSolid:
         """The boundary as a triangle Mesh, coordinates rounded to float64 and cleaned as :func:`union`
         describes. Where the solid touches
         itself (a non-manifold Nef result, or the two halves of a symmetric difference by
-        corefinement, which keep separate vertices) the Mesh splits the shared vertices."""
-        points, (offsets, indices) = self._solid.to_arrays()
+        corefinement, which keep separate vertices) the Mesh splits the shared vertices. Its
+        ``report`` is the cleaning's :class:`CleanReport`."""
+        points, (offsets, indices), clean = self._solid.to_arrays()
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the split of a touching result is expected
-            return Mesh._from_arrays(points, offsets, indices)
+            mesh = Mesh._from_arrays(points, offsets, indices)
+        return _cleaned(mesh, clean)
 
     @property
     def volume(self) -> float:
@@ -135,6 +137,43 @@ class ExactSolid:
         return f"ExactSolid({self.n_faces} triangles, volume {self.volume:.6g}, by {self.engine})"
 
 
+class CleanOutputWarning(UserWarning):
+    """A Boolean's output kept degenerate or sliver triangles, or self-intersections, that
+    cleaning could not remove (see :func:`union`); its :class:`CleanReport` says how many."""
+
+
+@dataclass(frozen=True)
+class CleanReport:
+    """What cleaning a Boolean's rounded output did (``mesh.report`` of the result):
+    ``collapses`` and ``flips`` made, ``remaining`` degenerate or sliver triangles it could not
+    remove, and ``self_intersecting`` (True if the final test still found self-intersections;
+    not tested with ``check=False``). ``is_clean`` when neither is left."""
+
+    collapses: int
+    flips: int
+    remaining: int
+    self_intersecting: bool
+
+    @property
+    def is_clean(self) -> bool:
+        """No degenerate, sliver or intersecting triangles left."""
+        return self.remaining == 0 and not self.self_intersecting
+
+
+def _cleaned(mesh: Mesh, clean) -> Mesh:
+    """Attach the cleaning's report to ``mesh`` and warn if it left anything."""
+    import warnings
+
+    report = CleanReport(*(int(x) for x in clean[:3]), bool(clean[3]))
+    mesh.report = report
+    if not report.is_clean:
+        warnings.warn(f"the Boolean's output keeps {report.remaining} degenerate or sliver triangles"
+                      + (" and self-intersections" if report.self_intersecting else "")
+                      + " that cleaning could not remove (shapekit.csg.check reports them by face)",
+                      CleanOutputWarning, stacklevel=3)
+    return mesh
+
+
 def _verify_boolean(op: str, a: Mesh, b: Mesh, result: Mesh) -> Mesh:
     if not is_checked() or a.n_faces + b.n_faces + result.n_faces > _CHECK_FACE_LIMIT:
         return result
@@ -154,13 +193,14 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
     engine = _engine(engine)
     if len(meshes) == 2:
         a, b = meshes
-        points, (offsets, indices) = cgal(f"shapekit.csg.{op}").boolean(
+        points, (offsets, indices), clean = cgal(f"shapekit.csg.{op}").boolean(
             a.vertices, a.face_offsets, a.face_indices, b.vertices, b.face_offsets, b.face_indices, op, engine, check)
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
-            return _verify_boolean(op, a, b, Mesh._from_arrays(points, offsets, indices))
+            mesh = Mesh._from_arrays(points, offsets, indices)
+        return _verify_boolean(op, a, b, _cleaned(mesh, clean))
     # Many operands: fold left, exact between steps (no rounding, no re-checking results).
     solid = ExactSolid(meshes[0], check=check, name=names[0])
     for mesh, name in zip(meshes[1:], names[1:]):
@@ -191,8 +231,9 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True) -> Mesh:
     as PLY or OBJ (float64) or binary STL (float32) loads back, welded, closed and manifold
     (float32 excepted where two sheets of the surface are closer than its spacing, which no
     cleaning can keep apart; non-manifold Nef results are not cleaned); :func:`check` with
-    ``strict=False`` reports what a mesh has. The GIL is released during the
-    computation."""
+    ``strict=False`` reports what a mesh has. The result's ``report`` is a :class:`CleanReport`,
+    and a :class:`CleanOutputWarning` says when cleaning left anything. The GIL is released
+    during the computation."""
     return _boolean("union", meshes, engine, check)
 
 

@@ -39,6 +39,14 @@ py::tuple arrays_to_numpy(csg::MeshArrays&& out) {
   return py::make_tuple(to_numpy_rows(std::move(out.points), 3), csr_to_numpy(std::move(out.faces)));
 }
 
+// (points, (offsets, indices), (collapses, flips, remaining, intersecting)): the mesh and what
+// cleaning it did and left.
+py::tuple with_clean_report(csg::MeshArrays&& out) {
+  const csg::CleanReport clean = out.clean;
+  py::tuple arrays = arrays_to_numpy(std::move(out));
+  return py::make_tuple(arrays[0], arrays[1], py::make_tuple(clean.collapses, clean.flips, clean.remaining, clean.intersecting));
+}
+
 }  // namespace
 
 void shapekit::bindings::bind_csg(py::module_& m) {
@@ -73,7 +81,7 @@ void shapekit::bindings::bind_csg(py::module_& m) {
         const csg::Engine how = parse_engine(engine);
         const MeshArrays a = borrow_mesh(points_a, offsets_a, indices_a);
         const MeshArrays b = borrow_mesh(points_b, offsets_b, indices_b);
-        return arrays_to_numpy(without_gil([&] {
+        return with_clean_report(without_gil([&] {
           return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, check);
         }));
       },
@@ -124,7 +132,7 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       .def(
           "to_arrays",
           [](const csg::ExactSolid& self, bool verify) {
-            return arrays_to_numpy(without_gil([&] { return self.to_arrays(verify); }));
+            return with_clean_report(without_gil([&] { return self.to_arrays(verify); }));
           },
           py::arg("verify") = true)
       .def("volume", [](const csg::ExactSolid& self) { return without_gil([&] { return self.volume(); }); })

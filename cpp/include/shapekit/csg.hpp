@@ -23,10 +23,19 @@ enum class BooleanOp { Union, Difference, Intersection, SymmetricDifference };
 // falling back to Nef where corefinement refuses (non-manifold operand or result).
 enum class Engine { Corefine, Nef, Auto };
 
-// A triangle mesh as flat (n, 3) points and CSR faces.
+// What cleaning a rounded result did and left (ExactSolid::to_arrays), summed over its shells:
+// see clean_rounded.
+struct CleanReport {
+  std::size_t collapses = 0, flips = 0;
+  std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
+  bool intersecting = false;    // verify found self-intersections it could not undo
+};
+
+// A triangle mesh as flat (n, 3) points and CSR faces; `clean` is filled by to_arrays.
 struct MeshArrays {
   std::vector<double> points;
   Csr faces;
+  CleanReport clean;
 };
 
 // A solid with exact (Epeck) coordinates, kept in C++ between operations so chained Booleans
@@ -127,11 +136,6 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // (one flag per vertex: rounding changed it; empty: every vertex) or changed by the cleaning,
 // in full if float32 found any) and cleaned again, from the start, with the vertices of any
 // intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
-struct CleanReport {
-  std::size_t collapses = 0, flips = 0;
-  std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
-  bool intersecting = false;    // verify found self-intersections it could not undo
-};
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
                           const std::vector<char>& moved = {});
 
