@@ -1,5 +1,5 @@
 #pragma once
-// Private helper shared by processing.cpp (vertex renumbering) and poisson_reconstruction.cpp
+// Private helper shared by quadric_decimation.cpp (vertex renumbering) and poisson_reconstruction.cpp
 // (sample order): 3D Morton codes, whose prefixes are the cells of coarser grids.
 #include <cstdint>
 

@@ -1,14 +1,9 @@
-#include "shapekit/processing.hpp"
-
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/McDecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
-#include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
-#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+// Our quadric-error decimator (Garland-Heckbert edge collapses with optimal placement) on flat
+// arrays, with a region phase that decimates compact pieces of large meshes concurrently.
+// Complexity per stage is noted at each function; a whole decimation is O(F log F). Past 800
+// lines for a reason: it is one class whose collapse loop, legality test and region phase share
+// the decimator's state (the quadric and the candidate heap are in quadric_heap.hpp).
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -17,205 +12,18 @@
 #include <cstring>
 #include <limits>
 #include <memory>
-#include <string>
+#include <vector>
 
 #include "morton.hpp"
-#include "shapekit/edges.hpp"
+#include "processing_detail.hpp"
+#include "quadric_heap.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/processing.hpp"
 
 namespace shapekit::processing {
 
 namespace {
-
-using TriMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
-
-void require_triangles(const HalfEdgeMesh& mesh, const char* what) {
-  const Csr& faces = mesh.faces();
-  for (std::size_t f = 0; f < faces.n_rows(); ++f) {
-    const Index corners = faces.offsets[f + 1] - faces.offsets[f];
-    if (corners != 3)
-      throw InvalidInput(std::string(what) + " needs triangles, but face " + std::to_string(f) + " has " +
-                         std::to_string(corners) + " corners (triangulate first)");
-  }
-}
-
-// The input's connectivity copied kernel to kernel (no add_face searches): a triangulated
-// PolyMesh and a TriMesh share OpenMesh's ArrayKernel layout.
-void copy_to_trimesh(const HalfEdgeMesh& source, TriMesh& target) {
-  static_cast<OpenMesh::ArrayKernel&>(target).assign_connectivity(source.polymesh());
-  const double* p = source.points();
-  for (std::size_t v = 0; v < source.n_vertices(); ++v)
-    target.set_point(TriMesh::VertexHandle(static_cast<int>(v)), OpenMesh::Vec3d(p[3 * v], p[3 * v + 1], p[3 * v + 2]));
-}
-
-struct ComponentCounts {
-  std::size_t vertices = 0, edges = 0, faces = 0, boundary_vertices = 0, boundary_loops = 0;
-};
-
-// Per connected component (faces joined across edges), the counts Euler's formula needs: faces
-// united across every edge (union-find, no circulators), then each edge, vertex and boundary
-// loop counted once where it lies. O((V + E + F) alpha).
-std::vector<ComponentCounts> component_counts(const PolyMesh& mesh) {
-  UnionFind sets(mesh.n_faces());
-  auto face_of_edge = [&](int e) -> PolyMesh::FaceHandle {
-    const auto h = mesh.halfedge_handle(PolyMesh::EdgeHandle(e), 0);
-    const PolyMesh::FaceHandle f = mesh.face_handle(h);
-    return f.is_valid() ? f : PolyMesh::FaceHandle(mesh.opposite_face_handle(h));
-  };
-  for (int e = 0; e < static_cast<int>(mesh.n_edges()); ++e) {
-    const auto h = mesh.halfedge_handle(PolyMesh::EdgeHandle(e), 0);
-    const PolyMesh::FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
-    if (f0.is_valid() && f1.is_valid()) sets.unite(f0.idx(), f1.idx());
-  }
-  std::vector<Index> component(mesh.n_faces(), -1), root_id(mesh.n_faces(), -1);
-  std::vector<ComponentCounts> counts;
-  for (int f = 0; f < static_cast<int>(mesh.n_faces()); ++f) {
-    const Index root = sets.find(f);
-    if (root_id[root] < 0) {
-      root_id[root] = static_cast<Index>(counts.size());
-      counts.emplace_back();
-    }
-    component[f] = root_id[root];
-    ++counts[component[f]].faces;
-  }
-  for (int e = 0; e < static_cast<int>(mesh.n_edges()); ++e) {
-    const auto f = face_of_edge(e);
-    if (f.is_valid()) ++counts[component[f.idx()]].edges;
-  }
-  for (const auto v : mesh.vertices()) {
-    // OpenMesh keeps a boundary vertex's half-edge on the boundary: one look decides both.
-    const auto h = mesh.halfedge_handle(v);
-    if (!h.is_valid()) continue;  // isolated
-    const bool boundary = !mesh.face_handle(h).is_valid();
-    const PolyMesh::FaceHandle f = boundary ? PolyMesh::FaceHandle(mesh.opposite_face_handle(h)) : mesh.face_handle(h);
-    if (!f.is_valid()) continue;
-    ++counts[component[f.idx()]].vertices;
-    if (boundary) ++counts[component[f.idx()]].boundary_vertices;
-  }
-  std::vector<char> seen(mesh.n_halfedges(), 0);
-  for (const auto h : mesh.halfedges()) {
-    if (!mesh.is_boundary(h) || seen[h.idx()]) continue;
-    ++counts[component[mesh.opposite_face_handle(h).idx()]].boundary_loops;
-    for (auto walk = h; !seen[walk.idx()]; walk = mesh.next_halfedge_handle(walk)) seen[walk.idx()] = 1;
-  }
-  return counts;
-}
-
-std::size_t heawood_vertices(std::size_t genus) {
-  return static_cast<std::size_t>(std::ceil((7.0 + std::sqrt(1.0 + 48.0 * static_cast<double>(genus))) / 2.0));
-}
-
-// True when every collapse removes exactly two faces, so the face count keeps its parity.
-bool parity_fixed(const PolyMesh& mesh, bool lock_boundary) {
-  if (lock_boundary) return true;
-  for (const auto h : mesh.halfedges())
-    if (mesh.is_boundary(h)) return false;
-  return true;
-}
-
-// Marks edges whose dihedral angle exceeds the threshold, and their vertices, as features.
-void mark_features(TriMesh& mesh, double feature_angle_degrees) {
-  const double cos_limit = std::cos(feature_angle_degrees * M_PI / 180.0);
-  for (const auto e : mesh.edges()) {
-    if (mesh.is_boundary(e)) continue;
-    const auto h = mesh.halfedge_handle(e, 0);
-    const auto n0 = mesh.calc_face_normal(mesh.face_handle(h));
-    const auto n1 = mesh.calc_face_normal(mesh.opposite_face_handle(h));
-    if (OpenMesh::dot(n0, n1) < cos_limit) {
-      mesh.status(e).set_feature(true);
-      mesh.status(mesh.to_vertex_handle(h)).set_feature(true);
-      mesh.status(mesh.from_vertex_handle(h)).set_feature(true);
-    }
-  }
-}
-
-// The decimated mesh after garbage collection (compact numbering); source holds each vertex's
-// input index, carried through collections as a vertex property. O(V + F).
-DecimatedLevel snapshot(const TriMesh& mesh, OpenMesh::VPropHandleT<Index> source) {
-  DecimatedLevel level;
-  level.points.reserve(3 * mesh.n_vertices());
-  level.source_vertex.reserve(mesh.n_vertices());
-  for (const auto v : mesh.vertices()) {
-    level.source_vertex.push_back(mesh.property(source, v));
-    const auto& p = mesh.point(v);
-    level.points.insert(level.points.end(), {p[0], p[1], p[2]});
-  }
-  level.triangles.reserve(3 * mesh.n_faces());
-  for (const auto f : mesh.faces())
-    for (const auto v : mesh.fv_range(f)) level.triangles.push_back(v.idx());
-  return level;
-}
-
-// Decimates towards `target` faces. The multiple-choice decimater samples among all half-edges,
-// deleted ones included, and gives up after 20 fruitless rounds, so it runs in halving steps
-// with a garbage collection after each; the heap decimater needs one call. Either way the mesh
-// is collected on return, so that n_faces() counts live faces again.
-// A binary decimating module that allows every collapse and is asked about each candidate: the
-// OpenMesh decimaters' only hook inside decimate_to_faces, so Ctrl-C can stop them.
-template <class MeshT>
-class ModInterruptT : public OpenMesh::Decimater::ModBaseT<MeshT> {
- public:
-  DECIMATING_MODULE(ModInterruptT, MeshT, Interrupt);
-  explicit ModInterruptT(MeshT& mesh) : Base(mesh, true) {}
-  float collapse_priority(const CollapseInfo&) override {
-    if (++calls_ % 1024 == 0) interruption_point();
-    return Base::LEGAL_COLLAPSE;
-  }
-
- private:
-  std::size_t calls_ = 0;
-};
-
-template <class Decimater>
-void decimate_to(TriMesh& mesh, Decimater& decimater, std::size_t target, bool multiple_choice) {
-  while (mesh.n_faces() > target) {
-    interruption_point();
-    const std::size_t before = mesh.n_faces();
-    const std::size_t step = multiple_choice ? std::max(target, before / 2) : target;
-    decimater.decimate_to_faces(0, step);
-    mesh.garbage_collection();
-    if (mesh.n_faces() == before || !multiple_choice) break;  // no legal collapse left
-  }
-}
-
-template <class Decimater>
-std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, const std::vector<std::size_t>& targets,
-                                          const DecimateOptions& options, OpenMesh::VPropHandleT<Index> source) {
-  typename OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
-  decimater.add(quadric);
-  decimater.module(quadric).unset_max_err();
-  typename ModInterruptT<TriMesh>::Handle interrupt;
-  decimater.add(interrupt);
-  typename OpenMesh::Decimater::ModNormalFlippingT<TriMesh>::Handle normal_flipping;
-  if (options.max_normal_deviation > 0) {
-    decimater.add(normal_flipping);
-    decimater.module(normal_flipping).set_max_normal_deviation(options.max_normal_deviation);
-  }
-  typename OpenMesh::Decimater::ModAspectRatioT<TriMesh>::Handle aspect;
-  if (options.min_aspect_ratio > 0) {
-    decimater.add(aspect);
-    decimater.module(aspect).set_aspect_ratio(static_cast<float>(options.min_aspect_ratio));
-    decimater.module(aspect).set_binary(true);
-  }
-  typename OpenMesh::Decimater::ModHausdorffT<TriMesh>::Handle hausdorff;
-  if (options.max_error >= 0) {
-    decimater.add(hausdorff);
-    decimater.module(hausdorff).set_tolerance(options.max_error);
-    decimater.module(hausdorff).set_binary(true);
-  }
-  if (!decimater.initialize()) throw InvalidInput("OpenMesh's decimater refused the mesh");
-
-  std::vector<DecimatedLevel> levels;
-  // Quadrics are vertex properties: they survive the garbage collections and carry on from
-  // level to level.
-  for (const std::size_t target : targets) {
-    decimate_to(mesh, decimater, std::max<std::size_t>(target, 1), options.kind == DecimaterKind::MultipleChoice);
-    levels.push_back(snapshot(mesh, source));
-    levels.back().reached_target = target == 0 || mesh.n_faces() <= target;
-  }
-  return levels;
-}
 
 // ---------------------------------------------------------------------- quadric edge collapses
 // Garland-Heckbert decimation on flat arrays: triangles as 3F indices, per-vertex face lists in
@@ -227,118 +35,15 @@ std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, c
 // costs O(d + log E) for vertex degree d (plus re-keys), so a decimation is O(F log F). On large
 // meshes a region phase first decimates compact pieces of the mesh concurrently (run_regions).
 
-// Symmetric 4x4 quadric sum of w (n.x + d)^2 over planes, stored as its 10 upper entries, and the
-// area of the faces whose planes it holds (for the RMS distance of max_error).
-struct Quadric {
-  double q[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};  // aa ab ac ad bb bc bd cc cd dd
-  double area = 0.0;
-
-  void add_plane(double a, double b, double c, double d, double w) {
-    q[0] += w * a * a; q[1] += w * a * b; q[2] += w * a * c; q[3] += w * a * d;
-    q[4] += w * b * b; q[5] += w * b * c; q[6] += w * b * d;
-    q[7] += w * c * c; q[8] += w * c * d; q[9] += w * d * d;
-  }
-  Quadric& operator+=(const Quadric& o) {
-    for (int i = 0; i < 10; ++i) q[i] += o.q[i];
-    area += o.area;
-    return *this;
-  }
-  double error(const double* x) const {
-    const double X = x[0], Y = x[1], Z = x[2];
-    return q[0] * X * X + 2 * q[1] * X * Y + 2 * q[2] * X * Z + 2 * q[3] * X + q[4] * Y * Y + 2 * q[5] * Y * Z +
-           2 * q[6] * Y + q[7] * Z * Z + 2 * q[8] * Z + q[9];
-  }
-  // The minimiser of the error, A x = -b by Cramer's rule; false when A is near singular (flat or
-  // cylindrical neighbourhoods), judged relative to the scale of A.
-  bool optimum(double* x) const {
-    const double a = q[0], b = q[1], c = q[2], e = q[4], f = q[5], i = q[7];
-    const double c00 = e * i - f * f, c01 = c * f - b * i, c02 = b * f - c * e;
-    const double det = a * c00 + b * c01 + c * c02;
-    const double scale = a + e + i;
-    if (!(scale > 0) || std::abs(det) <= 1e-9 * scale * scale * scale) return false;
-    const double c11 = a * i - c * c, c12 = b * c - a * f, c22 = a * e - b * b;
-    const double r0 = -q[3], r1 = -q[6], r2 = -q[8];
-    x[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det;
-    x[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det;
-    x[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det;
-    return std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
-  }
-};
+using detail::Candidate;
+using detail::CandidateHeap;
+using detail::Quadric;
 
 // Constraint planes through free boundary and feature edges, perpendicular to their face, weigh
 // this many times the squared edge length (the area scale of a face's own plane): placements keep
 // to the boundary, and closer to feature lines than their two face planes alone would (fandisk at
 // 400 faces: sharp edges 2x closer than without features, at 1.3x the overall Hausdorff).
 constexpr double kBoundaryWeight = 1e3, kFeatureWeight = 1e2;
-
-// 16 bytes. The key is a non-negative float (the exact cost is recomputed when the candidate is
-// taken), ordered as its bit pattern; `tick` is the collapse count when it was queued: it is
-// current while neither vertex has changed since.
-struct Candidate {
-  std::uint32_t key;
-  Index u, v;
-  std::uint32_t tick;
-};
-
-// A radix heap (Ahuja et al.): a monotone priority queue, right here because merged quadrics only
-// grow, so every key queued is at least the last one taken. Bucket b > 0 holds keys whose highest
-// bit differing from the last key taken is b - 1; taking from an empty bucket 0 moves the lowest
-// non-empty bucket down around its minimum. Pushes are appends and moves are linear scans (no
-// cache-missing sift-downs): O(1) per push, O(32) amortised per pop.
-class CandidateHeap {
- public:
-  bool empty() const { return size_ == 0; }
-  std::size_t size() const { return size_; }
-  std::uint32_t last() const { return last_; }
-  void push(Candidate c) {
-    c.key = std::max(c.key, last_);  // a rare non-monotone key (constrained placements) comes next
-    buckets_[bucket(c.key)].push_back(c);
-    ++size_;
-  }
-  // The smallest key queued (not empty).
-  std::uint32_t min_key() {
-    settle();
-    return last_;
-  }
-  Candidate pop() {
-    settle();
-    const Candidate c = buckets_[0].back();
-    buckets_[0].pop_back();
-    --size_;
-    return c;
-  }
-  // Fills bucket 0 with the smallest keys, when it is empty (not empty).
-  void settle() {
-    if (buckets_[0].empty()) {
-      int b = 1;
-      while (buckets_[b].empty()) ++b;
-      std::vector<Candidate>& from = buckets_[b];
-      std::uint32_t lowest = from.front().key;
-      for (const Candidate& c : from) lowest = std::min(lowest, c.key);
-      last_ = lowest;
-      for (const Candidate& c : from) buckets_[bucket(c.key)].push_back(c);  // all land below b
-      from.clear();
-    }
-  }
-  // Every queued candidate, for compaction (then refill with push).
-  std::vector<Candidate> drain() {
-    std::vector<Candidate> all;
-    all.reserve(size_);
-    for (auto& b : buckets_) {
-      all.insert(all.end(), b.begin(), b.end());
-      b.clear();
-    }
-    size_ = 0;
-    return all;
-  }
-
- private:
-  int bucket(std::uint32_t key) const { return key == last_ ? 0 : 32 - __builtin_clz(key ^ last_); }
-
-  std::vector<Candidate> buckets_[33];
-  std::uint32_t last_ = 0;
-  std::size_t size_ = 0;
-};
 
 enum VertexFlag : std::uint8_t { kAlive = 1, kBoundary = 2, kFixed = 4, kBlocked = 8 };
 
@@ -531,7 +236,7 @@ class QuadricDecimator {
       for (int d = 0; d < 3; ++d) {
         const double t = (p[3 * v + d] - lo[d]) * scale[d];
         const auto cell = static_cast<std::uint64_t>(std::isfinite(t) ? std::clamp(t, 0.0, 2097151.0) : 0.0);
-        code |= detail::spread_bits_by_3(cell) << d;
+        code |= shapekit::detail::spread_bits_by_3(cell) << d;
       }
       order[v] = {code, static_cast<Index>(v)};
     });
@@ -1278,203 +983,24 @@ class QuadricDecimator {
 
 }  // namespace
 
-std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary) {
-  std::size_t minimum = 0;
-  for (const ComponentCounts& c : component_counts(mesh.polymesh())) {
-    const long chi = static_cast<long>(c.vertices) - static_cast<long>(c.edges) + static_cast<long>(c.faces);
-    const long genus = std::max(0L, (2 - chi - static_cast<long>(c.boundary_loops)) / 2);
-    std::size_t m;
-    if (c.boundary_loops == 0) {
-      m = 2 * (heawood_vertices(static_cast<std::size_t>(genus)) - 2 + 2 * static_cast<std::size_t>(genus));
-    } else {
-      const long kept_boundary = lock_boundary ? static_cast<long>(c.boundary_vertices) : 3L * static_cast<long>(c.boundary_loops);
-      m = static_cast<std::size_t>(std::max(1L, kept_boundary - 4 + 4 * genus + 2 * static_cast<long>(c.boundary_loops)));
-    }
-    minimum += std::min(m, c.faces);  // a component already below the bound stays as it is
-  }
-  return minimum;
-}
+struct detail::QuadricDecimation::Impl {
+  Impl(const HalfEdgeMesh& mesh, const DecimateOptions& options) : decimator(mesh, options) {}
+  QuadricDecimator decimator;
+};
 
-std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std::vector<std::size_t>& face_targets,
-                                            const DecimateOptions& options, std::size_t* minimum_faces) {
-  require_triangles(mesh, "decimation");
-  const std::size_t n_faces = mesh.n_faces();
-  std::size_t minimum = 0;
-  bool same_parity = true;
-  auto count_limits = [&] {
-    minimum = minimum_face_count(mesh, options.lock_boundary);
-    same_parity = parity_fixed(mesh.polymesh(), options.lock_boundary);
-  };
-  // The quadric decimator's set-up runs beside the (sequential) counts; the targets are checked
-  // once both are done.
-  std::unique_ptr<QuadricDecimator> decimator;
-  if (options.kind == DecimaterKind::Quadric && options.min_aspect_ratio <= 0)
-    tbb::parallel_invoke(count_limits, [&] { decimator = std::make_unique<QuadricDecimator>(mesh, options); });
-  else
-    count_limits();
-  if (minimum_faces) *minimum_faces = minimum;
-  for (std::size_t i = 0; i < face_targets.size(); ++i) {
-    const std::size_t t = face_targets[i];
-    const bool bound_only = t == 0 && options.max_error >= 0;
-    if (t > n_faces)
-      throw InvalidInput("target of " + std::to_string(t) + " faces is above the mesh's " + std::to_string(n_faces));
-    if (i > 0 && t > face_targets[i - 1])
-      throw InvalidInput("face targets must decrease, but target " + std::to_string(i) + " (" + std::to_string(t) +
-                         ") is above the one before (" + std::to_string(face_targets[i - 1]) + ")");
-    if (!bound_only && t < minimum)
-      throw InvalidInput("target of " + std::to_string(t) + " faces is below the minimum of " + std::to_string(minimum) +
-                         " faces this mesh's topology allows (genus, boundary loops" +
-                         (options.lock_boundary ? std::string(" and locked boundary vertices") : std::string()) +
-                         " kept per component)");
-    if (!bound_only && same_parity && (n_faces - t) % 2 != 0)
-      throw InvalidInput("target of " + std::to_string(t) + " faces cannot be met exactly: every collapse on this mesh "
-                         "removes two faces (it is closed" + std::string(options.lock_boundary ? " or its boundary is locked" : "") +
-                         "), so reachable counts are " + std::to_string(t - 1) + " and " + std::to_string(t + 1));
-  }
-  if (options.kind == DecimaterKind::MultipleChoice && options.random_samples == 0)
-    throw InvalidInput("random_samples must be at least 1");
-  if (options.kind == DecimaterKind::Quadric) {
-    if (options.min_aspect_ratio > 0)
-      throw InvalidInput("min_aspect_ratio is an option of the OpenMesh decimaters only, not of the quadric one");
-    std::vector<DecimatedLevel> levels;
-    for (const std::size_t target : face_targets) {
-      const bool reached = decimator->run(target);
-      levels.push_back(decimator->snapshot());
-      levels.back().reached_target = target == 0 || reached;
-    }
-    return levels;
-  }
-
-  TriMesh tri;
-  copy_to_trimesh(mesh, tri);
-  tri.request_vertex_status();
-  tri.request_edge_status();
-  tri.request_halfedge_status();
-  tri.request_face_status();
-  tri.request_face_normals();
-  tri.update_face_normals();
-  if (options.lock_boundary)
-    for (const auto v : tri.vertices())
-      if (tri.is_boundary(v)) tri.status(v).set_locked(true);
-  if (options.feature_angle >= 0) mark_features(tri, options.feature_angle);
-  OpenMesh::VPropHandleT<Index> source;
-  tri.add_property(source);
-  for (const auto v : tri.vertices()) tri.property(source, v) = v.idx();
-
-  if (options.kind == DecimaterKind::MultipleChoice) {
-    OpenMesh::Decimater::McDecimaterT<TriMesh> decimater(tri);
-    decimater.set_samples(options.random_samples);
-    return run_decimater(tri, decimater, face_targets, options, source);
-  }
-  OpenMesh::Decimater::DecimaterT<TriMesh> decimater(tri);
-  return run_decimater(tri, decimater, face_targets, options, source);
-}
+detail::QuadricDecimation::QuadricDecimation(const HalfEdgeMesh& mesh, const DecimateOptions& options)
+    : impl_(std::make_unique<Impl>(mesh, options)) {}
+detail::QuadricDecimation::~QuadricDecimation() = default;
+bool detail::QuadricDecimation::run(std::size_t target) { return impl_->decimator.run(target); }
+DecimatedLevel detail::QuadricDecimation::snapshot() const { return impl_->decimator.snapshot(); }
 
 std::vector<CollapseRecord> quadric_collapse_trace(const HalfEdgeMesh& mesh, std::size_t count,
                                                    const DecimateOptions& options) {
-  require_triangles(mesh, "decimation");
+  detail::require_triangles(mesh, "decimation");
   QuadricDecimator decimator(mesh, options);
   std::vector<CollapseRecord> trace;
   decimator.run(0, &trace, count);
   return trace;
-}
-
-namespace {
-
-// Per vertex, its outgoing half-edges in CSR form (the one-ring with the edge to each neighbour).
-struct OneRings {
-  std::vector<Index> offsets, halfedges, neighbours;
-};
-
-OneRings one_rings(const PolyMesh& mesh) {
-  OneRings r;
-  r.offsets.assign(mesh.n_vertices() + 1, 0);
-  for (const auto v : mesh.vertices()) r.offsets[v.idx() + 1] = r.offsets[v.idx()] + static_cast<Index>(mesh.valence(v));
-  r.halfedges.resize(r.offsets.back());
-  r.neighbours.resize(r.offsets.back());
-  tbb::parallel_for(std::size_t{0}, mesh.n_vertices(), [&](std::size_t i) {
-    const PolyMesh::VertexHandle v(static_cast<int>(i));
-    Index k = r.offsets[i];
-    for (const auto h : mesh.voh_range(v)) {
-      r.halfedges[k] = h.idx();
-      r.neighbours[k++] = mesh.to_vertex_handle(h).idx();
-    }
-  });
-  return r;
-}
-
-// cot of the angle opposite half-edge h in its face (0 for boundary half-edges), for every h.
-void halfedge_cotangents(const PolyMesh& mesh, const std::vector<double>& p, std::vector<double>& cot) {
-  tbb::parallel_for(std::size_t{0}, mesh.n_faces(), [&](std::size_t f) {
-    const auto h0 = mesh.halfedge_handle(PolyMesh::FaceHandle(static_cast<int>(f)));
-    const PolyMesh::HalfedgeHandle hs[3] = {h0, mesh.next_halfedge_handle(h0),
-                                            mesh.next_halfedge_handle(mesh.next_halfedge_handle(h0))};
-    for (int k = 0; k < 3; ++k) {
-      // The corner opposite hs[k] is the vertex hs[k + 1] points to.
-      const auto h = hs[k];
-      const int a = mesh.from_vertex_handle(h).idx(), b = mesh.to_vertex_handle(h).idx();
-      const int c = mesh.to_vertex_handle(hs[(k + 1) % 3]).idx();
-      double u[3], w[3];
-      for (int d = 0; d < 3; ++d) {
-        u[d] = p[3 * a + d] - p[3 * c + d];
-        w[d] = p[3 * b + d] - p[3 * c + d];
-      }
-      const double dot = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
-      const double cx = u[1] * w[2] - u[2] * w[1], cy = u[2] * w[0] - u[0] * w[2], cz = u[0] * w[1] - u[1] * w[0];
-      const double sine = std::sqrt(cx * cx + cy * cy + cz * cz);
-      cot[h.idx()] = sine > 0 ? dot / sine : 0.0;
-    }
-  });
-}
-
-}  // namespace
-
-std::vector<double> smooth(const HalfEdgeMesh& mesh, const SmoothOptions& options) {
-  if (options.iterations < 0) throw InvalidInput("iterations must be >= 0, got " + std::to_string(options.iterations));
-  if (!std::isfinite(options.lambda) || !std::isfinite(options.mu))
-    throw InvalidInput("lambda and mu must be finite");
-  const bool cotangent = options.weights == LaplacianWeights::Cotangent;
-  if (cotangent) require_triangles(mesh, "cotangent smoothing");
-  const PolyMesh& pm = mesh.polymesh();
-  const std::size_t n = mesh.n_vertices();
-  const OneRings rings = one_rings(pm);
-  std::vector<char> fixed(n, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    const PolyMesh::VertexHandle vh(static_cast<int>(v));
-    fixed[v] = (options.fix_boundary && pm.is_boundary(vh)) || rings.offsets[v] == rings.offsets[v + 1];
-  }
-  std::vector<double> current(mesh.points(), mesh.points() + 3 * n), next(current);
-  std::vector<double> cot(cotangent ? mesh.n_halfedges() : 0);
-
-  auto step = [&](double amount) {
-    if (cotangent) halfedge_cotangents(pm, current, cot);
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
-      if (v % 1024 == 0) interruption_point();
-      if (fixed[v]) return;
-      double sum[3] = {0, 0, 0}, total = 0;
-      for (int pass = 0; pass < 2 && total <= 0; ++pass) {  // pass 1: uniform where every weight is 0
-        for (Index k = rings.offsets[v]; k < rings.offsets[v + 1]; ++k) {
-          double w = 1.0;
-          if (cotangent && pass == 0) {
-            const Index h = rings.halfedges[k];
-            w = std::max(0.0, 0.5 * (cot[h] + cot[h ^ 1]));
-          }
-          const Index j = rings.neighbours[k];
-          for (int d = 0; d < 3; ++d) sum[d] += w * (current[3 * j + d] - current[3 * v + d]);
-          total += w;
-        }
-        if (total <= 0) sum[0] = sum[1] = sum[2] = 0;
-      }
-      for (int d = 0; d < 3; ++d) next[3 * v + d] = current[3 * v + d] + amount * sum[d] / total;
-    });
-    current.swap(next);
-  };
-  for (int i = 0; i < options.iterations; ++i) {
-    interruption_point();
-    step(options.lambda);
-    if (options.mu != 0.0) step(options.mu);
-  }
-  return current;
 }
 
 }  // namespace shapekit::processing
