@@ -106,7 +106,8 @@ class QuadricDecimator {
   // and counters; it collapses only edges between interior vertices of its region, so that
   // everything it writes (and everything it reads that another worker could write) is its own.
   QuadricDecimator(const QuadricDecimator& main, Index lo, Index hi, std::size_t face_lo, std::size_t face_hi)
-      : state_(main.state_), options_(main.options_), cost_exponent_(main.cost_exponent_), worker_(true), lo_(lo), hi_(hi),
+      : state_(main.state_), options_(main.options_), cost_exponent_(main.cost_exponent_), cost_scale_(main.cost_scale_),
+        worker_(true), lo_(lo), hi_(hi),
         cos_limit_(main.cos_limit_), any_boundary_(main.any_boundary_), lines_(main.lines_) {
     std::size_t size = 0;
     for (Index v = lo; v < hi; ++v) size += static_cast<std::size_t>(vf_count_[v]);
@@ -229,6 +230,9 @@ class QuadricDecimator {
       if (std::isfinite(hi[d] / 2 - lo[d] / 2)) half_extent = std::max(half_extent, hi[d] / 2 - lo[d] / 2);
     }
     cost_exponent_ = half_extent > 0 ? -4 * (std::ilogb(half_extent) + 1) : 0;
+    // A product by an exact power of two equals ldexp (both round once, and only below the
+    // normal range); past double's exponent range key() falls back to ldexp.
+    cost_scale_ = std::abs(cost_exponent_) <= 1000 ? std::ldexp(1.0, cost_exponent_) : 0.0;
     // 21 bits per axis, interleaved; the low bits hold the input index (a total order).
     std::vector<std::pair<std::uint64_t, Index>> order(n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
@@ -729,12 +733,12 @@ class QuadricDecimator {
   // they are taken relative to it (times a power of two), or a mesh of size 1e-21 would have
   // every cost below float's range, all keys 0 and collapses in no order.
   std::uint32_t key(double cost) const {
-    cost = std::ldexp(cost, cost_exponent_);
-    float k = static_cast<float>(std::min(cost, 3e38));
-    if (static_cast<double>(k) < cost) k = std::nextafter(k, std::numeric_limits<float>::infinity());
+    cost = cost_scale_ > 0 ? cost * cost_scale_ : std::ldexp(cost, cost_exponent_);
+    const float k = static_cast<float>(std::min(cost, 3e38));
     std::uint32_t bits;
     std::memcpy(&bits, &k, sizeof bits);
-    return bits;
+    // k is finite and >= 0: the next float up is the next bit pattern (no libm call on the hot path).
+    return static_cast<double>(k) < cost ? bits + 1 : bits;
   }
 
   std::uint32_t next_tag() {
@@ -963,6 +967,7 @@ class QuadricDecimator {
   std::vector<std::uint8_t>& interior_ = state_.interior;
   const DecimateOptions& options_;
   int cost_exponent_ = 0;  // key() scales costs by 2^cost_exponent_: -4 x the size's exponent
+  double cost_scale_ = 1.0;  // 2^cost_exponent_ where representable, else 0 (key() calls ldexp)
   bool worker_ = false, regions_pending_ = false;
   Index lo_ = 0, hi_ = 0;  // the vertices this decimator owns
   std::vector<Index> pool_;
