@@ -144,12 +144,7 @@ def property_suite(case):
         outcomes["Hausdorff measure far from the origin"]["skipped (known, open)"] += 1
     run("smooth_laplacian", lambda: processing.smooth_laplacian(mesh, 2, measure=not far), record)
     run("smooth_taubin", lambda: processing.smooth_taubin(mesh, 2, measure=not far), record)
-    if far:
-        # Known and open (reported in issue 18): quadric costs lose their digits far from the
-        # origin (a box at x = 5e6 gets costs 0.328 against the reference's 0.336).
-        outcomes["decimate far from the origin"]["skipped (known, open)"] += 1
-    else:
-        run("decimate", lambda: processing.decimate(mesh, 0.5), record)
+    run("decimate", lambda: processing.decimate(mesh, 0.5, measure=not far), record)
     run("remesh_isotropic", lambda: processing.remesh_isotropic(mesh, h / 3, iterations=1, measure=not far), record)
     run("fill_holes", lambda: processing.fill_holes(mesh, measure=not far), record)
     run("sample_surface", lambda: processing.sample_surface(mesh, 16), record)

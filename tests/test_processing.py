@@ -120,6 +120,32 @@ def test_quadric_first_collapses_equal_the_reference():
             assert np.array_equal(x, open_mesh.vertices[kept])
 
 
+@pytest.mark.parametrize("shift", [1e6, 1e9, 1e12, 1e15])
+def test_quadric_decimation_far_from_the_origin_equals_it_at_the_origin(shift):
+    # Coordinates on a grid of 1/8 below 2^10 in magnitude stay exact when shifted by up to 1e15
+    # (< 2^50): the far mesh is exactly the near one translated, and so must its decimation be,
+    # to the spacing of doubles at the far coordinates.
+    near = _noisy_sphere(3)
+    near.vertices[...] = np.round(near.vertices * 512 * 8) / 8
+    offset = shift * np.array([1.0, -0.5, 0.25])
+    far = shapekit.Mesh(near.vertices + offset, near.faces)
+    assert np.array_equal(far.vertices - offset, near.vertices)
+    spacing = float(np.spacing(shift))
+    a, _ = processing.decimate(near, 128, measure=False)
+    b, _ = processing.decimate(far, 128, measure=False)
+    assert np.array_equal(a.faces, b.faces)
+    np.testing.assert_allclose(b.vertices - offset, a.vertices, rtol=0, atol=spacing)
+    # The collapses one by one: the same pairs at the same costs, and what the reference (in its
+    # own local frame) finds far away.
+    trace_near = processing.quadric_collapse_trace(near, 8)
+    trace_far = processing.quadric_collapse_trace(far, 8)
+    assert np.array_equal(trace_near[0], trace_far[0])
+    assert np.array_equal(trace_near[1], trace_far[1])
+    np.testing.assert_allclose(trace_far[2] - offset, trace_near[2], rtol=0, atol=spacing)
+    ref = reference.quadric_collapses(far.vertices, far.faces, 8, follow=trace_far[0])
+    assert processing.quadric_trace_differences(trace_far, ref, cost_atol=1e-12 * 1024.0 ** 4) == []
+
+
 def test_decimation_distance_is_measured_when_read_and_survives_pickling():
     import pickle
 

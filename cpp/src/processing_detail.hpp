@@ -26,7 +26,8 @@ inline void require_triangles(const HalfEdgeMesh& mesh, const char* what) {
 
 // Our Garland-Heckbert edge collapses on flat arrays (quadric_decimation.cpp). Set-up O(V log V +
 // F) (a Morton renumbering, face lists, quadrics and the candidate heap); run() to decreasing
-// targets, O(F log F) over all of them; snapshot() the live mesh, O(V + F).
+// targets, O(F log F) over all of them; snapshot() the live mesh, O(V + F). The mesh must outlive
+// it (snapshot() reads the input points).
 class QuadricDecimation {
  public:
   QuadricDecimation(const HalfEdgeMesh& mesh, const DecimateOptions& options);

@@ -165,7 +165,9 @@ class QuadricDecimator {
         block(u, v);
         continue;
       }
-      if (trace) trace->push_back({original_[keep], original_[gone], p.cost, {p.x[0], p.x[1], p.x[2]}});
+      if (trace)
+        trace->push_back({original_[keep], original_[gone], p.cost,
+                          {p.x[0] + origin_[0], p.x[1] + origin_[1], p.x[2] + origin_[2]}});
       collapse(keep, gone, p.x);
       ++collapses_since_retry;
     }
@@ -189,7 +191,12 @@ class QuadricDecimator {
     level.points.resize(3 * kept);
     tbb::parallel_for(std::size_t{0}, kept, [&](std::size_t i) {
       const Index v = internal_[level.source_vertex[i]];
-      for (int d = 0; d < 3; ++d) level.points[3 * i + d] = vertex_[v].pos[d];
+      const double* input = input_points_ + 3 * level.source_vertex[i];
+      for (int d = 0; d < 3; ++d) {
+        // Back from the local frame; a coordinate that never moved is handed back as it came in.
+        const double local = vertex_[v].pos[d];
+        level.points[3 * i + d] = local == input[d] - origin_[d] ? input[d] : local + origin_[d];
+      }
     });
     std::vector<Index> live;  // in input order
     live.reserve(live_faces_);
@@ -230,6 +237,12 @@ class QuadricDecimator {
       if (std::isfinite(hi[d] / 2 - lo[d] / 2)) half_extent = std::max(half_extent, hi[d] / 2 - lo[d] / 2);
     }
     cost_exponent_ = half_extent > 0 ? -4 * (std::ilogb(half_extent) + 1) : 0;
+    // The local frame: coordinates relative to the bounding box's lowest corner, so that plane
+    // offsets, quadrics and costs are of the mesh's size whatever its distance from the origin
+    // (a mesh at 1e15 decimates as at 0). The corner is an input coordinate: where the input
+    // translates exactly, so do the local coordinates. Axes too wide to subtract stay absolute.
+    input_points_ = p;
+    for (int d = 0; d < 3; ++d) origin_[d] = n > 0 && std::isfinite(hi[d] - lo[d]) ? lo[d] : 0.0;
     // A product by an exact power of two equals ldexp (both round once, and only below the
     // normal range); past double's exponent range key() falls back to ldexp.
     cost_scale_ = std::abs(cost_exponent_) <= 1000 ? std::ldexp(1.0, cost_exponent_) : 0.0;
@@ -271,7 +284,7 @@ class QuadricDecimator {
     }
     vertex_.assign(n, VertexData{});
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-      for (int d = 0; d < 3; ++d) vertex_[i].pos[d] = p[3 * original_[i] + d];
+      for (int d = 0; d < 3; ++d) vertex_[i].pos[d] = p[3 * original_[i] + d] - origin_[d];
     });
   }
 
@@ -981,6 +994,8 @@ class QuadricDecimator {
   std::size_t head_ = 0;
   std::size_t live_faces_ = 0;
   double cos_limit_ = -2.0;
+  double origin_[3] = {0, 0, 0};          // main: the local frame's origin (input coordinates = local + origin_)
+  const double* input_points_ = nullptr;  // main: the input's n x 3 points (the mesh outlives the decimator)
   bool any_boundary_ = false, lines_ = false;
   std::vector<Corner> ring_keep_, ring_gone_, ring_scratch2_;
   std::vector<Index> neighbour_scratch_;

@@ -63,7 +63,8 @@ std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary);
 // multiple of the squared edge length, which keep those lines in place); the cheapest edge
 // collapse (error of the merged quadric at its optimum) goes first, refused when it breaks the
 // link condition (genus, closedness, boundary loops and manifoldness kept), turns a face normal
-// by more than max_normal_deviation or folds a face to zero area. Locked boundary vertices and
+// by more than max_normal_deviation or folds a face to zero area. Quadrics, placements and costs
+// are computed relative to the bounding box's lowest corner, so a translated mesh decimates alike. Locked boundary vertices and
 // feature corners never move; a vertex on a feature line or free boundary only merges along it.
 // Throws InvalidInput for non-triangles, increasing targets, targets above the input's face
 // count or below minimum_face_count (naming it), and face counts of the wrong parity where every

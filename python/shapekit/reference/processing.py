@@ -206,6 +206,15 @@ def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boun
     ``costs`` (each collapse's error), ``positions`` ((k, 3)) and ``cheapest`` (the lowest cost
     of any legal collapse at that step). O(count * E * d)."""
     V = np.array(vertices, float)
+    # A local frame: coordinates relative to the bounding box's lowest corner (per axis, where the
+    # extent is finite), so that plane offsets and costs are of the mesh's size and not of its
+    # distance from the origin; positions are reported back in the input's frame.
+    origin = np.zeros(3)
+    if len(V):
+        with np.errstate(over="ignore", invalid="ignore"):
+            low, extent = V.min(axis=0), V.max(axis=0) - V.min(axis=0)
+        origin = np.where(np.isfinite(extent), low, 0.0)
+    V = V - origin
     T = np.array(triangles, np.int64).reshape(-1, 3).copy()
     alive = np.ones(len(T), bool)
     Q = np.zeros((len(V), 4, 4))
@@ -278,7 +287,7 @@ def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boun
         cost, u, v, x = chosen
         out["pairs"].append((u, v))
         out["costs"].append(cost)
-        out["positions"].append(np.array(x, float))
+        out["positions"].append(np.array(x, float) + origin)
         out["cheapest"].append(cheapest[0])
         # Merge into the fixed end if there is one (it does not move), else into u.
         keep, gone = (v, u) if fixed[v] else (u, v)
