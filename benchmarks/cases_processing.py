@@ -70,13 +70,17 @@ OURS = {"quadric": dict(method="quadric"), "quadric exact greedy": dict(method="
         "openmesh": dict(method="openmesh"), "multiple-choice": dict(method="multiple-choice")}
 
 
-def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OURS), peer_names=None) -> None:
+def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OURS), peer_names=None,
+               target=None, repeats: int = 1) -> None:
     """The decimation rows: each of our `variants` and each peer (`peer_names`, default all) run
-    once on the same input, with time and Hausdorff distance to the input."""
+    `repeats` times (the best time counts) on the same input to `target` faces (default 10k,
+    quick 500), with time and Hausdorff distance to the input."""
     if mesh is None:
         mesh, label = _input_mesh(quick)
-    target = 500 if quick else 10000
-    v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
+    if target is None:
+        target = 500 if quick else 10000
+    # Writable copies: a Mesh's face array is read-only, which fast-simplification refuses.
+    v, f = np.array(mesh.vertices, np.float64), np.array(mesh.faces)
     # Decimation runs once per library (seconds at full size) and the same result gives the
     # quality: the symmetric Hausdorff distance to the input, same sampling for everyone.
     peers = {name: fn for name, fn in _peers(v, f, target).items() if peer_names is None or name in peer_names}
@@ -88,9 +92,11 @@ def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OU
             timed[name] = None
             continue
         try:
-            start = time.perf_counter()
-            result = fn()
-            seconds = time.perf_counter() - start
+            seconds = float("inf")
+            for _ in range(repeats):
+                start = time.perf_counter()
+                result = fn()
+                seconds = min(seconds, time.perf_counter() - start)
             out = result if isinstance(result, shapekit.Mesh) else shapekit.Mesh(*result)
             h = processing.hausdorff(mesh, out, samples=100000)
             timed[name] = {"seconds": seconds, "faces": out.n_faces, "hausdorff_max": h.max / diagonal,
@@ -113,10 +119,29 @@ def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OU
                   f"{q['hausdorff_max']:.2e}, mean {q['hausdorff_mean']:.2e} (of the bbox diagonal)")
 
 
+def ten_percent(suite, quick: bool) -> None:
+    """Issue 22's rows: our default decimation to a tenth of the faces against fast-simplification
+    (and Open3D) on armadillo (86k), an icosphere of level 7 (328k) and a 1M-face torus; quick:
+    an icosphere of level 4."""
+    inputs = [(icosphere(4), "icosphere")] if quick else [(icosphere(7), "icosphere")]
+    if not quick:
+        if (SHARED / "armadillo.obj").is_file():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                inputs.insert(0, (shapekit.load(SHARED / "armadillo.obj"), "armadillo"))
+        inputs.append((shapekit.Mesh(*torus(1000, 500)), "torus"))
+    for mesh, label in inputs:
+        target = mesh.n_faces // 10
+        target -= (mesh.n_faces - target) % 2  # closed meshes lose faces in pairs
+        decimation(suite, quick, mesh, label, variants=("quadric",), peer_names=("fast-simplification", "open3d"),
+                   target=target, repeats=3)
+
+
 def run(suite, quick: bool) -> None:
     mesh, label = _input_mesh(quick)
     v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
     decimation(suite, quick, mesh, label)
+    ten_percent(suite, quick)
 
     # Smoothing 1M vertices (quick: 10k), 10 iterations.
     smooth_mesh = mesh
@@ -147,3 +172,12 @@ def run(suite, quick: bool) -> None:
            "shapekit_s": time.perf_counter() - start, "peers": {}}
     suite.rows.append(row)
     suite.print_row(row)
+
+
+if __name__ == "__main__":
+    # Only the decimation rows to a tenth: python benchmarks/cases_processing.py [--quick]
+    import sys
+
+    from run import Suite
+
+    ten_percent(Suite(repeats=3), "--quick" in sys.argv)

@@ -47,10 +47,12 @@ constexpr double kBoundaryWeight = 1e3, kFeatureWeight = 1e2;
 
 enum VertexFlag : std::uint8_t { kAlive = 1, kBoundary = 2, kFixed = 4, kBlocked = 8 };
 
-// The per-vertex data the collapse loop reads, in one 128-byte record (two cache lines).
+// The per-vertex data the collapse loop reads, in one 128-byte record (two cache lines). Positions
+// are apart, in one compact n x 3 array: the legality test reads every neighbour's position, and
+// with the Morton numbering neighbours' positions share cache lines (armadillo: a third of the
+// legality test's time went to the position loads from 128-byte records).
 struct alignas(64) VertexData {
   Quadric q;
-  double pos[3] = {0, 0, 0};
   Index parent = 0;
   std::uint32_t changed = 0;  // tick of its last collapse
   std::uint8_t flags = kAlive;
@@ -60,6 +62,7 @@ struct alignas(64) VertexData {
 // region workers, each of which writes only the records of its own vertices and faces.
 struct DecimationState {
   std::vector<VertexData> vertex;
+  std::vector<double> pos;  // n x 3, in the local frame
   std::vector<Index> tri;
   std::vector<std::uint8_t> face_alive, slot_boundary, feature;
   std::vector<Index> vf_start, vf_count;
@@ -194,7 +197,7 @@ class QuadricDecimator {
       const double* input = input_points_ + 3 * level.source_vertex[i];
       for (int d = 0; d < 3; ++d) {
         // Back from the local frame; a coordinate that never moved is handed back as it came in.
-        const double local = vertex_[v].pos[d];
+        const double local = pos_[3 * static_cast<std::size_t>(v) + d];
         level.points[3 * i + d] = local == input[d] - origin_[d] ? input[d] : local + origin_[d];
       }
     });
@@ -283,8 +286,9 @@ class QuadricDecimator {
       for (int k = 0; k < 3; ++k) tri_[3 * g + k] = internal_[faces.indices[3 * f + k]];
     }
     vertex_.assign(n, VertexData{});
+    pos_.resize(3 * n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-      for (int d = 0; d < 3; ++d) vertex_[i].pos[d] = p[3 * original_[i] + d] - origin_[d];
+      for (int d = 0; d < 3; ++d) pos_[3 * i + d] = p[3 * original_[i] + d] - origin_[d];
     });
   }
 
@@ -304,8 +308,8 @@ class QuadricDecimator {
 
   const Index* faces_of(Index v) const { return pool_.data() + vf_start_[v]; }
   int corner_of(Index f, Index v) const { return tri_[3 * f] == v ? 0 : tri_[3 * f + 1] == v ? 1 : 2; }
-  double* point(Index v) { return vertex_[v].pos; }
-  const double* point(Index v) const { return vertex_[v].pos; }
+  double* point(Index v) { return pos_.data() + 3 * static_cast<std::size_t>(v); }
+  const double* point(Index v) const { return pos_.data() + 3 * static_cast<std::size_t>(v); }
 
   // Slot k of face f is its edge from corner k to corner k + 1. A slot is on the boundary when no
   // face of its start vertex has the reverse edge (consistent orientation, manifold input).
@@ -672,6 +676,7 @@ class QuadricDecimator {
         const char* record = reinterpret_cast<const char*>(&vertex_[w]);
         __builtin_prefetch(record);
         __builtin_prefetch(record + 64);
+        __builtin_prefetch(point(w));
         __builtin_prefetch(&vf_start_[w]);
         __builtin_prefetch(&vf_count_[w]);
       }
@@ -706,7 +711,7 @@ class QuadricDecimator {
         if (stage == 1) {
           __builtin_prefetch(t);
         } else {
-          for (int k = 0; k < 3; ++k) __builtin_prefetch(vertex_[t[k]].pos);
+          for (int k = 0; k < 3; ++k) __builtin_prefetch(point(t[k]));
         }
       }
     }
@@ -971,6 +976,7 @@ class QuadricDecimator {
   std::shared_ptr<DecimationState> owned_;  // the main decimator's; workers borrow it
   DecimationState& state_;
   std::vector<VertexData>& vertex_ = state_.vertex;
+  std::vector<double>& pos_ = state_.pos;
   std::vector<Index>& tri_ = state_.tri;
   std::vector<std::uint8_t>&face_alive_ = state_.face_alive, &slot_boundary_ = state_.slot_boundary,
       &feature_ = state_.feature;
