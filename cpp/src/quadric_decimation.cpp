@@ -47,15 +47,14 @@ constexpr double kBoundaryWeight = 1e3, kFeatureWeight = 1e2;
 
 enum VertexFlag : std::uint8_t { kAlive = 1, kBoundary = 2, kFixed = 4, kBlocked = 8 };
 
-// The per-vertex data the collapse loop reads, in one 128-byte record (two cache lines). Positions
-// are apart, in one compact n x 3 array: the legality test reads every neighbour's position, and
-// with the Morton numbering neighbours' positions share cache lines (armadillo: a third of the
-// legality test's time went to the position loads from 128-byte records).
+// The per-vertex data a collapse reads of its own two vertices, in one 128-byte record (two cache
+// lines). What it reads of their neighbours, and of chains of merged vertices, is apart in
+// compact arrays (positions n x 3, flags, union-find parents): with the Morton numbering
+// neighbours share cache lines there (armadillo: a third of the legality test's time went to
+// neighbour positions read from 128-byte records, and as much of the loop's to parents and flags).
 struct alignas(64) VertexData {
   Quadric q;
-  Index parent = 0;
   std::uint32_t changed = 0;  // tick of its last collapse
-  std::uint8_t flags = kAlive;
 };
 
 // The mesh being decimated, shared by the decimator and (while regions run concurrently) its
@@ -63,6 +62,8 @@ struct alignas(64) VertexData {
 struct DecimationState {
   std::vector<VertexData> vertex;
   std::vector<double> pos;  // n x 3, in the local frame
+  std::vector<std::uint8_t> flags;  // VertexFlag bits
+  std::vector<Index> parent;        // union-find: the vertex it merged into (itself while alive)
   std::vector<Index> tri;
   std::vector<std::uint8_t> face_alive, slot_boundary, feature;
   std::vector<Index> vf_start, vf_count;
@@ -91,7 +92,7 @@ class QuadricDecimator {
     number_spatially(mesh);
     face_alive_.assign(m, 1);
     live_faces_ = m;
-    for (std::size_t v = 0; v < n; ++v) vertex_[v].parent = static_cast<Index>(v);
+    for (std::size_t v = 0; v < n; ++v) parent_[v] = static_cast<Index>(v);
     mark_.assign(n, 0);
     hi_ = static_cast<Index>(n);
     cos_limit_ = options.max_normal_deviation > 0 ? std::cos(options.max_normal_deviation * M_PI / 180.0) : -2.0;
@@ -185,7 +186,7 @@ class QuadricDecimator {
     DecimatedLevel level;
     for (std::size_t o = 0; o < n; ++o) {
       const Index v = internal_[o];
-      if (vertex_[v].flags & kAlive) {
+      if (flags_[v] & kAlive) {
         new_index[v] = static_cast<Index>(level.source_vertex.size());
         level.source_vertex.push_back(static_cast<Index>(o));
       }
@@ -287,6 +288,8 @@ class QuadricDecimator {
     }
     vertex_.assign(n, VertexData{});
     pos_.resize(3 * n);
+    flags_.assign(n, kAlive);
+    parent_.resize(n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
       for (int d = 0; d < 3; ++d) pos_[3 * i + d] = p[3 * original_[i] + d] - origin_[d];
     });
@@ -331,12 +334,12 @@ class QuadricDecimator {
     for (std::size_t s = 0; s < tri_.size(); ++s)
       if (slot_boundary_[s]) {
         any_boundary_ = true;
-        vertex_[tri_[s]].flags |= kBoundary;
-        vertex_[tri_[s - s % 3 + (s % 3 + 1) % 3]].flags |= kBoundary;
+        flags_[tri_[s]] |= kBoundary;
+        flags_[tri_[s - s % 3 + (s % 3 + 1) % 3]] |= kBoundary;
       }
     if (options_.lock_boundary)
-      for (VertexData& d : vertex_)
-        if (d.flags & kBoundary) d.flags |= kFixed;
+      for (std::uint8_t& f : flags_)
+        if (f & kBoundary) f |= kFixed;
   }
 
   void face_normal(Index f, double* n) const {
@@ -535,7 +538,7 @@ class QuadricDecimator {
     interior_ = {};
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t v) {
       vertex_[v].changed = 0;
-      vertex_[v].flags &= static_cast<std::uint8_t>(~kBlocked);
+      flags_[v] &= static_cast<std::uint8_t>(~kBlocked);
     });
     tick_ = 0;
     std::fill(mark_.begin(), mark_.end(), 0);
@@ -561,7 +564,7 @@ class QuadricDecimator {
   // How a vertex may move: 2 fixed (locked boundary, or a feature corner or end: not exactly two
   // line edges), 1 on a line (feature or free boundary), 0 free. O(d^2) where lines exist.
   int vertex_class(Index v) const {
-    if (vertex_[v].flags & kFixed) return 2;
+    if (flags_[v] & kFixed) return 2;
     if (!lines_) return 0;
     thread_local std::vector<Corner> corners;  // place() runs in parallel while the heap is built
     thread_local std::vector<Index> line_ends;
@@ -603,7 +606,7 @@ class QuadricDecimator {
     Quadric q = vertex_[u].q;
     q += vertex_[v].q;
     p.area = q.area;
-    if ((vertex_[u].flags & kFixed) && (vertex_[v].flags & kFixed)) {
+    if ((flags_[u] & kFixed) && (flags_[v] & kFixed)) {
       p.status = Placement::kNever;  // locked vertices stay locked
       return p;
     }
@@ -677,6 +680,8 @@ class QuadricDecimator {
         __builtin_prefetch(record);
         __builtin_prefetch(record + 64);
         __builtin_prefetch(point(w));
+        __builtin_prefetch(&parent_[w]);
+        __builtin_prefetch(&flags_[w]);
         __builtin_prefetch(&vf_start_[w]);
         __builtin_prefetch(&vf_count_[w]);
       }
@@ -733,17 +738,17 @@ class QuadricDecimator {
 
   // The surviving vertex a vertex was merged into (path halving).
   Index find(Index v) {
-    while (vertex_[v].parent != v) {
-      vertex_[v].parent = vertex_[vertex_[v].parent].parent;
-      v = vertex_[v].parent;
+    while (parent_[v] != v) {
+      parent_[v] = parent_[parent_[v]];
+      v = parent_[v];
     }
     return v;
   }
 
   // A refused edge: the next collapse beside either end queues its edges again.
   void block(Index u, Index v) {
-    vertex_[u].flags |= kBlocked;
-    vertex_[v].flags |= kBlocked;
+    flags_[u] |= kBlocked;
+    flags_[v] |= kBlocked;
   }
 
   // The heap key: the cost as a float rounded up (no key underrates its cost), whose bit pattern
@@ -785,7 +790,7 @@ class QuadricDecimator {
     if (shared == 0) return false;
     const bool boundary_edge = shared == 1;
     if (last_face && !boundary_edge) return false;
-    if (!boundary_edge && (vertex_[keep].flags & kBoundary) && (vertex_[gone].flags & kBoundary)) return false;
+    if (!boundary_edge && (flags_[keep] & kBoundary) && (flags_[gone] & kBoundary)) return false;
     const std::uint32_t tag = next_tag();
     for (const Corner& c : ring_keep_) mark_[c.next] = mark_[c.prev] = tag;
     for (const Corner& c : ring_gone_)
@@ -871,12 +876,12 @@ class QuadricDecimator {
     vf_count_[gone] = 0;
     vertex_[keep].q += vertex_[gone].q;
     std::copy(x, x + 3, point(keep));
-    vertex_[keep].flags |= vertex_[gone].flags & kBoundary;
-    vertex_[gone].flags = 0;
+    flags_[keep] |= flags_[gone] & kBoundary;
+    flags_[gone] = 0;
     vertex_[keep].changed = ++tick_;
-    vertex_[gone].parent = keep;
-    if (vertex_[keep].flags & kBlocked) {
-      vertex_[keep].flags &= ~kBlocked;
+    parent_[gone] = keep;
+    if (flags_[keep] & kBlocked) {
+      flags_[keep] &= ~kBlocked;
       requeue_edges(keep);
     }
     // Neighbours with refused edges: their legality may have changed with keep's move. They are
@@ -886,8 +891,8 @@ class QuadricDecimator {
     for (const auto* r : {&ring_keep_, &ring_gone_})
       for (const Corner& c : *r)
         for (const Index w : {c.next, c.prev})
-          if (vertex_[w].flags & kBlocked) {
-            vertex_[w].flags &= ~kBlocked;
+          if (flags_[w] & kBlocked) {
+            flags_[w] &= ~kBlocked;
             neighbour_scratch_.push_back(w);
           }
     for (const Index w : neighbour_scratch_) requeue_edges(w);
@@ -934,8 +939,8 @@ class QuadricDecimator {
   bool retry_blocked() {
     bool any = false;
     for (Index v = lo_; v < hi_; ++v)
-      if ((vertex_[v].flags & kAlive) && (vertex_[v].flags & kBlocked)) {
-        vertex_[v].flags &= ~kBlocked;
+      if ((flags_[v] & kAlive) && (flags_[v] & kBlocked)) {
+        flags_[v] &= ~kBlocked;
         requeue_edges(v);
         any = true;
       }
@@ -977,6 +982,8 @@ class QuadricDecimator {
   DecimationState& state_;
   std::vector<VertexData>& vertex_ = state_.vertex;
   std::vector<double>& pos_ = state_.pos;
+  std::vector<std::uint8_t>& flags_ = state_.flags;
+  std::vector<Index>& parent_ = state_.parent;
   std::vector<Index>& tri_ = state_.tri;
   std::vector<std::uint8_t>&face_alive_ = state_.face_alive, &slot_boundary_ = state_.slot_boundary,
       &feature_ = state_.feature;
