@@ -302,7 +302,9 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     own C++ collapses on flat arrays, each merged vertex placed at its quadric's minimum (vertices
     move: better quality than keeping them), ``max_error`` bounding each collapse's quadric RMS
     distance sqrt(error / area), the area-weighted root-mean-square distance of the new vertex
-    from the planes of the input faces merged into it. ``"openmesh"`` (alias ``"heap"``):
+    from the planes of the input faces merged into it; quadrics and costs are taken relative to the
+    bounding box's lowest corner, so a mesh far from the origin decimates as it would there.
+    ``"openmesh"`` (alias ``"heap"``):
     OpenMesh's Decimater by half-edge collapses (no vertex moves; ``max_error`` is OpenMesh's
     Hausdorff bound that no input vertex may end up farther from the result, area samples may
     exceed it slightly); ``"multiple-choice"``: OpenMesh's best of ``random_samples`` random
