@@ -654,13 +654,13 @@ class QuadricDecimator {
     if (curvature > 1e-300) t = std::clamp((e0 - e1) / curvature + 0.5, 0.0, 1.0);
     double best[3] = {pv[0] + t * d[0], pv[1] + t * d[1], pv[2] + t * d[2]};
     double best_error = q.error(best);
-    for (const double* c : {mid, pu, pv}) {
-      const double e = q.error(c);
-      if (e < best_error) {
-        best_error = e;
-        std::copy(c, c + 3, best);
+    const double* candidates[3] = {mid, pu, pv};
+    const double errors[3] = {eh, e1, e0};  // already evaluated above
+    for (int i = 0; i < 3; ++i)
+      if (errors[i] < best_error) {
+        best_error = errors[i];
+        std::copy(candidates[i], candidates[i] + 3, best);
       }
-    }
     std::copy(best, best + 3, x);
   }
 
