@@ -35,7 +35,7 @@ points); larger calls are not checked.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, List, Optional, Sequence, Union, cast
 
 import numpy as np
 
@@ -69,8 +69,8 @@ class RayHits:
     u: Optional[np.ndarray] = None
     v: Optional[np.ndarray] = None
     normal: Optional[np.ndarray] = None
-    origins: np.ndarray = field(default=None, repr=False)
-    directions: np.ndarray = field(default=None, repr=False)
+    origins: Optional[np.ndarray] = field(default=None, repr=False)
+    directions: Optional[np.ndarray] = field(default=None, repr=False)
 
     @property
     def point(self) -> np.ndarray:
@@ -380,6 +380,8 @@ class RayScene:
         missing = [f for f in ("mesh_id", "face_id", "triangle", "u", "v") if getattr(hits, f) is None]
         if missing:
             raise ValueError(f"interpolate needs hits with {', '.join(missing)} (intersect's fields)")
+        mesh_ids, face_ids, triangles, hit_u, hit_v = (
+            cast(np.ndarray, getattr(hits, f)) for f in ("mesh_id", "face_id", "triangle", "u", "v"))
         per_mesh = attribute if isinstance(attribute, (dict, list, tuple)) else {
             i: attribute for i, s in enumerate(self._shapes) if isinstance(s, _MeshEntry)}
         if isinstance(per_mesh, (list, tuple)):
@@ -397,21 +399,21 @@ class RayScene:
             if len(values) != len(entry.vertices) or values.shape[1:] != tail:
                 raise ValueError(f"the attribute of mesh {mesh_id} has shape {values.shape}; "
                                  f"expected ({len(entry.vertices)},) + {tail}")
-            rows = np.flatnonzero(hits.mesh_id == mesh_id)
+            rows = np.flatnonzero(mesh_ids == mesh_id)
             if not len(rows):
                 continue
-            start = entry.offsets[hits.face_id[rows]].astype(np.int64)
-            k = hits.triangle[rows].astype(np.int64)
+            start = entry.offsets[face_ids[rows]].astype(np.int64)
+            k = triangles[rows].astype(np.int64)
             c0 = entry.indices[start]
             c1 = entry.indices[start + k + 1]
             c2 = entry.indices[start + k + 2]
-            u = hits.u[rows].astype(float)
-            v = hits.v[rows].astype(float)
+            u = hit_u[rows].astype(float)
+            v = hit_v[rows].astype(float)
             w = np.stack([1 - u - v, u, v], axis=1)
             w = w.reshape(w.shape + (1,) * len(tail))
             out[rows] = w[:, 0] * values[c0] + w[:, 1] * values[c1] + w[:, 2] * values[c2]
             if quads == "bilinear":
-                faces = hits.face_id[rows]
+                faces = face_ids[rows]
                 on_quad = np.flatnonzero(np.diff(entry.offsets)[faces] == 4)
                 if len(on_quad):
                     from .polygons import bilinear_coordinates, bilinear_interpolate
