@@ -372,6 +372,15 @@ double quadric_value(const Shape& s, const double* p) {
 
 namespace ray_detail {
 
+double refine_quadric_hit(const Shape& s, const double* o, const double* d, double estimate) {
+  double roots[2];
+  const int n = quadric_roots(s.eq, o, d, roots);
+  double best = estimate, gap = 1e-4 * (1 + std::abs(estimate));  // float32 rounding is far below
+  for (int k = 0; k < n; ++k)
+    if (std::abs(roots[k] - estimate) < gap) gap = std::abs(roots[k] - estimate), best = roots[k];
+  return best;
+}
+
 void quadric_bounds(const RTCBoundsFunctionArguments* args) {
   const auto* s = static_cast<const Shape*>(args->geometryUserPtr);
   RTCBounds* b = args->bounds_o;

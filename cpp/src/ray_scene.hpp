@@ -89,6 +89,10 @@ struct Shape {
 void quadric_bounds(const RTCBoundsFunctionArguments* args);
 void quadric_intersect(const RTCIntersectFunctionNArguments* args);
 void quadric_occluded(const RTCOccludedFunctionNArguments* args);
+// The root of quadric s (in the Embree frame, coefficients Shape::eq) along the ray o + t d
+// (double, the same frame) nearest `estimate`, Embree's float32 hit: the hit distance to
+// double precision. `estimate` itself when no root is that close (another root).
+double refine_quadric_hit(const Shape& s, const double* o, const double* d, double estimate);
 // Squared distance from p to the clipped quadric s (closest point in out), or a value >=
 // bound_d2 when nothing on it is closer than sqrt(bound_d2).
 double closest_on_quadric(const Shape& s, const double* p, double bound_d2, double* out);

@@ -288,7 +288,13 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     }
     const unsigned shape_id = inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
     const Shape& s = *im.shapes[shape_id];
-    out.t[i] = e.caller_t(tfar);
+    double t = tfar;
+    if (s.kind != Kind::Mesh) {  // an analytic surface: its hit to double precision
+      double o[3];
+      for (int k = 0; k < 3; ++k) o[k] = (e.origin[k] - im.centre[k]) * im.unit;
+      t = refine_quadric_hit(s, o, e.direction, t);
+    }
+    out.t[i] = e.caller_t(t);
     if (out.shape) out.shape[i] = static_cast<Index>(shape_id);
     const bool mesh = s.kind == Kind::Mesh;
     if (out.face) out.face[i] = mesh ? s.face_of(prim) : 0;
@@ -307,7 +313,7 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
       const double inv = len > 0 ? 1.0 / len : 0.0;
       for (int k = 0; k < 3; ++k) out.normal[3 * i + k] = static_cast<float>(n[k] * inv);
     }
-    if (out.point) e.point_at(static_cast<double>(tfar), out.point + 3 * i);
+    if (out.point) e.point_at(t, out.point + 3 * i);
   };
   trace_batch<FirstHit>(
       im, rays, packet,
