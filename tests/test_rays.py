@@ -913,6 +913,19 @@ def test_tiny_scenes_match_reference(scale):
                                atol=1e-12 * size)
 
 
+def test_a_scene_below_the_rays_own_precision_is_missed_not_a_crash():
+    """A 1e-28 triangle seen from 10 away: the rays' origins carry 1e-15 of rounding, far more
+    than the scene, so where one lands after being moved onto the scene's box is noise. Such a
+    ray is a miss (Embree asserted on its frame origin, killing the interpreter)."""
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float) * 1e-28
+    scene = RayScene(shapekit.Mesh(v, [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]]))
+    d = np.random.default_rng(7).normal(size=(64, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    hits = scene.intersect(10 * d, -d)
+    assert np.all(np.isinf(hits.t[~hits.hit])) and np.all(np.abs(hits.t[hits.hit] - 10) < 1e-6)
+    assert not scene.contains(10 * d).any()
+
+
 @shapekit.checked(False)  # the reference intersects quadrics with world coefficients, which cancel at 1e15
 def test_far_placed_meshes_and_spheres():
     """Instances and analytic spheres far out: an instance moved 1e12 by its transform, a sphere

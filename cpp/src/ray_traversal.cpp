@@ -137,6 +137,15 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     e.o[k] = im.to_embree(o[k], k);
     e.d[k] = static_cast<float>(d[k]);
   }
+  // Within kFarOrigin of the centre, or moved onto the box: a frame origin farther out is the
+  // rounding of a ray that passes a scene far smaller than its own origin's precision (a 1e-28
+  // mesh seen from 10 away). Embree would assert on it; no hit can be resolved there.
+  for (int k = 0; k < 3; ++k)
+    if (!(std::fabs(e.o[k]) <= 2 * kFarOrigin)) {
+      e.status = EmbreeRay::Miss;
+      e.o[0] = e.o[1] = e.o[2] = 0;
+      return e;
+    }
   e.tn = static_cast<float>(near);
   e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
                                                                       : static_cast<float>(far);
