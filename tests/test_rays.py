@@ -913,6 +913,7 @@ def test_tiny_scenes_match_reference(scale):
                                atol=1e-12 * size)
 
 
+@shapekit.checked(False)  # the double reference still resolves some of these hits, which the scene frame cannot
 def test_a_scene_below_the_rays_own_precision_is_missed_not_a_crash():
     """A 1e-28 triangle seen from 10 away: the rays' origins carry 1e-15 of rounding, far more
     than the scene, so where one lands after being moved onto the scene's box is noise. Such a
