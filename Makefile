@@ -103,7 +103,7 @@ LINT_TOOLS := ruff==0.17.8 codespell==2.4.3 mypy==2.5.0
 CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
 $(VENV)/.lint-stamp: Makefile
 	test -x $(VPY) || $(PYTHON) -m venv --system-site-packages $(VENV)
-	$(VPY) -m pip install -q $(LINT_TOOLS)
+	$(VPY) -m pip install -q $(LINT_TOOLS) "numpy>=1.23"  # mypy reads numpy's annotations
 	touch $@
 
 lint: $(VENV)/.lint-stamp
