@@ -174,7 +174,8 @@ struct RayScene::Impl {
   double per_unit = 1;    // 1 / unit
   int unit_exponent = 0;  // unit = 2^-unit_exponent
   bool frame_set = false;
-  float to_embree(double x, int axis) const { return static_cast<float>((x - centre[axis]) * unit); }
+  double to_frame(double x, int axis) const { return (x - centre[axis]) * unit; }
+  float to_embree(double x, int axis) const { return static_cast<float>(to_frame(x, axis)); }
   // Picks the frame for the current box; true when it changed (every shape is then rewritten).
   bool place_frame();
   // Mesh s's vertex buffer (in its object frame when instanced, else in the scene's frame).

@@ -300,7 +300,7 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     double t = tfar;
     if (s.kind != Kind::Mesh) {  // an analytic surface: its hit to double precision
       double o[3];
-      for (int k = 0; k < 3; ++k) o[k] = (e.origin[k] - im.centre[k]) * im.unit;
+      for (int k = 0; k < 3; ++k) o[k] = im.to_frame(e.origin[k], k);
       t = refine_quadric_hit(s, o, e.direction, t);
     }
     out.t[i] = e.caller_t(t);

@@ -224,7 +224,7 @@ class DecimateReport:
         ``measure=False``): measured on first read, in the checked mode that was current when
         :func:`decimate` ran, then kept. Measuring takes about as long as the decimation itself,
         so results whose distance is never read do not pay for it."""
-        return self.distance.get() if isinstance(self.distance, _Deferred) else self.distance
+        return _value(self.distance)
 
     def __str__(self) -> str:
         target = f" (target {self.target_faces})" if self.target_faces is not None else ""

@@ -29,9 +29,13 @@ def face_area_vectors(vertices: np.ndarray, faces: Faces) -> np.ndarray:
     """(m, 3) Newell vectors: twice the vector area of each polygon."""
     offsets, indices = faces
     face, nxt, _ = _corner_arrays(offsets, indices)
-    cross = np.cross(vertices[indices], vertices[indices[nxt]])
-    out = np.zeros((len(offsets) - 1, 3))
-    np.add.at(out, face, cross)
+    return _newell_sums(vertices[indices], vertices[indices[nxt]], face, len(offsets) - 1)
+
+
+def _newell_sums(corners: np.ndarray, following: np.ndarray, face: np.ndarray, n_faces: int) -> np.ndarray:
+    """(n_faces, 3) sums of corner x following-corner cross products, per face."""
+    out = np.zeros((n_faces, 3))
+    np.add.at(out, face, np.cross(corners, following))
     return out
 
 
@@ -62,11 +66,9 @@ def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
     finite = np.where(np.isfinite(v), np.abs(v), 0.0).max(axis=1)[indices]
     largest = np.zeros(len(offsets) - 1)
     np.maximum.at(largest, face, finite)
-    exponent = -np.frexp(largest)[1][face]
-    cross = np.cross(np.ldexp(v[indices], exponent[:, None]), np.ldexp(v[indices[nxt]], exponent[:, None]))
-    out = np.zeros((len(offsets) - 1, 3))
-    np.add.at(out, face, cross)
-    return _normalized(out)
+    exponent = -np.frexp(largest)[1][face, None]
+    return _normalized(_newell_sums(np.ldexp(v[indices], exponent), np.ldexp(v[indices[nxt]], exponent), face,
+                                    len(offsets) - 1))
 
 
 def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> np.ndarray:
