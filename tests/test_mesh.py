@@ -637,6 +637,19 @@ def test_normals_survive_extreme_scales():
         np.testing.assert_allclose(scaled.vertex_normals("angle"), sphere.vertex_normals("angle"), atol=1e-12)
 
 
+
+def test_a_face_spanning_1e300_still_counts_in_its_vertices_normals():
+    # Face 2 runs from 1e-300 to 1e300 in x: its scaled Newell vector is near 1e-296, whose
+    # squared length underflows; its unit normal must still reach vertex 1.
+    vertices = [[0.1, 0.25, -3.0], [1.0, -0.5, 2.0], [2.5, 1.5, 0.0], [-1e-300, 3.0, 32767.0], [1e300, -2.0, -32768.0]]
+    mesh = shapekit.Mesh(vertices, [[0, 1, 2], [0, 2, 3, 4], [4, 3, 2, 1, 0]])
+    face = mesh.face_normals()
+    expected = (face[0] + face[2]) / np.linalg.norm(face[0] + face[2])
+    with shapekit.checked():
+        np.testing.assert_allclose(mesh.vertex_normals("unweighted")[1], expected, atol=1e-12)
+        np.testing.assert_allclose(mesh.vertex_normals("area")[1], face[2], atol=1e-12)  # face 0 is 1e-600 of face 2
+
+
 # ---------------------------------------------------------------- chaining and mesh-likes
 def test_chained_operations_carry_their_reports():
     from shapekit import primitives, processing, repair

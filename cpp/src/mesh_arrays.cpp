@@ -81,11 +81,13 @@ void accumulate_vertex_normals(const MeshArrays& mesh, const std::vector<ScaledA
                                NormalWeighting weighting, std::size_t begin, std::size_t end, std::vector<Vec>& sums) {
   const FaceListView& faces = mesh.faces;
   for (std::size_t f = begin; f < end; ++f) {
-    const double length = norm(areas[f].vector);
-    if (!(length > 0)) continue;
+    // unit() rather than a division by norm(): a face spanning 1e-300 to 1e300 has a scaled
+    // Newell vector near 1e-296, whose squared length underflows although its direction is sound.
+    const Vec direction = unit(areas[f].vector);
+    if (direction == Vec{0, 0, 0}) continue;
     const double relative = areas[f].scale / largest;
-    Vec weighted = areas[f].vector, direction = areas[f].vector;
-    for (int k = 0; k < 3; ++k) weighted[k] *= relative * relative, direction[k] /= length;
+    Vec weighted = areas[f].vector;
+    for (double& x : weighted) x *= relative * relative;
     const Index first = faces.offsets[f], last = faces.offsets[f + 1];
     for (Index c = first; c < last; ++c) {
       const Index v = faces.indices[c];

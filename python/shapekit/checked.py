@@ -54,16 +54,23 @@ def verify(operation: str, result: T, reference: Callable[[], R],
     return result
 
 
-def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: float = 1e-12) -> List[str]:
-    """Differences between two arrays: shape, then the first mismatching entries."""
+def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: float = 1e-12,
+                      compared=None) -> List[str]:
+    """Differences between two arrays: shape, then the first mismatching entries. ``compared``,
+    a boolean array over the leading axes (rows), restricts the comparison to those rows: the
+    others have no well-defined value (an ill-conditioned result) and may differ."""
     import numpy as np
 
     actual, expected = np.asarray(actual), np.asarray(expected)
     if actual.shape != expected.shape:
         return [f"{name}: shape {actual.shape} != reference {expected.shape}"]
     if actual.dtype.kind in "iub" and expected.dtype.kind in "iub":
-        bad = np.argwhere(actual != expected)
+        differs = actual != expected
     else:
-        bad = np.argwhere(~np.isclose(actual, expected, rtol=rtol, atol=atol, equal_nan=True))
+        differs = ~np.isclose(actual, expected, rtol=rtol, atol=atol, equal_nan=True)
+    if compared is not None:
+        mask = np.asarray(compared, dtype=bool)
+        differs &= mask.reshape(mask.shape + (1,) * (differs.ndim - mask.ndim))
+    bad = np.argwhere(differs)
     return [f"{name}[{tuple(int(i) for i in idx)}]: {actual[tuple(idx)]} != reference {expected[tuple(idx)]}"
             for idx in bad[:10]] + ([f"{name}: {len(bad)} entries differ"] if len(bad) > 10 else [])

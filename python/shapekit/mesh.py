@@ -581,8 +581,8 @@ class Mesh:
         corner angle). Isolated vertices get zero."""
         result = _core.mesh.vertex_normals(self._points, self._offsets, self._indices, weighting)
         return verify("Mesh.vertex_normals", result,
-                      lambda: _reference.vertex_normals(self.vertices, Csr(self._offsets, self._indices), weighting),
-                      lambda got, ref: array_differences("vertex_normals", got, ref, atol=1e-9))
+                      lambda: _reference.vertex_normal_sums(self.vertices, Csr(self._offsets, self._indices), weighting),
+                      _vertex_normal_differences)
 
     def face_planes(self) -> np.ndarray:
         """(n_faces, 4) float64 plane equations (A, B, C, D): A x + B y + C z + D = 0 with
@@ -856,3 +856,12 @@ def _ring_differences(name: str, got: Csr, expected: list) -> list:
         if len(row) != len(set(row)) or set(row) != ref:
             out.append(f"{name} row {r}: {sorted(row)} != reference {sorted(ref)}")
     return out
+
+
+def _vertex_normal_differences(got: np.ndarray, reference_sums: Tuple[np.ndarray, np.ndarray]) -> List[str]:
+    """Vertex normals against the reference's weighted sums, skipping the vertices whose faces
+    cancel (a sum a millionth of its terms' size): their direction is rounding noise."""
+    sums, sizes = reference_sums
+    settled = (sizes == 0) | (np.abs(sums).max(axis=1, initial=0.0) > 1e-6 * sizes)
+    return array_differences("vertex_normals", got, _reference.normalized(sums), atol=1e-9, compared=settled)
+

@@ -39,7 +39,7 @@ def _newell_sums(corners: np.ndarray, following: np.ndarray, face: np.ndarray, n
     return out
 
 
-def _normalized(v: np.ndarray) -> np.ndarray:
+def normalized(v: np.ndarray) -> np.ndarray:
     """Unit rows (zero rows stay zero), each scaled by a power of two first so that its length
     neither underflows nor overflows."""
     largest = np.abs(v).max(axis=1, keepdims=True) if len(v) else np.zeros((0, 1))
@@ -57,42 +57,54 @@ def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
     return v if largest == 0 else np.ldexp(v, -np.frexp(largest)[1])
 
 
-def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
-    """(m, 3) unit face normals by Newell's method (zero for degenerate faces). Each face is
-    scaled by its own power of two first, so a face near 1 keeps its normal beside one at 1e300."""
+def _face_scaled_corners(vertices: np.ndarray, faces: Faces):
+    """Each face's corners scaled by the face's own power of two (exact, so directions and
+    angles do not change): a face near 1 keeps its normal beside one at 1e300. Returns the
+    face, next and previous corner arrays of ``_corner_arrays`` and the (k, 3) scaled corners."""
     offsets, indices = faces
-    face, nxt, _ = _corner_arrays(offsets, indices)
+    face, nxt, prv = _corner_arrays(offsets, indices)
     v = np.asarray(vertices, dtype=np.float64)
     finite = np.where(np.isfinite(v), np.abs(v), 0.0).max(axis=1)[indices]
     largest = np.zeros(len(offsets) - 1)
     np.maximum.at(largest, face, finite)
-    exponent = -np.frexp(largest)[1][face, None]
-    return _normalized(_newell_sums(np.ldexp(v[indices], exponent), np.ldexp(v[indices[nxt]], exponent), face,
-                                    len(offsets) - 1))
+    return face, nxt, prv, np.ldexp(v[indices], -np.frexp(largest)[1][face, None])
+
+
+def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
+    """(m, 3) unit face normals by Newell's method (zero for degenerate faces), each face scaled
+    by its own power of two first."""
+    face, nxt, _, corners = _face_scaled_corners(vertices, faces)
+    return normalized(_newell_sums(corners, corners[nxt], face, len(faces[0]) - 1))
 
 
 def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> np.ndarray:
     """(n, 3) unit vertex normals: 'unweighted' average of unit face normals, 'area' sum of
     area vectors, 'angle' sum of unit face normals weighted by the corner angle."""
-    offsets, indices = faces
-    vertices = _power_of_two_scaled(vertices)  # normals do not depend on the scale
-    face, nxt, prv = _corner_arrays(offsets, indices)
-    area = face_area_vectors(vertices, faces)
-    unit = _normalized(area)
-    if weighting == "unweighted":
-        contribution = unit[face]
-    elif weighting == "area":
-        contribution = np.where((np.linalg.norm(area, axis=1) > 0)[face, None], area[face], 0.0)
-    elif weighting == "angle":
-        a = vertices[indices[nxt]] - vertices[indices]
-        b = vertices[indices[prv]] - vertices[indices]
-        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-        contribution = unit[face] * angle[:, None]
+    return normalized(vertex_normal_sums(vertices, faces, weighting)[0])
+
+
+def vertex_normal_sums(vertices: np.ndarray, faces: Faces, weighting: str = "area"):
+    """The (n, 3) weighted sums whose directions are the vertex normals, and (n,) the sums of
+    their terms' sizes (largest component). Where a sum is far shorter than its terms, the faces
+    around the vertex cancel and the normal's direction is rounding noise. Area vectors come
+    from the whole mesh scaled by one power of two, which keeps their ratios; unit normals and
+    corner angles from each face scaled by its own."""
+    indices = faces[1]
+    face, nxt, prv, corners = _face_scaled_corners(vertices, faces)
+    if weighting == "area":
+        contribution = face_area_vectors(_power_of_two_scaled(vertices), faces)[face]
+    elif weighting in ("unweighted", "angle"):
+        contribution = face_normals(vertices, faces)[face]
+        if weighting == "angle":
+            a, b = corners[nxt] - corners, corners[prv] - corners
+            angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+            contribution = contribution * angle[:, None]
     else:
         raise ValueError(f"weighting must be 'unweighted', 'area' or 'angle', got {weighting!r}")
-    out = np.zeros((len(vertices), 3))
-    np.add.at(out, indices, contribution)
-    return _normalized(out)
+    sums, magnitude = np.zeros((len(vertices), 3)), np.zeros(len(vertices))
+    np.add.at(sums, indices, contribution)
+    np.add.at(magnitude, indices, np.abs(contribution).max(axis=1))
+    return sums, magnitude
 
 
 def face_planes(vertices: np.ndarray, faces: Faces) -> np.ndarray:
