@@ -98,7 +98,7 @@ def run(suite, quick: bool) -> None:
         "skimage marching_cubes (dense)": skimage_measure and (lambda: skimage_measure.marching_cubes(dense, 0.0)),
     })
     suite.case(f"implicit -> level set, sphere {m}^3", lambda: from_function(
-        implicit.sphere((0, 0, 0), 1.0), [[-1.2] * 3, [1.2 - vs] * 3], vs), {})
+        implicit.sphere(1.0), [[-1.2] * 3, [1.2 - vs] * 3], vs), {})
 
     def o3d_uniform_tsdf(values):
         """Open3D's marching cubes on a dense grid: a UniformTSDFVolume holding the field (as a

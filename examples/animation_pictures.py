@@ -24,7 +24,7 @@ def camera(position, target):
 
 def cloth_picture() -> np.ndarray:
     scene = shapekit.RayScene()
-    scene.add_sphere([0, 0, 0], 0.5)
+    scene.add_sphere(0.5)
     grid = animate.grid_mesh(24, 24, (1.6, 1.6), center=(0, 0, 0.6))
     sheet = animate.cloth(grid, mass=1.0, stiffness=40.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
                           colliders=scene, restitution=0.0, friction=0.4)

@@ -200,7 +200,7 @@ def test_hanging_cloth_reaches_static_equilibrium():
 
 def test_cloth_drapes_over_a_sphere_without_passing_through():
     scene = shapekit.RayScene()
-    scene.add_sphere([0, 0, 0], 0.5)
+    scene.add_sphere(0.5)
     grid = animate.grid_mesh(12, 12, (1.6, 1.6), center=(0, 0, 0.6))
     s = animate.cloth(grid, mass=1.0, stiffness=20.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
                       colliders=scene, restitution=0.0, friction=0.3)
@@ -240,7 +240,7 @@ def test_particles_with_a_radius_rest_that_far_from_the_surface():
     assert path[..., 2].min() > 0.1 - 1e-9
     np.testing.assert_allclose(s.positions[:, 2], 0.1, atol=1e-4)
     sphere = shapekit.RayScene()
-    sphere.add_sphere([0, 0, 0], 0.5)
+    sphere.add_sphere(0.5)
     grid = animate.grid_mesh(10, 10, (1.4, 1.4), center=(0, 0, 0.7))
     sheet = animate.cloth(grid, mass=1.0, stiffness=20.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
                           colliders=sphere, restitution=0.0, friction=0.3, radius=0.05)

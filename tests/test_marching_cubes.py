@@ -54,8 +54,8 @@ def test_every_single_cube_case_is_a_closed_outward_cell_surface(config):
 # ---------------------------------------------------------------------- against the references
 @pytest.mark.parametrize("shape", ["sphere", "torus", "box"])
 def test_dense_marching_cubes_equals_the_numpy_reference(shape):
-    f = {"sphere": implicit.sphere((0.05, -0.02, 0.01), 0.9), "torus": implicit.torus((0, 0, 0), 0.8, 0.3),
-         "box": implicit.box((0, 0, 0), (0.7, 0.5, 0.6))}[shape]
+    f = {"sphere": implicit.sphere(0.9, center=(0.05, -0.02, 0.01)), "torus": implicit.torus(0.8, 0.3),
+         "box": implicit.box((0.7, 0.5, 0.6))}[shape]
     d, vs, origin = sampled(f, 36)
     v, t = marching_cubes(d, 0.0, vs, origin)
     rv, rt = ref.marching_cubes(d, 0.0, vs, origin)
@@ -66,7 +66,7 @@ def test_dense_marching_cubes_equals_the_numpy_reference(shape):
 
 def test_agrees_with_scikit_image_on_vertices_counts_area_and_volume():
     measure = pytest.importorskip("skimage.measure")
-    d, vs, origin = sampled(implicit.torus((0.01, 0.02, -0.03), 0.8, 0.35), 48)
+    d, vs, origin = sampled(implicit.torus(0.8, 0.35, center=(0.01, 0.02, -0.03)), 48)
     v, t = marching_cubes(d, 0.0, vs, origin)
     sv, st, _n, _val = measure.marching_cubes(d, 0.0, spacing=(vs,) * 3)
     sv = sv + origin
@@ -89,10 +89,10 @@ def test_agrees_with_scikit_image_on_vertices_counts_area_and_volume():
 # ---------------------------------------------------------------------- topology
 @pytest.mark.parametrize("shape, genus", [("sphere", 0), ("torus", 1), ("two_tori", 2)])
 def test_closed_surfaces_are_watertight_manifold_with_their_euler_characteristic(shape, genus):
-    f = {"sphere": implicit.sphere((0, 0, 0), 1.0),
-         "torus": implicit.torus((0, 0, 0), 0.8, 0.3),
-         "two_tori": implicit.union(implicit.torus((-0.55, 0, 0), 0.5, 0.2),
-                                    implicit.torus((0.55, 0, 0), 0.5, 0.2))}[shape]
+    f = {"sphere": implicit.sphere(1.0),
+         "torus": implicit.torus(0.8, 0.3),
+         "two_tori": implicit.union(implicit.torus(0.5, 0.2, center=(-0.55, 0, 0)),
+                                    implicit.torus(0.5, 0.2, center=(0.55, 0, 0)))}[shape]
     d, vs, origin = sampled(f, 50)
     topo = topology(*marching_cubes(d, 0.0, vs, origin))
     assert topo.is_closed and topo.is_edge_manifold and topo.is_vertex_manifold and topo.n_components == 1
@@ -115,7 +115,7 @@ def test_ambiguous_faces_stay_manifold_on_noise():
 
 
 def test_sparse_marching_cubes_of_a_level_set_equals_dense():
-    vol = from_function(implicit.torus((0, 0, 0), 1.0, 0.35), [[-1.5, -1.5, -0.5], [1.5, 1.5, 0.5]], 0.04)
+    vol = from_function(implicit.torus(1.0, 0.35), [[-1.5, -1.5, -0.5], [1.5, 1.5, 0.5]], 0.04)
     mesh = vol.marching_cubes()
     topo = mesh.topology()
     assert topo.is_closed and topo.is_edge_manifold and topo.is_vertex_manifold and topo.genus == 1
@@ -136,7 +136,7 @@ def test_sparse_marching_cubes_of_a_shared_mesh_level_set():
 
 
 def test_isovalue_selects_the_level():
-    d, vs, origin = sampled(implicit.sphere((0, 0, 0), 1.0), 40, -1.5, 1.5)
+    d, vs, origin = sampled(implicit.sphere(1.0), 40, -1.5, 1.5)
     v, _t = marching_cubes(d, 0.25, vs, origin)
     assert np.allclose(np.linalg.norm(v, axis=1), 1.25, atol=0.01)
 
@@ -158,7 +158,7 @@ def test_bad_input_is_refused():
 
 
 def test_checked_mode_runs_the_reference():
-    d, vs, origin = sampled(implicit.sphere((0, 0, 0), 1.0), 24)
+    d, vs, origin = sampled(implicit.sphere(1.0), 24)
     with shapekit.checked():
         _v, t = marching_cubes(d, 0.0, vs, origin)
         mesh = Volume.from_dense(np.clip(d, -3 * vs, 3 * vs), vs, origin, 3 * vs,

@@ -614,7 +614,7 @@ def test_points_to_level_set_with_spheres_above_100_voxels():
 # ------------------------------------------------------------------ simulated scans
 def test_lidar_scan_of_a_sphere_sees_its_near_cap():
     scene = shapekit.RayScene()
-    scene.add_sphere((0.0, 0.0, 0.0), 1.0)
+    scene.add_sphere(1.0)
     eye = np.array([0.0, 0.0, 4.0])
     cloud = pointcloud.scan(scene, eye, resolution=(64, 48), fov=(40, 30))
     radius = np.linalg.norm(cloud.points, axis=1)

@@ -228,7 +228,7 @@ def test_update_refits_after_vertex_edits():
 # ---------------------------------------------------------------------- quadrics
 def test_sphere_hits_are_analytic():
     scene = RayScene()
-    sid = scene.add_sphere([1, 2, 3], 2.0)
+    sid = scene.add_sphere(2.0, center=[1, 2, 3])
     rng = np.random.default_rng(7)
     o = rng.normal(size=(2000, 3)) * 5
     d = rng.normal(size=(2000, 3))
@@ -371,7 +371,7 @@ def test_split_votes_fall_back_to_the_winding_number():
     with pytest.raises(ValueError, match="method must be"):
         scene.contains(centre, method="parity")
     quadrics = RayScene()
-    quadrics.add_sphere([0, 0, 0], 1)
+    quadrics.add_sphere(1)
     with pytest.raises(ValueError, match="meshes only"):
         quadrics.contains(centre, method="winding")
 
@@ -395,7 +395,7 @@ def test_100k_random_rays_match_the_reference(name):
 def test_mixed_scene_in_checked_mode():
     v, f = icosphere(2)
     scene = RayScene([(v, f)], transforms=[np.diag([1.0, 1, 1, 1])])
-    scene.add_sphere([4, 0, 0], 1)
+    scene.add_sphere(1, center=[4, 0, 0])
     scene.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-9, -9, 3], [9, 9, 5])
     o, d = random_rays(np.array([[-2, -2, -2], [6, 2, 6]], float), 500, seed=9)
     with shapekit.checked():
@@ -437,7 +437,7 @@ def test_bad_rays_raise_naming_the_ray(tetrahedron):
     with pytest.raises(ValueError, match="quality"):
         RayScene(tetrahedron, quality="best")
     with pytest.raises(ValueError, match="radius"):
-        scene.add_sphere([0, 0, 0], -1)
+        scene.add_sphere(-1)
     with pytest.raises(ValueError, match="10 coefficients"):
         scene.add_quadric([1, 2, 3], [0, 0, 0], [1, 1, 1])
     with pytest.raises(ValueError, match="singular"):
@@ -640,7 +640,7 @@ def test_closest_point_mixed_scene_in_checked_mode():
     from shapekit import transform as T
     v, f = icosphere(2)
     scene = RayScene([(v, f)], transforms=[T.translation([-3, 0, 0])])
-    scene.add_sphere([3, 0, 0], 1)
+    scene.add_sphere(1, center=[3, 0, 0])
     cyl = scene.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1], transform=T.translation([0, 3, 0]))
     hyp = scene.add_quadric([1, 1, -1, 0, 0, 0, 0, 0, 0, -1], [-2, -2, -1], [2, 2, 1],
                             transform=T.compose(T.translation([0, -3, 0]), T.scaling([0.5, 0.5, 1])))
@@ -713,7 +713,7 @@ def test_scene_coordinates_beyond_the_embree_limit_are_refused():
     with pytest.raises(ValueError, match=r"2e\+?18.*1e\+?18|beyond \+-1e18"):
         RayScene((v * 2e18, f))
     with pytest.raises(ValueError, match="beyond"):
-        RayScene().add_sphere([3e18, 0, 0], 1.0)
+        RayScene().add_sphere(1.0, center=[3e18, 0, 0])
 
 
 def test_tiny_and_huge_ray_directions_hit_what_they_point_at():
@@ -942,7 +942,7 @@ def test_far_placed_meshes_and_spheres():
     assert scene.contains([[1e12, 2e12, -1e12 + 2.9], [1e12, 2e12, -1e12 + 3.1]]).tolist() == [True, False]
     c = np.array([1e15, 0, 0])
     sphere = RayScene()
-    sid = sphere.add_sphere(c, 2.0)
+    sid = sphere.add_sphere(2.0, center=c)
     h = sphere.intersect(c + [[0, 0, 10], [0.5, 0, 10]], [[0, 0, -1.0], [0, 0, -1]])
     assert h.mesh_id.tolist() == [sid, sid]
     np.testing.assert_allclose(h.t, [8, 10 - np.sqrt(4 - 0.25)], atol=1e-5)

@@ -586,7 +586,7 @@ def test_raytraced_shadows_and_analytic_sphere():
     # A ground square under a sphere, the sun straight above: the shadow is the sphere's disc.
     ground = np.array([[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]], float)
     scene = shapekit.RayScene([(ground, [[0, 1, 2, 3]])])
-    sphere = scene.add_sphere((0, 1.5, 0), 1.0)
+    sphere = scene.add_sphere(1.0, center=(0, 1.5, 0))
     cam = Camera(position=(0, 8, 0.001), target=(0, 0, 0), up=(0, 0, -1), ortho_height=8.0, width=80, height=80,
                  near=1, far=20)
     sun = DirectionalLight(direction=(0, -1, 0))
@@ -1039,7 +1039,7 @@ def test_volume_surface_rendering_matches_the_analytic_sphere():
     cam = Camera(position=(0.4, 0.9, 3.5), width=96, height=96, fov_y=math.radians(40))
     marched = render_volume(level_set, cam, return_buffers=True)
     scene = shapekit.RayScene()
-    scene.add_sphere((0.0, 0.0, 0.0), 1.0)
+    scene.add_sphere(1.0)
     exact = render_mesh(scene, cam, algorithm="raytrace", return_buffers=True, shadows=False)
     differ = (marched.face_id >= 0) != (exact.face_id >= 0)
     assert differ.sum() <= 0.01 * differ.size

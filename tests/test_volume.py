@@ -19,7 +19,7 @@ def _csr(faces):
 
 def sphere_volume(radius=1.0, voxel_size=0.05, half_width=3):
     r = radius + (half_width + 1) * voxel_size
-    return from_function(implicit.sphere((0, 0, 0), radius), [[-r] * 3, [r] * 3], voxel_size, half_width=half_width)
+    return from_function(implicit.sphere(radius), [[-r] * 3, [r] * 3], voxel_size, half_width=half_width)
 
 
 # ---------------------------------------------------------------------- level sets
@@ -157,10 +157,10 @@ def test_to_mesh_agrees_with_scikit_image_marching_cubes():
 # ---------------------------------------------------------------------- implicit surfaces
 def test_implicit_builtins_mesh_to_their_analytic_volumes():
     vs = 0.04
-    box = from_function(implicit.box((0, 0, 0), (0.5, 0.3, 0.2)), [[-0.8] * 3, [0.8] * 3], vs).to_mesh().topology()
+    box = from_function(implicit.box((0.5, 0.3, 0.2)), [[-0.8] * 3, [0.8] * 3], vs).to_mesh().topology()
     assert box.signed_volume == pytest.approx(0.24, rel=0.03)  # the mesher chamfers the sharp edges
     R, r = 0.6, 0.2
-    tor = from_function(implicit.torus((0, 0, 0), R, r), [[-1, -1, -0.5], [1, 1, 0.5]], vs).to_mesh().topology()
+    tor = from_function(implicit.torus(R, r), [[-1, -1, -0.5], [1, 1, 0.5]], vs).to_mesh().topology()
     assert tor.genus == 1
     assert tor.signed_volume == pytest.approx(2 * math.pi ** 2 * R * r * r, rel=0.03)
     # The unit sphere as the quadric x² + y² + z² - 1, normalised to a distance estimate.
@@ -169,18 +169,41 @@ def test_implicit_builtins_mesh_to_their_analytic_volumes():
     assert sph.signed_volume == pytest.approx(4 / 3 * math.pi, rel=0.02)
 
 
+def test_every_sphere_constructor_takes_the_radius_first_and_the_centre_second():
+    from shapekit import RayScene, primitives, surfaces
+    from shapekit import volume as volumes
+
+    centre, radius = np.array([1.0, -2.0, 0.5]), 0.75
+    assert implicit.sphere(radius, center=centre)(*(centre + [radius, 0, 0])) == pytest.approx(0, abs=1e-15)
+    for mesh in (primitives.icosphere(3, radius, centre), primitives.uv_sphere(radius, centre),
+                 surfaces.sphere(radius, centre).tessellate((32, 16)).mesh):
+        np.testing.assert_allclose(np.linalg.norm(mesh.vertices - centre, axis=1), radius, rtol=1e-12)
+    level_set = volumes.sphere(radius, centre, voxel_size=0.05)
+    assert level_set.to_mesh().topology().signed_volume == pytest.approx(4 / 3 * np.pi * radius ** 3, rel=0.03)
+    scene = RayScene()
+    scene.add_sphere(radius, center=centre)
+    hit = scene.intersect([centre + [5, 0, 0]], [[-1, 0, 0]])
+    assert hit.t[0] == pytest.approx(5 - radius, abs=1e-12)
+    # The centre first, as some other libraries take it, is refused by name.
+    for build in (implicit.sphere, scene.add_sphere):
+        with pytest.raises(TypeError, match=r"radius must be a number.*sizes come first"):
+            build(centre)  # type: ignore[arg-type]
+    with pytest.raises(TypeError):
+        implicit.torus((0, 0, 0), 0.8, 0.3)  # type: ignore[misc]
+
+
 @pytest.mark.parametrize("e1, e2", [(1.0, 1.0), (0.5, 0.5), (2.0, 2.0), (0.6, 1.4)])
 def test_superquadric_meshes_to_its_analytic_volume(e1, e2):
     from scipy.special import beta
     a, b, c = 0.9, 0.6, 0.5
-    f = implicit.superquadric((0.1, 0, 0), (a, b, c), e1, e2, normalized=True)
+    f = implicit.superquadric((a, b, c), e1, e2, normalized=True, center=(0.1, 0, 0))
     vol = from_function(f, [[-1.0, -0.8, -0.7], [1.2, 0.8, 0.7]], 0.02, half_width=3)
     topo = vol.marching_cubes().topology()
     assert topo.is_closed and topo.genus == 0
     exact = 2 * a * b * c * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2)
     assert topo.signed_volume == pytest.approx(exact, rel=0.02)
     # On the surface the raw function is zero: the x-axis crossing is at a.
-    assert implicit.superquadric((0.1, 0, 0), (a, b, c), e1, e2)(0.1 + a, 0.0, 0.0) == pytest.approx(0, abs=1e-12)
+    assert implicit.superquadric((a, b, c), e1, e2, center=(0.1, 0, 0))(0.1 + a, 0.0, 0.0) == pytest.approx(0, abs=1e-12)
 
 
 def test_blobby_lone_blob_is_a_sphere_and_two_blobs_merge():
@@ -260,7 +283,7 @@ def test_from_function_calls_f_per_block_not_per_point():
 
     def f(x, y, z):
         calls.append(x.size)
-        return implicit.sphere((0, 0, 0), 1.0)(x, y, z)
+        return implicit.sphere(1.0)(x, y, z)
     from_function(f, [[-1.2] * 3, [1.2] * 3], 0.05, block=16)
     assert len(calls) <= math.ceil(49 / 16) ** 3 and max(calls) == 16 ** 3
 
@@ -405,8 +428,8 @@ def test_empty_volume():
 def test_level_set_csg_of_two_spheres_matches_the_analytic_lens():
     vs, r, d = 0.04, 1.0, 1.0
     box = [[-1.5, -1.5, -1.5], [2.5, 1.5, 1.5]]
-    a = from_function(implicit.sphere((0, 0, 0), r), box, vs)
-    b = from_function(implicit.sphere((d, 0, 0), r), box, vs)
+    a = from_function(implicit.sphere(r), box, vs)
+    b = from_function(implicit.sphere(r, center=(d, 0, 0)), box, vs)
     lens = math.pi * (4 * r + d) * (2 * r - d) ** 2 / 12
     ball = 4 / 3 * math.pi * r ** 3
     inter = (a & b).to_mesh().topology()
@@ -454,7 +477,7 @@ def test_offset_moves_the_sphere_surface():
 
 
 def test_smoothing_rounds_a_box_and_keeps_it_closed():
-    box = from_function(implicit.box((0, 0, 0), (0.5, 0.5, 0.5)), [[-0.8] * 3, [0.8] * 3], 0.04)
+    box = from_function(implicit.box((0.5, 0.5, 0.5)), [[-0.8] * 3, [0.8] * 3], 0.04)
     before = box.enclosed_volume()
     smooth = box.smoothed("mean_curvature", iterations=10)
     topo = smooth.to_mesh().topology()
@@ -523,7 +546,7 @@ def test_rays_hit_the_zero_crossing():
 
 
 def test_smooth_union_fills_the_crease():
-    a, b = implicit.sphere((-0.6, 0, 0), 0.7), implicit.sphere((0.6, 0, 0), 0.7)
+    a, b = implicit.sphere(0.7, center=(-0.6, 0, 0)), implicit.sphere(0.7, center=(0.6, 0, 0))
     box = [[-1.5, -1, -1], [1.5, 1, 1]]
     sharp = from_function(implicit.union(a, b), box, 0.04).enclosed_volume()
     smooth = from_function(implicit.smooth_union(a, b, 0.3), box, 0.04)
@@ -770,7 +793,7 @@ def test_morph_from_a_small_sphere_into_a_large_one_is_monotone():
 
 
 def test_morph_t_is_the_fraction_of_the_way():
-    box = from_function(implicit.box((0, 0, 0), (0.6, 0.6, 0.6)), [[-1.2] * 3, [1.2] * 3], 0.05)
+    box = from_function(implicit.box((0.6, 0.6, 0.6)), [[-1.2] * 3, [1.2] * 3], 0.05)
     ball = sphere_volume(0.8, 0.05)
     assert box.morph(ball, 0.0).active_voxel_count == box.active_voxel_count
     start = box.morph(ball, 0.0)

@@ -26,6 +26,16 @@ def whole_number(value: Any, name: str, low: int = 0, high: int = INT32_MAX) -> 
     return int(value)
 
 
+def size_number(value: Any, name: str) -> float:
+    """``value`` (a radius, a half size) as a float: TypeError naming ``name`` unless it is a
+    real number. Sizes come before the centre in every constructor, and a centre passed first
+    (the order of some other libraries) would otherwise fail with a bare conversion error."""
+    if not isinstance(value, (int, float, np.integer, np.floating)) or isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a number, got {value!r} (sizes come first; the centre is the keyword "
+                        f"argument center=)")
+    return float(value)
+
+
 def require_finite(array: np.ndarray, what: str, point_axes: int = 1) -> None:
     """ValueError naming the first point of ``array`` with a non-finite coordinate: points are
     indexed by the first ``point_axes`` axes (1: an (n, dim) array of points, 2: an (n_u, n_v,

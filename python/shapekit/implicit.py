@@ -21,6 +21,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ._args import size_number
+
 __all__ = ["sphere", "box", "torus", "cylinder", "quadric", "superquadric", "blobby", "heart", "genus_two",
            "HEART_BOUNDS", "GENUS_TWO_BOUNDS", "union", "intersection", "difference", "smooth_union",
            "smooth_intersection", "smooth_difference"]
@@ -36,20 +38,21 @@ def _vec3(value, name) -> np.ndarray:
 
 
 def _positive(value, name) -> float:
-    v = float(value)
+    v = size_number(value, name)
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be finite and > 0, got {value!r}")
     return v
 
 
-def sphere(center: Sequence[float] = (0, 0, 0), radius: float = 1.0) -> Implicit:
-    """Signed distance to the sphere |p - center| = radius."""
+def sphere(radius: float = 1.0, *, center: Sequence[float] = (0, 0, 0)) -> Implicit:
+    """Signed distance to the sphere |p - center| = radius (world units)."""
     c, r = _vec3(center, "center"), _positive(radius, "radius")
     return lambda x, y, z: np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - r
 
 
-def box(center: Sequence[float] = (0, 0, 0), half_extents: Sequence[float] = (1, 1, 1)) -> Implicit:
-    """Exact signed distance to an axis-aligned box."""
+def box(half_extents: Sequence[float] = (1, 1, 1), *, center: Sequence[float] = (0, 0, 0)) -> Implicit:
+    """Exact signed distance to the axis-aligned box of half sizes ``half_extents`` (3,) around
+    ``center``."""
     c, h = _vec3(center, "center"), _vec3(half_extents, "half_extents")
     if np.any(h <= 0):
         raise ValueError(f"half_extents must be > 0, got {half_extents!r}")
@@ -61,15 +64,15 @@ def box(center: Sequence[float] = (0, 0, 0), half_extents: Sequence[float] = (1,
     return f
 
 
-def torus(center: Sequence[float] = (0, 0, 0), major_radius: float = 1.0, minor_radius: float = 0.25) -> Implicit:
+def torus(major_radius: float = 1.0, minor_radius: float = 0.25, *, center: Sequence[float] = (0, 0, 0)) -> Implicit:
     """Signed distance to a torus around the z axis through ``center``."""
     c = _vec3(center, "center")
     R, r = _positive(major_radius, "major_radius"), _positive(minor_radius, "minor_radius")
     return lambda x, y, z: np.sqrt((np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2) - R) ** 2 + (z - c[2]) ** 2) - r
 
 
-def cylinder(center: Sequence[float] = (0, 0, 0), radius: float = 1.0, half_height: float = 1.0) -> Implicit:
-    """Exact signed distance to a capped cylinder along z."""
+def cylinder(radius: float = 1.0, half_height: float = 1.0, *, center: Sequence[float] = (0, 0, 0)) -> Implicit:
+    """Exact signed distance to a capped cylinder along z, ``half_height`` above and below ``center``."""
     c = _vec3(center, "center")
     r, h = _positive(radius, "radius"), _positive(half_height, "half_height")
 
@@ -115,8 +118,8 @@ def _power(base: np.ndarray, exponent: float) -> np.ndarray:
     return np.where(base > 0, np.where(base > 0, base, 1.0) ** exponent, 0.0)
 
 
-def superquadric(center: Sequence[float] = (0, 0, 0), radii: Sequence[float] = (1, 1, 1), e1: float = 1.0,
-                 e2: float = 1.0, normalized: bool = False) -> Implicit:
+def superquadric(radii: Sequence[float] = (1, 1, 1), e1: float = 1.0, e2: float = 1.0, normalized: bool = False, *,
+                 center: Sequence[float] = (0, 0, 0)) -> Implicit:
     """Barr's superellipsoid ``((|x|/a)^(2/e2) + (|y|/b)^(2/e2))^(e2/e1) + (|z|/c)^(2/e1) - 1``
     around ``center`` with semi-axes ``radii`` (a, b, c), world units. ``e1`` shapes the
     profile along z and ``e2`` the cross-section: both 1 is the ellipsoid, towards 0 a box,

@@ -40,6 +40,7 @@ from typing import Any, List, Optional, Sequence, Union, cast
 import numpy as np
 
 from . import _core
+from ._args import size_number
 from ._faces import real_array, vertex_array
 from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
@@ -192,10 +193,11 @@ class RayScene:
         self._shapes.append(_MeshEntry(mesh, vertices, offsets, indices, xf))
         return shape_id
 
-    def add_sphere(self, center: Any, radius: float) -> int:
-        """Add the analytic sphere |p - center| = radius; returns its id (its face is 0)."""
+    def add_sphere(self, radius: float, *, center: Any = (0.0, 0.0, 0.0)) -> int:
+        """Add the analytic sphere |p - center| = radius (``center`` (3,)); returns its id (its
+        face is 0)."""
         c = np.asarray(center, dtype=float).reshape(3)
-        r = float(radius)
+        r = size_number(radius, "radius")
         shape_id = self._scene.add_sphere(c, r)
         q = np.array([1, 1, 1, 0, 0, 0, -2 * c[0], -2 * c[1], -2 * c[2], c @ c - r * r])
         self._shapes.append({"kind": "quadric", "q": q, "lo": c - r, "hi": c + r, "sphere": (c, r)})

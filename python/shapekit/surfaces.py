@@ -640,9 +640,10 @@ def ellipsoid(a: float, b: float, c: float, center: Sequence[float] = (0, 0, 0))
                               lambda v: (-c * np.cos(v), c * np.sin(v), c * np.cos(v)), float(a), float(b), (0, np.pi)), center)
 
 
-def torus(major: float = 2.0, minor: float = 0.5, center: Sequence[float] = (0, 0, 0)) -> FunctionSurface:
-    """The torus ((R + r cos v) cos u, (R + r cos v) sin u, r sin v), u, v in [0, 2π], outward normals."""
-    R, r = float(major), float(minor)
+def torus(major_radius: float = 2.0, minor_radius: float = 0.5, center: Sequence[float] = (0, 0, 0)) -> FunctionSurface:
+    """The torus ((R + r cos v) cos u, (R + r cos v) sin u, r sin v), u, v in [0, 2π], outward
+    normals, with R = ``major_radius`` and r = ``minor_radius``."""
+    R, r = float(major_radius), float(minor_radius)
     return _shift(_rotational(lambda v: (R + r * np.cos(v), -r * np.sin(v), -r * np.cos(v)),
                               lambda v: (r * np.sin(v), r * np.cos(v), -r * np.sin(v)), 1, 1, (0, 2 * np.pi)), center)
 
