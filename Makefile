@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck
+.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck wheel wheel-test
 
 demo: build
 	$(VPY) examples/demo.py
@@ -134,6 +134,31 @@ docs: build $(VENV)/.docs-stamp
 	$(VPY) docs/gallery.py
 	NO_MKDOCS_2_WARNING=1 $(VPY) -m mkdocs build --strict --site-dir $(DOCS_SITE)
 	$(VPY) docs/check_offline.py $(DOCS_SITE)
+
+# A self-contained wheel in WHEEL_DIR: the package built as `make build` builds it (same build dir, so
+# nothing recompiles), then auditwheel copies the Debian libraries it links into the wheel, renames
+# them and points the extensions' RPATHs at them; packaging/bundle_licences.py adds their Debian
+# copyright files. `make wheel-test` installs that wheel into a fresh
+# virtual environment without system site packages and runs tests/wheel/smoke.py there.
+WHEEL_DIR ?= dist
+WHEEL_PLATFORM ?= auto
+WHEEL_VENV ?= build/wheel-venv
+WHEEL_TOOLS := auditwheel==6.8.2 patchelf==0.19.3.0 wheel==0.48.0
+wheel: build
+	$(VPY) -m pip install -q $(WHEEL_TOOLS)
+	rm -rf build/wheel-raw $(WHEEL_DIR)
+	$(VPY) -m pip wheel -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
+	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) -w build/wheel-raw .
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/auditwheel repair --strip --plat $(WHEEL_PLATFORM) \
+	    -w $(WHEEL_DIR) build/wheel-raw/*.whl
+	$(VPY) packaging/bundle_licences.py $(WHEEL_DIR)/*.whl
+
+wheel-test: wheel
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WHEEL_VENV)/bin/python -m pip install -q $(WHEEL_DIR)/*.whl "pytest>=7"
+	cd $(WHEEL_VENV) && bin/python -m pytest -q -p no:cacheprovider --rootdir=. --confcutdir=. \
+	    $(abspath tests/wheel/smoke.py)
 
 clean:
 	rm -rf build $(VENV)
