@@ -6,8 +6,9 @@ VENV ?= .venv
 BUILD_DIR ?= build/{wheel_tag}
 VPY := $(VENV)/bin/python
 APT_PACKAGES := libopenmesh-dev libosd-dev libopenvdb-dev libcgal-dev libembree-dev libboost-iostreams-dev libtbb-dev libnanoflann-dev libeigen3-dev
-# GoogleTest, for the C++ API tests in tests/cpp (built against the installed package by make test).
-TEST_APT_PACKAGES := libgtest-dev
+# GoogleTest, for the C++ API tests in tests/cpp (built against the installed package by make test);
+# Node.js and glslang-tools run the viewer's page script and check its shaders (tests/test_viewer.py).
+TEST_APT_PACKAGES := libgtest-dev glslang-tools nodejs
 # One CGAL translation unit needs ~2 GiB; two jobs keep the peak within a 2-core machine.
 export CMAKE_BUILD_PARALLEL_LEVEL ?= 2
 # ccache, where installed, lets parallel work trees under one parent share compiled objects.

@@ -121,6 +121,7 @@ nav:
       - shapekit.surfaces: api/surfaces.md
       - shapekit.topology: api/topology.md
       - shapekit.transform: api/transform.md
+      - shapekit.viewer: api/viewer.md
       - shapekit.volume: api/volume.md
       - shapekit.reference: api/reference.md
       - Type aliases: api/types.md

@@ -26,6 +26,7 @@ from . import (
     subdivision,
     surfaces,
     transform,
+    viewer,
     volume,
 )
 from ._core import library_versions
@@ -40,6 +41,7 @@ from .rays import RayScene
 from .rendering import BSPTree, Camera, DirectionalLight, PointLight, render, render_mesh, save_png, show
 from .subdivision import subdivide
 from .topology import Topology
+from .viewer import Viewer, view
 from .volume import Volume
 
 # Written once, in cmake/shapekit_version.cmake; the core reports the version it was built as.
@@ -50,8 +52,8 @@ __all__ = [
     "BSPTree", "Camera", "CheckError", "Csr", "DirectionalLight", "Halfedges", "Mesh", "MeshFormatError", "MeshLike",
     "NonManifoldError", "PointCloud", "PointLight", "RayScene", "SplitReport", "Topology", "Volume", "checked",
     "is_checked", "library_versions", "load", "read_arrays", "render", "render_mesh", "save", "save_png", "show",
-    "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate",
+    "subdivide", "union", "difference", "intersection", "symmetric_difference", "as_mesh", "concatenate", "Viewer", "view",
     # modules, one per area
     "animate", "csg", "curves", "fractals", "graph", "implicit", "octree", "pointcloud", "polygons", "primitives", "processing",
-    "raster", "rays", "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "volume",
+    "raster", "rays", "rendering", "repair", "structures", "subdivision", "surfaces", "transform", "viewer", "volume",
 ]

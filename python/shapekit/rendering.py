@@ -1490,22 +1490,29 @@ def save_image(path: Union[str, Path], image: Any, quality: int = 92) -> None:
     write_bytes(path, buffer.getvalue())
 
 
-def show(item: Any) -> Any:
+def show(item: Any, interactive: bool = False) -> Any:
     """Display ``item`` inline in a Jupyter notebook through ``IPython.display``: anything
-    :func:`picture` takes (an image, a RenderResult, a Mesh, a PointCloud, a Volume, ...);
-    returns the display object. Outside IPython (or without it) raises RuntimeError saying to
-    use :func:`save_png`."""
-    data = picture(item)
+    :func:`picture` takes (an image, a RenderResult, a Mesh, a PointCloud, a Volume, ...) as a
+    picture, or with ``interactive=True`` a mesh, point cloud or volume in the WebGL viewer
+    (:func:`shapekit.viewer.view`); returns the display object. Outside IPython (or without it)
+    raises RuntimeError saying to use :func:`save_png` or ``Viewer.save``."""
+    if interactive:
+        from .viewer import view
+
+        viewer = view(item)
+    else:
+        data = picture(item)
+    instead = "Viewer.save(path)" if interactive else "shapekit.save_png(path, image)"
     try:
         from IPython import get_ipython
-        from IPython.display import Image, display
+        from IPython.display import HTML, Image, display
     except ImportError:
-        raise RuntimeError("shapekit.show needs IPython (a Jupyter notebook); "
-                           "write the picture with shapekit.save_png(path, image) instead") from None
+        raise RuntimeError(f"shapekit.show needs IPython (a Jupyter notebook); write the picture with {instead} "
+                           "instead") from None
     if get_ipython() is None:
         raise RuntimeError("shapekit.show displays inline only inside IPython or a Jupyter notebook; "
-                           "write the picture with shapekit.save_png(path, image) instead")
-    shown = Image(data=data, format="png")
+                           f"write the picture with {instead} instead")
+    shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")
     display(shown)
     return shown
 
