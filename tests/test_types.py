@@ -19,6 +19,10 @@ def test_literals_match_the_tuples_the_functions_check():
     assert _values(_types.RenderAlgorithm) == rendering.ALGORITHMS
     assert _values(_types.DecimationMethod) == processing._METHODS
     assert _values(_types.MeshFormat) == io.FORMATS
+    assert _values(_types.SpecularModel) == rendering.SPECULAR_MODELS
+    assert _values(_types.QuadInterpolation) == rendering.QUAD_INTERPOLATIONS
+    assert _values(_types.HiddenLines) == rendering.HIDDEN_LINES
+    assert _values(_types.VolumeRenderMode) == rendering.VOLUME_RENDER_MODES
 
 
 @pytest.fixture(scope="module")
@@ -53,6 +57,19 @@ def test_render_options(ball):
         shapekit.render(ball, camera, shading="toon")
     with pytest.raises(ValueError, match="algorithm"):
         shapekit.render(ball, camera, algorithm="z-buffer")
+    for model in _values(_types.SpecularModel):
+        assert shapekit.render(ball, camera, shading="phong", specular=0.5, specular_model=model).shape == (24, 24, 3)
+    with pytest.raises(ValueError, match="specular_model"):
+        shapekit.render(ball, camera, specular_model="ward")
+    quads = primitives.box()
+    for interpolation in _values(_types.QuadInterpolation):
+        assert shapekit.render(quads, camera, shading="gouraud", quads=interpolation).shape == (24, 24, 3)
+    with pytest.raises(ValueError, match="quads"):
+        shapekit.render(quads, camera, quads="split")
+    for hidden in _values(_types.HiddenLines):
+        assert rendering.wireframe(quads, camera, hidden=hidden).shape == (24, 24, 3)
+    with pytest.raises(ValueError, match="hidden"):
+        rendering.wireframe(quads, camera, hidden="dotted")
 
 
 def test_point_cloud_and_raster_options(ball):

@@ -44,6 +44,14 @@ Shading = Literal["flat", "gouraud", "phong"]
 """Shading models of ``shapekit.render``."""
 RenderAlgorithm = Literal["zbuffer", "abuffer", "scanline", "painter", "bsp", "warnock", "raytrace"]
 """Visible-surface algorithms of ``shapekit.render``."""
+SpecularModel = Literal["blinn", "phong"]
+"""Highlights of ``shapekit.render``: Blinn's half vector or Phong's reflection vector."""
+QuadInterpolation = Literal["triangles", "bilinear"]
+"""How ``shapekit.render`` interpolates over quads: over their two triangles or bilinearly."""
+HiddenLines = Literal["remove", "dashed", "show"]
+"""What ``rendering.wireframe`` does with hidden edges."""
+VolumeRenderMode = Literal["surface", "emission"]
+"""``rendering.render_volume``: a level set's surface or emission-absorption densities."""
 DecimationMethod = Literal["quadric", "openmesh", "heap", "multiple-choice"]
 """``processing.decimate`` methods."""
 SmoothingWeights = Literal["uniform", "cotangent"]

@@ -45,6 +45,7 @@ import numpy as np
 from . import _core, transform
 from ._args import whole_number
 from ._faces import fan_triangles
+from ._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel, VolumeRenderMode
 from .checked import array_differences, verify
 from .mesh import as_mesh
 
@@ -597,6 +598,10 @@ def _to_image(rgb: np.ndarray, dtype: Any) -> np.ndarray:
 
 
 ALGORITHMS = ("zbuffer", "abuffer", "scanline", "painter", "bsp", "warnock", "raytrace")
+SPECULAR_MODELS = ("blinn", "phong")
+QUAD_INTERPOLATIONS = ("triangles", "bilinear")
+HIDDEN_LINES = ("remove", "dashed", "show")
+VOLUME_RENDER_MODES = ("surface", "emission")
 
 
 # ---------------------------------------------------------------------------------- BSP tree
@@ -730,13 +735,13 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     return np.where(length > 0, total / np.where(length > 0, length, 1.0), fallback)
 
 
-def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional[str] = None,
-                algorithm: str = "zbuffer", lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8),
+def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional[Shading] = None,
+                algorithm: RenderAlgorithm = "zbuffer", lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8),
                 ambient: float = 0.15, diffuse: float = 0.85, specular: float = 0.0, shininess: float = 32.0,
-                specular_model: str = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True,
+                specular_model: SpecularModel = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True,
                 dtype: Any = np.uint8, return_buffers: bool = False, opacity: Any = 1.0,
                 bsp: Optional[BSPTree] = None, shadows: bool = True, samples: int = 1,
-                feature_angle: Optional[float] = 30.0, quads: str = "triangles") -> Union[np.ndarray, RenderResult]:
+                feature_angle: Optional[float] = 30.0, quads: QuadInterpolation = "triangles") -> Union[np.ndarray, RenderResult]:
     """Render a :class:`shapekit.Mesh` (a ``(vertices, faces)`` pair, or for ray tracing a
     :class:`shapekit.RayScene`) through ``camera``.
 
@@ -790,7 +795,7 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     from .rays import RayScene
 
     samples = whole_number(samples, "samples", 1, 8)
-    if quads not in ("triangles", "bilinear"):
+    if quads not in QUAD_INTERPOLATIONS:
         raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
     if quads == "bilinear" and algorithm in ("abuffer", "bsp", "raytrace"):
         raise ValueError(f"quads='bilinear' shades in the z-buffer, scan-line, Warnock and painter's algorithms, "
@@ -868,7 +873,7 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
         if not isinstance(light, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight objects, got {type(light).__name__}")
     eye = None if camera.orthographic else camera.position
-    if specular_model not in ("blinn", "phong"):
+    if specular_model not in SPECULAR_MODELS:
         raise ValueError(f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), "
                          f"got {specular_model!r}")
     shade = dict(lights=lights, ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess,
@@ -970,7 +975,7 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     return RenderResult(image, buffers.depth, face, normal, buffers.stats)
 
 
-def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: str = "remove", color: Any = (0.0, 0.0, 0.0),
+def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: HiddenLines = "remove", color: Any = (0.0, 0.0, 0.0),
               hidden_color: Any = (0.6, 0.6, 0.6), background: Any = (1.0, 1.0, 1.0), tolerance: float = 1e-3,
               return_visibility: bool = False) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """A line drawing of ``mesh``'s edges: the (H, W, 3) uint8 image through ``camera``
@@ -985,7 +990,7 @@ def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: str = "remo
     ``return_visibility`` also returns, per edge, the fraction of its samples that are visible."""
     from . import graph
 
-    if hidden not in ("remove", "dashed", "show"):
+    if hidden not in HIDDEN_LINES:
         raise ValueError(f"hidden must be 'remove', 'dashed' or 'show', got {hidden!r}")
     mesh = _as_mesh(mesh)
     v = np.asarray(mesh.vertices, dtype=np.float64)
@@ -1039,7 +1044,7 @@ def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: str = "remo
     return (image, fraction) if return_visibility else image
 
 
-def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optional[str] = None,
+def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optional[VolumeRenderMode] = None,
                   color: Any = (0.8, 0.8, 0.8), background: Any = (1.0, 1.0, 1.0), lights: Optional[Iterable[Any]] = None,
                   ambient: float = 0.15, diffuse: float = 0.85, absorption: float = 1.0, step: Optional[float] = None,
                   return_buffers: bool = False) -> Union[np.ndarray, RenderResult]:
@@ -1065,7 +1070,7 @@ def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optiona
     if box is None:
         raise ValueError("render_volume: the volume has no active voxels")
     mode = mode or ("surface" if volume.grid_class == "level_set" else "emission")
-    if mode not in ("surface", "emission"):
+    if mode not in VOLUME_RENDER_MODES:
         raise ValueError(f"mode must be 'surface' or 'emission', got {mode!r}")
     if mode == "surface" and volume.grid_class != "level_set":
         raise ValueError("mode='surface' needs a level set (grid_class 'level_set'); use mode='emission' for densities")
