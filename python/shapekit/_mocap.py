@@ -4,6 +4,7 @@ Exported through :mod:`shapekit.animate`.
 """
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any, List, Optional, Sequence, Tuple, Union
@@ -262,7 +263,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     if stack or not names:
         raise fail("the hierarchy ends before its blocks close" if stack else "no MOTION section")
     skeleton = Skeleton(names, parents, offsets, channels)
-    header = {}
+    header: dict = {}
     while i < len(lines) and len(header) < 2:
         text = lines[i].strip()
         i += 1
@@ -280,7 +281,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     if len(header) < 2:
         raise fail("the MOTION section needs 'Frames:' and 'Frame Time:'")
     n_frames = int(header["Frames"])
-    rows = []
+    rows: List[np.ndarray] = []
     while i < len(lines) and len(rows) < n_frames:
         if lines[i].strip():
             rows.append(numbers(lines[i].split(), skeleton.n_channels, f"frame {len(rows)}"))
@@ -371,7 +372,7 @@ def skin(mesh: Any, joints: Any, weights: Any, bind: Any, pose: Any) -> Union[Me
     for p in poses:   # per frame; each frame is one C++ call over all vertices
         matrices = np.ascontiguousarray(p @ inverse_bind)
         out = _core.linear_blend_skin(mesh.vertices, j, w, matrices)
-        out = verify("skin", out, lambda m=matrices: _ref.skin(mesh.vertices, j, w, m),
+        out = verify("skin", out, functools.partial(_ref.skin, mesh.vertices, j, w, matrices),
                      lambda got, ref: array_differences("skinned vertices", got, ref, rtol=1e-9, atol=1e-9))
         frames.append(Mesh(out, (mesh.face_offsets, mesh.face_indices)))
     return frames[0] if single else frames

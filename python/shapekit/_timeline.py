@@ -53,7 +53,7 @@ class Timeline:
         from .mesh import Mesh, concatenate
         from .rendering import render_mesh
 
-        images = []
+        images: List[Any] = []  # RenderResults where render_options ask for buffers
         for t in self.times:
             what = scene(float(t))
             if isinstance(what, (list, tuple)) and what and all(isinstance(m, Mesh) for m in what):

@@ -395,7 +395,8 @@ class TransformKeyframes:
         if translations.ndim != 2 or translations.shape[1] != 3:
             raise ValueError(f"translations must have shape (N, 3), got {translations.shape}")
         n = len(translations)
-        spline = dict(interpolation=interpolation, tension=tension, continuity=continuity, bias=bias, easing=easing)
+        spline: Dict[str, Any] = dict(interpolation=interpolation, tension=tension, continuity=continuity, bias=bias,
+                                      easing=easing)
         self.translation = Keyframes(times, translations, **spline)
         identity = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
         self.rotation = RotationKeyframes(times, identity if rotations is None else rotations,
@@ -488,7 +489,7 @@ def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]]
         # A blend of signed distances is a level set (not an exact distance, but signed, inside
         # negative). A background beyond every value keeps all voxels active and counts as outside.
         outside = float(np.abs(blend).max()) + voxel
-        grid = Volume.from_dense(blend, voxel_size=voxel, origin=low, background=outside, grid_class="level_set")
+        grid = Volume.from_dense(blend, voxel_size=voxel, origin=tuple(low), background=outside, grid_class="level_set")
         frames.append(grid.to_mesh(0.0))
     return frames[0] if scalar else frames
 

@@ -29,9 +29,11 @@ import traceback
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
+from typing import IO, Any, Callable, Dict, Iterable, List, Optional, Sequence, Union, cast
 
 import numpy as np
+
+from ._types import Shading
 
 __all__ = ["run", "read", "process_file", "mesh_files", "OPERATIONS", "BatchSummary", "topology_schema"]
 
@@ -93,14 +95,14 @@ def _op_voxelize(mesh, path: Path, *, resolution: int = 64, voxel_size: Optional
             "enclosed_volume": float(grid.enclosed_volume()), "vdb": out}
 
 
-def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading: str = "flat") -> Dict[str, Any]:
+def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading: Shading = "flat") -> Dict[str, Any]:
     from .rendering import Camera, render_mesh, save_png
 
     camera = Camera.framing(mesh.vertices, width=size, height=size)
     image = render_mesh(mesh, camera, shading=shading, cull_backfaces=False)
     out = Path(output_dir) / (path.stem + ".png")
     save_png(out, image)
-    return {"thumbnail": str(out), "coverage": float((image != 255).any(axis=2).mean())}
+    return {"thumbnail": str(out), "coverage": float((np.asarray(image) != 255).any(axis=2).mean())}
 
 
 #: name -> f(mesh, path, **options) -> dict of extra columns.
@@ -223,7 +225,8 @@ class _Writer:
     """Buffers rows and writes them as numbered part files of a Parquet dataset folder."""
 
     def __init__(self, folder: Path, flush_every: int) -> None:
-        self.folder, self.flush_every, self.rows = folder, max(1, int(flush_every)), []
+        self.folder, self.flush_every = folder, max(1, int(flush_every))
+        self.rows: List[Dict[str, Any]] = []
         self.folder.mkdir(parents=True, exist_ok=True)
         self.stamp, self.parts = time.time_ns(), 0
 
@@ -418,8 +421,8 @@ def _rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], sc
 def _failed_row(path: str, operation: Operation, error: Union[BaseException, str],
                 options: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     message = error if isinstance(error, str) else f"{type(error).__name__}: {error}"
-    row = {"path": path, "operation": _operation_name(operation), "options": _options_key(options),
-           "error": message, "warnings": []}
+    row: Dict[str, Any] = {"path": path, "operation": _operation_name(operation), "options": _options_key(options),
+                           "error": message, "warnings": []}
     try:  # the resume key: a rerun skips the file until it changes
         stat = os.stat(path)
         row["size"], row["mtime_ns"] = stat.st_size, stat.st_mtime_ns
@@ -439,19 +442,20 @@ class _WorkerProcess:
 
         self.process = subprocess.Popen([sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE,
                                         stdout=subprocess.PIPE)
-        write_frame(self.process.stdin, (list(sys.path), payload))
+        self.stdin, self.stdout = cast(IO[bytes], self.process.stdin), cast(IO[bytes], self.process.stdout)  # pipes
+        write_frame(self.stdin, (list(sys.path), payload))
         self.path: Optional[str] = None
 
     def send(self, path: Optional[str]) -> None:
         from ._batch_worker import write_frame
 
-        write_frame(self.process.stdin, path)
+        write_frame(self.stdin, path)
         self.path = path
 
     def stop(self) -> None:
         try:
             self.send(None)
-            self.process.stdin.close()
+            self.stdin.close()
         except OSError:
             pass
         try:
@@ -459,7 +463,7 @@ class _WorkerProcess:
         except Exception:
             self.process.kill()
             self.process.wait()
-        self.process.stdout.close()
+        self.stdout.close()
 
 
 def _died(exitcode: Optional[int]) -> str:
@@ -493,11 +497,11 @@ def _isolated_rows(todo: Sequence[str], operation: Operation, options: Dict[str,
             busy = [w for w in pool if w.path is not None]
             if not busy:
                 return
-            ready = wait([w.process.stdout for w in busy])
+            ready = wait(cast(Any, [w.stdout for w in busy]))  # pipes, which wait() takes by fileno
             for i, worker in enumerate(pool):
-                if worker.path is None or worker.process.stdout not in ready:
+                if worker.path is None or worker.stdout not in ready:
                     continue
-                row = read_frame(worker.process.stdout)  # None: the process died on this file
+                row = read_frame(worker.stdout)  # None: the process died on this file
                 if row is None:
                     exitcode = worker.process.wait()
                     row = _failed_row(worker.path, operation, _died(exitcode), options)

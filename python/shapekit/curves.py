@@ -603,7 +603,7 @@ def implicit_curve(f: Any, bounds: Sequence[float] = (-1.0, 1.0, -1.0, 1.0), res
     numpy arrays (x and y of shape (ny, nx)), then contoured by :func:`contour_grid`. The points
     lie on the grid's edges, where linear interpolation puts the zero; the error is O(h²) in the
     spacing h for a smooth f."""
-    nx, ny = (int(resolution), int(resolution)) if np.isscalar(resolution) else (int(resolution[0]), int(resolution[1]))
+    nx, ny = (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
     if nx < 2 or ny < 2:
         raise ValueError(f"resolution must be at least 2 per axis, got {resolution!r}")
     x0, x1, y0, y1 = (float(b) for b in bounds)

@@ -451,7 +451,7 @@ def ifs_dimension(maps: Any) -> float:
 
 
 def _escape(resolution: Any, bounds: Any, max_iter: int, radius: float, c: Optional[complex]) -> np.ndarray:
-    rows, cols = (int(resolution), int(resolution)) if np.isscalar(resolution) else (int(resolution[0]), int(resolution[1]))
+    rows, cols = (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
     if rows < 1 or cols < 1:
         raise ValueError(f"resolution must be positive, got {resolution!r}")
     x0, x1, y0, y1 = (float(v) for v in bounds)

@@ -225,7 +225,7 @@ def count_report(mesh: Any) -> CountReport:
     sizes = np.unique(np.diff(offsets))
     size = int(sizes[0]) if len(sizes) == 1 else None
     ratio = lambda a, b: float(a) / b if b else float("nan")  # noqa: E731
-    relations = [("corners = 2E", corners, 2 * ne)]
+    relations: List[tuple] = [("corners = 2E", corners, 2 * ne)]
     if size == 3:
         relations += [("3F = 2E", 3 * nf, 2 * ne), ("E = 3V - 3chi", ne, 3 * v - 3 * chi),
                       ("F = 2V - 2chi", nf, 2 * v - 2 * chi), ("E / V ~ 3", ratio(ne, v), 3.0),

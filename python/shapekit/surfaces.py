@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple, cast
 
 import numpy as np
 
@@ -209,8 +209,8 @@ class Surface:
         boundary vertices are welded (crack-free); quads collapsed at a pole become triangles."""
         if tolerance is not None:
             return self._tessellate_adaptive(float(tolerance), int(max_resolution))
-        res = np.asarray(resolution)
-        res = np.broadcast_to(res.astype(np.int64), (2,)) if res.shape in ((), (1,), (2,)) else None
+        given = np.asarray(resolution)
+        res = np.broadcast_to(given.astype(np.int64), (2,)) if given.shape in ((), (1,), (2,)) else None
         if res is None or np.any(res < 1):
             raise ValueError(f"resolution must be a positive int or a (nu, nv) pair, got {resolution!r}")
         per_patch = np.tile(res, (self.n_patches, 1))
@@ -233,15 +233,16 @@ class Surface:
         check_output_size(n_vertices * 12, "tessellation")
         pid, us, vs, starts = self._grid_samples(resolution)
         points = self.evaluate(us, vs, pid)
-        quads, face_patch = [], []
+        patch_quads: List[np.ndarray] = []
+        patch_ids: List[np.ndarray] = []
         for p, (nu, nv) in enumerate(resolution):
             i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
             a = starts[p] + i * (nv + 1) + j
             # Counter-clockwise in (u, v): the normal is Su x Sv.
-            quads.append(np.stack([a, a + nv + 1, a + nv + 2, a + 1], -1).reshape(-1, 4))
-            face_patch.append(np.full(nu * nv, p, np.int32))
-        quads = np.concatenate(quads)
-        face_patch = np.concatenate(face_patch)
+            patch_quads.append(np.stack([a, a + nv + 1, a + nv + 2, a + 1], -1).reshape(-1, 4))
+            patch_ids.append(np.full(nu * nv, p, np.int32))
+        quads = np.concatenate(patch_quads)
+        face_patch = np.concatenate(patch_ids)
         uv = np.stack([us, vs], 1)
         scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
         offsets = np.arange(0, 4 * len(quads) + 1, 4, dtype=np.int32)
@@ -574,7 +575,7 @@ class FunctionSurface(Surface):
     def __init__(self, function: Callable[[np.ndarray, np.ndarray, int], np.ndarray],
                  domain: Sequence[float]) -> None:
         self.function = function
-        self.domain = tuple(float(x) for x in domain)
+        self.domain = cast(Tuple[float, float, float, float], tuple(float(x) for x in domain))
         if len(self.domain) != 4 or not (self.domain[1] > self.domain[0] and self.domain[3] > self.domain[2]):
             raise ValueError(f"domain must be (u0, u1, v0, v1) with u1 > u0 and v1 > v0, got {domain}")
 

@@ -17,7 +17,7 @@ checked mode. Definitions (the contract the C++ core follows):
 """
 from __future__ import annotations
 
-from typing import Dict, List, Tuple
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
@@ -88,7 +88,7 @@ def distinct_vertex_counts(faces: Faces) -> np.ndarray:
 # --------------------------------------------------------------------------- welding
 
 
-def weld_vertices(vertices: np.ndarray, faces: Faces, tolerance: float = 0.0) -> Dict[str, np.ndarray]:
+def weld_vertices(vertices: np.ndarray, faces: Faces, tolerance: float = 0.0) -> Dict[str, Any]:
     """vertex_map, source_vertex, n_merged, the renumbered faces and the degenerate faces
     (fewer than 3 distinct vertices after renumbering) of welding within ``tolerance``."""
     points = np.asarray(vertices, dtype=np.float64) + 0.0  # -0.0 -> 0.0
@@ -102,7 +102,7 @@ def weld_vertices(vertices: np.ndarray, faces: Faces, tolerance: float = 0.0) ->
 
         pairs = cKDTree(points).query_pairs(float(tolerance), output_type="ndarray")
         labels = _components(n, pairs[:, 0], pairs[:, 1])
-    out = _cluster_map(n, labels) if n else {"vertex_map": labels, "source_vertex": labels}
+    out: Dict[str, Any] = _cluster_map(n, labels) if n else {"vertex_map": labels, "source_vertex": labels}
     offsets, indices = (np.asarray(a, dtype=np.int64) for a in faces)
     out["offsets"], out["indices"] = offsets, out["vertex_map"][indices]
     out["n_merged"] = n - len(out["source_vertex"])
@@ -170,7 +170,7 @@ def count_same_direction_edges(faces: Faces, n_vertices: int) -> int:
     return int(np.count_nonzero(two_face_edges(faces, n_vertices)["same"]))
 
 
-def orient_consistently(faces: Faces, n_vertices: int) -> Dict[str, np.ndarray]:
+def orient_consistently(faces: Faces, n_vertices: int) -> Dict[str, Any]:
     """face_component, n_components, nonorientable_components, and flip (m,) bool: the unique
     flip of every face of an orientable component (faces of non-orientable components False).
 

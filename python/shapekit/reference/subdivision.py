@@ -25,7 +25,8 @@ vertex renumbering.
 """
 from __future__ import annotations
 
-from typing import Any, Dict, List, Tuple
+import functools
+from typing import Any, Callable, Dict, List, Tuple
 
 import numpy as np
 
@@ -295,9 +296,10 @@ def subdivide_arrays(vertices, faces, scheme="catmull-clark", levels=1, boundary
     ``creases``: (k, 2) vertex pairs with ``crease_sharpness`` (one value or k; 10 or more is
     infinitely sharp); ``corners``: vertices with ``corner_sharpness``. ``holes``: faces whose
     descendants are dropped (unreferenced vertices removed) at the end."""
-    step = {"catmull-clark": catmull_clark_step, "loop": loop_step,
-            "bilinear": lambda *a: catmull_clark_step(*a, bilinear=True), "midpoint": midpoint_step,
-            "doo-sabin": doo_sabin_step}[scheme]
+    steps: Dict[str, Callable[..., Any]] = {
+        "catmull-clark": catmull_clark_step, "loop": loop_step, "bilinear": functools.partial(catmull_clark_step, bilinear=True),
+        "midpoint": midpoint_step, "doo-sabin": doo_sabin_step}
+    step = steps[scheme]
     V = np.asarray(vertices, np.float64)
     offsets, indices = _csr(faces)
     corner_ids = np.asarray(corners, np.int64).reshape(-1)

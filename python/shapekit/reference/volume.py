@@ -231,8 +231,7 @@ def marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0, origin
             keys.append(np.stack(corner_keys, axis=1))
     if not keys:
         return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
-    keys = np.concatenate(keys)
-    unique, triangles = np.unique(keys, return_inverse=True)
+    unique, triangles = np.unique(np.concatenate(keys), return_inverse=True)
     axis = unique % 3
     lower = np.stack([unique // 3 // (ny * nz), unique // 3 // nz % ny, unique // 3 % nz], axis=1)
     upper = lower + np.eye(3, dtype=np.int64)[axis]
