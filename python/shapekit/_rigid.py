@@ -1,5 +1,6 @@
 """Physically based animation of rigid bodies: mass properties of closed meshes, rotation by
-angular momentum, contacts against a RayScene by impulses. Exported through
+angular momentum, contacts against a RayScene and between bodies (:class:`RigidWorld`) by
+impulses. Exported through
 :mod:`shapekit.animate`.
 """
 from __future__ import annotations
@@ -11,7 +12,7 @@ import numpy as np
 from ._faces import fan_triangles
 from .mesh import Mesh, as_mesh
 
-__all__ = ["MassProperties", "mass_properties", "RigidBody"]
+__all__ = ["MassProperties", "mass_properties", "RigidBody", "RigidWorld"]
 
 
 class MassProperties(NamedTuple):
@@ -91,6 +92,7 @@ class RigidBody:
         self.colliders, self.restitution, self.friction = colliders, float(restitution), float(friction)
         self.time = 0.0
         self.contacts = 0
+        self._body_scene = None
 
     def rotation(self) -> np.ndarray:
         """The 3x3 body-to-world rotation."""
@@ -171,23 +173,177 @@ class RigidBody:
         depth = np.max(np.einsum("ij,j->i", points - after[moving][hit], n))
         self.position = self.position + max(depth, 0.0) * n + 1e-9 * n
         r = contact - self.position
-        w = self.angular_velocity
-        v_contact = self.velocity + np.cross(w, r)
-        approach = float(v_contact @ n)
-        if approach >= 0:
-            return
-        self.contacts += 1
+        impulse = _contact_impulse(self._velocity_at(r), n, self.restitution, self.friction,
+                                   lambda d: self._inverse_mass_along(r, d))
+        if impulse is not None:
+            self.contacts += 1
+            self._apply_impulse(impulse, r)
+
+    def _velocity_at(self, r: np.ndarray) -> np.ndarray:
+        """Velocity (m/s) of the body's point at r from the centre of mass (world)."""
+        return self.velocity + np.cross(self.angular_velocity, r)
+
+    def _inverse_mass_along(self, r: np.ndarray, direction: np.ndarray) -> float:
+        """1/kg: the speed change along ``direction`` of the point at r per unit impulse there."""
         inv_i = self.rotation() @ self.inverse_inertia @ self.rotation().T
+        return 1.0 / self.mass + float(direction @ np.cross(inv_i @ np.cross(r, direction), r))
 
-        def effective(direction):
-            return 1.0 / self.mass + direction @ np.cross(inv_i @ np.cross(r, direction), r)
-
-        j = -(1.0 + self.restitution) * approach / effective(n)
-        impulse = j * n
-        tangential = v_contact - approach * n
-        speed = np.linalg.norm(tangential)
-        if self.friction > 0 and speed > 1e-12:
-            t = tangential / speed
-            impulse -= min(self.friction * j, speed / effective(t)) * t
+    def _apply_impulse(self, impulse: np.ndarray, r: np.ndarray) -> None:
         self.velocity = self.velocity + impulse / self.mass
         self.angular_momentum = self.angular_momentum + np.cross(r, impulse)
+
+    def _scene(self):
+        """A RayScene of the body's mesh in its own frame (built once), for contacts with others."""
+        if self._body_scene is None:
+            from .rays import RayScene
+
+            self._body_scene = RayScene(self.body)
+            self._body_normals = self.body.face_normals()
+            self._radius = float(np.linalg.norm(self.body.vertices, axis=1).max())
+        return self._body_scene
+
+    def momentum(self) -> np.ndarray:
+        """The linear momentum m v (kg m/s)."""
+        return self.mass * self.velocity
+
+    def angular_momentum_about(self, point: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """The total angular momentum about a fixed world point: L + (x - point) × m v (kg m²/s)."""
+        return self.angular_momentum + np.cross(self.position - np.asarray(point, dtype=float), self.momentum())
+
+
+def _contact_impulse(v_rel: np.ndarray, n: np.ndarray, restitution: float, friction: float,
+                     inverse_mass: Any) -> Optional[np.ndarray]:
+    """The impulse (N s) on the first of two touching bodies (the second gets its negative, a
+    static collider none) whose contact points move apart at v_rel along the normal n (towards
+    the first): None if they separate already, else Newton's restitution for the normal speed
+    and Coulomb friction bounding the tangential impulse. ``inverse_mass(d)`` is the pair's
+    speed change along d per unit impulse (1/kg)."""
+    approach = float(v_rel @ n)
+    if approach >= 0:
+        return None
+    j = -(1.0 + restitution) * approach / inverse_mass(n)
+    impulse = j * n
+    tangential = v_rel - approach * n
+    speed = np.linalg.norm(tangential)
+    if friction > 0 and speed > 1e-12:
+        t = tangential / speed
+        impulse -= min(friction * j, speed / inverse_mass(t)) * t
+    return impulse
+
+
+class RigidWorld:
+    """Rigid bodies that collide with each other as well as with their own colliders.
+
+    Each step advances every :class:`RigidBody` (gravity, rotation, its static ``colliders``),
+    then answers body-body contacts pair by pair: the vertices of each body of a pair that lie
+    inside the other (tested in the other's frame against its mesh through a
+    :class:`shapekit.RayScene` built once per body) give the contact, at the mean of those
+    vertices and their closest surface points, along the mean of the surface normals there
+    (pointing from the second body to the first), and the deepest penetration, split between
+    the two by their inverse masses, moves them apart along it (their common centre of mass
+    stays; for a glancing contact this shifts the total angular momentum by d n × μ (v_a - v_b),
+    d the distance moved, μ the reduced mass: second order in dt). One impulse per touching pair,
+    equal and opposite on the two at the same point, so it keeps linear and angular momentum
+    exactly; its normal part gives
+    the relative normal speed ``-e`` times its approach (``e`` the smaller restitution of the
+    two; e = 1 keeps the kinetic energy exactly), Coulomb friction (the smaller coefficient)
+    bounds the tangential part. Contacts are found where vertices enter the other body, so
+    meshes should be fine enough that an edge cannot cross another deeply without a vertex
+    following; pairs whose bounding spheres do not meet are skipped."""
+
+    def __init__(self, bodies: Any) -> None:
+        self.bodies = list(bodies)
+        for body in self.bodies:
+            if not isinstance(body, RigidBody):
+                raise TypeError(f"a RigidWorld holds RigidBody objects, got {type(body).__name__}")
+        self.time = 0.0
+        self.contacts = 0
+
+    def momentum(self) -> np.ndarray:
+        """The total linear momentum (kg m/s)."""
+        return np.sum([b.momentum() for b in self.bodies], axis=0)
+
+    def angular_momentum(self, point: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """The total angular momentum about a fixed world point (kg m²/s)."""
+        return np.sum([b.angular_momentum_about(point) for b in self.bodies], axis=0)
+
+    def kinetic_energy(self) -> float:
+        """The total kinetic energy (J)."""
+        return float(sum(b.kinetic_energy() for b in self.bodies))
+
+    def energy(self) -> float:
+        """Kinetic plus gravitational potential energy of all bodies (J)."""
+        return float(sum(b.energy() for b in self.bodies))
+
+    def step(self, dt: float, n_steps: int = 1, *, record: bool = False) -> Optional[np.ndarray]:
+        """Advance ``n_steps`` steps of ``dt`` seconds; with ``record``, returns the
+        (n_steps, n_bodies, 4, 4) transforms after each step."""
+        dt = float(dt)
+        if not dt > 0 or int(n_steps) < 0:
+            raise ValueError(f"dt must be positive and n_steps >= 0, got {dt!r} and {n_steps!r}")
+        frames = []
+        for _ in range(int(n_steps)):
+            for body in self.bodies:
+                body.step(dt)
+            for i in range(len(self.bodies)):
+                for k in range(i + 1, len(self.bodies)):
+                    self._collide(self.bodies[i], self.bodies[k])
+            self.time += dt
+            if record:
+                frames.append([b.transform() for b in self.bodies])
+        return np.array(frames) if record else None
+
+    @staticmethod
+    def _inside(body: RigidBody, other: RigidBody):
+        """The world vertices of ``body`` inside ``other``, their closest points on other's
+        surface and other's outward normals there (world)."""
+        scene = other._scene()
+        rot = other.rotation()
+        local = (body._world_vertices() - other.position) @ rot   # into other's frame
+        near = np.linalg.norm(local, axis=1) <= other._radius
+        if not near.any():
+            return None
+        local = local[near]
+        inside = scene.contains(local)
+        if not inside.any():
+            return None
+        closest = scene.closest_point(local[inside])
+        to_world = lambda p: p @ rot.T + other.position   # noqa: E731
+        return to_world(local[inside]), to_world(closest.point), other._body_normals[closest.face_id] @ rot.T
+
+    def _collide(self, a: RigidBody, b: RigidBody) -> None:
+        a._scene(), b._scene()
+        if np.linalg.norm(a.position - b.position) > a._radius + b._radius:
+            return
+        into_b, into_a = self._inside(a, b), self._inside(b, a)
+        if into_b is None and into_a is None:
+            return
+        points, normals, depths = [], [], []
+        for found, sign in ((into_b, 1.0), (into_a, -1.0)):   # normals from b towards a
+            if found is not None:
+                vertices, surface, n = found
+                points.append((vertices + surface) / 2)
+                normals.append(sign * n)
+                depths.append(np.linalg.norm(vertices - surface, axis=1))
+        n = np.concatenate(normals).mean(axis=0)
+        if not np.linalg.norm(n) > 0:
+            return
+        n /= np.linalg.norm(n)
+        contact = np.concatenate(points).mean(axis=0)
+        # Apart by the deepest penetration (and a hair), about their common centre of mass.
+        apart = float(np.concatenate(depths).max()) + 1e-9 * (a._radius + b._radius)
+        share = b.mass / (a.mass + b.mass)
+        for body, move in ((a, share * apart * n), (b, -(1.0 - share) * apart * n)):
+            before = body._world_vertices() if body.colliders is not None else None
+            body.position = body.position + move
+            if before is not None:   # the push is a motion too: not through the body's colliders
+                body._collide(before)
+        ra, rb = contact - a.position, contact - b.position
+        impulse = _contact_impulse(a._velocity_at(ra) - b._velocity_at(rb), n, min(a.restitution, b.restitution),
+                                   min(a.friction, b.friction),
+                                   lambda d: a._inverse_mass_along(ra, d) + b._inverse_mass_along(rb, d))
+        if impulse is None:
+            return
+        self.contacts += 1
+        a._apply_impulse(impulse, ra)
+        b._apply_impulse(-impulse, rb)

@@ -15,8 +15,8 @@ Beyond keys: physically based motion integrates particles under forces (gravity,
 attractors, springs; explicit or semi-implicit Euler, velocity Verlet, Runge-Kutta 4) with
 collisions against a :class:`shapekit.RayScene`, mass-spring cloth on a mesh
 (:class:`ParticleSystem`, :func:`cloth`) and rigid bodies bounded by closed meshes
-(:class:`RigidBody`); behavioural motion lets flocking agents steer
-themselves (:class:`Flock`); procedural motion runs rules from initial conditions
+(:class:`RigidBody`, colliding with each other in a :class:`RigidWorld`); behavioural motion
+lets flocking agents steer themselves (:class:`Flock`); procedural motion runs rules from initial conditions
 (:class:`Procedure`, :func:`ripple`); performance-based motion plays recorded BVH motion capture
 on a skeleton by forward kinematics and skins a mesh to it (:func:`read_bvh`, :class:`Skeleton`,
 :func:`skin`). A :class:`Timeline` at a frame rate renders frames, written as PNGs, a GIF or an MP4 video.
@@ -42,7 +42,7 @@ __all__ = [
     "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
     "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
     "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
-    "MassProperties", "mass_properties", "RigidBody", "warp_image", "morph_images", "save_video",
+    "MassProperties", "mass_properties", "RigidBody", "RigidWorld", "warp_image", "morph_images", "save_video",
     "has_video_writer",
 ]
 
@@ -533,5 +533,5 @@ from ._image_morph import morph_images, warp_image  # noqa: E402
 from ._mocap import MotionCapture, Skeleton, read_bvh, skin, skinning_weights, write_bvh  # noqa: E402
 from ._particles import INTEGRATORS, STANDARD_GRAVITY, ParticleSystem, cloth, cloth_springs, grid_mesh  # noqa: E402
 from ._procedural import Procedure, ripple, ripple_mode_angle  # noqa: E402
-from ._rigid import MassProperties, RigidBody, mass_properties  # noqa: E402
+from ._rigid import MassProperties, RigidBody, RigidWorld, mass_properties  # noqa: E402
 from ._timeline import Timeline, has_gif_writer, has_video_writer, save_frames, save_gif, save_video  # noqa: E402
