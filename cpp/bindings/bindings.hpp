@@ -21,4 +21,5 @@ void bind_processing(pybind11::module_& m);
 void bind_graph(pybind11::module_& m);
 void bind_polygons(pybind11::module_& m);
 void bind_animation(pybind11::module_& m);
+void bind_octree(pybind11::module_& m);
 }  // namespace shapekit::bindings

@@ -134,4 +134,5 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_graph(m);
   bindings::bind_polygons(m);
   bindings::bind_animation(m);
+  bindings::bind_octree(m);
 }
