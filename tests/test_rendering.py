@@ -1081,27 +1081,40 @@ def test_bilinear_coordinates_invert_the_patch():
     u, v = uv[:, :1], uv[:, 1:]
     np.testing.assert_allclose(points, (1 - v) * ((1 - u) * a + u * b) + v * ((1 - u) * d + u * c), atol=1e-15)
     np.testing.assert_allclose(polygons.bilinear_coordinates(square, [[0.25, 0.75, 0.0]]), [[0.25, 0.75]])
+    # The C++ solver against the numpy reference, off the patch and in 2D too; a degenerate quad gives NaN.
+    from shapekit.reference import polygons as reference_polygons
+
+    off_patch = points + rng.normal(scale=0.05, size=points.shape)
+    np.testing.assert_allclose(polygons.bilinear_coordinates(quads, off_patch),
+                               reference_polygons.bilinear_coordinates(quads, off_patch, 8), atol=1e-12)
+    flat = quads[:, :, :2]
+    np.testing.assert_allclose(polygons.bilinear_coordinates(flat, off_patch[:, :2], iterations=3),
+                               reference_polygons.bilinear_coordinates(flat, off_patch[:, :2], 3), atol=1e-12)
+    assert np.isnan(polygons.bilinear_coordinates(np.zeros((4, 3)), [[0.0, 0.0, 0.0]])).all()
 
 
-def test_bilinear_quads_shade_independently_of_the_starting_corner():
+@pytest.mark.parametrize("algorithm", ["zbuffer", "scanline", "warnock", "painter", "bsp", "raytrace", "abuffer"])
+def test_bilinear_quads_shade_independently_of_the_starting_corner(algorithm):
     v = np.array([[-1, -1, 0], [1, -1, 0], [1.3, 1.1, 0], [-0.8, 0.9, 0.0]])
     colours = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]])
     cam = Camera(position=(0, 0, 4), width=48, height=48)
     kwargs = dict(shading="gouraud", lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0,
-                  dtype=float, return_buffers=True)
-    images = {}
+                  dtype=float, return_buffers=True, algorithm=algorithm)
+    images, covered = {}, None
     for start in range(4):
         order = [(start + k) % 4 for k in range(4)]
         mesh = shapekit.Mesh(v, [order])
         mesh.attributes["vertex_colors"] = colours
-        images[start, "bilinear"] = render_mesh(mesh, cam, quads="bilinear", **kwargs)
-        images[start, "triangles"] = render_mesh(mesh, cam, **kwargs)
-    covered = images[0, "bilinear"].face_id >= 0
+        for quads in ("bilinear", "triangles"):
+            result = render_mesh(mesh, cam, quads=quads, **kwargs)
+            images[start, quads] = result.image[..., :3]
+            if covered is None:   # the A-buffer's edge pixels blend with the background: inner ones only
+                covered = result.image[..., 3] > 0.999 if algorithm == "abuffer" else result.face_id >= 0
+    assert covered.sum() > 300
     for start in range(1, 4):
-        np.testing.assert_allclose(images[start, "bilinear"].image[covered], images[0, "bilinear"].image[covered],
-                                   atol=1e-5)
+        np.testing.assert_allclose(images[start, "bilinear"][covered], images[0, "bilinear"][covered], atol=1e-5)
     # Split into triangles, the diagonal shows: the two fans disagree.
-    assert np.abs(images[1, "triangles"].image[covered] - images[0, "triangles"].image[covered]).max() > 0.1
+    assert np.abs(images[1, "triangles"][covered] - images[0, "triangles"][covered]).max() > 0.1
     # Each pixel: the bilinear weights of its centre's (u, v) on the quad.
     from shapekit import polygons
 
@@ -1111,6 +1124,34 @@ def test_bilinear_quads_shade_independently_of_the_starting_corner():
     centres = np.column_stack([ndc * plane, np.zeros(len(ndc))])
     uv = polygons.bilinear_coordinates(np.broadcast_to(v, (len(centres), 4, 3)), centres)
     expected = polygons.bilinear_interpolate(np.broadcast_to(colours, (len(uv), 4, 3)), uv)
-    np.testing.assert_allclose(images[0, "bilinear"].image[covered], expected, atol=2e-3)
-    with pytest.raises(ValueError, match="quads='bilinear'"):
-        render_mesh(shapekit.Mesh(v, [[0, 1, 2, 3]]), cam, quads="bilinear", algorithm="abuffer")
+    np.testing.assert_allclose(images[0, "bilinear"][covered], expected, atol=2e-3)
+
+
+def test_bilinear_quads_in_the_abuffer_match_the_reference_and_blend():
+    # A translucent quad with per-vertex opacity over an opaque one: fragments take colour and
+    # opacity bilinearly from the quad's corners, as the numpy A-buffer computes them.
+    front = np.array([[-1, -1, 0.5], [1, -1, 0.5], [1.2, 1.0, 0.5], [-0.9, 1.1, 0.5]])
+    back = np.array([[-1.5, -1.5, 0], [1.5, -1.5, 0], [1.5, 1.5, 0], [-1.5, 1.5, 0.0]])
+    mesh = shapekit.Mesh(np.concatenate([front, back]), [[0, 1, 2, 3], [4, 5, 6, 7]])
+    mesh.attributes["vertex_colors"] = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]] +
+                                                [[0.2, 0.2, 0.2]] * 4)
+    opacity = np.array([0.2, 0.9, 0.5, 0.7, 1, 1, 1, 1])
+    cam = Camera(position=(0, 0, 4), width=40, height=40)
+    with shapekit.checked():   # the C++ A-buffer's colours against reference.rendering.abuffer, within 1e-5
+        image = render_mesh(mesh, cam, algorithm="abuffer", shading="gouraud", opacity=opacity, quads="bilinear",
+                            lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0, dtype=float)
+    flat = render_mesh(mesh, cam, algorithm="abuffer", shading="gouraud", opacity=opacity,
+                       lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0, dtype=float)
+    assert np.abs(image - flat).max() > 0.05             # the fans' diagonal is gone
+    # Pixel (20, 20) (its centre at NDC (0.025, -0.025)) sees the front quad at (u, v) over the grey back one.
+    from shapekit import polygons
+
+    reach = (cam.position[2] - 0.5) * np.tan(cam.fov_y / 2)
+    uv = polygons.bilinear_coordinates(front, [[0.025 * reach, -0.025 * reach, 0.5]])
+    weights = polygons.bilinear_interpolate(np.eye(4)[None], uv)[0]
+    rgb = weights @ mesh.attributes["vertex_colors"][:4]
+    alpha = weights @ opacity[:4]
+    expected = alpha * rgb + (1 - alpha) * 0.2
+    np.testing.assert_allclose(image[20, 20, :3], expected, atol=1e-4)
+    with pytest.raises(ValueError, match="A-buffer only"):
+        rasterize(cam, front, [[0, 1, 2]], quads=(np.zeros(1, np.int32), front[None], np.ones((1, 4, 4))))

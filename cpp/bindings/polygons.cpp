@@ -32,6 +32,20 @@ void bind_polygons(py::module_& m) {
         return to_numpy_rows(without_gil([&] { return polygons::overlapping_faces(p, points.shape(0), faces, tolerance); }), 2);
       },
       "Face pairs (f, g) that are coplanar and share area.");
+  m.def(
+      "polygons_bilinear_coordinates",
+      [](const PointArray& quads, const PointArray& points, int iterations) {
+        if (quads.ndim() != 3 || quads.shape(1) != 4 || (quads.shape(2) != 2 && quads.shape(2) != 3))
+          throw InvalidInput("quads must have shape (n, 4, dim) with dim 2 or 3");
+        const auto n = static_cast<std::size_t>(quads.shape(0));
+        const int dim = static_cast<int>(quads.shape(2));
+        if (points.ndim() != 2 || static_cast<std::size_t>(points.shape(0)) != n || points.shape(1) != dim)
+          throw InvalidInput("points must have shape (n, dim), one per quad");
+        return to_numpy_rows(without_gil([&] {
+          return polygons::bilinear_coordinates(quads.data(), points.data(), n, dim, iterations);
+        }), 2);
+      },
+      py::arg("quads"), py::arg("points"), py::arg("iterations"), "(n, 2) bilinear parameters (u, v) of the points.");
 }
 
 }  // namespace shapekit::bindings

@@ -82,7 +82,8 @@ ClipInput borrow_clip(const PointArray& clip, const IndexArray& triangles, const
 
 // The visible-surface algorithms on screen triangles; the A-buffer adds "rgba".
 py::dict run_visible_surface(const std::string& algorithm, const render::ScreenTriangles& s,
-                             const render::RasterOptions& options, const render::RasterStats& clip_stats) {
+                             const render::RasterOptions& options, const render::RasterStats& clip_stats,
+                             const render::BilinearQuads* quads = nullptr) {
   const std::size_t k = s.n_attributes;
   render::PainterStats painter_stats;
   render::ABufferResult a;
@@ -93,7 +94,7 @@ py::dict run_visible_surface(const std::string& algorithm, const render::ScreenT
     if (algorithm == "warnock") return render::warnock(s, options);
     if (algorithm == "painter") return render::painter(s, options, &painter_stats);
     if (is_abuffer) {
-      a = render::abuffer(s, options);
+      a = render::abuffer(s, options, quads);
       return std::move(a.buffers);
     }
     throw InvalidInput("algorithm must be 'zbuffer', 'scanline', 'warnock', 'painter' or 'abuffer', got '" +
@@ -267,21 +268,42 @@ void bind_render(py::module_& m) {
   m.def(
       "render_visible_surface",
       [](const std::string& algorithm, const PointArray& clip, const IndexArray& triangles, py::object face_id,
-         py::object attributes, int width, int height, bool cull_backfaces) {
+         py::object attributes, int width, int height, bool cull_backfaces, py::object quads) {
         IndexArray face_keep;
         FloatArray attr_keep;
         const ClipInput in = borrow_clip(clip, triangles, face_id, attributes, face_keep, attr_keep);
         const auto options = make_options(width, height, cull_backfaces, true, false);
+        // quads: (face_quad (F,) int32, corners (q, 4, 3) float64, rgba (q, 4, 4) float32), A-buffer only.
+        IndexArray face_quad;
+        PointArray quad_corners;
+        FloatArray quad_values;
+        render::BilinearQuads bilinear;
+        if (!quads.is_none()) {
+          if (algorithm != "abuffer") throw InvalidInput("bilinear quads are shaded by the A-buffer only");
+          const auto parts = quads.cast<py::tuple>();
+          if (parts.size() != 3) throw InvalidInput("quads must be (face_quad, corners, rgba)");
+          face_quad = parts[0].cast<IndexArray>();
+          quad_corners = parts[1].cast<PointArray>();
+          quad_values = parts[2].cast<FloatArray>();
+          const auto q = quad_corners.ndim() == 3 ? quad_corners.shape(0) : -1;
+          if (face_quad.ndim() != 1 || q < 0 || quad_corners.shape(1) != 4 || quad_corners.shape(2) != 3 ||
+              quad_values.ndim() != 3 || quad_values.shape(0) != q || quad_values.shape(1) != 4 ||
+              quad_values.shape(2) != 4)
+            throw InvalidInput("quads must be face_quad (F,), corners (q, 4, 3) and rgba (q, 4, 4)");
+          bilinear = {face_quad.data(), std::size_t(face_quad.size()), quad_corners.data(), quad_values.data(),
+                      std::size_t(q), 4};
+        }
         render::RasterStats stats;
         auto s = without_gil([&] {
           return render::clip_to_screen(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id,
                                         in.attributes, in.k, width, height, &stats, cull_backfaces);
         });
         stats.input_triangles = std::int64_t(in.n_triangles);
-        return run_visible_surface(algorithm, s, options, stats);
+        return run_visible_surface(algorithm, s, options, stats, quads.is_none() ? nullptr : &bilinear);
       },
       py::arg("algorithm"), py::arg("clip"), py::arg("triangles"), py::arg("face_id") = py::none(),
       py::arg("attributes") = py::none(), py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true,
+      py::arg("quads") = py::none(),
       "Clip and project triangles given in clip space, then decide visibility with `algorithm` ('zbuffer', "
       "'scanline', 'warnock', 'painter' or 'abuffer'; the A-buffer wants attributes r, g, b, opacity first).");
 

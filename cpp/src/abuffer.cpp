@@ -12,6 +12,7 @@
 
 #include "raster_setup.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/polygons.hpp"
 #include "shapekit/visible_surface.hpp"
 
 namespace shapekit::render {
@@ -32,13 +33,41 @@ struct Fragment {
   bool centre;          // the centre sample is covered (top-left rule): the z-buffer's sample
 };
 
+void check_quads(const BilinearQuads& q, const ScreenTriangles& tris) {
+  if (q.position + 3 > tris.n_attributes)
+    throw InvalidInput("A-buffer: bilinear quads need the world position in attributes " + std::to_string(q.position) +
+                       ".." + std::to_string(q.position + 2) + ", but corners have " +
+                       std::to_string(tris.n_attributes));
+  for (std::size_t f = 0; f < q.n_faces; ++f)
+    if (q.quad[f] >= 0 && std::size_t(q.quad[f]) >= q.n_quads)
+      throw InvalidInput("A-buffer: face " + std::to_string(f) + " names quad " + std::to_string(q.quad[f]) + " of " +
+                         std::to_string(q.n_quads));
+}
+
+// The bilinear r, g, b, opacity of a quad face at the world point in attr[position ..], or
+// rgba unchanged for other faces (and where the quad is degenerate).
+void bilinear_rgba(const BilinearQuads& q, Index face, const float* attr, float rgba[4]) {
+  const std::int32_t row = face >= 0 && std::size_t(face) < q.n_faces ? q.quad[face] : -1;
+  if (row < 0) return;
+  const double p[3] = {attr[q.position], attr[q.position + 1], attr[q.position + 2]};
+  double uv[2];
+  polygons::bilinear_coordinates(q.corners + 12 * std::size_t(row), p, 3, 8, uv);
+  if (!(std::isfinite(uv[0]) && std::isfinite(uv[1]))) return;
+  const double u = uv[0], v = uv[1];
+  const double w[4] = {(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v};
+  const float* c = q.values + 16 * std::size_t(row);
+  for (int ch = 0; ch < 4; ++ch)
+    rgba[ch] = float(w[0] * c[ch] + w[1] * c[4 + ch] + w[2] * c[8 + ch] + w[3] * c[12 + ch]);
+}
+
 }  // namespace
 
-ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options) {
+ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options, const BilinearQuads* quads) {
   validate_screen(tris, options);
   if (tris.n_attributes < 4)
     throw InvalidInput("A-buffer: every corner needs at least 4 attributes (r, g, b, opacity), got " +
                        std::to_string(tris.n_attributes));
+  if (quads) check_quads(*quads, tris);
   const int W = options.width, H = options.height;
   const std::size_t k = tris.n_attributes;
   RasterStats stats;
@@ -95,7 +124,9 @@ ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options)
             fr.depth = z;
             fr.centre = centre;
             interpolate_attributes(tris, s, x, y, attr.data());
-            for (int i = 0; i < 4; ++i) fr.rgba[i] = std::clamp(attr[i], 0.0f, 1.0f);
+            float rgba[4] = {attr[0], attr[1], attr[2], attr[3]};
+            if (quads) bilinear_rgba(*quads, tris.face_id[s.tri], attr.data(), rgba);
+            for (int i = 0; i < 4; ++i) fr.rgba[i] = std::clamp(rgba[i], 0.0f, 1.0f);
             frags.push_back(fr);
           }
       }

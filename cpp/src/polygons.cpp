@@ -312,4 +312,34 @@ std::vector<Index> overlapping_faces(const double* points, std::size_t n_points,
   return sorted_unique_rows(std::move(rows));
 }
 
+void bilinear_coordinates(const double* quad, const double* p, int dim, int iterations, double uv[2]) {
+  double e[3] = {0, 0, 0}, f[3] = {0, 0, 0}, g[3] = {0, 0, 0};
+  const double *a = quad, *b = quad + dim, *c = quad + 2 * dim, *d = quad + 3 * dim;
+  for (int k = 0; k < dim; ++k) e[k] = b[k] - a[k], f[k] = d[k] - a[k], g[k] = a[k] - b[k] + c[k] - d[k];
+  double u = 0.5, v = 0.5;
+  for (int it = 0; it < iterations; ++it) {
+    double j11 = 0, j12 = 0, j22 = 0, r1 = 0, r2 = 0;
+    for (int k = 0; k < dim; ++k) {
+      const double residual = a[k] + u * e[k] + v * f[k] + u * v * g[k] - p[k];
+      const double du = e[k] + v * g[k], dv = f[k] + u * g[k];  // the Jacobian's columns
+      j11 += du * du, j12 += du * dv, j22 += dv * dv;
+      r1 += du * residual, r2 += dv * residual;
+    }
+    const double det = j11 * j22 - j12 * j12;
+    const double su = (j22 * r1 - j12 * r2) / det, sv = (j11 * r2 - j12 * r1) / det;
+    u -= su, v -= sv;
+  }
+  uv[0] = u, uv[1] = v;
+}
+
+std::vector<double> bilinear_coordinates(const double* quads, const double* points, std::size_t n, int dim,
+                                         int iterations) {
+  if (dim != 2 && dim != 3) throw InvalidInput("bilinear quads need 2 or 3 coordinates per corner");
+  std::vector<double> uv(2 * n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    bilinear_coordinates(quads + 4 * dim * i, points + dim * i, dim, iterations, &uv[2 * i]);
+  });
+  return uv;
+}
+
 }  // namespace shapekit::polygons

@@ -279,24 +279,17 @@ def bilinear_coordinates(quads: Any, points: Any, iterations: int = 8) -> np.nda
     """(n, 2) parameters (u, v) of points (n, dim) on quads (n, 4, dim), corners in winding
     order: the solution of p = p(u, v), by Newton's method on the 2 x 2 system (least squares
     in 3D, where a point off a nonplanar quad gets the parameters of its nearest patch point),
-    started from the solution of the planar problem. Points outside the quad get parameters
-    outside [0, 1]. Degenerate quads (zero area) give NaN."""
-    q = _quads(quads)
-    p = np.asarray(points, dtype=np.float64).reshape(-1, q.shape[2])
+    ``iterations`` steps from (1/2, 1/2), in C++ (threaded, GIL released). Points outside the
+    quad get parameters outside [0, 1]. Degenerate quads (zero area) give NaN."""
+    q = np.ascontiguousarray(_quads(quads))
+    p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, q.shape[2]))
     if len(p) != len(q):
         raise ValueError(f"need one point per quad, got {len(p)} points for {len(q)} quads")
-    a, b, c, d = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    e, f, g = b - a, d - a, a - b + c - d  # p(u, v) = a + u e + v f + u v g
-    uv = np.full((len(q), 2), 0.5)
-    for _ in range(int(iterations)):
-        u, v = uv[:, :1], uv[:, 1:]
-        residual = a + u * e + v * f + u * v * g - p
-        du, dv = e + v * g, f + u * g  # the Jacobian's columns
-        # Normal equations of the 2 x 2 (or 3 x 2) system.
-        j11, j12, j22 = (du * du).sum(1), (du * dv).sum(1), (dv * dv).sum(1)
-        r1, r2 = (du * residual).sum(1), (dv * residual).sum(1)
-        det = j11 * j22 - j12 * j12
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.stack([(j22 * r1 - j12 * r2) / det, (j11 * r2 - j12 * r1) / det], axis=1)
-        uv = uv - step
-    return uv
+    steps = int(iterations)
+    if steps < 0:
+        raise ValueError(f"iterations must be >= 0, got {iterations!r}")
+    uv = _core.polygons_bilinear_coordinates(q, p, steps)
+    if len(q) > _CHECK_LIMIT:
+        return uv
+    return verify("polygons.bilinear_coordinates", uv, lambda: _ref.bilinear_coordinates(q, p, steps),
+                  lambda got, exp: array_differences("uv", got, exp, rtol=1e-9, atol=1e-9))

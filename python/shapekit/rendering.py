@@ -406,7 +406,7 @@ class RasterBuffers:
 
 def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None, attributes: Any = None, *,
               cull_backfaces: bool = True, depth_test: bool = True, count_coverage: bool = False,
-              algorithm: str = "zbuffer") -> RasterBuffers:
+              algorithm: str = "zbuffer", quads: Optional[Tuple[Any, Any, Any]] = None) -> RasterBuffers:
     """Rasterize (n, 3) world ``vertices`` / (m, 3) ``triangles`` through ``camera`` in C++.
 
     ``face_id`` (m,) labels each triangle in the face buffer (default: its index);
@@ -416,6 +416,10 @@ def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None
     ``algorithm`` picks the visible-surface algorithm: ``"zbuffer"``, ``"scanline"``,
     ``"warnock"``, ``"painter"`` (depth sort with splitting) or ``"abuffer"`` (then the first
     four attributes are r, g, b, opacity and ``rgba`` holds the (H, W, 4) float32 result).
+    ``quads`` (A-buffer only) shades quad faces bilinearly: ``(face_quad, corners, rgba)`` with
+    face_quad (F,) the row of each face id in corners (q, 4, 3) world corners in winding order and
+    rgba (q, 4, 4) their colours and opacities, or -1 for faces shaded over their triangles;
+    attributes 4..6 must then be the vertices' world x, y, z.
 
     Checked mode compares with the numpy reference z-buffer (``shapekit.reference.rendering``)
     when the image has at most ``CHECK_MAX_PIXELS`` (128 x 128) pixels and there are at most
@@ -431,12 +435,17 @@ def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None
     fid = None if face_id is None else np.ascontiguousarray(face_id, dtype=np.int32)
     attr = None if attributes is None else np.ascontiguousarray(attributes, dtype=np.float32).reshape(len(v), -1)
     clip = np.ascontiguousarray(camera.to_clip(v))
+    if quads is not None:
+        if algorithm != "abuffer" or not depth_test or count_coverage:
+            raise ValueError("quads shade bilinearly in the A-buffer only (algorithm='abuffer', depth_test=True)")
+        quads = (np.ascontiguousarray(quads[0], dtype=np.int32), np.ascontiguousarray(quads[1], dtype=np.float64),
+                 np.ascontiguousarray(quads[2], dtype=np.float32))
     if algorithm == "zbuffer" or not depth_test or count_coverage:
         out = _core.render_rasterize(clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test,
                                      count_coverage)
     else:
         out = _core.render_visible_surface(algorithm, clip, tris, fid, attr, camera.width, camera.height,
-                                           cull_backfaces)
+                                           cull_backfaces, quads)
     result = RasterBuffers(out["depth"], out["face"], out["attributes"], out.get("coverage"), dict(out["stats"]),
                            out.get("rgba"))
     if camera.width * camera.height <= CHECK_MAX_PIXELS and len(tris) <= CHECK_MAX_TRIANGLES:
@@ -448,7 +457,7 @@ def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None
         if algorithm == "abuffer":
             verify("render A-buffer colours", result,
                    lambda: _reference.abuffer(clip, tris, fid, attr, camera.width, camera.height,
-                                              cull_backfaces=cull_backfaces),
+                                              cull_backfaces=cull_backfaces, quads=quads),
                    lambda got, exp: array_differences("rgba", got.rgba, exp["rgba"], rtol=0, atol=1e-5))
     return result
 
@@ -648,9 +657,9 @@ class BSPTree:
         return result
 
 
-def _corner_opacity(opacity: Any, n_faces: int, n_vertices: int, tris: np.ndarray, tri_face: np.ndarray) -> np.ndarray:
-    """(3 m,) opacity of every triangle corner from a number, one value per face (n_faces,) or
-    one per vertex (n_vertices,; interpolated across faces). A length equal to both is per face."""
+def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndarray]:
+    """(per face?, values) of an opacity given as a number, one value per face (n_faces,) or one
+    per vertex (n_vertices,; interpolated across faces). A length equal to both is per face."""
     a = np.asarray(opacity, dtype=np.float64)
     if a.ndim == 0:
         a = np.full(n_faces, float(a))
@@ -660,7 +669,7 @@ def _corner_opacity(opacity: Any, n_faces: int, n_vertices: int, tris: np.ndarra
     bad = np.flatnonzero(~((a >= 0) & (a <= 1)))
     if bad.size:
         raise ValueError(f"opacity {int(bad[0])} is {a[bad[0]]}, not in [0, 1]")
-    return np.repeat(a[tri_face], 3) if len(a) == n_faces else a[tris].reshape(-1)
+    return len(a) == n_faces, a
 
 
 def three_point_lights(camera: Camera) -> List[DirectionalLight]:
@@ -753,9 +762,10 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     tree holds the mesh's own vertices) and the ray tracer use area-weighted vertex normals.
     ``quads``: ``"triangles"`` (default) interpolates Gouraud colours and Phong normals over a
     quad face's fan triangles; ``"bilinear"`` interpolates them bilinearly over the quad, as the
-    course text shades quadrilaterals (:func:`shapekit.polygons.bilinear_coordinates`; the
-    z-buffer, scan-line, Warnock and painter's algorithms; the picture then does not depend on
-    which corner a quad starts at).
+    course text shades quadrilaterals (:func:`shapekit.polygons.bilinear_coordinates` of the
+    point seen: of each pixel for the rasterizers, of each hit for the ray tracer, of each
+    fragment's colour and opacity in the A-buffer; the picture then does not depend on which
+    corner a quad starts at).
     ``samples`` (1 .. 8) anti-aliases by supersampling: the image is rendered at ``samples``
     times the camera's width and height and each pixel is the mean of its samples x samples
     block (the depth, face-id and normal buffers of a RenderResult are those of the sample
@@ -792,9 +802,6 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     samples = whole_number(samples, "samples", 1, 8)
     if quads not in ("triangles", "bilinear"):
         raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
-    if quads == "bilinear" and algorithm in ("abuffer", "bsp", "raytrace"):
-        raise ValueError(f"quads='bilinear' shades in the z-buffer, scan-line, Warnock and painter's algorithms, "
-                         f"not algorithm={algorithm!r}")
     if shading is None:
         shading = "flat" if isinstance(mesh, Tree) else "gouraud" if algorithm == "abuffer" else "phong"
     if camera is None:
@@ -879,7 +886,8 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
             raise ValueError("a RayScene renders only with algorithm='raytrace'")
-        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, return_buffers, shadows)
+        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, return_buffers, shadows,
+                         quads)
     if isinstance(mesh, Tree):
         if algorithm != "raytrace" or shading != "flat":
             raise ValueError("a CSG tree renders directly only with algorithm='raytrace' and shading='flat'; "
@@ -888,7 +896,7 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     mesh = _as_mesh(mesh)
     if algorithm == "raytrace":
         return _raytrace(RayScene(mesh), mesh, camera, shading, shade, color, background, dtype, return_buffers,
-                         shadows)
+                         shadows, quads)
     if algorithm == "abuffer" and shading == "phong":
         raise ValueError("the A-buffer shades fragments from vertex or face colours: use shading='flat' or 'gouraud'")
     v, off, idx = np.asarray(mesh.vertices, dtype=np.float64), mesh.face_offsets, mesh.face_indices
@@ -925,13 +933,26 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
 
     if algorithm == "abuffer":
         # Fragments carry r, g, b, opacity: flat colours per face need their own corners.
-        alpha = _corner_opacity(opacity, n_faces, n_mesh_vertices, mesh_tris, tri_face)
+        per_face, alpha = _opacity(opacity, n_faces, n_mesh_vertices)
         corner_v = v[tris].reshape(-1, 3)
         corner_tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
         rgb = np.repeat(face_rgb[tri_face], 3, axis=0) if shading == "flat" else attrs[tris].reshape(-1, 3)
-        rgba = np.concatenate([rgb, alpha[:, None]], axis=1)
+        tri_alpha = np.repeat(alpha[tri_face], 3) if per_face else alpha[mesh_tris].reshape(-1)
+        rgba = np.concatenate([rgb, tri_alpha[:, None]], axis=1)
+        quad_rows = None
+        if quads == "bilinear" and shading == "gouraud":
+            # Quad faces blend their four corners' colours bilinearly (the world point in attributes 4..6).
+            rgba = np.concatenate([rgba, corner_v], axis=1)
+            corner_alpha = alpha[np.repeat(np.arange(n_faces), np.diff(off))] if per_face else alpha[idx]
+            corner_rgba = np.concatenate([_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade),
+                                          corner_alpha[:, None]], axis=1)
+            quad_faces = np.flatnonzero(np.diff(off) == 4)
+            face_quad = np.full(n_faces, -1, np.int32)
+            face_quad[quad_faces] = np.arange(len(quad_faces))
+            corners = off[quad_faces][:, None] + np.arange(4)
+            quad_rows = (face_quad, mesh.vertices[idx[corners]], corner_rgba[corners])
         buffers = rasterize(camera, corner_v, corner_tris, tri_face, rgba, cull_backfaces=cull_backfaces,
-                            algorithm="abuffer")
+                            algorithm="abuffer", quads=quad_rows)
         image = _to_image(buffers.rgba, dtype)
         drawn = buffers.face >= 0
         if not return_buffers:
@@ -1264,11 +1285,13 @@ def primary_rays(camera: Camera) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def _raytrace(scene: Any, mesh: Any, camera: Camera, shading: str, shade: Dict[str, Any], color: Any,
-              background: Any, dtype: Any, return_buffers: bool, shadows: bool) -> Union[np.ndarray, RenderResult]:
+              background: Any, dtype: Any, return_buffers: bool, shadows: bool,
+              quads: str = "triangles") -> Union[np.ndarray, RenderResult]:
     """Ray-traced rendering through an Embree RayScene: one primary ray per pixel centre,
     shadow rays from every hit to every light, the rasterizer's shading (flat: the face's
     colour at its centroid; Gouraud: interpolated vertex colours, unshadowed; Phong:
-    interpolated vertex normals lit per hit). Quadrics use their gradient normal."""
+    interpolated vertex normals lit per hit; over quad faces bilinearly with
+    ``quads="bilinear"``). Quadrics use their gradient normal."""
     from .rays import _MeshEntry
     origins, directions = primary_rays(camera)
     hits = scene.intersect(origins, directions, np.zeros(len(origins)), np.ones(len(origins)))
@@ -1297,14 +1320,14 @@ def _raytrace(scene: Any, mesh: Any, camera: Camera, shading: str, shade: Dict[s
         else:
             wm = _as_mesh((wv, (entry.offsets, entry.indices)))
             sub = _select_hits(hits, hit, rows)
-            n = scene.interpolate(sub, {shape_id: wm.vertex_normals("area")})
+            n = scene.interpolate(sub, {shape_id: wm.vertex_normals("area")}, quads)
             normal[rows] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-            base[rows] = scene.interpolate(sub, {shape_id: np.asarray(base_v, float)})
+            base[rows] = scene.interpolate(sub, {shape_id: np.asarray(base_v, float)}, quads)
             if shading == "gouraud":
                 if gouraud_rgb is None:
                     gouraud_rgb = np.full(points.shape, np.nan)
-                gouraud_rgb[rows] = scene.interpolate(sub, {shape_id: _shade(np.asarray(base_v, float),
-                                                                             wm.vertex_normals("area"), wv, **shade)})
+                lit = _shade(np.asarray(base_v, float), wm.vertex_normals("area"), wv, **shade)
+                gouraud_rgb[rows] = scene.interpolate(sub, {shape_id: lit}, quads)
     visibility = None
     if shadows and len(points):
         # Offset along the normal on the side the ray came from: no self-shadowing acne.

@@ -30,4 +30,15 @@ std::vector<Index> t_vertices(const double* points, std::size_t n_points, const 
 // side by side do not. Sorted rows.
 std::vector<Index> overlapping_faces(const double* points, std::size_t n_points, FaceListView faces, double tolerance);
 
+// Bilinear quads, as the course text shades quadrilaterals: the patch of corners a, b, c, d (in
+// winding order) is p(u, v) = a + u e + v f + u v g with e = b - a, f = d - a, g = a - b + c - d,
+// u, v in [0, 1] inside. bilinear_coordinates gives the (u, v) of point p (dim 2 or 3
+// coordinates; quad: 4 * dim values) by `iterations` Newton steps on the normal equations of the
+// 2 x dim system from (1/2, 1/2): in 3D a point off a nonplanar quad gets the parameters of its
+// nearest patch point. A degenerate quad (zero area) gives NaN.
+void bilinear_coordinates(const double* quad, const double* p, int dim, int iterations, double uv[2]);
+// The same for n quads and n points, threaded: (n, 2).
+std::vector<double> bilinear_coordinates(const double* quads, const double* points, std::size_t n, int dim,
+                                         int iterations);
+
 }  // namespace shapekit::polygons

@@ -88,8 +88,21 @@ struct ABufferResult {
   std::int64_t fragments = 0; // fragments stored
   int max_fragments = 0;      // deepest pixel list
 };
+// Quad faces shaded bilinearly (the course text's quadrilaterals) instead of over their fan
+// triangles: a fragment of a screen triangle whose face f has quad[f] >= 0 takes its r, g, b,
+// opacity from that quad's four corner values, weighted bilinearly at the (u, v) of the
+// fragment's world point (polygons::bilinear_coordinates), which the corners' attributes
+// position .. position + 2 carry (world x, y, z, interpolated perspective-correctly).
+struct BilinearQuads {
+  const std::int32_t* quad = nullptr;  // per face id: a row of corners and values, or -1
+  std::size_t n_faces = 0;
+  const double* corners = nullptr;     // per row: 4 x 3 world corners in winding order
+  const float* values = nullptr;       // per row: 4 x 4 r, g, b, opacity
+  std::size_t n_quads = 0;
+  std::size_t position = 4;            // the first of the three world-position attributes
+};
 // Attributes 0..3 of every corner are the surface's r, g, b, opacity (in [0, 1]); further
 // attributes are only interpolated into buffers.attributes.
-ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options);
+ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options, const BilinearQuads* quads = nullptr);
 
 }  // namespace shapekit::render

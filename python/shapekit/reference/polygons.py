@@ -1,5 +1,6 @@
 """Plain-numpy brute-force reference of shapekit.polygons: every pair of edges, every
-vertex against every edge, every pair of triangles."""
+vertex against every edge, every pair of triangles; and the bilinear coordinates of points on
+quads by vectorised Newton steps."""
 import numpy as np
 
 
@@ -83,3 +84,22 @@ def overlapping_faces(points, offsets, indices, tolerance: float) -> np.ndarray:
             if not separated:
                 pairs.add((min(owner[x], owner[y]), max(owner[x], owner[y])))
     return np.array(sorted(pairs), dtype=np.int32).reshape(-1, 2)
+
+
+def bilinear_coordinates(q: np.ndarray, p: np.ndarray, iterations: int) -> np.ndarray:
+    """(n, 2) (u, v) of points p (n, dim) on quads q (n, 4, dim): Newton steps on the normal
+    equations of p(u, v) = a + u e + v f + u v g = p from (1/2, 1/2), vectorised over quads."""
+    a, b, c, d = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    e, f, g = b - a, d - a, a - b + c - d
+    uv = np.full((len(q), 2), 0.5)
+    for _ in range(iterations):
+        u, v = uv[:, :1], uv[:, 1:]
+        residual = a + u * e + v * f + u * v * g - p
+        du, dv = e + v * g, f + u * g  # the Jacobian's columns
+        j11, j12, j22 = (du * du).sum(1), (du * dv).sum(1), (dv * dv).sum(1)
+        r1, r2 = (du * residual).sum(1), (dv * residual).sum(1)
+        det = j11 * j22 - j12 * j12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.stack([(j22 * r1 - j12 * r2) / det, (j11 * r2 - j12 * r1) / det], axis=1)
+        uv = uv - step
+    return uv

@@ -264,12 +264,16 @@ GRID = 4  # 4 x 4 subsamples per pixel at ((2 i + 1) / 8, (2 j + 1) / 8)
 
 
 def abuffer(clip, triangles, face_id, attributes, width: int, height: int, *,
-            cull_backfaces: bool = True) -> Dict[str, np.ndarray]:
+            cull_backfaces: bool = True, quads=None) -> Dict[str, np.ndarray]:
     """The A-buffer in numpy (the C++ abuffer's reference): per pixel, fragments of every
     triangle whose pixel-centre box (widened by one pixel) reaches it, each with a 4x4 coverage
     mask from the snapped edge functions, the depth and the r, g, b, opacity attributes at the
-    pixel centre; composited front to back per subsample. Returns ``rgba`` (H, W, 4) float32."""
-    corners, attr, _ = clip_to_screen(clip, triangles, face_id, attributes, width, height)
+    pixel centre; composited front to back per subsample. With ``quads`` (face_quad, corners,
+    rgba) a fragment of a quad face takes the bilinear mix of its quad's corner colours at the
+    (u, v) of the world point in attributes 4..6. Returns ``rgba`` (H, W, 4) float32."""
+    from .polygons import bilinear_coordinates
+
+    corners, attr, fids = clip_to_screen(clip, triangles, face_id, attributes, width, height)
     attr = attr.astype(np.float64)
     fragments: Dict[Tuple[int, int], list] = {}
     X = np.floor(corners[:, :, 0] * float(SUB) + 0.5).astype(np.int64)
@@ -317,6 +321,14 @@ def abuffer(clip, triangles, face_id, attributes, width: int, height: int, *,
                     continue
                 q = b * corners[t, corner, 3]
                 value = (q @ attr[t, corner]) / q.sum()
+                row = -1 if quads is None or not 0 <= fids[t] < len(quads[0]) else int(quads[0][fids[t]])
+                if row >= 0:
+                    position = value[4:7].astype(np.float32).astype(np.float64)
+                    uv = bilinear_coordinates(quads[1][row][None], position[None], 8)[0]
+                    if np.isfinite(uv).all():
+                        u, v = uv
+                        w = np.array([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v])
+                        value = np.concatenate([w @ quads[2][row].astype(np.float64), value[4:]])
                 rgba = np.clip(value[:4].astype(np.float32), 0.0, 1.0).astype(np.float64)
                 fragments.setdefault((py, px), []).append((z, t, mask, rgba))
     out = np.zeros((height, width, 4), dtype=np.float32)
