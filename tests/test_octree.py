@@ -13,7 +13,7 @@ CUBE = ((-1.1, -1.1, -1.1), 2.2)
 
 
 def _sphere(depth, center=(0, 0, 0), radius=1.0):
-    return octree.from_function(implicit.sphere(center=center, center=radius), *CUBE, depth, lipschitz=1.0)
+    return octree.from_function(implicit.sphere(radius, center=center), *CUBE, depth, lipschitz=1.0)
 
 
 def test_morton_codes_interleave_and_invert():
