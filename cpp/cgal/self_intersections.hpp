@@ -39,6 +39,13 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     // Edge (a, b) shared, p and q the other corners: they meet beyond the edge only folded
     // onto each other (coplanar, p and q on one side of the edge).
     const SiPoint &a = P(t[ti[0]]), &b = P(t[ti[1]]), &p = P(t[3 - ti[0] - ti[1]]), &q = P(u[3 - ui[0] - ui[1]]);
+    // First a plane through the edge about square to t (any plane through a and b will do, so
+    // rounding its third point costs no exactness): p strictly on one side, q on the other,
+    // and they cannot be folded. This decides the common case of neighbours in one plane
+    // (flat regions, the quads of a grid) on the fast filter instead of an exact zero.
+    const SiPoint square_to_t = a + CGAL::cross_product(b - a, p - a);
+    const CGAL::Orientation side_p = CGAL::orientation(a, b, square_to_t, p);
+    if (side_p != CGAL::COPLANAR && CGAL::orientation(a, b, square_to_t, q) == -side_p) return false;
     return CGAL::orientation(a, b, p, q) == CGAL::COPLANAR && CGAL::coplanar_orientation(a, b, p, q) == CGAL::POSITIVE;
   }
   if (shared == 1) {
@@ -60,6 +67,26 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
   if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(p0, p1, p2, q1) && o0 == CGAL::orientation(p0, p1, p2, q2))
     return false;
   return CGAL::do_intersect(SiKernel::Triangle_3(p0, p1, p2), SiKernel::Triangle_3(q0, q1, q2));
+}
+
+// Sorts (cell key, box) entries by key, the key packing cell indices (x, y, z) as
+// overlapping_boxes does: by counting when the grid (indices below `dims`) has no more cells
+// than about twice the entries (O(entries + cells)), else by comparison. Entries of one cell
+// keep no particular order.
+inline void sort_by_cell(std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries,
+                         const std::array<std::uint64_t, 3>& dims) {
+  constexpr std::uint64_t kMask = (1u << 21) - 1;
+  if (dims[0] * dims[1] * dims[2] > 2 * entries.size() + 1024) {
+    std::sort(entries.begin(), entries.end());
+    return;
+  }
+  auto dense = [&](std::uint64_t key) { return ((key >> 42) * dims[1] + ((key >> 21) & kMask)) * dims[2] + (key & kMask); };
+  std::vector<std::uint32_t> start(dims[0] * dims[1] * dims[2] + 1, 0);
+  for (const auto& e : entries) ++start[dense(e.first) + 1];
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(entries.size());
+  for (const auto& e : entries) sorted[start[dense(e.first)]++] = e;
+  entries.swap(sorted);
 }
 
 // Calls report(i, j) once for every pair i < j of boxes (lo, hi: 3 doubles each) that overlap
@@ -130,7 +157,7 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
     if (large.size() <= std::max<std::size_t>(64, n / 64) || cell >= extent) break;
     cell *= 4;
   }
-  std::sort(entries.begin(), entries.end());
+  sort_by_cell(entries, {index(hi[0], 0) + 1, index(hi[1], 1) + 1, index(hi[2], 2) + 1});
   auto overlap = [&](std::size_t i, std::size_t j) {
     const auto &a = boxes[i], &b = boxes[j];
     return a[0] <= b[3] && b[0] <= a[3] && a[1] <= b[4] && b[1] <= a[4] && a[2] <= b[5] && b[2] <= a[5];
@@ -140,8 +167,13 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
     while (e < entries.size() && entries[e].first == entries[s].first) ++e;
     const std::uint64_t cx = entries[s].first >> 42, cy = (entries[s].first >> 21) & ((1u << 21) - 1),
                         cz = entries[s].first & ((1u << 21) - 1);
+    // Sweep along x within the cell: with its boxes in order of their lower x, box p meets
+    // only those after it that start before its upper x (a crowded cell, as at a sphere's
+    // pole, then costs about its overlapping pairs instead of all its pairs).
+    std::sort(entries.begin() + std::ptrdiff_t(s), entries.begin() + std::ptrdiff_t(e),
+              [&](const auto& x, const auto& y) { return boxes[x.second][0] < boxes[y.second][0]; });
     for (std::size_t p = s; p < e; ++p)
-      for (std::size_t q = p + 1; q < e; ++q) {
+      for (std::size_t q = p + 1; q < e && boxes[entries[q].second][0] <= boxes[entries[p].second][3]; ++q) {
         const std::size_t i = entries[p].second, j = entries[q].second;
         if (!all && !active[i] && !active[j]) continue;
         const auto &ri = range[i], &rj = range[j];
