@@ -64,7 +64,7 @@ def run(suite, quick: bool) -> None:
     manifold3d, trimesh = optional("manifold3d"), optional("trimesh")
     if trimesh is not None and not hasattr(trimesh, "boolean"):
         trimesh = None
-    sizes = [46] if quick else [46, 142, 448]  # uv-sphere resolutions: ~2k, 20k, 200k triangles each
+    sizes = [46] if quick else [46, 142, 448, 1002]  # uv-sphere resolutions: ~2k, 20k, 200k, 1M triangles each
     for resolution in sizes:
         a = uv_sphere(1.0, resolution=resolution)
         b = uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=resolution)
