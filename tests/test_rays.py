@@ -376,6 +376,41 @@ def test_split_votes_fall_back_to_the_winding_number():
         quadrics.contains(centre, method="winding")
 
 
+def test_contains_near_and_far_from_a_closed_surface_is_the_side_the_point_lies_on():
+    """Points moved off an icosphere's faces along their normals by 1e-5 to 0.1 (the sphere's
+    radius is 1) are inside exactly when moved inward (it is convex), as the winding number says
+    too; where one ray's crossings are clear, that ray decides, elsewhere the vote does."""
+    v, f = icosphere(4)
+    scene = RayScene((v, f))
+    rng = np.random.default_rng(11)
+    face = rng.integers(len(f), size=6000)
+    corners = v[f[face]]
+    on = np.einsum("ij,ijk->ik", rng.dirichlet([1, 1, 1], size=len(face)), corners)
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    offset = rng.choice([-1.0, 1.0], size=len(face)) * 10 ** rng.uniform(-5, -1, size=len(face))
+    pts = on + offset[:, None] * normal
+    for method in ("vote", "vote+winding"):
+        np.testing.assert_array_equal(scene.contains(pts, method=method), offset < 0)
+    np.testing.assert_array_equal(scene.winding_number(pts) > 0.5, offset < 0)
+
+
+def test_contains_on_closed_non_manifold_and_unwelded_meshes(tetrahedron, cube_quads):
+    v, f = tetrahedron
+    # Two tetrahedra (one turned half a turn about z) sharing only the edge from the origin to
+    # (0, 0, 1): four faces meet there, every edge is used twice or four times (closed mod 2).
+    turned = v * [-1, -1, 1]
+    pair = (np.vstack([v, turned[1:3]]), np.vstack([f, np.where(f == 1, 4, np.where(f == 2, 5, f))]))
+    pts = [[0.25, 0.25, 0.25], [-0.25, -0.25, 0.25], [0.25, -0.25, 0.25], [1, 1, 1], [0.2, 0.1, 0.5]]
+    assert RayScene(pair).contains(pts).tolist() == [True, True, False, False, True]
+    # A cube whose quads have vertices of their own: open by its indices, the vote decides.
+    cv, cf = cube_quads
+    unwelded = (cv[cf.ravel()], np.arange(cf.size).reshape(cf.shape))
+    centres = [[0.5, 0.5, 0.5], [0.1, 0.9, 0.3], [1.5, 0.5, 0.5], [0.5, 0.5, -0.01]]
+    assert RayScene(unwelded).contains(centres).tolist() == [True, True, False, False]
+    assert RayScene(cube_quads).contains(centres).tolist() == [True, True, False, False]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["bunny.off", "cube1.off"])
 def test_100k_random_rays_match_the_reference(name):

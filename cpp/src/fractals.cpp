@@ -10,6 +10,7 @@
 #include <string>
 
 #include "shapekit/error.hpp"
+#include "splitmix.hpp"
 
 namespace shapekit::fractals {
 
@@ -37,13 +38,6 @@ void check_finite(const double* v, std::size_t n, const char* what) {
 void check_hurst(double hurst, double sigma) {
   if (!(hurst > 0 && hurst < 1)) throw InvalidInput("the roughness exponent H must lie in (0, 1), got " + std::to_string(hurst));
   if (!(sigma >= 0) || !std::isfinite(sigma)) throw InvalidInput("sigma must be finite and >= 0, got " + std::to_string(sigma));
-}
-
-std::uint64_t splitmix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
 }
 
 }  // namespace

@@ -62,6 +62,10 @@ struct Shape {
   double object_centre[3] = {0, 0, 0};  // the child scene holds (object - object_centre) * object_unit
   double object_unit = 1;
   bool dirty = true;
+  // Whether the triangles use every edge an even number of times (closed mod 2), found on
+  // first use by contains (closed_mod2 in ray_containment.cpp).
+  std::once_flag closed_once;
+  bool closed = false;
   // Quadrics: coefficients A..J in world space (own_q: in the quadric's own frame, where its
   // box is), box; the sphere keeps its centre and radius too.
   double q[10] = {0};
@@ -105,7 +109,8 @@ struct RawHit {
   double t;
   Index shape;
   Index face;
-  float facing;  // sign of dot(direction, normal) in object space of the hit's shape
+  float facing;  // cosine of the angle between the direction and the normal, in the hit shape's object space
+  float edge;    // least barycentric coordinate of the hit on its triangle (0 on an edge; meshes only)
 };
 
 // An intersect context whose filter collects every hit of a ray into `hits`.

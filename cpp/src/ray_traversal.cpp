@@ -361,11 +361,14 @@ void collect_filter(const RTCFilterFunctionNArguments* args) {
     const unsigned shape = inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
     const Shape& s = *(*c->shapes)[shape];
     const unsigned prim = RTCHitN_primID(args->hit, N, i);
-    const float facing = RTCRayN_dir_x(args->ray, N, i) * RTCHitN_Ng_x(args->hit, N, i) +
-                         RTCRayN_dir_y(args->ray, N, i) * RTCHitN_Ng_y(args->hit, N, i) +
-                         RTCRayN_dir_z(args->ray, N, i) * RTCHitN_Ng_z(args->hit, N, i);
+    const float d[3] = {RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i), RTCRayN_dir_z(args->ray, N, i)};
+    const float n[3] = {RTCHitN_Ng_x(args->hit, N, i), RTCHitN_Ng_y(args->hit, N, i), RTCHitN_Ng_z(args->hit, N, i)};
+    const float dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+    const float dd_nn = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const float u = RTCHitN_u(args->hit, N, i), v = RTCHitN_v(args->hit, N, i);
     c->hits->push_back({static_cast<double>(RTCRayN_tfar(args->ray, N, i)), static_cast<Index>(shape),
-                        s.kind == Kind::Mesh ? s.face_of(prim) : 0, facing});
+                        s.kind == Kind::Mesh ? s.face_of(prim) : 0, dd_nn > 0 ? dn / std::sqrt(dd_nn) : dn,
+                        std::min(std::min(u, v), 1 - u - v)});
     args->valid[i] = 0;  // reject: traversal goes on and finds every hit
   }
 }

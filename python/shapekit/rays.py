@@ -299,7 +299,9 @@ class RayScene:
         """(N,) bool: the point is inside a shape of the scene, or of shape ``mesh_id`` only.
         ``method="vote"``: the parity of the hits along ``directions`` (1..7) fixed ray
         directions, the majority deciding (ties: outside), casting stopped once the majority is
-        reached; meaningful for closed (watertight) shapes. ``"vote+winding"`` (default): the
+        reached; meaningful for closed (watertight) shapes. On meshes using every edge an even
+        number of times, in a robust scene, the first ray alone decides where its crossings are
+        clear of edges, transversal and away from the point. ``"vote+winding"`` (default): the
         same, and where the cast rays disagreed (a ray grazed an edge or slipped through a gap)
         the generalized winding number (>= 1/2) decides, when the selection holds only meshes.
         ``"winding"``: the winding number for every point, O(triangles) per point, which also
