@@ -68,6 +68,33 @@ def test_float32_rays_and_packets_agree(mesh_and_reference):
         assert (raw["face_id"] == a.face_id).mean() > 0.9999
 
 
+@pytest.mark.parametrize("eye_distance", [1.5, 1e4])
+def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
+    """Rays sharing one origin (mapped into the scene's frame once a block) hit as the reference
+    does, from an eye near the mesh and from one so far that each ray is moved onto the box."""
+    _, mesh = shared_mesh
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    size = np.linalg.norm(hi - lo)
+    side = 40
+    ys, xs = np.mgrid[-0.4:0.4:side * 1j, -0.4:0.4:side * 1j] / eye_distance
+    d = np.stack([xs.ravel(), ys.ravel(), -np.ones(side * side)], 1)
+    o = np.broadcast_to((lo + hi) / 2 + [0, 0, eye_distance * size], d.shape).copy()
+    for origins, directions in ((o, d), (o.astype(np.float32), d.astype(np.float32))):
+        expected = ref.intersect(ref_scene(mesh), origins.astype(float), directions.astype(float))
+        hits = RayScene(mesh).intersect(origins, directions)
+        ok = ~expected["near_edge"]
+        assert 0.1 < hits.hit.mean() and np.array_equal(hits.face_id[ok], expected["face_id"][ok])
+        both = ok & hits.hit
+        np.testing.assert_allclose(hits.t[both], expected["t"][both], rtol=1e-5 * max(1, eye_distance))
+    for k, value, message in ((70, 0.0, "ray 70 has a zero-length direction"),
+                              (71, np.nan, "ray 71 has a non-finite direction")):
+        bad = d.copy()
+        bad[k, 0] = value
+        bad[k, 1:] *= value
+        with pytest.raises(ValueError, match=message):
+            RayScene(mesh).intersect(o, bad)
+
+
 def test_occluded_matches_reference(mesh_and_reference):
     mesh, o, d, expected = mesh_and_reference
     scene = RayScene(mesh)

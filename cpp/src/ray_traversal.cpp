@@ -152,6 +152,48 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   return e;
 }
 
+// A block of rays that share one origin, tnear and tfar (camera rays from one eye), whose
+// directions are all in the plain range (nonzero, finite, none that embree_ray would scale):
+// the origin is mapped into the scene's frame once (`ray`, ray `begin` as embree_ray maps it),
+// and each ray only takes its own direction (with_direction). `shared` is false for any other
+// block, or when the origin needs a move onto the scene's box.
+struct SharedOrigin {
+  bool shared = false;
+  EmbreeRay ray;
+
+  SharedOrigin(const RayScene::Impl& im, const RayBatch& rays, std::size_t begin, std::size_t end,
+               std::atomic<bool>& invalid) {
+    if (rays.tnear || rays.tfar) return;
+    double first[3], o[3], d[3];
+    rays.origin(begin, first);
+    for (std::size_t i = begin; i < end; ++i) {
+      rays.origin(i, o);
+      rays.direction(i, d);
+      const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
+      // (larger() passes a NaN over: the sum catches it, and infinities.)
+      if (o[0] != first[0] || o[1] != first[1] || o[2] != first[2] || !(largest >= 0x1p-21 && largest < 0x1p20) ||
+          !std::isfinite(d[0] + d[1] + d[2]))
+        return;
+    }
+    ray = embree_ray(im, rays, begin, invalid);
+    shared = ray.status == EmbreeRay::Ok && ray.shift == 0 && ray.scale == 1;
+  }
+  // `ray` with the direction of ray i of the batch.
+  const EmbreeRay& with_direction(const RayBatch& rays, std::size_t i) {
+    rays.direction(i, ray.direction);
+    for (int k = 0; k < 3; ++k) ray.d[k] = static_cast<float>(ray.direction[k]);
+    return ray;
+  }
+};
+
+// Room for n mapped rays, left uninitialised (each is written before it is read): a plain
+// array would run the member initialisers of every element, 112 bytes a ray, on every block.
+template <std::size_t N>
+union MappedRays {
+  MappedRays() {}
+  EmbreeRay ray[N];
+};
+
 // Loads a mapped ray into a single Embree ray.
 void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) {
   ray.org_x = e.o[0], ray.org_y = e.o[1], ray.org_z = e.o[2];
@@ -233,38 +275,52 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     const int packet = requested != 0 ? requested : (im.has_user ? 1 : pick_packet(rays, r.begin(), r.end()));
+    SharedOrigin eye(im, rays, r.begin(), r.end(), invalid);
+    const EmbreeRay inactive;
     if (packet < 0) {
       if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       Single stream[kBlock];
-      EmbreeRay loaded[kBlock];
+      MappedRays<kBlock> loaded;
       const std::size_t m = r.end() - r.begin();
       for (std::size_t k = 0; k < m; ++k) {
-        loaded[k] = embree_ray(im, rays, r.begin() + k, invalid);
-        load_ray(loaded[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+        if (eye.shared) {
+          load_ray(eye.with_direction(rays, r.begin() + k), static_cast<unsigned>(k), Query::ray(stream[k]));
+        } else {
+          loaded.ray[k] = embree_ray(im, rays, r.begin() + k, invalid);
+          load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+        }
         Query::clear(stream[k]);
       }
       Query::trace(im.scene, &context, stream, m);
-      for (std::size_t k = 0; k < m; ++k) emit(r.begin() + k, loaded[k], stream[k]);
+      for (std::size_t k = 0; k < m; ++k)
+        emit(r.begin() + k, eye.shared ? eye.with_direction(rays, r.begin() + k) : loaded.ray[k], stream[k]);
     } else if (packet == 16) {
       context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       for (std::size_t b = r.begin(); b < r.end(); b += 16) {
         alignas(64) Packet p;
         alignas(64) int valid[16];
-        EmbreeRay loaded[16];
+        MappedRays<16> loaded;
         const std::size_t m = std::min<std::size_t>(16, r.end() - b);
         for (std::size_t k = 0; k < 16; ++k) {
           valid[k] = k < m ? -1 : 0;
-          if (k < m) loaded[k] = embree_ray(im, rays, b + k, invalid);
-          load_lane(loaded[k], k, Query::ray(p));
+          if (k >= m) {
+            load_lane(inactive, k, Query::ray(p));
+          } else if (eye.shared) {
+            load_lane(eye.with_direction(rays, b + k), k, Query::ray(p));
+          } else {
+            loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+            load_lane(loaded.ray[k], k, Query::ray(p));
+          }
           Query::clear(p, k);
         }
         Query::trace(valid, im.scene, &context, &p);
-        for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded[k], p, k);
+        for (std::size_t k = 0; k < m; ++k)
+          emit(b + k, eye.shared ? eye.with_direction(rays, b + k) : loaded.ray[k], p, k);
       }
     } else {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
         Single one;
-        const EmbreeRay e = embree_ray(im, rays, i, invalid);
+        const EmbreeRay e = eye.shared ? eye.with_direction(rays, i) : embree_ray(im, rays, i, invalid);
         load_ray(e, 0, Query::ray(one));
         Query::clear(one);
         Query::trace(im.scene, &context, &one);
