@@ -110,7 +110,8 @@ class RayScene {
   void occluded(const RayBatch& rays, std::uint8_t* out, int packet = 0) const;
   AllHits all_hits(const RayBatch& rays) const;
   // Inside test. Vote: parity along up to n_directions fixed directions, majority deciding, for
-  // closed shapes. VoteThenWinding: the same, and where the cast rays disagreed (an edge grazed,
+  // closed shapes; on meshes using every edge an even number of times (robust scenes) the first
+  // ray alone where its crossings are clear of edges, transversal and away from the point. VoteThenWinding: the same, and where the cast rays disagreed (an edge grazed,
   // a gap) the generalized winding number decides, when the selection holds only meshes.
   // WindingNumber: the winding number (>= 1/2) for every point, O(triangles) each, meaningful
   // for open and self-intersecting meshes too. shape < 0: inside any shape; else only that one.
