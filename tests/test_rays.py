@@ -68,6 +68,33 @@ def test_float32_rays_and_packets_agree(mesh_and_reference):
         assert (raw["face_id"] == a.face_id).mean() > 0.9999
 
 
+@pytest.mark.parametrize("eye_distance", [1.5, 1e4])
+def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
+    """Rays sharing one origin (mapped into the scene's frame once a block) hit as the reference
+    does, from an eye near the mesh and from one so far that each ray is moved onto the box."""
+    _, mesh = shared_mesh
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    size = np.linalg.norm(hi - lo)
+    side = 40
+    ys, xs = np.mgrid[-0.4:0.4:side * 1j, -0.4:0.4:side * 1j] / eye_distance
+    d = np.stack([xs.ravel(), ys.ravel(), -np.ones(side * side)], 1)
+    o = np.broadcast_to((lo + hi) / 2 + [0, 0, eye_distance * size], d.shape).copy()
+    for origins, directions in ((o, d), (o.astype(np.float32), d.astype(np.float32))):
+        expected = ref.intersect(ref_scene(mesh), origins.astype(float), directions.astype(float))
+        hits = RayScene(mesh).intersect(origins, directions)
+        ok = ~expected["near_edge"]
+        assert 0.1 < hits.hit.mean() and np.array_equal(hits.face_id[ok], expected["face_id"][ok])
+        both = ok & hits.hit
+        np.testing.assert_allclose(hits.t[both], expected["t"][both], rtol=1e-5 * max(1, eye_distance))
+    for k, value, message in ((70, 0.0, "ray 70 has a zero-length direction"),
+                              (71, np.nan, "ray 71 has a non-finite direction")):
+        bad = d.copy()
+        bad[k, 0] = value
+        bad[k, 1:] *= value
+        with pytest.raises(ValueError, match=message):
+            RayScene(mesh).intersect(o, bad)
+
+
 def test_occluded_matches_reference(mesh_and_reference):
     mesh, o, d, expected = mesh_and_reference
     scene = RayScene(mesh)
@@ -374,6 +401,41 @@ def test_split_votes_fall_back_to_the_winding_number():
     quadrics.add_sphere(1)
     with pytest.raises(ValueError, match="meshes only"):
         quadrics.contains(centre, method="winding")
+
+
+def test_contains_near_and_far_from_a_closed_surface_is_the_side_the_point_lies_on():
+    """Points moved off an icosphere's faces along their normals by 1e-5 to 0.1 (the sphere's
+    radius is 1) are inside exactly when moved inward (it is convex), as the winding number says
+    too; where one ray's crossings are clear, that ray decides, elsewhere the vote does."""
+    v, f = icosphere(4)
+    scene = RayScene((v, f))
+    rng = np.random.default_rng(11)
+    face = rng.integers(len(f), size=6000)
+    corners = v[f[face]]
+    on = np.einsum("ij,ijk->ik", rng.dirichlet([1, 1, 1], size=len(face)), corners)
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    offset = rng.choice([-1.0, 1.0], size=len(face)) * 10 ** rng.uniform(-5, -1, size=len(face))
+    pts = on + offset[:, None] * normal
+    for method in ("vote", "vote+winding"):
+        np.testing.assert_array_equal(scene.contains(pts, method=method), offset < 0)
+    np.testing.assert_array_equal(scene.winding_number(pts) > 0.5, offset < 0)
+
+
+def test_contains_on_closed_non_manifold_and_unwelded_meshes(tetrahedron, cube_quads):
+    v, f = tetrahedron
+    # Two tetrahedra (one turned half a turn about z) sharing only the edge from the origin to
+    # (0, 0, 1): four faces meet there, every edge is used twice or four times (closed mod 2).
+    turned = v * [-1, -1, 1]
+    pair = (np.vstack([v, turned[1:3]]), np.vstack([f, np.where(f == 1, 4, np.where(f == 2, 5, f))]))
+    pts = [[0.25, 0.25, 0.25], [-0.25, -0.25, 0.25], [0.25, -0.25, 0.25], [1, 1, 1], [0.2, 0.1, 0.5]]
+    assert RayScene(pair).contains(pts).tolist() == [True, True, False, False, True]
+    # A cube whose quads have vertices of their own: open by its indices, the vote decides.
+    cv, cf = cube_quads
+    unwelded = (cv[cf.ravel()], np.arange(cf.size).reshape(cf.shape))
+    centres = [[0.5, 0.5, 0.5], [0.1, 0.9, 0.3], [1.5, 0.5, 0.5], [0.5, 0.5, -0.01]]
+    assert RayScene(unwelded).contains(centres).tolist() == [True, True, False, False]
+    assert RayScene(cube_quads).contains(centres).tolist() == [True, True, False, False]
 
 
 @pytest.mark.slow
