@@ -160,6 +160,7 @@ IsoSurface merge_blocks(std::vector<Block>& blocks, double voxel_size, const std
   out.points.reserve(3 * n_raw);
   Index id = -1;
   for (std::size_t r = 0; r < n_raw; ++r) {
+    if (r % 65536 == 0) interruption_point();
     if (r == 0 || order[r].first != order[r - 1].first) {
       ++id;
       std::size_t raw = order[r].second;

@@ -174,12 +174,17 @@ struct System {
 };
 
 // Sums of f(i) over [0, n) in a fixed partition (the same result on any number of threads).
+// Like every loop over cells, nodes or samples here, it polls for Ctrl-C once per chunk: the
+// calling thread sees the signal only at its own interruption points, within ~1 ms of work.
+// The arrays per node slot reach hundreds of megabytes (a tenth of a second of page faults
+// each): there is a poll between their allocations too.
 using Sums = std::array<double, 2>;
 template <class F>
 Sums sums(std::size_t n, F&& f) {
   return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, n, 4096), Sums{0, 0},
       [&](const tbb::blocked_range<std::size_t>& r, Sums acc) {
+        interruption_point();
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
           const Sums v = f(i);
           acc[0] += v[0], acc[1] += v[1];
@@ -192,6 +197,7 @@ Sums sums(std::size_t n, F&& f) {
 // y = A x on the unknowns (x = 0 on the fixed nodes); returns x . y. O(unknowns + 64 sample cells).
 double apply(const System& sys, const std::vector<double>& x, std::vector<double>& y, std::vector<double>& cell_terms) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.cells.size(), 1024), [&](const auto& r) {
+    interruption_point();
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       const SampleCell& cell = sys.cells[c];
       double xs[8];
@@ -224,7 +230,11 @@ double apply(const System& sys, const std::vector<double>& x, std::vector<double
 std::vector<double> conjugate_gradients(const System& sys, std::size_t max_iterations, double tolerance,
                                         std::size_t& iterations) {
   const std::size_t n = sys.unknown_slot.size();
-  std::vector<double> x(n, 0.0), r = sys.residual, p(n), q(n), cell_terms(sys.cells.size() * 8);
+  std::vector<double> x(n, 0.0), r = sys.residual;
+  interruption_point();
+  std::vector<double> p(n), q(n);
+  interruption_point();
+  std::vector<double> cell_terms(sys.cells.size() * 8);
   Sums rz_rr = sums(n, [&](std::size_t i) {
     p[i] = r[i] / sys.diagonal[i];
     return Sums{r[i] * p[i], r[i] * r[i]};
@@ -244,6 +254,7 @@ std::vector<double> conjugate_gradients(const System& sys, std::size_t max_itera
     const double beta = next[0] / rz_rr[0];
     rz_rr = next;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
+      interruption_point();
       for (std::size_t i = range.begin(); i != range.end(); ++i) p[i] = r[i] / sys.diagonal[i] + beta * p[i];
     });
     ++iterations;
@@ -262,9 +273,12 @@ bool mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
       for (std::int64_t bj = 0; bj < map.bricks_per_axis(); ++bj)
         for (std::int64_t bk = 0; bk < map.bricks_per_axis(); ++bk) map.allocate_brick(bi, bj, bk);
     level.band.assign(std::size_t(map.slots()), 0);
-    tbb::parallel_for(std::int64_t(0), map.slots(), [&](std::int64_t s) {
-      const Site c = map.site(s);
-      level.band[std::size_t(s)] = map.in_range(c[0], c[1], c[2]);
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, map.slots(), 4096), [&](const auto& range) {
+      interruption_point();
+      for (std::int64_t s = range.begin(); s != range.end(); ++s) {
+        const Site c = map.site(s);
+        level.band[std::size_t(s)] = map.in_range(c[0], c[1], c[2]);
+      }
     });
     return true;
   }
@@ -296,6 +310,7 @@ bool mark_band(Level& level, const Samples& samples, const ScreenedPoissonOption
         for (std::int64_t bk = (c[2] - r) >> 3; bk <= (c[2] + r) >> 3; ++bk) map.allocate_brick(bi, bj, bk);
   level.band.assign(std::size_t(map.slots()), 0);
   tbb::parallel_for(std::size_t(0), active.size(), [&](std::size_t a) {
+    interruption_point();
     const Site& c = active[a];
     const std::int64_t k0 = std::max<std::int64_t>(c[2] - r, 0), k1 = std::min(c[2] + r, cells - 1);
     for (std::int64_t i = c[0] - r; i <= c[0] + r; ++i)
@@ -344,9 +359,12 @@ void classify_nodes(std::vector<Level>& levels) {
     for (int corner = 0; corner < 8; ++corner)
       nodes.allocate_brick(b[0] + (corner & 1), b[1] + (corner >> 1 & 1), b[2] + (corner >> 2 & 1));
   level.kind.assign(std::size_t(nodes.slots()), kAbsent);
+  interruption_point();
   level.value.assign(std::size_t(nodes.slots()), 0.0);
+  interruption_point();
   const bool coarsest = levels.size() == 1;
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nodes.slots(), 512), [&](const auto& range) {
+    interruption_point();
     for (std::int64_t s = range.begin(); s != range.end(); ++s) {
       const Site n = nodes.site(s);
       if (!nodes.in_range(n[0], n[1], n[2])) continue;
@@ -378,11 +396,13 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   const BrickMap& nodes = level.node_map;
   const std::size_t n_slots = std::size_t(nodes.slots());
   std::vector<std::int32_t> unknown_of(n_slots, -1);
-  for (std::size_t s = 0; s < n_slots; ++s)
+  for (std::size_t s = 0; s < n_slots; ++s) {
+    if (s % 65536 == 0) interruption_point();
     if (level.kind[s] == kUnknown) {
       unknown_of[s] = std::int32_t(sys.unknown_slot.size());
       sys.unknown_slot.push_back(std::int64_t(s));
     }
+  }
   const std::size_t n = sys.unknown_slot.size();
   sys.sigma = options.screening / (level.h * level.h);
 
@@ -406,6 +426,7 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   }
   sys.cells.resize(starts.size());
   tbb::parallel_for(std::size_t(0), sys.cells.size(), [&](std::size_t c) {
+    interruption_point();
     SampleCell& cell = sys.cells[c];
     double screening[36] = {};
     std::fill(&cell.splat[0][0], &cell.splat[0][0] + 24, 0.0);
@@ -431,9 +452,11 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
 
   // Per unknown: the (cell, corner) pairs it is a corner of.
   sys.incidence_offsets.assign(n + 1, 0);
-  for (const SampleCell& cell : sys.cells)
+  for (std::size_t c = 0; c < sys.cells.size(); ++c) {
+    if (c % 65536 == 0) interruption_point();
     for (int k = 0; k < 8; ++k)
-      if (cell.unknown[k] >= 0) ++sys.incidence_offsets[std::size_t(cell.unknown[k]) + 1];
+      if (sys.cells[c].unknown[k] >= 0) ++sys.incidence_offsets[std::size_t(sys.cells[c].unknown[k]) + 1];
+  }
   for (std::size_t u = 0; u < n; ++u) sys.incidence_offsets[u + 1] += sys.incidence_offsets[u];
   sys.incidence.resize(std::size_t(sys.incidence_offsets[n]));
   {
@@ -447,6 +470,7 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   // Screening of the current values, per (cell, corner).
   std::vector<double> screened(sys.cells.size() * 8);
   tbb::parallel_for(std::size_t(0), sys.cells.size(), [&](std::size_t c) {
+    if (c % 1024 == 0) interruption_point();
     const SampleCell& cell = sys.cells[c];
     for (int k = 0; k < 8; ++k) {
       double sum = 0;
@@ -460,15 +484,21 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
   // 1-d integrals D(-1, 0, 1) = (1/2, 0, -1/2) of phi_i' phi_j and m = (1/6, 2/3, 1/6) h of phi_i
   // phi_j: a trilinear V, one cell wider than the samples' own gradients.
   // Stored in float (sums of at most 8 cells' splats): the largest array per node slot.
+  interruption_point();
   std::vector<std::array<float, 3>> field(n_slots, {0.0f, 0.0f, 0.0f});
-  for (const SampleCell& cell : sys.cells)  // O(cells), sequential: scattered adds
+  for (std::size_t c = 0; c < sys.cells.size(); ++c) {  // O(cells), sequential: scattered adds
+    if (c % 65536 == 0) interruption_point();
     for (int k = 0; k < 8; ++k)
-      for (int d = 0; d < 3; ++d) field[std::size_t(cell.slot[k])][d] += float(cell.splat[k][d]);
+      for (int d = 0; d < 3; ++d) field[std::size_t(sys.cells[c].slot[k])][d] += float(sys.cells[c].splat[k][d]);
+  }
   constexpr double kDerivative[3] = {0.5, 0.0, -0.5}, kMass[3] = {1.0 / 6, 2.0 / 3, 1.0 / 6};
 
+  interruption_point();
   sys.neighbour.assign(6 * n, -1);
+  interruption_point();
   sys.degree.assign(n, 0);
   sys.diagonal.assign(n, 0.0);
+  interruption_point();
   sys.residual.assign(n, 0.0);
   const double inv_h2 = 1.0 / (level.h * level.h);  // b / h, G in units of h^2
   const double rhs_norm2 = sums(n, [&](std::size_t u) {
@@ -663,6 +693,7 @@ double median_sample_distance(const Level& level, const Samples& s, int finest, 
   const double to_level = std::ldexp(1.0, level.depth - finest);
   std::vector<double> distance(s.size());
   tbb::parallel_for(std::size_t(0), s.size(), [&](std::size_t i) {
+    if (i % 1024 == 0) interruption_point();
     const double g[3] = {s.g[3 * i] * to_level, s.g[3 * i + 1] * to_level, s.g[3 * i + 2] * to_level};
     const Stencil st = stencil_at(g, level.cells);
     double t[3], corner[8];
@@ -701,6 +732,7 @@ void smooth(Level& level, int passes) {
     const int axis = pass % 3;
     next = level.value;
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nodes.slots(), 4096), [&](const auto& range) {
+      interruption_point();
       for (std::int64_t slot = range.begin(); slot != range.end(); ++slot) {
         if (level.kind[std::size_t(slot)] != kUnknown) continue;
         const Site p = nodes.site(slot);
