@@ -15,6 +15,7 @@
 
 #include "ray_scene.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit {
 
@@ -336,6 +337,7 @@ void RayScene::signed_distance_lattice(const double* origin, double spacing, con
   const std::int64_t rows = dims[0] * dims[1];
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 16), [&](const tbb::blocked_range<std::int64_t>& r) {
     for (std::int64_t row = r.begin(); row < r.end(); ++row) {
+      interruption_point();  // a row is dims[2] closest-point queries
       const std::int64_t i = row / dims[1], j = row % dims[1];
       float* line = out + row * dims[2];
       unsigned previous = kNoTriangle;

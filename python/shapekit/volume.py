@@ -888,13 +888,7 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     origin = vs * lo.astype(float)
     scene = _core.RayScene("high", True)
     scene.add_mesh(points, offsets, indices, None)
-    # Slabs of about 2^18 voxels (a fraction of a second): Ctrl-C is seen between them (KeyboardInterrupt, no array).
-    array = np.empty(tuple(int(d) for d in dims), dtype=np.float32)
-    slab = max(1, int(2**18 // max(1, int(dims[1]) * int(dims[2]))))
-    for i in range(0, int(dims[0]), slab):
-        n = min(slab, int(dims[0]) - i)
-        corner = (origin[0] + vs * i, origin[1], origin[2])
-        array[i:i + n] = scene.signed_distance_lattice(corner, vs, (n, int(dims[1]), int(dims[2])), 0)
+    array = scene.signed_distance_lattice(tuple(origin), vs, tuple(int(d) for d in dims), 0)
     n_tri = int(np.sum(np.diff(offsets) - 2))
     if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT:
         return array, origin

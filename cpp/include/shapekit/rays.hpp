@@ -132,7 +132,7 @@ class RayScene {
   // negative inside. The sign is the angle-weighted pseudonormal test at the closest feature,
   // exact for a closed, consistently outward mesh. Each query is bounded by the previous point's
   // distance + spacing (distance is 1-Lipschitz), so the BVH walk stays short: O(log T) per
-  // point in practice, threaded over rows.
+  // point in practice, threaded over rows. Interruptible between rows (see interrupt.hpp).
   void signed_distance_lattice(const double* origin, double spacing, const std::int64_t* dims, Index shape,
                                float* out) const;
 
