@@ -51,6 +51,13 @@ CALLS = {
         "pointcloud.reconstruct(cloud, solver='cgal')",
         "pointcloud.reconstruct(pointcloud.PointCloud(p[:2000], p[:2000]), solver='cgal')",
     ),
+    # OpenSubdiv: the last level (3.9M quads) is one topology refinement and one interpolation
+    # of several seconds each; the call stops within either.
+    "subdivide catmull-clark": (
+        "from shapekit import subdivision, primitives\nmesh = primitives.icosphere(5)",
+        "subdivision.subdivide(mesh, 'catmull-clark', 4)",
+        "subdivision.subdivide(primitives.icosphere(1), 'catmull-clark', 1)",
+    ),
     "mesh_to_level_set exact": (
         "from shapekit import volume, primitives\nmesh = primitives.icosphere(5)",
         "volume.mesh_to_level_set(mesh, 0.004)",
@@ -61,6 +68,7 @@ CALLS = {
         "volume.mesh_to_level_set(mesh, 0.0025, method='openvdb')",
         "volume.mesh_to_level_set(primitives.icosphere(2), 0.1, method='openvdb')",
     ),
+    # One signed_distance_lattice call of 256^3 closest-point queries, polled per row.
     "mesh_to_dense_sdf": (
         "from shapekit import volume, primitives\nmesh = primitives.icosphere(4)",
         "volume.mesh_to_dense_sdf(mesh, 0.008)",

@@ -12,11 +12,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/ModifiedButterFlyT.hh>
@@ -55,11 +58,21 @@ void install_callbacks() {
   });
 }
 
+// Far's interpolation clears each value it computes once, before summing into it: polling for
+// Ctrl-C at every 4096th clear splits a level's passes (and the limit) into sub-millisecond stretches.
+void count_cleared_value() {
+  thread_local unsigned cleared = 0;
+  if (++cleared % 4096 == 0) interruption_point();
+}
+
 // A row of `width` doubles inside an interleaved buffer: the primvar type Far interpolates.
 struct Row {
   double* p;
   int width;
-  void Clear() { std::fill(p, p + width, 0.0); }
+  void Clear() {
+    count_cleared_value();
+    std::fill(p, p + width, 0.0);
+  }
   void AddWithWeight(const Row& src, double weight) {
     for (int i = 0; i < width; ++i) p[i] += weight * src.p[i];
   }
@@ -74,7 +87,10 @@ struct Rows {
 
 struct Point3 {  // layout-compatible with 3 consecutive doubles
   double x[3];
-  void Clear() { x[0] = x[1] = x[2] = 0.0; }
+  void Clear() {
+    count_cleared_value();
+    x[0] = x[1] = x[2] = 0.0;
+  }
   void AddWithWeight(const Point3& src, double weight) {
     x[0] += weight * src.x[0];
     x[1] += weight * src.x[1];
@@ -184,6 +200,25 @@ std::unique_ptr<Refiner> make_refiner(const SubdivisionInput& in, const Subdivis
   return refiner;
 }
 
+// refiner->RefineUniform(options) on a thread of its own while this one polls for Ctrl-C: Far's
+// topology refinement has no point to stop at, and a level of millions of faces takes seconds.
+// On a stop Interrupted is thrown at once; the refinement finishes in the background and the
+// last of the two threads to let go of the refiner frees it.
+void refine_uniform(const std::shared_ptr<Refiner>& refiner, Refiner::UniformOptions options) {
+  auto done = std::make_shared<std::promise<void>>();
+  std::future<void> finished = done->get_future();
+  std::thread([refiner, options, done] {
+    try {
+      refiner->RefineUniform(options);
+      done->set_value();
+    } catch (...) {
+      done->set_exception(std::current_exception());
+    }
+  }).detach();
+  while (finished.wait_for(std::chrono::milliseconds(5)) != std::future_status::ready) interruption_point();
+  finished.get();
+}
+
 // Interleaved [x y z data...] rows of the base mesh.
 std::vector<double> base_rows(const SubdivisionInput& in, int width) {
   std::vector<double> rows(in.n_vertices * width);
@@ -198,11 +233,11 @@ std::vector<double> base_rows(const SubdivisionInput& in, int width) {
 
 SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, bool limit) {
   const bool fvar = in.fvar_indices && in.fvar_width > 0;
-  std::unique_ptr<Refiner> refiner = make_refiner(in, o, fvar);
+  const std::shared_ptr<Refiner> refiner = make_refiner(in, o, fvar);
   Refiner::UniformOptions uniform(o.levels);
   uniform.fullTopologyInLastLevel = limit;
   interruption_point();
-  if (o.levels > 0) refiner->RefineUniform(uniform);
+  if (o.levels > 0) refine_uniform(refiner, uniform);
   const int levels = refiner->GetMaxLevel();
 
   const int width = 3 + static_cast<int>(in.vertex_width);
@@ -261,6 +296,7 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   out.faces.offsets.reserve(last.GetNumFaces() + 1);
   out.faces.indices.reserve(static_cast<std::size_t>(last.GetNumFaceVertices()));
   for (int f = 0; f < last.GetNumFaces(); ++f) {
+    if (f % 65536 == 0) interruption_point();
     if (holes && last.IsFaceHole(f)) continue;
     Far::ConstIndexArray verts = last.GetFaceVertices(f);
     for (int k = 0; k < verts.size(); ++k) {
