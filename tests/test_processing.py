@@ -180,7 +180,7 @@ def test_decimation_hausdorff_matches_an_independent_measure():
     points_a = np.concatenate([mesh.vertices, processing.sample_surface(mesh, 20000, 0)])
     with shapekit.checked(False):  # RayScene's own brute-force check is slow at this size
         forward = shapekit.RayScene(out).closest_point(points_a).distance
-    assert forward.max() == report.hausdorff.forward_max
+    assert math.isclose(forward.max(), report.hausdorff.forward_max, rel_tol=1e-12)  # measured in the meshes' frame
     theirs = trimesh.proximity.closest_point(trimesh.Trimesh(out.vertices, out.faces, process=False), points_a)[1]
     assert np.all(theirs >= forward - 1e-12)
     assert math.isclose(theirs.max(), forward.max(), rel_tol=1e-3)
@@ -474,6 +474,34 @@ def test_hausdorff_against_brute_force_and_known_values():
     moved = a.copy()
     moved.vertices[:, 0] += 0.25
     assert math.isclose(processing.hausdorff(a, moved).forward_max, 0.25, rel_tol=0.05)
+
+
+@pytest.mark.parametrize("offset, size", [(1e6, 1.0), (1e12, 1.0), (1e15, 1.0), (0.0, 1e-30)])
+def test_hausdorff_and_samples_far_from_the_origin_and_tiny(offset, size):
+    """The same meshes moved to ``offset`` and scaled to ``size``: the same measure (to rounding at
+    the mesh's size, while a unit mesh at 1e15 has coordinates 0.125 apart), and brute force
+    (numpy) agrees with it and finds the samples on the surface."""
+    def placed(mesh):
+        world = offset + size * mesh.vertices
+        # The mesh as stored there, brought back exactly (Sterbenz): the near twin to compare with.
+        near = (world - offset) / size
+        return shapekit.Mesh(world, mesh.faces), shapekit.Mesh(near, mesh.faces)
+
+    (a, a_near), (b, b_near) = placed(icosphere(2)), placed(icosphere(3, radius=1.1))
+    expected = processing.hausdorff(a_near, b_near, samples=500)
+    h = processing.hausdorff(a, b, samples=500)
+    for got, want in zip((h.forward_max, h.forward_mean, h.backward_max, h.backward_mean),
+                         (expected.forward_max, expected.forward_mean, expected.backward_max, expected.backward_mean)):
+        assert math.isclose(got, size * want, rel_tol=1e-9)
+    vertices_to_b = reference.point_surface_distances(b_near.vertices, a_near.vertices, (a_near.face_offsets, a_near.face_indices))
+    assert size * vertices_to_b.max() <= h.backward_max * (1 + 1e-9)
+    assert math.isclose(size * vertices_to_b.max(), h.backward_max, rel_tol=0.05)
+    assert processing.hausdorff(a, a, samples=500).max <= 1e-12 * size
+    points = processing.sample_surface(b, 500, seed=1)
+    off_surface = reference.point_surface_distances((points - offset) / size, b_near.vertices,
+                                                    (b_near.face_offsets, b_near.face_indices))
+    rounding = np.spacing(offset + 2 * size) / size  # of the world coordinates returned
+    assert off_surface.max() <= 2 * rounding + 1e-12
 
 
 def test_sample_surface_is_uniform_by_area():
