@@ -141,17 +141,11 @@ def property_suite(case):
     for scheme in ("loop", "catmull-clark", "sqrt3", "butterfly", "modified-butterfly", "doo-sabin", "midpoint"):
         if scheme in subdivision.SCHEMES:
             run(f"subdivide {scheme}", lambda: subdivision.subdivide(mesh, scheme, 1), record)
-    finite = v[np.all(np.isfinite(v), axis=1)]
-    far = bool(len(finite)) and float(np.abs(finite).max()) > 1e5 * h
-    if far:
-        # Known and open (reported in issue 18): the Hausdorff measure's closest points (Embree,
-        # float32) are off far from the origin, so the reports are not measured there.
-        outcomes["Hausdorff measure far from the origin"]["skipped (known, open)"] += 1
-    run("smooth_laplacian", lambda: processing.smooth_laplacian(mesh, 2, measure=not far), record)
-    run("smooth_taubin", lambda: processing.smooth_taubin(mesh, 2, measure=not far), record)
-    run("decimate", lambda: processing.decimate(mesh, 0.5, measure=not far), record)
-    run("remesh_isotropic", lambda: processing.remesh_isotropic(mesh, h / 3, iterations=1, measure=not far), record)
-    run("fill_holes", lambda: processing.fill_holes(mesh, measure=not far), record)
+    run("smooth_laplacian", lambda: processing.smooth_laplacian(mesh, 2), record)
+    run("smooth_taubin", lambda: processing.smooth_taubin(mesh, 2), record)
+    run("decimate", lambda: processing.decimate(mesh, 0.5), record)
+    run("remesh_isotropic", lambda: processing.remesh_isotropic(mesh, h / 3, iterations=1), record)
+    run("fill_holes", lambda: processing.fill_holes(mesh), record)
     run("sample_surface", lambda: processing.sample_surface(mesh, 16), record)
     run("repair.clean", lambda: repair.clean(mesh), record)
     run("repair.triangulate", lambda: repair.triangulate(mesh), record)
