@@ -88,8 +88,11 @@ class QuadricDecimator {
  public:
   QuadricDecimator(const HalfEdgeMesh& mesh, const DecimateOptions& options)
       : owned_(std::make_shared<DecimationState>()), state_(*owned_), options_(options) {
+    // Each step is O(F) and a fraction of a second for millions of faces: a poll for Ctrl-C between
+    // them, and inside the longer ones.
     const std::size_t n = mesh.n_vertices(), m = mesh.n_faces();
     number_spatially(mesh);
+    interruption_point();
     face_alive_.assign(m, 1);
     live_faces_ = m;
     for (std::size_t v = 0; v < n; ++v) parent_[v] = static_cast<Index>(v);
@@ -97,10 +100,14 @@ class QuadricDecimator {
     hi_ = static_cast<Index>(n);
     cos_limit_ = options.max_normal_deviation > 0 ? std::cos(options.max_normal_deviation * M_PI / 180.0) : -2.0;
     build_vertex_faces();
+    interruption_point();
     mark_boundaries();
+    interruption_point();
     if (options.feature_angle >= 0) mark_features(options.feature_angle);
     lines_ = !feature_.empty() || (!options.lock_boundary && any_boundary_);
+    interruption_point();
     init_quadrics();
+    interruption_point();
     regions_pending_ = options.parallel && m >= kRegionPhaseFaces;
     if (!regions_pending_) init_heap(0, m);
   }
@@ -262,6 +269,7 @@ class QuadricDecimator {
       order[v] = {code, static_cast<Index>(v)};
     });
     tbb::parallel_sort(order.begin(), order.end());
+    interruption_point();
     original_.resize(n);
     internal_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -278,6 +286,7 @@ class QuadricDecimator {
       ++face_start_[smallest[f] + 1];
     }
     for (std::size_t v = 0; v < n; ++v) face_start_[v + 1] += face_start_[v];
+    interruption_point();
     std::vector<std::size_t> fill(face_start_.begin(), face_start_.end() - 1);
     tri_.resize(3 * m);
     face_internal_.resize(m);
@@ -322,6 +331,7 @@ class QuadricDecimator {
     // The face holding b -> v, the reverse of slot v -> b, is one of v's own faces (where b comes
     // just before v): v's ring alone decides, no other vertex's faces are read. O(d^2) per vertex.
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t vi) {
+      if (vi % 4096 == 0) interruption_point();
       const Index v = static_cast<Index>(vi);
       thread_local std::vector<Corner> corners;
       ring(v, corners);
@@ -368,6 +378,7 @@ class QuadricDecimator {
     const double cos_limit = std::cos(degrees * M_PI / 180.0);
     feature_.assign(tri_.size(), 0);
     for (std::size_t s = 0; s < tri_.size(); ++s) {
+      if (s % 65536 == 0) interruption_point();
       const Index g = face_across(s);
       if (g < 0) continue;
       double n0[3], n1[3];
@@ -383,6 +394,7 @@ class QuadricDecimator {
   // boundary edges. Parallel over vertices, O(F).
   void init_quadrics() {
     tbb::parallel_for(std::size_t{0}, vertex_.size(), [&](std::size_t vi) {
+      if (vi % 4096 == 0) interruption_point();
       const Index v = static_cast<Index>(vi);
       Quadric& Q = vertex_[v].q;
       const Index* fs = faces_of(v);
