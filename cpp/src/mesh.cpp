@@ -19,6 +19,7 @@
 
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit {
 namespace {
@@ -241,7 +242,8 @@ HalfEdgeMesh::HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceLis
 // yielding exactly what the general builder does (edges ordered by (lo, hi), half-edge 2e along
 // the edge's first corner, a boundary vertex's outgoing half-edge its boundary one, an interior
 // vertex's the one leaving its last corner). Returns false, the mesh left empty, for input that
-// needs a split, which the general builder then handles. O(V + C) for C corners.
+// needs a split, which the general builder then handles. O(V + C) for C corners; each parallel
+// pass polls for Ctrl-C once per chunk.
 bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   using Range = tbb::blocked_range<std::size_t>;
   using Key = std::uint64_t;
@@ -260,6 +262,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   std::atomic<bool> repeats{false};
   std::vector<std::atomic<Index>> some_corner(n_vertices);
   tbb::parallel_for(Range(0, n_vertices), [&](const Range& range) {
+    interruption_point();
     for (std::size_t v = range.begin(); v != range.end(); ++v) some_corner[v].store(-1, std::memory_order_relaxed);
   });
   const std::size_t n_chunks = std::clamp<std::size_t>(tbb::this_task_arena::max_concurrency(), 1, 8);
@@ -268,6 +271,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   };
   std::vector<Index> slot(n_chunks * n_vertices, 0);  // chunk p counts bucket v in slot[p * V + v]
   tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+    interruption_point();
     Index* count = slot.data() + chunk * n_vertices;
     const Range range = chunk_faces(chunk);
     for (std::size_t f = range.begin(); f != range.end(); ++f) {
@@ -288,6 +292,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   }
   Scratch<Key> keys(n_corners);
   tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
+    interruption_point();
     Index* fill = slot.data() + chunk * n_vertices;
     const Range range = chunk_faces(chunk);
     for (std::size_t f = range.begin(); f != range.end(); ++f)
@@ -306,6 +311,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   std::vector<Index> edge_start(n_vertices + 1, 0);
   std::atomic<bool> bad_edge{false};
   tbb::parallel_for(Range(0, n_vertices), [&](const Range& range) {
+    interruption_point();
     for (std::size_t lo = range.begin(); lo != range.end(); ++lo) {
       Key* first = keys.data() + bucket_start[lo];
       Key* last = keys.data() + bucket_start[lo + 1];
@@ -335,6 +341,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   mesh_.resize(n_vertices, n_edges, n_faces);
   Scratch<Index> corner_halfedge(n_corners), halfedge_corner(2 * n_edges, -1);
   tbb::parallel_for(Range(0, n_vertices), [&](const Range& range) {
+    interruption_point();
     for (std::size_t lo = range.begin(); lo != range.end(); ++lo) {
       Index h = 2 * edge_start[lo];
       const Key* last = keys.data() + bucket_start[lo + 1];
@@ -363,6 +370,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   // one array.
   Scratch<Index> across_incoming(n_corners);  // the corner at the same vertex across c's incoming edge
   tbb::parallel_for(Range(0, n_faces), [&](const Range& range) {
+    interruption_point();
     for (std::size_t f = range.begin(); f != range.end(); ++f)
       for (Index c = faces.offsets[f], previous = faces.offsets[f + 1] - 1; c < faces.offsets[f + 1]; previous = c++)
         across_incoming[c] = opposite_corner(previous);
@@ -395,10 +403,12 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   // The rest of OpenMesh's arrays: every element is written by one thread only.
   if (n_vertices) std::copy(points, points + 3 * n_vertices, this->points());
   tbb::parallel_for(Range(0, n_vertices), [&](const Range& range) {
+    interruption_point();
     for (std::size_t v = range.begin(); v != range.end(); ++v)
       if (outgoing[v] >= 0) mesh_.set_halfedge_handle(VH(static_cast<int>(v)), HH(outgoing[v]));
   });
   tbb::parallel_for(Range(0, n_edges), [&](const Range& range) {
+    interruption_point();
     for (std::size_t e = range.begin(); e != range.end(); ++e) {
       const HH boundary(static_cast<int>(2 * e + 1));
       if (halfedge_corner[boundary.idx()] < 0)
@@ -406,6 +416,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
     }
   });
   tbb::parallel_for(Range(0, n_faces), [&](const Range& range) {
+    interruption_point();
     for (std::size_t f = range.begin(); f != range.end(); ++f) {
       const FH fh(static_cast<int>(f));
       mesh_.set_halfedge_handle(fh, HH(corner_halfedge[faces.offsets[f]]));
