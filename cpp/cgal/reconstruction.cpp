@@ -29,6 +29,7 @@
 
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/interrupt_thread.hpp"
 #include "shapekit/marching_cubes.hpp"
 
 namespace shapekit::reconstruction {
@@ -99,6 +100,8 @@ class PhaseClock {
     out_.emplace_back(phase, std::chrono::duration<double>(t - last_).count());
     last_ = t;
   }
+  // Starts the next lap now, the time since the last one not recorded (timed elsewhere).
+  void restart() { last_ = now(); }
 
  private:
   static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
@@ -116,9 +119,19 @@ struct CurrentClock {
 };
 
 struct PhaseMarkingMatrix : CGAL::Eigen_sparse_symmetric_matrix<double> {
-  explicit PhaseMarkingMatrix(int dimension) : CGAL::Eigen_sparse_symmetric_matrix<double>(dimension) {
+  using Base = CGAL::Eigen_sparse_symmetric_matrix<double>;
+  explicit PhaseMarkingMatrix(int dimension) : Base(dimension) {
     if (current_clock) current_clock->lap("refinement");
   }
+  // CGAL assembles the system a coefficient at a time (cotangent weights of each vertex's edges,
+  // seconds for a million unknowns, no callback): a poll for Ctrl-C every 4096 coefficients.
+  void set_coef(std::size_t i, std::size_t j, double value, bool new_coef = false) {
+    if (++coefficients_ % 4096 == 0) interruption_point();
+    Base::set_coef(i, j, value, new_coef);
+  }
+
+ private:
+  std::size_t coefficients_ = 0;
 };
 
 // CGAL's SparseLinearAlgebraTraits_d: conjugate gradients on the lower triangle (the matrix is
@@ -330,16 +343,30 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
     grid = block_grid(points, result.voxel_size);
   }
   // also an average spacing; the visitor is asked before each point goes into the triangulation
-  PoissonFunction function(points.begin(), points.end(), point_map, normal_map, InterruptibleVisitor());
+  struct Computation {
+    Computation(const std::vector<PointWithNormal>& points, decltype(point_map) at, decltype(normal_map) normal)
+        : function(points.begin(), points.end(), at, normal, InterruptibleVisitor()) {}
+    PoissonFunction function;
+    std::vector<std::pair<std::string, double>> seconds;
+    std::size_t iterations = 0;
+  };
+  const auto work = std::make_shared<Computation>(points, point_map, normal_map);
+  PoissonFunction& function = work->function;
   clock.lap("spacing");
-  PoissonSolver solver;
-  solver.iterations = &result.solver_iterations;
-  if (options.solver_tolerance > 0) solver.solver->setTolerance(options.solver_tolerance);
-  bool solved;
-  {
-    const CurrentClock marks(clock);
-    solved = function.compute_implicit_function(solver, InterruptibleVisitor());
-  }
+  // CGAL's Delaunay refinement has no callback and runs for seconds: refinement, assembly and
+  // solve run on a thread of their own, everything they touch in `work`.
+  const double tolerance = options.solver_tolerance;
+  const bool solved = run_interruptibly([work, tolerance] {
+    PhaseClock phases(work->seconds);
+    const CurrentClock marks(phases);
+    PoissonSolver solver;
+    solver.iterations = &work->iterations;
+    if (tolerance > 0) solver.solver->setTolerance(tolerance);
+    return work->function.compute_implicit_function(solver, InterruptibleVisitor());
+  });
+  result.seconds.insert(result.seconds.end(), work->seconds.begin(), work->seconds.end());
+  result.solver_iterations = work->iterations;
+  clock.restart();
   if (!solved)
     throw InvalidInput("Poisson reconstruction failed (the solver did not converge); "
                        "check that the normals are oriented consistently");

@@ -12,14 +12,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <future>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/ModifiedButterFlyT.hh>
@@ -28,6 +25,7 @@
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/interrupt_thread.hpp"
 #include "shapekit/mesh.hpp"
 
 namespace shapekit {
@@ -200,25 +198,6 @@ std::unique_ptr<Refiner> make_refiner(const SubdivisionInput& in, const Subdivis
   return refiner;
 }
 
-// refiner->RefineUniform(options) on a thread of its own while this one polls for Ctrl-C: Far's
-// topology refinement has no point to stop at, and a level of millions of faces takes seconds.
-// On a stop Interrupted is thrown at once; the refinement finishes in the background and the
-// last of the two threads to let go of the refiner frees it.
-void refine_uniform(const std::shared_ptr<Refiner>& refiner, Refiner::UniformOptions options) {
-  auto done = std::make_shared<std::promise<void>>();
-  std::future<void> finished = done->get_future();
-  std::thread([refiner, options, done] {
-    try {
-      refiner->RefineUniform(options);
-      done->set_value();
-    } catch (...) {
-      done->set_exception(std::current_exception());
-    }
-  }).detach();
-  while (finished.wait_for(std::chrono::milliseconds(5)) != std::future_status::ready) interruption_point();
-  finished.get();
-}
-
 // Interleaved [x y z data...] rows of the base mesh.
 std::vector<double> base_rows(const SubdivisionInput& in, int width) {
   std::vector<double> rows(in.n_vertices * width);
@@ -237,7 +216,9 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   Refiner::UniformOptions uniform(o.levels);
   uniform.fullTopologyInLastLevel = limit;
   interruption_point();
-  if (o.levels > 0) refine_uniform(refiner, uniform);
+  // Far's topology refinement has no point to stop at, and a level of millions of faces takes
+  // seconds; on a stop it finishes in the background, freeing the refiner it shares.
+  if (o.levels > 0) run_interruptibly([refiner, uniform] { refiner->RefineUniform(uniform); });
   const int levels = refiner->GetMaxLevel();
 
   const int width = 3 + static_cast<int>(in.vertex_width);
