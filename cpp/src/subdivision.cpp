@@ -25,6 +25,7 @@
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/interrupt_thread.hpp"
 #include "shapekit/mesh.hpp"
 
 namespace shapekit {
@@ -55,11 +56,21 @@ void install_callbacks() {
   });
 }
 
+// Far's interpolation clears each value it computes once, before summing into it: polling for
+// Ctrl-C at every 4096th clear splits a level's passes (and the limit) into sub-millisecond stretches.
+void count_cleared_value() {
+  thread_local unsigned cleared = 0;
+  if (++cleared % 4096 == 0) interruption_point();
+}
+
 // A row of `width` doubles inside an interleaved buffer: the primvar type Far interpolates.
 struct Row {
   double* p;
   int width;
-  void Clear() { std::fill(p, p + width, 0.0); }
+  void Clear() {
+    count_cleared_value();
+    std::fill(p, p + width, 0.0);
+  }
   void AddWithWeight(const Row& src, double weight) {
     for (int i = 0; i < width; ++i) p[i] += weight * src.p[i];
   }
@@ -74,7 +85,10 @@ struct Rows {
 
 struct Point3 {  // layout-compatible with 3 consecutive doubles
   double x[3];
-  void Clear() { x[0] = x[1] = x[2] = 0.0; }
+  void Clear() {
+    count_cleared_value();
+    x[0] = x[1] = x[2] = 0.0;
+  }
   void AddWithWeight(const Point3& src, double weight) {
     x[0] += weight * src.x[0];
     x[1] += weight * src.x[1];
@@ -198,11 +212,13 @@ std::vector<double> base_rows(const SubdivisionInput& in, int width) {
 
 SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, bool limit) {
   const bool fvar = in.fvar_indices && in.fvar_width > 0;
-  std::unique_ptr<Refiner> refiner = make_refiner(in, o, fvar);
+  const std::shared_ptr<Refiner> refiner = make_refiner(in, o, fvar);
   Refiner::UniformOptions uniform(o.levels);
   uniform.fullTopologyInLastLevel = limit;
   interruption_point();
-  if (o.levels > 0) refiner->RefineUniform(uniform);
+  // Far's topology refinement has no point to stop at, and a level of millions of faces takes
+  // seconds; on a stop it finishes in the background, freeing the refiner it shares.
+  if (o.levels > 0) run_interruptibly([refiner, uniform] { refiner->RefineUniform(uniform); });
   const int levels = refiner->GetMaxLevel();
 
   const int width = 3 + static_cast<int>(in.vertex_width);
@@ -261,6 +277,7 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   out.faces.offsets.reserve(last.GetNumFaces() + 1);
   out.faces.indices.reserve(static_cast<std::size_t>(last.GetNumFaceVertices()));
   for (int f = 0; f < last.GetNumFaces(); ++f) {
+    if (f % 65536 == 0) interruption_point();
     if (holes && last.IsFaceHole(f)) continue;
     Far::ConstIndexArray verts = last.GetFaceVertices(f);
     for (int k = 0; k < verts.size(); ++k) {
