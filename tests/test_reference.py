@@ -407,6 +407,11 @@ def test_mixed_polygons_and_csr_input_agree():
 # ============================================================================ Topology class
 
 
+def _report(vertices, faces) -> Topology:
+    """The reference's report as a :class:`Topology` (the class the facade returns)."""
+    return Topology(**vars(topology(vertices, faces)))
+
+
 def test_topology_fields_and_output():
     names = [f.name for f in dataclasses.fields(Topology)]
     assert names == [
@@ -416,7 +421,8 @@ def test_topology_fields_and_output():
         "nonmanifold_vertices", "is_orientable", "is_consistently_oriented", "signed_volume",
         "area", "bbox",
     ]
-    t = topology([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 3]])
+    assert [f.name for f in dataclasses.fields(topology([], []))] == names
+    t = _report([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 3]])
     with pytest.raises(dataclasses.FrozenInstanceError):
         t.n_edges = 3
     with pytest.raises(ValueError):
@@ -433,7 +439,7 @@ def test_topology_fields_and_output():
 
 
 def test_topology_differences():
-    base = topology([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2, 3]])
+    base = _report([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2, 3]])
     assert base.boundary_loops[0].tolist() == [0, 1, 2, 3]
     same = dataclasses.replace(base, boundary_loops=[np.array([2, 1, 0, 3])],
                                area=base.area * (1 + 1e-12))

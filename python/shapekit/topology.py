@@ -10,9 +10,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import TYPE_CHECKING, List, Optional, Union
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .reference.topology import Report
 
 __all__ = ["Topology", "topology_differences"]
 
@@ -214,9 +217,10 @@ def _set_differences(name, xs, ys, la, lb, what):
     return msg
 
 
-def topology_differences(a: Topology, b: Topology, rtol: float = 1e-9, atol: float = 1e-12,
-                         labels=("a", "b")) -> list:
-    """Human-readable differences between two :class:`Topology` reports.
+def topology_differences(a: Union[Topology, Report], b: Union[Topology, Report], rtol: float = 1e-9,
+                         atol: float = 1e-12, labels=("a", "b")) -> list:
+    """Human-readable differences between two :class:`Topology` reports (or the reference's
+    :class:`shapekit.reference.topology.Report`).
 
     Integers, booleans, ``genus`` and the index arrays are compared exactly;
     ``boundary_loops`` as multisets of cyclic sequences (equal up to rotation

@@ -124,12 +124,102 @@ Other fields
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import List, Optional
+
 import numpy as np
 
-from .._faces import as_csr, as_vertices
-from ..topology import Topology
+__all__ = ["Report", "topology", "count_inconsistent_edges"]
 
-__all__ = ["topology", "count_inconsistent_edges"]
+
+@dataclass(frozen=True, eq=False)
+class Report:
+    """The reference's topology report: the fields of :class:`shapekit.Topology`, defined above.
+    ``==`` compares every field exactly, arrays entry by entry."""
+
+    n_vertices: int
+    n_edges: int
+    n_faces: int
+    n_unreferenced_vertices: int
+    n_boundary_edges: int
+    n_boundary_loops: int
+    boundary_loops: List[np.ndarray]
+    n_components: int
+    euler_characteristic: int
+    genus: Optional[int]
+    is_closed: bool
+    is_edge_manifold: bool
+    is_vertex_manifold: bool
+    nonmanifold_edges: np.ndarray
+    nonmanifold_vertices: np.ndarray
+    is_orientable: bool
+    is_consistently_oriented: bool
+    signed_volume: Optional[float]
+    area: float
+    bbox: np.ndarray
+
+    def __eq__(self, other):
+        if not isinstance(other, Report):
+            return NotImplemented
+        return all(_same(x, y) for x, y in zip(vars(self).values(), vars(other).values()))
+
+    __hash__ = None  # type: ignore[assignment]  # compared by value: unhashable
+
+
+def _same(x, y) -> bool:
+    if isinstance(x, list):
+        return len(x) == len(y) and all(np.array_equal(a, b) for a, b in zip(x, y))
+    return bool(np.array_equal(x, y)) if isinstance(x, np.ndarray) else x == y
+
+
+def _vertices(vertices) -> np.ndarray:
+    """``vertices`` as float64 ``(n, 3)``; ValueError for another shape or a non-finite coordinate."""
+    v = np.asarray(vertices)
+    if v.size == 0:
+        v = v.reshape(0, 3)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (n, 3), got {v.shape}")
+    if np.iscomplexobj(v) or not np.issubdtype(v.dtype, np.number):
+        raise ValueError(f"vertices must have a real numeric dtype, got {v.dtype}")
+    v = v.astype(np.float64)
+    bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
+    if bad.size:
+        raise ValueError(f"vertex {bad[0]} has a non-finite coordinate: {v[bad[0]].tolist()}")
+    return v
+
+
+def _ints(values, what: str) -> np.ndarray:
+    """``values`` as a flat int64 array; ValueError unless they are integers (or empty)."""
+    a = np.asarray(values)
+    if a.size and (a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.integer)):
+        raise ValueError(f"{what} must have an integer dtype, got {a.dtype}")
+    return a.astype(np.int64).reshape(-1)
+
+
+def _faces(faces, n_vertices=None):
+    """``faces`` as int64 CSR ``(offsets, indices)``: from an ``(offsets, indices)`` tuple, an
+    ``(m, k)`` array or a list of polygons; ValueError for a face of fewer than 3 corners or a
+    vertex index outside ``[0, n_vertices)``."""
+    if isinstance(faces, tuple) and len(faces) == 2:
+        offsets, indices = _ints(faces[0], "offsets"), _ints(faces[1], "indices")
+    elif isinstance(faces, np.ndarray) and faces.ndim == 2:
+        offsets = np.arange(faces.shape[0] + 1, dtype=np.int64) * faces.shape[1]
+        indices = _ints(faces, "faces")
+    else:
+        polygons = [_ints(p, f"face {f}") for f, p in enumerate(faces)]
+        offsets = np.cumsum([0] + [len(p) for p in polygons], dtype=np.int64)
+        indices = np.concatenate(polygons) if polygons else np.zeros(0, np.int64)
+    short = np.flatnonzero(np.diff(offsets) < 3)
+    if short.size:
+        raise ValueError(f"face {short[0]} has {offsets[short[0] + 1] - offsets[short[0]]} corners "
+                         "(at least 3 are needed)")
+    limit = np.iinfo(np.int64).max if n_vertices is None else int(n_vertices)
+    bad = np.flatnonzero((indices < 0) | (indices >= limit))
+    if bad.size:
+        face = int(np.searchsorted(offsets, bad[0], side="right") - 1)
+        raise ValueError(f"face {face} refers to vertex {indices[bad[0]]} but there are only {limit} vertices"
+                         if indices[bad[0]] >= 0 else f"face {face} refers to vertex {indices[bad[0]]}")
+    return offsets, indices
 
 
 def _components(n_nodes, a, b):
@@ -230,7 +320,7 @@ class _Mesh:
 
 def count_inconsistent_edges(faces, n_vertices=None):
     """Number of edges with exactly two half-edges going the same way."""
-    offsets, indices = as_csr(faces, n_vertices)
+    offsets, indices = _faces(faces, n_vertices)
     if n_vertices is None:
         n_vertices = int(indices.max()) + 1 if indices.size else 0
     n = int(n_vertices)
@@ -359,16 +449,17 @@ def _fan_triangles(mesh, V):
     return p0, V[idx[t]], V[idx[t + 1]]
 
 
-def topology(vertices, faces) -> Topology:
+def topology(vertices, faces) -> Report:
     """Reference topology report of the mesh ``(vertices, faces)`` as stored.
 
-    ``vertices``: ``(n, 3)`` array-like; ``faces``: anything accepted by
-    :func:`shapekit._faces.as_csr`.  See the module docstring for the exact
-    definitions.
+    ``vertices``: ``(n, 3)`` array-like; ``faces``: an ``(m, k)`` integer
+    array, a list of polygons or an ``(offsets, indices)`` tuple, as
+    :class:`shapekit.Mesh` takes them.  See the module docstring for the
+    exact definitions.
     """
-    V = as_vertices(vertices)
+    V = _vertices(vertices)
     n = V.shape[0]
-    offsets, indices = as_csr(faces, n)
+    offsets, indices = _faces(faces, n)
     mesh = _Mesh(n, offsets, indices)
     m = mesh.m
 
@@ -443,7 +534,7 @@ def topology(vertices, faces) -> Topology:
         signed_volume = float(np.einsum("ij,ij->i", p0, np.cross(p1, p2)).sum() / 6.0)
     bbox = np.zeros((2, 3)) if n == 0 else np.stack([V.min(axis=0), V.max(axis=0)])
 
-    return Topology(
+    return Report(
         n_vertices=n,
         n_edges=mesh.n_edges,
         n_faces=m,
