@@ -4,6 +4,7 @@ import pytest
 
 import shapekit
 from conftest import icosphere, run_isolated, shared_path
+from shapekit._checks.rays import reference_shapes
 from shapekit.rays import RayScene, random_rays
 from shapekit.reference import rays as ref
 
@@ -233,7 +234,7 @@ def test_sphere_hits_are_analytic():
     o = rng.normal(size=(2000, 3)) * 5
     d = rng.normal(size=(2000, 3))
     hits = scene.intersect(o, d)
-    expected = ref.intersect(scene._reference_shapes(), o, d)
+    expected = ref.intersect(reference_shapes(scene), o, d)
     assert np.array_equal(hits.hit, np.isfinite(expected["t"]))
     np.testing.assert_allclose(hits.t[hits.hit], expected["t"][hits.hit], rtol=1e-5)
     c = np.array([1, 2, 3])
@@ -264,7 +265,7 @@ def test_quadric_coefficients_follow_the_text_order():
     g = np.array([0, 0.25, 4.0])
     np.testing.assert_allclose(np.abs(h.normal[1]), g / np.linalg.norm(g), atol=1e-6)
     # The numpy reference reads the coefficients in the same order.
-    expected = ref.intersect(scene._reference_shapes(), [[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
+    expected = ref.intersect(reference_shapes(scene), [[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
     np.testing.assert_allclose(expected["t"], h.t, atol=1e-9)
     assert shapekit.implicit.quadric([0, 0, 0, 0, 1, 0, 0, 0, 0, -1])(2.0, 0.0, 0.5) == pytest.approx(0)
     assert shapekit.implicit.quadric([0, 0, 0, 0, 0, 1, 0, 0, 0, -1])(0.0, 4.0, 0.25) == pytest.approx(0)
@@ -288,10 +289,10 @@ def test_general_quadric_cylinder_and_hyperboloid():
     rng = np.random.default_rng(8)
     o, d = rng.normal(size=(3000, 3)) * 6 + [5, 0, 0], rng.normal(size=(3000, 3))
     got = scene.intersect(o, d)
-    expected = ref.intersect(scene._reference_shapes(), o, d)
+    expected = ref.intersect(reference_shapes(scene), o, d)
     assert np.array_equal(got.mesh_id, expected["mesh_id"])
     np.testing.assert_allclose(got.t[got.hit], expected["t"][got.hit], rtol=1e-5, atol=1e-6)
-    assert np.array_equal(scene.all_hits(o, d).counts, ref.all_hit_counts(scene._reference_shapes(), o, d)["counts"])
+    assert np.array_equal(scene.all_hits(o, d).counts, ref.all_hit_counts(reference_shapes(scene), o, d)["counts"])
 
 
 def test_placed_quadrics_are_intersected_in_their_own_frame():
@@ -316,11 +317,11 @@ def test_placed_quadrics_are_intersected_in_their_own_frame():
     rng = np.random.default_rng(4)
     o, d = rng.normal(size=(4000, 3)) * 5, rng.normal(size=(4000, 3))
     got = scene.intersect(o, d)
-    expected = ref.intersect(scene._reference_shapes(), o, d)
+    expected = ref.intersect(reference_shapes(scene), o, d)
     assert np.array_equal(got.mesh_id, expected["mesh_id"])
     np.testing.assert_allclose(got.t[got.hit], expected["t"][got.hit], rtol=1e-6, atol=1e-6)
     assert np.all(np.einsum("ij,ij->i", got.normal[got.hit], expected["normal"][got.hit]) > 1 - 1e-5)
-    assert np.array_equal(scene.all_hits(o, d).counts, ref.all_hit_counts(scene._reference_shapes(), o, d)["counts"])
+    assert np.array_equal(scene.all_hits(o, d).counts, ref.all_hit_counts(reference_shapes(scene), o, d)["counts"])
     with pytest.raises(ValueError, match="singular"):
         scene.add_quadric([1, 1, 1, 0, 0, 0, 0, 0, 0, -1], [-1] * 3, [1] * 3, transform=np.diag([1.0, 0, 1, 1]))
 
@@ -497,7 +498,7 @@ def quadric_scene(q, lo, hi, transform=None):
 def assert_matches_reference(scene, pts, rtol=1e-9):
     with shapekit.checked(False):   # compared with the reference right here
         got = scene.closest_point(pts)
-    want = ref.closest_point(scene._reference_shapes(), pts)
+    want = ref.closest_point(reference_shapes(scene), pts)
     np.testing.assert_allclose(got.distance, want["distance"], rtol=rtol, atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(got.point - pts, axis=1), got.distance, rtol=1e-12, atol=1e-12)
     return got
@@ -505,7 +506,7 @@ def assert_matches_reference(scene, pts, rtol=1e-9):
 
 def on_quadric(scene, got, shape=0):
     """|f| / |grad f| at the closest points in the quadric's own frame, and the local points."""
-    s = scene._reference_shapes()[shape]
+    s = reference_shapes(scene)[shape]
     A, b, c, N = ref.world_quadric(s)
     x = got.point
     f = np.einsum("ni,ij,nj->n", x, A, x) + x @ b + c
@@ -579,7 +580,7 @@ def test_closest_point_on_hyperboloid_and_paraboloid():
         got = assert_matches_reference(scene, pts)
         residual, local = on_quadric(scene, got)
         assert residual.max() < 1e-10
-        lo, hi = scene._reference_shapes()[0]["lo"], scene._reference_shapes()[0]["hi"]
+        lo, hi = reference_shapes(scene)[0]["lo"], reference_shapes(scene)[0]["hi"]
         assert np.all((local >= lo - 1e-9) & (local <= hi + 1e-9))
 
 
@@ -631,7 +632,7 @@ def test_signed_distance_of_a_closed_ellipsoid():
     assert 0.2 < inside.mean() < 0.8
     sd = scene.signed_distance(pts)
     assert np.array_equal(sd < 0, inside)
-    want = ref.closest_point(scene._reference_shapes(), pts)["distance"]
+    want = ref.closest_point(reference_shapes(scene), pts)["distance"]
     np.testing.assert_allclose(np.abs(sd), want, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(scene.signed_distance([[0, 0, 0], [0, 0, 1]]), [-0.5, 0.5], atol=1e-12)
 
@@ -650,7 +651,7 @@ def test_closest_point_mixed_scene_in_checked_mode():
         got = scene.closest_point(pts)
         scene.signed_distance(pts[:50])
     assert set(np.unique(got.mesh_id)) == {0, 1, cyl, hyp}
-    want = ref.closest_point(scene._reference_shapes(), pts)
+    want = ref.closest_point(reference_shapes(scene), pts)
     np.testing.assert_allclose(got.distance, want["distance"], rtol=1e-9)
     assert np.array_equal(got.mesh_id, want["mesh_id"])
     # Checked mode reports a wrong answer (here: a tampered core result).

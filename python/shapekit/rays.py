@@ -28,9 +28,9 @@ contains no point, and has no closest point (NaN, -1, distance inf). Rays with N
 components, zero-length directions, tnear < 0 or tfar < tnear raise ValueError naming the first
 such ray.
 
-Checked mode compares with the numpy reference (:mod:`shapekit.reference.rays`) only when
-rays (or points) x triangles <= 5e7 (closest points with general quadrics: up to 2000
-points); larger calls are not checked.
+Checked mode compares with the numpy reference (:mod:`shapekit.reference.rays`) up to the
+limits ``rays.pairs`` (rays or points x triangles) and ``rays.quadric_points`` of
+:data:`shapekit.checked.LIMITS`.
 """
 from __future__ import annotations
 
@@ -40,15 +40,13 @@ from typing import Any, List, Optional, Sequence, Union, cast
 import numpy as np
 
 from . import _core
+from ._checks import rays as _check
 from ._faces import real_array, vertex_array
-from .checked import array_differences, is_checked, verify
 from .reference import rays as _reference
 
 __all__ = ["AllHits", "ClosestPoints", "HIT_FIELDS", "RayHits", "RayScene", "random_rays"]
 
 HIT_FIELDS = ("mesh_id", "face_id", "triangle", "u", "v", "normal")
-_CHECK_LIMIT = 5e7
-_QUADRIC_CHECK_LIMIT = 2000  # points per checked closest_point call with general quadrics (sampled reference)
 
 
 @dataclass(frozen=True)
@@ -260,19 +258,13 @@ class RayScene:
             raise ValueError(f"unknown hit fields {unknown}; choose from t, {', '.join(HIT_FIELDS)}")
         raw = self._scene.intersect(origins, directions, tnear, tfar, 0, fields)
         hits = RayHits(**raw, origins=origins, directions=directions)
-        if self._checkable(len(hits)):
-            verify("RayScene.intersect", hits, lambda: self._reference_intersect(origins, directions, tnear, tfar),
-                   _hit_differences)
-        return hits
+        return _check.intersect(hits, self, origins, directions, tnear, tfar)
 
     def occluded(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> np.ndarray:
         """(N,) bool: anything in [tnear, tfar] along the ray (shadow rays; stops at the first hit)."""
         origins, directions = _rays_arrays(origins, directions)
         result = self._scene.occluded(origins, directions, tnear, tfar)
-        if self._checkable(len(result)):
-            verify("RayScene.occluded", result, lambda: self._reference_intersect(origins, directions, tnear, tfar),
-                   lambda got, ref: _mask_differences("occluded", got, np.isfinite(ref["t"]), ref["near_edge"]))
-        return result
+        return _check.occluded(result, self, origins, directions, tnear, tfar)
 
     def all_hits(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> AllHits:
         """Every hit along each ray, sorted by t (see :class:`AllHits`).
@@ -286,13 +278,7 @@ class RayScene:
         mesh thus has an even number of hits when it starts outside."""
         origins, directions = _rays_arrays(origins, directions)
         result = AllHits(*self._scene.all_hits(origins, directions, tnear, tfar))
-        if self._checkable(len(result.counts)):
-            def reference():
-                o, d, tn, tf = self._reference_rays(origins, directions, tnear, tfar)
-                return _reference.all_hit_counts(self._reference_shapes(), o, d, tn, tf)
-            verify("RayScene.all_hits", result, reference,
-                   lambda got, ref: _count_differences(got.counts, ref["counts"], ref["near_edge"]))
-        return result
+        return _check.all_hits(result, self, origins, directions, tnear, tfar)
 
     def contains(self, points: Any, mesh_id: Optional[int] = None, directions: int = 3,
                  method: str = "vote+winding") -> np.ndarray:
@@ -311,12 +297,7 @@ class RayScene:
             raise ValueError(f"directions must be between 1 and 7, got {directions}")
         shape = self._shape_index(mesh_id)
         result = self._scene.contains(pts, n_dirs, shape, method)
-        cost = len(pts) * (n_dirs if method != "winding" else 1)
-        if self._checkable(cost):
-            shapes = self._reference_shapes() if mesh_id is None else [self._reference_shapes()[shape]]
-            verify("RayScene.contains", result, lambda: _reference.contains(shapes, pts, n_dirs, method),
-                   lambda got, ref: _contains_differences(got, ref, pts, self))
-        return result
+        return _check.contains(result, self, pts, shape, n_dirs, method)
 
     def winding_number(self, points: Any, mesh_id: Optional[int] = None) -> np.ndarray:
         """(N,) float generalized winding number (Jacobson et al. 2013) of the scene's meshes
@@ -326,11 +307,7 @@ class RayScene:
         pts = _as_points(points)
         shape = self._shape_index(mesh_id)
         result = self._scene.winding_number(pts, shape)
-        if self._checkable(len(pts)):
-            shapes = self._reference_shapes() if mesh_id is None else [self._reference_shapes()[shape]]
-            verify("RayScene.winding_number", result, lambda: _reference.winding_number(shapes, pts),
-                   lambda got, ref: array_differences("winding number", got, ref, rtol=1e-9, atol=1e-9))
-        return result
+        return _check.winding_number(result, self, pts, shape)
 
     def _shape_index(self, mesh_id: Optional[int]) -> int:
         shape = -1 if mesh_id is None else int(mesh_id)
@@ -352,11 +329,7 @@ class RayScene:
         reference."""
         pts = _as_points(points)
         result = ClosestPoints(*self._scene.closest_point(pts))
-        quadrics = any(isinstance(s, dict) and s.get("sphere") is None for s in self._shapes)
-        if self._checkable(len(pts)) and (not quadrics or len(pts) <= _QUADRIC_CHECK_LIMIT):
-            verify("RayScene.closest_point", result, lambda: _reference.closest_point(self._reference_shapes(), pts),
-                   lambda got, ref: _closest_differences(got, ref, self._scale()))
-        return result
+        return _check.closest_point(result, self, pts)
 
     def signed_distance(self, points: Any, mesh_id: Optional[int] = None) -> np.ndarray:
         """(N,) distance from each of the (N, 3) points to the closest surface point (of any
@@ -423,43 +396,6 @@ class RayScene:
                     out[rows[on_quad]] = bilinear_interpolate(values[corners], uv)
         return out
 
-    # ------------------------------------------------------------------ checked mode
-    def _n_triangles(self) -> int:
-        return sum(len(s.indices) - 2 * (len(s.offsets) - 1) if isinstance(s, _MeshEntry) else 1
-                   for s in self._shapes)
-
-    def _checkable(self, n: int) -> bool:
-        return is_checked() and n * max(self._n_triangles(), 1) <= _CHECK_LIMIT
-
-    def _reference_shapes(self) -> List[dict]:
-        out = []
-        for s in self._shapes:
-            if isinstance(s, _MeshEntry):
-                out.append({"kind": "mesh", "vertices": s.world_vertices(), "offsets": s.offsets, "indices": s.indices})
-            else:
-                out.append(s)
-        return out
-
-    def _scale(self) -> float:
-        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-        for s in self._reference_shapes():
-            pts = s["vertices"] if s["kind"] == "mesh" else np.stack([s["lo"], s["hi"]])
-            if len(pts):
-                lo, hi = np.minimum(lo, pts.min(0)), np.maximum(hi, pts.max(0))
-        return float(np.linalg.norm(hi - lo)) if np.all(np.isfinite(lo)) else 1.0
-
-    @staticmethod
-    def _reference_rays(origins, directions, tnear, tfar):
-        o = np.asarray(origins, dtype=float)
-        d = np.asarray(directions, dtype=float)
-        tn = 0.0 if tnear is None else np.asarray(tnear, dtype=float)
-        tf = np.inf if tfar is None else np.asarray(tfar, dtype=float)
-        return o, d, tn, tf
-
-    def _reference_intersect(self, origins, directions, tnear, tfar):
-        o, d, tn, tf = self._reference_rays(origins, directions, tnear, tfar)
-        return _reference.intersect(self._reference_shapes(), o, d, tn, tf)
-
 
 def _rays_arrays(origins: Any, directions: Any):
     """Origins and directions as arrays of a real dtype: both float32 if both are (traced as they
@@ -514,46 +450,3 @@ def _as_mesh_list(meshes) -> list:
 def _as_points(points) -> np.ndarray:
     return vertex_array(points, "points")
 
-
-def _hit_differences(got: RayHits, ref: dict) -> List[str]:
-    out = []
-    ok = ~ref["near_edge"]
-    hit_ref = np.isfinite(ref["t"])
-    bad = np.flatnonzero(ok & (got.hit != hit_ref))
-    out += [f"ray {i}: hit {bool(got.hit[i])} != reference {bool(hit_ref[i])}" for i in bad[:10]]
-    both = ok & got.hit & hit_ref
-    if got.mesh_id is not None:
-        bad = np.flatnonzero(both & (got.mesh_id != ref["mesh_id"]))
-        out += [f"ray {i}: mesh {got.mesh_id[i]} != reference {ref['mesh_id'][i]}" for i in bad[:10]]
-    if got.face_id is not None:
-        bad = np.flatnonzero(both & (got.face_id != ref["face_id"]))
-        out += [f"ray {i}: face {got.face_id[i]} != reference {ref['face_id'][i]}" for i in bad[:10]]
-    tol = 1e-4 * np.maximum(1.0, np.abs(ref["t"]))
-    with np.errstate(invalid="ignore"):
-        bad = np.flatnonzero(both & ~(np.abs(got.t - ref["t"]) <= tol))
-    out += [f"ray {i}: t {got.t[i]} != reference {ref['t'][i]}" for i in bad[:10]]
-    return out
-
-
-def _mask_differences(name, got, ref, near_edge) -> List[str]:
-    bad = np.flatnonzero(~near_edge & (np.asarray(got) != ref))
-    return [f"{name}[{i}]: {bool(got[i])} != reference {bool(ref[i])}" for i in bad[:10]]
-
-
-def _count_differences(got, ref, near_edge) -> List[str]:
-    bad = np.flatnonzero(~near_edge & (got != ref))
-    return [f"ray {i}: {got[i]} hits != reference {ref[i]}" for i in bad[:10]]
-
-
-def _contains_differences(got, ref, pts, scene: RayScene) -> List[str]:
-    bad = np.flatnonzero(got != ref)
-    if not len(bad):
-        return []
-    # Points on (or within float32 rounding of) the surface may go either way.
-    near = _reference.closest_point(scene._reference_shapes(), pts[bad])["distance"] <= 1e-5 * scene._scale()
-    return [f"point {i}: inside {bool(got[i])} != reference {bool(ref[i])}" for i in bad[~near][:10]]
-
-
-def _closest_differences(got: ClosestPoints, ref: dict, scale: float) -> List[str]:
-    bad = np.flatnonzero(~np.isclose(got.distance, ref["distance"], rtol=1e-9, atol=1e-9 * scale, equal_nan=True))
-    return [f"point {i}: distance {got.distance[i]} != reference {ref['distance'][i]}" for i in bad[:10]]
