@@ -21,12 +21,11 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._checks import csg as _check
 from ._optional import cgal
-from .checked import is_checked, verify
 from .mesh import Mesh, as_mesh, mesh_arguments
 
 ENGINES = ("auto", "corefine", "nef")
-_CHECK_FACE_LIMIT = 20_000  # checked mode's brute-force membership test costs samples x faces
 
 
 @mesh_arguments("mesh")
@@ -174,17 +173,6 @@ def _cleaned(mesh: Mesh, clean) -> Mesh:
     return mesh
 
 
-def _verify_boolean(op: str, a: Mesh, b: Mesh, result: Mesh) -> Mesh:
-    if not is_checked() or a.n_faces + b.n_faces + result.n_faces > _CHECK_FACE_LIMIT:
-        return result
-    from .reference import csg as reference
-
-    return verify(f"csg.{op}", result, lambda: None,
-                  lambda got, _: reference.membership_differences(
-                      op, (a.vertices, a.faces), (b.vertices, b.faces),
-                      (got.vertices, got.faces if got.n_faces else np.zeros((0, 3), int))))
-
-
 def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
     if len(meshes) < 2:
         raise ValueError(f"{op} needs at least two meshes, got {len(meshes)}")
@@ -200,7 +188,7 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
             mesh = Mesh._from_arrays(points, offsets, indices)
-        return _verify_boolean(op, a, b, _cleaned(mesh, clean))
+        return _check.boolean(op, a, b, _cleaned(mesh, clean))
     # Many operands: fold left, exact between steps (no rounding, no re-checking results).
     solid = ExactSolid(meshes[0], check=check, name=names[0])
     for mesh, name in zip(meshes[1:], names[1:]):
