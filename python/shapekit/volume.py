@@ -44,21 +44,15 @@ import numpy as np
 
 from . import _core
 from ._args import memory_limit, whole_number
+from ._checks import volume as _check
 from ._faces import fan_triangles
-from .checked import array_differences, is_checked, verify
 from .mesh import Mesh, MeshLike, as_mesh
-from .reference import volume as _reference
 
 __all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "marching_cubes", "mesh_to_coverage",
            "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_surface_voxels",
            "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
 
-_CHECK_DENSE_LIMIT = 16_000_000
 _MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
-_CHECK_TRIANGLE_LIMIT = 20_000
-_CHECK_VOXELS = 500
-_CHECK_MC_SAMPLES = 2_000_000
-_CHECK_SURFACE_TRIANGLES = 2_000
 _DTYPES = ("float", "bool", "uint8")
 
 
@@ -333,14 +327,7 @@ class Volume:
         Non-finite points raise ValueError."""
         pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
         result = self._grid.sample(pts)
-        if not is_checked() or self._grid.dense_bytes > 4 * _CHECK_DENSE_LIMIT:
-            return result
-
-        def reference():
-            dense, origin = self.to_dense(padding=1)
-            return _reference.trilinear(dense, origin, self.voxel_size, pts, self.background)
-        return verify("Volume.sample", result, reference,
-                      lambda a, b: array_differences("sample", a, b, rtol=1e-5, atol=1e-5 * max(1.0, abs(self.background))))
+        return _check.sample(result, self, pts)
 
     # ------------------------------------------------------------------ level-set queries
     def gradient(self, points: Any, step: Optional[float] = None) -> np.ndarray:
@@ -582,12 +569,7 @@ class Volume:
         points, triangles = grid.marching_cubes(iso)
         if self.dtype != "float":  # occupied is above the isovalue here: face out of it
             triangles = np.ascontiguousarray(triangles[:, ::-1])
-        if is_checked() and self._grid.dense_bytes <= 4 * _CHECK_MC_SAMPLES:
-            def reference():
-                dense, origin = (self if self.dtype == "float" else self.astype("float")).to_dense(padding=8)
-                p, t = _reference.marching_cubes(dense, iso, self.voxel_size, origin)
-                return p, (t if self.dtype == "float" else t[:, ::-1])
-            verify("Volume.marching_cubes", (points, triangles), reference, _same_triangles)
+        points, triangles = _check.volume_marching_cubes((points, triangles), self, iso)
         return Mesh._from_triangles(points, triangles)
 
     def _repr_png_(self) -> Optional[bytes]:
@@ -649,16 +631,6 @@ def _closed_mesh_arrays(mesh: MeshLike, operation: str):
     return m, _mesh_arrays(m)
 
 
-def _same_triangles(result, expected) -> list:
-    """Differences between two triangle meshes as oriented triangles of coordinates."""
-    (p, t), (q, u) = result, expected
-    if len(t) != len(u) or len(p) != len(q):
-        return [f"{len(p)} vertices and {len(t)} triangles, reference {len(q)} and {len(u)}"]
-    a, b = _reference.canonical_triangles(p, t, 5), _reference.canonical_triangles(q, u, 5)
-    bad = np.argwhere(np.any(np.abs(a - b) > 2e-5, axis=1)).reshape(-1)
-    return [f"triangle {a[i].reshape(3, 3).tolist()} vs reference {b[i].reshape(3, 3).tolist()}" for i in bad[:10]]
-
-
 def _default_isovalue(kind: str) -> float:
     """The isovalue halfway between outside and inside: 0 for float data (a signed distance),
     0.5 for bool and 127.5 for uint8 occupancy (where 0 would find no surface at all)."""
@@ -687,10 +659,7 @@ def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: fl
     if not math.isfinite(iso):
         raise ValueError(f"isovalue must be finite, got {isovalue!r}")
     o, vs = _origin(origin), _voxel_size(voxel_size)
-    result = _core.marching_cubes(a, iso, vs, o)
-    if not is_checked() or a.size > _CHECK_MC_SAMPLES:
-        return result
-    return verify("marching_cubes", result, lambda: _reference.marching_cubes(a, iso, vs, o), _same_triangles)
+    return _check.marching_cubes(_core.marching_cubes(a, iso, vs, o), a, iso, vs, o)
 
 
 def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
@@ -707,26 +676,7 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_occupancy")
     _check_band("mesh_to_occupancy", points, offsets, indices, vs, 2.0, max_memory)
     vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
-    n_tri = int(np.sum(np.diff(offsets) - 2))
-    if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT or vol.index_bbox is None:
-        return vol
-    b = vol.index_bbox
-    rng = np.random.default_rng(0)
-    ijk = rng.integers(b[0] - 2, b[1] + 3, size=(_CHECK_VOXELS, 3))
-    got = vol.values_at(ijk) != 0
-    centres = vol.index_to_world(ijk)
-    triangles = _reference.triangulate(offsets, indices)
-
-    def differences(result, expected):
-        inside, distance = expected
-        # The band is exact, but the interior mask thresholds its float32 values: centres within
-        # float rounding of the surface may go either way.
-        return [f"voxel {tuple(ijk[n])}: occupied {got[n]}, winding number says {inside[n]}"
-                for n in range(len(ijk)) if got[n] != inside[n] and distance[n] > 1e-4 * vs]
-    return verify("mesh_to_occupancy", vol,
-                  lambda: (_reference.winding_number(centres, points, triangles) > 0.5,
-                           _reference.point_triangle_distance(centres, points, triangles)), differences)
-
+    return _check.mesh_to_occupancy(vol, points, offsets, indices)
 
 def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *,
                            max_memory: Optional[float] = None) -> np.ndarray:
@@ -747,15 +697,7 @@ def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[f
         _check_band("mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory,
                     bytes_per_voxel=20)
     ijk = _core.surface_voxels(points, offsets, indices, vs, o)
-    n_tri = int(np.sum(np.diff(offsets) - 2))
-    if not is_checked() or n_tri > _CHECK_SURFACE_TRIANGLES:
-        return ijk
-    triangles = _reference.triangulate(offsets, indices)
-    return verify("mesh_to_surface_voxels", ijk, lambda: _reference.surface_voxels(points, triangles, vs, o),
-                  lambda a, b: [] if a.shape == b.shape and np.array_equal(a, b) else
-                  [f"{len(a)} voxels, the clipping reference {len(b)}; "
-                   f"{len(set(map(tuple, a.tolist())) ^ set(map(tuple, b.tolist())))} differ"])
-
+    return _check.mesh_to_surface_voxels(ijk, points, offsets, indices, vs, o)
 
 def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
                      max_memory: Optional[float] = None) -> Volume:
@@ -773,31 +715,7 @@ def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
     _check_band("mesh_to_coverage", points, offsets, indices, vs, 3.0, max_memory)
     s = int(supersample)
     vol = Volume(_grid=_core.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
-    n_tri = int(np.sum(np.diff(offsets) - 2))
-    if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT or vol.active_voxel_count == 0:
-        return vol
-    ijk, values = vol.active_voxels()
-    partial = np.flatnonzero(values < 255)
-    pick = partial[np.random.default_rng(0).choice(len(partial), min(100, len(partial)), replace=False)]
-    offsets_sub = (np.arange(s) + 0.5) / s - 0.5
-    sub = np.stack(np.meshgrid(offsets_sub, offsets_sub, offsets_sub, indexing="ij"), -1).reshape(-1, 3)
-    samples = (vol.index_to_world(ijk[pick])[:, None, :] + vs * sub[None]).reshape(-1, 3)
-    triangles = _reference.triangulate(offsets, indices)
-
-    def differences(result, expected):
-        error = np.abs(values[pick] / 255.0 - expected)
-        # The C++ side interpolates the signed distance between voxel centres, so at creases and
-        # thin parts some sub-points fall on the other side (bunny at 40 voxels: median error
-        # 0.03, 90th percentile 0.10, worst 0.39 of a voxel): the check bounds the distribution.
-        if np.median(error) <= 0.08 and np.mean(error > 0.25) <= 0.1:
-            return []
-        worst = np.argsort(error)[::-1][:5]
-        return [f"median coverage error {np.median(error):.3f}, {np.mean(error > 0.25):.0%} above 0.25"] + [
-            f"voxel {tuple(ijk[pick[n]])}: coverage {values[pick[n]] / 255:.3f}, brute-force sub-points "
-            f"{expected[n]:.3f}" for n in worst]
-    return verify("mesh_to_coverage", vol, lambda: np.mean(
-        (_reference.winding_number(samples, points, triangles) > 0.5).reshape(len(pick), -1), axis=1), differences)
-
+    return _check.mesh_to_coverage(vol, points, offsets, indices, s)
 
 def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0, method: str = "exact", *,
                       max_memory: Optional[float] = None) -> Volume:
@@ -823,24 +741,7 @@ def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0
     _check_band("mesh_to_level_set", points, offsets, indices, vs, hw, max_memory)
     build = _core.Volume.mesh_to_exact_level_set if method == "exact" else _core.Volume.mesh_to_level_set
     vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
-    n_tri = int(np.sum(np.diff(offsets) - 2))
-    if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT:
-        return vol
-    ijk, values = vol.active_voxels()
-    pick = np.random.default_rng(0).choice(len(ijk), size=min(_CHECK_VOXELS, len(ijk)), replace=False)
-    triangles = _reference.triangulate(offsets, indices)
-    tolerance = 0.5 * math.sqrt(3) * vs  # half a voxel diagonal
-
-    def differences(result, expected):
-        got = values[pick]
-        lines = [f"voxel {tuple(ijk[i])}: level set {got[n]:.6g}, brute force {expected[n]:.6g}"
-                 for n, i in enumerate(pick)
-                 if abs(got[n] - expected[n]) > tolerance or (abs(expected[n]) > tolerance and
-                                                              np.sign(got[n]) != np.sign(expected[n]))]
-        return lines
-    return verify("mesh_to_level_set", vol,
-                  lambda: _reference.signed_distance(vol.index_to_world(ijk[pick]), points, triangles), differences)
-
+    return _check.mesh_to_level_set(vol, points, offsets, indices)
 
 def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: float = 3.0, *,
                               max_memory: Optional[float] = None) -> Volume:
@@ -895,21 +796,7 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
         n = min(slab, int(dims[0]) - i)
         corner = (origin[0] + vs * i, origin[1], origin[2])
         array[i:i + n] = scene.signed_distance_lattice(corner, vs, (n, int(dims[1]), int(dims[2])), 0)
-    n_tri = int(np.sum(np.diff(offsets) - 2))
-    if not is_checked() or n_tri > _CHECK_TRIANGLE_LIMIT:
-        return array, origin
-    rng = np.random.default_rng(0)
-    pick = rng.integers(0, dims, size=(min(_CHECK_VOXELS, array.size), 3))
-    triangles = _reference.triangulate(offsets, indices)
-    tolerance = 1e-5 * max(1.0, float(np.abs(points).max()))
-
-    def differences(result, expected):
-        got = result[0][tuple(pick.T)]
-        return [f"voxel {tuple(lo + pick[n])}: dense SDF {got[n]:.7g}, brute force {expected[n]:.7g}"
-                for n in range(len(pick)) if abs(got[n] - expected[n]) > tolerance]
-    return verify("mesh_to_dense_sdf", (array, origin),
-                  lambda: _reference.signed_distance(origin + vs * pick, points, triangles), differences)
-
+    return _check.mesh_to_dense_sdf((array, origin), points, offsets, indices, vs, lo)
 
 def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width: float = 3.0, *,
                         max_memory: Optional[float] = None) -> Volume:
