@@ -21,10 +21,9 @@ from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tu
 import numpy as np
 
 from . import _core
+from ._checks import mesh as _check
 from ._faces import as_vertices, face_arrays, vertex_array
 from ._types import NormalWeighting, OnNonManifold, PathLike, SubdivisionScheme
-from .checked import array_differences, verify
-from .reference import mesh as _reference
 from .topology import Topology
 
 # Attributes with one row per stored vertex; vertex copies made by a split inherit their row.
@@ -542,9 +541,7 @@ class Mesh:
     def vertex_neighbors(self) -> Csr:
         """One-ring: for each vertex, its neighbours counter-clockwise (outward-facing meshes)."""
         result = Csr(*self._halfedge_structure().vertex_vertices())
-        return verify("Mesh.vertex_neighbors", result,
-                      lambda: _reference.vertex_neighbor_sets(self.n_vertices, Csr(self._offsets, self._indices)),
-                      lambda got, ref: _ring_differences("vertex_neighbors", got, ref))
+        return _check.vertex_neighbors(result, self)
 
     def vertex_ring(self, rings: int) -> Csr:
         """n-ring: every vertex within ``rings`` edges of each vertex, nearer layers first."""
@@ -557,9 +554,7 @@ class Mesh:
     def vertex_faces(self) -> Csr:
         """For each vertex, the faces around it, counter-clockwise."""
         result = Csr(*self._halfedge_structure().vertex_faces())
-        return verify("Mesh.vertex_faces", result,
-                      lambda: _reference.vertex_face_sets(self.n_vertices, Csr(self._offsets, self._indices)),
-                      lambda got, ref: _ring_differences("vertex_faces", got, ref))
+        return _check.vertex_faces(result, self)
 
     def face_faces(self) -> Csr:
         """For each face, the faces across its edges in winding order (boundary edges skipped)."""
@@ -569,9 +564,7 @@ class Mesh:
     # Computed from the arrays: none of these builds the half-edge structure.
     def face_normals(self) -> np.ndarray:
         """(n_faces, 3) float64 unit normals (Newell's method; zero for degenerate faces)."""
-        return verify("Mesh.face_normals", _core.mesh.face_normals(self._points, self._offsets, self._indices),
-                      lambda: _reference.face_normals(self.vertices, Csr(self._offsets, self._indices)),
-                      lambda got, ref: array_differences("face_normals", got, ref, atol=1e-9))
+        return _check.face_normals(_core.mesh.face_normals(self._points, self._offsets, self._indices), self)
 
     def vertex_normals(self, weighting: NormalWeighting = "area") -> np.ndarray:
         """(n_vertices, 3) float64 unit vertex normals.
@@ -580,16 +573,12 @@ class Mesh:
         ``"area"`` (face normals weighted by face area) or ``"angle"`` (weighted by the
         corner angle). Isolated vertices get zero."""
         result = _core.mesh.vertex_normals(self._points, self._offsets, self._indices, weighting)
-        return verify("Mesh.vertex_normals", result,
-                      lambda: _reference.vertex_normals(self.vertices, Csr(self._offsets, self._indices), weighting),
-                      lambda got, ref: array_differences("vertex_normals", got, ref, atol=1e-9))
+        return _check.vertex_normals(result, self, weighting)
 
     def face_planes(self) -> np.ndarray:
         """(n_faces, 4) float64 plane equations (A, B, C, D): A x + B y + C z + D = 0 with
         (A, B, C) the unit normal and the plane through the face centroid."""
-        return verify("Mesh.face_planes", _core.mesh.face_planes(self._points, self._offsets, self._indices),
-                      lambda: _reference.face_planes(self.vertices, Csr(self._offsets, self._indices)),
-                      lambda got, ref: array_differences("face_planes", got, ref, atol=1e-9))
+        return _check.face_planes(_core.mesh.face_planes(self._points, self._offsets, self._indices), self)
 
     def plane_side(self, points: Any, faces: Any = None, tolerance: float = 1e-12) -> np.ndarray:
         """The point-vs-plane sign test: +1 in front of a face's plane (the side its normal
@@ -616,13 +605,9 @@ class Mesh:
         """The topology report (:class:`shapekit.Topology`) of the mesh as stored: counted on the
         constructor's own vertices and faces, before any split, unreferenced vertices included.
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
-        from .reference.topology import topology as reference_topology
-        from .topology import topology_differences
-
         points, offsets, indices = self._stored_arrays()
         report = Topology(**_core.topology(points, offsets, indices))
-        return verify("Mesh.topology", report, lambda: reference_topology(points, (offsets, indices)),
-                      topology_differences)
+        return _check.topology(report, points, offsets, indices)
 
     def save(self, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
         """Write the mesh to ``path`` (OBJ, OFF, STL or PLY, from the extension unless ``format``);
@@ -845,14 +830,3 @@ def concatenate(meshes: Sequence[MeshLike]) -> Mesh:
         if all(len(v) == p.n_vertices for v, p in zip(values, parts)) and len({v.shape[1:] for v in values}) == 1:
             attributes[key] = np.concatenate(values)
     return Mesh._from_arrays(points, offsets, indices, attributes)
-
-
-def _ring_differences(name: str, got: Csr, expected: list) -> list:
-    if len(got.offsets) - 1 != len(expected):
-        return [f"{name}: {len(got.offsets) - 1} rows != reference {len(expected)}"]
-    out = []
-    for r, ref in enumerate(expected):
-        row = got.row(r).tolist()
-        if len(row) != len(set(row)) or set(row) != ref:
-            out.append(f"{name} row {r}: {sorted(row)} != reference {sorted(ref)}")
-    return out

@@ -1,0 +1,71 @@
+"""Checks of :class:`shapekit.Mesh` against :mod:`shapekit.reference.mesh` (normals, planes,
+adjacency as sets) and :mod:`shapekit.reference.topology` (the topology report)."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, List
+
+import numpy as np
+
+from ..checked import array_differences, is_checked, verify
+from ..reference import mesh as _reference
+from ..topology import Topology, topology_differences
+
+if TYPE_CHECKING:
+    from ..mesh import Csr, Mesh
+
+
+def _ring_differences(name: str, got: Csr, expected: List[set]) -> List[str]:
+    if len(got.offsets) - 1 != len(expected):
+        return [f"{name}: {len(got.offsets) - 1} rows != reference {len(expected)}"]
+    out = []
+    for r, ref in enumerate(expected):
+        row = got.row(r).tolist()
+        if len(row) != len(set(row)) or set(row) != ref:
+            out.append(f"{name} row {r}: {sorted(row)} != reference {sorted(ref)}")
+    return out
+
+
+def vertex_neighbors(result: Csr, mesh: Mesh) -> Csr:
+    """Each vertex's one-ring against the set of its edges' other ends."""
+    return verify("Mesh.vertex_neighbors", result,
+                  lambda: _reference.vertex_neighbor_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
+                  lambda got, ref: _ring_differences("vertex_neighbors", got, ref))
+
+
+def vertex_faces(result: Csr, mesh: Mesh) -> Csr:
+    """Each vertex's faces against the set of faces using it."""
+    return verify("Mesh.vertex_faces", result,
+                  lambda: _reference.vertex_face_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
+                  lambda got, ref: _ring_differences("vertex_faces", got, ref))
+
+
+def _per_element(operation: str, name: str, result: np.ndarray, reference) -> np.ndarray:
+    return verify(operation, result, reference, lambda got, ref: array_differences(name, got, ref, atol=1e-9))
+
+
+def face_normals(result: np.ndarray, mesh: Mesh) -> np.ndarray:
+    """Unit face normals against Newell's sums."""
+    return _per_element("Mesh.face_normals", "face_normals", result,
+                        lambda: _reference.face_normals(mesh.vertices, (mesh._offsets, mesh._indices)))
+
+
+def vertex_normals(result: np.ndarray, mesh: Mesh, weighting: str) -> np.ndarray:
+    """Vertex normals against the weighted sums of the reference's face normals."""
+    return _per_element("Mesh.vertex_normals", "vertex_normals", result,
+                        lambda: _reference.vertex_normals(mesh.vertices, (mesh._offsets, mesh._indices), weighting))
+
+
+def face_planes(result: np.ndarray, mesh: Mesh) -> np.ndarray:
+    """Plane equations against the reference's normals through the centroids."""
+    return _per_element("Mesh.face_planes", "face_planes", result,
+                        lambda: _reference.face_planes(mesh.vertices, (mesh._offsets, mesh._indices)))
+
+
+def topology(report: Topology, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Topology:
+    """The topology report of the stored arrays against the reference's, field by field."""
+    if not is_checked():
+        return report
+    from ..reference import topology as _topology  # looked up at each call: tests replace it
+
+    return verify("Mesh.topology", report, lambda: _topology.topology(points, (offsets, indices)),
+                  topology_differences)
