@@ -351,6 +351,19 @@ def _check_volume(mesh) -> None:
         mesh_to_level_set(mesh, voxel_size_for(mesh, 32))
 
 
+def _counted() -> str:
+    """What checked mode counted since the last reset: "12 calls checked, 1 skipped (RayScene.intersect
+    over rays.pairs: 5e+07 rays (or points) x triangles)"."""
+    from .checked import LIMITS, counts
+
+    found = counts()
+    skipped = [f"{operation} over {name}: {LIMITS[name].size:g} {LIMITS[name].unit}"
+               + (f", {n} calls" if n > 1 else "")
+               for operation, c in found.items() for name, n in c.skipped.items()]
+    text = f"{sum(c.checked for c in found.values())} calls checked, {sum(c.n_skipped for c in found.values())} skipped"
+    return text + (f" ({'; '.join(skipped)})" if skipped else "")
+
+
 CHECKS: Dict[str, Callable] = {"topology": _check_topology, "normals": _check_normals,
                                "adjacency": _check_adjacency, "repair": _check_repair,
                                "structures": _check_structures, "rays": _check_rays,
@@ -376,9 +389,10 @@ def _check_arguments(p: argparse.ArgumentParser) -> None:
          _check_arguments)
 def check(args: argparse.Namespace) -> int:
     """Run checked mode (shapekit.checked) on each file: every operation of the chosen areas is
-    computed in C++ and by the plain-numpy reference, and compared. Prints one line per file;
-    exits 3 if any result disagrees, 1 if a file could not be read, 0 when all agree."""
-    from .checked import checked
+    computed in C++ and by the plain-numpy reference, and compared. Prints one line per file with
+    the calls checked and those skipped over a size limit (named); exits 3 if any result
+    disagrees, 1 if a file could not be read, 0 when all agree."""
+    from .checked import checked, reset_counts
     from .errors import CheckError
 
     paths = expand_paths(args.inputs, args.recursive)
@@ -389,6 +403,7 @@ def check(args: argparse.Namespace) -> int:
     def work(path: Path) -> None:
         nonlocal disagreements
         start = time.perf_counter()
+        reset_counts()
         with checked():
             mesh = _load(path, args)
             for area in areas:
@@ -398,7 +413,7 @@ def check(args: argparse.Namespace) -> int:
                     disagreements += 1
                     print(f"DIFFERS {path} [{area}]: {error}")
                     return
-        print(f"ok      {path} ({', '.join(areas)}; {time.perf_counter() - start:.2f} s)")
+        print(f"ok      {path} ({', '.join(areas)}; {time.perf_counter() - start:.2f} s; {_counted()})")
     code = _for_each(paths, args, work, "check")
     return EXIT_DISAGREEMENT if disagreements else code
 

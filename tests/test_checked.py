@@ -1,0 +1,196 @@
+"""Checked mode itself: the table of limits, the counts of checked and skipped calls, the CLI's
+report of them, a wrong C++ result caught in several areas, and references that import nothing
+of the facade."""
+import importlib
+import threading
+
+import numpy as np
+import pytest
+
+import shapekit
+from conftest import icosphere, run_isolated
+from shapekit import cli
+from shapekit.checked import LIMITS, Counts, Limit, checked, counts, reset_counts
+from shapekit.errors import CheckError
+from shapekit.rays import RayScene, random_rays
+
+checked_mode = importlib.import_module("shapekit.checked")  # the module: shapekit.checked is also the function
+
+
+@pytest.fixture
+def ball():
+    return shapekit.Mesh(*icosphere(1))
+
+
+def _scene_and_rays(mesh, n=50):
+    origins, directions = random_rays(mesh, n, seed=3)
+    return RayScene(mesh), origins, directions
+
+
+def test_every_limit_names_its_unit_and_reason():
+    assert LIMITS and all(isinstance(limit, Limit) for limit in LIMITS.values())
+    for name, limit in LIMITS.items():
+        assert name.split(".")[0] and limit.size > 0 and limit.unit and limit.reason, name
+
+
+def test_a_call_under_its_limit_counts_as_checked_and_one_over_it_as_skipped(ball, monkeypatch):
+    scene, origins, directions = _scene_and_rays(ball)
+    reset_counts()
+    with checked():
+        scene.intersect(origins, directions)
+        scene.occluded(origins, directions)
+        # 50 rays x 80 triangles = 4000 pairs: a limit of 3999 skips the same call
+        monkeypatch.setitem(checked_mode.LIMITS, "rays.pairs", Limit(3999, "pairs", "test"))
+        scene.intersect(origins, directions)
+        scene.intersect(origins, directions)
+    assert counts() == {"RayScene.intersect": Counts(checked=1, skipped={"rays.pairs": 2}),
+                        "RayScene.occluded": Counts(checked=1, skipped={})}
+    assert counts()["RayScene.intersect"].n_skipped == 2
+    reset_counts()
+    assert counts() == {}
+
+
+def test_nothing_is_counted_outside_checked_mode(ball):
+    scene, origins, directions = _scene_and_rays(ball)
+    reset_counts()
+    with checked(False):
+        scene.intersect(origins, directions)
+        ball.face_normals()
+    assert counts() == {}
+
+
+def test_counts_from_many_threads_add_up(ball):
+    reset_counts()
+
+    def work():
+        with checked():  # checked mode is per thread
+            for _ in range(5):
+                ball.face_normals()
+    threads = [threading.Thread(target=work) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert counts() == {"Mesh.face_normals": Counts(checked=40, skipped={})}
+
+
+def test_check_prints_the_calls_checked_and_those_skipped_over_a_limit(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "ball.stl"
+    shapekit.save(shapekit.Mesh(*icosphere(1)), path)
+    assert cli.main(["check", "--only", "normals", str(path)]) == 0
+    # face_normals, face_planes and three vertex_normals weightings: five calls, none skipped
+    assert "5 calls checked, 0 skipped)" in capsys.readouterr().out
+    monkeypatch.setitem(checked_mode.LIMITS, "rays.pairs", Limit(10, "rays (or points) x triangles", "test"))
+    assert cli.main(["check", "--only", "rays", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "0 calls checked, 1 skipped (RayScene.intersect over rays.pairs: 10 rays (or points) x triangles)" in out
+
+
+def _wrong(function, change):
+    """``function`` with its result passed through ``change``: a C++ call gone wrong."""
+    return lambda *args, **kwargs: change(function(*args, **kwargs))
+
+
+def test_wrong_normals_and_topology_raise(ball, monkeypatch):
+    monkeypatch.setattr(shapekit._core.mesh, "face_normals",
+                        _wrong(shapekit._core.mesh.face_normals, lambda n: n[:, [1, 0, 2]]))
+    monkeypatch.setattr(shapekit._core, "topology",
+                        _wrong(shapekit._core.topology, lambda d: {**d, "n_edges": d["n_edges"] + 1}))
+    with checked(False):
+        ball.face_normals()  # unchecked: nothing compares
+    with checked():
+        with pytest.raises(CheckError, match=r"(?s)Mesh\.face_normals: .*face_normals\["):
+            ball.face_normals()
+        with pytest.raises(CheckError, match=r"(?s)Mesh\.topology: .*n_edges: a 121 != b 120"):
+            ball.topology()
+
+
+class _WrongHits:
+    """A scene whose first hits are all 10% farther than they are."""
+
+    def __init__(self, scene):
+        self._scene = scene
+
+    def intersect(self, *args):
+        raw = self._scene.intersect(*args)
+        return {**raw, "t": raw["t"] * 1.1}
+
+    def __getattr__(self, name):
+        return getattr(self._scene, name)
+
+
+def test_wrong_ray_hits_raise(ball):
+    scene, origins, directions = _scene_and_rays(ball)
+    scene._scene = _WrongHits(scene._scene)
+    with checked(), pytest.raises(CheckError, match=r"(?s)RayScene\.intersect: .*ray \d+: t "):
+        scene.intersect(origins, directions)
+
+
+def test_wrong_marching_cubes_raise(monkeypatch):
+    from shapekit import volume
+
+    x = np.linspace(-1, 1, 12)
+    values = np.sqrt(sum(np.square(c) for c in np.meshgrid(x, x, x, indexing="ij"))) - 0.7
+    monkeypatch.setattr(volume._core, "marching_cubes",
+                        _wrong(volume._core.marching_cubes, lambda r: (r[0] + 1e-3, r[1])))
+    with checked(), pytest.raises(CheckError, match=r"(?s)marching_cubes: .*triangle "):
+        volume.marching_cubes(values)
+
+
+@pytest.mark.slow
+def test_a_wrong_boolean_raises(monkeypatch):
+    from shapekit import csg
+    from shapekit.primitives import box
+
+    a, b = box(2.0, (1, 1, 1)), box(2.0, (2, 2, 2))
+
+    class WrongCgal:
+        """The union answers operand a alone."""
+
+        def __init__(self, module):
+            self._module = module
+
+        def boolean(self, *args):
+            clean = self._module.boolean(*args)[2]
+            return a.vertices, (a.face_offsets, a.face_indices), clean
+
+    real = csg.cgal
+    monkeypatch.setattr(csg, "cgal", lambda what: WrongCgal(real(what)))
+    with checked(), pytest.raises(CheckError, match=r"(?s)csg\.union: .*inside result False, expected True"):
+        csg.union(a, b)
+
+
+@pytest.mark.unchecked  # a subprocess that imports the references alone
+def test_references_import_numpy_alone():
+    out = run_isolated("""
+        import importlib, pkgutil, sys
+        from importlib.machinery import PathFinder
+
+        class Refuse:
+            '''Refuses every module but the standard library's, numpy's and shapekit.reference's.'''
+            def find_spec(self, name, path=None, target=None):
+                top = name.split(".")[0]
+                if top == "shapekit":
+                    allowed = name == "shapekit" or name.startswith("shapekit.reference")
+                else:
+                    allowed = top in sys.stdlib_module_names or top == "numpy"
+                if not allowed:
+                    raise ImportError(f"{name} is not for references")
+                return None
+
+        sys.meta_path.insert(0, Refuse())
+        # shapekit's own __init__ would import the facade: a bare package object stands in for it
+        import types
+        spec = PathFinder.find_spec("shapekit")
+        package = types.ModuleType("shapekit")
+        package.__path__ = list(spec.submodule_search_locations)
+        sys.modules["shapekit"] = package
+        import shapekit.reference as reference
+        names = [m.name for m in pkgutil.iter_modules(reference.__path__)]
+        for name in names:
+            importlib.import_module(f"shapekit.reference.{name}")
+        loaded = sorted(n for n in sys.modules if n.startswith("shapekit"))
+        assert all(n == "shapekit" or n.startswith("shapekit.reference") for n in loaded), loaded
+        print(len(names))
+    """)
+    assert int(out) >= 17
