@@ -13,8 +13,7 @@ import contextlib
 import contextvars
 import os
 import threading
-from dataclasses import dataclass
-from typing import Callable, Dict, Iterator, List, Mapping, Optional, TypeVar
+from typing import Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, TypeVar
 
 from .errors import CheckError
 
@@ -23,8 +22,7 @@ R = TypeVar("R")
 _override: contextvars.ContextVar[Optional[bool]] = contextvars.ContextVar("shapekit_checked", default=None)
 
 
-@dataclass(frozen=True)
-class Limit:
+class Limit(NamedTuple):
     """The largest call checked mode compares: ``size`` counted in ``unit``; ``reason`` says why
     a larger one would cost too much."""
 
@@ -63,8 +61,7 @@ LIMITS: Mapping[str, Limit] = {
 counted as skipped under that name)."""
 
 
-@dataclass(frozen=True)
-class Counts:
+class Counts(NamedTuple):
     """What checked mode did for one operation: ``checked`` calls compared with the reference and,
     per limit name (a key of :data:`LIMITS`), the calls ``skipped`` for being over it."""
 

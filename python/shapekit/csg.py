@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._checks import csg as _check
+from . import _checks
 from ._optional import cgal
 from .mesh import Mesh, as_mesh, mesh_arguments
 
@@ -188,7 +188,7 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
             mesh = Mesh._from_arrays(points, offsets, indices)
-        return _check.boolean(op, a, b, _cleaned(mesh, clean))
+        return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
     # Many operands: fold left, exact between steps (no rounding, no re-checking results).
     solid = ExactSolid(meshes[0], check=check, name=names[0])
     for mesh, name in zip(meshes[1:], names[1:]):

@@ -20,8 +20,7 @@ from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tu
 
 import numpy as np
 
-from . import _core
-from ._checks import mesh as _check
+from . import _checks, _core
 from ._faces import as_vertices, face_arrays, vertex_array
 from ._types import NormalWeighting, OnNonManifold, PathLike, SubdivisionScheme
 from .topology import Topology
@@ -541,7 +540,7 @@ class Mesh:
     def vertex_neighbors(self) -> Csr:
         """One-ring: for each vertex, its neighbours counter-clockwise (outward-facing meshes)."""
         result = Csr(*self._halfedge_structure().vertex_vertices())
-        return _check.vertex_neighbors(result, self)
+        return _checks.mesh.vertex_neighbors(result, self)
 
     def vertex_ring(self, rings: int) -> Csr:
         """n-ring: every vertex within ``rings`` edges of each vertex, nearer layers first."""
@@ -554,7 +553,7 @@ class Mesh:
     def vertex_faces(self) -> Csr:
         """For each vertex, the faces around it, counter-clockwise."""
         result = Csr(*self._halfedge_structure().vertex_faces())
-        return _check.vertex_faces(result, self)
+        return _checks.mesh.vertex_faces(result, self)
 
     def face_faces(self) -> Csr:
         """For each face, the faces across its edges in winding order (boundary edges skipped)."""
@@ -564,7 +563,7 @@ class Mesh:
     # Computed from the arrays: none of these builds the half-edge structure.
     def face_normals(self) -> np.ndarray:
         """(n_faces, 3) float64 unit normals (Newell's method; zero for degenerate faces)."""
-        return _check.face_normals(_core.mesh.face_normals(self._points, self._offsets, self._indices), self)
+        return _checks.mesh.face_normals(_core.mesh.face_normals(self._points, self._offsets, self._indices), self)
 
     def vertex_normals(self, weighting: NormalWeighting = "area") -> np.ndarray:
         """(n_vertices, 3) float64 unit vertex normals.
@@ -573,12 +572,12 @@ class Mesh:
         ``"area"`` (face normals weighted by face area) or ``"angle"`` (weighted by the
         corner angle). Isolated vertices get zero."""
         result = _core.mesh.vertex_normals(self._points, self._offsets, self._indices, weighting)
-        return _check.vertex_normals(result, self, weighting)
+        return _checks.mesh.vertex_normals(result, self, weighting)
 
     def face_planes(self) -> np.ndarray:
         """(n_faces, 4) float64 plane equations (A, B, C, D): A x + B y + C z + D = 0 with
         (A, B, C) the unit normal and the plane through the face centroid."""
-        return _check.face_planes(_core.mesh.face_planes(self._points, self._offsets, self._indices), self)
+        return _checks.mesh.face_planes(_core.mesh.face_planes(self._points, self._offsets, self._indices), self)
 
     def plane_side(self, points: Any, faces: Any = None, tolerance: float = 1e-12) -> np.ndarray:
         """The point-vs-plane sign test: +1 in front of a face's plane (the side its normal
@@ -607,7 +606,7 @@ class Mesh:
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
         points, offsets, indices = self._stored_arrays()
         report = Topology(**_core.topology(points, offsets, indices))
-        return _check.topology(report, points, offsets, indices)
+        return _checks.mesh.topology(report, points, offsets, indices)
 
     def save(self, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:
         """Write the mesh to ``path`` (OBJ, OFF, STL or PLY, from the extension unless ``format``);

@@ -39,8 +39,7 @@ from typing import Any, List, Optional, Sequence, Union, cast
 
 import numpy as np
 
-from . import _core
-from ._checks import rays as _check
+from . import _checks, _core
 from ._faces import real_array, vertex_array
 from .reference import rays as _reference
 
@@ -258,13 +257,13 @@ class RayScene:
             raise ValueError(f"unknown hit fields {unknown}; choose from t, {', '.join(HIT_FIELDS)}")
         raw = self._scene.intersect(origins, directions, tnear, tfar, 0, fields)
         hits = RayHits(**raw, origins=origins, directions=directions)
-        return _check.intersect(hits, self, origins, directions, tnear, tfar)
+        return _checks.rays.intersect(hits, self, origins, directions, tnear, tfar)
 
     def occluded(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> np.ndarray:
         """(N,) bool: anything in [tnear, tfar] along the ray (shadow rays; stops at the first hit)."""
         origins, directions = _rays_arrays(origins, directions)
         result = self._scene.occluded(origins, directions, tnear, tfar)
-        return _check.occluded(result, self, origins, directions, tnear, tfar)
+        return _checks.rays.occluded(result, self, origins, directions, tnear, tfar)
 
     def all_hits(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> AllHits:
         """Every hit along each ray, sorted by t (see :class:`AllHits`).
@@ -278,7 +277,7 @@ class RayScene:
         mesh thus has an even number of hits when it starts outside."""
         origins, directions = _rays_arrays(origins, directions)
         result = AllHits(*self._scene.all_hits(origins, directions, tnear, tfar))
-        return _check.all_hits(result, self, origins, directions, tnear, tfar)
+        return _checks.rays.all_hits(result, self, origins, directions, tnear, tfar)
 
     def contains(self, points: Any, mesh_id: Optional[int] = None, directions: int = 3,
                  method: str = "vote+winding") -> np.ndarray:
@@ -297,7 +296,7 @@ class RayScene:
             raise ValueError(f"directions must be between 1 and 7, got {directions}")
         shape = self._shape_index(mesh_id)
         result = self._scene.contains(pts, n_dirs, shape, method)
-        return _check.contains(result, self, pts, shape, n_dirs, method)
+        return _checks.rays.contains(result, self, pts, shape, n_dirs, method)
 
     def winding_number(self, points: Any, mesh_id: Optional[int] = None) -> np.ndarray:
         """(N,) float generalized winding number (Jacobson et al. 2013) of the scene's meshes
@@ -307,7 +306,7 @@ class RayScene:
         pts = _as_points(points)
         shape = self._shape_index(mesh_id)
         result = self._scene.winding_number(pts, shape)
-        return _check.winding_number(result, self, pts, shape)
+        return _checks.rays.winding_number(result, self, pts, shape)
 
     def _shape_index(self, mesh_id: Optional[int]) -> int:
         shape = -1 if mesh_id is None else int(mesh_id)
@@ -329,7 +328,7 @@ class RayScene:
         reference."""
         pts = _as_points(points)
         result = ClosestPoints(*self._scene.closest_point(pts))
-        return _check.closest_point(result, self, pts)
+        return _checks.rays.closest_point(result, self, pts)
 
     def signed_distance(self, points: Any, mesh_id: Optional[int] = None) -> np.ndarray:
         """(N,) distance from each of the (N, 3) points to the closest surface point (of any

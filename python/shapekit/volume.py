@@ -42,9 +42,8 @@ from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tupl
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import memory_limit, whole_number
-from ._checks import volume as _check
 from ._faces import fan_triangles
 from .mesh import Mesh, MeshLike, as_mesh
 
@@ -327,7 +326,7 @@ class Volume:
         Non-finite points raise ValueError."""
         pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
         result = self._grid.sample(pts)
-        return _check.sample(result, self, pts)
+        return _checks.volume.sample(result, self, pts)
 
     # ------------------------------------------------------------------ level-set queries
     def gradient(self, points: Any, step: Optional[float] = None) -> np.ndarray:
@@ -569,7 +568,7 @@ class Volume:
         points, triangles = grid.marching_cubes(iso)
         if self.dtype != "float":  # occupied is above the isovalue here: face out of it
             triangles = np.ascontiguousarray(triangles[:, ::-1])
-        points, triangles = _check.volume_marching_cubes((points, triangles), self, iso)
+        points, triangles = _checks.volume.volume_marching_cubes((points, triangles), self, iso)
         return Mesh._from_triangles(points, triangles)
 
     def _repr_png_(self) -> Optional[bytes]:
@@ -659,7 +658,7 @@ def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: fl
     if not math.isfinite(iso):
         raise ValueError(f"isovalue must be finite, got {isovalue!r}")
     o, vs = _origin(origin), _voxel_size(voxel_size)
-    return _check.marching_cubes(_core.marching_cubes(a, iso, vs, o), a, iso, vs, o)
+    return _checks.volume.marching_cubes(_core.marching_cubes(a, iso, vs, o), a, iso, vs, o)
 
 
 def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
@@ -676,7 +675,7 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_occupancy")
     _check_band("mesh_to_occupancy", points, offsets, indices, vs, 2.0, max_memory)
     vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
-    return _check.mesh_to_occupancy(vol, points, offsets, indices)
+    return _checks.volume.mesh_to_occupancy(vol, points, offsets, indices)
 
 def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *,
                            max_memory: Optional[float] = None) -> np.ndarray:
@@ -697,7 +696,7 @@ def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[f
         _check_band("mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory,
                     bytes_per_voxel=20)
     ijk = _core.surface_voxels(points, offsets, indices, vs, o)
-    return _check.mesh_to_surface_voxels(ijk, points, offsets, indices, vs, o)
+    return _checks.volume.mesh_to_surface_voxels(ijk, points, offsets, indices, vs, o)
 
 def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
                      max_memory: Optional[float] = None) -> Volume:
@@ -715,7 +714,7 @@ def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
     _check_band("mesh_to_coverage", points, offsets, indices, vs, 3.0, max_memory)
     s = int(supersample)
     vol = Volume(_grid=_core.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
-    return _check.mesh_to_coverage(vol, points, offsets, indices, s)
+    return _checks.volume.mesh_to_coverage(vol, points, offsets, indices, s)
 
 def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0, method: str = "exact", *,
                       max_memory: Optional[float] = None) -> Volume:
@@ -741,7 +740,7 @@ def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0
     _check_band("mesh_to_level_set", points, offsets, indices, vs, hw, max_memory)
     build = _core.Volume.mesh_to_exact_level_set if method == "exact" else _core.Volume.mesh_to_level_set
     vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
-    return _check.mesh_to_level_set(vol, points, offsets, indices)
+    return _checks.volume.mesh_to_level_set(vol, points, offsets, indices)
 
 def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: float = 3.0, *,
                               max_memory: Optional[float] = None) -> Volume:
@@ -796,7 +795,7 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
         n = min(slab, int(dims[0]) - i)
         corner = (origin[0] + vs * i, origin[1], origin[2])
         array[i:i + n] = scene.signed_distance_lattice(corner, vs, (n, int(dims[1]), int(dims[2])), 0)
-    return _check.mesh_to_dense_sdf((array, origin), points, offsets, indices, vs, lo)
+    return _checks.volume.mesh_to_dense_sdf((array, origin), points, offsets, indices, vs, lo)
 
 def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width: float = 3.0, *,
                         max_memory: Optional[float] = None) -> Volume:
