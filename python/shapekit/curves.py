@@ -31,16 +31,13 @@ from typing import Any, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import require_finite
-from .checked import array_differences, is_checked, verify
-from .reference import parametric as _reference
 
 __all__ = ["BASIS", "cardinal_matrix", "basis_matrix", "knot_vector", "Curve", "CubicCurve", "BezierCurve",
            "BSplineCurve", "ClosestPoints", "nurbs_circle", "FunctionCurve", "parametric_curve", "explicit_curve",
            "Polyline", "adaptive_polyline", "Contours", "contour_grid", "implicit_curve"]
 
-_CHECK_LIMIT = 200_000  # parameters; larger calls are not checked (the reference is slow)
 
 
 def cardinal_matrix(tension: float = 0.0) -> np.ndarray:
@@ -232,13 +229,6 @@ class Curve:
         return ClosestPoints(t, p, np.linalg.norm(p - q, axis=1))
 
 
-def _checked_derivatives(operation: str, result: np.ndarray, reference) -> np.ndarray:
-    if not is_checked() or len(result) > _CHECK_LIMIT:
-        return result
-    return verify(operation, result, reference,
-                  lambda got, ref: array_differences("derivatives", got, ref, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(ref).max())))
-
-
 class CubicCurve(Curve):
     """Cubic segments P(u) = U·M·G: geometry (n_segments, 4, dim) or (4, dim), basis a 4x4 matrix or
     a :data:`BASIS` name (``"cardinal"`` takes ``tension``). The parameter runs over
@@ -270,8 +260,7 @@ class CubicCurve(Curve):
         u = _params(t, "u")
         check_output_size(len(u) * (order + 1) * self.dim, "cubic curve")
         out = _core.curves.cubic_basis(self.basis, self.geometry, u, int(order))
-        return _checked_derivatives("CubicCurve.derivatives", out, lambda: np.stack(
-            [_reference.cubic_basis(self.basis, self.geometry, np.clip(u, *self.domain), k) for k in range(order + 1)], 1))
+        return _checks.curves.cubic_derivatives(out, self, u, order)
 
 
 class BezierCurve(Curve):
@@ -295,8 +284,7 @@ class BezierCurve(Curve):
         u = _params(t)
         check_output_size(len(u) * (order + 1) * self.dim, "Bezier curve")
         out = _core.curves.bezier(self.control, u, int(order), method or self.method)
-        return _checked_derivatives("BezierCurve.derivatives", out,
-                                    lambda: _reference.bezier_derivatives(self.control, np.clip(u, 0, 1), order))
+        return _checks.curves.bezier_derivatives(out, self, u, order)
 
     def evaluate(self, t: Any, method: Optional[str] = None) -> np.ndarray:
         """Points (n, dim) at t (n,) in [0, 1], by ``method`` (default: the curve's)."""
@@ -310,20 +298,14 @@ class BezierCurve(Curve):
         t = float(t)
         if not 0.0 <= t <= 1.0:
             raise ValueError(f"split parameter must be in [0, 1], got {t}")
-        halves = _core.curves.bezier_split(self.control, t)
-        if is_checked():
-            verify("BezierCurve.split", halves, lambda: np.stack(_reference.bezier_split(self.control, t)),
-                   lambda got, ref: array_differences("control", got, ref, atol=1e-12 * max(1.0, np.abs(ref).max())))
+        halves = _checks.curves.bezier_split(_core.curves.bezier_split(self.control, t), self, t)
         return BezierCurve(halves[0], self.method), BezierCurve(halves[1], self.method)
 
     def elevate(self, times: int = 1) -> "BezierCurve":
         """The same curve at degree p + times: Q_i = i/(p+1) P_{i-1} + (1 - i/(p+1)) P_i, repeated (C++)."""
         if int(times) < 0:
             raise ValueError(f"times must be >= 0, got {times}")
-        pts = _core.curves.bezier_elevate(self.control, int(times))
-        if is_checked():
-            verify("BezierCurve.elevate", pts, lambda: _reference.bezier_elevate(self.control, int(times)),
-                   lambda got, ref: array_differences("control", got, ref, atol=1e-12 * max(1.0, np.abs(ref).max())))
+        pts = _checks.curves.bezier_elevate(_core.curves.bezier_elevate(self.control, int(times)), self, int(times))
         return BezierCurve(pts, self.method)
 
 
@@ -376,8 +358,7 @@ class BSplineCurve(Curve):
         u = _params(t)
         check_output_size(len(u) * (order + 1) * self.dim, "B-spline curve")
         out = _core.curves.bspline(self.degree, self.knots, self.control, self.weights, u, int(order))
-        return _checked_derivatives("BSplineCurve.derivatives", out, lambda: _reference.bspline_curve_derivatives(
-            self.degree, self.knots, self.control, self.weights, np.clip(u, *self.domain), order))
+        return _checks.curves.bspline_derivatives(out, self, u, order)
 
     def insert_knot(self, t: float, times: int = 1) -> "BSplineCurve":
         """The same curve with knot t (strictly inside the domain) inserted ``times`` times (Boehm's
@@ -385,13 +366,7 @@ class BSplineCurve(Curve):
         points by p + 1 affine combinations); the multiplicity may not exceed the degree."""
         t = float(t)
         knots, control, weights = _core.curves.insert_knot(self.degree, self.knots, self.control, self.weights, t, int(times))
-        if is_checked():
-            def differences(got, ref):
-                return (array_differences("knots", got[0], ref[0])
-                        + array_differences("control", got[1], ref[1], atol=1e-10 * max(1.0, np.abs(ref[1]).max()))
-                        + ([] if got[2] is None else array_differences("weights", got[2], ref[2])))
-            verify("BSplineCurve.insert_knot", (knots, control, weights), lambda: _reference.insert_knot(
-                self.degree, self.knots, self.control, self.weights, t, int(times)), differences)
+        knots, control, weights = _checks.curves.insert_knot((knots, control, weights), self, t, int(times))
         return BSplineCurve(control, self.degree, knots, weights)
 
 
@@ -586,12 +561,7 @@ def contour_grid(values: Any, bounds: Sequence[float] = (0.0, 1.0, 0.0, 1.0), le
     x0, x1, y0, y1 = (float(b) for b in bounds)
     dx, dy = (x1 - x0) / (v.shape[1] - 1), (y1 - y0) / (v.shape[0] - 1)
     points, offsets, closed = _core.curves.marching_squares(v, x0, y0, dx, dy, float(level))
-    if is_checked() and v.size <= _CHECK_LIMIT:
-        def differences(got, exp):
-            found = array_differences("offsets", got[1], exp[1]) + array_differences("closed", got[2], exp[2])
-            return found or array_differences("points", got[0], exp[0])
-        verify("curves.contour_grid", (points, offsets, closed),
-               lambda: _reference.marching_squares(v, x0, y0, dx, dy, float(level)), differences)
+    points, offsets, closed = _checks.curves.contour_grid((points, offsets, closed), v, x0, y0, dx, dy, float(level))
     lines = [points[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
     return Contours(lines, [bool(c) for c in closed])
 
