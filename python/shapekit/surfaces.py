@@ -30,19 +30,16 @@ from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import require_finite
 from ._teapot import control_points as _teapot_control_points
-from .checked import array_differences, is_checked, verify
 from .curves import BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size
 from .mesh import Mesh
-from .reference import parametric as _reference
 
 __all__ = ["Surface", "BicubicPatches", "BSplineSurface", "FunctionSurface", "Curvatures", "Tessellation",
            "SurfaceHits", "bezier_surface", "teapot", "sphere", "torus", "ellipsoid", "cylinder", "cone",
            "elliptic_paraboloid", "hyperbolic_paraboloid", "hyperboloid", "revolution", "sweep"]
 
-_CHECK_LIMIT = 100_000
 _TERMS = {0: 1, 1: 3, 2: 6}
 
 
@@ -446,13 +443,6 @@ class Surface:
         return SurfaceHits(hit, t, patch, u, v, point, normal, iters, converged_all)
 
 
-def _checked_surface(operation: str, result: np.ndarray, reference: Callable[[], np.ndarray]) -> np.ndarray:
-    if not is_checked() or len(result) > _CHECK_LIMIT:
-        return result
-    return verify(operation, result, reference, lambda got, ref: array_differences(
-        "points", got[:, 0], ref, rtol=1e-9, atol=1e-10 * max(1.0, float(np.abs(ref).max(initial=0)))))
-
-
 def _patch_array(patches: Any) -> np.ndarray:
     p = np.ascontiguousarray(np.asarray(patches, dtype=float))
     if p.ndim == 3:
@@ -491,8 +481,7 @@ class BicubicPatches(Surface):
         pid = self._patch_ids(patch, len(u))
         check_output_size(len(u) * _TERMS.get(order, 6) * 3, "bicubic patches")
         out = _core.surfaces.basis_patches(self.basis_u, self.basis_v, self.patches, pid, u, v, int(order))
-        return _checked_surface("BicubicPatches.derivatives", out, lambda: _reference.basis_patches(
-            self.basis_u, self.basis_v, self.patches, pid, np.clip(u, 0, 1), np.clip(v, 0, 1)))
+        return _checks.surfaces.patch_derivatives(out, self, pid, u, v)
 
 
 class BSplineSurface(Surface):
@@ -530,9 +519,7 @@ class BSplineSurface(Surface):
         check_output_size(len(u) * _TERMS.get(order, 6) * 3, "B-spline surface")
         p, q = self.degree
         out = _core.surfaces.bspline(p, q, self.knots_u, self.knots_v, self.control, self.weights, u, v, False, int(order))
-        lo_u, hi_u, lo_v, hi_v = self.domain
-        return _checked_surface("BSplineSurface.derivatives", out, lambda: _reference.bspline_surface(
-            p, q, self.knots_u, self.knots_v, self.control, self.weights, np.clip(u, lo_u, hi_u), np.clip(v, lo_v, hi_v)))
+        return _checks.surfaces.bspline_derivatives(out, self, u, v)
 
     def evaluate_grid(self, u: Any, v: Any, order: int = 0) -> np.ndarray:
         """(len(u), len(v), terms, 3) on the grid of every (u[i], v[j]); the u basis is contracted

@@ -11,9 +11,9 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from . import csg, curves, mesh, rays, volume
+    from . import csg, curves, mesh, rays, surfaces, volume
 
-__all__ = ["csg", "curves", "mesh", "rays", "volume"]
+__all__ = ["csg", "curves", "mesh", "rays", "surfaces", "volume"]
 
 
 def __getattr__(name: str) -> ModuleType:
