@@ -27,16 +27,13 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, is_checked, verify
+from . import _checks, _core
 from .mesh import as_mesh
-from .reference import polygons as _ref
 
 __all__ = ["regular_polygon", "signed_area", "normal", "is_planar", "self_intersections", "is_simple", "is_convex",
            "is_concave", "t_vertices", "overlapping_faces", "ManifoldCheck", "manifold_check", "bilinear_point",
            "bilinear_coordinates", "bilinear_interpolate"]
 
-_CHECK_LIMIT = 3_000  # checked mode runs the quadratic reference up to this many elements
 
 
 def _polygon(points: Any) -> np.ndarray:
@@ -139,10 +136,7 @@ def self_intersections(points: Any, *, limit: int = 0) -> np.ndarray:
     if flat is None:
         raise ValueError("the polygon is not planar: self-intersections are defined in its plane")
     result = _core.polygons_self_intersections(flat, int(limit))
-    if is_checked() and len(flat) <= _CHECK_LIMIT and not limit:
-        verify("polygons.self_intersections", result, lambda: _ref.self_intersections(flat),
-               lambda got, exp: array_differences("pairs", got, exp))
-    return result
+    return _checks.polygons.self_intersections(result, flat, int(limit))
 
 
 def is_simple(points: Any, tolerance: Optional[float] = None) -> bool:
@@ -191,10 +185,7 @@ def t_vertices(mesh: Any, tolerance: Optional[float] = None) -> np.ndarray:
     tol = _tolerance(tolerance, points)
     edges = _core.graph_mesh_edges(len(points), mesh.face_offsets, mesh.face_indices)
     result = _core.polygons_t_vertices(points, edges, tol)
-    if is_checked() and len(points) * len(edges) <= _CHECK_LIMIT ** 2:
-        verify("polygons.t_vertices", result, lambda: _ref.t_vertices(points, edges, tol),
-               lambda got, exp: array_differences("rows", got, exp))
-    return result
+    return _checks.polygons.t_vertices(result, points, edges, tol)
 
 
 def overlapping_faces(mesh: Any, tolerance: Optional[float] = None) -> np.ndarray:
@@ -207,11 +198,7 @@ def overlapping_faces(mesh: Any, tolerance: Optional[float] = None) -> np.ndarra
     points = np.ascontiguousarray(mesh.vertices, dtype=float)
     tol = _tolerance(tolerance, points)
     result = _core.polygons_overlapping_faces(points, mesh.face_offsets, mesh.face_indices, tol)
-    if is_checked() and mesh.n_faces <= _CHECK_LIMIT // 10:
-        verify("polygons.overlapping_faces", result,
-               lambda: _ref.overlapping_faces(points, mesh.face_offsets, mesh.face_indices, tol),
-               lambda got, exp: array_differences("pairs", got, exp))
-    return result
+    return _checks.polygons.overlapping_faces(result, mesh, points, tol)
 
 
 @dataclass(frozen=True)

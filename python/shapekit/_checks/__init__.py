@@ -11,12 +11,16 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from . import csg, curves, mesh, rays, surfaces, volume
+    from . import csg, curves, mesh, polygons, rays, surfaces, volume
 
-__all__ = ["csg", "curves", "mesh", "rays", "surfaces", "volume"]
+__all__ = ["csg", "curves", "mesh", "polygons", "rays", "surfaces", "volume"]
 
 
 def __getattr__(name: str) -> ModuleType:
-    if name in __all__:
-        return importlib.import_module(f"{__name__}.{name}")  # the import binds it: asked once
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    """The check module of area ``name``, imported now (the import binds it: asked once per area)."""
+    try:
+        return importlib.import_module(f"{__name__}.{name}")
+    except ModuleNotFoundError as error:
+        if error.name != f"{__name__}.{name}":
+            raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
