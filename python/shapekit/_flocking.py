@@ -6,13 +6,11 @@ from typing import Any, Optional
 import numpy as np
 
 from . import _core
-from .checked import array_differences, verify
+from .checked import array_differences, verify, within
 from .reference import animation as _ref
 
 __all__ = ["Flock"]
 
-# Checked mode compares flocks up to this size with the O(n^2)-memory brute-force reference.
-_CHECKED_AGENTS = 2000
 
 
 class Flock:
@@ -68,7 +66,7 @@ class Flock:
     def steering(self) -> np.ndarray:
         """The steering accelerations (n, 3) in m/s² of the current state."""
         result = self._call(1.0, 0, 1, True)[0]
-        if self.obstacles is None and len(result) <= _CHECKED_AGENTS:
+        if self.obstacles is None and within("Flock.steering", "flock.agents", len(result)):
             verify("Flock.steering", result, lambda: _ref.flock_steering(self),
                    lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9))
         return result

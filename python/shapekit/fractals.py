@@ -22,7 +22,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from . import _core
-from .checked import array_differences, is_checked, verify
+from .checked import array_differences, verify, within
 from .mesh import Mesh, as_mesh
 from .reference import fractals as _ref
 
@@ -35,7 +35,7 @@ __all__ = [
 ]
 
 DEFAULT_MAX_BYTES = 2.0 * 2 ** 30
-_CHECK_LIMIT = 300_000  # checked mode runs the numpy reference on outputs up to this many elements
+_LIMIT = "fractals.elements"  # of checked.LIMITS
 
 
 def _depth(depth: Any) -> int:
@@ -44,8 +44,9 @@ def _depth(depth: Any) -> int:
     return int(depth)
 
 
-def _check(name: str, result, reference, size: int, rtol: float = 1e-9, atol: float = 1e-12):
-    if is_checked() and size <= _CHECK_LIMIT:
+def _check(name: str, result, reference, size: int, rtol: float = 1e-9, atol: float = 1e-12,
+           limit: str = _LIMIT):
+    if within(f"fractals.{name}", limit, size):
         return verify(f"fractals.{name}", result, reference,
                       lambda got, exp: array_differences(name, got, exp, rtol=rtol, atol=atol))
     return result
@@ -158,7 +159,7 @@ def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: floa
     out_points, out_triangles = _core.fractals_pyramid_subdivision(np.ascontiguousarray(points, dtype=float),
                                                                    np.ascontiguousarray(triangles), d, float(height),
                                                                    float(max_bytes))
-    if is_checked() and out_points.size <= _CHECK_LIMIT:
+    if within("fractals.pyramid_subdivision", _LIMIT, out_points.size):
         expected = _ref.pyramid_subdivision(points, triangles, d, float(height))
         verify("fractals.pyramid_subdivision", (out_points, out_triangles), lambda: expected,
                lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
@@ -255,7 +256,7 @@ def box_counting(points: Any, sizes: Any = None, *, polyline: bool = False, clos
     else:
         s = np.ascontiguousarray(np.asarray(sizes, dtype=float).reshape(-1))
     counts = _core.fractals_box_count(pts, o, s, bool(polyline), bool(closed))
-    if is_checked() and len(pts) * len(s) <= _CHECK_LIMIT:
+    if within("fractals.box_counting", _LIMIT, len(pts) * len(s)):
         ref = (lambda: _ref.box_count_polyline(pts, closed, o, s)) if polyline else (lambda: _ref.box_count_points(pts, o, s))
         counts = verify("fractals.box_counting", counts, ref, lambda got, exp: array_differences("counts", got, exp))
     if len(s) >= 2:
@@ -297,7 +298,7 @@ def pyramid_fractal(depth: int, mesh: Optional[Mesh] = None, *, height: float = 
             raise ValueError(f"{name} must be finite, got {value!r}")
     args = (d, float(height), float(roughness), float(position), _seed(seed))
     out_points, out_triangles = _core.fractals_pyramid_fractal(points, triangles, *args, float(max_bytes))
-    if is_checked() and out_points.size <= _CHECK_LIMIT:
+    if within("fractals.pyramid_fractal", _LIMIT, out_points.size):
         verify("fractals.pyramid_fractal", (out_points, out_triangles), lambda: _ref.pyramid_fractal(points, triangles, *args),
                lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
     return Mesh._from_triangles(out_points, out_triangles)
@@ -432,7 +433,7 @@ def chaos_game(maps: Any, n_points: int, *, probabilities: Any = None, start: An
     x0 = np.zeros(dim) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1))
     args = (int(n_points), int(skip), _seed(seed))
     result = _core.fractals_chaos_game(m, p, x0, *args, float(max_bytes))
-    return _check("chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), result.size if n_points <= 20_000 else _CHECK_LIMIT + 1)
+    return _check("chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), n_points, limit="fractals.chaos_points")
 
 
 def ifs_dimension(maps: Any) -> float:

@@ -26,7 +26,7 @@ from . import _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
 from ._types import DecimationMethod, SmoothingWeights
-from .checked import array_differences, checked, is_checked, verify
+from .checked import array_differences, checked, is_checked, verify, within
 from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
 
@@ -37,8 +37,6 @@ __all__ = [
 ]
 
 _DEFAULT_SAMPLES = 20000
-# Checked mode compares distances with brute force up to this many point-triangle pairs.
-_CHECK_PAIRS = 1_000_000
 
 
 # ---------------------------------------------------------------------- Hausdorff distance
@@ -112,7 +110,7 @@ def _distances_to(points: np.ndarray, target: Mesh) -> np.ndarray:
     # Checked here against brute force on a smaller budget than RayScene's own check.
     with checked(False):
         result = RayScene(target).closest_point(points).distance
-    if is_checked() and len(points) * max(1, target.n_faces) <= _CHECK_PAIRS:
+    if within("hausdorff distances", "processing.pairs", len(points) * max(1, target.n_faces)):
         verify("hausdorff distances", result,
                lambda: _reference.point_surface_distances(points, target.vertices, (target.face_offsets, target.face_indices)),
                lambda got, ref: array_differences("distance", got, ref, rtol=1e-7, atol=1e-9))
@@ -389,9 +387,10 @@ def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves:
 
 
 # Checked mode replays the quadric decimator's first collapses through the brute-force reference
-# on meshes up to this size (it evaluates every edge at every step): far below the region phase's
-# 131072 faces, so what it replays is the exact greedy order decimate follows there.
-_CHECK_COLLAPSES, _CHECK_COLLAPSE_FACES = 6, 4000
+# on meshes up to the limit processing.collapse_faces of checked.LIMITS (it evaluates every edge at
+# every step): far below the region phase's 131072 faces, so what it replays is the exact greedy
+# order decimate follows there.
+_CHECK_COLLAPSES = 6
 
 
 @mesh_arguments("mesh")
@@ -410,7 +409,8 @@ def quadric_collapse_trace(mesh: Mesh, count: int, *, boundary: str = "lock", ma
 
 def _check_quadric_collapses(source: Mesh, options: dict) -> None:
     closed_or_locked = options["lock_boundary"] or not (source.halfedges.face < 0).any()
-    if source.n_faces > _CHECK_COLLAPSE_FACES or options["feature_angle"] >= 0 or not closed_or_locked:
+    if options["feature_angle"] >= 0 or not closed_or_locked or not within(
+            "quadric collapses", "processing.collapse_faces", source.n_faces):
         return
     deviation = options["max_normal_deviation"] or None
     pairs, costs, positions = quadric_collapse_trace(
