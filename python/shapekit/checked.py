@@ -41,6 +41,7 @@ LIMITS: Mapping[str, Limit] = {
     "polygons.corners": Limit(3000, "polygon corners", "the reference tests every pair of edges"),
     "polygons.vertex_edge_pairs": Limit(9_000_000, "vertices x edges", "the reference tests every vertex on every edge"),
     "polygons.faces": Limit(300, "faces", "the reference tests every pair of faces"),
+    "polygons.quads": Limit(3000, "quads", "the reference solves every quad's Newton steps in numpy"),
     "processing.pairs": Limit(1_000_000, "point-triangle pairs", "the reference projects every point on every triangle"),
     "processing.collapse_faces": Limit(4000, "faces", "the reference evaluates every edge at every collapse"),
     "rays.pairs": Limit(5e7, "rays (or points) x triangles", "the reference tests every ray against every triangle"),

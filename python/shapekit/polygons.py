@@ -275,8 +275,4 @@ def bilinear_coordinates(quads: Any, points: Any, iterations: int = 8) -> np.nda
     steps = int(iterations)
     if steps < 0:
         raise ValueError(f"iterations must be >= 0, got {iterations!r}")
-    uv = _core.polygons_bilinear_coordinates(q, p, steps)
-    if len(q) > _CHECK_LIMIT:
-        return uv
-    return verify("polygons.bilinear_coordinates", uv, lambda: _ref.bilinear_coordinates(q, p, steps),
-                  lambda got, exp: array_differences("uv", got, exp, rtol=1e-9, atol=1e-9))
+    return _checks.polygons.bilinear_coordinates(_core.polygons_bilinear_coordinates(q, p, steps), q, p, steps)

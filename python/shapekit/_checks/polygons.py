@@ -34,3 +34,10 @@ def overlapping_faces(result: np.ndarray, mesh: Mesh, points: np.ndarray, tolera
     return verify("polygons.overlapping_faces", result,
                   lambda: _reference.overlapping_faces(points, mesh.face_offsets, mesh.face_indices, tolerance),
                   lambda got, exp: array_differences("pairs", got, exp), "polygons.faces", is_checked() and mesh.n_faces)
+
+
+def bilinear_coordinates(result: np.ndarray, quads: np.ndarray, points: np.ndarray, iterations: int) -> np.ndarray:
+    """Bilinear parameters against the reference's Newton steps, quad by quad."""
+    return verify("polygons.bilinear_coordinates", result,
+                  lambda: _reference.bilinear_coordinates(quads, points, iterations),
+                  lambda got, exp: array_differences("uv", got, exp, rtol=1e-9, atol=1e-9), "polygons.quads", len(quads))
