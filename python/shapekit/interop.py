@@ -168,8 +168,10 @@ def to_open3d(mesh: Mesh):
     polygons are ear-clipped. Vertex normals and colours (scaled to [0, 1]) are carried."""
     o3d = _require("open3d", "open3d")
     vertices, triangles = _triangles(mesh, copy=False)
-    out = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.ascontiguousarray(vertices)),
-                                    o3d.utility.Vector3iVector(np.ascontiguousarray(triangles, dtype=np.int32)))
+    # Open3D's vector constructors take writable buffers only, and a mesh's face arrays are
+    # read-only: np.array copies (Open3D copies into its own storage anyway).
+    out = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.array(vertices, dtype=np.float64)),
+                                    o3d.utility.Vector3iVector(np.array(triangles, dtype=np.int32)))
     attributes = _point_attributes(mesh)
     if "vertex_normals" in attributes:
         out.vertex_normals = o3d.utility.Vector3dVector(np.asarray(attributes["vertex_normals"], dtype=np.float64))
