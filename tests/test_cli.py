@@ -156,6 +156,16 @@ def test_check_exits_3_when_the_reference_disagrees(capsys, monkeypatch, files):
     assert out.startswith("DIFFERS") and "n_edges" in out
 
 
+def test_check_names_an_area_that_refuses_the_mesh_and_checks_the_others(capsys, tmp_path):
+    # RayScene traces in float and refuses coordinates beyond 1e18; the other areas still run.
+    far = shapekit.Mesh(CUBE_VERTICES * [1.0, 1.0, 1e300], CUBE_FACES)
+    far.save(tmp_path / "far.ply")
+    code, out, err = run(capsys, "check", tmp_path / "far.ply")
+    assert code == 0, out + err
+    assert out.startswith("ok") and "(topology, normals, adjacency, repair, structures;" in out
+    assert "rays not run:" in out and "beyond +-1e18" in out
+
+
 def test_check_reports_unreadable_files_with_exit_1(capsys, files):
     code, out, err = run(capsys, "check", "--only", "normals", files["broken"], files["cube"])
     assert code == 1 and "broken.off" in err and out.startswith("ok")

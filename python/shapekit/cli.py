@@ -390,8 +390,9 @@ def _check_arguments(p: argparse.ArgumentParser) -> None:
 def check(args: argparse.Namespace) -> int:
     """Run checked mode (shapekit.checked) on each file: every operation of the chosen areas is
     computed in C++ and by the plain-numpy reference, and compared. Prints one line per file with
-    the calls checked and those skipped over a size limit (named); exits 3 if any result
-    disagrees, 1 if a file could not be read, 0 when all agree."""
+    the calls checked and those skipped over a size limit (named), and the areas whose operations
+    refuse the mesh (saying why); exits 3 if any result disagrees, 1 if a file could not be read,
+    0 when all agree."""
     from .checked import checked, reset_counts
     from .errors import CheckError
 
@@ -404,6 +405,7 @@ def check(args: argparse.Namespace) -> int:
         nonlocal disagreements
         start = time.perf_counter()
         reset_counts()
+        refused = []  # areas whose operations refuse this mesh (a ValueError naming why): nothing to compare
         with checked():
             mesh = _load(path, args)
             for area in areas:
@@ -413,7 +415,11 @@ def check(args: argparse.Namespace) -> int:
                     disagreements += 1
                     print(f"DIFFERS {path} [{area}]: {error}")
                     return
-        print(f"ok      {path} ({', '.join(areas)}; {time.perf_counter() - start:.2f} s; {_counted()})")
+                except ValueError as error:
+                    refused.append(f"{area} not run: {error}")
+        ran = [area for area in areas if not any(r.startswith(f"{area} not run") for r in refused)]
+        print(f"ok      {path} ({', '.join(ran)}; {time.perf_counter() - start:.2f} s; {_counted()}"
+              + "".join(f"; {r}" for r in refused) + ")")
     code = _for_each(paths, args, work, "check")
     return EXIT_DISAGREEMENT if disagreements else code
 

@@ -58,16 +58,17 @@ def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
 
 
 def _face_scaled_corners(vertices: np.ndarray, faces: Faces):
-    """Each face's corners scaled by the face's own power of two (exact, so directions and
-    angles do not change): a face near 1 keeps its normal beside one at 1e300. Returns the
-    face, next and previous corner arrays of ``_corner_arrays`` and the (k, 3) scaled corners."""
+    """Each face's corners relative to its first corner, scaled by a power of two to the face's
+    own extent (exact, so directions and angles do not change): a face near 1 keeps its normal
+    beside one at 1e300, and so does a unit face translated to 1e300. Returns the face, next and
+    previous corner arrays of ``_corner_arrays`` and the (k, 3) scaled corners."""
     offsets, indices = faces
     face, nxt, prv = _corner_arrays(offsets, indices)
     v = np.asarray(vertices, dtype=np.float64)
-    finite = np.where(np.isfinite(v), np.abs(v), 0.0).max(axis=1)[indices]
-    largest = np.zeros(len(offsets) - 1)
-    np.maximum.at(largest, face, finite)
-    return face, nxt, prv, np.ldexp(v[indices], -np.frexp(largest)[1][face, None])
+    relative = v[indices] - v[indices[offsets[:-1]]][face]
+    extent = np.zeros(len(offsets) - 1)
+    np.maximum.at(extent, face, np.where(np.isfinite(relative), np.abs(relative), 0.0).max(axis=1, initial=0.0))
+    return face, nxt, prv, np.ldexp(relative, -np.frexp(extent)[1][face, None])
 
 
 def face_normals(vertices: np.ndarray, faces: Faces) -> np.ndarray:
