@@ -23,7 +23,7 @@ CALLS = {
     ),
     "decimate quadric": (
         "from shapekit import processing, subdivision, primitives\n"
-        "mesh = subdivision.subdivide(primitives.icosphere(6), 'loop', 2)",
+        "mesh = subdivision.subdivide(primitives.icosphere(7), 'loop', 2)",
         "processing.decimate(mesh, 0.001)",
         "processing.decimate(primitives.icosphere(2), 0.5)",
     ),
@@ -51,10 +51,10 @@ CALLS = {
         "pointcloud.reconstruct(cloud, solver='cgal')",
         "pointcloud.reconstruct(pointcloud.PointCloud(p[:2000], p[:2000]), solver='cgal')",
     ),
-    # OpenSubdiv: the last level (3.9M quads) is one topology refinement and one interpolation
+    # OpenSubdiv: the last level (15.7M quads) is one topology refinement and one interpolation
     # of several seconds each; the call stops within either.
     "subdivide catmull-clark": (
-        "from shapekit import subdivision, primitives\nmesh = primitives.icosphere(5)",
+        "from shapekit import subdivision, primitives\nmesh = primitives.icosphere(6)",
         "subdivision.subdivide(mesh, 'catmull-clark', 4)",
         "subdivision.subdivide(primitives.icosphere(1), 'catmull-clark', 1)",
     ),
