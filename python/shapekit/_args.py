@@ -30,7 +30,7 @@ def size_number(value: Any, name: str) -> float:
     """``value`` (a radius, a half size) as a float: TypeError naming ``name`` unless it is a
     real number. Sizes come before the centre in every constructor, and a centre passed first
     (the order of some other libraries) would otherwise fail with a bare conversion error."""
-    if not isinstance(value, (int, float, np.integer, np.floating)) or isinstance(value, (bool, np.bool_)):
+    if not (is_integer(value) or isinstance(value, (float, np.floating))):
         raise TypeError(f"{name} must be a number, got {value!r} (sizes come first; the centre is the keyword "
                         f"argument center=)")
     return float(value)

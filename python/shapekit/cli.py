@@ -405,7 +405,7 @@ def check(args: argparse.Namespace) -> int:
         nonlocal disagreements
         start = time.perf_counter()
         reset_counts()
-        refused = []  # areas whose operations refuse this mesh (a ValueError naming why): nothing to compare
+        refused: Dict[str, str] = {}  # area -> why its operations refuse this mesh: nothing to compare
         with checked():
             mesh = _load(path, args)
             for area in areas:
@@ -416,10 +416,10 @@ def check(args: argparse.Namespace) -> int:
                     print(f"DIFFERS {path} [{area}]: {error}")
                     return
                 except ValueError as error:
-                    refused.append(f"{area} not run: {error}")
-        ran = [area for area in areas if not any(r.startswith(f"{area} not run") for r in refused)]
+                    refused[area] = str(error)
+        ran = [area for area in areas if area not in refused]
         print(f"ok      {path} ({', '.join(ran)}; {time.perf_counter() - start:.2f} s; {_counted()}"
-              + "".join(f"; {r}" for r in refused) + ")")
+              + "".join(f"; {area} not run: {why}" for area, why in refused.items()) + ")")
     code = _for_each(paths, args, work, "check")
     return EXIT_DISAGREEMENT if disagreements else code
 

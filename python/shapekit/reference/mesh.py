@@ -90,12 +90,14 @@ def vertex_normal_sums(vertices: np.ndarray, faces: Faces, weighting: str = "are
     around the vertex cancel and the normal's direction is rounding noise. Area vectors come
     from the whole mesh scaled by one power of two, which keeps their ratios; unit normals and
     corner angles from each face scaled by its own."""
-    indices = faces[1]
-    face, nxt, prv, corners = _face_scaled_corners(vertices, faces)
+    offsets, indices = faces
     if weighting == "area":
+        face = _corner_arrays(offsets, indices)[0]
         contribution = face_area_vectors(_power_of_two_scaled(vertices), faces)[face]
     elif weighting in ("unweighted", "angle"):
-        contribution = face_normals(vertices, faces)[face]
+        # The scaled corners serve the face normals (as face_normals takes them) and the angles.
+        face, nxt, prv, corners = _face_scaled_corners(vertices, faces)
+        contribution = normalized(_newell_sums(corners, corners[nxt], face, len(offsets) - 1))[face]
         if weighting == "angle":
             a, b = corners[nxt] - corners, corners[prv] - corners
             angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
