@@ -1,7 +1,7 @@
 # The checks of `make lint`, on the staged files. Local hooks use the tools `make lint` installs
 # into .venv (ruff, codespell) and Debian's clang-format, so the versions agree with CI:
 #   make lint && .venv/bin/pip install pre-commit && .venv/bin/pre-commit install
-# The two formatter hooks run only on request (`pre-commit run --hook-stage manual`) until the
+# The clang-format hook runs only on request (`pre-commit run --hook-stage manual`) until the C++
 # tree has been formatted once, as LINT_FORMAT=1 does for `make lint`.
 repos:
   - repo: local
@@ -22,7 +22,6 @@ repos:
         entry: .venv/bin/ruff format --check --force-exclude
         language: system
         types_or: [python, pyi]
-        stages: [manual]
       - id: clang-format
         name: clang-format
         entry: clang-format --dry-run --Werror

@@ -96,8 +96,8 @@ build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
 	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
 
-# Linters: ruff (lint), codespell, mypy (types); with LINT_FORMAT=1 also the formatters' checks (ruff format,
-# clang-format against .clang-format), which stay off until the tree has been formatted once.
+# Linters: ruff (lint and format check), codespell, mypy (types); with LINT_FORMAT=1 also clang-format's
+# check against .clang-format, which stays off until the C++ tree has been formatted once.
 # The versions are pinned because new releases add rules.
 LINT_FORMAT ?= 0
 LINT_TOOLS := ruff==0.17.8 codespell==2.4.3 mypy==2.5.0
@@ -109,6 +109,7 @@ $(VENV)/.lint-stamp: Makefile
 
 lint: $(VENV)/.lint-stamp
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/codespell
 	$(VPY) -m mypy
 
@@ -117,7 +118,6 @@ typecheck: $(VENV)/.lint-stamp
 	$(VPY) -m mypy
 ifeq ($(LINT_FORMAT),1)
 	@./.ci/install-system-packages clang-format
-	$(VENV)/bin/ruff format --check .
 	clang-format --dry-run --Werror $(CPP_SOURCES)
 endif
 

@@ -4,6 +4,7 @@ beside a plain Python loop over the same files (ratio above 1: the batch run is 
 Quick mode: eight small generated meshes on Dask's local threaded scheduler (no cluster start-up).
 Full mode: the shared meshes (or 32 generated ones) on a dask.distributed LocalCluster of thread
 workers, one thread each."""
+
 from __future__ import annotations
 
 import tempfile
@@ -43,8 +44,7 @@ def run(suite, quick: bool) -> None:
             if not quick and optional("distributed"):
                 from distributed import LocalCluster
 
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=False,
-                                       dashboard_address=None)
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=False, dashboard_address=None)
             runs = iter(range(1000))
 
             def batch_run():
@@ -55,8 +55,11 @@ def run(suite, quick: bool) -> None:
                 return summary
 
             where = "LocalCluster" if cluster else "threads"
-            suite.case(f"batch topology, {len(files)} files ({size_mb:.1f} MB), {workers} {where} worker(s)",
-                       batch_run, {"plain loop": plain_loop})
+            suite.case(
+                f"batch topology, {len(files)} files ({size_mb:.1f} MB), {workers} {where} worker(s)",
+                batch_run,
+                {"plain loop": plain_loop},
+            )
             row = suite.rows[-1]
             print(f"{'':40} {len(files) / row['shapekit_s']:.1f} files/s, {size_mb / row['shapekit_s']:.1f} MB/s")
             if cluster is not None:

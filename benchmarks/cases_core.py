@@ -13,6 +13,7 @@ user wants, set-up included, against libigl, MeshLib, Open3D and trimesh:
 
 Quick mode: a 1280-face icosphere and a 400-face torus, one round each.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -39,9 +40,13 @@ def _inputs(quick: bool):
     """(label, Mesh) of the generated meshes and armadillo (full mode, where ../shared has it)."""
     level, (n_major, n_minor) = (3, (20, 10)) if quick else (6, (250, 100))
     sphere = icosphere(level)
-    meshes = [(f"{sphere.n_faces // 1000}k-face icosphere" if not quick else f"{sphere.n_faces}-face icosphere", sphere),
-              (f"{2 * n_major * n_minor // 1000}k-face torus" if not quick else f"{2 * n_major * n_minor}-face torus",
-               shapekit.Mesh(*torus(n_major, n_minor)))]
+    meshes = [
+        (f"{sphere.n_faces // 1000}k-face icosphere" if not quick else f"{sphere.n_faces}-face icosphere", sphere),
+        (
+            f"{2 * n_major * n_minor // 1000}k-face torus" if not quick else f"{2 * n_major * n_minor}-face torus",
+            shapekit.Mesh(*torus(n_major, n_minor)),
+        ),
+    ]
     armadillo = SHARED / "armadillo.obj"
     if not quick and armadillo.is_file():
         meshes.append((f"armadillo ({_quiet_load(armadillo).n_faces // 1000}k faces)", _quiet_load(armadillo)))
@@ -79,12 +84,18 @@ def _loading(suite, meshes, igl, o3d, trimesh, folder: Path) -> None:
             mesh.save(path)
             options = _load_options(ext)
             welded = " (welded)" if options else ""
-            row = suite.case(f"load {ext.upper()}{welded} -> mesh, {label}", lambda: _quiet_load(path, **options),
-                             _load_peers(path, igl, o3d, trimesh))
+            row = suite.case(
+                f"load {ext.upper()}{welded} -> mesh, {label}",
+                lambda: _quiet_load(path, **options),
+                _load_peers(path, igl, o3d, trimesh),
+            )
             if options:
                 suite.beside("  same, soup (weld=False)", lambda: _quiet_load(path), row)
-            suite.beside(f"  same, arrays (io.read_arrays{', weld=True' if options else ''})",
-                         lambda: shapekit.io.read_arrays(path, **options), row)
+            suite.beside(
+                f"  same, arrays (io.read_arrays{', weld=True' if options else ''})",
+                lambda: shapekit.io.read_arrays(path, **options),
+                row,
+            )
 
 
 def _trimesh_topology(trimesh, path):
@@ -94,8 +105,13 @@ def _trimesh_topology(trimesh, path):
 
 def _igl_topology(igl, path):
     _, faces = igl.read_triangle_mesh(str(path))
-    return (igl.euler_characteristic(faces), igl.is_edge_manifold(faces)[0], igl.is_vertex_manifold(faces).all(),
-            len(igl.boundary_loop_all(faces)), igl.facet_components(faces)[0])
+    return (
+        igl.euler_characteristic(faces),
+        igl.is_edge_manifold(faces)[0],
+        igl.is_vertex_manifold(faces).all(),
+        len(igl.boundary_loop_all(faces)),
+        igl.facet_components(faces)[0],
+    )
 
 
 def _topology(suite, meshes, igl, trimesh, folder: Path) -> None:
@@ -107,11 +123,15 @@ def _topology(suite, meshes, igl, trimesh, folder: Path) -> None:
     for label, mesh in meshes:
         path = folder / f"{label.split()[0]}.ply"
         mesh.save(path)
-        suite.case(f"topology report from a PLY file, {label}", lambda: _quiet_load(path).topology(), {
-            "libigl": igl and (lambda: _igl_topology(igl, path)),
-            "meshlib": meshlib_peer.peer(lambda: meshlib_peer.load_topology(path)),
-            "trimesh": trimesh and (lambda: _trimesh_topology(trimesh, path)),
-        })
+        suite.case(
+            f"topology report from a PLY file, {label}",
+            lambda: _quiet_load(path).topology(),
+            {
+                "libigl": igl and (lambda: _igl_topology(igl, path)),
+                "meshlib": meshlib_peer.peer(lambda: meshlib_peer.load_topology(path)),
+                "trimesh": trimesh and (lambda: _trimesh_topology(trimesh, path)),
+            },
+        )
 
 
 def _midpoint_arrays():
@@ -126,8 +146,10 @@ def _midpoint_arrays():
 
         def core(m, k):
             offsets, indices = m.stored_faces()
-            return _core.subdivide_extra(np.ascontiguousarray(m.vertices[: m.n_stored_vertices]), offsets, indices,
-                                         "midpoint", k)
+            return _core.subdivide_extra(
+                np.ascontiguousarray(m.vertices[: m.n_stored_vertices]), offsets, indices, "midpoint", k
+            )
+
         return "core call, no Mesh", core
 
 
@@ -149,23 +171,33 @@ def _subdivision(suite, quick: bool, igl, o3d, trimesh) -> None:
         mesh, levels, label = _quiet_load(armadillo), 2, "armadillo"
     v = np.ascontiguousarray(mesh.vertices, np.float64)
     f32, f64 = np.ascontiguousarray(mesh.faces, np.int32), np.ascontiguousarray(mesh.faces, np.int64)
-    out_faces = mesh.n_faces * 4 ** levels
+    out_faces = mesh.n_faces * 4**levels
     name, midpoint_arrays = _midpoint_arrays()
-    row = suite.case(f"midpoint x{levels} -> Mesh, {label} {mesh.n_faces} -> {out_faces} faces",
-                     lambda: shapekit.subdivide(mesh, "midpoint", levels), {
-        "libigl upsample": igl and (lambda: igl.upsample(v, f64, levels)),
-        "open3d subdivide_midpoint": o3d and (lambda: _o3d_mesh(o3d, v, f32).subdivide_midpoint(levels)),
-        "trimesh remesh.subdivide": trimesh and (lambda: _trimesh_midpoint(trimesh, v, f64, levels)),
-    })
+    row = suite.case(
+        f"midpoint x{levels} -> Mesh, {label} {mesh.n_faces} -> {out_faces} faces",
+        lambda: shapekit.subdivide(mesh, "midpoint", levels),
+        {
+            "libigl upsample": igl and (lambda: igl.upsample(v, f64, levels)),
+            "open3d subdivide_midpoint": o3d and (lambda: _o3d_mesh(o3d, v, f32).subdivide_midpoint(levels)),
+            "trimesh remesh.subdivide": trimesh and (lambda: _trimesh_midpoint(trimesh, v, f64, levels)),
+        },
+    )
     suite.beside(f"  same, arrays ({name})", lambda: midpoint_arrays(mesh, levels), row)
-    row = suite.case(f"Loop x{levels} -> Mesh, {label} {mesh.n_faces} -> {out_faces} faces",
-                     lambda: shapekit.subdivide(mesh, "loop", levels), {
-        "libigl loop": igl and (lambda: igl.loop(v, f64, levels)),
-        "open3d subdivide_loop": o3d and (lambda: _o3d_mesh(o3d, v, f32).subdivide_loop(levels)),
-        "trimesh remesh.subdivide_loop": trimesh and (lambda: trimesh.remesh.subdivide_loop(v, f64, iterations=levels)),
-    })
-    suite.beside("  same, arrays (subdivision.subdivide_arrays)",
-                 lambda: shapekit.subdivision.subdivide_arrays(mesh, "loop", levels), row)
+    row = suite.case(
+        f"Loop x{levels} -> Mesh, {label} {mesh.n_faces} -> {out_faces} faces",
+        lambda: shapekit.subdivide(mesh, "loop", levels),
+        {
+            "libigl loop": igl and (lambda: igl.loop(v, f64, levels)),
+            "open3d subdivide_loop": o3d and (lambda: _o3d_mesh(o3d, v, f32).subdivide_loop(levels)),
+            "trimesh remesh.subdivide_loop": trimesh
+            and (lambda: trimesh.remesh.subdivide_loop(v, f64, iterations=levels)),
+        },
+    )
+    suite.beside(
+        "  same, arrays (subdivision.subdivide_arrays)",
+        lambda: shapekit.subdivision.subdivide_arrays(mesh, "loop", levels),
+        row,
+    )
 
 
 def _o3d_normals(o3d, v, f):
@@ -178,15 +210,20 @@ def _normals(suite, meshes, igl, o3d, trimesh) -> None:
     for label, mesh in meshes:
         v = np.ascontiguousarray(mesh.vertices, np.float64)
         f32, f64 = np.ascontiguousarray(mesh.faces, np.int32), np.ascontiguousarray(mesh.faces, np.int64)
-        suite.case(f"vertex normals from arrays, {label}", lambda: shapekit.Mesh(v, f32).vertex_normals(), {
-            "libigl per_vertex_normals": igl and (lambda: igl.per_vertex_normals(v, f64)),
-            "meshlib computePerVertNormals": meshlib_peer.peer(lambda: meshlib_peer.vertex_normals(v, f32)),
-            "open3d compute_vertex_normals": o3d and (lambda: _o3d_normals(o3d, v, f32)),
-            "trimesh vertex_normals": trimesh and (lambda: trimesh.Trimesh(v, f64, process=False).vertex_normals),
-        })
+        suite.case(
+            f"vertex normals from arrays, {label}",
+            lambda: shapekit.Mesh(v, f32).vertex_normals(),
+            {
+                "libigl per_vertex_normals": igl and (lambda: igl.per_vertex_normals(v, f64)),
+                "meshlib computePerVertNormals": meshlib_peer.peer(lambda: meshlib_peer.vertex_normals(v, f32)),
+                "open3d compute_vertex_normals": o3d and (lambda: _o3d_normals(o3d, v, f32)),
+                "trimesh vertex_normals": trimesh and (lambda: trimesh.Trimesh(v, f64, process=False).vertex_normals),
+            },
+        )
 
 
 # ------------------------------------------------------------------ memory
+
 
 def _resident_bytes() -> int:
     """This process's resident set after a collection, with freed heap handed back to the system
@@ -208,6 +245,7 @@ def _probe_holders(library: str):
         return (lambda p: _quiet_load(p)), (lambda m: m.next_halfedge(0))
     if library == "libigl":
         import igl
+
         return (lambda p: igl.read_triangle_mesh(p)), None
     if library == "meshlib":
         if not meshlib_peer.available():
@@ -215,9 +253,11 @@ def _probe_holders(library: str):
         return meshlib_peer.load, None  # a half-edge structure from the start
     if library == "open3d":
         import open3d as o3d
+
         return (lambda p: o3d.io.read_triangle_mesh(p)), (lambda m: m.compute_adjacency_list())
     if library == "trimesh":
         import trimesh
+
         return (lambda p: trimesh.load(p)), (lambda m: m.face_adjacency)
     raise ValueError(f"unknown library {library!r}")
 
@@ -251,18 +291,30 @@ def _memory(suite, quick: bool, folder: Path) -> None:
     held = {}
     for library in ("shapekit", "libigl", "meshlib", "open3d", "trimesh"):
         try:
-            done = subprocess.run([sys.executable, __file__, "--memory-probe", library, str(path)], capture_output=True,
-                                  text=True, timeout=600, cwd=str(Path(__file__).parent))
-            held[library] = json.loads(done.stdout.strip().splitlines()[-1]) if done.returncode == 0 else \
-                {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:120]}
+            done = subprocess.run(
+                [sys.executable, __file__, "--memory-probe", library, str(path)],
+                capture_output=True,
+                text=True,
+                timeout=600,
+                cwd=str(Path(__file__).parent),
+            )
+            held[library] = (
+                json.loads(done.stdout.strip().splitlines()[-1])
+                if done.returncode == 0
+                else {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:120]}
+            )
         except (subprocess.TimeoutExpired, IndexError, json.JSONDecodeError) as error:
             held[library] = {"error": f"{type(error).__name__}: {error}"[:120]}
     for result in held.values():
         for key in ("loaded", "navigated"):
             if f"{key}_bytes" in result:
                 result[f"{key}_ratio"] = result[f"{key}_bytes"] / arrays
-    row = {"case": f"memory held, {len(f) // 1000}k-triangle PLY", "kind": "memory", "array_bytes": arrays,
-           "libraries": held}
+    row = {
+        "case": f"memory held, {len(f) // 1000}k-triangle PLY",
+        "kind": "memory",
+        "array_bytes": arrays,
+        "libraries": held,
+    }
     suite.rows.append(row)
     print(f"{row['case']:<40} arrays {arrays / 1e6:.1f} MB (float64 vertices, int32 triangles); held / arrays:")
     for library, result in held.items():
@@ -290,24 +342,42 @@ def _mesh_results(suite, quick: bool) -> None:
     other = sphere(4 if quick else 6).transformed(np.diag([1.0, 1.0, 1.0, 1.0]) + np.eye(4, k=3) * 0.5)
     target = mesh.n_faces // 10
     options = processing._decimation_options(None, "lock", None, 90.0, None, "quadric", 8)
-    suite.case(f"decimate -> Mesh, {mesh.n_faces} -> {target} faces (no report distance)",
-               lambda: processing.decimate(mesh, target, measure=False),
-               {"core call": lambda: _core.processing.decimate_levels(mesh._he, [target], **options, parallel=True)})
-    suite.case(f"Laplacian smoothing x10 -> Mesh, {mesh.n_vertices} vertices",
-               lambda: processing.smooth_laplacian(mesh, 10, measure=False),
-               {"core call": lambda: _core.processing.smooth(mesh._he, 10, 0.5, 0.0, "uniform", True)})
-    suite.case(f"union -> Mesh, {mesh.n_faces} + {other.n_faces} faces",
-               lambda: shapekit.csg.union(mesh, other),
-               {"core call": lambda: _cgal.boolean(mesh.vertices, mesh.face_offsets, mesh.face_indices,
-                                                  other.vertices, other.face_offsets, other.face_indices,
-                                                  "union", "auto", True)})
+    suite.case(
+        f"decimate -> Mesh, {mesh.n_faces} -> {target} faces (no report distance)",
+        lambda: processing.decimate(mesh, target, measure=False),
+        {"core call": lambda: _core.processing.decimate_levels(mesh._he, [target], **options, parallel=True)},
+    )
+    suite.case(
+        f"Laplacian smoothing x10 -> Mesh, {mesh.n_vertices} vertices",
+        lambda: processing.smooth_laplacian(mesh, 10, measure=False),
+        {"core call": lambda: _core.processing.smooth(mesh._he, 10, 0.5, 0.0, "uniform", True)},
+    )
+    suite.case(
+        f"union -> Mesh, {mesh.n_faces} + {other.n_faces} faces",
+        lambda: shapekit.csg.union(mesh, other),
+        {
+            "core call": lambda: _cgal.boolean(
+                mesh.vertices,
+                mesh.face_offsets,
+                mesh.face_indices,
+                other.vertices,
+                other.face_offsets,
+                other.face_indices,
+                "union",
+                "auto",
+                True,
+            )
+        },
+    )
     n = 48 if quick else 192
     x = np.linspace(-1.2, 1.2, n, dtype=np.float32)
     field = np.sqrt(x[:, None, None] ** 2 + x[None, :, None] ** 2 + x[None, None, :] ** 2) - 1.0
     step = float(x[1] - x[0])
-    suite.case(f"marching cubes -> Mesh, {n}^3 samples",
-               lambda: shapekit.volume.marching_cubes(field, 0.0, step),
-               {"core call": lambda: _core.marching_cubes(field, 0.0, step, (0.0, 0.0, 0.0))})
+    suite.case(
+        f"marching cubes -> Mesh, {n}^3 samples",
+        lambda: shapekit.volume.marching_cubes(field, 0.0, step),
+        {"core call": lambda: _core.marching_cubes(field, 0.0, step, (0.0, 0.0, 0.0))},
+    )
 
 
 def run(suite, quick: bool) -> None:

@@ -1,5 +1,6 @@
 """Benchmark cases of exact Boolean operations (CGAL corefinement, auto and Nef engines) beside
 manifold3d, MeshLib and trimesh.boolean, and CSG-tree re-evaluation after an edit beside a fresh one."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,8 +14,10 @@ from shapekit.primitives import uv_sphere
 
 def _manifold(manifold3d, mesh):
     if hasattr(manifold3d, "Mesh64"):
-        data = manifold3d.Mesh64(vert_properties=np.ascontiguousarray(mesh.vertices, np.float64),
-                                 tri_verts=np.ascontiguousarray(mesh.faces, np.uint64))
+        data = manifold3d.Mesh64(
+            vert_properties=np.ascontiguousarray(mesh.vertices, np.float64),
+            tri_verts=np.ascontiguousarray(mesh.faces, np.uint64),
+        )
     else:
         data = manifold3d.Mesh(vert_properties=mesh.vertices.astype(np.float32), tri_verts=mesh.faces.astype(np.uint32))
     return manifold3d.Manifold(data)
@@ -30,17 +33,26 @@ def _peers(a, b, op, manifold3d, trimesh, nef: bool):
         return getattr(trimesh.boolean, op)([x, y])
 
     peers = {"shapekit nef": lambda: getattr(csg, op)(a, b, engine="nef")} if nef else {}
-    peers.update({"manifold3d (float, not exact)": manifold3d and peer_manifold,
-                  "meshlib (float, not exact)": meshlib_peer.peer(
-                      lambda: meshlib_peer.boolean(a.vertices, a.faces, b.vertices, b.faces, op)),
-                  "trimesh.boolean (manifold)": trimesh and peer_trimesh})
+    peers.update(
+        {
+            "manifold3d (float, not exact)": manifold3d and peer_manifold,
+            "meshlib (float, not exact)": meshlib_peer.peer(
+                lambda: meshlib_peer.boolean(a.vertices, a.faces, b.vertices, b.faces, op)
+            ),
+            "trimesh.boolean (manifold)": trimesh and peer_trimesh,
+        }
+    )
     return peers
 
 
 def _tree_case(suite, quick: bool) -> None:
     n = 8 if quick else 32
-    leaves = [csg.Primitive("uv_sphere", radius=0.4, center=(0.5 * (i % 8), 0.5 * (i // 8), 0.0), resolution=24,
-                            name=f"leaf{i}") for i in range(n)]
+    leaves = [
+        csg.Primitive(
+            "uv_sphere", radius=0.4, center=(0.5 * (i % 8), 0.5 * (i // 8), 0.0), resolution=24, name=f"leaf{i}"
+        )
+        for i in range(n)
+    ]
     nodes = list(leaves)
     while len(nodes) > 1:
         nodes = [nodes[k] | nodes[k + 1] for k in range(0, len(nodes), 2)]
@@ -56,8 +68,11 @@ def _tree_case(suite, quick: bool) -> None:
     def fresh():
         csg.Tree(nodes[0]).evaluate()
 
-    suite.case(f"CSG tree of {n} spheres: re-evaluate after changing one leaf (vs a fresh evaluation)",
-               edit_and_evaluate, {"shapekit, whole tree afresh": fresh})
+    suite.case(
+        f"CSG tree of {n} spheres: re-evaluate after changing one leaf (vs a fresh evaluation)",
+        edit_and_evaluate,
+        {"shapekit, whole tree afresh": fresh},
+    )
 
 
 def run(suite, quick: bool) -> None:
@@ -69,9 +84,11 @@ def run(suite, quick: bool) -> None:
         a = uv_sphere(1.0, resolution=resolution)
         b = uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=resolution)
         for op in ["union", "difference", "intersection"]:
-            row = suite.case(f"{op} of two spheres ({a.n_faces} + {b.n_faces} triangles), exact auto",
-                             lambda a=a, b=b, op=op: getattr(csg, op)(a, b),
-                             _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46))
+            row = suite.case(
+                f"{op} of two spheres ({a.n_faces} + {b.n_faces} triangles), exact auto",
+                lambda a=a, b=b, op=op: getattr(csg, op)(a, b),
+                _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46),
+            )
             # The same without the operands' checks (closed, oriented, self-intersection free...)
             # and the result's self-intersection test: what the exact operation itself costs.
             suite.beside("  same, check=False", lambda a=a, b=b, op=op: getattr(csg, op)(a, b, check=False), row)
@@ -79,6 +96,9 @@ def run(suite, quick: bool) -> None:
         armadillo = shapekit.load(str(SHARED / "armadillo.obj"))
         extent = armadillo.vertices.max(axis=0) - armadillo.vertices.min(axis=0)
         moved = shapekit.Mesh(armadillo.vertices + 0.2 * extent * [1, 0.3, 0.1], armadillo.faces)
-        suite.case(f"union of armadillo and a moved copy ({armadillo.n_faces} triangles each), exact auto",
-                   lambda: csg.union(armadillo, moved), _peers(armadillo, moved, "union", manifold3d, trimesh, nef=False))
+        suite.case(
+            f"union of armadillo and a moved copy ({armadillo.n_faces} triangles each), exact auto",
+            lambda: csg.union(armadillo, moved),
+            _peers(armadillo, moved, "union", manifold3d, trimesh, nef=False),
+        )
     _tree_case(suite, quick)

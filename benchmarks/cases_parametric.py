@@ -4,6 +4,7 @@
 pure Python: timed once on a 20k / 100x100 subset and scaled linearly to the full size; shown as
 such) and a plain numpy evaluation (vectorized Cox-de Boor on the spans, then sums; for the grid,
 basis matrices and BLAS products)."""
+
 from __future__ import annotations
 
 import time
@@ -68,8 +69,15 @@ def _scaled_peer(suite: Suite, name: str, ours_s: float, fn, scale: float, label
         fn()
         seconds = (time.perf_counter() - start) * scale
         row["peers"][label] = {"seconds": seconds, "ratio": seconds / ours_s}
-    print(f"{'':<40} " + (f"{label}: not installed" if fn is None else
-                          f"{label} {row['peers'][label]['seconds']:.1f} s = x{row['peers'][label]['ratio']:.0f}"), flush=True)
+    print(
+        f"{'':<40} "
+        + (
+            f"{label}: not installed"
+            if fn is None
+            else f"{label} {row['peers'][label]['seconds']:.1f} s = x{row['peers'][label]['ratio']:.0f}"
+        ),
+        flush=True,
+    )
 
 
 def run(suite, quick: bool) -> None:
@@ -85,12 +93,16 @@ def run(suite, quick: bool) -> None:
     t = rng.uniform(0, 1, n)
     subset = t[:2_000] if quick else t[:20_000]
     with shapekit.checked(False):
-        suite.case(f"NURBS curve p=3, {n // 1000}k parameters", lambda: curve.evaluate(t),
-                   {"numpy (span Cox-de Boor)": lambda: _numpy_curve(knots, p, control, weights, t)})
+        suite.case(
+            f"NURBS curve p=3, {n // 1000}k parameters",
+            lambda: curve.evaluate(t),
+            {"numpy (span Cox-de Boor)": lambda: _numpy_curve(knots, p, control, weights, t)},
+        )
         ours_s = suite.rows[-1]["shapekit_s"]
         peer = None
         if geomdl is not None:
             from geomdl import NURBS
+
             g = NURBS.Curve()
             g.degree = p
             g.ctrlptsw = np.hstack([control * weights[:, None], weights[:, None]]).tolist()
@@ -107,12 +119,16 @@ def run(suite, quick: bool) -> None:
         kv = np.r_[np.zeros(4), np.sort(rng.uniform(0.05, 0.95, 8)), np.ones(4)]
         surface = BSplineSurface(net, (p, q), ku, kv, w2)
         u = np.linspace(0, 1, m)
-        suite.case(f"NURBS surface bicubic, {m}x{m} grid", lambda: surface.evaluate_grid(u, u),
-                   {"numpy (basis matrices, BLAS)": lambda: _numpy_grid(ku, kv, p, q, net, w2, u, u)})
+        suite.case(
+            f"NURBS surface bicubic, {m}x{m} grid",
+            lambda: surface.evaluate_grid(u, u),
+            {"numpy (basis matrices, BLAS)": lambda: _numpy_grid(ku, kv, p, q, net, w2, u, u)},
+        )
         ours_s = suite.rows[-1]["shapekit_s"]
         peer = None
         if geomdl is not None:
             from geomdl import NURBS
+
             gs = NURBS.Surface()
             gs.degree_u, gs.degree_v = p, q
             gs.ctrlpts_size_u, gs.ctrlpts_size_v = 12, 12
@@ -121,12 +137,21 @@ def run(suite, quick: bool) -> None:
             small = np.linspace(0, 1, 30 if quick else 100)
             pairs = [(a, b) for a in small for b in small]
             peer = partial(gs.evaluate_list, pairs)
-        _scaled_peer(suite, "surface", ours_s, peer, (m * m) / (30 if quick else 100) ** 2,
-                     "geomdl (30x30, scaled)" if quick else "geomdl (100x100, scaled)")
+        _scaled_peer(
+            suite,
+            "surface",
+            ours_s,
+            peer,
+            (m * m) / (30 if quick else 100) ** 2,
+            "geomdl (30x30, scaled)" if quick else "geomdl (100x100, scaled)",
+        )
         # The point-wise path and tessellation of the teapot, for scale.
         uu, vv = np.meshgrid(u, u, indexing="ij")
-        suite.case(f"NURBS surface bicubic, {m * m // 1000}k scattered (u, v)",
-                   lambda: surface.evaluate(uu.ravel(), vv.ravel()), {})
+        suite.case(
+            f"NURBS surface bicubic, {m * m // 1000}k scattered (u, v)",
+            lambda: surface.evaluate(uu.ravel(), vv.ravel()),
+            {},
+        )
         pot = shapekit.surfaces.teapot()
         res = 16 if quick else 64
         suite.case(f"teapot tessellation {res}x{res} per patch", lambda: pot.tessellate(res), {})

@@ -15,6 +15,7 @@ orient_normals_consistent_tangent_plane on the same normals, and the corpus: on 
 seed (2 in quick mode, 10 in full) the fraction of normals pointing outward (as their faces)
 and whether screened Poisson reconstructs the source's genus in one component.
 """
+
 from __future__ import annotations
 
 import time
@@ -44,15 +45,16 @@ def run(suite, quick: bool, parts=("knn", "normals", "poisson", "orientation")) 
     n = 20_000 if quick else 1_000_000
     cloud, faces = pointcloud.sample_mesh(mesh, n, seed=0, return_faces=True)
     true_normals = mesh.face_normals()[faces]
-    points = np.array(cloud.points)   # writable: Open3D refuses read-only arrays
+    points = np.array(cloud.points)  # writable: Open3D refuses read-only arrays
     k = 16
     if "knn" in parts:
         _knn_case(suite, o3d, scipy_spatial, points, k, label)
     if "normals" in parts:
         _normals_case(suite, o3d, points, true_normals, k, label)
     if "poisson" in parts:
-        _poisson_case(suite, o3d, mesh, label, 2_000 if quick else 200_000, (8,) if quick else (8, 9), k,
-                      with_cgal=not quick)
+        _poisson_case(
+            suite, o3d, mesh, label, 2_000 if quick else 200_000, (8,) if quick else (8, 9), k, with_cgal=not quick
+        )
     if "orientation" in parts:
         _orientation_case(suite, o3d, range(2) if quick else range(10), k)
 
@@ -67,7 +69,7 @@ def _orientation_case(suite, o3d, seeds, k, n=30_000):
         mesh = shapekit.load(SHARED / name)
         genus = mesh.topology().genus
         cloud = pointcloud.sample_mesh(mesh, n, seed=0).estimate_normals(k)
-        cloud.orient_normals(k)   # the k-d tree built once, outside the timing
+        cloud.orient_normals(k)  # the k-d tree built once, outside the timing
 
         def o3d_orient():
             pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
@@ -75,8 +77,11 @@ def _orientation_case(suite, o3d, seeds, k, n=30_000):
             pcd.orient_normals_consistent_tangent_plane(k)
             return pcd
 
-        suite.case(f"orient normals k={k}, {mesh_label(name)} {n // 1000}k points", lambda: cloud.orient_normals(k),
-                   {"open3d consistent tangent plane": o3d_orient if o3d is not None else None})
+        suite.case(
+            f"orient normals k={k}, {mesh_label(name)} {n // 1000}k points",
+            lambda: cloud.orient_normals(k),
+            {"open3d consistent tangent plane": o3d_orient if o3d is not None else None},
+        )
         for seed in seeds:
             sample, faces = pointcloud.sample_mesh(mesh, n, seed=seed, return_faces=True)
             oriented = sample.estimate_normals(k).orient_normals(k)
@@ -84,8 +89,10 @@ def _orientation_case(suite, o3d, seeds, k, n=30_000):
             topo = oriented.reconstruct("poisson").topology()
             ok = outward > 0.998 and topo.genus == genus and topo.n_components == 1 and topo.signed_volume > 0
             right, total = right + ok, total + 1
-            print(f"   {mesh_label(name)} seed {seed}: {outward:.4%} outward, reconstruction genus {topo.genus} "
-                  f"(source {genus}), {topo.n_components} component(s){'' if ok else '  WRONG'}")
+            print(
+                f"   {mesh_label(name)} seed {seed}: {outward:.4%} outward, reconstruction genus {topo.genus} "
+                f"(source {genus}), {topo.n_components} component(s){'' if ok else '  WRONG'}"
+            )
     print(f"   orientation corpus: {right} of {total} samplings right (outward > 99.8 %, genus and one component)")
 
 
@@ -101,15 +108,16 @@ def _knn_case(suite, o3d, scipy_spatial, points, k, label):
 
     peers = {"scipy cKDTree": scipy_spatial and (lambda: scipy_spatial.cKDTree(points).query(points, k, workers=-1))}
     if o3d is not None:
+
         def o3d_knn():
             nns = o3d.core.nns.NearestNeighborSearch(o3d.core.Tensor(points))
             nns.knn_index()
             return nns.knn_search(o3d.core.Tensor(points), k)
+
         peers["open3d NearestNeighborSearch"] = o3d_knn
     else:
         peers["open3d NearestNeighborSearch"] = None
     suite.case(f"k-NN k={k}, {label} {n // 1000}k points", ours_knn, peers)
-
 
 
 def _normals_case(suite, o3d, points, true_normals, k, label):
@@ -118,28 +126,33 @@ def _normals_case(suite, o3d, points, true_normals, k, label):
     quality = [f"shapekit {_angle_median(ours_normals, true_normals):.2f} deg"]
     o3d_normals = None
     if o3d is not None:
+
         def o3d_estimate():
             pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
             pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(k))
             return pcd
+
         o3d_normals = o3d_estimate
         quality.append(f"open3d {_angle_median(np.asarray(o3d_estimate().normals), true_normals):.2f} deg")
     pymeshlab_normals = None
     pymeshlab = optional("pymeshlab")
     if pymeshlab is not None:
+
         def pymeshlab_normals():
             meshes = pymeshlab.MeshSet()
             meshes.add_mesh(pymeshlab.Mesh(vertex_matrix=points))
             meshes.compute_normal_for_point_clouds(k=k, smoothiter=0)
             return meshes.current_mesh().vertex_normal_matrix()
+
         quality.append(f"pymeshlab {_angle_median(pymeshlab_normals(), true_normals):.2f} deg")
     jet = shapekit.PointCloud(points).estimate_normals(k, "jet").normals
     quality.append(f"shapekit jet {_angle_median(jet, true_normals):.2f} deg")
-    suite.case(f"PCA normals k={k}, {label} {n // 1000}k points",
-               lambda: shapekit.PointCloud(points).estimate_normals(k),
-               {"open3d estimate_normals": o3d_normals, "pymeshlab compute_normal_for_point_clouds": pymeshlab_normals})
+    suite.case(
+        f"PCA normals k={k}, {label} {n // 1000}k points",
+        lambda: shapekit.PointCloud(points).estimate_normals(k),
+        {"open3d estimate_normals": o3d_normals, "pymeshlab compute_normal_for_point_clouds": pymeshlab_normals},
+    )
     print("   median angle to the true normals: " + ", ".join(quality))
-
 
 
 def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
@@ -151,6 +164,7 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
         def reconstruct():
             results[f"shapekit depth {depth}"] = oriented.reconstruct("poisson", depth=depth, timings=phases[depth])
             return results[f"shapekit depth {depth}"]
+
         phases[depth] = {}
         return reconstruct
 
@@ -163,29 +177,46 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
             pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(oriented.points)))
             pcd.normals = o3d.utility.Vector3dVector(np.array(oriented.normals))
             surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=depth)
-            results[f"open3d depth {depth}"] = shapekit.Mesh(np.asarray(surface.vertices), np.asarray(surface.triangles))
+            results[f"open3d depth {depth}"] = shapekit.Mesh(
+                np.asarray(surface.vertices), np.asarray(surface.triangles)
+            )
             return surface
+
         return reconstruct if o3d is not None else None
 
-    repeats, suite.repeats = suite.repeats, 1   # seconds per run at full size
+    repeats, suite.repeats = suite.repeats, 1  # seconds per run at full size
     try:
         for depth in depths:
-            suite.case(f"Poisson depth {depth}, {label} {m // 1000}k points", ours_poisson(depth),
-                       {f"open3d poisson depth {depth}": o3d_poisson(depth)})
-        if with_cgal:   # one timed run (no warm-up: it takes a minute)
+            suite.case(
+                f"Poisson depth {depth}, {label} {m // 1000}k points",
+                ours_poisson(depth),
+                {f"open3d poisson depth {depth}": o3d_poisson(depth)},
+            )
+        if with_cgal:  # one timed run (no warm-up: it takes a minute)
             start = time.perf_counter()
             cgal_poisson()
-            print(f"   shapekit solver='cgal': {time.perf_counter() - start:.1f} s (" +
-                  ", ".join(f"{phase} {cgal_phases[phase]:.1f} s" for phase in
-                            ("spacing", "refinement", "assembly", "solve", "contouring")) + ")")
+            print(
+                f"   shapekit solver='cgal': {time.perf_counter() - start:.1f} s ("
+                + ", ".join(
+                    f"{phase} {cgal_phases[phase]:.1f} s"
+                    for phase in ("spacing", "refinement", "assembly", "solve", "contouring")
+                )
+                + ")"
+            )
     finally:
         suite.repeats = repeats
     for depth in depths:
-        print(f"   shapekit depth {depth} phases: " +
-              ", ".join(f"{phase} {phases[depth][phase]:.2f} s" for phase in ("density", "system", "solve", "contouring")) +
-              f" (unknowns per level {phases[depth]['unknowns']}, CG iterations {phases[depth]['iterations']})")
+        print(
+            f"   shapekit depth {depth} phases: "
+            + ", ".join(
+                f"{phase} {phases[depth][phase]:.2f} s" for phase in ("density", "system", "solve", "contouring")
+            )
+            + f" (unknowns per level {phases[depth]['unknowns']}, CG iterations {phases[depth]['iterations']})"
+        )
     for name, surface in results.items():
         topo = surface.topology()
         hausdorff, mean = pointcloud.hausdorff_distance(mesh, surface, samples=50_000)
-        print(f"   {name}: {surface.n_faces} faces, closed {topo.is_closed}, genus {topo.genus}, "
-              f"Hausdorff {hausdorff / diagonal:.3%} / mean {mean / diagonal:.4%} of the diagonal")
+        print(
+            f"   {name}: {surface.n_faces} faces, closed {topo.is_closed}, genus {topo.genus}, "
+            f"Hausdorff {hausdorff / diagonal:.3%} / mean {mean / diagonal:.4%} of the diagonal"
+        )

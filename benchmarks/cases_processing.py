@@ -3,6 +3,7 @@
 PyMeshLab, MeshLib and trimesh (with each result's Hausdorff distance to the input beside the
 time), Laplacian and Taubin smoothing of 1M vertices (MeshLib's relaxation beside the Laplacian),
 and an LOD chain. Quick mode: a 5k-face sphere to 500 faces."""
+
 from __future__ import annotations
 
 import time
@@ -35,43 +36,65 @@ def _input_mesh(quick: bool):
 def _peers(v, f, target):
     """Each installed peer's quadric decimation of (v, f) to about `target` faces, returning
     (vertices, faces)."""
-    o3d, fast, ml, trimesh = optional("open3d"), optional("fast_simplification"), optional("pymeshlab"), optional("trimesh")
+    o3d, fast, ml, trimesh = (
+        optional("open3d"),
+        optional("fast_simplification"),
+        optional("pymeshlab"),
+        optional("trimesh"),
+    )
     peers = {}
     if o3d:
+
         def open3d_run():
             m = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f))
             out = m.simplify_quadric_decimation(target_number_of_triangles=target)
             return np.asarray(out.vertices), np.asarray(out.triangles)
+
         peers["open3d"] = open3d_run
     else:
         peers["open3d"] = None
     peers["fast-simplification"] = fast and (lambda: fast.simplify(v, f, target_count=target))
     peers["meshlib"] = meshlib_peer.peer(lambda: meshlib_peer.decimate(v, f, target))
     if ml:
+
         def meshlab_run():
             ms = ml.MeshSet()
             ms.add_mesh(ml.Mesh(v, f))
-            ms.meshing_decimation_quadric_edge_collapse(targetfacenum=target, preservetopology=True, preserveboundary=True)
+            ms.meshing_decimation_quadric_edge_collapse(
+                targetfacenum=target, preservetopology=True, preserveboundary=True
+            )
             out = ms.current_mesh()
             return out.vertex_matrix(), out.face_matrix()
+
         peers["pymeshlab"] = meshlab_run
     else:
         peers["pymeshlab"] = None
     # trimesh's simplify_quadric_decimation calls fast-simplification: listed for completeness.
-    peers["trimesh"] = trimesh and fast and (
-        lambda: (lambda m: (m.vertices, m.faces))(trimesh.Trimesh(v, f, process=False).simplify_quadric_decimation(
-            face_count=target)))
+    peers["trimesh"] = (
+        trimesh
+        and fast
+        and (
+            lambda: (lambda m: (m.vertices, m.faces))(
+                trimesh.Trimesh(v, f, process=False).simplify_quadric_decimation(face_count=target)
+            )
+        )
+    )
     return peers
 
 
 # Our variants: the quadric default (regions decimated concurrently first on large meshes), the
 # same in one exact greedy order, and OpenMesh's two decimaters.
-OURS = {"quadric": dict(method="quadric"), "quadric exact greedy": dict(method="quadric", parallel=False),
-        "openmesh": dict(method="openmesh"), "multiple-choice": dict(method="multiple-choice")}
+OURS = {
+    "quadric": dict(method="quadric"),
+    "quadric exact greedy": dict(method="quadric", parallel=False),
+    "openmesh": dict(method="openmesh"),
+    "multiple-choice": dict(method="multiple-choice"),
+}
 
 
-def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OURS), peer_names=None,
-               target=None, repeats: int = 1) -> None:
+def decimation(
+    suite, quick: bool, mesh=None, label: str = "", variants=tuple(OURS), peer_names=None, target=None, repeats: int = 1
+) -> None:
     """The decimation rows: each of our `variants` and each peer (`peer_names`, default all) run
     `repeats` times (the best time counts) on the same input to `target` faces (default 10k,
     quick 500), with time and Hausdorff distance to the input."""
@@ -99,24 +122,37 @@ def decimation(suite, quick: bool, mesh=None, label: str = "", variants=tuple(OU
                 seconds = min(seconds, time.perf_counter() - start)
             out = result if isinstance(result, shapekit.Mesh) else shapekit.Mesh(*result)
             h = processing.hausdorff(mesh, out, samples=100000)
-            timed[name] = {"seconds": seconds, "faces": out.n_faces, "hausdorff_max": h.max / diagonal,
-                           "hausdorff_mean": h.mean / diagonal}
+            timed[name] = {
+                "seconds": seconds,
+                "faces": out.n_faces,
+                "hausdorff_max": h.max / diagonal,
+                "hausdorff_mean": h.mean / diagonal,
+            }
         except Exception as error:  # a peer that cannot do this input is reported, not fatal
             timed[name] = {"error": f"{type(error).__name__}: {error}"[:120]}
     for variant in ours:
         mine = timed[f"shapekit {variant}"]
-        row = {"case": f"decimate {label} {mesh.n_faces // 1000}k -> {target}, {variant}",
-               "shapekit_s": mine["seconds"], "quality": timed, "peers": {}}
+        row = {
+            "case": f"decimate {label} {mesh.n_faces // 1000}k -> {target}, {variant}",
+            "shapekit_s": mine["seconds"],
+            "quality": timed,
+            "peers": {},
+        }
         for name in peers:
             theirs = timed[name]
-            row["peers"][name] = theirs if theirs is None or "error" in theirs else {
-                "seconds": theirs["seconds"], "ratio": theirs["seconds"] / mine["seconds"]}
+            row["peers"][name] = (
+                theirs
+                if theirs is None or "error" in theirs
+                else {"seconds": theirs["seconds"], "ratio": theirs["seconds"] / mine["seconds"]}
+            )
         suite.rows.append(row)
         suite.print_row(row)
     for name, q in timed.items():
         if q and "error" not in q:
-            print(f"    quality {name:<33} {q['faces']:>7} faces {q['seconds']:6.2f} s  Hausdorff max "
-                  f"{q['hausdorff_max']:.2e}, mean {q['hausdorff_mean']:.2e} (of the bbox diagonal)")
+            print(
+                f"    quality {name:<33} {q['faces']:>7} faces {q['seconds']:6.2f} s  Hausdorff max "
+                f"{q['hausdorff_max']:.2e}, mean {q['hausdorff_mean']:.2e} (of the bbox diagonal)"
+            )
 
 
 def ten_percent(suite, quick: bool) -> None:
@@ -133,8 +169,16 @@ def ten_percent(suite, quick: bool) -> None:
     for mesh, label in inputs:
         target = mesh.n_faces // 10
         target -= (mesh.n_faces - target) % 2  # closed meshes lose faces in pairs
-        decimation(suite, quick, mesh, label, variants=("quadric",), peer_names=("fast-simplification", "open3d"),
-                   target=target, repeats=3)
+        decimation(
+            suite,
+            quick,
+            mesh,
+            label,
+            variants=("quadric",),
+            peer_names=("fast-simplification", "open3d"),
+            target=target,
+            repeats=3,
+        )
 
 
 def run(suite, quick: bool) -> None:
@@ -148,28 +192,52 @@ def run(suite, quick: bool) -> None:
     o3d = optional("open3d")
     o3d_mesh = o3d and o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f))
     n_k = smooth_mesh.n_vertices // 1000
-    suite.case(f"Laplacian smoothing x10, {n_k}k vertices",
-               lambda: processing.smooth_laplacian(smooth_mesh, 10, 0.5, measure=False), {
-        "open3d": o3d and (lambda: o3d_mesh.filter_smooth_laplacian(number_of_iterations=10, lambda_filter=0.5)),
-        "meshlib relax (from arrays)": meshlib_peer.peer(lambda: meshlib_peer.smooth_relax(v, f, 10, 0.5)),
-        "trimesh": optional("trimesh") and (lambda: optional("trimesh").smoothing.filter_laplacian(
-            optional("trimesh").Trimesh(v, f, process=False), lamb=0.5, iterations=10, implicit_time_integration=False,
-            volume_constraint=False)),
-    })
-    suite.case(f"Taubin smoothing x10, {n_k}k vertices",
-               lambda: processing.smooth_taubin(smooth_mesh, 10, 0.5, -0.53, measure=False), {
-        "open3d": o3d and (lambda: o3d_mesh.filter_smooth_taubin(number_of_iterations=10, lambda_filter=0.5, mu=-0.53)),
-        "trimesh": optional("trimesh") and (lambda: optional("trimesh").smoothing.filter_taubin(
-            optional("trimesh").Trimesh(v, f, process=False), lamb=0.5, nu=0.53, iterations=10)),
-    })
-    suite.case(f"cotangent Laplacian x10, {n_k}k vertices",
-               lambda: processing.smooth_laplacian(smooth_mesh, 10, 0.5, weights="cotangent", measure=False), {})
+    suite.case(
+        f"Laplacian smoothing x10, {n_k}k vertices",
+        lambda: processing.smooth_laplacian(smooth_mesh, 10, 0.5, measure=False),
+        {
+            "open3d": o3d and (lambda: o3d_mesh.filter_smooth_laplacian(number_of_iterations=10, lambda_filter=0.5)),
+            "meshlib relax (from arrays)": meshlib_peer.peer(lambda: meshlib_peer.smooth_relax(v, f, 10, 0.5)),
+            "trimesh": optional("trimesh")
+            and (
+                lambda: optional("trimesh").smoothing.filter_laplacian(
+                    optional("trimesh").Trimesh(v, f, process=False),
+                    lamb=0.5,
+                    iterations=10,
+                    implicit_time_integration=False,
+                    volume_constraint=False,
+                )
+            ),
+        },
+    )
+    suite.case(
+        f"Taubin smoothing x10, {n_k}k vertices",
+        lambda: processing.smooth_taubin(smooth_mesh, 10, 0.5, -0.53, measure=False),
+        {
+            "open3d": o3d
+            and (lambda: o3d_mesh.filter_smooth_taubin(number_of_iterations=10, lambda_filter=0.5, mu=-0.53)),
+            "trimesh": optional("trimesh")
+            and (
+                lambda: optional("trimesh").smoothing.filter_taubin(
+                    optional("trimesh").Trimesh(v, f, process=False), lamb=0.5, nu=0.53, iterations=10
+                )
+            ),
+        },
+    )
+    suite.case(
+        f"cotangent Laplacian x10, {n_k}k vertices",
+        lambda: processing.smooth_laplacian(smooth_mesh, 10, 0.5, weights="cotangent", measure=False),
+        {},
+    )
 
     # The LOD chain once: one decimation pass plus a Hausdorff measure per level.
     start = time.perf_counter()
     processing.lod_chain(mesh, [0.5, 0.25, 0.125, 0.0625], measure=20000)
-    row = {"case": f"LOD chain 1/2..1/16 with errors, {mesh.n_faces // 1000}k faces",
-           "shapekit_s": time.perf_counter() - start, "peers": {}}
+    row = {
+        "case": f"LOD chain 1/2..1/16 with errors, {mesh.n_faces // 1000}k faces",
+        "shapekit_s": time.perf_counter() - start,
+        "peers": {},
+    }
     suite.rows.append(row)
     suite.print_row(row)
 

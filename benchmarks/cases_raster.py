@@ -3,6 +3,7 @@
 Python call, so its time is measured on 20k lines and scaled), polygon fill of a 200-vertex
 star into 2048^2 (quick: 256^2), midpoint circles and a filled disc, and a 4096^2 flood fill (quick: 512^2),
 4- and 8-connected, span-based and breadth-first."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -44,21 +45,44 @@ def run(suite, quick: bool) -> None:
         radius = np.where(np.arange(200) % 2 == 0, 0.48, 0.2) * side
         star = np.stack([side / 2 + radius * np.cos(angles), side / 2 + radius * np.sin(angles)], 1)
         canvas = np.zeros((side, side), np.uint8)
-        suite.case(f"polygon fill, 200-vertex star, {side}^2", lambda: raster.polygon(canvas, star, 1),
-                   {"scikit-image draw.polygon": skimage_draw and (lambda: canvas.__setitem__(
-                       skimage_draw.polygon(star[:, 1], star[:, 0], canvas.shape), 1))})
+        suite.case(
+            f"polygon fill, 200-vertex star, {side}^2",
+            lambda: raster.polygon(canvas, star, 1),
+            {
+                "scikit-image draw.polygon": skimage_draw
+                and (lambda: canvas.__setitem__(skimage_draw.polygon(star[:, 1], star[:, 0], canvas.shape), 1))
+            },
+        )
         # One Python call per circle on both sides: this measures the call overhead as much as the drawing.
-        suite.case(f"101 midpoint circles r = 0..100, {side}^2, one call each",
-                   lambda: [raster.circle(canvas, (side // 2, side // 2), r, 1) for r in range(101)] and None,
-                   {"scikit-image draw.circle_perimeter": skimage_draw and (lambda: [canvas.__setitem__(
-                       skimage_draw.circle_perimeter(side // 2, side // 2, r, shape=canvas.shape), 1)
-                       for r in range(101)] and None)})
+        suite.case(
+            f"101 midpoint circles r = 0..100, {side}^2, one call each",
+            lambda: [raster.circle(canvas, (side // 2, side // 2), r, 1) for r in range(101)] and None,
+            {
+                "scikit-image draw.circle_perimeter": skimage_draw
+                and (
+                    lambda: (
+                        [
+                            canvas.__setitem__(
+                                skimage_draw.circle_perimeter(side // 2, side // 2, r, shape=canvas.shape), 1
+                            )
+                            for r in range(101)
+                        ]
+                        and None
+                    )
+                )
+            },
+        )
         big_side = 512 if quick else 4096
         big = np.zeros((big_side, big_side), np.uint8)
         r = big_side // 2 - 48
-        suite.case(f"filled midpoint disc r = {r}, {big_side}^2", lambda: raster.circle(big, (big_side // 2, big_side // 2), r, 1, filled=True),
-                   {"scikit-image draw.disk": skimage_draw and (lambda: big.__setitem__(
-                       skimage_draw.disk((big_side // 2, big_side // 2), r, shape=big.shape), 1))})
+        suite.case(
+            f"filled midpoint disc r = {r}, {big_side}^2",
+            lambda: raster.circle(big, (big_side // 2, big_side // 2), r, 1, filled=True),
+            {
+                "scikit-image draw.disk": skimage_draw
+                and (lambda: big.__setitem__(skimage_draw.disk((big_side // 2, big_side // 2), r, shape=big.shape), 1))
+            },
+        )
 
         n = 512 if quick else 4096
         empty = np.zeros((n, n), np.uint8)
@@ -67,10 +91,15 @@ def run(suite, quick: bool) -> None:
             empty[:] = 0
             raster.flood_fill(empty, (n // 2, n // 2), 1)
 
-        suite.case(f"flood fill {n}^2 empty image (one {n * n // 1000}k-pixel region), span", fill_empty,
-                   {"scikit-image morphology.flood_fill": skimage_morph and (lambda: skimage_morph.flood_fill(
-                       empty * 0, (n // 2, n // 2), 1, connectivity=1))})
-        base = (rng.random((n, n)) < 0.3).astype(np.uint8)      # 30% walls: one big 4-connected region
+        suite.case(
+            f"flood fill {n}^2 empty image (one {n * n // 1000}k-pixel region), span",
+            fill_empty,
+            {
+                "scikit-image morphology.flood_fill": skimage_morph
+                and (lambda: skimage_morph.flood_fill(empty * 0, (n // 2, n // 2), 1, connectivity=1))
+            },
+        )
+        base = (rng.random((n, n)) < 0.3).astype(np.uint8)  # 30% walls: one big 4-connected region
         seed = tuple(int(v) for v in np.argwhere(base == 0)[0][::-1])
         for connectivity in (4, 8):
             work = base.copy()
@@ -82,6 +111,9 @@ def run(suite, quick: bool) -> None:
             def theirs():
                 skimage_morph.flood_fill(base, (seed[1], seed[0]), 2, connectivity=1 if connectivity == 4 else 2)
 
-            suite.case(f"flood fill {n}^2, {connectivity}-connected, span", ours,
-                       {"scikit-image morphology.flood_fill": skimage_morph and theirs})
+            suite.case(
+                f"flood fill {n}^2, {connectivity}-connected, span",
+                ours,
+                {"scikit-image morphology.flood_fill": skimage_morph and theirs},
+            )
             suite.case(f"flood fill {n}^2, {connectivity}-connected, queue", lambda: ours("queue"), {})

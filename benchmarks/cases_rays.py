@@ -3,6 +3,7 @@ camera rays (10k with --quick), containment of 100k points (10k), against Open3D
 RaycastingScene, MeshLib's multiRayMeshIntersect (first hit) and trimesh's ray intersector (embreex when installed, else its numpy
 ray_triangle, which only runs on the quick sizes). Mrays/s are printed beside the ratios.
 Closest points on analytic quadrics beside a tessellation of the same ellipsoid."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -17,7 +18,7 @@ def _camera_rays(vertices, n):
     lo, hi = vertices.min(0), vertices.max(0)
     c, r = (lo + hi) / 2, np.linalg.norm(hi - lo)
     side = int(np.sqrt(n))
-    ys, xs = np.mgrid[-0.5:0.5:side * 1j, -0.5:0.5:side * 1j]
+    ys, xs = np.mgrid[-0.5 : 0.5 : side * 1j, -0.5 : 0.5 : side * 1j]
     d = np.stack([xs.ravel(), ys.ravel(), -np.ones(side * side)], 1)
     return np.broadcast_to(c + [0, 0, 1.5 * r], d.shape).copy(), d
 
@@ -26,9 +27,11 @@ def _trimesh_intersector(trimesh, vertices, faces):
     peer = trimesh.Trimesh(vertices, faces, process=False)
     try:
         from trimesh.ray.ray_pyembree import RayMeshIntersector
+
         return "trimesh+embreex", RayMeshIntersector(peer)
     except Exception:
         from trimesh.ray.ray_triangle import RayMeshIntersector
+
         return "trimesh (ray_triangle)", RayMeshIntersector(peer)
 
 
@@ -53,8 +56,9 @@ def run(suite, quick: bool) -> None:
         o3d_scene = None
         if o3d is not None:
             o3d_scene = o3d.t.geometry.RaycastingScene()
-            o3d_scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)),
-                                    o3d.core.Tensor(faces.astype(np.uint32)))
+            o3d_scene.add_triangles(
+                o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32))
+            )
         tm_name, tm = _trimesh_intersector(trimesh, vertices, faces) if trimesh is not None else ("trimesh", None)
         slow_peer = tm_name.endswith("(ray_triangle)")  # minutes per case: reported, not run
         if slow_peer:
@@ -67,19 +71,28 @@ def run(suite, quick: bool) -> None:
                 "open3d": o3d and (lambda: o3d_scene.cast_rays(o3d_rays)),
                 tm_name: (tm is not None and not slow_peer and (lambda: tm.intersects_first(o, d))) or None,
             }
-            peers["meshlib"] = meshlib_peer.first_hit_caster(vertices, faces, o32, d32) \
-                if meshlib_peer.available() else None
+            peers["meshlib"] = (
+                meshlib_peer.first_hit_caster(vertices, faces, o32, d32) if meshlib_peer.available() else None
+            )
             row = suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
             _mrays(suite, len(o))
             # t and the face only, as benchmarks/embree_direct writes (t and the primitive).
-            suite.beside(f"same, t and face_id only, {tag}", lambda: scene.intersect(o32, d32, fields=("face_id",)), row)
+            suite.beside(
+                f"same, t and face_id only, {tag}", lambda: scene.intersect(o32, d32, fields=("face_id",)), row
+            )
             _mrays(suite, len(o))
             # Embree's robust (watertight) mode is shapekit's default; Open3D runs without it.
-            row = suite.case(f"first hit, robust=False, {tag}", lambda: fast.intersect(o32, d32),
-                             {"open3d": peers["open3d"], "meshlib": peers["meshlib"]})
+            row = suite.case(
+                f"first hit, robust=False, {tag}",
+                lambda: fast.intersect(o32, d32),
+                {"open3d": peers["open3d"], "meshlib": peers["meshlib"]},
+            )
             _mrays(suite, len(o))
-            suite.beside(f"same, robust=False, t and face_id only, {tag}",
-                         lambda: fast.intersect(o32, d32, fields=("face_id",)), row)
+            suite.beside(
+                f"same, robust=False, t and face_id only, {tag}",
+                lambda: fast.intersect(o32, d32, fields=("face_id",)),
+                row,
+            )
             _mrays(suite, len(o))
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.test_occlusions(o3d_rays)),
@@ -91,18 +104,30 @@ def run(suite, quick: bool) -> None:
         lo, hi = vertices.min(0), vertices.max(0)
         pts = lo + rng.random((10_000 if quick else 100_000, 3)) * (hi - lo)
         pts32 = o3d and o3d.core.Tensor(pts.astype(np.float32))
-        suite.case(f"contains (3 rays voted), {len(pts) // 1000}k points, {label}", lambda: scene.contains(pts), {
-            "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),
-            f"{tm_name} contains": (tm is not None and not slow_peer and (lambda: tm.contains_points(pts))) or None,
-        })
-        suite.case(f"contains (1 ray), {len(pts) // 1000}k points, {label}", lambda: scene.contains(pts, directions=1), {
-            "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),
-        })
+        suite.case(
+            f"contains (3 rays voted), {len(pts) // 1000}k points, {label}",
+            lambda: scene.contains(pts),
+            {
+                "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),
+                f"{tm_name} contains": (tm is not None and not slow_peer and (lambda: tm.contains_points(pts))) or None,
+            },
+        )
+        suite.case(
+            f"contains (1 ray), {len(pts) // 1000}k points, {label}",
+            lambda: scene.contains(pts, directions=1),
+            {
+                "open3d (1-ray parity)": o3d and (lambda: o3d_scene.compute_occupancy(pts32)),
+            },
+        )
         q = pts[: len(pts) // 10]
         q32 = o3d and o3d.core.Tensor(q.astype(np.float32))
-        suite.case(f"closest point, {len(q) // 1000}k points, {label}", lambda: scene.closest_point(q), {
-            "open3d": o3d and (lambda: o3d_scene.compute_closest_points(q32)),
-        })
+        suite.case(
+            f"closest point, {len(q) // 1000}k points, {label}",
+            lambda: scene.closest_point(q),
+            {
+                "open3d": o3d and (lambda: o3d_scene.compute_closest_points(q32)),
+            },
+        )
     _quadric_closest_points(suite, quick, o3d)
 
 
@@ -148,10 +173,18 @@ def _quadric_closest_points(suite, quick: bool, o3d) -> None:
     error = np.abs(mesh.closest_point(pts).distance - exact).max()
     print(f"{'':<40} tessellation distance error up to {error:.1e} (the quadric is exact)")
     clipped = shapekit.RayScene()
-    clipped.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1],
-                        transform=T.compose(T.translation([-3, 0, 0]), T.rotation_x(0.6)))
-    clipped.add_quadric([1, 1, -1, 0, 0, 0, 0, 0, 0, -1], [-2, -2, -1.5], [2, 2, 1.5],
-                        transform=T.compose(T.rotation_y(0.3), T.scaling([1, 0.5, 1])))
+    clipped.add_quadric(
+        [1, 1, 0, 0, 0, 0, 0, 0, 0, -1],
+        [-1, -1, -1],
+        [1, 1, 1],
+        transform=T.compose(T.translation([-3, 0, 0]), T.rotation_x(0.6)),
+    )
+    clipped.add_quadric(
+        [1, 1, -1, 0, 0, 0, 0, 0, 0, -1],
+        [-2, -2, -1.5],
+        [2, 2, 1.5],
+        transform=T.compose(T.rotation_y(0.3), T.scaling([1, 0.5, 1])),
+    )
     clipped.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, -1, 0], [-1, -1, 0], [1, 1, 1], transform=T.translation([3, 0, 0]))
     box_pts = rng.normal(size=(n, 3)) * [3, 2, 2]
     suite.case(f"closest point, 3 clipped quadrics, {n // 1000}k points", lambda: clipped.closest_point(box_pts), {})

@@ -10,6 +10,7 @@ Then every seed visible-surface algorithm renders one scene side by side (bunny 
 ../shared is absent, two interpenetrating icospheres; back faces kept so hidden surfaces
 count) with its asymptotic cost printed beside it; the ray tracer has trimesh's ray-based
 picture (embreex) as its peer."""
+
 from __future__ import annotations
 
 import math
@@ -41,7 +42,7 @@ def _pyrender_render(pyrender, trimesh, vertices, faces, cam):
 
 def _trimesh_rays(trimesh, vertices, faces, cam):
     peer = trimesh.Trimesh(vertices, faces, process=False)
-    rows, cols = np.mgrid[0:cam.height, 0:cam.width]
+    rows, cols = np.mgrid[0 : cam.height, 0 : cam.width]
     ndc = np.stack([(cols.ravel() + 0.5) / cam.width * 2 - 1, 1 - (rows.ravel() + 0.5) / cam.height * 2], 1)
     inv = np.linalg.inv(cam.clip_matrix)
     far = np.c_[ndc, np.ones(len(ndc)), np.ones(len(ndc))] @ inv.T
@@ -69,10 +70,14 @@ def run(suite, quick: bool) -> None:
     base = f"{label} {n_tris // 1000}k tris, {size}x{size}"
 
     from shapekit.rendering import fan_triangulate, rasterize
+
     tris, fid = fan_triangulate(mesh.face_offsets, mesh.face_indices)
     peers = {
         "open3d OffscreenRenderer": o3d and faces is not None and (lambda: _open3d_render(o3d, vertices, faces, cam)()),
-        "pyrender": pyrender and trimesh and faces is not None and (lambda: _pyrender_render(pyrender, trimesh, vertices, faces, cam)()),
+        "pyrender": pyrender
+        and trimesh
+        and faces is not None
+        and (lambda: _pyrender_render(pyrender, trimesh, vertices, faces, cam)()),
     }
     peers = {k: (v or None) for k, v in peers.items()}
     with shapekit.checked(False):
@@ -84,11 +89,17 @@ def run(suite, quick: bool) -> None:
         # Only with embreex: trimesh's numpy ray_triangle needs gigabytes for one ray per pixel.
         if trimesh is not None and faces is not None and optional("embreex") is not None:
             ray_peer = _trimesh_rays(trimesh, vertices, faces, cam)
-        suite.case(f"render phong, {base}", lambda: shapekit.render_mesh(mesh, cam, shading="phong", specular=0.3),
-                   dict(peers, **{"trimesh rays (first hit per pixel)": ray_peer}))
+        suite.case(
+            f"render phong, {base}",
+            lambda: shapekit.render_mesh(mesh, cam, shading="phong", specular=0.3),
+            dict(peers, **{"trimesh rays (first hit per pixel)": ray_peer}),
+        )
         _mtris(suite, n_tris)
-        suite.case(f"render flat, painter's order, {base}",
-                   lambda: shapekit.render_mesh(mesh, cam, shading="flat", algorithm="painter"), {})
+        suite.case(
+            f"render flat, painter's order, {base}",
+            lambda: shapekit.render_mesh(mesh, cam, shading="flat", algorithm="painter"),
+            {},
+        )
         _mtris(suite, n_tris)
         if not quick:  # the issue's target scene: 1M triangles at 1920x1080
             v, f = torus(1000, 500)
@@ -99,8 +110,11 @@ def run(suite, quick: bool) -> None:
             _mtris(suite, len(btris))
             suite.case("render flat, torus 1000k tris, 1920x1080", lambda: shapekit.render_mesh(big, wide), {})
             _mtris(suite, len(btris))
-            suite.case("render phong, torus 1000k tris, 1920x1080",
-                       lambda: shapekit.render_mesh(big, wide, shading="phong"), {})
+            suite.case(
+                "render phong, torus 1000k tris, 1920x1080",
+                lambda: shapekit.render_mesh(big, wide, shading="phong"),
+                {},
+            )
             _mtris(suite, len(btris))
 
 
@@ -145,16 +159,23 @@ def _algorithms(suite, quick: bool, trimesh) -> None:
                     ray_peer = _trimesh_rays(trimesh, vertices, mesh.faces, cam)
                 peers = {"trimesh rays (first hit per pixel)": ray_peer}
             extra = dict(bsp=tree) if algorithm == "bsp" else dict(shadows=False) if algorithm == "raytrace" else {}
-            suite.case(f"{algorithm}, {label}",
-                       lambda a=algorithm, e=extra: shapekit.render(mesh, cam, algorithm=a, cull_backfaces=False, **e),
-                       peers)
+            suite.case(
+                f"{algorithm}, {label}",
+                lambda a=algorithm, e=extra: shapekit.render(mesh, cam, algorithm=a, cull_backfaces=False, **e),
+                peers,
+            )
             print(f"{'':<40} {COSTS[algorithm]}", flush=True)
         scene = shapekit.RayScene(mesh).commit()  # the BVH built once, as the peer keeps its own
-        suite.case(f"raytrace, prebuilt RayScene, {label}",
-                   lambda: shapekit.render(scene, cam, algorithm="raytrace", shadows=False),
-                   {"trimesh rays (first hit per pixel)": peers["trimesh rays (first hit per pixel)"]})
-        suite.case(f"raytrace + shadow rays, RayScene, {label}",
-                   lambda: shapekit.render(scene, cam, algorithm="raytrace", shadows=True), {})
+        suite.case(
+            f"raytrace, prebuilt RayScene, {label}",
+            lambda: shapekit.render(scene, cam, algorithm="raytrace", shadows=False),
+            {"trimesh rays (first hit per pixel)": peers["trimesh rays (first hit per pixel)"]},
+        )
+        suite.case(
+            f"raytrace + shadow rays, RayScene, {label}",
+            lambda: shapekit.render(scene, cam, algorithm="raytrace", shadows=True),
+            {},
+        )
 
 
 def _mtris(suite, n_tris: int) -> None:

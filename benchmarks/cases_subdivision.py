@@ -1,4 +1,5 @@
 """Benchmark cases of subdivision: Catmull-Clark on spot, Loop on armadillo, against the peers."""
+
 from __future__ import annotations
 
 import warnings
@@ -30,8 +31,11 @@ def run(suite, quick: bool) -> None:
     else:
         mesh, levels = _load(quads), 3
     out = shapekit.subdivide(mesh, "catmull-clark", levels)
-    suite.case(f"Catmull-Clark x{levels}, {mesh.n_faces} -> {out.n_faces} faces",
-               lambda: shapekit.subdivide(mesh, "catmull-clark", levels), {})
+    suite.case(
+        f"Catmull-Clark x{levels}, {mesh.n_faces} -> {out.n_faces} faces",
+        lambda: shapekit.subdivide(mesh, "catmull-clark", levels),
+        {},
+    )
 
     # Catmull-Clark 3 levels of a 100k-quad torus (quick: 2.5k quads), and the same returning
     # arrays (no half-edge Mesh built for the result) to show the Mesh builder's share.
@@ -44,9 +48,16 @@ def run(suite, quick: bool) -> None:
     theta, phi = 2 * np.pi * u.ravel() / n_major, 2 * np.pi * w.ravel() / n_minor
     tv = np.stack([(2 + np.cos(phi)) * np.cos(theta), (2 + np.cos(phi)) * np.sin(theta), np.sin(phi)], 1)
     torus = shapekit.Mesh(tv, np.stack([a, b, c, d], -1).reshape(-1, 4))
-    suite.case(f"Catmull-Clark x3, {torus.n_faces // 1000}k-quad torus", lambda: shapekit.subdivide(torus, "catmull-clark", 3), {})
-    suite.case("  same, arrays out (subdivision.subdivide_arrays)",
-               lambda: shapekit.subdivision.subdivide_arrays(torus, "catmull-clark", 3), {})
+    suite.case(
+        f"Catmull-Clark x3, {torus.n_faces // 1000}k-quad torus",
+        lambda: shapekit.subdivide(torus, "catmull-clark", 3),
+        {},
+    )
+    suite.case(
+        "  same, arrays out (subdivision.subdivide_arrays)",
+        lambda: shapekit.subdivision.subdivide_arrays(torus, "catmull-clark", 3),
+        {},
+    )
 
     # Loop: 2 levels of armadillo (quick: 1 level of a 1280-face icosphere).
     armadillo = SHARED / "armadillo.obj"
@@ -56,14 +67,25 @@ def run(suite, quick: bool) -> None:
         tri, levels = _load(armadillo), 2
     v, f = np.ascontiguousarray(tri.vertices), np.ascontiguousarray(tri.faces)
     out = shapekit.subdivide(tri, "loop", levels)
-    suite.case(f"Loop x{levels}, {tri.n_faces} -> {out.n_faces} faces", lambda: shapekit.subdivide(tri, "loop", levels), {
-        "trimesh": trimesh and (lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels)),
-        "libigl": igl and (lambda: igl.loop(v, f, levels)),
-        "open3d": o3d and (lambda: o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f))
-                           .subdivide_loop(number_of_iterations=levels)),
-    })
-    suite.case("  same, arrays out (subdivision.subdivide_arrays)",
-               lambda: shapekit.subdivision.subdivide_arrays(tri, "loop", levels), {
-        "trimesh": trimesh and (lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels)),
-        "libigl": igl and (lambda: igl.loop(v, f, levels)),
-    })
+    suite.case(
+        f"Loop x{levels}, {tri.n_faces} -> {out.n_faces} faces",
+        lambda: shapekit.subdivide(tri, "loop", levels),
+        {
+            "trimesh": trimesh and (lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels)),
+            "libigl": igl and (lambda: igl.loop(v, f, levels)),
+            "open3d": o3d
+            and (
+                lambda: o3d.geometry.TriangleMesh(
+                    o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f)
+                ).subdivide_loop(number_of_iterations=levels)
+            ),
+        },
+    )
+    suite.case(
+        "  same, arrays out (subdivision.subdivide_arrays)",
+        lambda: shapekit.subdivision.subdivide_arrays(tri, "loop", levels),
+        {
+            "trimesh": trimesh and (lambda: trimesh.remesh.subdivide_loop(v, f, iterations=levels)),
+            "libigl": igl and (lambda: igl.loop(v, f, levels)),
+        },
+    )

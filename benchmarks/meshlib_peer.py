@@ -3,6 +3,7 @@ user would, from numpy arrays or a file to a result (numpy arrays where the job 
 geometry). MeshLib is free for non-commercial use only: it is a peer in `make bench`, never a
 dependency of shapekit. ``available()`` is False when it is not installed; the cases then list
 it as not installed."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -45,9 +46,15 @@ def topology(m):
     non-manifold vertex, so there is no manifoldness to report."""
     t = m.topology
     n_v, n_e, n_f = t.numValidVerts(), t.computeNotLoneUndirectedEdges(), t.numValidFaces()
-    return {"n_vertices": n_v, "n_edges": n_e, "n_faces": n_f, "euler_characteristic": n_v - n_e + n_f,
-            "n_boundary_loops": t.findNumHoles(), "n_components": mm.MeshComponents.getNumComponents(mm.MeshPart(m)),
-            "is_closed": t.isClosed()}
+    return {
+        "n_vertices": n_v,
+        "n_edges": n_e,
+        "n_faces": n_f,
+        "euler_characteristic": n_v - n_e + n_f,
+        "n_boundary_loops": t.findNumHoles(),
+        "n_components": mm.MeshComponents.getNumComponents(mm.MeshPart(m)),
+        "is_closed": t.isClosed(),
+    }
 
 
 def load_topology(path):
@@ -122,4 +129,5 @@ def first_hit_caster(vertices, faces, origins, directions):
         result.rayDistances, result.isectFaces = mm.std_vector_float(), mm.std_vector_Id_FaceTag()
         mm.multiRayMeshIntersect(part, o, d, result)
         return result.rayDistances, result.isectFaces
+
     return cast

@@ -9,6 +9,7 @@ and prints peer_time / shapekit_time: above 1 means shapekit is faster. Results 
 JSON file (default benchmarks/results.json). Peers are optional: a missing one is reported
 as not installed, never an error. Timings never fail the run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -51,8 +52,11 @@ def best_time(fn: Callable[[], object], repeats: int) -> float:
 
 def torus(n_major: int, n_minor: int):
     """A closed genus-1 triangle mesh with 2 * n_major * n_minor faces."""
-    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n_major, endpoint=False),
-                       np.linspace(0, 2 * np.pi, n_minor, endpoint=False), indexing="ij")
+    u, v = np.meshgrid(
+        np.linspace(0, 2 * np.pi, n_major, endpoint=False),
+        np.linspace(0, 2 * np.pi, n_minor, endpoint=False),
+        indexing="ij",
+    )
     vertices = np.stack([(2 + np.cos(v)) * np.cos(u), (2 + np.cos(v)) * np.sin(u), np.sin(v)], -1).reshape(-1, 3)
     i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
     a = i * n_minor + j
@@ -75,8 +79,9 @@ class Suite:
         self.repeats = repeats
         self.rows: List[Dict[str, object]] = []
 
-    def case(self, name: str, ours: Callable[[], object],
-             peers: Dict[str, Optional[Callable[[], object]]]) -> Dict[str, object]:
+    def case(
+        self, name: str, ours: Callable[[], object], peers: Dict[str, Optional[Callable[[], object]]]
+    ) -> Dict[str, object]:
         """Times `ours` and each peer on the same input; prints, records and returns the row."""
         ours_s = best_time(ours, self.repeats)
         row: Dict[str, object] = {"case": name, "shapekit_s": ours_s, "peers": {}}
@@ -98,9 +103,12 @@ class Suite:
         """Times another shapekit path to the same result (an arrays-only variant, say) against
         the peer times already measured for `row`, so that both lines share one set of peer runs."""
         ours_s = best_time(ours, self.repeats)
-        peers = {peer: result if result is None or "error" in result
-                 else {"seconds": result["seconds"], "ratio": result["seconds"] / ours_s}
-                 for peer, result in row["peers"].items()}
+        peers = {
+            peer: result
+            if result is None or "error" in result
+            else {"seconds": result["seconds"], "ratio": result["seconds"] / ours_s}
+            for peer, result in row["peers"].items()
+        }
         new = {"case": name, "shapekit_s": ours_s, "peers": peers, "beside": row["case"]}
         self.rows.append(new)
         self.print_row(new)
@@ -117,9 +125,14 @@ class Suite:
             else:
                 parts.append(f"{peer} {result['seconds'] * 1e3:.1f} ms = x{result['ratio']:.2f}")
         timed = {peer: result for peer, result in row["peers"].items() if result and "seconds" in result}
-        fastest = f"fastest {min(timed, key=lambda p: timed[p]['seconds'])} x{min(r['ratio'] for r in timed.values()):.2f} | " \
-            if timed else ""
-        print(f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | {fastest}" + "; ".join(parts), flush=True)
+        fastest = (
+            f"fastest {min(timed, key=lambda p: timed[p]['seconds'])} x{min(r['ratio'] for r in timed.values()):.2f} | "
+            if timed
+            else ""
+        )
+        print(
+            f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | {fastest}" + "; ".join(parts), flush=True
+        )
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -131,16 +144,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     warnings.simplefilter("ignore")
 
     suite = Suite(repeats=2 if args.quick else 5)
-    print(f"shapekit {shapekit.__version__}, Python {platform.python_version()}"
-          + ("" if SHARED.is_dir() else "; ../shared absent, file cases use synthetic meshes"))
+    print(
+        f"shapekit {shapekit.__version__}, Python {platform.python_version()}"
+        + ("" if SHARED.is_dir() else "; ../shared absent, file cases use synthetic meshes")
+    )
     print("ratio = peer time / shapekit time (above 1: shapekit is faster)\n")
     # Each area keeps its cases in benchmarks/cases_<area>.py with a run(suite, quick) function.
     wanted = {name.strip() for name in args.cases.split(",") if name.strip()}
     for module_path in sorted(Path(__file__).parent.glob("cases_*.py")):
-        if wanted and module_path.stem[len("cases_"):] not in wanted:
+        if wanted and module_path.stem[len("cases_") :] not in wanted:
             continue
         module = importlib.import_module(module_path.stem)
-        print(f"-- {module_path.stem[len('cases_'):]}")
+        print(f"-- {module_path.stem[len('cases_') :]}")
         module.run(suite, args.quick)
 
     Path(args.json).write_text(json.dumps({"quick": args.quick, "python": sys.version, "cases": suite.rows}, indent=2))

@@ -2,6 +2,7 @@
 frame from another host (links to other sites are fine; they are only followed when clicked).
 
     python docs/check_offline.py build/site      # make docs runs it after mkdocs build"""
+
 from __future__ import annotations
 
 import re
@@ -9,8 +10,9 @@ import sys
 from pathlib import Path
 
 # Attributes that make a browser fetch at once, and CSS url(...) / @import.
-LOADS = re.compile(r"<(script|img|iframe|source|video|audio|link)\b[^>]*?\b(src|href|srcset)=[\"']((?:https?:)?//[^\"']+)",
-                   flags=re.I)
+LOADS = re.compile(
+    r"<(script|img|iframe|source|video|audio|link)\b[^>]*?\b(src|href|srcset)=[\"']((?:https?:)?//[^\"']+)", flags=re.I
+)
 CSS_URL = re.compile(r"(?:url\(|@import\s+)[\"']?((?:https?:)?//[^\"')\s]+)", flags=re.I)
 
 
@@ -20,8 +22,9 @@ def external_loads(site: Path) -> list[str]:
     for path in sorted(site.rglob("*")):
         if path.suffix == ".html":
             for match in LOADS.finditer(path.read_text(errors="replace")):
-                if match[1].lower() == "link" and not re.search(r"rel=[\"']?(stylesheet|icon|preload|modulepreload)",
-                                                               match[0], flags=re.I):
+                if match[1].lower() == "link" and not re.search(
+                    r"rel=[\"']?(stylesheet|icon|preload|modulepreload)", match[0], flags=re.I
+                ):
                     continue
                 found.append(f"{path.relative_to(site)}: {match[3]}")
         elif path.suffix == ".css":

@@ -2,6 +2,7 @@
 `picture` it leaves as the image the next ![...](gallery/NAME.png) line names.
 
     python docs/gallery.py      # from the checkout's root; make docs runs it"""
+
 from __future__ import annotations
 
 import re

@@ -1,5 +1,6 @@
 """MkDocs hook: the docstrings' Sphinx roles (:class:`Mesh`, :func:`~shapekit.load`) read as code
 in the API pages, which mkdocstrings renders as Markdown."""
+
 from __future__ import annotations
 
 import re
@@ -21,7 +22,7 @@ class SphinxRoles(Extension):
         md.preprocessors.register(_Roles(md), "shapekit_sphinx_roles", 40)
 
 
-@event_priority(100)   # before mkdocstrings copies the Markdown extensions for the docstrings
+@event_priority(100)  # before mkdocstrings copies the Markdown extensions for the docstrings
 def on_config(config):
     config.markdown_extensions.append(SphinxRoles())
     return config

@@ -6,6 +6,7 @@ game and a random pyramid-fractal mountain).
 
     python examples/fractal_pictures.py
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -18,13 +19,13 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "images"
 
 def snowflake_picture(size: int = 320) -> np.ndarray:
     flake = fractals.koch_snowflake(4, side=size * 0.62, center=(size / 2, size / 2))
-    flake[:, 1] = size - flake[:, 1]                      # y up in the plane, rows down in the image
+    flake[:, 1] = size - flake[:, 1]  # y up in the plane, rows down in the image
     image = np.full((size, size, 3), 255, np.uint8)
     raster.polygon(image, flake, (214, 234, 248))
     for a, b in zip(flake, np.roll(flake, -1, axis=0)):
-        if a[0] < size / 2 and b[0] < size / 2:           # the left half: Bresenham lines
+        if a[0] < size / 2 and b[0] < size / 2:  # the left half: Bresenham lines
             raster.line(image, np.round(a), np.round(b), (20, 60, 140))
-        else:                                             # the right half: Wu's anti-aliased lines
+        else:  # the right half: Wu's anti-aliased lines
             raster.aa_line(image, a, b, (20, 60, 140))
     return image
 
@@ -34,10 +35,18 @@ def terrain_picture(size: int = 400) -> np.ndarray:
     mesh = fractals.heightfield_mesh(heights)
     z = (heights.ravel() - heights.min()) / np.ptp(heights)
     low, mid, high = np.array([0.25, 0.5, 0.2]), np.array([0.55, 0.45, 0.3]), np.array([0.95, 0.95, 0.95])
-    colors = np.where(z[:, None] < 0.6, low + (mid - low) * (z[:, None] / 0.6), mid + (high - mid) * ((z[:, None] - 0.6) / 0.4))
+    colors = np.where(
+        z[:, None] < 0.6, low + (mid - low) * (z[:, None] / 0.6), mid + (high - mid) * ((z[:, None] - 0.6) / 0.4)
+    )
     mesh.attributes["vertex_colors"] = colors
-    camera = shapekit.Camera(position=(1.45, -0.75, 0.95), target=(0.5, 0.45, 0.0), up=(0, 0, 1), width=size,
-                             height=int(size * 0.6), fov_y=np.radians(38))
+    camera = shapekit.Camera(
+        position=(1.45, -0.75, 0.95),
+        target=(0.5, 0.45, 0.0),
+        up=(0, 0, 1),
+        width=size,
+        height=int(size * 0.6),
+        fov_y=np.radians(38),
+    )
     sun = shapekit.DirectionalLight(direction=(-0.6, 0.8, -0.7))
     return shapekit.render(mesh, camera, shading="gouraud", lights=[sun], cull_backfaces=False)
 
@@ -45,7 +54,7 @@ def terrain_picture(size: int = 400) -> np.ndarray:
 def escape_colors(counts: np.ndarray, max_iter: int) -> np.ndarray:
     """Points in the set black; escaping points from dark blue to white by log count."""
     t = np.log1p(counts) / np.log1p(max_iter)
-    ramp = np.stack([t ** 2, t ** 1.2, 0.35 + 0.65 * t], -1)
+    ramp = np.stack([t**2, t**1.2, 0.35 + 0.65 * t], -1)
     image = (255 * np.clip(ramp, 0, 1)).astype(np.uint8)
     image[counts == max_iter] = 0
     return image
@@ -69,8 +78,9 @@ def mountain_picture(size: int) -> np.ndarray:
     t = (z - z.min()) / np.ptp(z)
     low, high = np.array([0.35, 0.45, 0.25]), np.array([0.95, 0.95, 0.95])
     mesh.attributes["vertex_colors"] = low + (high - low) * t[:, None] ** 1.5
-    camera = shapekit.Camera(position=(0.0, -3.2, 1.9), target=(0.0, 0.0, 0.25), up=(0, 0, 1), width=size,
-                             height=size, fov_y=np.radians(40))
+    camera = shapekit.Camera(
+        position=(0.0, -3.2, 1.9), target=(0.0, 0.0, 0.25), up=(0, 0, 1), width=size, height=size, fov_y=np.radians(40)
+    )
     sun = shapekit.DirectionalLight(direction=(-0.5, 0.7, -0.8))
     image = shapekit.render(mesh, camera, shading="flat", lights=[sun], cull_backfaces=False)
     return np.asarray(image)[..., :3]

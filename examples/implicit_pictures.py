@@ -2,6 +2,7 @@
 docs/images/implicit_examples.png: the heart-shaped sextic (implicit.heart) and the three-fold
 quintic of genus 2 (implicit.genus_two), each sampled into a level set, meshed and rendered with Phong
 shading. Run from the checkout's root: python examples/implicit_pictures.py"""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -29,10 +30,22 @@ def main() -> None:
     # z is up in both formulas; the cameras look at the heart's front (from -y) and at the genus-2
     # surface from +y, between two of its three lobes, into the tunnel that joins their gaps.
     panels = [
-        render_mesh(heart, Camera(position=(0.8, -4.2, 1.0), target=(0, 0, 0.1), up=(0, 0, 1), width=360, height=320),
-                    shading="phong", color=(0.85, 0.2, 0.25), specular=0.35, lights=front),
-        render_mesh(genus_two, Camera(position=(0.9, 4.4, 1.6), target=(0, -0.35, 0), up=(0, 0, 1), width=360, height=320),
-                    shading="phong", color=(0.3, 0.55, 0.85), specular=0.35, lights=back),
+        render_mesh(
+            heart,
+            Camera(position=(0.8, -4.2, 1.0), target=(0, 0, 0.1), up=(0, 0, 1), width=360, height=320),
+            shading="phong",
+            color=(0.85, 0.2, 0.25),
+            specular=0.35,
+            lights=front,
+        ),
+        render_mesh(
+            genus_two,
+            Camera(position=(0.9, 4.4, 1.6), target=(0, -0.35, 0), up=(0, 0, 1), width=360, height=320),
+            shading="phong",
+            color=(0.3, 0.55, 0.85),
+            specular=0.35,
+            lights=back,
+        ),
     ]
     OUT.mkdir(parents=True, exist_ok=True)
     save_png(OUT / "implicit_examples.png", np.concatenate(panels, axis=1))

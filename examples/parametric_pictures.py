@@ -3,6 +3,7 @@ curves.png (a degree-5 Bezier curve and the cubic B-spline on the same control p
 Catmull-Rom spline through its points, the interpolating cubic and an exact NURBS circle, drawn
 as tubes) and teapot.png (the Utah teapot's 32 Bezier patches tessellated to a 2e-3 chordal
 error). Run from the checkout's root: python examples/parametric_pictures.py"""
+
 from __future__ import annotations
 
 import math
@@ -79,17 +80,21 @@ def curves_picture(path: Path) -> None:
     parts += balls(control, 0.08, (0.3, 0.3, 0.3)) + balls(through, 0.08, (0.1, 0.45, 0.2))
     parts += balls(four, 0.08, (0.4, 0.1, 0.5))
     mesh = combine(parts)
-    camera = shapekit.Camera(position=(4.0, -0.3, 7.4), target=(4.0, -0.3, 0.0), up=(0, 1, 0),
-                             fov_y=math.radians(40), width=480, height=280)
+    camera = shapekit.Camera(
+        position=(4.0, -0.3, 7.4), target=(4.0, -0.3, 0.0), up=(0, 1, 0), fov_y=math.radians(40), width=480, height=280
+    )
     image = shapekit.render(mesh, camera, shading="gouraud", cull_backfaces=False)
     shapekit.save_png(path, image)
 
 
 def teapot_picture(path: Path) -> None:
     tess = surfaces.teapot().tessellate(tolerance=2e-3)
-    camera = shapekit.Camera.framing(tess.mesh.vertices, direction=(1.0, -1.6, 0.9), up=(0, 0, 1), width=400, height=280)
-    image = shapekit.render(tess.mesh, camera, shading="phong", specular=0.4, color=(0.75, 0.35, 0.25),
-                            cull_backfaces=False)
+    camera = shapekit.Camera.framing(
+        tess.mesh.vertices, direction=(1.0, -1.6, 0.9), up=(0, 0, 1), width=400, height=280
+    )
+    image = shapekit.render(
+        tess.mesh, camera, shading="phong", specular=0.4, color=(0.75, 0.35, 0.25), cull_backfaces=False
+    )
     shapekit.save_png(path, image)
     print(tess.mesh, f"max chordal error {tess.max_error:.2g}")
 

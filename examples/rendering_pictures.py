@@ -5,6 +5,7 @@ and the defaults (no camera, no lights) beside wireframes with hidden lines remo
     python examples/rendering_pictures.py [path/to/mesh]   # writes docs/images/rendering_*.png
 
 Labels are drawn with Pillow's default font when Pillow is installed."""
+
 from __future__ import annotations
 
 import math
@@ -37,29 +38,42 @@ def on_white(rgba: np.ndarray) -> np.ndarray:
 def main() -> None:
     mesh = shapekit.load(sys.argv[1] if len(sys.argv) > 1 else MESH)
     size = 200
-    camera = shapekit.Camera.framing(mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size,
-                                     fov_y=math.radians(30))
-    lights = [shapekit.DirectionalLight(direction=(-0.6, -0.8, -1.0)),
-              shapekit.PointLight(position=camera.position + np.array([0.3, 0.3, 0]), intensity=0.35)]
+    camera = shapekit.Camera.framing(
+        mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size, fov_y=math.radians(30)
+    )
+    lights = [
+        shapekit.DirectionalLight(direction=(-0.6, -0.8, -1.0)),
+        shapekit.PointLight(position=camera.position + np.array([0.3, 0.3, 0]), intensity=0.35),
+    ]
     style = dict(lights=lights, color=(0.85, 0.7, 0.5), specular=0.35, shininess=40.0)
     panels = [label(shapekit.render(mesh, camera, shading=s, **style), s) for s in ("flat", "gouraud", "phong")]
     shapekit.save_png(ROOT / "docs" / "images" / "rendering_shading.png", np.concatenate(panels, axis=1))
 
     size = 150
-    camera = shapekit.Camera.framing(mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size,
-                                     fov_y=math.radians(30))
+    camera = shapekit.Camera.framing(
+        mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size, fov_y=math.radians(30)
+    )
     ref = shapekit.render(mesh, camera, return_buffers=True, cull_backfaces=False, **style)
     tree = shapekit.BSPTree(mesh)
     panels, differs = [], np.zeros((size, size), bool)
     for algorithm in shapekit.rendering.ALGORITHMS:
         extra = {"bsp": tree} if algorithm == "bsp" else {}
         if algorithm == "abuffer":  # a see-through bunny: opacity 0.5, anti-aliased edges
-            out = shapekit.render(mesh, camera, algorithm=algorithm, shading="gouraud", opacity=0.5,
-                                  cull_backfaces=False, return_buffers=True, **style)
+            out = shapekit.render(
+                mesh,
+                camera,
+                algorithm=algorithm,
+                shading="gouraud",
+                opacity=0.5,
+                cull_backfaces=False,
+                return_buffers=True,
+                **style,
+            )
             image = on_white(out.image)
         else:
-            out = shapekit.render(mesh, camera, algorithm=algorithm, cull_backfaces=False, return_buffers=True,
-                                  **style, **extra)
+            out = shapekit.render(
+                mesh, camera, algorithm=algorithm, cull_backfaces=False, return_buffers=True, **style, **extra
+            )
             image = out.image
         differs |= out.face_id != ref.face_id
         panels.append(label(image, algorithm))
@@ -73,20 +87,28 @@ def main() -> None:
     part = shapekit.primitives.cylinder(0.5, 1.2, resolution=24)
     block = shapekit.primitives.box((1.0, 0.6, 0.4))
     wire = shapekit.rendering.wireframe
-    panels = [label(shapekit.render(block, samples=3), "defaults"),
-              label(shapekit.render(part, samples=3), "defaults: hard caps"),
-              label(wire(mesh), "hidden lines removed"),
-              label(wire(part, hidden="dashed"), "hidden lines dashed")]
+    panels = [
+        label(shapekit.render(block, samples=3), "defaults"),
+        label(shapekit.render(part, samples=3), "defaults: hard caps"),
+        label(wire(mesh), "hidden lines removed"),
+        label(wire(part, hidden="dashed"), "hidden lines dashed"),
+    ]
     shapekit.save_png(ROOT / "docs" / "images" / "rendering_defaults.png", np.concatenate(panels, axis=1))
 
     # Volumes ray-marched without meshing: a level set's surface and a density cloud.
     torus = shapekit.volume.mesh_to_level_set(shapekit.primitives.torus(1.0, 0.35, resolution=48), 0.03)
     x = np.linspace(-1.0, 1.0, 48)
-    r2 = sum(c ** 2 for c in np.meshgrid(x, x, x, indexing="ij"))
-    cloud = shapekit.volume.Volume.from_dense(3.0 * np.exp(-4.0 * r2) * (1 + 0.5 * np.cos(9 * x)[:, None, None]),
-                                              voxel_size=2.0 / 47, origin=(-1, -1, -1), tolerance=1e-3)
-    panels = [label(shapekit.rendering.render_volume(torus), "level set, ray marched"),
-              label(shapekit.rendering.render_volume(cloud, color=(0.9, 0.45, 0.15)), "density, emission-absorption")]
+    r2 = sum(c**2 for c in np.meshgrid(x, x, x, indexing="ij"))
+    cloud = shapekit.volume.Volume.from_dense(
+        3.0 * np.exp(-4.0 * r2) * (1 + 0.5 * np.cos(9 * x)[:, None, None]),
+        voxel_size=2.0 / 47,
+        origin=(-1, -1, -1),
+        tolerance=1e-3,
+    )
+    panels = [
+        label(shapekit.rendering.render_volume(torus), "level set, ray marched"),
+        label(shapekit.rendering.render_volume(cloud, color=(0.9, 0.45, 0.15)), "density, emission-absorption"),
+    ]
     shapekit.save_png(ROOT / "docs" / "images" / "volume_rendering.png", np.concatenate(panels, axis=1))
 
 

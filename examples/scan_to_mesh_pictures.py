@@ -5,6 +5,7 @@ detail decimated from it, each labelled with its size and its Hausdorff distance
     python examples/scan_to_mesh_pictures.py [path/to/mesh]   # writes docs/images/scan_to_mesh.png
 
 Labels are drawn with Pillow's default font when Pillow is installed."""
+
 from __future__ import annotations
 
 import math
@@ -38,7 +39,7 @@ def splat(cloud: shapekit.PointCloud, camera: shapekit.Camera, light: np.ndarray
     projected = camera.project(cloud.points)
     column, row = np.floor(projected[:, 0]).astype(int), np.floor(projected[:, 1]).astype(int)
     inside = (column >= 0) & (column < camera.width) & (row >= 0) & (row < camera.height)
-    far_first = np.argsort(-projected[:, 2])                  # later writes win: the nearest stays
+    far_first = np.argsort(-projected[:, 2])  # later writes win: the nearest stays
     far_first = far_first[inside[far_first]]
     shade = 0.25 + 0.75 * np.clip(cloud.normals @ -light, 0, 1)
     colour = (np.array([0.2, 0.45, 0.85]) * shade[:, None] * 255).astype(np.uint8)
@@ -61,11 +62,14 @@ def main() -> None:
     poisson_seconds = time.perf_counter() - started
     chain = processing.lod_chain(surface, [0.2, 0.04, 0.008, 0.0016])
     errors = [processing.hausdorff(source, level.mesh).max / diagonal for level in chain.levels]
-    print(f"normals {normals_seconds:.2f} s, Poisson {poisson_seconds:.2f} s, "
-          f"{surface.n_faces} triangles, genus {surface.topology().genus}")
+    print(
+        f"normals {normals_seconds:.2f} s, Poisson {poisson_seconds:.2f} s, "
+        f"{surface.n_faces} triangles, genus {surface.topology().genus}"
+    )
 
-    camera = shapekit.Camera.framing(source.vertices, direction=(0.3, 0.25, 1.0), width=SIZE, height=SIZE,
-                                     fov_y=math.radians(30))
+    camera = shapekit.Camera.framing(
+        source.vertices, direction=(0.3, 0.25, 1.0), width=SIZE, height=SIZE, fov_y=math.radians(30)
+    )
     light = np.array([-0.5, -0.7, -1.0]) / np.linalg.norm([-0.5, -0.7, -1.0])
     style = dict(lights=[shapekit.DirectionalLight(direction=tuple(light))], color=(0.85, 0.7, 0.5))
     panels = [label(splat(oriented, camera, light), f"scan: {len(noisy) // 1000}k points, oriented normals")]

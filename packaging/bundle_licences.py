@@ -8,6 +8,7 @@ writes ``INDEX.txt`` there (one line per bundled file: file, Debian package, cop
 
 Usage: python packaging/bundle_licences.py WHEEL   (the wheel is rewritten in place)
 """
+
 import re
 import shutil
 import subprocess
@@ -27,8 +28,9 @@ def debian_package(library: str) -> str:
 
 def main(wheel: Path) -> None:
     with tempfile.TemporaryDirectory() as scratch:
-        subprocess.run([sys.executable, "-m", "wheel", "unpack", "-d", scratch, str(wheel)], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(
+            [sys.executable, "-m", "wheel", "unpack", "-d", scratch, str(wheel)], check=True, stdout=subprocess.DEVNULL
+        )
         root = next(Path(scratch).iterdir())
         libraries = sorted(p.name for p in (root / "shapekit.libs").iterdir())
         target = next(root.glob("*.dist-info")) / "licenses" / "bundled"
@@ -43,8 +45,11 @@ def main(wheel: Path) -> None:
             lines.append(f"{library}\t{package}\t{package}.copyright")
         (target / "INDEX.txt").write_text("\n".join(lines) + "\n")
         wheel.unlink()
-        subprocess.run([sys.executable, "-m", "wheel", "pack", "-d", str(wheel.parent), str(root)], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(
+            [sys.executable, "-m", "wheel", "pack", "-d", str(wheel.parent), str(root)],
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
     print(f"{wheel.name}: licences of {len(libraries)} bundled libraries added")
 
 

@@ -1,4 +1,5 @@
 """Shared fixtures: the data folder beside the checkout and small synthetic meshes."""
+
 from pathlib import Path
 
 import numpy as np
@@ -71,8 +72,14 @@ def run_isolated(script: str, timeout: float = 120.0, checked: bool = True):
     if not checked:
         env.pop("SHAPEKIT_CHECK", None)
     try:
-        done = subprocess.run([sys.executable, "-c", textwrap.dedent(script)], capture_output=True, text=True,
-                              timeout=timeout, check=False, env=env)
+        done = subprocess.run(
+            [sys.executable, "-c", textwrap.dedent(script)],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            check=False,
+            env=env,
+        )
     except subprocess.TimeoutExpired:
         pytest.fail(f"the script did not finish within {timeout} s")
     if done.returncode != 0:

@@ -1,5 +1,6 @@
 """Animation: keyframe splines against their closed forms, quaternions against scipy, morphing
 against analytic shapes."""
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
@@ -24,8 +25,9 @@ def wxyz(scipy_rotation):
 def test_keyframes_pass_through_every_key(interpolation, easing):
     times = np.cumsum(RNG.uniform(0.2, 2.0, 7))
     values = RNG.normal(size=(7, 3))
-    keys = animate.Keyframes(times, values, interpolation, tension=0.3 if interpolation == "kochanek-bartels" else 0,
-                             easing=easing)
+    keys = animate.Keyframes(
+        times, values, interpolation, tension=0.3 if interpolation == "kochanek-bartels" else 0, easing=easing
+    )
     np.testing.assert_allclose(keys(times), values, atol=1e-12)
 
 
@@ -41,9 +43,9 @@ def test_catmull_rom_equals_the_basis_matrix_form_on_uniform_keys():
     values = RNG.normal(size=(6, 2))
     keys = animate.Keyframes(np.arange(6.0), values, "catmull-rom")
     u = np.linspace(0, 1, 11)
-    U = np.stack([np.ones_like(u), u, u * u, u ** 3], axis=1)
-    for i in range(1, 4):   # interior segments, where all four neighbours exist
-        expected = U @ CATMULL_ROM @ values[i - 1:i + 3]
+    U = np.stack([np.ones_like(u), u, u * u, u**3], axis=1)
+    for i in range(1, 4):  # interior segments, where all four neighbours exist
+        expected = U @ CATMULL_ROM @ values[i - 1 : i + 3]
         np.testing.assert_allclose(keys(i + u), expected, atol=1e-12)
 
 
@@ -89,19 +91,22 @@ def test_easing_starts_and_stops_with_zero_speed():
 
 
 def test_keyframes_take_values_of_any_shape():
-    vertices = RNG.normal(size=(3, 50, 3))   # three keyed vertex arrays
+    vertices = RNG.normal(size=(3, 50, 3))  # three keyed vertex arrays
     keys = animate.Keyframes([0.0, 1.0, 2.0], vertices, "catmull-rom")
     out = keys(np.array([[0.0, 0.5], [1.0, 2.0]]))
     assert out.shape == (2, 2, 50, 3)
     np.testing.assert_allclose(out[1, 0], vertices[1])
 
 
-@pytest.mark.parametrize("times, values, message", [
-    ([0.0, 0.0], [[1.0], [2.0]], "increase strictly"),
-    ([0.0, 1.0], [[1.0]], "2 key times for 1"),
-    ([0.0, np.nan], [[1.0], [2.0]], "non-finite"),
-    ([0.0, 1.0], [[1.0], [np.inf]], "non-finite"),
-])
+@pytest.mark.parametrize(
+    "times, values, message",
+    [
+        ([0.0, 0.0], [[1.0], [2.0]], "increase strictly"),
+        ([0.0, 1.0], [[1.0]], "2 key times for 1"),
+        ([0.0, np.nan], [[1.0], [2.0]], "non-finite"),
+        ([0.0, 1.0], [[1.0], [np.inf]], "non-finite"),
+    ],
+)
 def test_bad_keys_are_refused(times, values, message):
     with pytest.raises(ValueError, match=message):
         animate.Keyframes(times, values)
@@ -119,7 +124,7 @@ def test_slerp_matches_scipy_and_stays_unit():
 
 def test_slerp_turns_at_constant_angular_speed_along_the_short_arc():
     q0 = animate.quaternion_from_axis_angle([0, 0, 1], 0.0)
-    q1 = -animate.quaternion_from_axis_angle([0, 0, 1], 2.0)   # the same rotation, other sign
+    q1 = -animate.quaternion_from_axis_angle([0, 0, 1], 2.0)  # the same rotation, other sign
     u = np.linspace(0, 1, 9)
     q = animate.slerp(q0, q1, u)
     angle = 2 * np.arccos(np.clip(np.abs(q[:, 0]), -1, 1))
@@ -139,16 +144,18 @@ def test_quaternion_matrix_round_trip_against_scipy():
     np.testing.assert_allclose(animate.quaternion_to_matrix(q), r.as_matrix(), atol=1e-12)
     # 180-degree turns, where the trace-based formula alone would divide by zero
     half_turns = Rotation.from_rotvec(np.pi * np.eye(3)).as_matrix()
-    np.testing.assert_allclose(animate.quaternion_to_matrix(animate.quaternion_from_matrix(half_turns)),
-                               half_turns, atol=1e-12)
+    np.testing.assert_allclose(
+        animate.quaternion_to_matrix(animate.quaternion_from_matrix(half_turns)), half_turns, atol=1e-12
+    )
     with pytest.raises(ValueError, match="not a rotation"):
         animate.quaternion_from_matrix(np.diag([1.0, 1.0, -1.0]))
 
 
 def test_quaternion_product_composes_rotations_like_scipy():
     a, b = Rotation.random(2, random_state=11)
-    np.testing.assert_allclose(animate.quaternion_to_matrix(animate.quaternion_multiply(wxyz(a), wxyz(b))),
-                               (a * b).as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(
+        animate.quaternion_to_matrix(animate.quaternion_multiply(wxyz(a), wxyz(b))), (a * b).as_matrix(), atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("interpolation", ["slerp", "squad"])
@@ -230,8 +237,10 @@ def test_level_set_morph_between_concentric_spheres_has_the_blended_radius():
 
 
 def test_level_set_morph_goes_from_a_cube_to_a_sphere():
-    cube = shapekit.Mesh(np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float),
-                         [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]])
+    cube = shapekit.Mesh(
+        np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float),
+        [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]],
+    )
     sphere = icosphere(4)
     start, end = animate.morph_level_set(cube, sphere, [0.0, 1.0], resolution=40)
     volume = lambda m: shapekit.rays.RayScene([m]).signed_distance(np.zeros((1, 3)))  # noqa: E731

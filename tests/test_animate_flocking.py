@@ -1,4 +1,5 @@
 """Behavioural animation: boids against the brute-force reference and their known invariants."""
+
 import numpy as np
 import pytest
 
@@ -12,11 +13,14 @@ def random_flock(n=300, seed=0, **rules):
     return animate.Flock(rng.uniform(-5, 5, (n, 3)), rng.normal(size=(n, 3)), **rules)
 
 
-@pytest.mark.parametrize("rules", [
-    dict(radius=1.5, separation_radius=0.7),
-    dict(radius=0.8, separation_radius=1.2, separation=2.0, alignment=0.5, cohesion=0.3, max_force=1.5),
-    dict(radius=2.0, separation_radius=0.5, bounds=([-3, -3, -3], [3, 3, 3]), bounds_weight=2.0),
-])
+@pytest.mark.parametrize(
+    "rules",
+    [
+        dict(radius=1.5, separation_radius=0.7),
+        dict(radius=0.8, separation_radius=1.2, separation=2.0, alignment=0.5, cohesion=0.3, max_force=1.5),
+        dict(radius=2.0, separation_radius=0.5, bounds=([-3, -3, -3], [3, 3, 3]), bounds_weight=2.0),
+    ],
+)
 def test_steering_matches_brute_force(rules):
     f = random_flock(**rules)
     np.testing.assert_allclose(f.steering(), flock_steering(f), rtol=1e-10, atol=1e-10)
@@ -48,8 +52,16 @@ def pair_distances(x):
 
 def test_separation_spreads_a_crowd():
     rng = np.random.default_rng(2)
-    f = animate.Flock(rng.uniform(-0.5, 0.5, (80, 3)), np.zeros((80, 3)), radius=1.0, separation_radius=1.0,
-                      separation=1.0, alignment=0.0, cohesion=0.0, max_speed=1.0)
+    f = animate.Flock(
+        rng.uniform(-0.5, 0.5, (80, 3)),
+        np.zeros((80, 3)),
+        radius=1.0,
+        separation_radius=1.0,
+        separation=1.0,
+        alignment=0.0,
+        cohesion=0.0,
+        max_speed=1.0,
+    )
     closest = pair_distances(f.positions).min()
     f.step(0.02, 200)
     assert pair_distances(f.positions).min() > 3 * closest
@@ -66,7 +78,7 @@ def test_agents_avoid_an_obstacle_in_their_way():
     seeing = animate.Flock(start, heading, obstacles=scene, lookahead=3.0, avoidance=8.0, **rules)
     inside_blind = scene.contains(blind.run(0.05, 200).reshape(-1, 3)).any()
     path = seeing.run(0.05, 200)
-    assert inside_blind                          # flying straight, they hit the wall
+    assert inside_blind  # flying straight, they hit the wall
     assert not scene.contains(path.reshape(-1, 3)).any()
     np.testing.assert_allclose(np.linalg.norm(seeing.velocities, axis=1), 1.0)
 

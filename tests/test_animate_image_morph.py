@@ -1,4 +1,5 @@
 """Image morphing: Beier-Neely warps by feature lines, then a cross-dissolve."""
+
 import numpy as np
 import pytest
 
@@ -31,7 +32,7 @@ def test_same_lines_leave_the_image_unchanged():
 def test_one_shifted_line_translates_the_image():
     image = (noise(c=1)[..., 0] * 255).astype(np.uint8)
     src = [[[10, 10], [30, 15]]]
-    dst = [[[13, 12], [33, 17]]]                 # moved by x + 3, y + 2
+    dst = [[[13, 12], [33, 17]]]  # moved by x + 3, y + 2
     out = animate.warp_image(image, src, dst)
     assert out.dtype == np.uint8 and out.shape == image.shape
     np.testing.assert_array_equal(out[2:, 3:], image[:-2, :-3])
@@ -41,8 +42,8 @@ def test_one_turned_line_rotates_the_image_a_quarter_turn():
     n = 41
     c = (n - 1) / 2
     image = noise(n, n, 2)
-    src = [[[c, c], [c + 10, c]]]                # pointing along +x (columns)
-    dst = [[[c, c], [c, c + 10]]]                # pointing along +y (rows)
+    src = [[[c, c], [c + 10, c]]]  # pointing along +x (columns)
+    dst = [[[c, c], [c, c + 10]]]  # pointing along +y (rows)
     out = animate.warp_image(image, src, dst)
     np.testing.assert_allclose(out, np.rot90(image, -1), atol=1e-5)
 
@@ -59,7 +60,7 @@ def test_morph_ends_on_the_images_and_moves_the_feature_halfway():
     np.testing.assert_allclose(start, first, atol=1e-5)
     np.testing.assert_allclose(end, second, atol=1e-5)
     assert np.unravel_index(np.argmax(middle), middle.shape) == (20, 20)
-    np.testing.assert_allclose(middle, dot(20, 20), atol=1e-4)   # warped onto the middle, no ghosting
+    np.testing.assert_allclose(middle, dot(20, 20), atol=1e-4)  # warped onto the middle, no ghosting
 
 
 def test_bad_lines_are_named():

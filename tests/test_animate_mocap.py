@@ -1,4 +1,5 @@
 """Performance-based animation: BVH files, forward kinematics, linear blend skinning."""
+
 from pathlib import Path
 
 import numpy as np
@@ -49,13 +50,18 @@ def test_forward_kinematics_match_reference_on_random_motion(tmp_path):
     np.testing.assert_array_equal(again.motion, motion)
 
 
-@pytest.mark.parametrize("text,message", [
-    ("HIERARCHY\nROOT a\n{\nOFFSET 0 0\n}\nMOTION\n", ":4: OFFSET needs 3 numbers"),
-    ("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 2 Xrotation Wrotation\n}\n", ":5: CHANNELS 2 needs"),
-    ("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n",
-     "Frames: 2 but 1 frame lines"),
-    ("ROOT a\n", ":1: a BVH file starts with HIERARCHY"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("HIERARCHY\nROOT a\n{\nOFFSET 0 0\n}\nMOTION\n", ":4: OFFSET needs 3 numbers"),
+        ("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 2 Xrotation Wrotation\n}\n", ":5: CHANNELS 2 needs"),
+        (
+            "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n",
+            "Frames: 2 but 1 frame lines",
+        ),
+        ("ROOT a\n", ":1: a BVH file starts with HIERARCHY"),
+    ],
+)
 def test_bad_bvh_names_file_and_line(tmp_path, text, message):
     path = tmp_path / "bad.bvh"
     path.write_text(text)
@@ -83,8 +89,12 @@ def test_skinning_is_rigid_for_one_joint_and_matches_reference():
 def test_skinned_arm_follows_the_captured_bones():
     cap = animate.read_bvh(ARM)
     s = cap.skeleton
-    arm = primitives.cylinder(0.1, 2.5, resolution=12, transform=np.array(
-        [[1, 0, 0, 0], [0, 0, -1, 1.25], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float))  # along +y from 0 to 2.5
+    arm = primitives.cylinder(
+        0.1,
+        2.5,
+        resolution=12,
+        transform=np.array([[1, 0, 0, 0], [0, 0, -1, 1.25], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float),
+    )  # along +y from 0 to 2.5
     joints, weights = animate.skinning_weights(arm, s)
     np.testing.assert_allclose(weights.sum(axis=1), 1.0)
     bind = s.global_transforms()[0]
@@ -102,8 +112,13 @@ def test_skinned_arm_follows_the_captured_bones():
 def test_skin_rejects_bad_joints():
     mesh = primitives.box()
     with pytest.raises(ValueError, match="weighted to joint 5"):
-        animate.skin(mesh, np.full((mesh.n_vertices, 1), 5), np.ones((mesh.n_vertices, 1)),
-                     np.tile(np.eye(4), (2, 1, 1)), np.tile(np.eye(4), (2, 1, 1)))
+        animate.skin(
+            mesh,
+            np.full((mesh.n_vertices, 1), 5),
+            np.ones((mesh.n_vertices, 1)),
+            np.tile(np.eye(4), (2, 1, 1)),
+            np.tile(np.eye(4), (2, 1, 1)),
+        )
 
 
 def test_sampling_between_frames_slerps_the_joints():

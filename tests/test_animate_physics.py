@@ -1,4 +1,5 @@
 """Physically based animation: forces, integrators, collisions, mass-spring cloth."""
+
 import math
 
 import numpy as np
@@ -18,16 +19,31 @@ def random_system(integrator="semi-implicit-euler", seed=0):
     fixed = np.zeros(n, bool)
     fixed[[0, 5]] = True
     return animate.ParticleSystem(
-        x, v, rng.uniform(0.5, 2.0, n), fixed=fixed, gravity=[0.1, -0.3, -9.8], drag=0.2, springs=springs,
-        rest_lengths=rng.uniform(0.5, 1.5, len(springs)), stiffness=rng.uniform(1, 20, len(springs)), damping=0.3,
-        attractors=[[3.0, 0.0, 0.0], [-2.0, 1.0, 4.0]], attractor_strengths=[2.0, 0.5], integrator=integrator)
+        x,
+        v,
+        rng.uniform(0.5, 2.0, n),
+        fixed=fixed,
+        gravity=[0.1, -0.3, -9.8],
+        drag=0.2,
+        springs=springs,
+        rest_lengths=rng.uniform(0.5, 1.5, len(springs)),
+        stiffness=rng.uniform(1, 20, len(springs)),
+        damping=0.3,
+        attractors=[[3.0, 0.0, 0.0], [-2.0, 1.0, 4.0]],
+        attractor_strengths=[2.0, 0.5],
+        integrator=integrator,
+    )
 
 
 def test_accelerations_match_numpy_reference():
     s = random_system()
     external = np.random.default_rng(1).normal(size=(s.n_particles, 3))
-    np.testing.assert_allclose(s.accelerations(external), particle_accelerations(s, s.positions, s.velocities, external),
-                               rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(
+        s.accelerations(external),
+        particle_accelerations(s, s.positions, s.velocities, external),
+        rtol=1e-11,
+        atol=1e-11,
+    )
     assert np.all(s.accelerations()[s.fixed] == 0)
 
 
@@ -59,8 +75,15 @@ def test_projectile_matches_the_closed_forms(integrator):
 
 def oscillator(integrator, amplitude=0.2, k=4.0, m=1.0):
     # A particle on a spring of rest length 1 to an anchor at the origin, moving along x.
-    return animate.ParticleSystem([[0, 0, 0], [1 + amplitude, 0, 0]], masses=[1.0, m], fixed=[True, False],
-                                  springs=[[0, 1]], rest_lengths=[1.0], stiffness=k, integrator=integrator)
+    return animate.ParticleSystem(
+        [[0, 0, 0], [1 + amplitude, 0, 0]],
+        masses=[1.0, m],
+        fixed=[True, False],
+        springs=[[0, 1]],
+        rest_lengths=[1.0],
+        stiffness=k,
+        integrator=integrator,
+    )
 
 
 def test_explicit_euler_gains_energy_by_its_known_factor():
@@ -93,8 +116,9 @@ def test_rk4_follows_the_analytic_oscillation_and_symplectic_methods_keep_energy
 
 def orbit(integrator):
     # A circular orbit of radius 1 about G M = 1: speed 1, period 2 pi.
-    return animate.ParticleSystem([[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]], attractors=[[0, 0, 0]],
-                                  attractor_strengths=[1.0], integrator=integrator)
+    return animate.ParticleSystem(
+        [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]], attractors=[[0, 0, 0]], attractor_strengths=[1.0], integrator=integrator
+    )
 
 
 def test_orbits_energy_and_angular_momentum():
@@ -121,8 +145,15 @@ def test_internal_forces_keep_momentum(integrator):
     rng = np.random.default_rng(3)
     x = rng.normal(size=(12, 3))
     springs = np.array([[i, j] for i in range(12) for j in range(i + 1, 12) if (i + j) % 3 == 0])
-    s = animate.ParticleSystem(x, rng.normal(size=(12, 3)), rng.uniform(1, 3, 12), springs=springs,
-                               stiffness=30.0, damping=0.5, integrator=integrator)
+    s = animate.ParticleSystem(
+        x,
+        rng.normal(size=(12, 3)),
+        rng.uniform(1, 3, 12),
+        springs=springs,
+        stiffness=30.0,
+        damping=0.5,
+        integrator=integrator,
+    )
     p0 = s.momentum()
     s.step(1e-3, 2000)
     np.testing.assert_allclose(s.momentum(), p0, atol=1e-10)
@@ -135,16 +166,17 @@ def ground(size=10.0):
 def test_ball_bounces_to_restitution_squared_height():
     scene = shapekit.RayScene(ground())
     e = 0.8
-    s = animate.ParticleSystem([[0.0, 0.0, 1.0]], gravity=animate.STANDARD_GRAVITY, colliders=scene, restitution=e,
-                               integrator="verlet")
+    s = animate.ParticleSystem(
+        [[0.0, 0.0, 1.0]], gravity=animate.STANDARD_GRAVITY, colliders=scene, restitution=e, integrator="verlet"
+    )
     dt = 1e-4
     path = s.run(dt, 12000)[:, 0, 2]
     assert path.min() > -1e-9
     fall = math.sqrt(2 / 9.80665)
     first = round(fall / dt)
-    assert path[first - 20:first + 20].min() < 2e-3                 # lands when free fall says
-    second_peak = path[first + 50:first + int(2.2 * e * fall / dt)].max()
-    assert second_peak == pytest.approx(e * e, rel=5e-3)            # rebounds to e^2 of the height
+    assert path[first - 20 : first + 20].min() < 2e-3  # lands when free fall says
+    second_peak = path[first + 50 : first + int(2.2 * e * fall / dt)].max()
+    assert second_peak == pytest.approx(e * e, rel=5e-3)  # rebounds to e^2 of the height
     assert s.collisions >= 2
 
 
@@ -154,7 +186,7 @@ def test_fast_particles_do_not_tunnel_through_a_thin_open_surface():
     x = np.column_stack([rng.uniform(-1, 1, 50), rng.uniform(-1, 1, 50), rng.uniform(0.1, 1, 50)])
     v = np.column_stack([rng.normal(size=50), rng.normal(size=50), -rng.uniform(200, 1000, 50)])
     s = animate.ParticleSystem(x, v, colliders=scene, restitution=0.5)
-    path = s.run(0.01, 20)                 # each step travels metres, the plane has no thickness
+    path = s.run(0.01, 20)  # each step travels metres, the plane has no thickness
     assert np.all(path[..., 2] > -1e-9)
     assert s.collisions >= 50
     # restitution: normal speed scaled by e, tangential kept without friction
@@ -164,8 +196,14 @@ def test_fast_particles_do_not_tunnel_through_a_thin_open_surface():
 
 def test_friction_and_restitution_zero_make_a_particle_stick():
     scene = shapekit.RayScene(ground())
-    s = animate.ParticleSystem([[0.0, 0.0, 0.5]], [[2.0, 0.0, -1.0]], gravity=animate.STANDARD_GRAVITY,
-                               colliders=scene, restitution=0.0, friction=1.0)
+    s = animate.ParticleSystem(
+        [[0.0, 0.0, 0.5]],
+        [[2.0, 0.0, -1.0]],
+        gravity=animate.STANDARD_GRAVITY,
+        colliders=scene,
+        restitution=0.0,
+        friction=1.0,
+    )
     s.step(1e-3, 2000)
     np.testing.assert_allclose(s.velocities[0], 0.0, atol=1e-6)
     assert 0.0 < s.positions[0, 2] < 1e-5
@@ -177,23 +215,25 @@ def test_cloth_springs_on_a_grid_have_the_counted_sets():
     assert len(sets["structural"]) == r * (c - 1) + c * (r - 1)
     assert len(sets["shear"]) == 2 * (r - 1) * (c - 1)
     assert len(sets["bend"]) == r * (c - 2) + c * (r - 2)
-    np.testing.assert_array_equal(np.abs(sets["bend"][:, 1] - sets["bend"][:, 0]) % c == 0,
-                                  np.abs(sets["bend"][:, 1] - sets["bend"][:, 0]) == 2 * c)
+    np.testing.assert_array_equal(
+        np.abs(sets["bend"][:, 1] - sets["bend"][:, 0]) % c == 0,
+        np.abs(sets["bend"][:, 1] - sets["bend"][:, 0]) == 2 * c,
+    )
 
 
 def test_hanging_cloth_reaches_static_equilibrium():
     rows = cols = 8
     grid = animate.grid_mesh(rows, cols, (1.0, 1.0))
-    corners = [(rows - 1) * cols, rows * cols - 1]   # the two corners at +y
-    s = animate.cloth(grid, mass=2.0, stiffness=100.0, damping=0.5, fixed=corners, drag=0.05,
-                      gravity=[0.0, -9.81, 0.0])
+    corners = [(rows - 1) * cols, rows * cols - 1]  # the two corners at +y
+    s = animate.cloth(grid, mass=2.0, stiffness=100.0, damping=0.5, fixed=corners, drag=0.05, gravity=[0.0, -9.81, 0.0])
     s.step(2e-3, 6000)
     free = ~s.fixed
     assert np.abs(s.velocities[free]).max() < 1e-3
     assert np.abs(s.accelerations()[free]).max() < 1e-2
     # The springs carry the whole weight to the pins: the cloth pulls them down by its weight.
-    pins_only = animate.ParticleSystem(s.positions, masses=s.masses, springs=s.springs, rest_lengths=s.rest_lengths,
-                                       stiffness=s.stiffness)
+    pins_only = animate.ParticleSystem(
+        s.positions, masses=s.masses, springs=s.springs, rest_lengths=s.rest_lengths, stiffness=s.stiffness
+    )
     pull = (pins_only.accelerations() * s.masses[:, None])[s.fixed].sum(axis=0)
     np.testing.assert_allclose(pull, [0.0, -2.0 * (rows * cols - 2) / (rows * cols) * 9.81, 0.0], atol=2e-3)
 
@@ -202,12 +242,20 @@ def test_cloth_drapes_over_a_sphere_without_passing_through():
     scene = shapekit.RayScene()
     scene.add_sphere(0.5)
     grid = animate.grid_mesh(12, 12, (1.6, 1.6), center=(0, 0, 0.6))
-    s = animate.cloth(grid, mass=1.0, stiffness=20.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
-                      colliders=scene, restitution=0.0, friction=0.3)
+    s = animate.cloth(
+        grid,
+        mass=1.0,
+        stiffness=20.0,
+        damping=0.05,
+        gravity=animate.STANDARD_GRAVITY,
+        colliders=scene,
+        restitution=0.0,
+        friction=0.3,
+    )
     path = s.run(1e-3, 1500, record_every=50)
     radius = np.linalg.norm(path, axis=2)
     assert radius.min() > 0.5 - 1e-5
-    assert s.positions[:, 2].min() < 0.3    # the overhanging edges sagged
+    assert s.positions[:, 2].min() < 0.3  # the overhanging edges sagged
 
 
 def test_bad_input_names_what_is_wrong():
@@ -242,8 +290,17 @@ def test_particles_with_a_radius_rest_that_far_from_the_surface():
     sphere = shapekit.RayScene()
     sphere.add_sphere(0.5)
     grid = animate.grid_mesh(10, 10, (1.4, 1.4), center=(0, 0, 0.7))
-    sheet = animate.cloth(grid, mass=1.0, stiffness=20.0, damping=0.05, gravity=animate.STANDARD_GRAVITY,
-                          colliders=sphere, restitution=0.0, friction=0.3, radius=0.05)
+    sheet = animate.cloth(
+        grid,
+        mass=1.0,
+        stiffness=20.0,
+        damping=0.05,
+        gravity=animate.STANDARD_GRAVITY,
+        colliders=sphere,
+        restitution=0.0,
+        friction=0.3,
+        radius=0.05,
+    )
     path = sheet.run(1e-3, 800, record_every=20)
     assert np.linalg.norm(path, axis=2).min() > 0.55 - 1e-6
     with pytest.raises(ValueError, match="radius"):

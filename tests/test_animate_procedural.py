@@ -1,4 +1,5 @@
 """Procedural animation: rules and initial conditions driving a simulation."""
+
 import math
 
 import numpy as np
@@ -13,7 +14,7 @@ def test_rules_run_in_order_from_the_initial_conditions():
         return {"v": state["v"] + dt * np.array([0.0, 0.0, -10.0])}
 
     def drift(state, t, dt):
-        state["x"] += dt * state["v"]     # in place
+        state["x"] += dt * state["v"]  # in place
 
     p = animate.Procedure({"x": [[0.0, 0.0, 0.0]], "v": [[1.0, 0.0, 5.0]]}, [kick, drift])
     path = p.run(0.1, 10, "x")

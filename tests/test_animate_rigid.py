@@ -1,4 +1,5 @@
 """Rigid bodies: mass properties, torque-free rotation, contacts."""
+
 import numpy as np
 import pytest
 
@@ -11,8 +12,9 @@ def test_mass_properties_of_a_box_and_a_sphere():
     props = animate.mass_properties(primitives.box((a, b, c), center=(1, -2, 0.5)), mass=6.0)
     assert props.volume == pytest.approx(6.0) and props.mass == pytest.approx(6.0)
     np.testing.assert_allclose(props.center, [1, -2, 0.5], atol=1e-12)
-    np.testing.assert_allclose(props.inertia, 6.0 / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b]),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        props.inertia, 6.0 / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b]), atol=1e-12
+    )
     ball = animate.mass_properties(primitives.icosphere(5, 2.0), density=1.0)
     assert ball.volume == pytest.approx(4 / 3 * np.pi * 8, rel=1e-3)
     np.testing.assert_allclose(ball.inertia, 0.4 * ball.mass * 4 * np.eye(3), rtol=2e-3, atol=1e-9)
@@ -33,15 +35,15 @@ def test_free_symmetric_top_precesses_at_the_analytic_rate():
     dt, n = 1e-3, 2000
     top.step(dt, n)
     w = body_frame_omega(top)
-    turned = np.angle(np.exp(1j * (np.arctan2(w[1], w[0]) - rate * dt * n)))   # wrapped difference
+    turned = np.angle(np.exp(1j * (np.arctan2(w[1], w[0]) - rate * dt * n)))  # wrapped difference
     assert abs(turned) < 2e-2
     assert w[2] == pytest.approx(2.0, rel=1e-3)
-    np.testing.assert_allclose(top.angular_momentum, l0, atol=1e-14)   # kept exactly
+    np.testing.assert_allclose(top.angular_momentum, l0, atol=1e-14)  # kept exactly
     assert top.kinetic_energy() == pytest.approx(e0, rel=1e-3)
 
 
 def test_spin_about_the_intermediate_axis_flips_the_others_do_not():
-    box = primitives.box((1.0, 2.0, 3.0))       # I_x > I_y > I_z: y is the intermediate axis
+    box = primitives.box((1.0, 2.0, 3.0))  # I_x > I_y > I_z: y is the intermediate axis
     flips = {}
     for axis in range(3):
         w = np.full(3, 0.01)
@@ -64,18 +66,25 @@ def test_box_dropped_flat_bounces_without_turning():
         body.step(1e-3)
         lowest.append(body.mesh().vertices[:, 2].min())
     lowest = np.array(lowest)
-    assert lowest.min() > -1e-6                      # never through the floor
+    assert lowest.min() > -1e-6  # never through the floor
     assert body.contacts >= 1
     np.testing.assert_allclose(body.angular_momentum, 0.0, atol=1e-9)
-    second = lowest[500:].max()                     # rebound of the bottom face from its 1 m drop
+    second = lowest[500:].max()  # rebound of the bottom face from its 1 m drop
     assert second == pytest.approx(0.64, rel=2e-2)
 
 
 def test_tumbling_box_loses_energy_on_impact():
     floor = shapekit.RayScene(shapekit.Mesh([[-5, -5, 0], [5, -5, 0], [5, 5, 0], [-5, 5, 0]], [[0, 1, 2, 3]]))
     tilt = animate.quaternion_from_axis_angle([1, 1, 0], 0.5)
-    body = animate.RigidBody(primitives.box(0.5), position=[0, 0, 1.0], orientation=tilt,
-                             gravity=animate.STANDARD_GRAVITY, colliders=floor, restitution=0.5, friction=0.5)
+    body = animate.RigidBody(
+        primitives.box(0.5),
+        position=[0, 0, 1.0],
+        orientation=tilt,
+        gravity=animate.STANDARD_GRAVITY,
+        colliders=floor,
+        restitution=0.5,
+        friction=0.5,
+    )
     e0 = body.energy()
     body.step(1e-3, 1500)
     assert body.contacts >= 1
@@ -116,7 +125,7 @@ def test_equal_masses_head_on_exchange_velocities_elastically():
     np.testing.assert_allclose(b.velocity, [2.0, 0, 0], atol=1e-12)
     np.testing.assert_allclose(world.angular_momentum(), l0, atol=1e-12)
     np.testing.assert_allclose(a.angular_momentum, 0.0, atol=1e-12)
-    assert b.position[0] - a.position[0] > 0.5           # apart again, no longer overlapping
+    assert b.position[0] - a.position[0] > 0.5  # apart again, no longer overlapping
 
 
 @pytest.mark.parametrize("m1, m2", [(1.0, 3.0), (5.0, 1.0)])
@@ -138,7 +147,7 @@ def test_restitution_scales_the_separation_speed(e):
     # leaves both at the centre-of-mass velocity. The energy lost is that of the relative
     # motion times 1 - e^2: (1/2) mu (u1 - u2)^2 (1 - e^2), mu the reduced mass.
     m1, m2, u1, u2 = 2.0, 1.0, 1.0, -1.0
-    a, b, world = _pair(u1, u2, m1, m2, e1=e, e2=1.0)     # the pair takes the smaller e
+    a, b, world = _pair(u1, u2, m1, m2, e1=e, e2=1.0)  # the pair takes the smaller e
     p0 = world.momentum()
     e0 = _step_until_contact(world)
     world.step(1e-3, 300)
@@ -151,14 +160,15 @@ def test_restitution_scales_the_separation_speed(e):
 
 def test_glancing_hit_on_a_box_keeps_momentum_and_elastic_energy():
     # An off-centre hit sets the struck box turning: energy moves into rotation, the totals stay.
-    a = animate.RigidBody(primitives.icosphere(2, 0.3), mass=2.0, position=[-1.0, 0.25, 0.05],
-                          velocity=[1.5, 0, 0], restitution=1.0)
+    a = animate.RigidBody(
+        primitives.icosphere(2, 0.3), mass=2.0, position=[-1.0, 0.25, 0.05], velocity=[1.5, 0, 0], restitution=1.0
+    )
     b = animate.RigidBody(primitives.box((0.4, 0.8, 0.5)), mass=1.0, position=[0.0, -0.1, 0.0], restitution=1.0)
     world = animate.RigidWorld([a, b])
     p0, l0 = world.momentum(), world.angular_momentum()
     e0 = _step_until_contact(world)
     assert world.kinetic_energy() == pytest.approx(e0, rel=1e-12)
-    assert np.linalg.norm(b.angular_velocity) > 0.1        # the struck box turns
+    assert np.linalg.norm(b.angular_velocity) > 0.1  # the struck box turns
     world.step(1e-3, 300)
     np.testing.assert_allclose(world.momentum(), p0, atol=1e-12)
     # The impulses keep L exactly; pushing the bodies apart shifts it by second-order amounts.
@@ -169,8 +179,7 @@ def test_a_box_dropped_on_a_resting_box_stays_on_top():
     floor = shapekit.RayScene(shapekit.Mesh([[-5, -5, 0], [5, -5, 0], [5, 5, 0], [-5, 5, 0]], [[0, 1, 2, 3]]))
     g = animate.STANDARD_GRAVITY
     low = animate.RigidBody(primitives.box(0.6), position=[0, 0, 0.3], gravity=g, colliders=floor, restitution=0.2)
-    high = animate.RigidBody(primitives.box(0.4), position=[0.05, 0, 0.9], gravity=g, colliders=floor,
-                             restitution=0.2)
+    high = animate.RigidBody(primitives.box(0.4), position=[0.05, 0, 0.9], gravity=g, colliders=floor, restitution=0.2)
     world = animate.RigidWorld([low, high])
     world.step(1e-3, 600)
     assert world.contacts >= 1

@@ -1,4 +1,5 @@
 """Frame-by-frame output: a timeline at a frame rate, frames rendered and written."""
+
 import numpy as np
 import pytest
 
@@ -29,9 +30,9 @@ def test_timeline_renders_a_falling_ball_to_pngs_and_a_gif(tmp_path):
     camera = shapekit.Camera(position=[0, -5, 0.5], target=[0, 0, 0.5], up=[0, 0, 1], width=48, height=48)
     images = timeline.render(scene, camera)
     assert len(images) == 5 and images[0].shape == (48, 48, 3)
-    np.testing.assert_allclose(heights, 1 - 0.5 * 9.80665 * timeline.times ** 2, atol=0.01)
+    np.testing.assert_allclose(heights, 1 - 0.5 * 9.80665 * timeline.times**2, atol=0.01)
     rows_with_ball = [np.flatnonzero((im < 250).any(axis=(1, 2))) for im in images]
-    assert rows_with_ball[-1].mean() > rows_with_ball[0].mean() + 5      # it falls down the picture
+    assert rows_with_ball[-1].mean() > rows_with_ball[0].mean() + 5  # it falls down the picture
     paths = animate.save_frames(images, tmp_path / "frames")
     assert [p.name for p in paths][:2] == ["frame_0000.png", "frame_0001.png"]
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -45,7 +46,7 @@ def test_timeline_renders_a_falling_ball_to_pngs_and_a_gif(tmp_path):
 
 def test_video_has_the_frames_and_the_rate(tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
-    frames = [np.full((31, 40, 3), 20 * k, np.uint8) for k in range(12)]      # odd height: padded
+    frames = [np.full((31, 40, 3), 20 * k, np.uint8) for k in range(12)]  # odd height: padded
     path = animate.save_video(frames, tmp_path / "grey.mp4", fps=12)
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = reader.__next__()

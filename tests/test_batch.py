@@ -1,5 +1,6 @@
 """shapekit.batch on a two-worker dask.distributed LocalCluster: the shared meshes plus broken
 files, one row per file, each row right; resumable reruns; the built-in and user operations."""
+
 import hashlib
 import math
 import shutil
@@ -24,8 +25,7 @@ TOPOLOGY_FIELDS = [f.name for f in __import__("dataclasses").fields(shapekit.Top
 def cluster():
     # processes=False: workers are threads of this process (shapekit releases the GIL), which
     # starts in a second instead of spawning interpreters; the scheduler protocol is the same.
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as c:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as c:
         yield c
 
 
@@ -34,9 +34,12 @@ def broken_files(folder: Path) -> dict:
     folder.mkdir(parents=True, exist_ok=True)
     bad = {
         "index_out_of_range.off": ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "vertex 7"),
-        "truncated.ply": ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                          "0 0 0\n1 0 0\n", "MeshFormatError"),
+        "truncated.ply": (
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0\n1 0 0\n",
+            "MeshFormatError",
+        ),
         "empty.stl": ("", "MeshFormatError"),
         "nan.obj": ("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", "MeshFormatError"),
         "garbage.obj": ("\x00\xff binary junk \x01\n f 9 9 9\n", "MeshFormatError"),
@@ -88,8 +91,9 @@ def test_every_file_gets_one_right_row_on_a_two_worker_cluster(cluster, tmp_path
     bad = broken_files(tmp_path / "bad")
     missing = str((tmp_path / "vanished.obj").resolve())
     inputs = [str(p) for p in good] + [str(tmp_path / "bad"), missing]
-    summary = batch.run(inputs, tmp_path / "topology.parquet", scheduler=cluster.scheduler_address,
-                        flush_every=7, progress=False)
+    summary = batch.run(
+        inputs, tmp_path / "topology.parquet", scheduler=cluster.scheduler_address, flush_every=7, progress=False
+    )
     rows = rows_by_path(summary.dataset)
     assert summary.total == len(good) + len(bad) + 1 == len(rows)
     assert summary.errors == len(bad) + 1 and summary.skipped == 0
@@ -130,11 +134,11 @@ def test_reruns_skip_done_files_and_redo_changed_ones(cluster, tmp_path):
     assert (first.processed, first.skipped) == (n, 0)
     again = batch.run(folder, out, scheduler=cluster, progress=False)
     assert (again.processed, again.skipped) == (0, n)
-    (folder / "empty.stl").write_bytes(Path(DATA / "io_tetra_ascii.stl").read_bytes())   # fixed and changed
+    (folder / "empty.stl").write_bytes(Path(DATA / "io_tetra_ascii.stl").read_bytes())  # fixed and changed
     third = batch.run(folder, out, scheduler=cluster, progress=False)
     assert (third.processed, third.skipped, third.errors) == (1, n - 1, 0)
     still_broken = sum(row["error"] is not None for row in rows_by_path(out).values())
-    assert still_broken >= 4                                  # the 4 broken files left
+    assert still_broken >= 4  # the 4 broken files left
     retried = batch.run(folder, out, scheduler=cluster, retry_errors=True, progress=False)
     assert retried.processed == retried.errors == still_broken
     rows = rows_by_path(out)
@@ -148,15 +152,16 @@ def test_an_interrupted_run_resumes_where_it_stopped(tmp_path):
         shapekit.primitives.icosphere(k % 3).save(folder / f"ball{k}.ply")
     seen = []
 
-    def faces(mesh, path):                   # stops the first run at its fifth file
+    def faces(mesh, path):  # stops the first run at its fifth file
         seen.append(path.name)
         if len(seen) == 5:
-            raise KeyboardInterrupt          # not an error row: the run itself is stopped
+            raise KeyboardInterrupt  # not an error row: the run itself is stopped
         return {"n": mesh.n_faces}
+
     out = tmp_path / "ds"
     with pytest.raises(KeyboardInterrupt):
         batch.run(folder, out, faces, scheduler="synchronous", flush_every=2, progress=False)
-    assert len(rows_by_path(out)) == 4       # two flushed parts survive
+    assert len(rows_by_path(out)) == 4  # two flushed parts survive
     rest = batch.run(folder, out, faces, scheduler="synchronous", progress=False)
     assert (rest.processed, rest.skipped) == (2, 4)
     rows = rows_by_path(out)
@@ -168,24 +173,43 @@ def test_operations_voxelize_convert_thumbnail_and_user_functions(cluster, tmp_p
     folder.mkdir()
     shapekit.primitives.icosphere(2).save(folder / "ball.obj")
     shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]).save(folder / "sheet.off")
-    vox = rows_by_path(batch.run(folder, tmp_path / "vox", "voxelize", options={"resolution": 20},
-                                 scheduler=cluster, progress=False).dataset)
+    vox = rows_by_path(
+        batch.run(
+            folder, tmp_path / "vox", "voxelize", options={"resolution": 20}, scheduler=cluster, progress=False
+        ).dataset
+    )
     ball, sheet = vox[str((folder / "ball.obj").resolve())], vox[str((folder / "sheet.off").resolve())]
     assert ball["enclosed_volume"] == pytest.approx(ball["signed_volume"], rel=0.05) and ball["active_voxels"] > 0
-    assert "closed mesh" in sheet["error"] and sheet["n_faces"] == 1     # topology done before the failure
-    conv = batch.run(folder, tmp_path / "conv", "convert", options={"output_dir": str(tmp_path / "ply")},
-                     scheduler=cluster, progress=False)
+    assert "closed mesh" in sheet["error"] and sheet["n_faces"] == 1  # topology done before the failure
+    conv = batch.run(
+        folder,
+        tmp_path / "conv",
+        "convert",
+        options={"output_dir": str(tmp_path / "ply")},
+        scheduler=cluster,
+        progress=False,
+    )
     for row in conv.table().to_pylist():
         assert shapekit.load(row["output"]).n_faces == row["n_faces"]
-    thumbs = batch.run(folder, tmp_path / "png", "thumbnail", options={"output_dir": str(tmp_path / "thumbs"),
-                       "size": 48}, scheduler=cluster, progress=False).table().to_pylist()
+    thumbs = (
+        batch.run(
+            folder,
+            tmp_path / "png",
+            "thumbnail",
+            options={"output_dir": str(tmp_path / "thumbs"), "size": 48},
+            scheduler=cluster,
+            progress=False,
+        )
+        .table()
+        .to_pylist()
+    )
     assert all(Path(r["thumbnail"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and r["coverage"] > 0 for r in thumbs)
 
     def valence_stats(mesh, path):
         valence = mesh.valence()
         return {"max_valence": int(valence.max()), "name": path.stem}
-    user = rows_by_path(batch.run(folder, tmp_path / "user", valence_stats, scheduler=cluster,
-                                  progress=False).dataset)
+
+    user = rows_by_path(batch.run(folder, tmp_path / "user", valence_stats, scheduler=cluster, progress=False).dataset)
     assert user[str((folder / "ball.obj").resolve())]["max_valence"] == 6
     assert user[str((folder / "sheet.off").resolve())]["name"] == "sheet"
 
@@ -215,7 +239,10 @@ def test_parquet_schema_has_every_topology_field(tmp_path):
     summary = batch.run([DATA / "spot_control_mesh.obj"], tmp_path / "ds", scheduler="synchronous", progress=False)
     schema = pq.read_schema(next(Path(summary.dataset).glob("part-*.parquet")))
     assert set(TOPOLOGY_FIELDS) <= set(schema.names)
-    assert str(schema.field("genus").type) == "int64" and str(schema.field("bbox").type) == "list<element: list<element: double>>"
+    assert (
+        str(schema.field("genus").type) == "int64"
+        and str(schema.field("bbox").type) == "list<element: list<element: double>>"
+    )
     row = summary.table().to_pylist()[0]
     np.testing.assert_array_equal(row["bbox"], shapekit.load(DATA / "spot_control_mesh.obj").topology().bbox)
 

@@ -1,6 +1,7 @@
 """Checked mode itself: the table of limits, the counts of checked and skipped calls, the CLI's
 report of them, a wrong C++ result caught in several areas, and references that import nothing
 of the facade."""
+
 import importlib
 import threading
 
@@ -43,8 +44,10 @@ def test_a_call_under_its_limit_counts_as_checked_and_one_over_it_as_skipped(bal
         monkeypatch.setitem(checked_mode.LIMITS, "rays.pairs", Limit(3999, "pairs", "test"))
         scene.intersect(origins, directions)
         scene.intersect(origins, directions)
-    assert counts() == {"RayScene.intersect": Counts(checked=1, skipped={"rays.pairs": 2}),
-                        "RayScene.occluded": Counts(checked=1, skipped={})}
+    assert counts() == {
+        "RayScene.intersect": Counts(checked=1, skipped={"rays.pairs": 2}),
+        "RayScene.occluded": Counts(checked=1, skipped={}),
+    }
     assert counts()["RayScene.intersect"].n_skipped == 2
     reset_counts()
     assert counts() == {}
@@ -66,6 +69,7 @@ def test_counts_from_many_threads_add_up(ball):
         with checked():  # checked mode is per thread
             for _ in range(5):
                 ball.face_normals()
+
     threads = [threading.Thread(target=work) for _ in range(8)]
     for t in threads:
         t.start()
@@ -92,10 +96,12 @@ def _wrong(function, change):
 
 
 def test_wrong_normals_and_topology_raise(ball, monkeypatch):
-    monkeypatch.setattr(shapekit._core.mesh, "face_normals",
-                        _wrong(shapekit._core.mesh.face_normals, lambda n: n[:, [1, 0, 2]]))
-    monkeypatch.setattr(shapekit._core, "topology",
-                        _wrong(shapekit._core.topology, lambda d: {**d, "n_edges": d["n_edges"] + 1}))
+    monkeypatch.setattr(
+        shapekit._core.mesh, "face_normals", _wrong(shapekit._core.mesh.face_normals, lambda n: n[:, [1, 0, 2]])
+    )
+    monkeypatch.setattr(
+        shapekit._core, "topology", _wrong(shapekit._core.topology, lambda d: {**d, "n_edges": d["n_edges"] + 1})
+    )
     with checked(False):
         ball.face_normals()  # unchecked: nothing compares
     with checked():
@@ -131,8 +137,9 @@ def test_wrong_marching_cubes_raise(monkeypatch):
 
     x = np.linspace(-1, 1, 12)
     values = np.sqrt(sum(np.square(c) for c in np.meshgrid(x, x, x, indexing="ij"))) - 0.7
-    monkeypatch.setattr(volume._core, "marching_cubes",
-                        _wrong(volume._core.marching_cubes, lambda r: (r[0] + 1e-3, r[1])))
+    monkeypatch.setattr(
+        volume._core, "marching_cubes", _wrong(volume._core.marching_cubes, lambda r: (r[0] + 1e-3, r[1]))
+    )
     with checked(), pytest.raises(CheckError, match=r"(?s)marching_cubes: .*triangle "):
         volume.marching_cubes(values)
 

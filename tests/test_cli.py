@@ -1,4 +1,5 @@
 """The `shapekit` command line: every command against the library call it wraps."""
+
 import dataclasses
 import json
 import os
@@ -16,7 +17,9 @@ from shapekit.primitives import icosphere
 
 DATA = Path(__file__).resolve().parent / "data"
 SPOT = DATA / "spot_control_mesh.obj"
-CUBE_VERTICES = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
+CUBE_VERTICES = np.array(
+    [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float
+)
 CUBE_FACES = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
 
 
@@ -77,7 +80,7 @@ def test_info_json_for_many_files_equals_the_reports(capsys, files):
 
 def test_info_on_a_folder_prints_one_line_per_file_and_reports_the_bad_one(capsys, files):
     code, out, err = run(capsys, "info", files["cube"].parent)
-    assert code == 1                                      # broken.off failed, the others still ran
+    assert code == 1  # broken.off failed, the others still ran
     assert "broken.off" in err and ":6" in err and "vertex 7" in err
     lines = out.strip().splitlines()
     assert lines[0].split()[:4] == ["file", "V", "E", "F"]
@@ -99,8 +102,10 @@ def test_missing_file_is_a_clear_error(capsys, tmp_path):
     assert code == 1 and "nope.obj: no such file" in err
 
 
-@pytest.mark.parametrize("suffix,extra", [(".obj", []), (".off", []), (".ply", []), (".ply", ["--ascii"]),
-                                          (".stl", []), (".stl", ["--ascii"])])
+@pytest.mark.parametrize(
+    "suffix,extra",
+    [(".obj", []), (".off", []), (".ply", []), (".ply", ["--ascii"]), (".stl", []), (".stl", ["--ascii"])],
+)
 def test_convert_between_every_format(capsys, tmp_path, suffix, extra):
     source = icosphere(1)
     path = tmp_path / "in.obj"
@@ -111,8 +116,9 @@ def test_convert_between_every_format(capsys, tmp_path, suffix, extra):
     back = shapekit.load(out, weld=suffix == ".stl")
     assert (back.n_vertices, back.n_faces) == (source.n_vertices, source.n_faces)
     # Welded STL numbers vertices by first use: compare the triangles' corner positions.
-    np.testing.assert_allclose(back.vertices[back.faces], source.vertices[source.faces],
-                               atol=1e-6 if suffix == ".stl" else 0)
+    np.testing.assert_allclose(
+        back.vertices[back.faces], source.vertices[source.faces], atol=1e-6 if suffix == ".stl" else 0
+    )
     if suffix != ".stl":
         np.testing.assert_array_equal(back.faces, source.faces)
 
@@ -149,8 +155,11 @@ def test_check_exits_3_when_the_reference_disagrees(capsys, monkeypatch, files):
     from shapekit.reference import topology as reference
 
     original = reference.topology
-    monkeypatch.setattr(reference, "topology",
-                        lambda *a, **k: dataclasses.replace(original(*a, **k), n_edges=original(*a, **k).n_edges + 1))
+    monkeypatch.setattr(
+        reference,
+        "topology",
+        lambda *a, **k: dataclasses.replace(original(*a, **k), n_edges=original(*a, **k).n_edges + 1),
+    )
     code, out, _ = run(capsys, "check", "--only", "topology", files["cube"])
     assert code == 3
     assert out.startswith("DIFFERS") and "n_edges" in out
@@ -195,10 +204,13 @@ def test_subdivide_matches_the_library(capsys, tmp_path, files):
     np.testing.assert_array_equal(shapekit.load(out).vertices, expected.vertices)
 
 
-@pytest.mark.parametrize("command, options, library", [
-    ("decimate", ["--target", "200"], lambda m: shapekit.processing.decimate(m, 200, measure=False)[0]),
-    ("remesh", ["--edge-length", "0.2"], lambda m: shapekit.processing.remesh_isotropic(m, 0.2, measure=False)[0]),
-])
+@pytest.mark.parametrize(
+    "command, options, library",
+    [
+        ("decimate", ["--target", "200"], lambda m: shapekit.processing.decimate(m, 200, measure=False)[0]),
+        ("remesh", ["--edge-length", "0.2"], lambda m: shapekit.processing.remesh_isotropic(m, 0.2, measure=False)[0]),
+    ],
+)
 def test_decimate_and_remesh_match_the_library(capsys, tmp_path, command, options, library):
     ball, out = tmp_path / "ball.ply", tmp_path / "out.ply"
     icosphere(3).save(ball)
@@ -207,7 +219,7 @@ def test_decimate_and_remesh_match_the_library(capsys, tmp_path, command, option
     expected = library(icosphere(3))
     result = shapekit.load(out)
     assert f"1280 -> {expected.n_faces} faces, Hausdorff" in text
-    np.testing.assert_allclose(result.vertices, expected.vertices, atol=1e-6)   # PLY stores float32
+    np.testing.assert_allclose(result.vertices, expected.vertices, atol=1e-6)  # PLY stores float32
     assert result.topology().is_closed and result.topology().genus == 0
     code, _, err = run(capsys, command, ball, "-o", out, options[0], "-1")
     assert code == 1 and "must be positive" in err
@@ -257,8 +269,14 @@ def test_render_writes_the_png_the_library_renders(capsys, tmp_path, files):
     code, _, err = run(capsys, "render", files["cube"], "-o", out, "--size", "80x60", "--shading", "flat")
     assert code == 0, err
     camera = shapekit.Camera.framing(CUBE_VERTICES, direction=(1, 0.8, 1.6), width=80, height=60)
-    expected = shapekit.render(shapekit.load(files["cube"]), camera, shading="flat", color=(0.8, 0.8, 0.8),
-                               lights=shapekit.rendering.three_point_lights(camera), samples=2)
+    expected = shapekit.render(
+        shapekit.load(files["cube"]),
+        camera,
+        shading="flat",
+        color=(0.8, 0.8, 0.8),
+        lights=shapekit.rendering.three_point_lights(camera),
+        samples=2,
+    )
     np.testing.assert_array_equal(imageio.imread(out)[..., :3], expected)
 
 
@@ -271,8 +289,12 @@ def test_render_folder_to_output_dir_and_bad_size(capsys, tmp_path, files):
 
 
 def test_python_dash_m_and_the_console_script(files):
-    done = subprocess.run([sys.executable, "-m", "shapekit", "info", "--json", str(files["cube"])],
-                          capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        [sys.executable, "-m", "shapekit", "info", "--json", str(files["cube"])],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)[0]["n_faces"] == 6
     script = shutil.which("shapekit", path=os.path.dirname(sys.executable))
@@ -307,8 +329,10 @@ def test_convert_refuses_to_overwrite_an_input(capsys, tmp_path, files):
     # cube.off -> cube.stl would be new, but ball.stl -> ball.stl is the input itself
     code, _, err = run(capsys, "convert", tmp_path, "-d", tmp_path, "--to", "stl")
     assert code == cli.EXIT_REFUSED == 4
-    assert err.strip() == f"shapekit convert: refusing to write {files['ball']} to {files['ball']}: that is an " \
-                          "input file; nothing was written"
+    assert (
+        err.strip() == f"shapekit convert: refusing to write {files['ball']} to {files['ball']}: that is an "
+        "input file; nothing was written"
+    )
     assert _snapshot(tmp_path) == before
     code, _, err = run(capsys, "convert", files["cube"], "-o", files["cube"])
     assert code == 4 and len(err.strip().splitlines()) == 1 and "that is an input file" in err
@@ -327,13 +351,16 @@ def test_convert_refuses_two_inputs_for_one_output(capsys, tmp_path):
     icosphere(2).save(folder / "part.ply")
     code, _, err = run(capsys, "convert", folder, "-d", tmp_path / "out", "--to", "off")
     assert code == 4
-    assert err.strip() == (f"shapekit convert: refusing to write both {folder / 'part.obj'} and {folder / 'part.ply'} "
-                           f"to {tmp_path / 'out' / 'part.off'}; nothing was written (write them into different "
-                           "folders)")
+    assert err.strip() == (
+        f"shapekit convert: refusing to write both {folder / 'part.obj'} and {folder / 'part.ply'} "
+        f"to {tmp_path / 'out' / 'part.off'}; nothing was written (write them into different "
+        "folders)"
+    )
     assert not (tmp_path / "out").exists()
     # a file named twice is converted once, not refused
-    code, _, err = run(capsys, "convert", folder / "part.obj", folder / "part.obj", "-d", tmp_path / "out", "--to",
-                       "off")
+    code, _, err = run(
+        capsys, "convert", folder / "part.obj", folder / "part.obj", "-d", tmp_path / "out", "--to", "off"
+    )
     assert code == 0, err
     assert shapekit.load(tmp_path / "out" / "part.off").n_faces == icosphere(1).n_faces
     assert "4 refused" in cli.build_parser().format_help()
@@ -380,8 +407,9 @@ def test_warnings_are_one_line_naming_the_file(capsys, tmp_path):
 def test_info_on_a_fifo_fails_at_once(tmp_path):
     fifo = tmp_path / "pipe.obj"
     os.mkfifo(fifo)
-    done = subprocess.run([sys.executable, "-m", "shapekit", "info", str(fifo)], capture_output=True, text=True,
-                          timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "shapekit", "info", str(fifo)], capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 1
     assert done.stderr.strip() == f"shapekit info: {fifo}: cannot read: it is a FIFO, not a regular file"
 
@@ -391,8 +419,9 @@ def test_boolean_of_stl_operands_as_in_the_readme(capsys, tmp_path):
     drill = shapekit.primitives.cylinder(0.4, 3, 24)
     block.save(tmp_path / "block.stl")
     drill.save(tmp_path / "drill.stl")
-    code, text, err = run(capsys, "boolean", "difference", tmp_path / "block.stl", tmp_path / "drill.stl", "-o",
-                          tmp_path / "part.stl")
+    code, text, err = run(
+        capsys, "boolean", "difference", tmp_path / "block.stl", tmp_path / "drill.stl", "-o", tmp_path / "part.stl"
+    )
     assert code == 0, err
     part = shapekit.load(tmp_path / "part.stl")
     t = part.topology()
@@ -408,8 +437,12 @@ def test_batch_on_a_fifo_records_an_error_row_at_once(tmp_path):
 
     fifo = tmp_path / "pipe.obj"
     os.mkfifo(fifo)
-    done = subprocess.run([sys.executable, "-m", "shapekit", "batch", str(fifo), "-o", str(tmp_path / "rows.parquet"),
-                           "--no-progress"], capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "shapekit", "batch", str(fifo), "-o", str(tmp_path / "rows.parquet"), "--no-progress"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 1, done.stderr
     (row,) = batch.read(tmp_path / "rows.parquet").to_pylist()
     assert row["error"] == f"MeshFormatError: {fifo}: cannot read: it is a FIFO, not a regular file"

@@ -2,6 +2,7 @@
 
 Two are built here the way a consumer builds them: tests/cpp_consumer, a small program, and
 tests/cpp, the GoogleTest tests of the public C++ API (Debian's libgtest-dev)."""
+
 import json
 import os
 import shutil
@@ -22,8 +23,19 @@ def build_against_package(source: Path, build: Path) -> None:
     """Configure and build the CMake project in `source` against the installed shapekit package."""
     assert (PREFIX / "lib" / "cmake" / "shapekit" / "shapekitConfig.cmake").is_file()
     generator = ["-G", "Ninja"] if shutil.which("ninja") else []
-    for command in (["cmake", "-S", str(source), "-B", str(build), *generator, f"-DCMAKE_PREFIX_PATH={PREFIX}",
-                     "-DCMAKE_BUILD_TYPE=Release"], ["cmake", "--build", str(build)]):
+    for command in (
+        [
+            "cmake",
+            "-S",
+            str(source),
+            "-B",
+            str(build),
+            *generator,
+            f"-DCMAKE_PREFIX_PATH={PREFIX}",
+            "-DCMAKE_BUILD_TYPE=Release",
+        ],
+        ["cmake", "--build", str(build)],
+    ):
         done = subprocess.run(command, capture_output=True, text=True)
         assert done.returncode == 0, f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}"
 
@@ -41,8 +53,12 @@ def test_cpp_api_tests_pass(tmp_path):
         pytest.skip("GoogleTest is not installed (Debian: libgtest-dev; make test installs it)")
     build_against_package(HERE / "cpp", tmp_path)
     report = tmp_path / "report.json"
-    done = subprocess.run([str(tmp_path / "shapekit_core_tests"), f"--gtest_output=json:{report}"],
-                          capture_output=True, text=True, env={**os.environ, "TMPDIR": str(tmp_path)})
+    done = subprocess.run(
+        [str(tmp_path / "shapekit_core_tests"), f"--gtest_output=json:{report}"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "TMPDIR": str(tmp_path)},
+    )
     assert done.returncode == 0, done.stdout[-20000:] + done.stderr[-5000:]
     tests = [test for suite in json.loads(report.read_text())["testsuites"] for test in suite["testsuite"]]
     # Every test ran to completion (none disabled or skipped) without a failure.

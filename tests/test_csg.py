@@ -1,4 +1,5 @@
 """The CGAL module: exact self-intersection tests against constructions with known answers."""
+
 import numpy as np
 import pytest
 
@@ -33,23 +34,29 @@ def test_folded_grid_intersects_where_folded():
     assert len(pairs) > 0 and (pairs[:, 0] < pairs[:, 1]).all()
 
 
-@pytest.mark.parametrize("fourth, meet", [
-    ([0.5, 1.0, 0.0], True),     # shared edge (0, 1), the second triangle folded onto the first
-    ([0.5, -1.0, 0.0], False),   # shared edge, flat: the two lie side by side in one plane
-    ([0.5, 1.0, 1e-9], False),   # shared edge, folded but off the plane: they meet along the edge only
-])
+@pytest.mark.parametrize(
+    "fourth, meet",
+    [
+        ([0.5, 1.0, 0.0], True),  # shared edge (0, 1), the second triangle folded onto the first
+        ([0.5, -1.0, 0.0], False),  # shared edge, flat: the two lie side by side in one plane
+        ([0.5, 1.0, 1e-9], False),  # shared edge, folded but off the plane: they meet along the edge only
+    ],
+)
 def test_triangles_sharing_an_edge(fourth, meet):
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float)
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [1, 0, 3]]))
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
 
-@pytest.mark.parametrize("c, d, meet", [
-    ([1, 0.2, 0], [1, 0.6, 0], True),        # shared corner, the second inside the first's plane and angle
-    ([1, 0.2, -1], [1, 0.6, 1], True),       # shared corner, the second's far edge pierces the first
-    ([1, 0.2, 0.5], [1, 0.6, 1], False),     # shared corner, the second above the first's plane
-    ([-1, -0.2, 0], [-1, -0.6, 0], False),   # shared corner, coplanar, pointing away
-])
+@pytest.mark.parametrize(
+    "c, d, meet",
+    [
+        ([1, 0.2, 0], [1, 0.6, 0], True),  # shared corner, the second inside the first's plane and angle
+        ([1, 0.2, -1], [1, 0.6, 1], True),  # shared corner, the second's far edge pierces the first
+        ([1, 0.2, 0.5], [1, 0.6, 1], False),  # shared corner, the second above the first's plane
+        ([-1, -0.2, 0], [-1, -0.6, 0], False),  # shared corner, coplanar, pointing away
+    ],
+)
 def test_triangles_sharing_a_corner(c, d, meet):
     vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float)
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
@@ -80,11 +87,9 @@ def test_tiny_and_large_triangles_together():
     tiny = np.array([[0, 0, 0], [1e-7, 0, 0], [0, 1e-7, 0]], float)
     offsets = np.stack([np.linspace(0.3, 29.7, 3000), np.full(3000, 15.3), np.full(3000, 2.0)], axis=1)
     offsets[1234] = [12.3, 15.3, -0.5e-7]  # this one stands across z = 0, over the grid
-    tiny_vertices = (offsets[:, None, :] + tiny[None] @ np.array([[1, 0, 0], [0, 0, 1], [0, 1, 0]])
-                     ).reshape(-1, 3)
+    tiny_vertices = (offsets[:, None, :] + tiny[None] @ np.array([[1, 0, 0], [0, 0, 1], [0, 1, 0]])).reshape(-1, 3)
     n = len(vertices)
-    mesh = shapekit.Mesh(np.vstack([vertices, tiny_vertices]),
-                         np.vstack([faces, n + np.arange(9000).reshape(-1, 3)]))
+    mesh = shapekit.Mesh(np.vstack([vertices, tiny_vertices]), np.vstack([faces, n + np.arange(9000).reshape(-1, 3)]))
     pairs = csg.self_intersections(mesh)
     assert pairs[:, 1].tolist() == [len(faces) + 1234] * len(pairs) and len(pairs) >= 1
     xs, ys = vertices[faces][:, :, 0], vertices[faces][:, :, 1]
@@ -99,11 +104,24 @@ def test_polygons_are_refused(cube_quads):
 
 # ---------------------------------------------------------------- Boolean operations
 
+
 def _cube(origin=(0.0, 0.0, 0.0), size=1.0):
     """An axis-aligned cube as 12 outward triangles; vertex i is at origin + size * (i&1, i>>1&1, i>>2&1)."""
     corners = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)], float)
-    faces = [[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
-             [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]]
+    faces = [
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
+    ]
     return shapekit.Mesh(np.asarray(origin, float) + size * corners, faces)
 
 
@@ -160,12 +178,17 @@ def test_inputs_are_not_modified():
 def _manifold_result(manifold3d, mesh, other, op):
     def solid(m):
         if hasattr(manifold3d, "Mesh64"):
-            data = manifold3d.Mesh64(vert_properties=np.ascontiguousarray(m.vertices, np.float64),
-                                     tri_verts=np.ascontiguousarray(m.faces, np.uint64))
+            data = manifold3d.Mesh64(
+                vert_properties=np.ascontiguousarray(m.vertices, np.float64),
+                tri_verts=np.ascontiguousarray(m.faces, np.uint64),
+            )
         else:
-            data = manifold3d.Mesh(vert_properties=np.ascontiguousarray(m.vertices, np.float32),
-                                   tri_verts=np.ascontiguousarray(m.faces, np.uint32))
+            data = manifold3d.Mesh(
+                vert_properties=np.ascontiguousarray(m.vertices, np.float32),
+                tri_verts=np.ascontiguousarray(m.faces, np.uint32),
+            )
         return manifold3d.Manifold(data)
+
     x, y = solid(mesh), solid(other)
     return {"union": x + y, "difference": x - y, "intersection": x ^ y}[op]
 
@@ -201,8 +224,9 @@ def test_inward_operand_is_refused():
 
 def test_self_intersecting_operand_is_refused():
     a = _cube()
-    b = shapekit.Mesh(np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]),
-                      np.vstack([_cube().faces, _cube().faces + 8]))
+    b = shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
     with pytest.raises(ValueError, match="operand b is self-intersecting"):
         csg.union(a, b)
 
@@ -221,10 +245,10 @@ def test_disjoint_operands():
 
 def test_apart_operands_skip_the_engines_and_stay_usable():
     a, far, near = csg.ExactSolid(_cube()), csg.ExactSolid(_cube((5, 0, 0))), csg.ExactSolid(_cube((0.5, 0, 0)))
-    pair = a | far                                   # boxes apart: both shells side by side, exact
+    pair = a | far  # boxes apart: both shells side by side, exact
     assert pair.volume == 2.0 and pair.is_manifold and pair.n_faces == 24
     assert (a & far).is_empty and (a - far).volume == 1.0 and (a ^ far).volume == 2.0
-    chained = pair | near                            # corefinement on a two-component mesh
+    chained = pair | near  # corefinement on a two-component mesh
     assert chained.engine == "corefine" and chained.volume == pytest.approx(2.5, rel=1e-15)
     t = chained.to_mesh().topology()
     assert t.is_closed and t.n_components == 2
@@ -240,11 +264,16 @@ def test_mesh_operators_are_the_boolean_operations():
     from shapekit.primitives import icosphere
 
     a, b = icosphere(2), icosphere(2, center=(0.5, 0, 0))
-    for operator, function in ((a | b, csg.union(a, b)), (a - b, csg.difference(a, b)), (a & b, csg.intersection(a, b))):
+    for operator, function in (
+        (a | b, csg.union(a, b)),
+        (a - b, csg.difference(a, b)),
+        (a & b, csg.intersection(a, b)),
+    ):
         assert operator.topology().signed_volume == function.topology().signed_volume
 
 
 # ---------------------------------------------------------------- symmetric difference, engines
+
 
 def test_symmetric_difference_of_cubes():
     a, b = _cube(), _cube((0.5, 0.5, 0.5))
@@ -284,9 +313,9 @@ def test_shared_edge_needs_nef_and_auto_falls_back():
 
 def test_shared_vertex_and_touching_face():
     a = _cube()
-    corner = csg.union(a, _cube((1, 1, 1)))          # touch at one vertex: Nef via auto
+    corner = csg.union(a, _cube((1, 1, 1)))  # touch at one vertex: Nef via auto
     assert _volume(corner) == pytest.approx(2.0, rel=1e-12)
-    face = csg.union(a, _cube((1, 0, 0)))            # share the face x = 1: one box 2 x 1 x 1
+    face = csg.union(a, _cube((1, 0, 0)))  # share the face x = 1: one box 2 x 1 x 1
     assert _volume(face) == pytest.approx(2.0, rel=1e-12)
     t = face.topology()
     assert t.is_closed and t.is_edge_manifold and t.genus == 0
@@ -295,7 +324,7 @@ def test_shared_vertex_and_touching_face():
 
 def test_coplanar_faces_and_identical_operands():
     a = _cube()
-    b = _cube((0.5, 0, 0))                           # faces y=0, y=1, z=0, z=1 coplanar with a's
+    b = _cube((0.5, 0, 0))  # faces y=0, y=1, z=0, z=1 coplanar with a's
     assert _volume(csg.union(a, b)) == pytest.approx(1.5, rel=1e-12)
     assert _volume(csg.intersection(a, b)) == pytest.approx(0.5, rel=1e-12)
     assert _volume(csg.union(a, a)) == pytest.approx(1.0, rel=1e-12)
@@ -346,13 +375,15 @@ def test_unknown_engine_is_refused():
 
 # ---------------------------------------------------------------- checks and repair
 
+
 def test_errors_name_faces():
     a = primitives.icosphere(1)
     neighbours = ", ".join(str(f - 1) for f in sorted(a.face_faces().row(0)))  # renumbered once face 0 is gone
     with pytest.raises(ValueError, match=rf"operand b is not closed: 3 boundary edges \(faces {neighbours}\)"):
         csg.union(a, shapekit.Mesh(a.vertices.copy(), a.faces[1:]))
-    two = shapekit.Mesh(np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]),
-                        np.vstack([_cube().faces, _cube().faces + 8]))
+    two = shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
     with pytest.raises(ValueError, match=r"operand a is self-intersecting: \d+ face pairs \(\d+, \d+\)"):
         csg.difference(two, a)
 
@@ -384,12 +415,14 @@ def test_repair_orients_and_stitches():
 
 # ---------------------------------------------------------------- clean output
 
+
 def _drilled_block(resolution):
     """The README's drilled block: a cube minus a cylinder along y."""
     from shapekit import transform
 
-    return primitives.box(2.0) - primitives.cylinder(0.5, 3.0, resolution=resolution,
-                                                     transform=transform.rotation_x(np.pi / 2))
+    return primitives.box(2.0) - primitives.cylinder(
+        0.5, 3.0, resolution=resolution, transform=transform.rotation_x(np.pi / 2)
+    )
 
 
 def _assert_manifold_solid(mesh, genus):
@@ -444,8 +477,13 @@ def test_sliver_and_seam_results_are_clean():
     a, b = _sphere_pair(3)
     centre = a.vertices.mean(axis=0)
     scaled = shapekit.Mesh(centre + 1.001 * (a.vertices - centre), a.faces)
-    for result in (csg.union(a, scaled), csg.intersection(a, scaled), csg.difference(scaled, a),
-                   csg.union(_cube(), _cube((0.5, 1e-9, 0.25))), csg.difference(a, b)):
+    for result in (
+        csg.union(a, scaled),
+        csg.intersection(a, scaled),
+        csg.difference(scaled, a),
+        csg.union(_cube(), _cube((0.5, 1e-9, 0.25))),
+        csg.difference(a, b),
+    ):
         assert csg.check(result).is_clean
         _assert_manifold_solid(result, 0)
 
@@ -458,6 +496,7 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
 
     def split_at(point):
         return shapekit.Mesh(np.vstack([cube.vertices, [point]]), faces)
+
     sliver = csg.check(split_at([1 - 1e-13, 0.0, 0.5]), strict=False)
     assert sliver.degenerate_faces.tolist() == [] and sliver.sliver_faces.tolist() == [13]
     assert sliver.float32_degenerate_faces.tolist() == [13]  # float32(1 - 1e-13) == 1: on the edge
@@ -468,8 +507,9 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
     with pytest.raises(ValueError, match=r"mesh has 1 degenerate faces \(zero area: faces 13\)"):
         csg.check(split_at([1.0, 0.0, 0.5]))
     assert csg.check(primitives.icosphere(3)).is_clean
-    two = shapekit.Mesh(np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]),
-                        np.vstack([_cube().faces, _cube().faces + 8]))
+    two = shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
     crossing = csg.check(two, strict=False)
     np.testing.assert_array_equal(crossing.self_intersections, csg.self_intersections(two))
     assert len(crossing.float32_self_intersections) == len(crossing.self_intersections) > 0
@@ -478,16 +518,20 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
 
 # ---------------------------------------------------------------- primitives
 
-@pytest.mark.parametrize("make, volume, genus", [
-    (lambda: primitives.box((1, 2, 3), resolution=3), 6.0, 0),
-    (lambda: primitives.uv_sphere(1.0, resolution=64), 4 / 3 * np.pi, 0),
-    (lambda: primitives.cylinder(1.0, 2.0, resolution=64), 2 * np.pi, 0),
-    (lambda: primitives.cone(1.0, 3.0, resolution=64), np.pi, 0),
-    (lambda: primitives.cone(1.0, 1.0, resolution=64, top_radius=0.5), np.pi * (1 + 0.5 + 0.25) / 3, 0),
-    (lambda: primitives.torus(1.0, 0.25, resolution=96), 2 * np.pi ** 2 * 0.25 ** 2, 1),
-    (lambda: primitives.extrude([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]], 0.5), 3.0 * 0.5, 0),
-    (lambda: primitives.revolve([[0, 0], [1, 0], [1, 1], [0, 1]], resolution=64), np.pi, 0),
-])
+
+@pytest.mark.parametrize(
+    "make, volume, genus",
+    [
+        (lambda: primitives.box((1, 2, 3), resolution=3), 6.0, 0),
+        (lambda: primitives.uv_sphere(1.0, resolution=64), 4 / 3 * np.pi, 0),
+        (lambda: primitives.cylinder(1.0, 2.0, resolution=64), 2 * np.pi, 0),
+        (lambda: primitives.cone(1.0, 3.0, resolution=64), np.pi, 0),
+        (lambda: primitives.cone(1.0, 1.0, resolution=64, top_radius=0.5), np.pi * (1 + 0.5 + 0.25) / 3, 0),
+        (lambda: primitives.torus(1.0, 0.25, resolution=96), 2 * np.pi**2 * 0.25**2, 1),
+        (lambda: primitives.extrude([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]], 0.5), 3.0 * 0.5, 0),
+        (lambda: primitives.revolve([[0, 0], [1, 0], [1, 1], [0, 1]], resolution=64), np.pi, 0),
+    ],
+)
 def test_primitives_are_clean_solids_of_known_volume(make, volume, genus):
     mesh = make()
     t = mesh.topology()
@@ -519,18 +563,22 @@ def test_primitive_transform_and_mirror():
 
 # ---------------------------------------------------------------- against manifold3d
 
+
 @pytest.mark.parametrize("op", ["union", "difference", "intersection"])
 def test_primitives_match_manifold3d(op):
     manifold3d = pytest.importorskip("manifold3d")
     a = primitives.torus(1.0, 0.3, resolution=32)
-    b = primitives.cylinder(0.4, 2.0, resolution=24, transform=np.array(
-        [[1, 0, 0, 1.0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], float))
+    b = primitives.cylinder(
+        0.4, 2.0, resolution=24, transform=np.array([[1, 0, 0, 1.0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], float)
+    )
     ours = _volume(getattr(csg, op)(a, b))
     assert ours == pytest.approx(_manifold_volume(manifold3d, a, b, op), rel=1e-6)
 
 
-@pytest.mark.parametrize("name, genus", [("bunny.off", 0), ("fandisk.obj", 0), ("fertility.off", 4),
-                                         ("rocker-arm.obj", 1), ("armadillo.obj", 0)])
+@pytest.mark.parametrize(
+    "name, genus",
+    [("bunny.off", 0), ("fandisk.obj", 0), ("fertility.off", 4), ("rocker-arm.obj", 1), ("armadillo.obj", 0)],
+)
 def test_shared_meshes_against_moved_and_scaled_copies(name, genus):
     mesh = shapekit.load(shared_path("meshes", name))
     assert mesh.topology().genus == genus
@@ -545,11 +593,12 @@ def test_shared_meshes_against_moved_and_scaled_copies(name, genus):
         centre = mesh.vertices.mean(axis=0)
         scaled = shapekit.Mesh(centre + 1.001 * (mesh.vertices - centre), mesh.faces)
         u, i = csg.union(mesh, scaled), csg.intersection(mesh, scaled)
-        assert _volume(u) + _volume(i) == pytest.approx(_volume(mesh) * (1 + 1.001 ** 3), rel=1e-9)
+        assert _volume(u) + _volume(i) == pytest.approx(_volume(mesh) * (1 + 1.001**3), rel=1e-9)
         assert u.topology().is_closed and i.topology().is_closed
 
 
 # ---------------------------------------------------------------- the CSG tree
+
 
 def _leaf(i, name=None):
     return csg.Primitive("box", size=1.0, center=(0.6 * i, 0.0, 0.0), name=name or f"leaf{i}")
@@ -565,13 +614,13 @@ def _balanced(leaves):
 def test_tree_reevaluates_only_the_edited_path():
     tree = csg.Tree(_balanced(_leaf(i) for i in range(8)))
     full = tree.evaluate()
-    assert tree.last_evaluations == 8 + 7                      # every leaf and inner node once
+    assert tree.last_evaluations == 8 + 7  # every leaf and inner node once
     assert _volume(full) == pytest.approx(1 + 7 * 0.6, rel=1e-12)
     tree.evaluate()
-    assert tree.last_evaluations == 0                          # all cached
+    assert tree.last_evaluations == 0  # all cached
     tree.replace("leaf5", csg.Primitive("box", size=1.0, center=(3.0, 0.0, 0.5)))
     edited = tree.evaluate()
-    assert tree.last_evaluations == 1 + 3                      # the new leaf and its 3 ancestors
+    assert tree.last_evaluations == 1 + 3  # the new leaf and its 3 ancestors
     assert _volume(edited) > _volume(full)
     tree.undo()
     assert _volume(tree.evaluate()) == _volume(full) and tree.last_evaluations == 0
@@ -584,13 +633,13 @@ def test_tree_sees_a_leaf_mesh_edited_in_place():
     leaf = csg.Primitive(mesh=cube, name="cube")
     tree = csg.Tree(leaf | csg.Primitive("box", size=1.0, center=(5.0, 0.0, 0.0)))
     assert _volume(tree.evaluate()) == pytest.approx(2.0, rel=1e-12)
-    cube.vertices *= 2.0                                       # in place: the same Mesh, twice the size
+    cube.vertices *= 2.0  # in place: the same Mesh, twice the size
     assert _volume(tree.evaluate()) == pytest.approx(9.0, rel=1e-12)
-    assert tree.last_evaluations == 2                          # the edited leaf and the union
-    built = tree.root.operands[1].mesh()                       # a primitive's own mesh, edited too
+    assert tree.last_evaluations == 2  # the edited leaf and the union
+    built = tree.root.operands[1].mesh()  # a primitive's own mesh, edited too
     built.vertices[:, 0] += 1.0
     assert _volume(tree.evaluate()) == pytest.approx(9.0, rel=1e-12) and tree.last_evaluations == 2
-    cube.vertices /= 2.0                                       # back: the first results are still cached
+    cube.vertices /= 2.0  # back: the first results are still cached
     assert _volume(tree.evaluate()) == pytest.approx(2.0, rel=1e-12)
 
 
@@ -621,8 +670,9 @@ def test_tree_levelset_engine_is_close_to_exact():
 
 
 def test_tree_ray_cast_matches_the_exact_mesh():
-    root = (csg.Primitive("box", size=2.0) - csg.Primitive("cylinder", radius=0.5, height=3.0, resolution=32)) \
-        | csg.Primitive("icosphere", level=2, radius=0.6, center=(0, 0, 1.2))
+    root = (
+        csg.Primitive("box", size=2.0) - csg.Primitive("cylinder", radius=0.5, height=3.0, resolution=32)
+    ) | csg.Primitive("icosphere", level=2, radius=0.6, center=(0, 0, 1.2))
     tree = csg.Tree(root)
     mesh = tree.evaluate()
     rng = np.random.default_rng(1)
@@ -643,8 +693,9 @@ def test_membership_reference_catches_a_wrong_result():
 
     a, b = _sphere_pair(1)
     wrong = csg.intersection(a, b)
-    lines = reference.membership_differences("union", (a.vertices, a.faces), (b.vertices, b.faces),
-                                             (wrong.vertices, wrong.faces))
+    lines = reference.membership_differences(
+        "union", (a.vertices, a.faces), (b.vertices, b.faces), (wrong.vertices, wrong.faces)
+    )
     assert lines and "expected True" in lines[0]
 
 
@@ -659,7 +710,9 @@ def test_booleans_are_deterministic_and_canonically_ordered():
     # Corefinement's output order and the rounding of its new points used to depend on the
     # threads' schedule; the result is now a function of the geometry alone.
     a = shapekit.primitives.icosphere(3)
-    b = shapekit.primitives.icosphere(3, transform=np.array([[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    b = shapekit.primitives.icosphere(
+        3, transform=np.array([[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    )
     results = [shapekit.union(a, b) for _ in range(12)]
     for r in results[1:]:
         np.testing.assert_array_equal(r.vertices, results[0].vertices)

@@ -1,4 +1,5 @@
 """shapekit.curves against the numpy reference, geomdl (NURBS-Python) and known values."""
+
 import math
 
 import numpy as np
@@ -61,13 +62,13 @@ def test_spline_windows_join_smoothly():
     points = rng.normal(size=(8, 2))
     c = CubicCurve.spline(points, "catmull-rom")
     assert c.domain == (0.0, 5.0)
-    np.testing.assert_allclose(c(np.arange(6.0)), points[1:7], atol=1e-13)   # Catmull-Rom interpolates
+    np.testing.assert_allclose(c(np.arange(6.0)), points[1:7], atol=1e-13)  # Catmull-Rom interpolates
     left = c.derivatives([2.0 - 1e-9], 1)[0, 1]
     right = c.derivatives([2.0], 1)[0, 1]
-    np.testing.assert_allclose(left, right, atol=1e-6)                       # C1 at the joins
+    np.testing.assert_allclose(left, right, atol=1e-6)  # C1 at the joins
 
 
-@given(st.integers(1, 15), st.integers(1, 3), st.integers(0, 2 ** 31))
+@given(st.integers(1, 15), st.integers(1, 3), st.integers(0, 2**31))
 @settings(max_examples=40, deadline=None)
 def test_de_casteljau_equals_bernstein_and_the_reference(degree, dim, seed):
     control = np.random.default_rng(seed).normal(size=(degree + 1, dim))
@@ -83,10 +84,10 @@ def test_de_casteljau_equals_bernstein_and_the_reference(degree, dim, seed):
 def test_bezier_properties():
     control = rng.normal(size=(6, 3))
     curve = BezierCurve(control)
-    np.testing.assert_allclose(curve([0, 1]), control[[0, -1]], atol=1e-15)          # endpoint interpolation
+    np.testing.assert_allclose(curve([0, 1]), control[[0, -1]], atol=1e-15)  # endpoint interpolation
     m = np.array([[0.3, -1, 2], [0.5, 0.2, 0], [1, 1, 1.5]])
     shift = np.array([1.0, -2.0, 0.5])
-    moved = BezierCurve(control @ m.T + shift)                                        # affine invariance
+    moved = BezierCurve(control @ m.T + shift)  # affine invariance
     np.testing.assert_allclose(moved(T), curve(T) @ m.T + shift, atol=1e-12)
     left, right = curve.split(0.3)
     np.testing.assert_allclose(left(T), curve(0.3 * T), atol=1e-13)
@@ -119,12 +120,12 @@ def _random_knots(draw_seed, n_ctrl, degree):
     return np.r_[np.zeros(degree + 1), inner, np.ones(degree + 1)], n_ctrl
 
 
-@given(st.integers(1, 5), st.integers(0, 8), st.integers(0, 2 ** 31))
+@given(st.integers(1, 5), st.integers(0, 8), st.integers(0, 2**31))
 @settings(max_examples=40, deadline=None)
 def test_partition_of_unity_and_convex_hull(degree, extra, seed):
     knots, n_ctrl = _random_knots(seed, degree + 1 + extra, degree)
     t = np.random.default_rng(seed).uniform(0, 1, 200)
-    basis = BSplineCurve(np.eye(n_ctrl), degree, knots)(t)       # identity control: the basis functions
+    basis = BSplineCurve(np.eye(n_ctrl), degree, knots)(t)  # identity control: the basis functions
     assert basis.min() >= -1e-14
     np.testing.assert_allclose(basis.sum(axis=1), 1.0, atol=1e-13)
     np.testing.assert_allclose(basis, ref.cox_de_boor(knots, degree, t), atol=1e-13)
@@ -135,11 +136,16 @@ def test_partition_of_unity_and_convex_hull(degree, extra, seed):
         curve = BSplineCurve(control, degree, knots, weights)
         pts = curve(t)
         from scipy.optimize import linprog
+
         for k in range(0, len(t), 40):
             active = np.flatnonzero(basis[k] > 0)
             hull = control[active]
-            res = linprog(np.zeros(len(active)), A_eq=np.vstack([hull.T, np.ones(len(active))]),
-                          b_eq=np.r_[pts[k], 1.0], bounds=[(0, None)] * len(active))
+            res = linprog(
+                np.zeros(len(active)),
+                A_eq=np.vstack([hull.T, np.ones(len(active))]),
+                b_eq=np.r_[pts[k], 1.0],
+                bounds=[(0, None)] * len(active),
+            )
             assert res.status == 0, (k, pts[k])
 
 
@@ -148,9 +154,13 @@ def test_bspline_matches_the_reference_with_uniform_open_and_nonuniform_knots():
     for knots in ("uniform", "open-uniform", np.r_[0, 0, 0, 0, 0.1, 0.1, 0.4, 0.7, 0.9, 1, 1, 1, 1]):
         c = BSplineCurve(control, 3, knots, rng.uniform(0.5, 2, 9))
         t = np.linspace(*c.domain, 101)
-        np.testing.assert_allclose(c.derivatives(t, 3), ref.bspline_curve_derivatives(
-            3, c.knots, control, c.weights, t, 3), rtol=1e-10, atol=1e-10)
-    np.testing.assert_allclose(BSplineCurve(control, 3)([0, 1]), control[[0, -1]], atol=1e-15)   # clamped ends
+        np.testing.assert_allclose(
+            c.derivatives(t, 3),
+            ref.bspline_curve_derivatives(3, c.knots, control, c.weights, t, 3),
+            rtol=1e-10,
+            atol=1e-10,
+        )
+    np.testing.assert_allclose(BSplineCurve(control, 3)([0, 1]), control[[0, -1]], atol=1e-15)  # clamped ends
 
 
 def test_local_control():
@@ -159,7 +169,7 @@ def test_local_control():
     moved = control.copy()
     moved[5] += 1.0
     c2 = BSplineCurve(moved, 3, "open-uniform")
-    lo, hi = c.knots[5], c.knots[5 + 4]        # N_5 is supported on [u_5, u_9)
+    lo, hi = c.knots[5], c.knots[5 + 4]  # N_5 is supported on [u_5, u_9)
     t = np.linspace(0, 1, 500)
     outside = (t < lo) | (t > hi)
     np.testing.assert_array_equal(c(t)[outside], c2(t)[outside])
@@ -187,6 +197,7 @@ def test_knot_insertion_keeps_the_curve():
 def test_against_geomdl():
     pytest.importorskip("geomdl")
     from geomdl import NURBS, BSpline
+
     control = rng.normal(size=(8, 3))
     weights = rng.uniform(0.3, 3, 8)
     knots = np.r_[0, 0, 0, 0, 0.15, 0.4, 0.4, 0.75, 1, 1, 1, 1]
@@ -233,7 +244,7 @@ def test_bad_input_is_a_clear_value_error():
     with pytest.raises(ValueError, match="needs 10 knots"):
         BSplineCurve(np.zeros((6, 2)), 3, [0, 0, 0, 0, 1, 1, 1, 1])
     with pytest.raises(ValueError, match="repeats more than degree"):
-        BSplineCurve(np.zeros((8, 2)), 3, [0, 0, 0, 0, .5, .5, .5, .5, 1, 1, 1, 1])
+        BSplineCurve(np.zeros((8, 2)), 3, [0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 1, 1, 1, 1])
     with pytest.raises(ValueError, match=r"weight 2 is 0.0"):
         BSplineCurve(np.zeros((4, 2)), 3, "open-uniform", [1, 1, 0, 1])
     with pytest.raises(ValueError, match=r"weight 1 is -1.0"):
@@ -257,7 +268,7 @@ def test_too_many_samples_is_refused(monkeypatch):
 def test_checked_mode_catches_a_wrong_result(monkeypatch):
     c = BSplineCurve(rng.normal(size=(6, 3)), 3)
     with shapekit.checked():
-        c.derivatives(T, 2)                                           # agrees with the reference
+        c.derivatives(T, 2)  # agrees with the reference
         monkeypatch.setattr(ref, "bspline_curve_derivatives", lambda *a: np.zeros((len(T), 3, 3)))
         with pytest.raises(shapekit.CheckError, match=r"BSplineCurve.derivatives"):
             c.derivatives(T, 2)
@@ -270,7 +281,7 @@ def test_explicit_curve_y_equals_f_of_x():
     np.testing.assert_array_equal(sine(x), np.stack([x, np.sin(x)], 1))
     # the arc length of sin on [0, pi] is sqrt(2) * 2 E(1/2) = 3.820197789027712
     assert sine.arc_length() == pytest.approx(3.820197789027712, rel=1e-8)
-    assert sine.curvature([math.pi / 2])[0] == pytest.approx(1.0, rel=1e-6)          # |f''| / (1 + f'^2)^1.5
+    assert sine.curvature([math.pi / 2])[0] == pytest.approx(1.0, rel=1e-6)  # |f''| / (1 + f'^2)^1.5
     exact = curves.explicit_curve(np.sin, (0, math.pi), derivative=np.cos, second_derivative=lambda x: -np.sin(x))
     np.testing.assert_allclose(exact.derivatives(x, 2)[:, 1], np.stack([np.ones(7), np.cos(x)], 1), rtol=0, atol=1e-15)
     np.testing.assert_allclose(sine.derivatives(x, 2), exact.derivatives(x, 2), atol=2e-7)  # differences, ends included
@@ -280,10 +291,10 @@ def test_parametric_curve_from_any_function():
     helix = curves.parametric_curve(lambda t: (np.cos(t), np.sin(t), 0.5 * t), (0, 4 * math.pi))
     assert helix.dim == 3
     assert helix.arc_length() == pytest.approx(4 * math.pi * math.sqrt(1.25), rel=1e-8)
-    assert helix.curvature([1.0, 5.0]) == pytest.approx([1 / 1.25] * 2, rel=1e-6)      # r / (r^2 + c^2)
-    flat = curves.parametric_curve(lambda t: np.stack([t, t ** 2], 1), (-1, 1))
+    assert helix.curvature([1.0, 5.0]) == pytest.approx([1 / 1.25] * 2, rel=1e-6)  # r / (r^2 + c^2)
+    flat = curves.parametric_curve(lambda t: np.stack([t, t**2], 1), (-1, 1))
     hit = flat.closest_point([[0.0, 1.0]])
-    assert hit.distance[0] == pytest.approx(math.sqrt(3) / 2, rel=1e-9)              # t^2 = 1/2
+    assert hit.distance[0] == pytest.approx(math.sqrt(3) / 2, rel=1e-9)  # t^2 = 1/2
     with pytest.raises(ValueError, match="outside the domain"):
         helix([13.0])
     with pytest.raises(ValueError, match="not finite at parameter index 0"):
@@ -298,12 +309,12 @@ def test_adaptive_polyline_is_within_the_tolerance(tolerance):
     # the chord sagitta of a unit circle is 1 - cos(half angle): measured on the polyline itself
     radius_gap = 1 - np.linalg.norm(0.5 * (line.points[1:] + line.points[:-1]), axis=1)
     assert radius_gap.max() <= tolerance
-    assert radius_gap.max() > tolerance / 8               # not wastefully fine: halving cuts the error by 4
+    assert radius_gap.max() > tolerance / 8  # not wastefully fine: halving cuts the error by 4
     assert len(line.t) < 1.5 * 2 * math.pi / math.sqrt(2 * tolerance) * 2 + 9
 
 
 def test_adaptive_polyline_puts_its_vertices_where_the_curve_bends():
-    bend = curves.explicit_curve(lambda x: np.sqrt(x * x + 1e-3), (-1, 1))   # curvature ~ 30 at 0, ~0 at the ends
+    bend = curves.explicit_curve(lambda x: np.sqrt(x * x + 1e-3), (-1, 1))  # curvature ~ 30 at 0, ~0 at the ends
     line = curves.adaptive_polyline(bend, 1e-4)
     steps = np.diff(line.t)
     assert steps[np.abs(line.t[:-1]) < 0.05].max() < steps[np.abs(line.t[:-1]) > 0.5].min() / 8
@@ -316,11 +327,11 @@ def test_adaptive_polyline_puts_its_vertices_where_the_curve_bends():
 
 # ------------------------------------------------------------------- implicit plane curves
 def test_implicit_circle_by_marching_squares():
-    result = curves.implicit_curve(lambda x, y: x ** 2 + y ** 2 - 0.7 ** 2, (-1, 1, -1, 1), 100)
+    result = curves.implicit_curve(lambda x, y: x**2 + y**2 - 0.7**2, (-1, 1, -1, 1), 100)
     assert len(result.lines) == 1 and result.closed == [True]
     radius = np.linalg.norm(result.lines[0], axis=1)
-    assert np.abs(radius - 0.7).max() < 2e-4                                     # O(h^2), h = 2/99
-    x, y = result.lines[0].T                                                       # counter-clockwise or not:
+    assert np.abs(radius - 0.7).max() < 2e-4  # O(h^2), h = 2/99
+    x, y = result.lines[0].T  # counter-clockwise or not:
     area = 0.5 * abs(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
     assert area == pytest.approx(math.pi * 0.49, rel=2e-3)
 
@@ -329,24 +340,24 @@ def test_marching_squares_matches_scikit_image_and_the_reference():
     measure = pytest.importorskip("skimage.measure")
     rng = np.random.default_rng(3)
     values = rng.normal(size=(40, 50))
-    ours = curves.contour_grid(values, (0, 49, 0, 39), 0.1)                      # x = column, y = row
+    ours = curves.contour_grid(values, (0, 49, 0, 39), 0.1)  # x = column, y = row
     mine = np.unique(np.round(np.vstack(ours.lines), 9), axis=0)
     theirs = np.unique(np.round(np.vstack(measure.find_contours(values, 0.1))[:, ::-1], 9), axis=0)
-    np.testing.assert_array_equal(mine, theirs)                                 # the same edge crossings
+    np.testing.assert_array_equal(mine, theirs)  # the same edge crossings
     points, offsets, closed = ref.marching_squares(values, 0.0, 0.0, 1.0, 1.0, 0.1)
     np.testing.assert_array_equal(np.vstack(ours.lines), points)
     np.testing.assert_array_equal([len(line) for line in ours.lines], np.diff(offsets))
     assert ours.closed == closed.astype(bool).tolist()
-    for line, is_closed in zip(ours.lines, ours.closed):                      # open lines end on the border
+    for line, is_closed in zip(ours.lines, ours.closed):  # open lines end on the border
         if not is_closed:
             for end in line[[0, -1]]:
                 assert end[0] in (0, 49) or end[1] in (0, 39)
 
 
 def test_marching_squares_saddles_follow_the_cell_mean():
-    saddle = np.array([[1.0, -1.0], [-1.0, 1.0]])                          # inside corners on a diagonal
-    joined = curves.contour_grid(saddle + 0.5, level=0.0)                  # mean 0.5 >= 0: one band
-    apart = curves.contour_grid(saddle - 0.5, level=0.0)                   # mean -0.5 < 0: two corners cut off
+    saddle = np.array([[1.0, -1.0], [-1.0, 1.0]])  # inside corners on a diagonal
+    joined = curves.contour_grid(saddle + 0.5, level=0.0)  # mean 0.5 >= 0: one band
+    apart = curves.contour_grid(saddle - 0.5, level=0.0)  # mean -0.5 < 0: two corners cut off
     for result in (joined, apart):
         assert len(result.lines) == 2 and result.closed == [False, False]
     # joined: the lines cut off the outside corners (1, 0) and (0, 1)

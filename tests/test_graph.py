@@ -1,4 +1,5 @@
 """shapekit.graph: meshes as graphs vs the text's counts, scipy and networkx as peers, and the numpy reference."""
+
 import math
 
 import numpy as np
@@ -41,7 +42,7 @@ def test_shortest_path_on_a_grid_is_the_manhattan_distance():
     assert path.length == pytest.approx(8 + 5) and path.n_edges == 13
     assert path.vertices[0] == 0 and path.vertices[-1] == 53
     steps = np.abs(np.diff(mesh.vertices[path.vertices], axis=0)).sum(axis=1)
-    np.testing.assert_allclose(steps, 1.0)                        # every step is one grid edge
+    np.testing.assert_allclose(steps, 1.0)  # every step is one grid edge
     e = set(map(tuple, graph.edges(mesh).tolist()))
     assert all((min(a, b), max(a, b)) in e for a, b in zip(path.vertices[:-1], path.vertices[1:]))
     assert graph.shortest_path(mesh, 7, 7).vertices.tolist() == [7] and graph.shortest_path(mesh, 7, 7).length == 0
@@ -52,8 +53,9 @@ def test_distances_equal_scipy_dijkstra_and_the_reference():
     for hops in (False, True):
         got = graph.distances(mesh, 5, weight="hops" if hops else "length")
         np.testing.assert_allclose(got, scipy_distances(mesh, 5, hops), rtol=1e-12)
-        np.testing.assert_allclose(got, ref.dijkstra(None if hops else mesh.vertices, mesh.n_vertices,
-                                                     graph.edges(mesh), [5])[0], rtol=1e-12)
+        np.testing.assert_allclose(
+            got, ref.dijkstra(None if hops else mesh.vertices, mesh.n_vertices, graph.edges(mesh), [5])[0], rtol=1e-12
+        )
     # edge paths on a sphere are longer than the great circle, and not by much at this resolution
     antipode = int(np.argmin(mesh.vertices @ mesh.vertices[5]))
     path = graph.shortest_path(mesh, 5, antipode)
@@ -75,23 +77,27 @@ def test_unreachable_vertices_and_components():
 
 # ------------------------------------------------------------------------------- planarity
 def test_planarity_by_euler_with_the_outer_face_counted():
-    square = grid(5, 5)                                           # a disk: V - E + F + 1 = 2
+    square = grid(5, 5)  # a disk: V - E + F + 1 = 2
     report = graph.planarity(square)
     assert report.planar and report.euler.tolist() == [2] and report.n_outer_faces.tolist() == [1]
     assert (report.n_vertices[0], report.n_edges[0], report.n_faces[0]) == (25, 40, 16)
-    assert graph.is_planar(primitives.icosphere(2)) and graph.is_planar(primitives.box())   # convex polyhedra
+    assert graph.is_planar(primitives.icosphere(2)) and graph.is_planar(primitives.box())  # convex polyhedra
     assert graph.is_planar(primitives.cylinder())
     torus = graph.planarity(primitives.torus(resolution=16))
     assert not torus.planar and torus.euler.tolist() == [0]
-    annulus = primitives.cylinder(resolution=12)                  # an open tube: two boundary loops
+    annulus = primitives.cylinder(resolution=12)  # an open tube: two boundary loops
     tube = shapekit.Mesh(annulus.vertices, annulus.faces[np.abs(annulus.face_normals()[:, 2]) < 0.5])
     assert graph.planarity(tube).n_outer_faces.tolist() == [2] and graph.is_planar(tube)
 
 
 def test_planarity_agrees_with_networkx():
     nx = pytest.importorskip("networkx")
-    for mesh, planar in ((primitives.icosphere(1), True), (grid(4, 4), True), (primitives.box(resolution=2), True),
-                         (primitives.torus(resolution=12), False)):
+    for mesh, planar in (
+        (primitives.icosphere(1), True),
+        (grid(4, 4), True),
+        (primitives.box(resolution=2), True),
+        (primitives.torus(resolution=12), False),
+    ):
         g = nx.Graph(graph.edges(mesh).tolist())
         assert nx.check_planarity(g)[0] == planar == graph.is_planar(mesh)
         # E <= 3V - 6 is necessary for planarity; a triangulated torus has E = 3V and fails it too
@@ -102,8 +108,9 @@ def test_planarity_per_component_and_refusal():
     both = shapekit.concatenate([primitives.icosphere(1), primitives.torus(resolution=12)])
     report = graph.planarity(both)
     assert report.n_components == 2 and report.euler.tolist() == [2, 0] and not report.planar
-    book = shapekit.Mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1.0]]),
-                         [[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    book = shapekit.Mesh(
+        np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1.0]]), [[0, 1, 2], [1, 0, 3], [0, 1, 4]]
+    )
     with pytest.raises(ValueError, match="non-manifold edges"):
         graph.planarity(book)
 
@@ -113,7 +120,7 @@ def text_sphere():
     """The text's genus-0 example: a latitude-longitude sphere with V = 3890, E = 11664, F = 7776."""
     theta = np.linspace(0, math.pi, 56)
     r = np.sin(theta)
-    r[[0, -1]] = 0                                                # the poles exactly on the axis
+    r[[0, -1]] = 0  # the poles exactly on the axis
     return primitives.revolve(np.stack([r, np.cos(theta)], 1), resolution=72)
 
 
@@ -121,22 +128,26 @@ def test_count_report_reproduces_the_texts_example():
     report = graph.count_report(text_sphere())
     assert (report.n_vertices, report.n_edges, report.n_faces) == (3890, 11664, 7776)
     assert report.euler_characteristic == 2 and report.face_size == 3
-    for name, left, right in report.relations[:4]:               # exact on a closed triangle mesh
+    for name, left, right in report.relations[:4]:  # exact on a closed triangle mesh
         assert left == right, name
-    assert report.edges_per_vertex == pytest.approx(3, abs=0.01) and report.faces_per_vertex == pytest.approx(2, abs=0.01)
+    assert report.edges_per_vertex == pytest.approx(3, abs=0.01) and report.faces_per_vertex == pytest.approx(
+        2, abs=0.01
+    )
     assert 5.99 < report.mean_valence < 6 and report.mean_valence == pytest.approx(6 - 12 / 3890)
     assert report.mean_valence == pytest.approx(text_sphere().valence().mean(), rel=1e-12)
     assert "3F = 2E" in str(report)
 
 
 def test_count_report_quads_and_open_meshes():
-    quads = shapekit.Mesh(np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float),
-                          [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]])
+    quads = shapekit.Mesh(
+        np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float),
+        [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]],
+    )
     cube = graph.count_report(shapekit.subdivide(quads, "catmull-clark", 2))
     assert cube.face_size == 4 and cube.mean_valence < 4
     assert all(left == right for _, left, right in cube.relations[:4])
     torus = graph.count_report(primitives.torus(resolution=24))
-    assert torus.euler_characteristic == 0 and torus.mean_valence == pytest.approx(6)   # chi = 0: exactly 6
+    assert torus.euler_characteristic == 0 and torus.mean_valence == pytest.approx(6)  # chi = 0: exactly 6
     open_grid = graph.count_report(grid(5, 5))
     assert open_grid.relations[0][1] < open_grid.relations[0][2]  # boundary edges lie on one face
 

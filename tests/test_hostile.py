@@ -12,6 +12,7 @@ ended. A second part passes arrays in every layout (Fortran order, strided, read
 dtypes, lists: the result must equal that of the contiguous copy) and of wrong shapes and dtypes
 (which must raise), each kind once. ``SHAPEKIT_FUZZ_EXAMPLES`` sets the number of meshes
 (default 40)."""
+
 import os
 
 import pytest

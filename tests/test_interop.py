@@ -1,4 +1,5 @@
 """Round trips through trimesh, meshio, Open3D and PyVista: topology and geometry preserved."""
+
 import warnings
 
 import numpy as np
@@ -9,7 +10,9 @@ from conftest import shared_path
 from shapekit import interop
 from shapekit.primitives import icosphere
 
-CUBE_VERTICES = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
+CUBE_VERTICES = np.array(
+    [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float
+)
 CUBE_FACES = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
 
 
@@ -22,8 +25,8 @@ def mixed_mesh():
     faces = [[4, 3, 2, 1, 0]]
     for i in range(5):
         j = (i + 1) % 5
-        faces.append([5 + i, 5 + j, 10])          # top fan triangle
-        faces.append([i, j, 5 + j, 5 + i])         # side quad
+        faces.append([5 + i, 5 + j, 10])  # top fan triangle
+        faces.append([i, j, 5 + j, 5 + i])  # side quad
     return shapekit.Mesh(vertices, faces)
 
 
@@ -31,8 +34,13 @@ def assert_same(a: shapekit.Mesh, b: shapekit.Mesh, exact_faces: bool = True):
     """Same vertices, surface, genus and volume; with exact_faces the same faces too (else, after
     triangulation, more edges)."""
     ta, tb = a.topology(), b.topology()
-    assert (ta.n_vertices, ta.genus, ta.is_closed, ta.n_boundary_loops, ta.euler_characteristic) == \
-        (tb.n_vertices, tb.genus, tb.is_closed, tb.n_boundary_loops, tb.euler_characteristic)
+    assert (ta.n_vertices, ta.genus, ta.is_closed, ta.n_boundary_loops, ta.euler_characteristic) == (
+        tb.n_vertices,
+        tb.genus,
+        tb.is_closed,
+        tb.n_boundary_loops,
+        tb.euler_characteristic,
+    )
     assert ta.signed_volume == pytest.approx(tb.signed_volume, rel=1e-12) if ta.signed_volume else True
     assert ta.area == pytest.approx(tb.area, rel=1e-12)
     np.testing.assert_array_equal(a.vertices[: a.n_stored_vertices], b.vertices[: b.n_stored_vertices])
@@ -43,6 +51,7 @@ def assert_same(a: shapekit.Mesh, b: shapekit.Mesh, exact_faces: bool = True):
 
 
 # ------------------------------------------------------------------------------ trimesh
+
 
 def test_trimesh_round_trip_and_peer_agreement():
     trimesh = pytest.importorskip("trimesh")
@@ -65,7 +74,7 @@ def test_trimesh_from_polygons_ear_clips_and_keeps_the_surface():
     pytest.importorskip("trimesh")
     mesh = mixed_mesh()
     tm = mesh.to_trimesh()
-    assert len(tm.faces) == 3 + 5 + 10                 # pentagon -> 3, quads -> 2 each
+    assert len(tm.faces) == 3 + 5 + 10  # pentagon -> 3, quads -> 2 each
     back = shapekit.Mesh.from_trimesh(tm)
     assert_same(back, mesh, exact_faces=False)
 
@@ -80,6 +89,7 @@ def test_trimesh_of_shared_meshes():
 
 
 # ------------------------------------------------------------------------------ meshio
+
 
 def test_meshio_round_trip_keeps_polygons_and_face_order():
     meshio = pytest.importorskip("meshio")
@@ -118,7 +128,9 @@ def test_meshio_2d_points_and_split_meshes_go_out_as_stored():
     assert shapekit.Mesh.from_meshio(flat).vertices[:, 2].tolist() == [0, 0, 0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        book = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+        book = shapekit.Mesh(
+            [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 4]]
+        )
         book.halfedges  # the split happens where the half-edge structure is built
     assert book.n_vertices > 5
     m = book.to_meshio()
@@ -126,6 +138,7 @@ def test_meshio_2d_points_and_split_meshes_go_out_as_stored():
 
 
 # ------------------------------------------------------------------------------ Open3D and PyVista
+
 
 def test_open3d_round_trip():
     o3d = pytest.importorskip("open3d")
@@ -164,6 +177,7 @@ def test_missing_peer_raises_import_error_naming_the_package(monkeypatch):
         if name == "open3d":
             raise ImportError("not here")
         return real_import(name, *args, **kwargs)
+
     monkeypatch.setattr(builtins, "__import__", no_open3d)
     monkeypatch.delitem(__import__("sys").modules, "open3d", raising=False)
     with pytest.raises(ImportError, match="pip install open3d"):

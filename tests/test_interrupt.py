@@ -1,5 +1,6 @@
 """Ctrl-C during long C++ calls: SIGINT sent to a subprocess while it runs one raises
 KeyboardInterrupt within a second, the call returns nothing, and the next call works."""
+
 import os
 import signal
 import subprocess
@@ -81,7 +82,7 @@ CALLS = {
     ),
 }
 
-CHILD = r'''
+CHILD = r"""
 import sys, time
 {setup}
 print("ready", flush=True)
@@ -94,7 +95,7 @@ except KeyboardInterrupt:
     print(f"interrupted {{caught!r}} {{caught - start!r}}", flush=True)
 else:
     print(f"returned {{time.time() - start!r}}", flush=True)
-'''
+"""
 
 
 @pytest.mark.parametrize("name", list(CALLS))
@@ -103,8 +104,9 @@ def test_ctrl_c_stops_a_long_call_within_a_second(name):
     script = textwrap.dedent(CHILD).format(setup=setup, call=call, after=after)
     env = dict(os.environ)
     env.pop("SHAPEKIT_CHECK", None)  # the numpy references would run in Python, not in the C++ call
-    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, env=env)
+    child = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
     try:
         assert child.stdout.readline().strip() == "ready", child.stderr.read()
         time.sleep(1.5)  # well inside the C++ call

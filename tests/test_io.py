@@ -1,5 +1,6 @@
 """Mesh file I/O (shapekit.io): the C++ readers against the reference readers, the README's counts
 and trimesh; round trips through every writer; precise errors for bad files."""
+
 import errno
 import os
 import re
@@ -75,8 +76,9 @@ def test_matches_reference_reader(path):
             assert got[key] == ref[key]
         elif key in got:
             assert_array_equal(got[key], ref[key], err_msg=key)
-            assert got[key].dtype == (np.uint8 if key == "vertex_colors" else
-                                      np.int32 if key.startswith("corner") else np.float64)
+            assert got[key].dtype == (
+                np.uint8 if key == "vertex_colors" else np.int32 if key.startswith("corner") else np.float64
+            )
 
 
 @pytest.mark.parametrize("path", SHARED_FILES, ids=ids(SHARED_FILES))
@@ -214,7 +216,7 @@ def test_writers_output_format(tmp_path):
     io.write_arrays(d, tmp_path / "a.stl", binary=False)
     assert (tmp_path / "a.stl").read_text().startswith("solid shapekit\n  facet normal 0 0 1\n    outer loop\n")
     # doubles are printed in their shortest round-trip form
-    v = np.array([[0.1, 1 / 3, 1e-300], [2.0 ** 60, -0.0, 5e-324], [1, 2, 3]])
+    v = np.array([[0.1, 1 / 3, 1e-300], [2.0**60, -0.0, 5e-324], [1, 2, 3]])
     io.write_arrays({"vertices": v, "faces": np.array([[0, 1, 2]])}, tmp_path / "b.obj")
     text = (tmp_path / "b.obj").read_text()
     assert "v 0.1 0.3333333333333333 1e-300\n" in text and "f 1 2 3\n" in text
@@ -245,10 +247,15 @@ def test_obj_features():
     messages = [str(w.message) for w in record]
     assert any("ignored 1 group (g) line" in m for m in messages)
     assert any("ignored 1 material (usemtl) line" in m for m in messages)
-    assert d["warnings"] == ["ignored 1 material library (mtllib) line", "ignored 1 object (o) line",
-                             "ignored 1 group (g) line", "ignored 1 smoothing group (s) line",
-                             "ignored 1 material (usemtl) line", "ignored 1 polyline (l) line",
-                             "ignored 1 point (p) line"]
+    assert d["warnings"] == [
+        "ignored 1 material library (mtllib) line",
+        "ignored 1 object (o) line",
+        "ignored 1 group (g) line",
+        "ignored 1 smoothing group (s) line",
+        "ignored 1 material (usemtl) line",
+        "ignored 1 polyline (l) line",
+        "ignored 1 point (p) line",
+    ]
     assert_array_equal(d["vertices"], [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1]])
     assert_array_equal(d["vertex_colors"], [[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 0], [128, 128, 128]])
     assert_array_equal(d["face_offsets"], [0, 4, 7, 10, 13, 16])
@@ -276,7 +283,9 @@ def read_bytes(data, fmt, weld=False):
 def test_obj_w_and_partial_colours():
     d = read_bytes(b"v 0 0 0 1\nv 1 0 0 0.5\nv 0 1 0 1 0 0\nf 1 2 3\n", "obj")
     assert "vertex_colors" not in d
-    assert d["warnings"] == ["ignored the colours of 1 of 3 'v' lines (colours are kept only when every vertex has one)"]
+    assert d["warnings"] == [
+        "ignored the colours of 1 of 3 'v' lines (colours are kept only when every vertex has one)"
+    ]
     d = read_bytes(b"v 0 0 0 10 20 300\nv 1 0 0 1 2 3\nv 0 1 0 0 0 0\nf 1 2 3\n", "obj")
     assert_array_equal(d["vertex_colors"], [[10, 20, 255], [1, 2, 3], [0, 0, 0]])  # > 1: 0-255 values
 
@@ -297,31 +306,74 @@ def test_ply_features():
     d = read(DATA / "io_colored.ply")
     assert_array_equal(d["vertices"][3], [np.float32(0.1), np.float32(0.7), 0])  # float32 as declared
     assert_array_equal(d["vertex_colors"], [[255, 0, 0, 255], [0, 255, 0, 128], [0, 0, 255, 64], [7, 8, 9, 0]])
-    assert d["warnings"] == ["ignored PLY element 'edge' (1 row)", "ignored PLY vertex properties 'quality'",
-                             "ignored PLY face properties 'flags', 'texcoord'"]
+    assert d["warnings"] == [
+        "ignored PLY element 'edge' (1 row)",
+        "ignored PLY vertex properties 'quality'",
+        "ignored PLY face properties 'flags', 'texcoord'",
+    ]
     d = read(DATA / "io_mixed_be.ply")
-    assert_array_equal(d["vertices"], [[0.1, 0.25, -3], [1, -0.5, 2], [2.5, 1.5, 0], [-1e-300, 3, 32767],
-                                       [1e300, -2, -32768]])
+    assert_array_equal(
+        d["vertices"], [[0.1, 0.25, -3], [1, -0.5, 2], [2.5, 1.5, 0], [-1e-300, 3, 32767], [1e300, -2, -32768]]
+    )
     assert_array_equal(np.diff(d["face_offsets"]), [3, 4, 5])
     assert_array_equal(d["face_indices"], [0, 1, 2, 0, 2, 3, 4, 4, 3, 2, 1, 0])
     assert_array_equal(d["vertex_colors"][3], [1, 2, 3])
 
 
-@pytest.mark.parametrize("ply_type,fmt", [(t, f) for t in ("char", "uchar", "short", "ushort", "int", "uint", "float",
-                                                            "double", "int8", "uint8", "int16", "uint16", "int32",
-                                                            "uint32", "float32", "float64")
-                                           for f in ("<", ">", "ascii")])
+@pytest.mark.parametrize(
+    "ply_type,fmt",
+    [
+        (t, f)
+        for t in (
+            "char",
+            "uchar",
+            "short",
+            "ushort",
+            "int",
+            "uint",
+            "float",
+            "double",
+            "int8",
+            "uint8",
+            "int16",
+            "uint16",
+            "int32",
+            "uint32",
+            "float32",
+            "float64",
+        )
+        for f in ("<", ">", "ascii")
+    ],
+)
 def test_ply_every_scalar_type(ply_type, fmt):
-    code = {"char": "b", "uchar": "B", "short": "h", "ushort": "H", "int": "i", "uint": "I", "float": "f",
-            "double": "d"}
-    alias = {"int8": "char", "uint8": "uchar", "int16": "short", "uint16": "ushort", "int32": "int", "uint32": "uint",
-             "float32": "float", "float64": "double"}
+    code = {
+        "char": "b",
+        "uchar": "B",
+        "short": "h",
+        "ushort": "H",
+        "int": "i",
+        "uint": "I",
+        "float": "f",
+        "double": "d",
+    }
+    alias = {
+        "int8": "char",
+        "uint8": "uchar",
+        "int16": "short",
+        "uint16": "ushort",
+        "int32": "int",
+        "uint32": "uint",
+        "float32": "float",
+        "float64": "double",
+    }
     c = code[alias.get(ply_type, ply_type)]
     verts = [(0, 1, 2), (3, 4, 5), (6, 7, 100)]
     name = "ascii" if fmt == "ascii" else ("binary_little_endian" if fmt == "<" else "binary_big_endian")
-    header = (f"ply\nformat {name} 1.0\nelement vertex 3\nproperty {ply_type} x\nproperty {ply_type} y\n"
-              f"property {ply_type} z\nproperty {ply_type} extra\nelement face 1\n"
-              f"property list {ply_type if c not in 'fd' else 'uchar'} {ply_type} vertex_indices\nend_header\n")
+    header = (
+        f"ply\nformat {name} 1.0\nelement vertex 3\nproperty {ply_type} x\nproperty {ply_type} y\n"
+        f"property {ply_type} z\nproperty {ply_type} extra\nelement face 1\n"
+        f"property list {ply_type if c not in 'fd' else 'uchar'} {ply_type} vertex_indices\nend_header\n"
+    )
     if fmt == "ascii":
         body = "".join(f"{x} {y} {z} 9\n" for x, y, z in verts) + "3 2 1 0\n"
         data = header.encode() + body.encode()
@@ -346,17 +398,21 @@ def test_stl_detection(tmp_path):
     d = read_bytes(data[:80].replace(b"solid", b"SOLID") + data[80:] + b"\0\0\0", "stl")
     assert d["warnings"] == ["ignored 3 bytes after the last facet"]
     # ascii facets with more than 3 vertices stay polygons
-    quad = b"solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\n" \
-           b"endloop\nendfacet\nendsolid q\n"
+    quad = (
+        b"solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\n"
+        b"endloop\nendfacet\nendsolid q\n"
+    )
     d = read_bytes(quad, "stl")
     assert_array_equal(d["face_offsets"], [0, 4])
 
 
 def test_weld_merges_negative_zero_and_keeps_first_attributes():
-    data = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\n" \
-           b"property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\n" \
-           b"property list uchar int vertex_indices\nend_header\n" \
-           b"0 0 0 1 1 1\n-0 0 -0 2 2 2\n1 0 0 3 3 3\n0 1 0 4 4 4\n3 1 2 3\n"
+    data = (
+        b"ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\n"
+        b"property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\n"
+        b"property list uchar int vertex_indices\nend_header\n"
+        b"0 0 0 1 1 1\n-0 0 -0 2 2 2\n1 0 0 3 3 3\n0 1 0 4 4 4\n3 1 2 3\n"
+    )
     d = read_bytes(data, "ply", weld=True)
     assert_array_equal(d["vertices"], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     assert_array_equal(d["face_indices"], [0, 1, 2])
@@ -416,14 +472,27 @@ def test_empty_file(tmp_path, ext):
 def test_truncated_binary_stl(tmp_path):
     good = (DATA / "io_solid_header_binary.stl").read_bytes()
     head = b"binary".ljust(80) + struct.pack("<I", 10)
-    expect_error(tmp_path, "trunc.stl", head + good[84:],
-                 re.escape("truncated binary STL: the header declares 10 facets, which need 84 + 50 * 10 = 584 bytes, "
-                           "but the file has 184 bytes (room for 2 complete facets)"), byte=80)
+    expect_error(
+        tmp_path,
+        "trunc.stl",
+        head + good[84:],
+        re.escape(
+            "truncated binary STL: the header declares 10 facets, which need 84 + 50 * 10 = 584 bytes, "
+            "but the file has 184 bytes (room for 2 complete facets)"
+        ),
+        byte=80,
+    )
     # the same with a header that starts with "solid"
-    expect_error(tmp_path, "trunc2.stl", good[:-7], re.escape("truncated binary STL: the header declares 2 facets"),
-                 byte=80)
-    expect_error(tmp_path, "short.stl", b"\x01" * 40,
-                 re.escape("truncated binary STL: the file has 40 bytes, less than the 84-byte header"), byte=40)
+    expect_error(
+        tmp_path, "trunc2.stl", good[:-7], re.escape("truncated binary STL: the header declares 2 facets"), byte=80
+    )
+    expect_error(
+        tmp_path,
+        "short.stl",
+        b"\x01" * 40,
+        re.escape("truncated binary STL: the file has 40 bytes, less than the 84-byte header"),
+        byte=40,
+    )
 
 
 def test_truncated_binary_ply(tmp_path):
@@ -433,141 +502,302 @@ def test_truncated_binary_ply(tmp_path):
     header_end = data.index(b"end_header\n") + len(b"end_header\n")
     vertex_line = data[:header_end].count(b"\n", 0, data.index(b"element vertex")) + 1
     row = 3 * 4 + 3 * 4 + 4  # float xyz, float normals, rgba
-    expect_error(tmp_path, "cut_vertices.ply", data[: header_end + 2 * row + 5],
-                 re.escape(f"truncated binary PLY: element 'vertex' declares 4 rows of {row} bytes "
-                           f"({4 * row} bytes from byte {header_end}), but the file has {header_end + 2 * row + 5} "
-                           "bytes, room for 2 rows"), line=vertex_line, byte=header_end)
+    expect_error(
+        tmp_path,
+        "cut_vertices.ply",
+        data[: header_end + 2 * row + 5],
+        re.escape(
+            f"truncated binary PLY: element 'vertex' declares 4 rows of {row} bytes "
+            f"({4 * row} bytes from byte {header_end}), but the file has {header_end + 2 * row + 5} "
+            "bytes, room for 2 rows"
+        ),
+        line=vertex_line,
+        byte=header_end,
+    )
     cut = len(data) - 3
     last_row = len(data) - (1 + 3 * 4)
-    expect_error(tmp_path, "cut_faces.ply", data[:cut],
-                 re.escape(f"truncated binary PLY: element 'face' row 1 lists 3 values of 4 bytes from byte "
-                           f"{last_row + 1} but the file ends at byte {cut}"), byte=last_row)
+    expect_error(
+        tmp_path,
+        "cut_faces.ply",
+        data[:cut],
+        re.escape(
+            f"truncated binary PLY: element 'face' row 1 lists 3 values of 4 bytes from byte "
+            f"{last_row + 1} but the file ends at byte {cut}"
+        ),
+        byte=last_row,
+    )
 
 
 def test_face_index_out_of_range(tmp_path):
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n# a comment\nf 1 2 9\n"
-    expect_error(tmp_path, "bad.obj", obj, re.escape("face refers to vertex 9 but only 3 are defined up to this line"),
-                 line=5, byte=obj.index("9"))
+    expect_error(
+        tmp_path,
+        "bad.obj",
+        obj,
+        re.escape("face refers to vertex 9 but only 3 are defined up to this line"),
+        line=5,
+        byte=obj.index("9"),
+    )
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n"
-    expect_error(tmp_path, "bad_rel.obj", obj, re.escape("face refers to relative vertex -4 but only 3 are defined"),
-                 line=4, byte=obj.index("-4"))
+    expect_error(
+        tmp_path,
+        "bad_rel.obj",
+        obj,
+        re.escape("face refers to relative vertex -4 but only 3 are defined"),
+        line=4,
+        byte=obj.index("-4"),
+    )
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n"
-    expect_error(tmp_path, "bad_vt.obj", obj, re.escape("face refers to texture coordinate 1 but only 0 are defined"),
-                 line=4, byte=obj.index("/1") + 1)
-    expect_error(tmp_path, "zero.obj", "v 0 0 0\nf 0 1 1\n", re.escape("vertex index 0 is invalid (OBJ indices start at 1)"),
-                 line=2, byte=10)
+    expect_error(
+        tmp_path,
+        "bad_vt.obj",
+        obj,
+        re.escape("face refers to texture coordinate 1 but only 0 are defined"),
+        line=4,
+        byte=obj.index("/1") + 1,
+    )
+    expect_error(
+        tmp_path,
+        "zero.obj",
+        "v 0 0 0\nf 0 1 1\n",
+        re.escape("vertex index 0 is invalid (OBJ indices start at 1)"),
+        line=2,
+        byte=10,
+    )
     off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"
-    expect_error(tmp_path, "bad.off", off, re.escape("face 0 refers to vertex 7 but there are only 3 vertices"),
-                 line=6, byte=off.index("7"))
-    ply = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n")
-    expect_error(tmp_path, "bad.ply", ply, re.escape("face 0 refers to vertex -1 but there are only 3 vertices"),
-                 line=13, byte=ply.index("-1"))
+    expect_error(
+        tmp_path,
+        "bad.off",
+        off,
+        re.escape("face 0 refers to vertex 7 but there are only 3 vertices"),
+        line=6,
+        byte=off.index("7"),
+    )
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"
+    )
+    expect_error(
+        tmp_path,
+        "bad.ply",
+        ply,
+        re.escape("face 0 refers to vertex -1 but there are only 3 vertices"),
+        line=13,
+        byte=ply.index("-1"),
+    )
     header = ply[: ply.index("end_header\n") + 11].replace("ascii", "binary_little_endian").encode()
     body = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 3)
-    expect_error(tmp_path, "bad_bin.ply", header + body,
-                 re.escape("face 0 refers to vertex 3 but there are only 3 vertices"), byte=len(header) + 36 + 1 + 8)
+    expect_error(
+        tmp_path,
+        "bad_bin.ply",
+        header + body,
+        re.escape("face 0 refers to vertex 3 but there are only 3 vertices"),
+        byte=len(header) + 36 + 1 + 8,
+    )
 
 
 def test_nan_and_inf_coordinates(tmp_path):
     obj = "v 0 0 0\nv 0 nan 0\n"
-    expect_error(tmp_path, "nan.obj", obj, re.escape("vertex 1 has a non-finite coordinate 'nan'"), line=2,
-                 byte=obj.index("nan"))
-    expect_error(tmp_path, "inf.obj", "v 1e999 0 0\n", re.escape("vertex 0 has a non-finite coordinate '1e999'"),
-                 line=1, byte=2)
+    expect_error(
+        tmp_path, "nan.obj", obj, re.escape("vertex 1 has a non-finite coordinate 'nan'"), line=2, byte=obj.index("nan")
+    )
+    expect_error(
+        tmp_path, "inf.obj", "v 1e999 0 0\n", re.escape("vertex 0 has a non-finite coordinate '1e999'"), line=1, byte=2
+    )
     off = "OFF\n3 0 0\n0 0 0\n1 -inf 0\n0 1 0\n"
-    expect_error(tmp_path, "inf.off", off, re.escape("vertex 1 has a non-finite coordinate '-inf'"), line=4,
-                 byte=off.index("-inf"))
-    ply = ("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-           "end_header\n0 0 NaN\n")
-    expect_error(tmp_path, "nan.ply", ply, re.escape("vertex 0 has a non-finite coordinate 'NaN'"), line=8,
-                 byte=ply.index("NaN"))
+    expect_error(
+        tmp_path,
+        "inf.off",
+        off,
+        re.escape("vertex 1 has a non-finite coordinate '-inf'"),
+        line=4,
+        byte=off.index("-inf"),
+    )
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+        "end_header\n0 0 NaN\n"
+    )
+    expect_error(
+        tmp_path, "nan.ply", ply, re.escape("vertex 0 has a non-finite coordinate 'NaN'"), line=8, byte=ply.index("NaN")
+    )
     header = ply[: ply.index("end_header\n") + 11].replace("ascii", "binary_big_endian").encode()
-    expect_error(tmp_path, "nan_bin.ply", header + struct.pack(">3f", 0, float("inf"), 0),
-                 re.escape("vertex 0 has a non-finite coordinate inf"), byte=len(header) + 4)
+    expect_error(
+        tmp_path,
+        "nan_bin.ply",
+        header + struct.pack(">3f", 0, float("inf"), 0),
+        re.escape("vertex 0 has a non-finite coordinate inf"),
+        byte=len(header) + 4,
+    )
     stl = b"x".ljust(80) + struct.pack("<I", 1) + struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, float("nan"), 0, 0)
-    expect_error(tmp_path, "nan.stl", stl, re.escape("facet 0 vertex 2 has a non-finite coordinate nan"),
-                 byte=84 + 12 + 28)
+    expect_error(
+        tmp_path, "nan.stl", stl, re.escape("facet 0 vertex 2 has a non-finite coordinate nan"), byte=84 + 12 + 28
+    )
     stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 inf 0\n"
-    expect_error(tmp_path, "nan_ascii.stl", stl, re.escape("facet 0 has a non-finite coordinate 'inf'"), line=4,
-                 byte=stl.index("inf"))
+    expect_error(
+        tmp_path,
+        "nan_ascii.stl",
+        stl,
+        re.escape("facet 0 has a non-finite coordinate 'inf'"),
+        line=4,
+        byte=stl.index("inf"),
+    )
 
 
 def test_non_numeric_token(tmp_path):
     obj = "v 0 0 0\nv 1 0x 0\n"
-    expect_error(tmp_path, "token.obj", obj, re.escape("non-numeric token '0x' in a 'v' line"), line=2,
-                 byte=obj.index("0x"))
+    expect_error(
+        tmp_path, "token.obj", obj, re.escape("non-numeric token '0x' in a 'v' line"), line=2, byte=obj.index("0x")
+    )
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 three\n"
-    expect_error(tmp_path, "token_f.obj", obj, re.escape("non-numeric vertex index 'three' in face corner 'three'"),
-                 line=4, byte=obj.index("three"))
+    expect_error(
+        tmp_path,
+        "token_f.obj",
+        obj,
+        re.escape("non-numeric vertex index 'three' in face corner 'three'"),
+        line=4,
+        byte=obj.index("three"),
+    )
     off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 zero\n3 0 1 2\n"
-    expect_error(tmp_path, "token.off", off, re.escape("non-numeric token 'zero' in vertex 2"), line=5,
-                 byte=off.index("zero"))
+    expect_error(
+        tmp_path, "token.off", off, re.escape("non-numeric token 'zero' in vertex 2"), line=5, byte=off.index("zero")
+    )
     off = "OFF\nthree 1 0\n"
     expect_error(tmp_path, "count.off", off, re.escape("bad vertex count 'three'"), line=2, byte=4)
-    ply = ("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-           "end_header\n0 0 1,5\n")
-    expect_error(tmp_path, "token.ply", ply, re.escape("non-numeric token '1,5' for property 'z'"), line=8,
-                 byte=ply.index("1,5"))
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+        "end_header\n0 0 1,5\n"
+    )
+    expect_error(
+        tmp_path, "token.ply", ply, re.escape("non-numeric token '1,5' for property 'z'"), line=8, byte=ply.index("1,5")
+    )
     stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 1 two\n"
-    expect_error(tmp_path, "token.stl", stl, re.escape("non-numeric token 'two' in a vertex line"), line=4,
-                 byte=stl.index("two"))
-    expect_error(tmp_path, "header.ply", "ply\nformat ascii 1.0\nelement vertex many\n",
-                 re.escape("bad element count 'many' for element 'vertex'"), line=3, byte=36)
-    expect_error(tmp_path, "binary.obj", "v 0 0 0\n\x01\x02garbage\n",
-                 re.escape(r"not an OBJ file: binary data '\x01\x02garbage'"), line=2, byte=8)
+    expect_error(
+        tmp_path, "token.stl", stl, re.escape("non-numeric token 'two' in a vertex line"), line=4, byte=stl.index("two")
+    )
+    expect_error(
+        tmp_path,
+        "header.ply",
+        "ply\nformat ascii 1.0\nelement vertex many\n",
+        re.escape("bad element count 'many' for element 'vertex'"),
+        line=3,
+        byte=36,
+    )
+    expect_error(
+        tmp_path,
+        "binary.obj",
+        "v 0 0 0\n\x01\x02garbage\n",
+        re.escape(r"not an OBJ file: binary data '\x01\x02garbage'"),
+        line=2,
+        byte=8,
+    )
 
 
 def test_header_declares_more_than_present(tmp_path):
     off = "OFF\n# counts\n10 0 0\n0 0 0\n1 0 0\n0 1 0\n"
-    expect_error(tmp_path, "lies.off", off, re.escape("the header declares 10 vertices but the file holds only 3"),
-                 line=3, byte=off.index("10"))
+    expect_error(
+        tmp_path,
+        "lies.off",
+        off,
+        re.escape("the header declares 10 vertices but the file holds only 3"),
+        line=3,
+        byte=off.index("10"),
+    )
     off = "OFF 3 5 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
-    expect_error(tmp_path, "lies_faces.off", off, re.escape("the header declares 5 faces but the file holds only 1"),
-                 line=1, byte=0)
-    ply = ("ply\nformat ascii 1.0\nelement vertex 10\nproperty float x\nproperty float y\nproperty float z\n"
-           "end_header\n0 0 0\n1 0 0\n0 1 0\n")
-    expect_error(tmp_path, "lies.ply", ply, re.escape("element 'vertex' declares 10 rows but the file ends after 3"),
-                 line=3, byte=ply.index("element vertex"))
+    expect_error(
+        tmp_path,
+        "lies_faces.off",
+        off,
+        re.escape("the header declares 5 faces but the file holds only 1"),
+        line=1,
+        byte=0,
+    )
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 10\nproperty float x\nproperty float y\nproperty float z\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n"
+    )
+    expect_error(
+        tmp_path,
+        "lies.ply",
+        ply,
+        re.escape("element 'vertex' declares 10 rows but the file ends after 3"),
+        line=3,
+        byte=ply.index("element vertex"),
+    )
     header = ply[: ply.index("end_header\n") + 11].replace("ascii", "binary_little_endian")
     header = header.replace("vertex 10", "vertex 4000000000")
     body = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
-    expect_error(tmp_path, "huge.ply", header.encode() + body,
-                 re.escape("element 'vertex' declares 4000000000 rows, more than 2^31 - 1"), line=3,
-                 byte=header.index("element vertex"))
+    expect_error(
+        tmp_path,
+        "huge.ply",
+        header.encode() + body,
+        re.escape("element 'vertex' declares 4000000000 rows, more than 2^31 - 1"),
+        line=3,
+        byte=header.index("element vertex"),
+    )
     header = header.replace("vertex 4000000000", "vertex 2000000000")
-    expect_error(tmp_path, "big.ply", header.encode() + body,
-                 re.escape("truncated binary PLY: element 'vertex' declares 2000000000 rows of 12 bytes "
-                           f"(24000000000 bytes from byte {len(header)}), but the file has {len(header) + 36} bytes, "
-                           "room for 3 rows"), line=3, byte=len(header))
+    expect_error(
+        tmp_path,
+        "big.ply",
+        header.encode() + body,
+        re.escape(
+            "truncated binary PLY: element 'vertex' declares 2000000000 rows of 12 bytes "
+            f"(24000000000 bytes from byte {len(header)}), but the file has {len(header) + 36} bytes, "
+            "room for 3 rows"
+        ),
+        line=3,
+        byte=len(header),
+    )
 
 
 def test_faces_with_fewer_than_three_corners(tmp_path):
     obj = "v 0 0 0\nv 1 0 0\nf 1 2\n"
     expect_error(tmp_path, "two.obj", obj, re.escape("face 0 has 2 corners (at least 3 needed)"), line=3, byte=16)
     off = "OFF\n2 1 0\n0 0 0\n1 0 0\n2 0 1\n"
-    expect_error(tmp_path, "two.off", off, re.escape("face 0 has 2 corners (at least 3 needed)"), line=5,
-                 byte=off.rindex("2 0 1"))
-    ply = ("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 1\n")
-    expect_error(tmp_path, "two.ply", ply, re.escape("face 0 has 2 corners (at least 3 needed)"), line=12,
-                 byte=ply.rindex("2 0 1"))
-    expect_error(tmp_path, "two.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
-                 "endloop\nendfacet\n", re.escape("facet 0 has 2 vertices (at least 3 needed)"), line=2, byte=8)
+    expect_error(
+        tmp_path,
+        "two.off",
+        off,
+        re.escape("face 0 has 2 corners (at least 3 needed)"),
+        line=5,
+        byte=off.rindex("2 0 1"),
+    )
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 1\n"
+    )
+    expect_error(
+        tmp_path,
+        "two.ply",
+        ply,
+        re.escape("face 0 has 2 corners (at least 3 needed)"),
+        line=12,
+        byte=ply.rindex("2 0 1"),
+    )
+    expect_error(
+        tmp_path,
+        "two.stl",
+        "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\n",
+        re.escape("facet 0 has 2 vertices (at least 3 needed)"),
+        line=2,
+        byte=8,
+    )
 
 
 def test_write_errors(tmp_path):
     v = np.zeros((3, 3))
     with pytest.raises(ValueError, match=r"STL holds only triangles, but face 1 has 4 corners"):
-        io.write_arrays({"vertices": np.zeros((4, 3)), "face_offsets": [0, 3, 7], "face_indices": [0, 1, 2, 0, 1, 2, 3]},
-                        tmp_path / "q.stl")
+        io.write_arrays(
+            {"vertices": np.zeros((4, 3)), "face_offsets": [0, 3, 7], "face_indices": [0, 1, 2, 0, 1, 2, 3]},
+            tmp_path / "q.stl",
+        )
     with pytest.raises(ValueError, match=r"face 0 refers to vertex 5 but there are only 3 vertices"):
         io.write_arrays({"vertices": v, "faces": np.array([[0, 1, 5]])}, tmp_path / "x.obj")
     with pytest.raises(ValueError, match=r"vertex 1 has a non-finite coordinate"):
         io.write_arrays({"vertices": [[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]]}, tmp_path / "x.off")
     with pytest.raises(ValueError, match=r"beyond the range of binary STL's 32-bit floats"):
-        io.write_arrays({"vertices": [[0, 0, 0], [1e300, 0, 0], [0, 1, 0]], "faces": np.array([[0, 1, 2]])},
-                        tmp_path / "x.stl")
+        io.write_arrays(
+            {"vertices": [[0, 0, 0], [1e300, 0, 0], [0, 1, 0]], "faces": np.array([[0, 1, 2]])}, tmp_path / "x.stl"
+        )
     with pytest.raises(MeshFormatError, match=r"cannot open for writing"):
         io.write_arrays({"vertices": v, "faces": np.array([[0, 1, 2]])}, tmp_path / "no" / "such" / "dir.obj")
 
@@ -609,12 +839,17 @@ def test_load_weld_and_nonmanifold(tmp_path):
 
 def test_save_warns_about_what_the_format_cannot_hold(tmp_path):
     mesh = io.load(DATA / "io_colored.ply")
-    with pytest.warns(MeshFormatWarning, match=r"STL cannot store vertex_normals, vertex_colors; not written") as record:
+    with pytest.warns(
+        MeshFormatWarning, match=r"STL cannot store vertex_normals, vertex_colors; not written"
+    ) as record:
         io.save(mesh, tmp_path / "out.stl")
     assert record[0].filename == __file__
     mesh = io.load(DATA / "io_features.obj")
-    with pytest.warns(MeshFormatWarning, match=r"PLY cannot store texcoords, corner_texcoords, normals, "
-                                                r"corner_normals, tags; not written"):
+    with pytest.warns(
+        MeshFormatWarning,
+        match=r"PLY cannot store texcoords, corner_texcoords, normals, "
+        r"corner_normals, tags; not written",
+    ):
         io.save(mesh, tmp_path / "out.ply")
     with pytest.warns(MeshFormatWarning, match=r"OBJ cannot store the alpha channel of vertex_colors"):
         io.save(io.load(DATA / "io_colored.ply"), tmp_path / "out.obj")
@@ -733,21 +968,24 @@ def test_volume_and_point_cloud_readers_share_the_file_checks(tmp_path):
 # ------------------------------------------------------------------ formats through meshio
 
 # A square pyramid (a quad and four triangles) and a separate triangle.
-MIXED_VERTICES = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1], [3, 0, 0], [4, 0, 0],
-                           [3, 1, 0.25]], float)
+MIXED_VERTICES = np.array(
+    [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1], [3, 0, 0], [4, 0, 0], [3, 1, 0.25]], float
+)
 MIXED_FACES = [[0, 3, 2, 1], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [5, 6, 7]]
 
 
-@pytest.mark.parametrize("ext,file_format,reader", [(".vtk", "vtk", "vtk"), (".vtu", "vtu", "vtu"),
-                                                    (".msh", "gmsh22", "gmsh")])
+@pytest.mark.parametrize(
+    "ext,file_format,reader", [(".vtk", "vtk", "vtk"), (".vtu", "vtu", "vtu"), (".msh", "gmsh22", "gmsh")]
+)
 def test_meshio_formats_load_to_the_same_arrays(tmp_path, ext, file_format, reader):
     meshio = pytest.importorskip("meshio")
     path = tmp_path / f"mixed{ext}"
     triangles = np.array([f for f in MIXED_FACES if len(f) == 3])
     quads = np.array([f for f in MIXED_FACES if len(f) == 4])
     kwargs = {"binary": False} if file_format == "gmsh22" else {}
-    meshio.write(path, meshio.Mesh(MIXED_VERTICES, [("quad", quads), ("triangle", triangles)]),
-                 file_format=file_format, **kwargs)
+    meshio.write(
+        path, meshio.Mesh(MIXED_VERTICES, [("quad", quads), ("triangle", triangles)]), file_format=file_format, **kwargs
+    )
     peer = meshio.read(path)
     expected = np.concatenate([np.asarray(b.data).reshape(-1) for b in peer.cells])
     data = read(path)
@@ -768,15 +1006,21 @@ def test_meshio_errors(tmp_path, monkeypatch):
     with pytest.raises(MeshFormatError, match=r"broken\.vtk: meshio could not read it as vtk: ") as info:
         io.load(broken)
     assert info.value.path == str(broken)
-    with pytest.raises(MeshFormatError, match=r"x\.foo: cannot tell the mesh format from the file name \('\.foo'\): "
-                                              r"shapekit reads \.obj, \.off, \.stl, \.ply itself and through meshio .*\.vtk"):
+    with pytest.raises(
+        MeshFormatError,
+        match=r"x\.foo: cannot tell the mesh format from the file name \('\.foo'\): "
+        r"shapekit reads \.obj, \.off, \.stl, \.ply itself and through meshio .*\.vtk",
+    ):
         io.load(tmp_path / "x.foo")
     with pytest.raises(FileNotFoundError):
         io.load(tmp_path / "missing.vtu")
     monkeypatch.setitem(sys.modules, "meshio", None)  # as if meshio were not installed
-    with pytest.raises(MeshFormatError, match=r"broken\.vtk: cannot read '\.vtk' files: shapekit reads \.obj, \.off, "
-                                              r"\.stl, \.ply itself and other formats through meshio, which is not "
-                                              r"installed \(pip install meshio\)"):
+    with pytest.raises(
+        MeshFormatError,
+        match=r"broken\.vtk: cannot read '\.vtk' files: shapekit reads \.obj, \.off, "
+        r"\.stl, \.ply itself and other formats through meshio, which is not "
+        r"installed \(pip install meshio\)",
+    ):
         io.load(broken)
 
 
@@ -784,10 +1028,12 @@ def test_meshio_errors(tmp_path, monkeypatch):
 
 
 def test_off_faces_may_span_lines():
-    text = ("OFF\n7 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 1.5 0\n2 0 0\n2 1 0\n"
-            "5 0 1\n  2 4\n 3\n"          # a pentagon over three lines
-            "3 1 5 # a comment inside the record\n6\n"
-            "4 1 5 6 2 255 0 0\n")         # colour after the indices, on their line
+    text = (
+        "OFF\n7 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 1.5 0\n2 0 0\n2 1 0\n"
+        "5 0 1\n  2 4\n 3\n"  # a pentagon over three lines
+        "3 1 5 # a comment inside the record\n6\n"
+        "4 1 5 6 2 255 0 0\n"
+    )  # colour after the indices, on their line
     d = read_bytes(text.encode(), "off")
     assert_array_equal(d["face_offsets"], [0, 5, 8, 12])
     assert_array_equal(d["face_indices"], [0, 1, 2, 4, 3, 1, 5, 6, 1, 5, 6, 2])
@@ -801,7 +1047,7 @@ def test_off_faces_may_span_lines():
 
 
 def test_off_vertices_may_span_lines():
-    text = ("COFF\n3 1 0\n0 0\n0 255 0 0\n1\n0\n0 0 255 0\n0 1 0 0 0 255 128\n3 0 1 2\n")
+    text = "COFF\n3 1 0\n0 0\n0 255 0 0\n1\n0\n0 0 255 0\n0 1 0 0 0 255 128\n3 0 1 2\n"
     d = read_bytes(text.encode(), "off")
     assert_array_equal(d["vertices"], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     assert_array_equal(d["vertex_colors"], [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 128]])
@@ -834,23 +1080,54 @@ def test_off_wrapped_faces_read_as_written(tmp_path):
 
 def test_off_spanning_face_errors_keep_file_and_line(tmp_path):
     off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\n2 9\n"
-    expect_error(tmp_path, "far.off", off, re.escape("face 0 refers to vertex 9 but there are only 4 vertices"),
-                 line=8, byte=off.index("9\n"))
+    expect_error(
+        tmp_path,
+        "far.off",
+        off,
+        re.escape("face 0 refers to vertex 9 but there are only 4 vertices"),
+        line=8,
+        byte=off.index("9\n"),
+    )
     off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\n2\n"
-    expect_error(tmp_path, "short.off", off, re.escape("face 0 declares 4 corners but lists only 3 vertex indices "
-                                                       "before the end of the file"), line=7, byte=off.index("4 0 1"))
+    expect_error(
+        tmp_path,
+        "short.off",
+        off,
+        re.escape("face 0 declares 4 corners but lists only 3 vertex indices before the end of the file"),
+        line=7,
+        byte=off.index("4 0 1"),
+    )
     off = "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n4 0 1\nx 2\n"
-    expect_error(tmp_path, "token.off", off, re.escape("non-integer vertex index 'x' in face 0"), line=8,
-                 byte=off.index("x"))
+    expect_error(
+        tmp_path, "token.off", off, re.escape("non-integer vertex index 'x' in face 0"), line=8, byte=off.index("x")
+    )
     off = "OFF\n2 0 0\n0 0 0\n1\n-inf 0\n"
-    expect_error(tmp_path, "inf.off", off, re.escape("vertex 1 has a non-finite coordinate '-inf'"), line=5,
-                 byte=off.index("-inf"))
+    expect_error(
+        tmp_path,
+        "inf.off",
+        off,
+        re.escape("vertex 1 has a non-finite coordinate '-inf'"),
+        line=5,
+        byte=off.index("-inf"),
+    )
     off = "OFF\n2 0 0\n0 0 0\n1 0\n"
-    expect_error(tmp_path, "end.off", off, re.escape("vertex 1 needs at least 3 numbers (x y z), got 2"), line=4,
-                 byte=off.index("1 0"))
+    expect_error(
+        tmp_path,
+        "end.off",
+        off,
+        re.escape("vertex 1 needs at least 3 numbers (x y z), got 2"),
+        line=4,
+        byte=off.index("1 0"),
+    )
     off = "COFF\n1 0 0\n0 0 0\n"
-    expect_error(tmp_path, "colour.off", off, re.escape("vertex 0 needs 3 or 4 colour values (r g b [a]) after its 3 "
-                                                        "coordinates, got 0"), line=3, byte=off.index("0 0 0"))
+    expect_error(
+        tmp_path,
+        "colour.off",
+        off,
+        re.escape("vertex 0 needs 3 or 4 colour values (r g b [a]) after its 3 coordinates, got 0"),
+        line=3,
+        byte=off.index("0 0 0"),
+    )
 
 
 # ------------------------------------------------------------------ regular files only
@@ -876,8 +1153,9 @@ for call in calls:
 
 
 def test_fifos_and_devices_are_refused_at_once(tmp_path):
-    done = subprocess.run([sys.executable, "-c", _SPECIAL_FILES_SCRIPT, str(tmp_path)], capture_output=True,
-                          text=True, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-c", _SPECIAL_FILES_SCRIPT, str(tmp_path)], capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert len(lines) == 8, done.stdout
@@ -898,11 +1176,16 @@ def test_paths_with_nul_are_refused(tmp_path):
     before = victim.read_bytes()
     mesh = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
     nul = str(victim) + "\0.obj"
-    for call in (lambda: io.load(nul), lambda: io.read_arrays(nul), lambda: io.load(os.fsencode(nul)),
-                 lambda: io.save(mesh, nul), lambda: pointcloud.load(str(victim) + "\0.xyz"),
-                 lambda: volume.load(str(victim) + "\0.vdb"),
-                 lambda: volume.sphere(1.0, voxel_size=0.25).save(str(victim) + "\0.vdb"),
-                 lambda: shapekit.save_png(str(victim) + "\0.png", np.zeros((2, 2)))):
+    for call in (
+        lambda: io.load(nul),
+        lambda: io.read_arrays(nul),
+        lambda: io.load(os.fsencode(nul)),
+        lambda: io.save(mesh, nul),
+        lambda: pointcloud.load(str(victim) + "\0.xyz"),
+        lambda: volume.load(str(victim) + "\0.vdb"),
+        lambda: volume.sphere(1.0, voxel_size=0.25).save(str(victim) + "\0.vdb"),
+        lambda: shapekit.save_png(str(victim) + "\0.png", np.zeros((2, 2))),
+    ):
         with pytest.raises(ValueError, match="contains a NUL byte"):
             call()
     # the core refuses them too, for callers that reach it directly
@@ -992,8 +1275,19 @@ for name, argv in (("cli.vtk", ["convert", source, "-o"]), ("cli.vdb", ["voxeliz
 
 def test_a_failed_save_leaves_the_old_file_intact(tmp_path):
     pytest.importorskip("meshio")
-    names = ["mesh.obj", "mesh.off", "mesh.ply", "ascii.ply", "mesh.stl", "ascii.stl", "cloud.xyz", "cloud.ply",
-             "grid.vdb", "image.png", "tree.json"]
+    names = [
+        "mesh.obj",
+        "mesh.off",
+        "mesh.ply",
+        "ascii.ply",
+        "mesh.stl",
+        "ascii.stl",
+        "cloud.xyz",
+        "cloud.ply",
+        "grid.vdb",
+        "image.png",
+        "tree.json",
+    ]
     cli_names = ["cli.vtk", "cli.vdb"]
     shapekit.primitives.icosphere(5).save(tmp_path / "source.obj")
     old = {"source.obj": (tmp_path / "source.obj").read_bytes()}
@@ -1001,8 +1295,12 @@ def test_a_failed_save_leaves_the_old_file_intact(tmp_path):
         (tmp_path / name).write_bytes(f"the previous {name}\n".encode() * 100)
         old[name] = (tmp_path / name).read_bytes()
     limit = 64 * 1024
-    done = subprocess.run([sys.executable, "-c", _FULL_DISK_SCRIPT, str(tmp_path), str(limit)], capture_output=True,
-                          text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-c", _FULL_DISK_SCRIPT, str(tmp_path), str(limit)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     results = dict(line.split(" ", 1) for line in done.stdout.splitlines())
     assert sorted(results) == sorted(names + cli_names)

@@ -3,6 +3,7 @@
 The only acceptable outcomes are a successful parse that yields a valid mesh (every face index
 below the vertex count, every face with >= 3 corners, finite coordinates, consistent optional
 arrays) or MeshFormatError. Anything else (a crash, another exception, a bad index) fails."""
+
 import struct
 from pathlib import Path
 
@@ -30,8 +31,13 @@ def _binary_stl(triangles, header=b"fuzz"):
 def _seeds():
     tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
     faces = np.array([0, 1, 2, 0, 1, 3, 1, 2, 3, 0, 2, 3], np.int32)
-    base = {"vertices": tri, "face_offsets": np.arange(0, 13, 3, dtype=np.int32), "face_indices": faces,
-            "vertex_normals": tri[::-1].copy(), "vertex_colors": np.arange(16, dtype=np.uint8).reshape(4, 4)}
+    base = {
+        "vertices": tri,
+        "face_offsets": np.arange(0, 13, 3, dtype=np.int32),
+        "face_indices": faces,
+        "vertex_normals": tri[::-1].copy(),
+        "vertex_colors": np.arange(16, dtype=np.uint8).reshape(4, 4),
+    }
     seeds = {f: [] for f in FORMATS}
     for path in sorted(DATA.glob("io_*")):
         seeds[path.suffix[1:]].append(path.read_bytes())
@@ -44,24 +50,82 @@ def _seeds():
             seeds[fmt].append(p.read_bytes())
     seeds["obj"].append(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 -1//1\nf 1 2 3 \\\n\nt x 1 2\n")
     seeds["stl"].append(_binary_stl([tri[:3]], header=b"solid pretending"))
-    seeds["ply"].append(b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                        b"property double z\nelement face 1\nproperty list uint16 uint32 vertex_index\nend_header\n"
-                        + struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack(">H3I", 3, 0, 1, 2))
+    seeds["ply"].append(
+        b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+        b"property double z\nelement face 1\nproperty list uint16 uint32 vertex_index\nend_header\n"
+        + struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+        + struct.pack(">H3I", 3, 0, 1, 2)
+    )
     return seeds
 
 
 SEEDS = _seeds()
 
-TOKENS = [b" ", b"\n", b"\r\n", b"\t", b"#", b"\\\n", b"/", b"//", b"-", b"+", b".", b"e", b"0", b"1", b"-1", b"3",
-          b"nan", b"inf", b"-inf", b"1e309", b"1e-400", b"2147483647", b"2147483648", b"4294967295", b"-2147483649",
-          b"99999999999999999999999", b"9" * 400, b"v", b"vt", b"vn", b"f", b"t", b"g", b"OFF", b"COFF", b"NOFF",
-          b"solid", b"facet normal", b"outer loop", b"vertex", b"endloop", b"endfacet", b"endsolid",
-          b"ply", b"format ascii 1.0\n", b"format binary_little_endian 1.0\n", b"format binary_big_endian 1.0\n",
-          b"element vertex 1000000000\n", b"element face 2147483647\n", b"element edge 9223372036854775807\n",
-          b"property float x\n", b"property list uchar int vertex_indices\n", b"property list int int foo\n",
-          b"property list uint64 double vertex_index\n", b"property int64 y\n", b"end_header\n",
-          b"\x00", b"\xff\xff\xff\xff", b"\xff\xff\xff\x7f", b"\x00\x00\xc0\x7f", b"\x00\x00\x80\x7f", b"\xef\xbb\xbf",
-          b"\xc3\x28"]
+TOKENS = [
+    b" ",
+    b"\n",
+    b"\r\n",
+    b"\t",
+    b"#",
+    b"\\\n",
+    b"/",
+    b"//",
+    b"-",
+    b"+",
+    b".",
+    b"e",
+    b"0",
+    b"1",
+    b"-1",
+    b"3",
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"1e309",
+    b"1e-400",
+    b"2147483647",
+    b"2147483648",
+    b"4294967295",
+    b"-2147483649",
+    b"99999999999999999999999",
+    b"9" * 400,
+    b"v",
+    b"vt",
+    b"vn",
+    b"f",
+    b"t",
+    b"g",
+    b"OFF",
+    b"COFF",
+    b"NOFF",
+    b"solid",
+    b"facet normal",
+    b"outer loop",
+    b"vertex",
+    b"endloop",
+    b"endfacet",
+    b"endsolid",
+    b"ply",
+    b"format ascii 1.0\n",
+    b"format binary_little_endian 1.0\n",
+    b"format binary_big_endian 1.0\n",
+    b"element vertex 1000000000\n",
+    b"element face 2147483647\n",
+    b"element edge 9223372036854775807\n",
+    b"property float x\n",
+    b"property list uchar int vertex_indices\n",
+    b"property list int int foo\n",
+    b"property list uint64 double vertex_index\n",
+    b"property int64 y\n",
+    b"end_header\n",
+    b"\x00",
+    b"\xff\xff\xff\xff",
+    b"\xff\xff\xff\x7f",
+    b"\x00\x00\xc0\x7f",
+    b"\x00\x00\x80\x7f",
+    b"\xef\xbb\xbf",
+    b"\xc3\x28",
+]
 
 
 @st.composite
@@ -78,15 +142,15 @@ def mutated(draw, fmt):
         elif op == "insert":
             data[pos:pos] = draw(st.sampled_from(TOKENS))
         elif op == "delete":
-            del data[pos:pos + draw(st.integers(1, 16))]
+            del data[pos : pos + draw(st.integers(1, 16))]
         elif op == "overwrite32":
-            value = draw(st.sampled_from([0, 1, 3, 255, 256, 65535, 2 ** 31 - 1, 2 ** 31, 2 ** 32 - 1]))
-            data[pos:pos + 4] = struct.pack("<I", value)
+            value = draw(st.sampled_from([0, 1, 3, 255, 256, 65535, 2**31 - 1, 2**31, 2**32 - 1]))
+            data[pos : pos + 4] = struct.pack("<I", value)
         elif op == "duplicate" and data:
             end = min(len(data), pos + draw(st.integers(1, 64)))
-            data[pos:pos] = data[max(0, pos - 32):end]
+            data[pos:pos] = data[max(0, pos - 32) : end]
         elif op == "byte":
-            data[pos:pos + 1] = bytes([draw(st.integers(0, 255))])
+            data[pos : pos + 1] = bytes([draw(st.integers(0, 255))])
     return bytes(data)
 
 
@@ -144,26 +208,40 @@ def test_random_bytes(fmt, blob):
 
 
 @settings(deadline=None, max_examples=300, database=None)
-@given(nv=st.integers(0, 2 ** 64 - 1), nf=st.integers(-1, 2 ** 63), fmt=st.sampled_from(["ascii", "binary_little_endian",
-                                                                                          "binary_big_endian"]),
-       body=st.binary(max_size=200), list_type=st.sampled_from(["uchar", "int", "uint", "uint64", "char"]))
+@given(
+    nv=st.integers(0, 2**64 - 1),
+    nf=st.integers(-1, 2**63),
+    fmt=st.sampled_from(["ascii", "binary_little_endian", "binary_big_endian"]),
+    body=st.binary(max_size=200),
+    list_type=st.sampled_from(["uchar", "int", "uint", "uint64", "char"]),
+)
 def test_ply_huge_counts(nv, nf, fmt, body, list_type):
-    header = (f"ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n"
-              f"element face {nf}\nproperty list {list_type} int vertex_indices\nend_header\n").encode()
+    header = (
+        f"ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {nf}\nproperty list {list_type} int vertex_indices\nend_header\n"
+    ).encode()
     check(header + body, "ply")
 
 
 @settings(deadline=None, max_examples=300, database=None)
-@given(nv=st.integers(-5, 2 ** 64), nf=st.integers(-5, 2 ** 40), k=st.integers(-3, 2 ** 40),
-       lines=st.lists(st.sampled_from(["0 0 0", "1 0 0", "0 1 0", "nan 0 0", "1 2", "3 0 1 2", "x"]), max_size=8))
+@given(
+    nv=st.integers(-5, 2**64),
+    nf=st.integers(-5, 2**40),
+    k=st.integers(-3, 2**40),
+    lines=st.lists(st.sampled_from(["0 0 0", "1 0 0", "0 1 0", "nan 0 0", "1 2", "3 0 1 2", "x"]), max_size=8),
+)
 def test_off_huge_counts(nv, nf, k, lines):
     text = f"OFF\n{nv} {nf} 0\n" + "\n".join(lines) + f"\n{k} 0 1 2\n"
     check(text.encode(), "off")
 
 
 @settings(deadline=None, max_examples=300, database=None)
-@given(n=st.integers(0, 2 ** 32 - 1), facets=st.integers(0, 4), extra=st.binary(max_size=60),
-       header=st.sampled_from([b"", b"solid", b"solid x\n", b"  solid\tname"]))
+@given(
+    n=st.integers(0, 2**32 - 1),
+    facets=st.integers(0, 4),
+    extra=st.binary(max_size=60),
+    header=st.sampled_from([b"", b"solid", b"solid x\n", b"  solid\tname"]),
+)
 def test_stl_counts(n, facets, extra, header):
     tri = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
     blob = _binary_stl([tri] * facets, header=header)

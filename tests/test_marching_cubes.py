@@ -1,5 +1,6 @@
 """Classic marching cubes (shapekit.volume.marching_cubes, Volume.marching_cubes): the numpy
 reference, scikit-image's marching cubes, and the topology of what comes out."""
+
 import math
 
 import numpy as np
@@ -54,8 +55,11 @@ def test_every_single_cube_case_is_a_closed_outward_cell_surface(config):
 # ---------------------------------------------------------------------- against the references
 @pytest.mark.parametrize("shape", ["sphere", "torus", "box"])
 def test_dense_marching_cubes_equals_the_numpy_reference(shape):
-    f = {"sphere": implicit.sphere(0.9, center=(0.05, -0.02, 0.01)), "torus": implicit.torus(0.8, 0.3),
-         "box": implicit.box((0.7, 0.5, 0.6))}[shape]
+    f = {
+        "sphere": implicit.sphere(0.9, center=(0.05, -0.02, 0.01)),
+        "torus": implicit.torus(0.8, 0.3),
+        "box": implicit.box((0.7, 0.5, 0.6)),
+    }[shape]
     d, vs, origin = sampled(f, 36)
     v, t = marching_cubes(d, 0.0, vs, origin)
     rv, rt = ref.marching_cubes(d, 0.0, vs, origin)
@@ -83,16 +87,19 @@ def test_agrees_with_scikit_image_on_vertices_counts_area_and_volume():
     # The quads' diagonals may differ; areas and volumes agree to a fraction of a percent.
     assert mine.area == pytest.approx(theirs.area, rel=2e-3)
     assert abs(mine.signed_volume) == pytest.approx(abs(theirs.signed_volume), rel=2e-3)
-    assert mine.signed_volume == pytest.approx(2 * math.pi ** 2 * 0.8 * 0.35 ** 2, rel=0.02)
+    assert mine.signed_volume == pytest.approx(2 * math.pi**2 * 0.8 * 0.35**2, rel=0.02)
 
 
 # ---------------------------------------------------------------------- topology
 @pytest.mark.parametrize("shape, genus", [("sphere", 0), ("torus", 1), ("two_tori", 2)])
 def test_closed_surfaces_are_watertight_manifold_with_their_euler_characteristic(shape, genus):
-    f = {"sphere": implicit.sphere(1.0),
-         "torus": implicit.torus(0.8, 0.3),
-         "two_tori": implicit.union(implicit.torus(0.5, 0.2, center=(-0.55, 0, 0)),
-                                    implicit.torus(0.5, 0.2, center=(0.55, 0, 0)))}[shape]
+    f = {
+        "sphere": implicit.sphere(1.0),
+        "torus": implicit.torus(0.8, 0.3),
+        "two_tori": implicit.union(
+            implicit.torus(0.5, 0.2, center=(-0.55, 0, 0)), implicit.torus(0.5, 0.2, center=(0.55, 0, 0))
+        ),
+    }[shape]
     d, vs, origin = sampled(f, 50)
     topo = topology(*marching_cubes(d, 0.0, vs, origin))
     assert topo.is_closed and topo.is_edge_manifold and topo.is_vertex_manifold and topo.n_components == 1
@@ -119,7 +126,7 @@ def test_sparse_marching_cubes_of_a_level_set_equals_dense():
     mesh = vol.marching_cubes()
     topo = mesh.topology()
     assert topo.is_closed and topo.is_edge_manifold and topo.is_vertex_manifold and topo.genus == 1
-    assert topo.signed_volume == pytest.approx(2 * math.pi ** 2 * 1.0 * 0.35 ** 2, rel=0.01)
+    assert topo.signed_volume == pytest.approx(2 * math.pi**2 * 1.0 * 0.35**2, rel=0.01)
     dense, origin = vol.to_dense(padding=8)
     v, t = marching_cubes(dense, 0.0, vol.voxel_size, origin)
     assert np.array_equal(ref.canonical_triangles(mesh.vertices, mesh.faces), ref.canonical_triangles(v, t))
@@ -161,6 +168,7 @@ def test_checked_mode_runs_the_reference():
     d, vs, origin = sampled(implicit.sphere(1.0), 24)
     with shapekit.checked():
         _v, t = marching_cubes(d, 0.0, vs, origin)
-        mesh = Volume.from_dense(np.clip(d, -3 * vs, 3 * vs), vs, origin, 3 * vs,
-                                 grid_class="level_set").marching_cubes()
+        mesh = Volume.from_dense(
+            np.clip(d, -3 * vs, 3 * vs), vs, origin, 3 * vs, grid_class="level_set"
+        ).marching_cubes()
     assert len(t) == mesh.n_faces

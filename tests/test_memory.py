@@ -2,6 +2,7 @@
 
 Every call makes an output of a few megabytes, so a leak of its result (or of its input copy)
 would add tens of megabytes over the repetitions; allocator noise stays far below that."""
+
 import contextlib
 import ctypes
 import gc
@@ -16,7 +17,7 @@ from shapekit.primitives import icosphere
 
 WARMUP, REPEATS = 3, 18
 # The growth allowed between the end of the warm-up and the end of the repetitions.
-ALLOWED_GROWTH = 12 * 2 ** 20
+ALLOWED_GROWTH = 12 * 2**20
 
 
 def resident_bytes() -> int:
@@ -39,22 +40,30 @@ def _trim() -> None:
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("memory")
-    ball = icosphere(5)                                   # 20480 triangles
+    ball = icosphere(5)  # 20480 triangles
     ball.save(folder / "ball.ply")
     rng = np.random.default_rng(2)
     directions = rng.normal(size=(20000, 3))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-    return {"folder": folder, "ball": ball, "small": icosphere(3), "other": icosphere(3, center=(0.6, 0, 0)),
-            "origins": -3 * directions, "directions": directions,
-            "camera": shapekit.Camera.framing(ball.vertices, width=320, height=240)}
+    return {
+        "folder": folder,
+        "ball": ball,
+        "small": icosphere(3),
+        "other": icosphere(3, center=(0.6, 0, 0)),
+        "origins": -3 * directions,
+        "directions": directions,
+        "camera": shapekit.Camera.framing(ball.vertices, width=320, height=240),
+    }
 
 
 OPERATIONS = {
     "load": lambda d: shapekit.load(d["folder"] / "ball.ply"),
     "topology": lambda d: d["ball"].topology(),
     "subdivide": lambda d: shapekit.subdivide(d["ball"], "loop", 1),
-    "ray queries": lambda d: (shapekit.RayScene(d["ball"]).intersect(d["origins"], d["directions"]),
-                              shapekit.RayScene(d["ball"]).all_hits(d["origins"][:2000], d["directions"][:2000])),
+    "ray queries": lambda d: (
+        shapekit.RayScene(d["ball"]).intersect(d["origins"], d["directions"]),
+        shapekit.RayScene(d["ball"]).all_hits(d["origins"][:2000], d["directions"][:2000]),
+    ),
     "mesh_to_level_set": lambda d: volume.mesh_to_level_set(d["small"], voxel_size=0.06).to_mesh(),
     "render": lambda d: shapekit.render(d["ball"], d["camera"], shading="phong", return_buffers=True),
     "boolean": lambda d: csg.union(d["small"], d["other"]),
@@ -65,7 +74,7 @@ OPERATIONS = {
 @pytest.mark.parametrize("name", list(OPERATIONS))
 def test_resident_memory_stops_growing(inputs, name):
     op = OPERATIONS[name]
-    with shapekit.checked(False):              # the C++ path; references are not what is measured
+    with shapekit.checked(False):  # the C++ path; references are not what is measured
         for _ in range(WARMUP):
             op(inputs)
         _trim()
@@ -79,8 +88,9 @@ def test_resident_memory_stops_growing(inputs, name):
     growth = samples[-1]
     assert growth < ALLOWED_GROWTH, f"{name}: RSS grew {[s // 1024 for s in samples]} KiB over {REPEATS} calls"
     # And it does not climb steadily: the last samples are not all above the ones before.
-    assert not all(b > a + 2 ** 20 for a, b in zip(samples, samples[1:])), \
+    assert not all(b > a + 2**20 for a, b in zip(samples, samples[1:])), (
         f"{name}: RSS keeps growing {[s // 1024 for s in samples]} KiB"
+    )
 
 
 def test_a_leak_would_be_seen(inputs):

@@ -1,4 +1,5 @@
 """The half-edge Mesh: construction, arrays, navigation, adjacency, normals, non-manifold splits."""
+
 import warnings
 
 import numpy as np
@@ -50,7 +51,9 @@ def test_vertices_are_a_writable_view(tetrahedron):
     assert not np.shares_memory(view, vertices)  # the constructor copies the caller's array
     view[3, 2] = 2.0  # stretch the apex: the normals must see it
     assert mesh.vertices[3, 2] == 2.0
-    np.testing.assert_allclose(mesh.face_normals(), reference.face_normals(mesh.vertices, (mesh.face_offsets, mesh.face_indices)))
+    np.testing.assert_allclose(
+        mesh.face_normals(), reference.face_normals(mesh.vertices, (mesh.face_offsets, mesh.face_indices))
+    )
 
 
 def test_copy_is_independent(tetrahedron):
@@ -77,15 +80,18 @@ def test_face_arrays_change_only_by_assignment(tetrahedron):
     np.testing.assert_array_equal(mesh.faces, np.asarray(tetrahedron[1]))
 
 
-@pytest.mark.parametrize("vertices, faces, message", [
-    (np.zeros((4, 2)), [[0, 1, 2]], r"shape \(n, 3\)"),
-    ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], "vertex 2"),
-    ([[0, 0, 0], [1, 0, 0], [0, 1, np.inf]], [[0, 1, 2]], "vertex 2"),
-    (np.eye(3), [[0, 1, 3]], "face 0 refers to vertex 3 but there are only 3 vertices"),
-    (np.eye(3), [[0, 1, 2], [0, -1, 2]], "face 1 refers to vertex -1"),
-    (np.eye(3), [[0, 1]], "face 0 has 2 corners"),
-    (np.eye(3), np.array([[0.0, 1.0, 2.0]]), "integer dtype"),
-])
+@pytest.mark.parametrize(
+    "vertices, faces, message",
+    [
+        (np.zeros((4, 2)), [[0, 1, 2]], r"shape \(n, 3\)"),
+        ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], "vertex 2"),
+        ([[0, 0, 0], [1, 0, 0], [0, 1, np.inf]], [[0, 1, 2]], "vertex 2"),
+        (np.eye(3), [[0, 1, 3]], "face 0 refers to vertex 3 but there are only 3 vertices"),
+        (np.eye(3), [[0, 1, 2], [0, -1, 2]], "face 1 refers to vertex -1"),
+        (np.eye(3), [[0, 1]], "face 0 has 2 corners"),
+        (np.eye(3), np.array([[0.0, 1.0, 2.0]]), "integer dtype"),
+    ],
+)
 def test_bad_arrays_name_the_element(vertices, faces, message):
     with pytest.raises(ValueError, match=message):
         shapekit.Mesh(vertices, faces)
@@ -114,7 +120,7 @@ def check_halfedge_invariants(mesh):
             hh = mesh.next_halfedge(hh)
             if hh == start:
                 break
-        row = mesh.face_indices[mesh.face_offsets[f]:mesh.face_offsets[f + 1]].tolist()
+        row = mesh.face_indices[mesh.face_offsets[f] : mesh.face_offsets[f + 1]].tolist()
         k = row.index(corners[0])
         assert corners == row[k:] + row[:k]
 
@@ -136,8 +142,14 @@ def test_halfedges_of_an_open_grid():
 
 def test_element_queries_check_bounds(tetrahedron):
     mesh = shapekit.Mesh(*tetrahedron)
-    for call, arg in [(mesh.next_halfedge, 12), (mesh.to_vertex, -1), (mesh.opposite_halfedge, 99),
-                      (mesh.vertex_halfedge, 4), (mesh.face_halfedge, 4), (mesh.halfedge_edge, 12)]:
+    for call, arg in [
+        (mesh.next_halfedge, 12),
+        (mesh.to_vertex, -1),
+        (mesh.opposite_halfedge, 99),
+        (mesh.vertex_halfedge, 4),
+        (mesh.face_halfedge, 4),
+        (mesh.halfedge_edge, 12),
+    ]:
         with pytest.raises(IndexError, match="out of range"):
             call(arg)
 
@@ -147,7 +159,9 @@ def test_tables_match_reference(cube_quads):
     vertices, faces = cube_quads
     mesh = shapekit.Mesh(vertices, faces)
     edges = np.sort(mesh.edges, axis=1)
-    np.testing.assert_array_equal(np.unique(edges, axis=0), reference.undirected_edges((mesh.face_offsets, mesh.face_indices)))
+    np.testing.assert_array_equal(
+        np.unique(edges, axis=0), reference.undirected_edges((mesh.face_offsets, mesh.face_indices))
+    )
     face_edges = mesh.face_edges()
     for f in range(6):
         row = faces[f]
@@ -167,9 +181,12 @@ def test_adjacency_matches_reference(name):
     assert [set(one_ring.row(v).tolist()) for v in range(mesh.n_vertices)] == rings
     np.testing.assert_array_equal(mesh.valence(), [len(r) for r in rings])
     vertex_faces = mesh.vertex_faces()
-    assert [set(vertex_faces.row(v).tolist()) for v in range(mesh.n_vertices)] == reference.vertex_face_sets(mesh.n_vertices, faces)
+    assert [set(vertex_faces.row(v).tolist()) for v in range(mesh.n_vertices)] == reference.vertex_face_sets(
+        mesh.n_vertices, faces
+    )
     # Two rings by sparse matrix powers of the adjacency matrix.
     import scipy.sparse as sp
+
     e = reference.undirected_edges(faces)
     a = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(mesh.n_vertices,) * 2).tocsr()
     a = ((a + a.T + sp.eye(mesh.n_vertices)) > 0).astype(np.int32)
@@ -181,8 +198,13 @@ def test_adjacency_matches_reference(name):
     # Faces across each edge.
     ff = mesh.face_faces()
     for f in range(0, mesh.n_faces, 53):
-        share = {g for v in faces[1][faces[0][f]:faces[0][f + 1]] for g in vertex_faces.row(v).tolist()}
-        across = {g for g in share if g != f and len(set(faces[1][faces[0][g]:faces[0][g + 1]]) & set(faces[1][faces[0][f]:faces[0][f + 1]])) >= 2}
+        share = {g for v in faces[1][faces[0][f] : faces[0][f + 1]] for g in vertex_faces.row(v).tolist()}
+        across = {
+            g
+            for g in share
+            if g != f
+            and len(set(faces[1][faces[0][g] : faces[0][g + 1]]) & set(faces[1][faces[0][f] : faces[0][f + 1]])) >= 2
+        }
         assert set(ff.row(f).tolist()) == across
 
 
@@ -214,7 +236,9 @@ def test_normals_match_trimesh():
 
 def test_normals_of_known_shapes(cube_quads):
     mesh = shapekit.Mesh(*cube_quads)
-    np.testing.assert_allclose(mesh.face_normals(), [[0, 0, -1], [0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0]], atol=1e-15)
+    np.testing.assert_allclose(
+        mesh.face_normals(), [[0, 0, -1], [0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0]], atol=1e-15
+    )
     corner = mesh.vertex_normals("unweighted")[6]  # the (1, 1, 1) corner
     np.testing.assert_allclose(corner, np.full(3, 1 / np.sqrt(3)))
     isolated = shapekit.Mesh(np.vstack([cube_quads[0], [[9, 9, 9]]]), cube_quads[1])
@@ -244,7 +268,7 @@ def test_three_faces_on_one_edge_are_split_not_dropped():
     assert mesh.n_faces == 3
     assert mesh.split.cut_edges.tolist() == [[0, 1]]
     np.testing.assert_array_equal(mesh.stored_faces().indices, np.ravel(faces))
-    np.testing.assert_array_equal(mesh.vertices[mesh.n_stored_vertices:], vertices[mesh.split.source_vertex])
+    np.testing.assert_array_equal(mesh.vertices[mesh.n_stored_vertices :], vertices[mesh.split.source_vertex])
     check_halfedge_invariants(mesh)
     with pytest.raises(shapekit.NonManifoldError, match="faces involved: 0, 1, 2") as caught:
         shapekit.Mesh(vertices, faces, on_nonmanifold="raise")
@@ -291,7 +315,10 @@ def test_checked_mode_catches_a_wrong_result(tetrahedron, monkeypatch):
     monkeypatch.setattr(reference, "face_normals", lambda v, f: np.zeros((4, 3)))
     with shapekit.checked(False):
         mesh.face_normals()  # off: no comparison
-    with shapekit.checked(), pytest.raises(shapekit.CheckError, match=r"(?s)Mesh.face_normals.*face_normals\[\(0, 2\)\]"):
+    with (
+        shapekit.checked(),
+        pytest.raises(shapekit.CheckError, match=r"(?s)Mesh.face_normals.*face_normals\[\(0, 2\)\]"),
+    ):
         mesh.face_normals()
     monkeypatch.setenv("SHAPEKIT_CHECK", "1")
     assert shapekit.is_checked()
@@ -341,8 +368,10 @@ def both_builders(vertices, faces):
 
     points = as_vertices(vertices)
     offsets, indices = (a.astype(np.int32) for a in as_csr(faces, len(points)))
-    return (_core.HalfEdgeMesh(points, offsets, indices),
-            _core.HalfEdgeMesh(points, offsets, indices, general_builder=True))
+    return (
+        _core.HalfEdgeMesh(points, offsets, indices),
+        _core.HalfEdgeMesh(points, offsets, indices, general_builder=True),
+    )
 
 
 def assert_same_structure(fast, general):
@@ -354,10 +383,13 @@ def assert_same_structure(fast, general):
     for key in ("next", "prev", "to_vertex", "from_vertex", "face"):
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
     np.testing.assert_array_equal(fast.vertex_outgoing_halfedge(), general.vertex_outgoing_halfedge())
-    assert [fast.face_halfedge(f) for f in range(fast.n_faces)] == [general.face_halfedge(f) for f in range(general.n_faces)]
+    assert [fast.face_halfedge(f) for f in range(fast.n_faces)] == [
+        general.face_halfedge(f) for f in range(general.n_faces)
+    ]
     boundary = np.flatnonzero(a["face"] < 0)
-    assert [fast.is_boundary_vertex(v) for v in range(fast.n_vertices)] == \
-        [general.is_boundary_vertex(v) for v in range(general.n_vertices)]
+    assert [fast.is_boundary_vertex(v) for v in range(fast.n_vertices)] == [
+        general.is_boundary_vertex(v) for v in range(general.n_vertices)
+    ]
     np.testing.assert_array_equal(a["next"][boundary] >= 0, True)  # boundary loops are closed
     np.testing.assert_array_equal(fast.points, general.points)
     for x, y in zip(fast.faces(), general.faces()):
@@ -366,8 +398,19 @@ def assert_same_structure(fast, general):
         np.testing.assert_array_equal(x, y)
 
 
-@pytest.mark.parametrize("name", ["bunny.off", "armadillo.obj", "spot_quadrangulated.obj", "horse_quad.obj",
-                                  "fandisk.obj", "planexy.off", "halftunnel.off", "camelhead.off"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "bunny.off",
+        "armadillo.obj",
+        "spot_quadrangulated.obj",
+        "horse_quad.obj",
+        "fandisk.obj",
+        "planexy.off",
+        "halftunnel.off",
+        "camelhead.off",
+    ],
+)
 def test_direct_builder_matches_the_general_one_on_shared_meshes(name):
     data = read_mesh(shared_path("meshes", name))
     fast, general = both_builders(data["vertices"], (data["offsets"], data["indices"]))
@@ -410,12 +453,15 @@ def test_direct_builder_matches_the_general_one_on_random_surfaces():
     assert built[True] > 100 and built[False] > 10  # both paths were exercised
 
 
-@pytest.mark.parametrize("faces, reason", [
-    ([[0, 1, 2], [0, 1, 3]], "two faces wound the same way"),
-    ([[0, 1, 2], [1, 0, 3], [0, 1, 4]], "an edge with three faces"),
-    ([[0, 1, 2], [0, 3, 4]], "two fans at vertex 0"),
-    ([[0, 1, 0, 2]], "a face repeating a vertex"),
-])
+@pytest.mark.parametrize(
+    "faces, reason",
+    [
+        ([[0, 1, 2], [0, 1, 3]], "two faces wound the same way"),
+        ([[0, 1, 2], [1, 0, 3], [0, 1, 4]], "an edge with three faces"),
+        ([[0, 1, 2], [0, 3, 4]], "two fans at vertex 0"),
+        ([[0, 1, 0, 2]], "a face repeating a vertex"),
+    ],
+)
 def test_nonmanifold_input_takes_the_general_builder(faces, reason):
     vertices = np.random.default_rng(1).normal(size=(5, 3))
     fast, general = both_builders(vertices, faces)
@@ -453,22 +499,47 @@ def test_array_queries_never_build_the_halfedge_structure(tmp_path):
     path = tmp_path / "sphere.ply"
     mesh.save(path)
     loaded = shapekit.load(path)
-    for query in (lambda m: m.topology(), lambda m: m.face_normals(), lambda m: m.vertex_normals("angle"),
-                  lambda m: m.face_planes(), lambda m: m.bounds, lambda m: m.area, lambda m: m.volume,
-                  lambda m: m.centroid, lambda m: m.is_watertight, lambda m: m.euler_characteristic,
-                  lambda m: m.split_components(), lambda m: m + m, lambda m: m.copy(), lambda m: repr(m),
-                  lambda m: m.save(tmp_path / "again.off"), lambda m: RayScene(m),
-                  lambda m: volume.mesh_to_level_set(m, 0.1), lambda m: m.faces, lambda m: m.stored_faces(),
-                  lambda m: m.subdivide("loop", 1), lambda m: m.subdivide("midpoint", 1),
-                  lambda m: m.transformed(np.diag([2.0, 2.0, 2.0, 1.0]))):
+    for query in (
+        lambda m: m.topology(),
+        lambda m: m.face_normals(),
+        lambda m: m.vertex_normals("angle"),
+        lambda m: m.face_planes(),
+        lambda m: m.bounds,
+        lambda m: m.area,
+        lambda m: m.volume,
+        lambda m: m.centroid,
+        lambda m: m.is_watertight,
+        lambda m: m.euler_characteristic,
+        lambda m: m.split_components(),
+        lambda m: m + m,
+        lambda m: m.copy(),
+        lambda m: repr(m),
+        lambda m: m.save(tmp_path / "again.off"),
+        lambda m: RayScene(m),
+        lambda m: volume.mesh_to_level_set(m, 0.1),
+        lambda m: m.faces,
+        lambda m: m.stored_faces(),
+        lambda m: m.subdivide("loop", 1),
+        lambda m: m.subdivide("midpoint", 1),
+        lambda m: m.transformed(np.diag([2.0, 2.0, 2.0, 1.0])),
+    ):
         query(loaded)
     assert not loaded.has_halfedge_structure
     assert loaded.face_indices.dtype == np.int32 and loaded.face_offsets.dtype == np.int32
 
 
-@pytest.mark.parametrize("query", [lambda m: m.halfedges, lambda m: m.edges, lambda m: m.vertex_neighbors(),
-                                   lambda m: m.n_edges, lambda m: m.split, lambda m: m.next_halfedge(0),
-                                   lambda m: m.smooth(2, measure=False)])
+@pytest.mark.parametrize(
+    "query",
+    [
+        lambda m: m.halfedges,
+        lambda m: m.edges,
+        lambda m: m.vertex_neighbors(),
+        lambda m: m.n_edges,
+        lambda m: m.split,
+        lambda m: m.next_halfedge(0),
+        lambda m: m.smooth(2, measure=False),
+    ],
+)
 def test_halfedge_queries_build_it_once(query):
     from shapekit import primitives
 
@@ -544,8 +615,11 @@ def _peer_meshes():
 
 
 def _torus(n_major, n_minor):
-    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n_major, endpoint=False),
-                       np.linspace(0, 2 * np.pi, n_minor, endpoint=False), indexing="ij")
+    u, v = np.meshgrid(
+        np.linspace(0, 2 * np.pi, n_major, endpoint=False),
+        np.linspace(0, 2 * np.pi, n_minor, endpoint=False),
+        indexing="ij",
+    )
     vertices = np.stack([(2 + np.cos(v)) * np.cos(u), (2 + np.cos(v)) * np.sin(u), np.sin(v)], -1).reshape(-1, 3)
     i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
     a, b = i * n_minor + j, ((i + 1) % n_major) * n_minor + j
@@ -579,8 +653,9 @@ def test_transforms_match_trimesh_and_keep_outward_faces():
     from shapekit import transform
 
     mesh = shapekit.Mesh(*_torus(16, 8))
-    matrix = transform.compose(transform.translation([1, 2, 3]), transform.rotation([1, 1, 0], 0.7),
-                               transform.scaling([2, 1, 0.5]))
+    matrix = transform.compose(
+        transform.translation([1, 2, 3]), transform.rotation([1, 1, 0], 0.7), transform.scaling([2, 1, 0.5])
+    )
     peer = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).apply_transform(matrix)
     moved = mesh.transformed(matrix)
     np.testing.assert_allclose(moved.vertices, peer.vertices, atol=1e-12)
@@ -637,7 +712,6 @@ def test_normals_survive_extreme_scales():
         np.testing.assert_allclose(scaled.vertex_normals("angle"), sphere.vertex_normals("angle"), atol=1e-12)
 
 
-
 def test_a_face_spanning_1e300_still_counts_in_its_vertices_normals():
     # Face 2 runs from 1e-300 to 1e300 in x: its scaled Newell vector is near 1e-296, whose
     # squared length underflows; its unit normal must still reach vertex 1.
@@ -676,9 +750,12 @@ def test_every_mesh_like_is_accepted():
     from shapekit import primitives, processing, volume
 
     sphere = primitives.icosphere(2)
-    likes = {"pair": (sphere.vertices, sphere.faces), "list": [sphere.vertices, sphere.faces.tolist()],
-             "trimesh": trimesh.Trimesh(sphere.vertices, sphere.faces, process=False),
-             "meshio": meshio.Mesh(sphere.vertices, [("triangle", sphere.faces)])}
+    likes = {
+        "pair": (sphere.vertices, sphere.faces),
+        "list": [sphere.vertices, sphere.faces.tolist()],
+        "trimesh": trimesh.Trimesh(sphere.vertices, sphere.faces, process=False),
+        "meshio": meshio.Mesh(sphere.vertices, [("triangle", sphere.faces)]),
+    }
     for module in ("open3d", "pyvista"):
         try:
             __import__(module)

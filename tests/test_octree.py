@@ -1,6 +1,7 @@
 """Octrees against the solids they describe: volumes converging to the exact one, point
 membership against the function away from the surface, CSG against inclusion-exclusion and
 pointwise Booleans, conversions round-tripping, and the memory the text promises to save."""
+
 import math
 
 import numpy as np
@@ -17,7 +18,7 @@ def _sphere(depth, center=(0, 0, 0), radius=1.0):
 
 
 def test_morton_codes_interleave_and_invert():
-    ijk = np.random.default_rng(0).integers(0, 2 ** 20, size=(1000, 3))
+    ijk = np.random.default_rng(0).integers(0, 2**20, size=(1000, 3))
     np.testing.assert_array_equal(octree.demorton(octree.morton(ijk)), ijk)
     assert octree.morton(np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 0, 0]])).tolist() == [1, 2, 4, 9]
 
@@ -50,7 +51,7 @@ def test_contains_agrees_with_the_function_away_from_the_surface():
     tree = _sphere(depth)
     points = np.random.default_rng(1).uniform(-1.1, 1.1, (20000, 3))
     r = np.linalg.norm(points, axis=1)
-    finest_diagonal = 2.2 / 2 ** depth * math.sqrt(3)
+    finest_diagonal = 2.2 / 2**depth * math.sqrt(3)
     clear = np.abs(r - 1) > finest_diagonal
     np.testing.assert_array_equal(tree.contains(points)[clear], r[clear] < 1)
     assert not tree.contains([[5.0, 0, 0], [np.nan, 0, 0]]).any()
@@ -87,22 +88,25 @@ def test_meshes_points_and_volumes_convert():
 # ------------------------------------------------------------------- C++ core against the numpy reference
 def _random_cells(rng, depth, n):
     levels = rng.integers(0, depth + 1, n).astype(np.uint8)
-    codes = (rng.integers(0, 2 ** 62, n, dtype=np.uint64) >> (np.uint64(62) - np.uint64(3) * levels.astype(np.uint64)))
+    codes = rng.integers(0, 2**62, n, dtype=np.uint64) >> (np.uint64(62) - np.uint64(3) * levels.astype(np.uint64))
     return levels, np.where(levels == 0, np.uint64(0), codes).astype(np.uint64)
 
 
 def _dense_cluster(rng, depth, n):
     """Finest cells of a few blobs, so that siblings fill up and merge at several levels."""
-    centres = rng.integers(0, 2 ** depth, (4, 3))
-    ijk = (centres[rng.integers(0, 4, n)] + rng.integers(-3, 4, (n, 3))).clip(0, 2 ** depth - 1)
+    centres = rng.integers(0, 2**depth, (4, 3))
+    ijk = (centres[rng.integers(0, 4, n)] + rng.integers(-3, 4, (n, 3))).clip(0, 2**depth - 1)
     return np.full(n, depth, np.uint8), reference_octree.morton(ijk)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_normalizing_matches_the_reference(seed):
     rng = np.random.default_rng(seed)
-    for depth, (levels, codes) in ((5, _random_cells(rng, 5, 60)), (6, _dense_cluster(rng, 6, 3000)),
-                                   (20, _random_cells(rng, 20, 500))):
+    for depth, (levels, codes) in (
+        (5, _random_cells(rng, 5, 60)),
+        (6, _dense_cluster(rng, 6, 3000)),
+        (20, _random_cells(rng, 20, 500)),
+    ):
         tree = octree.Octree((0, 0, 0), 1.0, depth, levels, codes)
         expected = reference_octree.merged(levels, codes, depth)
         np.testing.assert_array_equal(tree.levels, expected[0])
@@ -136,9 +140,8 @@ def test_builds_and_queries_match_the_reference():
         np.testing.assert_array_equal(tree.codes, expected[1])
     points = np.random.default_rng(5).uniform(-1.2, 1.2, (50000, 3))
     points[:5] = [[np.nan, 0, 0], [np.inf, 0, 0], [1.1, 0, 0], [-1.1, -1.1, -1.1], [0.95, 0.1, -0.1]]
-    np.testing.assert_array_equal(tree.contains(points),
-                                  reference_octree.contains(tree.cells, 6, origin, size, points))
-    assert tree.contains(points[3:4]).tolist() == [False]        # a low cube corner, outside the torus
+    np.testing.assert_array_equal(tree.contains(points), reference_octree.contains(tree.cells, 6, origin, size, points))
+    assert tree.contains(points[3:4]).tolist() == [False]  # a low cube corner, outside the torus
     cells = octree.from_points(points[5:], 7, origin=origin, size=size)
     expected = reference_octree.from_points(points[5:], origin, size, 7)
     np.testing.assert_array_equal(cells.levels, expected[0])

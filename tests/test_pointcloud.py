@@ -1,5 +1,6 @@
 """Point clouds: neighbours against brute force and scipy, normals against true face normals,
 orientation, outliers, simplification, sampling, files and surface reconstruction."""
+
 import math
 import warnings
 
@@ -52,7 +53,7 @@ def test_radius_neighbours_equal_ckdtree(random_cloud):
     for i, row in enumerate(expected):
         got = csr.row(i)
         assert sorted(got.tolist()) == sorted(row)
-        d = distances[csr.offsets[i]:csr.offsets[i + 1]]
+        d = distances[csr.offsets[i] : csr.offsets[i + 1]]
         assert (np.diff(d) >= 0).all()
         np.testing.assert_allclose(d, np.linalg.norm(random_cloud.points[got] - queries[i], axis=1), rtol=1e-12)
 
@@ -124,13 +125,15 @@ def test_mst_orientation_equals_the_scipy_reference(name):
     # every normal points the same way, on a closed scan and on two separate clouds at once.
     mesh = shapekit.load(shared_path("meshes", name))
     cloud = pointcloud.sample_mesh(mesh, 3000, seed=8).estimate_normals(12)
-    far = shapekit.PointCloud(np.vstack([cloud.points, cloud.points + [0, 0, 10 * np.ptp(cloud.points)]]),
-                              np.vstack([cloud.normals, -cloud.normals]))
+    far = shapekit.PointCloud(
+        np.vstack([cloud.points, cloud.points + [0, 0, 10 * np.ptp(cloud.points)]]),
+        np.vstack([cloud.normals, -cloud.normals]),
+    )
     for scan in (cloud, far):
         got = scan.orient_normals(12).normals
         assert reference.orientation_differences(got, reference.orient_normals_mst(scan.points, scan.normals, 12)) == []
     oriented = far.orient_normals(12).normals
-    assert np.array_equal(oriented[:3000], oriented[3000:])   # each part rooted at its own top
+    assert np.array_equal(oriented[:3000], oriented[3000:])  # each part rooted at its own top
 
 
 def _rotation(rotvec):
@@ -239,7 +242,7 @@ def test_random_downsample_is_seeded(random_cloud):
 # ------------------------------------------------------------------ sampling
 def test_uniform_sampling_lies_on_the_mesh_and_follows_area():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 0, 0], [3, 3, 0]], float)
-    mesh = shapekit.Mesh(vertices, [[0, 1, 2], [1, 3, 4, 2]])   # areas 0.5 and 5.5 (a quad)
+    mesh = shapekit.Mesh(vertices, [[0, 1, 2], [1, 3, 4, 2]])  # areas 0.5 and 5.5 (a quad)
     cloud, faces = pointcloud.sample_mesh(mesh, 20000, seed=8, return_faces=True)
     assert np.allclose(cloud.points[:, 2], 0) and np.allclose(cloud.normals, [0, 0, 1])
     assert abs((faces == 0).mean() - 0.5 / 6) < 0.01
@@ -304,15 +307,23 @@ def _check_reconstruction(source, mesh, bound):
 def sphere_scan():
     sphere = icosphere(5)
     cloud = pointcloud.sample_mesh(sphere, 20000, "poisson", seed=11).estimate_normals(16).orient_normals()
-    return sphere, cloud, {mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
-                           for mesher in ("marching_cubes", "surface_mesher")}
+    return (
+        sphere,
+        cloud,
+        {
+            mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
+            for mesher in ("marching_cubes", "surface_mesher")
+        },
+    )
 
 
 @pytest.fixture(scope="module")
 def bunny_scan(bunny):
     cloud = pointcloud.sample_mesh(bunny, 30000, "poisson", seed=12).estimate_normals(16, "jet").orient_normals()
-    return cloud, {mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
-                   for mesher in ("marching_cubes", "surface_mesher")}
+    return cloud, {
+        mesher: cloud.reconstruct("poisson", solver="cgal", mesher=mesher)
+        for mesher in ("marching_cubes", "surface_mesher")
+    }
 
 
 def _check_outward(source, mesh, tolerance):
@@ -384,7 +395,7 @@ def test_cgal_poisson_voxel_size_and_solver_tolerance(sphere_scan):
 def test_screened_poisson_of_a_sphere(sphere_scan):
     sphere, cloud, _ = sphere_scan
     timings = {}
-    mesh = cloud.reconstruct("poisson", timings=timings)   # solver="screened", depth 8
+    mesh = cloud.reconstruct("poisson", timings=timings)  # solver="screened", depth 8
     topo = mesh.topology()
     assert topo.is_closed and topo.genus == 0 and topo.n_components == 1
     # Radius within 1 % everywhere (measured 0.9987 to 1.0010), Hausdorff 0.5 % of the radius
@@ -401,8 +412,11 @@ def test_screened_poisson_implicit_equals_the_numpy_reference():
     # Depth 5 is solved on the whole grid: the C++ conjugate gradients and the numpy ones reach
     # the same function of the same discretisation (measured within 1e-8 of its range).
     cloud = pointcloud.sample_mesh(icosphere(3), 1500, seed=21).estimate_normals(12).orient_normals()
-    for depth, options in ((5, {}), (3, {"screening": 0.0, "density_weights": False, "scale": 1.5}),
-                           (4, {"smoothing": 2})):
+    for depth, options in (
+        (5, {}),
+        (3, {"screening": 0.0, "density_weights": False, "scale": 1.5}),
+        (4, {"smoothing": 2}),
+    ):
         got = shapekit._core.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         expected = reference.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         assert reference.implicit_differences(got, expected, tolerance=1e-6) == []
@@ -462,7 +476,7 @@ def noisy_bunny_scan(bunny):
 def test_screened_poisson_of_a_noisy_bunny(bunny, noisy_bunny_scan):
     cloud, diagonal = noisy_bunny_scan
     timings = {}
-    mesh = cloud.reconstruct("poisson", timings=timings)   # depth 8
+    mesh = cloud.reconstruct("poisson", timings=timings)  # depth 8
     # The samples scatter 0.4 depth-8 cells around the depth-7 surface (noise_cells 0.35): the
     # cascade stops at depth 7 (levels 3 to 7), no spurious handles or bubbles. Bound 0.6 % of
     # the diagonal, mean 0.07 % (measured 0.47 % and 0.057 %; Open3D's depth 8 0.52 % and
@@ -481,7 +495,7 @@ def test_screened_poisson_of_a_noisy_bunny(bunny, noisy_bunny_scan):
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
     pcd.normals = o3d.utility.Vector3dVector(np.array(cloud.normals))
     surface, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=8)
-    with warnings.catch_warnings():   # Open3D's surface has non-manifold vertices here: split
+    with warnings.catch_warnings():  # Open3D's surface has non-manifold vertices here: split
         warnings.simplefilter("ignore")
         theirs = shapekit.Mesh(np.asarray(surface.vertices), np.asarray(surface.triangles))
     theirs_h, theirs_mean = pointcloud.hausdorff_distance(bunny, theirs, samples=20000)
@@ -490,17 +504,24 @@ def test_screened_poisson_of_a_noisy_bunny(bunny, noisy_bunny_scan):
 
 def test_screened_poisson_options_and_bad_input(sphere_scan):
     _, cloud, _ = sphere_scan
-    for bad, message in (({"depth": 0}, "depth must be an integer from 1 to 10"), ({"depth": 11}, "depth must be"),
-                         ({"depth": 6.5}, "depth must be"), ({"screening": -1}, "screening must be a finite"),
-                         ({"screening": float("nan")}, "screening"), ({"scale": 0.5}, "scale must be"),
-                         ({"samples_per_node": float("inf")}, "samples_per_node"),
-                         ({"noise_cells": -1}, "noise_cells"), ({"smoothing": 17}, "smoothing must be"),
-                         ({"smoothing": 1.5}, "smoothing must be"), ({"noise_cells": float("nan")}, "noise_cells"),
-                         ({"solver": "pcg"}, "solver must be 'screened' or 'cgal'")):
+    for bad, message in (
+        ({"depth": 0}, "depth must be an integer from 1 to 10"),
+        ({"depth": 11}, "depth must be"),
+        ({"depth": 6.5}, "depth must be"),
+        ({"screening": -1}, "screening must be a finite"),
+        ({"screening": float("nan")}, "screening"),
+        ({"scale": 0.5}, "scale must be"),
+        ({"samples_per_node": float("inf")}, "samples_per_node"),
+        ({"noise_cells": -1}, "noise_cells"),
+        ({"smoothing": 17}, "smoothing must be"),
+        ({"smoothing": 1.5}, "smoothing must be"),
+        ({"noise_cells": float("nan")}, "noise_cells"),
+        ({"solver": "pcg"}, "solver must be 'screened' or 'cgal'"),
+    ):
         with pytest.raises(ValueError, match=message):
             cloud.reconstruct("poisson", **bad)
     with pytest.raises(TypeError, match="unknown options"):
-        cloud.reconstruct("poisson", mesher="surface_mesher")   # a CGAL option
+        cloud.reconstruct("poisson", mesher="surface_mesher")  # a CGAL option
     normals = np.array(cloud.normals[:100])
     normals[5] = 0
     with pytest.raises(ValueError, match="normal 5 is zero"):
@@ -529,10 +550,10 @@ def test_screened_poisson_stops_refining_where_samples_are_sparse():
     for depth in (6, 8, 10):
         timings = {}
         meshes[depth] = cloud.reconstruct("poisson", depth=depth, timings=timings)
-        assert len(timings["unknowns"]) == 4   # depths 3 to 6
+        assert len(timings["unknowns"]) == 4  # depths 3 to 6
         assert meshes[depth].topology().genus == 0 and meshes[depth].topology().is_closed
     assert np.array_equal(meshes[6].vertices, meshes[10].vertices)
-    _check_reconstruction(sphere, meshes[8], 0.01)   # measured 0.60 % of the radius
+    _check_reconstruction(sphere, meshes[8], 0.01)  # measured 0.60 % of the radius
 
 
 def test_screened_poisson_of_uneven_sampling():
@@ -604,6 +625,7 @@ def test_cgal_reconstructions_refuse_flat_and_collinear_scans(method, options):
 def test_points_to_level_set_with_spheres_above_100_voxels():
     # OpenVDB's particle rasterizer skips spheres wider than 100 voxels unless told otherwise.
     from shapekit import volume
+
     vol = volume.points_to_level_set([[0.0, 0.0, 0.0]], 150.0, 1.0)
     assert vol.active_voxel_count > 0
     assert vol.enclosed_volume() == pytest.approx(4 / 3 * math.pi * 150.0**3, rel=0.01)
@@ -651,15 +673,23 @@ def test_structured_light_keeps_what_both_see():
     scene = shapekit.RayScene([ground, block])
     eye = np.array([0.0, 4.0, 0.01])
     lidar = pointcloud.scan(scene, eye, up=(0, 0, -1), resolution=(96, 96), fov=(70, 70))
-    light = pointcloud.scan(scene, eye, up=(0, 0, -1), kind="structured_light", baseline=1.5, resolution=(96, 96),
-                            fov=(70, 70))
+    light = pointcloud.scan(
+        scene, eye, up=(0, 0, -1), kind="structured_light", baseline=1.5, resolution=(96, 96), fov=(70, 70)
+    )
     assert 0 < len(light) < len(lidar)
     # Every structured-light point is unoccluded from the camera, and the ones dropped are not.
     camera = eye + 1.5 * np.cross((-eye) / np.linalg.norm(eye), (0, 0, -1.0)) / np.linalg.norm(
-        np.cross((-eye) / np.linalg.norm(eye), (0, 0, -1.0)))
+        np.cross((-eye) / np.linalg.norm(eye), (0, 0, -1.0))
+    )
+
     def blocked(points):
-        return scene.occluded(np.broadcast_to(camera, points.shape), points - camera, np.zeros(len(points)),
-                              np.full(len(points), 1.0 - 1e-4))
+        return scene.occluded(
+            np.broadcast_to(camera, points.shape),
+            points - camera,
+            np.zeros(len(points)),
+            np.full(len(points), 1.0 - 1e-4),
+        )
+
     assert not blocked(light.points).any()
     kept = {tuple(p) for p in np.round(light.points, 9)}
     dropped = np.array([p for p in lidar.points if tuple(np.round(p, 9)) not in kept])

@@ -1,4 +1,5 @@
 """Primitive solids against their known counts, the sphere they approximate, and trimesh's."""
+
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ from shapekit.primitives import icosphere
 @pytest.mark.parametrize("level", [0, 1, 3])
 def test_icosphere_counts_and_topology(level):
     mesh = icosphere(level, radius=2.0, center=(1, 2, 3))
-    assert (mesh.n_faces, mesh.n_vertices) == (20 * 4 ** level, 10 * 4 ** level + 2)
+    assert (mesh.n_faces, mesh.n_vertices) == (20 * 4**level, 10 * 4**level + 2)
     np.testing.assert_allclose(np.linalg.norm(mesh.vertices - [1, 2, 3], axis=1), 2.0)
     report = mesh.topology()
     assert report.is_closed and report.genus == 0 and report.is_consistently_oriented

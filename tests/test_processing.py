@@ -1,4 +1,5 @@
 """Mesh processing: decimation, levels of detail, smoothing, remeshing, hole filling, Hausdorff."""
+
 import functools
 import hashlib
 import math
@@ -17,8 +18,13 @@ from shapekit.reference import processing as reference
 from shapekit.reference.topology import topology as reference_topology
 
 # Closed shared meshes and the genus their README lists.
-CLOSED = [("bunny.off", 0), ("fertility.off", 4), ("rocker-arm.obj", 1), ("decimated-knight.off", 0),
-          ("fandisk.obj", 0)]
+CLOSED = [
+    ("bunny.off", 0),
+    ("fertility.off", 4),
+    ("rocker-arm.obj", 1),
+    ("decimated-knight.off", 0),
+    ("fandisk.obj", 0),
+]
 
 
 def _load(name):
@@ -74,8 +80,9 @@ def test_quadric_placement_beats_openmesh_half_edge_collapses(name):
     assert our_report.hausdorff.mean < 0.8 * their_report.hausdorff.mean
 
 
-@pytest.mark.parametrize("name,target,genus", [("fertility.off", 100, 4), ("rocker-arm.obj", 60, 1),
-                                               ("bunny.off", 20, 0)])
+@pytest.mark.parametrize(
+    "name,target,genus", [("fertility.off", 100, 4), ("rocker-arm.obj", 60, 1), ("bunny.off", 20, 0)]
+)
 def test_quadric_decimation_far_down_keeps_the_topology(name, target, genus):
     out, report = processing.decimate(_load(name), target, measure=False)
     topo = out.topology()
@@ -103,8 +110,9 @@ def test_quadric_first_collapses_equal_the_reference():
     np.testing.assert_allclose(positions, ref["positions"], rtol=1e-9, atol=1e-12)
     # The first cost is the vertex quadric error of the merged vertex's two one-rings.
     kept, removed = pairs[0]
-    both = reference.vertex_quadric_error(mesh.vertices, mesh.faces, kept, positions[0]) + \
-        reference.vertex_quadric_error(mesh.vertices, mesh.faces, removed, positions[0])
+    both = reference.vertex_quadric_error(
+        mesh.vertices, mesh.faces, kept, positions[0]
+    ) + reference.vertex_quadric_error(mesh.vertices, mesh.faces, removed, positions[0])
     assert math.isclose(costs[0], both, rel_tol=1e-9)
     # On an open mesh with its boundary locked: boundary vertices stay put.
     vertices, faces = grid(6, 6)
@@ -143,7 +151,7 @@ def test_quadric_decimation_far_from_the_origin_equals_it_at_the_origin(shift):
     assert np.array_equal(trace_near[1], trace_far[1])
     np.testing.assert_allclose(trace_far[2] - offset, trace_near[2], rtol=0, atol=spacing)
     ref = reference.quadric_collapses(far.vertices, far.faces, 8, follow=trace_far[0])
-    assert processing.quadric_trace_differences(trace_far, ref, cost_atol=1e-12 * 1024.0 ** 4) == []
+    assert processing.quadric_trace_differences(trace_far, ref, cost_atol=1e-12 * 1024.0**4) == []
 
 
 def test_decimation_distance_is_measured_when_read_and_survives_pickling():
@@ -170,8 +178,8 @@ def test_decimation_hausdorff_matches_an_independent_measure():
     backward = reference.point_surface_distances(points_b, mesh.vertices, (mesh.face_offsets, mesh.face_indices))
     assert math.isclose(report.hausdorff.forward_max, forward.max(), rel_tol=1e-9)
     assert math.isclose(report.hausdorff.backward_max, backward.max(), rel_tol=1e-9)
-    assert math.isclose(report.hausdorff.forward_mean, forward[len(mesh.vertices):].mean(), rel_tol=1e-9)
-    assert math.isclose(report.hausdorff.backward_mean, backward[len(out.vertices):].mean(), rel_tol=1e-9)
+    assert math.isclose(report.hausdorff.forward_mean, forward[len(mesh.vertices) :].mean(), rel_tol=1e-9)
+    assert math.isclose(report.hausdorff.backward_mean, backward[len(out.vertices) :].mean(), rel_tol=1e-9)
     # On bunny, trimesh's proximity query misses the closest triangle for some points (about 0.5 % here,
     # checked against brute force): never below ours, and the same to 1e-3 on average.
     trimesh = pytest.importorskip("trimesh")
@@ -281,8 +289,12 @@ def test_decimation_with_features_keeps_sharp_edges(method):
     normals, edge_faces = mesh.face_normals(), mesh.edge_faces()
     cosine = np.einsum("ij,ij->i", normals[edge_faces[:, 0]], normals[edge_faces[:, 1]])
     sharp_edges = mesh.edges[cosine < math.cos(math.radians(40))]
-    along = np.concatenate([(1 - t) * mesh.vertices[sharp_edges[:, 0]] + t * mesh.vertices[sharp_edges[:, 1]]
-                            for t in np.linspace(0, 1, 5)])
+    along = np.concatenate(
+        [
+            (1 - t) * mesh.vertices[sharp_edges[:, 0]] + t * mesh.vertices[sharp_edges[:, 1]]
+            for t in np.linspace(0, 1, 5)
+        ]
+    )
     plain, plain_report = processing.decimate(mesh, 400, method=method)
     sharp, sharp_report = processing.decimate(mesh, 400, feature_angle=40, method=method)
     assert sharp.n_faces == plain.n_faces == 400
@@ -327,12 +339,14 @@ def test_region_phase_keeps_topology_and_the_target_at_the_exact_greedy_quality(
 def test_region_phase_result_does_not_depend_on_the_thread_count(fine_fertility):
     if not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2:
         pytest.skip("needs Linux CPU affinity and two CPUs")
-    script = ("import os, sys, hashlib, numpy as np; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
-              "sys.path.insert(0, 'tests'); import shapekit; from shapekit import processing; "
-              "from conftest import shared_path; "
-              "mesh = shapekit.subdivide(shapekit.load(shared_path('meshes', 'fertility.off')), 'loop', 2); "
-              "out, _ = processing.decimate(mesh, 2000, measure=False); "
-              "print(hashlib.sha256(out.vertices.tobytes() + out.faces.tobytes()).hexdigest())")
+    script = (
+        "import os, sys, hashlib, numpy as np; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+        "sys.path.insert(0, 'tests'); import shapekit; from shapekit import processing; "
+        "from conftest import shared_path; "
+        "mesh = shapekit.subdivide(shapekit.load(shared_path('meshes', 'fertility.off')), 'loop', 2); "
+        "out, _ = processing.decimate(mesh, 2000, measure=False); "
+        "print(hashlib.sha256(out.vertices.tobytes() + out.faces.tobytes()).hexdigest())"
+    )
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     one_thread = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True, check=True)
     out, _ = processing.decimate(fine_fertility, 2000, measure=False)
@@ -452,8 +466,10 @@ def test_smoothing_bad_input():
     with pytest.raises(ValueError, match="iterations must be >= 0"):
         processing.smooth_laplacian(mesh, -1)
     quads = shapekit.Mesh(*grid(2, 2)).copy()
-    cube = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
-                         [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+    cube = shapekit.Mesh(
+        [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
+        [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]],
+    )
     with pytest.raises(ValueError, match="cotangent weights need a triangle mesh"):
         processing.smooth_laplacian(cube, weights="cotangent")
     assert processing.smooth_laplacian(cube, 1)[0].n_faces == 6 and quads.n_faces == 8
@@ -465,9 +481,15 @@ def test_hausdorff_against_brute_force_and_known_values():
     b = icosphere(2, radius=1.1)
     h = processing.hausdorff(a, b, samples=500)
     # Every vertex of b lies 0.1 outside a's vertices; a's faces are inside the unit sphere.
-    assert math.isclose(h.backward_max, reference.point_surface_distances(
-        np.concatenate([b.vertices, processing.sample_surface(b, 500, 1)]), a.vertices,
-        (a.face_offsets, a.face_indices)).max(), rel_tol=1e-9)
+    assert math.isclose(
+        h.backward_max,
+        reference.point_surface_distances(
+            np.concatenate([b.vertices, processing.sample_surface(b, 500, 1)]),
+            a.vertices,
+            (a.face_offsets, a.face_indices),
+        ).max(),
+        rel_tol=1e-9,
+    )
     assert 0.1 <= h.max < 0.15
     same = processing.hausdorff(a, a, samples=500)
     assert same.max < 1e-9
@@ -481,6 +503,7 @@ def test_hausdorff_and_samples_far_from_the_origin_and_tiny(offset, size):
     """The same meshes moved to ``offset`` and scaled to ``size``: the same measure (to rounding at
     the mesh's size, while a unit mesh at 1e15 has coordinates 0.125 apart), and brute force
     (numpy) agrees with it and finds the samples on the surface."""
+
     def placed(mesh):
         world = offset + size * mesh.vertices
         # The mesh as stored there, brought back exactly (Sterbenz): the near twin to compare with.
@@ -490,16 +513,21 @@ def test_hausdorff_and_samples_far_from_the_origin_and_tiny(offset, size):
     (a, a_near), (b, b_near) = placed(icosphere(2)), placed(icosphere(3, radius=1.1))
     expected = processing.hausdorff(a_near, b_near, samples=500)
     h = processing.hausdorff(a, b, samples=500)
-    for got, want in zip((h.forward_max, h.forward_mean, h.backward_max, h.backward_mean),
-                         (expected.forward_max, expected.forward_mean, expected.backward_max, expected.backward_mean)):
+    for got, want in zip(
+        (h.forward_max, h.forward_mean, h.backward_max, h.backward_mean),
+        (expected.forward_max, expected.forward_mean, expected.backward_max, expected.backward_mean),
+    ):
         assert math.isclose(got, size * want, rel_tol=1e-9)
-    vertices_to_b = reference.point_surface_distances(b_near.vertices, a_near.vertices, (a_near.face_offsets, a_near.face_indices))
+    vertices_to_b = reference.point_surface_distances(
+        b_near.vertices, a_near.vertices, (a_near.face_offsets, a_near.face_indices)
+    )
     assert size * vertices_to_b.max() <= h.backward_max * (1 + 1e-9)
     assert math.isclose(size * vertices_to_b.max(), h.backward_max, rel_tol=0.05)
     assert processing.hausdorff(a, a, samples=500).max <= 1e-12 * size
     points = processing.sample_surface(b, 500, seed=1)
-    off_surface = reference.point_surface_distances((points - offset) / size, b_near.vertices,
-                                                    (b_near.face_offsets, b_near.face_indices))
+    off_surface = reference.point_surface_distances(
+        (points - offset) / size, b_near.vertices, (b_near.face_offsets, b_near.face_indices)
+    )
     rounding = np.spacing(offset + 2 * size) / size  # of the world coordinates returned
     assert off_surface.max() <= 2 * rounding + 1e-12
 

@@ -1,4 +1,5 @@
 """shapekit.raster: lines, conics, polygon fill and region fills vs the plain reference and scikit-image."""
+
 import time
 
 import numpy as np
@@ -123,19 +124,21 @@ def test_batch_lines_equal_single_lines():
 
 def test_wu_line_weights():
     image = np.zeros((20, 40), np.float64)
-    pixels, weights = raster.aa_line(image, (2, 5), (30, 5), 1.0)         # horizontal: full weight on one row
+    pixels, weights = raster.aa_line(image, (2, 5), (30, 5), 1.0)  # horizontal: full weight on one row
     assert set(pixels[:, 1].tolist()) == {5} and np.allclose(weights[pixels[:, 0] % 28 != 2], 1.0)
-    assert np.allclose(weights[pixels[:, 0] % 28 == 2], 0.5)                 # each end pixel is half covered
+    assert np.allclose(weights[pixels[:, 0] % 28 == 2], 0.5)  # each end pixel is half covered
     image = np.zeros((40, 40), np.float64)
     pixels, weights = raster.aa_line(image, (3.0, 4.25), (33.0, 14.25), 1.0)
     assert (weights >= 0).all() and (weights <= 1).all()
     columns = np.bincount(pixels[:, 0], weights=weights, minlength=40)
-    np.testing.assert_allclose(columns[4:33], 1.0)                           # two pixels per step sum to 1
-    np.testing.assert_allclose(image.sum(axis=0), columns[:40])              # blended onto black with colour 1
+    np.testing.assert_allclose(columns[4:33], 1.0)  # two pixels per step sum to 1
+    np.testing.assert_allclose(image.sum(axis=0), columns[:40])  # blended onto black with colour 1
     rgb = np.full((40, 40, 3), 200, np.uint8)
     raster.aa_line(rgb, (3.0, 4.25), (33.0, 14.25), (0, 0, 255))
     k = np.argmax(weights)
-    assert tuple(rgb[pixels[k, 1], pixels[k, 0]]) == tuple(np.round(np.array([200, 200, 200]) * (1 - weights[k]) + np.array([0, 0, 255]) * weights[k]).astype(int))
+    assert tuple(rgb[pixels[k, 1], pixels[k, 0]]) == tuple(
+        np.round(np.array([200, 200, 200]) * (1 - weights[k]) + np.array([0, 0, 255]) * weights[k]).astype(int)
+    )
 
 
 # ------------------------------------------------------------------------ circles, ellipses
@@ -157,8 +160,10 @@ def test_circle_matches_skimage_circle_perimeter():
 
 
 def test_filled_circle_and_ellipse_contain_outline_and_are_row_convex():
-    for fill in (lambda img: raster.circle(img, (20, 30), 17, 1, filled=True),
-                 lambda img: raster.ellipse(img, (20, 30), 25, 9, 1, filled=True)):
+    for fill in (
+        lambda img: raster.circle(img, (20, 30), 17, 1, filled=True),
+        lambda img: raster.ellipse(img, (20, 30), 25, 9, 1, filled=True),
+    ):
         image = np.zeros((50, 60), np.uint8)
         spans = fill(image)
         rows = np.flatnonzero(image.any(axis=1))
@@ -171,7 +176,7 @@ def test_filled_circle_and_ellipse_contain_outline_and_are_row_convex():
     outline = np.zeros_like(image)
     raster.circle(outline, (20, 30), 17, 1)
     assert (image >= outline).all()
-    assert abs(image.sum() - np.pi * 17 ** 2) < 2 * np.pi * 17
+    assert abs(image.sum() - np.pi * 17**2) < 2 * np.pi * 17
 
 
 def test_ellipse_equals_reference_and_stays_near_skimage():
@@ -192,7 +197,7 @@ def test_conics_clip_to_the_image():
     drawn = raster.circle(image, (0, 0), 20, 1)
     np.testing.assert_array_equal(drawn, ref.clip(ref.midpoint_circle(0, 0, 20), image.shape))
     image = np.zeros((30, 30), np.uint8)
-    raster.circle(image, (-5, 15), 1_000_000, 1, filled=True)        # a huge disc covering everything
+    raster.circle(image, (-5, 15), 1_000_000, 1, filled=True)  # a huge disc covering everything
     assert image.all()
 
 
@@ -211,7 +216,9 @@ def test_polygon_fill_equals_point_in_polygon_sampling(rule):
         np.testing.assert_array_equal(got, ref.polygon_mask((40, 44), rings, rule))
     # Vertices exactly on pixel centres and edges through them.
     square = np.array([[2, 2], [10, 2], [10, 9], [2, 9]], float)
-    np.testing.assert_array_equal(raster.polygon_mask((12, 12), square, rule=rule), ref.polygon_mask((12, 12), [square], rule))
+    np.testing.assert_array_equal(
+        raster.polygon_mask((12, 12), square, rule=rule), ref.polygon_mask((12, 12), [square], rule)
+    )
 
 
 def test_self_intersecting_star_differs_exactly_in_the_centre():
@@ -248,7 +255,7 @@ def test_polygon_matches_skimage_polygon():
         theirs = np.zeros((50, 50), bool)
         theirs[rr, cc] = True
         ours = raster.polygon_mask((50, 50), pts)
-        np.testing.assert_array_equal(ours, theirs)                        # same sampling of pixel centres
+        np.testing.assert_array_equal(ours, theirs)  # same sampling of pixel centres
 
 
 def test_filled_ellipse_differs_from_skimage_only_along_the_outline():
@@ -257,7 +264,7 @@ def test_filled_ellipse_differs_from_skimage_only_along_the_outline():
         ours = np.zeros((60, 70), bool)
         raster.ellipse(ours, (35, 30), rx, ry, True, filled=True)
         theirs = np.zeros_like(ours)
-        rr, cc = draw.ellipse(30, 35, ry + 0.5, rx + 0.5, shape=ours.shape)   # centres inside the half-grown ellipse
+        rr, cc = draw.ellipse(30, 35, ry + 0.5, rx + 0.5, shape=ours.shape)  # centres inside the half-grown ellipse
         theirs[rr, cc] = True
         outline = np.zeros_like(ours)
         raster.ellipse(outline, (35, 30), rx, ry, True)
@@ -309,8 +316,10 @@ def test_flood_fill_four_vs_eight_differ_exactly_at_diagonal_leaks(method):
     ys, xs = np.nonzero(leaks)
     sealed[ys, xs + 1] = 1
     sealed[ys + 1, xs + 1] = 1
-    np.testing.assert_array_equal(raster.fill_region(sealed, (0, 0), connectivity=8, method=method),
-                                  raster.fill_region(sealed, (0, 0), connectivity=4, method=method))
+    np.testing.assert_array_equal(
+        raster.fill_region(sealed, (0, 0), connectivity=8, method=method),
+        raster.fill_region(sealed, (0, 0), connectivity=4, method=method),
+    )
 
 
 @pytest.mark.parametrize("connectivity", [4, 8])
@@ -333,7 +342,7 @@ def test_flood_fill_equals_reference_and_skimage(connectivity, method):
 def test_boundary_fill_stops_at_the_boundary_colour():
     image = np.zeros((40, 40, 3), np.uint8)
     raster.circle(image, (20, 20), 12, (255, 0, 0))
-    image[20, 20] = (0, 0, 7)                       # a different interior colour is still filled
+    image[20, 20] = (0, 0, 7)  # a different interior colour is still filled
     n = raster.boundary_fill(image, (20, 20), (0, 255, 0), (255, 0, 0))
     inside = np.zeros((40, 40), np.uint8)
     raster.circle(inside, (20, 20), 12, 1, filled=True)
@@ -395,7 +404,7 @@ def test_bad_input_raises_clear_errors():
     with pytest.raises(ValueError, match="integer"):
         raster.line(image, (0.5, 0), (5, 5), 1)
     with pytest.raises(ValueError, match="2\\^28"):
-        raster.line_pixels((0, 0), (2 ** 40, 1))
+        raster.line_pixels((0, 0), (2**40, 1))
     with pytest.raises(ValueError, match="radius"):
         raster.circle_pixels((0, 0), -1)
     with pytest.raises(ValueError, match="algorithm"):
@@ -421,7 +430,7 @@ def test_wu_line_far_outside_is_clipped_without_changing_visible_weights():
     raster.aa_line(far, (-1e7, 2.0 - 1e7 * slope), (1e7, 2.0 + 1e7 * slope), 1.0)
     assert time.perf_counter() - start < 0.05
     np.testing.assert_allclose(far, near, atol=1e-6)
-    np.testing.assert_allclose(far.sum(axis=0)[:27], 1.0, atol=1e-6)   # the columns the line crosses inside
+    np.testing.assert_allclose(far.sum(axis=0)[:27], 1.0, atol=1e-6)  # the columns the line crosses inside
 
 
 def test_dda_batch_equals_single_dda_lines():

@@ -1,4 +1,5 @@
 """Ray queries (shapekit.RayScene on Embree) against the numpy reference and analytic values."""
+
 import numpy as np
 import pytest
 
@@ -50,8 +51,9 @@ def test_first_hit_matches_reference(mesh_and_reference):
     assert np.all(np.abs(hits.t[same] - expected["t"][same]) * (length * cos)[same] <= 1e-6 * size)
     square = same & (cos > 0.1)
     np.testing.assert_allclose(hits.t[square], expected["t"][square], rtol=1e-5, atol=1e-5)
-    np.testing.assert_allclose(hits.point[square], o[square] + expected["t"][square, None] * d[square], rtol=1e-5,
-                               atol=1e-4)
+    np.testing.assert_allclose(
+        hits.point[square], o[square] + expected["t"][square, None] * d[square], rtol=1e-5, atol=1e-4
+    )
     assert np.all(np.einsum("ij,ij->i", hits.normal[same], expected["normal"][same]) > 0.999)
     assert np.allclose(np.linalg.norm(hits.normal[hits.hit], axis=1), 1, atol=1e-5)
     # Misses.
@@ -77,7 +79,7 @@ def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
     lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
     size = np.linalg.norm(hi - lo)
     side = 40
-    ys, xs = np.mgrid[-0.4:0.4:side * 1j, -0.4:0.4:side * 1j] / eye_distance
+    ys, xs = np.mgrid[-0.4 : 0.4 : side * 1j, -0.4 : 0.4 : side * 1j] / eye_distance
     d = np.stack([xs.ravel(), ys.ravel(), -np.ones(side * side)], 1)
     o = np.broadcast_to((lo + hi) / 2 + [0, 0, eye_distance * size], d.shape).copy()
     for origins, directions in ((o, d), (o.astype(np.float32), d.astype(np.float32))):
@@ -87,8 +89,10 @@ def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
         assert 0.1 < hits.hit.mean() and np.array_equal(hits.face_id[ok], expected["face_id"][ok])
         both = ok & hits.hit
         np.testing.assert_allclose(hits.t[both], expected["t"][both], rtol=1e-5 * max(1, eye_distance))
-    for k, value, message in ((70, 0.0, "ray 70 has a zero-length direction"),
-                              (71, np.nan, "ray 71 has a non-finite direction")):
+    for k, value, message in (
+        (70, 0.0, "ray 70 has a zero-length direction"),
+        (71, np.nan, "ray 71 has a non-finite direction"),
+    ):
         bad = d.copy()
         bad[k, 0] = value
         bad[k, 1:] *= value
@@ -99,7 +103,7 @@ def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
 def test_occluded_matches_reference(mesh_and_reference):
     mesh, o, d, expected = mesh_and_reference
     scene = RayScene(mesh)
-    tfar = np.where(np.arange(len(o)) % 2 == 0, np.inf, 0.5)   # half of the rays stop early
+    tfar = np.where(np.arange(len(o)) % 2 == 0, np.inf, 0.5)  # half of the rays stop early
     got = scene.occluded(o, d, tfar=tfar)
     want = np.isfinite(expected["t"]) & (expected["t"] <= tfar)
     differ = got != want
@@ -194,14 +198,30 @@ def test_quads_report_polygon_faces_and_interpolate(cube_quads):
     colours = v[:, :1] * 2.0
     np.testing.assert_allclose(scene.interpolate(hits, colours)[:, 0], 2 * hits.point[:, 0], atol=1e-6)
     allh = scene.all_hits(o, np.tile([0, 0, 1.0], (500, 1)))
-    assert np.all(allh.counts == 2)          # the diagonal of each quad is not counted twice
+    assert np.all(allh.counts == 2)  # the diagonal of each quad is not counted twice
     assert np.all(allh.face_id.reshape(-1, 2) == [0, 1])
 
 
 def test_ray_through_shared_edge_counts_once(tetrahedron):
-    cube = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
-                     float), np.array([[0, 3, 2], [0, 2, 1], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-                                       [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]]))
+    cube = (
+        np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float),
+        np.array(
+            [
+                [0, 3, 2],
+                [0, 2, 1],
+                [4, 5, 6],
+                [4, 6, 7],
+                [0, 1, 5],
+                [0, 5, 4],
+                [1, 2, 6],
+                [1, 6, 5],
+                [2, 3, 7],
+                [2, 7, 6],
+                [3, 0, 4],
+                [3, 4, 7],
+            ]
+        ),
+    )
     scene = RayScene(cube)
     # Along the bottom diagonal's vertical plane: enters through edge (0, 2) of faces 0 and 1.
     allh = scene.all_hits([[0.3, 0.3, -1]], [[0, 0, 1.0]])
@@ -212,12 +232,14 @@ def test_ray_through_shared_edge_counts_once(tetrahedron):
 def test_instances_with_transforms(tetrahedron):
     v, f = icosphere(2)
     from shapekit import transform
+
     M = transform.compose(transform.translation([3, 0, 0]), transform.rotation_z(0.3), transform.scaling([2, 1, 0.5]))
     S = transform.compose(transform.translation([-3, 1, 0]), transform.scaling([0.5, 0.5, 0.5]))
     scene = RayScene([(v, f), (v, f), (v, f)], transforms=[None, M, S])
     world = [transform.apply(T, v) for T in (np.eye(4), M, S)]
-    shapes = [{"kind": "mesh", "vertices": w, "offsets": np.arange(0, 3 * len(f) + 1, 3), "indices": f.ravel()}
-              for w in world]
+    shapes = [
+        {"kind": "mesh", "vertices": w, "offsets": np.arange(0, 3 * len(f) + 1, 3), "indices": f.ravel()} for w in world
+    ]
     allv = np.concatenate(world)
     o, d = random_rays(allv, 4000, seed=5)
     hits = scene.intersect(o, d)
@@ -282,8 +304,12 @@ def test_quadric_coefficients_follow_the_text_order():
     with the gradient (z, 0, x) as its normal; y z = 1 (F = 1) is met at y = 4, z = 1/4."""
     scene = RayScene()
     xz = scene.add_quadric([0, 0, 0, 0, 1, 0, 0, 0, 0, -1], [0.1, -1, 0.1], [5, 1, 5])
-    yz = scene.add_quadric([0, 0, 0, 0, 0, 1, 0, 0, 0, -1], [-1, 0.1, 0.1], [1, 5, 5], transform=np.array(
-        [[1, 0, 0, 20], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    yz = scene.add_quadric(
+        [0, 0, 0, 0, 0, 1, 0, 0, 0, -1],
+        [-1, 0.1, 0.1],
+        [1, 5, 5],
+        transform=np.array([[1, 0, 0, 20], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]),
+    )
     h = scene.intersect([[2, 0, 10], [20, 4, 10]], [[0, 0, -1], [0, 0, -1]])
     assert h.mesh_id.tolist() == [xz, yz]
     np.testing.assert_allclose(h.point, [[2, 0, 0.5], [20, 4, 0.25]], atol=1e-9)
@@ -304,7 +330,9 @@ def test_general_quadric_cylinder_and_hyperboloid():
     cyl = scene.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1])
     # x^2 + y^2 - z^2 - 1 = 0 (one-sheet hyperboloid) around (10, 0, 0), |z| <= 2.
     hyp = scene.add_quadric([1, 1, -1, 0, 0, 0, -20, 0, 0, 99], [7, -3, -2], [13, 3, 2])
-    h = scene.intersect([[-5, 0, 0.5], [-5, 0, 1.5], [10, -10, 1.0], [0, 0, 0]], [[1, 0, 0], [1, 0, 0], [0, 1, 0], [0, 1, 0]])
+    h = scene.intersect(
+        [[-5, 0, 0.5], [-5, 0, 1.5], [10, -10, 1.0], [0, 0, 0]], [[1, 0, 0], [1, 0, 0], [0, 1, 0], [0, 1, 0]]
+    )
     # Ray 1 passes above the cylinder's box and meets the hyperboloid: (x - 10)^2 = 1 + 1.5^2.
     assert h.mesh_id.tolist() == [cyl, hyp, hyp, cyl]
     assert h.t[0] == pytest.approx(4) and h.t[3] == pytest.approx(1)
@@ -324,6 +352,7 @@ def test_general_quadric_cylinder_and_hyperboloid():
 
 def test_placed_quadrics_are_intersected_in_their_own_frame():
     from shapekit import transform as T
+
     scene = RayScene()
     # The unit sphere scaled to semi-axes (3, 1, 1), turned 90 degrees about z, moved to (0, 0, 5):
     # an ellipsoid whose long axis is y.
@@ -339,7 +368,7 @@ def test_placed_quadrics_are_intersected_in_their_own_frame():
     np.testing.assert_allclose(h.t[:3], [10 - 3, 10 - 1, 4], atol=1e-9)  # long axis 3 along y, 1 along x
     assert h.t[4] == pytest.approx(4)
     np.testing.assert_allclose(h.normal[0], [0, -1, 0], atol=1e-6)
-    np.testing.assert_allclose(h.normal[2], [0, 0, 1], atol=1e-6)   # the cylinder's top, seen from above
+    np.testing.assert_allclose(h.normal[2], [0, 0, 1], atol=1e-6)  # the cylinder's top, seen from above
     # Random rays against the reference, which maps the rays into each quadric's frame instead.
     rng = np.random.default_rng(4)
     o, d = rng.normal(size=(4000, 3)) * 5, rng.normal(size=(4000, 3))
@@ -383,13 +412,17 @@ def test_split_votes_fall_back_to_the_winding_number():
     scene = RayScene((v, f))
     centre = np.zeros((1, 3))
     assert not scene.contains(centre, method="vote")[0]
-    assert scene.contains(centre)[0]                      # default "vote+winding"
+    assert scene.contains(centre)[0]  # default "vote+winding"
     assert scene.contains(centre, method="winding")[0]
     w = scene.winding_number(centre)[0]
     assert 0.95 < w < 1
-    assert w == pytest.approx(ref.winding_number([{"kind": "mesh", "vertices": v, "offsets": 3 * np.arange(len(f) + 1),
-                                                   "indices": f.ravel()}], centre)[0], abs=1e-12)
-    with shapekit.checked():   # the reference follows the same vote-then-winding rule
+    assert w == pytest.approx(
+        ref.winding_number(
+            [{"kind": "mesh", "vertices": v, "offsets": 3 * np.arange(len(f) + 1), "indices": f.ravel()}], centre
+        )[0],
+        abs=1e-12,
+    )
+    with shapekit.checked():  # the reference follows the same vote-then-winding rule
         for method in ("vote", "vote+winding", "winding"):
             scene.contains(np.array([[0, 0, 0], [0.3, 0.1, -0.2], [2, 0, 0]]), method=method)
     # An open hemisphere: winding number 1/2 at the centre of its rim's disc.
@@ -529,7 +562,7 @@ def test_depth_image_of_a_sphere():
     ys, xs = np.mgrid[-1.2:1.2:64j, -1.2:1.2:64j]
     o = np.c_[xs.ravel(), ys.ravel(), np.full(xs.size, 5.0)]
     depth = scene.intersect(o, np.tile([0, 0, -1.0], (len(o), 1))).t.reshape(64, 64)
-    r2 = xs ** 2 + ys ** 2
+    r2 = xs**2 + ys**2
     inside = r2 < 0.95
     np.testing.assert_allclose(depth[inside], 5 - np.sqrt(1 - r2[inside]), atol=0.03)  # chords of the icosphere
     assert np.all(np.isinf(depth[r2 > 1.01]))
@@ -539,7 +572,7 @@ def test_concurrent_queries_share_one_scene():
     from concurrent.futures import ThreadPoolExecutor
 
     v, f = icosphere(3)
-    scene = RayScene((v, f))          # not committed yet: the first queries race to build it
+    scene = RayScene((v, f))  # not committed yet: the first queries race to build it
     o, d = random_rays(v, 8000, seed=11)
     with shapekit.checked(False), ThreadPoolExecutor(4) as pool:
         results = list(pool.map(lambda _: scene.intersect(o, d).face_id, range(4)))
@@ -558,7 +591,7 @@ def quadric_scene(q, lo, hi, transform=None):
 
 
 def assert_matches_reference(scene, pts, rtol=1e-9):
-    with shapekit.checked(False):   # compared with the reference right here
+    with shapekit.checked(False):  # compared with the reference right here
         got = scene.closest_point(pts)
     want = ref.closest_point(reference_shapes(scene), pts)
     np.testing.assert_allclose(got.distance, want["distance"], rtol=rtol, atol=1e-12)
@@ -587,7 +620,9 @@ def test_closest_point_on_quadric_spheres_and_ellipsoids():
     np.testing.assert_allclose(got.point, pts / r[:, None], atol=1e-12)
     assert np.all(got.mesh_id == 0) and np.all(got.face_id == 0)
     c = np.array([1, -2, 0.5])
-    np.testing.assert_allclose(moved.closest_point(pts + c).distance, np.abs(np.linalg.norm(pts, axis=1) - 2), atol=1e-12)
+    np.testing.assert_allclose(
+        moved.closest_point(pts + c).distance, np.abs(np.linalg.norm(pts, axis=1) - 2), atol=1e-12
+    )
     # The centre: every point is nearest; a point on the sphere: itself.
     np.testing.assert_allclose(scene.closest_point([[0, 0, 0], [0.6, 0, 0.8]]).distance, [1, 0], atol=1e-12)
     # An ellipsoid x^2 / 4 + y^2 + z^2 / 0.25 = 1, against the reference and on the surface.
@@ -604,7 +639,7 @@ def test_closest_point_on_quadric_spheres_and_ellipsoids():
 
 
 def test_closest_point_on_a_clipped_cylinder_is_on_the_rim_beyond_its_ends():
-    scene = quadric_scene([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1])   # x^2 + y^2 = 1, |z| <= 1
+    scene = quadric_scene([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1])  # x^2 + y^2 = 1, |z| <= 1
     rng = np.random.default_rng(21)
     phi = rng.random(500) * 2 * np.pi
     rho = rng.random(500) * 3
@@ -615,12 +650,13 @@ def test_closest_point_on_a_clipped_cylinder_is_on_the_rim_beyond_its_ends():
     want = np.where(beyond, np.hypot(rho - 1, np.abs(z) - 1), np.abs(rho - 1))
     np.testing.assert_allclose(got.distance, want, rtol=1e-12, atol=1e-12)
     rim = got.point[beyond]
-    np.testing.assert_allclose(np.abs(rim[:, 2]), 1, atol=1e-12)                      # on the rim circle
+    np.testing.assert_allclose(np.abs(rim[:, 2]), 1, atol=1e-12)  # on the rim circle
     np.testing.assert_allclose(np.hypot(rim[:, 0], rim[:, 1]), 1, atol=1e-12)
     np.testing.assert_allclose(np.arctan2(rim[:, 1], rim[:, 0]) % (2 * np.pi), phi[beyond], atol=1e-9)
     # On the axis (every direction ties) and at the rim itself.
-    np.testing.assert_allclose(scene.closest_point([[0, 0, 0], [0, 0, 3], [1, 0, 1]]).distance,
-                               [1, np.sqrt(5), 0], atol=1e-12)
+    np.testing.assert_allclose(
+        scene.closest_point([[0, 0, 0], [0, 0, 3], [1, 0, 1]]).distance, [1, np.sqrt(5), 0], atol=1e-12
+    )
     assert_matches_reference(scene, pts[:300])
 
 
@@ -648,6 +684,7 @@ def test_closest_point_on_hyperboloid_and_paraboloid():
 
 def test_closest_point_on_placed_quadrics():
     from shapekit import transform as T
+
     # The unit sphere scaled to semi-axes (3, 1, 0.5), turned and moved: a non-rigid placement,
     # solved in world space. From 2 units beyond the end of its long axis: distance 2.
     place = T.compose(T.translation([1, -1, 2]), T.rotation_z(0.7), T.rotation_x(0.4), T.scaling([3, 1, 0.5]))
@@ -668,11 +705,11 @@ def test_closest_point_on_placed_quadrics():
 def test_closest_point_random_points_on_general_quadrics_vs_reference():
     rng = np.random.default_rng(24)
     quadrics = [
-        ([1, 2, -0.5, 0.3, 0.2, -0.4, 0.1, 0.2, 0.3, -1], [-1.2, -1, -0.8], [1, 1.1, 0.9]),   # tilted hyperboloid
-        ([1, -1, 0, 0, 0, 0, 0, 0, -1, 0], [-1.5] * 3, [1.5] * 3),                             # saddle z = x^2 - y^2
-        ([1, 1, -1, 0, 0, 0, 0, 0, 0, 0], [-1, -1, 0], [1, 1, 1]),                             # cone, apex on a face
-        ([0, 0, 0, 0, 0, 0, 1, 1, 1, -0.5], [-1] * 3, [1] * 3),                                # a plane
-        ([1, 0, 0, 0, 0, 0, 0, 1, 0, 0], [-1] * 3, [1] * 3),                                   # parabolic cylinder
+        ([1, 2, -0.5, 0.3, 0.2, -0.4, 0.1, 0.2, 0.3, -1], [-1.2, -1, -0.8], [1, 1.1, 0.9]),  # tilted hyperboloid
+        ([1, -1, 0, 0, 0, 0, 0, 0, -1, 0], [-1.5] * 3, [1.5] * 3),  # saddle z = x^2 - y^2
+        ([1, 1, -1, 0, 0, 0, 0, 0, 0, 0], [-1, -1, 0], [1, 1, 1]),  # cone, apex on a face
+        ([0, 0, 0, 0, 0, 0, 1, 1, 1, -0.5], [-1] * 3, [1] * 3),  # a plane
+        ([1, 0, 0, 0, 0, 0, 0, 1, 0, 0], [-1] * 3, [1] * 3),  # parabolic cylinder
     ]
     for q, lo, hi in quadrics:
         scene = quadric_scene(q, lo, hi)
@@ -701,12 +738,19 @@ def test_signed_distance_of_a_closed_ellipsoid():
 
 def test_closest_point_mixed_scene_in_checked_mode():
     from shapekit import transform as T
+
     v, f = icosphere(2)
     scene = RayScene([(v, f)], transforms=[T.translation([-3, 0, 0])])
     scene.add_sphere(1, center=[3, 0, 0])
-    cyl = scene.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1], transform=T.translation([0, 3, 0]))
-    hyp = scene.add_quadric([1, 1, -1, 0, 0, 0, 0, 0, 0, -1], [-2, -2, -1], [2, 2, 1],
-                            transform=T.compose(T.translation([0, -3, 0]), T.scaling([0.5, 0.5, 1])))
+    cyl = scene.add_quadric(
+        [1, 1, 0, 0, 0, 0, 0, 0, 0, -1], [-1, -1, -1], [1, 1, 1], transform=T.translation([0, 3, 0])
+    )
+    hyp = scene.add_quadric(
+        [1, 1, -1, 0, 0, 0, 0, 0, 0, -1],
+        [-2, -2, -1],
+        [2, 2, 1],
+        transform=T.compose(T.translation([0, -3, 0]), T.scaling([0.5, 0.5, 1])),
+    )
     rng = np.random.default_rng(26)
     pts = rng.normal(size=(200, 3)) * 3
     with shapekit.checked():
@@ -726,6 +770,7 @@ def test_closest_point_mixed_scene_in_checked_mode():
         def closest_point(self, p):
             point, mesh_id, face_id, distance = real(p)
             return point, mesh_id, face_id, distance * 1.01
+
     scene._scene_real, scene._scene = scene._scene, Tampered()
     with shapekit.checked(), pytest.raises(Exception, match="closest_point"):
         scene.closest_point(pts[:20])
@@ -756,7 +801,8 @@ def test_huge_ray_origins_are_traced_not_aborted():
 
 
 def test_huge_ray_origins_through_csg_surfaces_and_renderer():
-    out = run_isolated("""
+    out = run_isolated(
+        """
         import numpy as np
         from shapekit import csg, primitives, rendering, surfaces
         tree = csg.Tree(csg.Union(csg.Primitive("icosphere"), csg.Primitive("box")))
@@ -767,7 +813,9 @@ def test_huge_ray_origins_through_csg_surfaces_and_renderer():
         camera = rendering.Camera(position=(0, 0, 1e19), near=1e18, far=2e19, fov_y=1e-18, width=8, height=8)
         rendering.render_mesh(primitives.icosphere(2), camera, algorithm="raytrace")
         print("ok")
-    """, checked=False)  # the references trace in double from 1e19: thousands of units off
+    """,
+        checked=False,
+    )  # the references trace in double from 1e19: thousands of units off
     assert out.strip() == "ok"
 
 
@@ -793,7 +841,8 @@ def test_tiny_and_huge_ray_directions_hit_what_they_point_at():
 def test_updates_and_additions_wait_for_concurrent_queries():
     # RayScene.update() / add_mesh() while other threads queried the scene once aborted (Embree
     # buffers changed under a traversal). Each query must see one whole state of the scene.
-    out = run_isolated("""
+    out = run_isolated(
+        """
         import threading
         import numpy as np
         from shapekit import primitives
@@ -833,7 +882,9 @@ def test_updates_and_additions_wait_for_concurrent_queries():
         assert not errors, errors[:3]
         assert 1 <= len(seen) <= 2, seen
         print("ok")
-    """, timeout=300)
+    """,
+        timeout=300,
+    )
     assert out.strip() == "ok"
 
 
@@ -913,8 +964,9 @@ def test_far_from_the_origin_matches_reference(offset):
     np.testing.assert_allclose(hits.t[same] * length[same], expected["t"][same] * length[same], atol=2e-6 * size)
     assert np.all(np.einsum("ij,ij->i", hits.normal[same], expected["normal"][same]) > 0.9999)
     # Hit points: origin + t * direction in double, in the caller's frame.
-    np.testing.assert_allclose(hits.point[same] - C, (o - C)[same] + expected["t"][same, None] * d[same],
-                               atol=2e-6 * size + ulp)
+    np.testing.assert_allclose(
+        hits.point[same] - C, (o - C)[same] + expected["t"][same, None] * d[same], atol=2e-6 * size + ulp
+    )
     assert np.array_equal(scene.occluded(o, d), hits.hit)
     counts = scene.all_hits(o, d).counts
     want = ref.all_hit_counts(shapes, o - C, d)
@@ -972,8 +1024,7 @@ def test_tiny_scenes_match_reference(scale):
     np.testing.assert_allclose(hits.t[same], expected["t"][same], rtol=1e-4)
     np.testing.assert_array_equal(scene.contains(pts), ref.contains(shapes, pts - C))
     want = ref.closest_point(shapes, pts[:300] - C)
-    np.testing.assert_allclose(scene.closest_point(pts[:300]).distance, want["distance"], rtol=1e-9,
-                               atol=1e-12 * size)
+    np.testing.assert_allclose(scene.closest_point(pts[:300]).distance, want["distance"], rtol=1e-9, atol=1e-12 * size)
 
 
 @shapekit.checked(False)  # the double reference still resolves some of these hits, which the scene frame cannot

@@ -5,6 +5,7 @@ starts with values must agree with what it prints); `sh` blocks that call the `s
 command are run through `shapekit.cli.main` in a scratch folder holding a copy of tests/data;
 the other languages (the set-up commands, CMake and C++ snippets) are checked to be declared, so
 that a block in an undeclared language cannot slip past these tests."""
+
 import ast
 import importlib.util
 import io
@@ -88,7 +89,7 @@ def _agrees(claimed, printed):
     mantissa = claimed.lower().split("e")[0]
     digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
     scale = 10.0 ** int(claimed.lower().split("e")[1]) if "e" in claimed.lower() else 1.0
-    return abs(a - b) <= 0.5 * 10.0 ** -digits * scale * (1 + 1e-9)
+    return abs(a - b) <= 0.5 * 10.0**-digits * scale * (1 + 1e-9)
 
 
 class _RecordPrints(ast.NodeTransformer):
@@ -113,15 +114,19 @@ def _run_checking_comments(source, name):
     tree = ast.fix_missing_locations(_RecordPrints().visit(ast.parse(source)))
     namespace = {"__print_at__": print_at}
     exec(compile(tree, name, "exec"), namespace)
-    comments = {token.start[0]: token.string.lstrip("#").strip()
-                for token in tokenize.generate_tokens(io.StringIO(source).readline) if token.type == tokenize.COMMENT}
+    comments = {
+        token.start[0]: token.string.lstrip("#").strip()
+        for token in tokenize.generate_tokens(io.StringIO(source).readline)
+        if token.type == tokenize.COMMENT
+    }
     for line, texts in printed.items():
         claimed = _leading_values(comments.get(line, ""))
         if not claimed or len(texts) != 1:
             continue
         values = _TOKEN.findall(texts[0])
         assert len(values) >= len(claimed) and all(map(_agrees, claimed, values)), (
-            f"{name}, line {line}: the comment says {comments[line]!r} but it prints {texts[0]!r}")
+            f"{name}, line {line}: the comment says {comments[line]!r} but it prints {texts[0]!r}"
+        )
     return namespace
 
 
@@ -160,11 +165,14 @@ def test_offline_check_finds_what_a_page_would_fetch(tmp_path):
     (tmp_path / "index.html").write_text(
         '<link rel="stylesheet" href="https://fonts.example.org/css?family=Roboto">'
         '<script src="//cdn.example.org/x.js"></script><a href="https://example.org/paper.pdf">a paper</a>'
-        '<img src="images/local.png">')
+        '<img src="images/local.png">'
+    )
     (tmp_path / "style.css").write_text("@font-face { src: url(https://fonts.example.org/r.woff2) }")
     assert sorted(check.external_loads(tmp_path)) == [
-        "index.html: //cdn.example.org/x.js", "index.html: https://fonts.example.org/css?family=Roboto",
-        "style.css: https://fonts.example.org/r.woff2"]
+        "index.html: //cdn.example.org/x.js",
+        "index.html: https://fonts.example.org/css?family=Roboto",
+        "style.css: https://fonts.example.org/r.woff2",
+    ]
     assert check.main(["check", str(tmp_path)]) == 1
 
 
@@ -187,8 +195,8 @@ def _shapekit_commands(source):
     commands = []
     for line in source.replace("\\\n", " ").splitlines():
         words = shlex.split(line, comments=True)
-        if ">" in words:   # output redirected to a file: the command is what is tested
-            words = words[:words.index(">")]
+        if ">" in words:  # output redirected to a file: the command is what is tested
+            words = words[: words.index(">")]
         if words and words[0] == "shapekit":
             commands.append(words[1:])
     return commands
@@ -206,8 +214,8 @@ def test_shell_example_runs(source, tmp_path, monkeypatch):
     shutil.copytree(ROOT / "tests" / "data", tmp_path / "tests" / "data")
     monkeypatch.chdir(tmp_path)
     for words in commands:
-        if "--scheduler" in words:   # a cluster address the example names: run it on local processes
+        if "--scheduler" in words:  # a cluster address the example names: run it on local processes
             at = words.index("--scheduler")
-            words = words[:at] + words[at + 2:]
+            words = words[:at] + words[at + 2 :]
         assert main(words) == 0, shlex.join(["shapekit", *words])
     assert os.getcwd() == str(tmp_path)

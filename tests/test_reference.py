@@ -34,12 +34,22 @@ MESH_EXTENSIONS = (".obj", ".off", ".ply", ".stl")
 _UNSTATED = object()
 
 
-def _row(V, F, *, comps=1, loops=0, nm_edges=0, nm_verts=0, inconsistent=0, unref=0,
-         genus=_UNSTATED, volume=None):
+def _row(V, F, *, comps=1, loops=0, nm_edges=0, nm_verts=0, inconsistent=0, unref=0, genus=_UNSTATED, volume=None):
     if (nm_edges or nm_verts) and genus is _UNSTATED:
         genus = None
-    return dict(V=V, F=F, comps=comps, loops=loops, nm_edges=nm_edges, nm_verts=nm_verts,
-                inconsistent=inconsistent, unref=unref, genus=genus, closed=loops == 0, volume=volume)
+    return dict(
+        V=V,
+        F=F,
+        comps=comps,
+        loops=loops,
+        nm_edges=nm_edges,
+        nm_verts=nm_verts,
+        inconsistent=inconsistent,
+        unref=unref,
+        genus=genus,
+        closed=loops == 0,
+        volume=volume,
+    )
 
 
 def _closed(V, F, genus=0, **kw):
@@ -189,10 +199,15 @@ def test_shared_mesh_matches_readme(rel):
         vertices, faces = d["vertices"], _faces(d)
     t = topology(vertices, faces)
     got = dict(
-        V=t.n_vertices, F=t.n_faces, comps=t.n_components, loops=t.n_boundary_loops,
-        nm_edges=len(t.nonmanifold_edges), nm_verts=len(t.nonmanifold_vertices),
+        V=t.n_vertices,
+        F=t.n_faces,
+        comps=t.n_components,
+        loops=t.n_boundary_loops,
+        nm_edges=len(t.nonmanifold_edges),
+        nm_verts=len(t.nonmanifold_vertices),
         inconsistent=count_inconsistent_edges(faces, t.n_vertices),
-        unref=t.n_unreferenced_vertices, closed=t.is_closed,
+        unref=t.n_unreferenced_vertices,
+        closed=t.is_closed,
     )
     want = {k: exp[k] for k in got}
     assert got == want
@@ -309,10 +324,14 @@ def test_torus_4x4():
     n = 4
     R, r = 2.0, 1.0
     a = 2 * np.pi * np.arange(n) / n
-    v = np.array([[(R + r * np.cos(q)) * np.cos(p), (R + r * np.cos(q)) * np.sin(p), r * np.sin(q)]
-                  for p in a for q in a])
-    f = [[i * n + j, ((i + 1) % n) * n + j, ((i + 1) % n) * n + (j + 1) % n, i * n + (j + 1) % n]
-         for i in range(n) for j in range(n)]
+    v = np.array(
+        [[(R + r * np.cos(q)) * np.cos(p), (R + r * np.cos(q)) * np.sin(p), r * np.sin(q)] for p in a for q in a]
+    )
+    f = [
+        [i * n + j, ((i + 1) % n) * n + j, ((i + 1) % n) * n + (j + 1) % n, i * n + (j + 1) % n]
+        for i in range(n)
+        for j in range(n)
+    ]
     t = topology(v, f)
     assert (t.n_vertices, t.n_edges, t.n_faces) == (16, 32, 16)
     assert t.is_closed and t.euler_characteristic == 0 and t.genus == 1
@@ -326,8 +345,12 @@ def test_moebius_strip():
     f = [[top[i], top[i + 1], bot[i + 1], bot[i]] for i in range(n - 1)]
     f.append([top[n - 1], bot[0], top[0], bot[n - 1]])  # the half twist
     ang = np.pi * np.arange(n) / n
-    v = np.concatenate([np.c_[np.cos(2 * ang), np.sin(2 * ang), 0.3 * np.cos(ang)],
-                        np.c_[np.cos(2 * ang), np.sin(2 * ang), -0.3 * np.cos(ang)]])
+    v = np.concatenate(
+        [
+            np.c_[np.cos(2 * ang), np.sin(2 * ang), 0.3 * np.cos(ang)],
+            np.c_[np.cos(2 * ang), np.sin(2 * ang), -0.3 * np.cos(ang)],
+        ]
+    )
     t = topology(v, f)
     assert not t.is_orientable and not t.is_consistently_oriented
     assert t.genus is None
@@ -415,11 +438,26 @@ def _report(vertices, faces) -> Topology:
 def test_topology_fields_and_output():
     names = [f.name for f in dataclasses.fields(Topology)]
     assert names == [
-        "n_vertices", "n_edges", "n_faces", "n_unreferenced_vertices", "n_boundary_edges",
-        "n_boundary_loops", "boundary_loops", "n_components", "euler_characteristic", "genus",
-        "is_closed", "is_edge_manifold", "is_vertex_manifold", "nonmanifold_edges",
-        "nonmanifold_vertices", "is_orientable", "is_consistently_oriented", "signed_volume",
-        "area", "bbox",
+        "n_vertices",
+        "n_edges",
+        "n_faces",
+        "n_unreferenced_vertices",
+        "n_boundary_edges",
+        "n_boundary_loops",
+        "boundary_loops",
+        "n_components",
+        "euler_characteristic",
+        "genus",
+        "is_closed",
+        "is_edge_manifold",
+        "is_vertex_manifold",
+        "nonmanifold_edges",
+        "nonmanifold_vertices",
+        "is_orientable",
+        "is_consistently_oriented",
+        "signed_volume",
+        "area",
+        "bbox",
     ]
     assert [f.name for f in dataclasses.fields(topology([], []))] == names
     t = _report([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 2], [1, 0, 3], [0, 1, 3]])
@@ -441,13 +479,17 @@ def test_topology_fields_and_output():
 def test_topology_differences():
     base = _report([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2, 3]])
     assert base.boundary_loops[0].tolist() == [0, 1, 2, 3]
-    same = dataclasses.replace(base, boundary_loops=[np.array([2, 1, 0, 3])],
-                               area=base.area * (1 + 1e-12))
+    same = dataclasses.replace(base, boundary_loops=[np.array([2, 1, 0, 3])], area=base.area * (1 + 1e-12))
     assert topology_differences(base, same) == []
     assert base != same  # == is exact for floats
-    other = dataclasses.replace(base, boundary_loops=[np.array([0, 2, 1, 3])], n_edges=5,
-                                area=2.0, genus=None,
-                                nonmanifold_vertices=np.array([3]))
+    other = dataclasses.replace(
+        base,
+        boundary_loops=[np.array([0, 2, 1, 3])],
+        n_edges=5,
+        area=2.0,
+        genus=None,
+        nonmanifold_vertices=np.array([3]),
+    )
     diffs = topology_differences(base, other, labels=("core", "reference"))
     text = "\n".join(diffs)
     assert len(diffs) == 5
@@ -474,23 +516,30 @@ def test_as_csr_forms():
     assert off.tolist() == [0] and idx.size == 0
 
 
-@pytest.mark.parametrize("faces, n, message", [
-    (np.array([[0.0, 1.0, 2.0]]), None, r"integer dtype, got float64 \(float arrays are rejected"),
-    ([[0, 1, 2], [0, 1.5, 2]], None, r"face 1 must have an integer dtype"),
-    ([[0, 1, 2], [0, 1, 905]], 900, r"^face 1 refers to vertex 905 but there are only 900 vertices$"),
-    ([[0, 1, 2], [3, 4, 5], [0, -1, 2]], None, r"^face 2 refers to vertex -1 \(negative"),
-    ([[0, 1, 2], [0, 1, 2], [0, 1, 2], [0, 1]], None, r"^face 3 has 2 corners"),
-    (np.array([[0, 1]]), None, r"^face 0 has 2 corners"),
-    (np.array([0, 1, 2]), None, r"2-D \(m, k\) array.*shape \(3,\)"),
-    (np.zeros((1, 3, 1), dtype=int), None, r"shape \(1, 3, 1\)"),
-    ((np.array([1, 4]), np.arange(3)), None, r"offsets must start at 0, got offsets\[0\] = 1"),
-    ((np.array([0, 3, 2, 6]), np.arange(6)), None, r"offsets\[2\] = 2 < offsets\[1\] = 3"),
-    ((np.array([0, 3]), np.arange(4)), None, r"offsets\[-1\] = 3 must equal len\(indices\) = 4"),
-    ((np.array([[0, 3]]), np.arange(3)), None, r"offsets must be 1-D"),
-    ((np.array([0, 3]), np.arange(3.0)), None, r"indices must have an integer dtype"),
-    ((np.array([0, 3, 5, 8]), np.arange(8)), None, r"^face 1 has 2 corners"),
-    ((np.array([0, 3, 6]), np.array([0, 1, 2, 0, 1, 12])), 10, r"^face 1 refers to vertex 12 but there are only 10"),
-])
+@pytest.mark.parametrize(
+    "faces, n, message",
+    [
+        (np.array([[0.0, 1.0, 2.0]]), None, r"integer dtype, got float64 \(float arrays are rejected"),
+        ([[0, 1, 2], [0, 1.5, 2]], None, r"face 1 must have an integer dtype"),
+        ([[0, 1, 2], [0, 1, 905]], 900, r"^face 1 refers to vertex 905 but there are only 900 vertices$"),
+        ([[0, 1, 2], [3, 4, 5], [0, -1, 2]], None, r"^face 2 refers to vertex -1 \(negative"),
+        ([[0, 1, 2], [0, 1, 2], [0, 1, 2], [0, 1]], None, r"^face 3 has 2 corners"),
+        (np.array([[0, 1]]), None, r"^face 0 has 2 corners"),
+        (np.array([0, 1, 2]), None, r"2-D \(m, k\) array.*shape \(3,\)"),
+        (np.zeros((1, 3, 1), dtype=int), None, r"shape \(1, 3, 1\)"),
+        ((np.array([1, 4]), np.arange(3)), None, r"offsets must start at 0, got offsets\[0\] = 1"),
+        ((np.array([0, 3, 2, 6]), np.arange(6)), None, r"offsets\[2\] = 2 < offsets\[1\] = 3"),
+        ((np.array([0, 3]), np.arange(4)), None, r"offsets\[-1\] = 3 must equal len\(indices\) = 4"),
+        ((np.array([[0, 3]]), np.arange(3)), None, r"offsets must be 1-D"),
+        ((np.array([0, 3]), np.arange(3.0)), None, r"indices must have an integer dtype"),
+        ((np.array([0, 3, 5, 8]), np.arange(8)), None, r"^face 1 has 2 corners"),
+        (
+            (np.array([0, 3, 6]), np.array([0, 1, 2, 0, 1, 12])),
+            10,
+            r"^face 1 refers to vertex 12 but there are only 10",
+        ),
+    ],
+)
 def test_as_csr_errors(faces, n, message):
     with pytest.raises(ValueError, match=message):
         as_csr(faces, n)
@@ -598,9 +647,7 @@ def _write_ply(path, fmt, list_name="vertex_indices", ct="uchar", it="int", face
     colors = (np.arange(len(_PLY_V) * 4).reshape(-1, 4) * 10) % 256
     codes = {"uchar": "B", "int": "i", "uint": "I", "ushort": "H", "short": "h"}
     if fmt == "ascii":
-        body = "".join(
-            " ".join(map(str, list(v) + [0, 0, 1] + list(c))) + "\n" for v, c in zip(_PLY_V, colors)
-        )
+        body = "".join(" ".join(map(str, list(v) + [0, 0, 1] + list(c))) + "\n" for v, c in zip(_PLY_V, colors))
         body += "".join(f"{len(f)} {' '.join(map(str, f))}\n" for f in faces) + "0 1\n"
         path.write_bytes(header.encode() + body.encode())
     else:
@@ -633,7 +680,9 @@ def test_read_ply_fixed_size_faces_and_errors(tmp_path, fmt):
     tris = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 2, 1], [0, 3, 2]]
     _write_ply(p, fmt, faces=tris)
     d = read_ply(p)
-    assert d["offsets"].tolist() == list(range(0, 19, 3)) and d["indices"].tolist() == [i for face in tris for i in face]
+    assert d["offsets"].tolist() == list(range(0, 19, 3)) and d["indices"].tolist() == [
+        i for face in tris for i in face
+    ]
     _write_ply(p, fmt, faces=[[0, 1, 9]])
     with pytest.raises(ValueError, match="face 0 refers to vertex 9 but there are only 5 vertices"):
         read_ply(p)
@@ -645,12 +694,16 @@ def test_read_ply_fixed_size_faces_and_errors(tmp_path, fmt):
 def test_read_stl_ascii_and_binary(tmp_path):
     tris = np.array([[[0, 0, 0], [0, 1, 0], [1, 0, 0]], [[0, 0, 0], [1, 0, 0], [0, 0, 1]]], dtype=np.float32)
     normals = np.array([[0, 0, -1], [0, -1, 0]], dtype=np.float32)
-    text = "solid t\n" + "".join(
-        f"  facet normal {' '.join(map(str, n))}\n    outer loop\n"
-        + "".join(f"      vertex {' '.join(map(str, v))}\n" for v in tri)
-        + "    endloop\n  endfacet\n"
-        for n, tri in zip(normals.tolist(), tris.tolist())
-    ) + "endsolid t\n"
+    text = (
+        "solid t\n"
+        + "".join(
+            f"  facet normal {' '.join(map(str, n))}\n    outer loop\n"
+            + "".join(f"      vertex {' '.join(map(str, v))}\n" for v in tri)
+            + "    endloop\n  endfacet\n"
+            for n, tri in zip(normals.tolist(), tris.tolist())
+        )
+        + "endsolid t\n"
+    )
     (tmp_path / "a.stl").write_text(text)
     header = b"solid but actually binary".ljust(80, b" ")
     body = b"".join(n.tobytes() + t.tobytes() + b"\0\0" for n, t in zip(normals, tris))

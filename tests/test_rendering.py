@@ -1,4 +1,5 @@
 """shapekit.rendering: Camera, the C++ z-buffer (fill rule, clipping, interpolation) vs the numpy reference."""
+
 import math
 import struct
 import sys
@@ -142,7 +143,7 @@ def test_projected_square_area_matches_analytic_area():
     img = render_mesh((v, [[0, 1, 2, 3]]), cam, return_buffers=True)
     side_px = s * (cam.height / 2) / (dist * math.tan(cam.fov_y / 2))
     covered = (img.face_id == 0).sum()
-    assert abs(covered - side_px ** 2) <= 4 * side_px + 4
+    assert abs(covered - side_px**2) <= 4 * side_px + 4
     ortho = Camera(position=(0, 0, 3), target=(0, 0, 0), ortho_height=2.0, width=101, height=101)
     covered = (render_mesh((v, [[0, 1, 2, 3]]), ortho, return_buffers=True).face_id == 0).sum()
     assert abs(covered - (101 / 2.0) ** 2) <= 4 * 50.5
@@ -172,8 +173,16 @@ def test_depth_of_a_plane_equals_the_analytic_depth():
 def test_flat_shading_of_a_cube_face_is_the_lambert_value(cube_quads):
     light = DirectionalLight(direction=(-0.3, -0.5, -0.8))
     cam = Camera(position=(2.5, 2.0, 3.0), target=(0.5, 0.5, 0.5), width=64, height=64)
-    res = render_mesh(cube_quads, cam, shading="flat", lights=[light], color=(0.9, 0.6, 0.3), ambient=0.1,
-                      diffuse=0.9, return_buffers=True)
+    res = render_mesh(
+        cube_quads,
+        cam,
+        shading="flat",
+        lights=[light],
+        color=(0.9, 0.6, 0.3),
+        ambient=0.1,
+        diffuse=0.9,
+        return_buffers=True,
+    )
     normals = np.array([[0, 0, -1], [0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0]], float)
     seen = 0
     for f in range(6):
@@ -224,8 +233,14 @@ def test_painter_equals_zbuffer_without_cyclic_overlap():
     for i in range(6):  # stacked parallel squares at different depths, overlapping on screen
         c = rng.uniform(-0.6, 0.6, 2)
         z = -i * 0.4
-        quads.append([[c[0] - 0.5, c[1] - 0.5, z], [c[0] + 0.5, c[1] - 0.5, z], [c[0] + 0.5, c[1] + 0.5, z],
-                      [c[0] - 0.5, c[1] + 0.5, z]])
+        quads.append(
+            [
+                [c[0] - 0.5, c[1] - 0.5, z],
+                [c[0] + 0.5, c[1] - 0.5, z],
+                [c[0] + 0.5, c[1] + 0.5, z],
+                [c[0] - 0.5, c[1] + 0.5, z],
+            ]
+        )
     v = np.array(quads).reshape(-1, 3)
     f = np.arange(len(v)).reshape(-1, 4)
     cam = Camera(position=(0.2, 0.1, 4), target=(0, 0, -1), width=64, height=64)
@@ -313,7 +328,9 @@ def test_gouraud_and_phong_agree_on_a_fine_sphere():
 
 def test_vertex_colors_and_specular(tetrahedron):
     v, f = tetrahedron
-    mesh = shapekit.Mesh(v, f, attributes={"vertex_colors": np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255], [255] * 3])})
+    mesh = shapekit.Mesh(
+        v, f, attributes={"vertex_colors": np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255], [255] * 3])}
+    )
     cam = Camera(position=(2, 1.5, 2.5), target=(0.3, 0.3, 0.3), width=48, height=48)
     img = render_mesh(mesh, cam, shading="phong", specular=0.5)
     assert img.shape == (48, 48, 3) and img.dtype == np.uint8
@@ -327,7 +344,7 @@ def test_zlib_png_writer_round_trip():
     w, h = struct.unpack(">II", data[16:24])
     assert (w, h) == (7, 5)
     idat_len = struct.unpack(">I", data[33:37])[0]
-    raw = np.frombuffer(zlib.decompress(data[41:41 + idat_len]), np.uint8).reshape(5, 1 + 21)
+    raw = np.frombuffer(zlib.decompress(data[41 : 41 + idat_len]), np.uint8).reshape(5, 1 + 21)
     np.testing.assert_array_equal(raw[:, 1:].reshape(5, 7, 3), img)
 
 
@@ -365,8 +382,15 @@ def test_random_soup_with_clipping_matches_reference(seed):
     v = rng.uniform(-2, 2, (150, 3)) + [0, 0, -0.2]
     tris = rng.integers(0, 150, (50, 3))
     tris = tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])]
-    cam = Camera(position=(0, 0, 1.5), target=(0, 0, -1), width=56, height=44, near=0.3, far=6,
-                 ortho_height=None if seed % 2 == 0 else 3.0)
+    cam = Camera(
+        position=(0, 0, 1.5),
+        target=(0, 0, -1),
+        width=56,
+        height=44,
+        near=0.3,
+        far=6,
+        ortho_height=None if seed % 2 == 0 else 3.0,
+    )
     attr = rng.uniform(0, 1, (150, 2)).astype(np.float32)
     for cull in (True, False):
         got = rasterize(cam, v, tris, None, attr, cull_backfaces=cull)
@@ -405,8 +429,9 @@ def assert_same_surfaces(got, ref, algorithm, tie_fraction=0.005):
     same = (got.face_id == ref.face_id) & (ref.face_id >= 0)
     # A polygon's fan triangles share its face id: along split lines the neighbouring triangle
     # of a non-planar quad may show, at a depth within the tie tolerance.
-    np.testing.assert_allclose(got.depth[same], ref.depth[same], rtol=0,
-                               atol=1e-5 if algorithm in ("painter", "bsp") else 1e-6)
+    np.testing.assert_allclose(
+        got.depth[same], ref.depth[same], rtol=0, atol=1e-5 if algorithm in ("painter", "bsp") else 1e-6
+    )
     return ties, others
 
 
@@ -422,8 +447,10 @@ def sphere_pair():
 @pytest.mark.parametrize("cull", [True, False])
 def test_every_algorithm_sees_the_zbuffer_surfaces(algorithm, cull):
     v, f = sphere_pair()
-    for cam in (Camera(position=(1.5, 1.2, 3.5), target=(0.3, 0.1, 0), width=96, height=80),
-                Camera(position=(-2, 3, 2.5), target=(0.3, 0.1, 0), ortho_height=3.0, width=64, height=64)):
+    for cam in (
+        Camera(position=(1.5, 1.2, 3.5), target=(0.3, 0.1, 0), width=96, height=80),
+        Camera(position=(-2, 3, 2.5), target=(0.3, 0.1, 0), ortho_height=3.0, width=64, height=64),
+    ):
         ref = render_mesh((v, f), cam, return_buffers=True, cull_backfaces=cull)
         got = render_mesh((v, f), cam, return_buffers=True, cull_backfaces=cull, algorithm=algorithm)
         assert_same_surfaces(got, ref, algorithm)
@@ -529,8 +556,9 @@ def test_abuffer_blends_transparent_faces_and_antialiases_edges():
     mesh = shapekit.Mesh(v, f)
     mesh.attributes["vertex_colors"] = np.array([[1, 0, 0]] * 4 + [[0, 0, 1]] * 4, float)
     cam = Camera(position=(0, 0, 5), target=(0, 0, 0), width=64, height=64, ortho_height=3.0)
-    res = render_mesh(mesh, cam, algorithm="abuffer", ambient=1.0, diffuse=0.0, opacity=[0.5, 1.0],
-                      return_buffers=True, dtype=float)
+    res = render_mesh(
+        mesh, cam, algorithm="abuffer", ambient=1.0, diffuse=0.0, opacity=[0.5, 1.0], return_buffers=True, dtype=float
+    )
     img = res.image
     assert img.shape == (64, 64, 4)
     ref = render_mesh(mesh, cam, return_buffers=True)
@@ -555,8 +583,9 @@ def test_abuffer_blends_transparent_faces_and_antialiases_edges():
     np.testing.assert_allclose(a[10:50, 17:60], 1.0, atol=1e-6)
     np.testing.assert_allclose(a[10:50, :16], 0.0, atol=1e-6)
     # Per-vertex opacity is interpolated: constant per square gives the per-face result.
-    per_vertex = render_mesh(mesh, cam, algorithm="abuffer", ambient=1.0, diffuse=0.0, opacity=[0.5] * 4 + [1.0] * 4,
-                             dtype=float)
+    per_vertex = render_mesh(
+        mesh, cam, algorithm="abuffer", ambient=1.0, diffuse=0.0, opacity=[0.5] * 4 + [1.0] * 4, dtype=float
+    )
     np.testing.assert_allclose(per_vertex, img, atol=1e-6)
     with pytest.raises(ValueError):
         render_mesh(mesh, cam, algorithm="abuffer", opacity=[0.5])
@@ -587,21 +616,24 @@ def test_raytraced_shadows_and_analytic_sphere():
     ground = np.array([[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]], float)
     scene = shapekit.RayScene([(ground, [[0, 1, 2, 3]])])
     sphere = scene.add_sphere(1.0, center=(0, 1.5, 0))
-    cam = Camera(position=(0, 8, 0.001), target=(0, 0, 0), up=(0, 0, -1), ortho_height=8.0, width=80, height=80,
-                 near=1, far=20)
+    cam = Camera(
+        position=(0, 8, 0.001), target=(0, 0, 0), up=(0, 0, -1), ortho_height=8.0, width=80, height=80, near=1, far=20
+    )
     sun = DirectionalLight(direction=(0, -1, 0))
-    res = render_mesh(scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, return_buffers=True,
-                      dtype=float)
+    res = render_mesh(
+        scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, return_buffers=True, dtype=float
+    )
     # The disc of radius 1 seen from above: 10 px per unit, area pi * 100 pixels.
     ids = np.asarray(scene.intersect(*shapekit.rendering.primary_rays(cam)).mesh_id).reshape(80, 80)
     assert abs((ids == sphere).sum() - np.pi * 100) < 12
     # Ground pixels right around the sphere's footprint are in its shadow: ambient only.
-    ground_px = (ids == 0)
+    ground_px = ids == 0
     rows, cols = np.mgrid[0:80, 0:80]
     r = np.hypot(cols + 0.5 - 40, rows + 0.5 - 40) / 10
     assert ground_px[r < 0.9].sum() == 0  # hidden under the sphere from above
-    lit = render_mesh(scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, dtype=float,
-                      shadows=False)
+    lit = render_mesh(
+        scene, cam, algorithm="raytrace", lights=[sun], ambient=0.2, diffuse=0.8, dtype=float, shadows=False
+    )
     np.testing.assert_allclose(res.image[ground_px & (r > 1.2)], lit[ground_px & (r > 1.2)], atol=1e-6)
     top = ids == sphere
     assert (ground_px & (r > 1.2)).sum() > 1000
@@ -623,17 +655,25 @@ GOLDEN = Path(__file__).parent / "data" / "golden"
 
 
 def golden_scenes():
-    cube = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float),
-            np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 4, 7, 3]]))
+    cube = (
+        np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float),
+        np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 4, 7, 3]]),
+    )
     cube_cam = Camera(position=(2.2, 1.8, 2.6), target=(0.5, 0.5, 0.5), width=48, height=48)
     sphere_cam = Camera(position=(1.5, 1.2, 3.5), target=(0.3, 0.1, 0), width=64, height=48)
     lights = [DirectionalLight(direction=(-1, -1.5, -2)), PointLight(position=(3, 4, 5), intensity=0.3)]
     yield "cube_flat", lambda: render_mesh(cube, cube_cam, shading="flat", lights=lights)
     for shading in ("flat", "gouraud", "phong"):
-        yield f"spheres_{shading}", lambda s=shading: render_mesh(sphere_pair(), sphere_cam, shading=s, lights=lights,
-                                                                  specular=0.4)
-    yield "spheres_abuffer", lambda: render_mesh(sphere_pair(), sphere_cam, algorithm="abuffer", shading="gouraud",
-                                                 lights=lights, opacity=0.6)
+        yield (
+            f"spheres_{shading}",
+            lambda s=shading: render_mesh(sphere_pair(), sphere_cam, shading=s, lights=lights, specular=0.4),
+        )
+    yield (
+        "spheres_abuffer",
+        lambda: render_mesh(
+            sphere_pair(), sphere_cam, algorithm="abuffer", shading="gouraud", lights=lights, opacity=0.6
+        ),
+    )
     # The defaults: framed by the camera, three-point lights, Phong with normals split at 30
     # degrees (hard box edges, smooth cylinder side), anti-aliased by 3 x 3 supersampling.
     part = primitives.cylinder(0.5, 1.2, resolution=24)
@@ -697,6 +737,7 @@ def test_show_displays_inline_or_explains(monkeypatch, tetrahedron):
     img = render_mesh(tetrahedron, Camera(width=16, height=16))
     IPython = pytest.importorskip("IPython")
     import IPython.display as display_module
+
     shown = []
     monkeypatch.setattr(IPython, "get_ipython", lambda: object())
     monkeypatch.setattr(display_module, "display", lambda obj: shown.append(obj))
@@ -728,8 +769,9 @@ def test_raytraced_analytic_quadric_renders_directly():
     # orthographic camera: its image is a 1 x 2 rectangle (10 px per unit).
     scene = shapekit.RayScene()
     scene.add_quadric([1, 1, 0, 0, 0, 0, 0, 0, 0, -0.25], (-0.5, -0.5, -1), (0.5, 0.5, 1))
-    cam = Camera(position=(5, 0, 0), target=(0, 0, 0), up=(0, 0, 1), ortho_height=4.0, width=40, height=40, near=1,
-                 far=10)
+    cam = Camera(
+        position=(5, 0, 0), target=(0, 0, 0), up=(0, 0, 1), ortho_height=4.0, width=40, height=40, near=1, far=10
+    )
     res = render_mesh(scene, cam, algorithm="raytrace", return_buffers=True, dtype=float)
     hit = res.face_id >= 0
     assert abs(hit.sum() - 10 * 20) <= 2 * (10 + 20)  # boundary pixels only
@@ -744,15 +786,17 @@ def test_csg_tree_ray_casting_matches_the_rasterized_exact_result():
     # The seeds' CSG display by ray casting: no polygons of the result are made. Its image must
     # show the surfaces the z-buffer shows for the exactly evaluated mesh.
     from shapekit import csg
-    tree = csg.Tree(csg.Primitive("box", size=2.0)
-                    - csg.Primitive("cylinder", radius=0.6, height=3.0, resolution=48)
-                    | csg.Primitive("icosphere", level=3, radius=0.6, center=(0, 0, 1.2)))
+
+    tree = csg.Tree(
+        csg.Primitive("box", size=2.0) - csg.Primitive("cylinder", radius=0.6, height=3.0, resolution=48)
+        | csg.Primitive("icosphere", level=3, radius=0.6, center=(0, 0, 1.2))
+    )
     camera = shapekit.Camera(position=(2.5, 3.5, 4.0), target=(0, 0, 0.2), width=96, height=72)
     cast = shapekit.render(tree, camera, algorithm="raytrace", return_buffers=True)
     exact = shapekit.render(tree.evaluate(), camera, return_buffers=True)
     cast_hit, exact_hit = cast.face_id >= 0, exact.face_id >= 0
     assert cast_hit.sum() > 0.15 * cast_hit.size
-    assert (cast_hit != exact_hit).sum() <= 0.01 * exact_hit.sum()      # silhouette pixels only
+    assert (cast_hit != exact_hit).sum() <= 0.01 * exact_hit.sum()  # silhouette pixels only
     both = cast_hit & exact_hit
     depth_cast = camera.linear_depth(cast.depth[both])
     depth_exact = camera.linear_depth(exact.depth[both])
@@ -767,10 +811,12 @@ def test_csg_tree_ray_casting_matches_the_rasterized_exact_result():
         shapekit.render(tree, camera)
 
 
-@pytest.mark.parametrize("name, value", [("specular", math.nan), ("ambient", -5.0), ("diffuse", math.inf),
-                                         ("shininess", -1.0)])
+@pytest.mark.parametrize(
+    "name, value", [("specular", math.nan), ("ambient", -5.0), ("diffuse", math.inf), ("shininess", -1.0)]
+)
 def test_shading_coefficients_must_be_finite_and_non_negative(name, value):
     from shapekit.primitives import icosphere
+
     with pytest.raises(ValueError, match=name):
         render_mesh(icosphere(1), Camera(width=8, height=8), **{name: value})
 
@@ -791,8 +837,18 @@ def test_phong_reflection_vector_and_blinn_half_vector_by_hand():
     light = DirectionalLight(direction=(-0.6, 0, -0.8))
     for model, expected in (("phong", 0.64), ("blinn", 0.9)):
         for shading in ("flat", "gouraud", "phong"):
-            img = render_mesh(square, cam, shading=shading, lights=[light], ambient=0.0, diffuse=0.0, specular=1.0,
-                              shininess=2.0, specular_model=model, dtype=float)
+            img = render_mesh(
+                square,
+                cam,
+                shading=shading,
+                lights=[light],
+                ambient=0.0,
+                diffuse=0.0,
+                specular=1.0,
+                shininess=2.0,
+                specular_model=model,
+                dtype=float,
+            )
             np.testing.assert_allclose(img, expected, rtol=1e-6)
     # Beside the mirror direction Phong's highlight falls off faster than Blinn's for the same n.
     n, points = np.array([[0, 0, 1.0]]), np.zeros((1, 3))
@@ -803,8 +859,9 @@ def test_phong_reflection_vector_and_blinn_half_vector_by_hand():
         p = ref.shade(np.ones((1, 3)), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0, specular_model="phong")
         b = ref.shade(np.ones((1, 3)), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0, specular_model="blinn")
         assert p[0, 0] == pytest.approx(np.cos(delta) ** 8) and b[0, 0] == pytest.approx(np.cos(delta / 2) ** 8)
-        got = shapekit.rendering._shade(np.ones(3), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0,
-                                        specular_model="phong")
+        got = shapekit.rendering._shade(
+            np.ones(3), n, points, None, -v, [light], 0.0, 0.0, 1.0, 8.0, specular_model="phong"
+        )
         np.testing.assert_allclose(got, p, rtol=1e-12)
     with pytest.raises(ValueError, match="specular_model"):
         render_mesh(square, cam, specular_model="cook-torrance")
@@ -814,10 +871,18 @@ def test_phong_model_matches_its_reference_on_a_sphere():
     v, f = icosphere(3)
     cam = Camera(position=(1.5, 1.0, 3.0), target=(0, 0, 0), width=64, height=64)
     lights = [DirectionalLight(direction=(-1, -1, -2)), PointLight(position=(2, 3, 4), intensity=0.5)]
-    with shapekit.checked():   # every shading call is compared with reference.rendering.shade
+    with shapekit.checked():  # every shading call is compared with reference.rendering.shade
         for shading in ("flat", "gouraud", "phong"):
-            phong = render_mesh((v, f), cam, shading=shading, lights=lights, specular=0.6, shininess=16,
-                                specular_model="phong", dtype=float)
+            phong = render_mesh(
+                (v, f),
+                cam,
+                shading=shading,
+                lights=lights,
+                specular=0.6,
+                shininess=16,
+                specular_model="phong",
+                dtype=float,
+            )
             blinn = render_mesh((v, f), cam, shading=shading, lights=lights, specular=0.6, shininess=16, dtype=float)
             assert np.abs(phong - blinn).max() > 0.05  # the two highlights differ
 
@@ -851,7 +916,7 @@ def _corner_normals_by_loops(mesh, feature_angle):
     """Reference: for every corner, the area-weighted mean over the faces at its vertex within
     the angle of its own face, by plain loops."""
     v, off, idx = mesh.vertices, mesh.face_offsets, mesh.face_indices
-    faces = [idx[off[f]:off[f + 1]] for f in range(len(off) - 1)]
+    faces = [idx[off[f] : off[f + 1]] for f in range(len(off) - 1)]
     newell = []
     for face in faces:
         p = v[face] - v[face[0]]
@@ -864,22 +929,29 @@ def _corner_normals_by_loops(mesh, feature_angle):
     out = []
     for f, face in enumerate(faces):
         for c in face:
-            total = sum(newell[g] for g in at_vertex[int(c)]
-                        if np.dot(unit[f], unit[g]) >= math.cos(math.radians(feature_angle)) - 1e-12)
+            total = sum(
+                newell[g]
+                for g in at_vertex[int(c)]
+                if np.dot(unit[f], unit[g]) >= math.cos(math.radians(feature_angle)) - 1e-12
+            )
             out.append(total / np.linalg.norm(total))
     return np.array(out)
 
 
 def test_corner_normals_split_at_the_feature_angle():
     box = primitives.box((1.0, 2.0, 0.5))
-    np.testing.assert_allclose(corner_normals(box, 30.0), box.face_normals()[np.repeat(np.arange(box.n_faces), np.diff(box.face_offsets))],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        corner_normals(box, 30.0),
+        box.face_normals()[np.repeat(np.arange(box.n_faces), np.diff(box.face_offsets))],
+        atol=1e-12,
+    )
     part = primitives.cylinder(0.5, 1.0, resolution=12)
     for angle in (0.0, 20.0, 45.0, 120.0, 180.0):
         np.testing.assert_allclose(corner_normals(part, angle), _corner_normals_by_loops(part, angle), atol=1e-12)
     sphere = primitives.icosphere(3)
-    np.testing.assert_allclose(corner_normals(sphere, 180.0), sphere.vertex_normals("area")[sphere.face_indices],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        corner_normals(sphere, 180.0), sphere.vertex_normals("area")[sphere.face_indices], atol=1e-12
+    )
     with pytest.raises(ValueError, match="feature_angle"):
         corner_normals(box, 200)
 
@@ -983,7 +1055,7 @@ def test_point_splats_keep_the_nearest_point():
     near, far = [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]
     image = render_points([far, near], cam, colors=[[0, 0, 255], [255, 0, 0]], point_size=3)
     x, y, _ = cam.project([near])[0]
-    block = image[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2]
+    block = image[int(y) - 1 : int(y) + 2, int(x) - 1 : int(x) + 2]
     assert block.shape == (3, 3, 3)
     # Nearer is brighter by depth shading; the red point wins every pixel of its splat.
     assert (block[..., 0] > 0).all() and (block[..., 2] == 0).all()
@@ -996,9 +1068,10 @@ def test_point_splats_keep_the_nearest_point():
 def test_wireframe_hides_exactly_the_edges_between_back_faces():
     from shapekit.rendering import wireframe
 
-    cube = shapekit.Mesh(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1],
-                                   [0, 1, 1]], float),
-                         [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 4, 7, 3]])
+    cube = shapekit.Mesh(
+        np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float),
+        [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 4, 7, 3]],
+    )
     cam = Camera(position=(2.6, 2.1, 3.0), target=(0.5, 0.5, 0.5), width=160, height=160)
     image, seen = wireframe(cube, cam, return_visibility=True)
     edges = shapekit.graph.edges(cube)
@@ -1010,7 +1083,7 @@ def test_wireframe_hides_exactly_the_edges_between_back_faces():
     assert (seen[hidden] < 0.2).all() and (seen[~hidden] > 0.97).all()
     midpoints = cam.project(cube.vertices[edges].mean(axis=1))
     ink = (image == 0).all(axis=2)
-    drawn = np.array([ink[int(y) - 1:int(y) + 2, int(x) - 1:int(x) + 2].any() for x, y, _ in midpoints])
+    drawn = np.array([ink[int(y) - 1 : int(y) + 2, int(x) - 1 : int(x) + 2].any() for x, y, _ in midpoints])
     np.testing.assert_array_equal(drawn, ~hidden)
     everything, seen_all = wireframe(cube, cam, hidden="show", return_visibility=True)
     np.testing.assert_array_equal(seen_all, 1.0)
@@ -1046,7 +1119,9 @@ def test_volume_surface_rendering_matches_the_analytic_sphere():
     both = (marched.face_id >= 0) & (exact.face_id >= 0)
     cosine = np.einsum("ij,ij->i", marched.normal[both], exact.normal[both])
     assert np.median(np.degrees(np.arccos(np.clip(cosine, -1, 1)))) < 1.0
-    np.testing.assert_allclose(cam.linear_depth(marched.depth[both]), cam.linear_depth(exact.depth[both]), atol=0.04)  # a voxel
+    np.testing.assert_allclose(
+        cam.linear_depth(marched.depth[both]), cam.linear_depth(exact.depth[both]), atol=0.04
+    )  # a voxel
 
 
 def test_volume_emission_absorption_of_a_uniform_block():
@@ -1054,8 +1129,9 @@ def test_volume_emission_absorption_of_a_uniform_block():
 
     n, h, rho = 10, 0.1, 2.0
     fog = shapekit.volume.Volume.from_dense(np.full((n, n, n), rho), voxel_size=h)
-    cam = Camera(position=(0.45, 0.45, 5.0), target=(0.45, 0.45, 0.0), ortho_height=0.5, width=9, height=9,
-                 near=1.0, far=10.0)
+    cam = Camera(
+        position=(0.45, 0.45, 5.0), target=(0.45, 0.45, 0.0), ortho_height=0.5, width=9, height=9, near=1.0, far=10.0
+    )
     for absorption in (0.5, 1.0, 3.0):
         image = render_volume(fog, cam, color=(0.0, 0.0, 0.0), background=(1.0, 1.0, 1.0), absorption=absorption)
         # Trilinear densities: the n voxel centres span (n - 1) h, and past the outermost ones
@@ -1085,11 +1161,17 @@ def test_bilinear_coordinates_invert_the_patch():
     from shapekit.reference import polygons as reference_polygons
 
     off_patch = points + rng.normal(scale=0.05, size=points.shape)
-    np.testing.assert_allclose(polygons.bilinear_coordinates(quads, off_patch),
-                               reference_polygons.bilinear_coordinates(quads, off_patch, 8), atol=1e-12)
+    np.testing.assert_allclose(
+        polygons.bilinear_coordinates(quads, off_patch),
+        reference_polygons.bilinear_coordinates(quads, off_patch, 8),
+        atol=1e-12,
+    )
     flat = quads[:, :, :2]
-    np.testing.assert_allclose(polygons.bilinear_coordinates(flat, off_patch[:, :2], iterations=3),
-                               reference_polygons.bilinear_coordinates(flat, off_patch[:, :2], 3), atol=1e-12)
+    np.testing.assert_allclose(
+        polygons.bilinear_coordinates(flat, off_patch[:, :2], iterations=3),
+        reference_polygons.bilinear_coordinates(flat, off_patch[:, :2], 3),
+        atol=1e-12,
+    )
     assert np.isnan(polygons.bilinear_coordinates(np.zeros((4, 3)), [[0.0, 0.0, 0.0]])).all()
 
 
@@ -1098,8 +1180,15 @@ def test_bilinear_quads_shade_independently_of_the_starting_corner(algorithm):
     v = np.array([[-1, -1, 0], [1, -1, 0], [1.3, 1.1, 0], [-0.8, 0.9, 0.0]])
     colours = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]])
     cam = Camera(position=(0, 0, 4), width=48, height=48)
-    kwargs = dict(shading="gouraud", lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0,
-                  dtype=float, return_buffers=True, algorithm=algorithm)
+    kwargs = dict(
+        shading="gouraud",
+        lights=[DirectionalLight(direction=(0, 0, -1))],
+        ambient=1.0,
+        diffuse=0.0,
+        dtype=float,
+        return_buffers=True,
+        algorithm=algorithm,
+    )
     images, covered = {}, None
     for start in range(4):
         order = [(start + k) % 4 for k in range(4)]
@@ -1108,7 +1197,7 @@ def test_bilinear_quads_shade_independently_of_the_starting_corner(algorithm):
         for quads in ("bilinear", "triangles"):
             result = render_mesh(mesh, cam, quads=quads, **kwargs)
             images[start, quads] = result.image[..., :3]
-            if covered is None:   # the A-buffer's edge pixels blend with the background: inner ones only
+            if covered is None:  # the A-buffer's edge pixels blend with the background: inner ones only
                 covered = result.image[..., 3] > 0.999 if algorithm == "abuffer" else result.face_id >= 0
     assert covered.sum() > 300
     for start in range(1, 4):
@@ -1133,16 +1222,36 @@ def test_bilinear_quads_in_the_abuffer_match_the_reference_and_blend():
     front = np.array([[-1, -1, 0.5], [1, -1, 0.5], [1.2, 1.0, 0.5], [-0.9, 1.1, 0.5]])
     back = np.array([[-1.5, -1.5, 0], [1.5, -1.5, 0], [1.5, 1.5, 0], [-1.5, 1.5, 0.0]])
     mesh = shapekit.Mesh(np.concatenate([front, back]), [[0, 1, 2, 3], [4, 5, 6, 7]])
-    mesh.attributes["vertex_colors"] = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]] +
-                                                [[0.2, 0.2, 0.2]] * 4)
+    mesh.attributes["vertex_colors"] = np.array(
+        [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1.0, 1.0, 1.0]] + [[0.2, 0.2, 0.2]] * 4
+    )
     opacity = np.array([0.2, 0.9, 0.5, 0.7, 1, 1, 1, 1])
     cam = Camera(position=(0, 0, 4), width=40, height=40)
-    with shapekit.checked():   # the C++ A-buffer's colours against reference.rendering.abuffer, within 1e-5
-        image = render_mesh(mesh, cam, algorithm="abuffer", shading="gouraud", opacity=opacity, quads="bilinear",
-                            lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0, dtype=float)
-    flat = render_mesh(mesh, cam, algorithm="abuffer", shading="gouraud", opacity=opacity,
-                       lights=[DirectionalLight(direction=(0, 0, -1))], ambient=1.0, diffuse=0.0, dtype=float)
-    assert np.abs(image - flat).max() > 0.05             # the fans' diagonal is gone
+    with shapekit.checked():  # the C++ A-buffer's colours against reference.rendering.abuffer, within 1e-5
+        image = render_mesh(
+            mesh,
+            cam,
+            algorithm="abuffer",
+            shading="gouraud",
+            opacity=opacity,
+            quads="bilinear",
+            lights=[DirectionalLight(direction=(0, 0, -1))],
+            ambient=1.0,
+            diffuse=0.0,
+            dtype=float,
+        )
+    flat = render_mesh(
+        mesh,
+        cam,
+        algorithm="abuffer",
+        shading="gouraud",
+        opacity=opacity,
+        lights=[DirectionalLight(direction=(0, 0, -1))],
+        ambient=1.0,
+        diffuse=0.0,
+        dtype=float,
+    )
+    assert np.abs(image - flat).max() > 0.05  # the fans' diagonal is gone
     # Pixel (20, 20) (its centre at NDC (0.025, -0.025)) sees the front quad at (u, v) over the grey back one.
     from shapekit import polygons
 

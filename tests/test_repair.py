@@ -4,6 +4,7 @@ README properties of the shared meshes, trimesh, and synthetic cases.
 Shared meshes are read with the reference readers (shapekit.reference.io.read_mesh), which keep
 the file's own vertex indices: the README's counts are on those.
 """
+
 from __future__ import annotations
 
 import time
@@ -63,8 +64,9 @@ def signed_volume(mesh: Mesh) -> float:
 
 
 def cube(size=1.0):
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]],
-                        float) * size
+    vertices = (
+        np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float) * size
+    )
     faces = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
     return vertices, faces
 
@@ -75,8 +77,9 @@ def mobius(n=12, width=0.3):
     rows = []
     for s in (-width, width):
         half = t / 2
-        rows.append(np.stack([(1 + s * np.cos(half)) * np.cos(t), (1 + s * np.cos(half)) * np.sin(t),
-                              s * np.sin(half)], axis=1))
+        rows.append(
+            np.stack([(1 + s * np.cos(half)) * np.cos(t), (1 + s * np.cos(half)) * np.sin(t), s * np.sin(half)], axis=1)
+        )
     vertices = np.concatenate(rows)  # i: inner row, n + i: outer row
     faces = [[i, i + 1, n + i + 1, n + i] for i in range(n - 1)]
     faces.append([n - 1, n, 0, 2 * n - 1])  # the twist: the inner row continues as the outer one
@@ -141,7 +144,9 @@ def test_mobius_strip_is_reported_nonorientable():
 
 def test_orientation_components_and_nonmanifold_edges():
     # Three triangles on one edge (0, 1), plus a separate triangle wound as it likes.
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [5, 5, 5], [6, 5, 5], [5, 6, 5]], float)
+    vertices = np.array(
+        [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [5, 5, 5], [6, 5, 5], [5, 6, 5]], float
+    )
     faces = [[0, 1, 2], [0, 1, 3], [0, 1, 4], [5, 6, 7]]
     mesh = make_mesh(vertices, faces)
     _new, report = quiet(repair.orient_consistently, mesh)
@@ -230,8 +235,9 @@ def test_orient_real_meshes(name, expected_before):
 def test_weld_exact_synthetic_and_attributes():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [-0.0, 0, 0], [9, 9, 9]])
     colors = np.arange(24, dtype=np.uint8).reshape(8, 3)
-    mesh = make_mesh(vertices, [[0, 1, 2], [3, 4, 5]], attributes={"vertex_colors": colors,
-                                                                    "corner_texcoords": np.arange(6)})
+    mesh = make_mesh(
+        vertices, [[0, 1, 2], [3, 4, 5]], attributes={"vertex_colors": colors, "corner_texcoords": np.arange(6)}
+    )
     with shapekit.checked():
         new, report = repair.weld_vertices(mesh)
     assert report.vertex_map.tolist() == [0, 1, 2, 1, 3, 2, 0, 4]
@@ -267,8 +273,13 @@ def test_weld_single_linkage_chain_and_degenerate_faces():
 def test_weld_matches_reference_random(seed, tolerance):
     rng = np.random.default_rng(seed)
     centers = rng.random((60, 3))
-    vertices = np.concatenate([centers, centers[rng.integers(0, 60, 90)] + rng.normal(scale=0.01, size=(90, 3)),
-                               centers[rng.integers(0, 60, 30)]])  # exact duplicates too
+    vertices = np.concatenate(
+        [
+            centers,
+            centers[rng.integers(0, 60, 90)] + rng.normal(scale=0.01, size=(90, 3)),
+            centers[rng.integers(0, 60, 30)],
+        ]
+    )  # exact duplicates too
     faces = rng.integers(0, len(vertices), size=(80, 3))
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
     mesh = make_mesh(vertices, faces)
@@ -363,13 +374,15 @@ def test_stanford_bunny_unreferenced():
 
 def test_remove_degenerate_faces_synthetic():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [0.5, 0, 0]], float)
-    faces = [[0, 1, 2, 3],       # fine
-             [0, 1, 1, 2],       # consecutive repeat -> repaired to [0, 1, 2]
-             [0, 1, 0],          # < 3 distinct -> removed
-             [0, 5, 1],          # collinear: zero area -> removed
-             [2, 3, 0, 2],       # last == first: repaired to [2, 3, 0]
-             [0, 1, 0, 1],       # 2 distinct -> removed
-             [1, 4, 2]]          # area 0.5
+    faces = [
+        [0, 1, 2, 3],  # fine
+        [0, 1, 1, 2],  # consecutive repeat -> repaired to [0, 1, 2]
+        [0, 1, 0],  # < 3 distinct -> removed
+        [0, 5, 1],  # collinear: zero area -> removed
+        [2, 3, 0, 2],  # last == first: repaired to [2, 3, 0]
+        [0, 1, 0, 1],  # 2 distinct -> removed
+        [1, 4, 2],
+    ]  # area 0.5
     mesh = make_mesh(vertices, faces, attributes={"corner_texcoords": np.arange(22)})
     with shapekit.checked():
         new, report = quiet(repair.remove_degenerate_faces, mesh)
@@ -496,8 +509,15 @@ def test_convex_polygon_ear_equals_fan_and_triangles_pass_through(cube_quads):
 
 def test_triangulate_drops_corner_attributes():
     vertices, faces = cube(1.0)
-    mesh = make_mesh(vertices, faces, attributes={"corner_texcoords": np.arange(24), "texcoords": np.zeros((24, 2)),
-                                                  "vertex_normals": vertices - 0.5})
+    mesh = make_mesh(
+        vertices,
+        faces,
+        attributes={
+            "corner_texcoords": np.arange(24),
+            "texcoords": np.zeros((24, 2)),
+            "vertex_normals": vertices - 0.5,
+        },
+    )
     new, report = repair.triangulate(mesh)
     assert report.dropped_attributes == ("corner_texcoords",)
     assert "texcoords" in new.attributes and "vertex_normals" in new.attributes
@@ -529,14 +549,18 @@ def test_triangulate_shared_polygon_meshes(name):
     after = topo(new)
     assert new.is_triangle_mesh and report.n_triangles == int(np.sum(mesh.face_sizes - 2))
     assert (after.euler_characteristic, after.n_boundary_loops, after.genus) == (
-        before.euler_characteristic, before.n_boundary_loops, before.genus)
+        before.euler_characteristic,
+        before.n_boundary_loops,
+        before.genus,
+    )
 
 
 # ------------------------------------------------------------------------------ all shared meshes, checked
 
 
-SHARED_FILES = [("meshes", p.name) for p in shared_files("meshes")] + [("osd-shapes", p.name)
-                                                                       for p in shared_files("osd-shapes")]
+SHARED_FILES = [("meshes", p.name) for p in shared_files("meshes")] + [
+    ("osd-shapes", p.name) for p in shared_files("osd-shapes")
+]
 
 
 @pytest.mark.slow
@@ -544,8 +568,13 @@ SHARED_FILES = [("meshes", p.name) for p in shared_files("meshes")] + [("osd-sha
 def test_every_helper_checked_on_shared_meshes(folder, name):
     mesh = load(folder, name)
     with shapekit.checked():
-        for fn in (repair.orient_consistently, repair.orient_outward, repair.weld_vertices,
-                   repair.remove_unreferenced_vertices, repair.triangulate):
+        for fn in (
+            repair.orient_consistently,
+            repair.orient_outward,
+            repair.weld_vertices,
+            repair.remove_unreferenced_vertices,
+            repair.triangulate,
+        ):
             quiet(fn, mesh)
         quiet(repair.weld_vertices, mesh, 1e-3)
         quiet(repair.weld_vertices, mesh, 1e-2, remove_degenerate=True)
@@ -558,16 +587,21 @@ def test_every_helper_checked_on_shared_meshes(folder, name):
 def test_armadillo_timings(capsys):
     mesh = load("meshes", "armadillo.obj")
     timings = {}
-    for name, fn in [("orient_consistently", repair.orient_consistently), ("orient_outward", repair.orient_outward),
-                     ("weld_vertices", repair.weld_vertices),
-                     ("weld_vertices(1e-3)", lambda m: repair.weld_vertices(m, 1e-3)),
-                     ("remove_unreferenced_vertices", repair.remove_unreferenced_vertices),
-                     ("remove_degenerate_faces", repair.remove_degenerate_faces),
-                     ("triangulate", repair.triangulate)]:
+    for name, fn in [
+        ("orient_consistently", repair.orient_consistently),
+        ("orient_outward", repair.orient_outward),
+        ("weld_vertices", repair.weld_vertices),
+        ("weld_vertices(1e-3)", lambda m: repair.weld_vertices(m, 1e-3)),
+        ("remove_unreferenced_vertices", repair.remove_unreferenced_vertices),
+        ("remove_degenerate_faces", repair.remove_degenerate_faces),
+        ("triangulate", repair.triangulate),
+    ]:
         start = time.perf_counter()
         _, _report = fn(mesh)
         timings[name] = time.perf_counter() - start
         assert timings[name] < 2.0, (name, timings[name])
     with capsys.disabled():
-        print("\narmadillo repair timings (s, incl. building the new Mesh): " +
-              ", ".join(f"{k} {v:.3f}" for k, v in timings.items()))
+        print(
+            "\narmadillo repair timings (s, incl. building the new Mesh): "
+            + ", ".join(f"{k} {v:.3f}" for k, v in timings.items())
+        )

@@ -3,6 +3,7 @@
 `make sanitize` builds tests/sanitize (the C++ core with AddressSanitizer and
 UndefinedBehaviorSanitizer) into build/sanitize; this file replays a short bounded run when that
 binary exists and skips otherwise (the sanitizer build takes many minutes)."""
+
 import os
 import subprocess
 from pathlib import Path
@@ -38,7 +39,13 @@ def test_the_sanitized_driver_replays_the_test_files_cleanly():
     if not DRIVER.exists():
         pytest.skip("the sanitizer build is absent (make sanitize builds it)")
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=1", UBSAN_OPTIONS="halt_on_error=1")
-    done = subprocess.run([str(DRIVER), "--mutations", "5", str(ROOT / "tests" / "data")], capture_output=True,
-                          text=True, env=env, timeout=240, check=False)
+    done = subprocess.run(
+        [str(DRIVER), "--mutations", "5", str(ROOT / "tests" / "data")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=240,
+        check=False,
+    )
     assert done.returncode == 0, done.stdout + done.stderr[-4000:]
     assert "0 failures" in done.stdout

@@ -8,6 +8,7 @@ triangle exactly once, correctly oriented). The memory figures are asserted exac
 formulas for our dtypes (float64 coordinates, int32 indices), and those formulas are checked to
 give the textbook's (Botsch et al., Polygon Mesh Processing) with 32-bit floats.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -34,12 +35,12 @@ def read_off(path: Path):
     assert tokens[0] == "OFF"
     n, m = int(tokens[1]), int(tokens[2])
     i = 4
-    vertices = np.array(tokens[i:i + 3 * n], dtype=float).reshape(n, 3)
+    vertices = np.array(tokens[i : i + 3 * n], dtype=float).reshape(n, 3)
     i += 3 * n
     faces = []
     for _ in range(m):
         k = int(tokens[i])
-        faces.append([int(t) for t in tokens[i + 1:i + 1 + k]])
+        faces.append([int(t) for t in tokens[i + 1 : i + 1 + k]])
         i += 1 + k
     return vertices, faces
 
@@ -103,21 +104,37 @@ def mixed_polygons() -> Mesh:
     ring = np.array([[np.cos(t), np.sin(t), 0] for t in np.linspace(0, 2 * np.pi, 5, endpoint=False)])
     outer = 2.5 * ring
     v = np.r_[ring, outer, [[3.0, 0.0, 0.0]]]
-    faces = [[0, 1, 2, 3, 4], [0, 5, 6, 1], [1, 6, 7, 2], [2, 7, 8, 3], [3, 8, 9], [3, 9, 4], [4, 9, 5, 0],
-             [5, 10, 6]]
+    faces = [[0, 1, 2, 3, 4], [0, 5, 6, 1], [1, 6, 7, 2], [2, 7, 8, 3], [3, 8, 9], [3, 9, 4], [4, 9, 5, 0], [5, 10, 6]]
     return Mesh(v, faces)
 
 
 SYNTHETIC = {
-    "tetrahedron": tetrahedron, "square": square, "grid": grid, "quad_grid": lambda: grid(4, quads=True),
-    "quad_cube": quad_cube, "mixed_polygons": mixed_polygons, "icosphere": lambda: icosphere(2),
+    "tetrahedron": tetrahedron,
+    "square": square,
+    "grid": grid,
+    "quad_grid": lambda: grid(4, quads=True),
+    "quad_cube": quad_cube,
+    "mixed_polygons": mixed_polygons,
+    "icosphere": lambda: icosphere(2),
 }
 # Triangle meshes closed and open, genus 0 and 4, quads, mixed polygons, and meshes the
 # half-edge builder has to split (pinch vertex; edges with three faces; a fan triangulation
 # whose diagonal is already an edge).
-DATA_MESHES = ["bunny.off", "planexy.off", "fertility.off", "camelhead.off", "decimated-knight.off", "cube.off",
-               "halftunnel.off", "spot_control_mesh.obj", "suzanne.obj", "beast.obj", "cow.obj", "beetle.obj",
-               "truck.obj"]
+DATA_MESHES = [
+    "bunny.off",
+    "planexy.off",
+    "fertility.off",
+    "camelhead.off",
+    "decimated-knight.off",
+    "cube.off",
+    "halftunnel.off",
+    "spot_control_mesh.obj",
+    "suzanne.obj",
+    "beast.obj",
+    "cow.obj",
+    "beetle.obj",
+    "truck.obj",
+]
 
 
 @pytest.fixture(params=list(SYNTHETIC) + DATA_MESHES)
@@ -202,8 +219,10 @@ def test_winged_edge_face_walks(mesh):
         e = we.edges[loop]
         assert np.all((e[:, we.FACE_LEFT] == f) | (e[:, we.FACE_RIGHT] == f))
     # Every edge's four wings are edges of the face on that side and share a vertex with it.
-    for face_col, wings in ((we.FACE_LEFT, (we.LEFT_PREV, we.LEFT_NEXT)),
-                            (we.FACE_RIGHT, (we.RIGHT_PREV, we.RIGHT_NEXT))):
+    for face_col, wings in (
+        (we.FACE_LEFT, (we.LEFT_PREV, we.LEFT_NEXT)),
+        (we.FACE_RIGHT, (we.RIGHT_PREV, we.RIGHT_NEXT)),
+    ):
         present = we.edges[:, face_col] >= 0
         for col in wings:
             assert np.all((we.edges[:, col] >= 0) == present)
@@ -226,13 +245,15 @@ def test_winged_edge_hand_worked_square():
     left_prev, left_next, right_prev, right_next."""
     we = st.winged_edge(square())
     edges, vertex_edge, face_edge = ref.canonical_winged_edge(we.edges, we.vertex_edge, we.face_edge)
-    expected = np.array([
-        [0, 1, 0, -1, 1, 3, -1, -1],  # face 0 runs 0->1, after 2->0 and before 1->2
-        [0, 2, 1, 0, 2, 4, 3, 0],  # face 1 runs 0->2 (3->0 before, 2->3 after); face 0 runs 2->0
-        [0, 3, -1, 1, -1, -1, 4, 1],  # only face 1, running 3->0
-        [1, 2, 0, -1, 0, 1, -1, -1],
-        [2, 3, 1, -1, 1, 2, -1, -1],
-    ])
+    expected = np.array(
+        [
+            [0, 1, 0, -1, 1, 3, -1, -1],  # face 0 runs 0->1, after 2->0 and before 1->2
+            [0, 2, 1, 0, 2, 4, 3, 0],  # face 1 runs 0->2 (3->0 before, 2->3 after); face 0 runs 2->0
+            [0, 3, -1, 1, -1, -1, 4, 1],  # only face 1, running 3->0
+            [1, 2, 0, -1, 0, 1, -1, -1],
+            [2, 3, 1, -1, 1, 2, -1, -1],
+        ]
+    )
     np.testing.assert_array_equal(edges, expected)
     np.testing.assert_array_equal(face_edge, [0, 1])
     np.testing.assert_array_equal(ref.winged_edge(4, faces_of(square()))["edges"], expected)
@@ -290,8 +311,9 @@ def test_extended_shared_vertex_matches_the_texts_table():
     np.testing.assert_array_equal(esv.faces, faces)
     np.testing.assert_array_equal(esv.neighbors, [[3, 1, 2], [3, 2, 0], [3, 0, 1], [0, 2, 1]])
     np.testing.assert_array_equal(esv.vertex_face, [0, 0, 0, 1])
-    np.testing.assert_array_equal(ref.face_neighbors(4, (np.arange(0, 13, 3), np.ravel(faces))).reshape(4, 3),
-                                  esv.neighbors)
+    np.testing.assert_array_equal(
+        ref.face_neighbors(4, (np.arange(0, 13, 3), np.ravel(faces))).reshape(4, 3), esv.neighbors
+    )
     np.testing.assert_array_equal(ref.vertex_first_faces(4, (np.arange(0, 13, 3), np.ravel(faces))), [0, 0, 0, 1])
 
 
@@ -334,9 +356,9 @@ def test_quad_edge_of_a_square_by_hand():
     mesh = square()
     qe = st.quad_edge(mesh)
     e = int(np.flatnonzero((np.sort(mesh.edges, axis=1) == [0, 2]).all(axis=1))[0])
-    q = 4 * e if mesh.edges[e, 0] == 0 else 4 * e + 2   # the quarter-edge 0 -> 2
+    q = 4 * e if mesh.edges[e, 0] == 0 else 4 * e + 2  # the quarter-edge 0 -> 2
     assert (qe.origin(q), qe.destination(q)) == (0, 2)
-    assert qe.left(q) == 1 and qe.right(q) == 0         # face 1 = (0 2 3) runs 0 -> 2
+    assert qe.left(q) == 1 and qe.right(q) == 0  # face 1 = (0 2 3) runs 0 -> 2
     # Around vertex 0 counter-clockwise from 0 -> 2: 0 -> 3 (through face 1), then the boundary
     # side 0 -> 1 (through the hole), then back to 0 -> 2 (through face 0).
     ring = [q]
@@ -354,21 +376,24 @@ def test_quad_strips_of_a_grid(n):
     # A grid row is one strip: n strips of n quads, 2 + 2/n indices per quad.
     assert strips.count == n and strips.n_quads == n * n and strips.mean_length == n
     assert strips.vertices_per_quad == pytest.approx(2 + 2 / n)
-    np.testing.assert_array_equal(ref.canonical_polygons(strips.quads()),
-                                  ref.canonical_polygons(mesh.face_indices.reshape(-1, 4)))
+    np.testing.assert_array_equal(
+        ref.canonical_polygons(strips.quads()), ref.canonical_polygons(mesh.face_indices.reshape(-1, 4))
+    )
     # Neighbouring quads of a strip share a rung: the decoded quads are edge-connected.
     q = strips.quads()
-    for a, b in zip(q[:n - 1], q[1:n]):
+    for a, b in zip(q[: n - 1], q[1:n]):
         assert {int(a[2]), int(a[3])} == {int(b[0]), int(b[1])}
     assert strips.nbytes == 24 * mesh.n_vertices + 4 * (strips.count + 1) + 4 * 2 * n * (n + 1)
 
 
 def test_quad_strips_cover_closed_and_subdivided_quad_meshes():
     from shapekit import subdivision
+
     for mesh in (quad_cube(), subdivision.subdivide(quad_cube(), "catmull-clark", 2)):
         strips = st.quad_strips(mesh)
-        np.testing.assert_array_equal(ref.canonical_polygons(strips.quads()),
-                                      ref.canonical_polygons(mesh.face_indices.reshape(-1, 4)))
+        np.testing.assert_array_equal(
+            ref.canonical_polygons(strips.quads()), ref.canonical_polygons(mesh.face_indices.reshape(-1, 4))
+        )
         assert strips.vertices_per_quad < 4 and st.memory_report(mesh)["quad_strips"] == strips.bytes_per_vertex
         assert len(strips.triangles()) == 2 * mesh.n_faces
     with pytest.raises(ValueError, match="face 0 has 3 corners"):
@@ -394,8 +419,11 @@ def test_triangle_strips_decode(mesh):
     assert strips.vertices_per_triangle == len(strips.strips.indices) / t
     assert strips.mean_length == t / strips.count
     # A strip of L triangles sends L + 2 indices (plus one for a parity fix).
-    extra = strips.strips.lengths - 2 - np.array([len(ref.strip_triangles(*_single(strips.strips, s)))
-                                                 for s in range(strips.count)])
+    extra = (
+        strips.strips.lengths
+        - 2
+        - np.array([len(ref.strip_triangles(*_single(strips.strips, s))) for s in range(strips.count)])
+    )
     assert set(np.unique(extra).tolist()) <= {0, 1}
 
 
@@ -476,9 +504,17 @@ def expected_bytes(V: int, E: int, F: int, position_bytes: int = 24, index_bytes
     }
 
 
-@pytest.mark.parametrize("make", [tetrahedron, lambda: icosphere(1), lambda: icosphere(3),
-                                  lambda: data_mesh("bunny.off"), lambda: data_mesh("decimated-knight.off")],
-                         ids=["tetrahedron", "icosphere1", "icosphere3", "bunny", "knight"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        tetrahedron,
+        lambda: icosphere(1),
+        lambda: icosphere(3),
+        lambda: data_mesh("bunny.off"),
+        lambda: data_mesh("decimated-knight.off"),
+    ],
+    ids=["tetrahedron", "icosphere1", "icosphere3", "bunny", "knight"],
+)
 def test_memory_per_vertex_is_exactly_the_formula(make):
     mesh = make()
     V, E, F = mesh.n_vertices, mesh.n_edges, mesh.n_faces
@@ -495,9 +531,16 @@ def test_memory_per_vertex_is_exactly_the_formula(make):
     assert st.quad_edge(mesh).nbytes == expected["quad_edge"]
     assert st.corner_table(mesh).nbytes == expected["corner_table"]
     # Closed forms for genus 0 (float64 coordinates, int32 indices).
-    closed = {"triangle_soup": 144 - 288 / V, "indexed_face_set": 48 - 48 / V,
-              "extended_shared_vertex": 76 - 96 / V, "corner_table": 72 - 96 / V,
-              "winged_edge": 132 - 208 / V, "quad_edge": 132 - 208 / V, "halfedge": 144 - 230 / V, "polygon_tables": 80 - 108 / V}
+    closed = {
+        "triangle_soup": 144 - 288 / V,
+        "indexed_face_set": 48 - 48 / V,
+        "extended_shared_vertex": 76 - 96 / V,
+        "corner_table": 72 - 96 / V,
+        "winged_edge": 132 - 208 / V,
+        "quad_edge": 132 - 208 / V,
+        "halfedge": 144 - 230 / V,
+        "polygon_tables": 80 - 108 / V,
+    }
     for name, value in closed.items():
         assert report[name] == pytest.approx(value, rel=1e-12), name
     # Strips and fans: positions plus their CSR.
@@ -509,7 +552,7 @@ def test_memory_per_vertex_is_exactly_the_formula(make):
 
 def test_formulas_give_the_textbook_figures():
     """With 32-bit floats and F = 2V, E = 3V our formulas are the textbook's numbers."""
-    V = 10 ** 9
+    V = 10**9
     textbook = expected_bytes(V, 3 * V, 2 * V, position_bytes=12)
     for name, figure in st.TEXTBOOK_BYTES_PER_VERTEX.items():
         value = textbook[name] / V
@@ -547,7 +590,12 @@ def test_results_are_frozen_and_not_copied():
     with pytest.raises(dataclasses.FrozenInstanceError):
         ct.O = None
     # Arrays come from C++ buffers handed to numpy, not copies.
-    for a in (ct.O, st.winged_edge(mesh).edges, st.triangle_soup(mesh).corners, st.triangle_strips(mesh).strips.indices):
+    for a in (
+        ct.O,
+        st.winged_edge(mesh).edges,
+        st.triangle_soup(mesh).corners,
+        st.triangle_strips(mesh).strips.indices,
+    ):
         assert not a.flags.owndata and a.base is not None
 
 
@@ -611,14 +659,17 @@ def _drop_strip(result):
     return offsets[:-1].copy(), indices[: offsets[-2]].copy()
 
 
-@pytest.mark.parametrize("name, spoil, fn", [
-    ("corner_table", _swap_O, st.corner_table),
-    ("winged_edge", _spoil_wing, st.winged_edge),
-    ("face_neighbors", _spoil_neighbor, st.extended_shared_vertex),
-    ("triangle_strips", _drop_strip, st.triangle_strips),
-    ("triangle_fans", _drop_strip, st.triangle_fans),
-    ("quad_edge", _spoil_onext, st.quad_edge),
-])
+@pytest.mark.parametrize(
+    "name, spoil, fn",
+    [
+        ("corner_table", _swap_O, st.corner_table),
+        ("winged_edge", _spoil_wing, st.winged_edge),
+        ("face_neighbors", _spoil_neighbor, st.extended_shared_vertex),
+        ("triangle_strips", _drop_strip, st.triangle_strips),
+        ("triangle_fans", _drop_strip, st.triangle_fans),
+        ("quad_edge", _spoil_onext, st.quad_edge),
+    ],
+)
 def test_checked_mode_catches_a_wrong_result(monkeypatch, name, spoil, fn):
     mesh = icosphere(1)
     with shapekit.checked():
@@ -645,12 +696,22 @@ def test_conversions_run_concurrently():
     from concurrent.futures import ThreadPoolExecutor
 
     def flat(result):
-        return np.concatenate([a.ravel().astype(np.float64) for a in st._arrays(
-            tuple(getattr(result, f.name) for f in dataclasses.fields(result)))])
+        return np.concatenate(
+            [
+                a.ravel().astype(np.float64)
+                for a in st._arrays(tuple(getattr(result, f.name) for f in dataclasses.fields(result)))
+            ]
+        )
 
     mesh = icosphere(3)
-    fns = [st.triangle_strips, st.triangle_fans, st.winged_edge, st.corner_table, st.extended_shared_vertex,
-           st.quad_edge]
+    fns = [
+        st.triangle_strips,
+        st.triangle_fans,
+        st.winged_edge,
+        st.corner_table,
+        st.extended_shared_vertex,
+        st.quad_edge,
+    ]
     expected = [flat(fn(mesh)) for fn in fns]
     with ThreadPoolExecutor(4) as pool:
         results = list(pool.map(lambda i: flat(fns[i % len(fns)](mesh)), range(20)))

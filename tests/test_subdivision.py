@@ -1,4 +1,5 @@
 """Subdivision: OpenSubdiv against the numpy reference rules, invariants, limit surface, curves."""
+
 import warnings
 
 import numpy as np
@@ -36,12 +37,48 @@ def cube(size=1.0):
 
 
 def icosahedron():
-    t = (1 + 5 ** 0.5) / 2
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
-                  [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], float)
-    f = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
-                  [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5],
-                  [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]])
+    t = (1 + 5**0.5) / 2
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        float,
+    )
+    f = np.array(
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ]
+    )
     return shapekit.Mesh(v / np.linalg.norm(v, axis=1, keepdims=True), f)
 
 
@@ -88,14 +125,22 @@ def test_tags_are_read_and_can_be_ignored():
     untagged = shapekit.subdivide(mesh, "catmull-clark", 1, tags=None)
     assert not np.allclose(tagged.vertices, untagged.vertices)
     tags = sd.parse_tags(mesh.attributes["tags"])
-    explicit = shapekit.subdivide(mesh, "catmull-clark", 1, tags=None,
-                                  creases=(tags.crease_vertices, tags.crease_sharpness))
+    explicit = shapekit.subdivide(
+        mesh, "catmull-clark", 1, tags=None, creases=(tags.crease_vertices, tags.crease_sharpness)
+    )
     np.testing.assert_array_equal(explicit.vertices, tagged.vertices)
 
 
 def test_parse_tags():
-    t = sd.parse_tags(["t crease 3/1/0 0 1 2 10.0", "t corner 1/1/0 4 2.5", "t hole 2/0/0 3 5",
-                       "t interpolateboundary 1/0/0 1", "t creasemethod 0/0/1 chaikin"])
+    t = sd.parse_tags(
+        [
+            "t crease 3/1/0 0 1 2 10.0",
+            "t corner 1/1/0 4 2.5",
+            "t hole 2/0/0 3 5",
+            "t interpolateboundary 1/0/0 1",
+            "t creasemethod 0/0/1 chaikin",
+        ]
+    )
     assert t.crease_vertices.tolist() == [[0, 1], [1, 2]] and t.crease_sharpness.tolist() == [10.0, 10.0]
     assert t.corner_vertices.tolist() == [4] and t.holes.tolist() == [3, 5]
     assert t.boundary == "edge-only" and t.crease_method == "chaikin"
@@ -111,7 +156,9 @@ def test_sharp_creases_keep_the_cube_edges_straight():
     assert np.allclose(sharp.vertices.min(0), 0) and np.allclose(sharp.vertices.max(0), 1)
     assert (np.isclose(sharp.vertices, 0) | np.isclose(sharp.vertices, 1)).any(1).all()
     args = _resolve(box, "catmull-clark", 3, None, (edges, 10.0), None, None, None, None, "auto")
-    assert ref.mesh_differences(sharp.vertices, sharp.stored_faces(), *ref.subdivide_arrays(**_reference_args(args))) == []
+    assert (
+        ref.mesh_differences(sharp.vertices, sharp.stored_faces(), *ref.subdivide_arrays(**_reference_args(args))) == []
+    )
 
 
 # ---------------------------------------------------------------------- invariants
@@ -143,7 +190,7 @@ def test_catmull_clark_of_a_cube_stays_in_its_hull():
         assert v.min() >= 0 and v.max() <= 1  # level-1 face points lie on the faces
         if levels > 1:
             assert v.min() > 0 and v.max() < 1
-    assert shapekit.subdivide(box, "catmull-clark", 3).n_faces == 6 * 4 ** 3
+    assert shapekit.subdivide(box, "catmull-clark", 3).n_faces == 6 * 4**3
 
 
 def test_loop_of_an_icosahedron_converges_toward_a_sphere():
@@ -170,13 +217,15 @@ def test_unwelded_soups_are_compared_over_coincident_positions():
     for scheme in ("loop", "catmull-clark", "bilinear"):
         with shapekit.checked():
             ours = shapekit.subdivide(soup, scheme, 2)
-        expected = ref.subdivide_arrays(**_reference_args(_resolve(soup, scheme, 2, None, None, None, None, None, None, "auto")))
+        expected = ref.subdivide_arrays(
+            **_reference_args(_resolve(soup, scheme, 2, None, None, None, None, None, None, "auto"))
+        )
         assert ref.mesh_differences(ours.vertices, ours.stored_faces(), *expected) == [], scheme
     offsets, indices = ours.stored_faces()
     welded_corner = np.array(indices)
     twins = np.flatnonzero(np.all(ours.vertices == ours.vertices[welded_corner[0]], axis=1))
     assert len(twins) > 1
-    welded_corner[welded_corner == twins[1]] = twins[0]    # one vertex replaced by its twin: welds two parts
+    welded_corner[welded_corner == twins[1]] = twins[0]  # one vertex replaced by its twin: welds two parts
     assert ref.mesh_differences(ours.vertices, (offsets, welded_corner), *expected) != []
     moved = np.array(ours.vertices)
     moved[twins[0]] += 0.1
@@ -205,14 +254,19 @@ def test_vertex_attributes_and_uvs_follow():
     box.attributes["vertex_colors"] = (np.arange(24).reshape(8, 3) * 10).astype(np.uint8)
     out = shapekit.subdivide(box, "catmull-clark", 2, attributes={"copy": box.vertices.copy()})
     np.testing.assert_allclose(out.attributes["copy"], out.vertices, atol=1e-12)
-    assert out.attributes["vertex_colors"].dtype == np.uint8 and out.attributes["vertex_colors"].shape == (out.n_vertices, 3)
+    assert out.attributes["vertex_colors"].dtype == np.uint8 and out.attributes["vertex_colors"].shape == (
+        out.n_vertices,
+        3,
+    )
 
     # Bilinear positions are linear, so UVs equal to (x, y) interpolated linearly match them.
     xs, ys = np.meshgrid(np.arange(3.0), np.arange(3.0), indexing="ij")
     v = np.stack([xs.ravel(), ys.ravel(), np.zeros(9)], 1)
     idx = np.arange(9).reshape(3, 3)
     quads = np.stack([idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()], 1)
-    grid = shapekit.Mesh(v, quads, attributes={"texcoords": v[:, :2].copy(), "corner_texcoords": quads.ravel().astype(np.int32)})
+    grid = shapekit.Mesh(
+        v, quads, attributes={"texcoords": v[:, :2].copy(), "corner_texcoords": quads.ravel().astype(np.int32)}
+    )
     out = shapekit.subdivide(grid, "bilinear", 2, face_varying="all")
     uv = out.attributes["texcoords"][out.attributes["corner_texcoords"]]
     np.testing.assert_allclose(uv, out.vertices[out.face_indices, :2], atol=1e-12)
@@ -271,6 +325,7 @@ def test_limit_points_agree_with_patch_evaluation():
     faces, uv, expected = [], [], []
     V0 = ref.subdivide_arrays(box.vertices, box.stored_faces(), "catmull-clark", 1)[0]
     from scipy.spatial import cKDTree
+
     tree = cKDTree(refined.vertices)
     for f, row in enumerate(box.faces):
         for k, v in enumerate(row):
@@ -294,6 +349,7 @@ def test_limit_of_a_refined_mesh_is_on_the_same_surface():
     finer = sd.limit_positions(mesh, "loop", 2)
     # The vertex points of level 1 are vertices of level 2 too: same limit points.
     from scipy.spatial import cKDTree
+
     dist, _ = cKDTree(finer.positions).query(coarse)
     assert dist.max() < 1e-12
     tri = sd.evaluate_limit(mesh, "loop", [0, 0, 0], [[0, 0], [1, 0], [0, 1]])
@@ -312,9 +368,10 @@ def test_limit_on_n_gons_through_their_corner_sub_quads():
     prism = pentagonal_prism()
     res = sd.limit_positions(prism, "catmull-clark", 1)
     from scipy.spatial import cKDTree
+
     tree = cKDTree(res.mesh.vertices)
     V1 = ref.subdivide_arrays(prism.vertices, prism.stored_faces(), "catmull-clark", 1)[0]
-    top = prism.face_indices[prism.face_offsets[1]:prism.face_offsets[2]]
+    top = prism.face_indices[prism.face_offsets[1] : prism.face_offsets[2]]
     k = np.repeat(np.arange(5), 3)
     uv = np.tile([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0]], (5, 1))
     sample = sd.evaluate_limit(prism, "catmull-clark", np.ones(15, int), uv, subfaces=k)
@@ -324,8 +381,9 @@ def test_limit_on_n_gons_through_their_corner_sub_quads():
     np.testing.assert_allclose(P[:, 0], res.positions[tree.query(V1[top])[1]], atol=1e-12)
     face_point = tree.query(prism.vertices[top].mean(axis=0))[1]
     np.testing.assert_allclose(P[:, 1], np.broadcast_to(res.positions[face_point], (5, 3)), atol=1e-12)
-    v_end = sd.evaluate_limit(prism, "catmull-clark", np.ones(5, int), np.tile([0.0, 1.0], (5, 1)),
-                              subfaces=np.arange(5)).positions
+    v_end = sd.evaluate_limit(
+        prism, "catmull-clark", np.ones(5, int), np.tile([0.0, 1.0], (5, 1)), subfaces=np.arange(5)
+    ).positions
     np.testing.assert_allclose(P[:, 2], np.roll(v_end, -1, axis=0), atol=1e-12)
     # The quads of the same mesh need no sub-face.
     assert np.all(np.isfinite(sd.evaluate_limit(prism, "catmull-clark", [2, 3], [[0.5, 0.5]] * 2).positions))
@@ -333,21 +391,30 @@ def test_limit_on_n_gons_through_their_corner_sub_quads():
 
 def _same_point_sets(a, b, atol=1e-9):
     from scipy.spatial import cKDTree
+
     assert len(a) == len(b)
     assert cKDTree(b).query(a)[0].max() < atol and cKDTree(a).query(b)[0].max() < atol
 
 
-@pytest.mark.parametrize("mesh_of, scheme, resolution, levels", [
-    (cube, "catmull-clark", 4, 2), (cube, "catmull-clark", 1, 0), (icosahedron, "loop", 2, 1),
-    (icosahedron, "loop", 4, 2), (pentagonal_prism, "catmull-clark", 2, 1), (pentagonal_prism, "catmull-clark", 4, 2)])
+@pytest.mark.parametrize(
+    "mesh_of, scheme, resolution, levels",
+    [
+        (cube, "catmull-clark", 4, 2),
+        (cube, "catmull-clark", 1, 0),
+        (icosahedron, "loop", 2, 1),
+        (icosahedron, "loop", 4, 2),
+        (pentagonal_prism, "catmull-clark", 2, 1),
+        (pentagonal_prism, "catmull-clark", 4, 2),
+    ],
+)
 def test_limit_tessellation_samples_the_limit_surface(mesh_of, scheme, resolution, levels):
     mesh = mesh_of()
     tess = sd.tessellate_limit(mesh, scheme, resolution)
     topo = tess.topology()
     assert topo.is_closed and topo.genus == 0 and topo.n_components == 1
-    assert topo.signed_volume > 0   # wound outward, as the input
+    assert topo.signed_volume > 0  # wound outward, as the input
     if levels == 0:
-        expected = sd.limit_positions(mesh, scheme, 1).positions[:mesh.n_vertices]
+        expected = sd.limit_positions(mesh, scheme, 1).positions[: mesh.n_vertices]
         _same_point_sets(tess.vertices, expected)
     else:
         # A grid of 2^k steps per domain meets the vertices of k levels of refinement, and the
@@ -398,6 +465,7 @@ def test_chaikin_matches_the_rules_and_the_quadratic_bspline(dim):
     dense = sd.chaikin(p, 8, closed=True)
     curve = ref.quadratic_bspline(p, np.linspace(0, len(p), 20000, endpoint=False))
     from scipy.spatial import cKDTree
+
     assert cKDTree(curve).query(dense)[0].max() < 1e-3 * np.ptp(p)
 
 
@@ -446,11 +514,12 @@ def test_sqrt3_and_butterfly():
     mesh = icosahedron()
     for levels in (1, 2):
         s3 = shapekit.subdivide(mesh, "sqrt3", levels)
-        assert s3.n_faces == 20 * 3 ** levels and s3.topology().euler_characteristic == 2
+        assert s3.n_faces == 20 * 3**levels and s3.topology().euler_characteristic == 2
         bf = shapekit.subdivide(mesh, "butterfly", levels)
-        assert bf.n_faces == 20 * 4 ** levels and bf.topology().euler_characteristic == 2
+        assert bf.n_faces == 20 * 4**levels and bf.topology().euler_characteristic == 2
         # Butterfly interpolates: the control vertices stay where they were.
         from scipy.spatial import cKDTree
+
         assert cKDTree(bf.vertices).query(mesh.vertices)[0].max() < 1e-12
         r = np.linalg.norm(s3.vertices, axis=1)
         assert r.max() <= 1 + 1e-12
@@ -488,13 +557,16 @@ def test_sharpness_corners_and_rules():
     chaikin = shapekit.subdivide(box, "catmull-clark", 2, creases=chain, crease_method="chaikin")
     assert not np.allclose(uniform.vertices, chaikin.vertices)
     # The smooth triangle rule only changes meshes with triangles.
-    pyramid = shapekit.Mesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1]],
-                            [[0, 3, 2, 1], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+    pyramid = shapekit.Mesh(
+        [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1]],
+        [[0, 3, 2, 1], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]],
+    )
     a = shapekit.subdivide(pyramid, "catmull-clark", 2)
     b = shapekit.subdivide(pyramid, "catmull-clark", 2, triangle_rule="smooth")
     assert not np.allclose(a.vertices, b.vertices)
-    np.testing.assert_array_equal(shapekit.subdivide(box, "catmull-clark", 2, triangle_rule="smooth").vertices,
-                                  smooth.vertices)
+    np.testing.assert_array_equal(
+        shapekit.subdivide(box, "catmull-clark", 2, triangle_rule="smooth").vertices, smooth.vertices
+    )
 
 
 def test_boundary_rules_and_holes():
@@ -521,8 +593,15 @@ def test_subdivide_arrays_matches_subdivide():
         sd.subdivide_arrays(mesh, "catmull-clark", 1, sharpness=3)
 
 
-QUAD_SHAPES = ["catmark_cube.obj", "catmark_flap.obj", "catmark_helmet.obj", "catmark_torus_creases0.obj",
-               "catmark_edgecorner.obj", "catmark_quadstrips.obj", "catmark_torus.obj"]
+QUAD_SHAPES = [
+    "catmark_cube.obj",
+    "catmark_flap.obj",
+    "catmark_helmet.obj",
+    "catmark_torus_creases0.obj",
+    "catmark_edgecorner.obj",
+    "catmark_quadstrips.obj",
+    "catmark_torus.obj",
+]
 
 
 def _limit_vs_patches(mesh, isolation_level=10, **options):
@@ -531,8 +610,18 @@ def _limit_vs_patches(mesh, isolation_level=10, **options):
     edge midpoints, face points at (0.5, 0.5). Also which base vertex each corner query is."""
     from scipy.spatial import cKDTree
 
-    args = _resolve(mesh, "catmull-clark", 1, options.get("boundary"), options.get("creases"), None, None, None, None,
-                    options.get("tags", "auto"))
+    args = _resolve(
+        mesh,
+        "catmull-clark",
+        1,
+        options.get("boundary"),
+        options.get("creases"),
+        None,
+        None,
+        None,
+        None,
+        options.get("tags", "auto"),
+    )
     res = sd.limit_positions(mesh, "catmull-clark", 1, **options)
     level1 = ref.subdivide_arrays(**_reference_args(args))[0]
     ours = cKDTree(res.mesh.vertices).query(level1)[1]  # reference index -> our index
@@ -589,8 +678,9 @@ def test_where_opensubdiv_approximates_the_limit():
     offsets, indices = mesh.stored_faces()
     corners = indices[offsets[:-1]]
     masks = sd.limit_positions(mesh, "catmull-clark", 0).positions[corners]
-    patches = sd.evaluate_limit(mesh, "catmull-clark", np.arange(len(corners)), np.zeros((len(corners), 2)),
-                                isolation_level=10).positions
+    patches = sd.evaluate_limit(
+        mesh, "catmull-clark", np.arange(len(corners)), np.zeros((len(corners), 2)), isolation_level=10
+    ).positions
     fine = sd.subdivide_arrays(mesh, "catmull-clark", 6)["vertices"][corners]  # vertex children keep their index
     assert np.abs(masks - fine).max() > 3 * np.abs(patches - fine).max()
 

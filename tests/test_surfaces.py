@@ -1,4 +1,5 @@
 """shapekit.surfaces against the numpy reference, geomdl, closed forms and fine tessellations."""
+
 import math
 
 import numpy as np
@@ -34,8 +35,9 @@ def test_bicubic_basis_patches_equal_the_reference(name):
     patches = rng.normal(size=(3, 4, 4, 3))
     surface = BicubicPatches(patches, name, basis_v="bezier")
     u, v, pid = rng.uniform(0, 1, 200), rng.uniform(0, 1, 200), rng.integers(0, 3, 200)
-    np.testing.assert_allclose(surface.evaluate(u, v, pid),
-                               ref.basis_patches(surface.basis_u, surface.basis_v, patches, pid, u, v), atol=1e-12)
+    np.testing.assert_allclose(
+        surface.evaluate(u, v, pid), ref.basis_patches(surface.basis_u, surface.basis_v, patches, pid, u, v), atol=1e-12
+    )
     inner = rng.uniform(0.1, 0.9, (2, 50))
     finite_difference_check(surface, inner[0], inner[1], pid[:50])
 
@@ -48,8 +50,8 @@ def test_bezier_patch_two_ways_and_the_bezier_surface_of_any_degree():
     np.testing.assert_allclose(a, b, atol=1e-12)
     high = rng.normal(size=(6, 3, 3))
     s = surfaces.bezier_surface(high)
-    rows = np.stack([ref.de_casteljau(high[:, j], u) for j in range(3)], 1)     # tensor product by de Casteljau
-    expected = np.stack([ref.de_casteljau(rows[k], v[k:k + 1])[0] for k in range(len(u))])
+    rows = np.stack([ref.de_casteljau(high[:, j], u) for j in range(3)], 1)  # tensor product by de Casteljau
+    expected = np.stack([ref.de_casteljau(rows[k], v[k : k + 1])[0] for k in range(len(u))])
     np.testing.assert_allclose(s.evaluate(u, v), expected, atol=1e-12)
     corners = s.evaluate([0, 1, 0, 1], [0, 0, 1, 1])
     np.testing.assert_allclose(corners, high[[0, -1, 0, -1], [0, 0, -1, -1]], atol=1e-15)
@@ -59,13 +61,14 @@ def test_bspline_basis_patches_are_the_uniform_bspline_surface_and_weld_crack_fr
     grid = rng.normal(size=(7, 6, 3))
     patches = BicubicPatches.spline(grid, "bspline")
     assert patches.n_patches == 4 * 3
-    surface = BSplineSurface(grid, 3, "uniform", "uniform")               # domain [3, 7] x [3, 6]
+    surface = BSplineSurface(grid, 3, "uniform", "uniform")  # domain [3, 7] x [3, 6]
     i, j = 2, 1
     u, v = rng.uniform(0, 1, (2, 40))
-    np.testing.assert_allclose(patches.evaluate(u, v, np.full(40, i * 3 + j)),
-                               surface.evaluate(3 + i + u, 3 + j + v), atol=1e-12)
+    np.testing.assert_allclose(
+        patches.evaluate(u, v, np.full(40, i * 3 + j)), surface.evaluate(3 + i + u, 3 + j + v), atol=1e-12
+    )
     topo = patches.tessellate(5).mesh.topology()
-    assert topo.n_components == 1 and topo.n_boundary_loops == 1 and topo.euler_characteristic == 1   # one disk
+    assert topo.n_components == 1 and topo.n_boundary_loops == 1 and topo.euler_characteristic == 1  # one disk
 
 
 def test_nurbs_surface_against_the_reference_and_geomdl():
@@ -77,9 +80,12 @@ def test_nurbs_surface_against_the_reference_and_geomdl():
     u, v = rng.uniform(0, 1, (2, 60))
     np.testing.assert_allclose(s.evaluate(u, v), ref.bspline_surface(3, 2, ku, kv, control, weights, u, v), atol=1e-12)
     grid = s.evaluate_grid(u[:7], v[:9], 2)
-    np.testing.assert_allclose(grid.reshape(-1, 6, 3), s.derivatives(np.repeat(u[:7], 9), np.tile(v[:9], 7), 2), atol=1e-12)
+    np.testing.assert_allclose(
+        grid.reshape(-1, 6, 3), s.derivatives(np.repeat(u[:7], 9), np.tile(v[:9], 7), 2), atol=1e-12
+    )
     pytest.importorskip("geomdl")
     from geomdl import NURBS
+
     peer = NURBS.Surface()
     peer.degree_u, peer.degree_v = 3, 2
     peer.ctrlpts_size_u, peer.ctrlpts_size_v = 6, 5
@@ -97,17 +103,25 @@ def test_convex_hull_of_a_nurbs_surface():
     s = BSplineSurface(control, 3, weights=rng.uniform(0.5, 2, (4, 4)))
     pts = s.evaluate(*rng.uniform(0, 1, (2, 30)))
     from scipy.spatial import Delaunay
+
     assert (Delaunay(control.reshape(-1, 3)).find_simplex(pts, tol=1e-12) >= 0).all()
 
 
 ANALYTIC = {
-    "sphere": surfaces.sphere(1.5, (1, 2, 3)), "torus": surfaces.torus(2, 0.5), "ellipsoid": surfaces.ellipsoid(1, 2, 3),
-    "cylinder": surfaces.cylinder(1, 2), "cone": surfaces.cone(1, 2), "paraboloid": surfaces.elliptic_paraboloid(1, 2, 1),
-    "hyperboloid1": surfaces.hyperboloid(1, 1, 2, 1), "hyperboloid2": surfaces.hyperboloid(1, 2, 1, 2),
+    "sphere": surfaces.sphere(1.5, (1, 2, 3)),
+    "torus": surfaces.torus(2, 0.5),
+    "ellipsoid": surfaces.ellipsoid(1, 2, 3),
+    "cylinder": surfaces.cylinder(1, 2),
+    "cone": surfaces.cone(1, 2),
+    "paraboloid": surfaces.elliptic_paraboloid(1, 2, 1),
+    "hyperboloid1": surfaces.hyperboloid(1, 1, 2, 1),
+    "hyperboloid2": surfaces.hyperboloid(1, 2, 1, 2),
     "saddle": surfaces.hyperbolic_paraboloid(1, 2),
     "revolution": surfaces.revolution(curves.BSplineCurve([[1, 0], [2, 1], [0.5, 2], [1, 3]], 3)),
-    "sweep": surfaces.sweep(curves.BezierCurve([[0, 0, 0], [1, 1, 0], [2, 0, 0]]),
-                            curves.BezierCurve([[0, 0, 0], [0, 1, 1], [0, 0, 2], [1, 0, 3]])),
+    "sweep": surfaces.sweep(
+        curves.BezierCurve([[0, 0, 0], [1, 1, 0], [2, 0, 0]]),
+        curves.BezierCurve([[0, 0, 0], [0, 1, 1], [0, 0, 2], [1, 0, 3]]),
+    ),
 }
 
 
@@ -123,15 +137,15 @@ def test_analytic_derivatives(name):
 def test_quadrics_satisfy_their_equations():
     u, v = rng.uniform(0, 1, (2, 100))
     x, y, z = ANALYTIC["ellipsoid"].evaluate(u * 2 * np.pi, v * np.pi).T
-    np.testing.assert_allclose(x ** 2 + (y / 2) ** 2 + (z / 3) ** 2, 1, atol=1e-13)
+    np.testing.assert_allclose(x**2 + (y / 2) ** 2 + (z / 3) ** 2, 1, atol=1e-13)
     x, y, z = ANALYTIC["hyperboloid1"].evaluate(u * 2 * np.pi, 2 * v - 1).T
-    np.testing.assert_allclose(x ** 2 + y ** 2 - (z / 2) ** 2, 1, atol=1e-12)
+    np.testing.assert_allclose(x**2 + y**2 - (z / 2) ** 2, 1, atol=1e-12)
     x, y, z = ANALYTIC["hyperboloid2"].evaluate(u * 2 * np.pi, v).T
-    np.testing.assert_allclose(x ** 2 + (y / 2) ** 2 - z ** 2, -1, atol=1e-12)
+    np.testing.assert_allclose(x**2 + (y / 2) ** 2 - z**2, -1, atol=1e-12)
     x, y, z = ANALYTIC["saddle"].evaluate(2 * u - 1, 2 * v - 1).T
-    np.testing.assert_allclose(z, x ** 2 - (y / 2) ** 2, atol=1e-14)
+    np.testing.assert_allclose(z, x**2 - (y / 2) ** 2, atol=1e-14)
     x, y, z = ANALYTIC["paraboloid"].evaluate(u * 2 * np.pi, v).T
-    np.testing.assert_allclose(z, x ** 2 + (y / 2) ** 2, atol=1e-14)
+    np.testing.assert_allclose(z, x**2 + (y / 2) ** 2, atol=1e-14)
 
 
 def test_sphere_and_torus_normals_and_curvatures():
@@ -139,21 +153,23 @@ def test_sphere_and_torus_normals_and_curvatures():
     u, v = rng.uniform(0, 2 * np.pi, 100), rng.uniform(0.05, np.pi - 0.05, 100)
     np.testing.assert_allclose(s.normals(u, v), (s.evaluate(u, v) - [1, 2, 3]) / 1.5, atol=1e-13)
     c = s.curvatures(u, v)
-    np.testing.assert_allclose(c.gaussian, 1 / 1.5 ** 2, atol=1e-12)
+    np.testing.assert_allclose(c.gaussian, 1 / 1.5**2, atol=1e-12)
     np.testing.assert_allclose(c.mean, -1 / 1.5, atol=1e-12)
     t = surfaces.torus(2, 0.5)
     c = t.curvatures(u, u)
     np.testing.assert_allclose(c.gaussian, np.cos(u) / (0.5 * (2 + 0.5 * np.cos(u))), atol=1e-12)
-    np.testing.assert_allclose(sorted([c.k1[0], c.k2[0]]), sorted([-1 / 0.5, -np.cos(u[0]) / (2 + 0.5 * np.cos(u[0]))]),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        sorted([c.k1[0], c.k2[0]]), sorted([-1 / 0.5, -np.cos(u[0]) / (2 + 0.5 * np.cos(u[0]))]), atol=1e-12
+    )
     saddle = surfaces.hyperbolic_paraboloid(1, 1)
-    assert saddle.curvatures([0.0], [0.0]).gaussian[0] == pytest.approx(-4.0)   # z = x² - y² at the origin
+    assert saddle.curvatures([0.0], [0.0]).gaussian[0] == pytest.approx(-4.0)  # z = x² - y² at the origin
 
 
 def test_revolution_of_a_nurbs_half_circle_is_a_sphere():
     circle = curves.nurbs_circle(1.0)
-    half = curves.BSplineCurve(circle.control[[6, 7, 0, 1, 2]] * [1, 1], 2, [0, 0, 0, .5, .5, 1, 1, 1],
-                               circle.weights[[6, 7, 0, 1, 2]])
+    half = curves.BSplineCurve(
+        circle.control[[6, 7, 0, 1, 2]] * [1, 1], 2, [0, 0, 0, 0.5, 0.5, 1, 1, 1], circle.weights[[6, 7, 0, 1, 2]]
+    )
     s = surfaces.revolution(half)
     u, v = rng.uniform(0, 2 * np.pi, 50), rng.uniform(0, 1, 50)
     np.testing.assert_allclose(np.linalg.norm(s.evaluate(u, v), axis=1), 1.0, atol=1e-14)
@@ -188,19 +204,19 @@ def test_teapot_topology():
     apex = np.flatnonzero(np.all(np.isclose(tess.mesh.vertices, [0, 0, 3.15]), axis=1))
     bottom = np.flatnonzero(np.all(np.isclose(tess.mesh.vertices, [0, 0, 0]), axis=1))
     assert len(apex) == 1 and len(bottom) == 1
-    assert np.count_nonzero(tess.mesh.face_sizes == 3) == 8 * 8     # 4 lid + 4 bottom patches x 8 pole quads
+    assert np.count_nonzero(tess.mesh.face_sizes == 3) == 8 * 8  # 4 lid + 4 bottom patches x 8 pole quads
     assert topo.bbox[0].tolist() == pytest.approx([-3.0, -2.0, 0.0])
 
 
 def test_teapot_normals_point_outward():
     pot = surfaces.teapot()
-    body = np.arange(4, 12)                        # the body patches: compare with the axis's radial direction
+    body = np.arange(4, 12)  # the body patches: compare with the axis's radial direction
     u, v = rng.uniform(0.1, 0.9, (2, len(body)))
     n = pot.normals(u, v, body)
     p = pot.evaluate(u, v, body)
     radial = p * [1, 1, 0]
     assert (np.einsum("ij,ij->i", n, radial) > 0).all()
-    lid_top = pot.normals([0.5], [0.05], [20])     # near the knob's apex: up
+    lid_top = pot.normals([0.5], [0.05], [20])  # near the knob's apex: up
     assert lid_top[0, 2] > 0.9
 
 
@@ -225,16 +241,17 @@ def test_adaptive_tessellation_meets_the_bound_and_stays_crack_free():
     assert tess.max_error <= tol
     # Measured again independently: the distance from dense surface samples to the mesh.
     from shapekit import RayScene
+
     uu, vv = np.meshgrid(np.linspace(0, 1, 23), np.linspace(0, 1, 23), indexing="ij")
     pid = np.repeat(np.arange(32), uu.size)
     dense = pot.evaluate(np.tile(uu.ravel(), 32), np.tile(vv.ravel(), 32), pid)
     assert RayScene(tess.mesh).closest_point(dense).distance.max() <= tol * 1.01
-    assert len(np.unique(tess.resolution)) > 2                           # resolutions differ per edge class
+    assert len(np.unique(tess.resolution)) > 2  # resolutions differ per edge class
     # A uniform grid with as many faces misses the bound: the adaptive one spends them better.
     same_budget = pot.tessellate(int(math.sqrt(tess.mesh.n_faces / 32)))
     assert pot._patch_errors(same_budget).max() > 1.3 * tol
     _, loops = _teapot_report(tess)
-    assert len(loops) == 6                                               # no cracks between patches
+    assert len(loops) == 6  # no cracks between patches
 
 
 def test_ray_newton_hits_match_the_fine_tessellation():
@@ -246,7 +263,7 @@ def test_ray_newton_hits_match_the_fine_tessellation():
     assert hits.hit.sum() > 300 and hits.converged[hits.hit].mean() > 0.95
     ok = hits.converged
     on_surface = pot.evaluate(hits.u[ok], hits.v[ok], hits.patch[ok])
-    np.testing.assert_allclose(on_surface, hits.point[ok], atol=1e-9)       # Newton lands on S(u, v)
+    np.testing.assert_allclose(on_surface, hits.point[ok], atol=1e-9)  # Newton lands on S(u, v)
     fine = shapekit.RayScene(pot.tessellate(96).mesh).intersect(origins, directions)
     both = ok & fine.hit
     # The fine mesh is within its chordal error (~1e-4 here) of the surface; grazing rays aside.
@@ -297,11 +314,11 @@ def test_checked_mode_catches_a_wrong_result(monkeypatch):
 def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
     sphere = surfaces.sphere(2.0)
     u0, u1, _, _ = sphere.domain
-    meridian = sphere.u_curve(1.0)                        # u fixed: a half great circle over v
+    meridian = sphere.u_curve(1.0)  # u fixed: a half great circle over v
     assert meridian.arc_length() == pytest.approx(2 * math.pi, rel=1e-12)
     assert meridian.curvature([0.7])[0] == pytest.approx(0.5, rel=1e-9)
     v = 0.4
-    parallel = sphere.v_curve(v)                          # v fixed: a circle of radius 2 sin v (polar angle)
+    parallel = sphere.v_curve(v)  # v fixed: a circle of radius 2 sin v (polar angle)
     ring = np.linalg.norm(parallel.sample(32)[:, :2], axis=1)
     assert parallel.arc_length() == pytest.approx(2 * math.pi * ring[0], rel=1e-12)
     np.testing.assert_allclose(ring, ring[0], rtol=1e-12)
@@ -315,7 +332,7 @@ def test_coordinate_curves_of_the_sphere_are_meridians_and_parallels():
 def test_coordinate_curves_of_a_bezier_patch_are_its_boundary_curves():
     control = rng.normal(size=(4, 4, 3))
     patch = surfaces.bezier_surface(control)
-    edge = patch.u_curve(0.0)                             # u = 0: the Bezier curve of the first control row
+    edge = patch.u_curve(0.0)  # u = 0: the Bezier curve of the first control row
     t = np.linspace(0, 1, 9)
     np.testing.assert_allclose(edge(t), curves.BezierCurve(control[0])(t), rtol=1e-12, atol=1e-12)
     polyline = curves.adaptive_polyline(patch.v_curve(0.5), 1e-4)
@@ -329,7 +346,9 @@ def test_non_finite_control_points_are_named_by_their_index():
     grid[..., 0], grid[..., 1] = np.meshgrid(np.arange(4.0), np.arange(4.0), indexing="ij")
     bad = np.stack([grid, grid])
     bad[1, 2, 3, 1] = np.nan
-    with pytest.raises(ValueError, match=r"bicubic patches \(patch, row, column\): point \(1, 2, 3\) has a non-finite coordinate nan"):
+    with pytest.raises(
+        ValueError, match=r"bicubic patches \(patch, row, column\): point \(1, 2, 3\) has a non-finite coordinate nan"
+    ):
         shapekit.surfaces.BicubicPatches(bad)
     control = grid.copy()
     control[0, 2, 2] = np.inf

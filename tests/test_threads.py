@@ -1,5 +1,6 @@
 """The heavy operations called from several Python threads at once give the single-threaded
 results (no shared mutable state), and they release the GIL while they run."""
+
 import math
 import threading
 import time
@@ -28,9 +29,16 @@ def inputs(tmp_path_factory):
     rng = np.random.default_rng(1)
     directions = rng.normal(size=(4000, 3))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-    return {"folder": folder, "ball": ball, "spot": spot, "origins": -3 * directions, "directions": directions,
-            "camera": shapekit.Camera.framing(ball.vertices, width=160, height=120),
-            "other": icosphere(3, center=(0.7, 0.1, 0.0)), "small": icosphere(3)}
+    return {
+        "folder": folder,
+        "ball": ball,
+        "spot": spot,
+        "origins": -3 * directions,
+        "directions": directions,
+        "camera": shapekit.Camera.framing(ball.vertices, width=160, height=120),
+        "other": icosphere(3, center=(0.7, 0.1, 0.0)),
+        "small": icosphere(3),
+    }
 
 
 def _arrays(mesh):
@@ -63,22 +71,31 @@ def heavy_operations(inputs):
         return ijk[order], values[order]
 
     def cloth():
-        sheet = animate.cloth(animate.grid_mesh(60, 60), stiffness=100.0, damping=0.1, fixed=[0, 59],
-                              gravity=animate.STANDARD_GRAVITY, colliders=shapekit.RayScene(ball))
+        sheet = animate.cloth(
+            animate.grid_mesh(60, 60),
+            stiffness=100.0,
+            damping=0.1,
+            fixed=[0, 59],
+            gravity=animate.STANDARD_GRAVITY,
+            colliders=shapekit.RayScene(ball),
+        )
         sheet.step(1e-3, 40)
         return sheet.positions, sheet.velocities
 
     def flock():
         rng = np.random.default_rng(2)
-        birds = animate.Flock(rng.uniform(-3, 3, (6000, 3)), rng.normal(size=(6000, 3)), radius=0.4,
-                              separation_radius=0.2)
+        birds = animate.Flock(
+            rng.uniform(-3, 3, (6000, 3)), rng.normal(size=(6000, 3)), radius=0.4, separation_radius=0.2
+        )
         birds.step(0.05, 10)
         return birds.positions, birds.velocities
 
     picture = np.random.default_rng(3).uniform(size=(256, 256, 3)).astype(np.float32)
 
     def warp():
-        return animate.warp_image(picture, [[10, 10, 200, 40], [30, 220, 240, 200]], [[20, 5, 210, 50], [25, 230, 235, 190]])
+        return animate.warp_image(
+            picture, [[10, 10, 200, 40], [30, 220, 240, 200]], [[20, 5, 210, 50], [25, 230, 235, 190]]
+        )
 
     return {
         "cloth steps": cloth,
@@ -125,6 +142,7 @@ def test_concurrent_heavy_calls_equal_the_single_threaded_results(inputs):
     def first(name):
         start.wait()  # the first wave starts together
         return call(name)
+
     with ThreadPoolExecutor(N_THREADS) as pool:
         futures = [pool.submit(first if i < N_THREADS else call, name) for i, name in enumerate(jobs)]
         results = [f.result() for f in futures]
@@ -149,6 +167,7 @@ def test_checked_mode_is_per_thread(inputs):
         inside.wait(5)
         seen["plain"] = shapekit.is_checked()
         done.set()
+
     threads = [threading.Thread(target=checked_thread), threading.Thread(target=plain_thread)]
     for t in threads:
         t.start()
@@ -160,8 +179,18 @@ def test_checked_mode_is_per_thread(inputs):
     assert seen["plain"] is (os.environ.get("SHAPEKIT_CHECK", "") not in ("", "0"))
 
 
-@pytest.mark.parametrize("name", ["subdivide catmull-clark", "mesh_to_level_set", "boolean", "ray intersect",
-                                  "cloth steps", "flock steps", "image warp"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "subdivide catmull-clark",
+        "mesh_to_level_set",
+        "boolean",
+        "ray intersect",
+        "cloth steps",
+        "flock steps",
+        "image warp",
+    ],
+)
 def test_the_gil_is_released_during_heavy_calls(inputs, name):
     """While the call runs in a thread, the main thread keeps running Python: the longest pause
     between its ticks stays well below the call's duration (a held GIL would stop it for all of it)."""
@@ -185,6 +214,7 @@ def test_the_gil_is_released_during_heavy_calls(inputs, name):
             for _ in range(repeat):
                 op()
         finished.set()
+
     ticks = []
     thread = threading.Thread(target=worker)
     thread.start()

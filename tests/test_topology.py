@@ -4,6 +4,7 @@ Every field must agree (topology_differences empty); the boundary loops are also
 the very same sequences, start vertex and direction included, since the C++ mirrors the
 reference's walking rule exactly.
 """
+
 import dataclasses
 
 import numpy as np
@@ -58,7 +59,7 @@ def test_shuffled_mesh_matches_reference(name):
     inverse = np.empty(n, dtype=np.int64)
     inverse[perm] = np.arange(n)
     offsets, indices = mesh["offsets"], mesh["indices"]
-    polys = [inverse[indices[offsets[f]:offsets[f + 1]]] for f in rng.permutation(len(offsets) - 1)]
+    polys = [inverse[indices[offsets[f] : offsets[f + 1]]] for f in rng.permutation(len(offsets) - 1)]
     assert_matches_reference(mesh["vertices"][perm], polys)
 
 
@@ -176,14 +177,17 @@ def test_unreferenced_vertices_among_used_ones(tetrahedron):
     assert t.n_unreferenced_vertices == 1 and t.genus == 0
 
 
-@pytest.mark.parametrize("faces", [
-    [[0, 1, 1]],              # consecutive repeat: a degenerate half-edge
-    [[0, 1, 2, 0]],           # last == first
-    [[0, 1, 0, 2]],           # non-consecutive repeat
-    [[0, 0, 0]],              # nothing but degenerate half-edges
-    [[0, 1, 2], [0, 2, 1, 1]],
-    [[0, 1, 2, 1, 3]],
-])
+@pytest.mark.parametrize(
+    "faces",
+    [
+        [[0, 1, 1]],  # consecutive repeat: a degenerate half-edge
+        [[0, 1, 2, 0]],  # last == first
+        [[0, 1, 0, 2]],  # non-consecutive repeat
+        [[0, 0, 0]],  # nothing but degenerate half-edges
+        [[0, 1, 2], [0, 2, 1, 1]],
+        [[0, 1, 2, 1, 3]],
+    ],
+)
 def test_faces_repeating_a_vertex(faces):
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
     assert_matches_reference(vertices, faces)
@@ -205,7 +209,7 @@ def test_high_valence_vertex(n):
     base = [list(range(n, 0, -1))]
     t = assert_matches_reference(vertices, sides + base)
     assert t.genus == 0 and t.is_closed and t.signed_volume > 0
-    t = assert_matches_reference(vertices, sides[: n // 2] + sides[n // 2 + 1:] + [sides[n // 2][::-1]] * 2)
+    t = assert_matches_reference(vertices, sides[: n // 2] + sides[n // 2 + 1 :] + [sides[n // 2][::-1]] * 2)
     assert not t.is_edge_manifold
 
 
@@ -213,22 +217,25 @@ def test_high_valence_vertex(n):
 GOOD_POINTS = np.zeros((4, 3))
 
 
-@pytest.mark.parametrize("points, offsets, indices", [
-    (GOOD_POINTS, [0, 3], [0, 1, 4]),               # index out of range
-    (GOOD_POINTS, [0, 3], [0, -1, 2]),              # negative index
-    (GOOD_POINTS, [1, 3], [0, 1, 2]),               # offsets not starting at 0
-    (GOOD_POINTS, [0, 3, 2], [0, 1, 2]),            # decreasing offsets
-    (GOOD_POINTS, [0, 6, 3], [0, 1, 2]),            # an offset beyond the indices
-    (GOOD_POINTS, [0, 2], [0, 1]),                  # a face with two corners
-    (GOOD_POINTS, [0, 3], [0, 1, 2, 3]),            # last offset != len(indices)
-    (GOOD_POINTS, [], []),                          # no offsets at all
-    (GOOD_POINTS, [[0, 3]], [0, 1, 2]),             # 2-D offsets
-    (np.zeros((4, 2)), [0, 3], [0, 1, 2]),          # points not (n, 3)
-    (np.array([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]]), [0, 3], [0, 1, 2]),
-    (np.array([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]]), [0, 3], [0, 1, 2]),
-    (GOOD_POINTS, [0, 3], [0.0, 1.0, 2.0]),         # float indices
-    (GOOD_POINTS, [0, 3], np.array([0, 1, 2**33], dtype=np.int64)),  # beyond int32
-])
+@pytest.mark.parametrize(
+    "points, offsets, indices",
+    [
+        (GOOD_POINTS, [0, 3], [0, 1, 4]),  # index out of range
+        (GOOD_POINTS, [0, 3], [0, -1, 2]),  # negative index
+        (GOOD_POINTS, [1, 3], [0, 1, 2]),  # offsets not starting at 0
+        (GOOD_POINTS, [0, 3, 2], [0, 1, 2]),  # decreasing offsets
+        (GOOD_POINTS, [0, 6, 3], [0, 1, 2]),  # an offset beyond the indices
+        (GOOD_POINTS, [0, 2], [0, 1]),  # a face with two corners
+        (GOOD_POINTS, [0, 3], [0, 1, 2, 3]),  # last offset != len(indices)
+        (GOOD_POINTS, [], []),  # no offsets at all
+        (GOOD_POINTS, [[0, 3]], [0, 1, 2]),  # 2-D offsets
+        (np.zeros((4, 2)), [0, 3], [0, 1, 2]),  # points not (n, 3)
+        (np.array([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]]), [0, 3], [0, 1, 2]),
+        (np.array([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]]), [0, 3], [0, 1, 2]),
+        (GOOD_POINTS, [0, 3], [0.0, 1.0, 2.0]),  # float indices
+        (GOOD_POINTS, [0, 3], np.array([0, 1, 2**33], dtype=np.int64)),  # beyond int32
+    ],
+)
 def test_bad_input_raises_value_error(points, offsets, indices):
     with pytest.raises(ValueError):
         _core.topology(np.asarray(points, dtype=float), np.asarray(offsets), np.asarray(indices))

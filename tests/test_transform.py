@@ -438,8 +438,9 @@ def test_apply_dtype_shape_and_no_mutation():
 
 def test_normals_stay_perpendicular_under_nonuniform_scale():
     rng = np.random.default_rng(RNG_SEED)
-    M = tf.compose(tf.translation([5, -3, 2]), tf.rotation([1, 1, 1], 0.6), tf.scaling([3.0, 0.2, 1.5]),
-                   tf.shear(xy=0.4))
+    M = tf.compose(
+        tf.translation([5, -3, 2]), tf.rotation([1, 1, 1], 0.6), tf.scaling([3.0, 0.2, 1.5]), tf.shear(xy=0.4)
+    )
     normals = random_unit_vectors(50, seed=RNG_SEED + 3)
     # two tangents per normal, perpendicular to it
     t1 = np.cross(normals, rng.normal(size=(50, 3)))
@@ -617,9 +618,7 @@ def test_property_inverse_of_composition(first, second):
     np.testing.assert_allclose(inv_AB @ AB, np.eye(4), atol=1e-11 * scale)
     np.testing.assert_allclose(inv_AB, tf.compose(tf.inverse(B), tf.inverse(A)), atol=1e-11 * scale)
     # inverse of a composition of elementaries == reversed composition of inverses
-    np.testing.assert_allclose(
-        tf.inverse(A), tf.compose(*[tf.inverse(m) for m in reversed(first)]), atol=1e-11 * scale
-    )
+    np.testing.assert_allclose(tf.inverse(A), tf.compose(*[tf.inverse(m) for m in reversed(first)]), atol=1e-11 * scale)
     assert tf.is_affine(inv_AB)
     assert tf.is_rigid(AB) == tf.is_rigid(inv_AB)
 
@@ -637,8 +636,7 @@ def ttf():
 def test_trimesh_rotation_translation_scale(ttf):
     rng = np.random.default_rng(RNG_SEED + 2)
     for axis, angle, point in zip(rng.normal(size=(10, 3)), rng.uniform(-6, 6, 10), rng.normal(size=(10, 3))):
-        np.testing.assert_allclose(tf.rotation(axis, angle, point), ttf.rotation_matrix(angle, axis, point),
-                                   atol=1e-12)
+        np.testing.assert_allclose(tf.rotation(axis, angle, point), ttf.rotation_matrix(angle, axis, point), atol=1e-12)
         np.testing.assert_allclose(tf.rotation(axis, angle), ttf.rotation_matrix(angle, axis), atol=1e-12)
     t = [1.5, -2.0, 0.25]
     np.testing.assert_allclose(tf.translation(t), ttf.translation_matrix(t))
@@ -651,10 +649,12 @@ def test_trimesh_rotation_translation_scale(ttf):
 def test_trimesh_shear_reflection(ttf):
     angle = 0.4
     # trimesh: shift along `direction` proportional to the distance from the plane with `normal`
-    np.testing.assert_allclose(tf.shear(xz=math.tan(angle)), ttf.shear_matrix(angle, [1, 0, 0], [0, 0, 0], [0, 0, 1]),
-                               atol=1e-14)
-    np.testing.assert_allclose(tf.shear(zy=math.tan(angle)), ttf.shear_matrix(angle, [0, 0, 1], [0, 0, 0], [0, 1, 0]),
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        tf.shear(xz=math.tan(angle)), ttf.shear_matrix(angle, [1, 0, 0], [0, 0, 0], [0, 0, 1]), atol=1e-14
+    )
+    np.testing.assert_allclose(
+        tf.shear(zy=math.tan(angle)), ttf.shear_matrix(angle, [0, 0, 1], [0, 0, 0], [0, 1, 0]), atol=1e-14
+    )
     normal, point = [1.0, -2.0, 0.5], [0.3, 0.1, -4.0]
     np.testing.assert_allclose(tf.reflection(normal, point), ttf.reflection_matrix(point, normal), atol=1e-13)
 
@@ -674,10 +674,12 @@ def test_trimesh_clip_matrix_after_z_flip(ttf):
     bounds = (-0.4, 0.6, -0.3, 0.2, 1.0, 8.0)
     flip = tf.scaling([1, 1, -1])
     pts = np.random.default_rng(RNG_SEED).uniform([-1, -1, -8], [1, 1, -1], size=(20, 3))
-    np.testing.assert_allclose(tf.orthographic(*bounds), ttf.clip_matrix(*bounds, perspective=False) @ flip,
-                               atol=1e-14)
-    np.testing.assert_allclose(tf.project(pts, tf.frustum(*bounds)),
-                               tf.project(pts, ttf.clip_matrix(*bounds, perspective=True) @ flip), atol=1e-12)
+    np.testing.assert_allclose(tf.orthographic(*bounds), ttf.clip_matrix(*bounds, perspective=False) @ flip, atol=1e-14)
+    np.testing.assert_allclose(
+        tf.project(pts, tf.frustum(*bounds)),
+        tf.project(pts, ttf.clip_matrix(*bounds, perspective=True) @ flip),
+        atol=1e-12,
+    )
 
 
 def test_trimesh_mesh_apply(ttf):

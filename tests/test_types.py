@@ -1,6 +1,7 @@
 """The type annotations agree with what the functions do: each Literal of shapekit._types lists
 exactly the string values its function accepts (every listed value works, a value outside is a
 ValueError naming the argument), and the facade's return annotations name the returned types."""
+
 import typing
 
 import numpy as np

@@ -1,6 +1,7 @@
 """The interactive WebGL viewer: the geometry a page carries against the mesh it came from, the
 page's script run in Node against a recording WebGL stand-in, its shaders through the GLSL
 reference compiler, and pages that load nothing from elsewhere."""
+
 import base64
 import json
 import re
@@ -36,8 +37,14 @@ def corner_triangles_in_world(mesh):
     return np.asarray(mesh.vertices)[tris]
 
 
-@pytest.mark.parametrize("make", [lambda: primitives.box(), lambda: primitives.icosphere(3, 2.0, (10, -5, 3)),
-                                  lambda: primitives.torus(1.0, 0.3, resolution=24)])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: primitives.box(),
+        lambda: primitives.icosphere(3, 2.0, (10, -5, 3)),
+        lambda: primitives.torus(1.0, 0.3, resolution=24),
+    ],
+)
 def test_the_page_carries_the_fanned_triangles_and_the_split_normals(make):
     mesh = make()
     item = viewer.decode(shapekit.view(mesh).html)["items"][0]
@@ -75,8 +82,11 @@ def test_the_script_draws_every_item_and_frames_the_scene(tmp_path):
     cloud[:2] = [[-0.5, 1.0, -0.5], [0.5, 2.0, 0.5]]  # the scene spans y in [-0.5, 2]
     page = shapekit.view(box, ball, cloud).html
     run = run_page(page, tmp_path)
-    assert [(d["mode"], d["count"]) for d in run["draws"][:3]] == [("triangles", 36), ("triangles", 3 * ball.n_faces),
-                                                                   ("points", 300)]
+    assert [(d["mode"], d["count"]) for d in run["draws"][:3]] == [
+        ("triangles", 36),
+        ("triangles", 3 * ball.n_faces),
+        ("points", 300),
+    ]
     assert [e["draws"] for e in run["events"]] == [3, 6, 9, 12, 15]  # one frame per turn, pan, zoom, reset
     assert run["extents"] == "extents 2 x 2.5 x 1"
     # Every vertex of the first frame lies inside the clip volume: the default camera frames it.
@@ -89,7 +99,9 @@ def test_the_script_draws_every_item_and_frames_the_scene(tmp_path):
         ndc = clip[:, :3] / clip[:, 3:]
         assert np.all(clip[:, 3] > 0) and np.all(np.abs(ndc) < 1)
     frames = {e["name"]: run["draws"][e["draws"] - 1]["view"] for e in run["events"]}
-    assert frames["turn"] != frames["first frame"] and frames["pan"] != frames["turn"] and frames["zoom"] != frames["pan"]
+    assert (
+        frames["turn"] != frames["first frame"] and frames["pan"] != frames["turn"] and frames["zoom"] != frames["pan"]
+    )
     assert frames["reset"] == frames["first frame"]
 
 
@@ -97,8 +109,9 @@ def test_the_shaders_compile_under_the_glsl_reference_compiler(tmp_path):
     validator = shutil.which("glslangValidator")
     if validator is None:
         pytest.skip("glslangValidator (Debian glslang-tools) is not installed")
-    run = run_page(shapekit.view(primitives.box(), np.zeros((4, 3)) + [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]).html,
-                   tmp_path)
+    run = run_page(
+        shapekit.view(primitives.box(), np.zeros((4, 3)) + [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]).html, tmp_path
+    )
     assert sorted(s["type"] for s in run["shaders"]) == ["frag", "frag", "vert", "vert"]
     for i, shader in enumerate(run["shaders"]):
         path = tmp_path / f"shader{i}.{shader['type']}"

@@ -1,4 +1,5 @@
 """shapekit.Volume: OpenVDB level sets, mesh <-> volume, implicit surfaces, dense interchange."""
+
 import math
 import re
 
@@ -109,6 +110,7 @@ def test_cube_quads_level_set_sign_and_value(cube_quads):
 
 def test_unsigned_distance_of_an_open_grid():
     from conftest import grid
+
     vertices, faces = grid(10, 10)
     vol = mesh_to_unsigned_distance((vertices, faces), 0.25, band_width=3)
     pts = np.array([[5, 5, 0.5], [5, 5, -0.5], [5.1, 4.9, 0.3]])
@@ -162,7 +164,7 @@ def test_implicit_builtins_mesh_to_their_analytic_volumes():
     R, r = 0.6, 0.2
     tor = from_function(implicit.torus(R, r), [[-1, -1, -0.5], [1, 1, 0.5]], vs).to_mesh().topology()
     assert tor.genus == 1
-    assert tor.signed_volume == pytest.approx(2 * math.pi ** 2 * R * r * r, rel=0.03)
+    assert tor.signed_volume == pytest.approx(2 * math.pi**2 * R * r * r, rel=0.03)
     # The unit sphere as the quadric x² + y² + z² - 1, normalised to a distance estimate.
     quad = implicit.quadric([1, 1, 1, 0, 0, 0, 0, 0, 0, -1], normalized=True)
     sph = from_function(quad, [[-1.3] * 3, [1.3] * 3], 0.05).to_mesh().topology()
@@ -175,11 +177,14 @@ def test_every_sphere_constructor_takes_the_radius_first_and_the_centre_second()
 
     centre, radius = np.array([1.0, -2.0, 0.5]), 0.75
     assert implicit.sphere(radius, center=centre)(*(centre + [radius, 0, 0])) == pytest.approx(0, abs=1e-15)
-    for mesh in (primitives.icosphere(3, radius, centre), primitives.uv_sphere(radius, centre),
-                 surfaces.sphere(radius, centre).tessellate((32, 16)).mesh):
+    for mesh in (
+        primitives.icosphere(3, radius, centre),
+        primitives.uv_sphere(radius, centre),
+        surfaces.sphere(radius, centre).tessellate((32, 16)).mesh,
+    ):
         np.testing.assert_allclose(np.linalg.norm(mesh.vertices - centre, axis=1), radius, rtol=1e-12)
     level_set = volumes.sphere(radius, centre, voxel_size=0.05)
-    assert level_set.to_mesh().topology().signed_volume == pytest.approx(4 / 3 * np.pi * radius ** 3, rel=0.03)
+    assert level_set.to_mesh().topology().signed_volume == pytest.approx(4 / 3 * np.pi * radius**3, rel=0.03)
     scene = RayScene()
     scene.add_sphere(radius, center=centre)
     hit = scene.intersect([centre + [5, 0, 0]], [[-1, 0, 0]])
@@ -195,6 +200,7 @@ def test_every_sphere_constructor_takes_the_radius_first_and_the_centre_second()
 @pytest.mark.parametrize("e1, e2", [(1.0, 1.0), (0.5, 0.5), (2.0, 2.0), (0.6, 1.4)])
 def test_superquadric_meshes_to_its_analytic_volume(e1, e2):
     from scipy.special import beta
+
     a, b, c = 0.9, 0.6, 0.5
     f = implicit.superquadric((a, b, c), e1, e2, normalized=True, center=(0.1, 0, 0))
     vol = from_function(f, [[-1.0, -0.8, -0.7], [1.2, 0.8, 0.7]], 0.02, half_width=3)
@@ -203,7 +209,9 @@ def test_superquadric_meshes_to_its_analytic_volume(e1, e2):
     exact = 2 * a * b * c * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2)
     assert topo.signed_volume == pytest.approx(exact, rel=0.02)
     # On the surface the raw function is zero: the x-axis crossing is at a.
-    assert implicit.superquadric((a, b, c), e1, e2, center=(0.1, 0, 0))(0.1 + a, 0.0, 0.0) == pytest.approx(0, abs=1e-12)
+    assert implicit.superquadric((a, b, c), e1, e2, center=(0.1, 0, 0))(0.1 + a, 0.0, 0.0) == pytest.approx(
+        0, abs=1e-12
+    )
 
 
 def test_blobby_lone_blob_is_a_sphere_and_two_blobs_merge():
@@ -211,13 +219,13 @@ def test_blobby_lone_blob_is_a_sphere_and_two_blobs_merge():
     radius = math.sqrt(math.log(b / t) / a)
     lone = implicit.blobby([[0, 0, 0]], a, b, t, normalized=True)
     vol = from_function(lone, [[-1.0] * 3, [1.0] * 3], 0.02)
-    assert vol.marching_cubes().topology().signed_volume == pytest.approx(4 / 3 * math.pi * radius ** 3, rel=0.02)
+    assert vol.marching_cubes().topology().signed_volume == pytest.approx(4 / 3 * math.pi * radius**3, rel=0.02)
     # Two blobs 1.6 radii apart: one closed genus-0 surface with more volume than the two spheres,
     # since the densities add up between them.
     pair = implicit.blobby([[-0.8 * radius, 0, 0], [0.8 * radius, 0, 0]], a, b, t, normalized=True)
     merged = from_function(pair, [[-1.5, -1.0, -1.0], [1.5, 1.0, 1.0]], 0.02).marching_cubes().topology()
     assert merged.n_components == 1 and merged.genus == 0 and merged.is_closed
-    assert merged.signed_volume > 2 * 4 / 3 * math.pi * radius ** 3
+    assert merged.signed_volume > 2 * 4 / 3 * math.pi * radius**3
     # The midpoint's density is the sum of both blobs' there.
     mid = implicit.blobby([[-0.8 * radius, 0, 0], [0.8 * radius, 0, 0]], a, b, t)(0.0, 0.0, 0.0)
     assert mid == pytest.approx(t - 2 * b * math.exp(-a * (0.8 * radius) ** 2), abs=1e-12)
@@ -233,10 +241,17 @@ def _monte_carlo_volume(f, bounds, n=400_000, seed=0):
     return box * frac, box * math.sqrt(frac * (1 - frac) / n)
 
 
-@pytest.mark.parametrize("name, points, genus", [
-    ("heart", [(1, 0, 0), (-1, 0, 0), (0, 2 / 3, 0), (0, -2 / 3, 0), (0, 0, 1), (0, 0, -1), (1, 0, 1), (-1, 0, 1)], 0),
-    ("genus_two", [(0, 0, 1), (0, 0, -1), (0, 0, 1 / 3), (0, 0, -1 / 3), (0, -1, 0)], 2),
-])
+@pytest.mark.parametrize(
+    "name, points, genus",
+    [
+        (
+            "heart",
+            [(1, 0, 0), (-1, 0, 0), (0, 2 / 3, 0), (0, -2 / 3, 0), (0, 0, 1), (0, 0, -1), (1, 0, 1), (-1, 0, 1)],
+            0,
+        ),
+        ("genus_two", [(0, 0, 1), (0, 0, -1), (0, 0, 1 / 3), (0, 0, -1 / 3), (0, -1, 0)], 2),
+    ],
+)
 def test_the_texts_example_surfaces(name, points, genus):
     """The two implicit surfaces of the course text "Object Modeling": zero at points worked out
     by hand from their formulas, negative inside, meshed closed with the expected genus and the
@@ -284,13 +299,15 @@ def test_from_function_calls_f_per_block_not_per_point():
     def f(x, y, z):
         calls.append(x.size)
         return implicit.sphere(1.0)(x, y, z)
+
     from_function(f, [[-1.2] * 3, [1.2] * 3], 0.05, block=16)
-    assert len(calls) <= math.ceil(49 / 16) ** 3 and max(calls) == 16 ** 3
+    assert len(calls) <= math.ceil(49 / 16) ** 3 and max(calls) == 16**3
 
 
 def test_fog_volume_from_function():
-    vol = from_function(lambda x, y, z: np.maximum(0, 1 - np.sqrt(x * x + y * y + z * z)), [[-1] * 3, [1] * 3], 0.1,
-                        level_set=False)
+    vol = from_function(
+        lambda x, y, z: np.maximum(0, 1 - np.sqrt(x * x + y * y + z * z)), [[-1] * 3, [1] * 3], 0.1, level_set=False
+    )
     assert vol.grid_class == "fog"
     assert vol.sample([[0, 0, 0]])[0] == pytest.approx(1.0)
     assert vol.sample([[0.95, 0.95, 0.95]])[0] == 0
@@ -311,7 +328,7 @@ def test_dense_round_trip():
     lo = vol.index_bbox[0]
     assert np.allclose(o2, np.array([1, 2, 3]) + 0.5 * lo)
     hi = vol.index_bbox[1]
-    assert np.array_equal(tight, a[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1, lo[2]:hi[2] + 1])
+    assert np.array_equal(tight, a[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1, lo[2] : hi[2] + 1])
     # The layout is x-major: a[i, j, k] sits at origin + voxel_size * (i, j, k).
     i, j, k = np.argwhere(a)[0]
     assert vol.sample([np.array([1, 2, 3]) + 0.5 * np.array([i, j, k])])[0] == pytest.approx(a[i, j, k])
@@ -322,7 +339,7 @@ def test_level_set_from_dense_flood_fills_the_inside():
     vs, r = 0.1, 1.0
     x = np.arange(-15, 16) * vs
     X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
-    d = np.sqrt(X ** 2 + Y ** 2 + Z ** 2) - r
+    d = np.sqrt(X**2 + Y**2 + Z**2) - r
     bg = 3 * vs
     vol = Volume.from_dense(np.clip(d, -bg, bg), vs, (x[0],) * 3, bg, grid_class="level_set")
     assert vol.active_voxel_count == np.count_nonzero(np.abs(d) < bg - 1e-6)
@@ -345,8 +362,10 @@ def test_sparse_tree_is_smaller_than_dense_for_a_narrow_band(capsys):
     vol = sphere_volume(1.0, 2.0 / 200)  # ~200 voxels across
     mem = vol.memory()
     with capsys.disabled():
-        print(f"\n  narrow-band sphere, 200^3 bbox: tree {mem['tree_bytes'] / 1e6:.1f} MB, dense "
-              f"{mem['dense_bytes'] / 1e6:.1f} MB ({mem['active_voxels']} active voxels)")
+        print(
+            f"\n  narrow-band sphere, 200^3 bbox: tree {mem['tree_bytes'] / 1e6:.1f} MB, dense "
+            f"{mem['dense_bytes'] / 1e6:.1f} MB ({mem['active_voxels']} active voxels)"
+        )
     # 8^3 leaves along a 6-voxel band: ~30 % at 200^3 (the leaf alignment moves it by a few %),
     # falling as 1 / resolution (16 % at 256^3 in the benchmark).
     assert mem["tree_bytes"] < 0.35 * mem["dense_bytes"]
@@ -358,8 +377,10 @@ def test_a_512_cubed_narrow_band_sphere_is_a_small_fraction_of_dense(capsys):
     dims = np.diff(vol.index_bbox, axis=0)[0] + 1
     assert np.all(dims >= 512)
     with capsys.disabled():
-        print(f"\n  narrow-band sphere at {dims[0]}^3: tree {mem['tree_bytes'] / 1e6:.1f} MB, dense "
-              f"{mem['dense_bytes'] / 1e6:.1f} MB ({100 * mem['ratio']:.1f} %)")
+        print(
+            f"\n  narrow-band sphere at {dims[0]}^3: tree {mem['tree_bytes'] / 1e6:.1f} MB, dense "
+            f"{mem['dense_bytes'] / 1e6:.1f} MB ({100 * mem['ratio']:.1f} %)"
+        )
     assert mem["tree_bytes"] < 0.25 * mem["dense_bytes"]  # measured 19 %: 3.2 MB vs 17 MB
     # It is the same level set as the sampled one.
     ijk, values = vol.active_voxels()
@@ -371,6 +392,7 @@ def test_a_512_cubed_narrow_band_sphere_is_a_small_fraction_of_dense(capsys):
 # ---------------------------------------------------------------------- bad input
 def test_open_mesh_is_refused_for_a_signed_level_set():
     from conftest import grid
+
     with pytest.raises(ValueError, match=r"closed mesh.*mesh_to_unsigned_distance"):
         mesh_to_level_set(grid(3, 3), 0.1)
 
@@ -431,7 +453,7 @@ def test_level_set_csg_of_two_spheres_matches_the_analytic_lens():
     a = from_function(implicit.sphere(r), box, vs)
     b = from_function(implicit.sphere(r, center=(d, 0, 0)), box, vs)
     lens = math.pi * (4 * r + d) * (2 * r - d) ** 2 / 12
-    ball = 4 / 3 * math.pi * r ** 3
+    ball = 4 / 3 * math.pi * r**3
     inter = (a & b).to_mesh().topology()
     assert inter.is_closed and inter.genus == 0
     assert inter.signed_volume == pytest.approx(lens, rel=0.02)
@@ -552,7 +574,9 @@ def test_smooth_union_fills_the_crease():
     smooth = from_function(implicit.smooth_union(a, b, 0.3), box, 0.04)
     assert smooth.enclosed_volume() > sharp  # the fillet adds material
     assert smooth.to_mesh().topology().genus == 0
-    assert smooth.sample([[0, 0.45, 0]])[0] < 0 < from_function(implicit.union(a, b), box, 0.04).sample([[0, 0.45, 0]])[0]
+    assert (
+        smooth.sample([[0, 0.45, 0]])[0] < 0 < from_function(implicit.union(a, b), box, 0.04).sample([[0, 0.45, 0]])[0]
+    )
 
 
 # ---------------------------------------------------------------------- bool and uint8 grids
@@ -627,7 +651,7 @@ def test_surface_voxels_match_the_clipping_reference():
     assert np.array_equal(got, ref.surface_voxels(v, ref.triangulate(*_csr(f)), 0.4))
     square = (np.array([[0.1, 0.1, 0.3], [40.1, 0.1, 0.3], [40.1, 40.1, 0.3], [0.1, 40.1, 0.3]]), [[0, 1, 2, 3]])
     got = shapekit.volume.mesh_to_surface_voxels(square, 0.1)
-    assert len(got) == 401 ** 2 and set(got[:, 2].tolist()) == {3}
+    assert len(got) == 401**2 and set(got[:, 2].tolist()) == {3}
 
 
 def test_surface_voxels_far_apart_are_collected_without_a_box_bitmap():
@@ -637,7 +661,7 @@ def test_surface_voxels_far_apart_are_collected_without_a_box_bitmap():
     faces = np.array([[0, 1, 2], [3, 4, 5]])
     got = shapekit.volume.mesh_to_surface_voxels((vertices, faces), 1.0)
     assert np.array_equal(got, ref.surface_voxels(vertices, faces, 1.0))
-    assert np.array_equal(got[len(got) // 2:], got[:len(got) // 2] + 2000)
+    assert np.array_equal(got[len(got) // 2 :], got[: len(got) // 2] + 2000)
 
 
 def test_surface_voxels_equal_open3d_voxel_grid():
@@ -701,7 +725,7 @@ def test_occupancy_of_a_shared_mesh_matches_the_winding_number():
     assert np.all(ref.point_triangle_distance(centres[wrong], mesh.vertices, tris) < 0.35 * vs)
     # Volume of the occupied voxels vs the mesh volume (the surface cuts ~1 voxel layer).
     volume = mesh.topology().signed_volume
-    assert dense.sum() * vs ** 3 == pytest.approx(volume, rel=0.03)
+    assert dense.sum() * vs**3 == pytest.approx(volume, rel=0.03)
 
 
 def test_occupancy_of_a_lattice_aligned_cube_keeps_its_surface_centres(cube_quads):
@@ -714,7 +738,7 @@ def test_occupancy_of_a_lattice_aligned_cube_keeps_its_surface_centres(cube_quad
         n = round(1 / vs) + 1
         assert dense.shape == (n, n, n) and dense.all()
         assert np.allclose(origin, shift)
-        assert occ.active_voxel_count == n ** 3
+        assert occ.active_voxel_count == n**3
 
 
 def test_occupancy_of_a_torus_is_the_winding_number_at_every_centre():
@@ -735,8 +759,10 @@ def test_occupancy_stores_the_inside_as_tiles(capsys):
     occ = shapekit.volume.mesh_to_occupancy(big, 2 / 256)
     mem = occ.memory()
     with capsys.disabled():
-        print(f"\n   occupancy of a sphere at 256^3: tree {mem['tree_bytes'] / 1e6:.2f} MB, dense bool "
-              f"{mem['dense_bytes'] / 1e6:.1f} MB ({mem['active_voxels']} occupied voxels)")
+        print(
+            f"\n   occupancy of a sphere at 256^3: tree {mem['tree_bytes'] / 1e6:.2f} MB, dense bool "
+            f"{mem['dense_bytes'] / 1e6:.1f} MB ({mem['active_voxels']} occupied voxels)"
+        )
     assert mem["active_voxels"] * (2 / 256) ** 3 == pytest.approx(big.topology().signed_volume, rel=0.01)
     assert mem["tree_bytes"] < 0.25 * mem["dense_bytes"]  # measured 19 %: 3.2 MB vs 17 MB
 
@@ -752,7 +778,7 @@ def test_coverage_of_a_box_is_its_exact_voxel_fractions():
     values = cov.values_at([[5, 5, 5], [3, 5, 5], [3, 3, 5], [3, 3, 3], [7, 7, 7], [2, 5, 5], [8, 5, 5]])
     assert values.tolist() == [255, 128, 64, 32, 32, 0, 0]
     dense, _ = cov.to_dense()
-    assert dense.astype(float).sum() / 255 * 0.1 ** 3 == pytest.approx(0.4 ** 3, rel=0.01)
+    assert dense.astype(float).sum() / 255 * 0.1**3 == pytest.approx(0.4**3, rel=0.01)
 
 
 def test_coverage_of_a_sphere_sums_to_its_volume():
@@ -760,7 +786,7 @@ def test_coverage_of_a_sphere_sums_to_its_volume():
     vs = 0.05
     cov = shapekit.volume.mesh_to_coverage(sphere, vs)
     dense, _ = cov.to_dense()
-    assert dense.astype(float).sum() / 255 * vs ** 3 == pytest.approx(sphere.topology().signed_volume, rel=2e-3)
+    assert dense.astype(float).sum() / 255 * vs**3 == pytest.approx(sphere.topology().signed_volume, rel=2e-3)
     # Partial voxels sit at the surface: their centres within half a voxel diagonal of it.
     ijk, values = cov.active_voxels()
     r = np.linalg.norm(cov.index_to_world(ijk), axis=1)
@@ -926,7 +952,9 @@ def test_exact_band_is_exact_with_the_winding_numbers_sign(name, resolution):
     centres = vol.index_to_world(ijk)
     tris = tri.face_indices.reshape(-1, 3)
     pick = np.random.default_rng(3).choice(len(ijk), size=min(600, len(ijk)), replace=False)
-    np.testing.assert_allclose(values[pick], ref.signed_distance(centres[pick], tri.vertices, tris), atol=1e-6 * vs * resolution)
+    np.testing.assert_allclose(
+        values[pick], ref.signed_distance(centres[pick], tri.vertices, tris), atol=1e-6 * vs * resolution
+    )
     scene = shapekit.RayScene()
     scene.add_mesh(tri)
     inside = scene.winding_number(centres) > 0.5
@@ -944,7 +972,8 @@ def test_level_set_method_is_checked(cube_quads):
 
 def test_intersect_rays_from_a_far_origin_returns():
     # Once an endless loop, deaf to Ctrl-C: OpenVDB's DDA stepping int32 indices from 1e15.
-    out = run_isolated("""
+    out = run_isolated(
+        """
         import numpy as np
         from shapekit import volume
         vol = volume.sphere(1.0, voxel_size=0.1)
@@ -954,7 +983,9 @@ def test_intersect_rays_from_a_far_origin_returns():
         assert np.isinf(hits.t[2]), hits.t
         assert np.allclose(hits.point[0], [0, 0, 1], atol=0.01), hits.point
         print("ok")
-    """, timeout=60)
+    """,
+        timeout=60,
+    )
     assert out.strip() == "ok"
 
 
@@ -971,11 +1002,13 @@ def test_intersect_rays_normals_match_volume_normals():
 
 def volume_module():
     from shapekit import volume
+
     return volume
 
 
 def test_level_sets_far_from_the_origin():
     from shapekit import primitives
+
     cube = primitives.box((1.0, 1.0, 1.0), center=(5e6, 0, 0))
     # OpenVDB's mesh-to-volume takes float index coordinates: 5e8 voxels out, the cube collapsed
     # to 0.0018 of its volume before the mesh was voxelized relative to its own centre.
@@ -999,6 +1032,7 @@ def test_values_at_refuses_fractional_and_out_of_range_indices():
 
 def test_memory_estimate_refuses_before_building():
     from shapekit import primitives
+
     sphere = primitives.icosphere(3)
     with pytest.raises(MemoryError, match=r"about .* GiB .* limit of 0.001 GiB"):
         mesh_to_level_set(sphere, 0.001, max_memory=2**30 * 0.001)
@@ -1010,15 +1044,19 @@ def test_memory_estimate_refuses_before_building():
 
 def test_cli_voxelize_with_a_tiny_voxel_size_fails_cleanly(tmp_path):
     from shapekit import primitives
+
     path = tmp_path / "sphere.obj"
     shapekit.save(primitives.icosphere(2), path)
-    out = run_isolated(f"""
+    out = run_isolated(
+        f"""
         import subprocess, sys
         done = subprocess.run([sys.executable, "-m", "shapekit", "voxelize", {str(path)!r}, "--voxel-size", "1e-12"],
                               capture_output=True, text=True, timeout=60)
         print(done.returncode)
         print(done.stderr + done.stdout)
-    """, timeout=90)
+    """,
+        timeout=90,
+    )
     code, message = out.split("\n", 1)
     assert int(code) > 0, out
     assert "32-bit coordinates" in message or "MemoryError" in message or "memory" in message, message
@@ -1026,6 +1064,7 @@ def test_cli_voxelize_with_a_tiny_voxel_size_fails_cleanly(tmp_path):
 
 def test_marching_cubes_default_isovalue_for_occupancy():
     from shapekit import primitives
+
     occupancy = volume_module().mesh_to_occupancy(primitives.icosphere(3), 0.1)
     mesh = occupancy.marching_cubes()
     assert mesh.n_faces > 0
@@ -1044,7 +1083,8 @@ def test_voxel_sizes_below_openvdbs_smallest_scale_are_explained():
 def test_memory_estimate_follows_an_address_space_limit():
     # Past the estimate (max_memory=inf) OpenVDB's own allocation failures abort the process (a
     # bad_alloc escapes one of its destructors), so the default limit must see `ulimit -v`.
-    out = run_isolated("""
+    out = run_isolated(
+        """
         import resource
         from shapekit import primitives, volume
         sphere = primitives.icosphere(3)
@@ -1056,7 +1096,9 @@ def test_memory_estimate_follows_an_address_space_limit():
         except MemoryError as error:
             print(error)
         print(volume.mesh_to_level_set(sphere, 0.05).active_voxel_count > 0)
-    """, timeout=300)
+    """,
+        timeout=300,
+    )
     message, small = out.strip().splitlines()
     assert "mesh_to_level_set" in message and re.search(r"limit of 0\.[45]\d* GiB", message), out
     assert small == "True"
@@ -1064,7 +1106,8 @@ def test_memory_estimate_follows_an_address_space_limit():
 
 def test_allocation_failure_in_the_core_is_a_memory_error_naming_the_operation():
     # A std::bad_alloc in shapekit's own C++ code becomes a MemoryError naming the Python call.
-    out = run_isolated("""
+    out = run_isolated(
+        """
         import resource
         from shapekit import raster
         with open("/proc/self/status") as status:
@@ -1074,5 +1117,7 @@ def test_allocation_failure_in_the_core_is_a_memory_error_naming_the_operation()
             raster.line_pixels((0, 0), (2**27 - 2, 0))  # 1 GiB of pixel pairs
         except MemoryError as error:
             print(error)
-    """, timeout=120)
+    """,
+        timeout=120,
+    )
     assert "out of memory in shapekit.raster.line_pixels" in out, out

@@ -4,6 +4,7 @@ needs CGAL raises CGALUnavailableError naming itself. The missing module is simu
 blocking its import, which is what an OFF build's wheel looks like to Python; the CMake side
 is checked by configuring the project with the option off (a configure takes seconds, a second
 build would take as long as the first)."""
+
 import shutil
 import subprocess
 import sys
@@ -23,10 +24,12 @@ def without_cgal(monkeypatch):
 
 
 def test_the_package_imports_without_the_cgal_module():
-    code = ("import sys; sys.modules['shapekit._cgal'] = None\n"
-            "import shapekit\n"
-            "from shapekit._optional import has_cgal\n"
-            "print(has_cgal(), shapekit.primitives.icosphere(1).topology().genus)")
+    code = (
+        "import sys; sys.modules['shapekit._cgal'] = None\n"
+        "import shapekit\n"
+        "from shapekit._optional import has_cgal\n"
+        "print(has_cgal(), shapekit.primitives.icosphere(1).topology().genus)"
+    )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     assert out.split() == ["False", "0"]
 
@@ -86,12 +89,24 @@ def test_a_real_import_error_is_not_hidden(monkeypatch):
 def test_cmake_without_cgal_defines_no_cgal_target(tmp_path):
     pybind11 = pytest.importorskip("pybind11")
     root = Path(__file__).resolve().parents[1]
-    configure = ["cmake", "-S", str(root), "-B", str(tmp_path), "-G", "Ninja", "-DSHAPEKIT_WITH_CGAL=OFF",
-                 "-DSKBUILD=ON", f"-DPython_EXECUTABLE={sys.executable}", f"-Dpybind11_DIR={pybind11.get_cmake_dir()}"]
+    configure = [
+        "cmake",
+        "-S",
+        str(root),
+        "-B",
+        str(tmp_path),
+        "-G",
+        "Ninja",
+        "-DSHAPEKIT_WITH_CGAL=OFF",
+        "-DSKBUILD=ON",
+        f"-DPython_EXECUTABLE={sys.executable}",
+        f"-Dpybind11_DIR={pybind11.get_cmake_dir()}",
+    ]
     done = subprocess.run(configure, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout[-5000:] + done.stderr[-5000:]
-    targets = subprocess.run(["ninja", "-C", str(tmp_path), "-t", "targets", "all"], check=True,
-                             capture_output=True, text=True).stdout
+    targets = subprocess.run(
+        ["ninja", "-C", str(tmp_path), "-t", "targets", "all"], check=True, capture_output=True, text=True
+    ).stdout
     built = {line.split(":")[0].rsplit("/", 1)[-1] for line in targets.splitlines()}
     assert "libshapekit_core.so" in built and any(name.startswith("_core.") for name in built)
     assert not [name for name in built if "cgal" in name.lower()]

@@ -1,4 +1,5 @@
 """``python -m shapekit``: the command line (see :mod:`shapekit.cli`)."""
+
 import sys
 
 from .cli import main

@@ -1,6 +1,7 @@
 """Checks of arguments before they reach the C++ core: integers, whose C++ parameters are
 32-bit (an out-of-range Python int would otherwise fail pybind11's conversion with a dump of
 every overload's signature instead of naming the argument), and memory limits."""
+
 import os
 from typing import Any
 
@@ -31,8 +32,9 @@ def size_number(value: Any, name: str) -> float:
     real number. Sizes come before the centre in every constructor, and a centre passed first
     (the order of some other libraries) would otherwise fail with a bare conversion error."""
     if not (is_integer(value) or isinstance(value, (float, np.floating))):
-        raise TypeError(f"{name} must be a number, got {value!r} (sizes come first; the centre is the keyword "
-                        f"argument center=)")
+        raise TypeError(
+            f"{name} must be a number, got {value!r} (sizes come first; the centre is the keyword argument center=)"
+        )
     return float(value)
 
 

@@ -2,6 +2,7 @@
 frames from stdin (first the sys.path and the cloudpickled operation and options, then one path
 per frame, None to stop) and writes one row per path to stdout. A fresh interpreter, not a fork
 of one running TBB threads and not a re-run of the caller's ``__main__``."""
+
 import os
 import pickle
 import signal

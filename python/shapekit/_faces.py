@@ -90,9 +90,7 @@ def _csr_parts(faces):
                 f"< offsets[{i}] = {int(offsets[i])}"
             )
         if offsets[-1] != indices.size:
-            raise ValueError(
-                f"offsets[-1] = {int(offsets[-1])} must equal len(indices) = {indices.size}"
-            )
+            raise ValueError(f"offsets[-1] = {int(offsets[-1])} must equal len(indices) = {indices.size}")
         return offsets, indices
     arr = None
     if isinstance(faces, np.ndarray):
@@ -109,9 +107,7 @@ def _csr_parts(faces):
                 arr = np.asarray(faces)
             except ValueError:  # ragged nested sequence
                 arr = None
-            if arr is not None and (
-                arr.dtype == object or arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer)
-            ):
+            if arr is not None and (arr.dtype == object or arr.ndim != 2 or not np.issubdtype(arr.dtype, np.integer)):
                 arr = None  # let the per-polygon path name the offending face
     if arr is not None:
         _check_int_dtype(arr, "faces")

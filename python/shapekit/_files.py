@@ -9,6 +9,7 @@ temporary file beside it, which is flushed to disk and renamed over the target o
 succeeded; on any failure the old file is left as it was and the temporary file is removed.
 The C++ writers do the same in ``shapekit::replace_file`` (cpp/src/files.cpp).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -97,8 +98,12 @@ def replacing(path: PathLike) -> Iterator[str]:
 
 
 # What a non-regular file is, for messages (as the C++ core names them).
-_KINDS = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-          (stat.S_ISSOCK, "a socket"))
+_KINDS = (
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
 
 
 def _file_error(shown: str, what: str, code: int) -> MeshFileError:

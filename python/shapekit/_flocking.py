@@ -1,4 +1,5 @@
 """Behavioural animation: flocking agents (boids). Exported through :mod:`shapekit.animate`."""
+
 from __future__ import annotations
 
 from typing import Any, Optional
@@ -10,7 +11,6 @@ from .checked import array_differences, verify, within
 from .reference import animation as _ref
 
 __all__ = ["Flock"]
-
 
 
 class Flock:
@@ -27,11 +27,25 @@ class Flock:
     speed to [``min_speed``, ``max_speed``]. Neighbours come from a uniform grid in C++,
     O(n k) per step for k neighbours, not O(n²)."""
 
-    def __init__(self, positions: Any, velocities: Any, *, radius: float = 1.0, separation_radius: float = 0.5,
-                 separation: float = 1.0, alignment: float = 1.0, cohesion: float = 1.0,
-                 max_force: float = np.inf, min_speed: float = 0.0, max_speed: float = np.inf,
-                 obstacles: Any = None, lookahead: float = 1.0, avoidance: float = 0.0,
-                 bounds: Optional[Any] = None, bounds_weight: float = 1.0) -> None:
+    def __init__(
+        self,
+        positions: Any,
+        velocities: Any,
+        *,
+        radius: float = 1.0,
+        separation_radius: float = 0.5,
+        separation: float = 1.0,
+        alignment: float = 1.0,
+        cohesion: float = 1.0,
+        max_force: float = np.inf,
+        min_speed: float = 0.0,
+        max_speed: float = np.inf,
+        obstacles: Any = None,
+        lookahead: float = 1.0,
+        avoidance: float = 0.0,
+        bounds: Optional[Any] = None,
+        bounds_weight: float = 1.0,
+    ) -> None:
         self.positions = np.array(positions, dtype=float)
         self.velocities = np.array(velocities, dtype=float)
         for name, a in (("positions", self.positions), ("velocities", self.velocities)):
@@ -42,33 +56,63 @@ class Flock:
         if obstacles is not None and not hasattr(obstacles, "_scene"):
             raise TypeError(f"obstacles must be a shapekit.RayScene, got {type(obstacles).__name__}")
         self.obstacles = obstacles
-        self.rules = dict(radius=float(radius), separation_radius=float(separation_radius),
-                          separation=float(separation), alignment=float(alignment), cohesion=float(cohesion),
-                          max_force=min(float(max_force), 1e300), min_speed=float(min_speed),
-                          max_speed=min(float(max_speed), 1e300), lookahead=float(lookahead),
-                          avoidance=float(avoidance), bounds_weight=float(bounds_weight))
+        self.rules = dict(
+            radius=float(radius),
+            separation_radius=float(separation_radius),
+            separation=float(separation),
+            alignment=float(alignment),
+            cohesion=float(cohesion),
+            max_force=min(float(max_force), 1e300),
+            min_speed=float(min_speed),
+            max_speed=min(float(max_speed), 1e300),
+            lookahead=float(lookahead),
+            avoidance=float(avoidance),
+            bounds_weight=float(bounds_weight),
+        )
         self.bounds = None
         if bounds is not None:
             lo, hi = (np.asarray(b, dtype=float).reshape(3) for b in bounds)
             self.bounds = (lo, hi)
         self.time = 0.0
-        self.steering()   # validates the rules now rather than at the first step
+        self.steering()  # validates the rules now rather than at the first step
 
     def _call(self, dt: float, n_steps: int, record_every: int, steering_only: bool):
         r = self.rules
         scene = None if self.obstacles is None else self.obstacles._scene
         lo, hi = (None, None) if self.bounds is None else self.bounds
-        return _core.flock_simulate(self.positions, self.velocities, r["radius"], r["separation_radius"],
-                                    r["separation"], r["alignment"], r["cohesion"], r["max_force"], r["min_speed"],
-                                    r["max_speed"], scene, r["lookahead"], r["avoidance"], lo, hi,
-                                    r["bounds_weight"], dt, n_steps, record_every, steering_only)
+        return _core.flock_simulate(
+            self.positions,
+            self.velocities,
+            r["radius"],
+            r["separation_radius"],
+            r["separation"],
+            r["alignment"],
+            r["cohesion"],
+            r["max_force"],
+            r["min_speed"],
+            r["max_speed"],
+            scene,
+            r["lookahead"],
+            r["avoidance"],
+            lo,
+            hi,
+            r["bounds_weight"],
+            dt,
+            n_steps,
+            record_every,
+            steering_only,
+        )
 
     def steering(self) -> np.ndarray:
         """The steering accelerations (n, 3) in m/s² of the current state."""
         result = self._call(1.0, 0, 1, True)[0]
         if self.obstacles is None and within("Flock.steering", "flock.agents", len(result)):
-            verify("Flock.steering", result, lambda: _ref.flock_steering(self),
-                   lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9))
+            verify(
+                "Flock.steering",
+                result,
+                lambda: _ref.flock_steering(self),
+                lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9),
+            )
         return result
 
     def step(self, dt: float, n_steps: int = 1, *, record_every: int = 0) -> Optional[np.ndarray]:
@@ -84,7 +128,7 @@ class Flock:
     def run(self, dt: float, n_steps: int, *, record_every: int = 1) -> np.ndarray:
         """:meth:`step`, returning the recorded positions."""
         trajectory = self.step(dt, n_steps, record_every=max(1, int(record_every)))
-        assert trajectory is not None   # recorded: record_every >= 1
+        assert trajectory is not None  # recorded: record_every >= 1
         return trajectory
 
     def polarization(self) -> float:

@@ -2,6 +2,7 @@
 
 Exported through :mod:`shapekit.animate`.
 """
+
 from __future__ import annotations
 
 from typing import Any, List, Sequence, Union
@@ -39,8 +40,9 @@ def _restore(out: np.ndarray, gray: bool, is_uint8: bool) -> np.ndarray:
     return np.clip(np.rint(out * 255.0), 0, 255).astype(np.uint8) if is_uint8 else out
 
 
-def warp_image(image: Any, source_lines: Any, destination_lines: Any, *, a: float = 1.0, b: float = 2.0,
-               p: float = 0.5) -> np.ndarray:
+def warp_image(
+    image: Any, source_lines: Any, destination_lines: Any, *, a: float = 1.0, b: float = 2.0, p: float = 0.5
+) -> np.ndarray:
     """Warp ``image`` (H, W) or (H, W, C), uint8 or float, so that the features on
     ``source_lines`` move onto ``destination_lines`` ((n, 2, 2) or (n, 4) line ends as (x, y)
     pixel coordinates: x the column, y the row), by Beier and Neely's field warping: each output
@@ -54,13 +56,18 @@ def warp_image(image: Any, source_lines: Any, destination_lines: Any, *, a: floa
         raise ValueError("warp_image needs at least one line pair")
     f = np.ascontiguousarray(f)
     out = _core.warp_image(f, dst, src, float(a), float(b), float(p))
-    out = verify("warp_image", out, lambda: _ref.warp_image(f, dst, src, a, b, p),
-                 lambda got, ref: array_differences("warped image", got, ref, rtol=1e-4, atol=1e-4))
+    out = verify(
+        "warp_image",
+        out,
+        lambda: _ref.warp_image(f, dst, src, a, b, p),
+        lambda got, ref: array_differences("warped image", got, ref, rtol=1e-4, atol=1e-4),
+    )
     return _restore(out, gray, is_uint8)
 
 
-def morph_images(first: Any, second: Any, first_lines: Any, second_lines: Any, t: Union[float, Sequence[float]],
-                 **weights: Any) -> Union[np.ndarray, List[np.ndarray]]:
+def morph_images(
+    first: Any, second: Any, first_lines: Any, second_lines: Any, t: Union[float, Sequence[float]], **weights: Any
+) -> Union[np.ndarray, List[np.ndarray]]:
     """The morph between two images of the same size at ``t`` in [0, 1] (a scalar, or a
     sequence for one image each): the feature lines are interpolated, L_t = (1 - t) L_first +
     t L_second, both images are warped so their features lie on L_t (:func:`warp_image`, with

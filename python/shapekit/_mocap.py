@@ -2,6 +2,7 @@
 
 Exported through :mod:`shapekit.animate`.
 """
+
 from __future__ import annotations
 
 import functools
@@ -41,16 +42,19 @@ class Skeleton:
     position channels, then its rotation channels applied in the listed order (so
     ``Zrotation Xrotation Yrotation`` gives R = Rz Rx Ry), angles in degrees."""
 
-    def __init__(self, names: Sequence[str], parents: Sequence[int], offsets: Any,
-                 channels: Sequence[Sequence[str]]) -> None:
+    def __init__(
+        self, names: Sequence[str], parents: Sequence[int], offsets: Any, channels: Sequence[Sequence[str]]
+    ) -> None:
         self.names = list(names)
         self.parents = np.asarray(parents, dtype=np.int64)
         self.offsets = np.asarray(offsets, dtype=float).reshape(-1, 3)
         self.channels = [list(c) for c in channels]
         j = len(self.names)
         if not (len(self.parents) == len(self.offsets) == len(self.channels) == j):
-            raise ValueError(f"{j} names, {len(self.parents)} parents, {len(self.offsets)} offsets and "
-                             f"{len(self.channels)} channel lists")
+            raise ValueError(
+                f"{j} names, {len(self.parents)} parents, {len(self.offsets)} offsets and "
+                f"{len(self.channels)} channel lists"
+            )
         for k, p in enumerate(self.parents):
             if not -1 <= p < k:
                 raise ValueError(f"joint {k} ({self.names[k]!r}) has parent {int(p)}: parents must come first")
@@ -84,7 +88,7 @@ class Skeleton:
         """(F, J, 4, 4) local transforms for ``motion`` (F, channels) (None: the rest pose)."""
         m = self._motion(motion)
         local = np.zeros((len(m), self.n_joints, 4, 4))
-        for k in range(self.n_joints):   # per joint, vectorised over frames
+        for k in range(self.n_joints):  # per joint, vectorised over frames
             t = np.tile(np.eye(4), (len(m), 1, 1))
             t[:, :3, 3] = self.offsets[k]
             rotation = np.tile(np.eye(4), (len(m), 1, 1))
@@ -168,8 +172,8 @@ class MotionCapture:
         i0 = np.minimum(np.floor(f).astype(np.intp), max(self.n_frames - 2, 0))
         i1 = np.minimum(i0 + 1, self.n_frames - 1)
         u = f - i0
-        local = self.skeleton.local_transforms(self.motion)            # (F, J, 4, 4)
-        q = quaternion_from_matrix(local[..., :3, :3])                   # (F, J, 4)
+        local = self.skeleton.local_transforms(self.motion)  # (F, J, 4, 4)
+        q = quaternion_from_matrix(local[..., :3, :3])  # (F, J, 4)
         blended = np.zeros((len(f), self.skeleton.n_joints, 4, 4))
         blended[..., 3, 3] = 1.0
         blended[..., :3, :3] = quaternion_to_matrix(slerp(q[i0], q[i1], np.broadcast_to(u[:, None], q[i0].shape[:2])))
@@ -331,8 +335,9 @@ def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
     return np.linalg.norm(points[:, None, :] - closest, axis=2)
 
 
-def skinning_weights(vertices: Any, skeleton: Skeleton, motion: Any = None, *, influences: int = 2,
-                     power: float = 4.0) -> Tuple[np.ndarray, np.ndarray]:
+def skinning_weights(
+    vertices: Any, skeleton: Skeleton, motion: Any = None, *, influences: int = 2, power: float = 4.0
+) -> Tuple[np.ndarray, np.ndarray]:
     """Automatic skinning weights: each vertex is bound to the ``influences`` nearest bones of
     ``skeleton`` in the pose ``motion`` (the rest pose when None), weighted by inverse distance
     to the ``power``, normalised to sum 1. A bone moves with its parent joint. Returns
@@ -365,14 +370,19 @@ def skin(mesh: Any, joints: Any, weights: Any, bind: Any, pose: Any) -> Union[Me
     single = pose.ndim == 3
     poses = pose[None] if single else pose
     if bind.ndim != 3 or bind.shape[1:] != (4, 4) or poses.shape[1:] != bind.shape:
-        raise ValueError(f"bind must be (J, 4, 4) and pose (J, 4, 4) or (F, J, 4, 4) alike, got {bind.shape} "
-                         f"and {pose.shape}")
+        raise ValueError(
+            f"bind must be (J, 4, 4) and pose (J, 4, 4) or (F, J, 4, 4) alike, got {bind.shape} and {pose.shape}"
+        )
     inverse_bind = np.linalg.inv(bind)
     frames = []
-    for p in poses:   # per frame; each frame is one C++ call over all vertices
+    for p in poses:  # per frame; each frame is one C++ call over all vertices
         matrices = np.ascontiguousarray(p @ inverse_bind)
         out = _core.linear_blend_skin(mesh.vertices, j, w, matrices)
-        out = verify("skin", out, functools.partial(_ref.skin, mesh.vertices, j, w, matrices),
-                     lambda got, ref: array_differences("skinned vertices", got, ref, rtol=1e-9, atol=1e-9))
+        out = verify(
+            "skin",
+            out,
+            functools.partial(_ref.skin, mesh.vertices, j, w, matrices),
+            lambda got, ref: array_differences("skinned vertices", got, ref, rtol=1e-9, atol=1e-9),
+        )
         frames.append(Mesh(out, (mesh.face_offsets, mesh.face_indices)))
     return frames[0] if single else frames

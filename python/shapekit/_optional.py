@@ -1,5 +1,6 @@
 """The optional extension module shapekit._cgal (GPL-3.0-or-later through CGAL), absent from a
 build with -DSHAPEKIT_WITH_CGAL=OFF. Everything that runs CGAL reaches it through cgal()."""
+
 from __future__ import annotations
 
 import importlib

@@ -2,6 +2,7 @@
 
 Exported through :mod:`shapekit.animate`; the steps run in C++ over whole arrays.
 """
+
 from __future__ import annotations
 
 from typing import Any, Optional, Sequence
@@ -62,11 +63,27 @@ class ParticleSystem:
     kept that far from the shapes' closest points. ``integrator``: one of :data:`INTEGRATORS`
     (explicit Euler, semi-implicit Euler, velocity Verlet, classical Runge-Kutta 4)."""
 
-    def __init__(self, positions: Any, velocities: Any = None, masses: Any = 1.0, *, fixed: Any = None,
-                 gravity: Any = None, drag: float = 0.0, springs: Any = None, rest_lengths: Any = None,
-                 stiffness: Any = 0.0, damping: Any = 0.0, attractors: Any = None, attractor_strengths: Any = None,
-                 colliders: Any = None, restitution: float = 1.0, friction: float = 0.0, radius: float = 0.0,
-                 integrator: str = "semi-implicit-euler") -> None:
+    def __init__(
+        self,
+        positions: Any,
+        velocities: Any = None,
+        masses: Any = 1.0,
+        *,
+        fixed: Any = None,
+        gravity: Any = None,
+        drag: float = 0.0,
+        springs: Any = None,
+        rest_lengths: Any = None,
+        stiffness: Any = 0.0,
+        damping: Any = 0.0,
+        attractors: Any = None,
+        attractor_strengths: Any = None,
+        colliders: Any = None,
+        restitution: float = 1.0,
+        friction: float = 0.0,
+        radius: float = 0.0,
+        integrator: str = "semi-implicit-euler",
+    ) -> None:
         self.positions = _points(positions, "positions")
         n = len(self.positions)
         self.velocities = np.zeros((n, 3)) if velocities is None else _points(velocities, "velocities", n)
@@ -120,16 +137,32 @@ class ParticleSystem:
         n = self.n_particles
         ext = None if external is None else np.ascontiguousarray(_points(external, "external forces", n))
         fixed = None if self.fixed is None else self.fixed.astype(np.uint8)
-        return (self.positions, self.velocities, self.masses, fixed, self.gravity, self.drag, ext, self.springs,
-                self.rest_lengths, self.stiffness, self.damping, self.attractors, self.attractor_strengths)
+        return (
+            self.positions,
+            self.velocities,
+            self.masses,
+            fixed,
+            self.gravity,
+            self.drag,
+            ext,
+            self.springs,
+            self.rest_lengths,
+            self.stiffness,
+            self.damping,
+            self.attractors,
+            self.attractor_strengths,
+        )
 
     def accelerations(self, external: Any = None) -> np.ndarray:
         """Accelerations (n, 3) in m/s² at the current state (zero for fixed particles);
         ``external`` is an optional (n, 3) array of extra forces in N."""
         result = _core.particle_accelerations(*self._force_args(external))
-        return verify("ParticleSystem.accelerations", result,
-                      lambda: _ref.particle_accelerations(self, self.positions, self.velocities, external),
-                      lambda got, ref: array_differences("accelerations", got, ref, rtol=1e-9, atol=1e-9))
+        return verify(
+            "ParticleSystem.accelerations",
+            result,
+            lambda: _ref.particle_accelerations(self, self.positions, self.velocities, external),
+            lambda got, ref: array_differences("accelerations", got, ref, rtol=1e-9, atol=1e-9),
+        )
 
     def step(self, dt: float, n_steps: int = 1, *, external: Any = None, record_every: int = 0) -> Optional[np.ndarray]:
         """Advance ``n_steps`` steps of ``dt`` seconds (``external`` forces, (n, 3) in N, held
@@ -141,8 +174,19 @@ class ParticleSystem:
             raise ValueError(f"n_steps must be >= 0, got {n_steps}")
         scene = None if self.colliders is None else self.colliders._scene
         x, v, trajectory, hits = _core.particle_simulate(
-            *self._force_args(external), self.integrator, dt, n_steps, scene, self.restitution, self.friction,
-            1e-6, 4, self.radius, max(1, int(record_every)), record_every > 0)
+            *self._force_args(external),
+            self.integrator,
+            dt,
+            n_steps,
+            scene,
+            self.restitution,
+            self.friction,
+            1e-6,
+            4,
+            self.radius,
+            max(1, int(record_every)),
+            record_every > 0,
+        )
         self.positions, self.velocities = x, v
         self.time += dt * n_steps
         self.collisions += int(hits)
@@ -151,7 +195,7 @@ class ParticleSystem:
     def run(self, dt: float, n_steps: int, *, record_every: int = 1, external: Any = None) -> np.ndarray:
         """:meth:`step`, returning the recorded positions (n_steps // record_every, n, 3)."""
         trajectory = self.step(dt, n_steps, external=external, record_every=max(1, int(record_every)))
-        assert trajectory is not None   # recorded: record_every >= 1
+        assert trajectory is not None  # recorded: record_every >= 1
         return trajectory
 
     # ------------------------------------------------------------------ measures
@@ -165,7 +209,7 @@ class ParticleSystem:
         if self.springs is not None:
             d = self.positions[self.springs[:, 1]] - self.positions[self.springs[:, 0]]
             stretch = np.linalg.norm(d, axis=1) - self.rest_lengths
-            energy += float(np.sum(0.5 * np.asarray(self.stiffness) * stretch ** 2))
+            energy += float(np.sum(0.5 * np.asarray(self.stiffness) * stretch**2))
         if self.attractors is not None and self.attractor_strengths is not None:
             r = np.linalg.norm(self.positions[:, None, :] - self.attractors[None], axis=2)
             energy -= float(np.sum(self.masses[:, None] * self.attractor_strengths[None] / r))
@@ -187,7 +231,9 @@ class ParticleSystem:
 
 
 # ---------------------------------------------------------------------------- cloth
-def grid_mesh(rows: int, columns: int, size: Sequence[float] = (1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0)) -> Mesh:
+def grid_mesh(
+    rows: int, columns: int, size: Sequence[float] = (1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0)
+) -> Mesh:
     """A flat grid of (rows - 1) x (columns - 1) quads in the plane z = center[2], ``size``
     (width along x, depth along y) in m, vertex (i, j) at index i * columns + j, faces wound
     counter-clockwise seen from +z."""
@@ -243,8 +289,17 @@ def cloth_springs(mesh: Any, *, shear: bool = True, bend: bool = True) -> dict:
     return out
 
 
-def cloth(mesh: Any, *, mass: float = 1.0, stiffness: float = 500.0, shear_stiffness: Optional[float] = None,
-          bend_stiffness: Optional[float] = None, damping: float = 0.5, fixed: Any = None, **options: Any) -> ParticleSystem:
+def cloth(
+    mesh: Any,
+    *,
+    mass: float = 1.0,
+    stiffness: float = 500.0,
+    shear_stiffness: Optional[float] = None,
+    bend_stiffness: Optional[float] = None,
+    damping: float = 0.5,
+    fixed: Any = None,
+    **options: Any,
+) -> ParticleSystem:
     """A mass-spring surface on ``mesh`` (e.g. :func:`grid_mesh`): one particle per vertex
     sharing the total ``mass`` (kg) equally, the springs of :func:`cloth_springs` at rest in the
     mesh's shape with ``stiffness`` (structural, N/m), ``shear_stiffness`` and
@@ -256,8 +311,13 @@ def cloth(mesh: Any, *, mass: float = 1.0, stiffness: float = 500.0, shear_stiff
     bend_k = 0.1 * stiffness if bend_stiffness is None else float(bend_stiffness)
     sets = cloth_springs(mesh, shear=shear_k > 0, bend=bend_k > 0)
     springs = np.vstack([sets["structural"], sets["shear"], sets["bend"]])
-    k = np.concatenate([np.full(len(sets["structural"]), float(stiffness)), np.full(len(sets["shear"]), shear_k),
-                        np.full(len(sets["bend"]), bend_k)])
+    k = np.concatenate(
+        [
+            np.full(len(sets["structural"]), float(stiffness)),
+            np.full(len(sets["shear"]), shear_k),
+            np.full(len(sets["bend"]), bend_k),
+        ]
+    )
     n = mesh.n_vertices
     if fixed is not None:
         f = np.asarray(fixed)
@@ -266,5 +326,12 @@ def cloth(mesh: Any, *, mass: float = 1.0, stiffness: float = 500.0, shear_stiff
             mask[f.astype(np.intp)] = True
             f = mask
         fixed = f
-    return ParticleSystem(mesh.vertices, masses=float(mass) / n, fixed=fixed, springs=springs, stiffness=k,
-                          damping=float(damping), **options)
+    return ParticleSystem(
+        mesh.vertices,
+        masses=float(mass) / n,
+        fixed=fixed,
+        springs=springs,
+        stiffness=k,
+        damping=float(damping),
+        **options,
+    )

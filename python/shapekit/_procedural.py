@@ -2,6 +2,7 @@
 
 Exported through :mod:`shapekit.animate`.
 """
+
 from __future__ import annotations
 
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Union
@@ -40,8 +41,10 @@ class Procedure:
                 if changed:
                     for name, value in changed.items():
                         if name not in self.state:
-                            raise KeyError(f"rule {getattr(rule, '__name__', rule)!r} set {name!r}, which the "
-                                           f"state does not have (it has {sorted(self.state)})")
+                            raise KeyError(
+                                f"rule {getattr(rule, '__name__', rule)!r} set {name!r}, which the "
+                                f"state does not have (it has {sorted(self.state)})"
+                            )
                         self.state[name] = np.asarray(value, dtype=float)
             self.time += dt
         return self
@@ -64,8 +67,16 @@ class Procedure:
         return out[names[0]] if isinstance(record, str) else out
 
 
-def ripple(rows: int, columns: int, *, spacing: float = 1.0, speed: float = 1.0, damping: float = 0.0,
-           height: Any = None, velocity: Any = None) -> Procedure:
+def ripple(
+    rows: int,
+    columns: int,
+    *,
+    spacing: float = 1.0,
+    speed: float = 1.0,
+    damping: float = 0.0,
+    height: Any = None,
+    velocity: Any = None,
+) -> Procedure:
     """A procedural water surface: heights on a rows x columns grid (``spacing`` m apart) obey
     the wave equation h_tt = c² ∇² h - damping h_t with wave ``speed`` c (m/s), edges held at
     zero, stepped by central differences in time and space (leapfrog; stable while
@@ -86,7 +97,7 @@ def ripple(rows: int, columns: int, *, spacing: float = 1.0, speed: float = 1.0,
 
     def laplacian(h: np.ndarray) -> np.ndarray:
         out = np.zeros_like(h)
-        out[1:-1, 1:-1] = (h[2:, 1:-1] + h[:-2, 1:-1] + h[1:-1, 2:] + h[1:-1, :-2] - 4 * h[1:-1, 1:-1]) / spacing ** 2
+        out[1:-1, 1:-1] = (h[2:, 1:-1] + h[:-2, 1:-1] + h[1:-1, 2:] + h[1:-1, :-2] - 4 * h[1:-1, 1:-1]) / spacing**2
         return out
 
     def wave(state: Dict[str, np.ndarray], t: float, dt: float):
@@ -94,7 +105,7 @@ def ripple(rows: int, columns: int, *, spacing: float = 1.0, speed: float = 1.0,
             raise ValueError(f"dt = {dt} is unstable for the ripple: c dt / spacing must be <= 1/sqrt(2)")
         h, v = state["height"], state["velocity"]
         # Leapfrog in kick-drift form: v at half steps, h at whole steps (the damping implicit).
-        v = (v + dt * speed ** 2 * laplacian(h)) / (1.0 + damping * dt)
+        v = (v + dt * speed**2 * laplacian(h)) / (1.0 + damping * dt)
         v[[0, -1], :] = 0.0
         v[:, [0, -1]] = 0.0
         return {"velocity": v, "height": h + dt * v}
@@ -112,4 +123,3 @@ def ripple_mode_angle(rows: int, columns: int, p: int, q: int, speed: float, spa
     r = speed * dt / spacing
     s = np.sin(p * np.pi / (2 * (rows - 1))) ** 2 + np.sin(q * np.pi / (2 * (columns - 1))) ** 2
     return float(np.arccos(1 - 2 * r * r * s))
-

@@ -1,4 +1,5 @@
 """A progress bar for multi-file work: tqdm when it is installed, otherwise nothing is shown."""
+
 from __future__ import annotations
 
 from typing import Any, Iterable, Optional
@@ -29,8 +30,14 @@ class _Silent:
         pass
 
 
-def progress(iterable: Optional[Iterable[Any]] = None, *, total: Optional[int] = None, desc: str = "",
-             enabled: bool = True, unit: str = "file"):
+def progress(
+    iterable: Optional[Iterable[Any]] = None,
+    *,
+    total: Optional[int] = None,
+    desc: str = "",
+    enabled: bool = True,
+    unit: str = "file",
+):
     """A tqdm bar on stderr (hidden when stderr is not a terminal, or ``enabled`` is False)."""
     if enabled:
         try:

@@ -3,6 +3,7 @@ angular momentum, contacts against a RayScene and between bodies (:class:`RigidW
 impulses. Exported through
 :mod:`shapekit.animate`.
 """
+
 from __future__ import annotations
 
 from typing import Any, NamedTuple, Optional
@@ -18,6 +19,7 @@ __all__ = ["MassProperties", "mass_properties", "RigidBody", "RigidWorld"]
 class MassProperties(NamedTuple):
     """``mass`` (kg), ``volume`` (m³), ``center`` (3,) the centre of mass, ``inertia`` (3, 3)
     the inertia tensor about the centre (kg m²), in the mesh's frame."""
+
     mass: float
     volume: float
     center: np.ndarray
@@ -39,8 +41,14 @@ def mass_properties(mesh: Any, *, density: Optional[float] = None, mass: Optiona
     s = a + b + c
     center = (v[:, None] * s).sum(axis=0) / 4.0 / volume
     # ∫ x xᵀ over a tetrahedron with one corner at the origin: V/20 (Σ v vᵀ + s sᵀ)
-    second = np.einsum("t,tij->ij", v / 20.0, np.einsum("ti,tj->tij", a, a) + np.einsum("ti,tj->tij", b, b) +
-                       np.einsum("ti,tj->tij", c, c) + np.einsum("ti,tj->tij", s, s))
+    second = np.einsum(
+        "t,tij->ij",
+        v / 20.0,
+        np.einsum("ti,tj->tij", a, a)
+        + np.einsum("ti,tj->tij", b, b)
+        + np.einsum("ti,tj->tij", c, c)
+        + np.einsum("ti,tj->tij", s, s),
+    )
     if density is not None and mass is not None:
         raise ValueError("give density or mass, not both")
     rho = float(density) if density is not None else (1.0 if mass is None else float(mass)) / volume
@@ -70,9 +78,20 @@ class RigidBody:
     normal speed there, Coulomb ``friction`` coefficient bounding the tangential impulse) and the
     body is moved back out of the surface."""
 
-    def __init__(self, mesh: Any, *, mass: float = 1.0, position: Any = None, orientation: Any = None,
-                 velocity: Any = (0.0, 0.0, 0.0), angular_velocity: Any = (0.0, 0.0, 0.0), gravity: Any = None,
-                 colliders: Any = None, restitution: float = 0.5, friction: float = 0.0) -> None:
+    def __init__(
+        self,
+        mesh: Any,
+        *,
+        mass: float = 1.0,
+        position: Any = None,
+        orientation: Any = None,
+        velocity: Any = (0.0, 0.0, 0.0),
+        angular_velocity: Any = (0.0, 0.0, 0.0),
+        gravity: Any = None,
+        colliders: Any = None,
+        restitution: float = 0.5,
+        friction: float = 0.0,
+    ) -> None:
         mesh = as_mesh(mesh)
         props = mass_properties(mesh, mass=mass)
         self.mass, self.inertia = props.mass, props.inertia
@@ -125,7 +144,9 @@ class RigidBody:
 
     def kinetic_energy(self) -> float:
         """½ m |v|² + ½ ω·L in J."""
-        return float(0.5 * self.mass * self.velocity @ self.velocity + 0.5 * self.angular_velocity @ self.angular_momentum)
+        return float(
+            0.5 * self.mass * self.velocity @ self.velocity + 0.5 * self.angular_velocity @ self.angular_momentum
+        )
 
     def energy(self) -> float:
         """Kinetic energy plus the potential -m g·x, in J."""
@@ -140,7 +161,7 @@ class RigidBody:
         if not dt > 0 or int(n_steps) < 0:
             raise ValueError(f"dt must be positive and n_steps >= 0, got {dt!r} and {n_steps!r}")
         frames = []
-        for _ in range(int(n_steps)):   # per step; the vertices go to C++ as one ray batch
+        for _ in range(int(n_steps)):  # per step; the vertices go to C++ as one ray batch
             before = self._world_vertices() if self.colliders is not None else None
             self.velocity = self.velocity + dt * self.gravity
             self.position = self.position + dt * self.velocity
@@ -173,8 +194,9 @@ class RigidBody:
         depth = np.max(np.einsum("ij,j->i", points - after[moving][hit], n))
         self.position = self.position + max(depth, 0.0) * n + 1e-9 * n
         r = contact - self.position
-        impulse = _contact_impulse(self._velocity_at(r), n, self.restitution, self.friction,
-                                   lambda d: self._inverse_mass_along(r, d))
+        impulse = _contact_impulse(
+            self._velocity_at(r), n, self.restitution, self.friction, lambda d: self._inverse_mass_along(r, d)
+        )
         if impulse is not None:
             self.contacts += 1
             self._apply_impulse(impulse, r)
@@ -211,8 +233,9 @@ class RigidBody:
         return self.angular_momentum + np.cross(self.position - np.asarray(point, dtype=float), self.momentum())
 
 
-def _contact_impulse(v_rel: np.ndarray, n: np.ndarray, restitution: float, friction: float,
-                     inverse_mass: Any) -> Optional[np.ndarray]:
+def _contact_impulse(
+    v_rel: np.ndarray, n: np.ndarray, restitution: float, friction: float, inverse_mass: Any
+) -> Optional[np.ndarray]:
     """The impulse (N s) on the first of two touching bodies (the second gets its negative, a
     static collider none) whose contact points move apart at v_rel along the normal n (towards
     the first): None if they separate already, else Newton's restitution for the normal speed
@@ -299,7 +322,7 @@ class RigidWorld:
         surface and other's outward normals there (world)."""
         scene = other._scene()
         rot = other.rotation()
-        local = (body._world_vertices() - other.position) @ rot   # into other's frame
+        local = (body._world_vertices() - other.position) @ rot  # into other's frame
         near = np.linalg.norm(local, axis=1) <= other._radius
         if not near.any():
             return None
@@ -308,7 +331,7 @@ class RigidWorld:
         if not inside.any():
             return None
         closest = scene.closest_point(local[inside])
-        to_world = lambda p: p @ rot.T + other.position   # noqa: E731
+        to_world = lambda p: p @ rot.T + other.position  # noqa: E731
         return to_world(local[inside]), to_world(closest.point), other._body_normals[closest.face_id] @ rot.T
 
     def _collide(self, a: RigidBody, b: RigidBody) -> None:
@@ -319,7 +342,7 @@ class RigidWorld:
         if into_b is None and into_a is None:
             return
         points, normals, depths = [], [], []
-        for found, sign in ((into_b, 1.0), (into_a, -1.0)):   # normals from b towards a
+        for found, sign in ((into_b, 1.0), (into_a, -1.0)):  # normals from b towards a
             if found is not None:
                 vertices, surface, n = found
                 points.append((vertices + surface) / 2)
@@ -336,12 +359,16 @@ class RigidWorld:
         for body, move in ((a, share * apart * n), (b, -(1.0 - share) * apart * n)):
             before = body._world_vertices() if body.colliders is not None else None
             body.position = body.position + move
-            if before is not None:   # the push is a motion too: not through the body's colliders
+            if before is not None:  # the push is a motion too: not through the body's colliders
                 body._collide(before)
         ra, rb = contact - a.position, contact - b.position
-        impulse = _contact_impulse(a._velocity_at(ra) - b._velocity_at(rb), n, min(a.restitution, b.restitution),
-                                   min(a.friction, b.friction),
-                                   lambda d: a._inverse_mass_along(ra, d) + b._inverse_mass_along(rb, d))
+        impulse = _contact_impulse(
+            a._velocity_at(ra) - b._velocity_at(rb),
+            n,
+            min(a.restitution, b.restitution),
+            min(a.friction, b.friction),
+            lambda d: a._inverse_mass_along(ra, d) + b._inverse_mass_along(rb, d),
+        )
         if impulse is None:
             return
         self.contacts += 1

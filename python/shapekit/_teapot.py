@@ -104,8 +104,9 @@ def control_points():
     """(32, 4, 4, 3) float64 control nets of the 32 patches."""
     import numpy as np
 
-    vertices = np.array([[float(x) for x in item.split()] for item in VERTICES.replace("\n", ";").split(";")
-                         if item.strip()])
+    vertices = np.array(
+        [[float(x) for x in item.split()] for item in VERTICES.replace("\n", ";").split(";") if item.strip()]
+    )
     patches = np.array([[int(x) for x in line.split()] for line in PATCHES.strip().splitlines()]) - 1
     assert vertices.shape == (306, 3) and patches.shape == (32, 16)
     return vertices[patches].reshape(32, 4, 4, 3)

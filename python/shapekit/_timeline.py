@@ -2,6 +2,7 @@
 
 Exported through :mod:`shapekit.animate`.
 """
+
 from __future__ import annotations
 
 import io
@@ -132,8 +133,10 @@ def save_video(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0,
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise ImportError("save_video needs imageio-ffmpeg (pip install imageio-ffmpeg); save_frames writes PNGs "
-                          "and save_gif a GIF without it") from None
+        raise ImportError(
+            "save_video needs imageio-ffmpeg (pip install imageio-ffmpeg); save_frames writes PNGs "
+            "and save_gif a GIF without it"
+        ) from None
     frames = [_uint8(im) for im in images]
     if not frames:
         raise ValueError("save_video needs at least one image")
@@ -143,12 +146,21 @@ def save_video(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0,
     h, w = frames[0].shape[:2]
     for i, f in enumerate(frames):
         if f.shape[:2] != (h, w):
-            raise ValueError(f"frame {i} is {f.shape[1]}x{f.shape[0]}, frame 0 {w}x{h}: a video's frames share one size")
+            raise ValueError(
+                f"frame {i} is {f.shape[1]}x{f.shape[0]}, frame 0 {w}x{h}: a video's frames share one size"
+            )
     even_h, even_w = h + h % 2, w + w % 2
     path = Path(path)
     partial = path.with_name(f".{path.name}.partial{os.getpid()}{path.suffix or '.mp4'}")
-    writer = imageio_ffmpeg.write_frames(str(partial), (even_w, even_h), fps=float(fps), quality=int(quality),
-                                         codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1)
+    writer = imageio_ffmpeg.write_frames(
+        str(partial),
+        (even_w, even_h),
+        fps=float(fps),
+        quality=int(quality),
+        codec="libx264",
+        pix_fmt_out="yuv420p",
+        macro_block_size=1,
+    )
     try:
         writer.send(None)
         for f in frames:

@@ -3,6 +3,7 @@
 The array aliases say the dtype; the shape is in the alias's name and docstrings (numpy's types
 do not carry shapes). Each ``Literal`` lists the values its function accepts at run time, and
 ``tests/test_types.py`` checks them against the tuples the functions validate with."""
+
 from __future__ import annotations
 
 from typing import Literal
@@ -12,10 +13,28 @@ import numpy.typing as npt
 
 from ._files import PathLike  # str, bytes or an os.PathLike
 
-__all__ = ["PathLike", "FloatArray", "IndexArray", "Points", "Vectors", "Matrix4", "Image",
-           "ArrayLike", "OnNonManifold", "MeshFormat", "SubdivisionScheme", "NormalWeighting",
-           "Shading", "RenderAlgorithm", "DecimationMethod", "SmoothingWeights",
-           "NormalEstimation", "Reconstruction", "LineAlgorithm", "FillMethod"]
+__all__ = [
+    "PathLike",
+    "FloatArray",
+    "IndexArray",
+    "Points",
+    "Vectors",
+    "Matrix4",
+    "Image",
+    "ArrayLike",
+    "OnNonManifold",
+    "MeshFormat",
+    "SubdivisionScheme",
+    "NormalWeighting",
+    "Shading",
+    "RenderAlgorithm",
+    "DecimationMethod",
+    "SmoothingWeights",
+    "NormalEstimation",
+    "Reconstruction",
+    "LineAlgorithm",
+    "FillMethod",
+]
 
 FloatArray = npt.NDArray[np.float64]
 """float64 array of any shape."""

@@ -25,6 +25,7 @@ Everything evaluates whole arrays of times at once; the costs are O(times x valu
 Quaternions are ``(w, x, y, z)`` with ``w`` the scalar part; matrices follow
 :mod:`shapekit.transform` (column vectors, ``p' = M @ p``).
 """
+
 from __future__ import annotations
 
 import math
@@ -36,13 +37,49 @@ import numpy as np
 from .mesh import Mesh
 
 __all__ = [
-    "EASINGS", "ease", "Keyframes", "RotationKeyframes", "TransformKeyframes",
-    "quaternion_from_matrix", "quaternion_to_matrix", "quaternion_from_axis_angle", "quaternion_multiply",
-    "slerp", "squad", "morph", "morph_sequence", "morph_level_set", "render_frames", "save_mesh_sequence",
-    "INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh", "Flock",
-    "Procedure", "ripple", "ripple_mode_angle", "Skeleton", "MotionCapture", "read_bvh", "write_bvh",
-    "skinning_weights", "skin", "Timeline", "save_frames", "save_gif", "has_gif_writer",
-    "MassProperties", "mass_properties", "RigidBody", "RigidWorld", "warp_image", "morph_images", "save_video",
+    "EASINGS",
+    "ease",
+    "Keyframes",
+    "RotationKeyframes",
+    "TransformKeyframes",
+    "quaternion_from_matrix",
+    "quaternion_to_matrix",
+    "quaternion_from_axis_angle",
+    "quaternion_multiply",
+    "slerp",
+    "squad",
+    "morph",
+    "morph_sequence",
+    "morph_level_set",
+    "render_frames",
+    "save_mesh_sequence",
+    "INTEGRATORS",
+    "STANDARD_GRAVITY",
+    "ParticleSystem",
+    "cloth",
+    "cloth_springs",
+    "grid_mesh",
+    "Flock",
+    "Procedure",
+    "ripple",
+    "ripple_mode_angle",
+    "Skeleton",
+    "MotionCapture",
+    "read_bvh",
+    "write_bvh",
+    "skinning_weights",
+    "skin",
+    "Timeline",
+    "save_frames",
+    "save_gif",
+    "has_gif_writer",
+    "MassProperties",
+    "mass_properties",
+    "RigidBody",
+    "RigidWorld",
+    "warp_image",
+    "morph_images",
+    "save_video",
     "has_video_writer",
 ]
 
@@ -132,16 +169,26 @@ class Keyframes:
     every segment (see :data:`EASINGS`). Calling the object with times of any shape returns
     values of shape ``times.shape + value_shape``; times outside the keys clamp to the ends."""
 
-    def __init__(self, times: Any, values: Any, interpolation: str = "catmull-rom", *, tension: float = 0.0,
-                 continuity: float = 0.0, bias: float = 0.0, easing: str = "linear") -> None:
+    def __init__(
+        self,
+        times: Any,
+        values: Any,
+        interpolation: str = "catmull-rom",
+        *,
+        tension: float = 0.0,
+        continuity: float = 0.0,
+        bias: float = 0.0,
+        easing: str = "linear",
+    ) -> None:
         v = np.asarray(values, dtype=float)
         if v.ndim < 1:
             raise ValueError("key values must have one entry per key")
         self.times = _key_times(times, len(v))
         _finite(v, "key values")
         if interpolation not in ("linear", "catmull-rom", "kochanek-bartels"):
-            raise ValueError("interpolation must be 'linear', 'catmull-rom' or 'kochanek-bartels', "
-                             f"got {interpolation!r}")
+            raise ValueError(
+                f"interpolation must be 'linear', 'catmull-rom' or 'kochanek-bartels', got {interpolation!r}"
+            )
         for name, value in (("tension", tension), ("continuity", continuity), ("bias", bias)):
             if not -1.0 <= float(value) <= 1.0:
                 raise ValueError(f"{name} must be in [-1, 1], got {value!r}")
@@ -159,7 +206,7 @@ class Keyframes:
         if len(p) < 2:
             zero = np.zeros_like(p)
             return zero, zero
-        before = np.concatenate([[2 * p[0] - p[1]], p[:-1]])   # reflected ends
+        before = np.concatenate([[2 * p[0] - p[1]], p[:-1]])  # reflected ends
         after = np.concatenate([p[1:], [2 * p[-1] - p[-2]]])
         back, ahead = p - before, after - p
         t, c, b = self.tension, self.continuity, self.bias
@@ -223,10 +270,15 @@ def quaternion_multiply(a: Any, b: Any) -> np.ndarray:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
     bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
 
 
 def quaternion_from_axis_angle(axis: Any, angle: Any) -> np.ndarray:
@@ -242,10 +294,14 @@ def quaternion_from_axis_angle(axis: Any, angle: Any) -> np.ndarray:
 def quaternion_to_matrix(q: Any) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of quaternions (..., 4) (normalised first)."""
     w, x, y, z = np.moveaxis(_as_quaternions(q), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)], axis=-2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=-2,
+    )
 
 
 def quaternion_from_matrix(m: Any) -> np.ndarray:
@@ -270,24 +326,28 @@ def quaternion_from_matrix(m: Any) -> np.ndarray:
     pick = np.argmax(candidates, axis=1)
     q = np.empty((len(flat), 4))
     r = flat
-    for k in range(4):   # four branches, each vectorised over its matrices
+    for k in range(4):  # four branches, each vectorised over its matrices
         sel = pick == k
         if not np.any(sel):
             continue
         s = np.sqrt(candidates[sel, k]) * 2  # 4 * |component k|
         a = r[sel]
         if k == 0:
-            q[sel] = np.stack([s / 4, (a[:, 2, 1] - a[:, 1, 2]) / s, (a[:, 0, 2] - a[:, 2, 0]) / s,
-                               (a[:, 1, 0] - a[:, 0, 1]) / s], 1)
+            q[sel] = np.stack(
+                [s / 4, (a[:, 2, 1] - a[:, 1, 2]) / s, (a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 1, 0] - a[:, 0, 1]) / s], 1
+            )
         elif k == 1:
-            q[sel] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / s, s / 4, (a[:, 0, 1] + a[:, 1, 0]) / s,
-                               (a[:, 0, 2] + a[:, 2, 0]) / s], 1)
+            q[sel] = np.stack(
+                [(a[:, 2, 1] - a[:, 1, 2]) / s, s / 4, (a[:, 0, 1] + a[:, 1, 0]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s], 1
+            )
         elif k == 2:
-            q[sel] = np.stack([(a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 0, 1] + a[:, 1, 0]) / s, s / 4,
-                               (a[:, 1, 2] + a[:, 2, 1]) / s], 1)
+            q[sel] = np.stack(
+                [(a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 0, 1] + a[:, 1, 0]) / s, s / 4, (a[:, 1, 2] + a[:, 2, 1]) / s], 1
+            )
         else:
-            q[sel] = np.stack([(a[:, 1, 0] - a[:, 0, 1]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s,
-                               (a[:, 1, 2] + a[:, 2, 1]) / s, s / 4], 1)
+            q[sel] = np.stack(
+                [(a[:, 1, 0] - a[:, 0, 1]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s, (a[:, 1, 2] + a[:, 2, 1]) / s, s / 4], 1
+            )
     q *= np.where(q[:, :1] < 0, -1.0, 1.0)
     return q.reshape(m.shape[:-2] + (4,))
 
@@ -352,7 +412,7 @@ class RotationKeyframes:
         if q.ndim != 2:
             raise ValueError(f"rotations must be (N, 4) quaternions or (N, 3, 3) matrices, got {r.shape}")
         self.times = _key_times(times, len(q))
-        for i in range(1, len(q)):   # per key, not per query: N is the number of keys
+        for i in range(1, len(q)):  # per key, not per query: N is the number of keys
             if np.dot(q[i - 1], q[i]) < 0:
                 q[i] = -q[i]
         if interpolation not in ("slerp", "squad"):
@@ -362,8 +422,9 @@ class RotationKeyframes:
             before = np.concatenate([q[:1], q[:-1]])
             after = np.concatenate([q[1:], q[-1:]])
             inv = _conjugate(q)
-            tangent = -0.25 * (_quaternion_log(quaternion_multiply(inv, after)) +
-                               _quaternion_log(quaternion_multiply(inv, before)))
+            tangent = -0.25 * (
+                _quaternion_log(quaternion_multiply(inv, after)) + _quaternion_log(quaternion_multiply(inv, before))
+            )
             self._inner = quaternion_multiply(q, _quaternion_exp(tangent))
 
     def __call__(self, t: Any) -> np.ndarray:
@@ -388,19 +449,32 @@ class TransformKeyframes:
     :class:`RotationKeyframes` (``rotation_interpolation``), all with the same ``easing``.
     Calling it returns (..., 4, 4) matrices M = T · R · S for column vectors (scale first)."""
 
-    def __init__(self, times: Any, translations: Any, rotations: Any = None, scales: Any = None, *,
-                 interpolation: str = "catmull-rom", rotation_interpolation: str = "slerp",
-                 easing: str = "linear", tension: float = 0.0, continuity: float = 0.0, bias: float = 0.0) -> None:
+    def __init__(
+        self,
+        times: Any,
+        translations: Any,
+        rotations: Any = None,
+        scales: Any = None,
+        *,
+        interpolation: str = "catmull-rom",
+        rotation_interpolation: str = "slerp",
+        easing: str = "linear",
+        tension: float = 0.0,
+        continuity: float = 0.0,
+        bias: float = 0.0,
+    ) -> None:
         translations = np.asarray(translations, dtype=float)
         if translations.ndim != 2 or translations.shape[1] != 3:
             raise ValueError(f"translations must have shape (N, 3), got {translations.shape}")
         n = len(translations)
-        spline: Dict[str, Any] = dict(interpolation=interpolation, tension=tension, continuity=continuity, bias=bias,
-                                      easing=easing)
+        spline: Dict[str, Any] = dict(
+            interpolation=interpolation, tension=tension, continuity=continuity, bias=bias, easing=easing
+        )
         self.translation = Keyframes(times, translations, **spline)
         identity = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
-        self.rotation = RotationKeyframes(times, identity if rotations is None else rotations,
-                                          rotation_interpolation, easing=easing)
+        self.rotation = RotationKeyframes(
+            times, identity if rotations is None else rotations, rotation_interpolation, easing=easing
+        )
         if scales is None:
             scales = np.ones((n, 3))
         scales = np.asarray(scales, dtype=float)
@@ -424,15 +498,23 @@ class TransformKeyframes:
 # ---------------------------------------------------------------------------- morphing
 def _same_connectivity(source: Mesh, target: Mesh) -> None:
     if source.n_vertices != target.n_vertices:
-        raise ValueError(f"morph needs meshes of the same connectivity: {source.n_vertices} vertices vs "
-                         f"{target.n_vertices}; use morph_level_set for different meshes")
-    if not (np.array_equal(source.face_offsets, target.face_offsets) and
-            np.array_equal(source.face_indices, target.face_indices)):
-        mismatch = np.flatnonzero(source.face_offsets[:len(target.face_offsets)] !=
-                                  target.face_offsets[:len(source.face_offsets)])
+        raise ValueError(
+            f"morph needs meshes of the same connectivity: {source.n_vertices} vertices vs "
+            f"{target.n_vertices}; use morph_level_set for different meshes"
+        )
+    if not (
+        np.array_equal(source.face_offsets, target.face_offsets)
+        and np.array_equal(source.face_indices, target.face_indices)
+    ):
+        mismatch = np.flatnonzero(
+            source.face_offsets[: len(target.face_offsets)] != target.face_offsets[: len(source.face_offsets)]
+        )
         where = f" (first differing face offset at {int(mismatch[0])})" if len(mismatch) else ""
-        raise ValueError("morph needs meshes of the same connectivity: their faces differ" + where +
-                         "; use morph_level_set for different meshes")
+        raise ValueError(
+            "morph needs meshes of the same connectivity: their faces differ"
+            + where
+            + "; use morph_level_set for different meshes"
+        )
 
 
 def morph(source: Mesh, target: Mesh, t: float) -> Mesh:
@@ -455,8 +537,9 @@ def morph_sequence(source: Mesh, target: Mesh, n_frames: int, easing: str = "eas
     return [morph(source, target, float(u)) for u in ease(np.linspace(0.0, 1.0, n_frames), easing)]
 
 
-def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]], *,
-                    resolution: int = 64) -> Union[Mesh, List[Mesh]]:
+def morph_level_set(
+    source: Mesh, target: Mesh, t: Union[float, Sequence[float]], *, resolution: int = 64
+) -> Union[Mesh, List[Mesh]]:
     """Morph between any two closed meshes through their signed distance fields: both fields are
     sampled exactly (:func:`shapekit.volume.mesh_to_dense_sdf`) on one grid of ``resolution``
     voxels along the longest side of their joint bounding box, blended as
@@ -469,8 +552,9 @@ def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]]
     for name, mesh in (("source", source), ("target", target)):
         topo = mesh.topology()
         if not topo.is_closed:
-            raise ValueError(f"morph_level_set needs closed meshes: the {name} has {topo.n_boundary_edges} "
-                             "boundary edges")
+            raise ValueError(
+                f"morph_level_set needs closed meshes: the {name} has {topo.n_boundary_edges} boundary edges"
+            )
     if resolution < 8:
         raise ValueError(f"resolution must be at least 8, got {resolution}")
     both = np.vstack([source.vertices, target.vertices])
@@ -495,8 +579,9 @@ def morph_level_set(source: Mesh, target: Mesh, t: Union[float, Sequence[float]]
 
 
 # ---------------------------------------------------------------------------- output
-def render_frames(frames: Iterable[Mesh], camera: Any, directory: Union[str, Path], *, prefix: str = "frame",
-                  **render_options: Any) -> List[Path]:
+def render_frames(
+    frames: Iterable[Mesh], camera: Any, directory: Union[str, Path], *, prefix: str = "frame", **render_options: Any
+) -> List[Path]:
     """Render each mesh of ``frames`` with :func:`shapekit.render` and ``camera`` (a
     :class:`shapekit.Camera`, or a callable frame index -> Camera for a moving camera) and write
     ``directory/prefix_0000.png``, ... Returns the paths written."""
@@ -514,8 +599,9 @@ def render_frames(frames: Iterable[Mesh], camera: Any, directory: Union[str, Pat
     return paths
 
 
-def save_mesh_sequence(frames: Iterable[Mesh], directory: Union[str, Path], *, prefix: str = "frame",
-                       format: str = "ply") -> List[Path]:
+def save_mesh_sequence(
+    frames: Iterable[Mesh], directory: Union[str, Path], *, prefix: str = "frame", format: str = "ply"
+) -> List[Path]:
     """Write each mesh of ``frames`` as ``directory/prefix_0000.<format>`` (any format
     :func:`shapekit.save` writes). Returns the paths written."""
     out = Path(directory)

@@ -16,6 +16,7 @@ schedulers; ``scheduler`` may also be a ``dask.distributed`` address (``"tcp://h
 ``Client`` or a ``LocalCluster``.
 Needs the ``batch`` extra: dask, distributed (for clusters), pyarrow, tqdm (progress bar).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -44,7 +45,9 @@ warnings.filterwarnings("ignore", message="the mesh was split to fit", module=__
 Operation = Union[str, Callable[..., Optional[Dict[str, Any]]]]
 
 
-def mesh_files(items: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], recursive: bool = False) -> List[Path]:
+def mesh_files(
+    items: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], recursive: bool = False
+) -> List[Path]:
     """Files given directly, plus the mesh files (OBJ, OFF, STL, PLY) in the folders given, sorted."""
     if isinstance(items, (str, os.PathLike)):
         items = [items]
@@ -60,6 +63,7 @@ def mesh_files(items: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]]
 
 
 # ------------------------------------------------------------------------------ the built-in operations
+
 
 def _op_topology(mesh, path: Path) -> Dict[str, Any]:
     return {}
@@ -81,8 +85,15 @@ def voxel_size_for(mesh, resolution: int, voxel_size: Optional[float] = None) ->
     return extent / resolution if extent > 0 else 1.0
 
 
-def _op_voxelize(mesh, path: Path, *, resolution: int = 64, voxel_size: Optional[float] = None,
-                 half_width: float = 3.0, output_dir: Optional[str] = None) -> Dict[str, Any]:
+def _op_voxelize(
+    mesh,
+    path: Path,
+    *,
+    resolution: int = 64,
+    voxel_size: Optional[float] = None,
+    half_width: float = 3.0,
+    output_dir: Optional[str] = None,
+) -> Dict[str, Any]:
     from . import volume
 
     size = voxel_size_for(mesh, resolution, voxel_size)
@@ -91,8 +102,12 @@ def _op_voxelize(mesh, path: Path, *, resolution: int = 64, voxel_size: Optional
     if output_dir:
         out = str(Path(output_dir) / (path.stem + ".vdb"))
         grid.save(out)
-    return {"voxel_size": size, "active_voxels": int(grid.active_voxel_count),
-            "enclosed_volume": float(grid.enclosed_volume()), "vdb": out}
+    return {
+        "voxel_size": size,
+        "active_voxels": int(grid.active_voxel_count),
+        "enclosed_volume": float(grid.enclosed_volume()),
+        "vdb": out,
+    }
 
 
 def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading: Shading = "flat") -> Dict[str, Any]:
@@ -107,13 +122,18 @@ def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading
 
 #: name -> f(mesh, path, **options) -> dict of extra columns.
 OPERATIONS: Dict[str, Callable[..., Dict[str, Any]]] = {
-    "topology": _op_topology, "convert": _op_convert, "voxelize": _op_voxelize, "thumbnail": _op_thumbnail}
+    "topology": _op_topology,
+    "convert": _op_convert,
+    "voxelize": _op_voxelize,
+    "thumbnail": _op_thumbnail,
+}
 
 # Output folders the built-in operations write into (created before the run).
 _OUTPUT_OPTIONS = ("output_dir",)
 
 
 # ------------------------------------------------------------------------------ rows
+
 
 def _sha256(path: Path) -> tuple:
     from ._files import require_regular_file
@@ -136,8 +156,9 @@ def _load(path: Path):
     from .mesh import Mesh
 
     data = _core.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
-    mesh = Mesh._from_arrays(data["vertices"], data["face_offsets"], data["face_indices"],
-                             {k: data[k] for k in ATTRIBUTE_KEYS if k in data})
+    mesh = Mesh._from_arrays(
+        data["vertices"], data["face_offsets"], data["face_indices"], {k: data[k] for k in ATTRIBUTE_KEYS if k in data}
+    )
     return mesh, list(data["warnings"])
 
 
@@ -150,17 +171,28 @@ def _options_key(options: Optional[Dict[str, Any]]) -> str:
     return json.dumps(dict(options or {}), sort_keys=True, default=str)
 
 
-def process_file(path: Union[str, os.PathLike], operation: Operation = "topology",
-                 options: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+def process_file(
+    path: Union[str, os.PathLike], operation: Operation = "topology", options: Optional[Dict[str, Any]] = None
+) -> Dict[str, Any]:
     """The row of one file (runs on a worker): never raises; a failure fills ``error`` (the
     exception's type and message) and leaves the columns that could not be computed null."""
     start = time.perf_counter()
     path = Path(path)
-    row: Dict[str, Any] = {"path": str(path.resolve()), "size": None, "mtime_ns": None, "sha256": None,
-                           "operation": _operation_name(operation),
-                           "options": _options_key(options),
-                           "error": None, "warnings": [], "worker": f"{socket.gethostname()}:{os.getpid()}",
-                           "load_s": None, "topology_s": None, "operation_s": None, "total_s": None}
+    row: Dict[str, Any] = {
+        "path": str(path.resolve()),
+        "size": None,
+        "mtime_ns": None,
+        "sha256": None,
+        "operation": _operation_name(operation),
+        "options": _options_key(options),
+        "error": None,
+        "warnings": [],
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+        "load_s": None,
+        "topology_s": None,
+        "operation_s": None,
+        "total_s": None,
+    }
     try:
         stat = path.stat()
         row["mtime_ns"] = stat.st_mtime_ns
@@ -191,16 +223,26 @@ def process_file(path: Union[str, os.PathLike], operation: Operation = "topology
 
 # ------------------------------------------------------------------------------ Parquet
 
+
 def topology_schema():
     """The pyarrow fields of the Topology columns, derived from the dataclass's annotations."""
     import pyarrow as pa
 
     from .topology import Topology
 
-    by_annotation = {"int": pa.int64(), "bool": pa.bool_(), "float": pa.float64(), "Optional[int]": pa.int64(),
-                     "Optional[float]": pa.float64(), "List[np.ndarray]": pa.list_(pa.list_(pa.int64()))}
-    arrays = {"nonmanifold_edges": pa.list_(pa.list_(pa.int64())), "nonmanifold_vertices": pa.list_(pa.int64()),
-              "bbox": pa.list_(pa.list_(pa.float64()))}
+    by_annotation = {
+        "int": pa.int64(),
+        "bool": pa.bool_(),
+        "float": pa.float64(),
+        "Optional[int]": pa.int64(),
+        "Optional[float]": pa.float64(),
+        "List[np.ndarray]": pa.list_(pa.list_(pa.int64())),
+    }
+    arrays = {
+        "nonmanifold_edges": pa.list_(pa.list_(pa.int64())),
+        "nonmanifold_vertices": pa.list_(pa.int64()),
+        "bbox": pa.list_(pa.list_(pa.float64())),
+    }
     fields = []
     for f in dataclasses.fields(Topology):
         kind = arrays.get(f.name) or by_annotation.get(str(f.type))
@@ -213,12 +255,21 @@ def topology_schema():
 def _base_schema():
     import pyarrow as pa
 
-    return [pa.field("path", pa.string()), pa.field("size", pa.int64()), pa.field("mtime_ns", pa.int64()),
-            pa.field("sha256", pa.string()), pa.field("operation", pa.string()), pa.field("options", pa.string()),
-            pa.field("error", pa.string()),
-            pa.field("warnings", pa.list_(pa.string())), pa.field("worker", pa.string()),
-            pa.field("load_s", pa.float64()), pa.field("topology_s", pa.float64()),
-            pa.field("operation_s", pa.float64()), pa.field("total_s", pa.float64())] + topology_schema()
+    return [
+        pa.field("path", pa.string()),
+        pa.field("size", pa.int64()),
+        pa.field("mtime_ns", pa.int64()),
+        pa.field("sha256", pa.string()),
+        pa.field("operation", pa.string()),
+        pa.field("options", pa.string()),
+        pa.field("error", pa.string()),
+        pa.field("warnings", pa.list_(pa.string())),
+        pa.field("worker", pa.string()),
+        pa.field("load_s", pa.float64()),
+        pa.field("topology_s", pa.float64()),
+        pa.field("operation_s", pa.float64()),
+        pa.field("total_s", pa.float64()),
+    ] + topology_schema()
 
 
 class _Writer:
@@ -286,6 +337,7 @@ def read(dataset: Union[str, os.PathLike]):
 
 # ------------------------------------------------------------------------------ running
 
+
 @dataclass(frozen=True)
 class BatchSummary:
     """What one :func:`run` did: ``processed`` files now (``errors`` of them failed), ``skipped``
@@ -334,10 +386,20 @@ def _cluster_client(scheduler: Any):
     return Client(address, set_as_default=False), True
 
 
-def run(inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], output: Union[str, os.PathLike],
-        operation: Operation = "topology", *, options: Optional[Dict[str, Any]] = None, scheduler: Any = None,
-        workers: Optional[int] = None, recursive: bool = False, resume: bool = True, retry_errors: bool = False,
-        flush_every: int = 64, progress: bool = True) -> BatchSummary:
+def run(
+    inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]],
+    output: Union[str, os.PathLike],
+    operation: Operation = "topology",
+    *,
+    options: Optional[Dict[str, Any]] = None,
+    scheduler: Any = None,
+    workers: Optional[int] = None,
+    recursive: bool = False,
+    resume: bool = True,
+    retry_errors: bool = False,
+    flush_every: int = 64,
+    progress: bool = True,
+) -> BatchSummary:
     """Apply ``operation`` to every mesh file of ``inputs`` (files and folders) and write the
     rows to the Parquet dataset folder ``output``; returns a :class:`BatchSummary`.
 
@@ -378,8 +440,11 @@ def run(inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], outp
             todo.append(f)
     writer = _Writer(dataset, flush_every)
     errors = 0
-    bar = progress_bar(total=len(todo), desc=f"shapekit batch {getattr(operation, '__name__', operation)}",
-                       enabled=progress and bool(todo))
+    bar = progress_bar(
+        total=len(todo),
+        desc=f"shapekit batch {getattr(operation, '__name__', operation)}",
+        enabled=progress and bool(todo),
+    )
     try:
         for row in _rows(todo, operation, options, scheduler, workers, flush_every):
             errors += row["error"] is not None
@@ -391,8 +456,14 @@ def run(inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], outp
     return BatchSummary(dataset, len(files), len(todo), len(files) - len(todo), errors, time.perf_counter() - start)
 
 
-def _rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], scheduler: Any,
-          workers: Optional[int], flush_every: int) -> Iterable[Dict[str, Any]]:
+def _rows(
+    todo: Sequence[str],
+    operation: Operation,
+    options: Dict[str, Any],
+    scheduler: Any,
+    workers: Optional[int],
+    flush_every: int,
+) -> Iterable[Dict[str, Any]]:
     if not todo:
         return
     if scheduler is None or scheduler == "isolated":
@@ -418,11 +489,17 @@ def _rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], sc
             client.close()
 
 
-def _failed_row(path: str, operation: Operation, error: Union[BaseException, str],
-                options: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+def _failed_row(
+    path: str, operation: Operation, error: Union[BaseException, str], options: Optional[Dict[str, Any]] = None
+) -> Dict[str, Any]:
     message = error if isinstance(error, str) else f"{type(error).__name__}: {error}"
-    row: Dict[str, Any] = {"path": path, "operation": _operation_name(operation), "options": _options_key(options),
-                           "error": message, "warnings": []}
+    row: Dict[str, Any] = {
+        "path": path,
+        "operation": _operation_name(operation),
+        "options": _options_key(options),
+        "error": message,
+        "warnings": [],
+    }
     try:  # the resume key: a rerun skips the file until it changes
         stat = os.stat(path)
         row["size"], row["mtime_ns"] = stat.st_size, stat.st_mtime_ns
@@ -440,8 +517,9 @@ class _WorkerProcess:
 
         from ._batch_worker import write_frame
 
-        self.process = subprocess.Popen([sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE,
-                                        stdout=subprocess.PIPE)
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+        )
         self.stdin, self.stdout = cast(IO[bytes], self.process.stdin), cast(IO[bytes], self.process.stdout)  # pipes
         write_frame(self.stdin, (list(sys.path), payload))
         self.path: Optional[str] = None
@@ -476,8 +554,9 @@ def _died(exitcode: Optional[int]) -> str:
     return f"WorkerCrashed: the worker process exited with code {exitcode} on this file"
 
 
-def _isolated_rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any],
-                   workers: Optional[int]) -> Iterable[Dict[str, Any]]:
+def _isolated_rows(
+    todo: Sequence[str], operation: Operation, options: Dict[str, Any], workers: Optional[int]
+) -> Iterable[Dict[str, Any]]:
     """Each file in one of ``workers`` worker processes, rows as they finish. A worker that
     dies costs only the file it was on (an error row naming the signal); a new one replaces it."""
     from multiprocessing.connection import wait
@@ -522,8 +601,14 @@ def _isolated_rows(todo: Sequence[str], operation: Operation, options: Dict[str,
             worker.stop()
 
 
-def _local_rows(todo: Sequence[str], operation: Operation, options: Dict[str, Any], scheduler: str,
-                workers: Optional[int], flush_every: int) -> Iterable[Dict[str, Any]]:
+def _local_rows(
+    todo: Sequence[str],
+    operation: Operation,
+    options: Dict[str, Any],
+    scheduler: str,
+    workers: Optional[int],
+    flush_every: int,
+) -> Iterable[Dict[str, Any]]:
     """Dask's local scheduler, in chunks of at most a flush's worth of files (and a few per
     worker) so rows stream out and an interrupted run loses at most one chunk."""
     import dask
@@ -532,6 +617,6 @@ def _local_rows(todo: Sequence[str], operation: Operation, options: Dict[str, An
     chunk = max(n_workers, min(max(1, int(flush_every)), 4 * n_workers))
     task = dask.delayed(process_file, pure=False)
     for i in range(0, len(todo), chunk):
-        tasks = [task(p, operation, options) for p in todo[i:i + chunk]]
+        tasks = [task(p, operation, options) for p in todo[i : i + chunk]]
         kwargs = {} if scheduler in ("synchronous", "sync") else {"num_workers": n_workers}
         yield from dask.compute(*tasks, scheduler=scheduler, **kwargs)

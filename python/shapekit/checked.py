@@ -7,6 +7,7 @@ listing the differences. Each capability's check (``shapekit._checks.<area>``) c
 default. A reference runs only up to the size named in :data:`LIMITS`; in checked mode every call
 is counted, as checked or as skipped over its limit (:func:`counts`).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -32,21 +33,27 @@ class Limit(NamedTuple):
 
 
 LIMITS: Mapping[str, Limit] = {
-    "csg.faces": Limit(20_000, "faces of both operands and the result",
-                       "the membership test samples each surface against every face"),
+    "csg.faces": Limit(
+        20_000, "faces of both operands and the result", "the membership test samples each surface against every face"
+    ),
     "curves.parameters": Limit(200_000, "parameters", "the reference evaluates each parameter in Python"),
     "fractals.elements": Limit(300_000, "output array elements", "the reference iterates in numpy step by step"),
     "fractals.chaos_points": Limit(20_000, "points of the chaos game", "the reference plays the game point by point"),
     "flock.agents": Limit(2000, "agents", "the reference holds an agents x agents distance matrix"),
     "polygons.corners": Limit(3000, "polygon corners", "the reference tests every pair of edges"),
-    "polygons.vertex_edge_pairs": Limit(9_000_000, "vertices x edges", "the reference tests every vertex on every edge"),
+    "polygons.vertex_edge_pairs": Limit(
+        9_000_000, "vertices x edges", "the reference tests every vertex on every edge"
+    ),
     "polygons.faces": Limit(300, "faces", "the reference tests every pair of faces"),
     "polygons.quads": Limit(3000, "quads", "the reference solves every quad's Newton steps in numpy"),
-    "processing.pairs": Limit(1_000_000, "point-triangle pairs", "the reference projects every point on every triangle"),
+    "processing.pairs": Limit(
+        1_000_000, "point-triangle pairs", "the reference projects every point on every triangle"
+    ),
     "processing.collapse_faces": Limit(4000, "faces", "the reference evaluates every edge at every collapse"),
     "rays.pairs": Limit(5e7, "rays (or points) x triangles", "the reference tests every ray against every triangle"),
-    "rays.quadric_points": Limit(2000, "points of a closest-point query with general quadrics",
-                                 "the reference samples each quadric densely"),
+    "rays.quadric_points": Limit(
+        2000, "points of a closest-point query with general quadrics", "the reference samples each quadric densely"
+    ),
     "surfaces.parameters": Limit(100_000, "parameter pairs", "the reference evaluates each pair in Python"),
     "volume.dense_bytes": Limit(64_000_000, "bytes of the dense grid", "the reference samples a dense copy"),
     "volume.triangles": Limit(20_000, "triangles", "the reference measures every voxel against every triangle"),
@@ -108,8 +115,14 @@ def within(operation: str, limit: str, size: float) -> bool:
     return False
 
 
-def verify(operation: str, result: T, reference: Callable[[], R],
-           differences: Callable[[T, R], List[str]], limit: Optional[str] = None, size: float = 0) -> T:
+def verify(
+    operation: str,
+    result: T,
+    reference: Callable[[], R],
+    differences: Callable[[T, R], List[str]],
+    limit: Optional[str] = None,
+    size: float = 0,
+) -> T:
     """Return ``result``; in checked mode first compare it with ``reference()``.
 
     ``differences(result, expected)`` returns human-readable lines, empty when they agree. With a
@@ -142,8 +155,7 @@ def reset_counts() -> None:
         _skipped.clear()
 
 
-def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: float = 1e-12,
-                      compared=None) -> List[str]:
+def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: float = 1e-12, compared=None) -> List[str]:
     """Differences between two arrays: shape, then the first mismatching entries. ``compared``,
     a boolean array over the leading axes (rows), restricts the comparison to those rows: the
     others have no well-defined value (an ill-conditioned result) and may differ."""
@@ -160,5 +172,7 @@ def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: flo
         mask = np.asarray(compared, dtype=bool)
         differs &= mask.reshape(mask.shape + (1,) * (differs.ndim - mask.ndim))
     bad = np.argwhere(differs)
-    return [f"{name}[{tuple(int(i) for i in idx)}]: {actual[tuple(idx)]} != reference {expected[tuple(idx)]}"
-            for idx in bad[:10]] + ([f"{name}: {len(bad)} entries differ"] if len(bad) > 10 else [])
+    return [
+        f"{name}[{tuple(int(i) for i in idx)}]: {actual[tuple(idx)]} != reference {expected[tuple(idx)]}"
+        for idx in bad[:10]
+    ] + ([f"{name}: {len(bad)} entries differ"] if len(bad) > 10 else [])

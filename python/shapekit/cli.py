@@ -7,6 +7,7 @@ and the action together, so a new capability adds one decorated function. Exit c
 disagreement (``shapekit check``), 4 refused before anything was written (``convert`` would
 overwrite one of its inputs, or write two inputs to the same file).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -50,13 +51,16 @@ COMMANDS: Dict[str, Command] = {}
 def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]):
     """Register ``run(args) -> exit code`` as the subcommand ``name``; ``configure(parser)`` adds
     its arguments. The docstring of ``run`` becomes the subcommand's ``--help`` description."""
+
     def register(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
         COMMANDS[name] = Command(name, help, configure, run)
         return run
+
     return register
 
 
 # ------------------------------------------------------------------------------ shared helpers
+
 
 def expand_paths(items: Iterable[str], recursive: bool = False) -> List[Path]:
     """Files named on the command line; folders expand to the mesh files they hold (sorted)."""
@@ -85,11 +89,13 @@ def _save(mesh, path: Path, binary: bool) -> None:
     from .io import _meshio_format
 
     meshio = _meshio()
-    file_format = _meshio_format("".join(path.suffixes).lower().lstrip(".")) or \
-        _meshio_format(path.suffix.lower().lstrip("."))
+    file_format = _meshio_format("".join(path.suffixes).lower().lstrip(".")) or _meshio_format(
+        path.suffix.lower().lstrip(".")
+    )
     if file_format is None:
-        raise CommandError(f"{path}: cannot write {path.suffix or 'files without an extension'!r}: "
-                           "not a format of shapekit or meshio")
+        raise CommandError(
+            f"{path}: cannot write {path.suffix or 'files without an extension'!r}: not a format of shapekit or meshio"
+        )
     with replacing(path) as temp:
         meshio.write(temp, mesh.to_meshio(), file_format=file_format)
 
@@ -137,11 +143,16 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
                 raise
             except BaseException as error:  # one bad file is reported, the rest still run
                 failed += 1
-                _say(args, f"shapekit {args.command}: {path}: {_error_text(error)}" if str(path) not in str(error)
-                     else f"shapekit {args.command}: {_error_text(error)}", error=True)
+                _say(
+                    args,
+                    f"shapekit {args.command}: {path}: {_error_text(error)}"
+                    if str(path) not in str(error)
+                    else f"shapekit {args.command}: {_error_text(error)}",
+                    error=True,
+                )
         for warning in caught:
             text = str(warning.message)
-            text = text[len(f"{path}: "):] if text.startswith(f"{path}: ") else text
+            text = text[len(f"{path}: ") :] if text.startswith(f"{path}: ") else text
             _say(args, f"shapekit {args.command}: {path}: warning: {text}", error=True)
     bar.close()
     return EXIT_FAILED if failed else EXIT_OK
@@ -173,10 +184,19 @@ def _inputs(args: argparse.Namespace) -> List[Path]:
 
 # ------------------------------------------------------------------------------ info
 
-_SUMMARY_COLUMNS = (("V", "n_vertices"), ("E", "n_edges"), ("F", "n_faces"), ("comp", "n_components"),
-                    ("loops", "n_boundary_loops"), ("genus", "genus"), ("closed", "is_closed"),
-                    ("manifold", None), ("oriented", "is_consistently_oriented"), ("volume", "signed_volume"),
-                    ("area", "area"))
+_SUMMARY_COLUMNS = (
+    ("V", "n_vertices"),
+    ("E", "n_edges"),
+    ("F", "n_faces"),
+    ("comp", "n_components"),
+    ("loops", "n_boundary_loops"),
+    ("genus", "genus"),
+    ("closed", "is_closed"),
+    ("manifold", None),
+    ("oriented", "is_consistently_oriented"),
+    ("volume", "signed_volume"),
+    ("area", "area"),
+)
 
 
 def _cell(report, field: Optional[str]) -> str:
@@ -206,10 +226,14 @@ def summary_table(rows: Sequence[tuple]) -> str:
 
 def _info_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="mesh files or folders of them (OBJ, OFF, STL, PLY; others via meshio)")
-    p.add_argument("--json", action="store_true",
-                   help="print JSON: a list with one object per file (its path and report), for one file too")
-    p.add_argument("--weld", action="store_true",
-                   help="merge bit-identical vertex positions first (STL files are always welded)")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print JSON: a list with one object per file (its path and report), for one file too",
+    )
+    p.add_argument(
+        "--weld", action="store_true", help="merge bit-identical vertex positions first (STL files are always welded)"
+    )
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
 
@@ -232,13 +256,19 @@ def info(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------ convert
 
+
 def _convert_arguments(p: argparse.ArgumentParser) -> None:
     _outputs_arguments(p, "output file")
-    p.add_argument("-t", "--to", help="output format for --output-dir (obj, off, stl, ply, or a meshio format "
-                   "extension such as vtk, vtu, msh); default: the input's")
+    p.add_argument(
+        "-t",
+        "--to",
+        help="output format for --output-dir (obj, off, stl, ply, or a meshio format "
+        "extension such as vtk, vtu, msh); default: the input's",
+    )
     p.add_argument("--ascii", action="store_true", help="write ASCII STL / PLY instead of binary")
-    p.add_argument("--weld", action="store_true",
-                   help="merge bit-identical vertex positions first (STL files are always welded)")
+    p.add_argument(
+        "--weld", action="store_true", help="merge bit-identical vertex positions first (STL files are always welded)"
+    )
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
 
@@ -265,11 +295,15 @@ def _output_plan(paths: Sequence[Path], args: argparse.Namespace, suffix: Option
     for source, out in plan:
         name, inode = _file_key(out)
         if name in inputs or (inode is not None and inode in inputs):
-            raise CommandError(f"refusing to write {source} to {out}: that is an input file; nothing was written",
-                               EXIT_REFUSED)
+            raise CommandError(
+                f"refusing to write {source} to {out}: that is an input file; nothing was written", EXIT_REFUSED
+            )
         if name in writers:
-            raise CommandError(f"refusing to write both {writers[name]} and {source} to {out}; nothing was written "
-                               "(write them into different folders)", EXIT_REFUSED)
+            raise CommandError(
+                f"refusing to write both {writers[name]} and {source} to {out}; nothing was written "
+                "(write them into different folders)",
+                EXIT_REFUSED,
+            )
         writers[name] = source
     if getattr(args, "output_dir", None):
         Path(args.output_dir).mkdir(parents=True, exist_ok=True)
@@ -288,10 +322,12 @@ def convert(args: argparse.Namespace) -> int:
 
     def work(path: Path) -> None:
         _save(_load(path, args), outputs[path], binary=not args.ascii)
+
     return _for_each(list(outputs), args, work, "convert")
 
 
 # ------------------------------------------------------------------------------ check
+
 
 def _check_topology(mesh) -> None:
     mesh.topology()
@@ -357,17 +393,25 @@ def _counted() -> str:
     from .checked import LIMITS, counts
 
     found = counts()
-    skipped = [f"{operation} over {name}: {LIMITS[name].size:g} {LIMITS[name].unit}"
-               + (f", {n} calls" if n > 1 else "")
-               for operation, c in found.items() for name, n in c.skipped.items()]
+    skipped = [
+        f"{operation} over {name}: {LIMITS[name].size:g} {LIMITS[name].unit}" + (f", {n} calls" if n > 1 else "")
+        for operation, c in found.items()
+        for name, n in c.skipped.items()
+    ]
     text = f"{sum(c.checked for c in found.values())} calls checked, {sum(c.n_skipped for c in found.values())} skipped"
     return text + (f" ({'; '.join(skipped)})" if skipped else "")
 
 
-CHECKS: Dict[str, Callable] = {"topology": _check_topology, "normals": _check_normals,
-                               "adjacency": _check_adjacency, "repair": _check_repair,
-                               "structures": _check_structures, "rays": _check_rays,
-                               "subdivision": _check_subdivision, "volume": _check_volume}
+CHECKS: Dict[str, Callable] = {
+    "topology": _check_topology,
+    "normals": _check_normals,
+    "adjacency": _check_adjacency,
+    "repair": _check_repair,
+    "structures": _check_structures,
+    "rays": _check_rays,
+    "subdivision": _check_subdivision,
+    "volume": _check_volume,
+}
 # subdivision and volume take seconds per 10k faces (their references are brute force), and a
 # level set 32 voxels across misses features thinner than a voxel: opt-in with --only / --all.
 DEFAULT_CHECKS = ("topology", "normals", "adjacency", "repair", "structures", "rays")
@@ -376,17 +420,23 @@ DEFAULT_CHECKS = ("topology", "normals", "adjacency", "repair", "structures", "r
 def _check_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="mesh files or folders of them")
     areas = p.add_mutually_exclusive_group()
-    areas.add_argument("--only", action="append", choices=sorted(CHECKS), metavar="AREA",
-                       help=f"run only these areas (repeatable): {', '.join(CHECKS)}; default: "
-                       f"{', '.join(DEFAULT_CHECKS)}")
+    areas.add_argument(
+        "--only",
+        action="append",
+        choices=sorted(CHECKS),
+        metavar="AREA",
+        help=f"run only these areas (repeatable): {', '.join(CHECKS)}; default: {', '.join(DEFAULT_CHECKS)}",
+    )
     areas.add_argument("--all", action="store_true", help="every area, the slow ones too")
-    p.add_argument("--weld", action="store_true",
-                   help="merge bit-identical vertex positions first (STL files are always welded)")
+    p.add_argument(
+        "--weld", action="store_true", help="merge bit-identical vertex positions first (STL files are always welded)"
+    )
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
 
-@command("check", "compare the C++ results with the numpy reference on files (exit 3 on disagreement)",
-         _check_arguments)
+@command(
+    "check", "compare the C++ results with the numpy reference on files (exit 3 on disagreement)", _check_arguments
+)
 def check(args: argparse.Namespace) -> int:
     """Run checked mode (shapekit.checked) on each file: every operation of the chosen areas is
     computed in C++ and by the plain-numpy reference, and compared. Prints one line per file with
@@ -418,8 +468,12 @@ def check(args: argparse.Namespace) -> int:
                 except ValueError as error:
                     refused[area] = str(error)
         ran = [area for area in areas if area not in refused]
-        print(f"ok      {path} ({', '.join(ran)}; {time.perf_counter() - start:.2f} s; {_counted()}"
-              + "".join(f"; {area} not run: {why}" for area, why in refused.items()) + ")")
+        print(
+            f"ok      {path} ({', '.join(ran)}; {time.perf_counter() - start:.2f} s; {_counted()}"
+            + "".join(f"; {area} not run: {why}" for area, why in refused.items())
+            + ")"
+        )
+
     code = _for_each(paths, args, work, "check")
     return EXIT_DISAGREEMENT if disagreements else code
 
@@ -431,9 +485,12 @@ _REPAIR_STEPS = ("weld", "unreferenced", "degenerate", "orient", "triangulate")
 
 def _repair_arguments(p: argparse.ArgumentParser) -> None:
     _outputs_arguments(p, "repaired mesh")
-    p.add_argument("--steps", default="weld,unreferenced,degenerate,orient",
-                   help=f"comma-separated steps in order, from: {', '.join(_REPAIR_STEPS)} "
-                   "(default: weld,unreferenced,degenerate,orient)")
+    p.add_argument(
+        "--steps",
+        default="weld,unreferenced,degenerate,orient",
+        help=f"comma-separated steps in order, from: {', '.join(_REPAIR_STEPS)} "
+        "(default: weld,unreferenced,degenerate,orient)",
+    )
     p.add_argument("--tolerance", type=float, default=0.0, help="welding distance (length units; 0 = exact)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
 
@@ -456,7 +513,7 @@ def repair_command(args: argparse.Namespace) -> int:
         "weld": lambda m: repair.weld_vertices(m, args.tolerance, remove_degenerate=True),
         "unreferenced": repair.remove_unreferenced_vertices,
         "degenerate": repair.remove_degenerate_faces,
-        "orient": lambda m: (repair.orient_outward(m) if m.topology().is_closed else repair.orient_consistently(m)),
+        "orient": lambda m: repair.orient_outward(m) if m.topology().is_closed else repair.orient_consistently(m),
         "triangulate": repair.triangulate,
     }
 
@@ -470,6 +527,7 @@ def repair_command(args: argparse.Namespace) -> int:
             lines.append(f"  {step}: {str(report).splitlines()[0] if str(report) else 'done'}")
         _save(mesh, outputs[path], binary=True)
         _say(args, f"{path} -> {outputs[path]}\n" + "\n".join(lines))
+
     return _for_each(list(outputs), args, work, "repair")
 
 
@@ -506,15 +564,22 @@ def _map_meshes(args: argparse.Namespace, desc: str, operation: Callable[[Any], 
         result, note = operation(mesh)
         _save(result, outputs[path], binary=True)
         _say(args, f"{path} -> {outputs[path]}: {mesh.n_faces} -> {result.n_faces} faces{note}")
+
     return _for_each(list(outputs), args, work, desc)
 
 
 # ------------------------------------------------------------------------------ decimate, remesh
 
+
 def _decimate_arguments(p: argparse.ArgumentParser) -> None:
     _outputs_arguments(p, "decimated mesh")
-    p.add_argument("-t", "--target", type=float, default=0.5,
-                   help="faces to keep: a count (> 1) or a ratio of the input's faces (<= 1; default 0.5)")
+    p.add_argument(
+        "-t",
+        "--target",
+        type=float,
+        default=0.5,
+        help="faces to keep: a count (> 1) or a ratio of the input's faces (<= 1; default 0.5)",
+    )
     p.add_argument("--max-error", type=float, default=None, help="a distance bound no input vertex may exceed")
     p.add_argument("--boundary", choices=("lock", "free"), default="lock", help="keep boundary vertices (default lock)")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
@@ -533,6 +598,7 @@ def decimate_command(args: argparse.Namespace) -> int:
     def operation(mesh):
         reduced, report = decimate(mesh, target, max_error=args.max_error, boundary=args.boundary)
         return reduced, f", Hausdorff {report.hausdorff.max:.6g}"
+
     return _map_meshes(args, "decimate", operation)
 
 
@@ -555,10 +621,12 @@ def remesh_command(args: argparse.Namespace) -> int:
     def operation(mesh):
         remeshed, report = remesh_isotropic(mesh, args.edge_length, args.iterations)
         return remeshed, f", Hausdorff {report.hausdorff.max:.6g}"
+
     return _map_meshes(args, "remesh", operation)
 
 
 # ------------------------------------------------------------------------------ boolean
+
 
 def _boolean_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("operation", choices=("union", "difference", "intersection", "symmetric_difference"))
@@ -577,12 +645,15 @@ def boolean(args: argparse.Namespace) -> int:
     result = getattr(csg, args.operation)(a, b)
     _save(result, Path(args.output), binary=True)
     t = result.topology()
-    print(f"{args.output}: {result.n_vertices} vertices, {result.n_faces} faces, volume "
-          f"{_cell(t, 'signed_volume')}, genus {_cell(t, 'genus')}")
+    print(
+        f"{args.output}: {result.n_vertices} vertices, {result.n_faces} faces, volume "
+        f"{_cell(t, 'signed_volume')}, genus {_cell(t, 'genus')}"
+    )
     return EXIT_OK
 
 
 # ------------------------------------------------------------------------------ voxelize
+
 
 def _voxelize_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="closed mesh files or folders of them")
@@ -591,8 +662,12 @@ def _voxelize_arguments(p: argparse.ArgumentParser) -> None:
     where.add_argument("-d", "--output-dir", help="a folder for one .vdb file per input")
     size = p.add_mutually_exclusive_group()
     size.add_argument("--voxel-size", type=float, help="voxel edge length (length units)")
-    size.add_argument("--resolution", type=int, default=64,
-                      help="voxels along the longest bounding-box side when --voxel-size is not given (default 64)")
+    size.add_argument(
+        "--resolution",
+        type=int,
+        default=64,
+        help="voxels along the longest bounding-box side when --voxel-size is not given (default 64)",
+    )
     p.add_argument("--half-width", type=float, default=3.0, help="narrow band half width in voxels (default 3)")
     p.add_argument("--mesh", action="store_true", help="also write the level set's surface as <output>.obj")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
@@ -615,8 +690,10 @@ def voxelize(args: argparse.Namespace) -> int:
         mesh = _load(path, args)
         size = voxel_size_for(mesh, args.resolution, args.voxel_size)
         grid = volume.mesh_to_level_set(mesh, size, args.half_width)
-        text = (f"{path}: voxel size {size:.6g}, {grid.active_voxel_count} active voxels, enclosed volume "
-                f"{grid.enclosed_volume():.6g} (mesh {_cell(mesh.topology(), 'signed_volume')})")
+        text = (
+            f"{path}: voxel size {size:.6g}, {grid.active_voxel_count} active voxels, enclosed volume "
+            f"{grid.enclosed_volume():.6g} (mesh {_cell(mesh.topology(), 'signed_volume')})"
+        )
         out = outputs[path]
         if out is not None:
             grid.save(out)
@@ -624,16 +701,22 @@ def voxelize(args: argparse.Namespace) -> int:
             if args.mesh:
                 _save(grid.to_mesh(), out.with_suffix(".obj"), binary=True)
         _say(args, text)
+
     return _for_each(list(outputs), args, work, "voxelize")
 
 
 # ------------------------------------------------------------------------------ render
 
+
 def _render_arguments(p: argparse.ArgumentParser) -> None:
     _outputs_arguments(p, "image")
     p.add_argument("--size", default="512x512", help="WIDTHxHEIGHT in pixels, or N for N x N (default 512x512)")
-    p.add_argument("--format", default="png", help="the image format with --output-dir: png (default), jpg or webp; "
-                   "with --output the file's extension decides")
+    p.add_argument(
+        "--format",
+        default="png",
+        help="the image format with --output-dir: png (default), jpg or webp; "
+        "with --output the file's extension decides",
+    )
     p.add_argument("--samples", type=int, default=2, help="anti-aliasing: samples x samples per pixel (default 2)")
     p.add_argument("--shading", default="phong", choices=("flat", "gouraud", "phong"), help="default: phong")
     p.add_argument("--view", default="1,0.8,1.6", help="direction from the mesh towards the eye, x,y,z")
@@ -677,24 +760,40 @@ def render(args: argparse.Namespace) -> int:
     def work(path: Path) -> None:
         mesh = _load(path, args)
         camera = Camera.framing(mesh.vertices, direction=view, width=width, height=height)
-        image = render_mesh(mesh, camera, shading=args.shading, color=color, cull_backfaces=not args.no_cull,
-                            lights=three_point_lights(camera), samples=args.samples)
+        image = render_mesh(
+            mesh,
+            camera,
+            shading=args.shading,
+            color=color,
+            cull_backfaces=not args.no_cull,
+            lights=three_point_lights(camera),
+            samples=args.samples,
+        )
         save_image(outputs[path], image)
         _say(args, f"{path} -> {outputs[path]}")
+
     return _for_each(list(outputs), args, work, "render")
 
 
 # ------------------------------------------------------------------------------ batch
 
+
 def _batch_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", help="mesh files or folders of them")
     p.add_argument("-o", "--output", required=True, help="the Parquet dataset folder (rows are added to it)")
-    p.add_argument("--operation", default="topology", choices=("topology", "convert", "voxelize", "thumbnail"),
-                   help="what to do per file besides the topology report (default: topology only)")
+    p.add_argument(
+        "--operation",
+        default="topology",
+        choices=("topology", "convert", "voxelize", "thumbnail"),
+        help="what to do per file besides the topology report (default: topology only)",
+    )
     p.add_argument("-d", "--output-dir", help="where convert and thumbnail write their files")
     p.add_argument("--to", default="ply", help="convert: the output format (default ply)")
-    p.add_argument("--scheduler", help="a dask.distributed scheduler address, or threads / processes / synchronous "
-                   "for Dask's local schedulers (default: local worker processes, a crash costs one file)")
+    p.add_argument(
+        "--scheduler",
+        help="a dask.distributed scheduler address, or threads / processes / synchronous "
+        "for Dask's local schedulers (default: local worker processes, a crash costs one file)",
+    )
     p.add_argument("-j", "--workers", type=int, help="local worker processes (default: the CPU count)")
     p.add_argument("--retry-errors", action="store_true", help="process files whose earlier row has an error again")
     p.add_argument("-r", "--recursive", action="store_true", help="search folders recursively")
@@ -715,27 +814,40 @@ def batch_command(args: argparse.Namespace) -> int:
         if args.operation == "convert":
             options["format"] = args.to
     try:
-        summary = batch.run(args.inputs, args.output, args.operation, options=options, scheduler=args.scheduler,
-                            workers=args.workers, recursive=args.recursive, retry_errors=args.retry_errors,
-                            progress=not args.no_progress)
+        summary = batch.run(
+            args.inputs,
+            args.output,
+            args.operation,
+            options=options,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            recursive=args.recursive,
+            retry_errors=args.retry_errors,
+            progress=not args.no_progress,
+        )
     except ImportError as error:
         raise CommandError(f"batch runs need the 'batch' extra (dask, distributed, pyarrow): {error}") from None
-    print(f"{summary.dataset}: {summary.processed} processed ({summary.errors} errors), {summary.skipped} skipped "
-          f"as done, {summary.seconds:.2f} s")
+    print(
+        f"{summary.dataset}: {summary.processed} processed ({summary.errors} errors), {summary.skipped} skipped "
+        f"as done, {summary.seconds:.2f} s"
+    )
     return EXIT_FAILED if summary.errors else EXIT_OK
 
 
 # ------------------------------------------------------------------------------ entry point
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with every registered subcommand."""
     from . import __version__
 
     parser = argparse.ArgumentParser(
-        prog="shapekit", description="Geometric modeling from the shell: topology reports, conversion, checked "
+        prog="shapekit",
+        description="Geometric modeling from the shell: topology reports, conversion, checked "
         "mode, repair, subdivision, exact Booleans, voxelization and rendering of mesh files.",
         epilog="exit codes: 0 success, 1 a file failed, 2 bad command line, 3 checked-mode disagreement, "
-        "4 refused before writing (convert would overwrite an input or merge two inputs into one file)")
+        "4 refused before writing (convert would overwrite an input or merge two inputs into one file)",
+    )
     parser.add_argument("--version", action="version", version=f"shapekit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True

@@ -11,6 +11,7 @@ result under a hash of its content and re-evaluates only what an edit changed.
 In a build without CGAL (``-DSHAPEKIT_WITH_CGAL=OFF``) the module imports, and every function
 here that computes raises :class:`shapekit.errors.CGALUnavailableError`.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -37,7 +38,9 @@ def self_intersections(mesh: Mesh) -> np.ndarray:
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
-    return cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(mesh.vertices, mesh.face_offsets, mesh.face_indices)
+    return cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(
+        mesh.vertices, mesh.face_offsets, mesh.face_indices
+    )
 
 
 def _engine(engine: str) -> str:
@@ -69,7 +72,9 @@ class ExactSolid:
             self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
-            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid.from_mesh(mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check)
+            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
+                mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check
+            )
 
     @classmethod
     def _wrap(cls, solid) -> "ExactSolid":
@@ -88,10 +93,17 @@ class ExactSolid:
         mirroring matrix reverses the faces."""
         return ExactSolid._wrap(self._solid.transformed(np.ascontiguousarray(matrix, dtype=float)))
 
-    def __or__(self, other): return self.boolean(other, "union")
-    def __sub__(self, other): return self.boolean(other, "difference")
-    def __and__(self, other): return self.boolean(other, "intersection")
-    def __xor__(self, other): return self.boolean(other, "symmetric_difference")
+    def __or__(self, other):
+        return self.boolean(other, "union")
+
+    def __sub__(self, other):
+        return self.boolean(other, "difference")
+
+    def __and__(self, other):
+        return self.boolean(other, "intersection")
+
+    def __xor__(self, other):
+        return self.boolean(other, "symmetric_difference")
 
     def to_mesh(self) -> Mesh:
         """The boundary as a triangle Mesh, coordinates rounded to float64 and cleaned as :func:`union`
@@ -166,10 +178,13 @@ def _cleaned(mesh: Mesh, clean) -> Mesh:
     report = CleanReport(*(int(x) for x in clean[:3]), bool(clean[3]))
     mesh.report = report
     if not report.is_clean:
-        warnings.warn(f"the Boolean's output keeps {report.remaining} degenerate or sliver triangles"
-                      + (" and self-intersections" if report.self_intersecting else "")
-                      + " that cleaning could not remove (shapekit.csg.check reports them by face)",
-                      CleanOutputWarning, stacklevel=3)
+        warnings.warn(
+            f"the Boolean's output keeps {report.remaining} degenerate or sliver triangles"
+            + (" and self-intersections" if report.self_intersecting else "")
+            + " that cleaning could not remove (shapekit.csg.check reports them by face)",
+            CleanOutputWarning,
+            stacklevel=3,
+        )
     return mesh
 
 
@@ -182,7 +197,8 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool) -> Mesh:
     if len(meshes) == 2:
         a, b = meshes
         points, (offsets, indices), clean = cgal(f"shapekit.csg.{op}").boolean(
-            a.vertices, a.face_offsets, a.face_indices, b.vertices, b.face_offsets, b.face_indices, op, engine, check)
+            a.vertices, a.face_offsets, a.face_indices, b.vertices, b.face_offsets, b.face_indices, op, engine, check
+        )
         import warnings
 
         with warnings.catch_warnings():
@@ -267,14 +283,21 @@ class SurfaceReport:
     @property
     def is_clean(self) -> bool:
         """No degenerate or sliver faces and no self-intersections, as float64 and as float32."""
-        return all(len(a) == 0 for a in (self.degenerate_faces, self.sliver_faces, self.self_intersections,
-                                         self.float32_degenerate_faces, self.float32_sliver_faces,
-                                         self.float32_self_intersections))
+        return all(
+            len(a) == 0
+            for a in (
+                self.degenerate_faces,
+                self.sliver_faces,
+                self.self_intersections,
+                self.float32_degenerate_faces,
+                self.float32_sliver_faces,
+                self.float32_self_intersections,
+            )
+        )
 
 
 @mesh_arguments("mesh")
-def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True,
-          tolerance: float = SLIVER_TOLERANCE) -> SurfaceReport:
+def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True, tolerance: float = SLIVER_TOLERANCE) -> SurfaceReport:
     """Check ``mesh`` and report its degenerate and sliver faces and self-intersections.
 
     With ``strict`` (the default) the Boolean operations' input checks run first and the first
@@ -286,7 +309,8 @@ def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True,
     if strict:
         ExactSolid(mesh, name=name)
     size, as_double, as_float = cgal("shapekit.csg.check").inspect_surface(
-        mesh.vertices, mesh.face_offsets, mesh.face_indices, float(tolerance))
+        mesh.vertices, mesh.face_offsets, mesh.face_indices, float(tolerance)
+    )
     return SurfaceReport(size, *as_double, *as_float)
 
 
@@ -299,7 +323,8 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
     alternating). Returns a new triangle Mesh; ValueError names a step that fails."""
     mesh = _triangle_mesh(mesh, "mesh")
     points, (offsets, indices) = cgal("shapekit.csg.repair").repair_for_boolean(
-        mesh.vertices, mesh.face_offsets, mesh.face_indices, stitch, orient, remove_self_intersections)
+        mesh.vertices, mesh.face_offsets, mesh.face_indices, stitch, orient, remove_self_intersections
+    )
     return Mesh._from_arrays(points, offsets, indices)
 
 
@@ -330,10 +355,17 @@ class Node:
     def _combine(self, child_keys: Sequence[str]) -> str:
         raise NotImplementedError
 
-    def __or__(self, other): return Operation("union", self, other)
-    def __sub__(self, other): return Operation("difference", self, other)
-    def __and__(self, other): return Operation("intersection", self, other)
-    def __xor__(self, other): return Operation("symmetric_difference", self, other)
+    def __or__(self, other):
+        return Operation("union", self, other)
+
+    def __sub__(self, other):
+        return Operation("difference", self, other)
+
+    def __and__(self, other):
+        return Operation("intersection", self, other)
+
+    def __xor__(self, other):
+        return Operation("symmetric_difference", self, other)
 
     def transformed(self, matrix: Any) -> "Transform":
         """This node placed by an affine 4x4 ``matrix`` (a new Transform node)."""
@@ -357,8 +389,12 @@ def _digest(*parts: bytes) -> str:
 
 
 def _mesh_digest(mesh: Mesh) -> str:
-    return _digest(b"mesh", np.ascontiguousarray(mesh.vertices).tobytes(),
-                   np.ascontiguousarray(mesh.face_indices).tobytes(), np.ascontiguousarray(mesh.face_offsets).tobytes())
+    return _digest(
+        b"mesh",
+        np.ascontiguousarray(mesh.vertices).tobytes(),
+        np.ascontiguousarray(mesh.face_indices).tobytes(),
+        np.ascontiguousarray(mesh.face_offsets).tobytes(),
+    )
 
 
 class Primitive(Node):
@@ -373,8 +409,10 @@ class Primitive(Node):
 
         self.name = name
         self.kind = kind
-        self.params = {k: (np.asarray(v, float).tolist() if isinstance(v, (np.ndarray, list, tuple)) else v)
-                       for k, v in params.items()}
+        self.params = {
+            k: (np.asarray(v, float).tolist() if isinstance(v, (np.ndarray, list, tuple)) else v)
+            for k, v in params.items()
+        }
         if kind == "mesh":
             if mesh is None:
                 raise ValueError("Primitive('mesh') needs mesh=")
@@ -509,6 +547,7 @@ class Tree:
     # ---------------------------------------------------------------- edits
     def find(self, name: str) -> Tuple[int, ...]:
         """The child-index path from the root to the node called ``name`` (KeyError if none)."""
+
         def search(node, path):
             if node.name == name:
                 return path
@@ -517,6 +556,7 @@ class Tree:
                 if found is not None:
                     return found
             return None
+
         path = search(self.root, ())
         if path is None:
             raise KeyError(f"no node named {name!r} in the tree")
@@ -525,7 +565,7 @@ class Tree:
     def node(self, where: Any) -> Node:
         """The node at a path (tuple of child indices) or with a name."""
         node = self.root
-        for i in (self.find(where) if isinstance(where, str) else where):
+        for i in self.find(where) if isinstance(where, str) else where:
             node = node.children()[i]
         return node
 
@@ -542,6 +582,7 @@ class Tree:
             children = list(node.children())
             children[rest[0]] = rebuild(children[rest[0]], rest[1:])
             return node.with_children(children)
+
         self.history.append(self.root)
         self.root = rebuild(self.root, path)
 
@@ -581,6 +622,7 @@ class Tree:
             for s in solids[1:]:
                 result = result.boolean(s, node.op, engine)
             return result
+
         return self._cached((engine, self._key(node)), compute)
 
     def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray):
@@ -602,6 +644,7 @@ class Tree:
                 else:
                     result = getattr(result, node.op)(g)
             return result
+
         return self._cached(("levelset", voxel_size, matrix.tobytes(), self._key(node)), compute)
 
     def evaluate(self, engine: str = "exact", voxel_size: float = 0.05) -> Mesh:
@@ -655,8 +698,11 @@ class Tree:
         flips[np.arange(len(hits.t)), hits.mesh_id] = 1
         cumulative = np.cumsum(flips, axis=0)
         first_of_ray = hits.offsets[:-1]
-        before = np.vstack([np.zeros((1, n_leaves), np.int64), cumulative])[first_of_ray][ray_of_hit] \
-            if len(hits.t) else np.zeros((0, n_leaves), np.int64)
+        before = (
+            np.vstack([np.zeros((1, n_leaves), np.int64), cumulative])[first_of_ray][ray_of_hit]
+            if len(hits.t)
+            else np.zeros((0, n_leaves), np.int64)
+        )
         states = start[ray_of_hit] ^ ((cumulative - before) % 2).astype(bool)
         counter = iter(range(n_leaves))
 
@@ -668,9 +714,14 @@ class Tree:
             values = [solid(c, columns) for c in node.operands]
             result = values[0]
             for v in values[1:]:
-                result = {"union": np.logical_or, "intersection": np.logical_and,
-                          "difference": lambda a, b: a & ~b, "symmetric_difference": np.logical_xor}[node.op](result, v)
+                result = {
+                    "union": np.logical_or,
+                    "intersection": np.logical_and,
+                    "difference": lambda a, b: a & ~b,
+                    "symmetric_difference": np.logical_xor,
+                }[node.op](result, v)
             return result
+
         inside_at_origin = solid(self.root, start)
         counter = iter(range(n_leaves))
         inside_after = solid(self.root, states)
@@ -688,6 +739,7 @@ class Tree:
     # ---------------------------------------------------------------- JSON
     def to_json(self) -> str:
         """The tree as JSON (meshes inline as vertex and face lists)."""
+
         def encode(node):
             out: Dict[str, Any] = {"name": node.name} if node.name else {}
             if isinstance(node, Primitive):
@@ -702,21 +754,25 @@ class Tree:
             else:
                 out.update(op=node.op, children=[encode(c) for c in node.operands])
             return out
+
         return json.dumps(encode(self.root))
 
     @classmethod
     def from_json(cls, text: str) -> "Tree":
         """The tree written by :meth:`to_json`."""
+
         def decode(d):
             name = d.get("name")
             if "primitive" in d:
                 if d["primitive"] == "mesh":
-                    return Primitive(mesh=Mesh(np.asarray(d["vertices"], float), np.asarray(d["faces"], np.int32)),
-                                     name=name)
+                    return Primitive(
+                        mesh=Mesh(np.asarray(d["vertices"], float), np.asarray(d["faces"], np.int32)), name=name
+                    )
                 return Primitive(d["primitive"], name=name, **d["params"])
             if "transform" in d:
                 return Transform(d["transform"], decode(d["child"]), name=name)
             return Operation(d["op"], *(decode(c) for c in d["children"]), name=name)
+
         return cls(decode(json.loads(text)))
 
     def save(self, path) -> None:

@@ -24,6 +24,7 @@ flat within a tolerance). Implicit plane curves f(x, y) = 0 are contoured by mar
 C++ (:func:`implicit_curve`, :func:`contour_grid`). Checked mode compares each evaluation with
 :mod:`shapekit.reference.parametric`.
 """
+
 from __future__ import annotations
 
 import os
@@ -34,10 +35,26 @@ import numpy as np
 from . import _checks, _core
 from ._args import require_finite
 
-__all__ = ["BASIS", "cardinal_matrix", "basis_matrix", "knot_vector", "Curve", "CubicCurve", "BezierCurve",
-           "BSplineCurve", "ClosestPoints", "nurbs_circle", "FunctionCurve", "parametric_curve", "explicit_curve",
-           "Polyline", "adaptive_polyline", "Contours", "contour_grid", "implicit_curve"]
-
+__all__ = [
+    "BASIS",
+    "cardinal_matrix",
+    "basis_matrix",
+    "knot_vector",
+    "Curve",
+    "CubicCurve",
+    "BezierCurve",
+    "BSplineCurve",
+    "ClosestPoints",
+    "nurbs_circle",
+    "FunctionCurve",
+    "parametric_curve",
+    "explicit_curve",
+    "Polyline",
+    "adaptive_polyline",
+    "Contours",
+    "contour_grid",
+    "implicit_curve",
+]
 
 
 def cardinal_matrix(tension: float = 0.0) -> np.ndarray:
@@ -49,7 +66,7 @@ def cardinal_matrix(tension: float = 0.0) -> np.ndarray:
 
 def _interpolating_matrix() -> np.ndarray:
     # The cubic through G0..G3 at u = 0, 1/3, 2/3, 1: M is the inverse of the rows U(u_k).
-    rows = np.array([[u ** 3, u ** 2, u, 1.0] for u in (0.0, 1 / 3, 2 / 3, 1.0)])
+    rows = np.array([[u**3, u**2, u, 1.0] for u in (0.0, 1 / 3, 2 / 3, 1.0)])
     return np.linalg.inv(rows)
 
 
@@ -108,8 +125,10 @@ def check_output_size(n_values: int, what: str) -> None:
     """Raise ValueError when n_values float64 results would not fit in half the memory."""
     need = int(n_values) * 8
     if need > _memory_budget():
-        raise ValueError(f"{what}: the result needs {need / 2 ** 30:.1f} GiB, more than half the machine's memory "
-                         f"({_memory_budget() / 2 ** 30:.1f} GiB); evaluate fewer samples or in chunks")
+        raise ValueError(
+            f"{what}: the result needs {need / 2**30:.1f} GiB, more than half the machine's memory "
+            f"({_memory_budget() / 2**30:.1f} GiB); evaluate fewer samples or in chunks"
+        )
 
 
 def _params(t: Any, name: str = "t") -> np.ndarray:
@@ -173,7 +192,7 @@ class Curve:
         s = np.einsum("ij,ij->i", d1, d1)
         cross2 = np.maximum(s * np.einsum("ij,ij->i", d2, d2) - np.einsum("ij,ij->i", d1, d2) ** 2, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.sqrt(cross2) / s ** 1.5
+            return np.sqrt(cross2) / s**1.5
 
     def arc_length(self, t0: Optional[float] = None, t1: Optional[float] = None, *, pieces: int = 16) -> float:
         """Length of the curve between t0 and t1 (defaults: the domain), by 10-point
@@ -210,8 +229,8 @@ class Curve:
         best = np.empty(len(q), dtype=np.int64)
         chunk = max(1, int(2e7 // max(len(grid), 1)))
         for s in range(0, len(q), chunk):  # bounded memory: chunks of queries x samples
-            d2 = ((q[s:s + chunk, None, :] - pts[None]) ** 2).sum(-1)
-            best[s:s + chunk] = np.argmin(d2, axis=1)
+            d2 = ((q[s : s + chunk, None, :] - pts[None]) ** 2).sum(-1)
+            best[s : s + chunk] = np.argmin(d2, axis=1)
         t = grid[best]
         for _ in range(iterations):
             d = self.derivatives(t, 2)
@@ -239,7 +258,9 @@ class CubicCurve(Curve):
         if g.ndim == 2:
             g = g[None]
         if g.ndim != 3 or g.shape[1] != 4 or g.shape[2] < 1:
-            raise ValueError(f"cubic geometry must have shape (4, dim) or (n_segments, 4, dim), got {np.shape(geometry)}")
+            raise ValueError(
+                f"cubic geometry must have shape (4, dim) or (n_segments, 4, dim), got {np.shape(geometry)}"
+            )
         self.geometry = np.ascontiguousarray(g)
         self.basis = basis_matrix(basis, tension)
         self.dim = g.shape[2]
@@ -250,7 +271,7 @@ class CubicCurve(Curve):
         """The piecewise cubic of a sliding window over points (n, dim), n >= 4: segment k uses
         points k..k+3 (B-spline, Catmull-Rom and cardinal bases; n - 3 segments)."""
         p = _control(points, "points", min_rows=4)
-        windows = np.stack([p[k:k + 4] for k in range(len(p) - 3)])
+        windows = np.stack([p[k : k + 4] for k in range(len(p) - 3)])
         return cls(windows, basis, tension)
 
     def _breaks(self) -> np.ndarray:
@@ -320,16 +341,24 @@ class BSplineCurve(Curve):
         self.degree = int(degree)
         n = len(self.control)
         if self.degree < 1 or n < self.degree + 1:
-            raise ValueError(f"a degree-{self.degree} B-spline needs degree >= 1 and at least {self.degree + 1} "
-                             f"control points, got {n}")
-        self.knots = knot_vector(knots, n, self.degree) if isinstance(knots, str) else np.ascontiguousarray(knots, float)
+            raise ValueError(
+                f"a degree-{self.degree} B-spline needs degree >= 1 and at least {self.degree + 1} "
+                f"control points, got {n}"
+            )
+        self.knots = (
+            knot_vector(knots, n, self.degree) if isinstance(knots, str) else np.ascontiguousarray(knots, float)
+        )
         if self.knots.shape != (n + self.degree + 1,):
-            raise ValueError(f"a degree-{self.degree} B-spline with {n} control points needs {n + self.degree + 1} "
-                             f"knots, got shape {self.knots.shape}")
+            raise ValueError(
+                f"a degree-{self.degree} B-spline with {n} control points needs {n + self.degree + 1} "
+                f"knots, got shape {self.knots.shape}"
+            )
         bad = np.flatnonzero(np.diff(self.knots) < 0)
         if len(bad):
             i = int(bad[0]) + 1
-            raise ValueError(f"knots must be non-decreasing: knot {i} = {self.knots[i]} < knot {i - 1} = {self.knots[i - 1]}")
+            raise ValueError(
+                f"knots must be non-decreasing: knot {i} = {self.knots[i]} < knot {i - 1} = {self.knots[i - 1]}"
+            )
         self.weights = None
         if weights is not None:
             w = np.ascontiguousarray(weights, float)
@@ -351,7 +380,7 @@ class BSplineCurve(Curve):
         return self.weights is not None
 
     def _breaks(self) -> np.ndarray:
-        k = self.knots[self.degree:len(self.control) + 1]
+        k = self.knots[self.degree : len(self.control) + 1]
         return np.unique(k)
 
     def derivatives(self, t: Any, order: int = 1) -> np.ndarray:
@@ -365,7 +394,9 @@ class BSplineCurve(Curve):
         algorithm on the homogeneous control points, in C++: each insertion replaces p control
         points by p + 1 affine combinations); the multiplicity may not exceed the degree."""
         t = float(t)
-        knots, control, weights = _core.curves.insert_knot(self.degree, self.knots, self.control, self.weights, t, int(times))
+        knots, control, weights = _core.curves.insert_knot(
+            self.degree, self.knots, self.control, self.weights, t, int(times)
+        )
         knots, control, weights = _checks.curves.insert_knot((knots, control, weights), self, t, int(times))
         return BSplineCurve(control, self.degree, knots, weights)
 
@@ -377,7 +408,7 @@ def nurbs_circle(radius: float = 1.0, center: Sequence[float] = (0.0, 0.0)) -> B
     s = np.sqrt(0.5)
     square = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]], float)
     weights = np.array([1, s, 1, s, 1, s, 1, s, 1], float)
-    knots = np.array([0, 0, 0, .25, .25, .5, .5, .75, .75, 1, 1, 1], float)
+    knots = np.array([0, 0, 0, 0.25, 0.25, 0.5, 0.5, 0.75, 0.75, 1, 1, 1], float)
     return BSplineCurve(c + float(radius) * square, 2, knots, weights)
 
 
@@ -405,8 +436,14 @@ class FunctionCurve(Curve):
     near the ends, so the function is never called outside the domain), accurate to ~1e-10
     relative for smooth functions."""
 
-    def __init__(self, function: Any, domain: Sequence[float] = (0.0, 1.0), *, derivative: Any = None,
-                 second_derivative: Any = None) -> None:
+    def __init__(
+        self,
+        function: Any,
+        domain: Sequence[float] = (0.0, 1.0),
+        *,
+        derivative: Any = None,
+        second_derivative: Any = None,
+    ) -> None:
         if not callable(function):
             raise ValueError("function must be callable")
         lo, hi = (float(x) for x in domain)
@@ -470,8 +507,9 @@ def parametric_curve(function: Any, domain: Sequence[float] = (0.0, 1.0), **kwar
     return FunctionCurve(function, domain, **kwargs)
 
 
-def explicit_curve(f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative: Any = None,
-                   second_derivative: Any = None) -> FunctionCurve:
+def explicit_curve(
+    f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative: Any = None, second_derivative: Any = None
+) -> FunctionCurve:
     """The explicit curve y = f(x) for x in ``x_range``, as the plane curve P(x) = (x, f(x)):
     ``f`` takes and returns (n,) arrays (single-valued, so no vertical tangents). ``derivative``
     and ``second_derivative`` give f' and f'' (default: differences)."""
@@ -483,7 +521,9 @@ def explicit_curve(f: Any, x_range: Sequence[float] = (0.0, 1.0), *, derivative:
         # (x, g(x))' has the constant first component k: 1 for f', 0 for f''.
         return None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float)))
 
-    return FunctionCurve(function, x_range, derivative=lift(derivative, 1.0), second_derivative=lift(second_derivative, 0.0))
+    return FunctionCurve(
+        function, x_range, derivative=lift(derivative, 1.0), second_derivative=lift(second_derivative, 0.0)
+    )
 
 
 class Polyline(NamedTuple):
@@ -520,7 +560,7 @@ def adaptive_polyline(curve: Curve, tolerance: float, *, initial: int = 8, max_d
         ta, tb = a[todo], b[todo]
         probes = (ta[:, None] + (tb - ta)[:, None] * fractions[None, :]).ravel()
         ends = curve.evaluate(np.concatenate([ta, tb]))
-        pa, pb = ends[:len(todo)], ends[len(todo):]
+        pa, pb = ends[: len(todo)], ends[len(todo) :]
         q = curve.evaluate(probes).reshape(len(todo), 3, -1)
         d = (pb - pa)[:, None, :]
         length2 = np.einsum("kij,kij->ki", d, d)
@@ -562,18 +602,21 @@ def contour_grid(values: Any, bounds: Sequence[float] = (0.0, 1.0, 0.0, 1.0), le
     dx, dy = (x1 - x0) / (v.shape[1] - 1), (y1 - y0) / (v.shape[0] - 1)
     points, offsets, closed = _core.curves.marching_squares(v, x0, y0, dx, dy, float(level))
     points, offsets, closed = _checks.curves.contour_grid((points, offsets, closed), v, x0, y0, dx, dy, float(level))
-    lines = [points[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
+    lines = [points[offsets[i] : offsets[i + 1]] for i in range(len(offsets) - 1)]
     return Contours(lines, [bool(c) for c in closed])
 
 
-def implicit_curve(f: Any, bounds: Sequence[float] = (-1.0, 1.0, -1.0, 1.0), resolution: Any = 200, *,
-                   level: float = 0.0) -> Contours:
+def implicit_curve(
+    f: Any, bounds: Sequence[float] = (-1.0, 1.0, -1.0, 1.0), resolution: Any = 200, *, level: float = 0.0
+) -> Contours:
     """The implicit curve f(x, y) = ``level`` inside ``bounds`` = (x0, x1, y0, y1): ``f`` is
     evaluated once on a grid of ``resolution`` (one number, or (nx, ny)) points per axis with
     numpy arrays (x and y of shape (ny, nx)), then contoured by :func:`contour_grid`. The points
     lie on the grid's edges, where linear interpolation puts the zero; the error is O(h²) in the
     spacing h for a smooth f."""
-    nx, ny = (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
+    nx, ny = (
+        (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
+    )
     if nx < 2 or ny < 2:
         raise ValueError(f"resolution must be at least 2 per axis, got {resolution!r}")
     x0, x1, y0, y1 = (float(b) for b in bounds)

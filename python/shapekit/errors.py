@@ -1,4 +1,5 @@
 """Exceptions raised by shapekit. The C++ core's errors are translated into these at the binding boundary."""
+
 from __future__ import annotations
 
 import errno as _errno
@@ -13,8 +14,14 @@ class MeshFormatError(ValueError):
     text line), ``byte_offset`` (0-based, or None) and ``reason`` (what was wrong, without the position).
     """
 
-    def __init__(self, message: str, path: str = "", line: Optional[int] = None,
-                 byte_offset: Optional[int] = None, reason: str = "") -> None:
+    def __init__(
+        self,
+        message: str,
+        path: str = "",
+        line: Optional[int] = None,
+        byte_offset: Optional[int] = None,
+        reason: str = "",
+    ) -> None:
         super().__init__(message)
         self.path = path
         self.line = None if line is None or line < 0 else int(line)
@@ -28,8 +35,15 @@ class MeshFileError(MeshFormatError, OSError):
     ``errno``, ``strerror`` and ``filename`` (the path) set. The subclasses below are also the
     matching built-in kind, so ``except FileNotFoundError`` works as it does for ``open()``."""
 
-    def __init__(self, message: str, path: str = "", line: Optional[int] = None,
-                 byte_offset: Optional[int] = None, reason: str = "", errno: int = 0) -> None:
+    def __init__(
+        self,
+        message: str,
+        path: str = "",
+        line: Optional[int] = None,
+        byte_offset: Optional[int] = None,
+        reason: str = "",
+        errno: int = 0,
+    ) -> None:
         super().__init__(message, path, line, byte_offset, reason)
         self.errno = errno or None
         self.strerror = os.strerror(errno) if errno else None
@@ -54,8 +68,12 @@ class MeshPermissionError(MeshFileError, PermissionError):
     """Permission denied (errno EACCES or EPERM)."""
 
 
-_FILE_ERRORS = {_errno.ENOENT: MeshFileNotFoundError, _errno.EISDIR: MeshIsADirectoryError,
-                _errno.EACCES: MeshPermissionError, _errno.EPERM: MeshPermissionError}
+_FILE_ERRORS = {
+    _errno.ENOENT: MeshFileNotFoundError,
+    _errno.EISDIR: MeshIsADirectoryError,
+    _errno.EACCES: MeshPermissionError,
+    _errno.EPERM: MeshPermissionError,
+}
 
 
 def file_error_class(errno: int) -> Type[MeshFileError]:
@@ -86,7 +104,9 @@ class CGALUnavailableError(ImportError):
     and hole filling. ``operation`` names what was called."""
 
     def __init__(self, operation: str) -> None:
-        super().__init__(f"{operation} needs CGAL, but this shapekit was built without it (SHAPEKIT_WITH_CGAL=OFF, "
-                         "the Apache-2.0-only build); build with -DSHAPEKIT_WITH_CGAL=ON to use it",
-                         name="shapekit._cgal")
+        super().__init__(
+            f"{operation} needs CGAL, but this shapekit was built without it (SHAPEKIT_WITH_CGAL=OFF, "
+            "the Apache-2.0-only build); build with -DSHAPEKIT_WITH_CGAL=ON to use it",
+            name="shapekit._cgal",
+        )
         self.operation = operation

@@ -13,6 +13,7 @@ are deterministic for a seed and counter-based (the number used at grid point i 
 on the seed and i), so a run reproduces exactly on any machine and thread count. In checked
 mode results are compared with ``shapekit.reference.fractals``.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,14 +28,36 @@ from .mesh import Mesh, as_mesh
 from .reference import fractals as _ref
 
 __all__ = [
-    "similarity_dimension", "koch", "koch_curve", "koch_snowflake", "sierpinski_triangle", "sierpinski_tetrahedron",
-    "pyramid_subdivision", "regular_tetrahedron", "midpoint_displacement", "terrain", "heightfield_mesh",
-    "BoxCounting", "box_counting", "pyramid_fractal", "mountain", "generator_curve", "KOCH_GENERATOR",
-    "self_similar_dimension", "generator_dimension", "affine_map", "SIERPINSKI_IFS", "BARNSLEY_FERN", "ifs",
-    "chaos_game", "ifs_dimension", "mandelbrot", "julia",
+    "similarity_dimension",
+    "koch",
+    "koch_curve",
+    "koch_snowflake",
+    "sierpinski_triangle",
+    "sierpinski_tetrahedron",
+    "pyramid_subdivision",
+    "regular_tetrahedron",
+    "midpoint_displacement",
+    "terrain",
+    "heightfield_mesh",
+    "BoxCounting",
+    "box_counting",
+    "pyramid_fractal",
+    "mountain",
+    "generator_curve",
+    "KOCH_GENERATOR",
+    "self_similar_dimension",
+    "generator_dimension",
+    "affine_map",
+    "SIERPINSKI_IFS",
+    "BARNSLEY_FERN",
+    "ifs",
+    "chaos_game",
+    "ifs_dimension",
+    "mandelbrot",
+    "julia",
 ]
 
-DEFAULT_MAX_BYTES = 2.0 * 2 ** 30
+DEFAULT_MAX_BYTES = 2.0 * 2**30
 _LIMIT = "fractals.elements"  # of checked.LIMITS
 
 
@@ -44,11 +67,14 @@ def _depth(depth: Any) -> int:
     return int(depth)
 
 
-def _check(name: str, result, reference, size: int, rtol: float = 1e-9, atol: float = 1e-12,
-           limit: str = _LIMIT):
+def _check(name: str, result, reference, size: int, rtol: float = 1e-9, atol: float = 1e-12, limit: str = _LIMIT):
     if within(f"fractals.{name}", limit, size):
-        return verify(f"fractals.{name}", result, reference,
-                      lambda got, exp: array_differences(name, got, exp, rtol=rtol, atol=atol))
+        return verify(
+            f"fractals.{name}",
+            result,
+            reference,
+            lambda got, exp: array_differences(name, got, exp, rtol=rtol, atol=atol),
+        )
     return result
 
 
@@ -76,8 +102,9 @@ def koch(base: Any, depth: int, *, closed: bool = False, max_bytes: float = DEFA
     return _check("koch", result, lambda: _ref.koch(pts, bool(closed), d), result.size)
 
 
-def koch_curve(depth: int, start: Sequence[float] = (0.0, 0.0), end: Sequence[float] = (1.0, 0.0),
-               **kwargs: Any) -> np.ndarray:
+def koch_curve(
+    depth: int, start: Sequence[float] = (0.0, 0.0), end: Sequence[float] = (1.0, 0.0), **kwargs: Any
+) -> np.ndarray:
     """The Koch curve from ``start`` to ``end`` (bump on the left: upwards for the default
     unit segment): (4^depth + 1, 2) points, length (4/3)^depth |end - start|."""
     return koch(np.array([start, end], dtype=float), depth, **kwargs)
@@ -89,7 +116,7 @@ def koch_snowflake(depth: int, side: float = 1.0, center: Sequence[float] = (0.0
     3 side (4/3)^depth, area tending to 8/5 of the triangle's."""
     if not side > 0:
         raise ValueError(f"side must be positive, got {side!r}")
-    angles = np.pi / 2 - 2 * np.pi / 3 * np.arange(3)          # clockwise: the bumps point outwards
+    angles = np.pi / 2 - 2 * np.pi / 3 * np.arange(3)  # clockwise: the bumps point outwards
     base = np.asarray(center, dtype=float) + side / np.sqrt(3) * np.stack([np.cos(angles), np.sin(angles)], 1)
     return koch(base, depth, closed=True, **kwargs)[::-1].copy()
 
@@ -139,8 +166,9 @@ def sierpinski_tetrahedron(depth: int, corners: Any = None, *, max_bytes: float 
     return Mesh._from_triangles(points, triangles)
 
 
-def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: float = 1.0,
-                        max_bytes: float = DEFAULT_MAX_BYTES) -> Mesh:
+def pyramid_subdivision(
+    depth: int, mesh: Optional[Mesh] = None, *, height: float = 1.0, max_bytes: float = DEFAULT_MAX_BYTES
+) -> Mesh:
     """Triangle-to-pyramid subdivision (the Koch surface): ``depth`` times, every triangle is
     split at its edge midpoints into four and the middle one replaced by the three sides of a
     pyramid raised along its normal to ``height`` times the height of a regular tetrahedron
@@ -154,38 +182,58 @@ def pyramid_subdivision(depth: int, mesh: Optional[Mesh] = None, *, height: floa
         mesh = as_mesh(mesh)
         sizes = np.diff(mesh.face_offsets)
         if len(sizes) and (sizes != 3).any():
-            raise ValueError(f"pyramid subdivision needs triangles; face {int(np.argmax(sizes != 3))} has {int(sizes[sizes != 3][0])} corners")
+            raise ValueError(
+                f"pyramid subdivision needs triangles; face {int(np.argmax(sizes != 3))} has {int(sizes[sizes != 3][0])} corners"
+            )
         points, triangles = np.array(mesh.vertices), np.asarray(mesh.face_indices, dtype=np.int32).reshape(-1, 3)
-    out_points, out_triangles = _core.fractals_pyramid_subdivision(np.ascontiguousarray(points, dtype=float),
-                                                                   np.ascontiguousarray(triangles), d, float(height),
-                                                                   float(max_bytes))
+    out_points, out_triangles = _core.fractals_pyramid_subdivision(
+        np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(triangles), d, float(height), float(max_bytes)
+    )
     if within("fractals.pyramid_subdivision", _LIMIT, out_points.size):
         expected = _ref.pyramid_subdivision(points, triangles, d, float(height))
-        verify("fractals.pyramid_subdivision", (out_points, out_triangles), lambda: expected,
-               lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
+        verify(
+            "fractals.pyramid_subdivision",
+            (out_points, out_triangles),
+            lambda: expected,
+            lambda got, exp: (
+                array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1])
+            ),
+        )
     return Mesh._from_triangles(out_points, out_triangles)
 
 
 def _seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not float(seed).is_integer() or not 0 <= seed < 2 ** 64:
+    if isinstance(seed, bool) or not float(seed).is_integer() or not 0 <= seed < 2**64:
         raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
     return int(seed)
 
 
-def midpoint_displacement(depth: int, *, hurst: float = 0.5, sigma: float = 1.0, seed: int = 0,
-                          max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+def midpoint_displacement(
+    depth: int, *, hurst: float = 0.5, sigma: float = 1.0, seed: int = 0, max_bytes: float = DEFAULT_MAX_BYTES
+) -> np.ndarray:
     """A random fractal profile by midpoint displacement on 2^depth + 1 samples over [0, 1]:
     X(0) = 0, X(1) ~ N(0, sigma^2), and level k sets each new midpoint to its neighbours' mean
     plus N(0, sigma^2 (1 - 2^(2H - 2)) / 2 / 4^(kH)), so increments at lag L have variance
     ~ sigma^2 L^(2H). ``hurst`` H in (0, 1): small is rough, large smooth (D = 2 - H)."""
     d = _depth(depth)
     result = _core.fractals_midpoint_1d(d, float(hurst), float(sigma), _seed(seed), float(max_bytes))
-    return _check("midpoint_displacement", result, lambda: _ref.midpoint_displacement_1d(d, hurst, sigma, _seed(seed)),
-                  result.size)
+    return _check(
+        "midpoint_displacement",
+        result,
+        lambda: _ref.midpoint_displacement_1d(d, hurst, sigma, _seed(seed)),
+        result.size,
+    )
 
 
-def terrain(depth: int, *, hurst: float = 0.8, sigma: float = 1.0, seed: int = 0, method: str = "diamond-square",
-            max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+def terrain(
+    depth: int,
+    *,
+    hurst: float = 0.8,
+    sigma: float = 1.0,
+    seed: int = 0,
+    method: str = "diamond-square",
+    max_bytes: float = DEFAULT_MAX_BYTES,
+) -> np.ndarray:
     """A fractal heightfield of shape (2^depth + 1, 2^depth + 1): random corners, then per level
     the square centres (mean of 4 corners) and the edge midpoints (``method="diamond-square"``:
     mean of up to 4 diamond neighbours; ``"midpoint"``: mean of the edge's 2 ends, Fournier's
@@ -214,7 +262,9 @@ def heightfield_mesh(heights: Any, size: float = 1.0) -> Mesh:
     y, x = np.meshgrid(np.linspace(0, size, rows), np.linspace(0, size, cols), indexing="ij")
     vertices = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
     i = (np.arange(rows - 1)[:, None] * cols + np.arange(cols - 1)[None, :]).ravel()
-    faces = np.concatenate([np.stack([i, i + 1, i + cols + 1], 1), np.stack([i, i + cols + 1, i + cols], 1)]).astype(np.int32)
+    faces = np.concatenate([np.stack([i, i + 1, i + cols + 1], 1), np.stack([i, i + cols + 1, i + cols], 1)]).astype(
+        np.int32
+    )
     return Mesh(vertices, faces)
 
 
@@ -222,13 +272,15 @@ def heightfield_mesh(heights: Any, size: float = 1.0) -> Mesh:
 class BoxCounting:
     """A box-counting estimate: ``dimension`` is the least-squares slope of ln counts over
     ln(1 / sizes); ``sizes`` (k,) box edge lengths, ``counts`` (k,) occupied boxes."""
+
     dimension: float
     sizes: np.ndarray
     counts: np.ndarray
 
 
-def box_counting(points: Any, sizes: Any = None, *, polyline: bool = False, closed: bool = False,
-                 origin: Any = None) -> BoxCounting:
+def box_counting(
+    points: Any, sizes: Any = None, *, polyline: bool = False, closed: bool = False, origin: Any = None
+) -> BoxCounting:
     """Box-counting (Minkowski) dimension of an (n, 2) or (n, 3) point set, or of the polyline
     through the points (``polyline=True``; ``closed`` adds the last-to-first segment), counted
     in C++ on grids anchored at ``origin`` (default: the points' minimum). A point set
@@ -251,13 +303,17 @@ def box_counting(points: Any, sizes: Any = None, *, polyline: bool = False, clos
             smallest = 4 * float(np.median(seg))
         else:
             smallest = extent / max(2.0, np.sqrt(len(pts) / 4) if pts.shape[1] == 2 else np.cbrt(len(pts) / 4))
-        k_max = max(4, min(20, int(np.floor(np.log2(extent / max(smallest, extent * 2.0 ** -20))))))
+        k_max = max(4, min(20, int(np.floor(np.log2(extent / max(smallest, extent * 2.0**-20))))))
         s = extent / 2.0 ** np.arange(3, k_max + 1)
     else:
         s = np.ascontiguousarray(np.asarray(sizes, dtype=float).reshape(-1))
     counts = _core.fractals_box_count(pts, o, s, bool(polyline), bool(closed))
     if within("fractals.box_counting", _LIMIT, len(pts) * len(s)):
-        ref = (lambda: _ref.box_count_polyline(pts, closed, o, s)) if polyline else (lambda: _ref.box_count_points(pts, o, s))
+        ref = (
+            (lambda: _ref.box_count_polyline(pts, closed, o, s))
+            if polyline
+            else (lambda: _ref.box_count_points(pts, o, s))
+        )
         counts = verify("fractals.box_counting", counts, ref, lambda got, exp: array_differences("counts", got, exp))
     if len(s) >= 2:
         slope = float(np.polyfit(np.log(1.0 / s), np.log(counts.astype(float)), 1)[0])
@@ -274,15 +330,25 @@ def _triangle_arrays(mesh: Optional[Mesh], default_points: np.ndarray, default_t
     if len(sizes) and (sizes != 3).any():
         bad = int(np.argmax(sizes != 3))
         raise ValueError(f"{what} needs triangles; face {bad} has {int(sizes[bad])} corners")
-    return (np.ascontiguousarray(mesh.vertices, dtype=float),
-            np.ascontiguousarray(np.asarray(mesh.face_indices, dtype=np.int32).reshape(-1, 3)))
+    return (
+        np.ascontiguousarray(mesh.vertices, dtype=float),
+        np.ascontiguousarray(np.asarray(mesh.face_indices, dtype=np.int32).reshape(-1, 3)),
+    )
 
 
 _FLAT_TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]], dtype=float)
 
 
-def pyramid_fractal(depth: int, mesh: Optional[Mesh] = None, *, height: float = 1.0, roughness: float = 0.0,
-                    position: float = 0.0, seed: int = 0, max_bytes: float = DEFAULT_MAX_BYTES) -> Mesh:
+def pyramid_fractal(
+    depth: int,
+    mesh: Optional[Mesh] = None,
+    *,
+    height: float = 1.0,
+    roughness: float = 0.0,
+    position: float = 0.0,
+    seed: int = 0,
+    max_bytes: float = DEFAULT_MAX_BYTES,
+) -> Mesh:
     """The 3D pyramid fractal: ``depth`` times, every triangle gets one new point and is replaced
     by the three triangles joining its sides to that point (V + F vertices, 3F faces per step).
     The point stands over the triangle's centroid (``position`` > 0: over a random interior
@@ -292,20 +358,36 @@ def pyramid_fractal(depth: int, mesh: Optional[Mesh] = None, *, height: float = 
     mountain; otherwise a natural one, reproducible for ``seed``. ``mesh``: a triangle Mesh,
     default the unit equilateral triangle in the z = 0 plane, facing +z."""
     d = _depth(depth)
-    points, triangles = _triangle_arrays(mesh, _FLAT_TRIANGLE, np.array([[0, 1, 2]], dtype=np.int32), "the pyramid fractal")
+    points, triangles = _triangle_arrays(
+        mesh, _FLAT_TRIANGLE, np.array([[0, 1, 2]], dtype=np.int32), "the pyramid fractal"
+    )
     for name, value in (("height", height), ("roughness", roughness), ("position", position)):
         if not np.isfinite(value):
             raise ValueError(f"{name} must be finite, got {value!r}")
     args = (d, float(height), float(roughness), float(position), _seed(seed))
     out_points, out_triangles = _core.fractals_pyramid_fractal(points, triangles, *args, float(max_bytes))
     if within("fractals.pyramid_fractal", _LIMIT, out_points.size):
-        verify("fractals.pyramid_fractal", (out_points, out_triangles), lambda: _ref.pyramid_fractal(points, triangles, *args),
-               lambda got, exp: array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1]))
+        verify(
+            "fractals.pyramid_fractal",
+            (out_points, out_triangles),
+            lambda: _ref.pyramid_fractal(points, triangles, *args),
+            lambda got, exp: (
+                array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1])
+            ),
+        )
     return Mesh._from_triangles(out_points, out_triangles)
 
 
-def mountain(depth: int, mesh: Optional[Mesh] = None, *, height: float = 0.6, roughness: float = 0.35,
-             position: float = 0.4, seed: int = 0, **kwargs: Any) -> Mesh:
+def mountain(
+    depth: int,
+    mesh: Optional[Mesh] = None,
+    *,
+    height: float = 0.6,
+    roughness: float = 0.35,
+    position: float = 0.4,
+    seed: int = 0,
+    **kwargs: Any,
+) -> Mesh:
     """A natural fractal mountain: :func:`pyramid_fractal` with every inserted point at a random
     height and a random position inside its triangle (defaults chosen for a rugged but
     mostly upward relief)."""
@@ -323,8 +405,9 @@ def _polyline2(points: Any, name: str) -> np.ndarray:
     return pts
 
 
-def generator_curve(initiator: Any, generator: Any, depth: int, *, closed: bool = False,
-                    max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+def generator_curve(
+    initiator: Any, generator: Any, depth: int, *, closed: bool = False, max_bytes: float = DEFAULT_MAX_BYTES
+) -> np.ndarray:
     """A geometric fractal from an initiator and a generator: ``depth`` times, every segment
     p -> q of the (n, 2) ``initiator`` (``closed`` adds the segment back to the first point) is
     replaced by the (m, 2) ``generator`` polyline, drawn from (0, 0) to (1, 0), carried onto the
@@ -346,11 +429,11 @@ def self_similar_dimension(ratios: Any) -> float:
     if np.allclose(r, r[0], rtol=1e-14, atol=0):
         return similarity_dimension(len(r), float(r[0]))
     lo, hi = 0.0, 1.0
-    while (r ** hi).sum() > 1:
+    while (r**hi).sum() > 1:
         hi *= 2
-    for _ in range(200):                                     # sum r^D decreases in D: bisect
+    for _ in range(200):  # sum r^D decreases in D: bisect
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if (r ** mid).sum() > 1 else (lo, mid)
+        lo, hi = (mid, hi) if (r**mid).sum() > 1 else (lo, mid)
     return 0.5 * (lo + hi)
 
 
@@ -381,8 +464,14 @@ def affine_map(matrix: Any = None, offset: Any = None, *, scale: float = 1.0, an
 SIERPINSKI_IFS = np.stack([affine_map(scale=0.5, offset=o) for o in ([0, 0], [0.5, 0], [0.25, np.sqrt(3) / 4])])
 """The three half-size maps whose attractor is the Sierpinski triangle on the unit triangle."""
 
-BARNSLEY_FERN = np.array([[[0, 0, 0], [0, 0.16, 0]], [[0.85, 0.04, 0], [-0.04, 0.85, 1.6]],
-                          [[0.2, -0.26, 0], [0.23, 0.22, 1.6]], [[-0.15, 0.28, 0], [0.26, 0.24, 0.44]]])
+BARNSLEY_FERN = np.array(
+    [
+        [[0, 0, 0], [0, 0.16, 0]],
+        [[0.85, 0.04, 0], [-0.04, 0.85, 1.6]],
+        [[0.2, -0.26, 0], [0.23, 0.22, 1.6]],
+        [[-0.15, 0.28, 0], [0.26, 0.24, 0.44]],
+    ]
+)
 """Barnsley's fern: four affine maps, best drawn by :func:`chaos_game` with probabilities
 (0.01, 0.85, 0.07, 0.07)."""
 
@@ -411,8 +500,16 @@ def ifs(maps: Any, depth: int, start: Any = None, *, max_bytes: float = DEFAULT_
     return _check("ifs", result, lambda: _ref.ifs_points(pts, m, d), result.size)
 
 
-def chaos_game(maps: Any, n_points: int, *, probabilities: Any = None, start: Any = None, skip: int = 20,
-               seed: int = 0, max_bytes: float = DEFAULT_MAX_BYTES) -> np.ndarray:
+def chaos_game(
+    maps: Any,
+    n_points: int,
+    *,
+    probabilities: Any = None,
+    start: Any = None,
+    skip: int = 20,
+    seed: int = 0,
+    max_bytes: float = DEFAULT_MAX_BYTES,
+) -> np.ndarray:
     """The attractor of an iterated function system by the chaos game: from ``start`` (default
     the origin), ``skip + n_points`` steps each apply one map chosen at random with the given
     ``probabilities`` (default proportional to |det A|, with a floor so that no map is never
@@ -433,7 +530,9 @@ def chaos_game(maps: Any, n_points: int, *, probabilities: Any = None, start: An
     x0 = np.zeros(dim) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1))
     args = (int(n_points), int(skip), _seed(seed))
     result = _core.fractals_chaos_game(m, p, x0, *args, float(max_bytes))
-    return _check("chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), n_points, limit="fractals.chaos_points")
+    return _check(
+        "chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), n_points, limit="fractals.chaos_points"
+    )
 
 
 def ifs_dimension(maps: Any) -> float:
@@ -452,17 +551,22 @@ def ifs_dimension(maps: Any) -> float:
 
 
 def _escape(resolution: Any, bounds: Any, max_iter: int, radius: float, c: Optional[complex]) -> np.ndarray:
-    rows, cols = (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
+    rows, cols = (
+        (int(resolution), int(resolution)) if np.ndim(resolution) == 0 else (int(resolution[0]), int(resolution[1]))
+    )
     if rows < 1 or cols < 1:
         raise ValueError(f"resolution must be positive, got {resolution!r}")
     x0, x1, y0, y1 = (float(v) for v in bounds)
     args = (x0, x1, y0, y1, rows, cols, int(max_iter), float(radius))
-    counts = _core.fractals_escape_time(*args, c is not None, 0.0 if c is None else c.real, 0.0 if c is None else c.imag)
+    counts = _core.fractals_escape_time(
+        *args, c is not None, 0.0 if c is None else c.real, 0.0 if c is None else c.imag
+    )
     return _check("escape_time", counts, lambda: _ref.escape_time(*args, c), counts.size // 4)
 
 
-def mandelbrot(resolution: Any = 512, bounds: Sequence[float] = (-2.0, 1.0, -1.5, 1.5), *, max_iter: int = 100,
-               radius: float = 2.0) -> np.ndarray:
+def mandelbrot(
+    resolution: Any = 512, bounds: Sequence[float] = (-2.0, 1.0, -1.5, 1.5), *, max_iter: int = 100, radius: float = 2.0
+) -> np.ndarray:
     """Escape-time counts of the Mandelbrot set, z -> z^2 + c from z = 0 for every grid point c,
     in C++ over threads: an int32 array (rows, cols) (``resolution``: one number for a square
     grid, or (rows, cols)) over ``bounds`` = (x0, x1, y0, y1), row 0 at the top (y1), samples at
@@ -471,8 +575,14 @@ def mandelbrot(resolution: Any = 512, bounds: Sequence[float] = (-2.0, 1.0, -1.5
     return _escape(resolution, bounds, max_iter, radius, None)
 
 
-def julia(c: complex, resolution: Any = 512, bounds: Sequence[float] = (-1.6, 1.6, -1.6, 1.6), *, max_iter: int = 100,
-          radius: float = 2.0) -> np.ndarray:
+def julia(
+    c: complex,
+    resolution: Any = 512,
+    bounds: Sequence[float] = (-1.6, 1.6, -1.6, 1.6),
+    *,
+    max_iter: int = 100,
+    radius: float = 2.0,
+) -> np.ndarray:
     """Escape-time counts of the filled Julia set of z -> z^2 + ``c``, iterated from every grid
     point z; array layout and counts as :func:`mandelbrot`."""
     return _escape(resolution, bounds, max_iter, radius, complex(c))

@@ -8,6 +8,7 @@ non-manifold mesh or a polygon soup is a graph too. Edges are the distinct undir
 consecutive face corners; lengths are in the units of the vertices. In checked mode results
 are compared with ``shapekit.reference.graph``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,8 +21,18 @@ from .checked import array_differences, verify
 from .mesh import as_mesh
 from .reference import graph as _ref
 
-__all__ = ["edges", "ShortestPath", "shortest_path", "distances", "components", "Planarity", "planarity",
-           "is_planar", "CountReport", "count_report"]
+__all__ = [
+    "edges",
+    "ShortestPath",
+    "shortest_path",
+    "distances",
+    "components",
+    "Planarity",
+    "planarity",
+    "is_planar",
+    "CountReport",
+    "count_report",
+]
 
 
 def _mesh_arrays(mesh: Any):
@@ -34,8 +45,12 @@ def edges(mesh: Any) -> np.ndarray:
     distinct pair of consecutive face corners (repeated corners make no edge)."""
     mesh, points, offsets, indices = _mesh_arrays(mesh)
     result = _core.graph_mesh_edges(len(points), offsets, indices)
-    return verify("graph.edges", result, lambda: _ref.mesh_edges(offsets, indices),
-                  lambda got, exp: array_differences("edges", got, exp))
+    return verify(
+        "graph.edges",
+        result,
+        lambda: _ref.mesh_edges(offsets, indices),
+        lambda got, exp: array_differences("edges", got, exp),
+    )
 
 
 def _vertex(v: Any, n: int, what: str) -> int:
@@ -82,8 +97,11 @@ def shortest_path(mesh: Any, source: int, target: int, *, weight: str = "length"
     e = _core.graph_mesh_edges(n, offsets, indices)
     w = _weight(weight, points)
     distance, previous = _core.graph_dijkstra(w, n, e, np.array([s], dtype=np.int32), t)
-    result = (ShortestPath(_walk_back(previous, t), float(distance[t])) if np.isfinite(distance[t])
-              else ShortestPath(np.zeros(0, dtype=np.int64), float("inf")))
+    result = (
+        ShortestPath(_walk_back(previous, t), float(distance[t]))
+        if np.isfinite(distance[t])
+        else ShortestPath(np.zeros(0, dtype=np.int64), float("inf"))
+    )
 
     def differences(got, exp):
         exp_path = exp[0]
@@ -104,8 +122,12 @@ def distances(mesh: Any, sources: Union[int, Sequence[int]], *, weight: str = "l
     e = _core.graph_mesh_edges(n, offsets, indices)
     w = _weight(weight, points)
     result, _ = _core.graph_dijkstra(w, n, e, src, -1)
-    return verify("graph.distances", result, lambda: _ref.dijkstra(w, n, e, src)[0],
-                  lambda got, exp: array_differences("distances", got, exp))
+    return verify(
+        "graph.distances",
+        result,
+        lambda: _ref.dijkstra(w, n, e, src)[0],
+        lambda got, exp: array_differences("distances", got, exp),
+    )
 
 
 def components(mesh: Any) -> np.ndarray:
@@ -115,8 +137,12 @@ def components(mesh: Any) -> np.ndarray:
     mesh, points, offsets, indices = _mesh_arrays(mesh)
     e = _core.graph_mesh_edges(len(points), offsets, indices)
     result = _core.graph_components(len(points), e)
-    return verify("graph.components", result, lambda: _ref.components(len(points), e),
-                  lambda got, exp: array_differences("components", got, exp))
+    return verify(
+        "graph.components",
+        result,
+        lambda: _ref.components(len(points), e),
+        lambda got, exp: array_differences("components", got, exp),
+    )
 
 
 @dataclass(frozen=True)
@@ -152,8 +178,11 @@ def planarity(mesh: Any) -> Planarity:
     mesh = as_mesh(mesh)
     report = mesh.topology()
     if not (report.is_edge_manifold and report.is_vertex_manifold):
-        where = (f"edges {report.nonmanifold_edges[:5].tolist()}" if len(report.nonmanifold_edges)
-                 else f"vertices {report.nonmanifold_vertices[:5].tolist()}")
+        where = (
+            f"edges {report.nonmanifold_edges[:5].tolist()}"
+            if len(report.nonmanifold_edges)
+            else f"vertices {report.nonmanifold_vertices[:5].tolist()}"
+        )
         raise ValueError(f"planarity needs a manifold mesh; non-manifold {where}")
     points, offsets, indices = mesh.vertices, mesh.face_offsets, mesh.face_indices
     e = _core.graph_mesh_edges(len(points), offsets, indices)
@@ -166,9 +195,15 @@ def planarity(mesh: Any) -> Planarity:
     relabel[used] = np.arange(k)
     v = np.bincount(relabel[label[referenced]], minlength=k)
     ec = np.bincount(relabel[label[e[:, 0]]], minlength=k) if len(e) else np.zeros(k, dtype=np.int64)
-    fc = np.bincount(relabel[label[indices[offsets[:-1]]]], minlength=k) if mesh.n_faces else np.zeros(k, dtype=np.int64)
+    fc = (
+        np.bincount(relabel[label[indices[offsets[:-1]]]], minlength=k) if mesh.n_faces else np.zeros(k, dtype=np.int64)
+    )
     loops = [loop[0] for loop in report.boundary_loops]
-    bc = np.bincount(relabel[label[np.array(loops, dtype=np.int64)]], minlength=k) if loops else np.zeros(k, dtype=np.int64)
+    bc = (
+        np.bincount(relabel[label[np.array(loops, dtype=np.int64)]], minlength=k)
+        if loops
+        else np.zeros(k, dtype=np.int64)
+    )
     euler = v - ec + fc + bc
     bound = (ec <= 3 * v - 6) | (v < 3)
     return Planarity(k, v, ec, fc, bc, euler, bound, bool(k > 0 and (euler == 2).all()))
@@ -202,8 +237,10 @@ class CountReport:
     relations: List[tuple]
 
     def table(self) -> str:
-        head = (f"V = {self.n_vertices}, E = {self.n_edges}, F = {self.n_faces}, "
-                f"V - E + F = {self.euler_characteristic}, mean valence {self.mean_valence:.4f}")
+        head = (
+            f"V = {self.n_vertices}, E = {self.n_edges}, F = {self.n_faces}, "
+            f"V - E + F = {self.euler_characteristic}, mean valence {self.mean_valence:.4f}"
+        )
         rows = [f"  {name:<18} {left:>12g}  {right:>12g}" for name, left, right in self.relations]
         return "\n".join([head] + rows)
 
@@ -227,11 +264,21 @@ def count_report(mesh: Any) -> CountReport:
     ratio = lambda a, b: float(a) / b if b else float("nan")  # noqa: E731
     relations: List[tuple] = [("corners = 2E", corners, 2 * ne)]
     if size == 3:
-        relations += [("3F = 2E", 3 * nf, 2 * ne), ("E = 3V - 3chi", ne, 3 * v - 3 * chi),
-                      ("F = 2V - 2chi", nf, 2 * v - 2 * chi), ("E / V ~ 3", ratio(ne, v), 3.0),
-                      ("F / V ~ 2", ratio(nf, v), 2.0), ("valence < 6", ratio(2 * ne, v), 6.0)]
+        relations += [
+            ("3F = 2E", 3 * nf, 2 * ne),
+            ("E = 3V - 3chi", ne, 3 * v - 3 * chi),
+            ("F = 2V - 2chi", nf, 2 * v - 2 * chi),
+            ("E / V ~ 3", ratio(ne, v), 3.0),
+            ("F / V ~ 2", ratio(nf, v), 2.0),
+            ("valence < 6", ratio(2 * ne, v), 6.0),
+        ]
     elif size == 4:
-        relations += [("4F = 2E", 4 * nf, 2 * ne), ("E = 2V - 2chi", ne, 2 * v - 2 * chi),
-                      ("F = V - chi", nf, v - chi), ("E / V ~ 2", ratio(ne, v), 2.0), ("F / V ~ 1", ratio(nf, v), 1.0),
-                      ("valence < 4", ratio(2 * ne, v), 4.0)]
+        relations += [
+            ("4F = 2E", 4 * nf, 2 * ne),
+            ("E = 2V - 2chi", ne, 2 * v - 2 * chi),
+            ("F = V - chi", nf, v - chi),
+            ("E / V ~ 2", ratio(ne, v), 2.0),
+            ("F / V ~ 1", ratio(nf, v), 1.0),
+            ("valence < 4", ratio(2 * ne, v), 4.0),
+        ]
     return CountReport(v, ne, nf, corners, chi, size, ratio(2 * ne, v), ratio(ne, v), ratio(nf, v), relations)

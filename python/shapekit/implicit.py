@@ -15,6 +15,7 @@ surfaces of the course text "Object Modeling" are :func:`heart` (its heart-shape
 them. Every function takes broadcastable arrays and returns float64 arrays of the broadcast
 shape.
 """
+
 from __future__ import annotations
 
 from typing import Callable, Sequence
@@ -23,9 +24,25 @@ import numpy as np
 
 from ._args import size_number
 
-__all__ = ["sphere", "box", "torus", "cylinder", "quadric", "superquadric", "blobby", "heart", "genus_two",
-           "HEART_BOUNDS", "GENUS_TWO_BOUNDS", "union", "intersection", "difference", "smooth_union",
-           "smooth_intersection", "smooth_difference"]
+__all__ = [
+    "sphere",
+    "box",
+    "torus",
+    "cylinder",
+    "quadric",
+    "superquadric",
+    "blobby",
+    "heart",
+    "genus_two",
+    "HEART_BOUNDS",
+    "GENUS_TWO_BOUNDS",
+    "union",
+    "intersection",
+    "difference",
+    "smooth_union",
+    "smooth_intersection",
+    "smooth_difference",
+]
 
 Implicit = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
@@ -61,6 +78,7 @@ def box(half_extents: Sequence[float] = (1, 1, 1), *, center: Sequence[float] = 
         qx, qy, qz = np.abs(x - c[0]) - h[0], np.abs(y - c[1]) - h[1], np.abs(z - c[2]) - h[2]
         outside = np.sqrt(np.maximum(qx, 0) ** 2 + np.maximum(qy, 0) ** 2 + np.maximum(qz, 0) ** 2)
         return outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), 0)
+
     return f
 
 
@@ -80,14 +98,17 @@ def cylinder(radius: float = 1.0, half_height: float = 1.0, *, center: Sequence[
         dr = np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2) - r
         dz = np.abs(z - c[2]) - h
         return np.minimum(np.maximum(dr, dz), 0) + np.sqrt(np.maximum(dr, 0) ** 2 + np.maximum(dz, 0) ** 2)
+
     return f
 
 
 def _normalized(f: Implicit, grad: Callable) -> Implicit:
     """f divided by its gradient's length: a first-order distance near the surface."""
+
     def g(x, y, z):
         gx, gy, gz = grad(x, y, z)
         return f(x, y, z) / np.maximum(np.sqrt(gx * gx + gy * gy + gz * gz), 1e-12)
+
     return g
 
 
@@ -106,6 +127,7 @@ def quadric(coefficients: Sequence[float], normalized: bool = False) -> Implicit
 
     def grad(x, y, z):
         return 2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I
+
     return _normalized(f, grad) if normalized else f
 
 
@@ -114,12 +136,18 @@ def _power(base: np.ndarray, exponent: float) -> np.ndarray:
     (the gradient's direction is undefined there; any finite value serves)."""
     base = np.asarray(base, dtype=float)
     if exponent >= 0:
-        return base ** exponent
+        return base**exponent
     return np.where(base > 0, np.where(base > 0, base, 1.0) ** exponent, 0.0)
 
 
-def superquadric(radii: Sequence[float] = (1, 1, 1), e1: float = 1.0, e2: float = 1.0, normalized: bool = False, *,
-                 center: Sequence[float] = (0, 0, 0)) -> Implicit:
+def superquadric(
+    radii: Sequence[float] = (1, 1, 1),
+    e1: float = 1.0,
+    e2: float = 1.0,
+    normalized: bool = False,
+    *,
+    center: Sequence[float] = (0, 0, 0),
+) -> Implicit:
     """Barr's superellipsoid ``((|x|/a)^(2/e2) + (|y|/b)^(2/e2))^(e2/e1) + (|z|/c)^(2/e1) - 1``
     around ``center`` with semi-axes ``radii`` (a, b, c), world units. ``e1`` shapes the
     profile along z and ``e2`` the cross-section: both 1 is the ellipsoid, towards 0 a box,
@@ -143,14 +171,22 @@ def superquadric(radii: Sequence[float] = (1, 1, 1), e1: float = 1.0, e2: float 
     def grad(x, y, z):
         u, v, w, xy = parts(x, y, z)
         outer = (2 / e1) * _power(xy, e2 / e1 - 1)
-        return (outer * _power(u, 2 / e2 - 1) * np.sign(x - c[0]) / r[0],
-                outer * _power(v, 2 / e2 - 1) * np.sign(y - c[1]) / r[1],
-                (2 / e1) * _power(w, 2 / e1 - 1) * np.sign(z - c[2]) / r[2])
+        return (
+            outer * _power(u, 2 / e2 - 1) * np.sign(x - c[0]) / r[0],
+            outer * _power(v, 2 / e2 - 1) * np.sign(y - c[1]) / r[1],
+            (2 / e1) * _power(w, 2 / e1 - 1) * np.sign(z - c[2]) / r[2],
+        )
+
     return _normalized(f, grad) if normalized else f
 
 
-def blobby(centers: Sequence[Sequence[float]], a: Sequence[float] | float = 1.0, b: Sequence[float] | float = 1.0,
-           threshold: float = 0.5, normalized: bool = False) -> Implicit:
+def blobby(
+    centers: Sequence[Sequence[float]],
+    a: Sequence[float] | float = 1.0,
+    b: Sequence[float] | float = 1.0,
+    threshold: float = 0.5,
+    normalized: bool = False,
+) -> Implicit:
     """Blinn's blobby object ``threshold - sum_k b_k exp(-a_k |p - centers_k|^2)``: negative
     where the summed Gaussian densities exceed ``threshold``. ``centers`` (n, 3) world points,
     ``a`` (decay, 1/length^2) and ``b`` (strength) one number or one per blob. A lone blob is
@@ -179,6 +215,7 @@ def blobby(centers: Sequence[Sequence[float]], a: Sequence[float] | float = 1.0,
             for i, d in enumerate((dx, dy, dz)):
                 g[i] = g[i] + 2 * av[k] * d * term
         return g
+
     return _normalized(f, grad) if normalized else f
 
 
@@ -198,6 +235,7 @@ def heart(normalized: bool = False) -> Implicit:
 
         volume.from_function(heart(normalized=True), HEART_BOUNDS, 0.025, half_width=6).to_mesh()
     """
+
     def f(x, y, z):
         a = x * x + 2.25 * y * y + z * z - 1
         z3 = z * z * z
@@ -206,8 +244,12 @@ def heart(normalized: bool = False) -> Implicit:
     def grad(x, y, z):
         a = x * x + 2.25 * y * y + z * z - 1
         z2 = z * z
-        return (6 * a * a * x - 2 * x * z2 * z, 13.5 * a * a * y - (9 / 100) * y * z2 * z,
-                6 * a * a * z - 3 * x * x * z2 - (27 / 200) * y * y * z2)
+        return (
+            6 * a * a * x - 2 * x * z2 * z,
+            13.5 * a * a * y - (9 / 100) * y * z2 * z,
+            6 * a * a * z - 3 * x * x * z2 - (27 / 200) * y * y * z2,
+        )
+
     return _normalized(f, grad) if normalized else f
 
 
@@ -222,14 +264,19 @@ def genus_two(normalized: bool = False) -> Implicit:
 
         volume.from_function(genus_two(normalized=True), GENUS_TWO_BOUNDS, 0.025, half_width=6).to_mesh()
     """
+
     def f(x, y, z):
         w, r2 = 1 - z * z, x * x + y * y
         return 2 * y * (y * y - 3 * x * x) * w + r2 * r2 - (9 * z * z - 1) * w
 
     def grad(x, y, z):
         w, r2 = 1 - z * z, x * x + y * y
-        return (-12 * x * y * w + 4 * x * r2, 6 * (y * y - x * x) * w + 4 * y * r2,
-                -4 * z * y * (y * y - 3 * x * x) + 36 * z * z * z - 20 * z)
+        return (
+            -12 * x * y * w + 4 * x * r2,
+            6 * (y * y - x * x) * w + 4 * y * r2,
+            -4 * z * y * (y * y - 3 * x * x) + 36 * z * z * z - 20 * z,
+        )
+
     return _normalized(f, grad) if normalized else f
 
 

@@ -13,6 +13,7 @@ shapekit mesh; pass ``copy=True`` for an independent array. Faces are always new
 meshio one block per face size, PyVista its own ``[n, i0, ..., n, ...]`` cell array. Open3D's
 ``Vector3dVector`` always copies (its C++ vector owns the memory).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -22,8 +23,18 @@ import numpy as np
 
 from .mesh import Mesh, mesh_arguments
 
-__all__ = ["from_trimesh", "to_trimesh", "from_meshio", "meshio_arrays", "to_meshio", "from_open3d", "to_open3d",
-           "from_pyvista", "to_pyvista", "MESHIO_FACE_ID"]
+__all__ = [
+    "from_trimesh",
+    "to_trimesh",
+    "from_meshio",
+    "meshio_arrays",
+    "to_meshio",
+    "from_open3d",
+    "to_open3d",
+    "from_pyvista",
+    "to_pyvista",
+    "MESHIO_FACE_ID",
+]
 
 #: meshio cell-data key holding each cell's face number, so a mixed-polygon mesh keeps its face order.
 MESHIO_FACE_ID = "shapekit:face_id"
@@ -61,11 +72,15 @@ def _triangles(mesh: Mesh, copy: bool) -> Tuple[np.ndarray, np.ndarray]:
 
 def _point_attributes(mesh: Mesh) -> Dict[str, np.ndarray]:
     n = mesh.n_stored_vertices
-    return {key: np.asarray(mesh.attributes[key])[:n] for key in _POINT_ATTRIBUTES
-            if mesh.attributes.get(key) is not None and len(mesh.attributes[key]) >= n}
+    return {
+        key: np.asarray(mesh.attributes[key])[:n]
+        for key in _POINT_ATTRIBUTES
+        if mesh.attributes.get(key) is not None and len(mesh.attributes[key]) >= n
+    }
 
 
 # ------------------------------------------------------------------------------ trimesh
+
 
 @mesh_arguments("mesh")
 def to_trimesh(mesh: Mesh, *, copy: bool = False):
@@ -92,6 +107,7 @@ def from_trimesh(tm: Any, **mesh_options: Any) -> Mesh:
 
 
 # ------------------------------------------------------------------------------ meshio
+
 
 @mesh_arguments("mesh")
 def to_meshio(mesh: Mesh, *, copy: bool = False):
@@ -142,25 +158,31 @@ def meshio_arrays(m: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str,
             if stored_ids is not None:
                 ids.append(np.asarray(stored_ids[b], dtype=np.int64))
         elif kind not in ("vertex", "line", "line3"):
-            raise ValueError(f"meshio cell block {b} has volume or unsupported cells '{kind}'; shapekit.Mesh holds "
-                             "surface polygons (triangle, quad, polygon) only")
-    sizes = np.concatenate([np.full(len(d), d.shape[1], dtype=np.int64) for d in blocks]) if blocks else \
-        np.zeros(0, np.int64)
+            raise ValueError(
+                f"meshio cell block {b} has volume or unsupported cells '{kind}'; shapekit.Mesh holds "
+                "surface polygons (triangle, quad, polygon) only"
+            )
+    sizes = (
+        np.concatenate([np.full(len(d), d.shape[1], dtype=np.int64) for d in blocks])
+        if blocks
+        else np.zeros(0, np.int64)
+    )
     flat = np.concatenate([d.reshape(-1) for d in blocks]) if blocks else np.zeros(0, np.int64)
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     if ids and len(ids) == len(blocks):
         order = np.concatenate(ids)
         if np.array_equal(np.sort(order), np.arange(len(order))):
             inverse = np.argsort(order, kind="stable")
-            corners = np.concatenate([np.arange(offsets[f], offsets[f + 1]) for f in inverse]) if len(inverse) \
-                else flat
+            corners = np.concatenate([np.arange(offsets[f], offsets[f + 1]) for f in inverse]) if len(inverse) else flat
             flat, offsets = flat[corners], np.concatenate([[0], np.cumsum(sizes[inverse])])
-    attributes = {key: np.asarray(m.point_data[key]) for key in _POINT_ATTRIBUTES
-                  if key in getattr(m, "point_data", {})}
+    attributes = {
+        key: np.asarray(m.point_data[key]) for key in _POINT_ATTRIBUTES if key in getattr(m, "point_data", {})
+    }
     return points, offsets, flat, attributes
 
 
 # ------------------------------------------------------------------------------ Open3D
+
 
 @mesh_arguments("mesh")
 def to_open3d(mesh: Mesh):
@@ -170,8 +192,10 @@ def to_open3d(mesh: Mesh):
     vertices, triangles = _triangles(mesh, copy=False)
     # Open3D's vector constructors take writable buffers only, and a mesh's face arrays are
     # read-only: np.array copies (Open3D copies into its own storage anyway).
-    out = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.array(vertices, dtype=np.float64)),
-                                    o3d.utility.Vector3iVector(np.array(triangles, dtype=np.int32)))
+    out = o3d.geometry.TriangleMesh(
+        o3d.utility.Vector3dVector(np.array(vertices, dtype=np.float64)),
+        o3d.utility.Vector3iVector(np.array(triangles, dtype=np.int32)),
+    )
     attributes = _point_attributes(mesh)
     if "vertex_normals" in attributes:
         out.vertex_normals = o3d.utility.Vector3dVector(np.asarray(attributes["vertex_normals"], dtype=np.float64))
@@ -196,6 +220,7 @@ def from_open3d(m: Any, **mesh_options: Any) -> Mesh:
 
 # ------------------------------------------------------------------------------ PyVista
 
+
 @mesh_arguments("mesh")
 def to_pyvista(mesh: Mesh, *, copy: bool = False):
     """A ``pyvista.PolyData`` with polygons kept: points are the stored vertices (shared with
@@ -205,7 +230,7 @@ def to_pyvista(mesh: Mesh, *, copy: bool = False):
     vertices, offsets, indices = _stored(mesh, copy)
     sizes = np.diff(offsets)
     cells = np.empty(len(indices) + len(sizes), dtype=np.int64)
-    starts = offsets[:-1] + np.arange(len(sizes))          # where each face's count goes
+    starts = offsets[:-1] + np.arange(len(sizes))  # where each face's count goes
     cells[starts] = sizes
     mask = np.ones(len(cells), dtype=bool)
     mask[starts] = False
@@ -228,5 +253,6 @@ def from_pyvista(poly: Any, **mesh_options: Any) -> Mesh:
     offsets = vtk_to_numpy(polys.GetOffsetsArray()).astype(np.int64)
     connectivity = vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64)
     attributes = {key: np.asarray(poly.point_data[key]) for key in _POINT_ATTRIBUTES if key in poly.point_data}
-    return Mesh(np.asarray(poly.points, dtype=np.float64), (offsets, connectivity), attributes=attributes,
-                **mesh_options)
+    return Mesh(
+        np.asarray(poly.points, dtype=np.float64), (offsets, connectivity), attributes=attributes, **mesh_options
+    )

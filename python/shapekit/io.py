@@ -24,6 +24,7 @@ leaves the previous file as it was.
 >>> mesh = io.load("part.stl")                    # doctest: +SKIP
 >>> io.save(mesh, "part.ply", binary=True)        # doctest: +SKIP
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -40,14 +41,29 @@ from ._types import OnNonManifold, PathLike
 from .errors import MeshFormatError
 from .mesh import Mesh, _caller_stacklevel, mesh_arguments
 
-__all__ = ["load", "save", "read_arrays", "write_arrays", "MeshFormatError", "MeshFormatWarning", "FORMATS",
-           "ATTRIBUTE_KEYS"]
+__all__ = [
+    "load",
+    "save",
+    "read_arrays",
+    "write_arrays",
+    "MeshFormatError",
+    "MeshFormatWarning",
+    "FORMATS",
+    "ATTRIBUTE_KEYS",
+]
 
 FORMATS = ("obj", "off", "stl", "ply")
 
 #: Keys of the optional per-file arrays; a Mesh keeps them in ``mesh.attributes``.
-ATTRIBUTE_KEYS = ("vertex_normals", "vertex_colors", "texcoords", "corner_texcoords", "normals",
-                  "corner_normals", "tags")
+ATTRIBUTE_KEYS = (
+    "vertex_normals",
+    "vertex_colors",
+    "texcoords",
+    "corner_texcoords",
+    "normals",
+    "corner_normals",
+    "tags",
+)
 
 
 # What each format cannot hold (save warns when these would be lost).
@@ -119,14 +135,20 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
     own = ", ".join("." + f for f in FORMATS)
     meshio = _meshio_module()
     if meshio is None:
-        raise MeshFormatError(f"{shown}: cannot read '.{fmt}' files: shapekit reads {own} itself and other formats "
-                              "through meshio, which is not installed (pip install meshio)", shown)
+        raise MeshFormatError(
+            f"{shown}: cannot read '.{fmt}' files: shapekit reads {own} itself and other formats "
+            "through meshio, which is not installed (pip install meshio)",
+            shown,
+        )
     candidates = _meshio_formats(fmt)
     if not candidates:
         others = ", ".join(sorted(set(meshio.extension_to_filetypes) - {"." + f for f in FORMATS}))
-        raise MeshFormatError(f"{shown}: cannot tell the mesh format from the file name ('.{fmt}'): shapekit reads "
-                              f"{own} itself and through meshio {others}; pass format='obj', 'off', 'stl', 'ply' "
-                              "or a meshio format name", shown)
+        raise MeshFormatError(
+            f"{shown}: cannot tell the mesh format from the file name ('.{fmt}'): shapekit reads "
+            f"{own} itself and through meshio {others}; pass format='obj', 'off', 'stl', 'ply' "
+            "or a meshio format name",
+            shown,
+        )
     require_regular_file(raw)  # meshio would wait forever on a FIFO
     from .interop import meshio_arrays
 
@@ -136,15 +158,23 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
         # read: both are caught here and become the message of one MeshFormatError.
         printed = _io.StringIO()
         try:
-            with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(printed), \
-                    contextlib.redirect_stderr(printed):
+            with (
+                warnings.catch_warnings(record=True) as caught,
+                contextlib.redirect_stdout(printed),
+                contextlib.redirect_stderr(printed),
+            ):
                 warnings.simplefilter("always")
                 m = meshio.read(shown, file_format=file_format)
                 vertices, offsets, indices, attributes = meshio_arrays(m)
-                data = _core.checked_mesh_dict({"vertices": vertices,
-                                                "face_offsets": _as_index(offsets, "face offsets"),
-                                                "face_indices": _as_index(indices, "face indices"), **attributes},
-                                               weld)
+                data = _core.checked_mesh_dict(
+                    {
+                        "vertices": vertices,
+                        "face_offsets": _as_index(offsets, "face offsets"),
+                        "face_indices": _as_index(indices, "face indices"),
+                        **attributes,
+                    },
+                    weld,
+                )
         except OSError:
             raise
         except SystemExit:  # meshio's verdict, after printing its reader's error first
@@ -181,8 +211,14 @@ def read_arrays(path: PathLike, format: Optional[str] = None, *, weld: bool = Fa
     return _read(path, format, weld)
 
 
-def load(path: PathLike, format: Optional[str] = None, *, weld: Optional[bool] = None,
-         on_nonmanifold: OnNonManifold = "split", split_uv_seams: bool = False) -> Mesh:
+def load(
+    path: PathLike,
+    format: Optional[str] = None,
+    *,
+    weld: Optional[bool] = None,
+    on_nonmanifold: OnNonManifold = "split",
+    split_uv_seams: bool = False,
+) -> Mesh:
     """Read a mesh file into a :class:`shapekit.Mesh`.
 
     The file's vertex numbering is kept (``mesh.stored_faces()`` gives the faces as stored); the
@@ -203,8 +239,9 @@ def load(path: PathLike, format: Optional[str] = None, *, weld: Optional[bool] =
     if on_nonmanifold not in ("split", "raise"):
         raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
     # The readers check every value as they parse (file and line in each message): no second pass.
-    return Mesh._from_arrays(data["vertices"], data["face_offsets"], data["face_indices"], attributes,
-                             on_nonmanifold=on_nonmanifold)
+    return Mesh._from_arrays(
+        data["vertices"], data["face_offsets"], data["face_indices"], attributes, on_nonmanifold=on_nonmanifold
+    )
 
 
 def _split_at_uv_seams(data: Dict[str, Any]) -> None:
@@ -268,8 +305,9 @@ def _arrays(mesh) -> Dict[str, Any]:
         n = int(mesh.n_stored_vertices)
         vertices = np.asarray(mesh.vertices)[:n]
         offsets, indices = mesh.stored_faces()
-        attributes = {k: v for k, v in (getattr(mesh, "attributes", None) or {}).items()
-                      if k in ATTRIBUTE_KEYS and v is not None}
+        attributes = {
+            k: v for k, v in (getattr(mesh, "attributes", None) or {}).items() if k in ATTRIBUTE_KEYS and v is not None
+        }
         # A split mesh extends per-vertex attributes to its vertex copies; write the stored rows.
         for key in ("vertex_normals", "vertex_colors"):
             if key in attributes and len(attributes[key]) > n:
@@ -343,7 +381,9 @@ def _write(mesh, path: PathLike, format: Optional[str], binary: bool) -> None:
     if fmt == "obj" and "vertex_normals" in data and "normals" in data:
         lost.append("vertex_normals (the vn table is written instead)")
     if lost:
-        warnings.warn(f"{p}: {fmt.upper()} cannot store {', '.join(lost)}; not written",
-                      MeshFormatWarning, stacklevel=_caller_stacklevel())
+        warnings.warn(
+            f"{p}: {fmt.upper()} cannot store {', '.join(lost)}; not written",
+            MeshFormatWarning,
+            stacklevel=_caller_stacklevel(),
+        )
     _core.write_mesh(raw, data, _format(format), bool(binary))
-

@@ -7,6 +7,7 @@ them directly. OpenMesh's half-edge structure (C++) is built the first time some
 (half-edge arrays, navigation, one-ring order, the edge table, operations that run on OpenMesh)
 and kept until the connectivity changes. Index arrays are int32 (the core's index type).
 """
+
 from __future__ import annotations
 
 import functools
@@ -39,7 +40,7 @@ class Csr(NamedTuple):
 
     def row(self, r: int) -> np.ndarray:
         """Entries of row ``r``."""
-        return self.indices[self.offsets[r]:self.offsets[r + 1]]
+        return self.indices[self.offsets[r] : self.offsets[r + 1]]
 
     @property
     def lengths(self) -> np.ndarray:
@@ -74,8 +75,10 @@ class SplitReport:
         return bool(len(self.source_vertex))
 
     def summary(self) -> str:
-        return (f"vertices split: {len(self.split_vertices)} ({len(self.source_vertex)} extra copies), "
-                f"edges cut: {len(self.cut_edges)}, faces detached: {len(self.detached_faces)}")
+        return (
+            f"vertices split: {len(self.split_vertices)} ({len(self.source_vertex)} extra copies), "
+            f"edges cut: {len(self.cut_edges)}, faces detached: {len(self.detached_faces)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -153,8 +156,14 @@ class Mesh:
     and drops the half-edge structure.
     """
 
-    def __init__(self, vertices: Any, faces: Any, *, on_nonmanifold: OnNonManifold = "split",
-                 attributes: Optional[Dict[str, Any]] = None) -> None:
+    def __init__(
+        self,
+        vertices: Any,
+        faces: Any,
+        *,
+        on_nonmanifold: OnNonManifold = "split",
+        attributes: Optional[Dict[str, Any]] = None,
+    ) -> None:
         if on_nonmanifold not in ("split", "raise"):
             raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
         points = _owned(vertex_array(vertices), vertices)
@@ -166,8 +175,15 @@ class Mesh:
             self._halfedge_structure()
 
     @classmethod
-    def _from_arrays(cls, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray,
-                     attributes: Optional[Dict[str, Any]] = None, *, on_nonmanifold: OnNonManifold = "split") -> "Mesh":
+    def _from_arrays(
+        cls,
+        points: np.ndarray,
+        offsets: np.ndarray,
+        indices: np.ndarray,
+        attributes: Optional[Dict[str, Any]] = None,
+        *,
+        on_nonmanifold: OnNonManifold = "split",
+    ) -> "Mesh":
         """Wrap arrays that shapekit's own C++ produced (valid by construction: float64 (n, 3)
         points, int32 CSR faces): no check, no copy."""
         mesh = cls.__new__(cls)
@@ -177,8 +193,9 @@ class Mesh:
         return mesh
 
     @classmethod
-    def _from_triangles(cls, points: np.ndarray, triangles: np.ndarray,
-                        attributes: Optional[Dict[str, Any]] = None) -> "Mesh":
+    def _from_triangles(
+        cls, points: np.ndarray, triangles: np.ndarray, attributes: Optional[Dict[str, Any]] = None
+    ) -> "Mesh":
         """:meth:`_from_arrays` for an (m, 3) int32 triangle table (the indices are a view on it)."""
         triangles = np.ascontiguousarray(triangles, dtype=np.int32)
         offsets = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32)
@@ -204,8 +221,9 @@ class Mesh:
         """The OpenMesh half-edge structure (connectivity only: its points may be stale; use
         :attr:`_he` where positions matter). Built on first use, splitting non-manifold input."""
         if self._he_cache is None:
-            he = _core.HalfEdgeMesh(self._points, self._offsets, self._indices,
-                                    raise_on_nonmanifold=self._policy == "raise", validated=True)
+            he = _core.HalfEdgeMesh(
+                self._points, self._offsets, self._indices, raise_on_nonmanifold=self._policy == "raise", validated=True
+            )
             split = SplitReport(*he.split_report())
             if split:
                 n = len(self._points)
@@ -215,9 +233,11 @@ class Mesh:
                     value = self.attributes.get(key)
                     if value is not None and len(value) == n:
                         self.attributes[key] = np.concatenate([value, np.asarray(value)[split.source_vertex]])
-                warnings.warn(f"the mesh was split to fit the half-edge structure: {split.summary()} "
-                              "(see Mesh.split; pass on_nonmanifold='raise' to refuse)",
-                              stacklevel=_caller_stacklevel())
+                warnings.warn(
+                    f"the mesh was split to fit the half-edge structure: {split.summary()} "
+                    "(see Mesh.split; pass on_nonmanifold='raise' to refuse)",
+                    stacklevel=_caller_stacklevel(),
+                )
             self._he_cache, self._split = he, split
         return self._he_cache
 
@@ -237,7 +257,7 @@ class Mesh:
     def split(self) -> SplitReport:
         """What building the half-edge structure changed (builds it); empty for manifold input."""
         self._halfedge_structure()
-        assert self._split is not None   # set with the structure
+        assert self._split is not None  # set with the structure
         return self._split
 
     # ------------------------------------------------------------------ sizes and arrays
@@ -309,8 +329,9 @@ class Mesh:
         k = self._uniform_face_size()
         if k is None:
             sizes = np.unique(self.face_sizes)
-            raise ValueError(f"the mesh mixes faces of {', '.join(map(str, sizes))} corners; "
-                             "use face_offsets and face_indices")
+            raise ValueError(
+                f"the mesh mixes faces of {', '.join(map(str, sizes))} corners; use face_offsets and face_indices"
+            )
         return self._indices.reshape(-1, k)
 
     @faces.setter
@@ -339,9 +360,13 @@ class Mesh:
     def copy(self) -> "Mesh":
         """An independent mesh with the same vertices, faces, attributes and (if built) half-edge
         structure (the read-only face arrays are shared)."""
-        new = Mesh._from_arrays(self._points.copy(), self._offsets, self._indices,
-                                {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in self.attributes.items()},
-                                on_nonmanifold=self._policy)
+        new = Mesh._from_arrays(
+            self._points.copy(),
+            self._offsets,
+            self._indices,
+            {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in self.attributes.items()},
+            on_nonmanifold=self._policy,
+        )
         new._n_stored, new._face_size, new.report = self._n_stored, self._face_size, self.report
         if self._he_cache is not None:
             new._he_cache, new._split = self._he_cache.copy(), self._split  # OpenMesh's arrays copied whole
@@ -373,8 +398,10 @@ class Mesh:
         for a mesh that is not closed, whose volume is undefined."""
         report = self.topology()
         if report.signed_volume is None:
-            raise ValueError(f"the mesh is not closed ({report.n_boundary_edges} boundary edges, "
-                             f"{report.n_faces} faces): its volume is undefined")
+            raise ValueError(
+                f"the mesh is not closed ({report.n_boundary_edges} boundary edges, "
+                f"{report.n_faces} faces): its volume is undefined"
+            )
         return report.signed_volume
 
     @property
@@ -445,7 +472,9 @@ class Mesh:
         n_parts = int(labels.max()) + 1 if len(labels) else 0
         order = np.argsort(labels, kind="stable")
         lengths = self.face_sizes[order]
-        corners = np.repeat(self._offsets[:-1][order] - np.cumsum(lengths) + lengths, lengths) + np.arange(lengths.sum())
+        corners = np.repeat(self._offsets[:-1][order] - np.cumsum(lengths) + lengths, lengths) + np.arange(
+            lengths.sum()
+        )
         # Vertices numbered per part in their original order: unique (part, vertex) keys.
         corner_part = np.repeat(labels[order], lengths).astype(np.int64)
         keys, local = np.unique(corner_part * max(self.n_vertices, 1) + self._indices[corners], return_inverse=True)
@@ -455,16 +484,24 @@ class Mesh:
         offsets = np.zeros(len(order) + 1, np.int64)
         np.cumsum(lengths, out=offsets[1:])
         local = local.reshape(-1) - np.repeat(first_vertex[:-1], np.diff(offsets[first_face]))
-        per_vertex = {k: np.asarray(v) for k, v in self.attributes.items()
-                      if k in _PER_VERTEX_ATTRIBUTES and v is not None and len(v) == self.n_vertices}
+        per_vertex = {
+            k: np.asarray(v)
+            for k, v in self.attributes.items()
+            if k in _PER_VERTEX_ATTRIBUTES and v is not None and len(v) == self.n_vertices
+        }
         parts = []
         for part in range(n_parts):
             f0, f1, v0, v1 = first_face[part], first_face[part + 1], first_vertex[part], first_vertex[part + 1]
             c0, c1 = offsets[f0], offsets[f1]
             vertices = used[v0:v1]
-            parts.append(Mesh._from_arrays(self._points[vertices], (offsets[f0:f1 + 1] - c0).astype(np.int32),
-                                           local[c0:c1].astype(np.int32),
-                                           {k: v[vertices] for k, v in per_vertex.items()}))
+            parts.append(
+                Mesh._from_arrays(
+                    self._points[vertices],
+                    (offsets[f0 : f1 + 1] - c0).astype(np.int32),
+                    local[c0:c1].astype(np.int32),
+                    {k: v[vertices] for k, v in per_vertex.items()},
+                )
+            )
         return parts
 
     def __add__(self, other: MeshLike) -> "Mesh":
@@ -778,17 +815,24 @@ def as_mesh(value: MeshLike, *, name: str = "mesh") -> Mesh:
     from . import interop
 
     module = type(value).__module__.split(".")[0]
-    converters: Dict[str, Callable[[Any], Mesh]] = {"trimesh": interop.from_trimesh, "meshio": interop.from_meshio, "open3d": interop.from_open3d,
-                  "pyvista": interop.from_pyvista}
+    converters: Dict[str, Callable[[Any], Mesh]] = {
+        "trimesh": interop.from_trimesh,
+        "meshio": interop.from_meshio,
+        "open3d": interop.from_open3d,
+        "pyvista": interop.from_pyvista,
+    }
     if module in converters:
         return converters[module](value)
-    raise TypeError(f"{name} must be a shapekit.Mesh, a (vertices, faces) pair or a trimesh, meshio, Open3D or "
-                    f"PyVista mesh, not {type(value).__name__}")
+    raise TypeError(
+        f"{name} must be a shapekit.Mesh, a (vertices, faces) pair or a trimesh, meshio, Open3D or "
+        f"PyVista mesh, not {type(value).__name__}"
+    )
 
 
 def mesh_arguments(*names: str):
     """Decorator: the named parameters of the decorated function go through :func:`as_mesh`,
     so that it takes any mesh-like value there (positionally or by keyword)."""
+
     def decorate(function):
         parameters = list(inspect.signature(function).parameters)
         positions = [(parameters.index(name), name) for name in names]
@@ -804,7 +848,9 @@ def mesh_arguments(*names: str):
                 if name in kwargs:
                     kwargs[name] = as_mesh(kwargs[name], name=name)
             return function(*args, **kwargs)
+
         return wrapper
+
     return decorate
 
 

@@ -20,6 +20,7 @@ wherever the function changes sign among their corners and centre, or, with a ``
 bound on the function's slope, wherever the surface could pass through them (then nothing
 thinner than a finest cell is missed, and the corners need not be sampled).
 """
+
 from __future__ import annotations
 
 from typing import Any, Callable, List, Optional, Sequence, Tuple
@@ -41,23 +42,32 @@ def morton(ijk: Any) -> np.ndarray:
     """(n,) uint64 Morton codes of (n, 3) non-negative integer cell coordinates (< 2^20): bit b
     of x, y, z goes to bit 3b, 3b + 1, 3b + 2."""
     ijk = np.ascontiguousarray(np.asarray(ijk, dtype=np.int64).reshape(-1, 3))
-    return verify("octree.morton", _core.octree_morton(ijk), lambda: _ref.morton(ijk),
-                  lambda got, exp: array_differences("codes", got, exp))
+    return verify(
+        "octree.morton",
+        _core.octree_morton(ijk),
+        lambda: _ref.morton(ijk),
+        lambda got, exp: array_differences("codes", got, exp),
+    )
 
 
 def demorton(codes: Any) -> np.ndarray:
     """(n, 3) int64 cell coordinates of Morton codes (the inverse of :func:`morton`)."""
     codes = np.ascontiguousarray(np.asarray(codes, dtype=np.uint64).reshape(-1))
-    return verify("octree.demorton", _core.octree_demorton(codes), lambda: _ref.demorton(codes),
-                  lambda got, exp: array_differences("ijk", got, exp))
+    return verify(
+        "octree.demorton",
+        _core.octree_demorton(codes),
+        lambda: _ref.demorton(codes),
+        lambda got, exp: array_differences("ijk", got, exp),
+    )
 
 
 def _cells_differences(got: Tuple[np.ndarray, np.ndarray], expected: Tuple[np.ndarray, np.ndarray]) -> List[str]:
     return array_differences("levels", got[0], expected[0]) + array_differences("codes", got[1], expected[1])
 
 
-def _checked_cells(operation: str, cells: Tuple[np.ndarray, np.ndarray], reference: Callable[[], Any],
-                   size: int) -> Tuple[np.ndarray, np.ndarray]:
+def _checked_cells(
+    operation: str, cells: Tuple[np.ndarray, np.ndarray], reference: Callable[[], Any], size: int
+) -> Tuple[np.ndarray, np.ndarray]:
     """The C++ cells, compared in checked mode with the reference's (up to _CHECK_LIMIT)."""
     if size > _CHECK_LIMIT:
         return cells
@@ -70,8 +80,7 @@ class Octree:
     cell inside another and no eight siblings all present (they are merged). Lengths are in
     world units; ``origin`` is the cube's low corner, ``size`` its edge."""
 
-    def __init__(self, origin: Sequence[float], size: float, depth: int,
-                 levels: Any = None, codes: Any = None) -> None:
+    def __init__(self, origin: Sequence[float], size: float, depth: int, levels: Any = None, codes: Any = None) -> None:
         self.origin = np.asarray(origin, dtype=np.float64).reshape(3)
         self.size = float(size)
         if not (np.isfinite(self.origin).all() and np.isfinite(self.size) and self.size > 0):
@@ -82,8 +91,12 @@ class Octree:
         if levels.shape != codes.shape or (len(levels) and (levels.min() < 0 or levels.max() > self.depth)):
             raise ValueError("levels and codes must be equal-length arrays with levels in [0, depth]")
         levels, codes = np.ascontiguousarray(levels, np.uint8), np.ascontiguousarray(codes, np.uint64)
-        self.levels, self.codes = _checked_cells("octree.Octree", _core.octree_normalized(levels, codes, self.depth),
-                                                 lambda: _ref.merged(levels, codes, self.depth), len(codes))
+        self.levels, self.codes = _checked_cells(
+            "octree.Octree",
+            _core.octree_normalized(levels, codes, self.depth),
+            lambda: _ref.merged(levels, codes, self.depth),
+            len(codes),
+        )
 
     @classmethod
     def _normalized(cls, origin: np.ndarray, size: float, depth: int, cells: Tuple[np.ndarray, np.ndarray]) -> "Octree":
@@ -109,14 +122,14 @@ class Octree:
     @property
     def volume(self) -> float:
         """The volume of the full cells (exact: a sum of powers of two times size^3)."""
-        return float(np.sum(self.cell_size ** 3))
+        return float(np.sum(self.cell_size**3))
 
     def memory(self, openvdb: bool = False) -> dict:
         """Bytes held by the cells (``octree``: 9 per cell) beside a dense grid of the finest
         cells at one bit each (``dense_bits``) and one byte each (``dense_bytes``); with
         ``openvdb`` also the bytes of the same occupancy as an OpenVDB bool grid
         (``openvdb``, from :meth:`to_volume`, which needs the dense grid once)."""
-        cells = 8 ** self.depth
+        cells = 8**self.depth
         out = {"octree": 9 * len(self), "dense_bits": cells / 8, "dense_bytes": cells, "cells": len(self)}
         if openvdb:
             out["openvdb"] = self.to_volume().memory()["tree_bytes"]
@@ -136,23 +149,33 @@ class Octree:
         found = _core.octree_contains(self.levels, self.codes, self.depth, self.origin, self.size, p).astype(bool)
         if len(p) + len(self) > _CHECK_LIMIT:
             return found
-        return verify("octree.contains", found, lambda: _ref.contains(self.cells, self.depth, self.origin, self.size, p),
-                      lambda got, exp: array_differences("contains", got, exp))
+        return verify(
+            "octree.contains",
+            found,
+            lambda: _ref.contains(self.cells, self.depth, self.origin, self.size, p),
+            lambda got, exp: array_differences("contains", got, exp),
+        )
 
     # ---------------------------------------------------------------- CSG (same cube)
     def _same_frame(self, other: "Octree") -> None:
         if not isinstance(other, Octree):
             raise TypeError(f"octree CSG takes another Octree, got {type(other).__name__}")
         if not (np.array_equal(self.origin, other.origin) and self.size == other.size and self.depth == other.depth):
-            raise ValueError("octree CSG needs both octrees on the same cube and depth "
-                             f"(origin {self.origin.tolist()} / {other.origin.tolist()}, size {self.size} / "
-                             f"{other.size}, depth {self.depth} / {other.depth})")
+            raise ValueError(
+                "octree CSG needs both octrees on the same cube and depth "
+                f"(origin {self.origin.tolist()} / {other.origin.tolist()}, size {self.size} / "
+                f"{other.size}, depth {self.depth} / {other.depth})"
+            )
 
     def _boolean(self, other: "Octree", name: str) -> "Octree":
         self._same_frame(other)
         cells = getattr(_core, f"octree_{name}")(*self.cells, *other.cells, self.depth)
-        cells = _checked_cells(f"octree.{name}", cells,
-                               lambda: getattr(_ref, name)(self.cells, other.cells, self.depth), len(self) + len(other))
+        cells = _checked_cells(
+            f"octree.{name}",
+            cells,
+            lambda: getattr(_ref, name)(self.cells, other.cells, self.depth),
+            len(self) + len(other),
+        )
         return Octree._normalized(self.origin, self.size, self.depth, cells)
 
     def union(self, other: "Octree") -> "Octree":
@@ -172,26 +195,32 @@ class Octree:
     # ---------------------------------------------------------------- conversion
     def to_dense(self) -> np.ndarray:
         """(2^depth,) * 3 bool occupancy of the finest cells, x-major (``[i, j, k]``)."""
-        n = 2 ** self.depth
-        if n ** 3 > 2 ** 30:
-            raise MemoryError(f"a dense grid of depth {self.depth} holds {n ** 3} cells; use a depth of at most 10")
+        n = 2**self.depth
+        if n**3 > 2**30:
+            raise MemoryError(f"a dense grid of depth {self.depth} holds {n**3} cells; use a depth of at most 10")
         grid = _core.octree_dense(self.levels, self.codes, self.depth).view(bool)
         if len(self) > _CHECK_LIMIT:
             return grid
-        return verify("octree.to_dense", grid, lambda: _ref.to_dense(self.cells, self.depth),
-                      lambda got, exp: array_differences("occupancy", got, exp))
+        return verify(
+            "octree.to_dense",
+            grid,
+            lambda: _ref.to_dense(self.cells, self.depth),
+            lambda got, exp: array_differences("occupancy", got, exp),
+        )
 
     def to_volume(self):
         """A :class:`shapekit.volume.Volume` occupancy grid (bool) of the finest cells: voxel
         (i, j, k) at the centre of cell (i, j, k)."""
         from .volume import Volume
 
-        h = self.size / 2 ** self.depth
+        h = self.size / 2**self.depth
         return Volume.from_dense(self.to_dense(), voxel_size=h, origin=self.origin + h / 2, dtype="bool")
 
     def __repr__(self) -> str:
-        return (f"Octree({len(self)} full cells, depth {self.depth}, cube {self.origin.tolist()} + {self.size}, "
-                f"volume {self.volume:.6g})")
+        return (
+            f"Octree({len(self)} full cells, depth {self.depth}, cube {self.origin.tolist()} + {self.size}, "
+            f"volume {self.volume:.6g})"
+        )
 
 
 # -------------------------------------------------------------------- construction
@@ -213,8 +242,14 @@ def _evaluate(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], poi
     return values
 
 
-def from_function(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], origin: Sequence[float], size: float,
-                  depth: int, *, lipschitz: Optional[float] = None) -> Octree:
+def from_function(
+    f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    origin: Sequence[float],
+    size: float,
+    depth: int,
+    *,
+    lipschitz: Optional[float] = None,
+) -> Octree:
     """The octree of the solid ``f(x, y, z) < 0`` in the cube (``origin``, ``size``), refined
     top down: a cell is full where f is negative at its corners and centre, empty where it is
     positive there, and split otherwise; at ``depth`` its centre decides. With ``lipschitz``
@@ -241,8 +276,12 @@ def from_function(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
             break
     levels, codes = np.concatenate(full_levels), np.concatenate(full_codes)
     cells = _core.octree_normalized(levels, codes, tree.depth)
-    cells = _checked_cells("octree.from_function", cells,
-                           lambda: _ref.from_function(f, tree.origin, tree.size, tree.depth, lipschitz), len(codes))
+    cells = _checked_cells(
+        "octree.from_function",
+        cells,
+        lambda: _ref.from_function(f, tree.origin, tree.size, tree.depth, lipschitz),
+        len(codes),
+    )
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
 
@@ -264,8 +303,9 @@ def from_mesh(mesh: Any, depth: int, *, padding: float = 0.01) -> Octree:
     return from_function(distance, origin, size, depth, lipschitz=1.0)
 
 
-def from_points(points: Any, depth: int, *, origin: Optional[Sequence[float]] = None,
-                size: Optional[float] = None) -> Octree:
+def from_points(
+    points: Any, depth: int, *, origin: Optional[Sequence[float]] = None, size: Optional[float] = None
+) -> Octree:
     """The finest cells that hold at least one of the (n, 3) points (merged where eight
     siblings all do), in the given cube or the one around the points."""
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
@@ -275,8 +315,9 @@ def from_points(points: Any, depth: int, *, origin: Optional[Sequence[float]] = 
         origin, size = _frame(p.min(0), p.max(0), 1e-9)
     tree = Octree(origin, size, depth)
     cells = _core.octree_from_points(p, tree.origin, tree.size, tree.depth)
-    cells = _checked_cells("octree.from_points", cells,
-                           lambda: _ref.from_points(p, tree.origin, tree.size, tree.depth), len(p))
+    cells = _checked_cells(
+        "octree.from_points", cells, lambda: _ref.from_points(p, tree.origin, tree.size, tree.depth), len(p)
+    )
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
 
@@ -301,4 +342,4 @@ def from_volume(volume: Any, depth: Optional[int] = None, *, origin: Optional[Se
     needed = max(0, int(np.ceil(np.log2(extent))))
     depth = needed if depth is None else whole_number(depth, "depth", needed, MAX_DEPTH)
     codes = morton(ijk)
-    return Octree(low, h * 2 ** depth, depth, np.full(len(codes), depth, np.uint8), codes)
+    return Octree(low, h * 2**depth, depth, np.full(len(codes), depth, np.uint8), codes)

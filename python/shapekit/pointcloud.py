@@ -16,6 +16,7 @@ Checked mode compares k-NN and radius neighbours with numpy brute force, and PCA
 normals with numpy PCA and least squares (up to sign), and the screened Poisson implicit function
 with a dense numpy solve, for clouds up to 4000 points (:mod:`shapekit.reference.pointcloud`).
 """
+
 from __future__ import annotations
 
 import math
@@ -85,8 +86,9 @@ class PointCloud:
             self._colors = np.ascontiguousarray(c)
         # Own copies, frozen, so that the cached k-d tree never sees the caller's edits (and
         # the caller's arrays stay writable).
-        self._points, self._normals, self._colors = (None if a is None else _frozen_copy(a)
-                                                     for a in (self._points, self._normals, self._colors))
+        self._points, self._normals, self._colors = (
+            None if a is None else _frozen_copy(a) for a in (self._points, self._normals, self._colors)
+        )
         self._tree = None
 
     # ------------------------------------------------------------------ data
@@ -116,7 +118,9 @@ class PointCloud:
         return png_bytes(render_points(self._points, normals=self._normals, colors=self._colors))
 
     def __repr__(self) -> str:
-        extra = "".join(f", {name}" for name, a in (("normals", self._normals), ("colors", self._colors)) if a is not None)
+        extra = "".join(
+            f", {name}" for name, a in (("normals", self._normals), ("colors", self._colors)) if a is not None
+        )
         return f"PointCloud({len(self)} points{extra})"
 
     def with_normals(self, normals: Any) -> "PointCloud":
@@ -156,9 +160,13 @@ class PointCloud:
         self._require_points("knn")
         q = self._points if queries is None else _as_cloud_points(queries, "queries")
         result = self._kdtree().knn(q, k)
-        if len(self) * len(q) <= _CHECK_POINTS ** 2 and is_checked():
-            verify("PointCloud.knn", result, lambda: _reference.knn(self._points, q, k),
-                   lambda got, ref: array_differences("distances", got[1], ref[1], rtol=1e-9, atol=1e-12))
+        if len(self) * len(q) <= _CHECK_POINTS**2 and is_checked():
+            verify(
+                "PointCloud.knn",
+                result,
+                lambda: _reference.knn(self._points, q, k),
+                lambda got, ref: array_differences("distances", got[1], ref[1], rtol=1e-9, atol=1e-12),
+            )
         return result
 
     def radius_neighbors(self, radius: float, queries: Any = None) -> Tuple[Csr, np.ndarray]:
@@ -169,9 +177,13 @@ class PointCloud:
         q = self._points if queries is None else _as_cloud_points(queries, "queries")
         offsets, indices, distances = self._kdtree().radius(q, float(radius))
         csr = Csr(offsets, indices)
-        if len(self) * len(q) <= _CHECK_POINTS ** 2 and is_checked():
-            verify("PointCloud.radius_neighbors", csr, lambda: _reference.radius_neighbors(self._points, q, float(radius)),
-                   lambda got, ref: _reference.neighbor_set_differences([got.row(i) for i in range(len(q))], ref))
+        if len(self) * len(q) <= _CHECK_POINTS**2 and is_checked():
+            verify(
+                "PointCloud.radius_neighbors",
+                csr,
+                lambda: _reference.radius_neighbors(self._points, q, float(radius)),
+                lambda got, ref: _reference.neighbor_set_differences([got.row(i) for i in range(len(q))], ref),
+            )
         return csr, distances
 
     # ---------------------------------------------------------------- normals
@@ -187,13 +199,21 @@ class PointCloud:
         if method == "pca":
             normals = tree.normals_pca(k)
             if len(self) <= _CHECK_POINTS and is_checked():
-                verify("PointCloud.estimate_normals(pca)", normals, lambda: _reference.pca_normals(self._points, k),
-                       _reference.normal_differences)
+                verify(
+                    "PointCloud.estimate_normals(pca)",
+                    normals,
+                    lambda: _reference.pca_normals(self._points, k),
+                    _reference.normal_differences,
+                )
         elif method == "jet":
             normals = tree.normals_jet(k, int(degree))
             if len(self) <= _CHECK_POINTS and is_checked():
-                verify("PointCloud.estimate_normals(jet)", normals,
-                       lambda: _reference.jet_normals(self._points, k, int(degree)), _reference.normal_differences)
+                verify(
+                    "PointCloud.estimate_normals(jet)",
+                    normals,
+                    lambda: _reference.jet_normals(self._points, k, int(degree)),
+                    _reference.normal_differences,
+                )
         else:
             raise ValueError(f"method must be 'pca' or 'jet', got {method!r}")
         out = self.with_normals(normals)
@@ -225,9 +245,12 @@ class PointCloud:
             k = _positive_int(k, "k")
             normals, _ = self._kdtree().orient_normals_mst(self._normals, k)
             if len(self) <= _CHECK_POINTS and is_checked():
-                verify("PointCloud.orient_normals", normals,
-                       lambda: _reference.orient_normals_mst(self._points, self._normals, k),
-                       _reference.orientation_differences)
+                verify(
+                    "PointCloud.orient_normals",
+                    normals,
+                    lambda: _reference.orient_normals_mst(self._points, self._normals, k),
+                    _reference.orientation_differences,
+                )
         out = self.with_normals(normals)
         out._tree = self._tree
         return out
@@ -262,8 +285,13 @@ class PointCloud:
             length = np.linalg.norm(normals, axis=1, keepdims=True)
             normals = np.where(length > 0, normals / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
         if self._colors is not None:
-            colors = np.stack([np.bincount(cell, self._colors[:, c].astype(float), len(counts)) / counts
-                               for c in range(self._colors.shape[1])], axis=1)
+            colors = np.stack(
+                [
+                    np.bincount(cell, self._colors[:, c].astype(float), len(counts)) / counts
+                    for c in range(self._colors.shape[1])
+                ],
+                axis=1,
+            )
             colors = np.rint(colors).astype(np.uint8)
         return PointCloud(centroids, normals, colors)
 
@@ -321,8 +349,11 @@ def load(path: PathLike) -> PointCloud:
 
         data = read_arrays(raw, "ply")
         if len(data["face_offsets"]) > 1:
-            warnings.warn(f"{p}: ignored {len(data['face_offsets']) - 1} faces (read as a point cloud)",
-                          MeshFormatWarning, stacklevel=2)
+            warnings.warn(
+                f"{p}: ignored {len(data['face_offsets']) - 1} faces (read as a point cloud)",
+                MeshFormatWarning,
+                stacklevel=2,
+            )
         return PointCloud(data["vertices"], data.get("vertex_normals"), data.get("vertex_colors"))
     raise ValueError(f"{p}: point clouds are read from .ply or .xyz, not {ext or 'no extension'!r}")
 
@@ -338,8 +369,14 @@ def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.nd
 
 
 @mesh_arguments("mesh")
-def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int] = None,
-                return_faces: bool = False, oversampling: int = 5):
+def sample_mesh(
+    mesh: Mesh,
+    n: int,
+    method: str = "uniform",
+    seed: Optional[int] = None,
+    return_faces: bool = False,
+    oversampling: int = 5,
+):
     """``n`` points on the surface of ``mesh`` with the normals of the faces they lie on:
     ``"uniform"``, independent and uniform by area (numpy's generator seeded by ``seed``); or
     ``"poisson"``, a Poisson-disk set by Yuksel's weighted sample elimination from
@@ -362,9 +399,20 @@ def sample_mesh(mesh: Mesh, n: int, method: str = "uniform", seed: Optional[int]
 
 
 # ---------------------------------------------------------------------- reconstruction
-def scan(surface: Any, position: Any, target: Any = (0.0, 0.0, 0.0), *, kind: str = "lidar",
-         resolution: Any = (256, 192), fov: Any = (60.0, 45.0), noise: float = 0.0, max_range: float = math.inf,
-         baseline: float = 0.2, up: Any = (0.0, 1.0, 0.0), seed: Optional[int] = None) -> PointCloud:
+def scan(
+    surface: Any,
+    position: Any,
+    target: Any = (0.0, 0.0, 0.0),
+    *,
+    kind: str = "lidar",
+    resolution: Any = (256, 192),
+    fov: Any = (60.0, 45.0),
+    noise: float = 0.0,
+    max_range: float = math.inf,
+    baseline: float = 0.2,
+    up: Any = (0.0, 1.0, 0.0),
+    seed: Optional[int] = None,
+) -> PointCloud:
     """A simulated range scan of ``surface`` (a Mesh or a :class:`shapekit.RayScene`) from a
     scanner at ``position`` looking at ``target``: a :class:`PointCloud` of what it sees, with
     normals (the surface's, turned towards the scanner).
@@ -405,8 +453,10 @@ def scan(surface: Any, position: Any, target: Any = (0.0, 0.0, 0.0), *, kind: st
     azimuth = np.radians(((np.arange(columns) + 0.5) / columns - 0.5) * h_fov)
     elevation = np.radians((0.5 - (np.arange(rows) + 0.5) / rows) * v_fov)
     az, el = np.meshgrid(azimuth, elevation)
-    directions = (np.cos(el)[..., None] * (np.cos(az)[..., None] * forward + np.sin(az)[..., None] * right)
-                  + np.sin(el)[..., None] * true_up).reshape(-1, 3)
+    directions = (
+        np.cos(el)[..., None] * (np.cos(az)[..., None] * forward + np.sin(az)[..., None] * right)
+        + np.sin(el)[..., None] * true_up
+    ).reshape(-1, 3)
     origins = np.broadcast_to(eye, directions.shape)
     hits = scene.intersect(origins, directions, np.zeros(len(directions)), np.full(len(directions), float(max_range)))
     seen = hits.hit
@@ -418,13 +468,14 @@ def scan(surface: Any, position: Any, target: Any = (0.0, 0.0, 0.0), *, kind: st
         camera = eye + baseline * right
         to_point = points - camera
         # Seen by the camera: nothing between it and the point (a small margin short of the point).
-        blocked = scene.occluded(np.broadcast_to(camera, to_point.shape), to_point, np.zeros(len(points)),
-                                 np.full(len(points), 1.0 - 1e-6))
+        blocked = scene.occluded(
+            np.broadcast_to(camera, to_point.shape), to_point, np.zeros(len(points)), np.full(len(points), 1.0 - 1e-6)
+        )
         keep = ~blocked
         points, directions, ranges, normals = points[keep], directions[keep], ranges[keep], normals[keep]
     if noise > 0:
         rng = np.random.default_rng(seed)
-        sigma = noise * (ranges ** 2 if kind == "structured_light" else 1.0)
+        sigma = noise * (ranges**2 if kind == "structured_light" else 1.0)
         points = points + (rng.normal(size=len(points)) * sigma)[:, None] * directions
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     normals *= np.where(np.einsum("ij,ij->i", normals, directions) > 0, -1.0, 1.0)[:, None]
@@ -485,10 +536,16 @@ def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options
         elif solver == "cgal":
             from ._optional import cgal
 
-            points, (offsets, indices), report = cgal("shapekit.pointcloud.reconstruct(solver='cgal')").poisson_reconstruction(
-                cloud.points, cloud.normals, float(options.pop("spacing", 0.0)),
-                str(options.pop("mesher", "marching_cubes")), float(options.pop("voxel_size", 0.0)),
-                float(options.pop("solver_tolerance", 1e-6)))
+            points, (offsets, indices), report = cgal(
+                "shapekit.pointcloud.reconstruct(solver='cgal')"
+            ).poisson_reconstruction(
+                cloud.points,
+                cloud.normals,
+                float(options.pop("spacing", 0.0)),
+                str(options.pop("mesher", "marching_cubes")),
+                float(options.pop("voxel_size", 0.0)),
+                float(options.pop("solver_tolerance", 1e-6)),
+            )
         else:
             raise ValueError(f"solver must be 'screened' or 'cgal', got {solver!r}")
         if timings is not None:
@@ -496,8 +553,11 @@ def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options
     elif method == "advancing_front":
         from ._optional import cgal
 
-        points, (offsets, indices) = cgal("shapekit.pointcloud.reconstruct(method='advancing_front')").advancing_front_reconstruction(
-            cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52)))
+        points, (offsets, indices) = cgal(
+            "shapekit.pointcloud.reconstruct(method='advancing_front')"
+        ).advancing_front_reconstruction(
+            cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52))
+        )
         used = np.zeros(len(points), bool)
         used[indices] = True
         renumber = np.cumsum(used) - 1
@@ -519,8 +579,12 @@ def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options
 
 
 def _finite_number(value: Any, name: str, low: float) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value) or value < low:
+    if (
+        isinstance(value, (bool, np.bool_))
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not math.isfinite(value)
+        or value < low
+    ):
         raise ValueError(f"{name} must be a finite number >= {low:g}, got {value!r}")
     return float(value)
 
@@ -531,11 +595,13 @@ def _screened_poisson(cloud: PointCloud, options: dict):
     depth = options.pop("depth", 8)
     if not is_integer(depth) or not 1 <= depth <= 10:
         raise ValueError(f"depth must be an integer from 1 to 10, got {depth!r}")
-    settings = dict(depth=int(depth),
-                    screening=_finite_number(options.pop("screening", 4.0), "screening", 0.0),
-                    scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
-                    samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
-                    density_weights=bool(options.pop("density_weights", True)))
+    settings = dict(
+        depth=int(depth),
+        screening=_finite_number(options.pop("screening", 4.0), "screening", 0.0),
+        scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
+        samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
+        density_weights=bool(options.pop("density_weights", True)),
+    )
     smoothing = options.pop("smoothing", 0)
     if not is_integer(smoothing) or not 0 <= smoothing <= 16:
         raise ValueError(f"smoothing must be an integer from 0 to 16 (passes), got {smoothing!r}")
@@ -545,14 +611,25 @@ def _screened_poisson(cloud: PointCloud, options: dict):
         noise_cells = _finite_number(noise_cells, "noise_cells (or math.inf)", 0.0)
     if len(cloud) < 4:
         raise ValueError(f"screened Poisson reconstruction needs at least 4 points, got {len(cloud)}")
-    result = _core.screened_poisson_reconstruction(cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings)
+    result = _core.screened_poisson_reconstruction(
+        cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings
+    )
     if len(cloud) <= _CHECK_POINTS and is_checked():
         coarse = dict(settings, depth=min(settings["depth"], 4))
-        verify("reconstruct(poisson, screened)", _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
-               lambda: _reference.screened_poisson_implicit(
-                   cloud.points, cloud.normals, coarse["depth"], coarse["screening"], coarse["scale"],
-                   coarse["density_weights"], smoothing=coarse["smoothing"]),
-               _reference.implicit_differences)
+        verify(
+            "reconstruct(poisson, screened)",
+            _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
+            lambda: _reference.screened_poisson_implicit(
+                cloud.points,
+                cloud.normals,
+                coarse["depth"],
+                coarse["screening"],
+                coarse["scale"],
+                coarse["density_weights"],
+                smoothing=coarse["smoothing"],
+            ),
+            _reference.implicit_differences,
+        )
     return result
 
 
@@ -570,7 +647,9 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
     outer = np.flatnonzero(report.face_component == int(np.argmax(volumes)))
     offsets, indices = shell.face_offsets, shell.face_indices
     sizes = np.diff(offsets)[outer]
-    corners = indices[np.repeat(offsets[outer], sizes) + np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)]
+    corners = indices[
+        np.repeat(offsets[outer], sizes) + np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    ]
     solid = Mesh(shell.vertices, (np.concatenate([[0], np.cumsum(sizes)]), corners))
     return volume.mesh_to_level_set(solid, voxel_size).offset(-radius).to_mesh()
 

@@ -20,6 +20,7 @@ edge. :func:`t_vertices` finds vertices lying inside another face's edge (a T-ju
 the units of the points. In checked mode results are compared with
 ``shapekit.reference.polygons`` (brute force over all pairs).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,10 +31,23 @@ import numpy as np
 from . import _checks, _core
 from .mesh import as_mesh
 
-__all__ = ["regular_polygon", "signed_area", "normal", "is_planar", "self_intersections", "is_simple", "is_convex",
-           "is_concave", "t_vertices", "overlapping_faces", "ManifoldCheck", "manifold_check", "bilinear_point",
-           "bilinear_coordinates", "bilinear_interpolate"]
-
+__all__ = [
+    "regular_polygon",
+    "signed_area",
+    "normal",
+    "is_planar",
+    "self_intersections",
+    "is_simple",
+    "is_convex",
+    "is_concave",
+    "t_vertices",
+    "overlapping_faces",
+    "ManifoldCheck",
+    "manifold_check",
+    "bilinear_point",
+    "bilinear_coordinates",
+    "bilinear_interpolate",
+]
 
 
 def _polygon(points: Any) -> np.ndarray:
@@ -48,7 +62,9 @@ def _polygon(points: Any) -> np.ndarray:
     return p
 
 
-def regular_polygon(n: int, radius: float = 1.0, center: Sequence[float] = (0.0, 0.0), angle: float = 0.0) -> np.ndarray:
+def regular_polygon(
+    n: int, radius: float = 1.0, center: Sequence[float] = (0.0, 0.0), angle: float = 0.0
+) -> np.ndarray:
     """The regular n-gon: (n, 2) corners counter-clockwise on the circle of ``radius`` around
     ``center``, the first at ``angle`` radians. Its edges are 2 r sin(pi / n) long and its
     inscribed circle has radius r cos(pi / n), so it stays within r (1 - cos(pi / n)) of the
@@ -77,9 +93,13 @@ def normal(points: Any) -> np.ndarray:
     if p.shape[1] == 2:
         p = np.hstack([p, np.zeros((len(p), 1))])
     q = np.roll(p, -1, axis=0)
-    return 0.5 * np.array([np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
-                           np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),
-                           np.sum((p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1]))])
+    return 0.5 * np.array(
+        [
+            np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
+            np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),
+            np.sum((p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])),
+        ]
+    )
 
 
 def _tolerance(tolerance: Optional[float], points: np.ndarray) -> float:
@@ -103,7 +123,7 @@ def is_planar(points: Any, tolerance: Optional[float] = None) -> bool:
     n = normal(p)
     centred = p - p.mean(axis=0)
     if np.linalg.norm(n) == 0:
-        n = np.linalg.svd(centred)[2][-1]         # the least-squares plane
+        n = np.linalg.svd(centred)[2][-1]  # the least-squares plane
     n = n / np.linalg.norm(n)
     return bool(np.abs(centred @ n).max() <= tol)
 
@@ -214,8 +234,12 @@ class ManifoldCheck:
 
     @property
     def is_manifold(self) -> bool:
-        return not (len(self.t_vertices) or len(self.overlapping_faces) or len(self.nonmanifold_edges)
-                    or len(self.nonmanifold_vertices))
+        return not (
+            len(self.t_vertices)
+            or len(self.overlapping_faces)
+            or len(self.nonmanifold_edges)
+            or len(self.nonmanifold_vertices)
+        )
 
     def __bool__(self) -> bool:
         return self.is_manifold
@@ -226,8 +250,12 @@ def manifold_check(mesh: Any, tolerance: Optional[float] = None) -> ManifoldChec
     :class:`ManifoldCheck`); ``bool(report)`` is True for a manifold mesh."""
     mesh = as_mesh(mesh)
     report = mesh.topology()
-    return ManifoldCheck(t_vertices(mesh, tolerance), overlapping_faces(mesh, tolerance), report.nonmanifold_edges,
-                         report.nonmanifold_vertices)
+    return ManifoldCheck(
+        t_vertices(mesh, tolerance),
+        overlapping_faces(mesh, tolerance),
+        report.nonmanifold_edges,
+        report.nonmanifold_vertices,
+    )
 
 
 # ---------------------------------------------------------------------------- bilinear quads

@@ -4,6 +4,7 @@ Every primitive takes a ``resolution`` (segments around a full circle; cells alo
 edge; subdivision level for the icosphere) and an optional 4x4 ``transform`` (column-vector
 convention, as shapekit.transform) placing it; a mirroring transform keeps the faces outward.
 """
+
 from __future__ import annotations
 
 from typing import Any, List, Optional, Sequence
@@ -12,16 +13,52 @@ import numpy as np
 
 from .mesh import Mesh
 
-_T = (1 + 5 ** 0.5) / 2
-_ICOSAHEDRON_VERTICES = np.array([[-1, _T, 0], [1, _T, 0], [-1, -_T, 0], [1, -_T, 0], [0, -1, _T], [0, 1, _T],
-                                  [0, -1, -_T], [0, 1, -_T], [_T, 0, -1], [_T, 0, 1], [-_T, 0, -1], [-_T, 0, 1]])
-_ICOSAHEDRON_FACES = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-                               [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-                               [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]])
+_T = (1 + 5**0.5) / 2
+_ICOSAHEDRON_VERTICES = np.array(
+    [
+        [-1, _T, 0],
+        [1, _T, 0],
+        [-1, -_T, 0],
+        [1, -_T, 0],
+        [0, -1, _T],
+        [0, 1, _T],
+        [0, -1, -_T],
+        [0, 1, -_T],
+        [_T, 0, -1],
+        [_T, 0, 1],
+        [-_T, 0, -1],
+        [-_T, 0, 1],
+    ]
+)
+_ICOSAHEDRON_FACES = np.array(
+    [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ]
+)
 
 
-def icosphere(level: int = 2, radius: float = 1.0, center: Sequence[float] = (0.0, 0.0, 0.0),
-              transform: Optional[Any] = None) -> Mesh:
+def icosphere(
+    level: int = 2, radius: float = 1.0, center: Sequence[float] = (0.0, 0.0, 0.0), transform: Optional[Any] = None
+) -> Mesh:
     """A sphere triangulated from the icosahedron: each level splits every triangle into four at
     its edge midpoints and pushes the new vertices onto the sphere.
 
@@ -39,7 +76,7 @@ def icosphere(level: int = 2, radius: float = 1.0, center: Sequence[float] = (0.
         edges, side_edge = np.unique(sides, axis=0, return_inverse=True)
         midpoints = vertices[edges].sum(axis=1)
         midpoints /= np.linalg.norm(midpoints, axis=1, keepdims=True)
-        ab, bc, ca = (side_edge.reshape(-1)[k * m:(k + 1) * m] + len(vertices) for k in range(3))
+        ab, bc, ca = (side_edge.reshape(-1)[k * m : (k + 1) * m] + len(vertices) for k in range(3))
         a, b, c = faces.T
         faces = np.concatenate([np.stack(t, axis=1) for t in ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
         vertices = np.vstack([vertices, midpoints])
@@ -81,7 +118,9 @@ def _solid(vertices: np.ndarray, faces: np.ndarray, transform: Optional[Any]) ->
 def _grid_faces(rows: int, columns: int, start: int = 0, wrap: bool = True) -> np.ndarray:
     """Two triangles per cell of a rows x columns grid of vertices ``start + r * columns + c``;
     ``wrap`` joins the last column to the first (a band around an axis)."""
-    rows_grid, columns_grid = np.meshgrid(np.arange(rows - 1), np.arange(columns if wrap else columns - 1), indexing="ij")
+    rows_grid, columns_grid = np.meshgrid(
+        np.arange(rows - 1), np.arange(columns if wrap else columns - 1), indexing="ij"
+    )
     r, c = rows_grid.ravel(), columns_grid.ravel()
     a = start + r * columns + c
     b = start + r * columns + (c + 1) % columns
@@ -96,8 +135,12 @@ def _fan(apex: int, ring: np.ndarray, outward_is_forward: bool) -> np.ndarray:
     return np.stack([apexes, ring, nxt] if outward_is_forward else [apexes, nxt, ring], 1)
 
 
-def box(size: Any = (1.0, 1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0), resolution: int = 1,
-        transform: Optional[Any] = None) -> Mesh:
+def box(
+    size: Any = (1.0, 1.0, 1.0),
+    center: Sequence[float] = (0.0, 0.0, 0.0),
+    resolution: int = 1,
+    transform: Optional[Any] = None,
+) -> Mesh:
     """An axis-aligned box of edge lengths ``size`` (a number for a cube) around ``center``.
 
     Each face is a ``resolution`` x ``resolution`` grid of squares, each split into two
@@ -130,22 +173,29 @@ def box(size: Any = (1.0, 1.0, 1.0), center: Sequence[float] = (0.0, 0.0, 0.0), 
     return _solid(vertices, np.concatenate(faces), transform)
 
 
-def uv_sphere(radius: float = 1.0, center: Sequence[float] = (0.0, 0.0, 0.0), resolution: int = 32,
-              transform: Optional[Any] = None) -> Mesh:
+def uv_sphere(
+    radius: float = 1.0,
+    center: Sequence[float] = (0.0, 0.0, 0.0),
+    resolution: int = 32,
+    transform: Optional[Any] = None,
+) -> Mesh:
     """A sphere of ``radius`` around ``center`` by longitude and latitude: ``resolution``
     segments around the z axis, ``resolution // 2`` rings from pole to pole (one vertex at each
     pole). 2 * resolution * (resolution // 2 - 1) triangles."""
     n = _resolution(resolution, 3)
     radius = _positive(radius, "radius")
     rings = max(2, n // 2)
-    theta = np.pi * np.arange(1, rings) / rings                 # polar angle of the inner rings
+    theta = np.pi * np.arange(1, rings) / rings  # polar angle of the inner rings
     phi = 2 * np.pi * np.arange(n) / n
     st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
     ring_points = np.stack([st * np.cos(phi), st * np.sin(phi), np.broadcast_to(ct, (rings - 1, n))], -1).reshape(-1, 3)
     vertices = np.vstack([ring_points, [[0, 0, 1], [0, 0, -1]]]) * radius + np.asarray(center, dtype=float)
     north, south = len(ring_points), len(ring_points) + 1
-    faces = [_grid_faces(rings - 1, n)[:, ::-1], _fan(north, np.arange(n), True),
-             _fan(south, np.arange(n) + (rings - 2) * n, False)]
+    faces = [
+        _grid_faces(rings - 1, n)[:, ::-1],
+        _fan(north, np.arange(n), True),
+        _fan(south, np.arange(n) + (rings - 2) * n, False),
+    ]
     return _solid(vertices, np.concatenate(faces), transform)
 
 
@@ -192,20 +242,26 @@ def revolve(profile: Any, resolution: int = 32, transform: Optional[Any] = None)
         raise ValueError(f"profile must be (k, 2) points (r, z) with k >= 3, got shape {profile.shape}")
     if (profile[:, 0] < 0).any():
         bad = int(np.argmax(profile[:, 0] < 0))
-        raise ValueError(f"profile point {bad} has r = {profile[bad, 0]} < 0: the profile must lie on one side of the axis")
+        raise ValueError(
+            f"profile point {bad} has r = {profile[bad, 0]} < 0: the profile must lie on one side of the axis"
+        )
     vertices, faces = _revolved_rings(profile, n)
     return _solid(vertices, _outward(vertices, faces), transform)
 
 
-def cylinder(radius: float = 1.0, height: float = 1.0, resolution: int = 32,
-             transform: Optional[Any] = None) -> Mesh:
+def cylinder(radius: float = 1.0, height: float = 1.0, resolution: int = 32, transform: Optional[Any] = None) -> Mesh:
     """A cylinder of ``radius`` around the z axis, z in [-height/2, height/2], with
     ``resolution`` sides; the caps are fans around their centres. 4 * resolution triangles."""
     return cone(radius, height, resolution, top_radius=radius, transform=transform)
 
 
-def cone(radius: float = 1.0, height: float = 1.0, resolution: int = 32, top_radius: float = 0.0,
-         transform: Optional[Any] = None) -> Mesh:
+def cone(
+    radius: float = 1.0,
+    height: float = 1.0,
+    resolution: int = 32,
+    top_radius: float = 0.0,
+    transform: Optional[Any] = None,
+) -> Mesh:
     """A cone (``top_radius`` 0) or frustum around the z axis: base of ``radius`` at
     z = -height/2, top of ``top_radius`` at z = height/2, ``resolution`` sides."""
     radius, height = _positive(radius, "radius"), _positive(height, "height")
@@ -217,8 +273,9 @@ def cone(radius: float = 1.0, height: float = 1.0, resolution: int = 32, top_rad
     return revolve(profile, resolution, transform)
 
 
-def torus(major_radius: float = 1.0, minor_radius: float = 0.25, resolution: int = 32,
-          transform: Optional[Any] = None) -> Mesh:
+def torus(
+    major_radius: float = 1.0, minor_radius: float = 0.25, resolution: int = 32, transform: Optional[Any] = None
+) -> Mesh:
     """A torus around the z axis: tube of ``minor_radius`` whose centre circle has
     ``major_radius``; ``resolution`` segments around the axis, ``max(3, resolution // 2)``
     around the tube. Genus 1."""

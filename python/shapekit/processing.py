@@ -13,6 +13,7 @@ distances are compared with :mod:`shapekit.reference.processing`, decimation's t
 :mod:`shapekit.reference.topology`, and the quadric decimator's first collapses with the
 brute-force quadric reference.
 """
+
 from __future__ import annotations
 
 import contextvars
@@ -31,9 +32,24 @@ from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
 
 __all__ = [
-    "DecimateReport", "HausdorffDistance", "HoleFillReport", "LodChain", "LodLevel", "RemeshReport", "SmoothReport",
-    "decimate", "fill_holes", "hausdorff", "lod_chain", "quadric_collapse_trace", "quadric_trace_differences",
-    "remesh_isotropic", "sample_surface", "select_lod", "smooth_laplacian", "smooth_taubin",
+    "DecimateReport",
+    "HausdorffDistance",
+    "HoleFillReport",
+    "LodChain",
+    "LodLevel",
+    "RemeshReport",
+    "SmoothReport",
+    "decimate",
+    "fill_holes",
+    "hausdorff",
+    "lod_chain",
+    "quadric_collapse_trace",
+    "quadric_trace_differences",
+    "remesh_isotropic",
+    "sample_surface",
+    "select_lod",
+    "smooth_laplacian",
+    "smooth_taubin",
 ]
 
 _DEFAULT_SAMPLES = 20000
@@ -63,8 +79,10 @@ class HausdorffDistance:
         return 0.5 * (self.forward_mean + self.backward_mean)
 
     def __str__(self) -> str:
-        return (f"Hausdorff {self.max:.6g} (A->B max {self.forward_max:.6g} mean {self.forward_mean:.6g}; "
-                f"B->A max {self.backward_max:.6g} mean {self.backward_mean:.6g})")
+        return (
+            f"Hausdorff {self.max:.6g} (A->B max {self.forward_max:.6g} mean {self.forward_mean:.6g}; "
+            f"B->A max {self.backward_max:.6g} mean {self.backward_mean:.6g})"
+        )
 
 
 def _triangles(mesh: Mesh) -> np.ndarray:
@@ -118,7 +136,12 @@ def _sample_triangles(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.
     area2 = np.linalg.norm(cross, axis=1)
     total = float(area2.sum())
     if not total > 0:
-        return np.repeat(mesh.vertices[tri[:1, 0]], n, axis=0), np.repeat(cross[:1], n, axis=0), np.zeros(n, np.int64), 0.0
+        return (
+            np.repeat(mesh.vertices[tri[:1, 0]], n, axis=0),
+            np.repeat(cross[:1], n, axis=0),
+            np.zeros(n, np.int64),
+            0.0,
+        )
     pick = np.searchsorted(np.cumsum(area2), rng.random(n) * total, side="right").clip(0, len(tri) - 1)
     # Uniform in a triangle: sqrt(r1) folds the unit square onto it (Osada et al. 2002).
     r1, r2 = np.sqrt(rng.random(n))[:, None], rng.random(n)[:, None]
@@ -134,9 +157,14 @@ def _distances_to(points: np.ndarray, target: Mesh) -> np.ndarray:
     with checked(False):
         result = RayScene(target).closest_point(points).distance
     if within("hausdorff distances", "processing.pairs", len(points) * max(1, target.n_faces)):
-        verify("hausdorff distances", result,
-               lambda: _reference.point_surface_distances(points, target.vertices, (target.face_offsets, target.face_indices)),
-               lambda got, ref: array_differences("distance", got, ref, rtol=1e-7, atol=1e-9))
+        verify(
+            "hausdorff distances",
+            result,
+            lambda: _reference.point_surface_distances(
+                points, target.vertices, (target.face_offsets, target.face_indices)
+            ),
+            lambda got, ref: array_differences("distance", got, ref, rtol=1e-7, atol=1e-9),
+        )
     return result
 
 
@@ -145,7 +173,7 @@ def _one_sided(a: Mesh, b: Mesh, samples: int, seed: int) -> Tuple[float, float]
     d = _distances_to(np.concatenate([a.vertices, area_points]), b)
     if len(d) == 0:
         return 0.0, 0.0
-    mean = float(d[len(a.vertices):].mean()) if samples else float(d.mean())
+    mean = float(d[len(a.vertices) :].mean()) if samples else float(d.mean())
     return float(d.max()), mean
 
 
@@ -254,9 +282,11 @@ class DecimateReport:
     def __str__(self) -> str:
         target = f" (target {self.target_faces})" if self.target_faces is not None else ""
         error = f"; {self.hausdorff}" if self.hausdorff else ""
-        return (f"decimate: {self.n_faces_before} -> {self.n_faces_after} faces{target}, genus "
-                f"{self.genus_before} -> {self.genus_after}, boundary loops {self.boundary_loops_before} -> "
-                f"{self.boundary_loops_after}{error}")
+        return (
+            f"decimate: {self.n_faces_before} -> {self.n_faces_after} faces{target}, genus "
+            f"{self.genus_before} -> {self.genus_after}, boundary loops {self.boundary_loops_before} -> "
+            f"{self.boundary_loops_after}{error}"
+        )
 
 
 def _as_triangles(mesh: Mesh) -> Tuple[Mesh, bool]:
@@ -280,11 +310,15 @@ def _decimation_options(max_error, boundary, feature_angle, max_normal_deviation
         raise ValueError("min_aspect_ratio is an option of the OpenMesh methods only (method='openmesh')")
     if max_error is not None and not (math.isfinite(max_error) and max_error >= 0):
         raise ValueError(f"max_error must be a finite distance >= 0, got {max_error}")
-    return dict(max_error=-1.0 if max_error is None else float(max_error), lock_boundary=boundary == "lock",
-                feature_angle=-1.0 if feature_angle is None else float(feature_angle),
-                max_normal_deviation=0.0 if max_normal_deviation is None else float(max_normal_deviation),
-                min_aspect_ratio=0.0 if min_aspect_ratio is None else float(min_aspect_ratio), method=method,
-                random_samples=int(samples))
+    return dict(
+        max_error=-1.0 if max_error is None else float(max_error),
+        lock_boundary=boundary == "lock",
+        feature_angle=-1.0 if feature_angle is None else float(feature_angle),
+        max_normal_deviation=0.0 if max_normal_deviation is None else float(max_normal_deviation),
+        min_aspect_ratio=0.0 if min_aspect_ratio is None else float(min_aspect_ratio),
+        method=method,
+        random_samples=int(samples),
+    )
 
 
 def _reachable(mesh: Mesh, wanted: float, lock_boundary: bool) -> int:
@@ -316,10 +350,20 @@ def _topology_counts(before: Mesh, after: Mesh) -> Tuple[Optional[int], int, Opt
 
 
 @mesh_arguments("mesh")
-def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float] = None, boundary: str = "lock",
-             feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-             min_aspect_ratio: Optional[float] = None, method: DecimationMethod = "quadric", random_samples: int = 8,
-             parallel: bool = True, measure: Any = True) -> Tuple[Mesh, DecimateReport]:
+def decimate(
+    mesh: Mesh,
+    target_faces: Any = None,
+    *,
+    max_error: Optional[float] = None,
+    boundary: str = "lock",
+    feature_angle: Optional[float] = None,
+    max_normal_deviation: Optional[float] = 90.0,
+    min_aspect_ratio: Optional[float] = None,
+    method: DecimationMethod = "quadric",
+    random_samples: int = 8,
+    parallel: bool = True,
+    measure: Any = True,
+) -> Tuple[Mesh, DecimateReport]:
     """Quadric-error decimation (Garland-Heckbert) by edge collapses, cheapest first.
 
     ``target_faces``: a face count (met exactly when reachable) or a ratio in (0, 1] of the
@@ -354,17 +398,39 @@ def decimate(mesh: Mesh, target_faces: Any = None, *, max_error: Optional[float]
     mode replays against the reference (:func:`quadric_collapse_trace`). ``measure``: True, a
     sample count, or False (no Hausdorff distance), measured when ``report.hausdorff`` is first
     read. O(F log F), the region phase on all cores."""
-    _, levels, report = _decimate_levels(mesh, [target_faces], max_error, boundary, feature_angle,
-                                         max_normal_deviation, min_aspect_ratio, method, random_samples, measure,
-                                         parallel)
+    _, levels, report = _decimate_levels(
+        mesh,
+        [target_faces],
+        max_error,
+        boundary,
+        feature_angle,
+        max_normal_deviation,
+        min_aspect_ratio,
+        method,
+        random_samples,
+        measure,
+        parallel,
+    )
     return levels[0], report[0]
 
 
-def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio,
-                     method, random_samples, measure, parallel=True) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
+def _decimate_levels(
+    mesh,
+    targets,
+    max_error,
+    boundary,
+    feature_angle,
+    max_normal_deviation,
+    min_aspect_ratio,
+    method,
+    random_samples,
+    measure,
+    parallel=True,
+) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
     """The triangulated input and its decimated levels with their reports."""
-    options = _decimation_options(max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method,
-                                  random_samples)
+    options = _decimation_options(
+        max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method, random_samples
+    )
     source, triangulated = _as_triangles(mesh)
     counts = []
     for target in targets:
@@ -380,11 +446,19 @@ def _decimate_levels(mesh, targets, max_error, boundary, feature_angle, max_norm
         out = Mesh._from_triangles(points, triangles)
         if is_checked():
             _check_decimation(source, out, source_vertex, moves=method == "quadric")
-        reports.append(DecimateReport(
-            n_faces_before=source.n_faces, n_faces_after=out.n_faces, target_faces=count or None,
-            minimum_faces=int(minimum), reached_target=bool(reached), source_vertex=source_vertex,
-            distance=_Deferred(_measured, source, out, measure), triangulated=triangulated,
-            counts=_Deferred(_topology_counts, source, out)))
+        reports.append(
+            DecimateReport(
+                n_faces_before=source.n_faces,
+                n_faces_after=out.n_faces,
+                target_faces=count or None,
+                minimum_faces=int(minimum),
+                reached_target=bool(reached),
+                source_vertex=source_vertex,
+                distance=_Deferred(_measured, source, out, measure),
+                triangulated=triangulated,
+                counts=_Deferred(_topology_counts, source, out),
+            )
+        )
         meshes.append(out)
     if is_checked() and method == "quadric":
         _check_quadric_collapses(source, options)
@@ -421,8 +495,14 @@ _CHECK_COLLAPSES = 6
 
 
 @mesh_arguments("mesh")
-def quadric_collapse_trace(mesh: Mesh, count: int, *, boundary: str = "lock", max_normal_deviation: Optional[float] = 90.0,
-                           feature_angle: Optional[float] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def quadric_collapse_trace(
+    mesh: Mesh,
+    count: int,
+    *,
+    boundary: str = "lock",
+    max_normal_deviation: Optional[float] = 90.0,
+    feature_angle: Optional[float] = None,
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The first ``count`` collapses :func:`decimate` (``method="quadric"``) makes on a triangle
     mesh: ``(pairs, costs, positions)`` with pairs (k, 2) of input vertex indices (kept, removed),
     costs (k,) their quadric errors (area x length^2) and positions (k, 3) where the kept vertex
@@ -430,28 +510,41 @@ def quadric_collapse_trace(mesh: Mesh, count: int, *, boundary: str = "lock", ma
     options = _decimation_options(None, boundary, feature_angle, max_normal_deviation, None, "quadric", 8)
     if not mesh.is_triangle_mesh:
         raise ValueError("quadric_collapse_trace needs a triangle mesh (shapekit.repair.triangulate first)")
-    return _core.processing.quadric_collapse_trace(mesh._he, int(count), -1.0, options["lock_boundary"],
-                                                   options["feature_angle"], options["max_normal_deviation"])
+    return _core.processing.quadric_collapse_trace(
+        mesh._he, int(count), -1.0, options["lock_boundary"], options["feature_angle"], options["max_normal_deviation"]
+    )
 
 
 def _check_quadric_collapses(source: Mesh, options: dict) -> None:
     closed_or_locked = options["lock_boundary"] or not (source.halfedges.face < 0).any()
-    if options["feature_angle"] >= 0 or not closed_or_locked or not within(
-            "quadric collapses", "processing.collapse_faces", source.n_faces):
+    if (
+        options["feature_angle"] >= 0
+        or not closed_or_locked
+        or not within("quadric collapses", "processing.collapse_faces", source.n_faces)
+    ):
         return
     deviation = options["max_normal_deviation"] or None
     pairs, costs, positions = quadric_collapse_trace(
-        source, _CHECK_COLLAPSES, boundary="lock" if options["lock_boundary"] else "free",
-        max_normal_deviation=deviation)
+        source,
+        _CHECK_COLLAPSES,
+        boundary="lock" if options["lock_boundary"] else "free",
+        max_normal_deviation=deviation,
+    )
 
     def expected():
-        return _reference.quadric_collapses(source.vertices, source.faces, len(pairs), follow=pairs,
-                                            lock_boundary=options["lock_boundary"], max_normal_deviation=deviation)
+        return _reference.quadric_collapses(
+            source.vertices,
+            source.faces,
+            len(pairs),
+            follow=pairs,
+            lock_boundary=options["lock_boundary"],
+            max_normal_deviation=deviation,
+        )
 
     # Costs are areas times squared lengths: a cost that rounds to 0 on one side and to 1e-17
     # on the other agrees to the rounding of the mesh's size to the fourth power.
     size = float(np.linalg.norm(np.ptp(source.vertices, axis=0))) if source.n_vertices else 0.0
-    cost_atol = 1e-12 * size ** 4 if size < 1e75 else 1e300  # size^4 overflows past 1e77
+    cost_atol = 1e-12 * size**4 if size < 1e75 else 1e300  # size^4 overflows past 1e77
 
     def differences(got, ref):
         return quadric_trace_differences((pairs, costs, positions), ref, cost_atol)
@@ -468,7 +561,9 @@ def quadric_trace_differences(trace, ref, cost_atol: float = 1e-300) -> List[str
     found += array_differences("collapse positions", positions, ref["positions"], rtol=1e-9, atol=1e-12)
     late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + max(cost_atol, 1e-300))
     if len(late):
-        found.append(f"collapse {late[0]} cost {costs[late[0]]:.9g} but a legal one cost {ref['cheapest'][late[0]]:.9g}")
+        found.append(
+            f"collapse {late[0]} cost {costs[late[0]]:.9g} but a legal one cost {ref['cheapest'][late[0]]:.9g}"
+        )
     return found
 
 
@@ -508,17 +603,31 @@ class LodChain:
     def errors(self) -> List[float]:
         return [level.error for level in self.levels]
 
-    def select(self, camera: Any = None, *, distance: Optional[float] = None, screen_size: Optional[float] = None,
-               pixel_error: float = 1.0) -> int:
+    def select(
+        self,
+        camera: Any = None,
+        *,
+        distance: Optional[float] = None,
+        screen_size: Optional[float] = None,
+        pixel_error: float = 1.0,
+    ) -> int:
         """Index of the coarsest level whose error projects to at most ``pixel_error`` pixels;
         see :func:`select_lod`."""
         return select_lod(self, camera, distance=distance, screen_size=screen_size, pixel_error=pixel_error)
 
 
 @mesh_arguments("mesh")
-def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *, boundary: str = "lock",
-              feature_angle: Optional[float] = None, max_normal_deviation: Optional[float] = 90.0,
-              method: DecimationMethod = "quadric", parallel: bool = True, measure: Any = True) -> LodChain:
+def lod_chain(
+    mesh: Mesh,
+    levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625),
+    *,
+    boundary: str = "lock",
+    feature_angle: Optional[float] = None,
+    max_normal_deviation: Optional[float] = 90.0,
+    method: DecimationMethod = "quadric",
+    parallel: bool = True,
+    measure: Any = True,
+) -> LodChain:
     """A chain of levels of detail from one decimation pass (each level continues from the one
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
@@ -527,8 +636,9 @@ def lod_chain(mesh: Mesh, levels: Sequence[Any] = (0.5, 0.25, 0.125, 0.0625), *,
     (``parallel`` applies when the first level is at most 1/8 of the input's faces)."""
     if len(levels) == 0:
         raise ValueError("lod_chain needs at least one level")
-    source, meshes, reports = _decimate_levels(mesh, list(levels), None, boundary, feature_angle,
-                                               max_normal_deviation, None, method, 8, measure, parallel)
+    source, meshes, reports = _decimate_levels(
+        mesh, list(levels), None, boundary, feature_angle, max_normal_deviation, None, method, 8, measure, parallel
+    )
     out = [LodLevel(source, source.n_faces, 0.0, None)]
     for m, r in zip(meshes, reports):
         out.append(LodLevel(m, m.n_faces, r.hausdorff.max if r.hausdorff else math.nan, r.hausdorff))
@@ -553,8 +663,14 @@ def _pixels_per_unit(chain: LodChain, camera: Any, distance: Optional[float], sc
     return camera.height / (2.0 * distance * math.tan(0.5 * camera.fov_y))
 
 
-def select_lod(chain: LodChain, camera: Any = None, *, distance: Optional[float] = None,
-               screen_size: Optional[float] = None, pixel_error: float = 1.0) -> int:
+def select_lod(
+    chain: LodChain,
+    camera: Any = None,
+    *,
+    distance: Optional[float] = None,
+    screen_size: Optional[float] = None,
+    pixel_error: float = 1.0,
+) -> int:
     """Index of the coarsest level of ``chain`` whose error, projected to the screen, is at most
     ``pixel_error`` pixels. The scale comes from a :class:`shapekit.Camera` (perspective: image
     height / (2 d tan(fov_y / 2)) pixels per unit at the depth d of the chain's centre, or at
@@ -604,14 +720,18 @@ class SmoothReport:
         return _value(self.distance)
 
     def __str__(self) -> str:
-        vol = (f", volume {self.volume_before:.6g} -> {self.volume_after:.6g}"
-               if self.volume_before is not None and self.volume_after is not None else "")
+        vol = (
+            f", volume {self.volume_before:.6g} -> {self.volume_after:.6g}"
+            if self.volume_before is not None and self.volume_after is not None
+            else ""
+        )
         error = f"; {self.hausdorff}" if self.hausdorff else ""
         return f"{self.method} smoothing ({self.iterations} iterations, {self.weights} weights){vol}{error}"
 
 
-def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, weights: str, fix_boundary: bool,
-            measure: Any) -> Tuple[Mesh, SmoothReport]:
+def _smooth(
+    mesh: Mesh, method: str, iterations: int, lam: float, mu: float, weights: str, fix_boundary: bool, measure: Any
+) -> Tuple[Mesh, SmoothReport]:
     if weights not in ("uniform", "cotangent"):
         raise ValueError(f"weights must be 'uniform' or 'cotangent', got {weights!r}")
     if weights == "cotangent" and not mesh.is_triangle_mesh:
@@ -622,16 +742,33 @@ def _smooth(mesh: Mesh, method: str, iterations: int, lam: float, mu: float, wei
 
     def differences(got, ref):
         with np.errstate(over="ignore", invalid="ignore"):  # the tolerance scales with the mesh (1e150 or 1e-20 wide)
-            extent = float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
+            extent = (
+                float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
+            )
         return array_differences("positions", got, ref, rtol=1e-9, atol=1e-9 * extent)
 
-    verify(f"{method} smoothing", points,
-           lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary), differences)
+    verify(
+        f"{method} smoothing",
+        points,
+        lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
+        differences,
+    )
     # The connectivity arrays are read-only, so the smoothed copy shares them.
-    out = Mesh._from_arrays(points, mesh.face_offsets, mesh.face_indices,
-                            {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()})
-    return out, SmoothReport(method, int(iterations), float(lam), float(mu), weights, _Deferred(_volumes, mesh, out),
-                             _Deferred(_measured, mesh, out, measure))
+    out = Mesh._from_arrays(
+        points,
+        mesh.face_offsets,
+        mesh.face_indices,
+        {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in mesh.attributes.items()},
+    )
+    return out, SmoothReport(
+        method,
+        int(iterations),
+        float(lam),
+        float(mu),
+        weights,
+        _Deferred(_volumes, mesh, out),
+        _Deferred(_measured, mesh, out, measure),
+    )
 
 
 def _volumes(before: Mesh, after: Mesh) -> Tuple[Optional[float], Optional[float]]:
@@ -650,8 +787,15 @@ def _signed_volume(mesh: Mesh) -> float:
 
 
 @mesh_arguments("mesh")
-def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weights: SmoothingWeights = "uniform",
-                     fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
+def smooth_laplacian(
+    mesh: Mesh,
+    iterations: int = 10,
+    lam: float = 0.5,
+    *,
+    weights: SmoothingWeights = "uniform",
+    fix_boundary: bool = True,
+    measure: Any = True,
+) -> Tuple[Mesh, SmoothReport]:
     """Laplacian smoothing: ``iterations`` Jacobi steps moving each vertex ``lam`` of the way to
     the weighted average of its neighbours (``weights="uniform"`` or ``"cotangent"``, the latter
     recomputed each step, triangles only), boundary vertices fixed unless ``fix_boundary=False``.
@@ -661,8 +805,16 @@ def smooth_laplacian(mesh: Mesh, iterations: int = 10, lam: float = 0.5, *, weig
 
 
 @mesh_arguments("mesh")
-def smooth_taubin(mesh: Mesh, iterations: int = 10, lam: float = 0.5, mu: float = -0.53, *,
-                  weights: SmoothingWeights = "uniform", fix_boundary: bool = True, measure: Any = True) -> Tuple[Mesh, SmoothReport]:
+def smooth_taubin(
+    mesh: Mesh,
+    iterations: int = 10,
+    lam: float = 0.5,
+    mu: float = -0.53,
+    *,
+    weights: SmoothingWeights = "uniform",
+    fix_boundary: bool = True,
+    measure: Any = True,
+) -> Tuple[Mesh, SmoothReport]:
     """Taubin's lambda/mu smoothing: each iteration a shrinking Laplacian step (``lam`` > 0) then
     an inflating one (``mu`` < -``lam``), a low-pass filter that keeps the volume far better than
     Laplacian smoothing. Weights, boundary and cost as :func:`smooth_laplacian`."""
@@ -693,8 +845,10 @@ class RemeshReport:
 
     def __str__(self) -> str:
         error = f"; {self.hausdorff}" if self.hausdorff else ""
-        return (f"remesh_isotropic: {self.n_faces_before} -> {self.n_faces_after} faces, edges "
-                f"{self.mean_edge_length:.4g} on average (target {self.target_edge_length:.4g}){error}")
+        return (
+            f"remesh_isotropic: {self.n_faces_before} -> {self.n_faces_after} faces, edges "
+            f"{self.mean_edge_length:.4g} on average (target {self.target_edge_length:.4g}){error}"
+        )
 
 
 # CGAL's Surface_mesh with the remesher's properties, per face (~half a vertex, 3 half-edges).
@@ -707,8 +861,15 @@ def _edge_lengths(mesh: Mesh) -> np.ndarray:
 
 
 @mesh_arguments("mesh")
-def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3, *, protect_boundary: bool = True,
-                     measure: Any = True, max_memory: Optional[float] = None) -> Tuple[Mesh, RemeshReport]:
+def remesh_isotropic(
+    mesh: Mesh,
+    target_edge_length: float,
+    iterations: int = 3,
+    *,
+    protect_boundary: bool = True,
+    measure: Any = True,
+    max_memory: Optional[float] = None,
+) -> Tuple[Mesh, RemeshReport]:
     """Isotropic remeshing towards edges of ``target_edge_length`` (units of length) by CGAL
     PMP's ``isotropic_remeshing`` (Botsch-Kobbelt: split, collapse, flip to valence 6,
     tangential relaxation, projection onto the input), ``iterations`` rounds. Boundary edges are
@@ -721,21 +882,36 @@ def remesh_isotropic(mesh: Mesh, target_edge_length: float, iterations: int = 3,
     source, _ = _as_triangles(mesh)
     with np.errstate(over="ignore", invalid="ignore"):  # in units of the target: no overflow at 1e300
         corners = source.vertices[source.face_indices.reshape(-1, 3)] / float(target_edge_length)
-        area = 0.5 * float(np.sum(np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
-                                                 axis=1)))
+        area = 0.5 * float(
+            np.sum(np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1))
+        )
         faces = area / (0.25 * math.sqrt(3))
     limit = memory_limit(max_memory)
     if faces * _BYTES_PER_REMESHED_FACE > limit:
-        raise MemoryError(f"remesh_isotropic: about {faces:.3g} faces of edge {target_edge_length:g} would take "
-                          f"{faces * _BYTES_PER_REMESHED_FACE / 2**30:.3g} GiB, beyond the limit of {limit / 2**30:.3g} "
-                          "GiB; use a longer target_edge_length or pass a larger max_memory")
-    points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(source.vertices, source.face_offsets, source.face_indices,
-                                                          float(target_edge_length), whole_number(iterations, "iterations", 1),
-                                                          bool(protect_boundary))
+        raise MemoryError(
+            f"remesh_isotropic: about {faces:.3g} faces of edge {target_edge_length:g} would take "
+            f"{faces * _BYTES_PER_REMESHED_FACE / 2**30:.3g} GiB, beyond the limit of {limit / 2**30:.3g} "
+            "GiB; use a longer target_edge_length or pass a larger max_memory"
+        )
+    points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(
+        source.vertices,
+        source.face_offsets,
+        source.face_indices,
+        float(target_edge_length),
+        whole_number(iterations, "iterations", 1),
+        bool(protect_boundary),
+    )
     out = Mesh._from_arrays(points, offsets, indices)
     lengths = _edge_lengths(out)
-    return out, RemeshReport(float(target_edge_length), float(lengths.mean()), float(lengths.min()),
-                             float(lengths.max()), mesh.n_faces, out.n_faces, _measured(source, out, measure))
+    return out, RemeshReport(
+        float(target_edge_length),
+        float(lengths.mean()),
+        float(lengths.min()),
+        float(lengths.max()),
+        mesh.n_faces,
+        out.n_faces,
+        _measured(source, out, measure),
+    )
 
 
 @dataclass(frozen=True)
@@ -755,13 +931,16 @@ class HoleFillReport:
     hausdorff: Optional[HausdorffDistance]
 
     def __str__(self) -> str:
-        return (f"fill_holes: {self.n_filled} of {self.n_holes} holes closed ({self.n_faces_added} faces, "
-                f"{self.n_vertices_added} vertices added), {self.boundary_loops_after} boundary loops left")
+        return (
+            f"fill_holes: {self.n_filled} of {self.n_holes} holes closed ({self.n_faces_added} faces, "
+            f"{self.n_vertices_added} vertices added), {self.boundary_loops_after} boundary loops left"
+        )
 
 
 @mesh_arguments("mesh")
-def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool = True, fair: bool = True,
-               measure: Any = True) -> Tuple[Mesh, HoleFillReport]:
+def fill_holes(
+    mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool = True, fair: bool = True, measure: Any = True
+) -> Tuple[Mesh, HoleFillReport]:
     """Close the boundary loops with at most ``max_hole_edges`` edges (None: all) by CGAL PMP:
     a minimum-area triangulation of each hole (``triangulate_hole``), refined to the density
     around it (``refine``) and faired to join its surroundings smoothly (``fair``, an Eigen
@@ -772,9 +951,17 @@ def fill_holes(mesh: Mesh, max_hole_edges: Optional[int] = None, *, refine: bool
         raise ValueError(f"max_hole_edges must be at least 3 (or None for every hole), got {max_hole_edges}")
     source, _ = _as_triangles(mesh)
     points, (offsets, indices), hole_edges, filled = _cgal("fill_holes").fill_holes(
-        source.vertices, source.face_offsets, source.face_indices, int(max_hole_edges or 0), bool(refine), bool(fair))
+        source.vertices, source.face_offsets, source.face_indices, int(max_hole_edges or 0), bool(refine), bool(fair)
+    )
     out = Mesh._from_arrays(points, offsets, indices)
     filled = filled.astype(bool)
-    return out, HoleFillReport(hole_edges, filled, len(hole_edges), int(filled.sum()), out.topology().n_boundary_loops,
-                               out.n_vertices - source.n_vertices, out.n_faces - source.n_faces,
-                               _measured(source, out, measure))
+    return out, HoleFillReport(
+        hole_edges,
+        filled,
+        len(hole_edges),
+        int(filled.sum()),
+        out.topology().n_boundary_loops,
+        out.n_vertices - source.n_vertices,
+        out.n_faces - source.n_faces,
+        _measured(source, out, measure),
+    )

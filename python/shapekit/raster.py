@@ -15,6 +15,7 @@ with several rings by the even-odd or non-zero rule; flood fill and boundary fil
 8-connectivity, span-based or breadth-first, never recursive (a 4096x4096 region is fine).
 In checked mode, results on images up to 256x256 are compared with ``shapekit.reference.raster``.
 """
+
 from __future__ import annotations
 
 import functools
@@ -28,8 +29,19 @@ from .checked import array_differences, is_checked, verify
 from .reference import raster as _ref
 
 __all__ = [
-    "line", "line_pixels", "lines", "aa_line", "circle", "circle_pixels", "ellipse", "ellipse_pixels",
-    "polygon", "polygon_mask", "flood_fill", "boundary_fill", "fill_region",
+    "line",
+    "line_pixels",
+    "lines",
+    "aa_line",
+    "circle",
+    "circle_pixels",
+    "ellipse",
+    "ellipse_pixels",
+    "polygon",
+    "polygon_mask",
+    "flood_fill",
+    "boundary_fill",
+    "fill_region",
 ]
 
 _CHECK_PIXELS = 256 * 256  # checked mode compares images up to this size with the (slow) reference
@@ -53,7 +65,7 @@ def _color(image: np.ndarray, color: Any, name: str = "color") -> np.ndarray:
     channels = image.shape[2] if image.ndim == 3 else 1
     key = color if isinstance(color, (int, float)) else tuple(color) if isinstance(color, (tuple, list)) else None
     if key is not None and all(isinstance(v, (int, float)) for v in (key if isinstance(key, tuple) else (key,))):
-        return _color_cached(image.dtype.str, channels, key, name)   # small calls: no numpy work per call
+        return _color_cached(image.dtype.str, channels, key, name)  # small calls: no numpy work per call
     return _convert_color(image.dtype, channels, color, name)
 
 
@@ -82,8 +94,11 @@ def _convert_color(dtype: np.dtype, channels: int, color: Any, name: str) -> np.
 
 
 def _point(p: Any, name: str, integer: bool = True) -> Tuple:
-    if isinstance(p, (tuple, list)) and len(p) == 2 and all(
-            isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p):
+    if (
+        isinstance(p, (tuple, list))
+        and len(p) == 2
+        and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in p)
+    ):
         return (int(p[0]), int(p[1])) if integer else (float(p[0]), float(p[1]))
     a = np.asarray(p, dtype=float).reshape(-1)
     if a.size != 2 or not np.isfinite(a).all():
@@ -120,8 +135,12 @@ def line_pixels(p0: Any, p1: Any, *, algorithm: LineAlgorithm = "bresenham") -> 
     result = _core.raster_line_pixels(x0, y0, x1, y1, algorithm)
     if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
         reference = _ref.bresenham if algorithm == "bresenham" else _ref.dda
-        result = verify("raster.line_pixels", result, lambda: reference(x0, y0, x1, y1),
-                        lambda got, exp: array_differences("pixels", got, exp))
+        result = verify(
+            "raster.line_pixels",
+            result,
+            lambda: reference(x0, y0, x1, y1),
+            lambda got, exp: array_differences("pixels", got, exp),
+        )
     return result
 
 
@@ -133,8 +152,12 @@ def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgo
     result = _core.raster_draw_line(image, x0, y0, x1, y1, _color(image, color), algorithm)
     if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
         reference = _ref.bresenham if algorithm == "bresenham" else _ref.dda
-        result = verify("raster.line", result, lambda: _ref.clip(reference(x0, y0, x1, y1), image.shape[:2]),
-                        lambda got, exp: array_differences("pixels", got, exp))
+        result = verify(
+            "raster.line",
+            result,
+            lambda: _ref.clip(reference(x0, y0, x1, y1), image.shape[:2]),
+            lambda got, exp: array_differences("pixels", got, exp),
+        )
     return result
 
 
@@ -189,8 +212,11 @@ def aa_line(image: np.ndarray, p0: Any, p1: Any, color: Any) -> Tuple[np.ndarray
             found = {}
             for (px, py), wt in zip(got[0].tolist(), got[1].tolist()):
                 found[(px, py)] = found.get((px, py), 0.0) + wt
-            return [f"pixel {p}: weight {found.get(p, 0.0)} != reference {expected.get(p, 0.0)}"
-                    for p in sorted(set(found) | set(expected)) if abs(found.get(p, 0.0) - expected.get(p, 0.0)) > 1e-6]
+            return [
+                f"pixel {p}: weight {found.get(p, 0.0)} != reference {expected.get(p, 0.0)}"
+                for p in sorted(set(found) | set(expected))
+                if abs(found.get(p, 0.0) - expected.get(p, 0.0)) > 1e-6
+            ]
 
         verify("raster.aa_line", (pixels, weights), reference, differences)
     return pixels, weights
@@ -214,8 +240,12 @@ def circle_pixels(center: Any, radius: int) -> np.ndarray:
     result = _conic_pixels(center, r, r, True)
     if r <= 2048:
         xc, yc = _point(center, "center")
-        result = verify("raster.circle_pixels", result, lambda: _ref.midpoint_circle(xc, yc, r),
-                        lambda got, exp: array_differences("pixels", got, exp))
+        result = verify(
+            "raster.circle_pixels",
+            result,
+            lambda: _ref.midpoint_circle(xc, yc, r),
+            lambda got, exp: array_differences("pixels", got, exp),
+        )
     return result
 
 
@@ -226,8 +256,12 @@ def ellipse_pixels(center: Any, rx: int, ry: int) -> np.ndarray:
     result = _conic_pixels(center, a, b, False)
     if a + b <= 2048:
         xc, yc = _point(center, "center")
-        result = verify("raster.ellipse_pixels", result, lambda: _ref.midpoint_ellipse(xc, yc, a, b),
-                        lambda got, exp: array_differences("pixels", got, exp))
+        result = verify(
+            "raster.ellipse_pixels",
+            result,
+            lambda: _ref.midpoint_ellipse(xc, yc, a, b),
+            lambda got, exp: array_differences("pixels", got, exp),
+        )
     return result
 
 
@@ -238,11 +272,19 @@ def _draw_conic(image, center, rx, ry, color, filled, circle) -> np.ndarray:
     if _small(image) and rx + ry <= 2048:
         outline = _ref.midpoint_circle(xc, yc, rx) if circle else _ref.midpoint_ellipse(xc, yc, rx, ry)
         if filled:
-            verify("raster.filled", _spans_to_mask(out, image.shape[:2]), lambda: _outline_fill(outline, image.shape[:2]),
-                   lambda got, exp: array_differences("mask", got, exp))
+            verify(
+                "raster.filled",
+                _spans_to_mask(out, image.shape[:2]),
+                lambda: _outline_fill(outline, image.shape[:2]),
+                lambda got, exp: array_differences("mask", got, exp),
+            )
         else:
-            verify("raster.outline", out, lambda: _ref.clip(outline, image.shape[:2]),
-                   lambda got, exp: array_differences("pixels", got, exp))
+            verify(
+                "raster.outline",
+                out,
+                lambda: _ref.clip(outline, image.shape[:2]),
+                lambda got, exp: array_differences("pixels", got, exp),
+            )
     return out
 
 
@@ -252,14 +294,14 @@ def _outline_fill(outline: np.ndarray, shape) -> np.ndarray:
     for y in np.unique(outline[:, 1]):
         if 0 <= y < shape[0]:
             xs = outline[outline[:, 1] == y, 0]
-            mask[y, max(xs.min(), 0):max(min(xs.max(), shape[1] - 1) + 1, 0)] = True
+            mask[y, max(xs.min(), 0) : max(min(xs.max(), shape[1] - 1) + 1, 0)] = True
     return mask
 
 
 def _spans_to_mask(spans: np.ndarray, shape) -> np.ndarray:
     mask = np.zeros(shape, dtype=bool)
     for y, x0, x1 in np.asarray(spans).tolist():
-        mask[y, x0:x1 + 1] = True
+        mask[y, x0 : x1 + 1] = True
     return mask
 
 
@@ -280,7 +322,7 @@ def ellipse(image: np.ndarray, center: Any, rx: int, ry: int, color: Any, *, fil
 def _rings(rings: Any) -> Tuple[np.ndarray, np.ndarray, List[np.ndarray]]:
     try:
         single = np.asarray(rings, dtype=float)
-    except (ValueError, TypeError):   # ragged: several rings
+    except (ValueError, TypeError):  # ragged: several rings
         single = None
     if single is not None and single.ndim == 2:
         rings = [single]
@@ -317,8 +359,12 @@ def polygon_mask(shape: Tuple[int, int], rings: Any, *, rule: str = "even-odd") 
     spans = _core.raster_polygon_spans(h, w, points, offsets, _rule(rule))
     mask = _spans_to_mask(spans, (h, w))
     if is_checked() and h * w <= _CHECK_PIXELS and len(points) <= 2000:
-        mask = verify("raster.polygon_mask", mask, lambda: _ref.polygon_mask((h, w), parts, rule),
-                      lambda got, exp: array_differences("mask", got, exp))
+        mask = verify(
+            "raster.polygon_mask",
+            mask,
+            lambda: _ref.polygon_mask((h, w), parts, rule),
+            lambda got, exp: array_differences("mask", got, exp),
+        )
     return mask
 
 
@@ -344,8 +390,12 @@ def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[in
     count, mask = _core.raster_fill(image, x, y, fill, int(connectivity), method, edge, paint)
     mask = mask.view(bool)
     if reference_input is not None:
-        verify("raster.fill", mask, lambda: _ref.flood_region(reference_input, (x, y), int(connectivity), edge, fill),
-               lambda got, exp: array_differences("mask", got, exp))
+        verify(
+            "raster.fill",
+            mask,
+            lambda: _ref.flood_region(reference_input, (x, y), int(connectivity), edge, fill),
+            lambda got, exp: array_differences("mask", got, exp),
+        )
     return int(count), mask
 
 
@@ -357,16 +407,24 @@ def flood_fill(image: np.ndarray, seed: Any, color: Any, *, connectivity: int = 
     return _fill(image, seed, color, connectivity, method, None, True)[0]
 
 
-def boundary_fill(image: np.ndarray, seed: Any, color: Any, boundary: Any, *, connectivity: int = 4,
-                  method: FillMethod = "span") -> int:
+def boundary_fill(
+    image: np.ndarray, seed: Any, color: Any, boundary: Any, *, connectivity: int = 4, method: FillMethod = "span"
+) -> int:
     """Boundary fill: paints ``color`` over the pixels connected to ``seed`` up to pixels of
     the ``boundary`` colour (and, as the classic test has it, pixels already of ``color``
     stop it too); returns the number painted. Connectivity and methods as :func:`flood_fill`."""
     return _fill(image, seed, color, connectivity, method, boundary, True)[0]
 
 
-def fill_region(image: np.ndarray, seed: Any, *, connectivity: int = 4, boundary: Any = None,
-                color: Any = 0, method: FillMethod = "span") -> np.ndarray:
+def fill_region(
+    image: np.ndarray,
+    seed: Any,
+    *,
+    connectivity: int = 4,
+    boundary: Any = None,
+    color: Any = 0,
+    method: FillMethod = "span",
+) -> np.ndarray:
     """The (H, W) bool region that :func:`flood_fill` (``boundary=None``) or
     :func:`boundary_fill` (stopping at ``boundary`` and ``color``) would paint, without painting."""
     return _fill(image, seed, color, connectivity, method, boundary, False)[1]

@@ -32,6 +32,7 @@ Checked mode compares with the numpy reference (:mod:`shapekit.reference.rays`) 
 limits ``rays.pairs`` (rays or points x triangles) and ``rays.quadric_points`` of
 :data:`shapekit.checked.LIMITS`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -159,8 +160,9 @@ class RayScene:
     direction length: each is mapped to an equivalent ray Embree can trace.
     """
 
-    def __init__(self, meshes: Any = (), transforms: Optional[Sequence[Any]] = None, quality: str = "medium",
-                 robust: bool = True) -> None:
+    def __init__(
+        self, meshes: Any = (), transforms: Optional[Sequence[Any]] = None, quality: str = "medium", robust: bool = True
+    ) -> None:
         self._scene = _core.RayScene(quality, robust)
         self._shapes: List[Union[_MeshEntry, dict]] = []
         meshes = _as_mesh_list(meshes)
@@ -245,8 +247,9 @@ class RayScene:
         return entry
 
     # ------------------------------------------------------------------ queries
-    def intersect(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None,
-                  fields: Sequence[str] = HIT_FIELDS) -> RayHits:
+    def intersect(
+        self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None, fields: Sequence[str] = HIT_FIELDS
+    ) -> RayHits:
         """First hit of each ray (see :class:`RayHits`). ``fields``: which of ``HIT_FIELDS``
         ("mesh_id", "face_id", "triangle", "u", "v", "normal") to compute besides ``t``, the
         others None: each costs a write of N values into new memory (all of them are 32 bytes
@@ -281,8 +284,9 @@ class RayScene:
         result = AllHits(*self._scene.all_hits(origins, directions, tnear, tfar))
         return _checks.rays.all_hits(result, self, origins, directions, tnear, tfar)
 
-    def contains(self, points: Any, mesh_id: Optional[int] = None, directions: int = 3,
-                 method: str = "vote+winding") -> np.ndarray:
+    def contains(
+        self, points: Any, mesh_id: Optional[int] = None, directions: int = 3, method: str = "vote+winding"
+    ) -> np.ndarray:
         """(N,) bool: the point is inside a shape of the scene, or of shape ``mesh_id`` only.
         ``method="vote"``: the parity of the hits along ``directions`` (1..7) fixed ray
         directions, the majority deciding (ties: outside), casting stopped once the majority is
@@ -357,9 +361,13 @@ class RayScene:
         if missing:
             raise ValueError(f"interpolate needs hits with {', '.join(missing)} (intersect's fields)")
         mesh_ids, face_ids, triangles, hit_u, hit_v = (
-            cast(np.ndarray, getattr(hits, f)) for f in ("mesh_id", "face_id", "triangle", "u", "v"))
-        per_mesh = attribute if isinstance(attribute, (dict, list, tuple)) else {
-            i: attribute for i, s in enumerate(self._shapes) if isinstance(s, _MeshEntry)}
+            cast(np.ndarray, getattr(hits, f)) for f in ("mesh_id", "face_id", "triangle", "u", "v")
+        )
+        per_mesh = (
+            attribute
+            if isinstance(attribute, (dict, list, tuple))
+            else {i: attribute for i, s in enumerate(self._shapes) if isinstance(s, _MeshEntry)}
+        )
         if isinstance(per_mesh, (list, tuple)):
             per_mesh = dict(enumerate(per_mesh))
         first = next((np.asarray(a) for a in per_mesh.values() if a is not None), None)
@@ -373,8 +381,10 @@ class RayScene:
             entry = self._mesh_entry(mesh_id)
             values = np.asarray(values, dtype=float)
             if len(values) != len(entry.vertices) or values.shape[1:] != tail:
-                raise ValueError(f"the attribute of mesh {mesh_id} has shape {values.shape}; "
-                                 f"expected ({len(entry.vertices)},) + {tail}")
+                raise ValueError(
+                    f"the attribute of mesh {mesh_id} has shape {values.shape}; "
+                    f"expected ({len(entry.vertices)},) + {tail}"
+                )
             rows = np.flatnonzero(mesh_ids == mesh_id)
             if not len(rows):
                 continue
@@ -452,4 +462,3 @@ def _as_mesh_list(meshes) -> list:
 
 def _as_points(points) -> np.ndarray:
     return vertex_array(points, "points")
-

@@ -29,6 +29,7 @@ no gaps and draw no pixel twice. Depth is linear in screen space; attributes (co
 normals, positions) are interpolated perspective-correctly. Work is split over 32x32 tiles
 with TBB, each tile owning its pixels.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -49,9 +50,33 @@ from ._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, Sp
 from .checked import array_differences, verify
 from .mesh import as_mesh
 
-__all__ = ["Camera", "DirectionalLight", "PointLight", "RenderResult", "render_mesh", "rasterize", "BSPTree", "unit_depth",
-           "corner_normals", "three_point_lights", "render_points", "picture", "wireframe", "render_volume", "save_image",
-           "ALGORITHMS", "visibility_differences", "primary_rays", "show", "png_bytes", "back_faces", "fan_triangulate", "save_png", "CHECK_MAX_PIXELS", "CHECK_MAX_TRIANGLES"]
+__all__ = [
+    "Camera",
+    "DirectionalLight",
+    "PointLight",
+    "RenderResult",
+    "render_mesh",
+    "rasterize",
+    "BSPTree",
+    "unit_depth",
+    "corner_normals",
+    "three_point_lights",
+    "render_points",
+    "picture",
+    "wireframe",
+    "render_volume",
+    "save_image",
+    "ALGORITHMS",
+    "visibility_differences",
+    "primary_rays",
+    "show",
+    "png_bytes",
+    "back_faces",
+    "fan_triangulate",
+    "save_png",
+    "CHECK_MAX_PIXELS",
+    "CHECK_MAX_TRIANGLES",
+]
 
 MAX_IMAGE_SIZE = 16384
 # Checked mode compares with the numpy reference only for images and meshes this small.
@@ -118,8 +143,10 @@ class Camera:
         if self.far / self.near > _MAX_DEPTH_RATIO:
             # The projection's depth terms scale with near / far: beyond this every depth rounds
             # to one value (or underflows) and the image is silently wrong.
-            raise ValueError(f"Camera: far / near = {self.far / self.near:.3g} exceeds {_MAX_DEPTH_RATIO:.0e}, "
-                             f"which leaves no depth resolution; raise near (got near={self.near}, far={self.far})")
+            raise ValueError(
+                f"Camera: far / near = {self.far / self.near:.3g} exceeds {_MAX_DEPTH_RATIO:.0e}, "
+                f"which leaves no depth resolution; raise near (got near={self.near}, far={self.far})"
+            )
         if self.ortho_height is not None:
             self.ortho_height = float(self.ortho_height)
             if not (math.isfinite(self.ortho_height) and self.ortho_height > 0):
@@ -236,8 +263,9 @@ class Camera:
         return cls(position=t + distance * d, target=t, up=up, **kwargs)
 
     @classmethod
-    def two_point(cls, target: Any = (0.0, 0.0, 0.0), distance: float = 3.0, azimuth: float = math.radians(30.0),
-                  **kwargs: Any) -> "Camera":
+    def two_point(
+        cls, target: Any = (0.0, 0.0, 0.0), distance: float = 3.0, azimuth: float = math.radians(30.0), **kwargs: Any
+    ) -> "Camera":
         """Two-point perspective: a horizontal view direction at ``azimuth`` (radians, not a
         multiple of pi/2) from the +z axis about the vertical y axis.
 
@@ -250,8 +278,14 @@ class Camera:
         return cls(position=t + distance * d, target=t, up=(0.0, 1.0, 0.0), **kwargs)
 
     @classmethod
-    def three_point(cls, target: Any = (0.0, 0.0, 0.0), distance: float = 3.0, azimuth: float = math.radians(30.0),
-                    elevation: float = math.radians(30.0), **kwargs: Any) -> "Camera":
+    def three_point(
+        cls,
+        target: Any = (0.0, 0.0, 0.0),
+        distance: float = 3.0,
+        azimuth: float = math.radians(30.0),
+        elevation: float = math.radians(30.0),
+        **kwargs: Any,
+    ) -> "Camera":
         """Three-point perspective: the eye is raised by ``elevation`` (radians, 0 < |e| < pi/2)
         above the horizontal direction at ``azimuth``; the view direction has three non-zero
         components, so the image plane cuts all three axes and each gets a vanishing point."""
@@ -275,9 +309,15 @@ class Camera:
         d = _vec3(direction, "direction")
         d = d / np.linalg.norm(d)
         up = kwargs.pop("up", (0.0, 1.0, 0.0))
-        return cls(position=centre + dist * d, target=centre, up=up, fov_y=fov,
-                   near=kwargs.pop("near", max(dist - 2 * radius, dist * 1e-3)),
-                   far=kwargs.pop("far", dist + 2 * radius), **kwargs)
+        return cls(
+            position=centre + dist * d,
+            target=centre,
+            up=up,
+            fov_y=fov,
+            near=kwargs.pop("near", max(dist - 2 * radius, dist * 1e-3)),
+            far=kwargs.pop("far", dist + 2 * radius),
+            **kwargs,
+        )
 
 
 # ---------------------------------------------------------------------------------- lights
@@ -405,9 +445,19 @@ class RasterBuffers:
         return unit_depth(self.depth)
 
 
-def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None, attributes: Any = None, *,
-              cull_backfaces: bool = True, depth_test: bool = True, count_coverage: bool = False,
-              algorithm: str = "zbuffer", quads: Optional[Tuple[Any, Any, Any]] = None) -> RasterBuffers:
+def rasterize(
+    camera: Camera,
+    vertices: Any,
+    triangles: Any,
+    face_id: Any = None,
+    attributes: Any = None,
+    *,
+    cull_backfaces: bool = True,
+    depth_test: bool = True,
+    count_coverage: bool = False,
+    algorithm: str = "zbuffer",
+    quads: Optional[Tuple[Any, Any, Any]] = None,
+) -> RasterBuffers:
     """Rasterize (n, 3) world ``vertices`` / (m, 3) ``triangles`` through ``camera`` in C++.
 
     ``face_id`` (m,) labels each triangle in the face buffer (default: its index);
@@ -439,27 +489,42 @@ def rasterize(camera: Camera, vertices: Any, triangles: Any, face_id: Any = None
     if quads is not None:
         if algorithm != "abuffer" or not depth_test or count_coverage:
             raise ValueError("quads shade bilinearly in the A-buffer only (algorithm='abuffer', depth_test=True)")
-        quads = (np.ascontiguousarray(quads[0], dtype=np.int32), np.ascontiguousarray(quads[1], dtype=np.float64),
-                 np.ascontiguousarray(quads[2], dtype=np.float32))
+        quads = (
+            np.ascontiguousarray(quads[0], dtype=np.int32),
+            np.ascontiguousarray(quads[1], dtype=np.float64),
+            np.ascontiguousarray(quads[2], dtype=np.float32),
+        )
     if algorithm == "zbuffer" or not depth_test or count_coverage:
-        out = _core.render_rasterize(clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test,
-                                     count_coverage)
+        out = _core.render_rasterize(
+            clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test, count_coverage
+        )
     else:
-        out = _core.render_visible_surface(algorithm, clip, tris, fid, attr, camera.width, camera.height,
-                                           cull_backfaces, quads)
-    result = RasterBuffers(out["depth"], out["face"], out["attributes"], out.get("coverage"), dict(out["stats"]),
-                           out.get("rgba"))
+        out = _core.render_visible_surface(
+            algorithm, clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, quads
+        )
+    result = RasterBuffers(
+        out["depth"], out["face"], out["attributes"], out.get("coverage"), dict(out["stats"]), out.get("rgba")
+    )
     if camera.width * camera.height <= CHECK_MAX_PIXELS and len(tris) <= CHECK_MAX_TRIANGLES:
         from .reference import rendering as _reference
-        verify(f"render.rasterize ({algorithm})", result,
-               lambda: _reference.rasterize(clip, tris, fid, attr, camera.width, camera.height,
-                                            cull_backfaces=cull_backfaces, depth_test=depth_test),
-               lambda got, exp: _raster_differences(got, exp, algorithm if depth_test else "zbuffer"))
+
+        verify(
+            f"render.rasterize ({algorithm})",
+            result,
+            lambda: _reference.rasterize(
+                clip, tris, fid, attr, camera.width, camera.height, cull_backfaces=cull_backfaces, depth_test=depth_test
+            ),
+            lambda got, exp: _raster_differences(got, exp, algorithm if depth_test else "zbuffer"),
+        )
         if algorithm == "abuffer":
-            verify("render A-buffer colours", result,
-                   lambda: _reference.abuffer(clip, tris, fid, attr, camera.width, camera.height,
-                                              cull_backfaces=cull_backfaces, quads=quads),
-                   lambda got, exp: array_differences("rgba", got.rgba, exp["rgba"], rtol=0, atol=1e-5))
+            verify(
+                "render A-buffer colours",
+                result,
+                lambda: _reference.abuffer(
+                    clip, tris, fid, attr, camera.width, camera.height, cull_backfaces=cull_backfaces, quads=quads
+                ),
+                lambda got, exp: array_differences("rgba", got.rgba, exp["rgba"], rtol=0, atol=1e-5),
+            )
     return result
 
 
@@ -470,8 +535,12 @@ SPLIT_PIXEL_FRACTION = 0.002
 TIE_DEPTH = 1e-5
 
 
-def visibility_differences(face: np.ndarray, depth: np.ndarray, ref_face: np.ndarray, ref_depth: np.ndarray,
-                           ) -> Tuple[int, int]:
+def visibility_differences(
+    face: np.ndarray,
+    depth: np.ndarray,
+    ref_face: np.ndarray,
+    ref_depth: np.ndarray,
+) -> Tuple[int, int]:
     """(ties, others): pixels whose face id differs from the reference z-buffer's, split into
     depth ties (|depth - reference depth| <= TIE_DEPTH, either surface is right) and the rest."""
     differ = face != ref_face
@@ -490,12 +559,16 @@ def _raster_differences(got: RasterBuffers, expected: Dict[str, np.ndarray], alg
         return found
     _ties, others = visibility_differences(got.face, got.depth, expected["face"], expected["depth"])
     allowed = int(SPLIT_PIXEL_FRACTION * (expected["face"] >= 0).sum()) + 2 if algorithm == "painter" else 0
-    found = [f"face: {others} pixels differ from the z-buffer without a depth tie (allowed {allowed})"] \
-        if others > allowed else []
+    found = (
+        [f"face: {others} pixels differ from the z-buffer without a depth tie (allowed {allowed})"]
+        if others > allowed
+        else []
+    )
     same = got.face == expected["face"]
     # Split pieces of a non-planar polygon may show its other fan triangle along a split line.
-    found += array_differences("depth", got.depth[same], expected["depth"][same], rtol=0.0,
-                               atol=TIE_DEPTH if algorithm == "painter" else 1e-6)
+    found += array_differences(
+        "depth", got.depth[same], expected["depth"][same], rtol=0.0, atol=TIE_DEPTH if algorithm == "painter" else 1e-6
+    )
     return found
 
 
@@ -530,21 +603,48 @@ def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.nda
     return kind, vec, rgb
 
 
-def _shading_args(eye: Optional[np.ndarray], forward: np.ndarray, lights: Sequence[Any], ambient: float,
-                  diffuse: float, specular: float, shininess: float, specular_model: str = "blinn") -> Dict[str, Any]:
+def _shading_args(
+    eye: Optional[np.ndarray],
+    forward: np.ndarray,
+    lights: Sequence[Any],
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    specular_model: str = "blinn",
+) -> Dict[str, Any]:
     kind, vec, rgb = _light_arrays(lights)
     for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular), ("shininess", shininess)):
         if not (math.isfinite(float(value)) and float(value) >= 0):
             raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return dict(ambient=float(ambient), diffuse=float(diffuse), specular=float(specular), shininess=float(shininess),
-                eye=None if eye is None else np.asarray(eye, float), forward=np.asarray(forward, float),
-                light_kind=kind, light_vector=vec, light_rgb=rgb, specular_model=str(specular_model))
+    return dict(
+        ambient=float(ambient),
+        diffuse=float(diffuse),
+        specular=float(specular),
+        shininess=float(shininess),
+        eye=None if eye is None else np.asarray(eye, float),
+        forward=np.asarray(forward, float),
+        light_kind=kind,
+        light_vector=vec,
+        light_rgb=rgb,
+        specular_model=str(specular_model),
+    )
 
 
-def _shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optional[np.ndarray],
-           forward: np.ndarray, lights: Sequence[Any], ambient: float, diffuse: float, specular: float,
-           shininess: float, visibility: Optional[Sequence[np.ndarray]] = None,
-           specular_model: str = "blinn") -> np.ndarray:
+def _shade(
+    base: np.ndarray,
+    normal: np.ndarray,
+    points: np.ndarray,
+    eye: Optional[np.ndarray],
+    forward: np.ndarray,
+    lights: Sequence[Any],
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    visibility: Optional[Sequence[np.ndarray]] = None,
+    specular_model: str = "blinn",
+) -> np.ndarray:
     """Phong reflection in C++ (shading.hpp), the highlight from Blinn's half vector or Phong's
     reflection vector (``specular_model``): (n, 3) float64 colours of (n, 3) points with unit
     normals and (n, 3) or (3,) base colours; each light's term is scaled by ``visibility[i]``
@@ -554,22 +654,46 @@ def _shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Option
     normal = np.ascontiguousarray(normal, dtype=np.float64).reshape(-1, 3)
     base_arr = np.asarray(base, dtype=np.float64)
     base_arr = np.ascontiguousarray(base_arr.reshape(-1) if base_arr.size == 3 else base_arr.reshape(-1, 3))
-    vis = None if visibility is None else np.ascontiguousarray(np.asarray(visibility, dtype=np.uint8).reshape(
-        len(lights), len(points)))
+    vis = (
+        None
+        if visibility is None
+        else np.ascontiguousarray(np.asarray(visibility, dtype=np.uint8).reshape(len(lights), len(points)))
+    )
     args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess, specular_model)
     out = _core.render_shade_points(normal, points, base_arr, vis, **args)
     if len(points) <= CHECK_MAX_PIXELS:
         from .reference import rendering as _reference
-        verify("render shading", out,
-               lambda: _reference.shade(base_arr if base_arr.ndim == 2 else base_arr[None, :], normal, points, eye,
-                                        forward, lights, ambient, diffuse, specular, shininess, visibility,
-                                        specular_model),
-               lambda got, exp: array_differences("rgb", got, exp, rtol=1e-9, atol=1e-12))
+
+        verify(
+            "render shading",
+            out,
+            lambda: _reference.shade(
+                base_arr if base_arr.ndim == 2 else base_arr[None, :],
+                normal,
+                points,
+                eye,
+                forward,
+                lights,
+                ambient,
+                diffuse,
+                specular,
+                shininess,
+                visibility,
+                specular_model,
+            ),
+            lambda got, exp: array_differences("rgb", got, exp, rtol=1e-9, atol=1e-12),
+        )
     return out
 
 
-def _shade_image(shading: str, buffers: RasterBuffers, flat: Optional[Tuple[np.ndarray, ...]], background: Any,
-                 dtype: Any, shade: Dict[str, Any]) -> np.ndarray:
+def _shade_image(
+    shading: str,
+    buffers: RasterBuffers,
+    flat: Optional[Tuple[np.ndarray, ...]],
+    background: Any,
+    dtype: Any,
+    shade: Dict[str, Any],
+) -> np.ndarray:
     """(H, W, 3) image from the face-id and attribute buffers, shaded in C++ (see shading.hpp).
     ``flat``: (face normals (F, 3), vertices (n, 3), offsets, indices, vertex colours (n, 3) or
     (3,)); the C++ side lights each face at its centroid, evaluating only faces that show."""
@@ -584,18 +708,27 @@ def _shade_image(shading: str, buffers: RasterBuffers, flat: Optional[Tuple[np.n
     as_float = np.dtype(dtype) != np.uint8
     bg = _vec3(background, "background")
     args = _shading_args(**shade)
-    image = _core.render_shade_image(shading, buffers.face, buffers.attributes, fn, verts, off, idx, vb, bg, as_float,
-                                     **args)
+    image = _core.render_shade_image(
+        shading, buffers.face, buffers.attributes, fn, verts, off, idx, vb, bg, as_float, **args
+    )
     if buffers.face.size <= CHECK_MAX_PIXELS:
         from .reference import rendering as _reference
+
         def reference():
             points = _face_means(verts, off, idx) if shading == "flat" else None
             base = (_face_means(vb, off, idx) if vb.ndim == 2 else vb) if shading == "flat" else None
-            return _reference.shade_image(shading, buffers.face, buffers.attributes, fn, points, base, bg, as_float,
-                                          **shade)
-        verify("render shade_image", image, reference,
-               lambda got, exp: array_differences("image", got.astype(float), exp.astype(float), rtol=0,
-                                                  atol=1.0 if not as_float else 1e-6))
+            return _reference.shade_image(
+                shading, buffers.face, buffers.attributes, fn, points, base, bg, as_float, **shade
+            )
+
+        verify(
+            "render shade_image",
+            image,
+            reference,
+            lambda got, exp: array_differences(
+                "image", got.astype(float), exp.astype(float), rtol=0, atol=1.0 if not as_float else 1e-6
+            ),
+        )
     return image
 
 
@@ -648,17 +781,31 @@ class BSPTree:
         """Paint the pieces back to front (attributes: (n_vertices, k) per-vertex values).
         Checked mode compares with the numpy z-buffer like :func:`rasterize` (split lines
         may differ on at most 0.2% of the covered pixels)."""
-        attr = None if attributes is None else np.ascontiguousarray(attributes, np.float32).reshape(len(self.vertices), -1)
-        out = self._tree.render(np.ascontiguousarray(camera.clip_matrix), self.eye(camera), self.face_id, attr,
-                                camera.width, camera.height, cull_backfaces)
+        attr = (
+            None if attributes is None else np.ascontiguousarray(attributes, np.float32).reshape(len(self.vertices), -1)
+        )
+        out = self._tree.render(
+            np.ascontiguousarray(camera.clip_matrix),
+            self.eye(camera),
+            self.face_id,
+            attr,
+            camera.width,
+            camera.height,
+            cull_backfaces,
+        )
         result = RasterBuffers(out["depth"], out["face"], out["attributes"], None, dict(out["stats"]))
         if camera.width * camera.height <= CHECK_MAX_PIXELS and len(self.triangles) <= CHECK_MAX_TRIANGLES:
             from .reference import rendering as _reference
+
             clip = camera.to_clip(self.vertices)
-            verify("render BSP tree", result,
-                   lambda: _reference.rasterize(clip, self.triangles, self.face_id, attr, camera.width, camera.height,
-                                                cull_backfaces=cull_backfaces),
-                   lambda got, exp: _raster_differences(got, exp, "painter"))
+            verify(
+                "render BSP tree",
+                result,
+                lambda: _reference.rasterize(
+                    clip, self.triangles, self.face_id, attr, camera.width, camera.height, cull_backfaces=cull_backfaces
+                ),
+                lambda got, exp: _raster_differences(got, exp, "painter"),
+            )
         return result
 
 
@@ -669,8 +816,10 @@ def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndar
     if a.ndim == 0:
         a = np.full(n_faces, float(a))
     if a.shape not in ((n_faces,), (n_vertices,)):
-        raise ValueError(f"opacity must be a number, one value per face ({n_faces}) or per vertex ({n_vertices}), "
-                         f"got shape {a.shape}")
+        raise ValueError(
+            f"opacity must be a number, one value per face ({n_faces}) or per vertex ({n_vertices}), "
+            f"got shape {a.shape}"
+        )
     bad = np.flatnonzero(~((a >= 0) & (a <= 1)))
     if bad.size:
         raise ValueError(f"opacity {int(bad[0])} is {a[bad[0]]}, not in [0, 1]")
@@ -690,9 +839,11 @@ def three_point_lights(camera: Camera) -> List[DirectionalLight]:
     def shining(towards_light, intensity):  # a light placed along towards_light, shining back
         return DirectionalLight(direction=-np.asarray(towards_light, float), intensity=intensity)
 
-    return [shining(-forward - 0.8 * right + 0.9 * up, 0.8),
-            shining(-forward + 0.9 * right - 0.3 * up, 0.35),
-            shining(forward + 0.6 * up, 0.45)]
+    return [
+        shining(-forward - 0.8 * right + 0.9 * up, 0.8),
+        shining(-forward + 0.9 * right - 0.3 * up, 0.35),
+        shining(forward + 0.6 * up, 0.45),
+    ]
 
 
 def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
@@ -719,8 +870,9 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     following = np.arange(1, len(idx) + 1)
     following[offsets[1:] - 1] = offsets[:-1]
     edge_cross = np.cross(local, local[following])
-    weighted = 0.5 * np.stack([np.bincount(face_of_corner, weights=edge_cross[:, k], minlength=len(sizes))
-                               for k in range(3)], axis=1)
+    weighted = 0.5 * np.stack(
+        [np.bincount(face_of_corner, weights=edge_cross[:, k], minlength=len(sizes)) for k in range(3)], axis=1
+    )
     cos_limit = math.cos(math.radians(angle)) - 1e-12
     # Pairs (corner, other corner at the same vertex), built block by block of corners grouped
     # by vertex: sum over vertices of valence^2 pairs in all, at most ~8M at a time.
@@ -744,13 +896,30 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     return np.where(length > 0, total / np.where(length > 0, length, 1.0), fallback)
 
 
-def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional[Shading] = None,
-                algorithm: RenderAlgorithm = "zbuffer", lights: Optional[Iterable[Any]] = None, color: Any = (0.8, 0.8, 0.8),
-                ambient: float = 0.15, diffuse: float = 0.85, specular: float = 0.0, shininess: float = 32.0,
-                specular_model: SpecularModel = "blinn", background: Any = (1.0, 1.0, 1.0), cull_backfaces: bool = True,
-                dtype: Any = np.uint8, return_buffers: bool = False, opacity: Any = 1.0,
-                bsp: Optional[BSPTree] = None, shadows: bool = True, samples: int = 1,
-                feature_angle: Optional[float] = 30.0, quads: QuadInterpolation = "triangles") -> Union[np.ndarray, RenderResult]:
+def render_mesh(
+    mesh: Any,
+    camera: Optional[Camera] = None,
+    *,
+    shading: Optional[Shading] = None,
+    algorithm: RenderAlgorithm = "zbuffer",
+    lights: Optional[Iterable[Any]] = None,
+    color: Any = (0.8, 0.8, 0.8),
+    ambient: float = 0.15,
+    diffuse: float = 0.85,
+    specular: float = 0.0,
+    shininess: float = 32.0,
+    specular_model: SpecularModel = "blinn",
+    background: Any = (1.0, 1.0, 1.0),
+    cull_backfaces: bool = True,
+    dtype: Any = np.uint8,
+    return_buffers: bool = False,
+    opacity: Any = 1.0,
+    bsp: Optional[BSPTree] = None,
+    shadows: bool = True,
+    samples: int = 1,
+    feature_angle: Optional[float] = 30.0,
+    quads: QuadInterpolation = "triangles",
+) -> Union[np.ndarray, RenderResult]:
     """Render a :class:`shapekit.Mesh` (a ``(vertices, faces)`` pair, or for ray tracing a
     :class:`shapekit.RayScene`) through ``camera``.
 
@@ -821,24 +990,56 @@ def render_mesh(mesh: Any, camera: Optional[Camera] = None, *, shading: Optional
     if lights is not None:
         lights = list(lights)
         if not lights:
-            warnings.warn("render: lights=[] leaves only the ambient term" + (
-                " and ambient=0, so every surface renders black" if ambient == 0 else
-                ", so surfaces render as a flat silhouette") + "; omit lights for the default", RuntimeWarning,
-                stacklevel=2)
+            warnings.warn(
+                "render: lights=[] leaves only the ambient term"
+                + (
+                    " and ambient=0, so every surface renders black"
+                    if ambient == 0
+                    else ", so surfaces render as a flat silhouette"
+                )
+                + "; omit lights for the default",
+                RuntimeWarning,
+                stacklevel=2,
+            )
     if not isinstance(camera, Camera):
         raise TypeError(f"camera must be a shapekit.Camera, got {type(camera).__name__}")
-    fine = camera if samples == 1 else dataclasses.replace(camera, width=camera.width * samples,
-                                                           height=camera.height * samples)
-    result = _render(mesh, fine, shading, algorithm, lights, color, ambient, diffuse, specular, shininess,
-                     specular_model, background, cull_backfaces, dtype if samples == 1 else np.float32, opacity, bsp,
-                     shadows, feature_angle, quads)
+    fine = (
+        camera
+        if samples == 1
+        else dataclasses.replace(camera, width=camera.width * samples, height=camera.height * samples)
+    )
+    result = _render(
+        mesh,
+        fine,
+        shading,
+        algorithm,
+        lights,
+        color,
+        ambient,
+        diffuse,
+        specular,
+        shininess,
+        specular_model,
+        background,
+        cull_backfaces,
+        dtype if samples == 1 else np.float32,
+        opacity,
+        bsp,
+        shadows,
+        feature_angle,
+        quads,
+    )
     if samples > 1:
         result = _downsample(result, samples, dtype)
     if not (result.face_id >= 0).any():
         lo, hi = _extent(mesh)
-        warnings.warn(f"render: nothing is in view of the camera (at {np.round(camera.position, 6).tolist()}, looking "
-                      f"at {np.round(camera.target, 6).tolist()}; the object spans {lo} .. {hi}); "
-                      "camera=None frames the object", RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"render: nothing is in view of the camera (at {np.round(camera.position, 6).tolist()}, looking "
+            f"at {np.round(camera.target, 6).tolist()}; the object spans {lo} .. {hi}); "
+            "camera=None frames the object",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     return result if return_buffers else result.image
 
 
@@ -859,14 +1060,36 @@ def _downsample(result: RenderResult, samples: int, dtype: Any) -> RenderResult:
     image = result.image.reshape(h, samples, w, samples, -1).mean(axis=(1, 3), dtype=np.float64)
     centre = samples // 2
     pick = (slice(centre, None, samples), slice(centre, None, samples))
-    return RenderResult(_to_image(image, dtype), result.depth[pick].copy(), result.face_id[pick].copy(),
-                        result.normal[pick].copy(), result.stats)
+    return RenderResult(
+        _to_image(image, dtype),
+        result.depth[pick].copy(),
+        result.face_id[pick].copy(),
+        result.normal[pick].copy(),
+        result.stats,
+    )
 
 
-def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Optional[List[Any]], color: Any,
-            ambient: float, diffuse: float, specular: float, shininess: float, specular_model: str, background: Any,
-            cull_backfaces: bool, dtype: Any, opacity: Any, bsp: Optional[BSPTree], shadows: bool,
-            feature_angle: Optional[float], quads: str) -> RenderResult:
+def _render(
+    mesh: Any,
+    camera: Camera,
+    shading: str,
+    algorithm: str,
+    lights: Optional[List[Any]],
+    color: Any,
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    specular_model: str,
+    background: Any,
+    cull_backfaces: bool,
+    dtype: Any,
+    opacity: Any,
+    bsp: Optional[BSPTree],
+    shadows: bool,
+    feature_angle: Optional[float],
+    quads: str,
+) -> RenderResult:
     """render_mesh for a camera and shading already settled, always with its buffers."""
     return_buffers = True
     if shading not in ("flat", "gouraud", "phong"):
@@ -881,27 +1104,38 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
             raise TypeError(f"lights must be DirectionalLight or PointLight objects, got {type(light).__name__}")
     eye = None if camera.orthographic else camera.position
     if specular_model not in SPECULAR_MODELS:
-        raise ValueError(f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), "
-                         f"got {specular_model!r}")
-    shade = dict(lights=lights, ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess,
-                 eye=eye, forward=camera.forward, specular_model=specular_model)
+        raise ValueError(
+            f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), got {specular_model!r}"
+        )
+    shade = dict(
+        lights=lights,
+        ambient=ambient,
+        diffuse=diffuse,
+        specular=specular,
+        shininess=shininess,
+        eye=eye,
+        forward=camera.forward,
+        specular_model=specular_model,
+    )
     from .csg import Tree
     from .rays import RayScene
 
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
             raise ValueError("a RayScene renders only with algorithm='raytrace'")
-        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, return_buffers, shadows,
-                         quads)
+        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, return_buffers, shadows, quads)
     if isinstance(mesh, Tree):
         if algorithm != "raytrace" or shading != "flat":
-            raise ValueError("a CSG tree renders directly only with algorithm='raytrace' and shading='flat'; "
-                             "rasterize tree.evaluate() for the other algorithms")
+            raise ValueError(
+                "a CSG tree renders directly only with algorithm='raytrace' and shading='flat'; "
+                "rasterize tree.evaluate() for the other algorithms"
+            )
         return _raytrace_tree(mesh, camera, shade, color, background, dtype, return_buffers, shadows)
     mesh = _as_mesh(mesh)
     if algorithm == "raytrace":
-        return _raytrace(RayScene(mesh), mesh, camera, shading, shade, color, background, dtype, return_buffers,
-                         shadows, quads)
+        return _raytrace(
+            RayScene(mesh), mesh, camera, shading, shade, color, background, dtype, return_buffers, shadows, quads
+        )
     if algorithm == "abuffer" and shading == "phong":
         raise ValueError("the A-buffer shades fragments from vertex or face colours: use shading='flat' or 'gouraud'")
     v, off, idx = np.asarray(mesh.vertices, dtype=np.float64), mesh.face_offsets, mesh.face_indices
@@ -920,8 +1154,11 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
         corner = _fan_corners(off, tris, tri_face)
         corner_frame = (normals, v[idx], base_v[idx])
         if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
-            v, base_v, vertex_normals = v[idx][corner].reshape(-1, 3), base_v[idx][corner].reshape(-1, 3), \
-                normals[corner].reshape(-1, 3)
+            v, base_v, vertex_normals = (
+                v[idx][corner].reshape(-1, 3),
+                base_v[idx][corner].reshape(-1, 3),
+                normals[corner].reshape(-1, 3),
+            )
             tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
 
     if shading == "gouraud":
@@ -949,15 +1186,24 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
             # Quad faces blend their four corners' colours bilinearly (the world point in attributes 4..6).
             rgba = np.concatenate([rgba, corner_v], axis=1)
             corner_alpha = alpha[np.repeat(np.arange(n_faces), np.diff(off))] if per_face else alpha[idx]
-            corner_rgba = np.concatenate([_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade),
-                                          corner_alpha[:, None]], axis=1)
+            corner_rgba = np.concatenate(
+                [_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade), corner_alpha[:, None]], axis=1
+            )
             quad_faces = np.flatnonzero(np.diff(off) == 4)
             face_quad = np.full(n_faces, -1, np.int32)
             face_quad[quad_faces] = np.arange(len(quad_faces))
             corners = off[quad_faces][:, None] + np.arange(4)
             quad_rows = (face_quad, mesh.vertices[idx[corners]], corner_rgba[corners])
-        buffers = rasterize(camera, corner_v, corner_tris, tri_face, rgba, cull_backfaces=cull_backfaces,
-                            algorithm="abuffer", quads=quad_rows)
+        buffers = rasterize(
+            camera,
+            corner_v,
+            corner_tris,
+            tri_face,
+            rgba,
+            cull_backfaces=cull_backfaces,
+            algorithm="abuffer",
+            quads=quad_rows,
+        )
         image = _to_image(buffers.rgba, dtype)
         drawn = buffers.face >= 0
         if not return_buffers:
@@ -974,8 +1220,11 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     else:
         buffers = rasterize(camera, v, tris, tri_face, attrs, cull_backfaces=cull_backfaces, algorithm=algorithm)
     if quads == "bilinear" and shading != "flat":
-        corner_attrs = (_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade) if shading == "gouraud"
-                        else np.concatenate(corner_frame, axis=1))
+        corner_attrs = (
+            _shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade)
+            if shading == "gouraud"
+            else np.concatenate(corner_frame, axis=1)
+        )
         _bilinear_quad_pixels(buffers, camera, mesh.vertices, off, idx, corner_attrs)
 
     face = buffers.face
@@ -996,9 +1245,17 @@ def _render(mesh: Any, camera: Camera, shading: str, algorithm: str, lights: Opt
     return RenderResult(image, buffers.depth, face, normal, buffers.stats)
 
 
-def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: HiddenLines = "remove", color: Any = (0.0, 0.0, 0.0),
-              hidden_color: Any = (0.6, 0.6, 0.6), background: Any = (1.0, 1.0, 1.0), tolerance: float = 1e-3,
-              return_visibility: bool = False) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+def wireframe(
+    mesh: Any,
+    camera: Optional[Camera] = None,
+    *,
+    hidden: HiddenLines = "remove",
+    color: Any = (0.0, 0.0, 0.0),
+    hidden_color: Any = (0.6, 0.6, 0.6),
+    background: Any = (1.0, 1.0, 1.0),
+    tolerance: float = 1e-3,
+    return_visibility: bool = False,
+) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """A line drawing of ``mesh``'s edges: the (H, W, 3) uint8 image through ``camera``
     (default: framed as :func:`render_mesh` frames a mesh).
 
@@ -1052,23 +1309,38 @@ def wireframe(mesh: Any, camera: Optional[Camera] = None, *, hidden: HiddenLines
         slope = _depth_slope(front)
         theirs = front[row[inside], col[inside]]
         ours = camera.linear_depth(samples[inside, 2])
-        visible[inside] = ~np.isfinite(theirs) | (ours <= theirs * (1.0 + tolerance) + 1.5 * slope[row[inside], col[inside]])
+        visible[inside] = ~np.isfinite(theirs) | (
+            ours <= theirs * (1.0 + tolerance) + 1.5 * slope[row[inside], col[inside]]
+        )
     fraction = np.zeros(len(edges))
     fraction[keep] = np.bincount(edge, weights=visible & inside, minlength=len(pa)) / np.maximum(
-        np.bincount(edge, weights=inside, minlength=len(pa)), 1)
+        np.bincount(edge, weights=inside, minlength=len(pa)), 1
+    )
     draw = inside & visible
     if hidden == "dashed":
-        dashes = inside & ~visible & ((np.arange(len(samples)) - np.repeat(np.cumsum(steps) - steps, steps)) // 4 % 2 == 0)
+        dashes = (
+            inside & ~visible & ((np.arange(len(samples)) - np.repeat(np.cumsum(steps) - steps, steps)) // 4 % 2 == 0)
+        )
         image[row[dashes], col[dashes]] = _vec3(hidden_color, "hidden_color")
     image[row[draw], col[draw]] = _vec3(color, "color")
     image = _to_image(image, np.uint8)
     return (image, fraction) if return_visibility else image
 
 
-def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optional[VolumeRenderMode] = None,
-                  color: Any = (0.8, 0.8, 0.8), background: Any = (1.0, 1.0, 1.0), lights: Optional[Iterable[Any]] = None,
-                  ambient: float = 0.15, diffuse: float = 0.85, absorption: float = 1.0, step: Optional[float] = None,
-                  return_buffers: bool = False) -> Union[np.ndarray, RenderResult]:
+def render_volume(
+    volume: Any,
+    camera: Optional[Camera] = None,
+    *,
+    mode: Optional[VolumeRenderMode] = None,
+    color: Any = (0.8, 0.8, 0.8),
+    background: Any = (1.0, 1.0, 1.0),
+    lights: Optional[Iterable[Any]] = None,
+    ambient: float = 0.15,
+    diffuse: float = 0.85,
+    absorption: float = 1.0,
+    step: Optional[float] = None,
+    return_buffers: bool = False,
+) -> Union[np.ndarray, RenderResult]:
     """Ray marching a :class:`shapekit.volume.Volume` directly, without meshing it: the (H, W, 3)
     uint8 image through ``camera`` (default: framed on the volume's active voxels, three-point
     lights).
@@ -1114,8 +1386,9 @@ def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optiona
             facing = np.where(np.einsum("ij,ij->i", n, directions[hit]) > 0, -1.0, 1.0)[:, None]
             base = np.broadcast_to(_vec3(color, "color"), n.shape)
             eye = None if camera.orthographic else camera.position
-            image[hit] = _shade(base, n * facing, hits.point[hit], eye, camera.forward, lights, ambient, diffuse, 0.0,
-                                1.0)
+            image[hit] = _shade(
+                base, n * facing, hits.point[hit], eye, camera.forward, lights, ambient, diffuse, 0.0, 1.0
+            )
             depth[hit] = camera.project(hits.point[hit])[:, 2]
             face[hit], normal[hit] = 0, n
     else:
@@ -1143,7 +1416,9 @@ def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optiona
             if not active.any():
                 break
             rho = np.zeros(len(through))
-            rho[active] = np.maximum(volume.sample(origins[through[active]] + t[active, None] * unit[through[active]]), 0)
+            rho[active] = np.maximum(
+                volume.sample(origins[through[active]] + t[active, None] * unit[through[active]]), 0
+            )
             length = np.minimum(ds, leave[through] - (t - 0.5 * ds)).clip(min=0)
             passed = np.exp(-absorption * rho * length)
             radiance += (transmitted * (1 - passed))[:, None] * _vec3(color, "color")
@@ -1153,8 +1428,13 @@ def render_volume(volume: Any, camera: Optional[Camera] = None, *, mode: Optiona
         image[through] = radiance + transmitted[:, None] * bg
         face[through[met]] = 0
         depth[through] = camera.project(origins[through] + enter[through, None] * unit[through])[:, 2]
-    result = RenderResult(_to_image(image.reshape(h, w, 3), np.uint8), depth.reshape(h, w), face.reshape(h, w),
-                          normal.reshape(h, w, 3), {})
+    result = RenderResult(
+        _to_image(image.reshape(h, w, 3), np.uint8),
+        depth.reshape(h, w),
+        face.reshape(h, w),
+        normal.reshape(h, w, 3),
+        {},
+    )
     return result if return_buffers else result.image
 
 
@@ -1174,9 +1454,19 @@ def _depth_slope(depth: np.ndarray) -> np.ndarray:
     return slope
 
 
-def render_points(points: Any, camera: Optional[Camera] = None, *, normals: Any = None, colors: Any = None,
-                  point_size: int = 2, color: Any = (0.8, 0.8, 0.8), background: Any = (1.0, 1.0, 1.0),
-                  lights: Optional[Iterable[Any]] = None, ambient: float = 0.15, diffuse: float = 0.85) -> np.ndarray:
+def render_points(
+    points: Any,
+    camera: Optional[Camera] = None,
+    *,
+    normals: Any = None,
+    colors: Any = None,
+    point_size: int = 2,
+    color: Any = (0.8, 0.8, 0.8),
+    background: Any = (1.0, 1.0, 1.0),
+    lights: Optional[Iterable[Any]] = None,
+    ambient: float = 0.15,
+    diffuse: float = 0.85,
+) -> np.ndarray:
     """A point cloud as square splats: the (H, W, 3) uint8 image of (n, 3) ``points`` seen
     through ``camera`` (default: framed as :func:`render_mesh` frames a mesh).
 
@@ -1216,8 +1506,8 @@ def render_points(points: Any, camera: Optional[Camera] = None, *, normals: Any 
     offsets = np.arange(size) - (size - 1) // 2
     dy, dx = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
     which = np.repeat(np.flatnonzero(keep), size * size)
-    col = (np.floor(projected[which, 0]).astype(np.int64) + np.tile(dx, keep.sum()))
-    row = (np.floor(projected[which, 1]).astype(np.int64) + np.tile(dy, keep.sum()))
+    col = np.floor(projected[which, 0]).astype(np.int64) + np.tile(dx, keep.sum())
+    row = np.floor(projected[which, 1]).astype(np.int64) + np.tile(dy, keep.sum())
     inside = (col >= 0) & (col < camera.width) & (row >= 0) & (row < camera.height)
     which, pixel = which[inside], (row * camera.width + col)[inside]
     order = np.lexsort((depth[which], pixel))  # by pixel, nearest first
@@ -1228,8 +1518,14 @@ def render_points(points: Any, camera: Optional[Camera] = None, *, normals: Any 
     return _to_image(image, np.uint8)
 
 
-def _bilinear_quad_pixels(buffers: RasterBuffers, camera: Camera, vertices: np.ndarray, offsets: np.ndarray,
-                          indices: np.ndarray, corner_attrs: np.ndarray) -> None:
+def _bilinear_quad_pixels(
+    buffers: RasterBuffers,
+    camera: Camera,
+    vertices: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    corner_attrs: np.ndarray,
+) -> None:
     """Replaces the attributes of pixels showing a quad face by the bilinear interpolation of
     its corner attributes (the triangles' barycentric ones differ across the diagonal)."""
     sizes = np.diff(offsets)
@@ -1240,8 +1536,15 @@ def _bilinear_quad_pixels(buffers: RasterBuffers, camera: Camera, vertices: np.n
     rows, cols, faces = rows[quad], cols[quad], faces[quad]
     if not len(faces):
         return
-    ndc = np.stack([(cols + 0.5) / camera.width * 2 - 1, 1 - (rows + 0.5) / camera.height * 2,
-                    buffers.depth[rows, cols].astype(np.float64), np.ones(len(rows))], axis=1)
+    ndc = np.stack(
+        [
+            (cols + 0.5) / camera.width * 2 - 1,
+            1 - (rows + 0.5) / camera.height * 2,
+            buffers.depth[rows, cols].astype(np.float64),
+            np.ones(len(rows)),
+        ],
+        axis=1,
+    )
     world = ndc @ np.linalg.inv(camera.clip_matrix).T
     points = world[:, :3] / world[:, 3:]
     corners = offsets[faces][:, None] + np.arange(4)
@@ -1277,7 +1580,7 @@ def _base_colors(mesh: Any, v: np.ndarray, color: Any) -> Tuple[Optional[np.ndar
 def primary_rays(camera: Camera) -> Tuple[np.ndarray, np.ndarray]:
     """(H*W, 3) origins on the near plane and directions to the far plane through every
     pixel centre (row-major), so that t in [0, 1] spans near..far."""
-    rows, cols = np.mgrid[0:camera.height, 0:camera.width]
+    rows, cols = np.mgrid[0 : camera.height, 0 : camera.width]
     x = (cols.ravel() + 0.5) / camera.width * 2.0 - 1.0
     y = 1.0 - (rows.ravel() + 0.5) / camera.height * 2.0
     inv = np.ascontiguousarray(np.linalg.inv(camera.clip_matrix))
@@ -1289,15 +1592,26 @@ def primary_rays(camera: Camera) -> Tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(near), np.ascontiguousarray(far - near)
 
 
-def _raytrace(scene: Any, mesh: Any, camera: Camera, shading: str, shade: Dict[str, Any], color: Any,
-              background: Any, dtype: Any, return_buffers: bool, shadows: bool,
-              quads: str = "triangles") -> Union[np.ndarray, RenderResult]:
+def _raytrace(
+    scene: Any,
+    mesh: Any,
+    camera: Camera,
+    shading: str,
+    shade: Dict[str, Any],
+    color: Any,
+    background: Any,
+    dtype: Any,
+    return_buffers: bool,
+    shadows: bool,
+    quads: str = "triangles",
+) -> Union[np.ndarray, RenderResult]:
     """Ray-traced rendering through an Embree RayScene: one primary ray per pixel centre,
     shadow rays from every hit to every light, the rasterizer's shading (flat: the face's
     colour at its centroid; Gouraud: interpolated vertex colours, unshadowed; Phong:
     interpolated vertex normals lit per hit; over quad faces bilinearly with
     ``quads="bilinear"``). Quadrics use their gradient normal."""
     from .rays import _MeshEntry
+
     origins, directions = primary_rays(camera)
     hits = scene.intersect(origins, directions, np.zeros(len(origins)), np.ones(len(origins)))
     hit = hits.hit
@@ -1352,13 +1666,34 @@ def _raytrace(scene: Any, mesh: Any, camera: Camera, shading: str, shade: Dict[s
     if gouraud_rgb is not None:
         have = ~np.isnan(gouraud_rgb[:, 0])
         rgb[have] = gouraud_rgb[have]
-    return _ray_image(camera, hit, np.where(hit, hits.face_id, -1), points, normal, rgb, background, dtype, shade,
-                      return_buffers, shadows)
+    return _ray_image(
+        camera,
+        hit,
+        np.where(hit, hits.face_id, -1),
+        points,
+        normal,
+        rgb,
+        background,
+        dtype,
+        shade,
+        return_buffers,
+        shadows,
+    )
 
 
-def _ray_image(camera: Camera, hit: np.ndarray, face: np.ndarray, points: np.ndarray, normal: np.ndarray,
-               rgb: np.ndarray, background: Any, dtype: Any, shade: Dict[str, Any], return_buffers: bool,
-               shadows: bool) -> Union[np.ndarray, RenderResult]:
+def _ray_image(
+    camera: Camera,
+    hit: np.ndarray,
+    face: np.ndarray,
+    points: np.ndarray,
+    normal: np.ndarray,
+    rgb: np.ndarray,
+    background: Any,
+    dtype: Any,
+    shade: Dict[str, Any],
+    return_buffers: bool,
+    shadows: bool,
+) -> Union[np.ndarray, RenderResult]:
     """The image (and buffers) of one ray per pixel: ``hit`` (H*W,) mask, per-hit points,
     normals and colours; background, clamping and rounding in C++ (the shader's Gouraud pass
     takes colours as they are)."""
@@ -1366,21 +1701,33 @@ def _ray_image(camera: Camera, hit: np.ndarray, face: np.ndarray, points: np.nda
     face = face.astype(np.int32).reshape(H, W)
     colours = np.zeros((H * W, 3), dtype=np.float32)
     colours[hit] = rgb
-    image = _shade_image("gouraud", RasterBuffers(None, face, colours.reshape(H, W, 3), None, {}), None,
-                         background, dtype, shade)
+    image = _shade_image(
+        "gouraud", RasterBuffers(None, face, colours.reshape(H, W, 3), None, {}), None, background, dtype, shade
+    )
     if not return_buffers:
         return image
     depth = np.full(H * W, np.inf, dtype=np.float32)
     depth[hit] = camera.project(points)[:, 2]
     normal_buffer = np.zeros((H * W, 3), dtype=np.float32)
     normal_buffer[hit] = normal
-    stats = {"rays": int(H * W), "hits": int(hit.sum()),
-             "shadow_rays": int(len(points) * len(shade["lights"])) if shadows else 0}
+    stats = {
+        "rays": int(H * W),
+        "hits": int(hit.sum()),
+        "shadow_rays": int(len(points) * len(shade["lights"])) if shadows else 0,
+    }
     return RenderResult(image, depth.reshape(H, W), face, normal_buffer.reshape(H, W, 3), stats)
 
 
-def _raytrace_tree(tree: Any, camera: Camera, shade: Dict[str, Any], color: Any, background: Any, dtype: Any,
-                   return_buffers: bool, shadows: bool) -> Union[np.ndarray, RenderResult]:
+def _raytrace_tree(
+    tree: Any,
+    camera: Camera,
+    shade: Dict[str, Any],
+    color: Any,
+    background: Any,
+    dtype: Any,
+    return_buffers: bool,
+    shadows: bool,
+) -> Union[np.ndarray, RenderResult]:
     """Ray casting of a CSG tree (the seeds' way of displaying CSG without polygons): primary
     rays combined by the tree's Booleans, flat shading with the hit leaf face's normal turned
     towards the ray (a subtracted leaf's surface bounds the result from its inside), shadow rays
@@ -1399,25 +1746,39 @@ def _raytrace_tree(tree: Any, camera: Camera, shade: Dict[str, Any], color: Any,
     visibility = None
     if shadows and len(points):
         scale = float(np.abs(points).max(initial=1.0))
-        start = points + (1e-6 * scale) * normals   # off the surface, on the viewer's side
+        start = points + (1e-6 * scale) * normals  # off the surface, on the viewer's side
         visibility = []
         for light in shade["lights"]:
-            d = light.position - start if isinstance(light, PointLight) else np.broadcast_to(-light.direction, start.shape)
+            d = (
+                light.position - start
+                if isinstance(light, PointLight)
+                else np.broadcast_to(-light.direction, start.shape)
+            )
             t_light, _ = tree.ray_cast(start, d)
             visibility.append(~(t_light < (1.0 - 1e-9 if isinstance(light, PointLight) else np.inf)))
     base = np.broadcast_to(_vec3(color, "color"), points.shape)
     rgb = _shade(base, normals, points, visibility=visibility, **shade)
-    return _ray_image(camera, hit, np.where(hit, leaf, -1), points, normals, rgb, background, dtype, shade,
-                      return_buffers, shadows)
+    return _ray_image(
+        camera, hit, np.where(hit, leaf, -1), points, normals, rgb, background, dtype, shade, return_buffers, shadows
+    )
 
 
 def _select_hits(hits: Any, hit: np.ndarray, rows: np.ndarray) -> Any:
     """The RayHits of the hit rays' subset ``rows``."""
     from .rays import RayHits
+
     sel = np.flatnonzero(hit)[rows]
-    return RayHits(t=hits.t[sel], mesh_id=hits.mesh_id[sel], face_id=hits.face_id[sel], triangle=hits.triangle[sel],
-                   u=hits.u[sel], v=hits.v[sel], normal=hits.normal[sel], origins=hits.origins[sel],
-                   directions=hits.directions[sel])
+    return RayHits(
+        t=hits.t[sel],
+        mesh_id=hits.mesh_id[sel],
+        face_id=hits.face_id[sel],
+        triangle=hits.triangle[sel],
+        u=hits.u[sel],
+        v=hits.v[sel],
+        normal=hits.normal[sel],
+        origins=hits.origins[sel],
+        directions=hits.directions[sel],
+    )
 
 
 # ---------------------------------------------------------------------------------- PNG
@@ -1443,6 +1804,7 @@ def png_bytes(image: Any) -> bytes:
     except ImportError:
         return _png_bytes_zlib(img)
     import io
+
     buffer = io.BytesIO()
     Image.fromarray(img[:, :, 0] if img.shape[2] == 1 else img).save(buffer, format="PNG", optimize=True)
     return buffer.getvalue()
@@ -1486,7 +1848,9 @@ def picture(item: Any) -> bytes:
     make = getattr(item, "_repr_png_", None)
     data = make() if callable(make) else None
     if data is None:
-        raise TypeError(f"shapekit cannot picture a {type(item).__name__}" + (" (it is empty)" if callable(make) else ""))
+        raise TypeError(
+            f"shapekit cannot picture a {type(item).__name__}" + (" (it is empty)" if callable(make) else "")
+        )
     return data
 
 
@@ -1505,8 +1869,9 @@ def save_image(path: Union[str, Path], image: Any, quality: int = 92) -> None:
     try:
         from PIL import Image
     except ImportError:
-        raise ImportError(f"save_image: writing {formats[suffix]} needs Pillow (pip install pillow); "
-                          "PNG works without it") from None
+        raise ImportError(
+            f"save_image: writing {formats[suffix]} needs Pillow (pip install pillow); PNG works without it"
+        ) from None
     import io
 
     from ._files import write_bytes
@@ -1535,11 +1900,14 @@ def show(item: Any, interactive: bool = False) -> Any:
         from IPython import get_ipython
         from IPython.display import HTML, Image, display
     except ImportError:
-        raise RuntimeError(f"shapekit.show needs IPython (a Jupyter notebook); write the picture with {instead} "
-                           "instead") from None
+        raise RuntimeError(
+            f"shapekit.show needs IPython (a Jupyter notebook); write the picture with {instead} instead"
+        ) from None
     if get_ipython() is None:
-        raise RuntimeError("shapekit.show displays inline only inside IPython or a Jupyter notebook; "
-                           f"write the picture with {instead} instead")
+        raise RuntimeError(
+            "shapekit.show displays inline only inside IPython or a Jupyter notebook; "
+            f"write the picture with {instead} instead"
+        )
     shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")
     display(shown)
     return shown

@@ -19,6 +19,7 @@ attributes (``texcoords``, ``normals`` pools, ...) are kept unchanged.
 If the result cannot be held as a manifold, the new Mesh splits it (with a warning) like any
 Mesh; pass ``on_nonmanifold="raise"`` to get :class:`shapekit.NonManifoldError` instead.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
@@ -33,9 +34,20 @@ from .mesh import _PER_VERTEX_ATTRIBUTES, Mesh, MeshLike, as_mesh, mesh_argument
 from .reference import repair as _reference
 
 __all__ = [
-    "CleanReport", "DegenerateFacesReport", "OrientReport", "OutwardReport", "TriangulateReport", "UnreferencedReport",
-    "WeldReport", "orient_consistently", "orient_outward", "remove_degenerate_faces",
-    "remove_unreferenced_vertices", "triangulate", "weld_vertices", "clean",
+    "CleanReport",
+    "DegenerateFacesReport",
+    "OrientReport",
+    "OutwardReport",
+    "TriangulateReport",
+    "UnreferencedReport",
+    "WeldReport",
+    "orient_consistently",
+    "orient_outward",
+    "remove_degenerate_faces",
+    "remove_unreferenced_vertices",
+    "triangulate",
+    "weld_vertices",
+    "clean",
 ]
 
 _PER_FACE_ATTRIBUTES = ("facet_normals",)
@@ -83,12 +95,16 @@ class OrientReport:
 
     def __str__(self) -> str:
         if self.n_nonorientable:
-            state = (f"{self.n_nonorientable} not orientable ({_count(len(self.inconsistent_edges), 'edge')} "
-                     "left inconsistent)")
+            state = (
+                f"{self.n_nonorientable} not orientable ({_count(len(self.inconsistent_edges), 'edge')} "
+                "left inconsistent)"
+            )
         else:
             state = "all orientable, now consistent"
-        return (f"orient_consistently: flipped {self.n_flipped} of {_count(self.n_faces, 'face')}; "
-                f"{_count(self.n_components, 'component')}, {state}{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"orient_consistently: flipped {self.n_flipped} of {_count(self.n_faces, 'face')}; "
+            f"{_count(self.n_components, 'component')}, {state}{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -108,9 +124,11 @@ class OutwardReport(OrientReport):
     def __str__(self) -> str:
         n_closed = int(np.count_nonzero(self.closed_components))
         bad = f", {self.n_nonorientable} not orientable" if self.n_nonorientable else ""
-        return (f"orient_outward: flipped {self.n_flipped} of {_count(self.n_faces, 'face')}; "
-                f"{_count(self.n_components, 'component')} ({n_closed} closed{bad}), "
-                f"{self.n_reversed} turned inside out{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"orient_outward: flipped {self.n_flipped} of {_count(self.n_faces, 'face')}; "
+            f"{_count(self.n_components, 'component')} ({n_closed} closed{bad}), "
+            f"{self.n_reversed} turned inside out{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -140,9 +158,11 @@ class WeldReport:
 
     def __str__(self) -> str:
         removed = f", {len(self.removed_faces)} removed" if len(self.removed_faces) else ""
-        return (f"weld_vertices (tolerance {self.tolerance:g}): {self.n_vertices_before} -> "
-                f"{_count(self.n_vertices_after, 'vertex', 'vertices')} ({self.n_merged} merged); "
-                f"{_count(self.n_degenerate, 'degenerate face')}{removed}{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"weld_vertices (tolerance {self.tolerance:g}): {self.n_vertices_before} -> "
+            f"{_count(self.n_vertices_after, 'vertex', 'vertices')} ({self.n_merged} merged); "
+            f"{_count(self.n_degenerate, 'degenerate face')}{removed}{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -159,8 +179,10 @@ class UnreferencedReport:
         _frozen_arrays(self)
 
     def __str__(self) -> str:
-        return (f"remove_unreferenced_vertices: removed {self.n_removed} of {len(self.vertex_map)} vertices"
-                f"{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"remove_unreferenced_vertices: removed {self.n_removed} of {len(self.vertex_map)} vertices"
+            f"{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -182,9 +204,11 @@ class DegenerateFacesReport:
         _frozen_arrays(self)
 
     def __str__(self) -> str:
-        return (f"remove_degenerate_faces (area tolerance {self.area_tolerance:g}): removed {self.n_removed}, "
-                f"repaired {self.n_repaired} of {_count(self.n_removed + len(self.face_map), 'face')}"
-                f"{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"remove_degenerate_faces (area tolerance {self.area_tolerance:g}): removed {self.n_removed}, "
+            f"repaired {self.n_repaired} of {_count(self.n_removed + len(self.face_map), 'face')}"
+            f"{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 @dataclass(frozen=True)
@@ -206,8 +230,10 @@ class TriangulateReport:
 
     def __str__(self) -> str:
         fallback = f", {len(self.fallback_faces)} by fallback" if len(self.fallback_faces) else ""
-        return (f"triangulate ({self.method}): {_count(self.n_triangulated, 'polygon')} split{fallback}, "
-                f"{_count(self.n_triangles, 'triangle')} in all{_dropped_text(self.dropped_attributes)}")
+        return (
+            f"triangulate ({self.method}): {_count(self.n_triangulated, 'polygon')} split{fallback}, "
+            f"{_count(self.n_triangles, 'triangle')} in all{_dropped_text(self.dropped_attributes)}"
+        )
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -217,9 +243,15 @@ def _stored(mesh: MeshLike):
     return as_mesh(mesh)._stored_arrays()
 
 
-def _carry_attributes(mesh: Mesh, *, vertex_source: Optional[np.ndarray] = None, faces_changed: bool = False,
-                      face_source: Optional[np.ndarray] = None, flipped: Optional[np.ndarray] = None,
-                      renumbered: bool = False) -> Tuple[Dict[str, Any], Tuple[str, ...]]:
+def _carry_attributes(
+    mesh: Mesh,
+    *,
+    vertex_source: Optional[np.ndarray] = None,
+    faces_changed: bool = False,
+    face_source: Optional[np.ndarray] = None,
+    flipped: Optional[np.ndarray] = None,
+    renumbered: bool = False,
+) -> Tuple[Dict[str, Any], Tuple[str, ...]]:
     """The attributes of the new mesh and the names of those dropped.
 
     vertex_source: new vertex -> old (None: vertices unchanged). face_source: new face -> old
@@ -290,10 +322,17 @@ def _orient_differences(result: Dict[str, Any], expected: Dict[str, Any], faces,
 
 
 def _orient_report_fields(r: Dict[str, Any], m: int, dropped: Tuple[str, ...]) -> Dict[str, Any]:
-    return dict(flipped_faces=r["flipped_faces"], face_component=r["face_component"],
-                nonorientable_components=r["nonorientable_components"], inconsistent_edges=r["inconsistent_edges"],
-                n_faces=m, n_flipped=len(r["flipped_faces"]), n_components=int(r["n_components"]),
-                n_nonorientable=len(r["nonorientable_components"]), dropped_attributes=dropped)
+    return dict(
+        flipped_faces=r["flipped_faces"],
+        face_component=r["face_component"],
+        nonorientable_components=r["nonorientable_components"],
+        inconsistent_edges=r["inconsistent_edges"],
+        n_faces=m,
+        n_flipped=len(r["flipped_faces"]),
+        n_components=int(r["n_components"]),
+        n_nonorientable=len(r["nonorientable_components"]),
+        dropped_attributes=dropped,
+    )
 
 
 @mesh_arguments("mesh")
@@ -308,8 +347,12 @@ def orient_consistently(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") 
     points, offsets, indices = _stored(mesh)
     n = len(points)
     r = _core.repair.orient_consistently(offsets, indices, n)
-    r = verify("repair.orient_consistently", r, lambda: _reference.orient_consistently((offsets, indices), n),
-               lambda got, ref: _orient_differences(got, ref, (offsets, indices), n))
+    r = verify(
+        "repair.orient_consistently",
+        r,
+        lambda: _reference.orient_consistently((offsets, indices), n),
+        lambda got, ref: _orient_differences(got, ref, (offsets, indices), n),
+    )
     flipped = r["flipped_faces"]
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
@@ -328,17 +371,26 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tu
         out = _orient_differences(got, ref, (offsets, indices), len(points))
         out += _index_differences(got, ref, ["reversed_components", "closed_components"])
         scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
-        out += array_differences("component_volumes", got["component_volumes"], ref["component_volumes"],
-                                 rtol=1e-9, atol=1e-12 * scale * scale * scale)  # inf, not OverflowError, at 1e150
+        out += array_differences(
+            "component_volumes",
+            got["component_volumes"],
+            ref["component_volumes"],
+            rtol=1e-9,
+            atol=1e-12 * scale * scale * scale,
+        )  # inf, not OverflowError, at 1e150
         return out
 
     r = verify("repair.orient_outward", r, lambda: _reference.orient_outward(points, (offsets, indices)), differences)
     flipped = r["flipped_faces"]
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
-    report = OutwardReport(**_orient_report_fields(r, len(offsets) - 1, dropped),
-                           component_volumes=r["component_volumes"], closed_components=r["closed_components"],
-                           reversed_components=r["reversed_components"], n_reversed=len(r["reversed_components"]))
+    report = OutwardReport(
+        **_orient_report_fields(r, len(offsets) - 1, dropped),
+        component_volumes=r["component_volumes"],
+        closed_components=r["closed_components"],
+        reversed_components=r["reversed_components"],
+        n_reversed=len(r["reversed_components"]),
+    )
     return new, report
 
 
@@ -346,8 +398,9 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tu
 
 
 @mesh_arguments("mesh")
-def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool = False,
-                  on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, WeldReport]:
+def weld_vertices(
+    mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool = False, on_nonmanifold: OnNonManifold = "split"
+) -> Tuple[Mesh, WeldReport]:
     """Merge vertices at distance ``<= tolerance`` (0: exactly equal positions).
 
     Clusters are formed by *single linkage*: vertices joined by a chain of vertices each within
@@ -367,49 +420,72 @@ def weld_vertices(mesh: Mesh, tolerance: float = 0.0, *, remove_degenerate: bool
         if not out and remove_degenerate:
             keep = np.ones(len(ref["offsets"]) - 1, dtype=bool)
             keep[ref["degenerate_faces"]] = False
-            ref = dict(ref, face_source=np.flatnonzero(keep),
-                       indices=ref["indices"][np.repeat(keep, np.diff(ref["offsets"]))],
-                       offsets=np.concatenate([[0], np.cumsum(np.diff(ref["offsets"])[keep])]))
+            ref = dict(
+                ref,
+                face_source=np.flatnonzero(keep),
+                indices=ref["indices"][np.repeat(keep, np.diff(ref["offsets"]))],
+                offsets=np.concatenate([[0], np.cumsum(np.diff(ref["offsets"])[keep])]),
+            )
         if not out:
             out += _index_differences(got, ref, ["offsets", "indices"] + (["face_source"] if remove_degenerate else []))
         return out
 
-    r = verify("repair.weld_vertices", r, lambda: _reference.weld_vertices(points, (offsets, indices), tolerance),
-               differences)
+    r = verify(
+        "repair.weld_vertices", r, lambda: _reference.weld_vertices(points, (offsets, indices), tolerance), differences
+    )
     removed = r["degenerate_faces"] if remove_degenerate else np.zeros(0, dtype=np.int32)
     attributes, dropped = _carry_attributes(
-        mesh, vertex_source=r["source_vertex"], faces_changed=len(removed) > 0,
-        face_source=r["face_source"], renumbered=int(r["n_merged"]) > 0 or len(removed) > 0)
+        mesh,
+        vertex_source=r["source_vertex"],
+        faces_changed=len(removed) > 0,
+        face_source=r["face_source"],
+        renumbered=int(r["n_merged"]) > 0 or len(removed) > 0,
+    )
     new = _new_mesh(r["vertices"], r["offsets"], r["indices"], on_nonmanifold, attributes)
-    report = WeldReport(vertex_map=r["vertex_map"], source_vertex=r["source_vertex"],
-                        degenerate_faces=r["degenerate_faces"], removed_faces=removed, face_map=r["face_source"],
-                        tolerance=tolerance, n_vertices_before=len(points), n_vertices_after=len(r["source_vertex"]),
-                        n_merged=int(r["n_merged"]), n_degenerate=len(r["degenerate_faces"]),
-                        dropped_attributes=dropped)
+    report = WeldReport(
+        vertex_map=r["vertex_map"],
+        source_vertex=r["source_vertex"],
+        degenerate_faces=r["degenerate_faces"],
+        removed_faces=removed,
+        face_map=r["face_source"],
+        tolerance=tolerance,
+        n_vertices_before=len(points),
+        n_vertices_after=len(r["source_vertex"]),
+        n_merged=int(r["n_merged"]),
+        n_degenerate=len(r["degenerate_faces"]),
+        dropped_attributes=dropped,
+    )
     return new, report
 
 
 @mesh_arguments("mesh")
-def remove_unreferenced_vertices(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, UnreferencedReport]:
+def remove_unreferenced_vertices(
+    mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split"
+) -> Tuple[Mesh, UnreferencedReport]:
     """Drop the stored vertices no face refers to; the others keep their relative order."""
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_unreferenced_vertices(points, offsets, indices)
-    r = verify("repair.remove_unreferenced_vertices", r,
-               lambda: _reference.remove_unreferenced_vertices(len(points), (offsets, indices)),
-               lambda got, ref: _index_differences(got, ref, ["vertex_map", "source_vertex", "indices"]))
+    r = verify(
+        "repair.remove_unreferenced_vertices",
+        r,
+        lambda: _reference.remove_unreferenced_vertices(len(points), (offsets, indices)),
+        lambda got, ref: _index_differences(got, ref, ["vertex_map", "source_vertex", "indices"]),
+    )
     removed = np.flatnonzero(r["vertex_map"] < 0).astype(np.int32)
     attributes, dropped = _carry_attributes(mesh, vertex_source=r["source_vertex"], renumbered=len(removed) > 0)
     new = _new_mesh(r["vertices"], r["offsets"], r["indices"], on_nonmanifold, attributes)
-    return new, UnreferencedReport(removed_vertices=removed, vertex_map=r["vertex_map"], n_removed=len(removed),
-                                   dropped_attributes=dropped)
+    return new, UnreferencedReport(
+        removed_vertices=removed, vertex_map=r["vertex_map"], n_removed=len(removed), dropped_attributes=dropped
+    )
 
 
 # ------------------------------------------------------------------------------ faces
 
 
 @mesh_arguments("mesh")
-def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
-                            on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, DegenerateFacesReport]:
+def remove_degenerate_faces(
+    mesh: Mesh, area_tolerance: float = 0.0, *, on_nonmanifold: OnNonManifold = "split"
+) -> Tuple[Mesh, DegenerateFacesReport]:
     """Remove degenerate faces and repair faces with repeated consecutive corners.
 
     Consecutive repeats of a vertex index (cyclically) are collapsed first. A face then left
@@ -420,22 +496,35 @@ def remove_degenerate_faces(mesh: Mesh, area_tolerance: float = 0.0, *,
     area_tolerance = float(area_tolerance)
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_degenerate_faces(points, offsets, indices, area_tolerance)
-    r = verify("repair.remove_degenerate_faces", r,
-               lambda: _reference.remove_degenerate_faces(points, (offsets, indices), area_tolerance),
-               lambda got, ref: _index_differences(got, ref, ["removed_faces", "repaired_faces", "face_source",
-                                                              "offsets", "indices"]))
+    r = verify(
+        "repair.remove_degenerate_faces",
+        r,
+        lambda: _reference.remove_degenerate_faces(points, (offsets, indices), area_tolerance),
+        lambda got, ref: _index_differences(
+            got, ref, ["removed_faces", "repaired_faces", "face_source", "offsets", "indices"]
+        ),
+    )
     removed, repaired = r["removed_faces"], r["repaired_faces"]
     changed = len(removed) > 0 or len(repaired) > 0
-    attributes, dropped = _carry_attributes(mesh, faces_changed=changed, face_source=r["face_source"],
-                                            renumbered=len(removed) > 0)
+    attributes, dropped = _carry_attributes(
+        mesh, faces_changed=changed, face_source=r["face_source"], renumbered=len(removed) > 0
+    )
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
-    return new, DegenerateFacesReport(removed_faces=removed, repaired_faces=repaired, face_map=r["face_source"],
-                                      area_tolerance=area_tolerance, n_removed=len(removed),
-                                      n_repaired=len(repaired), dropped_attributes=dropped)
+    return new, DegenerateFacesReport(
+        removed_faces=removed,
+        repaired_faces=repaired,
+        face_map=r["face_source"],
+        area_tolerance=area_tolerance,
+        n_removed=len(removed),
+        n_repaired=len(repaired),
+        dropped_attributes=dropped,
+    )
 
 
 @mesh_arguments("mesh")
-def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, TriangulateReport]:
+def triangulate(
+    mesh: Mesh, method: str = "ear", *, on_nonmanifold: OnNonManifold = "split"
+) -> Tuple[Mesh, TriangulateReport]:
     """Split polygons into triangles; triangles pass through unchanged.
 
     ``method="fan"``: ``[v0, vj, vj+1]`` from each polygon's first corner. ``method="ear"``
@@ -448,16 +537,27 @@ def triangulate(mesh: Mesh, method: str = "ear", *, on_nonmanifold: OnNonManifol
         raise ValueError(f"method must be 'ear' or 'fan', got {method!r}")
     points, offsets, indices = _stored(mesh)
     r = _core.repair.triangulate(points, offsets, indices, method)
-    r = verify("repair.triangulate", r, lambda: None,
-               lambda got, _: _reference.triangulation_differences(points, (offsets, indices), got["indices"],
-                                                                  got["face_source"], method, got["fallback_faces"]))
+    r = verify(
+        "repair.triangulate",
+        r,
+        lambda: None,
+        lambda got, _: _reference.triangulation_differences(
+            points, (offsets, indices), got["indices"], got["face_source"], method, got["fallback_faces"]
+        ),
+    )
     changed = int(r["n_triangulated"]) > 0
-    attributes, dropped = _carry_attributes(mesh, faces_changed=changed, face_source=r["face_source"],
-                                            renumbered=changed)
+    attributes, dropped = _carry_attributes(
+        mesh, faces_changed=changed, face_source=r["face_source"], renumbered=changed
+    )
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
-    return new, TriangulateReport(face_map=r["face_source"], fallback_faces=r["fallback_faces"], method=method,
-                                  n_triangles=len(r["face_source"]), n_triangulated=int(r["n_triangulated"]),
-                                  dropped_attributes=dropped)
+    return new, TriangulateReport(
+        face_map=r["face_source"],
+        fallback_faces=r["fallback_faces"],
+        method=method,
+        n_triangles=len(r["face_source"]),
+        n_triangulated=int(r["n_triangulated"]),
+        dropped_attributes=dropped,
+    )
 
 
 # ------------------------------------------------------------------------------ all steps
@@ -479,8 +579,9 @@ class CleanReport:
 
 
 @mesh_arguments("mesh")
-def clean(mesh: MeshLike, weld_tolerance: float = 0.0, *, area_tolerance: float = 0.0,
-          on_nonmanifold: OnNonManifold = "split") -> Tuple[Mesh, CleanReport]:
+def clean(
+    mesh: MeshLike, weld_tolerance: float = 0.0, *, area_tolerance: float = 0.0, on_nonmanifold: OnNonManifold = "split"
+) -> Tuple[Mesh, CleanReport]:
     """The everyday repair in one call: vertices within ``weld_tolerance`` (length units; 0
     merges equal positions) welded, faces of area ``<= area_tolerance`` or fewer than 3 distinct
     corners removed, vertices no face uses dropped, every component oriented consistently and

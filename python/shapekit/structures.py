@@ -65,6 +65,7 @@ save is index traffic: see ``vertices_per_triangle`` (3 for separate triangles, 
 1 + 2/L for strips of L triangles); quad strips ``vertices_per_quad`` (4 for separate quads,
 2 + 2/L for strips of L quads).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -79,11 +80,30 @@ from .mesh import Csr, Mesh, mesh_arguments
 from .reference import structures as _reference
 
 __all__ = [
-    "CornerTable", "ExtendedSharedVertex", "IndexedFaceSet", "QuadEdge", "QuadStrips", "TEXTBOOK_BYTES_PER_VERTEX",
-    "TriangleFans", "quad_edge", "quad_strips",
-    "TriangleSoup", "TriangleStrips", "WingedEdge", "corner_table", "edge_table", "extended_shared_vertex",
-    "face_table", "halfedge_storage", "indexed_face_set", "memory_report", "triangle_fans", "triangle_soup",
-    "triangle_strips", "vertex_table", "winged_edge",
+    "CornerTable",
+    "ExtendedSharedVertex",
+    "IndexedFaceSet",
+    "QuadEdge",
+    "QuadStrips",
+    "TEXTBOOK_BYTES_PER_VERTEX",
+    "TriangleFans",
+    "quad_edge",
+    "quad_strips",
+    "TriangleSoup",
+    "TriangleStrips",
+    "WingedEdge",
+    "corner_table",
+    "edge_table",
+    "extended_shared_vertex",
+    "face_table",
+    "halfedge_storage",
+    "indexed_face_set",
+    "memory_report",
+    "triangle_fans",
+    "triangle_soup",
+    "triangle_strips",
+    "vertex_table",
+    "winged_edge",
 ]
 
 _S = _core.structures
@@ -294,8 +314,16 @@ class WingedEdge(_Measured):
     n_vertices: int
 
     START, END, FACE_LEFT, FACE_RIGHT, LEFT_PREV, LEFT_NEXT, RIGHT_PREV, RIGHT_NEXT = range(8)
-    COLUMNS = ("vertex_start", "vertex_end", "face_left", "face_right",
-               "edge_left_prev", "edge_left_next", "edge_right_prev", "edge_right_next")
+    COLUMNS = (
+        "vertex_start",
+        "vertex_end",
+        "face_left",
+        "face_right",
+        "edge_left_prev",
+        "edge_left_next",
+        "edge_right_prev",
+        "edge_right_next",
+    )
 
     def column(self, name: str) -> np.ndarray:
         """A column of ``edges`` by name (a view)."""
@@ -500,8 +528,9 @@ def triangle_soup(mesh: Mesh) -> TriangleSoup:
             out += array_differences("triangle_soup.face_of_triangle", got.face_of_triangle, ref[1])
         return out
 
-    return verify("structures.triangle_soup", result,
-                  lambda: _reference.triangle_soup(mesh.vertices, _faces(mesh)), differences)
+    return verify(
+        "structures.triangle_soup", result, lambda: _reference.triangle_soup(mesh.vertices, _faces(mesh)), differences
+    )
 
 
 @mesh_arguments("mesh")
@@ -522,14 +551,21 @@ def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
     neighbors = _S.face_neighbors(mesh._he)
     vertex_face = _S.vertex_first_faces(mesh._he)
     shared = None if mesh.is_triangle_mesh else ifs.faces.offsets
-    result = ExtendedSharedVertex(ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), vertex_face,
-                                  mesh.n_vertices)
-    return verify("structures.extended_shared_vertex", result,
-                  lambda: (_reference.face_neighbors(mesh.n_vertices, _faces(mesh)),
-                           _reference.vertex_first_faces(mesh.n_vertices, _faces(mesh))),
-                  lambda got, ref: array_differences("extended_shared_vertex.neighbors",
-                                                     _as_csr(got.neighbors).indices, ref[0])
-                  + array_differences("extended_shared_vertex.vertex_face", got.vertex_face, ref[1]))
+    result = ExtendedSharedVertex(
+        ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), vertex_face, mesh.n_vertices
+    )
+    return verify(
+        "structures.extended_shared_vertex",
+        result,
+        lambda: (
+            _reference.face_neighbors(mesh.n_vertices, _faces(mesh)),
+            _reference.vertex_first_faces(mesh.n_vertices, _faces(mesh)),
+        ),
+        lambda got, ref: (
+            array_differences("extended_shared_vertex.neighbors", _as_csr(got.neighbors).indices, ref[0])
+            + array_differences("extended_shared_vertex.vertex_face", got.vertex_face, ref[1])
+        ),
+    )
 
 
 @mesh_arguments("mesh")
@@ -537,8 +573,12 @@ def winged_edge(mesh: Mesh) -> WingedEdge:
     """Baumgart's winged-edge table: see :class:`WingedEdge`."""
     edges, vertex_edge, face_edge = _S.winged_edge(mesh._he)
     result = WingedEdge(_vertices(mesh), edges, vertex_edge, face_edge, mesh.n_vertices)
-    return verify("structures.winged_edge", result,
-                  lambda: _reference.winged_edge(mesh.n_vertices, _faces(mesh)), winged_edge_differences)
+    return verify(
+        "structures.winged_edge",
+        result,
+        lambda: _reference.winged_edge(mesh.n_vertices, _faces(mesh)),
+        winged_edge_differences,
+    )
 
 
 def winged_edge_differences(got: WingedEdge, ref: Dict[str, np.ndarray]) -> List[str]:
@@ -561,8 +601,9 @@ def winged_edge_differences(got: WingedEdge, ref: Dict[str, np.ndarray]) -> List
     for i in np.flatnonzero(~has & (ref["vertex_edge"] >= 0))[:10]:
         out.append(f"winged_edge.vertex_edge[{i}] = -1 but the vertex has edges")
     for i in np.flatnonzero(has & ~touches)[:10]:
-        out.append(f"winged_edge.vertex_edge[{i}] = edge {vertex_edge[i]} {ends[e[i]].tolist()} "
-                   "does not touch the vertex")
+        out.append(
+            f"winged_edge.vertex_edge[{i}] = edge {vertex_edge[i]} {ends[e[i]].tolist()} does not touch the vertex"
+        )
     for i in np.flatnonzero(touches & ref["boundary_vertex"] & ~boundary[e])[:10]:
         out.append(f"winged_edge.vertex_edge[{i}]: boundary vertex given the interior edge {vertex_edge[i]}")
     return out
@@ -580,12 +621,18 @@ def quad_edge(mesh: Mesh) -> QuadEdge:
         out += array_differences("quad_edge.face_edge", got.face_edge, ref["face_edge"])
         has = got.vertex_edge >= 0
         wrong = has & (got.data[np.maximum(got.vertex_edge, 0)] != np.arange(len(has)))
-        out += [f"quad_edge.vertex_edge[{v}] = {got.vertex_edge[v]} does not leave vertex {v}"
-                for v in np.flatnonzero(wrong)[:10]]
+        out += [
+            f"quad_edge.vertex_edge[{v}] = {got.vertex_edge[v]} does not leave vertex {v}"
+            for v in np.flatnonzero(wrong)[:10]
+        ]
         return out
 
-    return verify("structures.quad_edge", result,
-                  lambda: _reference.quad_edge(mesh.n_vertices, _faces(mesh), mesh.edges), differences)
+    return verify(
+        "structures.quad_edge",
+        result,
+        lambda: _reference.quad_edge(mesh.n_vertices, _faces(mesh), mesh.edges),
+        differences,
+    )
 
 
 @mesh_arguments("mesh")
@@ -614,24 +661,33 @@ def corner_table(mesh: Mesh) -> CornerTable:
     def differences(got: CornerTable, ref) -> List[str]:
         return array_differences("corner_table.V", got.V, ref[0]) + array_differences("corner_table.O", got.O, ref[1])
 
-    return verify("structures.corner_table", result,
-                  lambda: _reference.corner_table(mesh.n_vertices, _faces(mesh)), differences)
+    return verify(
+        "structures.corner_table", result, lambda: _reference.corner_table(mesh.n_vertices, _faces(mesh)), differences
+    )
 
 
 @mesh_arguments("mesh")
 def triangle_strips(mesh: Mesh) -> TriangleStrips:
     """Triangle strips by OpenMesh's stripifier: see :class:`TriangleStrips`."""
     result = TriangleStrips(_vertices(mesh), Csr(*_S.triangle_strips(mesh._he)), mesh.n_vertices)
-    return verify("structures.triangle_strips", result, lambda: _reference.fan_triangles(_faces(mesh)),
-                  lambda got, ref: _count_differences("triangle_strips", got.triangles(), ref))
+    return verify(
+        "structures.triangle_strips",
+        result,
+        lambda: _reference.fan_triangles(_faces(mesh)),
+        lambda got, ref: _count_differences("triangle_strips", got.triangles(), ref),
+    )
 
 
 @mesh_arguments("mesh")
 def triangle_fans(mesh: Mesh) -> TriangleFans:
     """A greedy triangle-fan cover: see :class:`TriangleFans`."""
     result = TriangleFans(_vertices(mesh), Csr(*_S.triangle_fans(mesh._he)), mesh.n_vertices)
-    return verify("structures.triangle_fans", result, lambda: _reference.fan_triangles(_faces(mesh)),
-                  lambda got, ref: _count_differences("triangle_fans", got.triangles(), ref))
+    return verify(
+        "structures.triangle_fans",
+        result,
+        lambda: _reference.fan_triangles(_faces(mesh)),
+        lambda got, ref: _count_differences("triangle_fans", got.triangles(), ref),
+    )
 
 
 # ---------------------------------------------------------------------------- polygon tables
@@ -688,8 +744,11 @@ def memory_report(mesh: Mesh) -> Dict[str, float]:
     report["triangle_fans"] = triangle_fans(mesh).bytes_per_vertex
     if mesh.n_faces and np.all(np.diff(mesh.face_offsets) == 4):
         report["quad_strips"] = quad_strips(mesh).bytes_per_vertex
-    tables = {"vertex_table": vertex_table(mesh).nbytes, "edge_table": edge_table(mesh).nbytes,
-              "face_table": sum(a.nbytes for a in face_table(mesh))}
+    tables = {
+        "vertex_table": vertex_table(mesh).nbytes,
+        "edge_table": edge_table(mesh).nbytes,
+        "face_table": sum(a.nbytes for a in face_table(mesh)),
+    }
     for name, nbytes in tables.items():
         report[name] = per_vertex(nbytes)
     report["polygon_tables"] = per_vertex(sum(tables.values()))

@@ -20,6 +20,7 @@ vertices; :func:`evaluate_limit` evaluates the limit surface at arbitrary (face,
 >>> smooth = shapekit.subdivide(cube, "catmull-clark", 3)                     # doctest: +SKIP
 >>> sharp = shapekit.subdivide(cube, "catmull-clark", 3, creases=(edges, 10.0))  # doctest: +SKIP
 """
+
 from __future__ import annotations
 
 import warnings
@@ -33,8 +34,21 @@ from ._types import SubdivisionScheme
 from .checked import is_checked, verify
 from .mesh import Mesh, mesh_arguments
 
-__all__ = ["subdivide", "subdivide_arrays", "limit_positions", "evaluate_limit", "tessellate_limit", "chaikin", "bspline_curve", "parse_tags",
-           "SubdivisionTags", "LimitResult", "LimitSample", "SCHEMES", "INFINITELY_SHARP"]
+__all__ = [
+    "subdivide",
+    "subdivide_arrays",
+    "limit_positions",
+    "evaluate_limit",
+    "tessellate_limit",
+    "chaikin",
+    "bspline_curve",
+    "parse_tags",
+    "SubdivisionTags",
+    "LimitResult",
+    "LimitSample",
+    "SCHEMES",
+    "INFINITELY_SHARP",
+]
 
 #: Schemes :func:`subdivide` knows: OpenSubdiv's, then OpenMesh's and shapekit's own.
 OSD_SCHEMES = ("catmull-clark", "loop", "bilinear")
@@ -86,9 +100,9 @@ def parse_tags(tags: Sequence[str]) -> SubdivisionTags:
         name = tokens[0]
         try:
             ni, nf, ns = (int(x) for x in tokens[1].split("/"))
-            ints = [int(x) for x in tokens[2:2 + ni]]
-            floats = [float(x) for x in tokens[2 + ni:2 + ni + nf]]
-            strings = tokens[2 + ni + nf:2 + ni + nf + ns]
+            ints = [int(x) for x in tokens[2 : 2 + ni]]
+            floats = [float(x) for x in tokens[2 + ni : 2 + ni + nf]]
+            strings = tokens[2 + ni + nf : 2 + ni + nf + ns]
             if len(ints) != ni or len(floats) != nf or len(strings) != ns:
                 raise ValueError("fewer arguments than the counts say")
         except (IndexError, ValueError) as error:
@@ -114,9 +128,16 @@ def parse_tags(tags: Sequence[str]) -> SubdivisionTags:
             triangle_rule = "smooth" if (ints and ints[0]) or not ints else "catmark"
         else:
             warnings.warn(f"OpenSubdiv tag {name!r} is not supported and was skipped", stacklevel=3)
-    return SubdivisionTags(np.array(cv, np.int32).reshape(-1, 2), np.array(cs, np.float32),
-                           np.array(kv, np.int32), np.array(ks, np.float32), np.array(holes, np.int32),
-                           boundary, crease_method, triangle_rule)
+    return SubdivisionTags(
+        np.array(cv, np.int32).reshape(-1, 2),
+        np.array(cs, np.float32),
+        np.array(kv, np.int32),
+        np.array(ks, np.float32),
+        np.array(holes, np.int32),
+        boundary,
+        crease_method,
+        triangle_rule,
+    )
 
 
 def _as_pairs(value: Any, what: str, width: int) -> Tuple[np.ndarray, np.ndarray]:
@@ -139,8 +160,9 @@ def _as_pairs(value: Any, what: str, width: int) -> Tuple[np.ndarray, np.ndarray
     return verts, sharp.astype(np.float32)
 
 
-def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, holes, triangle_rule, crease_method,
-             tags) -> Dict[str, Any]:
+def _resolve(
+    mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, holes, triangle_rule, crease_method, tags
+) -> Dict[str, Any]:
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(map(repr, SCHEMES))}, got {scheme!r}")
     if scheme not in OSD_SCHEMES:
@@ -151,8 +173,10 @@ def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, h
     offsets, indices = mesh.stored_faces()
     if scheme == "loop" and len(offsets) > 1 and np.any(np.diff(offsets) != 3):
         bad = int(np.flatnonzero(np.diff(offsets) != 3)[0])
-        raise ValueError(f"Loop subdivision needs a triangle mesh, but face {bad} has {int(offsets[bad + 1] - offsets[bad])} "
-                         "corners; triangulate first: shapekit.repair.triangulate(mesh)")
+        raise ValueError(
+            f"Loop subdivision needs a triangle mesh, but face {bad} has {int(offsets[bad + 1] - offsets[bad])} "
+            "corners; triangulate first: shapekit.repair.triangulate(mesh)"
+        )
 
     if isinstance(tags, str):
         if tags != "auto":
@@ -180,13 +204,26 @@ def _resolve(mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, h
     estimate = int(_core.estimate_subdivided_faces(offsets, indices, scheme, levels))
     budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
-        raise MemoryError(f"{levels} levels of {scheme} would make about {estimate:,} faces "
-                          f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
-                          f"{budget / 2**30:.1f} GiB budget; use fewer levels")
-    return dict(points=vertices, offsets=offsets, indices=indices, scheme=scheme, levels=int(levels),
-                boundary=boundary, triangle_rule=triangle_rule, crease_method=crease_method,
-                crease_vertices=np.ascontiguousarray(cv.reshape(-1)), crease_sharpness=cs,
-                corner_vertices=kv, corner_sharpness=ks, holes=hole_faces)
+        raise MemoryError(
+            f"{levels} levels of {scheme} would make about {estimate:,} faces "
+            f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
+            f"{budget / 2**30:.1f} GiB budget; use fewer levels"
+        )
+    return dict(
+        points=vertices,
+        offsets=offsets,
+        indices=indices,
+        scheme=scheme,
+        levels=int(levels),
+        boundary=boundary,
+        triangle_rule=triangle_rule,
+        crease_method=crease_method,
+        crease_vertices=np.ascontiguousarray(cv.reshape(-1)),
+        crease_sharpness=cs,
+        corner_vertices=kv,
+        corner_sharpness=ks,
+        holes=hole_faces,
+    )
 
 
 def _check_crease_edges(pairs: np.ndarray, offsets: np.ndarray, indices: np.ndarray, n: int) -> None:
@@ -201,8 +238,10 @@ def _check_crease_edges(pairs: np.ndarray, offsets: np.ndarray, indices: np.ndar
     want = np.minimum(pairs[:, 0], pairs[:, 1]).astype(np.int64) * n + np.maximum(pairs[:, 0], pairs[:, 1])
     missing = np.flatnonzero(~np.isin(want, keys))
     if len(missing):
-        raise ValueError(f"crease {int(missing[0])} joins vertices {pairs[missing[0]].tolist()}, which are not an edge "
-                         f"of the mesh ({len(missing)} such creases)")
+        raise ValueError(
+            f"crease {int(missing[0])} joins vertices {pairs[missing[0]].tolist()}, which are not an edge "
+            f"of the mesh ({len(missing)} such creases)"
+        )
 
 
 def _vertex_attributes(mesh: Mesh, extra: Optional[Dict[str, Any]]) -> Dict[str, Tuple[np.ndarray, Any]]:
@@ -235,13 +274,34 @@ def _restore(key: str, block: np.ndarray, dtype, tail) -> np.ndarray:
     return block.astype(dtype).reshape((len(block),) + tuple(tail))
 
 
-def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, face_varying, tags,
-         attributes, limit, build_mesh=True):
+def _run(
+    mesh,
+    scheme,
+    levels,
+    boundary,
+    creases,
+    corners,
+    holes,
+    triangle_rule,
+    crease_method,
+    face_varying,
+    tags,
+    attributes,
+    limit,
+    build_mesh=True,
+):
     args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
     if len(args["points"]) == 0:
         empty = np.zeros((0, 3))
-        result = {"vertices": empty, "face_offsets": np.zeros(1, np.int32), "face_indices": np.zeros(0, np.int32),
-                  "limit_points": empty, "limit_du": empty, "limit_dv": empty, "attributes": {}}
+        result = {
+            "vertices": empty,
+            "face_offsets": np.zeros(1, np.int32),
+            "face_indices": np.zeros(0, np.int32),
+            "limit_points": empty,
+            "limit_du": empty,
+            "limit_dv": empty,
+            "attributes": {},
+        }
         return Mesh._from_arrays(empty, result["face_offsets"], result["face_indices"]), result
     vertex_attrs = _vertex_attributes(mesh, attributes)
     data = np.concatenate([v for v, _ in vertex_attrs.values()], axis=1) if vertex_attrs else None
@@ -254,14 +314,20 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
             fvar_indices = np.ascontiguousarray(corner_uv, dtype=np.int32)
             t = np.asarray(uv, dtype=np.float64)
             fvar_values = np.ascontiguousarray(t.reshape(len(t), -1))
-    result = _core.subdivide(**args, face_varying=face_varying, vertex_data=data, fvar_indices=fvar_indices,
-                             fvar_values=fvar_values, limit=limit)
+    result = _core.subdivide(
+        **args,
+        face_varying=face_varying,
+        vertex_data=data,
+        fvar_indices=fvar_indices,
+        fvar_values=fvar_values,
+        limit=limit,
+    )
     out_attrs: Dict[str, Any] = {}
     if data is not None:
         column = 0
         for key, (values, (dtype, tail)) in vertex_attrs.items():
             k = values.shape[1]
-            out_attrs[key] = _restore(key, result["vertex_data"][:, column:column + k], dtype, tail)
+            out_attrs[key] = _restore(key, result["vertex_data"][:, column : column + k], dtype, tail)
             column += k
     if fvar_indices is not None:
         out_attrs["texcoords"] = result["fvar_values"]
@@ -277,9 +343,14 @@ def _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule,
             # OpenSubdiv weighs fractional sharpness in single precision.
             sharpness = np.concatenate([args["crease_sharpness"], args["corner_sharpness"]])
             rtol = 1e-6 if np.any(sharpness != np.round(sharpness)) else 1e-9
-            verify(f"subdivide({scheme!r})", refined, lambda: reference.subdivide_arrays(**_reference_args(args)),
-                   lambda got, ref: reference.mesh_differences(got.vertices[:got.n_stored_vertices],
-                                                                   got.stored_faces(), *ref, rtol=rtol))
+            verify(
+                f"subdivide({scheme!r})",
+                refined,
+                lambda: reference.subdivide_arrays(**_reference_args(args)),
+                lambda got, ref: reference.mesh_differences(
+                    got.vertices[: got.n_stored_vertices], got.stored_faces(), *ref, rtol=rtol
+                ),
+            )
     return refined, result
 
 
@@ -301,17 +372,36 @@ def _nothing_to_split(mesh: Mesh) -> bool:
 
 def _reference_args(args: Dict[str, Any]) -> Dict[str, Any]:
     sharp = args["crease_sharpness"] > 0
-    return dict(vertices=args["points"], faces=(args["offsets"], args["indices"]), scheme=args["scheme"],
-                levels=args["levels"], boundary=args["boundary"],
-                creases=args["crease_vertices"].reshape(-1, 2)[sharp], crease_sharpness=args["crease_sharpness"][sharp],
-                corners=args["corner_vertices"], corner_sharpness=args["corner_sharpness"], holes=args["holes"])
+    return dict(
+        vertices=args["points"],
+        faces=(args["offsets"], args["indices"]),
+        scheme=args["scheme"],
+        levels=args["levels"],
+        boundary=args["boundary"],
+        creases=args["crease_vertices"].reshape(-1, 2)[sharp],
+        crease_sharpness=args["crease_sharpness"][sharp],
+        corners=args["corner_vertices"],
+        corner_sharpness=args["corner_sharpness"],
+        holes=args["holes"],
+    )
 
 
 @mesh_arguments("mesh")
-def subdivide(mesh: Mesh, scheme: SubdivisionScheme = "catmull-clark", levels: int = 1, *, boundary: Optional[str] = None,
-              creases: Any = None, corners: Any = None, holes: Any = None, triangle_rule: Optional[str] = None,
-              crease_method: Optional[str] = None, face_varying: str = "corners-plus1",
-              tags: Union[str, Sequence[str], None] = "auto", attributes: Optional[Dict[str, Any]] = None) -> Mesh:
+def subdivide(
+    mesh: Mesh,
+    scheme: SubdivisionScheme = "catmull-clark",
+    levels: int = 1,
+    *,
+    boundary: Optional[str] = None,
+    creases: Any = None,
+    corners: Any = None,
+    holes: Any = None,
+    triangle_rule: Optional[str] = None,
+    crease_method: Optional[str] = None,
+    face_varying: str = "corners-plus1",
+    tags: Union[str, Sequence[str], None] = "auto",
+    attributes: Optional[Dict[str, Any]] = None,
+) -> Mesh:
     """Subdivide ``mesh`` ``levels`` times and return the refined Mesh (the last level).
 
     ``scheme``: ``"catmull-clark"`` (any polygons; quads out), ``"loop"`` (triangles only) or
@@ -338,11 +428,35 @@ def subdivide(mesh: Mesh, scheme: SubdivisionScheme = "catmull-clark", levels: i
     face-varying. Raises ValueError for bad options or topology OpenSubdiv refuses, MemoryError
     when the result would not fit in memory (the estimate is in the message)."""
     if scheme in EXTRA_SCHEMES:
-        return _extra(mesh, scheme, levels, dict(boundary=boundary, creases=creases, corners=corners, holes=holes,
-                                                 triangle_rule=triangle_rule, crease_method=crease_method),
-                      attributes)
-    refined, _ = _run(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method,
-                      face_varying, tags, attributes, limit=False)
+        return _extra(
+            mesh,
+            scheme,
+            levels,
+            dict(
+                boundary=boundary,
+                creases=creases,
+                corners=corners,
+                holes=holes,
+                triangle_rule=triangle_rule,
+                crease_method=crease_method,
+            ),
+            attributes,
+        )
+    refined, _ = _run(
+        mesh,
+        scheme,
+        levels,
+        boundary,
+        creases,
+        corners,
+        holes,
+        triangle_rule,
+        crease_method,
+        face_varying,
+        tags,
+        attributes,
+        limit=False,
+    )
     return refined
 
 
@@ -352,10 +466,22 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
     Mesh: ``'vertices'`` (n, 3), ``'face_offsets'`` and ``'face_indices'`` (CSR, int32) and
     ``'attributes'`` (dict). Building the result's half-edge Mesh usually costs more than the
     subdivision itself; use this when the arrays are all you need (rendering, export)."""
-    _, result = _run(mesh, scheme, levels, options.pop("boundary", None), options.pop("creases", None),
-                     options.pop("corners", None), options.pop("holes", None), options.pop("triangle_rule", None),
-                     options.pop("crease_method", None), options.pop("face_varying", "corners-plus1"),
-                     options.pop("tags", "auto"), options.pop("attributes", None), limit=False, build_mesh=False)
+    _, result = _run(
+        mesh,
+        scheme,
+        levels,
+        options.pop("boundary", None),
+        options.pop("creases", None),
+        options.pop("corners", None),
+        options.pop("holes", None),
+        options.pop("triangle_rule", None),
+        options.pop("crease_method", None),
+        options.pop("face_varying", "corners-plus1"),
+        options.pop("tags", "auto"),
+        options.pop("attributes", None),
+        limit=False,
+        build_mesh=False,
+    )
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
     return {k: result[k] for k in ("vertices", "face_offsets", "face_indices", "attributes")}
@@ -365,27 +491,35 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
     levels = whole_number(levels, "levels")
     given = [k for k, v in unsupported.items() if v is not None]
     if given:
-        raise ValueError(f"{scheme!r} subdivision takes no {', '.join(given)} (only the OpenSubdiv schemes "
-                         f"{', '.join(OSD_SCHEMES)} do)")
+        raise ValueError(
+            f"{scheme!r} subdivision takes no {', '.join(given)} (only the OpenSubdiv schemes "
+            f"{', '.join(OSD_SCHEMES)} do)"
+        )
     # Midpoint subdivision works on the faces as stored; the others run on a half-edge structure.
     if scheme != "midpoint" and mesh.split:
-        raise ValueError(f"{scheme!r} subdivision needs a manifold mesh, but this one was split to fit the half-edge "
-                         f"structure ({mesh.split.summary()}); repair it first")
+        raise ValueError(
+            f"{scheme!r} subdivision needs a manifold mesh, but this one was split to fit the half-edge "
+            f"structure ({mesh.split.summary()}); repair it first"
+        )
     offsets, indices = mesh.stored_faces()
     if scheme != "doo-sabin" and len(offsets) > 1 and np.any(np.diff(offsets) != 3):
         bad = int(np.flatnonzero(np.diff(offsets) != 3)[0])
-        raise ValueError(f"{scheme!r} subdivision needs a triangle mesh, but face {bad} has "
-                         f"{int(offsets[bad + 1] - offsets[bad])} corners; triangulate first: "
-                         "shapekit.repair.triangulate(mesh)")
+        raise ValueError(
+            f"{scheme!r} subdivision needs a triangle mesh, but face {bad} has "
+            f"{int(offsets[bad + 1] - offsets[bad])} corners; triangulate first: "
+            "shapekit.repair.triangulate(mesh)"
+        )
     if scheme == "doo-sabin":
         _refuse_two_face_vertices(offsets, indices)
     base = len(indices) if scheme == "doo-sabin" else mesh.n_faces
     estimate = base * float(_GROWTH[scheme]) ** levels
     budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
-        raise MemoryError(f"{levels} levels of {scheme} would make about {int(estimate):,} faces "
-                          f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
-                          f"{budget / 2**30:.1f} GiB budget; use fewer levels")
+        raise MemoryError(
+            f"{levels} levels of {scheme} would make about {int(estimate):,} faces "
+            f"(~{estimate * _BYTES_PER_FACE / 2**30:.1f} GiB), more than the "
+            f"{budget / 2**30:.1f} GiB budget; use fewer levels"
+        )
     points = np.ascontiguousarray(mesh.vertices[: mesh.n_stored_vertices])
     r = _core.subdivide_extra(points, offsets, indices, scheme, int(levels))
     # These schemes' weights and topology do not depend on the positions: running them again on
@@ -394,16 +528,26 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
     for key, (values, (dtype, tail)) in _vertex_attributes(mesh, attributes).items():
         k = values.shape[1]
         padded = np.concatenate([values, np.zeros((len(values), -k % 3))], axis=1)
-        block = np.concatenate([_core.subdivide_extra(np.ascontiguousarray(padded[:, j:j + 3]), offsets, indices, scheme,
-                                                      int(levels))["vertices"] for j in range(0, k, 3)], axis=1)
+        block = np.concatenate(
+            [
+                _core.subdivide_extra(
+                    np.ascontiguousarray(padded[:, j : j + 3]), offsets, indices, scheme, int(levels)
+                )["vertices"]
+                for j in range(0, k, 3)
+            ],
+            axis=1,
+        )
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
     refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
     if is_checked() and scheme in ("midpoint", "doo-sabin"):
         from .reference import subdivision as reference
 
-        verify(f"subdivide({scheme!r})", refined,
-               lambda: reference.subdivide_arrays(points, (offsets, indices), scheme, int(levels)),
-               lambda got, ref: reference.mesh_differences(got.vertices, got.stored_faces(), *ref))
+        verify(
+            f"subdivide({scheme!r})",
+            refined,
+            lambda: reference.subdivide_arrays(points, (offsets, indices), scheme, int(levels)),
+            lambda got, ref: reference.mesh_differences(got.vertices, got.stored_faces(), *ref),
+        )
     return refined
 
 
@@ -423,8 +567,10 @@ def _refuse_two_face_vertices(offsets: np.ndarray, indices: np.ndarray) -> None:
     faces_at = np.bincount(indices, minlength=len(boundary))
     bad = np.flatnonzero((faces_at == 2) & ~boundary)
     if len(bad):
-        raise ValueError(f"'doo-sabin' subdivision cannot refine this mesh: vertex {int(bad[0])} is an interior vertex "
-                         "in only 2 faces (its new face would have 2 corners); repair the mesh first")
+        raise ValueError(
+            f"'doo-sabin' subdivision cannot refine this mesh: vertex {int(bad[0])} is an interior vertex "
+            "in only 2 faces (its new face would have 2 corners); repair the mesh first"
+        )
 
 
 class LimitResult(NamedTuple):
@@ -460,11 +606,21 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
     refined positions (tangents zero). Semi-sharp creases are the exception: the masks treat
     the sharpness left at the last level as infinite, so refine at least ``ceil(sharpness)``
     levels (or use :func:`evaluate_limit`, whose patches let the sharpness decay)."""
-    refined, result = _run(mesh, scheme, levels, options.pop("boundary", None), options.pop("creases", None),
-                           options.pop("corners", None), options.pop("holes", None),
-                           options.pop("triangle_rule", None), options.pop("crease_method", None),
-                           options.pop("face_varying", "corners-plus1"), options.pop("tags", "auto"),
-                           options.pop("attributes", None), limit=True)
+    refined, result = _run(
+        mesh,
+        scheme,
+        levels,
+        options.pop("boundary", None),
+        options.pop("creases", None),
+        options.pop("corners", None),
+        options.pop("holes", None),
+        options.pop("triangle_rule", None),
+        options.pop("crease_method", None),
+        options.pop("face_varying", "corners-plus1"),
+        options.pop("tags", "auto"),
+        options.pop("attributes", None),
+        limit=True,
+    )
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
     du, dv = result["limit_du"], result["limit_dv"]
@@ -472,8 +628,9 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
 
 
 @mesh_arguments("mesh")
-def evaluate_limit(mesh: Mesh, scheme: str, faces: Any, uv: Any, *, subfaces: Any = None, isolation_level: int = 6,
-                   **options: Any) -> LimitSample:
+def evaluate_limit(
+    mesh: Mesh, scheme: str, faces: Any, uv: Any, *, subfaces: Any = None, isolation_level: int = 6, **options: Any
+) -> LimitSample:
     """The limit surface of ``mesh`` at base faces ``faces`` (q,) and parameters ``uv`` (q, 2).
 
     Quads (Catmull-Clark, bilinear): u runs from corner 0 to corner 1, v from corner 0 to corner
@@ -486,9 +643,18 @@ def evaluate_limit(mesh: Mesh, scheme: str, faces: Any, uv: Any, *, subfaces: An
     double precision). Options as in :func:`subdivide`; hole faces give NaN. Exact (to rounding)
     except near the single-face boundary corners of ``boundary="edge-only"``, where the error
     falls about 4x per isolation level (1e-7 of the size at level 10)."""
-    args = _resolve(mesh, scheme, 0, options.pop("boundary", None), options.pop("creases", None),
-                    options.pop("corners", None), options.pop("holes", None), options.pop("triangle_rule", None),
-                    options.pop("crease_method", None), options.pop("tags", "auto"))
+    args = _resolve(
+        mesh,
+        scheme,
+        0,
+        options.pop("boundary", None),
+        options.pop("creases", None),
+        options.pop("corners", None),
+        options.pop("holes", None),
+        options.pop("triangle_rule", None),
+        options.pop("crease_method", None),
+        options.pop("tags", "auto"),
+    )
     face_varying = options.pop("face_varying", "corners-plus1")
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
@@ -504,8 +670,9 @@ def evaluate_limit(mesh: Mesh, scheme: str, faces: Any, uv: Any, *, subfaces: An
         if sub.size and not np.issubdtype(sub.dtype, np.integer):
             raise ValueError(f"subfaces must be integers, got {sub.dtype}")
         sub = np.ascontiguousarray(sub.reshape(-1), dtype=np.int32)
-    positions, du, dv = _core.evaluate_limit(**args, face_varying=face_varying, faces=f, subfaces=sub, uv=p,
-                                             isolation_level=int(isolation_level))
+    positions, du, dv = _core.evaluate_limit(
+        **args, face_varying=face_varying, faces=f, subfaces=sub, uv=p, isolation_level=int(isolation_level)
+    )
     return LimitSample(positions, du, dv, _normals(du, dv))
 
 
@@ -528,15 +695,19 @@ def _grid_samples(resolution: int, triangles: bool) -> Tuple[np.ndarray, np.ndar
     ii, jj = i.ravel(), j.ravel()
     up = ii + jj < r
     down = ii + jj < r - 1
-    tris = np.concatenate([np.stack([at(ii[up], jj[up]), at(ii[up] + 1, jj[up]), at(ii[up], jj[up] + 1)], 1),
-                           np.stack([at(ii[down] + 1, jj[down]), at(ii[down] + 1, jj[down] + 1),
-                                     at(ii[down], jj[down] + 1)], 1)])
+    tris = np.concatenate(
+        [
+            np.stack([at(ii[up], jj[up]), at(ii[up] + 1, jj[up]), at(ii[up], jj[up] + 1)], 1),
+            np.stack([at(ii[down] + 1, jj[down]), at(ii[down] + 1, jj[down] + 1), at(ii[down], jj[down] + 1)], 1),
+        ]
+    )
     return uv, tris
 
 
 @mesh_arguments("mesh")
-def tessellate_limit(mesh: Mesh, scheme: str = "catmull-clark", resolution: int = 8, *, isolation_level: int = 6,
-                     **options: Any) -> Mesh:
+def tessellate_limit(
+    mesh: Mesh, scheme: str = "catmull-clark", resolution: int = 8, *, isolation_level: int = 6, **options: Any
+) -> Mesh:
     """A mesh of points on the exact limit surface, ``resolution`` steps along every base edge:
     each face's parameter domain (a quad's unit square, a Loop triangle, or the corner sub-quads
     of another n-gon, which take half the steps each, so ``resolution`` must then be even)
@@ -560,8 +731,10 @@ def tessellate_limit(mesh: Mesh, scheme: str = "catmull-clark", resolution: int 
     # One parameter domain per quad or triangle, n per other n-gon (Catmull-Clark, bilinear).
     per_face = np.where(loop | (sizes == 4), 1, sizes) * ~holes
     if np.any(per_face > 1) and r % 2:
-        raise ValueError(f"resolution must be even for meshes with faces other than quads (their corner "
-                         f"sub-quads take half the steps along each edge), got {resolution}")
+        raise ValueError(
+            f"resolution must be even for meshes with faces other than quads (their corner "
+            f"sub-quads take half the steps along each edge), got {resolution}"
+        )
     face = np.repeat(np.arange(mesh.n_faces), per_face)
     sub = np.arange(len(face)) - np.repeat(np.cumsum(per_face) - per_face, per_face)
     # Quads and triangles take r steps; an n-gon's sub-quad spans half of each edge: r / 2.
@@ -571,8 +744,15 @@ def tessellate_limit(mesh: Mesh, scheme: str = "catmull-clark", resolution: int 
     first = np.concatenate([[0], np.cumsum(m_of)[:-1]])
     uv = np.concatenate([grids[s][0] for s in steps]) if len(steps) else np.zeros((0, 2))
     faces = np.concatenate([grids[s][1] + o for s, o in zip(steps, first)]) if len(steps) else np.zeros((0, 4), int)
-    sample = evaluate_limit(mesh, scheme, np.repeat(face, m_of), uv, subfaces=np.repeat(sub, m_of),
-                            isolation_level=isolation_level, **options)
+    sample = evaluate_limit(
+        mesh,
+        scheme,
+        np.repeat(face, m_of),
+        uv,
+        subfaces=np.repeat(sub, m_of),
+        isolation_level=isolation_level,
+        **options,
+    )
     pieces = Mesh(sample.positions, faces, attributes={"vertex_normals": sample.normals})
     # Samples on an edge shared by two domains agree to rounding: weld them within 1e-9 of the size.
     extent = float(np.ptp(sample.positions, axis=0).max()) if len(sample.positions) else 1.0

@@ -21,6 +21,7 @@ bound is missed, coarsening where it is beaten) until the measured parametric ch
 every patch is at most the tolerance; the error falls as O(h²) with the parameter step h
 (measured: halving h divides it by ~4).
 """
+
 from __future__ import annotations
 
 import math
@@ -36,9 +37,27 @@ from ._teapot import control_points as _teapot_control_points
 from .curves import BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size
 from .mesh import Mesh
 
-__all__ = ["Surface", "BicubicPatches", "BSplineSurface", "FunctionSurface", "Curvatures", "Tessellation",
-           "SurfaceHits", "bezier_surface", "teapot", "sphere", "torus", "ellipsoid", "cylinder", "cone",
-           "elliptic_paraboloid", "hyperbolic_paraboloid", "hyperboloid", "revolution", "sweep"]
+__all__ = [
+    "Surface",
+    "BicubicPatches",
+    "BSplineSurface",
+    "FunctionSurface",
+    "Curvatures",
+    "Tessellation",
+    "SurfaceHits",
+    "bezier_surface",
+    "teapot",
+    "sphere",
+    "torus",
+    "ellipsoid",
+    "cylinder",
+    "cone",
+    "elliptic_paraboloid",
+    "hyperbolic_paraboloid",
+    "hyperboloid",
+    "revolution",
+    "sweep",
+]
 
 _TERMS = {0: 1, 1: 3, 2: 6}
 
@@ -171,14 +190,18 @@ class Surface:
         if not lo <= fixed <= hi:
             raise ValueError(f"{'u' if along_v else 'v'} = {fixed} lies outside the domain {self.domain}")
         self._patch_ids(patch, 1)
-        terms = (0, 2, 5) if along_v else (0, 1, 3)          # S, Sv, Svv or S, Su, Suu
+        terms = (0, 2, 5) if along_v else (0, 1, 3)  # S, Sv, Svv or S, Su, Suu
 
         def at(t, order):
             k, ids = np.full_like(t, fixed), np.full(len(t), patch)
             return self.derivatives(k, t, order, ids) if along_v else self.derivatives(t, k, order, ids)
 
-        return FunctionCurve(lambda t: at(t, 0)[:, 0], (v0, v1) if along_v else (u0, u1),
-                             derivative=lambda t: at(t, 1)[:, terms[1]], second_derivative=lambda t: at(t, 2)[:, terms[2]])
+        return FunctionCurve(
+            lambda t: at(t, 0)[:, 0],
+            (v0, v1) if along_v else (u0, u1),
+            derivative=lambda t: at(t, 1)[:, terms[1]],
+            second_derivative=lambda t: at(t, 2)[:, terms[2]],
+        )
 
     def coordinate_curves(self, nu: int = 9, nv: int = 9, samples: int = 64, patch: int = 0):
         """Polylines of the u- and v-curves of ``patch`` for drawing: ``nu`` curves u = const at
@@ -198,8 +221,9 @@ class Surface:
         return u_lines, v_lines
 
     # ------------------------------------------------------------------ tessellation
-    def tessellate(self, resolution: Any = 16, *, tolerance: Optional[float] = None,
-                   max_resolution: int = 1024) -> Tessellation:
+    def tessellate(
+        self, resolution: Any = 16, *, tolerance: Optional[float] = None, max_resolution: int = 1024
+    ) -> Tessellation:
         """A welded :class:`shapekit.Mesh` of the surface: every patch as a grid of
         ``resolution`` (an int or (nu, nv)) quads, or, with ``tolerance`` (length units), the
         coarsest per-edge-class resolution whose measured chordal error is <= tolerance. Shared
@@ -243,7 +267,9 @@ class Surface:
         uv = np.stack([us, vs], 1)
         scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
         offsets = np.arange(0, 4 * len(quads) + 1, 4, dtype=np.int32)
-        welded = _core.repair.weld_vertices(points, offsets, quads.astype(np.int32).ravel(), 1e-9 * max(scale, 1e-300), False)
+        welded = _core.repair.weld_vertices(
+            points, offsets, quads.astype(np.int32).ravel(), 1e-9 * max(scale, 1e-300), False
+        )
         vmap = np.asarray(welded["vertex_map"])
         corners = vmap[quads]
         # Drop corners equal to their successor (a collapsed pole edge): quads become triangles.
@@ -298,11 +324,17 @@ class Surface:
         u0, u1, v0, v1 = self.domain
         s = np.linspace(0, 1, 5)
         # Edges: v = v0 and v = v1 run along u (direction 0); u = u0 and u = u1 run along v (1).
-        params = [(u0 + (u1 - u0) * s, np.full(5, v0), 0), (u0 + (u1 - u0) * s, np.full(5, v1), 0),
-                  (np.full(5, u0), v0 + (v1 - v0) * s, 1), (np.full(5, u1), v0 + (v1 - v0) * s, 1)]
+        params = [
+            (u0 + (u1 - u0) * s, np.full(5, v0), 0),
+            (u0 + (u1 - u0) * s, np.full(5, v1), 0),
+            (np.full(5, u0), v0 + (v1 - v0) * s, 1),
+            (np.full(5, u1), v0 + (v1 - v0) * s, 1),
+        ]
         pid = np.repeat(np.arange(self.n_patches), 5)
-        pts = [self.evaluate(np.tile(pu, self.n_patches), np.tile(pv, self.n_patches), pid).reshape(-1, 5, 3)
-               for pu, pv, _ in params]
+        pts = [
+            self.evaluate(np.tile(pu, self.n_patches), np.tile(pv, self.n_patches), pid).reshape(-1, 5, 3)
+            for pu, pv, _ in params
+        ]
         scale = max(float(np.ptp(np.concatenate(pts).reshape(-1, 3), axis=0).max()), 1e-300)
         seen: Dict[bytes, int] = {}
         for (_, _, direction), edge_pts in zip(params, pts):
@@ -329,8 +361,12 @@ class Surface:
         s = np.linspace(0, 1, 9)
         uu, vv = np.meshgrid(u0 + (u1 - u0) * s, v0 + (v1 - v0) * s, indexing="ij")
         n = uu.size
-        d = self.derivatives(np.tile(uu.ravel(), self.n_patches), np.tile(vv.ravel(), self.n_patches), 2,
-                             np.repeat(np.arange(self.n_patches), n))
+        d = self.derivatives(
+            np.tile(uu.ravel(), self.n_patches),
+            np.tile(vv.ravel(), self.n_patches),
+            2,
+            np.repeat(np.arange(self.n_patches), n),
+        )
         second = np.linalg.norm(d[:, 3:], axis=2).reshape(self.n_patches, n, 3).max(axis=1)
         need = np.ones(2 * self.n_patches)
         need[0::2] = np.ceil((u1 - u0) * np.sqrt((second[:, 0] + second[:, 1]) / (4 * tolerance)))
@@ -361,8 +397,15 @@ class Surface:
         return best if best is not None else tess
 
     # ------------------------------------------------------------------ rays
-    def intersect_rays(self, origins: Any, directions: Any, *, coarse: int = 8, iterations: int = 30,
-                       scene_resolution: Optional[Any] = None) -> SurfaceHits:
+    def intersect_rays(
+        self,
+        origins: Any,
+        directions: Any,
+        *,
+        coarse: int = 8,
+        iterations: int = 30,
+        scene_resolution: Optional[Any] = None,
+    ) -> SurfaceHits:
         """First hits of rays (n, 3) with the surface: each ray is first cast (shapekit.RayScene,
         Embree) against a coarse tessellation of ``coarse`` quads per patch edge, the hit's
         (patch, u, v) interpolated from the triangle's corners, then refined by Newton's method
@@ -389,8 +432,11 @@ class Surface:
         b1 = np.asarray(hits.u, float)[idx]
         b2 = np.asarray(hits.v, float)[idx]
         start = tess.mesh.face_offsets[face]
-        uv = ((1 - b1 - b2)[:, None] * tess.corner_uv[start] + b1[:, None] * tess.corner_uv[start + k + 1]
-              + b2[:, None] * tess.corner_uv[start + k + 2])
+        uv = (
+            (1 - b1 - b2)[:, None] * tess.corner_uv[start]
+            + b1[:, None] * tess.corner_uv[start + k + 1]
+            + b2[:, None] * tess.corner_uv[start + k + 2]
+        )
         u0, u1, v0, v1 = self.domain
         uv = np.clip(uv, [u0, v0], [u1, v1])  # float32 barycentrics may step past the patch edge
         pu, pv, pt, pp = uv[:, 0].copy(), uv[:, 1].copy(), np.asarray(hits.t, float)[idx].copy(), tess.patch[face]
@@ -421,8 +467,13 @@ class Surface:
             steps[live] += 1
             # Leaving the patch (beyond rounding) means the hit is on another patch or nowhere.
             slack_u, slack_v = 1e-7 * (u1 - u0), 1e-7 * (v1 - v0)
-            outside = ((pu[live] < u0 - slack_u) | (pu[live] > u1 + slack_u) | (pv[live] < v0 - slack_v)
-                       | (pv[live] > v1 + slack_v) | (pt[live] < 0))
+            outside = (
+                (pu[live] < u0 - slack_u)
+                | (pu[live] > u1 + slack_u)
+                | (pv[live] < v0 - slack_v)
+                | (pv[live] > v1 + slack_v)
+                | (pt[live] < 0)
+            )
             failed[live[outside]] = True
             pu[live] = np.clip(pu[live], u0, u1)
             pv[live] = np.clip(pv[live], v0, v1)
@@ -474,7 +525,7 @@ class BicubicPatches(Surface):
         g = np.asarray(grid, dtype=float)
         if g.ndim != 3 or g.shape[0] < 4 or g.shape[1] < 4 or g.shape[2] != 3:
             raise ValueError(f"a control grid must have shape (n_u >= 4, n_v >= 4, 3), got {g.shape}")
-        windows = [g[i:i + 4, j:j + 4] for i in range(g.shape[0] - 3) for j in range(g.shape[1] - 3)]
+        windows = [g[i : i + 4, j : j + 4] for i in range(g.shape[0] - 3) for j in range(g.shape[1] - 3)]
         return cls(np.stack(windows), basis)
 
     def derivatives(self, u: Any, v: Any, order: int = 1, patch: Any = None) -> np.ndarray:
@@ -490,8 +541,14 @@ class BSplineSurface(Surface):
     knot vectors (arrays, or ``"open-uniform"`` / ``"uniform"``) in u and v, and optional weights
     (n_u, n_v) > 0 (NURBS). The domain is [knots_u[p], knots_u[n_u]] x [knots_v[q], knots_v[n_v]]."""
 
-    def __init__(self, control: Any, degree: Any = 3, knots_u: Any = "open-uniform", knots_v: Any = "open-uniform",
-                 weights: Any = None) -> None:
+    def __init__(
+        self,
+        control: Any,
+        degree: Any = 3,
+        knots_u: Any = "open-uniform",
+        knots_v: Any = "open-uniform",
+        weights: Any = None,
+    ) -> None:
         c = np.ascontiguousarray(np.asarray(control, dtype=float))
         if c.ndim != 3 or c.shape[2] != 3:
             raise ValueError(f"surface control points must have shape (n_u, n_v, 3), got {c.shape}")
@@ -519,7 +576,9 @@ class BSplineSurface(Surface):
         self._patch_ids(patch, len(u))
         check_output_size(len(u) * _TERMS.get(order, 6) * 3, "B-spline surface")
         p, q = self.degree
-        out = _core.surfaces.bspline(p, q, self.knots_u, self.knots_v, self.control, self.weights, u, v, False, int(order))
+        out = _core.surfaces.bspline(
+            p, q, self.knots_u, self.knots_v, self.control, self.weights, u, v, False, int(order)
+        )
         return _checks.surfaces.bspline_derivatives(out, self, u, v)
 
     def evaluate_grid(self, u: Any, v: Any, order: int = 0) -> np.ndarray:
@@ -529,7 +588,9 @@ class BSplineSurface(Surface):
         v = np.ascontiguousarray(np.asarray(v, float).reshape(-1))
         check_output_size(len(u) * len(v) * _TERMS.get(order, 6) * 3, "B-spline surface grid")
         p, q = self.degree
-        out = _core.surfaces.bspline(p, q, self.knots_u, self.knots_v, self.control, self.weights, u, v, True, int(order))
+        out = _core.surfaces.bspline(
+            p, q, self.knots_u, self.knots_v, self.control, self.weights, u, v, True, int(order)
+        )
         return out.reshape(len(u), len(v), -1, 3)
 
     def grid(self, nu: int, nv: int, patch: int = 0) -> np.ndarray:
@@ -559,8 +620,7 @@ class FunctionSurface(Surface):
     """A closed-form surface: ``function(u, v, order)`` returns (n, terms, 3) like
     :meth:`Surface.derivatives`, on one patch with ``domain`` (u0, u1, v0, v1)."""
 
-    def __init__(self, function: Callable[[np.ndarray, np.ndarray, int], np.ndarray],
-                 domain: Sequence[float]) -> None:
+    def __init__(self, function: Callable[[np.ndarray, np.ndarray, int], np.ndarray], domain: Sequence[float]) -> None:
         self.function = function
         self.domain = cast(Tuple[float, float, float, float], tuple(float(x) for x in domain))
         if len(self.domain) != 4 or not (self.domain[1] > self.domain[0] and self.domain[3] > self.domain[2]):
@@ -580,7 +640,9 @@ class FunctionSurface(Surface):
         return self.function(u, v, order)
 
 
-def _rotational(radius: Callable, height: Callable, a: float, b: float, v_domain: Tuple[float, float]) -> FunctionSurface:
+def _rotational(
+    radius: Callable, height: Callable, a: float, b: float, v_domain: Tuple[float, float]
+) -> FunctionSurface:
     """S(u, v) = (a ρ(v) cos u, b ρ(v) sin u, z(v)), u in [0, 2π]; radius and height return the
     function and its first two derivatives as three arrays."""
 
@@ -593,8 +655,11 @@ def _rotational(radius: Callable, height: Callable, a: float, b: float, v_domain
         if order >= 1:
             terms += [np.stack([-a * r * s, b * r * c, zero], 1), np.stack([a * r1 * c, b * r1 * s, z1], 1)]
         if order >= 2:
-            terms += [np.stack([-a * r * c, -b * r * s, zero], 1), np.stack([-a * r1 * s, b * r1 * c, zero], 1),
-                      np.stack([a * r2 * c, b * r2 * s, z2], 1)]
+            terms += [
+                np.stack([-a * r * c, -b * r * s, zero], 1),
+                np.stack([-a * r1 * s, b * r1 * c, zero], 1),
+                np.stack([a * r2 * c, b * r2 * s, z2], 1),
+            ]
         return np.stack(terms, 1)
 
     return FunctionSurface(function, (0.0, 2 * np.pi) + tuple(v_domain))
@@ -617,57 +682,100 @@ def sphere(radius: float = 1.0, center: Sequence[float] = (0, 0, 0)) -> Function
     """The sphere (r sin v cos u, r sin v sin u, -r cos v) + center: u in [0, 2π] around z, v in
     [0, π] from the south pole; Su × Sv points outward."""
     r = float(radius)
-    return _shift(_rotational(lambda v: (r * np.sin(v), r * np.cos(v), -r * np.sin(v)),
-                              lambda v: (-r * np.cos(v), r * np.sin(v), r * np.cos(v)), 1, 1, (0, np.pi)), center)
+    return _shift(
+        _rotational(
+            lambda v: (r * np.sin(v), r * np.cos(v), -r * np.sin(v)),
+            lambda v: (-r * np.cos(v), r * np.sin(v), r * np.cos(v)),
+            1,
+            1,
+            (0, np.pi),
+        ),
+        center,
+    )
 
 
 def ellipsoid(a: float, b: float, c: float, center: Sequence[float] = (0, 0, 0)) -> FunctionSurface:
     """The ellipsoid with semi-axes a, b, c (x²/a² + y²/b² + z²/c² = 1), parametrized like :func:`sphere`."""
     c = float(c)
-    return _shift(_rotational(lambda v: (np.sin(v), np.cos(v), -np.sin(v)),
-                              lambda v: (-c * np.cos(v), c * np.sin(v), c * np.cos(v)), float(a), float(b), (0, np.pi)), center)
+    return _shift(
+        _rotational(
+            lambda v: (np.sin(v), np.cos(v), -np.sin(v)),
+            lambda v: (-c * np.cos(v), c * np.sin(v), c * np.cos(v)),
+            float(a),
+            float(b),
+            (0, np.pi),
+        ),
+        center,
+    )
 
 
 def torus(major_radius: float = 2.0, minor_radius: float = 0.5, center: Sequence[float] = (0, 0, 0)) -> FunctionSurface:
     """The torus ((R + r cos v) cos u, (R + r cos v) sin u, r sin v), u, v in [0, 2π], outward
     normals, with R = ``major_radius`` and r = ``minor_radius``."""
     R, r = float(major_radius), float(minor_radius)
-    return _shift(_rotational(lambda v: (R + r * np.cos(v), -r * np.sin(v), -r * np.cos(v)),
-                              lambda v: (r * np.sin(v), r * np.cos(v), -r * np.sin(v)), 1, 1, (0, 2 * np.pi)), center)
+    return _shift(
+        _rotational(
+            lambda v: (R + r * np.cos(v), -r * np.sin(v), -r * np.cos(v)),
+            lambda v: (r * np.sin(v), r * np.cos(v), -r * np.sin(v)),
+            1,
+            1,
+            (0, 2 * np.pi),
+        ),
+        center,
+    )
 
 
 def cylinder(radius: float = 1.0, height: float = 1.0) -> FunctionSurface:
     """The open cylinder x² + y² = r², z = v in [0, height]."""
     r = float(radius)
-    return _rotational(lambda v: (np.full_like(v, r), 0 * v, 0 * v), lambda v: (v, np.ones_like(v), 0 * v), 1, 1,
-                       (0, float(height)))
+    return _rotational(
+        lambda v: (np.full_like(v, r), 0 * v, 0 * v), lambda v: (v, np.ones_like(v), 0 * v), 1, 1, (0, float(height))
+    )
 
 
 def cone(radius: float = 1.0, height: float = 1.0) -> FunctionSurface:
     """The open cone from the apex at the origin, x² + y² = (r z / h)², z = v·h for v in [0, 1]."""
     r, h = float(radius), float(height)
-    return _rotational(lambda v: (r * v, np.full_like(v, r), 0 * v), lambda v: (h * v, np.full_like(v, h), 0 * v), 1, 1,
-                       (0, 1))
+    return _rotational(
+        lambda v: (r * v, np.full_like(v, r), 0 * v), lambda v: (h * v, np.full_like(v, h), 0 * v), 1, 1, (0, 1)
+    )
 
 
 def elliptic_paraboloid(a: float = 1.0, b: float = 1.0, height: float = 1.0) -> FunctionSurface:
     """z = height · ((x/a)² + (y/b)²) up to z = height: (a v cos u, b v sin u, height v²), v in [0, 1]."""
     h = float(height)
-    return _rotational(lambda v: (v, np.ones_like(v), 0 * v), lambda v: (h * v * v, 2 * h * v, np.full_like(v, 2 * h)),
-                       float(a), float(b), (0, 1))
+    return _rotational(
+        lambda v: (v, np.ones_like(v), 0 * v),
+        lambda v: (h * v * v, 2 * h * v, np.full_like(v, 2 * h)),
+        float(a),
+        float(b),
+        (0, 1),
+    )
 
 
-def hyperboloid(a: float = 1.0, b: float = 1.0, c: float = 1.0, sheets: int = 1, extent: float = 1.0) -> FunctionSurface:
+def hyperboloid(
+    a: float = 1.0, b: float = 1.0, c: float = 1.0, sheets: int = 1, extent: float = 1.0
+) -> FunctionSurface:
     """x²/a² + y²/b² - z²/c² = 1 (one sheet: (a cosh v cos u, b cosh v sin u, c sinh v), v in
     [-extent, extent]) or = -1 (two sheets, the upper one: (a sinh v cos u, b sinh v sin u, c cosh v),
     v in [0, extent])."""
     c, e = float(c), float(extent)
     if sheets == 1:
-        return _rotational(lambda v: (np.cosh(v), np.sinh(v), np.cosh(v)),
-                           lambda v: (c * np.sinh(v), c * np.cosh(v), c * np.sinh(v)), float(a), float(b), (-e, e))
+        return _rotational(
+            lambda v: (np.cosh(v), np.sinh(v), np.cosh(v)),
+            lambda v: (c * np.sinh(v), c * np.cosh(v), c * np.sinh(v)),
+            float(a),
+            float(b),
+            (-e, e),
+        )
     if sheets == 2:
-        return _rotational(lambda v: (np.sinh(v), np.cosh(v), np.sinh(v)),
-                           lambda v: (c * np.cosh(v), c * np.sinh(v), c * np.cosh(v)), float(a), float(b), (0, e))
+        return _rotational(
+            lambda v: (np.sinh(v), np.cosh(v), np.sinh(v)),
+            lambda v: (c * np.cosh(v), c * np.sinh(v), c * np.cosh(v)),
+            float(a),
+            float(b),
+            (0, e),
+        )
     raise ValueError(f"a hyperboloid has 1 or 2 sheets, got {sheets}")
 
 
@@ -681,8 +789,11 @@ def hyperbolic_paraboloid(a: float = 1.0, b: float = 1.0, extent: float = 1.0) -
         if order >= 1:
             terms += [np.stack([one, zero, 2 * ia * u], 1), np.stack([zero, one, -2 * ib * v], 1)]
         if order >= 2:
-            terms += [np.stack([zero, zero, 2 * ia * one], 1), np.stack([zero, zero, zero], 1),
-                      np.stack([zero, zero, -2 * ib * one], 1)]
+            terms += [
+                np.stack([zero, zero, 2 * ia * one], 1),
+                np.stack([zero, zero, zero], 1),
+                np.stack([zero, zero, -2 * ib * one], 1),
+            ]
         return np.stack(terms, 1)
 
     e = float(extent)

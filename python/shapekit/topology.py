@@ -94,12 +94,22 @@ class Topology:
     def __post_init__(self):
         s = object.__setattr__
         for name in (
-            "n_vertices", "n_edges", "n_faces", "n_unreferenced_vertices", "n_boundary_edges",
-            "n_boundary_loops", "n_components", "euler_characteristic",
+            "n_vertices",
+            "n_edges",
+            "n_faces",
+            "n_unreferenced_vertices",
+            "n_boundary_edges",
+            "n_boundary_loops",
+            "n_components",
+            "euler_characteristic",
         ):
             s(self, name, int(getattr(self, name)))
         for name in (
-            "is_closed", "is_edge_manifold", "is_vertex_manifold", "is_orientable", "is_consistently_oriented",
+            "is_closed",
+            "is_edge_manifold",
+            "is_vertex_manifold",
+            "is_orientable",
+            "is_consistently_oriented",
         ):
             s(self, name, bool(getattr(self, name)))
         s(self, "genus", None if self.genus is None else int(self.genus))
@@ -217,8 +227,9 @@ def _set_differences(name, xs, ys, la, lb, what):
     return msg
 
 
-def topology_differences(a: Union[Topology, Report], b: Union[Topology, Report], rtol: float = 1e-9,
-                         atol: float = 1e-12, labels=("a", "b")) -> list:
+def topology_differences(
+    a: Union[Topology, Report], b: Union[Topology, Report], rtol: float = 1e-9, atol: float = 1e-12, labels=("a", "b")
+) -> list:
     """Human-readable differences between two :class:`Topology` reports (or the reference's
     :class:`shapekit.reference.topology.Report`).
 
@@ -250,21 +261,18 @@ def topology_differences(a: Union[Topology, Report], b: Union[Topology, Report],
                 diffs.append("; ".join(parts))
         elif name == "nonmanifold_edges":
             if x.shape != y.shape or not np.array_equal(x, y):
-                diffs.append(_set_differences(name, list(map(tuple, x.tolist())), list(map(tuple, y.tolist())),
-                                              la, lb, "edges"))
+                diffs.append(
+                    _set_differences(name, list(map(tuple, x.tolist())), list(map(tuple, y.tolist())), la, lb, "edges")
+                )
         elif name == "nonmanifold_vertices":
             if x.shape != y.shape or not np.array_equal(x, y):
                 diffs.append(_set_differences(name, x.tolist(), y.tolist(), la, lb, "vertices"))
         elif name == "bbox":
-            bad = [
-                (i, j) for i in range(2) for j in range(3)
-                if not _close(float(x[i, j]), float(y[i, j]), rtol, atol)
-            ]
+            bad = [(i, j) for i in range(2) for j in range(3) if not _close(float(x[i, j]), float(y[i, j]), rtol, atol)]
             if bad:
                 i, j = bad[0]
                 diffs.append(
-                    f"bbox: {la} {x.tolist()} != {lb} {y.tolist()} "
-                    f"(first at [{i}, {j}]: {x[i, j]!r} vs {y[i, j]!r})"
+                    f"bbox: {la} {x.tolist()} != {lb} {y.tolist()} (first at [{i}, {j}]: {x[i, j]!r} vs {y[i, j]!r})"
                 )
         elif name in ("signed_volume", "area"):
             if x is None or y is None:

@@ -103,10 +103,7 @@ def _check_finite(arr: NDArray[np.float64], name: str) -> None:
         bad = np.argwhere(~np.isfinite(arr))[0]
         index = tuple(int(i) for i in bad)
         where = index[0] if len(index) == 1 else index
-        raise ValueError(
-            f"{name} contains a non-finite value {float(arr[tuple(bad)])!r} "
-            f"at index {where}"
-        )
+        raise ValueError(f"{name} contains a non-finite value {float(arr[tuple(bad)])!r} at index {where}")
 
 
 def _as_float_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -431,9 +428,7 @@ def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0)) 
     return M
 
 
-def frustum(
-    left: float, right: float, bottom: float, top: float, near: float, far: float
-) -> Matrix:
+def frustum(left: float, right: float, bottom: float, top: float, near: float, far: float) -> Matrix:
     """Return the ``(4, 4)`` float64 perspective matrix of glFrustum.
 
     The bounds are camera-space lengths: ``left/right`` and ``bottom/top``
@@ -481,9 +476,7 @@ def perspective(fov_y: float, aspect: float, near: float, far: float) -> Matrix:
     return frustum(-right, right, -top, top, n, f)
 
 
-def orthographic(
-    left: float, right: float, bottom: float, top: float, near: float, far: float
-) -> Matrix:
+def orthographic(left: float, right: float, bottom: float, top: float, near: float, far: float) -> Matrix:
     """Return the ``(4, 4)`` float64 orthographic projection of glOrtho.
 
     The box ``[left, right] x [bottom, top]`` (camera-space lengths) between
@@ -588,9 +581,7 @@ def apply_to_normals(M: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
     """
     A = _as_matrix(M)
     if not np.array_equal(A[3], _AFFINE_LAST_ROW):
-        raise ValueError(
-            f"apply_to_normals needs an affine M (last row [0, 0, 0, 1]), got last row {A[3].tolist()}"
-        )
+        raise ValueError(f"apply_to_normals needs an affine M (last row [0, 0, 0, 1]), got last row {A[3].tolist()}")
     n = _as_points(normals, "normals")
     lengths = np.linalg.norm(n, axis=1)
     zero = np.flatnonzero(lengths == 0.0)

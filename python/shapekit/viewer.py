@@ -9,6 +9,7 @@ The geometry travels as float32 positions in a frame centred on the scene's boun
 scaled to unit size (the page shows the true extents), normals as signed bytes and triangles
 as 32-bit indices: about 24 bytes of page per triangle of a closed mesh.
 """
+
 from __future__ import annotations
 
 import base64
@@ -26,7 +27,11 @@ __all__ = ["Viewer", "view", "PALETTE"]
 
 # Colours given to the items of one view in turn (linear RGB in [0, 1]).
 PALETTE: Tuple[Tuple[float, float, float], ...] = (
-    (0.80, 0.80, 0.80), (0.90, 0.55, 0.35), (0.40, 0.65, 0.90), (0.55, 0.80, 0.45), (0.85, 0.75, 0.35),
+    (0.80, 0.80, 0.80),
+    (0.90, 0.55, 0.35),
+    (0.40, 0.65, 0.90),
+    (0.55, 0.80, 0.45),
+    (0.85, 0.75, 0.35),
     (0.70, 0.50, 0.85),
 )
 
@@ -42,8 +47,10 @@ class Viewer:
     def _repr_html_(self) -> str:
         # An iframe keeps the page's script and styles apart from the notebook's.
         # (In a div: IPython warns about HTML that starts with an iframe.)
-        return (f'<div><iframe srcdoc="{html_text.escape(self.html, quote=True)}" width="{self.width + 4}" '
-                f'height="{self.height + 4}" style="border:none" title="shapekit viewer"></iframe></div>')
+        return (
+            f'<div><iframe srcdoc="{html_text.escape(self.html, quote=True)}" width="{self.width + 4}" '
+            f'height="{self.height + 4}" style="border:none" title="shapekit viewer"></iframe></div>'
+        )
 
     def save(self, path: Union[str, Path]) -> None:
         """Write the page to ``path`` (UTF-8); the file is replaced only once it is complete."""
@@ -52,8 +59,15 @@ class Viewer:
         write_bytes(path, self.html.encode("utf-8"))
 
 
-def view(*items: Any, colors: Optional[Sequence[Any]] = None, feature_angle: float = 30.0,
-         point_size: float = 3.0, width: int = 720, height: int = 480, title: Optional[str] = None) -> Viewer:
+def view(
+    *items: Any,
+    colors: Optional[Sequence[Any]] = None,
+    feature_angle: float = 30.0,
+    point_size: float = 3.0,
+    width: int = 720,
+    height: int = 480,
+    title: Optional[str] = None,
+) -> Viewer:
     """An interactive WebGL view of ``items``: meshes (a Mesh or ``(vertices, faces)``), point
     clouds (a PointCloud, or an (n, 3) array of points) and volumes (drawn as their surface,
     ``Volume.to_mesh()``). ``colors``: one RGB colour in [0, 1] per item (default
@@ -78,14 +92,21 @@ def view(*items: Any, colors: Optional[Sequence[Any]] = None, feature_angle: flo
     center, size = (lower + upper) / 2, float(np.max(upper - lower))
     scale = 1.0 / size if size > 0 else 1.0
     entries: List[Dict[str, Any]] = []
-    payload = {"extents": [float(x) for x in upper - lower], "center": [float(x) for x in center],
-               "pointSize": float(point_size), "items": entries}
+    payload = {
+        "extents": [float(x) for x in upper - lower],
+        "center": [float(x) for x in center],
+        "pointSize": float(point_size),
+        "items": entries,
+    }
     for i, g in enumerate(geometry):
         color = np.asarray(colors[i] if colors is not None else PALETTE[i % len(PALETTE)], dtype=float).reshape(-1)
         if color.shape != (3,) or not (np.all(color >= 0) and np.all(color <= 1)):
             raise ValueError(f"view: colour of item {i} must be 3 numbers in [0, 1], got {colors[i]!r}")  # type: ignore[index]
-        entry: Dict[str, Any] = {"kind": g["kind"], "color": [float(c) for c in color],
-                                 "positions": _base64(((g["positions"] - center) * scale).astype("<f4"))}
+        entry: Dict[str, Any] = {
+            "kind": g["kind"],
+            "color": [float(c) for c in color],
+            "positions": _base64(((g["positions"] - center) * scale).astype("<f4")),
+        }
         for key in ("normals", "indices", "colors"):
             if g.get(key) is not None:
                 entry[key] = _base64(g[key])
@@ -117,14 +138,21 @@ def _geometry(item: Any, index: int, feature_angle: float) -> Dict[str, Any]:
         if not len(points):
             raise ValueError(f"view: item {index} is a point cloud without points")
         colors = cloud.colors
-        return {"kind": "points", "positions": points, "lower": points.min(axis=0), "upper": points.max(axis=0),
-                "normals": None if cloud.normals is None else _signed_bytes(cloud.normals),
-                "colors": None if colors is None else np.ascontiguousarray(colors[:, :3], dtype=np.uint8),
-                "summary": f"{len(points):,} points"}
+        return {
+            "kind": "points",
+            "positions": points,
+            "lower": points.min(axis=0),
+            "upper": points.max(axis=0),
+            "normals": None if cloud.normals is None else _signed_bytes(cloud.normals),
+            "colors": None if colors is None else np.ascontiguousarray(colors[:, :3], dtype=np.uint8),
+            "summary": f"{len(points):,} points",
+        }
     try:
         mesh = item if isinstance(item, Mesh) else as_mesh(item)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"view: item {index} ({type(item).__name__}) is not a mesh, point cloud or volume: {error}") from None
+        raise TypeError(
+            f"view: item {index} ({type(item).__name__}) is not a mesh, point cloud or volume: {error}"
+        ) from None
     if mesh.n_faces == 0:
         raise ValueError(f"view: item {index} is a mesh without faces")
     return _mesh_arrays(mesh, feature_angle)
@@ -144,10 +172,15 @@ def _mesh_arrays(mesh: Any, feature_angle: float) -> Dict[str, Any]:
     unique, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     points = np.asarray(mesh.vertices, dtype=np.float64)
     used = points[indices]
-    return {"kind": "mesh", "positions": points[unique[:, 0]], "normals": normals[first],
-            "indices": inverse.reshape(-1)[corner_triangles].astype("<u4"),
-            "lower": used.min(axis=0), "upper": used.max(axis=0),
-            "summary": f"{mesh.n_vertices:,} vertices, {mesh.n_faces:,} faces"}
+    return {
+        "kind": "mesh",
+        "positions": points[unique[:, 0]],
+        "normals": normals[first],
+        "indices": inverse.reshape(-1)[corner_triangles].astype("<u4"),
+        "lower": used.min(axis=0),
+        "upper": used.max(axis=0),
+        "summary": f"{mesh.n_vertices:,} vertices, {mesh.n_faces:,} faces",
+    }
 
 
 def decode(page: str) -> Dict[str, Any]:
@@ -155,15 +188,21 @@ def decode(page: str) -> Dict[str, Any]:
     units), and per item its ``kind``, ``color``, world ``positions`` (k, 3) float64 and, where
     present, unit ``normals`` (k, 3), ``triangles`` (t, 3) int64 and ``colors`` (k, 3) uint8."""
     start = page.index('<script type="application/json" id="shapekit-data">') + len(
-        '<script type="application/json" id="shapekit-data">')
-    payload = json.loads(page[start:page.index("</script>", start)])
+        '<script type="application/json" id="shapekit-data">'
+    )
+    payload = json.loads(page[start : page.index("</script>", start)])
     center, size = np.array(payload["center"]), float(np.max(payload["extents"]))
     scale = size if size > 0 else 1.0
     items: List[Dict[str, Any]] = []
     for entry in payload["items"]:
-        data = {key: base64.b64decode(entry[key]) for key in ("positions", "normals", "indices", "colors") if key in entry}
-        item: Dict[str, Any] = {"kind": entry["kind"], "color": entry["color"],
-                                "positions": np.frombuffer(data["positions"], "<f4").reshape(-1, 3) * scale + center}
+        data = {
+            key: base64.b64decode(entry[key]) for key in ("positions", "normals", "indices", "colors") if key in entry
+        }
+        item: Dict[str, Any] = {
+            "kind": entry["kind"],
+            "color": entry["color"],
+            "positions": np.frombuffer(data["positions"], "<f4").reshape(-1, 3) * scale + center,
+        }
         if "normals" in data:
             item["normals"] = np.frombuffer(data["normals"], np.int8).reshape(-1, 3) / 127.0
         if "indices" in data:

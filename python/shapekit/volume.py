@@ -35,6 +35,7 @@ Checked mode compares :meth:`Volume.sample` with numpy trilinear interpolation o
 array (volumes up to 16M voxels) and :func:`mesh_to_level_set` with the brute-force signed
 distance at up to 500 active voxels (meshes up to 20k triangles).
 """
+
 from __future__ import annotations
 
 import math
@@ -47,9 +48,22 @@ from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
 from .mesh import Mesh, MeshLike, as_mesh
 
-__all__ = ["LevelSetHits", "Volume", "from_function", "grid_names", "load", "marching_cubes", "mesh_to_coverage",
-           "mesh_to_dense_sdf", "mesh_to_level_set", "mesh_to_occupancy", "mesh_to_surface_voxels",
-           "mesh_to_unsigned_distance", "points_to_level_set", "sphere"]
+__all__ = [
+    "LevelSetHits",
+    "Volume",
+    "from_function",
+    "grid_names",
+    "load",
+    "marching_cubes",
+    "mesh_to_coverage",
+    "mesh_to_dense_sdf",
+    "mesh_to_level_set",
+    "mesh_to_occupancy",
+    "mesh_to_surface_voxels",
+    "mesh_to_unsigned_distance",
+    "points_to_level_set",
+    "sphere",
+]
 
 _MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
 _DTYPES = ("float", "bool", "uint8")
@@ -83,8 +97,10 @@ def _check_output_size(operation: str, voxels: float, bytes_per_voxel: float, ma
     limit = memory_limit(max_memory)
     estimate = float(voxels) * bytes_per_voxel
     if estimate > limit:
-        raise MemoryError(f"{operation}: the result would take about {_gib(estimate)} ({voxels:.3g} voxels), "
-                          f"beyond the limit of {_gib(limit)}; use a larger voxel_size or pass a larger max_memory")
+        raise MemoryError(
+            f"{operation}: the result would take about {_gib(estimate)} ({voxels:.3g} voxels), "
+            f"beyond the limit of {_gib(limit)}; use a larger voxel_size or pass a larger max_memory"
+        )
 
 
 def _check_index_range(operation: str, lo, hi, voxel_size: float, band_voxels: float) -> None:
@@ -93,13 +109,23 @@ def _check_index_range(operation: str, lo, hi, voxel_size: float, band_voxels: f
     worst = float(np.max(np.abs(np.concatenate([np.asarray(lo, float), np.asarray(hi, float)])))) / voxel_size
     worst += band_voxels + 2
     if not worst <= _INDEX_LIMIT:
-        raise ValueError(f"{operation}: voxel index {worst:.6g} is beyond +-{_INDEX_LIMIT:.10g}, the range of "
-                         f"OpenVDB's 32-bit coordinates, at voxel_size {voxel_size:g}; use a larger voxel size or "
-                         "move the input nearer the origin")
+        raise ValueError(
+            f"{operation}: voxel index {worst:.6g} is beyond +-{_INDEX_LIMIT:.10g}, the range of "
+            f"OpenVDB's 32-bit coordinates, at voxel_size {voxel_size:g}; use a larger voxel size or "
+            "move the input nearer the origin"
+        )
 
 
-def _check_band(operation: str, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, voxel_size: float,
-                band_voxels: float, max_memory, bytes_per_voxel: float = _BYTES_PER_BAND_VOXEL) -> None:
+def _check_band(
+    operation: str,
+    points: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    voxel_size: float,
+    band_voxels: float,
+    max_memory,
+    bytes_per_voxel: float = _BYTES_PER_BAND_VOXEL,
+) -> None:
     """The index range and the memory of a narrow band of ``band_voxels`` each side of a mesh:
     about area / voxel_size^2 x (2 band + 1) voxels, capped by the voxels of the grown box."""
     if len(points) == 0:
@@ -126,6 +152,7 @@ def _origin(origin) -> Tuple[float, float, float]:
 class LevelSetHits(NamedTuple):
     """First zero crossings of N rays: ``t`` (N,) in units of the direction's length (inf on a
     miss), ``point`` (N, 3) and unit outward ``normal`` (N, 3), NaN on a miss."""
+
     t: np.ndarray
     point: np.ndarray
     normal: np.ndarray
@@ -137,8 +164,16 @@ class Volume:
     :func:`mesh_to_coverage` or :func:`from_function`; ``Volume(voxel_size, ...)`` is an empty
     grid (every voxel inactive at ``background``)."""
 
-    def __init__(self, voxel_size: float = 1.0, background: float = 0.0, origin: Sequence[float] = (0, 0, 0),
-                 grid_class: str = "unknown", *, dtype: str = "float", _grid=None) -> None:
+    def __init__(
+        self,
+        voxel_size: float = 1.0,
+        background: float = 0.0,
+        origin: Sequence[float] = (0, 0, 0),
+        grid_class: str = "unknown",
+        *,
+        dtype: str = "float",
+        _grid=None,
+    ) -> None:
         if _grid is None:
             background = float(background)
             if math.isnan(background):
@@ -150,9 +185,17 @@ class Volume:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_dense(cls, array: Any, voxel_size: float = 1.0, origin: Sequence[float] = (0, 0, 0),
-                   background: float = 0.0, *, tolerance: float = 0.0, grid_class: str = "unknown",
-                   dtype: str = "float") -> "Volume":
+    def from_dense(
+        cls,
+        array: Any,
+        voxel_size: float = 1.0,
+        origin: Sequence[float] = (0, 0, 0),
+        background: float = 0.0,
+        *,
+        tolerance: float = 0.0,
+        grid_class: str = "unknown",
+        dtype: str = "float",
+    ) -> "Volume":
         """A volume from an x-major dense array: ``array[i, j, k]`` becomes the voxel at world
         ``origin + voxel_size * (i, j, k)``. Values within ``tolerance`` of ``background``
         stay inactive (only the rest is stored). ``grid_class="level_set"`` treats the values as
@@ -169,8 +212,11 @@ class Volume:
             if dtype not in _DTYPES:
                 raise ValueError(f"dtype must be 'float', 'bool' or 'uint8', got {dtype!r}")
             if dtype == "uint8":
-                bad = ~np.isfinite(a) | (a < 0) | (a > 255) | (a != np.round(a)) if a.dtype.kind == "f" else \
-                    (a < 0) | (a > 255)
+                bad = (
+                    ~np.isfinite(a) | (a < 0) | (a > 255) | (a != np.round(a))
+                    if a.dtype.kind == "f"
+                    else (a < 0) | (a > 255)
+                )
                 if np.any(bad):
                     i = tuple(int(x) for x in np.argwhere(bad)[0])
                     raise ValueError(f"a uint8 volume holds integers 0..255; the array has {a[i]!r} at {i}")
@@ -179,8 +225,9 @@ class Volume:
                 raise ValueError(f"the dense array holds a non-finite value at {i}")
             vol = cls(voxel_size, background, origin, grid_class, dtype=dtype)
             if a.size:
-                vol._grid.insert_dense_bytes(np.ascontiguousarray(a != 0 if dtype == "bool" else a, dtype=np.uint8),
-                                             (0, 0, 0))
+                vol._grid.insert_dense_bytes(
+                    np.ascontiguousarray(a != 0 if dtype == "bool" else a, dtype=np.uint8), (0, 0, 0)
+                )
             return vol
         a = np.ascontiguousarray(a, dtype=np.float32)
         if not np.all(np.isfinite(a)):
@@ -259,8 +306,13 @@ class Volume:
         the origin is larger than its dense array; a narrow band wins from ~100³ voxels up.
         Measured on a sphere's 3-voxel band: 32 % of dense at 200³, 15 % at 400³, 11 % at 512³."""
         tree, dense = self._grid.memory_bytes, self._grid.dense_bytes
-        return {"tree_bytes": tree, "dense_bytes": dense, "ratio": tree / dense if dense else float("nan"),
-                "active_voxels": self.active_voxel_count, "leaves": self._grid.leaf_count}
+        return {
+            "tree_bytes": tree,
+            "dense_bytes": dense,
+            "ratio": tree / dense if dense else float("nan"),
+            "active_voxels": self.active_voxel_count,
+            "leaves": self._grid.leaf_count,
+        }
 
     # ------------------------------------------------------------------ numpy interchange
     def to_dense(self, index_bbox: Any = None, padding: int = 0) -> Tuple[np.ndarray, np.ndarray]:
@@ -317,8 +369,9 @@ class Volume:
         out_of_range = (a < limit.min) | (a > limit.max)
         if out_of_range.any():
             i = int(np.flatnonzero(out_of_range.any(axis=1))[0])
-            raise ValueError(f"voxel index {i} is {a[i].tolist()}, beyond OpenVDB's 32-bit coordinates "
-                             f"[{limit.min}, {limit.max}]")
+            raise ValueError(
+                f"voxel index {i} is {a[i].tolist()}, beyond OpenVDB's 32-bit coordinates [{limit.min}, {limit.max}]"
+            )
         return self._grid.values_at(np.ascontiguousarray(a, dtype=np.int32))
 
     def sample(self, points: Any) -> np.ndarray:
@@ -399,8 +452,7 @@ class Volume:
                 grown = extent + 2 * d
                 area = 2 * (grown[0] * grown[1] + grown[1] * grown[2] + grown[0] * grown[2])
                 band = 2 * abs(self.background) / self.voxel_size + 1
-                _check_output_size("Volume.offset", area / self.voxel_size ** 2 * band, _BYTES_PER_BAND_VOXEL,
-                                   max_memory)
+                _check_output_size("Volume.offset", area / self.voxel_size**2 * band, _BYTES_PER_BAND_VOXEL, max_memory)
         out = self.copy()
         out._grid.offset(-d)  # OpenVDB adds the value to phi: + erodes
         return out
@@ -479,8 +531,7 @@ class Volume:
             return time
         return min(time, self._morph_duration(target) + _MORPH_SETTLED)
 
-    def morphs(self, target: "Volume", steps: int = 10, *,
-               duration: Optional[float] = None) -> Iterator["Volume"]:
+    def morphs(self, target: "Volume", steps: int = 10, *, duration: Optional[float] = None) -> Iterator["Volume"]:
         """A generator of ``steps + 1`` level sets from this shape (t = 0) into ``target``
         (t = 1) at equal steps of advection time, computed incrementally (each step continues
         the previous one's advection). ``duration`` as in :meth:`morph`."""
@@ -515,6 +566,7 @@ class Volume:
         An existing file is replaced only once the new one is complete: a failed write raises
         OSError naming the path and leaves the old file as it was."""
         from ._files import os_path
+
         self._grid.write(os_path(path)[0], str(name))
 
     # ------------------------------------------------------------------ level-set CSG
@@ -582,8 +634,10 @@ class Volume:
         return surface._repr_png_()
 
     def __repr__(self) -> str:
-        return (f"Volume({self.dtype} {self.grid_class}, voxel_size={self.voxel_size:g}, background={self.background:g}, "
-                f"{self.active_voxel_count} active voxels)")
+        return (
+            f"Volume({self.dtype} {self.grid_class}, voxel_size={self.voxel_size:g}, background={self.background:g}, "
+            f"{self.active_voxel_count} active voxels)"
+        )
 
 
 def load(path, name: Optional[str] = None) -> Volume:
@@ -591,12 +645,14 @@ def load(path, name: Optional[str] = None) -> Volume:
     grid. Unreadable files, missing grids and grids of other types raise
     shapekit.MeshFormatError naming the file (FileNotFoundError, IsADirectoryError for those)."""
     from ._files import os_path
+
     return Volume(_grid=_core.Volume.read(os_path(path)[0], "" if name is None else str(name)))
 
 
 def grid_names(path) -> list:
     """Names of every grid in a .vdb file."""
     from ._files import os_path
+
     return list(_core.Volume.grid_names(os_path(path)[0]))
 
 
@@ -612,21 +668,29 @@ def _closed_mesh_arrays(mesh: MeshLike, operation: str):
     m = as_mesh(mesh)
     topo = m.topology()
     if not topo.is_closed:
-        raise ValueError(f"{operation} needs a closed mesh (this one has {topo.n_boundary_edges} boundary "
-                         "edges); use shapekit.volume.mesh_to_unsigned_distance for open meshes")
+        raise ValueError(
+            f"{operation} needs a closed mesh (this one has {topo.n_boundary_edges} boundary "
+            "edges); use shapekit.volume.mesh_to_unsigned_distance for open meshes"
+        )
     if not topo.is_edge_manifold:
-        raise ValueError(f"{operation} needs a manifold mesh, but {len(topo.nonmanifold_edges)} edges have more than two "
-                         "faces (a repeated face, faces glued along an edge); shapekit.repair.clean first")
+        raise ValueError(
+            f"{operation} needs a manifold mesh, but {len(topo.nonmanifold_edges)} edges have more than two "
+            "faces (a repeated face, faces glued along an edge); shapekit.repair.clean first"
+        )
     if not topo.is_consistently_oriented:
-        raise ValueError(f"{operation} needs a consistently oriented mesh (neighbouring faces wound alike); "
-                         "shapekit.repair.orient_outward fixes the winding")
+        raise ValueError(
+            f"{operation} needs a consistently oriented mesh (neighbouring faces wound alike); "
+            "shapekit.repair.orient_outward fixes the winding"
+        )
     # A closed surface with no inside (flattened, faces back to back) or wound inward would be
     # signed all negative by the flood fill: a silently wrong distance.
     volume, extent = topo.signed_volume, float(np.max(np.ptp(m.vertices, axis=0))) if m.n_vertices else 0.0
     if volume is not None and extent > 0 and not volume / extent / extent / extent > 1e-9:
-        raise ValueError(f"{operation} needs a closed mesh wound outward around a volume, but its signed volume is "
-                         f"{volume:.6g} (flat, faces back to back, or wound inward: "
-                         "shapekit.repair.orient_outward)")
+        raise ValueError(
+            f"{operation} needs a closed mesh wound outward around a volume, but its signed volume is "
+            f"{volume:.6g} (flat, faces back to back, or wound inward: "
+            "shapekit.repair.orient_outward)"
+        )
     return m, _mesh_arrays(m)
 
 
@@ -636,8 +700,9 @@ def _default_isovalue(kind: str) -> float:
     return {"bool": 0.5, "uint8": 127.5}.get(kind, 0.0)
 
 
-def marching_cubes(values: Any, isovalue: Optional[float] = None, voxel_size: float = 1.0,
-                   origin: Sequence[float] = (0, 0, 0)) -> Tuple[np.ndarray, np.ndarray]:
+def marching_cubes(
+    values: Any, isovalue: Optional[float] = None, voxel_size: float = 1.0, origin: Sequence[float] = (0, 0, 0)
+) -> Tuple[np.ndarray, np.ndarray]:
     """Classic marching cubes (Lorensen-Cline, in C++, threaded over blocks) of an x-major dense
     array ``values`` (nx, ny, nz), sample ``[i, j, k]`` at world ``origin + voxel_size * (i,
     j, k)``: (vertices float64 (n, 3), triangles int32 (m, 3)), one vertex per crossed grid
@@ -677,8 +742,10 @@ def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional
     vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
     return _checks.volume.mesh_to_occupancy(vol, points, offsets, indices)
 
-def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *,
-                           max_memory: Optional[float] = None) -> np.ndarray:
+
+def mesh_to_surface_voxels(
+    mesh: MeshLike, voxel_size: float, origin: Sequence[float] = (0, 0, 0), *, max_memory: Optional[float] = None
+) -> np.ndarray:
     """Surface voxelization of any mesh (:class:`shapekit.Mesh` or (vertices, faces), open or
     closed): int32 (n, 3) indices ``(i, j, k)`` of every voxel whose closed cube (centre
     ``origin + voxel_size * (i, j, k)`` in world units, side ``voxel_size``) the surface
@@ -693,13 +760,16 @@ def mesh_to_surface_voxels(mesh: MeshLike, voxel_size: float, origin: Sequence[f
     vs, o = _voxel_size(voxel_size), _origin(origin)
     points, offsets, indices = _mesh_arrays(mesh)
     if len(points):
-        _check_band("mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory,
-                    bytes_per_voxel=20)
+        _check_band(
+            "mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory, bytes_per_voxel=20
+        )
     ijk = _core.surface_voxels(points, offsets, indices, vs, o)
     return _checks.volume.mesh_to_surface_voxels(ijk, points, offsets, indices, vs, o)
 
-def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
-                     max_memory: Optional[float] = None) -> Volume:
+
+def mesh_to_coverage(
+    mesh: MeshLike, voxel_size: float, supersample: int = 4, *, max_memory: Optional[float] = None
+) -> Volume:
     """Solid voxelization of a closed, outward mesh to a uint8 :class:`Volume` of coverage: 255
     times the fraction of each voxel's cube (centre ``voxel_size * (i, j, k)``, side
     ``voxel_size``) inside the mesh, 0 (inactive) outside, 255 inside (tiles deep inside).
@@ -716,8 +786,15 @@ def mesh_to_coverage(mesh: MeshLike, voxel_size: float, supersample: int = 4, *,
     vol = Volume(_grid=_core.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
     return _checks.volume.mesh_to_coverage(vol, points, offsets, indices, s)
 
-def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0, method: str = "exact", *,
-                      max_memory: Optional[float] = None) -> Volume:
+
+def mesh_to_level_set(
+    mesh: MeshLike,
+    voxel_size: float,
+    half_width: float = 3.0,
+    method: str = "exact",
+    *,
+    max_memory: Optional[float] = None,
+) -> Volume:
     """Signed distance level set of a closed, outward-wound mesh (:class:`shapekit.Mesh` or
     (vertices, faces)) in a narrow band of ``half_width`` voxels each side of the surface.
     ``method="exact"``: every band voxel is an exact closest-point distance (Embree), signed by
@@ -742,8 +819,10 @@ def mesh_to_level_set(mesh: MeshLike, voxel_size: float, half_width: float = 3.0
     vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
     return _checks.volume.mesh_to_level_set(vol, points, offsets, indices)
 
-def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: float = 3.0, *,
-                              max_memory: Optional[float] = None) -> Volume:
+
+def mesh_to_unsigned_distance(
+    mesh: MeshLike, voxel_size: float, band_width: float = 3.0, *, max_memory: Optional[float] = None
+) -> Volume:
     """Unsigned distance to any mesh (open or closed) up to ``band_width`` voxels away.
     ``max_memory`` as for :func:`mesh_to_level_set`."""
     vs = _voxel_size(voxel_size)
@@ -755,8 +834,9 @@ def mesh_to_unsigned_distance(mesh: MeshLike, voxel_size: float, band_width: flo
     return Volume(_grid=_core.Volume.mesh_to_unsigned_distance(points, offsets, indices, vs, float(band_width)))
 
 
-def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
-                      index_bbox: Any = None, *, max_memory: Optional[float] = None) -> Tuple[np.ndarray, np.ndarray]:
+def mesh_to_dense_sdf(
+    mesh: MeshLike, voxel_size: float, padding: int = 3, index_bbox: Any = None, *, max_memory: Optional[float] = None
+) -> Tuple[np.ndarray, np.ndarray]:
     """(array, origin): the exact signed distance of a closed, outward-wound mesh at every voxel
     centre of a dense box, negative inside: float32 x-major array (nx, ny, nz) in world units
     and the world position of ``array[0, 0, 0]``, on the same lattice as
@@ -778,8 +858,9 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     else:
         box = np.asarray(index_bbox)
         if box.shape != (2, 3) or not np.issubdtype(box.dtype, np.integer):
-            raise ValueError(f"index_bbox must be (2, 3) integer voxel indices [[i0, j0, k0], [i1, j1, k1]], "
-                             f"got {index_bbox!r}")
+            raise ValueError(
+                f"index_bbox must be (2, 3) integer voxel indices [[i0, j0, k0], [i1, j1, k1]], got {index_bbox!r}"
+            )
         lo, hi = box.astype(np.int64)
     dims = hi - lo + 1
     if np.any(dims <= 0):
@@ -792,8 +873,9 @@ def mesh_to_dense_sdf(mesh: MeshLike, voxel_size: float, padding: int = 3,
     return _checks.volume.mesh_to_dense_sdf((array, origin), points, offsets, indices, vs, lo)
 
 
-def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width: float = 3.0, *,
-                        max_memory: Optional[float] = None) -> Volume:
+def points_to_level_set(
+    points: Any, radius: Any, voxel_size: float, half_width: float = 3.0, *, max_memory: Optional[float] = None
+) -> Volume:
     """Level set of the union of spheres around points (OpenVDB particles to level set), a
     surface for a point cloud. ``radius``: one number or (n,) per point, world units; radii
     under 1.5 voxels are raised to 1.5 voxels (OpenVDB cannot resolve smaller spheres).
@@ -811,12 +893,19 @@ def points_to_level_set(points: Any, radius: Any, voxel_size: float, half_width:
         _check_output_size("points_to_level_set", float(band), _BYTES_PER_BAND_VOXEL, max_memory)
     if r.ndim == 0:
         return Volume(_grid=_core.Volume.points_to_level_set(pts, None, float(r), vs, float(half_width)))
-    return Volume(_grid=_core.Volume.points_to_level_set(pts, np.ascontiguousarray(r.reshape(-1)), 0.0, vs,
-                                                         float(half_width)))
+    return Volume(
+        _grid=_core.Volume.points_to_level_set(pts, np.ascontiguousarray(r.reshape(-1)), 0.0, vs, float(half_width))
+    )
 
 
-def sphere(radius: float, center: Sequence[float] = (0, 0, 0), voxel_size: float = 0.05,
-           half_width: float = 3.0, *, max_memory: Optional[float] = None) -> Volume:
+def sphere(
+    radius: float,
+    center: Sequence[float] = (0, 0, 0),
+    voxel_size: float = 0.05,
+    half_width: float = 3.0,
+    *,
+    max_memory: Optional[float] = None,
+) -> Volume:
     """Narrow-band level set of an analytic sphere, built in C++ visiting only the band (OpenVDB
     createLevelSetSphere): a 512³ sphere in well under a second. ``max_memory`` as for
     :func:`mesh_to_level_set`."""
@@ -828,9 +917,16 @@ def sphere(radius: float, center: Sequence[float] = (0, 0, 0), voxel_size: float
 
 
 # ---------------------------------------------------------------------- implicit -> volume
-def from_function(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], bbox: Any, voxel_size: float, *,
-                  half_width: float = 3.0, level_set: bool = True, background: float = 0.0,
-                  block: int = 32) -> Volume:
+def from_function(
+    f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    bbox: Any,
+    voxel_size: float,
+    *,
+    half_width: float = 3.0,
+    level_set: bool = True,
+    background: float = 0.0,
+    block: int = 32,
+) -> Volume:
     """Sample a vectorized numpy function ``f(x, y, z)`` (arrays in, an array of the same shape
     out; negative inside) on the voxel centres ``voxel_size * (i, j, k)`` (origin 0, the lattice
     :func:`mesh_to_level_set` uses too, so volumes of one voxel size combine with CSG) inside

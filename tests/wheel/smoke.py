@@ -3,6 +3,7 @@ virtual environment that has only the wheel and its Python dependencies installe
 that every shared library the extension modules load comes from the wheel itself or from the
 system libraries the manylinux policy allows, then calls one operation per C++ library the wheel
 bundles (OpenMesh, OpenSubdiv, OpenVDB, Embree, CGAL, TBB) against known values."""
+
 import math
 import subprocess
 import sys
@@ -19,9 +20,23 @@ PACKAGE = Path(shapekit.__file__).resolve().parent
 # auditwheel's manylinux_2_35 policy: the libraries every such system provides (plus the
 # kernel's vDSO and the dynamic loader, which are not files a wheel could carry).
 SYSTEM_LIBRARIES = {
-    "libatomic.so.1", "libgcc_s.so.1", "libstdc++.so.6", "libm.so.6", "libmvec.so.1", "libanl.so.1", "libdl.so.2",
-    "librt.so.1", "libc.so.6", "libnsl.so.1", "libutil.so.1", "libpthread.so.0", "libresolv.so.2", "libexpat.so.1",
-    "libz.so.1", "linux-vdso.so.1", "ld-linux-x86-64.so.2",
+    "libatomic.so.1",
+    "libgcc_s.so.1",
+    "libstdc++.so.6",
+    "libm.so.6",
+    "libmvec.so.1",
+    "libanl.so.1",
+    "libdl.so.2",
+    "librt.so.1",
+    "libc.so.6",
+    "libnsl.so.1",
+    "libutil.so.1",
+    "libpthread.so.0",
+    "libresolv.so.2",
+    "libexpat.so.1",
+    "libz.so.1",
+    "linux-vdso.so.1",
+    "ld-linux-x86-64.so.2",
 }
 
 
@@ -41,7 +56,9 @@ def test_every_loaded_library_is_bundled_or_a_manylinux_system_library():
             path = rest.split(" (")[0].strip() if rest else ""
             assert path != "not found", f"{module.name}: {name} is not found"
             inside = path and Path(sys.prefix).resolve() in Path(path).resolve().parents
-            assert inside or Path(name).name in SYSTEM_LIBRARIES, f"{module.name} loads {name} from {path or 'the system'}"
+            assert inside or Path(name).name in SYSTEM_LIBRARIES, (
+                f"{module.name} loads {name} from {path or 'the system'}"
+            )
 
 
 def test_every_bundled_library_carries_its_licence():

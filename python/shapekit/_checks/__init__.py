@@ -4,6 +4,7 @@ on and the call is within its limit (:data:`shapekit.checked.LIMITS`), compares 
 returns the result. The facade functions end by handing their result to their check
 (``return _checks.rays.intersect(hits, ...)``); an area's module is imported at its first call,
 so that importing shapekit imports none of them."""
+
 from __future__ import annotations
 
 import importlib

@@ -1,5 +1,6 @@
 """Checks of :class:`shapekit.Mesh` against :mod:`shapekit.reference.mesh` (normals, planes,
 adjacency as sets) and :mod:`shapekit.reference.topology` (the topology report)."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, List, Tuple
@@ -27,16 +28,22 @@ def _ring_differences(name: str, got: Csr, expected: List[set]) -> List[str]:
 
 def vertex_neighbors(result: Csr, mesh: Mesh) -> Csr:
     """Each vertex's one-ring against the set of its edges' other ends."""
-    return verify("Mesh.vertex_neighbors", result,
-                  lambda: _reference.vertex_neighbor_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
-                  lambda got, ref: _ring_differences("vertex_neighbors", got, ref))
+    return verify(
+        "Mesh.vertex_neighbors",
+        result,
+        lambda: _reference.vertex_neighbor_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
+        lambda got, ref: _ring_differences("vertex_neighbors", got, ref),
+    )
 
 
 def vertex_faces(result: Csr, mesh: Mesh) -> Csr:
     """Each vertex's faces against the set of faces using it."""
-    return verify("Mesh.vertex_faces", result,
-                  lambda: _reference.vertex_face_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
-                  lambda got, ref: _ring_differences("vertex_faces", got, ref))
+    return verify(
+        "Mesh.vertex_faces",
+        result,
+        lambda: _reference.vertex_face_sets(mesh.n_vertices, (mesh._offsets, mesh._indices)),
+        lambda got, ref: _ring_differences("vertex_faces", got, ref),
+    )
 
 
 def _per_element(operation: str, name: str, result: np.ndarray, reference) -> np.ndarray:
@@ -45,27 +52,39 @@ def _per_element(operation: str, name: str, result: np.ndarray, reference) -> np
 
 def face_normals(result: np.ndarray, mesh: Mesh) -> np.ndarray:
     """Unit face normals against Newell's sums."""
-    return _per_element("Mesh.face_normals", "face_normals", result,
-                        lambda: _reference.face_normals(mesh.vertices, (mesh._offsets, mesh._indices)))
+    return _per_element(
+        "Mesh.face_normals",
+        "face_normals",
+        result,
+        lambda: _reference.face_normals(mesh.vertices, (mesh._offsets, mesh._indices)),
+    )
 
 
 def vertex_normals(result: np.ndarray, mesh: Mesh, weighting: str) -> np.ndarray:
     """Vertex normals against the reference's weighted sums, skipping the vertices whose faces
     cancel (a sum a millionth of its terms' size): their direction is rounding noise."""
+
     def differences(got: np.ndarray, reference_sums: Tuple[np.ndarray, np.ndarray]) -> List[str]:
         sums, sizes = reference_sums
         settled = (sizes == 0) | (np.abs(sums).max(axis=1, initial=0.0) > 1e-6 * sizes)
         return array_differences("vertex_normals", got, _reference.normalized(sums), atol=1e-9, compared=settled)
 
-    return verify("Mesh.vertex_normals", result,
-                  lambda: _reference.vertex_normal_sums(mesh.vertices, (mesh._offsets, mesh._indices), weighting),
-                  differences)
+    return verify(
+        "Mesh.vertex_normals",
+        result,
+        lambda: _reference.vertex_normal_sums(mesh.vertices, (mesh._offsets, mesh._indices), weighting),
+        differences,
+    )
 
 
 def face_planes(result: np.ndarray, mesh: Mesh) -> np.ndarray:
     """Plane equations against the reference's normals through the centroids."""
-    return _per_element("Mesh.face_planes", "face_planes", result,
-                        lambda: _reference.face_planes(mesh.vertices, (mesh._offsets, mesh._indices)))
+    return _per_element(
+        "Mesh.face_planes",
+        "face_planes",
+        result,
+        lambda: _reference.face_planes(mesh.vertices, (mesh._offsets, mesh._indices)),
+    )
 
 
 def topology(report: Topology, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Topology:
@@ -74,5 +93,4 @@ def topology(report: Topology, points: np.ndarray, offsets: np.ndarray, indices:
         return report
     from ..reference import topology as _topology  # looked up at each call: tests replace it
 
-    return verify("Mesh.topology", report, lambda: _topology.topology(points, (offsets, indices)),
-                  topology_differences)
+    return verify("Mesh.topology", report, lambda: _topology.topology(points, (offsets, indices)), topology_differences)

@@ -1,6 +1,7 @@
 """Checks of :mod:`shapekit.rays` against :mod:`shapekit.reference.rays`: the scene's shapes in
 world space, its rays with their defaults, and the comparisons, which excuse rays the reference
 finds within rounding of a triangle edge and points on a surface."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, List
@@ -19,9 +20,12 @@ _LIMIT = "rays.pairs"
 def reference_shapes(scene: RayScene) -> List[dict]:
     """The scene's shapes as the reference takes them: meshes as world-space vertex and CSR face
     arrays, quadrics as the dictionaries the scene keeps."""
-    return [s if isinstance(s, dict) else
-            {"kind": "mesh", "vertices": s.world_vertices(), "offsets": s.offsets, "indices": s.indices}
-            for s in scene._shapes]
+    return [
+        s
+        if isinstance(s, dict)
+        else {"kind": "mesh", "vertices": s.world_vertices(), "offsets": s.offsets, "indices": s.indices}
+        for s in scene._shapes
+    ]
 
 
 def _size(scene: RayScene, n: int) -> int:
@@ -102,41 +106,64 @@ def _closest_differences(got: ClosestPoints, ref: dict, scale: float) -> List[st
 
 def intersect(hits: RayHits, scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> RayHits:
     """:meth:`RayScene.intersect`'s first hits against the reference's, rays near an edge excused."""
-    return verify("RayScene.intersect", hits, lambda: _first_hits(scene, origins, directions, tnear, tfar),
-                  _hit_differences, _LIMIT, is_checked() and _size(scene, len(hits)))
+    return verify(
+        "RayScene.intersect",
+        hits,
+        lambda: _first_hits(scene, origins, directions, tnear, tfar),
+        _hit_differences,
+        _LIMIT,
+        is_checked() and _size(scene, len(hits)),
+    )
 
 
-def occluded(result: np.ndarray, scene: RayScene, origins: Any, directions: Any, tnear: Any,
-             tfar: Any) -> np.ndarray:
+def occluded(result: np.ndarray, scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> np.ndarray:
     """:meth:`RayScene.occluded` against the reference's first hits."""
-    return verify("RayScene.occluded", result, lambda: _first_hits(scene, origins, directions, tnear, tfar),
-                  lambda got, ref: _mask_differences("occluded", got, np.isfinite(ref["t"]), ref["near_edge"]),
-                  _LIMIT, is_checked() and _size(scene, len(result)))
+    return verify(
+        "RayScene.occluded",
+        result,
+        lambda: _first_hits(scene, origins, directions, tnear, tfar),
+        lambda got, ref: _mask_differences("occluded", got, np.isfinite(ref["t"]), ref["near_edge"]),
+        _LIMIT,
+        is_checked() and _size(scene, len(result)),
+    )
 
 
 def all_hits(result: AllHits, scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> AllHits:
     """:meth:`RayScene.all_hits`' hit counts against the reference's."""
-    return verify("RayScene.all_hits", result,
-                  lambda: _reference.all_hit_counts(reference_shapes(scene), *_rays(origins, directions, tnear, tfar)),
-                  lambda got, ref: _count_differences(got.counts, ref["counts"], ref["near_edge"]),
-                  _LIMIT, is_checked() and _size(scene, len(result.counts)))
+    return verify(
+        "RayScene.all_hits",
+        result,
+        lambda: _reference.all_hit_counts(reference_shapes(scene), *_rays(origins, directions, tnear, tfar)),
+        lambda got, ref: _count_differences(got.counts, ref["counts"], ref["near_edge"]),
+        _LIMIT,
+        is_checked() and _size(scene, len(result.counts)),
+    )
 
 
-def contains(result: np.ndarray, scene: RayScene, pts: np.ndarray, shape: int, n_dirs: int,
-             method: str) -> np.ndarray:
+def contains(result: np.ndarray, scene: RayScene, pts: np.ndarray, shape: int, n_dirs: int, method: str) -> np.ndarray:
     """:meth:`RayScene.contains` (of shape ``shape``, or of all when -1) against the reference,
     points on a surface excused."""
     cost = len(pts) * (n_dirs if method != "winding" else 1)
-    return verify("RayScene.contains", result, lambda: _reference.contains(_selected(scene, shape), pts, n_dirs, method),
-                  lambda got, ref: _contains_differences(got, ref, pts, scene), _LIMIT,
-                  is_checked() and _size(scene, cost))
+    return verify(
+        "RayScene.contains",
+        result,
+        lambda: _reference.contains(_selected(scene, shape), pts, n_dirs, method),
+        lambda got, ref: _contains_differences(got, ref, pts, scene),
+        _LIMIT,
+        is_checked() and _size(scene, cost),
+    )
 
 
 def winding_number(result: np.ndarray, scene: RayScene, pts: np.ndarray, shape: int) -> np.ndarray:
     """:meth:`RayScene.winding_number` against the reference's solid angles."""
-    return verify("RayScene.winding_number", result, lambda: _reference.winding_number(_selected(scene, shape), pts),
-                  lambda got, ref: array_differences("winding number", got, ref, rtol=1e-9, atol=1e-9),
-                  _LIMIT, is_checked() and _size(scene, len(pts)))
+    return verify(
+        "RayScene.winding_number",
+        result,
+        lambda: _reference.winding_number(_selected(scene, shape), pts),
+        lambda got, ref: array_differences("winding number", got, ref, rtol=1e-9, atol=1e-9),
+        _LIMIT,
+        is_checked() and _size(scene, len(pts)),
+    )
 
 
 def closest_point(result: ClosestPoints, scene: RayScene, pts: np.ndarray) -> ClosestPoints:
@@ -145,7 +172,11 @@ def closest_point(result: ClosestPoints, scene: RayScene, pts: np.ndarray) -> Cl
     quadrics = any(isinstance(s, dict) and s.get("sphere") is None for s in scene._shapes)
     if quadrics and not within("RayScene.closest_point", "rays.quadric_points", len(pts)):
         return result
-    return verify("RayScene.closest_point", result, lambda: _reference.closest_point(reference_shapes(scene), pts),
-                  lambda got, ref: _closest_differences(got, ref, _scale(scene)),
-                  _LIMIT, is_checked() and _size(scene, len(pts)))
-
+    return verify(
+        "RayScene.closest_point",
+        result,
+        lambda: _reference.closest_point(reference_shapes(scene), pts),
+        lambda got, ref: _closest_differences(got, ref, _scale(scene)),
+        _LIMIT,
+        is_checked() and _size(scene, len(pts)),
+    )

@@ -1,6 +1,7 @@
 """Checks of :mod:`shapekit.volume` against :mod:`shapekit.reference.volume`: dense copies of the
 grid for sampling and marching cubes, and a few hundred voxels picked from a fixed seed for the
 mesh conversions, measured by brute force (winding numbers, closest points, clipping)."""
+
 from __future__ import annotations
 
 import math
@@ -34,29 +35,50 @@ def _same_triangles(result: Triangles, expected: Triangles) -> list:
 
 def sample(result: np.ndarray, volume: Volume, pts: np.ndarray) -> np.ndarray:
     """:meth:`Volume.sample` against trilinear interpolation of the dense grid."""
+
     def reference():
         dense, origin = volume.to_dense(padding=1)
         return _reference.trilinear(dense, origin, volume.voxel_size, pts, volume.background)
-    return verify("Volume.sample", result, reference,
-                  lambda a, b: array_differences("sample", a, b, rtol=1e-5, atol=1e-5 * max(1.0, abs(volume.background))),
-                  "volume.dense_bytes", is_checked() and volume._grid.dense_bytes)
+
+    return verify(
+        "Volume.sample",
+        result,
+        reference,
+        lambda a, b: array_differences("sample", a, b, rtol=1e-5, atol=1e-5 * max(1.0, abs(volume.background))),
+        "volume.dense_bytes",
+        is_checked() and volume._grid.dense_bytes,
+    )
 
 
 def volume_marching_cubes(result: Triangles, volume: Volume, iso: float) -> Triangles:
     """:meth:`Volume.marching_cubes` against marching cubes of the dense grid (bool and uint8
     volumes as float, wound out of the occupied voxels)."""
+
     def reference():
         dense, origin = (volume if volume.dtype == "float" else volume.astype("float")).to_dense(padding=8)
         p, t = _reference.marching_cubes(dense, iso, volume.voxel_size, origin)
         return p, (t if volume.dtype == "float" else t[:, ::-1])
-    return verify("Volume.marching_cubes", result, reference, _same_triangles,
-                  "volume.samples", is_checked() and volume._grid.dense_bytes / 4)
+
+    return verify(
+        "Volume.marching_cubes",
+        result,
+        reference,
+        _same_triangles,
+        "volume.samples",
+        is_checked() and volume._grid.dense_bytes / 4,
+    )
 
 
 def marching_cubes(result: Triangles, values: np.ndarray, iso: float, voxel_size: float, origin) -> Triangles:
     """:func:`shapekit.volume.marching_cubes` of a dense float32 array against the reference's."""
-    return verify("marching_cubes", result, lambda: _reference.marching_cubes(values, iso, voxel_size, origin),
-                  _same_triangles, "volume.samples", values.size)
+    return verify(
+        "marching_cubes",
+        result,
+        lambda: _reference.marching_cubes(values, iso, voxel_size, origin),
+        _same_triangles,
+        "volume.samples",
+        values.size,
+    )
 
 
 def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Volume:
@@ -74,26 +96,47 @@ def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
         inside, distance = expected
         # The band is exact, but the interior mask thresholds its float32 values: centres within
         # float rounding of the surface may go either way.
-        return [f"voxel {tuple(ijk[n])}: occupied {got[n]}, winding number says {inside[n]}"
-                for n in range(len(ijk)) if got[n] != inside[n] and distance[n] > 1e-4 * volume.voxel_size]
-    return verify("mesh_to_occupancy", volume,
-                  lambda: (_reference.winding_number(centres, points, triangles) > 0.5,
-                           _reference.point_triangle_distance(centres, points, triangles)), differences)
+        return [
+            f"voxel {tuple(ijk[n])}: occupied {got[n]}, winding number says {inside[n]}"
+            for n in range(len(ijk))
+            if got[n] != inside[n] and distance[n] > 1e-4 * volume.voxel_size
+        ]
+
+    return verify(
+        "mesh_to_occupancy",
+        volume,
+        lambda: (
+            _reference.winding_number(centres, points, triangles) > 0.5,
+            _reference.point_triangle_distance(centres, points, triangles),
+        ),
+        differences,
+    )
 
 
-def mesh_to_surface_voxels(ijk: np.ndarray, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray,
-                           voxel_size: float, origin) -> np.ndarray:
+def mesh_to_surface_voxels(
+    ijk: np.ndarray, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, voxel_size: float, origin
+) -> np.ndarray:
     """Surface voxels against the reference's clipping of every triangle."""
-    return verify("mesh_to_surface_voxels", ijk,
-                  lambda: _reference.surface_voxels(points, _reference.triangulate(offsets, indices), voxel_size, origin),
-                  lambda a, b: [] if a.shape == b.shape and np.array_equal(a, b) else
-                  [f"{len(a)} voxels, the clipping reference {len(b)}; "
-                   f"{len(set(map(tuple, a.tolist())) ^ set(map(tuple, b.tolist())))} differ"],
-                  "volume.surface_triangles", is_checked() and _n_triangles(offsets))
+    return verify(
+        "mesh_to_surface_voxels",
+        ijk,
+        lambda: _reference.surface_voxels(points, _reference.triangulate(offsets, indices), voxel_size, origin),
+        lambda a, b: (
+            []
+            if a.shape == b.shape and np.array_equal(a, b)
+            else [
+                f"{len(a)} voxels, the clipping reference {len(b)}; "
+                f"{len(set(map(tuple, a.tolist())) ^ set(map(tuple, b.tolist())))} differ"
+            ]
+        ),
+        "volume.surface_triangles",
+        is_checked() and _n_triangles(offsets),
+    )
 
 
-def mesh_to_coverage(volume: Volume, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray,
-                     supersample: int) -> Volume:
+def mesh_to_coverage(
+    volume: Volume, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, supersample: int
+) -> Volume:
     """Coverage of 100 partial voxels against the fraction of their sub-points inside by
     winding number, as a bound on the error's distribution."""
     if not within("mesh_to_coverage", "volume.triangles", _n_triangles(offsets)) or volume.active_voxel_count == 0:
@@ -117,9 +160,16 @@ def mesh_to_coverage(volume: Volume, points: np.ndarray, offsets: np.ndarray, in
         worst = np.argsort(error)[::-1][:5]
         return [f"median coverage error {np.median(error):.3f}, {np.mean(error > 0.25):.0%} above 0.25"] + [
             f"voxel {tuple(ijk[pick[n]])}: coverage {values[pick[n]] / 255:.3f}, brute-force sub-points "
-            f"{expected[n]:.3f}" for n in worst]
-    return verify("mesh_to_coverage", volume, lambda: np.mean(
-        (_reference.winding_number(samples, points, triangles) > 0.5).reshape(len(pick), -1), axis=1), differences)
+            f"{expected[n]:.3f}"
+            for n in worst
+        ]
+
+    return verify(
+        "mesh_to_coverage",
+        volume,
+        lambda: np.mean((_reference.winding_number(samples, points, triangles) > 0.5).reshape(len(pick), -1), axis=1),
+        differences,
+    )
 
 
 def mesh_to_level_set(volume: Volume, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Volume:
@@ -133,16 +183,29 @@ def mesh_to_level_set(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
 
     def differences(result, expected):
         got = values[pick]
-        return [f"voxel {tuple(ijk[i])}: level set {got[n]:.6g}, brute force {expected[n]:.6g}"
-                for n, i in enumerate(pick)
-                if abs(got[n] - expected[n]) > tolerance or (abs(expected[n]) > tolerance and
-                                                             np.sign(got[n]) != np.sign(expected[n]))]
-    return verify("mesh_to_level_set", volume,
-                  lambda: _reference.signed_distance(volume.index_to_world(ijk[pick]), points, triangles), differences)
+        return [
+            f"voxel {tuple(ijk[i])}: level set {got[n]:.6g}, brute force {expected[n]:.6g}"
+            for n, i in enumerate(pick)
+            if abs(got[n] - expected[n]) > tolerance
+            or (abs(expected[n]) > tolerance and np.sign(got[n]) != np.sign(expected[n]))
+        ]
+
+    return verify(
+        "mesh_to_level_set",
+        volume,
+        lambda: _reference.signed_distance(volume.index_to_world(ijk[pick]), points, triangles),
+        differences,
+    )
 
 
-def mesh_to_dense_sdf(result: Tuple[np.ndarray, np.ndarray], points: np.ndarray, offsets: np.ndarray,
-                      indices: np.ndarray, voxel_size: float, lo: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+def mesh_to_dense_sdf(
+    result: Tuple[np.ndarray, np.ndarray],
+    points: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    voxel_size: float,
+    lo: np.ndarray,
+) -> Tuple[np.ndarray, np.ndarray]:
     """The dense signed distance at voxels picked from a fixed seed against brute force."""
     array, origin = result
     if not within("mesh_to_dense_sdf", "volume.triangles", _n_triangles(offsets)):
@@ -153,7 +216,15 @@ def mesh_to_dense_sdf(result: Tuple[np.ndarray, np.ndarray], points: np.ndarray,
 
     def differences(result, expected):
         got = result[0][tuple(pick.T)]
-        return [f"voxel {tuple(lo + pick[n])}: dense SDF {got[n]:.7g}, brute force {expected[n]:.7g}"
-                for n in range(len(pick)) if abs(got[n] - expected[n]) > tolerance]
-    return verify("mesh_to_dense_sdf", result,
-                  lambda: _reference.signed_distance(origin + voxel_size * pick, points, triangles), differences)
+        return [
+            f"voxel {tuple(lo + pick[n])}: dense SDF {got[n]:.7g}, brute force {expected[n]:.7g}"
+            for n in range(len(pick))
+            if abs(got[n] - expected[n]) > tolerance
+        ]
+
+    return verify(
+        "mesh_to_dense_sdf",
+        result,
+        lambda: _reference.signed_distance(origin + voxel_size * pick, points, triangles),
+        differences,
+    )

@@ -1,6 +1,7 @@
 """Plain-numpy reference of shapekit.animate's C++ parts: particle forces and the four
 integrators (without collisions), the boids' steering by brute force over all pairs, linear
 blend skinning, Beier-Neely image warping, and forward kinematics one matrix at a time."""
+
 from typing import Any
 
 import numpy as np
@@ -16,14 +17,16 @@ def particle_accelerations(system, x: np.ndarray, v: np.ndarray, external: Any =
         for c, s in zip(system.attractors, system.attractor_strengths):
             d = x - c
             r = np.linalg.norm(d, axis=1, keepdims=True)
-            force = force - m * s * d / np.where(r > 0, r ** 3, np.inf)
+            force = force - m * s * d / np.where(r > 0, r**3, np.inf)
     if system.springs is not None:
         a, b = system.springs[:, 0], system.springs[:, 1]
         d = x[b] - x[a]
         length = np.linalg.norm(d, axis=1)
         u = d / np.where(length > 0, length, np.inf)[:, None]
         along = np.einsum("ij,ij->i", v[b] - v[a], u)
-        f = (np.asarray(system.stiffness) * (length - system.rest_lengths) + np.asarray(system.damping) * along)[:, None] * u
+        f = (np.asarray(system.stiffness) * (length - system.rest_lengths) + np.asarray(system.damping) * along)[
+            :, None
+        ] * u
         np.add.at(force, a, f)
         np.add.at(force, b, -f)
     acc = force / m
@@ -92,24 +95,25 @@ def skin(vertices: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices
     return np.einsum("vk,vkr->vr", weights, moved)
 
 
-def warp_image(image: np.ndarray, destination: np.ndarray, source: np.ndarray, a: float, b: float,
-                    p: float) -> np.ndarray:
+def warp_image(
+    image: np.ndarray, destination: np.ndarray, source: np.ndarray, a: float, b: float, p: float
+) -> np.ndarray:
     """Beier-Neely in numpy, vectorised over pixels and lines."""
     h, w, _ = image.shape
     y, x = np.mgrid[0:h, 0:w].astype(float)
-    X = np.stack([x.ravel(), y.ravel()], axis=1)[:, None, :]          # (pixels, 1, 2)
+    X = np.stack([x.ravel(), y.ravel()], axis=1)[:, None, :]  # (pixels, 1, 2)
     P, Q = destination[None, :, :2], destination[None, :, 2:]
     Ps, Qs = source[None, :, :2], source[None, :, 2:]
     e = Q - P
     length = np.linalg.norm(e, axis=2)
     perp = np.stack([-e[..., 1], e[..., 0]], axis=2)
-    u = np.einsum("plk,plk->pl", X - P, e) / length ** 2
+    u = np.einsum("plk,plk->pl", X - P, e) / length**2
     v = np.einsum("plk,plk->pl", X - P, perp) / length
     es = Qs - Ps
     perp_s = np.stack([-es[..., 1], es[..., 0]], axis=2) / np.linalg.norm(es, axis=2)[..., None]
     target = Ps + u[..., None] * es + v[..., None] * perp_s
     distance = np.where(u < 0, np.linalg.norm(X - P, axis=2), np.where(u > 1, np.linalg.norm(X - Q, axis=2), np.abs(v)))
-    weight = (length ** p / (a + distance)) ** b
+    weight = (length**p / (a + distance)) ** b
     moved = X[:, 0] + np.einsum("pl,plk->pk", weight, target - X) / weight.sum(axis=1, keepdims=True)
     sx = np.clip(moved[:, 0], 0, w - 1)
     sy = np.clip(moved[:, 1], 0, h - 1)

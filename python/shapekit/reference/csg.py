@@ -7,6 +7,7 @@ a closed mesh), so no C++ code takes part. Samples lie in the operands' joint bo
 from a fixed seed; a sample within ``margin`` of any of the three surfaces is skipped, since
 rounding the exact result to double moves its surface by about one ulp.
 """
+
 from __future__ import annotations
 
 from typing import Callable, Dict, List
@@ -49,5 +50,8 @@ def membership_differences(op: str, a, b, result, n_samples: int = 200, seed: in
     inside_a, inside_b, inside_result = (_inside(points, v, t) for v, t in meshes)
     expected = OPERATIONS[op](inside_a, inside_b)
     bad = np.flatnonzero((inside_result != expected) & ~near)
-    return [f"point {points[i].tolist()}: inside result {bool(inside_result[i])}, expected {bool(expected[i])} "
-            f"(in a {bool(inside_a[i])}, in b {bool(inside_b[i])})" for i in bad[:10]]
+    return [
+        f"point {points[i].tolist()}: inside result {bool(inside_result[i])}, expected {bool(expected[i])} "
+        f"(in a {bool(inside_a[i])}, in b {bool(inside_b[i])})"
+        for i in bad[:10]
+    ]

@@ -1,6 +1,7 @@
 """Plain-numpy reference implementations of shapekit.fractals (the C++ results are checked
 against these): Koch curves, Sierpinski triangle and tetrahedron, pyramid subdivision, the
 counter-based Gaussians, midpoint displacement, diamond-square, box counting."""
+
 from __future__ import annotations
 
 from typing import Tuple
@@ -27,16 +28,18 @@ def koch(base: np.ndarray, closed: bool, depth: int) -> np.ndarray:
 
 
 def sierpinski_triangle(corners: np.ndarray, depth: int) -> Tuple[np.ndarray, np.ndarray]:
-    tris = np.asarray(corners, dtype=float)[None]          # (n, 3 corners, 3)
+    tris = np.asarray(corners, dtype=float)[None]  # (n, 3 corners, 3)
     for _ in range(depth):
         a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
         ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
-        tris = np.stack([np.stack([a, ab, ca], 1), np.stack([ab, b, bc], 1), np.stack([ca, bc, c], 1)], 1).reshape(-1, 3, 3)
+        tris = np.stack([np.stack([a, ab, ca], 1), np.stack([ab, b, bc], 1), np.stack([ca, bc, c], 1)], 1).reshape(
+            -1, 3, 3
+        )
     return tris.reshape(-1, 3), np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
 
 
 def sierpinski_tetrahedron(corners: np.ndarray, depth: int) -> Tuple[np.ndarray, np.ndarray]:
-    tets = np.asarray(corners, dtype=float)[None]           # (n, 4, 3)
+    tets = np.asarray(corners, dtype=float)[None]  # (n, 4, 3)
     for _ in range(depth):
         tets = (0.5 * (tets[:, :, None, :] + tets[:, None, :, :])).reshape(-1, 4, 3)
     faces = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]], dtype=np.int32)
@@ -56,13 +59,17 @@ def pyramid_subdivision(points: np.ndarray, triangles: np.ndarray, depth: int, h
         p0, p1, p2 = mids[mid_id[:, 0] - nv], mids[mid_id[:, 1] - nv], mids[mid_id[:, 2] - nv]
         n = np.cross(p1 - p0, p2 - p0)
         length = np.linalg.norm(n, axis=1)
-        edge_mean = (np.linalg.norm(p0 - p1, axis=1) + np.linalg.norm(p1 - p2, axis=1) + np.linalg.norm(p2 - p0, axis=1)) / 3
+        edge_mean = (
+            np.linalg.norm(p0 - p1, axis=1) + np.linalg.norm(p1 - p2, axis=1) + np.linalg.norm(p2 - p0, axis=1)
+        ) / 3
         lift = np.where(length > 0, height * np.sqrt(2 / 3) * edge_mean / np.where(length > 0, length, 1), 0.0)
         apex = (p0 + p1 + p2) / 3 + lift[:, None] * n
         apex_id = nv + len(edges) + np.arange(nf)
         a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
         m0, m1, m2 = mid_id[:, 0], mid_id[:, 1], mid_id[:, 2]
-        tri = np.stack([a, m0, m2, m0, b, m1, m2, m1, c, m0, m1, apex_id, m1, m2, apex_id, m2, m0, apex_id], 1).reshape(-1, 3)
+        tri = np.stack([a, m0, m2, m0, b, m1, m2, m1, c, m0, m1, apex_id, m1, m2, apex_id, m2, m0, apex_id], 1).reshape(
+            -1, 3
+        )
         pts = np.vstack([pts, mids, apex])
     return pts, tri.astype(np.int32)
 
@@ -82,8 +89,8 @@ def gaussian(seed: int, index: np.ndarray) -> np.ndarray:
     with np.errstate(over="ignore"):
         h1 = _splitmix64(key + _U(2) * i)
         h2 = _splitmix64(key + _U(2) * i + _U(1))
-    u1 = ((h1 >> _U(11)) + _U(1)).astype(float) * 2.0 ** -53
-    u2 = (h2 >> _U(11)).astype(float) * 2.0 ** -53
+    u1 = ((h1 >> _U(11)) + _U(1)).astype(float) * 2.0**-53
+    u2 = (h2 >> _U(11)).astype(float) * 2.0**-53
     return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
 
 
@@ -115,7 +122,12 @@ def terrain(depth: int, hurst: float, sigma: float, seed: int, diamond_square: b
         half = cell // 2
         delta *= shrink
         rows, cols = np.meshgrid(np.arange(half, n, cell), np.arange(half, n, cell), indexing="ij")
-        mean = 0.25 * (z[rows - half, cols - half] + z[rows - half, cols + half] + z[rows + half, cols - half] + z[rows + half, cols + half])
+        mean = 0.25 * (
+            z[rows - half, cols - half]
+            + z[rows - half, cols + half]
+            + z[rows + half, cols - half]
+            + z[rows + half, cols + half]
+        )
         z[rows, cols] = mean + delta * noise(rows, cols)
         delta *= shrink
         new = z.copy()
@@ -140,7 +152,9 @@ def terrain(depth: int, hurst: float, sigma: float, seed: int, diamond_square: b
 
 
 def box_count_points(points: np.ndarray, origin: np.ndarray, sizes: np.ndarray) -> np.ndarray:
-    return np.array([len(np.unique(np.floor((points - origin) / s).astype(np.int64), axis=0)) for s in sizes], dtype=np.int64)
+    return np.array(
+        [len(np.unique(np.floor((points - origin) / s).astype(np.int64), axis=0)) for s in sizes], dtype=np.int64
+    )
 
 
 def box_count_polyline(points: np.ndarray, closed: bool, origin: np.ndarray, sizes: np.ndarray) -> np.ndarray:
@@ -180,15 +194,16 @@ def box_count_polyline(points: np.ndarray, closed: bool, origin: np.ndarray, siz
     return np.array(counts, dtype=np.int64)
 
 
-def pyramid_fractal(points: np.ndarray, triangles: np.ndarray, depth: int, height: float, roughness: float,
-                    position: float, seed: int):
+def pyramid_fractal(
+    points: np.ndarray, triangles: np.ndarray, depth: int, height: float, roughness: float, position: float, seed: int
+):
     """One point per triangle per step over a weighted position, lifted along the normal."""
     pts, tri = np.asarray(points, dtype=float), np.asarray(triangles, dtype=np.int64)
     base = 0
     for level in range(depth):
         nv, nf = len(pts), len(tri)
         counters = 4 * (base + np.arange(nf, dtype=np.uint64))
-        p = pts[tri]                                               # (nf, 3 corners, 3)
+        p = pts[tri]  # (nf, 3 corners, 3)
         if position == 0:
             w = np.ones((nf, 3))
         else:
@@ -221,16 +236,19 @@ def uniform(seed: int, index: np.ndarray) -> np.ndarray:
     key = _splitmix64(np.array([seed], dtype=_U))[0]
     with np.errstate(over="ignore"):
         h = _splitmix64(key + np.asarray(index, dtype=_U))
-    return (h >> _U(11)).astype(float) * 2.0 ** -53
+    return (h >> _U(11)).astype(float) * 2.0**-53
 
 
-def chaos_game(maps: np.ndarray, probabilities: np.ndarray, start: np.ndarray, n_points: int, skip: int,
-               seed: int) -> np.ndarray:
+def chaos_game(
+    maps: np.ndarray, probabilities: np.ndarray, start: np.ndarray, n_points: int, skip: int, seed: int
+) -> np.ndarray:
     m, p = np.asarray(maps, dtype=float), np.asarray(probabilities, dtype=float)
     dim = m.shape[1]
     cumulative = np.cumsum(p)
-    choice = np.minimum(np.searchsorted(cumulative, uniform(seed, np.arange(skip + n_points)) * cumulative[-1],
-                                        side="right"), len(m) - 1)
+    choice = np.minimum(
+        np.searchsorted(cumulative, uniform(seed, np.arange(skip + n_points)) * cumulative[-1], side="right"),
+        len(m) - 1,
+    )
     x = np.array(start, dtype=float)
     out = np.empty((n_points, dim))
     for i, j in enumerate(choice):

@@ -1,5 +1,6 @@
 """Plain-numpy (and heapq) reference of shapekit.graph: the edge set, Dijkstra with the same
 tie rule (smaller vertex first), connected components."""
+
 import heapq
 from typing import List, Tuple
 

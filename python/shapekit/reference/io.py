@@ -343,15 +343,24 @@ def read_off(path):
 # --------------------------------------------------------------------------- PLY
 
 _PLY_TYPES = {
-    "char": "i1", "int8": "i1",
-    "uchar": "u1", "uint8": "u1",
-    "short": "i2", "int16": "i2",
-    "ushort": "u2", "uint16": "u2",
-    "int": "i4", "int32": "i4",
-    "uint": "u4", "uint32": "u4",
-    "float": "f4", "float32": "f4",
-    "double": "f8", "float64": "f8",
-    "int64": "i8", "uint64": "u8",
+    "char": "i1",
+    "int8": "i1",
+    "uchar": "u1",
+    "uint8": "u1",
+    "short": "i2",
+    "int16": "i2",
+    "ushort": "u2",
+    "uint16": "u2",
+    "int": "i4",
+    "int32": "i4",
+    "uint": "u4",
+    "uint32": "u4",
+    "float": "f4",
+    "float32": "f4",
+    "double": "f8",
+    "float64": "f8",
+    "int64": "i8",
+    "uint64": "u8",
 }
 
 
@@ -446,9 +455,7 @@ def _read_ply_ascii(path, fh, elements, header_lines):
                         k += n
             except (IndexError, ValueError):
                 raise ValueError(f"{path}:{lineno}: bad '{name}' row {row}: {text[pos - 1]!r}") from None
-        data[name] = {
-            p[0]: (np.asarray(cols[p[0]], dtype=p[2]) if p[1] == "scalar" else cols[p[0]]) for p in props
-        }
+        data[name] = {p[0]: (np.asarray(cols[p[0]], dtype=p[2]) if p[1] == "scalar" else cols[p[0]]) for p in props}
     return data
 
 
@@ -498,9 +505,7 @@ def _read_ply_binary(path, fh, elements, big_endian):
                         pos += idt.itemsize * n
             except ValueError:
                 raise ValueError(f"{path}: file ends inside element '{name}' row {row}") from None
-        data[name] = {
-            p[0]: (np.asarray(cols[p[0]], dtype=p[2]) if p[1] == "scalar" else cols[p[0]]) for p in props
-        }
+        data[name] = {p[0]: (np.asarray(cols[p[0]], dtype=p[2]) if p[1] == "scalar" else cols[p[0]]) for p in props}
     return data
 
 

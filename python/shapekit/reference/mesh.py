@@ -4,6 +4,7 @@ Independent of OpenMesh: everything is computed from (vertices, CSR faces). Used
 and by checked mode (see shapekit.checked). Rings are compared as sets, since their order is
 the half-edge structure's choice.
 """
+
 from __future__ import annotations
 
 from typing import List, Tuple

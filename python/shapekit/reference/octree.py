@@ -2,6 +2,7 @@
 by bit spreading, merging eight full siblings level by level, Booleans by ancestor look-ups per
 level, point queries by a binary search per level, the top-down build from a function and the
 dense grid by one slab per cell."""
+
 from typing import Callable, Optional, Tuple
 
 import numpy as np
@@ -12,8 +13,13 @@ Cells = Tuple[np.ndarray, np.ndarray]
 def _spread(v: np.ndarray) -> np.ndarray:
     """The bits of v (< 2^21) spread to every third bit position."""
     v = v.astype(np.uint64) & np.uint64(0x1FFFFF)
-    for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
-                        (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
+    for shift, mask in (
+        (32, 0x1F00000000FFFF),
+        (16, 0x1F0000FF0000FF),
+        (8, 0x100F00F00F00F00F),
+        (4, 0x10C30C30C30C30C3),
+        (2, 0x1249249249249249),
+    ):
         v = (v | (v << np.uint64(shift))) & np.uint64(mask)
     return v
 
@@ -21,8 +27,13 @@ def _spread(v: np.ndarray) -> np.ndarray:
 def _compact(v: np.ndarray) -> np.ndarray:
     """The inverse of _spread: every third bit of v gathered."""
     v = v.astype(np.uint64) & np.uint64(0x1249249249249249)
-    for shift, mask in ((2, 0x10C30C30C30C30C3), (4, 0x100F00F00F00F00F), (8, 0x1F0000FF0000FF),
-                        (16, 0x1F00000000FFFF), (32, 0x1FFFFF)):
+    for shift, mask in (
+        (2, 0x10C30C30C30C30C3),
+        (4, 0x100F00F00F00F00F),
+        (8, 0x1F0000FF0000FF),
+        (16, 0x1F00000000FFFF),
+        (32, 0x1FFFFF),
+    ):
         v = (v | (v >> np.uint64(shift))) & np.uint64(mask)
     return v
 
@@ -51,7 +62,9 @@ def merged(levels: np.ndarray, codes: np.ndarray, depth: int) -> Cells:
         parents, counts = np.unique(mine >> np.uint64(3), return_counts=True)
         full = parents[counts == 8]
         kept = mine[~np.isin(mine >> np.uint64(3), full)]
-        levels = np.concatenate([levels[~at], np.full(len(kept), level, np.uint8), np.full(len(full), level - 1, np.uint8)])
+        levels = np.concatenate(
+            [levels[~at], np.full(len(kept), level, np.uint8), np.full(len(full), level - 1, np.uint8)]
+        )
         codes = np.concatenate([codes[~at], kept, full])
     order = np.lexsort((codes, levels))
     levels, codes = levels[order], codes[order]
@@ -60,8 +73,9 @@ def merged(levels: np.ndarray, codes: np.ndarray, depth: int) -> Cells:
     return levels[first], codes[first]
 
 
-def _covered_by(levels: np.ndarray, codes: np.ndarray, by_levels: np.ndarray, by_codes: np.ndarray,
-                strict: bool) -> np.ndarray:
+def _covered_by(
+    levels: np.ndarray, codes: np.ndarray, by_levels: np.ndarray, by_codes: np.ndarray, strict: bool
+) -> np.ndarray:
     """(n,) whether each cell lies inside a cell of the other set: one of its ancestors
     (``strict``) or itself or an ancestor."""
     covered = np.zeros(len(codes), bool)
@@ -84,7 +98,9 @@ def _holds_smaller(levels: np.ndarray, codes: np.ndarray, by_levels: np.ndarray,
         smaller = by_levels > level
         if not smaller.any():
             continue
-        ancestors = np.unique(by_codes[smaller] >> (np.uint64(3) * (by_levels[smaller].astype(np.uint64) - np.uint64(level))))
+        ancestors = np.unique(
+            by_codes[smaller] >> (np.uint64(3) * (by_levels[smaller].astype(np.uint64) - np.uint64(level)))
+        )
         holds[mine] = np.isin(codes[mine], ancestors)
     return holds
 
@@ -120,7 +136,7 @@ def difference(a: Cells, b: Cells, depth: int) -> Cells:
 def _finest(points: np.ndarray, origin: np.ndarray, size: float, depth: int) -> Tuple[np.ndarray, np.ndarray]:
     """(Morton code of each point's finest cell (0 outside), whether it lies in the cube)."""
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    scale = 2 ** depth
+    scale = 2**depth
     with np.errstate(invalid="ignore"):
         ijk = np.floor((p - origin) / size * scale)
         inside = np.isfinite(ijk).all(axis=1) & (ijk >= 0).all(axis=1) & (ijk < scale).all(axis=1)
@@ -156,7 +172,7 @@ def from_function(f: Callable, origin: np.ndarray, size: float, depth: int, lips
     codes = np.zeros(1, np.uint64)
     full_levels, full_codes = [], []
     for level in range(depth + 1):
-        h = size / 2 ** level
+        h = size / 2**level
         low = origin + demorton(codes) * h
         centre = low + h / 2
         c = np.asarray(f(centre[:, 0], centre[:, 1], centre[:, 2]), dtype=np.float64)
@@ -181,10 +197,10 @@ def from_function(f: Callable, origin: np.ndarray, size: float, depth: int, lips
 def to_dense(cells: Cells, depth: int) -> np.ndarray:
     """(2^depth,) * 3 bool occupancy of the finest cells, x-major."""
     levels, codes = cells
-    n = 2 ** depth
+    n = 2**depth
     grid = np.zeros((n, n, n), bool)
     corner, span_of = demorton(codes), (2 ** (depth - levels.astype(np.int64)))
     for span in np.unique(span_of):
         for c in corner[span_of == span] * span:
-            grid[c[0]:c[0] + span, c[1]:c[1] + span, c[2]:c[2] + span] = True
+            grid[c[0] : c[0] + span, c[1] : c[1] + span, c[2] : c[2] + span] = True
     return grid

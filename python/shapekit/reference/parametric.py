@@ -4,14 +4,27 @@ interpolation, the Bernstein sum, the basis-matrix product U·M·G, the Cox-de B
 for B-spline basis functions (as full (n_params, n_ctrl) matrices), NURBS as the projection of
 a homogeneous B-spline, derivatives by differencing control points (the hodograph) and the
 quotient rule, and tensor-product surfaces. Slow on purpose: checked mode and tests only."""
+
 from __future__ import annotations
 
 from math import comb
 
 import numpy as np
 
-__all__ = ["de_casteljau", "bernstein", "cubic_basis", "cox_de_boor", "bspline_curve", "bspline_curve_derivatives",
-           "bezier_derivatives", "bspline_surface", "basis_patches", "bezier_split", "bezier_elevate", "insert_knot"]
+__all__ = [
+    "de_casteljau",
+    "bernstein",
+    "cubic_basis",
+    "cox_de_boor",
+    "bspline_curve",
+    "bspline_curve_derivatives",
+    "bezier_derivatives",
+    "bspline_surface",
+    "basis_patches",
+    "bezier_split",
+    "bezier_elevate",
+    "insert_knot",
+]
 
 
 def de_casteljau(control, t):
@@ -29,7 +42,7 @@ def bernstein(control, t):
     p = len(control) - 1
     t = np.asarray(t, float)[:, None]
     i = np.arange(p + 1)[None]
-    weights = np.array([comb(p, k) for k in range(p + 1)], float)[None] * t ** i * (1 - t) ** (p - i)
+    weights = np.array([comb(p, k) for k in range(p + 1)], float)[None] * t**i * (1 - t) ** (p - i)
     return weights @ control
 
 
@@ -49,8 +62,12 @@ def cubic_basis(basis, geometry, u, derivative=0):
     u = np.asarray(u, float)
     seg = np.minimum(np.floor(u).astype(int), len(geometry) - 1)
     s = u - seg
-    rows = [np.stack([s ** 3, s ** 2, s, np.ones_like(s)], 1), np.stack([3 * s ** 2, 2 * s, np.ones_like(s), 0 * s], 1),
-            np.stack([6 * s, 2 + 0 * s, 0 * s, 0 * s], 1), np.stack([6 + 0 * s, 0 * s, 0 * s, 0 * s], 1)]
+    rows = [
+        np.stack([s**3, s**2, s, np.ones_like(s)], 1),
+        np.stack([3 * s**2, 2 * s, np.ones_like(s), 0 * s], 1),
+        np.stack([6 * s, 2 + 0 * s, 0 * s, 0 * s], 1),
+        np.stack([6 + 0 * s, 0 * s, 0 * s, 0 * s], 1),
+    ]
     U = rows[derivative] if derivative < 4 else np.zeros((len(u), 4))
     return np.einsum("nk,kc,ncd->nd", U, np.asarray(basis, float), geometry[seg])
 
@@ -70,12 +87,12 @@ def cox_de_boor(knots, degree, t):
     N[t[:, 0] >= upper, last] = 1
     for p in range(1, degree + 1):
         m = N.shape[1] - 1
-        a_den = knots[p:p + m] - knots[:m]
-        b_den = knots[p + 1:p + 1 + m] - knots[1:1 + m]
+        a_den = knots[p : p + m] - knots[:m]
+        b_den = knots[p + 1 : p + 1 + m] - knots[1 : 1 + m]
         with np.errstate(divide="ignore", invalid="ignore"):
             a = np.where(a_den > 0, (t - knots[:m]) / a_den, 0.0)
-            b = np.where(b_den > 0, (knots[p + 1:p + 1 + m] - t) / b_den, 0.0)
-        N = a * N[:, :m] + b * N[:, 1:m + 1]
+            b = np.where(b_den > 0, (knots[p + 1 : p + 1 + m] - t) / b_den, 0.0)
+        N = a * N[:, :m] + b * N[:, 1 : m + 1]
     return N[:, :n_ctrl]
 
 
@@ -100,14 +117,16 @@ def bspline_curve_derivatives(degree, knots, control, weights, t, order):
     homs = []
     p, kn = degree, knots
     for _ in range(order + 1):
-        homs.append(cox_de_boor(kn, p, t) @ h if p >= 0 and len(h) else np.zeros((len(t), h.shape[1] if h.ndim == 2 else 1)))
+        homs.append(
+            cox_de_boor(kn, p, t) @ h if p >= 0 and len(h) else np.zeros((len(t), h.shape[1] if h.ndim == 2 else 1))
+        )
         if p == 0:
             h = h[:0]
             p = -1
             continue
         if p < 0:
             continue
-        den = kn[p + 1:p + len(h)] - kn[1:len(h)]
+        den = kn[p + 1 : p + len(h)] - kn[1 : len(h)]
         with np.errstate(divide="ignore", invalid="ignore"):
             h = np.where(den[:, None] > 0, p * np.diff(h, axis=0) / den[:, None], 0.0)
         kn, p = kn[1:-1], p - 1
@@ -134,8 +153,8 @@ def bspline_surface(degree_u, degree_v, knots_u, knots_v, control, weights, u, v
 def basis_patches(basis_u, basis_v, patches, patch_id, u, v):
     """Points (n, dim) of bicubic patches S = U·Mu·P·Mvᵀ·Vᵀ."""
     u, v = np.asarray(u, float), np.asarray(v, float)
-    U = np.stack([u ** 3, u ** 2, u, np.ones_like(u)], 1) @ np.asarray(basis_u, float)
-    V = np.stack([v ** 3, v ** 2, v, np.ones_like(v)], 1) @ np.asarray(basis_v, float)
+    U = np.stack([u**3, u**2, u, np.ones_like(u)], 1) @ np.asarray(basis_u, float)
+    V = np.stack([v**3, v**2, v, np.ones_like(v)], 1) @ np.asarray(basis_v, float)
     return np.einsum("ni,nj,nijd->nd", U, V, np.asarray(patches, float)[np.asarray(patch_id)])
 
 
@@ -168,8 +187,8 @@ def insert_knot(degree, knots, control, weights, t, times):
     for _ in range(times):
         k = int(np.searchsorted(knots, t, side="right")) - 1
         new = np.empty((len(h) + 1, h.shape[1]))
-        new[:k - p + 1] = h[:k - p + 1]
-        new[k + 1:] = h[k:]
+        new[: k - p + 1] = h[: k - p + 1]
+        new[k + 1 :] = h[k:]
         i = np.arange(k - p + 1, k + 1)
         a = ((t - knots[i]) / (knots[i + p] - knots[i]))[:, None]
         new[i] = a * h[i] + (1 - a) * h[i - 1]
@@ -200,10 +219,10 @@ def marching_squares(values, x0, y0, dx, dy, level):
             if len(crossings) == 2:
                 join(*crossings)
             elif len(crossings) == 4:
-                joined = v[r:r + 2, c:c + 2].sum() * 0.25 >= level
-                if corner[0] == joined:          # the corners cut off are 1 and 3
+                joined = v[r : r + 2, c : c + 2].sum() * 0.25 >= level
+                if corner[0] == joined:  # the corners cut off are 1 and 3
                     join(side[0], side[1]), join(side[2], side[3])
-                else:                            # the corners cut off are 0 and 2
+                else:  # the corners cut off are 0 and 2
                     join(side[3], side[0]), join(side[1], side[2])
 
     def point(e):
@@ -234,5 +253,8 @@ def marching_squares(values, x0, y0, dx, dy, level):
     for e in sorted(links):
         if e not in used:
             walk(e, True)
-    return (np.array(points, dtype=float).reshape(-1, 2), np.array(offsets, dtype=np.int64),
-            np.array(closed, dtype=np.uint8))
+    return (
+        np.array(points, dtype=float).reshape(-1, 2),
+        np.array(offsets, dtype=np.int64),
+        np.array(closed, dtype=np.uint8),
+    )

@@ -4,6 +4,7 @@ function solved densely.
 
 O(n m) memory-chunked distance matrices and dense grids, meant for checked mode and tests on
 small clouds."""
+
 from __future__ import annotations
 
 import itertools
@@ -20,11 +21,11 @@ def knn(points: np.ndarray, queries: np.ndarray, k: int, chunk: int = 512) -> Tu
     indices = np.empty((len(queries), k), np.int64)
     distances = np.empty((len(queries), k))
     for start in range(0, len(queries), chunk):
-        q = queries[start:start + chunk]
+        q = queries[start : start + chunk]
         d2 = ((q[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
         order = np.lexsort((np.broadcast_to(np.arange(len(points)), d2.shape), d2), axis=1)[:, :k]
-        indices[start:start + chunk] = order
-        distances[start:start + chunk] = np.sqrt(np.take_along_axis(d2, order, axis=1))
+        indices[start : start + chunk] = order
+        distances[start : start + chunk] = np.sqrt(np.take_along_axis(d2, order, axis=1))
     return indices, distances
 
 
@@ -66,7 +67,7 @@ def jet_normals(points: np.ndarray, k: int, degree: int) -> np.ndarray:
     _, frame = np.linalg.eigh(np.einsum("nki,nkj->nij", centred, centred))
     local = np.einsum("nkd,nde->nke", nb - points[:, None, :], frame) / np.maximum(dist[:, -1], 1e-300)[:, None, None]
     x, y, h = local[..., 2], local[..., 1], local[..., 0]
-    columns = [x ** (total - p) * y ** p for total in range(degree + 1) for p in range(total + 1)]
+    columns = [x ** (total - p) * y**p for total in range(degree + 1) for p in range(total + 1)]
     normals = np.empty_like(points)
     for i in range(len(points)):
         coeffs = np.linalg.lstsq(np.stack([c[i] for c in columns], axis=1), h[i], rcond=None)[0]
@@ -81,15 +82,17 @@ def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float =
         return [f"normals: shape {got.shape} != reference {expected.shape}"]
     cosine = np.abs((got * expected).sum(axis=1))
     bad = np.flatnonzero(cosine < 1 - tolerance)
-    return [f"normal {i}: {got[i].tolist()} is not parallel to reference {expected[i].tolist()} (|cos| {cosine[i]:.9f})"
-            for i in bad[:10]] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
+    return [
+        f"normal {i}: {got[i].tolist()} is not parallel to reference {expected[i].tolist()} (|cos| {cosine[i]:.9f})"
+        for i in bad[:10]
+    ] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
 
 
 def _edge_agreement(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray):
     """The mirrored agreement n_a . n_b - 2 (n_a . e)(n_b . e) of each edge (e the unit edge
     direction) and the mean |n . e| of its two ends, as the C++ code."""
     e = points[b] - points[a]
-    length2 = (e ** 2).sum(axis=1)
+    length2 = (e**2).sum(axis=1)
     dot = (normals[a] * normals[b]).sum(axis=1)
     inv = np.where(length2 > 0, 1.0 / np.sqrt(np.where(length2 > 0, length2, 1.0)), 0.0)
     ev = (normals[a] * e).sum(axis=1) * inv
@@ -98,8 +101,10 @@ def _edge_agreement(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: n
 
 
 def _cube_directions() -> np.ndarray:
-    d = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float)
-    return d / np.sqrt((d ** 2).sum(axis=1))[:, None]
+    d = np.array(
+        [(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float
+    )
+    return d / np.sqrt((d**2).sum(axis=1))[:, None]
 
 
 def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.ndarray:
@@ -156,7 +161,11 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
 def orientation_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
     """Rows whose normals point opposite ways (the fields are the same lines, flipped or not)."""
     flipped = np.flatnonzero((np.asarray(got) * np.asarray(expected)).sum(axis=1) < 0)
-    return [f"{len(flipped)} normals point the other way than the reference's, first {flipped[:8].tolist()}"] if len(flipped) else []
+    return (
+        [f"{len(flipped)} normals point the other way than the reference's, first {flipped[:8].tolist()}"]
+        if len(flipped)
+        else []
+    )
 
 
 def _trilinear(g: np.ndarray, cells: int):
@@ -187,9 +196,16 @@ def _neumann_laplacian(x: np.ndarray) -> np.ndarray:
     return y
 
 
-def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: int, screening: float = 4.0,
-                              scale: float = 1.1, density_weights: bool = True, tolerance: float = 1e-10,
-                              smoothing: int = 0):
+def screened_poisson_implicit(
+    points: np.ndarray,
+    normals: np.ndarray,
+    depth: int,
+    screening: float = 4.0,
+    scale: float = 1.1,
+    density_weights: bool = True,
+    tolerance: float = 1e-10,
+    smoothing: int = 0,
+):
     """The screened Poisson function of shapekit's discretisation (see
     shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
     scale x the points' largest extent around their bounding box's centre; area weights
@@ -207,12 +223,12 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
     lo, hi = points.min(axis=0), points.max(axis=0)
     side = scale * float((hi - lo).max())
     origin = 0.5 * (lo + hi) - 0.5 * side
-    cells = 2 ** depth
+    cells = 2**depth
     h = side / cells
     g = (points - origin) / h
     density_depth = max(0, depth - 2)
-    while True:   # coarser until the median sample's count reaches 8
-        dcells = 2 ** density_depth
+    while True:  # coarser until the median sample's count reaches 8
+        dcells = 2**density_depth
         _, w, nodes = _trilinear(g * 2.0 ** (density_depth - depth), dcells)
         count = (w * np.bincount(nodes.ravel(), w.ravel(), (dcells + 1) ** 3)[nodes]).sum(axis=1)
         if density_depth == 0 or np.partition(count, len(count) // 2)[len(count) // 2] >= 8:
@@ -226,38 +242,41 @@ def screened_poisson_implicit(points: np.ndarray, normals: np.ndarray, depth: in
     _, w, nodes = _trilinear(g, cells)
     # The normals splatted to the nodes, V_j = sum_s a_s n_s phi_j(p_s); b_i = sum_j V_j . G(j - i)
     # with G_x(d) = D(d_x) m(d_y) m(d_z), D = (1/2, 0, -1/2), m = (1/6, 2/3, 1/6).
-    splat = np.stack([np.bincount(nodes.ravel(), (area[:, None] * w * normals[:, None, d]).ravel(), m ** 3)
-                      for d in range(3)], axis=-1).reshape(m, m, m, 3)
+    splat = np.stack(
+        [np.bincount(nodes.ravel(), (area[:, None] * w * normals[:, None, d]).ravel(), m**3) for d in range(3)], axis=-1
+    ).reshape(m, m, m, 3)
     padded = np.pad(splat, ((1, 1), (1, 1), (1, 1), (0, 0)))
     derivative, mass = (0.5, 0.0, -0.5), (1 / 6, 2 / 3, 1 / 6)
     b = np.zeros((m, m, m))
     for dx, dy, dz in itertools.product((-1, 0, 1), repeat=3):
-        v = padded[1 + dx:1 + dx + m, 1 + dy:1 + dy + m, 1 + dz:1 + dz + m]
-        b += (v[..., 0] * derivative[dx + 1] * mass[dy + 1] * mass[dz + 1] +
-              v[..., 1] * mass[dx + 1] * derivative[dy + 1] * mass[dz + 1] +
-              v[..., 2] * mass[dx + 1] * mass[dy + 1] * derivative[dz + 1])
-    b = b.ravel() / h ** 2
+        v = padded[1 + dx : 1 + dx + m, 1 + dy : 1 + dy + m, 1 + dz : 1 + dz + m]
+        b += (
+            v[..., 0] * derivative[dx + 1] * mass[dy + 1] * mass[dz + 1]
+            + v[..., 1] * mass[dx + 1] * derivative[dy + 1] * mass[dz + 1]
+            + v[..., 2] * mass[dx + 1] * mass[dy + 1] * derivative[dz + 1]
+        )
+    b = b.ravel() / h**2
     if screening == 0:
-        b -= b.mean()   # in the range of the singular Neumann Laplacian, as the C++ code
-    sigma = screening / h ** 2
+        b -= b.mean()  # in the range of the singular Neumann Laplacian, as the C++ code
+    sigma = screening / h**2
 
     def apply(x):
         at_samples = (w * x[nodes]).sum(axis=1)
-        screened = np.bincount(nodes.ravel(), (area[:, None] * w * at_samples[:, None]).ravel(), m ** 3)
+        screened = np.bincount(nodes.ravel(), (area[:, None] * w * at_samples[:, None]).ravel(), m**3)
         return _neumann_laplacian(x.reshape(m, m, m)).ravel() + sigma * screened
 
     index = np.arange(m)
     per_axis = np.where((index == 0) | (index == m - 1), 1.0, 2.0)  # neighbours inside, per axis
     degree = (per_axis[:, None, None] + per_axis[None, :, None] + per_axis[None, None, :]).ravel()
-    diagonal = degree + sigma * np.bincount(nodes.ravel(), (area[:, None] * w * w).ravel(), m ** 3)
+    diagonal = degree + sigma * np.bincount(nodes.ravel(), (area[:, None] * w * w).ravel(), m**3)
 
-    x = np.zeros(m ** 3)
+    x = np.zeros(m**3)
     r = b.copy()
     z = r / diagonal
     p = z.copy()
     rz = r @ z
     stop = tolerance * np.linalg.norm(b)
-    for _ in range(20 * m ** 3):
+    for _ in range(20 * m**3):
         if np.linalg.norm(r) <= stop:
             break
         q = apply(p)
@@ -290,13 +309,18 @@ def implicit_differences(got, expected, tolerance: float = 1e-6) -> List[str]:
     if np.shape(values) != np.shape(ref_values):
         return [f"implicit function: grid {np.shape(values)} != reference {np.shape(ref_values)}"]
     out = []
-    if not np.allclose(origin, ref_origin, rtol=1e-12, atol=1e-12 * abs(ref_cell)) or not np.isclose(cell, ref_cell, rtol=1e-12):
+    if not np.allclose(origin, ref_origin, rtol=1e-12, atol=1e-12 * abs(ref_cell)) or not np.isclose(
+        cell, ref_cell, rtol=1e-12
+    ):
         out.append(f"grid: origin {list(origin)}, cell {cell} != reference {list(ref_origin)}, {ref_cell}")
     scale = float(np.ptp(ref_values)) or 1.0
     diff = np.abs((np.asarray(values) - isovalue) - (ref_values - ref_isovalue))
     bad = np.argwhere(diff > tolerance * scale)
-    out += [f"node {tuple(int(i) for i in idx)}: {values[tuple(idx)] - isovalue:.9g} != reference "
-            f"{ref_values[tuple(idx)] - ref_isovalue:.9g}" for idx in bad[:10]]
+    out += [
+        f"node {tuple(int(i) for i in idx)}: {values[tuple(idx)] - isovalue:.9g} != reference "
+        f"{ref_values[tuple(idx)] - ref_isovalue:.9g}"
+        for idx in bad[:10]
+    ]
     if len(bad) > 10:
         out.append(f"{len(bad)} nodes differ (largest {diff.max() / scale:.3g} of the range)")
     return out

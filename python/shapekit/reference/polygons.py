@@ -1,16 +1,23 @@
 """Plain-numpy brute-force reference of shapekit.polygons: every pair of edges, every
 vertex against every edge, every pair of triangles; and the bilinear coordinates of points on
 quads by vectorised Newton steps."""
+
 import numpy as np
 
 
 def _orient(a, b, c):
-    return np.sign((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
+    return np.sign(
+        (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+    )
 
 
 def _on_segment(a, b, c):
-    return ((np.minimum(a[..., 0], b[..., 0]) <= c[..., 0]) & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]))
-            & (np.minimum(a[..., 1], b[..., 1]) <= c[..., 1]) & (c[..., 1] <= np.maximum(a[..., 1], b[..., 1])))
+    return (
+        (np.minimum(a[..., 0], b[..., 0]) <= c[..., 0])
+        & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]))
+        & (np.minimum(a[..., 1], b[..., 1]) <= c[..., 1])
+        & (c[..., 1] <= np.maximum(a[..., 1], b[..., 1]))
+    )
 
 
 def self_intersections(xy: np.ndarray) -> np.ndarray:
@@ -19,8 +26,13 @@ def self_intersections(xy: np.ndarray) -> np.ndarray:
     i, j = np.triu_indices(n, 1)
     a, b, c, d = p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]
     o1, o2, o3, o4 = _orient(a, b, c), _orient(a, b, d), _orient(c, d, a), _orient(c, d, b)
-    meet = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & _on_segment(a, b, c)) | ((o2 == 0) & _on_segment(a, b, d)) \
-        | ((o3 == 0) & _on_segment(c, d, a)) | ((o4 == 0) & _on_segment(c, d, b))
+    meet = (
+        ((o1 * o2 < 0) & (o3 * o4 < 0))
+        | ((o1 == 0) & _on_segment(a, b, c))
+        | ((o2 == 0) & _on_segment(a, b, d))
+        | ((o3 == 0) & _on_segment(c, d, a))
+        | ((o4 == 0) & _on_segment(c, d, b))
+    )
     adjacent = (j == i + 1) | ((i == 0) & (j == n - 1))
     # consecutive edges: shared corner s, far ends p_ and q_
     wrap = (i == 0) & (j == n - 1) & ~(j == i + 1)
@@ -44,7 +56,7 @@ def t_vertices(points: np.ndarray, edges: np.ndarray, tolerance: float) -> np.nd
         r = p - a
         s = r @ d / length
         c = np.cross(r, d)
-        hit = (s > tolerance) & (s < length - tolerance) & ((c * c).sum(axis=1) <= tolerance ** 2 * length * length)
+        hit = (s > tolerance) & (s < length - tolerance) & ((c * c).sum(axis=1) <= tolerance**2 * length * length)
         hit[[u, w]] = False
         rows += [(v, min(u, w), max(u, w)) for v in np.flatnonzero(hit)]
     return np.array(sorted(set(rows)), dtype=np.int32).reshape(-1, 3)
@@ -53,7 +65,7 @@ def t_vertices(points: np.ndarray, edges: np.ndarray, tolerance: float) -> np.nd
 def _triangles(points, offsets, indices):
     tris, owner = [], []
     for f in range(len(offsets) - 1):
-        c = indices[offsets[f]:offsets[f + 1]]
+        c = indices[offsets[f] : offsets[f + 1]]
         for k in range(1, len(c) - 1):
             t = points[[c[0], c[k], c[k + 1]]]
             n = np.cross(t[1] - t[0], t[2] - t[0])

@@ -28,6 +28,7 @@ error of a vertex. Used by the tests and by checked mode. Definitions:
   edge between two boundary vertices) and no surviving face turning by more than the normal
   limit or shrinking to zero area. The merged vertex carries the sum of both quadrics.
 """
+
 from __future__ import annotations
 
 import math
@@ -77,8 +78,15 @@ def boundary_vertices(n_vertices: int, faces: Faces) -> np.ndarray:
     return out
 
 
-def smooth(vertices, faces: Faces, iterations: int = 10, lam: float = 0.5, mu: float = 0.0,
-           weights: str = "uniform", fix_boundary: bool = True) -> np.ndarray:
+def smooth(
+    vertices,
+    faces: Faces,
+    iterations: int = 10,
+    lam: float = 0.5,
+    mu: float = 0.0,
+    weights: str = "uniform",
+    fix_boundary: bool = True,
+) -> np.ndarray:
     """(n, 3) positions after Laplacian (``mu == 0``) or Taubin smoothing (definitions above)."""
     p = np.array(vertices, dtype=float)
     offsets, indices = (np.asarray(a) for a in faces)
@@ -181,7 +189,7 @@ def _placement(Q: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
     scale = np.trace(A)
     e2 = float(np.sum((pu - pv) ** 2))
     mid = 0.5 * (pu + pv)
-    if scale > 0 and abs(np.linalg.det(A)) > 1e-9 * scale ** 3:
+    if scale > 0 and abs(np.linalg.det(A)) > 1e-9 * scale**3:
         x = np.linalg.solve(A, -b)
         if np.all(np.isfinite(x)) and np.sum((mid - x) ** 2) <= 16.0 * e2:
             return x
@@ -197,8 +205,15 @@ def _placement(Q: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
     return best
 
 
-def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boundary: bool = True,
-                      max_normal_deviation: Optional[float] = 90.0) -> dict:
+def quadric_collapses(
+    vertices,
+    triangles,
+    count: int,
+    *,
+    follow=None,
+    lock_boundary: bool = True,
+    max_normal_deviation: Optional[float] = 90.0,
+) -> dict:
     """The first ``count`` quadric edge collapses (definitions above), by brute force: every step
     evaluates every edge. With ``follow`` ((k, 2) vertex pairs, e.g. what the C++ decimator did)
     the step collapses that pair instead of its own choice, so a run can be checked step by step
@@ -248,8 +263,10 @@ def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boun
             return False
         if len(shared) == 2:
             a, b = apexes
+
             def has(faces, other):
                 return any({a, b} <= set(f) and other not in f for f in faces)
+
             if has(fu, v) and has(fv, u):
                 return False
         for faces, moving, other in ((fu, u, v), (fv, v, u)):
@@ -298,5 +315,9 @@ def quadric_collapses(vertices, triangles, count: int, *, follow=None, lock_boun
         on_edge = alive & (T == u).any(axis=1) & (T == v).any(axis=1)
         alive &= ~on_edge
         T[T == gone] = keep
-    return {"pairs": np.array(out["pairs"], np.int64).reshape(-1, 2), "costs": np.array(out["costs"]),
-            "positions": np.array(out["positions"]).reshape(-1, 3), "cheapest": np.array(out["cheapest"])}
+    return {
+        "pairs": np.array(out["pairs"], np.int64).reshape(-1, 2),
+        "costs": np.array(out["costs"]),
+        "positions": np.array(out["positions"]).reshape(-1, 3),
+        "cheapest": np.array(out["cheapest"]),
+    }

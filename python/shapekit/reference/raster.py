@@ -2,6 +2,7 @@
 against these): the textbook Bresenham and midpoint loops, fill by point-in-polygon on pixel
 centres, breadth-first flood fill. Pixel (x, y) is column x, row y; its centre is the integer
 point (x, y). Slow on purpose: small inputs only."""
+
 from __future__ import annotations
 
 import math
@@ -27,6 +28,7 @@ def _text_frame(x0: int, y0: int, x1: int, y1: int):
     def to_pixel(u: int, v: int) -> Tuple[int, int]:
         b = b0 + mirror * (v - b0)
         return (b, u) if steep else (u, b)
+
     return a1 - a0, mirror * (b1 - b0), (a0, b0), to_pixel, reversed_
 
 
@@ -208,8 +210,13 @@ def polygon_mask(shape: Tuple[int, int], rings: Sequence[np.ndarray], rule: str)
     return parity.astype(bool) if rule == "even-odd" else winding != 0
 
 
-def flood_region(image: np.ndarray, seed: Tuple[int, int], connectivity: int,
-                 boundary: Optional[np.ndarray] = None, fill: Optional[np.ndarray] = None) -> np.ndarray:
+def flood_region(
+    image: np.ndarray,
+    seed: Tuple[int, int],
+    connectivity: int,
+    boundary: Optional[np.ndarray] = None,
+    fill: Optional[np.ndarray] = None,
+) -> np.ndarray:
     """(H, W) bool region grown breadth-first from seed (x, y): pixels equal to the seed's
     colour (flood fill), or unequal to both the boundary and the fill colour (boundary fill)."""
     h, w = image.shape[:2]
@@ -218,7 +225,9 @@ def flood_region(image: np.ndarray, seed: Tuple[int, int], connectivity: int,
         target = pix[seed[1], seed[0]].copy()
         inside = np.all(pix == target, axis=2)
     else:
-        inside = ~np.all(pix == np.asarray(boundary).reshape(-1), axis=2) & ~np.all(pix == np.asarray(fill).reshape(-1), axis=2)
+        inside = ~np.all(pix == np.asarray(boundary).reshape(-1), axis=2) & ~np.all(
+            pix == np.asarray(fill).reshape(-1), axis=2
+        )
     mask = np.zeros((h, w), dtype=bool)
     if not inside[seed[1], seed[0]]:
         return mask

@@ -13,6 +13,7 @@ coordinates, "offsets", "indices"}`` (polygons fan-triangulated as the C++ core 
 "transform": (4, 4) or None}``; a placed quadric is intersected in its own frame (rays mapped by
 the inverse transform; an affine map keeps the ray parameter t).
 """
+
 from __future__ import annotations
 
 from typing import Dict, Sequence
@@ -20,15 +21,17 @@ from typing import Dict, Sequence
 import numpy as np
 
 # The fixed directions the C++ containment test votes with (the first n are used).
-CONTAINS_DIRECTIONS = np.array([
-    [0.5773502691896258, 0.5773502691896258, 0.5773502691896258],
-    [-0.6741998624632421, 0.2630009181348474, 0.6901965803891013],
-    [0.1883697049286298, -0.8719898543217645, 0.4518901376345245],
-    [-0.3420201433256687, -0.4131759111665348, -0.8440344034224543],
-    [0.8112421851755609, -0.3151447707826385, -0.4924038765061041],
-    [-0.2268733937712658, 0.9194711580165135, -0.3210770655208627],
-    [0.4226182617406994, 0.3830222215594890, -0.8213938048432697],
-])
+CONTAINS_DIRECTIONS = np.array(
+    [
+        [0.5773502691896258, 0.5773502691896258, 0.5773502691896258],
+        [-0.6741998624632421, 0.2630009181348474, 0.6901965803891013],
+        [0.1883697049286298, -0.8719898543217645, 0.4518901376345245],
+        [-0.3420201433256687, -0.4131759111665348, -0.8440344034224543],
+        [0.8112421851755609, -0.3151447707826385, -0.4924038765061041],
+        [-0.2268733937712658, 0.9194711580165135, -0.3210770655208627],
+        [0.4226182617406994, 0.3830222215594890, -0.8213938048432697],
+    ]
+)
 
 _CHUNK = 1 << 21  # rays x triangles per vectorized step
 
@@ -89,9 +92,14 @@ def _enter_box(origins, directions, tnear, tfar, pad=1.01):
 
 
 def _cross(a, b):
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    return np.stack(
+        [
+            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+        ],
+        axis=-1,
+    )
 
 
 def triangle_hits(origins, directions, v0, v1, v2, tnear, tfar, edge_eps=1e-5):
@@ -153,8 +161,15 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
     ox, oy, oz = o.T
     dx, dy, dz = d.T
     a = A * dx * dx + B * dy * dy + C * dz * dz + D * dx * dy + E * dx * dz + F * dy * dz
-    b = (2 * (A * ox * dx + B * oy * dy + C * oz * dz) + D * (ox * dy + oy * dx) + E * (ox * dz + oz * dx)
-         + F * (oy * dz + oz * dy) + G * dx + H * dy + I * dz)
+    b = (
+        2 * (A * ox * dx + B * oy * dy + C * oz * dz)
+        + D * (ox * dy + oy * dx)
+        + E * (ox * dz + oz * dx)
+        + F * (oy * dz + oz * dy)
+        + G * dx
+        + H * dy
+        + I * dz
+    )
     c = A * ox * ox + B * oy * oy + C * oz * oz + D * ox * oy + E * ox * oz + F * oy * oz + G * ox + H * oy + I * oz + J
     with np.errstate(divide="ignore", invalid="ignore"):
         linear = np.abs(a) <= 1e-14 * (np.abs(b) + np.abs(c) + 1e-300)
@@ -182,7 +197,9 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
 def quadric_gradient(q, p):
     A, B, C, D, E, F, G, H, I, _J = [float(x) for x in q]
     x, y, z = np.asarray(p, float).T
-    return np.stack([2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I], axis=-1)
+    return np.stack(
+        [2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I], axis=-1
+    )
 
 
 def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
@@ -195,7 +212,7 @@ def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
         inv = np.linalg.inv(xf)
         o = origins @ inv[:3, :3].T + inv[:3, 3]
         d = directions @ inv[:3, :3].T
-        to_world = inv[:3, :3].T   # gradients map by the inverse transpose
+        to_world = inv[:3, :3].T  # gradients map by the inverse transpose
     roots = quadric_roots(s["q"], s["lo"], s["hi"], o, d, tnear, tfar, box=s.get("sphere") is None)
 
     def normals(rows, r):
@@ -203,6 +220,7 @@ def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
         if to_world is not None:
             g = g @ to_world.T
         return g / np.linalg.norm(g, axis=1, keepdims=True)
+
     return roots, normals
 
 
@@ -227,8 +245,9 @@ def intersect(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.in
             V = (np.asarray(s["vertices"], float) - centre) * scale
             v0, v1, v2 = V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]]
             ng = _cross(v1 - v0, v2 - v0)
-            o, tn, tf, shift = _enter_box((origins - centre) * scale, directions, np.multiply(tnear, scale),
-                                          np.multiply(tfar, scale))
+            o, tn, tf, shift = _enter_box(
+                (origins - centre) * scale, directions, np.multiply(tnear, scale), np.multiply(tfar, scale)
+            )
             for rows, tt, uu, vv, ne in triangle_hits(o, directions, v0, v1, v2, tn, tf):
                 tt = (tt + shift[rows, None]) / scale  # t along the unscaled directions in the scaled frame
                 near_edge[rows] |= ne.any(axis=1)
@@ -258,8 +277,16 @@ def intersect(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.in
             u[better] = 0
             v[better] = 0
             normal[better] = normals(better, r[better])
-    return {"t": t, "mesh_id": shape, "face_id": face, "triangle": fan, "u": u, "v": v, "normal": normal,
-            "near_edge": near_edge}
+    return {
+        "t": t,
+        "mesh_id": shape,
+        "face_id": face,
+        "triangle": fan,
+        "u": u,
+        "v": v,
+        "normal": normal,
+        "near_edge": near_edge,
+    }
 
 
 def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.inf) -> Dict[str, np.ndarray]:
@@ -273,10 +300,10 @@ def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=
             tris, tri_face, _ = fan_triangles(s["offsets"], s["indices"])
             centre, scale = _frame(s["vertices"])
             V = (np.asarray(s["vertices"], float) - centre) * scale
-            o, tn, tf, _ = _enter_box((origins - centre) * scale, directions, np.multiply(tnear, scale),
-                                      np.multiply(tfar, scale))
-            for rows, tt, _, _, ne in triangle_hits(o, directions, V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]], tn,
-                                                    tf):
+            o, tn, tf, _ = _enter_box(
+                (origins - centre) * scale, directions, np.multiply(tnear, scale), np.multiply(tfar, scale)
+            )
+            for rows, tt, _, _, ne in triangle_hits(o, directions, V[tris[:, 0]], V[tris[:, 1]], V[tris[:, 2]], tn, tf):
                 near_edge[rows] |= ne.any(axis=1)
                 if tt.shape[1] == 0:
                     continue
@@ -301,13 +328,13 @@ def winding_number(shapes: Sequence[Dict], points) -> np.ndarray:
         V = (np.asarray(s["vertices"], float) - centre) * scale
         step = max(1, _CHUNK // max(len(tris), 1))
         for start in range(0, len(points), step):
-            p = (points[start:start + step, None, :] - centre) * scale
+            p = (points[start : start + step, None, :] - centre) * scale
             a, b, c = V[tris[:, 0]] - p, V[tris[:, 1]] - p, V[tris[:, 2]] - p
             la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
             det = np.einsum("...i,...i->...", a, _cross(b, c))
             dot = lambda x, y: np.einsum("...i,...i->...", x, y)  # noqa: E731
             den = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb
-            total[start:start + step] += 2 * np.arctan2(det, den).sum(axis=1) / (4 * np.pi)
+            total[start : start + step] += 2 * np.arctan2(det, den).sum(axis=1) / (4 * np.pi)
     return total
 
 
@@ -325,6 +352,7 @@ def contains(shapes: Sequence[Dict], points, n_directions: int = 3, method: str 
         for s in shapes:
             inside |= winding_number([s], pts) >= 0.5
         return inside
+
     if method == "winding":
         return by_winding(points)
     inside_votes = np.zeros(len(points), np.int64)
@@ -433,15 +461,17 @@ def _closest_on_triangles(p, a, b, c):
 
 
 # ---------------------------------------------------------------------- closest point on a clipped quadric
-_QUADRIC_GRID = 48      # lines per box side and axis sampling the clipped surface
-_QUADRIC_STARTS = 4     # nearest samples refined per query and constraint set
+_QUADRIC_GRID = 48  # lines per box side and axis sampling the clipped surface
+_QUADRIC_STARTS = 4  # nearest samples refined per query and constraint set
 
 
 def world_quadric(s: Dict):
     """World-space (A (3, 3) symmetric, b (3,), c) of a quadric shape, f(x) = xᵀAx + bᵀx + c, and
     the world -> local affine map as a (3, 4) array."""
     A_, B, C, D, E, F, G, H, I, J = [float(x) for x in s["q"]]
-    Q = np.array([[A_, D / 2, E / 2, G / 2], [D / 2, B, F / 2, H / 2], [E / 2, F / 2, C, I / 2], [G / 2, H / 2, I / 2, J]])
+    Q = np.array(
+        [[A_, D / 2, E / 2, G / 2], [D / 2, B, F / 2, H / 2], [E / 2, F / 2, C, I / 2], [G / 2, H / 2, I / 2, J]]
+    )
     xf = s.get("transform")
     N = np.eye(4) if xf is None else np.linalg.inv(xf)
     W = N.T @ Q @ N
@@ -510,7 +540,7 @@ def _refine_on_quadric(A, b, c, planes, x, p, iterations=30):
         if k:  # back onto the planes (their rounding)
             x = x - ((x @ n.T + d) @ np.linalg.pinv(n).T)
     g = grad(x)
-    G = np.concatenate([g[:, :, None], np.broadcast_to(n.T, (M, 3, k))], axis=2)   # (M, 3, 1 + k)
+    G = np.concatenate([g[:, :, None], np.broadcast_to(n.T, (M, 3, k))], axis=2)  # (M, 3, 1 + k)
     multipliers = np.einsum("mij,mj->mi", np.linalg.pinv(G), p - x)
     y = np.concatenate([x, multipliers], axis=1)
     size = 4 + k
@@ -526,12 +556,18 @@ def _refine_on_quadric(A, b, c, planes, x, p, iterations=30):
         Jm[:, 4:, :3] = n
         try:
             y = y - np.linalg.solve(Jm, r[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:   # a singular system somewhere (a cone's apex): least squares
+        except np.linalg.LinAlgError:  # a singular system somewhere (a cone's apex): least squares
             y = y - np.einsum("mij,mj->mi", np.linalg.pinv(Jm), r)
     x, lam, mu = y[:, :3], y[:, 3], y[:, 4:]
     g = grad(x)
-    r = np.concatenate([x - p + lam[:, None] * g + mu @ n, f(x)[:, None] / np.maximum(np.linalg.norm(g, axis=1), 1e-300)[:, None],
-                        x @ n.T + d], axis=1)
+    r = np.concatenate(
+        [
+            x - p + lam[:, None] * g + mu @ n,
+            f(x)[:, None] / np.maximum(np.linalg.norm(g, axis=1), 1e-300)[:, None],
+            x @ n.T + d,
+        ],
+        axis=1,
+    )
     scale = 1 + np.linalg.norm(p, axis=1) + np.linalg.norm(x, axis=1)
     return x, np.all(np.isfinite(y), axis=1) & (np.linalg.norm(r, axis=1) <= 1e-9 * scale)
 
@@ -575,8 +611,9 @@ def closest_on_quadric(s: Dict, points):
     # A singular point of the surface (a cone's apex: gradient 0 on f = 0) no sample line need meet.
     apex = np.linalg.lstsq(2 * A, -b, rcond=None)[0]
     size = abs(c) + np.abs(b) @ np.abs(apex) + np.abs(apex) @ np.abs(A) @ np.abs(apex)
-    if (abs(apex @ A @ apex + b @ apex + c) <= 1e-10 * size
-            and np.linalg.norm(2 * A @ apex + b) <= 1e-10 * (np.abs(A).sum() * np.abs(apex).sum() + np.abs(b).sum())):
+    if abs(apex @ A @ apex + b @ apex + c) <= 1e-10 * size and np.linalg.norm(2 * A @ apex + b) <= 1e-10 * (
+        np.abs(A).sum() * np.abs(apex).sum() + np.abs(b).sum()
+    ):
         offer(np.arange(len(points)), np.broadcast_to(apex, points.shape), np.ones(len(points), bool))
     step = max(1, (1 << 22) // len(samples))
     for start in range(0, len(points), step):
@@ -586,11 +623,11 @@ def closest_on_quadric(s: Dict, points):
             if not len(cand):
                 continue
             rows = np.arange(start, stop)
-            if len(faces) == 2:   # edge crossings: exact already
+            if len(faces) == 2:  # edge crossings: exact already
                 for x in cand:
                     offer(rows, np.broadcast_to(x, (len(rows), 3)), np.ones(len(rows), bool))
                 continue
-            if faces:   # skip the queries whose best is nearer than this face's plane
+            if faces:  # skip the queries whose best is nearer than this face's plane
                 n_, d_ = face_plane(faces[0])
                 h = (points[rows] @ n_ + d_) / np.linalg.norm(n_)
                 rows = rows[h * h < best_d2[rows]]
@@ -602,7 +639,7 @@ def closest_on_quadric(s: Dict, points):
             nearest = np.argpartition(d2, k - 1, axis=1)[:, :k]
             for j in range(k):
                 x0 = cand[nearest[:, j]]
-                offer(rows, x0, np.ones(len(x0), bool))   # the sample itself
+                offer(rows, x0, np.ones(len(x0), bool))  # the sample itself
                 x, ok = _refine_on_quadric(A, b, c, [face_plane(f) for f in faces], x0, p)
                 offer(rows, x, ok)
     return best_p, best_d2

@@ -9,6 +9,7 @@ depth with a strict less-than test, perspective-correct attributes. One Python i
 triangle, vectorised over the pixels of its bounding box: meant for small images (about
 128 x 128) and a few thousand triangles.
 """
+
 from __future__ import annotations
 
 from typing import Dict, List, Optional, Tuple
@@ -56,15 +57,23 @@ def _clip_polygon(poly: List[np.ndarray], plane: int) -> List[np.ndarray]:
     return out
 
 
-def clip_to_screen(clip: np.ndarray, triangles: np.ndarray, face_id: Optional[np.ndarray],
-                   attributes: Optional[np.ndarray], width: int, height: int):
+def clip_to_screen(
+    clip: np.ndarray,
+    triangles: np.ndarray,
+    face_id: Optional[np.ndarray],
+    attributes: Optional[np.ndarray],
+    width: int,
+    height: int,
+):
     """(corners (m, 3, 4) [x_px, y_px, z_ndc, 1/w], attributes (m, 3, k) float32, face_id (m,))."""
     clip = np.asarray(clip, dtype=np.float64)
     tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     n_t = len(tris)
     fid = np.arange(n_t, dtype=np.int32) if face_id is None else np.asarray(face_id, dtype=np.int32)
     k = 0 if attributes is None else attributes.shape[1]
-    attr = np.zeros((len(clip), 0)) if attributes is None else np.asarray(attributes, dtype=np.float32).astype(np.float64)
+    attr = (
+        np.zeros((len(clip), 0)) if attributes is None else np.asarray(attributes, dtype=np.float32).astype(np.float64)
+    )
     verts = np.concatenate([clip, attr], axis=1)[tris]  # (m, 3, 4 + k)
     d = np.stack([_distance(verts, p) for p in range(5)], axis=0) >= 0  # (5, m, 3)
     n_in = d.sum(axis=2)
@@ -97,9 +106,17 @@ def clip_to_screen(clip: np.ndarray, triangles: np.ndarray, face_id: Optional[np
     return corners, allv[:, :, 4:].astype(np.float32), faces
 
 
-def rasterize_screen(corners: np.ndarray, attributes: Optional[np.ndarray], face_id: Optional[np.ndarray],
-                     width: int, height: int, *, cull_backfaces: bool = False, depth_test: bool = True,
-                     count_coverage: bool = False) -> Dict[str, np.ndarray]:
+def rasterize_screen(
+    corners: np.ndarray,
+    attributes: Optional[np.ndarray],
+    face_id: Optional[np.ndarray],
+    width: int,
+    height: int,
+    *,
+    cull_backfaces: bool = False,
+    depth_test: bool = True,
+    count_coverage: bool = False,
+) -> Dict[str, np.ndarray]:
     """The z-buffer over screen-space triangles: depth, face, attributes (and coverage)."""
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3, 4)
     n = len(corners)
@@ -168,7 +185,9 @@ def rasterize_screen(corners: np.ndarray, attributes: Optional[np.ndarray], face
             q0, q1, q2 = b0 * iw[0], b1 * iw[1], b2 * iw[2]
             inv_q = 1.0 / (q0 + q1 + q2)
             a0, a1, a2 = attr[t, corner[0]], attr[t, corner[1]], attr[t, corner[2]]
-            value = ((q0[..., None] * a0 + q1[..., None] * a1 + q2[..., None] * a2) * inv_q[..., None]).astype(np.float32)
+            value = ((q0[..., None] * a0 + q1[..., None] * a1 + q2[..., None] * a2) * inv_q[..., None]).astype(
+                np.float32
+            )
             out_attr[window] = np.where(write[..., None], value, out_attr[window])
     result = {"depth": depth.astype(np.float32), "face": face, "attributes": out_attr}
     if count_coverage:
@@ -176,12 +195,28 @@ def rasterize_screen(corners: np.ndarray, attributes: Optional[np.ndarray], face
     return result
 
 
-def rasterize(clip, triangles, face_id, attributes, width: int, height: int, *, cull_backfaces: bool = True,
-              depth_test: bool = True) -> Dict[str, np.ndarray]:
+def rasterize(
+    clip,
+    triangles,
+    face_id,
+    attributes,
+    width: int,
+    height: int,
+    *,
+    cull_backfaces: bool = True,
+    depth_test: bool = True,
+) -> Dict[str, np.ndarray]:
     """Clip, project and z-buffer: the reference for ``shapekit.rendering.rasterize``."""
     corners, attr, faces = clip_to_screen(clip, triangles, face_id, attributes, width, height)
-    return rasterize_screen(corners, attr if attributes is not None else None, faces, width, height,
-                            cull_backfaces=cull_backfaces, depth_test=depth_test)
+    return rasterize_screen(
+        corners,
+        attr if attributes is not None else None,
+        faces,
+        width,
+        height,
+        cull_backfaces=cull_backfaces,
+        depth_test=depth_test,
+    )
 
 
 def text_zbuffer(clip, triangles, width: int, height: int, *, cull_backfaces: bool = True) -> Dict[str, np.ndarray]:
@@ -194,7 +229,9 @@ def text_zbuffer(clip, triangles, width: int, height: int, *, cull_backfaces: bo
     depth = np.zeros((height, width))
     face = np.full((height, width), -1, dtype=np.int32)
     for t in range(len(corners)):
-        alone = rasterize_screen(corners[t:t + 1], None, faces[t:t + 1], width, height, cull_backfaces=cull_backfaces)
+        alone = rasterize_screen(
+            corners[t : t + 1], None, faces[t : t + 1], width, height, cull_backfaces=cull_backfaces
+        )
         drawn = alone["face"] >= 0
         z = np.where(drawn, (1.0 - alone["depth"].astype(np.float64)) / 2.0, -np.inf)
         write = z > depth
@@ -203,9 +240,20 @@ def text_zbuffer(clip, triangles, width: int, height: int, *, cull_backfaces: bo
 
 
 # ---------------------------------------------------------------------------------- shading
-def shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optional[np.ndarray],
-          forward: np.ndarray, lights, ambient: float, diffuse: float, specular: float, shininess: float,
-          visibility=None, specular_model: str = "blinn") -> np.ndarray:
+def shade(
+    base: np.ndarray,
+    normal: np.ndarray,
+    points: np.ndarray,
+    eye: Optional[np.ndarray],
+    forward: np.ndarray,
+    lights,
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    visibility=None,
+    specular_model: str = "blinn",
+) -> np.ndarray:
     """Phong reflection (the C++ shading's reference): ambient * base + sum over lights of
     color * intensity * visible * (diffuse * base * max(0, N.L) + specular * [N.L > 0]
     max(0, S)^shininess), S = N.H with Blinn's half vector (``"blinn"``) or S = R.V with the
@@ -231,15 +279,24 @@ def shade(base: np.ndarray, normal: np.ndarray, points: np.ndarray, eye: Optiona
                 h = L + to_eye
                 h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
                 s = np.maximum(np.einsum("...i,...i->...", normal, h), 0.0)
-            term = term + specular * np.where(ndl > 0, s ** shininess, 0.0)[..., None]
+            term = term + specular * np.where(ndl > 0, s**shininess, 0.0)[..., None]
         if visibility is not None:
             term = term * np.asarray(visibility[i], dtype=np.float64)[..., None]
         out = out + term * (np.asarray(light.color) * light.intensity)
     return out
 
 
-def shade_image(mode: str, face: np.ndarray, attributes: np.ndarray, face_normals: np.ndarray,
-                face_points: np.ndarray, face_base: np.ndarray, background, as_float: bool, **params) -> np.ndarray:
+def shade_image(
+    mode: str,
+    face: np.ndarray,
+    attributes: np.ndarray,
+    face_normals: np.ndarray,
+    face_points: np.ndarray,
+    face_base: np.ndarray,
+    background,
+    as_float: bool,
+    **params,
+) -> np.ndarray:
     """The C++ shade_image in numpy: background where face < 0, else the face's flat colour,
     the interpolated Gouraud colour or per-pixel Phong; clamped and rounded to uint8."""
     drawn = face >= 0
@@ -263,8 +320,9 @@ def shade_image(mode: str, face: np.ndarray, attributes: np.ndarray, face_normal
 GRID = 4  # 4 x 4 subsamples per pixel at ((2 i + 1) / 8, (2 j + 1) / 8)
 
 
-def abuffer(clip, triangles, face_id, attributes, width: int, height: int, *,
-            cull_backfaces: bool = True, quads=None) -> Dict[str, np.ndarray]:
+def abuffer(
+    clip, triangles, face_id, attributes, width: int, height: int, *, cull_backfaces: bool = True, quads=None
+) -> Dict[str, np.ndarray]:
     """The A-buffer in numpy (the C++ abuffer's reference): per pixel, fragments of every
     triangle whose pixel-centre box (widened by one pixel) reaches it, each with a 4x4 coverage
     mask from the snapped edge functions, the depth and the r, g, b, opacity attributes at the
@@ -313,9 +371,13 @@ def abuffer(clip, triangles, face_id, attributes, width: int, height: int, *,
                 if not mask.any() and not centre:
                     continue
                 cx, cy = px + 0.5, py + 0.5
-                b = np.array([((fx[2] - fx[1]) * (cy - fy[1]) - (fy[2] - fy[1]) * (cx - fx[1])) / farea,
-                              ((fx[0] - fx[2]) * (cy - fy[2]) - (fy[0] - fy[2]) * (cx - fx[2])) / farea,
-                              ((fx[1] - fx[0]) * (cy - fy[0]) - (fy[1] - fy[0]) * (cx - fx[0])) / farea])
+                b = np.array(
+                    [
+                        ((fx[2] - fx[1]) * (cy - fy[1]) - (fy[2] - fy[1]) * (cx - fx[1])) / farea,
+                        ((fx[0] - fx[2]) * (cy - fy[2]) - (fy[0] - fy[2]) * (cx - fx[2])) / farea,
+                        ((fx[1] - fx[0]) * (cy - fy[0]) - (fy[1] - fy[0]) * (cx - fx[0])) / farea,
+                    ]
+                )
                 z = float(b @ corners[t, corner, 2])
                 if not z <= 1.0:
                     continue

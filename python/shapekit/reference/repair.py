@@ -15,6 +15,7 @@ checked mode. Definitions (the contract the C++ core follows):
 * Welding: vertices at Euclidean distance ``<= tolerance`` are joined, clusters by single
   linkage (transitively); the lowest index of a cluster survives, survivors keep their order.
 """
+
 from __future__ import annotations
 
 from typing import Any, Dict, List, Tuple
@@ -31,8 +32,9 @@ def _components(n_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
     if n_nodes == 0:
         return np.zeros(0, dtype=np.int64)
-    graph = sp.coo_matrix((np.ones(len(a), dtype=np.int8), (np.asarray(a), np.asarray(b))),
-                          shape=(n_nodes, n_nodes)).tocsr()
+    graph = sp.coo_matrix(
+        (np.ones(len(a), dtype=np.int8), (np.asarray(a), np.asarray(b))), shape=(n_nodes, n_nodes)
+    ).tocsr()
     return connected_components(graph, directed=False)[1].astype(np.int64)
 
 
@@ -72,8 +74,8 @@ def flip_faces(faces: Faces, flip: np.ndarray) -> Faces:
     offsets, indices = (np.asarray(a, dtype=np.int64) for a in faces)
     out = indices.copy()
     for f in np.flatnonzero(flip):
-        row = indices[offsets[f]:offsets[f + 1]]
-        out[offsets[f]:offsets[f + 1]] = np.concatenate([row[:1], row[:0:-1]])
+        row = indices[offsets[f] : offsets[f + 1]]
+        out[offsets[f] : offsets[f + 1]] = np.concatenate([row[:1], row[:0:-1]])
     return offsets, out
 
 
@@ -116,8 +118,13 @@ def remove_unreferenced_vertices(n_vertices: int, faces: Faces) -> Dict[str, np.
     referenced = np.zeros(int(n_vertices), dtype=bool)
     referenced[indices] = True
     vertex_map = np.where(referenced, np.cumsum(referenced) - 1, -1)
-    return {"vertex_map": vertex_map, "source_vertex": np.flatnonzero(referenced),
-            "removed_vertices": np.flatnonzero(~referenced), "offsets": offsets, "indices": vertex_map[indices]}
+    return {
+        "vertex_map": vertex_map,
+        "source_vertex": np.flatnonzero(referenced),
+        "removed_vertices": np.flatnonzero(~referenced),
+        "offsets": offsets,
+        "indices": vertex_map[indices],
+    }
 
 
 def remove_degenerate_faces(vertices: np.ndarray, faces: Faces, area_tolerance: float = 0.0) -> Dict[str, np.ndarray]:
@@ -135,8 +142,13 @@ def remove_degenerate_faces(vertices: np.ndarray, faces: Faces, area_tolerance: 
     collapsed = sizes < np.diff(offsets)
     corner_kept = keep_corner & keep_face[face]
     new_offsets = np.concatenate([[0], np.cumsum(np.where(keep_face, sizes, 0)[keep_face])])
-    return {"removed_faces": np.flatnonzero(~keep_face), "repaired_faces": np.flatnonzero(keep_face & collapsed),
-            "face_source": np.flatnonzero(keep_face), "offsets": new_offsets, "indices": indices[corner_kept]}
+    return {
+        "removed_faces": np.flatnonzero(~keep_face),
+        "repaired_faces": np.flatnonzero(keep_face & collapsed),
+        "face_source": np.flatnonzero(keep_face),
+        "offsets": new_offsets,
+        "indices": indices[corner_kept],
+    }
 
 
 # --------------------------------------------------------------------------- orientation
@@ -161,8 +173,16 @@ def two_face_edges(faces: Faces, n_vertices: int):
     c1, c2 = sorted_corners[:, 0], sorted_corners[:, 1]
     same = tail[c1] == tail[c2]
     edges = np.stack([np.minimum(tail[c1], head[c1]), np.maximum(tail[c1], head[c1])], axis=1)
-    return {"c1": c1, "c2": c2, "f1": face[c1], "f2": face[c2], "same": same, "edges": edges,
-            "corner_count": corner_count, "corner_face": face}
+    return {
+        "c1": c1,
+        "c2": c2,
+        "f1": face[c1],
+        "f2": face[c2],
+        "same": same,
+        "edges": edges,
+        "corner_count": corner_count,
+        "corner_face": face,
+    }
 
 
 def count_same_direction_edges(faces: Faces, n_vertices: int) -> int:
@@ -195,8 +215,14 @@ def orient_consistently(faces: Faces, n_vertices: int) -> Dict[str, Any]:
     closed = np.ones(k, dtype=bool)
     open_corner = (t["corner_count"] != 0) & (t["corner_count"] != 2)
     closed[np.unique(labels[t["corner_face"][open_corner]])] = False
-    return {"face_component": labels, "n_components": k, "nonorientable_components": nonorientable,
-            "flip": flip, "orientable_faces": orientable, "closed_components": closed}
+    return {
+        "face_component": labels,
+        "n_components": k,
+        "nonorientable_components": nonorientable,
+        "flip": flip,
+        "orientable_faces": orientable,
+        "closed_components": closed,
+    }
 
 
 def component_volumes(vertices: np.ndarray, faces: Faces, face_component: np.ndarray, n_components: int) -> np.ndarray:
@@ -268,8 +294,9 @@ def fan_triangulation(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
     return triangles.reshape(-1, 3), face[fan]
 
 
-def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.ndarray, face_map: np.ndarray,
-                              method: str, fallback_faces=()) -> List[str]:
+def triangulation_differences(
+    vertices: np.ndarray, faces: Faces, triangles: np.ndarray, face_map: np.ndarray, method: str, fallback_faces=()
+) -> List[str]:
     """Checks a triangulation of ``faces``: k - 2 triangles per k-gon, in face order, made of
     the polygon's own vertices; triangles kept as they are; per polygon the triangles' vector
     areas sum to the polygon's (so the total area of planar polygons is preserved); with
@@ -282,8 +309,10 @@ def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.
     out: List[str] = []
     expected_map = np.repeat(np.arange(len(sizes)), sizes - 2)
     if len(face_map) != len(triangles) or not np.array_equal(face_map, expected_map):
-        return [f"triangulate: face map of {len(face_map)} triangles != the expected {len(expected_map)} "
-                f"(k - 2 per k-gon, in face order)"]
+        return [
+            f"triangulate: face map of {len(face_map)} triangles != the expected {len(expected_map)} "
+            f"(k - 2 per k-gon, in face order)"
+        ]
     if method == "fan":
         fan, _ = fan_triangulation(faces)
         bad = np.flatnonzero(np.any(fan != triangles, axis=1))
@@ -311,7 +340,9 @@ def triangulation_differences(vertices: np.ndarray, faces: Faces, triangles: np.
     np.add.at(summed, face_map, tri)
     atol = 1e-9
     for f in np.flatnonzero(~np.all(np.isclose(summed, polygon, rtol=1e-9, atol=atol), axis=1))[:10]:
-        out.append(f"triangulate: face {f}: triangles' vector area {summed[f].tolist()} != polygon's {polygon[f].tolist()}")
+        out.append(
+            f"triangulate: face {f}: triangles' vector area {summed[f].tolist()} != polygon's {polygon[f].tolist()}"
+        )
     if method == "ear":
         dots = np.einsum("ij,ij->i", tri, polygon[face_map])
         limit = -1e-9 * np.linalg.norm(tri, axis=1) * np.linalg.norm(polygon[face_map], axis=1)

@@ -9,6 +9,7 @@ Numbering that the half-edge structure chooses freely is fixed here canonically:
 reference winged edge numbers its edges by sorted vertex pair (lo, hi) and runs each from lo to
 hi. :func:`canonical_winged_edge` brings a winged-edge table in any numbering to that form.
 """
+
 from __future__ import annotations
 
 from typing import Dict, Tuple
@@ -39,8 +40,10 @@ def _sides(n_vertices: int, offsets: np.ndarray, indices: np.ndarray):
     sorted_key = key[order]
     if len(sorted_key) > 1 and np.any(sorted_key[1:] == sorted_key[:-1]):
         c = int(order[1:][sorted_key[1:] == sorted_key[:-1]][0])
-        raise ValueError(f"the side {int(indices[c])} -> {int(indices[nxt[c]])} occurs in more than one face "
-                         f"(face {int(face[c])}): not a half-edge mesh's faces")
+        raise ValueError(
+            f"the side {int(indices[c])} -> {int(indices[nxt[c]])} occurs in more than one face "
+            f"(face {int(face[c])}): not a half-edge mesh's faces"
+        )
     twin_key = indices[nxt] * n + indices
     twin = np.full(len(indices), -1, dtype=np.int64)
     if len(sorted_key):
@@ -125,7 +128,7 @@ def quad_edge(n_vertices: int, faces: Faces, edges: np.ndarray) -> Dict[str, np.
     face_of_q[q_of_corner] = face
     data = np.empty(n_q, dtype=np.int64)
     data[primal] = origin
-    data[rot(primal)] = face_of_q[sym(primal)]                          # the face on q's right
+    data[rot(primal)] = face_of_q[sym(primal)]  # the face on q's right
     face_edge = q_of_corner[offsets[:-1]] if len(offsets) > 1 else np.zeros(0, dtype=np.int64)
     return {"onext": onext.astype(np.int32), "data": data.astype(np.int32), "face_edge": face_edge.astype(np.int32)}
 
@@ -147,8 +150,9 @@ def corner_table(n_vertices: int, faces: Faces) -> Tuple[np.ndarray, np.ndarray]
     sizes = np.diff(offsets)
     bad = np.flatnonzero(sizes != 3)
     if len(bad):
-        raise ValueError(f"the corner table needs a triangle mesh, but face {int(bad[0])} "
-                         f"has {int(sizes[bad[0]])} corners")
+        raise ValueError(
+            f"the corner table needs a triangle mesh, but face {int(bad[0])} has {int(sizes[bad[0]])} corners"
+        )
     c = np.arange(len(indices))
     nxt = 3 * (c // 3) + (c + 1) % 3
     _, _, _, twin = _sides(n_vertices, offsets, indices)
@@ -199,8 +203,12 @@ def winged_edge(n_vertices: int, faces: Faces) -> Dict[str, np.ndarray]:
     vertex_edge = np.where(boundary_vertex, smallest_boundary, np.where(smallest < big, smallest, -1))
 
     face_edge = corner_edge[offsets[:-1]] if len(offsets) > 1 else np.zeros(0, dtype=np.int64)
-    return {"edges": table.astype(np.int32), "vertex_edge": vertex_edge.astype(np.int32),
-            "face_edge": face_edge.astype(np.int32), "boundary_vertex": boundary_vertex}
+    return {
+        "edges": table.astype(np.int32),
+        "vertex_edge": vertex_edge.astype(np.int32),
+        "face_edge": face_edge.astype(np.int32),
+        "boundary_vertex": boundary_vertex,
+    }
 
 
 def canonical_winged_edge(edges: np.ndarray, vertex_edge: np.ndarray, face_edge: np.ndarray):

@@ -23,6 +23,7 @@ the hole faces' descendants are dropped at the end. Vertex order is the referenc
 (vertex points, face points, edge points); :func:`mesh_differences` compares meshes up to a
 vertex renumbering.
 """
+
 from __future__ import annotations
 
 import functools
@@ -74,8 +75,10 @@ class Sharpness:
 
     def __init__(self, pairs=(), values=(), vertices=None) -> None:
         self.pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
-        self.values = np.broadcast_to(np.asarray(values, float), (len(self.pairs),)).copy() if len(self.pairs) else np.zeros(0)
-        self.vertices = vertices   # (n,) float or None
+        self.values = (
+            np.broadcast_to(np.asarray(values, float), (len(self.pairs),)).copy() if len(self.pairs) else np.zeros(0)
+        )
+        self.vertices = vertices  # (n,) float or None
 
     def of_edges(self, edges: np.ndarray, boundary_edge: np.ndarray, n: int) -> np.ndarray:
         out = np.zeros(len(edges))
@@ -107,8 +110,7 @@ def _rule_points(V, edges, edge_sharp, rule, smooth):
     other = np.zeros((n, V.shape[1]))
     np.add.at(other, edges[hard, 0], V[edges[hard, 1]])
     np.add.at(other, edges[hard, 1], V[edges[hard, 0]])
-    return np.where((rule == SMOOTH)[:, None], smooth,
-                    np.where((rule == CREASE)[:, None], (other + 6.0 * V) / 8.0, V))
+    return np.where((rule == SMOOTH)[:, None], smooth, np.where((rule == CREASE)[:, None], (other + 6.0 * V) / 8.0, V))
 
 
 def _vertex_rule(V, edges, edge_sharp, vertex_sharp, smooth):
@@ -146,7 +148,7 @@ def _child_sharpness(edges, edge_sharp, boundary_edge, vertex_sharp, edge_point_
     mids = edge_point_id[keep]
     pairs = np.concatenate([np.stack([edges[keep, 0], mids], 1), np.stack([mids, edges[keep, 1]], 1)])
     vertices = np.zeros(n_new)
-    vertices[:len(vertex_sharp)] = np.where(np.isinf(vertex_sharp), 0.0, _decay(vertex_sharp))
+    vertices[: len(vertex_sharp)] = np.where(np.isinf(vertex_sharp), 0.0, _decay(vertex_sharp))
     live = np.concatenate([child, child]) > 0
     return Sharpness(pairs[live], np.concatenate([child, child])[live], vertices)
 
@@ -227,8 +229,15 @@ def loop_step(V, offsets, indices, sharpness, boundary="edge-and-corner"):
     V2 = np.concatenate([vert_pt, edge_pt])
     tri = indices.reshape(-1, 3)
     e = edge.reshape(-1, 3) + n  # e[:, k] is the edge from corner k to corner k + 1
-    t = np.stack([np.stack([tri[:, 0], e[:, 0], e[:, 2]], 1), np.stack([tri[:, 1], e[:, 1], e[:, 0]], 1),
-                  np.stack([tri[:, 2], e[:, 2], e[:, 1]], 1), np.stack([e[:, 0], e[:, 1], e[:, 2]], 1)], 1)
+    t = np.stack(
+        [
+            np.stack([tri[:, 0], e[:, 0], e[:, 2]], 1),
+            np.stack([tri[:, 1], e[:, 1], e[:, 0]], 1),
+            np.stack([tri[:, 2], e[:, 2], e[:, 1]], 1),
+            np.stack([e[:, 0], e[:, 1], e[:, 2]], 1),
+        ],
+        1,
+    )
     parent = np.repeat(np.arange(len(tri)), 4)
     child = _child_sharpness(edges, edge_sharp, boundary_edge, vertex_sharp, n + np.arange(n_edges), len(V2))
     return V2, np.arange(0, 3 * len(parent) + 1, 3), t.reshape(-1), child, parent
@@ -241,8 +250,15 @@ def midpoint_step(V, offsets, indices, sharpness=None, boundary=None):
     V2 = np.concatenate([V, (V[edges[:, 0]] + V[edges[:, 1]]) / 2.0])
     tri = indices.reshape(-1, 3)
     e = edge.reshape(-1, 3) + n
-    t = np.stack([np.stack([tri[:, 0], e[:, 0], e[:, 2]], 1), np.stack([tri[:, 1], e[:, 1], e[:, 0]], 1),
-                  np.stack([tri[:, 2], e[:, 2], e[:, 1]], 1), np.stack([e[:, 0], e[:, 1], e[:, 2]], 1)], 1)
+    t = np.stack(
+        [
+            np.stack([tri[:, 0], e[:, 0], e[:, 2]], 1),
+            np.stack([tri[:, 1], e[:, 1], e[:, 0]], 1),
+            np.stack([tri[:, 2], e[:, 2], e[:, 1]], 1),
+            np.stack([e[:, 0], e[:, 1], e[:, 2]], 1),
+        ],
+        1,
+    )
     parent = np.repeat(np.arange(len(tri)), 4)
     return V2, np.arange(0, 3 * len(parent) + 1, 3), t.reshape(-1), Sharpness(), parent
 
@@ -288,17 +304,30 @@ def doo_sabin_step(V, offsets, indices, sharpness=None, boundary=None):
     return C, np.concatenate([[0], np.cumsum(sizes)]), np.concatenate(faces).astype(np.int64), None, None
 
 
-def subdivide_arrays(vertices, faces, scheme="catmull-clark", levels=1, boundary="edge-and-corner", creases=(),
-                     holes=(), crease_sharpness=INFINITELY_SHARP, corners=(), corner_sharpness=INFINITELY_SHARP
-                     ) -> Tuple[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+def subdivide_arrays(
+    vertices,
+    faces,
+    scheme="catmull-clark",
+    levels=1,
+    boundary="edge-and-corner",
+    creases=(),
+    holes=(),
+    crease_sharpness=INFINITELY_SHARP,
+    corners=(),
+    corner_sharpness=INFINITELY_SHARP,
+) -> Tuple[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """``levels`` levels of the reference rules; returns (vertices, (offsets, indices)).
 
     ``creases``: (k, 2) vertex pairs with ``crease_sharpness`` (one value or k; 10 or more is
     infinitely sharp); ``corners``: vertices with ``corner_sharpness``. ``holes``: faces whose
     descendants are dropped (unreferenced vertices removed) at the end."""
     steps: Dict[str, Callable[..., Any]] = {
-        "catmull-clark": catmull_clark_step, "loop": loop_step, "bilinear": functools.partial(catmull_clark_step, bilinear=True),
-        "midpoint": midpoint_step, "doo-sabin": doo_sabin_step}
+        "catmull-clark": catmull_clark_step,
+        "loop": loop_step,
+        "bilinear": functools.partial(catmull_clark_step, bilinear=True),
+        "midpoint": midpoint_step,
+        "doo-sabin": doo_sabin_step,
+    }
     step = steps[scheme]
     V = np.asarray(vertices, np.float64)
     offsets, indices = _csr(faces)
@@ -357,9 +386,9 @@ def cubic_bspline(points, t) -> np.ndarray:
     i = np.floor(t).astype(int)
     s = (t - i)[:, None]
     b0 = (1 - s) ** 3 / 6
-    b1 = (3 * s ** 3 - 6 * s ** 2 + 4) / 6
-    b2 = (-3 * s ** 3 + 3 * s ** 2 + 3 * s + 1) / 6
-    b3 = s ** 3 / 6
+    b1 = (3 * s**3 - 6 * s**2 + 4) / 6
+    b2 = (-3 * s**3 + 3 * s**2 + 3 * s + 1) / 6
+    b3 = s**3 / 6
     return b0 * P[(i - 1) % n] + b1 * P[i % n] + b2 * P[(i + 1) % n] + b3 * P[(i + 2) % n]
 
 
@@ -380,7 +409,7 @@ def _canonical_faces(offsets, indices) -> List[tuple]:
     their smallest label, so starting at its first occurrence would not be canonical), sorted."""
     out = []
     for f in range(len(offsets) - 1):
-        row = [int(x) for x in indices[offsets[f]:offsets[f + 1]]]
+        row = [int(x) for x in indices[offsets[f] : offsets[f + 1]]]
         low = min(row, default=0)
         out.append(min(tuple(row[k:] + row[:k]) for k in range(len(row)) if row[k] == low) if row else ())
     return sorted(out)
@@ -403,8 +432,10 @@ def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-
     out = []
     bad = np.flatnonzero(dist > tolerance)
     for v in bad[:10]:
-        out.append(f"vertex {v} at {V[v].tolist()}: nearest reference vertex {match[v]} is {dist[v]:.3g} away "
-                   f"(relative {dist[v] / scale:.3g})")
+        out.append(
+            f"vertex {v} at {V[v].tolist()}: nearest reference vertex {match[v]} is {dist[v]:.3g} away "
+            f"(relative {dist[v] / scale:.3g})"
+        )
     if len(bad):
         return out + [f"{len(bad)} of {len(V)} vertices have no reference partner"]
     o, i = _csr(faces)
@@ -434,9 +465,11 @@ def _coincident_differences(match, faces, R, ref_faces, tolerance) -> List[str]:
     (o, i), (ro, ri) = faces, ref_faces
     if _canonical_faces(o, our_class[i]) != _canonical_faces(ro, ref_class[ri]):
         return ["the faces differ from the reference's (over coincident positions)"]
+
     # Twins used by the same numbers of corners: a face moved onto its twin welds two parts.
     def uses(classes, indices):
         return sorted(zip(classes.tolist(), np.bincount(indices, minlength=len(classes)).tolist()))
+
     if uses(our_class, i) != uses(ref_class, ri):
         return ["coincident vertices carry different numbers of corners than the reference's (parts welded or split)"]
     if _edge_count(o, i) != _edge_count(ro, ri):

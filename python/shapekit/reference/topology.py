@@ -211,14 +211,18 @@ def _faces(faces, n_vertices=None):
         indices = np.concatenate(polygons) if polygons else np.zeros(0, np.int64)
     short = np.flatnonzero(np.diff(offsets) < 3)
     if short.size:
-        raise ValueError(f"face {short[0]} has {offsets[short[0] + 1] - offsets[short[0]]} corners "
-                         "(at least 3 are needed)")
+        raise ValueError(
+            f"face {short[0]} has {offsets[short[0] + 1] - offsets[short[0]]} corners (at least 3 are needed)"
+        )
     limit = np.iinfo(np.int64).max if n_vertices is None else int(n_vertices)
     bad = np.flatnonzero((indices < 0) | (indices >= limit))
     if bad.size:
         face = int(np.searchsorted(offsets, bad[0], side="right") - 1)
-        raise ValueError(f"face {face} refers to vertex {indices[bad[0]]} but there are only {limit} vertices"
-                         if indices[bad[0]] >= 0 else f"face {face} refers to vertex {indices[bad[0]]}")
+        raise ValueError(
+            f"face {face} refers to vertex {indices[bad[0]]} but there are only {limit} vertices"
+            if indices[bad[0]] >= 0
+            else f"face {face} refers to vertex {indices[bad[0]]}"
+        )
     return offsets, indices
 
 

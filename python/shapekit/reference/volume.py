@@ -6,12 +6,23 @@ used only where installed).
 Dense arrays are x-major: ``dense[i, j, k]`` is the voxel centred at ``origin + voxel_size *
 (i, j, k)``, as in :class:`shapekit.Volume`.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["point_triangle_distance", "winding_number", "signed_distance", "trilinear", "marching_cubes",
-           "marching_cubes_table", "canonical_triangles", "skimage_marching_cubes", "surface_voxels", "triangulate"]
+__all__ = [
+    "point_triangle_distance",
+    "winding_number",
+    "signed_distance",
+    "trilinear",
+    "marching_cubes",
+    "marching_cubes_table",
+    "canonical_triangles",
+    "skimage_marching_cubes",
+    "surface_voxels",
+    "triangulate",
+]
 
 
 def triangulate(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -54,13 +65,13 @@ def _point_triangle_sq(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarra
         w[m] = np.broadcast_to(ww, shape)[m]
         done |= m
 
-    put((d1 <= 0) & (d2 <= 0), 0.0, 0.0)                                  # vertex a
-    put((d3 >= 0) & (d4 <= d3), 1.0, 0.0)                                 # vertex b
-    put((vc <= 0) & (d1 >= 0) & (d3 <= 0), v_ab, 0.0)                     # edge ab
-    put((d6 >= 0) & (d5 <= d6), 0.0, 1.0)                                 # vertex c
-    put((vb <= 0) & (d2 >= 0) & (d6 <= 0), 0.0, w_ac)                     # edge ac
+    put((d1 <= 0) & (d2 <= 0), 0.0, 0.0)  # vertex a
+    put((d3 >= 0) & (d4 <= d3), 1.0, 0.0)  # vertex b
+    put((vc <= 0) & (d1 >= 0) & (d3 <= 0), v_ab, 0.0)  # edge ab
+    put((d6 >= 0) & (d5 <= d6), 0.0, 1.0)  # vertex c
+    put((vb <= 0) & (d2 >= 0) & (d6 <= 0), 0.0, w_ac)  # edge ac
     put((va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0), 1.0 - w_bc, w_bc)  # edge bc
-    put(np.ones(shape, bool), v_in, w_in)                                 # face interior
+    put(np.ones(shape, bool), v_in, w_in)  # face interior
     closest = a + v[..., None] * ab + w[..., None] * ac
     return np.sum((p - closest) ** 2, -1)
 
@@ -74,7 +85,7 @@ def point_triangle_distance(points, vertices, triangles, batch: int = 2_000_000)
     out = np.empty(len(p))
     step = max(1, batch // max(1, len(t)))
     for s in range(0, len(p), step):
-        out[s:s + step] = np.sqrt(np.min(_point_triangle_sq(p[s:s + step, None, :], a, b, c), axis=1))
+        out[s : s + step] = np.sqrt(np.min(_point_triangle_sq(p[s : s + step, None, :], a, b, c), axis=1))
     return out
 
 
@@ -86,13 +97,17 @@ def winding_number(points, vertices, triangles, batch: int = 2_000_000) -> np.nd
     out = np.empty(len(p))
     step = max(1, batch // max(1, len(t)))
     for s in range(0, len(p), step):
-        q = p[s:s + step, None, :]
+        q = p[s : s + step, None, :]
         a, b, c = v[t[:, 0]][None] - q, v[t[:, 1]][None] - q, v[t[:, 2]][None] - q
         la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
         det = np.einsum("...i,...i->...", a, np.cross(b, c))
-        div = la * lb * lc + np.einsum("...i,...i->...", a, b) * lc + np.einsum("...i,...i->...", b, c) * la \
+        div = (
+            la * lb * lc
+            + np.einsum("...i,...i->...", a, b) * lc
+            + np.einsum("...i,...i->...", b, c) * la
             + np.einsum("...i,...i->...", c, a) * lb
-        out[s:s + step] = np.sum(2 * np.arctan2(det, div), axis=1) / (4 * np.pi)
+        )
+        out[s : s + step] = np.sum(2 * np.arctan2(det, div), axis=1) / (4 * np.pi)
     return out
 
 
@@ -118,8 +133,11 @@ def trilinear(dense, origin, voxel_size: float, points, background: float) -> np
                 inside = np.all((idx >= 0) & (idx < shape), axis=1)
                 val = np.full(len(g), float(background))
                 val[inside] = dense[idx[inside, 0], idx[inside, 1], idx[inside, 2]]
-                wgt = (f[:, 0] if dx else 1 - f[:, 0]) * (f[:, 1] if dy else 1 - f[:, 1]) * \
-                      (f[:, 2] if dz else 1 - f[:, 2])
+                wgt = (
+                    (f[:, 0] if dx else 1 - f[:, 0])
+                    * (f[:, 1] if dy else 1 - f[:, 1])
+                    * (f[:, 2] if dz else 1 - f[:, 2])
+                )
                 out += wgt * val
     return out
 
@@ -128,6 +146,7 @@ def _triangulate_loop(loop, edges):
     """Triangles of a loop whose diagonals never join two edges of one cube face (a diagonal
     the neighbouring cube could draw too): interval dynamic programming, ties to the smallest
     split vertex."""
+
     def faces(e):
         c, a = edges[e]
         return {(f, c >> f & 1) for f in range(3) if f != a}
@@ -151,6 +170,7 @@ def _triangulate_loop(loop, edges):
         emit(i, k)
         out.append((loop[i], loop[k], loop[j]))
         emit(k, j)
+
     emit(0, n - 1)
     return out
 
@@ -214,8 +234,12 @@ def marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0, origin
     inside = d < iso
     config = np.zeros((nx - 1, ny - 1, nz - 1), np.int64)
     for c in range(8):
-        config |= inside[c & 1:nx - 1 + (c & 1), c >> 1 & 1:ny - 1 + (c >> 1 & 1),
-                         c >> 2 & 1:nz - 1 + (c >> 2 & 1)].astype(np.int64) << c
+        config |= (
+            inside[
+                c & 1 : nx - 1 + (c & 1), c >> 1 & 1 : ny - 1 + (c >> 1 & 1), c >> 2 & 1 : nz - 1 + (c >> 2 & 1)
+            ].astype(np.int64)
+            << c
+        )
     cases, edges = marching_cubes_table()
     keys = []
     for case in np.unique(config):
@@ -251,8 +275,9 @@ def canonical_triangles(vertices, triangles, decimals: int = 6) -> np.ndarray:
     first = np.zeros(len(corners), np.int64)
     for k in (1, 2):
         a, b = corners[:, k], corners[rows, first]
-        less = (a[:, 0] < b[:, 0]) | ((a[:, 0] == b[:, 0]) & ((a[:, 1] < b[:, 1]) |
-                                                              ((a[:, 1] == b[:, 1]) & (a[:, 2] < b[:, 2]))))
+        less = (a[:, 0] < b[:, 0]) | (
+            (a[:, 0] == b[:, 0]) & ((a[:, 1] < b[:, 1]) | ((a[:, 1] == b[:, 1]) & (a[:, 2] < b[:, 2])))
+        )
         first = np.where(less, k, first)
     rolled = np.stack([corners[np.arange(len(corners)), (first + k) % 3] for k in range(3)], axis=1)
     flat = rolled.reshape(len(corners), 9)
@@ -264,8 +289,9 @@ def skimage_marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0
     (counter-clockwise seen from the side with values above the isovalue). Needs scikit-image."""
     from skimage import measure
 
-    verts, faces, _normals, _values = measure.marching_cubes(np.asarray(dense, np.float32), level=isovalue,
-                                                               spacing=(voxel_size,) * 3)
+    verts, faces, _normals, _values = measure.marching_cubes(
+        np.asarray(dense, np.float32), level=isovalue, spacing=(voxel_size,) * 3
+    )
     # skimage's default winding (gradient_direction="descent") already faces the high side.
     return verts + np.asarray(origin, float), faces.astype(np.int64)
 
