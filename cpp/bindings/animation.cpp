@@ -128,7 +128,7 @@ void bind_animation(py::module_& m) {
         std::vector<double> out(3 * call.particles.n);
         without_gil([&] { animation::accelerations(call.particles, call.x.data(), call.v.data(), call.forces, out.data()); });
         return points_out(std::move(out));
-      },
+      }, py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"), py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"), py::arg("centers"), py::arg("strengths"),
       "Accelerations (n, 3) of the particles at their state.");
   m.def(
       "particle_simulate",
@@ -161,7 +161,7 @@ void bind_animation(py::module_& m) {
                               to_numpy(std::move(trajectory),
                                        {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}),
                               collisions);
-      },
+      }, py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"), py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"), py::arg("centers"), py::arg("strengths"), py::arg("integrator"), py::arg("dt"), py::arg("n_steps"), py::arg("scene"), py::arg("restitution"), py::arg("friction"), py::arg("offset"), py::arg("max_bounces"), py::arg("radius"), py::arg("record_every"), py::arg("record"),
       "Advance the particles: (positions, velocities, trajectory, collisions).");
   m.def(
       "flock_simulate",
@@ -198,7 +198,7 @@ void bind_animation(py::module_& m) {
         return py::make_tuple(points_out(std::move(x)), points_out(std::move(v)),
                               to_numpy(std::move(trajectory),
                                        {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}));
-      },
+      }, py::arg("positions"), py::arg("velocities"), py::arg("radius"), py::arg("separation_radius"), py::arg("separation"), py::arg("alignment"), py::arg("cohesion"), py::arg("max_force"), py::arg("min_speed"), py::arg("max_speed"), py::arg("scene"), py::arg("lookahead"), py::arg("avoidance"), py::arg("lo"), py::arg("hi"), py::arg("bounds_weight"), py::arg("dt"), py::arg("n_steps"), py::arg("record_every"), py::arg("steering_only"),
       "Boids: (positions, velocities, trajectory), or (steering, None, None).");
   m.def(
       "linear_blend_skin",
@@ -216,7 +216,7 @@ void bind_animation(py::module_& m) {
                           matrices.data(), static_cast<std::size_t>(matrices.shape(0)), out.data());
         });
         return points_out(std::move(out));
-      },
+      }, py::arg("rest"), py::arg("joints"), py::arg("weights"), py::arg("matrices"),
       "Linear blend skinning: (n, 3) deformed vertices.");
   m.def(
       "warp_image",
@@ -236,7 +236,7 @@ void bind_animation(py::module_& m) {
         std::vector<float> out(h * w * c);
         without_gil([&] { animation::warp_image(image.data(), h, w, c, lines, out.data()); });
         return to_numpy(std::move(out), {image.shape(0), image.shape(1), image.shape(2)});
-      },
+      }, py::arg("image"), py::arg("destination"), py::arg("source"), py::arg("a"), py::arg("b"), py::arg("p"),
       "Beier-Neely warp of an image by line pairs: (height, width, channels) float32.");
 }
 

@@ -111,11 +111,11 @@ MeshData from_dict(const py::dict& d) {
 void bind_io(py::module_& m) {
   m.def(
       "read_mesh",
-      [](const std::string& path, const std::string& format, bool weld) {
+      [](const FilePath& path, const std::string& format, bool weld) {
         MeshData data;
         {
           py::gil_scoped_release release;
-          data = read_mesh(path, format, weld);
+          data = read_mesh(path.value, format, weld);
         }
         return to_dict(std::move(data));
       },
@@ -152,18 +152,18 @@ void bind_io(py::module_& m) {
       "welds; for meshes read by other libraries.");
   m.def(
       "require_regular_file",
-      [](const std::string& path) {
+      [](const FilePath& path) {
         py::gil_scoped_release release;
-        require_regular_file(path);
+        require_regular_file(path.value);
       },
       py::arg("path"),
       "Raises MeshFormatError (FileNotFoundError, IsADirectoryError, ...) unless path is an existing regular file.");
   m.def(
       "write_mesh",
-      [](const std::string& path, const py::dict& mesh, const std::string& format, bool binary) {
+      [](const FilePath& path, const py::dict& mesh, const std::string& format, bool binary) {
         MeshData data = from_dict(mesh);
         py::gil_scoped_release release;
-        write_mesh(path, data, format, binary);
+        write_mesh(path.value, data, format, binary);
       },
       py::arg("path"), py::arg("mesh"), py::arg("format") = "", py::arg("binary") = true,
       "Writes a dict in read_mesh's layout as OBJ, OFF, STL or PLY (format from the extension if empty).");

@@ -188,8 +188,8 @@ void bind_pointcloud(py::module_& m) {
       py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true, py::arg("smoothing") = 0);
   m.def(
       "read_xyz",
-      [](const std::string& path) {
-        auto d = without_gil([&] { return pointcloud::read_xyz(path); });
+      [](const FilePath& path) {
+        auto d = without_gil([&] { return pointcloud::read_xyz(path.value); });
         py::object normals = py::none();
         if (!d.normals.empty()) normals = to_numpy_rows(std::move(d.normals), 3);
         return py::make_tuple(to_numpy_rows(std::move(d.points), 3), normals);
@@ -197,7 +197,7 @@ void bind_pointcloud(py::module_& m) {
       py::arg("path"));
   m.def(
       "write_xyz",
-      [](const std::string& path, const PointArray& points, std::optional<PointArray> normals) {
+      [](const FilePath& path, const PointArray& points, std::optional<PointArray> normals) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = nullptr;
@@ -205,7 +205,7 @@ void bind_pointcloud(py::module_& m) {
           nrm = point_data(*normals, "normals");
           if (static_cast<std::size_t>(normals->shape(0)) != n) throw InvalidInput("normals and points differ in length");
         }
-        without_gil([&] { pointcloud::write_xyz(path, xyz, nrm, n); });
+        without_gil([&] { pointcloud::write_xyz(path.value, xyz, nrm, n); });
       },
       py::arg("path"), py::arg("points"), py::arg("normals") = py::none());
 }

@@ -103,7 +103,7 @@ void bind_raster(py::module_& m) {
       "raster_line_pixels",
       [](std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const std::string& algorithm) {
         return pixels_to_numpy(without_gil([&] { return line_pixels(algorithm, x0, y0, x1, y1, nullptr); }));
-      },
+      }, py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("algorithm"),
       "Every (x, y) pixel of the line, unclipped.");
   m.def(
       "raster_draw_line",
@@ -117,7 +117,7 @@ void bind_raster(py::module_& m) {
             return p;
           });
         }));
-      },
+      }, py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"), py::arg("algorithm"),
       "Draws a line; returns the (x, y) pixels painted.");
   m.def(
       "raster_draw_lines",
@@ -141,7 +141,7 @@ void bind_raster(py::module_& m) {
             return painted;
           });
         });
-      },
+      }, py::arg("image"), py::arg("segments"), py::arg("color"), py::arg("algorithm"),
       "Draws n lines; returns the number of pixels painted (with repeats).");
   m.def(
       "raster_wu_line",
@@ -156,7 +156,7 @@ void bind_raster(py::module_& m) {
           });
           return py::make_tuple(pixels_to_numpy(std::move(wp.pixels)), to_numpy(std::move(wp.weights)));
         });
-      },
+      }, py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"), py::arg("color_values"),
       "Blends Wu's anti-aliased line; returns ((n, 2) pixels, (n,) weights).");
   m.def(
       "raster_conic_pixels",
@@ -164,7 +164,7 @@ void bind_raster(py::module_& m) {
         return pixels_to_numpy(without_gil([&] {
           return circle ? circle_outline(xc, yc, rx, nullptr) : ellipse_outline(xc, yc, rx, ry, nullptr);
         }));
-      },
+      }, py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"),
       "Every (x, y) outline pixel of a midpoint circle (rx = radius) or ellipse, unclipped.");
   m.def(
       "raster_draw_conic",
@@ -187,7 +187,7 @@ void bind_raster(py::module_& m) {
           });
           return pixels_to_numpy(std::move(pixels));
         });
-      },
+      }, py::arg("image"), py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"), py::arg("filled"), py::arg("color"),
       "Draws a midpoint circle or ellipse; returns the outline pixels (n, 2) or the filled spans (n, 3): y, x0, x1.");
   m.def(
       "raster_polygon_spans",
@@ -199,7 +199,7 @@ void bind_raster(py::module_& m) {
           return polygon_spans(in.points.data(), in.points.shape(0), in.offsets.data(), in.offsets.size() - 1, r,
                                Bounds{width, height});
         }));
-      },
+      }, py::arg("height"), py::arg("width"), py::arg("points"), py::arg("offsets"), py::arg("rule"),
       "Scan-line spans (n, 3): y, x0, x1 of the polygon's pixels in an image of the given size.");
   m.def(
       "raster_draw_polygon",
@@ -216,7 +216,7 @@ void bind_raster(py::module_& m) {
             return n;
           });
         });
-      },
+      }, py::arg("image"), py::arg("points"), py::arg("offsets"), py::arg("rule"), py::arg("color"),
       "Scan-line fills the polygon; returns the number of pixels painted.");
   m.def(
       "raster_fill",
@@ -269,7 +269,7 @@ void bind_raster(py::module_& m) {
           const py::ssize_t H = view.height, W = view.width;
           return py::make_tuple(n, to_numpy(std::move(mask), {H, W}));
         });
-      },
+      }, py::arg("image"), py::arg("seed_x"), py::arg("seed_y"), py::arg("color"), py::arg("connectivity"), py::arg("method"), py::arg("boundary"), py::arg("paint"),
       "Flood fill (boundary None) or boundary fill from a seed; returns (count, (H, W) uint8 mask).");
 }
 

@@ -120,11 +120,11 @@ void bind_rays(py::module_& m) {
            py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("transform") = py::none())
       // Every modification releases the GIL: it waits for queries running in other threads.
       .def("add_sphere",
-           [](RayScene& s, const PointArray& c, double r) {
-             const double* center = vec3(c, "center");
+           [](RayScene& s, const PointArray& center, double radius) {
+             const double* xyz = vec3(center, "center");
              py::gil_scoped_release release;
-             return s.add_sphere(center, r);
-           })
+             return s.add_sphere(xyz, radius);
+           }, py::arg("center"), py::arg("radius"))
       .def("add_quadric",
            [](RayScene& s, const PointArray& q, const PointArray& lo, const PointArray& hi, const py::object& transform) {
              if (q.size() != 10) throw InvalidInput("a quadric needs 10 coefficients A..J, got " + std::to_string(q.size()));
@@ -141,7 +141,7 @@ void bind_rays(py::module_& m) {
              const auto n = static_cast<std::size_t>(points.shape(0));
              py::gil_scoped_release release;
              s.update_mesh(shape, xyz, n);
-           })
+           }, py::arg("shape"), py::arg("points"))
       .def("commit", [](RayScene& s) {
         py::gil_scoped_release release;
         s.commit();

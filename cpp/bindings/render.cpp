@@ -301,8 +301,8 @@ void bind_render(py::module_& m) {
         stats.input_triangles = std::int64_t(in.n_triangles);
         return run_visible_surface(algorithm, s, options, stats, quads.is_none() ? nullptr : &bilinear);
       },
-      py::arg("algorithm"), py::arg("clip"), py::arg("triangles"), py::arg("face_id") = py::none(),
-      py::arg("attributes") = py::none(), py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true,
+      py::arg("algorithm"), py::arg("clip"), py::arg("triangles"), py::arg("face_id").none(true),
+      py::arg("attributes").none(true), py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true,
       py::arg("quads") = py::none(),
       "Clip and project triangles given in clip space, then decide visibility with `algorithm` ('zbuffer', "
       "'scanline', 'warnock', 'painter' or 'abuffer'; the A-buffer wants attributes r, g, b, opacity first).");
@@ -355,7 +355,7 @@ void bind_render(py::module_& m) {
             auto r = without_gil([&] { return tree.render(M, e.data(), fid, attr, k, options); });
             return result_to_dict(std::move(r), width, height, k);
           },
-          py::arg("clip_matrix"), py::arg("eye"), py::arg("face_id") = py::none(), py::arg("attributes") = py::none(),
+          py::arg("clip_matrix"), py::arg("eye"), py::arg("face_id").none(true), py::arg("attributes").none(true),
           py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true,
           "Paint the pieces back to front through clip_matrix (world -> clip, 4 x 4).");
 
@@ -373,7 +373,7 @@ void bind_render(py::module_& m) {
         });
         return result_to_dict(std::move(r), width, height, in.k);
       },
-      py::arg("clip"), py::arg("triangles"), py::arg("face_id") = py::none(), py::arg("attributes") = py::none(),
+      py::arg("clip"), py::arg("triangles"), py::arg("face_id").none(true), py::arg("attributes").none(true),
       py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true, py::arg("depth_test") = true,
       py::arg("count_coverage") = false,
       "Clip (near plane, guard band), project and z-buffer triangles given in clip space.");
@@ -395,7 +395,7 @@ void bind_render(py::module_& m) {
                               to_numpy(std::move(s.attributes), {m_tris, py::ssize_t{3}, static_cast<py::ssize_t>(in.k)}),
                               to_numpy(std::move(s.face_id)), stats.clipped_away, stats.clipped_pieces);
       },
-      py::arg("clip"), py::arg("triangles"), py::arg("face_id") = py::none(), py::arg("attributes") = py::none(),
+      py::arg("clip"), py::arg("triangles"), py::arg("face_id").none(true), py::arg("attributes").none(true),
       py::arg("width"), py::arg("height"),
       "Clip triangles in homogeneous space and map them to screen space: (corners (m,3,4) [x_px, y_px, z_ndc, 1/w], "
       "attributes (m,3,k), face_id (m,), clipped_away, clipped_pieces).");
@@ -431,7 +431,7 @@ void bind_render(py::module_& m) {
         r.stats.input_triangles = static_cast<std::int64_t>(n);
         return result_to_dict(std::move(r), width, height, k);
       },
-      py::arg("corners"), py::arg("attributes") = py::none(), py::arg("face_id") = py::none(), py::arg("width"),
+      py::arg("corners"), py::arg("attributes").none(true), py::arg("face_id").none(true), py::arg("width"),
       py::arg("height"), py::arg("cull_backfaces") = false, py::arg("depth_test") = true,
       py::arg("count_coverage") = false,
       "Z-buffer triangles already in screen space (corners (m,3,4): x_px, y_px, z_ndc, 1/w).");

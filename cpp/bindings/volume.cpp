@@ -112,13 +112,20 @@ void bind_volume(py::module_& m) {
              without_gil([&] { v.smooth(filter, width, iterations); return 0; });
            })
       .def("renormalize", [](Volume& v) { without_gil([&] { v.renormalize(); return 0; }); })
-      .def("write", [](const Volume& v, const std::string& path, const std::string& name) {
-        without_gil([&] { v.write(path, name); return 0; });
-      })
-      .def_static("read", [](const std::string& path, const std::string& name) {
-        return without_gil([&] { return Volume::read(path, name); });
-      })
-      .def_static("grid_names", &Volume::grid_names)
+      .def(
+          "write",
+          [](const Volume& v, const FilePath& path, const std::string& name) {
+            without_gil([&] { v.write(path.value, name); return 0; });
+          },
+          py::arg("path"), py::arg("name"))
+      .def_static(
+          "read",
+          [](const FilePath& path, const std::string& name) {
+            return without_gil([&] { return Volume::read(path.value, name); });
+          },
+          py::arg("path"), py::arg("name"))
+      .def_static(
+          "grid_names", [](const FilePath& path) { return Volume::grid_names(path.value); }, py::arg("path"))
       .def_static("points_to_level_set",
                   [](const PointArray& points, py::object radii, double radius, double voxel_size, double half_width) {
                     const double* xyz = point_data(points, "points");
