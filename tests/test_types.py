@@ -101,3 +101,22 @@ def test_return_annotations_name_the_returned_types(ball, tmp_path):
     assert typing.get_type_hints(shapekit.Mesh.topology)["return"] is shapekit.Topology
     assert typing.get_type_hints(shapekit.subdivide)["return"] is shapekit.Mesh
     assert typing.get_type_hints(shapekit.Mesh.subdivide)["return"] is shapekit.Mesh
+
+
+def test_checked_in_stubs_match_the_compiled_modules(tmp_path):
+    """The .pyi files of _core and _cgal are what packaging/generate_stubs.py writes for the
+    installed build: a binding changed without `make stubs` fails here, naming the stale file."""
+    pytest.importorskip("pybind11_stubgen")
+    import importlib.util
+    from pathlib import Path
+
+    source = Path(__file__).resolve().parents[1] / "python"
+    spec = importlib.util.spec_from_file_location("generate_stubs", source.parent / "packaging/generate_stubs.py")
+    generator = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generator)
+    fresh = generator.generate(tmp_path)
+    assert fresh, "no stubs generated"
+    stale = [str(p) for p in fresh if (source / p).read_text() != (tmp_path / p).read_text()]
+    assert not stale, f"stubs differ from the compiled modules (run `make build stubs`): {stale}"
+    checked_in = sorted(p.relative_to(source) for p in (source / "shapekit/_core").rglob("*.pyi"))
+    assert checked_in == sorted(p for p in fresh if p.parts[1] == "_core")

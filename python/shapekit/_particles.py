@@ -5,7 +5,7 @@ Exported through :mod:`shapekit.animate`; the steps run in C++ over whole arrays
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -133,7 +133,7 @@ class ParticleSystem:
     def n_particles(self) -> int:
         return len(self.positions)
 
-    def _force_args(self, external: Any):
+    def _force_args(self, external: Any) -> Tuple[Any, ...]:
         n = self.n_particles
         ext = None if external is None else np.ascontiguousarray(_points(external, "external forces", n))
         fixed = None if self.fixed is None else self.fixed.astype(np.uint8)
@@ -173,8 +173,7 @@ class ParticleSystem:
         if n_steps < 0:
             raise ValueError(f"n_steps must be >= 0, got {n_steps}")
         scene = None if self.colliders is None else self.colliders._scene
-        x, v, trajectory, hits = _core.particle_simulate(
-            *self._force_args(external),
+        motion = (
             self.integrator,
             dt,
             n_steps,
@@ -187,6 +186,7 @@ class ParticleSystem:
             max(1, int(record_every)),
             record_every > 0,
         )
+        x, v, trajectory, hits = _core.particle_simulate(*(self._force_args(external) + motion))
         self.positions, self.velocities = x, v
         self.time += dt * n_steps
         self.collisions += int(hits)

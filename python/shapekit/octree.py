@@ -23,9 +23,10 @@ thinner than a finest cell is missed, and the corners need not be sampled).
 
 from __future__ import annotations
 
-from typing import Any, Callable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _core
 from ._args import whole_number
@@ -80,11 +81,11 @@ class Octree:
     cell inside another and no eight siblings all present (they are merged). Lengths are in
     world units; ``origin`` is the cube's low corner, ``size`` its edge."""
 
-    def __init__(self, origin: Sequence[float], size: float, depth: int, levels: Any = None, codes: Any = None) -> None:
+    def __init__(self, origin: ArrayLike, size: float, depth: int, levels: Any = None, codes: Any = None) -> None:
         self.origin = np.asarray(origin, dtype=np.float64).reshape(3)
         self.size = float(size)
         if not (np.isfinite(self.origin).all() and np.isfinite(self.size) and self.size > 0):
-            raise ValueError(f"an octree needs a finite origin and size > 0, got {origin}, {size}")
+            raise ValueError(f"an octree needs a finite origin and size > 0, got {self.origin.tolist()}, {size}")
         self.depth = whole_number(depth, "depth", 0, MAX_DEPTH)
         levels = np.zeros(0, np.uint8) if levels is None else np.asarray(levels).reshape(-1)
         codes = np.zeros(0, np.uint64) if codes is None else np.asarray(codes).reshape(-1)
@@ -244,7 +245,7 @@ def _evaluate(f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], poi
 
 def from_function(
     f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
-    origin: Sequence[float],
+    origin: ArrayLike,
     size: float,
     depth: int,
     *,
@@ -303,9 +304,7 @@ def from_mesh(mesh: Any, depth: int, *, padding: float = 0.01) -> Octree:
     return from_function(distance, origin, size, depth, lipschitz=1.0)
 
 
-def from_points(
-    points: Any, depth: int, *, origin: Optional[Sequence[float]] = None, size: Optional[float] = None
-) -> Octree:
+def from_points(points: Any, depth: int, *, origin: Optional[ArrayLike] = None, size: Optional[float] = None) -> Octree:
     """The finest cells that hold at least one of the (n, 3) points (merged where eight
     siblings all do), in the given cube or the one around the points."""
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
@@ -321,7 +320,7 @@ def from_points(
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
 
-def from_volume(volume: Any, depth: Optional[int] = None, *, origin: Optional[Sequence[float]] = None) -> Octree:
+def from_volume(volume: Any, depth: Optional[int] = None, *, origin: Optional[ArrayLike] = None) -> Octree:
     """The octree of a :class:`shapekit.volume.Volume`'s inside (a level set's negative voxels,
     an occupancy grid's true ones, a density's positive ones): one finest cell per voxel, on the
     cube of 2^depth voxels (depth: the smallest that holds them) whose low corner is ``origin``

@@ -16,7 +16,7 @@ the inverse transform; an affine map keeps the ray parameter t).
 
 from __future__ import annotations
 
-from typing import Dict, Sequence
+from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -491,8 +491,7 @@ def _quadric_samples(s: Dict):
         if hi[axis] == lo[axis]:
             continue
         u, v = (axis + 1) % 3, (axis + 2) % 3
-        iu, iv = np.meshgrid(np.arange(g), np.arange(g), indexing="ij")
-        iu, iv = iu.ravel(), iv.ravel()
+        iu, iv = (grid.ravel() for grid in np.meshgrid(np.arange(g), np.arange(g), indexing="ij"))
         o = np.zeros((len(iu), 3))
         o[:, axis] = lo[axis]
         o[:, u] = lo[u] + (hi[u] - lo[u]) * iu / (g - 1)
@@ -602,7 +601,8 @@ def closest_on_quadric(s: Dict, points):
         axis, side = divmod(face, 2)
         return N[axis, :3], N[axis, 3] - (hi[axis] if side else lo[axis])
 
-    sets = [((), np.ones(len(samples), bool))]
+    # (the faces a candidate lies on, which samples lie on all of them)
+    sets: List[Tuple[Tuple[int, ...], np.ndarray]] = [((), np.ones(len(samples), bool))]
     sets += [((f,), on_face[:, f]) for f in range(6)]
     for f in range(6):
         for h in range(f + 1, 6):
