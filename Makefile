@@ -18,10 +18,15 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck wheel wheel-test
+.PHONY: demo stubs test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck wheel wheel-test
 
 demo: build
 	$(VPY) examples/demo.py
+
+# Rewrites the checked-in type stubs of the compiled modules (python/shapekit/_core/*.pyi, _cgal.pyi)
+# from the build; tests/test_types.py fails while they are stale.
+stubs: build
+	$(VPY) packaging/generate_stubs.py
 
 # Rewrites tests/data/golden from the current renderer: look at the pictures before committing.
 golden: build
@@ -29,13 +34,16 @@ golden: build
 
 # The suite runs on TEST_JOBS processes (pytest-xdist), then the timing-sensitive tests alone; the
 # checked-mode pass leaves out the larger inputs and the tests checked mode cannot reach (see the
-# markers in pyproject.toml).
+# markers in pyproject.toml). A test running past TEST_TIMEOUT seconds fails with every thread's
+# stack (pytest-timeout) instead of holding up the run.
 TEST_JOBS ?= 2
+TEST_TIMEOUT ?= 900
+PYTEST := $(VPY) -m pytest -q --timeout=$(TEST_TIMEOUT)
 test: build
 	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
-	$(VPY) -m pytest -q -n $(TEST_JOBS) -m "not serial" tests
-	$(VPY) -m pytest -q -m serial tests
-	SHAPEKIT_CHECK=1 $(VPY) -m pytest -q -n $(TEST_JOBS) -m "not slow and not serial and not unchecked" tests
+	$(PYTEST) -n $(TEST_JOBS) -m "not serial" tests
+	$(PYTEST) -m serial tests
+	SHAPEKIT_CHECK=1 $(PYTEST) -n $(TEST_JOBS) -m "not slow and not serial and not unchecked" tests
 	$(VPY) benchmarks/run.py --quick
 
 # Open3D's wheel needs libusb at import time. MeshLib (non-commercial licence) is a benchmark peer
@@ -84,9 +92,9 @@ system-packages:
 $(VENV)/.stamp: pyproject.toml | system-packages
 	$(PYTHON) -m venv --system-site-packages $(VENV)
 	$(VPY) -m pip install -q --upgrade "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.23" \
-	    "pytest>=7" "pytest-xdist>=3" "hypothesis>=6" "scipy>=1.9" "trimesh>=4" "rtree>=1" "scikit-image>=0.19" "manifold3d>=2" "geomdl>=5.3" \
+	    "pytest>=7" "pytest-xdist>=3" "pytest-timeout>=2" "hypothesis>=6" "scipy>=1.9" "trimesh>=4" "rtree>=1" "scikit-image>=0.19" "manifold3d>=2" "geomdl>=5.3" \
 	    "meshio>=5" "psutil>=5" "dask>=2023.1" "distributed>=2023.1" "pyarrow>=14" "tqdm>=4" \
-	    "pillow>=9" "imageio-ffmpeg>=0.4"
+	    "pillow>=9" "imageio-ffmpeg>=0.4" "pybind11-stubgen==3.0.0"
 	touch $@
 
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.

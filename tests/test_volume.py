@@ -842,14 +842,16 @@ def test_unbounded_offsets_and_morph_durations_finish_at_once():
     import time
 
     vol = sphere_volume(1.0, 0.05)
-    start = time.perf_counter()
+    # CPU seconds, which a loaded machine inflates far less than wall time: ~7 s here, where the
+    # unbounded calls ran for minutes to hours.
+    start = time.process_time()
     with pytest.raises(MemoryError, match=r"Volume\.offset"):
         vol.offset(1e6)
     gone = vol.offset(-1e6)
     assert gone.to_mesh().n_faces == 0 and vol.offset(-0.5).to_mesh().n_faces > 0
     small = shapekit.volume.sphere(0.5, voxel_size=0.05)
     settled = small.morph(vol, duration=1e9)
-    assert time.perf_counter() - start < 30
+    assert time.process_time() - start < 60
     assert np.max(np.abs(vol.sample(settled.marching_cubes().vertices))) < 0.05
     assert np.array_equal(settled.active_voxels()[1], small.morph(vol, duration=80.0).active_voxels()[1])
     frames = list(small.morphs(vol, steps=3, duration=1e12))
