@@ -299,6 +299,22 @@ def test_nef_engine_agrees_with_corefinement(op):
     assert nef.topology().is_closed and nef.topology().is_edge_manifold
 
 
+@pytest.mark.parametrize("op", ["union", "difference", "intersection", "symmetric_difference"])
+def test_one_shot_boolean_equals_the_exact_solid_chain(op):
+    # The two-mesh Boolean hands the operands' own meshes to the corefinement; ExactSolid
+    # copies them (they stay usable): the rounded results are the same arrays, and the volume
+    # is manifold3d's.
+    a, b = _sphere_pair(3)
+    one_shot = getattr(csg, op)(a, b)
+    x, y = csg.ExactSolid(a), csg.ExactSolid(b)
+    chained = x.boolean(y, op).to_mesh()
+    assert np.array_equal(one_shot.vertices, chained.vertices) and np.array_equal(one_shot.faces, chained.faces)
+    assert x.volume == pytest.approx(_volume(a), rel=1e-12) and x.n_faces == a.n_faces  # operands unchanged
+    manifold3d = pytest.importorskip("manifold3d")
+    if op != "symmetric_difference":
+        assert _volume(one_shot) == pytest.approx(_manifold_volume(manifold3d, a, b, op), rel=1e-6)
+
+
 def test_shared_edge_needs_nef_and_auto_falls_back():
     a, b = _cube(), _cube((1, 1, 0))  # the cubes share the edge x = y = 1
     with pytest.raises(ValueError, match=r"corefinement refused the union.*not be a 2-manifold.*engine='nef'"):

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <iterator>
 #include <numeric>
+#include <optional>
 #include <tuple>
 #include <set>
 #include <string>
@@ -32,16 +33,18 @@ using Impl = ExactSolid::Impl;
 
 using cgal_detail::face_list;
 
-// The checks run on a copy with double coordinates: the inputs are doubles, so exact
-// predicates on them (Epick) decide exactly as on the lazy exact kernel, at a fraction of the
-// cost (no reference-counted lazy numbers): measured 100 ms -> 23 ms per 5k-face operand.
+// The checks run on double coordinates beside the exact points of the one mesh an operand is
+// converted to: the inputs are doubles, so exact predicates on them (Epick) decide exactly as
+// on the lazy exact kernel, at a fraction of the cost (no reference-counted lazy numbers:
+// measured 100 ms -> 23 ms per 5k-face operand), and the half-edge structure is built once
+// for the checks and the corefinement alike.
 using CheckKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using CheckMesh = CGAL::Surface_mesh<CheckKernel::Point_3>;
+using CheckPoints = ExactMesh::Property_map<ExactMesh::Vertex_index, CheckKernel::Point_3>;
 
 // The checks of ExactSolid::from_mesh, cheapest first. Face f of `mesh` is face f of the input:
 // faces were added in order and none was removed.
 // O(faces). Corefinement of an open operand segfaults, so this runs with check=False too.
-void refuse_open(const std::string& operand, const CheckMesh& mesh) {
+void refuse_open(const std::string& operand, const ExactMesh& mesh) {
   if (CGAL::is_closed(mesh)) return;
   std::set<std::size_t> faces;
   std::size_t boundary = 0;
@@ -54,11 +57,11 @@ void refuse_open(const std::string& operand, const CheckMesh& mesh) {
                      face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
 }
 
-void check_solid(const std::string& operand, const CheckMesh& mesh) {
+void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckPoints& points) {
   refuse_open(operand, mesh);
-  cgal_detail::refuse_degenerate_faces(operand, mesh);
-  if (!cgal_detail::mesh_self_intersections(mesh, mesh.points(), {}, /*first_only=*/true).empty()) {
-    const auto pairs = cgal_detail::mesh_self_intersections(mesh, mesh.points());
+  cgal_detail::refuse_degenerate_faces(operand, mesh, points);
+  if (!cgal_detail::mesh_self_intersections(mesh, points, {}, /*first_only=*/true).empty()) {
+    const auto pairs = cgal_detail::mesh_self_intersections(mesh, points);
     std::string shown;
     for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
       shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
@@ -71,51 +74,60 @@ void check_solid(const std::string& operand, const CheckMesh& mesh) {
   // outside, refused below); only nested or disjoint shells need CGAL's nesting test.
   std::vector<std::size_t> component(mesh.number_of_faces());
   auto component_map = CGAL::make_property_map(component);
-  if (PMP::connected_components(mesh, component_map) > 1 && !PMP::does_bound_a_volume(mesh))
+  if (PMP::connected_components(mesh, component_map) > 1 &&
+      !PMP::does_bound_a_volume(mesh, CGAL::parameters::vertex_point_map(points).geom_traits(CheckKernel())))
     throw InvalidInput(operand + " is inconsistently oriented: its shells do not bound a volume (nested shells must "
                        "alternate in orientation; shapekit.csg.repair orients them)");
   // CGAL accepts a shell wound inward (it bounds the complement); corefinement would then
   // compute with the unbounded complement, so refuse it (a double sum: only a solid of
   // near-zero volume could be misjudged).
-  if (PMP::volume(mesh) < 0)
+  // (PMP::volume takes its volume functor from the mesh's own point type, so the sum is here.)
+  const CheckKernel::Point_3 origin(0, 0, 0);
+  double volume = 0;
+  for (auto f : mesh.faces()) {
+    const auto h = mesh.halfedge(f);
+    volume += CGAL::volume(origin, points[mesh.source(h)], points[mesh.target(h)], points[mesh.target(mesh.next(h))]);
+  }
+  if (volume < 0)
     throw InvalidInput(operand + " is inward-oriented (negative volume); reverse its faces "
                        "(shapekit.repair.orient_outward)");
 }
 
-// The input as a Surface_mesh with points of kernel K; face f is input face f.
-template <class Mesh>
-Mesh to_surface_mesh(const std::string& operand, const double* points, std::size_t n_vertices, FaceListView faces) {
-  using Point = typename Mesh::Point;
-  Mesh mesh;
+// The input as one exact mesh, checked on its double coordinates (a vertex property removed
+// again before the mesh is returned); face f is input face f. O(n) plus the checks.
+ExactMesh to_exact(const std::string& operand, const double* points, std::size_t n_vertices, FaceListView faces,
+                   bool check) {
+  validate_faces(faces, n_vertices);
+  validate_points(points, n_vertices);
+  ExactMesh mesh;
   mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
-  for (std::size_t v = 0; v < n_vertices; ++v) mesh.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
+  for (std::size_t v = 0; v < n_vertices; ++v)
+    mesh.add_vertex(ExactPoint(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
     if (faces.size(f) != 3)
       throw InvalidInput(operand + " is not a triangle mesh: face " + std::to_string(f) + " has " +
                          std::to_string(faces.size(f)) + " corners");
     const Index* c = faces.indices + faces.offsets[f];
-    using V = typename Mesh::Vertex_index;
-    if (mesh.add_face(V(c[0]), V(c[1]), V(c[2])) == Mesh::null_face())
+    using V = ExactMesh::Vertex_index;
+    if (mesh.add_face(V(c[0]), V(c[1]), V(c[2])) == ExactMesh::null_face())
       throw InvalidInput(operand + " is inconsistently oriented or not manifold at face " + std::to_string(f) +
                          " (its edges clash with earlier faces); build a shapekit.Mesh first");
   }
-  return mesh;
-}
-
-ExactMesh to_exact(const std::string& operand, const double* points, std::size_t n_vertices, FaceListView faces,
-                   bool check) {
-  validate_faces(faces, n_vertices);
-  validate_points(points, n_vertices);
-  const CheckMesh checked = to_surface_mesh<CheckMesh>(operand, points, n_vertices, faces);
+  CheckPoints as_double = mesh.add_property_map<ExactMesh::Vertex_index, CheckKernel::Point_3>("v:check").first;
+  for (auto v : mesh.vertices()) {
+    const double* p = points + 3 * static_cast<std::size_t>(v);
+    as_double[v] = CheckKernel::Point_3(p[0], p[1], p[2]);
+  }
   if (check) {
-    check_solid(operand, checked);
+    check_solid(operand, mesh, as_double);
   } else {
     // Unchecked operands still must not crash corefinement: the O(faces) degenerate cases.
-    refuse_open(operand, checked);
-    cgal_detail::refuse_degenerate_faces(operand, checked);
-    cgal_detail::refuse_flat_closed_components(operand, checked);
+    refuse_open(operand, mesh);
+    cgal_detail::refuse_degenerate_faces(operand, mesh, as_double);
+    cgal_detail::refuse_flat_closed_components(operand, mesh, as_double);
   }
-  return to_surface_mesh<ExactMesh>(operand, points, n_vertices, faces);
+  mesh.remove_property_map(as_double);
+  return mesh;
 }
 
 std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
@@ -130,9 +142,13 @@ std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
 // nullptr where CGAL refuses: an operand of several touching shells, or a result that would
 // not be 2-manifold. O((n + k) log n) for n faces and k intersection edges, exact predicates
 // and constructions.
-std::shared_ptr<Impl> corefine(const Impl& a, const Impl& b, BooleanOp op, bool for_chaining) {
+// With `consume`, the caller holds the only references to a and b and drops them after the
+// call: their meshes are moved in instead of copied (saving two copies of the operands) and
+// are left refined or empty, even where corefinement refuses.
+std::shared_ptr<Impl> corefine(const Impl& a, const Impl& b, BooleanOp op, bool for_chaining, bool consume) {
   if (a.shells.size() != 1 || b.shells.size() != 1) return nullptr;
-  ExactMesh ma = a.shells[0], mb = b.shells[0];
+  ExactMesh ma = consume ? std::move(const_cast<ExactMesh&>(a.shells[0])) : a.shells[0];
+  ExactMesh mb = consume ? std::move(const_cast<ExactMesh&>(b.shells[0])) : b.shells[0];
   // The result is written into the copy of a (CGAL reuses its faces outside b in place
   // instead of building a third mesh); a symmetric difference's second half into b's copy.
   std::array<boost::optional<ExactMesh*>, 4> wanted;  // union, intersection, a − b, b − a
@@ -243,21 +259,34 @@ ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, 
   return ExactSolid(solid_of(std::move(shells), Engine::Auto));
 }
 
-ExactSolid ExactSolid::boolean(const ExactSolid& other, BooleanOp op, Engine engine, bool for_chaining) const {
+namespace {
+
+// a op b (ExactSolid::boolean); with `consume` (see corefine) nothing if corefinement refused
+// where the engine would fall back to Nef: the caller must rebuild the operands for that.
+std::optional<ExactSolid> boolean_of(const ExactSolid& a, const ExactSolid& b, BooleanOp op, Engine engine,
+                                     bool for_chaining, bool consume) {
   // An empty operand decides the result without any engine.
-  if (other.is_empty()) return op == BooleanOp::Intersection ? ExactSolid() : *this;
-  if (is_empty()) return op == BooleanOp::Union || op == BooleanOp::SymmetricDifference ? other : ExactSolid();
-  if (auto result = apart(*this, other, op)) return ExactSolid(result);
+  if (b.is_empty()) return op == BooleanOp::Intersection ? ExactSolid() : a;
+  if (a.is_empty()) return op == BooleanOp::Union || op == BooleanOp::SymmetricDifference ? b : ExactSolid();
+  if (auto result = apart(a, b, op)) return ExactSolid(result);
   if (engine != Engine::Nef) {
-    if (auto result = corefine(*impl_, *other.impl_, op, for_chaining)) return ExactSolid(result);
+    const bool one_mesh_each = a.impl().shells.size() == 1 && b.impl().shells.size() == 1;
+    if (auto result = corefine(a.impl(), b.impl(), op, for_chaining, consume)) return ExactSolid(result);
     if (engine == Engine::Corefine)
       throw InvalidInput(std::string("corefinement refused the ") + op_name(op) +
-                         (is_manifold() && other.is_manifold() && impl_->shells.size() == 1 && other.impl_->shells.size() == 1
+                         (a.is_manifold() && b.is_manifold() && one_mesh_each
                               ? ": its result would not be a 2-manifold (solids touching along an edge or at a vertex)"
                               : ": an operand is not one 2-manifold mesh (a non-manifold or symmetric-difference result)") +
                          "; use engine='nef' or 'auto'");
+    if (consume && one_mesh_each) return std::nullopt;
   }
-  return ExactSolid(nef_boolean(*nef_of(*impl_), *nef_of(*other.impl_), op));
+  return ExactSolid(nef_boolean(*nef_of(a.impl()), *nef_of(b.impl()), op));
+}
+
+}  // namespace
+
+ExactSolid ExactSolid::boolean(const ExactSolid& other, BooleanOp op, Engine engine, bool for_chaining) const {
+  return *boolean_of(*this, other, op, engine, for_chaining, /*consume=*/false);
 }
 
 ExactSolid ExactSolid::transformed(const double* m) const {
@@ -375,7 +404,13 @@ MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const doub
   ExactSolid a, b;
   tbb::parallel_invoke([&] { a = ExactSolid::from_mesh("operand a", pa, na, fa, check); },
                        [&] { b = ExactSolid::from_mesh("operand b", pb, nb, fb, check); });
-  return a.boolean(b, op, engine, /*for_chaining=*/false).to_arrays(/*verify=*/check);
+  // a and b are this call's alone: corefinement takes their meshes instead of copies.
+  if (auto result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true))
+    return result->to_arrays(/*verify=*/check);
+  // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies.
+  a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false);
+  b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false);
+  return a.boolean(b, op, Engine::Nef, /*for_chaining=*/false).to_arrays(/*verify=*/check);
 }
 
 }  // namespace shapekit::csg

@@ -6,7 +6,6 @@
 // the face that shows it, before CGAL sees them. Exact predicates: O(faces).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
-#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <array>
@@ -34,10 +33,13 @@ using EpickKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using EpickMesh = CGAL::Surface_mesh<EpickKernel::Point_3>;
 
 // Throws InvalidInput naming `operand` and a face of the first closed component whose vertices
-// all lie on one plane. Face f of `mesh` is face f of the caller's input.
-inline void refuse_flat_closed_components(const std::string& operand, const EpickMesh& mesh) {
+// all lie on one plane. Face f of `mesh` is face f of the caller's input. `points` maps a vertex
+// to its double (Epick) point: the mesh's own, or a copy beside exact points, so that one mesh
+// serves both the checks and the exact operation.
+template <class Mesh, class PointMap>
+void refuse_flat_closed_components(const std::string& operand, const Mesh& mesh, const PointMap& points) {
   namespace PMP = CGAL::Polygon_mesh_processing;
-  using Face = EpickMesh::Face_index;
+  using Face = typename Mesh::Face_index;
   std::vector<std::size_t> component(mesh.num_faces());
   const std::size_t n = PMP::connected_components(mesh, CGAL::make_property_map(component));
   struct Shell {
@@ -51,7 +53,7 @@ inline void refuse_flat_closed_components(const std::string& operand, const Epic
     std::array<EpickKernel::Point_3, 3> p;
     int k = 0;
     for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-      if (k < 3) p[k++] = mesh.point(v);
+      if (k < 3) p[k++] = get(points, v);
     return p;
   };
   for (Face f : mesh.faces()) {
@@ -77,15 +79,27 @@ inline void refuse_flat_closed_components(const std::string& operand, const Epic
                          ": all its vertices lie on one plane, its faces back to back); remove it or give it thickness");
 }
 
-// Throws InvalidInput naming `operand` and its zero-area faces (collinear or repeated corners).
-inline void refuse_degenerate_faces(const std::string& operand, const EpickMesh& mesh) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  std::vector<EpickMesh::Face_index> degenerate;
-  for (auto f : mesh.faces())
-    if (PMP::is_degenerate_triangle_face(f, mesh)) degenerate.push_back(f);
+inline void refuse_flat_closed_components(const std::string& operand, const EpickMesh& mesh) {
+  refuse_flat_closed_components(operand, mesh, mesh.points());
+}
+
+// Throws InvalidInput naming `operand` and its zero-area faces (collinear or repeated corners,
+// as PMP::is_degenerate_triangle_face decides); `points` as for refuse_flat_closed_components.
+template <class Mesh, class PointMap>
+void refuse_degenerate_faces(const std::string& operand, const Mesh& mesh, const PointMap& points) {
+  std::vector<typename Mesh::Face_index> degenerate;
+  for (auto f : mesh.faces()) {
+    const auto h = mesh.halfedge(f);
+    if (CGAL::collinear(get(points, mesh.source(h)), get(points, mesh.target(h)), get(points, mesh.target(mesh.next(h)))))
+      degenerate.push_back(f);
+  }
   if (!degenerate.empty())
     throw InvalidInput(operand + " has " + std::to_string(degenerate.size()) + " degenerate faces (zero area: faces " +
                        face_list(degenerate, degenerate.size()) + "); shapekit.repair.remove_degenerate_faces drops them");
+}
+
+inline void refuse_degenerate_faces(const std::string& operand, const EpickMesh& mesh) {
+  refuse_degenerate_faces(operand, mesh, mesh.points());
 }
 
 }  // namespace shapekit::cgal_detail
