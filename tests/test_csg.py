@@ -97,6 +97,24 @@ def test_tiny_and_large_triangles_together():
         assert xs[f].min() <= 12.3 <= xs[f].max() and ys[f].min() <= 15.3 <= ys[f].max()
 
 
+def test_many_piercing_triangles_across_the_grid_of_cells():
+    # 700 small triangles standing across z = 0, each in the lower-right triangle of its own quad
+    # of a 90 x 90 grid: the candidates span thousands of cells (tested in parallel chunks), and
+    # each small triangle meets exactly the grid face it pierces.
+    nx = ny = 90
+    vertices, faces = grid(nx, ny)
+    rng = np.random.default_rng(7)
+    quads = rng.choice(nx * ny, size=700, replace=False)
+    i, j = quads // ny, quads % ny
+    centre = np.stack([i + 0.7, j + 0.2, np.zeros(len(quads))], axis=1)
+    corners = np.array([[0, 0, -0.1], [0.05, 0, 0.1], [0, 0.05, 0.1]])
+    small = (centre[:, None, :] + corners[None]).reshape(-1, 3)
+    n = len(vertices)
+    mesh = shapekit.Mesh(np.vstack([vertices, small]), np.vstack([faces, n + np.arange(3 * len(quads)).reshape(-1, 3)]))
+    expected = sorted([int(q), len(faces) + k] for k, q in enumerate(quads))  # face q is the quad's (a, b, c)
+    assert csg.self_intersections(mesh).tolist() == expected
+
+
 def test_polygons_are_refused(cube_quads):
     with pytest.raises(ValueError, match="face 0 has 4 corners"):
         csg.self_intersections(shapekit.Mesh(*cube_quads))

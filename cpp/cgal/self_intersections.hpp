@@ -11,10 +11,15 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/intersections.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <atomic>
+#include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -90,7 +95,8 @@ inline void sort_by_cell(std::vector<std::pair<std::uint64_t, std::uint32_t>>& e
 }
 
 // Calls report(i, j) once for every pair i < j of boxes (lo, hi: 3 doubles each) that overlap
-// or touch, from a uniform grid of cells about twice the median box's size: each box is
+// or touch, from several threads at once (report must be thread-safe; once it returns true the
+// calls stop soon, not at once), from a uniform grid of cells about twice the median box's size: each box is
 // listed in every cell it meets, and a pair is reported in the one cell that holds the lower
 // corner of the two boxes' overlap (cell indices are monotone in the coordinates, so that
 // cell is one both boxes meet). O(n log n) for n boxes of similar sizes.
@@ -162,9 +168,15 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
     const auto &a = boxes[i], &b = boxes[j];
     return a[0] <= b[3] && b[0] <= a[3] && a[1] <= b[4] && b[1] <= a[4] && a[2] <= b[5] && b[2] <= a[5];
   };
-  for (std::size_t s = 0; s < entries.size();) {
-    std::size_t e = s;
-    while (e < entries.size() && entries[e].first == entries[s].first) ++e;
+  // Runs of one cell; the cells are independent, so their pairs are found in parallel (chunks
+  // of cells, one task each: the sweeps and the caller's tests of two 20k-face spheres' pairs
+  // take about 20 ms on one core).
+  std::vector<std::size_t> runs;
+  for (std::size_t s = 0; s < entries.size(); ++s)
+    if (s == 0 || entries[s].first != entries[s - 1].first) runs.push_back(s);
+  runs.push_back(entries.size());
+  std::atomic<bool> stop{false};
+  auto sweep = [&](std::size_t s, std::size_t e) {
     const std::uint64_t cx = entries[s].first >> 42, cy = (entries[s].first >> 21) & ((1u << 21) - 1),
                         cz = entries[s].first & ((1u << 21) - 1);
     // Sweep along x within the cell: with its boxes in order of their lower x, box p meets
@@ -178,16 +190,23 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
         if (!all && !active[i] && !active[j]) continue;
         const auto &ri = range[i], &rj = range[j];
         if (std::max(ri[0], rj[0]) != cx || std::max(ri[1], rj[1]) != cy || std::max(ri[2], rj[2]) != cz) continue;
-        if (overlap(i, j)) report(std::min(i, j), std::max(i, j));
+        if (overlap(i, j) && report(std::min(i, j), std::max(i, j))) {
+          stop.store(true, std::memory_order_relaxed);
+          return;
+        }
       }
-    s = e;
-  }
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.size() - 1, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end() && !stop.load(std::memory_order_relaxed); ++k) sweep(runs[k], runs[k + 1]);
+  });
+  if (stop.load()) return;
   std::vector<char> is_large(large.empty() ? 0 : n, 0);
   for (std::uint32_t i : large) is_large[i] = 1;
   for (std::uint32_t i : large)
     for (std::size_t j = 0; j < n; ++j)
-      if (j != i && !(is_large[j] && j < i) && (all || active[i] || active[j]) && overlap(i, j))
-        report(std::min<std::size_t>(i, j), std::max<std::size_t>(i, j));
+      if (j != i && !(is_large[j] && j < i) && (all || active[i] || active[j]) && overlap(i, j) &&
+          report(std::min<std::size_t>(i, j), std::max<std::size_t>(i, j)))
+        return;
 }
 
 // Pairs (f, g), f < g, of triangles that meet other than in shared corners or a shared edge,
@@ -219,20 +238,18 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
     face_of.push_back(Index(f));
     if (!active.empty()) box_active.push_back(active[f]);
   }
-  struct Found {};
-  try {
-    overlapping_boxes(
-        boxes,
-        [&](std::size_t i, std::size_t j) {
-          const Index f = face_of[i], g = face_of[j];
-          if (triangles_meet(points, triangles[static_cast<std::size_t>(f)], triangles[static_cast<std::size_t>(g)])) {
-            found.emplace_back(f, g);
-            if (first_only) throw Found{};
-          }
-        },
-        box_active);
-  } catch (const Found&) {
-  }
+  std::mutex found_lock;  // taken only for a pair found: rare but for broken input
+  overlapping_boxes(
+      boxes,
+      [&](std::size_t i, std::size_t j) {
+        const Index f = face_of[i], g = face_of[j];
+        if (!triangles_meet(points, triangles[static_cast<std::size_t>(f)], triangles[static_cast<std::size_t>(g)]))
+          return false;
+        const std::lock_guard<std::mutex> hold(found_lock);
+        found.emplace_back(f, g);
+        return first_only;
+      },
+      box_active);
   std::sort(found.begin(), found.end());
   return found;
 }
