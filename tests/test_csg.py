@@ -97,6 +97,24 @@ def test_tiny_and_large_triangles_together():
         assert xs[f].min() <= 12.3 <= xs[f].max() and ys[f].min() <= 15.3 <= ys[f].max()
 
 
+def test_many_piercing_triangles_across_the_grid_of_cells():
+    # 700 small triangles standing across z = 0, each in the lower-right triangle of its own quad
+    # of a 90 x 90 grid: the candidates span thousands of cells (tested in parallel chunks), and
+    # each small triangle meets exactly the grid face it pierces.
+    nx = ny = 90
+    vertices, faces = grid(nx, ny)
+    rng = np.random.default_rng(7)
+    quads = rng.choice(nx * ny, size=700, replace=False)
+    i, j = quads // ny, quads % ny
+    centre = np.stack([i + 0.7, j + 0.2, np.zeros(len(quads))], axis=1)
+    corners = np.array([[0, 0, -0.1], [0.05, 0, 0.1], [0, 0.05, 0.1]])
+    small = (centre[:, None, :] + corners[None]).reshape(-1, 3)
+    n = len(vertices)
+    mesh = shapekit.Mesh(np.vstack([vertices, small]), np.vstack([faces, n + np.arange(3 * len(quads)).reshape(-1, 3)]))
+    expected = sorted([int(q), len(faces) + k] for k, q in enumerate(quads))  # face q is the quad's (a, b, c)
+    assert csg.self_intersections(mesh).tolist() == expected
+
+
 def test_polygons_are_refused(cube_quads):
     with pytest.raises(ValueError, match="face 0 has 4 corners"):
         csg.self_intersections(shapekit.Mesh(*cube_quads))
@@ -297,6 +315,22 @@ def test_nef_engine_agrees_with_corefinement(op):
     nef = getattr(csg, op)(a, b, engine="nef")
     assert _volume(nef) == pytest.approx(_volume(core), rel=1e-12)
     assert nef.topology().is_closed and nef.topology().is_edge_manifold
+
+
+@pytest.mark.parametrize("op", ["union", "difference", "intersection", "symmetric_difference"])
+def test_one_shot_boolean_equals_the_exact_solid_chain(op):
+    # The two-mesh Boolean hands the operands' own meshes to the corefinement; ExactSolid
+    # copies them (they stay usable): the rounded results are the same arrays, and the volume
+    # is manifold3d's.
+    a, b = _sphere_pair(3)
+    one_shot = getattr(csg, op)(a, b)
+    x, y = csg.ExactSolid(a), csg.ExactSolid(b)
+    chained = x.boolean(y, op).to_mesh()
+    assert np.array_equal(one_shot.vertices, chained.vertices) and np.array_equal(one_shot.faces, chained.faces)
+    assert x.volume == pytest.approx(_volume(a), rel=1e-12) and x.n_faces == a.n_faces  # operands unchanged
+    manifold3d = pytest.importorskip("manifold3d")
+    if op != "symmetric_difference":
+        assert _volume(one_shot) == pytest.approx(_manifold_volume(manifold3d, a, b, op), rel=1e-6)
 
 
 def test_shared_edge_needs_nef_and_auto_falls_back():
