@@ -201,3 +201,84 @@ def test_references_import_numpy_alone():
         print(len(names))
     """)
     assert int(out) >= 17
+
+
+def _flock():
+    from shapekit import animate
+
+    rng = np.random.default_rng(0)
+    return animate.Flock(rng.uniform(-5, 5, (40, 3)), rng.normal(size=(40, 3)))
+
+
+def _skin():
+    from shapekit import animate
+
+    mesh = shapekit.Mesh(*icosphere(1))
+    one = np.ones((mesh.n_vertices, 1))
+    animate.skin(mesh, one.astype(np.int32), one, np.tile(np.eye(4), (2, 1, 1)), np.tile(np.eye(4), (2, 1, 1)))
+
+
+def _warp():
+    from shapekit import animate
+
+    image = np.random.default_rng(0).uniform(size=(12, 16)).astype(np.float32)
+    lines = np.array([[[2.0, 2.0], [10.0, 3.0]]])
+    animate.warp_image(image, lines, lines + 1.0)
+
+
+def _particles():
+    from shapekit import animate
+
+    rng = np.random.default_rng(0)
+    animate.ParticleSystem(rng.normal(size=(10, 3)), rng.normal(size=(10, 3))).accelerations()
+
+
+# (call, operation its check counts, the limit that skips it or None): every area's check
+COUNTED = {
+    "graph.edges": (lambda: shapekit.graph.edges(shapekit.Mesh(*icosphere(1))), "graph.edges", None),
+    "graph.shortest_path": (
+        lambda: shapekit.graph.shortest_path(shapekit.Mesh(*icosphere(1)), 0, 5),
+        "graph.shortest_path",
+        None,
+    ),
+    "graph.distances": (lambda: shapekit.graph.distances(shapekit.Mesh(*icosphere(1)), 0), "graph.distances", None),
+    "graph.components": (lambda: shapekit.graph.components(shapekit.Mesh(*icosphere(1))), "graph.components", None),
+    "animate.warp_image": (_warp, "warp_image", None),
+    "animate.skin": (_skin, "skin", None),
+    "animate.particles": (_particles, "ParticleSystem.accelerations", None),
+    "animate.flock": (lambda: _flock().steering(), "Flock.steering", "flock.agents"),
+    "fractals.koch": (lambda: shapekit.fractals.koch_curve(2), "fractals.koch", "fractals.elements"),
+    "fractals.chaos_game": (
+        lambda: shapekit.fractals.chaos_game(shapekit.fractals.SIERPINSKI_IFS, 100),
+        "fractals.chaos_game",
+        "fractals.chaos_points",
+    ),
+    "fractals.pyramid_subdivision": (
+        lambda: shapekit.fractals.pyramid_subdivision(1),
+        "fractals.pyramid_subdivision",
+        "fractals.elements",
+    ),
+    "fractals.box_counting": (
+        lambda: shapekit.fractals.box_counting(np.random.default_rng(0).uniform(size=(50, 2))),
+        "fractals.box_counting",
+        "fractals.elements",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(COUNTED))
+def test_each_area_counts_its_check_and_a_call_over_its_limit_as_skipped(case, monkeypatch):
+    call, operation, limit = COUNTED[case]
+    reset_counts()
+    with checked():
+        call()
+    assert counts()[operation].checked >= 1, counts()
+    assert counts()[operation].n_skipped == 0, counts()
+    if limit is None:
+        return
+    monkeypatch.setitem(checked_mode.LIMITS, limit, Limit(0, LIMITS[limit].unit, "test"))
+    reset_counts()
+    with checked():
+        call()
+    assert counts()[operation] == Counts(checked=0, skipped={limit: counts()[operation].skipped[limit]}), counts()
+    assert counts()[operation].skipped[limit] >= 1

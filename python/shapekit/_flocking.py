@@ -6,9 +6,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify, within
-from .reference import animation as _ref
+from . import _checks, _core
 
 __all__ = ["Flock"]
 
@@ -106,14 +104,7 @@ class Flock:
     def steering(self) -> np.ndarray:
         """The steering accelerations (n, 3) in m/s² of the current state."""
         result = self._call(1.0, 0, 1, True)[0]
-        if self.obstacles is None and within("Flock.steering", "flock.agents", len(result)):
-            verify(
-                "Flock.steering",
-                result,
-                lambda: _ref.flock_steering(self),
-                lambda got, ref: array_differences("steering", got, ref, rtol=1e-9, atol=1e-9),
-            )
-        return result
+        return _checks.animate.flock_steering(result, self)
 
     def step(self, dt: float, n_steps: int = 1, *, record_every: int = 0) -> Optional[np.ndarray]:
         """Advance ``n_steps`` steps of ``dt`` seconds; with ``record_every`` = k > 0 returns

@@ -9,9 +9,7 @@ from typing import Any, List, Sequence, Union
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify
-from .reference import animation as _ref
+from . import _checks, _core
 
 __all__ = ["warp_image", "morph_images"]
 
@@ -56,12 +54,7 @@ def warp_image(
         raise ValueError("warp_image needs at least one line pair")
     f = np.ascontiguousarray(f)
     out = _core.warp_image(f, dst, src, float(a), float(b), float(p))
-    out = verify(
-        "warp_image",
-        out,
-        lambda: _ref.warp_image(f, dst, src, a, b, p),
-        lambda got, ref: array_differences("warped image", got, ref, rtol=1e-4, atol=1e-4),
-    )
+    out = _checks.animate.warp_image(out, f, dst, src, a, b, p)
     return _restore(out, gray, is_uint8)
 
 

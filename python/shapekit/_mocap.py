@@ -5,17 +5,14 @@ Exported through :mod:`shapekit.animate`.
 
 from __future__ import annotations
 
-import functools
 import os
 from pathlib import Path
 from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify
+from . import _checks, _core
 from .mesh import Mesh, as_mesh
-from .reference import animation as _ref
 
 __all__ = ["Skeleton", "MotionCapture", "read_bvh", "write_bvh", "skinning_weights", "skin"]
 
@@ -377,12 +374,8 @@ def skin(mesh: Any, joints: Any, weights: Any, bind: Any, pose: Any) -> Union[Me
     frames = []
     for p in poses:  # per frame; each frame is one C++ call over all vertices
         matrices = np.ascontiguousarray(p @ inverse_bind)
-        out = _core.linear_blend_skin(mesh.vertices, j, w, matrices)
-        out = verify(
-            "skin",
-            out,
-            functools.partial(_ref.skin, mesh.vertices, j, w, matrices),
-            lambda got, ref: array_differences("skinned vertices", got, ref, rtol=1e-9, atol=1e-9),
+        out = _checks.animate.skin(
+            _core.linear_blend_skin(mesh.vertices, j, w, matrices), mesh.vertices, j, w, matrices
         )
         frames.append(Mesh(out, (mesh.face_offsets, mesh.face_indices)))
     return frames[0] if single else frames

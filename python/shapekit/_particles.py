@@ -9,10 +9,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify
+from . import _checks, _core
 from .mesh import Mesh, as_mesh
-from .reference import animation as _ref
 
 __all__ = ["INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh"]
 
@@ -157,12 +155,7 @@ class ParticleSystem:
         """Accelerations (n, 3) in m/s² at the current state (zero for fixed particles);
         ``external`` is an optional (n, 3) array of extra forces in N."""
         result = _core.particle_accelerations(*self._force_args(external))
-        return verify(
-            "ParticleSystem.accelerations",
-            result,
-            lambda: _ref.particle_accelerations(self, self.positions, self.velocities, external),
-            lambda got, ref: array_differences("accelerations", got, ref, rtol=1e-9, atol=1e-9),
-        )
+        return _checks.animate.particle_accelerations(result, self, external)
 
     def step(self, dt: float, n_steps: int = 1, *, external: Any = None, record_every: int = 0) -> Optional[np.ndarray]:
         """Advance ``n_steps`` steps of ``dt`` seconds (``external`` forces, (n, 3) in N, held

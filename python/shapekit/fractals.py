@@ -22,10 +22,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify, within
+from . import _checks, _core
 from .mesh import Mesh, as_mesh
-from .reference import fractals as _ref
 
 __all__ = [
     "similarity_dimension",
@@ -58,24 +56,12 @@ __all__ = [
 ]
 
 DEFAULT_MAX_BYTES = 2.0 * 2**30
-_LIMIT = "fractals.elements"  # of checked.LIMITS
 
 
 def _depth(depth: Any) -> int:
     if isinstance(depth, bool) or not float(depth).is_integer() or depth < 0:
         raise ValueError(f"depth must be a non-negative integer, got {depth!r}")
     return int(depth)
-
-
-def _check(name: str, result, reference, size: int, rtol: float = 1e-9, atol: float = 1e-12, limit: str = _LIMIT):
-    if within(f"fractals.{name}", limit, size):
-        return verify(
-            f"fractals.{name}",
-            result,
-            reference,
-            lambda got, exp: array_differences(name, got, exp, rtol=rtol, atol=atol),
-        )
-    return result
 
 
 def similarity_dimension(n_pieces: float, scale: float) -> float:
@@ -99,7 +85,7 @@ def koch(base: Any, depth: int, *, closed: bool = False, max_bytes: float = DEFA
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"base must have shape (n, 2), got {pts.shape}")
     result = _core.fractals_koch(pts, bool(closed), d, float(max_bytes))
-    return _check("koch", result, lambda: _ref.koch(pts, bool(closed), d), result.size)
+    return _checks.fractals.koch(result, pts, bool(closed), d)
 
 
 def koch_curve(
@@ -140,7 +126,7 @@ def sierpinski_triangle(depth: int, corners: Any = None, *, max_bytes: float = D
     d = _depth(depth)
     c = _corners(corners, 3, np.array([[0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]]), "corners")
     points, triangles = _core.fractals_sierpinski_triangle(c, d, float(max_bytes))
-    points = _check("sierpinski_triangle", points, lambda: _ref.sierpinski_triangle(c, d)[0], points.size)
+    points = _checks.fractals.sierpinski_triangle(points, c, d)
     return Mesh._from_triangles(points, triangles)
 
 
@@ -162,7 +148,7 @@ def sierpinski_tetrahedron(depth: int, corners: Any = None, *, max_bytes: float 
     if np.dot(np.cross(c[1] - c[0], c[2] - c[0]), c[3] - c[0]) <= 0:
         raise ValueError("corners must be positively oriented: (b - a) x (c - a) . (d - a) > 0")
     points, triangles = _core.fractals_sierpinski_tetrahedron(c, d, float(max_bytes))
-    points = _check("sierpinski_tetrahedron", points, lambda: _ref.sierpinski_tetrahedron(c, d)[0], points.size)
+    points = _checks.fractals.sierpinski_tetrahedron(points, c, d)
     return Mesh._from_triangles(points, triangles)
 
 
@@ -189,16 +175,7 @@ def pyramid_subdivision(
     out_points, out_triangles = _core.fractals_pyramid_subdivision(
         np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(triangles), d, float(height), float(max_bytes)
     )
-    if within("fractals.pyramid_subdivision", _LIMIT, out_points.size):
-        expected = _ref.pyramid_subdivision(points, triangles, d, float(height))
-        verify(
-            "fractals.pyramid_subdivision",
-            (out_points, out_triangles),
-            lambda: expected,
-            lambda got, exp: (
-                array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1])
-            ),
-        )
+    _checks.fractals.pyramid_subdivision((out_points, out_triangles), points, triangles, d, float(height))
     return Mesh._from_triangles(out_points, out_triangles)
 
 
@@ -217,12 +194,7 @@ def midpoint_displacement(
     ~ sigma^2 L^(2H). ``hurst`` H in (0, 1): small is rough, large smooth (D = 2 - H)."""
     d = _depth(depth)
     result = _core.fractals_midpoint_1d(d, float(hurst), float(sigma), _seed(seed), float(max_bytes))
-    return _check(
-        "midpoint_displacement",
-        result,
-        lambda: _ref.midpoint_displacement_1d(d, hurst, sigma, _seed(seed)),
-        result.size,
-    )
+    return _checks.fractals.midpoint_displacement(result, d, hurst, sigma, _seed(seed))
 
 
 def terrain(
@@ -245,7 +217,7 @@ def terrain(
         raise ValueError(f"method must be 'diamond-square' or 'midpoint', got {method!r}")
     ds = method == "diamond-square"
     result = _core.fractals_terrain(d, float(hurst), float(sigma), _seed(seed), ds, float(max_bytes))
-    return _check("terrain", result, lambda: _ref.terrain(d, hurst, sigma, _seed(seed), ds), result.size)
+    return _checks.fractals.terrain(result, d, hurst, sigma, _seed(seed), ds)
 
 
 def heightfield_mesh(heights: Any, size: float = 1.0) -> Mesh:
@@ -308,13 +280,7 @@ def box_counting(
     else:
         s = np.ascontiguousarray(np.asarray(sizes, dtype=float).reshape(-1))
     counts = _core.fractals_box_count(pts, o, s, bool(polyline), bool(closed))
-    if within("fractals.box_counting", _LIMIT, len(pts) * len(s)):
-        ref = (
-            (lambda: _ref.box_count_polyline(pts, closed, o, s))
-            if polyline
-            else (lambda: _ref.box_count_points(pts, o, s))
-        )
-        counts = verify("fractals.box_counting", counts, ref, lambda got, exp: array_differences("counts", got, exp))
+    counts = _checks.fractals.box_counting(counts, pts, o, s, polyline, closed)
     if len(s) >= 2:
         slope = float(np.polyfit(np.log(1.0 / s), np.log(counts.astype(float)), 1)[0])
     else:
@@ -366,15 +332,7 @@ def pyramid_fractal(
             raise ValueError(f"{name} must be finite, got {value!r}")
     args = (d, float(height), float(roughness), float(position), _seed(seed))
     out_points, out_triangles = _core.fractals_pyramid_fractal(points, triangles, *args, float(max_bytes))
-    if within("fractals.pyramid_fractal", _LIMIT, out_points.size):
-        verify(
-            "fractals.pyramid_fractal",
-            (out_points, out_triangles),
-            lambda: _ref.pyramid_fractal(points, triangles, *args),
-            lambda got, exp: (
-                array_differences("points", got[0], exp[0]) + array_differences("triangles", got[1], exp[1])
-            ),
-        )
+    _checks.fractals.pyramid_fractal((out_points, out_triangles), points, triangles, args)
     return Mesh._from_triangles(out_points, out_triangles)
 
 
@@ -417,7 +375,7 @@ def generator_curve(
     d = _depth(depth)
     init, gen = _polyline2(initiator, "initiator"), _polyline2(generator, "generator")
     result = _core.fractals_generator_curve(init, bool(closed), gen, d, float(max_bytes))
-    return _check("generator_curve", result, lambda: _ref.generator_curve(init, bool(closed), gen, d), result.size)
+    return _checks.fractals.generator_curve(result, init, bool(closed), gen, d)
 
 
 def self_similar_dimension(ratios: Any) -> float:
@@ -497,7 +455,7 @@ def ifs(maps: Any, depth: int, start: Any = None, *, max_bytes: float = DEFAULT_
     d, dim = _depth(depth), m.shape[1]
     pts = np.zeros((1, dim)) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1, dim))
     result = _core.fractals_ifs_points(pts, m, d, float(max_bytes))
-    return _check("ifs", result, lambda: _ref.ifs_points(pts, m, d), result.size)
+    return _checks.fractals.ifs(result, pts, m, d)
 
 
 def chaos_game(
@@ -530,9 +488,7 @@ def chaos_game(
     x0 = np.zeros(dim) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1))
     args = (int(n_points), int(skip), _seed(seed))
     result = _core.fractals_chaos_game(m, p, x0, *args, float(max_bytes))
-    return _check(
-        "chaos_game", result, lambda: _ref.chaos_game(m, p, x0, *args), n_points, limit="fractals.chaos_points"
-    )
+    return _checks.fractals.chaos_game(result, m, p, x0, args)
 
 
 def ifs_dimension(maps: Any) -> float:
@@ -561,7 +517,7 @@ def _escape(resolution: Any, bounds: Any, max_iter: int, radius: float, c: Optio
     counts = _core.fractals_escape_time(
         *args, c is not None, 0.0 if c is None else c.real, 0.0 if c is None else c.imag
     )
-    return _check("escape_time", counts, lambda: _ref.escape_time(*args, c), counts.size // 4)
+    return _checks.fractals.escape_time(counts, args, c)
 
 
 def mandelbrot(

@@ -16,10 +16,8 @@ from typing import Any, List, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify
+from . import _checks, _core
 from .mesh import as_mesh
-from .reference import graph as _ref
 
 __all__ = [
     "edges",
@@ -45,12 +43,7 @@ def edges(mesh: Any) -> np.ndarray:
     distinct pair of consecutive face corners (repeated corners make no edge)."""
     mesh, points, offsets, indices = _mesh_arrays(mesh)
     result = _core.graph_mesh_edges(len(points), offsets, indices)
-    return verify(
-        "graph.edges",
-        result,
-        lambda: _ref.mesh_edges(offsets, indices),
-        lambda got, exp: array_differences("edges", got, exp),
-    )
+    return _checks.graph.edges(result, offsets, indices)
 
 
 def _vertex(v: Any, n: int, what: str) -> int:
@@ -102,13 +95,7 @@ def shortest_path(mesh: Any, source: int, target: int, *, weight: str = "length"
         if np.isfinite(distance[t])
         else ShortestPath(np.zeros(0, dtype=np.int64), float("inf"))
     )
-
-    def differences(got, exp):
-        exp_path = exp[0]
-        found = array_differences("path", got.vertices, exp_path) if np.isfinite(exp[1]) else []
-        return found + array_differences("length", np.array([got.length]), np.array([exp[1]]))
-
-    return verify("graph.shortest_path", result, lambda: _ref.shortest_path(w, n, e, s, t), differences)
+    return _checks.graph.shortest_path(result, w, n, e, s, t)
 
 
 def distances(mesh: Any, sources: Union[int, Sequence[int]], *, weight: str = "length") -> np.ndarray:
@@ -122,12 +109,7 @@ def distances(mesh: Any, sources: Union[int, Sequence[int]], *, weight: str = "l
     e = _core.graph_mesh_edges(n, offsets, indices)
     w = _weight(weight, points)
     result, _ = _core.graph_dijkstra(w, n, e, src, -1)
-    return verify(
-        "graph.distances",
-        result,
-        lambda: _ref.dijkstra(w, n, e, src)[0],
-        lambda got, exp: array_differences("distances", got, exp),
-    )
+    return _checks.graph.distances(result, w, n, e, src)
 
 
 def components(mesh: Any) -> np.ndarray:
@@ -137,12 +119,7 @@ def components(mesh: Any) -> np.ndarray:
     mesh, points, offsets, indices = _mesh_arrays(mesh)
     e = _core.graph_mesh_edges(len(points), offsets, indices)
     result = _core.graph_components(len(points), e)
-    return verify(
-        "graph.components",
-        result,
-        lambda: _ref.components(len(points), e),
-        lambda got, exp: array_differences("components", got, exp),
-    )
+    return _checks.graph.components(result, len(points), e)
 
 
 @dataclass(frozen=True)
