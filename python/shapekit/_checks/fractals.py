@@ -3,7 +3,7 @@ each fractal step by step in numpy from the same seeds; results up to the ``frac
 
 from __future__ import annotations
 
-from typing import Callable, Tuple
+from typing import Any, Callable, Tuple
 
 import numpy as np
 
@@ -134,6 +134,8 @@ def chaos_game(
     )
 
 
-def escape_time(counts: np.ndarray, args: tuple, c) -> np.ndarray:
+def escape_time(
+    counts: np.ndarray, args: Tuple[float, float, float, float, int, int, int, float], c: Any
+) -> np.ndarray:
     """The escape-time counts against the reference's."""
     return _array("escape_time", counts, lambda: _reference.escape_time(*args, c), counts.size // 4)

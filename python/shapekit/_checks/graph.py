@@ -3,7 +3,7 @@ Dijkstra's distances and paths, and the connected components."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, List
+from typing import TYPE_CHECKING, List, Optional
 
 import numpy as np
 
@@ -24,8 +24,8 @@ def edges(result: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> np.nd
     )
 
 
-def shortest_path(result: ShortestPath, w: np.ndarray, n: int, e: np.ndarray, s: int, t: int) -> ShortestPath:
-    """The path and its length against the reference's Dijkstra."""
+def shortest_path(result: ShortestPath, w: Optional[np.ndarray], n: int, e: np.ndarray, s: int, t: int) -> ShortestPath:
+    """The path and its length against the reference's Dijkstra (``w`` the points, or None for hop counts)."""
 
     def differences(got: ShortestPath, exp) -> List[str]:
         exp_path = exp[0]
@@ -35,7 +35,7 @@ def shortest_path(result: ShortestPath, w: np.ndarray, n: int, e: np.ndarray, s:
     return verify("graph.shortest_path", result, lambda: _reference.shortest_path(w, n, e, s, t), differences)
 
 
-def distances(result: np.ndarray, w: np.ndarray, n: int, e: np.ndarray, src: np.ndarray) -> np.ndarray:
+def distances(result: np.ndarray, w: Optional[np.ndarray], n: int, e: np.ndarray, src: np.ndarray) -> np.ndarray:
     """The distances from the sources against the reference's Dijkstra."""
     return verify(
         "graph.distances",
