@@ -8,8 +8,9 @@ import pytest
 import shapekit
 from conftest import run_isolated, shared_files, shared_path
 from shapekit import subdivision as sd
+from shapekit._checks.subdivision import reference_args as _reference_args
 from shapekit.reference import subdivision as ref
-from shapekit.subdivision import _reference_args, _resolve
+from shapekit.subdivision import _resolve
 
 OSD_SHAPES = shared_files("osd-shapes", (".obj",))
 

@@ -40,6 +40,12 @@ LIMITS: Mapping[str, Limit] = {
     "fractals.elements": Limit(300_000, "output array elements", "the reference iterates in numpy step by step"),
     "fractals.chaos_points": Limit(20_000, "points of the chaos game", "the reference plays the game point by point"),
     "flock.agents": Limit(2000, "agents", "the reference holds an agents x agents distance matrix"),
+    "pointcloud.pairs": Limit(
+        16_000_000, "cloud points x queries", "the reference measures every query to every point"
+    ),
+    "pointcloud.points": Limit(
+        4000, "cloud points", "the reference fits and walks point by point or solves a dense system"
+    ),
     "polygons.corners": Limit(3000, "polygon corners", "the reference tests every pair of edges"),
     "polygons.vertex_edge_pairs": Limit(
         9_000_000, "vertices x edges", "the reference tests every vertex on every edge"

@@ -14,7 +14,8 @@ binary, through shapekit's mesh PLY reader and writer) and XYZ (``x y z [nx ny n
 
 Checked mode compares k-NN and radius neighbours with numpy brute force, and PCA and jet
 normals with numpy PCA and least squares (up to sign), and the screened Poisson implicit function
-with a dense numpy solve, for clouds up to 4000 points (:mod:`shapekit.reference.pointcloud`).
+with a dense numpy solve, for clouds up to 4000 points (:mod:`shapekit.reference.pointcloud`; the
+limits ``pointcloud.*`` of :data:`shapekit.checked.LIMITS`).
 """
 
 from __future__ import annotations
@@ -26,18 +27,15 @@ from typing import Any, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import is_integer
 from ._faces import vertex_array
 from ._files import os_path
 from ._types import NormalEstimation, Reconstruction
-from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, mesh_arguments
-from .reference import pointcloud as _reference
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh", "scan"]
 
-_CHECK_POINTS = 4000
 PathLike = Union[str, "os.PathLike[str]"]
 
 
@@ -159,15 +157,7 @@ class PointCloud:
         k = _positive_int(k, "k")
         self._require_points("knn")
         q = self._points if queries is None else _as_cloud_points(queries, "queries")
-        result = self._kdtree().knn(q, k)
-        if len(self) * len(q) <= _CHECK_POINTS**2 and is_checked():
-            verify(
-                "PointCloud.knn",
-                result,
-                lambda: _reference.knn(self._points, q, k),
-                lambda got, ref: array_differences("distances", got[1], ref[1], rtol=1e-9, atol=1e-12),
-            )
-        return result
+        return _checks.pointcloud.knn(self._kdtree().knn(q, k), self._points, q, k)
 
     def radius_neighbors(self, radius: float, queries: Any = None) -> Tuple[Csr, np.ndarray]:
         """Every cloud point within ``radius`` (world units) of each query: a :class:`Csr` of
@@ -176,15 +166,7 @@ class PointCloud:
         self._require_points("radius_neighbors")
         q = self._points if queries is None else _as_cloud_points(queries, "queries")
         offsets, indices, distances = self._kdtree().radius(q, float(radius))
-        csr = Csr(offsets, indices)
-        if len(self) * len(q) <= _CHECK_POINTS**2 and is_checked():
-            verify(
-                "PointCloud.radius_neighbors",
-                csr,
-                lambda: _reference.radius_neighbors(self._points, q, float(radius)),
-                lambda got, ref: _reference.neighbor_set_differences([got.row(i) for i in range(len(q))], ref),
-            )
-        return csr, distances
+        return _checks.pointcloud.radius_neighbors(Csr(offsets, indices), self._points, q, float(radius)), distances
 
     # ---------------------------------------------------------------- normals
     def estimate_normals(self, k: int = 16, method: NormalEstimation = "pca", degree: int = 2) -> "PointCloud":
@@ -197,23 +179,9 @@ class PointCloud:
         self._require_points("estimate_normals")
         tree = self._kdtree()
         if method == "pca":
-            normals = tree.normals_pca(k)
-            if len(self) <= _CHECK_POINTS and is_checked():
-                verify(
-                    "PointCloud.estimate_normals(pca)",
-                    normals,
-                    lambda: _reference.pca_normals(self._points, k),
-                    _reference.normal_differences,
-                )
+            normals = _checks.pointcloud.pca_normals(tree.normals_pca(k), self._points, k)
         elif method == "jet":
-            normals = tree.normals_jet(k, int(degree))
-            if len(self) <= _CHECK_POINTS and is_checked():
-                verify(
-                    "PointCloud.estimate_normals(jet)",
-                    normals,
-                    lambda: _reference.jet_normals(self._points, k, int(degree)),
-                    _reference.normal_differences,
-                )
+            normals = _checks.pointcloud.jet_normals(tree.normals_jet(k, int(degree)), self._points, k, int(degree))
         else:
             raise ValueError(f"method must be 'pca' or 'jet', got {method!r}")
         out = self.with_normals(normals)
@@ -244,13 +212,7 @@ class PointCloud:
         else:
             k = _positive_int(k, "k")
             normals, _ = self._kdtree().orient_normals_mst(self._normals, k)
-            if len(self) <= _CHECK_POINTS and is_checked():
-                verify(
-                    "PointCloud.orient_normals",
-                    normals,
-                    lambda: _reference.orient_normals_mst(self._points, self._normals, k),
-                    _reference.orientation_differences,
-                )
+            normals = _checks.pointcloud.orient_normals(normals, self._points, self._normals, k)
         out = self.with_normals(normals)
         out._tree = self._tree
         return out
@@ -614,23 +576,7 @@ def _screened_poisson(cloud: PointCloud, options: dict):
     result = _core.screened_poisson_reconstruction(
         cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings
     )
-    if len(cloud) <= _CHECK_POINTS and is_checked():
-        coarse = dict(settings, depth=min(settings["depth"], 4))
-        verify(
-            "reconstruct(poisson, screened)",
-            _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
-            lambda: _reference.screened_poisson_implicit(
-                cloud.points,
-                cloud.normals,
-                coarse["depth"],
-                coarse["screening"],
-                coarse["scale"],
-                coarse["density_weights"],
-                smoothing=coarse["smoothing"],
-            ),
-            _reference.implicit_differences,
-        )
-    return result
+    return _checks.pointcloud.screened_poisson(result, cloud, settings)
 
 
 def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> Mesh:

@@ -28,10 +28,9 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import memory_limit, whole_number
 from ._types import SubdivisionScheme
-from .checked import is_checked, verify
 from .mesh import Mesh, mesh_arguments
 
 __all__ = [
@@ -336,54 +335,7 @@ def _run(
     if not build_mesh:
         return None, result
     refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
-    if is_checked() and not limit and _nothing_to_split(mesh):
-        from .reference import subdivision as reference
-
-        if reference.covers(args):
-            # OpenSubdiv weighs fractional sharpness in single precision.
-            sharpness = np.concatenate([args["crease_sharpness"], args["corner_sharpness"]])
-            rtol = 1e-6 if np.any(sharpness != np.round(sharpness)) else 1e-9
-            verify(
-                f"subdivide({scheme!r})",
-                refined,
-                lambda: reference.subdivide_arrays(**_reference_args(args)),
-                lambda got, ref: reference.mesh_differences(
-                    got.vertices[: got.n_stored_vertices], got.stored_faces(), *ref, rtol=rtol
-                ),
-            )
-    return refined, result
-
-
-def _nothing_to_split(mesh: Mesh) -> bool:
-    """Whether the mesh is manifold and consistently wound, so that its half-edge form (which
-    the references do not model) is its arrays: asked of the half-edge structure where it exists, else of the topology
-    report, which does not build it."""
-    if mesh.has_halfedge_structure:
-        return not mesh.split
-    # A face that repeats a vertex (collapsed to a segment or a point) would be detached.
-    offsets, indices = np.asarray(mesh.face_offsets), np.asarray(mesh.face_indices)
-    face = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
-    order = np.lexsort((indices, face))
-    if np.any((face[order][1:] == face[order][:-1]) & (indices[order][1:] == indices[order][:-1])):
-        return False
-    report = mesh.topology()
-    return bool(report.is_edge_manifold and report.is_vertex_manifold and report.is_consistently_oriented)
-
-
-def _reference_args(args: Dict[str, Any]) -> Dict[str, Any]:
-    sharp = args["crease_sharpness"] > 0
-    return dict(
-        vertices=args["points"],
-        faces=(args["offsets"], args["indices"]),
-        scheme=args["scheme"],
-        levels=args["levels"],
-        boundary=args["boundary"],
-        creases=args["crease_vertices"].reshape(-1, 2)[sharp],
-        crease_sharpness=args["crease_sharpness"][sharp],
-        corners=args["corner_vertices"],
-        corner_sharpness=args["corner_sharpness"],
-        holes=args["holes"],
-    )
+    return _checks.subdivision.subdivide(refined, mesh, args, limit), result
 
 
 @mesh_arguments("mesh")
@@ -539,16 +491,7 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
         )
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
     refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
-    if is_checked() and scheme in ("midpoint", "doo-sabin"):
-        from .reference import subdivision as reference
-
-        verify(
-            f"subdivide({scheme!r})",
-            refined,
-            lambda: reference.subdivide_arrays(points, (offsets, indices), scheme, int(levels)),
-            lambda got, ref: reference.mesh_differences(got.vertices, got.stored_faces(), *ref),
-        )
-    return refined
+    return _checks.subdivision.subdivide_extra(refined, points, offsets, indices, scheme, int(levels))
 
 
 def _refuse_two_face_vertices(offsets: np.ndarray, indices: np.ndarray) -> None:
