@@ -233,6 +233,12 @@ def _particles():
     animate.ParticleSystem(rng.normal(size=(10, 3)), rng.normal(size=(10, 3))).accelerations()
 
 
+def _cloud():
+    from shapekit.pointcloud import PointCloud
+
+    return PointCloud(np.random.default_rng(0).normal(size=(300, 3)) * [1.0, 1.0, 0.05])
+
+
 # (call, operation its check counts, the limit that skips it or None): every area's check
 COUNTED = {
     "graph.edges": (lambda: shapekit.graph.edges(shapekit.Mesh(*icosphere(1))), "graph.edges", None),
@@ -262,6 +268,44 @@ COUNTED = {
         lambda: shapekit.fractals.box_counting(np.random.default_rng(0).uniform(size=(50, 2))),
         "fractals.box_counting",
         "fractals.elements",
+    ),
+    "pointcloud.knn": (lambda: _cloud().knn(4), "PointCloud.knn", "pointcloud.pairs"),
+    "pointcloud.radius_neighbors": (
+        lambda: _cloud().radius_neighbors(0.3),
+        "PointCloud.radius_neighbors",
+        "pointcloud.pairs",
+    ),
+    "pointcloud.normals": (
+        lambda: _cloud().estimate_normals(8),
+        "PointCloud.estimate_normals(pca)",
+        "pointcloud.points",
+    ),
+    "pointcloud.orient": (
+        lambda: _cloud().estimate_normals(8).orient_normals(8),
+        "PointCloud.orient_normals",
+        "pointcloud.points",
+    ),
+    "subdivision": (lambda: shapekit.subdivide(shapekit.Mesh(*icosphere(1)), "loop"), "subdivide('loop')", None),
+    "subdivision.extra": (
+        lambda: shapekit.subdivide(shapekit.Mesh(*icosphere(1)), "midpoint"),
+        "subdivide('midpoint')",
+        None,
+    ),
+    "repair.weld": (lambda: shapekit.repair.weld_vertices(shapekit.Mesh(*icosphere(1))), "repair.weld_vertices", None),
+    "repair.orient": (
+        lambda: shapekit.repair.orient_outward(shapekit.Mesh(*icosphere(1))),
+        "repair.orient_outward",
+        None,
+    ),
+    "structures.winged_edge": (
+        lambda: shapekit.structures.winged_edge(shapekit.Mesh(*icosphere(1))),
+        "structures.winged_edge",
+        None,
+    ),
+    "structures.triangle_fans": (
+        lambda: shapekit.structures.triangle_fans(shapekit.Mesh(*icosphere(1))),
+        "structures.triangle_fans",
+        None,
     ),
 }
 

@@ -21,6 +21,7 @@ import pytest
 import shapekit
 from shapekit import CheckError, Mesh
 from shapekit import structures as st
+from shapekit._checks.structures import winged_edge_differences
 from shapekit.primitives import icosphere
 from shapekit.reference import structures as ref
 
@@ -200,7 +201,7 @@ def test_winged_edge_against_reference(mesh):
     we = st.winged_edge(mesh)
     assert we.edges.shape == (mesh.n_edges, 8) and we.edges.dtype == np.int32
     expected = ref.winged_edge(mesh.n_vertices, faces_of(mesh))
-    assert st.winged_edge_differences(we, expected) == []
+    assert winged_edge_differences(we, expected) == []
     # Same edges and faces as the half-edge mesh's own tables.
     np.testing.assert_array_equal(we.edges[:, :2], mesh.edges)
     np.testing.assert_array_equal(we.edges[:, 2:4], mesh.edge_faces())
@@ -604,7 +605,7 @@ def test_isolated_vertex_and_empty_mesh():
     mesh = Mesh(v, tetrahedron().faces)
     we = st.winged_edge(mesh)
     assert we.vertex_edge[4] == -1
-    assert st.winged_edge_differences(we, ref.winged_edge(5, faces_of(mesh))) == []
+    assert winged_edge_differences(we, ref.winged_edge(5, faces_of(mesh))) == []
     assert_covers(st.triangle_fans(mesh).triangles(), mesh)
     empty = Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
     with shapekit.checked():

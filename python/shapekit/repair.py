@@ -23,15 +23,13 @@ Mesh; pass ``on_nonmanifold="raise"`` to get :class:`shapekit.NonManifoldError` 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Any, Dict, Iterable, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._types import OnNonManifold
-from .checked import array_differences, verify
 from .mesh import _PER_VERTEX_ATTRIBUTES, Mesh, MeshLike, as_mesh, mesh_arguments
-from .reference import repair as _reference
 
 __all__ = [
     "CleanReport",
@@ -284,13 +282,6 @@ def _carry_attributes(
     return kept, tuple(dropped)
 
 
-def _index_differences(result: Dict[str, Any], expected: Dict[str, Any], keys: Iterable[str]) -> List[str]:
-    out: List[str] = []
-    for key in keys:
-        out += array_differences(key, np.asarray(result[key]), np.asarray(expected[key]))
-    return out
-
-
 def _new_mesh(vertices, offsets, indices, on_nonmanifold: OnNonManifold, attributes: Dict[str, Any]) -> Mesh:
     if on_nonmanifold not in ("split", "raise"):
         raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
@@ -298,27 +289,6 @@ def _new_mesh(vertices, offsets, indices, on_nonmanifold: OnNonManifold, attribu
 
 
 # ------------------------------------------------------------------------------ orientation
-
-
-def _orient_differences(result: Dict[str, Any], expected: Dict[str, Any], faces, n_vertices: int) -> List[str]:
-    out = _index_differences(result, expected, ["face_component", "nonorientable_components"])
-    if out:
-        return out
-    m = len(faces[0]) - 1
-    flipped = np.zeros(m, dtype=bool)
-    flipped[result["flipped_faces"]] = True
-    orientable = expected["orientable_faces"]
-    wrong = np.flatnonzero(orientable & (flipped != expected["flip"]))
-    out += [f"face {f}: flipped {bool(flipped[f])} != reference {bool(expected['flip'][f])}" for f in wrong[:10]]
-    _, want = _reference.flip_faces(faces, flipped)
-    if not np.array_equal(result["indices"], want):
-        out.append("faces: the result is not the input with exactly flipped_faces reversed")
-    same = _reference.count_same_direction_edges((result["offsets"], result["indices"]), n_vertices)
-    if same != len(result["inconsistent_edges"]):
-        out.append(f"{same} same-direction two-face edges remain, {len(result['inconsistent_edges'])} reported")
-    if len(expected["nonorientable_components"]) == 0 and same:
-        out.append(f"{same} same-direction two-face edges remain on an orientable mesh")
-    return out
 
 
 def _orient_report_fields(r: Dict[str, Any], m: int, dropped: Tuple[str, ...]) -> Dict[str, Any]:
@@ -346,13 +316,7 @@ def orient_consistently(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") 
     inconsistent. A flipped face keeps its first corner: ``[a, b, c, d] -> [a, d, c, b]``."""
     points, offsets, indices = _stored(mesh)
     n = len(points)
-    r = _core.repair.orient_consistently(offsets, indices, n)
-    r = verify(
-        "repair.orient_consistently",
-        r,
-        lambda: _reference.orient_consistently((offsets, indices), n),
-        lambda got, ref: _orient_differences(got, ref, (offsets, indices), n),
-    )
+    r = _checks.repair.orient_consistently(_core.repair.orient_consistently(offsets, indices, n), offsets, indices, n)
     flipped = r["flipped_faces"]
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
@@ -365,22 +329,7 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tu
     signed volume is flipped as a whole, so that closed surfaces face outward (positive
     volume). Open and non-orientable components are only made consistent."""
     points, offsets, indices = _stored(mesh)
-    r = _core.repair.orient_outward(points, offsets, indices)
-
-    def differences(got, ref):
-        out = _orient_differences(got, ref, (offsets, indices), len(points))
-        out += _index_differences(got, ref, ["reversed_components", "closed_components"])
-        scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
-        out += array_differences(
-            "component_volumes",
-            got["component_volumes"],
-            ref["component_volumes"],
-            rtol=1e-9,
-            atol=1e-12 * scale * scale * scale,
-        )  # inf, not OverflowError, at 1e150
-        return out
-
-    r = verify("repair.orient_outward", r, lambda: _reference.orient_outward(points, (offsets, indices)), differences)
+    r = _checks.repair.orient_outward(_core.repair.orient_outward(points, offsets, indices), points, offsets, indices)
     flipped = r["flipped_faces"]
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
     new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
@@ -414,25 +363,7 @@ def weld_vertices(
     tolerance = float(tolerance)
     points, offsets, indices = _stored(mesh)
     r = _core.repair.weld_vertices(points, offsets, indices, tolerance, bool(remove_degenerate))
-
-    def differences(got, ref):
-        out = _index_differences(got, ref, ["vertex_map", "source_vertex", "degenerate_faces"])
-        if not out and remove_degenerate:
-            keep = np.ones(len(ref["offsets"]) - 1, dtype=bool)
-            keep[ref["degenerate_faces"]] = False
-            ref = dict(
-                ref,
-                face_source=np.flatnonzero(keep),
-                indices=ref["indices"][np.repeat(keep, np.diff(ref["offsets"]))],
-                offsets=np.concatenate([[0], np.cumsum(np.diff(ref["offsets"])[keep])]),
-            )
-        if not out:
-            out += _index_differences(got, ref, ["offsets", "indices"] + (["face_source"] if remove_degenerate else []))
-        return out
-
-    r = verify(
-        "repair.weld_vertices", r, lambda: _reference.weld_vertices(points, (offsets, indices), tolerance), differences
-    )
+    r = _checks.repair.weld_vertices(r, points, offsets, indices, tolerance, bool(remove_degenerate))
     removed = r["degenerate_faces"] if remove_degenerate else np.zeros(0, dtype=np.int32)
     attributes, dropped = _carry_attributes(
         mesh,
@@ -465,12 +396,7 @@ def remove_unreferenced_vertices(
     """Drop the stored vertices no face refers to; the others keep their relative order."""
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_unreferenced_vertices(points, offsets, indices)
-    r = verify(
-        "repair.remove_unreferenced_vertices",
-        r,
-        lambda: _reference.remove_unreferenced_vertices(len(points), (offsets, indices)),
-        lambda got, ref: _index_differences(got, ref, ["vertex_map", "source_vertex", "indices"]),
-    )
+    r = _checks.repair.remove_unreferenced_vertices(r, len(points), offsets, indices)
     removed = np.flatnonzero(r["vertex_map"] < 0).astype(np.int32)
     attributes, dropped = _carry_attributes(mesh, vertex_source=r["source_vertex"], renumbered=len(removed) > 0)
     new = _new_mesh(r["vertices"], r["offsets"], r["indices"], on_nonmanifold, attributes)
@@ -496,14 +422,7 @@ def remove_degenerate_faces(
     area_tolerance = float(area_tolerance)
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_degenerate_faces(points, offsets, indices, area_tolerance)
-    r = verify(
-        "repair.remove_degenerate_faces",
-        r,
-        lambda: _reference.remove_degenerate_faces(points, (offsets, indices), area_tolerance),
-        lambda got, ref: _index_differences(
-            got, ref, ["removed_faces", "repaired_faces", "face_source", "offsets", "indices"]
-        ),
-    )
+    r = _checks.repair.remove_degenerate_faces(r, points, offsets, indices, area_tolerance)
     removed, repaired = r["removed_faces"], r["repaired_faces"]
     changed = len(removed) > 0 or len(repaired) > 0
     attributes, dropped = _carry_attributes(
@@ -536,14 +455,8 @@ def triangulate(
     if method not in ("ear", "fan"):
         raise ValueError(f"method must be 'ear' or 'fan', got {method!r}")
     points, offsets, indices = _stored(mesh)
-    r = _core.repair.triangulate(points, offsets, indices, method)
-    r = verify(
-        "repair.triangulate",
-        r,
-        lambda: None,
-        lambda got, _: _reference.triangulation_differences(
-            points, (offsets, indices), got["indices"], got["face_source"], method, got["fallback_faces"]
-        ),
+    r = _checks.repair.triangulate(
+        _core.repair.triangulate(points, offsets, indices, method), points, offsets, indices, method
     )
     changed = int(r["n_triangulated"]) > 0
     attributes, dropped = _carry_attributes(

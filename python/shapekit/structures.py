@@ -74,8 +74,7 @@ from typing import Any, Dict, Iterator, List, Optional, Union, cast
 
 import numpy as np
 
-from . import _core
-from .checked import array_differences, verify
+from . import _checks, _core
 from .mesh import Csr, Mesh, mesh_arguments
 from .reference import structures as _reference
 
@@ -498,21 +497,9 @@ def _face_layout(mesh: Mesh, per_corner: np.ndarray, offsets: Optional[np.ndarra
     return Csr(mesh.face_offsets if offsets is None else offsets, per_corner)
 
 
-def _faces(mesh: Mesh):
-    return mesh.face_offsets, mesh.face_indices
-
-
 def _vertices(mesh: Mesh) -> np.ndarray:
     # The structure's own copy: Mesh.vertices is a live view on the half-edge storage.
     return np.array(mesh.vertices, dtype=np.float64, order="C")
-
-
-def _count_differences(name: str, got: np.ndarray, expected: np.ndarray) -> List[str]:
-    got, expected = _reference.canonical_triangles(got), _reference.canonical_triangles(expected)
-    if got.shape != expected.shape:
-        return [f"{name}: decodes to {len(got)} triangles, the mesh has {len(expected)}"]
-    bad = np.flatnonzero(np.any(got != expected, axis=1))
-    return [f"{name}: decoded triangle {got[i].tolist()} != mesh triangle {expected[i].tolist()}" for i in bad[:10]]
 
 
 # ------------------------------------------------------------------------------ conversions
@@ -520,17 +507,7 @@ def _count_differences(name: str, got: np.ndarray, expected: np.ndarray) -> List
 def triangle_soup(mesh: Mesh) -> TriangleSoup:
     """The face set (STL-style): see :class:`TriangleSoup`."""
     corners, face_of_triangle = _S.triangle_soup(mesh._he)
-    result = TriangleSoup(corners, face_of_triangle, mesh.n_vertices)
-
-    def differences(got: TriangleSoup, ref) -> List[str]:
-        out = array_differences("triangle_soup.corners", got.corners, ref[0], rtol=0, atol=0)
-        if not mesh.is_triangle_mesh:
-            out += array_differences("triangle_soup.face_of_triangle", got.face_of_triangle, ref[1])
-        return out
-
-    return verify(
-        "structures.triangle_soup", result, lambda: _reference.triangle_soup(mesh.vertices, _faces(mesh)), differences
-    )
+    return _checks.structures.triangle_soup(TriangleSoup(corners, face_of_triangle, mesh.n_vertices), mesh)
 
 
 @mesh_arguments("mesh")
@@ -554,18 +531,7 @@ def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
     result = ExtendedSharedVertex(
         ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), vertex_face, mesh.n_vertices
     )
-    return verify(
-        "structures.extended_shared_vertex",
-        result,
-        lambda: (
-            _reference.face_neighbors(mesh.n_vertices, _faces(mesh)),
-            _reference.vertex_first_faces(mesh.n_vertices, _faces(mesh)),
-        ),
-        lambda got, ref: (
-            array_differences("extended_shared_vertex.neighbors", _as_csr(got.neighbors).indices, ref[0])
-            + array_differences("extended_shared_vertex.vertex_face", got.vertex_face, ref[1])
-        ),
-    )
+    return _checks.structures.extended_shared_vertex(result, mesh)
 
 
 @mesh_arguments("mesh")
@@ -573,40 +539,7 @@ def winged_edge(mesh: Mesh) -> WingedEdge:
     """Baumgart's winged-edge table: see :class:`WingedEdge`."""
     edges, vertex_edge, face_edge = _S.winged_edge(mesh._he)
     result = WingedEdge(_vertices(mesh), edges, vertex_edge, face_edge, mesh.n_vertices)
-    return verify(
-        "structures.winged_edge",
-        result,
-        lambda: _reference.winged_edge(mesh.n_vertices, _faces(mesh)),
-        winged_edge_differences,
-    )
-
-
-def winged_edge_differences(got: WingedEdge, ref: Dict[str, np.ndarray]) -> List[str]:
-    """Differences between a winged edge and the reference's, compared in canonical edge
-    numbering; ``vertex_edge`` (whose choice is free) must be an edge at the vertex, a
-    boundary one for boundary vertices."""
-    if got.edges.shape != ref["edges"].shape:
-        return [f"winged_edge.edges: shape {got.edges.shape} != reference {ref['edges'].shape}"]
-    edges, vertex_edge, face_edge = _reference.canonical_winged_edge(got.edges, got.vertex_edge, got.face_edge)
-    out = array_differences("winged_edge.edges", edges, ref["edges"])
-    out += array_differences("winged_edge.face_edge", face_edge, ref["face_edge"])
-    if out:
-        return out
-    ends = ref["edges"][:, :2]
-    boundary = (ref["edges"][:, 2] < 0) | (ref["edges"][:, 3] < 0)
-    v = np.arange(len(vertex_edge))
-    e = np.maximum(vertex_edge, 0)
-    has = vertex_edge >= 0
-    touches = has & ((ends[e, 0] == v) | (ends[e, 1] == v)) if len(ends) else has & False
-    for i in np.flatnonzero(~has & (ref["vertex_edge"] >= 0))[:10]:
-        out.append(f"winged_edge.vertex_edge[{i}] = -1 but the vertex has edges")
-    for i in np.flatnonzero(has & ~touches)[:10]:
-        out.append(
-            f"winged_edge.vertex_edge[{i}] = edge {vertex_edge[i]} {ends[e[i]].tolist()} does not touch the vertex"
-        )
-    for i in np.flatnonzero(touches & ref["boundary_vertex"] & ~boundary[e])[:10]:
-        out.append(f"winged_edge.vertex_edge[{i}]: boundary vertex given the interior edge {vertex_edge[i]}")
-    return out
+    return _checks.structures.winged_edge(result, mesh)
 
 
 @mesh_arguments("mesh")
@@ -614,25 +547,7 @@ def quad_edge(mesh: Mesh) -> QuadEdge:
     """Guibas and Stolfi's quad-edge of any polygon mesh: see :class:`QuadEdge`."""
     onext, data, vertex_edge, face_edge = _S.quad_edge(mesh._he)
     result = QuadEdge(_vertices(mesh), onext, data, vertex_edge, face_edge, mesh.n_vertices)
-
-    def differences(got: QuadEdge, ref) -> List[str]:
-        out = array_differences("quad_edge.onext", got.onext_table, ref["onext"])
-        out += array_differences("quad_edge.data", got.data, ref["data"])
-        out += array_differences("quad_edge.face_edge", got.face_edge, ref["face_edge"])
-        has = got.vertex_edge >= 0
-        wrong = has & (got.data[np.maximum(got.vertex_edge, 0)] != np.arange(len(has)))
-        out += [
-            f"quad_edge.vertex_edge[{v}] = {got.vertex_edge[v]} does not leave vertex {v}"
-            for v in np.flatnonzero(wrong)[:10]
-        ]
-        return out
-
-    return verify(
-        "structures.quad_edge",
-        result,
-        lambda: _reference.quad_edge(mesh.n_vertices, _faces(mesh), mesh.edges),
-        differences,
-    )
+    return _checks.structures.quad_edge(result, mesh)
 
 
 @mesh_arguments("mesh")
@@ -640,15 +555,7 @@ def quad_strips(mesh: Mesh) -> QuadStrips:
     """A greedy quad-strip cover of a quad mesh: see :class:`QuadStrips`. ValueError naming
     the first face that is not a quad."""
     result = QuadStrips(_vertices(mesh), Csr(*_S.quad_strips(mesh._he)), mesh.n_vertices)
-
-    def differences(got: QuadStrips, ref: np.ndarray) -> List[str]:
-        got_q, ref_q = _reference.canonical_polygons(got.quads()), _reference.canonical_polygons(ref)
-        if got_q.shape != ref_q.shape:
-            return [f"quad_strips: decodes to {len(got_q)} quads, the mesh has {len(ref_q)}"]
-        bad = np.flatnonzero(np.any(got_q != ref_q, axis=1))
-        return [f"quad_strips: decoded quad {got_q[i].tolist()} != mesh quad {ref_q[i].tolist()}" for i in bad[:10]]
-
-    return verify("structures.quad_strips", result, lambda: mesh.face_indices.reshape(-1, 4), differences)
+    return _checks.structures.quad_strips(result, mesh)
 
 
 @mesh_arguments("mesh")
@@ -657,37 +564,21 @@ def corner_table(mesh: Mesh) -> CornerTable:
     non-triangle face for polygon meshes."""
     V, O = _S.corner_table(mesh._he)
     result = CornerTable(_vertices(mesh), V, O, mesh.n_vertices)
-
-    def differences(got: CornerTable, ref) -> List[str]:
-        return array_differences("corner_table.V", got.V, ref[0]) + array_differences("corner_table.O", got.O, ref[1])
-
-    return verify(
-        "structures.corner_table", result, lambda: _reference.corner_table(mesh.n_vertices, _faces(mesh)), differences
-    )
+    return _checks.structures.corner_table(result, mesh)
 
 
 @mesh_arguments("mesh")
 def triangle_strips(mesh: Mesh) -> TriangleStrips:
     """Triangle strips by OpenMesh's stripifier: see :class:`TriangleStrips`."""
     result = TriangleStrips(_vertices(mesh), Csr(*_S.triangle_strips(mesh._he)), mesh.n_vertices)
-    return verify(
-        "structures.triangle_strips",
-        result,
-        lambda: _reference.fan_triangles(_faces(mesh)),
-        lambda got, ref: _count_differences("triangle_strips", got.triangles(), ref),
-    )
+    return _checks.structures.triangle_strips(result, mesh)
 
 
 @mesh_arguments("mesh")
 def triangle_fans(mesh: Mesh) -> TriangleFans:
     """A greedy triangle-fan cover: see :class:`TriangleFans`."""
     result = TriangleFans(_vertices(mesh), Csr(*_S.triangle_fans(mesh._he)), mesh.n_vertices)
-    return verify(
-        "structures.triangle_fans",
-        result,
-        lambda: _reference.fan_triangles(_faces(mesh)),
-        lambda got, ref: _count_differences("triangle_fans", got.triangles(), ref),
-    )
+    return _checks.structures.triangle_fans(result, mesh)
 
 
 # ---------------------------------------------------------------------------- polygon tables

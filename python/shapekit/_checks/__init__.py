@@ -12,9 +12,39 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from . import animate, csg, curves, fractals, graph, mesh, polygons, rays, surfaces, volume
+    from . import (
+        animate,
+        csg,
+        curves,
+        fractals,
+        graph,
+        mesh,
+        pointcloud,
+        polygons,
+        rays,
+        repair,
+        structures,
+        subdivision,
+        surfaces,
+        volume,
+    )
 
-__all__ = ["animate", "csg", "curves", "fractals", "graph", "mesh", "polygons", "rays", "surfaces", "volume"]
+__all__ = [
+    "animate",
+    "csg",
+    "curves",
+    "fractals",
+    "graph",
+    "mesh",
+    "pointcloud",
+    "polygons",
+    "rays",
+    "repair",
+    "structures",
+    "subdivision",
+    "surfaces",
+    "volume",
+]
 
 
 def __getattr__(name: str) -> ModuleType:
