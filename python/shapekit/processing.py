@@ -23,13 +23,12 @@ from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
 from ._types import DecimationMethod, SmoothingWeights
-from .checked import array_differences, checked, is_checked, verify, within
+from .checked import checked
 from .mesh import Mesh, mesh_arguments
-from .reference import processing as _reference
 
 __all__ = [
     "DecimateReport",
@@ -156,16 +155,7 @@ def _distances_to(points: np.ndarray, target: Mesh) -> np.ndarray:
     # Checked here against brute force on a smaller budget than RayScene's own check.
     with checked(False):
         result = RayScene(target).closest_point(points).distance
-    if within("hausdorff distances", "processing.pairs", len(points) * max(1, target.n_faces)):
-        verify(
-            "hausdorff distances",
-            result,
-            lambda: _reference.point_surface_distances(
-                points, target.vertices, (target.face_offsets, target.face_indices)
-            ),
-            lambda got, ref: array_differences("distance", got, ref, rtol=1e-7, atol=1e-9),
-        )
-    return result
+    return _checks.processing.distances(result, points, target)
 
 
 def _one_sided(a: Mesh, b: Mesh, samples: int, seed: int) -> Tuple[float, float]:
@@ -443,9 +433,9 @@ def _decimate_levels(
     minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
     meshes, reports = [], []
     for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
-        out = Mesh._from_triangles(points, triangles)
-        if is_checked():
-            _check_decimation(source, out, source_vertex, moves=method == "quadric")
+        out = _checks.processing.decimation(
+            Mesh._from_triangles(points, triangles), source, source_vertex, moves=method == "quadric"
+        )
         reports.append(
             DecimateReport(
                 n_faces_before=source.n_faces,
@@ -460,38 +450,9 @@ def _decimate_levels(
             )
         )
         meshes.append(out)
-    if is_checked() and method == "quadric":
-        _check_quadric_collapses(source, options)
+    if method == "quadric":
+        _checks.processing.quadric_collapses(source, options)
     return source, meshes, reports
-
-
-def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves: bool) -> None:
-    """Topology kept and the result manifold; the OpenMesh methods also keep every position."""
-    from .reference.topology import topology as reference_topology
-
-    def expected():
-        before = reference_topology(source.vertices, (source.face_offsets, source.face_indices))
-        return before, source.vertices[source_vertex]
-
-    def differences(got, ref):
-        before, positions = ref
-        after = reference_topology(out.vertices, (out.face_offsets, out.face_indices))
-        found = [] if moves else array_differences("vertex positions", out.vertices, positions, rtol=0, atol=0)
-        if len(source_vertex) != out.n_vertices or not (after.is_edge_manifold and after.is_vertex_manifold):
-            found.append("the result is not manifold")
-        for name in ("genus", "is_closed", "n_boundary_loops", "n_components"):
-            if getattr(after, name) != getattr(before, name):
-                found.append(f"{name}: {getattr(before, name)} before, {getattr(after, name)} after")
-        return found
-
-    verify("decimate", out, expected, differences)
-
-
-# Checked mode replays the quadric decimator's first collapses through the brute-force reference
-# on meshes up to the limit processing.collapse_faces of checked.LIMITS (it evaluates every edge at
-# every step): far below the region phase's 131072 faces, so what it replays is the exact greedy
-# order decimate follows there.
-_CHECK_COLLAPSES = 6
 
 
 @mesh_arguments("mesh")
@@ -515,56 +476,11 @@ def quadric_collapse_trace(
     )
 
 
-def _check_quadric_collapses(source: Mesh, options: dict) -> None:
-    closed_or_locked = options["lock_boundary"] or not (source.halfedges.face < 0).any()
-    if (
-        options["feature_angle"] >= 0
-        or not closed_or_locked
-        or not within("quadric collapses", "processing.collapse_faces", source.n_faces)
-    ):
-        return
-    deviation = options["max_normal_deviation"] or None
-    pairs, costs, positions = quadric_collapse_trace(
-        source,
-        _CHECK_COLLAPSES,
-        boundary="lock" if options["lock_boundary"] else "free",
-        max_normal_deviation=deviation,
-    )
-
-    def expected():
-        return _reference.quadric_collapses(
-            source.vertices,
-            source.faces,
-            len(pairs),
-            follow=pairs,
-            lock_boundary=options["lock_boundary"],
-            max_normal_deviation=deviation,
-        )
-
-    # Costs are areas times squared lengths: a cost that rounds to 0 on one side and to 1e-17
-    # on the other agrees to the rounding of the mesh's size to the fourth power.
-    size = float(np.linalg.norm(np.ptp(source.vertices, axis=0))) if source.n_vertices else 0.0
-    cost_atol = 1e-12 * size**4 if size < 1e75 else 1e300  # size^4 overflows past 1e77
-
-    def differences(got, ref):
-        return quadric_trace_differences((pairs, costs, positions), ref, cost_atol)
-
-    verify("quadric collapses", costs, expected, differences)
-
-
 def quadric_trace_differences(trace, ref, cost_atol: float = 1e-300) -> List[str]:
     """What differs between a :func:`quadric_collapse_trace` and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
     float keys; costs below ``cost_atol`` count as equal)."""
-    _pairs, costs, positions = trace
-    found = array_differences("collapse costs", costs, ref["costs"], rtol=1e-9, atol=max(cost_atol, 1e-300))
-    found += array_differences("collapse positions", positions, ref["positions"], rtol=1e-9, atol=1e-12)
-    late = np.flatnonzero(costs > ref["cheapest"] * (1 + 1e-6) + max(cost_atol, 1e-300))
-    if len(late):
-        found.append(
-            f"collapse {late[0]} cost {costs[late[0]]:.9g} but a legal one cost {ref['cheapest'][late[0]]:.9g}"
-        )
-    return found
+    return _checks.processing.quadric_trace_differences(trace, ref, cost_atol)
 
 
 # ---------------------------------------------------------------------- levels of detail
@@ -738,21 +654,7 @@ def _smooth(
         raise ValueError("cotangent weights need a triangle mesh (shapekit.repair.triangulate first)")
     iterations = whole_number(iterations, "iterations")
     points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
-    faces = (mesh.face_offsets, mesh.face_indices)
-
-    def differences(got, ref):
-        with np.errstate(over="ignore", invalid="ignore"):  # the tolerance scales with the mesh (1e150 or 1e-20 wide)
-            extent = (
-                float(np.nan_to_num(np.ptp(mesh.vertices, axis=0), posinf=np.inf).max()) if mesh.n_vertices else 1.0
-            )
-        return array_differences("positions", got, ref, rtol=1e-9, atol=1e-9 * extent)
-
-    verify(
-        f"{method} smoothing",
-        points,
-        lambda: _reference.smooth(mesh.vertices, faces, iterations, lam, mu, weights, fix_boundary),
-        differences,
-    )
+    points = _checks.processing.smooth(points, mesh, method, iterations, lam, mu, weights, fix_boundary)
     # The connectivity arrays are read-only, so the smoothed copy shares them.
     out = Mesh._from_arrays(
         points,
