@@ -233,6 +233,17 @@ def _particles():
     animate.ParticleSystem(rng.normal(size=(10, 3)), rng.normal(size=(10, 3))).accelerations()
 
 
+def _camera():
+    return shapekit.rendering.Camera(position=(0.5, 1.0, 3.0), target=(0, 0, 0), width=24, height=20)
+
+
+def _rasterize(algorithm):
+    mesh = shapekit.Mesh(*icosphere(1))
+    tris = mesh.face_indices.reshape(-1, 3)
+    colours = np.tile(np.float32([0.8, 0.4, 0.2, 0.7]), (mesh.n_vertices, 1))
+    shapekit.rendering.rasterize(_camera(), mesh.vertices, tris, None, colours, algorithm=algorithm)
+
+
 def _cloud():
     from shapekit.pointcloud import PointCloud
 
@@ -306,6 +317,68 @@ COUNTED = {
         lambda: shapekit.structures.triangle_fans(shapekit.Mesh(*icosphere(1))),
         "structures.triangle_fans",
         None,
+    ),
+    "processing.hausdorff": (
+        lambda: shapekit.processing.hausdorff(shapekit.Mesh(*icosphere(1)), shapekit.Mesh(*icosphere(2)), samples=50),
+        "hausdorff distances",
+        "processing.pairs",
+    ),
+    "processing.smooth": (
+        lambda: shapekit.processing.smooth_laplacian(shapekit.Mesh(*icosphere(1)), 2, measure=False),
+        "laplacian smoothing",
+        None,
+    ),
+    "processing.decimate": (
+        lambda: shapekit.processing.decimate(shapekit.Mesh(*icosphere(2)), 100, measure=False),
+        "decimate",
+        None,
+    ),
+    "processing.quadric_collapses": (
+        lambda: shapekit.processing.decimate(shapekit.Mesh(*icosphere(2)), 100, measure=False),
+        "quadric collapses",
+        "processing.collapse_faces",
+    ),
+    "rendering.rasterize": (lambda: _rasterize("zbuffer"), "render.rasterize (zbuffer)", "rendering.pixels"),
+    "rendering.abuffer": (lambda: _rasterize("abuffer"), "render A-buffer colours", "rendering.triangles"),
+    "rendering.bsp": (
+        lambda: shapekit.rendering.BSPTree(shapekit.Mesh(*icosphere(1))).rasterize(_camera()),
+        "render BSP tree",
+        "rendering.triangles",
+    ),
+    "rendering.shade_image": (
+        lambda: shapekit.rendering.render_mesh(shapekit.Mesh(*icosphere(1)), _camera()),
+        "render shade_image",
+        "rendering.pixels",
+    ),
+    "raster.line_pixels": (
+        lambda: shapekit.raster.line_pixels((0, 0), (30, 7)),
+        "raster.line_pixels",
+        "raster.line_length",
+    ),
+    "raster.lines": (
+        lambda: shapekit.raster.lines(np.zeros((20, 30), np.uint8), [[0, 0, 29, 19], [3, 15, 20, 2]], 255),
+        "raster.lines",
+        "raster.segments",
+    ),
+    "raster.aa_line": (
+        lambda: shapekit.raster.aa_line(np.zeros((20, 30)), (0.5, 0.5), (28.2, 17.9), 1.0),
+        "raster.aa_line",
+        "raster.coordinates",
+    ),
+    "raster.circle": (
+        lambda: shapekit.raster.circle(np.zeros((30, 30), np.uint8), (15, 15), 9, 255, filled=True),
+        "raster.filled",
+        "raster.conic_radius",
+    ),
+    "raster.polygon": (
+        lambda: shapekit.raster.polygon(np.zeros((30, 30), np.uint8), [[2, 2], [27, 5], [12, 26]], 255),
+        "raster.polygon_mask",
+        "raster.polygon_corners",
+    ),
+    "raster.fill": (
+        lambda: shapekit.raster.flood_fill(np.zeros((20, 30), np.uint8), (3, 3), 255),
+        "raster.fill",
+        "raster.pixels",
     ),
 }
 

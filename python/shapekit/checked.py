@@ -56,6 +56,20 @@ LIMITS: Mapping[str, Limit] = {
         1_000_000, "point-triangle pairs", "the reference projects every point on every triangle"
     ),
     "processing.collapse_faces": Limit(4000, "faces", "the reference evaluates every edge at every collapse"),
+    "rendering.pixels": Limit(
+        128 * 128, "pixels (or shaded points)", "the reference rasterises and shades pixel by pixel in numpy"
+    ),
+    "rendering.triangles": Limit(5000, "triangles", "the reference rasterises triangle by triangle"),
+    "raster.pixels": Limit(256 * 256, "image pixels", "the reference paints and compares pixel by pixel in Python"),
+    "raster.line_length": Limit(4096, "pixels along a line's longer axis", "the reference steps pixel by pixel"),
+    "raster.coordinates": Limit(
+        4096, "pixels from the origin to the farthest end point", "the reference steps along the unclipped lines"
+    ),
+    "raster.segments": Limit(2000, "line segments", "the reference draws segment by segment in Python"),
+    "raster.conic_radius": Limit(
+        2048, "pixels of radius (rx + ry for an ellipse or a painted conic)", "the reference steps around the conic"
+    ),
+    "raster.polygon_corners": Limit(2000, "polygon corners", "the reference tests every pixel centre on every edge"),
     "rays.pairs": Limit(5e7, "rays (or points) x triangles", "the reference tests every ray against every triangle"),
     "rays.quadric_points": Limit(
         2000, "points of a closest-point query with general quadrics", "the reference samples each quadric densely"

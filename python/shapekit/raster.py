@@ -13,7 +13,8 @@ Lines: Bresenham (every octant, exact halves rounded towards the start), DDA, Wu
 anti-aliased lines; midpoint circles and ellipses, outline or filled; scan-line polygon fill
 with several rings by the even-odd or non-zero rule; flood fill and boundary fill with 4- or
 8-connectivity, span-based or breadth-first, never recursive (a 4096x4096 region is fine).
-In checked mode, results on images up to 256x256 are compared with ``shapekit.reference.raster``.
+In checked mode, results on images up to 256x256 are compared with ``shapekit.reference.raster``
+(the limits ``raster.*`` of :data:`shapekit.checked.LIMITS`).
 """
 
 from __future__ import annotations
@@ -23,10 +24,8 @@ from typing import Any, List, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._types import FillMethod, LineAlgorithm
-from .checked import array_differences, is_checked, verify
-from .reference import raster as _ref
 
 __all__ = [
     "line",
@@ -43,8 +42,6 @@ __all__ = [
     "boundary_fill",
     "fill_region",
 ]
-
-_CHECK_PIXELS = 256 * 256  # checked mode compares images up to this size with the (slow) reference
 
 
 def _image(image: Any) -> np.ndarray:
@@ -110,18 +107,6 @@ def _point(p: Any, name: str, integer: bool = True) -> Tuple:
     return float(a[0]), float(a[1])
 
 
-def _small(image: np.ndarray) -> bool:
-    return is_checked() and image.shape[0] * image.shape[1] <= _CHECK_PIXELS
-
-
-def _pixel_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
-    a = {tuple(p) for p in np.asarray(got).tolist()}
-    b = {tuple(p) for p in np.asarray(expected).tolist()}
-    if a == b:
-        return []
-    return [f"pixels only in C++: {sorted(a - b)[:10]}", f"pixels only in the reference: {sorted(b - a)[:10]}"]
-
-
 def line_pixels(p0: Any, p1: Any, *, algorithm: LineAlgorithm = "bresenham") -> np.ndarray:
     """Every pixel of the line from integer point p0 to p1 (both included), unclipped, as
     (max(|dx|, |dy|) + 1, 2) int32 (x, y) in order from p0. Both algorithms follow the course
@@ -132,16 +117,7 @@ def line_pixels(p0: Any, p1: Any, *, algorithm: LineAlgorithm = "bresenham") -> 
     decision variable p = 0 does) or ``"dda"`` (the text's incremental line, y advanced by the
     slope: halfway goes to the start's side, "otherwise the lower pixel"; evaluated exactly)."""
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
-    result = _core.raster_line_pixels(x0, y0, x1, y1, algorithm)
-    if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
-        reference = _ref.bresenham if algorithm == "bresenham" else _ref.dda
-        result = verify(
-            "raster.line_pixels",
-            result,
-            lambda: reference(x0, y0, x1, y1),
-            lambda got, exp: array_differences("pixels", got, exp),
-        )
-    return result
+    return _checks.raster.line_pixels(_core.raster_line_pixels(x0, y0, x1, y1, algorithm), x0, y0, x1, y1, algorithm)
 
 
 def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgorithm = "bresenham") -> np.ndarray:
@@ -150,15 +126,7 @@ def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgo
     image = _image(image)
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
     result = _core.raster_draw_line(image, x0, y0, x1, y1, _color(image, color), algorithm)
-    if max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
-        reference = _ref.bresenham if algorithm == "bresenham" else _ref.dda
-        result = verify(
-            "raster.line",
-            result,
-            lambda: _ref.clip(reference(x0, y0, x1, y1), image.shape[:2]),
-            lambda got, exp: array_differences("pixels", got, exp),
-        )
-    return result
+    return _checks.raster.line(result, image.shape, x0, y0, x1, y1, algorithm)
 
 
 def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: LineAlgorithm = "bresenham") -> int:
@@ -173,20 +141,9 @@ def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: LineAlgori
         raise ValueError(f"segment {bad} has non-integer coordinates {seg[bad].tolist()}")
     seg = np.ascontiguousarray(seg, dtype=np.int64)
     c = _color(image, color)
-    if algorithm == "bresenham" and _small(image) and len(seg) <= 2000 and np.abs(seg).max(initial=0) <= 4096:
-        before = image.copy()
-        painted = int(_core.raster_draw_lines(image, seg, c, algorithm))
-
-        def reference():
-            expected = before.copy().reshape(image.shape[0], image.shape[1], -1)
-            for x0, y0, x1, y1 in seg.tolist():
-                p = _ref.clip(_ref.bresenham(x0, y0, x1, y1), image.shape[:2])
-                expected[p[:, 1], p[:, 0]] = c
-            return expected.reshape(image.shape)
-
-        verify("raster.lines", image, reference, lambda got, exp: array_differences("image", got, exp))
-        return painted
-    return int(_core.raster_draw_lines(image, seg, c, algorithm))
+    return _checks.raster.lines(
+        image, seg, c, algorithm, lambda: int(_core.raster_draw_lines(image, seg, c, algorithm))
+    )
 
 
 def aa_line(image: np.ndarray, p0: Any, p1: Any, color: Any) -> Tuple[np.ndarray, np.ndarray]:
@@ -202,29 +159,7 @@ def aa_line(image: np.ndarray, p0: Any, p1: Any, color: Any) -> Tuple[np.ndarray
     if values.size == 1:
         values = np.full(c.size, values[0])
     pixels, weights = _core.raster_wu_line(image, x0, y0, x1, y1, c, values.tolist())
-    if is_checked() and max(abs(x0), abs(y0), abs(x1), abs(y1)) <= 4096 and max(abs(x1 - x0), abs(y1 - y0)) <= 4096:
-        h, w = image.shape[:2]
-
-        def reference():
-            return {p: wt for p, wt in _ref.wu(x0, y0, x1, y1).items() if 0 <= p[0] < w and 0 <= p[1] < h}
-
-        def differences(got, expected):
-            found = {}
-            for (px, py), wt in zip(got[0].tolist(), got[1].tolist()):
-                found[(px, py)] = found.get((px, py), 0.0) + wt
-            return [
-                f"pixel {p}: weight {found.get(p, 0.0)} != reference {expected.get(p, 0.0)}"
-                for p in sorted(set(found) | set(expected))
-                if abs(found.get(p, 0.0) - expected.get(p, 0.0)) > 1e-6
-            ]
-
-        verify("raster.aa_line", (pixels, weights), reference, differences)
-    return pixels, weights
-
-
-def _conic_pixels(center: Any, rx: int, ry: int, circle: bool) -> np.ndarray:
-    xc, yc = _point(center, "center")
-    return _core.raster_conic_pixels(xc, yc, int(rx), int(ry), circle)
+    return _checks.raster.aa_line((pixels, weights), image.shape, x0, y0, x1, y1)
 
 
 def _radius(r: Any, name: str) -> int:
@@ -237,65 +172,23 @@ def circle_pixels(center: Any, radius: int) -> np.ndarray:
     """The unique outline pixels of the midpoint circle of integer radius around integer
     ``center``, unclipped, (n, 2) int32 (x, y) sorted by (y, x)."""
     r = _radius(radius, "radius")
-    result = _conic_pixels(center, r, r, True)
-    if r <= 2048:
-        xc, yc = _point(center, "center")
-        result = verify(
-            "raster.circle_pixels",
-            result,
-            lambda: _ref.midpoint_circle(xc, yc, r),
-            lambda got, exp: array_differences("pixels", got, exp),
-        )
-    return result
+    xc, yc = _point(center, "center")
+    return _checks.raster.circle_pixels(_core.raster_conic_pixels(xc, yc, r, r, True), xc, yc, r)
 
 
 def ellipse_pixels(center: Any, rx: int, ry: int) -> np.ndarray:
     """The unique outline pixels of the axis-aligned midpoint ellipse with integer semi-axes
     rx (along x) and ry, unclipped, (n, 2) int32 (x, y) sorted by (y, x)."""
     a, b = _radius(rx, "rx"), _radius(ry, "ry")
-    result = _conic_pixels(center, a, b, False)
-    if a + b <= 2048:
-        xc, yc = _point(center, "center")
-        result = verify(
-            "raster.ellipse_pixels",
-            result,
-            lambda: _ref.midpoint_ellipse(xc, yc, a, b),
-            lambda got, exp: array_differences("pixels", got, exp),
-        )
-    return result
+    xc, yc = _point(center, "center")
+    return _checks.raster.ellipse_pixels(_core.raster_conic_pixels(xc, yc, a, b, False), xc, yc, a, b)
 
 
 def _draw_conic(image, center, rx, ry, color, filled, circle) -> np.ndarray:
     image = _image(image)
     xc, yc = _point(center, "center")
     out = _core.raster_draw_conic(image, xc, yc, rx, ry, circle, filled, _color(image, color))
-    if _small(image) and rx + ry <= 2048:
-        outline = _ref.midpoint_circle(xc, yc, rx) if circle else _ref.midpoint_ellipse(xc, yc, rx, ry)
-        if filled:
-            verify(
-                "raster.filled",
-                _spans_to_mask(out, image.shape[:2]),
-                lambda: _outline_fill(outline, image.shape[:2]),
-                lambda got, exp: array_differences("mask", got, exp),
-            )
-        else:
-            verify(
-                "raster.outline",
-                out,
-                lambda: _ref.clip(outline, image.shape[:2]),
-                lambda got, exp: array_differences("pixels", got, exp),
-            )
-    return out
-
-
-def _outline_fill(outline: np.ndarray, shape) -> np.ndarray:
-    """Every pixel between a convex outline's extremes on each row (the reference for filled)."""
-    mask = np.zeros(shape, dtype=bool)
-    for y in np.unique(outline[:, 1]):
-        if 0 <= y < shape[0]:
-            xs = outline[outline[:, 1] == y, 0]
-            mask[y, max(xs.min(), 0) : max(min(xs.max(), shape[1] - 1) + 1, 0)] = True
-    return mask
+    return _checks.raster.conic(out, image.shape, xc, yc, rx, ry, filled, circle)
 
 
 def _spans_to_mask(spans: np.ndarray, shape) -> np.ndarray:
@@ -357,15 +250,7 @@ def polygon_mask(shape: Tuple[int, int], rings: Any, *, rule: str = "even-odd") 
         raise ValueError(f"shape must be positive, got {tuple(shape)}")
     points, offsets, parts = _rings(rings)
     spans = _core.raster_polygon_spans(h, w, points, offsets, _rule(rule))
-    mask = _spans_to_mask(spans, (h, w))
-    if is_checked() and h * w <= _CHECK_PIXELS and len(points) <= 2000:
-        mask = verify(
-            "raster.polygon_mask",
-            mask,
-            lambda: _ref.polygon_mask((h, w), parts, rule),
-            lambda got, exp: array_differences("mask", got, exp),
-        )
-    return mask
+    return _checks.raster.polygon_mask(_spans_to_mask(spans, (h, w)), parts, rule, len(points))
 
 
 def polygon(image: np.ndarray, rings: Any, color: Any, *, rule: str = "even-odd") -> int:
@@ -373,9 +258,8 @@ def polygon(image: np.ndarray, rings: Any, color: Any, *, rule: str = "even-odd"
     returns the number of pixels painted."""
     image = _image(image)
     points, offsets, parts = _rings(rings)
-    if _small(image) and len(points) <= 2000:
-        polygon_mask(image.shape[:2], parts, rule=rule)  # checks the spans against the reference
-    return int(_core.raster_draw_polygon(image, points, offsets, _rule(rule), _color(image, color)))
+    painted = int(_core.raster_draw_polygon(image, points, offsets, _rule(rule), _color(image, color)))
+    return _checks.raster.polygon(painted, image.shape, parts, rule, len(points))
 
 
 def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[int, np.ndarray]:
@@ -386,17 +270,15 @@ def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[in
         raise ValueError(f"seed (x={x}, y={y}) lies outside the {w}x{h} image")
     fill = _color(image, color)
     edge = None if boundary is None else _color(image, boundary, "boundary")
-    reference_input = image.copy() if _small(image) else None
-    count, mask = _core.raster_fill(image, x, y, fill, int(connectivity), method, edge, paint)
-    mask = mask.view(bool)
-    if reference_input is not None:
-        verify(
-            "raster.fill",
-            mask,
-            lambda: _ref.flood_region(reference_input, (x, y), int(connectivity), edge, fill),
-            lambda got, exp: array_differences("mask", got, exp),
-        )
-    return int(count), mask
+    count, mask = _checks.raster.fill(
+        image,
+        (x, y),
+        int(connectivity),
+        edge,
+        fill,
+        lambda: _core.raster_fill(image, x, y, fill, int(connectivity), method, edge, paint),
+    )
+    return int(count), mask.view(bool)
 
 
 def flood_fill(image: np.ndarray, seed: Any, color: Any, *, connectivity: int = 4, method: FillMethod = "span") -> int:

@@ -43,11 +43,10 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core, transform
+from . import _checks, _core, transform
 from ._args import whole_number
 from ._faces import fan_triangles
 from ._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel, VolumeRenderMode
-from .checked import array_differences, verify
 from .mesh import as_mesh
 
 __all__ = [
@@ -74,14 +73,9 @@ __all__ = [
     "back_faces",
     "fan_triangulate",
     "save_png",
-    "CHECK_MAX_PIXELS",
-    "CHECK_MAX_TRIANGLES",
 ]
 
 MAX_IMAGE_SIZE = 16384
-# Checked mode compares with the numpy reference only for images and meshes this small.
-CHECK_MAX_PIXELS = 128 * 128
-CHECK_MAX_TRIANGLES = 5000
 
 
 def _vec3(value: Any, name: str) -> np.ndarray:
@@ -473,8 +467,8 @@ def rasterize(
     attributes 4..6 must then be the vertices' world x, y, z.
 
     Checked mode compares with the numpy reference z-buffer (``shapekit.reference.rendering``)
-    when the image has at most ``CHECK_MAX_PIXELS`` (128 x 128) pixels and there are at most
-    ``CHECK_MAX_TRIANGLES`` (5000) triangles: identical face buffers (other algorithms: face
+    when the image has at most 128 x 128 pixels and there are at most 5000 triangles (the limits
+    ``rendering.pixels`` and ``rendering.triangles`` of :data:`shapekit.checked.LIMITS`): identical face buffers (other algorithms: face
     ids may differ only where depths tie within 1e-5, painter's also on at most 0.2% of the
     covered pixels along split lines), depth within 1e-6; the A-buffer's colours with
     ``reference.rendering.abuffer`` within 1e-5."""
@@ -505,27 +499,9 @@ def rasterize(
     result = RasterBuffers(
         out["depth"], out["face"], out["attributes"], out.get("coverage"), dict(out["stats"]), out.get("rgba")
     )
-    if camera.width * camera.height <= CHECK_MAX_PIXELS and len(tris) <= CHECK_MAX_TRIANGLES:
-        from .reference import rendering as _reference
-
-        verify(
-            f"render.rasterize ({algorithm})",
-            result,
-            lambda: _reference.rasterize(
-                clip, tris, fid, attr, camera.width, camera.height, cull_backfaces=cull_backfaces, depth_test=depth_test
-            ),
-            lambda got, exp: _raster_differences(got, exp, algorithm if depth_test else "zbuffer"),
-        )
-        if algorithm == "abuffer":
-            verify(
-                "render A-buffer colours",
-                result,
-                lambda: _reference.abuffer(
-                    clip, tris, fid, attr, camera.width, camera.height, cull_backfaces=cull_backfaces, quads=quads
-                ),
-                lambda got, exp: array_differences("rgba", got.rgba, exp["rgba"], rtol=0, atol=1e-5),
-            )
-    return result
+    return _checks.rendering.rasterize(
+        result, algorithm, clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test, quads
+    )
 
 
 _RASTER_ALGORITHMS = ("zbuffer", "scanline", "warnock", "painter", "abuffer")
@@ -548,28 +524,6 @@ def visibility_differences(
     with np.errstate(invalid="ignore"):
         ties = both & (np.abs(depth.astype(np.float64) - ref_depth) <= TIE_DEPTH)
     return int(ties.sum()), int(differ.sum() - ties.sum())
-
-
-def _raster_differences(got: RasterBuffers, expected: Dict[str, np.ndarray], algorithm: str = "zbuffer") -> List[str]:
-    if algorithm == "zbuffer":
-        found = array_differences("face", got.face, expected["face"])
-        found += array_differences("depth", got.depth, expected["depth"], rtol=0.0, atol=1e-6)
-        if got.attributes.size:
-            found += array_differences("attributes", got.attributes, expected["attributes"], rtol=1e-4, atol=1e-5)
-        return found
-    _ties, others = visibility_differences(got.face, got.depth, expected["face"], expected["depth"])
-    allowed = int(SPLIT_PIXEL_FRACTION * (expected["face"] >= 0).sum()) + 2 if algorithm == "painter" else 0
-    found = (
-        [f"face: {others} pixels differ from the z-buffer without a depth tie (allowed {allowed})"]
-        if others > allowed
-        else []
-    )
-    same = got.face == expected["face"]
-    # Split pieces of a non-planar polygon may show its other fan triangle along a split line.
-    found += array_differences(
-        "depth", got.depth[same], expected["depth"][same], rtol=0.0, atol=TIE_DEPTH if algorithm == "painter" else 1e-6
-    )
-    return found
 
 
 # ---------------------------------------------------------------------------------- shading
@@ -661,29 +615,8 @@ def _shade(
     )
     args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess, specular_model)
     out = _core.render_shade_points(normal, points, base_arr, vis, **args)
-    if len(points) <= CHECK_MAX_PIXELS:
-        from .reference import rendering as _reference
-
-        verify(
-            "render shading",
-            out,
-            lambda: _reference.shade(
-                base_arr if base_arr.ndim == 2 else base_arr[None, :],
-                normal,
-                points,
-                eye,
-                forward,
-                lights,
-                ambient,
-                diffuse,
-                specular,
-                shininess,
-                visibility,
-                specular_model,
-            ),
-            lambda got, exp: array_differences("rgb", got, exp, rtol=1e-9, atol=1e-12),
-        )
-    return out
+    lighting = (eye, forward, lights, ambient, diffuse, specular, shininess, visibility, specular_model)
+    return _checks.rendering.shade(out, base_arr, normal, points, lighting)
 
 
 def _shade_image(
@@ -711,25 +644,7 @@ def _shade_image(
     image = _core.render_shade_image(
         shading, buffers.face, buffers.attributes, fn, verts, off, idx, vb, bg, as_float, **args
     )
-    if buffers.face.size <= CHECK_MAX_PIXELS:
-        from .reference import rendering as _reference
-
-        def reference():
-            points = _face_means(verts, off, idx) if shading == "flat" else None
-            base = (_face_means(vb, off, idx) if vb.ndim == 2 else vb) if shading == "flat" else None
-            return _reference.shade_image(
-                shading, buffers.face, buffers.attributes, fn, points, base, bg, as_float, **shade
-            )
-
-        verify(
-            "render shade_image",
-            image,
-            reference,
-            lambda got, exp: array_differences(
-                "image", got.astype(float), exp.astype(float), rtol=0, atol=1.0 if not as_float else 1e-6
-            ),
-        )
-    return image
+    return _checks.rendering.shade_image(image, shading, buffers, (fn, verts, off, idx, vb), bg, as_float, shade)
 
 
 def _to_image(rgb: np.ndarray, dtype: Any) -> np.ndarray:
@@ -794,19 +709,9 @@ class BSPTree:
             cull_backfaces,
         )
         result = RasterBuffers(out["depth"], out["face"], out["attributes"], None, dict(out["stats"]))
-        if camera.width * camera.height <= CHECK_MAX_PIXELS and len(self.triangles) <= CHECK_MAX_TRIANGLES:
-            from .reference import rendering as _reference
-
-            clip = camera.to_clip(self.vertices)
-            verify(
-                "render BSP tree",
-                result,
-                lambda: _reference.rasterize(
-                    clip, self.triangles, self.face_id, attr, camera.width, camera.height, cull_backfaces=cull_backfaces
-                ),
-                lambda got, exp: _raster_differences(got, exp, "painter"),
-            )
-        return result
+        return _checks.rendering.bsp_rasterize(
+            result, self.vertices, self.triangles, self.face_id, camera, attr, cull_backfaces
+        )
 
 
 def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndarray]:
