@@ -380,6 +380,17 @@ COUNTED = {
         "raster.fill",
         "raster.pixels",
     ),
+    "octree.morton": (lambda: shapekit.octree.morton([[1, 2, 3], [4, 5, 6]]), "octree.morton", None),
+    "octree.from_points": (
+        lambda: shapekit.octree.from_points(np.random.default_rng(0).uniform(size=(100, 3)), 4),
+        "octree.from_points",
+        "octree.cells",
+    ),
+    "octree.contains": (
+        lambda: shapekit.octree.from_points(np.random.default_rng(0).uniform(size=(100, 3)), 4).contains([[0.5] * 3]),
+        "octree.contains",
+        "octree.cells",
+    ),
 }
 
 

@@ -40,6 +40,9 @@ LIMITS: Mapping[str, Limit] = {
     "fractals.elements": Limit(300_000, "output array elements", "the reference iterates in numpy step by step"),
     "fractals.chaos_points": Limit(20_000, "points of the chaos game", "the reference plays the game point by point"),
     "flock.agents": Limit(2000, "agents", "the reference holds an agents x agents distance matrix"),
+    "octree.cells": Limit(
+        200_000, "cells or points (both operands, or cells and query points)", "the reference merges cell by cell"
+    ),
     "pointcloud.pairs": Limit(
         16_000_000, "cloud points x queries", "the reference measures every query to every point"
     ),

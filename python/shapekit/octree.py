@@ -23,55 +23,29 @@ thinner than a finest cell is missed, and the corners need not be sampled).
 
 from __future__ import annotations
 
-from typing import Any, Callable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _checks, _core
 from ._args import whole_number
-from .checked import array_differences, verify
-from .reference import octree as _ref
 
 __all__ = ["Octree", "from_function", "from_mesh", "from_points", "from_volume", "morton", "demorton"]
 
 MAX_DEPTH = 20  # 3 * 20 = 60 bits of Morton code
-_CHECK_LIMIT = 200_000  # checked mode runs the numpy reference up to this many cells or points
 
 
 def morton(ijk: Any) -> np.ndarray:
     """(n,) uint64 Morton codes of (n, 3) non-negative integer cell coordinates (< 2^20): bit b
     of x, y, z goes to bit 3b, 3b + 1, 3b + 2."""
     ijk = np.ascontiguousarray(np.asarray(ijk, dtype=np.int64).reshape(-1, 3))
-    return verify(
-        "octree.morton",
-        _core.octree_morton(ijk),
-        lambda: _ref.morton(ijk),
-        lambda got, exp: array_differences("codes", got, exp),
-    )
+    return _checks.octree.morton(_core.octree_morton(ijk), ijk)
 
 
 def demorton(codes: Any) -> np.ndarray:
     """(n, 3) int64 cell coordinates of Morton codes (the inverse of :func:`morton`)."""
     codes = np.ascontiguousarray(np.asarray(codes, dtype=np.uint64).reshape(-1))
-    return verify(
-        "octree.demorton",
-        _core.octree_demorton(codes),
-        lambda: _ref.demorton(codes),
-        lambda got, exp: array_differences("ijk", got, exp),
-    )
-
-
-def _cells_differences(got: Tuple[np.ndarray, np.ndarray], expected: Tuple[np.ndarray, np.ndarray]) -> List[str]:
-    return array_differences("levels", got[0], expected[0]) + array_differences("codes", got[1], expected[1])
-
-
-def _checked_cells(
-    operation: str, cells: Tuple[np.ndarray, np.ndarray], reference: Callable[[], Any], size: int
-) -> Tuple[np.ndarray, np.ndarray]:
-    """The C++ cells, compared in checked mode with the reference's (up to _CHECK_LIMIT)."""
-    if size > _CHECK_LIMIT:
-        return cells
-    return verify(operation, cells, reference, _cells_differences)
+    return _checks.octree.demorton(_core.octree_demorton(codes), codes)
 
 
 class Octree:
@@ -91,12 +65,8 @@ class Octree:
         if levels.shape != codes.shape or (len(levels) and (levels.min() < 0 or levels.max() > self.depth)):
             raise ValueError("levels and codes must be equal-length arrays with levels in [0, depth]")
         levels, codes = np.ascontiguousarray(levels, np.uint8), np.ascontiguousarray(codes, np.uint64)
-        self.levels, self.codes = _checked_cells(
-            "octree.Octree",
-            _core.octree_normalized(levels, codes, self.depth),
-            lambda: _ref.merged(levels, codes, self.depth),
-            len(codes),
-        )
+        cells = _core.octree_normalized(levels, codes, self.depth)
+        self.levels, self.codes = _checks.octree.normalized(cells, levels, codes, self.depth)
 
     @classmethod
     def _normalized(cls, origin: np.ndarray, size: float, depth: int, cells: Tuple[np.ndarray, np.ndarray]) -> "Octree":
@@ -147,14 +117,7 @@ class Octree:
         O(log cells) per point, threaded."""
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
         found = _core.octree_contains(self.levels, self.codes, self.depth, self.origin, self.size, p).astype(bool)
-        if len(p) + len(self) > _CHECK_LIMIT:
-            return found
-        return verify(
-            "octree.contains",
-            found,
-            lambda: _ref.contains(self.cells, self.depth, self.origin, self.size, p),
-            lambda got, exp: array_differences("contains", got, exp),
-        )
+        return _checks.octree.contains(found, self, p)
 
     # ---------------------------------------------------------------- CSG (same cube)
     def _same_frame(self, other: "Octree") -> None:
@@ -170,12 +133,7 @@ class Octree:
     def _boolean(self, other: "Octree", name: str) -> "Octree":
         self._same_frame(other)
         cells = getattr(_core, f"octree_{name}")(*self.cells, *other.cells, self.depth)
-        cells = _checked_cells(
-            f"octree.{name}",
-            cells,
-            lambda: getattr(_ref, name)(self.cells, other.cells, self.depth),
-            len(self) + len(other),
-        )
+        cells = _checks.octree.boolean(cells, name, self, other)
         return Octree._normalized(self.origin, self.size, self.depth, cells)
 
     def union(self, other: "Octree") -> "Octree":
@@ -199,14 +157,7 @@ class Octree:
         if n**3 > 2**30:
             raise MemoryError(f"a dense grid of depth {self.depth} holds {n**3} cells; use a depth of at most 10")
         grid = _core.octree_dense(self.levels, self.codes, self.depth).view(bool)
-        if len(self) > _CHECK_LIMIT:
-            return grid
-        return verify(
-            "octree.to_dense",
-            grid,
-            lambda: _ref.to_dense(self.cells, self.depth),
-            lambda got, exp: array_differences("occupancy", got, exp),
-        )
+        return _checks.octree.to_dense(grid, self)
 
     def to_volume(self):
         """A :class:`shapekit.volume.Volume` occupancy grid (bool) of the finest cells: voxel
@@ -276,12 +227,7 @@ def from_function(
             break
     levels, codes = np.concatenate(full_levels), np.concatenate(full_codes)
     cells = _core.octree_normalized(levels, codes, tree.depth)
-    cells = _checked_cells(
-        "octree.from_function",
-        cells,
-        lambda: _ref.from_function(f, tree.origin, tree.size, tree.depth, lipschitz),
-        len(codes),
-    )
+    cells = _checks.octree.from_function(cells, f, tree, lipschitz, len(codes))
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
 
@@ -315,9 +261,7 @@ def from_points(
         origin, size = _frame(p.min(0), p.max(0), 1e-9)
     tree = Octree(origin, size, depth)
     cells = _core.octree_from_points(p, tree.origin, tree.size, tree.depth)
-    cells = _checked_cells(
-        "octree.from_points", cells, lambda: _ref.from_points(p, tree.origin, tree.size, tree.depth), len(p)
-    )
+    cells = _checks.octree.from_points(cells, p, tree)
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
 
