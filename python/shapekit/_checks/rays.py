@@ -43,16 +43,8 @@ def _scale(scene: RayScene) -> float:
     return float(np.linalg.norm(hi - lo)) if np.all(np.isfinite(lo)) else 1.0
 
 
-def _rays(origins: Any, directions: Any, tnear: Any, tfar: Any):
-    o = np.asarray(origins, dtype=float)
-    d = np.asarray(directions, dtype=float)
-    tn = 0.0 if tnear is None else np.asarray(tnear, dtype=float)
-    tf = np.inf if tfar is None else np.asarray(tfar, dtype=float)
-    return o, d, tn, tf
-
-
 def _first_hits(scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> dict:
-    return _reference.intersect(reference_shapes(scene), *_rays(origins, directions, tnear, tfar))
+    return _reference.intersect(reference_shapes(scene), origins, directions, tnear, tfar)
 
 
 def _selected(scene: RayScene, shape: int) -> List[dict]:
@@ -133,7 +125,7 @@ def all_hits(result: AllHits, scene: RayScene, origins: Any, directions: Any, tn
     return verify(
         "RayScene.all_hits",
         result,
-        lambda: _reference.all_hit_counts(reference_shapes(scene), *_rays(origins, directions, tnear, tfar)),
+        lambda: _reference.all_hit_counts(reference_shapes(scene), origins, directions, tnear, tfar),
         lambda got, ref: _count_differences(got.counts, ref["counts"], ref["near_edge"]),
         _LIMIT,
         is_checked() and _size(scene, len(result.counts)),

@@ -90,7 +90,6 @@ def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
     ijk = np.random.default_rng(0).integers(b[0] - 2, b[1] + 3, size=(_VOXELS, 3))
     got = volume.values_at(ijk) != 0
     centres = volume.index_to_world(ijk)
-    triangles = _reference.triangulate(offsets, indices)
 
     def differences(result, expected):
         inside, distance = expected
@@ -106,8 +105,8 @@ def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
         "mesh_to_occupancy",
         volume,
         lambda: (
-            _reference.winding_number(centres, points, triangles) > 0.5,
-            _reference.point_triangle_distance(centres, points, triangles),
+            _reference.winding_number(centres, points, (offsets, indices)) > 0.5,
+            _reference.point_triangle_distance(centres, points, (offsets, indices)),
         ),
         differences,
     )
@@ -120,7 +119,7 @@ def mesh_to_surface_voxels(
     return verify(
         "mesh_to_surface_voxels",
         ijk,
-        lambda: _reference.surface_voxels(points, _reference.triangulate(offsets, indices), voxel_size, origin),
+        lambda: _reference.surface_voxels(points, (offsets, indices), voxel_size, origin),
         lambda a, b: (
             []
             if a.shape == b.shape and np.array_equal(a, b)
@@ -148,7 +147,6 @@ def mesh_to_coverage(
     offsets_sub = (np.arange(s) + 0.5) / s - 0.5
     sub = np.stack(np.meshgrid(offsets_sub, offsets_sub, offsets_sub, indexing="ij"), -1).reshape(-1, 3)
     samples = (volume.index_to_world(ijk[pick])[:, None, :] + volume.voxel_size * sub[None]).reshape(-1, 3)
-    triangles = _reference.triangulate(offsets, indices)
 
     def differences(result, expected):
         error = np.abs(values[pick] / 255.0 - expected)
@@ -167,7 +165,9 @@ def mesh_to_coverage(
     return verify(
         "mesh_to_coverage",
         volume,
-        lambda: np.mean((_reference.winding_number(samples, points, triangles) > 0.5).reshape(len(pick), -1), axis=1),
+        lambda: np.mean(
+            (_reference.winding_number(samples, points, (offsets, indices)) > 0.5).reshape(len(pick), -1), axis=1
+        ),
         differences,
     )
 
@@ -178,7 +178,6 @@ def mesh_to_level_set(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
         return volume
     ijk, values = volume.active_voxels()
     pick = np.random.default_rng(0).choice(len(ijk), size=min(_VOXELS, len(ijk)), replace=False)
-    triangles = _reference.triangulate(offsets, indices)
     tolerance = 0.5 * math.sqrt(3) * volume.voxel_size  # half a voxel diagonal
 
     def differences(result, expected):
@@ -193,7 +192,7 @@ def mesh_to_level_set(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
     return verify(
         "mesh_to_level_set",
         volume,
-        lambda: _reference.signed_distance(volume.index_to_world(ijk[pick]), points, triangles),
+        lambda: _reference.signed_distance(volume.index_to_world(ijk[pick]), points, (offsets, indices)),
         differences,
     )
 
@@ -211,7 +210,6 @@ def mesh_to_dense_sdf(
     if not within("mesh_to_dense_sdf", "volume.triangles", _n_triangles(offsets)):
         return result
     pick = np.random.default_rng(0).integers(0, array.shape, size=(min(_VOXELS, array.size), 3))
-    triangles = _reference.triangulate(offsets, indices)
     tolerance = 1e-5 * max(1.0, float(np.abs(points).max()))
 
     def differences(result, expected):
@@ -225,6 +223,6 @@ def mesh_to_dense_sdf(
     return verify(
         "mesh_to_dense_sdf",
         result,
-        lambda: _reference.signed_distance(origin + voxel_size * pick, points, triangles),
+        lambda: _reference.signed_distance(origin + voxel_size * pick, points, (offsets, indices)),
         differences,
     )

@@ -224,11 +224,19 @@ def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
     return roots, normals
 
 
-def intersect(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.inf) -> Dict[str, np.ndarray]:
+def _ray_arrays(origins, directions, tnear, tfar):
+    """The rays as :meth:`RayScene.intersect` takes them: ``tnear`` None for 0, ``tfar`` None
+    for no bound, scalars or one per ray."""
+    tn = 0.0 if tnear is None else np.asarray(tnear, float)
+    tf = np.inf if tfar is None else np.asarray(tfar, float)
+    return np.asarray(origins, float), np.asarray(directions, float), tn, tf
+
+
+def intersect(shapes: Sequence[Dict], origins, directions, tnear=None, tfar=None) -> Dict[str, np.ndarray]:
     """First hits: t (inf on a miss), mesh_id, face_id, triangle (fan index), u, v, unit
     normal, and near_edge (the ray passes within 1e-5 barycentric of a triangle edge, where
     float32 and float64 may disagree)."""
-    origins, directions = np.asarray(origins, float), np.asarray(directions, float)
+    origins, directions, tnear, tfar = _ray_arrays(origins, directions, tnear, tfar)
     n = len(origins)
     t = np.full(n, np.inf)
     shape = np.full(n, -1, np.int32)
@@ -289,9 +297,9 @@ def intersect(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.in
     }
 
 
-def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=0.0, tfar=np.inf) -> Dict[str, np.ndarray]:
+def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=None, tfar=None) -> Dict[str, np.ndarray]:
     """Per ray, the number of distinct faces (and quadric roots) hit, and near_edge."""
-    origins, directions = np.asarray(origins, float), np.asarray(directions, float)
+    origins, directions, tnear, tfar = _ray_arrays(origins, directions, tnear, tfar)
     n = len(origins)
     counts = np.zeros(n, np.int64)
     near_edge = np.zeros(n, bool)

@@ -37,6 +37,14 @@ def triangulate(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return np.concatenate(tris) if tris else np.zeros((0, 3), dtype=np.int64)
 
 
+def _triangles(faces) -> np.ndarray:
+    """(m, 3) triangles of ``faces``: the mesh's CSR faces ``(offsets, indices)`` (fanned) or
+    triangles already."""
+    if isinstance(faces, tuple):
+        return triangulate(*faces)
+    return np.asarray(faces).reshape(-1, 3)
+
+
 def _point_triangle_sq(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Squared distance from points p (n, 1, 3) to triangles (1, m, 3): Ericson's region test."""
     ab, ac, ap = b - a, c - a, p - a
@@ -76,11 +84,12 @@ def _point_triangle_sq(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarra
     return np.sum((p - closest) ** 2, -1)
 
 
-def point_triangle_distance(points, vertices, triangles, batch: int = 2_000_000) -> np.ndarray:
-    """(n,) unsigned distance from each point to the nearest of the triangles (brute force)."""
+def point_triangle_distance(points, vertices, faces, batch: int = 2_000_000) -> np.ndarray:
+    """(n,) unsigned distance from each point to the nearest of the faces (brute force);
+    ``faces`` (offsets, indices) as the mesh stores them, or (m, 3) triangles."""
     p = np.asarray(points, float).reshape(-1, 3)
     v = np.asarray(vertices, float)
-    t = np.asarray(triangles)
+    t = _triangles(faces)
     a, b, c = v[t[:, 0]][None], v[t[:, 1]][None], v[t[:, 2]][None]
     out = np.empty(len(p))
     step = max(1, batch // max(1, len(t)))
@@ -89,11 +98,12 @@ def point_triangle_distance(points, vertices, triangles, batch: int = 2_000_000)
     return out
 
 
-def winding_number(points, vertices, triangles, batch: int = 2_000_000) -> np.ndarray:
-    """(n,) generalized winding number (Jacobson et al.): ~1 inside a closed outward mesh, ~0 outside."""
+def winding_number(points, vertices, faces, batch: int = 2_000_000) -> np.ndarray:
+    """(n,) generalized winding number (Jacobson et al.): ~1 inside a closed outward mesh, ~0
+    outside; ``faces`` (offsets, indices) or (m, 3) triangles."""
     p = np.asarray(points, float).reshape(-1, 3)
     v = np.asarray(vertices, float)
-    t = np.asarray(triangles)
+    t = _triangles(faces)
     out = np.empty(len(p))
     step = max(1, batch // max(1, len(t)))
     for s in range(0, len(p), step):
@@ -111,10 +121,12 @@ def winding_number(points, vertices, triangles, batch: int = 2_000_000) -> np.nd
     return out
 
 
-def signed_distance(points, vertices, triangles) -> np.ndarray:
-    """(n,) signed distance to a closed outward triangle mesh: negative inside (winding > 1/2)."""
-    d = point_triangle_distance(points, vertices, triangles)
-    return np.where(winding_number(points, vertices, triangles) > 0.5, -d, d)
+def signed_distance(points, vertices, faces) -> np.ndarray:
+    """(n,) signed distance to a closed outward mesh: negative inside (winding > 1/2);
+    ``faces`` (offsets, indices) or (m, 3) triangles."""
+    t = _triangles(faces)
+    d = point_triangle_distance(points, vertices, t)
+    return np.where(winding_number(points, vertices, t) > 0.5, -d, d)
 
 
 def trilinear(dense, origin, voxel_size: float, points, background: float) -> np.ndarray:
@@ -311,14 +323,15 @@ def _clip_polygon(polygon: np.ndarray, axis: int, bound: float, keep_below: bool
     return np.array(out).reshape(-1, 3)
 
 
-def surface_voxels(points, triangles, voxel_size: float = 1.0, origin=(0, 0, 0)) -> np.ndarray:
+def surface_voxels(points, faces, voxel_size: float = 1.0, origin=(0, 0, 0)) -> np.ndarray:
     """int64 (n, 3) sorted unique indices of the voxels whose closed cube (centre ``origin +
     voxel_size * (i, j, k)``, side ``voxel_size``) meets a triangle: each triangle of the box's
     candidates is clipped against the cube's six faces, and the voxel counts where anything is
-    left. One Python loop per triangle and candidate voxel: small meshes only."""
+    left (``faces`` (offsets, indices) or (m, 3) triangles). One Python loop per triangle and
+    candidate voxel: small meshes only."""
     q = (np.asarray(points, float) - np.asarray(origin, float)) / float(voxel_size)
     found = set()
-    for tri in np.asarray(triangles).reshape(-1, 3):
+    for tri in _triangles(faces):
         corners = q[tri]
         lo = np.ceil(corners.min(axis=0) - 0.5).astype(int)
         hi = np.floor(corners.max(axis=0) + 0.5).astype(int)
