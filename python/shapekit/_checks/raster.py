@@ -16,6 +16,10 @@ T = TypeVar("T")
 Shape = Tuple[int, ...]
 
 
+def _hw(shape: Shape) -> Tuple[int, int]:
+    return int(shape[0]), int(shape[1])
+
+
 def _pixels(got: np.ndarray, exp: np.ndarray) -> List[str]:
     return array_differences("pixels", got, exp)
 
@@ -45,7 +49,7 @@ def line(result: np.ndarray, shape: Shape, x0: int, y0: int, x1: int, y1: int, a
     return verify(
         "raster.line",
         result,
-        lambda: _reference.clip(_line(algorithm)(x0, y0, x1, y1), shape[:2]),
+        lambda: _reference.clip(_line(algorithm)(x0, y0, x1, y1), _hw(shape)),
         _pixels,
         "raster.line_length",
         _length(x0, y0, x1, y1),
@@ -154,7 +158,7 @@ def conic(out: np.ndarray, shape: Shape, xc: int, yc: int, rx: int, ry: int, fil
         verify(
             operation,
             out,
-            lambda: _reference.clip(outline(), shape[:2]),
+            lambda: _reference.clip(outline(), _hw(shape)),
             _pixels,
             "raster.conic_radius",
             rx + ry,
@@ -169,7 +173,7 @@ def polygon_mask(mask: np.ndarray, parts: Sequence[np.ndarray], rule: str, n_poi
     return verify(
         "raster.polygon_mask",
         mask,
-        lambda: _reference.polygon_mask(mask.shape, parts, rule),
+        lambda: _reference.polygon_mask(_hw(mask.shape), parts, rule),
         lambda got, exp: array_differences("mask", got, exp),
         "raster.polygon_corners",
         n_points,
@@ -183,7 +187,7 @@ def polygon(painted: int, shape: Shape, parts: Sequence[np.ndarray], rule: str, 
     ):
         from ..raster import polygon_mask as checked_mask
 
-        checked_mask(shape[:2], parts, rule=rule)
+        checked_mask(_hw(shape), parts, rule=rule)
     return painted
 
 
