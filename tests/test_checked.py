@@ -201,3 +201,212 @@ def test_references_import_numpy_alone():
         print(len(names))
     """)
     assert int(out) >= 17
+
+
+def _flock():
+    from shapekit import animate
+
+    rng = np.random.default_rng(0)
+    return animate.Flock(rng.uniform(-5, 5, (40, 3)), rng.normal(size=(40, 3)))
+
+
+def _skin():
+    from shapekit import animate
+
+    mesh = shapekit.Mesh(*icosphere(1))
+    one = np.ones((mesh.n_vertices, 1))
+    animate.skin(mesh, one.astype(np.int32), one, np.tile(np.eye(4), (2, 1, 1)), np.tile(np.eye(4), (2, 1, 1)))
+
+
+def _warp():
+    from shapekit import animate
+
+    image = np.random.default_rng(0).uniform(size=(12, 16)).astype(np.float32)
+    lines = np.array([[[2.0, 2.0], [10.0, 3.0]]])
+    animate.warp_image(image, lines, lines + 1.0)
+
+
+def _particles():
+    from shapekit import animate
+
+    rng = np.random.default_rng(0)
+    animate.ParticleSystem(rng.normal(size=(10, 3)), rng.normal(size=(10, 3))).accelerations()
+
+
+def _camera():
+    return shapekit.rendering.Camera(position=(0.5, 1.0, 3.0), target=(0, 0, 0), width=24, height=20)
+
+
+def _rasterize(algorithm):
+    mesh = shapekit.Mesh(*icosphere(1))
+    tris = mesh.face_indices.reshape(-1, 3)
+    colours = np.tile(np.float32([0.8, 0.4, 0.2, 0.7]), (mesh.n_vertices, 1))
+    shapekit.rendering.rasterize(_camera(), mesh.vertices, tris, None, colours, algorithm=algorithm)
+
+
+def _cloud():
+    from shapekit.pointcloud import PointCloud
+
+    return PointCloud(np.random.default_rng(0).normal(size=(300, 3)) * [1.0, 1.0, 0.05])
+
+
+# (call, operation its check counts, the limit that skips it or None): every area's check
+COUNTED = {
+    "graph.edges": (lambda: shapekit.graph.edges(shapekit.Mesh(*icosphere(1))), "graph.edges", None),
+    "graph.shortest_path": (
+        lambda: shapekit.graph.shortest_path(shapekit.Mesh(*icosphere(1)), 0, 5),
+        "graph.shortest_path",
+        None,
+    ),
+    "graph.distances": (lambda: shapekit.graph.distances(shapekit.Mesh(*icosphere(1)), 0), "graph.distances", None),
+    "graph.components": (lambda: shapekit.graph.components(shapekit.Mesh(*icosphere(1))), "graph.components", None),
+    "animate.warp_image": (_warp, "warp_image", None),
+    "animate.skin": (_skin, "skin", None),
+    "animate.particles": (_particles, "ParticleSystem.accelerations", None),
+    "animate.flock": (lambda: _flock().steering(), "Flock.steering", "flock.agents"),
+    "fractals.koch": (lambda: shapekit.fractals.koch_curve(2), "fractals.koch", "fractals.elements"),
+    "fractals.chaos_game": (
+        lambda: shapekit.fractals.chaos_game(shapekit.fractals.SIERPINSKI_IFS, 100),
+        "fractals.chaos_game",
+        "fractals.chaos_points",
+    ),
+    "fractals.pyramid_subdivision": (
+        lambda: shapekit.fractals.pyramid_subdivision(1),
+        "fractals.pyramid_subdivision",
+        "fractals.elements",
+    ),
+    "fractals.box_counting": (
+        lambda: shapekit.fractals.box_counting(np.random.default_rng(0).uniform(size=(50, 2))),
+        "fractals.box_counting",
+        "fractals.elements",
+    ),
+    "pointcloud.knn": (lambda: _cloud().knn(4), "PointCloud.knn", "pointcloud.pairs"),
+    "pointcloud.radius_neighbors": (
+        lambda: _cloud().radius_neighbors(0.3),
+        "PointCloud.radius_neighbors",
+        "pointcloud.pairs",
+    ),
+    "pointcloud.normals": (
+        lambda: _cloud().estimate_normals(8),
+        "PointCloud.estimate_normals(pca)",
+        "pointcloud.points",
+    ),
+    "pointcloud.orient": (
+        lambda: _cloud().estimate_normals(8).orient_normals(8),
+        "PointCloud.orient_normals",
+        "pointcloud.points",
+    ),
+    "subdivision": (lambda: shapekit.subdivide(shapekit.Mesh(*icosphere(1)), "loop"), "subdivide('loop')", None),
+    "subdivision.extra": (
+        lambda: shapekit.subdivide(shapekit.Mesh(*icosphere(1)), "midpoint"),
+        "subdivide('midpoint')",
+        None,
+    ),
+    "repair.weld": (lambda: shapekit.repair.weld_vertices(shapekit.Mesh(*icosphere(1))), "repair.weld_vertices", None),
+    "repair.orient": (
+        lambda: shapekit.repair.orient_outward(shapekit.Mesh(*icosphere(1))),
+        "repair.orient_outward",
+        None,
+    ),
+    "structures.winged_edge": (
+        lambda: shapekit.structures.winged_edge(shapekit.Mesh(*icosphere(1))),
+        "structures.winged_edge",
+        None,
+    ),
+    "structures.triangle_fans": (
+        lambda: shapekit.structures.triangle_fans(shapekit.Mesh(*icosphere(1))),
+        "structures.triangle_fans",
+        None,
+    ),
+    "processing.hausdorff": (
+        lambda: shapekit.processing.hausdorff(shapekit.Mesh(*icosphere(1)), shapekit.Mesh(*icosphere(2)), samples=50),
+        "hausdorff distances",
+        "processing.pairs",
+    ),
+    "processing.smooth": (
+        lambda: shapekit.processing.smooth_laplacian(shapekit.Mesh(*icosphere(1)), 2, measure=False),
+        "laplacian smoothing",
+        None,
+    ),
+    "processing.decimate": (
+        lambda: shapekit.processing.decimate(shapekit.Mesh(*icosphere(2)), 100, measure=False),
+        "decimate",
+        None,
+    ),
+    "processing.quadric_collapses": (
+        lambda: shapekit.processing.decimate(shapekit.Mesh(*icosphere(2)), 100, measure=False),
+        "quadric collapses",
+        "processing.collapse_faces",
+    ),
+    "rendering.rasterize": (lambda: _rasterize("zbuffer"), "render.rasterize (zbuffer)", "rendering.pixels"),
+    "rendering.abuffer": (lambda: _rasterize("abuffer"), "render A-buffer colours", "rendering.triangles"),
+    "rendering.bsp": (
+        lambda: shapekit.rendering.BSPTree(shapekit.Mesh(*icosphere(1))).rasterize(_camera()),
+        "render BSP tree",
+        "rendering.triangles",
+    ),
+    "rendering.shade_image": (
+        lambda: shapekit.rendering.render_mesh(shapekit.Mesh(*icosphere(1)), _camera()),
+        "render shade_image",
+        "rendering.pixels",
+    ),
+    "raster.line_pixels": (
+        lambda: shapekit.raster.line_pixels((0, 0), (30, 7)),
+        "raster.line_pixels",
+        "raster.line_length",
+    ),
+    "raster.lines": (
+        lambda: shapekit.raster.lines(np.zeros((20, 30), np.uint8), [[0, 0, 29, 19], [3, 15, 20, 2]], 255),
+        "raster.lines",
+        "raster.segments",
+    ),
+    "raster.aa_line": (
+        lambda: shapekit.raster.aa_line(np.zeros((20, 30)), (0.5, 0.5), (28.2, 17.9), 1.0),
+        "raster.aa_line",
+        "raster.coordinates",
+    ),
+    "raster.circle": (
+        lambda: shapekit.raster.circle(np.zeros((30, 30), np.uint8), (15, 15), 9, 255, filled=True),
+        "raster.filled",
+        "raster.conic_radius",
+    ),
+    "raster.polygon": (
+        lambda: shapekit.raster.polygon(np.zeros((30, 30), np.uint8), [[2, 2], [27, 5], [12, 26]], 255),
+        "raster.polygon_mask",
+        "raster.polygon_corners",
+    ),
+    "raster.fill": (
+        lambda: shapekit.raster.flood_fill(np.zeros((20, 30), np.uint8), (3, 3), 255),
+        "raster.fill",
+        "raster.pixels",
+    ),
+    "octree.morton": (lambda: shapekit.octree.morton([[1, 2, 3], [4, 5, 6]]), "octree.morton", None),
+    "octree.from_points": (
+        lambda: shapekit.octree.from_points(np.random.default_rng(0).uniform(size=(100, 3)), 4),
+        "octree.from_points",
+        "octree.cells",
+    ),
+    "octree.contains": (
+        lambda: shapekit.octree.from_points(np.random.default_rng(0).uniform(size=(100, 3)), 4).contains([[0.5] * 3]),
+        "octree.contains",
+        "octree.cells",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(COUNTED))
+def test_each_area_counts_its_check_and_a_call_over_its_limit_as_skipped(case, monkeypatch):
+    call, operation, limit = COUNTED[case]
+    reset_counts()
+    with checked():
+        call()
+    assert counts()[operation].checked >= 1, counts()
+    assert counts()[operation].n_skipped == 0, counts()
+    if limit is None:
+        return
+    monkeypatch.setitem(checked_mode.LIMITS, limit, Limit(0, LIMITS[limit].unit, "test"))
+    reset_counts()
+    with checked():
+        call()
+    assert counts()[operation] == Counts(checked=0, skipped={limit: counts()[operation].skipped[limit]}), counts()
+    assert counts()[operation].skipped[limit] >= 1

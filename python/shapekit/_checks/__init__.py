@@ -12,9 +12,47 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from . import csg, curves, mesh, polygons, rays, surfaces, volume
+    from . import (
+        animate,
+        csg,
+        curves,
+        fractals,
+        graph,
+        mesh,
+        octree,
+        pointcloud,
+        polygons,
+        processing,
+        raster,
+        rays,
+        rendering,
+        repair,
+        structures,
+        subdivision,
+        surfaces,
+        volume,
+    )
 
-__all__ = ["csg", "curves", "mesh", "polygons", "rays", "surfaces", "volume"]
+__all__ = [
+    "animate",
+    "csg",
+    "curves",
+    "fractals",
+    "graph",
+    "mesh",
+    "octree",
+    "pointcloud",
+    "polygons",
+    "processing",
+    "raster",
+    "rays",
+    "rendering",
+    "repair",
+    "structures",
+    "subdivision",
+    "surfaces",
+    "volume",
+]
 
 
 def __getattr__(name: str) -> ModuleType:
