@@ -81,7 +81,7 @@ def screened_poisson(result: Any, cloud: Any, settings: Dict[str, Any]) -> Any:
     recomputed in C++ at depth at most 4, against the reference's dense numpy solve at that
     depth."""
     if within("reconstruct(poisson, screened)", "pointcloud.points", len(cloud)):
-        coarse = dict(settings, depth=min(settings["depth"], 4))
+        coarse: Dict[str, Any] = dict(settings, depth=min(settings["depth"], 4))
         verify(
             "reconstruct(poisson, screened)",
             _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
