@@ -153,7 +153,9 @@ def _oriented_scan(mesh, seed, n=30000):
 
 
 # Closed genus-0 scans with thin parts: armadillo's ears, fingers and claws, the horse's legs
-# and ears, where k-NN neighbourhoods reach across the part and PCA normals turn sideways.
+# and ears, where k-NN neighbourhoods reach across the part and PCA normals turn sideways. More
+# meshes and seeds: benchmarks/cases_pointcloud.py (make bench).
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["armadillo.obj", "horse_quad.obj"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_default_orientation_of_thin_parts_reconstructs_the_source(name, seed):
@@ -178,6 +180,79 @@ def test_orientation_is_outward_where_the_highest_normal_is_sideways():
     assert abs(oriented.normals[top, 2]) < 0.3
     assert outward > 0.998
     assert oriented.reconstruct("poisson").topology().signed_volume > 0
+
+
+def _turning(direction):
+    """A 4 x 4 transform whose rotation takes +z to the unit ``direction``."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, direction)
+    out = np.eye(4)
+    if np.linalg.norm(axis) < 1e-12:
+        out[:3, :3] = np.eye(3) if direction @ z > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        out[:3, :3] = _rotation(axis / np.linalg.norm(axis) * math.acos(np.clip(direction @ z, -1, 1)))
+    return out
+
+
+def _urchin(radius=0.1, length=1.6):
+    """A unit sphere with six thin cones along the axes, their tips at 2.1 from the centre."""
+    from shapekit import csg
+    from shapekit.primitives import cone
+
+    solid = icosphere(4)
+    for direction in np.vstack([np.eye(3), -np.eye(3)]):
+        place = _turning(direction)
+        place[:3, 3] = direction * (length / 2 + 0.5)
+        solid = csg.union(solid, cone(radius, length, 24, transform=place))
+    return solid
+
+
+def test_orientation_is_outward_where_every_extreme_is_a_thin_tip():
+    # Every direction's farthest points lie on a cone's tip, where PCA normals turn sideways: the
+    # extreme points' vote alone wound seeds 1 and 2 inward (1.4 % and 1.3 % outward). The
+    # enclosed volume, to which every point contributes, decides first.
+    mesh = _urchin()
+    for seed in range(4):
+        oriented, outward = _oriented_scan(mesh, seed, n=10000)
+        assert outward > 0.98  # measured 0.985 to 0.989; the rest at the tips, sideways
+        assert oriented.reconstruct("poisson", depth=7).topology().signed_volume > 0
+
+
+def _thin_shapes():
+    from shapekit.primitives import box, torus
+
+    return {
+        "plate 1 x 1 x 0.03": box((1.0, 1.0, 0.03), resolution=8),
+        "torus with a tube of radius 0.06": torus(1.0, 0.06, 64),
+    }
+
+
+@pytest.mark.parametrize("name", sorted(_thin_shapes()))
+def test_default_orientation_of_generated_thin_shapes_reconstructs_them(name):
+    # Thin parts where neighbourhoods span both sides: each sampling's oriented normals
+    # reconstruct the source's genus in one closed, outward component, as the true normals do.
+    mesh = _thin_shapes()[name]
+    source = mesh.topology()
+    for seed in range(2):
+        oriented, outward = _oriented_scan(mesh, seed)
+        assert outward > 0.999
+        topo = oriented.reconstruct("poisson").topology()
+        assert (topo.genus, topo.n_components, topo.is_closed) == (source.genus, 1, True)
+        assert topo.signed_volume > 0
+
+
+@pytest.mark.parametrize("method", ["pca", "jet"])
+def test_normals_and_orientation_from_one_search_equal_the_two_calls(method):
+    cloud = pointcloud.sample_mesh(_thin_shapes()["torus with a tube of radius 0.06"], 8000, seed=3)
+    two_calls = cloud.estimate_normals(12, method).orient_normals(12).normals
+    one_search = cloud.estimate_normals(12, method, orient=True).normals
+    assert np.array_equal(one_search, two_calls)
+    with shapekit.checked():  # compared with the numpy reference (3000 points)
+        small = cloud.select(np.arange(3000))
+        assert np.array_equal(
+            small.estimate_normals(12, method, orient=True).normals,
+            small.estimate_normals(12, method).orient_normals(12).normals,
+        )
 
 
 def test_orientation_of_open_sheets_points_up():

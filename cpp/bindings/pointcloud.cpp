@@ -96,6 +96,12 @@ void bind_pointcloud(py::module_& m) {
           },
           py::arg("k"), py::arg("degree"))
       .def(
+          "oriented_normals",
+          [](const PyKdTree& t, std::size_t k, int degree) {
+            return to_numpy_rows(without_gil([&] { return pointcloud::oriented_normals(*t.tree, k, degree); }), 3);
+          },
+          py::arg("k"), py::arg("degree"))
+      .def(
           "orient_normals_mst",
           [](const PyKdTree& t, const PointArray& normals, std::size_t k) {
             std::vector<double> n = copy_normals(normals, t.tree->size());

@@ -80,23 +80,51 @@ void neighbourhood_frame(const double* xyz, const Index* idx, std::size_t k, Eig
   frame = solver.eigenvectors();
 }
 
+// Each point's `width` nearest points, itself first: n x width indices and squared distances.
+struct KnnGraph {
+  std::size_t width = 0;
+  std::vector<Index> indices;
+  std::vector<double> d2;
+};
+
+KnnGraph knn_graph(const KdTree& tree, std::size_t width) {
+  KnnGraph g;
+  g.width = width;
+  g.indices.resize(tree.size() * width);
+  g.d2.resize(tree.size() * width);
+  parallel_rows(
+      tree.size(),
+      [&](std::size_t i) { tree.knn_one(tree.points() + 3 * i, width, g.indices.data() + i * width, g.d2.data() + i * width); },
+      tree.leaf_order());
+  return g;
+}
+
 // Calls fit(i, idx, d2, frame, scratch) for every point i (in the tree's leaf order, threaded)
-// with its k nearest neighbours, their squared distances and their PCA frame; scratch is one
-// make_scratch() per task. O(n k log n).
+// with its k nearest neighbours (pointers to k entries), their squared distances and their PCA
+// frame; scratch is one make_scratch() per task. With `keep`, the search finds keep->width >= k
+// neighbours and stores them there, for the orientation to reuse. O(n k log n).
 template <class MakeScratch, class Fit>
-void for_each_neighbourhood(const KdTree& tree, std::size_t k, MakeScratch&& make_scratch, Fit&& fit) {
+void for_each_neighbourhood(const KdTree& tree, std::size_t k, MakeScratch&& make_scratch, Fit&& fit,
+                            KnnGraph* keep = nullptr) {
   const double* xyz = tree.points();
+  const std::size_t width = keep ? keep->width : k;
+  if (keep) {
+    keep->indices.resize(tree.size() * width);
+    keep->d2.resize(tree.size() * width);
+  }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tree.size(), kGrain), [&](const auto& r) {
-    std::vector<Index> idx(k);
-    std::vector<double> d2(k);
+    std::vector<Index> own_idx(keep ? 0 : k);
+    std::vector<double> own_d2(keep ? 0 : k);
     Eigen::Vector3d mean;
     Eigen::Matrix3d frame;
     auto scratch = make_scratch();
     for (std::size_t p = r.begin(); p < r.end(); ++p) {
       const std::size_t i = tree.leaf_order()[p];
-      tree.knn_one(xyz + 3 * i, k, idx.data(), d2.data());
-      neighbourhood_frame(xyz, idx.data(), k, mean, frame);
-      fit(i, idx, d2, frame, scratch);
+      Index* idx = keep ? keep->indices.data() + i * width : own_idx.data();
+      double* d2 = keep ? keep->d2.data() + i * width : own_d2.data();
+      tree.knn_one(xyz + 3 * i, width, idx, d2);
+      neighbourhood_frame(xyz, idx, k, mean, frame);
+      fit(i, static_cast<const Index*>(idx), static_cast<const double*>(d2), frame, scratch);
     }
   });
 }
@@ -180,20 +208,21 @@ RadiusResult KdTree::radius(const double* queries, std::size_t n_queries, double
   return out;
 }
 
-std::vector<double> normals_pca(const KdTree& tree, std::size_t k) {
+namespace {
+
+std::vector<double> pca_normals(const KdTree& tree, std::size_t k, KnnGraph* keep) {
   const std::size_t n = tree.size();
   check_k(k, n, "PCA normals");
   if (k < 3) throw InvalidInput("PCA normals need k >= 3 neighbours, got " + std::to_string(k));
   std::vector<double> normals(3 * n);
   for_each_neighbourhood(tree, k, [] { return 0; },
-                         [&](std::size_t i, const std::vector<Index>&, const std::vector<double>&,
-                             const Eigen::Matrix3d& frame, int&) {
+                         [&](std::size_t i, const Index*, const double*, const Eigen::Matrix3d& frame, int&) {
                            Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = frame.col(0).normalized();
-                         });
+                         }, keep);
   return normals;
 }
 
-std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree) {
+std::vector<double> jet_normals(const KdTree& tree, std::size_t k, int degree, KnnGraph* keep) {
   const std::size_t n = tree.size();
   if (degree < 1 || degree > 4) throw InvalidInput("jet degree must be 1 to 4, got " + std::to_string(degree));
   const std::size_t n_coeffs = static_cast<std::size_t>((degree + 1) * (degree + 2) / 2);
@@ -210,15 +239,15 @@ std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree) {
   auto make_fit = [&] {
     return Fit{Eigen::VectorXd(n_coeffs), Eigen::VectorXd(n_coeffs), Eigen::MatrixXd(n_coeffs, n_coeffs)};
   };
-  for_each_neighbourhood(tree, k, make_fit, [&](std::size_t i, const std::vector<Index>& idx,
-                                                const std::vector<double>& d2, const Eigen::Matrix3d& frame, Fit& fit) {
+  for_each_neighbourhood(tree, k, make_fit, [&](std::size_t i, const Index* idx, const double* d2,
+                                                const Eigen::Matrix3d& frame, Fit& fit) {
       auto& [monomials, rhs, normal_matrix] = fit;
       // Height field h(x, y) over the tangent plane through the point itself (frame columns 2
       // and 1 span the plane, column 0 is the height axis), in units of the neighbourhood radius
       // so that the normal equations stay well conditioned. Monomials x^a y^b ordered by total
       // degree: 1, x, y, x^2, xy, y^2, ...
       const Eigen::Vector3d origin = Eigen::Map<const Eigen::Vector3d>(xyz + 3 * i);
-      const double radius = std::sqrt(*std::max_element(d2.begin(), d2.end()));
+      const double radius = std::sqrt(*std::max_element(d2, d2 + k));
       const double inv = radius > 0 ? 1.0 / radius : 1.0;
       normal_matrix.setZero();
       rhs.setZero();
@@ -243,11 +272,9 @@ std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree) {
       const Eigen::Vector3d local_normal =
           coeffs.allFinite() ? Eigen::Vector3d(1.0, -coeffs[2], -coeffs[1]) : Eigen::Vector3d(1.0, 0.0, 0.0);
       Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = (frame * local_normal).normalized();
-  });
+  }, keep);
   return normals;
 }
-
-namespace {
 
 // How well the normals of v and w agree as samples of one smooth surface: the normal at v
 // mirrored in the plane that bisects the edge v-w (what a circular arc through both points
@@ -337,32 +364,40 @@ std::pair<double, double> outward_vote(const double* xyz, const double* normals,
   return sum;
 }
 
-}  // namespace
+// The enclosed-volume vote of one connected part: sum over its points of (p - c) . n x
+// spacing^2 (c the part's centroid, spacing^2 standing for the area a point samples), which is
+// 3 x the volume the oriented samples enclose (the divergence theorem), positive when they point
+// outward; every point votes, so flipped clusters and sideways normals at tips sway it little.
+// Returns the vote and the sum of the terms' magnitudes.
+std::pair<double, double> volume_vote(const double* xyz, const double* normals, const double* spacing,
+                                      const std::vector<Index>& members) {
+  double c[3] = {0.0, 0.0, 0.0};
+  for (Index i : members)
+    for (int d = 0; d < 3; ++d) c[d] += xyz[3 * static_cast<std::size_t>(i) + d];
+  for (double& x : c) x /= static_cast<double>(members.size());
+  std::pair<double, double> sum{0.0, 0.0};
+  for (Index m : members) {
+    const auto i = static_cast<std::size_t>(m);
+    double term = 0;
+    for (int d = 0; d < 3; ++d) term += (xyz[3 * i + d] - c[d]) * normals[3 * i + d];
+    term *= spacing[i] * spacing[i];
+    sum.first += term;
+    sum.second += std::fabs(term);
+  }
+  return sum;
+}
 
-std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t k) {
+
+// orient_normals_mst on the k-NN graph of its points (rows of k = min(k + 1, n) points, each
+// itself first), which it consumes.
+std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn) {
   const std::size_t n = tree.size();
-  for (std::size_t i = 0; i < 3 * n; ++i)
-    if (!std::isfinite(normals[i]))
-      throw InvalidInput("normal " + std::to_string(i / 3) + " has a non-finite value " + io_detail::format_double(normals[i]));
-  if (n == 1) {
-    const bool flip = normals[2] < 0;
-    if (flip) for (int d = 0; d < 3; ++d) normals[d] = -normals[d];
-    return flip ? 1 : 0;
-  }
-  k = std::min(k + 1, n);  // +1: each point finds itself first
+  const std::size_t k = knn.width;
   const double* xyz = tree.points();
-  std::vector<Index> graph(n * k);
+  std::vector<Index> graph = std::move(knn.indices);
   std::vector<double> spacing(n);
-  {
-    std::vector<double> d2(n * k);
-    parallel_rows(
-        n,
-        [&](std::size_t i) {
-          tree.knn_one(xyz + 3 * i, k, graph.data() + i * k, d2.data() + i * k);
-          spacing[i] = std::sqrt(d2[i * k + k / 2]);  // the median neighbour's distance
-        },
-        tree.leaf_order());
-  }
+  for (std::size_t i = 0; i < n; ++i) spacing[i] = std::sqrt(knn.d2[i * k + k / 2]);  // the median neighbour's distance
+  knn.d2 = {};
   // Edge weights (Hoppe et al.'s 1 - |n_v . n_w|, with the mirrored agreement above in place
   // of n_v . n_w): strong evidence first. Edges along the normals (|n . e| large) are penalised
   // by that amount: on noisy samples of a flat part they join points stacked along the normal,
@@ -478,17 +513,50 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
         stack.push_back(static_cast<Index>(w));
       }
     }
-    // The global sign of the tree: outward by the vote of its extreme points; where that is
-    // undecided (an open, flat or saddle-like sheet: less than a fifth of the votes' weight in
-    // the lead), so that the mean normal points up (+z), then outward by any margin.
-    const auto [vote, weight] = outward_vote(xyz, normals, members);
+    // The global sign of the tree, by three votes in turn, each deciding where its lead is at
+    // least a fifth of its weight: the enclosed volume (every point's), the extreme points'
+    // (the hull's) and the mean normal up (+z; open, flat or saddle-like sheets), then the
+    // extreme points' by any margin.
+    const auto [vote, weight] = outward_vote(xyz, normals, members);  // sorts the members
+    const auto [volume, volume_weight] = volume_vote(xyz, normals, spacing.data(), members);
     double up = 0;
     for (Index i : members) up += normals[3 * static_cast<std::size_t>(i) + 2];
-    const bool inward = std::fabs(vote) > 0.2 * weight || up == 0 ? vote < 0 : up < 0;
+    const bool inward = std::fabs(volume) > 0.2 * volume_weight ? volume < 0
+                        : std::fabs(vote) > 0.2 * weight || up == 0 ? vote < 0
+                                                                    : up < 0;
     if (inward)
       for (Index i : members) flip(static_cast<std::size_t>(i));
   }
   return static_cast<std::size_t>(std::count(negated.begin(), negated.end(), 1));
+}
+
+}  // namespace
+
+std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t k) {
+  const std::size_t n = tree.size();
+  for (std::size_t i = 0; i < 3 * n; ++i)
+    if (!std::isfinite(normals[i]))
+      throw InvalidInput("normal " + std::to_string(i / 3) + " has a non-finite value " + io_detail::format_double(normals[i]));
+  if (n == 1) {
+    const bool flip = normals[2] < 0;
+    if (flip) for (int d = 0; d < 3; ++d) normals[d] = -normals[d];
+    return flip ? 1 : 0;
+  }
+  return orient_on_graph(tree, normals, knn_graph(tree, std::min(k + 1, n)));  // +1: each point finds itself first
+}
+
+std::vector<double> normals_pca(const KdTree& tree, std::size_t k) { return pca_normals(tree, k, nullptr); }
+
+std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree) {
+  return jet_normals(tree, k, degree, nullptr);
+}
+
+std::vector<double> oriented_normals(const KdTree& tree, std::size_t k, int degree) {
+  KnnGraph knn;
+  knn.width = std::min(k + 1, tree.size());
+  std::vector<double> normals = degree == 0 ? pca_normals(tree, k, &knn) : jet_normals(tree, k, degree, &knn);
+  orient_on_graph(tree, normals.data(), std::move(knn));
+  return normals;
 }
 
 std::size_t orient_normals_towards(const double* xyz, std::size_t n, double* normals, const double viewpoint[3]) {

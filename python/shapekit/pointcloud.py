@@ -187,16 +187,31 @@ class PointCloud:
         return csr, distances
 
     # ---------------------------------------------------------------- normals
-    def estimate_normals(self, k: int = 16, method: NormalEstimation = "pca", degree: int = 2) -> "PointCloud":
+    def estimate_normals(
+        self, k: int = 16, method: NormalEstimation = "pca", degree: int = 2, orient: bool = False
+    ) -> "PointCloud":
         """A copy with unit normals estimated from each point's ``k`` nearest neighbours (itself
         included): ``"pca"``, the direction of least variance, or ``"jet"``, the normal of a
         least-squares height polynomial of ``degree`` (1 to 4) in the PCA frame (more accurate on
-        curved surfaces; needs k >= (degree + 1)(degree + 2) / 2). Signs are arbitrary: see
-        :meth:`orient_normals`. O(n k log n), threaded."""
+        curved surfaces; needs k >= (degree + 1)(degree + 2) / 2). Signs are arbitrary unless
+        ``orient=True``, which orients them as :meth:`orient_normals` with the same ``k`` does,
+        from the same k-NN search (the same normals as the two calls, in less time). O(n k log n),
+        threaded."""
         k = _positive_int(k, "k")
         self._require_points("estimate_normals")
         tree = self._kdtree()
-        if method == "pca":
+        if method not in ("pca", "jet"):
+            raise ValueError(f"method must be 'pca' or 'jet', got {method!r}")
+        if orient:
+            normals = tree.oriented_normals(k, 0 if method == "pca" else int(degree))
+            if len(self) <= _CHECK_POINTS and is_checked():
+                verify(
+                    f"PointCloud.estimate_normals({method}, orient=True)",
+                    normals,
+                    lambda: self.estimate_normals(k, method, degree).orient_normals(k).normals,
+                    _reference.orientation_differences,
+                )
+        elif method == "pca":
             normals = tree.normals_pca(k)
             if len(self) <= _CHECK_POINTS and is_checked():
                 verify(
@@ -214,8 +229,6 @@ class PointCloud:
                     lambda: _reference.jet_normals(self._points, k, int(degree)),
                     _reference.normal_differences,
                 )
-        else:
-            raise ValueError(f"method must be 'pca' or 'jet', got {method!r}")
         out = self.with_normals(normals)
         out._tree = self._tree
         return out
@@ -227,12 +240,16 @@ class PointCloud:
         direction) compares n_j with n_i mirrored as on a circular arc through both points, so
         that the two sides of a thin part come out opposite; edges longer than 1.5 times the
         points' median neighbour distance join only what shorter ones leave apart. Each
-        connected part is then turned outward by a vote of the points farthest along 26
-        directions (the cube's faces, edges and corners; an outward normal points away from the
-        part there), or, where that vote is undecided (open sheets), so that its mean normal
-        points up (+z); scans of closed objects so end up pointing outward. O(n k log n),
-        threaded but for the walk. With ``viewpoint`` (3,): every normal turned to face it (a
-        scanner's position)."""
+        connected part is then turned outward by the first of three votes whose lead is at
+        least a fifth of its weight: the volume its points enclose (the sum of (p - centroid) .
+        n times the squared point spacing, positive for outward normals of a closed surface, to
+        which every point contributes), the points farthest along 26 directions (the cube's
+        faces, edges and corners; an outward normal points away from the part there), and, for
+        open sheets, its mean normal up (+z); scans of closed objects so end up pointing outward
+        even where their extremes are thin tips with sideways normals. O(n k log n), threaded
+        but for the walk. :meth:`estimate_normals` with ``orient=True`` does both steps from one
+        k-NN search. With ``viewpoint`` (3,): every normal turned to face it (a scanner's
+        position)."""
         if self._normals is None:
             raise ValueError("orient_normals: the cloud has no normals; call estimate_normals first")
         self._require_points("orient_normals")

@@ -72,10 +72,15 @@ std::vector<double> normals_jet(const KdTree& tree, std::size_t k, int degree);
 // al.) weighted by 1 - |n_i . n_j - 2 (n_i . e)(n_j . e)| (n_i mirrored as on an arc through
 // both points, e the unit edge) plus the edge's mean |n . e|, edges longer than 1.5 x the
 // points' median neighbour distance last; then turns each connected component outward by the
-// vote of its points farthest along the 26 cube directions (or, where that is undecided, its
-// mean normal up, +z), so closed scans come out pointing outward. Returns how many normals
-// were flipped. O(n k log n).
+// first decided of three votes: the volume its points enclose (sum of (p - centroid) . n x
+// spacing^2), its points farthest along the 26 cube directions, its mean normal up (+z), so
+// closed scans come out pointing outward. Returns how many normals were flipped. O(n k log n).
 std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t k);
+
+// normals_pca (degree 0) or normals_jet (degree 1..4) oriented by orient_normals_mst with the
+// same k, from one k-NN search (k + 1 neighbours: the first k fit the normals, all of them are
+// the orientation's graph); the same normals as the two calls.
+std::vector<double> oriented_normals(const KdTree& tree, std::size_t k, int degree);
 
 // Flips normals to face the viewpoint: n . (viewpoint - p) >= 0. Returns how many flipped.
 std::size_t orient_normals_towards(const double* xyz, std::size_t n, double* normals, const double viewpoint[3]);

@@ -112,9 +112,10 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
     MST), as the C++ code: edge weight 1 - |a| + mean |n . e| (a the mirrored agreement, e the
     unit edge), plus 3 for edges longer than 1.5 x the shorter median-neighbour distance of
     their ends; each tree walked from its lowest-numbered point, each normal turned to agree
-    with its parent's (a >= 0); then each tree turned outward by the vote of its points farthest
-    along the 26 cube directions, or, where that vote is undecided (its lead below a fifth of
-    its weight), so that its mean normal points up."""
+    with its parent's (a >= 0); then each tree turned outward by the first decided of three
+    votes (a lead of at least a fifth of the vote's weight): the enclosed volume, the sum of
+    (p - centroid) . n x spacing^2 over its points; its points farthest along the 26 cube
+    directions; its mean normal up; else by the second vote's sign."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
 
@@ -151,8 +152,13 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
             outward = u[0] * m[pick, 0] + u[1] * m[pick, 1] + u[2] * m[pick, 2]
             vote += outward.sum()
             weight_sum += np.abs(outward).sum()
+        term = ((p - p.mean(axis=0)) * m).sum(axis=1) * spacing[members] ** 2
+        volume, volume_weight = term.sum(), np.abs(term).sum()
         up = m[:, 2].sum()
-        inward = vote < 0 if abs(vote) > 0.2 * weight_sum or up == 0 else up < 0
+        if abs(volume) > 0.2 * volume_weight:
+            inward = volume < 0
+        else:
+            inward = vote < 0 if abs(vote) > 0.2 * weight_sum or up == 0 else up < 0
         if inward:
             normals[members] = -normals[members]
     return normals
