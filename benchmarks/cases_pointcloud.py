@@ -11,9 +11,13 @@ Poisson reconstruction (solver="cgal", marching cubes on voxels of the point spa
 second line; quality: Hausdorff and mean distance to the source mesh as a fraction of its
 bounding-box diagonal. Orientation: the default MST orientation of 30k uniform samples of
 closed genus-0 scans with thin parts (armadillo, horse) against Open3D's
-orient_normals_consistent_tangent_plane on the same normals, and the corpus: on every sampling
-seed (2 in quick mode, 10 in full) the fraction of normals pointing outward (as their faces)
-and whether screened Poisson reconstructs the source's genus in one component.
+orient_normals_consistent_tangent_plane on the same normals, normals and orientation from one
+k-NN search (estimate_normals(orient=True)) against Open3D's estimate_normals and
+orient_normals_consistent_tangent_plane, and the corpus: on every sampling seed (2 in quick
+mode, 10 in full) of armadillo and horse (full mode also homer, bunny, fandisk, spot, meshes
+whose true normals reconstruct right at 30k points, and a generated sphere with six thin cones)
+the fraction of normals pointing outward (as their faces) and whether screened Poisson
+reconstructs the source's genus in one outward component.
 """
 
 from __future__ import annotations
@@ -56,19 +60,42 @@ def run(suite, quick: bool, parts=("knn", "normals", "poisson", "orientation")) 
             suite, o3d, mesh, label, 2_000 if quick else 200_000, (8,) if quick else (8, 9), k, with_cgal=not quick
         )
     if "orientation" in parts:
-        _orientation_case(suite, o3d, range(2) if quick else range(10), k)
+        _orientation_case(suite, o3d, range(2) if quick else range(10), k, quick)
 
 
-def _orientation_case(suite, o3d, seeds, k, n=30_000):
+def _spiked_sphere():
+    """A unit sphere with six cones of base radius 0.1 along the axes, tips at 2.1: every
+    direction's extreme points lie on a thin tip."""
+    from shapekit import csg
+    from shapekit.primitives import cone
+
+    solid = icosphere(4)
+    for direction in np.vstack([np.eye(3), -np.eye(3)]):
+        place = np.eye(4)
+        if direction[2] < 0:  # the half turn about x
+            place[:3, :3] = np.diag([1.0, -1.0, -1.0])
+        else:  # the rotation taking +z to direction: I + K + K^2 / (1 + cos), K the cross product by z x d
+            x, y, _ = np.cross([0.0, 0.0, 1.0], direction)
+            cross = np.array([[0, 0, y], [0, 0, -x], [-y, x, 0]])
+            place[:3, :3] = np.eye(3) + cross + cross @ cross / (1 + direction[2])
+        place[:3, 3] = direction * 1.3
+        solid = csg.union(solid, cone(0.1, 1.6, 24, transform=place))
+    return solid
+
+
+def _orientation_case(suite, o3d, seeds, k, quick, n=30_000):
     names = [name for name in ("armadillo.obj", "horse_quad.obj") if (SHARED / name).is_file()]
     if not names:
         print("   orientation corpus: ../shared absent, skipped")
         return
+    if not quick:
+        extra = ("homer.obj", "bunny.off", "fandisk.obj", "spot_triangulated.obj")
+        names += [name for name in extra if (SHARED / name).is_file()]
     right = total = 0
-    for name in names:
+    for name in names[:2]:
         mesh = shapekit.load(SHARED / name)
-        genus = mesh.topology().genus
-        cloud = pointcloud.sample_mesh(mesh, n, seed=0).estimate_normals(k)
+        raw = pointcloud.sample_mesh(mesh, n, seed=0)
+        cloud = raw.estimate_normals(k)
         cloud.orient_normals(k)  # the k-d tree built once, outside the timing
 
         def o3d_orient():
@@ -77,21 +104,49 @@ def _orientation_case(suite, o3d, seeds, k, n=30_000):
             pcd.orient_normals_consistent_tangent_plane(k)
             return pcd
 
+        def o3d_estimate_and_orient():
+            pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.array(cloud.points)))
+            pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(k))
+            pcd.orient_normals_consistent_tangent_plane(k)
+            return pcd
+
         suite.case(
             f"orient normals k={k}, {mesh_label(name)} {n // 1000}k points",
             lambda: cloud.orient_normals(k),
             {"open3d consistent tangent plane": o3d_orient if o3d is not None else None},
         )
+        suite.case(
+            f"estimate + orient k={k}, {mesh_label(name)} {n // 1000}k points",
+            lambda: raw.estimate_normals(k, orient=True),
+            {"open3d estimate + consistent tangent plane": o3d_estimate_and_orient if o3d is not None else None},
+        )
+        if o3d is not None:
+            pcd = o3d_orient()
+            faces = pointcloud.sample_mesh(mesh, n, seed=0, return_faces=True)[1]
+            agree = float(((np.asarray(pcd.normals) * mesh.face_normals()[faces]).sum(axis=1) > 0).mean())
+            print(
+                f"   open3d consistent tangent plane on {mesh_label(name)} seed 0: {max(agree, 1 - agree):.4%} consistent"
+            )
+    meshes = [(mesh_label(name), shapekit.load(SHARED / name)) for name in names]
+    if not quick:
+        meshes.append(("spiked sphere", _spiked_sphere()))
+    for label, mesh in meshes:
+        genus = mesh.topology().genus
         for seed in seeds:
             sample, faces = pointcloud.sample_mesh(mesh, n, seed=seed, return_faces=True)
-            oriented = sample.estimate_normals(k).orient_normals(k)
+            oriented = sample.estimate_normals(k, orient=True)
             outward = float(((oriented.normals * mesh.face_normals()[faces]).sum(axis=1) > 0).mean())
-            topo = oriented.reconstruct("poisson").topology()
-            ok = outward > 0.998 and topo.genus == genus and topo.n_components == 1 and topo.signed_volume > 0
+            if label == "spiked sphere":  # its tips are thinner than Poisson resolves: the sign only
+                topo = oriented.reconstruct("poisson", depth=7).topology()
+                ok = outward > 0.98 and topo.signed_volume > 0
+            else:
+                topo = oriented.reconstruct("poisson").topology()
+                ok = outward > 0.998 and topo.genus == genus and topo.n_components == 1 and topo.signed_volume > 0
             right, total = right + ok, total + 1
             print(
-                f"   {mesh_label(name)} seed {seed}: {outward:.4%} outward, reconstruction genus {topo.genus} "
-                f"(source {genus}), {topo.n_components} component(s){'' if ok else '  WRONG'}"
+                f"   {label} seed {seed}: {outward:.4%} outward, reconstruction genus {topo.genus} "
+                f"(source {genus}), {topo.n_components} component(s), "
+                f"{'outward' if topo.signed_volume > 0 else 'INWARD'}{'' if ok else '  WRONG'}"
             )
     print(f"   orientation corpus: {right} of {total} samplings right (outward > 99.8 %, genus and one component)")
 
