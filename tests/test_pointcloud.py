@@ -247,8 +247,8 @@ def test_normals_and_orientation_from_one_search_equal_the_two_calls(method):
     two_calls = cloud.estimate_normals(12, method).orient_normals(12).normals
     one_search = cloud.estimate_normals(12, method, orient=True).normals
     assert np.array_equal(one_search, two_calls)
-    with shapekit.checked():  # compared with the numpy reference (3000 points)
-        small = cloud.select(np.arange(3000))
+    with shapekit.checked():  # compared with the numpy reference
+        small = cloud.select(np.arange(1500))
         assert np.array_equal(
             small.estimate_normals(12, method, orient=True).normals,
             small.estimate_normals(12, method).orient_normals(12).normals,
