@@ -64,6 +64,19 @@ def jet_normals(normals: np.ndarray, points: np.ndarray, k: int, degree: int) ->
     )
 
 
+def oriented_normals(normals: np.ndarray, cloud: Any, k: int, method: str, degree: int) -> np.ndarray:
+    """Normals estimated and oriented from one k-NN search against the estimate and the
+    orientation called in turn (each checked against the reference in its own call)."""
+    return verify(
+        f"PointCloud.estimate_normals({method}, orient=True)",
+        normals,
+        lambda: cloud.estimate_normals(k, method, degree).orient_normals(k).normals,
+        _reference.orientation_differences,
+        "pointcloud.points",
+        len(cloud),
+    )
+
+
 def orient_normals(normals: np.ndarray, points: np.ndarray, unoriented: np.ndarray, k: int) -> np.ndarray:
     """The spanning-tree orientation against the reference's walk."""
     return verify(
