@@ -83,7 +83,7 @@ nav:
       - Gallery: gallery.md
   - Tools:
       - Checked mode: checked.md
-      - Interrupting long calls: interrupts.md
+      - Interrupting long calls and progress: interrupts.md
       - Command line: cli.md
       - Batch processing: batch.md
       - Interoperability: interop.md

@@ -1,6 +1,8 @@
 // The _core extension module: every area except the GPL CGAL code (see csg.cpp).
 #include <pybind11/stl.h>
 
+#include <chrono>
+#include <memory>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -39,6 +41,53 @@ thread_local PyObject* pending_type = nullptr;
 thread_local PyObject* pending_value = nullptr;
 thread_local PyObject* pending_traceback = nullptr;
 
+void hold_pending_error() {
+  Py_XDECREF(pending_type);
+  Py_XDECREF(pending_value);
+  Py_XDECREF(pending_traceback);
+  PyErr_Fetch(&pending_type, &pending_value, &pending_traceback);
+}
+
+void drop_pending_error() {
+  Py_CLEAR(pending_type);
+  Py_CLEAR(pending_value);
+  Py_CLEAR(pending_traceback);
+}
+
+// The innermost progress scope Python opened on this thread: its callback is called from the poll,
+// on this thread with the GIL taken, at most every `interval`.
+struct ProgressHook {
+  PyObject* callback = nullptr;  // borrowed from the PythonProgress that owns the hook
+  std::shared_ptr<Progress> progress;
+  std::chrono::steady_clock::duration interval{};
+  std::chrono::steady_clock::time_point next{};
+  ProgressHook* previous = nullptr;
+};
+thread_local ProgressHook* progress_hook = nullptr;
+
+// Calls the hook's callback with the fraction done; a False result or an exception cancels the call,
+// the exception (or shapekit.errors.Cancelled) waiting for the boundary. Needs the GIL.
+void call_progress(ProgressHook& hook) {
+  const double fraction = hook.progress->fraction();
+  PyObject* value = PyFloat_FromDouble(fraction);
+  PyObject* result = value ? PyObject_CallOneArg(hook.callback, value) : nullptr;
+  Py_XDECREF(value);
+  if (result == Py_False) {
+    PyObject* errors = PyImport_ImportModule("shapekit.errors");
+    PyObject* cls = errors ? PyObject_GetAttrString(errors, "Cancelled") : nullptr;
+    PyObject* error = cls ? PyObject_CallFunction(cls, "sd", "cancelled by the progress callback", fraction) : nullptr;
+    if (error) PyErr_SetObject(cls, error);
+    Py_XDECREF(error);
+    Py_XDECREF(cls);
+    Py_XDECREF(errors);
+  }
+  if (result == nullptr || result == Py_False) {
+    hold_pending_error();
+    hook.progress->cancel();
+  }
+  Py_XDECREF(result);
+}
+
 // shapekit::interruption_point's poll: on a thread that runs Python code, take the GIL for a
 // moment and run the pending signal handlers. Python runs them on the main thread only; on other
 // threads (TBB's workers have no Python thread state) this is a no-op, and those threads stop
@@ -50,17 +99,70 @@ bool poll_python_signals() {
   if (_Py_IsFinalizing()) return false;
 #endif
   if (PyGILState_GetThisThreadState() == nullptr) return false;
+  ProgressHook* hook = progress_hook;
+  const auto now = std::chrono::steady_clock::now();
+  const bool report = hook && now >= hook->next && !hook->progress->cancelled();
   const PyGILState_STATE state = PyGILState_Ensure();
   const bool raised = PyErr_CheckSignals() != 0;
   if (raised) {
-    Py_XDECREF(pending_type);
-    Py_XDECREF(pending_value);
-    Py_XDECREF(pending_traceback);
-    PyErr_Fetch(&pending_type, &pending_value, &pending_traceback);
+    hold_pending_error();
+  } else if (report) {
+    hook->next = now + hook->interval;
+    call_progress(*hook);
   }
   PyGILState_Release(state);
   return raised;
 }
+
+// _core.ProgressScope: Python's side of a ProgressScope (see shapekit/_progress.py), entered and
+// exited on one thread around the core calls of one operation.
+class PythonProgress {
+ public:
+  PythonProgress(py::object callback, double interval) : callback_(std::move(callback)) {
+    if (!PyCallable_Check(callback_.ptr())) throw py::type_error("progress must be a callable taking a fraction");
+    if (!(interval >= 0.0 && interval <= 3600.0))
+      throw py::value_error("progress interval must be in [0, 3600] seconds, got " + std::to_string(interval));
+    hook_.callback = callback_.ptr();
+    hook_.interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(interval));
+  }
+
+  void enter() {
+    if (scope_) throw py::value_error("this progress scope is already open");
+    scope_ = std::make_unique<ProgressScope>();
+    hook_.progress = scope_->progress();
+    hook_.next = std::chrono::steady_clock::now() + hook_.interval;
+    hook_.previous = progress_hook;
+    progress_hook = &hook_;
+  }
+
+  // Closes the scope; when the operation returned normally but the callback had cancelled it
+  // (no interruption point came after), raises what the callback asked for.
+  void exit(bool failed) {
+    if (!scope_) return;
+    progress_hook = hook_.previous;
+    scope_.reset();
+    if (!hook_.progress->cancelled() || !pending_type) return;
+    if (failed) {
+      drop_pending_error();
+      return;
+    }
+    PyErr_Restore(pending_type, pending_value, pending_traceback);
+    pending_type = pending_value = pending_traceback = nullptr;
+    throw py::error_already_set();
+  }
+
+  void stage(double begin, double end) {
+    if (scope_) scope_->stage(begin, end);
+  }
+
+  double fraction() const { return hook_.progress ? hook_.progress->fraction() : 0.0; }
+
+ private:
+  py::object callback_;
+  ProgressHook hook_;
+  std::unique_ptr<ProgressScope> scope_;
+};
 
 // shapekit::Interrupted at the boundary: the exception the signal handler raised, or
 // KeyboardInterrupt when another thread of the call saw the stop first.
@@ -113,6 +215,25 @@ PYBIND11_MODULE(_core, m) {
   });
 
   set_interrupt_poll(&poll_python_signals);
+
+  py::class_<PythonProgress>(m, "ProgressScope",
+                             "Reports the fraction done of the core calls made inside it to a Python callable "
+                             "(shapekit._progress.operation; not for direct use).")
+      .def(py::init<py::object, double>(), py::arg("callback"), py::arg("interval") = 0.1)
+      .def("__enter__",
+           [](PythonProgress& p) -> PythonProgress& {
+             p.enter();
+             return p;
+           },
+           py::return_value_policy::reference)
+      .def("__exit__",
+           [](PythonProgress& p, const py::object& type, const py::object&, const py::object&) {
+             p.exit(!type.is_none());
+             return false;
+           })
+      .def("stage", &PythonProgress::stage, py::arg("begin"), py::arg("end"),
+           "The part [begin, end] of the fraction the next core calls fill.")
+      .def_property_readonly("fraction", &PythonProgress::fraction, "The fraction done so far, 0 to 1.");
 
   m.def("version", &version, "shapekit's version, as the core was built.");
   m.def("library_versions", &library_versions, "{name: version} of the libraries the core was built with.");

@@ -2,11 +2,13 @@
 // Moving C++ results into numpy without copies, and borrowing numpy inputs without copies.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <tbb/task_arena.h>
 
 #include <string>
 #include <vector>
 
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 #include "shapekit/mesh_arrays.hpp"
 #include "shapekit/types.hpp"
 
@@ -61,10 +63,13 @@ inline FaceListView face_view(const IndexArray& offsets, const IndexArray& indic
   return view;
 }
 
-// Runs fn with the GIL released; fn must not touch Python objects.
+// Runs fn with the GIL released; fn must not touch Python objects. Inside a progress scope (a
+// progress= callback) in isolation: while this thread waits for its parallel loops it runs only
+// their tasks, so that a cancel of this call never stops another thread's call whose task it took.
 template <class Fn>
 auto without_gil(Fn&& fn) {
   py::gil_scoped_release release;
+  if (progress_context().progress) return tbb::this_task_arena::isolate(fn);
   return fn();
 }
 

@@ -279,11 +279,10 @@ void bind_rays(py::module_& m) {
                if (d < 0) throw InvalidInput("lattice dimensions must be >= 0, got " + std::to_string(d));
              py::array_t<float> out({py::ssize_t(dims[0]), py::ssize_t(dims[1]), py::ssize_t(dims[2])});
              float* values = out.mutable_data();
-             {
-               py::gil_scoped_release release;
+             without_gil([&] {
                s.commit();
                s.signed_distance_lattice(origin.data(), spacing, dims.data(), shape, values);
-             }
+             });
              return out;
            },
            py::arg("origin"), py::arg("spacing"), py::arg("dims"), py::arg("shape") = 0);

@@ -133,11 +133,8 @@ void bind_subdivision(py::module_& m) {
         Args a = make_args(points, offsets, indices, scheme, levels, boundary, face_varying, triangle_rule,
                            crease_method, crease_vertices, crease_sharpness, corner_vertices, corner_sharpness, holes,
                            vertex_data, fvar_indices, fvar_values);
-        SubdivisionResult r;
-        {
-          py::gil_scoped_release release;
-          r = limit ? subdivide_limit(a.input, a.options) : subdivide(a.input, a.options);
-        }
+        SubdivisionResult r =
+            without_gil([&] { return limit ? subdivide_limit(a.input, a.options) : subdivide(a.input, a.options); });
         return to_dict(std::move(r), a.input.vertex_width, a.input.fvar_indices ? a.input.fvar_width : 0, limit);
       },
       SHAPEKIT_SUBDIVISION_ARGS, py::arg("limit") = false,
@@ -188,11 +185,8 @@ void bind_subdivision(py::module_& m) {
         else if (scheme == "butterfly") s = ExtraScheme::Butterfly;
         else if (scheme == "doo-sabin") s = ExtraScheme::DooSabin;
         else throw InvalidInput("scheme must be 'midpoint', 'sqrt3', 'butterfly' or 'doo-sabin', got '" + scheme + "'");
-        SubdivisionResult r;
-        {
-          py::gil_scoped_release release;
-          r = subdivide_extra(xyz, static_cast<std::size_t>(points.shape(0)), faces, s, levels);
-        }
+        SubdivisionResult r =
+            without_gil([&] { return subdivide_extra(xyz, static_cast<std::size_t>(points.shape(0)), faces, s, levels); });
         return to_dict(std::move(r), 0, 0, false);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("scheme"), py::arg("levels"));

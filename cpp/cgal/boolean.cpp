@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
 #include <numeric>
 #include <tuple>
 #include <set>
@@ -23,6 +24,7 @@
 #include "exact.hpp"
 #include "self_intersections.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 
 namespace shapekit::csg {
 namespace {
@@ -126,6 +128,42 @@ std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
   return impl;
 }
 
+// Corefinement's progress callbacks, its phases weighted by their share of a typical run: the
+// fraction done (shapekit/interrupt.hpp) and a cancellation point every 64 steps. CGAL copies
+// the visitor, so its counts live in a shared state.
+struct ProgressVisitor : PMP::Corefinement::Default_visitor<ExactMesh> {
+  struct Phase {
+    double begin = 0, end = 0;
+    std::size_t steps = 0, done = 0;
+  };
+  std::shared_ptr<Phase> phase = std::make_shared<Phase>();
+
+  void start(double begin, double end, std::size_t steps) const {
+    *phase = Phase{begin, end, steps, 0};
+    report_progress(begin);
+    interruption_point();
+  }
+  void step() const {
+    Phase& p = *phase;
+    if (++p.done % 64 != 0) return;
+    if (p.steps) report_progress(p.begin + (p.end - p.begin) * std::min(1.0, double(p.done) / double(p.steps)));
+    interruption_point();
+  }
+  void start_filtering_intersections() const { start(0.0, 0.4, 0); }
+  void progress_filtering_intersections(double d) const {
+    report_progress(0.4 * d);
+    interruption_point();
+  }
+  void start_handling_edge_face_intersections(std::size_t n) const { start(0.4, 0.55, n); }
+  void edge_face_intersections_step() const { step(); }
+  void start_handling_intersection_of_coplanar_faces(std::size_t n) const { start(0.55, 0.6, n); }
+  void intersection_of_coplanar_faces_step() const { step(); }
+  void start_triangulating_faces(std::size_t n) const { start(0.6, 0.85, n); }
+  void triangulating_faces_step() const { step(); }
+  void start_building_output() const { start(0.85, 1.0, 0); }
+  void build_output_step() const { step(); }
+};
+
 // a op b by one corefinement of copies of the operands (corefinement refines its inputs), or
 // nullptr where CGAL refuses: an operand of several touching shells, or a result that would
 // not be 2-manifold. O((n + k) log n) for n faces and k intersection edges, exact predicates
@@ -142,7 +180,8 @@ std::shared_ptr<Impl> corefine(const Impl& a, const Impl& b, BooleanOp op, bool 
     case BooleanOp::Difference: wanted[2] = &ma; break;
     case BooleanOp::SymmetricDifference: wanted[2] = &ma, wanted[3] = &mb; break;
   }
-  const std::array<bool, 4> built = PMP::corefine_and_compute_boolean_operations(ma, mb, wanted);
+  const std::array<bool, 4> built =
+      PMP::corefine_and_compute_boolean_operations(ma, mb, wanted, CGAL::parameters::visitor(ProgressVisitor()));
   for (std::size_t i = 0; i < 4; ++i)
     if (wanted[i] && !built[i]) return nullptr;
   std::vector<ExactMesh> shells{std::move(ma)};

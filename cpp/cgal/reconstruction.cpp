@@ -109,6 +109,9 @@ class PhaseClock {
   std::chrono::steady_clock::time_point last_;
 };
 
+// Progress at the end of each phase (the spacing before, the contouring after).
+constexpr double kSpacing = 0.05, kRefined = 0.35, kAssembled = 0.5, kSolved = 0.9;
+
 // compute_implicit_function refines, assembles and solves in one call; the matrix is created
 // between refinement and assembly, so its constructor marks where one phase ends.
 thread_local PhaseClock* current_clock = nullptr;
@@ -120,18 +123,23 @@ struct CurrentClock {
 
 struct PhaseMarkingMatrix : CGAL::Eigen_sparse_symmetric_matrix<double> {
   using Base = CGAL::Eigen_sparse_symmetric_matrix<double>;
-  explicit PhaseMarkingMatrix(int dimension) : Base(dimension) {
+  explicit PhaseMarkingMatrix(int dimension) : Base(dimension), expected_(8 * std::size_t(std::max(dimension, 1))) {
     if (current_clock) current_clock->lap("refinement");
+    report_progress(kRefined);
   }
   // CGAL assembles the system a coefficient at a time (cotangent weights of each vertex's edges,
   // seconds for a million unknowns, no callback): a poll for Ctrl-C every 4096 coefficients.
   void set_coef(std::size_t i, std::size_t j, double value, bool new_coef = false) {
-    if (++coefficients_ % 4096 == 0) interruption_point();
+    if (++coefficients_ % 4096 == 0) {
+      // about 8 coefficients a row (the diagonal and the lower half of ~15 neighbours, each set once or twice)
+      report_progress(kRefined + (kAssembled - kRefined) * std::min(1.0, double(coefficients_) / double(expected_)));
+      interruption_point();
+    }
     Base::set_coef(i, j, value, new_coef);
   }
 
  private:
-  std::size_t coefficients_ = 0;
+  std::size_t coefficients_ = 0, expected_;
 };
 
 // CGAL's SparseLinearAlgebraTraits_d: conjugate gradients on the lower triangle (the matrix is
@@ -141,11 +149,15 @@ struct PhaseMarkingMatrix : CGAL::Eigen_sparse_symmetric_matrix<double> {
 // needs 34 iterations but its factorization costs more than it saves. Copies share the solver
 // (CGAL takes it by value).
 // Eigen's Jacobi preconditioner, applied once per conjugate-gradient iteration: there a
-// cancellation point (Eigen's solver has no callback).
+// cancellation point (Eigen's solver has no callback), and progress that approaches the solve's
+// end without knowing its iteration count (half of the solve at 150 iterations).
+thread_local std::size_t solver_iterations = 0;
 struct InterruptibleJacobi : Eigen::DiagonalPreconditioner<double> {
   using Base = Eigen::DiagonalPreconditioner<double>;
   template <typename Rhs>
   const Eigen::Solve<Base, Rhs> solve(const Eigen::MatrixBase<Rhs>& b) const {
+    const double it = double(++solver_iterations);
+    report_progress(kAssembled + (kSolved - kAssembled) * it / (it + 150.0));
     interruption_point();
     return Base::solve(b);
   }
@@ -168,6 +180,8 @@ struct PoissonSolver {
   bool linear_solver(const Matrix& a, const Vector& b, Vector& x, NT& d) {
     const auto& matrix = a.eigen_object();  // assembles the triplets
     if (current_clock) current_clock->lap("assembly");
+    report_progress(kAssembled);
+    solver_iterations = 0;
     d = 1;
     solver->compute(matrix);
     if (solver->info() != Eigen::Success) return false;
@@ -337,6 +351,7 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
   if (!(spacing > 0))
     spacing = CGAL::compute_average_spacing<CGAL::Parallel_tag>(points, 6, CGAL::parameters::point_map(point_map));
   result.spacing = spacing;
+  report_progress(kSpacing);
   std::optional<BlockGrid> grid;  // checked before the long part
   if (options.mesher == PoissonMesher::marching_cubes) {
     result.voxel_size = options.voxel_size > 0 ? options.voxel_size : spacing;
@@ -370,6 +385,7 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
   if (!solved)
     throw InvalidInput("Poisson reconstruction failed (the solver did not converge); "
                        "check that the normals are oriented consistently");
+  report_progress(kSolved);
   result.triangulation_vertices = function.tr().number_of_vertices();
   if (options.mesher == PoissonMesher::surface_mesher) {
     result.mesh = surface_mesher(function, spacing);

@@ -2,6 +2,7 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
@@ -57,9 +58,13 @@ struct InterruptiblePoints {
 
   SurfaceMesh* mesh;
   std::size_t* reads;
+  double expected_reads;  // progress: 1 - exp(-reads / expected_reads), 63% at the estimate
 
   friend reference get(const InterruptiblePoints& map, key_type v) {
-    if (++*map.reads % 4096 == 0) interruption_point();
+    if (++*map.reads % 4096 == 0) {
+      report_progress(1.0 - std::exp(-double(*map.reads) / map.expected_reads));
+      interruption_point();
+    }
     return map.mesh->point(v);
   }
   friend void put(const InterruptiblePoints& map, key_type v, const value_type& p) { map.mesh->point(v) = p; }
@@ -136,11 +141,20 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
       if (mesh.is_border(e)) border.push_back(e);
     PMP::split_long_edges(border, target_edge_length, mesh);
   }
+  // The remesher reads points some tens of times per face and iteration (measured: 21 per input
+  // face coarsening a sphere 7x, more than 60 per output face refining one 25x), of the input's
+  // faces and the result's (area / equilateral triangles of the target): an estimate within a
+  // few times, so the progress approaches 1 without reaching it before the end.
+  constexpr double kReadsPerFace = 40;
+  double area = 0;
+  for (const auto f : mesh.faces()) area += PMP::face_area(f, mesh);
+  const double faces_after = area / (0.25 * std::sqrt(3.0) * target_edge_length * target_edge_length);
+  const double expected = kReadsPerFace * iterations * (double(mesh.number_of_faces()) + faces_after) + 4096;
   std::size_t reads = 0;
   PMP::isotropic_remeshing(mesh.faces(), target_edge_length, mesh,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned int>(iterations))
                                .protect_constraints(protect_boundary)
-                               .vertex_point_map(InterruptiblePoints{&mesh, &reads}));
+                               .vertex_point_map(InterruptiblePoints{&mesh, &reads, expected}));
   csg::MeshArrays out = to_arrays(mesh);
   for (double& x : out.points) x = std::ldexp(x, exponent);
   return out;

@@ -10,6 +10,7 @@
 #include "processing_detail.hpp"
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/interrupt.hpp"
 #include "shapekit/processing.hpp"
 
 namespace shapekit::processing {
@@ -142,6 +143,9 @@ std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std:
     if (options.min_aspect_ratio > 0)
       throw InvalidInput("min_aspect_ratio is an option of the OpenMesh decimaters only, not of the quadric one");
     std::vector<DecimatedLevel> levels;
+    // Set-up 10% of the work, the collapses the rest.
+    ProgressStage collapses(0.1, 1.0);
+    if (!face_targets.empty()) decimator->set_progress(n_faces, face_targets.back() ? face_targets.back() : minimum);
     for (const std::size_t target : face_targets) {
       const bool reached = decimator->run(target);
       levels.push_back(decimator->snapshot());

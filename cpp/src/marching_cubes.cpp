@@ -371,7 +371,10 @@ IsoSurface marching_cubes(const float* values, const std::array<std::int64_t, 3>
   f.bits.assign(std::size_t(nx) * std::size_t(ny) * std::size_t(f.words), 0);
   // The bits, with the finiteness check.
   std::atomic<bool> finite{true};
+  // Progress: the x layers of the bits, then the chunks of pass 2 weighted 8 layers each.
+  ProgressCounter layers_done(2 * std::size_t(nx));
   tbb::parallel_for(std::int64_t(0), nx, [&](std::int64_t i) {
+    layers_done.add();
     interruption_point();
     bool ok = true;
     for (std::int64_t j = 0; j < ny; ++j) {
@@ -423,6 +426,7 @@ IsoSurface marching_cubes(const float* values, const std::array<std::int64_t, 3>
   tbb::parallel_for(std::int64_t(0), (cell_layers + kChunk - 1) / kChunk, [&](std::int64_t c) {
     interruption_point();
     const std::int64_t first = c * kChunk, last = std::min(cell_layers, first + kChunk);
+    layers_done.add(std::size_t(last - first));
     // Only the entries of crossed edges are written and read: no initialisation needed.
     std::unique_ptr<std::int32_t[]> lower(new std::int32_t[3 * layer_size]), upper(new std::int32_t[3 * layer_size]);
     number_layer(f, values, first, edges[std::size_t(first)], lower.get(), out.points.data(), iso, voxel_size, origin);

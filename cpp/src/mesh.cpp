@@ -283,6 +283,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
     }
   });
   if (repeats) return false;
+  report_progress(0.25);  // of the build: the buckets, sorted edges, half-edges, fans, the rest
   std::vector<Index> bucket_start(n_vertices + 1, 0);
   for (std::size_t v = 0, position = 0; v < n_vertices; ++v) {  // each chunk's slot becomes its first position
     bucket_start[v] = static_cast<Index>(position);
@@ -333,6 +334,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
     }
   });
   if (bad_edge) return false;
+  report_progress(0.5);
   std::partial_sum(edge_start.begin(), edge_start.end(), edge_start.begin());
   const auto n_edges = static_cast<std::size_t>(edge_start.back());
 
@@ -375,6 +377,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
       for (Index c = faces.offsets[f], previous = faces.offsets[f + 1] - 1; c < faces.offsets[f + 1]; previous = c++)
         across_incoming[c] = opposite_corner(previous);
   });
+  report_progress(0.7);
   std::vector<Index> outgoing(n_vertices, -1);
   const std::size_t visited = tbb::parallel_reduce(Range(0, n_vertices), std::size_t{0},
       [&](const Range& range, std::size_t seen) {
@@ -400,6 +403,7 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
     return false;
   }
 
+  report_progress(0.85);
   // The rest of OpenMesh's arrays: every element is written by one thread only.
   if (n_vertices) std::copy(points, points + 3 * n_vertices, this->points());
   tbb::parallel_for(Range(0, n_vertices), [&](const Range& range) {

@@ -76,9 +76,18 @@ class ModInterruptT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (++calls_ % 1024 == 0) interruption_point();
     return Base::LEGAL_COLLAPSE;
   }
+  // Counts the faces each collapse removes, reported as progress towards removing from - to.
+  void postprocess_collapse(const CollapseInfo& ci) override {
+    removed_ += static_cast<std::size_t>(ci.fl.is_valid()) + static_cast<std::size_t>(ci.fr.is_valid());
+    if (from_ > to_ && ++collapses_ % 256 == 0) report_progress(std::min(removed_, from_ - to_), from_ - to_);
+  }
+  void set_progress(std::size_t from, std::size_t to) {
+    from_ = from;
+    to_ = to;
+  }
 
  private:
-  std::size_t calls_ = 0;
+  std::size_t calls_ = 0, collapses_ = 0, removed_ = 0, from_ = 0, to_ = 0;
 };
 
 // Decimates towards `target` faces. The multiple-choice decimater samples among all half-edges,
@@ -123,6 +132,7 @@ std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, c
     decimater.module(hausdorff).set_binary(true);
   }
   if (!decimater.initialize()) throw InvalidInput("OpenMesh's decimater refused the mesh");
+  if (!targets.empty()) decimater.module(interrupt).set_progress(mesh.n_faces(), std::max<std::size_t>(targets.back(), 1));
 
   std::vector<DecimatedLevel> levels;
   // Quadrics are vertex properties: they survive the garbage collections and carry on from

@@ -239,9 +239,12 @@ std::vector<double> conjugate_gradients(const System& sys, std::size_t max_itera
     p[i] = r[i] / sys.diagonal[i];
     return Sums{r[i] * p[i], r[i] * r[i]};
   });
-  const double stop = tolerance * sys.rhs_norm;
+  const double stop = tolerance * sys.rhs_norm, start = std::sqrt(rz_rr[1]);
   iterations = 0;
   while (iterations < max_iterations && std::sqrt(rz_rr[1]) > stop) {
+    // Progress: the residual's way down to the tolerance on a log scale, or the iterations used.
+    report_progress(std::max(double(iterations) / double(max_iterations),
+                             std::log(start / std::sqrt(rz_rr[1])) / std::log(start / stop)));
     interruption_point();
     const double pq = apply(sys, p, q, cell_terms);
     if (!(pq > 0)) break;
@@ -777,11 +780,20 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
   check_options(options);
   Solution sol;
   PhaseClock clock;
-  sol.samples = prepare_samples(xyz, normals, n, options, sol.origin, sol.side);
+  {
+    ProgressStage density(0.0, 0.05);
+    sol.samples = prepare_samples(xyz, normals, n, options, sol.origin, sol.side);
+  }
   clock.add(sol.density_seconds);
   const int finest = options.depth;
   const int full = std::min(finest, options.full_depth);
-  for (int d = std::max(0, full - 2); d <= finest; ++d) {
+  // Progress: level d of the cascade is weighted 4^d (a band of cells around a surface).
+  const int coarsest = std::max(0, full - 2);
+  auto done_before = [&](int d) {
+    return 0.05 + 0.95 * (std::pow(4.0, d - coarsest) - 1.0) / (std::pow(4.0, finest - coarsest + 1) - 1.0);
+  };
+  for (int d = coarsest; d <= finest; ++d) {
+    ProgressStage level_stage(done_before(d), done_before(d + 1));
     sol.levels.emplace_back(d, sol.side);
     Level& level = sol.levels.back();
     if (!mark_band(level, sol.samples, options, finest)) {  // the finer levels would be empty too
@@ -792,6 +804,7 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
     const System sys = assemble(level, sol.samples, options, finest);
     clock.add(sol.system_seconds);
     std::size_t iterations = 0;
+    ProgressStage solving(0.3, 1.0);  // after the set-up
     const std::vector<double> delta = conjugate_gradients(
         sys, d <= full ? std::size_t(20000) : std::size_t(options.band_iterations),
         d == finest ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
@@ -818,7 +831,10 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
 
 ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals, std::size_t n,
                                        const ScreenedPoissonOptions& options) {
-  Solution sol = solve(xyz, normals, n, options);
+  Solution sol = [&] {
+    ProgressStage solving(0.0, 0.8);  // then the contouring
+    return solve(xyz, normals, n, options);
+  }();
   PhaseClock clock;
   // Marching cubes over the cells of the finest level solved anywhere (sparse samples refine
   // less deep) and one layer outside the cube, where the function is taken as far above the

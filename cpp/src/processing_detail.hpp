@@ -37,6 +37,8 @@ class QuadricDecimation {
   // Collapses down to `target` faces (or as far as legal collapses and max_error allow); returns
   // whether the target was met.
   bool run(std::size_t target);
+  // Progress reports (shapekit/interrupt.hpp) count the faces removed from `from` down to `to`.
+  void set_progress(std::size_t from, std::size_t to);
   DecimatedLevel snapshot() const;
 
  private:

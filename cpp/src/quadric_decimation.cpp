@@ -112,6 +112,13 @@ class QuadricDecimator {
     if (!regions_pending_) init_heap(0, m);
   }
 
+  // Progress is reported as the faces removed of those from `from` down to `to` (the last level's
+  // target), by the main decimator only.
+  void set_progress(std::size_t from, std::size_t to) {
+    progress_from_ = from;
+    progress_to_ = to;
+  }
+
   // A worker on the vertices [lo, hi) and faces [face_lo, face_hi) of the main decimator's
   // state (its faces are those whose smallest vertex is in range): its own face-list pool, heap
   // and counters; it collapses only edges between interior vertices of its region, so that
@@ -146,7 +153,10 @@ class QuadricDecimator {
     }
     std::size_t collapses_since_retry = 1;
     for (std::size_t round = 0; live_faces_ > target; ++round) {
-      if (round % 1024 == 0) interruption_point();
+      if (round % 1024 == 0) {
+        report_faces(live_faces_);
+        interruption_point();
+      }
       if (trace && trace->size() >= trace_limit) return false;
       if (key_limit != kNoKeyLimit && next_key_above(key_limit)) break;
       if (ahead_empty() && heap_.empty()) {
@@ -522,6 +532,7 @@ class QuadricDecimator {
       if (!w->heap_.empty()) limit = std::min(limit, w->heap_.min_key());  // nothing is ahead yet
     std::size_t live = live_faces_;
     while (live > goal && limit != kNoKeyLimit) {
+      report_faces(live);
       interruption_point();
       limit = limit > kNoKeyLimit - kRoundStep ? kNoKeyLimit - 1 : limit + kRoundStep;
       tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) { workers[r]->run(floor[r], nullptr, 0, limit); });
@@ -997,6 +1008,11 @@ class QuadricDecimator {
   std::vector<std::uint8_t>& flags_ = state_.flags;
   std::vector<Index>& parent_ = state_.parent;
   std::vector<Index>& tri_ = state_.tri;
+  void report_faces(std::size_t live) const {
+    if (worker_ || progress_from_ <= progress_to_) return;
+    report_progress(progress_from_ - std::min(live, progress_from_), progress_from_ - progress_to_);
+  }
+
   std::vector<std::uint8_t>&face_alive_ = state_.face_alive, &slot_boundary_ = state_.slot_boundary,
       &feature_ = state_.feature;
   std::vector<Index>&vf_start_ = state_.vf_start, &vf_count_ = state_.vf_count;
@@ -1022,6 +1038,7 @@ class QuadricDecimator {
   double origin_[3] = {0, 0, 0};          // main: the local frame's origin (input coordinates = local + origin_)
   const double* input_points_ = nullptr;  // main: the input's n x 3 points (the mesh outlives the decimator)
   bool any_boundary_ = false, lines_ = false;
+  std::size_t progress_from_ = 0, progress_to_ = 0;
   std::vector<Corner> ring_keep_, ring_gone_, ring_scratch2_;
   std::vector<Index> neighbour_scratch_;
 };
@@ -1037,6 +1054,7 @@ detail::QuadricDecimation::QuadricDecimation(const HalfEdgeMesh& mesh, const Dec
     : impl_(std::make_unique<Impl>(mesh, options)) {}
 detail::QuadricDecimation::~QuadricDecimation() = default;
 bool detail::QuadricDecimation::run(std::size_t target) { return impl_->decimator.run(target); }
+void detail::QuadricDecimation::set_progress(std::size_t from, std::size_t to) { impl_->decimator.set_progress(from, to); }
 DecimatedLevel detail::QuadricDecimation::snapshot() const { return impl_->decimator.snapshot(); }
 
 std::vector<CollapseRecord> quadric_collapse_trace(const HalfEdgeMesh& mesh, std::size_t count,

@@ -335,8 +335,10 @@ void RayScene::signed_distance_lattice(const double* origin, double spacing, con
     if (dims[k] < 0) throw InvalidInput("signed_distance_lattice: negative dimension " + std::to_string(dims[k]));
   const Pseudonormals pn = pseudonormals(s);
   const std::int64_t rows = dims[0] * dims[1];
+  ProgressCounter rows_done(static_cast<std::size_t>(rows));
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 16), [&](const tbb::blocked_range<std::int64_t>& r) {
     for (std::int64_t row = r.begin(); row < r.end(); ++row) {
+      rows_done.add();
       interruption_point();  // a row is dims[2] closest-point queries
       const std::int64_t i = row / dims[1], j = row % dims[1];
       float* line = out + row * dims[2];

@@ -105,6 +105,7 @@ std::vector<double> smooth(const HalfEdgeMesh& mesh, const SmoothOptions& option
     current.swap(next);
   };
   for (int i = 0; i < options.iterations; ++i) {
+    report_progress(static_cast<std::size_t>(i), static_cast<std::size_t>(options.iterations));
     interruption_point();
     step(options.lambda);
     if (options.mu != 0.0) step(options.mu);

@@ -56,6 +56,12 @@ void install_callbacks() {
   });
 }
 
+// The fraction of the work done after `done` of `levels` levels, each refining about 4x the
+// faces of the one before.
+double level_fraction(int done, int levels) {
+  return levels > 0 ? (std::pow(4.0, done) - 1.0) / (std::pow(4.0, levels) - 1.0) : 1.0;
+}
+
 // Far's interpolation clears each value it computes once, before summing into it: polling for
 // Ctrl-C at every 4096th clear splits a level's passes (and the limit) into sub-millisecond stretches.
 void count_cleared_value() {
@@ -220,11 +226,13 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   // seconds; on a stop it finishes in the background, freeing the refiner it shares.
   if (o.levels > 0) run_interruptibly([refiner, uniform] { refiner->RefineUniform(uniform); });
   const int levels = refiner->GetMaxLevel();
+  report_progress(0.4);  // the topology; then the positions 0.4 - 0.8, the faces 0.8 - 1
 
   const int width = 3 + static_cast<int>(in.vertex_width);
   std::vector<double> src = base_rows(in, width), dst;
   PrimvarRefiner primvar(*refiner);
   for (int level = 1; level <= levels; ++level) {
+    report_progress(0.4 + 0.4 * level_fraction(level - 1, levels));
     interruption_point();
     dst.assign(static_cast<std::size_t>(refiner->GetLevel(level).GetNumVertices()) * width, 0.0);
     if (width == 3) {  // positions only: the fixed-size primvar lets the compiler unroll
@@ -277,7 +285,10 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
   out.faces.offsets.reserve(last.GetNumFaces() + 1);
   out.faces.indices.reserve(static_cast<std::size_t>(last.GetNumFaceVertices()));
   for (int f = 0; f < last.GetNumFaces(); ++f) {
-    if (f % 65536 == 0) interruption_point();
+    if (f % 65536 == 0) {
+      report_progress(0.8 + 0.2 * f / last.GetNumFaces());
+      interruption_point();
+    }
     if (holes && last.IsFaceHole(f)) continue;
     Far::ConstIndexArray verts = last.GetFaceVertices(f);
     for (int k = 0; k < verts.size(); ++k) {
@@ -520,6 +531,7 @@ SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceLi
     Subdivider sub;
     sub.attach(m);
     for (int level = 0; level < levels; ++level) {  // one at a time: a cancellation point between levels
+      report_progress(level_fraction(level, levels));
       interruption_point();
       sub(1);
     }
@@ -617,6 +629,7 @@ SubdivisionResult subdivide_extra(const double* points, std::size_t n_vertices, 
   cur.faces.indices.assign(faces.indices + base, faces.indices + base + faces.n_corners() - base);
   if (scheme == ExtraScheme::Midpoint) require_triangles(faces, "midpoint");
   for (int level = 0; level < levels; ++level) {
+    report_progress(level_fraction(level, levels));
     interruption_point();
     if (scheme == ExtraScheme::Midpoint)
       cur = midpoint_step(cur.points, cur.faces);

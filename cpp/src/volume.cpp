@@ -287,8 +287,12 @@ IndexBox check_level_set_input(const double* points, std::size_t n_vertices, Fac
 // fanned), the points in index space, each converted once. O(band voxels + faces), threaded.
 // OpenVDB's tools ask their interrupter now and then and return early when it says so; the
 // caller then throws Interrupted (interruption_point) rather than keep the partial grid.
+// The percentages some tools pass (meshToVolume) are reported as progress.
 struct VdbInterrupter : openvdb::util::NullInterrupter {
-  bool wasInterrupted(int = -1) override { return stop_requested(); }
+  bool wasInterrupted(int percent = -1) override {
+    if (percent >= 0) report_progress(percent / 100.0);
+    return stop_requested();
+  }
 };
 
 FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
@@ -431,6 +435,7 @@ FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices
   // In chunks, with a cancellation point between (the distance queries are most of the time).
   constexpr std::size_t kChunk = std::size_t(1) << 16;
   for (std::size_t i = 0; i < distance.size(); i += kChunk) {
+    report_progress(0.1 + 0.9 * double(i) / double(distance.size()));  // the band's voxels before
     interruption_point();
     scene.signed_distance(centres.data() + 3 * i, std::min(kChunk, distance.size() - i), 0, background,
                           distance.data() + i);

@@ -6,7 +6,7 @@ do not carry shapes). Each ``Literal`` lists the values its function accepts at 
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Callable, Literal, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -34,6 +34,7 @@ __all__ = [
     "Reconstruction",
     "LineAlgorithm",
     "FillMethod",
+    "ProgressCallback",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -83,3 +84,7 @@ LineAlgorithm = Literal["bresenham", "dda"]
 """``raster`` line algorithms."""
 FillMethod = Literal["span", "queue"]
 """``raster`` flood and boundary fill methods."""
+
+ProgressCallback = Callable[[float], Optional[bool]]
+"""The ``progress=`` argument of long operations: called with the fraction done (0 to 1); returning
+False (not None) cancels the operation with :class:`shapekit.errors.Cancelled`."""

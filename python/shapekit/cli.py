@@ -128,13 +128,22 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
     """Runs ``work`` on every path with a progress bar; failures are reported, never stop the
     run. Warnings become one line each, ``shapekit <command>: <file>: warning: <message>``
     (none with --quiet)."""
-    from ._progress import progress
+    from ._progress import BarFeed, progress
 
     if not paths:
         raise CommandError("no input files")
     failed = 0
-    bar = progress(paths, total=len(paths), desc=desc, enabled=len(paths) > 1 and not args.no_progress)
-    for path in bar:
+    # One bar: files done plus the fraction of the current file's long operation (its progress=
+    # callback, args.operation_progress); for one file it shows once the work takes half a second.
+    bar = progress(
+        total=len(paths),
+        desc=desc,
+        enabled=not args.no_progress,
+        force=args.progress,
+        delay=0.0 if len(paths) > 1 else 0.5,
+    )
+    args.operation_progress = BarFeed(bar)
+    for path in paths:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("ignore" if args.quiet else "always")
             try:
@@ -154,6 +163,7 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
             text = str(warning.message)
             text = text[len(f"{path}: ") :] if text.startswith(f"{path}: ") else text
             _say(args, f"shapekit {args.command}: {path}: warning: {text}", error=True)
+        args.operation_progress.file_done()
     bar.close()
     return EXIT_FAILED if failed else EXIT_OK
 
@@ -463,15 +473,16 @@ def check(args: argparse.Namespace) -> int:
                     CHECKS[area](mesh)
                 except CheckError as error:
                     disagreements += 1
-                    print(f"DIFFERS {path} [{area}]: {error}")
+                    _say(args, f"DIFFERS {path} [{area}]: {error}")
                     return
                 except ValueError as error:
                     refused[area] = str(error)
         ran = [area for area in areas if area not in refused]
-        print(
+        _say(
+            args,
             f"ok      {path} ({', '.join(ran)}; {time.perf_counter() - start:.2f} s; {_counted()}"
             + "".join(f"; {area} not run: {why}" for area, why in refused.items())
-            + ")"
+            + ")",
         )
 
     code = _for_each(paths, args, work, "check")
@@ -551,7 +562,11 @@ def subdivide_command(args: argparse.Namespace) -> int:
 
     if args.levels < 0:
         raise CommandError(f"--levels must be >= 0, got {args.levels}")
-    return _map_meshes(args, "subdivide", lambda mesh: (subdivide(mesh, args.scheme, args.levels), ""))
+    return _map_meshes(
+        args,
+        "subdivide",
+        lambda mesh: (subdivide(mesh, args.scheme, args.levels, progress=args.operation_progress), ""),
+    )
 
 
 def _map_meshes(args: argparse.Namespace, desc: str, operation: Callable[[Any], Tuple[Any, str]]) -> int:
@@ -596,7 +611,9 @@ def decimate_command(args: argparse.Namespace) -> int:
     target = args.target if args.target <= 1 else int(args.target)
 
     def operation(mesh):
-        reduced, report = decimate(mesh, target, max_error=args.max_error, boundary=args.boundary)
+        reduced, report = decimate(
+            mesh, target, max_error=args.max_error, boundary=args.boundary, progress=args.operation_progress
+        )
         return reduced, f", Hausdorff {report.hausdorff.max:.6g}"
 
     return _map_meshes(args, "decimate", operation)
@@ -619,7 +636,7 @@ def remesh_command(args: argparse.Namespace) -> int:
         raise CommandError(f"--edge-length must be positive, got {args.edge_length}")
 
     def operation(mesh):
-        remeshed, report = remesh_isotropic(mesh, args.edge_length, args.iterations)
+        remeshed, report = remesh_isotropic(mesh, args.edge_length, args.iterations, progress=args.operation_progress)
         return remeshed, f", Hausdorff {report.hausdorff.max:.6g}"
 
     return _map_meshes(args, "remesh", operation)
@@ -640,9 +657,14 @@ def boolean(args: argparse.Namespace) -> int:
     """Compute A op B exactly (CGAL corefinement). Operands must be closed, free of
     self-intersections and wound outward; the first failed check is reported."""
     from . import csg
+    from ._progress import BarFeed, progress
 
     a, b = _load(Path(args.a), args), _load(Path(args.b), args)
-    result = getattr(csg, args.operation)(a, b)
+    bar = progress(total=1, desc="boolean", enabled=not args.no_progress, force=args.progress, delay=0.5)
+    try:
+        result = getattr(csg, args.operation)(a, b, progress=BarFeed(bar))
+    finally:
+        bar.close()
     _save(result, Path(args.output), binary=True)
     t = result.topology()
     print(
@@ -689,7 +711,7 @@ def voxelize(args: argparse.Namespace) -> int:
     def work(path: Path) -> None:
         mesh = _load(path, args)
         size = voxel_size_for(mesh, args.resolution, args.voxel_size)
-        grid = volume.mesh_to_level_set(mesh, size, args.half_width)
+        grid = volume.mesh_to_level_set(mesh, size, args.half_width, progress=args.operation_progress)
         text = (
             f"{path}: voxel size {size:.6g}, {grid.active_voxel_count} active voxels, enclosed volume "
             f"{grid.enclosed_volume():.6g} (mesh {_cell(mesh.topology(), 'signed_volume')})"
@@ -855,7 +877,13 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(cmd.name, help=cmd.help, description=(cmd.run.__doc__ or cmd.help).strip())
         cmd.configure(p)
         p.add_argument("-q", "--quiet", action="store_true", help="hide warnings about skipped file content")
-        p.add_argument("--no-progress", action="store_true", help="no progress bar")
+        shown = p.add_mutually_exclusive_group()
+        shown.add_argument("--no-progress", action="store_true", help="no progress bar")
+        shown.add_argument(
+            "--progress",
+            action="store_true",
+            help="show the progress bar even when stderr is not a terminal (by default it shows on terminals only)",
+        )
     return parser
 
 

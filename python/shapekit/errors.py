@@ -91,6 +91,19 @@ class NonManifoldError(ValueError):
         self.faces = list(faces)
 
 
+class Cancelled(Exception):
+    """A long operation stopped because its ``progress`` callback returned False; the operation
+    returned nothing and its inputs are unchanged. ``fraction`` is the part of the work that was
+    done (0 to 1)."""
+
+    def __init__(self, message: str = "cancelled by the progress callback", fraction: float = 0.0) -> None:
+        super().__init__(message)
+        self.fraction = float(fraction)
+
+    def __reduce__(self):
+        return type(self), (str(self), self.fraction)
+
+
 class CheckError(AssertionError):
     """In checked mode, the C++ result differed from the numpy reference; the message shows how."""
 

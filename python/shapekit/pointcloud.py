@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from typing import Any, Optional, Tuple, Union
+from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
@@ -30,7 +30,8 @@ from . import _core
 from ._args import is_integer
 from ._faces import vertex_array
 from ._files import os_path
-from ._types import NormalEstimation, Reconstruction
+from ._progress import operation
+from ._types import NormalEstimation, ProgressCallback, Reconstruction
 from .checked import array_differences, is_checked, verify
 from .mesh import Csr, Mesh, mesh_arguments
 from .reference import pointcloud as _reference
@@ -482,7 +483,13 @@ def scan(
     return PointCloud(points, normals)
 
 
-def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options: Any) -> Mesh:
+def reconstruct(
+    cloud: PointCloud,
+    method: Reconstruction = "poisson",
+    *,
+    progress: Optional[ProgressCallback] = None,
+    **options: Any,
+) -> Mesh:
     """A triangle :class:`shapekit.Mesh` through the points of ``cloud``:
 
     * ``"poisson"``: Poisson surface reconstruction from oriented normals (see
@@ -519,12 +526,20 @@ def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options
       (default 2 x the mean nearest-neighbour spacing) on voxels of ``voxel_size`` (default
       radius / 2), eroded back by the radius and meshed (closed, slightly smoothed corners).
 
+    ``progress``: a callable taking the fraction done (0 to 1), called from this thread at most
+    every 0.1 s during the work; returning False cancels with :class:`shapekit.errors.Cancelled`.
     Checked mode compares the screened solver's implicit function (at depth at most 4, clouds up
     to 4000 points) with the dense numpy solve of :mod:`shapekit.reference.pointcloud`. Check the
     result with ``mesh.topology()`` and :func:`hausdorff_distance`."""
     if not isinstance(cloud, PointCloud):
         raise TypeError(f"reconstruct needs a PointCloud, got {type(cloud).__name__}")
     cloud._require_points("reconstruct")
+    with operation(progress) as stages:
+        stages.stage(0.0, 0.95)  # then the result's half-edge mesh
+        return _reconstruct(cloud, method, options, stages)
+
+
+def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages: Any) -> Mesh:
     if method == "poisson":
         if cloud.normals is None:
             raise ValueError("Poisson reconstruction needs oriented normals: call estimate_normals and orient_normals")
@@ -575,6 +590,7 @@ def reconstruct(cloud: PointCloud, method: Reconstruction = "poisson", **options
         raise ValueError(f"method must be 'poisson', 'advancing_front' or 'level_set', got {method!r}")
     if options:
         raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
+    stages.stage(0.95, 1.0)
     return Mesh._from_arrays(points, offsets, indices)
 
 

@@ -26,7 +26,8 @@ import numpy as np
 from . import _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
-from ._types import DecimationMethod, SmoothingWeights
+from ._progress import operation
+from ._types import DecimationMethod, ProgressCallback, SmoothingWeights
 from .checked import array_differences, checked, is_checked, verify, within
 from .mesh import Mesh, mesh_arguments
 from .reference import processing as _reference
@@ -363,6 +364,7 @@ def decimate(
     random_samples: int = 8,
     parallel: bool = True,
     measure: Any = True,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, DecimateReport]:
     """Quadric-error decimation (Garland-Heckbert) by edge collapses, cheapest first.
 
@@ -397,7 +399,9 @@ def decimate(
     the thread count. ``parallel=False``: one exact greedy order throughout, the order checked
     mode replays against the reference (:func:`quadric_collapse_trace`). ``measure``: True, a
     sample count, or False (no Hausdorff distance), measured when ``report.hausdorff`` is first
-    read. O(F log F), the region phase on all cores."""
+    read. ``progress``: a callable taking the fraction done (0 to 1), called from this thread
+    at most every 0.1 s during the work; returning False cancels with
+    :class:`shapekit.errors.Cancelled`, leaving the input as it was. O(F log F), the region phase on all cores."""
     _, levels, report = _decimate_levels(
         mesh,
         [target_faces],
@@ -410,6 +414,7 @@ def decimate(
         random_samples,
         measure,
         parallel,
+        progress,
     )
     return levels[0], report[0]
 
@@ -426,43 +431,47 @@ def _decimate_levels(
     random_samples,
     measure,
     parallel=True,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
     """The triangulated input and its decimated levels with their reports."""
-    options = _decimation_options(
-        max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method, random_samples
-    )
-    source, triangulated = _as_triangles(mesh)
-    counts = []
-    for target in targets:
-        if target is None:
-            if max_error is None:
-                raise ValueError("decimate needs target_faces, max_error or both")
-            counts.append(0)
-        else:
-            counts.append(_face_target(source, target, options["lock_boundary"]))
-    minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
-    meshes, reports = [], []
-    for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
-        out = Mesh._from_triangles(points, triangles)
-        if is_checked():
-            _check_decimation(source, out, source_vertex, moves=method == "quadric")
-        reports.append(
-            DecimateReport(
-                n_faces_before=source.n_faces,
-                n_faces_after=out.n_faces,
-                target_faces=count or None,
-                minimum_faces=int(minimum),
-                reached_target=bool(reached),
-                source_vertex=source_vertex,
-                distance=_Deferred(_measured, source, out, measure),
-                triangulated=triangulated,
-                counts=_Deferred(_topology_counts, source, out),
-            )
+    with operation(progress) as stages:
+        stages.stage(0.0, 0.9)  # then the meshes of the levels
+        options = _decimation_options(
+            max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method, random_samples
         )
-        meshes.append(out)
-    if is_checked() and method == "quadric":
-        _check_quadric_collapses(source, options)
-    return source, meshes, reports
+        source, triangulated = _as_triangles(mesh)
+        counts = []
+        for target in targets:
+            if target is None:
+                if max_error is None:
+                    raise ValueError("decimate needs target_faces, max_error or both")
+                counts.append(0)
+            else:
+                counts.append(_face_target(source, target, options["lock_boundary"]))
+        minimum, raw = _core.processing.decimate_levels(source._he, counts, **options, parallel=bool(parallel))
+        stages.stage(0.9, 1.0)
+        meshes, reports = [], []
+        for count, (points, triangles, source_vertex, reached) in zip(counts, raw):
+            out = Mesh._from_triangles(points, triangles)
+            if is_checked():
+                _check_decimation(source, out, source_vertex, moves=method == "quadric")
+            reports.append(
+                DecimateReport(
+                    n_faces_before=source.n_faces,
+                    n_faces_after=out.n_faces,
+                    target_faces=count or None,
+                    minimum_faces=int(minimum),
+                    reached_target=bool(reached),
+                    source_vertex=source_vertex,
+                    distance=_Deferred(_measured, source, out, measure),
+                    triangulated=triangulated,
+                    counts=_Deferred(_topology_counts, source, out),
+                )
+            )
+            meshes.append(out)
+        if is_checked() and method == "quadric":
+            _check_quadric_collapses(source, options)
+        return source, meshes, reports
 
 
 def _check_decimation(source: Mesh, out: Mesh, source_vertex: np.ndarray, moves: bool) -> None:
@@ -730,14 +739,23 @@ class SmoothReport:
 
 
 def _smooth(
-    mesh: Mesh, method: str, iterations: int, lam: float, mu: float, weights: str, fix_boundary: bool, measure: Any
+    mesh: Mesh,
+    method: str,
+    iterations: int,
+    lam: float,
+    mu: float,
+    weights: str,
+    fix_boundary: bool,
+    measure: Any,
+    progress: Optional[ProgressCallback],
 ) -> Tuple[Mesh, SmoothReport]:
     if weights not in ("uniform", "cotangent"):
         raise ValueError(f"weights must be 'uniform' or 'cotangent', got {weights!r}")
     if weights == "cotangent" and not mesh.is_triangle_mesh:
         raise ValueError("cotangent weights need a triangle mesh (shapekit.repair.triangulate first)")
     iterations = whole_number(iterations, "iterations")
-    points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
+    with operation(progress):
+        points = _core.processing.smooth(mesh._he, iterations, float(lam), float(mu), weights, bool(fix_boundary))
     faces = (mesh.face_offsets, mesh.face_indices)
 
     def differences(got, ref):
@@ -795,13 +813,14 @@ def smooth_laplacian(
     weights: SmoothingWeights = "uniform",
     fix_boundary: bool = True,
     measure: Any = True,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, SmoothReport]:
     """Laplacian smoothing: ``iterations`` Jacobi steps moving each vertex ``lam`` of the way to
     the weighted average of its neighbours (``weights="uniform"`` or ``"cotangent"``, the latter
     recomputed each step, triangles only), boundary vertices fixed unless ``fix_boundary=False``.
     Shrinks closed shapes; see :func:`smooth_taubin`. Connectivity is kept; O(iterations * E) on
-    all cores."""
-    return _smooth(mesh, "laplacian", iterations, lam, 0.0, weights, fix_boundary, measure)
+    all cores. ``progress``: a callback taking the fraction done, as for :func:`decimate`."""
+    return _smooth(mesh, "laplacian", iterations, lam, 0.0, weights, fix_boundary, measure, progress)
 
 
 @mesh_arguments("mesh")
@@ -814,13 +833,14 @@ def smooth_taubin(
     weights: SmoothingWeights = "uniform",
     fix_boundary: bool = True,
     measure: Any = True,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, SmoothReport]:
     """Taubin's lambda/mu smoothing: each iteration a shrinking Laplacian step (``lam`` > 0) then
     an inflating one (``mu`` < -``lam``), a low-pass filter that keeps the volume far better than
-    Laplacian smoothing. Weights, boundary and cost as :func:`smooth_laplacian`."""
+    Laplacian smoothing. Weights, boundary, progress and cost as :func:`smooth_laplacian`."""
     if not (lam > 0 and mu < -lam):
         raise ValueError(f"Taubin smoothing needs lam > 0 and mu < -lam, got lam={lam}, mu={mu}")
-    return _smooth(mesh, "taubin", iterations, lam, mu, weights, fix_boundary, measure)
+    return _smooth(mesh, "taubin", iterations, lam, mu, weights, fix_boundary, measure, progress)
 
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
@@ -869,6 +889,7 @@ def remesh_isotropic(
     protect_boundary: bool = True,
     measure: Any = True,
     max_memory: Optional[float] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, RemeshReport]:
     """Isotropic remeshing towards edges of ``target_edge_length`` (units of length) by CGAL
     PMP's ``isotropic_remeshing`` (Botsch-Kobbelt: split, collapse, flip to valence 6,
@@ -876,7 +897,8 @@ def remesh_isotropic(
     split to the target and then kept unless ``protect_boundary=False``. Polygons are
     triangulated first. A result estimated (area / equilateral triangles of the target) beyond
     ``max_memory`` bytes (default half the physical memory) raises MemoryError before any work.
-    GPL-3.0-or-later (runs in ``shapekit._cgal``)."""
+    ``progress``: a callback taking the fraction done, as for :func:`decimate` (the remesher's
+    fraction is estimated from its work so far). GPL-3.0-or-later (runs in ``shapekit._cgal``)."""
     if not (math.isfinite(target_edge_length) and target_edge_length > 0):
         raise ValueError(f"target_edge_length must be a positive length, got {target_edge_length}")
     source, _ = _as_triangles(mesh)
@@ -893,15 +915,19 @@ def remesh_isotropic(
             f"{faces * _BYTES_PER_REMESHED_FACE / 2**30:.3g} GiB, beyond the limit of {limit / 2**30:.3g} "
             "GiB; use a longer target_edge_length or pass a larger max_memory"
         )
-    points, (offsets, indices) = _cgal("remesh_isotropic").isotropic_remesh(
-        source.vertices,
-        source.face_offsets,
-        source.face_indices,
-        float(target_edge_length),
-        whole_number(iterations, "iterations", 1),
-        bool(protect_boundary),
-    )
-    out = Mesh._from_arrays(points, offsets, indices)
+    remesher = _cgal("remesh_isotropic")
+    with operation(progress) as stages:
+        stages.stage(0.0, 0.9)  # then the result's half-edge mesh
+        points, (offsets, indices) = remesher.isotropic_remesh(
+            source.vertices,
+            source.face_offsets,
+            source.face_indices,
+            float(target_edge_length),
+            whole_number(iterations, "iterations", 1),
+            bool(protect_boundary),
+        )
+        stages.stage(0.9, 1.0)
+        out = Mesh._from_arrays(points, offsets, indices)
     lengths = _edge_lengths(out)
     return out, RemeshReport(
         float(target_edge_length),

@@ -30,7 +30,8 @@ import numpy as np
 
 from . import _core
 from ._args import memory_limit, whole_number
-from ._types import SubdivisionScheme
+from ._progress import NO_STAGES, operation
+from ._types import ProgressCallback, SubdivisionScheme
 from .checked import is_checked, verify
 from .mesh import Mesh, mesh_arguments
 
@@ -54,6 +55,8 @@ __all__ = [
 OSD_SCHEMES = ("catmull-clark", "loop", "bilinear")
 EXTRA_SCHEMES = ("midpoint", "sqrt3", "butterfly", "doo-sabin")
 SCHEMES = OSD_SCHEMES + EXTRA_SCHEMES
+# The part of the progress the subdivision itself takes; building the result's Mesh the rest.
+_SUBDIVIDED = 0.4
 # Faces per face after one level, for the memory estimate of the extra schemes.
 _GROWTH = {"midpoint": 4, "sqrt3": 3, "butterfly": 4, "doo-sabin": 4}
 _BOUNDARIES = ("none", "edge-only", "edge-and-corner")
@@ -289,6 +292,7 @@ def _run(
     attributes,
     limit,
     build_mesh=True,
+    stages=NO_STAGES,
 ):
     args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
     if len(args["points"]) == 0:
@@ -335,6 +339,7 @@ def _run(
     result["attributes"] = out_attrs
     if not build_mesh:
         return None, result
+    stages.stage(_SUBDIVIDED, 1.0)
     refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
     if is_checked() and not limit and _nothing_to_split(mesh):
         from .reference import subdivision as reference
@@ -401,6 +406,7 @@ def subdivide(
     face_varying: str = "corners-plus1",
     tags: Union[str, Sequence[str], None] = "auto",
     attributes: Optional[Dict[str, Any]] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Mesh:
     """Subdivide ``mesh`` ``levels`` times and return the refined Mesh (the last level).
 
@@ -425,39 +431,46 @@ def subdivide(
     Vertex indices refer to the mesh as stored (``mesh.stored_faces()``). Per-vertex attributes
     of ``mesh.attributes`` (and those passed in ``attributes``: name -> (n, k) array) are
     interpolated like the positions; ``texcoords``/``corner_texcoords`` are interpolated
-    face-varying. Raises ValueError for bad options or topology OpenSubdiv refuses, MemoryError
-    when the result would not fit in memory (the estimate is in the message)."""
-    if scheme in EXTRA_SCHEMES:
-        return _extra(
+    face-varying. ``progress``: a callable taking the fraction done (0 to 1), called from this
+    thread at most every 0.1 s during the work (the refinement, then building the result's
+    Mesh); returning False cancels with :class:`shapekit.errors.Cancelled`. Raises ValueError for
+    bad options or topology OpenSubdiv refuses, MemoryError when the result would not fit in
+    memory (the estimate is in the message)."""
+    with operation(progress) as stages:
+        stages.stage(0.0, _SUBDIVIDED)
+        if scheme in EXTRA_SCHEMES:
+            return _extra(
+                mesh,
+                scheme,
+                levels,
+                dict(
+                    boundary=boundary,
+                    creases=creases,
+                    corners=corners,
+                    holes=holes,
+                    triangle_rule=triangle_rule,
+                    crease_method=crease_method,
+                ),
+                attributes,
+                stages,
+            )
+        refined, _ = _run(
             mesh,
             scheme,
             levels,
-            dict(
-                boundary=boundary,
-                creases=creases,
-                corners=corners,
-                holes=holes,
-                triangle_rule=triangle_rule,
-                crease_method=crease_method,
-            ),
+            boundary,
+            creases,
+            corners,
+            holes,
+            triangle_rule,
+            crease_method,
+            face_varying,
+            tags,
             attributes,
+            limit=False,
+            stages=stages,
         )
-    refined, _ = _run(
-        mesh,
-        scheme,
-        levels,
-        boundary,
-        creases,
-        corners,
-        holes,
-        triangle_rule,
-        crease_method,
-        face_varying,
-        tags,
-        attributes,
-        limit=False,
-    )
-    return refined
+        return refined
 
 
 @mesh_arguments("mesh")
@@ -487,7 +500,9 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
     return {k: result[k] for k in ("vertices", "face_offsets", "face_indices", "attributes")}
 
 
-def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes) -> Mesh:
+def _extra(
+    mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes, stages: Any = NO_STAGES
+) -> Mesh:
     levels = whole_number(levels, "levels")
     given = [k for k, v in unsupported.items() if v is not None]
     if given:
@@ -538,6 +553,7 @@ def _extra(mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], at
             axis=1,
         )
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
+    stages.stage(_SUBDIVIDED, 1.0)
     refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
     if is_checked() and scheme in ("midpoint", "doo-sabin"):
         from .reference import subdivision as reference

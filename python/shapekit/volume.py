@@ -46,6 +46,8 @@ import numpy as np
 from . import _checks, _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
+from ._progress import operation
+from ._types import ProgressCallback
 from .mesh import Mesh, MeshLike, as_mesh
 
 __all__ = [
@@ -701,7 +703,12 @@ def _default_isovalue(kind: str) -> float:
 
 
 def marching_cubes(
-    values: Any, isovalue: Optional[float] = None, voxel_size: float = 1.0, origin: Sequence[float] = (0, 0, 0)
+    values: Any,
+    isovalue: Optional[float] = None,
+    voxel_size: float = 1.0,
+    origin: Sequence[float] = (0, 0, 0),
+    *,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[np.ndarray, np.ndarray]:
     """Classic marching cubes (Lorensen-Cline, in C++, threaded over blocks) of an x-major dense
     array ``values`` (nx, ny, nz), sample ``[i, j, k]`` at world ``origin + voxel_size * (i,
@@ -711,7 +718,9 @@ def marching_cubes(
     the array's border (ambiguous faces separate the corners below the isovalue, the same way in
     both cubes). Non-finite samples raise ValueError naming the index. The default
     ``isovalue`` is 0, or the halfway value for bool (0.5) and uint8 (127.5) arrays. Checked
-    mode compares with the numpy reference (arrays up to 2M samples)."""
+    mode compares with the numpy reference (arrays up to 2M samples). ``progress``: a callable
+    taking the fraction done (0 to 1), called from this thread at most every 0.1 s during the
+    work; returning False cancels with :class:`shapekit.errors.Cancelled`."""
     a = np.asarray(values)
     if a.ndim != 3:
         raise ValueError(f"marching cubes needs a 3-D array, got shape {a.shape}")
@@ -723,7 +732,9 @@ def marching_cubes(
     if not math.isfinite(iso):
         raise ValueError(f"isovalue must be finite, got {isovalue!r}")
     o, vs = _origin(origin), _voxel_size(voxel_size)
-    return _checks.volume.marching_cubes(_core.marching_cubes(a, iso, vs, o), a, iso, vs, o)
+    with operation(progress):
+        surface = _core.marching_cubes(a, iso, vs, o)
+    return _checks.volume.marching_cubes(surface, a, iso, vs, o)
 
 
 def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
@@ -794,6 +805,7 @@ def mesh_to_level_set(
     method: str = "exact",
     *,
     max_memory: Optional[float] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Volume:
     """Signed distance level set of a closed, outward-wound mesh (:class:`shapekit.Mesh` or
     (vertices, faces)) in a narrow band of ``half_width`` voxels each side of the surface.
@@ -806,7 +818,8 @@ def mesh_to_level_set(
     ValueError.
     ``max_memory``: the most bytes the result may take (default: half the machine's physical
     memory); a larger estimate (narrow band: surface area / voxel_size² x band width) raises
-    MemoryError before any work."""
+    MemoryError before any work. ``progress``: a callable taking the fraction done, as for
+    :func:`marching_cubes`."""
     vs = _voxel_size(voxel_size)
     if method not in ("exact", "openvdb"):
         raise ValueError(f"method must be 'exact' or 'openvdb', got {method!r}")
@@ -816,7 +829,8 @@ def mesh_to_level_set(
         raise ValueError(f"half_width must be >= 1 voxel, got {half_width!r}")
     _check_band("mesh_to_level_set", points, offsets, indices, vs, hw, max_memory)
     build = _core.Volume.mesh_to_exact_level_set if method == "exact" else _core.Volume.mesh_to_level_set
-    vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
+    with operation(progress):
+        vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
     return _checks.volume.mesh_to_level_set(vol, points, offsets, indices)
 
 
@@ -835,7 +849,13 @@ def mesh_to_unsigned_distance(
 
 
 def mesh_to_dense_sdf(
-    mesh: MeshLike, voxel_size: float, padding: int = 3, index_bbox: Any = None, *, max_memory: Optional[float] = None
+    mesh: MeshLike,
+    voxel_size: float,
+    padding: int = 3,
+    index_bbox: Any = None,
+    *,
+    max_memory: Optional[float] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Tuple[np.ndarray, np.ndarray]:
     """(array, origin): the exact signed distance of a closed, outward-wound mesh at every voxel
     centre of a dense box, negative inside: float32 x-major array (nx, ny, nz) in world units
@@ -847,7 +867,8 @@ def mesh_to_dense_sdf(
     closest feature, threaded in C++; unlike the narrow band, every voxel is exact. For a
     sparse grid use ``Volume.from_dense(array, voxel_size, origin, background,
     grid_class="level_set")``. Open meshes raise ValueError. An array larger than ``max_memory``
-    bytes (default: half the machine's physical memory) raises MemoryError before any work."""
+    bytes (default: half the machine's physical memory) raises MemoryError before any work.
+    ``progress``: a callable taking the fraction done, as for :func:`marching_cubes`."""
     vs = _voxel_size(voxel_size)
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_dense_sdf")
     if index_bbox is None:
@@ -867,9 +888,12 @@ def mesh_to_dense_sdf(
         raise ValueError(f"index_bbox {[lo.tolist(), hi.tolist()]} is empty")
     _check_output_size("mesh_to_dense_sdf", float(np.prod(dims.astype(float))), 4, max_memory)
     origin = vs * lo.astype(float)
-    scene = _core.RayScene("high", True)
-    scene.add_mesh(points, offsets, indices, None)
-    array = scene.signed_distance_lattice(tuple(origin), vs, tuple(int(d) for d in dims), 0)
+    with operation(progress) as stages:
+        stages.stage(0.0, 0.05)  # the BVH, then the distances
+        scene = _core.RayScene("high", True)
+        scene.add_mesh(points, offsets, indices, None)
+        stages.stage(0.05, 1.0)
+        array = scene.signed_distance_lattice(tuple(origin), vs, tuple(int(d) for d in dims), 0)
     return _checks.volume.mesh_to_dense_sdf((array, origin), points, offsets, indices, vs, lo)
 
 
