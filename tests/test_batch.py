@@ -257,20 +257,39 @@ def crash_on_doomed(mesh, path):
     return {"n": mesh.n_faces}
 
 
-def test_a_crashing_file_costs_only_its_own_row_and_resumes_past_it(tmp_path):
+def _balls_and_a_doomed_file(tmp_path, balls):
     folder = tmp_path / "in"
     folder.mkdir()
-    for k in range(5):
+    for k in range(balls):
         shapekit.primitives.icosphere(k % 2).save(folder / f"ball{k}.ply")
     shapekit.primitives.box().save(folder / "doomed.obj")
+    return folder
+
+
+def _check_crash_rows(out, faces):
+    rows = {Path(p).name: r for p, r in rows_by_path(out).items()}
+    assert "died of signal 11 (SIGSEGV)" in rows["doomed.obj"]["error"]
+    assert sorted(r["n"] for name, r in rows.items() if name != "doomed.obj") == faces
+
+
+def test_a_crashing_file_costs_only_its_own_row_and_resumes_past_it(tmp_path):
+    folder = _balls_and_a_doomed_file(tmp_path, 5)
     out = tmp_path / "ds"
     first = batch.run(folder, out, crash_on_doomed, workers=2, flush_every=2, progress=False)
     assert (first.processed, first.errors) == (6, 1)
-    rows = {Path(p).name: r for p, r in rows_by_path(out).items()}
-    assert "died of signal 11 (SIGSEGV)" in rows["doomed.obj"]["error"]
-    assert sorted(r["n"] for name, r in rows.items() if name != "doomed.obj") == [20, 20, 20, 80, 80]
+    _check_crash_rows(out, [20, 20, 20, 80, 80])
     again = batch.run(folder, out, crash_on_doomed, workers=2, progress=False)
     assert (again.processed, again.skipped) == (0, 6)  # the crash is recorded, not retried forever
+
+
+def test_a_crashing_file_on_a_process_cluster_costs_only_its_own_row(tmp_path):
+    folder = _balls_and_a_doomed_file(tmp_path, 4)
+    out = tmp_path / "ds"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        summary = batch.run(folder, out, crash_on_doomed, scheduler=c, progress=False)
+        assert len(c.scheduler_info["workers"]) == 2  # the Dask workers survived the crash
+    assert (summary.processed, summary.errors) == (5, 1)
+    _check_crash_rows(out, [20, 20, 80, 80])
 
 
 def test_the_resume_key_includes_the_operation_and_its_options(tmp_path):

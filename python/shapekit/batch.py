@@ -19,6 +19,7 @@ Needs the ``batch`` extra: dask, distributed (for clusters), pyarrow, tqdm (prog
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -476,7 +477,7 @@ def _rows(
 
     client, opened = _cluster_client(scheduler)
     try:
-        futures = client.map(process_file, list(todo), operation=operation, options=options, pure=False)
+        futures = client.map(process_file_isolated, list(todo), operation=operation, options=options, pure=False)
         where = {f.key: path for f, path in zip(futures, todo)}
         for future in as_completed(futures, loop=client.loop):
             try:
@@ -485,8 +486,54 @@ def _rows(
                 yield _failed_row(where[future.key], operation, error, options)
             future.release()
     finally:
+        # A worker gone or the cluster closing: its processes end with it.
+        with contextlib.suppress(Exception):
+            client.run(_stop_sandboxes)
         if opened:
             client.close()
+
+
+# The worker processes of process_file_isolated, by (thread, cloudpickled operation and options).
+_SANDBOXES: Dict[Any, "_WorkerProcess"] = {}
+
+
+def process_file_isolated(
+    path: Union[str, os.PathLike], operation: Operation = "topology", options: Optional[Dict[str, Any]] = None
+) -> Dict[str, Any]:
+    """:func:`process_file` in a worker process of this one (kept for this thread's next files
+    of the same operation and options), as a Dask cluster's tasks run it: a crash of that
+    process costs only this file, an error row naming the signal, where it would kill the Dask
+    worker and every task on it."""
+    import threading
+
+    import cloudpickle
+
+    from ._batch_worker import read_frame
+
+    payload = cloudpickle.dumps((operation, options or {}))
+    key = (threading.get_ident(), hashlib.sha256(payload).hexdigest())
+    worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload)
+    worker.send(os.fspath(path))
+    row = read_frame(worker.stdout)  # None: the process died on this file
+    worker.path = None
+    if row is None:
+        row = _failed_row(os.fspath(path), operation, _died(worker.process.wait()), options)
+        worker.stop()
+        return row
+    if "raise" in row:
+        worker.stop()
+        if row["kind"] == "KeyboardInterrupt":
+            raise KeyboardInterrupt(row["raise"])
+        raise RuntimeError(f"the operation stopped the run on {path}: {row['raise']}")
+    _SANDBOXES[key] = worker
+    return row
+
+
+def _stop_sandboxes() -> None:
+    """Ends this process's worker processes of process_file_isolated (run on every Dask worker
+    when a run is over)."""
+    while _SANDBOXES:
+        _SANDBOXES.popitem()[1].stop()
 
 
 def _failed_row(
