@@ -51,12 +51,12 @@ def _mesh_arrays(mesh):
 CALLS = {
     "smooth_laplacian": (
         lambda: primitives.icosphere(6),
-        lambda m, progress: processing.smooth_laplacian(m, 60, measure=False, progress=progress)[0],
+        lambda m, progress: processing.smooth_laplacian(m, 200, measure=False, progress=progress)[0],
         _mesh_arrays,
     ),
     "smooth_taubin cotangent": (
         lambda: primitives.icosphere(5),
-        lambda m, progress: processing.smooth_taubin(m, 40, weights="cotangent", measure=False, progress=progress)[0],
+        lambda m, progress: processing.smooth_taubin(m, 120, weights="cotangent", measure=False, progress=progress)[0],
         _mesh_arrays,
     ),
     "decimate quadric": (
@@ -81,12 +81,12 @@ CALLS = {
     ),
     "subdivide catmull-clark": (
         lambda: primitives.icosphere(6),
-        lambda m, progress: subdivision.subdivide(m, "catmull-clark", 1, progress=progress),
+        lambda m, progress: subdivision.subdivide(m, "catmull-clark", 2, progress=progress),
         _mesh_arrays,
     ),
     "subdivide loop": (
         lambda: primitives.icosphere(6),
-        lambda m, progress: subdivision.subdivide(m, "loop", 1, progress=progress),
+        lambda m, progress: subdivision.subdivide(m, "loop", 2, progress=progress),
         _mesh_arrays,
     ),
     "subdivide sqrt3": (
@@ -232,7 +232,7 @@ def test_the_callback_comes_at_most_every_interval(monkeypatch):
 
     times = []
     processing.smooth_laplacian(
-        primitives.icosphere(6), 150, measure=False, progress=lambda f: times.append(time.perf_counter())
+        primitives.icosphere(6), 600, measure=False, progress=lambda f: times.append(time.perf_counter())
     )
     gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
     assert len(times) >= 4, times
