@@ -181,6 +181,9 @@ def test_every_public_module_has_an_api_page():
 
     modules = {name for name in shapekit.__all__ if isinstance(getattr(shapekit, name), type(shapekit))}
     modules |= {p.stem for p in (ROOT / "python" / "shapekit").glob("*.py") if not p.stem.startswith("_")}
+    modules |= {
+        p.parent.name for p in (ROOT / "python" / "shapekit").glob("*/__init__.py") if not p.parent.name.startswith("_")
+    }
     pages = {p.stem for p in (ROOT / "docs" / "api").glob("*.md")}
     assert modules - {"__main__"} <= pages, sorted(modules - pages)
     nav = (ROOT / "mkdocs.yml").read_text()
@@ -188,6 +191,16 @@ def test_every_public_module_has_an_api_page():
         assert f"api/{page}.md" in nav, f"docs/api/{page}.md is not in mkdocs.yml's nav"
     for page in (ROOT / "docs").glob("*.md"):
         assert f" {page.name}" in nav, f"docs/{page.name} is not in mkdocs.yml's nav"
+
+
+def test_rendering_api_page_lists_every_class_and_function():
+    from shapekit import rendering
+
+    page = (ROOT / "docs" / "api" / "rendering.md").read_text()
+    listed = set(re.findall(r"^ +- (\w+)$", page, re.M))
+    public = {name for name in rendering.__all__ if callable(getattr(rendering, name))}
+    assert public <= listed, sorted(public - listed)
+    assert all(hasattr(rendering, name) for name in listed), sorted(n for n in listed if not hasattr(rendering, n))
 
 
 def _shapekit_commands(source):

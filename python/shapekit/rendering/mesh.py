@@ -1,34 +1,5 @@
-"""Viewing and rendering: :class:`Camera`, the C++ z-buffer rasterizer, shading, PNG output.
-
-Conventions
------------
-* Matrices come from :mod:`shapekit.transform` (column vectors, OpenGL clip space): the view
-  matrix is ``look_at(position, target, up)``, the projection ``perspective(fov_y, ...)`` or
-  ``orthographic(...)``, and ``viewport(width, height)`` maps NDC to pixels with row 0 at the
-  top. Pixel ``(i, j)`` (column ``i``, row ``j``) covers ``[i, i+1) x [j, j+1)``; it is
-  sampled at its centre.
-* The depth buffer holds NDC depth ``z/w`` in ``[-1, 1]`` (near plane -1, far plane +1; the
-  z-buffer compares it, smaller wins), ``inf`` where nothing was drawn. :meth:`Camera.linear_depth`
-  turns it into distances along the view axis. The course text's z-buffer runs the other way:
-  depth in ``[0, 1]``, 0 on the back (far) clipping plane and 1 on the front (near) one, the
-  buffer cleared to 0 and a larger depth winning; :func:`unit_depth` (also
-  ``RasterBuffers.unit_depth`` and ``RenderResult.unit_depth``) gives the buffer in that
-  convention, ``(1 - z_ndc) / 2`` and 0 where nothing was drawn. Both pick the same surfaces.
-* Front faces are counter-clockwise seen from the camera (the mesh convention: outward
-  faces counter-clockwise seen from outside).
-
-``shapekit.render(mesh, camera, ...)`` is :func:`render_mesh` (also ``render`` here and
-``shapekit.render_mesh``).
-
-The rasterizer (C++, ``cpp/src/render.cpp``): triangles are clipped in homogeneous clip space
-before the divide, against the near plane ``z >= -w`` (a triangle crossing it is clipped into
-one or two pieces, never dropped) and a guard band ``|x|, |y| <= 16 w`` far outside the image;
-the far plane is a per-pixel test. Vertices are snapped to 1/256 pixel and the edge
-functions are exact 64-bit integers with the top-left fill rule, so adjacent triangles leave
-no gaps and draw no pixel twice. Depth is linear in screen space; attributes (colours,
-normals, positions) are interpolated perspective-correctly. Work is split over 32x32 tiles
-with TBB, each tile owning its pixels.
-"""
+"""The renderers of :mod:`shapekit.rendering` (its docstring states the conventions); parts move to modules of
+their own."""
 
 from __future__ import annotations
 
@@ -43,37 +14,11 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _checks, _core, transform
-from ._args import whole_number
-from ._faces import fan_triangles
-from ._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel, VolumeRenderMode
-from .mesh import as_mesh
-
-__all__ = [
-    "Camera",
-    "DirectionalLight",
-    "PointLight",
-    "RenderResult",
-    "render_mesh",
-    "rasterize",
-    "BSPTree",
-    "unit_depth",
-    "corner_normals",
-    "three_point_lights",
-    "render_points",
-    "picture",
-    "wireframe",
-    "render_volume",
-    "save_image",
-    "ALGORITHMS",
-    "visibility_differences",
-    "primary_rays",
-    "show",
-    "png_bytes",
-    "back_faces",
-    "fan_triangulate",
-    "save_png",
-]
+from .. import _checks, _core, transform
+from .._args import whole_number
+from .._faces import fan_triangles
+from .._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel, VolumeRenderMode
+from ..mesh import as_mesh
 
 MAX_IMAGE_SIZE = 16384
 
@@ -875,8 +820,8 @@ def render_mesh(
     (it lies outside the camera's view) and when an explicitly empty ``lights`` leaves the
     surfaces lit by the ambient term alone (or black, with ``ambient=0``).
     """
-    from .csg import Tree
-    from .rays import RayScene
+    from ..csg import Tree
+    from ..rays import RayScene
 
     samples = whole_number(samples, "samples", 1, 8)
     if quads not in QUAD_INTERPOLATIONS:
@@ -1022,8 +967,8 @@ def _render(
         forward=camera.forward,
         specular_model=specular_model,
     )
-    from .csg import Tree
-    from .rays import RayScene
+    from ..csg import Tree
+    from ..rays import RayScene
 
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
@@ -1171,7 +1116,7 @@ def wireframe(
     pixel along their projection (the DDA's steps) after clipping to the near plane; each edge
     of the mesh's graph (:func:`shapekit.graph.edges`) is drawn once. With
     ``return_visibility`` also returns, per edge, the fraction of its samples that are visible."""
-    from . import graph
+    from .. import graph
 
     if hidden not in HIDDEN_LINES:
         raise ValueError(f"hidden must be 'remove', 'dashed' or 'show', got {hidden!r}")
@@ -1260,7 +1205,7 @@ def render_volume(
     With ``return_buffers`` a RenderResult: depth is the NDC depth of the surface hit (inf
     where a ray misses; the entry into the box for emission), face_id 0 where a ray hit the
     surface or met density, the normal buffer the surface normal (zero for emission)."""
-    from .volume import Volume
+    from ..volume import Volume
 
     if not isinstance(volume, Volume):
         raise TypeError(f"render_volume takes a shapekit.volume.Volume, got {type(volume).__name__}")
@@ -1453,7 +1398,7 @@ def _bilinear_quad_pixels(
     world = ndc @ np.linalg.inv(camera.clip_matrix).T
     points = world[:, :3] / world[:, 3:]
     corners = offsets[faces][:, None] + np.arange(4)
-    from .polygons import bilinear_coordinates, bilinear_interpolate
+    from ..polygons import bilinear_coordinates, bilinear_interpolate
 
     uv = bilinear_coordinates(vertices[indices[corners]], points)
     buffers.attributes[rows, cols] = bilinear_interpolate(corner_attrs[corners], uv)
@@ -1515,7 +1460,7 @@ def _raytrace(
     colour at its centroid; Gouraud: interpolated vertex colours, unshadowed; Phong:
     interpolated vertex normals lit per hit; over quad faces bilinearly with
     ``quads="bilinear"``). Quadrics use their gradient normal."""
-    from .rays import _MeshEntry
+    from ..rays import _MeshEntry
 
     origins, directions = primary_rays(camera)
     hits = scene.intersect(origins, directions, np.zeros(len(origins)), np.ones(len(origins)))
@@ -1670,7 +1615,7 @@ def _raytrace_tree(
 
 def _select_hits(hits: Any, hit: np.ndarray, rows: np.ndarray) -> Any:
     """The RayHits of the hit rays' subset ``rows``."""
-    from .rays import RayHits
+    from ..rays import RayHits
 
     sel = np.flatnonzero(hit)[rows]
     return RayHits(
@@ -1733,7 +1678,7 @@ def save_png(path: Union[str, Path], image: Any) -> None:
     uint8 images are written as they are; float images are read as [0, 1] and rounded. An
     existing file is replaced only once the new one is complete (a failed write raises OSError
     and leaves it as it was)."""
-    from ._files import write_bytes
+    from .._files import write_bytes
 
     write_bytes(path, png_bytes(image))
 
@@ -1779,7 +1724,7 @@ def save_image(path: Union[str, Path], image: Any, quality: int = 92) -> None:
         ) from None
     import io
 
-    from ._files import write_bytes
+    from .._files import write_bytes
 
     img = _as_uint8_image(image, "save_image")
     img = img[:, :, 0] if img.shape[2] == 1 else img[:, :, :3] if formats[suffix] == "JPEG" else img
@@ -1795,7 +1740,7 @@ def show(item: Any, interactive: bool = False) -> Any:
     (:func:`shapekit.viewer.view`); returns the display object. Outside IPython (or without it)
     raises RuntimeError saying to use :func:`save_png` or ``Viewer.save``."""
     if interactive:
-        from .viewer import view
+        from ..viewer import view
 
         viewer = view(item)
     else:

@@ -1,0 +1,97 @@
+"""Viewing and rendering: :class:`Camera`, the C++ z-buffer rasterizer, shading, PNG output.
+
+Conventions
+-----------
+* Matrices come from :mod:`shapekit.transform` (column vectors, OpenGL clip space): the view
+  matrix is ``look_at(position, target, up)``, the projection ``perspective(fov_y, ...)`` or
+  ``orthographic(...)``, and ``viewport(width, height)`` maps NDC to pixels with row 0 at the
+  top. Pixel ``(i, j)`` (column ``i``, row ``j``) covers ``[i, i+1) x [j, j+1)``; it is
+  sampled at its centre.
+* The depth buffer holds NDC depth ``z/w`` in ``[-1, 1]`` (near plane -1, far plane +1; the
+  z-buffer compares it, smaller wins), ``inf`` where nothing was drawn. :meth:`Camera.linear_depth`
+  turns it into distances along the view axis. The course text's z-buffer runs the other way:
+  depth in ``[0, 1]``, 0 on the back (far) clipping plane and 1 on the front (near) one, the
+  buffer cleared to 0 and a larger depth winning; :func:`unit_depth` (also
+  ``RasterBuffers.unit_depth`` and ``RenderResult.unit_depth``) gives the buffer in that
+  convention, ``(1 - z_ndc) / 2`` and 0 where nothing was drawn. Both pick the same surfaces.
+* Front faces are counter-clockwise seen from the camera (the mesh convention: outward
+  faces counter-clockwise seen from outside).
+
+``shapekit.render(mesh, camera, ...)`` is :func:`render_mesh` (also ``render`` here and
+``shapekit.render_mesh``).
+
+The rasterizer (C++, ``cpp/src/render.cpp``): triangles are clipped in homogeneous clip space
+before the divide, against the near plane ``z >= -w`` (a triangle crossing it is clipped into
+one or two pieces, never dropped) and a guard band ``|x|, |y| <= 16 w`` far outside the image;
+the far plane is a per-pixel test. Vertices are snapped to 1/256 pixel and the edge
+functions are exact 64-bit integers with the top-left fill rule, so adjacent triangles leave
+no gaps and draw no pixel twice. Depth is linear in screen space; attributes (colours,
+normals, positions) are interpolated perspective-correctly. Work is split over 32x32 tiles
+with TBB, each tile owning its pixels.
+"""
+
+from __future__ import annotations
+
+from .mesh import (
+    ALGORITHMS,
+    BSPTree,
+    Camera,
+    DirectionalLight,
+    PointLight,
+    RenderResult,
+    back_faces,
+    corner_normals,
+    fan_triangulate,
+    picture,
+    png_bytes,
+    primary_rays,
+    rasterize,
+    render_mesh,
+    render_points,
+    render_volume,
+    save_image,
+    save_png,
+    show,
+    three_point_lights,
+    unit_depth,
+    visibility_differences,
+    wireframe,
+)
+from .mesh import HIDDEN_LINES as HIDDEN_LINES
+from .mesh import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
+from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
+from .mesh import SPECULAR_MODELS as SPECULAR_MODELS
+from .mesh import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
+from .mesh import TIE_DEPTH as TIE_DEPTH
+from .mesh import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
+from .mesh import RasterBuffers as RasterBuffers
+from .mesh import _face_means as _face_means
+from .mesh import _png_bytes_zlib as _png_bytes_zlib
+from .mesh import _shade as _shade
+from .mesh import render as render
+
+__all__ = [
+    "Camera",
+    "DirectionalLight",
+    "PointLight",
+    "RenderResult",
+    "render_mesh",
+    "rasterize",
+    "BSPTree",
+    "unit_depth",
+    "corner_normals",
+    "three_point_lights",
+    "render_points",
+    "picture",
+    "wireframe",
+    "render_volume",
+    "save_image",
+    "ALGORITHMS",
+    "visibility_differences",
+    "primary_rays",
+    "show",
+    "png_bytes",
+    "back_faces",
+    "fan_triangulate",
+    "save_png",
+]
