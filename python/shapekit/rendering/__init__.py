@@ -32,12 +32,12 @@ with TBB, each tile owning its pixels.
 
 from __future__ import annotations
 
+from .camera import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
+from .camera import Camera
+from .lights import DirectionalLight, PointLight, three_point_lights
 from .mesh import (
     ALGORITHMS,
     BSPTree,
-    Camera,
-    DirectionalLight,
-    PointLight,
     RenderResult,
     back_faces,
     corner_normals,
@@ -52,13 +52,11 @@ from .mesh import (
     save_image,
     save_png,
     show,
-    three_point_lights,
     unit_depth,
     visibility_differences,
     wireframe,
 )
 from .mesh import HIDDEN_LINES as HIDDEN_LINES
-from .mesh import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import SPECULAR_MODELS as SPECULAR_MODELS
 from .mesh import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
