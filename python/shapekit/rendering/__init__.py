@@ -34,39 +34,36 @@ from __future__ import annotations
 
 from .camera import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
 from .camera import Camera
+from .helpers import _face_means as _face_means
+from .helpers import back_faces, fan_triangulate
 from .lights import DirectionalLight, PointLight, three_point_lights
 from .mesh import (
     ALGORITHMS,
     BSPTree,
     RenderResult,
-    back_faces,
     corner_normals,
-    fan_triangulate,
     picture,
     png_bytes,
     primary_rays,
-    rasterize,
     render_mesh,
     render_points,
     render_volume,
     save_image,
     save_png,
     show,
-    unit_depth,
-    visibility_differences,
     wireframe,
 )
 from .mesh import HIDDEN_LINES as HIDDEN_LINES
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import SPECULAR_MODELS as SPECULAR_MODELS
-from .mesh import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
-from .mesh import TIE_DEPTH as TIE_DEPTH
 from .mesh import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
-from .mesh import RasterBuffers as RasterBuffers
-from .mesh import _face_means as _face_means
 from .mesh import _png_bytes_zlib as _png_bytes_zlib
 from .mesh import _shade as _shade
 from .mesh import render as render
+from .rasterizer import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
+from .rasterizer import TIE_DEPTH as TIE_DEPTH
+from .rasterizer import RasterBuffers as RasterBuffers
+from .rasterizer import rasterize, unit_depth, visibility_differences
 
 __all__ = [
     "Camera",
