@@ -1,0 +1,197 @@
+"""Shading in C++ (``shading.hpp``): Phong reflection of points and of whole images, the
+:class:`RenderResult` and :func:`corner_normals` (normals split at sharp edges)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Dict, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .. import _checks, _core
+from .camera import _vec3
+from .helpers import _as_mesh
+from .images import png_bytes
+from .lights import PointLight
+from .rasterizer import RasterBuffers, unit_depth
+
+
+@dataclass
+class RenderResult:
+    """``image`` (H, W, 3) uint8 (or float32 in [0, 1] with ``dtype=float``); ``depth`` (H, W)
+    float32 NDC depth (inf empty), ``face_id`` (H, W) int32 (-1 empty), ``normal`` (H, W, 3)
+    float32 world-space unit normal (0 where empty), ``stats`` from the rasterizer."""
+
+    image: np.ndarray
+    depth: np.ndarray
+    face_id: np.ndarray
+    normal: np.ndarray
+    stats: Dict[str, int]
+
+    @property
+    def unit_depth(self) -> np.ndarray:
+        """The depth buffer in the course text's convention (0 back .. 1 front, larger wins, 0
+        empty): see :func:`unit_depth`."""
+        return unit_depth(self.depth)
+
+    def _repr_png_(self) -> bytes:
+        """The image as PNG bytes (how a notebook shows a RenderResult)."""
+        return png_bytes(self.image)
+
+
+def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    kind = np.array([1 if isinstance(l, PointLight) else 0 for l in lights], dtype=np.int32)
+    vec = np.array([l.position if isinstance(l, PointLight) else -l.direction for l in lights], float).reshape(-1, 3)
+    rgb = np.array([np.asarray(l.color) * l.intensity for l in lights], float).reshape(-1, 3)
+    return kind, vec, rgb
+
+
+def _shading_args(
+    eye: Optional[np.ndarray],
+    forward: np.ndarray,
+    lights: Sequence[Any],
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    specular_model: str = "blinn",
+) -> Dict[str, Any]:
+    kind, vec, rgb = _light_arrays(lights)
+    for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular), ("shininess", shininess)):
+        if not (math.isfinite(float(value)) and float(value) >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return dict(
+        ambient=float(ambient),
+        diffuse=float(diffuse),
+        specular=float(specular),
+        shininess=float(shininess),
+        eye=None if eye is None else np.asarray(eye, float),
+        forward=np.asarray(forward, float),
+        light_kind=kind,
+        light_vector=vec,
+        light_rgb=rgb,
+        specular_model=str(specular_model),
+    )
+
+
+def _shade(
+    base: np.ndarray,
+    normal: np.ndarray,
+    points: np.ndarray,
+    eye: Optional[np.ndarray],
+    forward: np.ndarray,
+    lights: Sequence[Any],
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    visibility: Optional[Sequence[np.ndarray]] = None,
+    specular_model: str = "blinn",
+) -> np.ndarray:
+    """Phong reflection in C++ (shading.hpp), the highlight from Blinn's half vector or Phong's
+    reflection vector (``specular_model``): (n, 3) float64 colours of (n, 3) points with unit
+    normals and (n, 3) or (3,) base colours; each light's term is scaled by ``visibility[i]``
+    (shadow rays: 0 or 1 per point) if given. Checked mode compares with
+    ``shapekit.reference.rendering.shade``."""
+    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    normal = np.ascontiguousarray(normal, dtype=np.float64).reshape(-1, 3)
+    base_arr = np.asarray(base, dtype=np.float64)
+    base_arr = np.ascontiguousarray(base_arr.reshape(-1) if base_arr.size == 3 else base_arr.reshape(-1, 3))
+    vis = (
+        None
+        if visibility is None
+        else np.ascontiguousarray(np.asarray(visibility, dtype=np.uint8).reshape(len(lights), len(points)))
+    )
+    args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess, specular_model)
+    out = _core.render_shade_points(normal, points, base_arr, vis, **args)
+    lighting = (eye, forward, lights, ambient, diffuse, specular, shininess, visibility, specular_model)
+    return _checks.rendering.shade(out, base_arr, normal, points, lighting)
+
+
+def _shade_image(
+    shading: str,
+    buffers: RasterBuffers,
+    flat: Optional[Tuple[np.ndarray, ...]],
+    background: Any,
+    dtype: Any,
+    shade: Dict[str, Any],
+) -> np.ndarray:
+    """(H, W, 3) image from the face-id and attribute buffers, shaded in C++ (see shading.hpp).
+    ``flat``: (face normals (F, 3), vertices (n, 3), offsets, indices, vertex colours (n, 3) or
+    (3,)); the C++ side lights each face at its centroid, evaluating only faces that show."""
+    if flat is None:
+        flat = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(1, np.int32), np.zeros(0, np.int32), np.zeros(3))
+    fn, verts, off, idx, vb = flat
+    fn = np.ascontiguousarray(fn, dtype=np.float64)
+    verts = np.ascontiguousarray(verts, dtype=np.float64)
+    off = np.ascontiguousarray(off, dtype=np.int32)
+    idx = np.ascontiguousarray(idx, dtype=np.int32)
+    vb = np.ascontiguousarray(vb, dtype=np.float64)
+    as_float = np.dtype(dtype) != np.uint8
+    bg = _vec3(background, "background")
+    args = _shading_args(**shade)
+    image = _core.render_shade_image(
+        shading, buffers.face, buffers.attributes, fn, verts, off, idx, vb, bg, as_float, **args
+    )
+    return _checks.rendering.shade_image(image, shading, buffers, (fn, verts, off, idx, vb), bg, as_float, shade)
+
+
+def _to_image(rgb: np.ndarray, dtype: Any) -> np.ndarray:
+    rgb = np.clip(rgb, 0.0, 1.0)
+    if np.dtype(dtype) == np.uint8:
+        return np.floor(rgb * 255.0 + 0.5).astype(np.uint8)
+    return rgb.astype(np.float32)
+
+
+SPECULAR_MODELS = ("blinn", "phong")
+
+
+def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
+    """Normals split at sharp edges: one unit normal per face corner, (len(mesh.face_indices), 3).
+
+    A corner of face f at vertex v gets the area-weighted mean of the normals of the faces
+    around v whose normal lies within ``feature_angle`` degrees of f's (Newell) normal, so
+    faces meeting at a crease sharper than that keep their own normals and a smooth surface
+    gets its vertex normals. ``feature_angle=180`` gives the vertex normals at every corner,
+    ``0`` the face normals. Corners are in the order of ``mesh.face_indices`` (CSR)."""
+    mesh = _as_mesh(mesh)
+    angle = float(feature_angle)
+    if not 0.0 <= angle <= 180.0:
+        raise ValueError(f"feature_angle must be in [0, 180] degrees, got {feature_angle}")
+    idx = np.asarray(mesh.face_indices, dtype=np.int64)
+    sizes = np.diff(np.asarray(mesh.face_offsets, dtype=np.int64))
+    face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
+    unit = mesh.face_normals()
+    # Area-weighted normals: half the Newell vector, from corners taken relative to each face's
+    # first corner (no cancellation far from the origin).
+    offsets = np.asarray(mesh.face_offsets, dtype=np.int64)
+    points = np.asarray(mesh.vertices, dtype=np.float64)
+    local = points[idx] - points[idx[offsets[:-1]]][face_of_corner]
+    following = np.arange(1, len(idx) + 1)
+    following[offsets[1:] - 1] = offsets[:-1]
+    edge_cross = np.cross(local, local[following])
+    weighted = 0.5 * np.stack(
+        [np.bincount(face_of_corner, weights=edge_cross[:, k], minlength=len(sizes)) for k in range(3)], axis=1
+    )
+    cos_limit = math.cos(math.radians(angle)) - 1e-12
+    # Pairs (corner, other corner at the same vertex), built block by block of corners grouped
+    # by vertex: sum over vertices of valence^2 pairs in all, at most ~8M at a time.
+    order = np.argsort(idx, kind="stable")
+    counts = np.bincount(idx, minlength=len(mesh.vertices))
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    group = counts[idx[order]]
+    total = np.zeros((len(idx), 3))
+    bounds = np.searchsorted(np.cumsum(group), np.arange(0, int(group.sum()), 8_000_000), side="right")
+    for lo, hi in zip(bounds, [*bounds[1:], len(order)]):
+        a = np.repeat(order[lo:hi], group[lo:hi])
+        first = np.repeat(starts[idx[order[lo:hi]]], group[lo:hi])
+        within = np.arange(len(a)) - np.repeat(np.cumsum(group[lo:hi]) - group[lo:hi], group[lo:hi])
+        b = order[first + within]
+        fa, fb = face_of_corner[a], face_of_corner[b]
+        keep = np.einsum("ij,ij->i", unit[fa], unit[fb]) >= cos_limit
+        for k in range(3):
+            total[:, k] += np.bincount(a[keep], weights=weighted[fb[keep], k], minlength=len(idx))
+    length = np.linalg.norm(total, axis=1, keepdims=True)
+    fallback = unit[face_of_corner]  # zero-area neighbourhoods keep their face's normal
+    return np.where(length > 0, total / np.where(length > 0, length, 1.0), fallback)
