@@ -32,6 +32,7 @@ with TBB, each tile owning its pixels.
 
 from __future__ import annotations
 
+from .bsp import BSPTree
 from .camera import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
 from .camera import Camera
 from .helpers import _face_means as _face_means
@@ -39,7 +40,7 @@ from .helpers import back_faces, fan_triangulate
 from .images import _png_bytes_zlib as _png_bytes_zlib
 from .images import png_bytes, save_image, save_png
 from .lights import DirectionalLight, PointLight, three_point_lights
-from .mesh import ALGORITHMS, BSPTree, picture, primary_rays, render_mesh, render_points, render_volume, show, wireframe
+from .mesh import ALGORITHMS, picture, render_mesh, render_points, render_volume, show, wireframe
 from .mesh import HIDDEN_LINES as HIDDEN_LINES
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
@@ -48,6 +49,7 @@ from .rasterizer import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
 from .rasterizer import TIE_DEPTH as TIE_DEPTH
 from .rasterizer import RasterBuffers as RasterBuffers
 from .rasterizer import rasterize, unit_depth, visibility_differences
+from .raytrace import primary_rays
 from .shading import SPECULAR_MODELS as SPECULAR_MODELS
 from .shading import RenderResult, corner_normals
 from .shading import _shade as _shade
