@@ -40,10 +40,8 @@ from .helpers import back_faces, fan_triangulate
 from .images import _png_bytes_zlib as _png_bytes_zlib
 from .images import png_bytes, save_image, save_png
 from .lights import DirectionalLight, PointLight, three_point_lights
-from .mesh import ALGORITHMS, picture, render_mesh, render_points, render_volume, show, wireframe
-from .mesh import HIDDEN_LINES as HIDDEN_LINES
+from .mesh import ALGORITHMS, picture, render_mesh, render_points, show
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
-from .mesh import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
 from .mesh import render as render
 from .rasterizer import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
 from .rasterizer import TIE_DEPTH as TIE_DEPTH
@@ -53,6 +51,10 @@ from .raytrace import primary_rays
 from .shading import SPECULAR_MODELS as SPECULAR_MODELS
 from .shading import RenderResult, corner_normals
 from .shading import _shade as _shade
+from .volume import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
+from .volume import render_volume
+from .wireframes import HIDDEN_LINES as HIDDEN_LINES
+from .wireframes import wireframe
 
 __all__ = [
     "Camera",

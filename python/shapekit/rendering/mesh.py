@@ -4,33 +4,26 @@ its BSP tree or ray traced, shaded, supersampled."""
 from __future__ import annotations
 
 import dataclasses
-import math
 import warnings
 from typing import Any, Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
 from .._args import whole_number
-from .._types import HiddenLines, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel, VolumeRenderMode
+from .._types import QuadInterpolation, RenderAlgorithm, Shading, SpecularModel
 from .bsp import BSPTree
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _check_vertices, _face_means, fan_triangulate
 from .images import png_bytes
 from .lights import DirectionalLight, PointLight, three_point_lights
 from .rasterizer import RasterBuffers, rasterize
-from .raytrace import _raytrace, _raytrace_tree, primary_rays
+from .raytrace import _raytrace, _raytrace_tree
 from .shading import SPECULAR_MODELS, RenderResult, _shade, _shade_image, _to_image, corner_normals
 
 ALGORITHMS = ("zbuffer", "abuffer", "scanline", "painter", "bsp", "warnock", "raytrace")
 
 
 QUAD_INTERPOLATIONS = ("triangles", "bilinear")
-
-
-HIDDEN_LINES = ("remove", "dashed", "show")
-
-
-VOLUME_RENDER_MODES = ("surface", "emission")
 
 
 def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndarray]:
@@ -397,215 +390,6 @@ def _render(
     else:
         normal[drawn] = face_normals[face[drawn]]
     return RenderResult(image, buffers.depth, face, normal, buffers.stats)
-
-
-def wireframe(
-    mesh: Any,
-    camera: Optional[Camera] = None,
-    *,
-    hidden: HiddenLines = "remove",
-    color: Any = (0.0, 0.0, 0.0),
-    hidden_color: Any = (0.6, 0.6, 0.6),
-    background: Any = (1.0, 1.0, 1.0),
-    tolerance: float = 1e-3,
-    return_visibility: bool = False,
-) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
-    """A line drawing of ``mesh``'s edges: the (H, W, 3) uint8 image through ``camera``
-    (default: framed as :func:`render_mesh` frames a mesh).
-
-    ``hidden``: ``"remove"`` (hidden-line removal: a point of an edge is drawn where nothing of
-    the mesh lies in front of it, tested against the z-buffer of the mesh's faces, both sides,
-    with a relative depth ``tolerance`` plus the surface's depth change over about a pixel), ``"dashed"`` (hidden parts drawn dashed in
-    ``hidden_color``) or ``"show"`` (every edge whole, no removal). Edges are sampled once per
-    pixel along their projection (the DDA's steps) after clipping to the near plane; each edge
-    of the mesh's graph (:func:`shapekit.graph.edges`) is drawn once. With
-    ``return_visibility`` also returns, per edge, the fraction of its samples that are visible."""
-    from .. import graph
-
-    if hidden not in HIDDEN_LINES:
-        raise ValueError(f"hidden must be 'remove', 'dashed' or 'show', got {hidden!r}")
-    mesh = _as_mesh(mesh)
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    _check_vertices(v)
-    if camera is None:
-        if len(v) == 0:
-            raise ValueError("camera=None frames the mesh, but the mesh has no vertices")
-        camera = Camera.framing(v)
-    edges = graph.edges(mesh).astype(np.int64)
-    image = np.empty((camera.height, camera.width, 3))
-    image[:] = _vec3(background, "background")
-    a, b = v[edges[:, 0]], v[edges[:, 1]]
-    # Clip each edge to the part in front of the near plane (view-space depth >= near).
-    view = camera.view_matrix
-    depth_a = -(a @ view[2, :3] + view[2, 3])
-    depth_b = -(b @ view[2, :3] + view[2, 3])
-    near = camera.near * (1 + 1e-9)
-    keep = (depth_a >= near) | (depth_b >= near)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cut = np.where(depth_a != depth_b, (near - depth_a) / (depth_b - depth_a), 0.0)
-    a2 = np.where((depth_a < near)[:, None], a + cut[:, None] * (b - a), a)
-    b2 = np.where((depth_b < near)[:, None], a + cut[:, None] * (b - a), b)
-    pa, pb = camera.project(a2[keep]), camera.project(b2[keep])
-    steps = np.ceil(np.max(np.abs(pb[:, :2] - pa[:, :2]), axis=1)).astype(np.int64) + 1
-    steps = np.minimum(steps, 4 * (camera.width + camera.height))  # far off-screen edges
-    edge = np.repeat(np.arange(len(pa)), steps)
-    t = (np.arange(len(edge)) - np.repeat(np.cumsum(steps) - steps, steps)) / np.maximum(steps - 1, 1)[edge]
-    # NDC depth is affine in screen space along a projected segment (perspective-correct).
-    samples = pa[edge] + t[:, None] * (pb[edge] - pa[edge])
-    col, row = np.floor(samples[:, 0]).astype(np.int64), np.floor(samples[:, 1]).astype(np.int64)
-    inside = (col >= 0) & (col < camera.width) & (row >= 0) & (row < camera.height)
-    visible = np.ones(len(samples), bool)
-    if hidden != "show" and mesh.n_faces:
-        tris, tri_face = fan_triangulate(mesh.face_offsets, mesh.face_indices)
-        front = camera.linear_depth(rasterize(camera, v, tris, tri_face, cull_backfaces=False).depth)
-        # The buffer holds the surface's depth at pixel centres, an edge point lies anywhere in
-        # its pixel: allow the surface's depth change over about a pixel there.
-        slope = _depth_slope(front)
-        theirs = front[row[inside], col[inside]]
-        ours = camera.linear_depth(samples[inside, 2])
-        visible[inside] = ~np.isfinite(theirs) | (
-            ours <= theirs * (1.0 + tolerance) + 1.5 * slope[row[inside], col[inside]]
-        )
-    fraction = np.zeros(len(edges))
-    fraction[keep] = np.bincount(edge, weights=visible & inside, minlength=len(pa)) / np.maximum(
-        np.bincount(edge, weights=inside, minlength=len(pa)), 1
-    )
-    draw = inside & visible
-    if hidden == "dashed":
-        dashes = (
-            inside & ~visible & ((np.arange(len(samples)) - np.repeat(np.cumsum(steps) - steps, steps)) // 4 % 2 == 0)
-        )
-        image[row[dashes], col[dashes]] = _vec3(hidden_color, "hidden_color")
-    image[row[draw], col[draw]] = _vec3(color, "color")
-    image = _to_image(image, np.uint8)
-    return (image, fraction) if return_visibility else image
-
-
-def render_volume(
-    volume: Any,
-    camera: Optional[Camera] = None,
-    *,
-    mode: Optional[VolumeRenderMode] = None,
-    color: Any = (0.8, 0.8, 0.8),
-    background: Any = (1.0, 1.0, 1.0),
-    lights: Optional[Iterable[Any]] = None,
-    ambient: float = 0.15,
-    diffuse: float = 0.85,
-    absorption: float = 1.0,
-    step: Optional[float] = None,
-    return_buffers: bool = False,
-) -> Union[np.ndarray, RenderResult]:
-    """Ray marching a :class:`shapekit.volume.Volume` directly, without meshing it: the (H, W, 3)
-    uint8 image through ``camera`` (default: framed on the volume's active voxels, three-point
-    lights).
-
-    ``mode="surface"`` (the default for level sets): one primary ray per pixel centre to the
-    first zero crossing of the signed distance (OpenVDB's level-set ray intersector), shaded
-    with the field's gradient normal by the Phong model's ambient and diffuse terms.
-    ``mode="emission"`` (the default for other float grids, read as densities >= 0): each ray
-    accumulates emission and absorption front to back in steps of ``step`` world units
-    (default half a voxel) through the active box: a step of density rho passes the fraction
-    exp(-absorption * rho * step) of the light behind it and adds ``color`` times the rest.
-    With ``return_buffers`` a RenderResult: depth is the NDC depth of the surface hit (inf
-    where a ray misses; the entry into the box for emission), face_id 0 where a ray hit the
-    surface or met density, the normal buffer the surface normal (zero for emission)."""
-    from ..volume import Volume
-
-    if not isinstance(volume, Volume):
-        raise TypeError(f"render_volume takes a shapekit.volume.Volume, got {type(volume).__name__}")
-    box = volume.world_bbox
-    if box is None:
-        raise ValueError("render_volume: the volume has no active voxels")
-    mode = mode or ("surface" if volume.grid_class == "level_set" else "emission")
-    if mode not in VOLUME_RENDER_MODES:
-        raise ValueError(f"mode must be 'surface' or 'emission', got {mode!r}")
-    if mode == "surface" and volume.grid_class != "level_set":
-        raise ValueError("mode='surface' needs a level set (grid_class 'level_set'); use mode='emission' for densities")
-    if camera is None:
-        corners = np.array([[box[i, 0], box[j, 1], box[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-        camera = Camera.framing(corners)
-    lights = three_point_lights(camera) if lights is None else list(lights)
-    origins, directions = primary_rays(camera)
-    h, w = camera.height, camera.width
-    bg = _vec3(background, "background")
-    depth = np.full(h * w, np.inf, dtype=np.float32)
-    face = np.full(h * w, -1, dtype=np.int32)
-    normal = np.zeros((h * w, 3), dtype=np.float32)
-    if mode == "surface":
-        hits = volume.intersect_rays(origins, directions)
-        hit = np.isfinite(hits.t)
-        image = np.broadcast_to(bg, (h * w, 3)).copy()
-        if hit.any():
-            n = hits.normal[hit]
-            facing = np.where(np.einsum("ij,ij->i", n, directions[hit]) > 0, -1.0, 1.0)[:, None]
-            base = np.broadcast_to(_vec3(color, "color"), n.shape)
-            eye = None if camera.orthographic else camera.position
-            image[hit] = _shade(
-                base, n * facing, hits.point[hit], eye, camera.forward, lights, ambient, diffuse, 0.0, 1.0
-            )
-            depth[hit] = camera.project(hits.point[hit])[:, 2]
-            face[hit], normal[hit] = 0, n
-    else:
-        if volume.dtype != "float":
-            raise ValueError(f"mode='emission' reads float densities, the volume holds {volume.dtype}")
-        ds = volume.voxel_size / 2 if step is None else float(step)
-        if not (ds > 0 and math.isfinite(ds)) or not (absorption >= 0 and math.isfinite(absorption)):
-            raise ValueError(f"step must be positive and absorption >= 0, got step={ds}, absorption={absorption}")
-        unit = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t0 = (box[0] - origins) / unit
-            t1 = (box[1] - origins) / unit
-        enter = np.nanmax(np.minimum(t0, t1), axis=1).clip(min=0)
-        leave = np.nanmin(np.maximum(t0, t1), axis=1)
-        through = np.flatnonzero(leave > enter)
-        radiance = np.zeros((len(through), 3))
-        transmitted = np.ones(len(through))
-        steps = int(np.ceil((leave[through] - enter[through]).max(initial=0.0) / ds))
-        if steps > 100_000:
-            raise ValueError(f"render_volume: {steps} steps per ray at step={ds}; raise step")
-        met = np.zeros(len(through), bool)
-        for k in range(steps):  # one vectorised step of every ray at a time
-            t = enter[through] + (k + 0.5) * ds
-            active = t < leave[through]
-            if not active.any():
-                break
-            rho = np.zeros(len(through))
-            rho[active] = np.maximum(
-                volume.sample(origins[through[active]] + t[active, None] * unit[through[active]]), 0
-            )
-            length = np.minimum(ds, leave[through] - (t - 0.5 * ds)).clip(min=0)
-            passed = np.exp(-absorption * rho * length)
-            radiance += (transmitted * (1 - passed))[:, None] * _vec3(color, "color")
-            transmitted *= passed
-            met |= rho > 0
-        image = np.broadcast_to(bg, (h * w, 3)).copy()
-        image[through] = radiance + transmitted[:, None] * bg
-        face[through[met]] = 0
-        depth[through] = camera.project(origins[through] + enter[through, None] * unit[through])[:, 2]
-    result = RenderResult(
-        _to_image(image.reshape(h, w, 3), np.uint8),
-        depth.reshape(h, w),
-        face.reshape(h, w),
-        normal.reshape(h, w, 3),
-        {},
-    )
-    return result if return_buffers else result.image
-
-
-def _depth_slope(depth: np.ndarray) -> np.ndarray:
-    """(H, W) the largest change of a depth image to a 4-neighbour pixel where both are covered."""
-    slope = np.zeros_like(depth)
-    for axis in (0, 1):
-        with np.errstate(invalid="ignore"):
-            step = np.abs(np.diff(depth, axis=axis))
-        step[~np.isfinite(step)] = 0.0
-        lead = [slice(None)] * 2
-        lead[axis] = slice(1, None)
-        trail = [slice(None)] * 2
-        trail[axis] = slice(None, -1)
-        slope[tuple(lead)] = np.maximum(slope[tuple(lead)], step)
-        slope[tuple(trail)] = np.maximum(slope[tuple(trail)], step)
-    return slope
 
 
 def render_points(
