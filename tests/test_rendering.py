@@ -1264,3 +1264,21 @@ def test_bilinear_quads_in_the_abuffer_match_the_reference_and_blend():
     np.testing.assert_allclose(image[20, 20, :3], expected, atol=1e-4)
     with pytest.raises(ValueError, match="A-buffer only"):
         rasterize(cam, front, [[0, 1, 2]], quads=(np.zeros(1, np.int32), front[None], np.ones((1, 4, 4))))
+
+
+RENDERING_LAYERS = [
+    "camera", "lights", "helpers", "rasterizer", "images", "shading", "bsp", "raytrace",
+    "wireframes", "volume", "points", "mesh", "notebook",
+]  # fmt: skip
+
+
+def test_rendering_modules_import_only_the_layers_below_them():
+    import ast
+
+    package = Path(shapekit.rendering.__file__).parent
+    modules = sorted(p.stem for p in package.glob("*.py") if p.stem != "__init__")
+    assert modules == sorted(RENDERING_LAYERS)
+    for name in RENDERING_LAYERS:
+        tree = ast.parse((package / f"{name}.py").read_text())
+        below = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level == 1}
+        assert below <= set(RENDERING_LAYERS[: RENDERING_LAYERS.index(name)]), (name, sorted(below))

@@ -32,6 +32,9 @@ with TBB, each tile owning its pixels.
 
 from __future__ import annotations
 
+# One module per concern, each importing only those before it in this order: camera, lights,
+# helpers (mesh input), rasterizer, images (PNG and other files), shading, bsp, raytrace,
+# wireframes, volume, points, mesh (render_mesh), notebook (picture, show).
 from .bsp import BSPTree
 from .camera import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
 from .camera import Camera
@@ -40,9 +43,11 @@ from .helpers import back_faces, fan_triangulate
 from .images import _png_bytes_zlib as _png_bytes_zlib
 from .images import png_bytes, save_image, save_png
 from .lights import DirectionalLight, PointLight, three_point_lights
-from .mesh import ALGORITHMS, picture, render_mesh, render_points, show
+from .mesh import ALGORITHMS, render_mesh
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import render as render
+from .notebook import picture, show
+from .points import render_points
 from .rasterizer import SPLIT_PIXEL_FRACTION as SPLIT_PIXEL_FRACTION
 from .rasterizer import TIE_DEPTH as TIE_DEPTH
 from .rasterizer import RasterBuffers as RasterBuffers
