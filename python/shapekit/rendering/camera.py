@@ -109,7 +109,7 @@ class Camera:
     @property
     def projection_matrix(self) -> np.ndarray:
         """(4, 4) camera -> clip space (OpenGL)."""
-        if self.orthographic:
+        if self.ortho_height is not None:  # orthographic
             top = self.ortho_height / 2.0
             right = top * self.aspect
             return transform.orthographic(-right, right, -top, top, self.near, self.far)

@@ -44,7 +44,7 @@ def back_faces(mesh: Any, camera: Camera) -> np.ndarray:
 
 def _face_means(values: np.ndarray, off: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """(n_faces, c) mean of per-vertex ``values`` over each face's corners."""
-    sizes = np.diff(np.asarray(off, dtype=np.int64))
+    sizes: np.ndarray = np.diff(np.asarray(off, dtype=np.int64))
     if len(sizes) and (sizes == sizes[0]).all():
         k = int(sizes[0])
         corners = values[idx].reshape(len(sizes), k, -1)

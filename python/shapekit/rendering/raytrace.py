@@ -139,9 +139,9 @@ def _ray_image(
     face = face.astype(np.int32).reshape(H, W)
     colours = np.zeros((H * W, 3), dtype=np.float32)
     colours[hit] = rgb
-    image = _shade_image(
-        "gouraud", RasterBuffers(None, face, colours.reshape(H, W, 3), None, {}), None, background, dtype, shade
-    )
+    # Shading reads the face and attribute buffers only, so there is no depth buffer to pass.
+    buffers = RasterBuffers(None, face, colours.reshape(H, W, 3), None, {})  # type: ignore[arg-type]
+    image = _shade_image("gouraud", buffers, None, background, dtype, shade)
     if not return_buffers:
         return image
     depth = np.full(H * W, np.inf, dtype=np.float32)

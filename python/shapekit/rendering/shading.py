@@ -160,7 +160,7 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     if not 0.0 <= angle <= 180.0:
         raise ValueError(f"feature_angle must be in [0, 180] degrees, got {feature_angle}")
     idx = np.asarray(mesh.face_indices, dtype=np.int64)
-    sizes = np.diff(np.asarray(mesh.face_offsets, dtype=np.int64))
+    sizes: np.ndarray = np.diff(np.asarray(mesh.face_offsets, dtype=np.int64))
     face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
     unit = mesh.face_normals()
     # Area-weighted normals: half the Newell vector, from corners taken relative to each face's
