@@ -76,27 +76,27 @@ void bind_volume(py::module_& m) {
            }),
            py::arg("voxel_size"), py::arg("origin"), py::arg("background"), py::arg("grid_class"),
            py::arg("dtype") = "float")
-      .def_static("mesh_to_occupancy", from_mesh(&Volume::mesh_to_occupancy))
-      .def_static("mesh_to_coverage", from_mesh(&Volume::mesh_to_coverage))
+      .def_static("mesh_to_occupancy", from_mesh(&Volume::mesh_to_occupancy), py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("voxel_size"))
+      .def_static("mesh_to_coverage", from_mesh(&Volume::mesh_to_coverage), py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("voxel_size"), py::arg("supersample"))
       .def_property_readonly("dtype", [](const Volume& v) { return type_name(v.voxel_type()); })
       .def("converted",
            [](const Volume& v, const std::string& dtype) {
              const VoxelType t = parse_type(dtype);
              return without_gil([&] { return v.converted(t); });
-           })
+           }, py::arg("dtype"))
       .def("morph",
            [](Volume& v, const Volume& target, double time) {
              return without_gil([&] { return v.morph(target, time); });
-           })
+           }, py::arg("target"), py::arg("time"))
       .def("marching_cubes",
            [](const Volume& v, double isovalue) {
              return iso_to_numpy(without_gil([&] { return v.marching_cubes(isovalue); }));
-           })
+           }, py::arg("isovalue"))
       .def_static("mesh_to_level_set", from_mesh(&Volume::mesh_to_level_set), py::arg("points"), py::arg("offsets"),
                   py::arg("indices"), py::arg("voxel_size"), py::arg("half_width"), py::arg("renormalize") = true,
                   py::arg("remove_intersecting") = true)
-      .def_static("mesh_to_exact_level_set", from_mesh(&Volume::mesh_to_exact_level_set))
-      .def_static("mesh_to_unsigned_distance", from_mesh(&Volume::mesh_to_unsigned_distance))
+      .def_static("mesh_to_exact_level_set", from_mesh(&Volume::mesh_to_exact_level_set), py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("voxel_size"), py::arg("half_width"))
+      .def_static("mesh_to_unsigned_distance", from_mesh(&Volume::mesh_to_unsigned_distance), py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("voxel_size"), py::arg("band_width"))
       .def_static("csg",
                   [](const Volume& a, const Volume& b, const std::string& op) {
                     Volume::CsgOp o;
@@ -105,12 +105,12 @@ void bind_volume(py::module_& m) {
                     else if (op == "difference") o = Volume::CsgOp::Difference;
                     else throw InvalidInput("op must be 'union', 'intersection' or 'difference', got '" + op + "'");
                     return without_gil([&] { return Volume::csg(a, b, o); });
-                  })
-      .def("offset", [](Volume& v, double d) { without_gil([&] { v.offset(d); return 0; }); })
+                  }, py::arg("a"), py::arg("b"), py::arg("op"))
+      .def("offset", [](Volume& v, double distance) { without_gil([&] { v.offset(distance); return 0; }); }, py::arg("distance"))
       .def("smooth",
            [](Volume& v, const std::string& filter, int width, int iterations) {
              without_gil([&] { v.smooth(filter, width, iterations); return 0; });
-           })
+           }, py::arg("filter"), py::arg("width"), py::arg("iterations"))
       .def("renormalize", [](Volume& v) { without_gil([&] { v.renormalize(); return 0; }); })
       .def(
           "write",
@@ -140,7 +140,7 @@ void bind_volume(py::module_& m) {
                     }
                     return without_gil(
                         [&] { return Volume::points_to_level_set(xyz, rp, n, radius, voxel_size, half_width); });
-                  })
+                  }, py::arg("points"), py::arg("radii"), py::arg("radius"), py::arg("voxel_size"), py::arg("half_width"))
       .def("intersect_rays",
            [](const Volume& v, const PointArray& origins, const PointArray& directions) {
              const double* o = point_data(origins, "origins");
@@ -152,11 +152,11 @@ void bind_volume(py::module_& m) {
              without_gil([&] { v.intersect_rays(o, d, n, t.data(), pts.data(), nrm.data()); return 0; });
              return py::make_tuple(to_numpy(std::move(t)), to_numpy_rows(std::move(pts), 3),
                                    to_numpy_rows(std::move(nrm), 3));
-           })
+           }, py::arg("origins"), py::arg("directions"))
       .def_static("sphere",
                   [](double radius, std::array<double, 3> center, double voxel_size, double half_width) {
                     return without_gil([&] { return Volume::sphere(radius, center, voxel_size, half_width); });
-                  })
+                  }, py::arg("radius"), py::arg("center"), py::arg("voxel_size"), py::arg("half_width"))
       .def("copy", &Volume::copy)
       .def("insert_dense_bytes",
            [](Volume& v, const ByteArray& values, std::array<std::int64_t, 3> index_min) {
@@ -164,21 +164,21 @@ void bind_volume(py::module_& m) {
              if (values.size() == 0) return;
              const std::uint8_t* data = values.data();
              without_gil([&] { v.insert_dense(data, index_min, dims); return 0; });
-           })
+           }, py::arg("values"), py::arg("index_min"))
       .def("to_dense_bytes",
            [](const Volume& v, std::array<std::int64_t, 3> index_min, std::array<std::int64_t, 3> dims) {
              auto data = without_gil([&] { return v.to_dense_bytes(index_min, dims); });
              return to_numpy(std::move(data), {py::ssize_t(std::max<std::int64_t>(dims[0], 0)),
                                                py::ssize_t(std::max<std::int64_t>(dims[1], 0)),
                                                py::ssize_t(std::max<std::int64_t>(dims[2], 0))});
-           })
+           }, py::arg("index_min"), py::arg("dims"))
       .def("insert_dense",
            [](Volume& v, const FloatArray& values, std::array<std::int64_t, 3> index_min, float tolerance) {
              const auto dims = block_dims(values);
              if (values.size() == 0) return;
              const float* data = values.data();
              without_gil([&] { v.insert_dense(data, index_min, dims, tolerance); return 0; });
-           })
+           }, py::arg("values"), py::arg("index_min"), py::arg("tolerance"))
       .def("finalize_level_set", [](Volume& v) { without_gil([&] { v.finalize_level_set(); return 0; }); })
       .def_property_readonly("voxel_size", &Volume::voxel_size)
       .def_property_readonly("origin", &Volume::origin)
@@ -200,7 +200,7 @@ void bind_volume(py::module_& m) {
              return to_numpy(std::move(data), {py::ssize_t(std::max<std::int64_t>(dims[0], 0)),
                                                py::ssize_t(std::max<std::int64_t>(dims[1], 0)),
                                                py::ssize_t(std::max<std::int64_t>(dims[2], 0))});
-           })
+           }, py::arg("index_min"), py::arg("dims"))
       .def("sample",
            [](const Volume& v, const PointArray& points) {
              const double* xyz = point_data(points, "points");
@@ -208,7 +208,7 @@ void bind_volume(py::module_& m) {
              std::vector<double> out(n);
              without_gil([&] { v.sample(xyz, n, out.data()); return 0; });
              return to_numpy(std::move(out));
-           })
+           }, py::arg("points"))
       .def("values_at",
            [](const Volume& v, const Int32Array& ijk) {
              if (ijk.ndim() != 2 || ijk.shape(1) != 3) throw InvalidInput("ijk must have shape (n, 3)");
@@ -217,7 +217,7 @@ void bind_volume(py::module_& m) {
              const std::int32_t* data = ijk.data();
              without_gil([&] { v.values_at(data, n, out.data()); return 0; });
              return to_numpy(std::move(out));
-           })
+           }, py::arg("ijk"))
       .def("active_voxels",
            [](const Volume& v) {
              std::vector<std::int32_t> ijk;
@@ -227,7 +227,7 @@ void bind_volume(py::module_& m) {
            })
       .def("to_mesh", [](const Volume& v, double isovalue, double adaptivity) {
         return mesh_to_numpy(without_gil([&] { return v.to_mesh(isovalue, adaptivity); }));
-      });
+      }, py::arg("isovalue"), py::arg("adaptivity"));
   m.def("surface_voxels",
         [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double voxel_size,
            std::array<double, 3> origin) {

@@ -12,7 +12,26 @@ from . import structures
 from . import curves
 from . import surfaces
 from . import processing
-__all__: list[str] = ['BspTree', 'HalfEdgeMesh', 'KdTree', 'RayScene', 'Volume', 'checked_mesh_dict', 'curves', 'estimate_subdivided_faces', 'evaluate_limit', 'flock_simulate', 'fractals_box_count', 'fractals_chaos_game', 'fractals_escape_time', 'fractals_gaussian', 'fractals_generator_curve', 'fractals_ifs_points', 'fractals_koch', 'fractals_midpoint_1d', 'fractals_pyramid_fractal', 'fractals_pyramid_subdivision', 'fractals_sierpinski_tetrahedron', 'fractals_sierpinski_triangle', 'fractals_terrain', 'graph_components', 'graph_dijkstra', 'graph_mesh_edges', 'library_versions', 'linear_blend_skin', 'marching_cubes', 'mesh', 'octree_contains', 'octree_demorton', 'octree_dense', 'octree_difference', 'octree_from_points', 'octree_intersection', 'octree_morton', 'octree_normalized', 'octree_refine', 'octree_sample_points', 'octree_union', 'orient_normals_towards', 'particle_accelerations', 'particle_simulate', 'polygons_bilinear_coordinates', 'polygons_overlapping_faces', 'polygons_self_intersections', 'polygons_t_vertices', 'processing', 'raster_conic_pixels', 'raster_draw_conic', 'raster_draw_line', 'raster_draw_lines', 'raster_draw_polygon', 'raster_fill', 'raster_line_pixels', 'raster_polygon_spans', 'raster_wu_line', 'read_mesh', 'read_mesh_bytes', 'read_xyz', 'render_clip_to_screen', 'render_rasterize', 'render_rasterize_screen', 'render_shade_image', 'render_shade_points', 'render_visible_surface', 'render_world_to_clip', 'repair', 'require_regular_file', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'structures', 'subdivide', 'subdivide_extra', 'surface_voxels', 'surfaces', 'topology', 'version', 'voxel_downsample', 'warp_image', 'write_mesh', 'write_xyz']
+__all__: list[str] = ['BspTree', 'HalfEdgeMesh', 'KdTree', 'ProgressScope', 'RayScene', 'Volume', 'checked_mesh_dict', 'curves', 'estimate_subdivided_faces', 'evaluate_limit', 'flock_simulate', 'fractals_box_count', 'fractals_chaos_game', 'fractals_escape_time', 'fractals_gaussian', 'fractals_generator_curve', 'fractals_ifs_points', 'fractals_koch', 'fractals_midpoint_1d', 'fractals_pyramid_fractal', 'fractals_pyramid_subdivision', 'fractals_sierpinski_tetrahedron', 'fractals_sierpinski_triangle', 'fractals_terrain', 'graph_components', 'graph_dijkstra', 'graph_mesh_edges', 'library_versions', 'linear_blend_skin', 'marching_cubes', 'mesh', 'octree_contains', 'octree_demorton', 'octree_dense', 'octree_difference', 'octree_from_points', 'octree_intersection', 'octree_morton', 'octree_normalized', 'octree_refine', 'octree_sample_points', 'octree_union', 'orient_normals_towards', 'particle_accelerations', 'particle_simulate', 'polygons_bilinear_coordinates', 'polygons_overlapping_faces', 'polygons_self_intersections', 'polygons_t_vertices', 'processing', 'raster_conic_pixels', 'raster_draw_conic', 'raster_draw_line', 'raster_draw_lines', 'raster_draw_polygon', 'raster_fill', 'raster_line_pixels', 'raster_polygon_spans', 'raster_wu_line', 'read_mesh', 'read_mesh_bytes', 'read_xyz', 'render_clip_to_screen', 'render_rasterize', 'render_rasterize_screen', 'render_shade_image', 'render_shade_points', 'render_visible_surface', 'render_world_to_clip', 'repair', 'require_regular_file', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'structures', 'subdivide', 'subdivide_extra', 'surface_voxels', 'surfaces', 'topology', 'version', 'voxel_downsample', 'warp_image', 'write_mesh', 'write_xyz']
+class ProgressScope:
+    """
+    Reports the fraction done of the core calls made inside it to a Python callable (shapekit._progress.operation; not for direct use).
+    """
+    def __enter__(self) -> ProgressScope:
+        ...
+    def __exit__(self, arg0: typing.Any, arg1: typing.Any, arg2: typing.Any) -> bool:
+        ...
+    def __init__(self, callback: typing.Any, interval: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
+        ...
+    def stage(self, begin: typing.SupportsFloat | typing.SupportsIndex, end: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        The part [begin, end] of the fraction the next core calls fill.
+        """
+    @property
+    def fraction(self) -> float:
+        """
+        The fraction done so far, 0 to 1.
+        """
 class HalfEdgeMesh:
     def __init__(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], raise_on_nonmanifold: bool = False, general_builder: bool = False, validated: bool = False) -> None:
         ...
@@ -115,40 +134,40 @@ class RayScene:
         ...
 class Volume:
     @staticmethod
-    def csg(arg0: Volume, arg1: Volume, arg2: str) -> Volume:
+    def csg(a: Volume, b: Volume, op: str) -> Volume:
         ...
     @staticmethod
     def grid_names(path: bytes | str) -> list[str]:
         ...
     @staticmethod
-    def mesh_to_coverage(arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsInt | typing.SupportsIndex) -> Volume:
+    def mesh_to_coverage(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex, supersample: typing.SupportsInt | typing.SupportsIndex) -> Volume:
         ...
     @staticmethod
-    def mesh_to_exact_level_set(arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
+    def mesh_to_exact_level_set(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex, half_width: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
         ...
     @staticmethod
     def mesh_to_level_set(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex, half_width: typing.SupportsFloat | typing.SupportsIndex, renormalize: bool = True, remove_intersecting: bool = True) -> Volume:
         ...
     @staticmethod
-    def mesh_to_occupancy(arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg3: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
+    def mesh_to_occupancy(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
         ...
     @staticmethod
-    def mesh_to_unsigned_distance(arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
+    def mesh_to_unsigned_distance(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex, band_width: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
         ...
     @staticmethod
-    def points_to_level_set(arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Any, arg2: typing.SupportsFloat | typing.SupportsIndex, arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
+    def points_to_level_set(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radii: typing.Any, radius: typing.SupportsFloat | typing.SupportsIndex, voxel_size: typing.SupportsFloat | typing.SupportsIndex, half_width: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
         ...
     @staticmethod
     def read(path: bytes | str, name: str) -> Volume:
         ...
     @staticmethod
-    def sphere(arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], arg2: typing.SupportsFloat | typing.SupportsIndex, arg3: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
+    def sphere(radius: typing.SupportsFloat | typing.SupportsIndex, center: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], voxel_size: typing.SupportsFloat | typing.SupportsIndex, half_width: typing.SupportsFloat | typing.SupportsIndex) -> Volume:
         ...
     def __init__(self, voxel_size: typing.SupportsFloat | typing.SupportsIndex, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], background: typing.SupportsFloat | typing.SupportsIndex, grid_class: str, dtype: str = 'float') -> None:
         ...
     def active_voxels(self) -> tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.float32]]:
         ...
-    def converted(self, arg0: str) -> Volume:
+    def converted(self, dtype: str) -> Volume:
         ...
     def copy(self) -> Volume:
         ...
@@ -156,31 +175,31 @@ class Volume:
         ...
     def index_bbox(self) -> typing.Any:
         ...
-    def insert_dense(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], arg1: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], arg2: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def insert_dense(self, values: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], index_min: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], tolerance: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    def insert_dense_bytes(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], arg1: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> None:
+    def insert_dense_bytes(self, values: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], index_min: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> None:
         ...
-    def intersect_rays(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    def intersect_rays(self, origins: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], directions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         ...
-    def marching_cubes(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
+    def marching_cubes(self, isovalue: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
         ...
-    def morph(self, arg0: Volume, arg1: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    def morph(self, target: Volume, time: typing.SupportsFloat | typing.SupportsIndex) -> int:
         ...
-    def offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def offset(self, distance: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def renormalize(self) -> None:
         ...
-    def sample(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    def sample(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
         ...
-    def smooth(self, arg0: str, arg1: typing.SupportsInt | typing.SupportsIndex, arg2: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def smooth(self, filter: str, width: typing.SupportsInt | typing.SupportsIndex, iterations: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
-    def to_dense(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], arg1: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> numpy.typing.NDArray[numpy.float32]:
+    def to_dense(self, index_min: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], dims: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> numpy.typing.NDArray[numpy.float32]:
         ...
-    def to_dense_bytes(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], arg1: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> numpy.typing.NDArray[numpy.uint8]:
+    def to_dense_bytes(self, index_min: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], dims: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"]) -> numpy.typing.NDArray[numpy.uint8]:
         ...
-    def to_mesh(self, arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
+    def to_mesh(self, isovalue: typing.SupportsFloat | typing.SupportsIndex, adaptivity: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
         ...
-    def values_at(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> numpy.typing.NDArray[numpy.float32]:
+    def values_at(self, ijk: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> numpy.typing.NDArray[numpy.float32]:
         ...
     def write(self, path: bytes | str, name: str) -> None:
         ...
