@@ -39,7 +39,9 @@ def _ball(n=220):
 
 
 def _two_spheres():
-    a = primitives.icosphere(5)
+    # 81,920 faces each: about a second of work, so that reports come during it on a quiet machine
+    # too (at 20,480 the difference finished between two 0.1 s reports).
+    a = primitives.icosphere(6)
     return a, shapekit.Mesh(a.vertices * 0.8 + [0.5, 0.2, 0.1], a.face_indices.reshape(-1, 3))
 
 
