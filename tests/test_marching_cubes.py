@@ -132,6 +132,46 @@ def test_sparse_marching_cubes_of_a_level_set_equals_dense():
     assert np.array_equal(ref.canonical_triangles(mesh.vertices, mesh.faces), ref.canonical_triangles(v, t))
 
 
+def _sparse_fields():
+    x = np.linspace(-1.2, 1.2, 61)
+    vs = float(x[1] - x[0])
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    cut = (np.sqrt((X - 0.9) ** 2 + Y * Y + Z * Z) - 1.0).astype(np.float32)  # cut by the array's faces
+    torus = (np.sqrt((np.sqrt(X * X + Y * Y) - 0.7) ** 2 + Z * Z) - 0.3).astype(np.float32)
+    noise = np.ones((21, 21, 21), np.float32)  # ambiguous cells, leaves with missing neighbours on every side
+    noise[2:-2, 2:-2, 2:-2] = np.random.default_rng(3).standard_normal((17, 17, 17))
+    return {
+        # A float grid (no flood fill): the inside is leaves up to the array's faces, then background.
+        "sphere cut by the grid boundary": (
+            Volume.from_dense(np.clip(cut, -3 * vs, 3 * vs), vs, (-1.2,) * 3, 3 * vs),
+            0.0,
+        ),
+        "torus band": (
+            Volume.from_dense(np.clip(torus, -3 * vs, 3 * vs), vs, (-1.2,) * 3, 3 * vs, grid_class="level_set"),
+            0.0,
+        ),
+        "torus band, isovalue 0.03": (
+            Volume.from_dense(np.clip(torus, -3 * vs, 3 * vs), vs, (-1.2,) * 3, 3 * vs, grid_class="level_set"),
+            0.03,
+        ),
+        "noise": (Volume.from_dense(noise, 0.1, (0.5, -0.2, 0.0), 1.0), 0.0),
+    }
+
+
+@pytest.mark.parametrize("name", list(_sparse_fields()))
+def test_sparse_marching_cubes_equals_dense_on_the_same_samples(name):
+    # The sparse path meshes leaf by leaf, reading neighbour leaves, tiles and the background
+    # where a leaf has no neighbour: the same samples densified give the same oriented triangles.
+    vol, iso = _sparse_fields()[name]
+    mesh = vol.marching_cubes(iso)
+    dense, origin = vol.to_dense(padding=8)
+    v, t = marching_cubes(dense, iso, vol.voxel_size, origin)
+    assert len(t) > 100 and mesh.n_faces == len(t) and mesh.n_vertices == len(v)
+    assert np.array_equal(ref.canonical_triangles(mesh.vertices, mesh.faces), ref.canonical_triangles(v, t))
+    topo = mesh.topology()
+    assert topo.is_closed and topo.is_edge_manifold and topo.signed_volume > 0
+
+
 def test_sparse_marching_cubes_of_a_shared_mesh_level_set():
     mesh = shapekit.load(shared_path("meshes", "rocker-arm.obj"))
     vs = float(np.ptp(mesh.vertices, axis=0).max()) / 96
