@@ -55,7 +55,7 @@ def main() -> None:
         )
     mesh = shapekit.load(SHARED / "armadillo.obj")
     legacy = o3d.geometry.TriangleMesh(
-        o3d.utility.Vector3dVector(mesh.vertices), o3d.utility.Vector3iVector(mesh.faces)
+        o3d.utility.Vector3dVector(mesh.vertices.copy()), o3d.utility.Vector3iVector(mesh.faces.copy())
     )
     for n in (128, 512):
         pitch = float(np.ptp(mesh.vertices, axis=0).max()) / n

@@ -1365,8 +1365,9 @@ IsoSurface Volume::marching_cubes(double isovalue) const {
   };
   struct Span {
     Arena* arena = nullptr;
-    std::size_t vertex = 0, n_vertices = 0, triangle = 0, n_triangles = 0;
+    std::size_t vertex = 0, n_vertices = 0, n_interior = 0, triangle = 0, n_triangles = 0;
   };
+  constexpr std::uint64_t kUnshared = ~std::uint64_t(0);  // the key of a vertex only one leaf has
   tbb::enumerable_thread_specific<Arena> arenas;
   std::vector<Span> spans(leaves.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -1417,7 +1418,7 @@ IsoSurface Volume::marching_cubes(double isovalue) const {
       span.vertex = arena.keys.size();
       span.triangle = arena.triangles.size();
       const std::uint32_t stamp = std::uint32_t(l) + 1;
-      std::uint32_t n_vertices = 0;
+      std::uint32_t n_vertices = 0, n_interior = 0;
       constexpr unsigned kCells = (1u << (kW - 1)) - 1;
       for (int i = 0; i + 1 < kW; ++i)
         for (int j = 0; j + 1 < kW; ++j) {
@@ -1449,61 +1450,76 @@ IsoSurface Volume::marching_cubes(double isovalue) const {
                 double p[3] = {double(g[0]), double(g[1]), double(g[2])};
                 p[axis] += t;
                 for (int a = 0; a < 3; ++a) arena.points.push_back(world[std::size_t(a)] + voxel * p[a]);
+                // The four cells around an edge whose corner is at 2..kDim across it and 1..kDim
+                // along it are this leaf's own: only this leaf has its vertex.
+                const int q[3] = {pi, pj, pk}, u = (axis + 1) % 3, w = (axis + 2) % 3;
+                const bool own = q[axis] >= 1 && q[u] >= 2 && q[w] >= 2 && q[u] <= kDim && q[w] <= kDim;
+                n_interior += own;
                 arena.keys.push_back(
-                    ((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) * key_dims[2] +
-                     std::uint64_t(g[2] - key_min[2])) *
-                        3 +
-                    std::uint64_t(axis));
+                    own ? kUnshared
+                        : ((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) *
+                               key_dims[2] +
+                           std::uint64_t(g[2] - key_min[2])) *
+                                  3 +
+                              std::uint64_t(axis));
               }
               arena.triangles.push_back(std::uint32_t(arena.id[slot]));
             }
           }
         }
       span.n_vertices = n_vertices;
+      span.n_interior = n_interior;
       span.n_triangles = arena.triangles.size() - span.triangle;
     }
   });
-  // Welding: (key, raw vertex) sorted, equal keys being one vertex seen from neighbouring leaves.
-  std::vector<std::size_t> vertex_start(leaves.size() + 1, 0), triangle_start(leaves.size() + 1, 0);
-  for (std::size_t l = 0; l < leaves.size(); ++l) {
+  // Welding: the vertices on a leaf's faces as (key, raw vertex) sorted, equal keys being one
+  // vertex seen from neighbouring leaves; they come first, then each leaf's own vertices.
+  const std::size_t n_leaves = leaves.size();
+  std::vector<std::size_t> vertex_start(n_leaves + 1, 0), shared_start(n_leaves + 1, 0), own_start(n_leaves + 1, 0),
+      triangle_start(n_leaves + 1, 0);
+  for (std::size_t l = 0; l < n_leaves; ++l) {
     vertex_start[l + 1] = vertex_start[l] + spans[l].n_vertices;
+    own_start[l + 1] = own_start[l] + spans[l].n_interior;
+    shared_start[l + 1] = shared_start[l] + spans[l].n_vertices - spans[l].n_interior;
     triangle_start[l + 1] = triangle_start[l] + spans[l].n_triangles;
   }
-  const std::size_t n_raw = vertex_start.back();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n_raw);
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(shared_start.back());
+  tbb::parallel_for(std::size_t(0), n_leaves, [&](std::size_t l) {
     const Span& s = spans[l];
+    const std::uint64_t* keys = s.arena->keys.data() + s.vertex;
+    std::size_t at = shared_start[l];
     for (std::size_t v = 0; v < s.n_vertices; ++v)
-      order[vertex_start[l] + v] = {s.arena->keys[s.vertex + v], std::uint32_t(vertex_start[l] + v)};
+      if (keys[v] != kUnshared) order[at++] = {keys[v], std::uint32_t(vertex_start[l] + v)};
   });
   tbb::parallel_sort(order.begin(), order.end());
-  std::vector<Index> welded(n_raw);
-  std::vector<std::uint32_t> first;  // the raw vertex of each welded one
-  first.reserve(n_raw / 2 + 1);
-  for (std::size_t r = 0; r < n_raw; ++r) {
+  std::vector<Index> welded(vertex_start.back());
+  std::vector<std::uint32_t> first;  // the raw vertex of each welded shared one
+  first.reserve(order.size() / 2 + 1);
+  for (std::size_t r = 0; r < order.size(); ++r) {
     if (r == 0 || order[r].first != order[r - 1].first) first.push_back(order[r].second);
     welded[order[r].second] = Index(first.size()) - 1;
   }
   interruption_point();
+  const std::size_t n_shared = first.size();
   IsoSurface out;
-  out.points.resize(3 * first.size());
+  out.points.resize(3 * (n_shared + own_start.back()));
   out.triangles.resize(triangle_start.back());
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
+  tbb::parallel_for(std::size_t(0), n_leaves, [&](std::size_t l) {
     const Span& s = spans[l];
+    const std::uint64_t* keys = s.arena->keys.data() + s.vertex;
+    const double* points = s.arena->points.data() + 3 * s.vertex;
+    Index* ids = welded.data() + vertex_start[l];
+    std::size_t next = n_shared + own_start[l];
+    for (std::size_t v = 0; v < s.n_vertices; ++v) {
+      if (keys[v] == kUnshared)
+        ids[v] = Index(next++);
+      else if (first[std::size_t(ids[v])] != vertex_start[l] + v)
+        continue;  // another leaf's copy writes the point
+      std::copy(points + 3 * v, points + 3 * v + 3, out.points.data() + 3 * std::size_t(ids[v]));
+    }
     const std::uint32_t* tris = s.arena->triangles.data() + s.triangle;
     Index* to = out.triangles.data() + triangle_start[l];
-    const Index* ids = welded.data() + vertex_start[l];
     for (std::size_t t = 0; t < s.n_triangles; ++t) to[t] = ids[tris[t]];
-  });
-  std::vector<std::uint32_t> leaf_of(n_raw);  // raw vertex -> its leaf, for the points' copy
-  tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
-    std::fill(leaf_of.begin() + std::ptrdiff_t(vertex_start[l]), leaf_of.begin() + std::ptrdiff_t(vertex_start[l + 1]),
-              std::uint32_t(l));
-  });
-  tbb::parallel_for(std::size_t(0), first.size(), [&](std::size_t w) {
-    const std::size_t raw = first[w], l = leaf_of[raw];
-    const double* p = spans[l].arena->points.data() + 3 * (spans[l].vertex + raw - vertex_start[l]);
-    for (int a = 0; a < 3; ++a) out.points[3 * w + std::size_t(a)] = p[a];
   });
   return out;
 }
