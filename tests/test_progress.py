@@ -87,8 +87,9 @@ CALLS = {
         _mesh_arrays,
     ),
     "subdivide loop": (
-        lambda: primitives.icosphere(6),
-        lambda m, progress: subdivision.subdivide(m, "loop", 2, progress=progress),
+        # three levels: the fraction moves at each level's end, and the last level is most of the work
+        lambda: primitives.icosphere(5),
+        lambda m, progress: subdivision.subdivide(m, "loop", 3, progress=progress),
         _mesh_arrays,
     ),
     "subdivide sqrt3": (
@@ -234,7 +235,7 @@ def test_the_callback_comes_at_most_every_interval(monkeypatch):
 
     times = []
     processing.smooth_laplacian(
-        primitives.icosphere(6), 600, measure=False, progress=lambda f: times.append(time.perf_counter())
+        primitives.icosphere(6), 3000, measure=False, progress=lambda f: times.append(time.perf_counter())
     )
     gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
     assert len(times) >= 4, times

@@ -14,8 +14,7 @@ import os
 import re
 import shlex
 import shutil
-import subprocess
-import sys
+import signal
 import tokenize
 from pathlib import Path
 
@@ -144,31 +143,15 @@ def test_comment_check_reads_claims():
     _run_checking_comments("for i in range(2):\n    print(i)   # 0, then 1\nprint([1.5, 2])   # [1.5, 2]\n", "example")
 
 
-def _run_in_fresh_interpreter(source, name):
-    """``_run_checking_comments`` in a new Python process: for examples that send themselves a
-    signal, whose handling must not depend on what the tests before them left in this process."""
-    runner = (
-        "import sys; sys.path.insert(0, sys.argv[1]); from test_readme import _run_checking_comments; "
-        "_run_checking_comments(sys.argv[2], sys.argv[3])"
-    )
-    run = subprocess.run(
-        [sys.executable, "-c", runner, str(Path(__file__).parent), source, name],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert run.returncode == 0, f"{name} failed in a fresh interpreter:\n{run.stdout}\n{run.stderr}"
-
-
 @pytest.mark.parametrize("source", PYTHON)
 def test_python_example_runs(source, request):
-    if "raise_signal" in source:
-        # In one xdist worker, twice after ~1,200 other tests, this example's Ctrl-C never
-        # arrived (SIGALRM still did) and the call ran on; a fresh interpreter is what a user's
-        # script starts from.
-        _run_in_fresh_interpreter(source, request.node.callspec.id)
-        return
-    namespace = _run_checking_comments(source, request.node.callspec.id)
+    # The Ctrl-C example needs Python's SIGINT handler: a test run started in the background of a
+    # non-interactive shell inherits SIGINT ignored, which Python keeps, and the call never stops.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        namespace = _run_checking_comments(source, request.node.callspec.id)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     if request.node.callspec.id.startswith("docs/gallery.md"):
         # docs/gallery.py saves what each gallery block leaves in `picture`.
         picture = namespace["picture"]

@@ -276,6 +276,15 @@ def _restore(key: str, block: np.ndarray, dtype, tail) -> np.ndarray:
     return block.astype(dtype).reshape((len(block),) + tuple(tail))
 
 
+_TOPOLOGY_OPTIONS = ("boundary", "creases", "corners", "holes", "triangle_rule", "crease_method")
+
+
+def _topology_options(options: Dict[str, Any]) -> Dict[str, Any]:
+    """Take :func:`subdivide`'s topology keywords out of ``options`` (None where absent), as the
+    keyword arguments of :func:`_resolve` and :func:`_run`."""
+    return {name: options.pop(name, None) for name in _TOPOLOGY_OPTIONS}
+
+
 def _run(
     mesh,
     scheme,
@@ -435,15 +444,10 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
         mesh,
         scheme,
         levels,
-        options.pop("boundary", None),
-        options.pop("creases", None),
-        options.pop("corners", None),
-        options.pop("holes", None),
-        options.pop("triangle_rule", None),
-        options.pop("crease_method", None),
-        options.pop("face_varying", "corners-plus1"),
-        options.pop("tags", "auto"),
-        options.pop("attributes", None),
+        **_topology_options(options),
+        face_varying=options.pop("face_varying", "corners-plus1"),
+        tags=options.pop("tags", "auto"),
+        attributes=options.pop("attributes", None),
         limit=False,
         build_mesh=False,
     )
@@ -569,15 +573,10 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
         mesh,
         scheme,
         levels,
-        options.pop("boundary", None),
-        options.pop("creases", None),
-        options.pop("corners", None),
-        options.pop("holes", None),
-        options.pop("triangle_rule", None),
-        options.pop("crease_method", None),
-        options.pop("face_varying", "corners-plus1"),
-        options.pop("tags", "auto"),
-        options.pop("attributes", None),
+        **_topology_options(options),
+        face_varying=options.pop("face_varying", "corners-plus1"),
+        tags=options.pop("tags", "auto"),
+        attributes=options.pop("attributes", None),
         limit=True,
     )
     if options:
@@ -606,13 +605,8 @@ def evaluate_limit(
         mesh,
         scheme,
         0,
-        options.pop("boundary", None),
-        options.pop("creases", None),
-        options.pop("corners", None),
-        options.pop("holes", None),
-        options.pop("triangle_rule", None),
-        options.pop("crease_method", None),
-        options.pop("tags", "auto"),
+        **_topology_options(options),
+        tags=options.pop("tags", "auto"),
     )
     face_varying = options.pop("face_varying", "corners-plus1")
     if options:
