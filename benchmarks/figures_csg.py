@@ -15,11 +15,11 @@ import time
 from pathlib import Path
 
 import manifold3d
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import meshlib_peer
 import shapekit
+from cases_csg import _manifold
 from shapekit import csg
 from shapekit.primitives import icosphere, uv_sphere
 
@@ -39,14 +39,6 @@ def best(call, repeats: int) -> str:
     return f"{wall * 1e3:.1f} ({cpu * 1e3:.1f} CPU)"
 
 
-def as_manifold(mesh: shapekit.Mesh) -> manifold3d.Manifold:
-    return manifold3d.Manifold(
-        manifold3d.Mesh64(
-            vert_properties=np.ascontiguousarray(mesh.vertices), tri_verts=np.ascontiguousarray(mesh.faces, np.uint64)
-        )
-    )
-
-
 def main(argv: list) -> None:
     kind, size = argv[0], int(argv[1])
     operations = argv[2].split(",") if len(argv) > 2 else list(PEER_OPERATIONS)
@@ -63,7 +55,7 @@ def main(argv: list) -> None:
         row = [
             best(lambda: getattr(csg, op)(a, b), repeats),
             best(lambda: getattr(csg, op)(a, b, check=False), repeats),
-            best(lambda: PEER_OPERATIONS[op](as_manifold(a), as_manifold(b)).to_mesh(), repeats),
+            best(lambda: PEER_OPERATIONS[op](_manifold(manifold3d, a), _manifold(manifold3d, b)).to_mesh(), repeats),
             best(lambda: meshlib_peer.boolean(a.vertices, a.faces, b.vertices, b.faces, op), repeats)
             if meshlib_peer.available()
             else "not installed",
