@@ -1,8 +1,6 @@
 # The checks of `make lint`, on the staged files. Local hooks use the tools `make lint` installs
 # into .venv (ruff, codespell) and Debian's clang-format, so the versions agree with CI:
 #   make lint && .venv/bin/pip install pre-commit && .venv/bin/pre-commit install
-# The clang-format hook runs only on request (`pre-commit run --hook-stage manual`) until the C++
-# tree has been formatted once, as LINT_FORMAT=1 does for `make lint`.
 repos:
   - repo: local
     hooks:
@@ -27,4 +25,3 @@ repos:
         entry: clang-format --dry-run --Werror
         language: system
         types_or: [c++, c]
-        stages: [manual]

@@ -104,10 +104,9 @@ build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
 	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .
 
-# Linters: ruff (lint and format check), codespell, mypy (types); with LINT_FORMAT=1 also clang-format's
-# check against .clang-format, which stays off until the C++ tree has been formatted once.
-# The versions are pinned because new releases add rules.
-LINT_FORMAT ?= 0
+# Linters: ruff (lint and format check), codespell, mypy (types) and clang-format's check of the C++
+# sources against .clang-format (Debian's clang-format). The Python tools are pinned because new
+# releases add rules.
 LINT_TOOLS := ruff==0.17.8 codespell==2.4.3 mypy==2.5.0
 CPP_SOURCES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
 $(VENV)/.lint-stamp: Makefile
@@ -120,14 +119,12 @@ lint: $(VENV)/.lint-stamp
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/codespell
 	$(VPY) -m mypy
+	@./.ci/install-system-packages clang-format
+	clang-format --dry-run --Werror $(CPP_SOURCES)
 
 # Type checking alone ([tool.mypy] in pyproject.toml: the package's annotations, python/shapekit).
 typecheck: $(VENV)/.lint-stamp
 	$(VPY) -m mypy
-ifeq ($(LINT_FORMAT),1)
-	@./.ci/install-system-packages clang-format
-	clang-format --dry-run --Werror $(CPP_SOURCES)
-endif
 
 # The documentation site (mkdocs.yml, pages in docs/) into DOCS_SITE: the gallery's pictures made by
 # its examples, the API pages from the installed package's docstrings, warnings as errors, then a

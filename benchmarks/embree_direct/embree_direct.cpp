@@ -46,11 +46,13 @@ static void torus(int nu, int nv, std::vector<float>& v, std::vector<unsigned>& 
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       const double u = 2 * M_PI * i / nu, w = 2 * M_PI * j / nv;
-      v.insert(v.end(), {float((2 + std::cos(w)) * std::cos(u)), float((2 + std::cos(w)) * std::sin(u)), float(std::sin(w))});
+      v.insert(v.end(),
+               {float((2 + std::cos(w)) * std::cos(u)), float((2 + std::cos(w)) * std::sin(u)), float(std::sin(w))});
     }
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
-      const unsigned a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv, d = i * nv + (j + 1) % nv;
+      const unsigned a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+                     d = i * nv + (j + 1) % nv;
       f.insert(f.end(), {a, b, c, a, c, d});
     }
 }
@@ -70,7 +72,10 @@ static double best_ms(Fn fn, int repeats = 5) {
 int main(int argc, char** argv) {
   std::vector<float> verts;
   std::vector<unsigned> tris;
-  if (argc > 1 && std::string(argv[1]) != "torus") load_obj(argv[1], verts, tris); else torus(1000, 500, verts, tris);
+  if (argc > 1 && std::string(argv[1]) != "torus")
+    load_obj(argv[1], verts, tris);
+  else
+    torus(1000, 500, verts, tris);
   const std::size_t n = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 1000000;
   const std::size_t nv = verts.size() / 3, nt = tris.size() / 3;
   if (nt == 0) {
@@ -83,11 +88,15 @@ int main(int argc, char** argv) {
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
   // Optional third argument: scene flags as shapekit sets them ("robust", "filter", "robust,filter").
   const std::string flags = argc > 3 ? argv[3] : "";
-  rtcSetSceneFlags(scene, static_cast<RTCSceneFlags>((flags.find("robust") != std::string::npos ? RTC_SCENE_FLAG_ROBUST : 0) |
-                                                     (flags.find("filter") != std::string::npos ? RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION : 0)));
+  rtcSetSceneFlags(scene,
+                   static_cast<RTCSceneFlags>(
+                       (flags.find("robust") != std::string::npos ? RTC_SCENE_FLAG_ROBUST : 0) |
+                       (flags.find("filter") != std::string::npos ? RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION : 0)));
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  std::copy(verts.begin(), verts.end(), static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, nv)));
-  std::copy(tris.begin(), tris.end(), static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, nt)));
+  std::copy(verts.begin(), verts.end(),
+            static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, nv)));
+  std::copy(tris.begin(), tris.end(),
+            static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, nt)));
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
   rtcCommitScene(scene);
@@ -125,56 +134,68 @@ int main(int argc, char** argv) {
   std::vector<unsigned char> occ(n);
 
   auto stream = [&](const std::vector<float>& o, const std::vector<float>& d, bool occlusion) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& b) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      RTCRayHit rays[256];
-      const std::size_t m = b.size();
-      for (std::size_t k = 0; k < m; ++k) {
-        const std::size_t i = b.begin() + k;
-        RTCRay& ray = rays[k].ray;
-        ray.org_x = o[3 * i], ray.org_y = o[3 * i + 1], ray.org_z = o[3 * i + 2];
-        ray.dir_x = d[3 * i], ray.dir_y = d[3 * i + 1], ray.dir_z = d[3 * i + 2];
-        ray.tnear = 0, ray.tfar = INFINITY, ray.time = 0, ray.mask = ~0u, ray.id = k, ray.flags = 0;
-        rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      }
-      if (occlusion) {
-        rtcOccluded1M(scene, &ctx, &rays[0].ray, unsigned(m), sizeof(RTCRayHit));
-        for (std::size_t k = 0; k < m; ++k) occ[b.begin() + k] = rays[k].ray.tfar < 0;
-      } else {
-        rtcIntersect1M(scene, &ctx, rays, unsigned(m), sizeof(RTCRayHit));
-        for (std::size_t k = 0; k < m; ++k) t[b.begin() + k] = rays[k].ray.tfar, prim[b.begin() + k] = rays[k].hit.primID;
-      }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 256),
+        [&](const tbb::blocked_range<std::size_t>& b) {
+          RTCIntersectContext ctx;
+          rtcInitIntersectContext(&ctx);
+          RTCRayHit rays[256];
+          const std::size_t m = b.size();
+          for (std::size_t k = 0; k < m; ++k) {
+            const std::size_t i = b.begin() + k;
+            RTCRay& ray = rays[k].ray;
+            ray.org_x = o[3 * i], ray.org_y = o[3 * i + 1], ray.org_z = o[3 * i + 2];
+            ray.dir_x = d[3 * i], ray.dir_y = d[3 * i + 1], ray.dir_z = d[3 * i + 2];
+            ray.tnear = 0, ray.tfar = INFINITY, ray.time = 0, ray.mask = ~0u, ray.id = k, ray.flags = 0;
+            rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          }
+          if (occlusion) {
+            rtcOccluded1M(scene, &ctx, &rays[0].ray, unsigned(m), sizeof(RTCRayHit));
+            for (std::size_t k = 0; k < m; ++k) occ[b.begin() + k] = rays[k].ray.tfar < 0;
+          } else {
+            rtcIntersect1M(scene, &ctx, rays, unsigned(m), sizeof(RTCRayHit));
+            for (std::size_t k = 0; k < m; ++k)
+              t[b.begin() + k] = rays[k].ray.tfar, prim[b.begin() + k] = rays[k].hit.primID;
+          }
+        },
+        tbb::simple_partitioner());
   };
   auto packets = [&](const std::vector<float>& o, const std::vector<float>& d, bool occlusion) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& b) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      for (std::size_t s = b.begin(); s < b.end(); s += 16) {
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[16];
-        for (std::size_t k = 0; k < 16; ++k) {
-          const std::size_t i = std::min(s + k, b.end() - 1);
-          valid[k] = s + k < b.end() ? -1 : 0;
-          rh.ray.org_x[k] = o[3 * i], rh.ray.org_y[k] = o[3 * i + 1], rh.ray.org_z[k] = o[3 * i + 2];
-          rh.ray.dir_x[k] = d[3 * i], rh.ray.dir_y[k] = d[3 * i + 1], rh.ray.dir_z[k] = d[3 * i + 2];
-          rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0, rh.ray.mask[k] = ~0u, rh.ray.flags[k] = 0;
-          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        }
-        if (occlusion) {
-          rtcOccluded16(valid, scene, &ctx, &rh.ray);
-          for (std::size_t k = 0; k < 16 && s + k < b.end(); ++k) occ[s + k] = rh.ray.tfar[k] < 0;
-        } else {
-          rtcIntersect16(valid, scene, &ctx, &rh);
-          for (std::size_t k = 0; k < 16 && s + k < b.end(); ++k) t[s + k] = rh.ray.tfar[k], prim[s + k] = rh.hit.primID[k];
-        }
-      }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 256),
+        [&](const tbb::blocked_range<std::size_t>& b) {
+          RTCIntersectContext ctx;
+          rtcInitIntersectContext(&ctx);
+          ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          for (std::size_t s = b.begin(); s < b.end(); s += 16) {
+            alignas(64) RTCRayHit16 rh;
+            alignas(64) int valid[16];
+            for (std::size_t k = 0; k < 16; ++k) {
+              const std::size_t i = std::min(s + k, b.end() - 1);
+              valid[k] = s + k < b.end() ? -1 : 0;
+              rh.ray.org_x[k] = o[3 * i], rh.ray.org_y[k] = o[3 * i + 1], rh.ray.org_z[k] = o[3 * i + 2];
+              rh.ray.dir_x[k] = d[3 * i], rh.ray.dir_y[k] = d[3 * i + 1], rh.ray.dir_z[k] = d[3 * i + 2];
+              rh.ray.tnear[k] = 0, rh.ray.tfar[k] = INFINITY, rh.ray.time[k] = 0, rh.ray.mask[k] = ~0u,
+              rh.ray.flags[k] = 0;
+              rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            }
+            if (occlusion) {
+              rtcOccluded16(valid, scene, &ctx, &rh.ray);
+              for (std::size_t k = 0; k < 16 && s + k < b.end(); ++k) occ[s + k] = rh.ray.tfar[k] < 0;
+            } else {
+              rtcIntersect16(valid, scene, &ctx, &rh);
+              for (std::size_t k = 0; k < 16 && s + k < b.end(); ++k)
+                t[s + k] = rh.ray.tfar[k], prim[s + k] = rh.hit.primID[k];
+            }
+          }
+        },
+        tbb::simple_partitioner());
   };
   std::printf("%zu triangles, %zu rays\n", nt, n);
-  struct Case { const char* name; double ms; };
+  struct Case {
+    const char* name;
+    double ms;
+  };
   const Case cases[] = {
       {"first hit, random rays (rtcIntersect1M)", best_ms([&] { stream(ro, rd, false); })},
       {"occlusion, random rays (rtcOccluded1M)", best_ms([&] { stream(ro, rd, true); })},

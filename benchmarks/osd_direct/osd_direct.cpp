@@ -69,7 +69,8 @@ static Polygons torus(int nu, int nv) {
     }
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
-      m.corners.insert(m.corners.end(), {i * nv + j, ((i + 1) % nu) * nv + j, ((i + 1) % nu) * nv + (j + 1) % nv, i * nv + (j + 1) % nv});
+      m.corners.insert(m.corners.end(), {i * nv + j, ((i + 1) % nu) * nv + j, ((i + 1) % nu) * nv + (j + 1) % nv,
+                                         i * nv + (j + 1) % nv});
       m.sizes.push_back(4);
     }
   return m;
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
   const std::string scheme_name = argc > 2 ? argv[2] : "catmull-clark";
   const int levels = argc > 3 ? std::atoi(argv[3]) : 3;
   const Polygons mesh = std::strcmp(source, "torus") == 0 ? torus(500, 200) : load_obj(source);
-  const Sdc::SchemeType scheme = scheme_name == "loop" ? Sdc::SCHEME_LOOP
+  const Sdc::SchemeType scheme = scheme_name == "loop"       ? Sdc::SCHEME_LOOP
                                  : scheme_name == "bilinear" ? Sdc::SCHEME_BILINEAR
                                                              : Sdc::SCHEME_CATMARK;
   std::vector<int> offsets, indices;

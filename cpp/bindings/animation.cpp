@@ -20,7 +20,8 @@ using FlagArray = py::array_t<std::uint8_t, py::array::c_style | py::array::forc
 std::vector<double> copy_points(const PointArray& a, const char* name, std::size_t n) {
   const double* p = point_data(a, name);
   if (static_cast<std::size_t>(a.shape(0)) != n)
-    throw InvalidInput(std::string(name) + " has " + std::to_string(a.shape(0)) + " rows, expected " + std::to_string(n));
+    throw InvalidInput(std::string(name) + " has " + std::to_string(a.shape(0)) + " rows, expected " +
+                       std::to_string(n));
   return std::vector<double>(p, p + 3 * n);
 }
 
@@ -31,7 +32,8 @@ const double* vector_of(const PointArray& a, std::size_t n, const char* name) {
 }
 
 // A scalar (every entry) or an array of n values.
-const double* scalar_or_array(const py::object& value, std::size_t n, const char* name, double& scalar, PointArray& holder) {
+const double* scalar_or_array(const py::object& value, std::size_t n, const char* name, double& scalar,
+                              PointArray& holder) {
   if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) {
     scalar = value.cast<double>();
     return nullptr;
@@ -123,23 +125,26 @@ void bind_animation(py::module_& m) {
          const PointArray& gravity, double drag, const py::object& external, const py::object& edges,
          const py::object& rest, const py::object& stiffness, const py::object& damping, const py::object& centers,
          const py::object& strengths) {
-        ParticleCall call(positions, velocities, masses, fixed, gravity, drag, external, edges, rest, stiffness, damping,
-                          centers, strengths);
+        ParticleCall call(positions, velocities, masses, fixed, gravity, drag, external, edges, rest, stiffness,
+                          damping, centers, strengths);
         std::vector<double> out(3 * call.particles.n);
-        without_gil([&] { animation::accelerations(call.particles, call.x.data(), call.v.data(), call.forces, out.data()); });
+        without_gil(
+            [&] { animation::accelerations(call.particles, call.x.data(), call.v.data(), call.forces, out.data()); });
         return points_out(std::move(out));
-      }, py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"), py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"), py::arg("centers"), py::arg("strengths"),
-      "Accelerations (n, 3) of the particles at their state.");
+      },
+      py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"),
+      py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"),
+      py::arg("centers"), py::arg("strengths"), "Accelerations (n, 3) of the particles at their state.");
   m.def(
       "particle_simulate",
       [](const PointArray& positions, const PointArray& velocities, const PointArray& masses, const py::object& fixed,
          const PointArray& gravity, double drag, const py::object& external, const py::object& edges,
          const py::object& rest, const py::object& stiffness, const py::object& damping, const py::object& centers,
          const py::object& strengths, const std::string& integrator, double dt, std::size_t n_steps,
-         const py::object& scene, double restitution, double friction, double offset, int max_bounces,
-         double radius, std::size_t record_every, bool record) {
-        ParticleCall call(positions, velocities, masses, fixed, gravity, drag, external, edges, rest, stiffness, damping,
-                          centers, strengths);
+         const py::object& scene, double restitution, double friction, double offset, int max_bounces, double radius,
+         std::size_t record_every, bool record) {
+        ParticleCall call(positions, velocities, masses, fixed, gravity, drag, external, edges, rest, stiffness,
+                          damping, centers, strengths);
         const Integrator method = parse_integrator(integrator);
         animation::Collider collider;
         collider.scene = committed(scene);
@@ -157,18 +162,24 @@ void bind_animation(py::module_& m) {
                                      collider.scene ? &collider : nullptr, record ? trajectory.data() : nullptr,
                                      record_every);
         });
-        return py::make_tuple(points_out(std::move(call.x)), points_out(std::move(call.v)),
-                              to_numpy(std::move(trajectory),
-                                       {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}),
-                              collisions);
-      }, py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"), py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"), py::arg("centers"), py::arg("strengths"), py::arg("integrator"), py::arg("dt"), py::arg("n_steps"), py::arg("scene"), py::arg("restitution"), py::arg("friction"), py::arg("offset"), py::arg("max_bounces"), py::arg("radius"), py::arg("record_every"), py::arg("record"),
+        return py::make_tuple(
+            points_out(std::move(call.x)), points_out(std::move(call.v)),
+            to_numpy(std::move(trajectory), {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}),
+            collisions);
+      },
+      py::arg("positions"), py::arg("velocities"), py::arg("masses"), py::arg("fixed"), py::arg("gravity"),
+      py::arg("drag"), py::arg("external"), py::arg("edges"), py::arg("rest"), py::arg("stiffness"), py::arg("damping"),
+      py::arg("centers"), py::arg("strengths"), py::arg("integrator"), py::arg("dt"), py::arg("n_steps"),
+      py::arg("scene"), py::arg("restitution"), py::arg("friction"), py::arg("offset"), py::arg("max_bounces"),
+      py::arg("radius"), py::arg("record_every"), py::arg("record"),
       "Advance the particles: (positions, velocities, trajectory, collisions).");
   m.def(
       "flock_simulate",
       [](const PointArray& positions, const PointArray& velocities, double radius, double separation_radius,
          double separation, double alignment, double cohesion, double max_force, double min_speed, double max_speed,
          const py::object& scene, double lookahead, double avoidance, const py::object& lo, const py::object& hi,
-         double bounds_weight, double dt, std::size_t n_steps, std::size_t record_every, bool steering_only) -> py::tuple {
+         double bounds_weight, double dt, std::size_t n_steps, std::size_t record_every,
+         bool steering_only) -> py::tuple {
         point_data(positions, "positions");
         const auto n = static_cast<std::size_t>(positions.shape(0));
         std::vector<double> x = copy_points(positions, "positions", n), v = copy_points(velocities, "velocities", n);
@@ -195,10 +206,14 @@ void bind_animation(py::module_& m) {
         const std::size_t n_records = n_steps / record_every;
         std::vector<double> trajectory(n_records * 3 * n);
         without_gil([&] { animation::flock(x.data(), v.data(), n, r, dt, n_steps, trajectory.data(), record_every); });
-        return py::make_tuple(points_out(std::move(x)), points_out(std::move(v)),
-                              to_numpy(std::move(trajectory),
-                                       {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}));
-      }, py::arg("positions"), py::arg("velocities"), py::arg("radius"), py::arg("separation_radius"), py::arg("separation"), py::arg("alignment"), py::arg("cohesion"), py::arg("max_force"), py::arg("min_speed"), py::arg("max_speed"), py::arg("scene"), py::arg("lookahead"), py::arg("avoidance"), py::arg("lo"), py::arg("hi"), py::arg("bounds_weight"), py::arg("dt"), py::arg("n_steps"), py::arg("record_every"), py::arg("steering_only"),
+        return py::make_tuple(
+            points_out(std::move(x)), points_out(std::move(v)),
+            to_numpy(std::move(trajectory), {static_cast<py::ssize_t>(n_records), static_cast<py::ssize_t>(n), 3}));
+      },
+      py::arg("positions"), py::arg("velocities"), py::arg("radius"), py::arg("separation_radius"),
+      py::arg("separation"), py::arg("alignment"), py::arg("cohesion"), py::arg("max_force"), py::arg("min_speed"),
+      py::arg("max_speed"), py::arg("scene"), py::arg("lookahead"), py::arg("avoidance"), py::arg("lo"), py::arg("hi"),
+      py::arg("bounds_weight"), py::arg("dt"), py::arg("n_steps"), py::arg("record_every"), py::arg("steering_only"),
       "Boids: (positions, velocities, trajectory), or (steering, None, None).");
   m.def(
       "linear_blend_skin",
@@ -216,7 +231,8 @@ void bind_animation(py::module_& m) {
                           matrices.data(), static_cast<std::size_t>(matrices.shape(0)), out.data());
         });
         return points_out(std::move(out));
-      }, py::arg("rest"), py::arg("joints"), py::arg("weights"), py::arg("matrices"),
+      },
+      py::arg("rest"), py::arg("joints"), py::arg("weights"), py::arg("matrices"),
       "Linear blend skinning: (n, 3) deformed vertices.");
   m.def(
       "warp_image",
@@ -236,7 +252,8 @@ void bind_animation(py::module_& m) {
         std::vector<float> out(h * w * c);
         without_gil([&] { animation::warp_image(image.data(), h, w, c, lines, out.data()); });
         return to_numpy(std::move(out), {image.shape(0), image.shape(1), image.shape(2)});
-      }, py::arg("image"), py::arg("destination"), py::arg("source"), py::arg("a"), py::arg("b"), py::arg("p"),
+      },
+      py::arg("image"), py::arg("destination"), py::arg("source"), py::arg("a"), py::arg("b"), py::arg("p"),
       "Beier-Neely warp of an image by line pairs: (height, width, channels) float32.");
 }
 

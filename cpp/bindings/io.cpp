@@ -88,11 +88,15 @@ MeshData from_dict(const py::dict& d) {
   }
   if (py::object o = item(d, "vertex_normals"); !o.is_none()) {
     m.vertex_normals = rows<double>(o, "vertex_normals", k, 3, 3, w);
-    if (k != n) throw InvalidInput("vertex_normals has " + std::to_string(k) + " rows but there are " + std::to_string(n) + " vertices");
+    if (k != n)
+      throw InvalidInput("vertex_normals has " + std::to_string(k) + " rows but there are " + std::to_string(n) +
+                         " vertices");
   }
   if (py::object o = item(d, "vertex_colors"); !o.is_none()) {
     m.vertex_colors = rows<std::uint8_t>(o, "vertex_colors", k, 3, 4, w);
-    if (k != n) throw InvalidInput("vertex_colors has " + std::to_string(k) + " rows but there are " + std::to_string(n) + " vertices");
+    if (k != n)
+      throw InvalidInput("vertex_colors has " + std::to_string(k) + " rows but there are " + std::to_string(n) +
+                         " vertices");
     m.color_channels = static_cast<int>(w);
   }
   if (py::object o = item(d, "texcoords"); !o.is_none()) {

@@ -34,35 +34,55 @@ FaceAdjacency parse_adjacency(const std::string& name) {
 
 void bind_mesh_arrays(py::module_& m) {
   py::module_ a = m.def_submodule("mesh", "Queries of a mesh given as arrays (no half-edge structure).");
-  a.def("validate", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    without_gil([&] { validate_mesh(mesh); return 0; });
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"));
-  a.def("face_normals", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    return to_numpy_rows(without_gil([&] { return face_normals(mesh); }), 3);
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"));
-  a.def("vertex_normals", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
-                             const std::string& weighting) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    const NormalWeighting w = parse_weighting(weighting);
-    return to_numpy_rows(without_gil([&] { return vertex_normals(mesh, w); }), 3);
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("weighting"));
-  a.def("face_planes", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    return to_numpy_rows(without_gil([&] { return face_planes(mesh); }), 4);
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"));
-  a.def("surface_measures", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    const SurfaceMeasures m = without_gil([&] { return surface_measures(mesh); });
-    return py::make_tuple(m.area, m.signed_volume, py::make_tuple(m.centroid[0], m.centroid[1], m.centroid[2]));
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"));
-  a.def("face_components", [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
-                              const std::string& connectivity) {
-    const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-    const FaceAdjacency c = parse_adjacency(connectivity);
-    return to_numpy(without_gil([&] { return face_components(mesh, c); }));
-  }, py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("connectivity"));
+  a.def(
+      "validate",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        without_gil([&] {
+          validate_mesh(mesh);
+          return 0;
+        });
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  a.def(
+      "face_normals",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return to_numpy_rows(without_gil([&] { return face_normals(mesh); }), 3);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  a.def(
+      "vertex_normals",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& weighting) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        const NormalWeighting w = parse_weighting(weighting);
+        return to_numpy_rows(without_gil([&] { return vertex_normals(mesh, w); }), 3);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("weighting"));
+  a.def(
+      "face_planes",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return to_numpy_rows(without_gil([&] { return face_planes(mesh); }), 4);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  a.def(
+      "surface_measures",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        const SurfaceMeasures m = without_gil([&] { return surface_measures(mesh); });
+        return py::make_tuple(m.area, m.signed_volume, py::make_tuple(m.centroid[0], m.centroid[1], m.centroid[2]));
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  a.def(
+      "face_components",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
+         const std::string& connectivity) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        const FaceAdjacency c = parse_adjacency(connectivity);
+        return to_numpy(without_gil([&] { return face_components(mesh, c); }));
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("connectivity"));
 }
 
 void check_element(Index i, std::size_t n, const char* what) {
@@ -87,14 +107,19 @@ void bind_mesh(py::module_& m) {
            }),
            py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("raise_on_nonmanifold") = false,
            py::arg("general_builder") = false, py::arg("validated") = false)
-      .def("set_points",
-           [](HalfEdgeMesh& mesh, const PointArray& points) {
-             if (points.ndim() != 2 || points.shape(1) != 3 ||
-                 static_cast<std::size_t>(points.shape(0)) != mesh.n_vertices())
-               throw InvalidInput("set_points needs (" + std::to_string(mesh.n_vertices()) + ", 3) points");
-             const double* xyz = points.data();
-             without_gil([&] { mesh.set_points(xyz); return 0; });
-           }, py::arg("points"))
+      .def(
+          "set_points",
+          [](HalfEdgeMesh& mesh, const PointArray& points) {
+            if (points.ndim() != 2 || points.shape(1) != 3 ||
+                static_cast<std::size_t>(points.shape(0)) != mesh.n_vertices())
+              throw InvalidInput("set_points needs (" + std::to_string(mesh.n_vertices()) + ", 3) points");
+            const double* xyz = points.data();
+            without_gil([&] {
+              mesh.set_points(xyz);
+              return 0;
+            });
+          },
+          py::arg("points"))
       .def("copy", [](const HalfEdgeMesh& mesh) { return without_gil([&] { return new HalfEdgeMesh(mesh); }); })
       .def_property_readonly("built_directly", &HalfEdgeMesh::built_directly)
       .def_property_readonly("n_vertices", &HalfEdgeMesh::n_vertices)
@@ -102,14 +127,13 @@ void bind_mesh(py::module_& m) {
       .def_property_readonly("n_edges", &HalfEdgeMesh::n_edges)
       .def_property_readonly("n_halfedges", &HalfEdgeMesh::n_halfedges)
       .def_property_readonly("n_stored_vertices", &HalfEdgeMesh::n_stored_vertices)
-      .def_property_readonly(
-          "points",
-          [](py::object self) {
-            auto& mesh = self.cast<HalfEdgeMesh&>();
-            // A writable view on OpenMesh's point storage, kept alive by the mesh object.
-            return py::array_t<double>({static_cast<py::ssize_t>(mesh.n_vertices()), py::ssize_t{3}}, mesh.points(),
-                                       self);
-          })
+      .def_property_readonly("points",
+                             [](py::object self) {
+                               auto& mesh = self.cast<HalfEdgeMesh&>();
+                               // A writable view on OpenMesh's point storage, kept alive by the mesh object.
+                               return py::array_t<double>({static_cast<py::ssize_t>(mesh.n_vertices()), py::ssize_t{3}},
+                                                          mesh.points(), self);
+                             })
       .def("split_report",
            [](const HalfEdgeMesh& mesh) {
              const SplitReport& s = mesh.split_report();
@@ -118,7 +142,8 @@ void bind_mesh(py::module_& m) {
                                    to_numpy(std::vector<Index>(s.detached_faces)));
            })
       .def("faces", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(Csr(mesh.faces())); })
-      .def("stored_faces", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.stored_faces(); })); })
+      .def("stored_faces",
+           [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.stored_faces(); })); })
       .def("halfedge_arrays",
            [](const HalfEdgeMesh& mesh) {
              auto a = without_gil([&] { return mesh.halfedge_arrays(); });
@@ -130,49 +155,84 @@ void bind_mesh(py::module_& m) {
              out["face"] = to_numpy(std::move(a.face));
              return out;
            })
-      .def("edge_vertices", [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_vertices(); }), 2); })
-      .def("edge_faces", [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_faces(); }), 2); })
-      .def("face_edges", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.face_edges(); })); })
-      .def("vertex_outgoing_halfedge", [](const HalfEdgeMesh& mesh) { return to_numpy(mesh.vertex_outgoing_halfedge()); })
-      .def("vertex_vertices", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.vertex_vertices(); })); })
-      .def("vertex_faces", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.vertex_faces(); })); })
-      .def("face_faces", [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.face_faces(); })); })
-      .def("vertex_ring",
-           [](const HalfEdgeMesh& mesh, int rings) { return csr_to_numpy(without_gil([&] { return mesh.vertex_ring(rings); })); }, py::arg("rings"))
+      .def("edge_vertices",
+           [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_vertices(); }), 2); })
+      .def("edge_faces",
+           [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_faces(); }), 2); })
+      .def("face_edges",
+           [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.face_edges(); })); })
+      .def("vertex_outgoing_halfedge",
+           [](const HalfEdgeMesh& mesh) { return to_numpy(mesh.vertex_outgoing_halfedge()); })
+      .def("vertex_vertices",
+           [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.vertex_vertices(); })); })
+      .def("vertex_faces",
+           [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.vertex_faces(); })); })
+      .def("face_faces",
+           [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return mesh.face_faces(); })); })
+      .def(
+          "vertex_ring",
+          [](const HalfEdgeMesh& mesh, int rings) {
+            return csr_to_numpy(without_gil([&] { return mesh.vertex_ring(rings); }));
+          },
+          py::arg("rings"))
       .def("valence", [](const HalfEdgeMesh& mesh) { return to_numpy(without_gil([&] { return mesh.valence(); })); })
       // Per-element navigation, bounds-checked, for users writing their own algorithms.
-      .def("next_halfedge", [](const HalfEdgeMesh& mesh, Index h) {
-        check_halfedge(mesh, h);
-        return mesh.polymesh().next_halfedge_handle(PH(h)).idx();
-      }, py::arg("h"))
-      .def("prev_halfedge", [](const HalfEdgeMesh& mesh, Index h) {
-        check_halfedge(mesh, h);
-        return mesh.polymesh().prev_halfedge_handle(PH(h)).idx();
-      }, py::arg("h"))
-      .def("to_vertex", [](const HalfEdgeMesh& mesh, Index h) {
-        check_halfedge(mesh, h);
-        return mesh.polymesh().to_vertex_handle(PH(h)).idx();
-      }, py::arg("h"))
-      .def("from_vertex", [](const HalfEdgeMesh& mesh, Index h) {
-        check_halfedge(mesh, h);
-        return mesh.polymesh().from_vertex_handle(PH(h)).idx();
-      }, py::arg("h"))
-      .def("halfedge_face", [](const HalfEdgeMesh& mesh, Index h) {
-        check_halfedge(mesh, h);
-        return mesh.polymesh().face_handle(PH(h)).idx();
-      }, py::arg("h"))
-      .def("vertex_halfedge", [](const HalfEdgeMesh& mesh, Index v) {
-        check_element(v, mesh.n_vertices(), "vertex");
-        return mesh.polymesh().halfedge_handle(PolyMesh::VertexHandle(v)).idx();
-      }, py::arg("v"))
-      .def("face_halfedge", [](const HalfEdgeMesh& mesh, Index f) {
-        check_element(f, mesh.n_faces(), "face");
-        return mesh.polymesh().halfedge_handle(PolyMesh::FaceHandle(f)).idx();
-      }, py::arg("f"))
-      .def("is_boundary_vertex", [](const HalfEdgeMesh& mesh, Index v) {
-        check_element(v, mesh.n_vertices(), "vertex");
-        return mesh.polymesh().is_boundary(PolyMesh::VertexHandle(v));
-      }, py::arg("v"));
+      .def(
+          "next_halfedge",
+          [](const HalfEdgeMesh& mesh, Index h) {
+            check_halfedge(mesh, h);
+            return mesh.polymesh().next_halfedge_handle(PH(h)).idx();
+          },
+          py::arg("h"))
+      .def(
+          "prev_halfedge",
+          [](const HalfEdgeMesh& mesh, Index h) {
+            check_halfedge(mesh, h);
+            return mesh.polymesh().prev_halfedge_handle(PH(h)).idx();
+          },
+          py::arg("h"))
+      .def(
+          "to_vertex",
+          [](const HalfEdgeMesh& mesh, Index h) {
+            check_halfedge(mesh, h);
+            return mesh.polymesh().to_vertex_handle(PH(h)).idx();
+          },
+          py::arg("h"))
+      .def(
+          "from_vertex",
+          [](const HalfEdgeMesh& mesh, Index h) {
+            check_halfedge(mesh, h);
+            return mesh.polymesh().from_vertex_handle(PH(h)).idx();
+          },
+          py::arg("h"))
+      .def(
+          "halfedge_face",
+          [](const HalfEdgeMesh& mesh, Index h) {
+            check_halfedge(mesh, h);
+            return mesh.polymesh().face_handle(PH(h)).idx();
+          },
+          py::arg("h"))
+      .def(
+          "vertex_halfedge",
+          [](const HalfEdgeMesh& mesh, Index v) {
+            check_element(v, mesh.n_vertices(), "vertex");
+            return mesh.polymesh().halfedge_handle(PolyMesh::VertexHandle(v)).idx();
+          },
+          py::arg("v"))
+      .def(
+          "face_halfedge",
+          [](const HalfEdgeMesh& mesh, Index f) {
+            check_element(f, mesh.n_faces(), "face");
+            return mesh.polymesh().halfedge_handle(PolyMesh::FaceHandle(f)).idx();
+          },
+          py::arg("f"))
+      .def(
+          "is_boundary_vertex",
+          [](const HalfEdgeMesh& mesh, Index v) {
+            check_element(v, mesh.n_vertices(), "vertex");
+            return mesh.polymesh().is_boundary(PolyMesh::VertexHandle(v));
+          },
+          py::arg("v"));
 }
 
 }  // namespace shapekit::bindings

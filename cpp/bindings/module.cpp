@@ -123,8 +123,8 @@ class PythonProgress {
     if (!(interval >= 0.0 && interval <= 3600.0))
       throw py::value_error("progress interval must be in [0, 3600] seconds, got " + std::to_string(interval));
     hook_.callback = callback_.ptr();
-    hook_.interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(interval));
+    hook_.interval =
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(interval));
   }
 
   void enter() {
@@ -197,9 +197,9 @@ PYBIND11_MODULE(_core, m) {
       py::object errors = py::module_::import("shapekit.errors");
       const auto* file = dynamic_cast<const FileError*>(&e);
       py::object cls = file ? errors.attr("file_error_class")(file->os_error) : errors.attr("MeshFormatError");
-      py::object error = file ? cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason),
-                                    file->os_error)
-                              : cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason));
+      py::object error =
+          file ? cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason), file->os_error)
+               : cls(fs_str(e.what()), fs_str(e.path), e.line, e.byte_offset, fs_str(e.reason));
       PyErr_SetObject(cls.ptr(), error.ptr());
     } catch (const NonManifoldError& e) {
       py::object cls = py::module_::import("shapekit.errors").attr("NonManifoldError");
@@ -220,12 +220,13 @@ PYBIND11_MODULE(_core, m) {
                              "Reports the fraction done of the core calls made inside it to a Python callable "
                              "(shapekit._progress.operation; not for direct use).")
       .def(py::init<py::object, double>(), py::arg("callback"), py::arg("interval") = 0.1)
-      .def("__enter__",
-           [](PythonProgress& p) -> PythonProgress& {
-             p.enter();
-             return p;
-           },
-           py::return_value_policy::reference)
+      .def(
+          "__enter__",
+          [](PythonProgress& p) -> PythonProgress& {
+            p.enter();
+            return p;
+          },
+          py::return_value_policy::reference)
       .def("__exit__",
            [](PythonProgress& p, const py::object& type, const py::object&, const py::object&) {
              p.exit(!type.is_none());

@@ -96,14 +96,15 @@ void bind_octree(py::module_& m) {
         if (codes.ndim() != 1) throw InvalidInput("Morton codes must be 1-D");
         const double* o = cube_origin(origin);
         const auto n = static_cast<std::size_t>(codes.size());
-        return to_numpy_rows(without_gil([&] { return octree::sample_points(codes.data(), n, level, o, size, corners); }), 3);
+        return to_numpy_rows(
+            without_gil([&] { return octree::sample_points(codes.data(), n, level, o, size, corners); }), 3);
       },
       py::arg("codes"), py::arg("level"), py::arg("origin"), py::arg("size"), py::arg("corners"),
       "Cell centres (n, 3), or with corners their eight corners (8n, 3).");
   m.def(
       "octree_refine",
-      [](const CodeArray& codes, int level, int depth, double size, const PointArray& centre,
-         const py::object& corners, double lipschitz) {
+      [](const CodeArray& codes, int level, int depth, double size, const PointArray& centre, const py::object& corners,
+         double lipschitz) {
         if (codes.ndim() != 1 || centre.size() != codes.size())
           throw InvalidInput("octree refine needs one centre value per cell");
         const auto n = static_cast<std::size_t>(codes.size());
@@ -115,9 +116,8 @@ void bind_octree(py::module_& m) {
             throw InvalidInput("octree refine needs eight corner values per cell");
           c = corner_keep.data();
         }
-        auto r = without_gil([&] {
-          return octree::refine(codes.data(), n, level, depth, size, centre.data(), c, lipschitz);
-        });
+        auto r = without_gil(
+            [&] { return octree::refine(codes.data(), n, level, depth, size, centre.data(), c, lipschitz); });
         return py::make_tuple(to_numpy(std::move(r.full)), to_numpy(std::move(r.children)));
       },
       py::arg("codes"), py::arg("level"), py::arg("depth"), py::arg("size"), py::arg("centre"), py::arg("corners"),

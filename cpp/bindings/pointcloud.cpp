@@ -31,8 +31,8 @@ struct PyKdTree {
 const double* normals_data(const PointArray& normals, std::size_t n) {
   const double* data = point_data(normals, "normals");
   if (static_cast<std::size_t>(normals.shape(0)) != n)
-    throw InvalidInput("normals has " + std::to_string(normals.shape(0)) + " rows but the cloud has " + std::to_string(n) +
-                       " points");
+    throw InvalidInput("normals has " + std::to_string(normals.shape(0)) + " rows but the cloud has " +
+                       std::to_string(n) + " points");
   return data;
 }
 
@@ -42,8 +42,8 @@ std::vector<double> copy_normals(const PointArray& normals, std::size_t n) {
 }
 
 poisson::ScreenedPoissonOptions screened_options(int depth, double screening, double scale, double samples_per_node,
-                                                  bool density_weights, int band_cells, int band_iterations,
-                                                  int smoothing) {
+                                                 bool density_weights, int band_cells, int band_iterations,
+                                                 int smoothing) {
   poisson::ScreenedPoissonOptions o;
   o.smoothing = smoothing;
   o.depth = depth;
@@ -70,7 +70,8 @@ void bind_pointcloud(py::module_& m) {
             const auto nq = static_cast<std::size_t>(queries.shape(0));
             auto r = without_gil([&] { return t.tree->knn(q, nq, k); });
             const auto width = static_cast<py::ssize_t>(k);
-            return py::make_tuple(to_numpy_rows(std::move(r.indices), width), to_numpy_rows(std::move(r.distances), width));
+            return py::make_tuple(to_numpy_rows(std::move(r.indices), width),
+                                  to_numpy_rows(std::move(r.distances), width));
           },
           py::arg("queries"), py::arg("k"))
       .def(
@@ -105,7 +106,8 @@ void bind_pointcloud(py::module_& m) {
           "orient_normals_mst",
           [](const PyKdTree& t, const PointArray& normals, std::size_t k) {
             std::vector<double> n = copy_normals(normals, t.tree->size());
-            const std::size_t flipped = without_gil([&] { return pointcloud::orient_normals_mst(*t.tree, n.data(), k); });
+            const std::size_t flipped =
+                without_gil([&] { return pointcloud::orient_normals_mst(*t.tree, n.data(), k); });
             return py::make_tuple(to_numpy_rows(std::move(n), 3), flipped);
           },
           py::arg("normals"), py::arg("k"))
@@ -160,9 +162,8 @@ void bind_pointcloud(py::module_& m) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
-        auto options =
-            screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells, band_iterations,
-                             smoothing);
+        auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, band_cells,
+                                        band_iterations, smoothing);
         options.noise_cells = noise_cells;
         auto result = without_gil([&] { return poisson::screened_poisson(xyz, nrm, n, options); });
         py::dict report;
@@ -173,10 +174,9 @@ void bind_pointcloud(py::module_& m) {
         return py::make_tuple(to_numpy_rows(std::move(result.surface.points), 3),
                               to_numpy_rows(std::move(result.surface.triangles), 3), report);
       },
-      py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0,
-      py::arg("scale") = 1.1, py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true,
-      py::arg("band_cells") = 3, py::arg("band_iterations") = 10, py::arg("noise_cells") = 0.35,
-      py::arg("smoothing") = 0);
+      py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0, py::arg("scale") = 1.1,
+      py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true, py::arg("band_cells") = 3,
+      py::arg("band_iterations") = 10, py::arg("noise_cells") = 0.35, py::arg("smoothing") = 0);
   // The solved function on the whole finest grid (depth <= 5): (values (m, m, m), origin, cell, isovalue).
   m.def(
       "screened_poisson_implicit",
@@ -185,7 +185,8 @@ void bind_pointcloud(py::module_& m) {
         const double* xyz = point_data(points, "points");
         const auto n = static_cast<std::size_t>(points.shape(0));
         const double* nrm = normals_data(normals, n);
-        const auto options = screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 10, smoothing);
+        const auto options =
+            screened_options(depth, screening, scale, samples_per_node, density_weights, 3, 10, smoothing);
         auto d = without_gil([&] { return poisson::screened_poisson_dense(xyz, nrm, n, options); });
         const py::ssize_t m = d.nodes;
         return py::make_tuple(to_numpy(std::move(d.values), {m, m, m}), d.origin, d.cell, d.isovalue);
@@ -209,7 +210,8 @@ void bind_pointcloud(py::module_& m) {
         const double* nrm = nullptr;
         if (normals) {
           nrm = point_data(*normals, "normals");
-          if (static_cast<std::size_t>(normals->shape(0)) != n) throw InvalidInput("normals and points differ in length");
+          if (static_cast<std::size_t>(normals->shape(0)) != n)
+            throw InvalidInput("normals and points differ in length");
         }
         without_gil([&] { pointcloud::write_xyz(path.value, xyz, nrm, n); });
       },

@@ -11,8 +11,10 @@ void bind_polygons(py::module_& m) {
       "polygons_self_intersections",
       [](const PointArray& xy, std::size_t max_pairs) {
         if (xy.ndim() != 2 || xy.shape(1) != 2) throw InvalidInput("the polygon must have shape (n, 2)");
-        return to_numpy_rows(without_gil([&] { return polygons::self_intersections(xy.data(), xy.shape(0), max_pairs); }), 2);
-      }, py::arg("xy"), py::arg("max_pairs"),
+        return to_numpy_rows(
+            without_gil([&] { return polygons::self_intersections(xy.data(), xy.shape(0), max_pairs); }), 2);
+      },
+      py::arg("xy"), py::arg("max_pairs"),
       "Edge pairs (i, j) of a closed plane polygon that meet where they should not.");
   m.def(
       "polygons_t_vertices",
@@ -20,17 +22,20 @@ void bind_polygons(py::module_& m) {
         const double* p = point_data(points, "vertices");
         if (edges.ndim() != 2 || edges.shape(1) != 2) throw InvalidInput("edges must have shape (m, 2)");
         return to_numpy_rows(without_gil([&] {
-          return polygons::t_vertices(p, points.shape(0), edges.data(), edges.shape(0), tolerance);
-        }), 3);
-      }, py::arg("points"), py::arg("edges"), py::arg("tolerance"),
-      "Rows (vertex, u, v): vertices inside edge {u, v}.");
+                               return polygons::t_vertices(p, points.shape(0), edges.data(), edges.shape(0), tolerance);
+                             }),
+                             3);
+      },
+      py::arg("points"), py::arg("edges"), py::arg("tolerance"), "Rows (vertex, u, v): vertices inside edge {u, v}.");
   m.def(
       "polygons_overlapping_faces",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance) {
         const double* p = point_data(points, "vertices");
         const FaceListView faces = face_view(offsets, indices);
-        return to_numpy_rows(without_gil([&] { return polygons::overlapping_faces(p, points.shape(0), faces, tolerance); }), 2);
-      }, py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance"),
+        return to_numpy_rows(
+            without_gil([&] { return polygons::overlapping_faces(p, points.shape(0), faces, tolerance); }), 2);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance"),
       "Face pairs (f, g) that are coplanar and share area.");
   m.def(
       "polygons_bilinear_coordinates",
@@ -42,8 +47,9 @@ void bind_polygons(py::module_& m) {
         if (points.ndim() != 2 || static_cast<std::size_t>(points.shape(0)) != n || points.shape(1) != dim)
           throw InvalidInput("points must have shape (n, dim), one per quad");
         return to_numpy_rows(without_gil([&] {
-          return polygons::bilinear_coordinates(quads.data(), points.data(), n, dim, iterations);
-        }), 2);
+                               return polygons::bilinear_coordinates(quads.data(), points.data(), n, dim, iterations);
+                             }),
+                             2);
       },
       py::arg("quads"), py::arg("points"), py::arg("iterations"), "(n, 2) bilinear parameters (u, v) of the points.");
 }

@@ -25,9 +25,12 @@ void bind_processing(py::module_& parent) {
   using namespace processing;
   py::module_ m = parent.def_submodule("processing", "Decimation and smoothing (shapekit/processing.hpp).");
 
-  m.def("minimum_face_count", [](const HalfEdgeMesh& mesh, bool lock_boundary) {
-    return without_gil([&] { return minimum_face_count(mesh, lock_boundary); });
-  }, py::arg("mesh"), py::arg("lock_boundary"));
+  m.def(
+      "minimum_face_count",
+      [](const HalfEdgeMesh& mesh, bool lock_boundary) {
+        return without_gil([&] { return minimum_face_count(mesh, lock_boundary); });
+      },
+      py::arg("mesh"), py::arg("lock_boundary"));
 
   m.def(
       "decimate_levels",
@@ -47,7 +50,8 @@ void bind_processing(py::module_& parent) {
         std::vector<DecimatedLevel> levels = without_gil([&] { return decimate_levels(mesh, targets, o, &minimum); });
         py::list out;
         for (DecimatedLevel& level : levels)
-          out.append(py::make_tuple(to_numpy_rows(std::move(level.points), 3), to_numpy_rows(std::move(level.triangles), 3),
+          out.append(py::make_tuple(to_numpy_rows(std::move(level.points), 3),
+                                    to_numpy_rows(std::move(level.triangles), 3),
                                     to_numpy(std::move(level.source_vertex)), level.reached_target));
         return py::make_tuple(minimum, out);  // the minimum face count, then the levels
       },

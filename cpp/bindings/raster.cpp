@@ -26,12 +26,13 @@ struct ImageShape {
 ImageShape image_shape(const py::array& image) {
   if (image.ndim() != 2 && image.ndim() != 3)
     throw InvalidInput("image must have shape (H, W) or (H, W, C), got ndim " + std::to_string(image.ndim()));
-  if (!(image.flags() & py::array::c_style)) throw InvalidInput("image must be C-contiguous (use np.ascontiguousarray)");
+  if (!(image.flags() & py::array::c_style))
+    throw InvalidInput("image must be C-contiguous (use np.ascontiguousarray)");
   if (!image.writeable()) throw InvalidInput("image is read-only; it is painted in place");
   const ImageShape s{image.shape(0), image.shape(1), image.ndim() == 3 ? image.shape(2) : 1};
   if (s.height == 0 || s.width == 0 || s.channels == 0)
-    throw InvalidInput("image has a zero-size dimension: shape (" + std::to_string(s.height) + ", " + std::to_string(s.width) +
-                       ", " + std::to_string(s.channels) + ")");
+    throw InvalidInput("image has a zero-size dimension: shape (" + std::to_string(s.height) + ", " +
+                       std::to_string(s.width) + ", " + std::to_string(s.channels) + ")");
   return s;
 }
 
@@ -39,8 +40,9 @@ ImageShape image_shape(const py::array& image) {
 template <class Fn>
 auto with_image(py::array& image, const py::array& color, Fn&& fn) {
   const ImageShape s = image_shape(image);
-  if (color.size() != s.channels) throw InvalidInput("colour has " + std::to_string(color.size()) + " values for " +
-                                                     std::to_string(s.channels) + " channels");
+  if (color.size() != s.channels)
+    throw InvalidInput("colour has " + std::to_string(color.size()) + " values for " + std::to_string(s.channels) +
+                       " channels");
   if (!color.dtype().is(image.dtype())) throw InvalidInput("colour dtype differs from the image's");
   auto run = [&](auto tag) {
     using T = decltype(tag);
@@ -103,7 +105,8 @@ void bind_raster(py::module_& m) {
       "raster_line_pixels",
       [](std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const std::string& algorithm) {
         return pixels_to_numpy(without_gil([&] { return line_pixels(algorithm, x0, y0, x1, y1, nullptr); }));
-      }, py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("algorithm"),
+      },
+      py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("algorithm"),
       "Every (x, y) pixel of the line, unclipped.");
   m.def(
       "raster_draw_line",
@@ -117,12 +120,14 @@ void bind_raster(py::module_& m) {
             return p;
           });
         }));
-      }, py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"), py::arg("algorithm"),
-      "Draws a line; returns the (x, y) pixels painted.");
+      },
+      py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"),
+      py::arg("algorithm"), "Draws a line; returns the (x, y) pixels painted.");
   m.def(
       "raster_draw_lines",
       [](py::array image, const Int64Array& segments, const py::array& color, const std::string& algorithm) {
-        if (segments.ndim() != 2 || segments.shape(1) != 4) throw InvalidInput("segments must have shape (n, 4): x0, y0, x1, y1");
+        if (segments.ndim() != 2 || segments.shape(1) != 4)
+          throw InvalidInput("segments must have shape (n, 4): x0, y0, x1, y1");
         return with_image(image, color, [&](auto view, auto c) {
           return without_gil([&] {
             const Bounds b = view.bounds();
@@ -133,15 +138,18 @@ void bind_raster(py::module_& m) {
             Pixels p;
             for (py::ssize_t i = 0; i < segments.shape(0); ++i, s += 4) {
               p.clear();
-              if (bresenham) bresenham_line_into(s[0], s[1], s[2], s[3], &b, p);
-              else dda_line_into(s[0], s[1], s[2], s[3], &b, p);
+              if (bresenham)
+                bresenham_line_into(s[0], s[1], s[2], s[3], &b, p);
+              else
+                dda_line_into(s[0], s[1], s[2], s[3], &b, p);
               paint_pixels(view, p, c);
               painted += static_cast<std::int64_t>(p.size() / 2);
             }
             return painted;
           });
         });
-      }, py::arg("image"), py::arg("segments"), py::arg("color"), py::arg("algorithm"),
+      },
+      py::arg("image"), py::arg("segments"), py::arg("color"), py::arg("algorithm"),
       "Draws n lines; returns the number of pixels painted (with repeats).");
   m.def(
       "raster_wu_line",
@@ -156,15 +164,16 @@ void bind_raster(py::module_& m) {
           });
           return py::make_tuple(pixels_to_numpy(std::move(wp.pixels)), to_numpy(std::move(wp.weights)));
         });
-      }, py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"), py::arg("color_values"),
-      "Blends Wu's anti-aliased line; returns ((n, 2) pixels, (n,) weights).");
+      },
+      py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"),
+      py::arg("color_values"), "Blends Wu's anti-aliased line; returns ((n, 2) pixels, (n,) weights).");
   m.def(
       "raster_conic_pixels",
       [](std::int64_t xc, std::int64_t yc, std::int64_t rx, std::int64_t ry, bool circle) {
-        return pixels_to_numpy(without_gil([&] {
-          return circle ? circle_outline(xc, yc, rx, nullptr) : ellipse_outline(xc, yc, rx, ry, nullptr);
-        }));
-      }, py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"),
+        return pixels_to_numpy(without_gil(
+            [&] { return circle ? circle_outline(xc, yc, rx, nullptr) : ellipse_outline(xc, yc, rx, ry, nullptr); }));
+      },
+      py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"),
       "Every (x, y) outline pixel of a midpoint circle (rx = radius) or ellipse, unclipped.");
   m.def(
       "raster_draw_conic",
@@ -187,11 +196,14 @@ void bind_raster(py::module_& m) {
           });
           return pixels_to_numpy(std::move(pixels));
         });
-      }, py::arg("image"), py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"), py::arg("filled"), py::arg("color"),
+      },
+      py::arg("image"), py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"),
+      py::arg("filled"), py::arg("color"),
       "Draws a midpoint circle or ellipse; returns the outline pixels (n, 2) or the filled spans (n, 3): y, x0, x1.");
   m.def(
       "raster_polygon_spans",
-      [](std::int64_t height, std::int64_t width, const PointArray& points, const Int64Array& offsets, const std::string& rule) {
+      [](std::int64_t height, std::int64_t width, const PointArray& points, const Int64Array& offsets,
+         const std::string& rule) {
         const PolygonInput in = polygon_input(points, offsets);
         if (height <= 0 || width <= 0) throw InvalidInput("image size must be positive");
         const FillRule r = fill_rule(rule);
@@ -199,38 +211,44 @@ void bind_raster(py::module_& m) {
           return polygon_spans(in.points.data(), in.points.shape(0), in.offsets.data(), in.offsets.size() - 1, r,
                                Bounds{width, height});
         }));
-      }, py::arg("height"), py::arg("width"), py::arg("points"), py::arg("offsets"), py::arg("rule"),
+      },
+      py::arg("height"), py::arg("width"), py::arg("points"), py::arg("offsets"), py::arg("rule"),
       "Scan-line spans (n, 3): y, x0, x1 of the polygon's pixels in an image of the given size.");
   m.def(
       "raster_draw_polygon",
-      [](py::array image, const PointArray& points, const Int64Array& offsets, const std::string& rule, const py::array& color) {
+      [](py::array image, const PointArray& points, const Int64Array& offsets, const std::string& rule,
+         const py::array& color) {
         const PolygonInput in = polygon_input(points, offsets);
         const FillRule r = fill_rule(rule);
         return with_image(image, color, [&](auto view, auto c) {
           return without_gil([&] {
-            const auto spans = polygon_spans(in.points.data(), in.points.shape(0), in.offsets.data(), in.offsets.size() - 1,
-                                             r, view.bounds());
+            const auto spans = polygon_spans(in.points.data(), in.points.shape(0), in.offsets.data(),
+                                             in.offsets.size() - 1, r, view.bounds());
             paint_spans(view, spans, c);
             std::int64_t n = 0;
             for (const Span& s : spans) n += s.x1 - s.x0 + 1;
             return n;
           });
         });
-      }, py::arg("image"), py::arg("points"), py::arg("offsets"), py::arg("rule"), py::arg("color"),
+      },
+      py::arg("image"), py::arg("points"), py::arg("offsets"), py::arg("rule"), py::arg("color"),
       "Scan-line fills the polygon; returns the number of pixels painted.");
   m.def(
       "raster_fill",
       [](py::array image, std::int64_t seed_x, std::int64_t seed_y, const py::array& color, int connectivity,
          const std::string& method, py::object boundary, bool paint) {
-        if (connectivity != 4 && connectivity != 8) throw InvalidInput("connectivity must be 4 or 8, got " + std::to_string(connectivity));
-        if (method != "span" && method != "queue") throw InvalidInput("fill method must be 'span' or 'queue', got '" + method + "'");
+        if (connectivity != 4 && connectivity != 8)
+          throw InvalidInput("connectivity must be 4 or 8, got " + std::to_string(connectivity));
+        if (method != "span" && method != "queue")
+          throw InvalidInput("fill method must be 'span' or 'queue', got '" + method + "'");
         const Connectivity conn = connectivity == 4 ? Connectivity::Four : Connectivity::Eight;
         const FillMethod fm = method == "span" ? FillMethod::Span : FillMethod::Queue;
         py::array boundary_color;
         if (!boundary.is_none()) boundary_color = boundary.cast<py::array>();
         return with_image(image, color, [&](auto view, auto c) {
           using T = std::remove_const_t<std::remove_pointer_t<decltype(c)>>;
-          if (!boundary.is_none() && (boundary_color.size() != view.channels || !boundary_color.dtype().is(image.dtype())))
+          if (!boundary.is_none() &&
+              (boundary_color.size() != view.channels || !boundary_color.dtype().is(image.dtype())))
             throw InvalidInput("boundary colour must have one value per channel in the image's dtype");
           const T* edge = boundary.is_none() ? nullptr : static_cast<const T*>(boundary_color.data());
           std::vector<std::uint8_t> mask;
@@ -254,13 +272,15 @@ void bind_raster(py::module_& m) {
                 const T t = target[0];
                 for (std::int64_t i = 0; i < b.width * b.height; ++i) candidate[i] = view.data[i] == t;
               } else {
-                for (std::int64_t i = 0; i < b.width * b.height; ++i) candidate[i] = same_color(view.data + i * C, target.get(), C);
+                for (std::int64_t i = 0; i < b.width * b.height; ++i)
+                  candidate[i] = same_color(view.data + i * C, target.get(), C);
               }
             }
             const std::uint8_t* cand = candidate.data();
             const std::int64_t W = b.width;
-            count = fill_region(b, seed_x, seed_y, conn, fm, [cand, W](std::int64_t x, std::int64_t y) { return cand[y * W + x] != 0; },
-                                mask);
+            count = fill_region(
+                b, seed_x, seed_y, conn, fm, [cand, W](std::int64_t x, std::int64_t y) { return cand[y * W + x] != 0; },
+                mask);
             if (paint)
               for (std::int64_t i = 0; i < b.width * b.height; ++i)
                 if (mask[i]) std::copy(c, c + view.channels, view.data + i * view.channels);
@@ -269,7 +289,9 @@ void bind_raster(py::module_& m) {
           const py::ssize_t H = view.height, W = view.width;
           return py::make_tuple(n, to_numpy(std::move(mask), {H, W}));
         });
-      }, py::arg("image"), py::arg("seed_x"), py::arg("seed_y"), py::arg("color"), py::arg("connectivity"), py::arg("method"), py::arg("boundary"), py::arg("paint"),
+      },
+      py::arg("image"), py::arg("seed_x"), py::arg("seed_y"), py::arg("color"), py::arg("connectivity"),
+      py::arg("method"), py::arg("boundary"), py::arg("paint"),
       "Flood fill (boundary None) or boundary fill from a seed; returns (count, (H, W) uint8 mask).");
 }
 

@@ -104,188 +104,205 @@ const double* vec3(const PointArray& a, const char* name) {
 
 void bind_rays(py::module_& m) {
   py::class_<RayScene>(m, "RayScene")
-      .def(py::init([](const std::string& quality, bool robust) { return new RayScene(parse_quality(quality), robust); }),
+      .def(py::init(
+               [](const std::string& quality, bool robust) { return new RayScene(parse_quality(quality), robust); }),
            py::arg("quality") = "medium", py::arg("robust") = true)
-      .def("add_mesh",
-           [](RayScene& s, const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
-              const py::object& transform) {
-             const double* xyz = point_data(points);
-             const FaceListView faces = face_view(offsets, indices);
-             F64Array holder;
-             const double* xf = optional_matrix4(transform, holder);
-             const auto n = static_cast<std::size_t>(points.shape(0));
-             py::gil_scoped_release release;
-             return s.add_mesh(xyz, n, faces, xf);
-           },
-           py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("transform") = py::none())
+      .def(
+          "add_mesh",
+          [](RayScene& s, const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
+             const py::object& transform) {
+            const double* xyz = point_data(points);
+            const FaceListView faces = face_view(offsets, indices);
+            F64Array holder;
+            const double* xf = optional_matrix4(transform, holder);
+            const auto n = static_cast<std::size_t>(points.shape(0));
+            py::gil_scoped_release release;
+            return s.add_mesh(xyz, n, faces, xf);
+          },
+          py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("transform") = py::none())
       // Every modification releases the GIL: it waits for queries running in other threads.
-      .def("add_sphere",
-           [](RayScene& s, const PointArray& center, double radius) {
-             const double* xyz = vec3(center, "center");
+      .def(
+          "add_sphere",
+          [](RayScene& s, const PointArray& center, double radius) {
+            const double* xyz = vec3(center, "center");
+            py::gil_scoped_release release;
+            return s.add_sphere(xyz, radius);
+          },
+          py::arg("center"), py::arg("radius"))
+      .def(
+          "add_quadric",
+          [](RayScene& s, const PointArray& q, const PointArray& lo, const PointArray& hi,
+             const py::object& transform) {
+            if (q.size() != 10)
+              throw InvalidInput("a quadric needs 10 coefficients A..J, got " + std::to_string(q.size()));
+            F64Array holder;
+            const double* xf = optional_matrix4(transform, holder);
+            const double *lower = vec3(lo, "lower bound"), *upper = vec3(hi, "upper bound");
+            py::gil_scoped_release release;
+            return s.add_quadric(q.data(), lower, upper, xf);
+          },
+          py::arg("coefficients"), py::arg("lower"), py::arg("upper"), py::arg("transform") = py::none())
+      .def(
+          "update_mesh",
+          [](RayScene& s, Index shape, const PointArray& points) {
+            const double* xyz = point_data(points);
+            const auto n = static_cast<std::size_t>(points.shape(0));
+            py::gil_scoped_release release;
+            s.update_mesh(shape, xyz, n);
+          },
+          py::arg("shape"), py::arg("points"))
+      .def("commit",
+           [](RayScene& s) {
              py::gil_scoped_release release;
-             return s.add_sphere(xyz, radius);
-           }, py::arg("center"), py::arg("radius"))
-      .def("add_quadric",
-           [](RayScene& s, const PointArray& q, const PointArray& lo, const PointArray& hi, const py::object& transform) {
-             if (q.size() != 10) throw InvalidInput("a quadric needs 10 coefficients A..J, got " + std::to_string(q.size()));
-             F64Array holder;
-             const double* xf = optional_matrix4(transform, holder);
-             const double *lower = vec3(lo, "lower bound"), *upper = vec3(hi, "upper bound");
-             py::gil_scoped_release release;
-             return s.add_quadric(q.data(), lower, upper, xf);
-           },
-           py::arg("coefficients"), py::arg("lower"), py::arg("upper"), py::arg("transform") = py::none())
-      .def("update_mesh",
-           [](RayScene& s, Index shape, const PointArray& points) {
-             const double* xyz = point_data(points);
-             const auto n = static_cast<std::size_t>(points.shape(0));
-             py::gil_scoped_release release;
-             s.update_mesh(shape, xyz, n);
-           }, py::arg("shape"), py::arg("points"))
-      .def("commit", [](RayScene& s) {
-        py::gil_scoped_release release;
-        s.commit();
-      })
+             s.commit();
+           })
       .def_property_readonly("n_shapes", &RayScene::n_shapes)
-      .def("intersect",
-           [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
-              const py::object& tfar, int packet, const std::vector<std::string>& fields) {
-             BatchHolder h = make_batch(origins, directions, tnear, tfar);
-             const auto n = static_cast<py::ssize_t>(h.batch.n);
-             // Only the outputs asked for are allocated and written (t always): each costs a
-             // pass over fresh memory.
-             py::dict d;
-             HitArrays out;
-             py::array_t<double> t(n);
-             out.t = t.mutable_data();
-             d["t"] = t;
-             for (const std::string& f : fields) {
-               if (f == "t") continue;
-               if (f == "mesh_id" || f == "face_id" || f == "triangle") {
-                 py::array_t<Index> a(n);
-                 (f == "mesh_id" ? out.shape : f == "face_id" ? out.face : out.triangle) = a.mutable_data();
-                 d[f.c_str()] = a;
-               } else if (f == "u" || f == "v") {
-                 py::array_t<float> a(n);
-                 (f == "u" ? out.u : out.v) = a.mutable_data();
-                 d[f.c_str()] = a;
-               } else if (f == "normal") {
-                 py::array_t<float> a({n, py::ssize_t{3}});
-                 out.normal = a.mutable_data();
-                 d["normal"] = a;
-               } else {
-                 throw InvalidInput("unknown hit field '" + f + "' (t, mesh_id, face_id, triangle, u, v, normal)");
-               }
-             }
-             // The hit point (origin + t * direction) is left to the facade, computed on access.
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               s.intersect(h.batch, out, packet);
-             }
-             return d;
-           },
-           py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none(),
-           py::arg("packet") = 0,
-           py::arg("fields") = std::vector<std::string>{"mesh_id", "face_id", "triangle", "u", "v", "normal"})
-      .def("occluded",
-           [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
-              const py::object& tfar, int packet) {
-             BatchHolder h = make_batch(origins, directions, tnear, tfar);
-             py::array_t<bool> out(static_cast<py::ssize_t>(h.batch.n));
-             auto* p = reinterpret_cast<std::uint8_t*>(out.mutable_data());
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               s.occluded(h.batch, p, packet);
-             }
-             return out;
-           },
-           py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none(),
-           py::arg("packet") = 0)
-      .def("all_hits",
-           [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
-              const py::object& tfar) {
-             BatchHolder h = make_batch(origins, directions, tnear, tfar);
-             AllHits hits;
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               hits = s.all_hits(h.batch);
-             }
-             return py::make_tuple(to_numpy(std::move(hits.offsets)), to_numpy(std::move(hits.t)),
-                                   to_numpy(std::move(hits.shape)), to_numpy(std::move(hits.face)));
-           },
-           py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none())
-      .def("contains",
-           [](RayScene& s, const PointArray& points, int n_directions, Index shape, const std::string& method) {
-             RayScene::ContainsMethod how;
-             if (method == "vote")
-               how = RayScene::ContainsMethod::Vote;
-             else if (method == "vote+winding")
-               how = RayScene::ContainsMethod::VoteThenWinding;
-             else if (method == "winding")
-               how = RayScene::ContainsMethod::WindingNumber;
-             else
-               throw InvalidInput("method must be 'vote', 'vote+winding' or 'winding', got '" + method + "'");
-             const double* xyz = point_data(points, "points");
-             const auto n = static_cast<py::ssize_t>(points.shape(0));
-             py::array_t<bool> out(n);
-             auto* p = reinterpret_cast<std::uint8_t*>(out.mutable_data());
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               s.contains(xyz, static_cast<std::size_t>(n), n_directions, shape, p, how);
-             }
-             return out;
-           },
-           py::arg("points"), py::arg("n_directions") = 3, py::arg("shape") = -1, py::arg("method") = "vote+winding")
-      .def("winding_number",
-           [](RayScene& s, const PointArray& points, Index shape) {
-             const double* xyz = point_data(points, "points");
-             const auto n = static_cast<py::ssize_t>(points.shape(0));
-             py::array_t<double> out(n);
-             double* w = out.mutable_data();
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               s.winding_number(xyz, static_cast<std::size_t>(n), shape, w);
-             }
-             return out;
-           },
-           py::arg("points"), py::arg("shape") = -1)
-      .def("closest_point",
-           [](RayScene& s, const PointArray& points) {
-             const double* xyz = point_data(points, "points");
-             const auto n = static_cast<py::ssize_t>(points.shape(0));
-             py::array_t<double> point({n, py::ssize_t{3}}), distance(n);
-             py::array_t<Index> shape(n), face(n);
-             ClosestPoints out;
-             out.point = point.mutable_data();
-             out.shape = shape.mutable_data();
-             out.face = face.mutable_data();
-             out.distance = distance.mutable_data();
-             {
-               py::gil_scoped_release release;
-               s.commit();
-               s.closest_point(xyz, static_cast<std::size_t>(n), out);
-             }
-             return py::make_tuple(point, shape, face, distance);
-           },
-           py::arg("points"))
-      .def("signed_distance_lattice",
-           [](RayScene& s, std::array<double, 3> origin, double spacing, std::array<std::int64_t, 3> dims, Index shape) {
-             for (std::int64_t d : dims)
-               if (d < 0) throw InvalidInput("lattice dimensions must be >= 0, got " + std::to_string(d));
-             py::array_t<float> out({py::ssize_t(dims[0]), py::ssize_t(dims[1]), py::ssize_t(dims[2])});
-             float* values = out.mutable_data();
-             without_gil([&] {
-               s.commit();
-               s.signed_distance_lattice(origin.data(), spacing, dims.data(), shape, values);
-             });
-             return out;
-           },
-           py::arg("origin"), py::arg("spacing"), py::arg("dims"), py::arg("shape") = 0);
+      .def(
+          "intersect",
+          [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
+             const py::object& tfar, int packet, const std::vector<std::string>& fields) {
+            BatchHolder h = make_batch(origins, directions, tnear, tfar);
+            const auto n = static_cast<py::ssize_t>(h.batch.n);
+            // Only the outputs asked for are allocated and written (t always): each costs a
+            // pass over fresh memory.
+            py::dict d;
+            HitArrays out;
+            py::array_t<double> t(n);
+            out.t = t.mutable_data();
+            d["t"] = t;
+            for (const std::string& f : fields) {
+              if (f == "t") continue;
+              if (f == "mesh_id" || f == "face_id" || f == "triangle") {
+                py::array_t<Index> a(n);
+                (f == "mesh_id" ? out.shape : f == "face_id" ? out.face : out.triangle) = a.mutable_data();
+                d[f.c_str()] = a;
+              } else if (f == "u" || f == "v") {
+                py::array_t<float> a(n);
+                (f == "u" ? out.u : out.v) = a.mutable_data();
+                d[f.c_str()] = a;
+              } else if (f == "normal") {
+                py::array_t<float> a({n, py::ssize_t{3}});
+                out.normal = a.mutable_data();
+                d["normal"] = a;
+              } else {
+                throw InvalidInput("unknown hit field '" + f + "' (t, mesh_id, face_id, triangle, u, v, normal)");
+              }
+            }
+            // The hit point (origin + t * direction) is left to the facade, computed on access.
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              s.intersect(h.batch, out, packet);
+            }
+            return d;
+          },
+          py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none(),
+          py::arg("packet") = 0,
+          py::arg("fields") = std::vector<std::string>{"mesh_id", "face_id", "triangle", "u", "v", "normal"})
+      .def(
+          "occluded",
+          [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
+             const py::object& tfar, int packet) {
+            BatchHolder h = make_batch(origins, directions, tnear, tfar);
+            py::array_t<bool> out(static_cast<py::ssize_t>(h.batch.n));
+            auto* p = reinterpret_cast<std::uint8_t*>(out.mutable_data());
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              s.occluded(h.batch, p, packet);
+            }
+            return out;
+          },
+          py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none(),
+          py::arg("packet") = 0)
+      .def(
+          "all_hits",
+          [](RayScene& s, const py::object& origins, const py::object& directions, const py::object& tnear,
+             const py::object& tfar) {
+            BatchHolder h = make_batch(origins, directions, tnear, tfar);
+            AllHits hits;
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              hits = s.all_hits(h.batch);
+            }
+            return py::make_tuple(to_numpy(std::move(hits.offsets)), to_numpy(std::move(hits.t)),
+                                  to_numpy(std::move(hits.shape)), to_numpy(std::move(hits.face)));
+          },
+          py::arg("origins"), py::arg("directions"), py::arg("tnear") = py::none(), py::arg("tfar") = py::none())
+      .def(
+          "contains",
+          [](RayScene& s, const PointArray& points, int n_directions, Index shape, const std::string& method) {
+            RayScene::ContainsMethod how;
+            if (method == "vote")
+              how = RayScene::ContainsMethod::Vote;
+            else if (method == "vote+winding")
+              how = RayScene::ContainsMethod::VoteThenWinding;
+            else if (method == "winding")
+              how = RayScene::ContainsMethod::WindingNumber;
+            else
+              throw InvalidInput("method must be 'vote', 'vote+winding' or 'winding', got '" + method + "'");
+            const double* xyz = point_data(points, "points");
+            const auto n = static_cast<py::ssize_t>(points.shape(0));
+            py::array_t<bool> out(n);
+            auto* p = reinterpret_cast<std::uint8_t*>(out.mutable_data());
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              s.contains(xyz, static_cast<std::size_t>(n), n_directions, shape, p, how);
+            }
+            return out;
+          },
+          py::arg("points"), py::arg("n_directions") = 3, py::arg("shape") = -1, py::arg("method") = "vote+winding")
+      .def(
+          "winding_number",
+          [](RayScene& s, const PointArray& points, Index shape) {
+            const double* xyz = point_data(points, "points");
+            const auto n = static_cast<py::ssize_t>(points.shape(0));
+            py::array_t<double> out(n);
+            double* w = out.mutable_data();
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              s.winding_number(xyz, static_cast<std::size_t>(n), shape, w);
+            }
+            return out;
+          },
+          py::arg("points"), py::arg("shape") = -1)
+      .def(
+          "closest_point",
+          [](RayScene& s, const PointArray& points) {
+            const double* xyz = point_data(points, "points");
+            const auto n = static_cast<py::ssize_t>(points.shape(0));
+            py::array_t<double> point({n, py::ssize_t{3}}), distance(n);
+            py::array_t<Index> shape(n), face(n);
+            ClosestPoints out;
+            out.point = point.mutable_data();
+            out.shape = shape.mutable_data();
+            out.face = face.mutable_data();
+            out.distance = distance.mutable_data();
+            {
+              py::gil_scoped_release release;
+              s.commit();
+              s.closest_point(xyz, static_cast<std::size_t>(n), out);
+            }
+            return py::make_tuple(point, shape, face, distance);
+          },
+          py::arg("points"))
+      .def(
+          "signed_distance_lattice",
+          [](RayScene& s, std::array<double, 3> origin, double spacing, std::array<std::int64_t, 3> dims, Index shape) {
+            for (std::int64_t d : dims)
+              if (d < 0) throw InvalidInput("lattice dimensions must be >= 0, got " + std::to_string(d));
+            py::array_t<float> out({py::ssize_t(dims[0]), py::ssize_t(dims[1]), py::ssize_t(dims[2])});
+            float* values = out.mutable_data();
+            without_gil([&] {
+              s.commit();
+              s.signed_distance_lattice(origin.data(), spacing, dims.data(), shape, values);
+            });
+            return out;
+          },
+          py::arg("origin"), py::arg("spacing"), py::arg("dims"), py::arg("shape") = 0);
 }
 
 }  // namespace shapekit::bindings

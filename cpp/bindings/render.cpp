@@ -62,8 +62,13 @@ ClipInput borrow_clip(const PointArray& clip, const IndexArray& triangles, const
                       const py::object& attributes, IndexArray& face_keep, FloatArray& attr_keep) {
   if (clip.ndim() != 2 || clip.shape(1) != 4) throw InvalidInput("clip-space vertices must have shape (n, 4)");
   if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw InvalidInput("triangles must have shape (m, 3)");
-  ClipInput in{clip.data(), static_cast<std::size_t>(clip.shape(0)), triangles.data(),
-               static_cast<std::size_t>(triangles.shape(0)), nullptr, nullptr, 0};
+  ClipInput in{clip.data(),
+               static_cast<std::size_t>(clip.shape(0)),
+               triangles.data(),
+               static_cast<std::size_t>(triangles.shape(0)),
+               nullptr,
+               nullptr,
+               0};
   if (!face_id.is_none()) {
     face_keep = face_id.cast<IndexArray>();
     if (face_keep.ndim() != 1 || static_cast<std::size_t>(face_keep.shape(0)) != in.n_triangles)
@@ -97,8 +102,8 @@ py::dict run_visible_surface(const std::string& algorithm, const render::ScreenT
       a = render::abuffer(s, options, quads);
       return std::move(a.buffers);
     }
-    throw InvalidInput("algorithm must be 'zbuffer', 'scanline', 'warnock', 'painter' or 'abuffer', got '" +
-                       algorithm + "'");
+    throw InvalidInput("algorithm must be 'zbuffer', 'scanline', 'warnock', 'painter' or 'abuffer', got '" + algorithm +
+                       "'");
   });
   r.stats.input_triangles = clip_stats.input_triangles;
   r.stats.clipped_away = clip_stats.clipped_away;
@@ -114,7 +119,8 @@ py::dict run_visible_surface(const std::string& algorithm, const render::ScreenT
     stats["painted"] = painter_stats.painted;
   }
   if (is_abuffer) {
-    out["rgba"] = to_numpy(std::move(a.rgba), {py::ssize_t(options.height), py::ssize_t(options.width), py::ssize_t{4}});
+    out["rgba"] =
+        to_numpy(std::move(a.rgba), {py::ssize_t(options.height), py::ssize_t(options.width), py::ssize_t{4}});
     stats["fragments"] = a.fragments;
     stats["max_fragments"] = a.max_fragments;
   }
@@ -123,7 +129,8 @@ py::dict run_visible_surface(const std::string& algorithm, const render::ScreenT
 
 std::array<double, 4> as_eye(const py::object& eye) {
   PointArray e = eye.cast<PointArray>();
-  if (e.size() != 4) throw InvalidInput("eye must be 4 numbers: (x, y, z, 1) or a direction towards the viewer (dx, dy, dz, 0)");
+  if (e.size() != 4)
+    throw InvalidInput("eye must be 4 numbers: (x, y, z, 1) or a direction towards the viewer (dx, dy, dz, 0)");
   return {e.data()[0], e.data()[1], e.data()[2], e.data()[3]};
 }
 
@@ -172,12 +179,13 @@ void bind_render(py::module_& m) {
         const double* v = vertices.data();
         const double* M = matrix.data();
         without_gil([&] {
-          tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16384), [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i)
-              for (int row = 0; row < 4; ++row)
-                out[4 * i + row] = M[4 * row] * v[3 * i] + M[4 * row + 1] * v[3 * i + 1] + M[4 * row + 2] * v[3 * i + 2] +
-                                   M[4 * row + 3];
-          });
+          tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16384),
+                            [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                for (int row = 0; row < 4; ++row)
+                                  out[4 * i + row] = M[4 * row] * v[3 * i] + M[4 * row + 1] * v[3 * i + 1] +
+                                                     M[4 * row + 2] * v[3 * i + 2] + M[4 * row + 3];
+                            });
         });
         return to_numpy(std::move(out), {py::ssize_t(n), py::ssize_t{4}});
       },
@@ -194,12 +202,14 @@ void bind_render(py::module_& m) {
         if (normals.ndim() != 2 || normals.shape(1) != 3 || std::size_t(points.size()) != 3 * n)
           throw InvalidInput("normals and points must both have shape (n, 3)");
         const bool one_base = base.size() == 3;
-        if (!one_base && std::size_t(base.size()) != 3 * n) throw InvalidInput("base colours must have shape (n, 3) or (3,)");
+        if (!one_base && std::size_t(base.size()) != 3 * n)
+          throw InvalidInput("base colours must have shape (n, 3) or (3,)");
         py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> vis;
         const std::uint8_t* vis_ptr = nullptr;
         if (!visibility.is_none()) {
           vis = visibility.cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
-          if (std::size_t(vis.size()) != s.lights.size() * n) throw InvalidInput("visibility must have shape (n_lights, n)");
+          if (std::size_t(vis.size()) != s.lights.size() * n)
+            throw InvalidInput("visibility must have shape (n_lights, n)");
           vis_ptr = vis.data();
         }
         std::vector<double> out(3 * n);
@@ -216,18 +226,18 @@ void bind_render(py::module_& m) {
   m.def(
       "render_shade_image",
       [](const std::string& mode, const IndexArray& face, const FloatArray& attributes, const PointArray& face_normals,
-         const PointArray& vertices, const IndexArray& offsets, const IndexArray& indices, const PointArray& vertex_base,
-         const PointArray& background, bool as_float, double ambient, double diffuse, double specular,
-         double shininess, py::object eye, const PointArray& forward, const IndexArray& kind, const PointArray& vec,
-         const PointArray& rgb, const std::string& specular_model) {
+         const PointArray& vertices, const IndexArray& offsets, const IndexArray& indices,
+         const PointArray& vertex_base, const PointArray& background, bool as_float, double ambient, double diffuse,
+         double specular, double shininess, py::object eye, const PointArray& forward, const IndexArray& kind,
+         const PointArray& vec, const PointArray& rgb, const std::string& specular_model) {
         const render::Shading s =
             make_shading(ambient, diffuse, specular, shininess, eye, forward, kind, vec, rgb, specular_model);
         if (face.ndim() != 2) throw InvalidInput("face buffer must have shape (H, W)");
         const py::ssize_t H = face.shape(0), W = face.shape(1);
         const auto n_pixels = std::size_t(H * W);
-        const render::ShadingMode m_ = mode == "flat" ? render::ShadingMode::kFlat
+        const render::ShadingMode m_ = mode == "flat"      ? render::ShadingMode::kFlat
                                        : mode == "gouraud" ? render::ShadingMode::kGouraud
-                                       : mode == "phong" ? render::ShadingMode::kPhong
+                                       : mode == "phong"   ? render::ShadingMode::kPhong
                                                          : throw InvalidInput("shading must be flat, gouraud or phong");
         const std::size_t k = n_pixels ? std::size_t(attributes.size()) / n_pixels : 0;
         if (m_ != render::ShadingMode::kFlat && std::size_t(attributes.size()) != n_pixels * k)
@@ -290,13 +300,14 @@ void bind_render(py::module_& m) {
               quad_values.ndim() != 3 || quad_values.shape(0) != q || quad_values.shape(1) != 4 ||
               quad_values.shape(2) != 4)
             throw InvalidInput("quads must be face_quad (F,), corners (q, 4, 3) and rgba (q, 4, 4)");
-          bilinear = {face_quad.data(), std::size_t(face_quad.size()), quad_corners.data(), quad_values.data(),
-                      std::size_t(q), 4};
+          bilinear = {face_quad.data(),    std::size_t(face_quad.size()),
+                      quad_corners.data(), quad_values.data(),
+                      std::size_t(q),      4};
         }
         render::RasterStats stats;
         auto s = without_gil([&] {
-          return render::clip_to_screen(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id,
-                                        in.attributes, in.k, width, height, &stats, cull_backfaces);
+          return render::clip_to_screen(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id, in.attributes,
+                                        in.k, width, height, &stats, cull_backfaces);
         });
         stats.input_triangles = std::int64_t(in.n_triangles);
         return run_visible_surface(algorithm, s, options, stats, quads.is_none() ? nullptr : &bilinear);
@@ -310,7 +321,8 @@ void bind_render(py::module_& m) {
   py::class_<render::BspTree>(m, "BspTree")
       .def(py::init([](const PointArray& vertices, const IndexArray& triangles) {
              if (vertices.ndim() != 2 || vertices.shape(1) != 3) throw InvalidInput("vertices must have shape (n, 3)");
-             if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw InvalidInput("triangles must have shape (m, 3)");
+             if (triangles.ndim() != 2 || triangles.shape(1) != 3)
+               throw InvalidInput("triangles must have shape (m, 3)");
              const double* v = vertices.data();
              const Index* t = triangles.data();
              const auto nv = std::size_t(vertices.shape(0)), nt = std::size_t(triangles.shape(0));
@@ -341,7 +353,8 @@ void bind_render(py::module_& m) {
             std::size_t k = 0;
             if (!face_id.is_none()) {
               face_keep = face_id.cast<IndexArray>();
-              if (std::size_t(face_keep.size()) != tree.n_triangles()) throw InvalidInput("face_id needs one id per triangle");
+              if (std::size_t(face_keep.size()) != tree.n_triangles())
+                throw InvalidInput("face_id needs one id per triangle");
               fid = face_keep.data();
             }
             if (!attributes.is_none()) {
@@ -368,8 +381,8 @@ void bind_render(py::module_& m) {
         const ClipInput in = borrow_clip(clip, triangles, face_id, attributes, face_keep, attr_keep);
         const auto options = make_options(width, height, cull_backfaces, depth_test, count_coverage);
         auto r = without_gil([&] {
-          return render::rasterize_clip(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id,
-                                        in.attributes, in.k, options);
+          return render::rasterize_clip(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id, in.attributes,
+                                        in.k, options);
         });
         return result_to_dict(std::move(r), width, height, in.k);
       },
@@ -387,13 +400,14 @@ void bind_render(py::module_& m) {
         const ClipInput in = borrow_clip(clip, triangles, face_id, attributes, face_keep, attr_keep);
         render::RasterStats stats;
         auto s = without_gil([&] {
-          return render::clip_to_screen(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id,
-                                        in.attributes, in.k, width, height, &stats);
+          return render::clip_to_screen(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id, in.attributes,
+                                        in.k, width, height, &stats);
         });
         const auto m_tris = static_cast<py::ssize_t>(s.size());
-        return py::make_tuple(to_numpy(std::move(s.corners), {m_tris, py::ssize_t{3}, py::ssize_t{4}}),
-                              to_numpy(std::move(s.attributes), {m_tris, py::ssize_t{3}, static_cast<py::ssize_t>(in.k)}),
-                              to_numpy(std::move(s.face_id)), stats.clipped_away, stats.clipped_pieces);
+        return py::make_tuple(
+            to_numpy(std::move(s.corners), {m_tris, py::ssize_t{3}, py::ssize_t{4}}),
+            to_numpy(std::move(s.attributes), {m_tris, py::ssize_t{3}, static_cast<py::ssize_t>(in.k)}),
+            to_numpy(std::move(s.face_id)), stats.clipped_away, stats.clipped_pieces);
       },
       py::arg("clip"), py::arg("triangles"), py::arg("face_id").none(true), py::arg("attributes").none(true),
       py::arg("width"), py::arg("height"),

@@ -76,50 +76,61 @@ TriangulationMethod parse_method(const std::string& name) {
 void bind_repair(py::module_& m) {
   py::module_ r = m.def_submodule("repair", "Mesh repair over stored CSR arrays (see shapekit.repair).");
 
-  r.def("orient_consistently",
-        [](const IndexArray& offsets, const IndexArray& indices, std::size_t n_vertices) {
-          const FaceListView faces = face_view(offsets, indices);
-          return orient_dict(without_gil([&] { return orient_consistently(faces, n_vertices); }), false);
-        },
-        py::arg("offsets"), py::arg("indices"), py::arg("n_vertices"));
+  r.def(
+      "orient_consistently",
+      [](const IndexArray& offsets, const IndexArray& indices, std::size_t n_vertices) {
+        const FaceListView faces = face_view(offsets, indices);
+        return orient_dict(without_gil([&] { return orient_consistently(faces, n_vertices); }), false);
+      },
+      py::arg("offsets"), py::arg("indices"), py::arg("n_vertices"));
 
-  r.def("orient_outward",
-        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-          return orient_dict(without_gil([&] { return orient_outward(mesh.points, mesh.n_vertices, mesh.faces); }), true);
-        },
-        py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  r.def(
+      "orient_outward",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return orient_dict(without_gil([&] { return orient_outward(mesh.points, mesh.n_vertices, mesh.faces); }), true);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
 
-  r.def("weld_vertices",
-        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance,
-           bool remove_degenerate) {
-          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-          return remap_dict(without_gil([&] { return weld_vertices(mesh.points, mesh.n_vertices, mesh.faces, tolerance, remove_degenerate); }), true);
-        },
-        py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance") = 0.0,
-        py::arg("remove_degenerate") = false);
+  r.def(
+      "weld_vertices",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance,
+         bool remove_degenerate) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return remap_dict(
+            without_gil(
+                [&] { return weld_vertices(mesh.points, mesh.n_vertices, mesh.faces, tolerance, remove_degenerate); }),
+            true);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance") = 0.0,
+      py::arg("remove_degenerate") = false);
 
-  r.def("remove_unreferenced_vertices",
-        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
-          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-          return remap_dict(without_gil([&] { return remove_unreferenced_vertices(mesh.points, mesh.n_vertices, mesh.faces); }), false);
-        },
-        py::arg("points"), py::arg("offsets"), py::arg("indices"));
+  r.def(
+      "remove_unreferenced_vertices",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return remap_dict(
+            without_gil([&] { return remove_unreferenced_vertices(mesh.points, mesh.n_vertices, mesh.faces); }), false);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"));
 
-  r.def("remove_degenerate_faces",
-        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double area_tolerance) {
-          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-          return repair_dict(without_gil([&] { return remove_degenerate_faces(mesh.points, mesh.n_vertices, mesh.faces, area_tolerance); }));
-        },
-        py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("area_tolerance") = 0.0);
+  r.def(
+      "remove_degenerate_faces",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double area_tolerance) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return repair_dict(without_gil(
+            [&] { return remove_degenerate_faces(mesh.points, mesh.n_vertices, mesh.faces, area_tolerance); }));
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("area_tolerance") = 0.0);
 
-  r.def("triangulate",
-        [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& method) {
-          const TriangulationMethod how = parse_method(method);
-          const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-          return repair_dict(without_gil([&] { return triangulate(mesh.points, mesh.n_vertices, mesh.faces, how); }));
-        },
-        py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("method") = "ear");
+  r.def(
+      "triangulate",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& method) {
+        const TriangulationMethod how = parse_method(method);
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return repair_dict(without_gil([&] { return triangulate(mesh.points, mesh.n_vertices, mesh.faces, how); }));
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("method") = "ear");
 }
 
 }  // namespace shapekit::bindings

@@ -9,81 +9,104 @@
 
 namespace shapekit::bindings {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void bind_structures(py::module_& m) {
   py::module_ s = m.def_submodule("structures", "Textbook mesh data structures converted from a HalfEdgeMesh.");
 
-  s.def("triangle_soup", [](const HalfEdgeMesh& mesh) {
-    TriangleSoup soup = without_gil([&] { return triangle_soup(mesh); });
-    const auto t = static_cast<py::ssize_t>(soup.corners.size() / 9);
-    // Empty only for triangle meshes: every polygon gives at least one triangle.
-    py::object face_of_triangle = py::none();
-    if (!soup.face_of_triangle.empty()) face_of_triangle = to_numpy(std::move(soup.face_of_triangle));
-    return py::make_tuple(to_numpy(std::move(soup.corners), {t, 3, 3}), face_of_triangle);
-  }, py::arg("mesh"), "(t, 3, 3) float64 corner positions, and the (t,) face of each triangle (None for triangle meshes).");
+  s.def(
+      "triangle_soup",
+      [](const HalfEdgeMesh& mesh) {
+        TriangleSoup soup = without_gil([&] { return triangle_soup(mesh); });
+        const auto t = static_cast<py::ssize_t>(soup.corners.size() / 9);
+        // Empty only for triangle meshes: every polygon gives at least one triangle.
+        py::object face_of_triangle = py::none();
+        if (!soup.face_of_triangle.empty()) face_of_triangle = to_numpy(std::move(soup.face_of_triangle));
+        return py::make_tuple(to_numpy(std::move(soup.corners), {t, 3, 3}), face_of_triangle);
+      },
+      py::arg("mesh"),
+      "(t, 3, 3) float64 corner positions, and the (t,) face of each triangle (None for triangle meshes).");
 
-  s.def("fan_triangulation", [](const HalfEdgeMesh& mesh) {
-    Triangulation t = without_gil([&] { return fan_triangulation(mesh.faces()); });
-    return py::make_tuple(to_numpy_rows(std::move(t.triangles), 3), to_numpy(std::move(t.face_of_triangle)));
-  }, py::arg("mesh"), "(t, 3) int32 triangles of the faces' fan triangulation and the (t,) face of each.");
+  s.def(
+      "fan_triangulation",
+      [](const HalfEdgeMesh& mesh) {
+        Triangulation t = without_gil([&] { return fan_triangulation(mesh.faces()); });
+        return py::make_tuple(to_numpy_rows(std::move(t.triangles), 3), to_numpy(std::move(t.face_of_triangle)));
+      },
+      py::arg("mesh"), "(t, 3) int32 triangles of the faces' fan triangulation and the (t,) face of each.");
 
-  s.def("face_neighbors", [](const HalfEdgeMesh& mesh) {
-    return to_numpy(without_gil([&] { return face_neighbors(mesh); }));
-  }, py::arg("mesh"), "Per corner (faces' CSR layout): the face across the side from the next corner to the one after (a "
-     "triangle's side opposite the corner), -1 on the boundary.");
+  s.def(
+      "face_neighbors",
+      [](const HalfEdgeMesh& mesh) { return to_numpy(without_gil([&] { return face_neighbors(mesh); })); },
+      py::arg("mesh"),
+      "Per corner (faces' CSR layout): the face across the side from the next corner to the one after (a "
+      "triangle's side opposite the corner), -1 on the boundary.");
 
-  s.def("vertex_first_faces", [](const HalfEdgeMesh& mesh) {
-    return to_numpy(without_gil([&] { return vertex_first_faces(mesh); }));
-  }, py::arg("mesh"), "Per vertex: the smallest-numbered face using it, -1 if isolated.");
+  s.def(
+      "vertex_first_faces",
+      [](const HalfEdgeMesh& mesh) { return to_numpy(without_gil([&] { return vertex_first_faces(mesh); })); },
+      py::arg("mesh"), "Per vertex: the smallest-numbered face using it, -1 if isolated.");
 
-  s.def("winged_edge", [](const HalfEdgeMesh& mesh) {
-    WingedEdge w = without_gil([&] { return winged_edge(mesh); });
-    return py::make_tuple(to_numpy_rows(std::move(w.edges), WingedEdge::Width), to_numpy(std::move(w.vertex_edge)),
-                          to_numpy(std::move(w.face_edge)));
-  }, py::arg("mesh"), "(e, 8) int32 winged-edge rows, (n,) vertex_edge, (m,) face_edge.");
+  s.def(
+      "winged_edge",
+      [](const HalfEdgeMesh& mesh) {
+        WingedEdge w = without_gil([&] { return winged_edge(mesh); });
+        return py::make_tuple(to_numpy_rows(std::move(w.edges), WingedEdge::Width), to_numpy(std::move(w.vertex_edge)),
+                              to_numpy(std::move(w.face_edge)));
+      },
+      py::arg("mesh"), "(e, 8) int32 winged-edge rows, (n,) vertex_edge, (m,) face_edge.");
 
-  s.def("quad_edge", [](const HalfEdgeMesh& mesh) {
-    QuadEdge q = without_gil([&] { return quad_edge(mesh); });
-    return py::make_tuple(to_numpy(std::move(q.onext)), to_numpy(std::move(q.data)), to_numpy(std::move(q.vertex_edge)),
-                          to_numpy(std::move(q.face_edge)));
-  }, py::arg("mesh"), "Quad-edge: (4e,) onext, (4e,) data (origin vertex or face), (n,) vertex_edge, (m,) face_edge.");
+  s.def(
+      "quad_edge",
+      [](const HalfEdgeMesh& mesh) {
+        QuadEdge q = without_gil([&] { return quad_edge(mesh); });
+        return py::make_tuple(to_numpy(std::move(q.onext)), to_numpy(std::move(q.data)),
+                              to_numpy(std::move(q.vertex_edge)), to_numpy(std::move(q.face_edge)));
+      },
+      py::arg("mesh"), "Quad-edge: (4e,) onext, (4e,) data (origin vertex or face), (n,) vertex_edge, (m,) face_edge.");
 
-  s.def("quad_strips", [](const HalfEdgeMesh& mesh) {
-    return csr_to_numpy(without_gil([&] { return quad_strips(mesh); }));
-  }, py::arg("mesh"), "Greedy quad strips of a quad mesh as CSR (offsets, rung vertex pairs).");
+  s.def(
+      "quad_strips",
+      [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return quad_strips(mesh); })); },
+      py::arg("mesh"), "Greedy quad strips of a quad mesh as CSR (offsets, rung vertex pairs).");
 
-  s.def("corner_table", [](const HalfEdgeMesh& mesh) {
-    CornerTable c = without_gil([&] { return corner_table(mesh); });
-    return py::make_tuple(to_numpy(std::move(c.V)), to_numpy(std::move(c.O)));
-  }, py::arg("mesh"), "V (3m,) corner -> vertex and O (3m,) opposite corner (-1 on the boundary).");
+  s.def(
+      "corner_table",
+      [](const HalfEdgeMesh& mesh) {
+        CornerTable c = without_gil([&] { return corner_table(mesh); });
+        return py::make_tuple(to_numpy(std::move(c.V)), to_numpy(std::move(c.O)));
+      },
+      py::arg("mesh"), "V (3m,) corner -> vertex and O (3m,) opposite corner (-1 on the boundary).");
 
-  s.def("triangle_strips", [](const HalfEdgeMesh& mesh) {
-    return csr_to_numpy(without_gil([&] { return triangle_strips(mesh); }));
-  }, py::arg("mesh"), "OpenMesh's stripifier: strips as CSR (offsets, vertex indices).");
+  s.def(
+      "triangle_strips",
+      [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return triangle_strips(mesh); })); },
+      py::arg("mesh"), "OpenMesh's stripifier: strips as CSR (offsets, vertex indices).");
 
-  s.def("triangle_fans", [](const HalfEdgeMesh& mesh) {
-    return csr_to_numpy(without_gil([&] { return triangle_fans(mesh); }));
-  }, py::arg("mesh"), "Greedy fan cover: fans as CSR (offsets, centre then rim vertices).");
+  s.def(
+      "triangle_fans",
+      [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return triangle_fans(mesh); })); },
+      py::arg("mesh"), "Greedy fan cover: fans as CSR (offsets, centre then rim vertices).");
 
-  s.def("kernel_storage", [](const HalfEdgeMesh& mesh) {
-    const KernelStorage k = kernel_storage(mesh);
-    py::dict items;
-    items["vertex"] = k.vertex_item;
-    items["halfedge"] = k.halfedge_item;
-    items["edge"] = k.edge_item;
-    items["face"] = k.face_item;
-    py::dict properties;
-    for (const auto& [name, bytes] : k.properties) properties[py::str(name)] = bytes;
-    py::dict out;
-    out["item_sizes"] = items;
-    out["connectivity_bytes"] = k.connectivity_bytes;
-    out["properties"] = properties;
-    out["total_bytes"] = k.total_bytes;
-    return out;
-  }, py::arg("mesh"), "OpenMesh ArrayKernel storage of the mesh: item sizes, connectivity and property bytes.");
+  s.def(
+      "kernel_storage",
+      [](const HalfEdgeMesh& mesh) {
+        const KernelStorage k = kernel_storage(mesh);
+        py::dict items;
+        items["vertex"] = k.vertex_item;
+        items["halfedge"] = k.halfedge_item;
+        items["edge"] = k.edge_item;
+        items["face"] = k.face_item;
+        py::dict properties;
+        for (const auto& [name, bytes] : k.properties) properties[py::str(name)] = bytes;
+        py::dict out;
+        out["item_sizes"] = items;
+        out["connectivity_bytes"] = k.connectivity_bytes;
+        out["properties"] = properties;
+        out["total_bytes"] = k.total_bytes;
+        return out;
+      },
+      py::arg("mesh"), "OpenMesh ArrayKernel storage of the mesh: item sizes, connectivity and property bytes.");
 }
 
 }  // namespace shapekit::bindings

@@ -34,8 +34,10 @@ FaceVaryingRule parse_fvar(const std::string& s) {
   if (s == "corners-plus2") return FaceVaryingRule::CornersPlus2;
   if (s == "boundaries") return FaceVaryingRule::Boundaries;
   if (s == "all") return FaceVaryingRule::All;
-  throw InvalidInput("face_varying must be 'none', 'corners-only', 'corners-plus1', 'corners-plus2', 'boundaries' "
-                     "or 'all', got '" + s + "'");
+  throw InvalidInput(
+      "face_varying must be 'none', 'corners-only', 'corners-plus1', 'corners-plus2', 'boundaries' "
+      "or 'all', got '" +
+      s + "'");
 }
 
 struct Args {
@@ -44,10 +46,11 @@ struct Args {
 };
 
 // Borrows every array (the py::array objects stay alive in the caller's frame).
-Args make_args(const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& scheme,
-               int levels, const std::string& boundary, const std::string& face_varying, const std::string& triangle_rule,
-               const std::string& crease_method, const IndexArray& crease_vertices, const FloatArray& crease_sharpness,
-               const IndexArray& corner_vertices, const FloatArray& corner_sharpness, const IndexArray& holes,
+Args make_args(const PointArray& points, const IndexArray& offsets, const IndexArray& indices,
+               const std::string& scheme, int levels, const std::string& boundary, const std::string& face_varying,
+               const std::string& triangle_rule, const std::string& crease_method, const IndexArray& crease_vertices,
+               const FloatArray& crease_sharpness, const IndexArray& corner_vertices,
+               const FloatArray& corner_sharpness, const IndexArray& holes,
                const std::optional<PointArray>& vertex_data, const std::optional<IndexArray>& fvar_indices,
                const std::optional<PointArray>& fvar_values) {
   Args a;
@@ -99,7 +102,8 @@ py::dict to_dict(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fv
   out["face_offsets"] = to_numpy(std::move(r.faces.offsets));
   out["face_indices"] = to_numpy(std::move(r.faces.indices));
   out["vertices"] = to_numpy_rows(std::move(r.points), 3);
-  if (vertex_width) out["vertex_data"] = to_numpy_rows(std::move(r.vertex_data), static_cast<py::ssize_t>(vertex_width));
+  if (vertex_width)
+    out["vertex_data"] = to_numpy_rows(std::move(r.vertex_data), static_cast<py::ssize_t>(vertex_width));
   if (fvar_width) {
     out["fvar_indices"] = to_numpy(std::move(r.fvar_indices));
     out["fvar_values"] = to_numpy_rows(std::move(r.fvar_values), static_cast<py::ssize_t>(fvar_width));
@@ -112,12 +116,12 @@ py::dict to_dict(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fv
   return out;
 }
 
-#define SHAPEKIT_SUBDIVISION_ARGS                                                                            \
-  py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("scheme"), py::arg("levels"),         \
-      py::arg("boundary"), py::arg("face_varying"), py::arg("triangle_rule"), py::arg("crease_method"),       \
-      py::arg("crease_vertices"), py::arg("crease_sharpness"), py::arg("corner_vertices"),                   \
-      py::arg("corner_sharpness"), py::arg("holes"), py::arg("vertex_data") = py::none(),                    \
-      py::arg("fvar_indices") = py::none(), py::arg("fvar_values") = py::none()
+#define SHAPEKIT_SUBDIVISION_ARGS                                                                       \
+  py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("scheme"), py::arg("levels"),      \
+      py::arg("boundary"), py::arg("face_varying"), py::arg("triangle_rule"), py::arg("crease_method"), \
+      py::arg("crease_vertices"), py::arg("crease_sharpness"), py::arg("corner_vertices"),              \
+      py::arg("corner_sharpness"), py::arg("holes"),                                                    \
+      py::arg("vertex_data") = py::none(), py::arg("fvar_indices") = py::none(), py::arg("fvar_values") = py::none()
 
 }  // namespace
 
@@ -180,13 +184,18 @@ void bind_subdivision(py::module_& m) {
         const double* xyz = point_data(points);
         const FaceListView faces = face_view(offsets, indices);
         ExtraScheme s;
-        if (scheme == "midpoint") s = ExtraScheme::Midpoint;
-        else if (scheme == "sqrt3") s = ExtraScheme::Sqrt3;
-        else if (scheme == "butterfly") s = ExtraScheme::Butterfly;
-        else if (scheme == "doo-sabin") s = ExtraScheme::DooSabin;
-        else throw InvalidInput("scheme must be 'midpoint', 'sqrt3', 'butterfly' or 'doo-sabin', got '" + scheme + "'");
-        SubdivisionResult r =
-            without_gil([&] { return subdivide_extra(xyz, static_cast<std::size_t>(points.shape(0)), faces, s, levels); });
+        if (scheme == "midpoint")
+          s = ExtraScheme::Midpoint;
+        else if (scheme == "sqrt3")
+          s = ExtraScheme::Sqrt3;
+        else if (scheme == "butterfly")
+          s = ExtraScheme::Butterfly;
+        else if (scheme == "doo-sabin")
+          s = ExtraScheme::DooSabin;
+        else
+          throw InvalidInput("scheme must be 'midpoint', 'sqrt3', 'butterfly' or 'doo-sabin', got '" + scheme + "'");
+        SubdivisionResult r = without_gil(
+            [&] { return subdivide_extra(xyz, static_cast<std::size_t>(points.shape(0)), faces, s, levels); });
         return to_dict(std::move(r), 0, 0, false);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("scheme"), py::arg("levels"));

@@ -33,7 +33,8 @@ py::dict report_to_dict(TopologyReport&& r) {
   py::list loops(n_loops);
   for (std::size_t i = 0; i < n_loops; ++i) {
     const py::ssize_t first = csr.offsets[i], size = csr.offsets[i + 1] - first;
-    loops[i] = py::array_t<std::int64_t>({size}, {static_cast<py::ssize_t>(sizeof(std::int64_t))}, flat->data() + first, owner);
+    loops[i] = py::array_t<std::int64_t>({size}, {static_cast<py::ssize_t>(sizeof(std::int64_t))}, flat->data() + first,
+                                         owner);
   }
   d["boundary_loops"] = loops;
   d["n_components"] = r.n_components;
@@ -60,12 +61,13 @@ IndexArray index_array(const py::array& given, const char* name) {
   if (given.size() == 0 || given.dtype().is(py::dtype::of<Index>())) return IndexArray::ensure(given);
   const char kind = given.dtype().kind();
   if (kind != 'i' && kind != 'u')
-    throw InvalidInput(std::string(name) + " must have an integer dtype, got " + py::str(given.dtype()).cast<std::string>());
+    throw InvalidInput(std::string(name) + " must have an integer dtype, got " +
+                       py::str(given.dtype()).cast<std::string>());
   // Python ints compare exactly whatever the dtype.
   const py::object lo = given.attr("min")(), hi = given.attr("max")();
   if (lo < py::int_(std::numeric_limits<Index>::min()) || hi > py::int_(std::numeric_limits<Index>::max()))
-    throw InvalidInput(std::string(name) + " has values outside the int32 range: min " + py::str(lo).cast<std::string>() +
-                       ", max " + py::str(hi).cast<std::string>());
+    throw InvalidInput(std::string(name) + " has values outside the int32 range: min " +
+                       py::str(lo).cast<std::string>() + ", max " + py::str(hi).cast<std::string>());
   return IndexArray::ensure(given);
 }
 

@@ -8,17 +8,17 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/boost/graph/helpers.h>
-#include <boost/optional.hpp>
-#include <tbb/parallel_invoke.h>
 #include <algorithm>
+#include <boost/optional.hpp>
 #include <cmath>
 #include <iterator>
 #include <memory>
 #include <numeric>
 #include <optional>
-#include <tuple>
 #include <set>
 #include <string>
+#include <tbb/parallel_invoke.h>
+#include <tuple>
 #include <vector>
 
 #include "degenerate.hpp"
@@ -78,7 +78,8 @@ void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckP
   auto component_map = CGAL::make_property_map(component);
   if (PMP::connected_components(mesh, component_map) > 1 &&
       !PMP::does_bound_a_volume(mesh, CGAL::parameters::vertex_point_map(points).geom_traits(CheckKernel())))
-    throw InvalidInput(operand + " is inconsistently oriented: its shells do not bound a volume (nested shells must "
+    throw InvalidInput(operand +
+                       " is inconsistently oriented: its shells do not bound a volume (nested shells must "
                        "alternate in orientation; shapekit.csg.repair orients them)");
   // CGAL accepts a shell wound inward (it bounds the complement); corefinement would then
   // compute with the unbounded complement, so refuse it (a double sum: only a solid of
@@ -91,7 +92,8 @@ void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckP
     volume += CGAL::volume(origin, points[mesh.source(h)], points[mesh.target(h)], points[mesh.target(mesh.next(h))]);
   }
   if (volume < 0)
-    throw InvalidInput(operand + " is inward-oriented (negative volume); reverse its faces "
+    throw InvalidInput(operand +
+                       " is inward-oriented (negative volume); reverse its faces "
                        "(shapekit.repair.orient_outward)");
 }
 
@@ -312,11 +314,12 @@ std::optional<ExactSolid> boolean_of(const ExactSolid& a, const ExactSolid& b, B
     const bool one_mesh_each = a.impl().shells.size() == 1 && b.impl().shells.size() == 1;
     if (auto result = corefine(a.impl(), b.impl(), op, for_chaining, consume)) return ExactSolid(result);
     if (engine == Engine::Corefine)
-      throw InvalidInput(std::string("corefinement refused the ") + op_name(op) +
-                         (a.is_manifold() && b.is_manifold() && one_mesh_each
-                              ? ": its result would not be a 2-manifold (solids touching along an edge or at a vertex)"
-                              : ": an operand is not one 2-manifold mesh (a non-manifold or symmetric-difference result)") +
-                         "; use engine='nef' or 'auto'");
+      throw InvalidInput(
+          std::string("corefinement refused the ") + op_name(op) +
+          (a.is_manifold() && b.is_manifold() && one_mesh_each
+               ? ": its result would not be a 2-manifold (solids touching along an edge or at a vertex)"
+               : ": an operand is not one 2-manifold mesh (a non-manifold or symmetric-difference result)") +
+          "; use engine='nef' or 'auto'");
     if (consume && one_mesh_each) return std::nullopt;
   }
   return ExactSolid(nef_boolean(*nef_of(a.impl()), *nef_of(b.impl()), op));
@@ -385,9 +388,11 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
       index[static_cast<std::size_t>(v)] = next++;
     }
     for (auto f : shell.faces())
-      for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell)) triangles[s].push_back(index[static_cast<std::size_t>(v)]);
+      for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell))
+        triangles[s].push_back(index[static_cast<std::size_t>(v)]);
     for (std::size_t i = 0; i + 2 < points[s].size(); i += 3)
-      box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1], points[s][i + 2]);
+      box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1],
+                          points[s][i + 2]);
   }
   std::vector<double> soup;
   for (const ExactPoint& p : impl_->soup_points) push(soup, p);
@@ -395,7 +400,8 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
                                     CGAL::square(box.zmax() - box.zmin()));
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
     if (diagonal > 0) {
-      const CleanReport clean = clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
+      const CleanReport clean =
+          clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
       result.clean.collapses += clean.collapses, result.clean.flips += clean.flips;
       result.clean.remaining += clean.remaining;
       result.clean.intersecting = result.clean.intersecting || clean.intersecting;

@@ -5,16 +5,16 @@
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/stitch_borders.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/helpers.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/version.h>
-#include <tbb/parallel_invoke.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <iterator>
+#include <limits>
+#include <tbb/parallel_invoke.h>
 #include <utility>
 
 #include "self_intersections.hpp"
@@ -36,11 +36,12 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 SurfaceMesh surface_mesh(const std::string& what, const double* points, std::size_t n_vertices, FaceListView faces) {
   SurfaceMesh mesh;
   mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
-  for (std::size_t v = 0; v < n_vertices; ++v) mesh.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
+  for (std::size_t v = 0; v < n_vertices; ++v)
+    mesh.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
     if (faces.size(f) != 3)
-      throw InvalidInput(what + " needs triangles, but face " + std::to_string(f) + " has " + std::to_string(faces.size(f)) +
-                         " corners (shapekit.repair.triangulate)");
+      throw InvalidInput(what + " needs triangles, but face " + std::to_string(f) + " has " +
+                         std::to_string(faces.size(f)) + " corners (shapekit.repair.triangulate)");
     const Index* c = faces.indices + faces.offsets[f];
     if (mesh.add_face(V(c[0]), V(c[1]), V(c[2])) == SurfaceMesh::null_face())
       throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
@@ -55,7 +56,8 @@ template <class PositionMap>
 std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions,
                                       const std::vector<char>& active_faces = {}) {
   std::vector<Index> out;
-  for (const auto& [a, b] : cgal_detail::mesh_self_intersections(mesh, positions, active_faces)) out.insert(out.end(), {a, b});
+  for (const auto& [a, b] : cgal_detail::mesh_self_intersections(mesh, positions, active_faces))
+    out.insert(out.end(), {a, b});
   return out;
 }
 
@@ -70,9 +72,8 @@ Point rounded_to_float(const Point& p) {
 }
 
 bool fits_float(const double* points, std::size_t n_values) {
-  return std::all_of(points, points + n_values, [](double x) {
-    return std::fabs(x) <= static_cast<double>(std::numeric_limits<float>::max());
-  });
+  return std::all_of(points, points + n_values,
+                     [](double x) { return std::fabs(x) <= static_cast<double>(std::numeric_limits<float>::max()); });
 }
 
 double diagonal(const double* points, std::size_t n_vertices) {
@@ -81,7 +82,8 @@ double diagonal(const double* points, std::size_t n_vertices) {
   for (int i = 0; i < 3; ++i) lo[i] = hi[i] = points[i];
   for (std::size_t v = 1; v < n_vertices; ++v)
     for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], points[3 * v + i]), hi[i] = std::max(hi[i], points[3 * v + i]);
-  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
 enum class Shape { Good, Sliver, Degenerate };
@@ -152,7 +154,8 @@ class Cleaner {
       active.assign(mesh_.num_faces(), 0);
       for (F f : mesh_.faces()) {
         bool a = changed_[f] != 0;
-        for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) a = a || moved[static_cast<std::size_t>(origin_[v])];
+        for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
+          a = a || moved[static_cast<std::size_t>(origin_[v])];
         active[static_cast<std::size_t>(f)] = a;
       }
     }
@@ -172,7 +175,8 @@ class Cleaner {
     for (Index f : faces) {
       const F face(static_cast<SurfaceMesh::size_type>(f));
       if (!changed_[face]) continue;
-      for (V v : CGAL::vertices_around_face(mesh_.halfedge(face), mesh_)) frozen[static_cast<std::size_t>(origin_[v])] = 1;
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(face), mesh_))
+        frozen[static_cast<std::size_t>(origin_[v])] = 1;
       any = true;
     }
     return any;
@@ -182,7 +186,8 @@ class Cleaner {
     mesh_.collect_garbage();
     points.clear();
     triangles.clear();
-    for (V v : mesh_.vertices()) points.insert(points.end(), {mesh_.point(v).x(), mesh_.point(v).y(), mesh_.point(v).z()});
+    for (V v : mesh_.vertices())
+      points.insert(points.end(), {mesh_.point(v).x(), mesh_.point(v).y(), mesh_.point(v).z()});
     for (F f : mesh_.faces())
       for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) triangles.push_back(static_cast<Index>(v));
   }
@@ -274,7 +279,9 @@ class Cleaner {
     std::array<H, 3> edges;
     H h = mesh_.halfedge(f);
     for (H& e : edges) e = h, h = mesh_.next(h);
-    auto length = [&](H e) { return CGAL::squared_distance(mesh_.point(mesh_.source(e)), mesh_.point(mesh_.target(e))); };
+    auto length = [&](H e) {
+      return CGAL::squared_distance(mesh_.point(mesh_.source(e)), mesh_.point(mesh_.target(e)));
+    };
     std::sort(edges.begin(), edges.end(), [&](H x, H y) { return length(x) < length(y); });
     for (H e : edges)
       if (is_short(e) && (collapse(e, report) || collapse(mesh_.opposite(e), report))) return true;
@@ -291,7 +298,8 @@ class Cleaner {
   SurfaceMesh::Property_map<F, char> changed_;
 };
 
-SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_map<V, Point>& positions, double tolerance) {
+SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_map<V, Point>& positions,
+                         double tolerance) {
   SurfaceFindings out;
   for (F f : mesh.faces()) {
     const H h = mesh.halfedge(f);
@@ -314,7 +322,8 @@ std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_
   return intersecting_pairs(mesh, mesh.points());
 }
 
-SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces, double relative_tolerance) {
+SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces,
+                              double relative_tolerance) {
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
   SurfaceMesh mesh = surface_mesh("the surface report", points, n_vertices, faces);
@@ -363,8 +372,9 @@ MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, Face
     throw InvalidInput("repair: CGAL could not remove every self-intersection (step remove_self_intersections)");
   if (steps.orient) {
     if (!CGAL::is_closed(mesh))
-      throw InvalidInput("repair: the mesh is still open after stitching, so it cannot be oriented to bound a volume "
-                         "(step orient); fill its holes first");
+      throw InvalidInput(
+          "repair: the mesh is still open after stitching, so it cannot be oriented to bound a volume "
+          "(step orient); fill its holes first");
     PMP::orient_to_bound_a_volume(mesh);
   }
   mesh.collect_garbage();
@@ -372,7 +382,8 @@ MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, Face
   for (auto v : mesh.vertices())
     for (int i = 0; i < 3; ++i) out.points.push_back(mesh.point(v)[i]);
   for (auto f : mesh.faces()) {
-    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) out.faces.indices.push_back(static_cast<Index>(v));
+    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      out.faces.indices.push_back(static_cast<Index>(v));
     out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
   }
   return out;

@@ -74,9 +74,10 @@ void refuse_flat_closed_components(const std::string& operand, const Mesh& mesh,
   }
   for (const Shell& s : shells)
     if (s.seen && s.closed && s.flat)
-      throw InvalidInput(operand + " has a closed surface that encloses no volume (the component of face " +
-                         std::to_string(s.first_face) +
-                         ": all its vertices lie on one plane, its faces back to back); remove it or give it thickness");
+      throw InvalidInput(
+          operand + " has a closed surface that encloses no volume (the component of face " +
+          std::to_string(s.first_face) +
+          ": all its vertices lie on one plane, its faces back to back); remove it or give it thickness");
 }
 
 inline void refuse_flat_closed_components(const std::string& operand, const EpickMesh& mesh) {
@@ -90,12 +91,14 @@ void refuse_degenerate_faces(const std::string& operand, const Mesh& mesh, const
   std::vector<typename Mesh::Face_index> degenerate;
   for (auto f : mesh.faces()) {
     const auto h = mesh.halfedge(f);
-    if (CGAL::collinear(get(points, mesh.source(h)), get(points, mesh.target(h)), get(points, mesh.target(mesh.next(h)))))
+    if (CGAL::collinear(get(points, mesh.source(h)), get(points, mesh.target(h)),
+                        get(points, mesh.target(mesh.next(h)))))
       degenerate.push_back(f);
   }
   if (!degenerate.empty())
     throw InvalidInput(operand + " has " + std::to_string(degenerate.size()) + " degenerate faces (zero area: faces " +
-                       face_list(degenerate, degenerate.size()) + "); shapekit.repair.remove_degenerate_faces drops them");
+                       face_list(degenerate, degenerate.size()) +
+                       "); shapekit.repair.remove_degenerate_faces drops them");
 }
 
 inline void refuse_degenerate_faces(const std::string& operand, const EpickMesh& mesh) {

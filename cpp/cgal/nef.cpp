@@ -27,7 +27,8 @@ namespace {
 // volume, which emits a cavity's shell twice where solids touch around it (A ^ B of two
 // overlapping cubes); walking the halffacets emits every boundary facet once. Facets with
 // holes are triangulated by CGAL's own facet visitor (a constrained Delaunay triangulation).
-void boundary_triangles(const Nef& nef, std::vector<ExactPoint>& points, std::vector<std::vector<std::size_t>>& triangles) {
+void boundary_triangles(const Nef& nef, std::vector<ExactPoint>& points,
+                        std::vector<std::vector<std::size_t>>& triangles) {
   using Visitor = CGAL::nef_to_pm::Shell_polygons_visitor<Nef, std::vector<std::vector<std::size_t>>>;
   typename Visitor::Vertex_index_map index;
   std::vector<ExactPoint> all_points;

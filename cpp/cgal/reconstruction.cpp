@@ -272,8 +272,7 @@ BlockGrid block_grid(const std::vector<PointWithNormal>& points, double h) {
 // the surface passes (shapekit::contour_blocks, seeded by the blocks holding input points; the
 // grid is kept a quarter diagonal larger than the points so the surface closes inside it).
 // O(B (kBlock + 1)^3 walk steps) for B blocks visited, ~ the surface area / (kBlock h)^2.
-IsoSurface contour_on_grid(const Triangulation& tr, const std::vector<PointWithNormal>& points,
-                           const BlockGrid& grid) {
+IsoSurface contour_on_grid(const Triangulation& tr, const std::vector<PointWithNormal>& points, const BlockGrid& grid) {
   constexpr int kBlock = BlockGrid::kBlock, kCorners = kBlock + 1;
   const double h = grid.h;
   const auto& origin = grid.origin;
@@ -315,8 +314,7 @@ csg::MeshArrays surface_mesher(const PoissonFunction& function, double spacing) 
   SurfaceTriangulation tr;
   Complex complex(tr);
   CGAL::make_surface_mesh(complex, surface, criteria, CGAL::Manifold_with_boundary_tag());
-  if (tr.number_of_vertices() == 0)
-    throw InvalidInput("Poisson reconstruction: the surface mesher found no surface");
+  if (tr.number_of_vertices() == 0) throw InvalidInput("Poisson reconstruction: the surface mesher found no surface");
   Mesh mesh;
   CGAL::facets_in_complex_2_to_triangle_mesh(complex, mesh);
   return to_arrays(mesh);
@@ -383,8 +381,9 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
   result.solver_iterations = work->iterations;
   clock.restart();
   if (!solved)
-    throw InvalidInput("Poisson reconstruction failed (the solver did not converge); "
-                       "check that the normals are oriented consistently");
+    throw InvalidInput(
+        "Poisson reconstruction failed (the solver did not converge); "
+        "check that the normals are oriented consistently");
   report_progress(kSolved);
   result.triangulation_vertices = function.tr().number_of_vertices();
   if (options.mesher == PoissonMesher::surface_mesher) {

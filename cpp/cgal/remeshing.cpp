@@ -41,8 +41,8 @@ SurfaceMesh to_surface_mesh(const char* what, const double* points, std::size_t 
       throw InvalidInput(std::string(what) + " needs triangles, but face " + std::to_string(f) + " has " +
                          std::to_string(faces.size(f)) + " corners (triangulate first)");
     const Index* c = faces.indices + faces.offsets[f];
-    if (mesh.add_face(SurfaceMesh::Vertex_index(c[0]), SurfaceMesh::Vertex_index(c[1]), SurfaceMesh::Vertex_index(c[2])) ==
-        SurfaceMesh::null_face())
+    if (mesh.add_face(SurfaceMesh::Vertex_index(c[0]), SurfaceMesh::Vertex_index(c[1]),
+                      SurfaceMesh::Vertex_index(c[2])) == SurfaceMesh::null_face())
       throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
   }
   return mesh;
@@ -80,7 +80,8 @@ csg::MeshArrays to_arrays(SurfaceMesh& mesh) {
   }
   out.faces.offsets.reserve(mesh.number_of_faces() + 1);
   for (const auto f : mesh.faces()) {
-    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) out.faces.indices.push_back(static_cast<Index>(v));
+    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      out.faces.indices.push_back(static_cast<Index>(v));
     out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
   }
   return out;
@@ -188,7 +189,8 @@ HoleFilling fill_holes(const double* points, std::size_t n_vertices, FaceListVie
     std::vector<SurfaceMesh::Face_index> patch_faces;
     std::vector<SurfaceMesh::Vertex_index> patch_vertices;
     if (fair) {
-      PMP::triangulate_refine_and_fair_hole(mesh, h, std::back_inserter(patch_faces), std::back_inserter(patch_vertices));
+      PMP::triangulate_refine_and_fair_hole(mesh, h, std::back_inserter(patch_faces),
+                                            std::back_inserter(patch_vertices));
     } else if (refine) {
       PMP::triangulate_and_refine_hole(mesh, h, std::back_inserter(patch_faces), std::back_inserter(patch_vertices));
     } else {

@@ -85,7 +85,9 @@ inline void sort_by_cell(std::vector<std::pair<std::uint64_t, std::uint32_t>>& e
     std::sort(entries.begin(), entries.end());
     return;
   }
-  auto dense = [&](std::uint64_t key) { return ((key >> 42) * dims[1] + ((key >> 21) & kMask)) * dims[2] + (key & kMask); };
+  auto dense = [&](std::uint64_t key) {
+    return ((key >> 42) * dims[1] + ((key >> 21) & kMask)) * dims[2] + (key & kMask);
+  };
   std::vector<std::uint32_t> start(dims[0] * dims[1] * dims[2] + 1, 0);
   for (const auto& e : entries) ++start[dense(e.first) + 1];
   for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
@@ -196,9 +198,11 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
         }
       }
   };
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.size() - 1, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t k = r.begin(); k != r.end() && !stop.load(std::memory_order_relaxed); ++k) sweep(runs[k], runs[k + 1]);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.size() - 1, 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t k = r.begin(); k != r.end() && !stop.load(std::memory_order_relaxed); ++k)
+                        sweep(runs[k], runs[k + 1]);
+                    });
   if (stop.load()) return;
   std::vector<char> is_large(large.empty() ? 0 : n, 0);
   for (std::uint32_t i : large) is_large[i] = 1;
@@ -234,7 +238,8 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
       continue;
     }
     boxes.push_back({std::min({a.x(), b.x(), c.x()}), std::min({a.y(), b.y(), c.y()}), std::min({a.z(), b.z(), c.z()}),
-                     std::max({a.x(), b.x(), c.x()}), std::max({a.y(), b.y(), c.y()}), std::max({a.z(), b.z(), c.z()})});
+                     std::max({a.x(), b.x(), c.x()}), std::max({a.y(), b.y(), c.y()}),
+                     std::max({a.z(), b.z(), c.z()})});
     face_of.push_back(Index(f));
     if (!active.empty()) box_active.push_back(active[f]);
   }

@@ -28,9 +28,9 @@ struct Fragment {
   std::uint16_t pixel;  // within the tile
   std::uint16_t mask;   // subsamples covered
   std::uint32_t tri;
-  double depth;         // at the pixel centre (the plane, even where the centre is not covered)
+  double depth;  // at the pixel centre (the plane, even where the centre is not covered)
   float rgba[4];
-  bool centre;          // the centre sample is covered (top-left rule): the z-buffer's sample
+  bool centre;  // the centre sample is covered (top-left rule): the z-buffer's sample
 };
 
 void check_quads(const BilinearQuads& q, const ScreenTriangles& tris) {
@@ -81,96 +81,98 @@ ABufferResult abuffer(const ScreenTriangles& tris, const RasterOptions& options,
   std::atomic<std::int64_t> n_fragments{0};
   std::atomic<int> deepest{0};
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles.tiles_x * tiles.tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
-    std::vector<Fragment> frags;
-    std::vector<float> attr(k);
-    for (int tile = r.begin(); tile != r.end(); ++tile) {
-      const int tx0 = (tile % tiles.tiles_x) * kTileSize, ty0 = (tile / tiles.tiles_x) * kTileSize;
-      const int tx1 = std::min(W - 1, tx0 + kTileSize - 1), ty1 = std::min(H - 1, ty0 + kTileSize - 1);
-      frags.clear();
-      for (std::int64_t b = tiles.start[tile]; b < tiles.start[tile + 1]; ++b) {
-        const std::uint32_t t = tiles.triangles[std::size_t(b)];
-        const Setup& s = setups[t];
-        const EdgeFunctions f = edge_functions(s);
-        // Subsample (i, j) sits at offset ((2i + 1) 256 / 8 - 128, ...) from the centre in 1/256 pixel;
-        // dx / 256 and dy / 256 are the edge function's steps per 1/256 pixel.
-        std::int64_t off[3][kSamples];
-        for (int e = 0; e < 3; ++e)
-          for (int j = 0; j < kGrid; ++j)
-            for (int i = 0; i < kGrid; ++i) {
-              const std::int64_t ox = (2 * i + 1) * kSub / (2 * kGrid) - kHalf, oy = (2 * j + 1) * kSub / (2 * kGrid) - kHalf;
-              off[e][j * kGrid + i] = f.dx[e] / kSub * ox + f.dy[e] / kSub * oy;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, tiles.tiles_x * tiles.tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
+        std::vector<Fragment> frags;
+        std::vector<float> attr(k);
+        for (int tile = r.begin(); tile != r.end(); ++tile) {
+          const int tx0 = (tile % tiles.tiles_x) * kTileSize, ty0 = (tile / tiles.tiles_x) * kTileSize;
+          const int tx1 = std::min(W - 1, tx0 + kTileSize - 1), ty1 = std::min(H - 1, ty0 + kTileSize - 1);
+          frags.clear();
+          for (std::int64_t b = tiles.start[tile]; b < tiles.start[tile + 1]; ++b) {
+            const std::uint32_t t = tiles.triangles[std::size_t(b)];
+            const Setup& s = setups[t];
+            const EdgeFunctions f = edge_functions(s);
+            // Subsample (i, j) sits at offset ((2i + 1) 256 / 8 - 128, ...) from the centre in 1/256 pixel;
+            // dx / 256 and dy / 256 are the edge function's steps per 1/256 pixel.
+            std::int64_t off[3][kSamples];
+            for (int e = 0; e < 3; ++e)
+              for (int j = 0; j < kGrid; ++j)
+                for (int i = 0; i < kGrid; ++i) {
+                  const std::int64_t ox = (2 * i + 1) * kSub / (2 * kGrid) - kHalf,
+                                     oy = (2 * j + 1) * kSub / (2 * kGrid) - kHalf;
+                  off[e][j * kGrid + i] = f.dx[e] / kSub * ox + f.dy[e] / kSub * oy;
+                }
+            // Subsamples reach half a pixel beyond the centres: widen the box by one pixel.
+            const int x0 = std::max(tx0, s.x0 - 1), x1 = std::min(tx1, s.x1 + 1);
+            const int y0 = std::max(ty0, s.y0 - 1), y1 = std::min(ty1, s.y1 + 1);
+            const double* c = &tris.corners[12 * std::size_t(t)];
+            for (int y = y0; y <= y1; ++y)
+              for (int x = x0; x <= x1; ++x) {
+                std::uint16_t mask = 0;
+                for (int q = 0; q < kSamples; ++q) {
+                  bool in = true;
+                  for (int e = 0; e < 3 && in; ++e) in = f.c[e] + f.dx[e] * x + f.dy[e] * y + off[e][q] >= 0;
+                  mask |= std::uint16_t(in) << q;
+                }
+                const bool centre = x >= s.x0 && x <= s.x1 && y >= s.y0 && y <= s.y1 && covers(f, x, y);
+                if (!mask && !centre) continue;
+                const double z = depth_at(s, c, x, y);
+                if (!(z <= 1.0)) continue;  // beyond the far plane at this pixel
+                Fragment fr;
+                fr.pixel = std::uint16_t((y - ty0) * kTileSize + (x - tx0));
+                fr.mask = mask;
+                fr.tri = t;
+                fr.depth = z;
+                fr.centre = centre;
+                interpolate_attributes(tris, s, x, y, attr.data());
+                float rgba[4] = {attr[0], attr[1], attr[2], attr[3]};
+                if (quads) bilinear_rgba(*quads, tris.face_id[s.tri], attr.data(), rgba);
+                for (int i = 0; i < 4; ++i) fr.rgba[i] = std::clamp(rgba[i], 0.0f, 1.0f);
+                frags.push_back(fr);
+              }
+          }
+          // Per pixel: fragments front to back (ties: earlier triangle in front, as the z-buffer).
+          std::sort(frags.begin(), frags.end(), [](const Fragment& a, const Fragment& b) {
+            if (a.pixel != b.pixel) return a.pixel < b.pixel;
+            if (a.depth != b.depth) return a.depth < b.depth;
+            return a.tri < b.tri;
+          });
+          n_fragments += std::int64_t(frags.size());
+          for (std::size_t lo = 0; lo < frags.size();) {
+            std::size_t hi = lo;
+            while (hi < frags.size() && frags[hi].pixel == frags[lo].pixel) ++hi;
+            int old = deepest.load();
+            while (int(hi - lo) > old && !deepest.compare_exchange_weak(old, int(hi - lo))) {
             }
-        // Subsamples reach half a pixel beyond the centres: widen the box by one pixel.
-        const int x0 = std::max(tx0, s.x0 - 1), x1 = std::min(tx1, s.x1 + 1);
-        const int y0 = std::max(ty0, s.y0 - 1), y1 = std::min(ty1, s.y1 + 1);
-        const double* c = &tris.corners[12 * std::size_t(t)];
-        for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x) {
-            std::uint16_t mask = 0;
+            const int x = tx0 + frags[lo].pixel % kTileSize, y = ty0 + frags[lo].pixel / kTileSize;
+            const std::size_t p = std::size_t(y) * W + x;
+            for (std::size_t i = lo; i < hi; ++i)
+              if (frags[i].centre) {
+                winner[p] = frags[i].tri;
+                depth[p] = frags[i].depth;
+                break;
+              }
+            // Front-to-back compositing per subsample: C += T a c, T *= 1 - a.
+            double rgb[3] = {0, 0, 0}, transmitted = 0;
             for (int q = 0; q < kSamples; ++q) {
-              bool in = true;
-              for (int e = 0; e < 3 && in; ++e) in = f.c[e] + f.dx[e] * x + f.dy[e] * y + off[e][q] >= 0;
-              mask |= std::uint16_t(in) << q;
+              double T = 1.0;
+              for (std::size_t i = lo; i < hi && T > 1e-6; ++i) {
+                if (!(frags[i].mask >> q & 1)) continue;
+                const double a = frags[i].rgba[3];
+                for (int ch = 0; ch < 3; ++ch) rgb[ch] += T * a * frags[i].rgba[ch];
+                T *= 1.0 - a;
+              }
+              transmitted += T;
             }
-            const bool centre = x >= s.x0 && x <= s.x1 && y >= s.y0 && y <= s.y1 && covers(f, x, y);
-            if (!mask && !centre) continue;
-            const double z = depth_at(s, c, x, y);
-            if (!(z <= 1.0)) continue;  // beyond the far plane at this pixel
-            Fragment fr;
-            fr.pixel = std::uint16_t((y - ty0) * kTileSize + (x - tx0));
-            fr.mask = mask;
-            fr.tri = t;
-            fr.depth = z;
-            fr.centre = centre;
-            interpolate_attributes(tris, s, x, y, attr.data());
-            float rgba[4] = {attr[0], attr[1], attr[2], attr[3]};
-            if (quads) bilinear_rgba(*quads, tris.face_id[s.tri], attr.data(), rgba);
-            for (int i = 0; i < 4; ++i) fr.rgba[i] = std::clamp(rgba[i], 0.0f, 1.0f);
-            frags.push_back(fr);
+            const double alpha = 1.0 - transmitted / kSamples;
+            float* o = &out.rgba[4 * p];
+            for (int ch = 0; ch < 3; ++ch) o[ch] = alpha > 0 ? float(rgb[ch] / kSamples / alpha) : 0.0f;
+            o[3] = float(alpha);
+            lo = hi;
           }
-      }
-      // Per pixel: fragments front to back (ties: earlier triangle in front, as the z-buffer).
-      std::sort(frags.begin(), frags.end(), [](const Fragment& a, const Fragment& b) {
-        if (a.pixel != b.pixel) return a.pixel < b.pixel;
-        if (a.depth != b.depth) return a.depth < b.depth;
-        return a.tri < b.tri;
+        }
       });
-      n_fragments += std::int64_t(frags.size());
-      for (std::size_t lo = 0; lo < frags.size();) {
-        std::size_t hi = lo;
-        while (hi < frags.size() && frags[hi].pixel == frags[lo].pixel) ++hi;
-        int old = deepest.load();
-        while (int(hi - lo) > old && !deepest.compare_exchange_weak(old, int(hi - lo))) {
-        }
-        const int x = tx0 + frags[lo].pixel % kTileSize, y = ty0 + frags[lo].pixel / kTileSize;
-        const std::size_t p = std::size_t(y) * W + x;
-        for (std::size_t i = lo; i < hi; ++i)
-          if (frags[i].centre) {
-            winner[p] = frags[i].tri;
-            depth[p] = frags[i].depth;
-            break;
-          }
-        // Front-to-back compositing per subsample: C += T a c, T *= 1 - a.
-        double rgb[3] = {0, 0, 0}, transmitted = 0;
-        for (int q = 0; q < kSamples; ++q) {
-          double T = 1.0;
-          for (std::size_t i = lo; i < hi && T > 1e-6; ++i) {
-            if (!(frags[i].mask >> q & 1)) continue;
-            const double a = frags[i].rgba[3];
-            for (int ch = 0; ch < 3; ++ch) rgb[ch] += T * a * frags[i].rgba[ch];
-            T *= 1.0 - a;
-          }
-          transmitted += T;
-        }
-        const double alpha = 1.0 - transmitted / kSamples;
-        float* o = &out.rgba[4 * p];
-        for (int ch = 0; ch < 3; ++ch) o[ch] = alpha > 0 ? float(rgb[ch] / kSamples / alpha) : 0.0f;
-        o[3] = float(alpha);
-        lo = hi;
-      }
-    }
-  });
   out.buffers = resolve(tris, setups, winner, depth, options, stats);
   out.fragments = n_fragments.load();
   out.max_fragments = deepest.load();

@@ -59,7 +59,8 @@ void validate(const Particles& p, const Forces& f) {
     if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= p.n || static_cast<std::size_t>(b) >= p.n)
       throw InvalidInput("spring " + std::to_string(e) + " joins particles " + std::to_string(a) + " and " +
                          std::to_string(b) + ", outside 0.." + std::to_string(p.n) + " - 1");
-    if (a == b) throw InvalidInput("spring " + std::to_string(e) + " joins particle " + std::to_string(a) + " to itself");
+    if (a == b)
+      throw InvalidInput("spring " + std::to_string(e) + " joins particle " + std::to_string(a) + " to itself");
     if (!(s.rest[e] >= 0) || !std::isfinite(s.rest[e]))
       throw InvalidInput("spring " + std::to_string(e) + " has rest length " + std::to_string(s.rest[e]));
     const double k = s.stiffness ? s.stiffness[e] : s.stiffness_value;
@@ -79,7 +80,8 @@ void accelerations(const Particles& p, const double* x, const double* v, const F
   for_each_index(n, [&](std::size_t i) {
     double* o = out + 3 * i;
     const double m = p.masses[i];
-    for (int k = 0; k < 3; ++k) o[k] = m * f.gravity[k] - f.drag * v[3 * i + k] + (f.external ? f.external[3 * i + k] : 0.0);
+    for (int k = 0; k < 3; ++k)
+      o[k] = m * f.gravity[k] - f.drag * v[3 * i + k] + (f.external ? f.external[3 * i + k] : 0.0);
     for (std::size_t a = 0; a < f.n_attractors; ++a) {
       const double* c = f.attractor_centers + 3 * a;
       const double d[3] = {x[3 * i] - c[0], x[3 * i + 1] - c[1], x[3 * i + 2] - c[2]};
@@ -295,10 +297,15 @@ void validate_flock(const double* x, const double* v, std::size_t n, const Flock
   const std::pair<const char*, double> positive[] = {{"radius", r.radius}, {"lookahead", r.lookahead}};
   for (const auto& [name, value] : positive)
     if (!(value > 0) || !std::isfinite(value)) throw InvalidInput(std::string(name) + " must be positive and finite");
-  const std::pair<const char*, double> non_negative[] = {
-      {"separation_radius", r.separation_radius}, {"separation", r.separation}, {"alignment", r.alignment},
-      {"cohesion", r.cohesion}, {"max_force", r.max_force}, {"min_speed", r.min_speed},
-      {"max_speed", r.max_speed}, {"avoidance", r.avoidance}, {"bounds_weight", r.bounds_weight}};
+  const std::pair<const char*, double> non_negative[] = {{"separation_radius", r.separation_radius},
+                                                         {"separation", r.separation},
+                                                         {"alignment", r.alignment},
+                                                         {"cohesion", r.cohesion},
+                                                         {"max_force", r.max_force},
+                                                         {"min_speed", r.min_speed},
+                                                         {"max_speed", r.max_speed},
+                                                         {"avoidance", r.avoidance},
+                                                         {"bounds_weight", r.bounds_weight}};
   for (const auto& [name, value] : non_negative)
     if (!(value >= 0)) throw InvalidInput(std::string(name) + " must be >= 0, got " + std::to_string(value));
   if (r.min_speed > r.max_speed) throw InvalidInput("min_speed exceeds max_speed");
@@ -348,12 +355,14 @@ class NeighbourGrid {
       // Cells count from 1, so the query's -1 neighbour of the lowest agent is cell 0, not negative.
       c[k] = static_cast<std::int64_t>(std::floor((p[k] - low_[k]) / cell_)) + 1;
       if (c[k] + 1 >= kSpan)
-        throw InvalidInput("the flock spans more than 2^21 neighbour cells along an axis: radius is too small "
-                           "for its extent");
+        throw InvalidInput(
+            "the flock spans more than 2^21 neighbour cells along an axis: radius is too small "
+            "for its extent");
     }
   }
   static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x) << 42) | (static_cast<std::uint64_t>(y) << 21) | static_cast<std::uint64_t>(z);
+    return (static_cast<std::uint64_t>(x) << 42) | (static_cast<std::uint64_t>(y) << 21) |
+           static_cast<std::uint64_t>(z);
   }
 
   double cell_;
@@ -403,7 +412,8 @@ void flock_steering(const double* x, const double* v, std::size_t n, const Flock
     }
     std::vector<double> origin(3 * moving.size()), t(moving.size());
     std::vector<float> normal(3 * moving.size());
-    for (std::size_t j = 0; j < moving.size(); ++j) std::copy(x + 3 * moving[j], x + 3 * moving[j] + 3, origin.begin() + 3 * j);
+    for (std::size_t j = 0; j < moving.size(); ++j)
+      std::copy(x + 3 * moving[j], x + 3 * moving[j] + 3, origin.begin() + 3 * j);
     RayBatch rays;
     rays.origins_d = origin.data();
     rays.directions_d = direction.data();
@@ -444,8 +454,8 @@ void flock_steering(const double* x, const double* v, std::size_t n, const Flock
   });
 }
 
-void flock(double* x, double* v, std::size_t n, const FlockRules& r, double dt, std::size_t n_steps,
-           double* trajectory, std::size_t record_every) {
+void flock(double* x, double* v, std::size_t n, const FlockRules& r, double dt, std::size_t n_steps, double* trajectory,
+           std::size_t record_every) {
   if (!(dt > 0) || !std::isfinite(dt)) throw InvalidInput("dt must be positive and finite, got " + std::to_string(dt));
   if (record_every == 0) record_every = 1;
   std::vector<double> steering(3 * n);
@@ -487,7 +497,8 @@ void skin(const double* rest, std::size_t n_vertices, const Index* joints, const
       const double w = weights[i * width + k];
       if (w == 0) continue;
       const double* m = matrices + 16 * static_cast<std::size_t>(joints[i * width + k]);
-      for (int r = 0; r < 3; ++r) acc[r] += w * (m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3]);
+      for (int r = 0; r < 3; ++r)
+        acc[r] += w * (m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3]);
     }
     std::copy(acc, acc + 3, out + 3 * i);
   });
@@ -495,8 +506,8 @@ void skin(const double* rest, std::size_t n_vertices, const Index* joints, const
 
 // ------------------------------------------------------------------ image warping
 
-void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels,
-                const WarpLines& lines, float* out) {
+void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels, const WarpLines& lines,
+                float* out) {
   if (height == 0 || width == 0 || channels == 0) return;
   for (std::size_t i = 0; i < 4 * lines.n; ++i)
     if (!std::isfinite(lines.destination[i]) || !std::isfinite(lines.source[i]))
@@ -514,8 +525,10 @@ void warp_image(const float* image, std::size_t height, std::size_t width, std::
     const std::size_t c1 = std::min(c0 + 1, width - 1), r1 = std::min(r0 + 1, height - 1);
     const double fx = x - static_cast<double>(c0), fy = y - static_cast<double>(r0);
     for (std::size_t k = 0; k < channels; ++k) {
-      const double top = (1 - fx) * image[(r0 * width + c0) * channels + k] + fx * image[(r0 * width + c1) * channels + k];
-      const double bottom = (1 - fx) * image[(r1 * width + c0) * channels + k] + fx * image[(r1 * width + c1) * channels + k];
+      const double top =
+          (1 - fx) * image[(r0 * width + c0) * channels + k] + fx * image[(r0 * width + c1) * channels + k];
+      const double bottom =
+          (1 - fx) * image[(r1 * width + c0) * channels + k] + fx * image[(r1 * width + c1) * channels + k];
       o[k] = static_cast<float>((1 - fy) * top + fy * bottom);
     }
   };

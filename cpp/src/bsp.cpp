@@ -25,8 +25,8 @@ BspTree::BspTree(const double* vertices, std::size_t n_vertices, const Index* tr
   }
   for (std::size_t i = 0; i < 3 * n_triangles; ++i)
     if (triangles[i] < 0 || std::size_t(triangles[i]) >= n_vertices)
-      throw InvalidInput("BSP: triangle " + std::to_string(i / 3) + " has vertex index " + std::to_string(triangles[i]) +
-                         " out of range (" + std::to_string(n_vertices) + " vertices)");
+      throw InvalidInput("BSP: triangle " + std::to_string(i / 3) + " has vertex index " +
+                         std::to_string(triangles[i]) + " out of range (" + std::to_string(n_vertices) + " vertices)");
   double extent = 0;
   for (int d = 0; d < 3; ++d) extent = std::max(extent, hi[d] - lo[d]);
   const double eps = 1e-9 * std::max(extent, 1e-300);
@@ -184,10 +184,11 @@ RasterResult BspTree::render(const double M[16], const double eye[4], const Inde
       double q[3];
       for (int d = 0; d < 3; ++d)
         q[d] = w[0] * vertices_[3 * t[0] + d] + w[1] * vertices_[3 * t[1] + d] + w[2] * vertices_[3 * t[2] + d];
-      for (int r = 0; r < 4; ++r) clip.push_back(M[4 * r] * q[0] + M[4 * r + 1] * q[1] + M[4 * r + 2] * q[2] + M[4 * r + 3]);
+      for (int r = 0; r < 4; ++r)
+        clip.push_back(M[4 * r] * q[0] + M[4 * r + 1] * q[1] + M[4 * r + 2] * q[2] + M[4 * r + 3]);
       for (std::size_t j = 0; j < k; ++j)
-        attr.push_back(float(w[0] * attributes[t[0] * k + j] + w[1] * attributes[t[1] * k + j] +
-                             w[2] * attributes[t[2] * k + j]));
+        attr.push_back(
+            float(w[0] * attributes[t[0] * k + j] + w[1] * attributes[t[1] * k + j] + w[2] * attributes[t[2] * k + j]));
     }
     for (std::size_t i = 1; i + 1 < n; ++i) {
       tris.insert(tris.end(), {first, Index(first + i), Index(first + i + 1)});

@@ -29,23 +29,44 @@ void for_blocks(std::size_t n, Fn&& fn) {
 // d^k/du^k of [u^3, u^2, u, 1].
 void power_row(double u, int k, double out[4]) {
   switch (k) {
-    case 0: out[0] = u * u * u; out[1] = u * u; out[2] = u; out[3] = 1; break;
-    case 1: out[0] = 3 * u * u; out[1] = 2 * u; out[2] = 1; out[3] = 0; break;
-    case 2: out[0] = 6 * u; out[1] = 2; out[2] = 0; out[3] = 0; break;
-    case 3: out[0] = 6; out[1] = 0; out[2] = 0; out[3] = 0; break;
+    case 0:
+      out[0] = u * u * u;
+      out[1] = u * u;
+      out[2] = u;
+      out[3] = 1;
+      break;
+    case 1:
+      out[0] = 3 * u * u;
+      out[1] = 2 * u;
+      out[2] = 1;
+      out[3] = 0;
+      break;
+    case 2:
+      out[0] = 6 * u;
+      out[1] = 2;
+      out[2] = 0;
+      out[3] = 0;
+      break;
+    case 3:
+      out[0] = 6;
+      out[1] = 0;
+      out[2] = 0;
+      out[3] = 0;
+      break;
     default: out[0] = out[1] = out[2] = out[3] = 0;
   }
 }
 
 void check_derivs(int n_derivs) {
-  if (n_derivs < 0 || n_derivs > 16) throw InvalidInput("derivative order must be in 0..16, got " + std::to_string(n_derivs));
+  if (n_derivs < 0 || n_derivs > 16)
+    throw InvalidInput("derivative order must be in 0..16, got " + std::to_string(n_derivs));
 }
 
 void check_finite(const double* values, std::size_t n, const char* what) {
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(values[i]))
-      throw InvalidInput(std::string(what) + " has a non-finite value " + std::to_string(values[i]) + " at flat index " +
-                         std::to_string(i));
+      throw InvalidInput(std::string(what) + " has a non-finite value " + std::to_string(values[i]) +
+                         " at flat index " + std::to_string(i));
 }
 
 double binomial(int n, int k) {
@@ -79,8 +100,8 @@ void de_casteljau(const double* control, std::size_t m, std::size_t dim, double 
   std::copy(work, work + dim, out);
 }
 
-void bernstein(const double* control, std::size_t m, std::size_t dim, double t, const double* binomials,
-               double* work, double* out) {
+void bernstein(const double* control, std::size_t m, std::size_t dim, double t, const double* binomials, double* work,
+               double* out) {
   // work[i] = t^i, then times (1-t)^(p-i) from the top down.
   const std::size_t p = m - 1;
   double power = 1;
@@ -131,7 +152,8 @@ std::vector<double> checked_parameters(const double* t, std::size_t n, double lo
     const double x = t[i];
     if (!std::isfinite(x) || x < lower - slack || x > upper + slack)
       throw InvalidInput(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(x) +
-                         " lies outside the parameter domain [" + std::to_string(lower) + ", " + std::to_string(upper) + "]");
+                         " lies outside the parameter domain [" + std::to_string(lower) + ", " + std::to_string(upper) +
+                         "]");
     out[i] = std::min(std::max(x, lower), upper);
   }
   return out;
@@ -154,7 +176,8 @@ std::vector<double> cubic_basis_evaluate(const double* basis, const double* geom
       for (std::size_t k = 0; k < terms; ++k) {
         double row[4], w[4];
         power_row(local, static_cast<int>(k), row);
-        for (int c = 0; c < 4; ++c) w[c] = row[0] * basis[c] + row[1] * basis[4 + c] + row[2] * basis[8 + c] + row[3] * basis[12 + c];
+        for (int c = 0; c < 4; ++c)
+          w[c] = row[0] * basis[c] + row[1] * basis[4 + c] + row[2] * basis[8 + c] + row[3] * basis[12 + c];
         double* o = out.data() + (i * terms + k) * dim;
         for (std::size_t d = 0; d < dim; ++d)
           o[d] = w[0] * g[d] + w[1] * g[dim + d] + w[2] * g[2 * dim + d] + w[3] * g[3 * dim + d];
@@ -200,15 +223,16 @@ void validate_knots(const KnotVector& kv, const char* what) {
   const std::string name(what);
   if (kv.degree < 1) throw InvalidInput(name + ": degree must be >= 1, got " + std::to_string(kv.degree));
   if (kv.n_ctrl < static_cast<std::size_t>(kv.degree) + 1)
-    throw InvalidInput(name + ": degree " + std::to_string(kv.degree) + " needs at least " + std::to_string(kv.degree + 1) +
-                       " control points, got " + std::to_string(kv.n_ctrl));
+    throw InvalidInput(name + ": degree " + std::to_string(kv.degree) + " needs at least " +
+                       std::to_string(kv.degree + 1) + " control points, got " + std::to_string(kv.n_ctrl));
   const std::size_t m = kv.n_ctrl + kv.degree + 1;
   check_finite(kv.knots, m, (name + " knots").c_str());
   std::size_t run = 1;
   for (std::size_t i = 1; i < m; ++i) {
     if (kv.knots[i] < kv.knots[i - 1])
-      throw InvalidInput(name + " knots must be non-decreasing: knot " + std::to_string(i) + " = " + std::to_string(kv.knots[i]) +
-                         " < knot " + std::to_string(i - 1) + " = " + std::to_string(kv.knots[i - 1]));
+      throw InvalidInput(name + " knots must be non-decreasing: knot " + std::to_string(i) + " = " +
+                         std::to_string(kv.knots[i]) + " < knot " + std::to_string(i - 1) + " = " +
+                         std::to_string(kv.knots[i - 1]));
     run = kv.knots[i] == kv.knots[i - 1] ? run + 1 : 1;
     const bool interior = kv.knots[i] > kv.lower() && kv.knots[i] < kv.upper();
     if (interior && run > static_cast<std::size_t>(kv.degree))
@@ -369,7 +393,8 @@ std::vector<double> bezier_split(const double* control, std::size_t n_ctrl, std:
     std::copy(work.begin(), work.begin() + dim, left + level * dim);
     std::copy(work.begin() + (m - 1) * dim, work.begin() + m * dim, right + (n_ctrl - 1 - level) * dim);
     for (std::size_t i = 0; i + 1 < m; ++i)
-      for (std::size_t d = 0; d < dim; ++d) work[i * dim + d] = (1 - t) * work[i * dim + d] + t * work[(i + 1) * dim + d];
+      for (std::size_t d = 0; d < dim; ++d)
+        work[i * dim + d] = (1 - t) * work[i * dim + d] + t * work[(i + 1) * dim + d];
   }
   return out;
 }
@@ -453,13 +478,13 @@ KnotInsertion bspline_insert_knot(const KnotVector& kv, const double* control, c
 Contours marching_squares(const double* values, std::size_t rows, std::size_t cols, double x0, double y0, double dx,
                           double dy, double level) {
   if (rows < 2 || cols < 2) throw InvalidInput("marching squares needs a grid of at least 2 x 2 values");
-  if (!std::isfinite(level) || !std::isfinite(x0) || !std::isfinite(y0) || !(dx > 0) || !(dy > 0) || !std::isfinite(dx) ||
-      !std::isfinite(dy))
+  if (!std::isfinite(level) || !std::isfinite(x0) || !std::isfinite(y0) || !(dx > 0) || !(dy > 0) ||
+      !std::isfinite(dx) || !std::isfinite(dy))
     throw InvalidInput("the level, origin and (positive) spacing must be finite");
   for (std::size_t i = 0; i < rows * cols; ++i)
     if (!std::isfinite(values[i]))
-      throw InvalidInput("value at grid point (row " + std::to_string(i / cols) + ", column " + std::to_string(i % cols) +
-                         ") is not finite");
+      throw InvalidInput("value at grid point (row " + std::to_string(i / cols) + ", column " +
+                         std::to_string(i % cols) + ") is not finite");
   // Edge ids: horizontal edge (r, c)-(r, c+1) is r * (cols - 1) + c; vertical edge (r, c)-(r+1, c)
   // is n_horizontal + r * cols + c. Every crossing lies on one edge and joins at most two segments.
   const std::size_t n_horizontal = rows * (cols - 1), n_edges = n_horizontal + (rows - 1) * cols;
@@ -473,10 +498,9 @@ Contours marching_squares(const double* values, std::size_t rows, std::size_t co
     for (std::size_t c = 0; c + 1 < cols; ++c) {
       // Corners counter-clockwise from (r, c): 0 (r, c), 1 (r, c+1), 2 (r+1, c+1), 3 (r+1, c);
       // side k runs from corner k to corner k + 1.
-      const std::int64_t side[4] = {static_cast<std::int64_t>(r * (cols - 1) + c),
-                                    static_cast<std::int64_t>(n_horizontal + r * cols + c + 1),
-                                    static_cast<std::int64_t>((r + 1) * (cols - 1) + c),
-                                    static_cast<std::int64_t>(n_horizontal + r * cols + c)};
+      const std::int64_t side[4] = {
+          static_cast<std::int64_t>(r * (cols - 1) + c), static_cast<std::int64_t>(n_horizontal + r * cols + c + 1),
+          static_cast<std::int64_t>((r + 1) * (cols - 1) + c), static_cast<std::int64_t>(n_horizontal + r * cols + c)};
       const bool in[4] = {inside(r, c), inside(r, c + 1), inside(r + 1, c + 1), inside(r + 1, c)};
       const int code = in[0] | in[1] << 1 | in[2] << 2 | in[3] << 3;
       if (code == 0 || code == 15) continue;

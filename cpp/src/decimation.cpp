@@ -93,8 +93,10 @@ std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary) {
     if (c.boundary_loops == 0) {
       m = 2 * (heawood_vertices(static_cast<std::size_t>(genus)) - 2 + 2 * static_cast<std::size_t>(genus));
     } else {
-      const long kept_boundary = lock_boundary ? static_cast<long>(c.boundary_vertices) : 3L * static_cast<long>(c.boundary_loops);
-      m = static_cast<std::size_t>(std::max(1L, kept_boundary - 4 + 4 * genus + 2 * static_cast<long>(c.boundary_loops)));
+      const long kept_boundary =
+          lock_boundary ? static_cast<long>(c.boundary_vertices) : 3L * static_cast<long>(c.boundary_loops);
+      m = static_cast<std::size_t>(
+          std::max(1L, kept_boundary - 4 + 4 * genus + 2 * static_cast<long>(c.boundary_loops)));
     }
     minimum += std::min(m, c.faces);  // a component already below the bound stays as it is
   }
@@ -128,13 +130,15 @@ std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std:
       throw InvalidInput("face targets must decrease, but target " + std::to_string(i) + " (" + std::to_string(t) +
                          ") is above the one before (" + std::to_string(face_targets[i - 1]) + ")");
     if (!bound_only && t < minimum)
-      throw InvalidInput("target of " + std::to_string(t) + " faces is below the minimum of " + std::to_string(minimum) +
-                         " faces this mesh's topology allows (genus, boundary loops" +
+      throw InvalidInput("target of " + std::to_string(t) + " faces is below the minimum of " +
+                         std::to_string(minimum) + " faces this mesh's topology allows (genus, boundary loops" +
                          (options.lock_boundary ? std::string(" and locked boundary vertices") : std::string()) +
                          " kept per component)");
     if (!bound_only && same_parity && (n_faces - t) % 2 != 0)
-      throw InvalidInput("target of " + std::to_string(t) + " faces cannot be met exactly: every collapse on this mesh "
-                         "removes two faces (it is closed" + std::string(options.lock_boundary ? " or its boundary is locked" : "") +
+      throw InvalidInput("target of " + std::to_string(t) +
+                         " faces cannot be met exactly: every collapse on this mesh "
+                         "removes two faces (it is closed" +
+                         std::string(options.lock_boundary ? " or its boundary is locked" : "") +
                          "), so reachable counts are " + std::to_string(t - 1) + " and " + std::to_string(t + 1));
   }
   if (options.kind == DecimaterKind::MultipleChoice && options.random_samples == 0)

@@ -70,10 +70,9 @@ class TempFile {
     const std::string dir = slash == std::string::npos ? "" : target.substr(0, slash + 1);
     std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
     if (base.size() > 200) base.resize(200);  // room for the suffix within NAME_MAX
-    thread_local std::mt19937_64 random(std::random_device{}() ^
-                                        static_cast<std::uint64_t>(::getpid()) ^
-                                        static_cast<std::uint64_t>(
-                                            std::chrono::steady_clock::now().time_since_epoch().count()));
+    thread_local std::mt19937_64 random(
+        std::random_device{}() ^ static_cast<std::uint64_t>(::getpid()) ^
+        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
     for (int attempt = 0; attempt < 100; ++attempt) {
       char suffix[32];
       std::snprintf(suffix, sizeof suffix, ".%012llx.tmp",

@@ -18,8 +18,8 @@ void check_size(double bytes, double max_bytes, const char* what) {
   if (bytes > max_bytes) {
     std::ostringstream message;
     message.precision(3);
-    message << what << " would need about " << bytes / (1 << 20) << " MiB, more than the limit of " << max_bytes / (1 << 20)
-            << " MiB (max_bytes); lower the depth";
+    message << what << " would need about " << bytes / (1 << 20) << " MiB, more than the limit of "
+            << max_bytes / (1 << 20) << " MiB (max_bytes); lower the depth";
     throw InvalidInput(message.str());
   }
 }
@@ -36,8 +36,10 @@ void check_finite(const double* v, std::size_t n, const char* what) {
 }
 
 void check_hurst(double hurst, double sigma) {
-  if (!(hurst > 0 && hurst < 1)) throw InvalidInput("the roughness exponent H must lie in (0, 1), got " + std::to_string(hurst));
-  if (!(sigma >= 0) || !std::isfinite(sigma)) throw InvalidInput("sigma must be finite and >= 0, got " + std::to_string(sigma));
+  if (!(hurst > 0 && hurst < 1))
+    throw InvalidInput("the roughness exponent H must lie in (0, 1), got " + std::to_string(hurst));
+  if (!(sigma >= 0) || !std::isfinite(sigma))
+    throw InvalidInput("sigma must be finite and >= 0, got " + std::to_string(sigma));
 }
 
 }  // namespace
@@ -126,7 +128,7 @@ TriangleMesh sierpinski_tetrahedron(const double corners[12], int depth, double 
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t t) {
       const double* v = tets.data() + 12 * t;
       double* out = next.data() + 48 * t;
-      for (int c = 0; c < 4; ++c)      // the child at corner c: halfway from c to every corner
+      for (int c = 0; c < 4; ++c)  // the child at corner c: halfway from c to every corner
         for (int j = 0; j < 4; ++j)
           for (int k = 0; k < 3; ++k) out[12 * c + 3 * j + k] = 0.5 * (v[3 * c + k] + v[3 * j + k]);
     });
@@ -135,7 +137,8 @@ TriangleMesh sierpinski_tetrahedron(const double corners[12], int depth, double 
   TriangleMesh mesh;
   mesh.points = std::move(tets);
   const std::size_t n = mesh.points.size() / 12;
-  static constexpr Index faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};  // outward for positive orientation
+  static constexpr Index faces[4][3] = {
+      {0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};  // outward for positive orientation
   mesh.triangles.resize(12 * n);
   for (std::size_t t = 0; t < n; ++t)
     for (int f = 0; f < 4; ++f)
@@ -154,7 +157,8 @@ TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, con
                          " but there are " + std::to_string(n_points) + " vertices");
   const double final_faces = static_cast<double>(n_triangles) * std::pow(6.0, depth);
   check_size(final_faces * (3 * sizeof(Index) + 1.5 * 24 + 3 * 8), max_bytes, "the pyramid subdivision");
-  TriangleMesh mesh{std::vector<double>(points, points + 3 * n_points), std::vector<Index>(triangles, triangles + 3 * n_triangles)};
+  TriangleMesh mesh{std::vector<double>(points, points + 3 * n_points),
+                    std::vector<Index>(triangles, triangles + 3 * n_triangles)};
   const double apex_scale = height * std::sqrt(2.0 / 3.0);
   for (int level = 0; level < depth; ++level) {
     const std::size_t nv = mesh.points.size() / 3, nf = mesh.triangles.size() / 3;
@@ -169,7 +173,8 @@ TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, con
     std::sort(edges.begin(), edges.end());
     edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
     const std::size_t ne = edges.size();
-    if (static_cast<double>(nv + ne + nf) > 2147483647.0) throw InvalidInput("the pyramid subdivision exceeds 2^31 vertices");
+    if (static_cast<double>(nv + ne + nf) > 2147483647.0)
+      throw InvalidInput("the pyramid subdivision exceeds 2^31 vertices");
     std::vector<double> pts(3 * (nv + ne + nf));
     std::copy(mesh.points.begin(), mesh.points.end(), pts.begin());
     for (std::size_t e = 0; e < ne; ++e) {
@@ -192,14 +197,15 @@ TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, con
       for (int e = 0; e < 3; ++e) {
         const double* a = &pts[3 * m[e]];
         const double* b = &pts[3 * m[(e + 1) % 3]];
-        edge_mean += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        edge_mean +=
+            std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
       }
       edge_mean /= 3;
       const double lift = len > 0 ? apex_scale * edge_mean / len : 0.0;  // a degenerate face gets a flat apex
       const Index apex = static_cast<Index>(nv + ne + f);
       for (int k = 0; k < 3; ++k) pts[3 * apex + k] = (p0[k] + p1[k] + p2[k]) / 3 + lift * n[k];
       const Index a = mesh.triangles[3 * f], b = mesh.triangles[3 * f + 1], c = mesh.triangles[3 * f + 2];
-      const Index out[18] = {a, m[0], m[2], m[0], b, m[1], m[2], m[1], c,
+      const Index out[18] = {a,    m[0], m[2], m[0], b,    m[1], m[2], m[1], c,
                              m[0], m[1], apex, m[1], m[2], apex, m[2], m[0], apex};
       std::copy(out, out + 18, tris.begin() + 18 * f);
     });
@@ -209,7 +215,8 @@ TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, con
   return mesh;
 }
 
-std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sigma, std::uint64_t seed, double max_bytes) {
+std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sigma, std::uint64_t seed,
+                                             double max_bytes) {
   check_depth(depth);
   check_hurst(hurst, sigma);
   check_size(8.0 * (std::pow(2.0, depth) + 1), max_bytes, "the midpoint-displacement profile");
@@ -228,7 +235,8 @@ std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sig
   return x;
 }
 
-std::vector<double> terrain(int depth, double hurst, double sigma, std::uint64_t seed, bool diamond_square, double max_bytes) {
+std::vector<double> terrain(int depth, double hurst, double sigma, std::uint64_t seed, bool diamond_square,
+                            double max_bytes) {
   check_depth(depth);
   check_hurst(hurst, sigma);
   check_size(8.0 * std::pow(std::pow(2.0, depth) + 1, 2), max_bytes, "the terrain");
@@ -246,8 +254,8 @@ std::vector<double> terrain(int depth, double hurst, double sigma, std::uint64_t
     tbb::parallel_for(std::size_t(0), n / cell, [&](std::size_t j) {
       const std::size_t row = j * cell + half;
       for (std::size_t col = half; col < n; col += cell) {
-        const double mean = 0.25 * (at(row - half, col - half) + at(row - half, col + half) + at(row + half, col - half) +
-                                    at(row + half, col + half));
+        const double mean = 0.25 * (at(row - half, col - half) + at(row - half, col + half) +
+                                    at(row + half, col - half) + at(row + half, col + half));
         at(row, col) = mean + delta * keyed_gaussian(key, row * side + col);
       }
     });
@@ -292,7 +300,8 @@ struct CellGrid {
     for (int a = 0; a < dim; ++a) {
       if (cell[a] < 0 || cell[a] >= limit)
         throw InvalidInput("box size " + std::to_string(size) + " gives cell index " + std::to_string(cell[a]) +
-                           " on axis " + std::to_string(a) + ": a point lies below the origin or the boxes are too small");
+                           " on axis " + std::to_string(a) +
+                           ": a point lies below the origin or the boxes are too small");
       k = (k << bits) | static_cast<std::uint64_t>(cell[a]);
     }
     return k;
@@ -301,12 +310,14 @@ struct CellGrid {
 
 void check_box_input(const double* points, std::size_t n, int dim, const double* origin, const double* sizes,
                      std::size_t n_sizes) {
-  if (dim != 2 && dim != 3) throw InvalidInput("box counting needs 2-D or 3-D points, got dimension " + std::to_string(dim));
+  if (dim != 2 && dim != 3)
+    throw InvalidInput("box counting needs 2-D or 3-D points, got dimension " + std::to_string(dim));
   check_finite(points, n * dim, "box-counting point coordinate");
   check_finite(origin, dim, "box-counting origin");
   for (std::size_t s = 0; s < n_sizes; ++s)
     if (!(sizes[s] > 0) || !std::isfinite(sizes[s]))
-      throw InvalidInput("box size " + std::to_string(s) + " must be positive and finite, got " + std::to_string(sizes[s]));
+      throw InvalidInput("box size " + std::to_string(s) + " must be positive and finite, got " +
+                         std::to_string(sizes[s]));
 }
 
 std::int64_t count_unique(std::vector<std::uint64_t>& keys) {
@@ -315,10 +326,13 @@ std::int64_t count_unique(std::vector<std::uint64_t>& keys) {
 }
 
 template <class CountOne>
-std::vector<std::int64_t> per_size(int dim, const double* origin, const double* sizes, std::size_t n_sizes, CountOne fn) {
+std::vector<std::int64_t> per_size(int dim, const double* origin, const double* sizes, std::size_t n_sizes,
+                                   CountOne fn) {
   std::vector<std::int64_t> counts(n_sizes);
   const std::int64_t limit = std::int64_t(1) << (dim == 2 ? 31 : 21);
-  tbb::parallel_for(std::size_t(0), n_sizes, [&](std::size_t s) { counts[s] = fn(CellGrid{dim, origin, sizes[s], limit}); });
+  tbb::parallel_for(std::size_t(0), n_sizes, [&](std::size_t s) {
+    counts[s] = fn(CellGrid{dim, origin, sizes[s], limit});
+  });
   return counts;
 }
 
@@ -331,7 +345,8 @@ std::vector<std::int64_t> box_count_points(const double* points, std::size_t n, 
     std::vector<std::uint64_t> keys(n);
     std::int64_t cell[3];
     for (std::size_t i = 0; i < n; ++i) {
-      for (int a = 0; a < dim; ++a) cell[a] = static_cast<std::int64_t>(std::floor((points[i * dim + a] - origin[a]) / grid.size));
+      for (int a = 0; a < dim; ++a)
+        cell[a] = static_cast<std::int64_t>(std::floor((points[i * dim + a] - origin[a]) / grid.size));
       keys[i] = grid.key(cell);
     }
     return count_unique(keys);
@@ -346,7 +361,8 @@ std::vector<std::int64_t> box_count_polyline(const double* points, std::size_t n
     std::vector<std::uint64_t> keys;
     std::int64_t cell[3];
     if (n == 1) {
-      for (int a = 0; a < dim; ++a) cell[a] = static_cast<std::int64_t>(std::floor((points[a] - origin[a]) / grid.size));
+      for (int a = 0; a < dim; ++a)
+        cell[a] = static_cast<std::int64_t>(std::floor((points[a] - origin[a]) / grid.size));
       keys.push_back(grid.key(cell));
     }
     for (std::size_t s = 0; s < n_segments; ++s) {
@@ -367,9 +383,14 @@ std::vector<std::int64_t> box_count_polyline(const double* points, std::size_t n
       int step[3];
       for (int a = 0; a < dim; ++a) {
         step[a] = ub[a] > ua[a] ? 1 : -1;
-        if (ub[a] > ua[a]) next_line[a] = static_cast<std::int64_t>(std::floor(ua[a])) + 1, last_line[a] = static_cast<std::int64_t>(std::ceil(ub[a])) - 1;
-        else if (ub[a] < ua[a]) next_line[a] = static_cast<std::int64_t>(std::ceil(ua[a])) - 1, last_line[a] = static_cast<std::int64_t>(std::floor(ub[a])) + 1;
-        else next_line[a] = 0, last_line[a] = 0, step[a] = 0;
+        if (ub[a] > ua[a])
+          next_line[a] = static_cast<std::int64_t>(std::floor(ua[a])) + 1,
+          last_line[a] = static_cast<std::int64_t>(std::ceil(ub[a])) - 1;
+        else if (ub[a] < ua[a])
+          next_line[a] = static_cast<std::int64_t>(std::ceil(ua[a])) - 1,
+          last_line[a] = static_cast<std::int64_t>(std::floor(ub[a])) + 1;
+        else
+          next_line[a] = 0, last_line[a] = 0, step[a] = 0;
       }
       auto crossing = [&](int a) {
         if (step[a] == 0 || (step[a] > 0 ? next_line[a] > last_line[a] : next_line[a] < last_line[a])) return 2.0;
@@ -428,9 +449,9 @@ inline double keyed_uniform(std::uint64_t key, std::uint64_t index) {
 
 }  // namespace
 
-TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles, std::size_t n_triangles,
-                             int depth, double height, double roughness, double position, std::uint64_t seed,
-                             double max_bytes) {
+TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles,
+                             std::size_t n_triangles, int depth, double height, double roughness, double position,
+                             std::uint64_t seed, double max_bytes) {
   check_depth(depth);
   check_finite(points, 3 * n_points, "pyramid input point");
   if (!std::isfinite(height) || !std::isfinite(roughness) || !std::isfinite(position))
@@ -438,8 +459,10 @@ TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const I
   check_triangles(triangles, n_triangles, n_points);
   const double final_faces = static_cast<double>(n_triangles) * std::pow(3.0, depth);
   check_size(final_faces * (3 * sizeof(Index) + 0.5 * 24) * 1.5 + 24.0 * n_points, max_bytes, "the pyramid fractal");
-  if (static_cast<double>(n_points) + final_faces > 2147483647.0) throw InvalidInput("the pyramid fractal exceeds 2^31 vertices");
-  TriangleMesh mesh{std::vector<double>(points, points + 3 * n_points), std::vector<Index>(triangles, triangles + 3 * n_triangles)};
+  if (static_cast<double>(n_points) + final_faces > 2147483647.0)
+    throw InvalidInput("the pyramid fractal exceeds 2^31 vertices");
+  TriangleMesh mesh{std::vector<double>(points, points + 3 * n_points),
+                    std::vector<Index>(triangles, triangles + 3 * n_triangles)};
   const double size_scale = std::sqrt(2.0 / 3.0);
   std::uint64_t counter_base = 0;
   for (int level = 0; level < depth; ++level) {
@@ -452,7 +475,8 @@ TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const I
       const double* p[3] = {&mesh.points[3 * t[0]], &mesh.points[3 * t[1]], &mesh.points[3 * t[2]]};
       const std::uint64_t counter = 4 * (counter_base + f);
       double w[3], w_sum = 0;
-      for (int k = 0; k < 3; ++k) w_sum += (w[k] = position == 0 ? 1.0 : std::exp(position * keyed_gaussian(key, counter + k)));
+      for (int k = 0; k < 3; ++k)
+        w_sum += (w[k] = position == 0 ? 1.0 : std::exp(position * keyed_gaussian(key, counter + k)));
       const double u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
       const double v[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
       const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
@@ -461,7 +485,8 @@ TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const I
       for (int e = 0; e < 3; ++e) {
         const double* a = p[e];
         const double* b = p[(e + 1) % 3];
-        edge_mean += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        edge_mean +=
+            std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
       }
       const double g = roughness == 0 ? 0.0 : keyed_gaussian(key, counter + 3);
       const double rise = size_scale * edge_mean / 3 * (height + roughness * g);
@@ -478,8 +503,8 @@ TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const I
   return mesh;
 }
 
-std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k, int depth,
-                               double max_bytes) {
+std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k,
+                               int depth, double max_bytes) {
   check_depth(depth);
   check_affine_maps(maps, k, dim);
   check_finite(points, n * dim, "IFS start point");
@@ -507,7 +532,8 @@ std::vector<double> chaos_game(const double* maps, std::size_t k, int dim, const
   double total = 0;
   for (std::size_t j = 0; j < k; ++j) {
     if (!(probabilities[j] >= 0) || !std::isfinite(probabilities[j]))
-      throw InvalidInput("probability " + std::to_string(j) + " must be finite and >= 0, got " + std::to_string(probabilities[j]));
+      throw InvalidInput("probability " + std::to_string(j) + " must be finite and >= 0, got " +
+                         std::to_string(probabilities[j]));
     cumulative[j] = (total += probabilities[j]);
   }
   if (!(total > 0)) throw InvalidInput("the map probabilities sum to zero");
@@ -518,7 +544,8 @@ std::vector<double> chaos_game(const double* maps, std::size_t k, int dim, const
   std::copy(start, start + dim, x);
   for (std::size_t i = 0; i < skip + n_points; ++i) {
     const double u = keyed_uniform(key, i) * total;
-    const std::size_t j = std::min<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(), k - 1);
+    const std::size_t j =
+        std::min<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(), k - 1);
     apply_affine(maps + j * per, dim, x, y);
     std::copy(y, y + dim, x);
     if (i >= skip) std::copy(x, x + dim, out.begin() + (i - skip) * dim);
@@ -534,7 +561,8 @@ std::vector<double> generator_curve(const double* initiator, std::size_t n_init,
   if (n_init < 2) throw InvalidInput("an initiator needs at least 2 points, got " + std::to_string(n_init));
   if (n_gen < 2) throw InvalidInput("a generator needs at least 2 points, got " + std::to_string(n_gen));
   const auto off = [](double a, double b) { return std::abs(a - b) > 1e-12; };
-  if (off(generator[0], 0) || off(generator[1], 0) || off(generator[2 * n_gen - 2], 1) || off(generator[2 * n_gen - 1], 0))
+  if (off(generator[0], 0) || off(generator[1], 0) || off(generator[2 * n_gen - 2], 1) ||
+      off(generator[2 * n_gen - 1], 0))
     throw InvalidInput("a generator must run from (0, 0) to (1, 0)");
   const std::size_t segments = closed ? n_init : n_init - 1, pieces = n_gen - 1;
   check_size(16.0 * (static_cast<double>(segments) * std::pow(static_cast<double>(pieces), depth) + 1) * 1.5, max_bytes,

@@ -52,7 +52,9 @@ void Progress::advance(double f) {
 
 const ProgressContext& progress_context() { return t_context; }
 
-ProgressContext exchange_progress_context(ProgressContext context) { return std::exchange(t_context, std::move(context)); }
+ProgressContext exchange_progress_context(ProgressContext context) {
+  return std::exchange(t_context, std::move(context));
+}
 
 ProgressScope::ProgressScope()
     : progress_(std::make_shared<Progress>()), previous_(exchange_progress_context({progress_, 0.0, 1.0})) {}

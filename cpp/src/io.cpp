@@ -238,7 +238,6 @@ void check_result(const MeshData& m, const std::string& path) {
 
 }  // namespace
 
-
 std::string mesh_format_from_path(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');
   const std::size_t dot = path.find_last_of('.');
@@ -248,8 +247,7 @@ std::string mesh_format_from_path(const std::string& path) {
   return "";
 }
 
-MeshData parse_mesh(const char* data, std::size_t size, const std::string& format, const std::string& name,
-                    bool weld) {
+MeshData parse_mesh(const char* data, std::size_t size, const std::string& format, const std::string& name, bool weld) {
   const std::string fmt = checked_format(format, name);
   if (size == 0) throw FormatError(name, -1, 0, "empty file");
   MeshData m;
@@ -378,8 +376,7 @@ void validate_mesh_data(const MeshData& m) {
   const auto& off = m.faces.offsets;
   if (off.empty() || off[0] != 0) throw InvalidInput("face offsets must start with 0");
   for (std::size_t f = 0; f + 1 < off.size(); ++f)
-    if (off[f + 1] < off[f])
-      throw InvalidInput("face offsets must not decrease (face " + std::to_string(f) + ")");
+    if (off[f + 1] < off[f]) throw InvalidInput("face offsets must not decrease (face " + std::to_string(f) + ")");
   if (static_cast<std::size_t>(off.back()) != m.faces.indices.size())
     throw InvalidInput("the last face offset is " + std::to_string(off.back()) + " but there are " +
                        std::to_string(m.faces.indices.size()) + " face indices");

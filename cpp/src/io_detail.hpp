@@ -23,11 +23,11 @@ constexpr i64 kMaxIndex = std::numeric_limits<Index>::max();
 // Printable rendering of file bytes for messages: non-ASCII and control bytes as \xNN, cut at
 // max_len characters. Messages must stay ASCII: they become Python strings.
 std::string escape(std::string_view s, std::size_t max_len = 40);
-std::string quoted(std::string_view s);                  // 'escaped'
+std::string quoted(std::string_view s);  // 'escaped'
 std::string count_of(i64 n, const std::string& singular, const std::string& plural);
-std::string format_double(double v);                     // shortest round-trip form
+std::string format_double(double v);  // shortest round-trip form
 std::string lower(std::string_view s);
-bool iequals(std::string_view a, std::string_view b);   // ASCII case-insensitive
+bool iequals(std::string_view a, std::string_view b);  // ASCII case-insensitive
 
 // Whole-token number parsing (a leading '+' is accepted). to_double accepts nan/inf (callers
 // check finiteness) and maps values beyond double's range to +-inf or to 0.
@@ -44,8 +44,8 @@ char detect_eol(const char* b, const char* e);
 struct Line {
   const char* b = nullptr;
   const char* e = nullptr;
-  i64 number = 0;   // 1-based number of its (first) physical line
-  i64 offset = 0;   // byte offset of b in the file
+  i64 number = 0;       // 1-based number of its (first) physical line
+  i64 offset = 0;       // byte offset of b in the file
   bool joined = false;  // continuation lines joined in a scratch buffer
   i64 offset_of(const char* p) const { return joined ? offset : offset + (p - b); }
 };

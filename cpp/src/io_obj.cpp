@@ -92,13 +92,13 @@ class ObjReader {
     if (index >= static_cast<std::size_t>(kMaxIndex)) fail(ln, ln.b, "too many vertices (limit 2^31 - 1)");
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(v[k]))
-        fail(ln, toks[k].data(),
-             "vertex " + std::to_string(index) + " has a non-finite coordinate " + quoted(toks[k]));
+        fail(ln, toks[k].data(), "vertex " + std::to_string(index) + " has a non-finite coordinate " + quoted(toks[k]));
     m_.points.insert(m_.points.end(), v, v + 3);
     if (n == 6) {
       for (int k = 3; k < 6; ++k)
         if (!std::isfinite(v[k]))
-          fail(ln, toks[k].data(), "vertex " + std::to_string(index) + " has a non-finite colour value " + quoted(toks[k]));
+          fail(ln, toks[k].data(),
+               "vertex " + std::to_string(index) + " has a non-finite colour value " + quoted(toks[k]));
       if (n_color_lines_ == 0) colors_.assign(3 * index, 0.0);
       colors_.insert(colors_.end(), v + 3, v + 6);
       ++n_color_lines_;
@@ -147,18 +147,20 @@ class ObjReader {
   Index resolve(const Line& ln, std::string_view field, std::string_view corner, i64 count, const char* what) const {
     i64 i;
     if (!to_int(field, i))
-      fail(ln, field.data(), std::string("non-numeric ") + what + " index " + quoted(field) + " in face corner " +
-                                 quoted(corner));
+      fail(ln, field.data(),
+           std::string("non-numeric ") + what + " index " + quoted(field) + " in face corner " + quoted(corner));
     if (i > 0) {
       if (i > count)
-        fail(ln, field.data(), std::string("face refers to ") + what + " " + std::to_string(i) + " but only " +
-                                   std::to_string(count) + " are defined up to this line");
+        fail(ln, field.data(),
+             std::string("face refers to ") + what + " " + std::to_string(i) + " but only " + std::to_string(count) +
+                 " are defined up to this line");
       return static_cast<Index>(i - 1);
     }
     if (i < 0) {
       if (i < -count)
-        fail(ln, field.data(), std::string("face refers to relative ") + what + " " + std::to_string(i) +
-                                   " but only " + std::to_string(count) + " are defined up to this line");
+        fail(ln, field.data(),
+             std::string("face refers to relative ") + what + " " + std::to_string(i) + " but only " +
+                 std::to_string(count) + " are defined up to this line");
       return static_cast<Index>(count + i);
     }
     fail(ln, field.data(), std::string(what) + " index 0 is invalid (OBJ indices start at 1)");
@@ -194,12 +196,14 @@ class ObjReader {
       idx.push_back(resolve(ln, fv, t, nv, "vertex"));
       corner_t_.push_back(ft.empty() ? -1 : resolve(ln, ft, t, nt, "texture coordinate"));
       corner_n_.push_back(fn.empty() ? -1 : resolve(ln, fn, t, nn, "normal"));
-      if (idx.size() >= static_cast<std::size_t>(kMaxIndex)) fail(ln, t.data(), "too many face corners (limit 2^31 - 1)");
+      if (idx.size() >= static_cast<std::size_t>(kMaxIndex))
+        fail(ln, t.data(), "too many face corners (limit 2^31 - 1)");
     }
     const std::size_t k = idx.size() - start;
     if (k < 3)
-      fail(ln, kw.data(), "face " + std::to_string(m_.faces.n_rows()) + " has " + count_of(static_cast<i64>(k), "corner", "corners") +
-                              " (at least 3 needed)");
+      fail(ln, kw.data(),
+           "face " + std::to_string(m_.faces.n_rows()) + " has " + count_of(static_cast<i64>(k), "corner", "corners") +
+               " (at least 3 needed)");
     m_.faces.offsets.push_back(static_cast<Index>(idx.size()));
   }
 
@@ -226,9 +230,11 @@ class ObjReader {
     }
     if (!m_.normals.empty()) m_.corner_normals = std::move(corner_n_);
     if (n_nonfinite_vt_)
-      m_.warnings.push_back(count_of(n_nonfinite_vt_, "'vt' line has", "'vt' lines have") + " NaN or infinite values (kept)");
+      m_.warnings.push_back(count_of(n_nonfinite_vt_, "'vt' line has", "'vt' lines have") +
+                            " NaN or infinite values (kept)");
     if (n_nonfinite_vn_)
-      m_.warnings.push_back(count_of(n_nonfinite_vn_, "'vn' line has", "'vn' lines have") + " NaN or infinite values (kept)");
+      m_.warnings.push_back(count_of(n_nonfinite_vn_, "'vn' line has", "'vn' lines have") +
+                            " NaN or infinite values (kept)");
     for (const auto& [kw, count] : ignored_) {
       const char* what = describe_ignored(kw);
       m_.warnings.push_back("ignored " + count_of(count, std::string(what ? what : quoted(kw)) + " line",

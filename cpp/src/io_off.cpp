@@ -13,8 +13,7 @@ namespace {
 
 class OffReader {
  public:
-  OffReader(const std::string& path, const char* data, std::size_t size)
-      : path_(path), data_(data), size_(size) {}
+  OffReader(const std::string& path, const char* data, std::size_t size) : path_(path), data_(data), size_(size) {}
 
   MeshData run() {
     const char* begin = data_;
@@ -29,12 +28,12 @@ class OffReader {
     i64 trailing = 0;
     while (lines.next(ln)) ++trailing;
     if (n_extra_vertex_values_)
-      m_.warnings.push_back("ignored extra values on " + count_of(n_extra_vertex_values_, "vertex line", "vertex lines"));
+      m_.warnings.push_back("ignored extra values on " +
+                            count_of(n_extra_vertex_values_, "vertex line", "vertex lines"));
     if (n_nonfinite_normals_)
       m_.warnings.push_back(count_of(n_nonfinite_normals_, "vertex normal has", "vertex normals have") +
                             " NaN or infinite values (kept)");
-    if (n_face_colors_)
-      m_.warnings.push_back("ignored the colours of " + count_of(n_face_colors_, "face", "faces"));
+    if (n_face_colors_) m_.warnings.push_back("ignored the colours of " + count_of(n_face_colors_, "face", "faces"));
     if (trailing) m_.warnings.push_back("ignored " + count_of(trailing, "line", "lines") + " after the last face");
     return std::move(m_);
   }
@@ -65,30 +64,31 @@ class OffReader {
       counts.push_back(t);
     }
     if (counts.empty()) {
-      if (!lines.next(ln))
-        fail(ln, ln.e, "the OFF header has no vertex and face counts");
+      if (!lines.next(ln)) fail(ln, ln.e, "the OFF header has no vertex and face counts");
       Tokens tc(ln);
       while (tc.next(t)) counts.push_back(t);
     }
     counts_line_ = ln;
     if (counts.size() < 2)
-      fail(ln, ln.b, "the OFF counts line needs the vertex and face counts, got " + quoted(std::string_view(ln.b, ln.e - ln.b)));
+      fail(ln, ln.b,
+           "the OFF counts line needs the vertex and face counts, got " + quoted(std::string_view(ln.b, ln.e - ln.b)));
     for (int k = 0; k < 2; ++k) {
       i64 c;
       if (!to_int(counts[k], c))
         fail(ln, counts[k].data(), std::string("bad ") + (k ? "face" : "vertex") + " count " + quoted(counts[k]));
-      if (c < 0) fail(ln, counts[k].data(), std::string("negative ") + (k ? "face" : "vertex") + " count " + quoted(counts[k]));
+      if (c < 0)
+        fail(ln, counts[k].data(), std::string("negative ") + (k ? "face" : "vertex") + " count " + quoted(counts[k]));
       if (c > kMaxIndex)
-        fail(ln, counts[k].data(), std::string(k ? "face" : "vertex") + " count " + quoted(counts[k]) +
-                                       " exceeds the limit of 2^31 - 1");
+        fail(ln, counts[k].data(),
+             std::string(k ? "face" : "vertex") + " count " + quoted(counts[k]) + " exceeds the limit of 2^31 - 1");
       (k ? nf_ : nv_) = c;
     }
   }
 
   [[noreturn]] void ran_out(const char* what, const char* plural, i64 declared, i64 found) const {
     throw FormatError(path_, counts_line_.number, counts_line_.offset,
-                      "the header declares " + count_of(declared, what, plural) +
-                          " but the file holds only " + std::to_string(found));
+                      "the header declares " + count_of(declared, what, plural) + " but the file holds only " +
+                          std::to_string(found));
   }
 
   void vertices(LineReader& lines) {
@@ -109,7 +109,8 @@ class OffReader {
       // Values are checked as they are read, while their line is at hand.
       auto take = [&](std::string_view tok) {
         double x;
-        if (!to_double(tok, x)) fail(ln, tok.data(), "non-numeric token " + quoted(tok) + " in vertex " + std::to_string(i));
+        if (!to_double(tok, x))
+          fail(ln, tok.data(), "non-numeric token " + quoted(tok) + " in vertex " + std::to_string(i));
         if (n < 3 && !std::isfinite(x))
           fail(ln, tok.data(), "vertex " + std::to_string(i) + " has a non-finite coordinate " + quoted(tok));
         if (has_c_ && n >= ncols && !std::isfinite(x))
@@ -120,8 +121,9 @@ class OffReader {
       while (tk.next(t)) take(t);
       while (n < ncols) {  // the coordinates continue on the next line
         if (!lines.next(ln))
-          fail(first, first.b, "vertex " + std::to_string(i) + " needs at least " + std::to_string(ncols) +
-                                   " numbers (" + (has_n_ ? "x y z nx ny nz" : "x y z") + "), got " + std::to_string(n));
+          fail(first, first.b,
+               "vertex " + std::to_string(i) + " needs at least " + std::to_string(ncols) + " numbers (" +
+                   (has_n_ ? "x y z nx ny nz" : "x y z") + "), got " + std::to_string(n));
         tk = Tokens(ln);
         while (tk.next(t)) take(t);
       }
@@ -133,8 +135,9 @@ class OffReader {
       const int extra = n - ncols;
       if (has_c_) {
         if (extra != 3 && extra != 4)
-          fail(ln, ln.b, "vertex " + std::to_string(i) + " needs 3 or 4 colour values (r g b [a]) after its " +
-                             std::to_string(ncols) + " coordinates, got " + std::to_string(extra));
+          fail(ln, ln.b,
+               "vertex " + std::to_string(i) + " needs 3 or 4 colour values (r g b [a]) after its " +
+                   std::to_string(ncols) + " coordinates, got " + std::to_string(extra));
         colors.insert(colors.end(), v + ncols, v + ncols + 3);
         colors.push_back(extra == 4 ? v[ncols + 3] : 0.0);
         has_alpha.push_back(extra == 4);
@@ -182,24 +185,28 @@ class OffReader {
       tk.next(t);
       const char* count_at = t.data();
       i64 k;
-      if (!to_int(t, k)) fail(ln, t.data(), "bad corner count " + quoted(t) + " at the start of face " + std::to_string(f));
+      if (!to_int(t, k))
+        fail(ln, t.data(), "bad corner count " + quoted(t) + " at the start of face " + std::to_string(f));
       if (k < 3)
-        fail(ln, t.data(), "face " + std::to_string(f) + " has " + count_of(k, "corner", "corners") + " (at least 3 needed)");
+        fail(ln, t.data(),
+             "face " + std::to_string(f) + " has " + count_of(k, "corner", "corners") + " (at least 3 needed)");
       for (i64 c = 0; c < k; ++c) {
         while (!tk.next(t)) {
           if (!lines.next(ln))
-            fail(first, count_at, "face " + std::to_string(f) + " declares " + std::to_string(k) +
-                                      " corners but lists only " + count_of(c, "vertex index", "vertex indices") +
-                                      " before the end of the file");
+            fail(first, count_at,
+                 "face " + std::to_string(f) + " declares " + std::to_string(k) + " corners but lists only " +
+                     count_of(c, "vertex index", "vertex indices") + " before the end of the file");
           tk = Tokens(ln);
         }
         i64 v;
         if (!to_int(t, v))
           fail(ln, t.data(), "non-integer vertex index " + quoted(t) + " in face " + std::to_string(f));
         if (v < 0 || v >= nv_)
-          fail(ln, t.data(), "face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
-                                 " but there are only " + std::to_string(nv_) + " vertices");
-        if (idx.size() >= static_cast<std::size_t>(kMaxIndex)) fail(ln, t.data(), "too many face corners (limit 2^31 - 1)");
+          fail(ln, t.data(),
+               "face " + std::to_string(f) + " refers to vertex " + std::to_string(v) + " but there are only " +
+                   std::to_string(nv_) + " vertices");
+        if (idx.size() >= static_cast<std::size_t>(kMaxIndex))
+          fail(ln, t.data(), "too many face corners (limit 2^31 - 1)");
         idx.push_back(static_cast<Index>(v));
       }
       if (!tk.empty()) ++n_face_colors_;

@@ -12,10 +12,10 @@ enum class PT : std::uint8_t { I8, U8, I16, U16, I32, U32, I64, U64, F32, F64 };
 
 bool parse_type(std::string_view s, PT& t) {
   static const std::pair<const char*, PT> names[] = {
-      {"char", PT::I8},    {"int8", PT::I8},     {"uchar", PT::U8},   {"uint8", PT::U8},     {"short", PT::I16},
-      {"int16", PT::I16},  {"ushort", PT::U16},  {"uint16", PT::U16}, {"int", PT::I32},      {"int32", PT::I32},
-      {"uint", PT::U32},   {"uint32", PT::U32},  {"float", PT::F32},  {"float32", PT::F32},  {"double", PT::F64},
-      {"float64", PT::F64}, {"int64", PT::I64},  {"uint64", PT::U64}, {"long", PT::I64},     {"ulong", PT::U64}};
+      {"char", PT::I8},     {"int8", PT::I8},    {"uchar", PT::U8},   {"uint8", PT::U8},    {"short", PT::I16},
+      {"int16", PT::I16},   {"ushort", PT::U16}, {"uint16", PT::U16}, {"int", PT::I32},     {"int32", PT::I32},
+      {"uint", PT::U32},    {"uint32", PT::U32}, {"float", PT::F32},  {"float32", PT::F32}, {"double", PT::F64},
+      {"float64", PT::F64}, {"int64", PT::I64},  {"uint64", PT::U64}, {"long", PT::I64},    {"ulong", PT::U64}};
   for (const auto& [name, type] : names)
     if (s == name) {
       t = type;
@@ -26,9 +26,13 @@ bool parse_type(std::string_view s, PT& t) {
 
 std::size_t type_size(PT t) {
   switch (t) {
-    case PT::I8: case PT::U8: return 1;
-    case PT::I16: case PT::U16: return 2;
-    case PT::I32: case PT::U32: case PT::F32: return 4;
+    case PT::I8:
+    case PT::U8: return 1;
+    case PT::I16:
+    case PT::U16: return 2;
+    case PT::I32:
+    case PT::U32:
+    case PT::F32: return 4;
     default: return 8;
   }
 }
@@ -91,9 +95,9 @@ struct Element {
   i64 count = 0;
   std::vector<Property> props;
   i64 line = 0, offset = 0;  // of its header line
-  int kind = 0;               // 1 vertex, 2 face, 0 other
-  std::size_t fixed = 0;      // row size if every property is scalar
-  std::size_t min_row = 0;    // scalar sizes + list count sizes
+  int kind = 0;              // 1 vertex, 2 face, 0 other
+  std::size_t fixed = 0;     // row size if every property is scalar
+  std::size_t min_row = 0;   // scalar sizes + list count sizes
   bool all_scalar = true;
 };
 
@@ -137,8 +141,9 @@ class PlyReader {
       std::string_view kw;
       if (lineno == 1) {
         if (!tk.next(kw) || kw != "ply" || !tk.empty())
-          fail_at(1, 0, "not a PLY file: the first line is " + quoted(std::string_view(ln.b, static_cast<std::size_t>(ln.e - ln.b))) +
-                            ", not 'ply'");
+          fail_at(1, 0,
+                  "not a PLY file: the first line is " +
+                      quoted(std::string_view(ln.b, static_cast<std::size_t>(ln.e - ln.b))) + ", not 'ply'");
         p = next;
         continue;
       }
@@ -158,7 +163,8 @@ class PlyReader {
         else if (a == "binary_big_endian")
           format_ = Format::Big;
         else
-          fail(a.data(), "unknown PLY format " + quoted(a) + " (expected ascii, binary_little_endian or binary_big_endian)");
+          fail(a.data(),
+               "unknown PLY format " + quoted(a) + " (expected ascii, binary_little_endian or binary_big_endian)");
         if (tk.next(b) && b != "1.0") warn_once("PLY version " + quoted(b) + " is not 1.0; read as 1.0");
         have_format = true;
       } else if (kw == "element") {
@@ -317,7 +323,8 @@ class PlyReader {
 
   void face_size(i64 face, i64 k, i64 line, i64 offset) {
     if (k < 3)
-      fail_at(line, offset, "face " + std::to_string(face) + " has " + count_of(k, "corner", "corners") + " (at least 3 needed)");
+      fail_at(line, offset,
+              "face " + std::to_string(face) + " has " + count_of(k, "corner", "corners") + " (at least 3 needed)");
     if (static_cast<i64>(m_.faces.indices.size()) + k > kMaxIndex)
       fail_at(line, offset, "too many face corners (limit 2^31 - 1)");
   }
@@ -371,18 +378,37 @@ class PlyReader {
     if (i != PT::I32 && i != PT::U32) return false;
     const bool u = i == PT::U32;
     switch (c) {
-      case PT::U8: u ? faces_fast<std::uint8_t, std::uint32_t>(e, base, pos, swap) : faces_fast<std::uint8_t, std::int32_t>(e, base, pos, swap); return true;
-      case PT::I8: u ? faces_fast<std::int8_t, std::uint32_t>(e, base, pos, swap) : faces_fast<std::int8_t, std::int32_t>(e, base, pos, swap); return true;
-      case PT::U16: u ? faces_fast<std::uint16_t, std::uint32_t>(e, base, pos, swap) : faces_fast<std::uint16_t, std::int32_t>(e, base, pos, swap); return true;
-      case PT::I32: u ? faces_fast<std::int32_t, std::uint32_t>(e, base, pos, swap) : faces_fast<std::int32_t, std::int32_t>(e, base, pos, swap); return true;
-      case PT::U32: u ? faces_fast<std::uint32_t, std::uint32_t>(e, base, pos, swap) : faces_fast<std::uint32_t, std::int32_t>(e, base, pos, swap); return true;
+      case PT::U8:
+        u ? faces_fast<std::uint8_t, std::uint32_t>(e, base, pos, swap)
+          : faces_fast<std::uint8_t, std::int32_t>(e, base, pos, swap);
+        return true;
+      case PT::I8:
+        u ? faces_fast<std::int8_t, std::uint32_t>(e, base, pos, swap)
+          : faces_fast<std::int8_t, std::int32_t>(e, base, pos, swap);
+        return true;
+      case PT::U16:
+        u ? faces_fast<std::uint16_t, std::uint32_t>(e, base, pos, swap)
+          : faces_fast<std::uint16_t, std::int32_t>(e, base, pos, swap);
+        return true;
+      case PT::I32:
+        u ? faces_fast<std::int32_t, std::uint32_t>(e, base, pos, swap)
+          : faces_fast<std::int32_t, std::int32_t>(e, base, pos, swap);
+        return true;
+      case PT::U32:
+        u ? faces_fast<std::uint32_t, std::uint32_t>(e, base, pos, swap)
+          : faces_fast<std::uint32_t, std::int32_t>(e, base, pos, swap);
+        return true;
       default: return false;
     }
   }
 
   // Vertex rows of fixed size: only the properties in use are read.
   void vertices_fixed(const Element& e, const unsigned char* base, std::size_t& pos, bool swap) {
-    struct Use { std::size_t offset; PT type; int role; };
+    struct Use {
+      std::size_t offset;
+      PT type;
+      int role;
+    };
     std::vector<Use> use;
     std::size_t o = 0;
     for (const Property& p : e.props) {
@@ -391,7 +417,8 @@ class PlyReader {
     }
     for (i64 row = 0; row < e.count; ++row, pos += e.fixed)
       for (const Use& u : use)
-        store_vertex(row, u.role, load_double(base + pos + u.offset, u.type, swap), -1, static_cast<i64>(pos + u.offset));
+        store_vertex(row, u.role, load_double(base + pos + u.offset, u.type, swap), -1,
+                     static_cast<i64>(pos + u.offset));
   }
 
   // ---------------------------------------------------------------- binary
@@ -463,8 +490,9 @@ class PlyReader {
             for (i64 c = 0; c < k; ++c) {
               i64 v;
               if (!load_int(base + pos, p.type, swap, v))
-                fail_at(-1, static_cast<i64>(pos), "face " + std::to_string(row) + " has a non-integer vertex index " +
-                                                       format_double(load_double(base + pos, p.type, swap)));
+                fail_at(-1, static_cast<i64>(pos),
+                        "face " + std::to_string(row) + " has a non-integer vertex index " +
+                            format_double(load_double(base + pos, p.type, swap)));
               face_corner(row, v, -1, static_cast<i64>(pos));
               pos += is;
             }
@@ -516,7 +544,8 @@ class PlyReader {
             double x;
             if (is_float(p.type)) {
               if (!to_double(t, x))
-                fail_at(ln.number, ln.offset_of(t.data()), "non-numeric token " + quoted(t) + " for property " + quoted(p.name));
+                fail_at(ln.number, ln.offset_of(t.data()),
+                        "non-numeric token " + quoted(t) + " for property " + quoted(p.name));
               if (p.type == PT::F32 && std::isfinite(x)) x = static_cast<double>(static_cast<float>(x));
             } else {
               i64 iv;
@@ -552,7 +581,8 @@ class PlyReader {
         if (!tk.empty()) ++extra_rows;
       }
     }
-    if (extra_rows) warn_once("ignored extra values at the end of " + count_of(extra_rows, "PLY data line", "PLY data lines"));
+    if (extra_rows)
+      warn_once("ignored extra values at the end of " + count_of(extra_rows, "PLY data line", "PLY data lines"));
     i64 trailing = 0;
     while (lines.next(ln)) ++trailing;
     if (trailing) warn_once("ignored " + count_of(trailing, "line", "lines") + " after the last PLY element");

@@ -40,10 +40,12 @@ MeshData read_binary(const std::string& path, const char* data, std::size_t size
                           " bytes, but the file has " + std::to_string(size) + " bytes (room for " +
                           std::to_string((size - 84) / 50) + " complete facets)");
   if (3 * n > static_cast<std::uint64_t>(kMaxIndex))
-    throw FormatError(path, -1, 80, "binary STL with " + std::to_string(n) + " facets exceeds the limit of 2^31 - 1 corners");
+    throw FormatError(path, -1, 80,
+                      "binary STL with " + std::to_string(n) + " facets exceeds the limit of 2^31 - 1 corners");
   MeshData m;
   if (need < size)
-    m.warnings.push_back("ignored " + count_of(static_cast<i64>(size - need), "byte", "bytes") + " after the last facet");
+    m.warnings.push_back("ignored " + count_of(static_cast<i64>(size - need), "byte", "bytes") +
+                         " after the last facet");
   m.points.resize(9 * n);
   for (std::uint64_t f = 0; f < n; ++f) {
     const unsigned char* rec = u + 84 + 50 * f + 12;  // skip the stored normal
@@ -115,11 +117,13 @@ MeshData read_ascii(const std::string& path, const char* data, std::size_t size)
       if (!in_loop) fail(ln, kw.data(), "'endloop' without 'outer loop'");
       in_loop = false;
     } else if (iequals(kw, "endfacet")) {
-      if (!in_facet || in_loop) fail(ln, kw.data(), in_loop ? "'endfacet' before 'endloop'" : "'endfacet' without 'facet'");
+      if (!in_facet || in_loop)
+        fail(ln, kw.data(), in_loop ? "'endfacet' before 'endloop'" : "'endfacet' without 'facet'");
       const std::size_t k = (m.points.size() - facet_start) / 3;
       if (k < 3)
-        fail(facet_line, facet_line.b, "facet " + std::to_string(m.n_faces()) + " has " +
-                                           count_of(static_cast<i64>(k), "vertex", "vertices") + " (at least 3 needed)");
+        fail(facet_line, facet_line.b,
+             "facet " + std::to_string(m.n_faces()) + " has " + count_of(static_cast<i64>(k), "vertex", "vertices") +
+                 " (at least 3 needed)");
       m.faces.offsets.push_back(static_cast<Index>(m.points.size() / 3));
       in_facet = false;
     } else if (iequals(kw, "solid") || iequals(kw, "endsolid")) {

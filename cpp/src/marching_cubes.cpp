@@ -164,8 +164,8 @@ IsoSurface merge_blocks(std::vector<Block>& blocks, double voxel_size, const std
     if (r == 0 || order[r].first != order[r - 1].first) {
       ++id;
       std::size_t raw = order[r].second;
-      const std::size_t b = std::size_t(std::upper_bound(vertex_start.begin(), vertex_start.end(), raw) -
-                                        vertex_start.begin()) - 1;
+      const std::size_t b =
+          std::size_t(std::upper_bound(vertex_start.begin(), vertex_start.end(), raw) - vertex_start.begin()) - 1;
       const double* p = &blocks[b].points[3 * (raw - vertex_start[b])];
       for (int a = 0; a < 3; ++a) out.points.push_back(origin[a] + voxel_size * p[a]);
     }
@@ -233,9 +233,8 @@ IsoSurface contour_blocks(const BlockSampler& sample, std::vector<std::array<std
         }
       const std::array<std::int64_t, 3> first{first_cell[0] + b[0] * kBlock, first_cell[1] + b[1] * kBlock,
                                               first_cell[2] + b[2] * kBlock};
-      mesh_block([&](std::int64_t i, std::int64_t j, std::int64_t k) {
-                   return value(int(i - first[0]), int(j - first[1]), int(k - first[2]));
-                 },
+      mesh_block([&](std::int64_t i, std::int64_t j,
+                     std::int64_t k) { return value(int(i - first[0]), int(j - first[1]), int(k - first[2])); },
                  [](std::int64_t, std::int64_t, std::int64_t) { return true; }, first, {kBlock, kBlock, kBlock},
                  isovalue, first_cell, key_dims, result.block);
     });
@@ -315,8 +314,8 @@ inline int cell_config(const std::uint64_t* r00, const std::uint64_t* r10, const
 
 // Numbers the crossed edges of corner layer i from `next` on, in the order (j, k, axis), writing
 // each id into map (3 per corner) and, when `points` is given, the vertex (world units).
-void number_layer(const BitField& f, const float* values, std::int64_t i, Index next, std::int32_t* map,
-                  double* points, float iso, double voxel_size, const std::array<double, 3>& origin) {
+void number_layer(const BitField& f, const float* values, std::int64_t i, Index next, std::int32_t* map, double* points,
+                  float iso, double voxel_size, const std::array<double, 3>& origin) {
   const std::size_t ny = std::size_t(f.ny), nz = std::size_t(f.nz);
   const float* a = values + std::size_t(i) * ny * nz;
   for (std::int64_t j = 0; j < f.ny; ++j)

@@ -5,17 +5,17 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <new>
-#include <sys/mman.h>
-#include <utility>
 #include <functional>
+#include <new>
 #include <numeric>
 #include <string>
+#include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
+#include <utility>
 
 #include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
@@ -161,17 +161,21 @@ struct ScratchAllocator {
     ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <class U>
-  bool operator==(const ScratchAllocator<U>&) const { return true; }
+  bool operator==(const ScratchAllocator<U>&) const {
+    return true;
+  }
   template <class U>
-  bool operator!=(const ScratchAllocator<U>&) const { return false; }
+  bool operator!=(const ScratchAllocator<U>&) const {
+    return false;
+  }
 };
 template <class T>
 using Scratch = std::vector<T, ScratchAllocator<T>>;
 
 }  // namespace
 
-HalfEdgeMesh::HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceListView faces,
-                           NonManifoldPolicy policy, BuildPath path, InputCheck check)
+HalfEdgeMesh::HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceListView faces, NonManifoldPolicy policy,
+                           BuildPath path, InputCheck check)
     : n_stored_vertices_(n_vertices) {
   if (check == InputCheck::Validate) validate_mesh({points, n_vertices, faces});
   faces_.offsets.assign(faces.offsets, faces.offsets + faces.n_faces + 1);
@@ -226,11 +230,13 @@ HalfEdgeMesh::HalfEdgeMesh(const double* points, std::size_t n_vertices, FaceLis
     }
     std::sort(involved.begin(), involved.end());
     involved.erase(std::unique(involved.begin(), involved.end()), involved.end());
-    throw NonManifoldError("the mesh is not a manifold the half-edge structure can hold: " +
-                               std::to_string(split_.cut_edges.size() / 2) + " edges not shared by exactly two "
-                               "oppositely wound faces, " + std::to_string(split_.source_vertex.size()) +
-                               " vertex copies needed; faces involved: " + list_faces(involved),
-                           involved);
+    throw NonManifoldError(
+        "the mesh is not a manifold the half-edge structure can hold: " + std::to_string(split_.cut_edges.size() / 2) +
+            " edges not shared by exactly two "
+            "oppositely wound faces, " +
+            std::to_string(split_.source_vertex.size()) +
+            " vertex copies needed; faces involved: " + list_faces(involved),
+        involved);
   }
   build_connectivity(points, faces, corner_vertex, *incidence);
   faces_.indices = std::move(corner_vertex);
@@ -361,7 +367,8 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   const auto opposite_corner = [&](Index c) { return halfedge_corner[corner_halfedge[c] ^ 1]; };
   // A corner's face by binary search, O(log F): needed only at the boundary.
   const auto face_of = [&](Index c) {
-    return static_cast<std::size_t>(std::upper_bound(faces.offsets, faces.offsets + n_faces + 1, c) - faces.offsets - 1);
+    return static_cast<std::size_t>(std::upper_bound(faces.offsets, faces.offsets + n_faces + 1, c) - faces.offsets -
+                                    1);
   };
 
   // Walk each vertex's fan from one of its corners, one way across incoming edges until back at
@@ -379,7 +386,8 @@ bool HalfEdgeMesh::build_manifold(const double* points, FaceListView faces) {
   });
   report_progress(0.7);
   std::vector<Index> outgoing(n_vertices, -1);
-  const std::size_t visited = tbb::parallel_reduce(Range(0, n_vertices), std::size_t{0},
+  const std::size_t visited = tbb::parallel_reduce(
+      Range(0, n_vertices), std::size_t{0},
       [&](const Range& range, std::size_t seen) {
         for (std::size_t v = range.begin(); v != range.end(); ++v) {
           const Index start = some_corner[v].load(std::memory_order_relaxed);

@@ -50,8 +50,10 @@ std::vector<Interval> intervals(CellsView cells, int depth) {
   tbb::parallel_sort(out.begin(), out.end(), [](const Interval& a, const Interval& b) { return a.begin < b.begin; });
   std::size_t m = 0;
   for (const Interval& iv : out) {
-    if (m && iv.begin <= out[m - 1].end) out[m - 1].end = std::max(out[m - 1].end, iv.end);
-    else out[m++] = iv;
+    if (m && iv.begin <= out[m - 1].end)
+      out[m - 1].end = std::max(out[m - 1].end, iv.end);
+    else
+      out[m++] = iv;
   }
   out.resize(m);
   return out;
@@ -88,8 +90,10 @@ Cells to_cells(const std::vector<Interval>& list, int depth) {
 // Appends [begin, end) to a sorted list, joining it to the last interval when they touch.
 void append(std::vector<Interval>& out, std::uint64_t begin, std::uint64_t end) {
   if (begin >= end) return;
-  if (!out.empty() && begin <= out.back().end) out.back().end = std::max(out.back().end, end);
-  else out.push_back({begin, end});
+  if (!out.empty() && begin <= out.back().end)
+    out.back().end = std::max(out.back().end, end);
+  else
+    out.push_back({begin, end});
 }
 
 // finest cell code of a point in the cube, or false outside it.
@@ -145,8 +149,10 @@ Cells intersect(CellsView a, CellsView b, int depth) {
   std::size_t i = 0, j = 0;
   while (i < x.size() && j < y.size()) {
     append(out, std::max(x[i].begin, y[j].begin), std::min(x[i].end, y[j].end));
-    if (x[i].end < y[j].end) ++i;
-    else ++j;
+    if (x[i].end < y[j].end)
+      ++i;
+    else
+      ++j;
   }
   return to_cells(out, depth);
 }
@@ -184,9 +190,8 @@ Cells from_points(const double* points, std::size_t n, const double origin[3], d
   check_depth(depth);
   std::vector<std::uint64_t> codes(n);
   std::vector<std::uint8_t> inside(n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t r) {
-    inside[r] = finest_code(points + 3 * r, origin, size, depth, codes[r]);
-  });
+  tbb::parallel_for(std::size_t(0), n,
+                    [&](std::size_t r) { inside[r] = finest_code(points + 3 * r, origin, size, depth, codes[r]); });
   std::size_t m = 0;
   for (std::size_t r = 0; r < n; ++r)
     if (inside[r]) codes[m++] = codes[r];

@@ -132,7 +132,8 @@ std::vector<DecimatedLevel> run_decimater(TriMesh& mesh, Decimater& decimater, c
     decimater.module(hausdorff).set_binary(true);
   }
   if (!decimater.initialize()) throw InvalidInput("OpenMesh's decimater refused the mesh");
-  if (!targets.empty()) decimater.module(interrupt).set_progress(mesh.n_faces(), std::max<std::size_t>(targets.back(), 1));
+  if (!targets.empty())
+    decimater.module(interrupt).set_progress(mesh.n_faces(), std::max<std::size_t>(targets.back(), 1));
 
   std::vector<DecimatedLevel> levels;
   // Quadrics are vertex properties: they survive the garbage collections and carry on from

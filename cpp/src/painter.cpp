@@ -104,11 +104,11 @@ class DepthSort {
 
   // The five tests: may P be painted before Q (Q does not lie behind P anywhere)?
   bool p_before_q(const Poly& P, const Poly& Q) const {
-    if (P.xmax <= Q.xmin || Q.xmax <= P.xmin) return true;     // 1. x extents disjoint
-    if (P.ymax <= Q.ymin || Q.ymax <= P.ymin) return true;     // 2. y extents disjoint
-    if (all_on_side(P, plane(Q), -1.0)) return true;           // 3. P behind Q's plane
-    if (all_on_side(Q, plane(P), +1.0)) return true;           // 4. Q in front of P's plane
-    return projections_disjoint(P, Q);                         // 5. projections disjoint
+    if (P.xmax <= Q.xmin || Q.xmax <= P.xmin) return true;  // 1. x extents disjoint
+    if (P.ymax <= Q.ymin || Q.ymax <= P.ymin) return true;  // 2. y extents disjoint
+    if (all_on_side(P, plane(Q), -1.0)) return true;        // 3. P behind Q's plane
+    if (all_on_side(Q, plane(P), +1.0)) return true;        // 4. Q in front of P's plane
+    return projections_disjoint(P, Q);                      // 5. projections disjoint
   }
   // Tests 3 and 4 with the roles swapped (whether Q may go first).
   bool q_before_p(const Poly& P, const Poly& Q) const {

@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numeric>
 #include <nanoflann.hpp>
+#include <numeric>
 #include <queue>
 #include <unordered_map>
 
@@ -35,7 +35,9 @@ struct Cloud {
   std::size_t kdtree_get_point_count() const { return n; }
   double kdtree_get_pt(std::size_t i, std::size_t d) const { return xyz[3 * i + d]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
 
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::uint32_t>;
@@ -94,7 +96,9 @@ KnnGraph knn_graph(const KdTree& tree, std::size_t width) {
   g.d2.resize(tree.size() * width);
   parallel_rows(
       tree.size(),
-      [&](std::size_t i) { tree.knn_one(tree.points() + 3 * i, width, g.indices.data() + i * width, g.d2.data() + i * width); },
+      [&](std::size_t i) {
+        tree.knn_one(tree.points() + 3 * i, width, g.indices.data() + i * width, g.d2.data() + i * width);
+      },
       tree.leaf_order());
   return g;
 }
@@ -134,7 +138,8 @@ void for_each_neighbourhood(const KdTree& tree, std::size_t k, MakeScratch&& mak
 struct KdTree::Impl {
   Cloud cloud;
   Tree tree;
-  Impl(const double* xyz, std::size_t n) : cloud{xyz, n}, tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+  Impl(const double* xyz, std::size_t n)
+      : cloud{xyz, n}, tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
     tree.buildIndex();
   }
 };
@@ -215,10 +220,12 @@ std::vector<double> pca_normals(const KdTree& tree, std::size_t k, KnnGraph* kee
   check_k(k, n, "PCA normals");
   if (k < 3) throw InvalidInput("PCA normals need k >= 3 neighbours, got " + std::to_string(k));
   std::vector<double> normals(3 * n);
-  for_each_neighbourhood(tree, k, [] { return 0; },
-                         [&](std::size_t i, const Index*, const double*, const Eigen::Matrix3d& frame, int&) {
-                           Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = frame.col(0).normalized();
-                         }, keep);
+  for_each_neighbourhood(
+      tree, k, [] { return 0; },
+      [&](std::size_t i, const Index*, const double*, const Eigen::Matrix3d& frame, int&) {
+        Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = frame.col(0).normalized();
+      },
+      keep);
   return normals;
 }
 
@@ -239,40 +246,43 @@ std::vector<double> jet_normals(const KdTree& tree, std::size_t k, int degree, K
   auto make_fit = [&] {
     return Fit{Eigen::VectorXd(n_coeffs), Eigen::VectorXd(n_coeffs), Eigen::MatrixXd(n_coeffs, n_coeffs)};
   };
-  for_each_neighbourhood(tree, k, make_fit, [&](std::size_t i, const Index* idx, const double* d2,
-                                                const Eigen::Matrix3d& frame, Fit& fit) {
-      auto& [monomials, rhs, normal_matrix] = fit;
-      // Height field h(x, y) over the tangent plane through the point itself (frame columns 2
-      // and 1 span the plane, column 0 is the height axis), in units of the neighbourhood radius
-      // so that the normal equations stay well conditioned. Monomials x^a y^b ordered by total
-      // degree: 1, x, y, x^2, xy, y^2, ...
-      const Eigen::Vector3d origin = Eigen::Map<const Eigen::Vector3d>(xyz + 3 * i);
-      const double radius = std::sqrt(*std::max_element(d2, d2 + k));
-      const double inv = radius > 0 ? 1.0 / radius : 1.0;
-      normal_matrix.setZero();
-      rhs.setZero();
-      for (std::size_t j = 0; j < k; ++j) {
-        const Eigen::Vector3d local = frame.transpose() * (Eigen::Map<const Eigen::Vector3d>(xyz + 3 * idx[j]) - origin) * inv;
-        const double x = local[2], y = local[1];
-        Eigen::Index c = 0, previous_start = 0;
-        monomials[c++] = 1.0;
-        for (int total = 1; total <= degree; ++total) {
-          // Row `total` is row `total - 1` times x, then its last entry times y.
-          const Eigen::Index start = c;
-          for (Eigen::Index m = previous_start; m < start; ++m) monomials[c++] = monomials[m] * x;
-          monomials[c++] = monomials[start - 1] * y;
-          previous_start = start;
+  for_each_neighbourhood(
+      tree, k, make_fit,
+      [&](std::size_t i, const Index* idx, const double* d2, const Eigen::Matrix3d& frame, Fit& fit) {
+        auto& [monomials, rhs, normal_matrix] = fit;
+        // Height field h(x, y) over the tangent plane through the point itself (frame columns 2
+        // and 1 span the plane, column 0 is the height axis), in units of the neighbourhood radius
+        // so that the normal equations stay well conditioned. Monomials x^a y^b ordered by total
+        // degree: 1, x, y, x^2, xy, y^2, ...
+        const Eigen::Vector3d origin = Eigen::Map<const Eigen::Vector3d>(xyz + 3 * i);
+        const double radius = std::sqrt(*std::max_element(d2, d2 + k));
+        const double inv = radius > 0 ? 1.0 / radius : 1.0;
+        normal_matrix.setZero();
+        rhs.setZero();
+        for (std::size_t j = 0; j < k; ++j) {
+          const Eigen::Vector3d local =
+              frame.transpose() * (Eigen::Map<const Eigen::Vector3d>(xyz + 3 * idx[j]) - origin) * inv;
+          const double x = local[2], y = local[1];
+          Eigen::Index c = 0, previous_start = 0;
+          monomials[c++] = 1.0;
+          for (int total = 1; total <= degree; ++total) {
+            // Row `total` is row `total - 1` times x, then its last entry times y.
+            const Eigen::Index start = c;
+            for (Eigen::Index m = previous_start; m < start; ++m) monomials[c++] = monomials[m] * x;
+            monomials[c++] = monomials[start - 1] * y;
+            previous_start = start;
+          }
+          normal_matrix.selfadjointView<Eigen::Lower>().rankUpdate(monomials);
+          rhs.noalias() += local[0] * monomials;
         }
-        normal_matrix.selfadjointView<Eigen::Lower>().rankUpdate(monomials);
-        rhs.noalias() += local[0] * monomials;
-      }
-      // Coefficients 1 and 2 are dh/dx and dh/dy at the origin.
-      const Eigen::VectorXd coeffs = normal_matrix.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
-      // Degenerate neighbourhoods (collinear points) leave the fit undetermined: keep PCA's normal.
-      const Eigen::Vector3d local_normal =
-          coeffs.allFinite() ? Eigen::Vector3d(1.0, -coeffs[2], -coeffs[1]) : Eigen::Vector3d(1.0, 0.0, 0.0);
-      Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = (frame * local_normal).normalized();
-  }, keep);
+        // Coefficients 1 and 2 are dh/dx and dh/dy at the origin.
+        const Eigen::VectorXd coeffs = normal_matrix.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
+        // Degenerate neighbourhoods (collinear points) leave the fit undetermined: keep PCA's normal.
+        const Eigen::Vector3d local_normal =
+            coeffs.allFinite() ? Eigen::Vector3d(1.0, -coeffs[2], -coeffs[1]) : Eigen::Vector3d(1.0, 0.0, 0.0);
+        Eigen::Map<Eigen::Vector3d>(normals.data() + 3 * i) = (frame * local_normal).normalized();
+      },
+      keep);
   return normals;
 }
 
@@ -386,7 +396,6 @@ std::pair<double, double> volume_vote(const double* xyz, const double* normals, 
   }
   return sum;
 }
-
 
 // orient_normals_mst on the k-NN graph of its points (rows of k = min(k + 1, n) points, each
 // itself first), which it consumes.
@@ -521,7 +530,7 @@ std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn)
     const auto [volume, volume_weight] = volume_vote(xyz, normals, spacing.data(), members);
     double up = 0;
     for (Index i : members) up += normals[3 * static_cast<std::size_t>(i) + 2];
-    const bool inward = std::fabs(volume) > 0.2 * volume_weight ? volume < 0
+    const bool inward = std::fabs(volume) > 0.2 * volume_weight     ? volume < 0
                         : std::fabs(vote) > 0.2 * weight || up == 0 ? vote < 0
                                                                     : up < 0;
     if (inward)
@@ -536,10 +545,12 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
   const std::size_t n = tree.size();
   for (std::size_t i = 0; i < 3 * n; ++i)
     if (!std::isfinite(normals[i]))
-      throw InvalidInput("normal " + std::to_string(i / 3) + " has a non-finite value " + io_detail::format_double(normals[i]));
+      throw InvalidInput("normal " + std::to_string(i / 3) + " has a non-finite value " +
+                         io_detail::format_double(normals[i]));
   if (n == 1) {
     const bool flip = normals[2] < 0;
-    if (flip) for (int d = 0; d < 3; ++d) normals[d] = -normals[d];
+    if (flip)
+      for (int d = 0; d < 3; ++d) normals[d] = -normals[d];
     return flip ? 1 : 0;
   }
   return orient_on_graph(tree, normals, knn_graph(tree, std::min(k + 1, n)));  // +1: each point finds itself first
@@ -583,7 +594,8 @@ std::vector<Index> indices_where(const std::vector<char>& keep) {
 
 std::vector<Index> statistical_inliers(const KdTree& tree, std::size_t k, double std_ratio) {
   const std::size_t n = tree.size();
-  if (!std::isfinite(std_ratio)) throw InvalidInput("std_ratio must be finite, got " + io_detail::format_double(std_ratio));
+  if (!std::isfinite(std_ratio))
+    throw InvalidInput("std_ratio must be finite, got " + io_detail::format_double(std_ratio));
   check_k(k + 1, n, "statistical outlier removal (k other points)");
   const double* xyz = tree.points();
   std::vector<double> mean_distance(n);
@@ -683,7 +695,8 @@ std::vector<Index> sample_elimination(const double* xyz, std::size_t n, std::siz
   if (target > n)
     throw InvalidInput("sample elimination: target " + std::to_string(target) + " is more than the " +
                        std::to_string(n) + " candidates");
-  if (!(area > 0) || !std::isfinite(area)) throw InvalidInput("area must be finite and > 0, got " + io_detail::format_double(area));
+  if (!(area > 0) || !std::isfinite(area))
+    throw InvalidInput("area must be finite and > 0, got " + io_detail::format_double(area));
   const KdTree tree(xyz, n);
   const double r_max = std::sqrt(area / (2.0 * std::sqrt(3.0) * static_cast<double>(target)));
   const double reach = 2.0 * r_max;
@@ -736,18 +749,20 @@ XyzData read_xyz(const std::string& path) {
     int c = 0;
     while (tk.next(t)) {
       if (c == 6)
-        throw FormatError(path, ln.number, ln.offset_of(t.data()), "more than 6 values on an XYZ line (expected x y z [nx ny nz])");
+        throw FormatError(path, ln.number, ln.offset_of(t.data()),
+                          "more than 6 values on an XYZ line (expected x y z [nx ny nz])");
       if (!to_double(t, v[c]))
         throw FormatError(path, ln.number, ln.offset_of(t.data()), "non-numeric token " + quoted(t));
       if (c < 3 && !std::isfinite(v[c]))
-        throw FormatError(path, ln.number, ln.offset_of(t.data()),
-                          "point " + std::to_string(out.points.size() / 3) + " has a non-finite coordinate " + quoted(t));
+        throw FormatError(
+            path, ln.number, ln.offset_of(t.data()),
+            "point " + std::to_string(out.points.size() / 3) + " has a non-finite coordinate " + quoted(t));
       ++c;
     }
     if (columns == 0) {
       if (c != 3 && c != 6)
-        throw FormatError(path, ln.number, ln.offset, "an XYZ line holds 3 (x y z) or 6 (x y z nx ny nz) values, not " +
-                                                          std::to_string(c));
+        throw FormatError(path, ln.number, ln.offset,
+                          "an XYZ line holds 3 (x y z) or 6 (x y z nx ny nz) values, not " + std::to_string(c));
       columns = c;
     } else if (c != columns) {
       throw FormatError(path, ln.number, ln.offset,

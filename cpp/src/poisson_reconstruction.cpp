@@ -89,7 +89,10 @@ struct Level {
   std::vector<std::uint8_t> kind;  // per node slot
   std::vector<double> value;       // per node slot
   Level(int d, double side)
-      : depth(d), cells(std::int64_t(1) << d), h(side / double(std::int64_t(1) << d)), cell_map(cells),
+      : depth(d),
+        cells(std::int64_t(1) << d),
+        h(side / double(std::int64_t(1) << d)),
+        cell_map(cells),
         node_map(cells + 1) {}
 };
 
@@ -191,7 +194,9 @@ Sums sums(std::size_t n, F&& f) {
         }
         return acc;
       },
-      [](Sums a, const Sums& b) { return Sums{a[0] + b[0], a[1] + b[1]}; });
+      [](Sums a, const Sums& b) {
+        return Sums{a[0] + b[0], a[1] + b[1]};
+      });
 }
 
 // y = A x on the unknowns (x = 0 on the fixed nodes); returns x . y. O(unknowns + 64 sample cells).
@@ -376,7 +381,8 @@ void classify_nodes(std::vector<Level>& levels) {
       if (cell >= 0 && (n[0] & 7) && (n[1] & 7) && (n[2] & 7)) {
         // The 8 cells around an inner node of a brick lie in the cell brick of the same index.
         in_cube = 8;
-        for (int c = 0; c < 8; ++c) in_band += level.band[std::size_t(cell - (c & 1) * 64 - (c >> 1 & 1) * 8 - (c >> 2 & 1))];
+        for (int c = 0; c < 8; ++c)
+          in_band += level.band[std::size_t(cell - (c & 1) * 64 - (c >> 1 & 1) * 8 - (c >> 2 & 1))];
       } else {
         for (int c = 0; c < 8; ++c) {
           const std::int64_t i = n[0] - (c & 1), j = n[1] - (c >> 1 & 1), k = n[2] - (c >> 2 & 1);
@@ -467,7 +473,8 @@ System assemble(const Level& level, const Samples& samples, const ScreenedPoisso
     for (std::size_t c = 0; c < sys.cells.size(); ++c)
       for (int k = 0; k < 8; ++k)
         if (sys.cells[c].unknown[k] >= 0)
-          sys.incidence[std::size_t(fill[std::size_t(sys.cells[c].unknown[k])]++)] = std::int32_t(c * 8 + std::size_t(k));
+          sys.incidence[std::size_t(fill[std::size_t(sys.cells[c].unknown[k])]++)] =
+              std::int32_t(c * 8 + std::size_t(k));
   }
 
   // Screening of the current values, per (cell, corner).
@@ -558,7 +565,8 @@ void check_options(const ScreenedPoissonOptions& o) {
   if (o.depth < 1 || o.depth > 10)
     throw InvalidInput("screened Poisson: depth must be 1 to 10, got " + std::to_string(o.depth));
   if (!std::isfinite(o.screening) || o.screening < 0)
-    throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " + io_detail::format_double(o.screening));
+    throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " +
+                       io_detail::format_double(o.screening));
   if (!std::isfinite(o.scale) || o.scale < 1)
     throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + io_detail::format_double(o.scale));
   if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
@@ -570,8 +578,9 @@ void check_options(const ScreenedPoissonOptions& o) {
     throw InvalidInput("screened Poisson: noise_cells must be >= 0 (inf: never stop for noise), got " +
                        io_detail::format_double(o.noise_cells));
   if (o.full_depth < 0 || o.band_cells < 1 || o.band_cells > 16 || o.band_iterations < 0 || !(o.tolerance > 0))
-    throw InvalidInput("screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
-                       "tolerance > 0 are required");
+    throw InvalidInput(
+        "screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
+        "tolerance > 0 are required");
 }
 
 // Positions in finest cell units, unit normals, the density of each sample (tent-splatted counts
@@ -592,8 +601,7 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
       if (!std::isfinite(x))
         throw InvalidInput("screened Poisson: point " + std::to_string(i) + " has a non-finite coordinate " +
                            io_detail::format_double(x));
-      if (!std::isfinite(v))
-        throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(v)) throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is not finite");
       lo[a] = std::min(lo[a], x);
       hi[a] = std::max(hi[a], x);
       length2 += v * v;
@@ -612,8 +620,8 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     std::uint64_t code = 0;
     for (int a = 0; a < 3; ++a) {
-      const auto c = std::uint64_t(std::clamp<std::int64_t>(std::int64_t(std::floor((xyz[3 * i + a] - origin[a]) / h)), 0,
-                                                           cells - 1));
+      const auto c = std::uint64_t(
+          std::clamp<std::int64_t>(std::int64_t(std::floor((xyz[3 * i + a] - origin[a]) / h)), 0, cells - 1));
       code |= detail::spread_bits_by_3(c) << (2 - a);
     }
     order[i] = {code, std::uint32_t(i)};
@@ -805,9 +813,9 @@ Solution solve(const double* xyz, const double* normals, std::size_t n, const Sc
     clock.add(sol.system_seconds);
     std::size_t iterations = 0;
     ProgressStage solving(0.3, 1.0);  // after the set-up
-    const std::vector<double> delta = conjugate_gradients(
-        sys, d <= full ? std::size_t(20000) : std::size_t(options.band_iterations),
-        d == finest ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
+    const std::vector<double> delta =
+        conjugate_gradients(sys, d <= full ? std::size_t(20000) : std::size_t(options.band_iterations),
+                            d == finest ? std::min(options.tolerance, 1e-10) : options.tolerance, iterations);
     tbb::parallel_for(std::size_t(0), delta.size(),
                       [&](std::size_t u) { level.value[std::size_t(sys.unknown_slot[u])] += delta[u]; });
     sol.unknowns.push_back(sys.unknown_slot.size());
@@ -872,12 +880,14 @@ ScreenedPoissonResult screened_poisson(const double* xyz, const double* normals,
           kContourBlock;
   ScreenedPoissonResult result;
   const double h = sol.side / double(cells);
-  result.surface = contour_blocks(sample, std::move(seeds), {blocks, blocks, blocks}, {-1, -1, -1}, 0.0f, h, sol.origin);
+  result.surface =
+      contour_blocks(sample, std::move(seeds), {blocks, blocks, blocks}, {-1, -1, -1}, 0.0f, h, sol.origin);
   double contouring = 0;
   clock.add(contouring);
   if (result.surface.triangles.empty())
-    throw InvalidInput("screened Poisson: the implicit function has no level set near the points "
-                       "(check that the normals are oriented consistently)");
+    throw InvalidInput(
+        "screened Poisson: the implicit function has no level set near the points "
+        "(check that the normals are oriented consistently)");
   result.seconds = {{"density", sol.density_seconds},
                     {"system", sol.system_seconds},
                     {"solve", sol.solve_seconds},

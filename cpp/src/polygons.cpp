@@ -95,7 +95,8 @@ std::vector<Index> self_intersections(const double* xy, std::size_t n, std::size
   std::iota(order.begin(), order.end(), 0);
   auto lo_x = [&](Index e) { return std::min(xy[2 * e], xy[2 * ((e + 1) % n)]); };
   auto hi_x = [&](Index e) { return std::max(xy[2 * e], xy[2 * ((e + 1) % n)]); };
-  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return lo_x(a) < lo_x(b) || (lo_x(a) == lo_x(b) && a < b); });
+  std::sort(order.begin(), order.end(),
+            [&](Index a, Index b) { return lo_x(a) < lo_x(b) || (lo_x(a) == lo_x(b) && a < b); });
   std::vector<Index> pairs;
   for (std::size_t s = 0; s < n; ++s) {
     const Index e = order[s];
@@ -146,12 +147,14 @@ std::vector<Index> t_vertices(const double* points, std::size_t n_points, const 
   for (std::size_t v = 0; v < n_points; ++v)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], points[3 * v + a]), hi[a] = std::max(hi[a], points[3 * v + a]);
   double mean = 0;
-  for (std::size_t e = 0; e < n_edges; ++e) mean += std::sqrt(dot(sub(points + 3 * edges[2 * e], points + 3 * edges[2 * e + 1]),
-                                                                  sub(points + 3 * edges[2 * e], points + 3 * edges[2 * e + 1])));
+  for (std::size_t e = 0; e < n_edges; ++e)
+    mean += std::sqrt(dot(sub(points + 3 * edges[2 * e], points + 3 * edges[2 * e + 1]),
+                          sub(points + 3 * edges[2 * e], points + 3 * edges[2 * e + 1])));
   Grid grid{{lo[0], lo[1], lo[2]}, cell_size(lo, hi, std::max(mean / n_edges, 4 * tolerance)), {}};
   for (std::size_t v = 0; v < n_points; ++v) {
     const double* p = points + 3 * v;
-    grid.cells[grid.key(grid.coord(p[0], 0), grid.coord(p[1], 1), grid.coord(p[2], 2))].push_back(static_cast<Index>(v));
+    grid.cells[grid.key(grid.coord(p[0], 0), grid.coord(p[1], 1), grid.coord(p[2], 2))].push_back(
+        static_cast<Index>(v));
   }
   tbb::enumerable_thread_specific<std::vector<std::array<Index, 3>>> found;
   tbb::parallel_for(std::size_t(0), n_edges, [&](std::size_t e) {

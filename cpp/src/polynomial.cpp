@@ -35,7 +35,8 @@ double bracketed_root(const Poly& p, const Poly& dp, double a, double b) {
     double next = d != 0 ? x - fx / d : 0.5 * (a + b);
     if (!(next > std::min(a, b) && next < std::max(a, b))) next = 0.5 * (a + b);
     // 1e-14 relative: the roots are polished on the rational function afterwards.
-    if (std::abs(next - x) <= 1e-14 * std::abs(x) || std::abs(b - a) <= 1e-14 * (std::abs(a) + std::abs(b))) return next;
+    if (std::abs(next - x) <= 1e-14 * std::abs(x) || std::abs(b - a) <= 1e-14 * (std::abs(a) + std::abs(b)))
+      return next;
     x = next;
   }
   return x;

@@ -48,7 +48,8 @@ class QuadricDecimation {
 
 // OpenMesh's DecimaterT (DecimaterKind::Heap) or McDecimaterT (MultipleChoice) through the
 // targets, which decimate_levels has checked (openmesh_decimation.cpp). O(F log F) for the heap.
-std::vector<DecimatedLevel> openmesh_decimate_levels(const HalfEdgeMesh& mesh, const std::vector<std::size_t>& face_targets,
+std::vector<DecimatedLevel> openmesh_decimate_levels(const HalfEdgeMesh& mesh,
+                                                     const std::vector<std::size_t>& face_targets,
                                                      const DecimateOptions& options);
 
 }  // namespace shapekit::processing::detail

@@ -61,7 +61,7 @@ struct alignas(64) VertexData {
 // region workers, each of which writes only the records of its own vertices and faces.
 struct DecimationState {
   std::vector<VertexData> vertex;
-  std::vector<double> pos;  // n x 3, in the local frame
+  std::vector<double> pos;          // n x 3, in the local frame
   std::vector<std::uint8_t> flags;  // VertexFlag bits
   std::vector<Index> parent;        // union-find: the vertex it merged into (itself while alive)
   std::vector<Index> tri;
@@ -124,9 +124,16 @@ class QuadricDecimator {
   // and counters; it collapses only edges between interior vertices of its region, so that
   // everything it writes (and everything it reads that another worker could write) is its own.
   QuadricDecimator(const QuadricDecimator& main, Index lo, Index hi, std::size_t face_lo, std::size_t face_hi)
-      : state_(main.state_), options_(main.options_), cost_exponent_(main.cost_exponent_), cost_scale_(main.cost_scale_),
-        worker_(true), lo_(lo), hi_(hi),
-        cos_limit_(main.cos_limit_), any_boundary_(main.any_boundary_), lines_(main.lines_) {
+      : state_(main.state_),
+        options_(main.options_),
+        cost_exponent_(main.cost_exponent_),
+        cost_scale_(main.cost_scale_),
+        worker_(true),
+        lo_(lo),
+        hi_(hi),
+        cos_limit_(main.cos_limit_),
+        any_boundary_(main.any_boundary_),
+        lines_(main.lines_) {
     std::size_t size = 0;
     for (Index v = lo; v < hi; ++v) size += static_cast<std::size_t>(vf_count_[v]);
     pool_.reserve(size + size / 2 + 1024);
@@ -135,9 +142,9 @@ class QuadricDecimator {
       pool_.insert(pool_.end(), main.faces_of(v), main.faces_of(v) + vf_count_[v]);
       vf_start_[v] = start;
     }
-    live_faces_ = static_cast<std::size_t>(
-        std::count(face_alive_.begin() + static_cast<std::ptrdiff_t>(face_lo),
-                   face_alive_.begin() + static_cast<std::ptrdiff_t>(face_hi), std::uint8_t{1}));
+    live_faces_ = static_cast<std::size_t>(std::count(face_alive_.begin() + static_cast<std::ptrdiff_t>(face_lo),
+                                                      face_alive_.begin() + static_cast<std::ptrdiff_t>(face_hi),
+                                                      std::uint8_t{1}));
     init_heap(face_lo, face_hi);
   }
 
@@ -187,7 +194,9 @@ class QuadricDecimator {
         continue;
       }
       if (trace)
-        trace->push_back({original_[keep], original_[gone], p.cost,
+        trace->push_back({original_[keep],
+                          original_[gone],
+                          p.cost,
                           {p.x[0] + origin_[0], p.x[1] + origin_[1], p.x[2] + origin_[2]}});
       collapse(keep, gone, p.x);
       ++collapses_since_retry;
@@ -460,8 +469,10 @@ class QuadricDecimator {
       const Index a = tri_[s], b = tri_[s - s % 3 + (s % 3 + 1) % 3];
       if ((a < b || slot_boundary_[s]) && eligible(a, b)) {
         const Placement p = place(a, b);
-        if (p.status == Placement::kValid) all[i] = {key(p.cost), a, b, tick_};
-        else if (p.status == Placement::kNotNow) blocked_at_start_[i] = 1;
+        if (p.status == Placement::kValid)
+          all[i] = {key(p.cost), a, b, tick_};
+        else if (p.status == Placement::kNotNow)
+          blocked_at_start_[i] = 1;
       }
     };
     if (worker_) {
@@ -540,7 +551,8 @@ class QuadricDecimator {
       bool more = false;
       for (std::size_t r = 0; r < regions; ++r) {
         live += workers[r]->live_faces_;
-        more = more || (workers[r]->live_faces_ > floor[r] && !(workers[r]->ahead_empty() && workers[r]->heap_.empty()));
+        more =
+            more || (workers[r]->live_faces_ > floor[r] && !(workers[r]->ahead_empty() && workers[r]->heap_.empty()));
       }
       if (!more || limit == kNoKeyLimit - 1) break;
     }
@@ -661,8 +673,8 @@ class QuadricDecimator {
   }
 
   static void optimal(const Quadric& q, const double* pu, const double* pv, double* x) {
-    const double e2 = (pu[0] - pv[0]) * (pu[0] - pv[0]) + (pu[1] - pv[1]) * (pu[1] - pv[1]) +
-                      (pu[2] - pv[2]) * (pu[2] - pv[2]);
+    const double e2 =
+        (pu[0] - pv[0]) * (pu[0] - pv[0]) + (pu[1] - pv[1]) * (pu[1] - pv[1]) + (pu[2] - pv[2]) * (pu[2] - pv[2]);
     if (q.optimum(x)) {
       // Far from the edge the solve is trusted no more than the conditioning test: fall back.
       const double m[3] = {0.5 * (pu[0] + pv[0]) - x[0], 0.5 * (pu[1] + pv[1]) - x[1], 0.5 * (pu[2] + pv[2]) - x[2]};
@@ -824,8 +836,7 @@ class QuadricDecimator {
       int boundary_sides = 0;
       for (const Corner& c : ring_keep_)
         if (c.next == gone || c.prev == gone)
-          for (int k = 0; k < 3; ++k)
-            boundary_sides += face_across(3 * c.face + k) < 0;
+          for (int k = 0; k < 3; ++k) boundary_sides += face_across(3 * c.face + k) < 0;
       if (boundary_sides == 3) return false;
     } else {
       auto has_face_with = [&](const std::vector<Corner>& r, Index other) {
@@ -1014,13 +1025,13 @@ class QuadricDecimator {
   }
 
   std::vector<std::uint8_t>&face_alive_ = state_.face_alive, &slot_boundary_ = state_.slot_boundary,
-      &feature_ = state_.feature;
+  &feature_ = state_.feature;
   std::vector<Index>&vf_start_ = state_.vf_start, &vf_count_ = state_.vf_count;
   std::vector<std::uint32_t>& mark_ = state_.mark;
   std::vector<Index>&original_ = state_.original, &internal_ = state_.internal;
   std::vector<std::uint8_t>& interior_ = state_.interior;
   const DecimateOptions& options_;
-  int cost_exponent_ = 0;  // key() scales costs by 2^cost_exponent_: -4 x the size's exponent
+  int cost_exponent_ = 0;    // key() scales costs by 2^cost_exponent_: -4 x the size's exponent
   double cost_scale_ = 1.0;  // 2^cost_exponent_ where representable, else 0 (key() calls ldexp)
   bool worker_ = false, regions_pending_ = false;
   Index lo_ = 0, hi_ = 0;  // the vertices this decimator owns
@@ -1054,7 +1065,9 @@ detail::QuadricDecimation::QuadricDecimation(const HalfEdgeMesh& mesh, const Dec
     : impl_(std::make_unique<Impl>(mesh, options)) {}
 detail::QuadricDecimation::~QuadricDecimation() = default;
 bool detail::QuadricDecimation::run(std::size_t target) { return impl_->decimator.run(target); }
-void detail::QuadricDecimation::set_progress(std::size_t from, std::size_t to) { impl_->decimator.set_progress(from, to); }
+void detail::QuadricDecimation::set_progress(std::size_t from, std::size_t to) {
+  impl_->decimator.set_progress(from, to);
+}
 DecimatedLevel detail::QuadricDecimation::snapshot() const { return impl_->decimator.snapshot(); }
 
 std::vector<CollapseRecord> quadric_collapse_trace(const HalfEdgeMesh& mesh, std::size_t count,

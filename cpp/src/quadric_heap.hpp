@@ -18,9 +18,16 @@ struct Quadric {
   double area = 0.0;
 
   void add_plane(double a, double b, double c, double d, double w) {
-    q[0] += w * a * a; q[1] += w * a * b; q[2] += w * a * c; q[3] += w * a * d;
-    q[4] += w * b * b; q[5] += w * b * c; q[6] += w * b * d;
-    q[7] += w * c * c; q[8] += w * c * d; q[9] += w * d * d;
+    q[0] += w * a * a;
+    q[1] += w * a * b;
+    q[2] += w * a * c;
+    q[3] += w * a * d;
+    q[4] += w * b * b;
+    q[5] += w * b * c;
+    q[6] += w * b * d;
+    q[7] += w * c * c;
+    q[8] += w * c * d;
+    q[9] += w * d * d;
   }
   Quadric& operator+=(const Quadric& o) {
     for (int i = 0; i < 10; ++i) q[i] += o.q[i];

@@ -14,7 +14,8 @@ namespace {
 
 void check_coordinate(std::int64_t v, const char* what) {
   if (v > kMaxCoordinate || v < -kMaxCoordinate)
-    throw InvalidInput(std::string(what) + " " + std::to_string(v) + " is outside +-2^28, the supported coordinate range");
+    throw InvalidInput(std::string(what) + " " + std::to_string(v) +
+                       " is outside +-2^28, the supported coordinate range");
 }
 
 void check_finite(double v, const char* what) {
@@ -36,13 +37,18 @@ StepRange restrict_steps(StepRange r, G g, std::int64_t a, std::int64_t b) {
     std::int64_t lo = r.lo, hi = r.hi + 1;
     while (lo < hi) {
       const std::int64_t mid = lo + (hi - lo) / 2;
-      if (pred(mid)) hi = mid; else lo = mid + 1;
+      if (pred(mid))
+        hi = mid;
+      else
+        lo = mid + 1;
     }
     return lo;
   };
   if (g(r.hi) >= g(r.lo))
-    return {first_true([&](std::int64_t i) { return g(i) >= a; }), first_true([&](std::int64_t i) { return g(i) > b; }) - 1};
-  return {first_true([&](std::int64_t i) { return g(i) <= b; }), first_true([&](std::int64_t i) { return g(i) < a; }) - 1};
+    return {first_true([&](std::int64_t i) { return g(i) >= a; }),
+            first_true([&](std::int64_t i) { return g(i) > b; }) - 1};
+  return {first_true([&](std::int64_t i) { return g(i) <= b; }),
+          first_true([&](std::int64_t i) { return g(i) < a; }) - 1};
 }
 
 template <class X, class Y>
@@ -52,7 +58,8 @@ StepRange visible_steps(std::int64_t n_steps, X x_of, Y y_of, const Bounds* boun
   if (bounds && bounds->inside(x_of(0), y_of(0)) && bounds->inside(x_of(n_steps), y_of(n_steps))) return r;
   if (!bounds) {
     if (n_steps + 1 > kMaxListedPixels)
-      throw InvalidInput("the line has " + std::to_string(n_steps + 1) + " pixels, more than the 2^27 that can be listed; "
+      throw InvalidInput("the line has " + std::to_string(n_steps + 1) +
+                         " pixels, more than the 2^27 that can be listed; "
                          "draw it into an image (which clips it) instead");
     return r;
   }
@@ -86,7 +93,9 @@ void text_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int6
   const std::int64_t major0 = x_major ? x0 : y0, minor0 = x_major ? y0 : x0;
   const std::int64_t twice_major = 2 * std::max<std::int64_t>(major_len, 1);
   const std::int64_t bias = halves_towards_start ? major_len - 1 : major_len;
-  auto minor_offset = [&](std::int64_t i) { return major_len == 0 ? std::int64_t(0) : (2 * i * minor_len + bias) / twice_major; };
+  auto minor_offset = [&](std::int64_t i) {
+    return major_len == 0 ? std::int64_t(0) : (2 * i * minor_len + bias) / twice_major;
+  };
   auto major_at = [&](std::int64_t i) { return major0 + i; };
   auto minor_at = [&](std::int64_t i) { return minor0 + s_minor * minor_offset(i); };
   const StepRange r = x_major ? visible_steps(major_len, major_at, minor_at, bounds)
@@ -133,7 +142,8 @@ Pixels dda_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t 
   return out;
 }
 
-void dda_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds, Pixels& out) {
+void dda_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
+                   Pixels& out) {
   text_line_into(x0, y0, x1, y1, bounds, true, out);
 }
 
@@ -289,7 +299,8 @@ std::vector<Span> spans_from_half_widths(std::int64_t xc, const std::vector<std:
   for (std::int64_t y = 0; y < b.height; ++y) {
     if (half[y] < 0) continue;
     const std::int64_t x0 = std::max<std::int64_t>(0, xc - half[y]), x1 = std::min(b.width - 1, xc + half[y]);
-    if (x0 <= x1) spans.push_back({static_cast<std::int32_t>(y), static_cast<std::int32_t>(x0), static_cast<std::int32_t>(x1)});
+    if (x0 <= x1)
+      spans.push_back({static_cast<std::int32_t>(y), static_cast<std::int32_t>(x0), static_cast<std::int32_t>(x1)});
   }
   return spans;
 }
@@ -298,7 +309,8 @@ std::vector<Span> spans_from_half_widths(std::int64_t xc, const std::vector<std:
 
 Pixels circle_outline(std::int64_t xc, std::int64_t yc, std::int64_t r, const Bounds* bounds) {
   check_center_radius(xc, yc, {r});
-  if (!bounds && 8 * r + 1 > kMaxListedPixels) throw InvalidInput("radius " + std::to_string(r) + " has too many pixels to list");
+  if (!bounds && 8 * r + 1 > kMaxListedPixels)
+    throw InvalidInput("radius " + std::to_string(r) + " has too many pixels to list");
   std::vector<std::pair<std::int64_t, std::int64_t>> yx;
   circle_octant(r, [&](std::int64_t x, std::int64_t y) {
     for (auto [u, v] : {std::pair{x, y}, {y, x}})
@@ -357,7 +369,8 @@ std::vector<Span> polygon_spans(const double* points, std::size_t n_points, cons
   };
   for (std::size_t i = 0; i < 2 * n_points; ++i)
     if (!std::isfinite(points[i]))
-      throw InvalidInput("polygon point " + std::to_string(i / 2) + " has a non-finite coordinate " + std::to_string(points[i]));
+      throw InvalidInput("polygon point " + std::to_string(i / 2) + " has a non-finite coordinate " +
+                         std::to_string(points[i]));
   if (ring_offsets[0] != 0 || static_cast<std::size_t>(ring_offsets[n_rings]) != n_points)
     throw InvalidInput("ring offsets must start at 0 and end at the number of points");
   // Rows far outside the image are clamped before conversion so that huge coordinates stay exact enough.
@@ -388,7 +401,8 @@ std::vector<Span> polygon_spans(const double* points, std::size_t n_points, cons
   std::size_t next = 0;
   for (std::int64_t y = edges.empty() ? bounds.height : edges.front().first_row; y < bounds.height; ++y) {
     while (next < edges.size() && edges[next].first_row <= y) active.push_back(&edges[next++]);
-    active.erase(std::remove_if(active.begin(), active.end(), [&](const Edge* e) { return e->last_row < y; }), active.end());
+    active.erase(std::remove_if(active.begin(), active.end(), [&](const Edge* e) { return e->last_row < y; }),
+                 active.end());
     if (active.empty()) {
       if (next == edges.size()) break;
       continue;
@@ -407,7 +421,8 @@ std::vector<Span> polygon_spans(const double* points, std::size_t n_points, cons
       const auto x0 = static_cast<std::int64_t>(std::ceil(std::clamp(crossings[k].first, -1.0, width)));
       const auto x1 = static_cast<std::int64_t>(std::ceil(std::clamp(crossings[k + 1].first, -1.0, width))) - 1;
       const std::int64_t c0 = std::max<std::int64_t>(x0, 0), c1 = std::min(x1, bounds.width - 1);
-      if (c0 <= c1) spans.push_back({static_cast<std::int32_t>(y), static_cast<std::int32_t>(c0), static_cast<std::int32_t>(c1)});
+      if (c0 <= c1)
+        spans.push_back({static_cast<std::int32_t>(y), static_cast<std::int32_t>(c0), static_cast<std::int32_t>(c1)});
     }
   }
   return spans;

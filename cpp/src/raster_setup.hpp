@@ -96,9 +96,12 @@ inline bool row_span(const Setup& s, const EdgeFunctions& f, int y, int& xl, int
   std::int64_t lo = s.x0, hi = s.x1;
   for (int e = 0; e < 3; ++e) {
     const std::int64_t c = f.c[e] + f.dy[e] * y, d = f.dx[e];  // c + d x >= 0
-    if (d > 0) lo = std::max(lo, -floor_div(c, d));            // x >= ceil(-c / d)
-    else if (d < 0) hi = std::min(hi, floor_div(c, -d));       // x <= floor(c / -d)
-    else if (c < 0) return false;
+    if (d > 0)
+      lo = std::max(lo, -floor_div(c, d));  // x >= ceil(-c / d)
+    else if (d < 0)
+      hi = std::min(hi, floor_div(c, -d));  // x <= floor(c / -d)
+    else if (c < 0)
+      return false;
   }
   xl = int(lo), xr = int(hi);
   return lo <= hi;

@@ -28,7 +28,11 @@ namespace {
 // asked, its barycentric weights: exact zeros off the closest feature), returns distance^2.
 double closest_on_triangle(const double* p, const double* world_a, const double* world_b, const double* world_c,
                            double* out, double* weights = nullptr) {
-  auto sub = [](const double* x, const double* y, double* r) { r[0] = x[0] - y[0]; r[1] = x[1] - y[1]; r[2] = x[2] - y[2]; };
+  auto sub = [](const double* x, const double* y, double* r) {
+    r[0] = x[0] - y[0];
+    r[1] = x[1] - y[1];
+    r[2] = x[2] - y[2];
+  };
   auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
   double a[3], b[3], c[3];
   sub(world_a, p, a);
@@ -107,7 +111,8 @@ Pseudonormals pseudonormals(const Shape& s) {
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
     double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (len > 0) for (double& x : n) x /= len;
+    if (len > 0)
+      for (double& x : n) x /= len;
     std::copy(n, n + 3, &pn.face[3 * t]);
     for (int k = 0; k < 3; ++k) {
       const double *p0 = at(c[k]), *p1 = at(c[(k + 1) % 3]), *p2 = at(c[(k + 2) % 3]);
@@ -149,13 +154,13 @@ struct ClosestQuery {
   const std::vector<std::unique_ptr<Shape>>* shapes;
   Index only_shape;  // < 0: any shape
   double p[3];
-  double unit;         // the scene's Embree frame: query radii are distances times unit
+  double unit;  // the scene's Embree frame: query radii are distances times unit
   double best_d2;
-  double best[3];      // the closest point minus p
+  double best[3];  // the closest point minus p
   Index shape;
   Index face;
-  unsigned prim;       // the closest triangle (meshes)
-  double weights[3];   // barycentric weights of `best` on it: zeros off the closest feature
+  unsigned prim;      // the closest triangle (meshes)
+  double weights[3];  // barycentric weights of `best` on it: zeros off the closest feature
   // Signed distances: the pseudonormals of mesh only_shape, and the sum over the triangles at the
   // closest distance (ties within kTie) of dot(p - closest point, pseudonormal of its feature),
   // negative inside. Summing over ties gives the whole feature's normal where the mesh's
@@ -216,9 +221,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
     q->prim = args->primID;
     const double d = std::sqrt(d2) * q->unit;
     // The query (and its radius) is in instance space when the instance is a similarity.
-    const float radius = static_cast<float>(args->context->instStackSize > 0 && args->similarityScale > 0
-                                                ? d * args->similarityScale
-                                                : d);
+    const float radius = static_cast<float>(
+        args->context->instStackSize > 0 && args->similarityScale > 0 ? d * args->similarityScale : d);
     // Shrink conservatively: float rounding (of the query point and of the BVH's float boxes,
     // about 6e-8 of the scene's size, 1 in the Embree frame) must never cut off the true
     // closest point.
@@ -234,8 +238,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
 // The closest point to p on shape `only_shape` (< 0: any), searching within `radius` (an upper
 // bound on the distance prunes the BVH walk), then everywhere if nothing lies within it and
 // `widen` (else shape = -1).
-ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radius, Index only_shape,
-                          bool widen = true, const Pseudonormals* pn = nullptr) {
+ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radius, Index only_shape, bool widen = true,
+                          const Pseudonormals* pn = nullptr) {
   ClosestQuery q;
   q.pn = pn;
   q.shapes = &im.shapes;

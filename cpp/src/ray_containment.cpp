@@ -38,8 +38,8 @@ double mesh_winding_number(const Shape& s, const double* p) {
     const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     const double lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
     const double lc = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-                       a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double det =
+        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
     const double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     const double bc = b[0] * c[0] + b[1] * c[1] + b[2] * c[2];
     const double ca = c[0] * a[0] + c[1] * a[1] + c[2] * a[2];
@@ -142,7 +142,8 @@ void RayScene::contains(const double* points, std::size_t n, int n_directions, I
   for (std::size_t id = 0; id < im.shapes.size(); ++id)
     if (selected(id) && im.shapes[id]->kind != Kind::Mesh) only_meshes = false;
   if (method == ContainsMethod::WindingNumber) {
-    if (!only_meshes) throw InvalidInput("contains by winding number needs meshes only (the selection holds a quadric)");
+    if (!only_meshes)
+      throw InvalidInput("contains by winding number needs meshes only (the selection holds a quadric)");
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
         const double* p = points + 3 * i;
@@ -219,7 +220,7 @@ void RayScene::contains(const double* points, std::size_t n, int n_directions, I
         if (2 * inside_votes > k_dirs || 2 * outside_votes >= k_dirs) break;
       }
       out[i] = (fallback && inside_votes > 0 && outside_votes > 0) ? inside_by_winding(im.shapes, shape, p)
-                                                                  : 2 * inside_votes > k_dirs;
+                                                                   : 2 * inside_votes > k_dirs;
     }
   });
 }

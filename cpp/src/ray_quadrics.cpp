@@ -109,8 +109,9 @@ void jacobi_eigen(int n, double a[3][3], double v[3][3]) {
       for (int q = p + 1; q < n; ++q) {
         if (a[p][q] == 0) continue;
         const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
-        const double t = std::abs(theta) > 1e150 ? 0.5 / theta
-                                                 : (theta >= 0 ? 1 : -1) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double t = std::abs(theta) > 1e150
+                             ? 0.5 / theta
+                             : (theta >= 0 ? 1 : -1) / (std::abs(theta) + std::sqrt(theta * theta + 1));
         const double c = 1 / std::sqrt(t * t + 1), s = t * c;
         for (int k = 0; k < n; ++k) {
           const double akp = a[k][p], akq = a[k][q];
@@ -489,7 +490,8 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
   // The box's corners and edge vectors in world space.
   auto to_world = [&](const double* local, double* w, bool vector) {
     for (int r = 0; r < 3; ++r)
-      w[r] = s.xf[4 * r] * local[0] + s.xf[4 * r + 1] * local[1] + s.xf[4 * r + 2] * local[2] + (vector ? 0 : s.xf[4 * r + 3]);
+      w[r] = s.xf[4 * r] * local[0] + s.xf[4 * r + 1] * local[1] + s.xf[4 * r + 2] * local[2] +
+             (vector ? 0 : s.xf[4 * r + 3]);
   };
   double edge[3][3];
   for (int a = 0; a < 3; ++a) {
@@ -513,7 +515,8 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
         const int m = quadric_roots(s.q, eo, edge[u], roots);
         for (int r = 0; r < m; ++r)
           if (roots[r] >= -1e-9 && roots[r] <= 1 + 1e-9) {
-            const double x[3] = {eo[0] + roots[r] * edge[u][0], eo[1] + roots[r] * edge[u][1], eo[2] + roots[r] * edge[u][2]};
+            const double x[3] = {eo[0] + roots[r] * edge[u][0], eo[1] + roots[r] * edge[u][1],
+                                 eo[2] + roots[r] * edge[u][2]};
             consider(x);
           }
       }

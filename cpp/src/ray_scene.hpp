@@ -57,8 +57,8 @@ struct Shape {
   std::vector<std::uint32_t> corners;  // 3 per triangle
   std::vector<Index> tri_face;         // empty when every face is a triangle (identity)
   std::vector<Index> face_first_tri;
-  std::vector<double> world;           // world-space vertices (double) for closest points
-  std::vector<double> object;          // the caller's (object-space) vertices, transformed meshes only
+  std::vector<double> world;            // world-space vertices (double) for closest points
+  std::vector<double> object;           // the caller's (object-space) vertices, transformed meshes only
   double object_centre[3] = {0, 0, 0};  // the child scene holds (object - object_centre) * object_unit
   double object_unit = 1;
   bool dirty = true;
@@ -86,7 +86,9 @@ struct Shape {
   double ebounds_lo[3] = {0}, ebounds_hi[3] = {0};
 
   Index face_of(unsigned tri) const { return tri_face.empty() ? static_cast<Index>(tri) : tri_face[tri]; }
-  Index fan_of(unsigned tri) const { return tri_face.empty() ? 0 : static_cast<Index>(tri) - face_first_tri[tri_face[tri]]; }
+  Index fan_of(unsigned tri) const {
+    return tri_face.empty() ? 0 : static_cast<Index>(tri) - face_first_tri[tri_face[tri]];
+  }
 };
 
 // Embree callbacks of an analytic quadric's user geometry (ray_quadrics.cpp).
@@ -191,7 +193,8 @@ struct RayScene::Impl {
   void place_quadric(Shape& s) const;
 
   bool is_mesh(Index shape) const {
-    return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() && shapes[shape]->kind == ray_detail::Kind::Mesh;
+    return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() &&
+           shapes[shape]->kind == ray_detail::Kind::Mesh;
   }
   // Point queries through instances that are not similarities would need an ellipsoid in
   // instance space, which Embree does not cull with: with any transformed mesh, closest points
@@ -215,8 +218,9 @@ struct RayScene::Impl {
       RTCGeometry g;
       if (s.kind == ray_detail::Kind::Mesh) {
         g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), std::max<std::size_t>(s.n_vertices, 1)));
+        auto* v =
+            static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), std::max<std::size_t>(s.n_vertices, 1)));
         for (std::size_t k = 0; k < 3 * s.n_vertices; ++k) v[k] = to_embree(s.world[k], static_cast<int>(k % 3));
         auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
             g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), s.corners.size() / 3));
@@ -266,7 +270,8 @@ struct RayScene::Impl {
           world[3 * v + r] = s.xf[4 * r] * p[0] + s.xf[4 * r + 1] * p[1] + s.xf[4 * r + 2] * p[2] + s.xf[4 * r + 3];
       }
     }
-    ray_detail::check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh", true);
+    ray_detail::check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh",
+                                       true);
     return world;
   }
 
@@ -278,7 +283,8 @@ struct RayScene::Impl {
   }
 
   // The box of every shape's world-space geometry (far rays are clipped to it), set at commit.
-  double box_lo[3] = {ray_detail::kInf, ray_detail::kInf, ray_detail::kInf}, box_hi[3] = {-ray_detail::kInf, -ray_detail::kInf, -ray_detail::kInf};
+  double box_lo[3] = {ray_detail::kInf, ray_detail::kInf, ray_detail::kInf},
+         box_hi[3] = {-ray_detail::kInf, -ray_detail::kInf, -ray_detail::kInf};
   bool box_empty = true;
 
   void compute_box() {

@@ -43,11 +43,11 @@ struct EmbreeRay {
   enum Status { Ok, Miss, Invalid };
   Status status = Ok;
   float o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
-  float tn = 1, tf = 0;   // inactive (tfar < tnear: Embree skips it) unless Ok
+  float tn = 1, tf = 0;                                    // inactive (tfar < tnear: Embree skips it) unless Ok
   double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};  // the (moved, scaled) ray in world space, double
-  double shift = 0;       // Embree's t = 0 is the caller's t = shift * scale
+  double shift = 0;                                        // Embree's t = 0 is the caller's t = shift * scale
   double scale = 1;
-  double per_unit = 1;    // world t along `direction` per Embree t (1 / Impl::unit)
+  double per_unit = 1;  // world t along `direction` per Embree t (1 / Impl::unit)
 
   double caller_t(double t) const { return (t * per_unit + shift) * scale; }
   void point_at(double t, double* out) const {
@@ -69,8 +69,8 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   rays.direction(i, d);
   double near = rays.near(i), far = rays.far(i);
   const bool ok = std::isfinite(o[0]) && std::isfinite(o[1]) && std::isfinite(o[2]) && std::isfinite(d[0]) &&
-                  std::isfinite(d[1]) && std::isfinite(d[2]) && (d[0] != 0 || d[1] != 0 || d[2] != 0) &&
-                  near >= 0 && !std::isinf(near) && far >= near;
+                  std::isfinite(d[1]) && std::isfinite(d[2]) && (d[0] != 0 || d[1] != 0 || d[2] != 0) && near >= 0 &&
+                  !std::isinf(near) && far >= near;
   if (!ok) {
     e.status = EmbreeRay::Invalid;
     invalid = true;
@@ -90,8 +90,8 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     far /= e.scale;
   }
   const double u = im.unit;
-  const double offset = larger(std::fabs(o[0] - im.centre[0]),
-                               larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
+  const double offset =
+      larger(std::fabs(o[0] - im.centre[0]), larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
   if (!(offset * u <= kFarOrigin)) {
     // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
     const double pad = 1e-6 / u;
@@ -148,7 +148,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     }
   e.tn = static_cast<float>(near);
   e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
-                                                                      : static_cast<float>(far);
+                                                                       : static_cast<float>(far);
   return e;
 }
 
@@ -271,63 +271,66 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
   using Single = typename Query::Single;
   using Packet = typename Query::Packet;
   std::atomic<bool> invalid{false};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.n, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    const int packet = requested != 0 ? requested : (im.has_user ? 1 : pick_packet(rays, r.begin(), r.end()));
-    SharedOrigin eye(im, rays, r.begin(), r.end(), invalid);
-    const EmbreeRay inactive;
-    if (packet < 0) {
-      if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      Single stream[kBlock];
-      MappedRays<kBlock> loaded;
-      const std::size_t m = r.end() - r.begin();
-      for (std::size_t k = 0; k < m; ++k) {
-        if (eye.shared) {
-          load_ray(eye.with_direction(rays, r.begin() + k), static_cast<unsigned>(k), Query::ray(stream[k]));
-        } else {
-          loaded.ray[k] = embree_ray(im, rays, r.begin() + k, invalid);
-          load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
-        }
-        Query::clear(stream[k]);
-      }
-      Query::trace(im.scene, &context, stream, m);
-      for (std::size_t k = 0; k < m; ++k)
-        emit(r.begin() + k, eye.shared ? eye.with_direction(rays, r.begin() + k) : loaded.ray[k], stream[k]);
-    } else if (packet == 16) {
-      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      for (std::size_t b = r.begin(); b < r.end(); b += 16) {
-        alignas(64) Packet p;
-        alignas(64) int valid[16];
-        MappedRays<16> loaded;
-        const std::size_t m = std::min<std::size_t>(16, r.end() - b);
-        for (std::size_t k = 0; k < 16; ++k) {
-          valid[k] = k < m ? -1 : 0;
-          if (k >= m) {
-            load_lane(inactive, k, Query::ray(p));
-          } else if (eye.shared) {
-            load_lane(eye.with_direction(rays, b + k), k, Query::ray(p));
-          } else {
-            loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
-            load_lane(loaded.ray[k], k, Query::ray(p));
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, rays.n, kBlock),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        const int packet = requested != 0 ? requested : (im.has_user ? 1 : pick_packet(rays, r.begin(), r.end()));
+        SharedOrigin eye(im, rays, r.begin(), r.end(), invalid);
+        const EmbreeRay inactive;
+        if (packet < 0) {
+          if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          Single stream[kBlock];
+          MappedRays<kBlock> loaded;
+          const std::size_t m = r.end() - r.begin();
+          for (std::size_t k = 0; k < m; ++k) {
+            if (eye.shared) {
+              load_ray(eye.with_direction(rays, r.begin() + k), static_cast<unsigned>(k), Query::ray(stream[k]));
+            } else {
+              loaded.ray[k] = embree_ray(im, rays, r.begin() + k, invalid);
+              load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+            }
+            Query::clear(stream[k]);
           }
-          Query::clear(p, k);
+          Query::trace(im.scene, &context, stream, m);
+          for (std::size_t k = 0; k < m; ++k)
+            emit(r.begin() + k, eye.shared ? eye.with_direction(rays, r.begin() + k) : loaded.ray[k], stream[k]);
+        } else if (packet == 16) {
+          context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          for (std::size_t b = r.begin(); b < r.end(); b += 16) {
+            alignas(64) Packet p;
+            alignas(64) int valid[16];
+            MappedRays<16> loaded;
+            const std::size_t m = std::min<std::size_t>(16, r.end() - b);
+            for (std::size_t k = 0; k < 16; ++k) {
+              valid[k] = k < m ? -1 : 0;
+              if (k >= m) {
+                load_lane(inactive, k, Query::ray(p));
+              } else if (eye.shared) {
+                load_lane(eye.with_direction(rays, b + k), k, Query::ray(p));
+              } else {
+                loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+                load_lane(loaded.ray[k], k, Query::ray(p));
+              }
+              Query::clear(p, k);
+            }
+            Query::trace(valid, im.scene, &context, &p);
+            for (std::size_t k = 0; k < m; ++k)
+              emit(b + k, eye.shared ? eye.with_direction(rays, b + k) : loaded.ray[k], p, k);
+          }
+        } else {
+          for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            Single one;
+            const EmbreeRay e = eye.shared ? eye.with_direction(rays, i) : embree_ray(im, rays, i, invalid);
+            load_ray(e, 0, Query::ray(one));
+            Query::clear(one);
+            Query::trace(im.scene, &context, &one);
+            emit(i, e, one);
+          }
         }
-        Query::trace(valid, im.scene, &context, &p);
-        for (std::size_t k = 0; k < m; ++k)
-          emit(b + k, eye.shared ? eye.with_direction(rays, b + k) : loaded.ray[k], p, k);
-      }
-    } else {
-      for (std::size_t i = r.begin(); i < r.end(); ++i) {
-        Single one;
-        const EmbreeRay e = eye.shared ? eye.with_direction(rays, i) : embree_ray(im, rays, i, invalid);
-        load_ray(e, 0, Query::ray(one));
-        Query::clear(one);
-        Query::trace(im.scene, &context, &one);
-        emit(i, e, one);
-      }
-    }
-  }, tbb::simple_partitioner());
+      },
+      tbb::simple_partitioner());
   if (invalid) throw_invalid_rays(rays);
 }
 
@@ -380,27 +383,27 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     }
     if (out.point) e.point_at(t, out.point + 3 * i);
   };
-  trace_batch<FirstHit>(
-      im, rays, packet,
-      overload{[&](std::size_t i, const EmbreeRay& e, const RTCRayHit& rh) {
-                 write(i, e, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v,
-                       rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-               },
-               [&](std::size_t i, const EmbreeRay& e, const RTCRayHit16& rh, std::size_t k) {
-                 write(i, e, rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.hit.u[k],
-                       rh.hit.v[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
-               }});
+  trace_batch<FirstHit>(im, rays, packet,
+                        overload{[&](std::size_t i, const EmbreeRay& e, const RTCRayHit& rh) {
+                                   write(i, e, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u,
+                                         rh.hit.v, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+                                 },
+                                 [&](std::size_t i, const EmbreeRay& e, const RTCRayHit16& rh, std::size_t k) {
+                                   write(i, e, rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k],
+                                         rh.hit.u[k], rh.hit.v[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+                                 }});
 }
 
 void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) const {
   const auto shared = impl_->reading(false);
   // Embree marks an occluded ray by setting its tfar to -inf.
   constexpr float kOccluded = -std::numeric_limits<float>::infinity();
-  trace_batch<Occlusion>(*impl_, rays, packet,
-                         overload{[&](std::size_t i, const EmbreeRay&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
-                                  [&](std::size_t i, const EmbreeRay&, const RTCRay16& ray, std::size_t k) {
-                                    out[i] = ray.tfar[k] == kOccluded;
-                                  }});
+  trace_batch<Occlusion>(
+      *impl_, rays, packet,
+      overload{[&](std::size_t i, const EmbreeRay&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
+               [&](std::size_t i, const EmbreeRay&, const RTCRay16& ray, std::size_t k) {
+                 out[i] = ray.tfar[k] == kOccluded;
+               }});
 }
 
 // ------------------------------------------------------------------ all hits

@@ -81,9 +81,10 @@ void check_device(const char* what) {
 void check_coordinate_limit(const double* xyz, std::size_t n_values, const char* what, bool vertices) {
   for (std::size_t k = 0; k < n_values; ++k)
     if (std::abs(xyz[k]) > kCoordinateLimit)
-      throw InvalidInput(std::string(what) + " has coordinate " + io_detail::format_double(xyz[k]) +
-                         (vertices ? " at vertex " + std::to_string(k / 3) : std::string()) +
-                         ", beyond +-1e18, the largest a RayScene traces (Embree works in float); scale the scene down");
+      throw InvalidInput(
+          std::string(what) + " has coordinate " + io_detail::format_double(xyz[k]) +
+          (vertices ? " at vertex " + std::to_string(k / 3) : std::string()) +
+          ", beyond +-1e18, the largest a RayScene traces (Embree works in float); scale the scene down");
 }
 
 void throw_invalid_rays(const RayBatch& rays) {
@@ -176,7 +177,8 @@ void RayScene::Impl::write_buffer(Shape& s) {
   if (s.transformed) {
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::size_t v = 0; v < s.n_vertices; ++v)
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], s.object[3 * v + k]), hi[k] = std::max(hi[k], s.object[3 * v + k]);
+      for (int k = 0; k < 3; ++k)
+        lo[k] = std::min(lo[k], s.object[3 * v + k]), hi[k] = std::max(hi[k], s.object[3 * v + k]);
     int exponent = 0;
     if (s.n_vertices > 0) box_frame(lo, hi, s.object_centre, exponent);
     s.object_unit = std::ldexp(1.0, -exponent);
@@ -206,8 +208,8 @@ void RayScene::Impl::place_instance(Shape& s) const {
 namespace {
 // The quadric f(x) = [x 1] Q [x 1]^T as the symmetric 4x4 Q (row-major) and back to A..J.
 void quadric_matrix(const double* c, double* Q) {
-  const double m[16] = {c[0], c[3] / 2, c[4] / 2, c[6] / 2, c[3] / 2, c[1], c[5] / 2, c[7] / 2,
-                        c[4] / 2, c[5] / 2, c[2], c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
+  const double m[16] = {c[0],     c[3] / 2, c[4] / 2, c[6] / 2, c[3] / 2, c[1],     c[5] / 2, c[7] / 2,
+                        c[4] / 2, c[5] / 2, c[2],     c[8] / 2, c[6] / 2, c[7] / 2, c[8] / 2, c[9]};
   std::copy(m, m + 16, Q);
 }
 void quadric_coefficients(const double* Q, double* c) {
@@ -371,7 +373,8 @@ Index RayScene::add_mesh(const double* points, std::size_t n_vertices, FaceListV
   }
   RTCGeometry g = rtcNewGeometry(device(), RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree's own buffers carry the padding its SIMD loads read past the last vertex.
-  rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), std::max<std::size_t>(n_vertices, 1));
+  rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                          std::max<std::size_t>(n_vertices, 1));
   auto* idx = static_cast<std::uint32_t*>(
       rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), n_tris));
   std::copy(s->corners.begin(), s->corners.end(), idx);
@@ -411,7 +414,8 @@ RTCGeometry new_quadric_geometry(Shape* s) {
 }  // namespace
 
 Index RayScene::add_sphere(const double* center, double radius) {
-  if (!(radius > 0) || !std::isfinite(radius)) throw InvalidInput("the sphere radius must be positive and finite, got " + std::to_string(radius));
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidInput("the sphere radius must be positive and finite, got " + std::to_string(radius));
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(center[k])) throw InvalidInput("the sphere centre has a non-finite coordinate");
   std::unique_lock<std::shared_mutex> alone(impl_->access);
@@ -419,7 +423,8 @@ Index RayScene::add_sphere(const double* center, double radius) {
   s->kind = Kind::Sphere;
   const double c[3] = {center[0], center[1], center[2]};
   // x^2 + y^2 + z^2 - 2 c.p + |c|^2 - r^2
-  const double q[10] = {1, 1, 1, 0, 0, 0, -2 * c[0], -2 * c[1], -2 * c[2], c[0] * c[0] + c[1] * c[1] + c[2] * c[2] - radius * radius};
+  const double q[10] = {1, 1,         1,         0,         0,
+                        0, -2 * c[0], -2 * c[1], -2 * c[2], c[0] * c[0] + c[1] * c[1] + c[2] * c[2] - radius * radius};
   std::copy(q, q + 10, s->q);
   std::copy(q, q + 10, s->own_q);
   for (int k = 0; k < 3; ++k) {
@@ -446,8 +451,8 @@ namespace {
 bool affine_inverse(const double* m, double* out) {
   const double a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], f = m[6], g = m[8], h = m[9], i = m[10];
   const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
-  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d) + std::abs(e) + std::abs(f) +
-                       std::abs(g) + std::abs(h) + std::abs(i);
+  const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d) + std::abs(e) + std::abs(f) + std::abs(g) +
+                       std::abs(h) + std::abs(i);
   if (!(std::abs(det) > 1e-12 * scale * scale * scale)) return false;
   const double inv[9] = {(e * i - f * h) / det, (c * h - b * i) / det, (b * f - c * e) / det,
                          (f * g - d * i) / det, (a * i - c * g) / det, (c * d - a * f) / det,
@@ -462,7 +467,8 @@ bool affine_inverse(const double* m, double* out) {
 
 Index RayScene::add_quadric(const double* coefficients, const double* lo, const double* hi, const double* transform) {
   for (int k = 0; k < 10; ++k)
-    if (!std::isfinite(coefficients[k])) throw InvalidInput("quadric coefficient " + std::to_string(k) + " is not finite");
+    if (!std::isfinite(coefficients[k]))
+      throw InvalidInput("quadric coefficient " + std::to_string(k) + " is not finite");
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]) || !(lo[k] <= hi[k]))
       throw InvalidInput("the quadric's bounding box must be finite with lo <= hi (axis " + std::to_string(k) + ")");
@@ -496,7 +502,8 @@ Index RayScene::add_quadric(const double* coefficients, const double* lo, const 
     for (int corner = 0; corner < 8; ++corner) {
       const double p[3] = {corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1], corner & 4 ? hi[2] : lo[2]};
       for (int r = 0; r < 3; ++r) {
-        const double w = transform[4 * r] * p[0] + transform[4 * r + 1] * p[1] + transform[4 * r + 2] * p[2] + transform[4 * r + 3];
+        const double w =
+            transform[4 * r] * p[0] + transform[4 * r + 1] * p[1] + transform[4 * r + 2] * p[2] + transform[4 * r + 3];
         s->bounds_lo[r] = std::min(s->bounds_lo[r], w);
         s->bounds_hi[r] = std::max(s->bounds_hi[r], w);
       }

@@ -33,11 +33,11 @@ void check_size(const RasterOptions& o) {
 // Signed distance of a clip-space point to clip plane `plane` (inside when >= 0).
 inline double plane_distance(const double* v, int plane) {
   switch (plane) {
-    case 0: return v[2] + v[3];                 // near: z >= -w
-    case 1: return kGuardBand * v[3] - v[0];    // guard band: x <= G w
-    case 2: return kGuardBand * v[3] + v[0];    // x >= -G w
-    case 3: return kGuardBand * v[3] - v[1];    // y <= G w
-    default: return kGuardBand * v[3] + v[1];   // y >= -G w
+    case 0: return v[2] + v[3];                // near: z >= -w
+    case 1: return kGuardBand * v[3] - v[0];   // guard band: x <= G w
+    case 2: return kGuardBand * v[3] + v[0];   // x >= -G w
+    case 3: return kGuardBand * v[3] - v[1];   // y <= G w
+    default: return kGuardBand * v[3] + v[1];  // y >= -G w
   }
 }
 constexpr int kPlanes = 5;
@@ -70,8 +70,8 @@ void clip_polygon(const std::vector<double>& in, std::vector<double>& out, std::
 }
 
 // Appends one screen-space triangle built from three clip-space vertices (stride doubles each).
-bool emit_triangle(const double* v0, const double* v1, const double* v2, std::size_t n_attr, Index face,
-                   double half_w, double half_h, ScreenTriangles& out) {
+bool emit_triangle(const double* v0, const double* v1, const double* v2, std::size_t n_attr, Index face, double half_w,
+                   double half_h, ScreenTriangles& out) {
   const double* v[3] = {v0, v1, v2};
   double corner[12];
   for (int c = 0; c < 3; ++c) {
@@ -89,7 +89,6 @@ bool emit_triangle(const double* v0, const double* v1, const double* v2, std::si
   out.face_id.push_back(face);
   return true;
 }
-
 
 // The set-up's winding test on snapped corners (x, y first of 4 doubles each): a back face
 // has positive area in y-down pixels. Degenerate triangles are left to the set-up.
@@ -111,8 +110,7 @@ void clip_into(const double* clip, std::size_t n_vertices, const Index* triangle
   o.height = height;
   check_size(o);
   for (std::size_t i = 0; i < n_vertices * 4; ++i)
-    if (!std::isfinite(clip[i]))
-      throw InvalidInput("clip-space vertex " + std::to_string(i / 4) + " is not finite");
+    if (!std::isfinite(clip[i])) throw InvalidInput("clip-space vertex " + std::to_string(i / 4) + " is not finite");
   for (std::size_t i = 0; i < n_triangles * 3; ++i)
     if (triangles[i] < 0 || static_cast<std::size_t>(triangles[i]) >= n_vertices)
       throw InvalidInput("triangle " + std::to_string(i / 3) + " has vertex index " + std::to_string(triangles[i]) +
@@ -137,20 +135,21 @@ void clip_into(const double* clip, std::size_t n_vertices, const Index* triangle
   std::vector<std::uint8_t>& emitted = emitted_scratch;
   projected.resize(4 * n_vertices);
   outcode.resize(n_vertices);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_vertices, 8192), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      const double* c = clip + 4 * v;
-      std::uint8_t code = c[3] > 0 ? 0 : kNotPositiveW;
-      for (int p = 0; p < kPlanes; ++p) code |= std::uint8_t(plane_distance(c, p) < 0) << p;
-      outcode[v] = code;
-      if (code) continue;
-      const double iw = 1.0 / c[3];
-      projected[4 * v + 0] = (c[0] * iw + 1.0) * half_w;
-      projected[4 * v + 1] = (1.0 - c[1] * iw) * half_h;
-      projected[4 * v + 2] = c[2] * iw;
-      projected[4 * v + 3] = iw;
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_vertices, 8192),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                        const double* c = clip + 4 * v;
+                        std::uint8_t code = c[3] > 0 ? 0 : kNotPositiveW;
+                        for (int p = 0; p < kPlanes; ++p) code |= std::uint8_t(plane_distance(c, p) < 0) << p;
+                        outcode[v] = code;
+                        if (code) continue;
+                        const double iw = 1.0 / c[3];
+                        projected[4 * v + 0] = (c[0] * iw + 1.0) * half_w;
+                        projected[4 * v + 1] = (1.0 - c[1] * iw) * half_h;
+                        projected[4 * v + 2] = c[2] * iw;
+                        projected[4 * v + 3] = iw;
+                      }
+                    });
 
   // Pass 1: classify; triangles crossing a plane are clipped into per-chunk piece lists.
   constexpr std::uint8_t kInside = 0xFF;
@@ -348,7 +347,8 @@ void interpolate_attributes(const ScreenTriangles& tris, const Setup& s, int x, 
   double b[3];
   barycentrics(s, x + 0.5, y + 0.5, b);
   const double* c = &tris.corners[12 * std::size_t(s.tri)];
-  const double q0 = b[0] * c[4 * s.corner[0] + 3], q1 = b[1] * c[4 * s.corner[1] + 3], q2 = b[2] * c[4 * s.corner[2] + 3];
+  const double q0 = b[0] * c[4 * s.corner[0] + 3], q1 = b[1] * c[4 * s.corner[1] + 3],
+               q2 = b[2] * c[4 * s.corner[2] + 3];
   const double inv_q = 1.0 / (q0 + q1 + q2);
   const float* attr = &tris.attributes[std::size_t(s.tri) * 3 * k];
   const float* a0 = attr + s.corner[0] * k;
@@ -494,9 +494,12 @@ RasterResult rasterize_checked_screen(const ScreenTriangles& tris, const RasterO
               if (options.count_coverage) ++result.coverage[std::size_t(y) * W + x];
               // Barycentrics of the pixel centre from the unsnapped corners (edge e opposite corner e).
               const double cx = x + 0.5, cy = y + 0.5;
-              const double b0 = ((s.fx[2] - s.fx[1]) * (cy - s.fy[1]) - (s.fy[2] - s.fy[1]) * (cx - s.fx[1])) * s.inv_farea;
-              const double b1 = ((s.fx[0] - s.fx[2]) * (cy - s.fy[2]) - (s.fy[0] - s.fy[2]) * (cx - s.fx[2])) * s.inv_farea;
-              const double b2 = ((s.fx[1] - s.fx[0]) * (cy - s.fy[0]) - (s.fy[1] - s.fy[0]) * (cx - s.fx[0])) * s.inv_farea;
+              const double b0 =
+                  ((s.fx[2] - s.fx[1]) * (cy - s.fy[1]) - (s.fy[2] - s.fy[1]) * (cx - s.fx[1])) * s.inv_farea;
+              const double b1 =
+                  ((s.fx[0] - s.fx[2]) * (cy - s.fy[2]) - (s.fy[0] - s.fy[2]) * (cx - s.fx[2])) * s.inv_farea;
+              const double b2 =
+                  ((s.fx[1] - s.fx[0]) * (cy - s.fy[0]) - (s.fy[1] - s.fy[0]) * (cx - s.fx[0])) * s.inv_farea;
               const double zz = b0 * z[0] + b1 * z[1] + b2 * z[2];
               if (zz <= 1.0 && (!options.depth_test || zz < depth[p])) {
                 depth[p] = zz;
@@ -530,9 +533,9 @@ RasterResult rasterize_checked_screen(const ScreenTriangles& tris, const RasterO
 
 }  // namespace
 
-RasterResult rasterize_clip(const double* clip, std::size_t n_vertices, const Index* triangles,
-                            std::size_t n_triangles, const Index* face_id, const float* attributes,
-                            std::size_t n_attributes, const RasterOptions& options) {
+RasterResult rasterize_clip(const double* clip, std::size_t n_vertices, const Index* triangles, std::size_t n_triangles,
+                            const Index* face_id, const float* attributes, std::size_t n_attributes,
+                            const RasterOptions& options) {
   check_size(options);
   RasterStats stats;
   thread_local ScreenTriangles screen;  // reused frame to frame (see setup_all)

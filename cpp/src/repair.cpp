@@ -177,7 +177,9 @@ OrientResult orient_outward(const double* points, std::size_t n_vertices, FaceLi
   }
   int exponent = 0;
   if (half > 0 && std::isfinite(half)) std::frexp(half, &exponent);
-  auto scaled = [&](const V3& a) { return V3{std::ldexp(a.x, -exponent), std::ldexp(a.y, -exponent), std::ldexp(a.z, -exponent)}; };
+  auto scaled = [&](const V3& a) {
+    return V3{std::ldexp(a.x, -exponent), std::ldexp(a.y, -exponent), std::ldexp(a.z, -exponent)};
+  };
   std::vector<V3> origin(k);
   std::vector<char> has_origin(k, 0);
   std::vector<Index> corners;
@@ -197,7 +199,8 @@ OrientResult orient_outward(const double* points, std::size_t n_vertices, FaceLi
     const V3 p0 = scaled(point(points, corners[0]) - origin[comp]);
     double six_volume = 0;
     for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
-      const V3 p1 = scaled(point(points, corners[i]) - origin[comp]), p2 = scaled(point(points, corners[i + 1]) - origin[comp]);
+      const V3 p1 = scaled(point(points, corners[i]) - origin[comp]),
+               p2 = scaled(point(points, corners[i + 1]) - origin[comp]);
       six_volume += p0.dot(p1.cross(p2));
     }
     out.component_volume[comp] += six_volume / 6.0;
@@ -238,7 +241,8 @@ void renumber_faces(FaceListView faces, const std::vector<Index>& vertex_map, bo
   std::vector<Index> scratch;
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
     const std::size_t start = out.faces.indices.size();
-    for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c) out.faces.indices.push_back(vertex_map[faces.indices[c]]);
+    for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c)
+      out.faces.indices.push_back(vertex_map[faces.indices[c]]);
     if (find_degenerate) {
       const Index* row = out.faces.indices.data() + start;
       if (count_distinct(row, row + faces.size(f), scratch) < 3) {
@@ -290,7 +294,8 @@ std::vector<Index> weld_clusters(const double* points, std::size_t n, double tol
       return a < b;
     });
     for (std::size_t i = 1; i < n; ++i) {
-      const double *p = points + 3 * static_cast<std::size_t>(order[i - 1]), *q = points + 3 * static_cast<std::size_t>(order[i]);
+      const double *p = points + 3 * static_cast<std::size_t>(order[i - 1]),
+                   *q = points + 3 * static_cast<std::size_t>(order[i]);
       if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) representative[order[i]] = representative[order[i - 1]];
     }
     return representative;
@@ -302,9 +307,8 @@ std::vector<Index> weld_clusters(const double* points, std::size_t n, double tol
   std::vector<std::array<double, 3>> cell(n);
   for (std::size_t v = 0; v < n; ++v)
     for (int d = 0; d < 3; ++d) cell[v][d] = std::floor(points[3 * v + d] / tolerance) + 0.0;
-  std::sort(order.begin(), order.end(), [&](Index a, Index b) {
-    return cell[a] != cell[b] ? cell[a] < cell[b] : a < b;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](Index a, Index b) { return cell[a] != cell[b] ? cell[a] < cell[b] : a < b; });
   std::vector<Index> cell_start;  // runs of `order` with one cell
   for (std::size_t i = 0; i < n; ++i)
     if (i == 0 || cell[order[i]] != cell[order[i - 1]]) cell_start.push_back(static_cast<Index>(i));
@@ -317,7 +321,8 @@ std::vector<Index> weld_clusters(const double* points, std::size_t n, double tol
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dz = -1; dz <= 1; ++dz)
-        if (std::array<int, 3>{dx, dy, dz} > std::array<int, 3>{0, 0, 0}) offsets.push_back({double(dx), double(dy), double(dz)});
+        if (std::array<int, 3>{dx, dy, dz} > std::array<int, 3>{0, 0, 0})
+          offsets.push_back({double(dx), double(dy), double(dz)});
 
   const double tol2 = tolerance * tolerance;
   UnionFind clusters(n);
@@ -339,7 +344,10 @@ std::vector<Index> weld_clusters(const double* points, std::size_t n, double tol
       std::size_t lo = 0, hi = n_cells;
       while (lo < hi) {
         const std::size_t mid = (lo + hi) / 2;
-        if (cell_key(mid) < target) lo = mid + 1; else hi = mid;
+        if (cell_key(mid) < target)
+          lo = mid + 1;
+        else
+          hi = mid;
       }
       if (lo == n_cells || cell_key(lo) != target) continue;
       for (Index i = begin; i < end; ++i)
@@ -424,7 +432,8 @@ class EdgeSet {
   EdgeSet(FaceListView faces, std::size_t n_vertices) {
     const EdgeIncidence inc = edge_incidence(faces, n_vertices);
     existing_.reserve(inc.n_edges());
-    for (std::size_t e = 0; e < inc.n_edges(); ++e) existing_.push_back(edge_key(inc.vertices[2 * e], inc.vertices[2 * e + 1]));
+    for (std::size_t e = 0; e < inc.n_edges(); ++e)
+      existing_.push_back(edge_key(inc.vertices[2 * e], inc.vertices[2 * e + 1]));
     // edge_incidence orders edges by (lo, hi), so the keys are sorted already.
   }
   bool contains(Index a, Index b) const {
@@ -557,7 +566,8 @@ FaceRepair triangulate(const double* points, std::size_t n_vertices, FaceListVie
     } else {
       ++out.n_triangulated;
       if (method == TriangulationMethod::Fan) {
-        for (std::size_t i = 1; i + 1 < k; ++i) out.faces.indices.insert(out.faces.indices.end(), {corners[0], corners[i], corners[i + 1]});
+        for (std::size_t i = 1; i + 1 < k; ++i)
+          out.faces.indices.insert(out.faces.indices.end(), {corners[0], corners[i], corners[i + 1]});
       } else if (!ear_clip(points, corners, k, *edges, out.faces.indices)) {
         out.fallback_faces.push_back(static_cast<Index>(f));
       }

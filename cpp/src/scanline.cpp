@@ -19,7 +19,7 @@ namespace {
 constexpr int kBand = 16;
 
 struct Crossing {
-  int x;              // first pixel inside (enter) or first pixel past the span (leave)
+  int x;  // first pixel inside (enter) or first pixel past the span (leave)
   bool enter;
   std::uint32_t tri;
   bool operator<(const Crossing& o) const { return x < o.x || (x == o.x && enter < o.enter); }

@@ -110,25 +110,27 @@ void shade_image(const Shading& s, ShadingMode mode, std::size_t n_pixels, const
   std::vector<std::atomic<std::uint8_t>> shown(mode == ShadingMode::kFlat ? flat.n_faces : 0);
   std::vector<float> face_rgb;
   if (mode == ShadingMode::kFlat) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_pixels, 16384), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t p = r.begin(); p != r.end(); ++p) {
-        const Index f = face[p];
-        if (f < 0) continue;
-        if (std::size_t(f) >= flat.n_faces)
-          throw InvalidInput("face id " + std::to_string(f) + " out of range (" + std::to_string(flat.n_faces) +
-                             " faces)");
-        shown[std::size_t(f)].store(1, std::memory_order_relaxed);
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_pixels, 16384),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                          const Index f = face[p];
+                          if (f < 0) continue;
+                          if (std::size_t(f) >= flat.n_faces)
+                            throw InvalidInput("face id " + std::to_string(f) + " out of range (" +
+                                               std::to_string(flat.n_faces) + " faces)");
+                          shown[std::size_t(f)].store(1, std::memory_order_relaxed);
+                        }
+                      });
     face_rgb.resize(3 * flat.n_faces);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, flat.n_faces, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t f = r.begin(); f != r.end(); ++f) {
-        if (!shown[f].load(std::memory_order_relaxed)) continue;
-        double c[3];
-        flat_colour(s, flat, f, c);
-        for (int i = 0; i < 3; ++i) face_rgb[3 * f + i] = float(std::clamp(c[i], 0.0, 1.0));
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, flat.n_faces, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t f = r.begin(); f != r.end(); ++f) {
+                          if (!shown[f].load(std::memory_order_relaxed)) continue;
+                          double c[3];
+                          flat_colour(s, flat, f, c);
+                          for (int i = 0; i < 3; ++i) face_rgb[3 * f + i] = float(std::clamp(c[i], 0.0, 1.0));
+                        }
+                      });
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_pixels, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t p = r.begin(); p != r.end(); ++p) {

@@ -24,7 +24,8 @@ struct OneRings {
 OneRings one_rings(const PolyMesh& mesh) {
   OneRings r;
   r.offsets.assign(mesh.n_vertices() + 1, 0);
-  for (const auto v : mesh.vertices()) r.offsets[v.idx() + 1] = r.offsets[v.idx()] + static_cast<Index>(mesh.valence(v));
+  for (const auto v : mesh.vertices())
+    r.offsets[v.idx() + 1] = r.offsets[v.idx()] + static_cast<Index>(mesh.valence(v));
   r.halfedges.resize(r.offsets.back());
   r.neighbours.resize(r.offsets.back());
   tbb::parallel_for(std::size_t{0}, mesh.n_vertices(), [&](std::size_t i) {
@@ -66,8 +67,7 @@ void halfedge_cotangents(const PolyMesh& mesh, const std::vector<double>& p, std
 
 std::vector<double> smooth(const HalfEdgeMesh& mesh, const SmoothOptions& options) {
   if (options.iterations < 0) throw InvalidInput("iterations must be >= 0, got " + std::to_string(options.iterations));
-  if (!std::isfinite(options.lambda) || !std::isfinite(options.mu))
-    throw InvalidInput("lambda and mu must be finite");
+  if (!std::isfinite(options.lambda) || !std::isfinite(options.mu)) throw InvalidInput("lambda and mu must be finite");
   const bool cotangent = options.weights == LaplacianWeights::Cotangent;
   if (cotangent) detail::require_triangles(mesh, "cotangent smoothing");
   const PolyMesh& pm = mesh.polymesh();

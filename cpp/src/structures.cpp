@@ -173,7 +173,8 @@ void require_face_size(const Csr& faces, Index corners, const std::string& needs
   for (std::size_t f = 0; f < faces.n_rows(); ++f) {
     const Index size = faces.offsets[f + 1] - faces.offsets[f];
     if (size != corners)
-      throw InvalidInput(needs + ", but face " + std::to_string(f) + " has " + std::to_string(size) + " corners" + hint);
+      throw InvalidInput(needs + ", but face " + std::to_string(f) + " has " + std::to_string(size) + " corners" +
+                         hint);
   }
 }
 

@@ -115,7 +115,9 @@ Sdc::Options sdc_options(const SubdivisionOptions& o) {
   switch (o.boundary) {
     case BoundaryRule::None: sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_NONE); break;
     case BoundaryRule::EdgeOnly: sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY); break;
-    case BoundaryRule::EdgeAndCorner: sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER); break;
+    case BoundaryRule::EdgeAndCorner:
+      sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+      break;
   }
   static const Sdc::Options::FVarLinearInterpolation fvar[] = {
       Sdc::Options::FVAR_LINEAR_NONE,          Sdc::Options::FVAR_LINEAR_CORNERS_ONLY,
@@ -315,7 +317,8 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
       const Index t = holes ? remap[v] : v;
       if (t < 0) continue;
       std::copy(from.data() + static_cast<std::size_t>(v) * stride + offset,
-                from.data() + static_cast<std::size_t>(v) * stride + offset + w, to.data() + static_cast<std::size_t>(t) * w);
+                from.data() + static_cast<std::size_t>(v) * stride + offset + w,
+                to.data() + static_cast<std::size_t>(t) * w);
     }
     return to;
   };
@@ -369,8 +372,8 @@ LimitEvaluation evaluate_limit(const SubdivisionInput& input, const SubdivisionO
                          std::to_string(f) + ", which has " + std::to_string(loop || n == 4 ? 1 : n) + " (0-based)");
     const double u = uv[2 * i], v = uv[2 * i + 1];
     if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0) || (loop && u + v > 1.0 + 1e-12))
-      throw InvalidInput("query " + std::to_string(i) + " has (u, v) = (" + std::to_string(u) + ", " + std::to_string(v) +
-                         ") outside the face's parameter domain");
+      throw InvalidInput("query " + std::to_string(i) + " has (u, v) = (" + std::to_string(u) + ", " +
+                         std::to_string(v) + ") outside the face's parameter domain");
   }
   if (isolation_level < 1 || isolation_level > 10)
     throw InvalidInput("isolation_level must be in [1, 10], got " + std::to_string(isolation_level));
@@ -411,29 +414,29 @@ LimitEvaluation evaluate_limit(const SubdivisionInput& input, const SubdivisionO
   out.dv.assign(3 * n_queries, nan);
   // The patch table and map are read-only from here: queries run in parallel.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_queries, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-  double wp[20], wu[20], wv[20];
-  for (std::size_t i = r.begin(); i < r.end(); ++i) {
-    const double u = uv[2 * i], v = uv[2 * i + 1];
-    const int first = ptex.GetFaceId(faces[i]);
-    const Far::PatchTable::PatchHandle* handle = map.FindPatch(first + (subfaces ? subfaces[i] : 0), u, v);
-    if (!handle) continue;
-    table->EvaluateBasis(*handle, u, v, wp, wu, wv);
-    Far::ConstIndexArray cvs = table->GetPatchVertices(*handle);
-    double p[3] = {0, 0, 0}, a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
-    for (int c = 0; c < cvs.size(); ++c) {
-      const Point3& q = verts[cvs[c]];
+    double wp[20], wu[20], wv[20];
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const double u = uv[2 * i], v = uv[2 * i + 1];
+      const int first = ptex.GetFaceId(faces[i]);
+      const Far::PatchTable::PatchHandle* handle = map.FindPatch(first + (subfaces ? subfaces[i] : 0), u, v);
+      if (!handle) continue;
+      table->EvaluateBasis(*handle, u, v, wp, wu, wv);
+      Far::ConstIndexArray cvs = table->GetPatchVertices(*handle);
+      double p[3] = {0, 0, 0}, a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+      for (int c = 0; c < cvs.size(); ++c) {
+        const Point3& q = verts[cvs[c]];
+        for (int k = 0; k < 3; ++k) {
+          p[k] += wp[c] * q.x[k];
+          a[k] += wu[c] * q.x[k];
+          b[k] += wv[c] * q.x[k];
+        }
+      }
       for (int k = 0; k < 3; ++k) {
-        p[k] += wp[c] * q.x[k];
-        a[k] += wu[c] * q.x[k];
-        b[k] += wv[c] * q.x[k];
+        out.points[3 * i + k] = p[k];
+        out.du[3 * i + k] = a[k];
+        out.dv[3 * i + k] = b[k];
       }
     }
-    for (int k = 0; k < 3; ++k) {
-      out.points[3 * i + k] = p[k];
-      out.du[3 * i + k] = a[k];
-      out.dv[3 * i + k] = b[k];
-    }
-  }
   });
   return out;
 }
@@ -466,26 +469,29 @@ SubdivisionResult midpoint_step(const std::vector<double>& points, const Csr& fa
   const double* p = points.data();
   const Index* ends = inc.vertices.data();
   double* mid = out.points.data() + 3 * n;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, inc.n_edges(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t e = r.begin(); e < r.end(); ++e)
-      for (int k = 0; k < 3; ++k) mid[3 * e + k] = 0.5 * (p[3 * ends[2 * e] + k] + p[3 * ends[2 * e + 1] + k]);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, inc.n_edges(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t e = r.begin(); e < r.end(); ++e)
+                        for (int k = 0; k < 3; ++k)
+                          mid[3 * e + k] = 0.5 * (p[3 * ends[2 * e] + k] + p[3 * ends[2 * e + 1] + k]);
+                    });
   out.faces.offsets.resize(4 * view.n_faces + 1);
   out.faces.indices.resize(12 * view.n_faces);
   Index* offsets = out.faces.offsets.data();
   Index* tri = out.faces.indices.data();
   const Index* edge_of = inc.corner_edge.data();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, view.n_faces, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t f = r.begin(); f < r.end(); ++f) {
-      const Index c = view.offsets[f];
-      const Index* v = view.indices + c;
-      const Index e0 = static_cast<Index>(n) + edge_of[c], e1 = static_cast<Index>(n) + edge_of[c + 1],
-                  e2 = static_cast<Index>(n) + edge_of[c + 2];
-      const Index four[12] = {v[0], e0, e2, v[1], e1, e0, v[2], e2, e1, e0, e1, e2};
-      std::copy(four, four + 12, tri + 12 * f);
-      for (int k = 0; k < 4; ++k) offsets[4 * f + k] = static_cast<Index>(12 * f + 3 * k);
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, view.n_faces, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t f = r.begin(); f < r.end(); ++f) {
+          const Index c = view.offsets[f];
+          const Index* v = view.indices + c;
+          const Index e0 = static_cast<Index>(n) + edge_of[c], e1 = static_cast<Index>(n) + edge_of[c + 1],
+                      e2 = static_cast<Index>(n) + edge_of[c + 2];
+          const Index four[12] = {v[0], e0, e2, v[1], e1, e0, v[2], e2, e1, e0, e1, e2};
+          std::copy(four, four + 12, tri + 12 * f);
+          for (int k = 0; k < 4; ++k) offsets[4 * f + k] = static_cast<Index>(12 * f + 3 * k);
+        }
+      });
   offsets[4 * view.n_faces] = static_cast<Index>(12 * view.n_faces);
   return out;
 }
@@ -512,9 +518,10 @@ void refuse_valence_two(const TriMesh& m, const char* scheme) {
     if (m.is_boundary(vh) || m.is_isolated(vh) || m.valence(vh) >= 3) continue;
     std::string around;
     for (auto fh : m.vf_range(vh)) around += (around.empty() ? "" : " and ") + std::to_string(fh.idx());
-    throw InvalidInput(std::string(scheme) + " subdivision cannot refine this mesh: vertex " + std::to_string(vh.idx()) +
-                       " is an interior vertex with only " + std::to_string(m.valence(vh)) + " neighbours (faces " +
-                       around + " are glued along all their edges and enclose no volume); remove such faces first");
+    throw InvalidInput(std::string(scheme) + " subdivision cannot refine this mesh: vertex " +
+                       std::to_string(vh.idx()) + " is an interior vertex with only " + std::to_string(m.valence(vh)) +
+                       " neighbours (faces " + around +
+                       " are glued along all their edges and enclose no volume); remove such faces first");
   }
 }
 
@@ -586,7 +593,8 @@ SubdivisionResult doo_sabin_step(const double* points, std::size_t n, FaceListVi
   for (auto eh : m.edges()) {
     if (m.is_boundary(eh)) continue;
     const auto h0 = m.halfedge_handle(eh, 0), h1 = m.halfedge_handle(eh, 1);
-    for (auto h : {h0, m.prev_halfedge_handle(h0), h1, m.prev_halfedge_handle(h1)}) out.faces.indices.push_back(id[h.idx()]);
+    for (auto h : {h0, m.prev_halfedge_handle(h0), h1, m.prev_halfedge_handle(h1)})
+      out.faces.indices.push_back(id[h.idx()]);
     out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
   }
   // V-faces: a polygon around every interior vertex.
@@ -618,7 +626,7 @@ SubdivisionResult subdivide_extra(const double* points, std::size_t n_vertices, 
     case ExtraScheme::Butterfly:
       require_triangles(faces, "butterfly");
       return openmesh_subdivide<OpenMesh::Subdivider::Uniform::ModifiedButterflyT<TriMesh>>(points, n_vertices, faces,
-                                                                                           levels, "butterfly");
+                                                                                            levels, "butterfly");
     default: break;
   }
   SubdivisionResult cur;

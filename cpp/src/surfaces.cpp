@@ -22,7 +22,8 @@ constexpr int kTermU[6] = {0, 1, 0, 2, 1, 0};
 constexpr int kTermV[6] = {0, 0, 1, 0, 1, 2};
 
 void check_order(int order) {
-  if (order < 0 || order > 2) throw InvalidInput("surface derivative order must be 0, 1 or 2, got " + std::to_string(order));
+  if (order < 0 || order > 2)
+    throw InvalidInput("surface derivative order must be 0, 1 or 2, got " + std::to_string(order));
 }
 
 void check_finite(const double* values, std::size_t n, const char* what) {
@@ -67,22 +68,23 @@ struct Basis1D {
 Basis1D basis_table(const KnotVector& kv, const std::vector<double>& params, int order) {
   const std::size_t w = static_cast<std::size_t>(kv.degree) + 1, stride = (order + 1) * w;
   Basis1D b{std::vector<std::size_t>(params.size()), std::vector<double>(params.size() * stride)};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, params.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<double> scratch(basis_scratch_size(kv.degree));
-    for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const std::size_t span = find_span(kv, params[i]);
-      b.first[i] = span - kv.degree;
-      basis_derivatives(kv, span, params[i], order, b.ders.data() + i * stride, scratch.data());
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, params.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::vector<double> scratch(basis_scratch_size(kv.degree));
+                      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                        const std::size_t span = find_span(kv, params[i]);
+                        b.first[i] = span - kv.degree;
+                        basis_derivatives(kv, span, params[i], order, b.ders.data() + i * stride, scratch.data());
+                      }
+                    });
   return b;
 }
 
 }  // namespace
 
 std::vector<double> basis_patches_evaluate(const double* basis_u, const double* basis_v, const double* patches,
-                                           std::size_t n_patches, std::size_t dim, const int* patch_id,
-                                           const double* u, const double* v, std::size_t n, int order) {
+                                           std::size_t n_patches, std::size_t dim, const int* patch_id, const double* u,
+                                           const double* v, std::size_t n, int order) {
   check_order(order);
   check_finite(basis_u, 16, "the u basis matrix");
   check_finite(basis_v, 16, "the v basis matrix");
@@ -121,8 +123,8 @@ std::vector<double> basis_patches_evaluate(const double* basis_u, const double* 
 
 std::vector<double> bspline_surface_evaluate(const KnotVector& ku, const KnotVector& kv, const double* control,
                                              const double* weights, std::size_t dim, const double* u,
-                                             std::size_t n_u_params, const double* v, std::size_t n_v_params,
-                                             bool grid, int order) {
+                                             std::size_t n_u_params, const double* v, std::size_t n_v_params, bool grid,
+                                             int order) {
   check_order(order);
   validate_knots(ku, "surface u");
   validate_knots(kv, "surface v");
@@ -161,32 +163,33 @@ std::vector<double> bspline_surface_evaluate(const KnotVector& ku, const KnotVec
     const std::size_t hw = H ? H : h;
     if (grid) {
       // Row i: rows[k][j] = sum_a N^(k)_a(u_i) hom[first + a][j] for every control column j.
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_u_params, 4), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::vector<double> rows((order + 1) * nv * hw), point(terms * hw);
-        for (std::size_t i = r.begin(); i < r.end(); ++i) {
-          std::fill(rows.begin(), rows.end(), 0.0);
-          const double* du = bu.ders.data() + i * su;
-          for (int k = 0; k <= order; ++k)
-            for (std::size_t a = 0; a < wu; ++a) {
-              const double b = du[k * wu + a];
-              const double* src = hom.data() + (bu.first[i] + a) * nv * hw;
-              double* dst = rows.data() + k * nv * hw;
-              for (std::size_t x = 0; x < nv * hw; ++x) dst[x] += b * src[x];
-            }
-          for (std::size_t j = 0; j < n_v_params; ++j) {
-            const double* dv = bv.ders.data() + j * sv;
-            for (int t = 0; t < terms; ++t) {
-              double* pt = point.data() + t * hw;
-              for (std::size_t d = 0; d < hw; ++d) pt[d] = 0;
-              const double* row = rows.data() + (kTermU[t] * nv + bv.first[j]) * hw;
-              const double* bvals = dv + kTermV[t] * wv;
-              for (std::size_t c = 0; c < wv; ++c)
-                for (std::size_t d = 0; d < hw; ++d) pt[d] += bvals[c] * row[c * hw + d];
-            }
-            finish(point.data(), hw, out.data() + (i * n_v_params + j) * terms * dim);
-          }
-        }
-      });
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_u_params, 4),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          std::vector<double> rows((order + 1) * nv * hw), point(terms * hw);
+                          for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                            std::fill(rows.begin(), rows.end(), 0.0);
+                            const double* du = bu.ders.data() + i * su;
+                            for (int k = 0; k <= order; ++k)
+                              for (std::size_t a = 0; a < wu; ++a) {
+                                const double b = du[k * wu + a];
+                                const double* src = hom.data() + (bu.first[i] + a) * nv * hw;
+                                double* dst = rows.data() + k * nv * hw;
+                                for (std::size_t x = 0; x < nv * hw; ++x) dst[x] += b * src[x];
+                              }
+                            for (std::size_t j = 0; j < n_v_params; ++j) {
+                              const double* dv = bv.ders.data() + j * sv;
+                              for (int t = 0; t < terms; ++t) {
+                                double* pt = point.data() + t * hw;
+                                for (std::size_t d = 0; d < hw; ++d) pt[d] = 0;
+                                const double* row = rows.data() + (kTermU[t] * nv + bv.first[j]) * hw;
+                                const double* bvals = dv + kTermV[t] * wv;
+                                for (std::size_t c = 0; c < wv; ++c)
+                                  for (std::size_t d = 0; d < hw; ++d) pt[d] += bvals[c] * row[c * hw + d];
+                              }
+                              finish(point.data(), hw, out.data() + (i * n_v_params + j) * terms * dim);
+                            }
+                          }
+                        });
       return;
     }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {

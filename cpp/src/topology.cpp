@@ -41,7 +41,6 @@ void parallel_chunks(std::size_t n, std::size_t grain, Fn&& fn) {
   tbb::parallel_for(Range(0, n, grain), [&](const Range& r) { fn(r.begin(), r.end()); });
 }
 
-
 // Lock-free union-find: links a root only to a smaller index (so the root of a set is its smallest
 // element and the partition is independent of the schedule), path halving by compare-and-swap.
 class ConcurrentUnionFind {
@@ -474,9 +473,8 @@ std::vector<Index> boundary_loops(const Stars& stars, std::vector<Index>& bounda
         const Edge& e = s.edges[i];
         if (e.count == 1) ends.push_back({s.find(e.slot), e.w, e.out});
       }
-      std::sort(ends.begin(), ends.end(), [](const End& a, const End& b) {
-        return a.fan != b.fan ? a.fan < b.fan : a.w < b.w;
-      });
+      std::sort(ends.begin(), ends.end(),
+                [](const End& a, const End& b) { return a.fan != b.fan ? a.fan < b.fan : a.w < b.w; });
       const Index base = start[vi];
       for (std::size_t i = 0; i < ends.size(); ++i) {
         ev[base + i] = v;
@@ -673,7 +671,8 @@ bool orientable(const Stars& stars, FaceListView faces, std::size_t n_vertices) 
   {
     std::vector<Index> cursor(stars.start.begin(), stars.start.end() - 1);
     for (std::size_t f = 0; f < m; ++f)
-      for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c) slot_face[cursor[faces.indices[c]]++] = static_cast<Index>(f);
+      for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c)
+        slot_face[cursor[faces.indices[c]]++] = static_cast<Index>(f);
   }
   ConcurrentUnionFind sides(2 * m);
   const Index mi = static_cast<Index>(m);

@@ -12,7 +12,8 @@ namespace shapekit {
 
 void validate_faces(FaceListView faces, std::size_t n_vertices) {
   if (faces.n_faces == 0) return;
-  if (faces.offsets[0] != 0) throw InvalidInput("face offsets must start at 0, got " + std::to_string(faces.offsets[0]));
+  if (faces.offsets[0] != 0)
+    throw InvalidInput("face offsets must start at 0, got " + std::to_string(faces.offsets[0]));
   // Branch-free passes the compiler vectorises; the face-by-face loop below only runs to name
   // the first face that is wrong.
   bool ok = true;
@@ -24,12 +25,13 @@ void validate_faces(FaceListView faces, std::size_t n_vertices) {
   for (std::size_t f = 0; f < faces.n_faces; ++f) {
     const Index k = faces.size(f);
     if (k < 3)
-      throw InvalidInput("face " + std::to_string(f) + " has " + std::to_string(k) + " corners; a face needs at least 3");
+      throw InvalidInput("face " + std::to_string(f) + " has " + std::to_string(k) +
+                         " corners; a face needs at least 3");
     for (Index c = faces.offsets[f]; c < faces.offsets[f + 1]; ++c) {
       const Index v = faces.indices[c];
       if (v < 0 || static_cast<std::size_t>(v) >= n_vertices)
-        throw InvalidInput("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) + " but there are only " +
-                           std::to_string(n_vertices) + " vertices");
+        throw InvalidInput("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                           " but there are only " + std::to_string(n_vertices) + " vertices");
     }
   }
 }

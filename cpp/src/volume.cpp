@@ -2,24 +2,24 @@
 // includes OpenVDB.
 #include "shapekit/volume.hpp"
 
-#include <openvdb/openvdb.h>
-#include <openvdb/math/Transform.h>
 #include <openvdb/io/File.h>
+#include <openvdb/math/Transform.h>
+#include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
-#include <openvdb/tools/LevelSetFilter.h>
-#include <openvdb/tools/LevelSetMorph.h>
-#include <openvdb/tools/LevelSetUtil.h>
-#include <openvdb/tree/LeafManager.h>
-#include <openvdb/tools/LevelSetSphere.h>
-#include <openvdb/tools/ParticlesToLevelSet.h>
-#include <openvdb/tools/RayIntersector.h>
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetFilter.h>
+#include <openvdb/tools/LevelSetMorph.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/Prune.h>
+#include <openvdb/tools/RayIntersector.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <openvdb/tree/LeafManager.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -28,9 +28,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <mutex>
 #include <sstream>
+#include <type_traits>
 
 #include "io_detail.hpp"
 #include "shapekit/error.hpp"
@@ -42,9 +42,9 @@ namespace shapekit {
 
 namespace {
 
+using openvdb::BoolGrid;
 using openvdb::Coord;
 using openvdb::CoordBBox;
-using openvdb::BoolGrid;
 using openvdb::FloatGrid;
 // OpenVDB has no standard 8-bit grid; this one (the standard 5-4-3 tree of uint8) is
 // registered for .vdb I/O under its type name "Tree_uint8_5_4_3".
@@ -116,9 +116,7 @@ VdbMesh to_vdb_mesh(const double* xyz, std::size_t n_vertices, FaceListView face
 
 namespace {
 
-const char* type_name(VoxelType t) {
-  return t == VoxelType::Float ? "float" : t == VoxelType::Bool ? "bool" : "uint8";
-}
+const char* type_name(VoxelType t) { return t == VoxelType::Float ? "float" : t == VoxelType::Bool ? "bool" : "uint8"; }
 
 }  // namespace
 
@@ -136,8 +134,9 @@ struct Volume::Impl {
     return fn(*bytes);
   }
   openvdb::GridBase& base() const {
-    return grid ? static_cast<openvdb::GridBase&>(*grid) : mask ? static_cast<openvdb::GridBase&>(*mask)
-                                                                : static_cast<openvdb::GridBase&>(*bytes);
+    return grid   ? static_cast<openvdb::GridBase&>(*grid)
+           : mask ? static_cast<openvdb::GridBase&>(*mask)
+                  : static_cast<openvdb::GridBase&>(*bytes);
   }
   FloatGrid& floats(const std::string& what) const {
     if (!grid)
@@ -200,10 +199,12 @@ Volume Volume::converted(VoxelType type) const {
     using Target = typename decltype(target)::element_type;
     using Out = typename Target::ValueType;
     auto map = [](auto v) -> Out {
-      if constexpr (std::is_same_v<Out, bool>) return v != 0;
+      if constexpr (std::is_same_v<Out, bool>)
+        return v != 0;
       else if constexpr (std::is_same_v<Out, std::uint8_t>)
         return std::uint8_t(std::clamp(std::round(double(v)), 0.0, 255.0));
-      else return Out(v);
+      else
+        return Out(v);
     };
     target = Target::create(map(source.background()));
     target->tree().topologyUnion(source.tree());
@@ -211,7 +212,7 @@ Volume Volume::converted(VoxelType type) const {
       if (!it.isVoxelValue()) target->tree().addTile(it.getLevel(), it.getCoord(), map(*it), it.isValueOn());
     openvdb::tree::LeafManager<typename Target::TreeType> leaves(target->tree());
     const auto& src = source.tree();
-    leaves.foreach([&](typename Target::TreeType::LeafNodeType& leaf, std::size_t) {
+    leaves.foreach ([&](typename Target::TreeType::LeafNodeType& leaf, std::size_t) {
       const auto* in = src.probeConstLeaf(leaf.origin());
       for (openvdb::Index i = 0; i < leaf.SIZE; ++i)
         leaf.setValueOnly(i, map(in ? in->getValue(i) : src.getValue(leaf.offsetToGlobalCoord(i))));
@@ -226,8 +227,7 @@ Volume Volume::converted(VoxelType type) const {
     if (type == VoxelType::UInt8) impl->bytes = convert(source, UInt8Grid::Ptr());
     return 0;
   });
-  if (type != VoxelType::Float && impl_->type() == VoxelType::Float &&
-      from.getGridClass() == openvdb::GRID_LEVEL_SET) {
+  if (type != VoxelType::Float && impl_->type() == VoxelType::Float && from.getGridClass() == openvdb::GRID_LEVEL_SET) {
     // A level set's sign, not its distance, is what bool and uint8 can hold: keep the metadata plain.
     impl->base().setGridClass(openvdb::GRID_UNKNOWN);
   }
@@ -246,8 +246,8 @@ void check_index_range(const double* lo, const double* hi, double band, const ch
   for (int a = 0; a < 3; ++a) {
     const double worst = std::max(std::abs(lo[a] - band), std::abs(hi[a] + band));
     if (worst > kIndexLimit)
-      throw InvalidInput(std::string(what) + ": voxel index " + io_detail::format_double(worst) + " along " +
-                         "xyz"[a] + " is beyond +-" + io_detail::format_double(kIndexLimit) +
+      throw InvalidInput(std::string(what) + ": voxel index " + io_detail::format_double(worst) + " along " + "xyz"[a] +
+                         " is beyond +-" + io_detail::format_double(kIndexLimit) +
                          ", the range of OpenVDB's 32-bit coordinates; use a larger voxel size or move the input "
                          "nearer the origin");
   }
@@ -308,8 +308,9 @@ FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, Face
   for (int a = 0; a < 3; ++a) shift[a] = int(std::floor(0.5 * (box.lo[a] + box.hi[a]) / kLeafDim)) * kLeafDim;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_vertices, 1 << 14), [&](const auto& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v)
-      index_points[v] = openvdb::Vec3s(float(points[3 * v] * scale - shift[0]), float(points[3 * v + 1] * scale - shift[1]),
-                                       float(points[3 * v + 2] * scale - shift[2]));
+      index_points[v] =
+          openvdb::Vec3s(float(points[3 * v] * scale - shift[0]), float(points[3 * v + 1] * scale - shift[1]),
+                         float(points[3 * v + 2] * scale - shift[2]));
   });
   std::vector<openvdb::Vec4I> polygons;
   polygons.reserve(faces.n_faces);
@@ -331,8 +332,8 @@ FloatGrid::Ptr level_set_grid(const double* points, std::size_t n_vertices, Face
   // inside tiles are flood-filled again. O(band voxels + faces).
   using CompactGrid = openvdb::Grid<openvdb::tree::Tree4<float, 4, 3, 3>::Type>;
   VdbInterrupter interrupter;
-  const CompactGrid::Ptr compact = openvdb::tools::meshToVolume<CompactGrid>(interrupter, mesh, *xform, float(half_width),
-                                                                              float(half_width), flags);
+  const CompactGrid::Ptr compact =
+      openvdb::tools::meshToVolume<CompactGrid>(interrupter, mesh, *xform, float(half_width), float(half_width), flags);
   interruption_point();
   std::vector<FloatGrid::TreeType::LeafNodeType*> leaves;
   compact->tree().stealNodes(leaves);
@@ -356,8 +357,8 @@ void mark_triangle(const openvdb::Vec3d& a, const openvdb::Vec3d& b, const openv
   const openvdb::Vec3d lo = minComponent(minComponent(a, b), c), hi = maxComponent(maxComponent(a, b), c);
   auto voxel = [](double x) { return int(std::floor(x + 0.5)); };
   const int w = std::abs(n[0]) >= std::abs(n[1]) && std::abs(n[0]) >= std::abs(n[2]) ? 0
-                : std::abs(n[1]) >= std::abs(n[2])                                ? 1
-                                                                                   : 2;
+                : std::abs(n[1]) >= std::abs(n[2])                                   ? 1
+                                                                                     : 2;
   const int u = (w + 1) % 3, v = (w + 2) % 3;
   if (!(std::abs(n[w]) > 0)) {  // degenerate: its edges, sampled every half voxel
     for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
@@ -391,8 +392,8 @@ void mark_triangle(const openvdb::Vec3d& a, const openvdb::Vec3d& b, const openv
 // query bounded by the band, signed by the pseudonormal test, which is exact for closed meshes at
 // any resolution (thin parts included). The inside tiles come from OpenVDB's signed flood fill.
 // O(band voxels * log F), threaded.
-FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces,
-                                    double voxel_size, double half_width) {
+FloatGrid::Ptr exact_level_set_grid(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
+                                    double half_width) {
   check_level_set_input(points, n_vertices, faces, voxel_size, half_width, "exact mesh to level set");
   RayScene scene(BuildQuality::High, true);
   scene.add_mesh(points, n_vertices, faces, nullptr);
@@ -543,24 +544,25 @@ void for_column_points(const double (&t)[3][3], Visit&& visit) {
 template <class Mark>
 void mark_vertical_triangle(const double (&t)[3][3], Mark&& mark) {
   for_column_points(t, [&](std::int64_t i, std::int64_t j, const double* x) {
-      double z_lo = HUGE_VAL, z_hi = -HUGE_VAL;
-      for (int e = 0; e < 3; ++e) {
-        const double* p = t[e];
-        const double* q = t[(e + 1) % 3];
-        if (edge_value(p, q, x) != 0) continue;  // the column misses this edge's line
-        const double dx = q[0] - p[0], dy = q[1] - p[1];
-        const double along = std::abs(dx) >= std::abs(dy) ? dx : dy;
-        if (along == 0) {  // a vertical edge: where the column is on it, both its ends
-          if (p[0] == x[0] && p[1] == x[1]) z_lo = std::min({z_lo, p[2], q[2]}), z_hi = std::max({z_hi, p[2], q[2]});
-          continue;
-        }
-        const double s = std::abs(dx) >= std::abs(dy) ? (x[0] - p[0]) / dx : (x[1] - p[1]) / dy;
-        if (s < 0 || s > 1) continue;
-        const double z = p[2] + s * (q[2] - p[2]);
-        z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+    double z_lo = HUGE_VAL, z_hi = -HUGE_VAL;
+    for (int e = 0; e < 3; ++e) {
+      const double* p = t[e];
+      const double* q = t[(e + 1) % 3];
+      if (edge_value(p, q, x) != 0) continue;  // the column misses this edge's line
+      const double dx = q[0] - p[0], dy = q[1] - p[1];
+      const double along = std::abs(dx) >= std::abs(dy) ? dx : dy;
+      if (along == 0) {  // a vertical edge: where the column is on it, both its ends
+        if (p[0] == x[0] && p[1] == x[1]) z_lo = std::min({z_lo, p[2], q[2]}), z_hi = std::max({z_hi, p[2], q[2]});
+        continue;
       }
-      if (!(z_lo <= z_hi)) return;
-      for (std::int64_t k = std::int64_t(std::ceil(z_lo)); k <= std::int64_t(std::floor(z_hi)); ++k) mark(i, j, std::int32_t(k));
+      const double s = std::abs(dx) >= std::abs(dy) ? (x[0] - p[0]) / dx : (x[1] - p[1]) / dy;
+      if (s < 0 || s > 1) continue;
+      const double z = p[2] + s * (q[2] - p[2]);
+      z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+    }
+    if (!(z_lo <= z_hi)) return;
+    for (std::int64_t k = std::int64_t(std::ceil(z_lo)); k <= std::int64_t(std::floor(z_hi)); ++k)
+      mark(i, j, std::int32_t(k));
   });
 }
 
@@ -573,8 +575,7 @@ void mark_vertical_triangle(const double (&t)[3][3], Mark&& mark) {
 // crossings give the runs with winding number > 0. Leaves of 8^3 are built per leaf column
 // in parallel, full ones stored as tiles (then pruned into larger tiles). O(F + columns x
 // crossings log + inside voxels / 64), no distance queries.
-Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, FaceListView faces,
-                                 double voxel_size) {
+Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size) {
   init_openvdb();
   check_voxel_size(voxel_size);
   validate_points(points, n_vertices);
@@ -618,18 +619,18 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
         const double* p2 = nz > 0 ? t[2] : t[1];
         const bool enter = nz < 0;
         for_column_points(t, [&](std::int64_t i, std::int64_t j, const double* x) {
-            const bool crossed = left_of(p0, p1, x) && left_of(p1, p2, x) && left_of(p2, p0, x);
-            if (!crossed && !(edge_value(p0, p1, x) >= 0 && edge_value(p1, p2, x) >= 0 && edge_value(p2, p0, x) >= 0))
-              return;
-            const double z = t[0][2] - (nx * (x[0] - t[0][0]) + ny * (x[1] - t[0][1])) / nz;
-            const std::uint64_t key = column_key(std::uint64_t(i - ilo), std::uint64_t(j - jlo));
-            // A centre on the triangle (its closed projection, at a whole height) is inside
-            // even where the column's crossing went to the neighbouring triangle.
-            if (z == std::floor(z) && std::abs(z) < 2147483647.0) events.push_back({key, std::int32_t(z), 0});
-            if (!crossed) return;
-            // Entering at z: the voxels k >= z are past it; leaving: the voxels k > z.
-            const std::int32_t start = enter ? std::int32_t(std::ceil(z)) : std::int32_t(std::floor(z)) + 1;
-            events.push_back({key, start, enter ? 1 : -1});
+          const bool crossed = left_of(p0, p1, x) && left_of(p1, p2, x) && left_of(p2, p0, x);
+          if (!crossed && !(edge_value(p0, p1, x) >= 0 && edge_value(p1, p2, x) >= 0 && edge_value(p2, p0, x) >= 0))
+            return;
+          const double z = t[0][2] - (nx * (x[0] - t[0][0]) + ny * (x[1] - t[0][1])) / nz;
+          const std::uint64_t key = column_key(std::uint64_t(i - ilo), std::uint64_t(j - jlo));
+          // A centre on the triangle (its closed projection, at a whole height) is inside
+          // even where the column's crossing went to the neighbouring triangle.
+          if (z == std::floor(z) && std::abs(z) < 2147483647.0) events.push_back({key, std::int32_t(z), 0});
+          if (!crossed) return;
+          // Entering at z: the voxels k >= z are past it; leaving: the voxels k > z.
+          const std::int32_t start = enter ? std::int32_t(std::ceil(z)) : std::int32_t(std::floor(z)) + 1;
+          events.push_back({key, start, enter ? 1 : -1});
         });
       }
     }
@@ -691,8 +692,7 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
           for (std::int64_t kk = run_start; kk < k;) {
             const std::int64_t kz = block(kk), end = std::min<std::int64_t>(k, kz * 8 + 8);
             Leaf* leaf = leaf_at(kz);
-            for (; kk < end; ++kk)
-              leaf->setValueOn(openvdb::Index(du << 6 | dv << 3 | int(kk - kz * 8)), true);
+            for (; kk < end; ++kk) leaf->setValueOn(openvdb::Index(du << 6 | dv << 3 | int(kk - kz * 8)), true);
           }
         }
       }
@@ -736,7 +736,7 @@ Volume Volume::mesh_to_coverage(const double* points, std::size_t n_vertices, Fa
   const double full = double(s) * s * s;
   openvdb::tree::LeafManager<UInt8Grid::TreeType> leaves(coverage->tree());
   // Per voxel O(1) when |phi| >= h, else s^3 trilinear samples (8 lookups each).
-  leaves.foreach([&](UInt8Grid::TreeType::LeafNodeType& leaf, std::size_t) {
+  leaves.foreach ([&](UInt8Grid::TreeType::LeafNodeType& leaf, std::size_t) {
     FloatGrid::ConstAccessor acc = phi->getConstAccessor();
     for (auto v = leaf.beginValueOn(); v; ++v) {
       const Coord c = v.getCoord();
@@ -827,8 +827,7 @@ void Volume::insert_dense(const std::uint8_t* values, const std::array<std::int6
       for (std::int64_t j = 0; j < dims[1]; ++j)
         for (std::int64_t k = 0; k < dims[2]; ++k, ++n) {
           const V v = std::is_same_v<V, bool> ? V(values[n] != 0) : V(values[n]);
-          if (v != bg)
-            acc.setValueOn(Coord(int(index_min[0] + i), int(index_min[1] + j), int(index_min[2] + k)), v);
+          if (v != bg) acc.setValueOn(Coord(int(index_min[0] + i), int(index_min[1] + j), int(index_min[2] + k)), v);
         }
     return 0;
   });
@@ -903,11 +902,16 @@ void Volume::smooth(const std::string& name, int width, int iterations) {
   if (iterations < 0) throw InvalidInput("iterations must be >= 0");
   using Filter = openvdb::tools::LevelSetFilter<FloatGrid>;
   void (*step)(Filter&, int) = nullptr;
-  if (name == "gaussian") step = [](Filter& f, int w) { f.gaussian(w); };
-  else if (name == "mean") step = [](Filter& f, int w) { f.mean(w); };
-  else if (name == "median") step = [](Filter& f, int w) { f.median(w); };
-  else if (name == "mean_curvature") step = [](Filter& f, int) { f.meanCurvature(); };
-  else if (name == "laplacian") step = [](Filter& f, int) { f.laplacian(); };
+  if (name == "gaussian")
+    step = [](Filter& f, int w) { f.gaussian(w); };
+  else if (name == "mean")
+    step = [](Filter& f, int w) { f.mean(w); };
+  else if (name == "median")
+    step = [](Filter& f, int w) { f.median(w); };
+  else if (name == "mean_curvature")
+    step = [](Filter& f, int) { f.meanCurvature(); };
+  else if (name == "laplacian")
+    step = [](Filter& f, int) { f.laplacian(); };
   else
     throw InvalidInput("filter must be 'gaussian', 'mean', 'median', 'mean_curvature' or 'laplacian', got '" + name +
                        "'");
@@ -979,8 +983,9 @@ Volume Volume::read(const std::string& path, const std::string& name) {
   auto impl = std::make_unique<Impl>();
   impl->set(base);
   if (!impl->grid && !impl->mask && !impl->bytes)
-    throw FormatError(path, -1, -1, "grid '" + base->getName() + "' holds " + base->valueType() +
-                                        " values; shapekit.Volume reads float, bool and uint8 grids");
+    throw FormatError(path, -1, -1,
+                      "grid '" + base->getName() + "' holds " + base->valueType() +
+                          " values; shapekit.Volume reads float, bool and uint8 grids");
   if (!base->transform().isLinear() || !base->hasUniformVoxels())
     throw FormatError(path, -1, -1, "grid '" + base->getName() + "' has a non-uniform or non-linear transform");
   return Volume(std::move(impl));
@@ -1011,7 +1016,9 @@ struct ParticleList {
   double radius;
   double min_radius;
   std::size_t size() const { return n; }
-  void getPos(std::size_t i, openvdb::Vec3R& p) const { p = openvdb::Vec3R(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]); }
+  void getPos(std::size_t i, openvdb::Vec3R& p) const {
+    p = openvdb::Vec3R(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  }
   void getPosRad(std::size_t i, openvdb::Vec3R& p, openvdb::Real& r) const {
     getPos(i, p);
     r = std::max(radii ? radii[i] : radius, min_radius);
@@ -1239,7 +1246,8 @@ std::vector<std::uint8_t> Volume::to_dense_bytes(const std::array<std::int64_t, 
       std::uint8_t* row = data.data() + std::size_t(i) * std::size_t(dims[1] * dims[2]);
       for (std::int64_t j = 0; j < dims[1]; ++j)
         for (std::int64_t k = 0; k < dims[2]; ++k)
-          *row++ = std::uint8_t(acc.getValue(Coord(int(index_min[0] + i), int(index_min[1] + j), int(index_min[2] + k))));
+          *row++ =
+              std::uint8_t(acc.getValue(Coord(int(index_min[0] + i), int(index_min[1] + j), int(index_min[2] + k))));
     });
     return 0;
   });
@@ -1364,7 +1372,7 @@ IsoSurface Volume::marching_cubes(double isovalue) const {
     std::vector<std::uint64_t> keys;
     std::vector<double> points;
     std::vector<std::uint32_t> triangles;
-    std::array<std::int32_t, kW * kW * kW * 3> id;     // leaf-local vertex of (corner, axis)
+    std::array<std::int32_t, kW * kW * kW * 3> id;      // leaf-local vertex of (corner, axis)
     std::array<std::uint32_t, kW * kW * kW * 3> stamp;  // id is valid when stamp == leaf + 1
     Arena() { stamp.fill(0); }
   };
@@ -1375,108 +1383,110 @@ IsoSurface Volume::marching_cubes(double isovalue) const {
   constexpr std::uint64_t kUnshared = ~std::uint64_t(0);  // the key of a vertex only one leaf has
   tbb::enumerable_thread_specific<Arena> arenas;
   std::vector<Span> spans(leaves.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
-    interruption_point();
-    FloatGrid::ConstAccessor acc = grid.getConstAccessor();
-    Arena& arena = arenas.local();
-    for (std::size_t l = r.begin(); l != r.end(); ++l) {
-      const Coord o = leaves[l]->origin();
-      const float* data[27];
-      float constant[27];
-      for (int n = 0; n < 27; ++n) {
-        const Coord c = o.offsetBy(kDim * (n % 3 - 1), kDim * (n / 3 % 3 - 1), kDim * (n / 9 - 1));
-        const LeafType* leaf = n == 13 ? leaves[l] : acc.probeConstLeaf(c);
-        data[n] = leaf ? leaf->buffer().data() : nullptr;
-        constant[n] = leaf ? 0.0f : acc.getValue(c);
-      }
-      // Window sample (i, j, k) is grid sample o - 1 + (i, j, k); region 0 below the leaf, 1 in it, 2 above.
-      auto region = [](int w) { return w == 0 ? 0 : w == kW - 1 ? 2 : 1; };
-      auto local = [](int w) { return (w + kDim - 1) % kDim; };  // the coordinate within its leaf
-      float v[kW][kW][kW];
-      std::uint16_t bits[kW][kW];
-      for (int i = 0; i < kW; ++i)
-        for (int j = 0; j < kW; ++j) {
-          const int n0 = region(i) + 3 * region(j);
-          const int base = local(i) << 2 * LeafType::LOG2DIM | local(j) << LeafType::LOG2DIM;
-          float* row = v[i][j];
-          for (int rk = 0; rk < 3; ++rk) {
-            const int k0 = rk == 0 ? 0 : rk == 1 ? 1 : kW - 1, k1 = rk == 1 ? kW - 1 : k0 + 1;
-            const float* d = data[n0 + 9 * rk];
-            if (d)
-              for (int k = k0; k < k1; ++k) row[k] = d[base + local(k)];
-            else
-              for (int k = k0; k < k1; ++k) row[k] = constant[n0 + 9 * rk];
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+        interruption_point();
+        FloatGrid::ConstAccessor acc = grid.getConstAccessor();
+        Arena& arena = arenas.local();
+        for (std::size_t l = r.begin(); l != r.end(); ++l) {
+          const Coord o = leaves[l]->origin();
+          const float* data[27];
+          float constant[27];
+          for (int n = 0; n < 27; ++n) {
+            const Coord c = o.offsetBy(kDim * (n % 3 - 1), kDim * (n / 3 % 3 - 1), kDim * (n / 9 - 1));
+            const LeafType* leaf = n == 13 ? leaves[l] : acc.probeConstLeaf(c);
+            data[n] = leaf ? leaf->buffer().data() : nullptr;
+            constant[n] = leaf ? 0.0f : acc.getValue(c);
           }
-          unsigned word = 0;
-          for (int k = 0; k < kW; ++k) word |= unsigned(row[k] < iso) << k;
-          bits[i][j] = std::uint16_t(word);
-        }
-      auto keep = [&](int i, int j, int k) {
-        for (int d = 0; d < 8; ++d) {
-          const int n = region(i + (d & 1)) + 3 * region(j + (d >> 1 & 1)) + 9 * region(k + (d >> 2 & 1));
-          if (data[n]) return n == 13;  // the first existing leaf: this one?
-        }
-        return false;
-      };
-      Span& span = spans[l];
-      span.arena = &arena;
-      span.vertex = arena.keys.size();
-      span.triangle = arena.triangles.size();
-      const std::uint32_t stamp = std::uint32_t(l) + 1;
-      std::uint32_t n_vertices = 0, n_interior = 0;
-      constexpr unsigned kCells = (1u << (kW - 1)) - 1;
-      for (int i = 0; i + 1 < kW; ++i)
-        for (int j = 0; j + 1 < kW; ++j) {
-          const unsigned r00 = bits[i][j], r10 = bits[i + 1][j], r01 = bits[i][j + 1], r11 = bits[i + 1][j + 1];
-          const unsigned any = r00 | r10 | r01 | r11, all = r00 & r10 & r01 & r11;
-          unsigned cells = (any | any >> 1) & ~(all & all >> 1) & kCells;
-          // Cells on the window's low faces belong to the first existing leaf around them.
-          const unsigned border = i == 0 || j == 0 ? kCells : 1u;
-          for (unsigned b = cells & border; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
-            if (!keep(i, j, k)) cells &= ~(1u << k);
-          }
-          for (; cells; cells &= cells - 1) {
-            const int k = __builtin_ctz(cells);
-            const int config = int(r00 >> k & 1) | int(r10 >> k & 1) << 1 | int(r01 >> k & 1) << 2 |
-                               int(r11 >> k & 1) << 3 | int(r00 >> (k + 1) & 1) << 4 | int(r10 >> (k + 1) & 1) << 5 |
-                               int(r01 >> (k + 1) & 1) << 6 | int(r11 >> (k + 1) & 1) << 7;
-            for (const std::int8_t* e = table.triangles[std::size_t(config)].data(); *e >= 0; ++e) {
-              const int c = table.edge_corner[std::size_t(*e)], axis = table.edge_axis[std::size_t(*e)];
-              const int pi = i + (c & 1), pj = j + (c >> 1 & 1), pk = k + (c >> 2 & 1);
-              const std::size_t slot = std::size_t(((pi * kW + pj) * kW + pk) * 3 + axis);
-              if (arena.stamp[slot] != stamp) {
-                arena.stamp[slot] = stamp;
-                arena.id[slot] = std::int32_t(n_vertices++);
-                const float v0 = v[pi][pj][pk];
-                const float v1 = v[pi + (axis == 0)][pj + (axis == 1)][pk + (axis == 2)];
-                const double t = (double(iso) - v0) / (double(v1) - v0);
-                const std::int64_t g[3] = {o.x() - 1 + pi, o.y() - 1 + pj, o.z() - 1 + pk};
-                double p[3] = {double(g[0]), double(g[1]), double(g[2])};
-                p[axis] += t;
-                for (int a = 0; a < 3; ++a) arena.points.push_back(world[std::size_t(a)] + voxel * p[a]);
-                // The four cells around an edge whose corner is at 2..kDim across it and 1..kDim
-                // along it are this leaf's own: only this leaf has its vertex.
-                const int q[3] = {pi, pj, pk}, u = (axis + 1) % 3, w = (axis + 2) % 3;
-                const bool own = q[axis] >= 1 && q[u] >= 2 && q[w] >= 2 && q[u] <= kDim && q[w] <= kDim;
-                n_interior += own;
-                arena.keys.push_back(
-                    own ? kUnshared
-                        : ((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) *
-                               key_dims[2] +
-                           std::uint64_t(g[2] - key_min[2])) *
-                                  3 +
-                              std::uint64_t(axis));
+          // Window sample (i, j, k) is grid sample o - 1 + (i, j, k); region 0 below the leaf, 1 in it, 2 above.
+          auto region = [](int w) { return w == 0 ? 0 : w == kW - 1 ? 2 : 1; };
+          auto local = [](int w) { return (w + kDim - 1) % kDim; };  // the coordinate within its leaf
+          float v[kW][kW][kW];
+          std::uint16_t bits[kW][kW];
+          for (int i = 0; i < kW; ++i)
+            for (int j = 0; j < kW; ++j) {
+              const int n0 = region(i) + 3 * region(j);
+              const int base = local(i) << 2 * LeafType::LOG2DIM | local(j) << LeafType::LOG2DIM;
+              float* row = v[i][j];
+              for (int rk = 0; rk < 3; ++rk) {
+                const int k0 = rk == 0 ? 0 : rk == 1 ? 1 : kW - 1, k1 = rk == 1 ? kW - 1 : k0 + 1;
+                const float* d = data[n0 + 9 * rk];
+                if (d)
+                  for (int k = k0; k < k1; ++k) row[k] = d[base + local(k)];
+                else
+                  for (int k = k0; k < k1; ++k) row[k] = constant[n0 + 9 * rk];
               }
-              arena.triangles.push_back(std::uint32_t(arena.id[slot]));
+              unsigned word = 0;
+              for (int k = 0; k < kW; ++k) word |= unsigned(row[k] < iso) << k;
+              bits[i][j] = std::uint16_t(word);
             }
-          }
+          auto keep = [&](int i, int j, int k) {
+            for (int d = 0; d < 8; ++d) {
+              const int n = region(i + (d & 1)) + 3 * region(j + (d >> 1 & 1)) + 9 * region(k + (d >> 2 & 1));
+              if (data[n]) return n == 13;  // the first existing leaf: this one?
+            }
+            return false;
+          };
+          Span& span = spans[l];
+          span.arena = &arena;
+          span.vertex = arena.keys.size();
+          span.triangle = arena.triangles.size();
+          const std::uint32_t stamp = std::uint32_t(l) + 1;
+          std::uint32_t n_vertices = 0, n_interior = 0;
+          constexpr unsigned kCells = (1u << (kW - 1)) - 1;
+          for (int i = 0; i + 1 < kW; ++i)
+            for (int j = 0; j + 1 < kW; ++j) {
+              const unsigned r00 = bits[i][j], r10 = bits[i + 1][j], r01 = bits[i][j + 1], r11 = bits[i + 1][j + 1];
+              const unsigned any = r00 | r10 | r01 | r11, all = r00 & r10 & r01 & r11;
+              unsigned cells = (any | any >> 1) & ~(all & all >> 1) & kCells;
+              // Cells on the window's low faces belong to the first existing leaf around them.
+              const unsigned border = i == 0 || j == 0 ? kCells : 1u;
+              for (unsigned b = cells & border; b; b &= b - 1) {
+                const int k = __builtin_ctz(b);
+                if (!keep(i, j, k)) cells &= ~(1u << k);
+              }
+              for (; cells; cells &= cells - 1) {
+                const int k = __builtin_ctz(cells);
+                const int config = int(r00 >> k & 1) | int(r10 >> k & 1) << 1 | int(r01 >> k & 1) << 2 |
+                                   int(r11 >> k & 1) << 3 | int(r00 >> (k + 1) & 1) << 4 |
+                                   int(r10 >> (k + 1) & 1) << 5 | int(r01 >> (k + 1) & 1) << 6 |
+                                   int(r11 >> (k + 1) & 1) << 7;
+                for (const std::int8_t* e = table.triangles[std::size_t(config)].data(); *e >= 0; ++e) {
+                  const int c = table.edge_corner[std::size_t(*e)], axis = table.edge_axis[std::size_t(*e)];
+                  const int pi = i + (c & 1), pj = j + (c >> 1 & 1), pk = k + (c >> 2 & 1);
+                  const std::size_t slot = std::size_t(((pi * kW + pj) * kW + pk) * 3 + axis);
+                  if (arena.stamp[slot] != stamp) {
+                    arena.stamp[slot] = stamp;
+                    arena.id[slot] = std::int32_t(n_vertices++);
+                    const float v0 = v[pi][pj][pk];
+                    const float v1 = v[pi + (axis == 0)][pj + (axis == 1)][pk + (axis == 2)];
+                    const double t = (double(iso) - v0) / (double(v1) - v0);
+                    const std::int64_t g[3] = {o.x() - 1 + pi, o.y() - 1 + pj, o.z() - 1 + pk};
+                    double p[3] = {double(g[0]), double(g[1]), double(g[2])};
+                    p[axis] += t;
+                    for (int a = 0; a < 3; ++a) arena.points.push_back(world[std::size_t(a)] + voxel * p[a]);
+                    // The four cells around an edge whose corner is at 2..kDim across it and 1..kDim
+                    // along it are this leaf's own: only this leaf has its vertex.
+                    const int q[3] = {pi, pj, pk}, u = (axis + 1) % 3, w = (axis + 2) % 3;
+                    const bool own = q[axis] >= 1 && q[u] >= 2 && q[w] >= 2 && q[u] <= kDim && q[w] <= kDim;
+                    n_interior += own;
+                    arena.keys.push_back(
+                        own ? kUnshared
+                            : ((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) *
+                                   key_dims[2] +
+                               std::uint64_t(g[2] - key_min[2])) *
+                                      3 +
+                                  std::uint64_t(axis));
+                  }
+                  arena.triangles.push_back(std::uint32_t(arena.id[slot]));
+                }
+              }
+            }
+          span.n_vertices = n_vertices;
+          span.n_interior = n_interior;
+          span.n_triangles = arena.triangles.size() - span.triangle;
         }
-      span.n_vertices = n_vertices;
-      span.n_interior = n_interior;
-      span.n_triangles = arena.triangles.size() - span.triangle;
-    }
-  });
+      });
   // Welding: the vertices on a leaf's faces as (key, raw vertex) sorted, equal keys being one
   // vertex seen from neighbouring leaves; they come first, then each leaf's own vertices.
   const std::size_t n_leaves = leaves.size();

@@ -123,8 +123,8 @@ std::vector<std::int32_t> surface_voxels(const double* points, std::size_t n_ver
     first[k] = first_voxel(lo[k]);
     dims[k] = last_voxel(hi[k]) - first[k] + 1;
     if (dims[k] > (std::int64_t(1) << kKeyBits))
-      throw InvalidInput("surface voxels: the mesh spans " + std::to_string(dims[k]) +
-                         " voxels along axis " + std::to_string(k) + ", more than 2^21; use a larger voxel size");
+      throw InvalidInput("surface voxels: the mesh spans " + std::to_string(dims[k]) + " voxels along axis " +
+                         std::to_string(k) + ", more than 2^21; use a larger voxel size");
     box_voxels *= double(dims[k]);
   }
   auto for_triangles = [&](auto&& mark) {
@@ -149,8 +149,8 @@ std::vector<std::int32_t> surface_voxels(const double* points, std::size_t n_ver
     std::unique_ptr<std::atomic<std::uint64_t>[]> bits(new std::atomic<std::uint64_t>[n_words]);
     tbb::parallel_for(std::size_t(0), n_words, [&](std::size_t w) { bits[w].store(0, std::memory_order_relaxed); });
     for_triangles([&](std::int64_t i, std::int64_t j, std::int64_t k) {
-      const std::uint64_t bit = (std::uint64_t(i - first[0]) * ny + std::uint64_t(j - first[1])) * nz +
-                                std::uint64_t(k - first[2]);
+      const std::uint64_t bit =
+          (std::uint64_t(i - first[0]) * ny + std::uint64_t(j - first[1])) * nz + std::uint64_t(k - first[2]);
       const std::uint64_t m = std::uint64_t(1) << (bit & 63);
       std::atomic<std::uint64_t>& word = bits[bit >> 6];
       if (!(word.load(std::memory_order_relaxed) & m)) word.fetch_or(m, std::memory_order_relaxed);

@@ -46,7 +46,7 @@ class Subdivision {
       here.push_back(t);
       if (all_in) surrounding.push_back(t);
     }
-    if (here.empty()) return;                                  // disjoint from every polygon
+    if (here.empty()) return;  // disjoint from every polygon
     if (here.size() == 1 || (x0 == x1 && y0 == y1)) return fill_nearest(x0, y0, x1, y1, here);
     // A surrounding polygon nearer than every other polygon anywhere in the region: depths
     // are affine, so their extremes over the region lie at its corner centres.
@@ -115,15 +115,16 @@ RasterResult warnock(const ScreenTriangles& tris, const RasterOptions& options) 
   const TileBins tiles = bin_to_tiles(setups, keep, W, H);
   std::vector<std::uint32_t> winner(std::size_t(W) * H, kNone);
   std::vector<double> depth(std::size_t(W) * H, INFINITY);
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles.tiles_x * tiles.tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
-    Subdivision sub(tris, setups, W, winner, depth);
-    for (int tile = r.begin(); tile != r.end(); ++tile) {
-      const int x0 = (tile % tiles.tiles_x) * kTileSize, y0 = (tile / tiles.tiles_x) * kTileSize;
-      const std::vector<std::uint32_t> polys(tiles.triangles.begin() + tiles.start[tile],
-                                             tiles.triangles.begin() + tiles.start[tile + 1]);
-      sub.region(x0, y0, std::min(W - 1, x0 + kTileSize - 1), std::min(H - 1, y0 + kTileSize - 1), polys);
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, tiles.tiles_x * tiles.tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
+        Subdivision sub(tris, setups, W, winner, depth);
+        for (int tile = r.begin(); tile != r.end(); ++tile) {
+          const int x0 = (tile % tiles.tiles_x) * kTileSize, y0 = (tile / tiles.tiles_x) * kTileSize;
+          const std::vector<std::uint32_t> polys(tiles.triangles.begin() + tiles.start[tile],
+                                                 tiles.triangles.begin() + tiles.start[tile + 1]);
+          sub.region(x0, y0, std::min(W - 1, x0 + kTileSize - 1), std::min(H - 1, y0 + kTileSize - 1), polys);
+        }
+      });
   return resolve(tris, setups, winner, depth, options, stats);
 }
 

@@ -22,8 +22,8 @@ TEST(HalfEdgeMesh, CountsOfATetrahedron) {
   EXPECT_TRUE(mesh.split_report().empty());
   EXPECT_EQ(mesh.valence(), (std::vector<shapekit::Index>{3, 3, 3, 3}));
   // Face 3 (1, 2, 3) faces the direction (1, 1, 1) / sqrt(3).
-  const std::vector<double> normals =
-      shapekit::face_normals(shapekit::MeshArrays{mesh.points(), mesh.n_vertices(), shapekit::FaceListView(mesh.faces())});
+  const std::vector<double> normals = shapekit::face_normals(
+      shapekit::MeshArrays{mesh.points(), mesh.n_vertices(), shapekit::FaceListView(mesh.faces())});
   for (int axis = 0; axis < 3; ++axis) EXPECT_NEAR(normals[9 + axis], 1 / std::sqrt(3.0), 1e-15);
 }
 

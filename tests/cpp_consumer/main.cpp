@@ -13,6 +13,7 @@ int main() {
   const std::vector<shapekit::Index> valence = cube.valence();
   std::printf("vertices %zu edges %zu faces %zu halfedges %zu valence0 %d\n", cube.n_vertices(), cube.n_edges(),
               cube.n_faces(), cube.n_halfedges(), valence[0]);
-  for (const auto& [name, version] : shapekit::library_versions()) std::printf("%s %s\n", name.c_str(), version.c_str());
+  for (const auto& [name, version] : shapekit::library_versions())
+    std::printf("%s %s\n", name.c_str(), version.c_str());
   return 0;
 }

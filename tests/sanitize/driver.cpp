@@ -42,12 +42,42 @@ using shapekit::MeshData;
 namespace {
 
 const char* const kFormats[] = {"obj", "off", "stl", "ply"};
-const char* const kTokens[] = {" ", "\n", "\r\n", "#", "\\\n", "/", "//", "-", "-1", "0", "3", "nan", "inf", "1e309",
-                               "2147483647", "2147483648", "4294967295", "99999999999999999999", "v", "vt", "vn",
-                               "f", "t", "OFF", "solid", "facet normal", "endsolid", "ply", "end_header\n",
-                               "element vertex 1000000000\n", "element face 2147483647\n",
-                               "property list uchar int vertex_indices\n", "format binary_big_endian 1.0\n",
-                               "\xff\xff\xff\xff", "\xff\xff\xff\x7f", "\x00\x00\xc0\x7f"};
+const char* const kTokens[] = {" ",
+                               "\n",
+                               "\r\n",
+                               "#",
+                               "\\\n",
+                               "/",
+                               "//",
+                               "-",
+                               "-1",
+                               "0",
+                               "3",
+                               "nan",
+                               "inf",
+                               "1e309",
+                               "2147483647",
+                               "2147483648",
+                               "4294967295",
+                               "99999999999999999999",
+                               "v",
+                               "vt",
+                               "vn",
+                               "f",
+                               "t",
+                               "OFF",
+                               "solid",
+                               "facet normal",
+                               "endsolid",
+                               "ply",
+                               "end_header\n",
+                               "element vertex 1000000000\n",
+                               "element face 2147483647\n",
+                               "property list uchar int vertex_indices\n",
+                               "format binary_big_endian 1.0\n",
+                               "\xff\xff\xff\xff",
+                               "\xff\xff\xff\x7f",
+                               "\x00\x00\xc0\x7f"};
 
 struct Counts {
   long parsed = 0, rejected = 0, core_runs = 0, failures = 0;
@@ -88,8 +118,8 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
     shapekit::face_normals(arrays);
     shapekit::face_planes(arrays);
     shapekit::face_components(arrays, shapekit::FaceAdjacency::SharedEdge);
-    for (auto w : {shapekit::NormalWeighting::Unweighted, shapekit::NormalWeighting::Area,
-                   shapekit::NormalWeighting::Angle})
+    for (auto w :
+         {shapekit::NormalWeighting::Unweighted, shapekit::NormalWeighting::Area, shapekit::NormalWeighting::Angle})
       shapekit::vertex_normals(arrays, w);
     mesh.valence();
     mesh.vertex_faces();
@@ -110,7 +140,8 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
     std::vector<double> clip(4 * n, 1.0);
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (std::size_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], points[3 * i + k]), hi[k] = std::max(hi[k], points[3 * i + k]);
+      for (int k = 0; k < 3; ++k)
+        lo[k] = std::min(lo[k], points[3 * i + k]), hi[k] = std::max(hi[k], points[3 * i + k]);
     for (std::size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) {
         const double extent = hi[k] > lo[k] ? hi[k] - lo[k] : 1.0;
@@ -165,8 +196,8 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
   expect_ok_or_invalid("volume", name, counts, [&] {
     const auto report = shapekit::compute_topology(points, n, faces);
     if (!report.is_closed) return;
-    const double extent = std::max({report.bbox[3] - report.bbox[0], report.bbox[4] - report.bbox[1],
-                                    report.bbox[5] - report.bbox[2]});
+    const double extent =
+        std::max({report.bbox[3] - report.bbox[0], report.bbox[4] - report.bbox[1], report.bbox[5] - report.bbox[2]});
     if (!(extent > 0)) return;
     const auto volume = shapekit::Volume::mesh_to_level_set(points, n, faces, extent / 24.0, 3.0);
     volume.to_mesh(0.0, 0.0);
@@ -207,17 +238,13 @@ std::string mutate(std::string data, std::mt19937_64& rng) {
       case 0:
         if (!data.empty()) data[std::min(pos, data.size() - 1)] ^= static_cast<char>(1u << (rng() % 8));
         break;
-      case 1:
-        data.resize(pos);
-        break;
+      case 1: data.resize(pos); break;
       case 2: {
         const char* token = kTokens[rng() % (sizeof(kTokens) / sizeof(kTokens[0]))];
         data.insert(pos, token, std::max<std::size_t>(1, std::strlen(token)));
         break;
       }
-      case 3:
-        data.erase(pos, 1 + rng() % 16);
-        break;
+      case 3: data.erase(pos, 1 + rng() % 16); break;
       case 4:
         if (data.size() >= 4) {
           const std::uint32_t values[] = {0u, 0xffffffffu, 0x7fffffffu, 0x80000000u, 0x7fc00000u, 3u};
@@ -264,17 +291,24 @@ int main(int argc, char** argv) {
   std::vector<fs::path> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--mutations" && i + 1 < argc) mutations = std::atol(argv[++i]);
-    else if (arg == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (arg == "--no-core") core = false;
-    else if (arg == "--max-core-faces" && i + 1 < argc) max_core_faces = std::strtoull(argv[++i], nullptr, 10);
+    if (arg == "--mutations" && i + 1 < argc)
+      mutations = std::atol(argv[++i]);
+    else if (arg == "--seed" && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (arg == "--no-core")
+      core = false;
+    else if (arg == "--max-core-faces" && i + 1 < argc)
+      max_core_faces = std::strtoull(argv[++i], nullptr, 10);
     else if (fs::is_directory(arg)) {
       for (const auto& entry : fs::recursive_directory_iterator(arg))
         if (entry.is_regular_file()) files.push_back(entry.path());
-    } else if (fs::is_regular_file(arg)) files.push_back(arg);
+    } else if (fs::is_regular_file(arg))
+      files.push_back(arg);
     else {
-      std::fprintf(stderr, "usage: %s [--mutations N] [--seed S] [--no-core] [--max-core-faces F] PATH...\n"
-                   "(%s is not a file or folder)\n", argv[0], arg.c_str());
+      std::fprintf(stderr,
+                   "usage: %s [--mutations N] [--seed S] [--no-core] [--max-core-faces F] PATH...\n"
+                   "(%s is not a file or folder)\n",
+                   argv[0], arg.c_str());
       return 2;
     }
   }
@@ -295,9 +329,10 @@ int main(int argc, char** argv) {
       parse_one(mutate(bytes, rng), format, path.string() + " mutation " + std::to_string(k), core, 2000, counts);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("sanitize_driver: %zu files, %ld inputs (%ld parsed, %ld rejected), %ld core runs, %ld failures, "
-              "%.1f s\n", files.size(), n_inputs, counts.parsed, counts.rejected, counts.core_runs, counts.failures,
-              seconds);
+  std::printf(
+      "sanitize_driver: %zu files, %ld inputs (%ld parsed, %ld rejected), %ld core runs, %ld failures, "
+      "%.1f s\n",
+      files.size(), n_inputs, counts.parsed, counts.rejected, counts.core_runs, counts.failures, seconds);
   return counts.failures ? 1 : 0;
 }
 #endif

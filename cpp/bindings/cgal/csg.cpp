@@ -44,7 +44,8 @@ py::tuple arrays_to_numpy(csg::MeshArrays&& out) {
 py::tuple with_clean_report(csg::MeshArrays&& out) {
   const csg::CleanReport clean = out.clean;
   py::tuple arrays = arrays_to_numpy(std::move(out));
-  return py::make_tuple(arrays[0], arrays[1], py::make_tuple(clean.collapses, clean.flips, clean.remaining, clean.intersecting));
+  return py::make_tuple(arrays[0], arrays[1],
+                        py::make_tuple(clean.collapses, clean.flips, clean.remaining, clean.intersecting));
 }
 
 }  // namespace
@@ -55,7 +56,8 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
         const MeshArrays mesh = borrow_mesh(points, offsets, indices);
         return to_numpy_rows(
-            without_gil([&] { return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces); }), 2);
+            without_gil([&] { return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces); }),
+            2);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"));
   m.attr("SLIVER_TOLERANCE") = csg::kSliverTolerance;
@@ -74,9 +76,9 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("relative_tolerance") = csg::kSliverTolerance);
   m.def(
       "boolean",
-      [](const PointArray& points_a, const IndexArray& offsets_a, const IndexArray& indices_a, const PointArray& points_b,
-         const IndexArray& offsets_b, const IndexArray& indices_b, const std::string& op, const std::string& engine,
-         bool check) {
+      [](const PointArray& points_a, const IndexArray& offsets_a, const IndexArray& indices_a,
+         const PointArray& points_b, const IndexArray& offsets_b, const IndexArray& indices_b, const std::string& op,
+         const std::string& engine, bool check) {
         const csg::BooleanOp which = parse_op(op);
         const csg::Engine how = parse_engine(engine);
         const MeshArrays a = borrow_mesh(points_a, offsets_a, indices_a);
@@ -112,7 +114,8 @@ void shapekit::bindings::bind_csg(py::module_& m) {
           py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("name"), py::arg("check") = true)
       .def(
           "boolean",
-          [](const csg::ExactSolid& self, const csg::ExactSolid& other, const std::string& op, const std::string& engine) {
+          [](const csg::ExactSolid& self, const csg::ExactSolid& other, const std::string& op,
+             const std::string& engine) {
             const csg::BooleanOp which = parse_op(op);
             const csg::Engine how = parse_engine(engine);
             return without_gil([&] { return self.boolean(other, which, how); });

@@ -43,8 +43,8 @@ void shapekit::bindings::bind_reconstruction(py::module_& m) {
         report["triangulation_vertices"] = result.triangulation_vertices;
         report["average_spacing"] = result.spacing;
         if (result.voxel_size > 0) report["voxel_size"] = result.voxel_size;
-        return py::make_tuple(to_numpy_rows(std::move(result.mesh.points), 3), csr_to_numpy(std::move(result.mesh.faces)),
-                              report);
+        return py::make_tuple(to_numpy_rows(std::move(result.mesh.points), 3),
+                              csr_to_numpy(std::move(result.mesh.faces)), report);
       },
       py::arg("points"), py::arg("normals"), py::arg("spacing") = 0.0, py::arg("mesher") = "marching_cubes",
       py::arg("voxel_size") = 0.0, py::arg("solver_tolerance") = 1e-6);

@@ -27,8 +27,9 @@ void shapekit::bindings::bind_remeshing(py::module_& m) {
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, std::size_t max_hole_edges,
          bool refine, bool fair) {
         const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-        remeshing::HoleFilling out = without_gil(
-            [&] { return remeshing::fill_holes(mesh.points, mesh.n_vertices, mesh.faces, max_hole_edges, refine, fair); });
+        remeshing::HoleFilling out = without_gil([&] {
+          return remeshing::fill_holes(mesh.points, mesh.n_vertices, mesh.faces, max_hole_edges, refine, fair);
+        });
         std::vector<Index> filled(out.filled.begin(), out.filled.end());
         return py::make_tuple(to_numpy_rows(std::move(out.mesh.points), 3), csr_to_numpy(std::move(out.mesh.faces)),
                               to_numpy(std::move(out.hole_edges)), to_numpy(std::move(filled)));

@@ -47,10 +47,10 @@ struct Forces {
 };
 
 struct Particles {
-  double* positions = nullptr;         // n x 3, advanced in place
-  double* velocities = nullptr;        // n x 3, advanced in place
-  const double* masses = nullptr;      // n, positive (kg)
-  const std::uint8_t* fixed = nullptr; // n flags, or null: a fixed particle never moves
+  double* positions = nullptr;          // n x 3, advanced in place
+  double* velocities = nullptr;         // n x 3, advanced in place
+  const double* masses = nullptr;       // n, positive (kg)
+  const std::uint8_t* fixed = nullptr;  // n flags, or null: a fixed particle never moves
   std::size_t n = 0;
 };
 
@@ -74,8 +74,8 @@ struct Collider {
 void validate(const Particles& particles, const Forces& forces);
 
 // Forces divided by masses at the given state: out n x 3 (m/s^2). Fixed particles get 0.
-void accelerations(const Particles& particles, const double* positions, const double* velocities,
-                   const Forces& forces, double* out);
+void accelerations(const Particles& particles, const double* positions, const double* velocities, const Forces& forces,
+                   double* out);
 
 // n_steps steps of dt seconds. trajectory (null, or (n_steps / record_every) x n x 3) receives
 // the positions after every record_every-th step. Returns the number of collisions answered.
@@ -138,7 +138,7 @@ struct WarpLines {
   std::size_t n = 0;
   double a = 1.0, b = 2.0, p = 0.5;
 };
-void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels,
-                const WarpLines& lines, float* out);
+void warp_image(const float* image, std::size_t height, std::size_t width, std::size_t channels, const WarpLines& lines,
+                float* out);
 
 }  // namespace shapekit::animation

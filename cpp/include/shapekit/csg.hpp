@@ -27,8 +27,8 @@ enum class Engine { Corefine, Nef, Auto };
 // see clean_rounded.
 struct CleanReport {
   std::size_t collapses = 0, flips = 0;
-  std::size_t remaining = 0;    // degenerate or sliver triangles left (none in the cases tested)
-  bool intersecting = false;    // verify found self-intersections it could not undo
+  std::size_t remaining = 0;  // degenerate or sliver triangles left (none in the cases tested)
+  bool intersecting = false;  // verify found self-intersections it could not undo
 };
 
 // A triangle mesh as flat (n, 3) points and CSR faces; `clean` is filled by to_arrays.
@@ -52,8 +52,8 @@ class ExactSolid {
   // check and its faces: triangles, consistently oriented (fits a half-edge mesh), closed,
   // degenerate faces, self-intersections, bounds a volume, outward. Without check the caller
   // vouches for all of that (results of earlier operations).
-  static ExactSolid from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
-                              FaceListView faces, bool check = true);
+  static ExactSolid from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
+                              bool check = true);
 
   // this op other. Throws InvalidInput if the engine refuses (Corefine on a non-manifold
   // operand or result). for_chaining computes the new points exactly once (pruning CGAL's lazy

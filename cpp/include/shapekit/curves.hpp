@@ -43,8 +43,7 @@ std::size_t find_span(const KnotVector& kv, double t);
 // (Cox-de Boor triangle with the derivative recurrence; O(p^2 + n_derivs p^2)). `scratch`
 // holds basis_scratch_size(p) doubles.
 inline std::size_t basis_scratch_size(int p) { return std::size_t(p + 1) * (p + 1) + 4 * std::size_t(p + 1); }
-void basis_derivatives(const KnotVector& kv, std::size_t span, double t, int n_derivs, double* ders,
-                       double* scratch);
+void basis_derivatives(const KnotVector& kv, std::size_t span, double t, int n_derivs, double* ders, double* scratch);
 
 // Throws InvalidInput naming the first parameter that is not finite or lies outside [lower, upper]
 // (beyond a relative 1e-12, which is clamped away). Returns the clamped parameters.

@@ -18,7 +18,10 @@ struct InvalidInput : std::invalid_argument {
 struct FormatError : std::runtime_error {
   FormatError(std::string path, std::int64_t line, std::int64_t byte_offset, const std::string& what)
       : std::runtime_error(describe(path, line, byte_offset, what)),
-        path(std::move(path)), line(line), byte_offset(byte_offset), reason(what) {}
+        path(std::move(path)),
+        line(line),
+        byte_offset(byte_offset),
+        reason(what) {}
 
   std::string path;
   std::int64_t line;         // 1-based, or -1 when not a text position

@@ -26,8 +26,8 @@ void check_size(double bytes, double max_bytes, const char* what);
 std::vector<double> koch(const double* base, std::size_t n_base, bool closed, int depth, double max_bytes);
 
 struct TriangleMesh {
-  std::vector<double> points;     // (n, 3)
-  std::vector<Index> triangles;   // (m, 3)
+  std::vector<double> points;    // (n, 3)
+  std::vector<Index> triangles;  // (m, 3)
 };
 
 // Sierpinski triangle: the three corner triangles of the midpoint subdivision kept, depth
@@ -58,15 +58,15 @@ TriangleMesh pyramid_subdivision(const double* points, std::size_t n_points, con
 // the counters are 4 * (sum of the faces of earlier steps + f) + 0..3 under seed + s, so with
 // roughness = position = 0 the result is the regular (deterministic) mountain and otherwise a
 // natural one that reproduces for a seed. V' = V + F, F' = 3 F per step.
-TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles, std::size_t n_triangles,
-                             int depth, double height, double roughness, double position, std::uint64_t seed,
-                             double max_bytes);
+TriangleMesh pyramid_fractal(const double* points, std::size_t n_points, const Index* triangles,
+                             std::size_t n_triangles, int depth, double height, double roughness, double position,
+                             std::uint64_t seed, double max_bytes);
 
 // Iterated function system, deterministic: the point set (n, dim) replaced `depth` times by its
 // images under all k affine maps (each dim x (dim + 1), row-major [A | b], x -> A x + b).
 // Returns k^depth * n points, map-major: the images of the previous level under map 0 first.
-std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k, int depth,
-                               double max_bytes);
+std::vector<double> ifs_points(const double* points, std::size_t n, int dim, const double* maps, std::size_t k,
+                               int depth, double max_bytes);
 
 // Chaos game: from `start`, `n_points` steps each applying map j with probability
 // probabilities[j] (the choice at step i from the counter-based uniform for (seed, i)); the
@@ -96,7 +96,8 @@ double gaussian(std::uint64_t seed, std::uint64_t index);
 // X(1) = sigma g(N), and at level k each new midpoint is the mean of its neighbours plus
 // sigma * sqrt((1 - 2^(2H - 2)) / 2) * 2^(-k H) * g(i) (Voss's scaling, so that increments
 // at lag L have variance ~ sigma^2 L^(2H)). H in (0, 1) is the roughness (Hurst) exponent.
-std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sigma, std::uint64_t seed, double max_bytes);
+std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sigma, std::uint64_t seed,
+                                             double max_bytes);
 
 // Terrain on a (2^depth + 1)^2 grid (row-major, index = row * (N + 1) + column): corners
 // sigma g; at level k the square centres are the mean of their four corners plus a
@@ -104,14 +105,15 @@ std::vector<double> midpoint_displacement_1d(int depth, double hurst, double sig
 // displacement) or of their up-to-four diamond neighbours (diamond-square) plus a
 // displacement. As in Saupe's MidPointFM2D, the displacement scale starts at sigma and shrinks
 // by 2^(-H/2) before each of the two half-steps of a level. O(grid), threaded over rows.
-std::vector<double> terrain(int depth, double hurst, double sigma, std::uint64_t seed, bool diamond_square, double max_bytes);
+std::vector<double> terrain(int depth, double hurst, double sigma, std::uint64_t seed, bool diamond_square,
+                            double max_bytes);
 
 // Box counting: for each box size, the number of grid cells (anchored at origin) that hold a
 // point (cell = floor((p - origin) / size) per axis), O(n log n) per size; for a polyline
 // (n points, segments between consecutive points; closed adds the last-to-first segment), the
 // cells each segment passes through over a positive length (a segment of zero length, or a
-// single point, counts its point's cell), found by walking the segment's crossings of the grid lines in order (Amanatides
-// and Woo), O(cells crossed). dim is 2 or 3. Sizes run in parallel.
+// single point, counts its point's cell), found by walking the segment's crossings of the grid lines in order
+// (Amanatides and Woo), O(cells crossed). dim is 2 or 3. Sizes run in parallel.
 std::vector<std::int64_t> box_count_points(const double* points, std::size_t n, int dim, const double* origin,
                                            const double* sizes, std::size_t n_sizes);
 std::vector<std::int64_t> box_count_polyline(const double* points, std::size_t n, int dim, bool closed,

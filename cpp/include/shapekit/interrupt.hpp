@@ -1,8 +1,8 @@
 #pragma once
-// Cancellation and progress of long C++ calls. Loops that may run for seconds call interruption_point(); it asks the host (the Python bindings install a poll that runs
-// Python's signal handlers) at most every 50 ms per thread and throws Interrupted when the host
-// wants the call to stop. Interrupted unwinds like any exception, so the call returns nothing and
-// whatever it was building is freed. Without a poll installed (C++ use), nothing ever stops.
+// Cancellation and progress of long C++ calls. Loops that may run for seconds call interruption_point(); it asks the
+// host (the Python bindings install a poll that runs Python's signal handlers) at most every 50 ms per thread and
+// throws Interrupted when the host wants the call to stop. Interrupted unwinds like any exception, so the call returns
+// nothing and whatever it was building is freed. Without a poll installed (C++ use), nothing ever stops.
 #include <atomic>
 #include <cstddef>
 #include <memory>

@@ -48,8 +48,8 @@ struct MeshData {
 MeshData read_mesh(const std::string& path, const std::string& format = "", bool weld = false);
 
 // The same on bytes already in memory; `name` stands for the path in error messages.
-MeshData parse_mesh(const char* data, std::size_t size, const std::string& format,
-                    const std::string& name = "<memory>", bool weld = false);
+MeshData parse_mesh(const char* data, std::size_t size, const std::string& format, const std::string& name = "<memory>",
+                    bool weld = false);
 
 // Writes a mesh. `format` as for read_mesh; `binary` selects binary STL and binary little-endian
 // PLY (OBJ and OFF are always text). Text formats print doubles in the shortest form that reads
@@ -62,8 +62,7 @@ MeshData parse_mesh(const char* data, std::size_t size, const std::string& forma
 //   PLY  vertex x y z [nx ny nz] [red green blue [alpha]] as float when every value is exactly a
 //        float, else double; face list uchar (or int) int vertex_indices.
 // Throws InvalidInput for inconsistent MeshData and FormatError if the file cannot be written.
-void write_mesh(const std::string& path, const MeshData& mesh, const std::string& format = "",
-                bool binary = true);
+void write_mesh(const std::string& path, const MeshData& mesh, const std::string& format = "", bool binary = true);
 
 // The bytes write_mesh would write (format must be given).
 std::string format_mesh(const MeshData& mesh, const std::string& format, bool binary = true);

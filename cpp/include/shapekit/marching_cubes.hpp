@@ -49,7 +49,7 @@ const CaseTable& case_table();
 // Vertices and triangles of a block of cells, vertices keyed by their global grid edge.
 struct Block {
   std::vector<std::uint64_t> keys;
-  std::vector<double> points;        // index space
+  std::vector<double> points;            // index space
   std::vector<std::uint32_t> triangles;  // into this block's vertices
 };
 
@@ -89,11 +89,11 @@ void mesh_block(Corner&& corner, Keep&& keep, const std::array<std::int64_t, 3>&
             double p[3] = {double(g[0]), double(g[1]), double(g[2])};
             p[axis] += t;
             out.points.insert(out.points.end(), {p[0], p[1], p[2]});
-            out.keys.push_back(((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) *
-                                    key_dims[2] +
-                                std::uint64_t(g[2] - key_min[2])) *
-                                   3 +
-                               std::uint64_t(axis));
+            out.keys.push_back(
+                ((std::uint64_t(g[0] - key_min[0]) * key_dims[1] + std::uint64_t(g[1] - key_min[1])) * key_dims[2] +
+                 std::uint64_t(g[2] - key_min[2])) *
+                    3 +
+                std::uint64_t(axis));
           }
           out.triangles.push_back(std::uint32_t(id));
         }

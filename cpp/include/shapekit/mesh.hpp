@@ -82,17 +82,17 @@ class HalfEdgeMesh {
     std::vector<Index> to_vertex, from_vertex, next, prev, face;  // face is -1 on the boundary
   };
   HalfedgeArrays halfedge_arrays() const;
-  std::vector<Index> edge_vertices() const;                  // 2 per edge: from, to of halfedge 2e
-  std::vector<Index> edge_faces() const;                     // 2 per edge, -1 where absent
-  Csr face_edges() const;                                    // the face table: face -> its edges
-  std::vector<Index> vertex_outgoing_halfedge() const;      // -1 for isolated vertices
+  std::vector<Index> edge_vertices() const;             // 2 per edge: from, to of halfedge 2e
+  std::vector<Index> edge_faces() const;                // 2 per edge, -1 where absent
+  Csr face_edges() const;                               // the face table: face -> its edges
+  std::vector<Index> vertex_outgoing_halfedge() const;  // -1 for isolated vertices
 
   // Adjacency in CSR form. Rings are in OpenMesh's circulation order (counter-clockwise
   // around the vertex for outward-facing meshes); O(sum of valences).
   Csr vertex_vertices() const;
   Csr vertex_faces() const;
-  Csr face_faces() const;                    // faces across each edge, in winding order
-  Csr vertex_ring(int rings) const;          // every vertex within `rings` edges, by BFS layer
+  Csr face_faces() const;            // faces across each edge, in winding order
+  Csr vertex_ring(int rings) const;  // every vertex within `rings` edges, by BFS layer
   std::vector<Index> valence() const;
 
  private:

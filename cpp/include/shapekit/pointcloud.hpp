@@ -96,9 +96,9 @@ std::vector<Index> radius_inliers(const KdTree& tree, double radius, std::size_t
 // occupied cell becomes the centroid of its points. cell_of_point[i] is point i's cell, cells
 // numbered in order of first appearance. O(n log n).
 struct VoxelGrid {
-  std::vector<double> centroids;      // n_cells x 3
-  std::vector<Index> cell_of_point;   // n
-  std::vector<Index> counts;          // n_cells
+  std::vector<double> centroids;     // n_cells x 3
+  std::vector<Index> cell_of_point;  // n
+  std::vector<Index> counts;         // n_cells
 };
 VoxelGrid voxel_downsample(const double* xyz, std::size_t n, double voxel_size);
 

@@ -34,17 +34,19 @@
 namespace shapekit::poisson {
 
 struct ScreenedPoissonOptions {
-  int depth = 8;                  // finest grid: 2^depth cubes per axis (1 to 10)
-  double screening = 4;           // alpha >= 0 (0: plain Poisson; 8 fits clean samples closer, noise too)
-  double scale = 1.1;             // cube side / the points' largest extent (>= 1)
-  double samples_per_node = 0.15; // a finer level is refined around the samples with that many per cube nearby, if most have
-  double noise_cells = 0.35;       // no finer level once the median sample lies farther than that many finer cells from the surface (inf: never)
-  int smoothing = 0;               // passes of a [1/4, 1/2, 1/4] filter per axis over the finest level's function (0 to 16)
-  bool density_weights = true;    // a_s ~ 1 / local density (false: equal weights)
-  int full_depth = 5;             // levels solved on the whole grid
-  int band_cells = 3;             // dilation of the refined cells around the dense samples
-  int band_iterations = 10;       // conjugate-gradient iterations per refined level (at most)
-  double tolerance = 1e-7;        // relative residual at which a level stops (the finest, if full: 1e-10)
+  int depth = 8;         // finest grid: 2^depth cubes per axis (1 to 10)
+  double screening = 4;  // alpha >= 0 (0: plain Poisson; 8 fits clean samples closer, noise too)
+  double scale = 1.1;    // cube side / the points' largest extent (>= 1)
+  double samples_per_node =
+      0.15;  // a finer level is refined around the samples with that many per cube nearby, if most have
+  double noise_cells = 0.35;  // no finer level once the median sample lies farther than that many finer cells from the
+                              // surface (inf: never)
+  int smoothing = 0;          // passes of a [1/4, 1/2, 1/4] filter per axis over the finest level's function (0 to 16)
+  bool density_weights = true;  // a_s ~ 1 / local density (false: equal weights)
+  int full_depth = 5;           // levels solved on the whole grid
+  int band_cells = 3;           // dilation of the refined cells around the dense samples
+  int band_iterations = 10;     // conjugate-gradient iterations per refined level (at most)
+  double tolerance = 1e-7;      // relative residual at which a level stops (the finest, if full: 1e-10)
 };
 
 struct ScreenedPoissonResult {

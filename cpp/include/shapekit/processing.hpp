@@ -24,10 +24,10 @@ struct DecimateOptions {
   // no collapse may move the surface farther than this from the points it removed. Quadric: no
   // collapse whose quadric RMS distance (sqrt(error / area), see decimate_levels) exceeds it.
   double max_error = -1.0;
-  bool lock_boundary = true;          // boundary vertices never move or disappear
-  double feature_angle = -1.0;        // degrees; sharper edges are features (collapse only along them). < 0: none
-  double max_normal_deviation = 90.0; // degrees a face normal may turn in one collapse (ModNormalFlippingT); <= 0: off
-  double min_aspect_ratio = 0.0;      // ModAspectRatioT: refuse collapses making triangles thinner than 1:ratio; 0: off
+  bool lock_boundary = true;           // boundary vertices never move or disappear
+  double feature_angle = -1.0;         // degrees; sharper edges are features (collapse only along them). < 0: none
+  double max_normal_deviation = 90.0;  // degrees a face normal may turn in one collapse (ModNormalFlippingT); <= 0: off
+  double min_aspect_ratio = 0.0;  // ModAspectRatioT: refuse collapses making triangles thinner than 1:ratio; 0: off
   DecimaterKind kind = DecimaterKind::Quadric;
   // Quadric kind, meshes of 131072 faces and more, a first target at most 1/8 of the faces:
   // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
@@ -36,17 +36,17 @@ struct DecimateOptions {
   // on the mesh alone (not the thread count). false: one exact greedy order throughout (what
   // quadric_collapse_trace always follows).
   bool parallel = true;
-  std::size_t random_samples = 8;     // candidates per step for MultipleChoice
+  std::size_t random_samples = 8;  // candidates per step for MultipleChoice
 };
 
 // One level of detail. OpenMesh kinds: its vertices are input vertices, unmoved. Quadric: each
 // output vertex is the surviving representative of the input vertices merged into it (the one
 // whose index survived every collapse), at a new position.
 struct DecimatedLevel {
-  std::vector<double> points;      // n x 3
-  std::vector<Index> triangles;    // m x 3
+  std::vector<double> points;        // n x 3
+  std::vector<Index> triangles;      // m x 3
   std::vector<Index> source_vertex;  // input vertex of each output vertex (its representative)
-  bool reached_target = true;      // false when no legal collapse was left above the target
+  bool reached_target = true;        // false when no legal collapse was left above the target
 };
 
 // The smallest face count the decimater may reach on this triangle mesh without changing any
@@ -64,12 +64,11 @@ std::size_t minimum_face_count(const HalfEdgeMesh& mesh, bool lock_boundary);
 // collapse (error of the merged quadric at its optimum) goes first, refused when it breaks the
 // link condition (genus, closedness, boundary loops and manifoldness kept), turns a face normal
 // by more than max_normal_deviation or folds a face to zero area. Quadrics, placements and costs
-// are computed relative to the bounding box's lowest corner, so a translated mesh decimates alike. Locked boundary vertices and
-// feature corners never move; a vertex on a feature line or free boundary only merges along it.
-// Throws InvalidInput for non-triangles, increasing targets, targets above the input's face
-// count or below minimum_face_count (naming it), and face counts of the wrong parity where every
-// collapse removes two faces (closed meshes, locked boundaries). O(F log F) for Heap and Quadric
-// (Quadric with `parallel`: the region phase spread over the cores).
+// are computed relative to the bounding box's lowest corner, so a translated mesh decimates alike. Locked boundary
+// vertices and feature corners never move; a vertex on a feature line or free boundary only merges along it. Throws
+// InvalidInput for non-triangles, increasing targets, targets above the input's face count or below minimum_face_count
+// (naming it), and face counts of the wrong parity where every collapse removes two faces (closed meshes, locked
+// boundaries). O(F log F) for Heap and Quadric (Quadric with `parallel`: the region phase spread over the cores).
 // `minimum_faces`, when given, receives minimum_face_count (computed here anyway).
 std::vector<DecimatedLevel> decimate_levels(const HalfEdgeMesh& mesh, const std::vector<std::size_t>& face_targets,
                                             const DecimateOptions& options, std::size_t* minimum_faces = nullptr);

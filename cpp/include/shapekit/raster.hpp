@@ -58,7 +58,8 @@ Pixels dda_line(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t 
 // The same two, appending to `out` (reused across many lines, no allocation per line).
 void bresenham_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
                          Pixels& out);
-void dda_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds, Pixels& out);
+void dda_line_into(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const Bounds* bounds,
+                   Pixels& out);
 
 // Xiaolin Wu's anti-aliased line between real endpoints: pixel pairs straddling the line
 // with weights summing to ~1 per major-axis step (the endpoint pixels weighted by their
@@ -104,7 +105,8 @@ struct ImageView {
 
 template <class T>
 void paint_pixels(const ImageView<T>& image, const Pixels& pixels, const T* color) {
-  for (std::size_t i = 0; i + 1 < pixels.size(); i += 2) std::copy(color, color + image.channels, image.at(pixels[i], pixels[i + 1]));
+  for (std::size_t i = 0; i + 1 < pixels.size(); i += 2)
+    std::copy(color, color + image.channels, image.at(pixels[i], pixels[i + 1]));
 }
 
 template <class T>

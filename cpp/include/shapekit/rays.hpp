@@ -60,8 +60,8 @@ struct HitArrays {
   Index* triangle = nullptr;  // fan triangle k of the polygon: corners 0, k + 1, k + 2
   float* u = nullptr;         // barycentrics on that triangle: p = (1-u-v) c0 + u c(k+1) + v c(k+2)
   float* v = nullptr;
-  float* normal = nullptr;    // unit geometric normal in world space (the winding's side)
-  double* point = nullptr;    // origin + t * direction
+  float* normal = nullptr;  // unit geometric normal in world space (the winding's side)
+  double* point = nullptr;  // origin + t * direction
 };
 
 // All hits along each ray, sorted by t: ray i's are [offsets[i], offsets[i + 1]).
@@ -111,10 +111,10 @@ class RayScene {
   AllHits all_hits(const RayBatch& rays) const;
   // Inside test. Vote: parity along up to n_directions fixed directions, majority deciding, for
   // closed shapes; on meshes using every edge an even number of times (robust scenes) the first
-  // ray alone where its crossings are clear of edges, transversal and away from the point. VoteThenWinding: the same, and where the cast rays disagreed (an edge grazed,
-  // a gap) the generalized winding number decides, when the selection holds only meshes.
-  // WindingNumber: the winding number (>= 1/2) for every point, O(triangles) each, meaningful
-  // for open and self-intersecting meshes too. shape < 0: inside any shape; else only that one.
+  // ray alone where its crossings are clear of edges, transversal and away from the point. VoteThenWinding: the same,
+  // and where the cast rays disagreed (an edge grazed, a gap) the generalized winding number decides, when the
+  // selection holds only meshes. WindingNumber: the winding number (>= 1/2) for every point, O(triangles) each,
+  // meaningful for open and self-intersecting meshes too. shape < 0: inside any shape; else only that one.
   enum class ContainsMethod { Vote, VoteThenWinding, WindingNumber };
   void contains(const double* points, std::size_t n, int n_directions, Index shape, std::uint8_t* out,
                 ContainsMethod method = ContainsMethod::VoteThenWinding) const;

@@ -23,9 +23,9 @@ enum class PoissonMesher {
 };
 
 struct PoissonOptions {
-  double spacing = 0;        // world units; <= 0: CGAL's average spacing over 6 neighbours
+  double spacing = 0;  // world units; <= 0: CGAL's average spacing over 6 neighbours
   PoissonMesher mesher = PoissonMesher::marching_cubes;
-  double voxel_size = 0;     // marching cubes only, world units; <= 0: `spacing`
+  double voxel_size = 0;  // marching cubes only, world units; <= 0: `spacing`
   // Relative residual |Ax - b| / |b| at which the conjugate gradient stops; <= 0: CGAL's
   // default (machine epsilon, i.e. until no further progress).
   double solver_tolerance = 1e-6;

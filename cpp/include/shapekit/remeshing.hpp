@@ -17,7 +17,7 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
                                  double target_edge_length, int iterations, bool protect_boundary);
 
 struct HoleFilling {
-  csg::MeshArrays mesh;          // the input's vertices and faces first, then the patches'
+  csg::MeshArrays mesh;           // the input's vertices and faces first, then the patches'
   std::vector<Index> hole_edges;  // per boundary loop of the input: its number of edges
   std::vector<char> filled;       // per loop: 1 when a patch closes it
 };

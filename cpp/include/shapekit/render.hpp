@@ -37,17 +37,17 @@
 
 namespace shapekit::render {
 
-constexpr double kGuardBand = 16.0;     // clip |x|, |y| to this many times w
-constexpr int kSubpixelBits = 8;        // 1/256 pixel vertex snapping
-constexpr int kMaxImageSize = 16384;    // keeps snapped edge functions well inside int64
+constexpr double kGuardBand = 16.0;   // clip |x|, |y| to this many times w
+constexpr int kSubpixelBits = 8;      // 1/256 pixel vertex snapping
+constexpr int kMaxImageSize = 16384;  // keeps snapped edge functions well inside int64
 constexpr int kTileSize = 32;
 
 struct RasterOptions {
   int width = 0;
   int height = 0;
   bool cull_backfaces = true;
-  bool depth_test = true;      // false: later triangles overwrite (painter's algorithm)
-  bool count_coverage = false; // also count, per pixel, every triangle covering it
+  bool depth_test = true;       // false: later triangles overwrite (painter's algorithm)
+  bool count_coverage = false;  // also count, per pixel, every triangle covering it
 };
 
 // Triangles in screen space: per corner (x_px, y_px, z_ndc, 1/w), 12 doubles per triangle,
@@ -62,17 +62,17 @@ struct ScreenTriangles {
 
 struct RasterStats {
   std::int64_t input_triangles = 0;
-  std::int64_t clipped_away = 0;   // entirely outside the near plane or guard band
-  std::int64_t clipped_pieces = 0; // triangles produced by clipping crossing triangles
-  std::int64_t culled = 0;         // back faces skipped
-  std::int64_t degenerate = 0;     // zero snapped area
-  std::int64_t rasterized = 0;     // triangles that reached the pixel loop
+  std::int64_t clipped_away = 0;    // entirely outside the near plane or guard band
+  std::int64_t clipped_pieces = 0;  // triangles produced by clipping crossing triangles
+  std::int64_t culled = 0;          // back faces skipped
+  std::int64_t degenerate = 0;      // zero snapped area
+  std::int64_t rasterized = 0;      // triangles that reached the pixel loop
 };
 
 struct RasterResult {
-  std::vector<float> depth;        // H*W, +inf where empty
-  std::vector<Index> face;         // H*W, -1 where empty
-  std::vector<float> attributes;   // H*W*n_attributes, 0 where empty
+  std::vector<float> depth;            // H*W, +inf where empty
+  std::vector<Index> face;             // H*W, -1 where empty
+  std::vector<float> attributes;       // H*W*n_attributes, 0 where empty
   std::vector<std::int32_t> coverage;  // H*W when count_coverage
   RasterStats stats;
 };
@@ -80,9 +80,9 @@ struct RasterResult {
 // clip: n_vertices x 4 doubles (clip space); triangles: n_triangles x 3 vertex indices;
 // face_id: n_triangles (or null: the triangle index); attributes: n_vertices x n_attributes
 // floats (or null when n_attributes == 0). Throws InvalidInput on bad sizes, indices or NaN.
-RasterResult rasterize_clip(const double* clip, std::size_t n_vertices, const Index* triangles,
-                            std::size_t n_triangles, const Index* face_id, const float* attributes,
-                            std::size_t n_attributes, const RasterOptions& options);
+RasterResult rasterize_clip(const double* clip, std::size_t n_vertices, const Index* triangles, std::size_t n_triangles,
+                            const Index* face_id, const float* attributes, std::size_t n_attributes,
+                            const RasterOptions& options);
 
 // Screen-space triangles as described above (no clipping: coordinates must be finite and
 // within the guard band, |x|, |y| <= 2^24 pixels).

@@ -14,11 +14,11 @@ namespace shapekit {
 // Flipping a face reverses its corners but keeps its first corner first:
 // [v0, v1, ..., vk-1] -> [v0, vk-1, ..., v1].
 struct OrientResult {
-  Csr faces;                                // the faces, some flipped
-  std::vector<Index> flipped_faces;         // faces whose winding differs from the input's
+  Csr faces;                         // the faces, some flipped
+  std::vector<Index> flipped_faces;  // faces whose winding differs from the input's
   // Components: faces joined across edges with exactly two face corners, numbered in order of
   // their lowest face (component 0 holds face 0).
-  std::vector<Index> face_component;        // per face
+  std::vector<Index> face_component;  // per face
   Index n_components = 0;
   std::vector<Index> nonorientable_components;  // components no flipping makes consistent
   // Two-face edges still traversed in the same direction (lo, hi pairs, flattened); only on
@@ -26,10 +26,10 @@ struct OrientResult {
   std::vector<Index> inconsistent_edges;
 
   // Filled by orient_outward only, one entry per component:
-  std::vector<double> component_volume;     // signed volume after the operation; NaN unless
-                                            // the component is closed and orientable
-  std::vector<char> component_closed;       // every edge of the component has two corners
-  std::vector<Index> reversed_components;   // closed components flipped as a whole
+  std::vector<double> component_volume;    // signed volume after the operation; NaN unless
+                                           // the component is closed and orientable
+  std::vector<char> component_closed;      // every edge of the component has two corners
+  std::vector<Index> reversed_components;  // closed components flipped as a whole
 };
 
 // Per component, a BFS over the face graph across two-face edges (edges with one or with three
@@ -49,9 +49,9 @@ struct VertexRemap {
   std::vector<Index> vertex_map;     // old -> new, -1 for removed vertices (n_old,)
   std::vector<Index> source_vertex;  // new -> the old vertex it keeps (n_new,)
   // weld_vertices only:
-  Index n_merged = 0;                     // n_old - n_new
-  std::vector<Index> degenerate_faces;    // input faces left with < 3 distinct vertices
-  std::vector<Index> face_source;         // new face -> input face
+  Index n_merged = 0;                   // n_old - n_new
+  std::vector<Index> degenerate_faces;  // input faces left with < 3 distinct vertices
+  std::vector<Index> face_source;       // new face -> input face
 };
 
 // Merges vertices within `tolerance` of each other (Euclidean distance <= tolerance; 0 merges

@@ -52,12 +52,12 @@ enum class ShadingMode { kFlat, kGouraud, kPhong };
 struct FlatFaces {
   const double* face_normals = nullptr;  // F x 3
   std::size_t n_faces = 0;
-  const double* vertices = nullptr;      // n x 3
+  const double* vertices = nullptr;  // n x 3
   std::size_t n_vertices = 0;
-  const Index* offsets = nullptr;        // F + 1
+  const Index* offsets = nullptr;  // F + 1
   const Index* indices = nullptr;
   std::size_t n_indices = 0;
-  const double* vertex_base = nullptr;   // n x 3, or one colour when base_stride == 0
+  const double* vertex_base = nullptr;  // n x 3, or one colour when base_stride == 0
   std::size_t base_stride = 0;
 };
 void shade_image(const Shading& s, ShadingMode mode, std::size_t n_pixels, const Index* face, const float* attributes,

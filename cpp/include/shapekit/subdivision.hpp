@@ -87,8 +87,7 @@ struct LimitEvaluation {
 // (subfaces may be null when every queried face is a quad). Feature-adaptive refinement to
 // isolation_level and a double-precision patch table with Gregory end caps; queries threaded.
 LimitEvaluation evaluate_limit(const SubdivisionInput& input, const SubdivisionOptions& options, const Index* faces,
-                               const Index* subfaces, const double* uv, std::size_t n_queries,
-                               int isolation_level = 6);
+                               const Index* subfaces, const double* uv, std::size_t n_queries, int isolation_level = 6);
 
 // Schemes outside OpenSubdiv, on triangle meshes unless noted; positions only (vertex data
 // and face-varying data are not carried):

@@ -26,7 +26,7 @@
 namespace shapekit {
 
 struct TopologyReport {
-  std::size_t n_vertices = 0;               // stored vertices, unreferenced ones included
+  std::size_t n_vertices = 0;  // stored vertices, unreferenced ones included
   std::size_t n_edges = 0;
   std::size_t n_faces = 0;
   std::size_t n_unreferenced_vertices = 0;
@@ -36,8 +36,8 @@ struct TopologyReport {
   // loops are ordered by their smallest vertex.
   Csr boundary_loops;
   std::size_t n_components = 0;
-  std::int64_t euler_characteristic = 0;    // V_referenced - E + F
-  std::optional<std::int64_t> genus;        // empty where undefined
+  std::int64_t euler_characteristic = 0;  // V_referenced - E + F
+  std::optional<std::int64_t> genus;      // empty where undefined
   bool is_closed = false;
   bool is_edge_manifold = true;
   bool is_vertex_manifold = true;
@@ -48,7 +48,7 @@ struct TopologyReport {
   std::size_t n_inconsistent_edges = 0;     // count-2 edges whose half-edges run the same way
   std::optional<double> signed_volume;      // empty unless closed
   double area = 0.0;
-  std::array<double, 6> bbox{};             // min x, y, z then max x, y, z; zeros without vertices
+  std::array<double, 6> bbox{};  // min x, y, z then max x, y, z; zeros without vertices
 };
 
 // points: n_vertices x 3 doubles, row-major. Throws InvalidInput for bad offsets (not starting at

@@ -1,8 +1,8 @@
 #pragma once
 // Array types shared by every area: polygons and adjacency are stored in compressed sparse
 // row (CSR) form, the layout numpy callers hand over without a copy.
-#include <cstddef>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 

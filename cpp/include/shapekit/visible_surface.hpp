@@ -83,10 +83,10 @@ class BspTree {
 };
 
 struct ABufferResult {
-  RasterResult buffers;       // face id, depth and attributes of the nearest surface at each centre
-  std::vector<float> rgba;    // H*W*4, straight (not premultiplied) colour and coverage * opacity
-  std::int64_t fragments = 0; // fragments stored
-  int max_fragments = 0;      // deepest pixel list
+  RasterResult buffers;        // face id, depth and attributes of the nearest surface at each centre
+  std::vector<float> rgba;     // H*W*4, straight (not premultiplied) colour and coverage * opacity
+  std::int64_t fragments = 0;  // fragments stored
+  int max_fragments = 0;       // deepest pixel list
 };
 // Quad faces shaded bilinearly (the course text's quadrilaterals) instead of over their fan
 // triangles: a fragment of a screen triangle whose face f has quad[f] >= 0 takes its r, g, b,
@@ -96,10 +96,10 @@ struct ABufferResult {
 struct BilinearQuads {
   const std::int32_t* quad = nullptr;  // per face id: a row of corners and values, or -1
   std::size_t n_faces = 0;
-  const double* corners = nullptr;     // per row: 4 x 3 world corners in winding order
-  const float* values = nullptr;       // per row: 4 x 4 r, g, b, opacity
+  const double* corners = nullptr;  // per row: 4 x 3 world corners in winding order
+  const float* values = nullptr;    // per row: 4 x 4 r, g, b, opacity
   std::size_t n_quads = 0;
-  std::size_t position = 4;            // the first of the three world-position attributes
+  std::size_t position = 4;  // the first of the three world-position attributes
 };
 // Attributes 0..3 of every corner are the surface's r, g, b, opacity (in [0, 1]); further
 // attributes are only interpolated into buffers.attributes.

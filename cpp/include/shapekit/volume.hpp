@@ -54,9 +54,8 @@ class Volume {
   // polygons with more than four corners are fan-triangulated. Threaded (TBB). `renormalize`
   // and `remove_intersecting` are OpenVDB's renormalization of the voxels at the zero crossing
   // and its removal of voxels from self-intersecting parts (both on in OpenVDB's default).
-  static Volume mesh_to_level_set(const double* points, std::size_t n_vertices, FaceListView faces,
-                                  double voxel_size, double half_width, bool renormalize = true,
-                                  bool remove_intersecting = true);
+  static Volume mesh_to_level_set(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
+                                  double half_width, bool renormalize = true, bool remove_intersecting = true);
   // The same band with every voxel exact: Embree closest points, pseudonormal signs (exact for
   // closed meshes at any resolution); the default of the Python facade, and the band behind
   // mesh_to_occupancy and mesh_to_coverage.
@@ -72,10 +71,9 @@ class Volume {
   // Coverage: a uint8 grid, the fraction of each voxel's cube inside the mesh times 255,
   // counted on supersample^3 sub-points per voxel by trilinear interpolation of the signed
   // distance (exact for a plane); voxels fully outside stay inactive at 0. Both threaded.
-  static Volume mesh_to_occupancy(const double* points, std::size_t n_vertices, FaceListView faces,
-                                  double voxel_size);
-  static Volume mesh_to_coverage(const double* points, std::size_t n_vertices, FaceListView faces,
-                                 double voxel_size, int supersample);
+  static Volume mesh_to_occupancy(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size);
+  static Volume mesh_to_coverage(const double* points, std::size_t n_vertices, FaceListView faces, double voxel_size,
+                                 int supersample);
 
   // Narrow-band level set of the union of spheres around n points (OpenVDB particles to level
   // set): radius radii[i] (or `radius` for all when radii is null), world units. Spheres under
@@ -138,8 +136,8 @@ class Volume {
   std::size_t leaf_count() const;
   // Inclusive index bbox of the active voxels (min xyz, max xyz); false when empty.
   bool index_bbox(std::array<std::int64_t, 6>& out) const;
-  std::size_t memory_bytes() const;        // the tree's own memory use
-  std::size_t dense_bytes() const;         // an array of the voxel type over the active index bbox
+  std::size_t memory_bytes() const;  // the tree's own memory use
+  std::size_t dense_bytes() const;   // an array of the voxel type over the active index bbox
 
   // Dense float array over [index_min, index_min + dims), x-major. Threaded. to_dense for
   // float volumes, to_dense_bytes for bool (0, 1) and uint8 ones.
