@@ -14,8 +14,9 @@ function(shapekit_warnings target)
                          "$<$<BOOL:${SHAPEKIT_WERROR}>:-Werror;-Wno-error=maybe-uninitialized>")
 endfunction()
 
-# New areas add a header/source pair and a binding file; the globs pick them up.
-file(GLOB SHAPEKIT_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+# New areas add a header/source pair and a binding file; the globs pick them up. An area made of
+# several sources keeps them in its own folder of src/ (io/, rays/, render/).
+file(GLOB_RECURSE SHAPEKIT_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 # The CGAL code mirrors that in cgal/ and bindings/cgal/.
 file(GLOB SHAPEKIT_CGAL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cgal/*.cpp")
 file(GLOB SHAPEKIT_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp")
@@ -29,6 +30,8 @@ set_target_properties(shapekit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME shap
 target_include_directories(shapekit_core PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<INSTALL_INTERFACE:${SHAPEKIT_INSTALL_INCLUDEDIR}>")
+# The core's private headers are included by their path below src/ ("rays/scene.hpp").
+target_include_directories(shapekit_core PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_compile_definitions(shapekit_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(shapekit_core
   PUBLIC OpenMeshCore OpenMeshTools TBB::tbb

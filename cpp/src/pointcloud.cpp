@@ -13,7 +13,7 @@
 #include <queue>
 #include <unordered_map>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
 
@@ -24,7 +24,7 @@ void validate_cloud(const double* xyz, std::size_t n, const char* name) {
   for (std::size_t i = 0; i < 3 * n; ++i)
     if (!std::isfinite(xyz[i]))
       throw InvalidInput(std::string(name) + " point " + std::to_string(i / 3) + " has a non-finite coordinate " +
-                         io_detail::format_double(xyz[i]) + " (axis " + "xyz"[i % 3] + ")");
+                         io::detail::format_double(xyz[i]) + " (axis " + "xyz"[i % 3] + ")");
 }
 
 namespace {
@@ -183,7 +183,7 @@ KnnResult KdTree::knn(const double* queries, std::size_t n_queries, std::size_t 
 
 RadiusResult KdTree::radius(const double* queries, std::size_t n_queries, double radius) const {
   if (!(radius >= 0) || !std::isfinite(radius))
-    throw InvalidInput("radius must be finite and >= 0, got " + io_detail::format_double(radius));
+    throw InvalidInput("radius must be finite and >= 0, got " + io::detail::format_double(radius));
   validate_cloud(queries, n_queries, "queries");
   std::vector<std::vector<std::pair<std::uint32_t, double>>> rows(n_queries);
   parallel_rows(
@@ -546,7 +546,7 @@ std::size_t orient_normals_mst(const KdTree& tree, double* normals, std::size_t 
   for (std::size_t i = 0; i < 3 * n; ++i)
     if (!std::isfinite(normals[i]))
       throw InvalidInput("normal " + std::to_string(i / 3) + " has a non-finite value " +
-                         io_detail::format_double(normals[i]));
+                         io::detail::format_double(normals[i]));
   if (n == 1) {
     const bool flip = normals[2] < 0;
     if (flip)
@@ -595,7 +595,7 @@ std::vector<Index> indices_where(const std::vector<char>& keep) {
 std::vector<Index> statistical_inliers(const KdTree& tree, std::size_t k, double std_ratio) {
   const std::size_t n = tree.size();
   if (!std::isfinite(std_ratio))
-    throw InvalidInput("std_ratio must be finite, got " + io_detail::format_double(std_ratio));
+    throw InvalidInput("std_ratio must be finite, got " + io::detail::format_double(std_ratio));
   check_k(k + 1, n, "statistical outlier removal (k other points)");
   const double* xyz = tree.points();
   std::vector<double> mean_distance(n);
@@ -639,7 +639,7 @@ std::size_t KdTree::count_within(const double* query, double radius, std::size_t
 std::vector<Index> radius_inliers(const KdTree& tree, double radius, std::size_t min_neighbors) {
   const std::size_t n = tree.size();
   if (!(radius >= 0) || !std::isfinite(radius))
-    throw InvalidInput("radius must be finite and >= 0, got " + io_detail::format_double(radius));
+    throw InvalidInput("radius must be finite and >= 0, got " + io::detail::format_double(radius));
   const double* xyz = tree.points();
   std::vector<char> keep(n);
   // min_neighbors others plus the point itself.
@@ -652,7 +652,7 @@ std::vector<Index> radius_inliers(const KdTree& tree, double radius, std::size_t
 VoxelGrid voxel_downsample(const double* xyz, std::size_t n, double voxel_size) {
   validate_cloud(xyz, n, "cloud");
   if (!(voxel_size > 0) || !std::isfinite(voxel_size))
-    throw InvalidInput("voxel_size must be finite and > 0, got " + io_detail::format_double(voxel_size));
+    throw InvalidInput("voxel_size must be finite and > 0, got " + io::detail::format_double(voxel_size));
   double lo[3] = {xyz[0], xyz[1], xyz[2]};
   for (std::size_t i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], xyz[3 * i + d]);
@@ -664,7 +664,7 @@ VoxelGrid voxel_downsample(const double* xyz, std::size_t n, double voxel_size) 
     for (int d = 0; d < 3; ++d) {
       const double c = std::floor((xyz[3 * i + d] - lo[d]) / voxel_size);
       if (c > kMaxCells)
-        throw InvalidInput("voxel_size " + io_detail::format_double(voxel_size) +
+        throw InvalidInput("voxel_size " + io::detail::format_double(voxel_size) +
                            " gives more than 2^21 cells along an axis; use a larger voxel");
       key = (key << 21) | static_cast<std::uint64_t>(c);
     }
@@ -696,7 +696,7 @@ std::vector<Index> sample_elimination(const double* xyz, std::size_t n, std::siz
     throw InvalidInput("sample elimination: target " + std::to_string(target) + " is more than the " +
                        std::to_string(n) + " candidates");
   if (!(area > 0) || !std::isfinite(area))
-    throw InvalidInput("area must be finite and > 0, got " + io_detail::format_double(area));
+    throw InvalidInput("area must be finite and > 0, got " + io::detail::format_double(area));
   const KdTree tree(xyz, n);
   const double r_max = std::sqrt(area / (2.0 * std::sqrt(3.0) * static_cast<double>(target)));
   const double reach = 2.0 * r_max;
@@ -734,7 +734,7 @@ std::vector<Index> sample_elimination(const double* xyz, std::size_t n, std::siz
 }
 
 XyzData read_xyz(const std::string& path) {
-  using namespace io_detail;
+  using namespace io::detail;
   const std::string buf = read_file(path);
   const char* b = buf.data();
   const char* e = b + buf.size();
@@ -776,7 +776,7 @@ XyzData read_xyz(const std::string& path) {
 }
 
 void write_xyz(const std::string& path, const double* xyz, const double* normals, std::size_t n) {
-  using io_detail::format_double;
+  using io::detail::format_double;
   std::string text;
   text.reserve(n * (normals ? 120 : 60));
   for (std::size_t i = 0; i < n; ++i) {

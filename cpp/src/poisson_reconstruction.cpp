@@ -14,7 +14,7 @@
 #include <limits>
 #include <string>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 #include "morton.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
@@ -566,17 +566,17 @@ void check_options(const ScreenedPoissonOptions& o) {
     throw InvalidInput("screened Poisson: depth must be 1 to 10, got " + std::to_string(o.depth));
   if (!std::isfinite(o.screening) || o.screening < 0)
     throw InvalidInput("screened Poisson: screening must be finite and >= 0, got " +
-                       io_detail::format_double(o.screening));
+                       io::detail::format_double(o.screening));
   if (!std::isfinite(o.scale) || o.scale < 1)
-    throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + io_detail::format_double(o.scale));
+    throw InvalidInput("screened Poisson: scale must be finite and >= 1, got " + io::detail::format_double(o.scale));
   if (!std::isfinite(o.samples_per_node) || o.samples_per_node < 0)
     throw InvalidInput("screened Poisson: samples_per_node must be finite and >= 0, got " +
-                       io_detail::format_double(o.samples_per_node));
+                       io::detail::format_double(o.samples_per_node));
   if (o.smoothing < 0 || o.smoothing > 16)
     throw InvalidInput("screened Poisson: smoothing must be 0 to 16 passes, got " + std::to_string(o.smoothing));
   if (std::isnan(o.noise_cells) || o.noise_cells < 0)
     throw InvalidInput("screened Poisson: noise_cells must be >= 0 (inf: never stop for noise), got " +
-                       io_detail::format_double(o.noise_cells));
+                       io::detail::format_double(o.noise_cells));
   if (o.full_depth < 0 || o.band_cells < 1 || o.band_cells > 16 || o.band_iterations < 0 || !(o.tolerance > 0))
     throw InvalidInput(
         "screened Poisson: full_depth >= 0, band_cells 1 to 16, band_iterations >= 0 and "
@@ -600,7 +600,7 @@ Samples prepare_samples(const double* xyz, const double* normals, std::size_t n,
       const double x = xyz[3 * i + a], v = normals[3 * i + a];
       if (!std::isfinite(x))
         throw InvalidInput("screened Poisson: point " + std::to_string(i) + " has a non-finite coordinate " +
-                           io_detail::format_double(x));
+                           io::detail::format_double(x));
       if (!std::isfinite(v)) throw InvalidInput("screened Poisson: normal " + std::to_string(i) + " is not finite");
       lo[a] = std::min(lo[a], x);
       hi[a] = std::max(hi[a], x);

@@ -32,7 +32,7 @@
 #include <sstream>
 #include <type_traits>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/files.hpp"
 #include "shapekit/interrupt.hpp"
@@ -70,8 +70,8 @@ void check_voxel_size(double voxel_size) {
   // required"): the same test, with a message that says what to do.
   const double smallest = 3.0 * openvdb::math::Tolerance<double>::value();
   if (voxel_size * voxel_size * voxel_size < smallest)
-    throw InvalidInput("voxel_size " + io_detail::format_double(voxel_size) + " is below " +
-                       io_detail::format_double(std::cbrt(smallest)) +
+    throw InvalidInput("voxel_size " + io::detail::format_double(voxel_size) + " is below " +
+                       io::detail::format_double(std::cbrt(smallest)) +
                        ", the smallest OpenVDB's transforms take; scale the input up instead");
 }
 
@@ -246,8 +246,8 @@ void check_index_range(const double* lo, const double* hi, double band, const ch
   for (int a = 0; a < 3; ++a) {
     const double worst = std::max(std::abs(lo[a] - band), std::abs(hi[a] + band));
     if (worst > kIndexLimit)
-      throw InvalidInput(std::string(what) + ": voxel index " + io_detail::format_double(worst) + " along " + "xyz"[a] +
-                         " is beyond +-" + io_detail::format_double(kIndexLimit) +
+      throw InvalidInput(std::string(what) + ": voxel index " + io::detail::format_double(worst) + " along " +
+                         "xyz"[a] + " is beyond +-" + io::detail::format_double(kIndexLimit) +
                          ", the range of OpenVDB's 32-bit coordinates; use a larger voxel size or move the input "
                          "nearer the origin");
   }

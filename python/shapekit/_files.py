@@ -7,7 +7,7 @@ NUL byte is refused, since the operating system would silently cut the name ther
 Writers never touch the target until the new contents are complete: :func:`replacing` gives a
 temporary file beside it, which is flushed to disk and renamed over the target only when writing
 succeeded; on any failure the old file is left as it was and the temporary file is removed.
-The C++ writers do the same in ``shapekit::replace_file`` (cpp/src/files.cpp).
+The C++ writers do the same in ``shapekit::replace_file`` (cpp/src/io/files.cpp).
 """
 
 from __future__ import annotations

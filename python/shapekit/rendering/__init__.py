@@ -20,7 +20,7 @@ Conventions
 ``shapekit.render(mesh, camera, ...)`` is :func:`render_mesh` (also ``render`` here and
 ``shapekit.render_mesh``).
 
-The rasterizer (C++, ``cpp/src/render.cpp``): triangles are clipped in homogeneous clip space
+The rasterizer (C++, ``cpp/src/render/zbuffer.cpp``): triangles are clipped in homogeneous clip space
 before the divide, against the near plane ``z >= -w`` (a triangle crossing it is clipped into
 one or two pieces, never dropped) and a guard band ``|x|, |y| <= 16 w`` far outside the image;
 the far plane is a per-pixel test. Vertices are snapped to 1/256 pixel and the edge

@@ -12,15 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "ray_scene.hpp"
+#include "rays/scene.hpp"
 #include "shapekit/error.hpp"
 #include "splitmix.hpp"
 
 namespace shapekit {
 
-using namespace ray_detail;
+using namespace rays::detail;
 
-namespace ray_detail {
+namespace rays::detail {
 
 // Generalized winding number of one mesh's triangles around p (Jacobson, Kavan and
 // Sorkine-Hornung 2013): the signed solid angles (Van Oosterom-Strackee) summed over 4 pi. 1
@@ -48,7 +48,7 @@ double mesh_winding_number(const Shape& s, const double* p) {
   return total / (4 * M_PI);
 }
 
-}  // namespace ray_detail
+}  // namespace rays::detail
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "polynomial.hpp"
+#include "rays/polynomial.hpp"
 
 #include <algorithm>
 #include <cmath>

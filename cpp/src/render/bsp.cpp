@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
-#include "polygon_pieces.hpp"
-#include "raster_setup.hpp"
+#include "render/polygon_pieces.hpp"
+#include "render/screen_setup.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/visible_surface.hpp"
 

@@ -1,6 +1,7 @@
 // Mesh file I/O: shared helpers, dispatch, welding and validation. The readers live in
-// io_read.cpp, the writers in io_write.cpp; io_detail.hpp is their private shared header.
-#include "io_detail.hpp"
+// obj.cpp, off.cpp, ply.cpp and stl.cpp, the writers in write.cpp; detail.hpp is their private
+// shared header.
+#include "io/detail.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,7 @@
 #include "shapekit/files.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 std::string escape(std::string_view s, std::size_t max_len) {
   std::string out;
@@ -202,9 +203,9 @@ void ignore_once(std::vector<std::pair<std::string, std::int64_t>>& ignored, std
   ignored.emplace_back(std::string(kind), 1);
 }
 
-}  // namespace io_detail
+}  // namespace io::detail
 
-using namespace io_detail;
+using namespace io::detail;
 
 namespace {
 

@@ -1,11 +1,11 @@
 // The internals shared by the ray-query sources: the process-wide Embree device, the shapes
 // of a scene, RayScene::Impl, and the pieces more than one query uses (hit collection for
 // all_hits and contains, the quadrics' Embree callbacks, the batch checks). Not installed.
-//   rays.cpp               the device, ray batches, building and committing the scene
-//   ray_traversal.cpp      first hits, occlusion and all hits (stream, packets or single rays)
-//   ray_containment.cpp    inside/outside by ray parity votes and by winding numbers
-//   ray_quadrics.cpp       analytic quadrics: ray roots, Embree callbacks, closest points
-//   ray_closest_point.cpp  closest points and signed distances (BVH point queries)
+//   scene.cpp          the device, ray batches, building and committing the scene
+//   traversal.cpp      first hits, occlusion and all hits (stream, packets or single rays)
+//   containment.cpp    inside/outside by ray parity votes and by winding numbers
+//   quadrics.cpp       analytic quadrics: ray roots, Embree callbacks, closest points
+//   closest_point.cpp  closest points and signed distances (BVH point queries)
 #pragma once
 
 #include <embree3/rtcore.h>
@@ -23,7 +23,7 @@
 #include "shapekit/rays.hpp"
 
 namespace shapekit {
-namespace ray_detail {
+namespace rays::detail {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
@@ -63,7 +63,7 @@ struct Shape {
   double object_unit = 1;
   bool dirty = true;
   // Whether the triangles use every edge an even number of times (closed mod 2), found on
-  // first use by contains (closed_mod2 in ray_containment.cpp).
+  // first use by contains (closed_mod2 in containment.cpp).
   std::once_flag closed_once;
   bool closed = false;
   // Quadrics: coefficients A..J in world space (own_q: in the quadric's own frame, where its
@@ -91,7 +91,7 @@ struct Shape {
   }
 };
 
-// Embree callbacks of an analytic quadric's user geometry (ray_quadrics.cpp).
+// Embree callbacks of an analytic quadric's user geometry (quadrics.cpp).
 void quadric_bounds(const RTCBoundsFunctionArguments* args);
 void quadric_intersect(const RTCIntersectFunctionNArguments* args);
 void quadric_occluded(const RTCOccludedFunctionNArguments* args);
@@ -103,7 +103,7 @@ double refine_quadric_hit(const Shape& s, const double* o, const double* d, doub
 // bound_d2 when nothing on it is closer than sqrt(bound_d2).
 double closest_on_quadric(const Shape& s, const double* p, double bound_d2, double* out);
 
-// Generalized winding number of mesh s around p, O(triangles) (ray_containment.cpp).
+// Generalized winding number of mesh s around p, O(triangles) (containment.cpp).
 double mesh_winding_number(const Shape& s, const double* p);
 
 // One hit that the context filter collected (all_hits, contains).
@@ -129,13 +129,13 @@ inline constexpr double kMergeEps = 1e-6;
 
 // Traces one ray through the collect scene, appending its hits (Embree's t) to c.hits.
 void cast_collect(RTCScene scene, CollectContext& c, const float* o, const float* d, float tn, float tf);
-// Sorts the hits of one ray (from `begin`) by t and merges duplicates (ray_traversal.cpp).
+// Sorts the hits of one ray (from `begin`) by t and merges duplicates (traversal.cpp).
 void sort_and_merge(std::vector<RawHit>& hits, std::size_t begin, double t_eps);
 
-}  // namespace ray_detail
+}  // namespace rays::detail
 
 struct RayScene::Impl {
-  using Shape = ray_detail::Shape;
+  using Shape = rays::detail::Shape;
 
   RTCScene scene = nullptr;
   BuildQuality quality;
@@ -163,7 +163,7 @@ struct RayScene::Impl {
       commit_alone();
       if (with_collect && collect_dirty) {
         rtcCommitScene(collect);
-        ray_detail::check_device("building the BVH");
+        rays::detail::check_device("building the BVH");
         collect_dirty = false;
       }
     }
@@ -194,7 +194,7 @@ struct RayScene::Impl {
 
   bool is_mesh(Index shape) const {
     return shape >= 0 && static_cast<std::size_t>(shape) < shapes.size() &&
-           shapes[shape]->kind == ray_detail::Kind::Mesh;
+           shapes[shape]->kind == rays::detail::Kind::Mesh;
   }
   // Point queries through instances that are not similarities would need an ellipsoid in
   // instance space, which Embree does not cull with: with any transformed mesh, closest points
@@ -216,8 +216,8 @@ struct RayScene::Impl {
     for (std::size_t id = 0; id < shapes.size(); ++id) {
       Shape& s = *shapes[id];
       RTCGeometry g;
-      if (s.kind == ray_detail::Kind::Mesh) {
-        g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_TRIANGLE);
+      if (s.kind == rays::detail::Kind::Mesh) {
+        g = rtcNewGeometry(rays::detail::device(), RTC_GEOMETRY_TYPE_TRIANGLE);
         auto* v =
             static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                         3 * sizeof(float), std::max<std::size_t>(s.n_vertices, 1)));
@@ -227,17 +227,17 @@ struct RayScene::Impl {
         std::copy(s.corners.begin(), s.corners.end(), idx);
         rtcCommitGeometry(g);
       } else {
-        g = rtcNewGeometry(ray_detail::device(), RTC_GEOMETRY_TYPE_USER);
+        g = rtcNewGeometry(rays::detail::device(), RTC_GEOMETRY_TYPE_USER);
         rtcSetGeometryUserPrimitiveCount(g, 1);
         rtcSetGeometryUserData(g, &s);
-        rtcSetGeometryBoundsFunction(g, ray_detail::quadric_bounds, nullptr);
+        rtcSetGeometryBoundsFunction(g, rays::detail::quadric_bounds, nullptr);
         rtcCommitGeometry(g);
       }
       rtcAttachGeometryByID(flat, g, static_cast<unsigned>(id));
       flat_geometries.push_back(g);
     }
     rtcCommitScene(flat);
-    ray_detail::check_device("building the point-query scene");
+    rays::detail::check_device("building the point-query scene");
     flat_dirty = false;
   }
 
@@ -252,7 +252,7 @@ struct RayScene::Impl {
   // The context-filter flag (needed by all_hits / contains, which collect hits in a filter) slows
   // plain traversal by up to a third, so first hits and occlusion use a scene without it.
   RTCScene new_scene(bool filter) const {
-    RTCScene s = rtcNewScene(ray_detail::device());
+    RTCScene s = rtcNewScene(rays::detail::device());
     int flags = filter ? RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION : 0;
     if (robust) flags |= RTC_SCENE_FLAG_ROBUST;
     rtcSetSceneFlags(s, static_cast<RTCSceneFlags>(flags));
@@ -270,8 +270,8 @@ struct RayScene::Impl {
           world[3 * v + r] = s.xf[4 * r] * p[0] + s.xf[4 * r + 1] * p[1] + s.xf[4 * r + 2] * p[2] + s.xf[4 * r + 3];
       }
     }
-    ray_detail::check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh",
-                                       true);
+    rays::detail::check_coordinate_limit(world.data(), world.size(), s.transformed ? "the placed mesh" : "the mesh",
+                                         true);
     return world;
   }
 
@@ -283,17 +283,17 @@ struct RayScene::Impl {
   }
 
   // The box of every shape's world-space geometry (far rays are clipped to it), set at commit.
-  double box_lo[3] = {ray_detail::kInf, ray_detail::kInf, ray_detail::kInf},
-         box_hi[3] = {-ray_detail::kInf, -ray_detail::kInf, -ray_detail::kInf};
+  double box_lo[3] = {rays::detail::kInf, rays::detail::kInf, rays::detail::kInf},
+         box_hi[3] = {-rays::detail::kInf, -rays::detail::kInf, -rays::detail::kInf};
   bool box_empty = true;
 
   void compute_box() {
-    for (int k = 0; k < 3; ++k) box_lo[k] = ray_detail::kInf, box_hi[k] = -ray_detail::kInf;
+    for (int k = 0; k < 3; ++k) box_lo[k] = rays::detail::kInf, box_hi[k] = -rays::detail::kInf;
     auto grow = [&](const double* p) {
       for (int k = 0; k < 3; ++k) box_lo[k] = std::min(box_lo[k], p[k]), box_hi[k] = std::max(box_hi[k], p[k]);
     };
     for (const auto& s : shapes) {
-      if (s->kind == ray_detail::Kind::Mesh) {
+      if (s->kind == rays::detail::Kind::Mesh) {
         for (std::size_t v = 0; v < s->n_vertices; ++v) grow(&s->world[3 * v]);
       } else {
         grow(s->bounds_lo);

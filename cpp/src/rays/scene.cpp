@@ -4,7 +4,7 @@
 // for a transformed one, a user geometry for each analytic quadric. First hits and occlusion
 // traverse that scene; all_hits and contains a second one holding the same geometries with the
 // context-filter flag (which slows plain traversal); closest points a flat world-space copy
-// when there are instances. The queries live in the ray_*.cpp files (see ray_scene.hpp).
+// when there are instances. The queries live in the other files of this folder (see scene.hpp).
 #include "shapekit/rays.hpp"
 
 #include <embree3/rtcore.h>
@@ -19,13 +19,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "io_detail.hpp"
-#include "ray_scene.hpp"
+#include "io/detail.hpp"
+#include "rays/scene.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit {
 
-using namespace ray_detail;
+using namespace rays::detail;
 
 namespace {
 
@@ -58,7 +58,7 @@ void mat3_inverse_transpose(const double* m4, double* out) {
 
 }  // namespace
 
-namespace ray_detail {
+namespace rays::detail {
 
 // Created once, on first use, and kept for the life of the process.
 RTCDevice device() {
@@ -82,7 +82,7 @@ void check_coordinate_limit(const double* xyz, std::size_t n_values, const char*
   for (std::size_t k = 0; k < n_values; ++k)
     if (std::abs(xyz[k]) > kCoordinateLimit)
       throw InvalidInput(
-          std::string(what) + " has coordinate " + io_detail::format_double(xyz[k]) +
+          std::string(what) + " has coordinate " + io::detail::format_double(xyz[k]) +
           (vertices ? " at vertex " + std::to_string(k / 3) : std::string()) +
           ", beyond +-1e18, the largest a RayScene traces (Embree works in float); scale the scene down");
 }
@@ -92,7 +92,7 @@ void throw_invalid_rays(const RayBatch& rays) {
   throw InvalidInput("invalid ray in the batch");
 }
 
-}  // namespace ray_detail
+}  // namespace rays::detail
 
 // ------------------------------------------------------------------ batches
 

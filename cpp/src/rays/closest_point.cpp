@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "ray_scene.hpp"
+#include "rays/scene.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
 
 namespace shapekit {
 
-using namespace ray_detail;
+using namespace rays::detail;
 
 namespace {
 

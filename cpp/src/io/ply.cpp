@@ -1,10 +1,10 @@
 // PLY reader: ascii, binary_little_endian and binary_big_endian.
 #include <cmath>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 namespace {
 
@@ -621,5 +621,5 @@ MeshData read_ply(const std::string& path, const char* data, std::size_t size) {
   return PlyReader(path, data, size).run();
 }
 
-}  // namespace io_detail
+}  // namespace io::detail
 }  // namespace shapekit

@@ -1,6 +1,7 @@
 #pragma once
-// Private helpers shared by io.cpp, io_read.cpp and io_write.cpp (not installed; the public
-// interface is shapekit/io.hpp).
+// Private helpers shared by the mesh readers and writers of this folder, and by the other areas
+// that read or write files or format numbers in messages (not installed; the public interface
+// is shapekit/io.hpp and shapekit/files.hpp).
 #include <algorithm>
 #include <charconv>
 #include <cstdint>
@@ -15,7 +16,7 @@
 #include "shapekit/io.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 using i64 = std::int64_t;
 constexpr i64 kMaxIndex = std::numeric_limits<Index>::max();
@@ -129,5 +130,5 @@ MeshData read_off(const std::string& path, const char* data, std::size_t size);
 MeshData read_stl(const std::string& path, const char* data, std::size_t size);
 MeshData read_ply(const std::string& path, const char* data, std::size_t size);
 
-}  // namespace io_detail
+}  // namespace io::detail
 }  // namespace shapekit

@@ -1,11 +1,11 @@
 // Mesh writers: OBJ, OFF, STL (ascii, binary), PLY (ascii, binary little endian).
 #include <cmath>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 
 namespace shapekit {
 
-using namespace io_detail;
+using namespace io::detail;
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "raster_setup.hpp"
+#include "render/screen_setup.hpp"
 #include "shapekit/visible_surface.hpp"
 
 namespace shapekit::render {

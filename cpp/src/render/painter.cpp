@@ -5,8 +5,8 @@
 #include <cmath>
 #include <list>
 
-#include "polygon_pieces.hpp"
-#include "raster_setup.hpp"
+#include "render/polygon_pieces.hpp"
+#include "render/screen_setup.hpp"
 #include "shapekit/visible_surface.hpp"
 
 namespace shapekit::render {

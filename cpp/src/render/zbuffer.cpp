@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "raster_setup.hpp"
+#include "render/screen_setup.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::render {

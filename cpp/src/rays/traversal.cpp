@@ -12,11 +12,11 @@
 #include <limits>
 #include <vector>
 
-#include "ray_scene.hpp"
+#include "rays/scene.hpp"
 
 namespace shapekit {
 
-using namespace ray_detail;
+using namespace rays::detail;
 
 namespace {
 
@@ -408,7 +408,7 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
 
 // ------------------------------------------------------------------ all hits
 
-namespace ray_detail {
+namespace rays::detail {
 
 void collect_filter(const RTCFilterFunctionNArguments* args) {
   const auto* c = reinterpret_cast<const CollectContext*>(args->context);
@@ -473,7 +473,7 @@ void cast_collect(RTCScene scene, CollectContext& c, const float* o, const float
   rtcIntersect1(scene, &c.context, &rh);
 }
 
-}  // namespace ray_detail
+}  // namespace rays::detail
 
 AllHits RayScene::all_hits(const RayBatch& rays) const {
   const auto shared = impl_->reading(true);

@@ -4,10 +4,10 @@
 // record starts on a new line.
 #include <cmath>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 namespace {
 
@@ -230,5 +230,5 @@ MeshData read_off(const std::string& path, const char* data, std::size_t size) {
   return OffReader(path, data, size).run();
 }
 
-}  // namespace io_detail
+}  // namespace io::detail
 }  // namespace shapekit

@@ -1,10 +1,10 @@
 // STL reader (ascii and binary), producing the unwelded triangle soup the file stores.
 #include <cmath>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 namespace {
 
@@ -154,5 +154,5 @@ MeshData read_stl(const std::string& path, const char* data, std::size_t size) {
   return binary ? read_binary(path, data, size) : read_ascii(path, data, size);
 }
 
-}  // namespace io_detail
+}  // namespace io::detail
 }  // namespace shapekit

@@ -1,10 +1,10 @@
 // Wavefront OBJ reader.
 #include <cmath>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 
 namespace shapekit {
-namespace io_detail {
+namespace io::detail {
 
 namespace {
 
@@ -264,5 +264,5 @@ MeshData read_obj(const std::string& path, const char* data, std::size_t size) {
   return ObjReader(path, data, size).run();
 }
 
-}  // namespace io_detail
+}  // namespace io::detail
 }  // namespace shapekit

@@ -13,14 +13,14 @@
 #include <cstring>
 #include <random>
 
-#include "io_detail.hpp"
+#include "io/detail.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit {
 
 namespace {
 
-using io_detail::quoted;
+using io::detail::quoted;
 
 void require_no_nul(const std::string& path) {
   if (path.find('\0') != std::string::npos) throw InvalidInput("the path " + quoted(path) + " contains a NUL byte");

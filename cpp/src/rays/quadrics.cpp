@@ -9,12 +9,12 @@
 #include <cstring>
 #include <limits>
 
-#include "polynomial.hpp"
-#include "ray_scene.hpp"
+#include "rays/polynomial.hpp"
+#include "rays/scene.hpp"
 
 namespace shapekit {
 
-using namespace ray_detail;
+using namespace rays::detail;
 using detail::Poly;
 using detail::poly_mul;
 using detail::real_roots;
@@ -371,7 +371,7 @@ double quadric_value(const Shape& s, const double* p) {
 
 }  // namespace
 
-namespace ray_detail {
+namespace rays::detail {
 
 double refine_quadric_hit(const Shape& s, const double* o, const double* d, double estimate) {
   double roots[2];
@@ -555,5 +555,5 @@ double closest_on_quadric(const Shape& s, const double* p, double bound_d2, doub
   return best;
 }
 
-}  // namespace ray_detail
+}  // namespace rays::detail
 }  // namespace shapekit

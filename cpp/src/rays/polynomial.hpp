@@ -1,7 +1,7 @@
 // Real polynomials of small degree (< 8) with ascending coefficients, and their real roots in
 // an interval: the closed form up to degree 2, above it the derivative's roots cut the interval
 // into monotone pieces, each searched by safeguarded Newton steps. Used by the quadrics' closest
-// points (ray_quadrics.cpp), where a degree-6 numerator is solved on the real line.
+// points (quadrics.cpp), where a degree-6 numerator is solved on the real line.
 #pragma once
 
 namespace shapekit {

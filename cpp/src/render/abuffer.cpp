@@ -10,7 +10,7 @@
 #include <atomic>
 #include <cmath>
 
-#include "raster_setup.hpp"
+#include "render/screen_setup.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/polygons.hpp"
 #include "shapekit/visible_surface.hpp"
