@@ -98,8 +98,10 @@ $(VENV)/.stamp: pyproject.toml | system-packages
 	touch $@
 
 # pip runs every time; scikit-build-core's persistent build dir makes a no-change rebuild take seconds.
-# SHAPEKIT_WERROR=ON makes compiler warnings errors (CI); further CMake options go in CMAKE_ARGS.
-SHAPEKIT_WERROR ?= OFF
+# SHAPEKIT_WERROR=ON (the default, as in CI) makes compiler warnings errors; every target that builds
+# uses the same value, since a change of flags recompiles everything. Further CMake options go in
+# CMAKE_ARGS.
+SHAPEKIT_WERROR ?= ON
 build: $(VENV)/.stamp system-packages
 	$(VPY) -m pip install -q --no-build-isolation --no-deps --config-settings=build-dir='$(BUILD_DIR)' \
 	    --config-settings=cmake.define.SHAPEKIT_WERROR=$(SHAPEKIT_WERROR) .

@@ -151,7 +151,7 @@ def test_pyramid_subdivision_of_a_sphere():
 # ----------------------------------------------------------------------------------- terrain
 def test_gaussians_match_reference_and_are_standard():
     index = np.arange(200_000, dtype=np.uint64)
-    values = shapekit._core.fractals_gaussian(42, index)
+    values = shapekit._core.fractals.gaussian(42, index)
     np.testing.assert_allclose(values, ref.gaussian(42, index), rtol=1e-13, atol=1e-15)
     assert abs(values.mean()) < 0.01 and abs(values.std() - 1) < 0.01
 

@@ -89,7 +89,7 @@ def test_square_of_two_triangles_covers_each_pixel_once():
     # Edges run exactly through pixel centres: the top-left rule decides every one of them.
     a, b, c, d = (2.5, 2.5), (10.5, 2.5), (10.5, 10.5), (2.5, 10.5)
     for split in ([[a, b, c], [a, c, d]], [[a, b, d], [b, c, d]]):
-        out = _core.render_rasterize_screen(screen(split), None, None, 16, 16, count_coverage=True)
+        out = _core.render.rasterize_screen(screen(split), None, None, 16, 16, count_coverage=True)
         cov = out["coverage"]
         expected = np.zeros((16, 16), np.int32)
         expected[2:10, 2:10] = 1
@@ -105,7 +105,7 @@ def test_fan_around_a_pixel_centre_has_no_gaps_or_overlaps(n):
     angles = 2 * np.pi * np.arange(n) / n + (0.0 if n in (8, 16) else 0.3)
     rim = centre + 6.3 * np.stack([np.cos(angles), np.sin(angles)], 1)
     tris = [[centre, rim[i], rim[(i + 1) % n]] for i in range(n)]
-    out = _core.render_rasterize_screen(screen(tris), None, None, 17, 17, count_coverage=True)
+    out = _core.render.rasterize_screen(screen(tris), None, None, 17, 17, count_coverage=True)
     cov = out["coverage"]
     assert cov.max() == 1 and cov[8, 8] == 1
     # Every pixel centre strictly inside the polygon is covered exactly once.
@@ -131,7 +131,7 @@ def test_grid_mesh_covers_every_pixel_once():
         for j in range(6):
             p00, p01, p11, p10 = pts[i, j], pts[i, j + 1], pts[i + 1, j + 1], pts[i + 1, j]
             tris += [[p00, p01, p11], [p00, p11, p10]]
-    out = _core.render_rasterize_screen(screen(tris), None, None, 24, 24, count_coverage=True)
+    out = _core.render.rasterize_screen(screen(tris), None, None, 24, 24, count_coverage=True)
     np.testing.assert_array_equal(out["coverage"], np.ones((24, 24), np.int32))
 
 
@@ -307,9 +307,9 @@ def test_bad_input_raises_value_error(tetrahedron):
     with pytest.raises(ValueError):
         rasterize(Camera(width=8, height=8), bad, f)
     with pytest.raises(ValueError):
-        _core.render_rasterize_screen(screen([[(0, 0), (np.nan, 1), (1, 1)]]), None, None, 8, 8)
+        _core.render.rasterize_screen(screen([[(0, 0), (np.nan, 1), (1, 1)]]), None, None, 8, 8)
     with pytest.raises(ValueError):
-        _core.render_rasterize_screen(screen([[(0, 0), (1, 0), (1, 1)]]), None, None, 0, 8)
+        _core.render.rasterize_screen(screen([[(0, 0), (1, 0), (1, 1)]]), None, None, 0, 8)
     with pytest.raises(ValueError):
         render_mesh((v, f), Camera(width=8, height=8), shading="toon")
 
@@ -406,10 +406,10 @@ def test_random_soup_with_clipping_matches_reference(seed):
 def test_huge_screen_triangles_do_not_overflow():
     # Corners a million pixels away (the limit is 2^20): the snapped edge functions stay exact.
     big = [[(-1.0e6, -1.0e6), (1.0e6, -1.0e6), (1.0e6, 1.0e6)], [(-1.0e6, -1.0e6), (1.0e6, 1.0e6), (-1.0e6, 1.0e6)]]
-    out = _core.render_rasterize_screen(screen(big), None, None, 37, 23, count_coverage=True)
+    out = _core.render.rasterize_screen(screen(big), None, None, 37, 23, count_coverage=True)
     np.testing.assert_array_equal(out["coverage"], np.ones((23, 37), np.int32))
     with pytest.raises(ValueError):
-        _core.render_rasterize_screen(screen([[(0, 0), (3.0e6, 0), (0, 5)]]), None, None, 8, 8)
+        _core.render.rasterize_screen(screen([[(0, 0), (3.0e6, 0), (0, 5)]]), None, None, 8, 8)
 
 
 # ------------------------------------------------------------------------- visible-surface algorithms
@@ -726,11 +726,11 @@ def test_bad_input_of_the_algorithms(tetrahedron):
     with pytest.raises(ValueError, match="width"):
         Camera(width=0)
     with pytest.raises(ValueError):
-        _core.render_visible_surface("warnock", np.zeros((3, 4)), np.zeros((1, 3), np.int32), None, None, 0, 8)
+        _core.render.visible_surface("warnock", np.zeros((3, 4)), np.zeros((1, 3), np.int32), None, None, 0, 8)
     with pytest.raises(ValueError, match="algorithm"):
-        _core.render_visible_surface("sorting", np.zeros((3, 4)), np.zeros((1, 3), np.int32), None, None, 8, 8)
+        _core.render.visible_surface("sorting", np.zeros((3, 4)), np.zeros((1, 3), np.int32), None, None, 8, 8)
     with pytest.raises(ValueError, match="out of range"):
-        _core.BspTree(v, np.array([[0, 1, 7]], np.int32))
+        _core.render.BspTree(v, np.array([[0, 1, 7]], np.int32))
 
 
 def test_show_displays_inline_or_explains(monkeypatch, tetrahedron):

@@ -50,9 +50,11 @@ BoxInput box_input(const PointArray& points, const PointArray& origin, const Poi
 
 }  // namespace
 
-void bind_fractals(py::module_& m) {
+void bind_fractals(py::module_& parent) {
+  py::module_ m =
+      parent.def_submodule("fractals", "Fractal curves, surfaces, terrains and dimensions (shapekit.fractals).");
   m.def(
-      "fractals_koch",
+      "koch",
       [](const PointArray& base, bool closed, int depth, double max_bytes) {
         if (base.ndim() != 2 || base.shape(1) != 2) throw InvalidInput("the Koch base must have shape (n, 2)");
         return to_numpy_rows(without_gil([&] { return koch(base.data(), base.shape(0), closed, depth, max_bytes); }),
@@ -61,7 +63,7 @@ void bind_fractals(py::module_& m) {
       py::arg("base"), py::arg("closed"), py::arg("depth"), py::arg("max_bytes"),
       "Koch polyline (n, 2) from a base polyline.");
   m.def(
-      "fractals_sierpinski_triangle",
+      "sierpinski_triangle",
       [](const PointArray& corners, int depth, double max_bytes) {
         const double* c = fixed_points(corners, 3, 3, "corners");
         return mesh_to_numpy(without_gil([&] { return sierpinski_triangle(c, depth, max_bytes); }));
@@ -69,7 +71,7 @@ void bind_fractals(py::module_& m) {
       py::arg("corners"), py::arg("depth"), py::arg("max_bytes"),
       "Sierpinski triangle: (points (3 * 3^d, 3), triangles (3^d, 3)).");
   m.def(
-      "fractals_sierpinski_tetrahedron",
+      "sierpinski_tetrahedron",
       [](const PointArray& corners, int depth, double max_bytes) {
         const double* c = fixed_points(corners, 4, 3, "corners");
         return mesh_to_numpy(without_gil([&] { return sierpinski_tetrahedron(c, depth, max_bytes); }));
@@ -77,7 +79,7 @@ void bind_fractals(py::module_& m) {
       py::arg("corners"), py::arg("depth"), py::arg("max_bytes"),
       "Sierpinski tetrahedron: (points (4 * 4^d, 3), triangles (4 * 4^d, 3)).");
   m.def(
-      "fractals_pyramid_subdivision",
+      "pyramid_subdivision",
       [](const PointArray& points, const IndexArray& triangles, int depth, double height, double max_bytes) {
         const double* p = point_data(points, "points");
         if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw InvalidInput("triangles must have shape (m, 3)");
@@ -89,7 +91,7 @@ void bind_fractals(py::module_& m) {
       py::arg("points"), py::arg("triangles"), py::arg("depth"), py::arg("height"), py::arg("max_bytes"),
       "Triangle-to-pyramid subdivision of a triangle mesh.");
   m.def(
-      "fractals_gaussian",
+      "gaussian",
       [](std::uint64_t seed, const py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>& index) {
         std::vector<double> out(index.size());
         const std::uint64_t* i = index.data();
@@ -98,14 +100,14 @@ void bind_fractals(py::module_& m) {
       },
       py::arg("seed"), py::arg("index"), "The counter-based standard Gaussians for the given indices.");
   m.def(
-      "fractals_midpoint_1d",
+      "midpoint_1d",
       [](int depth, double hurst, double sigma, std::uint64_t seed, double max_bytes) {
         return to_numpy(without_gil([&] { return midpoint_displacement_1d(depth, hurst, sigma, seed, max_bytes); }));
       },
       py::arg("depth"), py::arg("hurst"), py::arg("sigma"), py::arg("seed"), py::arg("max_bytes"),
       "Random midpoint displacement profile (2^d + 1,).");
   m.def(
-      "fractals_terrain",
+      "terrain",
       [](int depth, double hurst, double sigma, std::uint64_t seed, bool diamond_square, double max_bytes) {
         const py::ssize_t side = (py::ssize_t(1) << std::min(depth, 40)) + 1;
         return to_numpy(without_gil([&] { return terrain(depth, hurst, sigma, seed, diamond_square, max_bytes); }),
@@ -114,7 +116,7 @@ void bind_fractals(py::module_& m) {
       py::arg("depth"), py::arg("hurst"), py::arg("sigma"), py::arg("seed"), py::arg("diamond_square"),
       py::arg("max_bytes"), "Heightfield (2^d + 1, 2^d + 1) by midpoint displacement or diamond-square.");
   m.def(
-      "fractals_box_count",
+      "box_count",
       [](const PointArray& points, const PointArray& origin, const PointArray& sizes, bool polyline, bool closed) {
         const BoxInput in = box_input(points, origin, sizes);
         return to_numpy(without_gil([&] {
@@ -125,7 +127,7 @@ void bind_fractals(py::module_& m) {
       py::arg("points"), py::arg("origin"), py::arg("sizes"), py::arg("polyline"), py::arg("closed"),
       "Occupied box counts, one per size.");
   m.def(
-      "fractals_pyramid_fractal",
+      "pyramid_fractal",
       [](const PointArray& points, const IndexArray& triangles, int depth, double height, double roughness,
          double position, std::uint64_t seed, double max_bytes) {
         const double* p = point_data(points, "points");
@@ -139,7 +141,7 @@ void bind_fractals(py::module_& m) {
       py::arg("position"), py::arg("seed"), py::arg("max_bytes"),
       "The pyramid fractal: one point inserted per triangle per step.");
   m.def(
-      "fractals_ifs_points",
+      "ifs_points",
       [](const PointArray& points, const PointArray& maps, int depth, double max_bytes) {
         const int dim = affine_dim(maps);
         if (points.ndim() != 2 || points.shape(1) != dim)
@@ -153,7 +155,7 @@ void bind_fractals(py::module_& m) {
       py::arg("points"), py::arg("maps"), py::arg("depth"), py::arg("max_bytes"),
       "Deterministic IFS: k^depth * n points.");
   m.def(
-      "fractals_chaos_game",
+      "chaos_game",
       [](const PointArray& maps, const PointArray& probabilities, const PointArray& start, std::size_t n_points,
          std::size_t skip, std::uint64_t seed, double max_bytes) {
         const int dim = affine_dim(maps);
@@ -170,7 +172,7 @@ void bind_fractals(py::module_& m) {
       py::arg("maps"), py::arg("probabilities"), py::arg("start"), py::arg("n_points"), py::arg("skip"),
       py::arg("seed"), py::arg("max_bytes"), "Chaos game: (n_points, dim).");
   m.def(
-      "fractals_generator_curve",
+      "generator_curve",
       [](const PointArray& initiator, bool closed, const PointArray& generator, int depth, double max_bytes) {
         if (initiator.ndim() != 2 || initiator.shape(1) != 2)
           throw InvalidInput("the initiator must have shape (n, 2)");
@@ -185,7 +187,7 @@ void bind_fractals(py::module_& m) {
       py::arg("initiator"), py::arg("closed"), py::arg("generator"), py::arg("depth"), py::arg("max_bytes"),
       "Initiator with every segment replaced by the generator, depth times.");
   m.def(
-      "fractals_escape_time",
+      "escape_time",
       [](double x0, double x1, double y0, double y1, std::size_t rows, std::size_t cols, int max_iter, double radius,
          bool julia, double cr, double ci) {
         return to_numpy(

@@ -15,9 +15,10 @@ const Index* edge_data(const IndexArray& edges) {
 
 }  // namespace
 
-void bind_graph(py::module_& m) {
+void bind_graph(py::module_& parent) {
+  py::module_ m = parent.def_submodule("graph", "Shortest paths and components on mesh edge graphs (shapekit.graph).");
   m.def(
-      "graph_mesh_edges",
+      "mesh_edges",
       [](std::size_t n_points, const IndexArray& offsets, const IndexArray& indices) {
         const FaceListView faces = face_view(offsets, indices);
         return to_numpy_rows(without_gil([&] { return graph::mesh_edges(n_points, faces); }), 2);
@@ -25,7 +26,7 @@ void bind_graph(py::module_& m) {
       py::arg("n_points"), py::arg("offsets"), py::arg("indices"),
       "Unique undirected edges (u < v), sorted: (m, 2) int32.");
   m.def(
-      "graph_dijkstra",
+      "dijkstra",
       [](const py::object& points, std::size_t n_points, const IndexArray& edges, const IndexArray& sources,
          Index target) {
         const Index* e = edge_data(edges);
@@ -44,7 +45,7 @@ void bind_graph(py::module_& m) {
       py::arg("points"), py::arg("n_points"), py::arg("edges"), py::arg("sources"), py::arg("target"),
       "Shortest paths: (distance, previous) per vertex.");
   m.def(
-      "graph_components",
+      "components",
       [](std::size_t n_points, const IndexArray& edges) {
         const Index* e = edge_data(edges);
         return to_numpy(without_gil([&] { return graph::components(n_points, e, edges.shape(0)); }));

@@ -40,9 +40,10 @@ void bind_boolean(py::module_& m, const char* name, octree::Cells (*op)(octree::
 
 }  // namespace
 
-void bind_octree(py::module_& m) {
+void bind_octree(py::module_& parent) {
+  py::module_ m = parent.def_submodule("octree", "Linear octrees of Morton-coded cells (shapekit.octree).");
   m.def(
-      "octree_morton",
+      "morton",
       [](const CoordArray& ijk) {
         if (ijk.ndim() != 2 || ijk.shape(1) != 3) throw InvalidInput("cell coordinates must have shape (n, 3)");
         const auto n = static_cast<std::size_t>(ijk.shape(0));
@@ -50,7 +51,7 @@ void bind_octree(py::module_& m) {
       },
       py::arg("ijk"), "(n,) uint64 Morton codes of (n, 3) cell coordinates.");
   m.def(
-      "octree_demorton",
+      "demorton",
       [](const CodeArray& codes) {
         if (codes.ndim() != 1) throw InvalidInput("Morton codes must be 1-D");
         const auto n = static_cast<std::size_t>(codes.size());
@@ -58,18 +59,18 @@ void bind_octree(py::module_& m) {
       },
       py::arg("codes"), "(n, 3) int64 cell coordinates of Morton codes.");
   m.def(
-      "octree_normalized",
+      "normalized",
       [](const LevelArray& levels, const CodeArray& codes, int depth) {
         const auto cells = cells_view(levels, codes);
         return cells_to_numpy(without_gil([&] { return octree::normalized(cells, depth); }));
       },
       py::arg("levels"), py::arg("codes"), py::arg("depth"),
       "(levels, codes) sorted, unique, covered cells dropped, eight full siblings merged.");
-  bind_boolean(m, "octree_union", &octree::unite, "The merged cells of either set.");
-  bind_boolean(m, "octree_intersection", &octree::intersect, "The merged cells of both sets.");
-  bind_boolean(m, "octree_difference", &octree::subtract, "The merged cells of a outside b.");
+  bind_boolean(m, "union", &octree::unite, "The merged cells of either set.");
+  bind_boolean(m, "intersection", &octree::intersect, "The merged cells of both sets.");
+  bind_boolean(m, "difference", &octree::subtract, "The merged cells of a outside b.");
   m.def(
-      "octree_contains",
+      "contains",
       [](const LevelArray& levels, const CodeArray& codes, int depth, const PointArray& origin, double size,
          const PointArray& points) {
         const auto cells = cells_view(levels, codes);
@@ -81,7 +82,7 @@ void bind_octree(py::module_& m) {
       py::arg("levels"), py::arg("codes"), py::arg("depth"), py::arg("origin"), py::arg("size"), py::arg("points"),
       "(n,) uint8: 1 where a point lies in a cell.");
   m.def(
-      "octree_from_points",
+      "from_points",
       [](const PointArray& points, const PointArray& origin, double size, int depth) {
         const double* o = cube_origin(origin);
         const double* p = point_data(points, "points");
@@ -91,7 +92,7 @@ void bind_octree(py::module_& m) {
       py::arg("points"), py::arg("origin"), py::arg("size"), py::arg("depth"),
       "(levels, codes) of the finest cells holding the points, merged.");
   m.def(
-      "octree_sample_points",
+      "sample_points",
       [](const CodeArray& codes, int level, const PointArray& origin, double size, bool corners) {
         if (codes.ndim() != 1) throw InvalidInput("Morton codes must be 1-D");
         const double* o = cube_origin(origin);
@@ -102,7 +103,7 @@ void bind_octree(py::module_& m) {
       py::arg("codes"), py::arg("level"), py::arg("origin"), py::arg("size"), py::arg("corners"),
       "Cell centres (n, 3), or with corners their eight corners (8n, 3).");
   m.def(
-      "octree_refine",
+      "refine",
       [](const CodeArray& codes, int level, int depth, double size, const PointArray& centre, const py::object& corners,
          double lipschitz) {
         if (codes.ndim() != 1 || centre.size() != codes.size())
@@ -123,7 +124,7 @@ void bind_octree(py::module_& m) {
       py::arg("codes"), py::arg("level"), py::arg("depth"), py::arg("size"), py::arg("centre"), py::arg("corners"),
       py::arg("lipschitz"), "(full codes at level, children codes at level + 1) of one build step.");
   m.def(
-      "octree_dense",
+      "dense",
       [](const LevelArray& levels, const CodeArray& codes, int depth) {
         const auto cells = cells_view(levels, codes);
         if (depth < 0 || depth > 10) throw InvalidInput("a dense octree grid needs depth <= 10");

@@ -6,9 +6,10 @@
 
 namespace shapekit::bindings {
 
-void bind_polygons(py::module_& m) {
+void bind_polygons(py::module_& parent) {
+  py::module_ m = parent.def_submodule("polygons", "Polygon mesh checks and bilinear coordinates (shapekit.polygons).");
   m.def(
-      "polygons_self_intersections",
+      "self_intersections",
       [](const PointArray& xy, std::size_t max_pairs) {
         if (xy.ndim() != 2 || xy.shape(1) != 2) throw InvalidInput("the polygon must have shape (n, 2)");
         return to_numpy_rows(
@@ -17,7 +18,7 @@ void bind_polygons(py::module_& m) {
       py::arg("xy"), py::arg("max_pairs"),
       "Edge pairs (i, j) of a closed plane polygon that meet where they should not.");
   m.def(
-      "polygons_t_vertices",
+      "t_vertices",
       [](const PointArray& points, const IndexArray& edges, double tolerance) {
         const double* p = point_data(points, "vertices");
         if (edges.ndim() != 2 || edges.shape(1) != 2) throw InvalidInput("edges must have shape (m, 2)");
@@ -28,7 +29,7 @@ void bind_polygons(py::module_& m) {
       },
       py::arg("points"), py::arg("edges"), py::arg("tolerance"), "Rows (vertex, u, v): vertices inside edge {u, v}.");
   m.def(
-      "polygons_overlapping_faces",
+      "overlapping_faces",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double tolerance) {
         const double* p = point_data(points, "vertices");
         const FaceListView faces = face_view(offsets, indices);
@@ -38,7 +39,7 @@ void bind_polygons(py::module_& m) {
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("tolerance"),
       "Face pairs (f, g) that are coplanar and share area.");
   m.def(
-      "polygons_bilinear_coordinates",
+      "bilinear_coordinates",
       [](const PointArray& quads, const PointArray& points, int iterations) {
         if (quads.ndim() != 3 || quads.shape(1) != 4 || (quads.shape(2) != 2 && quads.shape(2) != 3))
           throw InvalidInput("quads must have shape (n, 4, dim) with dim 2 or 3");

@@ -100,16 +100,18 @@ PolygonInput polygon_input(const PointArray& points, const Int64Array& offsets) 
 
 }  // namespace
 
-void bind_raster(py::module_& m) {
+void bind_raster(py::module_& parent) {
+  py::module_ m =
+      parent.def_submodule("raster", "2D rasterization: lines, conics, polygons and fills (shapekit.raster).");
   m.def(
-      "raster_line_pixels",
+      "line_pixels",
       [](std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const std::string& algorithm) {
         return pixels_to_numpy(without_gil([&] { return line_pixels(algorithm, x0, y0, x1, y1, nullptr); }));
       },
       py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("algorithm"),
       "Every (x, y) pixel of the line, unclipped.");
   m.def(
-      "raster_draw_line",
+      "draw_line",
       [](py::array image, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, const py::array& color,
          const std::string& algorithm) {
         return pixels_to_numpy(with_image(image, color, [&](auto view, auto c) {
@@ -124,7 +126,7 @@ void bind_raster(py::module_& m) {
       py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"),
       py::arg("algorithm"), "Draws a line; returns the (x, y) pixels painted.");
   m.def(
-      "raster_draw_lines",
+      "draw_lines",
       [](py::array image, const Int64Array& segments, const py::array& color, const std::string& algorithm) {
         if (segments.ndim() != 2 || segments.shape(1) != 4)
           throw InvalidInput("segments must have shape (n, 4): x0, y0, x1, y1");
@@ -152,7 +154,7 @@ void bind_raster(py::module_& m) {
       py::arg("image"), py::arg("segments"), py::arg("color"), py::arg("algorithm"),
       "Draws n lines; returns the number of pixels painted (with repeats).");
   m.def(
-      "raster_wu_line",
+      "wu_line",
       [](py::array image, double x0, double y0, double x1, double y1, const py::array& color,
          const std::vector<double>& color_values) {
         return with_image(image, color, [&](auto view, auto) {
@@ -168,7 +170,7 @@ void bind_raster(py::module_& m) {
       py::arg("image"), py::arg("x0"), py::arg("y0"), py::arg("x1"), py::arg("y1"), py::arg("color"),
       py::arg("color_values"), "Blends Wu's anti-aliased line; returns ((n, 2) pixels, (n,) weights).");
   m.def(
-      "raster_conic_pixels",
+      "conic_pixels",
       [](std::int64_t xc, std::int64_t yc, std::int64_t rx, std::int64_t ry, bool circle) {
         return pixels_to_numpy(without_gil(
             [&] { return circle ? circle_outline(xc, yc, rx, nullptr) : ellipse_outline(xc, yc, rx, ry, nullptr); }));
@@ -176,7 +178,7 @@ void bind_raster(py::module_& m) {
       py::arg("xc"), py::arg("yc"), py::arg("rx"), py::arg("ry"), py::arg("circle"),
       "Every (x, y) outline pixel of a midpoint circle (rx = radius) or ellipse, unclipped.");
   m.def(
-      "raster_draw_conic",
+      "draw_conic",
       [](py::array image, std::int64_t xc, std::int64_t yc, std::int64_t rx, std::int64_t ry, bool circle, bool filled,
          const py::array& color) {
         return with_image(image, color, [&](auto view, auto c) -> py::object {
@@ -201,7 +203,7 @@ void bind_raster(py::module_& m) {
       py::arg("filled"), py::arg("color"),
       "Draws a midpoint circle or ellipse; returns the outline pixels (n, 2) or the filled spans (n, 3): y, x0, x1.");
   m.def(
-      "raster_polygon_spans",
+      "polygon_spans",
       [](std::int64_t height, std::int64_t width, const PointArray& points, const Int64Array& offsets,
          const std::string& rule) {
         const PolygonInput in = polygon_input(points, offsets);
@@ -215,7 +217,7 @@ void bind_raster(py::module_& m) {
       py::arg("height"), py::arg("width"), py::arg("points"), py::arg("offsets"), py::arg("rule"),
       "Scan-line spans (n, 3): y, x0, x1 of the polygon's pixels in an image of the given size.");
   m.def(
-      "raster_draw_polygon",
+      "draw_polygon",
       [](py::array image, const PointArray& points, const Int64Array& offsets, const std::string& rule,
          const py::array& color) {
         const PolygonInput in = polygon_input(points, offsets);
@@ -234,7 +236,7 @@ void bind_raster(py::module_& m) {
       py::arg("image"), py::arg("points"), py::arg("offsets"), py::arg("rule"), py::arg("color"),
       "Scan-line fills the polygon; returns the number of pixels painted.");
   m.def(
-      "raster_fill",
+      "fill",
       [](py::array image, std::int64_t seed_x, std::int64_t seed_y, const py::array& color, int connectivity,
          const std::string& method, py::object boundary, bool paint) {
         if (connectivity != 4 && connectivity != 8)

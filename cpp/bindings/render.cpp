@@ -168,9 +168,11 @@ render::Shading make_shading(double ambient, double diffuse, double specular, do
 
 }  // namespace
 
-void bind_render(py::module_& m) {
+void bind_render(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "render", "The z-buffer rasterizer, the visible-surface algorithms and shading (shapekit.rendering).");
   m.def(
-      "render_world_to_clip",
+      "world_to_clip",
       [](const PointArray& vertices, const PointArray& matrix) {
         if (vertices.ndim() != 2 || vertices.shape(1) != 3) throw InvalidInput("vertices must have shape (n, 3)");
         if (matrix.size() != 16) throw InvalidInput("matrix must be 4 x 4");
@@ -192,7 +194,7 @@ void bind_render(py::module_& m) {
       py::arg("vertices"), py::arg("matrix"), "(n, 4) homogeneous clip coordinates M @ (v, 1) of (n, 3) points.");
 
   m.def(
-      "render_shade_points",
+      "shade_points",
       [](const PointArray& normals, const PointArray& points, const PointArray& base, py::object visibility,
          double ambient, double diffuse, double specular, double shininess, py::object eye, const PointArray& forward,
          const IndexArray& kind, const PointArray& vec, const PointArray& rgb, const std::string& specular_model) {
@@ -224,7 +226,7 @@ void bind_render(py::module_& m) {
       "Phong/Blinn colours (n, 3) float64 of points with unit normals.");
 
   m.def(
-      "render_shade_image",
+      "shade_image",
       [](const std::string& mode, const IndexArray& face, const FloatArray& attributes, const PointArray& face_normals,
          const PointArray& vertices, const IndexArray& offsets, const IndexArray& indices,
          const PointArray& vertex_base, const PointArray& background, bool as_float, double ambient, double diffuse,
@@ -276,7 +278,7 @@ void bind_render(py::module_& m) {
       "An (H, W, 3) image shaded from the face-id and attribute buffers (uint8, or float32 with as_float).");
 
   m.def(
-      "render_visible_surface",
+      "visible_surface",
       [](const std::string& algorithm, const PointArray& clip, const IndexArray& triangles, py::object face_id,
          py::object attributes, int width, int height, bool cull_backfaces, py::object quads) {
         IndexArray face_keep;
@@ -373,7 +375,7 @@ void bind_render(py::module_& m) {
           "Paint the pieces back to front through clip_matrix (world -> clip, 4 x 4).");
 
   m.def(
-      "render_rasterize",
+      "rasterize",
       [](const PointArray& clip, const IndexArray& triangles, py::object face_id, py::object attributes, int width,
          int height, bool cull_backfaces, bool depth_test, bool count_coverage) {
         IndexArray face_keep;
@@ -392,7 +394,7 @@ void bind_render(py::module_& m) {
       "Clip (near plane, guard band), project and z-buffer triangles given in clip space.");
 
   m.def(
-      "render_clip_to_screen",
+      "clip_to_screen",
       [](const PointArray& clip, const IndexArray& triangles, py::object face_id, py::object attributes, int width,
          int height) {
         IndexArray face_keep;
@@ -415,7 +417,7 @@ void bind_render(py::module_& m) {
       "attributes (m,3,k), face_id (m,), clipped_away, clipped_pieces).");
 
   m.def(
-      "render_rasterize_screen",
+      "rasterize_screen",
       [](const PointArray& corners, py::object attributes, py::object face_id, int width, int height,
          bool cull_backfaces, bool depth_test, bool count_coverage) {
         if (corners.ndim() != 3 || corners.shape(1) != 3 || corners.shape(2) != 4)

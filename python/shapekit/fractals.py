@@ -84,7 +84,7 @@ def koch(base: Any, depth: int, *, closed: bool = False, max_bytes: float = DEFA
     pts = np.ascontiguousarray(np.asarray(base, dtype=float))
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"base must have shape (n, 2), got {pts.shape}")
-    result = _core.fractals_koch(pts, bool(closed), d, float(max_bytes))
+    result = _core.fractals.koch(pts, bool(closed), d, float(max_bytes))
     return _checks.fractals.koch(result, pts, bool(closed), d)
 
 
@@ -125,7 +125,7 @@ def sierpinski_triangle(depth: int, corners: Any = None, *, max_bytes: float = D
     (3, 2) or (3, 3), default the unit equilateral triangle in the z = 0 plane."""
     d = _depth(depth)
     c = _corners(corners, 3, np.array([[0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]]), "corners")
-    points, triangles = _core.fractals_sierpinski_triangle(c, d, float(max_bytes))
+    points, triangles = _core.fractals.sierpinski_triangle(c, d, float(max_bytes))
     points = _checks.fractals.sierpinski_triangle(points, c, d)
     return Mesh._from_triangles(points, triangles)
 
@@ -147,7 +147,7 @@ def sierpinski_tetrahedron(depth: int, corners: Any = None, *, max_bytes: float 
     c = _corners(corners, 4, regular_tetrahedron(), "corners")
     if np.dot(np.cross(c[1] - c[0], c[2] - c[0]), c[3] - c[0]) <= 0:
         raise ValueError("corners must be positively oriented: (b - a) x (c - a) . (d - a) > 0")
-    points, triangles = _core.fractals_sierpinski_tetrahedron(c, d, float(max_bytes))
+    points, triangles = _core.fractals.sierpinski_tetrahedron(c, d, float(max_bytes))
     points = _checks.fractals.sierpinski_tetrahedron(points, c, d)
     return Mesh._from_triangles(points, triangles)
 
@@ -172,7 +172,7 @@ def pyramid_subdivision(
                 f"pyramid subdivision needs triangles; face {int(np.argmax(sizes != 3))} has {int(sizes[sizes != 3][0])} corners"
             )
         points, triangles = np.array(mesh.vertices), np.asarray(mesh.face_indices, dtype=np.int32).reshape(-1, 3)
-    out_points, out_triangles = _core.fractals_pyramid_subdivision(
+    out_points, out_triangles = _core.fractals.pyramid_subdivision(
         np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(triangles), d, float(height), float(max_bytes)
     )
     _checks.fractals.pyramid_subdivision((out_points, out_triangles), points, triangles, d, float(height))
@@ -193,7 +193,7 @@ def midpoint_displacement(
     plus N(0, sigma^2 (1 - 2^(2H - 2)) / 2 / 4^(kH)), so increments at lag L have variance
     ~ sigma^2 L^(2H). ``hurst`` H in (0, 1): small is rough, large smooth (D = 2 - H)."""
     d = _depth(depth)
-    result = _core.fractals_midpoint_1d(d, float(hurst), float(sigma), _seed(seed), float(max_bytes))
+    result = _core.fractals.midpoint_1d(d, float(hurst), float(sigma), _seed(seed), float(max_bytes))
     return _checks.fractals.midpoint_displacement(result, d, hurst, sigma, _seed(seed))
 
 
@@ -216,7 +216,7 @@ def terrain(
     if method not in ("diamond-square", "midpoint"):
         raise ValueError(f"method must be 'diamond-square' or 'midpoint', got {method!r}")
     ds = method == "diamond-square"
-    result = _core.fractals_terrain(d, float(hurst), float(sigma), _seed(seed), ds, float(max_bytes))
+    result = _core.fractals.terrain(d, float(hurst), float(sigma), _seed(seed), ds, float(max_bytes))
     return _checks.fractals.terrain(result, d, hurst, sigma, _seed(seed), ds)
 
 
@@ -279,7 +279,7 @@ def box_counting(
         s = extent / 2.0 ** np.arange(3, k_max + 1)
     else:
         s = np.ascontiguousarray(np.asarray(sizes, dtype=float).reshape(-1))
-    counts = _core.fractals_box_count(pts, o, s, bool(polyline), bool(closed))
+    counts = _core.fractals.box_count(pts, o, s, bool(polyline), bool(closed))
     counts = _checks.fractals.box_counting(counts, pts, o, s, polyline, closed)
     if len(s) >= 2:
         slope = float(np.polyfit(np.log(1.0 / s), np.log(counts.astype(float)), 1)[0])
@@ -331,7 +331,7 @@ def pyramid_fractal(
         if not np.isfinite(value):
             raise ValueError(f"{name} must be finite, got {value!r}")
     args = (d, float(height), float(roughness), float(position), _seed(seed))
-    out_points, out_triangles = _core.fractals_pyramid_fractal(points, triangles, *args, float(max_bytes))
+    out_points, out_triangles = _core.fractals.pyramid_fractal(points, triangles, *args, float(max_bytes))
     _checks.fractals.pyramid_fractal((out_points, out_triangles), points, triangles, args)
     return Mesh._from_triangles(out_points, out_triangles)
 
@@ -374,7 +374,7 @@ def generator_curve(
     points; a closed result does not repeat its first point."""
     d = _depth(depth)
     init, gen = _polyline2(initiator, "initiator"), _polyline2(generator, "generator")
-    result = _core.fractals_generator_curve(init, bool(closed), gen, d, float(max_bytes))
+    result = _core.fractals.generator_curve(init, bool(closed), gen, d, float(max_bytes))
     return _checks.fractals.generator_curve(result, init, bool(closed), gen, d)
 
 
@@ -454,7 +454,7 @@ def ifs(maps: Any, depth: int, start: Any = None, *, max_bytes: float = DEFAULT_
     m = _maps(maps)
     d, dim = _depth(depth), m.shape[1]
     pts = np.zeros((1, dim)) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1, dim))
-    result = _core.fractals_ifs_points(pts, m, d, float(max_bytes))
+    result = _core.fractals.ifs_points(pts, m, d, float(max_bytes))
     return _checks.fractals.ifs(result, pts, m, d)
 
 
@@ -487,7 +487,7 @@ def chaos_game(
     p = np.ascontiguousarray(p / p.sum() if p.sum() > 0 else p)
     x0 = np.zeros(dim) if start is None else np.ascontiguousarray(np.asarray(start, dtype=float).reshape(-1))
     args = (int(n_points), int(skip), _seed(seed))
-    result = _core.fractals_chaos_game(m, p, x0, *args, float(max_bytes))
+    result = _core.fractals.chaos_game(m, p, x0, *args, float(max_bytes))
     return _checks.fractals.chaos_game(result, m, p, x0, args)
 
 
@@ -514,7 +514,7 @@ def _escape(resolution: Any, bounds: Any, max_iter: int, radius: float, c: Optio
         raise ValueError(f"resolution must be positive, got {resolution!r}")
     x0, x1, y0, y1 = (float(v) for v in bounds)
     args = (x0, x1, y0, y1, rows, cols, int(max_iter), float(radius))
-    counts = _core.fractals_escape_time(
+    counts = _core.fractals.escape_time(
         *args, c is not None, 0.0 if c is None else c.real, 0.0 if c is None else c.imag
     )
     return _checks.fractals.escape_time(counts, args, c)

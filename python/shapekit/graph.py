@@ -42,7 +42,7 @@ def edges(mesh: Any) -> np.ndarray:
     """The graph's edge set E: (n_edges, 2) int32 rows (u, v) with u < v, sorted, one per
     distinct pair of consecutive face corners (repeated corners make no edge)."""
     mesh, points, offsets, indices = _mesh_arrays(mesh)
-    result = _core.graph_mesh_edges(len(points), offsets, indices)
+    result = _core.graph.mesh_edges(len(points), offsets, indices)
     return _checks.graph.edges(result, offsets, indices)
 
 
@@ -87,9 +87,9 @@ def shortest_path(mesh: Any, source: int, target: int, *, weight: str = "length"
     mesh, points, offsets, indices = _mesh_arrays(mesh)
     n = len(points)
     s, t = _vertex(source, n, "source"), _vertex(target, n, "target")
-    e = _core.graph_mesh_edges(n, offsets, indices)
+    e = _core.graph.mesh_edges(n, offsets, indices)
     w = _weight(weight, points)
-    distance, previous = _core.graph_dijkstra(w, n, e, np.array([s], dtype=np.int32), t)
+    distance, previous = _core.graph.dijkstra(w, n, e, np.array([s], dtype=np.int32), t)
     result = (
         ShortestPath(_walk_back(previous, t), float(distance[t]))
         if np.isfinite(distance[t])
@@ -106,9 +106,9 @@ def distances(mesh: Any, sources: Union[int, Sequence[int]], *, weight: str = "l
     n = len(points)
     src = np.atleast_1d(np.asarray(sources)).reshape(-1)
     src = np.array([_vertex(v, n, "source") for v in src], dtype=np.int32)
-    e = _core.graph_mesh_edges(n, offsets, indices)
+    e = _core.graph.mesh_edges(n, offsets, indices)
     w = _weight(weight, points)
-    result, _ = _core.graph_dijkstra(w, n, e, src, -1)
+    result, _ = _core.graph.dijkstra(w, n, e, src, -1)
     return _checks.graph.distances(result, w, n, e, src)
 
 
@@ -117,8 +117,8 @@ def components(mesh: Any) -> np.ndarray:
     0, 1, ... in the order of each component's smallest vertex; a vertex on no edge is a
     component of its own."""
     mesh, points, offsets, indices = _mesh_arrays(mesh)
-    e = _core.graph_mesh_edges(len(points), offsets, indices)
-    result = _core.graph_components(len(points), e)
+    e = _core.graph.mesh_edges(len(points), offsets, indices)
+    result = _core.graph.components(len(points), e)
     return _checks.graph.components(result, len(points), e)
 
 
@@ -162,8 +162,8 @@ def planarity(mesh: Any) -> Planarity:
         )
         raise ValueError(f"planarity needs a manifold mesh; non-manifold {where}")
     points, offsets, indices = mesh.vertices, mesh.face_offsets, mesh.face_indices
-    e = _core.graph_mesh_edges(len(points), offsets, indices)
-    label = _core.graph_components(len(points), e)
+    e = _core.graph.mesh_edges(len(points), offsets, indices)
+    label = _core.graph.components(len(points), e)
     referenced = np.zeros(len(points), dtype=bool)
     referenced[indices] = True
     used = np.unique(label[referenced])
@@ -232,7 +232,7 @@ def count_report(mesh: Any) -> CountReport:
     (triangles; 2V - 2 chi and V - chi for quads), and E / V ~ 3, F / V ~ 2 (1 for quads)."""
     mesh = as_mesh(mesh)
     points, offsets, indices = mesh.vertices, mesh.face_offsets, mesh.face_indices
-    e = _core.graph_mesh_edges(len(points), offsets, indices)
+    e = _core.graph.mesh_edges(len(points), offsets, indices)
     v = len(np.unique(indices))
     ne, nf, corners = len(e), mesh.n_faces, len(indices)
     chi = v - ne + nf

@@ -40,13 +40,13 @@ def morton(ijk: Any) -> np.ndarray:
     """(n,) uint64 Morton codes of (n, 3) non-negative integer cell coordinates (< 2^20): bit b
     of x, y, z goes to bit 3b, 3b + 1, 3b + 2."""
     ijk = np.ascontiguousarray(np.asarray(ijk, dtype=np.int64).reshape(-1, 3))
-    return _checks.octree.morton(_core.octree_morton(ijk), ijk)
+    return _checks.octree.morton(_core.octree.morton(ijk), ijk)
 
 
 def demorton(codes: Any) -> np.ndarray:
     """(n, 3) int64 cell coordinates of Morton codes (the inverse of :func:`morton`)."""
     codes = np.ascontiguousarray(np.asarray(codes, dtype=np.uint64).reshape(-1))
-    return _checks.octree.demorton(_core.octree_demorton(codes), codes)
+    return _checks.octree.demorton(_core.octree.demorton(codes), codes)
 
 
 class Octree:
@@ -66,7 +66,7 @@ class Octree:
         if levels.shape != codes.shape or (len(levels) and (levels.min() < 0 or levels.max() > self.depth)):
             raise ValueError("levels and codes must be equal-length arrays with levels in [0, depth]")
         levels, codes = np.ascontiguousarray(levels, np.uint8), np.ascontiguousarray(codes, np.uint64)
-        cells = _core.octree_normalized(levels, codes, self.depth)
+        cells = _core.octree.normalized(levels, codes, self.depth)
         self.levels, self.codes = _checks.octree.normalized(cells, levels, codes, self.depth)
 
     @classmethod
@@ -117,7 +117,7 @@ class Octree:
         their low faces, open at their high ones; points outside the cube are outside).
         O(log cells) per point, threaded."""
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
-        found = _core.octree_contains(self.levels, self.codes, self.depth, self.origin, self.size, p).astype(bool)
+        found = _core.octree.contains(self.levels, self.codes, self.depth, self.origin, self.size, p).astype(bool)
         return _checks.octree.contains(found, self, p)
 
     # ---------------------------------------------------------------- CSG (same cube)
@@ -133,7 +133,7 @@ class Octree:
 
     def _boolean(self, other: "Octree", name: str) -> "Octree":
         self._same_frame(other)
-        cells = getattr(_core, f"octree_{name}")(*self.cells, *other.cells, self.depth)
+        cells = getattr(_core.octree, name)(*self.cells, *other.cells, self.depth)
         cells = _checks.octree.boolean(cells, name, self, other)
         return Octree._normalized(self.origin, self.size, self.depth, cells)
 
@@ -157,7 +157,7 @@ class Octree:
         n = 2**self.depth
         if n**3 > 2**30:
             raise MemoryError(f"a dense grid of depth {self.depth} holds {n**3} cells; use a depth of at most 10")
-        grid = _core.octree_dense(self.levels, self.codes, self.depth).view(bool)
+        grid = _core.octree.dense(self.levels, self.codes, self.depth).view(bool)
         return _checks.octree.to_dense(grid, self)
 
     def to_volume(self):
@@ -217,17 +217,17 @@ def from_function(
     codes = np.zeros(1, np.uint64)
     full_levels, full_codes = [], []
     for level in range(tree.depth + 1):
-        centre = _evaluate(f, _core.octree_sample_points(codes, level, tree.origin, tree.size, False))
+        centre = _evaluate(f, _core.octree.sample_points(codes, level, tree.origin, tree.size, False))
         corners = None
         if level < tree.depth and lipschitz is None:
-            corners = _evaluate(f, _core.octree_sample_points(codes, level, tree.origin, tree.size, True))
-        full, codes = _core.octree_refine(codes, level, tree.depth, tree.size, centre, corners, bound)
+            corners = _evaluate(f, _core.octree.sample_points(codes, level, tree.origin, tree.size, True))
+        full, codes = _core.octree.refine(codes, level, tree.depth, tree.size, centre, corners, bound)
         full_levels.append(np.full(len(full), level, np.uint8))
         full_codes.append(full)
         if not len(codes):
             break
     levels, codes = np.concatenate(full_levels), np.concatenate(full_codes)
-    cells = _core.octree_normalized(levels, codes, tree.depth)
+    cells = _core.octree.normalized(levels, codes, tree.depth)
     cells = _checks.octree.from_function(cells, f, tree, lipschitz, len(codes))
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 
@@ -259,7 +259,7 @@ def from_points(points: Any, depth: int, *, origin: Optional[ArrayLike] = None, 
     if origin is None or size is None:
         origin, size = _frame(p.min(0), p.max(0), 1e-9)
     tree = Octree(origin, size, depth)
-    cells = _core.octree_from_points(p, tree.origin, tree.size, tree.depth)
+    cells = _core.octree.from_points(p, tree.origin, tree.size, tree.depth)
     cells = _checks.octree.from_points(cells, p, tree)
     return Octree._normalized(tree.origin, tree.size, tree.depth, cells)
 

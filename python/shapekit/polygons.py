@@ -155,7 +155,7 @@ def self_intersections(points: Any, *, limit: int = 0) -> np.ndarray:
     flat = _plane_2d(p, None)
     if flat is None:
         raise ValueError("the polygon is not planar: self-intersections are defined in its plane")
-    result = _core.polygons_self_intersections(flat, int(limit))
+    result = _core.polygons.self_intersections(flat, int(limit))
     return _checks.polygons.self_intersections(result, flat, int(limit))
 
 
@@ -164,7 +164,7 @@ def is_simple(points: Any, tolerance: Optional[float] = None) -> bool:
     only at the corners consecutive edges share (see :func:`self_intersections`)."""
     p = _polygon(points)
     flat = _plane_2d(p, tolerance)
-    return flat is not None and len(_core.polygons_self_intersections(flat, 1)) == 0
+    return flat is not None and len(_core.polygons.self_intersections(flat, 1)) == 0
 
 
 def _turns(flat: np.ndarray) -> np.ndarray:
@@ -178,7 +178,7 @@ def is_convex(points: Any, *, strict: bool = False, tolerance: Optional[float] =
     interior angle at most 180 degrees; ``strict``: below 180, so no collinear corners)."""
     p = _polygon(points)
     flat = _plane_2d(p, tolerance)
-    if flat is None or len(_core.polygons_self_intersections(flat, 1)):
+    if flat is None or len(_core.polygons.self_intersections(flat, 1)):
         return False
     turns = _turns(flat)
     scale = np.abs(turns).max()
@@ -203,8 +203,8 @@ def t_vertices(mesh: Any, tolerance: Optional[float] = None) -> np.ndarray:
     mesh = as_mesh(mesh)
     points = np.ascontiguousarray(mesh.vertices, dtype=float)
     tol = _tolerance(tolerance, points)
-    edges = _core.graph_mesh_edges(len(points), mesh.face_offsets, mesh.face_indices)
-    result = _core.polygons_t_vertices(points, edges, tol)
+    edges = _core.graph.mesh_edges(len(points), mesh.face_offsets, mesh.face_indices)
+    result = _core.polygons.t_vertices(points, edges, tol)
     return _checks.polygons.t_vertices(result, points, edges, tol)
 
 
@@ -217,7 +217,7 @@ def overlapping_faces(mesh: Any, tolerance: Optional[float] = None) -> np.ndarra
     mesh = as_mesh(mesh)
     points = np.ascontiguousarray(mesh.vertices, dtype=float)
     tol = _tolerance(tolerance, points)
-    result = _core.polygons_overlapping_faces(points, mesh.face_offsets, mesh.face_indices, tol)
+    result = _core.polygons.overlapping_faces(points, mesh.face_offsets, mesh.face_indices, tol)
     return _checks.polygons.overlapping_faces(result, mesh, points, tol)
 
 
@@ -303,4 +303,4 @@ def bilinear_coordinates(quads: Any, points: Any, iterations: int = 8) -> np.nda
     steps = int(iterations)
     if steps < 0:
         raise ValueError(f"iterations must be >= 0, got {iterations!r}")
-    return _checks.polygons.bilinear_coordinates(_core.polygons_bilinear_coordinates(q, p, steps), q, p, steps)
+    return _checks.polygons.bilinear_coordinates(_core.polygons.bilinear_coordinates(q, p, steps), q, p, steps)

@@ -117,7 +117,7 @@ def line_pixels(p0: Any, p1: Any, *, algorithm: LineAlgorithm = "bresenham") -> 
     decision variable p = 0 does) or ``"dda"`` (the text's incremental line, y advanced by the
     slope: halfway goes to the start's side, "otherwise the lower pixel"; evaluated exactly)."""
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
-    return _checks.raster.line_pixels(_core.raster_line_pixels(x0, y0, x1, y1, algorithm), x0, y0, x1, y1, algorithm)
+    return _checks.raster.line_pixels(_core.raster.line_pixels(x0, y0, x1, y1, algorithm), x0, y0, x1, y1, algorithm)
 
 
 def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgorithm = "bresenham") -> np.ndarray:
@@ -125,7 +125,7 @@ def line(image: np.ndarray, p0: Any, p1: Any, color: Any, *, algorithm: LineAlgo
     the (n, 2) int32 (x, y) pixels painted (the visible part of ``line_pixels``, in order)."""
     image = _image(image)
     (x0, y0), (x1, y1) = _point(p0, "p0"), _point(p1, "p1")
-    result = _core.raster_draw_line(image, x0, y0, x1, y1, _color(image, color), algorithm)
+    result = _core.raster.draw_line(image, x0, y0, x1, y1, _color(image, color), algorithm)
     return _checks.raster.line(result, image.shape, x0, y0, x1, y1, algorithm)
 
 
@@ -142,7 +142,7 @@ def lines(image: np.ndarray, segments: Any, color: Any, *, algorithm: LineAlgori
     seg = np.ascontiguousarray(seg, dtype=np.int64)
     c = _color(image, color)
     return _checks.raster.lines(
-        image, seg, c, algorithm, lambda: int(_core.raster_draw_lines(image, seg, c, algorithm))
+        image, seg, c, algorithm, lambda: int(_core.raster.draw_lines(image, seg, c, algorithm))
     )
 
 
@@ -158,7 +158,7 @@ def aa_line(image: np.ndarray, p0: Any, p1: Any, color: Any) -> Tuple[np.ndarray
     values = np.asarray(color, dtype=float).reshape(-1)
     if values.size == 1:
         values = np.full(c.size, values[0])
-    pixels, weights = _core.raster_wu_line(image, x0, y0, x1, y1, c, values.tolist())
+    pixels, weights = _core.raster.wu_line(image, x0, y0, x1, y1, c, values.tolist())
     return _checks.raster.aa_line((pixels, weights), image.shape, x0, y0, x1, y1)
 
 
@@ -173,7 +173,7 @@ def circle_pixels(center: Any, radius: int) -> np.ndarray:
     ``center``, unclipped, (n, 2) int32 (x, y) sorted by (y, x)."""
     r = _radius(radius, "radius")
     xc, yc = _point(center, "center")
-    return _checks.raster.circle_pixels(_core.raster_conic_pixels(xc, yc, r, r, True), xc, yc, r)
+    return _checks.raster.circle_pixels(_core.raster.conic_pixels(xc, yc, r, r, True), xc, yc, r)
 
 
 def ellipse_pixels(center: Any, rx: int, ry: int) -> np.ndarray:
@@ -181,13 +181,13 @@ def ellipse_pixels(center: Any, rx: int, ry: int) -> np.ndarray:
     rx (along x) and ry, unclipped, (n, 2) int32 (x, y) sorted by (y, x)."""
     a, b = _radius(rx, "rx"), _radius(ry, "ry")
     xc, yc = _point(center, "center")
-    return _checks.raster.ellipse_pixels(_core.raster_conic_pixels(xc, yc, a, b, False), xc, yc, a, b)
+    return _checks.raster.ellipse_pixels(_core.raster.conic_pixels(xc, yc, a, b, False), xc, yc, a, b)
 
 
 def _draw_conic(image, center, rx, ry, color, filled, circle) -> np.ndarray:
     image = _image(image)
     xc, yc = _point(center, "center")
-    out = _core.raster_draw_conic(image, xc, yc, rx, ry, circle, filled, _color(image, color))
+    out = _core.raster.draw_conic(image, xc, yc, rx, ry, circle, filled, _color(image, color))
     return _checks.raster.conic(out, image.shape, xc, yc, rx, ry, filled, circle)
 
 
@@ -249,7 +249,7 @@ def polygon_mask(shape: Tuple[int, int], rings: Any, *, rule: str = "even-odd") 
     if h <= 0 or w <= 0:
         raise ValueError(f"shape must be positive, got {tuple(shape)}")
     points, offsets, parts = _rings(rings)
-    spans = _core.raster_polygon_spans(h, w, points, offsets, _rule(rule))
+    spans = _core.raster.polygon_spans(h, w, points, offsets, _rule(rule))
     return _checks.raster.polygon_mask(_spans_to_mask(spans, (h, w)), parts, rule, len(points))
 
 
@@ -258,7 +258,7 @@ def polygon(image: np.ndarray, rings: Any, color: Any, *, rule: str = "even-odd"
     returns the number of pixels painted."""
     image = _image(image)
     points, offsets, parts = _rings(rings)
-    painted = int(_core.raster_draw_polygon(image, points, offsets, _rule(rule), _color(image, color)))
+    painted = int(_core.raster.draw_polygon(image, points, offsets, _rule(rule), _color(image, color)))
     return _checks.raster.polygon(painted, image.shape, parts, rule, len(points))
 
 
@@ -276,7 +276,7 @@ def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[in
         int(connectivity),
         edge,
         fill,
-        lambda: _core.raster_fill(image, x, y, fill, int(connectivity), method, edge, paint),
+        lambda: _core.raster.fill(image, x, y, fill, int(connectivity), method, edge, paint),
     )
     return int(count), mask.view(bool)
 

@@ -27,7 +27,7 @@ class BSPTree:
         self.vertices = np.ascontiguousarray(m.vertices, dtype=np.float64)
         _check_vertices(self.vertices)
         self.triangles, self.face_id = fan_triangulate(m.face_offsets, m.face_indices)
-        self._tree = _core.BspTree(self.vertices, self.triangles)
+        self._tree = _core.render.BspTree(self.vertices, self.triangles)
 
     n_pieces = property(lambda self: self._tree.n_pieces)
     n_nodes = property(lambda self: self._tree.n_nodes)

@@ -128,7 +128,7 @@ class Camera:
     def to_clip(self, points: Any) -> np.ndarray:
         """(n, 4) homogeneous clip coordinates of (n, 3) world points."""
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
-        return _core.render_world_to_clip(pts, np.ascontiguousarray(self.clip_matrix))
+        return _core.render.world_to_clip(pts, np.ascontiguousarray(self.clip_matrix))
 
     def project(self, points: Any) -> np.ndarray:
         """(n, 3) float64 ``(x_px, y_px, z_ndc)`` of (n, 3) world points.

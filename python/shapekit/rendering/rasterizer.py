@@ -94,11 +94,11 @@ def rasterize(
             np.ascontiguousarray(quads[2], dtype=np.float32),
         )
     if algorithm == "zbuffer" or not depth_test or count_coverage:
-        out = _core.render_rasterize(
+        out = _core.render.rasterize(
             clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test, count_coverage
         )
     else:
-        out = _core.render_visible_surface(
+        out = _core.render.visible_surface(
             algorithm, clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, quads
         )
     result = RasterBuffers(

@@ -23,8 +23,8 @@ def primary_rays(camera: Camera) -> Tuple[np.ndarray, np.ndarray]:
     y = 1.0 - (rows.ravel() + 0.5) / camera.height * 2.0
     inv = np.ascontiguousarray(np.linalg.inv(camera.clip_matrix))
     ones = np.ones_like(x)
-    near = _core.render_world_to_clip(np.stack([x, y, -ones], 1), inv)  # NDC -> homogeneous world
-    far = _core.render_world_to_clip(np.stack([x, y, ones], 1), inv)
+    near = _core.render.world_to_clip(np.stack([x, y, -ones], 1), inv)  # NDC -> homogeneous world
+    far = _core.render.world_to_clip(np.stack([x, y, ones], 1), inv)
     near = near[:, :3] / near[:, 3:]
     far = far[:, :3] / far[:, 3:]
     return np.ascontiguousarray(near), np.ascontiguousarray(far - near)

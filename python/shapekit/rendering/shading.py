@@ -104,7 +104,7 @@ def _shade(
         else np.ascontiguousarray(np.asarray(visibility, dtype=np.uint8).reshape(len(lights), len(points)))
     )
     args = _shading_args(eye, forward, lights, ambient, diffuse, specular, shininess, specular_model)
-    out = _core.render_shade_points(normal, points, base_arr, vis, **args)
+    out = _core.render.shade_points(normal, points, base_arr, vis, **args)
     lighting = (eye, forward, lights, ambient, diffuse, specular, shininess, visibility, specular_model)
     return _checks.rendering.shade(out, base_arr, normal, points, lighting)
 
@@ -131,7 +131,7 @@ def _shade_image(
     as_float = np.dtype(dtype) != np.uint8
     bg = _vec3(background, "background")
     args = _shading_args(**shade)
-    image = _core.render_shade_image(
+    image = _core.render.shade_image(
         shading, buffers.face, buffers.attributes, fn, verts, off, idx, vb, bg, as_float, **args
     )
     return _checks.rendering.shade_image(image, shading, buffers, (fn, verts, off, idx, vb), bg, as_float, shade)
