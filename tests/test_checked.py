@@ -100,7 +100,9 @@ def test_wrong_normals_and_topology_raise(ball, monkeypatch):
         shapekit._core.mesh, "face_normals", _wrong(shapekit._core.mesh.face_normals, lambda n: n[:, [1, 0, 2]])
     )
     monkeypatch.setattr(
-        shapekit._core, "topology", _wrong(shapekit._core.topology, lambda d: {**d, "n_edges": d["n_edges"] + 1})
+        shapekit._core.topology,
+        "report",
+        _wrong(shapekit._core.topology.report, lambda d: {**d, "n_edges": d["n_edges"] + 1}),
     )
     with checked(False):
         ball.face_normals()  # unchecked: nothing compares

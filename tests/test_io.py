@@ -277,7 +277,7 @@ def test_obj_line_endings_and_bom(tmp_path):
 
 
 def read_bytes(data, fmt, weld=False):
-    return _core.read_mesh_bytes(data, fmt, weld, "mem." + fmt)
+    return _core.io.read_mesh_bytes(data, fmt, weld, "mem." + fmt)
 
 
 def test_obj_w_and_partial_colours():
@@ -861,7 +861,7 @@ def test_save_warns_about_what_the_format_cannot_hold(tmp_path):
 @pytest.mark.slow
 def test_load_speed():
     path = shared_path("meshes", "armadillo.obj")
-    best = min(_timed(lambda: _core.read_mesh(str(path), "", False)) for _ in range(5))
+    best = min(_timed(lambda: _core.io.read_mesh(str(path), "", False)) for _ in range(5))
     assert best < 0.25, f"armadillo.obj took {best * 1000:.0f} ms"  # ~20 ms on one core; generous for busy machines
 
 
@@ -1190,7 +1190,7 @@ def test_paths_with_nul_are_refused(tmp_path):
             call()
     # the core refuses them too, for callers that reach it directly
     with pytest.raises(ValueError, match="contains a NUL byte"):
-        _core.read_mesh(nul, "", False)
+        _core.io.read_mesh(nul, "", False)
     assert victim.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["victim"]
 
 

@@ -46,7 +46,7 @@ def _seeds():
     with tempfile.TemporaryDirectory() as tmp:
         for fmt, binary in (("obj", True), ("off", True), ("ply", False), ("ply", True), ("stl", False), ("stl", True)):
             p = Path(tmp) / f"seed.{fmt}"
-            _core.write_mesh(str(p), base, fmt, binary)
+            _core.io.write_mesh(str(p), base, fmt, binary)
             seeds[fmt].append(p.read_bytes())
     seeds["obj"].append(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 -1//1\nf 1 2 3 \\\n\nt x 1 2\n")
     seeds["stl"].append(_binary_stl([tri[:3]], header=b"solid pretending"))
@@ -156,7 +156,7 @@ def mutated(draw, fmt):
 
 def check(data: bytes, fmt: str, weld: bool = False):
     try:
-        d = _core.read_mesh_bytes(data, fmt, weld, f"fuzz.{fmt}")
+        d = _core.io.read_mesh_bytes(data, fmt, weld, f"fuzz.{fmt}")
     except MeshFormatError as e:
         assert e.path == f"fuzz.{fmt}" and e.reason
         str(e)
@@ -260,7 +260,7 @@ def test_through_files(tmp_path_factory, data):
     path = tmp_path_factory.mktemp("fuzz") / f"f.{fmt}"
     path.write_bytes(blob)
     try:
-        d = _core.read_mesh(str(path), "", False)
+        d = _core.io.read_mesh(str(path), "", False)
     except MeshFormatError as e:
         assert e.path == str(path)
         return

@@ -118,7 +118,8 @@ py::array_t<double> points_out(std::vector<double>&& values) { return to_numpy_r
 
 }  // namespace
 
-void bind_animation(py::module_& m) {
+void bind_animation(py::module_& parent) {
+  py::module_ m = parent.def_submodule("animation", "Particles, flocks, skinning and image warps (shapekit.animate).");
   m.def(
       "particle_accelerations",
       [](const PointArray& positions, const PointArray& velocities, const PointArray& masses, const py::object& fixed,

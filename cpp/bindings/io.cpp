@@ -112,7 +112,8 @@ MeshData from_dict(const py::dict& d) {
 
 }  // namespace
 
-void bind_io(py::module_& m) {
+void bind_io(py::module_& parent) {
+  py::module_ m = parent.def_submodule("io", "Mesh file readers and writers (shapekit.io).");
   m.def(
       "read_mesh",
       [](const FilePath& path, const std::string& format, bool weld) {

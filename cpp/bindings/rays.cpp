@@ -102,7 +102,8 @@ const double* vec3(const PointArray& a, const char* name) {
 
 }  // namespace
 
-void bind_rays(py::module_& m) {
+void bind_rays(py::module_& parent) {
+  py::module_ m = parent.def_submodule("rays", "Ray queries on Embree (shapekit.rays).");
   py::class_<RayScene>(m, "RayScene")
       .def(py::init(
                [](const std::string& quality, bool robust) { return new RayScene(parse_quality(quality), robust); }),

@@ -73,9 +73,10 @@ IndexArray index_array(const py::array& given, const char* name) {
 
 }  // namespace
 
-void bind_topology(py::module_& m) {
+void bind_topology(py::module_& parent) {
+  py::module_ m = parent.def_submodule("topology", "The topology report of a mesh as stored (shapekit.topology).");
   m.def(
-      "topology",
+      "report",
       [](const PointArray& points, const py::array& offsets_given, const py::array& indices_given) {
         const double* xyz = point_data(points, "points");
         const IndexArray offsets = index_array(offsets_given, "offsets");

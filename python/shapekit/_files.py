@@ -42,7 +42,7 @@ def require_regular_file(path: PathLike) -> None:
     readers that open the file themselves and would block on a FIFO."""
     from . import _core
 
-    _core.require_regular_file(os_path(path)[0])
+    _core.io.require_regular_file(os_path(path)[0])
 
 
 @contextlib.contextmanager

@@ -78,7 +78,7 @@ class Flock:
         r = self.rules
         scene = None if self.obstacles is None else self.obstacles._scene
         lo, hi = (None, None) if self.bounds is None else self.bounds
-        return _core.flock_simulate(
+        return _core.animation.flock_simulate(
             self.positions,
             self.velocities,
             r["radius"],

@@ -53,7 +53,7 @@ def warp_image(
     if len(src) == 0:
         raise ValueError("warp_image needs at least one line pair")
     f = np.ascontiguousarray(f)
-    out = _core.warp_image(f, dst, src, float(a), float(b), float(p))
+    out = _core.animation.warp_image(f, dst, src, float(a), float(b), float(p))
     out = _checks.animate.warp_image(out, f, dst, src, a, b, p)
     return _restore(out, gray, is_uint8)
 

@@ -375,7 +375,7 @@ def skin(mesh: Any, joints: Any, weights: Any, bind: Any, pose: Any) -> Union[Me
     for p in poses:  # per frame; each frame is one C++ call over all vertices
         matrices = np.ascontiguousarray(p @ inverse_bind)
         out = _checks.animate.skin(
-            _core.linear_blend_skin(mesh.vertices, j, w, matrices), mesh.vertices, j, w, matrices
+            _core.animation.linear_blend_skin(mesh.vertices, j, w, matrices), mesh.vertices, j, w, matrices
         )
         frames.append(Mesh(out, (mesh.face_offsets, mesh.face_indices)))
     return frames[0] if single else frames

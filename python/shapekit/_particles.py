@@ -154,7 +154,7 @@ class ParticleSystem:
     def accelerations(self, external: Any = None) -> np.ndarray:
         """Accelerations (n, 3) in m/s² at the current state (zero for fixed particles);
         ``external`` is an optional (n, 3) array of extra forces in N."""
-        result = _core.particle_accelerations(*self._force_args(external))
+        result = _core.animation.particle_accelerations(*self._force_args(external))
         return _checks.animate.particle_accelerations(result, self, external)
 
     def step(self, dt: float, n_steps: int = 1, *, external: Any = None, record_every: int = 0) -> Optional[np.ndarray]:
@@ -179,7 +179,7 @@ class ParticleSystem:
             max(1, int(record_every)),
             record_every > 0,
         )
-        x, v, trajectory, hits = _core.particle_simulate(*(self._force_args(external) + motion))
+        x, v, trajectory, hits = _core.animation.particle_simulate(*(self._force_args(external) + motion))
         self.positions, self.velocities = x, v
         self.time += dt * n_steps
         self.collisions += int(hits)

@@ -156,7 +156,7 @@ def _load(path: Path):
     from .io import ATTRIBUTE_KEYS
     from .mesh import Mesh
 
-    data = _core.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
+    data = _core.io.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
     mesh = Mesh._from_arrays(
         data["vertices"], data["face_offsets"], data["face_indices"], {k: data[k] for k in ATTRIBUTE_KEYS if k in data}
     )

@@ -94,7 +94,7 @@ def _read(path: PathLike, format: Optional[str], weld: Optional[bool]) -> Dict[s
     fmt = _format_for(shown, _format(format))
     if fmt in FORMATS or not fmt or (format and not _meshio_formats(fmt)):
         # shapekit's own readers; the core names a missing or unknown format
-        data = _core.read_mesh(raw, _format(format), bool(fmt == "stl" if weld is None else weld))
+        data = _core.io.read_mesh(raw, _format(format), bool(fmt == "stl" if weld is None else weld))
     else:
         data = _read_with_meshio(raw, shown, fmt, bool(weld))
     for w in data["warnings"]:
@@ -166,7 +166,7 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
                 warnings.simplefilter("always")
                 m = meshio.read(shown, file_format=file_format)
                 vertices, offsets, indices, attributes = meshio_arrays(m)
-                data = _core.checked_mesh_dict(
+                data = _core.io.checked_mesh_dict(
                     {
                         "vertices": vertices,
                         "face_offsets": _as_index(offsets, "face offsets"),
@@ -386,4 +386,4 @@ def _write(mesh, path: PathLike, format: Optional[str], binary: bool) -> None:
             MeshFormatWarning,
             stacklevel=_caller_stacklevel(),
         )
-    _core.write_mesh(raw, data, _format(format), bool(binary))
+    _core.io.write_mesh(raw, data, _format(format), bool(binary))

@@ -163,7 +163,7 @@ class RayScene:
     def __init__(
         self, meshes: Any = (), transforms: Optional[Sequence[Any]] = None, quality: str = "medium", robust: bool = True
     ) -> None:
-        self._scene = _core.RayScene(quality, robust)
+        self._scene = _core.rays.RayScene(quality, robust)
         self._shapes: List[Union[_MeshEntry, dict]] = []
         meshes = _as_mesh_list(meshes)
         if transforms is not None:

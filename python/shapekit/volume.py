@@ -890,7 +890,7 @@ def mesh_to_dense_sdf(
     origin = vs * lo.astype(float)
     with operation(progress) as stages:
         stages.stage(0.0, 0.05)  # the BVH, then the distances
-        scene = _core.RayScene("high", True)
+        scene = _core.rays.RayScene("high", True)
         scene.add_mesh(points, offsets, indices, None)
         stages.stage(0.05, 1.0)
         array = scene.signed_distance_lattice(tuple(origin), vs, tuple(int(d) for d in dims), 0)

@@ -7,8 +7,11 @@ import numpy
 import numpy.typing
 import typing
 from . import mesh
+from . import io
 from . import repair
+from . import topology
 from . import structures
+from . import rays
 from . import render
 from . import curves
 from . import surfaces
@@ -17,8 +20,9 @@ from . import raster
 from . import processing
 from . import graph
 from . import polygons
+from . import animation
 from . import octree
-__all__: list[str] = ['HalfEdgeMesh', 'KdTree', 'ProgressScope', 'RayScene', 'Volume', 'checked_mesh_dict', 'curves', 'estimate_subdivided_faces', 'evaluate_limit', 'flock_simulate', 'fractals', 'graph', 'library_versions', 'linear_blend_skin', 'marching_cubes', 'mesh', 'octree', 'orient_normals_towards', 'particle_accelerations', 'particle_simulate', 'polygons', 'processing', 'raster', 'read_mesh', 'read_mesh_bytes', 'read_xyz', 'render', 'repair', 'require_regular_file', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'structures', 'subdivide', 'subdivide_extra', 'surface_voxels', 'surfaces', 'topology', 'version', 'voxel_downsample', 'warp_image', 'write_mesh', 'write_xyz']
+__all__: list[str] = ['HalfEdgeMesh', 'KdTree', 'ProgressScope', 'Volume', 'animation', 'curves', 'estimate_subdivided_faces', 'evaluate_limit', 'fractals', 'graph', 'io', 'library_versions', 'marching_cubes', 'mesh', 'octree', 'orient_normals_towards', 'polygons', 'processing', 'raster', 'rays', 'read_xyz', 'render', 'repair', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'structures', 'subdivide', 'subdivide_extra', 'surface_voxels', 'surfaces', 'topology', 'version', 'voxel_downsample', 'write_xyz']
 class ProgressScope:
     """
     Reports the fraction done of the core calls made inside it to a Python callable (shapekit._progress.operation; not for direct use).
@@ -107,36 +111,6 @@ class HalfEdgeMesh:
         ...
     @property
     def points(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-class RayScene:
-    def __init__(self, quality: str = 'medium', robust: bool = True) -> None:
-        ...
-    def add_mesh(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], transform: typing.Any = None) -> int:
-        ...
-    def add_quadric(self, coefficients: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], transform: typing.Any = None) -> int:
-        ...
-    def add_sphere(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radius: typing.SupportsFloat | typing.SupportsIndex) -> int:
-        ...
-    def all_hits(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
-        ...
-    def closest_point(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.float64]]:
-        ...
-    def commit(self) -> None:
-        ...
-    def contains(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], n_directions: typing.SupportsInt | typing.SupportsIndex = 3, shape: typing.SupportsInt | typing.SupportsIndex = -1, method: str = 'vote+winding') -> numpy.typing.NDArray[numpy.bool]:
-        ...
-    def intersect(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None, packet: typing.SupportsInt | typing.SupportsIndex = 0, fields: collections.abc.Sequence[str] = ['mesh_id', 'face_id', 'triangle', 'u', 'v', 'normal']) -> dict:
-        ...
-    def occluded(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None, packet: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.bool]:
-        ...
-    def signed_distance_lattice(self, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], spacing: typing.SupportsFloat | typing.SupportsIndex, dims: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(3)"], shape: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.float32]:
-        ...
-    def update_mesh(self, shape: typing.SupportsInt | typing.SupportsIndex, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
-        ...
-    def winding_number(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], shape: typing.SupportsInt | typing.SupportsIndex = -1) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-    @property
-    def n_shapes(self) -> int:
         ...
 class Volume:
     @staticmethod
@@ -261,54 +235,22 @@ class KdTree:
     @property
     def size(self) -> int:
         ...
-def checked_mesh_dict(mesh: dict, weld: bool = False) -> dict:
-    """
-    A dict in read_mesh's layout, validated (ValueError naming the problem) and with weld, welded as read_mesh welds; for meshes read by other libraries.
-    """
 def estimate_subdivided_faces(offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], scheme: str, levels: typing.SupportsInt | typing.SupportsIndex) -> int:
     ...
 def evaluate_limit(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], scheme: str, boundary: str, face_varying: str, triangle_rule: str, crease_method: str, crease_vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], crease_sharpness: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], corner_vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], corner_sharpness: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], holes: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], subfaces: typing.Any, uv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], isolation_level: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     Limit surface positions and derivatives at (face, u, v) (use shapekit.subdivision.evaluate_limit).
     """
-def flock_simulate(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocities: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radius: typing.SupportsFloat | typing.SupportsIndex, separation_radius: typing.SupportsFloat | typing.SupportsIndex, separation: typing.SupportsFloat | typing.SupportsIndex, alignment: typing.SupportsFloat | typing.SupportsIndex, cohesion: typing.SupportsFloat | typing.SupportsIndex, max_force: typing.SupportsFloat | typing.SupportsIndex, min_speed: typing.SupportsFloat | typing.SupportsIndex, max_speed: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any, lookahead: typing.SupportsFloat | typing.SupportsIndex, avoidance: typing.SupportsFloat | typing.SupportsIndex, lo: typing.Any, hi: typing.Any, bounds_weight: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, n_steps: typing.SupportsInt | typing.SupportsIndex, record_every: typing.SupportsInt | typing.SupportsIndex, steering_only: bool) -> tuple:
-    """
-    Boids: (positions, velocities, trajectory), or (steering, None, None).
-    """
 def library_versions() -> list[tuple[str, str]]:
     """
     {name: version} of the libraries the core was built with.
-    """
-def linear_blend_skin(rest: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], joints: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], weights: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], matrices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
-    """
-    Linear blend skinning: (n, 3) deformed vertices.
     """
 def marching_cubes(values: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], isovalue: typing.SupportsFloat | typing.SupportsIndex, voxel_size: typing.SupportsFloat | typing.SupportsIndex, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> tuple:
     ...
 def orient_normals_towards(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], viewpoint: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> tuple[numpy.typing.NDArray[numpy.float64], int]:
     ...
-def particle_accelerations(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocities: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], masses: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fixed: typing.Any, gravity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], drag: typing.SupportsFloat | typing.SupportsIndex, external: typing.Any, edges: typing.Any, rest: typing.Any, stiffness: typing.Any, damping: typing.Any, centers: typing.Any, strengths: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
-    """
-    Accelerations (n, 3) of the particles at their state.
-    """
-def particle_simulate(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], velocities: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], masses: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fixed: typing.Any, gravity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], drag: typing.SupportsFloat | typing.SupportsIndex, external: typing.Any, edges: typing.Any, rest: typing.Any, stiffness: typing.Any, damping: typing.Any, centers: typing.Any, strengths: typing.Any, integrator: str, dt: typing.SupportsFloat | typing.SupportsIndex, n_steps: typing.SupportsInt | typing.SupportsIndex, scene: typing.Any, restitution: typing.SupportsFloat | typing.SupportsIndex, friction: typing.SupportsFloat | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, max_bounces: typing.SupportsInt | typing.SupportsIndex, radius: typing.SupportsFloat | typing.SupportsIndex, record_every: typing.SupportsInt | typing.SupportsIndex, record: bool) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], int]:
-    """
-    Advance the particles: (positions, velocities, trajectory, collisions).
-    """
-def read_mesh(path: bytes | str, format: str = '', weld: bool = False) -> dict:
-    """
-    Reads an OBJ, OFF, STL or PLY file into a dict of numpy arrays: vertices, face_offsets, face_indices, warnings, and where present vertex_normals, vertex_colors, texcoords + corner_texcoords, normals + corner_normals, tags. Raises shapekit.errors.MeshFormatError.
-    """
-def read_mesh_bytes(data: bytes, format: str, weld: bool = False, name: str = '<bytes>') -> dict:
-    """
-    read_mesh on bytes in memory; `name` stands for the path in error messages.
-    """
 def read_xyz(path: bytes | str) -> tuple[numpy.typing.NDArray[numpy.float64], typing.Any]:
     ...
-def require_regular_file(path: bytes | str) -> None:
-    """
-    Raises MeshFormatError (FileNotFoundError, IsADirectoryError, ...) unless path is an existing regular file.
-    """
 def sample_elimination(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], target: typing.SupportsInt | typing.SupportsIndex, area: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.int32]:
     ...
 def screened_poisson_implicit(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], depth: typing.SupportsInt | typing.SupportsIndex, screening: typing.SupportsFloat | typing.SupportsIndex = 4.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.1, samples_per_node: typing.SupportsFloat | typing.SupportsIndex = 0.15, density_weights: bool = True, smoothing: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.typing.NDArray[numpy.float64], typing.Annotated[list[float], "FixedSize(3)"], float, float]:
@@ -323,24 +265,11 @@ def subdivide_extra(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     ...
 def surface_voxels(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], voxel_size: typing.SupportsFloat | typing.SupportsIndex, origin: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> numpy.typing.NDArray[numpy.int32]:
     ...
-def topology(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: numpy.ndarray, indices: numpy.ndarray) -> dict:
-    """
-    Topology report of the mesh as stored: a dict with the fields of shapekit.topology.Topology.
-    points (n, 3) float64; faces in CSR form (offsets (m + 1,), indices), int32.
-    """
 def version() -> str:
     """
     shapekit's version, as the core was built.
     """
 def voxel_downsample(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], voxel_size: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
     ...
-def warp_image(image: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], destination: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], source: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex, p: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
-    """
-    Beier-Neely warp of an image by line pairs: (height, width, channels) float32.
-    """
-def write_mesh(path: bytes | str, mesh: dict, format: str = '', binary: bool = True) -> None:
-    """
-    Writes a dict in read_mesh's layout as OBJ, OFF, STL or PLY (format from the extension if empty).
-    """
 def write_xyz(path: bytes | str, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> None:
     ...
