@@ -13,7 +13,7 @@ import pytest
 import shapekit
 from conftest import grid, run_isolated, shared_path
 from shapekit import processing
-from shapekit.primitives import icosphere
+from shapekit.primitives import icosphere, torus
 from shapekit.reference import processing as reference
 from shapekit.reference.topology import topology as reference_topology
 
@@ -313,7 +313,7 @@ def test_decimation_with_features_keeps_sharp_edges(method):
 
 
 # ---------------------------------------------------------------------- the region phase
-# Meshes of 131072 faces and more, decimated to at most 1/8 of them, go through the concurrent
+# Meshes of 32768 faces and more, decimated to at most 1/8 of them, go through the concurrent
 # region phase first (parallel=True, the default); parallel=False is one exact greedy order.
 @pytest.fixture(scope="module")
 def fine_fertility():
@@ -385,6 +385,39 @@ def test_region_phase_keeps_feature_lines():
     fast_d = shapekit.RayScene(fast).closest_point(along).distance
     exact_d = shapekit.RayScene(exact).closest_point(along).distance
     assert fast_d.max() <= 1.2 * exact_d.max() + 1e-12 and fast_d.mean() <= 1.2 * exact_d.mean() + 1e-12
+
+
+# The default decimation to a tenth of the faces, on meshes where the region phase runs (all are
+# above its 32768 faces), against fast-simplification on the same mesh and target: the input's
+# genus, closedness, boundary loops and components, a manifold result, and no greater Hausdorff
+# distance than the peer's (measured: 0.41x to 0.81x its maximum, 0.22x to 0.67x its mean; the
+# peer's armadillo is not manifold, its camelhead 10x farther at the boundary).
+def _peer_case(name):
+    if name == "icosphere":
+        return icosphere(6)  # 81,920 faces
+    if name == "torus":
+        return torus(2.0, 1.0, 224)  # 50,176 faces, genus 1
+    if name == "camelhead.off":
+        return shapekit.subdivide(_load(name), "midpoint", 1)  # 90,816 faces, one boundary loop
+    return _load(name)  # armadillo: 86,482 faces
+
+
+@pytest.mark.parametrize("name", ["icosphere", "torus", "armadillo.obj", "camelhead.off"])
+def test_default_decimation_keeps_the_topology_at_no_more_than_fast_simplifications_distance(name):
+    fast_simplification = pytest.importorskip("fast_simplification")
+    mesh = _peer_case(name)
+    target = mesh.n_faces // 10
+    target -= (mesh.n_faces - target) % 2  # closed or locked: collapses remove faces in pairs
+    out, report = processing.decimate(mesh, target, measure=100000)
+    exact, _ = processing.decimate(mesh, target, parallel=False, measure=False)
+    assert not np.array_equal(out.vertices, exact.vertices)  # the region phase ran
+    v, f = fast_simplification.simplify(np.array(mesh.vertices), np.array(mesh.faces), target_count=target)
+    peer = processing.hausdorff(mesh, shapekit.Mesh(v, f), samples=100000)
+    before, after = mesh.topology(), out.topology()
+    assert out.n_faces == target and report.reached_target and _is_manifold(out)
+    for what in ("genus", "is_closed", "n_boundary_loops", "n_components"):
+        assert getattr(after, what) == getattr(before, what), what
+    assert report.hausdorff.max <= peer.max and report.hausdorff.mean <= peer.mean
 
 
 def test_multiple_choice_decimation():

@@ -76,8 +76,11 @@ struct DecimationState {
 // kRegionFaces faces, at most kMaxRegions of them: fixed by the mesh alone, so that the result
 // does not depend on the thread count. Smaller regions fit the caches better but freeze more
 // border (armadillo x16 to 10k: 16 regions 2.8 s of CPU, 32 regions 2.5 s, both at the exact
-// greedy's Hausdorff distance; 64 regions 2.3 s but 1.12x farther).
-constexpr std::size_t kRegionPhaseFaces = 131072, kRegionFaces = 32768, kMaxRegions = 32;
+// greedy's Hausdorff distance; 64 regions 2.3 s but 1.12x farther). Below 4 kRegionFaces the
+// mesh is cut in two (halves of at least kRegionPhaseFaces / 2 faces): to 10 %, a 50k-face torus
+// took 0.80x the exact greedy's CPU time, armadillo (86k) 0.89x, an 80k-face icosphere 1.0x,
+// within 1.07x of each one's Hausdorff distance, with two thirds of the collapses on two cores.
+constexpr std::size_t kRegionPhaseFaces = 32768, kRegionFaces = 32768, kMaxRegions = 32;
 // The region phase stops at this many times the first face target; the greedy phase does the rest.
 constexpr std::size_t kRegionPhaseFactor = 4;
 // A round of the region phase raises the cost limit by this much in the keys' float bits: one
@@ -502,7 +505,7 @@ class QuadricDecimator {
   // face's vertices stay in the region of its first smallest vertex, whose worker owns it.
   // Deterministic: the regions depend on the mesh alone. O(F log F / threads) plus O(V + F) per level.
   void run_regions(std::size_t target) {
-    std::size_t regions = 1;
+    std::size_t regions = 2;
     while (2 * regions <= std::min(kMaxRegions, face_alive_.size() / kRegionFaces)) regions *= 2;
     for (; regions >= 2; regions /= 2) decimate_regions(target, regions);
   }

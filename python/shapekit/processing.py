@@ -379,7 +379,7 @@ def decimate(
     ``min_aspect_ratio`` (OpenMesh methods only) refuses collapses making triangles thinner.
     Polygons are triangulated first. Raises ValueError for a target below the minimum the
     topology allows (naming it) or, on closed meshes and locked boundaries where each collapse
-    removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 131072 faces
+    removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 32768 faces
     and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
     to 32) are decimated concurrently first, region borders frozen and a shared cost limit
     rising by rounds, down to 4x the target plus the borders, then again with neighbouring

@@ -29,7 +29,7 @@ struct DecimateOptions {
   double max_normal_deviation = 90.0;  // degrees a face normal may turn in one collapse (ModNormalFlippingT); <= 0: off
   double min_aspect_ratio = 0.0;  // ModAspectRatioT: refuse collapses making triangles thinner than 1:ratio; 0: off
   DecimaterKind kind = DecimaterKind::Quadric;
-  // Quadric kind, meshes of 131072 faces and more, a first target at most 1/8 of the faces:
+  // Quadric kind, meshes of 32768 faces and more, a first target at most 1/8 of the faces:
   // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
   // down to 4x the first target, merging neighbouring regions in pairs level by level, then
   // greedily as usual. The order is greedy within each region, not globally; the result depends

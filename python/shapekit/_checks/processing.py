@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from ..mesh import Mesh
 
 # Collapses replayed on meshes up to the limit processing.collapse_faces of checked.LIMITS (the
-# reference evaluates every edge at every step): far below the region phase's 131072 faces, so
+# reference evaluates every edge at every step): far below the region phase's 32768 faces, so
 # what it replays is the exact greedy order decimate follows there.
 _COLLAPSES = 6
 
