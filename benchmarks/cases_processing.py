@@ -155,17 +155,9 @@ def decimation(
             )
 
 
-def ten_percent(suite, quick: bool) -> None:
-    """Issue 22's rows: our default decimation to a tenth of the faces against fast-simplification
-    (and Open3D) on armadillo (86k), an icosphere of level 7 (328k) and a 1M-face torus; quick:
-    an icosphere of level 4."""
-    inputs = [(icosphere(4), "icosphere")] if quick else [(icosphere(7), "icosphere")]
-    if not quick:
-        if (SHARED / "armadillo.obj").is_file():
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                inputs.insert(0, (shapekit.load(SHARED / "armadillo.obj"), "armadillo"))
-        inputs.append((shapekit.Mesh(*torus(1000, 500)), "torus"))
+def _tenth(suite, quick: bool, inputs) -> None:
+    """Our default decimation of each (mesh, label) to a tenth of its faces against
+    fast-simplification and Open3D, best of 3."""
     for mesh, label in inputs:
         target = mesh.n_faces // 10
         target -= (mesh.n_faces - target) % 2  # closed meshes lose faces in pairs
@@ -181,11 +173,33 @@ def ten_percent(suite, quick: bool) -> None:
         )
 
 
+def ten_percent(suite, quick: bool) -> None:
+    """Issue 22's rows: our default decimation to a tenth of the faces against fast-simplification
+    (and Open3D) on armadillo (86k), an icosphere of level 6 (82k) and a 50k-face torus; quick:
+    an icosphere of level 4."""
+    inputs = [(icosphere(4), "icosphere")] if quick else [(icosphere(6), "icosphere")]
+    if not quick:
+        if (SHARED / "armadillo.obj").is_file():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                inputs.insert(0, (shapekit.load(SHARED / "armadillo.obj"), "armadillo"))
+        inputs.append((shapekit.Mesh(*torus(250, 100)), "torus"))
+    _tenth(suite, quick, inputs)
+
+
+def large_regular(suite, quick: bool) -> None:
+    """The same on large regular meshes: an icosphere of level 8 (1.31M faces) and a 1M-face
+    torus; nothing in quick mode."""
+    if not quick:
+        _tenth(suite, quick, [(icosphere(8), "icosphere"), (shapekit.Mesh(*torus(1000, 500)), "torus")])
+
+
 def run(suite, quick: bool) -> None:
     mesh, label = _input_mesh(quick)
     v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
     decimation(suite, quick, mesh, label)
     ten_percent(suite, quick)
+    large_regular(suite, quick)
 
     # Smoothing 1M vertices (quick: 10k), 10 iterations.
     smooth_mesh = mesh
@@ -243,9 +257,9 @@ def run(suite, quick: bool) -> None:
 
 
 if __name__ == "__main__":
-    # Only the decimation rows to a tenth: python benchmarks/cases_processing.py [--quick]
+    # Only the decimation rows to a tenth: python benchmarks/cases_processing.py [--quick] [--large]
     import sys
 
     from run import Suite
 
-    ten_percent(Suite(repeats=3), "--quick" in sys.argv)
+    (large_regular if "--large" in sys.argv else ten_percent)(Suite(repeats=3), "--quick" in sys.argv)
