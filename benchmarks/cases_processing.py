@@ -196,7 +196,8 @@ def large_regular(suite, quick: bool) -> None:
 
 def run(suite, quick: bool) -> None:
     mesh, label = _input_mesh(quick)
-    v, f = np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(mesh.faces)
+    # Writable copies: Open3D refuses the Mesh's read-only face array.
+    v, f = np.array(mesh.vertices, np.float64), np.array(mesh.faces)
     decimation(suite, quick, mesh, label)
     ten_percent(suite, quick)
     large_regular(suite, quick)
