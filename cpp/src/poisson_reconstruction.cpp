@@ -1,5 +1,7 @@
 // Screened Poisson surface reconstruction: sample weights, nested band grids, cascadic
-// conjugate gradients, marching cubes of the finest level.
+// conjugate gradients, marching cubes of the finest level. Past 800 lines for a reason: one
+// pipeline whose stages (band marking, assembly, the cascadic solver, extraction) are functions
+// over the Level and System types defined at its top, in the order they run.
 #include "shapekit/poisson_reconstruction.hpp"
 
 #include <tbb/blocked_range.h>

@@ -1,5 +1,7 @@
 // shapekit::Volume on OpenVDB float, bool and uint8 grids. The only translation unit that
-// includes OpenVDB.
+// includes OpenVDB. Past 800 lines for that reason: OpenVDB's headers stay behind Volume's pimpl
+// and compile once. In order: construction (from meshes, points, a sphere), conversions and
+// level-set operations, files, queries (sampling, values, rays), meshing.
 #include "shapekit/volume.hpp"
 
 #include <openvdb/io/File.h>

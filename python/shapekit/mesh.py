@@ -1,3 +1,5 @@
+# Past 800 lines for a reason: one class, Mesh, whose methods are the everyday API; each
+# computation lives in its area's module or in C++, and a method here only hands over to it.
 """The polygon mesh, :class:`Mesh`: numpy arrays first, the half-edge structure on demand.
 
 A Mesh holds its vertices ((n, 3) float64) and faces (CSR int32: ``face_offsets``,

@@ -1,3 +1,5 @@
+# Past 800 lines for a reason: the Surface base class holds what every kind shares
+# (derivatives, curvatures, tessellation, ray intersection); each kind below it is short.
 """Parametric surfaces: bicubic patches from basis matrices (the Utah teapot), tensor-product
 Bezier and B-spline / NURBS surfaces, surfaces of revolution and sweeps, the sphere, torus and
 quadrics; their derivatives, normals and curvatures, tessellation into a :class:`shapekit.Mesh`

@@ -1,3 +1,5 @@
+# Past 800 lines for a reason: one class, Volume, and the functions that construct it; each
+# method hands its grid to the C++ core (cpp/src/volume.cpp).
 """Sparse volumes and level sets on OpenVDB: :class:`Volume`.
 
 A :class:`Volume` is an OpenVDB grid (a shallow B+tree of 8³ leaf blocks: memory goes only
