@@ -2,6 +2,7 @@
 report of them, a wrong C++ result caught in several areas, and references that import nothing
 of the facade."""
 
+import dataclasses
 import importlib
 import threading
 
@@ -14,6 +15,7 @@ from shapekit import cli
 from shapekit.checked import LIMITS, Counts, Limit, checked, counts, reset_counts
 from shapekit.errors import CheckError
 from shapekit.rays import RayScene, random_rays
+from shapekit.topology import Topology
 
 checked_mode = importlib.import_module("shapekit.checked")  # the module: shapekit.checked is also the function
 
@@ -102,7 +104,10 @@ def test_wrong_normals_and_topology_raise(ball, monkeypatch):
     monkeypatch.setattr(
         shapekit._core.topology,
         "report",
-        _wrong(shapekit._core.topology.report, lambda d: {**d, "n_edges": d["n_edges"] + 1}),
+        _wrong(
+            shapekit._core.topology.report,
+            lambda r: dataclasses.replace(Topology.from_report(r), n_edges=r.n_edges + 1),
+        ),
     )
     with checked(False):
         ball.face_normals()  # unchecked: nothing compares

@@ -25,7 +25,7 @@ MESH_FILES = shared_files("meshes") + shared_files("osd-shapes")
 def core_topology(vertices, faces) -> Topology:
     vertices = as_vertices(vertices)
     offsets, indices = as_csr(faces, len(vertices))
-    return Topology(**_core.topology.report(vertices, offsets.astype(np.int32), indices.astype(np.int32)))
+    return Topology.from_report(_core.topology.report(vertices, offsets.astype(np.int32), indices.astype(np.int32)))
 
 
 def assert_matches_reference(vertices, faces):
@@ -64,10 +64,10 @@ def test_shuffled_mesh_matches_reference(name):
 
 
 # ---------------------------------------------------------------- synthetic cases
-def test_result_keys_are_the_dataclass_fields(tetrahedron):
+def test_report_attributes_are_the_dataclass_fields(tetrahedron):
     vertices, faces = tetrahedron
-    d = _core.topology.report(vertices, np.arange(0, 13, 3, dtype=np.int32), faces.ravel().astype(np.int32))
-    assert list(d) == [f.name for f in dataclasses.fields(Topology)]
+    r = _core.topology.report(vertices, np.arange(0, 13, 3, dtype=np.int32), faces.ravel().astype(np.int32))
+    assert {name for name in dir(r) if not name.startswith("_")} == {f.name for f in dataclasses.fields(Topology)}
 
 
 def test_tetrahedron(tetrahedron):
@@ -246,7 +246,7 @@ def test_int64_and_unsigned_inputs_are_accepted(tetrahedron):
     expected = core_topology(v, f)
     for dtype in (np.int64, np.uint16, np.uint32):
         d = _core.topology.report(v, np.arange(0, 13, 3).astype(dtype), f.ravel().astype(dtype))
-        assert not topology_differences(Topology(**d), expected)
+        assert not topology_differences(Topology.from_report(d), expected)
 
 
 # ---------------------------------------------------------------- random small meshes

@@ -1,8 +1,10 @@
-// Binding of shapekit::compute_topology: a dict whose keys are exactly the fields of
-// shapekit.topology.Topology, so that Python can do Topology(**_core.topology(...)).
+// Binding of shapekit::compute_topology: a Report whose attributes are exactly the fields of
+// shapekit.topology.Topology, so that Python can do Topology.from_report(_core.topology.report(...)).
 #include "shapekit/topology.hpp"
 
 #include <limits>
+#include <optional>
+#include <pybind11/stl.h>
 #include <string>
 
 #include "bindings.hpp"
@@ -16,17 +18,25 @@ py::array_t<std::int64_t> as_int64(const Index* first, const Index* last, std::v
   return to_numpy(std::vector<std::int64_t>(first, last), std::move(shape));
 }
 
-py::dict report_to_dict(TopologyReport&& r) {
-  py::dict d;
-  d["n_vertices"] = r.n_vertices;
-  d["n_edges"] = r.n_edges;
-  d["n_faces"] = r.n_faces;
-  d["n_unreferenced_vertices"] = r.n_unreferenced_vertices;
-  d["n_boundary_edges"] = r.n_boundary_edges;
-  d["n_boundary_loops"] = r.n_boundary_loops;
-  // The loops are views into one int64 buffer that they keep alive: one allocation, not one per
-  // loop (a triangle soup has a loop per triangle).
-  const Csr& csr = r.boundary_loops;
+// The report as Python receives it: shapekit.topology.Topology's fields, typed, with the arrays
+// already numpy (Topology.from_report reads them by name).
+struct TopologyResult {
+  std::size_t n_vertices, n_edges, n_faces, n_unreferenced_vertices, n_boundary_edges, n_boundary_loops;
+  py::list boundary_loops;
+  std::size_t n_components;
+  std::int64_t euler_characteristic;
+  std::optional<std::int64_t> genus;
+  bool is_closed, is_edge_manifold, is_vertex_manifold;
+  py::array_t<std::int64_t> nonmanifold_edges, nonmanifold_vertices;
+  bool is_orientable, is_consistently_oriented;
+  std::optional<double> signed_volume;
+  double area;
+  py::array_t<double> bbox;
+};
+
+// The loops are views into one int64 buffer that they keep alive: one allocation, not one per
+// loop (a triangle soup has a loop per triangle).
+py::list loops_to_numpy(const Csr& csr) {
   const std::size_t n_loops = csr.n_rows();
   auto* flat = new std::vector<std::int64_t>(csr.indices.begin(), csr.indices.end());
   const py::capsule owner(flat, [](void* p) { delete static_cast<std::vector<std::int64_t>*>(p); });
@@ -36,23 +46,32 @@ py::dict report_to_dict(TopologyReport&& r) {
     loops[i] = py::array_t<std::int64_t>({size}, {static_cast<py::ssize_t>(sizeof(std::int64_t))}, flat->data() + first,
                                          owner);
   }
-  d["boundary_loops"] = loops;
-  d["n_components"] = r.n_components;
-  d["euler_characteristic"] = r.euler_characteristic;
-  d["genus"] = r.genus ? py::object(py::int_(*r.genus)) : py::object(py::none());
-  d["is_closed"] = r.is_closed;
-  d["is_edge_manifold"] = r.is_edge_manifold;
-  d["is_vertex_manifold"] = r.is_vertex_manifold;
+  return loops;
+}
+
+TopologyResult to_result(TopologyReport&& r) {
   const auto& ne = r.nonmanifold_edges;
-  d["nonmanifold_edges"] = as_int64(ne.data(), ne.data() + ne.size(), {static_cast<py::ssize_t>(ne.size() / 2), 2});
   const auto& nv = r.nonmanifold_vertices;
-  d["nonmanifold_vertices"] = as_int64(nv.data(), nv.data() + nv.size(), {static_cast<py::ssize_t>(nv.size())});
-  d["is_orientable"] = r.is_orientable;
-  d["is_consistently_oriented"] = r.is_consistently_oriented;
-  d["signed_volume"] = r.signed_volume ? py::object(py::float_(*r.signed_volume)) : py::object(py::none());
-  d["area"] = r.area;
-  d["bbox"] = to_numpy(std::vector<double>(r.bbox.begin(), r.bbox.end()), {2, 3});
-  return d;
+  return {r.n_vertices,
+          r.n_edges,
+          r.n_faces,
+          r.n_unreferenced_vertices,
+          r.n_boundary_edges,
+          r.n_boundary_loops,
+          loops_to_numpy(r.boundary_loops),
+          r.n_components,
+          r.euler_characteristic,
+          r.genus,
+          r.is_closed,
+          r.is_edge_manifold,
+          r.is_vertex_manifold,
+          as_int64(ne.data(), ne.data() + ne.size(), {static_cast<py::ssize_t>(ne.size() / 2), 2}),
+          as_int64(nv.data(), nv.data() + nv.size(), {static_cast<py::ssize_t>(nv.size())}),
+          r.is_orientable,
+          r.is_consistently_oriented,
+          r.signed_volume,
+          r.area,
+          to_numpy(std::vector<double>(r.bbox.begin(), r.bbox.end()), {2, 3})};
 }
 
 // Face arrays as int32 without silent wrap-around: any integer dtype is accepted if its values
@@ -75,6 +94,29 @@ IndexArray index_array(const py::array& given, const char* name) {
 
 void bind_topology(py::module_& parent) {
   py::module_ m = parent.def_submodule("topology", "The topology report of a mesh as stored (shapekit.topology).");
+  py::class_<TopologyResult> report(m, "Report", "The fields of shapekit.topology.Topology (see there).");
+#define SHAPEKIT_FIELD(name) report.def_readonly(#name, &TopologyResult::name)
+  SHAPEKIT_FIELD(n_vertices);
+  SHAPEKIT_FIELD(n_edges);
+  SHAPEKIT_FIELD(n_faces);
+  SHAPEKIT_FIELD(n_unreferenced_vertices);
+  SHAPEKIT_FIELD(n_boundary_edges);
+  SHAPEKIT_FIELD(n_boundary_loops);
+  SHAPEKIT_FIELD(boundary_loops);
+  SHAPEKIT_FIELD(n_components);
+  SHAPEKIT_FIELD(euler_characteristic);
+  SHAPEKIT_FIELD(genus);
+  SHAPEKIT_FIELD(is_closed);
+  SHAPEKIT_FIELD(is_edge_manifold);
+  SHAPEKIT_FIELD(is_vertex_manifold);
+  SHAPEKIT_FIELD(nonmanifold_edges);
+  SHAPEKIT_FIELD(nonmanifold_vertices);
+  SHAPEKIT_FIELD(is_orientable);
+  SHAPEKIT_FIELD(is_consistently_oriented);
+  SHAPEKIT_FIELD(signed_volume);
+  SHAPEKIT_FIELD(area);
+  SHAPEKIT_FIELD(bbox);
+#undef SHAPEKIT_FIELD
   m.def(
       "report",
       [](const PointArray& points, const py::array& offsets_given, const py::array& indices_given) {
@@ -88,10 +130,10 @@ void bind_topology(py::module_& parent) {
           py::gil_scoped_release release;
           report = compute_topology(xyz, n, faces);
         }
-        return report_to_dict(std::move(report));
+        return to_result(std::move(report));
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"),
-      "Topology report of the mesh as stored: a dict with the fields of shapekit.topology.Topology.\n"
+      "Topology report of the mesh as stored: a Report with the fields of shapekit.topology.Topology.\n"
       "points (n, 3) float64; faces in CSR form (offsets (m + 1,), indices), int32.");
 }
 

@@ -644,7 +644,7 @@ class Mesh:
         constructor's own vertices and faces, before any split, unreferenced vertices included.
         Computed from the arrays, in C++ (O(V + F)); it never builds the half-edge structure."""
         points, offsets, indices = self._stored_arrays()
-        report = Topology(**_core.topology.report(points, offsets, indices))
+        report = Topology.from_report(_core.topology.report(points, offsets, indices))
         return _checks.mesh.topology(report, points, offsets, indices)
 
     def save(self, path: PathLike, format: Optional[str] = None, *, binary: bool = True) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, List, Optional, Union
+from typing import TYPE_CHECKING, Any, List, Optional, Union
 
 import numpy as np
 
@@ -119,6 +119,12 @@ class Topology:
         s(self, "nonmanifold_edges", _ro(self.nonmanifold_edges, np.int64, (-1, 2)))
         s(self, "nonmanifold_vertices", _ro(self.nonmanifold_vertices, np.int64, (-1,)))
         s(self, "bbox", _ro(self.bbox, np.float64, (2, 3)))
+
+    @classmethod
+    def from_report(cls, report: Any) -> "Topology":
+        """The Topology of anything with its fields as attributes: the C++ report
+        (``shapekit._core.topology.report``) or another Topology."""
+        return cls(**{f.name: getattr(report, f.name) for f in dataclasses.fields(cls)})
 
     # ------------------------------------------------------------------ output
 
