@@ -2,8 +2,10 @@
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
 packages reference, _checks and rendering count as one unit each (rendering's own modules are
-ordered in tests/test_rendering.py); imports inside functions and under TYPE_CHECKING are not
-counted."""
+ordered in tests/test_rendering.py); imports under TYPE_CHECKING are not counted. An import
+inside a function is the way a module reaches one that imports it (a module-level import would
+close a cycle); any other import of a shapekit module inside a function is refused unless LAZY
+lists it with its reason."""
 
 import ast
 from pathlib import Path
@@ -19,7 +21,6 @@ LAYERS = [
     "_faces",
     "_teapot",
     "_procedural",
-    "_timeline",
     "_batch_worker",
     "reference",
     "_files",
@@ -31,21 +32,19 @@ LAYERS = [
     # the mesh every area takes and returns
     "mesh",
     # the areas
-    "primitives",
-    "io",
-    "interop",
     "implicit",
     "curves",
-    "surfaces",
     "fractals",
     "graph",
-    "octree",
-    "pointcloud",
     "polygons",
-    "processing",
     "raster",
     "rays",
+    "surfaces",
     "repair",
+    "primitives",
+    "interop",
+    "io",
+    "processing",
     "structures",
     "subdivision",
     "volume",
@@ -55,15 +54,27 @@ LAYERS = [
     "_mocap",
     "_particles",
     "_rigid",
+    "octree",
     # what combines areas
-    "animate",
     "rendering",
+    "_timeline",
+    "pointcloud",
+    "animate",
     "viewer",
     "batch",
     "cli",
     "__main__",
     "__init__",
 ]
+
+# Imports inside functions that could be module-level imports (the module imported does not import
+# the importer, directly or through others): (importing unit, imported unit, or "*" for any) and why
+# each stays inside its function. Keep an import lazy only to keep `import shapekit`, the `shapekit`
+# command's start-up or the batch workers light, or an optional heavy dependency out; the import
+# itself carries the same reason as a comment.
+LAZY = {
+    ("csg", "*"): "the csg module's imports are ordered by its own package layout (csg/), not checked here yet",
+}
 
 PACKAGE = Path(shapekit.__file__).parent
 
@@ -73,34 +84,60 @@ def _unit(parts):
     return parts[0] if len(parts) > 1 else parts[0].removesuffix(".py")
 
 
-def _module_level_imports(path: Path, parts):
-    """The LAYERS entries that a module's top-level statements import (relative or absolute)."""
-    tree = ast.parse(path.read_text())
+def _targets(node, package):
+    """The LAYERS entries one import statement names (relative or absolute), "__init__" for the
+    package itself (``import shapekit``, ``from shapekit import __version__``)."""
+    if isinstance(node, ast.Import):
+        return {(a.name.split(".") + ["__init__"])[1] for a in node.names if a.name.split(".")[0] == "shapekit"}
+    if node.level:
+        base = package[: len(package) - (node.level - 1)]
+    elif node.module and node.module.split(".")[0] == "shapekit":
+        base, node = [], ast.ImportFrom(module=".".join(node.module.split(".")[1:]) or None, names=node.names, level=1)
+    else:
+        return set()
+    target = base + (node.module.split(".") if node.module else [])
+    if target:
+        return {target[0]}
+    # `from . import a, b`: the names are the modules (or the package's own attributes)
+    return {
+        alias.name if alias.name in LAYERS or alias.name in ("_core", "_cgal") else "__init__" for alias in node.names
+    }
+
+
+def _module_level_statements(tree):
     statements = []
     for node in tree.body:
         if isinstance(node, ast.Try):
             statements += node.body
         elif not isinstance(node, ast.If):  # `if TYPE_CHECKING:` and version switches
             statements.append(node)
-    package = list(parts[:-1])
+    return statements
+
+
+def _module_level_imports(path: Path, parts):
+    """The LAYERS entries that a module's top-level statements import (relative or absolute)."""
     found = set()
-    for node in statements:
-        if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package[: len(package) - (node.level - 1)]
-            elif node.module and node.module.split(".")[0] == "shapekit":
-                base = []
-                node = ast.ImportFrom(module=".".join(node.module.split(".")[1:]) or None, names=node.names, level=1)
-            else:
-                continue
-            target = base + (node.module.split(".") if node.module else [])
-            if target:
-                found.add(target[0])
-            else:  # `from . import a, b`: the names are the modules
-                found |= {alias.name for alias in node.names}
-        elif isinstance(node, ast.Import):
-            found |= {a.name.split(".")[1] for a in node.names if a.name.startswith("shapekit.")}
+    for node in _module_level_statements(ast.parse(path.read_text())):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            found |= _targets(node, list(parts[:-1]))
     return found - {"_core", "_cgal"}  # the compiled modules depend on no Python module
+
+
+def _function_level_imports(path: Path, parts):
+    """(line, LAYERS entry) of each shapekit module imported inside a function of the module."""
+    found = set()
+    for function in ast.walk(ast.parse(path.read_text())):
+        if isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for node in ast.walk(function):
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    found |= {(node.lineno, target) for target in _targets(node, list(parts[:-1]))}
+    return sorted(found)
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE).parts
+        yield path, parts, _unit(parts)
 
 
 def test_every_module_is_in_a_layer():
@@ -110,10 +147,34 @@ def test_every_module_is_in_a_layer():
 
 def test_modules_import_only_the_layers_before_them():
     wrong = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        parts = path.relative_to(PACKAGE).parts
-        unit = _unit(parts)
+    for path, parts, unit in _modules():
         allowed = set(LAYERS[: LAYERS.index(unit)]) | ({unit} if len(parts) > 1 else set())
         for imported in sorted(_module_level_imports(path, parts) - allowed):
             wrong.append(f"{'/'.join(parts)} imports {imported}")
     assert not wrong, wrong
+
+
+def test_imports_inside_functions_are_the_ones_a_cycle_forces():
+    graph = {unit: set() for unit in LAYERS}
+    for path, parts, unit in _modules():
+        graph[unit] |= _module_level_imports(path, parts) - {unit}
+
+    def reaches(start, goal):
+        seen, todo = set(), [start]
+        while todo:
+            for nxt in graph[todo.pop()] - seen:
+                seen.add(nxt)
+                todo.append(nxt)
+        return goal in seen
+
+    wrong, used = [], set()
+    for path, parts, unit in _modules():
+        for line, imported in _function_level_imports(path, parts):
+            if imported not in ("_core", "_cgal") and imported != unit and reaches(imported, unit):
+                continue  # a module-level import would close a cycle
+            key = next((k for k in ((unit, imported), (unit, "*")) if k in LAZY), None)
+            if key is None:
+                wrong.append(f"{'/'.join(parts)}:{line} imports {imported} inside a function")
+            used.add(key)
+    assert not wrong, wrong
+    assert set(LAZY) <= used, sorted(set(LAZY) - used)

@@ -19,6 +19,7 @@ import secrets
 import stat
 from typing import Iterator, Tuple, Union
 
+from . import _core
 from .errors import MeshFileError, MeshFormatError, file_error_class
 
 PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
@@ -40,8 +41,6 @@ def require_regular_file(path: PathLike) -> None:
     """Raise unless ``path`` is an existing regular file, as the C++ readers do (FileNotFoundError,
     IsADirectoryError, or MeshFormatError for a FIFO, device or socket), without opening it: for
     readers that open the file themselves and would block on a FIFO."""
-    from . import _core
-
     _core.require_regular_file(os_path(path)[0])
 
 

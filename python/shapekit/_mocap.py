@@ -12,6 +12,7 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _checks, _core
+from ._files import write_bytes
 from .mesh import Mesh, as_mesh
 
 __all__ = ["Skeleton", "MotionCapture", "read_bvh", "write_bvh", "skinning_weights", "skin"]
@@ -295,8 +296,6 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
 def write_bvh(path: Union[str, os.PathLike], capture: MotionCapture) -> None:
     """Write ``capture`` as a BVH file (joints named ``*_end`` without channels and without
     children are written as End Sites)."""
-    from ._files import write_bytes
-
     s = capture.skeleton
     children: List[List[int]] = [[] for _ in range(s.n_joints)]
     for k, p in enumerate(s.parents):

@@ -10,6 +10,7 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _checks, _core
+from .graph import edges as mesh_edges
 from .mesh import Mesh, as_mesh
 
 __all__ = ["INTEGRATORS", "STANDARD_GRAVITY", "ParticleSystem", "cloth", "cloth_springs", "grid_mesh"]
@@ -250,8 +251,6 @@ def cloth_springs(mesh: Any, *, shear: bool = True, bend: bool = True) -> dict:
     diagonals of every quad; bend between the two ends of every pair of edges meeting at a vertex
     in a nearly straight line (within about 8 degrees: the next-but-one neighbours along a grid
     line), which resists folding."""
-    from .graph import edges as mesh_edges
-
     mesh = as_mesh(mesh)
     structural = mesh_edges(mesh).astype(np.int32)
     out = {"structural": structural, "shear": np.zeros((0, 2), np.int32), "bend": np.zeros((0, 2), np.int32)}

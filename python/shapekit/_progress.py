@@ -6,7 +6,9 @@ from __future__ import annotations
 import contextlib
 from typing import Any, Iterable, Iterator, Optional
 
+from . import _core
 from ._types import ProgressCallback
+from .errors import Cancelled
 
 # Seconds between two calls of a progress callback during a C++ call (at most; the core polls
 # every 50 ms where it can stop).
@@ -37,9 +39,6 @@ def operation(progress: Optional[ProgressCallback]) -> Iterator[Any]:
         return
     if not callable(progress):
         raise TypeError(f"progress must be a callable taking the fraction done (0 to 1), got {progress!r}")
-    from . import _core
-    from .errors import Cancelled
-
     if progress(0.0) is False:
         raise Cancelled("cancelled by the progress callback", 0.0)
     with _core.ProgressScope(progress, INTERVAL) as scope:

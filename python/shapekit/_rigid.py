@@ -12,6 +12,7 @@ import numpy as np
 
 from ._faces import fan_triangles
 from .mesh import Mesh, as_mesh
+from .rays import RayScene
 
 __all__ = ["MassProperties", "mass_properties", "RigidBody", "RigidWorld"]
 
@@ -217,8 +218,6 @@ class RigidBody:
     def _scene(self):
         """A RayScene of the body's mesh in its own frame (built once), for contacts with others."""
         if self._body_scene is None:
-            from .rays import RayScene
-
             self._body_scene = RayScene(self.body)
             self._body_normals = self.body.face_normals()
             self._radius = float(np.linalg.norm(self.body.vertices, axis=1).max())

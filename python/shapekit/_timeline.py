@@ -13,6 +13,10 @@ from typing import Any, Callable, Iterable, List, Sequence, Union
 
 import numpy as np
 
+from ._files import write_bytes
+from .mesh import Mesh, concatenate
+from .rendering import render_mesh, save_png
+
 __all__ = ["Timeline", "save_frames", "save_gif", "has_gif_writer", "save_video", "has_video_writer"]
 
 
@@ -51,9 +55,6 @@ class Timeline:
         """One image per frame: ``scene(t)`` gives what to draw at time t (a Mesh, a sequence of
         Meshes drawn together, or anything :func:`shapekit.render_mesh` takes), ``camera`` is a
         :class:`shapekit.Camera` or a callable t -> Camera. Returns (H, W, 3) uint8 images."""
-        from .mesh import Mesh, concatenate
-        from .rendering import render_mesh
-
         images: List[Any] = []  # RenderResults where render_options ask for buffers
         for t in self.times:
             what = scene(float(t))
@@ -75,8 +76,6 @@ def _uint8(image: Any) -> np.ndarray:
 
 def save_frames(images: Iterable[Any], directory: Union[str, Path], *, prefix: str = "frame") -> List[Path]:
     """Write each image as ``directory/prefix_0000.png``, ...; returns the paths."""
-    from .rendering import save_png
-
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -106,8 +105,6 @@ def save_gif(images: Sequence[Any], path: Union[str, Path], fps: float = 24.0, *
         from PIL import Image
     except ImportError:
         raise ImportError("save_gif needs Pillow (pip install pillow); save_frames writes PNGs without it") from None
-    from ._files import write_bytes
-
     frames = [Image.fromarray(_uint8(im)) for im in images]
     if not frames:
         raise ValueError("save_gif needs at least one image")

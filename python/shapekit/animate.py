@@ -35,6 +35,8 @@ from typing import Any, Callable, Dict, Iterable, List, Sequence, Union
 import numpy as np
 
 from .mesh import Mesh
+from .rendering import render_mesh, save_png
+from .volume import Volume, mesh_to_dense_sdf
 
 __all__ = [
     "EASINGS",
@@ -547,8 +549,6 @@ def morph_level_set(
     volume-to-mesh), outward wound. ``t`` may be a scalar (one Mesh) or a sequence (a list).
     Cost: O(resolution^3 log faces) for the fields, once for all t. Topology may change on the
     way, as level sets allow (two blobs merge, a hole opens)."""
-    from .volume import Volume, mesh_to_dense_sdf
-
     for name, mesh in (("source", source), ("target", target)):
         topo = mesh.topology()
         if not topo.is_closed:
@@ -585,8 +585,6 @@ def render_frames(
     """Render each mesh of ``frames`` with :func:`shapekit.render` and ``camera`` (a
     :class:`shapekit.Camera`, or a callable frame index -> Camera for a moving camera) and write
     ``directory/prefix_0000.png``, ... Returns the paths written."""
-    from .rendering import render_mesh, save_png
-
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -35,7 +35,15 @@ from typing import IO, Any, Callable, Dict, Iterable, List, Optional, Sequence, 
 
 import numpy as np
 
+from . import _core, volume
+from ._batch_worker import read_frame, write_frame
+from ._files import os_path, require_regular_file
+from ._progress import progress as progress_bar
 from ._types import Shading
+from .io import ATTRIBUTE_KEYS, save
+from .mesh import Mesh
+from .rendering import Camera, render_mesh, save_png
+from .topology import Topology
 
 __all__ = ["run", "read", "process_file", "mesh_files", "OPERATIONS", "BatchSummary", "topology_schema"]
 
@@ -71,8 +79,6 @@ def _op_topology(mesh, path: Path) -> Dict[str, Any]:
 
 
 def _op_convert(mesh, path: Path, *, output_dir: str, format: str = "ply", binary: bool = True) -> Dict[str, Any]:
-    from .io import save
-
     out = Path(output_dir) / (path.stem + "." + format.lower().lstrip("."))
     save(mesh, out, binary=binary)
     return {"output": str(out)}
@@ -95,8 +101,6 @@ def _op_voxelize(
     half_width: float = 3.0,
     output_dir: Optional[str] = None,
 ) -> Dict[str, Any]:
-    from . import volume
-
     size = voxel_size_for(mesh, resolution, voxel_size)
     grid = volume.mesh_to_level_set(mesh, size, half_width)
     out = None
@@ -112,8 +116,6 @@ def _op_voxelize(
 
 
 def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading: Shading = "flat") -> Dict[str, Any]:
-    from .rendering import Camera, render_mesh, save_png
-
     camera = Camera.framing(mesh.vertices, width=size, height=size)
     image = render_mesh(mesh, camera, shading=shading, cull_backfaces=False)
     out = Path(output_dir) / (path.stem + ".png")
@@ -137,8 +139,6 @@ _OUTPUT_OPTIONS = ("output_dir",)
 
 
 def _sha256(path: Path) -> tuple:
-    from ._files import require_regular_file
-
     require_regular_file(path)  # a FIFO would block the open below forever
     digest, size = hashlib.sha256(), 0
     with open(path, "rb") as f:
@@ -151,11 +151,6 @@ def _sha256(path: Path) -> tuple:
 def _load(path: Path):
     """Loads like shapekit.load, returning the reader's notes (skipped file content) for the row
     instead of emitting them as warnings."""
-    from . import _core
-    from ._files import os_path
-    from .io import ATTRIBUTE_KEYS
-    from .mesh import Mesh
-
     data = _core.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
     mesh = Mesh._from_arrays(
         data["vertices"], data["face_offsets"], data["face_indices"], {k: data[k] for k in ATTRIBUTE_KEYS if k in data}
@@ -228,8 +223,6 @@ def process_file(
 def topology_schema():
     """The pyarrow fields of the Topology columns, derived from the dataclass's annotations."""
     import pyarrow as pa
-
-    from .topology import Topology
 
     by_annotation = {
         "int": pa.int64(),
@@ -415,8 +408,6 @@ def run(
     and modification time, made by the same operation with the same options (error rows too,
     unless ``retry_errors``). Rows are flushed every
     ``flush_every`` files. ``progress``: a tqdm bar on stderr."""
-    from ._progress import progress as progress_bar
-
     if isinstance(operation, str) and operation not in OPERATIONS:
         raise ValueError(f"unknown operation {operation!r}; choose from {', '.join(OPERATIONS)} or pass a function")
     if not isinstance(operation, str) and not callable(operation):
@@ -508,8 +499,6 @@ def process_file_isolated(
 
     import cloudpickle
 
-    from ._batch_worker import read_frame
-
     payload = cloudpickle.dumps((operation, options or {}))
     key = (threading.get_ident(), hashlib.sha256(payload).hexdigest())
     worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload)
@@ -562,8 +551,6 @@ class _WorkerProcess:
         import subprocess
         import sys
 
-        from ._batch_worker import write_frame
-
         self.process = subprocess.Popen(
             [sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
         )
@@ -572,8 +559,6 @@ class _WorkerProcess:
         self.path: Optional[str] = None
 
     def send(self, path: Optional[str]) -> None:
-        from ._batch_worker import write_frame
-
         write_frame(self.stdin, path)
         self.path = path
 
@@ -609,8 +594,6 @@ def _isolated_rows(
     from multiprocessing.connection import wait
 
     import cloudpickle
-
-    from ._batch_worker import read_frame
 
     payload = cloudpickle.dumps((operation, options))
     pending = list(reversed(todo))

@@ -23,7 +23,18 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 
 import numpy as np
 
+from . import _core, batch, csg, repair, structures, volume
+from ._files import replacing
+from ._progress import BarFeed, progress
 from .batch import MESH_SUFFIXES, mesh_files, voxel_size_for
+from .checked import LIMITS, checked, counts, reset_counts
+from .errors import CheckError
+from .io import _meshio_format, load, save
+from .processing import decimate, remesh_isotropic
+from .rays import RayScene
+from .rendering import Camera, render_mesh, save_image, three_point_lights
+from .subdivision import subdivide
+from .volume import mesh_to_level_set
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DISAGREEMENT, EXIT_REFUSED = 0, 1, 2, 3, 4
 
@@ -70,24 +81,17 @@ def expand_paths(items: Iterable[str], recursive: bool = False) -> List[Path]:
 def _load(path: Path, args: argparse.Namespace):
     """Loads a mesh file as shapekit.load does (STL welded; meshio reads the formats shapekit's
     own readers do not); ``--weld`` welds every format."""
-    import shapekit
-
     if not path.exists():
         raise CommandError(f"{path}: no such file")
-    return shapekit.load(path, weld=True if getattr(args, "weld", False) else None)
+    return load(path, weld=True if getattr(args, "weld", False) else None)
 
 
 def _save(mesh, path: Path, binary: bool) -> None:
     """Writes a mesh file; meshio writes the formats shapekit's own writers do not. Either way
     the file is replaced only once the new one is complete."""
-    import shapekit
-
     if path.suffix.lower() in MESH_SUFFIXES:
-        shapekit.save(mesh, path, binary=binary)
+        save(mesh, path, binary=binary)
         return
-    from ._files import replacing
-    from .io import _meshio_format
-
     meshio = _meshio()
     file_format = _meshio_format("".join(path.suffixes).lower().lstrip(".")) or _meshio_format(
         path.suffix.lower().lstrip(".")
@@ -128,8 +132,6 @@ def _for_each(paths: Sequence[Path], args: argparse.Namespace, work: Callable[[P
     """Runs ``work`` on every path with a progress bar; failures are reported, never stop the
     run. Warnings become one line each, ``shapekit <command>: <file>: warning: <message>``
     (none with --quiet)."""
-    from ._progress import BarFeed, progress
-
     if not paths:
         raise CommandError("no input files")
     failed = 0
@@ -356,24 +358,18 @@ def _check_adjacency(mesh) -> None:
 
 
 def _check_repair(mesh) -> None:
-    from . import repair
-
     repair.orient_consistently(mesh)
     repair.weld_vertices(mesh)
     repair.remove_unreferenced_vertices(mesh)
 
 
 def _check_structures(mesh) -> None:
-    from . import structures
-
     structures.triangle_soup(mesh)
     if mesh.is_triangle_mesh and not mesh.split:
         structures.corner_table(mesh)
 
 
 def _check_rays(mesh) -> None:
-    from .rays import RayScene
-
     # 64 rays from a sphere around the mesh towards its centre: the reference is brute force.
     lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
     centre, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) + 1e-9
@@ -384,15 +380,10 @@ def _check_rays(mesh) -> None:
 
 
 def _check_subdivision(mesh) -> None:
-    from .subdivision import subdivide
-
     subdivide(mesh, "loop" if mesh.is_triangle_mesh else "catmull-clark", 1)
 
 
 def _check_volume(mesh) -> None:
-    from .batch import voxel_size_for
-    from .volume import mesh_to_level_set
-
     if mesh.topology().is_closed:  # level sets need a closed surface; open meshes have nothing to check
         mesh_to_level_set(mesh, voxel_size_for(mesh, 32))
 
@@ -400,8 +391,6 @@ def _check_volume(mesh) -> None:
 def _counted() -> str:
     """What checked mode counted since the last reset: "12 calls checked, 1 skipped (RayScene.intersect
     over rays.pairs: 5e+07 rays (or points) x triangles)"."""
-    from .checked import LIMITS, counts
-
     found = counts()
     skipped = [
         f"{operation} over {name}: {LIMITS[name].size:g} {LIMITS[name].unit}" + (f", {n} calls" if n > 1 else "")
@@ -453,9 +442,6 @@ def check(args: argparse.Namespace) -> int:
     the calls checked and those skipped over a size limit (named), and the areas whose operations
     refuse the mesh (saying why); exits 3 if any result disagrees, 1 if a file could not be read,
     0 when all agree."""
-    from .checked import checked, reset_counts
-    from .errors import CheckError
-
     paths = expand_paths(args.inputs, args.recursive)
     areas = list(CHECKS) if args.all else args.only or list(DEFAULT_CHECKS)
     disagreements = 0
@@ -511,8 +497,6 @@ def repair_command(args: argparse.Namespace) -> int:
     """Apply shapekit.repair steps in order and print what each changed: weld (vertices within
     --tolerance), unreferenced (drop unused vertices), degenerate (drop zero-area faces), orient
     (consistent, outward where closed), triangulate (ear clipping)."""
-    from . import repair
-
     steps = [s.strip() for s in args.steps.split(",") if s.strip()]
     unknown = [s for s in steps if s not in _REPAIR_STEPS]
     if unknown:
@@ -558,8 +542,6 @@ def _subdivide_arguments(p: argparse.ArgumentParser) -> None:
 def subdivide_command(args: argparse.Namespace) -> int:
     """Subdivide each mesh --levels times with --scheme; OpenSubdiv tags in OBJ files (creases,
     corners, holes) are honoured."""
-    from .subdivision import subdivide
-
     if args.levels < 0:
         raise CommandError(f"--levels must be >= 0, got {args.levels}")
     return _map_meshes(
@@ -604,8 +586,6 @@ def _decimate_arguments(p: argparse.ArgumentParser) -> None:
 def decimate_command(args: argparse.Namespace) -> int:
     """Decimate each mesh to --target faces (a count or a ratio) and print the faces kept and the
     Hausdorff distance to the input; genus, closedness and boundary loops never change."""
-    from .processing import decimate
-
     if not args.target > 0:
         raise CommandError(f"--target must be positive, got {args.target}")
     target = args.target if args.target <= 1 else int(args.target)
@@ -630,8 +610,6 @@ def _remesh_arguments(p: argparse.ArgumentParser) -> None:
 def remesh_command(args: argparse.Namespace) -> int:
     """Remesh each mesh isotropically (CGAL PMP, boundaries protected) and print the face counts
     and the Hausdorff distance to the input."""
-    from .processing import remesh_isotropic
-
     if not args.edge_length > 0:
         raise CommandError(f"--edge-length must be positive, got {args.edge_length}")
 
@@ -656,9 +634,6 @@ def _boolean_arguments(p: argparse.ArgumentParser) -> None:
 def boolean(args: argparse.Namespace) -> int:
     """Compute A op B exactly (CGAL corefinement). Operands must be closed, free of
     self-intersections and wound outward; the first failed check is reported."""
-    from . import csg
-    from ._progress import BarFeed, progress
-
     a, b = _load(Path(args.a), args), _load(Path(args.b), args)
     bar = progress(total=1, desc="boolean", enabled=not args.no_progress, force=args.progress, delay=0.5)
     try:
@@ -699,8 +674,6 @@ def _voxelize_arguments(p: argparse.ArgumentParser) -> None:
 def voxelize(args: argparse.Namespace) -> int:
     """Convert each closed mesh to an OpenVDB narrow-band signed distance level set and print
     its voxel count and enclosed volume; write it as .vdb with --output/--output-dir."""
-    from . import volume
-
     if args.voxel_size is not None and not (args.voxel_size > 0 and math.isfinite(args.voxel_size)):
         raise CommandError(f"--voxel-size must be positive, got {args.voxel_size}")
     if args.resolution < 1:
@@ -764,8 +737,6 @@ _IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP
 def render(args: argparse.Namespace) -> int:
     """Render each mesh with a camera framing it from --view, three-point lights, Phong shading
     with hard edges kept and --samples anti-aliasing, to the image format of the file name."""
-    from .rendering import Camera, render_mesh, save_image, three_point_lights
-
     parts = args.size.lower().split("x")
     try:
         width, height = (int(parts[0]), int(parts[0])) if len(parts) == 1 else (int(x) for x in parts)
@@ -826,8 +797,6 @@ def batch_command(args: argparse.Namespace) -> int:
     """Run shapekit.batch: every file's size, sha256, topology report, timings and error go to
     the Parquet dataset --output; files already there are skipped, so a rerun resumes. Exits 1
     if any file failed (its row says why)."""
-    from . import batch
-
     options: Dict[str, object] = {}
     if args.operation in ("convert", "thumbnail"):
         if not args.output_dir:
@@ -861,8 +830,6 @@ def batch_command(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with every registered subcommand."""
-    from . import __version__
-
     parser = argparse.ArgumentParser(
         prog="shapekit",
         description="Geometric modeling from the shell: topology reports, conversion, checked "
@@ -870,7 +837,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="exit codes: 0 success, 1 a file failed, 2 bad command line, 3 checked-mode disagreement, "
         "4 refused before writing (convert would overwrite an input or merge two inputs into one file)",
     )
-    parser.add_argument("--version", action="version", version=f"shapekit {__version__}")
+    parser.add_argument("--version", action="version", version=f"shapekit {_core.version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for cmd in COMMANDS.values():

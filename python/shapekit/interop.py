@@ -22,6 +22,7 @@ from typing import Any, Dict, List, Tuple
 import numpy as np
 
 from .mesh import Mesh, mesh_arguments
+from .repair import triangulate
 
 __all__ = [
     "from_trimesh",
@@ -64,8 +65,6 @@ def _triangles(mesh: Mesh, copy: bool) -> Tuple[np.ndarray, np.ndarray]:
     sizes = np.diff(offsets)
     if len(sizes) and (sizes == 3).all():
         return vertices, indices.reshape(-1, 3)
-    from .repair import triangulate
-
     triangulated, _ = triangulate(mesh)  # works on the mesh as stored
     return vertices, np.asarray(triangulated.stored_faces()[1]).reshape(-1, 3)
 

@@ -21,7 +21,7 @@ from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tu
 
 import numpy as np
 
-from . import _checks, _core
+from . import _checks, _core, transform
 from ._faces import as_vertices, face_arrays, vertex_array
 from ._types import NormalWeighting, OnNonManifold, PathLike, SubdivisionScheme
 from .topology import Topology
@@ -429,8 +429,6 @@ class Mesh:
         one) and return the mesh. A mirroring matrix (negative determinant) reverses every
         face's corner order so that outward faces stay outward; ``vertex_normals`` in
         ``attributes`` are transformed as normals. See :mod:`shapekit.transform`."""
-        from . import transform
-
         m = np.asarray(matrix, dtype=np.float64)
         if m.shape == (3, 3):
             m = np.block([[m, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]])

@@ -30,6 +30,9 @@ from numpy.typing import ArrayLike
 
 from . import _checks, _core
 from ._args import whole_number
+from .mesh import as_mesh
+from .rays import RayScene
+from .volume import Volume
 
 __all__ = ["Octree", "from_function", "from_mesh", "from_points", "from_volume", "morton", "demorton"]
 
@@ -163,8 +166,6 @@ class Octree:
     def to_volume(self):
         """A :class:`shapekit.volume.Volume` occupancy grid (bool) of the finest cells: voxel
         (i, j, k) at the centre of cell (i, j, k)."""
-        from .volume import Volume
-
         h = self.size / 2**self.depth
         return Volume.from_dense(self.to_dense(), voxel_size=h, origin=self.origin + h / 2, dtype="bool")
 
@@ -237,9 +238,6 @@ def from_mesh(mesh: Any, depth: int, *, padding: float = 0.01) -> Octree:
     box (grown by ``padding`` of its size): :func:`from_function` on the mesh's exact signed
     distance (:meth:`shapekit.RayScene.signed_distance`, Lipschitz 1, one distance per cell
     near the surface)."""
-    from .mesh import as_mesh
-    from .rays import RayScene
-
     mesh = as_mesh(mesh)
     scene = RayScene(mesh)
     origin, size = _frame(mesh.vertices.min(0), mesh.vertices.max(0), padding)

@@ -27,13 +27,18 @@ from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _checks, _core
+from . import _checks, _core, repair, volume
 from ._args import is_integer
 from ._faces import vertex_array
 from ._files import os_path
+from ._optional import cgal
 from ._progress import operation
 from ._types import NormalEstimation, ProgressCallback, Reconstruction
+from .io import MeshFormatWarning, _as_colors, read_arrays, write_arrays
 from .mesh import Csr, Mesh, mesh_arguments
+from .processing import _sample_triangles, hausdorff
+from .rays import RayScene
+from .rendering import png_bytes, render_points
 
 __all__ = ["PointCloud", "hausdorff_distance", "load", "reconstruct", "sample_mesh", "scan"]
 
@@ -77,8 +82,6 @@ class PointCloud:
             self._normals = nrm
         self._colors = None
         if colors is not None:
-            from .io import _as_colors
-
             c = _as_colors(np.asarray(colors))
             if c.ndim != 2 or c.shape[1] not in (3, 4) or len(c) != n:
                 raise ValueError(f"colors must have shape ({n}, 3) or ({n}, 4), got {c.shape}")
@@ -112,8 +115,6 @@ class PointCloud:
     def _repr_png_(self) -> bytes:
         """A notebook's picture of the cloud: :func:`shapekit.rendering.render_points` (lit by
         its normals where it has them, its colours where it has them), as PNG bytes."""
-        from .rendering import png_bytes, render_points
-
         return png_bytes(render_points(self._points, normals=self._normals, colors=self._colors))
 
     def __repr__(self) -> str:
@@ -287,13 +288,9 @@ class PointCloud:
         ext = os.path.splitext(p)[1].lower()
         if ext == ".xyz":
             if self._colors is not None:
-                from .io import MeshFormatWarning
-
                 warnings.warn(f"{p}: XYZ cannot store colours; not written", MeshFormatWarning, stacklevel=2)
             _core.write_xyz(raw, self._points, self._normals)
         elif ext == ".ply":
-            from .io import write_arrays
-
             data = {"vertices": self._points, "faces": None}
             if self._normals is not None:
                 data["vertex_normals"] = self._normals
@@ -319,8 +316,6 @@ def load(path: PathLike) -> PointCloud:
         points, normals = _core.read_xyz(raw)
         return PointCloud(points, normals)
     if ext == ".ply":
-        from .io import MeshFormatWarning, read_arrays
-
         data = read_arrays(raw, "ply")
         if len(data["face_offsets"]) > 1:
             warnings.warn(
@@ -334,8 +329,6 @@ def load(path: PathLike) -> PointCloud:
 
 # ---------------------------------------------------------------------- sampling
 def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    from .processing import _sample_triangles
-
     points, normals, faces, area = _sample_triangles(mesh, n, rng)
     if not area > 0:
         raise ValueError("sample_mesh: the mesh has zero surface area")
@@ -400,8 +393,6 @@ def scan(
     camera's shadow gives no points; the depth noise of triangulation grows with the square of
     the range, ``noise`` being its standard deviation at range 1. Beams that hit nothing give no
     point. Ray casting runs in Embree on all cores; the same ``seed`` gives the same noise."""
-    from .rays import RayScene
-
     if kind not in ("lidar", "structured_light"):
         raise ValueError(f"kind must be 'lidar' or 'structured_light', got {kind!r}")
     scene = surface if isinstance(surface, RayScene) else RayScene(surface)
@@ -522,8 +513,6 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
             points, triangles, report = _screened_poisson(cloud, options)
             offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
         elif solver == "cgal":
-            from ._optional import cgal
-
             points, (offsets, indices), report = cgal(
                 "shapekit.pointcloud.reconstruct(solver='cgal')"
             ).poisson_reconstruction(
@@ -539,8 +528,6 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
         if timings is not None:
             timings.update(report)
     elif method == "advancing_front":
-        from ._optional import cgal
-
         points, (offsets, indices) = cgal(
             "shapekit.pointcloud.reconstruct(method='advancing_front')"
         ).advancing_front_reconstruction(
@@ -610,8 +597,6 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
     """The union of spheres around surface samples is a shell: its outer side lies ``radius``
     outside the surface, its inner sides (one per cavity) as far inside. The outer side (the
     component of largest volume) is filled as a solid and eroded back by ``radius``."""
-    from . import repair, volume
-
     shell = volume.points_to_level_set(points, radius, voxel_size).to_mesh()
     if shell.n_faces == 0:
         raise ValueError("level-set reconstruction produced no surface; increase radius")
@@ -632,7 +617,5 @@ def hausdorff_distance(a: Mesh, b: Mesh, samples: int = 20000, seed: int = 0) ->
     """Symmetric Hausdorff distance between two meshes and their mean distance, in world units:
     ``(h.max, h.mean)`` of :func:`shapekit.processing.hausdorff` (``samples`` area-uniform points
     on each surface plus its vertices, each measured to the other surface exactly)."""
-    from .processing import hausdorff
-
     h = hausdorff(a, b, samples, seed)
     return h.max, h.mean

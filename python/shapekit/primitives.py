@@ -11,7 +11,9 @@ from typing import Any, List, Optional, Sequence
 
 import numpy as np
 
+from . import repair
 from .mesh import Mesh
+from .transform import apply, is_affine
 
 _T = (1 + 5**0.5) / 2
 _ICOSAHEDRON_VERTICES = np.array(
@@ -102,8 +104,6 @@ def _solid(vertices: np.ndarray, faces: np.ndarray, transform: Optional[Any]) ->
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces, dtype=np.int32)
     if transform is not None:
-        from .transform import apply, is_affine
-
         matrix = np.asarray(transform, dtype=float)
         if matrix.shape != (4, 4) or not is_affine(matrix):
             raise ValueError(f"transform must be an affine 4x4 matrix, got shape {matrix.shape}")
@@ -290,8 +290,6 @@ def torus(
 def extrude(polygon: Any, height: float = 1.0, transform: Optional[Any] = None) -> Mesh:
     """The prism of a simple polygon ``polygon`` ((k, 2) points in the xy plane, either winding,
     convex or not) from z = 0 to z = ``height``. Caps are ear-clipped (shapekit.repair.triangulate)."""
-    from . import repair
-
     height = _positive(height, "height")
     polygon = np.asarray(polygon, dtype=float)
     if polygon.ndim != 2 or polygon.shape[1] != 2 or len(polygon) < 3:

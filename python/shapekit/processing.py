@@ -26,10 +26,13 @@ import numpy as np
 from . import _checks, _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
+from ._optional import cgal
 from ._progress import operation
 from ._types import DecimationMethod, ProgressCallback, SmoothingWeights
 from .checked import checked
 from .mesh import Mesh, mesh_arguments
+from .rays import RayScene
+from .repair import triangulate
 
 __all__ = [
     "DecimateReport",
@@ -151,8 +154,6 @@ def _sample_triangles(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.
 
 
 def _distances_to(points: np.ndarray, target: Mesh) -> np.ndarray:
-    from .rays import RayScene
-
     # Checked here against brute force on a smaller budget than RayScene's own check.
     with checked(False):
         result = RayScene(target).closest_point(points).distance
@@ -283,8 +284,6 @@ class DecimateReport:
 def _as_triangles(mesh: Mesh) -> Tuple[Mesh, bool]:
     if mesh.is_triangle_mesh:
         return mesh, False
-    from .repair import triangulate
-
     return triangulate(mesh)[0], True
 
 
@@ -747,8 +746,6 @@ def smooth_taubin(
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
 def _cgal(operation: str):
-    from ._optional import cgal  # GPL-3.0-or-later, imported only when used
-
     return cgal(f"shapekit.processing.{operation}")
 
 

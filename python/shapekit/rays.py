@@ -43,6 +43,8 @@ import numpy as np
 from . import _checks, _core
 from ._args import size_number
 from ._faces import real_array, vertex_array
+from .mesh import Mesh, as_mesh
+from .polygons import bilinear_coordinates, bilinear_interpolate
 from .reference import rays as _reference
 
 __all__ = ["AllHits", "ClosestPoints", "HIT_FIELDS", "RayHits", "RayScene", "random_rays"]
@@ -179,8 +181,6 @@ class RayScene:
     def add_mesh(self, mesh: Any, transform: Any = None) -> int:
         """Add a mesh (a Mesh or a ``(vertices, faces)`` pair), optionally placed by a 4x4
         transform. Returns its id."""
-        from .mesh import Mesh, as_mesh
-
         given = mesh if isinstance(mesh, Mesh) else None
         converted = as_mesh(mesh)
         # The scene keeps its own copy of the positions: update() replaces them explicitly.
@@ -402,8 +402,6 @@ class RayScene:
                 faces = face_ids[rows]
                 on_quad = np.flatnonzero(np.diff(entry.offsets)[faces] == 4)
                 if len(on_quad):
-                    from .polygons import bilinear_coordinates, bilinear_interpolate
-
                     corners = entry.indices[entry.offsets[faces[on_quad]][:, None] + np.arange(4)]
                     uv = bilinear_coordinates(entry.world_vertices()[corners], hits.point[rows[on_quad]])
                     out[rows[on_quad]] = bilinear_interpolate(values[corners], uv)
@@ -451,8 +449,6 @@ def _affine(transform: Any) -> Optional[np.ndarray]:
 
 
 def _as_mesh_list(meshes) -> list:
-    from .mesh import Mesh
-
     if isinstance(meshes, Mesh):
         return [meshes]
     if isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, tuple)):

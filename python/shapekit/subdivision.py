@@ -33,6 +33,7 @@ from ._args import memory_limit, whole_number
 from ._progress import NO_STAGES, operation
 from ._types import ProgressCallback, SubdivisionScheme
 from .mesh import Mesh, mesh_arguments
+from .repair import weld_vertices
 
 __all__ = [
     "subdivide",
@@ -671,8 +672,6 @@ def tessellate_limit(
     here lies on the limit surface; a resolution of 2^k gives the vertex set of k levels'
     :func:`limit_positions`. Hole faces are left out. Cost: one patch table, then
     O(faces x resolution^2) evaluations, threaded."""
-    from .repair import weld_vertices
-
     r = int(resolution)
     if r < 1:
         raise ValueError(f"resolution must be at least 1, got {resolution}")

@@ -36,6 +36,7 @@ from ._args import require_finite
 from ._teapot import control_points as _teapot_control_points
 from .curves import BSplineCurve, Curve, FunctionCurve, basis_matrix, check_output_size
 from .mesh import Mesh
+from .rays import RayScene
 
 __all__ = [
     "Surface",
@@ -412,8 +413,6 @@ class Surface:
         on O + t D - S(u, v) = 0 (3x3 Jacobian [D, -Su, -Sv]) to |residual| <= 1e-12 x the
         surface's size. A ray whose iteration leaves the patch or does not converge keeps the
         coarse hit with ``converged`` False; rays missing the coarse mesh miss."""
-        from .rays import RayScene
-
         o = np.ascontiguousarray(origins, float).reshape(-1, 3)
         dvec = np.ascontiguousarray(directions, float).reshape(-1, 3)
         if o.shape != dvec.shape:

@@ -22,6 +22,11 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ._faces import fan_triangles
+from ._files import write_bytes
+from .mesh import Mesh, as_mesh
+from .pointcloud import PointCloud
+from .rendering import corner_normals
+from .volume import Volume
 
 __all__ = ["Viewer", "view", "PALETTE"]
 
@@ -54,8 +59,6 @@ class Viewer:
 
     def save(self, path: Union[str, Path]) -> None:
         """Write the page to ``path`` (UTF-8); the file is replaced only once it is complete."""
-        from ._files import write_bytes
-
         write_bytes(path, self.html.encode("utf-8"))
 
 
@@ -126,10 +129,6 @@ def _signed_bytes(unit: np.ndarray) -> np.ndarray:
 
 def _geometry(item: Any, index: int, feature_angle: float) -> Dict[str, Any]:
     """The arrays the page draws for one item, in world coordinates."""
-    from .mesh import Mesh, as_mesh
-    from .pointcloud import PointCloud
-    from .volume import Volume
-
     if isinstance(item, Volume):
         item = item.to_mesh()
     if isinstance(item, PointCloud) or (isinstance(item, np.ndarray) and item.ndim == 2 and item.shape[1:] == (3,)):
@@ -162,8 +161,6 @@ def _mesh_arrays(mesh: Any, feature_angle: float) -> Dict[str, Any]:
     """Triangles over vertices split where corner normals differ: each (vertex, normal) pair
     becomes one vertex of the page, so a smooth surface keeps its vertex count and a box gets
     three vertices per corner."""
-    from .rendering import corner_normals
-
     offsets = np.asarray(mesh.face_offsets, dtype=np.int64)
     indices = np.asarray(mesh.face_indices, dtype=np.int64)
     normals = _signed_bytes(corner_normals(mesh, feature_angle))

@@ -46,6 +46,7 @@ import numpy as np
 from . import _checks, _core
 from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
+from ._files import os_path
 from ._progress import operation
 from ._types import ProgressCallback
 from .mesh import Mesh, MeshLike, as_mesh
@@ -567,8 +568,6 @@ class Volume:
         """Write a .vdb file (OpenVDB's format, read by Houdini, Blender and other VDB tools).
         An existing file is replaced only once the new one is complete: a failed write raises
         OSError naming the path and leaves the old file as it was."""
-        from ._files import os_path
-
         self._grid.write(os_path(path)[0], str(name))
 
     # ------------------------------------------------------------------ level-set CSG
@@ -646,15 +645,11 @@ def load(path, name: Optional[str] = None) -> Volume:
     """Read a grid from a .vdb file: the one called ``name``, or the first float, bool or uint8
     grid. Unreadable files, missing grids and grids of other types raise
     shapekit.MeshFormatError naming the file (FileNotFoundError, IsADirectoryError for those)."""
-    from ._files import os_path
-
     return Volume(_grid=_core.Volume.read(os_path(path)[0], "" if name is None else str(name)))
 
 
 def grid_names(path) -> list:
     """Names of every grid in a .vdb file."""
-    from ._files import os_path
-
     return list(_core.Volume.grid_names(os_path(path)[0]))
 
 

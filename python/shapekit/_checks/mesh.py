@@ -9,6 +9,7 @@ import numpy as np
 
 from ..checked import array_differences, is_checked, verify
 from ..reference import mesh as _reference
+from ..reference import topology as _topology
 from ..topology import Topology, topology_differences
 
 if TYPE_CHECKING:
@@ -91,6 +92,4 @@ def topology(report: Topology, points: np.ndarray, offsets: np.ndarray, indices:
     """The topology report of the stored arrays against the reference's, field by field."""
     if not is_checked():
         return report
-    from ..reference import topology as _topology  # looked up at each call: tests replace it
-
     return verify("Mesh.topology", report, lambda: _topology.topology(points, (offsets, indices)), topology_differences)

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..checked import array_differences, is_checked, verify, within
 from ..reference import processing as _reference
+from ..reference import topology as _topology
 
 if TYPE_CHECKING:
     from ..mesh import Mesh
@@ -39,15 +40,14 @@ def decimation(out: Mesh, source: Mesh, source_vertex: np.ndarray, moves: bool) 
     every position."""
     if not is_checked():
         return out
-    from ..reference.topology import topology as reference_topology
 
     def expected():
-        before = reference_topology(source.vertices, (source.face_offsets, source.face_indices))
+        before = _topology.topology(source.vertices, (source.face_offsets, source.face_indices))
         return before, source.vertices[source_vertex]
 
     def differences(got: Mesh, ref) -> List[str]:
         before, positions = ref
-        after = reference_topology(out.vertices, (out.face_offsets, out.face_indices))
+        after = _topology.topology(out.vertices, (out.face_offsets, out.face_indices))
         found = [] if moves else array_differences("vertex positions", out.vertices, positions, rtol=0, atol=0)
         if len(source_vertex) != out.n_vertices or not (after.is_edge_manifold and after.is_vertex_manifold):
             found.append("the result is not manifold")

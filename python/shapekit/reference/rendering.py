@@ -16,6 +16,8 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
+from .polygons import bilinear_coordinates
+
 GUARD_BAND = 16.0
 SUB = 256
 
@@ -329,8 +331,6 @@ def abuffer(
     pixel centre; composited front to back per subsample. With ``quads`` (face_quad, corners,
     rgba) a fragment of a quad face takes the bilinear mix of its quad's corner colours at the
     (u, v) of the world point in attributes 4..6. Returns ``rgba`` (H, W, 4) float32."""
-    from .polygons import bilinear_coordinates
-
     corners, attr, fids = clip_to_screen(clip, triangles, face_id, attributes, width, height)
     attr = attr.astype(np.float64)
     fragments: Dict[Tuple[int, int], list] = {}

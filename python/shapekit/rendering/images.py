@@ -10,6 +10,8 @@ from typing import Any, Union
 
 import numpy as np
 
+from .._files import write_bytes
+
 
 def _as_uint8_image(image: Any, what: str) -> np.ndarray:
     img = np.asarray(image)
@@ -57,8 +59,6 @@ def save_png(path: Union[str, Path], image: Any) -> None:
     uint8 images are written as they are; float images are read as [0, 1] and rounded. An
     existing file is replaced only once the new one is complete (a failed write raises OSError
     and leaves it as it was)."""
-    from .._files import write_bytes
-
     write_bytes(path, png_bytes(image))
 
 
@@ -81,8 +81,6 @@ def save_image(path: Union[str, Path], image: Any, quality: int = 92) -> None:
             f"save_image: writing {formats[suffix]} needs Pillow (pip install pillow); PNG works without it"
         ) from None
     import io
-
-    from .._files import write_bytes
 
     img = _as_uint8_image(image, "save_image")
     img = img[:, :, 0] if img.shape[2] == 1 else img[:, :, :3] if formats[suffix] == "JPEG" else img

@@ -11,6 +11,9 @@ import numpy as np
 
 from .._args import whole_number
 from .._types import QuadInterpolation, RenderAlgorithm, Shading, SpecularModel
+from ..csg import Tree
+from ..polygons import bilinear_coordinates, bilinear_interpolate
+from ..rays import RayScene
 from .bsp import BSPTree
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _check_vertices, _face_means, fan_triangulate
@@ -114,9 +117,6 @@ def render_mesh(
     (it lies outside the camera's view) and when an explicitly empty ``lights`` leaves the
     surfaces lit by the ambient term alone (or black, with ``ambient=0``).
     """
-    from ..csg import Tree
-    from ..rays import RayScene
-
     samples = whole_number(samples, "samples", 1, 8)
     if quads not in QUAD_INTERPOLATIONS:
         raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
@@ -261,9 +261,6 @@ def _render(
         forward=camera.forward,
         specular_model=specular_model,
     )
-    from ..csg import Tree
-    from ..rays import RayScene
-
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
             raise ValueError("a RayScene renders only with algorithm='raytrace'")
@@ -419,8 +416,6 @@ def _bilinear_quad_pixels(
     world = ndc @ np.linalg.inv(camera.clip_matrix).T
     points = world[:, :3] / world[:, 3:]
     corners = offsets[faces][:, None] + np.arange(4)
-    from ..polygons import bilinear_coordinates, bilinear_interpolate
-
     uv = bilinear_coordinates(vertices[indices[corners]], points)
     buffers.attributes[rows, cols] = bilinear_interpolate(corner_attrs[corners], uv)
 

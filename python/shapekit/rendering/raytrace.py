@@ -8,6 +8,7 @@ from typing import Any, Dict, Tuple, Union
 import numpy as np
 
 from .. import _core
+from ..rays import RayHits, _MeshEntry
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _face_means
 from .lights import PointLight
@@ -48,8 +49,6 @@ def _raytrace(
     colour at its centroid; Gouraud: interpolated vertex colours, unshadowed; Phong:
     interpolated vertex normals lit per hit; over quad faces bilinearly with
     ``quads="bilinear"``). Quadrics use their gradient normal."""
-    from ..rays import _MeshEntry
-
     origins, directions = primary_rays(camera)
     hits = scene.intersect(origins, directions, np.zeros(len(origins)), np.ones(len(origins)))
     hit = hits.hit
@@ -203,8 +202,6 @@ def _raytrace_tree(
 
 def _select_hits(hits: Any, hit: np.ndarray, rows: np.ndarray) -> Any:
     """The RayHits of the hit rays' subset ``rows``."""
-    from ..rays import RayHits
-
     sel = np.flatnonzero(hit)[rows]
     return RayHits(
         t=hits.t[sel],

@@ -9,6 +9,7 @@ from typing import Any, Iterable, Optional, Union
 import numpy as np
 
 from .._types import VolumeRenderMode
+from ..volume import Volume
 from .camera import Camera, _vec3
 from .lights import three_point_lights
 from .raytrace import primary_rays
@@ -45,8 +46,6 @@ def render_volume(
     With ``return_buffers`` a RenderResult: depth is the NDC depth of the surface hit (inf
     where a ray misses; the entry into the box for emission), face_id 0 where a ray hit the
     surface or met density, the normal buffer the surface normal (zero for emission)."""
-    from ..volume import Volume
-
     if not isinstance(volume, Volume):
         raise TypeError(f"render_volume takes a shapekit.volume.Volume, got {type(volume).__name__}")
     box = volume.world_bbox

@@ -6,6 +6,7 @@ from typing import Any, Optional, Tuple, Union
 
 import numpy as np
 
+from .. import graph
 from .._types import HiddenLines
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _check_vertices, fan_triangulate
@@ -36,8 +37,6 @@ def wireframe(
     pixel along their projection (the DDA's steps) after clipping to the near plane; each edge
     of the mesh's graph (:func:`shapekit.graph.edges`) is drawn once. With
     ``return_visibility`` also returns, per edge, the fraction of its samples that are visible."""
-    from .. import graph
-
     if hidden not in HIDDEN_LINES:
         raise ValueError(f"hidden must be 'remove', 'dashed' or 'show', got {hidden!r}")
     mesh = _as_mesh(mesh)
