@@ -21,7 +21,6 @@ LAYERS = [
     "_faces",
     "_teapot",
     "_procedural",
-    "_batch_worker",
     "reference",
     "_files",
     "_optional",
@@ -62,6 +61,7 @@ LAYERS = [
     "animate",
     "viewer",
     "batch",
+    "_batch_worker",
     "cli",
     "__main__",
     "__init__",
@@ -74,6 +74,7 @@ LAYERS = [
 # itself carries the same reason as a comment.
 LAZY = {
     ("csg", "*"): "the csg module's imports are ordered by its own package layout (csg/), not checked here yet",
+    ("io", "interop"): "`import shapekit` need not load interop, which only the meshio formats use",
 }
 
 PACKAGE = Path(shapekit.__file__).parent

@@ -9,6 +9,8 @@ import signal
 import struct
 import sys
 
+from .batch import process_file
+
 
 def read_frame(stream):
     head = stream.read(8)
@@ -31,8 +33,6 @@ def main() -> None:
     path_list, payload = read_frame(source)
     sys.path[:0] = [p for p in path_list if p not in sys.path]
     import cloudpickle
-
-    from shapekit.batch import process_file
 
     operation, options = cloudpickle.loads(payload)
     while True:

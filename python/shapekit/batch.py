@@ -36,7 +36,6 @@ from typing import IO, Any, Callable, Dict, Iterable, List, Optional, Sequence, 
 import numpy as np
 
 from . import _core, volume
-from ._batch_worker import read_frame, write_frame
 from ._files import os_path, require_regular_file
 from ._progress import progress as progress_bar
 from ._types import Shading
@@ -499,6 +498,8 @@ def process_file_isolated(
 
     import cloudpickle
 
+    from ._batch_worker import read_frame  # _batch_worker imports this module
+
     payload = cloudpickle.dumps((operation, options or {}))
     key = (threading.get_ident(), hashlib.sha256(payload).hexdigest())
     worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload)
@@ -551,6 +552,8 @@ class _WorkerProcess:
         import subprocess
         import sys
 
+        from ._batch_worker import write_frame  # _batch_worker imports this module
+
         self.process = subprocess.Popen(
             [sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
         )
@@ -559,6 +562,8 @@ class _WorkerProcess:
         self.path: Optional[str] = None
 
     def send(self, path: Optional[str]) -> None:
+        from ._batch_worker import write_frame  # _batch_worker imports this module
+
         write_frame(self.stdin, path)
         self.path = path
 
@@ -594,6 +599,8 @@ def _isolated_rows(
     from multiprocessing.connection import wait
 
     import cloudpickle
+
+    from ._batch_worker import read_frame  # _batch_worker imports this module
 
     payload = cloudpickle.dumps((operation, options))
     pending = list(reversed(todo))

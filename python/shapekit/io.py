@@ -39,7 +39,6 @@ from . import _core
 from ._files import os_path, require_regular_file
 from ._types import OnNonManifold, PathLike
 from .errors import MeshFormatError
-from .interop import meshio_arrays
 from .mesh import Mesh, _caller_stacklevel, mesh_arguments
 
 __all__ = [
@@ -151,6 +150,8 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
             shown,
         )
     require_regular_file(raw)  # meshio would wait forever on a FIFO
+    from .interop import meshio_arrays  # lazy: `import shapekit` need not load interop
+
     failures = []
     for file_format in candidates:  # e.g. .msh is ANSYS or Gmsh
         # meshio prints what went wrong and exits the interpreter (SystemExit) on files it cannot
