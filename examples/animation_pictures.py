@@ -106,6 +106,7 @@ def kick_picture() -> np.ndarray:
     leg = primitives.revolve(profile, 24)
     joints, weights = animate.skinning_weights(leg, skeleton)
     frames = animate.skin(leg, joints, weights, skeleton.global_transforms()[0], kick.global_transforms())
+    assert isinstance(frames, list)  # one Mesh per frame of the capture
     return shapekit.render_mesh(
         shapekit.concatenate(frames), camera((7.5, 0.0, 1.2), (0, 0.3, 0.9)), shading="flat", color=(0.55, 0.75, 0.45)
     )

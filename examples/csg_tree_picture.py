@@ -20,7 +20,10 @@ tree = csg.Tree(
 )
 mesh = tree.evaluate()
 camera = shapekit.Camera.three_point(target=(0, 0, 0), distance=6, width=320, height=240, fov_y=math.radians(35))
-lights = [shapekit.DirectionalLight(direction=(-0.5, -1.0, -0.3)), shapekit.PointLight((4, 5, 6))]
+lights: list[shapekit.rendering.Light] = [
+    shapekit.DirectionalLight(direction=(-0.5, -1.0, -0.3)),
+    shapekit.PointLight((4, 5, 6)),
+]
 left = shapekit.render(mesh, camera, shading="flat", lights=lights, color=(0.85, 0.55, 0.25))
 
 # One ray per pixel through the camera's inverse view-projection.

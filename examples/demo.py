@@ -73,6 +73,7 @@ def main() -> int:
             print(f"   half-edge build split it: {mesh.split.summary()}")
         print(mesh.topology().table())
         first = first or (name, mesh)
+    assert first is not None, "demo_meshes yielded no mesh"
     name, mesh = first
     stem = Path(name).stem
     mesh.save(OUT / f"{stem}.ply")

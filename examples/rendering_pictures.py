@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 import shapekit
+from shapekit.rendering import RenderOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 MESH = ROOT.parent / "shared" / "data" / "meshes" / "bunny.off"
@@ -41,40 +42,33 @@ def main() -> None:
     camera = shapekit.Camera.framing(
         mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size, fov_y=math.radians(30)
     )
-    lights = [
+    lights: list[shapekit.rendering.Light] = [
         shapekit.DirectionalLight(direction=(-0.6, -0.8, -1.0)),
         shapekit.PointLight(position=camera.position + np.array([0.3, 0.3, 0]), intensity=0.35),
     ]
-    style = dict(lights=lights, color=(0.85, 0.7, 0.5), specular=0.35, shininess=40.0)
-    panels = [label(shapekit.render(mesh, camera, shading=s, **style), s) for s in ("flat", "gouraud", "phong")]
+    style: RenderOptions = {"lights": lights, "color": (0.85, 0.7, 0.5), "specular": 0.35, "shininess": 40.0}
+    panels = []
+    for shading in shapekit.rendering.SHADINGS:
+        shaded: RenderOptions = {**style, "shading": shading}
+        panels.append(label(shapekit.render(mesh, camera, **shaded), shading))
     shapekit.save_png(ROOT / "docs" / "images" / "rendering_shading.png", np.concatenate(panels, axis=1))
 
     size = 150
     camera = shapekit.Camera.framing(
         mesh.vertices, direction=(0.3, 0.25, 1.0), width=size, height=size, fov_y=math.radians(30)
     )
-    ref = shapekit.render(mesh, camera, return_buffers=True, cull_backfaces=False, **style)
+    style["cull_backfaces"] = False
+    ref = shapekit.render(mesh, camera, return_buffers=True, **style)
     tree = shapekit.BSPTree(mesh)
     panels, differs = [], np.zeros((size, size), bool)
     for algorithm in shapekit.rendering.ALGORITHMS:
-        extra = {"bsp": tree} if algorithm == "bsp" else {}
+        options: RenderOptions = {**style, "algorithm": algorithm}
+        if algorithm == "bsp":
+            options["bsp"] = tree
         if algorithm == "abuffer":  # a see-through bunny: opacity 0.5, anti-aliased edges
-            out = shapekit.render(
-                mesh,
-                camera,
-                algorithm=algorithm,
-                shading="gouraud",
-                opacity=0.5,
-                cull_backfaces=False,
-                return_buffers=True,
-                **style,
-            )
-            image = on_white(out.image)
-        else:
-            out = shapekit.render(
-                mesh, camera, algorithm=algorithm, cull_backfaces=False, return_buffers=True, **style, **extra
-            )
-            image = out.image
+            options["shading"], options["opacity"] = "gouraud", 0.5
+        out = shapekit.render(mesh, camera, return_buffers=True, **options)
+        image = on_white(out.image) if algorithm == "abuffer" else out.image
         differs |= out.face_id != ref.face_id
         panels.append(label(image, algorithm))
     diff = np.full((size, size, 3), 255, np.uint8)

@@ -17,6 +17,7 @@ import numpy as np
 
 import shapekit
 from shapekit import pointcloud, processing
+from shapekit.rendering import RenderOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 MESH = ROOT.parent / "shared" / "data" / "meshes" / "bunny.off"
@@ -71,10 +72,14 @@ def main() -> None:
         source.vertices, direction=(0.3, 0.25, 1.0), width=SIZE, height=SIZE, fov_y=math.radians(30)
     )
     light = np.array([-0.5, -0.7, -1.0]) / np.linalg.norm([-0.5, -0.7, -1.0])
-    style = dict(lights=[shapekit.DirectionalLight(direction=tuple(light))], color=(0.85, 0.7, 0.5))
+    style: RenderOptions = {
+        "lights": [shapekit.DirectionalLight(direction=tuple(light))],
+        "color": (0.85, 0.7, 0.5),
+        "shading": "flat",
+    }
     panels = [label(splat(oriented, camera, light), f"scan: {len(noisy) // 1000}k points, oriented normals")]
     for level, error in zip(chain.levels, errors):
-        picture = shapekit.render(level.mesh, camera, shading="flat", **style)
+        picture = shapekit.render(level.mesh, camera, **style)
         name = "Poisson" if level is chain.levels[0] else "LOD"
         panels.append(label(picture, f"{name}: {level.n_faces} faces, {error:.2%} of diagonal"))
         print(f"{name}: {level.n_faces} faces, Hausdorff to the source {error:.3%} of the diagonal")

@@ -18,6 +18,7 @@ def _values(alias):
 def test_literals_match_the_tuples_the_functions_check():
     assert _values(_types.SubdivisionScheme) == subdivision.SCHEMES
     assert _values(_types.RenderAlgorithm) == rendering.ALGORITHMS
+    assert _values(_types.Shading) == rendering.SHADINGS
     assert _values(_types.DecimationMethod) == processing._METHODS
     assert _values(_types.MeshFormat) == io.FORMATS
     assert _values(_types.SpecularModel) == rendering.SPECULAR_MODELS
@@ -101,6 +102,34 @@ def test_return_annotations_name_the_returned_types(ball, tmp_path):
     assert typing.get_type_hints(shapekit.Mesh.topology)["return"] is shapekit.Topology
     assert typing.get_type_hints(shapekit.subdivide)["return"] is shapekit.Mesh
     assert typing.get_type_hints(shapekit.Mesh.subdivide)["return"] is shapekit.Mesh
+
+
+@pytest.mark.parametrize(
+    ("function", "options", "flag"),
+    [
+        (rendering.render_mesh, rendering.RenderOptions, "return_buffers"),
+        (rendering.render_volume, rendering.VolumeRenderOptions, "return_buffers"),
+        (rendering.wireframe, rendering.WireframeOptions, "return_visibility"),
+    ],
+)
+def test_options_typed_dicts_are_the_functions_keywords(function, options, flag):
+    """A renderer's overloads type its result by one flag and take every other keyword from a
+    TypedDict: it must list the function's keyword arguments (but the flag) with their types."""
+    import inspect
+
+    hints = typing.get_type_hints(function)
+    keywords = [n for n, p in inspect.signature(function).parameters.items() if p.kind is p.KEYWORD_ONLY and n != flag]
+    assert list(typing.get_type_hints(options)) == keywords
+    assert typing.get_type_hints(options) == {name: hints[name] for name in keywords}
+
+
+def test_render_results_are_the_types_their_overloads_name(ball):
+    camera = shapekit.Camera(position=(0, 0, 4), target=(0, 0, 0), width=8, height=8)
+    assert type(shapekit.render(ball, camera)) is np.ndarray
+    assert type(shapekit.render(ball, camera, return_buffers=True)) is rendering.RenderResult
+    assert type(rendering.wireframe(ball, camera)) is np.ndarray
+    image, visible = rendering.wireframe(ball, camera, return_visibility=True)
+    assert image.shape == (8, 8, 3) and visible.ndim == 1
 
 
 def test_checked_in_stubs_match_the_compiled_modules(tmp_path):

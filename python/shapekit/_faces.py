@@ -17,7 +17,10 @@ vertex array passed by mistake as faces is caught.
 
 from __future__ import annotations
 
+from typing import Tuple
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["as_csr", "as_vertices", "face_arrays", "fan_triangles", "vertex_array"]
 
@@ -216,7 +219,7 @@ def as_vertices(v):
     return out
 
 
-def fan_triangles(offsets, indices):
+def fan_triangles(offsets: ArrayLike, indices: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
     """Fan triangulation of CSR faces: ``(t, 3)`` corners ``(c0, ci, ci+1)`` for i = 1 .. k-2
     of each k-gon (in the dtype of ``indices``), faces in order, and the ``(t,)`` face of each
     triangle. A triangle mesh's faces come back as a reshaped view."""

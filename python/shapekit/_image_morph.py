@@ -5,7 +5,7 @@ Exported through :mod:`shapekit.animate`.
 
 from __future__ import annotations
 
-from typing import Any, List, Sequence, Union
+from typing import Any, List, Sequence, Tuple, Union, overload
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from . import _checks, _core
 __all__ = ["warp_image", "morph_images"]
 
 
-def _image(image: Any, name: str):
+def _image(image: Any, name: str) -> Tuple[np.ndarray, bool, bool]:
     a = np.asarray(image)
     if a.ndim not in (2, 3):
         raise ValueError(f"{name} must be (H, W) or (H, W, channels), got shape {a.shape}")
@@ -58,8 +58,31 @@ def warp_image(
     return _restore(out, gray, is_uint8)
 
 
+@overload
 def morph_images(
-    first: Any, second: Any, first_lines: Any, second_lines: Any, t: Union[float, Sequence[float]], **weights: Any
+    first: Any, second: Any, first_lines: Any, second_lines: Any, t: float, **weights: Any
+) -> np.ndarray: ...
+
+
+@overload
+def morph_images(
+    first: Any, second: Any, first_lines: Any, second_lines: Any, t: Sequence[float], **weights: Any
+) -> List[np.ndarray]: ...
+
+
+@overload
+def morph_images(
+    first: Any, second: Any, first_lines: Any, second_lines: Any, t: np.ndarray, **weights: Any
+) -> Union[np.ndarray, List[np.ndarray]]: ...
+
+
+def morph_images(
+    first: Any,
+    second: Any,
+    first_lines: Any,
+    second_lines: Any,
+    t: Union[float, Sequence[float], np.ndarray],
+    **weights: Any,
 ) -> Union[np.ndarray, List[np.ndarray]]:
     """The morph between two images of the same size at ``t`` in [0, 1] (a scalar, or a
     sequence for one image each): the feature lines are interpolated, L_t = (1 - t) L_first +

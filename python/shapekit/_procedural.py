@@ -5,7 +5,7 @@ Exported through :mod:`shapekit.animate`.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -49,7 +49,9 @@ class Procedure:
             self.time += dt
         return self
 
-    def run(self, dt: float, n_steps: int, record: Union[str, Sequence[str]], *, record_every: int = 1):
+    def run(
+        self, dt: float, n_steps: int, record: Union[str, Sequence[str]], *, record_every: int = 1
+    ) -> Union[np.ndarray, Dict[str, np.ndarray]]:
         """Advance ``n_steps`` steps, recording the state entries ``record`` after every
         ``record_every``-th step: one array (n_steps // record_every, ...) per name (a dict for
         several names, the array for one)."""
@@ -58,7 +60,7 @@ class Procedure:
             if name not in self.state:
                 raise KeyError(f"cannot record {name!r}: the state has {sorted(self.state)}")
         every = max(1, int(record_every))
-        frames: Dict[str, list] = {name: [] for name in names}
+        frames: Dict[str, List[np.ndarray]] = {name: [] for name in names}
         for _ in range(int(n_steps) // every):
             self.step(dt, every)
             for name in names:
@@ -100,7 +102,7 @@ def ripple(
         out[1:-1, 1:-1] = (h[2:, 1:-1] + h[:-2, 1:-1] + h[1:-1, 2:] + h[1:-1, :-2] - 4 * h[1:-1, 1:-1]) / spacing**2
         return out
 
-    def wave(state: Dict[str, np.ndarray], t: float, dt: float):
+    def wave(state: Dict[str, np.ndarray], t: float, dt: float) -> Dict[str, np.ndarray]:
         if speed * dt / spacing > 1 / np.sqrt(2) + 1e-12:
             raise ValueError(f"dt = {dt} is unstable for the ripple: c dt / spacing must be <= 1/sqrt(2)")
         h, v = state["height"], state["velocity"]

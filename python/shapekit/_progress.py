@@ -56,7 +56,7 @@ class _Silent:
     def refresh(self) -> None:
         pass
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Any]:
         return iter(self._iterable)
 
     def update(self, n: int = 1) -> None:

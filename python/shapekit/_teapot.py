@@ -10,6 +10,10 @@ design. Indices below are 1-based as published; each row lists a patch's 16 cont
 row-major (4 rows along u of 4 points along v).
 """
 
+from __future__ import annotations
+
+import numpy as np
+
 PATCHES = """
 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16
 4 17 18 19 8 20 21 22 12 23 24 25 16 26 27 28
@@ -100,13 +104,12 @@ VERTICES = """
 """
 
 
-def control_points():
+def control_points() -> np.ndarray:
     """(32, 4, 4, 3) float64 control nets of the 32 patches."""
-    import numpy as np
-
     vertices = np.array(
         [[float(x) for x in item.split()] for item in VERTICES.replace("\n", ";").split(";") if item.strip()]
     )
     patches = np.array([[int(x) for x in line.split()] for line in PATCHES.strip().splitlines()]) - 1
     assert vertices.shape == (306, 3) and patches.shape == (32, 16)
-    return vertices[patches].reshape(32, 4, 4, 3)
+    nets: np.ndarray = vertices[patches].reshape(32, 4, 4, 3)
+    return nets

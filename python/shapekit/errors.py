@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import errno as _errno
 import os
-from typing import Optional, Sequence, Type
+from typing import Optional, Sequence, Tuple, Type
 
 
 class MeshFormatError(ValueError):
@@ -52,7 +52,7 @@ class MeshFileError(MeshFormatError, OSError):
     def __str__(self) -> str:  # the message as given, not OSError's "[Errno n] ..." form
         return str(self.args[0]) if self.args else ""
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[type, Tuple[object, ...]]:
         return type(self), (str(self), self.path, self.line, self.byte_offset, self.reason, self.errno or 0)
 
 
@@ -100,7 +100,7 @@ class Cancelled(Exception):
         super().__init__(message)
         self.fraction = float(fraction)
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[type, Tuple[object, ...]]:
         return type(self), (str(self), self.fraction)
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Any, Dict, Optional, Tuple, TypedDict, Union
 
 import numpy as np
 
@@ -74,13 +74,13 @@ class PointCloud:
     def __init__(self, points: Any, normals: Any = None, colors: Any = None):
         self._points = _as_cloud_points(points)
         n = len(self._points)
-        self._normals = None
+        self._normals: Optional[np.ndarray] = None
         if normals is not None:
             nrm = _as_cloud_points(normals, "normals")
             if len(nrm) != n:
                 raise ValueError(f"normals has {len(nrm)} rows but there are {n} points")
             self._normals = nrm
-        self._colors = None
+        self._colors: Optional[np.ndarray] = None
         if colors is not None:
             c = _as_colors(np.asarray(colors))
             if c.ndim != 2 or c.shape[1] not in (3, 4) or len(c) != n:
@@ -88,9 +88,9 @@ class PointCloud:
             self._colors = np.ascontiguousarray(c)
         # Own copies, frozen, so that the cached k-d tree never sees the caller's edits (and
         # the caller's arrays stay writable).
-        self._points, self._normals, self._colors = (
-            None if a is None else _frozen_copy(a) for a in (self._points, self._normals, self._colors)
-        )
+        self._points = _frozen_copy(self._points)
+        self._normals = None if self._normals is None else _frozen_copy(self._normals)
+        self._colors = None if self._colors is None else _frozen_copy(self._colors)
         self._tree = None
 
     # ------------------------------------------------------------------ data
@@ -426,6 +426,7 @@ def scan(
     hits = scene.intersect(origins, directions, np.zeros(len(directions)), np.full(len(directions), float(max_range)))
     seen = hits.hit
     points, directions, ranges = hits.point[seen], directions[seen], hits.t[seen]
+    assert hits.normal is not None  # intersect computes every field unless told otherwise
     normals = hits.normal[seen].astype(np.float64)
     if kind == "structured_light":
         if not (baseline > 0 and math.isfinite(baseline)):
@@ -565,31 +566,46 @@ def _finite_number(value: Any, name: str, low: float) -> float:
     return float(value)
 
 
-def _screened_poisson(cloud: PointCloud, options: dict):
+class _PoissonSettings(TypedDict):
+    """The screened Poisson solve's options, validated (see :meth:`PointCloud.reconstruct`)."""
+
+    depth: int
+    screening: float
+    scale: float
+    samples_per_node: float
+    density_weights: bool
+    smoothing: int
+
+
+def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> Tuple[np.ndarray, np.ndarray, Dict[str, Any]]:
     """Validated options, the C++ solve and, in checked mode, the comparison of its implicit
     function with the numpy reference (at depth at most 4)."""
     depth = options.pop("depth", 8)
     if not is_integer(depth) or not 1 <= depth <= 10:
         raise ValueError(f"depth must be an integer from 1 to 10, got {depth!r}")
-    settings = dict(
-        depth=int(depth),
-        screening=_finite_number(options.pop("screening", 4.0), "screening", 0.0),
-        scale=_finite_number(options.pop("scale", 1.1), "scale", 1.0),
-        samples_per_node=_finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0),
-        density_weights=bool(options.pop("density_weights", True)),
-    )
+    screening = _finite_number(options.pop("screening", 4.0), "screening", 0.0)
+    scale = _finite_number(options.pop("scale", 1.1), "scale", 1.0)
+    samples_per_node = _finite_number(options.pop("samples_per_node", 0.15), "samples_per_node", 0.0)
+    density_weights = bool(options.pop("density_weights", True))
     smoothing = options.pop("smoothing", 0)
     if not is_integer(smoothing) or not 0 <= smoothing <= 16:
         raise ValueError(f"smoothing must be an integer from 0 to 16 (passes), got {smoothing!r}")
-    settings["smoothing"] = int(smoothing)
+    settings = _PoissonSettings(
+        depth=int(depth),
+        screening=screening,
+        scale=scale,
+        samples_per_node=samples_per_node,
+        density_weights=density_weights,
+        smoothing=int(smoothing),
+    )
     noise_cells = options.pop("noise_cells", 0.35)
     if noise_cells != math.inf:
         noise_cells = _finite_number(noise_cells, "noise_cells (or math.inf)", 0.0)
     if len(cloud) < 4:
         raise ValueError(f"screened Poisson reconstruction needs at least 4 points, got {len(cloud)}")
-    result = _core.screened_poisson_reconstruction(
-        cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings
-    )
+    normals = cloud.normals
+    assert normals is not None  # reconstruct refuses a cloud without normals
+    result = _core.screened_poisson_reconstruction(cloud.points, normals, noise_cells=float(noise_cells), **settings)
     return _checks.pointcloud.screened_poisson(result, cloud, settings)
 
 

@@ -7,7 +7,7 @@ convention, as shapekit.transform) placing it; a mirroring transform keeps the f
 
 from __future__ import annotations
 
-from typing import Any, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -199,7 +199,7 @@ def uv_sphere(
     return _solid(vertices, np.concatenate(faces), transform)
 
 
-def _revolved_rings(profile: np.ndarray, n: int) -> tuple:
+def _revolved_rings(profile: np.ndarray, n: int) -> Tuple[np.ndarray, np.ndarray]:
     """Sweeps a closed profile polygon of (r, z) points (r >= 0) around the z axis in ``n``
     steps. Profile points on the axis become one vertex each; edges along the axis sweep no
     surface. Returns (vertices, triangles), wound by the profile's direction."""

@@ -124,7 +124,8 @@ def _base64(array: np.ndarray) -> str:
 
 def _signed_bytes(unit: np.ndarray) -> np.ndarray:
     """Unit vectors as signed bytes (x 127), the form WebGL reads as normalized attributes."""
-    return np.clip(np.rint(np.asarray(unit, dtype=float) * 127), -127, 127).astype(np.int8)
+    signed: np.ndarray = np.clip(np.rint(np.asarray(unit, dtype=float) * 127), -127, 127).astype(np.int8)
+    return signed
 
 
 def _geometry(item: Any, index: int, feature_angle: float) -> Dict[str, Any]:

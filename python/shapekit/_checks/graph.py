@@ -3,7 +3,7 @@ Dijkstra's distances and paths, and the connected components."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, List, Optional
+from typing import TYPE_CHECKING, List, Optional, Tuple
 
 import numpy as np
 
@@ -27,7 +27,7 @@ def edges(result: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> np.nd
 def shortest_path(result: ShortestPath, w: Optional[np.ndarray], n: int, e: np.ndarray, s: int, t: int) -> ShortestPath:
     """The path and its length against the reference's Dijkstra (``w`` the points, or None for hop counts)."""
 
-    def differences(got: ShortestPath, exp) -> List[str]:
+    def differences(got: ShortestPath, exp: Tuple[np.ndarray, float]) -> List[str]:
         exp_path = exp[0]
         found = array_differences("path", got.vertices, exp_path) if np.isfinite(exp[1]) else []
         return found + array_differences("length", np.array([got.length]), np.array([exp[1]]))

@@ -3,7 +3,7 @@ adjacency as sets) and :mod:`shapekit.reference.topology` (the topology report).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, List, Tuple
+from typing import TYPE_CHECKING, Callable, List, Set, Tuple
 
 import numpy as np
 
@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from ..mesh import Csr, Mesh
 
 
-def _ring_differences(name: str, got: Csr, expected: List[set]) -> List[str]:
+def _ring_differences(name: str, got: Csr, expected: List[Set[int]]) -> List[str]:
     if len(got.offsets) - 1 != len(expected):
         return [f"{name}: {len(got.offsets) - 1} rows != reference {len(expected)}"]
     out = []
@@ -47,7 +47,7 @@ def vertex_faces(result: Csr, mesh: Mesh) -> Csr:
     )
 
 
-def _per_element(operation: str, name: str, result: np.ndarray, reference) -> np.ndarray:
+def _per_element(operation: str, name: str, result: np.ndarray, reference: Callable[[], np.ndarray]) -> np.ndarray:
     return verify(operation, result, reference, lambda got, ref: array_differences(name, got, ref, atol=1e-9))
 
 

@@ -52,7 +52,13 @@ def boolean(cells: Cells, name: str, a: Octree, b: Octree) -> Cells:
     )
 
 
-def from_function(cells: Cells, f: Callable, tree: Octree, lipschitz: Optional[float], n_codes: int) -> Cells:
+def from_function(
+    cells: Cells,
+    f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    tree: Octree,
+    lipschitz: Optional[float],
+    n_codes: int,
+) -> Cells:
     """The cells of :func:`shapekit.octree.from_function` against the reference's sampling."""
     return _cells(
         "octree.from_function",

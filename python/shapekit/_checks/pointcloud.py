@@ -4,7 +4,7 @@ screened Poisson implicit function of a dense numpy solve at depth at most 4."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Dict, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Mapping, Tuple
 
 import numpy as np
 
@@ -16,7 +16,9 @@ if TYPE_CHECKING:
     from ..mesh import Csr
 
 
-def knn(result: Tuple[np.ndarray, np.ndarray], points: np.ndarray, queries: np.ndarray, k: int):
+def knn(
+    result: Tuple[np.ndarray, np.ndarray], points: np.ndarray, queries: np.ndarray, k: int
+) -> Tuple[np.ndarray, np.ndarray]:
     """The k nearest distances against every query measured to every point."""
     return verify(
         "PointCloud.knn",
@@ -89,7 +91,7 @@ def orient_normals(normals: np.ndarray, points: np.ndarray, unoriented: np.ndarr
     )
 
 
-def screened_poisson(result: Any, cloud: Any, settings: Dict[str, Any]) -> Any:
+def screened_poisson(result: Any, cloud: Any, settings: Mapping[str, Any]) -> Any:
     """The screened Poisson solve's implicit function (``cloud`` a PointCloud with normals),
     recomputed in C++ at depth at most 4, against the reference's dense numpy solve at that
     depth."""

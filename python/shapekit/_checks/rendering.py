@@ -14,6 +14,7 @@ from ..reference import rendering as _reference
 
 if TYPE_CHECKING:
     from ..rendering import RasterBuffers
+    from ..rendering.shading import ShadeOptions
 
 
 def _small(operation: str, pixels: int, triangles: int) -> bool:
@@ -125,7 +126,7 @@ def shade_image(
     flat: Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     background: np.ndarray,
     as_float: bool,
-    shade: Dict[str, Any],
+    shade: ShadeOptions,
 ) -> np.ndarray:
     """An image shaded from the buffers against the reference's, within one grey level (or
     1e-6 as floats); flat shading lights each face at its centroid."""

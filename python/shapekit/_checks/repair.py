@@ -4,7 +4,7 @@ the reference's, before the repaired mesh is built from them."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, Iterable, List
+from typing import Any, Dict, Iterable, List, Tuple
 
 import numpy as np
 
@@ -21,7 +21,9 @@ def _index_differences(result: Result, expected: Result, keys: Iterable[str]) ->
     return out
 
 
-def _orient_differences(result: Result, expected: Result, faces, n_vertices: int) -> List[str]:
+def _orient_differences(
+    result: Result, expected: Result, faces: Tuple[np.ndarray, np.ndarray], n_vertices: int
+) -> List[str]:
     out = _index_differences(result, expected, ["face_component", "nonorientable_components"])
     if out:
         return out

@@ -182,7 +182,7 @@ def rasterize_screen(
             write &= zz < depth[window]
         depth[window] = np.where(write, zz, depth[window])
         face[window] = np.where(write, fid[t], face[window])
-        if k:
+        if k and attr is not None:
             iw = corners[t, corner, 3]
             q0, q1, q2 = b0 * iw[0], b1 * iw[1], b2 * iw[2]
             inv_q = 1.0 / (q0 + q1 + q2)
@@ -371,17 +371,17 @@ def abuffer(
                 if not mask.any() and not centre:
                     continue
                 cx, cy = px + 0.5, py + 0.5
-                b = np.array(
+                bary = np.array(
                     [
                         ((fx[2] - fx[1]) * (cy - fy[1]) - (fy[2] - fy[1]) * (cx - fx[1])) / farea,
                         ((fx[0] - fx[2]) * (cy - fy[2]) - (fy[0] - fy[2]) * (cx - fx[2])) / farea,
                         ((fx[1] - fx[0]) * (cy - fy[0]) - (fy[1] - fy[0]) * (cx - fx[0])) / farea,
                     ]
                 )
-                z = float(b @ corners[t, corner, 2])
+                z = float(bary @ corners[t, corner, 2])
                 if not z <= 1.0:
                     continue
-                q = b * corners[t, corner, 3]
+                q = bary * corners[t, corner, 3]
                 value = (q @ attr[t, corner]) / q.sum()
                 row = -1 if quads is None or not 0 <= fids[t] < len(quads[0]) else int(quads[0][fids[t]])
                 if row >= 0:

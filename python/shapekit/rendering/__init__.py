@@ -42,8 +42,8 @@ from .helpers import _face_means as _face_means
 from .helpers import back_faces, fan_triangulate
 from .images import _png_bytes_zlib as _png_bytes_zlib
 from .images import png_bytes, save_image, save_png
-from .lights import DirectionalLight, PointLight, three_point_lights
-from .mesh import ALGORITHMS, render_mesh
+from .lights import DirectionalLight, Light, PointLight, three_point_lights
+from .mesh import ALGORITHMS, SHADINGS, RenderOptions, render_mesh
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import render as render
 from .notebook import picture, show
@@ -57,15 +57,17 @@ from .shading import SPECULAR_MODELS as SPECULAR_MODELS
 from .shading import RenderResult, corner_normals
 from .shading import _shade as _shade
 from .volume import VOLUME_RENDER_MODES as VOLUME_RENDER_MODES
-from .volume import render_volume
+from .volume import VolumeRenderOptions, render_volume
 from .wireframes import HIDDEN_LINES as HIDDEN_LINES
-from .wireframes import wireframe
+from .wireframes import WireframeOptions, wireframe
 
 __all__ = [
     "Camera",
     "DirectionalLight",
     "PointLight",
+    "Light",
     "RenderResult",
+    "RenderOptions",
     "render_mesh",
     "rasterize",
     "BSPTree",
@@ -75,9 +77,12 @@ __all__ = [
     "render_points",
     "picture",
     "wireframe",
+    "WireframeOptions",
     "render_volume",
+    "VolumeRenderOptions",
     "save_image",
     "ALGORITHMS",
+    "SHADINGS",
     "visibility_differences",
     "primary_rays",
     "show",

@@ -98,8 +98,9 @@ class Camera:
     @property
     def forward(self) -> np.ndarray:
         """Unit view direction (target - position)."""
-        d = self.target - self.position
-        return d / np.linalg.norm(d)
+        d = np.asarray(self.target - self.position, dtype=np.float64)
+        unit: np.ndarray = d / np.linalg.norm(d)
+        return unit
 
     @property
     def view_matrix(self) -> np.ndarray:
@@ -123,7 +124,8 @@ class Camera:
     @property
     def clip_matrix(self) -> np.ndarray:
         """(4, 4) world -> clip space: ``projection_matrix @ view_matrix``."""
-        return self.projection_matrix @ self.view_matrix
+        matrix: np.ndarray = self.projection_matrix @ self.view_matrix
+        return matrix
 
     def to_clip(self, points: Any) -> np.ndarray:
         """(n, 4) homogeneous clip coordinates of (n, 3) world points."""

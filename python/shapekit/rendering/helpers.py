@@ -39,7 +39,8 @@ def back_faces(mesh: Any, camera: Camera) -> np.ndarray:
     v, off, idx = np.asarray(m.vertices), m.face_offsets, m.face_indices
     first = v[idx[off[:-1]]]
     view = np.broadcast_to(camera.forward, first.shape) if camera.orthographic else first - camera.position
-    return np.einsum("ij,ij->i", view, m.face_normals()) > 0
+    back: np.ndarray = np.einsum("ij,ij->i", view, m.face_normals()) > 0
+    return back
 
 
 def _face_means(values: np.ndarray, off: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -51,11 +52,13 @@ def _face_means(values: np.ndarray, off: np.ndarray, idx: np.ndarray) -> np.ndar
         total = corners[:, 0].copy()
         for c in range(1, k):
             total += corners[:, c]
-        return total / k
+        mean: np.ndarray = total / k
+        return mean
     face_of = np.repeat(np.arange(len(sizes)), sizes)
     corner = values[idx]
     out = np.stack([np.bincount(face_of, corner[:, c], minlength=len(sizes)) for c in range(corner.shape[1])], 1)
-    return out / np.maximum(sizes, 1)[:, None]
+    means: np.ndarray = out / np.maximum(sizes, 1)[:, None]
+    return means
 
 
 def _check_vertices(v: np.ndarray) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, List
+from typing import Any, List, Union
 
 import numpy as np
 
@@ -45,6 +45,10 @@ class PointLight:
         v = self.position - points
         n = np.linalg.norm(v, axis=-1, keepdims=True)
         return v / np.where(n > 0, n, 1.0)
+
+
+Light = Union[DirectionalLight, PointLight]
+"""A light the renderers take (``lights=``): a :class:`DirectionalLight` or a :class:`PointLight`."""
 
 
 def three_point_lights(camera: Camera) -> List[DirectionalLight]:

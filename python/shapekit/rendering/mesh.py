@@ -5,25 +5,58 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from typing import Any, Iterable, List, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Iterable, List, Literal, Optional, Tuple, TypedDict, Union, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from .._args import whole_number
-from .._types import QuadInterpolation, RenderAlgorithm, Shading, SpecularModel
+from .._types import ArrayLike, QuadInterpolation, RenderAlgorithm, Shading, SpecularModel
 from ..csg import Tree
+from ..mesh import MeshLike
 from ..polygons import bilinear_coordinates, bilinear_interpolate
 from ..rays import RayScene
 from .bsp import BSPTree
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _check_vertices, _face_means, fan_triangulate
-from .lights import DirectionalLight, PointLight, three_point_lights
+from .lights import DirectionalLight, Light, PointLight, three_point_lights
 from .rasterizer import RasterBuffers, rasterize
 from .raytrace import _raytrace, _raytrace_tree
-from .shading import SPECULAR_MODELS, RenderResult, _shade, _shade_image, _to_image, corner_normals
+from .shading import SPECULAR_MODELS, RenderResult, ShadeOptions, _shade, _shade_image, _to_image, corner_normals
 
-ALGORITHMS = ("zbuffer", "abuffer", "scanline", "painter", "bsp", "warnock", "raytrace")
-QUAD_INTERPOLATIONS = ("triangles", "bilinear")
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+ALGORITHMS: Tuple[RenderAlgorithm, ...] = ("zbuffer", "abuffer", "scanline", "painter", "bsp", "warnock", "raytrace")
+SHADINGS: Tuple[Shading, ...] = ("flat", "gouraud", "phong")
+QUAD_INTERPOLATIONS: Tuple[QuadInterpolation, ...] = ("triangles", "bilinear")
+
+Renderable = Union[MeshLike, RayScene, Tree]
+"""What :func:`render_mesh` draws: anything :func:`shapekit.as_mesh` takes, a RayScene or a CSG tree."""
+
+
+class RenderOptions(TypedDict, total=False):
+    """The keyword arguments of :func:`render_mesh` other than ``return_buffers``, with their
+    types (``tests/test_types.py`` checks that they are the function's)."""
+
+    shading: Optional[Shading]
+    algorithm: RenderAlgorithm
+    lights: Optional[Iterable[Light]]
+    color: ArrayLike
+    ambient: float
+    diffuse: float
+    specular: float
+    shininess: float
+    specular_model: SpecularModel
+    background: ArrayLike
+    cull_backfaces: bool
+    dtype: npt.DTypeLike
+    opacity: ArrayLike
+    bsp: Optional[BSPTree]
+    shadows: bool
+    samples: int
+    feature_angle: Optional[float]
+    quads: QuadInterpolation
 
 
 def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndarray]:
@@ -43,24 +76,45 @@ def _opacity(opacity: Any, n_faces: int, n_vertices: int) -> Tuple[bool, np.ndar
     return len(a) == n_faces, a
 
 
+# The two overloads type the result by return_buffers; the signature itself is the function's.
+@overload
 def render_mesh(
-    mesh: Any,
+    mesh: Renderable,
+    camera: Optional[Camera] = None,
+    *,
+    return_buffers: Literal[False] = False,
+    **options: Unpack[RenderOptions],
+) -> np.ndarray: ...
+
+
+@overload
+def render_mesh(
+    mesh: Renderable,
+    camera: Optional[Camera] = None,
+    *,
+    return_buffers: Literal[True],
+    **options: Unpack[RenderOptions],
+) -> RenderResult: ...
+
+
+def render_mesh(
+    mesh: Renderable,
     camera: Optional[Camera] = None,
     *,
     shading: Optional[Shading] = None,
     algorithm: RenderAlgorithm = "zbuffer",
-    lights: Optional[Iterable[Any]] = None,
-    color: Any = (0.8, 0.8, 0.8),
+    lights: Optional[Iterable[Light]] = None,
+    color: ArrayLike = (0.8, 0.8, 0.8),
     ambient: float = 0.15,
     diffuse: float = 0.85,
     specular: float = 0.0,
     shininess: float = 32.0,
     specular_model: SpecularModel = "blinn",
-    background: Any = (1.0, 1.0, 1.0),
+    background: ArrayLike = (1.0, 1.0, 1.0),
     cull_backfaces: bool = True,
-    dtype: Any = np.uint8,
+    dtype: npt.DTypeLike = np.uint8,
     return_buffers: bool = False,
-    opacity: Any = 1.0,
+    opacity: ArrayLike = 1.0,
     bsp: Optional[BSPTree] = None,
     shadows: bool = True,
     samples: int = 1,
@@ -235,8 +289,7 @@ def _render(
     quads: str,
 ) -> RenderResult:
     """render_mesh for a camera and shading already settled, always with its buffers."""
-    return_buffers = True
-    if shading not in ("flat", "gouraud", "phong"):
+    if shading not in SHADINGS:
         raise ValueError(f"shading must be 'flat', 'gouraud' or 'phong', got {shading!r}")
     if algorithm not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
@@ -251,7 +304,7 @@ def _render(
         raise ValueError(
             f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), got {specular_model!r}"
         )
-    shade = dict(
+    shade = ShadeOptions(
         lights=lights,
         ambient=ambient,
         diffuse=diffuse,
@@ -264,19 +317,17 @@ def _render(
     if isinstance(mesh, RayScene):
         if algorithm != "raytrace":
             raise ValueError("a RayScene renders only with algorithm='raytrace'")
-        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, return_buffers, shadows, quads)
+        return _raytrace(mesh, None, camera, shading, shade, color, background, dtype, shadows, quads)
     if isinstance(mesh, Tree):
         if algorithm != "raytrace" or shading != "flat":
             raise ValueError(
                 "a CSG tree renders directly only with algorithm='raytrace' and shading='flat'; "
                 "rasterize tree.evaluate() for the other algorithms"
             )
-        return _raytrace_tree(mesh, camera, shade, color, background, dtype, return_buffers, shadows)
+        return _raytrace_tree(mesh, camera, shade, color, background, dtype, shadows)
     mesh = _as_mesh(mesh)
     if algorithm == "raytrace":
-        return _raytrace(
-            RayScene(mesh), mesh, camera, shading, shade, color, background, dtype, return_buffers, shadows, quads
-        )
+        return _raytrace(RayScene(mesh), mesh, camera, shading, shade, color, background, dtype, shadows, quads)
     if algorithm == "abuffer" and shading == "phong":
         raise ValueError("the A-buffer shades fragments from vertex or face colours: use shading='flat' or 'gouraud'")
     v, off, idx = np.asarray(mesh.vertices, dtype=np.float64), mesh.face_offsets, mesh.face_indices
@@ -286,50 +337,55 @@ def _render(
     n_faces = len(off) - 1
     face_normals = mesh.face_normals()
     colors, base_v = _base_colors(mesh, v, color)
-    vertex_normals = mesh.vertex_normals("area") if shading != "flat" else None
-    # The attributes at each face corner (CSR order), for bilinear quads.
-    corner_frame = None if vertex_normals is None else (vertex_normals[idx], v[idx], base_v[idx])
-    if vertex_normals is not None and feature_angle is not None and algorithm != "bsp":
-        # Where normals split at creases, each triangle corner becomes its own vertex.
-        normals = corner_normals(mesh, feature_angle)
-        corner = _fan_corners(off, tris, tri_face)
-        corner_frame = (normals, v[idx], base_v[idx])
-        if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
-            v, base_v, vertex_normals = (
-                v[idx][corner].reshape(-1, 3),
-                base_v[idx][corner].reshape(-1, 3),
-                normals[corner].reshape(-1, 3),
+    # Flat shading and its normal buffer come from the face-id buffer: no vertex attributes.
+    attrs: Optional[np.ndarray] = None
+    # Gouraud colours or Phong attributes at each face corner (CSR order), for bilinear quads.
+    corner_attrs: Optional[np.ndarray] = None
+    if shading != "flat":
+        vertex_normals = mesh.vertex_normals("area")
+        corner_frame = (vertex_normals[idx], v[idx], base_v[idx])
+        if feature_angle is not None and algorithm != "bsp":
+            # Where normals split at creases, each triangle corner becomes its own vertex.
+            normals = corner_normals(mesh, feature_angle)
+            corner = _fan_corners(off, tris, tri_face)
+            corner_frame = (normals, v[idx], base_v[idx])
+            if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
+                v, base_v, vertex_normals = (
+                    v[idx][corner].reshape(-1, 3),
+                    base_v[idx][corner].reshape(-1, 3),
+                    normals[corner].reshape(-1, 3),
+                )
+                tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
+        if shading == "gouraud":
+            attrs = _shade(base_v, vertex_normals, v, **shade)
+        else:
+            attrs = np.concatenate([vertex_normals, v, base_v], axis=1)
+        if quads == "bilinear":
+            corner_attrs = (
+                _shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade)
+                if shading == "gouraud"
+                else np.concatenate(corner_frame, axis=1)
             )
-            tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
-
-    if shading == "gouraud":
-        attrs = _shade(base_v, vertex_normals, v, **shade)
-    elif shading == "phong":
-        attrs = np.concatenate([vertex_normals, v, base_v], axis=1)
-    else:
-        attrs = None  # flat shading and its normal buffer come from the face-id buffer
-    face_rgb = None
-    if shading == "flat" and algorithm == "abuffer":
-        centroid = _face_means(v, off, idx)
-        base_f = _vec3(color, "color") if colors is None else _face_means(colors, off, idx)
-        face_rgb = _shade(base_f, face_normals, centroid, **shade)
 
     if algorithm == "abuffer":
         # Fragments carry r, g, b, opacity: flat colours per face need their own corners.
         per_face, alpha = _opacity(opacity, n_faces, n_mesh_vertices)
         corner_v = v[tris].reshape(-1, 3)
         corner_tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
-        rgb = np.repeat(face_rgb[tri_face], 3, axis=0) if shading == "flat" else attrs[tris].reshape(-1, 3)
+        if attrs is None:
+            centroid = _face_means(v, off, idx)
+            base_f = _vec3(color, "color") if colors is None else _face_means(colors, off, idx)
+            rgb = np.repeat(_shade(base_f, face_normals, centroid, **shade)[tri_face], 3, axis=0)
+        else:
+            rgb = attrs[tris].reshape(-1, 3)
         tri_alpha = np.repeat(alpha[tri_face], 3) if per_face else alpha[mesh_tris].reshape(-1)
         rgba = np.concatenate([rgb, tri_alpha[:, None]], axis=1)
         quad_rows = None
-        if quads == "bilinear" and shading == "gouraud":
+        if corner_attrs is not None:
             # Quad faces blend their four corners' colours bilinearly (the world point in attributes 4..6).
             rgba = np.concatenate([rgba, corner_v], axis=1)
             corner_alpha = alpha[np.repeat(np.arange(n_faces), np.diff(off))] if per_face else alpha[idx]
-            corner_rgba = np.concatenate(
-                [_shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade), corner_alpha[:, None]], axis=1
-            )
+            corner_rgba = np.concatenate([corner_attrs, corner_alpha[:, None]], axis=1)
             quad_faces = np.flatnonzero(np.diff(off) == 4)
             face_quad = np.full(n_faces, -1, np.int32)
             face_quad[quad_faces] = np.arange(len(quad_faces))
@@ -345,10 +401,9 @@ def _render(
             algorithm="abuffer",
             quads=quad_rows,
         )
+        assert buffers.rgba is not None  # the A-buffer always returns its colours
         image = _to_image(buffers.rgba, dtype)
         drawn = buffers.face >= 0
-        if not return_buffers:
-            return image
         normal = np.zeros(buffers.face.shape + (3,), dtype=np.float32)
         normal[drawn] = face_normals[buffers.face[drawn]]
         return RenderResult(image, buffers.depth, buffers.face, normal, buffers.stats)
@@ -360,12 +415,7 @@ def _render(
         buffers = tree.rasterize(camera, attrs, cull_backfaces=cull_backfaces)
     else:
         buffers = rasterize(camera, v, tris, tri_face, attrs, cull_backfaces=cull_backfaces, algorithm=algorithm)
-    if quads == "bilinear" and shading != "flat":
-        corner_attrs = (
-            _shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade)
-            if shading == "gouraud"
-            else np.concatenate(corner_frame, axis=1)
-        )
+    if corner_attrs is not None:
         _bilinear_quad_pixels(buffers, camera, mesh.vertices, off, idx, corner_attrs)
 
     face = buffers.face
@@ -374,8 +424,6 @@ def _render(
         image = _shade_image("flat", buffers, (face_normals, v, off, idx, vertex_base), background, dtype, shade)
     else:
         image = _shade_image(shading, buffers, None, background, dtype, shade)
-    if not return_buffers:
-        return image
     drawn = face >= 0
     normal = np.zeros(face.shape + (3,), dtype=np.float32)
     if shading == "phong":

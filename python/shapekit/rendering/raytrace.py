@@ -3,7 +3,7 @@ trees by ray casting."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, Tuple, Union
+from typing import Any, Tuple
 
 import numpy as np
 
@@ -13,7 +13,7 @@ from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _face_means
 from .lights import PointLight
 from .rasterizer import RasterBuffers
-from .shading import RenderResult, _shade, _shade_image
+from .shading import RenderResult, ShadeOptions, _shade, _shade_image
 
 
 def primary_rays(camera: Camera) -> Tuple[np.ndarray, np.ndarray]:
@@ -36,14 +36,13 @@ def _raytrace(
     mesh: Any,
     camera: Camera,
     shading: str,
-    shade: Dict[str, Any],
+    shade: ShadeOptions,
     color: Any,
     background: Any,
     dtype: Any,
-    return_buffers: bool,
     shadows: bool,
     quads: str = "triangles",
-) -> Union[np.ndarray, RenderResult]:
+) -> RenderResult:
     """Ray-traced rendering through an Embree RayScene: one primary ray per pixel centre,
     shadow rays from every hit to every light, the rasterizer's shading (flat: the face's
     colour at its centroid; Gouraud: interpolated vertex colours, unshadowed; Phong:
@@ -113,7 +112,6 @@ def _raytrace(
         background,
         dtype,
         shade,
-        return_buffers,
         shadows,
     )
 
@@ -127,10 +125,9 @@ def _ray_image(
     rgb: np.ndarray,
     background: Any,
     dtype: Any,
-    shade: Dict[str, Any],
-    return_buffers: bool,
+    shade: ShadeOptions,
     shadows: bool,
-) -> Union[np.ndarray, RenderResult]:
+) -> RenderResult:
     """The image (and buffers) of one ray per pixel: ``hit`` (H*W,) mask, per-hit points,
     normals and colours; background, clamping and rounding in C++ (the shader's Gouraud pass
     takes colours as they are)."""
@@ -141,8 +138,6 @@ def _ray_image(
     # Shading reads the face and attribute buffers only, so there is no depth buffer to pass.
     buffers = RasterBuffers(None, face, colours.reshape(H, W, 3), None, {})  # type: ignore[arg-type]
     image = _shade_image("gouraud", buffers, None, background, dtype, shade)
-    if not return_buffers:
-        return image
     depth = np.full(H * W, np.inf, dtype=np.float32)
     depth[hit] = camera.project(points)[:, 2]
     normal_buffer = np.zeros((H * W, 3), dtype=np.float32)
@@ -158,13 +153,12 @@ def _ray_image(
 def _raytrace_tree(
     tree: Any,
     camera: Camera,
-    shade: Dict[str, Any],
+    shade: ShadeOptions,
     color: Any,
     background: Any,
     dtype: Any,
-    return_buffers: bool,
     shadows: bool,
-) -> Union[np.ndarray, RenderResult]:
+) -> RenderResult:
     """Ray casting of a CSG tree (the seeds' way of displaying CSG without polygons): primary
     rays combined by the tree's Booleans, flat shading with the hit leaf face's normal turned
     towards the ray (a subtracted leaf's surface bounds the result from its inside), shadow rays
@@ -195,9 +189,7 @@ def _raytrace_tree(
             visibility.append(~(t_light < (1.0 - 1e-9 if isinstance(light, PointLight) else np.inf)))
     base = np.broadcast_to(_vec3(color, "color"), points.shape)
     rgb = _shade(base, normals, points, visibility=visibility, **shade)
-    return _ray_image(
-        camera, hit, np.where(hit, leaf, -1), points, normals, rgb, background, dtype, shade, return_buffers, shadows
-    )
+    return _ray_image(camera, hit, np.where(hit, leaf, -1), points, normals, rgb, background, dtype, shade, shadows)
 
 
 def _select_hits(hits: Any, hit: np.ndarray, rows: np.ndarray) -> Any:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple, TypedDict
 
 import numpy as np
 
@@ -13,7 +13,7 @@ from .. import _checks, _core
 from .camera import _vec3
 from .helpers import _as_mesh
 from .images import png_bytes
-from .lights import PointLight
+from .lights import Light, PointLight
 from .rasterizer import RasterBuffers, unit_depth
 
 
@@ -38,6 +38,21 @@ class RenderResult:
     def _repr_png_(self) -> bytes:
         """The image as PNG bytes (how a notebook shows a RenderResult)."""
         return png_bytes(self.image)
+
+
+class ShadeOptions(TypedDict):
+    """The lighting that :func:`_shade` and :func:`_shade_image` take: the lights, the Phong
+    coefficients, the eye position (None for an orthographic view), the (3,) view direction and
+    the highlight model."""
+
+    lights: Sequence[Light]
+    ambient: float
+    diffuse: float
+    specular: float
+    shininess: float
+    eye: Optional[np.ndarray]
+    forward: np.ndarray
+    specular_model: str
 
 
 def _light_arrays(lights: Sequence[Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -115,7 +130,7 @@ def _shade_image(
     flat: Optional[Tuple[np.ndarray, ...]],
     background: Any,
     dtype: Any,
-    shade: Dict[str, Any],
+    shade: ShadeOptions,
 ) -> np.ndarray:
     """(H, W, 3) image from the face-id and attribute buffers, shaded in C++ (see shading.hpp).
     ``flat``: (face normals (F, 3), vertices (n, 3), offsets, indices, vertex colours (n, 3) or

@@ -4,28 +4,65 @@ emission and absorption."""
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Optional, Union
+from typing import TYPE_CHECKING, Iterable, Literal, Optional, TypedDict, Union, overload
 
 import numpy as np
 
-from .._types import VolumeRenderMode
+from .._types import ArrayLike, VolumeRenderMode
 from ..volume import Volume
 from .camera import Camera, _vec3
-from .lights import three_point_lights
+from .lights import Light, three_point_lights
 from .raytrace import primary_rays
 from .shading import RenderResult, _shade, _to_image
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 VOLUME_RENDER_MODES = ("surface", "emission")
 
 
+class VolumeRenderOptions(TypedDict, total=False):
+    """The keyword arguments of :func:`render_volume` other than ``return_buffers``, with their types."""
+
+    mode: Optional[VolumeRenderMode]
+    color: ArrayLike
+    background: ArrayLike
+    lights: Optional[Iterable[Light]]
+    ambient: float
+    diffuse: float
+    absorption: float
+    step: Optional[float]
+
+
+# The overloads type the result by return_buffers; the signature itself is the function's.
+@overload
 def render_volume(
-    volume: Any,
+    volume: Volume,
+    camera: Optional[Camera] = None,
+    *,
+    return_buffers: Literal[False] = False,
+    **options: Unpack[VolumeRenderOptions],
+) -> np.ndarray: ...
+
+
+@overload
+def render_volume(
+    volume: Volume,
+    camera: Optional[Camera] = None,
+    *,
+    return_buffers: Literal[True],
+    **options: Unpack[VolumeRenderOptions],
+) -> RenderResult: ...
+
+
+def render_volume(
+    volume: Volume,
     camera: Optional[Camera] = None,
     *,
     mode: Optional[VolumeRenderMode] = None,
-    color: Any = (0.8, 0.8, 0.8),
-    background: Any = (1.0, 1.0, 1.0),
-    lights: Optional[Iterable[Any]] = None,
+    color: ArrayLike = (0.8, 0.8, 0.8),
+    background: ArrayLike = (1.0, 1.0, 1.0),
+    lights: Optional[Iterable[Light]] = None,
     ambient: float = 0.15,
     diffuse: float = 0.85,
     absorption: float = 1.0,

@@ -2,18 +2,48 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Literal, Optional, Tuple, TypedDict, Union, overload
 
 import numpy as np
 
 from .. import graph
-from .._types import HiddenLines
+from .._types import ArrayLike, HiddenLines
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _check_vertices, fan_triangulate
 from .rasterizer import rasterize
 from .shading import _to_image
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
 HIDDEN_LINES = ("remove", "dashed", "show")
+
+
+class WireframeOptions(TypedDict, total=False):
+    """The keyword arguments of :func:`wireframe` other than ``return_visibility``, with their types."""
+
+    hidden: HiddenLines
+    color: ArrayLike
+    hidden_color: ArrayLike
+    background: ArrayLike
+    tolerance: float
+
+
+# The overloads type the result by return_visibility; the signature itself is the function's.
+@overload
+def wireframe(
+    mesh: Any,
+    camera: Optional[Camera] = None,
+    *,
+    return_visibility: Literal[False] = False,
+    **options: Unpack[WireframeOptions],
+) -> np.ndarray: ...
+
+
+@overload
+def wireframe(
+    mesh: Any, camera: Optional[Camera] = None, *, return_visibility: Literal[True], **options: Unpack[WireframeOptions]
+) -> Tuple[np.ndarray, np.ndarray]: ...
 
 
 def wireframe(
@@ -21,9 +51,9 @@ def wireframe(
     camera: Optional[Camera] = None,
     *,
     hidden: HiddenLines = "remove",
-    color: Any = (0.0, 0.0, 0.0),
-    hidden_color: Any = (0.6, 0.6, 0.6),
-    background: Any = (1.0, 1.0, 1.0),
+    color: ArrayLike = (0.0, 0.0, 0.0),
+    hidden_color: ArrayLike = (0.6, 0.6, 0.6),
+    background: ArrayLike = (1.0, 1.0, 1.0),
     tolerance: float = 1e-3,
     return_visibility: bool = False,
 ) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
