@@ -12,6 +12,7 @@ from __future__ import annotations
 import sys
 import warnings
 from pathlib import Path
+from typing import Iterator, Tuple
 
 import numpy as np
 
@@ -23,7 +24,7 @@ SHARED = ROOT.parent / "shared" / "data" / "meshes"
 OUT = ROOT / "out" / "demo"
 
 
-def demo_meshes():
+def demo_meshes() -> Iterator[Tuple[str, shapekit.Mesh]]:
     names = ["bunny.off", "fertility.off", "cow.obj", "cube-minimal.ply", "truck.obj"]
     if SHARED.is_dir():
         for name in names:

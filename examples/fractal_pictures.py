@@ -55,7 +55,7 @@ def escape_colors(counts: np.ndarray, max_iter: int) -> np.ndarray:
     """Points in the set black; escaping points from dark blue to white by log count."""
     t = np.log1p(counts) / np.log1p(max_iter)
     ramp = np.stack([t**2, t**1.2, 0.35 + 0.65 * t], -1)
-    image = (255 * np.clip(ramp, 0, 1)).astype(np.uint8)
+    image: np.ndarray = (255 * np.clip(ramp, 0, 1)).astype(np.uint8)
     image[counts == max_iter] = 0
     return image
 

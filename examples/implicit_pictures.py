@@ -6,8 +6,10 @@ shading. Run from the checkout's root: python examples/implicit_pictures.py"""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 import shapekit
 from shapekit import implicit, volume
@@ -16,7 +18,9 @@ from shapekit.rendering import Camera, DirectionalLight, render_mesh, save_png
 OUT = Path(__file__).resolve().parents[1] / "docs" / "images"
 
 
-def mesh_of(f, bounds, voxel_size: float = 0.02) -> shapekit.Mesh:
+def mesh_of(
+    f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], bounds: ArrayLike, voxel_size: float = 0.02
+) -> shapekit.Mesh:
     # The normalised function is a first-order distance only; re-solving the band to a true
     # signed distance keeps the mesher's vertex spacing even (no terracing in the shading).
     return volume.from_function(f, bounds, voxel_size=voxel_size, half_width=6).renormalized().to_mesh()

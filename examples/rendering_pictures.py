@@ -33,7 +33,8 @@ def label(image: np.ndarray, text: str) -> np.ndarray:
 
 def on_white(rgba: np.ndarray) -> np.ndarray:
     a = rgba[..., 3:4].astype(float) / 255.0
-    return (rgba[..., :3] * a + 255 * (1 - a) + 0.5).astype(np.uint8)
+    rgb: np.ndarray = (rgba[..., :3] * a + 255 * (1 - a) + 0.5).astype(np.uint8)
+    return rgb
 
 
 def main() -> None:

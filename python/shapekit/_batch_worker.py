@@ -8,11 +8,13 @@ import pickle
 import signal
 import struct
 import sys
+from typing import IO, Any
 
 from .batch import process_file
 
 
-def read_frame(stream):
+def read_frame(stream: IO[bytes]) -> Any:
+    """The next pickled value on ``stream`` (any object the other side sent), None at its end."""
     head = stream.read(8)
     if len(head) < 8:
         return None
@@ -20,7 +22,7 @@ def read_frame(stream):
     return pickle.loads(stream.read(size))
 
 
-def write_frame(stream, value) -> None:
+def write_frame(stream: IO[bytes], value: object) -> None:
     data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
     stream.write(struct.pack("<Q", len(data)) + data)
     stream.flush()

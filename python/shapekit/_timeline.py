@@ -46,7 +46,8 @@ class Timeline:
     def frame_at(self, t: Any) -> np.ndarray:
         """Index of the frame shown at time(s) ``t`` (the latest frame at or before t), clamped."""
         k = np.floor((np.asarray(t, dtype=float) - self.start) * self.fps + 1e-9)
-        return np.clip(k, 0, self.n_frames - 1).astype(np.intp)
+        frame: np.ndarray = np.clip(k, 0, self.n_frames - 1).astype(np.intp)
+        return frame
 
     def __len__(self) -> int:
         return self.n_frames

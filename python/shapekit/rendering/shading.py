@@ -154,9 +154,10 @@ def _shade_image(
 
 def _to_image(rgb: np.ndarray, dtype: Any) -> np.ndarray:
     rgb = np.clip(rgb, 0.0, 1.0)
-    if np.dtype(dtype) == np.uint8:
-        return np.floor(rgb * 255.0 + 0.5).astype(np.uint8)
-    return rgb.astype(np.float32)
+    image: np.ndarray = (
+        np.floor(rgb * 255.0 + 0.5).astype(np.uint8) if np.dtype(dtype) == np.uint8 else rgb.astype(np.float32)
+    )
+    return image
 
 
 SPECULAR_MODELS = ("blinn", "phong")
