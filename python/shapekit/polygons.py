@@ -74,7 +74,8 @@ def regular_polygon(
     if not radius > 0:
         raise ValueError(f"radius must be > 0, got {radius!r}")
     a = float(angle) + 2 * np.pi * np.arange(int(n)) / int(n)
-    return np.asarray(center, dtype=float) + float(radius) * np.stack([np.cos(a), np.sin(a)], 1)
+    corners: np.ndarray = np.asarray(center, dtype=float) + float(radius) * np.stack([np.cos(a), np.sin(a)], 1)
+    return corners
 
 
 def signed_area(points: Any) -> float:
@@ -93,13 +94,14 @@ def normal(points: Any) -> np.ndarray:
     if p.shape[1] == 2:
         p = np.hstack([p, np.zeros((len(p), 1))])
     q = np.roll(p, -1, axis=0)
-    return 0.5 * np.array(
+    newell: np.ndarray = 0.5 * np.array(
         [
             np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
             np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),
             np.sum((p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])),
         ]
     )
+    return newell
 
 
 def _tolerance(tolerance: Optional[float], points: np.ndarray) -> float:
@@ -170,7 +172,8 @@ def is_simple(points: Any, tolerance: Optional[float] = None) -> bool:
 def _turns(flat: np.ndarray) -> np.ndarray:
     e = np.roll(flat, -1, axis=0) - flat
     prev = np.roll(e, 1, axis=0)
-    return prev[:, 0] * e[:, 1] - prev[:, 1] * e[:, 0]
+    turns: np.ndarray = prev[:, 0] * e[:, 1] - prev[:, 1] * e[:, 0]
+    return turns
 
 
 def is_convex(points: Any, *, strict: bool = False, tolerance: Optional[float] = None) -> bool:
@@ -287,7 +290,8 @@ def bilinear_interpolate(values: Any, uv: Any) -> np.ndarray:
     if f.ndim < 2 or f.shape[1] != 4 or len(f) != len(uv):
         raise ValueError(f"values must have shape (n, 4, ...) with n = {len(uv)} parameters, got {f.shape}")
     u, v = (c.reshape((-1,) + (1,) * (f.ndim - 2)) for c in (uv[:, 0], uv[:, 1]))
-    return (1 - u) * (1 - v) * f[:, 0] + u * (1 - v) * f[:, 1] + u * v * f[:, 2] + (1 - u) * v * f[:, 3]
+    mixed: np.ndarray = (1 - u) * (1 - v) * f[:, 0] + u * (1 - v) * f[:, 1] + u * v * f[:, 2] + (1 - u) * v * f[:, 3]
+    return mixed
 
 
 def bilinear_coordinates(quads: Any, points: Any, iterations: int = 8) -> np.ndarray:

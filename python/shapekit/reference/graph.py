@@ -2,9 +2,10 @@
 tie rule (smaller vertex first), connected components."""
 
 import heapq
-from typing import List, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def mesh_edges(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -21,7 +22,9 @@ def mesh_edges(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return np.unique(pairs, axis=0).astype(np.int32).reshape(-1, 2)
 
 
-def dijkstra(points, n: int, edges: np.ndarray, sources, target: int = -1):
+def dijkstra(
+    points: Optional[ArrayLike], n: int, edges: ArrayLike, sources: ArrayLike, target: int = -1
+) -> Tuple[np.ndarray, np.ndarray]:
     """(distance, previous); weights are edge lengths, or 1 when points is None."""
     edges = np.asarray(edges, dtype=np.int64)
     if points is None:
@@ -53,7 +56,9 @@ def dijkstra(points, n: int, edges: np.ndarray, sources, target: int = -1):
     return distance, previous
 
 
-def shortest_path(points, n: int, edges: np.ndarray, source: int, target: int):
+def shortest_path(
+    points: Optional[ArrayLike], n: int, edges: ArrayLike, source: int, target: int
+) -> Tuple[np.ndarray, float]:
     distance, previous = dijkstra(points, n, edges, [source], target)
     path = [target]
     while previous[path[-1]] >= 0:
