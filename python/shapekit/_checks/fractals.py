@@ -72,7 +72,7 @@ def pyramid_subdivision(
     )
 
 
-def pyramid_fractal(result: Triangles, points: np.ndarray, triangles: np.ndarray, args: tuple) -> Triangles:
+def pyramid_fractal(result: Triangles, points: np.ndarray, triangles: np.ndarray, args: Tuple[Any, ...]) -> Triangles:
     """The pyramid fractal's points and triangles against the reference's (same seed)."""
     return _triangles("pyramid_fractal", result, lambda: _reference.pyramid_fractal(points, triangles, *args))
 
@@ -106,7 +106,9 @@ def box_counting(
     return counts
 
 
-def generator_curve(result: np.ndarray, initiator: np.ndarray, closed: bool, generator: np.ndarray, depth: int):
+def generator_curve(
+    result: np.ndarray, initiator: np.ndarray, closed: bool, generator: np.ndarray, depth: int
+) -> np.ndarray:
     """The initiator-generator fractal's points against the reference's."""
     return _array(
         "generator_curve",
@@ -122,7 +124,7 @@ def ifs(result: np.ndarray, pts: np.ndarray, maps: np.ndarray, depth: int) -> np
 
 
 def chaos_game(
-    result: np.ndarray, maps: np.ndarray, probabilities: np.ndarray, x0: np.ndarray, args: tuple
+    result: np.ndarray, maps: np.ndarray, probabilities: np.ndarray, x0: np.ndarray, args: Tuple[Any, ...]
 ) -> np.ndarray:
     """The chaos game's points against the reference's (same seed), up to ``fractals.chaos_points``."""
     return _array(

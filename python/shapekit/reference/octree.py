@@ -41,7 +41,8 @@ def _compact(v: np.ndarray) -> np.ndarray:
 def morton(ijk: np.ndarray) -> np.ndarray:
     """(n,) uint64 Morton codes of (n, 3) non-negative integer cell coordinates."""
     ijk = np.asarray(ijk, dtype=np.int64).reshape(-1, 3)
-    return _spread(ijk[:, 0]) | (_spread(ijk[:, 1]) << np.uint64(1)) | (_spread(ijk[:, 2]) << np.uint64(2))
+    codes: np.ndarray = _spread(ijk[:, 0]) | (_spread(ijk[:, 1]) << np.uint64(1)) | (_spread(ijk[:, 2]) << np.uint64(2))
+    return codes
 
 
 def demorton(codes: np.ndarray) -> np.ndarray:
@@ -153,7 +154,8 @@ def contains(cells: Cells, depth: int, origin: np.ndarray, size: float, points: 
         code = finest >> np.uint64(3 * (depth - int(level)))
         k = np.searchsorted(at, code).clip(max=len(at) - 1)
         found |= at[k] == code
-    return found & inside
+    held: np.ndarray = found & inside
+    return held
 
 
 def from_points(points: np.ndarray, origin: np.ndarray, size: float, depth: int) -> Cells:
@@ -163,7 +165,13 @@ def from_points(points: np.ndarray, origin: np.ndarray, size: float, depth: int)
     return merged(np.full(len(codes), depth, np.uint8), codes, depth)
 
 
-def from_function(f: Callable, origin: np.ndarray, size: float, depth: int, lipschitz: Optional[float]) -> Cells:
+def from_function(
+    f: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    origin: np.ndarray,
+    size: float,
+    depth: int,
+    lipschitz: Optional[float],
+) -> Cells:
     """The top-down build of shapekit.octree.from_function: per level, full cells where the
     centre and the eight corners are negative, split where some are; with a Lipschitz bound the
     centre alone decides (split within L times the half-diagonal of the surface); at the last
