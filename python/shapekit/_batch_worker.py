@@ -8,9 +8,13 @@ import pickle
 import signal
 import struct
 import sys
+from typing import IO, Any
+
+from .batch import process_file
 
 
-def read_frame(stream):
+def read_frame(stream: IO[bytes]) -> Any:
+    """The next pickled value on ``stream`` (any object the other side sent), None at its end."""
     head = stream.read(8)
     if len(head) < 8:
         return None
@@ -18,7 +22,7 @@ def read_frame(stream):
     return pickle.loads(stream.read(size))
 
 
-def write_frame(stream, value) -> None:
+def write_frame(stream: IO[bytes], value: object) -> None:
     data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
     stream.write(struct.pack("<Q", len(data)) + data)
     stream.flush()
@@ -31,8 +35,6 @@ def main() -> None:
     path_list, payload = read_frame(source)
     sys.path[:0] = [p for p in path_list if p not in sys.path]
     import cloudpickle
-
-    from shapekit.batch import process_file
 
     operation, options = cloudpickle.loads(payload)
     while True:

@@ -150,7 +150,7 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
             shown,
         )
     require_regular_file(raw)  # meshio would wait forever on a FIFO
-    from .interop import meshio_arrays
+    from .interop import meshio_arrays  # lazy: `import shapekit` need not load interop
 
     failures = []
     for file_format in candidates:  # e.g. .msh is ANSYS or Gmsh

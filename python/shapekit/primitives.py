@@ -7,11 +7,13 @@ convention, as shapekit.transform) placing it; a mirroring transform keeps the f
 
 from __future__ import annotations
 
-from typing import Any, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import repair
 from .mesh import Mesh
+from .transform import apply, is_affine
 
 _T = (1 + 5**0.5) / 2
 _ICOSAHEDRON_VERTICES = np.array(
@@ -102,8 +104,6 @@ def _solid(vertices: np.ndarray, faces: np.ndarray, transform: Optional[Any]) ->
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces, dtype=np.int32)
     if transform is not None:
-        from .transform import apply, is_affine
-
         matrix = np.asarray(transform, dtype=float)
         if matrix.shape != (4, 4) or not is_affine(matrix):
             raise ValueError(f"transform must be an affine 4x4 matrix, got shape {matrix.shape}")
@@ -199,7 +199,7 @@ def uv_sphere(
     return _solid(vertices, np.concatenate(faces), transform)
 
 
-def _revolved_rings(profile: np.ndarray, n: int) -> tuple:
+def _revolved_rings(profile: np.ndarray, n: int) -> Tuple[np.ndarray, np.ndarray]:
     """Sweeps a closed profile polygon of (r, z) points (r >= 0) around the z axis in ``n``
     steps. Profile points on the axis become one vertex each; edges along the axis sweep no
     surface. Returns (vertices, triangles), wound by the profile's direction."""
@@ -290,8 +290,6 @@ def torus(
 def extrude(polygon: Any, height: float = 1.0, transform: Optional[Any] = None) -> Mesh:
     """The prism of a simple polygon ``polygon`` ((k, 2) points in the xy plane, either winding,
     convex or not) from z = 0 to z = ``height``. Caps are ear-clipped (shapekit.repair.triangulate)."""
-    from . import repair
-
     height = _positive(height, "height")
     polygon = np.asarray(polygon, dtype=float)
     if polygon.ndim != 2 or polygon.shape[1] != 2 or len(polygon) < 3:

@@ -3,19 +3,20 @@ adjacency as sets) and :mod:`shapekit.reference.topology` (the topology report).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, List, Tuple
+from typing import TYPE_CHECKING, Callable, List, Set, Tuple
 
 import numpy as np
 
 from ..checked import array_differences, is_checked, verify
 from ..reference import mesh as _reference
+from ..reference import topology as _topology
 from ..topology import Topology, topology_differences
 
 if TYPE_CHECKING:
     from ..mesh import Csr, Mesh
 
 
-def _ring_differences(name: str, got: Csr, expected: List[set]) -> List[str]:
+def _ring_differences(name: str, got: Csr, expected: List[Set[int]]) -> List[str]:
     if len(got.offsets) - 1 != len(expected):
         return [f"{name}: {len(got.offsets) - 1} rows != reference {len(expected)}"]
     out = []
@@ -46,7 +47,7 @@ def vertex_faces(result: Csr, mesh: Mesh) -> Csr:
     )
 
 
-def _per_element(operation: str, name: str, result: np.ndarray, reference) -> np.ndarray:
+def _per_element(operation: str, name: str, result: np.ndarray, reference: Callable[[], np.ndarray]) -> np.ndarray:
     return verify(operation, result, reference, lambda got, ref: array_differences(name, got, ref, atol=1e-9))
 
 
@@ -91,6 +92,4 @@ def topology(report: Topology, points: np.ndarray, offsets: np.ndarray, indices:
     """The topology report of the stored arrays against the reference's, field by field."""
     if not is_checked():
         return report
-    from ..reference import topology as _topology  # looked up at each call: tests replace it
-
     return verify("Mesh.topology", report, lambda: _topology.topology(points, (offsets, indices)), topology_differences)
