@@ -804,5 +804,5 @@ def test_clean_report_counts_the_cleaning_of_the_drilled_block():
 def test_clean_report_warns_when_something_is_left(recwarn):
     mesh = _cube()
     with pytest.warns(csg.CleanOutputWarning, match="2 degenerate or sliver triangles and self-intersections"):
-        csg._cleaned(mesh, (0, 0, 2, True))
+        csg.reports._cleaned(mesh, (0, 0, 2, True))
     assert mesh.report == csg.CleanReport(0, 0, 2, True) and not mesh.report.is_clean

@@ -1,9 +1,9 @@
 """The package's layers: a module imports at module level only modules listed before it in
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
-packages reference, _checks and rendering count as one unit each (rendering's own modules are
-ordered in tests/test_rendering.py); imports inside functions and under TYPE_CHECKING are not
-counted."""
+packages reference, _checks, csg and rendering count as one unit each (csg's own modules are
+ordered in CSG_LAYERS here, rendering's in tests/test_rendering.py); imports inside functions
+and under TYPE_CHECKING are not counted."""
 
 import ast
 from pathlib import Path
@@ -116,4 +116,28 @@ def test_modules_import_only_the_layers_before_them():
         allowed = set(LAYERS[: LAYERS.index(unit)]) | ({unit} if len(parts) > 1 else set())
         for imported in sorted(_module_level_imports(path, parts) - allowed):
             wrong.append(f"{'/'.join(parts)} imports {imported}")
+    assert not wrong, wrong
+
+
+# The modules of the csg package, each importing at module level only those before it.
+CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "tree", "__init__"]
+
+
+def _sibling_imports(path: Path):
+    """The modules of its own package that a module's top-level statements import."""
+    found = set()
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            found |= {node.module.split(".")[0]} if node.module else {alias.name for alias in node.names}
+    return found
+
+
+def test_csg_modules_import_only_the_modules_before_them():
+    package = PACKAGE / "csg"
+    assert sorted(p.stem for p in package.glob("*.py")) == sorted(CSG_LAYERS)
+    wrong = [
+        f"csg/{name}.py imports {imported}"
+        for name in CSG_LAYERS
+        for imported in sorted(_sibling_imports(package / f"{name}.py") - set(CSG_LAYERS[: CSG_LAYERS.index(name)]))
+    ]
     assert not wrong, wrong

@@ -1,0 +1,108 @@
+"""The Boolean operations on meshes: two operands in one call to the extension, more folded
+left as exact solids."""
+
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+from .. import _checks
+from .._optional import cgal
+from .._progress import operation
+from .._types import ProgressCallback
+from ..mesh import Mesh
+from .operands import _engine, _triangle_mesh
+from .reports import _cleaned
+from .solid import ExactSolid
+
+
+def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool, progress: Optional[ProgressCallback]) -> Mesh:
+    if len(meshes) < 2:
+        raise ValueError(f"{op} needs at least two meshes, got {len(meshes)}")
+    names = ["operand a", "operand b"] + [f"operand {i}" for i in range(2, len(meshes))]
+    meshes = [_triangle_mesh(m, n) for m, n in zip(meshes, names)]
+    engine = _engine(engine)
+    with operation(progress) as stages:
+        if len(meshes) == 2:
+            a, b = meshes
+            stages.stage(0.0, 0.9)  # the checks, the corefinement and the cleaning; then the Mesh
+            points, (offsets, indices), clean = cgal(f"shapekit.csg.{op}").boolean(
+                a.vertices,
+                a.face_offsets,
+                a.face_indices,
+                b.vertices,
+                b.face_offsets,
+                b.face_indices,
+                op,
+                engine,
+                check,
+            )
+            stages.stage(0.9, 1.0)
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
+                mesh = Mesh._from_arrays(points, offsets, indices)
+            return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
+        # Many operands: fold left, exact between steps (no rounding, no re-checking results).
+        steps = len(meshes) - 1
+        solid = ExactSolid(meshes[0], check=check, name=names[0])
+        for i, (mesh, name) in enumerate(zip(meshes[1:], names[1:])):
+            stages.stage(0.9 * i / steps, 0.9 * (i + 1) / steps)
+            solid = solid.boolean(ExactSolid(mesh, check=check, name=name), op, engine)
+        stages.stage(0.9, 1.0)
+        return solid.to_mesh()
+
+
+def union(*meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None) -> Mesh:
+    """A ∪ B (∪ C ...) of closed triangle meshes, as a new triangle Mesh.
+
+    Exact (CGAL's exact kernel), rounded to float64 at the end. ``engine``: "corefine" (PMP
+    corefinement; refuses results that are not 2-manifold), "nef" (Nef polyhedra, regularised;
+    any closed operands, non-manifold results split by the Mesh) or "auto" (corefinement,
+    falling back to Nef). Each operand is checked first (``check=False`` skips the costly
+    checks but still refuses open, degenerate and flat operands, which crash CGAL): closed,
+    consistently oriented, no degenerate faces, no self-intersections, bounds a volume,
+    outward; ValueError names the operand, the check and its faces ("operand b is not closed:
+    3 boundary edges (faces 0, 4, 7)"). More than two operands fold left keeping exact
+    coordinates between steps. The output is clean: once rounded to float64, each closed
+    2-manifold shell loses its degenerate and sliver triangles (an edge or a height below
+    :data:`SLIVER_TOLERANCE` = 1e-10 times the bounding-box diagonal), judged on the float64
+    coordinates and again rounded to float32, by collapsing short edges and flipping the long
+    edge of caps where the link condition holds and no triangle turns over; vertices keep their
+    rounded exact positions, so the surface moves by less than the tolerance (less than float32's
+    spacing where only float32 rounding needed it); then it is tested free of self-intersections
+    with exact predicates, in full as float32 and around the changed faces as float64 (in full
+    where float32 found any; not with ``check=False``). So a result saved
+    as PLY or OBJ (float64) or binary STL (float32) loads back, welded, closed and manifold
+    (float32 excepted where two sheets of the surface are closer than its spacing, which no
+    cleaning can keep apart; non-manifold Nef results are not cleaned); :func:`check` with
+    ``strict=False`` reports what a mesh has. The result's ``report`` is a :class:`CleanReport`,
+    and a :class:`CleanOutputWarning` says when cleaning left anything. The GIL is released
+    during the computation. ``progress``: a callable taking the fraction done (0 to 1), called
+    from this thread at most every 0.1 s during corefinement (the checks and the Nef engine
+    report no fractions); returning False cancels with :class:`shapekit.errors.Cancelled`."""
+    return _boolean("union", meshes, engine, check, progress)
+
+
+def difference(
+    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+) -> Mesh:
+    """A − B (− C ...), as :func:`union`."""
+    return _boolean("difference", meshes, engine, check, progress)
+
+
+def intersection(
+    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+) -> Mesh:
+    """A ∩ B (∩ C ...), as :func:`union`."""
+    return _boolean("intersection", meshes, engine, check, progress)
+
+
+def symmetric_difference(
+    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+) -> Mesh:
+    """A △ B = (A − B) ∪ (B − A), as :func:`union`. The two halves touch along the operands'
+    intersection curves, so the boundary is not a 2-manifold there: corefinement returns them
+    as two closed shells with separate vertices (each closed and manifold, touching along the
+    curves); Nef returns one surface whose touching vertices the Mesh splits."""
+    return _boolean("symmetric_difference", meshes, engine, check, progress)

@@ -1,0 +1,23 @@
+"""The engines and the operands' argument checks shared by the Boolean operations, the
+surface checks and the tree."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..mesh import Mesh, as_mesh
+
+ENGINES = ("auto", "corefine", "nef")
+
+
+def _engine(engine: str) -> str:
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    return engine
+
+
+def _triangle_mesh(mesh: Any, name: str) -> Mesh:
+    mesh = as_mesh(mesh, name=name)
+    if not mesh.is_triangle_mesh:
+        raise ValueError(f"{name} is not a triangle mesh; triangulate it first (shapekit.repair.triangulate)")
+    return mesh

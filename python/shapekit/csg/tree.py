@@ -1,0 +1,279 @@
+"""The CSG tree: cached evaluation, edits and undo, ray casting without meshing, JSON."""
+
+from __future__ import annotations
+
+import json
+from collections import OrderedDict
+from typing import Any, Dict, List, Tuple
+
+import numpy as np
+
+from ..mesh import Mesh
+from .nodes import Node, Operation, Primitive, Transform, _leaves
+from .operands import _engine
+from .solid import ExactSolid
+
+
+class Tree:
+    """A CSG tree with a result cache and undo.
+
+    ``evaluate(engine)`` computes the root's solid bottom-up; each node's result is cached
+    under (engine, the node's content hash), so after an edit only the nodes whose content
+    changed — the edited node and its ancestors — are recomputed (``last_evaluations`` counts
+    them). Edits (:meth:`replace`) build a new root sharing the unchanged subtrees and push the
+    old root on a history that :meth:`undo` pops. Engines: "exact" (CGAL, auto engine, exact
+    coordinates kept between nodes), "corefine", "nef", and "levelset" (OpenVDB level sets of
+    ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing."""
+
+    def __init__(self, root: Node, cache_size: int = 512):
+        if not isinstance(root, Node):
+            raise TypeError(f"root must be a csg Node, got {type(root).__name__}")
+        self.root = root
+        self.history: List[Node] = []
+        self._cache: "OrderedDict[tuple, Any]" = OrderedDict()
+        self._cache_size = int(cache_size)
+        self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
+
+    # ---------------------------------------------------------------- edits
+    def find(self, name: str) -> Tuple[int, ...]:
+        """The child-index path from the root to the node called ``name`` (KeyError if none)."""
+
+        def search(node, path):
+            if node.name == name:
+                return path
+            for i, child in enumerate(node.children()):
+                found = search(child, path + (i,))
+                if found is not None:
+                    return found
+            return None
+
+        path = search(self.root, ())
+        if path is None:
+            raise KeyError(f"no node named {name!r} in the tree")
+        return path
+
+    def node(self, where: Any) -> Node:
+        """The node at a path (tuple of child indices) or with a name."""
+        node = self.root
+        for i in self.find(where) if isinstance(where, str) else where:
+            node = node.children()[i]
+        return node
+
+    def replace(self, where: Any, new: Node) -> None:
+        """Replace the node at ``where`` (a name or a path) with ``new``; undoable. Only the path
+        from it to the root is rebuilt; every other subtree is shared with the old tree."""
+        path = self.find(where) if isinstance(where, str) else tuple(where)
+        if new.name is None:
+            new.name = self.node(path).name
+
+        def rebuild(node, rest):
+            if not rest:
+                return new
+            children = list(node.children())
+            children[rest[0]] = rebuild(children[rest[0]], rest[1:])
+            return node.with_children(children)
+
+        self.history.append(self.root)
+        self.root = rebuild(self.root, path)
+
+    def undo(self) -> None:
+        """Go back to the tree before the last :meth:`replace` (its results are still cached)."""
+        if not self.history:
+            raise IndexError("nothing to undo")
+        self.root = self.history.pop()
+
+    # ---------------------------------------------------------------- evaluation
+    def _key(self, node: Node) -> str:
+        """node.key, each node's computed once per evaluation (a leaf's hash reads its arrays)."""
+        k = self._keys.get(id(node))
+        if k is None:
+            k = self._keys[id(node)] = node._combine([self._key(c) for c in node.children()])
+        return k
+
+    def _cached(self, key: tuple, compute):
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        value = compute()
+        self.last_evaluations += 1
+        self._cache[key] = value
+        while len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return value
+
+    def _exact(self, node: Node, engine: str) -> ExactSolid:
+        def compute():
+            if isinstance(node, Primitive):
+                return ExactSolid(node.mesh(), name=f"leaf {node.name or node.kind}")
+            if isinstance(node, Transform):
+                return self._exact(node.child, engine).transformed(node.matrix)
+            solids = [self._exact(c, engine) for c in node.operands]
+            result = solids[0]
+            for s in solids[1:]:
+                result = result.boolean(s, node.op, engine)
+            return result
+
+        return self._cached((engine, self._key(node)), compute)
+
+    def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray):
+        # Level sets cannot be moved exactly, so transforms are pushed down to the leaves and
+        # a node's cache key includes the placement above it.
+        from .. import volume
+        from ..transform import apply_to_mesh
+
+        def compute():
+            if isinstance(node, Primitive):
+                return volume.mesh_to_level_set(apply_to_mesh(matrix, node.mesh()), voxel_size)
+            if isinstance(node, Transform):
+                return self._levelset(node.child, voxel_size, matrix @ node.matrix)
+            grids = [self._levelset(c, voxel_size, matrix) for c in node.operands]
+            result = grids[0]
+            for g in grids[1:]:
+                if node.op == "symmetric_difference":
+                    result = (result - g) | (g - result)
+                else:
+                    result = getattr(result, node.op)(g)
+            return result
+
+        return self._cached(("levelset", voxel_size, matrix.tobytes(), self._key(node)), compute)
+
+    def evaluate(self, engine: str = "exact", voxel_size: float = 0.05) -> Mesh:
+        """The root's solid as a Mesh. "exact" (= CGAL auto), "corefine", "nef": exact Booleans,
+        results kept exact between nodes; "levelset": OpenVDB level sets of ``voxel_size``
+        (length units), meshed with quads at the end. Cached as the class describes."""
+        self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
+        if engine == "levelset":
+            return self._levelset(self.root, float(voxel_size), np.eye(4)).to_mesh()
+        cgal_engine = {"exact": "auto"}.get(engine, engine)
+        _engine(cgal_engine)
+        return self._exact(self.root, cgal_engine).to_mesh()
+
+    def exact_solid(self, engine: str = "exact") -> ExactSolid:
+        """The root's solid with exact coordinates (cached as :meth:`evaluate`)."""
+        self.last_evaluations = 0
+        self._keys: Dict[int, str] = {}
+        return self._exact(self.root, {"exact": "auto"}.get(engine, engine))
+
+    def ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
+        """First entry of each ray into the tree's solid, without meshing the tree.
+
+        Every leaf (placed by the transforms above it) goes into one RayScene; all hits along
+        each ray (RayScene.all_hits) toggle that leaf's inside state, starting from the state
+        at the origin (RayScene.contains); the tree's Boolean is evaluated on those states
+        after every hit and the first hit where the solid's state changes is the answer.
+        Returns (t, leaf): (N,) float64 distance along the (unnormalised) direction, inf for a
+        miss, and (N,) int32 index of the leaf hit (in the tree's left-to-right leaf order),
+        -1 for a miss. Cost: one all-hits traversal plus O(hits x leaves) numpy work."""
+        t, leaf, _ = self._ray_cast(origins, directions)
+        return t, leaf
+
+    def _ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray, Tuple[np.ndarray, list]]:
+        """:meth:`ray_cast` plus the face of the leaf's (placed) mesh that each ray hits, and
+        those placed meshes, for shading."""
+        from ..rays import RayScene
+        from ..transform import apply_to_mesh
+
+        leaves = _leaves(self.root, np.eye(4))
+        placed = [apply_to_mesh(m, leaf.mesh()) for leaf, m in leaves]
+        scene = RayScene(placed).commit()
+        origins = np.ascontiguousarray(origins, dtype=float).reshape(-1, 3)
+        directions = np.ascontiguousarray(directions, dtype=float).reshape(-1, 3)
+        n_rays, n_leaves = len(origins), len(leaves)
+        start = np.stack([scene.contains(origins, mesh_id=i) for i in range(n_leaves)], axis=1)
+        hits = scene.all_hits(origins, directions)
+        ray_of_hit = np.repeat(np.arange(n_rays), hits.counts)
+        # Leaf states after each hit: the start state flipped by the hits of that leaf so far.
+        flips = np.zeros((len(hits.t), n_leaves), dtype=np.int64)
+        flips[np.arange(len(hits.t)), hits.mesh_id] = 1
+        cumulative = np.cumsum(flips, axis=0)
+        first_of_ray = hits.offsets[:-1]
+        before = (
+            np.vstack([np.zeros((1, n_leaves), np.int64), cumulative])[first_of_ray][ray_of_hit]
+            if len(hits.t)
+            else np.zeros((0, n_leaves), np.int64)
+        )
+        states = start[ray_of_hit] ^ ((cumulative - before) % 2).astype(bool)
+        counter = iter(range(n_leaves))
+
+        def solid(node, columns):
+            if isinstance(node, Primitive):
+                return columns[:, next(counter)]
+            if isinstance(node, Transform):
+                return solid(node.child, columns)
+            values = [solid(c, columns) for c in node.operands]
+            result = values[0]
+            for v in values[1:]:
+                result = {
+                    "union": np.logical_or,
+                    "intersection": np.logical_and,
+                    "difference": lambda a, b: a & ~b,
+                    "symmetric_difference": np.logical_xor,
+                }[node.op](result, v)
+            return result
+
+        inside_at_origin = solid(self.root, start)
+        counter = iter(range(n_leaves))
+        inside_after = solid(self.root, states)
+        changed = inside_after != inside_at_origin[ray_of_hit]
+        t = np.full(n_rays, np.inf)
+        leaf = np.full(n_rays, -1, np.int32)
+        face = np.full(n_rays, -1, np.int32)
+        hit_index = np.flatnonzero(changed)
+        rays_hit, first = np.unique(ray_of_hit[hit_index], return_index=True)
+        t[rays_hit] = hits.t[hit_index[first]]
+        leaf[rays_hit] = hits.mesh_id[hit_index[first]]
+        face[rays_hit] = hits.face_id[hit_index[first]]
+        return t, leaf, (face, placed)
+
+    # ---------------------------------------------------------------- JSON
+    def to_json(self) -> str:
+        """The tree as JSON (meshes inline as vertex and face lists)."""
+
+        def encode(node):
+            out: Dict[str, Any] = {"name": node.name} if node.name else {}
+            if isinstance(node, Primitive):
+                out["primitive"] = node.kind
+                if node.kind == "mesh":
+                    out["vertices"] = node.mesh().vertices.tolist()
+                    out["faces"] = node.mesh().faces.tolist()
+                else:
+                    out["params"] = node.params
+            elif isinstance(node, Transform):
+                out.update(transform=node.matrix.tolist(), child=encode(node.child))
+            else:
+                out.update(op=node.op, children=[encode(c) for c in node.operands])
+            return out
+
+        return json.dumps(encode(self.root))
+
+    @classmethod
+    def from_json(cls, text: str) -> "Tree":
+        """The tree written by :meth:`to_json`."""
+
+        def decode(d):
+            name = d.get("name")
+            if "primitive" in d:
+                if d["primitive"] == "mesh":
+                    return Primitive(
+                        mesh=Mesh(np.asarray(d["vertices"], float), np.asarray(d["faces"], np.int32)), name=name
+                    )
+                return Primitive(d["primitive"], name=name, **d["params"])
+            if "transform" in d:
+                return Transform(d["transform"], decode(d["child"]), name=name)
+            return Operation(d["op"], *(decode(c) for c in d["children"]), name=name)
+
+        return cls(decode(json.loads(text)))
+
+    def save(self, path) -> None:
+        """Write :meth:`to_json` to the file ``path`` (replaced only once complete)."""
+        from .._files import write_bytes
+
+        write_bytes(path, self.to_json().encode())
+
+    @classmethod
+    def load(cls, path) -> "Tree":
+        """The tree saved by :meth:`save` in the file ``path``."""
+        with open(path) as f:
+            return cls.from_json(f.read())
