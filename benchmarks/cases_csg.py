@@ -45,31 +45,46 @@ def _peers(a, b, op, manifold3d, trimesh, nef: bool):
     return peers
 
 
-def _tree_case(suite, quick: bool) -> None:
-    n = 8 if quick else 32
-    leaves = [
-        csg.Primitive(
-            "uv_sphere", radius=0.4, center=(0.5 * (i % 8), 0.5 * (i // 8), 0.0), resolution=24, name=f"leaf{i}"
-        )
-        for i in range(n)
-    ]
-    nodes = list(leaves)
+def tree_leaf(i: int, sphere: int, box: int, dx: float = 0.0):
+    """Leaf i of the benchmark's CSG tree: a box (even i) or a sphere (odd i) of ``box`` or
+    ``sphere`` resolution, placed by a transform on a 4-wide grid so that it overlaps its
+    neighbours (no coplanar faces); ``dx`` moves it along x."""
+    from shapekit import transform
+
+    shape = (
+        csg.Primitive("uv_sphere", radius=0.5, resolution=sphere)
+        if i % 2
+        else csg.Primitive("box", size=0.8, resolution=box)
+    )
+    place = transform.translation([0.7 * (i % 4) + 0.03 * (i // 4) + dx, 0.7 * (i // 4), 0.04 * (i % 3)])
+    return csg.Transform(place, shape, name=f"leaf{i}")
+
+
+def balanced_union(nodes):
+    """The balanced binary union of ``nodes``."""
+    nodes = list(nodes)
     while len(nodes) > 1:
-        nodes = [nodes[k] | nodes[k + 1] for k in range(0, len(nodes), 2)]
-    tree = csg.Tree(nodes[0])
+        nodes = [nodes[k] | nodes[k + 1] if k + 1 < len(nodes) else nodes[k] for k in range(0, len(nodes), 2)]
+    return nodes[0]
+
+
+def _tree_case(suite, quick: bool) -> None:
+    n, sphere, box = (8, 46, 13) if quick else (16, 142, 41)  # ~2k or ~20k faces a leaf
+    root = balanced_union(tree_leaf(i, sphere, box) for i in range(n))
+    tree = csg.Tree(root)
     tree.evaluate()
-    radius = [0.4]
+    shift = [0.0]
 
     def edit_and_evaluate():
-        radius[0] += 1e-3  # a leaf never seen before, so its whole path is recomputed
-        tree.replace("leaf3", csg.Primitive("uv_sphere", radius=radius[0], center=(1.5, 0.0, 0.0), resolution=24))
+        shift[0] += 1e-3  # a placement never seen before, so the leaf's whole path is recomputed
+        tree.replace("leaf5", tree_leaf(5, sphere, box, shift[0]))
         tree.evaluate()
 
     def fresh():
-        csg.Tree(nodes[0]).evaluate()
+        csg.Tree(root).evaluate()
 
     suite.case(
-        f"CSG tree of {n} spheres: re-evaluate after changing one leaf (vs a fresh evaluation)",
+        f"CSG tree of {n} boxes and spheres: re-evaluate after moving one leaf (vs a fresh evaluation)",
         edit_and_evaluate,
         {"shapekit, whole tree afresh": fresh},
     )

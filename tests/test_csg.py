@@ -660,6 +660,89 @@ def test_tree_reevaluates_only_the_edited_path():
     assert _volume(tree.evaluate()) == _volume(full) and tree.last_evaluations == 0
 
 
+def _placed(kind, offset, name, **params):
+    from shapekit import transform
+
+    return csg.Transform(transform.translation(offset), csg.Primitive(kind, **params), name=name)
+
+
+def _same_mesh(a, b):
+    return np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+
+
+@pytest.mark.parametrize(
+    "edit",
+    [
+        ("s1", (0.93, 0.02, 0.01)),  # moved a little
+        ("s1", (9.0, 0.0, 0.0)),  # moved far away from everything
+        ("b0", (2.1, 0.05, 0.02)),  # onto another part of the tree (over b2)
+        ("s3", (0.0, 0.0, 0.0)),  # into the hole the difference drilled
+    ],
+)
+def test_tree_after_an_edit_equals_a_fresh_evaluation(edit, monkeypatch):
+    """Re-evaluation after a leaf's transform changes gives the same mesh, face for face, as
+    evaluating the edited tree afresh, and the exact volume equals the fresh solid's."""
+
+    def leaf(name, offset):
+        if name[0] == "s":
+            return _placed("uv_sphere", offset, name, radius=0.5, resolution=24)
+        return _placed("box", offset, name, size=0.8, resolution=3)
+
+    places = {"b0": (0.0, 0.0, 0.0), "s1": (0.7, 0.0, 0.04), "b2": (1.4, 0.03, 0.08), "s3": (2.1, 0.0, 0.0)}
+    nodes = {name: leaf(name, p) for name, p in places.items()}
+    cutter = csg.Primitive("cylinder", radius=0.2, height=3.0, resolution=16, name="drill")
+    root = csg.Union(nodes["b0"], nodes["s1"], nodes["b2"]) - cutter | nodes["s3"]
+    tree = csg.Tree(root)
+    before = tree.evaluate()
+    name, offset = edit
+    tree.replace(name, leaf(name, offset))
+    edited = tree.evaluate()
+    # The new transform and its ancestors: the union, the difference and the root (s3: the root).
+    assert tree.last_evaluations == (2 if name == "s3" else 4)
+    fresh_tree = csg.Tree(tree.root)
+    fresh = fresh_tree.evaluate()
+    assert fresh_tree.last_evaluations == 10  # the spheres share one leaf, so do the boxes
+    assert _same_mesh(edited, fresh) and not _same_mesh(edited, before)
+    assert tree.exact_solid().volume == csg.Tree(tree.root).exact_solid().volume
+    t = edited.topology()
+    assert t.is_closed and t.is_edge_manifold
+    tree.undo()
+    calls = _count_calls(monkeypatch, "to_mesh")
+    again = tree.evaluate()  # the mesh of the first root, kept
+    assert _same_mesh(again, before) and tree.last_evaluations == 0 and calls == {"to_mesh": 0}
+    again.vertices[:] = 0.0  # a copy: the kept mesh is not touched
+    assert _same_mesh(tree.evaluate(), before)
+
+
+def _count_calls(monkeypatch, *methods):
+    """Counts of the calls of ExactSolid's ``methods`` from now on (a dict, updated in place)."""
+    calls = dict.fromkeys(methods, 0)
+    for name in methods:
+        method = getattr(csg.ExactSolid, name)
+
+        def counted(self, *args, _name=name, _method=method, **kwargs):
+            calls[_name] += 1
+            return _method(self, *args, **kwargs)
+
+        monkeypatch.setattr(csg.ExactSolid, name, counted)
+    return calls
+
+
+def test_tree_many_operand_node_redoes_its_fold_from_the_edit(monkeypatch):
+    leaves = [_leaf(i) for i in range(6)]
+    tree = csg.Tree(csg.Union(*leaves))
+    tree.evaluate()
+    tree.replace("leaf4", csg.Primitive("box", size=1.0, center=(2.4, 0.3, 0.0)))
+    calls = _count_calls(monkeypatch, "boolean")
+    edited = tree.evaluate()
+    assert tree.last_evaluations == 2  # the new leaf and the node
+    assert calls == {"boolean": 2}  # (((l0 | l1) | l2) | l3) kept: | leaf4, then | l5
+    assert _same_mesh(edited, csg.Tree(tree.root).evaluate())
+    assert _volume(edited) == pytest.approx(
+        3.8 + 0.44, rel=1e-12
+    )  # the row, and the moved box's 0.3 and 1.0 wide bands
+
+
 def test_tree_sees_a_leaf_mesh_edited_in_place():
     """Results cached for a leaf are not reused once its mesh is edited in place (the cache is
     keyed on the content as it is at evaluation)."""

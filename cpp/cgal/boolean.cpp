@@ -337,11 +337,22 @@ ExactSolid ExactSolid::transformed(const double* m) const {
   const bool mirrors = affine.is_odd();
   auto out = std::make_shared<Impl>(*impl_);
   out->nef.reset();  // rebuilt from the moved shells when needed
+  // Each moved point is computed exactly here, once, as corefinement's new points are
+  // (for_chaining): left lazy, the next Boolean paid for it inside its predicates and its own
+  // for_chaining pass, at several times the cost (the union of a moved 20k-face box and
+  // sphere: 550 ms CPU, against 80 ms now plus ~300 ms per operand here; the rationals' sums
+  // and products dominate). O(n).
   for (auto& shell : out->shells) {
-    for (auto v : shell.vertices()) shell.point(v) = affine.transform(shell.point(v));
+    for (auto v : shell.vertices()) {
+      shell.point(v) = affine.transform(shell.point(v));
+      CGAL::exact(shell.point(v));
+    }
     if (mirrors) PMP::reverse_face_orientations(shell);
   }
-  for (auto& p : out->soup_points) p = affine.transform(p);
+  for (auto& p : out->soup_points) {
+    p = affine.transform(p);
+    CGAL::exact(p);
+  }
   if (mirrors)
     for (auto& t : out->soup_triangles) std::swap(t[1], t[2]);
   if (out->shells.empty() && !out->soup_triangles.empty()) {

@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Tuple
 import numpy as np
 
 from ..mesh import Mesh
-from .nodes import Node, Operation, Primitive, Transform, _leaves
+from .nodes import Node, Operation, Primitive, Transform, _digest, _leaves
 from .operands import _engine
 from .solid import ExactSolid
 
@@ -91,12 +91,12 @@ class Tree:
             k = self._keys[id(node)] = node._combine([self._key(c) for c in node.children()])
         return k
 
-    def _cached(self, key: tuple, compute):
+    def _cached(self, key: tuple, compute, count: bool = True):
         if key in self._cache:
             self._cache.move_to_end(key)
             return self._cache[key]
         value = compute()
-        self.last_evaluations += 1
+        self.last_evaluations += count
         self._cache[key] = value
         while len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
@@ -108,11 +108,15 @@ class Tree:
                 return ExactSolid(node.mesh(), name=f"leaf {node.name or node.kind}")
             if isinstance(node, Transform):
                 return self._exact(node.child, engine).transformed(node.matrix)
-            solids = [self._exact(c, engine) for c in node.operands]
-            result = solids[0]
-            for s in solids[1:]:
-                result = result.boolean(s, node.op, engine)
-            return result
+            # The fold's partial results are cached too, each under the key of the node of the
+            # operands so far: an edit of operand k of a many-operand node redoes the fold from k on.
+            keys = [self._key(c) for c in node.operands]
+            result = self._exact(node.operands[0], engine)
+            for k in range(1, len(node.operands) - 1):
+                key = (engine, _digest(b"operation", node.op.encode(), *(x.encode() for x in keys[: k + 1])))
+                step = lambda a=result, b=node.operands[k]: a.boolean(self._exact(b, engine), node.op, engine)  # noqa: E731
+                result = self._cached(key, step, count=False)
+            return result.boolean(self._exact(node.operands[-1], engine), node.op, engine)
 
         return self._cached((engine, self._key(node)), compute)
 
@@ -148,7 +152,11 @@ class Tree:
             return self._levelset(self.root, float(voxel_size), np.eye(4)).to_mesh()
         cgal_engine = {"exact": "auto"}.get(engine, engine)
         _engine(cgal_engine)
-        return self._exact(self.root, cgal_engine).to_mesh()
+        # The rounded mesh of a root is cached too (an undo, or an edit undone by hand, costs
+        # nothing); each call returns its own copy.
+        key = ("mesh", cgal_engine, self._key(self.root))
+        mesh = self._cached(key, lambda: self._exact(self.root, cgal_engine).to_mesh(), count=False)
+        return mesh.copy()
 
     def exact_solid(self, engine: str = "exact") -> ExactSolid:
         """The root's solid with exact coordinates (cached as :meth:`evaluate`)."""

@@ -1,0 +1,73 @@
+"""The CSG tree figures of benchmarks/README.md: re-evaluation after one leaf's transform changes
+beside a fresh evaluation of the edited tree, process CPU ms, the minimum over rounds, with
+where the time of each goes (every ExactSolid call timed).
+
+    taskset -c 1 .venv/bin/python benchmarks/figures_csg_tree.py 16 3 [sphere_resolution box_resolution]
+
+A balanced union of N boxes and spheres (cases_csg.tree_leaf: uv-spheres of resolution 142 and
+boxes of resolution 41 by default, about 20k faces each), leaf 5 moved by a new offset in each
+round. Pinned to one core, TBB runs one thread and the CPU time is the work done.
+"""
+
+import sys
+import time
+import warnings
+from collections import defaultdict
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from cases_csg import balanced_union, tree_leaf
+from shapekit import csg
+
+N = int(sys.argv[1]) if len(sys.argv) > 1 else 16
+ROUNDS = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+SPHERE, BOX = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (142, 41)
+
+spent: "defaultdict[str, float]" = defaultdict(float)
+
+
+def timed(name, method):
+    def call(self, *args, **kwargs):
+        start = time.process_time()
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            spent[name] += time.process_time() - start
+
+    return call
+
+
+for name in ("boolean", "transformed", "to_mesh"):
+    setattr(csg.ExactSolid, name, timed(name, getattr(csg.ExactSolid, name)))
+csg.ExactSolid.__init__ = timed("from_mesh", csg.ExactSolid.__init__)  # type: ignore[method-assign]
+
+
+def evaluate(tree):
+    spent.clear()
+    start = time.process_time()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = tree.evaluate()
+    return time.process_time() - start, dict(spent), mesh
+
+
+best = {}
+for r in range(ROUNDS):
+    root = balanced_union(tree_leaf(i, SPHERE, BOX) for i in range(N))
+    tree = csg.Tree(root)
+    for i in range(N):  # the primitives' meshes are built outside the timings
+        tree.node(f"leaf{i}").child.mesh()
+    tree.evaluate()
+    tree.replace("leaf5", tree_leaf(5, SPHERE, BOX, 0.01 * (r + 1)))
+    again = evaluate(tree)
+    fresh_tree = csg.Tree(tree.root)
+    fresh = evaluate(fresh_tree)
+    same = (again[2].vertices == fresh[2].vertices).all() and (again[2].faces == fresh[2].faces).all()
+    assert same, "the re-evaluated mesh differs from the fresh one"
+    for label, (seconds, parts, mesh) in (("re-evaluate", again), ("afresh", fresh)):
+        if label not in best or seconds < best[label][0]:
+            best[label] = (seconds, parts, mesh.n_faces)
+for label, (seconds, parts, n_faces) in best.items():
+    shares = ", ".join(f"{k} {v * 1e3:.0f}" for k, v in sorted(parts.items(), key=lambda kv: -kv[1]))
+    print(f"{label}: {seconds * 1e3:.0f} ms CPU ({shares}); {n_faces} faces")
+print(f"{N} leaves: afresh / re-evaluate = x{best['afresh'][0] / best['re-evaluate'][0]:.2f}")
