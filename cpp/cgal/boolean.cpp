@@ -332,16 +332,22 @@ ExactSolid ExactSolid::boolean(const ExactSolid& other, BooleanOp op, Engine eng
 }
 
 ExactSolid ExactSolid::transformed(const double* m) const {
-  const ExactKernel::Aff_transformation_3 affine(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10],
-                                                 m[11]);
+  // A translation (the common placement in CSG trees) as CGAL's translation, whose exact form
+  // is three sums a point instead of nine products and nine sums: the same exact points.
+  const bool translation = m[0] == 1 && m[1] == 0 && m[2] == 0 && m[4] == 0 && m[5] == 1 && m[6] == 0 && m[8] == 0 &&
+                           m[9] == 0 && m[10] == 1;
+  const ExactKernel::Aff_transformation_3 affine =
+      translation
+          ? ExactKernel::Aff_transformation_3(CGAL::TRANSLATION, ExactKernel::Vector_3(m[3], m[7], m[11]))
+          : ExactKernel::Aff_transformation_3(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10], m[11]);
   const bool mirrors = affine.is_odd();
   auto out = std::make_shared<Impl>(*impl_);
   out->nef.reset();  // rebuilt from the moved shells when needed
   // Each moved point is computed exactly here, once, as corefinement's new points are
   // (for_chaining): left lazy, the next Boolean paid for it inside its predicates and its own
   // for_chaining pass, at several times the cost (the union of a moved 20k-face box and
-  // sphere: 550 ms CPU, against 80 ms now plus ~300 ms per operand here; the rationals' sums
-  // and products dominate). O(n).
+  // sphere: 550 ms CPU, against 80 ms now plus, per operand, 72 ms here for a translation and
+  // ~300 ms for a general matrix: the rationals' sums and products). O(n).
   for (auto& shell : out->shells) {
     for (auto v : shell.vertices()) {
       shell.point(v) = affine.transform(shell.point(v));
