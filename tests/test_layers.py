@@ -1,11 +1,11 @@
 """The package's layers: a module imports at module level only modules listed before it in
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
-packages reference, _checks and rendering count as one unit each (rendering's own modules are
-ordered in tests/test_rendering.py); imports under TYPE_CHECKING are not counted. An import
-inside a function is the way a module reaches one that imports it (a module-level import would
-close a cycle); any other import of a shapekit module inside a function is refused unless LAZY
-lists it with its reason."""
+packages reference, _checks, csg and rendering count as one unit each (csg's own modules are
+ordered in CSG_LAYERS here, rendering's in tests/test_rendering.py); imports under TYPE_CHECKING
+are not counted. An import inside a function is the way a module reaches one that imports it (a
+module-level import would close a cycle); any other import of a shapekit module inside a
+function is refused unless LAZY lists it with its reason."""
 
 import ast
 from pathlib import Path
@@ -179,3 +179,27 @@ def test_imports_inside_functions_are_the_ones_a_cycle_forces():
             used.add(key)
     assert not wrong, wrong
     assert set(LAZY) <= used, sorted(set(LAZY) - used)
+
+
+# The modules of the csg package, each importing at module level only those before it.
+CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "tree", "__init__"]
+
+
+def _sibling_imports(path: Path):
+    """The modules of its own package that a module's top-level statements import."""
+    found = set()
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            found |= {node.module.split(".")[0]} if node.module else {alias.name for alias in node.names}
+    return found
+
+
+def test_csg_modules_import_only_the_modules_before_them():
+    package = PACKAGE / "csg"
+    assert sorted(p.stem for p in package.glob("*.py")) == sorted(CSG_LAYERS)
+    wrong = [
+        f"csg/{name}.py imports {imported}"
+        for name in CSG_LAYERS
+        for imported in sorted(_sibling_imports(package / f"{name}.py") - set(CSG_LAYERS[: CSG_LAYERS.index(name)]))
+    ]
+    assert not wrong, wrong
