@@ -321,3 +321,101 @@ def test_a_half_written_part_is_never_read(tmp_path):
     (out / (part.name.replace("part-", "part-9") + ".tmp")).write_bytes(part.read_bytes()[:100])
     assert batch.read(out).num_rows == 1
     assert batch.run(folder, out, scheduler="synchronous", progress=False).skipped == 1
+
+
+class Fractions:
+    """A progress= callback recording what it is called with (and returning ``answer(fraction)``)."""
+
+    def __init__(self, answer=lambda fraction: None):
+        self.seen, self.answer = [], answer
+
+    def __call__(self, fraction):
+        self.seen.append(fraction)
+        return self.answer(fraction)
+
+
+def _spheres(tmp_path, n, level):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for k in range(n):
+        shapekit.primitives.icosphere(level).save(folder / f"ball{k}.ply")
+    return folder
+
+
+def test_progress_callback_sees_the_files_and_the_fraction_of_the_file_under_way(tmp_path):
+    folder = _spheres(tmp_path, 2, 4)
+    fractions, rows = Fractions(), []
+    # ~0.5 s of level-set construction per file at 256 voxels: reported from inside the worker.
+    options = {"resolution": 256}
+    summary = batch.run(
+        folder, tmp_path / "ds", "voxelize", options=options, workers=1, progress=fractions, on_row=rows.append
+    )
+    f = fractions.seen
+    assert summary.processed == 2 and f[0] == 0.0 and f[-1] == 1.0
+    assert all(b >= a for a, b in zip(f, f[1:])), f
+    assert 0.5 in f  # the first file done
+    assert any(0.0 < x < 0.5 for x in f) and any(0.5 < x < 1.0 for x in f), f  # within each file
+    assert sorted(r["path"] for r in rows) == sorted(str(p.resolve()) for p in folder.iterdir())
+    assert [r["error"] for r in rows] == [None, None]
+    # The rows on_row saw are the dataset's, and the same as without a callback.
+    again = batch.run(folder, tmp_path / "plain", "voxelize", options=options, workers=1, progress=False)
+    plain = rows_by_path(again.dataset)
+    assert {r["path"]: r["active_voxels"] for r in rows} == {p: r["active_voxels"] for p, r in plain.items()}
+
+
+@pytest.mark.parametrize("scheduler", [None, "synchronous"])
+def test_false_from_the_callback_cancels_the_run_keeping_the_rows_done(tmp_path, scheduler):
+    from shapekit.errors import Cancelled
+
+    folder = _spheres(tmp_path, 4, 1)
+    out = tmp_path / "ds"
+    stop_after_the_first_file = Fractions(lambda fraction: fraction < 0.25)
+    with pytest.raises(Cancelled) as raised:
+        batch.run(folder, out, scheduler=scheduler, workers=1, flush_every=100, progress=stop_after_the_first_file)
+    assert raised.value.fraction == 0.25 and 1.0 not in stop_after_the_first_file.seen
+    assert len(rows_by_path(out)) == 1  # written although a flush was 99 rows away
+    rest = batch.run(folder, out, scheduler=scheduler, workers=1, progress=False)
+    assert (rest.processed, rest.skipped) == (3, 1)
+
+
+def test_bad_progress_is_a_type_error(tmp_path):
+    with pytest.raises(TypeError, match='progress must be True, False, "always" or a callable'):
+        batch.run(DATA, tmp_path / "x", progress="sometimes")
+
+
+def test_the_cli_prints_each_failed_file_whole_beside_the_bar(tmp_path):
+    import os
+    import re
+    import subprocess
+    import sys
+
+    folder = _spheres(tmp_path, 3, 2)
+    bad = broken_files(folder)
+    env = dict(os.environ)
+    env.pop("SHAPEKIT_CHECK", None)
+    run = subprocess.run(
+        [sys.executable, "-m", "shapekit", "batch", str(folder), "-o", str(tmp_path / "ds"), "-j", "2", "--progress"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert run.returncode == 1, run.stderr  # some files failed
+    assert re.fullmatch(r"\S+: 8 processed \(5 errors\), 0 skipped as done, \S+ s\n", run.stdout), run.stdout
+    # tqdm redraws the bar with carriage returns; the lines it writes above it are whole lines.
+    lines = [line.split("\r")[-1] for line in run.stderr.split("\n")]
+    failed = {
+        line.split(": ")[1]: line for line in lines if line.startswith("shapekit batch: ") and ": warning: " not in line
+    }
+    assert set(failed) == set(bad), run.stderr
+    for path, fragment in bad.items():
+        assert fragment in failed[path], failed[path]
+    assert "%|" in run.stderr
+    quiet = subprocess.run(
+        [sys.executable, "-m", "shapekit", "batch", str(folder), "-o", str(tmp_path / "ds2"), "--no-progress", "-q"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert "%|" not in quiet.stderr and quiet.stderr.count("shapekit batch: ") == len(bad)

@@ -31,11 +31,11 @@ import traceback
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, Callable, Dict, Iterable, List, Optional, Sequence, Union, cast
+from typing import IO, Any, Callable, Dict, Iterable, List, Literal, Optional, Sequence, Union, cast
 
 import numpy as np
 
-from ._types import Shading
+from ._types import ProgressCallback, Shading
 
 __all__ = ["run", "read", "process_file", "mesh_files", "OPERATIONS", "BatchSummary", "topology_schema"]
 
@@ -94,11 +94,12 @@ def _op_voxelize(
     voxel_size: Optional[float] = None,
     half_width: float = 3.0,
     output_dir: Optional[str] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Dict[str, Any]:
     from . import volume
 
     size = voxel_size_for(mesh, resolution, voxel_size)
-    grid = volume.mesh_to_level_set(mesh, size, half_width)
+    grid = volume.mesh_to_level_set(mesh, size, half_width, progress=progress)
     out = None
     if output_dir:
         out = str(Path(output_dir) / (path.stem + ".vdb"))
@@ -131,6 +132,8 @@ OPERATIONS: Dict[str, Callable[..., Dict[str, Any]]] = {
 
 # Output folders the built-in operations write into (created before the run).
 _OUTPUT_OPTIONS = ("output_dir",)
+# The built-in operations taking a progress= callback (the fraction of their long C++ call).
+_REPORTING = (_op_voxelize,)
 
 
 # ------------------------------------------------------------------------------ rows
@@ -173,10 +176,15 @@ def _options_key(options: Optional[Dict[str, Any]]) -> str:
 
 
 def process_file(
-    path: Union[str, os.PathLike], operation: Operation = "topology", options: Optional[Dict[str, Any]] = None
+    path: Union[str, os.PathLike],
+    operation: Operation = "topology",
+    options: Optional[Dict[str, Any]] = None,
+    progress: Optional[ProgressCallback] = None,
 ) -> Dict[str, Any]:
     """The row of one file (runs on a worker): never raises; a failure fills ``error`` (the
-    exception's type and message) and leaves the columns that could not be computed null."""
+    exception's type and message) and leaves the columns that could not be computed null.
+    ``progress``: called with the fraction done (0 to 1) of a built-in operation that reports it
+    (``voxelize``)."""
     start = time.perf_counter()
     path = Path(path)
     row: Dict[str, Any] = {
@@ -206,7 +214,8 @@ def process_file(
         row["topology_s"] = time.perf_counter() - t
         function = OPERATIONS[operation] if isinstance(operation, str) else operation
         t = time.perf_counter()
-        extra = function(mesh, path, **(options or {})) or {}
+        reporting = {"progress": progress} if progress is not None and function in _REPORTING else {}
+        extra = function(mesh, path, **(options or {}), **reporting) or {}
         row["operation_s"] = time.perf_counter() - t
         # The topology columns describe the mesh as stored; an operation that needed the
         # half-edge structure worked on the split form, which the row says.
@@ -399,7 +408,8 @@ def run(
     resume: bool = True,
     retry_errors: bool = False,
     flush_every: int = 64,
-    progress: bool = True,
+    progress: Union[bool, Literal["always"], ProgressCallback] = True,
+    on_row: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> BatchSummary:
     """Apply ``operation`` to every mesh file of ``inputs`` (files and folders) and write the
     rows to the Parquet dataset folder ``output``; returns a :class:`BatchSummary`.
@@ -414,9 +424,13 @@ def run(
     ``Client`` or cluster. ``resume``: skip files already in the dataset with the same path, size
     and modification time, made by the same operation with the same options (error rows too,
     unless ``retry_errors``). Rows are flushed every
-    ``flush_every`` files. ``progress``: a tqdm bar on stderr."""
-    from ._progress import progress as progress_bar
-
+    ``flush_every`` files. ``progress``: True for a tqdm bar on stderr when it is a terminal,
+    ``"always"`` for one even when it is not, False for none, or a callback called from this
+    thread with the fraction of the files done (0 to 1, never decreasing; the fractions of the
+    files under way in worker processes count, for operations that report them) that cancels
+    the run with :class:`shapekit.errors.Cancelled` by returning False (the rows so far are
+    written, so a rerun resumes). ``on_row``: called from this thread with each row (a dict of
+    its columns) as it is added."""
     if isinstance(operation, str) and operation not in OPERATIONS:
         raise ValueError(f"unknown operation {operation!r}; choose from {', '.join(OPERATIONS)} or pass a function")
     if not isinstance(operation, str) and not callable(operation):
@@ -439,22 +453,88 @@ def run(
             current = None  # a missing file: processed (into an error row) unless already recorded
         if previous is None or (current is not None and tuple(previous) != current):
             todo.append(f)
+    shown = _RunProgress(progress, len(todo), f"shapekit batch {_operation_name(operation)}")
     writer = _Writer(dataset, flush_every)
     errors = 0
-    bar = progress_bar(
-        total=len(todo),
-        desc=f"shapekit batch {getattr(operation, '__name__', operation)}",
-        enabled=progress and bool(todo),
-    )
     try:
-        for row in _rows(todo, operation, options, scheduler, workers, flush_every):
+        for row in _rows(todo, operation, options, scheduler, workers, flush_every, shown.per_file):
+            if isinstance(row, _Partial):
+                shown.partial(row.path, row.fraction)
+                continue
             errors += row["error"] is not None
             writer.add(row)
-            bar.update(1)
+            if on_row is not None:
+                on_row(row)
+            shown.file_done(row["path"])
     finally:
         writer.flush()
-        bar.close()
+        shown.close()
+    shown.finish()
     return BatchSummary(dataset, len(files), len(todo), len(files) - len(todo), errors, time.perf_counter() - start)
+
+
+@dataclass(frozen=True)
+class _Partial:
+    """The fraction of one file's operation done, reported by its worker process."""
+
+    path: str
+    fraction: float
+
+
+class _RunProgress:
+    """A run's progress: files done plus the fractions of the files under way, shown on a tqdm
+    bar (one file a unit) or given to a ``progress=`` callback (as a fraction of the files)."""
+
+    def __init__(self, progress: Any, total: int, desc: str) -> None:
+        from ._progress import progress as progress_bar
+
+        if not (isinstance(progress, bool) or progress == "always" or callable(progress)):
+            raise TypeError(f'progress must be True, False, "always" or a callable taking a fraction, got {progress!r}')
+        self.total, self.done, self.last = total, 0, 0.0
+        self.under_way: Dict[str, float] = {}
+        self.callback = progress if callable(progress) else None
+        self.bar = None
+        if self.callback is None:
+            self.bar = progress_bar(
+                total=total, desc=desc, enabled=bool(progress) and total > 0, force=progress == "always"
+            )
+        # Whether worker processes report the fraction of each file (only where it is shown).
+        self.per_file = self.callback is not None or not getattr(self.bar, "disable", True)
+        self._report(0.0)
+
+    def _report(self, fraction: float) -> None:
+        if self.callback is None:
+            return
+        self.last = max(self.last, min(fraction, 1.0))
+        if self.callback(self.last) is False:
+            from .errors import Cancelled
+
+            raise Cancelled("batch run cancelled by the progress callback", self.last)
+
+    def _show(self) -> None:
+        files = self.done + sum(self.under_way.values())
+        if self.bar is not None:
+            self.bar.n = round(files, 2)
+            self.bar.update(0)  # drawn when tqdm's interval allows
+        if self.total:
+            self._report(files / self.total)
+
+    def partial(self, path: str, fraction: float) -> None:
+        self.under_way[path] = min(max(fraction, 0.0), 1.0)
+        self._show()
+
+    def file_done(self, path: str) -> None:
+        self.under_way.pop(path, None)
+        self.done += 1
+        self._show()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+    def finish(self) -> None:
+        if self.callback is not None:
+            self.callback(1.0)  # after the work: its return value is ignored
 
 
 def _rows(
@@ -464,11 +544,12 @@ def _rows(
     scheduler: Any,
     workers: Optional[int],
     flush_every: int,
-) -> Iterable[Dict[str, Any]]:
+    per_file: bool = False,
+) -> Iterable[Union[Dict[str, Any], _Partial]]:
     if not todo:
         return
     if scheduler is None or scheduler == "isolated":
-        yield from _isolated_rows(todo, operation, options, workers)
+        yield from _isolated_rows(todo, operation, options, workers, per_file)
         return
     if scheduler in ("threads", "processes", "synchronous", "sync"):
         yield from _local_rows(todo, operation, options, scheduler, workers, flush_every)
@@ -512,7 +593,7 @@ def process_file_isolated(
 
     payload = cloudpickle.dumps((operation, options or {}))
     key = (threading.get_ident(), hashlib.sha256(payload).hexdigest())
-    worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload)
+    worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload, False)
     worker.send(os.fspath(path))
     row = read_frame(worker.stdout)  # None: the process died on this file
     worker.path = None
@@ -558,17 +639,19 @@ def _failed_row(
 class _WorkerProcess:
     """One ``python -m shapekit._batch_worker`` and the path it is working on."""
 
-    def __init__(self, payload: bytes) -> None:
+    def __init__(self, payload: bytes, with_progress: bool) -> None:
         import subprocess
         import sys
 
         from ._batch_worker import write_frame
 
+        # stdout unbuffered: a frame read leaves nothing behind in a buffer, so wait() on the
+        # pipe sees every frame still to read (progress frames come several per file).
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+            [sys.executable, "-m", "shapekit._batch_worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0
         )
         self.stdin, self.stdout = cast(IO[bytes], self.process.stdin), cast(IO[bytes], self.process.stdout)  # pipes
-        write_frame(self.stdin, (list(sys.path), payload))
+        write_frame(self.stdin, (list(sys.path), payload, with_progress))
         self.path: Optional[str] = None
 
     def send(self, path: Optional[str]) -> None:
@@ -602,10 +685,11 @@ def _died(exitcode: Optional[int]) -> str:
 
 
 def _isolated_rows(
-    todo: Sequence[str], operation: Operation, options: Dict[str, Any], workers: Optional[int]
-) -> Iterable[Dict[str, Any]]:
-    """Each file in one of ``workers`` worker processes, rows as they finish. A worker that
-    dies costs only the file it was on (an error row naming the signal); a new one replaces it."""
+    todo: Sequence[str], operation: Operation, options: Dict[str, Any], workers: Optional[int], per_file: bool = False
+) -> Iterable[Union[Dict[str, Any], _Partial]]:
+    """Each file in one of ``workers`` worker processes, rows as they finish (with ``per_file``,
+    also the fractions of the files under way). A worker that dies costs only the file it was on
+    (an error row naming the signal); a new one replaces it."""
     from multiprocessing.connection import wait
 
     import cloudpickle
@@ -614,7 +698,7 @@ def _isolated_rows(
 
     payload = cloudpickle.dumps((operation, options))
     pending = list(reversed(todo))
-    pool = [_WorkerProcess(payload) for _ in range(max(1, min(workers or os.cpu_count() or 1, len(todo))))]
+    pool = [_WorkerProcess(payload, per_file) for _ in range(max(1, min(workers or os.cpu_count() or 1, len(todo))))]
     try:
         while True:
             for worker in pool:
@@ -628,12 +712,15 @@ def _isolated_rows(
                 if worker.path is None or worker.stdout not in ready:
                     continue
                 row = read_frame(worker.stdout)  # None: the process died on this file
+                if isinstance(row, tuple):  # ("progress", fraction) of the file under way
+                    yield _Partial(worker.path, float(row[1]))
+                    continue
                 if row is None:
                     exitcode = worker.process.wait()
                     row = _failed_row(worker.path, operation, _died(exitcode), options)
                     worker.path = None
                     worker.stop()
-                    pool[i] = _WorkerProcess(payload)
+                    pool[i] = _WorkerProcess(payload, per_file)
                 elif "raise" in row:
                     if row["kind"] == "KeyboardInterrupt":
                         raise KeyboardInterrupt(row["raise"])

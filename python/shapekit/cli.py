@@ -835,6 +835,14 @@ def batch_command(args: argparse.Namespace) -> int:
         options["output_dir"] = args.output_dir
         if args.operation == "convert":
             options["format"] = args.to
+
+    def report(row: Dict[str, Any]) -> None:
+        """A line per failed file and per warning, printed above the bar."""
+        if row.get("error"):
+            _say(args, f"shapekit batch: {row['path']}: {row['error']}", error=True)
+        for text in [] if args.quiet else row.get("warnings") or []:
+            _say(args, f"shapekit batch: {row['path']}: warning: {text}", error=True)
+
     try:
         summary = batch.run(
             args.inputs,
@@ -845,7 +853,8 @@ def batch_command(args: argparse.Namespace) -> int:
             workers=args.workers,
             recursive=args.recursive,
             retry_errors=args.retry_errors,
-            progress=not args.no_progress,
+            progress=False if args.no_progress else "always" if args.progress else True,
+            on_row=report,
         )
     except ImportError as error:
         raise CommandError(f"batch runs need the 'batch' extra (dask, distributed, pyarrow): {error}") from None
