@@ -697,6 +697,41 @@ def test_cgal_reconstructions_refuse_flat_and_collinear_scans(method, options):
     assert "not 3D" not in out
 
 
+def test_screened_poisson_refuses_a_solve_beyond_max_memory_before_any_work():
+    import time
+
+    p = np.random.default_rng(0).normal(size=(20000, 3))
+    p /= np.linalg.norm(p, axis=1)[:, None]
+    cloud = pointcloud.PointCloud(p, p)
+    start = time.perf_counter()
+    with pytest.raises(MemoryError, match=r"depth 10 of 20000 points would take about \S+ GiB, beyond the limit of"):
+        pointcloud.reconstruct(cloud, depth=10, max_memory=2**28)
+    assert time.perf_counter() - start < 5  # the solve alone takes a minute
+    assert pointcloud.reconstruct(cloud, depth=5, max_memory=2**28).n_faces > 1000  # small depths still run
+
+
+@pytest.mark.slow
+def test_screened_poisson_memory_estimate_follows_the_peak():
+    # The estimate against the peak resident memory of the solve, in a fresh interpreter.
+    out = run_isolated(
+        """
+        import resource
+        import numpy as np
+        from shapekit import pointcloud
+        p = np.random.default_rng(0).normal(size=(60000, 3))
+        p /= np.linalg.norm(p, axis=1)[:, None]
+        estimate = pointcloud._poisson_memory_estimate(p, 8)
+        cloud = pointcloud.PointCloud(p, p)
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        pointcloud.reconstruct(cloud, depth=8)
+        print(estimate / (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - before))
+    """,
+        checked=False,
+        timeout=600,
+    )
+    assert 0.9 < float(out) < 1.6, out  # measured 1.08
+
+
 def test_points_to_level_set_with_spheres_above_100_voxels():
     # OpenVDB's particle rasterizer skips spheres wider than 100 voxels unless told otherwise.
     from shapekit import volume

@@ -330,3 +330,20 @@ def test_the_cli_prints_each_result_line_whole_beside_the_bar(tmp_path):
         re.fullmatch(r"\S+s\d\.ply -> \S+: 20480 -> \d+ faces, Hausdorff \S+", x) for x in lines
     ), run.stdout
     assert "%|" in run.stderr
+
+
+@pytest.mark.serial
+def test_the_remesher_polls_through_its_projection(monkeypatch):
+    """CGAL's projection onto the input reads one point per closest-point query: at one poll
+    every 4096 reads the core went 0.4-0.5 s (once per iteration and at its end) without a poll,
+    deaf to Ctrl-C and cancelling; at one every 64 the longest gaps are ~0.2 s (between two
+    iterations, on a loaded 2-core machine)."""
+    import time
+
+    times = []
+    remeshed, _ = processing.remesh_isotropic(
+        primitives.icosphere(4), 0.02, 2, measure=False, progress=lambda f: times.append(time.perf_counter())
+    )
+    gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
+    assert remeshed.n_faces > 50000 and len(times) > 20
+    assert gaps.max() < 0.3, np.sort(gaps)[-5:]

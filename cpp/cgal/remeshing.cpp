@@ -49,7 +49,9 @@ SurfaceMesh to_surface_mesh(const char* what, const double* points, std::size_t 
 }
 
 // The mesh's points as CGAL's remesher reads and moves them, with a cancellation point every
-// 4096 reads: the remesher has no callback, and it reads points in every one of its loops.
+// 64 reads: the remesher has no callback, and it reads points in every one of its loops. Its
+// projection onto the input reads one point per closest-point query (~0.1 ms each on 80k
+// faces), so reads come slowly there: 4096 of them took 0.4 s between two polls.
 struct InterruptiblePoints {
   using key_type = SurfaceMesh::Vertex_index;
   using value_type = Kernel::Point_3;
@@ -61,7 +63,7 @@ struct InterruptiblePoints {
   double expected_reads;  // progress: 1 - exp(-reads / expected_reads), 63% at the estimate
 
   friend reference get(const InterruptiblePoints& map, key_type v) {
-    if (++*map.reads % 4096 == 0) {
+    if (++*map.reads % 64 == 0) {
       report_progress(1.0 - std::exp(-double(*map.reads) / map.expected_reads));
       interruption_point();
     }

@@ -482,7 +482,10 @@ def reconstruct(
       ones) and contoured by marching cubes on the finest level's grid where the surface passes
       (capped at the cube if the surface reaches it); O(n log n + surface cells x levels);
       ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
-      ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``.
+      ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``; a
+      solve whose memory, estimated before any work from the band of 8³-node bricks around the
+      sampled cells of the finest level, would exceed ``max_memory`` bytes (default half the
+      physical memory) raises MemoryError stating the estimate and the limit.
       ``solver="cgal"``: CGAL's Poisson reconstruction, options ``spacing`` (world units,
       default CGAL's average spacing over 6 neighbours); ``mesher="marching_cubes"`` (default:
       the implicit function sampled on cubes of ``voxel_size``, default the spacing, only where
@@ -600,10 +603,79 @@ def _screened_poisson(cloud: PointCloud, options: dict):
         noise_cells = _finite_number(noise_cells, "noise_cells (or math.inf)", 0.0)
     if len(cloud) < 4:
         raise ValueError(f"screened Poisson reconstruction needs at least 4 points, got {len(cloud)}")
+    _check_poisson_memory(cloud.points, settings["depth"], settings["scale"], options.pop("max_memory", None))
     result = _core.screened_poisson_reconstruction(
         cloud.points, cloud.normals, noise_cells=float(noise_cells), **settings
     )
     return _checks.pointcloud.screened_poisson(result, cloud, settings)
+
+
+# Bytes of the screened solver per grid slot of a level's band (the bricks of 8^3 cells and nodes
+# it allocates: band flag, node kind, value, unknown number, gradient field), per unknown (six
+# neighbours, degree, diagonal, residual, slot, the solve's vectors), per cell holding samples
+# (its 8x8 screening terms and splats, 432 bytes, and their products) and per sample.
+_POISSON_BYTES_PER_SLOT = 26
+# The band's share of its bricks' nodes (measured: 1.34M unknowns in 5.3M slots of a sphere's
+# band at depth 8, band_cells 3).
+_POISSON_UNKNOWNS_PER_SLOT = 0.25
+_POISSON_BYTES_PER_UNKNOWN = 100
+_POISSON_BYTES_PER_SAMPLE_CELL = 500
+_POISSON_BYTES_PER_SAMPLE = 112
+_POISSON_BAND_CELLS = 3  # the dilation of the sampled cells (ScreenedPoissonOptions::band_cells)
+
+
+def _poisson_memory_estimate(points: Any, depth: int = 8, scale: float = 1.1) -> float:
+    """Bytes the screened Poisson solver (``pointcloud.reconstruct``, ``solver="screened"``) will
+    hold at its peak for ``points`` (n, 3) at ``depth``: its finest level's band of 8³ bricks
+    around the sampled cells (counted here, O(n log n)), its unknowns and sample cells, the
+    coarser levels (a third more) and the dense tables (brick tables, the density grid two
+    levels coarser). Within 10 % above the peak measured on spheres of 60k points at depth 8 and
+    200k at depth 9; a level refined only where samples are dense holds less."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    n = len(p)
+    cells = 1 << int(depth)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    side = float(scale) * float((hi - lo).max())
+    if not (side > 0 and math.isfinite(side)):
+        return 0.0
+    origin = 0.5 * (lo + hi) - 0.5 * side
+    c = np.clip(np.floor((p - origin) / (side / cells)).astype(np.int64), 0, cells - 1)
+    c = np.unique(c[:, 0] << 42 | c[:, 1] << 21 | c[:, 2])
+    sampled = np.stack([c >> 42, c >> 21 & (1 << 21) - 1, c & (1 << 21) - 1], axis=1)
+    r = _POISSON_BAND_CELLS
+    bricks = np.unique(
+        np.concatenate(
+            [
+                ((sampled[:, 0] + dx >> 3) + 1) << 42
+                | ((sampled[:, 1] + dy >> 3) + 1) << 21
+                | ((sampled[:, 2] + dz >> 3) + 1)
+                for dx in (-r, r)
+                for dy in (-r, r)
+                for dz in (-r, r)
+            ]
+        )
+    )
+    slots = 512 * len(bricks)
+    finest = (
+        slots * _POISSON_BYTES_PER_SLOT
+        + slots * _POISSON_UNKNOWNS_PER_SLOT * _POISSON_BYTES_PER_UNKNOWN
+        + len(sampled) * _POISSON_BYTES_PER_SAMPLE_CELL
+    )
+    tables = 2 * 8 * (cells // 8 + 1) ** 3 + 8 * ((cells >> 2) + 1) ** 3
+    return 4 / 3 * finest + tables + n * _POISSON_BYTES_PER_SAMPLE
+
+
+def _check_poisson_memory(points: np.ndarray, depth: int, scale: float, max_memory: Any) -> None:
+    from ._args import memory_limit
+
+    limit = memory_limit(max_memory)
+    estimate = _poisson_memory_estimate(points, depth, scale)
+    if estimate > limit:
+        raise MemoryError(
+            f"screened Poisson reconstruction at depth {depth} of {len(points)} points would take about "
+            f"{estimate / 2**30:.3g} GiB, beyond the limit of {limit / 2**30:.3g} GiB; use a smaller depth "
+            "or pass a larger max_memory"
+        )
 
 
 def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> Mesh:
