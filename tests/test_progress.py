@@ -132,6 +132,21 @@ CALLS = {
         lambda a, progress: volume.marching_cubes(a, 0.0, 0.015, progress=progress),
         lambda r: r,
     ),
+    "lod_chain": (
+        lambda: primitives.icosphere(6),
+        lambda m, progress: processing.lod_chain(m, (0.1, 0.02), measure=2000, progress=progress),
+        lambda chain: [a for level in chain.levels for a in _mesh_arrays(level.mesh)] + [chain.errors],
+    ),
+    "subdivide_arrays": (
+        lambda: primitives.icosphere(6),
+        lambda m, progress: subdivision.subdivide_arrays(m, "catmull-clark", 2, progress=progress),
+        lambda r: [r["vertices"], r["face_offsets"], r["face_indices"]],
+    ),
+    "reconstruct level_set": (
+        lambda: _sphere_cloud(20000),
+        lambda c, progress: pointcloud.reconstruct(c, "level_set", radius=0.05, voxel_size=0.01, progress=progress),
+        _mesh_arrays,
+    ),
 }
 
 
@@ -165,7 +180,18 @@ def test_fractions_rise_from_0_to_1_and_the_result_is_unchanged(name):
     _same(arrays(with_progress), arrays(call(data, None)))
 
 
-@pytest.mark.parametrize("name", ["smooth_laplacian", "decimate quadric", "reconstruct screened", "mesh_to_dense_sdf"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "smooth_laplacian",
+        "decimate quadric",
+        "reconstruct screened",
+        "mesh_to_dense_sdf",
+        "lod_chain",
+        "subdivide_arrays",
+        "reconstruct level_set",
+    ],
+)
 def test_false_cancels_and_leaves_the_input_intact(name):
     make, call, arrays = CALLS[name]
     data = make()

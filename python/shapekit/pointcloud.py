@@ -561,7 +561,7 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
         voxel = float(options.pop("voxel_size", radius / 2))
         if options:
             raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
-        return _level_set_surface(cloud.points, float(radius), voxel)
+        return _level_set_surface(cloud.points, float(radius), voxel, stages)
     else:
         raise ValueError(f"method must be 'poisson', 'advancing_front' or 'level_set', got {method!r}")
     if options:
@@ -678,13 +678,16 @@ def _check_poisson_memory(points: np.ndarray, depth: int, scale: float, max_memo
         )
 
 
-def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> Mesh:
+def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float, stages: Any) -> Mesh:
     """The union of spheres around surface samples is a shell: its outer side lies ``radius``
     outside the surface, its inner sides (one per cavity) as far inside. The outer side (the
-    component of largest volume) is filled as a solid and eroded back by ``radius``."""
+    component of largest volume) is filled as a solid and eroded back by ``radius``. ``stages``:
+    the progress of the operation around it (of :func:`shapekit._progress.operation`)."""
     from . import repair, volume
 
+    stages.stage(0.0, 0.25)
     shell = volume.points_to_level_set(points, radius, voxel_size).to_mesh()
+    stages.stage(0.25, 0.35)
     if shell.n_faces == 0:
         raise ValueError("level-set reconstruction produced no surface; increase radius")
     _, report = repair.orient_outward(shell)
@@ -696,7 +699,12 @@ def _level_set_surface(points: np.ndarray, radius: float, voxel_size: float) -> 
         np.repeat(offsets[outer], sizes) + np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)
     ]
     solid = Mesh(shell.vertices, (np.concatenate([[0], np.cumsum(sizes)]), corners))
-    return volume.mesh_to_level_set(solid, voxel_size).offset(-radius).to_mesh()
+    stages.stage(0.35, 0.7)
+    filled = volume.mesh_to_level_set(solid, voxel_size)
+    stages.stage(0.7, 0.9)
+    eroded = filled.offset(-radius)
+    stages.stage(0.9, 1.0)
+    return eroded.to_mesh()
 
 
 @mesh_arguments("a", "b")

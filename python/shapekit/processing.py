@@ -552,21 +552,27 @@ def lod_chain(
     method: DecimationMethod = "quadric",
     parallel: bool = True,
     measure: Any = True,
+    progress: Optional[ProgressCallback] = None,
 ) -> LodChain:
     """A chain of levels of detail from one decimation pass (each level continues from the one
     before, quadrics carried on, so the chain costs one decimation). ``levels``: face counts
     (ints) or ratios of the input's faces (floats in (0, 1], made reachable), decreasing; level 0
     of the result is the input itself (triangulated if it has polygons). Every level reports its Hausdorff distance to the input
     (``measure=False``: errors are NaN and selection is impossible). Options as :func:`decimate`
-    (``parallel`` applies when the first level is at most 1/8 of the input's faces)."""
+    (``parallel`` applies when the first level is at most 1/8 of the input's faces). ``progress``:
+    a callable taking the fraction done (the decimation, then the levels' distances), as for
+    :func:`decimate`; a cancelled call returns nothing."""
     if len(levels) == 0:
         raise ValueError("lod_chain needs at least one level")
-    source, meshes, reports = _decimate_levels(
-        mesh, list(levels), None, boundary, feature_angle, max_normal_deviation, None, method, 8, measure, parallel
-    )
-    out = [LodLevel(source, source.n_faces, 0.0, None)]
-    for m, r in zip(meshes, reports):
-        out.append(LodLevel(m, m.n_faces, r.hausdorff.max if r.hausdorff else math.nan, r.hausdorff))
+    with operation(progress) as stages:
+        stages.stage(0.0, 0.8 if measure else 1.0)
+        source, meshes, reports = _decimate_levels(
+            mesh, list(levels), None, boundary, feature_angle, max_normal_deviation, None, method, 8, measure, parallel
+        )
+        out = [LodLevel(source, source.n_faces, 0.0, None)]
+        for i, (m, r) in enumerate(zip(meshes, reports)):
+            stages.stage(0.8 + 0.2 * i / len(meshes), 0.8 + 0.2 * (i + 1) / len(meshes))
+            out.append(LodLevel(m, m.n_faces, r.hausdorff.max if r.hausdorff else math.nan, r.hausdorff))
     lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
     return LodChain(tuple(out), 0.5 * (lo + hi), float(0.5 * np.linalg.norm(hi - lo)))
 

@@ -439,20 +439,27 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
     """:func:`subdivide` (OpenSubdiv schemes, same keyword options) returning arrays instead of a
     Mesh: ``'vertices'`` (n, 3), ``'face_offsets'`` and ``'face_indices'`` (CSR, int32) and
     ``'attributes'`` (dict). Building the result's half-edge Mesh usually costs more than the
-    subdivision itself; use this when the arrays are all you need (rendering, export)."""
-    _, result = _run(
-        mesh,
-        scheme,
-        levels,
-        **_topology_options(options),
-        face_varying=options.pop("face_varying", "corners-plus1"),
-        tags=options.pop("tags", "auto"),
-        attributes=options.pop("attributes", None),
-        limit=False,
-        build_mesh=False,
-    )
+    subdivision itself; use this when the arrays are all you need (rendering, export).
+    ``progress``: a callable taking the fraction done, as for :func:`subdivide`."""
+    progress = options.pop("progress", None)
+    topology = _topology_options(options)
+    face_varying, tags = options.pop("face_varying", "corners-plus1"), options.pop("tags", "auto")
+    attributes = options.pop("attributes", None)
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
+    with operation(progress) as stages:
+        _, result = _run(
+            mesh,
+            scheme,
+            levels,
+            **topology,
+            face_varying=face_varying,
+            tags=tags,
+            attributes=attributes,
+            limit=False,
+            build_mesh=False,
+            stages=stages,
+        )
     return {k: result[k] for k in ("vertices", "face_offsets", "face_indices", "attributes")}
 
 
