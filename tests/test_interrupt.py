@@ -75,6 +75,13 @@ CALLS = {
         "volume.mesh_to_dense_sdf(mesh, 0.008)",
         "volume.mesh_to_dense_sdf(primitives.icosphere(1), 0.1)",
     ),
+    "reconstruct advancing_front": (
+        "import numpy as np\nfrom shapekit import pointcloud\n"
+        "rng = np.random.default_rng(0)\np = rng.normal(size=(600000, 3))\np /= np.linalg.norm(p, axis=1)[:, None]\n"
+        "cloud = pointcloud.PointCloud(p)",
+        "pointcloud.reconstruct(cloud, 'advancing_front')",
+        "pointcloud.reconstruct(pointcloud.PointCloud(p[:2000]), 'advancing_front')",
+    ),
     "Volume.smoothed": (
         "from shapekit import volume, primitives\nvol = volume.mesh_to_level_set(primitives.icosphere(4), 0.01)",
         "vol.smoothed('median', width=3, iterations=10**6)",

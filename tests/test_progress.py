@@ -49,6 +49,14 @@ def _mesh_arrays(mesh):
     return mesh.vertices, mesh.face_offsets, mesh.face_indices
 
 
+def _triangles_in_order(mesh):
+    """The vertices and the triangles, each rotated to start at its least index and sorted: the
+    advancing front lists the same triangles in an order that varies from run to run."""
+    t = mesh.face_indices.reshape(-1, 3)
+    t = np.take_along_axis(t, (np.argmin(t, axis=1)[:, None] + np.arange(3)) % 3, axis=1)
+    return mesh.vertices, t[np.lexsort(t.T[::-1])]
+
+
 # name -> (inputs, call(inputs, progress) -> result, result -> arrays compared)
 CALLS = {
     "smooth_laplacian": (
@@ -142,6 +150,11 @@ CALLS = {
         lambda m, progress: subdivision.subdivide_arrays(m, "catmull-clark", 2, progress=progress),
         lambda r: [r["vertices"], r["face_offsets"], r["face_indices"]],
     ),
+    "reconstruct advancing_front": (
+        lambda: _sphere_cloud(30000),
+        lambda c, progress: pointcloud.reconstruct(c, "advancing_front", progress=progress),
+        _triangles_in_order,
+    ),
     "reconstruct level_set": (
         lambda: _sphere_cloud(20000),
         lambda c, progress: pointcloud.reconstruct(c, "level_set", radius=0.05, voxel_size=0.01, progress=progress),
@@ -189,6 +202,7 @@ def test_fractions_rise_from_0_to_1_and_the_result_is_unchanged(name):
         "mesh_to_dense_sdf",
         "lod_chain",
         "subdivide_arrays",
+        "reconstruct advancing_front",
         "reconstruct level_set",
     ],
 )

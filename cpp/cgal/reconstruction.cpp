@@ -397,13 +397,45 @@ PoissonResult poisson(const double* xyz, const double* normals, std::size_t n, c
   return result;
 }
 
+namespace {
+// Advancing front: the Delaunay triangulation of the points (inserted in blocks, an interruption
+// point and a report between two) to kDelaunay, then the front's growth, measured by its facets
+// against the ~2 per point of a closed surface.
+constexpr double kDelaunay = 0.3;
+using AfsrVertex = CGAL::Advancing_front_surface_reconstruction_vertex_base_3<Kernel>;
+using AfsrCell = CGAL::Advancing_front_surface_reconstruction_cell_base_3<Kernel>;
+using AfsrTriangulation =
+    CGAL::Delaunay_triangulation_3<Kernel, CGAL::Triangulation_data_structure_3<AfsrVertex, AfsrCell>>;
+
+// CGAL's default priority of a candidate facet (the radius of its smallest Delaunay sphere),
+// asked for every candidate: there the front polls for a stop and reports its progress.
+struct PollingPriority {
+  double expected_facets;
+  template <typename AdvancingFront, typename CellHandle>
+  double operator()(const AdvancingFront& front, CellHandle& cell, const int& index) const {
+    report_progress(kDelaunay + (1.0 - kDelaunay) * std::min(0.99, front.number_of_facets() / expected_facets));
+    interruption_point();
+    return front.smallest_radius_delaunay_sphere(cell, index);
+  }
+};
+}  // namespace
+
 csg::MeshArrays advancing_front(const double* xyz, std::size_t n, double radius_ratio_bound, double beta) {
   check_points(xyz, n, 4, "advancing-front reconstruction");
-  std::vector<Point> points(n);
-  for (std::size_t i = 0; i < n; ++i) points[i] = Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  std::vector<std::pair<Point, std::size_t>> points(n);
+  for (std::size_t i = 0; i < n; ++i) points[i] = {Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), i};
+  AfsrTriangulation dt;
+  constexpr std::size_t kBlock = 1 << 14;
+  for (std::size_t first = 0; first < n; first += kBlock) {
+    dt.insert(points.begin() + std::ptrdiff_t(first), points.begin() + std::ptrdiff_t(std::min(n, first + kBlock)));
+    report_progress(kDelaunay * double(std::min(n, first + kBlock)) / double(n));
+    interruption_point();
+  }
+  CGAL::Advancing_front_surface_reconstruction<AfsrTriangulation, PollingPriority> front(
+      dt, PollingPriority{std::max(1.0, 2.0 * double(n))});
+  front.run(radius_ratio_bound, beta);
   std::vector<std::array<std::size_t, 3>> triangles;
-  CGAL::advancing_front_surface_reconstruction(points.begin(), points.end(), std::back_inserter(triangles),
-                                               radius_ratio_bound, beta);
+  CGAL::write_triple_indices(std::back_inserter(triangles), front);
   csg::MeshArrays out;
   out.points.assign(xyz, xyz + 3 * n);
   out.faces.indices.reserve(3 * triangles.size());
