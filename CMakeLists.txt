@@ -14,6 +14,15 @@ endif()
 # shapekit.errors.CGALUnavailableError.
 option(SHAPEKIT_WITH_CGAL "Build the CGAL code (shapekit::cgal, shapekit._cgal; GPL-3.0-or-later)" ON)
 option(SHAPEKIT_WERROR "Treat compiler warnings in shapekit's own code as errors (CI turns this on)" OFF)
+# ON: every shapekit target (core, CGAL code, extension modules) compiled and linked with
+# AddressSanitizer and UndefinedBehaviorSanitizer at -O1 (`make fuzz SANITIZE=1` builds the
+# package so into its own build dir). The interpreter is not instrumented: the ASan runtime must
+# be preloaded (LD_PRELOAD) into the Python process that imports such a build.
+option(SHAPEKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (for make fuzz SANITIZE=1)" OFF)
+if(SHAPEKIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(shapekit_dependencies)

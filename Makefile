@@ -18,7 +18,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo stubs test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz docs typecheck wheel wheel-test
+.PHONY: demo stubs test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz build-sanitized docs typecheck wheel wheel-test
 
 demo: build
 	$(VPY) examples/demo.py
@@ -82,9 +82,25 @@ sanitize: system-packages
 
 # The property suite (tests/test_hostile.py) at length: FUZZ_EXAMPLES adversarial meshes instead
 # of make test's 60, and every array layout; prints the inputs tried and each operation's outcomes.
+# SANITIZE=1 runs it against the package built with AddressSanitizer and UndefinedBehaviorSanitizer
+# (CMake's SHAPEKIT_SANITIZE, in its own build dir SANITIZE_BUILD_DIR, installed into
+# SANITIZE_SITE, which PYTHONPATH puts before the virtual environment's copy) with the ASan runtime
+# preloaded into the interpreter: a sanitizer report ends the worker interpreter, and the test
+# fails with the report and the input that caused it.
 FUZZ_EXAMPLES ?= 3000
-fuzz: build
-	SHAPEKIT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest -q -s tests/test_hostile.py
+SANITIZE ?=
+SANITIZE_BUILD_DIR ?= build/sanitize-python
+SANITIZE_SITE ?= build/sanitize-site
+SANITIZE_ENV = PYTHONPATH=$(abspath $(SANITIZE_SITE)) LD_PRELOAD=$(shell $(CXX) -print-file-name=libasan.so) \
+    PYTHONMALLOC=malloc ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SHAPEKIT_FUZZ_SANITIZED=1
+fuzz: $(if $(SANITIZE),build-sanitized,build)
+	$(if $(SANITIZE),$(SANITIZE_ENV)) SHAPEKIT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest -q -s tests/test_hostile.py
+
+# The package with ASan + UBSan for make fuzz SANITIZE=1 (never installed into the virtual environment).
+build-sanitized: $(VENV)/.stamp system-packages
+	$(VPY) -m pip install -q --no-build-isolation --no-deps --upgrade --target '$(SANITIZE_SITE)' \
+	    --config-settings=build-dir='$(SANITIZE_BUILD_DIR)' --config-settings=cmake.define.SHAPEKIT_SANITIZE=ON .
 
 system-packages:
 	@./.ci/install-system-packages $(APT_PACKAGES)

@@ -56,13 +56,14 @@ def icosphere(level: int = 2, radius: float = 1.0):
     return mesh.vertices.copy(), mesh.faces.astype(np.int64)
 
 
-def run_isolated(script: str, timeout: float = 120.0, checked: bool = True):
+def run_isolated(script: str, timeout: float = 120.0, checked: bool = True, tail: int = 4000):
     """Run a Python script in a fresh interpreter and fail (not crash pytest) if it dies.
 
     For regression tests of inputs that once crashed or hung the interpreter: the script does
     its own assertions; a signal, a non-zero exit or a timeout fails the calling test with the
     script's stderr. ``checked=False`` runs it outside checked mode (for inputs the numpy
-    references cannot compute accurately). Returns the script's stdout."""
+    references cannot compute accurately); ``tail``: how many of stderr's last characters the
+    failure shows. Returns the script's stdout."""
     import os
     import subprocess
     import sys
@@ -84,5 +85,5 @@ def run_isolated(script: str, timeout: float = 120.0, checked: bool = True):
         pytest.fail(f"the script did not finish within {timeout} s")
     if done.returncode != 0:
         how = f"signal {-done.returncode}" if done.returncode < 0 else f"exit code {done.returncode}"
-        pytest.fail(f"the script ended with {how}:\n{done.stderr[-4000:]}")
+        pytest.fail(f"the script ended with {how}:\n{done.stderr[-tail:]}")
     return done.stdout

@@ -11,7 +11,9 @@ a signal or a timeout fails. The run prints how many inputs were tried and how e
 ended. A second part passes arrays in every layout (Fortran order, strided, read-only, other
 dtypes, lists: the result must equal that of the contiguous copy) and of wrong shapes and dtypes
 (which must raise), each kind once. ``SHAPEKIT_FUZZ_EXAMPLES`` sets the number of meshes
-(default 40)."""
+(default 40). In a build without CGAL its operations count as skipped. ``make fuzz SANITIZE=1``
+runs the suite on the AddressSanitizer + UndefinedBehaviorSanitizer build, which the report
+names."""
 
 import os
 
@@ -23,6 +25,8 @@ from conftest import run_isolated
 pytestmark = pytest.mark.unchecked
 
 EXAMPLES = int(os.environ.get("SHAPEKIT_FUZZ_EXAMPLES", "40"))
+# Set by make fuzz SANITIZE=1 (with PYTHONPATH naming the sanitized package's folder).
+SANITIZED = os.environ.get("PYTHONPATH", "") if os.environ.get("SHAPEKIT_FUZZ_SANITIZED") else ""
 
 WORKER = r'''
 import collections, json, math, sys, tempfile, os
@@ -31,7 +35,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import shapekit
 from shapekit import csg, primitives, processing, repair, subdivision, volume
-from shapekit.errors import CheckError
+from shapekit.errors import CGALUnavailableError, CheckError
 
 ALLOWED = (ValueError, TypeError, MemoryError)
 outcomes = collections.defaultdict(collections.Counter)
@@ -107,6 +111,9 @@ def run(operation, call, record):
         result = call()
     except CheckError:
         raise
+    except CGALUnavailableError:  # a build without CGAL (-DSHAPEKIT_WITH_CGAL=OFF)
+        outcomes[operation]["skipped (built without CGAL)"] += 1
+        return None
     except ALLOWED as error:
         outcomes[operation][type(error).__name__] += 1
         return None
@@ -289,23 +296,31 @@ def array_suite():
 with shapekit.checked():
     property_suite()
     array_suite()
-print(json.dumps({"inputs": tried, "array kinds": len(SAME + WRONG), "outcomes": {k: dict(c) for k, c in sorted(outcomes.items())}}))
+with open("/proc/self/maps") as maps:
+    sanitized = "libasan" in maps.read()
+print(json.dumps({"inputs": tried, "array kinds": len(SAME + WRONG), "sanitized": sanitized,
+                  "package": os.path.dirname(shapekit.__file__),
+                  "outcomes": {k: dict(c) for k, c in sorted(outcomes.items())}}))
 '''
 
 
 def test_property_suite_over_degenerate_meshes():
     import json
 
-    out = run_isolated(f"EXAMPLES = {EXAMPLES}\n" + WORKER, timeout=60 + 10 * EXAMPLES)
+    # A sanitizer's report (a stack per thread) is long: the tail shown reaches back to the input.
+    out = run_isolated(f"EXAMPLES = {EXAMPLES}\n" + WORKER, timeout=60 + 10 * EXAMPLES, tail=30000)
     report = json.loads(out.strip().splitlines()[-1])
-    print(f"\nproperty suite: {report['inputs']} inputs")
+    if SANITIZED:  # make fuzz SANITIZE=1: the instrumented package, not the virtual environment's
+        assert report["sanitized"] and report["package"].startswith(SANITIZED), report["package"]
+    build = f" on the ASan + UBSan build in {report['package']}" if report["sanitized"] else ""
+    print(f"\nproperty suite{build}: {report['inputs']} inputs")
     for operation, counts in report["outcomes"].items():
         print(f"  {operation}: {counts}")
     assert report["inputs"] == EXAMPLES + report["array kinds"]
     for name, counts in report["outcomes"].items():
         if name.endswith("(wrong)"):  # wrong shapes and dtypes: refused every time, never a result
             assert "result" not in counts and sum(counts.values()) > 0, (name, counts)
-        elif "skipped (known, open)" not in counts:
+        elif not any(outcome.startswith("skipped") for outcome in counts):
             # Every operation ran at least once to a result: the suite exercises the code, not
             # only its checks.
             assert counts.get("result", 0) > 0, (name, counts)
