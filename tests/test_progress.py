@@ -49,6 +49,14 @@ def _mesh_arrays(mesh):
     return mesh.vertices, mesh.face_offsets, mesh.face_indices
 
 
+def _triangles_in_order(mesh):
+    """The vertices and the triangles, each rotated to start at its least index and sorted: the
+    advancing front lists the same triangles in an order that varies from run to run."""
+    t = mesh.face_indices.reshape(-1, 3)
+    t = np.take_along_axis(t, (np.argmin(t, axis=1)[:, None] + np.arange(3)) % 3, axis=1)
+    return mesh.vertices, t[np.lexsort(t.T[::-1])]
+
+
 # name -> (inputs, call(inputs, progress) -> result, result -> arrays compared)
 CALLS = {
     "smooth_laplacian": (
@@ -132,6 +140,26 @@ CALLS = {
         lambda a, progress: volume.marching_cubes(a, 0.0, 0.015, progress=progress),
         lambda r: r,
     ),
+    "lod_chain": (
+        lambda: primitives.icosphere(6),
+        lambda m, progress: processing.lod_chain(m, (0.1, 0.02), measure=2000, progress=progress),
+        lambda chain: [a for level in chain.levels for a in _mesh_arrays(level.mesh)] + [chain.errors],
+    ),
+    "subdivide_arrays": (
+        lambda: primitives.icosphere(6),
+        lambda m, progress: subdivision.subdivide_arrays(m, "catmull-clark", 2, progress=progress),
+        lambda r: [r["vertices"], r["face_offsets"], r["face_indices"]],
+    ),
+    "reconstruct advancing_front": (
+        lambda: _sphere_cloud(30000),
+        lambda c, progress: pointcloud.reconstruct(c, "advancing_front", progress=progress),
+        _triangles_in_order,
+    ),
+    "reconstruct level_set": (
+        lambda: _sphere_cloud(20000),
+        lambda c, progress: pointcloud.reconstruct(c, "level_set", radius=0.05, voxel_size=0.01, progress=progress),
+        _mesh_arrays,
+    ),
 }
 
 
@@ -165,7 +193,19 @@ def test_fractions_rise_from_0_to_1_and_the_result_is_unchanged(name):
     _same(arrays(with_progress), arrays(call(data, None)))
 
 
-@pytest.mark.parametrize("name", ["smooth_laplacian", "decimate quadric", "reconstruct screened", "mesh_to_dense_sdf"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "smooth_laplacian",
+        "decimate quadric",
+        "reconstruct screened",
+        "mesh_to_dense_sdf",
+        "lod_chain",
+        "subdivide_arrays",
+        "reconstruct advancing_front",
+        "reconstruct level_set",
+    ],
+)
 def test_false_cancels_and_leaves_the_input_intact(name):
     make, call, arrays = CALLS[name]
     data = make()
@@ -330,3 +370,20 @@ def test_the_cli_prints_each_result_line_whole_beside_the_bar(tmp_path):
         re.fullmatch(r"\S+s\d\.ply -> \S+: 20480 -> \d+ faces, Hausdorff \S+", x) for x in lines
     ), run.stdout
     assert "%|" in run.stderr
+
+
+@pytest.mark.serial
+def test_the_remesher_polls_through_its_projection(monkeypatch):
+    """CGAL's projection onto the input reads one point per closest-point query: at one poll
+    every 4096 reads the core went 0.4-0.5 s (once per iteration and at its end) without a poll,
+    deaf to Ctrl-C and cancelling; at one every 64 the longest gaps are ~0.2 s (between two
+    iterations, on a loaded 2-core machine)."""
+    import time
+
+    times = []
+    remeshed, _ = processing.remesh_isotropic(
+        primitives.icosphere(4), 0.02, 2, measure=False, progress=lambda f: times.append(time.perf_counter())
+    )
+    gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
+    assert remeshed.n_faces > 50000 and len(times) > 20
+    assert gaps.max() < 0.3, np.sort(gaps)[-5:]
