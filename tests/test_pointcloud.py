@@ -712,24 +712,28 @@ def test_screened_poisson_refuses_a_solve_beyond_max_memory_before_any_work():
 
 @pytest.mark.slow
 def test_screened_poisson_memory_estimate_follows_the_peak():
-    # The estimate against the peak resident memory of the solve, in a fresh interpreter.
-    out = run_isolated(
-        """
-        import resource
-        import numpy as np
-        from shapekit import pointcloud
-        p = np.random.default_rng(0).normal(size=(60000, 3))
-        p /= np.linalg.norm(p, axis=1)[:, None]
-        estimate = pointcloud._poisson_memory_estimate(p, 8)
-        cloud = pointcloud.PointCloud(p, p)
-        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-        pointcloud.reconstruct(cloud, depth=8)
-        print(estimate / (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - before))
-    """,
-        checked=False,
-        timeout=600,
+    # The estimate against the peak resident memory of the solve, in a fresh interpreter that
+    # computes nothing else.
+    cloud = (
+        "import numpy as np\n"
+        "from shapekit import pointcloud\n"
+        "p = np.random.default_rng(0).normal(size=(60000, 3))\n"
+        "p /= np.linalg.norm(p, axis=1)[:, None]\n"
     )
-    assert 0.9 < float(out) < 1.6, out  # measured 1.08
+    estimate = float(run_isolated(cloud + "print(pointcloud._poisson_memory_estimate(p, 8))", checked=False))
+    # The peak from /proc/self/status after resetting it (clear_refs 5): ru_maxrss would start at
+    # the RSS of the forked pytest process, which may already be above the solve's peak.
+    solve = (
+        "def status(key):\n"
+        "    line = next(l for l in open('/proc/self/status') if l.startswith(key))\n"
+        "    return int(line.split()[1]) * 1024\n"
+        "open('/proc/self/clear_refs', 'w').write('5')\n"
+        "before = status('VmRSS:')\n"
+        "pointcloud.reconstruct(pointcloud.PointCloud(p, p), depth=8)\n"
+        "print(status('VmHWM:') - before)\n"
+    )
+    peak = float(run_isolated(cloud + solve, checked=False, timeout=600))
+    assert 0.9 < estimate / peak < 1.6, (estimate, peak)  # measured 1.08
 
 
 def test_points_to_level_set_with_spheres_above_100_voxels():

@@ -39,6 +39,7 @@ from . import _core, volume
 from ._files import os_path, require_regular_file
 from ._progress import progress as progress_bar
 from ._types import ProgressCallback, Shading
+from .errors import Cancelled
 from .io import ATTRIBUTE_KEYS, save
 from .mesh import Mesh
 from .rendering import Camera, render_mesh, save_png
@@ -497,8 +498,6 @@ class _RunProgress:
             return
         self.last = max(self.last, min(fraction, 1.0))
         if self.callback(self.last) is False:
-            from .errors import Cancelled
-
             raise Cancelled("batch run cancelled by the progress callback", self.last)
 
     def _show(self) -> None:

@@ -28,7 +28,7 @@ from typing import Any, Dict, Optional, Tuple, TypedDict, Union
 import numpy as np
 
 from . import _checks, _core, repair, volume
-from ._args import is_integer
+from ._args import is_integer, memory_limit
 from ._faces import vertex_array
 from ._files import os_path
 from ._optional import cgal
@@ -669,8 +669,6 @@ def _poisson_memory_estimate(points: Any, depth: int = 8, scale: float = 1.1) ->
 
 
 def _check_poisson_memory(points: np.ndarray, depth: int, scale: float, max_memory: Any) -> None:
-    from ._args import memory_limit
-
     limit = memory_limit(max_memory)
     estimate = _poisson_memory_estimate(points, depth, scale)
     if estimate > limit:
