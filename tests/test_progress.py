@@ -385,5 +385,5 @@ def test_the_remesher_polls_through_its_projection(monkeypatch):
         primitives.icosphere(4), 0.02, 2, measure=False, progress=lambda f: times.append(time.perf_counter())
     )
     gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
-    assert remeshed.n_faces > 50000 and len(times) > 20
+    assert remeshed.n_faces > 50000 and len(times) > 5  # ~0.7 s of work on a quiet machine, reports 50 ms apart
     assert gaps.max() < 0.3, np.sort(gaps)[-5:]
