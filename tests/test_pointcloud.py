@@ -672,6 +672,19 @@ def test_advancing_front_interpolates_the_points():
     assert topo.is_closed and topo.genus == 0 and mesh.n_vertices == 3000
     hausdorff, _ = pointcloud.hausdorff_distance(sphere, mesh, samples=5000)
     assert hausdorff < 0.05
+    # Outward, as the sphere's own faces: its volume, not minus it.
+    assert mesh.volume == pytest.approx(sphere.volume, rel=0.02)
+
+
+def test_advancing_front_gives_the_same_triangles_in_the_same_order_on_every_run():
+    # The front's own output order and winding follow where the allocator put its cells, so
+    # two runs in one process differed (the winding was flipped as a whole in about one run in
+    # ten).
+    cloud = pointcloud.sample_mesh(icosphere(4), 8000, "poisson", seed=3)
+    runs = [cloud.reconstruct("advancing_front") for _ in range(4)]
+    for mesh in runs[1:]:
+        np.testing.assert_array_equal(mesh.face_indices, runs[0].face_indices)
+        np.testing.assert_array_equal(mesh.vertices, runs[0].vertices)
 
 
 @pytest.mark.parametrize("method, options", [("poisson", {"solver": "cgal"}), ("advancing_front", {})])

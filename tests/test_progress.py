@@ -49,14 +49,6 @@ def _mesh_arrays(mesh):
     return mesh.vertices, mesh.face_offsets, mesh.face_indices
 
 
-def _triangles_in_order(mesh):
-    """The vertices and the triangles, each rotated to start at its least index and sorted: the
-    advancing front lists the same triangles in an order that varies from run to run."""
-    t = mesh.face_indices.reshape(-1, 3)
-    t = np.take_along_axis(t, (np.argmin(t, axis=1)[:, None] + np.arange(3)) % 3, axis=1)
-    return mesh.vertices, t[np.lexsort(t.T[::-1])]
-
-
 # name -> (inputs, call(inputs, progress) -> result, result -> arrays compared)
 CALLS = {
     "smooth_laplacian": (
@@ -153,7 +145,7 @@ CALLS = {
     "reconstruct advancing_front": (
         lambda: _sphere_cloud(30000),
         lambda c, progress: pointcloud.reconstruct(c, "advancing_front", progress=progress),
-        _triangles_in_order,
+        _mesh_arrays,
     ),
     "reconstruct level_set": (
         lambda: _sphere_cloud(20000),

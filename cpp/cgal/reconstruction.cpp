@@ -31,6 +31,7 @@
 #include "shapekit/interrupt.hpp"
 #include "shapekit/interrupt_thread.hpp"
 #include "shapekit/marching_cubes.hpp"
+#include "shapekit/repair.hpp"
 
 namespace shapekit::reconstruction {
 namespace {
@@ -436,13 +437,23 @@ csg::MeshArrays advancing_front(const double* xyz, std::size_t n, double radius_
   front.run(radius_ratio_bound, beta);
   std::vector<std::array<std::size_t, 3>> triangles;
   CGAL::write_triple_indices(std::back_inserter(triangles), front);
+  // The front lists its triangles in an order, and winds them in a direction, that depend on
+  // where the allocator put its cells. Listing each triangle by its sorted corners, in sorted
+  // order, and then orienting them (from the lowest triangle, closed parts outward) makes the
+  // result the same on every run.
+  for (auto& t : triangles) std::sort(t.begin(), t.end());
+  std::sort(triangles.begin(), triangles.end());
+  Csr unoriented;
+  unoriented.indices.reserve(3 * triangles.size());
+  for (const auto& t : triangles) {
+    for (std::size_t v : t) unoriented.indices.push_back(static_cast<Index>(v));
+    unoriented.offsets.push_back(static_cast<Index>(unoriented.indices.size()));
+  }
   csg::MeshArrays out;
   out.points.assign(xyz, xyz + 3 * n);
-  out.faces.indices.reserve(3 * triangles.size());
-  for (const auto& t : triangles) {
-    for (std::size_t v : t) out.faces.indices.push_back(static_cast<Index>(v));
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
-  }
+  out.faces = std::move(
+      orient_outward(xyz, n, FaceListView(unoriented.offsets.data(), unoriented.indices.data(), triangles.size()))
+          .faces);
   return out;
 }
 

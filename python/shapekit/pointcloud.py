@@ -489,7 +489,8 @@ def reconstruct(
       ``triangulation_vertices``, ``average_spacing``, ``voxel_size``);
     * ``"advancing_front"``: CGAL's advancing-front reconstruction, interpolating the points
       themselves (no normals; options ``radius_ratio_bound=5``, ``beta=0.52``); unused points are
-      dropped from the mesh;
+      dropped from the mesh; closed parts face outward, and the same cloud gives the same mesh on
+      every run;
     * ``"level_set"``: :func:`shapekit.volume.points_to_level_set` with spheres of ``radius``
       (default 2 x the mean nearest-neighbour spacing) on voxels of ``voxel_size`` (default
       radius / 2), eroded back by the radius and meshed (closed, slightly smoothed corners).
