@@ -32,14 +32,15 @@ stubs: build
 golden: build
 	$(VPY) tests/test_rendering.py --regenerate-golden
 
-# The suite runs on TEST_JOBS processes (pytest-xdist), then the timing-sensitive tests alone; the
-# checked-mode pass leaves out the larger inputs and the tests checked mode cannot reach (see the
-# markers in pyproject.toml). A test running past TEST_TIMEOUT seconds fails with every thread's
-# stack (pytest-timeout) instead of holding up the run.
+# Type checking first (make typecheck), then the suite on TEST_JOBS processes (pytest-xdist),
+# then the timing-sensitive tests alone; the checked-mode pass leaves out the larger inputs and
+# the tests checked mode cannot reach (see the markers in pyproject.toml). A test running past
+# TEST_TIMEOUT seconds fails with every thread's stack (pytest-timeout) instead of holding up the
+# run.
 TEST_JOBS ?= 2
 TEST_TIMEOUT ?= 900
 PYTEST := $(VPY) -m pytest -q --timeout=$(TEST_TIMEOUT)
-test: build
+test: build typecheck
 	@./.ci/install-system-packages $(TEST_APT_PACKAGES)
 	$(PYTEST) -n $(TEST_JOBS) -m "not serial" tests
 	$(PYTEST) -m serial tests

@@ -74,7 +74,7 @@ class Flock:
         self.time = 0.0
         self.steering()  # validates the rules now rather than at the first step
 
-    def _call(self, dt: float, n_steps: int, record_every: int, steering_only: bool):
+    def _call(self, dt: float, n_steps: int, record_every: int, steering_only: bool) -> Any:
         r = self.rules
         scene = None if self.obstacles is None else self.obstacles._scene
         lo, hi = (None, None) if self.bounds is None else self.bounds

@@ -5,7 +5,7 @@ Exported through :mod:`shapekit.animate`; the steps run in C++ over whole arrays
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -39,7 +39,7 @@ def _points(value: Any, name: str, n: Optional[int] = None) -> np.ndarray:
     return a
 
 
-def _scalar_or_rows(value: Any, n: int, name: str):
+def _scalar_or_rows(value: Any, n: int, name: str) -> Any:
     """A float (one value for all springs) or a contiguous (n,) array, as the core takes them."""
     a = np.asarray(value, dtype=float)
     return float(a) if a.ndim == 0 else _rows(a, n, name)
@@ -215,7 +215,8 @@ class ParticleSystem:
 
     def momentum(self) -> np.ndarray:
         """Σ m v, (3,) in kg m/s."""
-        return self.masses @ self.velocities
+        p: np.ndarray = self.masses @ self.velocities
+        return p
 
     def mesh(self, faces: Any) -> Mesh:
         """A Mesh of the current positions with ``faces`` (a Mesh's, or anything Mesh takes)."""
@@ -245,7 +246,7 @@ def grid_mesh(
     return Mesh(vertices, faces)
 
 
-def cloth_springs(mesh: Any, *, shear: bool = True, bend: bool = True) -> dict:
+def cloth_springs(mesh: Any, *, shear: bool = True, bend: bool = True) -> Dict[str, np.ndarray]:
     """The springs of a mass-spring surface on ``mesh``'s vertices, as ``{"structural",
     "shear", "bend"}`` (m, 2) int32 arrays: structural along every edge; shear across the
     diagonals of every quad; bend between the two ends of every pair of edges meeting at a vertex

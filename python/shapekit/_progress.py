@@ -84,7 +84,7 @@ def progress(
     unit: str = "file",
     force: bool = False,
     delay: float = 0.0,
-):
+) -> Any:
     """A tqdm bar on stderr (hidden when stderr is not a terminal unless ``force``, or when
     ``enabled`` is False), shown once ``delay`` seconds have passed."""
     if enabled:

@@ -14,7 +14,7 @@ import contextlib
 import contextvars
 import os
 import threading
-from typing import Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, TypeVar
+from typing import Any, Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, TypeVar
 
 from .errors import CheckError
 
@@ -178,7 +178,9 @@ def reset_counts() -> None:
         _skipped.clear()
 
 
-def array_differences(name: str, actual, expected, rtol: float = 1e-9, atol: float = 1e-12, compared=None) -> List[str]:
+def array_differences(
+    name: str, actual: Any, expected: Any, rtol: float = 1e-9, atol: float = 1e-12, compared: Any = None
+) -> List[str]:
     """Differences between two arrays: shape, then the first mismatching entries. ``compared``,
     a boolean array over the leading axes (rows), restricts the comparison to those rows: the
     others have no well-defined value (an ill-conditioned result) and may differ."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -135,7 +135,8 @@ def regular_tetrahedron(edge: float = 1.0) -> np.ndarray:
     ((b - a) x (c - a) . (d - a) > 0), centred at the origin."""
     c = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], dtype=float)
     c = c[[0, 2, 1, 3]]
-    return c * edge / (2 * np.sqrt(2))
+    corners: np.ndarray = c * edge / (2 * np.sqrt(2))
+    return corners
 
 
 def sierpinski_tetrahedron(depth: int, corners: Any = None, *, max_bytes: float = DEFAULT_MAX_BYTES) -> Mesh:
@@ -288,7 +289,9 @@ def box_counting(
     return BoxCounting(slope, s, counts)
 
 
-def _triangle_arrays(mesh: Optional[Mesh], default_points: np.ndarray, default_triangles: np.ndarray, what: str):
+def _triangle_arrays(
+    mesh: Optional[Mesh], default_points: np.ndarray, default_triangles: np.ndarray, what: str
+) -> Tuple[np.ndarray, np.ndarray]:
     if mesh is None:
         return default_points, default_triangles
     mesh = as_mesh(mesh)

@@ -23,7 +23,7 @@ thinner than a finest cell is missed, and the corners need not be sampled).
 
 from __future__ import annotations
 
-from typing import Any, Callable, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -98,7 +98,7 @@ class Octree:
         """The volume of the full cells (exact: a sum of powers of two times size^3)."""
         return float(np.sum(self.cell_size**3))
 
-    def memory(self, openvdb: bool = False) -> dict:
+    def memory(self, openvdb: bool = False) -> Dict[str, float]:
         """Bytes held by the cells (``octree``: 9 per cell) beside a dense grid of the finest
         cells at one bit each (``dense_bits``) and one byte each (``dense_bytes``); with
         ``openvdb`` also the bytes of the same occupancy as an OpenVDB bool grid
@@ -163,7 +163,7 @@ class Octree:
         grid = _core.octree.dense(self.levels, self.codes, self.depth).view(bool)
         return _checks.octree.to_dense(grid, self)
 
-    def to_volume(self):
+    def to_volume(self) -> Volume:
         """A :class:`shapekit.volume.Volume` occupancy grid (bool) of the finest cells: voxel
         (i, j, k) at the centre of cell (i, j, k)."""
         h = self.size / 2**self.depth
@@ -242,7 +242,7 @@ def from_mesh(mesh: Any, depth: int, *, padding: float = 0.01) -> Octree:
     scene = RayScene(mesh)
     origin, size = _frame(mesh.vertices.min(0), mesh.vertices.max(0), padding)
 
-    def distance(x, y, z):
+    def distance(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         return scene.signed_distance(np.stack([x, y, z], axis=1))
 
     return from_function(distance, origin, size, depth, lipschitz=1.0)

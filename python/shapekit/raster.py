@@ -90,7 +90,7 @@ def _convert_color(dtype: np.dtype, channels: int, color: Any, name: str) -> np.
     return np.ascontiguousarray(converted)
 
 
-def _point(p: Any, name: str, integer: bool = True) -> Tuple:
+def _point(p: Any, name: str, integer: bool = True) -> Tuple[Any, ...]:
     if (
         isinstance(p, (tuple, list))
         and len(p) == 2
@@ -184,14 +184,14 @@ def ellipse_pixels(center: Any, rx: int, ry: int) -> np.ndarray:
     return _checks.raster.ellipse_pixels(_core.raster.conic_pixels(xc, yc, a, b, False), xc, yc, a, b)
 
 
-def _draw_conic(image, center, rx, ry, color, filled, circle) -> np.ndarray:
+def _draw_conic(image: Any, center: Any, rx: int, ry: int, color: Any, filled: bool, circle: bool) -> np.ndarray:
     image = _image(image)
     xc, yc = _point(center, "center")
     out = _core.raster.draw_conic(image, xc, yc, rx, ry, circle, filled, _color(image, color))
     return _checks.raster.conic(out, image.shape, xc, yc, rx, ry, filled, circle)
 
 
-def _spans_to_mask(spans: np.ndarray, shape) -> np.ndarray:
+def _spans_to_mask(spans: np.ndarray, shape: Tuple[int, ...]) -> np.ndarray:
     mask = np.zeros(shape, dtype=bool)
     for y, x0, x1 in np.asarray(spans).tolist():
         mask[y, x0 : x1 + 1] = True
@@ -262,7 +262,9 @@ def polygon(image: np.ndarray, rings: Any, color: Any, *, rule: str = "even-odd"
     return _checks.raster.polygon(painted, image.shape, parts, rule, len(points))
 
 
-def _fill(image, seed, color, connectivity, method, boundary, paint) -> Tuple[int, np.ndarray]:
+def _fill(
+    image: Any, seed: Any, color: Any, connectivity: int, method: str, boundary: Any, paint: bool
+) -> Tuple[int, np.ndarray]:
     image = _image(image)
     x, y = _point(seed, "seed")
     h, w = image.shape[:2]

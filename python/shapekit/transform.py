@@ -619,4 +619,4 @@ def apply_to_mesh(M: ArrayLike, mesh: _MeshT) -> _MeshT:
             "writing the result would modify the input mesh"
         )
     new.vertices[...] = transformed
-    return new
+    return new  # type: ignore[no-any-return]  # copy() is duck-typed: its type is the caller's

@@ -24,7 +24,7 @@ def _pixels(got: np.ndarray, exp: np.ndarray) -> List[str]:
     return array_differences("pixels", got, exp)
 
 
-def _line(algorithm: str):
+def _line(algorithm: str) -> Callable[[int, int, int, int], np.ndarray]:
     return _reference.bresenham if algorithm == "bresenham" else _reference.dda
 
 
@@ -70,7 +70,7 @@ def lines(image: np.ndarray, seg: np.ndarray, color: np.ndarray, algorithm: str,
     before = image.copy()
     painted = paint()
 
-    def reference():
+    def reference() -> np.ndarray:
         expected = before.copy().reshape(image.shape[0], image.shape[1], -1)
         for x0, y0, x1, y1 in seg.tolist():
             p = _reference.clip(_reference.bresenham(x0, y0, x1, y1), image.shape[:2])
@@ -92,7 +92,7 @@ def aa_line(
     def reference() -> Dict[Tuple[int, int], float]:
         return {p: wt for p, wt in _reference.wu(x0, y0, x1, y1).items() if 0 <= p[0] < w and 0 <= p[1] < h}
 
-    def differences(got, expected) -> List[str]:
+    def differences(got: Tuple[np.ndarray, np.ndarray], expected: Dict[Tuple[int, int], float]) -> List[str]:
         found: Dict[Tuple[int, int], float] = {}
         for (px, py), wt in zip(got[0].tolist(), got[1].tolist()):
             found[(px, py)] = found.get((px, py), 0.0) + wt

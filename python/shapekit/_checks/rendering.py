@@ -105,7 +105,9 @@ def bsp_rasterize(
     return result
 
 
-def shade(result: np.ndarray, base: np.ndarray, normal: np.ndarray, points: np.ndarray, lighting: Tuple) -> np.ndarray:
+def shade(
+    result: np.ndarray, base: np.ndarray, normal: np.ndarray, points: np.ndarray, lighting: Tuple[Any, ...]
+) -> np.ndarray:
     """Phong shading of points against the reference's; ``lighting`` is the rest of the
     reference's arguments in its order (eye, forward, lights, the four Phong coefficients,
     visibility, specular model)."""
@@ -134,7 +136,7 @@ def shade_image(
 
     fn, verts, off, idx, vb = flat
 
-    def reference():
+    def reference() -> np.ndarray:
         points = _face_means(verts, off, idx) if shading == "flat" else None
         base = (_face_means(vb, off, idx) if vb.ndim == 2 else vb) if shading == "flat" else None
         return _reference.shade_image(

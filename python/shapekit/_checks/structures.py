@@ -43,7 +43,7 @@ def _count_differences(name: str, got: np.ndarray, expected: np.ndarray) -> List
 def triangle_soup(result: TriangleSoup, mesh: Mesh) -> TriangleSoup:
     """The soup's corners (and, for polygon meshes, each triangle's face) against the reference's."""
 
-    def differences(got: TriangleSoup, ref) -> List[str]:
+    def differences(got: TriangleSoup, ref: Tuple[np.ndarray, np.ndarray]) -> List[str]:
         out = array_differences("triangle_soup.corners", got.corners, ref[0], rtol=0, atol=0)
         if not mesh.is_triangle_mesh:
             out += array_differences("triangle_soup.face_of_triangle", got.face_of_triangle, ref[1])
@@ -114,7 +114,7 @@ def quad_edge(result: QuadEdge, mesh: Mesh) -> QuadEdge:
     """The quad-edge's onext table, data and face edges against the reference's; each vertex
     edge must leave its vertex."""
 
-    def differences(got: QuadEdge, ref) -> List[str]:
+    def differences(got: QuadEdge, ref: Dict[str, np.ndarray]) -> List[str]:
         out = array_differences("quad_edge.onext", got.onext_table, ref["onext"])
         out += array_differences("quad_edge.data", got.data, ref["data"])
         out += array_differences("quad_edge.face_edge", got.face_edge, ref["face_edge"])
@@ -150,7 +150,7 @@ def quad_strips(result: QuadStrips, mesh: Mesh) -> QuadStrips:
 def corner_table(result: CornerTable, mesh: Mesh) -> CornerTable:
     """The corner table's V and O against the reference's."""
 
-    def differences(got: CornerTable, ref) -> List[str]:
+    def differences(got: CornerTable, ref: Tuple[np.ndarray, np.ndarray]) -> List[str]:
         return array_differences("corner_table.V", got.V, ref[0]) + array_differences("corner_table.O", got.O, ref[1])
 
     return verify(

@@ -10,7 +10,7 @@ rounding the exact result to double moves its surface by about one ulp.
 
 from __future__ import annotations
 
-from typing import Callable, Dict, List
+from typing import Callable, Dict, List, Tuple
 
 import numpy as np
 
@@ -24,19 +24,28 @@ OPERATIONS: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
 }
 
 
-def _inside(points, vertices, triangles) -> np.ndarray:
+def _inside(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     if len(triangles) == 0:
         return np.zeros(len(points), bool)
-    return winding_number(points, vertices, triangles) > 0.5
+    inside: np.ndarray = winding_number(points, vertices, triangles) > 0.5
+    return inside
 
 
-def _near(points, vertices, triangles, margin) -> np.ndarray:
+def _near(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray, margin: float) -> np.ndarray:
     if len(triangles) == 0:
         return np.zeros(len(points), bool)
-    return point_triangle_distance(points, vertices, triangles) < margin
+    near: np.ndarray = point_triangle_distance(points, vertices, triangles) < margin
+    return near
 
 
-def membership_differences(op: str, a, b, result, n_samples: int = 200, seed: int = 0) -> List[str]:
+def membership_differences(
+    op: str,
+    a: Tuple[np.ndarray, np.ndarray],
+    b: Tuple[np.ndarray, np.ndarray],
+    result: Tuple[np.ndarray, np.ndarray],
+    n_samples: int = 200,
+    seed: int = 0,
+) -> List[str]:
     """Lines naming each sample point whose membership in ``result`` (vertices, triangles)
     disagrees with ``op`` applied to its membership in ``a`` and ``b``; empty when all agree."""
     meshes = [(np.asarray(v, float), np.asarray(t, np.int64).reshape(-1, 3)) for v, t in (a, b, result)]

@@ -8,6 +8,7 @@ quotient rule, and tensor-product surfaces. Slow on purpose: checked mode and te
 from __future__ import annotations
 
 from math import comb
+from typing import Optional
 
 import numpy as np
 
@@ -142,7 +143,16 @@ def bspline_curve_derivatives(degree, knots, control, weights, t, order):
     return np.stack(out, axis=1)
 
 
-def bspline_surface(degree_u, degree_v, knots_u, knots_v, control, weights, u, v):
+def bspline_surface(
+    degree_u: int,
+    degree_v: int,
+    knots_u: np.ndarray,
+    knots_v: np.ndarray,
+    control: np.ndarray,
+    weights: Optional[np.ndarray],
+    u: np.ndarray,
+    v: np.ndarray,
+) -> np.ndarray:
     """Points (n, dim) of a tensor-product B-spline / NURBS surface at (u[k], v[k])."""
     Nu = cox_de_boor(knots_u, degree_u, u)
     Nv = cox_de_boor(knots_v, degree_v, v)
@@ -150,7 +160,9 @@ def bspline_surface(degree_u, degree_v, knots_u, knots_v, control, weights, u, v
     return h[:, :-1] / h[:, -1:]
 
 
-def basis_patches(basis_u, basis_v, patches, patch_id, u, v):
+def basis_patches(
+    basis_u: np.ndarray, basis_v: np.ndarray, patches: np.ndarray, patch_id: np.ndarray, u: np.ndarray, v: np.ndarray
+) -> np.ndarray:
     """Points (n, dim) of bicubic patches S = U·Mu·P·Mvᵀ·Vᵀ."""
     u, v = np.asarray(u, float), np.asarray(v, float)
     U = np.stack([u**3, u**2, u, np.ones_like(u)], 1) @ np.asarray(basis_u, float)

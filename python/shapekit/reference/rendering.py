@@ -293,8 +293,8 @@ def shade_image(
     face: np.ndarray,
     attributes: np.ndarray,
     face_normals: np.ndarray,
-    face_points: np.ndarray,
-    face_base: np.ndarray,
+    face_points: Optional[np.ndarray],
+    face_base: Optional[np.ndarray],
     background,
     as_float: bool,
     **params,
@@ -305,6 +305,7 @@ def shade_image(
     image = np.empty(face.shape + (3,))
     image[...] = np.asarray(background, float)
     if mode == "flat":
+        assert face_base is not None and face_points is not None, "flat shading needs each face's colour and point"
         f = face[drawn]
         base = np.broadcast_to(face_base, face_normals.shape)
         image[drawn] = shade(base[f], face_normals[f], face_points[f], **params)

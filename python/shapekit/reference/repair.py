@@ -35,7 +35,8 @@ def _components(n_nodes: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     graph = sp.coo_matrix(
         (np.ones(len(a), dtype=np.int8), (np.asarray(a), np.asarray(b))), shape=(n_nodes, n_nodes)
     ).tocsr()
-    return connected_components(graph, directed=False)[1].astype(np.int64)
+    labels: np.ndarray = connected_components(graph, directed=False)[1]
+    return labels.astype(np.int64)
 
 
 def _by_first_occurrence(labels: np.ndarray) -> Tuple[np.ndarray, int]:
@@ -59,7 +60,7 @@ def _cluster_map(n: int, labels: np.ndarray) -> Dict[str, np.ndarray]:
     return {"vertex_map": new_index[representative], "source_vertex": np.flatnonzero(keep)}
 
 
-def _corner_tables(faces: Faces):
+def _corner_tables(faces: Faces) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     offsets, indices = (np.asarray(a, dtype=np.int64) for a in faces)
     sizes = np.diff(offsets)
     face = np.repeat(np.arange(len(sizes)), sizes)
@@ -154,7 +155,7 @@ def remove_degenerate_faces(vertices: np.ndarray, faces: Faces, area_tolerance: 
 # --------------------------------------------------------------------------- orientation
 
 
-def two_face_edges(faces: Faces, n_vertices: int):
+def two_face_edges(faces: Faces, n_vertices: int) -> Dict[str, np.ndarray]:
     """For every two-face edge: its two corners (c1 < c2), their faces, whether the two
     half-edges run the same way, and the edge (lo, hi). Also the face count of every corner's
     edge (0 for degenerate half-edges u -> u)."""
@@ -295,7 +296,12 @@ def fan_triangulation(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def triangulation_differences(
-    vertices: np.ndarray, faces: Faces, triangles: np.ndarray, face_map: np.ndarray, method: str, fallback_faces=()
+    vertices: np.ndarray,
+    faces: Faces,
+    triangles: np.ndarray,
+    face_map: np.ndarray,
+    method: str,
+    fallback_faces: Any = (),
 ) -> List[str]:
     """Checks a triangulation of ``faces``: k - 2 triangles per k-gon, in face order, made of
     the polygon's own vertices; triangles kept as they are; per polygon the triangles' vector
