@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _checks, _core
-from ._files import write_bytes
+from ._files import PathLike, write_bytes
 from .mesh import Mesh, as_mesh
 
 __all__ = ["Skeleton", "MotionCapture", "read_bvh", "write_bvh", "skinning_weights", "skin"]
@@ -148,7 +148,9 @@ class MotionCapture:
 
     def frame(self, t: Any) -> np.ndarray:
         """The frame index nearest each time ``t`` (seconds), clamped to the recording."""
-        return np.clip(np.rint(np.asarray(t, dtype=float) / self.frame_time), 0, self.n_frames - 1).astype(np.intp)
+        return np.asarray(
+            np.clip(np.rint(np.asarray(t, dtype=float) / self.frame_time), 0, self.n_frames - 1).astype(np.intp)
+        )
 
     def global_transforms(self, frames: Any = None) -> np.ndarray:
         """(F, J, 4, 4) joint transforms of ``frames`` (indices; all when None)."""
@@ -180,7 +182,7 @@ class MotionCapture:
 
 
 # ---------------------------------------------------------------------------- BVH files
-def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
+def read_bvh(path: Union[str, "os.PathLike[str]"]) -> MotionCapture:
     """Read a BVH motion-capture file (HIERARCHY with ROOT / JOINT / End Site blocks, OFFSET and
     CHANNELS, then MOTION with Frames, Frame Time and one line of channel values per frame).
     End sites become joints named ``<parent>_end`` without channels. Errors name the file and
@@ -198,7 +200,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     def fail(message: str) -> ValueError:
         return ValueError(f"{path}:{i + 1}: {message}")
 
-    def numbers(words, count, what):
+    def numbers(words: List[str], count: int, what: str) -> List[float]:
         try:
             values = [float(w) for w in words]
         except ValueError:
@@ -265,7 +267,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     if stack or not names:
         raise fail("the hierarchy ends before its blocks close" if stack else "no MOTION section")
     skeleton = Skeleton(names, parents, offsets, channels)
-    header: dict = {}
+    header: Dict[str, Any] = {}
     while i < len(lines) and len(header) < 2:
         text = lines[i].strip()
         i += 1
@@ -283,7 +285,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     if len(header) < 2:
         raise fail("the MOTION section needs 'Frames:' and 'Frame Time:'")
     n_frames = int(header["Frames"])
-    rows: List[np.ndarray] = []
+    rows: List[List[float]] = []
     while i < len(lines) and len(rows) < n_frames:
         if lines[i].strip():
             rows.append(numbers(lines[i].split(), skeleton.n_channels, f"frame {len(rows)}"))
@@ -293,7 +295,7 @@ def read_bvh(path: Union[str, os.PathLike]) -> MotionCapture:
     return MotionCapture(skeleton, np.array(rows).reshape(n_frames, skeleton.n_channels), header["Frame Time"])
 
 
-def write_bvh(path: Union[str, os.PathLike], capture: MotionCapture) -> None:
+def write_bvh(path: PathLike, capture: MotionCapture) -> None:
     """Write ``capture`` as a BVH file (joints named ``*_end`` without channels and without
     children are written as End Sites)."""
     s = capture.skeleton
@@ -328,7 +330,7 @@ def _segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
     length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
     t = np.clip(np.einsum("vbk,bk->vb", points[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
     closest = a[None] + t[..., None] * ab[None]
-    return np.linalg.norm(points[:, None, :] - closest, axis=2)
+    return np.asarray(np.linalg.norm(points[:, None, :] - closest, axis=2))
 
 
 def skinning_weights(

@@ -6,7 +6,7 @@ impulses. Exported through
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, Optional
+from typing import Any, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -112,7 +112,7 @@ class RigidBody:
         self.colliders, self.restitution, self.friction = colliders, float(restitution), float(friction)
         self.time = 0.0
         self.contacts = 0
-        self._body_scene = None
+        self._body_scene: Optional[RayScene] = None
 
     def rotation(self) -> np.ndarray:
         """The 3x3 body-to-world rotation."""
@@ -122,12 +122,12 @@ class RigidBody:
 
     def world_inertia(self) -> np.ndarray:
         r = self.rotation()
-        return r @ self.inertia @ r.T
+        return np.asarray(r @ self.inertia @ r.T)
 
     @property
     def angular_velocity(self) -> np.ndarray:
         r = self.rotation()
-        return r @ (self.inverse_inertia @ (r.T @ self.angular_momentum))
+        return np.asarray(r @ (self.inverse_inertia @ (r.T @ self.angular_momentum)))
 
     def transform(self) -> np.ndarray:
         """The 4x4 body-to-world transform (column vectors)."""
@@ -141,7 +141,7 @@ class RigidBody:
         return Mesh(self._world_vertices(), (self.body.face_offsets, self.body.face_indices))
 
     def _world_vertices(self) -> np.ndarray:
-        return self.body.vertices @ self.rotation().T + self.position
+        return np.asarray(self.body.vertices @ self.rotation().T + self.position)
 
     def kinetic_energy(self) -> float:
         """½ m |v|² + ½ ω·L in J."""
@@ -204,7 +204,7 @@ class RigidBody:
 
     def _velocity_at(self, r: np.ndarray) -> np.ndarray:
         """Velocity (m/s) of the body's point at r from the centre of mass (world)."""
-        return self.velocity + np.cross(self.angular_velocity, r)
+        return np.asarray(self.velocity + np.cross(self.angular_velocity, r))
 
     def _inverse_mass_along(self, r: np.ndarray, direction: np.ndarray) -> float:
         """1/kg: the speed change along ``direction`` of the point at r per unit impulse there."""
@@ -215,7 +215,7 @@ class RigidBody:
         self.velocity = self.velocity + impulse / self.mass
         self.angular_momentum = self.angular_momentum + np.cross(r, impulse)
 
-    def _scene(self):
+    def _scene(self) -> RayScene:
         """A RayScene of the body's mesh in its own frame (built once), for contacts with others."""
         if self._body_scene is None:
             self._body_scene = RayScene(self.body)
@@ -225,11 +225,13 @@ class RigidBody:
 
     def momentum(self) -> np.ndarray:
         """The linear momentum m v (kg m/s)."""
-        return self.mass * self.velocity
+        return np.asarray(self.mass * self.velocity)
 
     def angular_momentum_about(self, point: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
         """The total angular momentum about a fixed world point: L + (x - point) × m v (kg m²/s)."""
-        return self.angular_momentum + np.cross(self.position - np.asarray(point, dtype=float), self.momentum())
+        return np.asarray(
+            self.angular_momentum + np.cross(self.position - np.asarray(point, dtype=float), self.momentum())
+        )
 
 
 def _contact_impulse(
@@ -250,7 +252,7 @@ def _contact_impulse(
     if friction > 0 and speed > 1e-12:
         t = tangential / speed
         impulse -= min(friction * j, speed / inverse_mass(t)) * t
-    return impulse
+    return np.asarray(impulse)
 
 
 class RigidWorld:
@@ -283,11 +285,11 @@ class RigidWorld:
 
     def momentum(self) -> np.ndarray:
         """The total linear momentum (kg m/s)."""
-        return np.sum([b.momentum() for b in self.bodies], axis=0)
+        return np.asarray(np.sum([b.momentum() for b in self.bodies], axis=0))
 
     def angular_momentum(self, point: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
         """The total angular momentum about a fixed world point (kg m²/s)."""
-        return np.sum([b.angular_momentum_about(point) for b in self.bodies], axis=0)
+        return np.asarray(np.sum([b.angular_momentum_about(point) for b in self.bodies], axis=0))
 
     def kinetic_energy(self) -> float:
         """The total kinetic energy (J)."""
@@ -316,7 +318,7 @@ class RigidWorld:
         return np.array(frames) if record else None
 
     @staticmethod
-    def _inside(body: RigidBody, other: RigidBody):
+    def _inside(body: RigidBody, other: RigidBody) -> Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """The world vertices of ``body`` inside ``other``, their closest points on other's
         surface and other's outward normals there (world)."""
         scene = other._scene()
@@ -330,7 +332,10 @@ class RigidWorld:
         if not inside.any():
             return None
         closest = scene.closest_point(local[inside])
-        to_world = lambda p: p @ rot.T + other.position  # noqa: E731
+
+        def to_world(p: np.ndarray) -> np.ndarray:
+            return np.asarray(p @ rot.T + other.position)
+
         return to_world(local[inside]), to_world(closest.point), other._body_normals[closest.face_id] @ rot.T
 
     def _collide(self, a: RigidBody, b: RigidBody) -> None:

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, List, Sequence, Union
+from typing import Any, Callable, Dict, Iterable, List, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -202,7 +202,7 @@ class Keyframes:
         self.tension, self.continuity, self.bias = float(tension), float(continuity), float(bias)
         self._incoming, self._outgoing = self._tangents()
 
-    def _tangents(self):
+    def _tangents(self) -> Tuple[np.ndarray, np.ndarray]:
         """Kochanek-Bartels tangents per key, in units of value per segment (Hermite form)."""
         p = self.values
         if len(p) < 2:
@@ -230,7 +230,7 @@ class Keyframes:
         shape = (-1,) + (1,) * (self.values.ndim - 1)
         u = u.reshape(shape)
         if self.interpolation == "linear":
-            return (p1 - p0) * s.du_dt.reshape(shape) if derivative else p0 + u * (p1 - p0)
+            return np.asarray((p1 - p0) * s.du_dt.reshape(shape) if derivative else p0 + u * (p1 - p0))
         m0 = self._outgoing[i]
         m1 = self._incoming[np.minimum(i + 1, len(self.values) - 1)]
         u2, u3 = u * u, u * u * u
@@ -240,7 +240,7 @@ class Keyframes:
         else:
             h = (2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2)
             scale = 1.0
-        return (h[0] * p0 + h[1] * m0 + h[2] * p1 + h[3] * m1) * scale
+        return np.asarray((h[0] * p0 + h[1] * m0 + h[2] * p1 + h[3] * m1) * scale)
 
     def __call__(self, t: Any) -> np.ndarray:
         s = _Segments(self.times, t, self.easing)
@@ -263,7 +263,7 @@ def _as_quaternions(q: Any, name: str = "quaternions") -> np.ndarray:
     if np.any(norm < 1e-12):
         bad = np.argwhere(norm[..., 0] < 1e-12)[0]
         raise ValueError(f"{name}: the quaternion at index {tuple(int(i) for i in bad)} is zero")
-    return q / norm
+    return np.asarray(q / norm)
 
 
 def quaternion_multiply(a: Any, b: Any) -> np.ndarray:
@@ -371,7 +371,7 @@ def slerp(q0: Any, q1: Any, u: Any) -> np.ndarray:
     w0 = np.where(near, 1.0 - u, np.sin((1.0 - u) * theta) / safe)
     w1 = np.where(near, u, np.sin(u * theta) / safe)
     q = w0 * q0 + w1 * q1
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.asarray(q / np.linalg.norm(q, axis=-1, keepdims=True))
 
 
 def _quaternion_log(q: np.ndarray) -> np.ndarray:
@@ -390,7 +390,7 @@ def _quaternion_exp(q: np.ndarray) -> np.ndarray:
 
 
 def _conjugate(q: np.ndarray) -> np.ndarray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+    return np.asarray(q * np.array([1.0, -1.0, -1.0, -1.0]))
 
 
 def squad(q0: Any, a0: Any, a1: Any, q1: Any, u: Any) -> np.ndarray:

@@ -28,7 +28,7 @@ C++ (:func:`implicit_curve`, :func:`contour_grid`). Checked mode compares each e
 from __future__ import annotations
 
 import os
-from typing import Any, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -92,7 +92,7 @@ def basis_matrix(basis: Any, tension: Optional[float] = None) -> np.ndarray:
             return cardinal_matrix(0.0 if tension is None else tension)
         if basis not in BASIS:
             raise ValueError(f"unknown basis {basis!r}; use one of {sorted(BASIS) + ['cardinal']} or a 4x4 matrix")
-        return BASIS[basis]
+        return np.asarray(BASIS[basis])
     m = np.asarray(basis, dtype=float)
     if m.shape != (4, 4) or not np.all(np.isfinite(m)):
         raise ValueError(f"a basis matrix must be a finite 4x4 array, got shape {m.shape}")
@@ -182,7 +182,7 @@ class Curve:
         """Unit tangents (n, dim) (NaN where the derivative vanishes)."""
         d = self.derivatives(t, 1)[:, 1]
         with np.errstate(invalid="ignore", divide="ignore"):
-            return d / np.linalg.norm(d, axis=1, keepdims=True)
+            return np.asarray(d / np.linalg.norm(d, axis=1, keepdims=True))
 
     def curvature(self, t: Any) -> np.ndarray:
         """Curvature κ (n,) in 1/length units: |C'|² |C''|² - (C'·C'')², square-rooted, over |C'|³
@@ -192,7 +192,7 @@ class Curve:
         s = np.einsum("ij,ij->i", d1, d1)
         cross2 = np.maximum(s * np.einsum("ij,ij->i", d2, d2) - np.einsum("ij,ij->i", d1, d2) ** 2, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.sqrt(cross2) / s**1.5
+            return np.asarray(np.sqrt(cross2) / s**1.5)
 
     def arc_length(self, t0: Optional[float] = None, t1: Optional[float] = None, *, pieces: int = 16) -> float:
         """Length of the curve between t0 and t1 (defaults: the domain), by 10-point
@@ -477,11 +477,14 @@ class FunctionCurve(Curve):
                 terms.append(self._call(self._d2, t, "second_derivative") if self._d2 is not None else d2)
         return np.stack(terms, axis=1)
 
-    def _differences(self, t: np.ndarray, h: float):
+    def _differences(self, t: np.ndarray, h: float) -> Tuple[np.ndarray, np.ndarray]:
         """P' and P'' by five-point differences: central (error ~h^4) where t +- 2h lies in the
         domain, one-sided (~h^4 and ~h^3) near its ends."""
         lo, hi = self.domain
-        f = lambda x: self._call(self.function, np.clip(x, lo, hi), "function")  # noqa: E731
+
+        def f(x: np.ndarray) -> np.ndarray:
+            return self._call(self.function, np.clip(x, lo, hi), "function")
+
         d1, d2 = np.empty((len(t), self.dim)), np.empty((len(t), self.dim))
         left = t - 2 * h < lo
         right = (t + 2 * h > hi) & ~left
@@ -514,10 +517,10 @@ def explicit_curve(
     ``f`` takes and returns (n,) arrays (single-valued, so no vertical tangents). ``derivative``
     and ``second_derivative`` give f' and f'' (default: differences)."""
 
-    def function(x):
+    def function(x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         return x, np.broadcast_to(np.asarray(f(x), dtype=float), x.shape)
 
-    def lift(g, k):
+    def lift(g: Any, k: float) -> Any:
         # (x, g(x))' has the constant first component k: 1 for f', 0 for f''.
         return None if g is None else (lambda x: (np.full_like(x, k), np.asarray(g(x), dtype=float)))
 
@@ -586,8 +589,8 @@ class Contours(NamedTuple):
     ``closed`` says for each whether it closes on itself (its first point is not repeated);
     open lines end on the sampling window's border."""
 
-    lines: list
-    closed: list
+    lines: List[np.ndarray]
+    closed: List[bool]
 
 
 def contour_grid(values: Any, bounds: Sequence[float] = (0.0, 1.0, 0.0, 1.0), level: float = 0.0) -> Contours:

@@ -12,12 +12,12 @@ are compared with ``shapekit.reference.graph``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _checks, _core
-from .mesh import as_mesh
+from .mesh import Mesh, as_mesh
 
 __all__ = [
     "edges",
@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 
-def _mesh_arrays(mesh: Any):
+def _mesh_arrays(mesh: Any) -> Tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]:
     mesh = as_mesh(mesh)
     return mesh, np.ascontiguousarray(mesh.vertices, dtype=float), mesh.face_offsets, mesh.face_indices
 
@@ -211,7 +211,7 @@ class CountReport:
     mean_valence: float
     edges_per_vertex: float
     faces_per_vertex: float
-    relations: List[tuple]
+    relations: List[Tuple[str, float, float]]
 
     def table(self) -> str:
         head = (
@@ -238,8 +238,11 @@ def count_report(mesh: Any) -> CountReport:
     chi = v - ne + nf
     sizes = np.unique(np.diff(offsets))
     size = int(sizes[0]) if len(sizes) == 1 else None
-    ratio = lambda a, b: float(a) / b if b else float("nan")  # noqa: E731
-    relations: List[tuple] = [("corners = 2E", corners, 2 * ne)]
+
+    def ratio(a: float, b: float) -> float:
+        return float(a) / b if b else float("nan")
+
+    relations: List[Tuple[str, float, float]] = [("corners = 2E", corners, 2 * ne)]
     if size == 3:
         relations += [
             ("3F = 2E", 3 * nf, 2 * ne),

@@ -18,7 +18,7 @@ shape.
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence, Tuple
 
 import numpy as np
 
@@ -45,16 +45,17 @@ __all__ = [
 ]
 
 Implicit = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+Gradient = Callable[[np.ndarray, np.ndarray, np.ndarray], Tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
-def _vec3(value, name) -> np.ndarray:
+def _vec3(value: Any, name: str) -> np.ndarray:
     v = np.asarray(value, dtype=float).reshape(-1)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
     return v
 
 
-def _positive(value, name) -> float:
+def _positive(value: Any, name: str) -> float:
     v = size_number(value, name)
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be finite and > 0, got {value!r}")
@@ -74,10 +75,10 @@ def box(half_extents: Sequence[float] = (1, 1, 1), *, center: Sequence[float] = 
     if np.any(h <= 0):
         raise ValueError(f"half_extents must be > 0, got {half_extents!r}")
 
-    def f(x, y, z):
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         qx, qy, qz = np.abs(x - c[0]) - h[0], np.abs(y - c[1]) - h[1], np.abs(z - c[2]) - h[2]
         outside = np.sqrt(np.maximum(qx, 0) ** 2 + np.maximum(qy, 0) ** 2 + np.maximum(qz, 0) ** 2)
-        return outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), 0)
+        return np.asarray(outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), 0))
 
     return f
 
@@ -94,20 +95,20 @@ def cylinder(radius: float = 1.0, half_height: float = 1.0, *, center: Sequence[
     c = _vec3(center, "center")
     r, h = _positive(radius, "radius"), _positive(half_height, "half_height")
 
-    def f(x, y, z):
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         dr = np.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2) - r
         dz = np.abs(z - c[2]) - h
-        return np.minimum(np.maximum(dr, dz), 0) + np.sqrt(np.maximum(dr, 0) ** 2 + np.maximum(dz, 0) ** 2)
+        return np.asarray(np.minimum(np.maximum(dr, dz), 0) + np.sqrt(np.maximum(dr, 0) ** 2 + np.maximum(dz, 0) ** 2))
 
     return f
 
 
-def _normalized(f: Implicit, grad: Callable) -> Implicit:
+def _normalized(f: Implicit, grad: Gradient) -> Implicit:
     """f divided by its gradient's length: a first-order distance near the surface."""
 
-    def g(x, y, z):
+    def g(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         gx, gy, gz = grad(x, y, z)
-        return f(x, y, z) / np.maximum(np.sqrt(gx * gx + gy * gy + gz * gz), 1e-12)
+        return np.asarray(f(x, y, z) / np.maximum(np.sqrt(gx * gx + gy * gy + gz * gz), 1e-12))
 
     return g
 
@@ -122,10 +123,12 @@ def quadric(coefficients: Sequence[float], normalized: bool = False) -> Implicit
         raise ValueError(f"a quadric needs 10 finite coefficients A..J, got {coefficients!r}")
     A, B, C, D, E, F, G, H, I, J = q
 
-    def f(x, y, z):
-        return A * x * x + B * y * y + C * z * z + D * x * y + E * x * z + F * y * z + G * x + H * y + I * z + J
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return np.asarray(
+            A * x * x + B * y * y + C * z * z + D * x * y + E * x * z + F * y * z + G * x + H * y + I * z + J
+        )
 
-    def grad(x, y, z):
+    def grad(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         return 2 * A * x + D * y + E * z + G, 2 * B * y + D * x + F * z + H, 2 * C * z + E * x + F * y + I
 
     return _normalized(f, grad) if normalized else f
@@ -136,7 +139,7 @@ def _power(base: np.ndarray, exponent: float) -> np.ndarray:
     (the gradient's direction is undefined there; any finite value serves)."""
     base = np.asarray(base, dtype=float)
     if exponent >= 0:
-        return base**exponent
+        return np.asarray(base**exponent)
     return np.where(base > 0, np.where(base > 0, base, 1.0) ** exponent, 0.0)
 
 
@@ -160,15 +163,15 @@ def superquadric(
         if not (np.isfinite(e) and 0 < e <= 4):
             raise ValueError(f"{name} must be in (0, 4], got {e!r}")
 
-    def parts(x, y, z):
+    def parts(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         u, v, w = np.abs(x - c[0]) / r[0], np.abs(y - c[1]) / r[1], np.abs(z - c[2]) / r[2]
         return u, v, w, u ** (2 / e2) + v ** (2 / e2)
 
-    def f(x, y, z):
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         _u, _v, w, xy = parts(x, y, z)
-        return xy ** (e2 / e1) + w ** (2 / e1) - 1
+        return np.asarray(xy ** (e2 / e1) + w ** (2 / e1) - 1)
 
-    def grad(x, y, z):
+    def grad(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         u, v, w, xy = parts(x, y, z)
         outer = (2 / e1) * _power(xy, e2 / e1 - 1)
         return (
@@ -201,20 +204,22 @@ def blobby(
             raise ValueError(f"{name} must be finite and > 0 for every blob, got {v.tolist()}")
     t = _positive(threshold, "threshold")
 
-    def terms(x, y, z):
+    def terms(
+        x: np.ndarray, y: np.ndarray, z: np.ndarray
+    ) -> Iterator[Tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
         for k in range(len(cs)):  # one vectorized pass per blob (blobs are few; points are many)
             dx, dy, dz = x - cs[k, 0], y - cs[k, 1], z - cs[k, 2]
             yield k, dx, dy, dz, bv[k] * np.exp(-av[k] * (dx * dx + dy * dy + dz * dz))
 
-    def f(x, y, z):
-        return t - sum(term for *_, term in terms(x, y, z))
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return np.asarray(t - sum(term for *_, term in terms(x, y, z)))
 
-    def grad(x, y, z):
-        g = [0.0, 0.0, 0.0]
+    def grad(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        g = [np.zeros_like(x, dtype=float) for _ in range(3)]
         for k, dx, dy, dz, term in terms(x, y, z):
             for i, d in enumerate((dx, dy, dz)):
                 g[i] = g[i] + 2 * av[k] * d * term
-        return g
+        return g[0], g[1], g[2]
 
     return _normalized(f, grad) if normalized else f
 
@@ -236,12 +241,12 @@ def heart(normalized: bool = False) -> Implicit:
         volume.from_function(heart(normalized=True), HEART_BOUNDS, 0.025, half_width=6).to_mesh()
     """
 
-    def f(x, y, z):
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         a = x * x + 2.25 * y * y + z * z - 1
         z3 = z * z * z
-        return a * a * a - x * x * z3 - (9 / 200) * y * y * z3
+        return np.asarray(a * a * a - x * x * z3 - (9 / 200) * y * y * z3)
 
-    def grad(x, y, z):
+    def grad(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         a = x * x + 2.25 * y * y + z * z - 1
         z2 = z * z
         return (
@@ -265,11 +270,11 @@ def genus_two(normalized: bool = False) -> Implicit:
         volume.from_function(genus_two(normalized=True), GENUS_TWO_BOUNDS, 0.025, half_width=6).to_mesh()
     """
 
-    def f(x, y, z):
+    def f(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
         w, r2 = 1 - z * z, x * x + y * y
-        return 2 * y * (y * y - 3 * x * x) * w + r2 * r2 - (9 * z * z - 1) * w
+        return np.asarray(2 * y * (y * y - 3 * x * x) * w + r2 * r2 - (9 * z * z - 1) * w)
 
-    def grad(x, y, z):
+    def grad(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         w, r2 = 1 - z * z, x * x + y * y
         return (
             -12 * x * y * w + 4 * x * r2,
@@ -298,7 +303,7 @@ def difference(a: Implicit, b: Implicit) -> Implicit:
 def _smooth_min(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
     """Polynomial smooth minimum (Quilez): min(a, b) where |a - b| >= k, a blend within k."""
     h = np.clip(0.5 + 0.5 * (b - a) / k, 0.0, 1.0)
-    return b + (a - b) * h - k * h * (1 - h)
+    return np.asarray(b + (a - b) * h - k * h * (1 - h))
 
 
 def smooth_union(a: Implicit, b: Implicit, k: float) -> Implicit:

@@ -4,7 +4,7 @@ degree elevation, knot insertion and marching squares."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable, Tuple
+from typing import TYPE_CHECKING, Callable, List, Optional, Tuple
 
 import numpy as np
 
@@ -15,6 +15,10 @@ if TYPE_CHECKING:
     from ..curves import BezierCurve, BSplineCurve, CubicCurve
 
 _LIMIT = "curves.parameters"
+# Knots, control points and weights (None for a non-rational curve).
+KnotInsertion = Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]
+# Polyline points (n, 2), offsets and closed flags.
+ContourArrays = Tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def _derivatives(operation: str, result: np.ndarray, reference: Callable[[], np.ndarray]) -> np.ndarray:
@@ -61,7 +65,7 @@ def bspline_derivatives(result: np.ndarray, curve: BSplineCurve, u: np.ndarray, 
     )
 
 
-def _control_differences(got: np.ndarray, ref: np.ndarray) -> list:
+def _control_differences(got: np.ndarray, ref: np.ndarray) -> List[str]:
     return array_differences("control", got, ref, atol=1e-12 * max(1.0, np.abs(ref).max()))
 
 
@@ -79,10 +83,10 @@ def bezier_elevate(control: np.ndarray, curve: BezierCurve, times: int) -> np.nd
     )
 
 
-def insert_knot(result: Tuple, curve: BSplineCurve, t: float, times: int) -> Tuple:
+def insert_knot(result: KnotInsertion, curve: BSplineCurve, t: float, times: int) -> KnotInsertion:
     """Knots, control points and weights after Boehm's insertion against the reference's."""
 
-    def differences(got, ref):
+    def differences(got: KnotInsertion, ref: KnotInsertion) -> List[str]:
         return (
             array_differences("knots", got[0], ref[0])
             + array_differences("control", got[1], ref[1], atol=1e-10 * max(1.0, np.abs(ref[1]).max()))
@@ -97,10 +101,12 @@ def insert_knot(result: Tuple, curve: BSplineCurve, t: float, times: int) -> Tup
     )
 
 
-def contour_grid(result: Tuple, values: np.ndarray, x0: float, y0: float, dx: float, dy: float, level: float) -> Tuple:
+def contour_grid(
+    result: ContourArrays, values: np.ndarray, x0: float, y0: float, dx: float, dy: float, level: float
+) -> ContourArrays:
     """Marching squares' polylines against the reference's."""
 
-    def differences(got, exp):
+    def differences(got: ContourArrays, exp: ContourArrays) -> List[str]:
         found = array_differences("offsets", got[1], exp[1]) + array_differences("closed", got[2], exp[2])
         return found or array_differences("points", got[0], exp[0])
 

@@ -4,7 +4,7 @@ counter-based Gaussians, midpoint displacement, diamond-square, box counting."""
 
 from __future__ import annotations
 
-from typing import Tuple
+from typing import Any, Tuple
 
 import numpy as np
 
@@ -47,7 +47,9 @@ def sierpinski_tetrahedron(corners: np.ndarray, depth: int) -> Tuple[np.ndarray,
     return tets.reshape(-1, 3), tri
 
 
-def pyramid_subdivision(points: np.ndarray, triangles: np.ndarray, depth: int, height: float):
+def pyramid_subdivision(
+    points: np.ndarray, triangles: np.ndarray, depth: int, height: float
+) -> Tuple[np.ndarray, np.ndarray]:
     pts, tri = np.asarray(points, dtype=float), np.asarray(triangles, dtype=np.int64)
     for _ in range(depth):
         nv, nf = len(pts), len(tri)
@@ -79,7 +81,7 @@ def _splitmix64(z: np.ndarray) -> np.ndarray:
         z = z + _U(0x9E3779B97F4A7C15)
         z = (z ^ (z >> _U(30))) * _U(0xBF58476D1CE4E5B9)
         z = (z ^ (z >> _U(27))) * _U(0x94D049BB133111EB)
-        return z ^ (z >> _U(31))
+        return np.asarray(z ^ (z >> _U(31)))
 
 
 def gaussian(seed: int, index: np.ndarray) -> np.ndarray:
@@ -91,7 +93,7 @@ def gaussian(seed: int, index: np.ndarray) -> np.ndarray:
         h2 = _splitmix64(key + _U(2) * i + _U(1))
     u1 = ((h1 >> _U(11)) + _U(1)).astype(float) * 2.0**-53
     u2 = (h2 >> _U(11)).astype(float) * 2.0**-53
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+    return np.asarray(np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2))
 
 
 def midpoint_displacement_1d(depth: int, hurst: float, sigma: float, seed: int) -> np.ndarray:
@@ -112,7 +114,7 @@ def terrain(depth: int, hurst: float, sigma: float, seed: int, diamond_square: b
     side = n + 1
     z = np.zeros((side, side))
 
-    def noise(rows, cols):
+    def noise(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         return gaussian(seed, (rows * side + cols).astype(np.uint64))
 
     for r, c in ((0, 0), (0, n), (n, 0), (n, n)):
@@ -196,7 +198,7 @@ def box_count_polyline(points: np.ndarray, closed: bool, origin: np.ndarray, siz
 
 def pyramid_fractal(
     points: np.ndarray, triangles: np.ndarray, depth: int, height: float, roughness: float, position: float, seed: int
-):
+) -> Tuple[np.ndarray, np.ndarray]:
     """One point per triangle per step over a weighted position, lifted along the normal."""
     pts, tri = np.asarray(points, dtype=float), np.asarray(triangles, dtype=np.int64)
     base = 0
@@ -236,7 +238,7 @@ def uniform(seed: int, index: np.ndarray) -> np.ndarray:
     key = _splitmix64(np.array([seed], dtype=_U))[0]
     with np.errstate(over="ignore"):
         h = _splitmix64(key + np.asarray(index, dtype=_U))
-    return (h >> _U(11)).astype(float) * 2.0**-53
+    return np.asarray((h >> _U(11)).astype(float) * 2.0**-53)
 
 
 def chaos_game(
@@ -270,7 +272,17 @@ def generator_curve(initiator: np.ndarray, closed: bool, generator: np.ndarray, 
     return pts[:-1] if closed else pts
 
 
-def escape_time(x0, x1, y0, y1, rows, cols, max_iter, radius, c=None) -> np.ndarray:
+def escape_time(
+    x0: float,
+    x1: float,
+    y0: float,
+    y1: float,
+    rows: int,
+    cols: int,
+    max_iter: int,
+    radius: float,
+    c: Any = None,
+) -> np.ndarray:
     """Escape counts of z -> z^2 + c in real arithmetic, operation for operation as the C++ (numpy's
     complex product may use fused multiply-adds, whose roundings chaotic orbits amplify)."""
     x = x0 + (np.arange(cols) + 0.5) * ((x1 - x0) / cols)

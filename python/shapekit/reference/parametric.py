@@ -8,7 +8,7 @@ quotient rule, and tensor-product surfaces. Slow on purpose: checked mode and te
 from __future__ import annotations
 
 from math import comb
-from typing import Optional
+from typing import Dict, List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 
-def de_casteljau(control, t):
+def de_casteljau(control: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Points (n, dim) of the Bezier curve with control (p + 1, dim) at t (n,) by repeated lerps."""
     points = np.repeat(np.asarray(control, float)[None], len(np.atleast_1d(t)), axis=0)
     t = np.asarray(t, float).reshape(-1, 1, 1)
@@ -37,17 +37,17 @@ def de_casteljau(control, t):
     return points[:, 0]
 
 
-def bernstein(control, t):
+def bernstein(control: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The Bernstein sum sum_i C(p, i) t^i (1 - t)^(p - i) P_i, points (n, dim)."""
     control = np.asarray(control, float)
     p = len(control) - 1
     t = np.asarray(t, float)[:, None]
     i = np.arange(p + 1)[None]
     weights = np.array([comb(p, k) for k in range(p + 1)], float)[None] * t**i * (1 - t) ** (p - i)
-    return weights @ control
+    return np.asarray(weights @ control)
 
 
-def bezier_derivatives(control, t, order):
+def bezier_derivatives(control: np.ndarray, t: np.ndarray, order: int) -> np.ndarray:
     """(n, order + 1, dim): the curve and its derivatives through the hodographs p ΔP."""
     current = np.asarray(control, float)
     out = []
@@ -57,7 +57,7 @@ def bezier_derivatives(control, t, order):
     return np.stack(out, axis=1)
 
 
-def cubic_basis(basis, geometry, u, derivative=0):
+def cubic_basis(basis: np.ndarray, geometry: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
     """U·M·G over segments: geometry (n_segments, 4, dim), global u in [0, n_segments]."""
     geometry = np.asarray(geometry, float)
     u = np.asarray(u, float)
@@ -70,10 +70,10 @@ def cubic_basis(basis, geometry, u, derivative=0):
         np.stack([6 + 0 * s, 0 * s, 0 * s, 0 * s], 1),
     ]
     U = rows[derivative] if derivative < 4 else np.zeros((len(u), 4))
-    return np.einsum("nk,kc,ncd->nd", U, np.asarray(basis, float), geometry[seg])
+    return np.asarray(np.einsum("nk,kc,ncd->nd", U, np.asarray(basis, float), geometry[seg]))
 
 
-def cox_de_boor(knots, degree, t):
+def cox_de_boor(knots: np.ndarray, degree: int, t: np.ndarray) -> np.ndarray:
     """B-spline basis matrix (n_params, n_ctrl) by the Cox-de Boor recursion (0/0 = 0). The
     degree-0 functions are the half-open span indicators, except that t at the domain's upper
     end belongs to the last non-empty span."""
@@ -97,19 +97,23 @@ def cox_de_boor(knots, degree, t):
     return N[:, :n_ctrl]
 
 
-def _homogeneous(control, weights):
+def _homogeneous(control: np.ndarray, weights: Optional[np.ndarray]) -> np.ndarray:
     control = np.asarray(control, float)
     w = np.ones(control.shape[:-1]) if weights is None else np.asarray(weights, float)
     return np.concatenate([control * w[..., None], w[..., None]], axis=-1)
 
 
-def bspline_curve(degree, knots, control, weights, t):
+def bspline_curve(
+    degree: int, knots: np.ndarray, control: np.ndarray, weights: Optional[np.ndarray], t: np.ndarray
+) -> np.ndarray:
     """Points (n, dim) of a B-spline (weights None) or NURBS curve."""
     h = cox_de_boor(knots, degree, t) @ _homogeneous(control, weights)
-    return h[:, :-1] / h[:, -1:]
+    return np.asarray(h[:, :-1] / h[:, -1:])
 
 
-def bspline_curve_derivatives(degree, knots, control, weights, t, order):
+def bspline_curve_derivatives(
+    degree: int, knots: np.ndarray, control: np.ndarray, weights: Optional[np.ndarray], t: np.ndarray, order: int
+) -> np.ndarray:
     """(n, order + 1, dim): derivatives of the homogeneous curve by differencing its control
     points (Q_i = p (P_{i+1} - P_i) / (u_{i+p+1} - u_{i+1}) on the knots without their ends), then
     the quotient rule C_k = (A_k - sum_j C(k, j) w_j C_{k-j}) / w_0."""
@@ -134,7 +138,7 @@ def bspline_curve_derivatives(degree, knots, control, weights, t, order):
     if p < 0:
         homs = [x if x.shape[1] == homs[0].shape[1] else np.zeros_like(homs[0]) for x in homs]
     dim = homs[0].shape[1] - 1
-    out = []
+    out: List[np.ndarray] = []
     for k in range(order + 1):
         ck = homs[k][:, :dim].copy()
         for j in range(1, k + 1):
@@ -157,7 +161,7 @@ def bspline_surface(
     Nu = cox_de_boor(knots_u, degree_u, u)
     Nv = cox_de_boor(knots_v, degree_v, v)
     h = np.einsum("ni,nj,ijd->nd", Nu, Nv, _homogeneous(control, weights))
-    return h[:, :-1] / h[:, -1:]
+    return np.asarray(h[:, :-1] / h[:, -1:])
 
 
 def basis_patches(
@@ -167,10 +171,10 @@ def basis_patches(
     u, v = np.asarray(u, float), np.asarray(v, float)
     U = np.stack([u**3, u**2, u, np.ones_like(u)], 1) @ np.asarray(basis_u, float)
     V = np.stack([v**3, v**2, v, np.ones_like(v)], 1) @ np.asarray(basis_v, float)
-    return np.einsum("ni,nj,nijd->nd", U, V, np.asarray(patches, float)[np.asarray(patch_id)])
+    return np.asarray(np.einsum("ni,nj,nijd->nd", U, V, np.asarray(patches, float)[np.asarray(patch_id)]))
 
 
-def bezier_split(control, t):
+def bezier_split(control: np.ndarray, t: float) -> Tuple[np.ndarray, np.ndarray]:
     """(left, right) control points of the halves [0, t] and [t, 1]: the de Casteljau triangle's edges."""
     pts = np.asarray(control, float)
     left, right = [pts[0]], [pts[-1]]
@@ -181,7 +185,7 @@ def bezier_split(control, t):
     return np.array(left), np.array(right[::-1])
 
 
-def bezier_elevate(control, times):
+def bezier_elevate(control: np.ndarray, times: int) -> np.ndarray:
     """Control points at degree p + times (Q_i = i/(p+1) P_{i-1} + (1 - i/(p+1)) P_i, repeated)."""
     pts = np.asarray(control, float)
     for _ in range(times):
@@ -191,7 +195,9 @@ def bezier_elevate(control, times):
     return pts
 
 
-def insert_knot(degree, knots, control, weights, t, times):
+def insert_knot(
+    degree: int, knots: np.ndarray, control: np.ndarray, weights: Optional[np.ndarray], t: float, times: int
+) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """(knots, control, weights) after inserting t ``times`` times, by Boehm's rule on (w P, w)."""
     p = degree
     knots = np.asarray(knots, float).copy()
@@ -209,7 +215,9 @@ def insert_knot(degree, knots, control, weights, t, times):
     return knots, h[:, :-1] / h[:, -1:], (None if weights is None else h[:, -1])
 
 
-def marching_squares(values, x0, y0, dx, dy, level):
+def marching_squares(
+    values: np.ndarray, x0: float, y0: float, dx: float, dy: float, level: float
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Marching squares with the C++ conventions (inside: value >= level; saddles joined when the
     cell mean is >= level; open lines first, each from its smallest edge id; then closed loops).
     Returns (points (n, 2), offsets, closed)."""
@@ -217,9 +225,9 @@ def marching_squares(values, x0, y0, dx, dy, level):
     rows, cols = v.shape
     n_h = rows * (cols - 1)
     inside = v >= level
-    links = {}
+    links: Dict[int, List[int]] = {}
 
-    def join(a, b):
+    def join(a: int, b: int) -> None:
         links.setdefault(a, []).append(b)
         links.setdefault(b, []).append(a)
 
@@ -233,11 +241,13 @@ def marching_squares(values, x0, y0, dx, dy, level):
             elif len(crossings) == 4:
                 joined = v[r : r + 2, c : c + 2].sum() * 0.25 >= level
                 if corner[0] == joined:  # the corners cut off are 1 and 3
-                    join(side[0], side[1]), join(side[2], side[3])
+                    join(side[0], side[1])
+                    join(side[2], side[3])
                 else:  # the corners cut off are 0 and 2
-                    join(side[3], side[0]), join(side[1], side[2])
+                    join(side[3], side[0])
+                    join(side[1], side[2])
 
-    def point(e):
+    def point(e: int) -> List[float]:
         if e < n_h:
             r, c, r2, c2 = e // (cols - 1), e % (cols - 1), e // (cols - 1), e % (cols - 1) + 1
         else:
@@ -247,10 +257,13 @@ def marching_squares(values, x0, y0, dx, dy, level):
         t = (level - a) / (b - a)
         return [x0 + dx * (c + t * (c2 - c)), y0 + dy * (r + t * (r2 - r))]
 
-    used, points, offsets, closed = set(), [], [0], []
+    used: Set[int] = set()
+    points: List[List[float]] = []
+    offsets, closed = [0], []
 
-    def walk(start, is_closed):
-        previous, current = None, start
+    def walk(start: int, is_closed: bool) -> None:
+        previous: Optional[int] = None
+        current: Optional[int] = start
         while current is not None and current not in used:
             used.add(current)
             points.append(point(current))

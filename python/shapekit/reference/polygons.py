@@ -2,17 +2,19 @@
 vertex against every edge, every pair of triangles; and the bilinear coordinates of points on
 quads by vectorised Newton steps."""
 
+from typing import List, Tuple
+
 import numpy as np
 
 
-def _orient(a, b, c):
-    return np.sign(
-        (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    return np.asarray(
+        np.sign((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
     )
 
 
-def _on_segment(a, b, c):
-    return (
+def _on_segment(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    return np.asarray(
         (np.minimum(a[..., 0], b[..., 0]) <= c[..., 0])
         & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]))
         & (np.minimum(a[..., 1], b[..., 1]) <= c[..., 1])
@@ -62,8 +64,11 @@ def t_vertices(points: np.ndarray, edges: np.ndarray, tolerance: float) -> np.nd
     return np.array(sorted(set(rows)), dtype=np.int32).reshape(-1, 3)
 
 
-def _triangles(points, offsets, indices):
-    tris, owner = [], []
+def _triangles(
+    points: np.ndarray, offsets: np.ndarray, indices: np.ndarray
+) -> Tuple[List[Tuple[np.ndarray, np.ndarray]], List[int]]:
+    tris: List[Tuple[np.ndarray, np.ndarray]] = []
+    owner: List[int] = []
     for f in range(len(offsets) - 1):
         c = indices[offsets[f] : offsets[f + 1]]
         for k in range(1, len(c) - 1):
@@ -75,7 +80,7 @@ def _triangles(points, offsets, indices):
     return tris, owner
 
 
-def overlapping_faces(points, offsets, indices, tolerance: float) -> np.ndarray:
+def overlapping_faces(points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, tolerance: float) -> np.ndarray:
     tris, owner = _triangles(np.asarray(points, dtype=float), np.asarray(offsets), np.asarray(indices))
     pairs = set()
     for x in range(len(tris)):

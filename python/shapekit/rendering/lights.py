@@ -44,7 +44,7 @@ class PointLight:
     def to_light(self, points: np.ndarray) -> np.ndarray:
         v = self.position - points
         n = np.linalg.norm(v, axis=-1, keepdims=True)
-        return v / np.where(n > 0, n, 1.0)
+        return np.asarray(v / np.where(n > 0, n, 1.0))
 
 
 Light = Union[DirectionalLight, PointLight]
@@ -61,7 +61,8 @@ def three_point_lights(camera: Camera) -> List[DirectionalLight]:
     right /= np.linalg.norm(right)
     up = np.cross(right, forward)
 
-    def shining(towards_light, intensity):  # a light placed along towards_light, shining back
+    # A light placed along towards_light, shining back.
+    def shining(towards_light: np.ndarray, intensity: float) -> DirectionalLight:
         return DirectionalLight(direction=-np.asarray(towards_light, float), intensity=intensity)
 
     return [

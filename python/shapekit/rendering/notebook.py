@@ -29,7 +29,7 @@ def picture(item: Any) -> bytes:
         raise TypeError(
             f"shapekit cannot picture a {type(item).__name__}" + (" (it is empty)" if callable(make) else "")
         )
-    return data
+    return bytes(data)
 
 
 def show(item: Any, interactive: bool = False) -> Any:
@@ -52,11 +52,12 @@ def show(item: Any, interactive: bool = False) -> Any:
         raise RuntimeError(
             f"shapekit.show needs IPython (a Jupyter notebook); write the picture with {instead} instead"
         ) from None
-    if get_ipython() is None:
+    # IPython's functions carry no annotations.
+    if get_ipython() is None:  # type: ignore[no-untyped-call]
         raise RuntimeError(
             "shapekit.show displays inline only inside IPython or a Jupyter notebook; "
             f"write the picture with {instead} instead"
         )
-    shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")
-    display(shown)
+    shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")  # type: ignore[no-untyped-call]
+    display(shown)  # type: ignore[no-untyped-call]
     return shown
