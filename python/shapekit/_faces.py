@@ -17,7 +17,7 @@ vertex array passed by mistake as faces is caught.
 
 from __future__ import annotations
 
-from typing import Tuple
+from typing import Any, Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -28,7 +28,7 @@ _INT64_MAX = np.iinfo(np.int64).max
 _INT32_MAX = np.iinfo(np.int32).max
 
 
-def _check_int_dtype(arr, what):
+def _check_int_dtype(arr: np.ndarray, what: str) -> None:
     if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
         extra = ""
         if np.issubdtype(arr.dtype, np.floating):
@@ -39,11 +39,11 @@ def _check_int_dtype(arr, what):
         raise ValueError(f"{what} has an index too large for int64 at position {pos}: {arr.reshape(-1)[pos]}")
 
 
-def _face_of(offsets, pos):
+def _face_of(offsets: np.ndarray, pos: int) -> int:
     return int(np.searchsorted(offsets, pos, side="right") - 1)
 
 
-def _validate(offsets, indices, n_vertices):
+def _validate(offsets: np.ndarray, indices: np.ndarray, n_vertices: Optional[int]) -> None:
     # min/max first (no temporary arrays); the offending element is located only on failure.
     counts = np.diff(offsets)
     if counts.size and counts.min() < 3:
@@ -65,7 +65,7 @@ def _validate(offsets, indices, n_vertices):
             )
 
 
-def _csr_parts(faces):
+def _csr_parts(faces: Any) -> Tuple[np.ndarray, np.ndarray]:
     """``faces`` in any accepted form as CSR ``(offsets, indices)`` 1-D integer arrays (dtype as
     given where possible), with the structure checked: dtypes, shapes, offsets starting at 0,
     non-decreasing and ending at ``len(indices)``. Index values are not checked."""
@@ -133,7 +133,7 @@ def _csr_parts(faces):
     return offsets, indices
 
 
-def as_csr(faces, n_vertices=None):
+def as_csr(faces: Any, n_vertices: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
     """Normalise ``faces`` to ``(offsets, indices)`` int64 CSR arrays.
 
     Parameters
@@ -164,7 +164,7 @@ def as_csr(faces, n_vertices=None):
     return offsets, indices
 
 
-def face_arrays(faces, n_vertices):
+def face_arrays(faces: Any, n_vertices: Optional[int]) -> Tuple[np.ndarray, np.ndarray]:
     """``faces`` in any accepted form as int32 CSR ``(offsets, indices)``, the layout the C++
     core reads without a copy. Only the structure is checked here (see :func:`_csr_parts`);
     index values are checked by the core (``_core.mesh.validate``), except those that int32
@@ -178,7 +178,7 @@ def face_arrays(faces, n_vertices):
     return offsets.astype(np.int32, copy=False), indices.astype(np.int32, copy=False)
 
 
-def real_array(v, name: str, keep_float32: bool = False) -> np.ndarray:
+def real_array(v: Any, name: str, keep_float32: bool = False) -> np.ndarray:
     """``v`` as a float64 array of any shape (float32 kept as it is with ``keep_float32``, for
     the cores that take it without conversion), refusing what numpy would otherwise convert
     silently: complex numbers (the imaginary part dropped), strings ("0.5" parsed), dates and
@@ -191,7 +191,7 @@ def real_array(v, name: str, keep_float32: bool = False) -> np.ndarray:
     return arr.astype(np.float64, copy=False)
 
 
-def vertex_array(v, name: str = "vertices"):
+def vertex_array(v: Any, name: str = "vertices") -> np.ndarray:
     """``v`` as a C-contiguous float64 ``(n, 3)`` array (a view where it already is one), with
     its shape and dtype checked; an empty sequence is ``(0, 3)``. Finiteness is not checked here
     (:func:`as_vertices` does, and so does the core's mesh validation)."""
@@ -203,7 +203,7 @@ def vertex_array(v, name: str = "vertices"):
     return np.ascontiguousarray(real_array(arr, name))
 
 
-def as_vertices(v):
+def as_vertices(v: Any) -> np.ndarray:
     """Return ``v`` as a C-contiguous float64 ``(n, 3)`` array.
 
     An empty sequence is accepted as ``(0, 3)``.  Raises ``ValueError`` for a

@@ -115,8 +115,8 @@ def _params(u: Any, v: Any) -> Tuple[np.ndarray, np.ndarray]:
     return u, v
 
 
-def _dot(a, b):
-    return np.einsum("ij,ij->i", a, b)
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.asarray(np.einsum("ij,ij->i", a, b))
 
 
 class Surface:
@@ -153,7 +153,7 @@ class Surface:
         d = self.derivatives(u, v, 1, patch)
         n = np.cross(d[:, 1], d[:, 2])
         with np.errstate(invalid="ignore", divide="ignore"):
-            return n / np.linalg.norm(n, axis=1, keepdims=True)
+            return np.asarray(n / np.linalg.norm(n, axis=1, keepdims=True))
 
     def curvatures(self, u: Any, v: Any, patch: Any = None) -> Curvatures:
         """Gaussian, mean and principal curvatures (1/length) at the parameters (see :class:`Curvatures`)."""
@@ -195,7 +195,7 @@ class Surface:
         self._patch_ids(patch, 1)
         terms = (0, 2, 5) if along_v else (0, 1, 3)  # S, Sv, Svv or S, Su, Suu
 
-        def at(t, order):
+        def at(t: np.ndarray, order: int) -> np.ndarray:
             k, ids = np.full_like(t, fixed), np.full(len(t), patch)
             return self.derivatives(k, t, order, ids) if along_v else self.derivatives(t, k, order, ids)
 
@@ -206,7 +206,9 @@ class Surface:
             second_derivative=lambda t: at(t, 2)[:, terms[2]],
         )
 
-    def coordinate_curves(self, nu: int = 9, nv: int = 9, samples: int = 64, patch: int = 0):
+    def coordinate_curves(
+        self, nu: int = 9, nv: int = 9, samples: int = 64, patch: int = 0
+    ) -> Tuple[np.ndarray, np.ndarray]:
         """Polylines of the u- and v-curves of ``patch`` for drawing: ``nu`` curves u = const at
         equally spaced u (each sampled at ``samples`` v values) as (nu, samples, 3), and ``nv``
         curves v = const as (nv, samples, 3)."""
@@ -240,7 +242,7 @@ class Surface:
         per_patch = np.tile(res, (self.n_patches, 1))
         return self._tessellate(per_patch)
 
-    def _grid_samples(self, resolution: np.ndarray):
+    def _grid_samples(self, resolution: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Per patch the uniform grid's (patch, u, v) arrays, concatenated, with offsets."""
         u0, u1, v0, v1 = self.domain
         pid, us, vs, starts = [], [], [], [0]
@@ -318,7 +320,7 @@ class Surface:
         """class id per (patch, direction): directions joined across shared boundary edges."""
         parent = list(range(2 * self.n_patches))
 
-        def find(x):
+        def find(x: int) -> int:
             while parent[x] != x:
                 parent[x] = parent[parent[x]]
                 x = parent[x]
@@ -641,13 +643,17 @@ class FunctionSurface(Surface):
         return self.function(u, v, order)
 
 
+# A profile coordinate at v and its first two derivatives.
+ProfileParts = Callable[[np.ndarray], Tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
 def _rotational(
-    radius: Callable, height: Callable, a: float, b: float, v_domain: Tuple[float, float]
+    radius: ProfileParts, height: ProfileParts, a: float, b: float, v_domain: Tuple[float, float]
 ) -> FunctionSurface:
     """S(u, v) = (a ρ(v) cos u, b ρ(v) sin u, z(v)), u in [0, 2π]; radius and height return the
     function and its first two derivatives as three arrays."""
 
-    def function(u, v, order):
+    def function(u: np.ndarray, v: np.ndarray, order: int) -> np.ndarray:
         r, r1, r2 = radius(v)
         z, z1, z2 = height(v)
         c, s = np.cos(u), np.sin(u)
@@ -670,7 +676,7 @@ def _shift(surface: FunctionSurface, center: Sequence[float]) -> FunctionSurface
     c = np.asarray(center, float).reshape(3)
     inner = surface.function
 
-    def function(u, v, order):
+    def function(u: np.ndarray, v: np.ndarray, order: int) -> np.ndarray:
         out = inner(u, v, order)
         out[:, 0] += c
         return out
@@ -784,7 +790,7 @@ def hyperbolic_paraboloid(a: float = 1.0, b: float = 1.0, extent: float = 1.0) -
     """The saddle z = (x/a)² - (y/b)² over [-extent, extent]²: S(u, v) = (u, v, u²/a² - v²/b²)."""
     ia, ib = 1.0 / float(a) ** 2, 1.0 / float(b) ** 2
 
-    def function(u, v, order):
+    def function(u: np.ndarray, v: np.ndarray, order: int) -> np.ndarray:
         zero, one = np.zeros_like(u), np.ones_like(u)
         terms = [np.stack([u, v, ia * u * u - ib * v * v], 1)]
         if order >= 1:
@@ -807,7 +813,7 @@ def revolution(profile: Curve) -> FunctionSurface:
     if profile.dim != 2:
         raise ValueError(f"the profile must be a 2-D curve (radius, height), got dimension {profile.dim}")
 
-    def parts(v, k):
+    def parts(v: np.ndarray, k: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = profile.derivatives(v, 2)
         return d[:, 0, k], d[:, 1, k], d[:, 2, k]
 
@@ -821,7 +827,7 @@ def sweep(profile: Curve, path: Curve) -> FunctionSurface:
         raise ValueError(f"sweep needs 3-D curves, got dimensions {profile.dim} and {path.dim}")
     base = path.evaluate([path.domain[0]])[0]
 
-    def function(u, v, order):
+    def function(u: np.ndarray, v: np.ndarray, order: int) -> np.ndarray:
         a = profile.derivatives(u, max(order, 0))
         b = path.derivatives(v, max(order, 0))
         terms = [a[:, 0] + b[:, 0] - base]

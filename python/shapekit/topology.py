@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, List, Optional, Union
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 __all__ = ["Topology", "topology_differences"]
 
 
-def _ro(a, dtype, shape=None):
+def _ro(a: Any, dtype: Any, shape: Optional[Tuple[int, ...]] = None) -> np.ndarray:
     arr = np.array(a, dtype=dtype, copy=True)
     if shape is not None:
         arr = arr.reshape(shape)
@@ -91,7 +91,7 @@ class Topology:
     """float64 ``(2, 3)``: row 0 the minimum, row 1 the maximum over all
     stored vertices; zeros when there are no vertices."""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         s = object.__setattr__
         for name in (
             "n_vertices",
@@ -128,7 +128,7 @@ class Topology:
 
     # ------------------------------------------------------------------ output
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> Dict[str, Any]:
         """JSON-friendly dict: arrays become (nested) lists, field order kept."""
         out = {}
         for f in dataclasses.fields(self):
@@ -152,7 +152,7 @@ class Topology:
     def __str__(self) -> str:
         return self.table()
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         if not isinstance(other, Topology):
             return NotImplemented
         return not topology_differences(self, other, rtol=0.0, atol=0.0)
@@ -160,11 +160,11 @@ class Topology:
     __hash__ = None  # type: ignore[assignment]  # equal reports compare by value: unhashable
 
 
-def _fmt_float(x):
+def _fmt_float(x: Optional[float]) -> str:
     return "None" if x is None else f"{x:.9g}"
 
 
-def _summary(name, v, k):
+def _summary(name: str, v: Any, k: int) -> str:
     if name == "boundary_loops":
         if not v:
             return "0 loops"
@@ -185,21 +185,21 @@ def _summary(name, v, k):
     return str(v)
 
 
-def _list_summary(items, k):
+def _list_summary(items: Sequence[Any], k: int) -> str:
     return "[" + ", ".join(str(x) for x in items[:k]) + (", ..." if len(items) > k else "") + "]"
 
 
 # ---------------------------------------------------------------------- compare
 
 
-def _canonical_cycle(loop):
+def _canonical_cycle(loop: Iterable[int]) -> Tuple[int, ...]:
     """Canonical form of a cyclic sequence up to rotation and reversal."""
     seq = [int(x) for x in loop]
     if not seq:
         return ()
     n = len(seq)
     m = min(seq)
-    best = None
+    best: Optional[Tuple[int, ...]] = None
     rev = seq[::-1]
     for s in (seq, rev):
         for j in range(n):
@@ -207,20 +207,21 @@ def _canonical_cycle(loop):
                 cand = tuple(s[j:] + s[:j])
                 if best is None or cand < best:
                     best = cand
+    assert best is not None  # m occurs in seq
     return best
 
 
-def _close(x, y, rtol, atol):
+def _close(x: float, y: float, rtol: float, atol: float) -> bool:
     return x == y or abs(x - y) <= atol + rtol * max(abs(x), abs(y))  # x == y: equal infinities
 
 
-def _rows_summary(rows, k=5):
+def _rows_summary(rows: Iterable[Any], k: int = 5) -> str:
     rows = sorted(rows)
     s = ", ".join(str(r) for r in rows[:k])
     return f"{len(rows)} [{s}{', ...' if len(rows) > k else ''}]"
 
 
-def _set_differences(name, xs, ys, la, lb, what):
+def _set_differences(name: str, xs: Sequence[Any], ys: Sequence[Any], la: str, lb: str, what: str) -> str:
     """One line saying how two listings differ: counts, entries only in either, or order alone."""
     sx, sy = set(xs), set(ys)
     msg = f"{name}: {len(xs)} in {la}, {len(ys)} in {lb}"
@@ -234,8 +235,12 @@ def _set_differences(name, xs, ys, la, lb, what):
 
 
 def topology_differences(
-    a: Union[Topology, Report], b: Union[Topology, Report], rtol: float = 1e-9, atol: float = 1e-12, labels=("a", "b")
-) -> list:
+    a: Union[Topology, Report],
+    b: Union[Topology, Report],
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    labels: Tuple[str, str] = ("a", "b"),
+) -> List[str]:
     """Human-readable differences between two :class:`Topology` reports (or the reference's
     :class:`shapekit.reference.topology.Report`).
 

@@ -2,18 +2,25 @@
 integrators (without collisions), the boids' steering by brute force over all pairs, linear
 blend skinning, Beier-Neely image warping, and forward kinematics one matrix at a time."""
 
-from typing import Any
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Tuple
 
 import numpy as np
 
+if TYPE_CHECKING:  # the facade's classes, for their annotations only
+    from .._flocking import Flock
+    from .._mocap import Skeleton
+    from .._particles import ParticleSystem
 
-def particle_accelerations(system, x: np.ndarray, v: np.ndarray, external: Any = None) -> np.ndarray:
+
+def particle_accelerations(system: ParticleSystem, x: np.ndarray, v: np.ndarray, external: Any = None) -> np.ndarray:
     """The forces of :class:`ParticleSystem` in plain numpy, divided by the masses."""
     m = system.masses[:, None]
     force = m * system.gravity - system.drag * v
     if external is not None:
         force = force + np.asarray(external, dtype=float)
-    if system.attractors is not None:
+    if system.attractors is not None and system.attractor_strengths is not None:
         for c, s in zip(system.attractors, system.attractor_strengths):
             d = x - c
             r = np.linalg.norm(d, axis=1, keepdims=True)
@@ -32,14 +39,14 @@ def particle_accelerations(system, x: np.ndarray, v: np.ndarray, external: Any =
     acc = force / m
     if system.fixed is not None:
         acc[system.fixed] = 0.0
-    return acc
+    return np.asarray(acc)
 
 
-def particle_steps(system, dt: float, n_steps: int) -> tuple:
+def particle_steps(system: ParticleSystem, dt: float, n_steps: int) -> Tuple[np.ndarray, np.ndarray]:
     """The integrators in plain numpy, without collisions: (positions, velocities)."""
     x, v = system.positions.copy(), system.velocities.copy()
 
-    def acc(x_, v_):
+    def acc(x_: np.ndarray, v_: np.ndarray) -> np.ndarray:
         return particle_accelerations(system, x_, v_)
 
     for _ in range(n_steps):
@@ -67,7 +74,7 @@ def particle_steps(system, dt: float, n_steps: int) -> tuple:
     return x, v
 
 
-def flock_steering(flock) -> np.ndarray:
+def flock_steering(flock: Flock) -> np.ndarray:
     """The separation, alignment, cohesion and bounds rules by brute force in numpy, O(n²)."""
     r = flock.rules
     x, v = flock.positions, flock.velocities
@@ -86,13 +93,15 @@ def flock_steering(flock) -> np.ndarray:
         lo, hi = flock.bounds
         out += r["bounds_weight"] * (np.maximum(lo - x, 0) - np.maximum(x - hi, 0))
     magnitude = np.linalg.norm(out, axis=1, keepdims=True)
-    return np.where(magnitude > r["max_force"], out * r["max_force"] / np.where(magnitude > 0, magnitude, 1), out)
+    return np.asarray(
+        np.where(magnitude > r["max_force"], out * r["max_force"] / np.where(magnitude > 0, magnitude, 1), out)
+    )
 
 
 def skin(vertices: np.ndarray, joints: np.ndarray, weights: np.ndarray, matrices: np.ndarray) -> np.ndarray:
     h = np.column_stack([vertices, np.ones(len(vertices))])
     moved = np.einsum("vkrc,vc->vkr", matrices[joints][..., :3, :], h)
-    return np.einsum("vk,vkr->vr", weights, moved)
+    return np.asarray(np.einsum("vk,vkr->vr", weights, moved))
 
 
 def warp_image(
@@ -122,10 +131,10 @@ def warp_image(
     fx, fy = (sx - c0)[:, None], (sy - r0)[:, None]
     top = (1 - fx) * image[r0, c0] + fx * image[r0, c1]
     bottom = (1 - fx) * image[r1, c0] + fx * image[r1, c1]
-    return ((1 - fy) * top + fy * bottom).reshape(image.shape).astype(np.float32)
+    return np.asarray(((1 - fy) * top + fy * bottom).reshape(image.shape).astype(np.float32))
 
 
-def forward_kinematics(skeleton, motion: np.ndarray) -> np.ndarray:
+def forward_kinematics(skeleton: Skeleton, motion: np.ndarray) -> np.ndarray:
     """(F, J, 4, 4) global joint transforms, per frame and per joint, from 4x4 matrices built one
     channel at a time."""
     out = np.zeros((len(motion), skeleton.n_joints, 4, 4))

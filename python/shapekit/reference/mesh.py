@@ -7,14 +7,14 @@ the half-edge structure's choice.
 
 from __future__ import annotations
 
-from typing import List, Tuple
+from typing import List, Set, Tuple
 
 import numpy as np
 
 Faces = Tuple[np.ndarray, np.ndarray]  # (offsets (m+1,), indices)
 
 
-def _corner_arrays(offsets: np.ndarray, indices: np.ndarray):
+def _corner_arrays(offsets: np.ndarray, indices: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For every corner: its face, the next corner and the previous corner (wrapping)."""
     sizes = np.diff(offsets)
     face = np.repeat(np.arange(len(sizes)), sizes)
@@ -47,7 +47,7 @@ def normalized(v: np.ndarray) -> np.ndarray:
     usable = (largest > 0) & np.isfinite(largest)
     v = np.ldexp(v, -np.frexp(np.where(usable, largest, 1.0))[1])
     length = np.linalg.norm(v, axis=1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=usable & (length > 0))
+    return np.asarray(np.divide(v, length, out=np.zeros_like(v), where=usable & (length > 0)))
 
 
 def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
@@ -58,7 +58,7 @@ def _power_of_two_scaled(vertices: np.ndarray) -> np.ndarray:
     return v if largest == 0 else np.ldexp(v, -np.frexp(largest)[1])
 
 
-def _face_scaled_corners(vertices: np.ndarray, faces: Faces):
+def _face_scaled_corners(vertices: np.ndarray, faces: Faces) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Each face's corners relative to its first corner, scaled by a power of two to the face's
     own extent (exact, so directions and angles do not change): a face near 1 keeps its normal
     beside one at 1e300, and so does a unit face translated to 1e300. Returns the face, next and
@@ -85,7 +85,7 @@ def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") 
     return normalized(vertex_normal_sums(vertices, faces, weighting)[0])
 
 
-def vertex_normal_sums(vertices: np.ndarray, faces: Faces, weighting: str = "area"):
+def vertex_normal_sums(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> Tuple[np.ndarray, np.ndarray]:
     """The (n, 3) weighted sums whose directions are the vertex normals, and (n,) the sums of
     their terms' sizes (largest component). Where a sum is far shorter than its terms, the faces
     around the vertex cancel and the normal's direction is rounding noise. Area vectors come
@@ -132,20 +132,20 @@ def undirected_edges(faces: Faces) -> np.ndarray:
     return np.unique(pairs, axis=0) if len(pairs) else pairs.reshape(0, 2)
 
 
-def vertex_neighbor_sets(n_vertices: int, faces: Faces) -> List[set]:
+def vertex_neighbor_sets(n_vertices: int, faces: Faces) -> List[Set[int]]:
     """For every vertex, the set of vertices sharing an edge with it."""
-    rings: List[set] = [set() for _ in range(n_vertices)]
+    rings: List[Set[int]] = [set() for _ in range(n_vertices)]
     for u, v in undirected_edges(faces):
         rings[u].add(int(v))
         rings[v].add(int(u))
     return rings
 
 
-def vertex_face_sets(n_vertices: int, faces: Faces) -> List[set]:
+def vertex_face_sets(n_vertices: int, faces: Faces) -> List[Set[int]]:
     """For every vertex, the set of faces that use it."""
     offsets, indices = faces
     face = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
-    out: List[set] = [set() for _ in range(n_vertices)]
+    out: List[Set[int]] = [set() for _ in range(n_vertices)]
     for v, f in zip(indices.tolist(), face.tolist()):
         out[v].add(f)
     return out

@@ -8,12 +8,14 @@ from __future__ import annotations
 import math
 from collections import deque
 from fractions import Fraction
-from typing import List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
 
-def _text_frame(x0: int, y0: int, x1: int, y1: int):
+def _text_frame(
+    x0: int, y0: int, x1: int, y1: int
+) -> Tuple[int, int, Tuple[int, int], Callable[[int, int], Tuple[int, int]], bool]:
     """The course text's frame for a line: slope in [0, 1] after swapping x and y (steep lines)
     and mirroring the minor axis (falling lines), drawn from the endpoint with the smaller
     major coordinate. Returns (dx, dy, start, to_pixel, reversed): to_pixel maps frame
@@ -70,9 +72,9 @@ def dda(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
     return _listed(out, reversed_)
 
 
-def wu(x0: float, y0: float, x1: float, y1: float) -> dict:
+def wu(x0: float, y0: float, x1: float, y1: float) -> Dict[Tuple[int, int], float]:
     """{(x, y): weight} of Xiaolin Wu's line (the textbook loop; repeated pixels add up)."""
-    out: dict = {}
+    out: Dict[Tuple[int, int], float] = {}
     steep = abs(y1 - y0) > abs(x1 - x0)
     if steep:
         x0, y0, x1, y1 = y0, x0, y1, x1
@@ -81,13 +83,13 @@ def wu(x0: float, y0: float, x1: float, y1: float) -> dict:
     dx, dy = x1 - x0, y1 - y0
     gradient = 1.0 if dx == 0 else dy / dx
 
-    def plot(a, b, w):
+    def plot(a: int, b: int, w: float) -> None:
         if w > 0:
             key = (b, a) if steep else (a, b)
             out[key] = out.get(key, 0.0) + w
 
-    def fpart(v):
-        return v - np.floor(v)
+    def fpart(v: float) -> float:
+        return float(v - np.floor(v))
 
     ends = []
     for x, y, first in ((x0, y0, True), (x1, y1, False)):
@@ -126,9 +128,9 @@ def midpoint_circle(xc: int, yc: int, r: int) -> np.ndarray:
 def midpoint_ellipse(xc: int, yc: int, rx: int, ry: int) -> np.ndarray:
     """Unique (n, 2) outline pixels of Hearn and Baker's two-region midpoint ellipse (real
     decision variables, exact for these quarter-integer values)."""
-    pts = set()
+    pts: Set[Tuple[int, int]] = set()
 
-    def plot(x, y):
+    def plot(x: int, y: int) -> None:
         for sx in (-1, 1):
             for sy in (-1, 1):
                 pts.add((xc + sx * x, yc + sy * y))
@@ -168,7 +170,7 @@ def midpoint_ellipse(xc: int, yc: int, rx: int, ry: int) -> np.ndarray:
     return _sorted(pts)
 
 
-def _sorted(pts) -> np.ndarray:
+def _sorted(pts: Iterable[Tuple[int, int]]) -> np.ndarray:
     a = np.array(sorted(pts, key=lambda q: (q[1], q[0])), dtype=np.int32).reshape(-1, 2)
     return a
 

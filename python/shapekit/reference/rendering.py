@@ -12,7 +12,7 @@ triangle, vectorised over the pixels of its bounding box: meant for small images
 
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -24,15 +24,8 @@ SUB = 256
 
 def _distance(v: np.ndarray, plane: int) -> np.ndarray:
     x, y, z, w = v[..., 0], v[..., 1], v[..., 2], v[..., 3]
-    if plane == 0:
-        return z + w
-    if plane == 1:
-        return GUARD_BAND * w - x
-    if plane == 2:
-        return GUARD_BAND * w + x
-    if plane == 3:
-        return GUARD_BAND * w - y
-    return GUARD_BAND * w + y
+    distance = (z + w, GUARD_BAND * w - x, GUARD_BAND * w + x, GUARD_BAND * w - y, GUARD_BAND * w + y)[min(plane, 4)]
+    return np.asarray(distance)
 
 
 def _lex_less(a: np.ndarray, b: np.ndarray) -> bool:
@@ -66,7 +59,7 @@ def clip_to_screen(
     attributes: Optional[np.ndarray],
     width: int,
     height: int,
-):
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(corners (m, 3, 4) [x_px, y_px, z_ndc, 1/w], attributes (m, 3, k) float32, face_id (m,))."""
     clip = np.asarray(clip, dtype=np.float64)
     tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
@@ -198,10 +191,10 @@ def rasterize_screen(
 
 
 def rasterize(
-    clip,
-    triangles,
-    face_id,
-    attributes,
+    clip: np.ndarray,
+    triangles: np.ndarray,
+    face_id: Optional[np.ndarray],
+    attributes: Optional[np.ndarray],
     width: int,
     height: int,
     *,
@@ -221,7 +214,9 @@ def rasterize(
     )
 
 
-def text_zbuffer(clip, triangles, width: int, height: int, *, cull_backfaces: bool = True) -> Dict[str, np.ndarray]:
+def text_zbuffer(
+    clip: np.ndarray, triangles: np.ndarray, width: int, height: int, *, cull_backfaces: bool = True
+) -> Dict[str, np.ndarray]:
     """The course text's depth-buffer algorithm as it states it: the buffer cleared to 0 (the
     back clipping plane), depth normalised to [0, 1] with 1 at the front plane, and each
     polygon, one at a time, writing the pixels where its depth z > depthbuffer(x, y). The
@@ -248,12 +243,12 @@ def shade(
     points: np.ndarray,
     eye: Optional[np.ndarray],
     forward: np.ndarray,
-    lights,
+    lights: Sequence[Any],
     ambient: float,
     diffuse: float,
     specular: float,
     shininess: float,
-    visibility=None,
+    visibility: Optional[np.ndarray] = None,
     specular_model: str = "blinn",
 ) -> np.ndarray:
     """Phong reflection (the C++ shading's reference): ambient * base + sum over lights of
@@ -285,7 +280,7 @@ def shade(
         if visibility is not None:
             term = term * np.asarray(visibility[i], dtype=np.float64)[..., None]
         out = out + term * (np.asarray(light.color) * light.intensity)
-    return out
+    return np.asarray(out)
 
 
 def shade_image(
@@ -295,9 +290,9 @@ def shade_image(
     face_normals: np.ndarray,
     face_points: Optional[np.ndarray],
     face_base: Optional[np.ndarray],
-    background,
+    background: Any,
     as_float: bool,
-    **params,
+    **params: Any,
 ) -> np.ndarray:
     """The C++ shade_image in numpy: background where face < 0, else the face's flat colour,
     the interpolated Gouraud colour or per-pixel Phong; clamped and rounded to uint8."""
@@ -324,7 +319,15 @@ GRID = 4  # 4 x 4 subsamples per pixel at ((2 i + 1) / 8, (2 j + 1) / 8)
 
 
 def abuffer(
-    clip, triangles, face_id, attributes, width: int, height: int, *, cull_backfaces: bool = True, quads=None
+    clip: np.ndarray,
+    triangles: np.ndarray,
+    face_id: Optional[np.ndarray],
+    attributes: Optional[np.ndarray],
+    width: int,
+    height: int,
+    *,
+    cull_backfaces: bool = True,
+    quads: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None,
 ) -> Dict[str, np.ndarray]:
     """The A-buffer in numpy (the C++ abuffer's reference): per pixel, fragments of every
     triangle whose pixel-centre box (widened by one pixel) reaches it, each with a 4x4 coverage
@@ -334,7 +337,7 @@ def abuffer(
     (u, v) of the world point in attributes 4..6. Returns ``rgba`` (H, W, 4) float32."""
     corners, attr, fids = clip_to_screen(clip, triangles, face_id, attributes, width, height)
     attr = attr.astype(np.float64)
-    fragments: Dict[Tuple[int, int], list] = {}
+    fragments: Dict[Tuple[int, int], List[Any]] = {}
     X = np.floor(corners[:, :, 0] * float(SUB) + 0.5).astype(np.int64)
     Y = np.floor(corners[:, :, 1] * float(SUB) + 0.5).astype(np.int64)
     offsets = (2 * np.arange(GRID) + 1) * SUB // (2 * GRID)  # 32, 96, 160, 224
@@ -362,7 +365,7 @@ def abuffer(
             ex, ey = x[b] - x[a], y[b] - y[a]
             edges.append((ex, ey, x[a], y[a], 0 if (ey < 0 or (ey == 0 and ex > 0)) else -1))
 
-        def covered(px, py, edges=edges):
+        def covered(px: Any, py: Any, edges: List[Tuple[Any, Any, Any, Any, int]] = edges) -> bool:
             return all(ex * (py - ya) - ey * (px - xa) + bias >= 0 for ex, ey, xa, ya, bias in edges)
 
         for py in range(max(0, iy0 - 1), min(height - 1, iy1 + 1) + 1):
@@ -385,7 +388,7 @@ def abuffer(
                 q = bary * corners[t, corner, 3]
                 value = (q @ attr[t, corner]) / q.sum()
                 row = -1 if quads is None or not 0 <= fids[t] < len(quads[0]) else int(quads[0][fids[t]])
-                if row >= 0:
+                if quads is not None and row >= 0:
                     position = value[4:7].astype(np.float32).astype(np.float64)
                     uv = bilinear_coordinates(quads[1][row][None], position[None], 8)[0]
                     if np.isfinite(uv).all():
