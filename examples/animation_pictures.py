@@ -8,6 +8,7 @@ docs/images/image_morph.png, a rendered cube morphing into a rendered ball by fe
 """
 
 from pathlib import Path
+from typing import Tuple
 
 import numpy as np
 
@@ -18,7 +19,7 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "images"
 SIZE = 260
 
 
-def camera(position, target):
+def camera(position: Tuple[float, float, float], target: Tuple[float, float, float]) -> shapekit.Camera:
     return shapekit.Camera(
         position=position, target=target, up=(0, 0, 1), width=SIZE, height=SIZE, fov_y=np.radians(40)
     )
@@ -41,7 +42,12 @@ def cloth_picture() -> np.ndarray:
     sheet.step(5e-4, 3000)
     both = shapekit.concatenate([sheet.mesh(grid), primitives.icosphere(3, 0.48)])
     return shapekit.render_mesh(
-        both, camera((1.9, -1.9, 1.5), (0, 0, 0.05)), shading="gouraud", color=(0.85, 0.55, 0.35), cull_backfaces=False
+        both,
+        camera((1.9, -1.9, 1.5), (0, 0, 0.05)),
+        shading="gouraud",
+        color=(0.85, 0.55, 0.35),
+        cull_backfaces=False,
+        feature_angle=None,  # cloth folds are not edges: smooth normals everywhere
     )
 
 
@@ -68,7 +74,10 @@ def flock_picture() -> np.ndarray:
     )
     path = birds.run(0.05, 260)
     image = np.full((SIZE, SIZE, 3), 255, np.uint8)
-    to_pixel = lambda p: np.column_stack([(p[:, 0] + 0.5) / 13.0 * SIZE, SIZE / 2 - p[:, 1] / 13.0 * SIZE])  # noqa: E731
+
+    def to_pixel(p: np.ndarray) -> np.ndarray:
+        return np.column_stack([(p[:, 0] + 0.5) / 13.0 * SIZE, SIZE / 2 - p[:, 1] / 13.0 * SIZE])
+
     ring = np.column_stack([6 + np.cos(np.linspace(0, 2 * np.pi, 64)), np.sin(np.linspace(0, 2 * np.pi, 64))])
     raster.polygon(image, to_pixel(ring), (170, 170, 170))
     for k in range(n):
@@ -90,6 +99,7 @@ def ripple_picture() -> np.ndarray:
         shading="gouraud",
         color=(0.35, 0.55, 0.85),
         cull_backfaces=False,
+        feature_angle=None,  # the steep wave fronts are not edges
     )
 
 

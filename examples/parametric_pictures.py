@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any, List, Sequence, Tuple
 
 import numpy as np
 
@@ -16,9 +17,11 @@ from shapekit import curves, surfaces
 from shapekit.primitives import icosphere
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "images"
+# Vertices (n, 3), faces and per-vertex colours (n, 3) of one piece of a picture.
+Part = Tuple[np.ndarray, Any, np.ndarray]
 
 
-def tube(points: np.ndarray, radius: float, color, sides: int = 10):
+def tube(points: np.ndarray, radius: float, color: Sequence[float], sides: int = 10) -> Part:
     """A tube around a polyline in the z = 0 plane: rings in the plane of the in-plane normal
     and z (vertices, quads, colours)."""
     t = np.gradient(points, axis=0)
@@ -35,23 +38,26 @@ def tube(points: np.ndarray, radius: float, color, sides: int = 10):
     return vertices, quads, np.tile(color, (len(vertices), 1))
 
 
-def balls(points: np.ndarray, radius: float, color):
-    parts = []
+def balls(points: np.ndarray, radius: float, color: Sequence[float]) -> List[Part]:
+    parts: List[Part] = []
     for p in points:
         s = icosphere(1, radius, center=(p[0], p[1], 0.0))
         parts.append((np.asarray(s.vertices), s.faces, np.tile(color, (s.n_vertices, 1))))
     return parts
 
 
-def combine(parts):
-    vertices, faces, colors, base = [], [], [], 0
+def combine(parts: List[Part]) -> shapekit.Mesh:
+    vertices: List[np.ndarray] = []
+    faces: List[np.ndarray] = []
+    colors: List[np.ndarray] = []
+    base = 0
     for v, f, c in parts:
         vertices.append(v)
         faces.append(np.asarray(f) + base)
         colors.append(c)
         base += len(v)
-    faces = [row for block in faces for row in block.tolist()]
-    return shapekit.Mesh(np.concatenate(vertices), faces, attributes={"vertex_colors": np.concatenate(colors)})
+    rows = [row for block in faces for row in block.tolist()]
+    return shapekit.Mesh(np.concatenate(vertices), rows, attributes={"vertex_colors": np.concatenate(colors)})
 
 
 def curves_picture(path: Path) -> None:
@@ -64,8 +70,8 @@ def curves_picture(path: Path) -> None:
     interpolating = curves.CubicCurve(four, "interpolating")
     circle = curves.nurbs_circle(0.9, (1.7, -1.5))
 
-    def with_z(p):
-        return np.c_[p, np.zeros(len(p))]
+    def with_z(p: np.ndarray) -> np.ndarray:
+        return np.column_stack([p, np.zeros(len(p))])
 
     s = np.linspace(0, 1, 200)
     polygon = np.concatenate([np.linspace(a, b, 12)[:-1] for a, b in zip(control[:-1], control[1:])] + [control[-1:]])
