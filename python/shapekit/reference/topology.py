@@ -125,7 +125,7 @@ Other fields
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -158,7 +158,7 @@ class Report:
     area: float
     bbox: np.ndarray
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         if not isinstance(other, Report):
             return NotImplemented
         return all(_same(x, y) for x, y in zip(vars(self).values(), vars(other).values()))
@@ -166,13 +166,13 @@ class Report:
     __hash__ = None  # type: ignore[assignment]  # compared by value: unhashable
 
 
-def _same(x, y) -> bool:
+def _same(x: Any, y: Any) -> bool:
     if isinstance(x, list):
         return len(x) == len(y) and all(np.array_equal(a, b) for a, b in zip(x, y))
     return bool(np.array_equal(x, y)) if isinstance(x, np.ndarray) else x == y
 
 
-def _vertices(vertices) -> np.ndarray:
+def _vertices(vertices: Any) -> np.ndarray:
     """``vertices`` as float64 ``(n, 3)``; ValueError for another shape or a non-finite coordinate."""
     v = np.asarray(vertices)
     if v.size == 0:
@@ -188,7 +188,7 @@ def _vertices(vertices) -> np.ndarray:
     return v
 
 
-def _ints(values, what: str) -> np.ndarray:
+def _ints(values: Any, what: str) -> np.ndarray:
     """``values`` as a flat int64 array; ValueError unless they are integers (or empty)."""
     a = np.asarray(values)
     if a.size and (a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.integer)):
@@ -196,7 +196,7 @@ def _ints(values, what: str) -> np.ndarray:
     return a.astype(np.int64).reshape(-1)
 
 
-def _faces(faces, n_vertices=None):
+def _faces(faces: Any, n_vertices: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
     """``faces`` as int64 CSR ``(offsets, indices)``: from an ``(offsets, indices)`` tuple, an
     ``(m, k)`` array or a list of polygons; ValueError for a face of fewer than 3 corners or a
     vertex index outside ``[0, n_vertices)``."""
@@ -226,7 +226,7 @@ def _faces(faces, n_vertices=None):
     return offsets, indices
 
 
-def _components(n_nodes, a, b):
+def _components(n_nodes: int, a: np.ndarray, b: np.ndarray) -> Tuple[int, np.ndarray]:
     """Connected-component labels of the undirected graph on ``n_nodes``."""
     # scipy is imported here so that importing shapekit does not need it
     # (it is a test/checked-mode dependency only).
@@ -239,10 +239,10 @@ def _components(n_nodes, a, b):
     b = np.asarray(b, dtype=np.int64)
     g = sp.coo_matrix((np.ones(a.size, dtype=np.int8), (a, b)), shape=(n_nodes, n_nodes)).tocsr()
     k, labels = connected_components(g, directed=False)
-    return k, labels.astype(np.int64)
+    return int(k), np.asarray(labels, dtype=np.int64)
 
 
-def _run_ranks(*keys):
+def _run_ranks(*keys: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """For rows already sorted by ``keys``: (rank within its run of equal
     keys, length of that run)."""
     size = keys[0].size
@@ -262,7 +262,7 @@ def _run_ranks(*keys):
 class _Mesh:
     """Corner, half-edge and edge tables shared by the computations."""
 
-    def __init__(self, n_vertices, offsets, indices):
+    def __init__(self, n_vertices: int, offsets: np.ndarray, indices: np.ndarray) -> None:
         n = int(n_vertices)
         self.n = n
         self.offsets = offsets
@@ -300,7 +300,7 @@ class _Mesh:
         nfwd = np.bincount(self.he_edge, weights=self.forward, minlength=self.n_edges)
         self.inconsistent = (counts == 2) & ((nfwd == 0) | (nfwd == 2))
 
-    def fans(self):
+    def fans(self) -> Tuple[np.ndarray, np.ndarray]:
         """Fan label of every corner (see module docstring) and, per label,
         its smallest corner number."""
         hc, nxt = self.hc, self.nxt
@@ -322,7 +322,7 @@ class _Mesh:
         return labels, smallest
 
 
-def count_inconsistent_edges(faces, n_vertices=None):
+def count_inconsistent_edges(faces: Any, n_vertices: Optional[int] = None) -> int:
     """Number of edges with exactly two half-edges going the same way."""
     offsets, indices = _faces(faces, n_vertices)
     if n_vertices is None:
@@ -331,7 +331,9 @@ def count_inconsistent_edges(faces, n_vertices=None):
     return int(np.count_nonzero(_Mesh(n, offsets, indices).inconsistent))
 
 
-def _boundary_loops(mesh, fan_labels, fan_id):
+def _boundary_loops(
+    mesh: _Mesh, fan_labels: np.ndarray, fan_id: np.ndarray
+) -> Tuple[np.ndarray, int, List[np.ndarray]]:
     """Return (boundary-component label per boundary edge, number of
     components, list of loops); see the module docstring."""
     n = mesh.n
@@ -375,7 +377,7 @@ def _boundary_loops(mesh, fan_labels, fan_id):
     partner_l = partner.tolist()
     used = bytearray(nb)
 
-    def walk(x0):
+    def walk(x0: int) -> Tuple[List[int], bool]:
         verts = [ev_l[x0]]
         x = x0
         while True:
@@ -389,14 +391,15 @@ def _boundary_loops(mesh, fan_labels, fan_id):
                 return verts, False
             x = z
 
-    chains = [[] for _ in range(ncomp)]
+    chains: List[List[List[int]]] = [[] for _ in range(ncomp)]
     terminals = np.flatnonzero(partner < 0)
     terminals = terminals[np.argsort(ev[terminals], kind="stable")]
     for x0 in terminals.tolist():
         if not used[x0 >> 1]:
             verts, _ = walk(x0)
             chains[comp_of_edge[x0 >> 1]].append(verts)
-    cycles, cycle_comp = [], []
+    cycles: List[List[int]] = []
+    cycle_comp: List[int] = []
     for j in range(nb):  # boundary edges are in increasing (u, v) order
         if not used[j]:
             verts, _ = walk(2 * j)
@@ -404,7 +407,7 @@ def _boundary_loops(mesh, fan_labels, fan_id):
             cycle_comp.append(int(comp_of_edge[j]))
 
     degree = np.bincount(ev, minlength=n)
-    through = {}
+    through: Dict[int, List[int]] = {}
     for cid, cyc in enumerate(cycles):
         for v in cyc:
             if degree[v] > 2:
@@ -416,7 +419,7 @@ def _boundary_loops(mesh, fan_labels, fan_id):
     for cid in range(len(cycles) - 1, -1, -1):
         first_cycle[cycle_comp[cid]] = cid
 
-    loops = [None] * ncomp
+    loops: List[np.ndarray] = [np.zeros(0, np.int64)] * ncomp
     for comp in range(ncomp):
         if chains[comp]:
             seq = [v for ch in chains[comp] for v in ch]
@@ -426,10 +429,10 @@ def _boundary_loops(mesh, fan_labels, fan_id):
             seq = list(cycles[cid])
         i = 0
         while i < len(seq):
-            lst = through.get(seq[i])
-            if lst:
+            passing = through.get(seq[i])
+            if passing:
                 x = seq[i]
-                for cid in lst:
+                for cid in passing:
                     if not cycle_used[cid]:
                         cycle_used[cid] = 1
                         cyc = cycles[cid]
@@ -443,7 +446,7 @@ def _boundary_loops(mesh, fan_labels, fan_id):
     return comp_of_edge, ncomp, loops
 
 
-def _fan_triangles(mesh, V):
+def _fan_triangles(mesh: _Mesh, V: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Corner positions (p0, p1, p2) of the fan triangles of every face."""
     local = np.arange(mesh.c, dtype=np.int64) - mesh.offsets[mesh.face_of_corner]
     k = mesh.sizes[mesh.face_of_corner]
@@ -453,7 +456,7 @@ def _fan_triangles(mesh, V):
     return p0, V[idx[t]], V[idx[t + 1]]
 
 
-def topology(vertices, faces) -> Report:
+def topology(vertices: Any, faces: Any) -> Report:
     """Reference topology report of the mesh ``(vertices, faces)`` as stored.
 
     ``vertices``: ``(n, 3)`` array-like; ``faces``: an ``(m, k)`` integer
