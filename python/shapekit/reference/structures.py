@@ -12,7 +12,7 @@ hi. :func:`canonical_winged_edge` brings a winged-edge table in any numbering to
 
 from __future__ import annotations
 
-from typing import Dict, Tuple
+from typing import Any, Dict, Tuple
 
 import numpy as np
 
@@ -30,7 +30,9 @@ def _faces(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
     return np.asarray(offsets, dtype=np.int64), np.asarray(indices, dtype=np.int64)
 
 
-def _sides(n_vertices: int, offsets: np.ndarray, indices: np.ndarray):
+def _sides(
+    n_vertices: int, offsets: np.ndarray, indices: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per corner: face, next corner, previous corner, and the corner across its side (the
     corner whose side runs the other way; -1 if none)."""
     face, nxt, prv = _corner_arrays(offsets, indices)
@@ -64,7 +66,7 @@ def triangle_soup(vertices: np.ndarray, faces: Faces) -> Tuple[np.ndarray, np.nd
 def fan_triangles(faces: Faces) -> np.ndarray:
     """(t, 3) vertex indices of the faces' fan triangulation: face f with corners c0 .. c(k-1)
     gives (c0, ci, ci+1) for i = 1 .. k-2, faces in order."""
-    return _rays.fan_triangles(*_faces(faces))[0]
+    return np.asarray(_rays.fan_triangles(*_faces(faces))[0])
 
 
 def face_neighbors(n_vertices: int, faces: Faces) -> np.ndarray:
@@ -105,7 +107,14 @@ def quad_edge(n_vertices: int, faces: Faces, edges: np.ndarray) -> Dict[str, np.
     e = order[np.searchsorted(keys[order], np.minimum(u, v) * n + np.maximum(u, v))] if len(u) else u
     q_of_corner = 4 * e + np.where(edges[e, 0] == u, 0, 2) if len(u) else u
     onext = np.full(n_q, -1, dtype=np.int64)
-    sym = lambda q: 4 * (q // 4) + (q % 4 + 2) % 4  # noqa: E731
+
+    # The quad-edge's four directed edges of edge q // 4: q % 4 counts quarter turns.
+    def turned(q: np.ndarray, quarters: int) -> np.ndarray:
+        return np.asarray(4 * (q // 4) + (q % 4 + quarters) % 4)
+
+    def sym(q: np.ndarray) -> np.ndarray:
+        return turned(q, 2)
+
     onext[q_of_corner] = sym(q_of_corner[prv])
     primal = np.r_[4 * np.arange(len(edges)), 4 * np.arange(len(edges)) + 2].astype(np.int64)
     origin = np.where(primal % 4 == 0, edges[primal // 4, 0], edges[primal // 4, 1])
@@ -122,13 +131,12 @@ def quad_edge(n_vertices: int, faces: Faces, edges: np.ndarray) -> Dict[str, np.
     onext[free] = unreached
     oprev = np.empty(n_q, dtype=np.int64)
     oprev[onext[primal]] = primal
-    rot, rot3 = (lambda q: 4 * (q // 4) + (q % 4 + 1) % 4), (lambda q: 4 * (q // 4) + (q % 4 + 3) % 4)
-    onext[rot(primal)] = rot3(oprev[primal])
+    onext[turned(primal, 1)] = turned(oprev[primal], 3)
     face_of_q = np.full(n_q, -1, dtype=np.int64)
     face_of_q[q_of_corner] = face
     data = np.empty(n_q, dtype=np.int64)
     data[primal] = origin
-    data[rot(primal)] = face_of_q[sym(primal)]  # the face on q's right
+    data[turned(primal, 1)] = face_of_q[sym(primal)]  # the face on q's right
     face_edge = q_of_corner[offsets[:-1]] if len(offsets) > 1 else np.zeros(0, dtype=np.int64)
     return {"onext": onext.astype(np.int32), "data": data.astype(np.int32), "face_edge": face_edge.astype(np.int32)}
 
@@ -191,7 +199,7 @@ def winged_edge(n_vertices: int, faces: Faces) -> Dict[str, np.ndarray]:
     boundary_edge = (table[:, FACE_LEFT] < 0) | (table[:, FACE_RIGHT] < 0)
     n_v, big = int(n_vertices), np.iinfo(np.int64).max
 
-    def smallest_edge(edge_ids):
+    def smallest_edge(edge_ids: np.ndarray) -> np.ndarray:
         best = np.full(n_v, big)
         np.minimum.at(best, keys[edge_ids, 0], edge_ids)
         np.minimum.at(best, keys[edge_ids, 1], edge_ids)
@@ -211,7 +219,9 @@ def winged_edge(n_vertices: int, faces: Faces) -> Dict[str, np.ndarray]:
     }
 
 
-def canonical_winged_edge(edges: np.ndarray, vertex_edge: np.ndarray, face_edge: np.ndarray):
+def canonical_winged_edge(
+    edges: np.ndarray, vertex_edge: np.ndarray, face_edge: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A winged-edge table in any edge numbering and orientation, renumbered the reference's
     way (edges by sorted vertex pair, each running lo -> hi). Returns (edges, vertex_edge,
     face_edge) with edge indices translated; -1 stays -1."""
@@ -223,7 +233,7 @@ def canonical_winged_edge(edges: np.ndarray, vertex_edge: np.ndarray, face_edge:
     new_index = np.empty(len(edges), dtype=np.int64)
     new_index[order] = np.arange(len(edges))
 
-    def translate(a):
+    def translate(a: Any) -> np.ndarray:
         a = np.asarray(a, dtype=np.int64)
         return np.where(a >= 0, new_index[np.maximum(a, 0)] if len(new_index) else a, -1)
 
@@ -244,7 +254,7 @@ def strip_triangles(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
     a, b, c = indices[start + i], indices[start + i + 1], indices[start + i + 2]
     odd = (i % 2) == 1
     tri = np.stack([np.where(odd, b, a), np.where(odd, a, b), c], axis=1)
-    return tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])]
+    return np.asarray(tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])])
 
 
 def fan_decoded_triangles(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -265,7 +275,7 @@ def canonical_polygons(polygons: np.ndarray) -> np.ndarray:
     shift = np.argmin(t, axis=1)
     rows = np.arange(len(t))[:, None]
     rotated = t[rows, (shift[:, None] + np.arange(t.shape[1])) % t.shape[1]]
-    return rotated[np.lexsort(rotated.T[::-1])] if len(rotated) else rotated
+    return np.asarray(rotated[np.lexsort(rotated.T[::-1])] if len(rotated) else rotated)
 
 
 def canonical_triangles(triangles: np.ndarray) -> np.ndarray:

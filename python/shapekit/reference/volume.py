@@ -9,6 +9,8 @@ Dense arrays are x-major: ``dense[i, j, k]`` is the voxel centred at ``origin + 
 
 from __future__ import annotations
 
+from typing import Any, Dict, List, Set, Tuple
+
 import numpy as np
 
 __all__ = [
@@ -37,7 +39,7 @@ def triangulate(offsets: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return np.concatenate(tris) if tris else np.zeros((0, 3), dtype=np.int64)
 
 
-def _triangles(faces) -> np.ndarray:
+def _triangles(faces: Any) -> np.ndarray:
     """(m, 3) triangles of ``faces``: the mesh's CSR faces ``(offsets, indices)`` (fanned) or
     triangles already."""
     if isinstance(faces, tuple):
@@ -66,7 +68,7 @@ def _point_triangle_sq(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarra
         w_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
     done = np.zeros(shape, bool)
 
-    def put(mask, vv, ww):
+    def put(mask: np.ndarray, vv: Any, ww: Any) -> None:
         nonlocal done
         m = mask & ~done
         v[m] = np.broadcast_to(vv, shape)[m]
@@ -81,10 +83,10 @@ def _point_triangle_sq(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarra
     put((va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0), 1.0 - w_bc, w_bc)  # edge bc
     put(np.ones(shape, bool), v_in, w_in)  # face interior
     closest = a + v[..., None] * ab + w[..., None] * ac
-    return np.sum((p - closest) ** 2, -1)
+    return np.asarray(np.sum((p - closest) ** 2, -1))
 
 
-def point_triangle_distance(points, vertices, faces, batch: int = 2_000_000) -> np.ndarray:
+def point_triangle_distance(points: Any, vertices: Any, faces: Any, batch: int = 2_000_000) -> np.ndarray:
     """(n,) unsigned distance from each point to the nearest of the faces (brute force);
     ``faces`` (offsets, indices) as the mesh stores them, or (m, 3) triangles."""
     p = np.asarray(points, float).reshape(-1, 3)
@@ -98,7 +100,7 @@ def point_triangle_distance(points, vertices, faces, batch: int = 2_000_000) -> 
     return out
 
 
-def winding_number(points, vertices, faces, batch: int = 2_000_000) -> np.ndarray:
+def winding_number(points: Any, vertices: Any, faces: Any, batch: int = 2_000_000) -> np.ndarray:
     """(n,) generalized winding number (Jacobson et al.): ~1 inside a closed outward mesh, ~0
     outside; ``faces`` (offsets, indices) or (m, 3) triangles."""
     p = np.asarray(points, float).reshape(-1, 3)
@@ -121,7 +123,7 @@ def winding_number(points, vertices, faces, batch: int = 2_000_000) -> np.ndarra
     return out
 
 
-def signed_distance(points, vertices, faces) -> np.ndarray:
+def signed_distance(points: Any, vertices: Any, faces: Any) -> np.ndarray:
     """(n,) signed distance to a closed outward mesh: negative inside (winding > 1/2);
     ``faces`` (offsets, indices) or (m, 3) triangles."""
     t = _triangles(faces)
@@ -129,7 +131,7 @@ def signed_distance(points, vertices, faces) -> np.ndarray:
     return np.where(winding_number(points, vertices, t) > 0.5, -d, d)
 
 
-def trilinear(dense, origin, voxel_size: float, points, background: float) -> np.ndarray:
+def trilinear(dense: Any, origin: Any, voxel_size: float, points: Any, background: float) -> np.ndarray:
     """(n,) trilinear interpolation of an x-major dense array at world points; voxels outside
     the array read as ``background``."""
     dense = np.asarray(dense, float)
@@ -154,18 +156,22 @@ def trilinear(dense, origin, voxel_size: float, points, background: float) -> np
     return out
 
 
-def _triangulate_loop(loop, edges):
+def _triangulate_loop(loop: List[int], edges: List[Tuple[int, int]]) -> List[Tuple[int, int, int]]:
     """Triangles of a loop whose diagonals never join two edges of one cube face (a diagonal
     the neighbouring cube could draw too): interval dynamic programming, ties to the smallest
     split vertex."""
 
-    def faces(e):
+    def faces(e: int) -> Set[Tuple[int, int]]:
         c, a = edges[e]
         return {(f, c >> f & 1) for f in range(3) if f != a}
 
     n = len(loop)
-    bad = lambda i, j: int(j - i > 1 and bool(faces(loop[i]) & faces(loop[j])))  # noqa: E731
-    cost, split = {}, {}
+
+    def bad(i: int, j: int) -> int:
+        return int(j - i > 1 and bool(faces(loop[i]) & faces(loop[j])))
+
+    cost: Dict[Tuple[int, int], int] = {}
+    split: Dict[Tuple[int, int], int] = {}
     for i in range(n - 1):
         cost[i, i + 1] = 0
     for length in range(2, n):
@@ -173,9 +179,9 @@ def _triangulate_loop(loop, edges):
             j = i + length
             options = [(cost[i, k] + cost[k, j] + bad(i, k) + bad(k, j), k) for k in range(i + 1, j)]
             cost[i, j], split[i, j] = min(options)
-    out = []
+    out: List[Tuple[int, int, int]] = []
 
-    def emit(i, j):
+    def emit(i: int, j: int) -> None:
         if j - i < 2:
             return
         k = split[i, j]
@@ -187,21 +193,21 @@ def _triangulate_loop(loop, edges):
     return out
 
 
-def marching_cubes_table():
+def marching_cubes_table() -> Tuple[List[List[Tuple[int, int, int]]], List[Tuple[int, int]]]:
     """The 256 cases of classic marching cubes as lists of triangles of cube edges, and the
     edges as (corner, axis). Corner c sits at (c & 1, c >> 1 & 1, c >> 2 & 1); bit c of a case
     is set when corner c is below the isovalue. On each face, walked counter-clockwise seen
     from outside the cube, every crossing into the inside corners is joined to the next
     crossing out, so inside corners on an ambiguous face stay separate; the joined segments
     form loops, triangulated without a diagonal across a cube face (see _triangulate_loop)."""
-    edges = []
+    edges: List[Tuple[int, int]] = []
     for axis in range(3):
         u, w = (axis + 1) % 3, (axis + 2) % 3
         for b in range(4):
             edges.append(((b & 1) << u | (b >> 1) << w, axis))
     edge_of = {(c, a): e for e, (c, a) in enumerate(edges)}
 
-    def edge_between(c0, c1):
+    def edge_between(c0: int, c1: int) -> int:
         axis = (c0 ^ c1).bit_length() - 1
         return edge_of[(c0 & c1, axis)]
 
@@ -211,20 +217,22 @@ def marching_cubes_table():
         for side in (0, 1):
             f = [side << axis | bu << u | bw << w for bu, bw in ((0, 0), (1, 0), (1, 1), (0, 1))]
             faces.append(f if side else f[::-1])
-    cases = []
+    cases: List[List[Tuple[int, int, int]]] = []
     for config in range(256):
         inside = [bool(config >> c & 1) for c in range(8)]
-        nxt = {}
+        nxt: Dict[int, int] = {}
         for f in faces:
             ring = [(edge_between(f[q], f[(q + 1) % 4]), inside[f[(q + 1) % 4]] - inside[f[q]]) for q in range(4)]
             for q, (e, kind) in enumerate(ring):
                 if kind == 1:
                     nxt[e] = next(ring[(q + s) % 4][0] for s in range(1, 4) if ring[(q + s) % 4][1] == -1)
-        tris, used = [], set()
+        tris: List[Tuple[int, int, int]] = []
+        used: Set[int] = set()
         for start in sorted(nxt):
             if start in used:
                 continue
-            loop, e = [], start
+            loop: List[int] = []
+            e = start
             while e not in used:
                 used.add(e)
                 loop.append(e)
@@ -234,7 +242,9 @@ def marching_cubes_table():
     return cases, edges
 
 
-def marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0, origin=(0, 0, 0)):
+def marching_cubes(
+    dense: Any, isovalue: float = 0.0, voxel_size: float = 1.0, origin: Any = (0, 0, 0)
+) -> Tuple[np.ndarray, np.ndarray]:
     """(vertices (n, 3) float64, triangles (m, 3) int64) of classic marching cubes on an
     x-major dense array, vertices sorted by their grid edge ((x * ny + y) * nz + z) * 3 + axis
     as in the C++ version, triangles wound counter-clockwise seen from above the isovalue."""
@@ -278,7 +288,7 @@ def marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0, origin
     return np.asarray(origin, float) + voxel_size * points, triangles.reshape(-1, 3).astype(np.int64)
 
 
-def canonical_triangles(vertices, triangles, decimals: int = 6) -> np.ndarray:
+def canonical_triangles(vertices: Any, triangles: Any, decimals: int = 6) -> np.ndarray:
     """(m, 9) triangle corner coordinates, each triangle rotated (keeping its winding) to start
     at its lexicographically smallest corner, rows sorted: equal for two meshes with the same
     oriented triangles whatever their vertex and triangle order."""
@@ -296,12 +306,14 @@ def canonical_triangles(vertices, triangles, decimals: int = 6) -> np.ndarray:
     return flat[np.lexsort(flat.T[::-1])] if len(flat) else flat
 
 
-def skimage_marching_cubes(dense, isovalue: float = 0.0, voxel_size: float = 1.0, origin=(0, 0, 0)):
+def skimage_marching_cubes(
+    dense: Any, isovalue: float = 0.0, voxel_size: float = 1.0, origin: Any = (0, 0, 0)
+) -> Tuple[np.ndarray, np.ndarray]:
     """(vertices, triangles) of scikit-image's marching cubes in world space, wound outward
     (counter-clockwise seen from the side with values above the isovalue). Needs scikit-image."""
     from skimage import measure
 
-    verts, faces, _normals, _values = measure.marching_cubes(
+    verts, faces, _normals, _values = measure.marching_cubes(  # type: ignore[no-untyped-call]
         np.asarray(dense, np.float32), level=isovalue, spacing=(voxel_size,) * 3
     )
     # skimage's default winding (gradient_direction="descent") already faces the high side.
@@ -323,7 +335,7 @@ def _clip_polygon(polygon: np.ndarray, axis: int, bound: float, keep_below: bool
     return np.array(out).reshape(-1, 3)
 
 
-def surface_voxels(points, faces, voxel_size: float = 1.0, origin=(0, 0, 0)) -> np.ndarray:
+def surface_voxels(points: Any, faces: Any, voxel_size: float = 1.0, origin: Any = (0, 0, 0)) -> np.ndarray:
     """int64 (n, 3) sorted unique indices of the voxels whose closed cube (centre ``origin +
     voxel_size * (i, j, k)``, side ``voxel_size``) meets a triangle: each triangle of the box's
     candidates is clipped against the cube's six faces, and the voxel counts where anything is
