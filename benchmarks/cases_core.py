@@ -146,7 +146,7 @@ def _midpoint_arrays():
 
         def core(m, k):
             offsets, indices = m.stored_faces()
-            return _core.subdivide_extra(
+            return _core.subdivision.subdivide_extra(
                 np.ascontiguousarray(m.vertices[: m.n_stored_vertices]), offsets, indices, "midpoint", k
             )
 

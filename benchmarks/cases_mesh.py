@@ -68,7 +68,7 @@ def _direct_builder_cases(suite, quick: bool, trimesh, torus_mesh) -> None:
         f"Mesh from arrays, {label}",
         lambda: shapekit.Mesh(vertices, (offsets, indices)),
         {
-            "general builder (the fallback, core only)": lambda: _core.HalfEdgeMesh(
+            "general builder (the fallback, core only)": lambda: _core.mesh.HalfEdgeMesh(
                 vertices, offsets, indices, general_builder=True
             ),
             "trimesh (process=False) + edges + face adjacency": trimesh

@@ -369,8 +369,8 @@ def both_builders(vertices, faces):
     points = as_vertices(vertices)
     offsets, indices = (a.astype(np.int32) for a in as_csr(faces, len(points)))
     return (
-        _core.HalfEdgeMesh(points, offsets, indices),
-        _core.HalfEdgeMesh(points, offsets, indices, general_builder=True),
+        _core.mesh.HalfEdgeMesh(points, offsets, indices),
+        _core.mesh.HalfEdgeMesh(points, offsets, indices, general_builder=True),
     )
 
 

@@ -492,7 +492,7 @@ def test_screened_poisson_implicit_equals_the_numpy_reference():
         (3, {"screening": 0.0, "density_weights": False, "scale": 1.5}),
         (4, {"smoothing": 2}),
     ):
-        got = shapekit._core.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
+        got = shapekit._core.pointcloud.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         expected = reference.screened_poisson_implicit(cloud.points, cloud.normals, depth, **options)
         assert reference.implicit_differences(got, expected, tolerance=1e-6) == []
         # f increases outward: negative inside, positive at the cube's corners.

@@ -1,4 +1,4 @@
-// Bindings of the mesh area: the array queries of shapekit/mesh_arrays.hpp (_core.mesh) and
+// Bindings of the mesh area (_core.mesh): the array queries of shapekit/mesh_arrays.hpp and
 // shapekit::HalfEdgeMesh. Heavy calls release the GIL; results move into numpy.
 #include "shapekit/mesh.hpp"
 
@@ -32,8 +32,7 @@ FaceAdjacency parse_adjacency(const std::string& name) {
   throw InvalidInput("connectivity must be 'vertex' or 'edge', got '" + name + "'");
 }
 
-void bind_mesh_arrays(py::module_& m) {
-  py::module_ a = m.def_submodule("mesh", "Queries of a mesh given as arrays (no half-edge structure).");
+void bind_mesh_arrays(py::module_& a) {
   a.def(
       "validate",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
@@ -92,7 +91,9 @@ void check_element(Index i, std::size_t n, const char* what) {
 
 }  // namespace
 
-void bind_mesh(py::module_& m) {
+void bind_mesh(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "mesh", "Queries of a mesh given as arrays and the half-edge structure HalfEdgeMesh (shapekit.mesh).");
   bind_mesh_arrays(m);
   using PH = PolyMesh::HalfedgeHandle;
   py::class_<HalfEdgeMesh>(m, "HalfEdgeMesh")

@@ -58,7 +58,10 @@ poisson::ScreenedPoissonOptions screened_options(int depth, double screening, do
 
 }  // namespace
 
-void bind_pointcloud(py::module_& m) {
+void bind_pointcloud(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "pointcloud",
+      "Point clouds: k-d tree queries, normals, filters and Poisson reconstruction (shapekit.pointcloud).");
   py::class_<PyKdTree>(m, "KdTree")
       .def(py::init<PointArray>(), py::arg("points"))
       .def_property_readonly("size", [](const PyKdTree& t) { return t.tree->size(); })

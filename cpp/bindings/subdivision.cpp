@@ -125,7 +125,9 @@ py::dict to_dict(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fv
 
 }  // namespace
 
-void bind_subdivision(py::module_& m) {
+void bind_subdivision(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "subdivision", "Uniform subdivision and limit evaluation on OpenSubdiv (shapekit.subdivision).");
   m.def(
       "subdivide",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& scheme,

@@ -223,7 +223,7 @@ class Mesh:
         """The OpenMesh half-edge structure (connectivity only: its points may be stale; use
         :attr:`_he` where positions matter). Built on first use, splitting non-manifold input."""
         if self._he_cache is None:
-            he = _core.HalfEdgeMesh(
+            he = _core.mesh.HalfEdgeMesh(
                 self._points, self._offsets, self._indices, raise_on_nonmanifold=self._policy == "raise", validated=True
             )
             split = SplitReport(*he.split_report())

@@ -148,7 +148,7 @@ class PointCloud:
     def _kdtree(self):
         if self._tree is None:
             self._require_points("k-d tree")
-            self._tree = _core.KdTree(self._points)
+            self._tree = _core.pointcloud.KdTree(self._points)
         return self._tree
 
     # ------------------------------------------------------------- neighbours
@@ -221,7 +221,7 @@ class PointCloud:
             vp = np.asarray(viewpoint, dtype=float).reshape(-1)
             if vp.shape != (3,) or not np.isfinite(vp).all():
                 raise ValueError(f"viewpoint must be 3 finite numbers, got {viewpoint!r}")
-            normals, _ = _core.orient_normals_towards(self._points, self._normals, vp.tolist())
+            normals, _ = _core.pointcloud.orient_normals_towards(self._points, self._normals, vp.tolist())
         else:
             k = _positive_int(k, "k")
             normals, _ = self._kdtree().orient_normals_mst(self._normals, k)
@@ -253,7 +253,7 @@ class PointCloud:
         from the cloud's minimum corner): the centroid of the cell's points, with their mean
         normal (renormalised) and mean colour. Cells in order of first appearance."""
         self._require_points("voxel_downsample")
-        centroids, cell, counts = _core.voxel_downsample(self._points, float(voxel_size))
+        centroids, cell, counts = _core.pointcloud.voxel_downsample(self._points, float(voxel_size))
         normals = colors = None
         if self._normals is not None:
             normals = np.stack([np.bincount(cell, self._normals[:, d], len(counts)) for d in range(3)], axis=1)
@@ -289,7 +289,7 @@ class PointCloud:
         if ext == ".xyz":
             if self._colors is not None:
                 warnings.warn(f"{p}: XYZ cannot store colours; not written", MeshFormatWarning, stacklevel=2)
-            _core.write_xyz(raw, self._points, self._normals)
+            _core.pointcloud.write_xyz(raw, self._points, self._normals)
         elif ext == ".ply":
             data = {"vertices": self._points, "faces": None}
             if self._normals is not None:
@@ -313,7 +313,7 @@ def load(path: PathLike) -> PointCloud:
     raw, p = os_path(path)
     ext = os.path.splitext(p)[1].lower()
     if ext == ".xyz":
-        points, normals = _core.read_xyz(raw)
+        points, normals = _core.pointcloud.read_xyz(raw)
         return PointCloud(points, normals)
     if ext == ".ply":
         data = read_arrays(raw, "ply")
@@ -357,7 +357,7 @@ def sample_mesh(
         points, normals, faces, _ = _sample_uniform(mesh, n, rng)
     elif method == "poisson":
         candidates, normals, faces, area = _sample_uniform(mesh, _positive_int(oversampling, "oversampling") * n, rng)
-        keep = _core.sample_elimination(candidates, n, float(area))
+        keep = _core.pointcloud.sample_elimination(candidates, n, float(area))
         points, normals, faces = candidates[keep], normals[keep], faces[keep]
     else:
         raise ValueError(f"method must be 'uniform' or 'poisson', got {method!r}")
@@ -610,7 +610,9 @@ def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> Tuple[np.nd
     normals = cloud.normals
     assert normals is not None  # reconstruct refuses a cloud without normals
     _check_poisson_memory(cloud.points, settings["depth"], settings["scale"], options.pop("max_memory", None))
-    result = _core.screened_poisson_reconstruction(cloud.points, normals, noise_cells=float(noise_cells), **settings)
+    result = _core.pointcloud.screened_poisson_reconstruction(
+        cloud.points, normals, noise_cells=float(noise_cells), **settings
+    )
     return _checks.pointcloud.screened_poisson(result, cloud, settings)
 
 

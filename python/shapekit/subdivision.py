@@ -204,7 +204,7 @@ def _resolve(
     triangle_rule = triangle_rule if triangle_rule is not None else (parsed.triangle_rule or "catmark")
     crease_method = crease_method if crease_method is not None else (parsed.crease_method or "uniform")
 
-    estimate = int(_core.estimate_subdivided_faces(offsets, indices, scheme, levels))
+    estimate = int(_core.subdivision.estimate_subdivided_faces(offsets, indices, scheme, levels))
     budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
         raise MemoryError(
@@ -327,7 +327,7 @@ def _run(
             fvar_indices = np.ascontiguousarray(corner_uv, dtype=np.int32)
             t = np.asarray(uv, dtype=np.float64)
             fvar_values = np.ascontiguousarray(t.reshape(len(t), -1))
-    result = _core.subdivide(
+    result = _core.subdivision.subdivide(
         **args,
         face_varying=face_varying,
         vertex_data=data,
@@ -500,7 +500,7 @@ def _extra(
             f"{budget / 2**30:.1f} GiB budget; use fewer levels"
         )
     points = np.ascontiguousarray(mesh.vertices[: mesh.n_stored_vertices])
-    r = _core.subdivide_extra(points, offsets, indices, scheme, int(levels))
+    r = _core.subdivision.subdivide_extra(points, offsets, indices, scheme, int(levels))
     # These schemes' weights and topology do not depend on the positions: running them again on
     # attribute columns (three at a time, in place of the positions) interpolates the attributes.
     out_attrs: Dict[str, Any] = {}
@@ -509,7 +509,7 @@ def _extra(
         padded = np.concatenate([values, np.zeros((len(values), -k % 3))], axis=1)
         block = np.concatenate(
             [
-                _core.subdivide_extra(
+                _core.subdivision.subdivide_extra(
                     np.ascontiguousarray(padded[:, j : j + 3]), offsets, indices, scheme, int(levels)
                 )["vertices"]
                 for j in range(0, k, 3)
@@ -631,7 +631,7 @@ def evaluate_limit(
         if sub.size and not np.issubdtype(sub.dtype, np.integer):
             raise ValueError(f"subfaces must be integers, got {sub.dtype}")
         sub = np.ascontiguousarray(sub.reshape(-1), dtype=np.int32)
-    positions, du, dv = _core.evaluate_limit(
+    positions, du, dv = _core.subdivision.evaluate_limit(
         **args, face_varying=face_varying, faces=f, subfaces=sub, uv=p, isolation_level=int(isolation_level)
     )
     return LimitSample(positions, du, dv, _normals(du, dv))

@@ -99,7 +99,7 @@ def screened_poisson(result: Any, cloud: Any, settings: Mapping[str, Any]) -> An
         coarse: Dict[str, Any] = dict(settings, depth=min(settings["depth"], 4))
         verify(
             "reconstruct(poisson, screened)",
-            _core.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
+            _core.pointcloud.screened_poisson_implicit(cloud.points, cloud.normals, **coarse),
             lambda: _reference.screened_poisson_implicit(
                 cloud.points,
                 cloud.normals,
