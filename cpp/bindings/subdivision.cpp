@@ -4,6 +4,8 @@
 
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "bindings.hpp"
 #include "numpy_util.hpp"
 
@@ -97,21 +99,30 @@ Args make_args(const PointArray& points, const IndexArray& offsets, const IndexA
   return a;
 }
 
-py::dict to_dict(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fvar_width, bool limit) {
-  py::dict out;
-  out["face_offsets"] = to_numpy(std::move(r.faces.offsets));
-  out["face_indices"] = to_numpy(std::move(r.faces.indices));
-  out["vertices"] = to_numpy_rows(std::move(r.points), 3);
-  if (vertex_width)
-    out["vertex_data"] = to_numpy_rows(std::move(r.vertex_data), static_cast<py::ssize_t>(vertex_width));
+// A refinement as Python receives it (_core.subdivision.Result): the arrays, each optional one
+// None when the call did not ask for it.
+struct Refinement {
+  py::array_t<double> vertices;
+  py::array_t<Index> face_offsets, face_indices;
+  std::optional<py::array_t<double>> vertex_data;
+  std::optional<py::array_t<Index>> fvar_indices;
+  std::optional<py::array_t<double>> fvar_values, limit_points, limit_du, limit_dv;
+};
+
+Refinement to_result(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fvar_width, bool limit) {
+  Refinement out;
+  out.face_offsets = to_numpy(std::move(r.faces.offsets));
+  out.face_indices = to_numpy(std::move(r.faces.indices));
+  out.vertices = to_numpy_rows(std::move(r.points), 3);
+  if (vertex_width) out.vertex_data = to_numpy_rows(std::move(r.vertex_data), static_cast<py::ssize_t>(vertex_width));
   if (fvar_width) {
-    out["fvar_indices"] = to_numpy(std::move(r.fvar_indices));
-    out["fvar_values"] = to_numpy_rows(std::move(r.fvar_values), static_cast<py::ssize_t>(fvar_width));
+    out.fvar_indices = to_numpy(std::move(r.fvar_indices));
+    out.fvar_values = to_numpy_rows(std::move(r.fvar_values), static_cast<py::ssize_t>(fvar_width));
   }
   if (limit) {
-    out["limit_points"] = to_numpy_rows(std::move(r.limit_points), 3);
-    out["limit_du"] = to_numpy_rows(std::move(r.limit_du), 3);
-    out["limit_dv"] = to_numpy_rows(std::move(r.limit_dv), 3);
+    out.limit_points = to_numpy_rows(std::move(r.limit_points), 3);
+    out.limit_du = to_numpy_rows(std::move(r.limit_du), 3);
+    out.limit_dv = to_numpy_rows(std::move(r.limit_dv), 3);
   }
   return out;
 }
@@ -128,6 +139,19 @@ py::dict to_dict(SubdivisionResult&& r, std::size_t vertex_width, std::size_t fv
 void bind_subdivision(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "subdivision", "Uniform subdivision and limit evaluation on OpenSubdiv (shapekit.subdivision).");
+  py::class_<Refinement>(m, "Result",
+                         "A refined mesh: vertices (n, 3) float64, faces in CSR form (face_offsets, face_indices, "
+                         "int32); vertex_data (n, k), fvar_indices / fvar_values and the limit_points / limit_du / "
+                         "limit_dv (n, 3) are None unless asked for.")
+      .def_readonly("vertices", &Refinement::vertices)
+      .def_readonly("face_offsets", &Refinement::face_offsets)
+      .def_readonly("face_indices", &Refinement::face_indices)
+      .def_readonly("vertex_data", &Refinement::vertex_data)
+      .def_readonly("fvar_indices", &Refinement::fvar_indices)
+      .def_readonly("fvar_values", &Refinement::fvar_values)
+      .def_readonly("limit_points", &Refinement::limit_points)
+      .def_readonly("limit_du", &Refinement::limit_du)
+      .def_readonly("limit_dv", &Refinement::limit_dv);
   m.def(
       "subdivide",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& scheme,
@@ -141,7 +165,7 @@ void bind_subdivision(py::module_& parent) {
                            vertex_data, fvar_indices, fvar_values);
         SubdivisionResult r =
             without_gil([&] { return limit ? subdivide_limit(a.input, a.options) : subdivide(a.input, a.options); });
-        return to_dict(std::move(r), a.input.vertex_width, a.input.fvar_indices ? a.input.fvar_width : 0, limit);
+        return to_result(std::move(r), a.input.vertex_width, a.input.fvar_indices ? a.input.fvar_width : 0, limit);
       },
       SHAPEKIT_SUBDIVISION_ARGS, py::arg("limit") = false,
       "Uniform subdivision on OpenSubdiv Far (use shapekit.subdivide).");
@@ -198,7 +222,7 @@ void bind_subdivision(py::module_& parent) {
           throw InvalidInput("scheme must be 'midpoint', 'sqrt3', 'butterfly' or 'doo-sabin', got '" + scheme + "'");
         SubdivisionResult r = without_gil(
             [&] { return subdivide_extra(xyz, static_cast<std::size_t>(points.shape(0)), faces, s, levels); });
-        return to_dict(std::move(r), 0, 0, false);
+        return to_result(std::move(r), 0, 0, false);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("scheme"), py::arg("levels"));
 

@@ -286,6 +286,19 @@ def _topology_options(options: Dict[str, Any]) -> Dict[str, Any]:
     return {name: options.pop(name, None) for name in _TOPOLOGY_OPTIONS}
 
 
+class _Refinement(NamedTuple):
+    """The arrays of one refinement: vertices (n, 3), faces in CSR form (int32), the refined
+    attributes, and the limit positions and tangents (n, 3) when asked for (else None)."""
+
+    vertices: np.ndarray
+    face_offsets: np.ndarray
+    face_indices: np.ndarray
+    attributes: Dict[str, Any]
+    limit_points: Optional[np.ndarray]
+    limit_du: Optional[np.ndarray]
+    limit_dv: Optional[np.ndarray]
+
+
 def _run(
     mesh,
     scheme,
@@ -306,16 +319,8 @@ def _run(
     args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
     if len(args["points"]) == 0:
         empty = np.zeros((0, 3))
-        result = {
-            "vertices": empty,
-            "face_offsets": np.zeros(1, np.int32),
-            "face_indices": np.zeros(0, np.int32),
-            "limit_points": empty,
-            "limit_du": empty,
-            "limit_dv": empty,
-            "attributes": {},
-        }
-        return Mesh._from_arrays(empty, result["face_offsets"], result["face_indices"]), result
+        faces = np.zeros(1, np.int32), np.zeros(0, np.int32)
+        return Mesh._from_arrays(empty, *faces), _Refinement(empty, *faces, {}, empty, empty, empty)
     vertex_attrs = _vertex_attributes(mesh, attributes)
     data = np.concatenate([v for v, _ in vertex_attrs.values()], axis=1) if vertex_attrs else None
     uv = mesh.attributes.get("texcoords")
@@ -336,21 +341,29 @@ def _run(
         limit=limit,
     )
     out_attrs: Dict[str, Any] = {}
-    if data is not None:
+    if result.vertex_data is not None:
         column = 0
         for key, (values, (dtype, tail)) in vertex_attrs.items():
             k = values.shape[1]
-            out_attrs[key] = _restore(key, result["vertex_data"][:, column : column + k], dtype, tail)
+            out_attrs[key] = _restore(key, result.vertex_data[:, column : column + k], dtype, tail)
             column += k
-    if fvar_indices is not None:
-        out_attrs["texcoords"] = result["fvar_values"]
-        out_attrs["corner_texcoords"] = result["fvar_indices"]
-    result["attributes"] = out_attrs
+    if result.fvar_indices is not None:
+        out_attrs["texcoords"] = result.fvar_values
+        out_attrs["corner_texcoords"] = result.fvar_indices
+    arrays = _Refinement(
+        result.vertices,
+        result.face_offsets,
+        result.face_indices,
+        out_attrs,
+        result.limit_points,
+        result.limit_du,
+        result.limit_dv,
+    )
     if not build_mesh:
-        return None, result
+        return None, arrays
     stages.stage(_SUBDIVIDED, 1.0)
-    refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
-    return _checks.subdivision.subdivide(refined, mesh, args, limit), result
+    refined = Mesh._from_arrays(result.vertices, result.face_offsets, result.face_indices, out_attrs)
+    return _checks.subdivision.subdivide(refined, mesh, args, limit), arrays
 
 
 @mesh_arguments("mesh")
@@ -461,7 +474,12 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
             build_mesh=False,
             stages=stages,
         )
-    return {k: result[k] for k in ("vertices", "face_offsets", "face_indices", "attributes")}
+    return {
+        "vertices": result.vertices,
+        "face_offsets": result.face_offsets,
+        "face_indices": result.face_indices,
+        "attributes": result.attributes,
+    }
 
 
 def _extra(
@@ -511,14 +529,14 @@ def _extra(
             [
                 _core.subdivision.subdivide_extra(
                     np.ascontiguousarray(padded[:, j : j + 3]), offsets, indices, scheme, int(levels)
-                )["vertices"]
+                ).vertices
                 for j in range(0, k, 3)
             ],
             axis=1,
         )
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
     stages.stage(_SUBDIVIDED, 1.0)
-    refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
+    refined = Mesh._from_arrays(r.vertices, r.face_offsets, r.face_indices, out_attrs)
     return _checks.subdivision.subdivide_extra(refined, points, offsets, indices, scheme, int(levels))
 
 
@@ -589,8 +607,9 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
     )
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
-    du, dv = result["limit_du"], result["limit_dv"]
-    return LimitResult(refined, result["limit_points"], du, dv, _normals(du, dv))
+    du, dv, points = result.limit_du, result.limit_dv, result.limit_points
+    assert du is not None and dv is not None and points is not None  # limit=True fills them
+    return LimitResult(refined, points, du, dv, _normals(du, dv))
 
 
 @mesh_arguments("mesh")
