@@ -291,16 +291,16 @@ def _new_mesh(vertices, offsets, indices, on_nonmanifold: OnNonManifold, attribu
 # ------------------------------------------------------------------------------ orientation
 
 
-def _orient_report_fields(r: Dict[str, Any], m: int, dropped: Tuple[str, ...]) -> Dict[str, Any]:
+def _orient_report_fields(r: _core.repair.Orientation, m: int, dropped: Tuple[str, ...]) -> Dict[str, Any]:
     return dict(
-        flipped_faces=r["flipped_faces"],
-        face_component=r["face_component"],
-        nonorientable_components=r["nonorientable_components"],
-        inconsistent_edges=r["inconsistent_edges"],
+        flipped_faces=r.flipped_faces,
+        face_component=r.face_component,
+        nonorientable_components=r.nonorientable_components,
+        inconsistent_edges=r.inconsistent_edges,
         n_faces=m,
-        n_flipped=len(r["flipped_faces"]),
-        n_components=int(r["n_components"]),
-        n_nonorientable=len(r["nonorientable_components"]),
+        n_flipped=len(r.flipped_faces),
+        n_components=int(r.n_components),
+        n_nonorientable=len(r.nonorientable_components),
         dropped_attributes=dropped,
     )
 
@@ -317,9 +317,9 @@ def orient_consistently(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") 
     points, offsets, indices = _stored(mesh)
     n = len(points)
     r = _checks.repair.orient_consistently(_core.repair.orient_consistently(offsets, indices, n), offsets, indices, n)
-    flipped = r["flipped_faces"]
+    flipped = r.flipped_faces
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
-    new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
+    new = _new_mesh(points, r.offsets, r.indices, on_nonmanifold, attributes)
     return new, OrientReport(**_orient_report_fields(r, len(offsets) - 1, dropped))
 
 
@@ -330,15 +330,15 @@ def orient_outward(mesh: Mesh, *, on_nonmanifold: OnNonManifold = "split") -> Tu
     volume). Open and non-orientable components are only made consistent."""
     points, offsets, indices = _stored(mesh)
     r = _checks.repair.orient_outward(_core.repair.orient_outward(points, offsets, indices), points, offsets, indices)
-    flipped = r["flipped_faces"]
+    flipped = r.flipped_faces
     attributes, dropped = _carry_attributes(mesh, faces_changed=len(flipped) > 0, flipped=flipped)
-    new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
+    new = _new_mesh(points, r.offsets, r.indices, on_nonmanifold, attributes)
     report = OutwardReport(
         **_orient_report_fields(r, len(offsets) - 1, dropped),
-        component_volumes=r["component_volumes"],
-        closed_components=r["closed_components"],
-        reversed_components=r["reversed_components"],
-        n_reversed=len(r["reversed_components"]),
+        component_volumes=r.component_volumes,
+        closed_components=r.closed_components,
+        reversed_components=r.reversed_components,
+        n_reversed=len(r.reversed_components),
     )
     return new, report
 
@@ -364,26 +364,26 @@ def weld_vertices(
     points, offsets, indices = _stored(mesh)
     r = _core.repair.weld_vertices(points, offsets, indices, tolerance, bool(remove_degenerate))
     r = _checks.repair.weld_vertices(r, points, offsets, indices, tolerance, bool(remove_degenerate))
-    removed = r["degenerate_faces"] if remove_degenerate else np.zeros(0, dtype=np.int32)
+    removed = r.degenerate_faces if remove_degenerate else np.zeros(0, dtype=np.int32)
     attributes, dropped = _carry_attributes(
         mesh,
-        vertex_source=r["source_vertex"],
+        vertex_source=r.source_vertex,
         faces_changed=len(removed) > 0,
-        face_source=r["face_source"],
-        renumbered=int(r["n_merged"]) > 0 or len(removed) > 0,
+        face_source=r.face_source,
+        renumbered=int(r.n_merged) > 0 or len(removed) > 0,
     )
-    new = _new_mesh(r["vertices"], r["offsets"], r["indices"], on_nonmanifold, attributes)
+    new = _new_mesh(r.vertices, r.offsets, r.indices, on_nonmanifold, attributes)
     report = WeldReport(
-        vertex_map=r["vertex_map"],
-        source_vertex=r["source_vertex"],
-        degenerate_faces=r["degenerate_faces"],
+        vertex_map=r.vertex_map,
+        source_vertex=r.source_vertex,
+        degenerate_faces=r.degenerate_faces,
         removed_faces=removed,
-        face_map=r["face_source"],
+        face_map=r.face_source,
         tolerance=tolerance,
         n_vertices_before=len(points),
-        n_vertices_after=len(r["source_vertex"]),
-        n_merged=int(r["n_merged"]),
-        n_degenerate=len(r["degenerate_faces"]),
+        n_vertices_after=len(r.source_vertex),
+        n_merged=int(r.n_merged),
+        n_degenerate=len(r.degenerate_faces),
         dropped_attributes=dropped,
     )
     return new, report
@@ -397,11 +397,11 @@ def remove_unreferenced_vertices(
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_unreferenced_vertices(points, offsets, indices)
     r = _checks.repair.remove_unreferenced_vertices(r, len(points), offsets, indices)
-    removed = np.flatnonzero(r["vertex_map"] < 0).astype(np.int32)
-    attributes, dropped = _carry_attributes(mesh, vertex_source=r["source_vertex"], renumbered=len(removed) > 0)
-    new = _new_mesh(r["vertices"], r["offsets"], r["indices"], on_nonmanifold, attributes)
+    removed = np.flatnonzero(r.vertex_map < 0).astype(np.int32)
+    attributes, dropped = _carry_attributes(mesh, vertex_source=r.source_vertex, renumbered=len(removed) > 0)
+    new = _new_mesh(r.vertices, r.offsets, r.indices, on_nonmanifold, attributes)
     return new, UnreferencedReport(
-        removed_vertices=removed, vertex_map=r["vertex_map"], n_removed=len(removed), dropped_attributes=dropped
+        removed_vertices=removed, vertex_map=r.vertex_map, n_removed=len(removed), dropped_attributes=dropped
     )
 
 
@@ -423,16 +423,16 @@ def remove_degenerate_faces(
     points, offsets, indices = _stored(mesh)
     r = _core.repair.remove_degenerate_faces(points, offsets, indices, area_tolerance)
     r = _checks.repair.remove_degenerate_faces(r, points, offsets, indices, area_tolerance)
-    removed, repaired = r["removed_faces"], r["repaired_faces"]
+    removed, repaired = r.removed_faces, r.repaired_faces
     changed = len(removed) > 0 or len(repaired) > 0
     attributes, dropped = _carry_attributes(
-        mesh, faces_changed=changed, face_source=r["face_source"], renumbered=len(removed) > 0
+        mesh, faces_changed=changed, face_source=r.face_source, renumbered=len(removed) > 0
     )
-    new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
+    new = _new_mesh(points, r.offsets, r.indices, on_nonmanifold, attributes)
     return new, DegenerateFacesReport(
         removed_faces=removed,
         repaired_faces=repaired,
-        face_map=r["face_source"],
+        face_map=r.face_source,
         area_tolerance=area_tolerance,
         n_removed=len(removed),
         n_repaired=len(repaired),
@@ -458,17 +458,15 @@ def triangulate(
     r = _checks.repair.triangulate(
         _core.repair.triangulate(points, offsets, indices, method), points, offsets, indices, method
     )
-    changed = int(r["n_triangulated"]) > 0
-    attributes, dropped = _carry_attributes(
-        mesh, faces_changed=changed, face_source=r["face_source"], renumbered=changed
-    )
-    new = _new_mesh(points, r["offsets"], r["indices"], on_nonmanifold, attributes)
+    changed = int(r.n_triangulated) > 0
+    attributes, dropped = _carry_attributes(mesh, faces_changed=changed, face_source=r.face_source, renumbered=changed)
+    new = _new_mesh(points, r.offsets, r.indices, on_nonmanifold, attributes)
     return new, TriangulateReport(
-        face_map=r["face_source"],
-        fallback_faces=r["fallback_faces"],
+        face_map=r.face_source,
+        fallback_faces=r.fallback_faces,
         method=method,
-        n_triangles=len(r["face_source"]),
-        n_triangulated=int(r["n_triangulated"]),
+        n_triangles=len(r.face_source),
+        n_triangulated=int(r.n_triangulated),
         dropped_attributes=dropped,
     )
 

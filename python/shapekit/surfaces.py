@@ -273,7 +273,7 @@ class Surface:
         welded = _core.repair.weld_vertices(
             points, offsets, quads.astype(np.int32).ravel(), 1e-9 * max(scale, 1e-300), False
         )
-        vmap = np.asarray(welded["vertex_map"])
+        vmap = np.asarray(welded.vertex_map)
         corners = vmap[quads]
         # Drop corners equal to their successor (a collapsed pole edge): quads become triangles.
         keep = corners != np.roll(corners, -1, axis=1)
@@ -287,7 +287,7 @@ class Surface:
             # Expected where patches only touch at a point (the teapot's handle meets the body
             # at one control point): the split is kept in mesh.split, not warned about.
             warnings.simplefilter("ignore")
-            mesh = Mesh(np.asarray(welded["vertices"]), (face_offsets, indices))
+            mesh = Mesh(np.asarray(welded.vertices), (face_offsets, indices))
         tess = Tessellation(mesh, face_patch[good], corner_uv, resolution.copy())
         if measure:
             tess.max_error = float(self._patch_errors(tess).max(initial=0.0))

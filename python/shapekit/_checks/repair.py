@@ -1,6 +1,8 @@
 """Checks of :mod:`shapekit.repair` against :mod:`shapekit.reference.repair`: the C++ result
 dictionaries (index maps, flipped faces, welded clusters, removed faces, triangulations) against
-the reference's, before the repaired mesh is built from them."""
+the reference's, before the repaired mesh is built from them. The core's results are typed
+(``_core.repair.Orientation``, ``VertexRemap``, ``FaceRepair``), the reference's dicts with the
+same names."""
 
 from __future__ import annotations
 
@@ -8,43 +10,46 @@ from typing import Any, Dict, Iterable, List, Tuple
 
 import numpy as np
 
+from .._core.repair import FaceRepair, Orientation, VertexRemap
 from ..checked import array_differences, verify
 from ..reference import repair as _reference
 
-Result = Dict[str, Any]
+Expected = Dict[str, Any]
 
 
-def _index_differences(result: Result, expected: Result, keys: Iterable[str]) -> List[str]:
+def _index_differences(
+    result: Orientation | VertexRemap | FaceRepair, expected: Expected, keys: Iterable[str]
+) -> List[str]:
     out: List[str] = []
     for key in keys:
-        out += array_differences(key, np.asarray(result[key]), np.asarray(expected[key]))
+        out += array_differences(key, np.asarray(getattr(result, key)), np.asarray(expected[key]))
     return out
 
 
 def _orient_differences(
-    result: Result, expected: Result, faces: Tuple[np.ndarray, np.ndarray], n_vertices: int
+    result: Orientation, expected: Expected, faces: Tuple[np.ndarray, np.ndarray], n_vertices: int
 ) -> List[str]:
     out = _index_differences(result, expected, ["face_component", "nonorientable_components"])
     if out:
         return out
     m = len(faces[0]) - 1
     flipped = np.zeros(m, dtype=bool)
-    flipped[result["flipped_faces"]] = True
+    flipped[result.flipped_faces] = True
     orientable = expected["orientable_faces"]
     wrong = np.flatnonzero(orientable & (flipped != expected["flip"]))
     out += [f"face {f}: flipped {bool(flipped[f])} != reference {bool(expected['flip'][f])}" for f in wrong[:10]]
     _, want = _reference.flip_faces(faces, flipped)
-    if not np.array_equal(result["indices"], want):
+    if not np.array_equal(result.indices, want):
         out.append("faces: the result is not the input with exactly flipped_faces reversed")
-    same = _reference.count_same_direction_edges((result["offsets"], result["indices"]), n_vertices)
-    if same != len(result["inconsistent_edges"]):
-        out.append(f"{same} same-direction two-face edges remain, {len(result['inconsistent_edges'])} reported")
+    same = _reference.count_same_direction_edges((result.offsets, result.indices), n_vertices)
+    if same != len(result.inconsistent_edges):
+        out.append(f"{same} same-direction two-face edges remain, {len(result.inconsistent_edges)} reported")
     if len(expected["nonorientable_components"]) == 0 and same:
         out.append(f"{same} same-direction two-face edges remain on an orientable mesh")
     return out
 
 
-def orient_consistently(result: Result, offsets: np.ndarray, indices: np.ndarray, n_vertices: int) -> Result:
+def orient_consistently(result: Orientation, offsets: np.ndarray, indices: np.ndarray, n_vertices: int) -> Orientation:
     """Components and flipped faces against the reference's BFS; the faces left consistent."""
     return verify(
         "repair.orient_consistently",
@@ -54,16 +59,16 @@ def orient_consistently(result: Result, offsets: np.ndarray, indices: np.ndarray
     )
 
 
-def orient_outward(result: Result, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Result:
+def orient_outward(result: Orientation, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray) -> Orientation:
     """As :func:`orient_consistently`, and the closed components' volumes and reversals."""
 
-    def differences(got: Result, ref: Result) -> List[str]:
+    def differences(got: Orientation, ref: Expected) -> List[str]:
         out = _orient_differences(got, ref, (offsets, indices), len(points))
         out += _index_differences(got, ref, ["reversed_components", "closed_components"])
         scale = float(np.ptp(points, axis=0).max()) if len(points) else 1.0
         out += array_differences(
             "component_volumes",
-            got["component_volumes"],
+            got.component_volumes,
             ref["component_volumes"],
             rtol=1e-9,
             atol=1e-12 * scale * scale * scale,
@@ -76,16 +81,16 @@ def orient_outward(result: Result, points: np.ndarray, offsets: np.ndarray, indi
 
 
 def weld_vertices(
-    result: Result,
+    result: VertexRemap,
     points: np.ndarray,
     offsets: np.ndarray,
     indices: np.ndarray,
     tolerance: float,
     remove_degenerate: bool,
-) -> Result:
+) -> VertexRemap:
     """The welded clusters, the degenerate faces and (then) the faces against the reference's."""
 
-    def differences(got: Result, ref: Result) -> List[str]:
+    def differences(got: VertexRemap, ref: Expected) -> List[str]:
         out = _index_differences(got, ref, ["vertex_map", "source_vertex", "degenerate_faces"])
         if not out and remove_degenerate:
             keep = np.ones(len(ref["offsets"]) - 1, dtype=bool)
@@ -108,7 +113,9 @@ def weld_vertices(
     )
 
 
-def remove_unreferenced_vertices(result: Result, n_vertices: int, offsets: np.ndarray, indices: np.ndarray) -> Result:
+def remove_unreferenced_vertices(
+    result: VertexRemap, n_vertices: int, offsets: np.ndarray, indices: np.ndarray
+) -> VertexRemap:
     """The vertex maps and renumbered faces against the reference's."""
     return verify(
         "repair.remove_unreferenced_vertices",
@@ -119,8 +126,8 @@ def remove_unreferenced_vertices(result: Result, n_vertices: int, offsets: np.nd
 
 
 def remove_degenerate_faces(
-    result: Result, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, area_tolerance: float
-) -> Result:
+    result: FaceRepair, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, area_tolerance: float
+) -> FaceRepair:
     """Removed and repaired faces and the faces left against the reference's."""
     return verify(
         "repair.remove_degenerate_faces",
@@ -132,13 +139,15 @@ def remove_degenerate_faces(
     )
 
 
-def triangulate(result: Result, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, method: str) -> Result:
+def triangulate(
+    result: FaceRepair, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, method: str
+) -> FaceRepair:
     """The triangles, as the reference judges them: each polygon covered, wound like it."""
     return verify(
         "repair.triangulate",
         result,
         lambda: None,
         lambda got, _: _reference.triangulation_differences(
-            points, (offsets, indices), got["indices"], got["face_source"], method, got["fallback_faces"]
+            points, (offsets, indices), got.indices, got.face_source, method, got.fallback_faces
         ),
     )
