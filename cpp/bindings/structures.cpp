@@ -88,25 +88,19 @@ void bind_structures(py::module_& m) {
       [](const HalfEdgeMesh& mesh) { return csr_to_numpy(without_gil([&] { return triangle_fans(mesh); })); },
       py::arg("mesh"), "Greedy fan cover: fans as CSR (offsets, centre then rim vertices).");
 
+  py::class_<KernelStorage>(s, "KernelStorage",
+                            "OpenMesh ArrayKernel storage in bytes: the size of one vertex, half-edge, edge and "
+                            "face item, the connectivity, each property as (name, bytes), and the total.")
+      .def_readonly("vertex_item", &KernelStorage::vertex_item)
+      .def_readonly("halfedge_item", &KernelStorage::halfedge_item)
+      .def_readonly("edge_item", &KernelStorage::edge_item)
+      .def_readonly("face_item", &KernelStorage::face_item)
+      .def_readonly("connectivity_bytes", &KernelStorage::connectivity_bytes)
+      .def_readonly("properties", &KernelStorage::properties)
+      .def_readonly("total_bytes", &KernelStorage::total_bytes);
   s.def(
-      "kernel_storage",
-      [](const HalfEdgeMesh& mesh) {
-        const KernelStorage k = kernel_storage(mesh);
-        py::dict items;
-        items["vertex"] = k.vertex_item;
-        items["halfedge"] = k.halfedge_item;
-        items["edge"] = k.edge_item;
-        items["face"] = k.face_item;
-        py::dict properties;
-        for (const auto& [name, bytes] : k.properties) properties[py::str(name)] = bytes;
-        py::dict out;
-        out["item_sizes"] = items;
-        out["connectivity_bytes"] = k.connectivity_bytes;
-        out["properties"] = properties;
-        out["total_bytes"] = k.total_bytes;
-        return out;
-      },
-      py::arg("mesh"), "OpenMesh ArrayKernel storage of the mesh: item sizes, connectivity and property bytes.");
+      "kernel_storage", [](const HalfEdgeMesh& mesh) { return kernel_storage(mesh); }, py::arg("mesh"),
+      "OpenMesh ArrayKernel storage of the mesh: item sizes, connectivity and property bytes.");
 }
 
 }  // namespace shapekit::bindings

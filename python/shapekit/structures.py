@@ -608,7 +608,13 @@ def halfedge_storage(mesh: Mesh) -> Dict[str, Any]:
     (V·Vertex + E·Edge + F·Face; an Edge holds its two Halfedges), ``properties`` (name ->
     bytes, as OpenMesh reports them; the per-element traits data at sizeof each) and
     ``total_bytes``."""
-    return _S.kernel_storage(mesh._he)
+    k = _S.kernel_storage(mesh._he)
+    return {
+        "item_sizes": {"vertex": k.vertex_item, "halfedge": k.halfedge_item, "edge": k.edge_item, "face": k.face_item},
+        "connectivity_bytes": k.connectivity_bytes,
+        "properties": dict(k.properties),
+        "total_bytes": k.total_bytes,
+    }
 
 
 @mesh_arguments("mesh")

@@ -6,7 +6,32 @@ import numpy
 import numpy.typing
 import shapekit._core.mesh
 import typing
-__all__: list[str] = ['corner_table', 'face_neighbors', 'fan_triangulation', 'kernel_storage', 'quad_edge', 'quad_strips', 'triangle_fans', 'triangle_soup', 'triangle_strips', 'vertex_first_faces', 'winged_edge']
+__all__: list[str] = ['KernelStorage', 'corner_table', 'face_neighbors', 'fan_triangulation', 'kernel_storage', 'quad_edge', 'quad_strips', 'triangle_fans', 'triangle_soup', 'triangle_strips', 'vertex_first_faces', 'winged_edge']
+class KernelStorage:
+    """
+    OpenMesh ArrayKernel storage in bytes: the size of one vertex, half-edge, edge and face item, the connectivity, each property as (name, bytes), and the total.
+    """
+    @property
+    def connectivity_bytes(self) -> int:
+        ...
+    @property
+    def edge_item(self) -> int:
+        ...
+    @property
+    def face_item(self) -> int:
+        ...
+    @property
+    def halfedge_item(self) -> int:
+        ...
+    @property
+    def properties(self) -> list[tuple[str, int]]:
+        ...
+    @property
+    def total_bytes(self) -> int:
+        ...
+    @property
+    def vertex_item(self) -> int:
+        ...
 def corner_table(mesh: shapekit._core.mesh.HalfEdgeMesh) -> tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
     """
     V (3m,) corner -> vertex and O (3m,) opposite corner (-1 on the boundary).
@@ -19,7 +44,7 @@ def fan_triangulation(mesh: shapekit._core.mesh.HalfEdgeMesh) -> tuple[numpy.typ
     """
     (t, 3) int32 triangles of the faces' fan triangulation and the (t,) face of each.
     """
-def kernel_storage(mesh: shapekit._core.mesh.HalfEdgeMesh) -> dict:
+def kernel_storage(mesh: shapekit._core.mesh.HalfEdgeMesh) -> KernelStorage:
     """
     OpenMesh ArrayKernel storage of the mesh: item sizes, connectivity and property bytes.
     """
