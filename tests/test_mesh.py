@@ -381,16 +381,16 @@ def assert_same_structure(fast, general):
     assert (fast.n_vertices, fast.n_edges, fast.n_faces) == (general.n_vertices, general.n_edges, general.n_faces)
     a, b = fast.halfedge_arrays(), general.halfedge_arrays()
     for key in ("next", "prev", "to_vertex", "from_vertex", "face"):
-        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
     np.testing.assert_array_equal(fast.vertex_outgoing_halfedge(), general.vertex_outgoing_halfedge())
     assert [fast.face_halfedge(f) for f in range(fast.n_faces)] == [
         general.face_halfedge(f) for f in range(general.n_faces)
     ]
-    boundary = np.flatnonzero(a["face"] < 0)
+    boundary = np.flatnonzero(a.face < 0)
     assert [fast.is_boundary_vertex(v) for v in range(fast.n_vertices)] == [
         general.is_boundary_vertex(v) for v in range(general.n_vertices)
     ]
-    np.testing.assert_array_equal(a["next"][boundary] >= 0, True)  # boundary loops are closed
+    np.testing.assert_array_equal(a.next[boundary] >= 0, True)  # boundary loops are closed
     np.testing.assert_array_equal(fast.points, general.points)
     for x, y in zip(fast.faces(), general.faces()):
         np.testing.assert_array_equal(x, y)

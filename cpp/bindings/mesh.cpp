@@ -84,6 +84,11 @@ void bind_mesh_arrays(py::module_& a) {
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("connectivity"));
 }
 
+// HalfEdgeMesh.halfedge_arrays as Python receives it (_core.mesh.HalfedgeArrays).
+struct HalfedgeArrays {
+  py::array_t<Index> to_vertex, from_vertex, next, prev, face;
+};
+
 void check_element(Index i, std::size_t n, const char* what) {
   if (i < 0 || static_cast<std::size_t>(i) >= n)
     throw py::index_error(std::string(what) + " " + std::to_string(i) + " out of range (" + std::to_string(n) + ")");
@@ -96,6 +101,14 @@ void bind_mesh(py::module_& parent) {
       "mesh", "Queries of a mesh given as arrays and the half-edge structure HalfEdgeMesh (shapekit.mesh).");
   bind_mesh_arrays(m);
   using PH = PolyMesh::HalfedgeHandle;
+  py::class_<HalfedgeArrays>(m, "HalfedgeArrays",
+                             "Per half-edge h (int32, (2 * n_edges,)): to_vertex, from_vertex, next, prev and face "
+                             "(-1 on the boundary); the opposite of h is h ^ 1.")
+      .def_readonly("to_vertex", &HalfedgeArrays::to_vertex)
+      .def_readonly("from_vertex", &HalfedgeArrays::from_vertex)
+      .def_readonly("next", &HalfedgeArrays::next)
+      .def_readonly("prev", &HalfedgeArrays::prev)
+      .def_readonly("face", &HalfedgeArrays::face);
   py::class_<HalfEdgeMesh>(m, "HalfEdgeMesh")
       .def(py::init([](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool raise,
                        bool general_builder, bool validated) {
@@ -148,13 +161,9 @@ void bind_mesh(py::module_& parent) {
       .def("halfedge_arrays",
            [](const HalfEdgeMesh& mesh) {
              auto a = without_gil([&] { return mesh.halfedge_arrays(); });
-             py::dict out;
-             out["to_vertex"] = to_numpy(std::move(a.to_vertex));
-             out["from_vertex"] = to_numpy(std::move(a.from_vertex));
-             out["next"] = to_numpy(std::move(a.next));
-             out["prev"] = to_numpy(std::move(a.prev));
-             out["face"] = to_numpy(std::move(a.face));
-             return out;
+             return HalfedgeArrays{to_numpy(std::move(a.to_vertex)), to_numpy(std::move(a.from_vertex)),
+                                   to_numpy(std::move(a.next)), to_numpy(std::move(a.prev)),
+                                   to_numpy(std::move(a.face))};
            })
       .def("edge_vertices",
            [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_vertices(); }), 2); })

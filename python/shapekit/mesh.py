@@ -520,7 +520,7 @@ class Mesh:
         """All half-edge arrays at once (see :class:`Halfedges`)."""
         a = self._halfedge_structure().halfedge_arrays()
         h = np.arange(self.n_halfedges, dtype=np.int32)
-        return Halfedges(a["to_vertex"], a["from_vertex"], a["next"], a["prev"], h ^ 1, a["face"], h // 2)
+        return Halfedges(a.to_vertex, a.from_vertex, a.next, a.prev, h ^ 1, a.face, h // 2)
 
     def next_halfedge(self, h: int) -> int:
         """The half-edge after ``h`` around its face (or boundary loop)."""

@@ -5,7 +5,26 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['HalfEdgeMesh', 'face_components', 'face_normals', 'face_planes', 'surface_measures', 'validate', 'vertex_normals']
+__all__: list[str] = ['HalfEdgeMesh', 'HalfedgeArrays', 'face_components', 'face_normals', 'face_planes', 'surface_measures', 'validate', 'vertex_normals']
+class HalfedgeArrays:
+    """
+    Per half-edge h (int32, (2 * n_edges,)): to_vertex, from_vertex, next, prev and face (-1 on the boundary); the opposite of h is h ^ 1.
+    """
+    @property
+    def face(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def from_vertex(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def next(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def prev(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def to_vertex(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
 class HalfEdgeMesh:
     def __init__(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], raise_on_nonmanifold: bool = False, general_builder: bool = False, validated: bool = False) -> None:
         ...
@@ -25,7 +44,7 @@ class HalfEdgeMesh:
         ...
     def from_vertex(self, h: typing.SupportsInt | typing.SupportsIndex) -> int:
         ...
-    def halfedge_arrays(self) -> dict:
+    def halfedge_arrays(self) -> HalfedgeArrays:
         ...
     def halfedge_face(self, h: typing.SupportsInt | typing.SupportsIndex) -> int:
         ...
