@@ -277,7 +277,7 @@ def test_obj_line_endings_and_bom(tmp_path):
 
 
 def read_bytes(data, fmt, weld=False):
-    return _core.io.read_mesh_bytes(data, fmt, weld, "mem." + fmt)
+    return io._mesh_dict(_core.io.read_mesh_bytes(data, fmt, weld, "mem." + fmt))
 
 
 def test_obj_w_and_partial_colours():

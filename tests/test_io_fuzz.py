@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from shapekit import _core
+from shapekit import _core, io
 from shapekit.errors import MeshFormatError
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -156,7 +156,7 @@ def mutated(draw, fmt):
 
 def check(data: bytes, fmt: str, weld: bool = False):
     try:
-        d = _core.io.read_mesh_bytes(data, fmt, weld, f"fuzz.{fmt}")
+        d = io._mesh_dict(_core.io.read_mesh_bytes(data, fmt, weld, f"fuzz.{fmt}"))
     except MeshFormatError as e:
         assert e.path == f"fuzz.{fmt}" and e.reason
         str(e)
@@ -260,7 +260,7 @@ def test_through_files(tmp_path_factory, data):
     path = tmp_path_factory.mktemp("fuzz") / f"f.{fmt}"
     path.write_bytes(blob)
     try:
-        d = _core.io.read_mesh(str(path), "", False)
+        d = io._mesh_dict(_core.io.read_mesh(str(path), "", False))
     except MeshFormatError as e:
         assert e.path == str(path)
         return

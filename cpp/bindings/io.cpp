@@ -1,10 +1,12 @@
-// Bindings of shapekit/io.hpp: read_mesh returns a dict of numpy arrays (moved, not copied),
-// write_mesh takes one. Parsing and formatting run without the GIL.
+// Bindings of shapekit/io.hpp: read_mesh returns a MeshData of numpy arrays (moved, not copied),
+// write_mesh takes a dict with the same names. Parsing and formatting run without the GIL.
 #include "shapekit/io.hpp"
 
 #include "shapekit/files.hpp"
 
 #include <pybind11/stl.h>
+
+#include <optional>
 
 #include "bindings.hpp"
 #include "numpy_util.hpp"
@@ -26,26 +28,41 @@ py::list to_list(const std::vector<std::string>& v) {
   return out;
 }
 
-py::dict to_dict(MeshData&& m) {
-  py::dict d;
+// A mesh as read, as Python receives it (_core.io.MeshData): the arrays, each optional one None
+// where the file has none.
+struct MeshResult {
+  py::array_t<double> vertices;
+  py::array_t<Index> face_offsets, face_indices;
+  std::optional<py::array_t<double>> vertex_normals;
+  std::optional<py::array_t<std::uint8_t>> vertex_colors;
+  std::optional<py::array_t<double>> texcoords;
+  std::optional<py::array_t<Index>> corner_texcoords;
+  std::optional<py::array_t<double>> normals;
+  std::optional<py::array_t<Index>> corner_normals;
+  std::optional<py::list> tags;
+  py::list warnings;
+};
+
+MeshResult to_result(MeshData&& m) {
+  MeshResult r;
   const auto n = static_cast<py::ssize_t>(m.n_vertices());
-  d["vertices"] = to_numpy_rows(std::move(m.points), 3);
-  d["face_offsets"] = to_numpy(std::move(m.faces.offsets));
-  d["face_indices"] = to_numpy(std::move(m.faces.indices));
-  if (!m.vertex_normals.empty()) d["vertex_normals"] = to_numpy_rows(std::move(m.vertex_normals), 3);
+  r.vertices = to_numpy_rows(std::move(m.points), 3);
+  r.face_offsets = to_numpy(std::move(m.faces.offsets));
+  r.face_indices = to_numpy(std::move(m.faces.indices));
+  if (!m.vertex_normals.empty()) r.vertex_normals = to_numpy_rows(std::move(m.vertex_normals), 3);
   if (m.color_channels > 0)
-    d["vertex_colors"] = to_numpy(std::move(m.vertex_colors), {n, static_cast<py::ssize_t>(m.color_channels)});
+    r.vertex_colors = to_numpy(std::move(m.vertex_colors), {n, static_cast<py::ssize_t>(m.color_channels)});
   if (m.texcoord_dims > 0) {
-    d["texcoords"] = to_numpy_rows(std::move(m.texcoords), m.texcoord_dims);
-    d["corner_texcoords"] = to_numpy(std::move(m.corner_texcoords));
+    r.texcoords = to_numpy_rows(std::move(m.texcoords), m.texcoord_dims);
+    r.corner_texcoords = to_numpy(std::move(m.corner_texcoords));
   }
   if (!m.normals.empty() || !m.corner_normals.empty()) {
-    d["normals"] = to_numpy_rows(std::move(m.normals), 3);
-    d["corner_normals"] = to_numpy(std::move(m.corner_normals));
+    r.normals = to_numpy_rows(std::move(m.normals), 3);
+    r.corner_normals = to_numpy(std::move(m.corner_normals));
   }
-  if (!m.tags.empty()) d["tags"] = to_list(m.tags);
-  d["warnings"] = to_list(m.warnings);
-  return d;
+  if (!m.tags.empty()) r.tags = to_list(m.tags);
+  r.warnings = to_list(m.warnings);
+  return r;
 }
 
 py::object item(const py::dict& d, const char* key) {
@@ -114,6 +131,22 @@ MeshData from_dict(const py::dict& d) {
 
 void bind_io(py::module_& parent) {
   py::module_ m = parent.def_submodule("io", "Mesh file readers and writers (shapekit.io).");
+  py::class_<MeshResult>(m, "MeshData",
+                         "A mesh as read: vertices (n, 3) float64, face_offsets and face_indices int32, warnings "
+                         "(list of str); vertex_normals (n, 3), vertex_colors (n, 3 or 4) uint8, texcoords (t, 1 to 3) "
+                         "with corner_texcoords, normals (k, 3) with corner_normals, and tags (list of str) are None "
+                         "where the file has none.")
+      .def_readonly("vertices", &MeshResult::vertices)
+      .def_readonly("face_offsets", &MeshResult::face_offsets)
+      .def_readonly("face_indices", &MeshResult::face_indices)
+      .def_readonly("vertex_normals", &MeshResult::vertex_normals)
+      .def_readonly("vertex_colors", &MeshResult::vertex_colors)
+      .def_readonly("texcoords", &MeshResult::texcoords)
+      .def_readonly("corner_texcoords", &MeshResult::corner_texcoords)
+      .def_readonly("normals", &MeshResult::normals)
+      .def_readonly("corner_normals", &MeshResult::corner_normals)
+      .def_readonly("tags", &MeshResult::tags)
+      .def_readonly("warnings", &MeshResult::warnings);
   m.def(
       "read_mesh",
       [](const FilePath& path, const std::string& format, bool weld) {
@@ -122,12 +155,11 @@ void bind_io(py::module_& parent) {
           py::gil_scoped_release release;
           data = read_mesh(path.value, format, weld);
         }
-        return to_dict(std::move(data));
+        return to_result(std::move(data));
       },
       py::arg("path"), py::arg("format") = "", py::arg("weld") = false,
-      "Reads an OBJ, OFF, STL or PLY file into a dict of numpy arrays: vertices, face_offsets, face_indices, "
-      "warnings, and where present vertex_normals, vertex_colors, texcoords + corner_texcoords, "
-      "normals + corner_normals, tags. Raises shapekit.errors.MeshFormatError.");
+      "Reads an OBJ, OFF, STL or PLY file into a MeshData of numpy arrays. Raises "
+      "shapekit.errors.MeshFormatError.");
   m.def(
       "read_mesh_bytes",
       [](py::bytes data, const std::string& format, bool weld, const std::string& name) {
@@ -137,7 +169,7 @@ void bind_io(py::module_& parent) {
           py::gil_scoped_release release;
           out = parse_mesh(buf.data(), buf.size(), format, name, weld);
         }
-        return to_dict(std::move(out));
+        return to_result(std::move(out));
       },
       py::arg("data"), py::arg("format"), py::arg("weld") = false, py::arg("name") = "<bytes>",
       "read_mesh on bytes in memory; `name` stands for the path in error messages.");
@@ -150,11 +182,11 @@ void bind_io(py::module_& parent) {
           validate_mesh_data(data);
           if (weld) weld_vertices(data);
         }
-        return to_dict(std::move(data));
+        return to_result(std::move(data));
       },
       py::arg("mesh"), py::arg("weld") = false,
-      "A dict in read_mesh's layout, validated (ValueError naming the problem) and with weld, welded as read_mesh "
-      "welds; for meshes read by other libraries.");
+      "A dict with MeshData's names, validated (ValueError naming the problem) and with weld, welded as "
+      "read_mesh welds, as a MeshData; for meshes read by other libraries.");
   m.def(
       "require_regular_file",
       [](const FilePath& path) {
@@ -171,7 +203,7 @@ void bind_io(py::module_& parent) {
         write_mesh(path.value, data, format, binary);
       },
       py::arg("path"), py::arg("mesh"), py::arg("format") = "", py::arg("binary") = true,
-      "Writes a dict in read_mesh's layout as OBJ, OFF, STL or PLY (format from the extension if empty).");
+      "Writes a dict with MeshData's names as OBJ, OFF, STL or PLY (format from the extension if empty).");
 }
 
 }  // namespace shapekit::bindings

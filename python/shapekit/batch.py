@@ -155,10 +155,9 @@ def _load(path: Path):
     """Loads like shapekit.load, returning the reader's notes (skipped file content) for the row
     instead of emitting them as warnings."""
     data = _core.io.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
-    mesh = Mesh._from_arrays(
-        data["vertices"], data["face_offsets"], data["face_indices"], {k: data[k] for k in ATTRIBUTE_KEYS if k in data}
-    )
-    return mesh, list(data["warnings"])
+    attributes = {k: v for k in ATTRIBUTE_KEYS if (v := getattr(data, k)) is not None}
+    mesh = Mesh._from_arrays(data.vertices, data.face_offsets, data.face_indices, attributes)
+    return mesh, list(data.warnings)
 
 
 def _operation_name(operation: Operation) -> str:

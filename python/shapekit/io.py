@@ -89,12 +89,18 @@ def _format(format: Optional[str]) -> str:
     return format
 
 
+def _mesh_dict(data: _core.io.MeshData) -> Dict[str, Any]:
+    """read_arrays' dict of a core MeshData: its fields in read order, the absent ones left out."""
+    fields = ("vertices", "face_offsets", "face_indices", *ATTRIBUTE_KEYS, "warnings")
+    return {name: value for name in fields if (value := getattr(data, name)) is not None}
+
+
 def _read(path: PathLike, format: Optional[str], weld: Optional[bool]) -> Dict[str, Any]:
     raw, shown = os_path(path)
     fmt = _format_for(shown, _format(format))
     if fmt in FORMATS or not fmt or (format and not _meshio_formats(fmt)):
         # shapekit's own readers; the core names a missing or unknown format
-        data = _core.io.read_mesh(raw, _format(format), bool(fmt == "stl" if weld is None else weld))
+        data = _mesh_dict(_core.io.read_mesh(raw, _format(format), bool(fmt == "stl" if weld is None else weld)))
     else:
         data = _read_with_meshio(raw, shown, fmt, bool(weld))
     for w in data["warnings"]:
@@ -166,14 +172,16 @@ def _read_with_meshio(raw: bytes, shown: str, fmt: str, weld: bool) -> Dict[str,
                 warnings.simplefilter("always")
                 m = meshio.read(shown, file_format=file_format)
                 vertices, offsets, indices, attributes = meshio_arrays(m)
-                data = _core.io.checked_mesh_dict(
-                    {
-                        "vertices": vertices,
-                        "face_offsets": _as_index(offsets, "face offsets"),
-                        "face_indices": _as_index(indices, "face indices"),
-                        **attributes,
-                    },
-                    weld,
+                data = _mesh_dict(
+                    _core.io.checked_mesh_dict(
+                        {
+                            "vertices": vertices,
+                            "face_offsets": _as_index(offsets, "face offsets"),
+                            "face_indices": _as_index(indices, "face indices"),
+                            **attributes,
+                        },
+                        weld,
+                    )
                 )
         except OSError:
             raise
