@@ -118,6 +118,17 @@ def test_wrong_normals_and_topology_raise(ball, monkeypatch):
             ball.topology()
 
 
+class _Farther:
+    """The core's hits with every t 10% larger."""
+
+    def __init__(self, hits):
+        self._hits = hits
+        self.t = hits.t * 1.1
+
+    def __getattr__(self, name):
+        return getattr(self._hits, name)
+
+
 class _WrongHits:
     """A scene whose first hits are all 10% farther than they are."""
 
@@ -125,8 +136,7 @@ class _WrongHits:
         self._scene = scene
 
     def intersect(self, *args):
-        raw = self._scene.intersect(*args)
-        return {**raw, "t": raw["t"] * 1.1}
+        return _Farther(self._scene.intersect(*args))
 
     def __getattr__(self, name):
         return getattr(self._scene, name)

@@ -68,7 +68,7 @@ def test_float32_rays_and_packets_agree(mesh_and_reference):
     assert (a.face_id == b.face_id).mean() > 0.9999
     for packet in (1, 16, -1):
         raw = scene._scene.intersect(o, d, None, None, packet)
-        assert (raw["face_id"] == a.face_id).mean() > 0.9999
+        assert (raw.face_id == a.face_id).mean() > 0.9999
 
 
 @pytest.mark.parametrize("eye_distance", [1.5, 1e4])

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,10 +101,28 @@ const double* vec3(const PointArray& a, const char* name) {
   return a.data();
 }
 
+// RayScene.intersect's result as Python receives it (_core.rays.Hits): t always, the other
+// fields only when asked for (else None).
+struct FirstHits {
+  py::array_t<double> t;
+  std::optional<py::array_t<Index>> mesh_id, face_id, triangle;
+  std::optional<py::array_t<float>> u, v, normal;
+};
+
 }  // namespace
 
 void bind_rays(py::module_& parent) {
   py::module_ m = parent.def_submodule("rays", "Ray queries on Embree (shapekit.rays).");
+  py::class_<FirstHits>(m, "Hits",
+                        "First hits of N rays: t (N,) float64, inf on a miss; mesh_id, face_id, triangle (N,) int32, "
+                        "u, v (N,) float32 and normal (N, 3) float32 where asked for, else None.")
+      .def_readonly("t", &FirstHits::t)
+      .def_readonly("mesh_id", &FirstHits::mesh_id)
+      .def_readonly("face_id", &FirstHits::face_id)
+      .def_readonly("triangle", &FirstHits::triangle)
+      .def_readonly("u", &FirstHits::u)
+      .def_readonly("v", &FirstHits::v)
+      .def_readonly("normal", &FirstHits::normal);
   py::class_<RayScene>(m, "RayScene")
       .def(py::init(
                [](const std::string& quality, bool robust) { return new RayScene(parse_quality(quality), robust); }),
@@ -166,25 +185,23 @@ void bind_rays(py::module_& parent) {
             const auto n = static_cast<py::ssize_t>(h.batch.n);
             // Only the outputs asked for are allocated and written (t always): each costs a
             // pass over fresh memory.
-            py::dict d;
+            FirstHits d;
             HitArrays out;
-            py::array_t<double> t(n);
-            out.t = t.mutable_data();
-            d["t"] = t;
+            d.t = py::array_t<double>(n);
+            out.t = d.t.mutable_data();
             for (const std::string& f : fields) {
               if (f == "t") continue;
               if (f == "mesh_id" || f == "face_id" || f == "triangle") {
-                py::array_t<Index> a(n);
-                (f == "mesh_id" ? out.shape : f == "face_id" ? out.face : out.triangle) = a.mutable_data();
-                d[f.c_str()] = a;
+                auto& a = f == "mesh_id" ? d.mesh_id : f == "face_id" ? d.face_id : d.triangle;
+                a = py::array_t<Index>(n);
+                (f == "mesh_id" ? out.shape : f == "face_id" ? out.face : out.triangle) = a->mutable_data();
               } else if (f == "u" || f == "v") {
-                py::array_t<float> a(n);
-                (f == "u" ? out.u : out.v) = a.mutable_data();
-                d[f.c_str()] = a;
+                auto& a = f == "u" ? d.u : d.v;
+                a = py::array_t<float>(n);
+                (f == "u" ? out.u : out.v) = a->mutable_data();
               } else if (f == "normal") {
-                py::array_t<float> a({n, py::ssize_t{3}});
-                out.normal = a.mutable_data();
-                d["normal"] = a;
+                d.normal = py::array_t<float>({n, py::ssize_t{3}});
+                out.normal = d.normal->mutable_data();
               } else {
                 throw InvalidInput("unknown hit field '" + f + "' (t, mesh_id, face_id, triangle, u, v, normal)");
               }

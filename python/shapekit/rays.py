@@ -261,7 +261,8 @@ class RayScene:
         if unknown:
             raise ValueError(f"unknown hit fields {unknown}; choose from t, {', '.join(HIT_FIELDS)}")
         raw = self._scene.intersect(origins, directions, tnear, tfar, 0, fields)
-        hits = RayHits(**raw, origins=origins, directions=directions)
+        found = {name: getattr(raw, name) for name in ("t", *HIT_FIELDS)}
+        hits = RayHits(**found, origins=origins, directions=directions)
         return _checks.rays.intersect(hits, self, origins, directions, tnear, tfar)
 
     def occluded(self, origins: Any, directions: Any, tnear: Any = None, tfar: Any = None) -> np.ndarray:

@@ -6,7 +6,32 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['RayScene']
+__all__: list[str] = ['Hits', 'RayScene']
+class Hits:
+    """
+    First hits of N rays: t (N,) float64, inf on a miss; mesh_id, face_id, triangle (N,) int32, u, v (N,) float32 and normal (N, 3) float32 where asked for, else None.
+    """
+    @property
+    def face_id(self) -> numpy.typing.NDArray[numpy.int32] | None:
+        ...
+    @property
+    def mesh_id(self) -> numpy.typing.NDArray[numpy.int32] | None:
+        ...
+    @property
+    def normal(self) -> numpy.typing.NDArray[numpy.float32] | None:
+        ...
+    @property
+    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def triangle(self) -> numpy.typing.NDArray[numpy.int32] | None:
+        ...
+    @property
+    def u(self) -> numpy.typing.NDArray[numpy.float32] | None:
+        ...
+    @property
+    def v(self) -> numpy.typing.NDArray[numpy.float32] | None:
+        ...
 class RayScene:
     def __init__(self, quality: str = 'medium', robust: bool = True) -> None:
         ...
@@ -24,7 +49,7 @@ class RayScene:
         ...
     def contains(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], n_directions: typing.SupportsInt | typing.SupportsIndex = 3, shape: typing.SupportsInt | typing.SupportsIndex = -1, method: str = 'vote+winding') -> numpy.typing.NDArray[numpy.bool]:
         ...
-    def intersect(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None, packet: typing.SupportsInt | typing.SupportsIndex = 0, fields: collections.abc.Sequence[str] = ['mesh_id', 'face_id', 'triangle', 'u', 'v', 'normal']) -> dict:
+    def intersect(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None, packet: typing.SupportsInt | typing.SupportsIndex = 0, fields: collections.abc.Sequence[str] = ['mesh_id', 'face_id', 'triangle', 'u', 'v', 'normal']) -> Hits:
         ...
     def occluded(self, origins: typing.Any, directions: typing.Any, tnear: typing.Any = None, tfar: typing.Any = None, packet: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.bool]:
         ...
