@@ -90,13 +90,13 @@ def test_square_of_two_triangles_covers_each_pixel_once():
     a, b, c, d = (2.5, 2.5), (10.5, 2.5), (10.5, 10.5), (2.5, 10.5)
     for split in ([[a, b, c], [a, c, d]], [[a, b, d], [b, c, d]]):
         out = _core.render.rasterize_screen(screen(split), None, None, 16, 16, count_coverage=True)
-        cov = out["coverage"]
+        cov = out.coverage
         expected = np.zeros((16, 16), np.int32)
         expected[2:10, 2:10] = 1
         np.testing.assert_array_equal(cov, expected)
         exp = ref.rasterize_screen(screen(split), None, None, 16, 16, count_coverage=True)
         np.testing.assert_array_equal(exp["coverage"], expected)
-        np.testing.assert_array_equal(out["face"], exp["face"])
+        np.testing.assert_array_equal(out.face, exp["face"])
 
 
 @pytest.mark.parametrize("n", [3, 7, 8, 16])
@@ -106,7 +106,7 @@ def test_fan_around_a_pixel_centre_has_no_gaps_or_overlaps(n):
     rim = centre + 6.3 * np.stack([np.cos(angles), np.sin(angles)], 1)
     tris = [[centre, rim[i], rim[(i + 1) % n]] for i in range(n)]
     out = _core.render.rasterize_screen(screen(tris), None, None, 17, 17, count_coverage=True)
-    cov = out["coverage"]
+    cov = out.coverage
     assert cov.max() == 1 and cov[8, 8] == 1
     # Every pixel centre strictly inside the polygon is covered exactly once.
     ys, xs = np.mgrid[0:17, 0:17] + 0.5
@@ -117,7 +117,7 @@ def test_fan_around_a_pixel_centre_has_no_gaps_or_overlaps(n):
     assert (cov[inside] == 1).all()
     exp = ref.rasterize_screen(screen(tris), None, None, 17, 17, count_coverage=True)
     np.testing.assert_array_equal(cov, exp["coverage"])
-    np.testing.assert_array_equal(out["face"], exp["face"])
+    np.testing.assert_array_equal(out.face, exp["face"])
 
 
 def test_grid_mesh_covers_every_pixel_once():
@@ -132,7 +132,7 @@ def test_grid_mesh_covers_every_pixel_once():
             p00, p01, p11, p10 = pts[i, j], pts[i, j + 1], pts[i + 1, j + 1], pts[i + 1, j]
             tris += [[p00, p01, p11], [p00, p11, p10]]
     out = _core.render.rasterize_screen(screen(tris), None, None, 24, 24, count_coverage=True)
-    np.testing.assert_array_equal(out["coverage"], np.ones((24, 24), np.int32))
+    np.testing.assert_array_equal(out.coverage, np.ones((24, 24), np.int32))
 
 
 # ------------------------------------------------------------------------- geometry of the image
@@ -407,7 +407,7 @@ def test_huge_screen_triangles_do_not_overflow():
     # Corners a million pixels away (the limit is 2^20): the snapped edge functions stay exact.
     big = [[(-1.0e6, -1.0e6), (1.0e6, -1.0e6), (1.0e6, 1.0e6)], [(-1.0e6, -1.0e6), (1.0e6, 1.0e6), (-1.0e6, 1.0e6)]]
     out = _core.render.rasterize_screen(screen(big), None, None, 37, 23, count_coverage=True)
-    np.testing.assert_array_equal(out["coverage"], np.ones((23, 37), np.int32))
+    np.testing.assert_array_equal(out.coverage, np.ones((23, 37), np.int32))
     with pytest.raises(ValueError):
         _core.render.rasterize_screen(screen([[(0, 0), (3.0e6, 0), (0, 5)]]), None, None, 8, 8)
 

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "bindings.hpp"
@@ -30,22 +31,67 @@ render::RasterOptions make_options(int width, int height, bool cull, bool depth_
   return o;
 }
 
-py::dict result_to_dict(render::RasterResult&& r, int width, int height, std::size_t k) {
-  py::dict out;
+// The rasterizers' results as Python receives them (_core.render.Buffers and .Stats): the
+// counts every algorithm keeps, and those of the painter and the A-buffer (None elsewhere).
+struct Stats {
+  std::int64_t input_triangles = 0, clipped_away = 0, clipped_pieces = 0, culled = 0, degenerate = 0, rasterized = 0;
+  std::optional<std::int64_t> tested_pairs, reordered, splits, unresolved, painted, fragments, max_fragments;
+};
+
+struct Buffers {
+  py::array_t<float> depth;
+  py::array_t<Index> face;
+  py::array_t<float> attributes;
+  std::optional<py::array_t<std::int32_t>> coverage;
+  std::optional<py::array_t<float>> rgba;
+  Stats stats;
+};
+
+Buffers to_buffers(render::RasterResult&& r, int width, int height, std::size_t k) {
+  Buffers out;
   const py::ssize_t H = height, W = width;
-  out["depth"] = to_numpy(std::move(r.depth), {H, W});
-  out["face"] = to_numpy(std::move(r.face), {H, W});
-  out["attributes"] = to_numpy(std::move(r.attributes), {H, W, static_cast<py::ssize_t>(k)});
-  if (!r.coverage.empty()) out["coverage"] = to_numpy(std::move(r.coverage), {H, W});
-  py::dict stats;
-  stats["input_triangles"] = r.stats.input_triangles;
-  stats["clipped_away"] = r.stats.clipped_away;
-  stats["clipped_pieces"] = r.stats.clipped_pieces;
-  stats["culled"] = r.stats.culled;
-  stats["degenerate"] = r.stats.degenerate;
-  stats["rasterized"] = r.stats.rasterized;
-  out["stats"] = stats;
+  out.depth = to_numpy(std::move(r.depth), {H, W});
+  out.face = to_numpy(std::move(r.face), {H, W});
+  out.attributes = to_numpy(std::move(r.attributes), {H, W, static_cast<py::ssize_t>(k)});
+  if (!r.coverage.empty()) out.coverage = to_numpy(std::move(r.coverage), {H, W});
+  const render::RasterStats& s = r.stats;
+  out.stats.input_triangles = s.input_triangles;
+  out.stats.clipped_away = s.clipped_away;
+  out.stats.clipped_pieces = s.clipped_pieces;
+  out.stats.culled = s.culled;
+  out.stats.degenerate = s.degenerate;
+  out.stats.rasterized = s.rasterized;
   return out;
+}
+
+void bind_buffers(py::module_& m) {
+  py::class_<Stats>(m, "Stats",
+                    "Triangle counts of one rasterization: input, clipped away, pieces made by clipping, culled, "
+                    "degenerate, rasterized; the painter's tested pairs, reorders, splits, unresolved orders and "
+                    "painted pieces, and the A-buffer's fragments and deepest list (None for the other algorithms).")
+      .def_readonly("input_triangles", &Stats::input_triangles)
+      .def_readonly("clipped_away", &Stats::clipped_away)
+      .def_readonly("clipped_pieces", &Stats::clipped_pieces)
+      .def_readonly("culled", &Stats::culled)
+      .def_readonly("degenerate", &Stats::degenerate)
+      .def_readonly("rasterized", &Stats::rasterized)
+      .def_readonly("tested_pairs", &Stats::tested_pairs)
+      .def_readonly("reordered", &Stats::reordered)
+      .def_readonly("splits", &Stats::splits)
+      .def_readonly("unresolved", &Stats::unresolved)
+      .def_readonly("painted", &Stats::painted)
+      .def_readonly("fragments", &Stats::fragments)
+      .def_readonly("max_fragments", &Stats::max_fragments);
+  py::class_<Buffers>(m, "Buffers",
+                      "Per pixel: depth (H, W) float32 NDC (inf empty), face (H, W) int32 (-1 empty), attributes "
+                      "(H, W, k) float32, coverage (H, W) int32 when counted and rgba (H, W, 4) float32 from the "
+                      "A-buffer (else None); stats, the triangle counts.")
+      .def_readonly("depth", &Buffers::depth)
+      .def_readonly("face", &Buffers::face)
+      .def_readonly("attributes", &Buffers::attributes)
+      .def_readonly("coverage", &Buffers::coverage)
+      .def_readonly("rgba", &Buffers::rgba)
+      .def_readonly("stats", &Buffers::stats);
 }
 
 struct ClipInput {
@@ -86,9 +132,9 @@ ClipInput borrow_clip(const PointArray& clip, const IndexArray& triangles, const
 }
 
 // The visible-surface algorithms on screen triangles; the A-buffer adds "rgba".
-py::dict run_visible_surface(const std::string& algorithm, const render::ScreenTriangles& s,
-                             const render::RasterOptions& options, const render::RasterStats& clip_stats,
-                             const render::BilinearQuads* quads = nullptr) {
+Buffers run_visible_surface(const std::string& algorithm, const render::ScreenTriangles& s,
+                            const render::RasterOptions& options, const render::RasterStats& clip_stats,
+                            const render::BilinearQuads* quads = nullptr) {
   const std::size_t k = s.n_attributes;
   render::PainterStats painter_stats;
   render::ABufferResult a;
@@ -109,20 +155,18 @@ py::dict run_visible_surface(const std::string& algorithm, const render::ScreenT
   r.stats.clipped_away = clip_stats.clipped_away;
   r.stats.clipped_pieces = clip_stats.clipped_pieces;
   r.stats.culled += clip_stats.culled;
-  py::dict out = result_to_dict(std::move(r), options.width, options.height, k);
-  py::dict stats = out["stats"];
+  Buffers out = to_buffers(std::move(r), options.width, options.height, k);
   if (algorithm == "painter") {
-    stats["tested_pairs"] = painter_stats.tested_pairs;
-    stats["reordered"] = painter_stats.reordered;
-    stats["splits"] = painter_stats.splits;
-    stats["unresolved"] = painter_stats.unresolved;
-    stats["painted"] = painter_stats.painted;
+    out.stats.tested_pairs = painter_stats.tested_pairs;
+    out.stats.reordered = painter_stats.reordered;
+    out.stats.splits = painter_stats.splits;
+    out.stats.unresolved = painter_stats.unresolved;
+    out.stats.painted = painter_stats.painted;
   }
   if (is_abuffer) {
-    out["rgba"] =
-        to_numpy(std::move(a.rgba), {py::ssize_t(options.height), py::ssize_t(options.width), py::ssize_t{4}});
-    stats["fragments"] = a.fragments;
-    stats["max_fragments"] = a.max_fragments;
+    out.rgba = to_numpy(std::move(a.rgba), {py::ssize_t(options.height), py::ssize_t(options.width), py::ssize_t{4}});
+    out.stats.fragments = a.fragments;
+    out.stats.max_fragments = a.max_fragments;
   }
   return out;
 }
@@ -171,6 +215,7 @@ render::Shading make_shading(double ambient, double diffuse, double specular, do
 void bind_render(py::module_& parent) {
   py::module_ m = parent.def_submodule(
       "render", "The z-buffer rasterizer, the visible-surface algorithms and shading (shapekit.rendering).");
+  bind_buffers(m);
   m.def(
       "world_to_clip",
       [](const PointArray& vertices, const PointArray& matrix) {
@@ -368,7 +413,7 @@ void bind_render(py::module_& parent) {
             const auto options = make_options(width, height, cull_backfaces, false, false);
             const double* M = clip_matrix.data();
             auto r = without_gil([&] { return tree.render(M, e.data(), fid, attr, k, options); });
-            return result_to_dict(std::move(r), width, height, k);
+            return to_buffers(std::move(r), width, height, k);
           },
           py::arg("clip_matrix"), py::arg("eye"), py::arg("face_id").none(true), py::arg("attributes").none(true),
           py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true,
@@ -386,7 +431,7 @@ void bind_render(py::module_& parent) {
           return render::rasterize_clip(in.clip, in.n_vertices, in.triangles, in.n_triangles, in.face_id, in.attributes,
                                         in.k, options);
         });
-        return result_to_dict(std::move(r), width, height, in.k);
+        return to_buffers(std::move(r), width, height, in.k);
       },
       py::arg("clip"), py::arg("triangles"), py::arg("face_id").none(true), py::arg("attributes").none(true),
       py::arg("width"), py::arg("height"), py::arg("cull_backfaces") = true, py::arg("depth_test") = true,
@@ -445,7 +490,7 @@ void bind_render(py::module_& parent) {
         const std::size_t k = s.n_attributes;
         auto r = without_gil([&] { return render::rasterize_screen(s, options); });
         r.stats.input_triangles = static_cast<std::int64_t>(n);
-        return result_to_dict(std::move(r), width, height, k);
+        return to_buffers(std::move(r), width, height, k);
       },
       py::arg("corners"), py::arg("attributes").none(true), py::arg("face_id").none(true), py::arg("width"),
       py::arg("height"), py::arg("cull_backfaces") = false, py::arg("depth_test") = true,

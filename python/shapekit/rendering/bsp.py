@@ -59,7 +59,7 @@ class BSPTree:
             camera.height,
             cull_backfaces,
         )
-        result = RasterBuffers(out["depth"], out["face"], out["attributes"], None, dict(out["stats"]))
+        result = RasterBuffers.from_core(out)
         return _checks.rendering.bsp_rasterize(
             result, self.vertices, self.triangles, self.face_id, camera, attr, cull_backfaces
         )

@@ -24,6 +24,25 @@ def unit_depth(depth: Any) -> np.ndarray:
     return np.where(np.isfinite(z), (1.0 - z) * 0.5, 0.0).astype(np.float32)
 
 
+# The counts of _core.render.Stats, in the order of RasterBuffers.stats: every algorithm's, the
+# painter's, the A-buffer's.
+_STATS = (
+    "input_triangles",
+    "clipped_away",
+    "clipped_pieces",
+    "culled",
+    "degenerate",
+    "rasterized",
+    "tested_pairs",
+    "reordered",
+    "splits",
+    "unresolved",
+    "painted",
+    "fragments",
+    "max_fragments",
+)
+
+
 @dataclass
 class RasterBuffers:
     """Raw z-buffer output: ``depth`` (H, W) float32 NDC (inf empty), ``face`` (H, W) int32
@@ -36,6 +55,13 @@ class RasterBuffers:
     coverage: Optional[np.ndarray]
     stats: Dict[str, int]
     rgba: Optional[np.ndarray] = None
+
+    @classmethod
+    def from_core(cls, out: _core.render.Buffers) -> "RasterBuffers":
+        """The buffers of a core rasterization, its counts as the ``stats`` dict (the counts an
+        algorithm does not keep left out)."""
+        stats = {name: value for name in _STATS if (value := getattr(out.stats, name)) is not None}
+        return cls(out.depth, out.face, out.attributes, out.coverage, stats, out.rgba)
 
     @property
     def unit_depth(self) -> np.ndarray:
@@ -101,9 +127,7 @@ def rasterize(
         out = _core.render.visible_surface(
             algorithm, clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, quads
         )
-    result = RasterBuffers(
-        out["depth"], out["face"], out["attributes"], out.get("coverage"), dict(out["stats"]), out.get("rgba")
-    )
+    result = RasterBuffers.from_core(out)
     return _checks.rendering.rasterize(
         result, algorithm, clip, tris, fid, attr, camera.width, camera.height, cull_backfaces, depth_test, quads
     )
