@@ -1,14 +1,16 @@
 """The package's layers: a module imports at module level only modules listed before it in
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
-packages reference, _checks, csg and rendering count as one unit each (csg's own modules are
-ordered in CSG_LAYERS here, rendering's in tests/test_rendering.py); imports under TYPE_CHECKING
-are not counted. An import inside a function is the way a module reaches one that imports it (a
-module-level import would close a cycle); any other import of a shapekit module inside a
-function is refused unless LAZY lists it with its reason."""
+packages reference, _checks, csg, rendering and cli count as one unit each (csg's and cli's own
+modules are ordered in CSG_LAYERS and CLI_LAYERS here, rendering's in tests/test_rendering.py);
+imports under TYPE_CHECKING are not counted. An import inside a function is the way a module
+reaches one that imports it (a module-level import would close a cycle); any other import of a
+shapekit module inside a function is refused unless LAZY lists it with its reason."""
 
 import ast
 from pathlib import Path
+
+import pytest
 
 import shapekit
 
@@ -186,20 +188,41 @@ CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "t
 
 
 def _sibling_imports(path: Path):
-    """The modules of its own package that a module's top-level statements import."""
+    """The modules of its own package that a module's top-level statements import ("__init__"
+    for a name of the package itself, ``from . import main``)."""
     found = set()
     for node in ast.parse(path.read_text()).body:
         if isinstance(node, ast.ImportFrom) and node.level == 1:
-            found |= {node.module.split(".")[0]} if node.module else {alias.name for alias in node.names}
+            if node.module:
+                found.add(node.module.split(".")[0])
+            else:
+                found |= {a.name if (path.parent / f"{a.name}.py").exists() else "__init__" for a in node.names}
     return found
 
 
-def test_csg_modules_import_only_the_modules_before_them():
-    package = PACKAGE / "csg"
-    assert sorted(p.stem for p in package.glob("*.py")) == sorted(CSG_LAYERS)
+# The modules of the cli package: the registry, the helpers every command shares, the command
+# groups (in the order --help lists their commands), the entry point.
+CLI_LAYERS = [
+    "registry",
+    "common",
+    "files",
+    "checking",
+    "editing",
+    "solids",
+    "images",
+    "datasets",
+    "__init__",
+    "__main__",
+]
+
+
+@pytest.mark.parametrize("name, layers", [("csg", CSG_LAYERS), ("cli", CLI_LAYERS)])
+def test_package_modules_import_only_the_modules_before_them(name, layers):
+    package = PACKAGE / name
+    assert sorted(p.stem for p in package.glob("*.py")) == sorted(layers)
     wrong = [
-        f"csg/{name}.py imports {imported}"
-        for name in CSG_LAYERS
-        for imported in sorted(_sibling_imports(package / f"{name}.py") - set(CSG_LAYERS[: CSG_LAYERS.index(name)]))
+        f"{name}/{module}.py imports {imported}"
+        for module in layers
+        for imported in sorted(_sibling_imports(package / f"{module}.py") - set(layers[: layers.index(module)]))
     ]
     assert not wrong, wrong
