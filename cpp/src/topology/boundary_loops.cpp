@@ -100,28 +100,28 @@ Ends pair_ends(const Stars& stars, const Index* start, std::size_t n_vertices) {
             std::vector<Index>(n_ends, -1),
             std::vector<Index>(n_ends),
             std::vector<char>(n_ends)};
+  std::vector<Index> fan(n_ends);
+  for_boundary_vertices(stars, start, n_vertices, [&](Index v, Index x, Index w, bool is_tail, Index root) {
+    ends.ev[x] = v;
+    ends.ew[x] = w;
+    ends.is_tail[x] = is_tail;
+    fan[x] = root;
+  });
   struct End {
     Index fan, w;
-    bool tail;
+    char tail;
   };
-  tbb::enumerable_thread_specific<VertexScratch> scratch_tls;
   parallel_chunks(n_vertices, kGrain, [&](std::size_t v0, std::size_t v1) {
-    VertexScratch& s = scratch_tls.local();
     std::vector<End> at_v;
     std::vector<Index> leftover;
     for (std::size_t vi = v0; vi < v1; ++vi) {
-      if (start[vi + 1] == start[vi]) continue;
-      analyse_vertex(stars.star.get() + stars.start[vi], stars.start[vi + 1] - stars.start[vi], s);
+      const Index base = start[vi], n = start[vi + 1] - base;
+      if (n == 0) continue;
       at_v.clear();
-      for (Index i = 0; i < s.n_edges; ++i) {
-        const Edge& e = s.edges[i];
-        if (e.count == 1) at_v.push_back({s.find(e.slot), e.w, e.out});
-      }
+      for (Index x = base; x < base + n; ++x) at_v.push_back({fan[x], ends.ew[x], ends.is_tail[x]});
       std::sort(at_v.begin(), at_v.end(),
                 [](const End& a, const End& b) { return a.fan != b.fan ? a.fan < b.fan : a.w < b.w; });
-      const Index base = start[vi];
       for (std::size_t i = 0; i < at_v.size(); ++i) {
-        ends.ev[base + i] = static_cast<Index>(vi);
         ends.ew[base + i] = at_v[i].w;
         ends.is_tail[base + i] = at_v[i].tail;
       }
