@@ -1,4 +1,4 @@
-// Bindings of the mesh area: the array queries of shapekit/mesh_arrays.hpp (_core.mesh) and
+// Bindings of the mesh area (_core.mesh): the array queries of shapekit/mesh_arrays.hpp and
 // shapekit::HalfEdgeMesh. Heavy calls release the GIL; results move into numpy.
 #include "shapekit/mesh.hpp"
 
@@ -32,8 +32,7 @@ FaceAdjacency parse_adjacency(const std::string& name) {
   throw InvalidInput("connectivity must be 'vertex' or 'edge', got '" + name + "'");
 }
 
-void bind_mesh_arrays(py::module_& m) {
-  py::module_ a = m.def_submodule("mesh", "Queries of a mesh given as arrays (no half-edge structure).");
+void bind_mesh_arrays(py::module_& a) {
   a.def(
       "validate",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
@@ -85,6 +84,11 @@ void bind_mesh_arrays(py::module_& m) {
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("connectivity"));
 }
 
+// HalfEdgeMesh.halfedge_arrays as Python receives it (_core.mesh.HalfedgeArrays).
+struct HalfedgeArrays {
+  py::array_t<Index> to_vertex, from_vertex, next, prev, face;
+};
+
 void check_element(Index i, std::size_t n, const char* what) {
   if (i < 0 || static_cast<std::size_t>(i) >= n)
     throw py::index_error(std::string(what) + " " + std::to_string(i) + " out of range (" + std::to_string(n) + ")");
@@ -92,9 +96,19 @@ void check_element(Index i, std::size_t n, const char* what) {
 
 }  // namespace
 
-void bind_mesh(py::module_& m) {
+void bind_mesh(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "mesh", "Queries of a mesh given as arrays and the half-edge structure HalfEdgeMesh (shapekit.mesh).");
   bind_mesh_arrays(m);
   using PH = PolyMesh::HalfedgeHandle;
+  py::class_<HalfedgeArrays>(m, "HalfedgeArrays",
+                             "Per half-edge h (int32, (2 * n_edges,)): to_vertex, from_vertex, next, prev and face "
+                             "(-1 on the boundary); the opposite of h is h ^ 1.")
+      .def_readonly("to_vertex", &HalfedgeArrays::to_vertex)
+      .def_readonly("from_vertex", &HalfedgeArrays::from_vertex)
+      .def_readonly("next", &HalfedgeArrays::next)
+      .def_readonly("prev", &HalfedgeArrays::prev)
+      .def_readonly("face", &HalfedgeArrays::face);
   py::class_<HalfEdgeMesh>(m, "HalfEdgeMesh")
       .def(py::init([](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool raise,
                        bool general_builder, bool validated) {
@@ -147,13 +161,9 @@ void bind_mesh(py::module_& m) {
       .def("halfedge_arrays",
            [](const HalfEdgeMesh& mesh) {
              auto a = without_gil([&] { return mesh.halfedge_arrays(); });
-             py::dict out;
-             out["to_vertex"] = to_numpy(std::move(a.to_vertex));
-             out["from_vertex"] = to_numpy(std::move(a.from_vertex));
-             out["next"] = to_numpy(std::move(a.next));
-             out["prev"] = to_numpy(std::move(a.prev));
-             out["face"] = to_numpy(std::move(a.face));
-             return out;
+             return HalfedgeArrays{to_numpy(std::move(a.to_vertex)), to_numpy(std::move(a.from_vertex)),
+                                   to_numpy(std::move(a.next)), to_numpy(std::move(a.prev)),
+                                   to_numpy(std::move(a.face))};
            })
       .def("edge_vertices",
            [](const HalfEdgeMesh& mesh) { return to_numpy_rows(without_gil([&] { return mesh.edge_vertices(); }), 2); })

@@ -204,7 +204,7 @@ def _resolve(
     triangle_rule = triangle_rule if triangle_rule is not None else (parsed.triangle_rule or "catmark")
     crease_method = crease_method if crease_method is not None else (parsed.crease_method or "uniform")
 
-    estimate = int(_core.estimate_subdivided_faces(offsets, indices, scheme, levels))
+    estimate = int(_core.subdivision.estimate_subdivided_faces(offsets, indices, scheme, levels))
     budget = memory_limit()
     if estimate * _BYTES_PER_FACE > budget or estimate > np.iinfo(np.int32).max // 4:
         raise MemoryError(
@@ -286,6 +286,19 @@ def _topology_options(options: Dict[str, Any]) -> Dict[str, Any]:
     return {name: options.pop(name, None) for name in _TOPOLOGY_OPTIONS}
 
 
+class _Refinement(NamedTuple):
+    """The arrays of one refinement: vertices (n, 3), faces in CSR form (int32), the refined
+    attributes, and the limit positions and tangents (n, 3) when asked for (else None)."""
+
+    vertices: np.ndarray
+    face_offsets: np.ndarray
+    face_indices: np.ndarray
+    attributes: Dict[str, Any]
+    limit_points: Optional[np.ndarray]
+    limit_du: Optional[np.ndarray]
+    limit_dv: Optional[np.ndarray]
+
+
 def _run(
     mesh,
     scheme,
@@ -306,16 +319,8 @@ def _run(
     args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
     if len(args["points"]) == 0:
         empty = np.zeros((0, 3))
-        result = {
-            "vertices": empty,
-            "face_offsets": np.zeros(1, np.int32),
-            "face_indices": np.zeros(0, np.int32),
-            "limit_points": empty,
-            "limit_du": empty,
-            "limit_dv": empty,
-            "attributes": {},
-        }
-        return Mesh._from_arrays(empty, result["face_offsets"], result["face_indices"]), result
+        faces = np.zeros(1, np.int32), np.zeros(0, np.int32)
+        return Mesh._from_arrays(empty, *faces), _Refinement(empty, *faces, {}, empty, empty, empty)
     vertex_attrs = _vertex_attributes(mesh, attributes)
     data = np.concatenate([v for v, _ in vertex_attrs.values()], axis=1) if vertex_attrs else None
     uv = mesh.attributes.get("texcoords")
@@ -327,7 +332,7 @@ def _run(
             fvar_indices = np.ascontiguousarray(corner_uv, dtype=np.int32)
             t = np.asarray(uv, dtype=np.float64)
             fvar_values = np.ascontiguousarray(t.reshape(len(t), -1))
-    result = _core.subdivide(
+    result = _core.subdivision.subdivide(
         **args,
         face_varying=face_varying,
         vertex_data=data,
@@ -336,21 +341,29 @@ def _run(
         limit=limit,
     )
     out_attrs: Dict[str, Any] = {}
-    if data is not None:
+    if result.vertex_data is not None:
         column = 0
         for key, (values, (dtype, tail)) in vertex_attrs.items():
             k = values.shape[1]
-            out_attrs[key] = _restore(key, result["vertex_data"][:, column : column + k], dtype, tail)
+            out_attrs[key] = _restore(key, result.vertex_data[:, column : column + k], dtype, tail)
             column += k
-    if fvar_indices is not None:
-        out_attrs["texcoords"] = result["fvar_values"]
-        out_attrs["corner_texcoords"] = result["fvar_indices"]
-    result["attributes"] = out_attrs
+    if result.fvar_indices is not None:
+        out_attrs["texcoords"] = result.fvar_values
+        out_attrs["corner_texcoords"] = result.fvar_indices
+    arrays = _Refinement(
+        result.vertices,
+        result.face_offsets,
+        result.face_indices,
+        out_attrs,
+        result.limit_points,
+        result.limit_du,
+        result.limit_dv,
+    )
     if not build_mesh:
-        return None, result
+        return None, arrays
     stages.stage(_SUBDIVIDED, 1.0)
-    refined = Mesh._from_arrays(result["vertices"], result["face_offsets"], result["face_indices"], out_attrs)
-    return _checks.subdivision.subdivide(refined, mesh, args, limit), result
+    refined = Mesh._from_arrays(result.vertices, result.face_offsets, result.face_indices, out_attrs)
+    return _checks.subdivision.subdivide(refined, mesh, args, limit), arrays
 
 
 @mesh_arguments("mesh")
@@ -461,7 +474,12 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
             build_mesh=False,
             stages=stages,
         )
-    return {k: result[k] for k in ("vertices", "face_offsets", "face_indices", "attributes")}
+    return {
+        "vertices": result.vertices,
+        "face_offsets": result.face_offsets,
+        "face_indices": result.face_indices,
+        "attributes": result.attributes,
+    }
 
 
 def _extra(
@@ -500,7 +518,7 @@ def _extra(
             f"{budget / 2**30:.1f} GiB budget; use fewer levels"
         )
     points = np.ascontiguousarray(mesh.vertices[: mesh.n_stored_vertices])
-    r = _core.subdivide_extra(points, offsets, indices, scheme, int(levels))
+    r = _core.subdivision.subdivide_extra(points, offsets, indices, scheme, int(levels))
     # These schemes' weights and topology do not depend on the positions: running them again on
     # attribute columns (three at a time, in place of the positions) interpolates the attributes.
     out_attrs: Dict[str, Any] = {}
@@ -509,16 +527,16 @@ def _extra(
         padded = np.concatenate([values, np.zeros((len(values), -k % 3))], axis=1)
         block = np.concatenate(
             [
-                _core.subdivide_extra(
+                _core.subdivision.subdivide_extra(
                     np.ascontiguousarray(padded[:, j : j + 3]), offsets, indices, scheme, int(levels)
-                )["vertices"]
+                ).vertices
                 for j in range(0, k, 3)
             ],
             axis=1,
         )
         out_attrs[key] = _restore(key, block[:, :k], dtype, tail)
     stages.stage(_SUBDIVIDED, 1.0)
-    refined = Mesh._from_arrays(r["vertices"], r["face_offsets"], r["face_indices"], out_attrs)
+    refined = Mesh._from_arrays(r.vertices, r.face_offsets, r.face_indices, out_attrs)
     return _checks.subdivision.subdivide_extra(refined, points, offsets, indices, scheme, int(levels))
 
 
@@ -589,8 +607,9 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
     )
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
-    du, dv = result["limit_du"], result["limit_dv"]
-    return LimitResult(refined, result["limit_points"], du, dv, _normals(du, dv))
+    du, dv, points = result.limit_du, result.limit_dv, result.limit_points
+    assert du is not None and dv is not None and points is not None  # limit=True fills them
+    return LimitResult(refined, points, du, dv, _normals(du, dv))
 
 
 @mesh_arguments("mesh")
@@ -631,7 +650,7 @@ def evaluate_limit(
         if sub.size and not np.issubdtype(sub.dtype, np.integer):
             raise ValueError(f"subfaces must be integers, got {sub.dtype}")
         sub = np.ascontiguousarray(sub.reshape(-1), dtype=np.int32)
-    positions, du, dv = _core.evaluate_limit(
+    positions, du, dv = _core.subdivision.evaluate_limit(
         **args, face_varying=face_varying, faces=f, subfaces=sub, uv=p, isolation_level=int(isolation_level)
     )
     return LimitSample(positions, du, dv, _normals(du, dv))
