@@ -44,7 +44,7 @@ _MESHIO_SURFACE_CELLS = {"triangle": 3, "quad": 4}
 _POINT_ATTRIBUTES = ("vertex_normals", "vertex_colors")
 
 
-def _require(module: str, package: str):
+def _require(module: str, package: str) -> Any:
     try:
         return importlib.import_module(module)
     except ImportError as error:
@@ -82,7 +82,7 @@ def _point_attributes(mesh: Mesh) -> Dict[str, np.ndarray]:
 
 
 @mesh_arguments("mesh")
-def to_trimesh(mesh: Mesh, *, copy: bool = False):
+def to_trimesh(mesh: Mesh, *, copy: bool = False) -> Any:
     """A ``trimesh.Trimesh`` with the stored vertices ((n, 3) float64, a view unless ``copy``)
     and (m, 3) triangles; polygons are ear-clipped (face numbers then change). trimesh's
     processing (merging, removing) is off, so vertex numbering is kept."""
@@ -109,7 +109,7 @@ def from_trimesh(tm: Any, **mesh_options: Any) -> Mesh:
 
 
 @mesh_arguments("mesh")
-def to_meshio(mesh: Mesh, *, copy: bool = False):
+def to_meshio(mesh: Mesh, *, copy: bool = False) -> Any:
     """A ``meshio.Mesh``: points are the stored vertices (a view unless ``copy``), faces go to one
     cell block per size (``triangle``, ``quad``, ``polygon`` for larger ones, in order of first
     appearance), each block's cell data ``shapekit:face_id`` giving the faces' numbers so that
@@ -184,7 +184,7 @@ def meshio_arrays(m: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str,
 
 
 @mesh_arguments("mesh")
-def to_open3d(mesh: Mesh):
+def to_open3d(mesh: Mesh) -> Any:
     """An ``open3d.geometry.TriangleMesh`` (copies: Open3D's vectors own their memory);
     polygons are ear-clipped. Vertex normals and colours (scaled to [0, 1]) are carried."""
     o3d = _require("open3d", "open3d")
@@ -221,7 +221,7 @@ def from_open3d(m: Any, **mesh_options: Any) -> Mesh:
 
 
 @mesh_arguments("mesh")
-def to_pyvista(mesh: Mesh, *, copy: bool = False):
+def to_pyvista(mesh: Mesh, *, copy: bool = False) -> Any:
     """A ``pyvista.PolyData`` with polygons kept: points are the stored vertices (shared with
     VTK unless ``copy``), faces VTK's ``[n, i0, ..., n, ...]`` array (a new array). Vertex
     normals and colours become point arrays."""

@@ -31,7 +31,7 @@ import contextlib
 import io as _io
 import os
 import warnings
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -108,7 +108,7 @@ def _read(path: PathLike, format: Optional[str], weld: Optional[bool]) -> Dict[s
     return data
 
 
-def _meshio_module():
+def _meshio_module() -> Any:
     try:
         import meshio
     except ImportError:
@@ -272,7 +272,7 @@ def _split_at_uv_seams(data: Dict[str, Any]) -> None:
     data["vertex_texcoords"] = np.where((texcoord >= 0)[:, None], texcoords[np.maximum(texcoord, 0)], np.nan)
 
 
-def _as_index(a, name: str) -> np.ndarray:
+def _as_index(a: Any, name: str) -> np.ndarray:
     a = np.asarray(a)
     if a.dtype == np.int32:
         return np.ascontiguousarray(a)
@@ -283,10 +283,10 @@ def _as_index(a, name: str) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.int32)
 
 
-def _as_colors(c) -> np.ndarray:
+def _as_colors(c: Any) -> np.ndarray:
     c = np.asarray(c)
     if c.dtype == np.uint8:
-        return c
+        return np.asarray(c)
     if np.issubdtype(c.dtype, np.floating):
         if not np.all(np.isfinite(c)):
             raise ValueError("vertex_colors has NaN or infinite values")
@@ -296,10 +296,10 @@ def _as_colors(c) -> np.ndarray:
             c = np.rint(np.clip(c, 0.0, 255.0))
     else:
         c = np.clip(c, 0, 255)
-    return c.astype(np.uint8)
+    return np.asarray(c.astype(np.uint8))
 
 
-def _arrays(mesh) -> Dict[str, Any]:
+def _arrays(mesh: Any) -> Dict[str, Any]:
     """The dict write_mesh takes, from a Mesh (its stored vertices and faces) or a dict."""
     if isinstance(mesh, dict):
         src = mesh
@@ -340,7 +340,7 @@ def _arrays(mesh) -> Dict[str, Any]:
     return out
 
 
-def _faces_to_csr(faces):
+def _faces_to_csr(faces: Any) -> Tuple[np.ndarray, np.ndarray]:
     if faces is None:
         return np.zeros(1, np.int32), np.zeros(0, np.int32)
     if isinstance(faces, tuple) and len(faces) == 2:
@@ -379,7 +379,7 @@ def save(mesh: Any, path: PathLike, format: Optional[str] = None, *, binary: boo
     _write(mesh, path, format, binary)
 
 
-def _write(mesh, path: PathLike, format: Optional[str], binary: bool) -> None:
+def _write(mesh: Any, path: PathLike, format: Optional[str], binary: bool) -> None:
     raw, p = os_path(path)
     data = _arrays(mesh)
     fmt = _format_for(p, _format(format))

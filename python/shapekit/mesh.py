@@ -19,7 +19,7 @@ import sys
 import types
 import warnings
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple, TypeVar
 
 import numpy as np
 
@@ -829,21 +829,27 @@ def as_mesh(value: MeshLike, *, name: str = "mesh") -> Mesh:
     )
 
 
-def mesh_arguments(*names: str):
-    """Decorator: the named parameters of the decorated function go through :func:`as_mesh`,
-    so that it takes any mesh-like value there (positionally or by keyword)."""
+_Result = TypeVar("_Result")
 
-    def decorate(function):
+
+def mesh_arguments(*names: str) -> Callable[[Callable[..., _Result]], Callable[..., _Result]]:
+    """Decorator: the named parameters of the decorated function go through :func:`as_mesh`,
+    so that it takes any mesh-like value there (positionally or by keyword). The function's
+    body sees a Mesh; its callers may pass anything :func:`as_mesh` takes, so the decorated
+    function's parameters are not checked statically (its return type is)."""
+
+    def decorate(function: Callable[..., _Result]) -> Callable[..., _Result]:
         parameters = list(inspect.signature(function).parameters)
         positions = [(parameters.index(name), name) for name in names]
 
         @functools.wraps(function)
-        def wrapper(*args, **kwargs):
+        def wrapper(*args: Any, **kwargs: Any) -> _Result:
             if any(i < len(args) and not isinstance(args[i], Mesh) for i, _ in positions):
-                args = list(args)
+                converted = list(args)
                 for i, name in positions:
-                    if i < len(args):
-                        args[i] = as_mesh(args[i], name=name)
+                    if i < len(converted):
+                        converted[i] = as_mesh(converted[i], name=name)
+                args = tuple(converted)
             for _, name in positions:
                 if name in kwargs:
                     kwargs[name] = as_mesh(kwargs[name], name=name)

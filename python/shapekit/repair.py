@@ -52,7 +52,7 @@ _PER_FACE_ATTRIBUTES = ("facet_normals",)
 _INDEX_ATTRIBUTES = ("tags",)  # refer to vertex / face numbers we cannot rewrite
 
 
-def _frozen_arrays(obj) -> None:
+def _frozen_arrays(obj: Any) -> None:
     for f in fields(obj):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
@@ -237,7 +237,7 @@ class TriangulateReport:
 # ------------------------------------------------------------------------------ helpers
 
 
-def _stored(mesh: MeshLike):
+def _stored(mesh: MeshLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     return as_mesh(mesh)._stored_arrays()
 
 
@@ -282,7 +282,13 @@ def _carry_attributes(
     return kept, tuple(dropped)
 
 
-def _new_mesh(vertices, offsets, indices, on_nonmanifold: OnNonManifold, attributes: Dict[str, Any]) -> Mesh:
+def _new_mesh(
+    vertices: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    on_nonmanifold: OnNonManifold,
+    attributes: Dict[str, Any],
+) -> Mesh:
     if on_nonmanifold not in ("split", "raise"):
         raise ValueError(f"on_nonmanifold must be 'split' or 'raise', got {on_nonmanifold!r}")
     return Mesh._from_arrays(vertices, offsets, indices, attributes, on_nonmanifold=on_nonmanifold)

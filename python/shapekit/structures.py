@@ -527,7 +527,7 @@ def extended_shared_vertex(mesh: Mesh) -> ExtendedSharedVertex:
     ifs = indexed_face_set(mesh)
     neighbors = _S.face_neighbors(mesh._he)
     vertex_face = _S.vertex_first_faces(mesh._he)
-    shared = None if mesh.is_triangle_mesh else ifs.faces.offsets
+    shared = ifs.faces.offsets if isinstance(ifs.faces, Csr) else None  # polygon meshes only
     result = ExtendedSharedVertex(
         ifs.vertices, ifs.faces, _face_layout(mesh, neighbors, shared), vertex_face, mesh.n_vertices
     )

@@ -164,7 +164,16 @@ def _as_pairs(value: Any, what: str, width: int) -> Tuple[np.ndarray, np.ndarray
 
 
 def _resolve(
-    mesh: Mesh, scheme: str, levels: int, boundary, creases, corners, holes, triangle_rule, crease_method, tags
+    mesh: Mesh,
+    scheme: str,
+    levels: int,
+    boundary: Any,
+    creases: Any,
+    corners: Any,
+    holes: Any,
+    triangle_rule: Any,
+    crease_method: Any,
+    tags: Any,
 ) -> Dict[str, Any]:
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(map(repr, SCHEMES))}, got {scheme!r}")
@@ -265,7 +274,7 @@ def _vertex_attributes(mesh: Mesh, extra: Optional[Dict[str, Any]]) -> Dict[str,
     return found
 
 
-def _restore(key: str, block: np.ndarray, dtype, tail) -> np.ndarray:
+def _restore(key: str, block: np.ndarray, dtype: Any, tail: Tuple[int, ...]) -> np.ndarray:
     """An interpolated attribute back in its own dtype and shape (normals renormalized)."""
     if key == "vertex_normals":
         block = block / np.maximum(np.linalg.norm(block, axis=1, keepdims=True), 1e-300)
@@ -300,22 +309,22 @@ class _Refinement(NamedTuple):
 
 
 def _run(
-    mesh,
-    scheme,
-    levels,
-    boundary,
-    creases,
-    corners,
-    holes,
-    triangle_rule,
-    crease_method,
-    face_varying,
-    tags,
-    attributes,
-    limit,
-    build_mesh=True,
-    stages=NO_STAGES,
-):
+    mesh: Mesh,
+    scheme: str,
+    levels: int,
+    boundary: Any,
+    creases: Any,
+    corners: Any,
+    holes: Any,
+    triangle_rule: Any,
+    crease_method: Any,
+    face_varying: Any,
+    tags: Any,
+    attributes: Any,
+    limit: bool,
+    build_mesh: bool = True,
+    stages: Any = NO_STAGES,
+) -> Tuple[Optional[Mesh], _Refinement]:
     args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
     if len(args["points"]) == 0:
         empty = np.zeros((0, 3))
@@ -445,6 +454,7 @@ def subdivide(
             limit=False,
             stages=stages,
         )
+        assert refined is not None  # build_mesh=True builds it
         return refined
 
 
@@ -483,7 +493,7 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
 
 
 def _extra(
-    mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes, stages: Any = NO_STAGES
+    mesh: Mesh, scheme: str, levels: int, unsupported: Dict[str, Any], attributes: Any, stages: Any = NO_STAGES
 ) -> Mesh:
     levels = whole_number(levels, "levels")
     given = [k for k, v in unsupported.items() if v is not None]
@@ -585,7 +595,7 @@ class LimitSample(NamedTuple):
 def _normals(du: np.ndarray, dv: np.ndarray) -> np.ndarray:
     n = np.cross(du, dv)
     length = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+    return np.asarray(np.divide(n, length, out=np.zeros_like(n), where=length > 0))
 
 
 @mesh_arguments("mesh")
@@ -609,6 +619,7 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
         raise TypeError(f"unexpected options: {', '.join(options)}")
     du, dv, points = result.limit_du, result.limit_dv, result.limit_points
     assert du is not None and dv is not None and points is not None  # limit=True fills them
+    assert refined is not None  # build_mesh=True builds it
     return LimitResult(refined, points, du, dv, _normals(du, dv))
 
 
@@ -671,7 +682,10 @@ def _grid_samples(resolution: int, triangles: bool) -> Tuple[np.ndarray, np.ndar
     uv = np.stack([i.ravel(), j.ravel()], 1)[keep] / r
     index = np.full((r + 1) * (r + 1), -1)
     index[keep] = np.arange(keep.sum())
-    at = lambda a, b: index[a * (r + 1) + b]  # noqa: E731
+
+    def at(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.asarray(index[a * (r + 1) + b])
+
     ii, jj = i.ravel(), j.ravel()
     up = ii + jj < r
     down = ii + jj < r - 1

@@ -4,7 +4,7 @@ finds within rounding of a triangle edge and points on a surface."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, List
+from typing import TYPE_CHECKING, Any, Dict, List
 
 import numpy as np
 
@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 _LIMIT = "rays.pairs"
 
 
-def reference_shapes(scene: RayScene) -> List[dict]:
+def reference_shapes(scene: RayScene) -> List[Dict[str, Any]]:
     """The scene's shapes as the reference takes them: meshes as world-space vertex and CSR face
     arrays, quadrics as the dictionaries the scene keeps."""
     return [
@@ -43,16 +43,16 @@ def _scale(scene: RayScene) -> float:
     return float(np.linalg.norm(hi - lo)) if np.all(np.isfinite(lo)) else 1.0
 
 
-def _first_hits(scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> dict:
+def _first_hits(scene: RayScene, origins: Any, directions: Any, tnear: Any, tfar: Any) -> Dict[str, np.ndarray]:
     return _reference.intersect(reference_shapes(scene), origins, directions, tnear, tfar)
 
 
-def _selected(scene: RayScene, shape: int) -> List[dict]:
+def _selected(scene: RayScene, shape: int) -> List[Dict[str, Any]]:
     shapes = reference_shapes(scene)
     return shapes if shape < 0 else [shapes[shape]]
 
 
-def _hit_differences(got: RayHits, ref: dict) -> List[str]:
+def _hit_differences(got: RayHits, ref: Dict[str, np.ndarray]) -> List[str]:
     out = []
     ok = ~ref["near_edge"]
     hit_ref = np.isfinite(ref["t"])
@@ -91,7 +91,7 @@ def _contains_differences(got: np.ndarray, ref: np.ndarray, pts: np.ndarray, sce
     return [f"point {i}: inside {bool(got[i])} != reference {bool(ref[i])}" for i in bad[~near][:10]]
 
 
-def _closest_differences(got: ClosestPoints, ref: dict, scale: float) -> List[str]:
+def _closest_differences(got: ClosestPoints, ref: Dict[str, np.ndarray], scale: float) -> List[str]:
     bad = np.flatnonzero(~np.isclose(got.distance, ref["distance"], rtol=1e-9, atol=1e-9 * scale, equal_nan=True))
     return [f"point {i}: distance {got.distance[i]} != reference {ref['distance'][i]}" for i in bad[:10]]
 

@@ -6,14 +6,19 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Callable, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 from .. import repair
 from ..mesh import Mesh
-from ..processing import decimate, remesh_isotropic
+from ..processing import HausdorffDistance, decimate, remesh_isotropic
 from ..subdivision import subdivide
 from .common import _for_each, _inputs, _load, _output_plan, _outputs_arguments, _save, _say
 from .registry import CommandError, command
+
+
+def _hausdorff_note(distance: Optional[HausdorffDistance]) -> str:
+    return "" if distance is None else f", Hausdorff {distance.max:.6g}"
+
 
 _REPAIR_STEPS = ("weld", "unreferenced", "degenerate", "orient", "triangulate")
 
@@ -42,7 +47,7 @@ def repair_command(args: argparse.Namespace) -> int:
     if args.tolerance < 0 or not math.isfinite(args.tolerance):
         raise CommandError(f"--tolerance must be a finite number >= 0, got {args.tolerance}")
     paths = _inputs(args)
-    operations = {
+    operations: Dict[str, Callable[[Mesh], Tuple[Mesh, Any]]] = {
         "weld": lambda m: repair.weld_vertices(m, args.tolerance, remove_degenerate=True),
         "unreferenced": repair.remove_unreferenced_vertices,
         "degenerate": repair.remove_degenerate_faces,
@@ -132,7 +137,7 @@ def decimate_command(args: argparse.Namespace) -> int:
         reduced, report = decimate(
             mesh, target, max_error=args.max_error, boundary=args.boundary, progress=args.operation_progress
         )
-        return reduced, f", Hausdorff {report.hausdorff.max:.6g}"
+        return reduced, _hausdorff_note(report.hausdorff)
 
     return _map_meshes(args, "decimate", operation)
 
@@ -153,6 +158,6 @@ def remesh_command(args: argparse.Namespace) -> int:
 
     def operation(mesh: Mesh) -> Tuple[Mesh, str]:
         remeshed, report = remesh_isotropic(mesh, args.edge_length, args.iterations, progress=args.operation_progress)
-        return remeshed, f", Hausdorff {report.hausdorff.max:.6g}"
+        return remeshed, _hausdorff_note(report.hausdorff)
 
     return _map_meshes(args, "remesh", operation)
