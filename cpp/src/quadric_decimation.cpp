@@ -637,7 +637,7 @@ class QuadricDecimator {
   }
 
   // Where the merged vertex goes and what it costs: the quadric's optimum, else the best point of
-  // the segment (a 1-D minimum, ends and midpoint included); a fixed vertex stays, a line vertex
+  // the segment (optimal()); a fixed vertex stays, a line vertex
   // stays unless the edge runs along its line. O(1) without lines, O(d^2) with them.
   Placement place(Index u, Index v) const {
     Placement p;
@@ -655,6 +655,7 @@ class QuadricDecimator {
     auto at = [&](Index w) {
       p.keep = w;
       std::copy(point(w), point(w) + 3, p.x);
+      p.cost = q.error(p.x);
     };
     if (cu == 2 || cv == 2) {
       const int other = cu == 2 ? cv : cu;
@@ -662,44 +663,41 @@ class QuadricDecimator {
       at(cu == 2 ? u : v);
     } else if (cu == 1 && cv == 1) {
       if (!along) return p;
-      optimal(q, pu, pv, p.x);
+      p.cost = optimal(q, pu, pv, p.x);
       p.keep = u;
     } else if (cu == 1 || cv == 1) {
       at(cu == 1 ? u : v);
     } else {
-      optimal(q, pu, pv, p.x);
+      p.cost = optimal(q, pu, pv, p.x);
       p.keep = u;
     }
-    p.cost = std::max(0.0, q.error(p.x));
+    p.cost = std::max(0.0, p.cost);
     p.status = std::isfinite(p.cost) ? Placement::kValid : Placement::kNever;
     return p;
   }
 
-  static void optimal(const Quadric& q, const double* pu, const double* pv, double* x) {
-    const double e2 =
-        (pu[0] - pv[0]) * (pu[0] - pv[0]) + (pu[1] - pv[1]) * (pu[1] - pv[1]) + (pu[2] - pv[2]) * (pu[2] - pv[2]);
+  // The placement and its error: the quadric's optimum (where A x = -b the error is b.x + c),
+  // else the minimum of the error along the segment, in closed form: e(pv + t d) = e0 + 2 g t +
+  // h t^2 with g = d.(A pv + b) and h = d.A d, at t = -g / h clamped to [0, 1] (the midpoint
+  // where h is too small to tell, a direction the quadric does not see). O(1).
+  static double optimal(const Quadric& q, const double* pu, const double* pv, double* x) {
+    const double* Q = q.q;
+    const double d[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
+    const double e2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     if (q.optimum(x)) {
       // Far from the edge the solve is trusted no more than the conditioning test: fall back.
       const double m[3] = {0.5 * (pu[0] + pv[0]) - x[0], 0.5 * (pu[1] + pv[1]) - x[1], 0.5 * (pu[2] + pv[2]) - x[2]};
-      if (m[0] * m[0] + m[1] * m[1] + m[2] * m[2] <= 16.0 * e2) return;
+      if (m[0] * m[0] + m[1] * m[1] + m[2] * m[2] <= 16.0 * e2) return Q[3] * x[0] + Q[6] * x[1] + Q[8] * x[2] + Q[9];
     }
-    // e(t) = Q(pv + t (pu - pv)) is a quadratic in t: its minimum on [0, 1].
-    const double d[3] = {pu[0] - pv[0], pu[1] - pv[1], pu[2] - pv[2]};
-    const double mid[3] = {0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2])};
-    const double e0 = q.error(pv), e1 = q.error(pu), eh = q.error(mid);
-    const double curvature = 2.0 * (e0 + e1 - 2.0 * eh);  // e(t) = e0 + slope t + curvature t^2 / 2
-    double t = 0.5;
-    if (curvature > 1e-300) t = std::clamp((e0 - e1) / curvature + 0.5, 0.0, 1.0);
-    double best[3] = {pv[0] + t * d[0], pv[1] + t * d[1], pv[2] + t * d[2]};
-    double best_error = q.error(best);
-    const double* candidates[3] = {mid, pu, pv};
-    const double errors[3] = {eh, e1, e0};  // already evaluated above
-    for (int i = 0; i < 3; ++i)
-      if (errors[i] < best_error) {
-        best_error = errors[i];
-        std::copy(candidates[i], candidates[i] + 3, best);
-      }
-    std::copy(best, best + 3, x);
+    const double w[3] = {Q[0] * pv[0] + Q[1] * pv[1] + Q[2] * pv[2] + Q[3],
+                         Q[1] * pv[0] + Q[4] * pv[1] + Q[5] * pv[2] + Q[6],
+                         Q[2] * pv[0] + Q[5] * pv[1] + Q[7] * pv[2] + Q[8]};
+    const double ad[3] = {Q[0] * d[0] + Q[1] * d[1] + Q[2] * d[2], Q[1] * d[0] + Q[4] * d[1] + Q[5] * d[2],
+                          Q[2] * d[0] + Q[5] * d[1] + Q[7] * d[2]};
+    const double g = d[0] * w[0] + d[1] * w[1] + d[2] * w[2], h = d[0] * ad[0] + d[1] * ad[1] + d[2] * ad[2];
+    const double t = h > 1e-12 * (Q[0] + Q[4] + Q[7]) * e2 ? std::clamp(-g / h, 0.0, 1.0) : 0.5;
+    for (int k = 0; k < 3; ++k) x[k] = pv[k] + t * d[k];
+    return q.error(x);
   }
 
   // The next cheapest candidate. The heap is read a few candidates ahead, their vertex records

@@ -21,9 +21,9 @@ error of a vertex. Used by the tests and by checked mode. Definitions:
   boundaries, no features): every vertex holds the sum of its faces' area-weighted plane
   quadrics; an edge's cost is the error of the two endpoints' summed quadric at its placement:
   the quadric's minimiser when the 3x3 system is well conditioned (``|det A| > 1e-9 trace(A)^3``)
-  and within 4 edge lengths of the midpoint, else the best of the segment's minimum, midpoint and
-  ends; a locked (boundary) endpoint stays where it is, and an edge between two is never
-  collapsed. The cheapest legal edge goes first: legal means the link condition (the shared
+  and within 4 edge lengths of the midpoint, else the minimum of the error along the segment
+  (its midpoint where ``d . A d`` for the edge vector ``d`` is below ``1e-12 trace(A) |d|^2``); a
+  locked (boundary) endpoint stays where it is, and an edge between two is never collapsed. The cheapest legal edge goes first: legal means the link condition (the shared
   neighbours of the ends are exactly the apexes of the edge's faces, no tetrahedron, no interior
   edge between two boundary vertices) and no surviving face turning by more than the normal
   limit or shrinking to zero area. The merged vertex carries the sum of both quadrics.
@@ -193,16 +193,11 @@ def _placement(Q: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
         x = np.linalg.solve(A, -b)
         if np.all(np.isfinite(x)) and np.sum((mid - x) ** 2) <= 16.0 * e2:
             return x
-    e0, e1, eh = (_quadric_error(Q, p) for p in (pv, pu, mid))
-    curvature = 2.0 * (e0 + e1 - 2.0 * eh)
-    t = float(np.clip((e0 - e1) / curvature + 0.5, 0.0, 1.0)) if curvature > 1e-300 else 0.5
-    best = pv + t * (pu - pv)
-    best_error = _quadric_error(Q, best)
-    for c in (mid, pu, pv):
-        e = _quadric_error(Q, c)
-        if e < best_error:
-            best, best_error = c, e
-    return best
+    # Along the segment pv + t (pu - pv) the error is e0 + 2 g t + h t^2: its minimum on [0, 1].
+    d = pu - pv
+    g, h = float(d @ (A @ pv + b)), float(d @ A @ d)
+    t = float(np.clip(-g / h, 0.0, 1.0)) if h > 1e-12 * scale * e2 else 0.5
+    return pv + t * d
 
 
 def quadric_collapses(
