@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
 #include <nanoflann.hpp>
 #include <numeric>
 #include <queue>
@@ -484,6 +485,22 @@ std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn)
     ++tree_edges.offsets[e.a + 1];
     ++tree_edges.offsets[e.b + 1];
   }
+  // Every k-NN edge by its ends, for the local vote after the walk.
+  Csr adjacency;
+  adjacency.offsets.assign(n + 1, 0);
+  for (const Edge& e : edges) {
+    ++adjacency.offsets[e.a + 1];
+    ++adjacency.offsets[e.b + 1];
+  }
+  std::partial_sum(adjacency.offsets.begin(), adjacency.offsets.end(), adjacency.offsets.begin());
+  adjacency.indices.resize(2 * edges.size());
+  {
+    std::vector<Index> fill(adjacency.offsets.begin(), adjacency.offsets.end() - 1);
+    for (const Edge& e : edges) {
+      adjacency.indices[static_cast<std::size_t>(fill[e.a]++)] = e.b;
+      adjacency.indices[static_cast<std::size_t>(fill[e.b]++)] = e.a;
+    }
+  }
   edges = {};
   std::partial_sum(tree_edges.offsets.begin(), tree_edges.offsets.end(), tree_edges.offsets.begin());
   tree_edges.indices.resize(2 * forest.size());
@@ -496,7 +513,7 @@ std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn)
   }
   forest = {};
   // Walk each tree from its lowest-numbered point, turning every normal to agree with its
-  // parent's (the sign of the mirrored agreement), and list the tree's points.
+  // parent's (the sign of the mirrored agreement), and list each tree's points.
   std::vector<char> done(n, 0);
   std::vector<char> negated(n, 0);
   auto flip = [&](std::size_t i) {
@@ -505,15 +522,29 @@ std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn)
   };
   std::vector<Index> stack, members;
   double unused = 0;
+  // Whether v's k-NN edges vote against its sign: their mirrored agreements sum below zero, by
+  // more than a millionth of their magnitudes (rounding decides nothing).
+  auto outvoted = [&](std::size_t v) {
+    double score = 0, magnitude = 0, along = 0;
+    for (Index a = adjacency.offsets[v]; a < adjacency.offsets[v + 1]; ++a) {
+      const auto w = static_cast<std::size_t>(adjacency.indices[static_cast<std::size_t>(a)]);
+      const double agreement = edge_agreement(xyz, normals, v, w, along);
+      score += agreement;
+      magnitude += std::fabs(agreement);
+    }
+    return score < -1e-6 * magnitude;
+  };
+  std::vector<Index> tree_start, grouped;  // each tree's points, one tree after another
+  grouped.reserve(n);
   for (std::size_t seed = 0; seed < n; ++seed) {
     if (done[seed]) continue;
     done[seed] = 1;
+    tree_start.push_back(static_cast<Index>(grouped.size()));
     stack.assign(1, static_cast<Index>(seed));
-    members.clear();
     while (!stack.empty()) {
       const auto v = static_cast<std::size_t>(stack.back());
       stack.pop_back();
-      members.push_back(static_cast<Index>(v));
+      grouped.push_back(static_cast<Index>(v));
       for (Index a = tree_edges.offsets[v]; a < tree_edges.offsets[v + 1]; ++a) {
         const auto w = static_cast<std::size_t>(tree_edges.indices[static_cast<std::size_t>(a)]);
         if (done[w]) continue;
@@ -522,6 +553,37 @@ std::size_t orient_on_graph(const KdTree& tree, double* normals, KnnGraph&& knn)
         stack.push_back(static_cast<Index>(w));
       }
     }
+  }
+  tree_start.push_back(static_cast<Index>(grouped.size()));
+  // The walk decides each sign by one edge, so a wrong turn (across a thin part, where normals
+  // lie sideways) carries a whole branch with it: clusters of a few points turned against all
+  // their surroundings. Then each point votes with its k-NN edges: it flips when the sum of its
+  // mirrored agreements is negative (outvoted), and its neighbours vote again, first in, first
+  // out from the points outvoted at first, in index order. The agreements are symmetric, so
+  // each flip lowers the sum over all edges and the votes end; edges stay within a tree, so
+  // the trees vote independently. O(E) on all cores (in the leaf order) plus O(k) a flip.
+  std::vector<char> queued(n, 0);
+  parallel_rows(
+      n, [&](std::size_t i) { queued[i] = outvoted(i); }, tree.leaf_order());
+  std::deque<Index> queue;
+  for (std::size_t i = 0; i < n; ++i)
+    if (queued[i]) queue.push_back(static_cast<Index>(i));
+  while (!queue.empty()) {
+    const auto v = static_cast<std::size_t>(queue.front());
+    queue.pop_front();
+    queued[v] = 0;
+    if (!outvoted(v)) continue;
+    flip(v);
+    for (Index a = adjacency.offsets[v]; a < adjacency.offsets[v + 1]; ++a) {
+      const Index w = adjacency.indices[static_cast<std::size_t>(a)];
+      if (queued[static_cast<std::size_t>(w)]) continue;
+      queued[static_cast<std::size_t>(w)] = 1;
+      queue.push_back(w);
+    }
+  }
+  adjacency = {};
+  for (std::size_t t = 0; t + 1 < tree_start.size(); ++t) {
+    members.assign(grouped.begin() + tree_start[t], grouped.begin() + tree_start[t + 1]);
     // The global sign of the tree, by three votes in turn, each deciding where its lead is at
     // least a fifth of its weight: the enclosed volume (every point's), the extreme points'
     // (the hull's) and the mean normal up (+z; open, flat or saddle-like sheets), then the

@@ -203,8 +203,10 @@ class PointCloud:
         |n . e| of the edge's ends, where a = n_i . n_j - 2 (n_i . e)(n_j . e) (e the unit edge
         direction) compares n_j with n_i mirrored as on a circular arc through both points, so
         that the two sides of a thin part come out opposite; edges longer than 1.5 times the
-        points' median neighbour distance join only what shorter ones leave apart. Each
-        connected part is then turned outward by the first of three votes whose lead is at
+        points' median neighbour distance join only what shorter ones leave apart. A point
+        whose k-NN edges' agreements sum below zero is then flipped and its neighbours vote
+        again, until none is outvoted (this turns back the clusters a wrong step of the walk
+        carries along in thin parts). Each connected part is then turned outward by the first of three votes whose lead is at
         least a fifth of its weight: the volume its points enclose (the sum of (p - centroid) .
         n times the squared point spacing, positive for outward normals of a closed surface, to
         which every point contributes), the points farthest along 26 directions (the cube's

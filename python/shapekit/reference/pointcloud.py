@@ -7,6 +7,7 @@ small clouds."""
 
 from __future__ import annotations
 
+import collections
 import itertools
 from typing import List, Tuple
 
@@ -107,12 +108,40 @@ def _cube_directions() -> np.ndarray:
     return d / np.sqrt((d**2).sum(axis=1))[:, None]
 
 
+def _vote_locally(
+    points: np.ndarray, normals: np.ndarray, members: np.ndarray, offsets: np.ndarray, ends: np.ndarray
+) -> None:
+    """Each point of ``members`` flips when the sum of its edges' mirrored agreements is below
+    -1e-6 times the sum of their magnitudes (outvoted), its neighbours then voting again; first
+    in, first out from the members outvoted at first, in index order. In place."""
+
+    def outvoted(v: int) -> bool:
+        w = ends[offsets[v] : offsets[v + 1]]
+        agreement = _edge_agreement(points, normals, np.full(len(w), v), w)[0]
+        return bool(agreement.sum() < -1e-6 * np.abs(agreement).sum())
+
+    queue = collections.deque(int(v) for v in members if outvoted(int(v)))
+    queued = np.zeros(len(points), bool)
+    queued[list(queue)] = True
+    while queue:
+        v = queue.popleft()
+        queued[v] = False
+        if not outvoted(v):
+            continue
+        normals[v] = -normals[v]
+        w = ends[offsets[v] : offsets[v + 1]]
+        for u in w[~queued[w]]:
+            queued[u] = True
+            queue.append(int(u))
+
+
 def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.ndarray:
     """Normals flipped along the minimum spanning forest of the symmetric k-NN graph (scipy's
     MST), as the C++ code: edge weight 1 - |a| + mean |n . e| (a the mirrored agreement, e the
     unit edge), plus 3 for edges longer than 1.5 x the shorter median-neighbour distance of
     their ends; each tree walked from its lowest-numbered point, each normal turned to agree
-    with its parent's (a >= 0); then each tree turned outward by the first decided of three
+    with its parent's (a >= 0), then each point flipped while its edges' agreements sum below
+    zero (``_vote_locally``); then each tree turned outward by the first decided of three
     votes (a lead of at least a fifth of the vote's weight): the enclosed volume, the sum of
     (p - centroid) . n x spacing^2 over its points; its points farthest along the 26 cube
     directions; its mean normal up; else by the second vote's sign."""
@@ -135,6 +164,10 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
     # which scipy would read as missing edges.
     weight = 2.0 - np.abs(agreement) + along + np.where(length2 > cap * cap, 3.0, 0.0)
     forest = minimum_spanning_tree(coo_matrix((weight, (a, b)), shape=(n, n)).tocsr())
+    # Each point's k-NN edges (either end), for the local vote.
+    by_end = np.argsort(np.concatenate([a, b]), kind="stable")
+    ends = np.concatenate([b, a])[by_end]
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(a, minlength=n) + np.bincount(b, minlength=n))])
     _, part = connected_components(forest, directed=False)
     directions = _cube_directions()
     for root in np.unique(part, return_index=True)[1]:
@@ -143,6 +176,7 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
             if _edge_agreement(points, normals, np.array([parent[v]]), np.array([v]))[0][0] < 0:
                 normals[v] = -normals[v]
         members = np.sort(order)
+        _vote_locally(points, normals, members, offsets, ends)
         top = min(len(members), 1 + len(members) // 1000)
         vote = weight_sum = 0.0
         p, m = points[members], normals[members]
