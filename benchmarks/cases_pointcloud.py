@@ -14,8 +14,9 @@ closed genus-0 scans with thin parts (armadillo, horse) against Open3D's
 orient_normals_consistent_tangent_plane on the same normals, normals and orientation from one
 k-NN search (estimate_normals(orient=True)) against Open3D's estimate_normals and
 orient_normals_consistent_tangent_plane, and the corpus: on every sampling seed (2 in quick
-mode, 10 in full) of armadillo and horse (full mode also homer, bunny, fandisk, spot, meshes
-whose true normals reconstruct right at 30k points, and a generated sphere with six thin cones)
+mode, 10 in full) of armadillo and horse (full mode also homer, bunny, fandisk, spot, fertility,
+rocker-arm, meshes whose true normals reconstruct right at 30k points, and a generated sphere
+with six thin cones; `python benchmarks/cases_pointcloud.py --corpus` runs this part alone)
 the fraction of normals pointing outward (as their faces) and whether screened Poisson
 reconstructs the source's genus in one outward component.
 """
@@ -89,9 +90,8 @@ def _orientation_case(suite, o3d, seeds, k, quick, n=30_000):
         print("   orientation corpus: ../shared absent, skipped")
         return
     if not quick:
-        extra = ("homer.obj", "bunny.off", "fandisk.obj", "spot_triangulated.obj")
+        extra = CORPUS_EXTRA
         names += [name for name in extra if (SHARED / name).is_file()]
-    right = total = 0
     for name in names[:2]:
         mesh = shapekit.load(SHARED / name)
         raw = pointcloud.sample_mesh(mesh, n, seed=0)
@@ -127,9 +127,21 @@ def _orientation_case(suite, o3d, seeds, k, quick, n=30_000):
             print(
                 f"   open3d consistent tangent plane on {mesh_label(name)} seed 0: {max(agree, 1 - agree):.4%} consistent"
             )
+    _corpus(names, seeds, k, n, spiked=not quick)
+
+
+# The full corpus beyond armadillo and horse: closed scans whose true normals reconstruct right at
+# 30k points (fertility genus 4, rocker-arm genus 1, the rest genus 0).
+CORPUS_EXTRA = ("homer.obj", "bunny.off", "fandisk.obj", "spot_triangulated.obj", "fertility.off", "rocker-arm.obj")
+
+
+def _corpus(names, seeds, k, n, spiked):
+    """Each mesh's samplings oriented on the defaults: the outward fraction and whether screened
+    Poisson reconstructs the source's genus in one outward component."""
     meshes = [(mesh_label(name), shapekit.load(SHARED / name)) for name in names]
-    if not quick:
+    if spiked:
         meshes.append(("spiked sphere", _spiked_sphere()))
+    right = total = 0
     for label, mesh in meshes:
         genus = mesh.topology().genus
         for seed in seeds:
@@ -275,3 +287,12 @@ def _poisson_case(suite, o3d, mesh, label, m, depths, k, with_cgal):
             f"   {name}: {surface.n_faces} faces, closed {topo.is_closed}, genus {topo.genus}, "
             f"Hausdorff {hausdorff / diagonal:.3%} / mean {mean / diagonal:.4%} of the diagonal"
         )
+
+
+if __name__ == "__main__":
+    # Only the orientation corpus, on ten seeds: python benchmarks/cases_pointcloud.py --corpus
+    import sys
+
+    if "--corpus" in sys.argv:
+        present = [name for name in ("armadillo.obj", "horse_quad.obj") + CORPUS_EXTRA if (SHARED / name).is_file()]
+        _corpus(present, range(10), 16, 30_000, spiked=True)

@@ -194,6 +194,48 @@ def large_regular(suite, quick: bool) -> None:
         _tenth(suite, quick, [(icosphere(8), "icosphere"), (shapekit.Mesh(*torus(1000, 500)), "torus")])
 
 
+def core_cpu(repeats: int = 15) -> None:
+    """CPU time (all threads, best of `repeats`) of the core decimation call alone on issue 22's
+    meshes, regions and exact greedy, beside fast-simplification's and the half-edge build's."""
+    from shapekit import _core
+
+    fast = optional("fast_simplification")
+    inputs = [(icosphere(6), "icosphere level 6"), (shapekit.Mesh(*torus(250, 100)), "torus 250 x 100")]
+    if (SHARED / "armadillo.obj").is_file():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            inputs.insert(0, (shapekit.load(SHARED / "armadillo.obj"), "armadillo"))
+    options = dict(
+        max_error=-1.0,
+        lock_boundary=True,
+        feature_angle=-1.0,
+        max_normal_deviation=90.0,
+        min_aspect_ratio=-1.0,
+        method="quadric",
+        random_samples=8,
+    )
+
+    def cpu(fn):
+        best = float("inf")
+        for _ in range(repeats):
+            start = time.process_time()
+            fn()
+            best = min(best, time.process_time() - start)
+        return f"{best * 1e3:.0f} ms"
+
+    print("| input | regions (default) | exact greedy | fast-simplification | building the half-edge mesh |")
+    for mesh, label in inputs:
+        v, f = np.array(mesh.vertices), np.array(mesh.faces, dtype=np.int32)
+        target = mesh.n_faces // 10
+        target -= (mesh.n_faces - target) % 2
+        he = mesh._he
+        cells = [cpu(lambda: shapekit.Mesh(v, f)._he)]
+        for parallel in (True, False):
+            cells.insert(-1, cpu(lambda: _core.processing.decimate_levels(he, [target], **options, parallel=parallel)))
+        cells.insert(-1, cpu(lambda: fast.simplify(v, f, target_count=target)) if fast else "-")
+        print(f"| {label} | " + " | ".join(cells) + " |", flush=True)
+
+
 def run(suite, quick: bool) -> None:
     mesh, label = _input_mesh(quick)
     # Writable copies: Open3D refuses the Mesh's read-only face array.
@@ -258,9 +300,13 @@ def run(suite, quick: bool) -> None:
 
 
 if __name__ == "__main__":
-    # Only the decimation rows to a tenth: python benchmarks/cases_processing.py [--quick] [--large]
+    # Only the decimation rows to a tenth: python benchmarks/cases_processing.py [--quick] [--large];
+    # --cpu: the CPU time of the core call alone
     import sys
 
     from run import Suite
 
-    (large_regular if "--large" in sys.argv else ten_percent)(Suite(repeats=3), "--quick" in sys.argv)
+    if "--cpu" in sys.argv:
+        core_cpu()
+    else:
+        (large_regular if "--large" in sys.argv else ten_percent)(Suite(repeats=3), "--quick" in sys.argv)
