@@ -681,9 +681,9 @@ def _same_mesh(a, b):
 )
 def test_tree_after_an_edit_equals_a_fresh_evaluation(edit, monkeypatch):
     """Re-evaluation after a leaf's transform changes gives the solid of evaluating the edited
-    tree afresh: as many exact triangles and the same exact volume; rounded and cleaned, as many
-    vertices and faces, closed, manifold and of the same genus. (The sliver cleaning may collapse
-    an edge the other way, so the meshes need not agree vertex for vertex.)"""
+    tree afresh: as many exact triangles and the same exact volume; rounded and cleaned, the same
+    arrays (the cleaning starts from the canonical order of the rounded points), closed, manifold
+    and of the same genus."""
 
     def leaf(name, offset):
         if name[0] == "s":
@@ -707,6 +707,7 @@ def test_tree_after_an_edit_equals_a_fresh_evaluation(edit, monkeypatch):
     again, afresh = tree.exact_solid(), csg.Tree(tree.root).exact_solid()
     assert again.n_faces == afresh.n_faces and again.volume == afresh.volume
     assert (edited.n_vertices, edited.n_faces) == (fresh.n_vertices, fresh.n_faces)
+    assert _same_mesh(edited, fresh)
     assert not _same_mesh(edited, before)
     t, u = edited.topology(), fresh.topology()
     assert t.is_closed and t.is_edge_manifold and u.is_closed and u.is_edge_manifold and t.genus == u.genus
@@ -894,3 +895,24 @@ def test_clean_report_warns_when_something_is_left(recwarn):
     with pytest.warns(csg.CleanOutputWarning, match="2 degenerate or sliver triangles and self-intersections"):
         csg.reports._cleaned(mesh, (0, 0, 2, True))
     assert mesh.report == csg.CleanReport(0, 0, 2, True) and not mesh.report.is_clean
+
+
+def test_cleaned_results_are_the_same_on_every_run():
+    """The drilled block's rounding leaves slivers whose cleaning depends on the order of the
+    faces; that order is canonical before cleaning, so a Boolean and a tree evaluation (the
+    corefinement on both threads) give identical arrays every time."""
+    from shapekit import transform
+
+    block = primitives.box(2.0)
+    drill = primitives.cylinder(0.5, 3.0, resolution=32, transform=transform.rotation_x(np.pi / 2))
+    runs = [csg.difference(block, drill) for _ in range(6)]
+    assert runs[0].report.collapses + runs[0].report.flips > 0  # the cleaning had work to do
+    root = csg.Primitive(mesh=block, name="block") - csg.Transform(
+        transform.translation([0.3, 0.0, 0.2]), csg.Primitive(mesh=drill, name="drill")
+    )
+    runs += [csg.Tree(root).evaluate() for _ in range(4)]
+    for i, run in enumerate(runs):
+        reference = runs[0 if i < 6 else 6]
+        np.testing.assert_array_equal(run.vertices, reference.vertices)
+        np.testing.assert_array_equal(run.face_indices, reference.face_indices)
+        np.testing.assert_array_equal(run.face_offsets, reference.face_offsets)

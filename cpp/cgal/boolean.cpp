@@ -257,36 +257,43 @@ const char* op_name(BooleanOp op) {
   return "?";
 }
 
-// Puts vertices in lexicographic (x, y, z) order and triangles, each rotated to start at its
-// smallest vertex (orientation kept), in lexicographic order: corefinement's output order
-// depends on its threads' schedule, this order only on the geometry. O(n log n).
-void canonical_order(MeshArrays& m) {
-  const std::size_t n_points = m.points.size() / 3, n_faces = m.faces.offsets.size() - 1;
+// Renumbers the vertices of `triangles` (3 indices each) over `points` (n x 3) in lexicographic
+// (x, y, z) order, ties in the order `tie_less` gives (stable: as they were where it gives
+// none), and puts the triangles, each rotated to start at its smallest vertex (orientation
+// kept), in lexicographic order. Returns the old index of each new vertex. The order then
+// depends only on the geometry, not on the order corefinement's threads wrote the mesh in.
+// O(n log n).
+template <class TieLess>
+std::vector<Index> canonical_order(std::vector<double>& points, std::vector<Index>& triangles, TieLess tie_less) {
+  const std::size_t n_points = points.size() / 3, n_faces = triangles.size() / 3;
   std::vector<Index> by_position(n_points);
   std::iota(by_position.begin(), by_position.end(), Index(0));
-  auto xyz = [&](Index v) { return std::tie(m.points[3 * v], m.points[3 * v + 1], m.points[3 * v + 2]); };
-  std::stable_sort(by_position.begin(), by_position.end(), [&](Index a, Index b) { return xyz(a) < xyz(b); });
+  auto xyz = [&](Index v) { return std::tie(points[3 * v], points[3 * v + 1], points[3 * v + 2]); };
+  std::stable_sort(by_position.begin(), by_position.end(), [&](Index a, Index b) {
+    const auto pa = xyz(a), pb = xyz(b);
+    return pa < pb || (pa == pb && tie_less(a, b));
+  });
   std::vector<Index> rank(n_points);
-  std::vector<double> points(m.points.size());
+  std::vector<double> sorted(points.size());
   for (std::size_t r = 0; r < n_points; ++r) {
     rank[by_position[r]] = Index(r);
-    std::copy_n(&m.points[3 * std::size_t(by_position[r])], 3, &points[3 * r]);
+    std::copy_n(&points[3 * std::size_t(by_position[r])], 3, &sorted[3 * r]);
   }
-  // Faces are triangles here (shells and soup alike): one flat array of 3 per face.
   std::vector<std::array<Index, 3>> faces(n_faces);
   for (std::size_t f = 0; f < n_faces; ++f) {
     auto& face = faces[f];
-    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[m.faces.indices[m.faces.offsets[f] + c]];
+    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[triangles[3 * f + c]];
     std::rotate(face.begin(), std::min_element(face.begin(), face.end()), face.end());
   }
   std::sort(faces.begin(), faces.end());  // equal faces are equal: sort need not be stable
-  m.points = std::move(points);
-  m.faces.indices.resize(3 * n_faces);
-  m.faces.offsets.resize(n_faces + 1);
-  for (std::size_t f = 0; f < n_faces; ++f) {
-    std::copy_n(faces[f].begin(), 3, &m.faces.indices[3 * f]);
-    m.faces.offsets[f + 1] = Index(3 * (f + 1));
-  }
+  points = std::move(sorted);
+  for (std::size_t f = 0; f < n_faces; ++f) std::copy_n(faces[f].begin(), 3, &triangles[3 * f]);
+  return by_position;
+}
+
+// The result's arrays in canonical order (faces are triangles here, shells and soup alike).
+void canonical_order(MeshArrays& m) {
+  canonical_order(m.points, m.faces.indices, [](Index, Index) { return false; });
 }
 
 }  // namespace
@@ -407,6 +414,19 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
     for (auto f : shell.faces())
       for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell))
         triangles[s].push_back(index[static_cast<std::size_t>(v)]);
+    // The cleaning's choices follow the order of vertices and faces, so it starts from the
+    // canonical order: the same exact solid gives the same arrays on every run. Points that
+    // round to the same double keep the order of their exact coordinates.
+    std::vector<const ExactPoint*> exact;
+    exact.reserve(shell.number_of_vertices());
+    for (auto v : shell.vertices()) exact.push_back(&shell.point(v));
+    const std::vector<Index> old = canonical_order(points[s], triangles[s], [&](Index a, Index b) {
+      return CGAL::compare_xyz(*exact[static_cast<std::size_t>(a)], *exact[static_cast<std::size_t>(b)]) ==
+             CGAL::SMALLER;
+    });
+    std::vector<char> moved(old.size());
+    for (std::size_t r = 0; r < old.size(); ++r) moved[r] = was_moved[s][static_cast<std::size_t>(old[r])];
+    was_moved[s] = std::move(moved);
     for (std::size_t i = 0; i + 2 < points[s].size(); i += 3)
       box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1],
                           points[s][i + 2]);
