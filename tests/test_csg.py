@@ -916,3 +916,110 @@ def test_cleaned_results_are_the_same_on_every_run():
         np.testing.assert_array_equal(run.vertices, reference.vertices)
         np.testing.assert_array_equal(run.face_indices, reference.face_indices)
         np.testing.assert_array_equal(run.face_offsets, reference.face_offsets)
+
+
+def _two_box_mesh():
+    """Two overlapping unit cubes, (0, 0, 0) and (0.5, 0.5, 0.5), in one mesh: their surfaces cross."""
+    return shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
+
+
+def _box_union_volume(boxes):
+    """The volume of a union of axis-aligned boxes (lo, hi) by inclusion-exclusion."""
+    from itertools import combinations
+
+    total = 0.0
+    for k in range(1, len(boxes) + 1):
+        for subset in combinations(boxes, k):
+            lo = np.max([b[0] for b in subset], axis=0)
+            hi = np.min([b[1] for b in subset], axis=0)
+            total += (-1) ** (k + 1) * np.prod(np.clip(hi - lo, 0, None))
+    return total
+
+
+def test_autorefine_resolves_overlapping_shells_into_their_union():
+    two = _two_box_mesh()
+    third = _cube((1.2, 0.25, 0.35))
+    with pytest.raises(ValueError, match=r"operand a is self-intersecting: \d+ face pairs .*'autorefine'"):
+        csg.union(two, third)  # refused by default
+    expected = _box_union_volume(
+        [
+            (np.zeros(3), np.ones(3)),
+            (np.full(3, 0.5), np.full(3, 1.5)),
+            (np.array([1.2, 0.25, 0.35]), np.array([2.2, 1.25, 1.35])),
+        ]
+    )
+    assert expected == pytest.approx(2.68375, abs=1e-15)
+    result = csg.union(two, third, self_intersecting="autorefine")
+    separate = csg.union(_cube(), _cube((0.5, 0.5, 0.5)), third)
+    assert _volume(result) == pytest.approx(expected, rel=1e-14)
+    _assert_clean_solid(result)
+    assert csg.check(result).is_clean and result.report.is_clean
+    # Exactly the same solid as the three separate boxes' union.
+    solid = csg.ExactSolid(two, self_intersecting="autorefine") | csg.ExactSolid(third)
+    assert (
+        solid.volume
+        == (csg.ExactSolid(_cube()) | csg.ExactSolid(_cube((0.5, 0.5, 0.5))) | csg.ExactSolid(third)).volume
+    )
+    np.testing.assert_array_equal(solid.to_mesh().vertices, separate.vertices)
+    # The autorefined operand alone is the two boxes' union, and clean.
+    alone = csg.ExactSolid(two, self_intersecting="autorefine").to_mesh()
+    assert _volume(alone) == pytest.approx(2 - 0.125, rel=1e-14)
+    assert csg.check(alone).is_clean
+    # Also unchecked, as the other operand, and in the other operations.
+    assert _volume(csg.difference(third, two, check=False, self_intersecting="autorefine")) == pytest.approx(
+        1 - 0.19125, rel=1e-14
+    )
+    assert _volume(csg.intersection(two, third, self_intersecting="autorefine")) == pytest.approx(0.19125, rel=1e-14)
+    with pytest.raises(ValueError, match="self_intersecting must be one of"):
+        csg.union(two, third, self_intersecting="repair")
+
+
+def test_self_intersecting_option_lists_its_literal():
+    import typing
+
+    from shapekit import _types
+
+    assert typing.get_args(_types.SelfIntersecting) == csg.operands.SELF_INTERSECTING
+
+
+def test_progress_reports_and_cancels_during_the_operand_checks():
+    """The checks of large operands take a while before corefinement starts: they report the
+    first 30 % of the C++ call (27 % of the Boolean's fraction) and can be cancelled there."""
+    from shapekit.errors import Cancelled
+
+    a = primitives.uv_sphere(1.0, resolution=448)  # ~200k faces each
+    b = primitives.uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=448)
+    seen = []
+
+    def stop_in_the_checks(fraction):
+        seen.append(fraction)
+        return not 0.0 < fraction < 1.0  # False (cancel) at the first report from inside the call
+
+    with pytest.raises(Cancelled) as raised:
+        csg.union(a, b, progress=stop_in_the_checks)
+    assert 0.0 < raised.value.fraction < 0.27, seen
+
+
+def test_autorefine_refuses_what_has_no_manifold_union_naming_faces():
+    # One shell passing through itself (a corner pushed through the opposite faces): refused by
+    # default, and its autorefinement bounds no outward volume.
+    vertices = _cube().vertices.copy()
+    vertices[7] = [-0.5, 0.4, 0.3]
+    folded = shapekit.Mesh(vertices, _cube().faces)
+    with pytest.raises(ValueError, match=r"operand b is self-intersecting: 5 face pairs \(2, 8\), \(7, 9\)"):
+        csg.union(_cube((3.0, 0.0, 0.0)), folded)
+    with pytest.raises(ValueError, match=r"5 face pairs \(2, 8\).*cannot resolve it.*inward-oriented"):
+        csg.union(_cube((3.0, 0.0, 0.0)), folded, self_intersecting="autorefine")
+    # The same box twice (every face coplanar with its copy), and a box nested in crossing shells.
+    cube = _cube()
+    twice = shapekit.Mesh(np.vstack([cube.vertices, cube.vertices]), np.vstack([cube.faces, cube.faces + 8]))
+    with pytest.raises(ValueError, match=r"operand a is self-intersecting: 108 face pairs.*cannot resolve"):
+        csg.ExactSolid(twice, name="operand a", self_intersecting="autorefine")
+    inner = _cube((0.2, 0.2, 0.2), 0.3)
+    nested = shapekit.Mesh(
+        np.vstack([_two_box_mesh().vertices, inner.vertices]), np.vstack([_two_box_mesh().faces, inner.faces + 16])
+    )
+    with pytest.raises(ValueError, match=r"cannot resolve.*do not bound a volume"):
+        csg.intersection(_cube(), nested, self_intersecting="autorefine")

@@ -3,6 +3,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -59,19 +60,39 @@ void refuse_open(const std::string& operand, const ExactMesh& mesh) {
                      face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
 }
 
-void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckPoints& points) {
+using FacePairs = std::vector<std::pair<Index, Index>>;
+
+// "operand a is self-intersecting: 12 face pairs (3, 17), (4, 17), (4, 18), (5, 20) and 8 more".
+std::string self_intersecting(const std::string& operand, const FacePairs& pairs) {
+  std::string shown;
+  for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
+    shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
+             std::to_string(static_cast<std::size_t>(pairs[i].second)) + ")";
+  if (pairs.size() > 4) shown += " and " + std::to_string(pairs.size() - 4) + " more";
+  return operand + " is self-intersecting: " + std::to_string(pairs.size()) + " face pairs " + shown;
+}
+
+// The checks of an operand. Returns the intersecting face pairs if there are any and `mode` is
+// Autorefine (else throws); without `check`, only closedness, degenerate and flat faces and the
+// self-intersection test (for Autorefine). `progress` counts one unit per face for the
+// self-intersection test.
+FacePairs check_solid(const std::string& operand, const ExactMesh& mesh, const CheckPoints& points, bool check,
+                      SelfIntersecting mode, ProgressCounter* progress) {
   refuse_open(operand, mesh);
   cgal_detail::refuse_degenerate_faces(operand, mesh, points);
-  if (!cgal_detail::mesh_self_intersections(mesh, points, {}, /*first_only=*/true).empty()) {
-    const auto pairs = cgal_detail::mesh_self_intersections(mesh, points);
-    std::string shown;
-    for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
-      shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
-               std::to_string(static_cast<std::size_t>(pairs[i].second)) + ")";
-    if (pairs.size() > 4) shown += " and " + std::to_string(pairs.size() - 4) + " more";
-    throw InvalidInput(operand + " is self-intersecting: " + std::to_string(pairs.size()) + " face pairs " + shown +
-                       " (see shapekit.csg.self_intersections; shapekit.csg.repair removes them)");
+  if (!check) cgal_detail::refuse_flat_closed_components(operand, mesh, points);
+  if (!cgal_detail::mesh_self_intersections(mesh, points, {}, /*first_only=*/true, progress).empty()) {
+    FacePairs pairs = cgal_detail::mesh_self_intersections(mesh, points);
+    if (mode == SelfIntersecting::Autorefine) {
+      // Autorefinement, like corefinement, crashes on closed surfaces that enclose no volume.
+      if (check) cgal_detail::refuse_flat_closed_components(operand, mesh, points);
+      return pairs;
+    }
+    throw InvalidInput(self_intersecting(operand, pairs) +
+                       " (see shapekit.csg.self_intersections; self_intersecting='autorefine' takes the union of "
+                       "its shells, shapekit.csg.repair removes them)");
   }
+  if (!check) return {};
   // One closed, self-intersection-free shell bounds a volume (its inside or, if inward, its
   // outside, refused below); only nested or disjoint shells need CGAL's nesting test.
   std::vector<std::size_t> component(mesh.number_of_faces());
@@ -95,12 +116,45 @@ void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckP
     throw InvalidInput(operand +
                        " is inward-oriented (negative volume); reverse its faces "
                        "(shapekit.repair.orient_outward)");
+  return {};
+}
+
+// Resolves the crossings `pairs` of `mesh` (closed, no degenerate faces) exactly, as
+// SelfIntersecting::Autorefine describes, and checks the result on its exact points; throws
+// InvalidInput naming `operand`, the crossing input faces and what is wrong. O((n + k) log n)
+// for n faces and k intersection edges, as a corefinement.
+void autorefine(const std::string& operand, ExactMesh& mesh, const FacePairs& pairs) {
+  const std::string crossing = self_intersecting(operand, pairs);
+  const std::string refused =
+      crossing + ", and self_intersecting='autorefine' cannot resolve it into the boundary of a volume: ";
+  if (!PMP::experimental::autorefine_and_remove_self_intersections(mesh))
+    throw InvalidInput(refused +
+                       "more than two sheets cross along one curve, or coplanar sheets overlap with opposite "
+                       "orientations (see shapekit.csg.self_intersections)");
+  mesh.collect_garbage();
+  if (!CGAL::is_closed(mesh))
+    throw InvalidInput(refused + "the refined surface is open (see shapekit.csg.self_intersections)");
+  for (auto v : mesh.vertices())
+    if (PMP::is_non_manifold_vertex(v, mesh)) {
+      const auto& p = mesh.point(v);
+      throw InvalidInput(refused + "its shells touch at the point (" + std::to_string(CGAL::to_double(p.x())) + ", " +
+                         std::to_string(CGAL::to_double(p.y())) + ", " + std::to_string(CGAL::to_double(p.z())) +
+                         "), where the refined surface is not a 2-manifold (engine='nef' takes such solids as "
+                         "separate operands)");
+    }
+  cgal_detail::refuse_degenerate_faces(operand + " (autorefined)", mesh, mesh.points());
+  if (PMP::does_self_intersect(mesh)) throw InvalidInput(refused + "the refined surface still intersects itself");
+  if (!PMP::does_bound_a_volume(mesh))
+    throw InvalidInput(refused +
+                       "the refined shells do not bound a volume (a shell inside another must be wound inward)");
+  if (PMP::volume(mesh) < 0) throw InvalidInput(refused + "the refined surface is inward-oriented (negative volume)");
 }
 
 // The input as one exact mesh, checked on its double coordinates (a vertex property removed
 // again before the mesh is returned); face f is input face f. O(n) plus the checks.
+// With `progress`, one unit per face for the conversion and one for the self-intersection test.
 ExactMesh to_exact(const std::string& operand, const double* points, std::size_t n_vertices, FaceListView faces,
-                   bool check) {
+                   bool check, SelfIntersecting mode, ProgressCounter* progress) {
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
   ExactMesh mesh;
@@ -122,8 +176,10 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
     const double* p = points + 3 * static_cast<std::size_t>(v);
     as_double[v] = CheckKernel::Point_3(p[0], p[1], p[2]);
   }
-  if (check) {
-    check_solid(operand, mesh, as_double);
+  if (progress) progress->add(faces.n_faces);
+  FacePairs crossing;
+  if (check || mode == SelfIntersecting::Autorefine) {
+    crossing = check_solid(operand, mesh, as_double, check, mode, progress);
   } else {
     // Unchecked operands still must not crash corefinement: the O(faces) degenerate cases.
     refuse_open(operand, mesh);
@@ -131,6 +187,7 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
     cgal_detail::refuse_flat_closed_components(operand, mesh, as_double);
   }
   mesh.remove_property_map(as_double);
+  if (!crossing.empty()) autorefine(operand, mesh, crossing);
   return mesh;
 }
 
@@ -300,11 +357,20 @@ void canonical_order(MeshArrays& m) {
 
 ExactSolid::ExactSolid() : impl_(std::make_shared<Impl>()) {}
 
-ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
-                                 FaceListView faces, bool check) {
+namespace {
+
+ExactSolid solid_from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
+                           bool check, SelfIntersecting self_intersecting, ProgressCounter* progress) {
   std::vector<ExactMesh> shells;
-  shells.push_back(to_exact(name, points, n_vertices, faces, check));
+  shells.push_back(to_exact(name, points, n_vertices, faces, check, self_intersecting, progress));
   return ExactSolid(solid_of(std::move(shells), Engine::Auto));
+}
+
+}  // namespace
+
+ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
+                                 FaceListView faces, bool check, SelfIntersecting self_intersecting) {
+  return solid_from_mesh(name, points, n_vertices, faces, check, self_intersecting, nullptr);
 }
 
 namespace {
@@ -480,18 +546,32 @@ bool ExactSolid::is_manifold() const { return impl_->soup_triangles.empty(); }
 Engine ExactSolid::engine() const { return impl_->built_by; }
 
 MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
-                   BooleanOp op, Engine engine, bool check) {
+                   BooleanOp op, Engine engine, bool check, SelfIntersecting self_intersecting) {
   // The operands' checks and conversions are independent: one task each (a third of a
   // two-operand Boolean's time at 5k faces each is spent checking).
   ExactSolid a, b;
-  tbb::parallel_invoke([&] { a = ExactSolid::from_mesh("operand a", pa, na, fa, check); },
-                       [&] { b = ExactSolid::from_mesh("operand b", pb, nb, fb, check); });
-  // a and b are this call's alone: corefinement takes their meshes instead of copies.
-  if (auto result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true))
-    return result->to_arrays(/*verify=*/check);
-  // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies.
-  a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false);
-  b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false);
+  const bool tested = check || self_intersecting == SelfIntersecting::Autorefine;
+  {
+    const ProgressStage checks(0.0, 0.3);
+    ProgressCounter progress((tested ? 2 : 1) * (fa.n_faces + fb.n_faces));
+    tbb::parallel_invoke([&] { a = solid_from_mesh("operand a", pa, na, fa, check, self_intersecting, &progress); },
+                         [&] { b = solid_from_mesh("operand b", pb, nb, fb, check, self_intersecting, &progress); });
+  }
+  {
+    // a and b are this call's alone: corefinement takes their meshes instead of copies.
+    std::optional<ExactSolid> result;
+    {
+      const ProgressStage operation(0.3, 0.8);
+      result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true);
+    }
+    const ProgressStage rounding(0.8, 1.0);
+    if (result) return result->to_arrays(/*verify=*/check);
+  }
+  // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies
+  // (autorefined again where asked: the refinement is part of reading the operand).
+  const ProgressStage nef(0.3, 1.0);
+  a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false, self_intersecting);
+  b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false, self_intersecting);
   return a.boolean(b, op, Engine::Nef, /*for_chaining=*/false).to_arrays(/*verify=*/check);
 }
 

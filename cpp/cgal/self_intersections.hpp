@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "shapekit/interrupt.hpp"
 #include "shapekit/types.hpp"
 
 namespace shapekit::cgal_detail {
@@ -103,10 +104,13 @@ inline void sort_by_cell(std::vector<std::pair<std::uint64_t, std::uint32_t>>& e
 // corner of the two boxes' overlap (cell indices are monotone in the coordinates, so that
 // cell is one both boxes meet). O(n log n) for n boxes of similar sizes.
 // With `active` (a flag per box, or empty for all), only the pairs with an active box are
-// reported, and the other boxes are listed only in the cells an active box meets.
+// reported, and the other boxes are listed only in the cells an active box meets. With
+// `progress`, the sweep adds `units` to it in all, in proportion to the cells swept, and is an
+// interruption point.
 template <class Report>
 void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&& report,
-                       const std::vector<char>& active = {}) {
+                       const std::vector<char>& active = {}, ProgressCounter* progress = nullptr,
+                       std::size_t units = 0) {
   const std::size_t n = boxes.size();
   if (n < 2) return;
   std::array<double, 3> lo, hi;
@@ -202,6 +206,13 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t k = r.begin(); k != r.end() && !stop.load(std::memory_order_relaxed); ++k)
                         sweep(runs[k], runs[k + 1]);
+                      if (progress) {
+                        // Chunk [b, e) of the R cells adds units * e / R - units * b / R: the
+                        // chunks' shares sum to `units` exactly.
+                        const std::size_t n_runs = runs.size() - 1;
+                        progress->add(units * r.end() / n_runs - units * r.begin() / n_runs);
+                        interruption_point();
+                      }
                     });
   if (stop.load()) return;
   std::vector<char> is_large(large.empty() ? 0 : n, 0);
@@ -216,12 +227,14 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
 // Pairs (f, g), f < g, of triangles that meet other than in shared corners or a shared edge,
 // sorted; a degenerate triangle (collinear corners) is reported as the pair (f, f), as CGAL
 // PMP reports it. With `active` (one flag per triangle, or empty for all), only pairs with an
-// active triangle are tested. With first_only, stops at the first pair found. O(n log n) for
-// n triangles plus the candidates' tests.
+// active triangle are tested. With first_only, stops at the first pair found. With `progress`,
+// adds about one unit per triangle to it (overlapping_boxes). O(n log n) for n triangles plus
+// the candidates' tests.
 inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint* points,
                                                                    const std::vector<std::array<Index, 3>>& triangles,
                                                                    const std::vector<char>& active = {},
-                                                                   bool first_only = false) {
+                                                                   bool first_only = false,
+                                                                   ProgressCounter* progress = nullptr) {
   std::vector<std::pair<Index, Index>> found;
   std::vector<std::array<double, 6>> boxes;
   std::vector<Index> face_of;
@@ -254,7 +267,7 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
         found.emplace_back(f, g);
         return first_only;
       },
-      box_active);
+      box_active, progress, triangles.size());
   std::sort(found.begin(), found.end());
   return found;
 }
@@ -266,7 +279,8 @@ template <class Point, class PositionMap>
 std::vector<std::pair<Index, Index>> mesh_self_intersections(const CGAL::Surface_mesh<Point>& mesh,
                                                              const PositionMap& positions,
                                                              const std::vector<char>& active_faces = {},
-                                                             bool first_only = false) {
+                                                             bool first_only = false,
+                                                             ProgressCounter* progress = nullptr) {
   using V = typename CGAL::Surface_mesh<Point>::Vertex_index;
   std::vector<SiPoint> points(mesh.num_vertices());
   for (V v : mesh.vertices()) {
@@ -288,7 +302,8 @@ std::vector<std::pair<Index, Index>> mesh_self_intersections(const CGAL::Surface
     if (!active_faces.empty()) active.push_back(active_faces[static_cast<std::size_t>(f)]);
   }
   if (!active_faces.empty() && std::find(active.begin(), active.end(), 1) == active.end()) return {};
-  std::vector<std::pair<Index, Index>> pairs = intersecting_triangles(points.data(), triangles, active, first_only);
+  std::vector<std::pair<Index, Index>> pairs =
+      intersecting_triangles(points.data(), triangles, active, first_only, progress);
   for (auto& [f, g] : pairs) f = face_index[static_cast<std::size_t>(f)], g = face_index[static_cast<std::size_t>(g)];
   std::sort(pairs.begin(), pairs.end());
   return pairs;

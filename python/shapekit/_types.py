@@ -84,6 +84,8 @@ LineAlgorithm = Literal["bresenham", "dda"]
 """``raster`` line algorithms."""
 FillMethod = Literal["span", "queue"]
 """``raster`` flood and boundary fill methods."""
+SelfIntersecting = Literal["refuse", "autorefine"]
+"""What the exact Booleans do with an operand whose triangles intersect each other."""
 
 ProgressCallback = Callable[[float], Optional[bool]]
 """The ``progress=`` argument of long operations: called with the fraction done (0 to 1); returning

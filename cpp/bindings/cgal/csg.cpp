@@ -26,6 +26,12 @@ csg::Engine parse_engine(const std::string& engine) {
   throw InvalidInput("engine must be 'auto', 'corefine' or 'nef', got '" + engine + "'");
 }
 
+csg::SelfIntersecting parse_self_intersecting(const std::string& mode) {
+  if (mode == "refuse") return csg::SelfIntersecting::Refuse;
+  if (mode == "autorefine") return csg::SelfIntersecting::Autorefine;
+  throw InvalidInput("self_intersecting must be 'refuse' or 'autorefine', got '" + mode + "'");
+}
+
 const char* engine_name(csg::Engine engine) {
   switch (engine) {
     case csg::Engine::Corefine: return "corefine";
@@ -78,17 +84,20 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       "boolean",
       [](const PointArray& points_a, const IndexArray& offsets_a, const IndexArray& indices_a,
          const PointArray& points_b, const IndexArray& offsets_b, const IndexArray& indices_b, const std::string& op,
-         const std::string& engine, bool check) {
+         const std::string& engine, bool check, const std::string& self_intersecting) {
         const csg::BooleanOp which = parse_op(op);
         const csg::Engine how = parse_engine(engine);
+        const csg::SelfIntersecting mode = parse_self_intersecting(self_intersecting);
         const MeshArrays a = borrow_mesh(points_a, offsets_a, indices_a);
         const MeshArrays b = borrow_mesh(points_b, offsets_b, indices_b);
         return with_clean_report(without_gil([&] {
-          return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, check);
+          return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, check,
+                              mode);
         }));
       },
       py::arg("points_a"), py::arg("offsets_a"), py::arg("indices_a"), py::arg("points_b"), py::arg("offsets_b"),
-      py::arg("indices_b"), py::arg("op"), py::arg("engine") = "corefine", py::arg("check") = true);
+      py::arg("indices_b"), py::arg("op"), py::arg("engine") = "corefine", py::arg("check") = true,
+      py::arg("self_intersecting") = "refuse");
   m.def(
       "repair_for_boolean",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool stitch, bool orient,
@@ -106,12 +115,15 @@ void shapekit::bindings::bind_csg(py::module_& m) {
       .def_static(
           "from_mesh",
           [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& name,
-             bool check) {
+             bool check, const std::string& self_intersecting) {
+            const csg::SelfIntersecting mode = parse_self_intersecting(self_intersecting);
             const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-            return without_gil(
-                [&] { return csg::ExactSolid::from_mesh(name, mesh.points, mesh.n_vertices, mesh.faces, check); });
+            return without_gil([&] {
+              return csg::ExactSolid::from_mesh(name, mesh.points, mesh.n_vertices, mesh.faces, check, mode);
+            });
           },
-          py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("name"), py::arg("check") = true)
+          py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("name"), py::arg("check") = true,
+          py::arg("self_intersecting") = "refuse")
       .def(
           "boolean",
           [](const csg::ExactSolid& self, const csg::ExactSolid& other, const std::string& op,

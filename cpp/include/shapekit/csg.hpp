@@ -23,6 +23,16 @@ enum class BooleanOp { Union, Difference, Intersection, SymmetricDifference };
 // falling back to Nef where corefinement refuses (non-manifold operand or result).
 enum class Engine { Corefine, Nef, Auto };
 
+// What reading an operand does when its triangles intersect each other. Refuse: throws
+// InvalidInput naming the face pairs. Autorefine: resolves the crossings exactly into the
+// boundary of the volume the mesh bounds, the union of the volumes of its shells (CGAL PMP's
+// autorefinement: the triangles split along the intersection curves, the patches inside
+// another shell dropped, the rest stitched along the curves); throws InvalidInput naming the
+// crossing face pairs where that is not defined (more than two sheets along one curve,
+// coplanar sheets of opposite orientation) or the result is not a closed, outward 2-manifold
+// bounding a volume.
+enum class SelfIntersecting { Refuse, Autorefine };
+
 // What cleaning a rounded result did and left (ExactSolid::to_arrays), summed over its shells:
 // see clean_rounded.
 struct CleanReport {
@@ -51,9 +61,11 @@ class ExactSolid {
   // A closed triangle mesh as a solid. With check, throws InvalidInput naming `name`, the failed
   // check and its faces: triangles, consistently oriented (fits a half-edge mesh), closed,
   // degenerate faces, self-intersections, bounds a volume, outward. Without check the caller
-  // vouches for all of that (results of earlier operations).
+  // vouches for all of that (results of earlier operations). With SelfIntersecting::Autorefine
+  // the mesh is tested for self-intersections even without check, and crossings are resolved
+  // (see SelfIntersecting) instead of refused.
   static ExactSolid from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
-                              bool check = true);
+                              bool check = true, SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
 
   // this op other. Throws InvalidInput if the engine refuses (Corefine on a non-manifold
   // operand or result). for_chaining computes the new points exactly once (pruning CGAL's lazy
@@ -86,9 +98,12 @@ class ExactSolid {
 };
 
 // a op b for two closed triangle meshes, rounded to double; as ExactSolid::from_mesh ("a", "b")
-// and ExactSolid::boolean.
+// and ExactSolid::boolean. Progress (shapekit/interrupt.hpp): the operands' checks fill the
+// first 30 % of the stage (their conversion and self-intersection tests, counted in faces),
+// the corefinement up to 80 %, rounding and cleaning the rest.
 MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
-                   BooleanOp op, Engine engine = Engine::Corefine, bool check = true);
+                   BooleanOp op, Engine engine = Engine::Corefine, bool check = true,
+                   SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
 
 // The opt-in repair before a Boolean, through CGAL PMP on the inexact kernel: stitch (merge
 // boundary edges that coincide), orient (every shell outward, nested shells alternating, as

@@ -8,19 +8,27 @@ from typing import Optional, Sequence
 from .. import _checks
 from .._optional import cgal
 from .._progress import operation
-from .._types import ProgressCallback
+from .._types import ProgressCallback, SelfIntersecting
 from ..mesh import Mesh
-from .operands import _engine, _triangle_mesh
+from .operands import _engine, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 from .solid import ExactSolid
 
 
-def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool, progress: Optional[ProgressCallback]) -> Mesh:
+def _boolean(
+    op: str,
+    meshes: Sequence[Mesh],
+    engine: str,
+    check: bool,
+    self_intersecting: SelfIntersecting,
+    progress: Optional[ProgressCallback],
+) -> Mesh:
     if len(meshes) < 2:
         raise ValueError(f"{op} needs at least two meshes, got {len(meshes)}")
     names = ["operand a", "operand b"] + [f"operand {i}" for i in range(2, len(meshes))]
     meshes = [_triangle_mesh(m, n) for m, n in zip(meshes, names)]
     engine = _engine(engine)
+    _self_intersecting(self_intersecting)
     with operation(progress) as stages:
         if len(meshes) == 2:
             a, b = meshes
@@ -35,6 +43,7 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool, progress
                 op,
                 engine,
                 check,
+                self_intersecting,
             )
             stages.stage(0.9, 1.0)
             import warnings
@@ -45,15 +54,22 @@ def _boolean(op: str, meshes: Sequence[Mesh], engine: str, check: bool, progress
             return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
         # Many operands: fold left, exact between steps (no rounding, no re-checking results).
         steps = len(meshes) - 1
-        solid = ExactSolid(meshes[0], check=check, name=names[0])
+        solid = ExactSolid(meshes[0], check=check, name=names[0], self_intersecting=self_intersecting)
         for i, (mesh, name) in enumerate(zip(meshes[1:], names[1:])):
             stages.stage(0.9 * i / steps, 0.9 * (i + 1) / steps)
-            solid = solid.boolean(ExactSolid(mesh, check=check, name=name), op, engine)
+            operand = ExactSolid(mesh, check=check, name=name, self_intersecting=self_intersecting)
+            solid = solid.boolean(operand, op, engine)
         stages.stage(0.9, 1.0)
         return solid.to_mesh()
 
 
-def union(*meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None) -> Mesh:
+def union(
+    *meshes: Mesh,
+    engine: str = "auto",
+    check: bool = True,
+    self_intersecting: SelfIntersecting = "refuse",
+    progress: Optional[ProgressCallback] = None,
+) -> Mesh:
     """A ∪ B (∪ C ...) of closed triangle meshes, as a new triangle Mesh.
 
     Exact (CGAL's exact kernel), rounded to float64 at the end. ``engine``: "corefine" (PMP
@@ -63,7 +79,15 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True, progress: Opt
     checks but still refuses open, degenerate and flat operands, which crash CGAL): closed,
     consistently oriented, no degenerate faces, no self-intersections, bounds a volume,
     outward; ValueError names the operand, the check and its faces ("operand b is not closed:
-    3 boundary edges (faces 0, 4, 7)"). More than two operands fold left keeping exact
+    3 boundary edges (faces 0, 4, 7)"). ``self_intersecting``: "refuse" (the default: an operand
+    whose triangles cross is an error naming the face pairs, since a broken mesh would otherwise
+    pass unnoticed) or "autorefine": the crossings are resolved exactly into the boundary of the
+    union of the volumes the operand's shells bound (CGAL's autorefinement splits the triangles
+    along the intersection curves and drops the patches inside another shell; two overlapping
+    boxes in one mesh become their union), tested even with ``check=False``; ValueError names the
+    crossing faces where that union has no 2-manifold boundary (more than two sheets along one
+    curve, shells touching at a point, coplanar sheets of opposite orientation, a shell nested in
+    another with the same orientation). More than two operands fold left keeping exact
     coordinates between steps. The output is clean: once rounded to float64, each closed
     2-manifold shell loses its degenerate and sliver triangles (an edge or a height below
     :data:`SLIVER_TOLERANCE` = 1e-10 times the bounding-box diagonal), judged on the float64
@@ -79,30 +103,43 @@ def union(*meshes: Mesh, engine: str = "auto", check: bool = True, progress: Opt
     ``strict=False`` reports what a mesh has. The result's ``report`` is a :class:`CleanReport`,
     and a :class:`CleanOutputWarning` says when cleaning left anything. The GIL is released
     during the computation. ``progress``: a callable taking the fraction done (0 to 1), called
-    from this thread at most every 0.1 s during corefinement (the checks and the Nef engine
-    report no fractions); returning False cancels with :class:`shapekit.errors.Cancelled`."""
-    return _boolean("union", meshes, engine, check, progress)
+    from this thread at most every 0.1 s during the operands' checks (counted in faces tested)
+    and the corefinement (the Nef engine reports no fractions); returning False cancels with
+    :class:`shapekit.errors.Cancelled`."""
+    return _boolean("union", meshes, engine, check, self_intersecting, progress)
 
 
 def difference(
-    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+    *meshes: Mesh,
+    engine: str = "auto",
+    check: bool = True,
+    self_intersecting: SelfIntersecting = "refuse",
+    progress: Optional[ProgressCallback] = None,
 ) -> Mesh:
     """A − B (− C ...), as :func:`union`."""
-    return _boolean("difference", meshes, engine, check, progress)
+    return _boolean("difference", meshes, engine, check, self_intersecting, progress)
 
 
 def intersection(
-    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+    *meshes: Mesh,
+    engine: str = "auto",
+    check: bool = True,
+    self_intersecting: SelfIntersecting = "refuse",
+    progress: Optional[ProgressCallback] = None,
 ) -> Mesh:
     """A ∩ B (∩ C ...), as :func:`union`."""
-    return _boolean("intersection", meshes, engine, check, progress)
+    return _boolean("intersection", meshes, engine, check, self_intersecting, progress)
 
 
 def symmetric_difference(
-    *meshes: Mesh, engine: str = "auto", check: bool = True, progress: Optional[ProgressCallback] = None
+    *meshes: Mesh,
+    engine: str = "auto",
+    check: bool = True,
+    self_intersecting: SelfIntersecting = "refuse",
+    progress: Optional[ProgressCallback] = None,
 ) -> Mesh:
     """A △ B = (A − B) ∪ (B − A), as :func:`union`. The two halves touch along the operands'
     intersection curves, so the boundary is not a 2-manifold there: corefinement returns them
     as two closed shells with separate vertices (each closed and manifold, touching along the
     curves); Nef returns one surface whose touching vertices the Mesh splits."""
-    return _boolean("symmetric_difference", meshes, engine, check, progress)
+    return _boolean("symmetric_difference", meshes, engine, check, self_intersecting, progress)

@@ -8,12 +8,19 @@ from typing import Any
 from ..mesh import Mesh, as_mesh
 
 ENGINES = ("auto", "corefine", "nef")
+SELF_INTERSECTING = ("refuse", "autorefine")
 
 
 def _engine(engine: str) -> str:
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     return engine
+
+
+def _self_intersecting(mode: str) -> str:
+    if mode not in SELF_INTERSECTING:
+        raise ValueError(f"self_intersecting must be one of {SELF_INTERSECTING}, got {mode!r}")
+    return mode
 
 
 def _triangle_mesh(mesh: Any, name: str) -> Mesh:

@@ -8,7 +8,7 @@ import numpy as np
 
 from .._optional import cgal
 from ..mesh import Mesh
-from .operands import _engine, _triangle_mesh
+from .operands import _engine, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 
 
@@ -18,18 +18,26 @@ class ExactSolid:
 
     ``ExactSolid(mesh)`` checks the mesh (closed, consistently oriented, no degenerate faces,
     no self-intersections, bounds a volume, outward: ValueError naming the check and faces);
-    ``check=False`` skips the checks for meshes known to be valid. Operators ``| - & ^`` and
+    ``check=False`` skips the checks for meshes known to be valid; ``self_intersecting`` as in
+    :func:`union` ("autorefine": the solid is the union of the mesh's shells). Operators ``| - & ^`` and
     :meth:`boolean` return new solids; the solid is immutable."""
 
     __slots__ = ("_solid",)
 
-    def __init__(self, mesh: Optional[Mesh] = None, *, check: bool = True, name: str = "operand"):
+    def __init__(
+        self,
+        mesh: Optional[Mesh] = None,
+        *,
+        check: bool = True,
+        name: str = "operand",
+        self_intersecting: str = "refuse",
+    ):
         if mesh is None:
             self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
             self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
-                mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check
+                mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check, _self_intersecting(self_intersecting)
             )
 
     @classmethod
