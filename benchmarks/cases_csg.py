@@ -1,5 +1,7 @@
 """Benchmark cases of exact Boolean operations (CGAL corefinement, auto and Nef engines) beside
-manifold3d, MeshLib and trimesh.boolean, and CSG-tree re-evaluation after an edit beside a fresh one."""
+manifold3d, MeshLib and trimesh.boolean, and CSG-tree re-evaluation after an edit beside a fresh one.
+Run as a script (``taskset -c 1 python cases_csg.py ROUNDS CALLS``) it prints the CPU-time table of
+benchmarks/README.md instead."""
 
 from __future__ import annotations
 
@@ -117,3 +119,57 @@ def run(suite, quick: bool) -> None:
             _peers(armadillo, moved, "union", manifold3d, trimesh, nef=False),
         )
     _tree_case(suite, quick)
+
+
+def _cpu_rows(rounds: int, calls: int) -> None:
+    """The CPU-time table of benchmarks/README.md: union, difference and intersection of two
+    ~20k-face uv-spheres and the armadillo union, shapekit (checked and check=False) beside
+    manifold3d and MeshLib, each the minimum process CPU ms over ``rounds`` rounds of ``calls``
+    calls after a warm-up, the rounds alternating between the implementations (run it pinned to
+    one core, so that CPU time is the work done rather than idle TBB workers spinning)."""
+    import time
+
+    manifold3d = optional("manifold3d")
+    a = uv_sphere(1.0, resolution=142)
+    b = uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=142)
+    pairs = [(f"{op}, two uv-spheres of {a.n_faces} faces", a, b, op) for op in ("union", "difference", "intersection")]
+    if (SHARED / "armadillo.obj").is_file():
+        armadillo = shapekit.load(str(SHARED / "armadillo.obj"))
+        extent = armadillo.vertices.max(axis=0) - armadillo.vertices.min(axis=0)
+        moved = shapekit.Mesh(armadillo.vertices + 0.2 * extent * [1, 0.3, 0.1], armadillo.faces)
+        pairs.append((f"union, armadillo and a moved copy ({armadillo.n_faces} faces each)", armadillo, moved, "union"))
+    print("| case | shapekit | shapekit check=False | manifold3d | MeshLib | ratio to manifold3d |")
+    print("|---|---|---|---|---|---|")
+    for name, x, y, op in pairs:
+        peers = _peers(x, y, op, manifold3d, None, nef=False)
+        calls_of = {
+            "checked": lambda x=x, y=y, op=op: getattr(csg, op)(x, y),
+            "unchecked": lambda x=x, y=y, op=op: getattr(csg, op)(x, y, check=False),
+            "manifold3d": peers["manifold3d (float, not exact)"],
+            "meshlib": peers["meshlib (float, not exact)"],
+        }
+        best = {k: float("inf") for k, f in calls_of.items() if f}
+        for f in calls_of.values():
+            if f:
+                f()  # warm-up
+        for _ in range(rounds):
+            for key in best:
+                for _ in range(calls):
+                    start = time.process_time()
+                    calls_of[key]()
+                    best[key] = min(best[key], time.process_time() - start)
+        cell = {k: f"{best[k] * 1e3:.1f}" if k in best else "-" for k in calls_of}
+        ratio = (
+            f"x{best['checked'] / best['manifold3d']:.2f} (check=False x{best['unchecked'] / best['manifold3d']:.2f})"
+            if "manifold3d" in best
+            else "-"
+        )
+        print(
+            f"| {name} | {cell['checked']} | {cell['unchecked']} | {cell['manifold3d']} | {cell['meshlib']} | {ratio} |"
+        )
+
+
+if __name__ == "__main__":
+    import sys
+
+    _cpu_rows(int(sys.argv[1]) if len(sys.argv) > 1 else 3, int(sys.argv[2]) if len(sys.argv) > 2 else 3)

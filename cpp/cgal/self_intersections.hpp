@@ -182,30 +182,52 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
     if (s == 0 || entries[s].first != entries[s - 1].first) runs.push_back(s);
   runs.push_back(entries.size());
   std::atomic<bool> stop{false};
-  auto sweep = [&](std::size_t s, std::size_t e) {
+  // A cell's boxes copied side by side with their lowest cell indices (the sweep reads them
+  // in order instead of through two index arrays: it was a third of the test's time).
+  struct CellBox {
+    double lo[3], hi[3];
+    std::uint32_t cell[3], box;
+  };
+  auto sweep = [&](std::size_t s, std::size_t e, std::vector<CellBox>& cell_boxes) {
     const std::uint64_t cx = entries[s].first >> 42, cy = (entries[s].first >> 21) & ((1u << 21) - 1),
                         cz = entries[s].first & ((1u << 21) - 1);
+    cell_boxes.clear();
+    for (std::size_t k = s; k < e; ++k) {
+      const std::uint32_t i = entries[k].second;
+      const auto& b = boxes[i];
+      const auto& r = range[i];
+      cell_boxes.push_back(
+          {{b[0], b[1], b[2]}, {b[3], b[4], b[5]}, {std::uint32_t(r[0]), std::uint32_t(r[1]), std::uint32_t(r[2])}, i});
+    }
     // Sweep along x within the cell: with its boxes in order of their lower x, box p meets
     // only those after it that start before its upper x (a crowded cell, as at a sphere's
-    // pole, then costs about its overlapping pairs instead of all its pairs).
-    std::sort(entries.begin() + std::ptrdiff_t(s), entries.begin() + std::ptrdiff_t(e),
-              [&](const auto& x, const auto& y) { return boxes[x.second][0] < boxes[y.second][0]; });
-    for (std::size_t p = s; p < e; ++p)
-      for (std::size_t q = p + 1; q < e && boxes[entries[q].second][0] <= boxes[entries[p].second][3]; ++q) {
-        const std::size_t i = entries[p].second, j = entries[q].second;
-        if (!all && !active[i] && !active[j]) continue;
-        const auto &ri = range[i], &rj = range[j];
-        if (std::max(ri[0], rj[0]) != cx || std::max(ri[1], rj[1]) != cy || std::max(ri[2], rj[2]) != cz) continue;
-        if (overlap(i, j) && report(std::min(i, j), std::max(i, j))) {
+    // pole, then costs about its overlapping pairs instead of all its pairs); those overlap
+    // in x, so y and z decide.
+    std::sort(cell_boxes.begin(), cell_boxes.end(),
+              [](const CellBox& x, const CellBox& y) { return x.lo[0] < y.lo[0]; });
+    const std::size_t m = cell_boxes.size();
+    for (std::size_t p = 0; p < m; ++p) {
+      const CellBox& a = cell_boxes[p];
+      for (std::size_t q = p + 1; q < m && cell_boxes[q].lo[0] <= a.hi[0]; ++q) {
+        const CellBox& b = cell_boxes[q];
+        if (!all && !active[a.box] && !active[b.box]) continue;
+        // Reported in the one cell that holds the lower corner of the overlap.
+        if (std::max(a.cell[0], b.cell[0]) != cx || std::max(a.cell[1], b.cell[1]) != cy ||
+            std::max(a.cell[2], b.cell[2]) != cz)
+          continue;
+        if (a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] && a.lo[2] <= b.hi[2] && b.lo[2] <= a.hi[2] &&
+            report(std::min(a.box, b.box), std::max(a.box, b.box))) {
           stop.store(true, std::memory_order_relaxed);
           return;
         }
       }
+    }
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.size() - 1, 256),
                     [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::vector<CellBox> cell_boxes;
                       for (std::size_t k = r.begin(); k != r.end() && !stop.load(std::memory_order_relaxed); ++k)
-                        sweep(runs[k], runs[k + 1]);
+                        sweep(runs[k], runs[k + 1], cell_boxes);
                       if (progress) {
                         // Chunk [b, e) of the R cells adds units * e / R - units * b / R: the
                         // chunks' shares sum to `units` exactly.
