@@ -986,7 +986,8 @@ def test_self_intersecting_option_lists_its_literal():
 
 def test_progress_reports_and_cancels_during_the_operand_checks():
     """The checks of large operands take a while before corefinement starts: they report the
-    first 30 % of the C++ call (27 % of the Boolean's fraction) and can be cancelled there."""
+    first 30 % of the C++ call (27 % of the Boolean's fraction) and can be cancelled there, also
+    when more than two operands fold."""
     from shapekit.errors import Cancelled
 
     a = primitives.uv_sphere(1.0, resolution=448)  # ~200k faces each
@@ -1000,6 +1001,12 @@ def test_progress_reports_and_cancels_during_the_operand_checks():
     with pytest.raises(Cancelled) as raised:
         csg.union(a, b, progress=stop_in_the_checks)
     assert 0.0 < raised.value.fraction < 0.27, seen
+    # Three operands fold exactly: the first step checks its two operands in its first 30 %
+    # (0.9 / 2 * 0.3 of the whole).
+    seen.clear()
+    with pytest.raises(Cancelled) as raised:
+        csg.union(a, b, a, progress=stop_in_the_checks)
+    assert 0.0 < raised.value.fraction < 0.135, seen
 
 
 def test_autorefine_refuses_what_has_no_manifold_union_naming_faces():

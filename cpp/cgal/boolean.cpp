@@ -359,6 +359,12 @@ ExactSolid::ExactSolid() : impl_(std::make_shared<Impl>()) {}
 
 namespace {
 
+// The units of an operand's checks for its progress counter: one a face for the conversion
+// and, where the self-intersection test runs, one a face for it.
+std::size_t check_units(std::size_t n_faces, bool check, SelfIntersecting mode) {
+  return (check || mode == SelfIntersecting::Autorefine ? 2 : 1) * n_faces;
+}
+
 ExactSolid solid_from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
                            bool check, SelfIntersecting self_intersecting, ProgressCounter* progress) {
   std::vector<ExactMesh> shells;
@@ -370,7 +376,9 @@ ExactSolid solid_from_mesh(const std::string& name, const double* points, std::s
 
 ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
                                  FaceListView faces, bool check, SelfIntersecting self_intersecting) {
-  return solid_from_mesh(name, points, n_vertices, faces, check, self_intersecting, nullptr);
+  // Reports into the current progress stage, as the two-operand Boolean's checks do.
+  ProgressCounter progress(check_units(faces.n_faces, check, self_intersecting));
+  return solid_from_mesh(name, points, n_vertices, faces, check, self_intersecting, &progress);
 }
 
 namespace {
@@ -550,10 +558,9 @@ MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const doub
   // The operands' checks and conversions are independent: one task each (a third of a
   // two-operand Boolean's time at 5k faces each is spent checking).
   ExactSolid a, b;
-  const bool tested = check || self_intersecting == SelfIntersecting::Autorefine;
   {
     const ProgressStage checks(0.0, 0.3);
-    ProgressCounter progress((tested ? 2 : 1) * (fa.n_faces + fb.n_faces));
+    ProgressCounter progress(check_units(fa.n_faces + fb.n_faces, check, self_intersecting));
     tbb::parallel_invoke([&] { a = solid_from_mesh("operand a", pa, na, fa, check, self_intersecting, &progress); },
                          [&] { b = solid_from_mesh("operand b", pb, nb, fb, check, self_intersecting, &progress); });
   }

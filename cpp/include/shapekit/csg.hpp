@@ -63,7 +63,8 @@ class ExactSolid {
   // degenerate faces, self-intersections, bounds a volume, outward. Without check the caller
   // vouches for all of that (results of earlier operations). With SelfIntersecting::Autorefine
   // the mesh is tested for self-intersections even without check, and crossings are resolved
-  // (see SelfIntersecting) instead of refused.
+  // (see SelfIntersecting) instead of refused. Reports progress (shapekit/interrupt.hpp) into
+  // the current stage, counting faces converted and faces swept by the self-intersection test.
   static ExactSolid from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
                               bool check = true, SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
 

@@ -53,11 +53,14 @@ def _boolean(
                 mesh = Mesh._from_arrays(points, offsets, indices)
             return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
         # Many operands: fold left, exact between steps (no rounding, no re-checking results).
-        steps = len(meshes) - 1
+        # Each step's first 30 % checks its operand (the first step's, both), the rest folds it in.
+        span = 0.9 / (len(meshes) - 1)
+        stages.stage(0.0, 0.15 * span)
         solid = ExactSolid(meshes[0], check=check, name=names[0], self_intersecting=self_intersecting)
         for i, (mesh, name) in enumerate(zip(meshes[1:], names[1:])):
-            stages.stage(0.9 * i / steps, 0.9 * (i + 1) / steps)
+            stages.stage(span * (i + 0.15 if i == 0 else i), span * (i + 0.3))
             operand = ExactSolid(mesh, check=check, name=name, self_intersecting=self_intersecting)
+            stages.stage(span * (i + 0.3), span * (i + 1))
             solid = solid.boolean(operand, op, engine)
         stages.stage(0.9, 1.0)
         return solid.to_mesh()
