@@ -681,9 +681,9 @@ def _same_mesh(a, b):
 )
 def test_tree_after_an_edit_equals_a_fresh_evaluation(edit, monkeypatch):
     """Re-evaluation after a leaf's transform changes gives the solid of evaluating the edited
-    tree afresh: as many exact triangles and the same exact volume; rounded and cleaned, as many
-    vertices and faces, closed, manifold and of the same genus. (The sliver cleaning may collapse
-    an edge the other way, so the meshes need not agree vertex for vertex.)"""
+    tree afresh: as many exact triangles and the same exact volume; rounded and cleaned, the same
+    arrays (the cleaning starts from the canonical order of the rounded points), closed, manifold
+    and of the same genus."""
 
     def leaf(name, offset):
         if name[0] == "s":
@@ -707,6 +707,7 @@ def test_tree_after_an_edit_equals_a_fresh_evaluation(edit, monkeypatch):
     again, afresh = tree.exact_solid(), csg.Tree(tree.root).exact_solid()
     assert again.n_faces == afresh.n_faces and again.volume == afresh.volume
     assert (edited.n_vertices, edited.n_faces) == (fresh.n_vertices, fresh.n_faces)
+    assert _same_mesh(edited, fresh)
     assert not _same_mesh(edited, before)
     t, u = edited.topology(), fresh.topology()
     assert t.is_closed and t.is_edge_manifold and u.is_closed and u.is_edge_manifold and t.genus == u.genus
@@ -894,3 +895,138 @@ def test_clean_report_warns_when_something_is_left(recwarn):
     with pytest.warns(csg.CleanOutputWarning, match="2 degenerate or sliver triangles and self-intersections"):
         csg.reports._cleaned(mesh, (0, 0, 2, True))
     assert mesh.report == csg.CleanReport(0, 0, 2, True) and not mesh.report.is_clean
+
+
+def test_cleaned_results_are_the_same_on_every_run():
+    """The drilled block's rounding leaves slivers whose cleaning depends on the order of the
+    faces; that order is canonical before cleaning, so a Boolean and a tree evaluation (the
+    corefinement on both threads) give identical arrays every time."""
+    from shapekit import transform
+
+    block = primitives.box(2.0)
+    drill = primitives.cylinder(0.5, 3.0, resolution=32, transform=transform.rotation_x(np.pi / 2))
+    runs = [csg.difference(block, drill) for _ in range(6)]
+    assert runs[0].report.collapses + runs[0].report.flips > 0  # the cleaning had work to do
+    root = csg.Primitive(mesh=block, name="block") - csg.Transform(
+        transform.translation([0.3, 0.0, 0.2]), csg.Primitive(mesh=drill, name="drill")
+    )
+    runs += [csg.Tree(root).evaluate() for _ in range(4)]
+    for i, run in enumerate(runs):
+        reference = runs[0 if i < 6 else 6]
+        np.testing.assert_array_equal(run.vertices, reference.vertices)
+        np.testing.assert_array_equal(run.face_indices, reference.face_indices)
+        np.testing.assert_array_equal(run.face_offsets, reference.face_offsets)
+
+
+def _two_box_mesh():
+    """Two overlapping unit cubes, (0, 0, 0) and (0.5, 0.5, 0.5), in one mesh: their surfaces cross."""
+    return shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
+
+
+def _box_union_volume(boxes):
+    """The volume of a union of axis-aligned boxes (lo, hi) by inclusion-exclusion."""
+    from itertools import combinations
+
+    total = 0.0
+    for k in range(1, len(boxes) + 1):
+        for subset in combinations(boxes, k):
+            lo = np.max([b[0] for b in subset], axis=0)
+            hi = np.min([b[1] for b in subset], axis=0)
+            total += (-1) ** (k + 1) * np.prod(np.clip(hi - lo, 0, None))
+    return total
+
+
+def test_autorefine_resolves_overlapping_shells_into_their_union():
+    two = _two_box_mesh()
+    third = _cube((1.2, 0.25, 0.35))
+    with pytest.raises(ValueError, match=r"operand a is self-intersecting: \d+ face pairs .*'autorefine'"):
+        csg.union(two, third)  # refused by default
+    expected = _box_union_volume(
+        [
+            (np.zeros(3), np.ones(3)),
+            (np.full(3, 0.5), np.full(3, 1.5)),
+            (np.array([1.2, 0.25, 0.35]), np.array([2.2, 1.25, 1.35])),
+        ]
+    )
+    assert expected == pytest.approx(2.68375, abs=1e-15)
+    result = csg.union(two, third, self_intersecting="autorefine")
+    separate = csg.union(_cube(), _cube((0.5, 0.5, 0.5)), third)
+    assert _volume(result) == pytest.approx(expected, rel=1e-14)
+    _assert_clean_solid(result)
+    assert csg.check(result).is_clean and result.report.is_clean
+    # Exactly the same solid as the three separate boxes' union.
+    solid = csg.ExactSolid(two, self_intersecting="autorefine") | csg.ExactSolid(third)
+    assert (
+        solid.volume
+        == (csg.ExactSolid(_cube()) | csg.ExactSolid(_cube((0.5, 0.5, 0.5))) | csg.ExactSolid(third)).volume
+    )
+    np.testing.assert_array_equal(solid.to_mesh().vertices, separate.vertices)
+    # The autorefined operand alone is the two boxes' union, and clean.
+    alone = csg.ExactSolid(two, self_intersecting="autorefine").to_mesh()
+    assert _volume(alone) == pytest.approx(2 - 0.125, rel=1e-14)
+    assert csg.check(alone).is_clean
+    # Also unchecked, as the other operand, and in the other operations.
+    assert _volume(csg.difference(third, two, check=False, self_intersecting="autorefine")) == pytest.approx(
+        1 - 0.19125, rel=1e-14
+    )
+    assert _volume(csg.intersection(two, third, self_intersecting="autorefine")) == pytest.approx(0.19125, rel=1e-14)
+    with pytest.raises(ValueError, match="self_intersecting must be one of"):
+        csg.union(two, third, self_intersecting="repair")
+
+
+def test_self_intersecting_option_lists_its_literal():
+    import typing
+
+    from shapekit import _types
+
+    assert typing.get_args(_types.SelfIntersecting) == csg.operands.SELF_INTERSECTING
+
+
+def test_progress_reports_and_cancels_during_the_operand_checks():
+    """The checks of large operands take a while before corefinement starts: they report the
+    first 30 % of the C++ call (27 % of the Boolean's fraction) and can be cancelled there, also
+    when more than two operands fold."""
+    from shapekit.errors import Cancelled
+
+    a = primitives.uv_sphere(1.0, resolution=448)  # ~200k faces each
+    b = primitives.uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=448)
+    seen = []
+
+    def stop_in_the_checks(fraction):
+        seen.append(fraction)
+        return not 0.0 < fraction < 1.0  # False (cancel) at the first report from inside the call
+
+    with pytest.raises(Cancelled) as raised:
+        csg.union(a, b, progress=stop_in_the_checks)
+    assert 0.0 < raised.value.fraction < 0.27, seen
+    # Three operands fold exactly: the first step checks its two operands in its first 30 %
+    # (0.9 / 2 * 0.3 of the whole).
+    seen.clear()
+    with pytest.raises(Cancelled) as raised:
+        csg.union(a, b, a, progress=stop_in_the_checks)
+    assert 0.0 < raised.value.fraction < 0.135, seen
+
+
+def test_autorefine_refuses_what_has_no_manifold_union_naming_faces():
+    # One shell passing through itself (a corner pushed through the opposite faces): refused by
+    # default, and its autorefinement bounds no outward volume.
+    vertices = _cube().vertices.copy()
+    vertices[7] = [-0.5, 0.4, 0.3]
+    folded = shapekit.Mesh(vertices, _cube().faces)
+    with pytest.raises(ValueError, match=r"operand b is self-intersecting: 5 face pairs \(2, 8\), \(7, 9\)"):
+        csg.union(_cube((3.0, 0.0, 0.0)), folded)
+    with pytest.raises(ValueError, match=r"5 face pairs \(2, 8\).*cannot resolve it.*inward-oriented"):
+        csg.union(_cube((3.0, 0.0, 0.0)), folded, self_intersecting="autorefine")
+    # The same box twice (every face coplanar with its copy), and a box nested in crossing shells.
+    cube = _cube()
+    twice = shapekit.Mesh(np.vstack([cube.vertices, cube.vertices]), np.vstack([cube.faces, cube.faces + 8]))
+    with pytest.raises(ValueError, match=r"operand a is self-intersecting: 108 face pairs.*cannot resolve"):
+        csg.ExactSolid(twice, name="operand a", self_intersecting="autorefine")
+    inner = _cube((0.2, 0.2, 0.2), 0.3)
+    nested = shapekit.Mesh(
+        np.vstack([_two_box_mesh().vertices, inner.vertices]), np.vstack([_two_box_mesh().faces, inner.faces + 16])
+    )
+    with pytest.raises(ValueError, match=r"cannot resolve.*do not bound a volume"):
+        csg.intersection(_cube(), nested, self_intersecting="autorefine")

@@ -3,6 +3,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -59,19 +60,39 @@ void refuse_open(const std::string& operand, const ExactMesh& mesh) {
                      face_list(faces, faces.size()) + "); shapekit.csg.repair stitches coincident edges");
 }
 
-void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckPoints& points) {
+using FacePairs = std::vector<std::pair<Index, Index>>;
+
+// "operand a is self-intersecting: 12 face pairs (3, 17), (4, 17), (4, 18), (5, 20) and 8 more".
+std::string self_intersecting(const std::string& operand, const FacePairs& pairs) {
+  std::string shown;
+  for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
+    shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
+             std::to_string(static_cast<std::size_t>(pairs[i].second)) + ")";
+  if (pairs.size() > 4) shown += " and " + std::to_string(pairs.size() - 4) + " more";
+  return operand + " is self-intersecting: " + std::to_string(pairs.size()) + " face pairs " + shown;
+}
+
+// The checks of an operand. Returns the intersecting face pairs if there are any and `mode` is
+// Autorefine (else throws); without `check`, only closedness, degenerate and flat faces and the
+// self-intersection test (for Autorefine). `progress` counts one unit per face for the
+// self-intersection test.
+FacePairs check_solid(const std::string& operand, const ExactMesh& mesh, const CheckPoints& points, bool check,
+                      SelfIntersecting mode, ProgressCounter* progress) {
   refuse_open(operand, mesh);
   cgal_detail::refuse_degenerate_faces(operand, mesh, points);
-  if (!cgal_detail::mesh_self_intersections(mesh, points, {}, /*first_only=*/true).empty()) {
-    const auto pairs = cgal_detail::mesh_self_intersections(mesh, points);
-    std::string shown;
-    for (std::size_t i = 0; i < pairs.size() && i < 4; ++i)
-      shown += (i ? ", " : "") + std::string("(") + std::to_string(static_cast<std::size_t>(pairs[i].first)) + ", " +
-               std::to_string(static_cast<std::size_t>(pairs[i].second)) + ")";
-    if (pairs.size() > 4) shown += " and " + std::to_string(pairs.size() - 4) + " more";
-    throw InvalidInput(operand + " is self-intersecting: " + std::to_string(pairs.size()) + " face pairs " + shown +
-                       " (see shapekit.csg.self_intersections; shapekit.csg.repair removes them)");
+  if (!check) cgal_detail::refuse_flat_closed_components(operand, mesh, points);
+  if (!cgal_detail::mesh_self_intersections(mesh, points, {}, /*first_only=*/true, progress).empty()) {
+    FacePairs pairs = cgal_detail::mesh_self_intersections(mesh, points);
+    if (mode == SelfIntersecting::Autorefine) {
+      // Autorefinement, like corefinement, crashes on closed surfaces that enclose no volume.
+      if (check) cgal_detail::refuse_flat_closed_components(operand, mesh, points);
+      return pairs;
+    }
+    throw InvalidInput(self_intersecting(operand, pairs) +
+                       " (see shapekit.csg.self_intersections; self_intersecting='autorefine' takes the union of "
+                       "its shells, shapekit.csg.repair removes them)");
   }
+  if (!check) return {};
   // One closed, self-intersection-free shell bounds a volume (its inside or, if inward, its
   // outside, refused below); only nested or disjoint shells need CGAL's nesting test.
   std::vector<std::size_t> component(mesh.number_of_faces());
@@ -95,12 +116,45 @@ void check_solid(const std::string& operand, const ExactMesh& mesh, const CheckP
     throw InvalidInput(operand +
                        " is inward-oriented (negative volume); reverse its faces "
                        "(shapekit.repair.orient_outward)");
+  return {};
+}
+
+// Resolves the crossings `pairs` of `mesh` (closed, no degenerate faces) exactly, as
+// SelfIntersecting::Autorefine describes, and checks the result on its exact points; throws
+// InvalidInput naming `operand`, the crossing input faces and what is wrong. O((n + k) log n)
+// for n faces and k intersection edges, as a corefinement.
+void autorefine(const std::string& operand, ExactMesh& mesh, const FacePairs& pairs) {
+  const std::string crossing = self_intersecting(operand, pairs);
+  const std::string refused =
+      crossing + ", and self_intersecting='autorefine' cannot resolve it into the boundary of a volume: ";
+  if (!PMP::experimental::autorefine_and_remove_self_intersections(mesh))
+    throw InvalidInput(refused +
+                       "more than two sheets cross along one curve, or coplanar sheets overlap with opposite "
+                       "orientations (see shapekit.csg.self_intersections)");
+  mesh.collect_garbage();
+  if (!CGAL::is_closed(mesh))
+    throw InvalidInput(refused + "the refined surface is open (see shapekit.csg.self_intersections)");
+  for (auto v : mesh.vertices())
+    if (PMP::is_non_manifold_vertex(v, mesh)) {
+      const auto& p = mesh.point(v);
+      throw InvalidInput(refused + "its shells touch at the point (" + std::to_string(CGAL::to_double(p.x())) + ", " +
+                         std::to_string(CGAL::to_double(p.y())) + ", " + std::to_string(CGAL::to_double(p.z())) +
+                         "), where the refined surface is not a 2-manifold (engine='nef' takes such solids as "
+                         "separate operands)");
+    }
+  cgal_detail::refuse_degenerate_faces(operand + " (autorefined)", mesh, mesh.points());
+  if (PMP::does_self_intersect(mesh)) throw InvalidInput(refused + "the refined surface still intersects itself");
+  if (!PMP::does_bound_a_volume(mesh))
+    throw InvalidInput(refused +
+                       "the refined shells do not bound a volume (a shell inside another must be wound inward)");
+  if (PMP::volume(mesh) < 0) throw InvalidInput(refused + "the refined surface is inward-oriented (negative volume)");
 }
 
 // The input as one exact mesh, checked on its double coordinates (a vertex property removed
 // again before the mesh is returned); face f is input face f. O(n) plus the checks.
+// With `progress`, one unit per face for the conversion and one for the self-intersection test.
 ExactMesh to_exact(const std::string& operand, const double* points, std::size_t n_vertices, FaceListView faces,
-                   bool check) {
+                   bool check, SelfIntersecting mode, ProgressCounter* progress) {
   validate_faces(faces, n_vertices);
   validate_points(points, n_vertices);
   ExactMesh mesh;
@@ -122,8 +176,10 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
     const double* p = points + 3 * static_cast<std::size_t>(v);
     as_double[v] = CheckKernel::Point_3(p[0], p[1], p[2]);
   }
-  if (check) {
-    check_solid(operand, mesh, as_double);
+  if (progress) progress->add(faces.n_faces);
+  FacePairs crossing;
+  if (check || mode == SelfIntersecting::Autorefine) {
+    crossing = check_solid(operand, mesh, as_double, check, mode, progress);
   } else {
     // Unchecked operands still must not crash corefinement: the O(faces) degenerate cases.
     refuse_open(operand, mesh);
@@ -131,6 +187,7 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
     cgal_detail::refuse_flat_closed_components(operand, mesh, as_double);
   }
   mesh.remove_property_map(as_double);
+  if (!crossing.empty()) autorefine(operand, mesh, crossing);
   return mesh;
 }
 
@@ -257,47 +314,71 @@ const char* op_name(BooleanOp op) {
   return "?";
 }
 
-// Puts vertices in lexicographic (x, y, z) order and triangles, each rotated to start at its
-// smallest vertex (orientation kept), in lexicographic order: corefinement's output order
-// depends on its threads' schedule, this order only on the geometry. O(n log n).
-void canonical_order(MeshArrays& m) {
-  const std::size_t n_points = m.points.size() / 3, n_faces = m.faces.offsets.size() - 1;
+// Renumbers the vertices of `triangles` (3 indices each) over `points` (n x 3) in lexicographic
+// (x, y, z) order, ties in the order `tie_less` gives (stable: as they were where it gives
+// none), and puts the triangles, each rotated to start at its smallest vertex (orientation
+// kept), in lexicographic order. Returns the old index of each new vertex. The order then
+// depends only on the geometry, not on the order corefinement's threads wrote the mesh in.
+// O(n log n).
+template <class TieLess>
+std::vector<Index> canonical_order(std::vector<double>& points, std::vector<Index>& triangles, TieLess tie_less) {
+  const std::size_t n_points = points.size() / 3, n_faces = triangles.size() / 3;
   std::vector<Index> by_position(n_points);
   std::iota(by_position.begin(), by_position.end(), Index(0));
-  auto xyz = [&](Index v) { return std::tie(m.points[3 * v], m.points[3 * v + 1], m.points[3 * v + 2]); };
-  std::stable_sort(by_position.begin(), by_position.end(), [&](Index a, Index b) { return xyz(a) < xyz(b); });
+  auto xyz = [&](Index v) { return std::tie(points[3 * v], points[3 * v + 1], points[3 * v + 2]); };
+  std::stable_sort(by_position.begin(), by_position.end(), [&](Index a, Index b) {
+    const auto pa = xyz(a), pb = xyz(b);
+    return pa < pb || (pa == pb && tie_less(a, b));
+  });
   std::vector<Index> rank(n_points);
-  std::vector<double> points(m.points.size());
+  std::vector<double> sorted(points.size());
   for (std::size_t r = 0; r < n_points; ++r) {
     rank[by_position[r]] = Index(r);
-    std::copy_n(&m.points[3 * std::size_t(by_position[r])], 3, &points[3 * r]);
+    std::copy_n(&points[3 * std::size_t(by_position[r])], 3, &sorted[3 * r]);
   }
-  // Faces are triangles here (shells and soup alike): one flat array of 3 per face.
   std::vector<std::array<Index, 3>> faces(n_faces);
   for (std::size_t f = 0; f < n_faces; ++f) {
     auto& face = faces[f];
-    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[m.faces.indices[m.faces.offsets[f] + c]];
+    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[triangles[3 * f + c]];
     std::rotate(face.begin(), std::min_element(face.begin(), face.end()), face.end());
   }
   std::sort(faces.begin(), faces.end());  // equal faces are equal: sort need not be stable
-  m.points = std::move(points);
-  m.faces.indices.resize(3 * n_faces);
-  m.faces.offsets.resize(n_faces + 1);
-  for (std::size_t f = 0; f < n_faces; ++f) {
-    std::copy_n(faces[f].begin(), 3, &m.faces.indices[3 * f]);
-    m.faces.offsets[f + 1] = Index(3 * (f + 1));
-  }
+  points = std::move(sorted);
+  for (std::size_t f = 0; f < n_faces; ++f) std::copy_n(faces[f].begin(), 3, &triangles[3 * f]);
+  return by_position;
+}
+
+// The result's arrays in canonical order (faces are triangles here, shells and soup alike).
+void canonical_order(MeshArrays& m) {
+  canonical_order(m.points, m.faces.indices, [](Index, Index) { return false; });
 }
 
 }  // namespace
 
 ExactSolid::ExactSolid() : impl_(std::make_shared<Impl>()) {}
 
-ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
-                                 FaceListView faces, bool check) {
+namespace {
+
+// The units of an operand's checks for its progress counter: one a face for the conversion
+// and, where the self-intersection test runs, one a face for it.
+std::size_t check_units(std::size_t n_faces, bool check, SelfIntersecting mode) {
+  return (check || mode == SelfIntersecting::Autorefine ? 2 : 1) * n_faces;
+}
+
+ExactSolid solid_from_mesh(const std::string& name, const double* points, std::size_t n_vertices, FaceListView faces,
+                           bool check, SelfIntersecting self_intersecting, ProgressCounter* progress) {
   std::vector<ExactMesh> shells;
-  shells.push_back(to_exact(name, points, n_vertices, faces, check));
+  shells.push_back(to_exact(name, points, n_vertices, faces, check, self_intersecting, progress));
   return ExactSolid(solid_of(std::move(shells), Engine::Auto));
+}
+
+}  // namespace
+
+ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, std::size_t n_vertices,
+                                 FaceListView faces, bool check, SelfIntersecting self_intersecting) {
+  // Reports into the current progress stage, as the two-operand Boolean's checks do.
+  ProgressCounter progress(check_units(faces.n_faces, check, self_intersecting));
+  return solid_from_mesh(name, points, n_vertices, faces, check, self_intersecting, &progress);
 }
 
 namespace {
@@ -407,6 +488,19 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
     for (auto f : shell.faces())
       for (auto v : CGAL::vertices_around_face(shell.halfedge(f), shell))
         triangles[s].push_back(index[static_cast<std::size_t>(v)]);
+    // The cleaning's choices follow the order of vertices and faces, so it starts from the
+    // canonical order: the same exact solid gives the same arrays on every run. Points that
+    // round to the same double keep the order of their exact coordinates.
+    std::vector<const ExactPoint*> exact;
+    exact.reserve(shell.number_of_vertices());
+    for (auto v : shell.vertices()) exact.push_back(&shell.point(v));
+    const std::vector<Index> old = canonical_order(points[s], triangles[s], [&](Index a, Index b) {
+      return CGAL::compare_xyz(*exact[static_cast<std::size_t>(a)], *exact[static_cast<std::size_t>(b)]) ==
+             CGAL::SMALLER;
+    });
+    std::vector<char> moved(old.size());
+    for (std::size_t r = 0; r < old.size(); ++r) moved[r] = was_moved[s][static_cast<std::size_t>(old[r])];
+    was_moved[s] = std::move(moved);
     for (std::size_t i = 0; i + 2 < points[s].size(); i += 3)
       box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1],
                           points[s][i + 2]);
@@ -460,18 +554,31 @@ bool ExactSolid::is_manifold() const { return impl_->soup_triangles.empty(); }
 Engine ExactSolid::engine() const { return impl_->built_by; }
 
 MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
-                   BooleanOp op, Engine engine, bool check) {
+                   BooleanOp op, Engine engine, bool check, SelfIntersecting self_intersecting) {
   // The operands' checks and conversions are independent: one task each (a third of a
   // two-operand Boolean's time at 5k faces each is spent checking).
   ExactSolid a, b;
-  tbb::parallel_invoke([&] { a = ExactSolid::from_mesh("operand a", pa, na, fa, check); },
-                       [&] { b = ExactSolid::from_mesh("operand b", pb, nb, fb, check); });
-  // a and b are this call's alone: corefinement takes their meshes instead of copies.
-  if (auto result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true))
-    return result->to_arrays(/*verify=*/check);
-  // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies.
-  a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false);
-  b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false);
+  {
+    const ProgressStage checks(0.0, 0.3);
+    ProgressCounter progress(check_units(fa.n_faces + fb.n_faces, check, self_intersecting));
+    tbb::parallel_invoke([&] { a = solid_from_mesh("operand a", pa, na, fa, check, self_intersecting, &progress); },
+                         [&] { b = solid_from_mesh("operand b", pb, nb, fb, check, self_intersecting, &progress); });
+  }
+  {
+    // a and b are this call's alone: corefinement takes their meshes instead of copies.
+    std::optional<ExactSolid> result;
+    {
+      const ProgressStage operation(0.3, 0.8);
+      result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true);
+    }
+    const ProgressStage rounding(0.8, 1.0);
+    if (result) return result->to_arrays(/*verify=*/check);
+  }
+  // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies
+  // (autorefined again where asked: the refinement is part of reading the operand).
+  const ProgressStage nef(0.3, 1.0);
+  a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false, self_intersecting);
+  b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false, self_intersecting);
   return a.boolean(b, op, Engine::Nef, /*for_chaining=*/false).to_arrays(/*verify=*/check);
 }
 
