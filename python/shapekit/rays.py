@@ -36,7 +36,7 @@ limits ``rays.pairs`` (rays or points x triangles) and ``rays.quadric_points`` o
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Sequence, Union, cast
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 
@@ -81,7 +81,7 @@ class RayHits:
                 cached = np.asarray(self.origins, float) + self.t[:, None] * np.asarray(self.directions, float)
             cached[~self.hit] = np.nan
             object.__setattr__(self, "_point", cached)
-        return cached
+        return np.asarray(cached)
 
     @property
     def hit(self) -> np.ndarray:
@@ -107,7 +107,7 @@ class AllHits:
         """(N,) number of hits of each ray."""
         return np.diff(self.offsets)
 
-    def ray(self, i: int):
+    def ray(self, i: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, mesh_id, face_id) of ray i's hits."""
         s = slice(self.offsets[i], self.offsets[i + 1])
         return self.t[s], self.mesh_id[s], self.face_id[s]
@@ -125,21 +125,28 @@ class ClosestPoints:
 
 
 class _MeshEntry:
-    def __init__(self, mesh, vertices, offsets, indices, transform):
+    def __init__(
+        self,
+        mesh: Mesh,
+        vertices: np.ndarray,
+        offsets: np.ndarray,
+        indices: np.ndarray,
+        transform: Optional[np.ndarray],
+    ) -> None:
         self.mesh = mesh
         self.vertices = vertices
         self.offsets = offsets
         self.indices = indices
         self.transform = transform
-        self._triangles = None
+        self._triangles: Optional[np.ndarray] = None
 
     def world_vertices(self) -> np.ndarray:
         if self.transform is None:
-            return self.vertices
+            return np.asarray(self.vertices)
         h = np.c_[self.vertices, np.ones(len(self.vertices))] @ self.transform.T
-        return h[:, :3]
+        return np.asarray(h[:, :3])
 
-    def triangles(self):
+    def triangles(self) -> np.ndarray:
         if self._triangles is None:
             self._triangles = _reference.fan_triangles(self.offsets, self.indices)
         return self._triangles
@@ -166,7 +173,7 @@ class RayScene:
         self, meshes: Any = (), transforms: Optional[Sequence[Any]] = None, quality: str = "medium", robust: bool = True
     ) -> None:
         self._scene = _core.rays.RayScene(quality, robust)
-        self._shapes: List[Union[_MeshEntry, dict]] = []
+        self._shapes: List[Union[_MeshEntry, Dict[str, Any]]] = []
         meshes = _as_mesh_list(meshes)
         if transforms is not None:
             if isinstance(transforms, np.ndarray) and transforms.shape == (4, 4):
@@ -409,7 +416,7 @@ class RayScene:
         return out
 
 
-def _rays_arrays(origins: Any, directions: Any):
+def _rays_arrays(origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
     """Origins and directions as arrays of a real dtype: both float32 if both are (traced as they
     are), else float64."""
     o, d = real_array(origins, "origins", True), real_array(directions, "directions", True)
@@ -449,7 +456,7 @@ def _affine(transform: Any) -> Optional[np.ndarray]:
     return xf
 
 
-def _as_mesh_list(meshes) -> list:
+def _as_mesh_list(meshes: Any) -> List[Any]:
     if isinstance(meshes, Mesh):
         return [meshes]
     if isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, tuple)):
@@ -457,5 +464,5 @@ def _as_mesh_list(meshes) -> list:
     return list(meshes)
 
 
-def _as_points(points) -> np.ndarray:
+def _as_points(points: Any) -> np.ndarray:
     return vertex_array(points, "points")

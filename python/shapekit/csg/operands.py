@@ -24,7 +24,7 @@ def _self_intersecting(mode: str) -> str:
 
 
 def _triangle_mesh(mesh: Any, name: str) -> Mesh:
-    mesh = as_mesh(mesh, name=name)
-    if not mesh.is_triangle_mesh:
+    converted = as_mesh(mesh, name=name)
+    if not converted.is_triangle_mesh:
         raise ValueError(f"{name} is not a triangle mesh; triangulate it first (shapekit.repair.triangulate)")
-    return mesh
+    return converted

@@ -41,7 +41,7 @@ class ExactSolid:
             )
 
     @classmethod
-    def _wrap(cls, solid) -> "ExactSolid":
+    def _wrap(cls, solid: Any) -> "ExactSolid":
         out = cls.__new__(cls)
         out._solid = solid
         return out
@@ -57,16 +57,16 @@ class ExactSolid:
         mirroring matrix reverses the faces."""
         return ExactSolid._wrap(self._solid.transformed(np.ascontiguousarray(matrix, dtype=float)))
 
-    def __or__(self, other):
+    def __or__(self, other: Any) -> "ExactSolid":
         return self.boolean(other, "union")
 
-    def __sub__(self, other):
+    def __sub__(self, other: Any) -> "ExactSolid":
         return self.boolean(other, "difference")
 
-    def __and__(self, other):
+    def __and__(self, other: Any) -> "ExactSolid":
         return self.boolean(other, "intersection")
 
-    def __xor__(self, other):
+    def __xor__(self, other: Any) -> "ExactSolid":
         return self.boolean(other, "symmetric_difference")
 
     def to_mesh(self) -> Mesh:
@@ -86,27 +86,27 @@ class ExactSolid:
     @property
     def volume(self) -> float:
         """The enclosed volume, summed exactly and rounded once (length units cubed)."""
-        return self._solid.volume()
+        return float(self._solid.volume())
 
     @property
     def n_faces(self) -> int:
         """Number of boundary triangles."""
-        return self._solid.n_faces
+        return int(self._solid.n_faces)
 
     @property
     def is_empty(self) -> bool:
         """True for the empty solid (no triangles)."""
-        return self._solid.is_empty
+        return bool(self._solid.is_empty)
 
     @property
     def is_manifold(self) -> bool:
         """True when the boundary is one or more closed 2-manifold meshes (else only a Nef polyhedron)."""
-        return self._solid.is_manifold
+        return bool(self._solid.is_manifold)
 
     @property
     def engine(self) -> str:
         """The engine that built this solid: "corefine", "nef", or "input"."""
-        return self._solid.engine
+        return str(self._solid.engine)
 
     def __repr__(self) -> str:
         return f"ExactSolid({self.n_faces} triangles, volume {self.volume:.6g}, by {self.engine})"

@@ -21,9 +21,10 @@ def self_intersections(mesh: Mesh) -> np.ndarray:
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
-    return cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(
+    pairs = cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(
         mesh.vertices, mesh.face_offsets, mesh.face_indices
     )
+    return np.asarray(pairs)
 
 
 @mesh_arguments("mesh")
@@ -60,4 +61,4 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
 
 def cgal_version() -> str:
     """The CGAL version the extension was built with."""
-    return cgal("shapekit.csg.cgal_version").cgal_version()
+    return str(cgal("shapekit.csg.cgal_version").cgal_version())
