@@ -894,3 +894,95 @@ def test_clean_report_warns_when_something_is_left(recwarn):
     with pytest.warns(csg.CleanOutputWarning, match="2 degenerate or sliver triangles and self-intersections"):
         csg.reports._cleaned(mesh, (0, 0, 2, True))
     assert mesh.report == csg.CleanReport(0, 0, 2, True) and not mesh.report.is_clean
+
+
+# ---------------------------------------------------------------- Nef output triangulation
+
+
+def test_nef_facet_touched_at_a_vertex_triangulates():
+    # A sphere inside a box touching its faces at its poles and at four equator vertices leaves
+    # those vertices alone inside the box's facets (sphere loops in the Nef structure); CGAL's
+    # facet visitor walked them as edge cycles and segfaulted. The volume is the inclusion-
+    # exclusion sum of corefinement intersections (points in an odd number of operands) and agrees
+    # with a count over a grid of points.
+    out = run_isolated("""
+        import itertools
+        import numpy as np
+        from shapekit import csg, primitives
+        from shapekit.rays import RayScene
+        a = primitives.uv_sphere(resolution=24)
+        b = primitives.uv_sphere(resolution=24, center=(0.6, 0.2, 0.1))
+        c = primitives.box(1.2, center=(-0.5, 0.3, 0))
+        e = primitives.box(2.0)
+        for operands in ([a, e], [a, b, c, e]):
+            result = csg.symmetric_difference(*operands, engine="nef")
+            t = result.topology()
+            assert t.is_closed, t
+            solids = [csg.ExactSolid(m) for m in operands]
+            exact = 0.0
+            for k in range(1, len(solids) + 1):
+                for subset in itertools.combinations(solids, k):
+                    part = subset[0]
+                    for s in subset[1:]:
+                        part = part.boolean(s, "intersection", engine="corefine")
+                    exact += (-2) ** (k - 1) * part.volume
+            n = 120
+            g = (np.arange(n) + 0.5) / n * 3.0 - 1.3
+            points = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+            inside = sum(RayScene(m).contains(points).astype(int) for m in operands) % 2 == 1
+            print(t.signed_volume, exact, inside.sum() * (3.0 / n) ** 3)
+    """)
+    rows = [[float(x) for x in line.split()] for line in out.splitlines() if line.strip()]
+    assert len(rows) == 2, out
+    for volume, exact, grid_estimate in rows:
+        assert volume == pytest.approx(exact, rel=1e-12)
+        assert volume == pytest.approx(grid_estimate, rel=0.01)
+    assert rows[0][1] == pytest.approx(8.0 - _volume(primitives.uv_sphere(resolution=24)), rel=1e-12)
+
+
+def _uv(center=(0.0, 0.0, 0.0)):
+    return primitives.uv_sphere(resolution=24, center=center)
+
+
+def _unit(origin=(0.0, 0.0, 0.0)):
+    return primitives.box(1.0, center=np.add(origin, 0.5))
+
+
+# (operation, operands, volume, vertices, triangles, closed, edge-manifold, components), as the
+# Nef engine gave them with CGAL's facet visitor before its facets were triangulated here.
+NEF_RESULTS = {
+    "cubes ^": ("symmetric_difference", lambda: [_unit(), _unit((0.5, 0.5, 0.5))], 1.75, 22, 48, True, False, 1),
+    "spheres |": ("union", lambda: [_uv(), _uv((0.6, 0.2, 0.1))], None, 506, 1008, True, True, 1),
+    "spheres -": ("difference", lambda: [_uv(), _uv((0.6, 0.2, 0.1))], None, 398, 792, True, True, 1),
+    "spheres &": ("intersection", lambda: [_uv(), _uv((0.6, 0.2, 0.1))], None, 290, 576, True, True, 1),
+    "spheres ^": ("symmetric_difference", lambda: [_uv(), _uv((0.6, 0.2, 0.1))], None, 664, 1584, True, False, 1),
+    "shared edge": ("union", lambda: [_unit(), _unit((1, 1, 0))], 2.0, 14, 24, True, False, 1),
+    "shared vertex": ("union", lambda: [_unit(), _unit((1, 1, 1))], 2.0, 15, 24, True, True, 1),
+    "shared face": ("union", lambda: [_unit(), _unit((1, 0, 0))], 2.0, 8, 12, True, True, 1),
+    "coplanar faces": ("union", lambda: [_unit(), _unit((0.5, 0, 0))], 1.5, 8, 12, True, True, 1),
+    "nested": ("difference", lambda: [primitives.box(3), primitives.box(1)], 26.0, 16, 24, True, True, 2),
+    "four cubes": ("union", lambda: [_unit((0.5 * i, 0, 0)) for i in range(4)], 2.5, 8, 12, True, True, 1),
+    "crossing boxes ^": (
+        "symmetric_difference",
+        lambda: [primitives.box(2.0), primitives.box(1.2, center=(-0.5, 0.3, 0))],
+        6.56,
+        20,
+        40,
+        True,
+        False,
+        1,
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(NEF_RESULTS))
+def test_nef_results_keep_their_volume_and_topology(name):
+    op, operands, volume, n_vertices, n_faces, closed, edge_manifold, components = NEF_RESULTS[name]
+    meshes = operands()
+    result = getattr(csg, op)(*meshes, engine="nef")
+    if volume is None:  # two spheres: the corefinement's exact volume
+        volume = csg.ExactSolid(meshes[0]).boolean(csg.ExactSolid(meshes[1]), op, engine="corefine").volume
+    t = result.topology()
+    assert t.signed_volume == pytest.approx(volume, rel=1e-12)
+    assert (result.n_vertices, result.n_faces) == (n_vertices, n_faces)
+    assert (t.is_closed, t.is_edge_manifold, t.n_components) == (closed, edge_manifold, components)
