@@ -72,6 +72,28 @@ struct InterruptiblePoints {
   friend void put(const InterruptiblePoints& map, key_type v, const value_type& p) { map.mesh->point(v) = p; }
 };
 
+// The kernel with a cancellation point every 256 scalar products. Between two iterations the
+// remesher's tangential relaxation finds each vertex's normal from its faces' normals alone (CGAL's
+// most visible normal, scalar products without a point read): ~0.1 s on 80k faces without a
+// poll, 0.2-0.4 s on a loaded machine. Default-constructed copies (which CGAL makes where it
+// takes no traits) count nothing.
+struct InterruptibleKernel : Kernel {
+  struct Compute_scalar_product_3 : Kernel::Compute_scalar_product_3 {
+    std::size_t* products = nullptr;
+    template <class... Args>
+    decltype(auto) operator()(const Args&... args) const {
+      if (products && ++*products % 256 == 0) interruption_point();
+      return Kernel::Compute_scalar_product_3::operator()(args...);
+    }
+  };
+  std::size_t* products = nullptr;
+  Compute_scalar_product_3 compute_scalar_product_3_object() const {
+    Compute_scalar_product_3 functor;
+    functor.products = products;
+    return functor;
+  }
+};
+
 csg::MeshArrays to_arrays(SurfaceMesh& mesh) {
   mesh.collect_garbage();
   csg::MeshArrays out;
@@ -153,11 +175,14 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
   for (const auto f : mesh.faces()) area += PMP::face_area(f, mesh);
   const double faces_after = area / (0.25 * std::sqrt(3.0) * target_edge_length * target_edge_length);
   const double expected = kReadsPerFace * iterations * (double(mesh.number_of_faces()) + faces_after) + 4096;
-  std::size_t reads = 0;
+  std::size_t reads = 0, products = 0;
+  InterruptibleKernel kernel;
+  kernel.products = &products;
   PMP::isotropic_remeshing(mesh.faces(), target_edge_length, mesh,
                            CGAL::parameters::number_of_iterations(static_cast<unsigned int>(iterations))
                                .protect_constraints(protect_boundary)
-                               .vertex_point_map(InterruptiblePoints{&mesh, &reads, expected}));
+                               .vertex_point_map(InterruptiblePoints{&mesh, &reads, expected})
+                               .geom_traits(kernel));
   csg::MeshArrays out = to_arrays(mesh);
   for (double& x : out.points) x = std::ldexp(x, exponent);
   return out;
