@@ -49,6 +49,13 @@ def _mesh_arrays(mesh):
     return mesh.vertices, mesh.face_offsets, mesh.face_indices
 
 
+def _occupancy_arrays(occupancy):
+    """The count and bounds of the active voxels and the values at 200k lattice points around the
+    sphere (its ~6.5e7 inside voxels, expanded, would take most of a gigabyte)."""
+    ijk = np.random.default_rng(0).integers(-260, 260, size=(200_000, 3))
+    return [occupancy.active_voxel_count], occupancy.index_bbox, occupancy.values_at(ijk)
+
+
 # name -> (inputs, call(inputs, progress) -> result, result -> arrays compared)
 CALLS = {
     "smooth_laplacian": (
@@ -132,6 +139,21 @@ CALLS = {
         lambda a, progress: volume.marching_cubes(a, 0.0, 0.015, progress=progress),
         lambda r: r,
     ),
+    "mesh_to_occupancy": (
+        lambda: primitives.icosphere(5),
+        lambda m, progress: volume.mesh_to_occupancy(m, 0.004, progress=progress),
+        _occupancy_arrays,
+    ),
+    "Volume.smoothed": (
+        lambda: volume.mesh_to_level_set(primitives.icosphere(4), 0.02),
+        lambda v, progress: v.smoothed("mean", iterations=3, progress=progress),
+        lambda v: v.active_voxels(),
+    ),
+    "Volume.offset": (
+        lambda: volume.mesh_to_level_set(primitives.icosphere(4), 0.02),
+        lambda v, progress: v.offset(0.05, progress=progress),
+        lambda v: v.active_voxels(),
+    ),
     "lod_chain": (
         lambda: primitives.icosphere(6),
         lambda m, progress: processing.lod_chain(m, (0.1, 0.02), measure=2000, progress=progress),
@@ -192,6 +214,9 @@ def test_fractions_rise_from_0_to_1_and_the_result_is_unchanged(name):
         "decimate quadric",
         "reconstruct screened",
         "mesh_to_dense_sdf",
+        "mesh_to_occupancy",
+        "Volume.smoothed",
+        "Volume.offset",
         "lod_chain",
         "subdivide_arrays",
         "reconstruct advancing_front",
@@ -221,11 +246,27 @@ def test_false_cancels_and_leaves_the_input_intact(name):
 
 
 def _inputs(data):
+    if isinstance(data, volume.Volume):
+        return list(data.active_voxels())
     if isinstance(data, pointcloud.PointCloud):
         return [data.points, data.normals]
     if isinstance(data, np.ndarray):
         return [data]
     return [data.vertices, data.face_offsets, data.face_indices]
+
+
+def test_renormalized_reports_its_ends_and_cancels_before_the_work():
+    # OpenVDB's re-solve has no steps to count: 0 and 1 around it; False at 0 does no work.
+    band = volume.mesh_to_level_set(primitives.icosphere(4), 0.02)
+    before = [np.array(a, copy=True) for a in _inputs(band)]
+    recorder = Recorder()
+    _same(band.renormalized(progress=recorder).active_voxels(), band.renormalized().active_voxels())
+    assert recorder.fractions[0] == 0.0 and recorder.fractions[-1] == 1.0
+    with pytest.raises(Cancelled) as raised:
+        band.renormalized(progress=lambda f: False)
+    assert raised.value.fraction == 0.0
+    for a, b in zip(before, _inputs(band)):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_an_exception_in_the_callback_propagates_from_the_call():
@@ -368,8 +409,10 @@ def test_the_cli_prints_each_result_line_whole_beside_the_bar(tmp_path):
 def test_the_remesher_polls_through_its_projection(monkeypatch):
     """CGAL's projection onto the input reads one point per closest-point query: at one poll
     every 4096 reads the core went 0.4-0.5 s (once per iteration and at its end) without a poll,
-    deaf to Ctrl-C and cancelling; at one every 64 the longest gaps are ~0.2 s (between two
-    iterations, on a loaded 2-core machine)."""
+    deaf to Ctrl-C and cancelling; at one every 64 the longest gaps were ~0.2 s, in the tangential
+    relaxation's vertex normals (scalar products of face normals only, no point read), which
+    poll every 256 products now: the longest gap is the 50 ms between two reports (0.07 s on a
+    2-core machine at a load of 13)."""
     import time
 
     times = []
@@ -378,4 +421,4 @@ def test_the_remesher_polls_through_its_projection(monkeypatch):
     )
     gaps = np.diff(times[1:-1])  # the first and last calls come from Python, before and after the work
     assert remeshed.n_faces > 50000 and len(times) > 5  # ~0.7 s of work on a quiet machine, reports 50 ms apart
-    assert gaps.max() < 0.3, np.sort(gaps)[-5:]
+    assert gaps.max() < 0.15, np.sort(gaps)[-5:]

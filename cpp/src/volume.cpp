@@ -31,6 +31,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <type_traits>
 
@@ -593,8 +594,12 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
                          "; use a larger voxel size");
   const double scale = 1.0 / voxel_size;
   tbb::enumerable_thread_specific<std::vector<ColumnEvent>> local;
+  // Progress: the faces' crossings to 0.5, the sort to 0.6, the leaf columns to 1.
+  std::optional<ProgressStage> stage(std::in_place, 0.0, 0.5);
+  ProgressCounter faces_done(faces.n_faces);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.n_faces, 2048), [&](const auto& r) {
     interruption_point();
+    faces_done.add(r.size());
     auto& events = local.local();
     auto at = [&](Index v, double* out) {
       for (int a = 0; a < 3; ++a) out[a] = points[3 * std::size_t(v) + std::size_t(a)] * scale;
@@ -645,7 +650,11 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
     for (auto& l : local) events.insert(events.end(), l.begin(), l.end());
   }
   interruption_point();
+  stage.reset();
+  stage.emplace(0.5, 0.6);
   tbb::parallel_sort(events.begin(), events.end());
+  stage.reset();
+  interruption_point();
   // Groups of events by leaf column.
   std::vector<std::size_t> group_start;
   for (std::size_t e = 0; e < events.size(); ++e)
@@ -657,7 +666,21 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
     std::vector<Coord> tiles;  // leaf-sized regions wholly inside
   };
   std::vector<Built> built(group_start.size() - 1);
+  // A cancelled build frees the leaves made so far (they belong to no grid yet).
+  struct FreeLeaves {
+    std::vector<Built>& built;
+    bool owned = true;
+    ~FreeLeaves() {
+      if (owned)
+        for (auto& b : built)
+          for (Leaf* leaf : b.leaves) delete leaf;
+    }
+  } free_leaves{built};
+  stage.emplace(0.6, 1.0);
+  ProgressCounter columns_done(built.size());
   tbb::parallel_for(std::size_t(0), built.size(), [&](std::size_t g) {
+    interruption_point();
+    columns_done.add();
     const std::size_t first = group_start[g], last = group_start[g + 1];
     const std::uint64_t leaf_column = events[first].column >> 6;
     const std::int64_t ci = std::int64_t(leaf_column >> (kColumnBits - 3)) * 8 + ilo;
@@ -710,6 +733,7 @@ Volume Volume::mesh_to_occupancy(const double* points, std::size_t n_vertices, F
   });
   auto mask = BoolGrid::create(false);
   mask->setTransform(make_transform(voxel_size, {0, 0, 0}));
+  free_leaves.owned = false;  // from here on the tree owns them
   for (auto& b : built) {
     for (Leaf* leaf : b.leaves) mask->tree().addLeaf(leaf);
     for (const Coord& c : b.tiles) mask->tree().addTile(1, c, true, true);
@@ -872,8 +896,19 @@ void Volume::offset(double distance) {
   if (!std::isfinite(distance)) throw InvalidInput("the offset distance must be finite");
   VdbInterrupter interrupter;
   openvdb::tools::LevelSetFilter<FloatGrid> filter(*impl_->grid, &interrupter);
-  filter.offset(float(distance));
-  interruption_point();
+  // OpenVDB's offset loop, one of its half-voxel steps (each re-tracked) per call, the same
+  // steps in the same float arithmetic: progress and a poll between two.
+  const float step = 0.5f * float(impl_->grid->voxelSize()[0]), total = std::abs(float(distance));
+  float done = 0.0f;
+  while (total - done > 0.001f * step) {
+    const float delta = std::min(total - done, step);
+    {
+      const ProgressStage stage(double(done) / double(total), double(done + delta) / double(total));
+      filter.offset(std::copysign(delta, float(distance)));
+    }
+    done += delta;
+    interruption_point();
+  }
 }
 
 std::size_t Volume::morph(const Volume& target, double time) {
@@ -920,15 +955,20 @@ void Volume::smooth(const std::string& name, int width, int iterations) {
   VdbInterrupter interrupter;
   Filter filter(*impl_->grid, &interrupter);
   for (int i = 0; i < iterations; ++i) {
-    step(filter, width);
+    {
+      const ProgressStage pass(double(i) / iterations, double(i + 1) / iterations);
+      step(filter, width);
+    }
     interruption_point();
   }
 }
 
 void Volume::renormalize() {
   require_level_set(impl_->floats("renormalize"), "renormalize");
-  openvdb::tools::LevelSetTracker<FloatGrid> tracker(*impl_->grid);
+  VdbInterrupter interrupter;
+  openvdb::tools::LevelSetTracker<FloatGrid> tracker(*impl_->grid, &interrupter);
   tracker.normalize();
+  interruption_point();
 }
 
 namespace {

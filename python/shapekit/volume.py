@@ -438,13 +438,17 @@ class Volume:
         return LevelSetHits(*self._grid.intersect_rays(o, d))
 
     # ------------------------------------------------------------------ level-set filters
-    def offset(self, distance: float, *, max_memory: Optional[float] = None) -> "Volume":
+    def offset(
+        self, distance: float, *, max_memory: Optional[float] = None, progress: Optional[ProgressCallback] = None
+    ) -> "Volume":
         """A copy with the surface moved outward by ``distance`` world units (dilation; < 0
         erodes). OpenVDB's LevelSetFilter, in half-voxel steps re-tracked each time, so it costs
         ~2 * |distance| / voxel_size passes over the band. An erosion deeper than half the
         shape's smallest extent leaves nothing and stops there; a dilation whose band (the grown
         bounding box's area / voxel_size² x band width) would not fit in ``max_memory`` (default
-        half the physical memory) raises MemoryError before any work."""
+        half the physical memory) raises MemoryError before any work. ``progress``: a callable
+        taking the fraction done (the steps done), as for :func:`marching_cubes`; a cancelled
+        call leaves this volume as it was."""
         d = float(distance)
         if not math.isfinite(d):
             raise ValueError(f"distance must be finite, got {distance!r}")
@@ -458,22 +462,36 @@ class Volume:
                 area = 2 * (grown[0] * grown[1] + grown[1] * grown[2] + grown[0] * grown[2])
                 band = 2 * abs(self.background) / self.voxel_size + 1
                 _check_output_size("Volume.offset", area / self.voxel_size**2 * band, _BYTES_PER_BAND_VOXEL, max_memory)
-        out = self.copy()
-        out._grid.offset(-d)  # OpenVDB adds the value to phi: + erodes
+        with operation(progress):
+            out = self.copy()
+            out._grid.offset(-d)  # OpenVDB adds the value to phi: + erodes
         return out
 
-    def smoothed(self, filter: str = "gaussian", width: int = 1, iterations: int = 1) -> "Volume":
+    def smoothed(
+        self,
+        filter: str = "gaussian",
+        width: int = 1,
+        iterations: int = 1,
+        *,
+        progress: Optional[ProgressCallback] = None,
+    ) -> "Volume":
         """A copy smoothed by OpenVDB's level-set filters: ``"gaussian"``, ``"mean"``,
         ``"median"`` (kernel ``width`` in voxels), ``"mean_curvature"`` or ``"laplacian"``
-        flow, ``iterations`` times; the band is re-tracked after each."""
-        out = self.copy()
-        out._grid.smooth(str(filter), whole_number(width, "width", 1), whole_number(iterations, "iterations"))
+        flow, ``iterations`` times; the band is re-tracked after each. ``progress``: a callable
+        taking the fraction done (the iterations done), as for :func:`marching_cubes`; a
+        cancelled call leaves this volume as it was."""
+        width, iterations = whole_number(width, "width", 1), whole_number(iterations, "iterations")
+        with operation(progress):
+            out = self.copy()
+            out._grid.smooth(str(filter), width, iterations)
         return out
 
-    def renormalized(self) -> "Volume":
-        """A copy with the band re-solved to a signed distance (|gradient| = 1)."""
-        out = self.copy()
-        out._grid.renormalize()
+    def renormalized(self, *, progress: Optional[ProgressCallback] = None) -> "Volume":
+        """A copy with the band re-solved to a signed distance (|gradient| = 1). ``progress``:
+        called with 0 and 1 around the work, which it may cancel, as for :func:`marching_cubes`."""
+        with operation(progress):
+            out = self.copy()
+            out._grid.renormalize()
         return out
 
     def _morph_duration(self, target: "Volume") -> float:
@@ -734,20 +752,29 @@ def marching_cubes(
     return _checks.volume.marching_cubes(surface, a, iso, vs, o)
 
 
-def mesh_to_occupancy(mesh: MeshLike, voxel_size: float, *, max_memory: Optional[float] = None) -> Volume:
+def mesh_to_occupancy(
+    mesh: MeshLike,
+    voxel_size: float,
+    *,
+    max_memory: Optional[float] = None,
+    progress: Optional[ProgressCallback] = None,
+) -> Volume:
     """Solid voxelization of a closed, outward mesh to a bool occupancy :class:`Volume`: voxel
     ``(i, j, k)`` (centre ``voxel_size * (i, j, k)``, the lattice of :func:`mesh_to_level_set`)
     is active and true where its centre is inside (winding number > 0; a centre on the surface
     counts inside). Each triangle adds its crossing to the voxel columns (x = i, y = j) through
     its projection (points on shared edges go to one triangle only), and each column's sorted
     crossings give its inside runs; threaded in C++, 8³ leaves built per leaf column, full ones
-    stored as tiles, so memory grows with the surface, not the volume. Open meshes raise ValueError. Checked
-    mode compares up to 500 voxels with the brute-force winding number (meshes up to 20k
-    triangles). ``max_memory`` as for :func:`mesh_to_level_set`."""
+    stored as tiles, so memory grows with the surface, not the volume. Open meshes raise
+    ValueError. Checked mode compares up to 500 voxels with the brute-force winding number
+    (meshes up to 20k triangles). ``max_memory`` as for :func:`mesh_to_level_set`.
+    ``progress``: a callable taking the fraction done (the faces, then the leaf columns), as for
+    :func:`marching_cubes`."""
     vs = _voxel_size(voxel_size)
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_occupancy")
     _check_band("mesh_to_occupancy", points, offsets, indices, vs, 2.0, max_memory)
-    vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
+    with operation(progress):
+        vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
     return _checks.volume.mesh_to_occupancy(vol, points, offsets, indices)
 
 
