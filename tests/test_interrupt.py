@@ -87,6 +87,16 @@ CALLS = {
         "vol.smoothed('median', width=3, iterations=10**6)",
         "vol.smoothed('mean', iterations=1)",
     ),
+    "mesh_to_occupancy": (
+        "from shapekit import volume, primitives\nmesh = primitives.icosphere(6)",
+        "volume.mesh_to_occupancy(mesh, 0.001)",
+        "volume.mesh_to_occupancy(primitives.icosphere(2), 0.1)",
+    ),
+    "Volume.offset": (
+        "from shapekit import volume, primitives\nvol = volume.mesh_to_level_set(primitives.icosphere(4), 0.01)",
+        "vol.offset(1.0)",
+        "vol.offset(0.01)",
+    ),
 }
 
 CHILD = r"""
