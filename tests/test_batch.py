@@ -14,7 +14,7 @@ pytest.importorskip("pyarrow")
 distributed = pytest.importorskip("distributed")
 
 import shapekit  # noqa: E402
-from conftest import SHARED, shared_files  # noqa: E402
+from conftest import SHARED, run_isolated, shared_files  # noqa: E402
 from shapekit import batch  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -419,3 +419,32 @@ def test_the_cli_prints_each_failed_file_whole_beside_the_bar(tmp_path):
         timeout=300,
     )
     assert "%|" not in quiet.stderr and quiet.stderr.count("shapekit batch: ") == len(bad)
+
+
+@pytest.mark.parametrize("scheduler", [None, "threads"])
+def test_a_fifo_among_the_inputs_gets_an_error_row_at_once_and_the_others_are_processed(tmp_path, scheduler):
+    # Reading a FIFO once blocked `batch.run` forever; in a fresh interpreter so that cannot hang the suite.
+    folder = tmp_path / "in"
+    folder.mkdir()
+    shapekit.primitives.icosphere(1).save(folder / "ball.obj")
+    shapekit.primitives.box().save(folder / "box.off")
+    fifo = folder / "pipe.obj"
+    out = run_isolated(
+        f"""
+        import os, time
+        from shapekit import batch
+        os.mkfifo({str(fifo)!r})
+        start = time.monotonic()
+        summary = batch.run([{str(folder / "ball.obj")!r}, {str(fifo)!r}, {str(folder / "box.off")!r}],
+                            {str(tmp_path / "ds")!r}, scheduler={scheduler!r}, workers=2, progress=False)
+        print(time.monotonic() - start, summary.processed, summary.errors)
+        """,
+        timeout=60,
+    )
+    seconds, processed, errors = out.split()
+    assert float(seconds) < 10 and (int(processed), int(errors)) == (3, 1), out
+    rows = {Path(p).name: r for p, r in rows_by_path(tmp_path / "ds").items()}
+    assert rows["pipe.obj"]["error"] == f"MeshFormatError: {fifo}: cannot read: it is a FIFO, not a regular file"
+    for name, faces in (("ball.obj", 80), ("box.off", 12)):
+        assert_row_matches_the_file(rows[name], folder / name)
+        assert rows[name]["n_faces"] == faces

@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,16 @@ def run(capsys, *argv):
     code = cli.main([str(a) for a in argv] + ["--no-progress"])
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def run_process(*argv, timeout=60.0):
+    """(completed process, seconds) of `python -m shapekit ARGV` in a fresh interpreter, for inputs
+    that once killed or hung it; the timeout fails the test instead of hanging the suite."""
+    start = time.monotonic()
+    done = subprocess.run(
+        [sys.executable, "-m", "shapekit", *map(str, argv)], capture_output=True, text=True, timeout=timeout
+    )
+    return done, time.monotonic() - start
 
 
 @pytest.fixture
@@ -225,6 +236,18 @@ def test_decimate_and_remesh_match_the_library(capsys, tmp_path, command, option
     assert code == 1 and "must be positive" in err
 
 
+@pytest.mark.parametrize("suffix", [".obj", ".off"])
+def test_remesh_of_a_closed_zero_volume_mesh_is_one_line_naming_the_file(tmp_path, suffix):
+    # Two triangles back to back (closed, manifold, no volume) once made `remesh` exit 139 silently.
+    pillow, out = tmp_path / f"pillow{suffix}", tmp_path / "out.obj"
+    shapekit.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 1]]).save(pillow)
+    done, _ = run_process("remesh", pillow, "-e", "0.1", "-o", out, "--no-progress")
+    assert done.returncode == 1, (done.returncode, done.stderr)  # the documented "a file failed", not a signal
+    (line,) = done.stderr.splitlines()
+    assert line.startswith(f"shapekit remesh: {pillow}: isotropic remeshing: ") and "encloses no volume" in line
+    assert "Traceback" not in done.stdout + done.stderr and not out.exists()
+
+
 def test_boolean_union_matches_csg(capsys, tmp_path):
     a, b = icosphere(2), icosphere(2, center=(0.7, 0, 0))
     pa, pb, out = tmp_path / "a.ply", tmp_path / "b.ply", tmp_path / "u.ply"
@@ -407,11 +430,22 @@ def test_warnings_are_one_line_naming_the_file(capsys, tmp_path):
 def test_info_on_a_fifo_fails_at_once(tmp_path):
     fifo = tmp_path / "pipe.obj"
     os.mkfifo(fifo)
-    done = subprocess.run(
-        [sys.executable, "-m", "shapekit", "info", str(fifo)], capture_output=True, text=True, timeout=120
-    )
+    done, _ = run_process("info", fifo, timeout=120)
     assert done.returncode == 1
     assert done.stderr.strip() == f"shapekit info: {fifo}: cannot read: it is a FIFO, not a regular file"
+
+
+@pytest.mark.parametrize("operand", ["a", "b"])
+def test_boolean_with_a_fifo_operand_fails_at_once_naming_it(tmp_path, operand):
+    # Reading a FIFO once blocked `boolean` forever, whichever operand it was.
+    fifo, ball = tmp_path / "pipe.obj", tmp_path / "ball.obj"
+    os.mkfifo(fifo)
+    icosphere(1).save(ball)
+    a, b = (fifo, ball) if operand == "a" else (ball, fifo)
+    done, seconds = run_process("boolean", "union", a, b, "-o", tmp_path / "u.obj", "--no-progress")
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.strip() == f"shapekit boolean: {fifo}: cannot read: it is a FIFO, not a regular file"
+    assert seconds < 10 and not (tmp_path / "u.obj").exists()
 
 
 def test_boolean_of_stl_operands_as_in_the_readme(capsys, tmp_path):
@@ -437,12 +471,7 @@ def test_batch_on_a_fifo_records_an_error_row_at_once(tmp_path):
 
     fifo = tmp_path / "pipe.obj"
     os.mkfifo(fifo)
-    done = subprocess.run(
-        [sys.executable, "-m", "shapekit", "batch", str(fifo), "-o", str(tmp_path / "rows.parquet"), "--no-progress"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    done, _ = run_process("batch", fifo, "-o", tmp_path / "rows.parquet", "--no-progress", timeout=300)
     assert done.returncode == 1, done.stderr
     (row,) = batch.read(tmp_path / "rows.parquet").to_pylist()
     assert row["error"] == f"MeshFormatError: {fifo}: cannot read: it is a FIFO, not a regular file"
