@@ -73,6 +73,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, Iterator, List, Optional, Union, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks, _core
 from .mesh import Csr, Mesh, mesh_arguments
@@ -131,11 +132,11 @@ def _arrays(value: Any) -> Iterator[np.ndarray]:
             yield from _arrays(item)
 
 
-def _step_in_group(index, size, step):
+def _step_in_group(index: ArrayLike, size: int, step: int) -> np.ndarray:
     """The element ``step`` places further round the group of ``size`` consecutive indices that
     ``index`` belongs to (a quad-edge's four quarter-edges, a triangle's three corners)."""
-    index = np.asarray(index)
-    return size * (index // size) + (index + step) % size
+    i = np.asarray(index)
+    return np.asarray(size * (i // size) + (i + step) % size)
 
 
 class _Measured:
@@ -158,7 +159,7 @@ class _Measured:
         return self.nbytes / self.n_vertices if self.n_vertices else float("nan")
 
 
-def _field(doc: str):
+def _field(doc: str) -> Any:
     return dataclasses.field(metadata={"doc": doc})
 
 
@@ -232,35 +233,35 @@ class QuadEdge(_Measured):
     n_vertices: int
 
     @staticmethod
-    def rot(q):
+    def rot(q: ArrayLike) -> np.ndarray:
         return _step_in_group(q, 4, 1)
 
     @staticmethod
-    def sym(q):
+    def sym(q: ArrayLike) -> np.ndarray:
         return _step_in_group(q, 4, 2)
 
     @staticmethod
-    def rot_inverse(q):
+    def rot_inverse(q: ArrayLike) -> np.ndarray:
         return _step_in_group(q, 4, 3)
 
-    def onext(self, q):
-        return self.onext_table[np.asarray(q)]
+    def onext(self, q: ArrayLike) -> np.ndarray:
+        return np.asarray(self.onext_table[np.asarray(q)])
 
-    def lnext(self, q):
+    def lnext(self, q: ArrayLike) -> np.ndarray:
         """The next quarter-edge counter-clockwise around the face on q's left: rot(onext(rot⁻¹ q))."""
         return self.rot(self.onext(self.rot_inverse(q)))
 
-    def origin(self, q):
-        return self.data[np.asarray(q)]
+    def origin(self, q: ArrayLike) -> np.ndarray:
+        return np.asarray(self.data[np.asarray(q)])
 
-    def destination(self, q):
-        return self.data[self.sym(q)]
+    def destination(self, q: ArrayLike) -> np.ndarray:
+        return np.asarray(self.data[self.sym(q)])
 
-    def left(self, q):
-        return self.data[self.rot_inverse(q)]
+    def left(self, q: ArrayLike) -> np.ndarray:
+        return np.asarray(self.data[self.rot_inverse(q)])
 
-    def right(self, q):
-        return self.data[self.rot(q)]
+    def right(self, q: ArrayLike) -> np.ndarray:
+        return np.asarray(self.data[self.rot(q)])
 
     def faces(self) -> Csr:
         """The faces as CSR of vertex indices, each walked by ``lnext`` from ``face_edge``."""
@@ -355,16 +356,16 @@ class CornerTable(_Measured):
     n_vertices: int
 
     @staticmethod
-    def next(c):
+    def next(c: ArrayLike) -> np.ndarray:
         return _step_in_group(c, 3, 1)
 
     @staticmethod
-    def prev(c):
+    def prev(c: ArrayLike) -> np.ndarray:
         return _step_in_group(c, 3, 2)
 
     @staticmethod
-    def triangle(c):
-        return np.asarray(c) // 3
+    def triangle(c: ArrayLike) -> np.ndarray:
+        return np.asarray(np.asarray(c) // 3)
 
 
 class _Cover(_Measured):
@@ -490,7 +491,7 @@ def _as_csr(faces: Union[np.ndarray, Csr]) -> Csr:
     return Csr(np.arange(0, k * m + 1, k, dtype=np.int32), faces.reshape(-1))
 
 
-def _face_layout(mesh: Mesh, per_corner: np.ndarray, offsets: Optional[np.ndarray] = None):
+def _face_layout(mesh: Mesh, per_corner: np.ndarray, offsets: Optional[np.ndarray] = None) -> Union[np.ndarray, Csr]:
     """(m, 3) for a triangle mesh, else CSR (with the given offsets array, to share it)."""
     if mesh.is_triangle_mesh:
         return per_corner.reshape(-1, 3)
