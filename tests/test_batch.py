@@ -422,8 +422,10 @@ def test_the_cli_prints_each_failed_file_whole_beside_the_bar(tmp_path):
 
 
 @pytest.mark.parametrize("scheduler", [None, "threads"])
-def test_a_fifo_among_the_inputs_gets_an_error_row_at_once_and_the_others_are_processed(tmp_path, scheduler):
+@pytest.mark.parametrize("given", ["files", "folder"])
+def test_a_fifo_among_the_inputs_gets_an_error_row_at_once_and_the_others_are_processed(tmp_path, scheduler, given):
     # Reading a FIFO once blocked `batch.run` forever; in a fresh interpreter so that cannot hang the suite.
+    # A folder scan once left the FIFO out without a row.
     folder = tmp_path / "in"
     folder.mkdir()
     shapekit.primitives.icosphere(1).save(folder / "ball.obj")
@@ -435,7 +437,8 @@ def test_a_fifo_among_the_inputs_gets_an_error_row_at_once_and_the_others_are_pr
         from shapekit import batch
         os.mkfifo({str(fifo)!r})
         start = time.monotonic()
-        summary = batch.run([{str(folder / "ball.obj")!r}, {str(fifo)!r}, {str(folder / "box.off")!r}],
+        inputs = [{str(folder / "ball.obj")!r}, {str(fifo)!r}, {str(folder / "box.off")!r}]
+        summary = batch.run(inputs if {given!r} == "files" else {str(folder)!r},
                             {str(tmp_path / "ds")!r}, scheduler={scheduler!r}, workers=2, progress=False)
         print(time.monotonic() - start, summary.processed, summary.errors)
         """,

@@ -57,7 +57,9 @@ Operation = Union[str, Callable[..., Optional[Dict[str, Any]]]]
 def mesh_files(
     items: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], recursive: bool = False
 ) -> List[Path]:
-    """Files given directly, plus the mesh files (OBJ, OFF, STL, PLY) in the folders given, sorted."""
+    """Files given directly, plus the mesh files (OBJ, OFF, STL, PLY) in the folders given, sorted.
+    A folder's entries with a mesh suffix that are not regular files (a FIFO, a device, a broken
+    link) are listed too, so that reading them reports why instead of skipping them unseen."""
     if isinstance(items, (str, os.PathLike)):
         items = [items]
     out: List[Path] = []
@@ -65,7 +67,7 @@ def mesh_files(
         path = Path(item)
         if path.is_dir():
             found = path.rglob("*") if recursive else path.glob("*")
-            out.extend(sorted(p for p in found if p.is_file() and p.suffix.lower() in MESH_SUFFIXES))
+            out.extend(sorted(p for p in found if not p.is_dir() and p.suffix.lower() in MESH_SUFFIXES))
         else:
             out.append(path)
     return out
