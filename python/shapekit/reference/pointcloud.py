@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import collections
 import itertools
-from typing import List, Tuple
+from typing import List, Sequence, Tuple, Union
 
 import numpy as np
+
+# (m, m, m) node values, origin (3,) (an array, or a list from the C++ binding), cell size, isovalue.
+ImplicitFunction = Tuple[np.ndarray, Union[np.ndarray, Sequence[float]], float, float]
 
 
 def knn(points: np.ndarray, queries: np.ndarray, k: int, chunk: int = 512) -> Tuple[np.ndarray, np.ndarray]:
@@ -73,7 +76,7 @@ def jet_normals(points: np.ndarray, k: int, degree: int) -> np.ndarray:
     for i in range(len(points)):
         coeffs = np.linalg.lstsq(np.stack([c[i] for c in columns], axis=1), h[i], rcond=None)[0]
         normals[i] = frame[i] @ np.array([1.0, -coeffs[2], -coeffs[1]])
-    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.asarray(normals / np.linalg.norm(normals, axis=1, keepdims=True))
 
 
 def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float = 1e-6) -> List[str]:
@@ -89,7 +92,9 @@ def normal_differences(got: np.ndarray, expected: np.ndarray, tolerance: float =
     ] + ([f"{len(bad)} normals differ"] if len(bad) > 10 else [])
 
 
-def _edge_agreement(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray):
+def _edge_agreement(
+    points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The mirrored agreement n_a . n_b - 2 (n_a . e)(n_b . e) of each edge (e the unit edge
     direction) and the mean |n . e| of its two ends, as the C++ code."""
     e = points[b] - points[a]
@@ -105,7 +110,7 @@ def _cube_directions() -> np.ndarray:
     d = np.array(
         [(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float
     )
-    return d / np.sqrt((d**2).sum(axis=1))[:, None]
+    return np.asarray(d / np.sqrt((d**2).sum(axis=1))[:, None])
 
 
 def _vote_locally(
@@ -151,7 +156,7 @@ def orient_normals_mst(points: np.ndarray, normals: np.ndarray, k: int) -> np.nd
     points, normals = np.asarray(points, dtype=float), np.array(normals, dtype=float)
     n = len(points)
     if n == 1:
-        return normals * (-1.0 if normals[0, 2] < 0 else 1.0)
+        return np.asarray(normals * (-1.0 if normals[0, 2] < 0 else 1.0))
     columns = min(k + 1, n)
     idx, dist = knn(points, points, columns)
     spacing = dist[:, columns // 2]
@@ -208,7 +213,7 @@ def orientation_differences(got: np.ndarray, expected: np.ndarray) -> List[str]:
     )
 
 
-def _trilinear(g: np.ndarray, cells: int):
+def _trilinear(g: np.ndarray, cells: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cells (n, 3) holding the grid positions g (clamped), the 8 corner weights (n, 8) and the
     corners' flat node indices (n, 8); corner c at offset (c & 1, c >> 1 & 1, c >> 2 & 1)."""
     cell = np.clip(np.floor(g).astype(np.int64), 0, cells - 1)
@@ -245,7 +250,7 @@ def screened_poisson_implicit(
     density_weights: bool = True,
     tolerance: float = 1e-10,
     smoothing: int = 0,
-):
+) -> ImplicitFunction:
     """The screened Poisson function of shapekit's discretisation (see
     shapekit/poisson_reconstruction.hpp) on the whole grid of 2^depth cubes: the cube of side
     scale x the points' largest extent around their bounding box's centre; area weights
@@ -300,10 +305,10 @@ def screened_poisson_implicit(
         b -= b.mean()  # in the range of the singular Neumann Laplacian, as the C++ code
     sigma = screening / h**2
 
-    def apply(x):
+    def apply(x: np.ndarray) -> np.ndarray:
         at_samples = (w * x[nodes]).sum(axis=1)
         screened = np.bincount(nodes.ravel(), (area[:, None] * w * at_samples[:, None]).ravel(), m**3)
-        return _neumann_laplacian(x.reshape(m, m, m)).ravel() + sigma * screened
+        return np.asarray(_neumann_laplacian(x.reshape(m, m, m)).ravel() + sigma * screened)
 
     index = np.arange(m)
     per_axis = np.where((index == 0) | (index == m - 1), 1.0, 2.0)  # neighbours inside, per axis
@@ -341,7 +346,7 @@ def screened_poisson_implicit(
     return x, origin, h, isovalue
 
 
-def implicit_differences(got, expected, tolerance: float = 1e-6) -> List[str]:
+def implicit_differences(got: ImplicitFunction, expected: ImplicitFunction, tolerance: float = 1e-6) -> List[str]:
     """Nodes where two (values, origin, cell, isovalue) implicit functions differ by more than
     ``tolerance`` x the reference's range, after subtracting each one's isovalue."""
     values, origin, cell, isovalue = got
