@@ -41,7 +41,9 @@ from . import rays as _rays
 Faces = Tuple[np.ndarray, np.ndarray]  # (offsets (m+1,), indices)
 
 
-def _edges_with_cotangents(vertices: np.ndarray, triangles: np.ndarray, cotangent: bool):
+def _edges_with_cotangents(
+    vertices: np.ndarray, triangles: np.ndarray, cotangent: bool
+) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Directed edges (i, j) of every triangle corner, with the half cotangent of the angle
     opposite (0 for uniform weights, which do not need it)."""
     t = triangles
@@ -79,7 +81,7 @@ def boundary_vertices(n_vertices: int, faces: Faces) -> np.ndarray:
 
 
 def smooth(
-    vertices,
+    vertices: Any,
     faces: Faces,
     iterations: int = 10,
     lam: float = 0.5,
@@ -101,7 +103,7 @@ def smooth(
         fixed |= boundary_vertices(n, (offsets, indices))
     fixed[np.setdiff1d(np.arange(n), indices)] = True
 
-    def uniform_step(q):
+    def uniform_step(q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         total = np.zeros((n, 3))
         count = np.zeros(n)
         for a, b in ((edges[:, 0], edges[:, 1]), (edges[:, 1], edges[:, 0])):
@@ -109,7 +111,7 @@ def smooth(
             np.add.at(count, a, 1.0)
         return total, count
 
-    def cotangent_step(q):
+    def cotangent_step(q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         i, j, half_cot = _edges_with_cotangents(q, triangles, True)
         # Sum the two half cotangents of each undirected edge, then clamp.
         lo, hi = np.minimum(i, j), np.maximum(i, j)
@@ -131,7 +133,7 @@ def smooth(
         weight[zero] = degree[zero]
         return total, weight
 
-    def step(q, amount):
+    def step(q: np.ndarray, amount: float) -> np.ndarray:
         total, weight = cotangent_step(q) if cotangent else uniform_step(q)
         move = ~fixed & (weight > 0)
         out = q.copy()
@@ -145,15 +147,15 @@ def smooth(
     return p
 
 
-def point_surface_distances(points, vertices, faces: Faces) -> np.ndarray:
+def point_surface_distances(points: Any, vertices: Any, faces: Faces) -> np.ndarray:
     """(n,) brute-force distance from each point to the closest point of the polygons (fan-
     triangulated); O(n * faces)."""
     offsets, indices = (np.asarray(a, np.int32) for a in faces)
     shape = {"kind": "mesh", "vertices": np.asarray(vertices, float), "offsets": offsets, "indices": indices}
-    return _rays.closest_point([shape], np.asarray(points, float))["distance"]
+    return np.asarray(_rays.closest_point([shape], np.asarray(points, float))["distance"])
 
 
-def vertex_quadric_error(vertices, triangles, vertex: int, position: Optional[np.ndarray] = None) -> float:
+def vertex_quadric_error(vertices: Any, triangles: Any, vertex: int, position: Optional[np.ndarray] = None) -> float:
     """Area-weighted sum of squared distances from ``position`` (default: the vertex itself) to
     the planes of the triangles around ``vertex``."""
     V = np.asarray(vertices, float)
@@ -176,7 +178,7 @@ def _face_quadrics(V: np.ndarray, T: np.ndarray) -> np.ndarray:
     unit = np.zeros_like(n)
     unit[ok] = n[ok] / double_area[ok, None]
     plane = np.concatenate([unit, -np.einsum("ij,ij->i", unit, V[T[:, 0]])[:, None]], axis=1)
-    return 0.5 * double_area[:, None, None] * plane[:, :, None] * plane[:, None, :]
+    return np.asarray(0.5 * double_area[:, None, None] * plane[:, :, None] * plane[:, None, :])
 
 
 def _quadric_error(Q: np.ndarray, x: np.ndarray) -> float:
@@ -197,18 +199,18 @@ def _placement(Q: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
     d = pu - pv
     g, h = float(d @ (A @ pv + b)), float(d @ A @ d)
     t = float(np.clip(-g / h, 0.0, 1.0)) if h > 1e-12 * scale * e2 else 0.5
-    return pv + t * d
+    return np.asarray(pv + t * d)
 
 
 def quadric_collapses(
-    vertices,
-    triangles,
+    vertices: Any,
+    triangles: Any,
     count: int,
     *,
-    follow=None,
+    follow: Any = None,
     lock_boundary: bool = True,
     max_normal_deviation: Optional[float] = 90.0,
-) -> dict:
+) -> Dict[str, np.ndarray]:
     """The first ``count`` quadric edge collapses (definitions above), by brute force: every step
     evaluates every edge. With ``follow`` ((k, 2) vertex pairs, e.g. what the C++ decimator did)
     the step collapses that pair instead of its own choice, so a run can be checked step by step
@@ -236,7 +238,7 @@ def quadric_collapses(
         raise ValueError("the reference covers closed meshes and locked boundaries only")
     cos_limit = math.cos(math.radians(max_normal_deviation)) if max_normal_deviation else -2.0
 
-    def place(u, v):
+    def place(u: int, v: int) -> Optional[Tuple[float, np.ndarray]]:
         if fixed[u] and fixed[v]:
             return None
         if fixed[u] or fixed[v]:
@@ -245,7 +247,7 @@ def quadric_collapses(
             x = _placement(Q[u] + Q[v], V[u], V[v])
         return max(0.0, _quadric_error(Q[u] + Q[v], x)), x
 
-    def legal(u, v, x):
+    def legal(u: int, v: int, x: np.ndarray) -> bool:
         live = T[alive]
         fu, fv = live[(live == u).any(axis=1)], live[(live == v).any(axis=1)]
         shared = fu[(fu == v).any(axis=1)]
@@ -259,7 +261,7 @@ def quadric_collapses(
         if len(shared) == 2:
             a, b = apexes
 
-            def has(faces, other):
+            def has(faces: np.ndarray, other: int) -> bool:
                 return any({a, b} <= set(f) and other not in f for f in faces)
 
             if has(fu, v) and has(fv, u):
