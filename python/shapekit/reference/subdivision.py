@@ -27,11 +27,13 @@ vertex renumbering.
 from __future__ import annotations
 
 import functools
-from typing import Any, Callable, Dict, List, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
 INFINITELY_SHARP = 10.0  # OpenSubdiv's Sdc::Crease::SHARPNESS_INFINITE
+
+Csr = Tuple[np.ndarray, np.ndarray]  # (offsets (m+1,), indices)
 
 
 def _decay(sharpness: np.ndarray) -> np.ndarray:
@@ -39,14 +41,16 @@ def _decay(sharpness: np.ndarray) -> np.ndarray:
     return np.where(sharpness >= INFINITELY_SHARP, sharpness, np.maximum(sharpness - 1.0, 0.0))
 
 
-def _csr(faces) -> Tuple[np.ndarray, np.ndarray]:
+def _csr(faces: Any) -> Csr:
     if isinstance(faces, tuple) and len(faces) == 2:
         return np.asarray(faces[0], np.int64), np.asarray(faces[1], np.int64)
     f = np.asarray(faces, np.int64)
     return np.arange(0, f.size + 1, f.shape[1]), f.reshape(-1)
 
 
-def _corner_tables(offsets, indices, n):
+def _corner_tables(
+    offsets: np.ndarray, indices: np.ndarray, n: int
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For every corner: its face, the next corner, and the edge of its outgoing side."""
     sizes = np.diff(offsets)
     face = np.repeat(np.arange(len(sizes)), sizes)
@@ -67,13 +71,13 @@ def _edge_ids(edges: np.ndarray, pairs: np.ndarray, n: int) -> np.ndarray:
     ok = (pos < len(keys)) & (keys[np.minimum(pos, len(keys) - 1)] == want)
     if not np.all(ok):
         raise ValueError("a crease pair is not an edge of the mesh")
-    return pos
+    return np.asarray(pos)
 
 
 class Sharpness:
     """Edge sharpness per vertex pair and vertex sharpness per vertex, carried level to level."""
 
-    def __init__(self, pairs=(), values=(), vertices=None) -> None:
+    def __init__(self, pairs: Any = (), values: Any = (), vertices: Optional[np.ndarray] = None) -> None:
         self.pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         self.values = (
             np.broadcast_to(np.asarray(values, float), (len(self.pairs),)).copy() if len(self.pairs) else np.zeros(0)
@@ -87,7 +91,9 @@ class Sharpness:
         out[boundary_edge] = np.inf
         return out
 
-    def of_vertices(self, n: int, faces_per_vertex, boundary_edge, edges, boundary: str) -> np.ndarray:
+    def of_vertices(
+        self, n: int, faces_per_vertex: np.ndarray, boundary_edge: np.ndarray, edges: np.ndarray, boundary: str
+    ) -> np.ndarray:
         out = np.zeros(n) if self.vertices is None else np.array(self.vertices[:n], float)
         if boundary == "edge-and-corner":
             on_boundary = np.bincount(edges[boundary_edge].ravel(), minlength=n) > 0
@@ -98,12 +104,14 @@ class Sharpness:
 SMOOTH, CREASE, CORNER = 0, 1, 2
 
 
-def _rules(edges, edge_sharp, vertex_sharp, n):
+def _rules(edges: np.ndarray, edge_sharp: np.ndarray, vertex_sharp: np.ndarray, n: int) -> np.ndarray:
     count = np.bincount(edges[edge_sharp > 0].ravel(), minlength=n)
     return np.where((vertex_sharp > 0) | (count > 2), CORNER, np.where(count == 2, CREASE, SMOOTH))
 
 
-def _rule_points(V, edges, edge_sharp, rule, smooth):
+def _rule_points(
+    V: np.ndarray, edges: np.ndarray, edge_sharp: np.ndarray, rule: np.ndarray, smooth: np.ndarray
+) -> np.ndarray:
     """The vertex point each vertex would get under ``rule`` (sharp edges: sharpness > 0)."""
     n = len(V)
     hard = edge_sharp > 0
@@ -113,7 +121,9 @@ def _rule_points(V, edges, edge_sharp, rule, smooth):
     return np.where((rule == SMOOTH)[:, None], smooth, np.where((rule == CREASE)[:, None], (other + 6.0 * V) / 8.0, V))
 
 
-def _vertex_rule(V, edges, edge_sharp, vertex_sharp, smooth):
+def _vertex_rule(
+    V: np.ndarray, edges: np.ndarray, edge_sharp: np.ndarray, vertex_sharp: np.ndarray, smooth: np.ndarray
+) -> np.ndarray:
     """Vertex points from the parent's and the child's rules, blended where they differ."""
     n = len(V)
     child_edge, child_vertex = _decay(edge_sharp), _decay(vertex_sharp)
@@ -136,12 +146,19 @@ def _vertex_rule(V, edges, edge_sharp, vertex_sharp, smooth):
     return out
 
 
-def _edge_points(edge_sharp, smooth, mid):
+def _edge_points(edge_sharp: np.ndarray, smooth: np.ndarray, mid: np.ndarray) -> np.ndarray:
     w = np.clip(edge_sharp, 0.0, 1.0)[:, None]
-    return (1.0 - w) * smooth + w * mid
+    return np.asarray((1.0 - w) * smooth + w * mid)
 
 
-def _child_sharpness(edges, edge_sharp, boundary_edge, vertex_sharp, edge_point_id, n_new):
+def _child_sharpness(
+    edges: np.ndarray,
+    edge_sharp: np.ndarray,
+    boundary_edge: np.ndarray,
+    vertex_sharp: np.ndarray,
+    edge_point_id: np.ndarray,
+    n_new: int,
+) -> Sharpness:
     """Sharpness of the next level: each sharp parent edge's two halves and every vertex, decayed."""
     keep = (edge_sharp > 0) & ~boundary_edge
     child = _decay(edge_sharp[keep])
@@ -153,7 +170,14 @@ def _child_sharpness(edges, edge_sharp, boundary_edge, vertex_sharp, edge_point_
     return Sharpness(pairs[live], np.concatenate([child, child])[live], vertices)
 
 
-def catmull_clark_step(V, offsets, indices, sharpness, boundary="edge-and-corner", bilinear=False):
+def catmull_clark_step(
+    V: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    sharpness: Sharpness,
+    boundary: str = "edge-and-corner",
+    bilinear: bool = False,
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Sharpness, np.ndarray]:
     """One Catmull-Clark level (``bilinear``: the bilinear scheme, same topology, vertices kept,
     edge midpoints, face centroids). ``sharpness``: a :class:`Sharpness`. Returns (V', offsets',
     indices', sharpness', parent face)."""
@@ -196,12 +220,14 @@ def catmull_clark_step(V, offsets, indices, sharpness, boundary="edge-and-corner
     return V2, offsets2, quads.reshape(-1), child, face
 
 
-def _loop_beta(n):
+def _loop_beta(n: np.ndarray) -> np.ndarray:
     n = np.maximum(n, 1).astype(float)
-    return (5.0 / 8.0 - (3.0 / 8.0 + np.cos(2.0 * np.pi / n) / 4.0) ** 2) / n
+    return np.asarray((5.0 / 8.0 - (3.0 / 8.0 + np.cos(2.0 * np.pi / n) / 4.0) ** 2) / n)
 
 
-def loop_step(V, offsets, indices, sharpness, boundary="edge-and-corner"):
+def loop_step(
+    V: np.ndarray, offsets: np.ndarray, indices: np.ndarray, sharpness: Sharpness, boundary: str = "edge-and-corner"
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Sharpness, np.ndarray]:
     """One Loop level on triangles. Returns (V', offsets', indices', sharpness', parent face)."""
     n = len(V)
     _face, nxt, edge, edges = _corner_tables(offsets, indices, n)
@@ -243,7 +269,13 @@ def loop_step(V, offsets, indices, sharpness, boundary="edge-and-corner"):
     return V2, np.arange(0, 3 * len(parent) + 1, 3), t.reshape(-1), child, parent
 
 
-def midpoint_step(V, offsets, indices, sharpness=None, boundary=None):
+def midpoint_step(
+    V: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    sharpness: Optional[Sharpness] = None,
+    boundary: Optional[str] = None,
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Sharpness, np.ndarray]:
     """Linear 1-to-4 split of triangles at the edge midpoints (Loop's topology)."""
     n = len(V)
     _face, _nxt, edge, edges = _corner_tables(offsets, indices, n)
@@ -263,7 +295,13 @@ def midpoint_step(V, offsets, indices, sharpness=None, boundary=None):
     return V2, np.arange(0, 3 * len(parent) + 1, 3), t.reshape(-1), Sharpness(), parent
 
 
-def doo_sabin_step(V, offsets, indices, sharpness=None, boundary=None):
+def doo_sabin_step(
+    V: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    sharpness: Optional[Sharpness] = None,
+    boundary: Optional[str] = None,
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, None, None]:
     """Doo-Sabin: corner point i of an n-gon is sum_j a_ij v_j with a_ii = (n + 5) / 4n and
     a_ij = (3 + 2 cos(2 pi (i - j) / n)) / 4n; F-faces per face, E-faces per interior edge,
     V-faces per interior vertex (boundary edges and vertices make none). Written corner by corner."""
@@ -292,11 +330,12 @@ def doo_sabin_step(V, offsets, indices, sharpness=None, boundary=None):
         if v in done:
             continue
         done.add(v)
-        ring, r = [], q
-        while True:
+        ring: List[int] = []
+        r: Optional[int] = q
+        while r is not None:
             ring.append(r)
             r = corner_of.get((v, int(indices[prv[r]])))
-            if r is None or r == q:
+            if r == q:
                 break
         if r == q:
             faces.append(ring)
@@ -305,17 +344,17 @@ def doo_sabin_step(V, offsets, indices, sharpness=None, boundary=None):
 
 
 def subdivide_arrays(
-    vertices,
-    faces,
-    scheme="catmull-clark",
-    levels=1,
-    boundary="edge-and-corner",
-    creases=(),
-    holes=(),
-    crease_sharpness=INFINITELY_SHARP,
-    corners=(),
-    corner_sharpness=INFINITELY_SHARP,
-) -> Tuple[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+    vertices: Any,
+    faces: Any,
+    scheme: str = "catmull-clark",
+    levels: int = 1,
+    boundary: str = "edge-and-corner",
+    creases: Any = (),
+    holes: Any = (),
+    crease_sharpness: Any = INFINITELY_SHARP,
+    corners: Any = (),
+    corner_sharpness: Any = INFINITELY_SHARP,
+) -> Tuple[np.ndarray, Csr]:
     """``levels`` levels of the reference rules; returns (vertices, (offsets, indices)).
 
     ``creases``: (k, 2) vertex pairs with ``crease_sharpness`` (one value or k; 10 or more is
@@ -353,7 +392,7 @@ def subdivide_arrays(
     return V, (offsets, indices)
 
 
-def chaikin(points, levels=1, closed=False, keep_ends=True) -> np.ndarray:
+def chaikin(points: Any, levels: int = 1, closed: bool = False, keep_ends: bool = True) -> np.ndarray:
     """Chaikin corner cutting, written out point by point (slow; for checking)."""
     p = [np.asarray(q, float) for q in np.asarray(points, float)]
     for _ in range(levels):
@@ -367,7 +406,7 @@ def chaikin(points, levels=1, closed=False, keep_ends=True) -> np.ndarray:
     return np.array(p)
 
 
-def quadratic_bspline(points, t) -> np.ndarray:
+def quadratic_bspline(points: Any, t: Any) -> np.ndarray:
     """The closed uniform quadratic B-spline of ``points`` at parameters ``t`` in [0, n)."""
     P = np.asarray(points, float)
     n = len(P)
@@ -375,10 +414,10 @@ def quadratic_bspline(points, t) -> np.ndarray:
     i = np.floor(t).astype(int)
     s = (t - i)[:, None]
     b0, b1, b2 = (1 - s) ** 2 / 2, (-2 * s * s + 2 * s + 1) / 2, s * s / 2
-    return b0 * P[i % n] + b1 * P[(i + 1) % n] + b2 * P[(i + 2) % n]
+    return np.asarray(b0 * P[i % n] + b1 * P[(i + 1) % n] + b2 * P[(i + 2) % n])
 
 
-def cubic_bspline(points, t) -> np.ndarray:
+def cubic_bspline(points: Any, t: Any) -> np.ndarray:
     """The closed uniform cubic B-spline of ``points`` at parameters ``t`` (knot i at P[i])."""
     P = np.asarray(points, float)
     n = len(P)
@@ -389,7 +428,7 @@ def cubic_bspline(points, t) -> np.ndarray:
     b1 = (3 * s**3 - 6 * s**2 + 4) / 6
     b2 = (-3 * s**3 + 3 * s**2 + 3 * s + 1) / 6
     b3 = s**3 / 6
-    return b0 * P[(i - 1) % n] + b1 * P[i % n] + b2 * P[(i + 1) % n] + b3 * P[(i + 2) % n]
+    return np.asarray(b0 * P[(i - 1) % n] + b1 * P[i % n] + b2 * P[(i + 1) % n] + b3 * P[(i + 2) % n])
 
 
 def covers(args: Dict[str, Any]) -> bool:
@@ -404,10 +443,10 @@ def covers(args: Dict[str, Any]) -> bool:
     return not (smooth_triangles and np.any(np.diff(args["offsets"]) == 3))
 
 
-def _canonical_faces(offsets, indices) -> List[tuple]:
+def _canonical_faces(offsets: np.ndarray, indices: np.ndarray) -> List[Tuple[int, ...]]:
     """Each face as its smallest rotation (faces over classes of coincident vertices may repeat
     their smallest label, so starting at its first occurrence would not be canonical), sorted."""
-    out = []
+    out: List[Tuple[int, ...]] = []
     for f in range(len(offsets) - 1):
         row = [int(x) for x in indices[offsets[f] : offsets[f + 1]]]
         low = min(row, default=0)
@@ -415,7 +454,7 @@ def _canonical_faces(offsets, indices) -> List[tuple]:
     return sorted(out)
 
 
-def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-9) -> List[str]:
+def mesh_differences(vertices: Any, faces: Any, ref_vertices: Any, ref_faces: Any, rtol: float = 1e-9) -> List[str]:
     """Differences between two meshes up to a vertex renumbering: every vertex must have a
     partner within rtol * (bounding-box diagonal), one to one, and the faces must agree."""
     from scipy.spatial import cKDTree
@@ -447,7 +486,9 @@ def mesh_differences(vertices, faces, ref_vertices, ref_faces, rtol: float = 1e-
     return out
 
 
-def _coincident_differences(match, faces, R, ref_faces, tolerance) -> List[str]:
+def _coincident_differences(
+    match: np.ndarray, faces: Csr, R: np.ndarray, ref_faces: Csr, tolerance: float
+) -> List[str]:
     """Where vertices coincide (an unwelded soup, parts that touch), a vertex cannot be told from
     its twins by position: compare the meshes on classes of coincident positions instead (as
     many vertices per class on both sides, the same faces over classes, the same corner counts
@@ -467,7 +508,7 @@ def _coincident_differences(match, faces, R, ref_faces, tolerance) -> List[str]:
         return ["the faces differ from the reference's (over coincident positions)"]
 
     # Twins used by the same numbers of corners: a face moved onto its twin welds two parts.
-    def uses(classes, indices):
+    def uses(classes: np.ndarray, indices: np.ndarray) -> List[Tuple[int, int]]:
         return sorted(zip(classes.tolist(), np.bincount(indices, minlength=len(classes)).tolist()))
 
     if uses(our_class, i) != uses(ref_class, ri):
@@ -477,7 +518,7 @@ def _coincident_differences(match, faces, R, ref_faces, tolerance) -> List[str]:
     return []
 
 
-def _edge_count(offsets, indices) -> int:
+def _edge_count(offsets: np.ndarray, indices: np.ndarray) -> int:
     nxt = np.arange(1, len(indices) + 1)
     nxt[offsets[1:] - 1] = offsets[:-1]
     return len(np.unique(np.sort(np.stack([indices, indices[nxt]], axis=1), axis=1), axis=0))
