@@ -41,23 +41,29 @@ from __future__ import annotations
 import os
 import struct
 from pathlib import Path
+from typing import Any, BinaryIO, Callable, Dict, Iterator, List, NoReturn, Optional, Tuple, Union
 
 import numpy as np
 
 __all__ = ["read_obj", "read_off", "read_ply", "read_stl", "read_mesh"]
 
+PathArg = Union[str, "os.PathLike[str]"]
+FsPath = str  # os.fspath of a PathArg
+MeshDict = Dict[str, Any]  # the arrays above (and the OBJ tags, a list of str)
+PlyElement = List[Any]  # [name, count, [(prop_name, kind, types...)]]
 
-def _csr_from_lengths(lengths, flat):
+
+def _csr_from_lengths(lengths: Any, flat: Any) -> Tuple[np.ndarray, np.ndarray]:
     offsets = np.zeros(len(lengths) + 1, dtype=np.int64)
     if len(lengths):
         np.cumsum(np.asarray(lengths, dtype=np.int64), out=offsets[1:])
     return offsets, np.asarray(flat, dtype=np.int64).reshape(-1)
 
 
-def _colors_to_uint8(c):
+def _colors_to_uint8(c: Any) -> np.ndarray:
     c = np.asarray(c)
     if c.size == 0:
-        return c.astype(np.uint8)
+        return np.asarray(c.astype(np.uint8))
     if np.issubdtype(c.dtype, np.floating):
         if np.nanmax(c) <= 1.0:
             c = np.rint(np.clip(c, 0.0, 1.0) * 255.0)
@@ -65,17 +71,17 @@ def _colors_to_uint8(c):
             c = np.rint(np.clip(c, 0.0, 255.0))
     else:
         c = np.clip(c, 0, 255)
-    return c.astype(np.uint8)
+    return np.asarray(c.astype(np.uint8))
 
 
 # --------------------------------------------------------------------------- OBJ
 
 
-def _obj_logical_lines(path):
+def _obj_logical_lines(path: FsPath) -> Iterator[Tuple[int, str]]:
     """Yield (line_number, text) with comments removed and backslash
     continuation lines joined (the number is that of the first physical line)."""
     with open(path, "r", encoding="utf-8", errors="replace") as fh:
-        pending = None
+        pending: Optional[str] = None
         start = 0
         for lineno, raw in enumerate(fh, start=1):
             line = raw.rstrip("\r\n")
@@ -96,7 +102,7 @@ def _obj_logical_lines(path):
             yield start, pending
 
 
-def read_obj(path):
+def read_obj(path: PathArg) -> MeshDict:
     """Read a Wavefront OBJ file.
 
     Supports ``v`` (3, 4 (w ignored) or 6 (x y z r g b) numbers), ``vt``,
@@ -108,22 +114,28 @@ def read_obj(path):
     file's own ``v`` indices: faces are never split at texture seams.
     """
     path = os.fspath(path)
-    verts, colors, n_color_lines = [], [], 0
-    texcoords, tex_dim = [], 2
-    normals = []
-    face_lengths, face_v, face_t, face_n = [], [], [], []
-    tags = []
+    verts: List[List[float]] = []
+    colors: List[Optional[List[float]]] = []
+    n_color_lines = 0
+    texcoords: List[List[float]] = []
+    tex_dim = 2
+    normals: List[List[float]] = []
+    face_lengths: List[int] = []
+    face_v: List[int] = []
+    face_t: List[int] = []
+    face_n: List[int] = []
+    tags: List[str] = []
 
-    def fail(lineno, msg):
+    def fail(lineno: int, msg: str) -> NoReturn:
         raise ValueError(f"{path}:{lineno}: {msg}")
 
-    def parse_floats(lineno, toks, what):
+    def parse_floats(lineno: int, toks: List[str], what: str) -> List[float]:
         try:
             return [float(t) for t in toks]
         except ValueError:
             fail(lineno, f"bad number in {what} line: {' '.join(toks)!r}")
 
-    def resolve(lineno, tok, count, what):
+    def resolve(lineno: int, tok: str, count: int, what: str) -> int:
         try:
             i = int(tok)
         except ValueError:
@@ -189,7 +201,7 @@ def read_obj(path):
         # everything else (g, o, s, usemtl, mtllib, l, p, vp, ...) is ignored
 
     offsets, indices = _csr_from_lengths(face_lengths, face_v)
-    out = {
+    out: MeshDict = {
         "vertices": np.asarray(verts, dtype=np.float64).reshape(-1, 3),
         "offsets": offsets,
         "indices": indices,
@@ -213,7 +225,7 @@ def read_obj(path):
 # --------------------------------------------------------------------------- OFF
 
 
-def read_off(path):
+def read_off(path: PathArg) -> MeshDict:
     """Read an ASCII OFF file (``OFF``, ``COFF``, ``NOFF``, ``CNOFF`` headers).
 
     The counts may be on the header line or the next non-comment line.
@@ -224,11 +236,11 @@ def read_off(path):
     """
     path = os.fspath(path)
 
-    def fail(lineno, msg):
+    def fail(lineno: int, msg: str) -> NoReturn:
         raise ValueError(f"{path}:{lineno}: {msg}")
 
     with open(path, "r", encoding="utf-8", errors="replace") as fh:
-        lines = []
+        lines: List[Tuple[int, str]] = []
         for lineno, raw in enumerate(fh, start=1):
             line = raw.split("#", 1)[0].strip()
             if line:
@@ -265,7 +277,7 @@ def read_off(path):
     ncols = 3 + (3 if has_n else 0)
     verts = np.empty((nv, 3), dtype=np.float64)
     vnormals = np.empty((nv, 3), dtype=np.float64) if has_n else None
-    vcolors = [] if has_c else None
+    vcolors: Optional[List[List[float]]] = [] if has_c else None
     for i in range(nv):
         try:
             lineno, line = next(it)
@@ -284,9 +296,9 @@ def read_off(path):
         except ValueError:
             fail(lineno, f"bad number in vertex {i}: {line!r}")
         verts[i] = vals[:3]
-        if has_n:
+        if vnormals is not None:  # has_n
             vnormals[i] = vals[3:6]
-        if has_c:
+        if vcolors is not None:  # has_c
             c = vals[ncols:]
             if len(c) not in (3, 4):
                 fail(lineno, f"vertex {i} needs 3 or 4 colour values, got {len(c)}")
@@ -294,7 +306,8 @@ def read_off(path):
 
     # A face is k and k indices, which may continue on the following lines; the rest of the
     # line where they end is the face's colour. The next face starts on a new line.
-    lengths, flat = [], []
+    lengths: List[int] = []
+    flat: List[int] = []
     for f in range(nf):
         try:
             lineno, line = next(it)
@@ -324,10 +337,10 @@ def read_off(path):
         lengths.append(k)
         flat.extend(idx)
     offsets, indices = _csr_from_lengths(lengths, flat)
-    out = {"vertices": verts, "offsets": offsets, "indices": indices}
+    out: MeshDict = {"vertices": verts, "offsets": offsets, "indices": indices}
     if has_n:
         out["vertex_normals"] = vnormals
-    if has_c and nv:
+    if vcolors is not None and nv:  # has_c
         width = max(len(c) for c in vcolors)
         arr = np.full((nv, width), 1.0)
         for i, c in enumerate(vcolors):
@@ -364,22 +377,22 @@ _PLY_TYPES = {
 }
 
 
-def _ply_type(path, lineno, name):
+def _ply_type(path: FsPath, lineno: int, name: str) -> str:
     try:
         return _PLY_TYPES[name]
     except KeyError:
         raise ValueError(f"{path}:{lineno}: unknown PLY property type {name!r}") from None
 
 
-def _parse_ply_header(path, fh):
+def _parse_ply_header(path: FsPath, fh: BinaryIO) -> Tuple[str, List[PlyElement], int]:
     """Return (format, elements, header_line_count); elements is a list of
     [name, count, [(prop_name, kind, types...)]] where kind is 'scalar' with
     (type,) or 'list' with (count_type, item_type)."""
     first = fh.readline()
     if first.rstrip(b"\r\n") != b"ply":
         raise ValueError(f"{path}:1: not a PLY file (missing 'ply' magic)")
-    fmt = None
-    elements = []
+    fmt: Optional[str] = None
+    elements: List[PlyElement] = []
     lineno = 1
     while True:
         raw = fh.readline()
@@ -422,14 +435,16 @@ def _parse_ply_header(path, fh):
     return fmt, elements, lineno
 
 
-def _read_ply_ascii(path, fh, elements, header_lines):
+def _read_ply_ascii(
+    path: FsPath, fh: BinaryIO, elements: List[PlyElement], header_lines: int
+) -> Dict[str, Dict[str, Any]]:
     """Return {element: {prop: array or list-of-lists}}."""
-    data = {}
+    data: Dict[str, Dict[str, Any]] = {}
     text = fh.read().decode("ascii", errors="replace").splitlines()
     pos = 0
     lineno = header_lines
     for name, count, props in elements:
-        cols = {p[0]: [] for p in props}
+        cols: Dict[str, List[Any]] = {p[0]: [] for p in props}
         for row in range(count):
             # skip blank lines
             while pos < len(text) and not text[pos].strip():
@@ -459,11 +474,13 @@ def _read_ply_ascii(path, fh, elements, header_lines):
     return data
 
 
-def _read_ply_binary(path, fh, elements, big_endian):
+def _read_ply_binary(
+    path: FsPath, fh: BinaryIO, elements: List[PlyElement], big_endian: bool
+) -> Dict[str, Dict[str, Any]]:
     bo = ">" if big_endian else "<"
     buf = fh.read()
     pos = 0
-    data = {}
+    data: Dict[str, Dict[str, Any]] = {}
     for name, count, props in elements:
         if all(p[1] == "scalar" for p in props):
             dt = np.dtype([(p[0], bo + p[2]) for p in props])
@@ -489,7 +506,7 @@ def _read_ply_binary(path, fh, elements, big_endian):
                     data[name] = {pname: arr["i"].astype(it)}
                     continue
         # general path: row by row
-        cols = {p[0]: [] for p in props}
+        cols: Dict[str, List[Any]] = {p[0]: [] for p in props}
         for row in range(count):
             try:
                 for p in props:
@@ -509,7 +526,7 @@ def _read_ply_binary(path, fh, elements, big_endian):
     return data
 
 
-def read_ply(path):
+def read_ply(path: PathArg) -> MeshDict:
     """Read a PLY file (ascii, binary_little_endian or binary_big_endian).
 
     Uses element ``vertex`` (``x y z``, optional ``nx ny nz``, optional
@@ -532,7 +549,7 @@ def read_ply(path):
         if c not in vert:
             raise ValueError(f"{path}: PLY vertex element has no '{c}' property")
     nv = len(vert["x"])
-    out = {"vertices": np.stack([vert[c].astype(np.float64) for c in "xyz"], axis=1).reshape(nv, 3)}
+    out: MeshDict = {"vertices": np.stack([vert[c].astype(np.float64) for c in "xyz"], axis=1).reshape(nv, 3)}
     if all(c in vert for c in ("nx", "ny", "nz")):
         out["vertex_normals"] = np.stack([vert[c].astype(np.float64) for c in ("nx", "ny", "nz")], axis=1)
     chans = [c for c in ("red", "green", "blue", "alpha") if c in vert]
@@ -545,6 +562,8 @@ def read_ply(path):
         if "face" in data and len(next(iter(face.values()), [])) > 0:
             raise ValueError(f"{path}: PLY face element has no 'vertex_indices' list property")
         plist = []
+    lengths: Union[np.ndarray, List[int]]
+    flat: Union[np.ndarray, List[int]]
     if isinstance(plist, np.ndarray):  # fixed-count fast path, (m, k)
         lengths = np.full(plist.shape[0], plist.shape[1], dtype=np.int64)
         flat = plist.reshape(-1)
@@ -566,7 +585,7 @@ def read_ply(path):
 # --------------------------------------------------------------------------- STL
 
 
-def _stl_is_binary(path, data):
+def _stl_is_binary(path: FsPath, data: bytes) -> bool:
     if len(data) < 84:
         return False
     n = struct.unpack_from("<I", data, 80)[0]
@@ -575,7 +594,7 @@ def _stl_is_binary(path, data):
     return data.lstrip()[:5].lower() != b"solid"
 
 
-def read_stl(path):
+def read_stl(path: PathArg) -> MeshDict:
     """Read an ASCII or binary STL file as an unwelded triangle soup.
 
     Returns 3 vertices per facet (vertex ``3*i + j`` is corner ``j`` of facet
@@ -595,18 +614,19 @@ def read_stl(path):
             raise ValueError(f"{path}: binary STL announces {n} facets but holds {(len(data) - 84) // 50}")
         dt = np.dtype([("n", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
         rec = np.frombuffer(data, dtype=dt, count=n, offset=84)
-        verts = rec["v"].reshape(-1, 3).astype(np.float64)
         offsets = np.arange(0, 3 * n + 1, 3, dtype=np.int64)
         return {
-            "vertices": verts,
+            "vertices": rec["v"].reshape(-1, 3).astype(np.float64),
             "offsets": offsets,
             "indices": np.arange(3 * n, dtype=np.int64),
             "facet_normals": rec["n"].astype(np.float64),
         }
 
     text = data.decode("ascii", errors="replace").splitlines()
-    verts, normals, lengths = [], [], []
-    cur = None  # vertices of the facet being read
+    verts: List[List[float]] = []
+    normals: List[List[float]] = []
+    lengths: List[int] = []
+    cur: Optional[List[List[float]]] = None  # vertices of the facet being read
     for lineno, raw in enumerate(text, start=1):
         toks = raw.split()
         if not toks:
@@ -653,10 +673,15 @@ def read_stl(path):
 
 # --------------------------------------------------------------------------- dispatch
 
-_READERS = {".obj": read_obj, ".off": read_off, ".ply": read_ply, ".stl": read_stl}
+_READERS: Dict[str, Callable[[PathArg], MeshDict]] = {
+    ".obj": read_obj,
+    ".off": read_off,
+    ".ply": read_ply,
+    ".stl": read_stl,
+}
 
 
-def read_mesh(path):
+def read_mesh(path: PathArg) -> MeshDict:
     """Read a mesh, choosing the reader from the file extension
     (``.obj``, ``.off``, ``.ply``, ``.stl``, case-insensitive)."""
     ext = Path(path).suffix.lower()
