@@ -45,7 +45,6 @@ from ._args import size_number
 from ._faces import real_array, vertex_array
 from .mesh import Mesh, as_mesh
 from .polygons import bilinear_coordinates, bilinear_interpolate
-from .reference import rays as _reference
 
 __all__ = ["AllHits", "ClosestPoints", "HIT_FIELDS", "RayHits", "RayScene", "random_rays"]
 
@@ -138,18 +137,12 @@ class _MeshEntry:
         self.offsets = offsets
         self.indices = indices
         self.transform = transform
-        self._triangles: Optional[np.ndarray] = None
 
     def world_vertices(self) -> np.ndarray:
         if self.transform is None:
             return np.asarray(self.vertices)
         h = np.c_[self.vertices, np.ones(len(self.vertices))] @ self.transform.T
         return np.asarray(h[:, :3])
-
-    def triangles(self) -> np.ndarray:
-        if self._triangles is None:
-            self._triangles = _reference.fan_triangles(self.offsets, self.indices)
-        return self._triangles
 
 
 class RayScene:

@@ -16,7 +16,7 @@ the inverse transform; an affine map keeps the ray parameter t).
 
 from __future__ import annotations
 
-from typing import Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -35,8 +35,10 @@ CONTAINS_DIRECTIONS = np.array(
 
 _CHUNK = 1 << 21  # rays x triangles per vectorized step
 
+Shape = Dict[str, Any]  # one shape of a scene (see the module text)
 
-def fan_triangles(offsets: np.ndarray, indices: np.ndarray):
+
+def fan_triangles(offsets: np.ndarray, indices: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fan-triangulate CSR polygons: (T, 3) corners, (T,) face of each triangle, (T,) fan index."""
     offsets = np.asarray(offsets, dtype=np.int64)
     indices = np.asarray(indices, dtype=np.int64)
@@ -50,7 +52,7 @@ def fan_triangles(offsets: np.ndarray, indices: np.ndarray):
     return tris, face, fan
 
 
-def _frame(vertices):
+def _frame(vertices: Any) -> Tuple[np.ndarray, float]:
     """(centre, scale) of a mesh: the middle of its box and the power of two bringing its largest
     half-extent to [0.5, 1). Computing in (x - centre) * scale (with the directions as they are,
     so t there is t * scale) loses no digits far from the origin and underflows nowhere for tiny
@@ -65,7 +67,9 @@ def _frame(vertices):
     return lo + 0.5 * (hi - lo), float(np.ldexp(1.0, -exponent))
 
 
-def _enter_box(origins, directions, tnear, tfar, pad=1.01):
+def _enter_box(
+    origins: Any, directions: Any, tnear: Any, tfar: Any, pad: float = 1.01
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rays in a mesh's frame (its box within [-1, 1]^3) restarted where they enter the box
     padded to [-pad, pad]^3, when that is past tnear: a ray meets the same faces from any point
     of its line before them, and a far origin's squares would overflow. Returns the origins,
@@ -91,7 +95,7 @@ def _enter_box(origins, directions, tnear, tfar, pad=1.01):
     return o, np.where(move, 0.0, tn), np.where(move, tf - shift, tf), shift
 
 
-def _cross(a, b):
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack(
         [
             a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
@@ -102,7 +106,16 @@ def _cross(a, b):
     )
 
 
-def triangle_hits(origins, directions, v0, v1, v2, tnear, tfar, edge_eps=1e-5):
+def triangle_hits(
+    origins: Any,
+    directions: Any,
+    v0: np.ndarray,
+    v1: np.ndarray,
+    v2: np.ndarray,
+    tnear: Any,
+    tfar: Any,
+    edge_eps: float = 1e-5,
+) -> Iterator[Tuple[slice, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """Every ray against every triangle (Möller–Trumbore): yields per ray chunk
     (rows, t (R, T) with inf for no hit, u, v, near_edge (R, T)).
 
@@ -154,7 +167,9 @@ def triangle_hits(origins, directions, v0, v1, v2, tnear, tfar, edge_eps=1e-5):
         yield rows, t, u, v, near_edge
 
 
-def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
+def quadric_roots(
+    q: Any, lo: Any, hi: Any, origins: Any, directions: Any, tnear: Any, tfar: Any, box: bool = True
+) -> np.ndarray:
     """(N, 2) accepted roots (inf where none), ascending, of a quadric along each ray."""
     A, B, C, D, E, F, G, H, I, J = [float(x) for x in q]
     o, d = np.asarray(origins, float), np.asarray(directions, float)
@@ -194,7 +209,7 @@ def quadric_roots(q, lo, hi, origins, directions, tnear, tfar, box=True):
     return np.sort(roots, axis=1)
 
 
-def quadric_gradient(q, p):
+def quadric_gradient(q: Any, p: Any) -> np.ndarray:
     A, B, C, D, E, F, G, H, I, _J = [float(x) for x in q]
     x, y, z = np.asarray(p, float).T
     return np.stack(
@@ -202,10 +217,13 @@ def quadric_gradient(q, p):
     )
 
 
-def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
+def _quadric_hits(
+    s: Shape, origins: np.ndarray, directions: np.ndarray, tnear: Any, tfar: Any
+) -> Tuple[np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]:
     """Accepted roots (N, 2) of a quadric shape, and a function giving world normals at the
     first root of chosen rays."""
     xf = s.get("transform")
+    to_world: Optional[np.ndarray]
     if xf is None:
         o, d, to_world = origins, directions, None
     else:
@@ -215,16 +233,18 @@ def _quadric_hits(s: Dict, origins, directions, tnear, tfar):
         to_world = inv[:3, :3].T  # gradients map by the inverse transpose
     roots = quadric_roots(s["q"], s["lo"], s["hi"], o, d, tnear, tfar, box=s.get("sphere") is None)
 
-    def normals(rows, r):
+    def normals(rows: np.ndarray, r: np.ndarray) -> np.ndarray:
         g = quadric_gradient(s["q"], o[rows] + r[:, None] * d[rows])
         if to_world is not None:
             g = g @ to_world.T
-        return g / np.linalg.norm(g, axis=1, keepdims=True)
+        return np.asarray(g / np.linalg.norm(g, axis=1, keepdims=True))
 
     return roots, normals
 
 
-def _ray_arrays(origins, directions, tnear, tfar):
+def _ray_arrays(
+    origins: Any, directions: Any, tnear: Any, tfar: Any
+) -> Tuple[np.ndarray, np.ndarray, Union[float, np.ndarray], Union[float, np.ndarray]]:
     """The rays as :meth:`RayScene.intersect` takes them: ``tnear`` None for 0, ``tfar`` None
     for no bound, scalars or one per ray."""
     tn = 0.0 if tnear is None else np.asarray(tnear, float)
@@ -232,7 +252,9 @@ def _ray_arrays(origins, directions, tnear, tfar):
     return np.asarray(origins, float), np.asarray(directions, float), tn, tf
 
 
-def intersect(shapes: Sequence[Dict], origins, directions, tnear=None, tfar=None) -> Dict[str, np.ndarray]:
+def intersect(
+    shapes: Sequence[Shape], origins: Any, directions: Any, tnear: Any = None, tfar: Any = None
+) -> Dict[str, np.ndarray]:
     """First hits: t (inf on a miss), mesh_id, face_id, triangle (fan index), u, v, unit
     normal, and near_edge (the ray passes within 1e-5 barycentric of a triangle edge, where
     float32 and float64 may disagree)."""
@@ -297,7 +319,9 @@ def intersect(shapes: Sequence[Dict], origins, directions, tnear=None, tfar=None
     }
 
 
-def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=None, tfar=None) -> Dict[str, np.ndarray]:
+def all_hit_counts(
+    shapes: Sequence[Shape], origins: Any, directions: Any, tnear: Any = None, tfar: Any = None
+) -> Dict[str, np.ndarray]:
     """Per ray, the number of distinct faces (and quadric roots) hit, and near_edge."""
     origins, directions, tnear, tfar = _ray_arrays(origins, directions, tnear, tfar)
     n = len(origins)
@@ -323,7 +347,11 @@ def all_hit_counts(shapes: Sequence[Dict], origins, directions, tnear=None, tfar
     return {"counts": counts, "near_edge": near_edge}
 
 
-def winding_number(shapes: Sequence[Dict], points) -> np.ndarray:
+def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.asarray(np.einsum("...i,...i->...", x, y))
+
+
+def winding_number(shapes: Sequence[Shape], points: Any) -> np.ndarray:
     """Generalized winding number of the mesh shapes around each point: signed solid angles of
     every triangle (Van Oosterom-Strackee) summed over 4 pi; quadrics skipped."""
     points = np.asarray(points, float)
@@ -340,13 +368,12 @@ def winding_number(shapes: Sequence[Dict], points) -> np.ndarray:
             a, b, c = V[tris[:, 0]] - p, V[tris[:, 1]] - p, V[tris[:, 2]] - p
             la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
             det = np.einsum("...i,...i->...", a, _cross(b, c))
-            dot = lambda x, y: np.einsum("...i,...i->...", x, y)  # noqa: E731
-            den = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb
+            den = la * lb * lc + _dot(a, b) * lc + _dot(b, c) * la + _dot(c, a) * lb
             total[start : start + step] += 2 * np.arctan2(det, den).sum(axis=1) / (4 * np.pi)
     return total
 
 
-def contains(shapes: Sequence[Dict], points, n_directions: int = 3, method: str = "vote+winding") -> np.ndarray:
+def contains(shapes: Sequence[Shape], points: Any, n_directions: int = 3, method: str = "vote+winding") -> np.ndarray:
     """Parity of the hits along the fixed directions, majority vote, a point being inside when
     it is inside (odd parity) any one shape along a direction. Directions are taken in order
     until the majority is decided, as the C++ core does; with ``method="vote+winding"`` a point
@@ -355,7 +382,7 @@ def contains(shapes: Sequence[Dict], points, n_directions: int = 3, method: str 
     points = np.asarray(points, float)
     meshes_only = all(s["kind"] == "mesh" for s in shapes)
 
-    def by_winding(pts):
+    def by_winding(pts: np.ndarray) -> np.ndarray:
         inside = np.zeros(len(pts), bool)
         for s in shapes:
             inside |= winding_number([s], pts) >= 0.5
@@ -383,7 +410,7 @@ def contains(shapes: Sequence[Dict], points, n_directions: int = 3, method: str 
     return result
 
 
-def closest_point(shapes: Sequence[Dict], points) -> Dict[str, np.ndarray]:
+def closest_point(shapes: Sequence[Shape], points: Any) -> Dict[str, np.ndarray]:
     """Brute-force closest point on every triangle of every mesh, on spheres (closed form) and
     on clipped quadrics (:func:`closest_on_quadric`): point, mesh_id, face_id, distance."""
     points = np.asarray(points, float)
@@ -434,7 +461,7 @@ def closest_point(shapes: Sequence[Dict], points) -> Dict[str, np.ndarray]:
     return {"point": best_p, "mesh_id": shape, "face_id": face, "distance": np.sqrt(best_d2)}
 
 
-def _closest_on_triangles(p, a, b, c):
+def _closest_on_triangles(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """(R, T, 3) closest points and (R, T) squared distances of R points to T triangles."""
     P = p[:, None, :]
     ab, ac = b - a, c - a
@@ -473,7 +500,7 @@ _QUADRIC_GRID = 48  # lines per box side and axis sampling the clipped surface
 _QUADRIC_STARTS = 4  # nearest samples refined per query and constraint set
 
 
-def world_quadric(s: Dict):
+def world_quadric(s: Shape) -> Tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     """World-space (A (3, 3) symmetric, b (3,), c) of a quadric shape, f(x) = xᵀAx + bᵀx + c, and
     the world -> local affine map as a (3, 4) array."""
     A_, B, C, D, E, F, G, H, I, J = [float(x) for x in s["q"]]
@@ -486,14 +513,15 @@ def world_quadric(s: Dict):
     return W[:3, :3], 2 * W[:3, 3], W[3, 3], N[:3]
 
 
-def _quadric_samples(s: Dict):
+def _quadric_samples(s: Shape) -> Tuple[np.ndarray, np.ndarray]:
     """Points of the clipped surface in world space, from a grid of lines along each local axis
     (the quadratic formula on each), with the box faces each lies on: a line at a side of the
     grid lies in a face, one at two sides is a box edge. Returns (S, 3) points and (S, 6) bool
     (face 2k: local axis k at lo, 2k + 1: at hi)."""
     lo, hi = np.asarray(s["lo"], float), np.asarray(s["hi"], float)
     xf = s.get("transform")
-    points, faces = [], []
+    points: List[np.ndarray] = []
+    faces: List[np.ndarray] = []
     g = _QUADRIC_GRID
     for axis in range(3):
         if hi[axis] == lo[axis]:
@@ -525,7 +553,15 @@ def _quadric_samples(s: Dict):
     return p, np.concatenate(faces)
 
 
-def _refine_on_quadric(A, b, c, planes, x, p, iterations=30):
+def _refine_on_quadric(
+    A: np.ndarray,
+    b: np.ndarray,
+    c: float,
+    planes: Sequence[Tuple[np.ndarray, float]],
+    x: np.ndarray,
+    p: np.ndarray,
+    iterations: int = 30,
+) -> Tuple[np.ndarray, np.ndarray]:
     """Local projection of start points x (M, 3) for queries p (M, 3) onto the quadric, within
     the planes n.x + d = 0 (a list of (n, d)): Newton on f along its gradient (kept in the
     planes), then Newton on the Lagrange conditions x - p + lambda grad f + sum mu_j n_j = 0,
@@ -536,8 +572,13 @@ def _refine_on_quadric(A, b, c, planes, x, p, iterations=30):
     d = np.array([pl[1] for pl in planes]).reshape(k)
     # An orthonormal basis of the directions within the planes, for the gradient steps.
     basis = np.linalg.svd(n)[2][k:] if k else np.eye(3)
-    f = lambda y: np.einsum("mi,ij,mj->m", y, A, y) + y @ b + c  # noqa: E731
-    grad = lambda y: 2 * y @ A + b  # noqa: E731
+
+    def f(y: np.ndarray) -> np.ndarray:
+        return np.asarray(np.einsum("mi,ij,mj->m", y, A, y) + y @ b + c)
+
+    def grad(y: np.ndarray) -> np.ndarray:
+        return np.asarray(2 * y @ A + b)
+
     for _ in range(8):
         g = grad(x) @ basis.T @ basis
         gg = np.einsum("mi,mi->m", g, g)
@@ -579,7 +620,7 @@ def _refine_on_quadric(A, b, c, planes, x, p, iterations=30):
     return x, np.all(np.isfinite(y), axis=1) & (np.linalg.norm(r, axis=1) <= 1e-9 * scale)
 
 
-def closest_on_quadric(s: Dict, points):
+def closest_on_quadric(s: Shape, points: Any) -> Tuple[np.ndarray, np.ndarray]:
     """(N, 3) closest points and (N,) squared distances of points to a quadric clipped to its box,
     by dense sampling plus local projection: the surface is sampled by lines through the box
     (:func:`_quadric_samples`), and the few nearest samples of each query are refined by
@@ -596,7 +637,7 @@ def closest_on_quadric(s: Dict, points):
         return best_p, best_d2
     tol = 1e-9 * (1 + (hi - lo))
 
-    def offer(rows, x, ok):
+    def offer(rows: np.ndarray, x: np.ndarray, ok: np.ndarray) -> None:
         local = x @ N[:, :3].T + N[:, 3]
         with np.errstate(invalid="ignore"):
             ok = ok & np.all((local >= lo - tol) & (local <= hi + tol), axis=1)
@@ -605,7 +646,7 @@ def closest_on_quadric(s: Dict, points):
         best_d2[rows[better]] = d2[better]
         best_p[rows[better]] = x[better]
 
-    def face_plane(face):
+    def face_plane(face: int) -> Tuple[np.ndarray, float]:
         axis, side = divmod(face, 2)
         return N[axis, :3], N[axis, 3] - (hi[axis] if side else lo[axis])
 
