@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from typing import Any, Dict, Optional, Tuple, TypedDict, Union
+from typing import Any, Dict, Literal, Optional, Tuple, TypedDict, Union, overload
 
 import numpy as np
 
@@ -91,7 +91,7 @@ class PointCloud:
         self._points = _frozen_copy(self._points)
         self._normals = None if self._normals is None else _frozen_copy(self._normals)
         self._colors = None if self._colors is None else _frozen_copy(self._colors)
-        self._tree = None
+        self._tree: Optional[_core.pointcloud.KdTree] = None
 
     # ------------------------------------------------------------------ data
     @property
@@ -131,7 +131,7 @@ class PointCloud:
         """The points at ``indices`` (int array or boolean mask), with their normals and colours."""
         idx = np.asarray(indices)
 
-        def pick(a):
+        def pick(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
             return None if a is None else a[idx]
 
         return PointCloud(self._points[idx], pick(self._normals), pick(self._colors))
@@ -145,7 +145,7 @@ class PointCloud:
         if len(self._points) == 0:
             raise ValueError(f"{what}: the point cloud is empty (0 points)")
 
-    def _kdtree(self):
+    def _kdtree(self) -> _core.pointcloud.KdTree:
         if self._tree is None:
             self._require_points("k-d tree")
             self._tree = _core.pointcloud.KdTree(self._points)
@@ -337,6 +337,40 @@ def _sample_uniform(mesh: Mesh, n: int, rng: np.random.Generator) -> Tuple[np.nd
     return points, normals, faces, area
 
 
+@overload
+def sample_mesh(
+    mesh: Any,
+    n: int,
+    method: str = ...,
+    seed: Optional[int] = ...,
+    return_faces: Literal[False] = ...,
+    oversampling: int = ...,
+) -> PointCloud: ...
+
+
+@overload
+def sample_mesh(
+    mesh: Any,
+    n: int,
+    method: str = ...,
+    seed: Optional[int] = ...,
+    *,
+    return_faces: Literal[True],
+    oversampling: int = ...,
+) -> Tuple[PointCloud, np.ndarray]: ...
+
+
+@overload
+def sample_mesh(
+    mesh: Any,
+    n: int,
+    method: str = ...,
+    seed: Optional[int] = ...,
+    return_faces: bool = ...,
+    oversampling: int = ...,
+) -> Union[PointCloud, Tuple[PointCloud, np.ndarray]]: ...
+
+
 @mesh_arguments("mesh")
 def sample_mesh(
     mesh: Mesh,
@@ -345,7 +379,7 @@ def sample_mesh(
     seed: Optional[int] = None,
     return_faces: bool = False,
     oversampling: int = 5,
-):
+) -> Union[PointCloud, Tuple[PointCloud, np.ndarray]]:
     """``n`` points on the surface of ``mesh`` with the normals of the faces they lie on:
     ``"uniform"``, independent and uniform by area (numpy's generator seeded by ``seed``); or
     ``"poisson"``, a Poisson-disk set by Yuksel's weighted sample elimination from
@@ -615,7 +649,10 @@ def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> Tuple[np.nd
     result = _core.pointcloud.screened_poisson_reconstruction(
         cloud.points, normals, noise_cells=float(noise_cells), **settings
     )
-    return _checks.pointcloud.screened_poisson(result, cloud, settings)
+    checked: Tuple[np.ndarray, np.ndarray, Dict[str, Any]] = _checks.pointcloud.screened_poisson(
+        result, cloud, settings
+    )
+    return checked
 
 
 # Bytes of the screened solver per grid slot of a level's band (the bricks of 8^3 cells and nodes
