@@ -5,7 +5,7 @@ decimator's first collapses replayed by the brute-force quadric reference."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Dict, List
+from typing import TYPE_CHECKING, Any, Dict, List, Tuple
 
 import numpy as np
 
@@ -41,11 +41,11 @@ def decimation(out: Mesh, source: Mesh, source_vertex: np.ndarray, moves: bool) 
     if not is_checked():
         return out
 
-    def expected():
+    def expected() -> Tuple[_topology.Report, np.ndarray]:
         before = _topology.topology(source.vertices, (source.face_offsets, source.face_indices))
         return before, source.vertices[source_vertex]
 
-    def differences(got: Mesh, ref) -> List[str]:
+    def differences(got: Mesh, ref: Tuple[_topology.Report, np.ndarray]) -> List[str]:
         before, positions = ref
         after = _topology.topology(out.vertices, (out.face_offsets, out.face_indices))
         found = [] if moves else array_differences("vertex positions", out.vertices, positions, rtol=0, atol=0)
@@ -59,7 +59,9 @@ def decimation(out: Mesh, source: Mesh, source_vertex: np.ndarray, moves: bool) 
     return verify("decimate", out, expected, differences)
 
 
-def quadric_trace_differences(trace, ref, cost_atol: float = 1e-300) -> List[str]:
+def quadric_trace_differences(
+    trace: Tuple[np.ndarray, np.ndarray, np.ndarray], ref: Dict[str, np.ndarray], cost_atol: float = 1e-300
+) -> List[str]:
     """What differs between a quadric collapse trace and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
     float keys; costs below ``cost_atol`` count as equal)."""
@@ -96,7 +98,7 @@ def quadric_collapses(source: Mesh, options: Dict[str, Any]) -> None:
         max_normal_deviation=deviation,
     )
 
-    def expected():
+    def expected() -> Dict[str, np.ndarray]:
         return _reference.quadric_collapses(
             source.vertices,
             source.faces,
@@ -111,7 +113,7 @@ def quadric_collapses(source: Mesh, options: Dict[str, Any]) -> None:
     size = float(np.linalg.norm(np.ptp(source.vertices, axis=0))) if source.n_vertices else 0.0
     cost_atol = 1e-12 * size**4 if size < 1e75 else 1e300  # size^4 overflows past 1e77
 
-    def differences(got, ref):
+    def differences(got: np.ndarray, ref: Dict[str, np.ndarray]) -> List[str]:
         return quadric_trace_differences((pairs, costs, positions), ref, cost_atol)
 
     verify("quadric collapses", costs, expected, differences)
