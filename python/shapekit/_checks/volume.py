@@ -5,7 +5,7 @@ mesh conversions, measured by brute force (winding numbers, closest points, clip
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Tuple
+from typing import TYPE_CHECKING, List, Tuple
 
 import numpy as np
 
@@ -23,7 +23,7 @@ def _n_triangles(offsets: np.ndarray) -> int:
     return int(np.sum(np.diff(offsets) - 2))
 
 
-def _same_triangles(result: Triangles, expected: Triangles) -> list:
+def _same_triangles(result: Triangles, expected: Triangles) -> List[str]:
     """Differences between two triangle meshes as oriented triangles of coordinates."""
     (p, t), (q, u) = result, expected
     if len(t) != len(u) or len(p) != len(q):
@@ -36,7 +36,7 @@ def _same_triangles(result: Triangles, expected: Triangles) -> list:
 def sample(result: np.ndarray, volume: Volume, pts: np.ndarray) -> np.ndarray:
     """:meth:`Volume.sample` against trilinear interpolation of the dense grid."""
 
-    def reference():
+    def reference() -> np.ndarray:
         dense, origin = volume.to_dense(padding=1)
         return _reference.trilinear(dense, origin, volume.voxel_size, pts, volume.background)
 
@@ -54,7 +54,7 @@ def volume_marching_cubes(result: Triangles, volume: Volume, iso: float) -> Tria
     """:meth:`Volume.marching_cubes` against marching cubes of the dense grid (bool and uint8
     volumes as float, wound out of the occupied voxels)."""
 
-    def reference():
+    def reference() -> Triangles:
         dense, origin = (volume if volume.dtype == "float" else volume.astype("float")).to_dense(padding=8)
         p, t = _reference.marching_cubes(dense, iso, volume.voxel_size, origin)
         return p, (t if volume.dtype == "float" else t[:, ::-1])
@@ -69,7 +69,9 @@ def volume_marching_cubes(result: Triangles, volume: Volume, iso: float) -> Tria
     )
 
 
-def marching_cubes(result: Triangles, values: np.ndarray, iso: float, voxel_size: float, origin) -> Triangles:
+def marching_cubes(
+    result: Triangles, values: np.ndarray, iso: float, voxel_size: float, origin: Tuple[float, float, float]
+) -> Triangles:
     """:func:`shapekit.volume.marching_cubes` of a dense float32 array against the reference's."""
     return verify(
         "marching_cubes",
@@ -91,7 +93,7 @@ def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
     got = volume.values_at(ijk) != 0
     centres = volume.index_to_world(ijk)
 
-    def differences(result, expected):
+    def differences(result: Volume, expected: Tuple[np.ndarray, np.ndarray]) -> List[str]:
         inside, distance = expected
         # The band is exact, but the interior mask thresholds its float32 values: centres within
         # float rounding of the surface may go either way.
@@ -113,7 +115,12 @@ def mesh_to_occupancy(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
 
 
 def mesh_to_surface_voxels(
-    ijk: np.ndarray, points: np.ndarray, offsets: np.ndarray, indices: np.ndarray, voxel_size: float, origin
+    ijk: np.ndarray,
+    points: np.ndarray,
+    offsets: np.ndarray,
+    indices: np.ndarray,
+    voxel_size: float,
+    origin: Tuple[float, float, float],
 ) -> np.ndarray:
     """Surface voxels against the reference's clipping of every triangle."""
     return verify(
@@ -148,7 +155,7 @@ def mesh_to_coverage(
     sub = np.stack(np.meshgrid(offsets_sub, offsets_sub, offsets_sub, indexing="ij"), -1).reshape(-1, 3)
     samples = (volume.index_to_world(ijk[pick])[:, None, :] + volume.voxel_size * sub[None]).reshape(-1, 3)
 
-    def differences(result, expected):
+    def differences(result: Volume, expected: np.ndarray) -> List[str]:
         error = np.abs(values[pick] / 255.0 - expected)
         # The C++ side interpolates the signed distance between voxel centres, so at creases and
         # thin parts some sub-points fall on the other side (bunny at 40 voxels: median error
@@ -180,7 +187,7 @@ def mesh_to_level_set(volume: Volume, points: np.ndarray, offsets: np.ndarray, i
     pick = np.random.default_rng(0).choice(len(ijk), size=min(_VOXELS, len(ijk)), replace=False)
     tolerance = 0.5 * math.sqrt(3) * volume.voxel_size  # half a voxel diagonal
 
-    def differences(result, expected):
+    def differences(result: Volume, expected: np.ndarray) -> List[str]:
         got = values[pick]
         return [
             f"voxel {tuple(ijk[i])}: level set {got[n]:.6g}, brute force {expected[n]:.6g}"
@@ -212,7 +219,7 @@ def mesh_to_dense_sdf(
     pick = np.random.default_rng(0).integers(0, array.shape, size=(min(_VOXELS, array.size), 3))
     tolerance = 1e-5 * max(1.0, float(np.abs(points).max()))
 
-    def differences(result, expected):
+    def differences(result: Tuple[np.ndarray, np.ndarray], expected: np.ndarray) -> List[str]:
         got = result[0][tuple(pick.T)]
         return [
             f"voxel {tuple(lo + pick[n])}: dense SDF {got[n]:.7g}, brute force {expected[n]:.7g}"
