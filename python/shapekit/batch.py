@@ -31,7 +31,7 @@ import traceback
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, Callable, Dict, Iterable, List, Literal, Optional, Sequence, Union, cast
+from typing import IO, Any, Callable, Dict, Iterable, List, Literal, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 
@@ -55,7 +55,7 @@ Operation = Union[str, Callable[..., Optional[Dict[str, Any]]]]
 
 
 def mesh_files(
-    items: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]], recursive: bool = False
+    items: Union[str, os.PathLike[str], Iterable[Union[str, os.PathLike[str]]]], recursive: bool = False
 ) -> List[Path]:
     """Files given directly, plus the mesh files (OBJ, OFF, STL, PLY) in the folders given, sorted."""
     if isinstance(items, (str, os.PathLike)):
@@ -74,17 +74,17 @@ def mesh_files(
 # ------------------------------------------------------------------------------ the built-in operations
 
 
-def _op_topology(mesh, path: Path) -> Dict[str, Any]:
+def _op_topology(mesh: Mesh, path: Path) -> Dict[str, Any]:
     return {}
 
 
-def _op_convert(mesh, path: Path, *, output_dir: str, format: str = "ply", binary: bool = True) -> Dict[str, Any]:
+def _op_convert(mesh: Mesh, path: Path, *, output_dir: str, format: str = "ply", binary: bool = True) -> Dict[str, Any]:
     out = Path(output_dir) / (path.stem + "." + format.lower().lstrip("."))
     save(mesh, out, binary=binary)
     return {"output": str(out)}
 
 
-def voxel_size_for(mesh, resolution: int, voxel_size: Optional[float] = None) -> float:
+def voxel_size_for(mesh: Mesh, resolution: int, voxel_size: Optional[float] = None) -> float:
     """``voxel_size`` if given, else the bounding box's longest side over ``resolution`` voxels."""
     if voxel_size:
         return float(voxel_size)
@@ -93,7 +93,7 @@ def voxel_size_for(mesh, resolution: int, voxel_size: Optional[float] = None) ->
 
 
 def _op_voxelize(
-    mesh,
+    mesh: Mesh,
     path: Path,
     *,
     resolution: int = 64,
@@ -116,7 +116,9 @@ def _op_voxelize(
     }
 
 
-def _op_thumbnail(mesh, path: Path, *, output_dir: str, size: int = 128, shading: Shading = "flat") -> Dict[str, Any]:
+def _op_thumbnail(
+    mesh: Mesh, path: Path, *, output_dir: str, size: int = 128, shading: Shading = "flat"
+) -> Dict[str, Any]:
     camera = Camera.framing(mesh.vertices, width=size, height=size)
     image = render_mesh(mesh, camera, shading=shading, cull_backfaces=False)
     out = Path(output_dir) / (path.stem + ".png")
@@ -141,7 +143,7 @@ _REPORTING = (_op_voxelize,)
 # ------------------------------------------------------------------------------ rows
 
 
-def _sha256(path: Path) -> tuple:
+def _sha256(path: Path) -> Tuple[str, int]:
     require_regular_file(path)  # a FIFO would block the open below forever
     digest, size = hashlib.sha256(), 0
     with open(path, "rb") as f:
@@ -151,7 +153,7 @@ def _sha256(path: Path) -> tuple:
     return digest.hexdigest(), size
 
 
-def _load(path: Path):
+def _load(path: Path) -> Tuple[Mesh, List[str]]:
     """Loads like shapekit.load, returning the reader's notes (skipped file content) for the row
     instead of emitting them as warnings."""
     data = _core.io.read_mesh(os_path(path)[0], "", Path(path).suffix.lower() == ".stl")  # STL welded, as load does
@@ -170,7 +172,7 @@ def _options_key(options: Optional[Dict[str, Any]]) -> str:
 
 
 def process_file(
-    path: Union[str, os.PathLike],
+    path: Union[str, os.PathLike[str]],
     operation: Operation = "topology",
     options: Optional[Dict[str, Any]] = None,
     progress: Optional[ProgressCallback] = None,
@@ -228,7 +230,7 @@ def process_file(
 # ------------------------------------------------------------------------------ Parquet
 
 
-def topology_schema():
+def topology_schema() -> List[Any]:
     """The pyarrow fields of the Topology columns, derived from the dataclass's annotations."""
     import pyarrow as pa
 
@@ -254,7 +256,7 @@ def topology_schema():
     return fields
 
 
-def _base_schema():
+def _base_schema() -> List[Any]:
     import pyarrow as pa
 
     return [
@@ -312,7 +314,7 @@ class _Writer:
         self.rows = []
 
 
-def _all_rows(dataset: Union[str, os.PathLike]):
+def _all_rows(dataset: Union[str, os.PathLike[str]]) -> Any:
     """Every row of every part file, in the order written."""
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -323,7 +325,7 @@ def _all_rows(dataset: Union[str, os.PathLike]):
     return pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
 
 
-def read(dataset: Union[str, os.PathLike]):
+def read(dataset: Union[str, os.PathLike[str]]) -> Any:
     """The dataset as one pyarrow Table, one row per path (the most recent one where a file was
     processed again). Part files with different operation columns are merged (missing = null)."""
     import pyarrow as pa
@@ -356,12 +358,14 @@ class BatchSummary:
     def files_per_second(self) -> float:
         return self.processed / self.seconds if self.seconds > 0 else float("inf")
 
-    def table(self):
+    def table(self) -> Any:
         """The dataset (:func:`read`)."""
         return read(self.dataset)
 
 
-def _done(dataset: Path, retry_errors: bool, operation: Operation, options: Dict[str, Any]) -> Dict[str, tuple]:
+def _done(
+    dataset: Path, retry_errors: bool, operation: Operation, options: Dict[str, Any]
+) -> Dict[str, Tuple[Any, Any]]:
     """path -> (size, mtime) of the latest row per path made by this operation with these options."""
     if not dataset.is_dir():
         return {}
@@ -378,19 +382,19 @@ def _done(dataset: Path, retry_errors: bool, operation: Operation, options: Dict
     return {p: v for p, v in done.items() if v is not None}
 
 
-def _cluster_client(scheduler: Any):
+def _cluster_client(scheduler: Any) -> Tuple[Any, bool]:
     """(client, whether we opened it) for an address, a Client or a cluster object."""
     from distributed import Client
 
     if isinstance(scheduler, Client):
         return scheduler, False
     address = getattr(scheduler, "scheduler_address", scheduler)
-    return Client(address, set_as_default=False), True
+    return Client(address, set_as_default=False), True  # type: ignore[no-untyped-call]  # distributed does not annotate Client
 
 
 def run(
-    inputs: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]],
-    output: Union[str, os.PathLike],
+    inputs: Union[str, os.PathLike[str], Iterable[Union[str, os.PathLike[str]]]],
+    output: Union[str, os.PathLike[str]],
     operation: Operation = "topology",
     *,
     options: Optional[Dict[str, Any]] = None,
@@ -548,7 +552,7 @@ def _rows(
     try:
         futures = client.map(process_file_isolated, list(todo), operation=operation, options=options, pure=False)
         where = {f.key: path for f, path in zip(futures, todo)}
-        for future in as_completed(futures, loop=client.loop):
+        for future in as_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]  # not annotated in distributed
             try:
                 yield future.result()
             except Exception as error:  # a worker died on this file (e.g. killed): still one row
@@ -567,7 +571,7 @@ _SANDBOXES: Dict[Any, "_WorkerProcess"] = {}
 
 
 def process_file_isolated(
-    path: Union[str, os.PathLike], operation: Operation = "topology", options: Optional[Dict[str, Any]] = None
+    path: Union[str, os.PathLike[str]], operation: Operation = "topology", options: Optional[Dict[str, Any]] = None
 ) -> Dict[str, Any]:
     """:func:`process_file` in a worker process of this one (kept for this thread's next files
     of the same operation and options), as a Dask cluster's tasks run it: a crash of that
@@ -583,7 +587,7 @@ def process_file_isolated(
     key = (threading.get_ident(), hashlib.sha256(payload).hexdigest())
     worker = _SANDBOXES.pop(key, None) or _WorkerProcess(payload, False)
     worker.send(os.fspath(path))
-    row = read_frame(worker.stdout)  # None: the process died on this file
+    row: Optional[Dict[str, Any]] = read_frame(worker.stdout)  # None: the process died on this file
     worker.path = None
     if row is None:
         row = _failed_row(os.fspath(path), operation, _died(worker.process.wait()), options)
@@ -741,4 +745,4 @@ def _local_rows(
     for i in range(0, len(todo), chunk):
         tasks = [task(p, operation, options) for p in todo[i : i + chunk]]
         kwargs = {} if scheduler in ("synchronous", "sync") else {"num_workers": n_workers}
-        yield from dask.compute(*tasks, scheduler=scheduler, **kwargs)
+        yield from dask.compute(*tasks, scheduler=scheduler, **kwargs)  # type: ignore[no-untyped-call]  # dask does not annotate compute
