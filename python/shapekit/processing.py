@@ -19,7 +19,8 @@ from __future__ import annotations
 import contextvars
 import math
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Sequence, Tuple
+from types import ModuleType
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, cast
 
 import numpy as np
 
@@ -207,7 +208,7 @@ class _Deferred:
             self._function = self._args = self._context = None  # type: ignore[assignment]
         return self._value
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Callable[[Any], Any], Tuple[Any]]:
         return (_identity, (self.get(),))
 
 
@@ -246,22 +247,22 @@ class DecimateReport:
     @property
     def genus_before(self) -> Optional[int]:
         """The input's genus (None where it is not a closed orientable manifold's)."""
-        return _value(self.counts)[0]
+        return cast(Optional[int], _value(self.counts)[0])
 
     @property
     def boundary_loops_before(self) -> int:
         """The input's number of boundary loops."""
-        return _value(self.counts)[1]
+        return cast(int, _value(self.counts)[1])
 
     @property
     def genus_after(self) -> Optional[int]:
         """The result's genus: equal to :attr:`genus_before` (collapses keep the topology)."""
-        return _value(self.counts)[2]
+        return cast(Optional[int], _value(self.counts)[2])
 
     @property
     def boundary_loops_after(self) -> int:
         """The result's number of boundary loops: equal to :attr:`boundary_loops_before`."""
-        return _value(self.counts)[3]
+        return cast(int, _value(self.counts)[3])
 
     @property
     def hausdorff(self) -> Optional[HausdorffDistance]:
@@ -269,7 +270,7 @@ class DecimateReport:
         ``measure=False``): measured on first read, in the checked mode that was current when
         :func:`decimate` ran, then kept. Measuring takes about as long as the decimation itself,
         so results whose distance is never read do not pay for it."""
-        return _value(self.distance)
+        return cast(Optional[HausdorffDistance], _value(self.distance))
 
     def __str__(self) -> str:
         target = f" (target {self.target_faces})" if self.target_faces is not None else ""
@@ -291,7 +292,15 @@ def _as_triangles(mesh: Mesh) -> Tuple[Mesh, bool]:
 _METHODS = ("quadric", "openmesh", "heap", "multiple-choice")
 
 
-def _decimation_options(max_error, boundary, feature_angle, max_normal_deviation, min_aspect_ratio, method, samples):
+def _decimation_options(
+    max_error: Optional[float],
+    boundary: str,
+    feature_angle: Optional[float],
+    max_normal_deviation: Optional[float],
+    min_aspect_ratio: Optional[float],
+    method: str,
+    samples: int,
+) -> Dict[str, Any]:
     if boundary not in ("lock", "free"):
         raise ValueError(f"boundary must be 'lock' or 'free', got {boundary!r}")
     if method not in _METHODS:
@@ -409,17 +418,17 @@ def decimate(
 
 
 def _decimate_levels(
-    mesh,
-    targets,
-    max_error,
-    boundary,
-    feature_angle,
-    max_normal_deviation,
-    min_aspect_ratio,
-    method,
-    random_samples,
-    measure,
-    parallel=True,
+    mesh: Mesh,
+    targets: List[Any],
+    max_error: Optional[float],
+    boundary: str,
+    feature_angle: Optional[float],
+    max_normal_deviation: Optional[float],
+    min_aspect_ratio: Optional[float],
+    method: str,
+    random_samples: int,
+    measure: Any,
+    parallel: bool = True,
     progress: Optional[ProgressCallback] = None,
 ) -> Tuple[Mesh, List[Mesh], List[DecimateReport]]:
     """The triangulated input and its decimated levels with their reports."""
@@ -484,7 +493,9 @@ def quadric_collapse_trace(
     )
 
 
-def quadric_trace_differences(trace, ref, cost_atol: float = 1e-300) -> List[str]:
+def quadric_trace_differences(
+    trace: Tuple[np.ndarray, np.ndarray, np.ndarray], ref: Dict[str, np.ndarray], cost_atol: float = 1e-300
+) -> List[str]:
     """What differs between a :func:`quadric_collapse_trace` and the reference replaying it: each
     collapse's cost and position, and whether each was the cheapest legal one (to 1e-6, the heap's
     float keys; costs below ``cost_atol`` count as equal)."""
@@ -584,13 +595,13 @@ def _pixels_per_unit(chain: LodChain, camera: Any, distance: Optional[float], sc
     if camera is None:
         raise ValueError("select_lod needs a camera (with or without distance) or a screen_size")
     if camera.orthographic:
-        return camera.height / camera.ortho_height
+        return cast(float, camera.height / camera.ortho_height)
     if distance is None:
         # The object's centre in camera space: its depth along the view direction sets the scale.
         distance = float(np.dot(chain.center - camera.position, camera.forward))
     if not distance > 0:
         return math.inf  # at or behind the eye: the finest level
-    return camera.height / (2.0 * distance * math.tan(0.5 * camera.fov_y))
+    return cast(float, camera.height / (2.0 * distance * math.tan(0.5 * camera.fov_y)))
 
 
 def select_lod(
@@ -636,18 +647,18 @@ class SmoothReport:
     @property
     def volume_before(self) -> Optional[float]:
         """The input's signed volume (None unless it is closed), measured on first read."""
-        return _value(self.volumes)[0]
+        return cast(Optional[float], _value(self.volumes)[0])
 
     @property
     def volume_after(self) -> Optional[float]:
         """The result's signed volume (None unless it is closed), measured on first read."""
-        return _value(self.volumes)[1]
+        return cast(Optional[float], _value(self.volumes)[1])
 
     @property
     def hausdorff(self) -> Optional[HausdorffDistance]:
         """The :class:`HausdorffDistance` between input and result (None with ``measure=False``),
         measured on first read in the checked mode current when smoothing ran."""
-        return _value(self.distance)
+        return cast(Optional[HausdorffDistance], _value(self.distance))
 
     def __str__(self) -> str:
         vol = (
@@ -751,7 +762,7 @@ def smooth_taubin(
 
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
-def _cgal(operation: str):
+def _cgal(operation: str) -> ModuleType:
     return cgal(f"shapekit.processing.{operation}")
 
 
@@ -782,7 +793,7 @@ _BYTES_PER_REMESHED_FACE = 400
 
 def _edge_lengths(mesh: Mesh) -> np.ndarray:
     e = mesh.edges
-    return np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
+    return np.asarray(np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1))
 
 
 @mesh_arguments("mesh")
