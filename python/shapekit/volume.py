@@ -41,7 +41,7 @@ distance at up to 500 active voxels (meshes up to 20k triangles).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Iterator, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -50,7 +50,7 @@ from ._args import memory_limit, whole_number
 from ._faces import fan_triangles
 from ._files import os_path
 from ._progress import operation
-from ._types import ProgressCallback
+from ._types import PathLike, ProgressCallback
 from .mesh import Mesh, MeshLike, as_mesh
 
 __all__ = [
@@ -74,7 +74,7 @@ _MORPH_SETTLED = 40.0  # advection time units: e^-40 of a voxel
 _DTYPES = ("float", "bool", "uint8")
 
 
-def _voxel_size(voxel_size) -> float:
+def _voxel_size(voxel_size: Any) -> float:
     try:
         v = float(voxel_size)
     except (TypeError, ValueError):
@@ -96,7 +96,7 @@ def _gib(n_bytes: float) -> str:
     return f"{n_bytes / 2**30:.3g} GiB"
 
 
-def _check_output_size(operation: str, voxels: float, bytes_per_voxel: float, max_memory) -> None:
+def _check_output_size(operation: str, voxels: float, bytes_per_voxel: float, max_memory: Any) -> None:
     """MemoryError before building a grid of about ``voxels`` voxels that would not fit in
     ``max_memory`` bytes (None: half the physical memory), stating the estimate and the limit."""
     limit = memory_limit(max_memory)
@@ -108,7 +108,7 @@ def _check_output_size(operation: str, voxels: float, bytes_per_voxel: float, ma
         )
 
 
-def _check_index_range(operation: str, lo, hi, voxel_size: float, band_voxels: float) -> None:
+def _check_index_range(operation: str, lo: Any, hi: Any, voxel_size: float, band_voxels: float) -> None:
     """ValueError when the world box lo..hi, grown by ``band_voxels``, has voxel indices beyond
     OpenVDB's int32 coordinates (which would wrap around silently)."""
     worst = float(np.max(np.abs(np.concatenate([np.asarray(lo, float), np.asarray(hi, float)])))) / voxel_size
@@ -128,7 +128,7 @@ def _check_band(
     indices: np.ndarray,
     voxel_size: float,
     band_voxels: float,
-    max_memory,
+    max_memory: Any,
     bytes_per_voxel: float = _BYTES_PER_BAND_VOXEL,
 ) -> None:
     """The index range and the memory of a narrow band of ``band_voxels`` each side of a mesh:
@@ -147,7 +147,7 @@ def _check_band(
     _check_output_size(operation, min(band, box), bytes_per_voxel, max_memory)
 
 
-def _origin(origin) -> Tuple[float, float, float]:
+def _origin(origin: Any) -> Tuple[float, float, float]:
     o = np.asarray(origin, dtype=float).reshape(-1)
     if o.shape != (3,) or not np.all(np.isfinite(o)):
         raise ValueError(f"origin must be 3 finite numbers, got {origin!r}")
@@ -177,7 +177,7 @@ class Volume:
         grid_class: str = "unknown",
         *,
         dtype: str = "float",
-        _grid=None,
+        _grid: Optional[_core.Volume] = None,
     ) -> None:
         if _grid is None:
             background = float(background)
@@ -301,9 +301,9 @@ class Volume:
         b = self.index_bbox
         if b is None:
             return None
-        return self.origin + self.voxel_size * (b + np.array([[-0.5], [0.5]]))
+        return np.asarray(self.origin + self.voxel_size * (b + np.array([[-0.5], [0.5]])))
 
-    def memory(self) -> dict:
+    def memory(self) -> Dict[str, float]:
         """Bytes used by the sparse tree and by a dense array of the voxel type (float32, or one
         byte for bool and uint8) over the active bbox, their ratio, and the active voxel and 8³
         leaf counts. The tree has a fixed cost: each of its
@@ -353,7 +353,7 @@ class Volume:
 
     def index_to_world(self, ijk: Any) -> np.ndarray:
         """World centres of voxels (n, 3)."""
-        return self.origin + self.voxel_size * np.asarray(ijk, dtype=float)
+        return np.asarray(self.origin + self.voxel_size * np.asarray(ijk, dtype=float))
 
     def values_at(self, ijk: Any) -> np.ndarray:
         """float32 (n,) values at integer voxel indices (n, 3), background where inactive.
@@ -402,7 +402,7 @@ class Volume:
         where the gradient vanishes (outside the band, deep inside)."""
         g = self.gradient(points)
         norm = np.linalg.norm(g, axis=1, keepdims=True)
-        return np.divide(g, norm, out=np.zeros_like(g), where=norm > 1e-12)
+        return np.asarray(np.divide(g, norm, out=np.zeros_like(g), where=norm > 1e-12))
 
     def contains(self, points: Any, isovalue: Optional[float] = None) -> np.ndarray:
         """bool (n,): inside. Float volumes: the interpolated value is below ``isovalue``
@@ -584,7 +584,7 @@ class Volume:
         return self.to_mesh().topology().area
 
     # ------------------------------------------------------------------ files
-    def save(self, path, name: str = "volume") -> None:
+    def save(self, path: PathLike, name: str = "volume") -> None:
         """Write a .vdb file (OpenVDB's format, read by Houdini, Blender and other VDB tools).
         An existing file is replaced only once the new one is complete: a failed write raises
         OSError naming the path and leaves the old file as it was."""
@@ -661,14 +661,14 @@ class Volume:
         )
 
 
-def load(path, name: Optional[str] = None) -> Volume:
+def load(path: PathLike, name: Optional[str] = None) -> Volume:
     """Read a grid from a .vdb file: the one called ``name``, or the first float, bool or uint8
     grid. Unreadable files, missing grids and grids of other types raise
     shapekit.MeshFormatError naming the file (FileNotFoundError, IsADirectoryError for those)."""
     return Volume(_grid=_core.Volume.read(os_path(path)[0], "" if name is None else str(name)))
 
 
-def grid_names(path) -> list:
+def grid_names(path: PathLike) -> List[str]:
     """Names of every grid in a .vdb file."""
     return list(_core.Volume.grid_names(os_path(path)[0]))
 
@@ -676,12 +676,12 @@ def grid_names(path) -> list:
 # ---------------------------------------------------------------------- mesh -> volume
 
 
-def _mesh_arrays(mesh: MeshLike):
+def _mesh_arrays(mesh: MeshLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     m = as_mesh(mesh)
     return m.vertices, m.face_offsets, m.face_indices
 
 
-def _closed_mesh_arrays(mesh: MeshLike, operation: str):
+def _closed_mesh_arrays(mesh: MeshLike, operation: str) -> Tuple[Mesh, Tuple[np.ndarray, np.ndarray, np.ndarray]]:
     m = as_mesh(mesh)
     topo = m.topology()
     if not topo.is_closed:
