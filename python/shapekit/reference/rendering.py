@@ -24,8 +24,15 @@ SUB = 256
 
 def _distance(v: np.ndarray, plane: int) -> np.ndarray:
     x, y, z, w = v[..., 0], v[..., 1], v[..., 2], v[..., 3]
-    distance = (z + w, GUARD_BAND * w - x, GUARD_BAND * w + x, GUARD_BAND * w - y, GUARD_BAND * w + y)[min(plane, 4)]
-    return np.asarray(distance)
+    if plane == 0:
+        return np.asarray(z + w)
+    if plane == 1:
+        return np.asarray(GUARD_BAND * w - x)
+    if plane == 2:
+        return np.asarray(GUARD_BAND * w + x)
+    if plane == 3:
+        return np.asarray(GUARD_BAND * w - y)
+    return np.asarray(GUARD_BAND * w + y)
 
 
 def _lex_less(a: np.ndarray, b: np.ndarray) -> bool:
