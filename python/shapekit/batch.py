@@ -391,7 +391,7 @@ def _cluster_client(scheduler: Any) -> Tuple[Any, bool]:
     if isinstance(scheduler, Client):
         return scheduler, False
     address = getattr(scheduler, "scheduler_address", scheduler)
-    return Client(address, set_as_default=False), True  # type: ignore[no-untyped-call]  # distributed does not annotate Client
+    return Client(address, set_as_default=False), True
 
 
 def run(
@@ -554,7 +554,7 @@ def _rows(
     try:
         futures = client.map(process_file_isolated, list(todo), operation=operation, options=options, pure=False)
         where = {f.key: path for f, path in zip(futures, todo)}
-        for future in as_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]  # not annotated in distributed
+        for future in as_completed(futures, loop=client.loop):
             try:
                 yield future.result()
             except Exception as error:  # a worker died on this file (e.g. killed): still one row
@@ -747,4 +747,4 @@ def _local_rows(
     for i in range(0, len(todo), chunk):
         tasks = [task(p, operation, options) for p in todo[i : i + chunk]]
         kwargs = {} if scheduler in ("synchronous", "sync") else {"num_workers": n_workers}
-        yield from dask.compute(*tasks, scheduler=scheduler, **kwargs)  # type: ignore[no-untyped-call]  # dask does not annotate compute
+        yield from dask.compute(*tasks, scheduler=scheduler, **kwargs)

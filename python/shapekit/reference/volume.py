@@ -313,7 +313,7 @@ def skimage_marching_cubes(
     (counter-clockwise seen from the side with values above the isovalue). Needs scikit-image."""
     from skimage import measure
 
-    verts, faces, _normals, _values = measure.marching_cubes(  # type: ignore[no-untyped-call]
+    verts, faces, _normals, _values = measure.marching_cubes(
         np.asarray(dense, np.float32), level=isovalue, spacing=(voxel_size,) * 3
     )
     # skimage's default winding (gradient_direction="descent") already faces the high side.

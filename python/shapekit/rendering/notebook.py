@@ -53,11 +53,11 @@ def show(item: Any, interactive: bool = False) -> Any:
             f"shapekit.show needs IPython (a Jupyter notebook); write the picture with {instead} instead"
         ) from None
     # IPython's functions carry no annotations.
-    if get_ipython() is None:  # type: ignore[no-untyped-call]
+    if get_ipython() is None:
         raise RuntimeError(
             "shapekit.show displays inline only inside IPython or a Jupyter notebook; "
             f"write the picture with {instead} instead"
         )
-    shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")  # type: ignore[no-untyped-call]
-    display(shown)  # type: ignore[no-untyped-call]
+    shown = HTML(viewer._repr_html_()) if interactive else Image(data=data, format="png")
+    display(shown)
     return shown
