@@ -49,7 +49,7 @@ class Csr(NamedTuple):
         """(rows,) number of entries in each row."""
         return np.diff(self.offsets)
 
-    def to_lists(self) -> list:
+    def to_lists(self) -> List[List[int]]:
         """Rows as Python lists (for small tables and printing)."""
         return [self.row(r).tolist() for r in range(len(self.offsets) - 1)]
 
@@ -203,7 +203,14 @@ class Mesh:
         offsets = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32)
         return cls._from_arrays(points, offsets, triangles.reshape(-1), attributes)
 
-    def _adopt(self, points, offsets, indices, attributes, on_nonmanifold) -> None:
+    def _adopt(
+        self,
+        points: np.ndarray,
+        offsets: np.ndarray,
+        indices: np.ndarray,
+        attributes: Optional[Dict[str, Any]],
+        on_nonmanifold: OnNonManifold,
+    ) -> None:
         self._points = points
         self._offsets, self._indices = _read_only(offsets), _read_only(indices)
         self._policy = on_nonmanifold
@@ -213,13 +220,13 @@ class Mesh:
         self._forget_connectivity()
 
     def _forget_connectivity(self) -> None:
-        self._he_cache: Optional[Any] = None
+        self._he_cache: Optional[_core.mesh.HalfEdgeMesh] = None
         self._split: Optional[SplitReport] = None
         self._n_stored = len(self._points)
         self._face_size: Optional[int] = -1  # -1: not yet known; None: mixed sizes
 
     # ------------------------------------------------------------------ the half-edge structure
-    def _halfedge_structure(self):
+    def _halfedge_structure(self) -> _core.mesh.HalfEdgeMesh:
         """The OpenMesh half-edge structure (connectivity only: its points may be stale; use
         :attr:`_he` where positions matter). Built on first use, splitting non-manifold input."""
         if self._he_cache is None:
@@ -244,7 +251,7 @@ class Mesh:
         return self._he_cache
 
     @property
-    def _he(self):
+    def _he(self) -> _core.mesh.HalfEdgeMesh:
         """The half-edge structure with the current vertex positions copied in."""
         he = self._halfedge_structure()
         he.set_points(self._points)
@@ -387,7 +394,7 @@ class Mesh:
     def extents(self) -> np.ndarray:
         """(3,) float64 side lengths of the bounding box."""
         low, high = self.bounds
-        return high - low
+        return np.asarray(high - low)
 
     @property
     def area(self) -> float:
@@ -680,7 +687,7 @@ class Mesh:
 
         return from_trimesh(tm, **options)
 
-    def to_trimesh(self, *, copy: bool = False):
+    def to_trimesh(self, *, copy: bool = False) -> Any:
         from .interop import to_trimesh
 
         return to_trimesh(self, copy=copy)
@@ -691,7 +698,7 @@ class Mesh:
 
         return from_meshio(m, **options)
 
-    def to_meshio(self, *, copy: bool = False):
+    def to_meshio(self, *, copy: bool = False) -> Any:
         from .interop import to_meshio
 
         return to_meshio(self, copy=copy)
@@ -702,7 +709,7 @@ class Mesh:
 
         return from_open3d(m, **options)
 
-    def to_open3d(self):
+    def to_open3d(self) -> Any:
         from .interop import to_open3d
 
         return to_open3d(self)
@@ -713,7 +720,7 @@ class Mesh:
 
         return from_pyvista(poly, **options)
 
-    def to_pyvista(self, *, copy: bool = False):
+    def to_pyvista(self, *, copy: bool = False) -> Any:
         from .interop import to_pyvista
 
         return to_pyvista(self, copy=copy)
