@@ -376,7 +376,7 @@ def _mesh_results(suite, quick: bool) -> None:
     suite.case(
         f"marching cubes -> Mesh, {n}^3 samples",
         lambda: shapekit.volume.marching_cubes(field, 0.0, step),
-        {"core call": lambda: _core.marching_cubes(field, 0.0, step, (0.0, 0.0, 0.0))},
+        {"core call": lambda: _core.volume.marching_cubes(field, 0.0, step, (0.0, 0.0, 0.0))},
     )
 
 

@@ -66,7 +66,9 @@ auto from_mesh(Volume (*build)(const double*, std::size_t, FaceListView, Args...
 
 }  // namespace
 
-void bind_volume(py::module_& m) {
+void bind_volume(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "volume", "Sparse OpenVDB grids, level sets, voxelization and marching cubes (shapekit.volume).");
   py::class_<Volume>(m, "Volume")
       .def(py::init([](double voxel_size, std::array<double, 3> origin, double background, const std::string& cls,
                        const std::string& dtype) {

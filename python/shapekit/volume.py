@@ -177,7 +177,7 @@ class Volume:
         grid_class: str = "unknown",
         *,
         dtype: str = "float",
-        _grid: Optional[_core.Volume] = None,
+        _grid: Optional[_core.volume.Volume] = None,
     ) -> None:
         if _grid is None:
             background = float(background)
@@ -185,7 +185,7 @@ class Volume:
                 raise ValueError("background must not be NaN")
             if dtype not in _DTYPES:
                 raise ValueError(f"dtype must be 'float', 'bool' or 'uint8', got {dtype!r}")
-            _grid = _core.Volume(_voxel_size(voxel_size), _origin(origin), background, grid_class, dtype)
+            _grid = _core.volume.Volume(_voxel_size(voxel_size), _origin(origin), background, grid_class, dtype)
         self._grid = _grid
 
     # ------------------------------------------------------------------ construction
@@ -594,7 +594,7 @@ class Volume:
     def _csg(self, other: "Volume", op: str) -> "Volume":
         if not isinstance(other, Volume):
             raise TypeError(f"level-set CSG needs another Volume, got {type(other).__name__}")
-        return Volume(_grid=_core.Volume.csg(self._grid, other._grid, op))
+        return Volume(_grid=_core.volume.Volume.csg(self._grid, other._grid, op))
 
     def union(self, other: "Volume") -> "Volume":
         """Level-set union (OpenVDB csgUnion): both level sets on the same grid; inputs unchanged."""
@@ -665,12 +665,12 @@ def load(path: PathLike, name: Optional[str] = None) -> Volume:
     """Read a grid from a .vdb file: the one called ``name``, or the first float, bool or uint8
     grid. Unreadable files, missing grids and grids of other types raise
     shapekit.MeshFormatError naming the file (FileNotFoundError, IsADirectoryError for those)."""
-    return Volume(_grid=_core.Volume.read(os_path(path)[0], "" if name is None else str(name)))
+    return Volume(_grid=_core.volume.Volume.read(os_path(path)[0], "" if name is None else str(name)))
 
 
 def grid_names(path: PathLike) -> List[str]:
     """Names of every grid in a .vdb file."""
-    return list(_core.Volume.grid_names(os_path(path)[0]))
+    return list(_core.volume.Volume.grid_names(os_path(path)[0]))
 
 
 # ---------------------------------------------------------------------- mesh -> volume
@@ -748,7 +748,7 @@ def marching_cubes(
         raise ValueError(f"isovalue must be finite, got {isovalue!r}")
     o, vs = _origin(origin), _voxel_size(voxel_size)
     with operation(progress):
-        surface = _core.marching_cubes(a, iso, vs, o)
+        surface = _core.volume.marching_cubes(a, iso, vs, o)
     return _checks.volume.marching_cubes(surface, a, iso, vs, o)
 
 
@@ -774,7 +774,7 @@ def mesh_to_occupancy(
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_occupancy")
     _check_band("mesh_to_occupancy", points, offsets, indices, vs, 2.0, max_memory)
     with operation(progress):
-        vol = Volume(_grid=_core.Volume.mesh_to_occupancy(points, offsets, indices, vs))
+        vol = Volume(_grid=_core.volume.Volume.mesh_to_occupancy(points, offsets, indices, vs))
     return _checks.volume.mesh_to_occupancy(vol, points, offsets, indices)
 
 
@@ -798,7 +798,7 @@ def mesh_to_surface_voxels(
         _check_band(
             "mesh_to_surface_voxels", points - np.asarray(o), offsets, indices, vs, 0.5, max_memory, bytes_per_voxel=20
         )
-    ijk = _core.surface_voxels(points, offsets, indices, vs, o)
+    ijk = _core.volume.surface_voxels(points, offsets, indices, vs, o)
     return _checks.volume.mesh_to_surface_voxels(ijk, points, offsets, indices, vs, o)
 
 
@@ -818,7 +818,7 @@ def mesh_to_coverage(
     _m, (points, offsets, indices) = _closed_mesh_arrays(mesh, "mesh_to_coverage")
     _check_band("mesh_to_coverage", points, offsets, indices, vs, 3.0, max_memory)
     s = int(supersample)
-    vol = Volume(_grid=_core.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
+    vol = Volume(_grid=_core.volume.Volume.mesh_to_coverage(points, offsets, indices, vs, s))
     return _checks.volume.mesh_to_coverage(vol, points, offsets, indices, s)
 
 
@@ -852,7 +852,7 @@ def mesh_to_level_set(
     if not hw >= 1:
         raise ValueError(f"half_width must be >= 1 voxel, got {half_width!r}")
     _check_band("mesh_to_level_set", points, offsets, indices, vs, hw, max_memory)
-    build = _core.Volume.mesh_to_exact_level_set if method == "exact" else _core.Volume.mesh_to_level_set
+    build = _core.volume.Volume.mesh_to_exact_level_set if method == "exact" else _core.volume.Volume.mesh_to_level_set
     with operation(progress):
         vol = Volume(_grid=build(points, offsets, indices, vs, float(half_width)))
     return _checks.volume.mesh_to_level_set(vol, points, offsets, indices)
@@ -869,7 +869,7 @@ def mesh_to_unsigned_distance(
     if not bw >= 1:
         raise ValueError(f"band_width must be >= 1 voxel, got {band_width!r}")
     _check_band("mesh_to_unsigned_distance", points, offsets, indices, vs, bw, max_memory)
-    return Volume(_grid=_core.Volume.mesh_to_unsigned_distance(points, offsets, indices, vs, float(band_width)))
+    return Volume(_grid=_core.volume.Volume.mesh_to_unsigned_distance(points, offsets, indices, vs, float(band_width)))
 
 
 def mesh_to_dense_sdf(
@@ -940,9 +940,11 @@ def points_to_level_set(
         band = np.minimum(4 * np.pi * rv**2 * (2 * hw + 1), (2 * (rv + hw) + 1) ** 3).sum()
         _check_output_size("points_to_level_set", float(band), _BYTES_PER_BAND_VOXEL, max_memory)
     if r.ndim == 0:
-        return Volume(_grid=_core.Volume.points_to_level_set(pts, None, float(r), vs, float(half_width)))
+        return Volume(_grid=_core.volume.Volume.points_to_level_set(pts, None, float(r), vs, float(half_width)))
     return Volume(
-        _grid=_core.Volume.points_to_level_set(pts, np.ascontiguousarray(r.reshape(-1)), 0.0, vs, float(half_width))
+        _grid=_core.volume.Volume.points_to_level_set(
+            pts, np.ascontiguousarray(r.reshape(-1)), 0.0, vs, float(half_width)
+        )
     )
 
 
@@ -961,7 +963,7 @@ def sphere(
     if math.isfinite(r) and r > 0 and hw >= 1:
         _check_index_range("sphere", np.subtract(c, r), np.add(c, r), vs, hw)
         _check_output_size("sphere", 4 * math.pi * (r / vs) ** 2 * (2 * hw + 1), _BYTES_PER_BAND_VOXEL, max_memory)
-    return Volume(_grid=_core.Volume.sphere(r, c, vs, hw))
+    return Volume(_grid=_core.volume.Volume.sphere(r, c, vs, hw))
 
 
 # ---------------------------------------------------------------------- implicit -> volume
