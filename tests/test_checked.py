@@ -150,12 +150,12 @@ def test_wrong_ray_hits_raise(ball):
 
 
 def test_wrong_marching_cubes_raise(monkeypatch):
-    from shapekit import volume
+    from shapekit import _core, volume
 
     x = np.linspace(-1, 1, 12)
     values = np.sqrt(sum(np.square(c) for c in np.meshgrid(x, x, x, indexing="ij"))) - 0.7
     monkeypatch.setattr(
-        volume._core.volume, "marching_cubes", _wrong(volume._core.volume.marching_cubes, lambda r: (r[0] + 1e-3, r[1]))
+        _core.volume, "marching_cubes", _wrong(_core.volume.marching_cubes, lambda r: (r[0] + 1e-3, r[1]))
     )
     with checked(), pytest.raises(CheckError, match=r"(?s)marching_cubes: .*triangle "):
         volume.marching_cubes(values)

@@ -1,8 +1,9 @@
 """The package's layers: a module imports at module level only modules listed before it in
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
-packages reference, _checks, csg, rendering and cli count as one unit each (csg's and cli's own
-modules are ordered in CSG_LAYERS and CLI_LAYERS here, rendering's in tests/test_rendering.py);
+packages reference, _checks, csg, rendering, cli and volume count as one unit each (csg's, cli's and
+volume's own modules are ordered in CSG_LAYERS, CLI_LAYERS and VOLUME_LAYERS here, rendering's in
+tests/test_rendering.py);
 imports under TYPE_CHECKING are not counted. An import inside a function is the way a module
 reaches one that imports it (a module-level import would close a cycle); any other import of a
 shapekit module inside a function is refused unless LAZY lists it with its reason."""
@@ -216,7 +217,12 @@ CLI_LAYERS = [
 ]
 
 
-@pytest.mark.parametrize("name, layers", [("csg", CSG_LAYERS), ("cli", CLI_LAYERS)])
+# The modules of the volume package: the shared argument checks, the Volume class, dense
+# marching cubes, meshes to volumes, level sets from points, spheres and functions.
+VOLUME_LAYERS = ["_inputs", "grid", "meshing", "from_mesh", "shapes", "__init__"]
+
+
+@pytest.mark.parametrize("name, layers", [("csg", CSG_LAYERS), ("cli", CLI_LAYERS), ("volume", VOLUME_LAYERS)])
 def test_package_modules_import_only_the_modules_before_them(name, layers):
     package = PACKAGE / name
     assert sorted(p.stem for p in package.glob("*.py")) == sorted(layers)

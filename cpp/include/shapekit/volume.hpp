@@ -1,7 +1,7 @@
 #pragma once
 // Sparse volumes on OpenVDB: float (level sets, fog), bool (occupancy) and uint8 (opacity or
 // coverage, 0 transparent to 255 opaque) grids behind one pimpl, so no OpenVDB header leaks
-// from here and only cpp/src/volume.cpp pays OpenVDB's compile cost.
+// from here: only the sources of cpp/src/volume/ pay OpenVDB's compile cost.
 //
 // Index space: voxel (i, j, k) has its centre at world point origin + voxel_size * (i, j, k)
 // (a uniform linear transform with a translation). Dense arrays are x-major: element
