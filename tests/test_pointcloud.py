@@ -849,3 +849,27 @@ def test_structured_light_keeps_what_both_see():
     assert len(dropped) > 0 and blocked(dropped).mean() > 0.95
     with pytest.raises(ValueError, match="kind must be"):
         pointcloud.scan(scene, eye, kind="sonar")
+
+
+def test_poisson_bindings_return_typed_results():
+    """The solvers' bindings return result classes: the surface arrays and the report's fields,
+    a unit sphere's points within 3 % of radius 1 from a coarse solve."""
+    from shapekit import _core
+
+    cloud = pointcloud.sample_mesh(icosphere(3), 3000, seed=5).estimate_normals(12).orient_normals()
+    screened = _core.pointcloud.screened_poisson_reconstruction(cloud.points, cloud.normals, depth=6)
+    assert type(screened).__name__ == "ScreenedPoissonResult"
+    assert [phase for phase, _ in screened.seconds] == ["density", "system", "solve", "contouring"]
+    assert screened.triangles.dtype == np.int32 and screened.triangles.max() < len(screened.points)
+    assert len(screened.unknowns) == len(screened.iterations) >= 1 and all(n > 0 for n in screened.unknowns)
+    assert np.abs(np.linalg.norm(screened.points, axis=1) - 1).max() < 0.03
+    cgal = pytest.importorskip("shapekit._cgal")
+    for mesher in ("marching_cubes", "surface_mesher"):
+        solved = cgal.reconstruction.poisson_reconstruction(cloud.points, cloud.normals, mesher=mesher)
+        assert type(solved).__name__ == "PoissonResult"
+        assert [p for p, _ in solved.seconds] == ["spacing", "refinement", "assembly", "solve", "contouring"]
+        assert solved.face_offsets[-1] == len(solved.face_indices) and solved.face_indices.max() < len(solved.points)
+        assert solved.solver_iterations > 0 and solved.triangulation_vertices >= len(cloud.points)
+        assert 0 < solved.average_spacing < 0.2
+        assert (solved.voxel_size is None) == (mesher == "surface_mesher")
+        assert np.abs(np.linalg.norm(solved.points, axis=1) - 1).max() < 0.03

@@ -147,5 +147,9 @@ def test_checked_in_stubs_match_the_compiled_modules(tmp_path):
     assert fresh, "no stubs generated"
     stale = [str(p) for p in fresh if (source / p).read_text() != (tmp_path / p).read_text()]
     assert not stale, f"stubs differ from the compiled modules (run `make build stubs`): {stale}"
-    checked_in = sorted(p.relative_to(source) for p in (source / "shapekit/_core").rglob("*.pyi"))
-    assert checked_in == sorted(p for p in fresh if p.parts[1] == "_core")
+    checked_in = sorted(
+        p.relative_to(source) for p in (source / "shapekit").glob("*.pyi") if p.stem in ("_core", "_cgal")
+    ) + sorted(
+        p.relative_to(source) for name in ("_core", "_cgal") for p in (source / "shapekit" / name).rglob("*.pyi")
+    )
+    assert sorted(checked_in) == sorted(fresh)

@@ -7,6 +7,9 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "bindings.hpp"
 #include "numpy_util.hpp"
@@ -55,6 +58,14 @@ poisson::ScreenedPoissonOptions screened_options(int depth, double screening, do
   o.band_iterations = band_iterations;
   return o;
 }
+
+// screened_poisson_reconstruction's result, the arrays already numpy.
+struct ScreenedPoissonSurface {
+  py::array points, triangles;
+  std::vector<std::pair<std::string, double>> seconds;
+  double isovalue = 0;
+  std::vector<std::size_t> unknowns, iterations;
+};
 
 }  // namespace
 
@@ -156,7 +167,17 @@ void bind_pointcloud(py::module_& parent) {
         return to_numpy(without_gil([&] { return pointcloud::sample_elimination(xyz, n, target, area); }));
       },
       py::arg("points"), py::arg("target"), py::arg("area"));
-  // Returns (points (v, 3), triangles (t, 3) int32, {phase: seconds, "isovalue", "unknowns", "iterations"}).
+  py::class_<ScreenedPoissonSurface>(m, "ScreenedPoissonResult",
+                                     "A screened Poisson surface: points (v, 3) float64, triangles (t, 3) int32; "
+                                     "seconds, (phase, wall-clock seconds) in order (density, system, solve, "
+                                     "contouring); the isovalue; unknowns and conjugate-gradient iterations per "
+                                     "level, coarsest first.")
+      .def_readonly("points", &ScreenedPoissonSurface::points)
+      .def_readonly("triangles", &ScreenedPoissonSurface::triangles)
+      .def_readonly("seconds", &ScreenedPoissonSurface::seconds)
+      .def_readonly("isovalue", &ScreenedPoissonSurface::isovalue)
+      .def_readonly("unknowns", &ScreenedPoissonSurface::unknowns)
+      .def_readonly("iterations", &ScreenedPoissonSurface::iterations);
   m.def(
       "screened_poisson_reconstruction",
       [](const PointArray& points, const PointArray& normals, int depth, double screening, double scale,
@@ -169,13 +190,14 @@ void bind_pointcloud(py::module_& parent) {
                                         band_iterations, smoothing);
         options.noise_cells = noise_cells;
         auto result = without_gil([&] { return poisson::screened_poisson(xyz, nrm, n, options); });
-        py::dict report;
-        for (const auto& [phase, seconds] : result.seconds) report[py::str(phase)] = seconds;
-        report["isovalue"] = result.isovalue;
-        report["unknowns"] = result.unknowns;
-        report["iterations"] = result.iterations;
-        return py::make_tuple(to_numpy_rows(std::move(result.surface.points), 3),
-                              to_numpy_rows(std::move(result.surface.triangles), 3), report);
+        ScreenedPoissonSurface out;
+        out.points = to_numpy_rows(std::move(result.surface.points), 3);
+        out.triangles = to_numpy_rows(std::move(result.surface.triangles), 3);
+        out.seconds = std::move(result.seconds);
+        out.isovalue = result.isovalue;
+        out.unknowns = std::move(result.unknowns);
+        out.iterations = std::move(result.iterations);
+        return out;
       },
       py::arg("points"), py::arg("normals"), py::arg("depth") = 8, py::arg("screening") = 4.0, py::arg("scale") = 1.1,
       py::arg("samples_per_node") = 0.15, py::arg("density_weights") = true, py::arg("band_cells") = 3,

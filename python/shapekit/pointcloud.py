@@ -550,13 +550,15 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
             raise ValueError("Poisson reconstruction needs oriented normals: call estimate_normals and orient_normals")
         timings = options.pop("timings", None)
         solver = options.pop("solver", "screened")
+        report: Dict[str, Any]
         if solver == "screened":
-            points, triangles, report = _screened_poisson(cloud, options)
+            screened = _screened_poisson(cloud, options)
+            points, triangles = screened.points, screened.triangles
             offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
+            report = dict(screened.seconds)
+            report.update(isovalue=screened.isovalue, unknowns=screened.unknowns, iterations=screened.iterations)
         elif solver == "cgal":
-            points, (offsets, indices), report = cgal(
-                "shapekit.pointcloud.reconstruct(solver='cgal')"
-            ).poisson_reconstruction(
+            solved = cgal("shapekit.pointcloud.reconstruct(solver='cgal')").reconstruction.poisson_reconstruction(
                 cloud.points,
                 cloud.normals,
                 float(options.pop("spacing", 0.0)),
@@ -564,6 +566,15 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
                 float(options.pop("voxel_size", 0.0)),
                 float(options.pop("solver_tolerance", 1e-6)),
             )
+            points, offsets, indices = solved.points, solved.face_offsets, solved.face_indices
+            report = dict(solved.seconds)
+            report.update(
+                solver_iterations=solved.solver_iterations,
+                triangulation_vertices=solved.triangulation_vertices,
+                average_spacing=solved.average_spacing,
+            )
+            if solved.voxel_size is not None:
+                report["voxel_size"] = solved.voxel_size
         else:
             raise ValueError(f"solver must be 'screened' or 'cgal', got {solver!r}")
         if timings is not None:
@@ -571,7 +582,7 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
     elif method == "advancing_front":
         points, (offsets, indices) = cgal(
             "shapekit.pointcloud.reconstruct(method='advancing_front')"
-        ).advancing_front_reconstruction(
+        ).reconstruction.advancing_front_reconstruction(
             cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52))
         )
         used = np.zeros(len(points), bool)
@@ -617,7 +628,7 @@ class _PoissonSettings(TypedDict):
     smoothing: int
 
 
-def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> Tuple[np.ndarray, np.ndarray, Dict[str, Any]]:
+def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> _core.pointcloud.ScreenedPoissonResult:
     """Validated options, the C++ solve and, in checked mode, the comparison of its implicit
     function with the numpy reference (at depth at most 4)."""
     depth = options.pop("depth", 8)
@@ -649,9 +660,7 @@ def _screened_poisson(cloud: PointCloud, options: Dict[str, Any]) -> Tuple[np.nd
     result = _core.pointcloud.screened_poisson_reconstruction(
         cloud.points, normals, noise_cells=float(noise_cells), **settings
     )
-    checked: Tuple[np.ndarray, np.ndarray, Dict[str, Any]] = _checks.pointcloud.screened_poisson(
-        result, cloud, settings
-    )
+    checked: _core.pointcloud.ScreenedPoissonResult = _checks.pointcloud.screened_poisson(result, cloud, settings)
     return checked
 
 

@@ -763,7 +763,9 @@ def smooth_taubin(
 
 # ---------------------------------------------------------------------- CGAL: remeshing, holes (GPL)
 def _cgal(operation: str) -> ModuleType:
-    return cgal(f"shapekit.processing.{operation}")
+    """The remeshing bindings of shapekit._cgal, or CGALUnavailableError naming ``operation``."""
+    remeshing: ModuleType = cgal(f"shapekit.processing.{operation}").remeshing
+    return remeshing
 
 
 @dataclass(frozen=True)

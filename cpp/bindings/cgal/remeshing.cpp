@@ -8,7 +8,9 @@ namespace py = pybind11;
 using namespace shapekit;
 using namespace shapekit::bindings;
 
-void shapekit::bindings::bind_remeshing(py::module_& m) {
+void shapekit::bindings::bind_remeshing(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "remeshing", "Isotropic remeshing and hole filling (shapekit.processing.remesh_isotropic, fill_holes).");
   m.def(
       "isotropic_remesh",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double target_edge_length,

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['KdTree', 'orient_normals_towards', 'read_xyz', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'voxel_downsample', 'write_xyz']
+__all__: list[str] = ['KdTree', 'ScreenedPoissonResult', 'orient_normals_towards', 'read_xyz', 'sample_elimination', 'screened_poisson_implicit', 'screened_poisson_reconstruction', 'voxel_downsample', 'write_xyz']
 class KdTree:
     def __init__(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...
@@ -32,6 +32,28 @@ class KdTree:
     @property
     def size(self) -> int:
         ...
+class ScreenedPoissonResult:
+    """
+    A screened Poisson surface: points (v, 3) float64, triangles (t, 3) int32; seconds, (phase, wall-clock seconds) in order (density, system, solve, contouring); the isovalue; unknowns and conjugate-gradient iterations per level, coarsest first.
+    """
+    @property
+    def isovalue(self) -> float:
+        ...
+    @property
+    def iterations(self) -> list[int]:
+        ...
+    @property
+    def points(self) -> numpy.ndarray:
+        ...
+    @property
+    def seconds(self) -> list[tuple[str, float]]:
+        ...
+    @property
+    def triangles(self) -> numpy.ndarray:
+        ...
+    @property
+    def unknowns(self) -> list[int]:
+        ...
 def orient_normals_towards(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], viewpoint: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> tuple[numpy.typing.NDArray[numpy.float64], int]:
     ...
 def read_xyz(path: bytes | str) -> tuple[numpy.typing.NDArray[numpy.float64], typing.Any]:
@@ -40,7 +62,7 @@ def sample_elimination(points: typing.Annotated[numpy.typing.ArrayLike, numpy.fl
     ...
 def screened_poisson_implicit(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], depth: typing.SupportsInt | typing.SupportsIndex, screening: typing.SupportsFloat | typing.SupportsIndex = 4.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.1, samples_per_node: typing.SupportsFloat | typing.SupportsIndex = 0.15, density_weights: bool = True, smoothing: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.typing.NDArray[numpy.float64], typing.Annotated[list[float], "FixedSize(3)"], float, float]:
     ...
-def screened_poisson_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], depth: typing.SupportsInt | typing.SupportsIndex = 8, screening: typing.SupportsFloat | typing.SupportsIndex = 4.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.1, samples_per_node: typing.SupportsFloat | typing.SupportsIndex = 0.15, density_weights: bool = True, band_cells: typing.SupportsInt | typing.SupportsIndex = 3, band_iterations: typing.SupportsInt | typing.SupportsIndex = 10, noise_cells: typing.SupportsFloat | typing.SupportsIndex = 0.35, smoothing: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int32], dict]:
+def screened_poisson_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], depth: typing.SupportsInt | typing.SupportsIndex = 8, screening: typing.SupportsFloat | typing.SupportsIndex = 4.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.1, samples_per_node: typing.SupportsFloat | typing.SupportsIndex = 0.15, density_weights: bool = True, band_cells: typing.SupportsInt | typing.SupportsIndex = 3, band_iterations: typing.SupportsInt | typing.SupportsIndex = 10, noise_cells: typing.SupportsFloat | typing.SupportsIndex = 0.35, smoothing: typing.SupportsInt | typing.SupportsIndex = 0) -> ScreenedPoissonResult:
     ...
 def voxel_downsample(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], voxel_size: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
     ...
