@@ -31,6 +31,7 @@
 #include "shapekit/interrupt.hpp"
 #include "shapekit/interrupt_thread.hpp"
 #include "shapekit/marching_cubes.hpp"
+#include "shapekit/mesh_arrays.hpp"
 #include "shapekit/repair.hpp"
 
 namespace shapekit::reconstruction {
@@ -85,10 +86,8 @@ csg::MeshArrays to_arrays(const Mesh& mesh) {
     const Point& p = mesh.point(v);
     out.points.insert(out.points.end(), {p.x(), p.y(), p.z()});
   }
-  for (auto f : mesh.faces()) {
-    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) out.faces.indices.push_back(index[v]);
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
-  }
+  for (auto f : mesh.faces())
+    append_face(out.faces, CGAL::vertices_around_face(mesh.halfedge(f), mesh), [&](auto v) { return index[v]; });
   return out;
 }
 
@@ -445,10 +444,7 @@ csg::MeshArrays advancing_front(const double* xyz, std::size_t n, double radius_
   std::sort(triangles.begin(), triangles.end());
   Csr unoriented;
   unoriented.indices.reserve(3 * triangles.size());
-  for (const auto& t : triangles) {
-    for (std::size_t v : t) unoriented.indices.push_back(static_cast<Index>(v));
-    unoriented.offsets.push_back(static_cast<Index>(unoriented.indices.size()));
-  }
+  for (const auto& t : triangles) append_face(unoriented, t);
   csg::MeshArrays out;
   out.points.assign(xyz, xyz + 3 * n);
   out.faces = std::move(

@@ -17,6 +17,7 @@
 #include "degenerate.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/mesh_arrays.hpp"
 
 namespace shapekit::remeshing {
 
@@ -103,11 +104,7 @@ csg::MeshArrays to_arrays(SurfaceMesh& mesh) {
     out.points.insert(out.points.end(), {p.x(), p.y(), p.z()});
   }
   out.faces.offsets.reserve(mesh.number_of_faces() + 1);
-  for (const auto f : mesh.faces()) {
-    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-      out.faces.indices.push_back(static_cast<Index>(v));
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
-  }
+  for (const auto f : mesh.faces()) append_face(out.faces, CGAL::vertices_around_face(mesh.halfedge(f), mesh));
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -27,6 +28,7 @@
 #include "shapekit/interrupt.hpp"
 #include "shapekit/interrupt_thread.hpp"
 #include "shapekit/mesh.hpp"
+#include "shapekit/mesh_arrays.hpp"
 
 namespace shapekit {
 
@@ -293,15 +295,13 @@ SubdivisionResult run(const SubdivisionInput& in, const SubdivisionOptions& o, b
     }
     if (holes && last.IsFaceHole(f)) continue;
     Far::ConstIndexArray verts = last.GetFaceVertices(f);
-    for (int k = 0; k < verts.size(); ++k) {
-      out.faces.indices.push_back(verts[k]);
-      if (holes) remap[verts[k]] = 0;
-    }
+    append_face(out.faces, verts);
+    if (holes)
+      for (int k = 0; k < verts.size(); ++k) remap[verts[k]] = 0;
     if (fvar) {
       Far::ConstIndexArray values = last.GetFaceFVarValues(f, 0);
       for (int k = 0; k < values.size(); ++k) out.fvar_indices.push_back(values[k]);
     }
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
   }
   Index kept = 0;
   if (holes) {
@@ -553,10 +553,7 @@ SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceLi
   }
   out.faces.offsets.reserve(m.n_faces() + 1);
   out.faces.indices.reserve(3 * m.n_faces());
-  for (auto fh : m.faces()) {
-    for (auto vh : m.fv_range(fh)) out.faces.indices.push_back(vh.idx());
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
-  }
+  for (auto fh : m.faces()) append_face(out.faces, m.fv_range(fh), [](auto vh) { return vh.idx(); });
   return out;
 }
 
@@ -593,9 +590,8 @@ SubdivisionResult doo_sabin_step(const double* points, std::size_t n, FaceListVi
   for (auto eh : m.edges()) {
     if (m.is_boundary(eh)) continue;
     const auto h0 = m.halfedge_handle(eh, 0), h1 = m.halfedge_handle(eh, 1);
-    for (auto h : {h0, m.prev_halfedge_handle(h0), h1, m.prev_halfedge_handle(h1)})
-      out.faces.indices.push_back(id[h.idx()]);
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
+    const std::array<PolyMesh::HalfedgeHandle, 4> quad{h0, m.prev_halfedge_handle(h0), h1, m.prev_halfedge_handle(h1)};
+    append_face(out.faces, quad, [&](auto h) { return id[h.idx()]; });
   }
   // V-faces: a polygon around every interior vertex.
   for (auto vh : m.vertices()) {

@@ -56,4 +56,19 @@ SurfaceMeasures surface_measures(const MeshArrays& mesh, SurfaceCentroid centroi
 enum class FaceAdjacency { SharedVertex, SharedEdge };
 std::vector<Index> face_components(const MeshArrays& mesh, FaceAdjacency adjacency);
 
+// Appends one face to CSR faces: the index of each corner (each element of `corners` converted by
+// `index`, by default a cast to Index), then the new end offset. For building a face list from a
+// library's own faces (a CGAL surface mesh, an OpenMesh or OpenSubdiv level, triangle arrays).
+struct AsIndex {
+  template <class T>
+  Index operator()(const T& corner) const {
+    return static_cast<Index>(corner);
+  }
+};
+template <class Corners, class ToIndex = AsIndex>
+void append_face(Csr& faces, const Corners& corners, ToIndex&& index = ToIndex()) {
+  for (const auto& corner : corners) faces.indices.push_back(index(corner));
+  faces.offsets.push_back(static_cast<Index>(faces.indices.size()));
+}
+
 }  // namespace shapekit
