@@ -1267,7 +1267,7 @@ def test_bilinear_quads_in_the_abuffer_match_the_reference_and_blend():
 
 
 RENDERING_LAYERS = [
-    "camera", "lights", "helpers", "rasterizer", "images", "shading", "bsp", "raytrace",
+    "camera", "lights", "material", "helpers", "rasterizer", "images", "shading", "bsp", "raytrace",
     "wireframes", "volume", "points", "mesh", "notebook",
 ]  # fmt: skip
 
@@ -1282,3 +1282,62 @@ def test_rendering_modules_import_only_the_layers_below_them():
         tree = ast.parse((package / f"{name}.py").read_text())
         below = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level == 1}
         assert below <= set(RENDERING_LAYERS[: RENDERING_LAYERS.index(name)]), (name, sorted(below))
+
+
+def test_material_equals_the_loose_keywords_it_gathers(cube_quads):
+    from shapekit.rendering import Material
+
+    cam = Camera(position=(2.5, 2.0, 3.0), target=(0.5, 0.5, 0.5), width=48, height=40)
+    lights = [shapekit.DirectionalLight((-0.4, -1.0, -0.6)), shapekit.PointLight((3, 4, 5))]
+    loose = dict(color=(0.9, 0.5, 0.2), ambient=0.1, diffuse=0.7, specular=0.6, shininess=12.0, specular_model="phong")
+    for shading in ("flat", "gouraud", "phong"):
+        by_keywords = render_mesh(cube_quads, cam, shading=shading, lights=lights, **loose)
+        by_material = render_mesh(cube_quads, cam, shading=shading, lights=lights, material=Material(**loose))
+        np.testing.assert_array_equal(by_material, by_keywords)
+    # The default Material is the defaults of the loose keywords.
+    np.testing.assert_array_equal(render_mesh(cube_quads, cam, material=Material()), render_mesh(cube_quads, cam))
+    # Opacity is the material's too (the A-buffer blends it).
+    half = render_mesh(cube_quads, cam, algorithm="abuffer", shading="flat", material=Material(opacity=0.5))
+    np.testing.assert_array_equal(half, render_mesh(cube_quads, cam, algorithm="abuffer", shading="flat", opacity=0.5))
+    assert 0 < half[..., 3].max() < 255
+
+
+def test_a_material_of_pure_ambient_light_paints_its_colour(cube_quads):
+    from shapekit.rendering import Material
+
+    cam = Camera(position=(2.5, 2.0, 3.0), target=(0.5, 0.5, 0.5), width=32, height=32)
+    flat = Material(color=(0.2, 0.6, 1.0), ambient=1.0, diffuse=0.0)
+    result = render_mesh(cube_quads, cam, shading="flat", material=flat, return_buffers=True)
+    covered = result.face_id >= 0
+    assert covered.sum() > 100
+    np.testing.assert_array_equal(
+        result.image[covered], np.tile(np.round(np.array([0.2, 0.6, 1.0]) * 255), (covered.sum(), 1))
+    )
+
+
+def test_material_and_loose_keywords_together_raise_naming_them(cube_quads):
+    from shapekit.rendering import Material, render_points, render_volume
+
+    cam = Camera(position=(2.5, 2.0, 3.0), target=(0.5, 0.5, 0.5), width=16, height=16)
+    with pytest.raises(TypeError, match=r"render: pass either material= or the keywords ambient, specular, not both"):
+        render_mesh(cube_quads, cam, material=Material(), specular=0.5, ambient=0.2)
+    with pytest.raises(TypeError, match=r"material must be a shapekit\.rendering\.Material, got dict"):
+        render_mesh(cube_quads, cam, material={"color": (1, 0, 0)})
+    with pytest.raises(TypeError, match="render_points: pass either material= or the keywords color"):
+        render_points(np.zeros((1, 3)), cam, material=Material(), color=(1, 0, 0))
+    with pytest.raises(TypeError, match="render_volume: pass either material= or the keywords diffuse"):
+        render_volume(shapekit.volume.sphere(1.0, voxel_size=0.2), cam, material=Material(), diffuse=0.5)
+
+
+def test_volume_and_point_renders_take_a_material():
+    from shapekit.rendering import Material, render_points, render_volume
+
+    ball = shapekit.volume.sphere(1.0, voxel_size=0.1)
+    cam = Camera(position=(0, 0, 4), width=32, height=32)
+    look = dict(color=(0.3, 0.8, 0.4), ambient=0.3, diffuse=0.6)
+    np.testing.assert_array_equal(render_volume(ball, cam, material=Material(**look)), render_volume(ball, cam, **look))
+    points = primitives.icosphere(2).vertices
+    np.testing.assert_array_equal(
+        render_points(points, cam, normals=points, material=Material(**look)),
+        render_points(points, cam, normals=points, **look),
+    )

@@ -33,7 +33,7 @@ with TBB, each tile owning its pixels.
 from __future__ import annotations
 
 # One module per concern, each importing only those before it in this order: camera, lights,
-# helpers (mesh input), rasterizer, images (PNG and other files), shading, bsp, raytrace,
+# material, helpers (mesh input), rasterizer, images (PNG and other files), shading, bsp, raytrace,
 # wireframes, volume, points, mesh (render_mesh), notebook (picture, show).
 from .bsp import BSPTree
 from .camera import MAX_IMAGE_SIZE as MAX_IMAGE_SIZE
@@ -43,6 +43,7 @@ from .helpers import back_faces, fan_triangulate
 from .images import _png_bytes_zlib as _png_bytes_zlib
 from .images import png_bytes, save_image, save_png
 from .lights import DirectionalLight, Light, PointLight, three_point_lights
+from .material import Material
 from .mesh import ALGORITHMS, SHADINGS, RenderOptions, render_mesh
 from .mesh import QUAD_INTERPOLATIONS as QUAD_INTERPOLATIONS
 from .mesh import render as render
@@ -66,6 +67,7 @@ __all__ = [
     "DirectionalLight",
     "PointLight",
     "Light",
+    "Material",
     "RenderResult",
     "RenderOptions",
     "render_mesh",

@@ -20,6 +20,7 @@ from .bsp import BSPTree
 from .camera import Camera, _vec3
 from .helpers import _as_mesh, _base_colors, _check_vertices, _face_means, fan_triangulate
 from .lights import DirectionalLight, Light, PointLight, three_point_lights
+from .material import Material, material_from
 from .rasterizer import RasterBuffers, rasterize
 from .raytrace import _raytrace, _raytrace_tree
 from .shading import SPECULAR_MODELS, RenderResult, ShadeOptions, _shade, _shade_image, _to_image, corner_normals
@@ -42,16 +43,17 @@ class RenderOptions(TypedDict, total=False):
     shading: Optional[Shading]
     algorithm: RenderAlgorithm
     lights: Optional[Iterable[Light]]
-    color: ArrayLike
-    ambient: float
-    diffuse: float
-    specular: float
-    shininess: float
-    specular_model: SpecularModel
+    material: Optional[Material]
+    color: Optional[ArrayLike]
+    ambient: Optional[float]
+    diffuse: Optional[float]
+    specular: Optional[float]
+    shininess: Optional[float]
+    specular_model: Optional[SpecularModel]
     background: ArrayLike
     cull_backfaces: bool
     dtype: npt.DTypeLike
-    opacity: ArrayLike
+    opacity: Optional[ArrayLike]
     bsp: Optional[BSPTree]
     shadows: bool
     samples: int
@@ -104,17 +106,18 @@ def render_mesh(
     shading: Optional[Shading] = None,
     algorithm: RenderAlgorithm = "zbuffer",
     lights: Optional[Iterable[Light]] = None,
-    color: ArrayLike = (0.8, 0.8, 0.8),
-    ambient: float = 0.15,
-    diffuse: float = 0.85,
-    specular: float = 0.0,
-    shininess: float = 32.0,
-    specular_model: SpecularModel = "blinn",
+    material: Optional[Material] = None,
+    color: Optional[ArrayLike] = None,
+    ambient: Optional[float] = None,
+    diffuse: Optional[float] = None,
+    specular: Optional[float] = None,
+    shininess: Optional[float] = None,
+    specular_model: Optional[SpecularModel] = None,
     background: ArrayLike = (1.0, 1.0, 1.0),
     cull_backfaces: bool = True,
     dtype: npt.DTypeLike = np.uint8,
     return_buffers: bool = False,
-    opacity: ArrayLike = 1.0,
+    opacity: Optional[ArrayLike] = None,
     bsp: Optional[BSPTree] = None,
     shadows: bool = True,
     samples: int = 1,
@@ -157,13 +160,18 @@ def render_mesh(
     every light; spheres and quadrics of a RayScene render directly). All of them show the
     z-buffer's surfaces (see :func:`visibility_differences`).
     ``lights``: :class:`DirectionalLight` / :class:`PointLight` objects (default: with an
-    explicit camera one directional light shining along the view direction, a headlight). ``color`` is the base
-    colour, replaced per vertex by ``mesh.attributes['vertex_colors']`` when present (values
-    above 1 are read as 0..255). ``ambient``, ``diffuse``, ``specular``, ``shininess`` are the
-    Phong coefficients; ``specular_model`` picks the highlight: ``"blinn"`` (default,
-    (N·H)^shininess with the half vector H = normalize(L + V)) or ``"phong"`` (the course
-    text's Phong model, (R·V)^shininess with R = 2 (N·L) N - L, the light mirrored about the
-    normal; for the same shininess its highlight is narrower, about Blinn's at 4x the exponent). Polygons are fan-triangulated, keeping their face id.
+    explicit camera one directional light shining along the view direction, a headlight).
+    ``material``: a :class:`Material` (default ``Material()``: light grey, ambient 0.15, diffuse
+    0.85, no highlight); the keywords ``color``, ``ambient``, ``diffuse``, ``specular``,
+    ``shininess``, ``specular_model`` and ``opacity`` build one in its place (those not given
+    keep Material's defaults), and passing them with ``material`` raises TypeError. Its
+    ``color`` is the base colour, replaced per vertex by ``mesh.attributes['vertex_colors']``
+    when present (values above 1 are read as 0..255); ``ambient``, ``diffuse``, ``specular``,
+    ``shininess`` are the Phong coefficients; ``specular_model`` picks the highlight:
+    ``"blinn"`` (default, (N·H)^shininess with the half vector H = normalize(L + V)) or
+    ``"phong"`` (the course text's Phong model, (R·V)^shininess with R = 2 (N·L) N - L, the
+    light mirrored about the normal; for the same shininess its highlight is narrower, about
+    Blinn's at 4x the exponent). Polygons are fan-triangulated, keeping their face id.
 
     Returns the (H, W, 3) uint8 image (float32 with ``dtype=float``; (H, W, 4) for the
     A-buffer), or a :class:`RenderResult` with the depth, face-id and normal buffers when
@@ -171,6 +179,17 @@ def render_mesh(
     (it lies outside the camera's view) and when an explicitly empty ``lights`` leaves the
     surfaces lit by the ambient term alone (or black, with ``ambient=0``).
     """
+    surface = material_from(
+        "render",
+        material,
+        color=color,
+        ambient=ambient,
+        diffuse=diffuse,
+        specular=specular,
+        shininess=shininess,
+        specular_model=specular_model,
+        opacity=opacity,
+    )
     samples = whole_number(samples, "samples", 1, 8)
     if quads not in QUAD_INTERPOLATIONS:
         raise ValueError(f"quads must be 'triangles' or 'bilinear', got {quads!r}")
@@ -192,7 +211,7 @@ def render_mesh(
                 "render: lights=[] leaves only the ambient term"
                 + (
                     " and ambient=0, so every surface renders black"
-                    if ambient == 0
+                    if surface.ambient == 0
                     else ", so surfaces render as a flat silhouette"
                 )
                 + "; omit lights for the default",
@@ -212,16 +231,10 @@ def render_mesh(
         shading,
         algorithm,
         lights,
-        color,
-        ambient,
-        diffuse,
-        specular,
-        shininess,
-        specular_model,
+        surface,
         background,
         cull_backfaces,
         dtype if samples == 1 else np.float32,
-        opacity,
         bsp,
         shadows,
         feature_angle,
@@ -273,16 +286,10 @@ def _render(
     shading: str,
     algorithm: str,
     lights: Optional[List[Any]],
-    color: Any,
-    ambient: float,
-    diffuse: float,
-    specular: float,
-    shininess: float,
-    specular_model: str,
+    material: Material,
     background: Any,
     cull_backfaces: bool,
     dtype: Any,
-    opacity: Any,
     bsp: Optional[BSPTree],
     shadows: bool,
     feature_angle: Optional[float],
@@ -300,16 +307,17 @@ def _render(
         if not isinstance(light, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight objects, got {type(light).__name__}")
     eye = None if camera.orthographic else camera.position
+    color, specular_model, opacity = material.color, material.specular_model, material.opacity
     if specular_model not in SPECULAR_MODELS:
         raise ValueError(
             f"specular_model must be 'blinn' (half vector) or 'phong' (reflection vector), got {specular_model!r}"
         )
     shade = ShadeOptions(
         lights=lights,
-        ambient=ambient,
-        diffuse=diffuse,
-        specular=specular,
-        shininess=shininess,
+        ambient=material.ambient,
+        diffuse=material.diffuse,
+        specular=material.specular,
+        shininess=material.shininess,
         eye=eye,
         forward=camera.forward,
         specular_model=specular_model,

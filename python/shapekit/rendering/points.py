@@ -10,6 +10,7 @@ from .._args import whole_number
 from .camera import Camera, _vec3
 from .helpers import _check_vertices
 from .lights import three_point_lights
+from .material import Material, material_from
 from .shading import _to_image
 
 
@@ -20,11 +21,12 @@ def render_points(
     normals: Any = None,
     colors: Any = None,
     point_size: int = 2,
-    color: Any = (0.8, 0.8, 0.8),
+    material: Optional[Material] = None,
+    color: Any = None,
     background: Any = (1.0, 1.0, 1.0),
     lights: Optional[Iterable[Any]] = None,
-    ambient: float = 0.15,
-    diffuse: float = 0.85,
+    ambient: Optional[float] = None,
+    diffuse: Optional[float] = None,
 ) -> np.ndarray:
     """A point cloud as square splats: the (H, W, 3) uint8 image of (n, 3) ``points`` seen
     through ``camera`` (default: framed as :func:`render_mesh` frames a mesh).
@@ -33,7 +35,12 @@ def render_points(
     nearest point wins each pixel (a depth test). With ``normals`` (n, 3) the splats are lit
     two-sided (Lambert, ``lights`` default :func:`three_point_lights` of the camera), otherwise
     shaded by depth (nearer is brighter); ``colors`` (n, 3) in [0, 1] or 0..255 replace
-    ``color``. Points behind the eye or outside the depth range are not drawn."""
+    ``color``. Points behind the eye or outside the depth range are not drawn. ``material``: a
+    :class:`Material`, of which the splats use the colour, ambient and diffuse terms (default
+    ``Material()``); the keywords ``color``, ``ambient`` and ``diffuse`` build one in its place,
+    and passing them with ``material`` raises TypeError."""
+    surface = material_from("render_points", material, color=color, ambient=ambient, diffuse=diffuse)
+    color, ambient, diffuse = surface.color, surface.ambient, surface.diffuse
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
         raise ValueError(f"points must have shape (n, 3) with n >= 1, got {pts.shape}")

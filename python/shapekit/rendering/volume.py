@@ -12,6 +12,7 @@ from .._types import ArrayLike, VolumeRenderMode
 from ..volume import Volume
 from .camera import Camera, _vec3
 from .lights import Light, three_point_lights
+from .material import Material, material_from
 from .raytrace import primary_rays
 from .shading import RenderResult, _shade, _to_image
 
@@ -25,11 +26,12 @@ class VolumeRenderOptions(TypedDict, total=False):
     """The keyword arguments of :func:`render_volume` other than ``return_buffers``, with their types."""
 
     mode: Optional[VolumeRenderMode]
-    color: ArrayLike
+    material: Optional[Material]
+    color: Optional[ArrayLike]
     background: ArrayLike
     lights: Optional[Iterable[Light]]
-    ambient: float
-    diffuse: float
+    ambient: Optional[float]
+    diffuse: Optional[float]
     absorption: float
     step: Optional[float]
 
@@ -60,11 +62,12 @@ def render_volume(
     camera: Optional[Camera] = None,
     *,
     mode: Optional[VolumeRenderMode] = None,
-    color: ArrayLike = (0.8, 0.8, 0.8),
+    material: Optional[Material] = None,
+    color: Optional[ArrayLike] = None,
     background: ArrayLike = (1.0, 1.0, 1.0),
     lights: Optional[Iterable[Light]] = None,
-    ambient: float = 0.15,
-    diffuse: float = 0.85,
+    ambient: Optional[float] = None,
+    diffuse: Optional[float] = None,
     absorption: float = 1.0,
     step: Optional[float] = None,
     return_buffers: bool = False,
@@ -82,7 +85,13 @@ def render_volume(
     exp(-absorption * rho * step) of the light behind it and adds ``color`` times the rest.
     With ``return_buffers`` a RenderResult: depth is the NDC depth of the surface hit (inf
     where a ray misses; the entry into the box for emission), face_id 0 where a ray hit the
-    surface or met density, the normal buffer the surface normal (zero for emission)."""
+    surface or met density, the normal buffer the surface normal (zero for emission).
+    ``material``: a :class:`Material`, of which the surface mode uses the colour, ambient and
+    diffuse terms and the emission mode the colour (default ``Material()``); the keywords
+    ``color``, ``ambient`` and ``diffuse`` build one in its place, and passing them with
+    ``material`` raises TypeError."""
+    surface = material_from("render_volume", material, color=color, ambient=ambient, diffuse=diffuse)
+    color, ambient, diffuse = surface.color, surface.ambient, surface.diffuse
     if not isinstance(volume, Volume):
         raise TypeError(f"render_volume takes a shapekit.volume.Volume, got {type(volume).__name__}")
     box = volume.world_bbox
