@@ -10,7 +10,7 @@ from conftest import run_isolated, shared_files, shared_path
 from shapekit import subdivision as sd
 from shapekit._checks.subdivision import reference_args as _reference_args
 from shapekit.reference import subdivision as ref
-from shapekit.subdivision import _resolve
+from shapekit.subdivision import _Options, _resolve
 
 OSD_SHAPES = shared_files("osd-shapes", (".obj",))
 
@@ -91,7 +91,7 @@ def test_osd_shapes_match_reference(path, levels):
         pytest.skip(NOT_COVERED[path.name])
     mesh = load(path)
     scheme = scheme_of(path.name)
-    args = _resolve(mesh, scheme, levels, None, None, None, None, None, None, "auto")
+    args = _resolve(mesh, scheme, levels, _Options())
     assert ref.covers(args)
     result = shapekit.subdivide(mesh, scheme, levels)
     expected = ref.subdivide_arrays(**_reference_args(args))
@@ -111,7 +111,7 @@ def test_random_semi_sharp_creases_and_corners_match_reference(scheme, seed):
     corner_sharpness = rng.choice([0.4, 1.6, 10.0], size=2)
     for levels in (1, 2, 3):
         options = dict(creases=(edges[pick], sharpness), corners=(corners, corner_sharpness))
-        args = _resolve(mesh, scheme, levels, None, options["creases"], options["corners"], None, None, None, "auto")
+        args = _resolve(mesh, scheme, levels, _Options(creases=options["creases"], corners=options["corners"]))
         assert ref.covers(args)
         got = shapekit.subdivide(mesh, scheme, levels, **options)
         expected = ref.subdivide_arrays(**_reference_args(args))
@@ -156,7 +156,7 @@ def test_sharp_creases_keep_the_cube_edges_straight():
     # With every edge infinitely sharp the cube keeps its corners and stays a cube.
     assert np.allclose(sharp.vertices.min(0), 0) and np.allclose(sharp.vertices.max(0), 1)
     assert (np.isclose(sharp.vertices, 0) | np.isclose(sharp.vertices, 1)).any(1).all()
-    args = _resolve(box, "catmull-clark", 3, None, (edges, 10.0), None, None, None, None, "auto")
+    args = _resolve(box, "catmull-clark", 3, _Options(creases=(edges, 10.0)))
     assert (
         ref.mesh_differences(sharp.vertices, sharp.stored_faces(), *ref.subdivide_arrays(**_reference_args(args))) == []
     )
@@ -218,9 +218,7 @@ def test_unwelded_soups_are_compared_over_coincident_positions():
     for scheme in ("loop", "catmull-clark", "bilinear"):
         with shapekit.checked():
             ours = shapekit.subdivide(soup, scheme, 2)
-        expected = ref.subdivide_arrays(
-            **_reference_args(_resolve(soup, scheme, 2, None, None, None, None, None, None, "auto"))
-        )
+        expected = ref.subdivide_arrays(**_reference_args(_resolve(soup, scheme, 2, _Options())))
         assert ref.mesh_differences(ours.vertices, ours.stored_faces(), *expected) == [], scheme
     offsets, indices = ours.stored_faces()
     welded_corner = np.array(indices)
@@ -611,18 +609,8 @@ def _limit_vs_patches(mesh, isolation_level=10, **options):
     edge midpoints, face points at (0.5, 0.5). Also which base vertex each corner query is."""
     from scipy.spatial import cKDTree
 
-    args = _resolve(
-        mesh,
-        "catmull-clark",
-        1,
-        options.get("boundary"),
-        options.get("creases"),
-        None,
-        None,
-        None,
-        None,
-        options.get("tags", "auto"),
-    )
+    given = _Options(boundary=options.get("boundary"), creases=options.get("creases"), tags=options.get("tags", "auto"))
+    args = _resolve(mesh, "catmull-clark", 1, given)
     res = sd.limit_positions(mesh, "catmull-clark", 1, **options)
     level1 = ref.subdivide_arrays(**_reference_args(args))[0]
     ours = cKDTree(res.mesh.vertices).query(level1)[1]  # reference index -> our index

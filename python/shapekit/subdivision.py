@@ -23,6 +23,7 @@ vertices; :func:`evaluate_limit` evaluates the limit surface at arbitrary (face,
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
@@ -163,18 +164,40 @@ def _as_pairs(value: Any, what: str, width: int) -> Tuple[np.ndarray, np.ndarray
     return verts, sharp.astype(np.float32)
 
 
-def _resolve(
-    mesh: Mesh,
-    scheme: str,
-    levels: int,
-    boundary: Any,
-    creases: Any,
-    corners: Any,
-    holes: Any,
-    triangle_rule: Any,
-    crease_method: Any,
-    tags: Any,
-) -> Dict[str, Any]:
+_TOPOLOGY_OPTIONS = ("boundary", "creases", "corners", "holes", "triangle_rule", "crease_method")
+
+
+@dataclasses.dataclass
+class _Options:
+    """The keyword options of :func:`subdivide` (and of the functions taking the same options)
+    as the caller gave them: the topology (``boundary`` .. ``crease_method``, None where not
+    given), the UV rule, the tags and the extra per-vertex attributes."""
+
+    boundary: Optional[str] = None
+    creases: Any = None
+    corners: Any = None
+    holes: Any = None
+    triangle_rule: Optional[str] = None
+    crease_method: Optional[str] = None
+    face_varying: str = "corners-plus1"
+    tags: Any = "auto"
+    attributes: Optional[Dict[str, Any]] = None
+
+    @classmethod
+    def take(cls, options: Dict[str, Any], *, attributes: bool = True) -> "_Options":
+        """The options found in a ``**options`` dict, taken out of it (what is left is unknown to
+        them); ``attributes=False`` leaves an ``attributes`` entry in place."""
+        names = [f.name for f in dataclasses.fields(cls) if attributes or f.name != "attributes"]
+        return cls(**{name: options.pop(name) for name in names if name in options})
+
+    def topology(self) -> Dict[str, Any]:
+        """The topology options by name (None where not given)."""
+        return {name: getattr(self, name) for name in _TOPOLOGY_OPTIONS}
+
+
+def _resolve(mesh: Mesh, scheme: str, levels: int, options: _Options) -> Dict[str, Any]:
+    """The core's subdivision arguments: the mesh as stored, the options checked and merged with
+    the mesh's tags, the result's size checked against the memory budget."""
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(map(repr, SCHEMES))}, got {scheme!r}")
     if scheme not in OSD_SCHEMES:
@@ -190,14 +213,16 @@ def _resolve(
             "corners; triangulate first: shapekit.repair.triangulate(mesh)"
         )
 
+    tags = options.tags
     if isinstance(tags, str):
         if tags != "auto":
             raise ValueError(f"tags must be 'auto', None or a list of tag lines, got {tags!r}")
         tags = mesh.attributes.get("tags") or None
     parsed = parse_tags(tags) if tags else parse_tags([])
 
-    cv, cs = _as_pairs(creases, "creases", 2)
-    kv, ks = _as_pairs(corners, "corners", 1)
+    cv, cs = _as_pairs(options.creases, "creases", 2)
+    kv, ks = _as_pairs(options.corners, "corners", 1)
+    holes = options.holes
     hole_faces = np.zeros(0, np.int32) if holes is None else np.asarray(holes).astype(np.int32).reshape(-1)
     cv = np.concatenate([parsed.crease_vertices, cv]).astype(np.int32)
     cs = np.concatenate([parsed.crease_sharpness, cs]).astype(np.float32)
@@ -207,11 +232,11 @@ def _resolve(
     if len(cv):
         _check_crease_edges(cv, offsets, indices, n)
 
-    boundary = boundary if boundary is not None else (parsed.boundary or "edge-and-corner")
+    boundary = options.boundary if options.boundary is not None else (parsed.boundary or "edge-and-corner")
     if boundary not in _BOUNDARIES:
         raise ValueError(f"boundary must be one of {', '.join(map(repr, _BOUNDARIES))}, got {boundary!r}")
-    triangle_rule = triangle_rule if triangle_rule is not None else (parsed.triangle_rule or "catmark")
-    crease_method = crease_method if crease_method is not None else (parsed.crease_method or "uniform")
+    triangle_rule = options.triangle_rule if options.triangle_rule is not None else (parsed.triangle_rule or "catmark")
+    crease_method = options.crease_method if options.crease_method is not None else (parsed.crease_method or "uniform")
 
     estimate = int(_core.subdivision.estimate_subdivided_faces(offsets, indices, scheme, levels))
     budget = memory_limit()
@@ -286,15 +311,6 @@ def _restore(key: str, block: np.ndarray, dtype: Any, tail: Tuple[int, ...]) -> 
     return block.astype(dtype).reshape((len(block),) + tuple(tail))
 
 
-_TOPOLOGY_OPTIONS = ("boundary", "creases", "corners", "holes", "triangle_rule", "crease_method")
-
-
-def _topology_options(options: Dict[str, Any]) -> Dict[str, Any]:
-    """Take :func:`subdivide`'s topology keywords out of ``options`` (None where absent), as the
-    keyword arguments of :func:`_resolve` and :func:`_run`."""
-    return {name: options.pop(name, None) for name in _TOPOLOGY_OPTIONS}
-
-
 class _Refinement(NamedTuple):
     """The arrays of one refinement: vertices (n, 3), faces in CSR form (int32), the refined
     attributes, and the limit positions and tangents (n, 3) when asked for (else None)."""
@@ -312,25 +328,18 @@ def _run(
     mesh: Mesh,
     scheme: str,
     levels: int,
-    boundary: Any,
-    creases: Any,
-    corners: Any,
-    holes: Any,
-    triangle_rule: Any,
-    crease_method: Any,
-    face_varying: Any,
-    tags: Any,
-    attributes: Any,
+    options: _Options,
     limit: bool,
     build_mesh: bool = True,
     stages: Any = NO_STAGES,
 ) -> Tuple[Optional[Mesh], _Refinement]:
-    args = _resolve(mesh, scheme, levels, boundary, creases, corners, holes, triangle_rule, crease_method, tags)
+    """One OpenSubdiv refinement: the refined Mesh (None unless ``build_mesh``) and its arrays."""
+    args = _resolve(mesh, scheme, levels, options)
     if len(args["points"]) == 0:
         empty = np.zeros((0, 3))
         faces = np.zeros(1, np.int32), np.zeros(0, np.int32)
         return Mesh._from_arrays(empty, *faces), _Refinement(empty, *faces, {}, empty, empty, empty)
-    vertex_attrs = _vertex_attributes(mesh, attributes)
+    vertex_attrs = _vertex_attributes(mesh, options.attributes)
     data = np.concatenate([v for v, _ in vertex_attrs.values()], axis=1) if vertex_attrs else None
     uv = mesh.attributes.get("texcoords")
     corner_uv = mesh.attributes.get("corner_texcoords")
@@ -343,7 +352,7 @@ def _run(
             fvar_values = np.ascontiguousarray(t.reshape(len(t), -1))
     result = _core.subdivision.subdivide(
         **args,
-        face_varying=face_varying,
+        face_varying=options.face_varying,
         vertex_data=data,
         fvar_indices=fvar_indices,
         fvar_values=fvar_values,
@@ -420,40 +429,22 @@ def subdivide(
     Mesh); returning False cancels with :class:`shapekit.errors.Cancelled`. Raises ValueError for
     bad options or topology OpenSubdiv refuses, MemoryError when the result would not fit in
     memory (the estimate is in the message)."""
+    options = _Options(
+        boundary=boundary,
+        creases=creases,
+        corners=corners,
+        holes=holes,
+        triangle_rule=triangle_rule,
+        crease_method=crease_method,
+        face_varying=face_varying,
+        tags=tags,
+        attributes=attributes,
+    )
     with operation(progress) as stages:
         stages.stage(0.0, _SUBDIVIDED)
         if scheme in EXTRA_SCHEMES:
-            return _extra(
-                mesh,
-                scheme,
-                levels,
-                dict(
-                    boundary=boundary,
-                    creases=creases,
-                    corners=corners,
-                    holes=holes,
-                    triangle_rule=triangle_rule,
-                    crease_method=crease_method,
-                ),
-                attributes,
-                stages,
-            )
-        refined, _ = _run(
-            mesh,
-            scheme,
-            levels,
-            boundary,
-            creases,
-            corners,
-            holes,
-            triangle_rule,
-            crease_method,
-            face_varying,
-            tags,
-            attributes,
-            limit=False,
-            stages=stages,
-        )
+            return _extra(mesh, scheme, levels, options.topology(), options.attributes, stages)
+        refined, _ = _run(mesh, scheme, levels, options, limit=False, stages=stages)
         assert refined is not None  # build_mesh=True builds it
         return refined
 
@@ -466,24 +457,11 @@ def subdivide_arrays(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1,
     subdivision itself; use this when the arrays are all you need (rendering, export).
     ``progress``: a callable taking the fraction done, as for :func:`subdivide`."""
     progress = options.pop("progress", None)
-    topology = _topology_options(options)
-    face_varying, tags = options.pop("face_varying", "corners-plus1"), options.pop("tags", "auto")
-    attributes = options.pop("attributes", None)
+    given = _Options.take(options)
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
     with operation(progress) as stages:
-        _, result = _run(
-            mesh,
-            scheme,
-            levels,
-            **topology,
-            face_varying=face_varying,
-            tags=tags,
-            attributes=attributes,
-            limit=False,
-            build_mesh=False,
-            stages=stages,
-        )
+        _, result = _run(mesh, scheme, levels, given, limit=False, build_mesh=False, stages=stages)
     return {
         "vertices": result.vertices,
         "face_offsets": result.face_offsets,
@@ -605,16 +583,7 @@ def limit_positions(mesh: Mesh, scheme: str = "catmull-clark", levels: int = 1, 
     refined positions (tangents zero). Semi-sharp creases are the exception: the masks treat
     the sharpness left at the last level as infinite, so refine at least ``ceil(sharpness)``
     levels (or use :func:`evaluate_limit`, whose patches let the sharpness decay)."""
-    refined, result = _run(
-        mesh,
-        scheme,
-        levels,
-        **_topology_options(options),
-        face_varying=options.pop("face_varying", "corners-plus1"),
-        tags=options.pop("tags", "auto"),
-        attributes=options.pop("attributes", None),
-        limit=True,
-    )
+    refined, result = _run(mesh, scheme, levels, _Options.take(options), limit=True)
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
     du, dv, points = result.limit_du, result.limit_dv, result.limit_points
@@ -639,14 +608,9 @@ def evaluate_limit(
     double precision). Options as in :func:`subdivide`; hole faces give NaN. Exact (to rounding)
     except near the single-face boundary corners of ``boundary="edge-only"``, where the error
     falls about 4x per isolation level (1e-7 of the size at level 10)."""
-    args = _resolve(
-        mesh,
-        scheme,
-        0,
-        **_topology_options(options),
-        tags=options.pop("tags", "auto"),
-    )
-    face_varying = options.pop("face_varying", "corners-plus1")
+    given = _Options.take(options, attributes=False)
+    args = _resolve(mesh, scheme, 0, given)
+    face_varying = given.face_varying
     if options:
         raise TypeError(f"unexpected options: {', '.join(options)}")
     args.pop("levels")
