@@ -341,7 +341,7 @@ def _mesh_results(suite, quick: bool) -> None:
     mesh = sphere(4 if quick else 7)
     other = sphere(4 if quick else 6).transformed(np.diag([1.0, 1.0, 1.0, 1.0]) + np.eye(4, k=3) * 0.5)
     target = mesh.n_faces // 10
-    options = processing._decimation_options(None, "lock", None, 90.0, None, "quadric", 8)
+    options = processing.decimation._decimation_options(None, "lock", None, 90.0, None, "quadric", 8)
     suite.case(
         f"decimate -> Mesh, {mesh.n_faces} -> {target} faces (no report distance)",
         lambda: processing.decimate(mesh, target, measure=False),

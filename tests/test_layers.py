@@ -1,8 +1,9 @@
 """The package's layers: a module imports at module level only modules listed before it in
 LAYERS (the foundations, then the references and checks, the mesh, the areas, and what combines
 areas), so the import graph has no cycle and a low module never depends on a high one. The
-packages reference, _checks, csg, rendering and cli count as one unit each (csg's and cli's own
-modules are ordered in CSG_LAYERS and CLI_LAYERS here, rendering's in tests/test_rendering.py);
+packages reference, _checks, processing, csg, rendering and cli count as one unit each (the own
+modules of processing, csg and cli are ordered in PROCESSING_LAYERS, CSG_LAYERS and CLI_LAYERS
+here, rendering's in tests/test_rendering.py);
 imports under TYPE_CHECKING are not counted. An import inside a function is the way a module
 reaches one that imports it (a module-level import would close a cycle); any other import of a
 shapekit module inside a function is refused unless LAZY lists it with its reason."""
@@ -183,6 +184,10 @@ def test_imports_inside_functions_are_the_ones_a_cycle_forces():
     assert set(LAZY) <= used, sorted(set(LAZY) - used)
 
 
+# The modules of the processing package, each importing at module level only those before it:
+# what the operations share, the distances every report measures, then one module per operation.
+PROCESSING_LAYERS = ["common", "distance", "decimation", "lod", "smoothing", "remeshing", "holes", "__init__"]
+
 # The modules of the csg package, each importing at module level only those before it.
 CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "tree", "__init__"]
 
@@ -216,7 +221,7 @@ CLI_LAYERS = [
 ]
 
 
-@pytest.mark.parametrize("name, layers", [("csg", CSG_LAYERS), ("cli", CLI_LAYERS)])
+@pytest.mark.parametrize("name, layers", [("processing", PROCESSING_LAYERS), ("csg", CSG_LAYERS), ("cli", CLI_LAYERS)])
 def test_package_modules_import_only_the_modules_before_them(name, layers):
     package = PACKAGE / name
     assert sorted(p.stem for p in package.glob("*.py")) == sorted(layers)

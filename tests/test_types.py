@@ -19,7 +19,7 @@ def test_literals_match_the_tuples_the_functions_check():
     assert _values(_types.SubdivisionScheme) == subdivision.SCHEMES
     assert _values(_types.RenderAlgorithm) == rendering.ALGORITHMS
     assert _values(_types.Shading) == rendering.SHADINGS
-    assert _values(_types.DecimationMethod) == processing._METHODS
+    assert _values(_types.DecimationMethod) == processing.decimation._METHODS
     assert _values(_types.MeshFormat) == io.FORMATS
     assert _values(_types.SpecularModel) == rendering.SPECULAR_MODELS
     assert _values(_types.QuadInterpolation) == rendering.QUAD_INTERPOLATIONS

@@ -36,7 +36,8 @@ from ._progress import operation
 from ._types import NormalEstimation, ProgressCallback, Reconstruction
 from .io import MeshFormatWarning, _as_colors, read_arrays, write_arrays
 from .mesh import Csr, Mesh, mesh_arguments
-from .processing import _sample_triangles, hausdorff
+from .processing import hausdorff
+from .processing.distance import _sample_triangles
 from .rays import RayScene
 from .rendering import png_bytes, render_points
 
