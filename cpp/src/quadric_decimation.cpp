@@ -104,7 +104,8 @@ class QuadricDecimator {
     cos_limit_ = options.max_normal_deviation > 0 ? std::cos(options.max_normal_deviation * M_PI / 180.0) : -2.0;
     build_vertex_faces();
     interruption_point();
-    mark_boundaries();
+    // A closed triangle mesh (every edge in two faces: 2E = 3F) has no boundary slot to look for.
+    mark_boundaries(2 * mesh.n_edges() != 3 * m);
     interruption_point();
     if (options.feature_angle >= 0) mark_features(options.feature_angle);
     lines_ = !feature_.empty() || (!options.lock_boundary && any_boundary_);
@@ -347,8 +348,9 @@ class QuadricDecimator {
 
   // Slot k of face f is its edge from corner k to corner k + 1. A slot is on the boundary when no
   // face of its start vertex has the reverse edge (consistent orientation, manifold input).
-  void mark_boundaries() {
+  void mark_boundaries(bool any) {
     slot_boundary_.assign(tri_.size(), 0);
+    if (!any) return;
     const std::size_t n = vertex_.size();
     // The face holding b -> v, the reverse of slot v -> b, is one of v's own faces (where b comes
     // just before v): v's ring alone decides, no other vertex's faces are read. O(d^2) per vertex.
@@ -415,6 +417,24 @@ class QuadricDecimator {
   // Per vertex: its faces' planes weighted by area, and the constraint planes of its free
   // boundary edges. Parallel over vertices, O(F).
   void init_quadrics() {
+    // Each face's unit normal, plane offset and area, computed once (each of its three vertices
+    // sums the face's plane); area 0 for a degenerate face, which adds nothing.
+    std::vector<double> planes(5 * face_alive_.size());
+    tbb::parallel_for(std::size_t{0}, face_alive_.size(), [&](std::size_t fi) {
+      if (fi % 8192 == 0) interruption_point();
+      double n[3];
+      face_normal(static_cast<Index>(fi), n);
+      double* plane = planes.data() + 5 * fi;
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(len > 0)) {
+        std::fill(plane, plane + 5, 0.0);
+        return;
+      }
+      const double* a = point(tri_[3 * fi]);
+      for (int d = 0; d < 3; ++d) plane[d] = n[d] / len;
+      plane[3] = -(plane[0] * a[0] + plane[1] * a[1] + plane[2] * a[2]);
+      plane[4] = 0.5 * len;
+    });
     tbb::parallel_for(std::size_t{0}, vertex_.size(), [&](std::size_t vi) {
       if (vi % 4096 == 0) interruption_point();
       const Index v = static_cast<Index>(vi);
@@ -422,14 +442,11 @@ class QuadricDecimator {
       const Index* fs = faces_of(v);
       for (Index i = 0; i < vf_count_[v]; ++i) {
         const Index f = fs[i];
-        double n[3];
-        face_normal(f, n);
-        const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (!(len > 0)) continue;
-        const double un[3] = {n[0] / len, n[1] / len, n[2] / len};
-        const double* a = point(tri_[3 * f]);
-        const double area = 0.5 * len;
-        Q.add_plane(un[0], un[1], un[2], -(un[0] * a[0] + un[1] * a[1] + un[2] * a[2]), area);
+        const double* plane = planes.data() + 5 * static_cast<std::size_t>(f);
+        const double area = plane[4];
+        if (!(area > 0)) continue;
+        const double un[3] = {plane[0], plane[1], plane[2]};
+        Q.add_plane(un[0], un[1], un[2], plane[3], area);
         Q.area += area;
         if (!lines_) continue;
         const int k = corner_of(f, v);
@@ -604,6 +621,10 @@ class QuadricDecimator {
   int vertex_class(Index v) const {
     if (flags_[v] & kFixed) return 2;
     if (!lines_) return 0;
+    return line_class(v);
+  }
+  // vertex_class of a vertex that is not fixed, where lines exist.
+  int line_class(Index v) const {
     thread_local std::vector<Corner> corners;  // place() runs in parallel while the heap is built
     thread_local std::vector<Index> line_ends;
     ring(v, corners);
@@ -1004,13 +1025,25 @@ class QuadricDecimator {
       c.v = std::max(u, v);
     }
     items.erase(std::remove_if(items.begin(), items.end(), [](const Candidate& c) { return c.u == c.v; }), items.end());
-    std::sort(items.begin(), items.end(), [](const Candidate& a, const Candidate& b) {
-      return a.u != b.u ? a.u < b.u : a.v != b.v ? a.v < b.v : a.key < b.key;
-    });
-    items.erase(std::unique(items.begin(), items.end(),
-                            [](const Candidate& a, const Candidate& b) { return a.u == b.u && a.v == b.v; }),
-                items.end());
-    for (const Candidate& c : items) heap_.push(c);
+    // In (u, v, key) order: a counting sort by u over this decimator's vertices, then each
+    // vertex's few entries sorted by (v, key); the first of each edge is kept. O(H + V).
+    std::vector<std::size_t> start(static_cast<std::size_t>(hi_ - lo_) + 1, 0);
+    for (const Candidate& c : items) ++start[c.u - lo_ + 1];
+    for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+    std::vector<Candidate> sorted(items.size());
+    {
+      std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+      for (const Candidate& c : items) sorted[fill[c.u - lo_]++] = c;
+    }
+    auto by_edge = [](const Candidate& a, const Candidate& b) { return a.v != b.v ? a.v < b.v : a.key < b.key; };
+    for (std::size_t i = 0; i + 1 < start.size(); ++i) {
+      const auto first = sorted.begin() + static_cast<std::ptrdiff_t>(start[i]);
+      const auto last = sorted.begin() + static_cast<std::ptrdiff_t>(start[i + 1]);
+      if (last - first < 2) continue;
+      std::sort(first, last, by_edge);
+    }
+    for (std::size_t i = 0; i < sorted.size(); ++i)
+      if (i == 0 || sorted[i].u != sorted[i - 1].u || sorted[i].v != sorted[i - 1].v) heap_.push(sorted[i]);
   }
 
   std::shared_ptr<DecimationState> owned_;  // the main decimator's; workers borrow it

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "shapekit/types.hpp"
@@ -65,11 +66,15 @@ struct Candidate {
   std::uint32_t tick;
 };
 
-// A radix heap (Ahuja et al.): a monotone priority queue, right here because merged quadrics only
-// grow, so every key queued is at least the last one taken. Bucket b > 0 holds keys whose highest
-// bit differing from the last key taken is b - 1; taking from an empty bucket 0 moves the lowest
-// non-empty bucket down around its minimum. Pushes are appends and moves are linear scans (no
-// cache-missing sift-downs): O(1) per push, O(32) amortised per pop.
+// A radix heap (Ahuja et al.) on the keys' bytes: a monotone priority queue, right here because
+// merged quadrics only grow, so every key queued is at least the last one taken. A key equal to
+// the last one taken is in bucket 0; any other is in bucket (L, d) of its highest byte L that
+// differs from the last key taken, d being its own value of that byte (one bit a bucket, per
+// level, says which are not empty). Taking from an empty bucket 0 moves the lowest non-empty
+// bucket down around its minimum, its keys then differing only in lower bytes: a key moves at
+// most four times (a radix of two bits would move it up to 32), and a level-0 bucket holds one
+// key alone, so it becomes bucket 0 by a swap. Pushes are appends and moves are linear scans (no
+// cache-missing sift-downs): O(1) per push, O(4) amortised per pop plus a scan of 16 words.
 class CandidateHeap {
  public:
   bool empty() const { return size_ == 0; }
@@ -77,7 +82,7 @@ class CandidateHeap {
   std::uint32_t last() const { return last_; }
   void push(Candidate c) {
     c.key = std::max(c.key, last_);  // a rare non-monotone key (constrained placements) comes next
-    buckets_[bucket(c.key)].push_back(c);
+    put(c);
     ++size_;
   }
   // The smallest key queued (not empty).
@@ -87,40 +92,68 @@ class CandidateHeap {
   }
   Candidate pop() {
     settle();
-    const Candidate c = buckets_[0].back();
-    buckets_[0].pop_back();
+    const Candidate c = equal_.back();
+    equal_.pop_back();
     --size_;
     return c;
   }
   // Fills bucket 0 with the smallest keys, when it is empty (not empty).
   void settle() {
-    if (buckets_[0].empty()) {
-      int b = 1;
-      while (buckets_[b].empty()) ++b;
-      std::vector<Candidate>& from = buckets_[b];
-      std::uint32_t lowest = from.front().key;
-      for (const Candidate& c : from) lowest = std::min(lowest, c.key);
-      last_ = lowest;
-      for (const Candidate& c : from) buckets_[bucket(c.key)].push_back(c);  // all land below b
-      from.clear();
+    if (!equal_.empty()) return;
+    int level = 0, word = 0;
+    while (occupied_[level][word] == 0)
+      if (++word == 4) {
+        word = 0;
+        ++level;
+      }
+    const int digit = 64 * word + __builtin_ctzll(occupied_[level][word]);
+    std::vector<Candidate>& from = buckets_[level][digit];
+    occupied_[level][word] &= ~(std::uint64_t{1} << (digit % 64));
+    if (level == 0) {  // one key: the last one's upper bytes and this digit
+      last_ = from.front().key;
+      equal_.swap(from);
+      return;
     }
+    std::uint32_t lowest = from.front().key;
+    for (const Candidate& c : from) lowest = std::min(lowest, c.key);
+    last_ = lowest;
+    for (const Candidate& c : from) put(c);  // all land below this level
+    from.clear();
   }
   // Every queued candidate, for compaction (then refill with push).
   std::vector<Candidate> drain() {
     std::vector<Candidate> all;
     all.reserve(size_);
-    for (auto& b : buckets_) {
-      all.insert(all.end(), b.begin(), b.end());
-      b.clear();
-    }
+    all.insert(all.end(), equal_.begin(), equal_.end());
+    equal_.clear();
+    for (int level = 0; level < 4; ++level)
+      for (int word = 0; word < 4; ++word)
+        for (std::uint64_t bits = occupied_[level][word]; bits; bits &= bits - 1) {
+          std::vector<Candidate>& b = buckets_[level][64 * word + __builtin_ctzll(bits)];
+          all.insert(all.end(), b.begin(), b.end());
+          b.clear();
+        }
+    std::memset(occupied_, 0, sizeof occupied_);
     size_ = 0;
     return all;
   }
 
  private:
-  int bucket(std::uint32_t key) const { return key == last_ ? 0 : 32 - __builtin_clz(key ^ last_); }
+  void put(const Candidate& c) {
+    const std::uint32_t diff = c.key ^ last_;
+    if (diff == 0) {
+      equal_.push_back(c);
+      return;
+    }
+    const int level = (31 - __builtin_clz(diff)) / 8;
+    const int digit = static_cast<int>((c.key >> (8 * level)) & 255u);
+    buckets_[level][digit].push_back(c);
+    occupied_[level][digit / 64] |= std::uint64_t{1} << (digit % 64);
+  }
 
-  std::vector<Candidate> buckets_[33];
+  std::vector<Candidate> equal_;
+  std::vector<Candidate> buckets_[4][256];
+  std::uint64_t occupied_[4][4] = {};
   std::uint32_t last_ = 0;
   std::size_t size_ = 0;
 };
