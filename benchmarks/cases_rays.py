@@ -198,3 +198,81 @@ def _mrays(suite, n_rays: int) -> None:
         if result and "seconds" in result:
             parts.append(f"{peer} {n_rays / result['seconds'] / 1e6:.1f}")
     print(f"{'':<40} Mrays/s: " + ", ".join(parts))
+
+
+def core_cpu(repeats: int = 7) -> None:
+    """CPU time (all threads, best of `repeats`) of shapekit's first hits and occlusion for 1M
+    random and 1M camera rays on the 1M-triangle torus (float32 rays, robust default), beside
+    Embree called directly (build/embree_direct, `make bench-direct`, run here in the same
+    session with the same flags) and Open3D, and of containment for 100k points beside Open3D's
+    one-ray parity. CPU time moves far less than wall time on a shared machine."""
+    import subprocess
+    import time
+    from pathlib import Path
+
+    o3d = optional("open3d")
+
+    def cpu(fn):
+        fn()
+        best = float("inf")
+        for _ in range(repeats):
+            start = time.process_time()
+            fn()
+            best = min(best, time.process_time() - start)
+        return best * 1e3
+
+    direct = {}
+    program = Path(__file__).resolve().parents[1] / "build" / "embree_direct" / "embree_direct"
+    if program.is_file():
+        out = subprocess.run([str(program), "torus", "1000000", "robust"], capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            if line.endswith("ms CPU"):
+                direct[line.split(" (")[0]] = float(line.split()[-3])
+    mesh = shapekit.Mesh(*torus(1000, 500))
+    vertices, faces = mesh.vertices, mesh.faces
+    scene = shapekit.RayScene(mesh, quality="high").commit()
+    o3d_scene = None
+    if o3d is not None:
+        o3d_scene = o3d.t.geometry.RaycastingScene()
+        o3d_scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32)))
+
+    def cell(ms, limit):
+        return f"{ms:.0f} ms" + (f" ({limit / ms:.2f})" if limit else "")
+
+    print("| 1M rays, 1M-triangle torus | shapekit, all fields | shapekit, t and face_id | Embree direct | Open3D |")
+    print("|---|---|---|---|---|")
+    for kind, (o, d) in (("random", random_rays(vertices, 1_000_000)), ("camera", _camera_rays(vertices, 1_000_000))):
+        o32, d32 = o.astype(np.float32), d.astype(np.float32)
+        rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
+        for query in ("first hit", "occlusion"):
+            limit = direct.get(f"{query}, {kind} rays")
+            if query == "first hit":
+                ours = [
+                    cpu(lambda: scene.intersect(o32, d32)),
+                    cpu(lambda: scene.intersect(o32, d32, fields=("face_id",))),
+                ]
+                peer = o3d_scene and cpu(lambda: o3d_scene.cast_rays(rays))
+            else:
+                ours = [cpu(lambda: scene.occluded(o32, d32))]
+                peer = o3d_scene and cpu(lambda: o3d_scene.test_occlusions(rays))
+            cells = [cell(ms, limit) for ms in ours] + (["-"] if len(ours) == 1 else [])
+            limit_cell = f"{limit:.0f} ms" if limit else "- (make bench-direct)"
+            peer_cell = f"{peer:.0f} ms" if peer else "-"
+            print(f"| {query}, {kind} | " + " | ".join(cells) + f" | {limit_cell} | {peer_cell} |", flush=True)
+    rng = np.random.default_rng(1)
+    lo, hi = vertices.min(0), vertices.max(0)
+    pts = lo + rng.random((100_000, 3)) * (hi - lo)
+    peer = o3d_scene and cpu(lambda: o3d_scene.compute_occupancy(o3d.core.Tensor(pts.astype(np.float32))))
+    print(
+        f"| contains, 100k points | {cpu(lambda: scene.contains(pts)):.0f} ms (default) | "
+        f"{cpu(lambda: scene.contains(pts, directions=1)):.0f} ms (one ray) | - | "
+        + (f"{peer:.0f} ms (one-ray parity) |" if peer else "- |")
+    )
+
+
+if __name__ == "__main__":
+    # python benchmarks/cases_rays.py --cpu: the CPU-time table against Embree called directly
+    import sys
+
+    if "--cpu" in sys.argv:
+        core_cpu()

@@ -1,6 +1,7 @@
 // 1M random and 1M camera rays against a mesh with Embree 3 called directly: rtcIntersect1M /
 // rtcOccluded1M streams (random) and rtcIntersect16 / rtcOccluded16 packets (camera) over blocks
-// of 256 rays in tbb::parallel_for, float32 in and out, no Python. Prints Mrays/s: the figure
+// of 256 rays in tbb::parallel_for, float32 in and out, no Python. Prints wall ms, Mrays/s and CPU
+// ms (all threads; benchmarks/cases_rays.py --cpu runs it beside shapekit): the figure
 // shapekit.RayScene is measured against (benchmarks/cases_rays.py uses the same ray sets).
 //   embree_direct [mesh.obj|torus] [n_rays] [robust,filter]   (a 1M-triangle torus without a file)
 #include <embree3/rtcore.h>
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -57,14 +59,24 @@ static void torus(int nu, int nv, std::vector<float>& v, std::vector<unsigned>& 
     }
 }
 
+// The best wall time and the best CPU time (all threads, std::clock) of `repeats` calls after
+// one warm-up, in ms: on a shared machine the CPU time moves less with the load.
+struct Timing {
+  double ms, cpu_ms;
+};
+
 template <class Fn>
-static double best_ms(Fn fn, int repeats = 5) {
+static Timing best_ms(Fn fn, int repeats = 5) {
   fn();
-  double best = 1e30;
+  Timing best{1e30, 1e30};
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     fn();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const double cpu = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+    best.ms =
+        std::min(best.ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    best.cpu_ms = std::min(best.cpu_ms, cpu);
   }
   return best;
 }
@@ -194,7 +206,7 @@ int main(int argc, char** argv) {
   std::printf("%zu triangles, %zu rays\n", nt, n);
   struct Case {
     const char* name;
-    double ms;
+    Timing time;
   };
   const Case cases[] = {
       {"first hit, random rays (rtcIntersect1M)", best_ms([&] { stream(ro, rd, false); })},
@@ -202,7 +214,8 @@ int main(int argc, char** argv) {
       {"first hit, camera rays (rtcIntersect16)", best_ms([&] { packets(co, cd, false); })},
       {"occlusion, camera rays (rtcOccluded16)", best_ms([&] { packets(co, cd, true); })},
   };
-  for (const Case& k : cases) std::printf("%-44s %8.1f ms  %6.1f Mrays/s\n", k.name, k.ms, n / k.ms / 1e3);
+  for (const Case& k : cases)
+    std::printf("%-44s %8.1f ms  %6.1f Mrays/s  %8.1f ms CPU\n", k.name, k.time.ms, n / k.time.ms / 1e3, k.time.cpu_ms);
   rtcReleaseGeometry(g);
   rtcReleaseScene(scene);
   rtcReleaseDevice(device);
