@@ -42,8 +42,9 @@ def test_folded_grid_intersects_where_folded():
         ([0.5, 1.0, 1e-9], False),  # shared edge, folded but off the plane: they meet along the edge only
     ],
 )
-def test_triangles_sharing_an_edge(fourth, meet):
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float)
+@pytest.mark.parametrize("scale", [1.0, 1e-160, 1e150])  # products that underflow or overflow: exact predicates
+def test_triangles_sharing_an_edge(fourth, meet, scale):
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float) * scale
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [1, 0, 3]]))
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
@@ -57,8 +58,9 @@ def test_triangles_sharing_an_edge(fourth, meet):
         ([-1, -0.2, 0], [-1, -0.6, 0], False),  # shared corner, coplanar, pointing away
     ],
 )
-def test_triangles_sharing_a_corner(c, d, meet):
-    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float)
+@pytest.mark.parametrize("scale", [1.0, 1e-160, 1e150])
+def test_triangles_sharing_a_corner(c, d, meet, scale):
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float) * scale
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
@@ -520,6 +522,21 @@ def test_sliver_and_seam_results_are_clean():
     ):
         assert csg.check(result).is_clean
         _assert_manifold_solid(result, 0)
+
+
+def test_a_wall_thinner_than_float32_spacing_is_reported():
+    """A sphere minus a copy scaled by 1 - 3e-8: the exact shell and its float64 rounding are
+    free of self-intersections, but float32 (spacing 6e-8 at radius 1) puts the two sheets
+    through each other; the Boolean's final test (float32 in full, float64 where rounding moved
+    something) reports it as csg.check does, with a CleanOutputWarning."""
+    a = primitives.icosphere(level=3)
+    inner = shapekit.Mesh(a.vertices * (1 - 3e-8), a.faces)
+    with pytest.warns(csg.CleanOutputWarning, match="self-intersections"):
+        shell = csg.difference(a, inner)
+    assert shell.report == csg.CleanReport(0, 0, 0, True)
+    report = csg.check(shell, strict=False)
+    assert len(report.self_intersections) == 0 and len(report.float32_self_intersections) > 0
+    assert shell.topology().n_components == 2 and shell.n_faces == 2 * a.n_faces
 
 
 def test_check_reports_degenerate_sliver_and_intersecting_faces():

@@ -52,13 +52,17 @@ SurfaceMesh surface_mesh(const std::string& what, const double* points, std::siz
 // Intersecting face pairs (2 indices per pair, each pair ascending, pairs sorted) with the
 // vertices at `positions` (the mesh's points, or those rounded to float32); with
 // `active_faces` (a flag per face index) only pairs with an active face are tested.
+std::vector<Index> flat_pairs(const std::vector<std::pair<Index, Index>>& pairs) {
+  std::vector<Index> out;
+  out.reserve(2 * pairs.size());
+  for (const auto& [a, b] : pairs) out.insert(out.end(), {a, b});
+  return out;
+}
+
 template <class PositionMap>
 std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions,
                                       const std::vector<char>& active_faces = {}) {
-  std::vector<Index> out;
-  for (const auto& [a, b] : cgal_detail::mesh_self_intersections(mesh, positions, active_faces))
-    out.insert(out.end(), {a, b});
-  return out;
+  return flat_pairs(cgal_detail::mesh_self_intersections(mesh, positions, active_faces));
 }
 
 // x rounded to the nearest float32, as binary STL stores it. Through a volatile: GCC 12 at -O3
@@ -146,8 +150,8 @@ class Cleaner {
   // coordinates are tested in full (every vertex moved). As float64, only a triangle that
   // rounding or cleaning moved can meet another (those that stayed are the exact surface's,
   // which is embedded): with `moved` (a flag per input vertex, empty: all moved) the pairs of
-  // such a triangle are tested, in full if float32 found anything. The two tests run in
-  // parallel.
+  // such a triangle are tested, in the same sweep as float32's, and in full if float32 found
+  // anything.
   std::vector<Index> intersections(const std::vector<char>& moved) const {
     std::vector<char> active;
     if (!moved.empty()) {
@@ -161,10 +165,14 @@ class Cleaner {
     }
     if (!use_float_) return intersecting_pairs(mesh_, mesh_.points(), active);
     std::vector<Index> as_double, as_float;
-    tbb::parallel_invoke([&] { as_double = intersecting_pairs(mesh_, mesh_.points(), active); },
-                         [&] { as_float = intersecting_pairs(mesh_, as_float_); });
-    if (as_float.empty()) return as_double;
-    if (!active.empty()) as_double = intersecting_pairs(mesh_, mesh_.points());
+    if (active.empty()) {
+      tbb::parallel_invoke([&] { as_double = intersecting_pairs(mesh_, mesh_.points()); },
+                           [&] { as_float = intersecting_pairs(mesh_, as_float_); });
+    } else {
+      auto [on_float, on_double] = cgal_detail::mesh_self_intersections_twice(mesh_, as_float_, mesh_.points(), active);
+      as_float = flat_pairs(on_float);
+      as_double = on_float.empty() ? flat_pairs(on_double) : intersecting_pairs(mesh_, mesh_.points());
+    }
     as_double.insert(as_double.end(), as_float.begin(), as_float.end());
     return as_double;
   }

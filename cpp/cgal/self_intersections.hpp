@@ -31,9 +31,35 @@ namespace shapekit::cgal_detail {
 using SiKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SiPoint = SiKernel::Point_3;
 
+// The sign of CGAL::orientation(p, q, r, s) where a double evaluation decides it, else 0:
+// undecided, not coplanar. The determinant of the differences is trusted beyond 8e-16 times its
+// permanent (Shewchuk's first-stage bound for orient3d is 7.8e-16; the margin covers the
+// absolute error of products that underflow, as the permanent is kept above 1e-250 and below
+// overflow; anything else is left undecided). About a tenth of the cost of a filter failure in CGAL's predicate (an
+// interval evaluation, then exact Mpzf arithmetic), which nearly coplanar neighbours (the two
+// triangles of a planar quad beside a third) cause on every mesh of planar quads.
+[[gnu::always_inline]] inline int certain_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r,
+                                                      const SiPoint& s) {
+  const double ax = q.x() - p.x(), ay = q.y() - p.y(), az = q.z() - p.z();
+  const double bx = r.x() - p.x(), by = r.y() - p.y(), bz = r.z() - p.z();
+  const double cx = s.x() - p.x(), cy = s.y() - p.y(), cz = s.z() - p.z();
+  const double m1 = by * cz, m2 = bz * cy, m3 = bz * cx, m4 = bx * cz, m5 = bx * cy, m6 = by * cx;
+  const double det = ax * (m1 - m2) + ay * (m3 - m4) + az * (m5 - m6);
+  const double permanent = std::fabs(ax) * (std::fabs(m1) + std::fabs(m2)) +
+                           std::fabs(ay) * (std::fabs(m3) + std::fabs(m4)) +
+                           std::fabs(az) * (std::fabs(m5) + std::fabs(m6));
+  constexpr double kBound = 8e-16;
+  if (!(permanent > 1e-250 && permanent < 1e250)) return 0;  // also NaN
+  if (det > kBound * permanent) return 1;
+  if (-det > kBound * permanent) return -1;
+  return 0;
+}
+
 // Whether triangles t = (t[0], t[1], t[2]) and u over `points` meet other than in the corners
 // or the edge they share (indices compared: a shared corner is the same vertex). Neither is
-// degenerate (the caller reports those itself).
+// degenerate (the caller reports those itself). The common cases (neighbours that only touch,
+// triangles strictly on one side of the other's plane) are decided by certain_orientation
+// first; what it leaves undecided goes to CGAL's exact predicates.
 inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t, const std::array<Index, 3>& u) {
   int shared = 0, ti[3] = {0, 0, 0}, ui[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i)
@@ -45,6 +71,7 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     // Edge (a, b) shared, p and q the other corners: they meet beyond the edge only folded
     // onto each other (coplanar, p and q on one side of the edge).
     const SiPoint &a = P(t[ti[0]]), &b = P(t[ti[1]]), &p = P(t[3 - ti[0] - ti[1]]), &q = P(u[3 - ui[0] - ui[1]]);
+    if (certain_orientation(a, b, p, q) != 0) return false;  // not coplanar: they cannot be folded
     // First a plane through the edge about square to t (any plane through a and b will do, so
     // rounding its third point costs no exactness): p strictly on one side, q on the other,
     // and they cannot be folded. This decides the common case of neighbours in one plane
@@ -60,6 +87,10 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     const int i = ti[0], j = ui[0];
     const SiPoint &w = P(t[i]), &a = P(t[(i + 1) % 3]), &b = P(t[(i + 2) % 3]);
     const SiPoint &c = P(u[(j + 1) % 3]), &d = P(u[(j + 2) % 3]);
+    const int fa = certain_orientation(w, c, d, a);
+    if (fa != 0 && fa == certain_orientation(w, c, d, b)) return false;
+    const int fc = certain_orientation(w, a, b, c);
+    if (fc != 0 && fc == certain_orientation(w, a, b, d)) return false;
     const CGAL::Orientation oa = CGAL::orientation(w, c, d, a), ob = CGAL::orientation(w, c, d, b);
     if (oa != CGAL::COPLANAR && oa == ob) return false;
     const CGAL::Orientation oc = CGAL::orientation(w, a, b, c), od = CGAL::orientation(w, a, b, d);
@@ -69,6 +100,10 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     return CGAL::do_intersect(tt, SiKernel::Segment_3(c, d)) || CGAL::do_intersect(tu, SiKernel::Segment_3(a, b));
   }
   const SiPoint &p0 = P(t[0]), &p1 = P(t[1]), &p2 = P(t[2]), &q0 = P(u[0]), &q1 = P(u[1]), &q2 = P(u[2]);
+  const int f0 = certain_orientation(p0, p1, p2, q0);
+  if (f0 != 0 && f0 == certain_orientation(p0, p1, p2, q1) && f0 == certain_orientation(p0, p1, p2, q2)) return false;
+  const int g0 = certain_orientation(q0, q1, q2, p0);
+  if (g0 != 0 && g0 == certain_orientation(q0, q1, q2, p1) && g0 == certain_orientation(q0, q1, q2, p2)) return false;
   const CGAL::Orientation o0 = CGAL::orientation(p0, p1, p2, q0);
   if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(p0, p1, p2, q1) && o0 == CGAL::orientation(p0, p1, p2, q2))
     return false;
@@ -294,6 +329,109 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
   return found;
 }
 
+// The triangles' pairs that meet on two coordinate sets at once, in one sweep: every pair on
+// `points` (returned first) and, on `second`, the pairs with a `second_active` triangle
+// (returned second), as two calls of intersecting_triangles would find them (each box covers
+// the triangle on both sets). A triangle degenerate on `points` is reported as (f, f) there and
+// tested no further; one degenerate on `second` is reported there if active and tested there
+// no further. O(n log n) plus the candidates' tests.
+inline std::pair<std::vector<std::pair<Index, Index>>, std::vector<std::pair<Index, Index>>>
+intersecting_triangles_twice(const SiPoint* points, const SiPoint* second,
+                             const std::vector<std::array<Index, 3>>& triangles,
+                             const std::vector<char>& second_active) {
+  std::vector<std::pair<Index, Index>> found, found_second;
+  std::vector<std::array<double, 6>> boxes;
+  std::vector<Index> face_of;
+  std::vector<char> testable;  // per box: its triangle is not degenerate on `second`
+  boxes.reserve(triangles.size());
+  face_of.reserve(triangles.size());
+  testable.reserve(triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const auto& t = triangles[f];
+    const SiPoint* sets[2] = {points, second};
+    std::array<double, 6> box{};
+    bool degenerate[2] = {false, false};
+    for (int s = 0; s < 2; ++s) {
+      const SiPoint &a = sets[s][t[0]], &b = sets[s][t[1]], &c = sets[s][t[2]];
+      degenerate[s] = CGAL::collinear(a, b, c);
+      for (int k = 0; k < 3; ++k) {
+        const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]});
+        box[k] = s ? std::min(box[k], lo) : lo;
+        box[3 + k] = s ? std::max(box[3 + k], hi) : hi;
+      }
+    }
+    if (degenerate[1] && second_active[f]) found_second.emplace_back(Index(f), Index(f));
+    if (degenerate[0]) {
+      found.emplace_back(Index(f), Index(f));
+      continue;
+    }
+    boxes.push_back(box);
+    face_of.push_back(Index(f));
+    testable.push_back(!degenerate[1]);
+  }
+  std::mutex found_lock;  // taken only for a pair found: rare but for broken input
+  overlapping_boxes(boxes, [&](std::size_t i, std::size_t j) {
+    const Index f = face_of[i], g = face_of[j];
+    const auto &t = triangles[static_cast<std::size_t>(f)], &u = triangles[static_cast<std::size_t>(g)];
+    const bool meet = triangles_meet(points, t, u);
+    const bool meet_second =
+        testable[i] && testable[j] &&
+        (second_active[static_cast<std::size_t>(f)] || second_active[static_cast<std::size_t>(g)]) &&
+        triangles_meet(second, t, u);
+    if (meet || meet_second) {
+      const std::lock_guard<std::mutex> hold(found_lock);
+      if (meet) found.emplace_back(f, g);
+      if (meet_second) found_second.emplace_back(f, g);
+    }
+    return false;
+  });
+  std::sort(found.begin(), found.end());
+  std::sort(found_second.begin(), found_second.end());
+  return {std::move(found), std::move(found_second)};
+}
+
+// The vertices of a Surface_mesh at `positions` (indexed by vertex index; removed ones left at
+// the origin) as the self-intersection tests take them.
+template <class Point, class PositionMap>
+std::vector<SiPoint> test_points(const CGAL::Surface_mesh<Point>& mesh, const PositionMap& positions) {
+  std::vector<SiPoint> points(mesh.num_vertices());
+  for (auto v : mesh.vertices()) {
+    const auto& p = get(positions, v);
+    points[static_cast<std::size_t>(v)] = SiPoint(p.x(), p.y(), p.z());
+  }
+  return points;
+}
+
+// The faces of a Surface_mesh (removed ones skipped) as vertex-index triangles, the face
+// index of each and, if `active_faces` (a flag per face index) is not empty, its flag.
+struct TestTriangles {
+  std::vector<std::array<Index, 3>> triangles;
+  std::vector<Index> face_index;
+  std::vector<char> active;
+
+  template <class Mesh>
+  TestTriangles(const Mesh& mesh, const std::vector<char>& active_faces) {
+    triangles.reserve(mesh.number_of_faces());
+    face_index.reserve(mesh.number_of_faces());
+    for (auto f : mesh.faces()) {
+      std::array<Index, 3> t{};
+      int k = 0;
+      for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+        if (k < 3) t[k++] = static_cast<Index>(v);
+      triangles.push_back(t);
+      face_index.push_back(static_cast<Index>(f));
+      if (!active_faces.empty()) active.push_back(active_faces[static_cast<std::size_t>(f)]);
+    }
+  }
+  bool none_active() const { return std::find(active.begin(), active.end(), 1) == active.end(); }
+  // Pairs of positions in `triangles` as pairs of face indices, sorted.
+  std::vector<std::pair<Index, Index>> faces_of(std::vector<std::pair<Index, Index>> pairs) const {
+    for (auto& [f, g] : pairs) f = face_index[static_cast<std::size_t>(f)], g = face_index[static_cast<std::size_t>(g)];
+    std::sort(pairs.begin(), pairs.end());
+    return pairs;
+  }
+};
+
 // intersecting_triangles on the faces of a Surface_mesh (removed ones skipped) with the
 // vertices at `positions`; pairs of face indices. `active_faces`, if not empty, holds one flag
 // per face index.
@@ -303,32 +441,24 @@ std::vector<std::pair<Index, Index>> mesh_self_intersections(const CGAL::Surface
                                                              const std::vector<char>& active_faces = {},
                                                              bool first_only = false,
                                                              ProgressCounter* progress = nullptr) {
-  using V = typename CGAL::Surface_mesh<Point>::Vertex_index;
-  std::vector<SiPoint> points(mesh.num_vertices());
-  for (V v : mesh.vertices()) {
-    const auto& p = get(positions, v);
-    points[static_cast<std::size_t>(v)] = SiPoint(p.x(), p.y(), p.z());
-  }
-  std::vector<std::array<Index, 3>> triangles;
-  std::vector<Index> face_index;
-  std::vector<char> active;
-  triangles.reserve(mesh.number_of_faces());
-  face_index.reserve(mesh.number_of_faces());
-  for (auto f : mesh.faces()) {
-    std::array<Index, 3> t{};
-    int k = 0;
-    for (V v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-      if (k < 3) t[k++] = static_cast<Index>(v);
-    triangles.push_back(t);
-    face_index.push_back(static_cast<Index>(f));
-    if (!active_faces.empty()) active.push_back(active_faces[static_cast<std::size_t>(f)]);
-  }
-  if (!active_faces.empty() && std::find(active.begin(), active.end(), 1) == active.end()) return {};
-  std::vector<std::pair<Index, Index>> pairs =
-      intersecting_triangles(points.data(), triangles, active, first_only, progress);
-  for (auto& [f, g] : pairs) f = face_index[static_cast<std::size_t>(f)], g = face_index[static_cast<std::size_t>(g)];
-  std::sort(pairs.begin(), pairs.end());
-  return pairs;
+  const std::vector<SiPoint> points = test_points(mesh, positions);
+  const TestTriangles faces(mesh, active_faces);
+  if (!active_faces.empty() && faces.none_active()) return {};
+  return faces.faces_of(intersecting_triangles(points.data(), faces.triangles, faces.active, first_only, progress));
+}
+
+// intersecting_triangles_twice on the faces of a Surface_mesh: every pair at `positions`, and
+// at `second` the pairs with an active face (`active_faces`: a flag per face index); pairs of
+// face indices.
+template <class Point, class PositionMap, class SecondMap>
+std::pair<std::vector<std::pair<Index, Index>>, std::vector<std::pair<Index, Index>>> mesh_self_intersections_twice(
+    const CGAL::Surface_mesh<Point>& mesh, const PositionMap& positions, const SecondMap& second,
+    const std::vector<char>& active_faces) {
+  const std::vector<SiPoint> points = test_points(mesh, positions), second_points = test_points(mesh, second);
+  const TestTriangles faces(mesh, active_faces);
+  auto [found, found_second] =
+      intersecting_triangles_twice(points.data(), second_points.data(), faces.triangles, faces.active);
+  return {faces.faces_of(std::move(found)), faces.faces_of(std::move(found_second))};
 }
 
 }  // namespace shapekit::cgal_detail
