@@ -751,6 +751,40 @@ def _count_calls(monkeypatch, *methods):
     return calls
 
 
+def test_tree_reads_leaves_as_self_intersecting_says_and_reuses_unchanged_subtrees(monkeypatch):
+    """A leaf of two overlapping boxes in one mesh is refused by default and, with
+    self_intersecting="autorefine", is the union of its boxes, as csg.union reads it; moving
+    another leaf of an 8-leaf tree then recomputes only that leaf's path (no other subtree's
+    Boolean, no leaf read again) and gives the arrays of a fresh evaluation."""
+    cube = primitives.box(1.0)
+    two = shapekit.Mesh(
+        np.vstack([cube.vertices, cube.vertices + 0.5]), np.vstack([cube.faces, cube.faces + len(cube.vertices)])
+    )
+    leaves = [csg.Primitive(mesh=two, name="two")] + [_leaf(i) for i in range(3, 10)]
+    tree = csg.Tree(_balanced(leaves))
+    with pytest.raises(ValueError, match="leaf two is self-intersecting"):
+        tree.evaluate()
+    full = tree.evaluate(self_intersecting="autorefine")
+    assert tree.last_evaluations == 8 + 7
+    expected = csg.union(two, primitives.box(1.0, center=(1.8, 0.0, 0.0)), self_intersecting="autorefine")
+    assert _volume(full) == pytest.approx(_volume(expected) + 6 * 0.6, rel=1e-12)  # boxes 4 to 9 add 0.6 each
+    tree.replace("leaf8", csg.Primitive("box", size=1.0, center=(4.9, 0.2, 0.1)))
+    calls = _count_calls(monkeypatch, "boolean", "transformed")
+    edited = tree.evaluate(self_intersecting="autorefine")
+    assert tree.last_evaluations == 1 + 3  # the new leaf and its 3 ancestors
+    assert calls == {"boolean": 3, "transformed": 0}  # the other subtrees' solids reused
+    fresh_tree = csg.Tree(tree.root)
+    fresh = fresh_tree.evaluate(self_intersecting="autorefine")
+    assert fresh_tree.last_evaluations == 8 + 7
+    assert _same_mesh(edited, fresh)
+    assert (
+        tree.exact_solid(self_intersecting="autorefine").volume
+        == fresh_tree.exact_solid(self_intersecting="autorefine").volume
+    )
+    with pytest.raises(ValueError, match="self_intersecting must be one of"):
+        tree.evaluate(self_intersecting="ignore")
+
+
 def test_tree_many_operand_node_redoes_its_fold_from_the_edit(monkeypatch):
     leaves = [_leaf(i) for i in range(6)]
     tree = csg.Tree(csg.Union(*leaves))

@@ -8,9 +8,14 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
+from .. import volume
+from .._files import write_bytes
+from .._types import SelfIntersecting
 from ..mesh import Mesh
+from ..rays import RayScene
+from ..transform import apply_to_mesh
 from .nodes import Node, Operation, Primitive, Transform, _digest, _leaves
-from .operands import _engine
+from .operands import _engine, _self_intersecting
 from .solid import ExactSolid
 
 
@@ -23,7 +28,10 @@ class Tree:
     them). Edits (:meth:`replace`) build a new root sharing the unchanged subtrees and push the
     old root on a history that :meth:`undo` pops. Engines: "exact" (CGAL, auto engine, exact
     coordinates kept between nodes), "corefine", "nef", and "levelset" (OpenVDB level sets of
-    ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing."""
+    ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing.
+    ``self_intersecting`` of :meth:`evaluate` reads every leaf as the Boolean functions read
+    their operands ("refuse", or "autorefine": a leaf whose triangles cross is the union of its
+    shells); results are cached per mode."""
 
     def __init__(self, root: Node, cache_size: int = 512):
         if not isinstance(root, Node):
@@ -102,30 +110,27 @@ class Tree:
             self._cache.popitem(last=False)
         return value
 
-    def _exact(self, node: Node, engine: str) -> ExactSolid:
+    def _exact(self, node: Node, engine: str, mode: str) -> ExactSolid:
         def compute():
             if isinstance(node, Primitive):
-                return ExactSolid(node.mesh(), name=f"leaf {node.name or node.kind}")
+                return ExactSolid(node.mesh(), name=f"leaf {node.name or node.kind}", self_intersecting=mode)
             if isinstance(node, Transform):
-                return self._exact(node.child, engine).transformed(node.matrix)
+                return self._exact(node.child, engine, mode).transformed(node.matrix)
             # The fold's partial results are cached too, each under the key of the node of the
             # operands so far: an edit of operand k of a many-operand node redoes the fold from k on.
             keys = [self._key(c) for c in node.operands]
-            result = self._exact(node.operands[0], engine)
+            result = self._exact(node.operands[0], engine, mode)
             for k in range(1, len(node.operands) - 1):
-                key = (engine, _digest(b"operation", node.op.encode(), *(x.encode() for x in keys[: k + 1])))
-                step = lambda a=result, b=node.operands[k]: a.boolean(self._exact(b, engine), node.op, engine)  # noqa: E731
+                key = (engine, mode, _digest(b"operation", node.op.encode(), *(x.encode() for x in keys[: k + 1])))
+                step = lambda a=result, b=node.operands[k]: a.boolean(self._exact(b, engine, mode), node.op, engine)  # noqa: E731
                 result = self._cached(key, step, count=False)
-            return result.boolean(self._exact(node.operands[-1], engine), node.op, engine)
+            return result.boolean(self._exact(node.operands[-1], engine, mode), node.op, engine)
 
-        return self._cached((engine, self._key(node)), compute)
+        return self._cached((engine, mode, self._key(node)), compute)
 
     def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray):
         # Level sets cannot be moved exactly, so transforms are pushed down to the leaves and
         # a node's cache key includes the placement above it.
-        from .. import volume
-        from ..transform import apply_to_mesh
-
         def compute():
             if isinstance(node, Primitive):
                 return volume.mesh_to_level_set(apply_to_mesh(matrix, node.mesh()), voxel_size)
@@ -142,27 +147,32 @@ class Tree:
 
         return self._cached(("levelset", voxel_size, matrix.tobytes(), self._key(node)), compute)
 
-    def evaluate(self, engine: str = "exact", voxel_size: float = 0.05) -> Mesh:
+    def evaluate(
+        self, engine: str = "exact", voxel_size: float = 0.05, self_intersecting: SelfIntersecting = "refuse"
+    ) -> Mesh:
         """The root's solid as a Mesh. "exact" (= CGAL auto), "corefine", "nef": exact Booleans,
-        results kept exact between nodes; "levelset": OpenVDB level sets of ``voxel_size``
-        (length units), meshed with quads at the end. Cached as the class describes."""
+        results kept exact between nodes, leaves read as ``self_intersecting`` says (as in
+        :func:`union`); "levelset": OpenVDB level sets of ``voxel_size`` (length units), meshed
+        with quads at the end. Cached as the class describes."""
         self.last_evaluations = 0
         self._keys: Dict[int, str] = {}
+        mode = _self_intersecting(self_intersecting)
         if engine == "levelset":
             return self._levelset(self.root, float(voxel_size), np.eye(4)).to_mesh()
         cgal_engine = {"exact": "auto"}.get(engine, engine)
         _engine(cgal_engine)
         # The rounded mesh of a root is cached too (an undo, or an edit undone by hand, costs
         # nothing); each call returns its own copy.
-        key = ("mesh", cgal_engine, self._key(self.root))
-        mesh = self._cached(key, lambda: self._exact(self.root, cgal_engine).to_mesh(), count=False)
+        key = ("mesh", cgal_engine, mode, self._key(self.root))
+        mesh = self._cached(key, lambda: self._exact(self.root, cgal_engine, mode).to_mesh(), count=False)
         return mesh.copy()
 
-    def exact_solid(self, engine: str = "exact") -> ExactSolid:
+    def exact_solid(self, engine: str = "exact", self_intersecting: SelfIntersecting = "refuse") -> ExactSolid:
         """The root's solid with exact coordinates (cached as :meth:`evaluate`)."""
         self.last_evaluations = 0
         self._keys: Dict[int, str] = {}
-        return self._exact(self.root, {"exact": "auto"}.get(engine, engine))
+        mode = _self_intersecting(self_intersecting)
+        return self._exact(self.root, _engine({"exact": "auto"}.get(engine, engine)), mode)
 
     def ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
         """First entry of each ray into the tree's solid, without meshing the tree.
@@ -180,9 +190,6 @@ class Tree:
     def _ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray, Tuple[np.ndarray, list]]:
         """:meth:`ray_cast` plus the face of the leaf's (placed) mesh that each ray hits, and
         those placed meshes, for shading."""
-        from ..rays import RayScene
-        from ..transform import apply_to_mesh
-
         leaves = _leaves(self.root, np.eye(4))
         placed = [apply_to_mesh(m, leaf.mesh()) for leaf, m in leaves]
         scene = RayScene(placed).commit()
@@ -276,8 +283,6 @@ class Tree:
 
     def save(self, path) -> None:
         """Write :meth:`to_json` to the file ``path`` (replaced only once complete)."""
-        from .._files import write_bytes
-
         write_bytes(path, self.to_json().encode())
 
     @classmethod
