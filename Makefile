@@ -23,7 +23,7 @@ endif
 demo: build
 	$(VPY) examples/demo.py
 
-# Rewrites the checked-in type stubs of the compiled modules (python/shapekit/_core/*.pyi, _cgal.pyi)
+# Rewrites the checked-in type stubs of the compiled modules (python/shapekit/_core/*.pyi, _cgal/*.pyi)
 # from the build; tests/test_types.py fails while they are stale.
 stubs: build
 	$(VPY) packaging/generate_stubs.py

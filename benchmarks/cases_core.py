@@ -356,7 +356,7 @@ def _mesh_results(suite, quick: bool) -> None:
         f"union -> Mesh, {mesh.n_faces} + {other.n_faces} faces",
         lambda: shapekit.csg.union(mesh, other),
         {
-            "core call": lambda: _cgal.boolean(
+            "core call": lambda: _cgal.csg.boolean(
                 mesh.vertices,
                 mesh.face_offsets,
                 mesh.face_indices,

@@ -1,7 +1,7 @@
 """Write the type stubs (``.pyi``) of the compiled modules, shapekit._core and shapekit._cgal.
 
 The stubs are checked in beside the package's Python files (``python/shapekit/_core/*.pyi``,
-``python/shapekit/_cgal.pyi``), so that mypy and editors see the compiled functions' signatures;
+``python/shapekit/_cgal/*.pyi``), so that mypy and editors see the compiled functions' signatures;
 ``tests/test_types.py`` regenerates them from the installed package and fails when the checked-in
 files differ. After changing a binding: ``make build stubs``.
 
@@ -34,7 +34,8 @@ def generate(output_root: Path) -> list:
         generated = Path(scratch, "shapekit")
         target = output_root / "shapekit"
         shutil.rmtree(target / "_core", ignore_errors=True)
-        (target / "_cgal.pyi").unlink(missing_ok=True)
+        shutil.rmtree(target / "_cgal", ignore_errors=True)
+        (target / "_cgal.pyi").unlink(missing_ok=True)  # the layout before _cgal had submodules
         written = []
         for stub in sorted(generated.rglob("*.pyi")):
             relative = stub.relative_to(generated)

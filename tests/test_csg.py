@@ -277,7 +277,7 @@ def test_apart_operands_skip_the_engines_and_stay_usable():
 def test_unknown_op_is_refused():
     a = _cube()
     with pytest.raises(ValueError, match="op must be"):
-        _cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
+        _cgal.csg.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
 
 
 def test_mesh_operators_are_the_boolean_operations():
@@ -564,7 +564,7 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
     crossing = csg.check(two, strict=False)
     np.testing.assert_array_equal(crossing.self_intersections, csg.self_intersections(two))
     assert len(crossing.float32_self_intersections) == len(crossing.self_intersections) > 0
-    assert _cgal.SLIVER_TOLERANCE == csg.SLIVER_TOLERANCE
+    assert _cgal.csg.SLIVER_TOLERANCE == csg.SLIVER_TOLERANCE
 
 
 # ---------------------------------------------------------------- primitives

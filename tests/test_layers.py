@@ -75,7 +75,6 @@ LAYERS = [
 # command's start-up or the batch workers light, or an optional heavy dependency out; the import
 # itself carries the same reason as a comment.
 LAZY = {
-    ("csg", "*"): "the csg module's imports are ordered by its own package layout (csg/), not checked here yet",
     ("io", "interop"): "`import shapekit` need not load interop, which only the meshio formats use",
 }
 

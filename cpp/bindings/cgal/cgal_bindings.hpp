@@ -4,7 +4,7 @@
 #include <pybind11/pybind11.h>
 
 namespace shapekit::bindings {
-void bind_csg(pybind11::module_& m);
+void bind_csg(pybind11::module_& parent);
 void bind_reconstruction(pybind11::module_& m);
 void bind_remeshing(pybind11::module_& m);
 }  // namespace shapekit::bindings

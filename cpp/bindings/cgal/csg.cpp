@@ -56,7 +56,10 @@ py::tuple with_clean_report(csg::MeshArrays&& out) {
 
 }  // namespace
 
-void shapekit::bindings::bind_csg(py::module_& m) {
+void shapekit::bindings::bind_csg(py::module_& parent) {
+  py::module_ m = parent.def_submodule(
+      "csg", "Exact Booleans, exact solids, repair and self-intersection tests on CGAL (shapekit.csg).");
+  m.def("cgal_version", &csg::cgal_version);
   m.def(
       "self_intersecting_face_pairs",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {

@@ -3,14 +3,14 @@ left as exact solids."""
 
 from __future__ import annotations
 
+import warnings
 from typing import Optional, Sequence
 
 from .. import _checks
-from .._optional import cgal
 from .._progress import operation
 from .._types import ProgressCallback, SelfIntersecting
 from ..mesh import Mesh
-from .operands import _engine, _self_intersecting, _triangle_mesh
+from .operands import _cgal_csg, _engine, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 from .solid import ExactSolid
 
@@ -33,7 +33,7 @@ def _boolean(
         if len(meshes) == 2:
             a, b = meshes
             stages.stage(0.0, 0.9)  # the checks, the corefinement and the cleaning; then the Mesh
-            points, (offsets, indices), clean = cgal(f"shapekit.csg.{op}").boolean(
+            points, (offsets, indices), clean = _cgal_csg(f"shapekit.csg.{op}").boolean(
                 a.vertices,
                 a.face_offsets,
                 a.face_indices,
@@ -46,8 +46,6 @@ def _boolean(
                 self_intersecting,
             )
             stages.stage(0.9, 1.0)
-            import warnings
-
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
                 mesh = Mesh._from_arrays(points, offsets, indices)

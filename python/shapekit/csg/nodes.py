@@ -9,6 +9,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import primitives
 from ..mesh import Mesh
 
 _OPERATORS = ("union", "difference", "intersection", "symmetric_difference")
@@ -81,8 +82,6 @@ class Primitive(Node):
     __slots__ = ("_built_key", "_mesh", "_params_key", "kind", "params")
 
     def __init__(self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params):
-        from .. import primitives
-
         self.name = name
         self.kind = kind
         self.params = {
@@ -115,8 +114,6 @@ class Primitive(Node):
     def mesh(self) -> Mesh:
         """The leaf's solid as a triangle Mesh."""
         if self._mesh is None:
-            from .. import primitives
-
             self._mesh = getattr(primitives, self.kind)(**self.params)
             self._built_key = _mesh_digest(self._mesh)
         return self._mesh

@@ -1,10 +1,12 @@
-"""The engines and the operands' argument checks shared by the Boolean operations, the
-surface checks and the tree."""
+"""The engines, the operands' argument checks and the extension's CSG bindings, shared by the
+Boolean operations, the surface checks and the tree."""
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
+from .._optional import cgal
 from ..mesh import Mesh, as_mesh
 
 ENGINES = ("auto", "corefine", "nef")
@@ -28,3 +30,10 @@ def _triangle_mesh(mesh: Any, name: str) -> Mesh:
     if not converted.is_triangle_mesh:
         raise ValueError(f"{name} is not a triangle mesh; triangulate it first (shapekit.repair.triangulate)")
     return converted
+
+
+def _cgal_csg(operation: str) -> ModuleType:
+    """The extension's CSG bindings (shapekit._cgal.csg); CGALUnavailableError naming ``operation``
+    (as "shapekit.csg.union") where the build has no CGAL."""
+    module: ModuleType = cgal(operation).csg
+    return module

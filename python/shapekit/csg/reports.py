@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,8 +36,6 @@ class CleanReport:
 
 def _cleaned(mesh: Mesh, clean) -> Mesh:
     """Attach the cleaning's report to ``mesh`` and warn if it left anything."""
-    import warnings
-
     report = CleanReport(*(int(x) for x in clean[:3]), bool(clean[3]))
     mesh.report = report
     if not report.is_clean:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any, Optional
 
 import numpy as np
 
-from .._optional import cgal
 from ..mesh import Mesh
-from .operands import _engine, _self_intersecting, _triangle_mesh
+from .operands import _cgal_csg, _engine, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 
 
@@ -33,10 +33,10 @@ class ExactSolid:
         self_intersecting: str = "refuse",
     ):
         if mesh is None:
-            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid()
+            self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
-            self._solid = cgal("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
+            self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
                 mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check, _self_intersecting(self_intersecting)
             )
 
@@ -76,8 +76,6 @@ class ExactSolid:
         corefinement, which keep separate vertices) the Mesh splits the shared vertices. Its
         ``report`` is the cleaning's :class:`CleanReport`."""
         points, (offsets, indices), clean = self._solid.to_arrays()
-        import warnings
-
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the split of a touching result is expected
             mesh = Mesh._from_arrays(points, offsets, indices)

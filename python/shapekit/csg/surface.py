@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._optional import cgal
 from ..mesh import Mesh, mesh_arguments
-from .operands import _triangle_mesh
+from .operands import _cgal_csg, _triangle_mesh
 from .reports import SLIVER_TOLERANCE, SurfaceReport
 from .solid import ExactSolid
 
@@ -21,7 +20,7 @@ def self_intersections(mesh: Mesh) -> np.ndarray:
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
-    pairs = cgal("shapekit.csg.self_intersections").self_intersecting_face_pairs(
+    pairs = _cgal_csg("shapekit.csg.self_intersections").self_intersecting_face_pairs(
         mesh.vertices, mesh.face_offsets, mesh.face_indices
     )
     return np.asarray(pairs)
@@ -39,7 +38,7 @@ def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True, tolerance: flo
     mesh = _triangle_mesh(mesh, name)
     if strict:
         ExactSolid(mesh, name=name)
-    size, as_double, as_float = cgal("shapekit.csg.check").inspect_surface(
+    size, as_double, as_float = _cgal_csg("shapekit.csg.check").inspect_surface(
         mesh.vertices, mesh.face_offsets, mesh.face_indices, float(tolerance)
     )
     return SurfaceReport(size, *as_double, *as_float)
@@ -53,7 +52,7 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
     ``orient`` winds every shell so the mesh bounds a volume (outward, nested shells
     alternating). Returns a new triangle Mesh; ValueError names a step that fails."""
     mesh = _triangle_mesh(mesh, "mesh")
-    points, (offsets, indices) = cgal("shapekit.csg.repair").repair_for_boolean(
+    points, (offsets, indices) = _cgal_csg("shapekit.csg.repair").repair_for_boolean(
         mesh.vertices, mesh.face_offsets, mesh.face_indices, stitch, orient, remove_self_intersections
     )
     return Mesh._from_arrays(points, offsets, indices)
@@ -61,4 +60,4 @@ def repair(mesh: Mesh, *, stitch: bool = True, orient: bool = True, remove_self_
 
 def cgal_version() -> str:
     """The CGAL version the extension was built with."""
-    return str(cgal("shapekit.csg.cgal_version").cgal_version())
+    return str(_cgal_csg("shapekit.csg.cgal_version").cgal_version())

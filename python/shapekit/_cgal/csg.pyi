@@ -1,11 +1,11 @@
 """
-shapekit's CGAL code (GPL-3.0-or-later). Use shapekit.csg and the other facades, not this.
+Exact Booleans, exact solids, repair and self-intersection tests on CGAL (shapekit.csg).
 """
 from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'advancing_front_reconstruction', 'boolean', 'cgal_version', 'fill_holes', 'inspect_surface', 'isotropic_remesh', 'poisson_reconstruction', 'repair_for_boolean', 'self_intersecting_face_pairs']
+__all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'repair_for_boolean', 'self_intersecting_face_pairs']
 class ExactSolid:
     @staticmethod
     def from_mesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], name: str, check: bool = True, self_intersecting: str = 'refuse') -> ExactSolid:
@@ -32,19 +32,11 @@ class ExactSolid:
     @property
     def n_faces(self) -> int:
         ...
-def advancing_front_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radius_ratio_bound: typing.SupportsFloat | typing.SupportsIndex = 5.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.52) -> tuple:
-    ...
 def boolean(points_a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets_a: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices_a: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], points_b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets_b: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices_b: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], op: str, engine: str = 'corefine', check: bool = True, self_intersecting: str = 'refuse') -> tuple:
     ...
 def cgal_version() -> str:
     ...
-def fill_holes(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], max_hole_edges: typing.SupportsInt | typing.SupportsIndex, refine: bool, fair: bool) -> tuple[numpy.typing.NDArray[numpy.float64], tuple, numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
-    ...
 def inspect_surface(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], relative_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> tuple[float, tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]], tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]]:
-    ...
-def isotropic_remesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], target_edge_length: typing.SupportsFloat | typing.SupportsIndex, iterations: typing.SupportsInt | typing.SupportsIndex, protect_boundary: bool) -> tuple[numpy.typing.NDArray[numpy.float64], tuple]:
-    ...
-def poisson_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], spacing: typing.SupportsFloat | typing.SupportsIndex = 0.0, mesher: str = 'marching_cubes', voxel_size: typing.SupportsFloat | typing.SupportsIndex = 0.0, solver_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> tuple[numpy.typing.NDArray[numpy.float64], tuple, dict]:
     ...
 def repair_for_boolean(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], stitch: bool, orient: bool, remove_self_intersections: bool) -> tuple:
     ...
