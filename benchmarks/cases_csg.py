@@ -123,7 +123,8 @@ def run(suite, quick: bool) -> None:
 
 def _cpu_rows(rounds: int, calls: int) -> None:
     """The CPU-time table of benchmarks/README.md: union, difference and intersection of two
-    ~20k-face uv-spheres and the armadillo union, shapekit (checked and check=False) beside
+    ~20k-face uv-spheres, the armadillo union and the union of two ~200k-face uv-spheres (one
+    call a round), shapekit (checked and check=False) beside
     manifold3d and MeshLib, each the minimum process CPU ms over ``rounds`` rounds of ``calls``
     calls after a warm-up, the rounds alternating between the implementations (run it pinned to
     one core, so that CPU time is the work done rather than idle TBB workers spinning)."""
@@ -138,6 +139,9 @@ def _cpu_rows(rounds: int, calls: int) -> None:
         extent = armadillo.vertices.max(axis=0) - armadillo.vertices.min(axis=0)
         moved = shapekit.Mesh(armadillo.vertices + 0.2 * extent * [1, 0.3, 0.1], armadillo.faces)
         pairs.append((f"union, armadillo and a moved copy ({armadillo.n_faces} faces each)", armadillo, moved, "union"))
+    large_a = uv_sphere(1.0, resolution=448)
+    large_b = uv_sphere(1.0, center=(0.6, 0.2, 0.1), resolution=448)
+    pairs.append((f"union, two uv-spheres of {large_a.n_faces} faces", large_a, large_b, "union"))
     print("| case | shapekit | shapekit check=False | manifold3d | MeshLib | ratio to manifold3d |")
     print("|---|---|---|---|---|---|")
     for name, x, y, op in pairs:
@@ -154,7 +158,7 @@ def _cpu_rows(rounds: int, calls: int) -> None:
                 f()  # warm-up
         for _ in range(rounds):
             for key in best:
-                for _ in range(calls):
+                for _ in range(calls if x.n_faces < 100_000 else 1):
                     start = time.process_time()
                     calls_of[key]()
                     best[key] = min(best[key], time.process_time() - start)
