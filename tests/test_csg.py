@@ -65,6 +65,61 @@ def test_triangles_sharing_a_corner(c, d, meet, scale):
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
 
+_FLAT_PAIRS = [
+    ([[0, 0], [2, 0], [0, 2]], [[0.5, 0.5], [3, 0.5], [0.5, 3]], True),  # overlapping
+    ([[0, 0], [2, 0], [0, 2]], [[3, 3], [5, 3], [3, 5]], False),  # apart
+    ([[0, 0], [2, 0], [0, 2]], [[1, 1], [3, 1], [1, 3]], True),  # a corner on the other's edge
+    ([[0, 0], [-1, 5], [-1, -5]], [[0.1, 0], [1.1, 5], [1.1, -5]], False),  # tip to tip, a gap between
+    ([[0, 0], [-1, 5], [-1, -5]], [[0, 0], [1.1, 5], [1.1, -5]], True),  # tip to tip, touching
+    ([[0, 0], [4, 0], [0, 4]], [[0.5, 0.5], [1, 0.5], [0.5, 1]], True),  # one inside the other
+    ([[0, 0], [2, 0], [1, 1.8]], [[0, 1.2], [2, 1.2], [1, -0.6]], True),  # edges crossing, no corner inside
+    ([[0, 0], [1, 0], [0, 1]], [[1, 1], [2, 1], [1, 2]], False),  # corner to corner, a gap along the diagonal
+]
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("first, second, meet", _FLAT_PAIRS)
+def test_coplanar_triangles_in_an_axis_plane(first, second, meet, axis):
+    """Two triangles with no shared vertex in one plane x_axis = 0.3 (decided in that plane's
+    two coordinates) meet as plane geometry says; the same pair with the second lifted off the
+    plane by 1e-9 does not meet."""
+    flat = np.array(first + second, float)
+    vertices = np.insert(flat, axis, 0.3, axis=1)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [3, 4, 5]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+    vertices[3:, axis] += 1e-9
+    assert csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [3, 4, 5]])).tolist() == []
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize(
+    "c, d, meet",
+    [
+        ([1, 0.2], [1, 0.6], True),  # inside the first's angle at the shared corner
+        ([-1, -0.2], [-1, -0.6], False),  # pointing away
+        ([1, 0], [1, -1], True),  # along the first's edge from the shared corner
+        ([-1, 0], [-1, -1], False),  # along that edge's line, the other way
+        ([3, -1], [1, 3], True),  # the first inside the second's angle
+    ],
+)
+def test_coplanar_triangles_sharing_a_corner_in_an_axis_plane(c, d, meet, axis):
+    flat = np.array([[0, 0], [2, 0], [2, 1], c, d], float)
+    vertices = np.insert(flat, axis, -1.7, axis=1)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+
+
+def test_box_faces_self_intersection_free_and_a_dent_found():
+    """A 20k-face box (flat grids on six axis planes) has no self-intersections; pushing one
+    vertex of a face's grid through the opposite face is found."""
+    box = primitives.box(0.8, resolution=41)
+    assert csg.self_intersections(box).shape == (0, 2)
+    dented = box.vertices.copy()
+    top = np.flatnonzero((dented[:, 2] == 0.4) & (np.abs(dented[:, 0]) < 0.3) & (np.abs(dented[:, 1]) < 0.3))[0]
+    dented[top, 2] = -0.5  # through the bottom face
+    assert len(csg.self_intersections(shapekit.Mesh(dented, box.faces))) > 0
+
+
 def test_large_triangle_through_a_fine_grid():
     # One triangle far larger than the others (tested against all, outside the grid of boxes)
     # crosses a 40 x 40 grid of spacing 0.5 along the line x = 10.25: it meets the faces that

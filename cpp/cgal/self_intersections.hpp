@@ -19,6 +19,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <mutex>
 #include <utility>
 #include <vector>
@@ -53,6 +54,73 @@ using SiPoint = SiKernel::Point_3;
   if (det > kBound * permanent) return 1;
   if (-det > kBound * permanent) return -1;
   return 0;
+}
+
+// The axis k (0, 1, 2) on which all of `points` have the same coordinate, or -1: then they lie
+// exactly in the plane x_k = const (the faces of boxes and other axis-aligned flat regions), where
+// CGAL's 3D predicates meet exact zeros on every pair and decide them in interval and Mpzf
+// arithmetic.
+inline int common_axis(std::initializer_list<const SiPoint*> points) {
+  for (int k = 0; k < 3; ++k) {
+    const double x = (*points.begin())->cartesian(k);
+    if (std::all_of(points.begin(), points.end(), [&](const SiPoint* p) { return p->cartesian(k) == x; })) return k;
+  }
+  return -1;
+}
+
+// The orientation of (p, q, r) projected along axis k (the other two coordinates in cyclic
+// order), exact: three points on one line parallel to an axis are collinear without
+// arithmetic, a double evaluation decides beyond 4e-16 times its permanent (Shewchuk's orient2d
+// bound is 3.3e-16; the margin as in certain_orientation), and CGAL's exact 2D predicate the rest.
+inline int projected_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r, int k) {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  if ((p[i] == q[i] && q[i] == r[i]) || (p[j] == q[j] && q[j] == r[j])) return 0;
+  const double left = (q[i] - p[i]) * (r[j] - p[j]), right = (q[j] - p[j]) * (r[i] - p[i]);
+  const double det = left - right, permanent = std::fabs(left) + std::fabs(right);
+  if (permanent > 1e-250 && permanent < 1e250) {
+    if (det > 4e-16 * permanent) return 1;
+    if (-det > 4e-16 * permanent) return -1;
+  }
+  using P2 = SiKernel::Point_2;
+  return static_cast<int>(CGAL::orientation(P2(p[i], p[j]), P2(q[i], q[j]), P2(r[i], r[j])));
+}
+
+// Whether a, b and c lie on one line (CGAL::collinear's answer): every projection along an axis
+// is collinear. Exact; box faces decide without arithmetic where CGAL's filter meets exact zeros.
+inline bool collinear_points(const SiPoint& a, const SiPoint& b, const SiPoint& c) {
+  for (int k = 0; k < 3; ++k)
+    if (projected_orientation(a, b, c, k) != 0) return false;
+  return true;
+}
+
+// Whether the closed angular sectors at w of the triangles (w, a, b) and (w, c, d), both in
+// the plane x_k = const and not degenerate, share more than w: then, near w, the triangles
+// overlap, else they meet only at w (each lies in its sector). Two such convex sectors share
+// more than their apex exactly when a boundary ray of one lies in the other.
+inline bool corner_sectors_overlap(const SiPoint& w, const SiPoint& a, const SiPoint& b, const SiPoint& c,
+                                   const SiPoint& d, int k) {
+  auto in_sector = [&](const SiPoint& x, const SiPoint& y, int turn, const SiPoint& z) {
+    return projected_orientation(w, x, z, k) * turn >= 0 && projected_orientation(w, z, y, k) * turn >= 0;
+  };
+  const int t = projected_orientation(w, a, b, k), u = projected_orientation(w, c, d, k);
+  return in_sector(a, b, t, c) || in_sector(a, b, t, d) || in_sector(c, d, u, a) || in_sector(c, d, u, b);
+}
+
+// Whether the closed triangles p and q, both in the plane x_k = const and not degenerate,
+// meet: unless the line of an edge of one has the other strictly on its far side (two
+// disjoint convex polygons are always separated so), they do.
+inline bool flat_triangles_meet(const std::array<const SiPoint*, 3>& p, const std::array<const SiPoint*, 3>& q, int k) {
+  auto separates = [&](const std::array<const SiPoint*, 3>& x, const std::array<const SiPoint*, 3>& y) {
+    for (int e = 0; e < 3; ++e) {
+      const SiPoint &s = *x[e], &t = *x[(e + 1) % 3];
+      const int inside = projected_orientation(s, t, *x[(e + 2) % 3], k);
+      if (std::all_of(y.begin(), y.end(),
+                      [&](const SiPoint* v) { return projected_orientation(s, t, *v, k) == -inside; }))
+        return true;
+    }
+    return false;
+  };
+  return !separates(p, q) && !separates(q, p);
 }
 
 // Whether triangles t = (t[0], t[1], t[2]) and u over `points` meet other than in the corners
@@ -91,6 +159,7 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     if (fa != 0 && fa == certain_orientation(w, c, d, b)) return false;
     const int fc = certain_orientation(w, a, b, c);
     if (fc != 0 && fc == certain_orientation(w, a, b, d)) return false;
+    if (const int k = common_axis({&w, &a, &b, &c, &d}); k >= 0) return corner_sectors_overlap(w, a, b, c, d, k);
     const CGAL::Orientation oa = CGAL::orientation(w, c, d, a), ob = CGAL::orientation(w, c, d, b);
     if (oa != CGAL::COPLANAR && oa == ob) return false;
     const CGAL::Orientation oc = CGAL::orientation(w, a, b, c), od = CGAL::orientation(w, a, b, d);
@@ -104,6 +173,8 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
   if (f0 != 0 && f0 == certain_orientation(p0, p1, p2, q1) && f0 == certain_orientation(p0, p1, p2, q2)) return false;
   const int g0 = certain_orientation(q0, q1, q2, p0);
   if (g0 != 0 && g0 == certain_orientation(q0, q1, q2, p1) && g0 == certain_orientation(q0, q1, q2, p2)) return false;
+  if (const int k = common_axis({&p0, &p1, &p2, &q0, &q1, &q2}); k >= 0)
+    return flat_triangles_meet({&p0, &p1, &p2}, {&q0, &q1, &q2}, k);
   const CGAL::Orientation o0 = CGAL::orientation(p0, p1, p2, q0);
   if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(p0, p1, p2, q1) && o0 == CGAL::orientation(p0, p1, p2, q2))
     return false;
@@ -302,7 +373,7 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     const auto& t = triangles[f];
     const SiPoint &a = P(t[0]), &b = P(t[1]), &c = P(t[2]);
-    if (CGAL::collinear(a, b, c)) {
+    if (collinear_points(a, b, c)) {
       if (active.empty() || active[f]) found.emplace_back(Index(f), Index(f));
       if (first_only && !found.empty()) return found;
       continue;
@@ -353,7 +424,7 @@ intersecting_triangles_twice(const SiPoint* points, const SiPoint* second,
     bool degenerate[2] = {false, false};
     for (int s = 0; s < 2; ++s) {
       const SiPoint &a = sets[s][t[0]], &b = sets[s][t[1]], &c = sets[s][t[2]];
-      degenerate[s] = CGAL::collinear(a, b, c);
+      degenerate[s] = collinear_points(a, b, c);
       for (int k = 0; k < 3; ++k) {
         const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]});
         box[k] = s ? std::min(box[k], lo) : lo;
