@@ -109,6 +109,66 @@ def test_coplanar_triangles_sharing_a_corner_in_an_axis_plane(c, d, meet, axis):
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
 
+def _orient2(p, q, r):
+    return int(np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])))
+
+
+def _on_or_inside(x, tri):
+    turns = {_orient2(tri[i], tri[(i + 1) % 3], x) for i in range(3)} - {0}
+    return len(turns) <= 1
+
+
+def _segments_meet(p, q, r, s):
+    o = [_orient2(p, q, r), _orient2(p, q, s), _orient2(r, s, p), _orient2(r, s, q)]
+    if o[0] * o[1] < 0 and o[2] * o[3] < 0:
+        return True
+
+    def on(a, b, x):  # x on the closed segment ab, given collinear
+        return min(a[0], b[0]) <= x[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= x[1] <= max(a[1], b[1])
+
+    return any(
+        o[k] == 0 and on(*seg, x) for k, (seg, x) in enumerate([((p, q), r), ((p, q), s), ((r, s), p), ((r, s), q)])
+    )
+
+
+def _flat_meet(t, u, shared_corner):
+    """Plane geometry on integer corners: closed triangles t and u share a point (beyond their
+    common corner t[0] == u[0] if ``shared_corner``): a corner of one (other than the common one)
+    on or inside the other, or two edges (not both at the common corner) that meet."""
+    corners = range(1, 3) if shared_corner else range(3)
+    if any(_on_or_inside(t[i], u) for i in corners) or any(_on_or_inside(u[i], t) for i in corners):
+        return True
+    edges = [(0, 1), (1, 2), (2, 0)]
+    return any(
+        _segments_meet(t[a], t[b], u[c], u[d])
+        for a, b in edges
+        for c, d in edges
+        if not (shared_corner and 0 in (a, b) and 0 in (c, d))
+    )
+
+
+@pytest.mark.parametrize("shared_corner", [False, True])
+def test_random_flat_triangle_pairs_against_plane_geometry(shared_corner):
+    """Random triangles with corners on a 5 x 5 integer grid (many collinear, touching and
+    coincident cases) in the axis planes: csg.self_intersections finds exactly the pairs that
+    integer plane geometry says meet."""
+    rng = np.random.default_rng(11 + shared_corner)
+    tried = 0
+    while tried < 300:
+        flat = rng.integers(0, 5, size=(6, 2))
+        if shared_corner:
+            flat[3] = flat[0]
+        t, u = flat[:3].tolist(), flat[3:].tolist()
+        if _orient2(*t) == 0 or _orient2(*u) == 0:
+            continue
+        tried += 1
+        axis = tried % 3
+        vertices = np.insert(flat * 0.25 - 0.375, axis, 0.625, axis=1)
+        faces = [[0, 1, 2], [0, 4, 5]] if shared_corner else [[0, 1, 2], [3, 4, 5]]
+        found = csg.self_intersections(shapekit.Mesh(vertices, faces)).tolist()
+        assert found == ([[0, 1]] if _flat_meet(t, u, shared_corner) else []), (t, u, axis)
+
+
 def test_box_faces_self_intersection_free_and_a_dent_found():
     """A 20k-face box (flat grids on six axis planes) has no self-intersections; pushing one
     vertex of a face's grid through the opposite face is found."""
