@@ -92,11 +92,11 @@ double diagonal(const double* points, std::size_t n_vertices) {
 
 enum class Shape { Good, Sliver, Degenerate };
 
-// Degenerate: collinear corners (exact). Sliver: an edge or the height over the longest edge
-// below `tolerance`; the double cross product's error (~1e-16 of the squared edge) is far
+// Degenerate: collinear corners (exact; flat box faces decided without CGAL's filter failures). Sliver: an edge or the
+// height over the longest edge below `tolerance`; the double cross product's error (~1e-16 of the squared edge) is far
 // below tolerance times the edge.
 Shape triangle_shape(const Point& a, const Point& b, const Point& c, double tolerance) {
-  if (CGAL::collinear(a, b, c)) return Shape::Degenerate;
+  if (cgal_detail::collinear_points(a, b, c)) return Shape::Degenerate;
   const double ab = CGAL::squared_distance(a, b), bc = CGAL::squared_distance(b, c), ca = CGAL::squared_distance(c, a);
   if (std::min({ab, bc, ca}) < tolerance * tolerance) return Shape::Sliver;
   const double twice_area = std::sqrt(CGAL::cross_product(b - a, c - a).squared_length());

@@ -10,8 +10,10 @@
 
 #include <array>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::cgal_detail {
@@ -91,9 +93,14 @@ void refuse_degenerate_faces(const std::string& operand, const Mesh& mesh, const
   std::vector<typename Mesh::Face_index> degenerate;
   for (auto f : mesh.faces()) {
     const auto h = mesh.halfedge(f);
-    if (CGAL::collinear(get(points, mesh.source(h)), get(points, mesh.target(h)),
-                        get(points, mesh.target(mesh.next(h)))))
-      degenerate.push_back(f);
+    const auto &p = get(points, mesh.source(h)), &q = get(points, mesh.target(h)),
+               &r = get(points, mesh.target(mesh.next(h)));
+    bool collinear;
+    if constexpr (std::is_same_v<std::decay_t<decltype(p)>, SiPoint>)
+      collinear = collinear_points(p, q, r);  // the same answer, cheaper on axis-aligned faces
+    else
+      collinear = CGAL::collinear(p, q, r);
+    if (collinear) degenerate.push_back(f);
   }
   if (!degenerate.empty())
     throw InvalidInput(operand + " has " + std::to_string(degenerate.size()) + " degenerate faces (zero area: faces " +
