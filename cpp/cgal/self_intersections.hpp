@@ -72,7 +72,7 @@ inline int common_axis(std::initializer_list<const SiPoint*> points) {
 // order), exact: three points on one line parallel to an axis are collinear without
 // arithmetic, a double evaluation decides beyond 4e-16 times its permanent (Shewchuk's orient2d
 // bound is 3.3e-16; the margin as in certain_orientation), and CGAL's exact 2D predicate the rest.
-inline int projected_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r, int k) {
+[[gnu::always_inline]] inline int projected_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r, int k) {
   const int i = (k + 1) % 3, j = (k + 2) % 3;
   if ((p[i] == q[i] && q[i] == r[i]) || (p[j] == q[j] && q[j] == r[j])) return 0;
   const double left = (q[i] - p[i]) * (r[j] - p[j]), right = (q[j] - p[j]) * (r[i] - p[i]);
@@ -125,9 +125,10 @@ inline bool flat_triangles_meet(const std::array<const SiPoint*, 3>& p, const st
 
 // Whether triangles t = (t[0], t[1], t[2]) and u over `points` meet other than in the corners
 // or the edge they share (indices compared: a shared corner is the same vertex). Neither is
-// degenerate (the caller reports those itself). The common cases (neighbours that only touch,
-// triangles strictly on one side of the other's plane) are decided by certain_orientation
-// first; what it leaves undecided goes to CGAL's exact predicates.
+// degenerate (the caller reports those itself). Pairs in one axis plane are decided in that
+// plane; of the others, the common cases (neighbours that only touch, triangles strictly on one
+// side of the other's plane) by certain_orientation, and what it leaves undecided by CGAL's
+// exact predicates.
 inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t, const std::array<Index, 3>& u) {
   int shared = 0, ti[3] = {0, 0, 0}, ui[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i)
@@ -139,6 +140,8 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     // Edge (a, b) shared, p and q the other corners: they meet beyond the edge only folded
     // onto each other (coplanar, p and q on one side of the edge).
     const SiPoint &a = P(t[ti[0]]), &b = P(t[ti[1]]), &p = P(t[3 - ti[0] - ti[1]]), &q = P(u[3 - ui[0] - ui[1]]);
+    if (const int k = common_axis({&a, &b, &p, &q}); k >= 0)
+      return projected_orientation(a, b, p, k) == projected_orientation(a, b, q, k);  // folded: p, q on one side
     if (certain_orientation(a, b, p, q) != 0) return false;  // not coplanar: they cannot be folded
     // First a plane through the edge about square to t (any plane through a and b will do, so
     // rounding its third point costs no exactness): p strictly on one side, q on the other,
@@ -155,11 +158,11 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     const int i = ti[0], j = ui[0];
     const SiPoint &w = P(t[i]), &a = P(t[(i + 1) % 3]), &b = P(t[(i + 2) % 3]);
     const SiPoint &c = P(u[(j + 1) % 3]), &d = P(u[(j + 2) % 3]);
+    if (const int k = common_axis({&w, &a, &b, &c, &d}); k >= 0) return corner_sectors_overlap(w, a, b, c, d, k);
     const int fa = certain_orientation(w, c, d, a);
     if (fa != 0 && fa == certain_orientation(w, c, d, b)) return false;
     const int fc = certain_orientation(w, a, b, c);
     if (fc != 0 && fc == certain_orientation(w, a, b, d)) return false;
-    if (const int k = common_axis({&w, &a, &b, &c, &d}); k >= 0) return corner_sectors_overlap(w, a, b, c, d, k);
     const CGAL::Orientation oa = CGAL::orientation(w, c, d, a), ob = CGAL::orientation(w, c, d, b);
     if (oa != CGAL::COPLANAR && oa == ob) return false;
     const CGAL::Orientation oc = CGAL::orientation(w, a, b, c), od = CGAL::orientation(w, a, b, d);
@@ -169,12 +172,12 @@ inline bool triangles_meet(const SiPoint* points, const std::array<Index, 3>& t,
     return CGAL::do_intersect(tt, SiKernel::Segment_3(c, d)) || CGAL::do_intersect(tu, SiKernel::Segment_3(a, b));
   }
   const SiPoint &p0 = P(t[0]), &p1 = P(t[1]), &p2 = P(t[2]), &q0 = P(u[0]), &q1 = P(u[1]), &q2 = P(u[2]);
+  if (const int k = common_axis({&p0, &p1, &p2, &q0, &q1, &q2}); k >= 0)
+    return flat_triangles_meet({&p0, &p1, &p2}, {&q0, &q1, &q2}, k);
   const int f0 = certain_orientation(p0, p1, p2, q0);
   if (f0 != 0 && f0 == certain_orientation(p0, p1, p2, q1) && f0 == certain_orientation(p0, p1, p2, q2)) return false;
   const int g0 = certain_orientation(q0, q1, q2, p0);
   if (g0 != 0 && g0 == certain_orientation(q0, q1, q2, p1) && g0 == certain_orientation(q0, q1, q2, p2)) return false;
-  if (const int k = common_axis({&p0, &p1, &p2, &q0, &q1, &q2}); k >= 0)
-    return flat_triangles_meet({&p0, &p1, &p2}, {&q0, &q1, &q2}, k);
   const CGAL::Orientation o0 = CGAL::orientation(p0, p1, p2, q0);
   if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(p0, p1, p2, q1) && o0 == CGAL::orientation(p0, p1, p2, q2))
     return false;
