@@ -35,7 +35,7 @@ def generate(output_root: Path) -> list:
         target = output_root / "shapekit"
         shutil.rmtree(target / "_core", ignore_errors=True)
         shutil.rmtree(target / "_cgal", ignore_errors=True)
-        (target / "_cgal.pyi").unlink(missing_ok=True)
+        (target / "_cgal.pyi").unlink(missing_ok=True)  # the layout before _cgal had submodules
         written = []
         for stub in sorted(generated.rglob("*.pyi")):
             relative = stub.relative_to(generated)

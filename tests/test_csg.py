@@ -42,8 +42,9 @@ def test_folded_grid_intersects_where_folded():
         ([0.5, 1.0, 1e-9], False),  # shared edge, folded but off the plane: they meet along the edge only
     ],
 )
-def test_triangles_sharing_an_edge(fourth, meet):
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float)
+@pytest.mark.parametrize("scale", [1.0, 1e-160, 1e150])  # products that underflow or overflow: exact predicates
+def test_triangles_sharing_an_edge(fourth, meet, scale):
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0.5, 2, 0], fourth], float) * scale
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [1, 0, 3]]))
     assert pairs.tolist() == ([[0, 1]] if meet else [])
 
@@ -57,10 +58,126 @@ def test_triangles_sharing_an_edge(fourth, meet):
         ([-1, -0.2, 0], [-1, -0.6, 0], False),  # shared corner, coplanar, pointing away
     ],
 )
-def test_triangles_sharing_a_corner(c, d, meet):
-    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float)
+@pytest.mark.parametrize("scale", [1.0, 1e-160, 1e150])
+def test_triangles_sharing_a_corner(c, d, meet, scale):
+    vertices = np.array([[0, 0, 0], [2, 0, 0], [2, 1, 0], c, d], float) * scale
     pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
     assert pairs.tolist() == ([[0, 1]] if meet else [])
+
+
+_FLAT_PAIRS = [
+    ([[0, 0], [2, 0], [0, 2]], [[0.5, 0.5], [3, 0.5], [0.5, 3]], True),  # overlapping
+    ([[0, 0], [2, 0], [0, 2]], [[3, 3], [5, 3], [3, 5]], False),  # apart
+    ([[0, 0], [2, 0], [0, 2]], [[1, 1], [3, 1], [1, 3]], True),  # a corner on the other's edge
+    ([[0, 0], [-1, 5], [-1, -5]], [[0.1, 0], [1.1, 5], [1.1, -5]], False),  # tip to tip, a gap between
+    ([[0, 0], [-1, 5], [-1, -5]], [[0, 0], [1.1, 5], [1.1, -5]], True),  # tip to tip, touching
+    ([[0, 0], [4, 0], [0, 4]], [[0.5, 0.5], [1, 0.5], [0.5, 1]], True),  # one inside the other
+    ([[0, 0], [2, 0], [1, 1.8]], [[0, 1.2], [2, 1.2], [1, -0.6]], True),  # edges crossing, no corner inside
+    ([[0, 0], [1, 0], [0, 1]], [[1, 1], [2, 1], [1, 2]], False),  # corner to corner, a gap along the diagonal
+]
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("first, second, meet", _FLAT_PAIRS)
+def test_coplanar_triangles_in_an_axis_plane(first, second, meet, axis):
+    """Two triangles with no shared vertex in one plane x_axis = 0.3 (decided in that plane's
+    two coordinates) meet as plane geometry says; the same pair with the second lifted off the
+    plane by 1e-9 does not meet."""
+    flat = np.array(first + second, float)
+    vertices = np.insert(flat, axis, 0.3, axis=1)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [3, 4, 5]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+    vertices[3:, axis] += 1e-9
+    assert csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [3, 4, 5]])).tolist() == []
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize(
+    "c, d, meet",
+    [
+        ([1, 0.2], [1, 0.6], True),  # inside the first's angle at the shared corner
+        ([-1, -0.2], [-1, -0.6], False),  # pointing away
+        ([1, 0], [1, -1], True),  # along the first's edge from the shared corner
+        ([-1, 0], [-1, -1], False),  # along that edge's line, the other way
+        ([3, -1], [1, 3], True),  # the first inside the second's angle
+    ],
+)
+def test_coplanar_triangles_sharing_a_corner_in_an_axis_plane(c, d, meet, axis):
+    flat = np.array([[0, 0], [2, 0], [2, 1], c, d], float)
+    vertices = np.insert(flat, axis, -1.7, axis=1)
+    pairs = csg.self_intersections(shapekit.Mesh(vertices, [[0, 1, 2], [0, 3, 4]]))
+    assert pairs.tolist() == ([[0, 1]] if meet else [])
+
+
+def _orient2(p, q, r):
+    return int(np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])))
+
+
+def _on_or_inside(x, tri):
+    turns = {_orient2(tri[i], tri[(i + 1) % 3], x) for i in range(3)} - {0}
+    return len(turns) <= 1
+
+
+def _segments_meet(p, q, r, s):
+    o = [_orient2(p, q, r), _orient2(p, q, s), _orient2(r, s, p), _orient2(r, s, q)]
+    if o[0] * o[1] < 0 and o[2] * o[3] < 0:
+        return True
+
+    def on(a, b, x):  # x on the closed segment ab, given collinear
+        return min(a[0], b[0]) <= x[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= x[1] <= max(a[1], b[1])
+
+    return any(
+        o[k] == 0 and on(*seg, x) for k, (seg, x) in enumerate([((p, q), r), ((p, q), s), ((r, s), p), ((r, s), q)])
+    )
+
+
+def _flat_meet(t, u, shared_corner):
+    """Plane geometry on integer corners: closed triangles t and u share a point (beyond their
+    common corner t[0] == u[0] if ``shared_corner``): a corner of one (other than the common one)
+    on or inside the other, or two edges (not both at the common corner) that meet."""
+    corners = range(1, 3) if shared_corner else range(3)
+    if any(_on_or_inside(t[i], u) for i in corners) or any(_on_or_inside(u[i], t) for i in corners):
+        return True
+    edges = [(0, 1), (1, 2), (2, 0)]
+    return any(
+        _segments_meet(t[a], t[b], u[c], u[d])
+        for a, b in edges
+        for c, d in edges
+        if not (shared_corner and 0 in (a, b) and 0 in (c, d))
+    )
+
+
+@pytest.mark.parametrize("shared_corner", [False, True])
+def test_random_flat_triangle_pairs_against_plane_geometry(shared_corner):
+    """Random triangles with corners on a 5 x 5 integer grid (many collinear, touching and
+    coincident cases) in the axis planes: csg.self_intersections finds exactly the pairs that
+    integer plane geometry says meet."""
+    rng = np.random.default_rng(11 + shared_corner)
+    tried = 0
+    while tried < 300:
+        flat = rng.integers(0, 5, size=(6, 2))
+        if shared_corner:
+            flat[3] = flat[0]
+        t, u = flat[:3].tolist(), flat[3:].tolist()
+        if _orient2(*t) == 0 or _orient2(*u) == 0:
+            continue
+        tried += 1
+        axis = tried % 3
+        vertices = np.insert(flat * 0.25 - 0.375, axis, 0.625, axis=1)
+        faces = [[0, 1, 2], [0, 4, 5]] if shared_corner else [[0, 1, 2], [3, 4, 5]]
+        found = csg.self_intersections(shapekit.Mesh(vertices, faces)).tolist()
+        assert found == ([[0, 1]] if _flat_meet(t, u, shared_corner) else []), (t, u, axis)
+
+
+def test_box_faces_self_intersection_free_and_a_dent_found():
+    """A 20k-face box (flat grids on six axis planes) has no self-intersections; pushing one
+    vertex of a face's grid through the opposite face is found."""
+    box = primitives.box(0.8, resolution=41)
+    assert csg.self_intersections(box).shape == (0, 2)
+    dented = box.vertices.copy()
+    top = np.flatnonzero((dented[:, 2] == 0.4) & (np.abs(dented[:, 0]) < 0.3) & (np.abs(dented[:, 1]) < 0.3))[0]
+    dented[top, 2] = -0.5  # through the bottom face
+    assert len(csg.self_intersections(shapekit.Mesh(dented, box.faces))) > 0
 
 
 def test_large_triangle_through_a_fine_grid():
@@ -275,7 +392,7 @@ def test_apart_operands_skip_the_engines_and_stay_usable():
 def test_unknown_op_is_refused():
     a = _cube()
     with pytest.raises(ValueError, match="op must be"):
-        _cgal.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
+        _cgal.csg.boolean(a.vertices, a.face_offsets, a.face_indices, a.vertices, a.face_offsets, a.face_indices, "xor")
 
 
 def test_mesh_operators_are_the_boolean_operations():
@@ -522,6 +639,21 @@ def test_sliver_and_seam_results_are_clean():
         _assert_manifold_solid(result, 0)
 
 
+def test_a_wall_thinner_than_float32_spacing_is_reported():
+    """A sphere minus a copy scaled by 1 - 3e-8: the exact shell and its float64 rounding are
+    free of self-intersections, but float32 (spacing 6e-8 at radius 1) puts the two sheets
+    through each other; the Boolean's final test (float32 in full, float64 where rounding moved
+    something) reports it as csg.check does, with a CleanOutputWarning."""
+    a = primitives.icosphere(level=3)
+    inner = shapekit.Mesh(a.vertices * (1 - 3e-8), a.faces)
+    with pytest.warns(csg.CleanOutputWarning, match="self-intersections"):
+        shell = csg.difference(a, inner)
+    assert shell.report == csg.CleanReport(0, 0, 0, True)
+    report = csg.check(shell, strict=False)
+    assert len(report.self_intersections) == 0 and len(report.float32_self_intersections) > 0
+    assert shell.topology().n_components == 2 and shell.n_faces == 2 * a.n_faces
+
+
 def test_check_reports_degenerate_sliver_and_intersecting_faces():
     # The cube's edge 1-5 (x = 1, y = 0) split at vertex 8 on the y = 0 side only, the gap closed
     # by the triangle (1, 5, 8), face 13.
@@ -547,7 +679,7 @@ def test_check_reports_degenerate_sliver_and_intersecting_faces():
     crossing = csg.check(two, strict=False)
     np.testing.assert_array_equal(crossing.self_intersections, csg.self_intersections(two))
     assert len(crossing.float32_self_intersections) == len(crossing.self_intersections) > 0
-    assert _cgal.SLIVER_TOLERANCE == csg.SLIVER_TOLERANCE
+    assert _cgal.csg.SLIVER_TOLERANCE == csg.SLIVER_TOLERANCE
 
 
 # ---------------------------------------------------------------- primitives
@@ -732,6 +864,40 @@ def _count_calls(monkeypatch, *methods):
 
         monkeypatch.setattr(csg.ExactSolid, name, counted)
     return calls
+
+
+def test_tree_reads_leaves_as_self_intersecting_says_and_reuses_unchanged_subtrees(monkeypatch):
+    """A leaf of two overlapping boxes in one mesh is refused by default and, with
+    self_intersecting="autorefine", is the union of its boxes, as csg.union reads it; moving
+    another leaf of an 8-leaf tree then recomputes only that leaf's path (no other subtree's
+    Boolean, no leaf read again) and gives the arrays of a fresh evaluation."""
+    cube = primitives.box(1.0)
+    two = shapekit.Mesh(
+        np.vstack([cube.vertices, cube.vertices + 0.5]), np.vstack([cube.faces, cube.faces + len(cube.vertices)])
+    )
+    leaves = [csg.Primitive(mesh=two, name="two")] + [_leaf(i) for i in range(3, 10)]
+    tree = csg.Tree(_balanced(leaves))
+    with pytest.raises(ValueError, match="leaf two is self-intersecting"):
+        tree.evaluate()
+    full = tree.evaluate(self_intersecting="autorefine")
+    assert tree.last_evaluations == 8 + 7
+    expected = csg.union(two, primitives.box(1.0, center=(1.8, 0.0, 0.0)), self_intersecting="autorefine")
+    assert _volume(full) == pytest.approx(_volume(expected) + 6 * 0.6, rel=1e-12)  # boxes 4 to 9 add 0.6 each
+    tree.replace("leaf8", csg.Primitive("box", size=1.0, center=(4.9, 0.2, 0.1)))
+    calls = _count_calls(monkeypatch, "boolean", "transformed")
+    edited = tree.evaluate(self_intersecting="autorefine")
+    assert tree.last_evaluations == 1 + 3  # the new leaf and its 3 ancestors
+    assert calls == {"boolean": 3, "transformed": 0}  # the other subtrees' solids reused
+    fresh_tree = csg.Tree(tree.root)
+    fresh = fresh_tree.evaluate(self_intersecting="autorefine")
+    assert fresh_tree.last_evaluations == 8 + 7
+    assert _same_mesh(edited, fresh)
+    assert (
+        tree.exact_solid(self_intersecting="autorefine").volume
+        == fresh_tree.exact_solid(self_intersecting="autorefine").volume
+    )
+    with pytest.raises(ValueError, match="self_intersecting must be one of"):
+        tree.evaluate(self_intersecting="ignore")
 
 
 def test_tree_many_operand_node_redoes_its_fold_from_the_edit(monkeypatch):

@@ -5,43 +5,13 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-from . import reconstruction
-from . import remeshing
-__all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'reconstruction', 'remeshing', 'repair_for_boolean', 'self_intersecting_face_pairs']
-class ExactSolid:
-    @staticmethod
-    def from_mesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], name: str, check: bool = True, self_intersecting: str = 'refuse') -> ExactSolid:
-        ...
-    def __init__(self) -> None:
-        ...
-    def boolean(self, other: ExactSolid, op: str, engine: str = 'auto') -> ExactSolid:
-        ...
-    def to_arrays(self, verify: bool = True) -> tuple:
-        ...
-    def transformed(self, matrix: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> ExactSolid:
-        ...
-    def volume(self) -> float:
-        ...
-    @property
-    def engine(self) -> str:
-        ...
-    @property
-    def is_empty(self) -> bool:
-        ...
-    @property
-    def is_manifold(self) -> bool:
-        ...
-    @property
-    def n_faces(self) -> int:
-        ...
-def boolean(points_a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets_a: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices_a: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], points_b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets_b: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices_b: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], op: str, engine: str = 'corefine', check: bool = True, self_intersecting: str = 'refuse') -> tuple:
+from . import csg
+__all__: list[str] = ['advancing_front_reconstruction', 'csg', 'fill_holes', 'isotropic_remesh', 'poisson_reconstruction']
+def advancing_front_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radius_ratio_bound: typing.SupportsFloat | typing.SupportsIndex = 5.0, beta: typing.SupportsFloat | typing.SupportsIndex = 0.52) -> tuple:
     ...
-def cgal_version() -> str:
+def fill_holes(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], max_hole_edges: typing.SupportsInt | typing.SupportsIndex, refine: bool, fair: bool) -> tuple[numpy.typing.NDArray[numpy.float64], tuple, numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]:
     ...
-def inspect_surface(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], relative_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> tuple[float, tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]], tuple[numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.int32]]]:
+def isotropic_remesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], target_edge_length: typing.SupportsFloat | typing.SupportsIndex, iterations: typing.SupportsInt | typing.SupportsIndex, protect_boundary: bool) -> tuple[numpy.typing.NDArray[numpy.float64], tuple]:
     ...
-def repair_for_boolean(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], stitch: bool, orient: bool, remove_self_intersections: bool) -> tuple:
+def poisson_reconstruction(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], spacing: typing.SupportsFloat | typing.SupportsIndex = 0.0, mesher: str = 'marching_cubes', voxel_size: typing.SupportsFloat | typing.SupportsIndex = 0.0, solver_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> tuple[numpy.typing.NDArray[numpy.float64], tuple, dict]:
     ...
-def self_intersecting_face_pairs(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> numpy.typing.NDArray[numpy.int32]:
-    ...
-SLIVER_TOLERANCE: float = 1e-10
