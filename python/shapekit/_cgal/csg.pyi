@@ -5,13 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-<<<<<<<< HEAD:python/shapekit/_cgal/__init__.pyi
-from . import reconstruction
-from . import remeshing
-__all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'reconstruction', 'remeshing', 'repair_for_boolean', 'self_intersecting_face_pairs']
-========
 __all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'repair_for_boolean', 'self_intersecting_face_pairs']
->>>>>>>> h/csg3:python/shapekit/_cgal/csg.pyi
 class ExactSolid:
     @staticmethod
     def from_mesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], name: str, check: bool = True, self_intersecting: str = 'refuse') -> ExactSolid:
