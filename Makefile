@@ -86,13 +86,15 @@ sanitize: system-packages
 # SANITIZE=1 runs it against the package built with AddressSanitizer and UndefinedBehaviorSanitizer
 # (CMake's SHAPEKIT_SANITIZE, in its own build dir SANITIZE_BUILD_DIR, installed into
 # SANITIZE_SITE, which PYTHONPATH puts before the virtual environment's copy) with the ASan runtime
-# preloaded into the interpreter: a sanitizer report ends the worker interpreter, and the test
-# fails with the report and the input that caused it.
+# preloaded into the interpreter, libstdc++ with it (the interpreter does not link libstdc++, and
+# ASan's __cxa_throw interceptor must find the real one when it starts): a sanitizer report ends
+# the worker interpreter, and the test fails with the report and the input that caused it.
 FUZZ_EXAMPLES ?= 3000
 SANITIZE ?=
 SANITIZE_BUILD_DIR ?= build/sanitize-python
 SANITIZE_SITE ?= build/sanitize-site
-SANITIZE_ENV = PYTHONPATH=$(abspath $(SANITIZE_SITE)) LD_PRELOAD=$(shell $(CXX) -print-file-name=libasan.so) \
+SANITIZE_ENV = PYTHONPATH=$(abspath $(SANITIZE_SITE)) \
+    LD_PRELOAD="$(shell $(CXX) -print-file-name=libasan.so) $(shell $(CXX) -print-file-name=libstdc++.so)" \
     PYTHONMALLOC=malloc ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 SHAPEKIT_FUZZ_SANITIZED=1
 fuzz: $(if $(SANITIZE),build-sanitized,build)
