@@ -503,6 +503,29 @@ def test_mixed_scene_in_checked_mode():
     assert set(np.unique(hits.mesh_id)) >= {-1, 0, 1}
 
 
+def test_coincident_faces_tie_in_the_reference_and_pass_checked_mode():
+    # The box's face 3 stored twice (as face 12): a ray through it hits both copies at t = 2.5 and
+    # either is a right first hit; the reference marks the ray tied and checked mode accepts it.
+    box = shapekit.primitives.box()
+    triangles = box.face_indices.reshape(-1, 3)
+    scene = RayScene([(box.vertices, np.vstack([triangles, triangles[3]]))])
+    o = np.array([[3.0, -0.2, 0.3], [3.0, 0.2, -0.3], [0.0, 0.1, 3.0]])
+    d = np.array([[-1.0, 0, 0], [-1.0, 0, 0], [0, 0, -1.0]])
+    expected = ref.intersect(reference_shapes(scene), o, d)
+    assert expected["face_id"].tolist() == [3, 2, 11] and expected["tied"].tolist() == [True, False, False]
+    np.testing.assert_allclose(expected["t"], 2.5)
+    with shapekit.checked():
+        hits = scene.intersect(o, d)
+    assert hits.face_id[0] in (3, 12) and hits.face_id[1:].tolist() == [2, 11]
+    # A sphere (another shape) through the same point ties across shapes.
+    scene.add_sphere(0.5, center=[0.0, -0.2, 0.3])
+    expected = ref.intersect(reference_shapes(scene), o[:1], d[:1])
+    assert expected["tied"].tolist() == [True] and expected["t"][0] == pytest.approx(2.5)
+    with shapekit.checked():
+        hits = scene.intersect(o[:1], d[:1])
+    assert hits.t[0] == pytest.approx(2.5, rel=1e-6)
+
+
 # ---------------------------------------------------------------------- bad input, empty scenes
 def test_bad_rays_raise_naming_the_ray(tetrahedron):
     scene = RayScene(tetrahedron)

@@ -10,6 +10,7 @@
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <algorithm>
+#include <array>
 #include <boost/optional.hpp>
 #include <cmath>
 #include <iterator>
@@ -27,6 +28,7 @@
 #include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
+#include "shapekit/mesh_arrays.hpp"
 
 namespace shapekit::csg {
 namespace {
@@ -518,18 +520,16 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
       result.clean.intersecting = result.clean.intersecting || clean.intersecting;
     }
     const Index base = static_cast<Index>(result.points.size() / 3);
+    const auto shifted = [base](Index corner) { return base + corner; };
     result.points.insert(result.points.end(), points[s].begin(), points[s].end());
-    for (std::size_t t = 0; t < triangles[s].size(); t += 3) {
-      for (std::size_t c = 0; c < 3; ++c) result.faces.indices.push_back(base + triangles[s][t + c]);
-      result.faces.offsets.push_back(static_cast<Index>(result.faces.indices.size()));
-    }
+    const std::vector<Index>& shell = triangles[s];
+    for (std::size_t t = 0; t < shell.size(); t += 3)
+      append_face(result.faces, std::array<Index, 3>{shell[t], shell[t + 1], shell[t + 2]}, shifted);
   }
   const Index base = static_cast<Index>(result.points.size() / 3);
   result.points.insert(result.points.end(), soup.begin(), soup.end());
-  for (const auto& t : impl_->soup_triangles) {
-    for (std::size_t c : t) result.faces.indices.push_back(base + static_cast<Index>(c));
-    result.faces.offsets.push_back(static_cast<Index>(result.faces.indices.size()));
-  }
+  for (const auto& t : impl_->soup_triangles)
+    append_face(result.faces, t, [base](std::size_t corner) { return base + static_cast<Index>(corner); });
   canonical_order(result);
   return result;
 }

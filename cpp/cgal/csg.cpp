@@ -19,6 +19,7 @@
 
 #include "self_intersections.hpp"
 #include "shapekit/error.hpp"
+#include "shapekit/mesh_arrays.hpp"
 
 namespace shapekit::csg {
 namespace {
@@ -389,11 +390,7 @@ MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, Face
   MeshArrays out;
   for (auto v : mesh.vertices())
     for (int i = 0; i < 3; ++i) out.points.push_back(mesh.point(v)[i]);
-  for (auto f : mesh.faces()) {
-    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-      out.faces.indices.push_back(static_cast<Index>(v));
-    out.faces.offsets.push_back(static_cast<Index>(out.faces.indices.size()));
-  }
+  for (auto f : mesh.faces()) append_face(out.faces, CGAL::vertices_around_face(mesh.halfedge(f), mesh));
   return out;
 }
 

@@ -59,11 +59,12 @@ def _hit_differences(got: RayHits, ref: Dict[str, np.ndarray]) -> List[str]:
     bad = np.flatnonzero(ok & (got.hit != hit_ref))
     out += [f"ray {i}: hit {bool(got.hit[i])} != reference {bool(hit_ref[i])}" for i in bad[:10]]
     both = ok & got.hit & hit_ref
+    unique = both & ~ref["tied"]  # on coincident faces any of them is the first hit
     if got.mesh_id is not None:
-        bad = np.flatnonzero(both & (got.mesh_id != ref["mesh_id"]))
+        bad = np.flatnonzero(unique & (got.mesh_id != ref["mesh_id"]))
         out += [f"ray {i}: mesh {got.mesh_id[i]} != reference {ref['mesh_id'][i]}" for i in bad[:10]]
     if got.face_id is not None:
-        bad = np.flatnonzero(both & (got.face_id != ref["face_id"]))
+        bad = np.flatnonzero(unique & (got.face_id != ref["face_id"]))
         out += [f"ray {i}: face {got.face_id[i]} != reference {ref['face_id'][i]}" for i in bad[:10]]
     tol = 1e-4 * np.maximum(1.0, np.abs(ref["t"]))
     with np.errstate(invalid="ignore"):

@@ -256,8 +256,9 @@ def intersect(
     shapes: Sequence[Shape], origins: Any, directions: Any, tnear: Any = None, tfar: Any = None
 ) -> Dict[str, np.ndarray]:
     """First hits: t (inf on a miss), mesh_id, face_id, triangle (fan index), u, v, unit
-    normal, and near_edge (the ray passes within 1e-5 barycentric of a triangle edge, where
-    float32 and float64 may disagree)."""
+    normal, near_edge (the ray passes within 1e-5 barycentric of a triangle edge, where
+    float32 and float64 may disagree) and tied (another face, of this mesh or another shape, is
+    hit at the same t to 1e-9 relative: coincident faces, where any of them is a right answer)."""
     origins, directions, tnear, tfar = _ray_arrays(origins, directions, tnear, tfar)
     n = len(origins)
     t = np.full(n, np.inf)
@@ -268,6 +269,18 @@ def intersect(
     v = np.full(n, np.nan)
     normal = np.full((n, 3), np.nan)
     near_edge = np.zeros(n, bool)
+    tied = np.zeros(n, bool)
+
+    def same_t(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        with np.errstate(invalid="ignore"):  # a miss (inf) ties with nothing
+            return np.asarray(np.isfinite(b) & (np.abs(a - b) <= 1e-9 * np.abs(b)))
+
+    def update_ties(rows: Any, candidate_t: np.ndarray, candidate_tied: Any) -> None:
+        # A candidate as near as the best so far ties with it; a nearer one replaces it.
+        previous = t[rows]
+        tie = same_t(candidate_t, previous)
+        tied[rows] = np.where((candidate_t < previous) & ~tie, candidate_tied, tied[rows] | tie)
+
     for sid, s in enumerate(shapes):
         if s["kind"] == "mesh":
             tris, tri_face, tri_fan = fan_triangles(s["offsets"], s["indices"])
@@ -285,6 +298,8 @@ def intersect(
                     continue
                 best = np.argmin(tt, axis=1)
                 bt = tt[np.arange(len(best)), best]
+                other_face = tri_face[None, :] != tri_face[best][:, None]
+                update_ties(rows, bt, (same_t(tt, bt[:, None]) & other_face).any(axis=1))
                 better = bt < t[rows]
                 idx = np.flatnonzero(better) + rows.start
                 b = best[better]
@@ -299,6 +314,7 @@ def intersect(
         else:
             roots, normals = _quadric_hits(s, origins, directions, tnear, tfar)
             r = roots[:, 0]
+            update_ties(slice(None), r, False)
             better = r < t
             t[better] = r[better]
             shape[better] = sid
@@ -316,6 +332,7 @@ def intersect(
         "v": v,
         "normal": normal,
         "near_edge": near_edge,
+        "tied": tied,
     }
 
 
