@@ -15,7 +15,7 @@ function(shapekit_warnings target)
 endfunction()
 
 # New areas add a header/source pair and a binding file; the globs pick them up. An area made of
-# several sources keeps them in its own folder of src/ (io/, rays/, render/, topology/, volume/).
+# several sources keeps them in its own folder of src/ (io/, pointcloud/, poisson/, rays/, render/, topology/, volume/).
 file(GLOB_RECURSE SHAPEKIT_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 # The CGAL code mirrors that in cgal/ and bindings/cgal/.
 file(GLOB SHAPEKIT_CGAL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cgal/*.cpp")

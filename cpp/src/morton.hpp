@@ -1,5 +1,5 @@
 #pragma once
-// Private helper shared by quadric_decimation.cpp (vertex renumbering), poisson_reconstruction.cpp
+// Private helper shared by quadric_decimation.cpp (vertex renumbering), poisson/samples.cpp
 // (sample order) and octree.cpp (cell codes): 3D Morton codes, whose prefixes are the cells of
 // coarser grids.
 #include <cstdint>
