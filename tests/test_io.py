@@ -1,3 +1,7 @@
+# Past 800 lines for a reason: one module, shapekit.io, over the readers and writers of
+# cpp/src/io/; each section (references, round trips, what each reader understands, bad files,
+# error types, atomic writes) runs the same contract over every format through shared tables,
+# which a split by format would repeat.
 """Mesh file I/O (shapekit.io): the C++ readers against the reference readers, the README's counts
 and trimesh; round trips through every writer; precise errors for bad files."""
 

@@ -1,3 +1,7 @@
+# Past 800 lines for a reason: one module, shapekit.pointcloud, whose steps (neighbours,
+# normals, orientation, outliers, sampling, files, reconstruction) feed each other: the
+# reconstruction tests take the scans the sampling and orientation tests check, from shared
+# fixtures.
 """Point clouds: neighbours against brute force and scipy, normals against true face normals,
 orientation, outliers, simplification, sampling, files and surface reconstruction."""
 

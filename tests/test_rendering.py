@@ -1,3 +1,7 @@
+# Past 800 lines for a reason: one entry point, render_mesh / render, whose options select the
+# package's stages (camera, clipping and fill rule, visible-surface algorithm, shading, wireframes,
+# volumes, materials); the tests call through it and compare with the one numpy reference and
+# the golden images, on shared fixtures.
 """shapekit.rendering: Camera, the C++ z-buffer (fill rule, clipping, interpolation) vs the numpy reference."""
 
 import math
