@@ -12,6 +12,7 @@
 #include <string>
 #include <type_traits>
 
+#include "finite_values.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit {
@@ -60,13 +61,6 @@ void power_row(double u, int k, double out[4]) {
 void check_derivs(int n_derivs) {
   if (n_derivs < 0 || n_derivs > 16)
     throw InvalidInput("derivative order must be in 0..16, got " + std::to_string(n_derivs));
-}
-
-void check_finite(const double* values, std::size_t n, const char* what) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(values[i]))
-      throw InvalidInput(std::string(what) + " has a non-finite value " + std::to_string(values[i]) +
-                         " at flat index " + std::to_string(i));
 }
 
 double binomial(int n, int k) {
@@ -163,8 +157,8 @@ std::vector<double> cubic_basis_evaluate(const double* basis, const double* geom
                                          std::size_t dim, const double* u, std::size_t n, int n_derivs) {
   check_derivs(n_derivs);
   if (n_segments == 0) throw InvalidInput("a cubic curve needs at least one segment of 4 geometry rows");
-  check_finite(basis, 16, "the basis matrix");
-  check_finite(geometry, n_segments * 4 * dim, "the geometry");
+  detail::validate_values(basis, 16, "the basis matrix");
+  detail::validate_values(geometry, n_segments * 4 * dim, "the geometry");
   const std::vector<double> params = checked_parameters(u, n, 0.0, static_cast<double>(n_segments), "u");
   const std::size_t terms = static_cast<std::size_t>(n_derivs) + 1;
   std::vector<double> out(n * terms * dim);
@@ -193,7 +187,7 @@ std::vector<double> bezier_evaluate(const double* control, std::size_t n_ctrl, s
   if (n_ctrl < 1 || dim < 1) throw InvalidInput("a Bezier curve needs at least one control point of dimension >= 1");
   if (method == BezierMethod::Bernstein && n_ctrl > 1001)
     throw InvalidInput("the Bernstein form is limited to degree 1000 (binomials overflow); use de Casteljau");
-  check_finite(control, n_ctrl * dim, "the control points");
+  detail::validate_values(control, n_ctrl * dim, "the control points");
   const std::vector<double> params = checked_parameters(t, n, 0.0, 1.0, "t");
   const auto hodo = hodographs(control, n_ctrl, dim, n_derivs);
   std::vector<std::vector<double>> binomials(hodo.size());
@@ -226,7 +220,7 @@ void validate_knots(const KnotVector& kv, const char* what) {
     throw InvalidInput(name + ": degree " + std::to_string(kv.degree) + " needs at least " +
                        std::to_string(kv.degree + 1) + " control points, got " + std::to_string(kv.n_ctrl));
   const std::size_t m = kv.n_ctrl + kv.degree + 1;
-  check_finite(kv.knots, m, (name + " knots").c_str());
+  detail::validate_values(kv.knots, m, (name + " knots").c_str());
   std::size_t run = 1;
   for (std::size_t i = 1; i < m; ++i) {
     if (kv.knots[i] < kv.knots[i - 1])
@@ -318,7 +312,7 @@ std::vector<double> bspline_evaluate(const KnotVector& kv, const double* control
                                      std::size_t dim, const double* t, std::size_t n, int n_derivs) {
   check_derivs(n_derivs);
   validate_knots(kv, "curve");
-  check_finite(control, kv.n_ctrl * dim, "the control points");
+  detail::validate_values(control, kv.n_ctrl * dim, "the control points");
   if (weights) validate_weights(weights, kv.n_ctrl, "curve");
   const std::vector<double> params = checked_parameters(t, n, kv.lower(), kv.upper(), "t");
   const std::size_t terms = static_cast<std::size_t>(n_derivs) + 1;
@@ -384,7 +378,7 @@ std::vector<double> bspline_evaluate(const KnotVector& kv, const double* control
 std::vector<double> bezier_split(const double* control, std::size_t n_ctrl, std::size_t dim, double t) {
   if (n_ctrl < 1 || dim < 1) throw InvalidInput("a Bezier curve needs at least one control point of dimension >= 1");
   if (!(t >= 0.0 && t <= 1.0)) throw InvalidInput("the split parameter must be in [0, 1], got " + std::to_string(t));
-  check_finite(control, n_ctrl * dim, "the control points");
+  detail::validate_values(control, n_ctrl * dim, "the control points");
   std::vector<double> work(control, control + n_ctrl * dim), out(2 * n_ctrl * dim);
   double* left = out.data();
   double* right = out.data() + n_ctrl * dim;
@@ -402,7 +396,7 @@ std::vector<double> bezier_split(const double* control, std::size_t n_ctrl, std:
 std::vector<double> bezier_elevate(const double* control, std::size_t n_ctrl, std::size_t dim, int times) {
   if (n_ctrl < 1 || dim < 1) throw InvalidInput("a Bezier curve needs at least one control point of dimension >= 1");
   if (times < 0) throw InvalidInput("times must be >= 0, got " + std::to_string(times));
-  check_finite(control, n_ctrl * dim, "the control points");
+  detail::validate_values(control, n_ctrl * dim, "the control points");
   std::vector<double> pts(control, control + n_ctrl * dim);
   for (int step = 0; step < times; ++step) {
     const std::size_t n = pts.size() / dim;  // degree n - 1 -> n
@@ -423,7 +417,7 @@ std::vector<double> bezier_elevate(const double* control, std::size_t n_ctrl, st
 KnotInsertion bspline_insert_knot(const KnotVector& kv, const double* control, const double* weights, std::size_t dim,
                                   double t, int times) {
   validate_knots(kv, "curve");
-  check_finite(control, kv.n_ctrl * dim, "the control points");
+  detail::validate_values(control, kv.n_ctrl * dim, "the control points");
   if (weights) validate_weights(weights, kv.n_ctrl, "curve");
   if (!(t > kv.lower() && t < kv.upper()))
     throw InvalidInput("knot insertion needs a parameter inside the domain (" + std::to_string(kv.lower()) + ", " +

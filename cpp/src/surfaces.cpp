@@ -11,6 +11,7 @@
 #include <string>
 #include <type_traits>
 
+#include "finite_values.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit {
@@ -24,12 +25,6 @@ constexpr int kTermV[6] = {0, 0, 1, 0, 1, 2};
 void check_order(int order) {
   if (order < 0 || order > 2)
     throw InvalidInput("surface derivative order must be 0, 1 or 2, got " + std::to_string(order));
-}
-
-void check_finite(const double* values, std::size_t n, const char* what) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(values[i]))
-      throw InvalidInput(std::string(what) + " has a non-finite value at flat index " + std::to_string(i));
 }
 
 // Weights U^(k)·M for k = 0..2 (rows of 4).
@@ -86,9 +81,9 @@ std::vector<double> basis_patches_evaluate(const double* basis_u, const double* 
                                            std::size_t n_patches, std::size_t dim, const int* patch_id, const double* u,
                                            const double* v, std::size_t n, int order) {
   check_order(order);
-  check_finite(basis_u, 16, "the u basis matrix");
-  check_finite(basis_v, 16, "the v basis matrix");
-  check_finite(patches, n_patches * 16 * dim, "the patch control points");
+  detail::validate_values(basis_u, 16, "the u basis matrix");
+  detail::validate_values(basis_v, 16, "the v basis matrix");
+  detail::validate_values(patches, n_patches * 16 * dim, "the patch control points");
   const std::vector<double> us = checked_parameters(u, n, 0.0, 1.0, "u"), vs = checked_parameters(v, n, 0.0, 1.0, "v");
   for (std::size_t i = 0; i < n; ++i)
     if (patch_id[i] < 0 || static_cast<std::size_t>(patch_id[i]) >= n_patches)
@@ -129,7 +124,7 @@ std::vector<double> bspline_surface_evaluate(const KnotVector& ku, const KnotVec
   validate_knots(ku, "surface u");
   validate_knots(kv, "surface v");
   const std::size_t nu = ku.n_ctrl, nv = kv.n_ctrl;
-  check_finite(control, nu * nv * dim, "the control points");
+  detail::validate_values(control, nu * nv * dim, "the control points");
   if (weights) validate_weights(weights, nu * nv, "surface");
   if (!grid && n_u_params != n_v_params)
     throw InvalidInput("u and v must have the same length, got " + std::to_string(n_u_params) + " and " +

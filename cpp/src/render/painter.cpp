@@ -141,16 +141,13 @@ class DepthSort {
 }  // namespace
 
 RasterResult painter(const ScreenTriangles& tris, const RasterOptions& options, PainterStats* stats_out) {
-  validate_screen(tris, options);
+  const ScreenSetup screen(tris, options);  // classification only: culling, degeneracy, off screen
   PainterStats stats;
-  RasterStats raster_stats;
-  std::vector<std::uint8_t> keep;
-  setup_all(tris, options, keep, raster_stats);  // classification only: culling, degeneracy, off screen
 
   const DepthSort sorter(tris);
   std::vector<Poly> polys;
   for (std::size_t t = 0; t < tris.size(); ++t)
-    if (keep[t] == kKept) polys.push_back(sorter.make(std::uint32_t(t), {1, 0, 0, 0, 1, 0, 0, 0, 1}));
+    if (screen.keep[t] == kKept) polys.push_back(sorter.make(std::uint32_t(t), {1, 0, 0, 0, 1, 0, 0, 0, 1}));
   // Farthest first (largest z_max); on equal z_max later input first, so that it is painted
   // over by the earlier one as the z-buffer's tie rule keeps the earlier triangle.
   std::vector<std::size_t> order(polys.size());
@@ -235,8 +232,8 @@ RasterResult painter(const ScreenTriangles& tris, const RasterOptions& options, 
   paint_options.depth_test = false;
   paint_options.cull_backfaces = false;  // culled above, on the unsplit triangles
   RasterResult result = rasterize_screen(paint, paint_options);
-  result.stats.culled = raster_stats.culled;
-  result.stats.degenerate = raster_stats.degenerate;
+  result.stats.culled = screen.stats.culled;
+  result.stats.degenerate = screen.stats.degenerate;
   if (stats_out) *stats_out = stats;
   return result;
 }

@@ -27,18 +27,16 @@ struct Crossing {
 }  // namespace
 
 RasterResult scanline(const ScreenTriangles& tris, const RasterOptions& options) {
-  validate_screen(tris, options);
+  const ScreenSetup screen(tris, options);
   const int W = options.width, H = options.height;
-  RasterStats stats;
-  std::vector<std::uint8_t> keep;
-  const Setup* const setups = setup_all(tris, options, keep, stats);
+  const Setup* const setups = screen.setups;
   const std::size_t n = tris.size();
 
   // Edge table: polygons bucketed by the band of their first row, in input order.
   const int n_bands = (H + kBand - 1) / kBand;
   std::vector<std::vector<std::uint32_t>> band(n_bands);
   for (std::size_t t = 0; t < n; ++t)
-    if (keep[t] == kKept)
+    if (screen.keep[t] == kKept)
       for (int b = setups[t].y0 / kBand; b <= setups[t].y1 / kBand; ++b) band[b].push_back(std::uint32_t(t));
 
   std::vector<std::uint32_t> winner(std::size_t(W) * H, kNone);
@@ -116,7 +114,7 @@ RasterResult scanline(const ScreenTriangles& tris, const RasterOptions& options)
       }
     }
   });
-  return resolve(tris, setups, winner, depth, options, stats);
+  return resolve(tris, setups, winner, depth, options, screen.stats);
 }
 
 }  // namespace shapekit::render

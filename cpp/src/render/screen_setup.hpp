@@ -47,6 +47,18 @@ Keep setup_triangle(const double* corners, std::uint32_t t, int width, int heigh
 const Setup* setup_all(const ScreenTriangles& tris, const RasterOptions& options, std::vector<std::uint8_t>& keep,
                        RasterStats& stats);
 
+// The start of a visible-surface algorithm on screen triangles from outside: validate_screen,
+// then setup_all (the set-ups, each triangle's Keep class and the classes' counts).
+struct ScreenSetup {
+  RasterStats stats;
+  std::vector<std::uint8_t> keep;
+  const Setup* setups = nullptr;
+  ScreenSetup(const ScreenTriangles& tris, const RasterOptions& options) {
+    validate_screen(tris, options);
+    setups = setup_all(tris, options, keep, stats);
+  }
+};
+
 // floor(v * 256 + 0.5) as an integer, inline (|v| <= 2^20 pixels): vertex snapping.
 inline std::int64_t snap(double v) {
   const double t = v * double(kSub) + 0.5;

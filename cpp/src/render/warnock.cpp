@@ -107,12 +107,10 @@ class Subdivision {
 }  // namespace
 
 RasterResult warnock(const ScreenTriangles& tris, const RasterOptions& options) {
-  validate_screen(tris, options);
+  const ScreenSetup screen(tris, options);
   const int W = options.width, H = options.height;
-  RasterStats stats;
-  std::vector<std::uint8_t> keep;
-  const Setup* const setups = setup_all(tris, options, keep, stats);
-  const TileBins tiles = bin_to_tiles(setups, keep, W, H);
+  const Setup* const setups = screen.setups;
+  const TileBins tiles = bin_to_tiles(setups, screen.keep, W, H);
   std::vector<std::uint32_t> winner(std::size_t(W) * H, kNone);
   std::vector<double> depth(std::size_t(W) * H, INFINITY);
   tbb::parallel_for(
@@ -125,7 +123,7 @@ RasterResult warnock(const ScreenTriangles& tris, const RasterOptions& options) 
           sub.region(x0, y0, std::min(W - 1, x0 + kTileSize - 1), std::min(H - 1, y0 + kTileSize - 1), polys);
         }
       });
-  return resolve(tris, setups, winner, depth, options, stats);
+  return resolve(tris, setups, winner, depth, options, screen.stats);
 }
 
 }  // namespace shapekit::render
