@@ -142,6 +142,20 @@ def test_face_counts_and_euler_characteristic(path):
             assert result.n_faces < expected
 
 
+@pytest.mark.parametrize("scheme", ["catmull-clark", "bilinear", "loop"])
+def test_a_vertex_no_face_uses_stays_where_it_is(scheme):
+    # A 2 x 2 grid of triangle pairs without the face at corner (2, 0): vertex 2 is on no face.
+    v = np.array([[x, y, 0.0] for y in range(3) for x in range(3)])
+    f = np.array([[0, 1, 4], [0, 4, 3], [1, 5, 4], [3, 4, 7], [3, 7, 6], [4, 5, 8], [4, 8, 7]])
+    mesh = shapekit.Mesh(v, f)
+    args = _resolve(mesh, scheme, 1, _Options())
+    expected = ref.subdivide_arrays(**_reference_args(args))
+    assert expected[0][2].tolist() == [2.0, 0.0, 0.0]
+    with shapekit.checked(False):  # compared with the reference right here
+        result = shapekit.subdivide(mesh, scheme, 1)
+    assert ref.mesh_differences(result.vertices, result.stored_faces(), *expected, rtol=1e-9) == []
+
+
 def test_catmull_clark_of_a_cube_stays_in_its_hull():
     box = cube()
     for levels in (1, 2, 3):

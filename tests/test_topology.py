@@ -6,6 +6,7 @@ reference's walking rule exactly.
 """
 
 import dataclasses
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -80,6 +81,28 @@ def test_tetrahedron(tetrahedron):
 def test_cube_quads(cube_quads):
     t = assert_matches_reference(*cube_quads)
     assert t.genus == 0 and t.signed_volume == pytest.approx(1.0) and t.area == pytest.approx(6.0)
+
+
+@pytest.mark.parametrize("offset", [0.0, 5e6, 1e15])
+def test_signed_volume_far_from_the_origin_is_exact_for_the_stored_coordinates(cube_quads, offset):
+    # At 1e15 the coordinates are multiples of 0.125, so the translated cube is not a unit cube:
+    # the exact volume of the stored coordinates, summed in rationals, is the answer to match.
+    vertices, faces = cube_quads
+    rng = np.random.default_rng(3)
+    stored = np.asarray(vertices, float) + rng.uniform(-0.2, 0.2, (len(vertices), 3)) + [offset, 0.0, 0.0]
+    exact = Fraction(0)
+    rational = [[Fraction(x) for x in row] for row in stored]
+    for face in faces:
+        a = rational[face[0]]
+        for b, c in zip((rational[i] for i in face[1:-1]), (rational[i] for i in face[2:])):
+            exact += (
+                a[0] * (b[1] * c[2] - b[2] * c[1])
+                - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
+            )
+    t = assert_matches_reference(stored, faces)
+    assert t.signed_volume == pytest.approx(float(exact / 6), rel=1e-12)
+    assert reference_topology(stored, faces).signed_volume == pytest.approx(float(exact / 6), rel=1e-12)
 
 
 def torus_grid(nu=8, nv=5):

@@ -212,6 +212,10 @@ SurfaceMeasures surface_measures(const MeshArrays& mesh, SurfaceCentroid centroi
   };
   std::vector<Sums> chunks(n_chunks);
   const bool with_centroid = centroid == SurfaceCentroid::Compute;
+  // The volume is summed about a corner of the mesh rather than the origin: for a closed surface
+  // it is the same in exact arithmetic, and far from the origin the differences stay exact where
+  // the products of raw coordinates would cancel catastrophically.
+  const Vec apex = faces.n_faces > 0 ? point(mesh, faces.indices[0]) : Vec{0.0, 0.0, 0.0};
   tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t chunk) {
     Sums& sums = chunks[chunk];
     const std::size_t last = std::min(faces.n_faces, (chunk + 1) * kFacesPerChunk);
@@ -220,7 +224,7 @@ SurfaceMeasures surface_measures(const MeshArrays& mesh, SurfaceCentroid centroi
       const Vec p0 = point(mesh, faces.indices[first]);
       for (Index c = first + 1; c + 1 < end; ++c) {
         const Vec p1 = point(mesh, faces.indices[c]), p2 = point(mesh, faces.indices[c + 1]);
-        sums.volume.add(dot(p0, cross(p1, p2)));  // as the reference computes it
+        sums.volume.add(dot(sub(p0, apex), cross(sub(p1, apex), sub(p2, apex))));  // as the reference does
         const double twice_area = norm(cross(sub(p1, p0), sub(p2, p0)));
         sums.area.add(twice_area);
         if (with_centroid)

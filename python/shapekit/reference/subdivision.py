@@ -206,7 +206,8 @@ def catmull_clark_step(
     fp_sum = np.zeros_like(V)
     np.add.at(fp_sum, indices, face_pt[face])
     nv = np.maximum(valence, 1)[:, None]
-    smooth = ((nv - 2) * V + nbr / nv + fp_sum / nv) / nv
+    # A vertex on no edge (no face uses it) stays where it is, as OpenSubdiv leaves it.
+    smooth = np.where(valence[:, None] > 0, ((nv - 2) * V + nbr / nv + fp_sum / nv) / nv, V)
     vert_pt = _vertex_rule(V, edges, edge_sharp, vertex_sharp, smooth)
     if bilinear:
         vert_pt, edge_pt = V, mid

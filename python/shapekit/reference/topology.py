@@ -115,8 +115,10 @@ Other fields
   bounds nothing, though its degenerate edges leave no boundary).
 * ``signed_volume``: ``None`` unless closed; otherwise the sum over faces of
   the fan triangles ``(p_0, p_j, p_{j+1})``, ``j = 1 .. k-2``, of
-  ``det[p_0, p_j, p_{j+1}] / 6`` (positive for outward, counter-clockwise
-  winding).
+  ``det[p_0 - a, p_j - a, p_{j+1} - a] / 6`` (positive for outward,
+  counter-clockwise winding), with ``a`` the first corner of the first face:
+  for a closed surface any ``a`` gives the same sum in exact arithmetic, and
+  a corner keeps the differences exact on a mesh far from the origin.
 * ``area``: the sum of the areas of the same fan triangles.
 * ``bbox``: min (row 0) and max (row 1) over all stored vertices, zeros when
   there are none.
@@ -538,7 +540,8 @@ def topology(vertices: Any, faces: Any) -> Report:
     area = float(0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1).sum())
     signed_volume = None
     if is_closed:
-        signed_volume = float(np.einsum("ij,ij->i", p0, np.cross(p1, p2)).sum() / 6.0)
+        apex = p0[0]
+        signed_volume = float(np.einsum("ij,ij->i", p0 - apex, np.cross(p1 - apex, p2 - apex)).sum() / 6.0)
     bbox = np.zeros((2, 3)) if n == 0 else np.stack([V.min(axis=0), V.max(axis=0)])
 
     return Report(
