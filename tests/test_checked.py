@@ -178,8 +178,8 @@ def test_a_wrong_boolean_raises(monkeypatch):
             clean = self._module.boolean(*args)[2]
             return a.vertices, (a.face_offsets, a.face_indices), clean
 
-    real = csg.booleans.cgal
-    monkeypatch.setattr(csg.booleans, "cgal", lambda what: WrongCgal(real(what)))
+    real = csg.booleans._cgal_csg
+    monkeypatch.setattr(csg.booleans, "_cgal_csg", lambda what: WrongCgal(real(what)))
     with checked(), pytest.raises(CheckError, match=r"(?s)csg\.union: .*inside result False, expected True"):
         csg.union(a, b)
 
