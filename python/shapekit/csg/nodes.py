@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -23,6 +23,7 @@ class Node:
     part of the content) lets :meth:`Tree.replace` find the node."""
 
     __slots__ = ("name",)
+    name: Optional[str]
 
     @property
     def key(self) -> str:
@@ -32,16 +33,16 @@ class Node:
     def _combine(self, child_keys: Sequence[str]) -> str:
         raise NotImplementedError
 
-    def __or__(self, other):
+    def __or__(self, other: Node) -> Operation:
         return Operation("union", self, other)
 
-    def __sub__(self, other):
+    def __sub__(self, other: Node) -> Operation:
         return Operation("difference", self, other)
 
-    def __and__(self, other):
+    def __and__(self, other: Node) -> Operation:
         return Operation("intersection", self, other)
 
-    def __xor__(self, other):
+    def __xor__(self, other: Node) -> Operation:
         return Operation("symmetric_difference", self, other)
 
     def transformed(self, matrix: Any) -> "Transform":
@@ -80,8 +81,14 @@ class Primitive(Node):
     ``resolution`` and ``transform``), or any closed triangle ``mesh``."""
 
     __slots__ = ("_built_key", "_mesh", "_params_key", "kind", "params")
+    _mesh: Optional[Mesh]
+    _built_key: Optional[str]  # the digest of the mesh as built from the parameters
+    _params_key: Optional[str]  # None for a mesh leaf
+    params: Dict[str, Any]
 
-    def __init__(self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params):
+    def __init__(
+        self, kind: str = "mesh", *, mesh: Optional[Mesh] = None, name: Optional[str] = None, **params: Any
+    ) -> None:
         self.name = name
         self.kind = kind
         self.params = {
@@ -103,6 +110,7 @@ class Primitive(Node):
         # A built primitive's mesh may have been edited in place: then its arrays are the content.
         # O(vertices + corners) hashing, once per evaluation (Tree keeps the keys of one pass).
         if self._mesh is None:
+            assert self._params_key is not None  # only a parameter leaf is built lazily
             return self._params_key
         arrays = _mesh_digest(self._mesh)
         if self._params_key is None:
@@ -127,7 +135,7 @@ class Transform(Node):
 
     __slots__ = ("child", "matrix")
 
-    def __init__(self, matrix: Any, child: Node, name: Optional[str] = None):
+    def __init__(self, matrix: Any, child: Node, name: Optional[str] = None) -> None:
         self.matrix = np.array(matrix, dtype=float)
         if self.matrix.shape != (4, 4) or not np.array_equal(self.matrix[3], [0, 0, 0, 1]):
             raise ValueError(f"Transform needs an affine 4x4 matrix (last row 0 0 0 1), got shape {self.matrix.shape}")
@@ -137,10 +145,10 @@ class Transform(Node):
     def _combine(self, child_keys: Sequence[str]) -> str:
         return _digest(b"transform", self.matrix.tobytes(), child_keys[0].encode())
 
-    def children(self):
+    def children(self) -> Tuple[Node, ...]:
         return (self.child,)
 
-    def with_children(self, children):
+    def with_children(self, children: Sequence[Node]) -> Node:
         return Transform(self.matrix, children[0], self.name)
 
 
@@ -150,7 +158,7 @@ class Operation(Node):
 
     __slots__ = ("op", "operands")
 
-    def __init__(self, op: str, *operands: Node, name: Optional[str] = None):
+    def __init__(self, op: str, *operands: Node, name: Optional[str] = None) -> None:
         if op not in _OPERATORS:
             raise ValueError(f"op must be one of {_OPERATORS}, got {op!r}")
         if len(operands) < 2 or not all(isinstance(c, Node) for c in operands):
@@ -160,10 +168,10 @@ class Operation(Node):
     def _combine(self, child_keys: Sequence[str]) -> str:
         return _digest(b"operation", self.op.encode(), *(k.encode() for k in child_keys))
 
-    def children(self):
+    def children(self) -> Tuple[Node, ...]:
         return self.operands
 
-    def with_children(self, children):
+    def with_children(self, children: Sequence[Node]) -> Node:
         return Operation(self.op, *children, name=self.name)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -34,9 +35,9 @@ class CleanReport:
         return self.remaining == 0 and not self.self_intersecting
 
 
-def _cleaned(mesh: Mesh, clean) -> Mesh:
+def _cleaned(mesh: Mesh, clean: Sequence[Any]) -> Mesh:
     """Attach the cleaning's report to ``mesh`` and warn if it left anything."""
-    report = CleanReport(*(int(x) for x in clean[:3]), bool(clean[3]))
+    report = CleanReport(int(clean[0]), int(clean[1]), int(clean[2]), bool(clean[3]))
     mesh.report = report
     if not report.is_clean:
         warnings.warn(

@@ -4,19 +4,30 @@ from __future__ import annotations
 
 import json
 from collections import OrderedDict
-from typing import Any, Dict, List, Tuple
+from typing import Any, Callable, Dict, Hashable, List, Optional, Tuple, TypeVar, cast
 
 import numpy as np
 
 from .. import volume
 from .._files import write_bytes
-from .._types import SelfIntersecting
+from .._types import PathLike, SelfIntersecting
 from ..mesh import Mesh
 from ..rays import RayScene
 from ..transform import apply_to_mesh
 from .nodes import Node, Operation, Primitive, Transform, _digest, _leaves
 from .operands import _engine, _self_intersecting
 from .solid import ExactSolid
+
+_Value = TypeVar("_Value")
+_Path = Tuple[int, ...]
+
+# Inside a Boolean's solid, from boolean (N,) arrays of inside its operands.
+_INSIDE: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
+    "union": lambda a, b: a | b,
+    "intersection": lambda a, b: a & b,
+    "difference": lambda a, b: a & ~b,
+    "symmetric_difference": lambda a, b: a ^ b,
+}
 
 
 class Tree:
@@ -33,21 +44,21 @@ class Tree:
     their operands ("refuse", or "autorefine": a leaf whose triangles cross is the union of its
     shells); results are cached per mode."""
 
-    def __init__(self, root: Node, cache_size: int = 512):
+    def __init__(self, root: Node, cache_size: int = 512) -> None:
         if not isinstance(root, Node):
             raise TypeError(f"root must be a csg Node, got {type(root).__name__}")
         self.root = root
         self.history: List[Node] = []
-        self._cache: "OrderedDict[tuple, Any]" = OrderedDict()
+        self._cache: "OrderedDict[Tuple[Hashable, ...], Any]" = OrderedDict()
         self._cache_size = int(cache_size)
         self.last_evaluations = 0
         self._keys: Dict[int, str] = {}
 
     # ---------------------------------------------------------------- edits
-    def find(self, name: str) -> Tuple[int, ...]:
+    def find(self, name: str) -> _Path:
         """The child-index path from the root to the node called ``name`` (KeyError if none)."""
 
-        def search(node, path):
+        def search(node: Node, path: _Path) -> Optional[_Path]:
             if node.name == name:
                 return path
             for i, child in enumerate(node.children()):
@@ -75,7 +86,7 @@ class Tree:
         if new.name is None:
             new.name = self.node(path).name
 
-        def rebuild(node, rest):
+        def rebuild(node: Node, rest: _Path) -> Node:
             if not rest:
                 return new
             children = list(node.children())
@@ -99,10 +110,10 @@ class Tree:
             k = self._keys[id(node)] = node._combine([self._key(c) for c in node.children()])
         return k
 
-    def _cached(self, key: tuple, compute, count: bool = True):
+    def _cached(self, key: Tuple[Hashable, ...], compute: Callable[[], _Value], count: bool = True) -> _Value:
         if key in self._cache:
             self._cache.move_to_end(key)
-            return self._cache[key]
+            return cast(_Value, self._cache[key])
         value = compute()
         self.last_evaluations += count
         self._cache[key] = value
@@ -111,11 +122,12 @@ class Tree:
         return value
 
     def _exact(self, node: Node, engine: str, mode: str) -> ExactSolid:
-        def compute():
+        def compute() -> ExactSolid:
             if isinstance(node, Primitive):
                 return ExactSolid(node.mesh(), name=f"leaf {node.name or node.kind}", self_intersecting=mode)
             if isinstance(node, Transform):
                 return self._exact(node.child, engine, mode).transformed(node.matrix)
+            assert isinstance(node, Operation)
             # The fold's partial results are cached too, each under the key of the node of the
             # operands so far: an edit of operand k of a many-operand node redoes the fold from k on.
             keys = [self._key(c) for c in node.operands]
@@ -128,14 +140,15 @@ class Tree:
 
         return self._cached((engine, mode, self._key(node)), compute)
 
-    def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray):
+    def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray) -> volume.Volume:
         # Level sets cannot be moved exactly, so transforms are pushed down to the leaves and
         # a node's cache key includes the placement above it.
-        def compute():
+        def compute() -> volume.Volume:
             if isinstance(node, Primitive):
                 return volume.mesh_to_level_set(apply_to_mesh(matrix, node.mesh()), voxel_size)
             if isinstance(node, Transform):
                 return self._levelset(node.child, voxel_size, matrix @ node.matrix)
+            assert isinstance(node, Operation)
             grids = [self._levelset(c, voxel_size, matrix) for c in node.operands]
             result = grids[0]
             for g in grids[1:]:
@@ -155,7 +168,7 @@ class Tree:
         :func:`union`); "levelset": OpenVDB level sets of ``voxel_size`` (length units), meshed
         with quads at the end. Cached as the class describes."""
         self.last_evaluations = 0
-        self._keys: Dict[int, str] = {}
+        self._keys = {}
         mode = _self_intersecting(self_intersecting)
         if engine == "levelset":
             return self._levelset(self.root, float(voxel_size), np.eye(4)).to_mesh()
@@ -170,7 +183,7 @@ class Tree:
     def exact_solid(self, engine: str = "exact", self_intersecting: SelfIntersecting = "refuse") -> ExactSolid:
         """The root's solid with exact coordinates (cached as :meth:`evaluate`)."""
         self.last_evaluations = 0
-        self._keys: Dict[int, str] = {}
+        self._keys = {}
         mode = _self_intersecting(self_intersecting)
         return self._exact(self.root, _engine({"exact": "auto"}.get(engine, engine)), mode)
 
@@ -187,7 +200,7 @@ class Tree:
         t, leaf, _ = self._ray_cast(origins, directions)
         return t, leaf
 
-    def _ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray, Tuple[np.ndarray, list]]:
+    def _ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray, Tuple[np.ndarray, List[Mesh]]]:
         """:meth:`ray_cast` plus the face of the leaf's (placed) mesh that each ray hits, and
         those placed meshes, for shading."""
         leaves = _leaves(self.root, np.eye(4))
@@ -212,20 +225,17 @@ class Tree:
         states = start[ray_of_hit] ^ ((cumulative - before) % 2).astype(bool)
         counter = iter(range(n_leaves))
 
-        def solid(node, columns):
+        def solid(node: Node, columns: np.ndarray) -> np.ndarray:
             if isinstance(node, Primitive):
                 return columns[:, next(counter)]
             if isinstance(node, Transform):
                 return solid(node.child, columns)
+            assert isinstance(node, Operation)
             values = [solid(c, columns) for c in node.operands]
+            combine = _INSIDE[node.op]
             result = values[0]
             for v in values[1:]:
-                result = {
-                    "union": np.logical_or,
-                    "intersection": np.logical_and,
-                    "difference": lambda a, b: a & ~b,
-                    "symmetric_difference": np.logical_xor,
-                }[node.op](result, v)
+                result = combine(result, v)
             return result
 
         inside_at_origin = solid(self.root, start)
@@ -246,7 +256,7 @@ class Tree:
     def to_json(self) -> str:
         """The tree as JSON (meshes inline as vertex and face lists)."""
 
-        def encode(node):
+        def encode(node: Node) -> Dict[str, Any]:
             out: Dict[str, Any] = {"name": node.name} if node.name else {}
             if isinstance(node, Primitive):
                 out["primitive"] = node.kind
@@ -258,6 +268,7 @@ class Tree:
             elif isinstance(node, Transform):
                 out.update(transform=node.matrix.tolist(), child=encode(node.child))
             else:
+                assert isinstance(node, Operation)
                 out.update(op=node.op, children=[encode(c) for c in node.operands])
             return out
 
@@ -267,7 +278,7 @@ class Tree:
     def from_json(cls, text: str) -> "Tree":
         """The tree written by :meth:`to_json`."""
 
-        def decode(d):
+        def decode(d: Dict[str, Any]) -> Node:
             name = d.get("name")
             if "primitive" in d:
                 if d["primitive"] == "mesh":
@@ -281,12 +292,12 @@ class Tree:
 
         return cls(decode(json.loads(text)))
 
-    def save(self, path) -> None:
+    def save(self, path: PathLike) -> None:
         """Write :meth:`to_json` to the file ``path`` (replaced only once complete)."""
         write_bytes(path, self.to_json().encode())
 
     @classmethod
-    def load(cls, path) -> "Tree":
+    def load(cls, path: PathLike) -> "Tree":
         """The tree saved by :meth:`save` in the file ``path``."""
         with open(path) as f:
             return cls.from_json(f.read())
