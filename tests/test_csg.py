@@ -1,4 +1,8 @@
-"""The CGAL module: exact self-intersection tests against constructions with known answers."""
+# Past 800 lines for a reason: one test file per area, and csg's sections (exact self-intersection
+# tests, the Booleans, clean output, the CSG tree, Nef output) share the cube, volume and
+# clean-solid helpers defined along the way.
+"""shapekit.csg: exact self-intersection tests against constructions with known answers, the
+Booleans against exact volumes and manifold3d, clean output, the CSG tree and the Nef engine."""
 
 import numpy as np
 import pytest

@@ -1,3 +1,6 @@
+# Past 800 lines for a reason: one test file per area, and a RayScene mixes meshes and quadrics:
+# first hits, containment, closest points and the far-from-origin cases share its scenes and
+# the numpy reference.
 """Ray queries (shapekit.RayScene on Embree) against the numpy reference and analytic values."""
 
 import numpy as np
