@@ -48,11 +48,14 @@ test: build typecheck
 	$(VPY) benchmarks/run.py --quick
 
 # Open3D's wheel needs libusb at import time. MeshLib (non-commercial licence) is a benchmark peer
-# only, never a dependency of shapekit.
+# only, never a dependency of shapekit. The CSG property suite's long run (CSG_PAIRS random pairs)
+# prints its counts after the tables.
+CSG_PAIRS ?= 400
 bench: build
 	@./.ci/install-system-packages libusb-1.0-0 || echo "libusb missing: Open3D is skipped"
 	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification meshlib || echo "some benchmark peers could not be installed; they are skipped"
 	$(VPY) benchmarks/run.py
+	SHAPEKIT_CSG_PAIRS=$(CSG_PAIRS) $(VPY) -m pytest -q -s -p no:cacheprovider tests/test_csg_properties.py
 
 # The libraries called directly from C++, no Python: the limits the Python calls are measured against.
 SHARED_MESHES := ../shared/data/meshes

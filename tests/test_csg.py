@@ -477,6 +477,23 @@ def test_shared_vertex_and_touching_face():
     assert csg.intersection(a, _cube((1, 0, 0))).n_faces == 0  # regularised: no zero-thickness wall
 
 
+def test_check_reads_a_non_manifold_mesh_as_split():
+    # Two cubes sharing one corner vertex, as a welded file of their union stores them: CGAL's
+    # surface mesh cannot hold the two fans at one vertex, so the check reads the faces as the
+    # half-edge build splits them, and reports the fans touching there as a file with the corner
+    # stored twice does.
+    a, b = _cube(), _cube((1, 1, 1))
+    faces = np.vstack([a.faces, b.faces + 8])
+    apart = shapekit.Mesh(np.vstack([a.vertices, b.vertices]), faces)  # b's corner 0 is a's corner 7
+    expected = csg.self_intersections(apart)
+    assert len(expected) > 0 and (expected[:, 0] < 12).all() and (expected[:, 1] >= 12).all()  # a face of each
+    welded = shapekit.Mesh(apart.vertices, np.where(faces == 8, 7, faces))
+    with pytest.warns(UserWarning, match="split to fit"):
+        report = csg.check(welded, strict=False)
+    np.testing.assert_array_equal(report.self_intersections, expected)
+    np.testing.assert_array_equal(csg.self_intersections(welded), expected)
+
+
 def test_coplanar_faces_and_identical_operands():
     a = _cube()
     b = _cube((0.5, 0, 0))  # faces y=0, y=1, z=0, z=1 coplanar with a's

@@ -3,12 +3,28 @@
 
 from __future__ import annotations
 
+from typing import Callable, TypeVar
+
 import numpy as np
 
 from ..mesh import Mesh, mesh_arguments
 from .operands import _cgal_csg, _triangle_mesh
 from .reports import SLIVER_TOLERANCE, SurfaceReport
 from .solid import ExactSolid
+
+_Result = TypeVar("_Result")
+
+
+def _on_surface_mesh(mesh: Mesh, call: Callable[[np.ndarray, np.ndarray, np.ndarray], _Result]) -> _Result:
+    """``call(vertices, face_offsets, face_indices)`` of ``mesh`` as stored, or, where CGAL's
+    surface mesh cannot hold the stored faces (two closed fans at one vertex, as welding a file
+    of touching solids gives), of the faces as the half-edge build splits them."""
+    try:
+        return call(mesh.vertices, mesh.face_offsets, mesh.face_indices)
+    except ValueError as error:
+        if "does not fit a half-edge mesh" not in str(error) or not mesh.split:
+            raise
+        return call(mesh.vertices, mesh.face_offsets, mesh.face_indices)  # the split arrays now
 
 
 @mesh_arguments("mesh")
@@ -20,9 +36,7 @@ def self_intersections(mesh: Mesh) -> np.ndarray:
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
-    pairs = _cgal_csg("shapekit.csg.self_intersections").self_intersecting_face_pairs(
-        mesh.vertices, mesh.face_offsets, mesh.face_indices
-    )
+    pairs = _on_surface_mesh(mesh, _cgal_csg("shapekit.csg.self_intersections").self_intersecting_face_pairs)
     return np.asarray(pairs)
 
 
@@ -38,9 +52,8 @@ def check(mesh: Mesh, name: str = "mesh", *, strict: bool = True, tolerance: flo
     mesh = _triangle_mesh(mesh, name)
     if strict:
         ExactSolid(mesh, name=name)
-    size, as_double, as_float = _cgal_csg("shapekit.csg.check").inspect_surface(
-        mesh.vertices, mesh.face_offsets, mesh.face_indices, float(tolerance)
-    )
+    inspect = _cgal_csg("shapekit.csg.check").inspect_surface
+    size, as_double, as_float = _on_surface_mesh(mesh, lambda *arrays: inspect(*arrays, float(tolerance)))
     return SurfaceReport(size, *as_double, *as_float)
 
 
