@@ -513,6 +513,37 @@ def test_screened_poisson_of_a_sphere(sphere_scan):
     assert len(timings["unknowns"]) == len(timings["iterations"]) and all(timings[p] >= 0 for p in ("system", "solve"))
 
 
+def test_screened_poisson_drops_components_narrower_than_min_component_cells():
+    # A unit sphere and one of radius 0.15, 3 apart: at depth 6 the cubes are 1.1 x 4.15 / 64 =
+    # 0.071 across, so the small sphere spans 4.2 of them: kept by the default (2), dropped at 5.
+    big = pointcloud.sample_mesh(icosphere(4), 6000, seed=30)
+    small = pointcloud.sample_mesh(icosphere(3, radius=0.15, center=(3.0, 0.0, 0.0)), 1500, seed=31)
+    both = pointcloud.PointCloud(np.vstack([big.points, small.points]), np.vstack([big.normals, small.normals]))
+    cell = 1.1 * np.ptp(both.points, axis=0).max() / 64
+    kept = both.reconstruct("poisson", depth=6)
+    assert kept.topology().n_components == 2
+    assert 4 * cell < np.ptp(kept.vertices[kept.vertices[:, 0] > 2], axis=0).min() < 5 * cell
+    dropped = both.reconstruct("poisson", depth=6, min_component_cells=5)
+    assert dropped.topology().n_components == 1 and dropped.vertices[:, 0].max() < 1.01
+    assert dropped.n_faces == kept.n_faces - int((kept.vertices[kept.faces[:, 0], 0] > 2).sum())
+    assert np.array_equal(np.unique(dropped.faces), np.arange(dropped.n_vertices))  # no unused vertex
+    with pytest.raises(ValueError, match="min_component_cells must be a finite number >= 0"):
+        both.reconstruct("poisson", min_component_cells=-1)
+
+
+@pytest.mark.slow
+def test_screened_poisson_drops_the_speck_of_a_lone_grid_node():
+    # Armadillo's sampling seed 4 on the defaults: marching cubes closed an 8-triangle surface
+    # about one depth-8 cube across around a grid node beside the ear; the source has one
+    # component of genus 0.
+    mesh = shapekit.load(shared_path("meshes", "armadillo.obj"))
+    oriented, _ = _oriented_scan(mesh, seed=4)
+    everything = oriented.reconstruct("poisson", min_component_cells=0).split_components()
+    assert sorted(m.n_faces for m in everything)[0] == 8
+    topo = oriented.reconstruct("poisson").topology()
+    assert (topo.genus, topo.n_components) == (0, 1) and topo.is_closed
+
+
 def test_screened_poisson_implicit_equals_the_numpy_reference():
     # Depth 5 is solved on the whole grid: the C++ conjugate gradients and the numpy ones reach
     # the same function of the same discretisation (measured within 1e-8 of its range).

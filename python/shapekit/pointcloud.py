@@ -509,7 +509,10 @@ def reconstruct(
       low-pass filtered (``smoothing`` passes of [1/4, 1/2, 1/4] per axis over the finest
       level's function, default 0: smoother surfaces from noisy scans, rounded detail on clean
       ones) and contoured by marching cubes on the finest level's grid where the surface passes
-      (capped at the cube if the surface reaches it); O(n log n + surface cells x levels);
+      (capped at the cube if the surface reaches it), dropping components narrower than
+      ``min_component_cells`` finest cubes (2^``depth`` across the enlarged bounding cube) along
+      every axis (default 2: the specks marching cubes closes around a lone grid node; 0 keeps
+      every component); O(n log n + surface cells x levels);
       ``timings`` is filled with the seconds of each phase (``density``, ``system``, ``solve``,
       ``contouring``), the ``isovalue`` and per-level ``unknowns`` and ``iterations``; a
       solve whose memory, estimated before any work from the band of 8³-node bricks around the
@@ -553,9 +556,12 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
         solver = options.pop("solver", "screened")
         report: Dict[str, Any]
         if solver == "screened":
-            screened = _screened_poisson(cloud, options)
-            points, triangles = screened.points, screened.triangles
-            offsets, indices = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32), triangles.reshape(-1)
+            speck = _finite_number(options.pop("min_component_cells", 2.0), "min_component_cells", 0.0)
+            depth, scale = options.get("depth", 8), options.get("scale", 1.1)
+            screened = _screened_poisson(cloud, options)  # validates depth and scale
+            triangles = _without_specks(screened.points, screened.triangles, speck * _finest_cell(cloud, depth, scale))
+            points, indices = _referenced(screened.points, triangles.reshape(-1))
+            offsets = np.arange(0, len(indices) + 1, 3, dtype=np.int32)
             report = dict(screened.seconds)
             report.update(isovalue=screened.isovalue, unknowns=screened.unknowns, iterations=screened.iterations)
         elif solver == "cgal":
@@ -586,10 +592,7 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
         ).reconstruction.advancing_front_reconstruction(
             cloud.points, float(options.pop("radius_ratio_bound", 5.0)), float(options.pop("beta", 0.52))
         )
-        used = np.zeros(len(points), bool)
-        used[indices] = True
-        renumber = np.cumsum(used) - 1
-        points, indices = points[used], renumber[indices].astype(np.int32)
+        points, indices = _referenced(points, indices)
     elif method == "level_set":
         radius = options.pop("radius", None)
         if radius is None:
@@ -605,6 +608,40 @@ def _reconstruct(cloud: PointCloud, method: str, options: Dict[str, Any], stages
         raise TypeError(f"unknown options for {method!r}: {sorted(options)}")
     stages.stage(0.95, 1.0)
     return Mesh._from_arrays(points, offsets, indices)
+
+
+def _referenced(points: np.ndarray, indices: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """The points that ``indices`` use, in their order, and the indices renumbered to them."""
+    used = np.zeros(len(points), bool)
+    used[indices] = True
+    renumber = np.cumsum(used) - 1
+    return points[used], renumber[indices].astype(np.int32)
+
+
+def _finest_cell(cloud: PointCloud, depth: int, scale: float) -> float:
+    """The edge of the screened solver's finest cubes: the points' bounding cube enlarged
+    ``scale`` times, over 2^``depth``."""
+    return float(scale) * float(np.ptp(cloud.points, axis=0).max()) / float(1 << int(depth))
+
+
+def _without_specks(points: np.ndarray, triangles: np.ndarray, size: float) -> np.ndarray:
+    """``triangles`` (m, 3) without the components whose bounding box is smaller than ``size``
+    along every axis. Marching cubes closes a surface around a lone grid node on the far side
+    of the isovalue, a component narrower than two cells that no sampled surface has; O(m)."""
+    if size <= 0 or len(triangles) == 0:
+        return triangles
+    offsets = np.arange(0, 3 * len(triangles) + 1, 3, dtype=np.int32)
+    labels = _core.mesh.face_components(points, offsets, triangles.reshape(-1), "vertex")
+    n = int(labels.max()) + 1
+    if n == 1:
+        return triangles
+    corners = points[triangles]
+    lo, hi = np.full((n, 3), np.inf), np.full((n, 3), -np.inf)
+    np.minimum.at(lo, labels, corners.min(axis=1))
+    np.maximum.at(hi, labels, corners.max(axis=1))
+    keep: np.ndarray = (hi - lo).max(axis=1) >= size
+    kept: np.ndarray = triangles[keep[labels]]
+    return kept
 
 
 def _finite_number(value: Any, name: str, low: float) -> float:
