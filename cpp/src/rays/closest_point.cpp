@@ -95,6 +95,9 @@ struct Pseudonormals {
   std::vector<double> face;    // 3 per triangle, unit
   std::vector<double> edge;    // 9 per triangle: edge k joins corners k and k + 1
   std::vector<double> vertex;  // 3 per vertex
+  // 9 per triangle: its corners' world coordinates side by side, so that a candidate of a
+  // query costs one or two cache lines instead of an index and three vertex rows.
+  std::vector<double> corners;
 };
 
 Pseudonormals pseudonormals(const Shape& s) {
@@ -103,11 +106,13 @@ Pseudonormals pseudonormals(const Shape& s) {
   pn.face.assign(3 * n_tri, 0.0);
   pn.edge.assign(9 * n_tri, 0.0);
   pn.vertex.assign(3 * s.n_vertices, 0.0);
+  pn.corners.resize(9 * n_tri);
   auto at = [&](std::uint32_t v) { return &s.world[3 * static_cast<std::size_t>(v)]; };
   std::vector<std::array<std::uint32_t, 3>> edges(3 * n_tri);  // (low, high, triangle edge)
   for (std::size_t t = 0; t < n_tri; ++t) {
     const std::uint32_t* c = &s.corners[3 * t];
     const double *a = at(c[0]), *b = at(c[1]), *d = at(c[2]);
+    for (int k = 0; k < 3; ++k) std::copy(at(c[k]), at(c[k]) + 3, &pn.corners[9 * t + 3 * k]);
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
     double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -184,7 +189,20 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   if (q->only_shape >= 0 && static_cast<Index>(shape_id) != q->only_shape) return false;
   const Shape& s = *(*q->shapes)[shape_id];
   double c[3], d2, w[3] = {0, 0, 0};
-  if (s.kind == Kind::Mesh) {
+  if (s.kind == Kind::Mesh && q->pn) {
+    const double* t = &q->pn->corners[9 * static_cast<std::size_t>(args->primID)];
+    // The triangle's box: farther than the closest distance so far (ties included), the
+    // triangle cannot change the answer. Cheaper than the closest point, and it rejects most
+    // of the candidates a leaf of the BVH hands over.
+    double below = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = std::min({t[k], t[3 + k], t[6 + k]}), hi = std::max({t[k], t[3 + k], t[6 + k]});
+      const double gap = std::max({lo - q->p[k], q->p[k] - hi, 0.0});
+      below += gap * gap;
+    }
+    if (below > q->best_d2 * (1 + kTie)) return false;
+    d2 = closest_on_triangle(q->p, t, t + 3, t + 6, c, w);
+  } else if (s.kind == Kind::Mesh) {
     const std::uint32_t* t = s.corners.data() + 3 * static_cast<std::size_t>(args->primID);
     d2 = closest_on_triangle(q->p, &s.world[3 * t[0]], &s.world[3 * t[1]], &s.world[3 * t[2]], c, w);
   } else if (s.kind == Kind::Sphere) {
@@ -199,12 +217,14 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
     for (int k = 0; k < 3; ++k) c[k] -= q->p[k];
   }
   if (q->pn && s.kind == Kind::Mesh) {
-    const double* n = feature_normal(*q->pn, s, args->primID, w);
-    const double side = -(c[0] * n[0] + c[1] * n[1] + c[2] * n[2]);
-    const double* f = &q->pn->face[3 * std::size_t(args->primID)];
-    const bool flat = f[0] == 0 && f[1] == 0 && f[2] == 0;
     const bool tie = !(d2 < q->best_d2 * (1 - kTie));
+    // Only a candidate at the closest distance so far reads its pseudonormals (most candidates
+    // are farther, and those reads are cache misses).
     if (!tie || d2 <= q->best_d2 * (1 + kTie)) {
+      const double* n = feature_normal(*q->pn, s, args->primID, w);
+      const double side = -(c[0] * n[0] + c[1] * n[1] + c[2] * n[2]);
+      const double* f = &q->pn->face[3 * std::size_t(args->primID)];
+      const bool flat = f[0] == 0 && f[1] == 0 && f[2] == 0;
       if (!tie) q->side = 0, q->ambiguous = q->inside_seen = q->outside_seen = false;
       q->side += side;
       q->inside_seen |= side < 0;
@@ -252,6 +272,9 @@ ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radi
   q.prim = 0;
   if (im.shapes.empty() || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return q;
   for (double r : {radius, kInf}) {
+    // Candidates farther than the bound are dropped as soon as they are seen; the bound's own
+    // triangle (and any tie with it) still counts as closer.
+    q.best_d2 = std::isfinite(r) ? r * r * (1 + 2 * kTie) : kInf;
     alignas(16) RTCPointQuery query;
     query.x = im.to_embree(p[0], 0);
     query.y = im.to_embree(p[1], 1);
