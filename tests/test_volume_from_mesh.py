@@ -69,6 +69,21 @@ def test_mesh_to_level_set_matches_brute_force(name):
     assert np.all(np.sign(got[away]) == np.sign(expected[away]))
 
 
+def test_exact_band_keeps_the_voxels_on_the_surface():
+    # Voxel centres on a lattice-aligned cube's faces lie at distance 0 from the triangle that
+    # bounds their query (the neighbouring voxel's closest one); they stay in the band, stored a
+    # millionth of a voxel inside, and the enclosed volume is the cube's.
+    cube = shapekit.primitives.box(1.0, center=(0.5, 0.5, 0.5))
+    level_set = mesh_to_level_set(cube, voxel_size=0.05, half_width=3)
+    ijk, values = level_set.active_voxels()
+    centres = 0.05 * ijk
+    within = np.all((centres >= 0) & (centres <= 1), axis=1)
+    on_faces = within & np.any(np.isclose(centres, 0) | np.isclose(centres, 1), axis=1)
+    assert on_faces.sum() == 6 * 21**2 - 12 * 21 + 8  # the 21 x 21 centres of each face, shared ones once
+    np.testing.assert_array_equal(values[on_faces], np.float32(-1e-6 * 0.05))
+    assert level_set.enclosed_volume() == pytest.approx(1.0, rel=1e-6)
+
+
 def test_checked_mode_runs_the_brute_force_distance(cube_quads):
     vertices, faces = cube_quads
     with shapekit.checked():

@@ -273,8 +273,8 @@ ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radi
   if (im.shapes.empty() || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return q;
   for (double r : {radius, kInf}) {
     // Candidates farther than the bound are dropped as soon as they are seen; the bound's own
-    // triangle (and any tie with it) still counts as closer.
-    q.best_d2 = std::isfinite(r) ? r * r * (1 + 2 * kTie) : kInf;
+    // triangle (and any tie with it) still counts as closer, also at distance 0 (a point on it).
+    q.best_d2 = std::isfinite(r) ? std::nextafter(r * r * (1 + 2 * kTie), kInf) : kInf;
     alignas(16) RTCPointQuery query;
     query.x = im.to_embree(p[0], 0);
     query.y = im.to_embree(p[1], 1);
