@@ -21,6 +21,13 @@ struct ComponentCounts {
   std::size_t vertices = 0, edges = 0, faces = 0, boundary_vertices = 0, boundary_loops = 0;
 };
 
+// A poll for Ctrl-C every 65,536 elements of a pass: the counts run beside the decimator's set-up
+// (parallel_invoke waits for both before an interruption propagates), about a second of passes
+// over a mesh of millions of faces.
+inline void poll(int i) {
+  if ((i & 0xFFFF) == 0) interruption_point();
+}
+
 // Per connected component (faces joined across edges), the counts Euler's formula needs: faces
 // united across every edge (union-find, no circulators), then each edge, vertex and boundary
 // loop counted once where it lies. O((V + E + F) alpha).
@@ -32,6 +39,7 @@ std::vector<ComponentCounts> component_counts(const PolyMesh& mesh) {
     return f.is_valid() ? f : PolyMesh::FaceHandle(mesh.opposite_face_handle(h));
   };
   for (int e = 0; e < static_cast<int>(mesh.n_edges()); ++e) {
+    poll(e);
     const auto h = mesh.halfedge_handle(PolyMesh::EdgeHandle(e), 0);
     const PolyMesh::FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
     if (f0.is_valid() && f1.is_valid()) sets.unite(f0.idx(), f1.idx());
@@ -39,6 +47,7 @@ std::vector<ComponentCounts> component_counts(const PolyMesh& mesh) {
   std::vector<Index> component(mesh.n_faces(), -1), root_id(mesh.n_faces(), -1);
   std::vector<ComponentCounts> counts;
   for (int f = 0; f < static_cast<int>(mesh.n_faces()); ++f) {
+    poll(f);
     const Index root = sets.find(f);
     if (root_id[root] < 0) {
       root_id[root] = static_cast<Index>(counts.size());
@@ -48,10 +57,12 @@ std::vector<ComponentCounts> component_counts(const PolyMesh& mesh) {
     ++counts[component[f]].faces;
   }
   for (int e = 0; e < static_cast<int>(mesh.n_edges()); ++e) {
+    poll(e);
     const auto f = face_of_edge(e);
     if (f.is_valid()) ++counts[component[f.idx()]].edges;
   }
   for (const auto v : mesh.vertices()) {
+    poll(v.idx());
     // OpenMesh keeps a boundary vertex's half-edge on the boundary: one look decides both.
     const auto h = mesh.halfedge_handle(v);
     if (!h.is_valid()) continue;  // isolated
@@ -63,6 +74,7 @@ std::vector<ComponentCounts> component_counts(const PolyMesh& mesh) {
   }
   std::vector<char> seen(mesh.n_halfedges(), 0);
   for (const auto h : mesh.halfedges()) {
+    poll(h.idx());
     if (!mesh.is_boundary(h) || seen[h.idx()]) continue;
     ++counts[component[mesh.opposite_face_handle(h).idx()]].boundary_loops;
     for (auto walk = h; !seen[walk.idx()]; walk = mesh.next_halfedge_handle(walk)) seen[walk.idx()] = 1;
@@ -77,8 +89,10 @@ std::size_t heawood_vertices(std::size_t genus) {
 // True when every collapse removes exactly two faces, so the face count keeps its parity.
 bool parity_fixed(const PolyMesh& mesh, bool lock_boundary) {
   if (lock_boundary) return true;
-  for (const auto h : mesh.halfedges())
+  for (const auto h : mesh.halfedges()) {
+    poll(h.idx());
     if (mesh.is_boundary(h)) return false;
+  }
   return true;
 }
 

@@ -296,6 +296,7 @@ class QuadricDecimator {
     original_.resize(n);
     internal_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
+      if (i % 65536 == 0) interruption_point();
       original_[i] = order[i].second;
       internal_[order[i].second] = static_cast<Index>(i);
     }
@@ -304,6 +305,7 @@ class QuadricDecimator {
     face_start_.assign(n + 1, 0);
     std::vector<Index> smallest(m);
     for (std::size_t f = 0; f < m; ++f) {
+      if (f % 65536 == 0) interruption_point();
       const Index* c = faces.indices.data() + 3 * f;
       smallest[f] = std::min({internal_[c[0]], internal_[c[1]], internal_[c[2]]});
       ++face_start_[smallest[f] + 1];
@@ -314,6 +316,7 @@ class QuadricDecimator {
     tri_.resize(3 * m);
     face_internal_.resize(m);
     for (std::size_t f = 0; f < m; ++f) {
+      if (f % 65536 == 0) interruption_point();
       const std::size_t g = fill[smallest[f]]++;
       face_internal_[f] = static_cast<Index>(g);
       for (int k = 0; k < 3; ++k) tri_[3 * g + k] = internal_[faces.indices[3 * f + k]];
