@@ -274,7 +274,9 @@ ClosestQuery find_closest(const RayScene::Impl& im, const double* p, double radi
   for (double r : {radius, kInf}) {
     // Candidates farther than the bound are dropped as soon as they are seen; the bound's own
     // triangle (and any tie with it) still counts as closer, also at distance 0 (a point on it).
-    q.best_d2 = std::isfinite(r) ? std::nextafter(r * r * (1 + 2 * kTie), kInf) : kInf;
+    // The floor is the smallest normal double: on a thread that flushes denormals to zero (seen
+    // with ray queries running beside), a denormal bound reads as 0 and turns away a distance of 0.
+    q.best_d2 = std::isfinite(r) ? std::max(r * r * (1 + 2 * kTie), std::numeric_limits<double>::min()) : kInf;
     alignas(16) RTCPointQuery query;
     query.x = im.to_embree(p[0], 0);
     query.y = im.to_embree(p[1], 1);
