@@ -20,7 +20,7 @@ import pytest
 
 import shapekit
 from conftest import SHARED
-from shapekit import csg, primitives
+from shapekit import csg, primitives, transform
 
 PAIRS = int(os.environ.get("SHAPEKIT_CSG_PAIRS", "30"))
 VOLUME_TOLERANCE = 1e-9  # relative to vol(A) + vol(B)
@@ -31,15 +31,9 @@ SHARED_MESHES = ("decimated-knight.off", "bunny.off", "fertility.off", "fandisk.
 
 
 def _rotation(rng: np.random.Generator) -> np.ndarray:
-    """A uniformly random rotation (3, 3), from a normalised Gaussian quaternion."""
-    w, x, y, z = (q := rng.normal(size=4)) / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    """A uniformly random rotation (3, 3): a normalised Gaussian quaternion's axis and angle."""
+    w, *axis = (q := rng.normal(size=4)) / np.linalg.norm(q) * np.sign(q[0])
+    return transform.rotation(axis, 2 * np.arccos(min(w, 1.0)))[:3, :3]
 
 
 def _moved(mesh: shapekit.Mesh, rotation: np.ndarray, scale: float, offset: np.ndarray) -> shapekit.Mesh:
