@@ -27,6 +27,7 @@ for op in ops:
         f(a, b, check=check)
         wall = cpu = 1e9
         for _ in range(n):
+            a._valid_operand = b._valid_operand = None  # checked afresh on every call
             t, p = time.perf_counter(), time.process_time()
             f(a, b, check=check)
             wall, cpu = min(wall, time.perf_counter() - t), min(cpu, time.process_time() - p)

@@ -30,6 +30,7 @@ import numpy as np
 
 import meshlib_peer
 import shapekit
+from cases_csg import afresh
 from run import SHARED, optional, torus
 from shapekit.primitives import icosphere
 
@@ -354,7 +355,7 @@ def _mesh_results(suite, quick: bool) -> None:
     )
     suite.case(
         f"union -> Mesh, {mesh.n_faces} + {other.n_faces} faces",
-        lambda: shapekit.csg.union(mesh, other),
+        lambda: shapekit.csg.union(*afresh(mesh, other)),  # checked as the core call does
         {
             "core call": lambda: _cgal.csg.boolean(
                 mesh.vertices,

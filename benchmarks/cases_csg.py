@@ -25,6 +25,14 @@ def _manifold(manifold3d, mesh):
     return manifold3d.Manifold(data)
 
 
+def afresh(*meshes):
+    """The meshes with their record of passed operand checks dropped, so that a timed checked
+    Boolean checks them as a first call does (a repeated call with the same meshes skips them)."""
+    for mesh in meshes:
+        mesh._valid_operand = None
+    return meshes
+
+
 def _peers(a, b, op, manifold3d, trimesh, nef: bool):
     def peer_manifold():
         x, y = _manifold(manifold3d, a), _manifold(manifold3d, b)
@@ -72,7 +80,8 @@ def balanced_union(nodes):
 
 def _tree_case(suite, quick: bool) -> None:
     n, sphere, box = (8, 46, 13) if quick else (16, 142, 41)  # ~2k or ~20k faces a leaf
-    root = balanced_union(tree_leaf(i, sphere, box) for i in range(n))
+    leaves = [tree_leaf(i, sphere, box) for i in range(n)]
+    root = balanced_union(leaves)
     tree = csg.Tree(root)
     tree.evaluate()
     shift = [0.0]
@@ -83,6 +92,7 @@ def _tree_case(suite, quick: bool) -> None:
         tree.evaluate()
 
     def fresh():
+        afresh(*(leaf.child.mesh() for leaf in leaves))  # the leaves checked as in a new process
         csg.Tree(root).evaluate()
 
     suite.case(
@@ -103,9 +113,12 @@ def run(suite, quick: bool) -> None:
         for op in ["union", "difference", "intersection"]:
             row = suite.case(
                 f"{op} of two spheres ({a.n_faces} + {b.n_faces} triangles), exact auto",
-                lambda a=a, b=b, op=op: getattr(csg, op)(a, b),
+                lambda a=a, b=b, op=op: getattr(csg, op)(*afresh(a, b)),
                 _peers(a, b, op, manifold3d, trimesh, nef=not quick and resolution <= 46),
             )
+            # Operands that passed the checks in an earlier call (a chain's previous result):
+            # only the cheap checks and the result's self-intersection test run.
+            suite.beside("  same, operands checked before", lambda a=a, b=b, op=op: getattr(csg, op)(a, b), row)
             # The same without the operands' checks (closed, oriented, self-intersection free...)
             # and the result's self-intersection test: what the exact operation itself costs.
             suite.beside("  same, check=False", lambda a=a, b=b, op=op: getattr(csg, op)(a, b, check=False), row)
@@ -115,7 +128,7 @@ def run(suite, quick: bool) -> None:
         moved = shapekit.Mesh(armadillo.vertices + 0.2 * extent * [1, 0.3, 0.1], armadillo.faces)
         suite.case(
             f"union of armadillo and a moved copy ({armadillo.n_faces} triangles each), exact auto",
-            lambda: csg.union(armadillo, moved),
+            lambda: csg.union(*afresh(armadillo, moved)),
             _peers(armadillo, moved, "union", manifold3d, trimesh, nef=False),
         )
     _tree_case(suite, quick)
@@ -147,7 +160,7 @@ def _cpu_rows(rounds: int, calls: int) -> None:
     for name, x, y, op in pairs:
         peers = _peers(x, y, op, manifold3d, None, nef=False)
         calls_of = {
-            "checked": lambda x=x, y=y, op=op: getattr(csg, op)(x, y),
+            "checked": lambda x=x, y=y, op=op: getattr(csg, op)(*afresh(x, y)),
             "unchecked": lambda x=x, y=y, op=op: getattr(csg, op)(x, y, check=False),
             "manifold3d": peers["manifold3d (float, not exact)"],
             "meshlib": peers["meshlib (float, not exact)"],

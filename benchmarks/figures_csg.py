@@ -19,7 +19,7 @@ import manifold3d
 sys.path.insert(0, str(Path(__file__).parent))
 import meshlib_peer
 import shapekit
-from cases_csg import _manifold
+from cases_csg import _manifold, afresh
 from shapekit import csg
 from shapekit.primitives import icosphere, uv_sphere
 
@@ -53,7 +53,7 @@ def main(argv: list) -> None:
     print("| faces each | operation | shapekit (checked) | shapekit check=False | manifold3d | MeshLib |")
     for op in operations:
         row = [
-            best(lambda: getattr(csg, op)(a, b), repeats),
+            best(lambda: getattr(csg, op)(*afresh(a, b)), repeats),
             best(lambda: getattr(csg, op)(a, b, check=False), repeats),
             best(lambda: PEER_OPERATIONS[op](_manifold(manifold3d, a), _manifold(manifold3d, b)).to_mesh(), repeats),
             best(lambda: meshlib_peer.boolean(a.vertices, a.faces, b.vertices, b.faces, op), repeats)

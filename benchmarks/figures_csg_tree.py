@@ -16,7 +16,7 @@ from collections import defaultdict
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from cases_csg import balanced_union, tree_leaf
+from cases_csg import afresh, balanced_union, tree_leaf
 from shapekit import csg
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 16
@@ -60,6 +60,7 @@ for r in range(ROUNDS):
     tree.evaluate()
     tree.replace("leaf5", tree_leaf(5, SPHERE, BOX, 0.01 * (r + 1)))
     again = evaluate(tree)
+    afresh(*(tree.node(f"leaf{i}").child.mesh() for i in range(N)))  # the leaves checked as in a new process
     fresh_tree = csg.Tree(tree.root)
     fresh = evaluate(fresh_tree)
     same = again[2].n_faces == fresh[2].n_faces and (again[2].vertices == fresh[2].vertices).all()

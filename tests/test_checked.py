@@ -174,8 +174,8 @@ def test_a_wrong_boolean_raises(monkeypatch):
         def __init__(self, module):
             self._module = module
 
-        def boolean(self, *args):
-            clean = self._module.boolean(*args)[2]
+        def boolean(self, *args, **kwargs):
+            clean = self._module.boolean(*args, **kwargs)[2]
             return a.vertices, (a.face_offsets, a.face_indices), clean
 
     real = csg.booleans._cgal_csg

@@ -370,6 +370,38 @@ def test_self_intersecting_operand_is_refused():
         csg.union(a, b)
 
 
+def test_checked_operands_and_clean_results_are_not_checked_again():
+    from shapekit.csg.operands import _known_valid
+
+    a, b = _sphere_pair()
+    union = csg.union(a, b)
+    assert _known_valid(a) and _known_valid(b) and _known_valid(union)
+    # A chain reads the known-valid result as the full checks would: the same arrays.
+    cutter = _cube((-0.4, -0.4, -2.0), 0.8)
+    chained = csg.difference(union, cutter)
+    unrecorded = union.copy()
+    unrecorded._valid_operand = None
+    fresh = csg.difference(unrecorded, cutter)
+    np.testing.assert_array_equal(chained.vertices, fresh.vertices)
+    np.testing.assert_array_equal(chained.faces, fresh.faces)
+    assert _known_valid(unrecorded) and _known_valid(chained)
+    # Points moved in place are checked again: vertex 0 pulled through the sphere crosses it.
+    a.vertices[0] *= -1.5
+    with pytest.raises(ValueError, match="operand a is self-intersecting"):
+        csg.union(a, b)
+    with pytest.raises(ValueError, match="operand is self-intersecting"):
+        csg.ExactSolid(a)
+    # Not recorded: unchecked calls, touching halves of a symmetric difference, autorefined operands.
+    c, d = _sphere_pair()
+    assert not _known_valid(csg.union(c, d, check=False)) and not _known_valid(c)
+    assert not _known_valid(csg.symmetric_difference(c, d))
+    crossing = shapekit.Mesh(
+        np.vstack([_cube().vertices, _cube((0.5, 0.5, 0.5)).vertices]), np.vstack([_cube().faces, _cube().faces + 8])
+    )
+    csg.union(_cube((3, 0, 0)), crossing, self_intersecting="autorefine")
+    assert not _known_valid(crossing)
+
+
 def test_polygon_operand_is_refused(cube_quads):
     with pytest.raises(ValueError, match=r"operand a is not a triangle mesh.*triangulate"):
         csg.union(shapekit.Mesh(*cube_quads), _cube())
@@ -492,6 +524,12 @@ def test_check_reads_a_non_manifold_mesh_as_split():
         report = csg.check(welded, strict=False)
     np.testing.assert_array_equal(report.self_intersections, expected)
     np.testing.assert_array_equal(csg.self_intersections(welded), expected)
+    # The faces as stored: the first of b's faces at the shared corner is the one refused.
+    stored = np.where(faces == 8, 7, faces)
+    offsets = np.arange(0, stored.size + 1, 3, dtype=np.int32)
+    with pytest.raises(shapekit.NonManifoldError, match="does not fit a half-edge mesh") as refused:
+        _cgal.csg.self_intersecting_face_pairs(apart.vertices, offsets, stored.ravel().astype(np.int32))
+    assert refused.value.faces == [12 + int(np.flatnonzero((b.faces == 0).any(axis=1))[0])]
 
 
 def test_coplanar_faces_and_identical_operands():

@@ -555,15 +555,31 @@ Engine ExactSolid::engine() const { return impl_->built_by; }
 
 MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
                    BooleanOp op, Engine engine, bool check, SelfIntersecting self_intersecting) {
+  return boolean(pa, na, fa, pb, nb, fb, op, engine, BooleanChecks{check, check, check}, self_intersecting);
+}
+
+MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
+                   BooleanOp op, Engine engine, BooleanChecks checks, SelfIntersecting self_intersecting) {
   // The operands' checks and conversions are independent: one task each (a third of a
   // two-operand Boolean's time at 5k faces each is spent checking).
   ExactSolid a, b;
   {
-    const ProgressStage checks(0.0, 0.3);
-    ProgressCounter progress(check_units(fa.n_faces + fb.n_faces, check, self_intersecting));
-    tbb::parallel_invoke([&] { a = solid_from_mesh("operand a", pa, na, fa, check, self_intersecting, &progress); },
-                         [&] { b = solid_from_mesh("operand b", pb, nb, fb, check, self_intersecting, &progress); });
+    const ProgressStage stage(0.0, 0.3);
+    ProgressCounter progress(check_units(fa.n_faces, checks.operand_a, self_intersecting) +
+                             check_units(fb.n_faces, checks.operand_b, self_intersecting));
+    tbb::parallel_invoke(
+        [&] { a = solid_from_mesh("operand a", pa, na, fa, checks.operand_a, self_intersecting, &progress); },
+        [&] { b = solid_from_mesh("operand b", pb, nb, fb, checks.operand_b, self_intersecting, &progress); });
   }
+  // Touching shells (a symmetric difference's two halves, a non-manifold Nef result) fail an
+  // operand's self-intersection test, so only a manifold union, difference or intersection of
+  // valid operands, verified and clean, is a valid operand itself.
+  const auto with_validity = [&](const ExactSolid& solid) {
+    MeshArrays out = solid.to_arrays(/*verify=*/checks.result);
+    out.clean.valid_operand = checks.result && op != BooleanOp::SymmetricDifference && solid.is_manifold() &&
+                              !out.points.empty() && out.clean.remaining == 0 && !out.clean.intersecting;
+    return out;
+  };
   {
     // a and b are this call's alone: corefinement takes their meshes instead of copies.
     std::optional<ExactSolid> result;
@@ -572,14 +588,14 @@ MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const doub
       result = boolean_of(a, b, op, engine, /*for_chaining=*/false, /*consume=*/true);
     }
     const ProgressStage rounding(0.8, 1.0);
-    if (result) return result->to_arrays(/*verify=*/check);
+    if (result) return with_validity(*result);
   }
   // Corefinement refused after refining the operands in place: Nef on fresh (checked) copies
   // (autorefined again where asked: the refinement is part of reading the operand).
   const ProgressStage nef(0.3, 1.0);
   a = ExactSolid::from_mesh("operand a", pa, na, fa, /*check=*/false, self_intersecting);
   b = ExactSolid::from_mesh("operand b", pb, nb, fb, /*check=*/false, self_intersecting);
-  return a.boolean(b, op, Engine::Nef, /*for_chaining=*/false).to_arrays(/*verify=*/check);
+  return with_validity(a.boolean(b, op, Engine::Nef, /*for_chaining=*/false));
 }
 
 }  // namespace shapekit::csg

@@ -20,35 +20,18 @@
 #include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/mesh_arrays.hpp"
+#include "surface_mesh.hpp"
 
 namespace shapekit::csg {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
-using SurfaceMesh = CGAL::Surface_mesh<Point>;
+using SurfaceMesh = cgal_detail::EpickSurfaceMesh;
 using V = SurfaceMesh::Vertex_index;
 using F = SurfaceMesh::Face_index;
 using H = SurfaceMesh::Halfedge_index;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-// The mesh of triangles `faces` over `points`; face f here is face f there. `what` names the
-// operation in errors ("self-intersection test needs triangles, but face 3 has 4 corners").
-SurfaceMesh surface_mesh(const std::string& what, const double* points, std::size_t n_vertices, FaceListView faces) {
-  SurfaceMesh mesh;
-  mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
-  for (std::size_t v = 0; v < n_vertices; ++v)
-    mesh.add_vertex(Point(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
-  for (std::size_t f = 0; f < faces.n_faces; ++f) {
-    if (faces.size(f) != 3)
-      throw InvalidInput(what + " needs triangles, but face " + std::to_string(f) + " has " +
-                         std::to_string(faces.size(f)) + " corners (shapekit.repair.triangulate)");
-    const Index* c = faces.indices + faces.offsets[f];
-    if (mesh.add_face(V(c[0]), V(c[1]), V(c[2])) == SurfaceMesh::null_face())
-      throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
-  }
-  return mesh;
-}
 
 // Intersecting face pairs (2 indices per pair, each pair ascending, pairs sorted) with the
 // vertices at `positions` (the mesh's points, or those rounded to float32); with
@@ -324,18 +307,13 @@ SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_ma
 }  // namespace
 
 std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces) {
-  validate_faces(faces, n_vertices);
-  // The faces come from a half-edge mesh (shapekit's split numbering), which Surface_mesh
-  // can always hold, so face f here is face f there.
-  const SurfaceMesh mesh = surface_mesh("self-intersection test", points, n_vertices, faces);
+  const SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("self-intersection test", points, n_vertices, faces);
   return intersecting_pairs(mesh, mesh.points());
 }
 
 SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces,
                               double relative_tolerance) {
-  validate_faces(faces, n_vertices);
-  validate_points(points, n_vertices);
-  SurfaceMesh mesh = surface_mesh("the surface report", points, n_vertices, faces);
+  SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("the surface report", points, n_vertices, faces);
   SurfaceReport report;
   report.tolerance = relative_tolerance * diagonal(points, n_vertices);
   if (fits_float(points, 3 * n_vertices)) {
@@ -372,9 +350,7 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
 }
 
 MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, FaceListView faces, RepairSteps steps) {
-  validate_faces(faces, n_vertices);
-  validate_points(points, n_vertices);
-  SurfaceMesh mesh = surface_mesh("repair", points, n_vertices, faces);
+  SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("repair", points, n_vertices, faces);
   if (steps.stitch) PMP::stitch_borders(mesh);  // O(b log b) for b boundary edges
   if (steps.remove_self_intersections && PMP::does_self_intersect(mesh) &&
       !PMP::experimental::remove_self_intersections(mesh))

@@ -18,6 +18,7 @@
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
 #include "shapekit/mesh_arrays.hpp"
+#include "surface_mesh.hpp"
 
 namespace shapekit::remeshing {
 
@@ -25,29 +26,8 @@ namespace {
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using SurfaceMesh = cgal_detail::EpickSurfaceMesh;
 using Halfedge = SurfaceMesh::Halfedge_index;
-
-// Faces come from a half-edge mesh (HalfEdgeMesh::faces()), which Surface_mesh can hold face
-// for face. O(V + F).
-SurfaceMesh to_surface_mesh(const char* what, const double* points, std::size_t n_vertices, FaceListView faces) {
-  validate_faces(faces, n_vertices);
-  validate_points(points, n_vertices);
-  SurfaceMesh mesh;
-  mesh.reserve(n_vertices, faces.n_corners() / 2, faces.n_faces);
-  for (std::size_t v = 0; v < n_vertices; ++v)
-    mesh.add_vertex(Kernel::Point_3(points[3 * v], points[3 * v + 1], points[3 * v + 2]));
-  for (std::size_t f = 0; f < faces.n_faces; ++f) {
-    if (faces.size(f) != 3)
-      throw InvalidInput(std::string(what) + " needs triangles, but face " + std::to_string(f) + " has " +
-                         std::to_string(faces.size(f)) + " corners (triangulate first)");
-    const Index* c = faces.indices + faces.offsets[f];
-    if (mesh.add_face(SurfaceMesh::Vertex_index(c[0]), SurfaceMesh::Vertex_index(c[1]),
-                      SurfaceMesh::Vertex_index(c[2])) == SurfaceMesh::null_face())
-      throw InvalidInput("face " + std::to_string(f) + " does not fit a half-edge mesh; build a shapekit.Mesh first");
-  }
-  return mesh;
-}
 
 // The mesh's points as CGAL's remesher reads and moves them, with a cancellation point every
 // 64 reads: the remesher has no callback, and it reads points in every one of its loops. Its
@@ -150,7 +130,7 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
   target_edge_length = std::ldexp(target_edge_length, -exponent);
   if (!(target_edge_length * target_edge_length > 0) || !std::isfinite(target_edge_length * target_edge_length))
     throw InvalidInput("target_edge_length is too small or too large against the mesh's size for double precision");
-  SurfaceMesh mesh = to_surface_mesh("isotropic remeshing", scaled.data(), n_vertices, faces);
+  SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("isotropic remeshing", scaled.data(), n_vertices, faces);
   cgal_detail::refuse_flat_closed_components("isotropic remeshing: the mesh", mesh);
   // Tangential relaxation divides by the area of the faces around a vertex: zero-area faces
   // crash it (a segfault, on an open flat mesh with repeated vertices).
@@ -187,7 +167,7 @@ csg::MeshArrays isotropic_remesh(const double* points, std::size_t n_vertices, F
 
 HoleFilling fill_holes(const double* points, std::size_t n_vertices, FaceListView faces, std::size_t max_hole_edges,
                        bool refine, bool fair) {
-  SurfaceMesh mesh = to_surface_mesh("hole filling", points, n_vertices, faces);
+  SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("hole filling", points, n_vertices, faces);
   std::vector<Halfedge> loops;  // one border half-edge per boundary loop
   {
     std::vector<char> seen(mesh.number_of_halfedges(), 0);

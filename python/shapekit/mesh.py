@@ -224,6 +224,9 @@ class Mesh:
         self._split: Optional[SplitReport] = None
         self._n_stored = len(self._points)
         self._face_size: Optional[int] = -1  # -1: not yet known; None: mixed sizes
+        # The digest of the points with which these faces passed the Boolean operand checks
+        # (shapekit.csg.operands._known_valid), or None.
+        self._valid_operand: Optional[bytes] = None
 
     # ------------------------------------------------------------------ the half-edge structure
     def _halfedge_structure(self) -> _core.mesh.HalfEdgeMesh:
@@ -377,6 +380,7 @@ class Mesh:
             on_nonmanifold=self._policy,
         )
         new._n_stored, new._face_size, new.report = self._n_stored, self._face_size, self.report
+        new._valid_operand = self._valid_operand
         if self._he_cache is not None:
             new._he_cache, new._split = self._he_cache.copy(), self._split  # OpenMesh's arrays copied whole
         return new

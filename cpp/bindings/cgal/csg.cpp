@@ -50,8 +50,9 @@ py::tuple arrays_to_numpy(csg::MeshArrays&& out) {
 py::tuple with_clean_report(csg::MeshArrays&& out) {
   const csg::CleanReport clean = out.clean;
   py::tuple arrays = arrays_to_numpy(std::move(out));
-  return py::make_tuple(arrays[0], arrays[1],
-                        py::make_tuple(clean.collapses, clean.flips, clean.remaining, clean.intersecting));
+  return py::make_tuple(
+      arrays[0], arrays[1],
+      py::make_tuple(clean.collapses, clean.flips, clean.remaining, clean.intersecting, clean.valid_operand));
 }
 
 }  // namespace
@@ -87,20 +88,22 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
       "boolean",
       [](const PointArray& points_a, const IndexArray& offsets_a, const IndexArray& indices_a,
          const PointArray& points_b, const IndexArray& offsets_b, const IndexArray& indices_b, const std::string& op,
-         const std::string& engine, bool check, const std::string& self_intersecting) {
+         const std::string& engine, bool check, const std::string& self_intersecting, bool known_valid_a,
+         bool known_valid_b) {
         const csg::BooleanOp which = parse_op(op);
         const csg::Engine how = parse_engine(engine);
         const csg::SelfIntersecting mode = parse_self_intersecting(self_intersecting);
+        const csg::BooleanChecks checks{check && !known_valid_a, check && !known_valid_b, check};
         const MeshArrays a = borrow_mesh(points_a, offsets_a, indices_a);
         const MeshArrays b = borrow_mesh(points_b, offsets_b, indices_b);
         return with_clean_report(without_gil([&] {
-          return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, check,
+          return csg::boolean(a.points, a.n_vertices, a.faces, b.points, b.n_vertices, b.faces, which, how, checks,
                               mode);
         }));
       },
       py::arg("points_a"), py::arg("offsets_a"), py::arg("indices_a"), py::arg("points_b"), py::arg("offsets_b"),
       py::arg("indices_b"), py::arg("op"), py::arg("engine") = "corefine", py::arg("check") = true,
-      py::arg("self_intersecting") = "refuse");
+      py::arg("self_intersecting") = "refuse", py::arg("known_valid_a") = false, py::arg("known_valid_b") = false);
   m.def(
       "repair_for_boolean",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool stitch, bool orient,

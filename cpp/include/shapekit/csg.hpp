@@ -39,6 +39,10 @@ struct CleanReport {
   std::size_t collapses = 0, flips = 0;
   std::size_t remaining = 0;  // degenerate or sliver triangles left (none in the cases tested)
   bool intersecting = false;  // verify found self-intersections it could not undo
+  // A two-operand Boolean's result that passes every operand check (checked operands, every
+  // check run, closed 2-manifold shells that do not touch, clean): a later Boolean taking it as
+  // an operand may skip its checks (BooleanChecks).
+  bool valid_operand = false;
 };
 
 // A triangle mesh as flat (n, 3) points and CSR faces; `clean` is filled by to_arrays.
@@ -104,6 +108,18 @@ class ExactSolid {
 // the corefinement up to 80 %, rounding and cleaning the rest.
 MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
                    BooleanOp op, Engine engine = Engine::Corefine, bool check = true,
+                   SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
+
+// Which checks a two-operand Boolean runs. An operand known to be valid (it passed them in an
+// earlier call, or is a result whose CleanReport says valid_operand) may skip the costly ones
+// (self-intersections, bounding a volume, outward); the checks that keep CGAL from crashing
+// (closed, no degenerate or flat faces) always run. `result`: the rounded result's
+// self-intersection test. boolean(..., check) above runs all three or none.
+struct BooleanChecks {
+  bool operand_a = true, operand_b = true, result = true;
+};
+MeshArrays boolean(const double* pa, std::size_t na, FaceListView fa, const double* pb, std::size_t nb, FaceListView fb,
+                   BooleanOp op, Engine engine, BooleanChecks checks,
                    SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
 
 // The opt-in repair before a Boolean, through CGAL PMP on the inexact kernel: stitch (merge

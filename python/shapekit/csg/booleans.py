@@ -10,7 +10,7 @@ from .. import _checks
 from .._progress import operation
 from .._types import ProgressCallback, SelfIntersecting
 from ..mesh import Mesh
-from .operands import _cgal_csg, _engine, _self_intersecting, _triangle_mesh
+from .operands import _cgal_csg, _engine, _known_valid, _record_valid, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 from .solid import ExactSolid
 
@@ -44,11 +44,18 @@ def _boolean(
                 engine,
                 check,
                 self_intersecting,
+                known_valid_a=check and _known_valid(a),
+                known_valid_b=check and _known_valid(b),
             )
             stages.stage(0.9, 1.0)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
                 mesh = Mesh._from_arrays(points, offsets, indices)
+            if check and self_intersecting == "refuse":  # autorefined operands were not valid as given
+                _record_valid(a)
+                _record_valid(b)
+            if clean[4]:
+                _record_valid(mesh)
             return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
         # Many operands: fold left, exact between steps (no rounding, no re-checking results).
         # Each step's first 30 % checks its operand (the first step's, both), the rest folds it in.
@@ -80,9 +87,12 @@ def union(
     checks but still refuses open, degenerate and flat operands, which crash CGAL): closed,
     consistently oriented, no degenerate faces, no self-intersections, bounds a volume,
     outward; ValueError names the operand, the check and its faces ("operand b is not closed:
-    3 boundary edges (faces 0, 4, 7)"). ``self_intersecting``: "refuse" (the default: an operand
-    whose triangles cross is an error naming the face pairs, since a broken mesh would otherwise
-    pass unnoticed) or "autorefine": the crossings are resolved exactly into the boundary of the
+    3 boundary edges (faces 0, 4, 7)"). A Mesh that passed them before with the same vertex
+    coordinates (an operand of an earlier checked call, an :class:`ExactSolid` built from it,
+    or the clean result of a checked union, difference or intersection of two meshes) gets only
+    the cheap ones again, so chains of Booleans check each result once. ``self_intersecting``:
+    "refuse" (the default: an operand whose triangles cross is an error naming the face pairs,
+    since a broken mesh would otherwise pass unnoticed) or "autorefine": the crossings are resolved exactly into the boundary of the
     union of the volumes the operand's shells bound (CGAL's autorefinement splits the triangles
     along the intersection curves and drops the patches inside another shell; two overlapping
     boxes in one mesh become their union), tested even with ``check=False``; ValueError names the

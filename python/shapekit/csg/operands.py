@@ -3,8 +3,11 @@ Boolean operations, the surface checks and the tree."""
 
 from __future__ import annotations
 
+import hashlib
 from types import ModuleType
 from typing import Any
+
+import numpy as np
 
 from .._optional import cgal
 from ..mesh import Mesh, as_mesh
@@ -37,3 +40,22 @@ def _cgal_csg(operation: str) -> ModuleType:
     (as "shapekit.csg.union") where the build has no CGAL."""
     module: ModuleType = cgal(operation).csg
     return module
+
+
+# A mesh that passed the operand checks (closed, oriented, no degenerate faces or
+# self-intersections, bounds a volume, outward), or is a checked Boolean's clean result, keeps
+# a digest of its points: a later Boolean skips the costly checks while the points are unchanged
+# (the faces change only by assignment, which drops the record). Hashing costs about 1 ms per
+# 40k vertices, the checks it saves about 1 ms per 1k faces.
+def _points_digest(mesh: Mesh) -> bytes:
+    return hashlib.blake2b(np.ascontiguousarray(mesh.vertices).data, digest_size=16).digest()
+
+
+def _known_valid(mesh: Mesh) -> bool:
+    """Whether ``mesh`` passed the operand checks with its current points."""
+    return mesh._valid_operand is not None and mesh._valid_operand == _points_digest(mesh)
+
+
+def _record_valid(mesh: Mesh) -> None:
+    """Record that ``mesh`` passed the operand checks with its current points."""
+    mesh._valid_operand = _points_digest(mesh)

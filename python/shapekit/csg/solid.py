@@ -8,7 +8,7 @@ from typing import Any, Optional
 import numpy as np
 
 from ..mesh import Mesh
-from .operands import _cgal_csg, _engine, _self_intersecting, _triangle_mesh
+from .operands import _cgal_csg, _engine, _known_valid, _record_valid, _self_intersecting, _triangle_mesh
 from .reports import _cleaned
 
 
@@ -36,9 +36,17 @@ class ExactSolid:
             self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
+            known_valid = check and _known_valid(mesh)
             self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
-                mesh.vertices, mesh.face_offsets, mesh.face_indices, name, check, _self_intersecting(self_intersecting)
+                mesh.vertices,
+                mesh.face_offsets,
+                mesh.face_indices,
+                name,
+                check and not known_valid,
+                _self_intersecting(self_intersecting),
             )
+            if check and self_intersecting == "refuse" and not known_valid:
+                _record_valid(mesh)
 
     @classmethod
     def _wrap(cls, solid: Any) -> "ExactSolid":

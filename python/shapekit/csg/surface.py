@@ -7,6 +7,7 @@ from typing import Callable, TypeVar
 
 import numpy as np
 
+from ..errors import NonManifoldError
 from ..mesh import Mesh, mesh_arguments
 from .operands import _cgal_csg, _triangle_mesh
 from .reports import SLIVER_TOLERANCE, SurfaceReport
@@ -21,8 +22,8 @@ def _on_surface_mesh(mesh: Mesh, call: Callable[[np.ndarray, np.ndarray, np.ndar
     of touching solids gives), of the faces as the half-edge build splits them."""
     try:
         return call(mesh.vertices, mesh.face_offsets, mesh.face_indices)
-    except ValueError as error:
-        if "does not fit a half-edge mesh" not in str(error) or not mesh.split:
+    except NonManifoldError:
+        if not mesh.split:
             raise
         return call(mesh.vertices, mesh.face_offsets, mesh.face_indices)  # the split arrays now
 
