@@ -127,6 +127,7 @@ class RayScene {
   // Exact signed distance from each point to mesh `shape`, negative inside (the pseudonormal test
   // below), NaN where the mesh is farther than max_distance (the bound keeps the search local).
   // Neighbouring points in a row run fastest: each query is bounded by the previous one's triangle.
+  // Interruptible and reporting progress (points done) every few hundred points.
   void signed_distance(const double* points, std::size_t n, Index shape, double max_distance, double* out) const;
   // Exact signed distance from each lattice point origin + spacing * (i, j, k), i < dims[0],
   // j < dims[1], k < dims[2], to mesh `shape` (out: x-major, dims[0] * dims[1] * dims[2]),

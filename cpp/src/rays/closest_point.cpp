@@ -341,8 +341,11 @@ void RayScene::signed_distance(const double* points, std::size_t n, Index shape,
   const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
   const Shape& s = mesh_shape(im, shape, "signed_distance");
-  const Pseudonormals pn = pseudonormals(s);
+  const Pseudonormals pn = pseudonormals(s);  // O(triangles log triangles): once a call, not a block
+  ProgressCounter points_done(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    points_done.add(r.size());
+    interruption_point();
     unsigned previous = kNoTriangle;
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const double bound = std::min(max_distance, distance_to_triangle(s, previous, points + 3 * i));

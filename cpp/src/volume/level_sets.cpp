@@ -208,13 +208,9 @@ FloatGrid::Ptr volume::detail::exact_level_set_grid(const double* points, std::s
       for (int k = 0; k < 3; ++k) centres[3 * i + k] = voxel_size * ijk[k];
     }
   });
-  // In chunks, with a cancellation point between (the distance queries are most of the time).
-  constexpr std::size_t kChunk = std::size_t(1) << 16;
-  for (std::size_t i = 0; i < distance.size(); i += kChunk) {
-    report_progress(0.1 + 0.9 * double(i) / double(distance.size()));  // the band's voxels before
-    interruption_point();
-    scene.signed_distance(centres.data() + 3 * i, std::min(kChunk, distance.size() - i), 0, background,
-                          distance.data() + i);
+  {
+    const ProgressStage queries(0.1, 1.0);  // the band's voxels before: the queries are most of the time
+    scene.signed_distance(centres.data(), distance.size(), 0, background, distance.data());
   }
   // Centres on the surface (within a millionth of a voxel) are stored a millionth of a voxel
   // inside: the solid is closed, so "value < 0" tests (marching cubes, interior masks, volumes)
