@@ -100,7 +100,9 @@ CALLS = {
         _mesh_arrays,
     ),
     "subdivide sqrt3": (
-        lambda: primitives.icosphere(5),
+        # OpenMesh's sqrt3 reports only between its levels, so the levels must outlast the 50 ms
+        # poll: from a level-5 icosphere the first two took less on a quiet machine.
+        lambda: primitives.icosphere(6),
         lambda m, progress: subdivision.subdivide(m, "sqrt3", 3, progress=progress),
         _mesh_arrays,
     ),

@@ -58,10 +58,10 @@ void install_callbacks() {
   });
 }
 
-// The fraction of the work done after `done` of `levels` levels, each refining about 4x the
-// faces of the one before.
-double level_fraction(int done, int levels) {
-  return levels > 0 ? (std::pow(4.0, done) - 1.0) / (std::pow(4.0, levels) - 1.0) : 1.0;
+// The fraction of the work done after `done` of `levels` levels, each refining about `growth`
+// times the faces of the one before (4 for the quad and triangle splits, 3 for sqrt3).
+double level_fraction(int done, int levels, double growth = 4.0) {
+  return levels > 0 ? (std::pow(growth, done) - 1.0) / (std::pow(growth, levels) - 1.0) : 1.0;
 }
 
 // Far's interpolation clears each value it computes once, before summing into it: polling for
@@ -527,7 +527,7 @@ void refuse_valence_two(const TriMesh& m, const char* scheme) {
 
 template <class Subdivider>
 SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceListView faces, int levels,
-                                     const char* scheme) {
+                                     const char* scheme, double growth) {
   TriMesh m = build_trimesh(points, n, faces);
   if (levels > 0) refuse_valence_two(m, scheme);
   m.request_vertex_status();
@@ -538,7 +538,7 @@ SubdivisionResult openmesh_subdivide(const double* points, std::size_t n, FaceLi
     Subdivider sub;
     sub.attach(m);
     for (int level = 0; level < levels; ++level) {  // one at a time: a cancellation point between levels
-      report_progress(level_fraction(level, levels));
+      report_progress(level_fraction(level, levels, growth));
       interruption_point();
       sub(1);
     }
@@ -618,11 +618,11 @@ SubdivisionResult subdivide_extra(const double* points, std::size_t n_vertices, 
     case ExtraScheme::Sqrt3:
       require_triangles(faces, "sqrt3");
       return openmesh_subdivide<OpenMesh::Subdivider::Uniform::Sqrt3T<TriMesh>>(points, n_vertices, faces, levels,
-                                                                                "sqrt3");
+                                                                                "sqrt3", 3.0);
     case ExtraScheme::Butterfly:
       require_triangles(faces, "butterfly");
       return openmesh_subdivide<OpenMesh::Subdivider::Uniform::ModifiedButterflyT<TriMesh>>(points, n_vertices, faces,
-                                                                                            levels, "butterfly");
+                                                                                            levels, "butterfly", 4.0);
     default: break;
   }
   SubdivisionResult cur;
