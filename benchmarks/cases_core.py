@@ -171,7 +171,8 @@ def _subdivision(suite, quick: bool, igl, o3d, trimesh) -> None:
     else:
         mesh, levels, label = _quiet_load(armadillo), 2, "armadillo"
     v = np.ascontiguousarray(mesh.vertices, np.float64)
-    f32, f64 = np.ascontiguousarray(mesh.faces, np.int32), np.ascontiguousarray(mesh.faces, np.int64)
+    # Writable copies: Open3D's Vector3iVector refuses the Mesh's read-only face array.
+    f32, f64 = np.array(mesh.faces, np.int32), np.array(mesh.faces, np.int64)
     out_faces = mesh.n_faces * 4**levels
     name, midpoint_arrays = _midpoint_arrays()
     row = suite.case(
@@ -210,7 +211,7 @@ def _o3d_normals(o3d, v, f):
 def _normals(suite, meshes, igl, o3d, trimesh) -> None:
     for label, mesh in meshes:
         v = np.ascontiguousarray(mesh.vertices, np.float64)
-        f32, f64 = np.ascontiguousarray(mesh.faces, np.int32), np.ascontiguousarray(mesh.faces, np.int64)
+        f32, f64 = np.array(mesh.faces, np.int32), np.array(mesh.faces, np.int64)  # writable, as Open3D needs
         suite.case(
             f"vertex normals from arrays, {label}",
             lambda: shapekit.Mesh(v, f32).vertex_normals(),
