@@ -162,8 +162,8 @@ void mark_triangle(const openvdb::Vec3d& a, const openvdb::Vec3d& b, const openv
 }  // namespace
 
 // Signed distance band of a closed mesh, exact on every band voxel: the candidates are the
-// voxels within ceil(half_width + sqrt(3)/2) (Chebyshev) of a voxel a face passes through (so
-// every voxel nearer the surface than the band is among them), each an Embree closest-point
+// voxels near enough a voxel a face passes through (see the dilation below: every voxel nearer
+// the surface than the band is among them), each an Embree closest-point
 // query bounded by the band, signed by the pseudonormal test, which is exact for closed meshes at
 // any resolution (thin parts included). The inside tiles come from OpenVDB's signed flood fill.
 // O(band voxels * log F), threaded.
@@ -189,8 +189,22 @@ FloatGrid::Ptr volume::detail::exact_level_set_grid(const double* points, std::s
   });
   auto candidates = openvdb::MaskGrid::create();
   for (auto& mask : local) candidates->tree().topologyUnion(mask->tree());
-  openvdb::tools::dilateActiveValues(candidates->tree(), int(std::ceil(half_width + 0.8660254037844386)),
-                                     openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::IGNORE_TILES);
+  // A band voxel's centre c is within half_width h of a surface point p, and p within 0.5 of a
+  // marked voxel's centre m along each axis (0.75 where a degenerate face's edges are sampled
+  // every half voxel), so c - m has at most M = floor(h + 0.75) along any axis and
+  // L = floor(sqrt(3) h + 1.5 + 0.25 sqrt(3)) in the sum of all three. a dilations by the 26
+  // neighbours (each adds 1 and 3) and n by the 18 (1 and 2) reach exactly those offsets; the
+  // cube of 26-neighbour dilations alone (h + sqrt(3)/2 of them) queried 1.5 to 2 times as many
+  // voxels, most of them beyond the band.
+  const int most = int(std::floor(half_width + 0.75));
+  const int sum = int(std::floor(std::sqrt(3.0) * (half_width + 0.25) + 1.5));
+  const int cube_steps = std::max(0, sum - 2 * most), edge_steps = std::max(0, most - cube_steps);
+  if (cube_steps > 0)
+    openvdb::tools::dilateActiveValues(candidates->tree(), cube_steps, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::IGNORE_TILES);
+  if (edge_steps > 0)
+    openvdb::tools::dilateActiveValues(candidates->tree(), edge_steps, openvdb::tools::NN_FACE_EDGE,
+                                       openvdb::tools::IGNORE_TILES);
   const float background = float(half_width * voxel_size);
   auto grid = FloatGrid::create(background);
   grid->setTransform(make_transform(voxel_size, {0, 0, 0}));
