@@ -347,6 +347,24 @@ def test_dense_sdf_agrees_with_the_narrow_band():
     assert np.array_equal(np.sign(dense_at_band[np.abs(values) > 0.5 * vs]), np.sign(values[np.abs(values) > 0.5 * vs]))
 
 
+@pytest.mark.parametrize("half_width", [1.0, 1.2, 2.0, 3.0, 4.5])
+def test_exact_band_holds_every_voxel_within_half_width(half_width):
+    # The band's candidates are a dilation of the voxels the faces pass through, as small as the
+    # bound allows: every voxel the dense exact SDF puts within half_width voxels must be there
+    # (one 18-neighbour step fewer loses voxels at half widths 2 and 3).
+    mesh = shapekit.load(shared_path("meshes", "bunny.off"))
+    vs = float(np.ptp(mesh.vertices, axis=0).max()) / 40
+    band = mesh_to_level_set(mesh, vs, half_width=half_width)
+    lo, hi = band.index_bbox
+    dense, _origin = shapekit.volume.mesh_to_dense_sdf(mesh, vs, index_bbox=[lo - 1, hi + 1])
+    within = np.argwhere(np.abs(dense) < (half_width - 1e-4) * vs) + (lo - 1)
+    ijk, values = band.active_voxels()
+    active = {tuple(v) for v in ijk.tolist()}
+    missing = [tuple(v) for v in within.tolist() if tuple(v) not in active]
+    assert not missing, f"{len(missing)} voxels within the band are not in it, first {missing[:3]}"
+    assert np.all(np.abs(values) < half_width * vs)
+
+
 def test_dense_sdf_refuses_open_meshes_and_bad_boxes(cube_quads):
     vertices, faces = cube_quads
     with pytest.raises(ValueError, match=r"closed|boundary|open"):
