@@ -371,7 +371,11 @@ def test_self_intersecting_operand_is_refused():
 
 
 def test_checked_operands_and_clean_results_are_not_checked_again():
-    from shapekit.csg.operands import _known_valid
+    from shapekit.csg.operands import _known_valid as known_valid
+    from shapekit.csg.operands import _points_digest
+
+    def _known_valid(mesh):
+        return known_valid(mesh, _points_digest(mesh))
 
     a, b = _sphere_pair()
     union = csg.union(a, b)

@@ -192,8 +192,8 @@ FloatGrid::Ptr volume::detail::exact_level_set_grid(const double* points, std::s
   // A band voxel's centre c is within half_width h of a surface point p, and p within 0.5 of a
   // marked voxel's centre m along each axis (0.75 where a degenerate face's edges are sampled
   // every half voxel), so c - m has at most M = floor(h + 0.75) along any axis and
-  // L = floor(sqrt(3) h + 1.5 + 0.25 sqrt(3)) in the sum of all three. a dilations by the 26
-  // neighbours (each adds 1 and 3) and n by the 18 (1 and 2) reach exactly those offsets; the
+  // L = floor(sqrt(3) h + 1.5 + 0.25 sqrt(3)) in the sum of all three. cube_steps dilations by
+  // the 26 neighbours (each adds 1 and 3) and edge_steps by the 18 (1 and 2) reach those; the
   // cube of 26-neighbour dilations alone (h + sqrt(3)/2 of them) queried 1.5 to 2 times as many
   // voxels, most of them beyond the band.
   const int most = int(std::floor(half_width + 0.75));

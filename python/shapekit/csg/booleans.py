@@ -10,7 +10,15 @@ from .. import _checks
 from .._progress import operation
 from .._types import ProgressCallback, SelfIntersecting
 from ..mesh import Mesh
-from .operands import _cgal_csg, _engine, _known_valid, _record_valid, _self_intersecting, _triangle_mesh
+from .operands import (
+    _cgal_csg,
+    _engine,
+    _known_valid,
+    _points_digest,
+    _record_valid,
+    _self_intersecting,
+    _triangle_mesh,
+)
 from .reports import _cleaned
 from .solid import ExactSolid
 
@@ -32,6 +40,7 @@ def _boolean(
     with operation(progress) as stages:
         if len(meshes) == 2:
             a, b = meshes
+            digest_a, digest_b = (_points_digest(m) if check else None for m in meshes)
             stages.stage(0.0, 0.9)  # the checks, the corefinement and the cleaning; then the Mesh
             points, (offsets, indices), clean = _cgal_csg(f"shapekit.csg.{op}").boolean(
                 a.vertices,
@@ -44,18 +53,18 @@ def _boolean(
                 engine,
                 check,
                 self_intersecting,
-                known_valid_a=check and _known_valid(a),
-                known_valid_b=check and _known_valid(b),
+                known_valid_a=_known_valid(a, digest_a),
+                known_valid_b=_known_valid(b, digest_b),
             )
             stages.stage(0.9, 1.0)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a non-manifold (touching) result is split, as documented
                 mesh = Mesh._from_arrays(points, offsets, indices)
-            if check and self_intersecting == "refuse":  # autorefined operands were not valid as given
-                _record_valid(a)
-                _record_valid(b)
+            if self_intersecting == "refuse":  # autorefined operands were not valid as given
+                _record_valid(a, digest_a)
+                _record_valid(b, digest_b)
             if clean[4]:
-                _record_valid(mesh)
+                _record_valid(mesh, _points_digest(mesh))
             return _checks.csg.boolean(op, a, b, _cleaned(mesh, clean))
         # Many operands: fold left, exact between steps (no rounding, no re-checking results).
         # Each step's first 30 % checks its operand (the first step's, both), the rest folds it in.
@@ -92,8 +101,8 @@ def union(
     or the clean result of a checked union, difference or intersection of two meshes) gets only
     the cheap ones again, so chains of Booleans check each result once. ``self_intersecting``:
     "refuse" (the default: an operand whose triangles cross is an error naming the face pairs,
-    since a broken mesh would otherwise pass unnoticed) or "autorefine": the crossings are resolved exactly into the boundary of the
-    union of the volumes the operand's shells bound (CGAL's autorefinement splits the triangles
+    since a broken mesh would otherwise pass unnoticed) or "autorefine": the crossings are
+    resolved exactly into the boundary of the union of the volumes the operand's shells bound (CGAL's autorefinement splits the triangles
     along the intersection curves and drops the patches inside another shell; two overlapping
     boxes in one mesh become their union), tested even with ``check=False``; ValueError names the
     crossing faces where that union has no 2-manifold boundary (more than two sheets along one

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import hashlib
 from types import ModuleType
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 
@@ -46,16 +46,17 @@ def _cgal_csg(operation: str) -> ModuleType:
 # self-intersections, bounds a volume, outward), or is a checked Boolean's clean result, keeps
 # a digest of its points: a later Boolean skips the costly checks while the points are unchanged
 # (the faces change only by assignment, which drops the record). Hashing costs about 1 ms per
-# 40k vertices, the checks it saves about 1 ms per 1k faces.
+# 40k vertices, the checks it saves about 1 ms per 1k faces; each call hashes an operand once.
 def _points_digest(mesh: Mesh) -> bytes:
     return hashlib.blake2b(np.ascontiguousarray(mesh.vertices).data, digest_size=16).digest()
 
 
-def _known_valid(mesh: Mesh) -> bool:
-    """Whether ``mesh`` passed the operand checks with its current points."""
-    return mesh._valid_operand is not None and mesh._valid_operand == _points_digest(mesh)
+def _known_valid(mesh: Mesh, digest: Optional[bytes]) -> bool:
+    """Whether ``mesh`` passed the operand checks with the points of ``digest`` (None: unknown)."""
+    return digest is not None and mesh._valid_operand == digest
 
 
-def _record_valid(mesh: Mesh) -> None:
-    """Record that ``mesh`` passed the operand checks with its current points."""
-    mesh._valid_operand = _points_digest(mesh)
+def _record_valid(mesh: Mesh, digest: Optional[bytes]) -> None:
+    """Record that ``mesh`` passed the operand checks with the points of ``digest`` (None: nothing)."""
+    if digest is not None:
+        mesh._valid_operand = digest

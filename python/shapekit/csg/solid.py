@@ -8,7 +8,15 @@ from typing import Any, Optional
 import numpy as np
 
 from ..mesh import Mesh
-from .operands import _cgal_csg, _engine, _known_valid, _record_valid, _self_intersecting, _triangle_mesh
+from .operands import (
+    _cgal_csg,
+    _engine,
+    _known_valid,
+    _points_digest,
+    _record_valid,
+    _self_intersecting,
+    _triangle_mesh,
+)
 from .reports import _cleaned
 
 
@@ -36,7 +44,8 @@ class ExactSolid:
             self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid()
         else:
             mesh = _triangle_mesh(mesh, name)
-            known_valid = check and _known_valid(mesh)
+            digest = _points_digest(mesh) if check else None
+            known_valid = _known_valid(mesh, digest)
             self._solid = _cgal_csg("shapekit.csg.ExactSolid").ExactSolid.from_mesh(
                 mesh.vertices,
                 mesh.face_offsets,
@@ -45,8 +54,8 @@ class ExactSolid:
                 check and not known_valid,
                 _self_intersecting(self_intersecting),
             )
-            if check and self_intersecting == "refuse" and not known_valid:
-                _record_valid(mesh)
+            if self_intersecting == "refuse":  # an autorefined mesh was not valid as given
+                _record_valid(mesh, digest)
 
     @classmethod
     def _wrap(cls, solid: Any) -> "ExactSolid":
