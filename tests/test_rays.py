@@ -103,6 +103,41 @@ def test_camera_rays_from_one_eye_match_reference(shared_mesh, eye_distance):
             RayScene(mesh).intersect(o, bad)
 
 
+@pytest.mark.parametrize("axis", [(0, 0, 1), (-1, 0, 0), (1, 1, 1), (0.3, -1, 0.2)])
+def test_camera_rays_agree_with_rays_mapped_one_by_one(shared_mesh, axis):
+    """Camera blocks (one eye mapped once, far eyes moved onto one face plane a block) give the
+    same t and faces as the same rays mapped one by one (a tnear array turns that off), from eyes
+    inside the scene's frame to 1e6 sizes away, and in blocks that mix two eyes."""
+    _, mesh = shared_mesh
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    centre, size = (lo + hi) / 2, np.linalg.norm(hi - lo)
+    view = np.asarray(axis, float) / np.linalg.norm(axis)
+    across = np.cross(view, [0.0, 0.3, 1.0] if abs(view[1]) < 0.9 else [1.0, 0, 0])
+    across /= np.linalg.norm(across)
+    up = np.cross(view, across)
+    scene = RayScene(mesh)
+    side = 48
+    for distance in (0.9, 2.0, 3.0, 40.0, 1e6):
+        ys, xs = np.mgrid[-0.6 : 0.6 : side * 1j, -0.6 : 0.6 : side * 1j] / distance
+        d = -view + xs.reshape(-1, 1) * across + ys.reshape(-1, 1) * up
+        o = np.broadcast_to(centre + distance * size * view, d.shape).copy()
+        o[side * 7 : side * 9] += 0.01 * size * up  # two eyes within some blocks
+        for origins, directions in ((o, d), (o.astype(np.float32), d.astype(np.float32))):
+            camera = scene.intersect(origins, directions)
+            one_by_one = scene.intersect(origins, directions, tnear=np.zeros(len(d)))
+            assert camera.hit.mean() > 0.05, (distance, camera.hit.mean())
+            assert np.array_equal(camera.face_id, one_by_one.face_id), distance
+            both = camera.hit & one_by_one.hit
+            # The two move an origin onto different faces of the box where the ray enters
+            # through another: the float32 roundings differ, within the scene's precision.
+            assert np.all(np.isinf(camera.t[~both])) and np.all(np.isinf(one_by_one.t[~both]))
+            assert np.abs(camera.t[both] - one_by_one.t[both]).max() <= 1e-6 * size, distance
+            assert np.array_equal(scene.occluded(origins, directions), camera.hit)
+            for packet in (1, -1, -2):  # one by one, stream, coherent stream
+                raw = scene._scene.intersect(origins, directions, None, None, packet, ["face_id"])
+                assert np.array_equal(raw.face_id, camera.face_id) and np.array_equal(raw.t, camera.t)
+
+
 def test_occluded_matches_reference(mesh_and_reference):
     mesh, o, d, expected = mesh_and_reference
     scene = RayScene(mesh)

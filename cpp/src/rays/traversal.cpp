@@ -38,6 +38,8 @@ constexpr std::size_t kBlock = 256;
 // it enters the scene's (padded) box, so that its float32 rounding is relative to the scene's
 // size and not to its distance. EmbreeRay maps Embree's hit distance back to the caller's ray.
 constexpr double kFarOrigin = 4;
+// The padding of the scene's box (frame units) that moved origins stay outside of.
+constexpr double kBoxPad = 1e-6;
 
 struct EmbreeRay {
   enum Status { Ok, Miss, Invalid };
@@ -94,7 +96,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
       larger(std::fabs(o[0] - im.centre[0]), larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
   if (!(offset * u <= kFarOrigin)) {
     // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
-    const double pad = 1e-6 / u;
+    const double pad = kBoxPad / u;
     double enter = near, leave = far, face = 0;
     int axis = -1;  // the box face the ray enters through (-1: it starts at tnear)
     for (int k = 0; k < 3 && enter <= leave; ++k) {
@@ -152,38 +154,101 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   return e;
 }
 
-// A block of rays that share one origin, tnear and tfar (camera rays from one eye), whose
-// directions are all in the plain range (nonzero, finite, none that embree_ray would scale):
-// the origin is mapped into the scene's frame once (`ray`, ray `begin` as embree_ray maps it),
-// and each ray only takes its own direction (with_direction). `shared` is false for any other
-// block, or when the origin needs a move onto the scene's box.
+// A block of camera rays: one origin (the eye: rays `begin` and `end` - 1 start there), one
+// tnear and tfar, directions in the plain range (nonzero, finite, none that embree_ray would
+// scale). The eye is checked and mapped once, and map() gives each such ray as embree_ray would
+// map it at a few operations a ray; any other ray goes to embree_ray. An eye within kFarOrigin
+// of the centre is handed to Embree as it is. A farther one (with tnear 0 and tfar inf) moves
+// each ray's origin to where it crosses the plane of the padded box's face that the eye is
+// farthest beyond: a ray must cross that plane before it can reach the box, and (the eye being
+// more than kFarOrigin - 1 frame units beyond it, and no farther beyond any other face) one that
+// reaches the box crosses it within the box's size of the box, so a crossing outside
+// 2 kFarOrigin is a miss, as in embree_ray. The moved origin is the one embree_ray puts on that
+// face, without its slab test per ray.
 struct SharedOrigin {
   bool shared = false;
-  EmbreeRay ray;
 
   SharedOrigin(const RayScene::Impl& im, const RayBatch& rays, std::size_t begin, std::size_t end,
                std::atomic<bool>& invalid) {
     if (rays.tnear || rays.tfar) return;
-    double first[3], o[3], d[3];
-    rays.origin(begin, first);
-    for (std::size_t i = begin; i < end; ++i) {
-      rays.origin(i, o);
-      rays.direction(i, d);
-      const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
-      // (larger() passes a NaN over: the sum catches it, and infinities.)
-      if (o[0] != first[0] || o[1] != first[1] || o[2] != first[2] || !(largest >= 0x1p-21 && largest < 0x1p20) ||
-          !std::isfinite(d[0] + d[1] + d[2]))
-        return;
+    rays.origin(begin, eye_);
+    double d[3], last[3];
+    rays.direction(begin, d);
+    rays.origin(end - 1, last);  // (scattered rays: not worth preparing lanes for)
+    if (!plain(d) || last[0] != eye_[0] || last[1] != eye_[1] || last[2] != eye_[2]) return;
+    ray_ = embree_ray(im, rays, begin, invalid);
+    if (ray_.status == EmbreeRay::Ok && ray_.shift == 0 && ray_.scale == 1) {
+      shared = true;
+      return;
     }
-    ray = embree_ray(im, rays, begin, invalid);
-    shared = ray.status == EmbreeRay::Ok && ray.shift == 0 && ray.scale == 1;
+    const double offset = larger(std::fabs(eye_[0] - im.centre[0]),
+                                 larger(std::fabs(eye_[1] - im.centre[1]), std::fabs(eye_[2] - im.centre[2])));
+    if (ray_.status == EmbreeRay::Invalid || im.box_empty || !(offset * im.unit > kFarOrigin) ||
+        rays.tnear_value != 0 || !(rays.tfar_value == kInf))
+      return;
+    const double pad = kBoxPad / im.unit;
+    double widest = -kInf;
+    for (int k = 0; k < 3; ++k) {
+      const double below = im.box_lo[k] - pad - eye_[k], above = eye_[k] - (im.box_hi[k] + pad);
+      if (larger(below, above) > widest) {
+        widest = larger(below, above);
+        axis_ = k;
+        face_ = above > below ? im.box_hi[k] + pad : im.box_lo[k] - pad;
+      }
+    }
+    run_ = face_ - eye_[axis_];
+    centre_ = im.centre;
+    unit_ = im.unit;
+    ray_.status = EmbreeRay::Ok;  // (ray `begin` itself may miss)
+    ray_.scale = 1;
+    ray_.per_unit = im.per_unit;
+    ray_.tn = 0;
+    ray_.tf = std::numeric_limits<float>::infinity();
+    shared = far_ = true;
   }
-  // `ray` with the direction of ray i of the batch.
-  const EmbreeRay& with_direction(const RayBatch& rays, std::size_t i) {
-    rays.direction(i, ray.direction);
-    for (int k = 0; k < 3; ++k) ray.d[k] = static_cast<float>(ray.direction[k]);
-    return ray;
+
+  // Sets `lanes` to ray `begin` as embree_ray maps it: map() then writes only what differs.
+  void prepare(EmbreeRay* lanes, std::size_t n) const { std::fill(lanes, lanes + n, ray_); }
+
+  // Turns lane e (from prepare) into ray i of the block as embree_ray maps it; false (e left
+  // for embree_ray, and for prepare before its next use) when ray i is not from the eye or its
+  // direction is not plain.
+  bool map(const RayBatch& rays, std::size_t i, EmbreeRay& e) const {
+    double o[3];
+    rays.origin(i, o);
+    double* d = e.direction;
+    rays.direction(i, d);
+    if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain(d)) return false;
+    for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(d[k]);
+    if (!far_) return true;
+    e.shift = run_ / d[axis_];  // > 0 when the ray heads for the face
+    bool beyond = !(e.shift > 0);
+    for (int k = 0; k < 3; ++k) {
+      e.origin[k] = k == axis_ ? face_ : eye_[k] + e.shift * d[k];
+      e.o[k] = static_cast<float>((e.origin[k] - centre_[k]) * unit_);
+      beyond |= !(std::fabs(e.o[k]) <= 2 * kFarOrigin);
+    }
+    e.status = beyond ? EmbreeRay::Miss : EmbreeRay::Ok;
+    e.tn = beyond ? 1.0f : 0.0f;
+    e.tf = beyond ? 0.0f : std::numeric_limits<float>::infinity();
+    if (beyond) e.o[0] = e.o[1] = e.o[2] = 0;
+    return true;
   }
+
+ private:
+  // Nonzero, finite and in the range embree_ray does not scale.
+  static bool plain(const double* d) {
+    const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
+    // (larger() passes a NaN over: the sum catches it, and infinities.)
+    return largest >= 0x1p-21 && largest < 0x1p20 && std::isfinite(d[0] + d[1] + d[2]);
+  }
+
+  EmbreeRay ray_;  // ray `begin` as embree_ray maps it
+  double eye_[3] = {0, 0, 0};
+  bool far_ = false;
+  int axis_ = 0;
+  double face_ = 0, run_ = 0, unit_ = 1;
+  const double* centre_ = nullptr;
 };
 
 // Room for n mapped rays, left uninitialised (each is written before it is read): a plain
@@ -207,17 +272,19 @@ void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) {
 int pick_packet(const RayBatch& rays, std::size_t begin, std::size_t end) {
   // Neighbouring samples (every 4th ray) within ~11 degrees of each other, for all but a few
   // pairs (a camera block may wrap from the end of one image row to the start of the next).
+  // (cos >= 0.98 as dot >= 0 and dot^2 >= 0.98^2 |d|^2 |prev|^2: no square root a sample)
   double prev[3], d[3];
   rays.direction(begin, prev);
-  double n_prev = std::sqrt(prev[0] * prev[0] + prev[1] * prev[1] + prev[2] * prev[2]);
+  double n2_prev = prev[0] * prev[0] + prev[1] * prev[1] + prev[2] * prev[2];
   int pairs = 0, coherent = 0;
   for (std::size_t i = begin + 4; i < end; i += 4) {
     rays.direction(i, d);
-    const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    const double n2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const double dot = d[0] * prev[0] + d[1] * prev[1] + d[2] * prev[2];
     ++pairs;
-    coherent += d[0] * prev[0] + d[1] * prev[1] + d[2] * prev[2] >= 0.98 * n * n_prev;
+    coherent += dot >= 0 && dot * dot >= 0.9604 * n2 * n2_prev;
     std::copy(d, d + 3, prev);
-    n_prev = n;
+    n2_prev = n2;
   }
   return pairs > 0 && coherent * 8 >= pairs * 7 ? 16 : -1;
 }
@@ -284,45 +351,47 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           Single stream[kBlock];
           MappedRays<kBlock> loaded;
           const std::size_t m = r.end() - r.begin();
+          if (eye.shared) eye.prepare(loaded.ray, m);
           for (std::size_t k = 0; k < m; ++k) {
-            if (eye.shared) {
-              load_ray(eye.with_direction(rays, r.begin() + k), static_cast<unsigned>(k), Query::ray(stream[k]));
-            } else {
-              loaded.ray[k] = embree_ray(im, rays, r.begin() + k, invalid);
-              load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
-            }
+            const std::size_t i = r.begin() + k;
+            if (!(eye.shared && eye.map(rays, i, loaded.ray[k]))) loaded.ray[k] = embree_ray(im, rays, i, invalid);
+            load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
             Query::clear(stream[k]);
           }
           Query::trace(im.scene, &context, stream, m);
-          for (std::size_t k = 0; k < m; ++k)
-            emit(r.begin() + k, eye.shared ? eye.with_direction(rays, r.begin() + k) : loaded.ray[k], stream[k]);
+          for (std::size_t k = 0; k < m; ++k) emit(r.begin() + k, loaded.ray[k], stream[k]);
         } else if (packet == 16) {
           context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          MappedRays<16> loaded;
+          if (eye.shared) eye.prepare(loaded.ray, 16);
           for (std::size_t b = r.begin(); b < r.end(); b += 16) {
             alignas(64) Packet p;
             alignas(64) int valid[16];
-            MappedRays<16> loaded;
+            bool reset = false;  // a lane went to embree_ray: prepare them again after the packet
             const std::size_t m = std::min<std::size_t>(16, r.end() - b);
             for (std::size_t k = 0; k < 16; ++k) {
               valid[k] = k < m ? -1 : 0;
               if (k >= m) {
                 load_lane(inactive, k, Query::ray(p));
-              } else if (eye.shared) {
-                load_lane(eye.with_direction(rays, b + k), k, Query::ray(p));
               } else {
-                loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+                if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
+                  loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+                  reset = eye.shared;
+                }
                 load_lane(loaded.ray[k], k, Query::ray(p));
               }
               Query::clear(p, k);
             }
             Query::trace(valid, im.scene, &context, &p);
-            for (std::size_t k = 0; k < m; ++k)
-              emit(b + k, eye.shared ? eye.with_direction(rays, b + k) : loaded.ray[k], p, k);
+            for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded.ray[k], p, k);
+            if (reset) eye.prepare(loaded.ray, 16);
           }
         } else {
           for (std::size_t i = r.begin(); i < r.end(); ++i) {
             Single one;
-            const EmbreeRay e = eye.shared ? eye.with_direction(rays, i) : embree_ray(im, rays, i, invalid);
+            EmbreeRay e;
+            if (eye.shared) eye.prepare(&e, 1);
+            if (!(eye.shared && eye.map(rays, i, e))) e = embree_ray(im, rays, i, invalid);
             load_ray(e, 0, Query::ray(one));
             Query::clear(one);
             Query::trace(im.scene, &context, &one);
