@@ -172,6 +172,7 @@ struct SharedOrigin {
                std::atomic<bool>& invalid) {
     if (rays.tnear || rays.tfar) return;
     rays.origin(begin, eye_);
+    for (int k = 0; k < 3; ++k) eye_f_[k] = static_cast<float>(eye_[k]);
     double d[3], last[3];
     rays.direction(begin, d);
     rays.origin(end - 1, last);  // (scattered rays: not worth preparing lanes for)
@@ -214,12 +215,18 @@ struct SharedOrigin {
   // for embree_ray, and for prepare before its next use) when ray i is not from the eye or its
   // direction is not plain.
   bool map(const RayBatch& rays, std::size_t i, EmbreeRay& e) const {
-    double o[3];
-    rays.origin(i, o);
     double* d = e.direction;
-    rays.direction(i, d);
-    if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain(d)) return false;
-    for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(d[k]);
+    if (rays.origins_f && rays.directions_f) {  // compared and copied as they are
+      const float *o = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
+      if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain(df)) return false;
+      for (int k = 0; k < 3; ++k) e.d[k] = df[k], d[k] = df[k];
+    } else {
+      double o[3];
+      rays.origin(i, o);
+      rays.direction(i, d);
+      if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain(d)) return false;
+      for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(d[k]);
+    }
     if (!far_) return true;
     e.shift = run_ / d[axis_];  // > 0 when the ray heads for the face
     bool beyond = !(e.shift > 0);
@@ -237,14 +244,17 @@ struct SharedOrigin {
 
  private:
   // Nonzero, finite and in the range embree_ray does not scale.
-  static bool plain(const double* d) {
-    const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
-    // (larger() passes a NaN over: the sum catches it, and infinities.)
-    return largest >= 0x1p-21 && largest < 0x1p20 && std::isfinite(d[0] + d[1] + d[2]);
+  template <class Real>
+  static bool plain(const Real* d) {
+    const Real a = std::fabs(d[0]), b = std::fabs(d[1]), c = std::fabs(d[2]);
+    const Real largest = a > b ? (a > c ? a : c) : (b > c ? b : c);
+    // (A NaN passes the comparisons over: the sum catches it, and infinities.)
+    return largest >= Real(0x1p-21) && largest < Real(0x1p20) && std::isfinite(d[0] + d[1] + d[2]);
   }
 
   EmbreeRay ray_;  // ray `begin` as embree_ray maps it
   double eye_[3] = {0, 0, 0};
+  float eye_f_[3] = {0, 0, 0};  // the same, for float32 batches (read from them exactly)
   bool far_ = false;
   int axis_ = 0;
   double face_ = 0, run_ = 0, unit_ = 1;
