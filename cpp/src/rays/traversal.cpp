@@ -190,11 +190,13 @@ struct SharedOrigin {
     const double pad = kBoxPad / im.unit;
     double widest = -kInf;
     for (int k = 0; k < 3; ++k) {
-      const double below = im.box_lo[k] - pad - eye_[k], above = eye_[k] - (im.box_hi[k] + pad);
+      lo_[k] = im.box_lo[k] - pad;
+      hi_[k] = im.box_hi[k] + pad;
+      const double below = lo_[k] - eye_[k], above = eye_[k] - hi_[k];
       if (larger(below, above) > widest) {
         widest = larger(below, above);
         axis_ = k;
-        face_ = above > below ? im.box_hi[k] + pad : im.box_lo[k] - pad;
+        face_ = above > below ? hi_[k] : lo_[k];
       }
     }
     run_ = face_ - eye_[axis_];
@@ -233,7 +235,10 @@ struct SharedOrigin {
     for (int k = 0; k < 3; ++k) {
       e.origin[k] = k == axis_ ? face_ : eye_[k] + e.shift * d[k];
       e.o[k] = static_cast<float>((e.origin[k] - centre_[k]) * unit_);
-      beyond |= !(std::fabs(e.o[k]) <= 2 * kFarOrigin);
+      // Off the face and heading away from the box along k (a miss: most rays around a far
+      // scene), or too far out to resolve.
+      beyond |= (e.origin[k] > hi_[k] && d[k] >= 0) || (e.origin[k] < lo_[k] && d[k] <= 0) ||
+                !(std::fabs(e.o[k]) <= 2 * kFarOrigin);
     }
     e.status = beyond ? EmbreeRay::Miss : EmbreeRay::Ok;
     e.tn = beyond ? 1.0f : 0.0f;
@@ -258,6 +263,7 @@ struct SharedOrigin {
   bool far_ = false;
   int axis_ = 0;
   double face_ = 0, run_ = 0, unit_ = 1;
+  double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // the padded box
   const double* centre_ = nullptr;
 };
 
@@ -374,25 +380,28 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
           MappedRays<16> loaded;
           if (eye.shared) eye.prepare(loaded.ray, 16);
+          alignas(64) Packet p{};  // (defined values in the lanes a packet of misses leaves as they were)
           for (std::size_t b = r.begin(); b < r.end(); b += 16) {
-            alignas(64) Packet p;
             alignas(64) int valid[16];
-            bool reset = false;  // a lane went to embree_ray: prepare them again after the packet
+            bool reset = false;   // a lane went to embree_ray: prepare them again after the packet
+            bool active = false;  // (a packet of misses, as most are around a far scene, skips Embree)
             const std::size_t m = std::min<std::size_t>(16, r.end() - b);
+            for (std::size_t k = 0; k < m; ++k) {
+              if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
+                loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+                reset = eye.shared;
+              }
+              active |= loaded.ray[k].status == EmbreeRay::Ok;
+            }
             for (std::size_t k = 0; k < 16; ++k) {
               valid[k] = k < m ? -1 : 0;
-              if (k >= m) {
-                load_lane(inactive, k, Query::ray(p));
-              } else {
-                if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
-                  loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
-                  reset = eye.shared;
-                }
-                load_lane(loaded.ray[k], k, Query::ray(p));
-              }
               Query::clear(p, k);
+              if (active)
+                load_lane(k < m ? loaded.ray[k] : inactive, k, Query::ray(p));
+              else
+                Query::ray(p).tfar[k] = 0;  // not occluded
             }
-            Query::trace(valid, im.scene, &context, &p);
+            if (active) Query::trace(valid, im.scene, &context, &p);
             for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded.ray[k], p, k);
             if (reset) eye.prepare(loaded.ray, 16);
           }
