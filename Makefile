@@ -18,7 +18,7 @@ export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 export CCACHE_NOHASHDIR ?= 1
 endif
 
-.PHONY: demo stubs test test-quick bench bench-direct build system-packages clean sanitize lint golden fuzz build-sanitized docs typecheck wheel wheel-test
+.PHONY: demo stubs test test-quick bench bench-direct embree-direct build system-packages clean sanitize lint golden fuzz build-sanitized docs typecheck wheel wheel-test
 
 demo: build
 	$(VPY) examples/demo.py
@@ -54,14 +54,18 @@ CSG_PAIRS ?= 400
 bench: build
 	@./.ci/install-system-packages libusb-1.0-0 || echo "libusb missing: Open3D is skipped"
 	$(VPY) -m pip install -q trimesh embreex open3d libigl pymeshlab manifold3d fast-simplification meshlib || echo "some benchmark peers could not be installed; they are skipped"
+	$(MAKE) embree-direct || echo "benchmarks/embree_direct not built: the ray rows print no direct limit"
 	$(VPY) benchmarks/run.py
 	SHAPEKIT_CSG_PAIRS=$(CSG_PAIRS) $(VPY) -m pytest -q -s -p no:cacheprovider tests/test_csg_properties.py
 
 # The libraries called directly from C++, no Python: the limits the Python calls are measured against.
 SHARED_MESHES := ../shared/data/meshes
-bench-direct:
+# Embree called from C++ on the rays the benchmarks trace (their rows print it as the limit).
+embree-direct:
 	cmake -S benchmarks/embree_direct -B build/embree_direct -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 	cmake --build build/embree_direct
+
+bench-direct: embree-direct
 	cmake -S benchmarks/osd_direct -B build/osd_direct -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 	cmake --build build/osd_direct
 	build/embree_direct/embree_direct $(SHARED_MESHES)/armadillo.obj

@@ -1,10 +1,16 @@
 """Benchmark cases of the ray queries: first hit and occlusion for 1M random and 1M coherent
 camera rays (10k with --quick), containment of 100k points (10k), against Open3D's
 RaycastingScene, MeshLib's multiRayMeshIntersect (first hit) and trimesh's ray intersector (embreex when installed, else its numpy
-ray_triangle, which only runs on the quick sizes). Mrays/s are printed beside the ratios.
+ray_triangle, which only runs on the quick sizes). Mrays/s are printed beside the ratios, and on
+the full sizes the limit: Embree called directly on the same rays (benchmarks/embree_direct).
 Closest points on analytic quadrics beside a tessellation of the same ellipsoid."""
 
 from __future__ import annotations
+
+import re
+import subprocess
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -21,6 +27,31 @@ def _camera_rays(vertices, n):
     ys, xs = np.mgrid[-0.5 : 0.5 : side * 1j, -0.5 : 0.5 : side * 1j]
     d = np.stack([xs.ravel(), ys.ravel(), -np.ones(side * side)], 1)
     return np.broadcast_to(c + [0, 0, 1.5 * r], d.shape).copy(), d
+
+
+DIRECT = Path(__file__).resolve().parents[1] / "build" / "embree_direct" / "embree_direct"
+
+
+def _direct(mesh_arg, rays, robust: bool):
+    """Embree called directly from C++ (benchmarks/embree_direct, which make bench builds) on
+    ``mesh_arg`` (an OBJ path, or "torus" for run.torus(1000, 500)) with the same rays (a list
+    of the random then the camera (origins, directions), float32 as traced): {(query, kind):
+    (best wall seconds, best CPU ms)} for query "first hit" / "occlusion" and kind "random" /
+    "camera"; {} where the program is not built or the mesh has no direct counterpart."""
+    if mesh_arg is None or not DIRECT.is_file():
+        return {}
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "rays.f32"
+        np.concatenate([np.hstack([o, d]) for o, d in rays]).astype(np.float32).tofile(path)
+        flags = "robust" if robust else "plain"
+        command = [str(DIRECT), str(mesh_arg), str(len(rays[0][0])), flags, str(path)]
+        out = subprocess.run(command, capture_output=True, text=True).stdout
+    found = {}
+    for line in out.splitlines():
+        m = re.match(r"(first hit|occlusion), (random|camera) rays \(.*?\)\s+([\d.]+) ms.*?([\d.]+) ms CPU$", line)
+        if m:
+            found[m.group(1), m.group(2)] = (float(m.group(3)) / 1e3, float(m.group(4)))
+    return found
 
 
 def _trimesh_intersector(trimesh, vertices, faces):
@@ -40,17 +71,26 @@ def run(suite, quick: bool) -> None:
     source = SHARED / "armadillo.obj"
     if source.is_file():
         mesh = shapekit.load(source)
-        label = "armadillo"
+        label, direct_mesh = "armadillo", source
     else:
         mesh = shapekit.Mesh(*torus(300, 150))
-        label = "torus"
+        label, direct_mesh = "torus", None
     vertices, faces = mesh.vertices, mesh.faces
-    meshes = [(label, mesh)]
+    meshes = [(label, mesh, direct_mesh)]
     if not quick:
-        meshes.append(("1M-face torus", shapekit.Mesh(*torus(1000, 500))))
+        meshes.append(("1M-face torus", shapekit.Mesh(*torus(1000, 500)), "torus"))
     n = 10_000 if quick else 1_000_000
-    for label, mesh in meshes:
+    for label, mesh, direct_mesh in meshes:
         vertices, faces = mesh.vertices, mesh.faces
+        ray_sets = [("random", random_rays(vertices, n)), ("camera", _camera_rays(vertices, n))]
+        # The limit: Embree called directly on the same rays (t and the primitive out).
+        float32_rays = [(o.astype(np.float32), d.astype(np.float32)) for _, (o, d) in ray_sets]
+        direct = {} if quick else _direct(direct_mesh, float32_rays, robust=True)
+        direct_plain = {} if quick else _direct(direct_mesh, float32_rays, robust=False)
+
+        def limit(found, query, kind):
+            return ("Embree direct", found[query, kind][0]) if (query, kind) in found else None
+
         scene = shapekit.RayScene(mesh, quality="high").commit()
         fast = shapekit.RayScene(mesh, quality="high", robust=False).commit()
         o3d_scene = None
@@ -63,8 +103,7 @@ def run(suite, quick: bool) -> None:
         slow_peer = tm_name.endswith("(ray_triangle)")  # minutes per case: reported, not run
         if slow_peer:
             tm_name += ", not run: too slow"
-        for kind, (o, d) in (("random", random_rays(vertices, n)), ("camera", _camera_rays(vertices, n))):
-            o32, d32 = o.astype(np.float32), d.astype(np.float32)
+        for (kind, (o, d)), (o32, d32) in zip(ray_sets, float32_rays):
             o3d_rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
             tag = f"{len(o) // 1000}k {kind} rays, {label}"
             peers = {
@@ -74,31 +113,38 @@ def run(suite, quick: bool) -> None:
             peers["meshlib"] = (
                 meshlib_peer.first_hit_caster(vertices, faces, o32, d32) if meshlib_peer.available() else None
             )
-            row = suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers)
+            first_hit = limit(direct, "first hit", kind)
+            row = suite.case(f"first hit, {tag}", lambda: scene.intersect(o32, d32), peers, first_hit)
             _mrays(suite, len(o))
             # t and the face only, as benchmarks/embree_direct writes (t and the primitive).
             suite.beside(
-                f"same, t and face_id only, {tag}", lambda: scene.intersect(o32, d32, fields=("face_id",)), row
+                f"same, t and face_id only, {tag}",
+                lambda: scene.intersect(o32, d32, fields=("face_id",)),
+                row,
+                first_hit,
             )
             _mrays(suite, len(o))
             # Embree's robust (watertight) mode is shapekit's default; Open3D runs without it.
+            first_hit = limit(direct_plain, "first hit", kind)
             row = suite.case(
                 f"first hit, robust=False, {tag}",
                 lambda: fast.intersect(o32, d32),
                 {"open3d": peers["open3d"], "meshlib": peers["meshlib"]},
+                first_hit,
             )
             _mrays(suite, len(o))
             suite.beside(
                 f"same, robust=False, t and face_id only, {tag}",
                 lambda: fast.intersect(o32, d32, fields=("face_id",)),
                 row,
+                first_hit,
             )
             _mrays(suite, len(o))
             peers = {
                 "open3d": o3d and (lambda: o3d_scene.test_occlusions(o3d_rays)),
                 tm_name: (tm is not None and not slow_peer and (lambda: tm.intersects_any(o, d))) or None,
             }
-            suite.case(f"occlusion, {tag}", lambda: scene.occluded(o32, d32), peers)
+            suite.case(f"occlusion, {tag}", lambda: scene.occluded(o32, d32), peers, limit(direct, "occlusion", kind))
             _mrays(suite, len(o))
         rng = np.random.default_rng(1)
         lo, hi = vertices.min(0), vertices.max(0)
@@ -204,11 +250,9 @@ def core_cpu(repeats: int = 7) -> None:
     """CPU time (all threads, best of `repeats`) of shapekit's first hits and occlusion for 1M
     random and 1M camera rays on the 1M-triangle torus (float32 rays, robust default), beside
     Embree called directly (build/embree_direct, `make bench-direct`, run here in the same
-    session with the same flags) and Open3D, and of containment for 100k points beside Open3D's
+    session with the same flags and rays) and Open3D, and of containment for 100k points beside Open3D's
     one-ray parity. CPU time moves far less than wall time on a shared machine."""
-    import subprocess
     import time
-    from pathlib import Path
 
     o3d = optional("open3d")
 
@@ -221,15 +265,11 @@ def core_cpu(repeats: int = 7) -> None:
             best = min(best, time.process_time() - start)
         return best * 1e3
 
-    direct = {}
-    program = Path(__file__).resolve().parents[1] / "build" / "embree_direct" / "embree_direct"
-    if program.is_file():
-        out = subprocess.run([str(program), "torus", "1000000", "robust"], capture_output=True, text=True).stdout
-        for line in out.splitlines():
-            if line.endswith("ms CPU"):
-                direct[line.split(" (")[0]] = float(line.split()[-3])
     mesh = shapekit.Mesh(*torus(1000, 500))
     vertices, faces = mesh.vertices, mesh.faces
+    ray_sets = [("random", random_rays(vertices, 1_000_000)), ("camera", _camera_rays(vertices, 1_000_000))]
+    float32_rays = [(o.astype(np.float32), d.astype(np.float32)) for _, (o, d) in ray_sets]
+    direct = _direct("torus", float32_rays, robust=True)
     scene = shapekit.RayScene(mesh, quality="high").commit()
     o3d_scene = None
     if o3d is not None:
@@ -241,11 +281,10 @@ def core_cpu(repeats: int = 7) -> None:
 
     print("| 1M rays, 1M-triangle torus | shapekit, all fields | shapekit, t and face_id | Embree direct | Open3D |")
     print("|---|---|---|---|---|")
-    for kind, (o, d) in (("random", random_rays(vertices, 1_000_000)), ("camera", _camera_rays(vertices, 1_000_000))):
-        o32, d32 = o.astype(np.float32), d.astype(np.float32)
+    for (kind, _), (o32, d32) in zip(ray_sets, float32_rays):
         rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
         for query in ("first hit", "occlusion"):
-            limit = direct.get(f"{query}, {kind} rays")
+            limit = direct[query, kind][1] if (query, kind) in direct else None
             if query == "first hit":
                 ours = [
                     cpu(lambda: scene.intersect(o32, d32)),

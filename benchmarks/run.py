@@ -20,7 +20,7 @@ import sys
 import time
 import warnings
 from pathlib import Path
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -80,11 +80,19 @@ class Suite:
         self.rows: List[Dict[str, object]] = []
 
     def case(
-        self, name: str, ours: Callable[[], object], peers: Dict[str, Optional[Callable[[], object]]]
+        self,
+        name: str,
+        ours: Callable[[], object],
+        peers: Dict[str, Optional[Callable[[], object]]],
+        limit: Optional[Tuple[str, float]] = None,
     ) -> Dict[str, object]:
-        """Times `ours` and each peer on the same input; prints, records and returns the row."""
+        """Times `ours` and each peer on the same input; prints, records and returns the row.
+        `limit`: (what, seconds) of the same work done by the underlying library called directly
+        (timed outside Python), printed beside the peers as the limit, not as a peer."""
         ours_s = best_time(ours, self.repeats)
         row: Dict[str, object] = {"case": name, "shapekit_s": ours_s, "peers": {}}
+        if limit is not None:
+            row["limit"] = {"what": limit[0], "seconds": limit[1]}
         for peer, fn in peers.items():
             if fn is None:
                 row["peers"][peer] = None
@@ -99,9 +107,12 @@ class Suite:
         self.print_row(row)
         return row
 
-    def beside(self, name: str, ours: Callable[[], object], row: Dict[str, object]) -> Dict[str, object]:
+    def beside(
+        self, name: str, ours: Callable[[], object], row: Dict[str, object], limit: Optional[Tuple[str, float]] = None
+    ) -> Dict[str, object]:
         """Times another shapekit path to the same result (an arrays-only variant, say) against
-        the peer times already measured for `row`, so that both lines share one set of peer runs."""
+        the peer times already measured for `row`, so that both lines share one set of peer runs;
+        `limit` as in case()."""
         ours_s = best_time(ours, self.repeats)
         peers = {
             peer: result
@@ -110,6 +121,8 @@ class Suite:
             for peer, result in row["peers"].items()
         }
         new = {"case": name, "shapekit_s": ours_s, "peers": peers, "beside": row["case"]}
+        if limit is not None:
+            new["limit"] = {"what": limit[0], "seconds": limit[1]}
         self.rows.append(new)
         self.print_row(new)
         return new
@@ -130,6 +143,10 @@ class Suite:
             if timed
             else ""
         )
+        limit = row.get("limit")
+        if limit:
+            seconds = limit["seconds"]
+            parts.append(f"limit ({limit['what']}) {seconds * 1e3:.1f} ms = x{seconds / row['shapekit_s']:.2f}")
         print(
             f"{row['case']:<40} shapekit {row['shapekit_s'] * 1e3:9.2f} ms | {fastest}" + "; ".join(parts), flush=True
         )

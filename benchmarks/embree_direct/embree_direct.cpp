@@ -3,7 +3,9 @@
 // of 256 rays in tbb::parallel_for, float32 in and out, no Python. Prints wall ms, Mrays/s and CPU
 // ms (all threads; benchmarks/cases_rays.py --cpu runs it beside shapekit): the figure
 // shapekit.RayScene is measured against (benchmarks/cases_rays.py uses the same ray sets).
-//   embree_direct [mesh.obj|torus] [n_rays] [robust,filter]   (a 1M-triangle torus without a file)
+//   embree_direct [mesh.obj|torus] [n_rays] [robust,filter] [rays.f32]   (a 1M-triangle torus without a file)
+// rays.f32: the rays to trace instead of drawing them, 2 n_rays rows of float32 origin and
+// direction (the random rays, then the camera rays), as benchmarks/cases_rays.py writes them.
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -140,6 +142,20 @@ int main(int argc, char** argv) {
     const std::size_t y = std::min(i / side, side - 1), x = i % side;
     co[3 * i] = c[0], co[3 * i + 1] = c[1], co[3 * i + 2] = c[2] + 1.5f * r;
     cd[3 * i] = -0.5f + float(x) / (side - 1), cd[3 * i + 1] = -0.5f + float(y) / (side - 1), cd[3 * i + 2] = -1;
+  }
+  if (argc > 4) {
+    std::ifstream in(argv[4], std::ios::binary);
+    std::vector<float> rows(12 * n);
+    in.read(reinterpret_cast<char*>(rows.data()), static_cast<std::streamsize>(rows.size() * sizeof(float)));
+    if (!in || in.peek() != std::char_traits<char>::eof()) {
+      std::fprintf(stderr, "%s: expected %zu rows of 6 float32\n", argv[4], 2 * n);
+      return 1;
+    }
+    for (std::size_t i = 0; i < 2 * n; ++i) {
+      std::vector<float>& o = i < n ? ro : co;
+      std::vector<float>& d = i < n ? rd : cd;
+      for (int k = 0; k < 3; ++k) o[3 * (i % n) + k] = rows[6 * i + k], d[3 * (i % n) + k] = rows[6 * i + 3 + k];
+    }
   }
   std::vector<float> t(n);
   std::vector<unsigned> prim(n);
