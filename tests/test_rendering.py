@@ -960,6 +960,27 @@ def test_corner_normals_split_at_the_feature_angle():
         corner_normals(box, 200)
 
 
+@pytest.mark.parametrize("name", ["fandisk.obj", "spot_quadrangulated.obj", "armadillo.obj"])
+def test_corner_normals_match_the_reference_on_shared_meshes(name):
+    """The C++ corner normals against the numpy reference's sums (shapekit.reference.mesh) on a
+    CAD part with creases, a quad mesh and a scan, at several angles and moved far from the
+    origin; the corners whose terms cancel are left out, as checked mode leaves them."""
+    from shapekit.reference import mesh as reference
+
+    path = shared_path("meshes", name)
+    mesh = shapekit.load(path)
+    for offset in (0.0, 1e6):
+        moved = shapekit.Mesh(mesh.vertices + offset, mesh.faces)
+        faces = (moved.face_offsets, moved.face_indices)
+        for angle in (0.0, 30.0, 60.0, 180.0):
+            sums, sizes = reference.corner_normal_sums(moved.vertices, faces, angle)
+            settled = (sizes == 0) | (np.abs(sums).max(axis=1) > 1e-6 * sizes)
+            expected = reference.corner_normals(moved.vertices, faces, angle)
+            got = corner_normals(moved, angle)
+            assert settled.mean() > 0.999
+            np.testing.assert_allclose(got[settled], expected[settled], atol=1e-9, err_msg=f"{name} {offset} {angle}")
+
+
 def test_phong_keeps_the_edges_of_a_box_hard():
     box = primitives.box()
     cam = Camera(position=(2.0, 1.6, 2.4), width=64, height=64)

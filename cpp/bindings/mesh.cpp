@@ -59,6 +59,13 @@ void bind_mesh_arrays(py::module_& a) {
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("weighting"));
   a.def(
+      "corner_normals",
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double feature_angle) {
+        const MeshArrays mesh = borrow_mesh(points, offsets, indices);
+        return to_numpy_rows(without_gil([&] { return corner_normals(mesh, feature_angle); }), 3);
+      },
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("feature_angle"));
+  a.def(
       "face_planes",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
         const MeshArrays mesh = borrow_mesh(points, offsets, indices);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -73,6 +74,16 @@ Vec unit(Vec v) {
   const double length = norm(v);
   if (!(length > 0)) return v;
   for (double& x : v) x /= length;
+  return v;
+}
+
+// unit(v), by one square root where the squared length is within the normal range (the scaling
+// by a power of two only outside it).
+Vec unit_quickly(Vec v) {
+  const double squared = dot(v, v);
+  if (!(squared > 1e-280 && squared < 1e280)) return unit(v);
+  const double inverse = 1.0 / std::sqrt(squared);
+  for (double& x : v) x *= inverse;
   return v;
 }
 
@@ -182,6 +193,81 @@ std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weigh
       for (int k = 0; k < 3; ++k) sum[k] += sums[v][k];
     const Vec n = unit(sum);
     std::copy(n.begin(), n.end(), out.begin() + 3 * v);
+  });
+  return out;
+}
+
+std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle) {
+  if (!(feature_angle >= 0 && feature_angle <= 180))
+    throw InvalidInput("feature_angle must be in [0, 180] degrees, got " + std::to_string(feature_angle));
+  const FaceListView& faces = mesh.faces;
+  const std::size_t n_corners = faces.n_faces ? static_cast<std::size_t>(faces.offsets[faces.n_faces]) : 0;
+  std::vector<ScaledArea> areas(faces.n_faces);
+  std::vector<Vec> unit_normal(faces.n_faces);
+  std::vector<Index> face_of(n_corners);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.n_faces, 4096), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) {
+      areas[f] = scaled_area(mesh, f);
+      unit_normal[f] = unit_quickly(areas[f].vector);
+      std::fill(face_of.begin() + faces.offsets[f], face_of.begin() + faces.offsets[f + 1], static_cast<Index>(f));
+    }
+  });
+  // Area vectors relative to the largest face's scale (in place), as in vertex_normals.
+  double largest = 0;
+  for (const ScaledArea& a : areas) largest = std::max(largest, a.scale);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.n_faces, 4096), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) {
+      const double relative = largest > 0 ? areas[f].scale / largest : 0.0;
+      for (double& x : areas[f].vector) x *= relative * relative;
+    }
+  });
+  // The corners at each vertex, in corner order (a counting sort).
+  std::vector<Index> first(mesh.n_vertices + 1, 0), at_vertex(n_corners);
+  for (std::size_t c = 0; c < n_corners; ++c) ++first[static_cast<std::size_t>(faces.indices[c]) + 1];
+  for (std::size_t v = 0; v < mesh.n_vertices; ++v) first[v + 1] += first[v];
+  std::vector<Index> filled(first.begin(), first.end() - 1);
+  for (std::size_t c = 0; c < n_corners; ++c)
+    at_vertex[static_cast<std::size_t>(filled[static_cast<std::size_t>(faces.indices[c])]++)] = static_cast<Index>(c);
+  // A hair below the cosine, so that faces exactly at the angle count as within it.
+  const double cos_limit = std::cos(feature_angle * M_PI / 180.0) - 1e-12;
+  const double cos_half_limit = std::cos(feature_angle * M_PI / 360.0) + 1e-12;
+  std::vector<double> out(3 * n_corners);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices, 2048), [&](const auto& range) {
+    // The faces around one vertex (a face once per corner there), gathered once for its pairs.
+    std::vector<std::pair<Vec, Vec>> around;  // (unit normal, weighted area vector)
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      around.clear();
+      for (Index i = first[v]; i < first[v + 1]; ++i) {
+        const auto f =
+            static_cast<std::size_t>(face_of[static_cast<std::size_t>(at_vertex[static_cast<std::size_t>(i)])]);
+        around.emplace_back(unit_normal[f], areas[f].vector);
+      }
+      // Where every face normal lies within half the angle of the vertex's mean direction, every
+      // pair lies within the angle: each corner's sum is the whole sum, O(valence). (The margin
+      // keeps the test on the safe side of rounding.)
+      Vec sum{0, 0, 0};
+      for (const auto& entry : around)
+        for (int k = 0; k < 3; ++k) sum[k] += entry.second[k];
+      const Vec mean = unit_quickly(sum);
+      const bool smooth = mean != Vec{0, 0, 0} && std::all_of(around.begin(), around.end(), [&](const auto& entry) {
+                            return dot(entry.first, mean) >= cos_half_limit;
+                          });
+      for (std::size_t i = 0; i < around.size(); ++i) {
+        const auto a = static_cast<std::size_t>(at_vertex[static_cast<std::size_t>(first[v]) + i]);
+        if (smooth) {
+          std::copy(mean.begin(), mean.end(), out.begin() + 3 * a);
+          continue;
+        }
+        const Vec& own = around[i].first;
+        Vec total{0, 0, 0};
+        for (const auto& [normal, area] : around)
+          if (dot(own, normal) >= cos_limit)
+            for (int k = 0; k < 3; ++k) total[k] += area[k];
+        Vec n = unit_quickly(total);
+        if (n == Vec{0, 0, 0}) n = own;  // a neighbourhood without area keeps its face's normal
+        std::copy(n.begin(), n.end(), out.begin() + 3 * a);
+      }
+    }
   });
   return out;
 }

@@ -35,6 +35,14 @@ std::vector<double> face_normals(const MeshArrays& mesh);
 // Zero for isolated vertices. 3 doubles per vertex; O(V + C).
 std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weighting);
 
+// Normals split at creases, one unit normal per face corner (3 doubles each, in CSR corner order):
+// the corner of face f at vertex v gets the area-weighted mean of the normals of the faces around
+// v (each of its corners at v counted) whose unit normal is within `feature_angle` degrees of f's,
+// or f's own unit normal where those weigh nothing. 180 gives the area-weighted vertex normal at
+// every corner, 0 the face normals (of faces with distinct normals). Throws InvalidInput for an
+// angle outside [0, 180]. O(sum of squared valences), parallel over vertices.
+std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle);
+
 // Plane equations a x + b y + c z + d = 0 with (a, b, c) the unit face normal and the plane
 // through the face's corner centroid; 4 doubles per face.
 std::vector<double> face_planes(const MeshArrays& mesh);

@@ -61,6 +61,23 @@ def face_normals(result: np.ndarray, mesh: Mesh) -> np.ndarray:
     )
 
 
+def corner_normals(result: np.ndarray, mesh: Mesh, feature_angle: float) -> np.ndarray:
+    """Corner normals against the reference's sums, skipping the corners whose terms cancel (a
+    sum a millionth of its terms' size) as vertex_normals does."""
+
+    def differences(got: np.ndarray, reference: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> List[str]:
+        expected, sums, sizes = reference
+        settled = (sizes == 0) | (np.abs(sums).max(axis=1, initial=0.0) > 1e-6 * sizes)
+        return array_differences("corner_normals", got, expected, atol=1e-9, compared=settled)
+
+    def reference() -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        faces = (mesh._offsets, mesh._indices)
+        sums, sizes = _reference.corner_normal_sums(mesh.vertices, faces, feature_angle)
+        return _reference.corner_normals(mesh.vertices, faces, feature_angle), sums, sizes
+
+    return verify("rendering.corner_normals", result, reference, differences)
+
+
 def vertex_normals(result: np.ndarray, mesh: Mesh, weighting: str) -> np.ndarray:
     """Vertex normals against the reference's weighted sums, skipping the vertices whose faces
     cancel (a sum a millionth of its terms' size): their direction is rounding noise."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['HalfEdgeMesh', 'HalfedgeArrays', 'face_components', 'face_normals', 'face_planes', 'surface_measures', 'validate', 'vertex_normals']
+__all__: list[str] = ['HalfEdgeMesh', 'HalfedgeArrays', 'corner_normals', 'face_components', 'face_normals', 'face_planes', 'surface_measures', 'validate', 'vertex_normals']
 class HalfedgeArrays:
     """
     Per half-edge h (int32, (2 * n_edges,)): to_vertex, from_vertex, next, prev and face (-1 on the boundary); the opposite of h is h ^ 1.
@@ -95,6 +95,8 @@ class HalfEdgeMesh:
     @property
     def points(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
+def corner_normals(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], feature_angle: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    ...
 def face_components(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], connectivity: str) -> numpy.typing.NDArray[numpy.int32]:
     ...
 def face_normals(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> numpy.typing.NDArray[numpy.float64]:

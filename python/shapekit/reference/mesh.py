@@ -85,6 +85,46 @@ def vertex_normals(vertices: np.ndarray, faces: Faces, weighting: str = "area") 
     return normalized(vertex_normal_sums(vertices, faces, weighting)[0])
 
 
+def corner_normal_sums(vertices: np.ndarray, faces: Faces, feature_angle: float) -> Tuple[np.ndarray, np.ndarray]:
+    """Per face corner (CSR order), (k, 3) the sum of the area vectors of the faces around the
+    corner's vertex (one term for each of their corners there) whose unit normal is within
+    ``feature_angle`` degrees of the corner's face's, and (k,) the sums of the terms' sizes. Area
+    vectors are taken on each face's corners relative to its first one, the mesh scaled by one
+    power of two. All pairs of corners at a vertex: sum of squared valences in memory."""
+    offsets, indices = (np.asarray(a, dtype=np.int64) for a in faces)
+    face, nxt, _ = _corner_arrays(offsets, indices)
+    points = _power_of_two_scaled(vertices)
+    local = points[indices] - points[indices[offsets[:-1]]][face]
+    area = _newell_sums(local, local[nxt], face, len(offsets) - 1)
+    unit = face_normals(vertices, (offsets, indices))
+    order = np.argsort(indices, kind="stable")
+    counts = np.bincount(indices, minlength=len(vertices))
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    valence = counts[indices]
+    a = np.repeat(np.arange(len(indices)), valence)
+    within = np.arange(len(a)) - np.repeat(np.cumsum(valence) - valence, valence)
+    b = order[np.repeat(starts[indices], valence) + within]
+    cos_limit = np.cos(np.radians(feature_angle)) - 1e-12
+    keep = np.einsum("ij,ij->i", unit[face[a]], unit[face[b]]) >= cos_limit
+    a, terms = a[keep], area[face[b[keep]]]
+    sums, sizes = np.zeros((len(indices), 3)), np.zeros(len(indices))
+    np.add.at(sums, a, terms)
+    np.add.at(sizes, a, np.abs(terms).max(axis=1, initial=0.0))
+    return sums, sizes
+
+
+def corner_normals(vertices: np.ndarray, faces: Faces, feature_angle: float) -> np.ndarray:
+    """(k, 3) unit normals per face corner split at creases sharper than ``feature_angle``
+    degrees (the directions of :func:`corner_normal_sums`), each corner's face normal where its
+    sum is zero."""
+    sums, _ = corner_normal_sums(vertices, faces, feature_angle)
+    face = _corner_arrays(*(np.asarray(a, dtype=np.int64) for a in faces))[0]
+    normals = normalized(sums)
+    zero = ~normals.any(axis=1)
+    normals[zero] = face_normals(vertices, faces)[face[zero]]
+    return normals
+
+
 def vertex_normal_sums(vertices: np.ndarray, faces: Faces, weighting: str = "area") -> Tuple[np.ndarray, np.ndarray]:
     """The (n, 3) weighted sums whose directions are the vertex normals, and (n,) the sums of
     their terms' sizes (largest component). Where a sum is far shorter than its terms, the faces

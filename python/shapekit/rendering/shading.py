@@ -170,44 +170,11 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     around v whose normal lies within ``feature_angle`` degrees of f's (Newell) normal, so
     faces meeting at a crease sharper than that keep their own normals and a smooth surface
     gets its vertex normals. ``feature_angle=180`` gives the vertex normals at every corner,
-    ``0`` the face normals. Corners are in the order of ``mesh.face_indices`` (CSR)."""
+    ``0`` the face normals. Corners are in the order of ``mesh.face_indices`` (CSR). In C++,
+    O(sum of squared valences)."""
     mesh = _as_mesh(mesh)
     angle = float(feature_angle)
     if not 0.0 <= angle <= 180.0:
         raise ValueError(f"feature_angle must be in [0, 180] degrees, got {feature_angle}")
-    idx = np.asarray(mesh.face_indices, dtype=np.int64)
-    sizes: np.ndarray = np.diff(np.asarray(mesh.face_offsets, dtype=np.int64))
-    face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
-    unit = mesh.face_normals()
-    # Area-weighted normals: half the Newell vector, from corners taken relative to each face's
-    # first corner (no cancellation far from the origin).
-    offsets = np.asarray(mesh.face_offsets, dtype=np.int64)
-    points = np.asarray(mesh.vertices, dtype=np.float64)
-    local = points[idx] - points[idx[offsets[:-1]]][face_of_corner]
-    following = np.arange(1, len(idx) + 1)
-    following[offsets[1:] - 1] = offsets[:-1]
-    edge_cross = np.cross(local, local[following])
-    weighted = 0.5 * np.stack(
-        [np.bincount(face_of_corner, weights=edge_cross[:, k], minlength=len(sizes)) for k in range(3)], axis=1
-    )
-    cos_limit = math.cos(math.radians(angle)) - 1e-12
-    # Pairs (corner, other corner at the same vertex), built block by block of corners grouped
-    # by vertex: sum over vertices of valence^2 pairs in all, at most ~8M at a time.
-    order = np.argsort(idx, kind="stable")
-    counts = np.bincount(idx, minlength=len(mesh.vertices))
-    starts = np.concatenate([[0], np.cumsum(counts)])
-    group = counts[idx[order]]
-    total = np.zeros((len(idx), 3))
-    bounds = np.searchsorted(np.cumsum(group), np.arange(0, int(group.sum()), 8_000_000), side="right")
-    for lo, hi in zip(bounds, [*bounds[1:], len(order)]):
-        a = np.repeat(order[lo:hi], group[lo:hi])
-        first = np.repeat(starts[idx[order[lo:hi]]], group[lo:hi])
-        within = np.arange(len(a)) - np.repeat(np.cumsum(group[lo:hi]) - group[lo:hi], group[lo:hi])
-        b = order[first + within]
-        fa, fb = face_of_corner[a], face_of_corner[b]
-        keep = np.einsum("ij,ij->i", unit[fa], unit[fb]) >= cos_limit
-        for k in range(3):
-            total[:, k] += np.bincount(a[keep], weights=weighted[fb[keep], k], minlength=len(idx))
-    length = np.linalg.norm(total, axis=1, keepdims=True)
-    fallback = unit[face_of_corner]  # zero-area neighbourhoods keep their face's normal
-    return np.where(length > 0, total / np.where(length > 0, length, 1.0), fallback)
+    result = _core.mesh.corner_normals(mesh._points, mesh._offsets, mesh._indices, angle)
+    return _checks.mesh.corner_normals(result, mesh, angle)
