@@ -958,6 +958,17 @@ def test_corner_normals_split_at_the_feature_angle():
     )
     with pytest.raises(ValueError, match="feature_angle"):
         corner_normals(box, 200)
+    # Whether any corner leaves its vertex normal (the renderer splits the vertices only then).
+    from shapekit.rendering.shading import _corner_normals_and_split
+
+    assert [
+        _corner_normals_and_split(m, a)[1] for m, a in ((sphere, 30.0), (sphere, 0.0), (box, 30.0), (box, 180.0))
+    ] == [
+        False,
+        True,
+        True,
+        False,
+    ]
 
 
 @pytest.mark.parametrize("name", ["fandisk.obj", "spot_quadrangulated.obj", "armadillo.obj"])

@@ -61,8 +61,11 @@ void bind_mesh_arrays(py::module_& a) {
   a.def(
       "corner_normals",
       [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, double feature_angle) {
+        // (normals, split): split is whether any corner's normal differs from its vertex's.
         const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-        return to_numpy_rows(without_gil([&] { return corner_normals(mesh, feature_angle); }), 3);
+        bool split = false;
+        auto normals = without_gil([&] { return corner_normals(mesh, feature_angle, &split); });
+        return py::make_tuple(to_numpy_rows(std::move(normals), 3), split);
       },
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("feature_angle"));
   a.def(

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <tbb/blocked_range.h>
@@ -197,7 +198,7 @@ std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weigh
   return out;
 }
 
-std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle) {
+std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle, bool* split) {
   if (!(feature_angle >= 0 && feature_angle <= 180))
     throw InvalidInput("feature_angle must be in [0, 180] degrees, got " + std::to_string(feature_angle));
   const FaceListView& faces = mesh.faces;
@@ -232,6 +233,7 @@ std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle)
   const double cos_limit = std::cos(feature_angle * M_PI / 180.0) - 1e-12;
   const double cos_half_limit = std::cos(feature_angle * M_PI / 360.0) + 1e-12;
   std::vector<double> out(3 * n_corners);
+  std::atomic<bool> any_split{false};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_vertices, 2048), [&](const auto& range) {
     // The faces around one vertex (a face once per corner there), gathered once for its pairs.
     std::vector<std::pair<Vec, Vec>> around;  // (unit normal, weighted area vector)
@@ -266,9 +268,12 @@ std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle)
         Vec n = unit_quickly(total);
         if (n == Vec{0, 0, 0}) n = own;  // a neighbourhood without area keeps its face's normal
         std::copy(n.begin(), n.end(), out.begin() + 3 * a);
+        for (int k = 0; k < 3; ++k)
+          if (!(std::abs(n[k] - mean[k]) <= 1e-9)) any_split.store(true, std::memory_order_relaxed);
       }
     }
   });
+  if (split) *split = any_split.load();
   return out;
 }
 

@@ -40,8 +40,10 @@ std::vector<double> vertex_normals(const MeshArrays& mesh, NormalWeighting weigh
 // v (each of its corners at v counted) whose unit normal is within `feature_angle` degrees of f's,
 // or f's own unit normal where those weigh nothing. 180 gives the area-weighted vertex normal at
 // every corner, 0 the face normals (of faces with distinct normals). Throws InvalidInput for an
-// angle outside [0, 180]. O(sum of squared valences), parallel over vertices.
-std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle);
+// angle outside [0, 180]. O(sum of squared valences), parallel over vertices. `split`, when
+// given, is set to whether some corner's normal differs from its vertex's (area-weighted over all
+// its faces) by more than 1e-9 in a component: where it is false, the vertex normals would do.
+std::vector<double> corner_normals(const MeshArrays& mesh, double feature_angle, bool* split = nullptr);
 
 // Plane equations a x + b y + c z + d = 0 with (a, b, c) the unit face normal and the plane
 // through the face's corner centroid; 4 doubles per face.

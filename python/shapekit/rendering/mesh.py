@@ -23,7 +23,15 @@ from .lights import DirectionalLight, Light, PointLight, three_point_lights
 from .material import Material, material_from
 from .rasterizer import RasterBuffers, rasterize
 from .raytrace import _raytrace, _raytrace_tree
-from .shading import SPECULAR_MODELS, RenderResult, ShadeOptions, _shade, _shade_image, _to_image, corner_normals
+from .shading import (
+    SPECULAR_MODELS,
+    RenderResult,
+    ShadeOptions,
+    _corner_normals_and_split,
+    _shade,
+    _shade_image,
+    _to_image,
+)
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -351,28 +359,28 @@ def _render(
     corner_attrs: Optional[np.ndarray] = None
     if shading != "flat":
         vertex_normals = mesh.vertex_normals("area")
-        corner_frame = (vertex_normals[idx], v[idx], base_v[idx])
+        normals_at_corners: Optional[np.ndarray] = None  # None: the vertex normals at the corners
+        mesh_points, mesh_base = v, base_v
         if feature_angle is not None and algorithm != "bsp":
             # Where normals split at creases, each triangle corner becomes its own vertex.
-            normals = corner_normals(mesh, feature_angle)
-            corner = _fan_corners(off, tris, tri_face)
-            corner_frame = (normals, v[idx], base_v[idx])
-            if not np.allclose(normals, vertex_normals[idx], rtol=0, atol=1e-9):
-                v, base_v, vertex_normals = (
-                    v[idx][corner].reshape(-1, 3),
-                    base_v[idx][corner].reshape(-1, 3),
-                    normals[corner].reshape(-1, 3),
-                )
+            normals, split = _corner_normals_and_split(mesh, feature_angle)
+            if split:
+                corner = _fan_corners(off, tris, tri_face).reshape(-1)
+                v, base_v, vertex_normals = mesh_points[idx[corner]], mesh_base[idx[corner]], normals[corner]
                 tris = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
+                normals_at_corners = normals
         if shading == "gouraud":
             attrs = _shade(base_v, vertex_normals, v, **shade)
         else:
             attrs = np.concatenate([vertex_normals, v, base_v], axis=1)
         if quads == "bilinear":
+            if normals_at_corners is None:  # (no split: vertex_normals is still per vertex)
+                normals_at_corners = vertex_normals[idx]
+            points_at_corners, base_at_corners = mesh_points[idx], mesh_base[idx]
             corner_attrs = (
-                _shade(corner_frame[2], corner_frame[0], corner_frame[1], **shade)
+                _shade(base_at_corners, normals_at_corners, points_at_corners, **shade)
                 if shading == "gouraud"
-                else np.concatenate(corner_frame, axis=1)
+                else np.concatenate([normals_at_corners, points_at_corners, base_at_corners], axis=1)
             )
 
     if algorithm == "abuffer":

@@ -172,9 +172,15 @@ def corner_normals(mesh: Any, feature_angle: float = 30.0) -> np.ndarray:
     gets its vertex normals. ``feature_angle=180`` gives the vertex normals at every corner,
     ``0`` the face normals. Corners are in the order of ``mesh.face_indices`` (CSR). In C++,
     O(sum of squared valences)."""
+    return _corner_normals_and_split(mesh, feature_angle)[0]
+
+
+def _corner_normals_and_split(mesh: Any, feature_angle: float) -> Tuple[np.ndarray, bool]:
+    """:func:`corner_normals` and whether any corner's normal differs from its vertex's
+    area-weighted normal (by more than 1e-9): where none does, the vertex normals serve."""
     mesh = _as_mesh(mesh)
     angle = float(feature_angle)
     if not 0.0 <= angle <= 180.0:
         raise ValueError(f"feature_angle must be in [0, 180] degrees, got {feature_angle}")
-    result = _core.mesh.corner_normals(mesh._points, mesh._offsets, mesh._indices, angle)
-    return _checks.mesh.corner_normals(result, mesh, angle)
+    normals, split = _core.mesh.corner_normals(mesh._points, mesh._offsets, mesh._indices, angle)
+    return _checks.mesh.corner_normals(normals, mesh, angle), bool(split)
