@@ -121,6 +121,7 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
     for (auto w :
          {shapekit::NormalWeighting::Unweighted, shapekit::NormalWeighting::Area, shapekit::NormalWeighting::Angle})
       shapekit::vertex_normals(arrays, w);
+    for (const double angle : {0.0, 30.0, 180.0}) shapekit::corner_normals(arrays, angle);
     mesh.valence();
     mesh.vertex_faces();
     mesh.face_faces();
@@ -190,6 +191,28 @@ void run_core(const MeshData& m, const std::string& name, Counts& counts) {
     hits.face = face.data();
     scene.intersect(batch, hits);
     scene.all_hits(batch);
+    // Camera rays (one eye a block, float32) from near and from far: the shared-eye paths.
+    const std::size_t side = 24;
+    std::vector<float> eye_rays(3 * side * side), eye_directions(3 * side * side);
+    for (const float eye : {3.0f, 1e6f}) {
+      for (std::size_t i = 0; i < side * side; ++i) {
+        const float x = float(i % side) / float(side) - 0.5f, y = float(i / side) / float(side) - 0.5f;
+        eye_rays[3 * i] = 0, eye_rays[3 * i + 1] = 0, eye_rays[3 * i + 2] = eye;
+        eye_directions[3 * i] = x, eye_directions[3 * i + 1] = y, eye_directions[3 * i + 2] = -1;
+      }
+      shapekit::RayBatch camera;
+      camera.origins_f = eye_rays.data();
+      camera.directions_f = eye_directions.data();
+      camera.n = side * side;
+      std::vector<double> camera_t(camera.n);
+      std::vector<std::uint8_t> occluded(camera.n);
+      shapekit::HitArrays camera_hits;
+      camera_hits.t = camera_t.data();
+      for (const int packet : {0, 1, 16, -1}) {
+        scene.intersect(camera, camera_hits, packet);
+        scene.occluded(camera, occluded.data(), packet);
+      }
+    }
     std::vector<std::uint8_t> inside(rays);
     scene.contains(origins.data(), rays, 3, 0, inside.data());
   });
