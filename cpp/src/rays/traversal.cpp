@@ -380,11 +380,13 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
           MappedRays<16> loaded;
           if (eye.shared) eye.prepare(loaded.ray, 16);
-          alignas(64) Packet p{};  // (defined values in the lanes a packet of misses leaves as they were)
+          // Zeroed once: a packet of misses is not traced, and its emits read lanes that the
+          // packet before left (geomID cleared, tfar set here).
+          alignas(64) Packet p{};
           for (std::size_t b = r.begin(); b < r.end(); b += 16) {
             alignas(64) int valid[16];
             bool reset = false;   // a lane went to embree_ray: prepare them again after the packet
-            bool active = false;  // (a packet of misses, as most are around a far scene, skips Embree)
+            bool active = false;  // any lane for Embree (around a far scene most packets have none)
             const std::size_t m = std::min<std::size_t>(16, r.end() - b);
             for (std::size_t k = 0; k < m; ++k) {
               if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
@@ -399,7 +401,7 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
               if (active)
                 load_lane(k < m ? loaded.ray[k] : inactive, k, Query::ray(p));
               else
-                Query::ray(p).tfar[k] = 0;  // not occluded
+                Query::ray(p).tfar[k] = 0;  // what occlusion's emit reads: not occluded
             }
             if (active) Query::trace(valid, im.scene, &context, &p);
             for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded.ray[k], p, k);
