@@ -94,8 +94,10 @@ CALLS = {
         _mesh_arrays,
     ),
     "subdivide loop": (
-        # three levels: the fraction moves at each level's end, and the last level is most of the work
-        lambda: primitives.icosphere(5),
+        # Three levels: the fraction stays 0 through OpenSubdiv's topology refinement (one call)
+        # and moves after it, so the work after it must outlast the 50 ms poll: from a level-5
+        # icosphere it took less once in a full parallel run ([0.0, 0.0, 0.0, 1.0]).
+        lambda: primitives.icosphere(6),
         lambda m, progress: subdivision.subdivide(m, "loop", 3, progress=progress),
         _mesh_arrays,
     ),

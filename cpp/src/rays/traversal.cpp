@@ -61,11 +61,41 @@ struct EmbreeRay {
 // on every ray, and std::fmax is a libm call.
 inline double larger(double a, double b) { return a > b ? a : b; }
 
+// The common ray, at a fraction of embree_ray's cost: from a float32 batch with tnear 0 and
+// one tfar >= 0, its origin within kFarOrigin of the centre and its direction plain (nonzero,
+// finite, in the range embree_ray does not scale). Sets every field of e as embree_ray would,
+// or returns false, e untouched.
+bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, EmbreeRay& e) {
+  if (!rays.origins_f || !rays.directions_f || rays.tnear || rays.tfar || rays.tnear_value != 0 ||
+      !(rays.tfar_value >= 0) || im.box_empty)
+    return false;
+  const float *of = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
+  const float a = std::fabs(df[0]), b = std::fabs(df[1]), c = std::fabs(df[2]);
+  const float largest = a > b ? (a > c ? a : c) : (b > c ? b : c);
+  if (!(largest >= 0x1p-21f && largest < 0x1p20f && std::isfinite(df[0] + df[1] + df[2]))) return false;
+  double frame[3];
+  for (int k = 0; k < 3; ++k) frame[k] = im.to_frame(of[k], k);
+  // (A NaN or infinite origin fails this too.)
+  if (!(larger(std::fabs(frame[0]), larger(std::fabs(frame[1]), std::fabs(frame[2]))) <= kFarOrigin)) return false;
+  e.status = EmbreeRay::Ok;
+  for (int k = 0; k < 3; ++k) {
+    e.origin[k] = of[k], e.direction[k] = df[k];
+    e.o[k] = static_cast<float>(frame[k]), e.d[k] = df[k];
+  }
+  const double far = rays.tfar_value * im.unit;
+  e.tn = 0;
+  e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                       : static_cast<float>(far);
+  e.shift = 0, e.scale = 1, e.per_unit = im.per_unit;
+  return true;
+}
+
 // Ray i of the batch as Embree should trace it. A ray validate_rays would reject comes back
 // Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
 // back as Miss; both inactive.
 EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid) {
   EmbreeRay e;
+  if (map_common_ray(im, rays, i, e)) return e;
   double o[3], d[3];
   rays.origin(i, o);
   rays.direction(i, d);
@@ -370,7 +400,8 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           if (eye.shared) eye.prepare(loaded.ray, m);
           for (std::size_t k = 0; k < m; ++k) {
             const std::size_t i = r.begin() + k;
-            if (!(eye.shared && eye.map(rays, i, loaded.ray[k]))) loaded.ray[k] = embree_ray(im, rays, i, invalid);
+            if (!(eye.shared && eye.map(rays, i, loaded.ray[k])) && !map_common_ray(im, rays, i, loaded.ray[k]))
+              loaded.ray[k] = embree_ray(im, rays, i, invalid);
             load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
             Query::clear(stream[k]);
           }
