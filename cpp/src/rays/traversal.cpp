@@ -1,6 +1,6 @@
 // First hits, occlusion and all hits of ray batches on a RayScene (see rays.hpp). Batches are
 // split into blocks of 256 rays across TBB's workers; each ray is first mapped to one Embree
-// can trace (embree_ray), and hits are mapped back to the caller's ray.
+// can trace (map_ray), and hits are mapped back to the caller's ray.
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -61,18 +61,30 @@ struct EmbreeRay {
 // on every ray, and std::fmax is a libm call.
 inline double larger(double a, double b) { return a > b ? a : b; }
 
-// The common ray, at a fraction of embree_ray's cost: from a float32 batch with tnear 0 and
-// one tfar >= 0, its origin within kFarOrigin of the centre and its direction plain (nonzero,
-// finite, in the range embree_ray does not scale). Sets every field of e as embree_ray would,
-// or returns false, e untouched.
+// Whether direction d is nonzero, finite and in the range map_ray does not scale (largest
+// component in [2^-21, 2^20)).
+template <class Real>
+bool plain_direction(const Real* d) {
+  const Real a = std::fabs(d[0]), b = std::fabs(d[1]), c = std::fabs(d[2]);
+  const Real largest = a > b ? (a > c ? a : c) : (b > c ? b : c);
+  // (A NaN passes the comparisons over: the sum catches it, and infinities.)
+  return largest >= Real(0x1p-21) && largest < Real(0x1p20) && std::isfinite(d[0] + d[1] + d[2]);
+}
+
+// The largest coordinate difference between world point o and the scene's centre.
+double centre_offset(const RayScene::Impl& im, const double* o) {
+  return larger(std::fabs(o[0] - im.centre[0]), larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
+}
+
+// The common ray, at a fraction of map_ray's general cost: from a float32 batch with tnear 0
+// and one tfar >= 0, its origin within kFarOrigin of the centre and its direction plain. Sets
+// every field of e as the general path would, or returns false, e untouched.
 bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, EmbreeRay& e) {
   if (!rays.origins_f || !rays.directions_f || rays.tnear || rays.tfar || rays.tnear_value != 0 ||
       !(rays.tfar_value >= 0) || im.box_empty)
     return false;
   const float *of = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
-  const float a = std::fabs(df[0]), b = std::fabs(df[1]), c = std::fabs(df[2]);
-  const float largest = a > b ? (a > c ? a : c) : (b > c ? b : c);
-  if (!(largest >= 0x1p-21f && largest < 0x1p20f && std::isfinite(df[0] + df[1] + df[2]))) return false;
+  if (!plain_direction(df)) return false;
   double frame[3];
   for (int k = 0; k < 3; ++k) frame[k] = im.to_frame(of[k], k);
   // (A NaN or infinite origin fails this too.)
@@ -90,12 +102,12 @@ bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t 
   return true;
 }
 
-// Ray i of the batch as Embree should trace it. A ray validate_rays would reject comes back
-// Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
-// back as Miss; both inactive.
-EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid) {
-  EmbreeRay e;
-  if (map_common_ray(im, rays, i, e)) return e;
+// Sets e (every field) to ray i of the batch as Embree should trace it. A ray validate_rays
+// would reject comes out Invalid and flags `invalid` (the caller throws), one that cannot reach
+// the scene's box comes out as Miss; both inactive.
+void map_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid, EmbreeRay& e) {
+  if (map_common_ray(im, rays, i, e)) return;
+  e = EmbreeRay{};
   double o[3], d[3];
   rays.origin(i, o);
   rays.direction(i, d);
@@ -106,11 +118,11 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   if (!ok) {
     e.status = EmbreeRay::Invalid;
     invalid = true;
-    return e;
+    return;
   }
   if (im.box_empty) {
     e.status = EmbreeRay::Miss;
-    return e;
+    return;
   }
   const double largest = larger(std::fabs(d[0]), larger(std::fabs(d[1]), std::fabs(d[2])));
   if (!(largest >= 0x1p-21 && largest < 0x1p20)) {  // frexp's exponent outside [-20, 20]
@@ -122,9 +134,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     far /= e.scale;
   }
   const double u = im.unit;
-  const double offset =
-      larger(std::fabs(o[0] - im.centre[0]), larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
-  if (!(offset * u <= kFarOrigin)) {
+  if (!(centre_offset(im, o) * u <= kFarOrigin)) {
     // Clip to the scene's box, padded so that the moved origin stays outside the geometry.
     const double pad = kBoxPad / u;
     double enter = near, leave = far, face = 0;
@@ -142,7 +152,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     }
     if (!(enter <= leave)) {
       e.status = EmbreeRay::Miss;
-      return e;
+      return;
     }
     // The moved origin on the entry face exactly, the other coordinates from the slopes: o + t d
     // would cancel (1e19 - t with t rounded to 2048 lands anywhere within the box).
@@ -161,7 +171,7 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
   far *= u;
   if (!(near <= static_cast<double>(std::numeric_limits<float>::max()))) {
     e.status = EmbreeRay::Miss;  // starts beyond every scene coordinate
-    return e;
+    return;
   }
   for (int k = 0; k < 3; ++k) {
     e.origin[k] = o[k];
@@ -176,11 +186,17 @@ EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t
     if (!(std::fabs(e.o[k]) <= 2 * kFarOrigin)) {
       e.status = EmbreeRay::Miss;
       e.o[0] = e.o[1] = e.o[2] = 0;
-      return e;
+      return;
     }
   e.tn = static_cast<float>(near);
   e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
                                                                        : static_cast<float>(far);
+}
+
+// map_ray's ray i, by value.
+EmbreeRay embree_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid) {
+  EmbreeRay e;
+  map_ray(im, rays, i, invalid, e);
   return e;
 }
 
@@ -206,15 +222,13 @@ struct SharedOrigin {
     double d[3], last[3];
     rays.direction(begin, d);
     rays.origin(end - 1, last);  // (scattered rays: not worth preparing lanes for)
-    if (!plain(d) || last[0] != eye_[0] || last[1] != eye_[1] || last[2] != eye_[2]) return;
+    if (!plain_direction(d) || last[0] != eye_[0] || last[1] != eye_[1] || last[2] != eye_[2]) return;
     ray_ = embree_ray(im, rays, begin, invalid);
     if (ray_.status == EmbreeRay::Ok && ray_.shift == 0 && ray_.scale == 1) {
       shared = true;
       return;
     }
-    const double offset = larger(std::fabs(eye_[0] - im.centre[0]),
-                                 larger(std::fabs(eye_[1] - im.centre[1]), std::fabs(eye_[2] - im.centre[2])));
-    if (ray_.status == EmbreeRay::Invalid || im.box_empty || !(offset * im.unit > kFarOrigin) ||
+    if (ray_.status == EmbreeRay::Invalid || im.box_empty || !(centre_offset(im, eye_) * im.unit > kFarOrigin) ||
         rays.tnear_value != 0 || !(rays.tfar_value == kInf))
       return;
     const double pad = kBoxPad / im.unit;
@@ -243,20 +257,20 @@ struct SharedOrigin {
   // Sets `lanes` to ray `begin` as embree_ray maps it: map() then writes only what differs.
   void prepare(EmbreeRay* lanes, std::size_t n) const { std::fill(lanes, lanes + n, ray_); }
 
-  // Turns lane e (from prepare) into ray i of the block as embree_ray maps it; false (e left
-  // for embree_ray, and for prepare before its next use) when ray i is not from the eye or its
+  // Turns lane e (from prepare) into ray i of the block as map_ray maps it; false (e left for
+  // map_ray, and for prepare before its next use) when ray i is not from the eye or its
   // direction is not plain.
   bool map(const RayBatch& rays, std::size_t i, EmbreeRay& e) const {
     double* d = e.direction;
     if (rays.origins_f && rays.directions_f) {  // compared and copied as they are
       const float *o = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
-      if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain(df)) return false;
+      if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain_direction(df)) return false;
       for (int k = 0; k < 3; ++k) e.d[k] = df[k], d[k] = df[k];
     } else {
       double o[3];
       rays.origin(i, o);
       rays.direction(i, d);
-      if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain(d)) return false;
+      if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain_direction(d)) return false;
       for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(d[k]);
     }
     if (!far_) return true;
@@ -278,15 +292,6 @@ struct SharedOrigin {
   }
 
  private:
-  // Nonzero, finite and in the range embree_ray does not scale.
-  template <class Real>
-  static bool plain(const Real* d) {
-    const Real a = std::fabs(d[0]), b = std::fabs(d[1]), c = std::fabs(d[2]);
-    const Real largest = a > b ? (a > c ? a : c) : (b > c ? b : c);
-    // (A NaN passes the comparisons over: the sum catches it, and infinities.)
-    return largest >= Real(0x1p-21) && largest < Real(0x1p20) && std::isfinite(d[0] + d[1] + d[2]);
-  }
-
   EmbreeRay ray_;  // ray `begin` as embree_ray maps it
   double eye_[3] = {0, 0, 0};
   float eye_f_[3] = {0, 0, 0};  // the same, for float32 batches (read from them exactly)
@@ -400,8 +405,7 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           if (eye.shared) eye.prepare(loaded.ray, m);
           for (std::size_t k = 0; k < m; ++k) {
             const std::size_t i = r.begin() + k;
-            if (!(eye.shared && eye.map(rays, i, loaded.ray[k])) && !map_common_ray(im, rays, i, loaded.ray[k]))
-              loaded.ray[k] = embree_ray(im, rays, i, invalid);
+            if (!(eye.shared && eye.map(rays, i, loaded.ray[k]))) map_ray(im, rays, i, invalid, loaded.ray[k]);
             load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
             Query::clear(stream[k]);
           }
@@ -416,12 +420,12 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           alignas(64) Packet p{};
           for (std::size_t b = r.begin(); b < r.end(); b += 16) {
             alignas(64) int valid[16];
-            bool reset = false;   // a lane went to embree_ray: prepare them again after the packet
+            bool reset = false;   // a lane went to map_ray: prepare them again after the packet
             bool active = false;  // any lane for Embree (around a far scene most packets have none)
             const std::size_t m = std::min<std::size_t>(16, r.end() - b);
             for (std::size_t k = 0; k < m; ++k) {
               if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
-                loaded.ray[k] = embree_ray(im, rays, b + k, invalid);
+                map_ray(im, rays, b + k, invalid, loaded.ray[k]);
                 reset = eye.shared;
               }
               active |= loaded.ray[k].status == EmbreeRay::Ok;
@@ -443,7 +447,7 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
             Single one;
             EmbreeRay e;
             if (eye.shared) eye.prepare(&e, 1);
-            if (!(eye.shared && eye.map(rays, i, e))) e = embree_ray(im, rays, i, invalid);
+            if (!(eye.shared && eye.map(rays, i, e))) map_ray(im, rays, i, invalid, e);
             load_ray(e, 0, Query::ray(one));
             Query::clear(one);
             Query::trace(im.scene, &context, &one);
