@@ -248,10 +248,11 @@ def _mrays(suite, n_rays: int) -> None:
 
 def core_cpu(repeats: int = 7) -> None:
     """CPU time (all threads, best of `repeats`) of shapekit's first hits and occlusion for 1M
-    random and 1M camera rays on the 1M-triangle torus (float32 rays, robust default), beside
+    random and 1M camera rays on armadillo (where the shared data is present) and the
+    1M-triangle torus (float32 rays, robust default), beside
     Embree called directly (build/embree_direct, `make bench-direct`, run here in the same
-    session with the same flags and rays) and Open3D, and of containment for 100k points beside Open3D's
-    one-ray parity. CPU time moves far less than wall time on a shared machine."""
+    session with the same flags and rays) and Open3D, and of containment for 100k points in the
+    torus beside Open3D's one-ray parity. CPU time moves far less than wall time on a shared machine."""
     import time
 
     o3d = optional("open3d")
@@ -265,39 +266,47 @@ def core_cpu(repeats: int = 7) -> None:
             best = min(best, time.process_time() - start)
         return best * 1e3
 
-    mesh = shapekit.Mesh(*torus(1000, 500))
-    vertices, faces = mesh.vertices, mesh.faces
-    ray_sets = [("random", random_rays(vertices, 1_000_000)), ("camera", _camera_rays(vertices, 1_000_000))]
-    float32_rays = [(o.astype(np.float32), d.astype(np.float32)) for _, (o, d) in ray_sets]
-    direct = _direct("torus", float32_rays, robust=True)
-    scene = shapekit.RayScene(mesh, quality="high").commit()
-    o3d_scene = None
-    if o3d is not None:
-        o3d_scene = o3d.t.geometry.RaycastingScene()
-        o3d_scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32)))
-
     def cell(ms, limit):
         return f"{ms:.0f} ms" + (f" ({limit / ms:.2f})" if limit else "")
 
-    print("| 1M rays, 1M-triangle torus | shapekit, all fields | shapekit, t and face_id | Embree direct | Open3D |")
+    meshes = []
+    if (SHARED / "armadillo.obj").is_file():
+        meshes.append(("armadillo", shapekit.load(SHARED / "armadillo.obj"), SHARED / "armadillo.obj"))
+    meshes.append(("1M-triangle torus", shapekit.Mesh(*torus(1000, 500)), "torus"))
+    print("| 1M rays | shapekit, all fields | shapekit, t and face_id | Embree direct | Open3D |")
     print("|---|---|---|---|---|")
-    for (kind, _), (o32, d32) in zip(ray_sets, float32_rays):
-        rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
-        for query in ("first hit", "occlusion"):
-            limit = direct[query, kind][1] if (query, kind) in direct else None
-            if query == "first hit":
-                ours = [
-                    cpu(lambda: scene.intersect(o32, d32)),
-                    cpu(lambda: scene.intersect(o32, d32, fields=("face_id",))),
-                ]
-                peer = o3d_scene and cpu(lambda: o3d_scene.cast_rays(rays))
-            else:
-                ours = [cpu(lambda: scene.occluded(o32, d32))]
-                peer = o3d_scene and cpu(lambda: o3d_scene.test_occlusions(rays))
-            cells = [cell(ms, limit) for ms in ours] + (["-"] if len(ours) == 1 else [])
-            limit_cell = f"{limit:.0f} ms" if limit else "- (make bench-direct)"
-            peer_cell = f"{peer:.0f} ms" if peer else "-"
-            print(f"| {query}, {kind} | " + " | ".join(cells) + f" | {limit_cell} | {peer_cell} |", flush=True)
+    for label, mesh, direct_mesh in meshes:
+        vertices, faces = mesh.vertices, mesh.faces
+        ray_sets = [("random", random_rays(vertices, 1_000_000)), ("camera", _camera_rays(vertices, 1_000_000))]
+        float32_rays = [(o.astype(np.float32), d.astype(np.float32)) for _, (o, d) in ray_sets]
+        direct = _direct(direct_mesh, float32_rays, robust=True)
+        scene = shapekit.RayScene(mesh, quality="high").commit()
+        o3d_scene = None
+        if o3d is not None:
+            o3d_scene = o3d.t.geometry.RaycastingScene()
+            o3d_scene.add_triangles(
+                o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32))
+            )
+        for (kind, _), (o32, d32) in zip(ray_sets, float32_rays):
+            rays = o3d and o3d.core.Tensor(np.hstack([o32, d32]))
+            for query in ("first hit", "occlusion"):
+                limit = direct[query, kind][1] if (query, kind) in direct else None
+                if query == "first hit":
+                    ours = [
+                        cpu(lambda: scene.intersect(o32, d32)),
+                        cpu(lambda: scene.intersect(o32, d32, fields=("face_id",))),
+                    ]
+                    peer = o3d_scene and cpu(lambda: o3d_scene.cast_rays(rays))
+                else:
+                    ours = [cpu(lambda: scene.occluded(o32, d32))]
+                    peer = o3d_scene and cpu(lambda: o3d_scene.test_occlusions(rays))
+                cells = [cell(ms, limit) for ms in ours] + (["-"] if len(ours) == 1 else [])
+                limit_cell = f"{limit:.0f} ms" if limit else "- (make bench-direct)"
+                peer_cell = f"{peer:.0f} ms" if peer else "-"
+                print(
+                    f"| {query}, {kind}, {label} | " + " | ".join(cells) + f" | {limit_cell} | {peer_cell} |",
+                    flush=True,
+                )
     rng = np.random.default_rng(1)
     lo, hi = vertices.min(0), vertices.max(0)
     pts = lo + rng.random((100_000, 3)) * (hi - lo)

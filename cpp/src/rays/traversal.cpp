@@ -52,6 +52,9 @@ struct EmbreeRay {
   double per_unit = 1;  // world t along `direction` per Embree t (1 / Impl::unit)
 
   double caller_t(double t) const { return (t * per_unit + shift) * scale; }
+  void world_ray(double* o, double* d) const {
+    for (int k = 0; k < 3; ++k) o[k] = origin[k], d[k] = direction[k];
+  }
   void point_at(double t, double* out) const {
     for (int k = 0; k < 3; ++k) out[k] = origin[k] + (t * per_unit) * direction[k];
   }
@@ -76,28 +79,63 @@ double centre_offset(const RayScene::Impl& im, const double* o) {
   return larger(std::fabs(o[0] - im.centre[0]), larger(std::fabs(o[1] - im.centre[1]), std::fabs(o[2] - im.centre[2])));
 }
 
-// The common ray, at a fraction of map_ray's general cost: from a float32 batch with tnear 0
-// and one tfar >= 0, its origin within kFarOrigin of the centre and its direction plain. Sets
-// every field of e as the general path would, or returns false, e untouched.
-bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, EmbreeRay& e) {
-  if (!rays.origins_f || !rays.directions_f || rays.tnear || rays.tfar || rays.tnear_value != 0 ||
-      !(rays.tfar_value >= 0) || im.box_empty)
-    return false;
+// Whether every ray of the batch may take the common path, at a fraction of map_ray's general
+// cost: float32 rays with tnear 0 and one tfar >= 0, a scene that is not empty.
+bool common_batch(const RayScene::Impl& im, const RayBatch& rays) {
+  return rays.origins_f && rays.directions_f && !rays.tnear && !rays.tfar && rays.tnear_value == 0 &&
+         rays.tfar_value >= 0 && !im.box_empty;
+}
+
+// Embree's tfar for every ray of a common batch.
+float common_tfar(const RayScene::Impl& im, const RayBatch& rays) {
+  const double far = rays.tfar_value * im.unit;
+  return far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                       : static_cast<float>(far);
+}
+
+// Ray i of a common batch on the common path: its origin in the Embree frame (o), or false
+// when that origin lies beyond kFarOrigin or the direction is not plain (map_ray's general
+// path then maps it).
+bool common_origin(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, float* o) {
   const float *of = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
   if (!plain_direction(df)) return false;
   double frame[3];
   for (int k = 0; k < 3; ++k) frame[k] = im.to_frame(of[k], k);
   // (A NaN or infinite origin fails this too.)
   if (!(larger(std::fabs(frame[0]), larger(std::fabs(frame[1]), std::fabs(frame[2]))) <= kFarOrigin)) return false;
-  e.status = EmbreeRay::Ok;
-  for (int k = 0; k < 3; ++k) {
-    e.origin[k] = of[k], e.direction[k] = df[k];
-    e.o[k] = static_cast<float>(frame[k]), e.d[k] = df[k];
+  for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(frame[k]);
+  return true;
+}
+
+// A ray on the common path as its hits map back: neither moved nor scaled, so Embree's t is
+// the caller's times per_unit and the ray in world space is the caller's own. (What an
+// EmbreeRay of the same ray gives, without the record.)
+struct CommonRay {
+  const RayBatch& rays;
+  std::size_t i;
+  double per_unit;
+  static constexpr EmbreeRay::Status status = EmbreeRay::Ok;
+
+  double caller_t(double t) const { return t * per_unit; }
+  void world_ray(double* o, double* d) const {
+    rays.origin(i, o);
+    rays.direction(i, d);
   }
-  const double far = rays.tfar_value * im.unit;
+  void point_at(double t, double* out) const {
+    double o[3], d[3];
+    world_ray(o, d);
+    for (int k = 0; k < 3; ++k) out[k] = o[k] + (t * per_unit) * d[k];
+  }
+};
+
+// Sets every field of e to ray i on the common path, or returns false, e untouched.
+bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, EmbreeRay& e) {
+  if (!common_batch(im, rays) || !common_origin(im, rays, i, e.o)) return false;
+  e.status = EmbreeRay::Ok;
+  const float *of = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
+  for (int k = 0; k < 3; ++k) e.origin[k] = of[k], e.direction[k] = df[k], e.d[k] = df[k];
   e.tn = 0;
-  e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
-                                                                       : static_cast<float>(far);
+  e.tf = common_tfar(im, rays);
   e.shift = 0, e.scale = 1, e.per_unit = im.per_unit;
   return true;
 }
@@ -257,38 +295,85 @@ struct SharedOrigin {
   // Sets `lanes` to ray `begin` as embree_ray maps it: map() then writes only what differs.
   void prepare(EmbreeRay* lanes, std::size_t n) const { std::fill(lanes, lanes + n, ray_); }
 
+  bool far() const { return far_; }
+  double per_unit() const { return ray_.per_unit; }
+
   // Turns lane e (from prepare) into ray i of the block as map_ray maps it; false (e left for
   // map_ray, and for prepare before its next use) when ray i is not from the eye or its
   // direction is not plain.
   bool map(const RayBatch& rays, std::size_t i, EmbreeRay& e) const {
-    double* d = e.direction;
-    if (rays.origins_f && rays.directions_f) {  // compared and copied as they are
-      const float *o = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
-      if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain_direction(df)) return false;
-      for (int k = 0; k < 3; ++k) e.d[k] = df[k], d[k] = df[k];
-    } else {
-      double o[3];
-      rays.origin(i, o);
-      rays.direction(i, d);
-      if (o[0] != eye_[0] || o[1] != eye_[1] || o[2] != eye_[2] || !plain_direction(d)) return false;
-      for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(d[k]);
-    }
+    if (!from_eye(rays, i, e.direction)) return false;
+    for (int k = 0; k < 3; ++k) e.d[k] = static_cast<float>(e.direction[k]);
     if (!far_) return true;
-    e.shift = run_ / d[axis_];  // > 0 when the ray heads for the face
-    bool beyond = !(e.shift > 0);
+    const bool traced = place(e.direction, e.origin, e.o, e.shift);
+    e.status = traced ? EmbreeRay::Ok : EmbreeRay::Miss;
+    e.tn = traced ? ray_.tn : 1.0f;
+    e.tf = traced ? ray_.tf : 0.0f;
+    return true;
+  }
+
+  // Writes rays b .. b + m - 1 of the block into lanes 0 .. m - 1 of packet p (origin,
+  // direction, tnear, tfar; the lanes after them inactive) and their shifts and status, as
+  // map() maps them, straight into the packet's arrays; `active` tells whether any lane is for
+  // Embree. False when one of the rays is not from the eye or its direction is not plain (the
+  // lanes are then to be written again, by map_ray).
+  bool map_packet(const RayBatch& rays, std::size_t b, std::size_t m, RTCRay16& p, double* shift,
+                  EmbreeRay::Status* status, bool& active) const {
+    active = false;
+    for (std::size_t k = 0; k < 16; ++k) {
+      double d[3] = {0, 0, 1}, origin[3];
+      float o[3] = {0, 0, 0};
+      bool traced = false;
+      if (k < m) {
+        if (!from_eye(rays, b + k, d)) return false;
+        traced = place(d, origin, o, shift[k]);
+        status[k] = traced ? EmbreeRay::Ok : EmbreeRay::Miss;
+        active |= traced;
+      }
+      p.org_x[k] = o[0], p.org_y[k] = o[1], p.org_z[k] = o[2];
+      p.dir_x[k] = static_cast<float>(d[0]), p.dir_y[k] = static_cast<float>(d[1]), p.dir_z[k] = static_cast<float>(d[2]);
+      p.tnear[k] = traced ? ray_.tn : 1.0f;
+      p.tfar[k] = traced ? ray_.tf : 0.0f;
+    }
+    return true;
+  }
+
+  // The ray with direction d from the eye as map() maps it: its origin in world space (moved
+  // onto the face plane for a far eye) and in the Embree frame (zero for a miss), and its
+  // shift; false when it misses the box.
+  bool place(const double* d, double* origin, float* o, double& shift) const {
+    if (!far_) {
+      for (int k = 0; k < 3; ++k) origin[k] = ray_.origin[k], o[k] = ray_.o[k];
+      shift = 0;
+      return true;
+    }
+    shift = run_ / d[axis_];  // > 0 when the ray heads for the face
+    bool beyond = !(shift > 0);
     for (int k = 0; k < 3; ++k) {
-      e.origin[k] = k == axis_ ? face_ : eye_[k] + e.shift * d[k];
-      e.o[k] = static_cast<float>((e.origin[k] - centre_[k]) * unit_);
+      origin[k] = k == axis_ ? face_ : eye_[k] + shift * d[k];
+      o[k] = static_cast<float>((origin[k] - centre_[k]) * unit_);
       // Off the face and heading away from the box along k (a miss: most rays around a far
       // scene), or too far out to resolve.
-      beyond |= (e.origin[k] > hi_[k] && d[k] >= 0) || (e.origin[k] < lo_[k] && d[k] <= 0) ||
-                !(std::fabs(e.o[k]) <= 2 * kFarOrigin);
+      beyond |= (origin[k] > hi_[k] && d[k] >= 0) || (origin[k] < lo_[k] && d[k] <= 0) ||
+                !(std::fabs(o[k]) <= 2 * kFarOrigin);
     }
-    e.status = beyond ? EmbreeRay::Miss : EmbreeRay::Ok;
-    e.tn = beyond ? 1.0f : 0.0f;
-    e.tf = beyond ? 0.0f : std::numeric_limits<float>::infinity();
-    if (beyond) e.o[0] = e.o[1] = e.o[2] = 0;
-    return true;
+    if (beyond) o[0] = o[1] = o[2] = 0;
+    return !beyond;
+  }
+
+ private:
+  // Whether ray i starts at the eye with a plain direction, which it reads into d.
+  bool from_eye(const RayBatch& rays, std::size_t i, double* d) const {
+    if (rays.origins_f && rays.directions_f) {  // compared as they are
+      const float *o = rays.origins_f + 3 * i, *df = rays.directions_f + 3 * i;
+      if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain_direction(df)) return false;
+      for (int k = 0; k < 3; ++k) d[k] = df[k];
+      return true;
+    }
+    double o[3];
+    rays.origin(i, o);
+    rays.direction(i, d);
+    return o[0] == eye_[0] && o[1] == eye_[1] && o[2] == eye_[2] && plain_direction(d);
   }
 
  private:
@@ -302,6 +387,29 @@ struct SharedOrigin {
   const double* centre_ = nullptr;
 };
 
+// A ray of a SharedOrigin's packet (map_packet) as its hits map back: the same caller's t and
+// world-space ray as its EmbreeRay from map() would give, from the eye and the ray's shift.
+struct EyeRay {
+  const SharedOrigin& eye;
+  const RayBatch& rays;
+  std::size_t i;
+  double shift;
+  EmbreeRay::Status status;
+
+  double caller_t(double t) const { return t * eye.per_unit() + shift; }
+  void world_ray(double* o, double* d) const {
+    rays.direction(i, d);
+    float o_frame[3];
+    double same_shift;
+    eye.place(d, o, o_frame, same_shift);
+  }
+  void point_at(double t, double* out) const {
+    double o[3], d[3];
+    world_ray(o, d);
+    for (int k = 0; k < 3; ++k) out[k] = o[k] + (t * eye.per_unit()) * d[k];
+  }
+};
+
 // Room for n mapped rays, left uninitialised (each is written before it is read): a plain
 // array would run the member initialisers of every element, 112 bytes a ray, on every block.
 template <std::size_t N>
@@ -310,13 +418,14 @@ union MappedRays {
   EmbreeRay ray[N];
 };
 
-// Loads a mapped ray into a single Embree ray.
-void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) {
-  ray.org_x = e.o[0], ray.org_y = e.o[1], ray.org_z = e.o[2];
-  ray.dir_x = e.d[0], ray.dir_y = e.d[1], ray.dir_z = e.d[2];
-  ray.tnear = e.tn, ray.tfar = e.tf, ray.time = 0;
+// Loads a ray in the Embree frame into a single Embree ray.
+void load_ray(const float* o, const float* d, float tn, float tf, unsigned id, RTCRay& ray) {
+  ray.org_x = o[0], ray.org_y = o[1], ray.org_z = o[2];
+  ray.dir_x = d[0], ray.dir_y = d[1], ray.dir_z = d[2];
+  ray.tnear = tn, ray.tfar = tf, ray.time = 0;
   ray.mask = 0xFFFFFFFFu, ray.id = id, ray.flags = 0;
 }
+void load_ray(const EmbreeRay& e, unsigned id, RTCRay& ray) { load_ray(e.o, e.d, e.tn, e.tf, id, ray); }
 
 // Packets pay off when a block's rays run nearly parallel (camera rays); scattered rays go
 // through the stream interface. Measured on armadillo with 1M rays, 2 cores.
@@ -382,13 +491,17 @@ struct Occlusion {
 // scattered rays as an Embree stream, coherent ones (pick_packet) as 16-wide packets, and one
 // by one where user geometry (quadrics) is present; `requested` != 0 forces one of those (-1
 // stream, -2 coherent stream, 16 packets, 1 single). Each result goes to
-// emit(i, mapped ray, Embree's Single) or emit(i, mapped ray, Embree's Packet, lane). Throws
-// naming the first invalid ray after the batch.
+// emit(i, mapped ray, Embree's Single) or emit(i, mapped ray, Embree's Packet, lane), the
+// mapped ray an EmbreeRay, or a CommonRay or EyeRay where the ray took those paths (the
+// same caller's t and world-space ray without a record). Throws naming the first invalid ray
+// after the batch.
 template <class Query, class Emit>
 void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, Emit&& emit) {
   using Single = typename Query::Single;
   using Packet = typename Query::Packet;
   std::atomic<bool> invalid{false};
+  const bool common = common_batch(im, rays);
+  const float common_far = common ? common_tfar(im, rays) : 0;
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, rays.n, kBlock),
       [&](const tbb::blocked_range<std::size_t>& r) {
@@ -401,46 +514,69 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
           if (packet == -2) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
           Single stream[kBlock];
           MappedRays<kBlock> loaded;
+          bool mapped_common[kBlock];  // else loaded.ray[k] holds the mapped ray
           const std::size_t m = r.end() - r.begin();
-          if (eye.shared) eye.prepare(loaded.ray, m);
+          // A near eye maps its rays as the common path does.
+          const bool by_eye = eye.shared && (eye.far() || !common);
+          if (by_eye) eye.prepare(loaded.ray, m);
           for (std::size_t k = 0; k < m; ++k) {
             const std::size_t i = r.begin() + k;
-            if (!(eye.shared && eye.map(rays, i, loaded.ray[k]))) map_ray(im, rays, i, invalid, loaded.ray[k]);
-            load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+            float o[3];
+            mapped_common[k] = common && common_origin(im, rays, i, o);
+            if (mapped_common[k]) {
+              load_ray(o, rays.directions_f + 3 * i, 0, common_far, static_cast<unsigned>(k), Query::ray(stream[k]));
+            } else {
+              if (!(by_eye && eye.map(rays, i, loaded.ray[k]))) map_ray(im, rays, i, invalid, loaded.ray[k]);
+              load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
+            }
             Query::clear(stream[k]);
           }
           Query::trace(im.scene, &context, stream, m);
-          for (std::size_t k = 0; k < m; ++k) emit(r.begin() + k, loaded.ray[k], stream[k]);
+          for (std::size_t k = 0; k < m; ++k) {
+            const std::size_t i = r.begin() + k;
+            if (mapped_common[k])
+              emit(i, CommonRay{rays, i, im.per_unit}, stream[k]);
+            else
+              emit(i, loaded.ray[k], stream[k]);
+          }
         } else if (packet == 16) {
           context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
           MappedRays<16> loaded;
-          if (eye.shared) eye.prepare(loaded.ray, 16);
-          // Zeroed once: a packet of misses is not traced, and its emits read lanes that the
-          // packet before left (geomID cleared, tfar set here).
           alignas(64) Packet p{};
+          for (std::size_t k = 0; k < 16; ++k) {  // the fields map_packet leaves as they are
+            Query::ray(p).mask[k] = 0xFFFFFFFFu;
+            Query::ray(p).id[k] = static_cast<unsigned>(k);
+          }
+          double shift[16];
+          EmbreeRay::Status status[16];
           for (std::size_t b = r.begin(); b < r.end(); b += 16) {
             alignas(64) int valid[16];
-            bool reset = false;   // a lane went to map_ray: prepare them again after the packet
-            bool active = false;  // any lane for Embree (around a far scene most packets have none)
             const std::size_t m = std::min<std::size_t>(16, r.end() - b);
-            for (std::size_t k = 0; k < m; ++k) {
-              if (!(eye.shared && eye.map(rays, b + k, loaded.ray[k]))) {
-                map_ray(im, rays, b + k, invalid, loaded.ray[k]);
-                reset = eye.shared;
+            bool active = false;  // any lane for Embree (around a far scene most packets have none)
+            const bool by_eye = eye.shared && eye.map_packet(rays, b, m, Query::ray(p), shift, status, active);
+            if (!by_eye) {
+              active = false;
+              for (std::size_t k = 0; k < 16; ++k) {
+                if (k < m) {
+                  map_ray(im, rays, b + k, invalid, loaded.ray[k]);
+                  active |= loaded.ray[k].status == EmbreeRay::Ok;
+                }
+                load_lane(k < m ? loaded.ray[k] : inactive, k, Query::ray(p));
               }
-              active |= loaded.ray[k].status == EmbreeRay::Ok;
             }
             for (std::size_t k = 0; k < 16; ++k) {
               valid[k] = k < m ? -1 : 0;
               Query::clear(p, k);
-              if (active)
-                load_lane(k < m ? loaded.ray[k] : inactive, k, Query::ray(p));
-              else
-                Query::ray(p).tfar[k] = 0;  // what occlusion's emit reads: not occluded
             }
+            // A lane not traced keeps the tfar loaded (0: what occlusion's emit reads as not
+            // occluded) and the cleared hit.
             if (active) Query::trace(valid, im.scene, &context, &p);
-            for (std::size_t k = 0; k < m; ++k) emit(b + k, loaded.ray[k], p, k);
-            if (reset) eye.prepare(loaded.ray, 16);
+            for (std::size_t k = 0; k < m; ++k) {
+              if (by_eye)
+                emit(b + k, EyeRay{eye, rays, b + k, shift[k], status[k]}, p, k);
+              else
+                emit(b + k, loaded.ray[k], p, k);
+            }
           }
         } else {
           for (std::size_t i = r.begin(); i < r.end(); ++i) {
@@ -466,7 +602,8 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
 void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet) const {
   const auto shared = impl_->reading(false);
   const Impl& im = *impl_;
-  auto write = [&](std::size_t i, const EmbreeRay& e, float tfar, unsigned geom, unsigned inst, unsigned prim, float u,
+  // (e: the lane's EmbreeRay, CommonRay or EyeRay)
+  auto write = [&](std::size_t i, const auto& e, float tfar, unsigned geom, unsigned inst, unsigned prim, float u,
                    float v, float nx, float ny, float nz) {
     if (geom == RTC_INVALID_GEOMETRY_ID || e.status != EmbreeRay::Ok) {
       out.t[i] = kInf;
@@ -483,9 +620,10 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     const Shape& s = *im.shapes[shape_id];
     double t = tfar;
     if (s.kind != Kind::Mesh) {  // an analytic surface: its hit to double precision
-      double o[3];
-      for (int k = 0; k < 3; ++k) o[k] = im.to_frame(e.origin[k], k);
-      t = refine_quadric_hit(s, o, e.direction, t);
+      double o[3], d[3];
+      e.world_ray(o, d);
+      for (int k = 0; k < 3; ++k) o[k] = im.to_frame(o[k], k);
+      t = refine_quadric_hit(s, o, d, t);
     }
     out.t[i] = e.caller_t(t);
     if (out.shape) out.shape[i] = static_cast<Index>(shape_id);
@@ -509,11 +647,11 @@ void RayScene::intersect(const RayBatch& rays, const HitArrays& out, int packet)
     if (out.point) e.point_at(t, out.point + 3 * i);
   };
   trace_batch<FirstHit>(im, rays, packet,
-                        overload{[&](std::size_t i, const EmbreeRay& e, const RTCRayHit& rh) {
+                        overload{[&](std::size_t i, const auto& e, const RTCRayHit& rh) {
                                    write(i, e, rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u,
                                          rh.hit.v, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
                                  },
-                                 [&](std::size_t i, const EmbreeRay& e, const RTCRayHit16& rh, std::size_t k) {
+                                 [&](std::size_t i, const auto& e, const RTCRayHit16& rh, std::size_t k) {
                                    write(i, e, rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k],
                                          rh.hit.u[k], rh.hit.v[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
                                  }});
@@ -525,8 +663,8 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
   constexpr float kOccluded = -std::numeric_limits<float>::infinity();
   trace_batch<Occlusion>(
       *impl_, rays, packet,
-      overload{[&](std::size_t i, const EmbreeRay&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
-               [&](std::size_t i, const EmbreeRay&, const RTCRay16& ray, std::size_t k) {
+      overload{[&](std::size_t i, const auto&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
+               [&](std::size_t i, const auto&, const RTCRay16& ray, std::size_t k) {
                  out[i] = ray.tfar[k] == kOccluded;
                }});
 }
