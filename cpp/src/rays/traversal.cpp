@@ -331,7 +331,8 @@ struct SharedOrigin {
         active |= traced;
       }
       p.org_x[k] = o[0], p.org_y[k] = o[1], p.org_z[k] = o[2];
-      p.dir_x[k] = static_cast<float>(d[0]), p.dir_y[k] = static_cast<float>(d[1]), p.dir_z[k] = static_cast<float>(d[2]);
+      p.dir_x[k] = static_cast<float>(d[0]), p.dir_y[k] = static_cast<float>(d[1]),
+      p.dir_z[k] = static_cast<float>(d[2]);
       p.tnear[k] = traced ? ray_.tn : 1.0f;
       p.tfar[k] = traced ? ray_.tf : 0.0f;
     }
@@ -663,10 +664,9 @@ void RayScene::occluded(const RayBatch& rays, std::uint8_t* out, int packet) con
   constexpr float kOccluded = -std::numeric_limits<float>::infinity();
   trace_batch<Occlusion>(
       *impl_, rays, packet,
-      overload{[&](std::size_t i, const auto&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
-               [&](std::size_t i, const auto&, const RTCRay16& ray, std::size_t k) {
-                 out[i] = ray.tfar[k] == kOccluded;
-               }});
+      overload{
+          [&](std::size_t i, const auto&, const RTCRay& ray) { out[i] = ray.tfar == kOccluded; },
+          [&](std::size_t i, const auto&, const RTCRay16& ray, std::size_t k) { out[i] = ray.tfar[k] == kOccluded; }});
 }
 
 // ------------------------------------------------------------------ all hits
