@@ -85,7 +85,7 @@ def _axis_box(rng: np.random.Generator, lo: np.ndarray, size: np.ndarray) -> sha
     return primitives.box(size, center=lo + size / 2, resolution=int(rng.integers(1, 4)))
 
 
-KINDS = ("overlapping", "overlapping", "nested", "identical", "coplanar", "touching", "apart")
+KINDS = ("overlapping", "overlapping", "nested", "identical", "coplanar", "nearly coplanar", "touching", "apart")
 
 
 def make_pair(index: int, shapes: Dict[str, Callable[[np.random.Generator], shapekit.Mesh]], kinds=KINDS) -> Pair:
@@ -231,12 +231,33 @@ def test_random_pairs_are_clean_closed_solids_of_consistent_volume(tmp_path):
     assert not problems, "\n".join(problems[:40])
 
 
-@pytest.mark.xfail(strict=True, reason="the exact difference keeps walls one ulp thick, which rounding flattens")
 def test_nearly_coplanar_boxes(tmp_path):
     # Two boxes, one shifted along an axis, under one random rotation: rounding the rotated
-    # corners moves the shared face planes apart by ulps, so the exact A - B keeps fins about
-    # 1e-16 thick along them; rounded to double they are degenerate and cross each other.
+    # corners moves the shared face planes apart by ulps. Unsnapped, the exact A - B kept fins
+    # about 1e-16 thick along them, which rounded to double were degenerate and crossed each
+    # other; the Booleans now first snap such faces onto common planes.
     problems = _run(4, tmp_path, kinds=("nearly coplanar",))
+    assert not problems, "\n".join(problems[:40])
+
+
+@pytest.mark.parametrize("resolution, turn", [(5, 0.0), (1, 3e-14), (3, 1e-12)])
+def test_nearly_coplanar_fine_and_turned_boxes(tmp_path, resolution, turn):
+    # Boxes whose shared faces are grids of 50 triangles (a large flat region on each side),
+    # and a copy turned by an angle far below the sliver tolerance about a random axis: the
+    # faces meet at that angle instead of lying parallel. Clean either way, the volumes kept.
+    rng = np.random.default_rng(resolution)
+    rotation = _rotation(rng)
+    box = primitives.box((1.0, 0.75, 0.5), resolution=resolution)
+    shifted = shapekit.Mesh(box.vertices + [0.25, 0.0, 0.0], box.faces)
+    turned = _moved(shifted, transform.rotation(rng.normal(size=3), turn)[:3, :3], 1.0, np.zeros(3))
+    pair = Pair(
+        0,
+        "nearly coplanar",
+        _moved(box, rotation, 1.0, np.zeros(3)),
+        _moved(turned, rotation, 1.0, np.zeros(3)),
+        f"boxes of resolution {resolution}, the second turned by {turn}",
+    )
+    problems = check_pair(pair, tmp_path, Counter())
     assert not problems, "\n".join(problems[:40])
 
 

@@ -23,6 +23,7 @@
 #include <tuple>
 #include <vector>
 
+#include "coplanar_snap.hpp"
 #include "degenerate.hpp"
 #include "exact.hpp"
 #include "self_intersections.hpp"
@@ -385,14 +386,35 @@ ExactSolid ExactSolid::from_mesh(const std::string& name, const double* points, 
 
 namespace {
 
+// Copies of a and b with their nearly coplanar faces made exactly coplanar (coplanar_snaps,
+// within kSliverTolerance times the diagonal of their joint box), or nothing where no point
+// moves (then a and b are used as they are). Manifold solids of one mesh each only.
+std::optional<std::pair<ExactSolid, ExactSolid>> snapped_coplanar(const ExactSolid& a, const ExactSolid& b) {
+  if (a.impl().shells.size() != 1 || b.impl().shells.size() != 1) return std::nullopt;
+  const CGAL::Bbox_3 box = bounds(a.impl()) + bounds(b.impl());
+  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+  const std::vector<CoplanarSnap> snaps =
+      coplanar_snaps(a.impl().shells[0], b.impl().shells[0], kSliverTolerance * diagonal);
+  if (snaps.empty()) return std::nullopt;
+  std::shared_ptr<Impl> moved[2] = {std::make_shared<Impl>(a.impl()), std::make_shared<Impl>(b.impl())};
+  for (auto& solid : moved) solid->nef.reset();
+  for (const CoplanarSnap& s : snaps) moved[s.operand]->shells[0].point(s.vertex) = s.point;
+  return std::make_pair(ExactSolid(moved[0]), ExactSolid(moved[1]));
+}
+
 // a op b (ExactSolid::boolean); with `consume` (see corefine) nothing if corefinement refused
 // where the engine would fall back to Nef: the caller must rebuild the operands for that.
+// With `snap`, nearly coplanar faces of the operands are first made coplanar (snapped_coplanar).
 std::optional<ExactSolid> boolean_of(const ExactSolid& a, const ExactSolid& b, BooleanOp op, Engine engine,
-                                     bool for_chaining, bool consume) {
+                                     bool for_chaining, bool consume, bool snap = true) {
   // An empty operand decides the result without any engine.
   if (b.is_empty()) return op == BooleanOp::Intersection ? ExactSolid() : a;
   if (a.is_empty()) return op == BooleanOp::Union || op == BooleanOp::SymmetricDifference ? b : ExactSolid();
   if (auto result = apart(a, b, op)) return ExactSolid(result);
+  if (auto snapped = snap ? snapped_coplanar(a, b) : std::nullopt) {
+    return boolean_of(snapped->first, snapped->second, op, engine, for_chaining, /*consume=*/false, /*snap=*/false);
+  }
   if (engine != Engine::Nef) {
     const bool one_mesh_each = a.impl().shells.size() == 1 && b.impl().shells.size() == 1;
     if (auto result = corefine(a.impl(), b.impl(), op, for_chaining, consume)) return ExactSolid(result);

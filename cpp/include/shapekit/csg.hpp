@@ -73,7 +73,10 @@ class ExactSolid {
                               bool check = true, SelfIntersecting self_intersecting = SelfIntersecting::Refuse);
 
   // this op other. Throws InvalidInput if the engine refuses (Corefine on a non-manifold
-  // operand or result). for_chaining computes the new points exactly once (pruning CGAL's lazy
+  // operand or result). Faces of the two that overlap nearly but not exactly in one plane
+  // (within kSliverTolerance times the diagonal of their joint box) are first moved onto one
+  // exact plane, by at most four times that tolerance, so that no wall thinner than it is left
+  // between them (docs/csg.md). for_chaining computes the new points exactly once (pruning CGAL's lazy
   // construction DAGs), which makes later operations on the result faster (a 32-leaf tree's
   // re-evaluation: 1.9 -> 1.2 s) and costs a one-off operation ~10 %.
   ExactSolid boolean(const ExactSolid& other, BooleanOp op, Engine engine, bool for_chaining = true) const;

@@ -108,7 +108,13 @@ def union(
     crossing faces where that union has no 2-manifold boundary (more than two sheets along one
     curve, shells touching at a point, coplanar sheets of opposite orientation, a shell nested in
     another with the same orientation). More than two operands fold left keeping exact
-    coordinates between steps. The output is clean: once rounded to float64, each closed
+    coordinates between steps. Faces of two operands that overlap nearly but not exactly in
+    one plane (each one's corners within the sliver tolerance below of the other's plane, as
+    faces meant to be shared end up once a rotation is rounded) are first moved onto one
+    exact plane, by at most four times that tolerance: the exact result would otherwise keep
+    walls about 1e-16 thick between them, which no rounding can represent. Such planes cost
+    exact rational arithmetic (seconds for a few thousand triangles in them); meshes without
+    them pay a pass over their flat regions. The output is clean: once rounded to float64, each closed
     2-manifold shell loses its degenerate and sliver triangles (an edge or a height below
     :data:`SLIVER_TOLERANCE` = 1e-10 times the bounding-box diagonal), judged on the float64
     coordinates and again rounded to float32, by collapsing short edges and flipping the long
