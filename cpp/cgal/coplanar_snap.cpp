@@ -320,6 +320,7 @@ void for_candidate_pairs(const Operand (&operands)[2], const std::vector<std::ui
 }  // namespace
 
 std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b, double tolerance) {
+  if (!(tolerance > 0 && std::isfinite(tolerance))) return {};  // coordinates near overflow: no plane hash
   // (The two operands' passes run side by side: they are memory-bound walks of each mesh.)
   std::optional<Operand> read[2];
   tbb::parallel_invoke([&] { read[0].emplace(a, 0); }, [&] { read[1].emplace(b, a.num_faces()); });
