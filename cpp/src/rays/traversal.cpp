@@ -320,6 +320,27 @@ struct SharedOrigin {
   bool map_packet(const RayBatch& rays, std::size_t b, std::size_t m, RTCRay16& p, double* shift,
                   EmbreeRay::Status* status, bool& active) const {
     active = false;
+    if (!far_ && rays.origins_f && rays.directions_f) {
+      // A near eye and float32 rays: every lane is the eye's ray with the caller's direction,
+      // copied as it is (no double a lane).
+      static constexpr float kInactive[3] = {0, 0, 1};
+      for (std::size_t k = 0; k < 16; ++k) {
+        const bool traced = k < m;
+        const float* d = traced ? rays.directions_f + 3 * (b + k) : kInactive;
+        if (traced) {
+          const float* o = rays.origins_f + 3 * (b + k);
+          if (o[0] != eye_f_[0] || o[1] != eye_f_[1] || o[2] != eye_f_[2] || !plain_direction(d)) return false;
+        }
+        p.org_x[k] = ray_.o[0], p.org_y[k] = ray_.o[1], p.org_z[k] = ray_.o[2];
+        p.dir_x[k] = d[0], p.dir_y[k] = d[1], p.dir_z[k] = d[2];
+        p.tnear[k] = traced ? ray_.tn : 1.0f;
+        p.tfar[k] = traced ? ray_.tf : 0.0f;
+        shift[k] = 0;
+        status[k] = EmbreeRay::Ok;
+      }
+      active = m > 0;
+      return true;
+    }
     for (std::size_t k = 0; k < 16; ++k) {
       double d[3] = {0, 0, 1}, origin[3];
       float o[3] = {0, 0, 0};
