@@ -40,10 +40,11 @@ def _cleaned(mesh: Mesh, clean: Sequence[Any]) -> Mesh:
     report = CleanReport(int(clean[0]), int(clean[1]), int(clean[2]), bool(clean[3]))
     mesh.report = report
     if not report.is_clean:
+        kept = [f"{report.remaining} degenerate or sliver triangles"] if report.remaining else []
+        kept += ["self-intersecting triangles"] if report.self_intersecting else []
         warnings.warn(
-            f"the Boolean's output keeps {report.remaining} degenerate or sliver triangles"
-            + (" and self-intersections" if report.self_intersecting else "")
-            + " that cleaning could not remove (shapekit.csg.check reports them by face)",
+            f"the Boolean's output keeps {' and '.join(kept)} that cleaning could not remove"
+            " (shapekit.csg.check reports them by face)",
             CleanOutputWarning,
             stacklevel=3,
         )
