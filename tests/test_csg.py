@@ -505,7 +505,7 @@ def test_shared_edge_needs_nef_and_auto_falls_back():
 def test_shared_vertex_and_touching_face():
     a = _cube()
     # Touch at one vertex: Nef via auto, its non-manifold surface touching itself there.
-    with pytest.warns(csg.CleanOutputWarning, match="keeps self-intersecting triangles that cleaning"):
+    with pytest.warns(csg.CleanOutputWarning, match="keeps self-intersections that cleaning"):
         corner = csg.union(a, _cube((1, 1, 1)))
     assert _volume(corner) == pytest.approx(2.0, rel=1e-12)
     face = csg.union(a, _cube((1, 0, 0)))  # share the face x = 1: one box 2 x 1 x 1

@@ -41,7 +41,7 @@ def _cleaned(mesh: Mesh, clean: Sequence[Any]) -> Mesh:
     mesh.report = report
     if not report.is_clean:
         kept = [f"{report.remaining} degenerate or sliver triangles"] if report.remaining else []
-        kept += ["self-intersecting triangles"] if report.self_intersecting else []
+        kept += ["self-intersections"] if report.self_intersecting else []
         warnings.warn(
             f"the Boolean's output keeps {' and '.join(kept)} that cleaning could not remove"
             " (shapekit.csg.check reports them by face)",
