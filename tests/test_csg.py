@@ -1353,3 +1353,37 @@ def test_nef_results_keep_their_volume_and_topology(name):
     assert t.signed_volume == pytest.approx(volume, rel=1e-12)
     assert (result.n_vertices, result.n_faces) == (n_vertices, n_faces)
     assert (t.is_closed, t.is_edge_manifold, t.n_components) == (closed, edge_manifold, components)
+
+
+def _flush_features():
+    """A block and the cuts of everyday parts whose faces lie in the block's planes: a pocket and
+    a blind hole flush with its top, a step sharing three of its faces, and a second pocket cut
+    from the first result."""
+    block = primitives.box((2.0, 1.0, 1.0))
+    pocket = primitives.box((0.8, 0.6, 0.5), center=(0.0, 0.0, 0.25))
+    hole = primitives.cylinder(0.3, 0.5, resolution=32, transform=shapekit.transform.translation((0.5, 0, 0.25)))
+    step = primitives.box((1.0, 1.0, 0.5), center=(0.5, 0.0, 0.25))
+    second = primitives.box((0.4, 0.2, 0.5), center=(0.7, 0.2, 0.25))
+    return block, [("pocket", [pocket]), ("blind hole", [hole]), ("step", [step]), ("two pockets", [pocket, second])]
+
+
+def test_flush_cuts_of_a_turned_part_are_clean_after_an_stl_round_trip(tmp_path):
+    # Turned and moved, the cuts' faces are coplanar with the block's but for rounding; their
+    # results are as clean as those of the axis-aligned part (whose faces are exactly coplanar),
+    # with the same volumes to the snap's tolerance (points move by at most 4e-10 diagonals),
+    # and save as binary STL to a closed manifold.
+    turn = shapekit.transform.translation((0.1, -0.2, 0.3)) @ shapekit.transform.rotation([0.3, -0.7, 0.5], 0.83)
+
+    def turned(mesh):
+        return shapekit.Mesh(mesh.vertices @ turn[:3, :3].T + turn[:3, 3], mesh.faces)
+
+    block, cuts = _flush_features()
+    for name, tools in cuts:
+        upright = csg.difference(block, *tools)
+        result = csg.difference(turned(block), *map(turned, tools))
+        assert csg.check(result, strict=False).is_clean, name
+        assert result.topology().signed_volume == pytest.approx(upright.topology().signed_volume, rel=1e-9), name
+        result.save(tmp_path / "part.stl")
+        loaded = shapekit.load(tmp_path / "part.stl", weld=True)
+        t = loaded.topology()
+        assert t.is_closed and t.is_edge_manifold and t.is_vertex_manifold and not loaded.split, name
