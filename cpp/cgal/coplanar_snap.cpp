@@ -128,12 +128,12 @@ struct UnionFind {
 };
 
 // A group's points go onto a plane near its largest face's, with the normal rounded to this
-// many bits (of its largest component) and the offset a double: within ~2^-36 of the operands'
+// many bits (of its largest component) and the offset a double: within ~2^-45 of the operands'
 // size of the face's plane, far below the tolerance, with short coefficients. The moved
 // points, and the points corefinement constructs from them in the shared plane, are then
 // rationals of a few hundred bits instead of about a thousand (from the exact plane through
 // three corners), which every exact predicate on them pays for.
-constexpr int kPlaneBits = 36;
+constexpr int kPlaneBits = 44;
 
 // Faces of at least this many squared diagonals of the operands' joint box are always paired.
 constexpr double kLargeFace = 1e-4;
