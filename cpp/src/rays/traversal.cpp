@@ -140,11 +140,12 @@ bool map_common_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t 
   return true;
 }
 
-// Sets e (every field) to ray i of the batch as Embree should trace it. A ray validate_rays
-// would reject comes out Invalid and flags `invalid` (the caller throws), one that cannot reach
-// the scene's box comes out as Miss; both inactive.
-void map_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid, EmbreeRay& e) {
-  if (map_common_ray(im, rays, i, e)) return;
+// Sets e (every field) to ray i of the batch as Embree should trace it, without the common
+// path's shortcut (for rays that already failed it). A ray validate_rays would reject comes out
+// Invalid and flags `invalid` (the caller throws), one that cannot reach the scene's box comes
+// out as Miss; both inactive.
+void map_general_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid,
+                     EmbreeRay& e) {
   e = EmbreeRay{};
   double o[3], d[3];
   rays.origin(i, o);
@@ -229,6 +230,11 @@ void map_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std:
   e.tn = static_cast<float>(near);
   e.tf = far >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
                                                                        : static_cast<float>(far);
+}
+
+// map_general_ray's ray, the common path tried first.
+void map_ray(const RayScene::Impl& im, const RayBatch& rays, std::size_t i, std::atomic<bool>& invalid, EmbreeRay& e) {
+  if (!map_common_ray(im, rays, i, e)) map_general_ray(im, rays, i, invalid, e);
 }
 
 // map_ray's ray i, by value.
@@ -398,7 +404,6 @@ struct SharedOrigin {
     return o[0] == eye_[0] && o[1] == eye_[1] && o[2] == eye_[2] && plain_direction(d);
   }
 
- private:
   EmbreeRay ray_;  // ray `begin` as embree_ray maps it
   double eye_[3] = {0, 0, 0};
   float eye_f_[3] = {0, 0, 0};  // the same, for float32 batches (read from them exactly)
@@ -548,7 +553,8 @@ void trace_batch(const RayScene::Impl& im, const RayBatch& rays, int requested, 
             if (mapped_common[k]) {
               load_ray(o, rays.directions_f + 3 * i, 0, common_far, static_cast<unsigned>(k), Query::ray(stream[k]));
             } else {
-              if (!(by_eye && eye.map(rays, i, loaded.ray[k]))) map_ray(im, rays, i, invalid, loaded.ray[k]);
+              // (The common path was tried above.)
+              if (!(by_eye && eye.map(rays, i, loaded.ray[k]))) map_general_ray(im, rays, i, invalid, loaded.ray[k]);
               load_ray(loaded.ray[k], static_cast<unsigned>(k), Query::ray(stream[k]));
             }
             Query::clear(stream[k]);
