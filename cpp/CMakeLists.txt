@@ -47,6 +47,8 @@ if(SHAPEKIT_WITH_CGAL)
   # RUNPATH is not inherited: the CGAL library finds the core beside itself.
   set_target_properties(shapekit_cgal PROPERTIES EXPORT_NAME cgal OUTPUT_NAME shapekit_cgal INSTALL_RPATH "$ORIGIN")
   target_link_libraries(shapekit_cgal PUBLIC shapekit_core PRIVATE CGAL::CGAL)
+  # The core's private helpers (splitmix.hpp) serve the CGAL sources too.
+  target_include_directories(shapekit_cgal PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
   # Eigen (found with the dependencies) is CGAL's sparse solver: Poisson reconstruction and the
   # fairing of filled holes need it.
   include(CGAL_Eigen3_support)

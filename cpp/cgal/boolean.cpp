@@ -391,11 +391,7 @@ namespace {
 // moves (then a and b are used as they are). Manifold solids of one mesh each only.
 std::optional<std::pair<ExactSolid, ExactSolid>> snapped_coplanar(const ExactSolid& a, const ExactSolid& b) {
   if (a.impl().shells.size() != 1 || b.impl().shells.size() != 1) return std::nullopt;
-  const CGAL::Bbox_3 box = bounds(a.impl()) + bounds(b.impl());
-  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
-                                    CGAL::square(box.zmax() - box.zmin()));
-  const std::vector<CoplanarSnap> snaps =
-      coplanar_snaps(a.impl().shells[0], b.impl().shells[0], kSliverTolerance * diagonal);
+  const std::vector<CoplanarSnap> snaps = coplanar_snaps(a.impl().shells[0], b.impl().shells[0], kSliverTolerance);
   if (snaps.empty()) return std::nullopt;
   std::shared_ptr<Impl> moved[2] = {std::make_shared<Impl>(a.impl()), std::make_shared<Impl>(b.impl())};
   for (auto& solid : moved) solid->nef.reset();

@@ -15,6 +15,8 @@
 #include <optional>
 #include <utility>
 
+#include "splitmix.hpp"
+
 namespace shapekit::csg {
 namespace {
 
@@ -138,14 +140,17 @@ constexpr int kPlaneBits = 44;
 // Faces of at least this many squared diagonals of the operands' joint box are always paired.
 constexpr double kLargeFace = 1e-4;
 
-// The diagonal of the operands' joint box (of the points' approximations).
-double diagonal_of(const Operand (&operands)[2]) {
+// The operands' joint box (of the points' approximations).
+struct JointBox {
   Vec lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
-  for (const Operand& op : operands)
-    for (const Vec& p : op.points)
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-  return norm(sub(hi, lo));
-}
+  explicit JointBox(const Operand (&operands)[2]) {
+    for (const Operand& op : operands)
+      for (const Vec& p : op.points)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  }
+  double diagonal() const { return norm(sub(hi, lo)); }
+  Vec centre() const { return {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2}; }
+};
 
 // The faces of operand `op` worth pairing with the other operand's. Faces in curved regions
 // are never nearly coplanar with the other operand in practice, and are most faces of most
@@ -183,15 +188,10 @@ std::vector<std::uint32_t> paired_faces(const Operand& op, double tolerance, dou
   return faces;
 }
 
-// Bit-mixed cell key (splitmix64's finaliser) of a face's quantized plane.
+// The hash of a face's quantized plane.
 std::uint64_t cell_key(const std::array<std::int64_t, 4>& q) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
-  for (std::int64_t x : q) {
-    h ^= static_cast<std::uint64_t>(x) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-    h ^= h >> 31;
-  }
+  std::uint64_t h = 0;
+  for (std::int64_t x : q) h = splitmix64(h ^ static_cast<std::uint64_t>(x));
   return h;
 }
 
@@ -204,15 +204,11 @@ std::uint64_t cell_key(const std::array<std::int64_t, 4>& q) {
 // differ by at most 2 tolerance / size) share a cell. O(n) expected, instead of a box
 // intersection of all faces.
 template <class Pair>
-void for_candidate_pairs(const Operand (&operands)[2], const std::vector<std::uint32_t> (&faces)[2], double tolerance,
-                         Pair&& pair) {
+void for_candidate_pairs(const Operand (&operands)[2], const std::vector<std::uint32_t> (&faces)[2],
+                         const JointBox& joint, double tolerance, Pair&& pair) {
   constexpr double kNormalCell = 1e-4, kMargin = 0.05;
-  Vec lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
-  for (const Operand& op : operands)
-    for (const Vec& p : op.points)
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-  const Vec centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-  const double offset_cell = kNormalCell * std::max(norm(sub(hi, lo)), 1e-300);
+  const Vec centre = joint.centre();
+  const double offset_cell = kNormalCell * std::max(joint.diagonal(), 1e-300);
   // A face's plane in cell units: unit normal, then offset; false for a degenerate face.
   auto plane = [&](const Operand& op, std::size_t f, double sign, std::array<double, 4>& x) {
     const Vec& n = op.normals[f];
@@ -319,17 +315,19 @@ void for_candidate_pairs(const Operand (&operands)[2], const std::vector<std::ui
 
 }  // namespace
 
-std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b, double tolerance) {
-  if (!(tolerance > 0 && std::isfinite(tolerance))) return {};  // coordinates near overflow: no plane hash
+std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b, double relative_tolerance) {
   // (The two operands' passes run side by side: they are memory-bound walks of each mesh.)
   std::optional<Operand> read[2];
   tbb::parallel_invoke([&] { read[0].emplace(a, 0); }, [&] { read[1].emplace(b, a.num_faces()); });
   const Operand operands[2] = {std::move(*read[0]), std::move(*read[1])};
+  const JointBox box(operands);
+  const double tolerance = relative_tolerance * box.diagonal();
+  if (!(tolerance > 0 && std::isfinite(tolerance))) return {};  // coordinates near overflow: no plane hash
   const std::size_t n_faces = a.num_faces() + b.num_faces();
   auto operand_of = [&](std::size_t face) -> const Operand& { return operands[face < a.num_faces() ? 0 : 1]; };
   auto local = [&](std::size_t face) { return face - operand_of(face).first_face; };
 
-  const double large_face = kLargeFace * CGAL::square(diagonal_of(operands));
+  const double large_face = kLargeFace * CGAL::square(box.diagonal());
   std::vector<std::uint32_t> candidates[2];
   tbb::parallel_invoke([&] { candidates[0] = paired_faces(operands[0], tolerance, large_face); },
                        [&] { candidates[1] = paired_faces(operands[1], tolerance, large_face); });
@@ -339,7 +337,7 @@ std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b,
   UnionFind groups(n_faces);
   std::vector<char> grouped(n_faces, 0);
   std::vector<std::uint32_t> inexact;  // a face of each pair that is not exactly coplanar
-  for_candidate_pairs(operands, candidates, tolerance, [&](std::size_t f, std::size_t g) {
+  for_candidate_pairs(operands, candidates, box, tolerance, [&](std::size_t f, std::size_t g) {
     if (!nearly_coplanar(operands[0], f, operands[1], g, tolerance) ||
         !overlap_in_plane(operands[0], f, operands[1], g, tolerance))
       return;

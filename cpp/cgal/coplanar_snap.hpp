@@ -22,16 +22,15 @@ struct CoplanarSnap {
 };
 
 // The snaps that make the nearly coplanar faces of closed triangle meshes a and b exactly
-// coplanar. Faces are nearly coplanar when each one's corners lie within `tolerance` (length
-// units) of the other's plane. Pairs across the operands that overlap in their plane by more
-// than the tolerance, and then the nearly coplanar neighbours of those faces within each
-// operand, form groups; only faces of flat regions and large faces are considered (see
-// paired_faces). A group moves its points if one of its pairs is not exactly coplanar, onto a
-// plane near that of its largest face (short coefficients, kPlaneBits): a point in the faces of
-// one such group goes onto its plane, in two onto their line, in three onto their common point
-// (the first three with independent normals); a point that would move farther than 4 x
+// coplanar. Faces are nearly coplanar when each one's corners lie within the tolerance,
+// `relative_tolerance` times the diagonal of the operands' joint box, of the other's plane. Pairs across the operands
+// that overlap in their plane by more than the tolerance, and then the nearly coplanar neighbours of those faces within
+// each operand, form groups; only faces of flat regions and large faces are considered (see paired_faces). A group
+// moves its points if one of its pairs is not exactly coplanar, onto a plane near that of its largest face (short
+// coefficients, kPlaneBits): a point in the faces of one such group goes onto its plane, in two onto their line, in
+// three onto their common point (the first three with independent normals); a point that would move farther than 4 x
 // tolerance stays. Empty when nothing is to move, the common case. O(n) expected for n faces
 // (a hash of the faces' planes), plus exact constructions for the moved points only.
-std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b, double tolerance);
+std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b, double relative_tolerance);
 
 }  // namespace shapekit::csg

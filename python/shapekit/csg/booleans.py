@@ -109,7 +109,7 @@ def union(
     curve, shells touching at a point, coplanar sheets of opposite orientation, a shell nested in
     another with the same orientation). More than two operands fold left keeping exact
     coordinates between steps. Faces of two operands that overlap nearly but not exactly in
-    one plane (each one's corners within the sliver tolerance below of the other's plane, as
+    one plane (each one's corners within the sliver tolerance, see below, of the other's plane, as
     faces meant to be shared end up once a rotation is rounded) are first moved onto one
     exact plane, by at most four times that tolerance: the exact result would otherwise keep
     walls about 1e-16 thick between them, which no rounding can represent. Such planes cost
