@@ -320,19 +320,21 @@ def fine_fertility():
     return shapekit.subdivide(_load("fertility.off"), "loop", 2)  # 144k faces, genus 4
 
 
-def test_region_phase_keeps_topology_and_the_target_at_the_exact_greedy_quality(fine_fertility):
+@pytest.mark.parametrize("target", [2000, 14400])  # 1/72 and a tenth of the faces
+def test_region_phase_keeps_topology_and_the_target_at_the_exact_greedy_quality(fine_fertility, target):
     mesh = fine_fertility
-    fast, report = processing.decimate(mesh, 2000, measure=20000)
-    exact, exact_report = processing.decimate(mesh, 2000, parallel=False, measure=20000)
+    fast, report = processing.decimate(mesh, target, measure=20000)
+    exact, exact_report = processing.decimate(mesh, target, parallel=False, measure=20000)
     assert not np.array_equal(fast.vertices, exact.vertices)  # the regions ran: another order
     topo = fast.topology()
-    assert fast.n_faces == 2000 and report.reached_target and topo.genus == 4 and topo.is_closed and _is_manifold(fast)
+    assert fast.n_faces == target and report.reached_target and topo.genus == 4 and topo.is_closed
+    assert _is_manifold(fast)
     # The maximum is one point's distance and moves with any change of order (reordering ties in the
-    # exact greedy order alone moved camelhead's by 1.6x): measured 0.69, 1.19 and 1.06x the exact
-    # greedy's at 1k, 2k, 4k faces, the means within 4 % (armadillo x16 to 10k: 1.00x both).
+    # exact greedy order alone moved camelhead's by 1.6x): measured 0.95 and 1.00x the exact
+    # greedy's at 2k and 14.4k faces, the means within 1 % (armadillo x16 to 10k: 1.00x both).
     assert report.hausdorff.max <= 1.5 * exact_report.hausdorff.max
     assert report.hausdorff.mean <= 1.1 * exact_report.hausdorff.mean
-    again, _ = processing.decimate(mesh, 2000, measure=False)  # deterministic
+    again, _ = processing.decimate(mesh, target, measure=False)  # deterministic
     assert np.array_equal(again.vertices, fast.vertices) and np.array_equal(again.faces, fast.faces)
 
 

@@ -81,8 +81,17 @@ struct DecimationState {
 // took 0.80x the exact greedy's CPU time, armadillo (86k) 0.89x, an 80k-face icosphere 1.0x,
 // within 1.07x of each one's Hausdorff distance, with two thirds of the collapses on two cores.
 constexpr std::size_t kRegionPhaseFaces = 32768, kRegionFaces = 32768, kMaxRegions = 32;
-// The region phase stops at this many times the first face target; the greedy phase does the rest.
-constexpr std::size_t kRegionPhaseFactor = 4;
+// The region phase runs for a first target of at most 1/kRegionPhaseEntry of the faces and stops
+// at kRegionPhaseFactor times it (plus the frozen borders); the greedy phase does the rest. Two
+// halves stop at kHalvesPhaseFactor instead: at 2x the 50k-face torus to 10 % ended 1.28x farther
+// from its input. Four regions and more at 2x rather than 4x (to 10 %, best of 3, 2 cores): the
+// 1M-face torus 842 -> 751 ms, the level-8 icosphere 1477 -> 1154 ms, armadillo after two Loop
+// steps 1682 -> 1362 ms, their Hausdorff maxima 1.08x, 1.01x and 0.93x of before.
+constexpr std::size_t kRegionPhaseEntry = 8, kRegionPhaseFactor = 2, kHalvesPhaseFactor = 4;
+// A level whose regions would take fewer than 1/kLevelWorth of the live faces is skipped: its
+// set-up passes over all the input's faces (about 40 ms at 1M), more than the greedy phase then
+// spends on those collapses (the 1M-face torus's levels of 8, 4 and 2 regions: 120 ms for 1 %).
+constexpr std::size_t kLevelWorth = 16;
 // A round of the region phase raises the cost limit by this much in the keys' float bits: one
 // exponent step, a factor of 2 (finer steps synchronise the workers more often, for the same result).
 constexpr std::uint32_t kNoKeyLimit = std::numeric_limits<std::uint32_t>::max(), kRoundStep = 1u << 23;
@@ -159,7 +168,7 @@ class QuadricDecimator {
            std::uint32_t key_limit = kNoKeyLimit) {
     if (regions_pending_) {
       regions_pending_ = false;
-      if (!trace && target * kRegionPhaseFactor <= live_faces_ / 2) run_regions(target);
+      if (!trace && target * kRegionPhaseEntry <= live_faces_) run_regions(target);
       init_heap(0, face_alive_.size());
     }
     std::size_t collapses_since_retry = 1;
@@ -527,13 +536,13 @@ class QuadricDecimator {
   void run_regions(std::size_t target) {
     std::size_t regions = 2;
     while (2 * regions <= std::min(kMaxRegions, face_alive_.size() / kRegionFaces)) regions *= 2;
-    for (; regions >= 2; regions /= 2) decimate_regions(target, regions);
+    const std::size_t goal = (regions > 2 ? kRegionPhaseFactor : kHalvesPhaseFactor) * target;
+    for (; regions >= 2; regions /= 2) decimate_regions(goal, target, regions);
   }
 
-  // One level of the region phase: each region towards its share of 4x the target faces plus
-  // the faces around the frozen borders (which mostly stay).
-  void decimate_regions(std::size_t target, std::size_t regions) {
-    std::size_t goal = kRegionPhaseFactor * target;
+  // One level of the region phase: each region towards its share of `goal` faces plus the faces
+  // around the frozen borders (which mostly stay).
+  void decimate_regions(std::size_t goal, std::size_t target, std::size_t regions) {
     const std::size_t n = vertex_.size(), m = face_alive_.size();
     std::vector<Index> region_lo(regions + 1);
     for (std::size_t r = 0; r <= regions; ++r) region_lo[r] = static_cast<Index>(n * r / regions);
@@ -552,6 +561,10 @@ class QuadricDecimator {
       band += face_alive_[f] && !(interior_[c[0]] && interior_[c[1]] && interior_[c[2]]);
     }
     goal += band;
+    if (live_faces_ <= goal + live_faces_ / kLevelWorth) {
+      interior_ = {};
+      return;
+    }
     std::vector<std::unique_ptr<QuadricDecimator>> workers(regions);
     std::vector<std::size_t> floor(regions);
     tbb::parallel_for(std::size_t{0}, regions, [&](std::size_t r) {

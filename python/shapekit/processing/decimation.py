@@ -178,7 +178,8 @@ def decimate(
     removes two faces, a count of the wrong parity. ``parallel`` (quadric, meshes of 32768 faces
     and more, a target at most 1/8 of them): compact regions of the mesh (a Morton-order split, up
     to 32) are decimated concurrently first, region borders frozen and a shared cost limit
-    rising by rounds, down to 4x the target plus the borders, then again with neighbouring
+    rising by rounds, down to 2x the target plus the borders (4x where the mesh is only cut in
+    two, below 131072 faces), then again with neighbouring
     regions merged in pairs (down to two), then the rest goes cheapest first
     as usual; every guarantee above holds, the order is greedy only within each region (measured
     at the exact greedy's Hausdorff distance), and the result depends on the mesh alone, not on
