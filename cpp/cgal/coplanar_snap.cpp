@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
 #include <optional>
 #include <utility>
 
+#include "shapekit/edges.hpp"
 #include "splitmix.hpp"
 
 namespace shapekit::csg {
@@ -115,19 +115,6 @@ bool exactly_coplanar(const Operand& of, std::size_t f, const Operand& og, std::
   };
   return in_plane(of, f, og, g) && in_plane(og, g, of, f);
 }
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t x, std::uint32_t y) {
-    x = find(x), y = find(y);
-    if (x != y) parent[std::max(x, y)] = std::min(x, y);
-  }
-};
 
 // A group's points go onto a plane near its largest face's, with the normal rounded to this
 // many bits (of its largest component) and the offset a double: within ~2^-45 of the operands'
@@ -334,7 +321,7 @@ std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b,
   // Faces of the two operands that overlap in their common plane form groups; a group snaps
   // if one of its pairs is not exactly coplanar (pairs that only touch along an edge, or lie
   // exactly in one plane, as identical operands or axis-aligned boxes do, leave no thin wall).
-  UnionFind groups(n_faces);
+  UnionFind groups(n_faces);  // shapekit/edges.hpp: each group's root is its smallest face
   std::vector<char> grouped(n_faces, 0);
   std::vector<std::uint32_t> inexact;  // a face of each pair that is not exactly coplanar
   for_candidate_pairs(operands, candidates, box, tolerance, [&](std::size_t f, std::size_t g) {
@@ -342,7 +329,7 @@ std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b,
         !overlap_in_plane(operands[0], f, operands[1], g, tolerance))
       return;
     const std::size_t other = operands[1].first_face + g;
-    groups.unite(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(other));
+    groups.unite(static_cast<Index>(f), static_cast<Index>(other));
     grouped[f] = grouped[other] = 1;
     if (!exactly_coplanar(operands[0], f, operands[1], g)) inexact.push_back(static_cast<std::uint32_t>(f));
   });
@@ -358,7 +345,7 @@ std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b,
       if (g == ExactMesh::null_face()) continue;
       const std::size_t other = op.first_face + g.idx();
       if (grouped[other] && nearly_coplanar(op, f.idx(), op, g.idx(), tolerance))
-        groups.unite(static_cast<std::uint32_t>(face), static_cast<std::uint32_t>(other));
+        groups.unite(static_cast<Index>(face), static_cast<Index>(other));
     }
   }
 
@@ -373,7 +360,7 @@ std::vector<CoplanarSnap> coplanar_snaps(const ExactMesh& a, const ExactMesh& b,
   std::vector<Group> planes;
   for (std::size_t face = 0; face < n_faces; ++face) {
     if (!grouped[face]) continue;
-    const std::uint32_t root = groups.find(static_cast<std::uint32_t>(face));
+    const auto root = static_cast<std::size_t>(groups.find(static_cast<Index>(face)));
     if (group_of[root] == UINT32_MAX) {
       group_of[root] = static_cast<std::uint32_t>(planes.size());
       planes.emplace_back();

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "shapekit/edges.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::graph {
@@ -109,20 +110,12 @@ ShortestPaths dijkstra(const double* points, std::size_t n_points, const Index* 
 
 std::vector<Index> components(std::size_t n_points, const Index* edges, std::size_t n_edges) {
   check_edges(edges, n_edges, n_points);
-  std::vector<Index> parent(n_points);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](Index x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (std::size_t e = 0; e < n_edges; ++e) {
-    Index a = find(edges[2 * e]), b = find(edges[2 * e + 1]);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the smallest vertex
-  }
+  UnionFind sets(n_points);  // each set's root is its smallest vertex
+  for (std::size_t e = 0; e < n_edges; ++e) sets.unite(edges[2 * e], edges[2 * e + 1]);
   std::vector<Index> label(n_points, -1), root_label(n_points, -1);
   Index next = 0;
   for (std::size_t v = 0; v < n_points; ++v) {
-    const Index r = find(static_cast<Index>(v));
+    const Index r = sets.find(static_cast<Index>(v));
     if (root_label[r] < 0) root_label[r] = next++;
     label[v] = root_label[r];
   }
