@@ -41,13 +41,17 @@ struct Quadric {
            2 * q[6] * Y + q[7] * Z * Z + 2 * q[8] * Z + q[9];
   }
   // The minimiser of the error, A x = -b by Cramer's rule; false when A is near singular (flat or
-  // cylindrical neighbourhoods), judged relative to the scale of A.
+  // cylindrical neighbourhoods): |det A| at most kSingular times trace(A)^3. Nearly flat but
+  // curved neighbourhoods of fine meshes are solved (a bound of 1e-9 sent most placements of a
+  // 1.3M-face sphere to the segment, inside the surface: to a tenth its mean distance was 1.8x
+  // that of 1e-12), and the placement's distance test catches a solve that drifts (optimal()).
+  static constexpr double kSingular = 1e-12;
   bool optimum(double* x) const {
     const double a = q[0], b = q[1], c = q[2], e = q[4], f = q[5], i = q[7];
     const double c00 = e * i - f * f, c01 = c * f - b * i, c02 = b * f - c * e;
     const double det = a * c00 + b * c01 + c * c02;
     const double scale = a + e + i;
-    if (!(scale > 0) || std::abs(det) <= 1e-9 * scale * scale * scale) return false;
+    if (!(scale > 0) || std::abs(det) <= kSingular * scale * scale * scale) return false;
     const double c11 = a * i - c * c, c12 = b * c - a * f, c22 = a * e - b * b;
     const double r0 = -q[3], r1 = -q[6], r2 = -q[8];
     x[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det;

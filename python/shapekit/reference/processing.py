@@ -20,7 +20,7 @@ error of a vertex. Used by the tests and by checked mode. Definitions:
 * Quadric edge collapses (:func:`quadric_collapses`, brute force, closed meshes or locked
   boundaries, no features): every vertex holds the sum of its faces' area-weighted plane
   quadrics; an edge's cost is the error of the two endpoints' summed quadric at its placement:
-  the quadric's minimiser when the 3x3 system is well conditioned (``|det A| > 1e-9 trace(A)^3``)
+  the quadric's minimiser when the 3x3 system is well conditioned (``|det A| > 1e-12 trace(A)^3``)
   and within 4 edge lengths of the midpoint, else the minimum of the error along the segment
   (its midpoint where ``d . A d`` for the edge vector ``d`` is below ``1e-12 trace(A) |d|^2``); a
   locked (boundary) endpoint stays where it is, and an edge between two is never collapsed. The cheapest legal edge goes first: legal means the link condition (the shared
@@ -191,7 +191,7 @@ def _placement(Q: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
     scale = np.trace(A)
     e2 = float(np.sum((pu - pv) ** 2))
     mid = 0.5 * (pu + pv)
-    if scale > 0 and abs(np.linalg.det(A)) > 1e-9 * scale**3:
+    if scale > 0 and abs(np.linalg.det(A)) > 1e-12 * scale**3:
         x = np.linalg.solve(A, -b)
         if np.all(np.isfinite(x)) and np.sum((mid - x) ** 2) <= 16.0 * e2:
             return x
