@@ -115,11 +115,14 @@ def decimation(
             timed[name] = None
             continue
         try:
-            seconds = float("inf")
-            for _ in range(repeats):
+            # Best of `repeats` calls, and of more (up to 5x) while they take under 0.3 s in all:
+            # a 20 ms call needs more than three tries on a shared machine to show its time.
+            seconds, spent, calls = float("inf"), 0.0, 0
+            while calls < repeats or (spent < 0.3 and calls < 5 * repeats):
                 start = time.perf_counter()
                 result = fn()
-                seconds = min(seconds, time.perf_counter() - start)
+                took = time.perf_counter() - start
+                seconds, spent, calls = min(seconds, took), spent + took, calls + 1
             out = result if isinstance(result, shapekit.Mesh) else shapekit.Mesh(*result)
             h = processing.hausdorff(mesh, out, samples=100000)
             timed[name] = {

@@ -31,7 +31,8 @@ struct DecimateOptions {
   DecimaterKind kind = DecimaterKind::Quadric;
   // Quadric kind, meshes of 32768 faces and more, a first target at most 1/8 of the faces:
   // decimate compact regions concurrently first (up to 32, by Morton order; region borders frozen)
-  // down to 4x the first target, merging neighbouring regions in pairs level by level, then
+  // down to 2x the first target (4x on meshes cut in two only, below 131072 faces), merging
+  // neighbouring regions in pairs level by level while that leaves them work, then
   // greedily as usual. The order is greedy within each region, not globally; the result depends
   // on the mesh alone (not the thread count). false: one exact greedy order throughout (what
   // quadric_collapse_trace always follows).
