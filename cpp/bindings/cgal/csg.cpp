@@ -1,5 +1,9 @@
 // Exact Booleans, exact solids, repair and self-intersection tests on CGAL (part of the GPL
 // _cgal module).
+#include <pybind11/stl.h>
+
+#include <array>
+
 #include "shapekit/csg.hpp"
 
 #include "cgal_bindings.hpp"
@@ -116,8 +120,10 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
       py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("stitch"), py::arg("orient"),
       py::arg("remove_self_intersections"));
 
-  py::class_<csg::ExactSolid>(m, "ExactSolid")
-      .def(py::init<>())
+  // Both classes registered before their methods, which name each other in their signatures.
+  py::class_<csg::ExactSolid> exact_solid(m, "ExactSolid");
+  py::class_<csg::ExactOutside> exact_outside(m, "ExactOutside");
+  exact_solid.def(py::init<>())
       .def_static(
           "from_mesh",
           [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, const std::string& name,
@@ -160,5 +166,20 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
       .def_property_readonly("n_faces", &csg::ExactSolid::n_faces)
       .def_property_readonly("is_empty", &csg::ExactSolid::is_empty)
       .def_property_readonly("is_manifold", &csg::ExactSolid::is_manifold)
-      .def_property_readonly("engine", [](const csg::ExactSolid& self) { return engine_name(self.engine()); });
+      .def_property_readonly("engine", [](const csg::ExactSolid& self) { return engine_name(self.engine()); })
+      .def(
+          "cut",
+          [](const csg::ExactSolid& self, const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+            return without_gil([&] { return self.cut(lo.data(), hi.data()); });
+          },
+          py::arg("lo"), py::arg("hi"));
+
+  exact_outside
+      .def(
+          "rejoined",
+          [](const csg::ExactOutside& self, const csg::ExactSolid& inside) {
+            return without_gil([&] { return self.rejoined(inside); });
+          },
+          py::arg("inside"))
+      .def_property_readonly("n_faces", &csg::ExactOutside::n_faces);
 }

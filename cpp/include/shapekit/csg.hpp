@@ -4,6 +4,7 @@
 // opaque ExactSolid.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "shapekit/types.hpp"
@@ -51,6 +52,8 @@ struct MeshArrays {
   Csr faces;
   CleanReport clean;
 };
+
+class ExactOutside;
 
 // A solid with exact (Epeck) coordinates, kept in C++ between operations so chained Booleans
 // round to double only on export. Immutable; copies share their data.
@@ -100,6 +103,36 @@ class ExactSolid {
   Engine engine() const;
 
   const Impl& impl() const { return *impl_; }
+
+  // The solid cut by the axis-aligned box [lo, hi] (3 coordinates each): its part inside the
+  // box, closed by the box's faces, and its boundary outside the box, open along the cut (see
+  // ExactOutside), from one corefinement with the box's 12 triangles (O(n log n)). Outside the
+  // box a solid that changes only inside it is the outside part: a CSG tree edit re-joins it to
+  // the new inside part instead of recomputing everything. Throws InvalidInput if a plane of
+  // the box passes through one of the solid's vertices (choose another box) or the solid is not
+  // held as one closed 2-manifold mesh.
+  std::pair<ExactSolid, ExactOutside> cut(const double* lo, const double* hi) const;
+
+ private:
+  std::shared_ptr<const Impl> impl_;
+};
+
+// The boundary of a solid outside an axis-aligned box, open along the box's faces: what
+// ExactSolid::cut leaves outside. Immutable; copies share their data.
+class ExactOutside {
+ public:
+  struct Impl;  // in cpp/cgal/box_cut.cpp
+
+  explicit ExactOutside(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+
+  // The solid whose boundary is this part and `inside`'s boundary off the box's faces, joined
+  // along the cut: `inside` is a solid within the box that agrees with the cut solid on the
+  // box's faces (its faces there are dropped), as the cut's inside part and any solid made from
+  // it by Booleans with solids strictly inside the box are. Throws InvalidInput where the two do
+  // not close up along the cut (the result would not be one closed 2-manifold mesh).
+  // O(n + m log s) for n faces here, m in `inside` and s points on the cut.
+  ExactSolid rejoined(const ExactSolid& inside) const;
+  std::size_t n_faces() const;
 
  private:
   std::shared_ptr<const Impl> impl_;

@@ -2,10 +2,11 @@
 Exact Booleans, exact solids, repair and self-intersection tests on CGAL (shapekit.csg).
 """
 from __future__ import annotations
+import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'repair_for_boolean', 'self_intersecting_face_pairs']
+__all__: list[str] = ['ExactOutside', 'ExactSolid', 'SLIVER_TOLERANCE', 'boolean', 'cgal_version', 'inspect_surface', 'repair_for_boolean', 'self_intersecting_face_pairs']
 class ExactSolid:
     @staticmethod
     def from_mesh(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], indices: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], name: str, check: bool = True, self_intersecting: str = 'refuse') -> ExactSolid:
@@ -13,6 +14,8 @@ class ExactSolid:
     def __init__(self) -> None:
         ...
     def boolean(self, other: ExactSolid, op: str, engine: str = 'auto') -> ExactSolid:
+        ...
+    def cut(self, lo: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], hi: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> tuple[ExactSolid, ExactOutside]:
         ...
     def to_arrays(self, verify: bool = True) -> tuple:
         ...
@@ -28,6 +31,12 @@ class ExactSolid:
         ...
     @property
     def is_manifold(self) -> bool:
+        ...
+    @property
+    def n_faces(self) -> int:
+        ...
+class ExactOutside:
+    def rejoined(self, inside: ExactSolid) -> ExactSolid:
         ...
     @property
     def n_faces(self) -> int:

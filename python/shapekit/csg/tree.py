@@ -14,12 +14,20 @@ from .._types import PathLike, SelfIntersecting
 from ..mesh import Mesh
 from ..rays import RayScene
 from ..transform import apply_to_mesh
+from . import local_update
 from .nodes import Node, Operation, Primitive, Transform, _digest, _leaves
 from .operands import _engine, _self_intersecting
 from .solid import ExactSolid
 
 _Value = TypeVar("_Value")
 _Path = Tuple[int, ...]
+_SEVERAL = (-1,)  # stands for edits at more than one place since the last evaluation
+
+# With local_updates=None an edit is applied locally once the tree's solid has this many
+# faces: below it recomputing the path costs about as much, and gives the fresh evaluation's
+# arrays. Plans (local_update.Plan) kept at most: one per node being edited.
+_LOCAL_FACES = 20_000
+_PLANS = 4
 
 # Inside a Boolean's solid, from boolean (N,) arrays of inside its operands.
 _INSIDE: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
@@ -42,9 +50,20 @@ class Tree:
     ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing.
     ``self_intersecting`` of :meth:`evaluate` reads every leaf as the Boolean functions read
     their operands ("refuse", or "autorefine": a leaf whose triangles cross is the union of its
-    shells); results are cached per mode."""
+    shells); results are cached per mode.
 
-    def __init__(self, root: Node, cache_size: int = 512) -> None:
+    ``local_updates``: after an edit of one node (one :meth:`replace` since the last evaluation,
+    or several at the same place), the exact engines recompute the root only inside a box
+    around that node and join the result to the rest of the solid, kept from a plan made at the
+    node's first edit (shapekit.csg.local_update), instead of recomputing the path up to the
+    root: the same solid (the same exact volume), triangulated differently along the box's
+    faces. Later edits that keep the node inside the box (10 % beyond its bounds) reuse the
+    plan. None (the default): for solids of 20,000 faces and more, where it pays; True: always;
+    False: never (every result is then the fresh evaluation's mesh, array for array). An edit
+    under a symmetric difference, or whose cut or join does not close up, is evaluated along its
+    path."""
+
+    def __init__(self, root: Node, cache_size: int = 512, local_updates: Optional[bool] = None) -> None:
         if not isinstance(root, Node):
             raise TypeError(f"root must be a csg Node, got {type(root).__name__}")
         self.root = root
@@ -53,6 +72,10 @@ class Tree:
         self._cache_size = int(cache_size)
         self.last_evaluations = 0
         self._keys: Dict[int, str] = {}
+        self.local_updates = local_updates
+        self._edited: Optional[_Path] = None  # where the tree changed since the last evaluation
+        self._plans: "OrderedDict[Tuple[Hashable, ...], local_update.Plan]" = OrderedDict()
+        self._last_faces = 0  # of the last root solid evaluated
 
     # ---------------------------------------------------------------- edits
     def find(self, name: str) -> _Path:
@@ -95,12 +118,14 @@ class Tree:
 
         self.history.append(self.root)
         self.root = rebuild(self.root, path)
+        self._edited = path if self._edited in (None, path) else _SEVERAL
 
     def undo(self) -> None:
         """Go back to the tree before the last :meth:`replace` (its results are still cached)."""
         if not self.history:
             raise IndexError("nothing to undo")
         self.root = self.history.pop()
+        self._edited = _SEVERAL
 
     # ---------------------------------------------------------------- evaluation
     def _key(self, node: Node) -> str:
@@ -130,15 +155,93 @@ class Tree:
             assert isinstance(node, Operation)
             # The fold's partial results are cached too, each under the key of the node of the
             # operands so far: an edit of operand k of a many-operand node redoes the fold from k on.
-            keys = [self._key(c) for c in node.operands]
-            result = self._exact(node.operands[0], engine, mode)
-            for k in range(1, len(node.operands) - 1):
-                key = (engine, mode, _digest(b"operation", node.op.encode(), *(x.encode() for x in keys[: k + 1])))
-                step = lambda a=result, b=node.operands[k]: a.boolean(self._exact(b, engine, mode), node.op, engine)  # noqa: E731
-                result = self._cached(key, step, count=False)
+            result = self._fold(node, len(node.operands) - 1, engine, mode)
             return result.boolean(self._exact(node.operands[-1], engine, mode), node.op, engine)
 
         return self._cached((engine, mode, self._key(node)), compute)
+
+    def _fold(self, node: Operation, k: int, engine: str, mode: str) -> ExactSolid:
+        """The node's op folded over its first k operands. The partial folds are cached too, each
+        under the key of the node of the operands so far: an edit of operand k of a many-operand
+        node redoes the fold from k on."""
+        keys = [self._key(c) for c in node.operands[:k]]
+        result = self._exact(node.operands[0], engine, mode)
+        for j in range(1, k):
+            key = (engine, mode, _digest(b"operation", node.op.encode(), *(x.encode() for x in keys[: j + 1])))
+            step = lambda a=result, b=node.operands[j]: a.boolean(self._exact(b, engine, mode), node.op, engine)  # noqa: E731
+            result = self._cached(key, step, count=False)
+        return result
+
+    def _root_exact(self, engine: str, mode: str) -> ExactSolid:
+        """The root's solid: cached, or after an edit of one node applied locally where that is
+        wanted (see :meth:`evaluate`), or evaluated along the edited path."""
+        key = (engine, mode, self._key(self.root))
+        edited, self._edited = self._edited, None
+        wanted = self.local_updates if self.local_updates is not None else self._last_faces >= _LOCAL_FACES
+        if key not in self._cache and edited not in (None, _SEVERAL, ()) and engine != "nef" and wanted:
+            assert edited is not None
+            solid = self._locally(edited, engine, mode)
+            if solid is not None:
+                self._cached(key, lambda: solid)
+        result = self._exact(self.root, engine, mode)
+        self._last_faces = result.n_faces
+        return result
+
+    def _locally(self, path: _Path, engine: str, mode: str) -> Optional[ExactSolid]:
+        """The root's solid after an edit of the node at ``path`` by local_update, with a plan
+        kept for that node (made anew where the node left its box or the rest of the tree
+        changed); None where the cut or the join refuses (the caller evaluates the path)."""
+        node = self.node(path)
+        context = self._context_key(path)
+        placement = np.eye(4)
+        parent = self.root
+        for i in path:
+            if isinstance(parent, Transform):
+                placement = placement @ parent.matrix
+            parent = parent.children()[i]
+        lo, hi = local_update.bounds(node, placement)
+        plan_key = (engine, mode, path, context)
+        plan = self._plans.get(plan_key)
+        try:
+            if plan is None or not local_update.fits(plan, lo, hi):
+                plan = self._new_plan(path, context, lo, hi, engine, mode)
+                if plan is None:
+                    return None
+                self._plans[plan_key] = plan
+                while len(self._plans) > _PLANS:
+                    self._plans.popitem(last=False)
+            self._plans.move_to_end(plan_key)
+            return local_update.evaluate(plan, self._exact(node, engine, mode), engine)
+        except ValueError:
+            return None
+
+    def _new_plan(
+        self, path: _Path, context: str, lo: np.ndarray, hi: np.ndarray, engine: str, mode: str
+    ) -> Optional[local_update.Plan]:
+        steps, placement = local_update.path_steps(
+            self.root, path, lambda n: self._exact(n, engine, mode), lambda n, k: self._fold(n, k, engine, mode)
+        )
+        for attempt in range(4):
+            box_lo, box_hi = local_update.plan_box(lo, hi, attempt)
+            try:
+                return local_update.build_plan(context, steps, placement, box_lo, box_hi, engine)
+            except ValueError as error:
+                if "passes through vertex" not in str(error):
+                    raise
+        return None
+
+    def _context_key(self, path: _Path) -> str:
+        """The root's key with the node at ``path`` left out: what a plan for it depends on."""
+
+        def masked(node: Node, rest: _Path) -> str:
+            if not rest:
+                return "edited"
+            children = node.children()
+            return node._combine(
+                [masked(c, rest[1:]) if i == rest[0] else self._key(c) for i, c in enumerate(children)]
+            )
+
+        return masked(self.root, path)
 
     def _levelset(self, node: Node, voxel_size: float, matrix: np.ndarray) -> volume.Volume:
         # Level sets cannot be moved exactly, so transforms are pushed down to the leaves and
@@ -177,7 +280,7 @@ class Tree:
         # The rounded mesh of a root is cached too (an undo, or an edit undone by hand, costs
         # nothing); each call returns its own copy.
         key = ("mesh", cgal_engine, mode, self._key(self.root))
-        mesh = self._cached(key, lambda: self._exact(self.root, cgal_engine, mode).to_mesh(), count=False)
+        mesh = self._cached(key, lambda: self._root_exact(cgal_engine, mode).to_mesh(), count=False)
         return mesh.copy()
 
     def exact_solid(self, engine: str = "exact", self_intersecting: SelfIntersecting = "refuse") -> ExactSolid:
@@ -185,7 +288,7 @@ class Tree:
         self.last_evaluations = 0
         self._keys = {}
         mode = _self_intersecting(self_intersecting)
-        return self._exact(self.root, _engine({"exact": "auto"}.get(engine, engine)), mode)
+        return self._root_exact(_engine({"exact": "auto"}.get(engine, engine)), mode)
 
     def ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
         """First entry of each ray into the tree's solid, without meshing the tree.
