@@ -6,7 +6,8 @@ where the time of each goes (every ExactSolid call timed).
 
 A balanced union of N boxes and spheres (cases_csg.tree_leaf: uv-spheres of resolution 142 and
 boxes of resolution 41 by default, about 20k faces each), leaf 5 moved by a new offset in each
-round. Pinned to one core, TBB runs one thread and the CPU time is the work done.
+round three times, a little further each time: the first edit is evaluated along its path, the
+second makes the tree's local plan for the leaf, the third reuses it (csg.Tree local_updates). Pinned to one core, TBB runs one thread and the CPU time is the work done.
 """
 
 import sys
@@ -58,17 +59,23 @@ for r in range(ROUNDS):
     for i in range(N):  # the primitives' meshes are built outside the timings
         tree.node(f"leaf{i}").child.mesh()
     tree.evaluate()
-    tree.replace("leaf5", tree_leaf(5, SPHERE, BOX, 0.01 * (r + 1)))
-    again = evaluate(tree)
+    # A drag: the leaf's first edit is evaluated along its path, the second makes its local
+    # plan, the third (a little further) reuses it.
+    edits = []
+    for step in range(3):
+        tree.replace("leaf5", tree_leaf(5, SPHERE, BOX, 0.01 * (r + 1) + 0.002 * step))
+        edits.append(evaluate(tree))
     afresh(*(tree.node(f"leaf{i}").child.mesh() for i in range(N)))  # the leaves checked as in a new process
     fresh_tree = csg.Tree(tree.root)
     fresh = evaluate(fresh_tree)
-    same = again[2].n_faces == fresh[2].n_faces and (again[2].vertices == fresh[2].vertices).all()
-    print(f"round {r}: the re-evaluated mesh equals the fresh one vertex for vertex: {bool(same)}")
-    for label, (seconds, parts, mesh) in (("re-evaluate", again), ("afresh", fresh)):
+    same = tree.exact_solid().volume == fresh_tree.exact_solid().volume
+    print(f"round {r}: the re-evaluated solid has the fresh one's exact volume: {same}")
+    labelled = zip(("first edit", "second edit (plan made)", "third edit (plan reused)", "afresh"), [*edits, fresh])
+    for label, (seconds, parts, mesh) in labelled:
         if label not in best or seconds < best[label][0]:
             best[label] = (seconds, parts, mesh.n_faces)
 for label, (seconds, parts, n_faces) in best.items():
     shares = ", ".join(f"{k} {v * 1e3:.0f}" for k, v in sorted(parts.items(), key=lambda kv: -kv[1]))
     print(f"{label}: {seconds * 1e3:.0f} ms CPU ({shares}); {n_faces} faces")
-print(f"{N} leaves: afresh / re-evaluate = x{best['afresh'][0] / best['re-evaluate'][0]:.2f}")
+for label in list(best)[:3]:
+    print(f"{N} leaves: afresh / {label} = x{best['afresh'][0] / best[label][0]:.2f}")

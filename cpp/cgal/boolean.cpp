@@ -469,7 +469,7 @@ ExactSolid ExactSolid::transformed(const double* m) const {
   return ExactSolid(out);
 }
 
-MeshArrays ExactSolid::to_arrays(bool verify) const {
+MeshArrays ExactSolid::to_arrays(bool verify, const double* region) const {
   MeshArrays result;
   // Rounds each coordinate from its exact value: CGAL's to_double takes a lazy number's interval
   // midpoint when the interval is narrow, and how narrow depends on which predicates happened to
@@ -532,7 +532,7 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
     if (diagonal > 0) {
       const CleanReport clean =
-          clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
+          clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s], region);
       result.clean.collapses += clean.collapses, result.clean.flips += clean.flips;
       result.clean.remaining += clean.remaining;
       result.clean.intersecting = result.clean.intersecting || clean.intersecting;

@@ -19,7 +19,8 @@
 namespace shapekit::csg {
 
 struct ExactOutside::Impl {
-  ExactMesh mesh;  // open along the cut (closed where the solid misses the box)
+  ExactMesh mesh;                              // open along the cut (closed where the solid misses the box)
+  std::vector<ExactMesh::Halfedge_index> cut;  // its border halfedges
   std::array<double, 3> lo{}, hi{};
 };
 
@@ -107,6 +108,8 @@ std::pair<ExactSolid, ExactOutside> ExactSolid::cut(const double* lo, const doub
   for (ExactMesh* m : {&inside, &outside})
     for (const Vertex v : m->vertices()) CGAL::exact(m->point(v));
   kept->mesh = std::move(outside);
+  for (const auto h : kept->mesh.halfedges())
+    if (kept->mesh.is_border(h)) kept->cut.push_back(h);
   return {ExactSolid(solid_of_mesh(std::move(inside))), ExactOutside(std::move(kept))};
 }
 
@@ -119,8 +122,11 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
   // The points of the cut, by exact position: where the inside part's faces must meet it.
   auto before = [](const ExactPoint& a, const ExactPoint& b) { return CGAL::compare_xyz(a, b) == CGAL::SMALLER; };
   std::map<ExactPoint, Vertex, decltype(before)> cut_points(before);
-  for (const auto h : joined.halfedges())
-    if (joined.is_border(h)) cut_points.emplace(joined.point(joined.target(h)), joined.target(h));
+  for (const auto h : impl_->cut) cut_points.emplace(joined.point(joined.target(h)), joined.target(h));
+  std::map<Vertex, std::size_t> faces_at;  // of the cut's points and the added vertices, once joined
+  for (const auto& [point, v] : cut_points)
+    for (const auto f : CGAL::faces_around_target(joined.halfedge(v), joined))
+      faces_at[v] += f != ExactMesh::null_face();
   if (!in.shells.empty()) {
     const ExactMesh& m = in.shells[0];
     std::vector<Vertex> to(m.number_of_vertices(), ExactMesh::null_vertex());
@@ -145,13 +151,23 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
       }
       if (joined.add_face(corners[0], corners[1], corners[2]) == ExactMesh::null_face())
         throw InvalidInput("rejoin: the inside part's faces do not fit the outside part's along the cut");
+      for (const Vertex c : corners) ++faces_at[c];
     }
   }
-  // Fans of the two parts meeting only at a cut point would pass the halfedge checks above.
-  std::vector<ExactMesh::Halfedge_index> pinched;
-  if (CGAL::is_closed(joined)) PMP::non_manifold_vertices(joined, std::back_inserter(pinched));
-  if (!CGAL::is_closed(joined) || !pinched.empty())
-    throw InvalidInput("rejoin: the inside part does not close the cut into one 2-manifold mesh");
+  // Every halfedge the join made or closed ends at a cut point or an added vertex, so the mesh
+  // is closed and 2-manifold where each of those has one fan holding all its faces (add_face
+  // lets fans meet at a point) and no border halfedge; the outside part's other vertices are as
+  // they were. O(s + m) for s cut points and m added faces.
+  bool closed = true;
+  for (const auto& [v, faces] : faces_at) {
+    std::size_t fan = 0;
+    for (const auto f : CGAL::faces_around_target(joined.halfedge(v), joined)) {
+      closed = closed && f != ExactMesh::null_face();
+      ++fan;
+    }
+    closed = closed && fan == faces;
+  }
+  if (!closed) throw InvalidInput("rejoin: the inside part does not close the cut into one 2-manifold mesh");
   return ExactSolid(solid_of_mesh(std::move(joined)));
 }
 

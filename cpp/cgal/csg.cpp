@@ -1,6 +1,7 @@
 #include "shapekit/csg.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -136,7 +137,10 @@ class Cleaner {
   // which is embedded): with `moved` (a flag per input vertex, empty: all moved) the pairs of
   // such a triangle are tested, in the same sweep as float32's, and in full if float32 found
   // anything.
-  std::vector<Index> intersections(const std::vector<char>& moved) const {
+  // With a `region` (lo x y z, hi x y z), only the pairs among triangles meeting it are tested,
+  // on both coordinate sets (the caller vouches for the pairs outside it: see clean_rounded).
+  std::vector<Index> intersections(const std::vector<char>& moved, const double* region) const {
+    if (region) return intersections_in(moved, region);
     std::vector<char> active;
     if (!moved.empty()) {
       active.assign(mesh_.num_faces(), 0);
@@ -159,6 +163,30 @@ class Cleaner {
     }
     as_double.insert(as_double.end(), as_float.begin(), as_float.end());
     return as_double;
+  }
+
+  std::vector<Index> intersections_in(const std::vector<char>& moved, const double* region) const {
+    // A triangle meets the region where its box does, by more than the tolerance (rounding and
+    // cleaning move points by less); one changed by the cleaning is tested wherever it is.
+    std::vector<char> near(mesh_.num_faces(), 0), near_and_moved(mesh_.num_faces(), 0);
+    for (F f : mesh_.faces()) {
+      const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::face_bbox(f, mesh_);
+      bool meets = true;
+      for (int d = 0; d < 3; ++d)
+        meets = meets && box.max(d) >= region[d] - tolerance_ && box.min(d) <= region[3 + d] + tolerance_;
+      bool was_moved = moved.empty();
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
+        was_moved = was_moved || moved[static_cast<std::size_t>(origin_[v])];
+      near[static_cast<std::size_t>(f)] = meets || changed_[f];
+      near_and_moved[static_cast<std::size_t>(f)] = (meets && was_moved) || changed_[f];
+    }
+    std::vector<Index> found, as_float;
+    tbb::parallel_invoke([&] { found = intersecting_pairs(mesh_, mesh_.points(), near_and_moved); },
+                         [&] {
+                           if (use_float_) as_float = intersecting_pairs(mesh_, as_float_, near);
+                         });
+    found.insert(found.end(), as_float.begin(), as_float.end());
+    return found;
   }
 
   // Freezes the input vertices of every changed face among `faces`; false if none was changed.
@@ -328,7 +356,7 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 }
 
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
-                          const std::vector<char>& moved) {
+                          const std::vector<char>& moved, const double* region) {
   CleanReport report;
   const bool use_float = fits_float(points.data(), points.size());
   std::vector<char> frozen(points.size() / 3, 0);
@@ -340,7 +368,7 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
     report = CleanReport();
     report.remaining = cleaner.run(report);
     if (verify) {
-      const std::vector<Index> pairs = cleaner.intersections(moved);
+      const std::vector<Index> pairs = cleaner.intersections(moved, region);
       if (!pairs.empty() && attempt < 2 && cleaner.freeze_changed(pairs, frozen)) continue;
       report.intersecting = !pairs.empty();
     }

@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <optional>
 
 #include "shapekit/csg.hpp"
 
@@ -158,10 +159,11 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
           py::arg("matrix"))
       .def(
           "to_arrays",
-          [](const csg::ExactSolid& self, bool verify) {
-            return with_clean_report(without_gil([&] { return self.to_arrays(verify); }));
+          [](const csg::ExactSolid& self, bool verify, std::optional<std::array<double, 6>> region) {
+            return with_clean_report(
+                without_gil([&] { return self.to_arrays(verify, region ? region->data() : nullptr); }));
           },
-          py::arg("verify") = true)
+          py::arg("verify") = true, py::arg("region") = std::nullopt)
       .def("volume", [](const csg::ExactSolid& self) { return without_gil([&] { return self.volume(); }); })
       .def_property_readonly("n_faces", &csg::ExactSolid::n_faces)
       .def_property_readonly("is_empty", &csg::ExactSolid::is_empty)

@@ -90,9 +90,10 @@ class ExactSolid {
 
   // The boundary rounded to double: triangles wound outward. Each closed 2-manifold shell is
   // cleaned (clean_rounded, tolerance kSliverTolerance times the bounding-box diagonal; with
-  // verify, tested for self-intersections too). A non-manifold boundary (a Nef result touching
-  // itself along an edge or at a vertex) shares the points where it touches and is not cleaned.
-  MeshArrays to_arrays(bool verify = true) const;
+  // verify, tested for self-intersections too, only in `region` if given: see clean_rounded). A
+  // non-manifold boundary (a Nef result touching itself along an edge or at a vertex) shares the
+  // points where it touches and is not cleaned.
+  MeshArrays to_arrays(bool verify = true, const double* region = nullptr) const;
 
   double volume() const;  // computed exactly, rounded once
   std::size_t n_faces() const;
@@ -203,9 +204,12 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // (exact predicates: in full as float32; as float64 among the triangles with a `moved` vertex
 // (one flag per vertex: rounding changed it; empty: every vertex) or changed by the cleaning,
 // in full if float32 found any) and cleaned again, from the start, with the vertices of any
-// intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
+// intersecting changed triangle left alone. O(n) plus the tests' O(n log n). With a `region`
+// (lo x y z, hi x y z), the tests cover only the pairs among triangles that meet it or that the
+// cleaning changed: the caller vouches that the others were tested before, unchanged (a CSG
+// tree's local update, whose triangles outside its box are those of a result tested in full).
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
-                          const std::vector<char>& moved = {});
+                          const std::vector<char>& moved = {}, const double* region = nullptr);
 
 // CGAL's version, e.g. "5.5.1".
 std::string cgal_version();

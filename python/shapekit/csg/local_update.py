@@ -52,6 +52,10 @@ class Plan:
     q_inside: ExactSolid  # Q & B
     p_inside: Optional[ExactSolid]  # P in a box around B; None for all of it
     monotone: bool  # Q lies in P (else P in Q)
+    # A result of this plan was rounded, cleaned and tested for self-intersections in full and
+    # none were found: later results need the tests only among triangles meeting the box (those
+    # outside it are the same triangles, rounded and cleaned the same way).
+    tested: bool = False
 
 
 def path_steps(
@@ -73,13 +77,17 @@ def path_steps(
             assert isinstance(node, Operation)
             here: List[Step] = []
             if index > 0:
-                prefix = fold_prefix(node, index)
-                here.append(Step(node.op, prefix.transformed(placement), edited_on_right=True))
+                here.append(Step(node.op, _placed(fold_prefix(node, index), placement), edited_on_right=True))
             for later in node.operands[index + 1 :]:
-                here.append(Step(node.op, solid(later).transformed(placement), edited_on_right=False))
+                here.append(Step(node.op, _placed(solid(later), placement), edited_on_right=False))
             steps[:0] = here  # the steps below come first
         node = node.children()[index]
     return steps, placement
+
+
+def _placed(solid: ExactSolid, placement: np.ndarray) -> ExactSolid:
+    """The solid moved into the root's frame (as it is where no transform lies above it)."""
+    return solid if np.array_equal(placement, np.eye(4)) else solid.transformed(placement)
 
 
 def _step(step: Step, q: ExactSolid, engine: str) -> ExactSolid:
@@ -124,7 +132,7 @@ def evaluate(plan: Plan, edited: ExactSolid, engine: str) -> ExactSolid:
     """The root's solid for the edited node's solid ``edited`` (in its own frame), which must lie
     strictly inside the plan's box once placed: the part inside the box from Y, P and Q, joined
     to Q's boundary outside it."""
-    y = edited.transformed(plan.placement)
+    y = _placed(edited, plan.placement)
     q, p = plan.q_inside, plan.p_inside
     if plan.monotone:  # Q in P: (Y & P) | (Q - Y) = (Y & P) | Q
         inside = y if p is None else y.boolean(p, "intersection", engine)
@@ -134,6 +142,17 @@ def evaluate(plan: Plan, edited: ExactSolid, engine: str) -> ExactSolid:
         removed = y if p is None or p.is_empty else y.boolean(p, "difference", engine)
         inside = q.boolean(removed, "difference", engine)
     return ExactSolid._wrap(plan.outside.rejoined(inside._solid))
+
+
+def to_mesh(plan: Optional[Plan], solid: ExactSolid) -> Any:
+    """The root solid's Mesh: rounded and cleaned in full, the self-intersection tests only
+    inside the plan's box once a result of the plan was tested in full."""
+    if plan is not None and plan.tested:
+        return solid._to_mesh(region=[*plan.lo, *plan.hi])
+    mesh = solid.to_mesh()
+    if plan is not None:
+        plan.tested = not mesh.report.self_intersecting
+    return mesh
 
 
 def bounds(node: Node, placement: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

@@ -92,7 +92,14 @@ class ExactSolid:
         itself (a non-manifold Nef result, or the two halves of a symmetric difference by
         corefinement, which keep separate vertices) the Mesh splits the shared vertices. Its
         ``report`` is the cleaning's :class:`CleanReport`."""
-        points, (offsets, indices), clean = self._solid.to_arrays()
+        return self._to_mesh()
+
+    def _to_mesh(self, region: Optional[Any] = None) -> Mesh:
+        """:meth:`to_mesh`, its self-intersection tests only among the triangles that meet
+        ``region`` (6 floats: lo x y z, hi x y z) if given: for a result whose triangles outside
+        it are those of one tested in full (a CSG tree's local update)."""
+        box = None if region is None else [float(x) for x in region]
+        points, (offsets, indices), clean = self._solid.to_arrays(True, box)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the split of a touching result is expected
             mesh = Mesh._from_arrays(points, offsets, indices)

@@ -55,10 +55,10 @@ class Tree:
     ``local_updates``: after an edit of one node (one :meth:`replace` since the last evaluation,
     or several at the same place), the exact engines recompute the root only inside a box
     around that node and join the result to the rest of the solid, kept from a plan made at the
-    node's first edit (shapekit.csg.local_update), instead of recomputing the path up to the
-    root: the same solid (the same exact volume), triangulated differently along the box's
-    faces. Later edits that keep the node inside the box (10 % beyond its bounds) reuse the
-    plan. None (the default): for solids of 20,000 faces and more, where it pays; True: always;
+    node's second edit in a row (shapekit.csg.local_update), instead of recomputing the path up
+    to the root: the same solid (the same exact volume), triangulated differently along the
+    box's faces. Later edits that keep the node inside the box (10 % beyond its bounds) reuse
+    the plan, as dragging a part does. None (the default): for solids of 20,000 faces and more, where it pays; True: always;
     False: never (every result is then the fresh evaluation's mesh, array for array). An edit
     under a symmetric difference, or whose cut or join does not close up, is evaluated along its
     path."""
@@ -74,8 +74,10 @@ class Tree:
         self._keys: Dict[int, str] = {}
         self.local_updates = local_updates
         self._edited: Optional[_Path] = None  # where the tree changed since the last evaluation
+        self._edited_before: Optional[_Path] = None  # where it had changed before that evaluation
         self._plans: "OrderedDict[Tuple[Hashable, ...], local_update.Plan]" = OrderedDict()
         self._last_faces = 0  # of the last root solid evaluated
+        self._last_plan: Optional[local_update.Plan] = None  # the plan that made it, if one did
 
     # ---------------------------------------------------------------- edits
     def find(self, name: str) -> _Path:
@@ -177,20 +179,26 @@ class Tree:
         wanted (see :meth:`evaluate`), or evaluated along the edited path."""
         key = (engine, mode, self._key(self.root))
         edited, self._edited = self._edited, None
+        again = edited == self._edited_before
+        if edited is not None:
+            self._edited_before = edited
         wanted = self.local_updates if self.local_updates is not None else self._last_faces >= _LOCAL_FACES
+        self._last_plan = None
         if key not in self._cache and edited not in (None, _SEVERAL, ()) and engine != "nef" and wanted:
             assert edited is not None
-            solid = self._locally(edited, engine, mode)
+            solid = self._locally(edited, engine, mode, again)
             if solid is not None:
                 self._cached(key, lambda: solid)
         result = self._exact(self.root, engine, mode)
         self._last_faces = result.n_faces
         return result
 
-    def _locally(self, path: _Path, engine: str, mode: str) -> Optional[ExactSolid]:
+    def _locally(self, path: _Path, engine: str, mode: str, again: bool) -> Optional[ExactSolid]:
         """The root's solid after an edit of the node at ``path`` by local_update, with a plan
-        kept for that node (made anew where the node left its box or the rest of the tree
-        changed); None where the cut or the join refuses (the caller evaluates the path)."""
+        kept for that node; None where there is none yet (it is made at the node's second edit
+        in a row, ``again``: a plan costs about what evaluating the path does, so a node edited
+        once does without), or where the cut or the join refuses (the caller evaluates the
+        path). A plan is made anew where the node left its box or the rest of the tree changed."""
         node = self.node(path)
         context = self._context_key(path)
         placement = np.eye(4)
@@ -204,6 +212,8 @@ class Tree:
         plan = self._plans.get(plan_key)
         try:
             if plan is None or not local_update.fits(plan, lo, hi):
+                if not again:
+                    return None
                 plan = self._new_plan(path, context, lo, hi, engine, mode)
                 if plan is None:
                     return None
@@ -211,7 +221,9 @@ class Tree:
                 while len(self._plans) > _PLANS:
                     self._plans.popitem(last=False)
             self._plans.move_to_end(plan_key)
-            return local_update.evaluate(plan, self._exact(node, engine, mode), engine)
+            solid = local_update.evaluate(plan, self._exact(node, engine, mode), engine)
+            self._last_plan = plan
+            return solid
         except ValueError:
             return None
 
@@ -280,7 +292,12 @@ class Tree:
         # The rounded mesh of a root is cached too (an undo, or an edit undone by hand, costs
         # nothing); each call returns its own copy.
         key = ("mesh", cgal_engine, mode, self._key(self.root))
-        mesh = self._cached(key, lambda: self._root_exact(cgal_engine, mode).to_mesh(), count=False)
+
+        def root_mesh() -> Mesh:
+            solid = self._root_exact(cgal_engine, mode)
+            return cast(Mesh, local_update.to_mesh(self._last_plan, solid))
+
+        mesh = self._cached(key, root_mesh, count=False)
         return mesh.copy()
 
     def exact_solid(self, engine: str = "exact", self_intersecting: SelfIntersecting = "refuse") -> ExactSolid:
