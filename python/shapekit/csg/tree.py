@@ -27,7 +27,7 @@ _SEVERAL = (-1,)  # stands for edits at more than one place since the last evalu
 # faces: below it recomputing the path costs about as much, and gives the fresh evaluation's
 # arrays. Plans (local_update.Plan) kept at most: one per node being edited.
 _LOCAL_FACES = 20_000
-_PLANS = 4
+_PLANS = 2
 
 # Inside a Boolean's solid, from boolean (N,) arrays of inside its operands.
 _INSIDE: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
