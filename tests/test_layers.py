@@ -188,7 +188,7 @@ def test_imports_inside_functions_are_the_ones_a_cycle_forces():
 PROCESSING_LAYERS = ["common", "distance", "decimation", "lod", "smoothing", "remeshing", "holes", "__init__"]
 
 # The modules of the csg package, each importing at module level only those before it.
-CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "tree", "__init__"]
+CSG_LAYERS = ["operands", "reports", "solid", "booleans", "surface", "nodes", "local_update", "tree", "__init__"]
 
 
 def _sibling_imports(path: Path):

@@ -22,6 +22,8 @@ from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
 
+from .. import primitives
+from ..mesh import Mesh
 from .nodes import Node, Operation, Transform, _leaves
 from .solid import ExactSolid
 
@@ -144,7 +146,7 @@ def evaluate(plan: Plan, edited: ExactSolid, engine: str) -> ExactSolid:
     return ExactSolid._wrap(plan.outside.rejoined(inside._solid))
 
 
-def to_mesh(plan: Optional[Plan], solid: ExactSolid) -> Any:
+def to_mesh(plan: Optional[Plan], solid: ExactSolid) -> Mesh:
     """The root solid's Mesh: rounded and cleaned in full, the self-intersection tests only
     inside the plan's box once a result of the plan was tested in full."""
     if plan is not None and plan.tested:
@@ -180,9 +182,6 @@ def plan_box(lo: np.ndarray, hi: np.ndarray, attempt: int) -> Tuple[np.ndarray, 
     return lo - margin, hi + margin
 
 
-def _box_mesh(lo: np.ndarray, hi: np.ndarray) -> Any:
-    from .. import primitives
-    from ..mesh import Mesh
-
+def _box_mesh(lo: np.ndarray, hi: np.ndarray) -> Mesh:
     unit = primitives.box(size=1.0, center=(0.5, 0.5, 0.5))  # corners at 0 and 1
     return Mesh(np.where(unit.vertices > 0.5, hi, lo), unit.faces)

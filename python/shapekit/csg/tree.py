@@ -295,7 +295,7 @@ class Tree:
 
         def root_mesh() -> Mesh:
             solid = self._root_exact(cgal_engine, mode)
-            return cast(Mesh, local_update.to_mesh(self._last_plan, solid))
+            return local_update.to_mesh(self._last_plan, solid)
 
         mesh = self._cached(key, root_mesh, count=False)
         return mesh.copy()
