@@ -129,7 +129,7 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
       faces_at[v] += f != ExactMesh::null_face();
   if (!in.shells.empty()) {
     const ExactMesh& m = in.shells[0];
-    std::vector<Vertex> to(m.number_of_vertices(), ExactMesh::null_vertex());
+    std::vector<Vertex> to(m.num_vertices(), ExactMesh::null_vertex());  // num_vertices counts removed ones too
     for (const auto f : m.faces()) {
       if (in_a_plane(m, f, box)) continue;  // a cap: the outside part covers it
       std::array<Vertex, 3> corners;
