@@ -33,10 +33,18 @@ struct Box {
   std::array<double, 3> lo, hi;
 };
 
-// Whether p lies in one of the box's six planes (exact comparisons).
+// Whether coordinate d of p is x, exactly: decided on the point's interval where it excludes x
+// (p[d] would build a lazy number a call: most of the join's time), else on its exact value.
+bool coordinate_is(const ExactPoint& p, int d, double x) {
+  const auto& interval = p.approx()[d];
+  if (interval.inf() > x || interval.sup() < x) return false;
+  return p.exact()[d] == x;
+}
+
+// Whether p lies in one of the box's six planes.
 bool on_a_plane(const ExactPoint& p, const Box& box) {
   for (int d = 0; d < 3; ++d)
-    if (p[d] == box.lo[d] || p[d] == box.hi[d]) return true;
+    if (coordinate_is(p, d, box.lo[d]) || coordinate_is(p, d, box.hi[d])) return true;
   return false;
 }
 
@@ -47,7 +55,7 @@ bool in_a_plane(const ExactMesh& m, ExactMesh::Face_index f, const Box& box) {
   const ExactPoint &a = m.point(m.source(h)), &b = m.point(m.target(h)), &c = m.point(m.target(m.next(h)));
   for (int d = 0; d < 3; ++d)
     for (const double plane : {box.lo[d], box.hi[d]})
-      if (a[d] == plane && b[d] == plane && c[d] == plane) return true;
+      if (coordinate_is(a, d, plane) && coordinate_is(b, d, plane) && coordinate_is(c, d, plane)) return true;
   return false;
 }
 
