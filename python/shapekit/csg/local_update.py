@@ -60,16 +60,27 @@ class Plan:
     tested: bool = False
 
 
+def placement_of(root: Node, path: Tuple[int, ...]) -> np.ndarray:
+    """The frame of the node at ``path`` in the root's: the product of the transforms above it."""
+    placement = np.eye(4)
+    node = root
+    for index in path:
+        if isinstance(node, Transform):
+            placement = placement @ node.matrix
+        node = node.children()[index]
+    return placement
+
+
 def path_steps(
     root: Node,
     path: Tuple[int, ...],
     solid: Callable[[Node], ExactSolid],
     fold_prefix: Callable[[Operation, int], ExactSolid],
-) -> Tuple[List[Step], np.ndarray]:
-    """The Booleans on the path from the node at ``path`` up to the root (bottom-up) and that
-    node's placement in the root's frame. ``solid(node)`` is a node's exact solid,
+) -> List[Step]:
+    """The Booleans on the path from the node at ``path`` up to the root, bottom-up, each other
+    operand placed in the root's frame. ``solid(node)`` is a node's exact solid,
     ``fold_prefix(node, k)`` the fold of a many-operand node's first k operands."""
-    placement = np.eye(4)
+    placement = np.eye(4)  # of the node being passed, as placement_of gives it
     steps: List[Step] = []
     node = root
     for index in path:
@@ -84,7 +95,7 @@ def path_steps(
                 here.append(Step(node.op, _placed(solid(later), placement), edited_on_right=False))
             steps[:0] = here  # the steps below come first
         node = node.children()[index]
-    return steps, placement
+    return steps
 
 
 def _placed(solid: ExactSolid, placement: np.ndarray) -> ExactSolid:

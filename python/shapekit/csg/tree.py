@@ -78,7 +78,6 @@ class Tree:
         self._edited_before: Optional[_Path] = None  # where it had changed before that evaluation
         self._plans: "OrderedDict[Tuple[Hashable, ...], local_update.Plan]" = OrderedDict()
         self._last_faces = 0  # of the last root solid evaluated
-        self._last_plan: Optional[local_update.Plan] = None  # the plan that made it, if one did
 
     # ---------------------------------------------------------------- edits
     def find(self, name: str) -> _Path:
@@ -175,39 +174,38 @@ class Tree:
             result = self._cached(key, step, count=False)
         return result
 
-    def _root_exact(self, engine: str, mode: str) -> ExactSolid:
+    def _root_exact(self, engine: str, mode: str) -> Tuple[ExactSolid, Optional[local_update.Plan]]:
         """The root's solid: cached, or after an edit of one node applied locally where that is
-        wanted (see :meth:`evaluate`), or evaluated along the edited path."""
+        wanted (see :meth:`evaluate`), or evaluated along the edited path; with the local plan
+        that made it, if one did."""
         key = (engine, mode, self._key(self.root))
         edited, self._edited = self._edited, None
         again = edited == self._edited_before
         if edited is not None:
             self._edited_before = edited
         wanted = self.local_updates if self.local_updates is not None else self._last_faces >= _LOCAL_FACES
-        self._last_plan = None
+        plan = None
         if key not in self._cache and edited not in (None, _SEVERAL, ()) and engine != "nef" and wanted:
             assert edited is not None
-            solid = self._locally(edited, engine, mode, again)
-            if solid is not None:
+            local = self._locally(edited, engine, mode, again)
+            if local is not None:
+                solid, plan = local
                 self._cached(key, lambda: solid)
         result = self._exact(self.root, engine, mode)
         self._last_faces = result.n_faces
-        return result
+        return result, plan
 
-    def _locally(self, path: _Path, engine: str, mode: str, again: bool) -> Optional[ExactSolid]:
-        """The root's solid after an edit of the node at ``path`` by local_update, with a plan
-        kept for that node; None where there is none yet (it is made at the node's second edit
+    def _locally(
+        self, path: _Path, engine: str, mode: str, again: bool
+    ) -> Optional[Tuple[ExactSolid, local_update.Plan]]:
+        """The root's solid after an edit of the node at ``path`` by local_update, and the plan
+        kept for that node that made it; None where there is none yet (it is made at the node's second edit
         in a row, ``again``: a plan costs about what evaluating the path does, so a node edited
         once does without), or where the cut or the join refuses (the caller evaluates the
         path). A plan is made anew where the node left its box or the rest of the tree changed."""
         node = self.node(path)
         context = self._context_key(path)
-        placement = np.eye(4)
-        parent = self.root
-        for i in path:
-            if isinstance(parent, Transform):
-                placement = placement @ parent.matrix
-            parent = parent.children()[i]
+        placement = local_update.placement_of(self.root, path)
         lo, hi = local_update.bounds(node, placement)
         plan_key = (engine, mode, path, context)
         plan = self._plans.get(plan_key)
@@ -215,23 +213,21 @@ class Tree:
             if plan is None or not local_update.fits(plan, lo, hi):
                 if not again:
                     return None
-                plan = self._new_plan(path, context, lo, hi, engine, mode)
+                plan = self._new_plan(path, context, placement, lo, hi, engine, mode)
                 if plan is None:
                     return None
                 self._plans[plan_key] = plan
                 while len(self._plans) > _PLANS:
                     self._plans.popitem(last=False)
             self._plans.move_to_end(plan_key)
-            solid = local_update.evaluate(plan, self._exact(node, engine, mode), engine)
-            self._last_plan = plan
-            return solid
+            return local_update.evaluate(plan, self._exact(node, engine, mode), engine), plan
         except ValueError:
             return None
 
     def _new_plan(
-        self, path: _Path, context: str, lo: np.ndarray, hi: np.ndarray, engine: str, mode: str
+        self, path: _Path, context: str, placement: np.ndarray, lo: np.ndarray, hi: np.ndarray, engine: str, mode: str
     ) -> Optional[local_update.Plan]:
-        steps, placement = local_update.path_steps(
+        steps = local_update.path_steps(
             self.root, path, lambda n: self._exact(n, engine, mode), lambda n, k: self._fold(n, k, engine, mode)
         )
         for attempt in range(4):
@@ -295,8 +291,8 @@ class Tree:
         key = ("mesh", cgal_engine, mode, self._key(self.root))
 
         def root_mesh() -> Mesh:
-            solid = self._root_exact(cgal_engine, mode)
-            return local_update.to_mesh(self._last_plan, solid)
+            solid, plan = self._root_exact(cgal_engine, mode)
+            return local_update.to_mesh(plan, solid)
 
         mesh = self._cached(key, root_mesh, count=False)
         return mesh.copy()
@@ -306,7 +302,7 @@ class Tree:
         self.last_evaluations = 0
         self._keys = {}
         mode = _self_intersecting(self_intersecting)
-        return self._root_exact(_engine({"exact": "auto"}.get(engine, engine)), mode)
+        return self._root_exact(_engine({"exact": "auto"}.get(engine, engine)), mode)[0]
 
     def ray_cast(self, origins: Any, directions: Any) -> Tuple[np.ndarray, np.ndarray]:
         """First entry of each ray into the tree's solid, without meshing the tree.
