@@ -194,14 +194,6 @@ ExactMesh to_exact(const std::string& operand, const double* points, std::size_t
   return mesh;
 }
 
-std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
-  auto impl = std::make_shared<Impl>();
-  for (auto& shell : shells)
-    if (shell.number_of_faces() > 0) impl->shells.push_back(std::move(shell));
-  impl->built_by = built_by;
-  return impl;
-}
-
 // Corefinement's progress callbacks, its phases weighted by their share of a typical run: the
 // fraction done (shapekit/interrupt.hpp) and a cancellation point every 64 steps. CGAL copies
 // the visitor, so its counts live in a shared state.
@@ -357,6 +349,14 @@ void canonical_order(MeshArrays& m) {
 }
 
 }  // namespace
+
+std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
+  auto impl = std::make_shared<Impl>();
+  for (auto& shell : shells)
+    if (shell.number_of_faces() > 0) impl->shells.push_back(std::move(shell));
+  impl->built_by = built_by;
+  return impl;
+}
 
 ExactSolid::ExactSolid() : impl_(std::make_shared<Impl>()) {}
 

@@ -5,6 +5,7 @@
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/helpers.h>
+#include <algorithm>
 #include <array>
 #include <boost/optional.hpp>
 #include <cmath>
@@ -18,9 +19,16 @@
 
 namespace shapekit::csg {
 
+// A point of the cut: where the inside part's faces must meet the outside part.
+struct CutPoint {
+  ExactPoint point;
+  ExactMesh::Vertex_index vertex;
+  std::size_t faces;  // of the outside part around it (one fan: it lies inside an edge of the solid)
+};
+
 struct ExactOutside::Impl {
-  ExactMesh mesh;                              // open along the cut (closed where the solid misses the box)
-  std::vector<ExactMesh::Halfedge_index> cut;  // its border halfedges
+  ExactMesh mesh;             // open along the cut (closed where the solid misses the box)
+  std::vector<CutPoint> cut;  // its border vertices, by exact position (CGAL::compare_xyz)
   std::array<double, 3> lo{}, hi{};
 };
 
@@ -72,12 +80,13 @@ ExactMesh box_mesh(const Box& box) {
   return m;
 }
 
-std::shared_ptr<ExactSolid::Impl> solid_of_mesh(ExactMesh mesh) {
-  auto impl = std::make_shared<ExactSolid::Impl>();
-  if (mesh.number_of_faces() > 0) impl->shells.push_back(std::move(mesh));
-  impl->built_by = Engine::Corefine;
-  return impl;
+ExactSolid solid_of_mesh(ExactMesh mesh) {
+  std::vector<ExactMesh> shells;
+  shells.push_back(std::move(mesh));
+  return ExactSolid(solid_of(std::move(shells), Engine::Corefine));
 }
+
+bool before(const CutPoint& a, const ExactPoint& b) { return CGAL::compare_xyz(a.point, b) == CGAL::SMALLER; }
 
 }  // namespace
 
@@ -116,9 +125,16 @@ std::pair<ExactSolid, ExactOutside> ExactSolid::cut(const double* lo, const doub
   for (ExactMesh* m : {&inside, &outside})
     for (const Vertex v : m->vertices()) CGAL::exact(m->point(v));
   kept->mesh = std::move(outside);
-  for (const auto h : kept->mesh.halfedges())
-    if (kept->mesh.is_border(h)) kept->cut.push_back(h);
-  return {ExactSolid(solid_of_mesh(std::move(inside))), ExactOutside(std::move(kept))};
+  const ExactMesh& out = kept->mesh;
+  for (const auto h : out.halfedges()) {
+    if (!out.is_border(h)) continue;
+    std::size_t faces = 0;
+    for (const auto f : CGAL::faces_around_target(h, out)) faces += f != ExactMesh::null_face();
+    kept->cut.push_back({out.point(out.target(h)), out.target(h), faces});
+  }
+  std::sort(kept->cut.begin(), kept->cut.end(),
+            [](const CutPoint& a, const CutPoint& b) { return before(a, b.point); });
+  return {solid_of_mesh(std::move(inside)), ExactOutside(std::move(kept))};
 }
 
 ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
@@ -127,14 +143,8 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
     throw InvalidInput("rejoin: the inside part is not one closed 2-manifold mesh");
   const Box box{impl_->lo, impl_->hi};
   ExactMesh joined = impl_->mesh;
-  // The points of the cut, by exact position: where the inside part's faces must meet it.
-  auto before = [](const ExactPoint& a, const ExactPoint& b) { return CGAL::compare_xyz(a, b) == CGAL::SMALLER; };
-  std::map<ExactPoint, Vertex, decltype(before)> cut_points(before);
-  for (const auto h : impl_->cut) cut_points.emplace(joined.point(joined.target(h)), joined.target(h));
   std::map<Vertex, std::size_t> faces_at;  // of the cut's points and the added vertices, once joined
-  for (const auto& [point, v] : cut_points)
-    for (const auto f : CGAL::faces_around_target(joined.halfedge(v), joined))
-      faces_at[v] += f != ExactMesh::null_face();
+  for (const CutPoint& c : impl_->cut) faces_at[c.vertex] = c.faces;
   if (!in.shells.empty()) {
     const ExactMesh& m = in.shells[0];
     std::vector<Vertex> to(m.num_vertices(), ExactMesh::null_vertex());  // num_vertices counts removed ones too
@@ -147,10 +157,10 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
         if (t == ExactMesh::null_vertex()) {
           const ExactPoint& p = m.point(v);
           if (on_a_plane(p, box)) {
-            const auto found = cut_points.find(p);
-            if (found == cut_points.end())
+            const auto found = std::lower_bound(impl_->cut.begin(), impl_->cut.end(), p, before);
+            if (found == impl_->cut.end() || CGAL::compare_xyz(found->point, p) != CGAL::EQUAL)
               throw InvalidInput("rejoin: the inside part meets the box's faces off the cut");
-            t = found->second;
+            t = found->vertex;
           } else {
             t = joined.add_vertex(p);
           }
@@ -165,7 +175,7 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
   // Every halfedge the join made or closed ends at a cut point or an added vertex, so the mesh
   // is closed and 2-manifold where each of those has one fan holding all its faces (add_face
   // lets fans meet at a point) and no border halfedge; the outside part's other vertices are as
-  // they were. O(s + m) for s cut points and m added faces.
+  // they were. O((s + m) log(s + m)) for s cut points and m added faces.
   bool closed = true;
   for (const auto& [v, faces] : faces_at) {
     std::size_t fan = 0;
@@ -176,7 +186,7 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
     closed = closed && fan == faces;
   }
   if (!closed) throw InvalidInput("rejoin: the inside part does not close the cut into one 2-manifold mesh");
-  return ExactSolid(solid_of_mesh(std::move(joined)));
+  return solid_of_mesh(std::move(joined));
 }
 
 std::size_t ExactOutside::n_faces() const { return impl_->mesh.number_of_faces(); }

@@ -144,12 +144,7 @@ class Cleaner {
     std::vector<char> active;
     if (!moved.empty()) {
       active.assign(mesh_.num_faces(), 0);
-      for (F f : mesh_.faces()) {
-        bool a = changed_[f] != 0;
-        for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
-          a = a || moved[static_cast<std::size_t>(origin_[v])];
-        active[static_cast<std::size_t>(f)] = a;
-      }
+      for (F f : mesh_.faces()) active[static_cast<std::size_t>(f)] = changed_[f] || has_moved_vertex(f, moved);
     }
     if (!use_float_) return intersecting_pairs(mesh_, mesh_.points(), active);
     std::vector<Index> as_double, as_float;
@@ -165,6 +160,14 @@ class Cleaner {
     return as_double;
   }
 
+  // Whether rounding moved a vertex of f (`moved`: a flag per input vertex, empty: all moved).
+  bool has_moved_vertex(F f, const std::vector<char>& moved) const {
+    if (moved.empty()) return true;
+    for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
+      if (moved[static_cast<std::size_t>(origin_[v])]) return true;
+    return false;
+  }
+
   std::vector<Index> intersections_in(const std::vector<char>& moved, const double* region) const {
     // A triangle meets the region where its box does, by more than the tolerance (rounding and
     // cleaning move points by less); one changed by the cleaning is tested wherever it is.
@@ -174,11 +177,8 @@ class Cleaner {
       bool meets = true;
       for (int d = 0; d < 3; ++d)
         meets = meets && box.max(d) >= region[d] - tolerance_ && box.min(d) <= region[3 + d] + tolerance_;
-      bool was_moved = moved.empty();
-      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
-        was_moved = was_moved || moved[static_cast<std::size_t>(origin_[v])];
       near[static_cast<std::size_t>(f)] = meets || changed_[f];
-      near_and_moved[static_cast<std::size_t>(f)] = (meets && was_moved) || changed_[f];
+      near_and_moved[static_cast<std::size_t>(f)] = (meets && has_moved_vertex(f, moved)) || changed_[f];
     }
     std::vector<Index> found, as_float;
     tbb::parallel_invoke([&] { found = intersecting_pairs(mesh_, mesh_.points(), near_and_moved); },

@@ -32,6 +32,9 @@ struct ExactSolid::Impl {
   Engine built_by = Engine::Auto;
 };
 
+// A solid held as these shells (empty ones dropped), built by `built_by` (boolean.cpp).
+std::shared_ptr<ExactSolid::Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by);
+
 // The Nef engine (nef.cpp). The Nef form of a solid (built from its shells if not yet known).
 std::shared_ptr<const NefSolid> nef_of(const ExactSolid::Impl& solid);
 // a op b on Nef polyhedra, regularised (interior, then closure: no dangling faces or edges),
