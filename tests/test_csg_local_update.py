@@ -64,6 +64,56 @@ def test_cut_refuses_a_plane_through_a_vertex_and_rejoin_a_part_that_does_not_fi
         outside.rejoined(crossing._solid)
 
 
+def _mesh_of(arrays):
+    return csg.solid._mesh_of(arrays)
+
+
+def test_arrays_of_a_join_are_clean_and_keep_the_faces_away_from_the_box():
+    # A drilled block rounds to slivers (the cylinder's points off the box's faces), cleaned
+    # near the box at every join and away from it once.
+    block = _solid(primitives.box(size=2.0, resolution=4)) - _solid(
+        primitives.cylinder(radius=0.5, height=3.0, resolution=32)
+    )
+    lo, hi = [0.31, -1.3, -0.43], [1.37, 1.3, 0.61]
+    inside, outside = block._solid.cut(lo, hi)
+    bump = _solid(primitives.icosphere(level=2, radius=0.2, center=(0.8, 0.7, 0.1)))
+    box = _solid(local_update._box_mesh(np.array(lo), np.array(hi)))
+    for part in (csg.ExactSolid._wrap(inside), csg.ExactSolid._wrap(inside) | bump, csg.ExactSolid._wrap(inside)):
+        joined = outside.rejoined(part._solid)
+        mesh, full = _mesh_of(outside.arrays_of(joined)), _mesh_of(joined.to_arrays(True))
+        topology = mesh.topology()
+        assert topology.is_closed and topology.is_edge_manifold and topology.genus == full.topology().genus
+        assert csg.check(mesh).is_clean and mesh.report.remaining == 0 and not mesh.report.self_intersecting
+        assert mesh.volume == pytest.approx(full.volume, rel=1e-12)
+        # Away from the box the faces are the full arrays' own (the cleaning differs at most
+        # near the box's faces).
+        far = _faces_outside(mesh, lo, hi, 0.2)
+        assert far == _faces_outside(full, lo, hi, 0.2) and len(far) > 0
+    assert (block - box).volume < mesh.volume
+
+
+def _faces_outside(mesh, lo, hi, margin):
+    """The set of mesh's triangles (as sorted corner coordinates) farther than ``margin`` from
+    the box (lo, hi) on some axis."""
+    corners = mesh.vertices[mesh.faces]
+    away = np.any((corners.max(axis=1) < np.subtract(lo, margin)) | (corners.min(axis=1) > np.add(hi, margin)), axis=1)
+    return {tuple(sorted(map(tuple, t))) for t in corners[away]}
+
+
+def test_arrays_of_a_join_that_grows_the_bounds_are_the_full_arrays():
+    two = _solid(primitives.icosphere(level=3)) | _solid(primitives.icosphere(level=3, center=(3.0, 0.0, 0.0)))
+    lo, hi = [1.9, -1.2, -1.2], [4.3, 1.2, 1.2]
+    inside, outside = two._solid.cut(lo, hi)
+    first = outside.rejoined(inside)
+    _mesh_of(outside.arrays_of(first))  # sets the sliver tolerance from these bounds
+    moved = _solid(primitives.icosphere(level=3, center=(3.1, 0.0, 0.0)))
+    joined = outside.rejoined(moved._solid)  # wider bounds: another tolerance
+    mesh, full = _mesh_of(outside.arrays_of(joined)), _mesh_of(joined.to_arrays(True))
+    assert np.array_equal(mesh.vertices, full.vertices) and np.array_equal(mesh.faces, full.faces)
+    with pytest.raises(ValueError, match="not a join of this outside part"):
+        outside.arrays_of(two._solid)
+
+
 # ---------------------------------------------------------------- tree edits
 
 
@@ -151,10 +201,11 @@ def test_tree_edit_applied_locally_is_the_fresh_solid(name, monkeypatch):
         t, u = mesh.topology(), fresh.to_mesh().topology()
         assert t.is_closed and t.is_edge_manifold and t.genus == u.genus and t.n_components == u.n_components
         assert mesh.report.remaining == 0 and not mesh.report.self_intersecting
-        # After a plan's first result, tested in full, its later ones are tested inside its box
-        # only: the same arrays as the full test's.
-        full = solid.to_mesh()
-        assert np.array_equal(mesh.vertices, full.vertices) and np.array_equal(mesh.faces, full.faces)
+        # A plan's results clean and test only the faces near its box, the others kept from its
+        # first result: the mesh passes the full test (as float64 and float32) all the same, and
+        # its rounded volume is the fresh mesh's.
+        assert csg.check(mesh).is_clean
+        assert mesh.volume == pytest.approx(fresh.to_mesh().volume, rel=1e-12)
         assert len(local_calls) == step
     assert len(plans) == 2  # the long move left the first plan's box
 
@@ -195,8 +246,8 @@ def _random_leaf(rng, name, at):
 def test_random_trees_edited_locally_keep_the_fresh_solid(seed, monkeypatch):
     """Random trees of 3 to 6 overlapping leaves under unions, differences and intersections,
     two random leaves each moved three times in a row by small random steps: every edit after a
-    leaf's first applied locally, to the solid of a fresh evaluation, closed and manifold (225
-    edits of 75 such trees: all local, all equal)."""
+    leaf's first applied locally, to the solid of a fresh evaluation, its mesh closed, manifold
+    and clean (225 edits of 75 such trees: all local, all equal)."""
     rng = np.random.default_rng(seed)
     local_calls = _count(monkeypatch, "evaluate")
     edits = 0
@@ -215,10 +266,10 @@ def test_random_trees_edited_locally_keep_the_fresh_solid(seed, monkeypatch):
             for _ in range(3):
                 places[k] = places[k] + rng.uniform(-0.03, 0.03, 3)
                 tree.replace(f"l{k}", csg.Transform(transform.translation(places[k]), leaves[k].child, name=f"l{k}"))
-                solid = tree.exact_solid()
+                mesh, solid = tree.evaluate(), tree.exact_solid()
                 assert solid.volume == csg.Tree(tree.root, local_updates=False).exact_solid().volume
                 if not solid.is_empty:
-                    t = solid.to_mesh().topology()
-                    assert t.is_closed and t.is_edge_manifold
+                    t = mesh.topology()
+                    assert t.is_closed and t.is_edge_manifold and csg.check(mesh).is_clean
             edits += 2  # the first of the three is evaluated along its path
     assert len(local_calls) == edits

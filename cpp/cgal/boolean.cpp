@@ -26,6 +26,7 @@
 #include "coplanar_snap.hpp"
 #include "degenerate.hpp"
 #include "exact.hpp"
+#include "rounding.hpp"
 #include "self_intersections.hpp"
 #include "shapekit/error.hpp"
 #include "shapekit/interrupt.hpp"
@@ -309,45 +310,6 @@ const char* op_name(BooleanOp op) {
   return "?";
 }
 
-// Renumbers the vertices of `triangles` (3 indices each) over `points` (n x 3) in lexicographic
-// (x, y, z) order, ties in the order `tie_less` gives (stable: as they were where it gives
-// none), and puts the triangles, each rotated to start at its smallest vertex (orientation
-// kept), in lexicographic order. Returns the old index of each new vertex. The order then
-// depends only on the geometry, not on the order corefinement's threads wrote the mesh in.
-// O(n log n).
-template <class TieLess>
-std::vector<Index> canonical_order(std::vector<double>& points, std::vector<Index>& triangles, TieLess tie_less) {
-  const std::size_t n_points = points.size() / 3, n_faces = triangles.size() / 3;
-  std::vector<Index> by_position(n_points);
-  std::iota(by_position.begin(), by_position.end(), Index(0));
-  auto xyz = [&](Index v) { return std::tie(points[3 * v], points[3 * v + 1], points[3 * v + 2]); };
-  std::stable_sort(by_position.begin(), by_position.end(), [&](Index a, Index b) {
-    const auto pa = xyz(a), pb = xyz(b);
-    return pa < pb || (pa == pb && tie_less(a, b));
-  });
-  std::vector<Index> rank(n_points);
-  std::vector<double> sorted(points.size());
-  for (std::size_t r = 0; r < n_points; ++r) {
-    rank[by_position[r]] = Index(r);
-    std::copy_n(&points[3 * std::size_t(by_position[r])], 3, &sorted[3 * r]);
-  }
-  std::vector<std::array<Index, 3>> faces(n_faces);
-  for (std::size_t f = 0; f < n_faces; ++f) {
-    auto& face = faces[f];
-    for (std::size_t c = 0; c < 3; ++c) face[c] = rank[triangles[3 * f + c]];
-    std::rotate(face.begin(), std::min_element(face.begin(), face.end()), face.end());
-  }
-  std::sort(faces.begin(), faces.end());  // equal faces are equal: sort need not be stable
-  points = std::move(sorted);
-  for (std::size_t f = 0; f < n_faces; ++f) std::copy_n(faces[f].begin(), 3, &triangles[3 * f]);
-  return by_position;
-}
-
-// The result's arrays in canonical order (faces are triangles here, shells and soup alike).
-void canonical_order(MeshArrays& m) {
-  canonical_order(m.points, m.faces.indices, [](Index, Index) { return false; });
-}
-
 }  // namespace
 
 std::shared_ptr<Impl> solid_of(std::vector<ExactMesh> shells, Engine built_by) {
@@ -469,25 +431,11 @@ ExactSolid ExactSolid::transformed(const double* m) const {
   return ExactSolid(out);
 }
 
-MeshArrays ExactSolid::to_arrays(bool verify, const double* region) const {
+MeshArrays ExactSolid::to_arrays(bool verify) const {
   MeshArrays result;
-  // Rounds each coordinate from its exact value: CGAL's to_double takes a lazy number's interval
-  // midpoint when the interval is narrow, and how narrow depends on which predicates happened to
-  // refine it (on the threads' schedule), so the same Boolean could round differently.
-  // (On the point's interval and exact forms: p.x() would build a lazy number per call.)
-  // Returns whether rounding moved the point: an input vertex keeps its point interval [x, x];
-  // only triangles with a moved vertex need float64's self-intersection test.
   auto push = [](std::vector<double>& points, const ExactPoint& p) {
-    const auto& approx = p.approx();
     double r[3];
-    bool moved = false;
-    for (int i = 0; i < 3; ++i)
-      if (!CGAL::fit_in_double(approx[i], r[i])) moved = true;
-    if (moved) {
-      const auto& exact = p.exact();
-      for (int i = 0; i < 3; ++i)
-        if (!CGAL::fit_in_double(approx[i], r[i])) r[i] = CGAL::to_double(exact[i]);
-    }
+    const bool moved = round_point(p, r);
     points.insert(points.end(), {r[0], r[1], r[2]});
     return moved;
   };
@@ -532,7 +480,7 @@ MeshArrays ExactSolid::to_arrays(bool verify, const double* region) const {
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
     if (diagonal > 0) {
       const CleanReport clean =
-          clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s], region);
+          clean_rounded(points[s], triangles[s], kSliverTolerance * diagonal, verify, was_moved[s]);
       result.clean.collapses += clean.collapses, result.clean.flips += clean.flips;
       result.clean.remaining += clean.remaining;
       result.clean.intersecting = result.clean.intersecting || clean.intersecting;

@@ -11,10 +11,13 @@
 #include <cmath>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <string>
+#include <tbb/parallel_for.h>
 #include <vector>
 
 #include "exact.hpp"
+#include "rounding.hpp"
 #include "shapekit/error.hpp"
 
 namespace shapekit::csg {
@@ -26,10 +29,37 @@ struct CutPoint {
   std::size_t faces;  // of the outside part around it (one fan: it lies inside an edge of the solid)
 };
 
+// The outside part made ready for the arrays of its joins (ExactOutside::arrays_of) on the first
+// call. Its faces near the box, and those that a bad rounded triangle needs with them
+// (cleaning_part), are cleaned again at every call; the others ("far") are cleaned, their
+// border to the near faces frozen, and tested once. Each call cleans a mesh of the near faces,
+// the join's new faces and the far faces around the near ones (frozen: they stay as cleaned),
+// and tests it: a far face away from the near ones cannot meet a face that a call makes.
+struct KeptArrays {
+  bool rounded = false, prepared = false;
+  std::vector<double> points;  // the outside part's rounded points (3 a vertex)
+  std::vector<char> moved;     // whether rounding moved each
+  CGAL::Bbox_3 box;            // of `points`
+  double diagonal = 0;         // of the first join's rounded points: the cleaning's tolerance follows it
+  bool usable = false;         // false where the far faces' test found a self-intersection
+  MeshArrays far;              // the far faces, cleaned: the first vertices and faces of each result
+  // The fixed part of each call's mesh: the near faces' vertices (outside vertices), then the
+  // far vertices of the far faces around them; the near faces, then those far faces.
+  std::vector<double> near_points;
+  std::vector<char> near_moved, near_frozen;
+  std::vector<const ExactPoint*> near_exact;  // null for a far vertex
+  std::vector<Index> near_triangles;
+  std::size_t n_near_faces = 0;
+  std::vector<Index> near_of;  // outside vertex -> its index there (-1: not a near face's)
+  std::vector<Index> far_of;   // index there -> far vertex (-1: none)
+};
+
 struct ExactOutside::Impl {
   ExactMesh mesh;             // open along the cut (closed where the solid misses the box)
   std::vector<CutPoint> cut;  // its border vertices, by exact position (CGAL::compare_xyz)
   std::array<double, 3> lo{}, hi{};
+  mutable std::mutex kept_lock;
+  mutable KeptArrays kept;
 };
 
 namespace {
@@ -87,6 +117,142 @@ ExactSolid solid_of_mesh(ExactMesh mesh) {
 }
 
 bool before(const CutPoint& a, const ExactPoint& b) { return CGAL::compare_xyz(a.point, b) == CGAL::SMALLER; }
+
+// Whether a and b share one lazy point (a copy of a mesh shares its points): the generic
+// CGAL::identical compares addresses, so the handles are compared as handles.
+bool same_point(const ExactPoint& a, const ExactPoint& b) {
+  return static_cast<const CGAL::Handle&>(a).identical(static_cast<const CGAL::Handle&>(b));
+}
+
+double diagonal_of(const CGAL::Bbox_3& b) {
+  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
+                   CGAL::square(b.zmax() - b.zmin()));
+}
+
+CGAL::Bbox_3 point_box(const double* p) { return CGAL::Bbox_3(p[0], p[1], p[2], p[0], p[1], p[2]); }
+
+CGAL::Bbox_3 widened(const CGAL::Bbox_3& b, double by) {
+  return CGAL::Bbox_3(b.xmin() - by, b.ymin() - by, b.zmin() - by, b.xmax() + by, b.ymax() + by, b.zmax() + by);
+}
+
+// The box of triangle t (3 indices into `points`, 3 coordinates a point).
+CGAL::Bbox_3 triangle_box(const std::vector<double>& points, const Index* t) {
+  return point_box(&points[3 * t[0]]) + point_box(&points[3 * t[1]]) + point_box(&points[3 * t[2]]);
+}
+
+// The outside part's points rounded (once; they were made exact by the cut, so in parallel).
+void round_outside(const ExactMesh& out, KeptArrays& kept) {
+  const std::size_t n = out.num_vertices();
+  kept.points.resize(3 * n);
+  kept.moved.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      kept.moved[v] = round_point(out.point(Vertex(v)), &kept.points[3 * v]);
+  });
+  for (std::size_t v = 0; v < n; ++v) kept.box += point_box(&kept.points[3 * v]);
+  kept.rounded = true;
+}
+
+// Fills the rest of `kept` for joins whose rounded points have this bounding-box diagonal
+// (see KeptArrays). O(n log n) for the outside part's n faces.
+void prepare(const ExactMesh& out, const Box& cut_box, KeptArrays& kept, double diagonal) {
+  kept.prepared = true;
+  kept.diagonal = diagonal;
+  const double tolerance = kSliverTolerance * diagonal;
+  const std::size_t n = out.num_vertices();
+  std::vector<Index> triangles;
+  triangles.reserve(3 * out.number_of_faces());
+  for (const auto f : out.faces())
+    for (const Vertex v : CGAL::vertices_around_face(out.halfedge(f), out)) triangles.push_back(Index(v));
+  // Near: the faces that meet the box by the tolerance and float32's rounding (what the faces a
+  // join adds may touch once rounded), grown as the cleaning needs.
+  const CGAL::Bbox_3 cut(cut_box.lo[0], cut_box.lo[1], cut_box.lo[2], cut_box.hi[0], cut_box.hi[1], cut_box.hi[2]);
+  double largest = 0;
+  for (int d = 0; d < 3; ++d)
+    largest = std::max({largest, std::abs((kept.box + cut).min(d)), std::abs((kept.box + cut).max(d))});
+  const double reach = tolerance + 0x1p-22 * largest;
+  std::vector<char> seed(out.number_of_faces());
+  const CGAL::Bbox_3 near_cut = widened(cut, reach);
+  for (std::size_t f = 0; f < seed.size(); ++f)
+    seed[f] = CGAL::do_overlap(triangle_box(kept.points, &triangles[3 * f]), near_cut);
+  const std::vector<char> near = cleaning_part(kept.points, triangles, tolerance, std::move(seed));
+  std::vector<char> in_near(n, 0), in_far(n, 0);
+  for (std::size_t f = 0; f < near.size(); ++f)
+    for (int c = 0; c < 3; ++c) (near[f] ? in_near : in_far)[triangles[3 * f + c]] = 1;
+  auto shared = [&](Index v) { return in_near[v] && in_far[v]; };
+  // The far faces, their border to the near ones frozen, cleaned from canonical order.
+  std::vector<Index> far_index(n, -1), far_vertex, far_triangles;
+  std::vector<double> far_points;
+  std::vector<char> far_moved, far_frozen;
+  for (std::size_t f = 0; f < near.size(); ++f) {
+    if (near[f]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const Index v = triangles[3 * f + c];
+      if (far_index[v] < 0) {
+        far_index[v] = Index(far_vertex.size());
+        far_vertex.push_back(v);
+        far_points.insert(far_points.end(), &kept.points[3 * v], &kept.points[3 * v] + 3);
+      }
+      far_triangles.push_back(far_index[v]);
+    }
+  }
+  const std::vector<Index> old = canonical_order(far_points, far_triangles, [&](Index a, Index b) {
+    return CGAL::compare_xyz(out.point(Vertex(far_vertex[a])), out.point(Vertex(far_vertex[b]))) == CGAL::SMALLER;
+  });
+  for (const Index o : old) far_moved.push_back(kept.moved[far_vertex[o]]), far_frozen.push_back(shared(far_vertex[o]));
+  CleanPart far_part{far_frozen, {}, {}};
+  kept.far.clean = clean_rounded(far_points, far_triangles, tolerance, /*verify=*/true, far_moved, &far_part);
+  if (kept.far.clean.intersecting) return;  // unusable: each join is rounded and cleaned in full
+  std::vector<Index> far_of_outside(n, -1);
+  for (std::size_t i = 0; i < far_part.vertex_origin.size(); ++i) {
+    const Index v = far_vertex[old[far_part.vertex_origin[i]]];
+    if (shared(v)) far_of_outside[v] = Index(i);
+  }
+  // The fixed part of each call's mesh: the near faces, then the far faces that meet their box.
+  kept.near_of.assign(n, -1);
+  CGAL::Bbox_3 near_box = cut;
+  for (std::size_t f = 0; f < near.size(); ++f) {
+    if (!near[f]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const Index v = triangles[3 * f + c];
+      if (kept.near_of[v] < 0) {
+        kept.near_of[v] = Index(kept.near_moved.size());
+        kept.near_points.insert(kept.near_points.end(), &kept.points[3 * v], &kept.points[3 * v] + 3);
+        kept.near_moved.push_back(kept.moved[v]);
+        kept.near_frozen.push_back(shared(v));
+        kept.near_exact.push_back(&out.point(Vertex(v)));
+        kept.far_of.push_back(far_of_outside[v]);
+        near_box += point_box(&kept.points[3 * v]);
+      }
+      kept.near_triangles.push_back(kept.near_of[v]);
+    }
+  }
+  kept.n_near_faces = kept.near_triangles.size() / 3;
+  near_box = widened(near_box, reach);
+  const std::vector<double>& fp = far_points;
+  std::vector<Index> near_of_far(fp.size() / 3, -1);
+  for (std::size_t v = 0; v < n; ++v)
+    if (far_of_outside[v] >= 0) near_of_far[far_of_outside[v]] = kept.near_of[v];
+  for (std::size_t t = 0; t + 2 < far_triangles.size(); t += 3) {
+    if (!CGAL::do_overlap(triangle_box(fp, &far_triangles[t]), near_box)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const Index v = far_triangles[t + c];
+      if (near_of_far[v] < 0) {
+        near_of_far[v] = Index(kept.near_moved.size());
+        kept.near_points.insert(kept.near_points.end(), &fp[3 * v], &fp[3 * v] + 3);
+        kept.near_moved.push_back(1);  // tested as float64 wherever it is
+        kept.near_frozen.push_back(1);
+        kept.near_exact.push_back(nullptr);
+        kept.far_of.push_back(v);
+      }
+      kept.near_triangles.push_back(near_of_far[v]);
+    }
+  }
+  kept.far.points = std::move(far_points);
+  for (std::size_t t = 0; t + 2 < far_triangles.size(); t += 3)
+    append_face(kept.far.faces, std::array<Index, 3>{far_triangles[t], far_triangles[t + 1], far_triangles[t + 2]});
+  kept.usable = true;
+}
 
 }  // namespace
 
@@ -187,6 +353,94 @@ ExactSolid ExactOutside::rejoined(const ExactSolid& inside) const {
   }
   if (!closed) throw InvalidInput("rejoin: the inside part does not close the cut into one 2-manifold mesh");
   return solid_of_mesh(std::move(joined));
+}
+
+MeshArrays ExactOutside::arrays_of(const ExactSolid& joined) const {
+  const ExactMesh& out = impl_->mesh;
+  if (out.number_of_faces() == 0) return joined.to_arrays(true);  // all of the solid is in the box
+  const ExactSolid::Impl& j = joined.impl();
+  const std::size_t n_out = out.num_vertices(), faces_out = out.num_faces();
+  bool is_join = j.shells.size() == 1 && j.soup_triangles.empty() && j.shells[0].num_vertices() >= n_out &&
+                 j.shells[0].num_faces() >= faces_out;
+  for (std::size_t v = 0; is_join && v < n_out; ++v)
+    is_join = same_point(j.shells[0].point(Vertex(v)), out.point(Vertex(v)));
+  if (!is_join) throw InvalidInput("arrays_of: the solid is not a join of this outside part");
+  const ExactMesh& m = j.shells[0];
+  // The join's vertices after the outside part's are those it added (see rejoined).
+  const std::size_t n_added = m.num_vertices() - n_out;
+  std::vector<double> added(3 * n_added);
+  std::vector<char> added_moved(n_added);
+  for (std::size_t a = 0; a < n_added; ++a) added_moved[a] = round_point(m.point(Vertex(n_out + a)), &added[3 * a]);
+  const KeptArrays& kept = impl_->kept;
+  {
+    const std::lock_guard<std::mutex> lock(impl_->kept_lock);
+    if (!kept.rounded) round_outside(out, impl_->kept);
+    CGAL::Bbox_3 box = kept.box;
+    for (std::size_t a = 0; a < n_added; ++a) box += point_box(&added[3 * a]);
+    const double diagonal = diagonal_of(box);
+    if (!kept.prepared) prepare(out, Box{impl_->lo, impl_->hi}, impl_->kept, diagonal);
+    if (!kept.usable || diagonal != kept.diagonal) return joined.to_arrays(true);
+  }
+  // This call's mesh: the kept near part, the added vertices and the faces the join added.
+  const Index first_added = Index(kept.near_moved.size());
+  std::vector<double> points = kept.near_points;
+  points.insert(points.end(), added.begin(), added.end());
+  std::vector<char> moved = kept.near_moved, frozen = kept.near_frozen;
+  moved.insert(moved.end(), added_moved.begin(), added_moved.end());
+  frozen.resize(frozen.size() + n_added, 0);
+  std::vector<Index> triangles = kept.near_triangles;
+  for (const auto f : m.faces()) {
+    if (std::size_t(f) < faces_out) continue;
+    for (const Vertex v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      const Index local =
+          std::size_t(v) < n_out ? kept.near_of[std::size_t(v)] : first_added + Index(std::size_t(v) - n_out);
+      if (local < 0) return joined.to_arrays(true);  // a face added at a far vertex: clean it all
+      triangles.push_back(local);
+    }
+  }
+  auto exact = [&](Index v) {
+    return v < first_added ? kept.near_exact[v] : &m.point(Vertex(n_out + (v - first_added)));
+  };
+  std::vector<Index> face_order;
+  const std::vector<Index> old = canonical_order(
+      points, triangles,
+      [&](Index a, Index b) {
+        const ExactPoint *p = exact(a), *q = exact(b);
+        return p && q ? CGAL::compare_xyz(*p, *q) == CGAL::SMALLER : p && !q;
+      },
+      &face_order);
+  CleanPart part;
+  std::vector<char> moved_now;
+  for (const Index o : old) moved_now.push_back(moved[o]), part.frozen.push_back(frozen[o]);
+  const CleanReport near = clean_rounded(points, triangles, kSliverTolerance * kept.diagonal, true, moved_now, &part);
+  if (near.intersecting) return joined.to_arrays(true);
+  // The kept far faces, then this call's faces but the far ones it held (frozen: as kept).
+  MeshArrays result;
+  result.points = kept.far.points;
+  result.faces = kept.far.faces;
+  std::vector<Index> index(part.vertex_origin.size());
+  for (std::size_t i = 0; i < index.size(); ++i) {
+    const Index local = old[part.vertex_origin[i]];
+    const Index far = local < first_added ? kept.far_of[local] : -1;
+    if (far >= 0) {
+      index[i] = far;
+    } else {
+      index[i] = Index(result.points.size() / 3);
+      result.points.insert(result.points.end(), &points[3 * i], &points[3 * i] + 3);
+    }
+  }
+  const std::size_t fixed_faces = kept.near_triangles.size() / 3;
+  for (std::size_t t = 0; t < part.face_origin.size(); ++t) {
+    const Index f = face_order[part.face_origin[t]];
+    if (std::size_t(f) >= kept.n_near_faces && std::size_t(f) < fixed_faces) continue;
+    append_face(result.faces, std::array<Index, 3>{triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]},
+                [&](Index v) { return index[v]; });
+  }
+  canonical_order(result);
+  result.clean.collapses = kept.far.clean.collapses + near.collapses;
+  result.clean.flips = kept.far.clean.flips + near.flips;
+  result.clean.remaining = kept.far.clean.remaining + near.remaining;
+  return result;
 }
 
 std::size_t ExactOutside::n_faces() const { return impl_->mesh.number_of_faces(); }

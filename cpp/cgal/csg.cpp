@@ -106,6 +106,8 @@ class Cleaner {
     as_float_ = mesh_.add_property_map<V, Point>("v:float").first;
     origin_ = mesh_.add_property_map<V, Index>("v:origin").first;
     changed_ = mesh_.add_property_map<F, char>("f:changed", 0).first;
+    face_origin_ = mesh_.add_property_map<F, Index>("f:origin").first;
+    for (F f : mesh_.faces()) face_origin_[f] = static_cast<Index>(f);  // faces were added in order
     for (V v : mesh_.vertices()) {
       as_float_[v] = rounded_to_float(mesh_.point(v));
       origin_[v] = static_cast<Index>(v);
@@ -137,10 +139,7 @@ class Cleaner {
   // which is embedded): with `moved` (a flag per input vertex, empty: all moved) the pairs of
   // such a triangle are tested, in the same sweep as float32's, and in full if float32 found
   // anything.
-  // With a `region` (lo x y z, hi x y z), only the pairs among triangles meeting it are tested,
-  // on both coordinate sets (the caller vouches for the pairs outside it: see clean_rounded).
-  std::vector<Index> intersections(const std::vector<char>& moved, const double* region) const {
-    if (region) return intersections_in(moved, region);
+  std::vector<Index> intersections(const std::vector<char>& moved) const {
     std::vector<char> active;
     if (!moved.empty()) {
       active.assign(mesh_.num_faces(), 0);
@@ -168,27 +167,6 @@ class Cleaner {
     return false;
   }
 
-  std::vector<Index> intersections_in(const std::vector<char>& moved, const double* region) const {
-    // A triangle meets the region where its box does, by more than the tolerance (rounding and
-    // cleaning move points by less); one changed by the cleaning is tested wherever it is.
-    std::vector<char> near(mesh_.num_faces(), 0), near_and_moved(mesh_.num_faces(), 0);
-    for (F f : mesh_.faces()) {
-      const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::face_bbox(f, mesh_);
-      bool meets = true;
-      for (int d = 0; d < 3; ++d)
-        meets = meets && box.max(d) >= region[d] - tolerance_ && box.min(d) <= region[3 + d] + tolerance_;
-      near[static_cast<std::size_t>(f)] = meets || changed_[f];
-      near_and_moved[static_cast<std::size_t>(f)] = (meets && has_moved_vertex(f, moved)) || changed_[f];
-    }
-    std::vector<Index> found, as_float;
-    tbb::parallel_invoke([&] { found = intersecting_pairs(mesh_, mesh_.points(), near_and_moved); },
-                         [&] {
-                           if (use_float_) as_float = intersecting_pairs(mesh_, as_float_, near);
-                         });
-    found.insert(found.end(), as_float.begin(), as_float.end());
-    return found;
-  }
-
   // Freezes the input vertices of every changed face among `faces`; false if none was changed.
   bool freeze_changed(const std::vector<Index>& faces, std::vector<char>& frozen) const {
     bool any = false;
@@ -202,7 +180,8 @@ class Cleaner {
     return any;
   }
 
-  void write(std::vector<double>& points, std::vector<Index>& triangles) {
+  // Writes the mesh back; with `part`, the input index of each vertex and face written.
+  void write(std::vector<double>& points, std::vector<Index>& triangles, CleanPart* part) {
     mesh_.collect_garbage();
     points.clear();
     triangles.clear();
@@ -210,6 +189,59 @@ class Cleaner {
       points.insert(points.end(), {mesh_.point(v).x(), mesh_.point(v).y(), mesh_.point(v).z()});
     for (F f : mesh_.faces())
       for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) triangles.push_back(static_cast<Index>(v));
+    if (!part) return;
+    part->vertex_origin.clear();
+    part->face_origin.clear();
+    for (V v : mesh_.vertices()) part->vertex_origin.push_back(origin_[v]);
+    for (F f : mesh_.faces()) part->face_origin.push_back(face_origin_[f]);
+  }
+
+  // How many bad faces have every corner flagged in `flags` (one flag per input vertex).
+  std::size_t bad_within(const std::vector<char>& flags) const {
+    std::size_t count = 0;
+    for (F f : mesh_.faces()) {
+      bool all = true;
+      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
+        all = all && flags[static_cast<std::size_t>(origin_[v])];
+      count += all && is_bad(f);
+    }
+    return count;
+  }
+
+  // `part` (a flag per face) grown until no bad face has a corner within one edge of a vertex
+  // with faces in and out of it (see cleaning_part). A fix of a bad face moves only its corners'
+  // faces and the neighbour across its longest edge, so none then needs a shared vertex.
+  std::vector<char> grown(std::vector<char> part) const {
+    std::vector<F> bad;
+    for (F f : mesh_.faces())
+      if (is_bad(f)) bad.push_back(f);
+    for (bool grew = !bad.empty(); grew;) {
+      grew = false;
+      std::vector<char> shared(mesh_.num_vertices(), 0);
+      for (V v : mesh_.vertices()) {
+        bool in = false, out = false;
+        for (F f : CGAL::faces_around_target(mesh_.halfedge(v), mesh_))
+          if (f != SurfaceMesh::null_face()) (part[static_cast<std::size_t>(f)] ? in : out) = true;
+        shared[static_cast<std::size_t>(v)] = in && out;
+      }
+      auto near_shared = [&](V v) {
+        if (shared[static_cast<std::size_t>(v)]) return true;
+        for (V w : CGAL::vertices_around_target(mesh_.halfedge(v), mesh_))
+          if (shared[static_cast<std::size_t>(w)]) return true;
+        return false;
+      };
+      for (F f : bad) {
+        const auto corners = CGAL::vertices_around_face(mesh_.halfedge(f), mesh_);
+        if (std::none_of(corners.begin(), corners.end(), near_shared)) continue;
+        // The faces around the corners and around their neighbours join the part.
+        for (V v : corners)
+          for (H h : CGAL::halfedges_around_target(v, mesh_))
+            for (F g : CGAL::faces_around_target(h, mesh_))
+              if (g != SurfaceMesh::null_face() && !part[static_cast<std::size_t>(g)])
+                part[static_cast<std::size_t>(g)] = 1, grew = true;
+      }
+    }
+    return part;
   }
 
  private:
@@ -316,6 +348,7 @@ class Cleaner {
   SurfaceMesh::Property_map<V, Point> as_float_;
   SurfaceMesh::Property_map<V, Index> origin_;
   SurfaceMesh::Property_map<F, char> changed_;
+  SurfaceMesh::Property_map<F, Index> face_origin_;
 };
 
 SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_map<V, Point>& positions,
@@ -356,10 +389,10 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 }
 
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
-                          const std::vector<char>& moved, const double* region) {
+                          const std::vector<char>& moved, CleanPart* part) {
   CleanReport report;
   const bool use_float = fits_float(points.data(), points.size());
-  std::vector<char> frozen(points.size() / 3, 0);
+  std::vector<char> frozen = part && !part->frozen.empty() ? part->frozen : std::vector<char>(points.size() / 3, 0);
   // A fold an operation made is found only by the self-intersection test; the operations are
   // then redone from the start without touching that fold's vertices (at most twice).
   for (int attempt = 0;; ++attempt) {
@@ -368,13 +401,22 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
     report = CleanReport();
     report.remaining = cleaner.run(report);
     if (verify) {
-      const std::vector<Index> pairs = cleaner.intersections(moved, region);
+      const std::vector<Index> pairs = cleaner.intersections(moved);
       if (!pairs.empty() && attempt < 2 && cleaner.freeze_changed(pairs, frozen)) continue;
       report.intersecting = !pairs.empty();
     }
-    cleaner.write(points, triangles);
+    if (part && !part->frozen.empty()) report.remaining -= cleaner.bad_within(part->frozen);
+    cleaner.write(points, triangles, part);
     return report;
   }
+}
+
+std::vector<char> cleaning_part(const std::vector<double>& points, const std::vector<Index>& triangles,
+                                double tolerance, std::vector<char> seed) {
+  const std::vector<char> none(points.size() / 3, 0);
+  const Cleaner cleaner(points, triangles, tolerance, fits_float(points.data(), points.size()), none);
+  if (!cleaner.built()) throw InvalidInput("cleaning_part: the triangles are not one oriented 2-manifold mesh");
+  return cleaner.grown(std::move(seed));
 }
 
 MeshArrays repair_for_boolean(const double* points, std::size_t n_vertices, FaceListView faces, RepairSteps steps) {

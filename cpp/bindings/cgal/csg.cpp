@@ -3,7 +3,6 @@
 #include <pybind11/stl.h>
 
 #include <array>
-#include <optional>
 
 #include "shapekit/csg.hpp"
 
@@ -159,11 +158,10 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
           py::arg("matrix"))
       .def(
           "to_arrays",
-          [](const csg::ExactSolid& self, bool verify, std::optional<std::array<double, 6>> region) {
-            return with_clean_report(
-                without_gil([&] { return self.to_arrays(verify, region ? region->data() : nullptr); }));
+          [](const csg::ExactSolid& self, bool verify) {
+            return with_clean_report(without_gil([&] { return self.to_arrays(verify); }));
           },
-          py::arg("verify") = true, py::arg("region") = std::nullopt)
+          py::arg("verify") = true)
       .def("volume", [](const csg::ExactSolid& self) { return without_gil([&] { return self.volume(); }); })
       .def_property_readonly("n_faces", &csg::ExactSolid::n_faces)
       .def_property_readonly("is_empty", &csg::ExactSolid::is_empty)
@@ -183,5 +181,11 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
             return without_gil([&] { return self.rejoined(inside); });
           },
           py::arg("inside"))
+      .def(
+          "arrays_of",
+          [](const csg::ExactOutside& self, const csg::ExactSolid& joined) {
+            return with_clean_report(without_gil([&] { return self.arrays_of(joined); }));
+          },
+          py::arg("joined"))
       .def_property_readonly("n_faces", &csg::ExactOutside::n_faces);
 }

@@ -90,10 +90,9 @@ class ExactSolid {
 
   // The boundary rounded to double: triangles wound outward. Each closed 2-manifold shell is
   // cleaned (clean_rounded, tolerance kSliverTolerance times the bounding-box diagonal; with
-  // verify, tested for self-intersections too, only in `region` if given: see clean_rounded). A
-  // non-manifold boundary (a Nef result touching itself along an edge or at a vertex) shares the
-  // points where it touches and is not cleaned.
-  MeshArrays to_arrays(bool verify = true, const double* region = nullptr) const;
+  // verify, tested for self-intersections too). A non-manifold boundary (a Nef result touching
+  // itself along an edge or at a vertex) shares the points where it touches and is not cleaned.
+  MeshArrays to_arrays(bool verify = true) const;
 
   double volume() const;  // computed exactly, rounded once
   std::size_t n_faces() const;
@@ -133,6 +132,17 @@ class ExactOutside {
   // not close up along the cut (the result would not be one closed 2-manifold mesh).
   // O(n + m log s) for n faces here, m in `inside` and s points on the cut.
   ExactSolid rejoined(const ExactSolid& inside) const;
+  // joined.to_arrays(true) for `joined`, a result of rejoined() on this part, cleaned and tested
+  // as that cleans and tests, but in time for the faces near the box: this part's faces away
+  // from the box (beyond the faces near it that a bad rounded triangle needs) are rounded,
+  // cleaned with their border to the rest left untouched, and tested once, on the first call,
+  // and kept; each call rounds, cleans and tests the rest and the kept faces around it. Its
+  // triangles may differ from to_arrays' where the cleaning chose otherwise; it is to_arrays'
+  // result where that holds more than this part's kept faces allow (a result whose bounding box
+  // is not the first call's, which sets the sliver tolerance, or a self-intersection found).
+  // Throws InvalidInput if `joined` is not a join of this part. O(m log m) a call for the m
+  // faces near the box, plus O(n) to copy the kept faces; the first call O(n log n).
+  MeshArrays arrays_of(const ExactSolid& joined) const;
   std::size_t n_faces() const;
 
  private:
@@ -204,12 +214,26 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // (exact predicates: in full as float32; as float64 among the triangles with a `moved` vertex
 // (one flag per vertex: rounding changed it; empty: every vertex) or changed by the cleaning,
 // in full if float32 found any) and cleaned again, from the start, with the vertices of any
-// intersecting changed triangle left alone. O(n) plus the tests' O(n log n). With a `region`
-// (lo x y z, hi x y z), the tests cover only the pairs among triangles that meet it or that the
-// cleaning changed: the caller vouches that the others were tested before, unchanged (a CSG
-// tree's local update, whose triangles outside its box are those of a result tested in full).
+// intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
+// With a `part`, the mesh may be open and part of a larger one: its `frozen` vertices (and so
+// every triangle whose corners are all frozen) are left as they are, such triangles are not
+// counted as remaining (they are counted where they are cleaned), and the input index of each
+// output vertex and triangle is reported.
+struct CleanPart {
+  std::vector<char> frozen;          // in: one flag per input vertex
+  std::vector<Index> vertex_origin;  // out: the input index of each output vertex
+  std::vector<Index> face_origin;    // out: the input index of each output triangle
+};
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
-                          const std::vector<char>& moved = {}, const double* region = nullptr);
+                          const std::vector<char>& moved = {}, CleanPart* part = nullptr);
+
+// The triangles of `seed` (one flag per triangle of a rounded 2-manifold mesh: points n x 3,
+// 3 indices per triangle), grown until no triangle that is a sliver or degenerate (as
+// clean_rounded judges with `tolerance`) has a corner within one edge of a vertex shared by the
+// grown part and the rest. Cleaning the two apart, their shared vertices frozen, then frees
+// every bad triangle as cleaning the whole does. O(n) a round of growth.
+std::vector<char> cleaning_part(const std::vector<double>& points, const std::vector<Index>& triangles,
+                                double tolerance, std::vector<char> seed);
 
 // CGAL's version, e.g. "5.5.1".
 std::string cgal_version();

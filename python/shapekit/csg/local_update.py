@@ -25,7 +25,7 @@ import numpy as np
 from .. import primitives
 from ..mesh import Mesh
 from .nodes import Node, Operation, Transform, _leaves
-from .solid import ExactSolid
+from .solid import ExactSolid, _mesh_of
 
 # Margin of a plan's box around the edited subtree's bounding box, as a fraction of its size on
 # each axis: room for later edits that move it a little (the common drag) without a new plan.
@@ -54,10 +54,6 @@ class Plan:
     q_inside: ExactSolid  # Q & B
     p_inside: Optional[ExactSolid]  # P in a box around B; None for all of it
     monotone: bool  # Q lies in P (else P in Q)
-    # A result of this plan was rounded, cleaned and tested for self-intersections in full and
-    # none were found: later results need the tests only among triangles meeting the box (those
-    # outside it are the same triangles, rounded and cleaned the same way).
-    tested: bool = False
 
 
 def placement_of(root: Node, path: Tuple[int, ...]) -> np.ndarray:
@@ -158,14 +154,12 @@ def evaluate(plan: Plan, edited: ExactSolid, engine: str) -> ExactSolid:
 
 
 def to_mesh(plan: Optional[Plan], solid: ExactSolid) -> Mesh:
-    """The root solid's Mesh: rounded and cleaned in full, the self-intersection tests only
-    inside the plan's box once a result of the plan was tested in full."""
-    if plan is not None and plan.tested:
-        return solid._to_mesh(region=[*plan.lo, *plan.hi])
-    mesh = solid.to_mesh()
-    if plan is not None:
-        plan.tested = not mesh.report.self_intersecting
-    return mesh
+    """The root solid's Mesh; for a result of ``evaluate(plan, ...)``, the outside part's faces
+    away from the box as rounded, cleaned and tested once for the plan, and only the rest
+    rounded, cleaned and tested again (``ExactOutside.arrays_of``)."""
+    if plan is None:
+        return solid.to_mesh()
+    return _mesh_of(plan.outside.arrays_of(solid._solid))
 
 
 def bounds(node: Node, placement: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

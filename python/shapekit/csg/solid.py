@@ -92,18 +92,7 @@ class ExactSolid:
         itself (a non-manifold Nef result, or the two halves of a symmetric difference by
         corefinement, which keep separate vertices) the Mesh splits the shared vertices. Its
         ``report`` is the cleaning's :class:`CleanReport`."""
-        return self._to_mesh()
-
-    def _to_mesh(self, region: Optional[Any] = None) -> Mesh:
-        """:meth:`to_mesh`, its self-intersection tests only among the triangles that meet
-        ``region`` (6 floats: lo x y z, hi x y z) if given: for a result whose triangles outside
-        it are those of one tested in full (a CSG tree's local update)."""
-        box = None if region is None else [float(x) for x in region]
-        points, (offsets, indices), clean = self._solid.to_arrays(True, box)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the split of a touching result is expected
-            mesh = Mesh._from_arrays(points, offsets, indices)
-        return _cleaned(mesh, clean)
+        return _mesh_of(self._solid.to_arrays(True))
 
     @property
     def volume(self) -> float:
@@ -132,3 +121,12 @@ class ExactSolid:
 
     def __repr__(self) -> str:
         return f"ExactSolid({self.n_faces} triangles, volume {self.volume:.6g}, by {self.engine})"
+
+
+def _mesh_of(arrays: Any) -> Mesh:
+    """The Mesh of a solid's rounded and cleaned arrays (``to_arrays``, ``ExactOutside.arrays_of``)."""
+    points, (offsets, indices), clean = arrays
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the split of a touching result is expected
+        mesh = Mesh._from_arrays(points, offsets, indices)
+    return _cleaned(mesh, clean)

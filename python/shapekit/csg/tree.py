@@ -58,8 +58,9 @@ class Tree:
     node's second edit in a row (shapekit.csg.local_update), instead of recomputing the path up
     to the root: the same solid (the same exact volume), triangulated differently along the
     box's faces. Later edits that keep the node inside the box (10 % beyond its bounds) reuse
-    the plan, as dragging a part does; their meshes are tested for self-intersections inside the
-    box only, once one of the plan's results was tested in full. None (the default): for solids
+    the plan, as dragging a part does; their meshes round, clean and test only the triangles near
+    the box, the others kept from the plan's first result, cleaned and tested once (the same
+    guarantees as a fresh mesh, cleaned differently near the box). None (the default): for solids
     of 20,000 faces and more, where it pays; True: always; False: never (every result is then
     the fresh evaluation's mesh, array for array). An edit under a symmetric difference, or
     whose cut or join does not close up, is evaluated along its path."""
