@@ -857,6 +857,26 @@ def test_tree_reevaluates_only_the_edited_path():
     assert _volume(tree.evaluate()) == _volume(full) and tree.last_evaluations == 0
 
 
+def test_tree_cache_stays_within_its_faces_dropping_past_results_first(monkeypatch):
+    from shapekit.csg import tree as tree_module
+
+    tree = csg.Tree(_balanced(_leaf(i) for i in range(8)))
+    tree.evaluate()
+    held = tree._cached_faces  # the tree's nodes, its root solid and its mesh
+    assert held == sum(getattr(v, "n_faces", 0) for v in tree._cache.values())
+    monkeypatch.setattr(tree_module, "_CACHE_FACES", held + 200)
+    for step in range(6):  # each edit adds a leaf, its 3 ancestors, a root solid and its mesh
+        tree.replace("leaf5", csg.Primitive("box", size=1.0, center=(3.0, 0.0, 0.1 * (step + 1))))
+        tree.evaluate()
+        assert tree._cached_faces <= held + 200
+        assert tree._cached_faces == sum(getattr(v, "n_faces", 0) for v in tree._cache.values())
+    tree.evaluate()
+    assert tree.last_evaluations == 0  # what the current tree needs stayed
+    tree.replace("leaf5", csg.Primitive("box", size=1.0, center=(3.0, 0.2, 0.0)))
+    tree.evaluate()
+    assert tree.last_evaluations == 1 + 3  # the other subtrees' results stayed
+
+
 def _placed(kind, offset, name, **params):
     from shapekit import transform
 

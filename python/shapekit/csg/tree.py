@@ -28,6 +28,9 @@ _SEVERAL = (-1,)  # stands for edits at more than one place since the last evalu
 # arrays. Plans (local_update.Plan) kept at most: one per node being edited.
 _LOCAL_FACES = 20_000
 _PLANS = 2
+# Faces (of exact solids and meshes) the cache holds at most, beside its count of entries: a
+# long drag makes a root result as large as the whole solid at every step.
+_CACHE_FACES = 10_000_000
 
 # Inside a Boolean's solid, from boolean (N,) arrays of inside its operands.
 _INSIDE: Dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
@@ -44,8 +47,10 @@ class Tree:
     ``evaluate(engine)`` computes the root's solid bottom-up; each node's result is cached
     under (engine, the node's content hash), so after an edit only the nodes whose content
     changed — the edited node and its ancestors — are recomputed (``last_evaluations`` counts
-    them). Edits (:meth:`replace`) build a new root sharing the unchanged subtrees and push the
-    old root on a history that :meth:`undo` pops. Engines: "exact" (CGAL, auto engine, exact
+    them). The cache holds up to ``cache_size`` results and 10 million faces, dropping the least
+    recently used ones of nodes no longer in the tree first (past roots, each as large as the
+    whole solid, and past versions of edited nodes). Edits (:meth:`replace`) build a new root
+    sharing the unchanged subtrees and push the old root on a history that :meth:`undo` pops. Engines: "exact" (CGAL, auto engine, exact
     coordinates kept between nodes), "corefine", "nef", and "levelset" (OpenVDB level sets of
     ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing.
     ``self_intersecting`` of :meth:`evaluate` reads every leaf as the Boolean functions read
@@ -72,6 +77,7 @@ class Tree:
         self.history: List[Node] = []
         self._cache: "OrderedDict[Tuple[Hashable, ...], Any]" = OrderedDict()
         self._cache_size = int(cache_size)
+        self._cached_faces = 0
         self.last_evaluations = 0
         self._keys: Dict[int, str] = {}
         self.local_updates = local_updates
@@ -124,7 +130,8 @@ class Tree:
         self._edited = path if self._edited in (None, path) else _SEVERAL
 
     def undo(self) -> None:
-        """Go back to the tree before the last :meth:`replace` (its results are still cached)."""
+        """Go back to the tree before the last :meth:`replace` (its results stay cached unless the
+        cache dropped them to stay within its bounds)."""
         if not self.history:
             raise IndexError("nothing to undo")
         self.root = self.history.pop()
@@ -145,9 +152,27 @@ class Tree:
         value = compute()
         self.last_evaluations += count
         self._cache[key] = value
-        while len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
+        self._cached_faces += _faces_of(value)
+        self._evict(keep=key)
         return value
+
+    def _evict(self, keep: Tuple[Hashable, ...]) -> None:
+        """Drops the least recently used results while the cache holds more than cache_size of
+        them or _CACHE_FACES faces: first those of nodes that are not in the current tree (past
+        roots and edited nodes), then the current tree's; never ``keep``. O(cache)."""
+
+        def full() -> bool:
+            return len(self._cache) > self._cache_size or self._cached_faces > _CACHE_FACES
+
+        if not full():
+            return
+        current = set(self._keys.values())
+        order = [k for k in self._cache if k[-1] not in current] + [k for k in self._cache if k[-1] in current]
+        for key in order:
+            if not full():
+                break
+            if key != keep:
+                self._cached_faces -= _faces_of(self._cache.pop(key))
 
     def _exact(self, node: Node, engine: str, mode: str) -> ExactSolid:
         def compute() -> ExactSolid:
@@ -419,3 +444,8 @@ class Tree:
         """The tree saved by :meth:`save` in the file ``path``."""
         with open(path) as f:
             return cls.from_json(f.read())
+
+
+def _faces_of(value: Any) -> int:
+    """The faces a cached result holds (exact solids and meshes; 0 for other results)."""
+    return int(getattr(value, "n_faces", 0))
