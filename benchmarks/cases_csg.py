@@ -79,7 +79,7 @@ def balanced_union(nodes):
 
 
 def _tree_case(suite, quick: bool) -> None:
-    n, sphere, box = (8, 46, 13) if quick else (16, 142, 41)  # ~2k or ~20k faces a leaf
+    n, sphere, box = (8, 46, 13) if quick else (32, 142, 41)  # ~2k or ~20k faces a leaf
     leaves = [tree_leaf(i, sphere, box) for i in range(n)]
     root = balanced_union(leaves)
     tree = csg.Tree(root)

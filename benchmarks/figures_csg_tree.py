@@ -19,6 +19,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from cases_csg import afresh, balanced_union, tree_leaf
 from shapekit import csg
+from shapekit.csg import local_update
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 16
 ROUNDS = int(sys.argv[2]) if len(sys.argv) > 2 else 3
@@ -41,6 +42,40 @@ def timed(name, method):
 for name in ("boolean", "transformed", "to_mesh"):
     setattr(csg.ExactSolid, name, timed(name, getattr(csg.ExactSolid, name)))
 csg.ExactSolid.__init__ = timed("from_mesh", csg.ExactSolid.__init__)  # type: ignore[method-assign]
+# A local update's join and its arrays (the rest of its time is the Booleans above).
+_local_evaluate, _local_to_mesh = local_update.evaluate, local_update.to_mesh
+
+
+def _join(plan, edited, engine):
+    outside = plan.outside
+    rejoined = outside.rejoined
+
+    class Timed:  # the join alone, inside evaluate
+        def rejoined(self, inside):
+            start = time.process_time()
+            try:
+                return rejoined(inside)
+            finally:
+                spent["join"] += time.process_time() - start
+
+    plan.outside = Timed()
+    try:
+        return _local_evaluate(plan, edited, engine)
+    finally:
+        plan.outside = outside
+
+
+def _arrays(plan, solid):
+    if plan is None:
+        return _local_to_mesh(plan, solid)  # timed as to_mesh
+    start = time.process_time()
+    try:
+        return _local_to_mesh(plan, solid)
+    finally:
+        spent["arrays near the box"] += time.process_time() - start
+
+
+local_update.evaluate, local_update.to_mesh = _join, _arrays
 
 
 def evaluate(tree):
