@@ -221,6 +221,22 @@ def test_tree_edit_under_a_symmetric_difference_is_evaluated_along_its_path(monk
     assert not calls and not tree._plans
 
 
+def test_an_invalid_node_in_a_planned_place_raises_its_own_error(monkeypatch):
+    tree = csg.Tree(_balanced(_row(4)), local_updates=True)
+    tree.evaluate()
+    for x in (0.71, 0.72):  # the second edit makes the plan
+        tree.replace("leaf1", _sphere("leaf1", (x, 0.0, 0.0)))
+        tree.evaluate()
+    assert tree._plans
+    sphere = primitives.uv_sphere(radius=0.5, resolution=24)
+    open_mesh = csg.Primitive("mesh", mesh=type(sphere)(sphere.vertices, sphere.faces[:-3]))
+    reads = _count(monkeypatch, "evaluate")
+    tree.replace("leaf1", csg.Transform(transform.translation((0.73, 0.0, 0.0)), open_mesh, name="leaf1"))
+    with pytest.raises(ValueError, match="not closed"):
+        tree.evaluate()
+    assert not reads  # refused before any local work
+
+
 def test_small_trees_evaluate_the_path_unless_asked():
     tree = csg.Tree(_balanced(_row(4)))  # the default: local only for solids of 20,000 faces and more
     tree.evaluate()

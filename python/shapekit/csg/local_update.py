@@ -32,6 +32,15 @@ from .solid import ExactSolid, _mesh_of
 _BOX_MARGIN = 0.1
 
 
+class Refused(Exception):
+    """A local update that does not apply: the caller evaluates the path instead.
+    ``move_the_box``: a plane of the plan's box passed through a vertex (another box may do)."""
+
+    def __init__(self, why: str, move_the_box: bool = False) -> None:
+        super().__init__(why)
+        self.move_the_box = move_the_box
+
+
 @dataclass
 class Step:
     """One Boolean on the path from the edited node up to the root, in the root's frame: ``op``
@@ -122,17 +131,20 @@ def build_plan(
     context: str, steps: List[Step], placement: np.ndarray, lo: np.ndarray, hi: np.ndarray, engine: str
 ) -> Plan:
     """The plan for the box (lo, hi): Q from the steps, cut by the box, and P inside a box
-    around it (so that P's faces stay off the cut). Raises ValueError for a symmetric difference
-    on the path, or where a plane of the box passes through a vertex of Q (the caller moves the
-    box)."""
+    around it (so that P's faces stay off the cut). Raises Refused for a symmetric difference on
+    the path, or where a plane of the box passes through a vertex of Q (``move_the_box``) or the
+    cut fails otherwise."""
     if any(step.op == "symmetric_difference" for step in steps):
-        raise ValueError("local update: a symmetric difference on the edited path")
+        raise Refused("a symmetric difference on the edited path")
     pad = _BOX_MARGIN * (hi - lo)
     around = ExactSolid(_box_mesh(lo - pad, hi + pad), check=False, name="box")
     q, p = ExactSolid(), None
-    for step in steps:
-        q, p = _step(step, q, engine), _step_inside(step, p, around, engine)
-    q_inside, outside = q._solid.cut(lo.tolist(), hi.tolist())
+    try:  # a Boolean refused (engine "corefine", solids touching) or the cut refused (InvalidInput)
+        for step in steps:
+            q, p = _step(step, q, engine), _step_inside(step, p, around, engine)
+        q_inside, outside = q._solid.cut(lo.tolist(), hi.tolist())
+    except ValueError as error:
+        raise Refused(str(error), move_the_box="passes through vertex" in str(error)) from error
     flips = sum(step.op == "difference" and step.edited_on_right for step in steps)
     return Plan(context, placement, lo, hi, outside, ExactSolid._wrap(q_inside), p, monotone=flips % 2 == 0)
 
@@ -140,17 +152,22 @@ def build_plan(
 def evaluate(plan: Plan, edited: ExactSolid, engine: str) -> ExactSolid:
     """The root's solid for the edited node's solid ``edited`` (in its own frame), which must lie
     strictly inside the plan's box once placed: the part inside the box from Y, P and Q, joined
-    to Q's boundary outside it."""
+    to Q's boundary outside it. Raises Refused where a Boolean inside the box or the join
+    refuses (InvalidInput: with engine "corefine", solids touching there; a join that does not
+    close up): the path then decides, and raises what it raises."""
     y = _placed(edited, plan.placement)
     q, p = plan.q_inside, plan.p_inside
-    if plan.monotone:  # Q in P: (Y & P) | (Q - Y) = (Y & P) | Q
-        inside = y if p is None else y.boolean(p, "intersection", engine)
-        if not q.is_empty:
-            inside = inside.boolean(q, "union", engine)
-    else:  # P in Q: (Y & P) | (Q - Y) = Q - (Y - P)
-        removed = y if p is None or p.is_empty else y.boolean(p, "difference", engine)
-        inside = q.boolean(removed, "difference", engine)
-    return ExactSolid._wrap(plan.outside.rejoined(inside._solid))
+    try:
+        if plan.monotone:  # Q in P: (Y & P) | (Q - Y) = (Y & P) | Q
+            inside = y if p is None else y.boolean(p, "intersection", engine)
+            if not q.is_empty:
+                inside = inside.boolean(q, "union", engine)
+        else:  # P in Q: (Y & P) | (Q - Y) = Q - (Y - P)
+            removed = y if p is None or p.is_empty else y.boolean(p, "difference", engine)
+            inside = q.boolean(removed, "difference", engine)
+        return ExactSolid._wrap(plan.outside.rejoined(inside._solid))
+    except ValueError as error:
+        raise Refused(str(error)) from error
 
 
 def to_mesh(plan: Optional[Plan], solid: ExactSolid) -> Mesh:

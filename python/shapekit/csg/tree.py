@@ -227,27 +227,29 @@ class Tree:
         """The root's solid after an edit of the node at ``path`` by local_update, and the plan
         kept for that node that made it; None where there is none yet (it is made at the node's second edit
         in a row, ``again``: a plan costs about what evaluating the path does, so a node edited
-        once does without), or where the cut or the join refuses (the caller evaluates the
-        path). A plan is made anew where the node left its box or the rest of the tree changed."""
+        once does without), or where local_update refuses the plan or the join (the caller
+        evaluates the path). A plan is made anew where the node left its box or the rest of the
+        tree changed."""
         node = self.node(path)
         context = self._context_key(path)
         placement = local_update.placement_of(self.root, path)
         lo, hi = local_update.bounds(node, placement)
         plan_key = (engine, mode, path, context)
         plan = self._plans.get(plan_key)
+        if plan is None or not local_update.fits(plan, lo, hi):
+            if not again:
+                return None
+            plan = self._new_plan(path, context, placement, lo, hi, engine, mode)
+            if plan is None:
+                return None
+            self._plans[plan_key] = plan
+            while len(self._plans) > _PLANS:
+                self._plans.popitem(last=False)
+        self._plans.move_to_end(plan_key)
+        edited = self._exact(node, engine, mode)  # an invalid node raises here, once
         try:
-            if plan is None or not local_update.fits(plan, lo, hi):
-                if not again:
-                    return None
-                plan = self._new_plan(path, context, placement, lo, hi, engine, mode)
-                if plan is None:
-                    return None
-                self._plans[plan_key] = plan
-                while len(self._plans) > _PLANS:
-                    self._plans.popitem(last=False)
-            self._plans.move_to_end(plan_key)
-            return local_update.evaluate(plan, self._exact(node, engine, mode), engine), plan
-        except ValueError:
+            return local_update.evaluate(plan, edited, engine), plan
+        except local_update.Refused:
             return None
 
     def _new_plan(
@@ -260,9 +262,9 @@ class Tree:
             box_lo, box_hi = local_update.plan_box(lo, hi, attempt)
             try:
                 return local_update.build_plan(context, steps, placement, box_lo, box_hi, engine)
-            except ValueError as error:
-                if "passes through vertex" not in str(error):
-                    raise
+            except local_update.Refused as refusal:
+                if not refusal.move_the_box:
+                    return None
         return None
 
     def _context_key(self, path: _Path) -> str:
