@@ -41,7 +41,7 @@ struct KeptArrays {
   std::vector<char> moved;     // whether rounding moved each
   CGAL::Bbox_3 box;            // of `points`
   double diagonal = 0;         // of the first join's rounded points: the cleaning's tolerance follows it
-  bool usable = false;         // false where the far faces' test found a self-intersection
+  bool usable = false;         // false where the far faces kept a bad triangle or a self-intersection
   MeshArrays far;              // the far faces, cleaned: the first vertices and faces of each result
   // The fixed part of each call's mesh: the near faces' vertices (outside vertices), then the
   // far vertices of the far faces around them; the near faces, then those far faces.
@@ -175,7 +175,12 @@ void prepare(const ExactMesh& out, const Box& cut_box, KeptArrays& kept, double 
   const CGAL::Bbox_3 near_cut = widened(cut, reach);
   for (std::size_t f = 0; f < seed.size(); ++f)
     seed[f] = CGAL::do_overlap(triangle_box(kept.points, &triangles[3 * f]), near_cut);
-  const std::vector<char> near = cleaning_part(kept.points, triangles, tolerance, std::move(seed));
+  std::vector<char> near;
+  try {
+    near = cleaning_part(kept.points, triangles, tolerance, std::move(seed));
+  } catch (const InvalidInput&) {
+    return;  // not an oriented 2-manifold as rounded: each join is rounded and cleaned in full
+  }
   std::vector<char> in_near(n, 0), in_far(n, 0);
   for (std::size_t f = 0; f < near.size(); ++f)
     for (int c = 0; c < 3; ++c) (near[f] ? in_near : in_far)[triangles[3 * f + c]] = 1;
@@ -202,7 +207,9 @@ void prepare(const ExactMesh& out, const Box& cut_box, KeptArrays& kept, double 
   for (const Index o : old) far_moved.push_back(kept.moved[far_vertex[o]]), far_frozen.push_back(shared(far_vertex[o]));
   CleanPart far_part{far_frozen, {}, {}};
   kept.far.clean = clean_rounded(far_points, far_triangles, tolerance, /*verify=*/true, far_moved, &far_part);
-  if (kept.far.clean.intersecting) return;  // unusable: each join is rounded and cleaned in full
+  // Where the far faces keep a bad triangle or a self-intersection, or could not be cleaned, the
+  // whole join's cleaning may do better: each join is then rounded and cleaned in full.
+  if (!far_part.cleaned || kept.far.clean.remaining > 0 || kept.far.clean.intersecting) return;
   std::vector<Index> far_of_outside(n, -1);
   for (std::size_t i = 0; i < far_part.vertex_origin.size(); ++i) {
     const Index v = far_vertex[old[far_part.vertex_origin[i]]];
@@ -413,7 +420,8 @@ MeshArrays ExactOutside::arrays_of(const ExactSolid& joined) const {
   std::vector<char> moved_now;
   for (const Index o : old) moved_now.push_back(moved[o]), part.frozen.push_back(frozen[o]);
   const CleanReport near = clean_rounded(points, triangles, kSliverTolerance * kept.diagonal, true, moved_now, &part);
-  if (near.intersecting) return joined.to_arrays(true);
+  // A bad triangle left or a self-intersection: the whole join's cleaning may do better.
+  if (!part.cleaned || near.remaining > 0 || near.intersecting) return joined.to_arrays(true);
   // The kept far faces, then this call's faces but the far ones it held (frozen: as kept).
   MeshArrays result;
   result.points = kept.far.points;
@@ -439,7 +447,6 @@ MeshArrays ExactOutside::arrays_of(const ExactSolid& joined) const {
   canonical_order(result);
   result.clean.collapses = kept.far.clean.collapses + near.collapses;
   result.clean.flips = kept.far.clean.flips + near.flips;
-  result.clean.remaining = kept.far.clean.remaining + near.remaining;
   return result;
 }
 

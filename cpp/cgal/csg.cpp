@@ -190,22 +190,11 @@ class Cleaner {
     for (F f : mesh_.faces())
       for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_)) triangles.push_back(static_cast<Index>(v));
     if (!part) return;
+    part->cleaned = true;
     part->vertex_origin.clear();
     part->face_origin.clear();
     for (V v : mesh_.vertices()) part->vertex_origin.push_back(origin_[v]);
     for (F f : mesh_.faces()) part->face_origin.push_back(face_origin_[f]);
-  }
-
-  // How many bad faces have every corner flagged in `flags` (one flag per input vertex).
-  std::size_t bad_within(const std::vector<char>& flags) const {
-    std::size_t count = 0;
-    for (F f : mesh_.faces()) {
-      bool all = true;
-      for (V v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
-        all = all && flags[static_cast<std::size_t>(origin_[v])];
-      count += all && is_bad(f);
-    }
-    return count;
   }
 
   // `part` (a flag per face) grown until no bad face has a corner within one edge of a vertex
@@ -405,7 +394,6 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
       if (!pairs.empty() && attempt < 2 && cleaner.freeze_changed(pairs, frozen)) continue;
       report.intersecting = !pairs.empty();
     }
-    if (part && !part->frozen.empty()) report.remaining -= cleaner.bad_within(part->frozen);
     cleaner.write(points, triangles, part);
     return report;
   }

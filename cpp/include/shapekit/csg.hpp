@@ -138,8 +138,9 @@ class ExactOutside {
   // cleaned with their border to the rest left untouched, and tested once, on the first call,
   // and kept; each call rounds, cleans and tests the rest and the kept faces around it. Its
   // triangles may differ from to_arrays' where the cleaning chose otherwise; it is to_arrays'
-  // result where that holds more than this part's kept faces allow (a result whose bounding box
-  // is not the first call's, which sets the sliver tolerance, or a self-intersection found).
+  // result where the whole cleaning may do better (a bad triangle or a self-intersection left,
+  // here or in the kept faces) or another tolerance holds (a result whose bounding box is not
+  // the first call's, which sets the sliver tolerance).
   // Throws InvalidInput if `joined` is not a join of this part. O(m log m) a call for the m
   // faces near the box, plus O(n) to copy the kept faces; the first call O(n log n).
   MeshArrays arrays_of(const ExactSolid& joined) const;
@@ -216,13 +217,13 @@ SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, Face
 // in full if float32 found any) and cleaned again, from the start, with the vertices of any
 // intersecting changed triangle left alone. O(n) plus the tests' O(n log n).
 // With a `part`, the mesh may be open and part of a larger one: its `frozen` vertices (and so
-// every triangle whose corners are all frozen) are left as they are, such triangles are not
-// counted as remaining (they are counted where they are cleaned), and the input index of each
-// output vertex and triangle is reported.
+// every triangle whose corners are all frozen) are left as they are, and the input index of
+// each output vertex and triangle is reported.
 struct CleanPart {
   std::vector<char> frozen;          // in: one flag per input vertex
   std::vector<Index> vertex_origin;  // out: the input index of each output vertex
   std::vector<Index> face_origin;    // out: the input index of each output triangle
+  bool cleaned = false;              // out: false where the triangles are not an oriented 2-manifold (left as given)
 };
 CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& triangles, double tolerance, bool verify,
                           const std::vector<char>& moved = {}, CleanPart* part = nullptr);
@@ -230,8 +231,10 @@ CleanReport clean_rounded(std::vector<double>& points, std::vector<Index>& trian
 // The triangles of `seed` (one flag per triangle of a rounded 2-manifold mesh: points n x 3,
 // 3 indices per triangle), grown until no triangle that is a sliver or degenerate (as
 // clean_rounded judges with `tolerance`) has a corner within one edge of a vertex shared by the
-// grown part and the rest. Cleaning the two apart, their shared vertices frozen, then frees
-// every bad triangle as cleaning the whole does. O(n) a round of growth.
+// grown part and the rest, so that no fix of a bad triangle (a collapse of one of its edges, a
+// flip of its longest) needs a shared vertex when the two are cleaned apart with the shared
+// vertices frozen. Throws InvalidInput if the triangles are not an oriented 2-manifold. O(n) a
+// round of growth.
 std::vector<char> cleaning_part(const std::vector<double>& points, const std::vector<Index>& triangles,
                                 double tolerance, std::vector<char> seed);
 
