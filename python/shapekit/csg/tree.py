@@ -50,9 +50,10 @@ class Tree:
     them). The cache holds up to ``cache_size`` results and 10 million faces, dropping the least
     recently used ones of nodes no longer in the tree first (past roots, each as large as the
     whole solid, and past versions of edited nodes). Edits (:meth:`replace`) build a new root
-    sharing the unchanged subtrees and push the old root on a history that :meth:`undo` pops. Engines: "exact" (CGAL, auto engine, exact
-    coordinates kept between nodes), "corefine", "nef", and "levelset" (OpenVDB level sets of
-    ``voxel_size``: approximate and fast); :meth:`ray_cast` renders the tree without meshing.
+    sharing the unchanged subtrees and push the old root on a history that :meth:`undo` pops.
+    Engines: "exact" (CGAL, auto engine, exact coordinates kept between nodes), "corefine",
+    "nef", and "levelset" (OpenVDB level sets of ``voxel_size``: approximate and fast);
+    :meth:`ray_cast` renders the tree without meshing.
     ``self_intersecting`` of :meth:`evaluate` reads every leaf as the Boolean functions read
     their operands ("refuse", or "autorefine": a leaf whose triangles cross is the union of its
     shells); results are cached per mode.
