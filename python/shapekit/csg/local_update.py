@@ -13,7 +13,8 @@ path, Q lies in P (or P in Q after an odd number of S - Y steps), so the root in
 ``(Y & P) | Q`` (or ``Q - (Y - P)``), where what is taken from Y lies strictly inside B: Q's
 faces along the cut stay as they are, and the join finds them. The result is
 the solid of a fresh evaluation (the same exact volume), triangulated differently along the
-box's faces."""
+box's faces. Its mesh is rounded, cleaned and tested near B only (``ExactOutside.arrays_of``):
+Q's faces away from B are made ready once, at the plan's first result."""
 
 from __future__ import annotations
 
