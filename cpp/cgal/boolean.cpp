@@ -469,14 +469,11 @@ MeshArrays ExactSolid::to_arrays(bool verify) const {
     std::vector<char> moved(old.size());
     for (std::size_t r = 0; r < old.size(); ++r) moved[r] = was_moved[s][static_cast<std::size_t>(old[r])];
     was_moved[s] = std::move(moved);
-    for (std::size_t i = 0; i + 2 < points[s].size(); i += 3)
-      box += CGAL::Bbox_3(points[s][i], points[s][i + 1], points[s][i + 2], points[s][i], points[s][i + 1],
-                          points[s][i + 2]);
+    for (std::size_t i = 0; i + 2 < points[s].size(); i += 3) box += point_box(&points[s][i]);
   }
   std::vector<double> soup;
   for (const ExactPoint& p : impl_->soup_points) push(soup, p);
-  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
-                                    CGAL::square(box.zmax() - box.zmin()));
+  const double diagonal = diagonal_of(box);
   for (std::size_t s = 0; s < impl_->shells.size(); ++s) {
     if (diagonal > 0) {
       const CleanReport clean =

@@ -36,7 +36,7 @@ struct CutPoint {
 // the join's new faces and the far faces around the near ones (frozen: they stay as cleaned),
 // and tests it: a far face away from the near ones cannot meet a face that a call makes.
 struct KeptArrays {
-  bool rounded = false, prepared = false;
+  bool prepared = false;       // rounded and, for the first join's tolerance, the rest filled
   std::vector<double> points;  // the outside part's rounded points (3 a vertex)
   std::vector<char> moved;     // whether rounding moved each
   CGAL::Bbox_3 box;            // of `points`
@@ -124,13 +124,6 @@ bool same_point(const ExactPoint& a, const ExactPoint& b) {
   return static_cast<const CGAL::Handle&>(a).identical(static_cast<const CGAL::Handle&>(b));
 }
 
-double diagonal_of(const CGAL::Bbox_3& b) {
-  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
-                   CGAL::square(b.zmax() - b.zmin()));
-}
-
-CGAL::Bbox_3 point_box(const double* p) { return CGAL::Bbox_3(p[0], p[1], p[2], p[0], p[1], p[2]); }
-
 CGAL::Bbox_3 widened(const CGAL::Bbox_3& b, double by) {
   return CGAL::Bbox_3(b.xmin() - by, b.ymin() - by, b.zmin() - by, b.xmax() + by, b.ymax() + by, b.zmax() + by);
 }
@@ -150,7 +143,6 @@ void round_outside(const ExactMesh& out, KeptArrays& kept) {
       kept.moved[v] = round_point(out.point(Vertex(v)), &kept.points[3 * v]);
   });
   for (std::size_t v = 0; v < n; ++v) kept.box += point_box(&kept.points[3 * v]);
-  kept.rounded = true;
 }
 
 // Fills the rest of `kept` for joins whose rounded points have this bounding-box diagonal
@@ -381,7 +373,7 @@ MeshArrays ExactOutside::arrays_of(const ExactSolid& joined) const {
   const KeptArrays& kept = impl_->kept;
   {
     const std::lock_guard<std::mutex> lock(impl_->kept_lock);
-    if (!kept.rounded) round_outside(out, impl_->kept);
+    if (!kept.prepared) round_outside(out, impl_->kept);
     CGAL::Bbox_3 box = kept.box;
     for (std::size_t a = 0; a < n_added; ++a) box += point_box(&added[3 * a]);
     const double diagonal = diagonal_of(box);

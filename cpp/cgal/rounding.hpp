@@ -1,9 +1,11 @@
 #pragma once
 // Rounding an exact solid's points to double and putting the rounded arrays in canonical order:
 // shared by ExactSolid::to_arrays (boolean.cpp) and a CSG tree's local update (box_cut.cpp).
+#include <CGAL/Bbox_3.h>
 #include <CGAL/number_utils.h>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <numeric>
 #include <tuple>
 #include <vector>
@@ -30,6 +32,16 @@ inline bool round_point(const ExactPoint& p, double* r) {
       if (!CGAL::fit_in_double(approx[i], r[i])) r[i] = CGAL::to_double(exact[i]);
   }
   return moved;
+}
+
+// The box of one rounded point (3 coordinates).
+inline CGAL::Bbox_3 point_box(const double* p) { return CGAL::Bbox_3(p[0], p[1], p[2], p[0], p[1], p[2]); }
+
+// The diagonal of a box of rounded points: times kSliverTolerance, the cleaning's tolerance.
+// One formula for to_arrays and a local update's arrays, which must agree on it to the bit.
+inline double diagonal_of(const CGAL::Bbox_3& b) {
+  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
+                   CGAL::square(b.zmax() - b.zmin()));
 }
 
 // Renumbers the vertices of `triangles` (3 indices each) over `points` (n x 3) in lexicographic

@@ -226,15 +226,16 @@ class Tree:
         self, path: _Path, engine: str, mode: str, again: bool
     ) -> Optional[Tuple[ExactSolid, local_update.Plan]]:
         """The root's solid after an edit of the node at ``path`` by local_update, and the plan
-        kept for that node that made it; None where there is none yet (it is made at the node's second edit
-        in a row, ``again``: a plan costs about what evaluating the path does, so a node edited
-        once does without), or where local_update refuses the plan or the join (the caller
-        evaluates the path). A plan is made anew where the node left its box or the rest of the
-        tree changed."""
+        kept for that node that made it; None where there is none yet (it is made at the node's
+        second edit in a row, ``again``: a plan costs about what evaluating the path does, so a
+        node edited once does without), or where local_update refuses the plan or the join (the
+        caller evaluates the path). A plan is made anew where the node left its box or the rest
+        of the tree changed. The edited node's own solid (cached) is read first."""
         node = self.node(path)
         context = self._context_key(path)
         placement = local_update.placement_of(self.root, path)
         lo, hi = local_update.bounds(node, placement)
+        edited = self._exact(node, engine, mode)  # an invalid node raises here, before any plan
         plan_key = (engine, mode, path, context)
         plan = self._plans.get(plan_key)
         if plan is None or not local_update.fits(plan, lo, hi):
@@ -247,7 +248,6 @@ class Tree:
             while len(self._plans) > _PLANS:
                 self._plans.popitem(last=False)
         self._plans.move_to_end(plan_key)
-        edited = self._exact(node, engine, mode)  # an invalid node raises here, once
         try:
             return local_update.evaluate(plan, edited, engine), plan
         except local_update.Refused:
