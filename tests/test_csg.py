@@ -236,6 +236,82 @@ def test_many_piercing_triangles_across_the_grid_of_cells():
     assert csg.self_intersections(mesh).tolist() == expected
 
 
+def _pairs(mesh, use_patches=True):
+    faces = np.asarray(mesh.faces, np.int32)
+    offsets = np.arange(0, faces.size + 1, 3, dtype=np.int32)
+    return _cgal.csg.self_intersecting_face_pairs(mesh.vertices, offsets, faces.ravel(), use_patches=use_patches)
+
+
+def _helical_ramp(crossing=False):
+    """A ramp of 6 x 90 quads winding one and a half times round the z axis (60 quads a turn,
+    so that a patch of the self-intersection test could cover more than a turn), rising 0.1 a
+    radian; or, ``crossing``, tilted about the radius 1.5 more on each turn, so that the turns
+    above one another cross there. Triangle f lies at angular step (f % 540) % 90."""
+    r, t = np.meshgrid(np.linspace(1, 2, 7), np.linspace(0, 3 * np.pi, 91), indexing="ij")
+    z = 0.2 * t * (r - 1.5) if crossing else 0.1 * t
+    vertices = np.stack([r * np.cos(t), r * np.sin(t), z], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(6), np.arange(90), indexing="ij")
+    a = (i * 91 + j).ravel()
+    b, c, d = a + 91, a + 92, a + 1
+    return shapekit.Mesh(vertices, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)]))
+
+
+def test_pairs_inside_injective_patches_need_no_test():
+    """Pairs of triangles within a patch proven to project injectively are not tested; the pairs
+    found are the same as with every candidate tested, on meshes whose patches must be refused or
+    grown smaller (ramps whose turns lie above one another, crossing or not; crumpled and dented
+    spheres) and on clean ones (a sphere, a box, a grid)."""
+    sphere = primitives.uv_sphere(1.0, resolution=64)
+    dented = sphere.vertices.copy()
+    # The top pushed down through the bottom, crossing it where the height was 0.4.
+    dented[:, 2] = np.where(dented[:, 2] > 0, 0.2 - 1.5 * dented[:, 2], dented[:, 2])
+    vertices, faces = grid(40, 40)
+    rng = np.random.default_rng(7)
+    # Moved at random by up to about its edge length (0.1), the sphere folds and crosses itself.
+    crumpled = [
+        shapekit.Mesh(sphere.vertices + amplitude * rng.standard_normal(sphere.vertices.shape), sphere.faces)
+        for amplitude in (0.003, 0.01, 0.03, 0.1)
+    ]
+    cases = {
+        "ramp": (_helical_ramp(), False),
+        "crossing ramp": (_helical_ramp(crossing=True), True),
+        "dented sphere": (shapekit.Mesh(dented, sphere.faces), True),
+        "sphere": (sphere, False),
+        "box": (primitives.box(0.8, resolution=20), False),
+        "grid": (shapekit.Mesh(vertices, faces), False),
+        **{f"crumpled {k}": (mesh, None) for k, mesh in enumerate(crumpled)},
+    }
+    crumpled_pairs = 0
+    for name, (mesh, meets) in cases.items():
+        assert mesh.n_faces >= 1024, name  # below that the test takes no patches
+        found = _pairs(mesh)
+        np.testing.assert_array_equal(found, _pairs(mesh, use_patches=False), err_msg=name)
+        if meets is None:
+            crumpled_pairs += len(found)
+        else:
+            assert (len(found) > 0) == meets, (name, len(found))
+    assert crumpled_pairs > 0
+
+
+def test_crossing_ramp_pairs_lie_on_the_crossing():
+    # The two turns above one another cross where their heights agree, at radius 1.5: every
+    # pair found joins a triangle of each turn (60 angular steps apart), both beside that radius.
+    ramp = _helical_ramp(crossing=True)
+    pairs = _pairs(ramp)
+    assert len(pairs) > 0
+    centre = ramp.vertices[ramp.faces].mean(axis=1)
+    assert (np.abs(np.hypot(centre[pairs, 0], centre[pairs, 1]) - 1.5) < 0.2).all()
+    step = (np.arange(ramp.n_faces) % 540) % 90
+    assert (np.abs(np.abs(step[pairs[:, 0]] - step[pairs[:, 1]]) - 60) <= 1).all()
+
+
+def test_injective_patches_on_the_shared_meshes():
+    for name in ("armadillo.obj", "bunny.off", "fertility.off", "rocker-arm.obj", "homer.obj"):
+        mesh = shapekit.load(shared_path("meshes", name))
+        if mesh.is_triangle_mesh:
+            np.testing.assert_array_equal(_pairs(mesh), _pairs(mesh, use_patches=False), err_msg=name)
+
+
 def test_polygons_are_refused(cube_quads):
     with pytest.raises(ValueError, match="face 0 has 4 corners"):
         csg.self_intersections(shapekit.Mesh(*cube_quads))

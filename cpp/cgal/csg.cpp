@@ -356,9 +356,10 @@ SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_ma
 
 }  // namespace
 
-std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces) {
+std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces,
+                                                bool use_patches) {
   const SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("self-intersection test", points, n_vertices, faces);
-  return intersecting_pairs(mesh, mesh.points());
+  return flat_pairs(cgal_detail::mesh_self_intersections(mesh, mesh.points(), {}, false, nullptr, use_patches));
 }
 
 SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces,

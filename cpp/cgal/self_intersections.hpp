@@ -24,74 +24,12 @@
 #include <utility>
 #include <vector>
 
+#include "injective_patches.hpp"
+#include "orientation.hpp"
 #include "shapekit/interrupt.hpp"
 #include "shapekit/types.hpp"
 
 namespace shapekit::cgal_detail {
-
-using SiKernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using SiPoint = SiKernel::Point_3;
-
-// The sign of CGAL::orientation(p, q, r, s) where a double evaluation decides it, else 0:
-// undecided, not coplanar. The determinant of the differences is trusted beyond 8e-16 times its
-// permanent (Shewchuk's first-stage bound for orient3d is 7.8e-16; the margin covers the
-// absolute error of products that underflow, as the permanent is kept above 1e-250 and below
-// overflow; anything else is left undecided). About a tenth of the cost of a filter failure in CGAL's predicate (an
-// interval evaluation, then exact Mpzf arithmetic), which nearly coplanar neighbours (the two
-// triangles of a planar quad beside a third) cause on every mesh of planar quads.
-[[gnu::always_inline]] inline int certain_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r,
-                                                      const SiPoint& s) {
-  const double ax = q.x() - p.x(), ay = q.y() - p.y(), az = q.z() - p.z();
-  const double bx = r.x() - p.x(), by = r.y() - p.y(), bz = r.z() - p.z();
-  const double cx = s.x() - p.x(), cy = s.y() - p.y(), cz = s.z() - p.z();
-  const double m1 = by * cz, m2 = bz * cy, m3 = bz * cx, m4 = bx * cz, m5 = bx * cy, m6 = by * cx;
-  const double det = ax * (m1 - m2) + ay * (m3 - m4) + az * (m5 - m6);
-  const double permanent = std::fabs(ax) * (std::fabs(m1) + std::fabs(m2)) +
-                           std::fabs(ay) * (std::fabs(m3) + std::fabs(m4)) +
-                           std::fabs(az) * (std::fabs(m5) + std::fabs(m6));
-  constexpr double kBound = 8e-16;
-  if (!(permanent > 1e-250 && permanent < 1e250)) return 0;  // also NaN
-  if (det > kBound * permanent) return 1;
-  if (-det > kBound * permanent) return -1;
-  return 0;
-}
-
-// The axis k (0, 1, 2) on which all of `points` have the same coordinate, or -1: then they lie
-// exactly in the plane x_k = const (the faces of boxes and other axis-aligned flat regions), where
-// CGAL's 3D predicates meet exact zeros on every pair and decide them in interval and Mpzf
-// arithmetic.
-inline int common_axis(std::initializer_list<const SiPoint*> points) {
-  for (int k = 0; k < 3; ++k) {
-    const double x = (*points.begin())->cartesian(k);
-    if (std::all_of(points.begin(), points.end(), [&](const SiPoint* p) { return p->cartesian(k) == x; })) return k;
-  }
-  return -1;
-}
-
-// The orientation of (p, q, r) projected along axis k (the other two coordinates in cyclic
-// order), exact: three points on one line parallel to an axis are collinear without
-// arithmetic, a double evaluation decides beyond 4e-16 times its permanent (Shewchuk's orient2d
-// bound is 3.3e-16; the margin as in certain_orientation), and CGAL's exact 2D predicate the rest.
-[[gnu::always_inline]] inline int projected_orientation(const SiPoint& p, const SiPoint& q, const SiPoint& r, int k) {
-  const int i = (k + 1) % 3, j = (k + 2) % 3;
-  if ((p[i] == q[i] && q[i] == r[i]) || (p[j] == q[j] && q[j] == r[j])) return 0;
-  const double left = (q[i] - p[i]) * (r[j] - p[j]), right = (q[j] - p[j]) * (r[i] - p[i]);
-  const double det = left - right, permanent = std::fabs(left) + std::fabs(right);
-  if (permanent > 1e-250 && permanent < 1e250) {
-    if (det > 4e-16 * permanent) return 1;
-    if (-det > 4e-16 * permanent) return -1;
-  }
-  using P2 = SiKernel::Point_2;
-  return static_cast<int>(CGAL::orientation(P2(p[i], p[j]), P2(q[i], q[j]), P2(r[i], r[j])));
-}
-
-// Whether a, b and c lie on one line (CGAL::collinear's answer): every projection along an axis
-// is collinear. Exact; box faces decide without arithmetic where CGAL's filter meets exact zeros.
-inline bool collinear_points(const SiPoint& a, const SiPoint& b, const SiPoint& c) {
-  for (int k = 0; k < 3; ++k)
-    if (projected_orientation(a, b, c, k) != 0) return false;
-  return true;
-}
 
 // Whether the closed angular sectors at w of the triangles (w, a, b) and (w, c, d), both in
 // the plane x_k = const and not degenerate, share more than w: then, near w, the triangles
@@ -355,17 +293,22 @@ void overlapping_boxes(const std::vector<std::array<double, 6>>& boxes, Report&&
         return;
 }
 
+// Whether triangles f and g lie in one of `patch` (empty: none), where they cannot meet.
+inline bool one_patch(const std::vector<std::uint32_t>& patch, Index f, Index g) {
+  return !patch.empty() && patch[static_cast<std::size_t>(f)] != kNoPatch &&
+         patch[static_cast<std::size_t>(f)] == patch[static_cast<std::size_t>(g)];
+}
+
 // Pairs (f, g), f < g, of triangles that meet other than in shared corners or a shared edge,
 // sorted; a degenerate triangle (collinear corners) is reported as the pair (f, f), as CGAL
 // PMP reports it. With `active` (one flag per triangle, or empty for all), only pairs with an
 // active triangle are tested. With first_only, stops at the first pair found. With `progress`,
-// adds about one unit per triangle to it (overlapping_boxes). O(n log n) for n triangles plus
-// the candidates' tests.
-inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint* points,
-                                                                   const std::vector<std::array<Index, 3>>& triangles,
-                                                                   const std::vector<char>& active = {},
-                                                                   bool first_only = false,
-                                                                   ProgressCounter* progress = nullptr) {
+// adds about one unit per triangle to it (overlapping_boxes). Pairs in one of `patch`
+// (injective_patches, or empty) are not tested. O(n log n) for n triangles plus the
+// candidates' tests.
+inline std::vector<std::pair<Index, Index>> intersecting_triangles(
+    const SiPoint* points, const std::vector<std::array<Index, 3>>& triangles, const std::vector<char>& active = {},
+    bool first_only = false, ProgressCounter* progress = nullptr, const std::vector<std::uint32_t>& patch = {}) {
   std::vector<std::pair<Index, Index>> found;
   std::vector<std::array<double, 6>> boxes;
   std::vector<Index> face_of;
@@ -392,7 +335,8 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
       boxes,
       [&](std::size_t i, std::size_t j) {
         const Index f = face_of[i], g = face_of[j];
-        if (!triangles_meet(points, triangles[static_cast<std::size_t>(f)], triangles[static_cast<std::size_t>(g)]))
+        if (one_patch(patch, f, g) ||
+            !triangles_meet(points, triangles[static_cast<std::size_t>(f)], triangles[static_cast<std::size_t>(g)]))
           return false;
         const std::lock_guard<std::mutex> hold(found_lock);
         found.emplace_back(f, g);
@@ -408,11 +352,12 @@ inline std::vector<std::pair<Index, Index>> intersecting_triangles(const SiPoint
 // (returned second), as two calls of intersecting_triangles would find them (each box covers
 // the triangle on both sets). A triangle degenerate on `points` is reported as (f, f) there and
 // tested no further; one degenerate on `second` is reported there if active and tested there
-// no further. O(n log n) plus the candidates' tests.
+// no further. Pairs in one of `patch` (injective_patches on `points`, or empty) are not tested
+// on `points`. O(n log n) plus the candidates' tests.
 inline std::pair<std::vector<std::pair<Index, Index>>, std::vector<std::pair<Index, Index>>>
 intersecting_triangles_twice(const SiPoint* points, const SiPoint* second,
-                             const std::vector<std::array<Index, 3>>& triangles,
-                             const std::vector<char>& second_active) {
+                             const std::vector<std::array<Index, 3>>& triangles, const std::vector<char>& second_active,
+                             const std::vector<std::uint32_t>& patch = {}) {
   std::vector<std::pair<Index, Index>> found, found_second;
   std::vector<std::array<double, 6>> boxes;
   std::vector<Index> face_of;
@@ -447,7 +392,7 @@ intersecting_triangles_twice(const SiPoint* points, const SiPoint* second,
   overlapping_boxes(boxes, [&](std::size_t i, std::size_t j) {
     const Index f = face_of[i], g = face_of[j];
     const auto &t = triangles[static_cast<std::size_t>(f)], &u = triangles[static_cast<std::size_t>(g)];
-    const bool meet = triangles_meet(points, t, u);
+    const bool meet = !one_patch(patch, f, g) && triangles_meet(points, t, u);
     const bool meet_second =
         testable[i] && testable[j] &&
         (second_active[static_cast<std::size_t>(f)] || second_active[static_cast<std::size_t>(g)]) &&
@@ -498,6 +443,29 @@ struct TestTriangles {
     }
   }
   bool none_active() const { return std::find(active.begin(), active.end(), 1) == active.end(); }
+  // injective_patches of the triangles at `points` (the mesh's vertices), the triangles across
+  // their edges read from the mesh's half-edges; none for a small mesh or with `use` false.
+  template <class Mesh>
+  std::vector<std::uint32_t> patches(const Mesh& mesh, const std::vector<SiPoint>& points, bool use) const {
+    constexpr std::size_t kPatchesFrom = 1024;
+    if (!use || triangles.size() < kPatchesFrom) return {};
+    std::vector<Index> position(mesh.num_faces(), -1);
+    for (std::size_t k = 0; k < face_index.size(); ++k) position[static_cast<std::size_t>(face_index[k])] = Index(k);
+    std::vector<std::array<Index, 3>> across(triangles.size());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, triangles.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t k = r.begin(); k < r.end(); ++k) {
+            const auto h = mesh.halfedge(typename Mesh::Face_index(face_index[k]));
+            for (auto g : {h, mesh.next(h), mesh.prev(h)}) {
+              const auto e = static_cast<std::size_t>(
+                  std::find(triangles[k].begin(), triangles[k].end(), Index(mesh.source(g))) - triangles[k].begin());
+              const auto other = mesh.face(mesh.opposite(g));
+              across[k][e] = other == Mesh::null_face() ? -1 : position[static_cast<std::size_t>(other)];
+            }
+          }
+        });
+    return injective_patches(points.data(), points.size(), triangles, across);
+  }
   // Pairs of positions in `triangles` as pairs of face indices, sorted.
   std::vector<std::pair<Index, Index>> faces_of(std::vector<std::pair<Index, Index>> pairs) const {
     for (auto& [f, g] : pairs) f = face_index[static_cast<std::size_t>(f)], g = face_index[static_cast<std::size_t>(g)];
@@ -508,17 +476,18 @@ struct TestTriangles {
 
 // intersecting_triangles on the faces of a Surface_mesh (removed ones skipped) with the
 // vertices at `positions`; pairs of face indices. `active_faces`, if not empty, holds one flag
-// per face index.
+// per face index. Without `use_patches`, every candidate pair is tested (the same pairs).
 template <class Point, class PositionMap>
-std::vector<std::pair<Index, Index>> mesh_self_intersections(const CGAL::Surface_mesh<Point>& mesh,
-                                                             const PositionMap& positions,
-                                                             const std::vector<char>& active_faces = {},
-                                                             bool first_only = false,
-                                                             ProgressCounter* progress = nullptr) {
+std::vector<std::pair<Index, Index>> mesh_self_intersections(
+    const CGAL::Surface_mesh<Point>& mesh, const PositionMap& positions, const std::vector<char>& active_faces = {},
+    bool first_only = false, ProgressCounter* progress = nullptr, bool use_patches = true) {
   const std::vector<SiPoint> points = test_points(mesh, positions);
   const TestTriangles faces(mesh, active_faces);
   if (!active_faces.empty() && faces.none_active()) return {};
-  return faces.faces_of(intersecting_triangles(points.data(), faces.triangles, faces.active, first_only, progress));
+  // (With few active triangles their pairs cost less than the patches.)
+  const auto patch = faces.patches(mesh, points, use_patches && active_faces.empty());
+  return faces.faces_of(
+      intersecting_triangles(points.data(), faces.triangles, faces.active, first_only, progress, patch));
 }
 
 // intersecting_triangles_twice on the faces of a Surface_mesh: every pair at `positions`, and
@@ -530,8 +499,8 @@ std::pair<std::vector<std::pair<Index, Index>>, std::vector<std::pair<Index, Ind
     const std::vector<char>& active_faces) {
   const std::vector<SiPoint> points = test_points(mesh, positions), second_points = test_points(mesh, second);
   const TestTriangles faces(mesh, active_faces);
-  auto [found, found_second] =
-      intersecting_triangles_twice(points.data(), second_points.data(), faces.triangles, faces.active);
+  auto [found, found_second] = intersecting_triangles_twice(points.data(), second_points.data(), faces.triangles,
+                                                            faces.active, faces.patches(mesh, points, true));
   return {faces.faces_of(std::move(found)), faces.faces_of(std::move(found_second))};
 }
 

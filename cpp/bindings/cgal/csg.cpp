@@ -67,13 +67,15 @@ void shapekit::bindings::bind_csg(py::module_& parent) {
   m.def("cgal_version", &csg::cgal_version);
   m.def(
       "self_intersecting_face_pairs",
-      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices) {
+      [](const PointArray& points, const IndexArray& offsets, const IndexArray& indices, bool use_patches) {
         const MeshArrays mesh = borrow_mesh(points, offsets, indices);
-        return to_numpy_rows(
-            without_gil([&] { return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces); }),
-            2);
+        return to_numpy_rows(without_gil([&] {
+                               return csg::self_intersecting_face_pairs(mesh.points, mesh.n_vertices, mesh.faces,
+                                                                        use_patches);
+                             }),
+                             2);
       },
-      py::arg("points"), py::arg("offsets"), py::arg("indices"));
+      py::arg("points"), py::arg("offsets"), py::arg("indices"), py::arg("use_patches") = true);
   m.attr("SLIVER_TOLERANCE") = csg::kSliverTolerance;
   m.def(
       "inspect_surface",

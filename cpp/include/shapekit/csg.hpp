@@ -14,8 +14,10 @@ namespace shapekit::csg {
 // Pairs of triangles that intersect other than along a shared edge or vertex, found by CGAL
 // PMP's box-intersection filter and exact predicates; 2 indices per pair, each pair ascending,
 // pairs sorted. Triangles only, numbered as a half-edge mesh (HalfEdgeMesh::faces()); throws
-// InvalidInput naming the first non-triangle.
-std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces);
+// InvalidInput naming the first non-triangle. Pairs inside patches proven free of intersections
+// (cgal/injective_patches.hpp) are not tested unless `use_patches` is false (the same pairs).
+std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces,
+                                                bool use_patches = true);
 
 enum class BooleanOp { Union, Difference, Intersection, SymmetricDifference };
 
