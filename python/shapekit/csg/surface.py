@@ -32,8 +32,11 @@ def _on_surface_mesh(mesh: Mesh, call: Callable[[np.ndarray, np.ndarray, np.ndar
 def self_intersections(mesh: Mesh) -> np.ndarray:
     """Pairs of triangles that intersect other than along a shared edge or vertex.
 
-    CGAL PMP's box-intersection filter with exact predicates. Returns a (k, 2) int32 array of
-    face indices, each row ascending, rows sorted; empty for a mesh free of self-intersections.
+    The pairs CGAL PMP's self_intersections finds, decided with exact predicates: candidates
+    from a grid of the triangles' boxes, and none inside patches of the surface (edge-connected
+    disks) whose projection onto a coordinate plane is proven one-to-one, where no two triangles
+    can meet. Returns a (k, 2) int32 array of face indices, each row ascending, rows sorted;
+    empty for a mesh free of self-intersections.
     Triangle meshes only (ValueError naming the first polygon otherwise); faces are those of
     ``mesh`` (a non-manifold input's split faces touch their neighbours only at split vertices,
     which counts as an intersection where they meet at a single point)."""
