@@ -145,20 +145,23 @@ class CellPatches {
       const int sign = joins(seed, axis, 1) ? 1 : joins(seed, axis, -1) ? -1 : 0;
       if (sign == 0) continue;
       // A patch whose boundary folds over itself in the projection (a large one on a curved,
-      // bumpy surface) is grown again smaller, and the cell's next ones start smaller too.
-      for (;;) {
-        grow(seed, axis, sign);
-        if (injective(seed, axis, sign)) {
-          cap_ = std::min(kMaxPatch, 2 * cap_);
-          break;
-        }
-        for (Index f : members_) patch_[static_cast<std::size_t>(f)] = kNoPatch;
-        if (cap_ <= kMinPatch) {
+      // bumpy surface) is cut back to the first quarter of its triangles (each added to the
+      // ones before it as a disk, so any first ones form a disk too), and the cell's next
+      // patches start that small.
+      grow(seed, axis, sign);
+      while (!injective(seed, axis, sign)) {
+        const std::size_t keep = members_.size() / 4;
+        for (std::size_t k = keep; k < members_.size(); ++k) patch_[static_cast<std::size_t>(members_[k])] = kNoPatch;
+        members_.resize(keep);
+        cap_ = std::max(kMinPatch, keep);
+        if (keep < kMinPatch) {
+          for (Index f : members_) patch_[static_cast<std::size_t>(f)] = kNoPatch;
           patch_[seed] = kRefused;
+          members_.clear();
           break;
         }
-        cap_ /= 4;
       }
+      if (!members_.empty()) cap_ = std::min(kMaxPatch, 2 * cap_);
     }
   }
 
