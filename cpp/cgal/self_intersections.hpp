@@ -9,6 +9,7 @@
 // two triangles that stayed where they were in an embedded surface cannot meet).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
 #include <CGAL/intersections.h>
 
 #include <tbb/blocked_range.h>
@@ -444,11 +445,12 @@ struct TestTriangles {
   }
   bool none_active() const { return std::find(active.begin(), active.end(), 1) == active.end(); }
   // injective_patches of the triangles at `points` (the mesh's vertices), the triangles across
-  // their edges read from the mesh's half-edges; none for a small mesh or with `use` false.
+  // their edges read from the mesh's half-edges; none for a small mesh, one with a polygon (its
+  // first three corners are tested), or with `use` false.
   template <class Mesh>
   std::vector<std::uint32_t> patches(const Mesh& mesh, const std::vector<SiPoint>& points, bool use) const {
     constexpr std::size_t kPatchesFrom = 1024;
-    if (!use || triangles.size() < kPatchesFrom) return {};
+    if (!use || triangles.size() < kPatchesFrom || !CGAL::is_triangle_mesh(mesh)) return {};
     std::vector<Index> position(mesh.num_faces(), -1);
     for (std::size_t k = 0; k < face_index.size(); ++k) position[static_cast<std::size_t>(face_index[k])] = Index(k);
     std::vector<std::array<Index, 3>> across(triangles.size());
