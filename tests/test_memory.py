@@ -15,7 +15,9 @@ import shapekit
 from shapekit import csg, volume
 from shapekit.primitives import icosphere
 
-WARMUP, REPEATS = 3, 18
+# Four samples, one every six calls: allocator noise (up to about 1.5 MiB between two samples,
+# more under load) rarely climbs three steps in a row.
+WARMUP, REPEATS = 3, 24
 # The growth allowed between the end of the warm-up and the end of the repetitions.
 ALLOWED_GROWTH = 12 * 2**20
 
@@ -82,7 +84,7 @@ def test_resident_memory_stops_growing(inputs, name):
         samples = []
         for i in range(REPEATS):
             op(inputs)
-            if i % 6 == 5:  # three samples
+            if i % 6 == 5:
                 _trim()
                 samples.append(resident_bytes() - before)
     growth = samples[-1]
