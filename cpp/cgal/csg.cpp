@@ -46,8 +46,8 @@ std::vector<Index> flat_pairs(const std::vector<std::pair<Index, Index>>& pairs)
 
 template <class PositionMap>
 std::vector<Index> intersecting_pairs(const SurfaceMesh& mesh, PositionMap positions,
-                                      const std::vector<char>& active_faces = {}) {
-  return flat_pairs(cgal_detail::mesh_self_intersections(mesh, positions, active_faces));
+                                      const std::vector<char>& active_faces = {}, bool use_patches = true) {
+  return flat_pairs(cgal_detail::mesh_self_intersections(mesh, positions, active_faces, false, nullptr, use_patches));
 }
 
 // x rounded to the nearest float32, as binary STL stores it. Through a volatile: GCC 12 at -O3
@@ -359,7 +359,7 @@ SurfaceFindings findings(const SurfaceMesh& mesh, const SurfaceMesh::Property_ma
 std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces,
                                                 bool use_patches) {
   const SurfaceMesh mesh = cgal_detail::triangle_surface_mesh("self-intersection test", points, n_vertices, faces);
-  return flat_pairs(cgal_detail::mesh_self_intersections(mesh, mesh.points(), {}, false, nullptr, use_patches));
+  return intersecting_pairs(mesh, mesh.points(), {}, use_patches);
 }
 
 SurfaceReport inspect_surface(const double* points, std::size_t n_vertices, FaceListView faces,

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "orientation.hpp"
@@ -60,11 +61,13 @@ struct Cells {
   std::vector<std::array<Index, 3>> across;  // the caller's, -1 where that triangle is in another cell
   // Bit 2 axis + (sign > 0) of triangle f: it projects along the axis with that orientation
   // (exact), its normal within about 72 degrees of the axis. (Rounded arithmetic for the cone:
-  // it only keeps patches from reaching round a surface, where their projections fold.)
+  // it only keeps patches from reaching round a surface, where their projections fold.) Bits 6
+  // and 7: the axis of the normal's largest component, along which a patch seeded there grows.
   std::vector<std::uint8_t> joins;
 
   Cells(const SiPoint* points, const std::vector<std::array<Index, 3>>& triangles,
-        const std::vector<std::array<Index, 3>>& across_any) {
+        std::vector<std::array<Index, 3>> across_any)
+      : across(std::move(across_any)) {
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (std::size_t f = 0; f < triangles.size(); ++f)
       for (int k = 0; k < 3; ++k) {
@@ -89,15 +92,12 @@ struct Cells {
     faces.resize(triangles.size());
     std::vector<std::size_t> fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < triangles.size(); ++f) faces[fill[of[f]]++] = static_cast<Index>(f);
-    across.resize(triangles.size());
     joins.resize(triangles.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, triangles.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t f = r.begin(); f < r.end(); ++f) {
-                          for (int e = 0; e < 3; ++e) {
-                            const Index g = across_any[f][e];
-                            across[f][e] = g >= 0 && of[static_cast<std::size_t>(g)] == of[f] ? g : -1;
-                          }
+                          for (Index& g : across[f])
+                            if (g >= 0 && of[static_cast<std::size_t>(g)] != of[f]) g = -1;
                           joins[f] = projections(points, triangles[f]);
                         }
                       });
@@ -107,7 +107,10 @@ struct Cells {
     const SiPoint &p = points[t[0]], &q = points[t[1]], &r = points[t[2]];
     const SiKernel::Vector_3 n = CGAL::cross_product(q - p, r - p);
     const double cone = 0.3 * std::sqrt(n.squared_length());
-    std::uint8_t bits = 0;
+    const int largest = std::fabs(n.x()) >= std::max(std::fabs(n.y()), std::fabs(n.z())) ? 0
+                        : std::fabs(n.y()) >= std::fabs(n.z())                           ? 1
+                                                                                         : 2;
+    auto bits = static_cast<std::uint8_t>(largest << 6);
     for (int axis = 0; axis < 3; ++axis)
       if (std::fabs(n[axis]) >= cone) {
         const int sign = projected_orientation(p, q, r, axis);
@@ -135,13 +138,7 @@ class CellPatches {
     for (std::size_t k = cells_.start[cell_]; k < cells_.start[cell_ + 1]; ++k) {
       const auto seed = static_cast<std::size_t>(cells_.faces[k]);
       if (patch_[seed] != kNoPatch) continue;
-      const auto& t = triangles_[seed];
-      const SiPoint &p = points_[t[0]], &q = points_[t[1]], &r = points_[t[2]];
-      // The axis of the normal's largest component.
-      const SiKernel::Vector_3 n = CGAL::cross_product(q - p, r - p);
-      const int axis = std::fabs(n.x()) >= std::max(std::fabs(n.y()), std::fabs(n.z())) ? 0
-                       : std::fabs(n.y()) >= std::fabs(n.z())                           ? 1
-                                                                                        : 2;
+      const int axis = cells_.joins[seed] >> 6;
       const int sign = joins(seed, axis, 1) ? 1 : joins(seed, axis, -1) ? -1 : 0;
       if (sign == 0) continue;
       // A patch whose boundary folds over itself in the projection (a large one on a curved,
@@ -305,11 +302,11 @@ class CellPatches {
 // triangles, plus O(b log b) for a patch of b boundary edges.
 inline std::vector<std::uint32_t> injective_patches(const SiPoint* points, std::size_t n_points,
                                                     const std::vector<std::array<Index, 3>>& triangles,
-                                                    const std::vector<std::array<Index, 3>>& across) {
+                                                    std::vector<std::array<Index, 3>> across) {
   using namespace injective_detail;
   std::vector<std::uint32_t> patch(triangles.size(), kNoPatch);
   tbb::enumerable_thread_specific<VertexScratch> scratch([&] { return VertexScratch(n_points); });
-  const Cells cells(points, triangles, across);
+  const Cells cells(points, triangles, std::move(across));
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, static_cast<std::uint32_t>(cells.start.size() - 1), 1),
                     [&](const tbb::blocked_range<std::uint32_t>& r) {
                       for (std::uint32_t c = r.begin(); c < r.end(); ++c)

@@ -466,7 +466,7 @@ struct TestTriangles {
             }
           }
         });
-    return injective_patches(points.data(), points.size(), triangles, across);
+    return injective_patches(points.data(), points.size(), triangles, std::move(across));
   }
   // Pairs of positions in `triangles` as pairs of face indices, sorted.
   std::vector<std::pair<Index, Index>> faces_of(std::vector<std::pair<Index, Index>> pairs) const {

@@ -11,9 +11,9 @@
 
 namespace shapekit::csg {
 
-// Pairs of triangles that intersect other than along a shared edge or vertex, found by CGAL
-// PMP's box-intersection filter and exact predicates; 2 indices per pair, each pair ascending,
-// pairs sorted. Triangles only, numbered as a half-edge mesh (HalfEdgeMesh::faces()); throws
+// Pairs of triangles that intersect other than along a shared edge or vertex (CGAL PMP's
+// self_intersections' pairs), decided with exact predicates; 2 indices per pair, each pair
+// ascending, pairs sorted. Triangles only, numbered as a half-edge mesh (HalfEdgeMesh::faces()); throws
 // InvalidInput naming the first non-triangle. Pairs inside patches proven free of intersections
 // (cgal/injective_patches.hpp) are not tested unless `use_patches` is false (the same pairs).
 std::vector<Index> self_intersecting_face_pairs(const double* points, std::size_t n_vertices, FaceListView faces,
